@@ -1,0 +1,20 @@
+// The rig's one TOML file (see config/paper.toml, annotated) read into a RigConfig. Unknown
+// keys are errors, so a typo never silently falls back to a default. Sections that belong to
+// the processes ([controller], [logger], [tuner], [lcm], [study]) are left to their readers.
+#pragma once
+
+#include <string>
+
+#include "ffrig/rig_config.hpp"
+
+namespace ffrig {
+
+/// The shipped default: the paper's setup (config/paper.toml).
+std::string default_config_path();
+
+/// Reads and validates a config file. @throws ConfigError "FILE:LINE:COL: [section] key: ...".
+RigConfig load_rig_config(const std::string& path);
+/// The same from TOML text; `source` names it in errors.
+RigConfig parse_rig_config(const std::string& text, const std::string& source);
+
+}  // namespace ffrig

@@ -1,0 +1,320 @@
+#include "ffrig/config_file.hpp"
+
+#include <fmt/format.h>
+
+#include <set>
+#include <toml++/toml.h>
+
+#include "ffrig/errors.hpp"
+
+namespace ffrig {
+namespace {
+
+// Sections read by the processes themselves, not by the core loader.
+const std::set<std::string> kProcessSections = {"controller", "logger", "tuner", "lcm", "study",
+                                                "plant_sim"};
+
+std::string where(const std::string& source, const toml::source_region& region) {
+  if (region.begin.line == 0) return source;
+  return fmt::format("{}:{}:{}", source, region.begin.line, region.begin.column);
+}
+
+// One [section] of the file: typed getters that keep defaults for absent keys and remember
+// which keys were read, so that the rest can be reported as unknown.
+class Section {
+ public:
+  Section(const toml::table& root, std::string name, std::string source)
+      : name_(std::move(name)), source_(std::move(source)) {
+    if (const toml::node* n = root.get(name_)) {
+      table_ = n->as_table();
+      if (!table_) fail(*n, "must be a table");
+    }
+  }
+
+  [[noreturn]] void fail(const toml::node& node, const std::string& message) const {
+    throw ConfigError(fmt::format("{}: [{}] {}", where(source_, node.source()), name_, message));
+  }
+  [[noreturn]] void fail_key(const std::string& key, const std::string& message) const {
+    const toml::node* n = table_ ? table_->get(key) : nullptr;
+    if (n) fail(*n, key + ": " + message);
+    throw ConfigError(fmt::format("{}: [{}] {}: {}", source_, name_, key, message));
+  }
+
+  const toml::node* get(const std::string& key) {
+    used_.insert(key);
+    return table_ ? table_->get(key) : nullptr;
+  }
+
+  void number(const std::string& key, double& out) {
+    if (const toml::node* n = get(key)) {
+      auto v = n->value<double>();
+      if (!v) fail(*n, key + ": expected a number");
+      out = *v;
+    }
+  }
+  template <typename Int>
+  void integer(const std::string& key, Int& out) {
+    if (const toml::node* n = get(key)) {
+      auto v = n->value<std::int64_t>();
+      if (!v || !n->is_integer()) fail(*n, key + ": expected an integer");
+      if (*v < 0 && std::is_unsigned<Int>::value) fail(*n, key + ": must be >= 0");
+      out = static_cast<Int>(*v);
+    }
+  }
+  void string(const std::string& key, std::string& out) {
+    if (const toml::node* n = get(key)) {
+      auto v = n->value<std::string>();
+      if (!v) fail(*n, key + ": expected a string");
+      out = *v;
+    }
+  }
+  bool numbers(const std::string& key, std::vector<double>& out) {
+    const toml::node* n = get(key);
+    if (!n) return false;
+    const toml::array* a = n->as_array();
+    if (!a) fail(*n, key + ": expected an array of numbers");
+    out.clear();
+    for (const toml::node& item : *a) {
+      auto v = item.value<double>();
+      if (!v) fail(item, key + ": expected an array of numbers");
+      out.push_back(*v);
+    }
+    return true;
+  }
+  void vector(const std::string& key, Eigen::VectorXd& out) {
+    std::vector<double> v;
+    if (numbers(key, v)) out = Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  }
+  void polynomial(const std::string& key, Polynomial& out) {
+    std::vector<double> v;
+    if (numbers(key, v)) {
+      if (v.empty()) fail_key(key, "needs at least one coefficient");
+      out = Polynomial(v);
+    }
+  }
+  /// A rational filter given as <prefix>num / <prefix>den; absent keys keep `out`.
+  void transfer_function(const std::string& num_key, const std::string& den_key,
+                         TransferFunction& out) {
+    Polynomial num = out.num(), den = out.den();
+    polynomial(num_key, num);
+    polynomial(den_key, den);
+    try {
+      out = TransferFunction(num, den);
+    } catch (const ConfigError& e) {
+      fail_key(den_key, e.what());
+    }
+  }
+  void check_no_unknown_keys() const {
+    if (!table_) return;
+    for (const auto& [k, v] : *table_) {
+      const std::string key(k.str());
+      if (!used_.count(key)) fail(v, "unknown key '" + key + "'");
+    }
+  }
+  const toml::table* table() const { return table_; }
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string name_;
+  std::string source_;
+  const toml::table* table_ = nullptr;
+  std::set<std::string> used_;
+};
+
+Basis read_basis(Section& s, double Ts, const Basis& fallback) {
+  const toml::node* n = s.get("functions");
+  if (!n) return fallback;
+  const toml::array* list = n->as_array();
+  if (!list) s.fail(*n, "functions: expected an array of tables");
+  std::vector<BasisFunction> fns;
+  for (const toml::node& item : *list) {
+    const toml::table* t = item.as_table();
+    if (!t) s.fail(item, "functions: each entry must be a table {name = ..., difference = N} or "
+                         "{name = ..., coefficients = [...]}");
+    const auto name = (*t)["name"].value<std::string>();
+    if (!name) s.fail(item, "functions: an entry has no name");
+    const auto order = (*t)["difference"].value<std::int64_t>();
+    const toml::array* coeffs = (*t)["coefficients"].as_array();
+    for (const auto& [k, v] : *t) {
+      const std::string key(k.str());
+      if (key != "name" && key != "difference" && key != "coefficients")
+        s.fail(v, "functions: unknown key '" + key + "' in '" + *name + "'");
+    }
+    if (order.has_value() == (coeffs != nullptr))
+      s.fail(item, "functions: '" + *name + "' needs exactly one of difference or coefficients");
+    if (order) {
+      if (*order < 0 || *order > 8) s.fail(item, "functions: difference order must be 0..8");
+      fns.push_back(difference_basis(*name, static_cast<int>(*order), Ts));
+    } else {
+      std::vector<double> c;
+      for (const toml::node& v : *coeffs) {
+        auto d = v.value<double>();
+        if (!d) s.fail(v, "functions: coefficients must be numbers");
+        c.push_back(*d);
+      }
+      if (c.empty()) s.fail(item, "functions: '" + *name + "' has no coefficients");
+      fns.push_back({*name, Polynomial(c)});
+    }
+  }
+  try {
+    return Basis(std::move(fns));
+  } catch (const ConfigError& e) {
+    s.fail(*n, e.what());
+  }
+}
+
+NoiseModel parse_noise_model(Section& s, const std::string& name) {
+  if (name == "none") return NoiseModel::kNone;
+  if (name == "inverse_sensitivity") return NoiseModel::kInverseSensitivity;
+  if (name == "white") return NoiseModel::kWhite;
+  if (name == "coloured") return NoiseModel::kColoured;
+  s.fail_key("model", "unknown noise model '" + name +
+                          "' (valid: none, inverse_sensitivity, white, coloured)");
+}
+
+PlantForm parse_plant_form(Section& s, const std::string& name) {
+  if (name == "exact") return PlantForm::kExact;
+  if (name == "paper_rounded") return PlantForm::kPaperRounded;
+  if (name == "custom") return PlantForm::kCustom;
+  s.fail_key("form", "unknown plant form '" + name + "' (valid: exact, paper_rounded, custom)");
+}
+
+RigConfig from_table(const toml::table& root, const std::string& source) {
+  RigConfig c = paper_setup();
+  for (const auto& [k, v] : root) {
+    const std::string key(k.str());
+    static const std::set<std::string> known = {"rig", "basis", "plant", "feedback", "noise",
+                                                "reference", "tuning", "limits"};
+    if (!known.count(key) && !kProcessSections.count(key))
+      throw ConfigError(fmt::format("{}: unknown section [{}]", where(source, v.source()), key));
+  }
+
+  Section rig(root, "rig", source);
+  rig.number("Ts", c.Ts);
+  rig.integer("samples", c.samples);
+  rig.integer("tasks", c.tasks);
+  rig.integer("seed", c.seed);
+  rig.check_no_unknown_keys();
+
+  Section basis(root, "basis", source);
+  // The default basis follows Ts.
+  c.basis = read_basis(basis, c.Ts, Basis({acceleration_basis(c.Ts), snap_basis(c.Ts)}));
+  basis.check_no_unknown_keys();
+  if (c.basis.size() != 2) {
+    // The paper's bounds are for its two parameters; another basis brings its own or none.
+    c.limits.lower.resize(0);
+    c.limits.upper.resize(0);
+  }
+
+  Section plant(root, "plant", source);
+  std::string form = "exact";
+  plant.string("form", form);
+  c.plant_form = parse_plant_form(plant, form);
+  plant.vector("theta0", c.theta0);
+  if (c.plant_form == PlantForm::kCustom) {
+    if (!plant.table() || !plant.table()->get("num") || !plant.table()->get("den"))
+      plant.fail_key("form", "custom needs num and den");
+    plant.transfer_function("num", "den", c.custom_plant);
+  } else if (plant.get("num") || plant.get("den")) {
+    plant.fail_key(plant.table()->get("num") ? "num" : "den", "only for form = \"custom\"");
+  }
+  plant.check_no_unknown_keys();
+
+  Section feedback(root, "feedback", source);
+  feedback.transfer_function("num", "den", c.feedback);
+  feedback.check_no_unknown_keys();
+
+  Section noise(root, "noise", source);
+  std::string model = "inverse_sensitivity";
+  noise.string("model", model);
+  c.noise.model = parse_noise_model(noise, model);
+  noise.number("lambda", c.noise.lambda);
+  noise.transfer_function("h_num", "h_den", c.noise.h);
+  if (c.noise.model == NoiseModel::kColoured && c.noise.h.order() == 0 && c.noise.h.num()[0] == 1.0)
+    noise.fail_key("model", "coloured needs h_num and h_den");
+  noise.check_no_unknown_keys();
+
+  Section ref(root, "reference", source);
+  ref.number("start_time", c.reference.start_time);
+  ref.number("dwell", c.reference.dwell);
+  ref.numbers("moves", c.reference.moves);
+  ref.number("initial_position", c.reference.initial_position);
+  ref.number("v_max", c.reference.v_max);
+  ref.number("a_max", c.reference.a_max);
+  ref.number("j_max", c.reference.j_max);
+  ref.check_no_unknown_keys();
+
+  Section tuning(root, "tuning", source);
+  std::string method = method_name(c.estimator.method);
+  tuning.string("method", method);
+  try {
+    c.estimator.method = parse_method(method);
+  } catch (const ConfigError& e) {
+    tuning.fail_key("method", e.what());
+  }
+  tuning.vector("theta_init", c.theta_init);
+  tuning.number("bootstrap_tolerance", c.estimator.bootstrap_tolerance);
+  tuning.integer("bootstrap_max_steps", c.estimator.bootstrap_max_steps);
+  tuning.integer("instrument_lags", c.estimator.instrument_lags);
+  tuning.number("max_condition_number", c.estimator.max_condition_number);
+  tuning.transfer_function("prefilter_num", "prefilter_den", c.estimator.prefilter);
+  if (const toml::node* w = tuning.get("weighting")) {
+    const toml::array* rows = w->as_array();
+    if (!rows || rows->empty()) tuning.fail(*w, "weighting: expected an array of rows");
+    const auto n = static_cast<Eigen::Index>(rows->size());
+    c.estimator.weighting = Eigen::MatrixXd::Zero(n, n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const toml::array* row = rows->get(static_cast<std::size_t>(i))->as_array();
+      if (!row || static_cast<Eigen::Index>(row->size()) != n)
+        tuning.fail(*w, "weighting: must be a square matrix");
+      for (Eigen::Index j = 0; j < n; ++j) {
+        auto v = row->get(static_cast<std::size_t>(j))->value<double>();
+        if (!v) tuning.fail(*w, "weighting: entries must be numbers");
+        c.estimator.weighting(i, j) = *v;
+      }
+    }
+  }
+  tuning.check_no_unknown_keys();
+
+  Section limits(root, "limits", source);
+  limits.vector("lower", c.limits.lower);
+  limits.vector("upper", c.limits.upper);
+  limits.number("max_relative_step", c.limits.max_relative_step);
+  limits.check_no_unknown_keys();
+
+  try {
+    validate(c);
+  } catch (const ConfigError& e) {
+    throw ConfigError(source + ": " + e.what());
+  }
+  return c;
+}
+
+}  // namespace
+
+std::string default_config_path() { return FFRIG_DEFAULT_CONFIG; }
+
+RigConfig parse_rig_config(const std::string& text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}: {}", where(source, e.source()), e.description()));
+  }
+  return from_table(root, source);
+}
+
+RigConfig load_rig_config(const std::string& path) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    const std::string desc(e.description());
+    if (e.source().begin.line == 0)
+      throw ConfigError(fmt::format("{}: cannot read config file: {}", path, desc));
+    throw ConfigError(fmt::format("{}: {}", where(path, e.source()), desc));
+  }
+  return from_table(root, path);
+}
+
+}  // namespace ffrig

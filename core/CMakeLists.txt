@@ -1,0 +1,22 @@
+# ffrig_core: the paper's mathematics. No I/O, no LCM: the processes and the study are thin
+# programs over it.
+add_library(ffrig_core
+  src/basis.cpp
+  src/closed_loop.cpp
+  src/controller.cpp
+  src/errors.cpp
+  src/estimator.cpp
+  src/filter.cpp
+  src/instruments.cpp
+  src/plant.cpp
+  src/polynomial.cpp
+  src/random.cpp
+  src/reference.cpp
+  src/rig_config.cpp
+  src/session.cpp
+  src/theory.cpp
+  src/transfer_function.cpp
+  src/update_limits.cpp
+)
+target_include_directories(ffrig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ffrig_core PUBLIC Eigen3::Eigen fmt::fmt PRIVATE ffrig_warnings)

@@ -1,0 +1,81 @@
+// The update theta^{j+1} = theta^j + theta^Delta of one task (or task pair) by instrumental
+// variables, eq. (4): theta^Delta = (R_N^T W R_N)^-1 R_N^T W r_N with
+// R_N = 1/N sum z^T L phi^j and r_N = 1/N sum z^T L e_m^j.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "ffrig/instruments.hpp"
+#include "ffrig/task_data.hpp"
+
+namespace ffrig {
+
+/// The instruments compared in ffrig (SPEC.md's table).
+enum class Method {
+  kLeastSquares,  ///< `ls`: z = phi^j (biased under noise)
+  kMethod1,       ///< `m1`: z = Psi r (Boeren & Oomen 2013)
+  kMethod2,       ///< `m2`: z = phi of a second task with the same Cff (van der Meulen 2008)
+  kProposed,      ///< `prop`: z = Psi (Cfb + Cff^j + Cff^Delta)^-1 r, bootstrapped (Sect. V-B)
+  kOptimal,       ///< `opt`: z = phi_r^j, noise-free; needs the true plant (benchmark)
+};
+
+/// "ls", "m1", "m2", "prop", "opt".
+const char* method_name(Method method);
+/// @throws ConfigError naming the valid methods.
+Method parse_method(const std::string& name);
+/// Tasks of data one update consumes (2 for `m2`, else 1).
+int tasks_per_update(Method method);
+
+struct EstimatorConfig {
+  Method method = Method::kProposed;
+  TransferFunction prefilter;  ///< L(q), default 1
+  Eigen::MatrixXd weighting;   ///< W (n_z x n_z, symmetric positive definite); empty = I
+  int instrument_lags = 0;     ///< extra delayed copies of z: n_z = n_theta (1 + lags)
+  /// `prop`: stop when no entry of theta^{j+1} moves by more than this, relative, in a step.
+  double bootstrap_tolerance = 1e-10;
+  int bootstrap_max_steps = 30;  ///< `prop`: cap on the bootstrap steps (a warning if hit)
+  double max_condition_number = 1e10;  ///< of the scaled R_N; above it the data are refused
+};
+
+struct Update {
+  Method method = Method::kProposed;
+  std::int64_t task = 0;        ///< task the update was computed from (the first, for `m2`)
+  std::int64_t second_task = -1;  ///< `m2`: the task the instrument came from
+  Eigen::VectorXd theta_prev;   ///< theta^j
+  Eigen::VectorXd theta_next;   ///< theta^{j+1} = theta^j + delta
+  Eigen::VectorXd delta;        ///< theta^Delta
+  /// Data-based covariance of theta^Delta (and of theta^{j+1}):
+  /// lambda_hat^2 M J_N M^T / N with M = (R_N^T W R_N)^-1 R_N^T W.
+  Eigen::MatrixXd covariance;
+  Eigen::VectorXd std;          ///< sqrt(diag(covariance))
+  Eigen::VectorXd ci95_low;     ///< theta_next -+ 1.96 std
+  Eigen::VectorXd ci95_high;
+  double condition_number = 0;  ///< of R_N with columns of z and phi scaled to unit RMS
+  double residual_rms = 0;      ///< lambda_hat [m]: RMS of L e_m - L phi theta^Delta
+  long samples = 0;             ///< N used
+  int bootstrap_steps = 0;      ///< `prop`: solves of (4) until theta^Delta settled (else 1)
+  bool bootstrap_converged = true;
+  std::vector<std::string> warnings;
+};
+
+/// One update from task data. For `m2`, `second` is the other task run with the same theta.
+/// @throws LengthMismatchError, NonFiniteDataError, UnstableFilterError, IllConditionedError,
+///         ConfigError (e.g. `m2` without a second task, `opt` without a true plant).
+Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
+                       const TaskData& task, const TaskData* second = nullptr);
+
+/// The solve of (4) on given regressor, instrument and error, with columns scaled to unit RMS
+/// so that the answer does not depend on units. Exposed for tests and the theory code.
+struct IvSolution {
+  Eigen::VectorXd delta;
+  Eigen::MatrixXd covariance;  ///< lambda_hat^2 M J_N M^T / N
+  double condition_number = 0;
+  double residual_rms = 0;
+};
+IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi,
+                    const Eigen::VectorXd& e, const Eigen::MatrixXd& weighting,
+                    double max_condition_number, const std::vector<std::string>& names);
+
+}  // namespace ffrig

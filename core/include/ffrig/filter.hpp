@@ -1,0 +1,61 @@
+// Running a TransferFunction on data: a per-sample stepper for the control loop and
+// whole-signal filtering for the estimators. Both run the same inline kernel (direct form II
+// transposed), so they give the same numbers to the last bit.
+//
+// The kernel computes in long double (x87 extended, 64-bit mantissa, on x86-64). The filters
+// of the estimators have clustered poles next to z = 1 (the roots of Nc + Dc F_theta), and a
+// direct-form realisation of them in double loses about nine digits: one noise-free update
+// then misses theta_s by ~1e-6 relative. With the extended accumulator it is ~1e-9, at the
+// same speed for a recursion that is latency-bound anyway. Inputs and outputs stay double.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "ffrig/transfer_function.hpp"
+
+namespace ffrig {
+
+/// Per-sample filter. All memory is taken in the constructor; step(), peek(), reset() and
+/// set_numerator() never allocate and are real-time safe.
+class Filter {
+ public:
+  explicit Filter(const TransferFunction& g);
+
+  /// y(k) = G x(k); advances the state by one sample.
+  double step(double input) {
+    const std::size_t n = state_.size();
+    const Real x = input;
+    const Real y = b_[0] * x + (n ? state_[0] : Real(0));
+    for (std::size_t i = 0; i + 1 < n; ++i) state_[i] = b_[i + 1] * x - a_[i + 1] * y + state_[i + 1];
+    if (n) state_[n - 1] = b_[n] * x - a_[n] * y;
+    return static_cast<double>(y);
+  }
+  /// The part of the next output that does not depend on the next input. For a strictly proper
+  /// filter this is the next output itself (used where y(k) is needed before x(k) is known).
+  double peek() const { return state_.empty() ? 0.0 : static_cast<double>(state_[0]); }
+  /// Back to rest (zero initial conditions).
+  void reset();
+  /// Replaces the numerator of a FIR filter (denominator 1) with one of no larger degree,
+  /// without allocating; used to apply a new theta to Cff. The state is kept.
+  /// @throws ConfigError if the filter is not FIR or the numerator is too long.
+  void set_fir_numerator(const Polynomial& num) { set_fir_numerator(num.coefficients()); }
+  void set_fir_numerator(const std::vector<double>& num);
+
+  int order() const { return static_cast<int>(state_.size()); }
+
+ private:
+  using Real = long double;
+  std::vector<Real> b_;      // numerator, padded to order + 1
+  std::vector<Real> a_;      // denominator, a_[0] == 1, padded to order + 1
+  std::vector<Real> state_;  // order entries
+  bool fir_;
+};
+
+/// y = G x from rest, sample by sample with Filter::step.
+std::vector<double> filter_signal(const TransferFunction& g, const std::vector<double>& x);
+/// The same into a caller's buffer (resized to x.size()); out may not alias x.
+void filter_signal_into(const TransferFunction& g, const std::vector<double>& x,
+                        std::vector<double>& out);
+
+}  // namespace ffrig

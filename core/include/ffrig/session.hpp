@@ -1,0 +1,81 @@
+// A tuning session in-process: task after task, the controller and plant objects run the loop,
+// the estimator computes theta^{j+1}, the update limits decide whether it is applied. The
+// distributed rig runs the same pieces in separate processes and must give the same numbers.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "ffrig/closed_loop.hpp"
+#include "ffrig/controller.hpp"
+#include "ffrig/estimator.hpp"
+#include "ffrig/plant.hpp"
+#include "ffrig/rig_config.hpp"
+#include "ffrig/update_limits.hpp"
+
+namespace ffrig {
+
+/// Decides after which task an update is due and from which tasks: every task for the
+/// one-task instruments; for `m2` each pair of consecutive tasks run with the same theta.
+class UpdateScheduler {
+ public:
+  struct Due {
+    std::int64_t first;
+    std::int64_t second;  ///< -1 unless m2
+  };
+  explicit UpdateScheduler(Method method) : method_(method) {}
+  /// A usable task finished with theta; returns the tasks to estimate from, if due now.
+  std::optional<Due> task_finished(std::int64_t task, const Eigen::VectorXd& theta);
+  /// Forget a pending first task (e.g. after an unusable task).
+  void reset() { pending_.reset(); }
+
+ private:
+  Method method_;
+  std::optional<std::pair<std::int64_t, Eigen::VectorXd>> pending_;
+};
+
+/// Root mean square and largest |.| of a signal.
+struct ErrorStats {
+  double rms = 0.0, max_abs = 0.0;
+};
+ErrorStats error_stats(const std::vector<double>& e);
+
+struct TaskOutcome {
+  std::int64_t task = 0;
+  Eigen::VectorXd theta;      ///< theta the task ran with
+  ErrorStats error;           ///< of e_m over the task [m]
+  bool update_due = false;    ///< an update was computed (or attempted) after this task
+  std::optional<Update> update;
+  std::string estimator_error;  ///< why no update could be computed ("" if none)
+  UpdateDecision decision;      ///< the controller's verdict on update->theta_next
+  Eigen::VectorXd theta_after;  ///< theta for the next task
+};
+
+class InProcessSession {
+ public:
+  /// @throws ConfigError for an invalid config.
+  explicit InProcessSession(const RigConfig& config, std::uint64_t realization = 0);
+
+  /// Runs the next task with the current theta, then the update if one is due.
+  TaskOutcome run_next_task();
+  const Eigen::VectorXd& theta() const { return theta_; }
+  /// Data of the task run last.
+  const TaskData& last_task() const { return tasks_[last_]; }
+  const LoopModel& model() const { return model_; }
+
+ private:
+  RigConfig config_;
+  LoopModel model_;
+  std::uint64_t realization_;
+  FeedbackFeedforwardController controller_;
+  PlantEmulator plant_;
+  UpdateScheduler scheduler_;
+  Eigen::VectorXd theta_;
+  std::int64_t next_task_ = 0;
+  TaskData tasks_[2];  // the last two tasks (m2 needs the previous one)
+  int last_ = 1;
+};
+
+}  // namespace ffrig

@@ -1,0 +1,55 @@
+#include "ffrig/controller.hpp"
+
+#include "ffrig/errors.hpp"
+
+namespace ffrig {
+
+FeedbackFeedforwardController::FeedbackFeedforwardController(const TransferFunction& feedback,
+                                                             const Basis& basis,
+                                                             std::vector<double> reference)
+    : basis_(basis),
+      reference_(std::move(reference)),
+      feedback_(feedback),
+      feedforward_(TransferFunction::fir(basis.feedforward(Eigen::VectorXd::Zero(basis.size())))),
+      cff_(basis.max_length(), 0.0),
+      theta_(Eigen::VectorXd::Zero(basis.size())) {
+  if (!feedback.strictly_proper())
+    throw ConfigError("the feedback controller Cfb must be strictly proper (numerator " +
+                      describe(feedback.num()) +
+                      " must start with 0): u(k) is sent before y(k) is measured");
+  if (reference_.empty()) throw ConfigError("the reference has no samples");
+}
+
+void FeedbackFeedforwardController::begin_task(const Eigen::VectorXd& theta) {
+  if (theta.size() != theta_.size())
+    throw ConfigError("theta has " + std::to_string(theta.size()) + " entries, the basis " +
+                      std::to_string(theta_.size()));
+  theta_ = theta;  // same size: Eigen assigns in place
+  // Cff(theta) coefficient by coefficient into the existing filter (no allocation).
+  basis_.feedforward_into(theta_, cff_);
+  feedforward_.set_fir_numerator(cff_);
+  feedforward_.reset();
+  feedback_.reset();
+  k_ = 0;
+  last_ = ServoSample{};
+}
+
+double FeedbackFeedforwardController::control() {
+  const double r = task_done() ? reference_.back() : reference_[static_cast<std::size_t>(k_)];
+  pending_.k = k_;
+  pending_.r = r;
+  pending_.u_ff = feedforward_.step(r);
+  pending_.u_fb = feedback_.peek();
+  pending_.u = pending_.u_ff + pending_.u_fb;
+  return pending_.u;
+}
+
+void FeedbackFeedforwardController::measure(double y) {
+  pending_.y = y;
+  pending_.e = pending_.r - y;
+  feedback_.step(pending_.e);
+  last_ = pending_;
+  ++k_;
+}
+
+}  // namespace ffrig

@@ -1,0 +1,89 @@
+#include "ffrig/plant.hpp"
+
+#include <cmath>
+
+#include "ffrig/errors.hpp"
+
+namespace ffrig {
+
+TransferFunction exact_plant(const Basis& basis, const Eigen::VectorXd& theta0) {
+  const Polynomial a = basis.feedforward(theta0);
+  if (a[0] == 0.0)
+    throw ConfigError("the exact plant 1/(Psi theta0) is not causal: Psi theta0 starts with 0");
+  return TransferFunction(Polynomial({1.0}), a);
+}
+
+TransferFunction paper_rounded_plant() {
+  return TransferFunction(Polynomial({1.761e-9}),
+                          Polynomial({1.0, -3.69, 5.225, -3.38, 0.8451}));
+}
+
+TransferFunction paper_feedback_controller() {
+  return TransferFunction(Polynomial({0.0, 7.444e4, -1.47e5, 7.259e4}),
+                          Polynomial({1.0, -2.736, 2.49, -0.7537}));
+}
+
+PlantRealization realize_with_integrators(const TransferFunction& plant) {
+  std::vector<double> a = plant.den().trimmed().coefficients();
+  int m = 0;
+  for (;;) {
+    double sum = 0.0, scale = 0.0;
+    for (double v : a) {
+      sum += v;
+      scale += std::abs(v);
+    }
+    if (a.size() < 2 || std::abs(sum) > 1e-12 * scale) break;
+    // Synthetic division by (1 - q^-1): q_i = a_0 + ... + a_i; the remainder A(1) ~ 0 is
+    // rounding and is dropped.
+    std::vector<double> q(a.size() - 1);
+    double acc = 0.0;
+    for (std::size_t i = 0; i + 1 < a.size(); ++i) q[i] = acc += a[i];
+    a = std::move(q);
+    ++m;
+  }
+  return {TransferFunction(plant.num(), Polynomial(a)), m};
+}
+
+namespace {
+TransferFunction integrator_filter(int m) {
+  Polynomial unit({1.0});
+  for (int i = 0; i < m; ++i) unit = unit * Polynomial({1.0, -1.0});
+  return TransferFunction(Polynomial({1.0}), unit);
+}
+
+TransferFunction noise_path_for(const NoiseConfig& noise, const TransferFunction& feedback) {
+  switch (noise.model) {
+    case NoiseModel::kInverseSensitivity:
+      return feedback;
+    case NoiseModel::kColoured:
+      if (!noise.h.is_stable())
+        throw UnstableFilterError("H (coloured noise model)", noise.h.max_pole_magnitude());
+      return noise.h;
+    default:
+      return TransferFunction();
+  }
+}
+}  // namespace
+
+PlantEmulator::PlantEmulator(const TransferFunction& plant, const NoiseConfig& noise,
+                             const TransferFunction& feedback, std::uint64_t session_seed)
+    : plant_rest_(realize_with_integrators(plant).rest),
+      integrators_(integrator_filter(realize_with_integrators(plant).integrators)),
+      noise_path_(noise_path_for(noise, feedback)),
+      noise_model_(noise.model),
+      lambda_(noise.lambda),
+      session_seed_(session_seed) {
+  if (!(noise.lambda >= 0.0) || !std::isfinite(noise.lambda))
+    throw ConfigError("noise lambda must be a finite number >= 0");
+  begin_task(0);
+}
+
+void PlantEmulator::begin_task(std::uint64_t task, std::uint64_t realization) {
+  plant_rest_.reset();
+  integrators_.reset();
+  noise_path_.reset();
+  gauss_.reseed(stream_seed(session_seed_, realization, task));
+  last_eps_ = 0.0;
+}
+
+}  // namespace ffrig

@@ -1,0 +1,80 @@
+#include "ffrig/rig_config.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "ffrig/errors.hpp"
+
+namespace ffrig {
+
+RigConfig paper_setup() {
+  RigConfig c;
+  c.basis = Basis({acceleration_basis(c.Ts), snap_basis(c.Ts)});
+  c.theta0 = Eigen::Vector2d(22.0, 3e-5);
+  c.theta_init = Eigen::Vector2d(16.0, 1e-5);
+  c.feedback = paper_feedback_controller();
+  c.limits.lower = Eigen::Vector2d(0.0, 0.0);
+  c.limits.upper = Eigen::Vector2d(1e3, 1e-2);
+  return c;
+}
+
+TransferFunction true_plant(const RigConfig& config) {
+  switch (config.plant_form) {
+    case PlantForm::kExact:
+      return exact_plant(config.basis, config.theta0);
+    case PlantForm::kPaperRounded:
+      return paper_rounded_plant();
+    case PlantForm::kCustom:
+      return config.custom_plant;
+  }
+  return exact_plant(config.basis, config.theta0);
+}
+
+LoopModel loop_model(const RigConfig& config) {
+  return LoopModel{config.feedback, config.basis, true_plant(config)};
+}
+
+std::vector<double> reference_signal(const RigConfig& config) {
+  return sample_reference(ThirdOrderSetpoint(config.reference), config.Ts, config.samples).r;
+}
+
+void validate(const RigConfig& c) {
+  const auto n = static_cast<Eigen::Index>(c.basis.size());
+  if (n == 0) throw ConfigError("[basis]: no basis functions");
+  if (!(c.Ts > 0) || !std::isfinite(c.Ts)) throw ConfigError("[rig] Ts must be > 0");
+  if (c.samples < 10) throw ConfigError("[rig] samples must be >= 10");
+  if (c.tasks < 1) throw ConfigError("[rig] tasks must be >= 1");
+  if (c.theta0.size() != n)
+    throw ConfigError(fmt::format("[plant] theta0 has {} entries, the basis {}", c.theta0.size(), n));
+  if (c.theta_init.size() != n)
+    throw ConfigError(
+        fmt::format("[tuning] theta_init has {} entries, the basis {}", c.theta_init.size(), n));
+  if (c.limits.lower.size() != 0 && c.limits.lower.size() != n)
+    throw ConfigError("[limits] lower must have one entry per basis function");
+  if (c.limits.upper.size() != 0 && c.limits.upper.size() != n)
+    throw ConfigError("[limits] upper must have one entry per basis function");
+  if (!(c.limits.max_relative_step > 0))
+    throw ConfigError("[limits] max_relative_step must be > 0");
+  if (!c.feedback.strictly_proper())
+    throw ConfigError("[feedback] Cfb must be strictly proper (num[0] = 0)");
+  if (c.estimator.bootstrap_max_steps < 1)
+    throw ConfigError("[tuning] bootstrap_max_steps must be >= 1");
+  if (!(c.estimator.bootstrap_tolerance > 0))
+    throw ConfigError("[tuning] bootstrap_tolerance must be > 0");
+  if (c.estimator.instrument_lags < 0) throw ConfigError("[tuning] instrument_lags must be >= 0");
+  const auto nz = n * (1 + c.estimator.instrument_lags);
+  if (c.estimator.weighting.size() != 0 &&
+      (c.estimator.weighting.rows() != nz || c.estimator.weighting.cols() != nz))
+    throw ConfigError(fmt::format("[tuning] weighting must be {} x {} (n_z)", nz, nz));
+  // Closed loop with the true plant must be stable, else no task can be run.
+  const TransferFunction p = true_plant(c);
+  const TransferFunction closed = p.feedback(c.feedback);
+  if (!closed.is_stable())
+    throw ConfigError(fmt::format("the closed loop P/(1+P Cfb) is unstable (largest pole "
+                                  "magnitude {:.6f})",
+                                  closed.max_pole_magnitude()));
+  reference_signal(c);  // throws if the setpoint does not fit a task
+}
+
+}  // namespace ffrig

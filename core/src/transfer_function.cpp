@@ -1,0 +1,79 @@
+#include "ffrig/transfer_function.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "ffrig/errors.hpp"
+
+namespace ffrig {
+
+TransferFunction::TransferFunction() : num_({1.0}), den_({1.0}) {}
+
+TransferFunction::TransferFunction(Polynomial num, Polynomial den) {
+  if (den.empty() || den[0] == 0.0)
+    throw ConfigError("transfer function denominator must start with a non-zero coefficient, got " +
+                      describe(den));
+  if (num.empty()) num = Polynomial({0.0});
+  // Divide (not multiply by 1/a0): each coefficient is then rounded once, which keeps
+  // structural properties such as A(1) = 0 of a double integrator as exact as double allows.
+  const double a0 = den[0];
+  std::vector<double> n = num.coefficients(), d = den.coefficients();
+  for (double& v : n) v /= a0;
+  for (double& v : d) v /= a0;
+  num_ = Polynomial(std::move(n));
+  den_ = Polynomial(std::move(d));
+}
+
+TransferFunction TransferFunction::fir(Polynomial num) {
+  return TransferFunction(std::move(num), Polynomial({1.0}));
+}
+
+int TransferFunction::order() const { return std::max(num_.degree(), den_.degree()); }
+
+TransferFunction TransferFunction::series(const TransferFunction& other) const {
+  return TransferFunction(num_ * other.num_, den_ * other.den_);
+}
+
+TransferFunction TransferFunction::parallel(const TransferFunction& other) const {
+  return TransferFunction(num_ * other.den_ + other.num_ * den_, den_ * other.den_);
+}
+
+TransferFunction TransferFunction::feedback(const TransferFunction& loop) const {
+  // G / (1 + G K) = nG dK / (dG dK + nG nK)
+  return TransferFunction(num_ * loop.den_, den_ * loop.den_ + num_ * loop.num_);
+}
+
+TransferFunction TransferFunction::inverse() const {
+  if (num_[0] == 0.0)
+    throw ConfigError("cannot invert a strictly proper transfer function (numerator " +
+                      describe(num_) + " starts with 0): the inverse is not causal");
+  return TransferFunction(den_, num_);
+}
+
+double TransferFunction::dc_gain() const {
+  const double n = num_.at_one();
+  const double d = den_.at_one();
+  if (d == 0.0) return n >= 0.0 ? std::numeric_limits<double>::infinity()
+                                : -std::numeric_limits<double>::infinity();
+  return n / d;
+}
+
+std::complex<double> TransferFunction::at(std::complex<double> z) const {
+  return num_.at(z) / den_.at(z);
+}
+
+double TransferFunction::max_pole_magnitude() const {
+  double m = 0.0;
+  for (const auto& p : poles()) m = std::max(m, std::abs(p));
+  return m;
+}
+
+std::string describe(const Polynomial& p) {
+  return fmt::format("[{:.10g}]", fmt::join(p.coefficients(), ", "));
+}
+
+}  // namespace ffrig

@@ -1,0 +1,77 @@
+// ffrig-session: runs a tuning session in one process and prints theta per task.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "ffrig/config_file.hpp"
+#include "ffrig/errors.hpp"
+#include "ffrig/session.hpp"
+
+namespace {
+
+std::string vec(const Eigen::VectorXd& v, const char* f = "{:.9g}") {
+  std::vector<std::string> parts;
+  for (Eigen::Index i = 0; i < v.size(); ++i) parts.push_back(fmt::format(fmt::runtime(f), v[i]));
+  return fmt::format("[{}]", fmt::join(parts, ", "));
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"Run an in-process feedforward tuning session on the emulated stage and print "
+               "theta per task."};
+  std::string config_path = ffrig::default_config_path();
+  std::string method;
+  std::int64_t tasks = 0;
+  std::uint64_t seed = 0;
+  bool seed_given = false;
+  app.add_option("--config", config_path, "rig configuration (TOML)")->check(CLI::ExistingFile);
+  app.add_option("--method", method, "instrument: ls, m1, m2, prop, opt (default: from config)");
+  app.add_option("--tasks", tasks, "number of tasks (default: from config)")->check(CLI::PositiveNumber);
+  app.add_option_function<std::uint64_t>(
+      "--seed", [&](std::uint64_t s) { seed = s, seed_given = true; }, "noise seed (default: from config)");
+  CLI11_PARSE(app, argc, argv);
+
+  ffrig::RigConfig config = ffrig::load_rig_config(config_path);
+  if (!method.empty()) config.estimator.method = ffrig::parse_method(method);
+  if (tasks > 0) config.tasks = tasks;
+  if (seed_given) config.seed = seed;
+
+  ffrig::InProcessSession session(config);
+  const auto names = config.basis.names();
+  fmt::print("ffrig session: method {}, {} tasks of {} samples, seed {}, config {}\n",
+             ffrig::method_name(config.estimator.method), config.tasks, config.samples,
+             config.seed, config_path);
+  fmt::print("theta0 (true) = {}\n", vec(config.theta0));
+  for (std::int64_t j = 0; j < config.tasks; ++j) {
+    const ffrig::TaskOutcome t = session.run_next_task();
+    fmt::print("task {:3d}  theta = {}  rms(e) = {:.3e} m  max|e| = {:.3e} m\n", t.task,
+               vec(t.theta), t.error.rms, t.error.max_abs);
+    if (!t.update_due) {
+      fmt::print("          (m2: first task of a pair; update after the next task)\n");
+      continue;
+    }
+    if (t.update) {
+      const auto& u = *t.update;
+      fmt::print("          update: theta_next = {}  std = {}  cond = {:.3g}  steps = {}  {}\n",
+                 vec(u.theta_next), vec(u.std, "{:.2e}"), u.condition_number, u.bootstrap_steps,
+                 t.decision.accepted ? "applied" : "rejected: " + t.decision.reason);
+      for (const auto& w : u.warnings) fmt::print("          warning: {}\n", w);
+    } else {
+      fmt::print("          {}\n", t.decision.reason);
+    }
+  }
+  const Eigen::VectorXd rel = (session.theta() - config.theta0).cwiseQuotient(config.theta0);
+  fmt::print("final theta = {}  relative error vs theta0 = {}\n", vec(session.theta()),
+             vec(rel, "{:.2e}"));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const ffrig::Error& e) {
+    fmt::print(stderr, "ffrig-session: {}\n", e.what());
+    return 2;
+  }
+}

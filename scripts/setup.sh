@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs the Debian packages ffrig needs (idempotent; sudo only where not root) and builds
+# everything into build/ (executables in build/bin/).
+#   scripts/setup.sh            install what is missing, configure, build
+#   FFRIG_SKIP_INSTALL=1 ...    build only
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libeigen3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+  liblcm-dev liblcm-bin liblcm-java default-jdk-headless
+  python3 python3-matplotlib python3-numpy
+  iproute2 xvfb
+)
+
+install_packages() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  local sudo=()
+  [ "$(id -u)" -ne 0 ] && sudo=(sudo)
+  echo "setup: installing ${missing[*]}"
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+if [ "${FFRIG_SKIP_INSTALL:-0}" != 1 ]; then install_packages; fi
+
+jobs=$(nproc 2>/dev/null || echo 2)
+cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --build build -j"$jobs"
