@@ -1,7 +1,7 @@
 // ffrig-session: runs a tuning session in one process and prints theta per task.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <CLI/CLI.hpp>
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
@@ -16,8 +16,9 @@ std::string vec(const Eigen::VectorXd& v, const char* f = "{:.9g}") {
 }
 
 int run(int argc, char** argv) {
-  CLI::App app{"Run an in-process feedforward tuning session on the emulated stage and print "
-               "theta per task."};
+  CLI::App app{
+      "Run an in-process feedforward tuning session on the emulated stage and print "
+      "theta per task."};
   std::string config_path = ffrig::default_config_path();
   std::string method;
   std::int64_t tasks = 0;
@@ -25,9 +26,11 @@ int run(int argc, char** argv) {
   bool seed_given = false;
   app.add_option("--config", config_path, "rig configuration (TOML)")->check(CLI::ExistingFile);
   app.add_option("--method", method, "instrument: ls, m1, m2, prop, opt (default: from config)");
-  app.add_option("--tasks", tasks, "number of tasks (default: from config)")->check(CLI::PositiveNumber);
+  app.add_option("--tasks", tasks, "number of tasks (default: from config)")
+      ->check(CLI::PositiveNumber);
   app.add_option_function<std::uint64_t>(
-      "--seed", [&](std::uint64_t s) { seed = s, seed_given = true; }, "noise seed (default: from config)");
+      "--seed", [&](std::uint64_t s) { seed = s, seed_given = true; },
+      "noise seed (default: from config)");
   CLI11_PARSE(app, argc, argv);
 
   ffrig::RigConfig config = ffrig::load_rig_config(config_path);
@@ -38,8 +41,8 @@ int run(int argc, char** argv) {
   ffrig::InProcessSession session(config);
   const auto names = config.basis.names();
   fmt::print("ffrig session: method {}, {} tasks of {} samples, seed {}, config {}\n",
-             ffrig::method_name(config.estimator.method), config.tasks, config.samples,
-             config.seed, config_path);
+             ffrig::method_name(config.estimator.method), config.tasks, config.samples, config.seed,
+             config_path);
   fmt::print("theta0 (true) = {}\n", vec(config.theta0));
   for (std::int64_t j = 0; j < config.tasks; ++j) {
     const ffrig::TaskOutcome t = session.run_next_task();

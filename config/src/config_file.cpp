@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
-#include <set>
 #include <toml++/toml.h>
+#include <set>
 
 #include "ffrig/errors.hpp"
 
@@ -11,8 +11,8 @@ namespace ffrig {
 namespace {
 
 // Sections read by the processes themselves, not by the core loader.
-const std::set<std::string> kProcessSections = {"controller", "logger", "tuner", "lcm", "study",
-                                                "plant_sim"};
+const std::set<std::string> kProcessSections = {"controller", "logger", "tuner",
+                                                "lcm",        "study",  "plant_sim"};
 
 std::string where(const std::string& source, const toml::source_region& region) {
   if (region.begin.line == 0) return source;
@@ -83,7 +83,8 @@ class Section {
   }
   void vector(const std::string& key, Eigen::VectorXd& out) {
     std::vector<double> v;
-    if (numbers(key, v)) out = Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+    if (numbers(key, v))
+      out = Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
   }
   void polynomial(const std::string& key, Polynomial& out) {
     std::vector<double> v;
@@ -129,8 +130,10 @@ Basis read_basis(Section& s, double Ts, const Basis& fallback) {
   std::vector<BasisFunction> fns;
   for (const toml::node& item : *list) {
     const toml::table* t = item.as_table();
-    if (!t) s.fail(item, "functions: each entry must be a table {name = ..., difference = N} or "
-                         "{name = ..., coefficients = [...]}");
+    if (!t)
+      s.fail(item,
+             "functions: each entry must be a table {name = ..., difference = N} or "
+             "{name = ..., coefficients = [...]}");
     const auto name = (*t)["name"].value<std::string>();
     if (!name) s.fail(item, "functions: an entry has no name");
     const auto order = (*t)["difference"].value<std::int64_t>();
@@ -183,8 +186,8 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   RigConfig c = paper_setup();
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
-    static const std::set<std::string> known = {"rig", "basis", "plant", "feedback", "noise",
-                                                "reference", "tuning", "limits"};
+    static const std::set<std::string> known = {"rig",   "basis",     "plant",  "feedback",
+                                                "noise", "reference", "tuning", "limits"};
     if (!known.count(key) && !kProcessSections.count(key))
       throw ConfigError(fmt::format("{}: unknown section [{}]", where(source, v.source()), key));
   }
@@ -200,7 +203,7 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   // The default basis follows Ts.
   c.basis = read_basis(basis, c.Ts, Basis({acceleration_basis(c.Ts), snap_basis(c.Ts)}));
   basis.check_no_unknown_keys();
-  if (c.basis.size() != 2) {
+  if (basis.table() && basis.table()->get("functions")) {
     // The paper's bounds are for its two parameters; another basis brings its own or none.
     c.limits.lower.resize(0);
     c.limits.upper.resize(0);

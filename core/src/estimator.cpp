@@ -14,11 +14,16 @@ namespace ffrig {
 
 const char* method_name(Method method) {
   switch (method) {
-    case Method::kLeastSquares: return "ls";
-    case Method::kMethod1: return "m1";
-    case Method::kMethod2: return "m2";
-    case Method::kProposed: return "prop";
-    case Method::kOptimal: return "opt";
+    case Method::kLeastSquares:
+      return "ls";
+    case Method::kMethod1:
+      return "m1";
+    case Method::kMethod2:
+      return "m2";
+    case Method::kProposed:
+      return "prop";
+    case Method::kOptimal:
+      return "opt";
   }
   return "?";
 }
@@ -50,8 +55,8 @@ void validate_task(const TaskData& t, std::size_t n_theta, const std::string& la
     throw LengthMismatchError(fmt::format("{}: signal lengths differ (r {}, y {}, e {})", label, n,
                                           t.y.size(), t.e.size()));
   if (static_cast<std::size_t>(t.theta.size()) != n_theta)
-    throw LengthMismatchError(fmt::format("{}: theta has {} entries, the basis {}", label,
-                                          t.theta.size(), n_theta));
+    throw LengthMismatchError(
+        fmt::format("{}: theta has {} entries, the basis {}", label, t.theta.size(), n_theta));
   for (Eigen::Index i = 0; i < t.theta.size(); ++i)
     if (!std::isfinite(t.theta[i]))
       throw NonFiniteDataError(label + " theta", static_cast<long>(i), t.theta[i]);
@@ -84,13 +89,13 @@ std::string column_name(const std::vector<std::string>& names, Eigen::Index i) {
 
 }  // namespace
 
-IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi,
-                    const Eigen::VectorXd& e, const Eigen::MatrixXd& weighting,
-                    double max_condition_number, const std::vector<std::string>& names) {
+IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi, const Eigen::VectorXd& e,
+                    const Eigen::MatrixXd& weighting, double max_condition_number,
+                    const std::vector<std::string>& names) {
   const Eigen::Index n = phi.rows();
   if (z.rows() != n || e.size() != n)
-    throw LengthMismatchError(fmt::format("solve_iv: z has {} rows, phi {}, e {}", z.rows(), n,
-                                          e.size()));
+    throw LengthMismatchError(
+        fmt::format("solve_iv: z has {} rows, phi {}, e {}", z.rows(), n, e.size()));
   if (z.cols() < phi.cols())
     throw ConfigError(fmt::format("n_z = {} must be >= n_theta = {}", z.cols(), phi.cols()));
   const double N = static_cast<double>(n);
@@ -100,16 +105,14 @@ IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi,
   const Eigen::VectorXd s_z = column_rms(z);
   for (Eigen::Index i = 0; i < s_phi.size(); ++i)
     if (!(s_phi[i] > 0.0) || !std::isfinite(s_phi[i]))
-      throw IllConditionedError(
-          fmt::format("regressor column phi_{} is {}", column_name(names, i),
-                      s_phi[i] > 0.0 ? "not finite" : "identically zero"),
-          INFINITY);
+      throw IllConditionedError(fmt::format("regressor column phi_{} is {}", column_name(names, i),
+                                            s_phi[i] > 0.0 ? "not finite" : "identically zero"),
+                                INFINITY);
   for (Eigen::Index i = 0; i < s_z.size(); ++i)
     if (!(s_z[i] > 0.0) || !std::isfinite(s_z[i]))
-      throw IllConditionedError(
-          fmt::format("instrument column z_{} is {}", column_name(names, i),
-                      s_z[i] > 0.0 ? "not finite" : "identically zero"),
-          INFINITY);
+      throw IllConditionedError(fmt::format("instrument column z_{} is {}", column_name(names, i),
+                                            s_z[i] > 0.0 ? "not finite" : "identically zero"),
+                                INFINITY);
   const Eigen::MatrixXd zs = z * s_z.cwiseInverse().asDiagonal();
   const Eigen::MatrixXd phis = phi * s_phi.cwiseInverse().asDiagonal();
   const Eigen::MatrixXd R = zs.transpose() * phis / N;
@@ -126,9 +129,9 @@ IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi,
   if (z.cols() == phi.cols()) {
     M = R.inverse();
   } else {
-    const Eigen::MatrixXd Ws = weighting.size() == 0
-                                   ? Eigen::MatrixXd::Identity(z.cols(), z.cols())
-                                   : Eigen::MatrixXd(s_z.asDiagonal() * weighting * s_z.asDiagonal());
+    const Eigen::MatrixXd Ws =
+        weighting.size() == 0 ? Eigen::MatrixXd::Identity(z.cols(), z.cols())
+                              : Eigen::MatrixXd(s_z.asDiagonal() * weighting * s_z.asDiagonal());
     const Eigen::MatrixXd RtW = R.transpose() * Ws;
     M = (RtW * R).ldlt().solve(RtW);
   }
@@ -153,15 +156,14 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config, co
     if (!second) throw ConfigError("m2 needs a second task run with the same theta");
     validate_task(*second, nt, fmt::format("task {}", second->task));
     if (second->samples() != task.samples())
-      throw LengthMismatchError(fmt::format("m2: task {} has {} samples, task {} has {}",
-                                            task.task, task.samples(), second->task,
-                                            second->samples()));
+      throw LengthMismatchError(fmt::format("m2: task {} has {} samples, task {} has {}", task.task,
+                                            task.samples(), second->task, second->samples()));
     if (second->theta != task.theta)
-      throw ConfigError(fmt::format("m2: tasks {} and {} ran with different theta", task.task,
-                                    second->task));
+      throw ConfigError(
+          fmt::format("m2: tasks {} and {} ran with different theta", task.task, second->task));
     if (second->r != task.r)
-      throw ConfigError(fmt::format("m2: tasks {} and {} ran with different references",
-                                    task.task, second->task));
+      throw ConfigError(fmt::format("m2: tasks {} and {} ran with different references", task.task,
+                                    second->task));
   }
   const std::vector<std::string> names = model.basis.names();
 
@@ -215,8 +217,8 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config, co
       double change = INFINITY;
       while (u.bootstrap_steps < config.bootstrap_max_steps) {
         const Eigen::VectorXd theta_b = task.theta + s.delta;
-        IvSolution next =
-            solve(instrument(basis_filtered(model.basis, inverse_loop_filter(model, theta_b), task.r)));
+        IvSolution next = solve(
+            instrument(basis_filtered(model.basis, inverse_loop_filter(model, theta_b), task.r)));
         ++u.bootstrap_steps;
         change = 0.0;
         for (std::size_t i = 0; i < nt; ++i) {

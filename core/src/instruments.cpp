@@ -10,7 +10,8 @@ namespace {
 
 std::string format_theta(const Eigen::VectorXd& theta) {
   std::string s = "[";
-  for (Eigen::Index i = 0; i < theta.size(); ++i) s += fmt::format("{}{:.9g}", i ? ", " : "", theta[i]);
+  for (Eigen::Index i = 0; i < theta.size(); ++i)
+    s += fmt::format("{}{:.9g}", i ? ", " : "", theta[i]);
   return s + "]";
 }
 

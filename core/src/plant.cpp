@@ -14,8 +14,7 @@ TransferFunction exact_plant(const Basis& basis, const Eigen::VectorXd& theta0) 
 }
 
 TransferFunction paper_rounded_plant() {
-  return TransferFunction(Polynomial({1.761e-9}),
-                          Polynomial({1.0, -3.69, 5.225, -3.38, 0.8451}));
+  return TransferFunction(Polynomial({1.761e-9}), Polynomial({1.0, -3.69, 5.225, -3.38, 0.8451}));
 }
 
 TransferFunction paper_feedback_controller() {

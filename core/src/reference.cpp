@@ -38,8 +38,9 @@ Durations plan_move(double d, double v, double a, double j) {
 
 ThirdOrderSetpoint::ThirdOrderSetpoint(const ReferenceConfig& config) : config_(config) {
   if (!(config.v_max > 0 && config.a_max > 0 && config.j_max > 0))
-    throw ConfigError(fmt::format("reference limits must be positive (v_max {}, a_max {}, j_max {})",
-                                  config.v_max, config.a_max, config.j_max));
+    throw ConfigError(
+        fmt::format("reference limits must be positive (v_max {}, a_max {}, j_max {})",
+                    config.v_max, config.a_max, config.j_max));
   if (!(config.start_time >= 0) || !(config.dwell >= 0))
     throw ConfigError("reference start_time and dwell must be >= 0");
   for (double d : config.moves)
@@ -98,9 +99,10 @@ ReferenceSignals sample_reference(const ThirdOrderSetpoint& setpoint, double Ts,
   if (N == 0) throw ConfigError("a task needs at least one sample");
   const double duration = static_cast<double>(N) * Ts;
   if (setpoint.end_time() > duration)
-    throw ConfigError(fmt::format("the reference ends at t = {:.6g} s but a task of {} samples of "
-                                  "Ts = {:.6g} s lasts only {:.6g} s",
-                                  setpoint.end_time(), N, Ts, duration));
+    throw ConfigError(
+        fmt::format("the reference ends at t = {:.6g} s but a task of {} samples of "
+                    "Ts = {:.6g} s lasts only {:.6g} s",
+                    setpoint.end_time(), N, Ts, duration));
   ReferenceSignals out;
   out.Ts = Ts;
   out.r.resize(N);

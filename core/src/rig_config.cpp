@@ -46,7 +46,8 @@ void validate(const RigConfig& c) {
   if (c.samples < 10) throw ConfigError("[rig] samples must be >= 10");
   if (c.tasks < 1) throw ConfigError("[rig] tasks must be >= 1");
   if (c.theta0.size() != n)
-    throw ConfigError(fmt::format("[plant] theta0 has {} entries, the basis {}", c.theta0.size(), n));
+    throw ConfigError(
+        fmt::format("[plant] theta0 has {} entries, the basis {}", c.theta0.size(), n));
   if (c.theta_init.size() != n)
     throw ConfigError(
         fmt::format("[tuning] theta_init has {} entries, the basis {}", c.theta_init.size(), n));
@@ -71,9 +72,10 @@ void validate(const RigConfig& c) {
   const TransferFunction p = true_plant(c);
   const TransferFunction closed = p.feedback(c.feedback);
   if (!closed.is_stable())
-    throw ConfigError(fmt::format("the closed loop P/(1+P Cfb) is unstable (largest pole "
-                                  "magnitude {:.6f})",
-                                  closed.max_pole_magnitude()));
+    throw ConfigError(
+        fmt::format("the closed loop P/(1+P Cfb) is unstable (largest pole "
+                    "magnitude {:.6f})",
+                    closed.max_pole_magnitude()));
   reference_signal(c);  // throws if the setpoint does not fit a task
 }
 

@@ -57,8 +57,9 @@ TransferFunction TransferFunction::inverse() const {
 double TransferFunction::dc_gain() const {
   const double n = num_.at_one();
   const double d = den_.at_one();
-  if (d == 0.0) return n >= 0.0 ? std::numeric_limits<double>::infinity()
-                                : -std::numeric_limits<double>::infinity();
+  if (d == 0.0)
+    return n >= 0.0 ? std::numeric_limits<double>::infinity()
+                    : -std::numeric_limits<double>::infinity();
   return n / d;
 }
 

@@ -10,11 +10,13 @@ UpdateDecision check_update(const UpdateLimits& limits, const Eigen::VectorXd& c
                             const Eigen::VectorXd& proposed,
                             const std::vector<std::string>& names) {
   auto name = [&](Eigen::Index i) {
-    return static_cast<std::size_t>(i) < names.size() ? "theta_" + names[static_cast<std::size_t>(i)]
-                                                      : fmt::format("theta[{}]", i);
+    return static_cast<std::size_t>(i) < names.size()
+               ? "theta_" + names[static_cast<std::size_t>(i)]
+               : fmt::format("theta[{}]", i);
   };
   if (proposed.size() != current.size())
-    return {false, fmt::format("theta has {} entries, expected {}", proposed.size(), current.size())};
+    return {false,
+            fmt::format("theta has {} entries, expected {}", proposed.size(), current.size())};
   for (Eigen::Index i = 0; i < proposed.size(); ++i) {
     const double v = proposed[i];
     if (!std::isfinite(v)) return {false, fmt::format("{} = {} is not finite", name(i), v)};

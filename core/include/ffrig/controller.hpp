@@ -15,8 +15,8 @@ namespace ffrig {
 
 /// Everything the controller produced and saw in one sample (one servo-sample message).
 struct ServoSample {
-  long k = 0;       ///< sample index within the task
-  double r = 0.0;   ///< [m] reference
+  long k = 0;         ///< sample index within the task
+  double r = 0.0;     ///< [m] reference
   double u_ff = 0.0;  ///< [N] feedforward Cff r
   double u_fb = 0.0;  ///< [N] feedback Cfb e
   double u = 0.0;     ///< [N] u_ff + u_fb

@@ -27,7 +27,8 @@ class Filter {
     const std::size_t n = state_.size();
     const Real x = input;
     const Real y = b_[0] * x + (n ? state_[0] : Real(0));
-    for (std::size_t i = 0; i + 1 < n; ++i) state_[i] = b_[i + 1] * x - a_[i + 1] * y + state_[i + 1];
+    for (std::size_t i = 0; i + 1 < n; ++i)
+      state_[i] = b_[i + 1] * x - a_[i + 1] * y + state_[i + 1];
     if (n) state_[n - 1] = b_[n] * x - a_[n] * y;
     return static_cast<double>(y);
   }

@@ -13,10 +13,10 @@ namespace ffrig {
 
 /// How the disturbance enters the output.
 enum class NoiseModel {
-  kNone,        ///< v = 0
+  kNone,                ///< v = 0
   kInverseSensitivity,  ///< v = H eps with H = 1 + P Cfb (S H = 1), realised in its stable form
-  kWhite,       ///< v = eps
-  kColoured,    ///< v = H eps with a given stable, monic H
+  kWhite,               ///< v = eps
+  kColoured,            ///< v = H eps with a given stable, monic H
 };
 
 struct NoiseConfig {

@@ -9,13 +9,13 @@
 namespace ffrig {
 
 struct ReferenceConfig {
-  double start_time = 0.1;            ///< [s] time at which the first move starts
-  double dwell = 0.3;                 ///< [s] rest between the end of a move and the next
+  double start_time = 0.1;                  ///< [s] time at which the first move starts
+  double dwell = 0.3;                       ///< [s] rest between the end of a move and the next
   std::vector<double> moves = {0.1, -0.1};  ///< [m] relative distance of each move, in order
-  double initial_position = 0.0;      ///< [m]
-  double v_max = 0.5;                 ///< [m/s]
-  double a_max = 10.0;                ///< [m/s^2]
-  double j_max = 1000.0;              ///< [m/s^3]
+  double initial_position = 0.0;            ///< [m]
+  double v_max = 0.5;                       ///< [m/s]
+  double a_max = 10.0;                      ///< [m/s^2]
+  double j_max = 1000.0;                    ///< [m/s^3]
 };
 
 /// One phase of constant jerk starting at t0 from the state (p0, v0, a0).

@@ -23,13 +23,13 @@ enum class PlantForm {
 };
 
 struct RigConfig {
-  double Ts = 5e-4;             ///< [s] sample time
-  std::size_t samples = 6000;   ///< N, samples per task
-  std::uint64_t seed = 1;       ///< fixes every noise sample of the session
-  std::int64_t tasks = 8;       ///< tasks in a session
-  Basis basis;                  ///< psi_a, psi_s by default
-  Eigen::VectorXd theta0;       ///< true parameters (define the exact plant)
-  Eigen::VectorXd theta_init;   ///< theta^0 of a session
+  double Ts = 5e-4;            ///< [s] sample time
+  std::size_t samples = 6000;  ///< N, samples per task
+  std::uint64_t seed = 1;      ///< fixes every noise sample of the session
+  std::int64_t tasks = 8;      ///< tasks in a session
+  Basis basis;                 ///< psi_a, psi_s by default
+  Eigen::VectorXd theta0;      ///< true parameters (define the exact plant)
+  Eigen::VectorXd theta_init;  ///< theta^0 of a session
   PlantForm plant_form = PlantForm::kExact;
   TransferFunction custom_plant;  ///< P for PlantForm::kCustom
   TransferFunction feedback;      ///< Cfb

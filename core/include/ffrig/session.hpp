@@ -44,9 +44,9 @@ ErrorStats error_stats(const std::vector<double>& e);
 
 struct TaskOutcome {
   std::int64_t task = 0;
-  Eigen::VectorXd theta;      ///< theta the task ran with
-  ErrorStats error;           ///< of e_m over the task [m]
-  bool update_due = false;    ///< an update was computed (or attempted) after this task
+  Eigen::VectorXd theta;    ///< theta the task ran with
+  ErrorStats error;         ///< of e_m over the task [m]
+  bool update_due = false;  ///< an update was computed (or attempted) after this task
   std::optional<Update> update;
   std::string estimator_error;  ///< why no update could be computed ("" if none)
   UpdateDecision decision;      ///< the controller's verdict on update->theta_next

@@ -22,7 +22,6 @@ struct UpdateDecision {
 
 /// Checks a proposed theta against the limits; `names` label the parameters in the reason.
 UpdateDecision check_update(const UpdateLimits& limits, const Eigen::VectorXd& current,
-                            const Eigen::VectorXd& proposed,
-                            const std::vector<std::string>& names);
+                            const Eigen::VectorXd& proposed, const std::vector<std::string>& names);
 
 }  // namespace ffrig

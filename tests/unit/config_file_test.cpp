@@ -1,0 +1,118 @@
+#include "ffrig/config_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "ffrig/csv.hpp"
+#include "ffrig/errors.hpp"
+
+namespace ffrig {
+namespace {
+
+std::string error_of(const std::string& toml) {
+  try {
+    parse_rig_config(toml, "test.toml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ConfigFile, ShippedFileIsThePapersSetup) {
+  const RigConfig f = load_rig_config(default_config_path());
+  const RigConfig p = paper_setup();
+  EXPECT_EQ(f.Ts, p.Ts);
+  EXPECT_EQ(f.samples, p.samples);
+  EXPECT_EQ(f.tasks, p.tasks);
+  EXPECT_EQ(f.seed, p.seed);
+  ASSERT_EQ(f.basis.size(), p.basis.size());
+  for (std::size_t i = 0; i < p.basis.size(); ++i) {
+    EXPECT_EQ(f.basis[i].name, p.basis[i].name);
+    EXPECT_EQ(f.basis[i].psi, p.basis[i].psi);
+  }
+  EXPECT_EQ(f.theta0, p.theta0);
+  EXPECT_EQ(f.theta_init, p.theta_init);
+  EXPECT_EQ(f.plant_form, PlantForm::kExact);
+  EXPECT_EQ(f.feedback.num(), p.feedback.num());
+  EXPECT_EQ(f.feedback.den(), p.feedback.den());
+  EXPECT_EQ(f.noise.model, p.noise.model);
+  EXPECT_EQ(f.noise.lambda, p.noise.lambda);
+  EXPECT_EQ(f.reference.moves, p.reference.moves);
+  EXPECT_EQ(f.reference.j_max, p.reference.j_max);
+  EXPECT_EQ(f.estimator.method, p.estimator.method);
+  EXPECT_EQ(f.estimator.bootstrap_max_steps, p.estimator.bootstrap_max_steps);
+  EXPECT_EQ(f.limits.lower, p.limits.lower);
+  EXPECT_EQ(f.limits.upper, p.limits.upper);
+}
+
+TEST(ConfigFile, EmptyFileIsThePapersSetup) {
+  const RigConfig c = parse_rig_config("", "empty.toml");
+  EXPECT_EQ(c.theta0, paper_setup().theta0);
+}
+
+TEST(ConfigFile, UnknownKeysAndSectionsAreErrorsWithTheirLine) {
+  EXPECT_NE(error_of("[rig]\nTss = 1e-3\n").find("test.toml:2:"), std::string::npos);
+  EXPECT_NE(error_of("[rig]\nTss = 1e-3\n").find("unknown key 'Tss'"), std::string::npos);
+  EXPECT_NE(error_of("[rigg]\n").find("unknown section [rigg]"), std::string::npos);
+  // Process sections belong to the processes.
+  EXPECT_EQ(error_of("[controller]\nclock = \"lockstep\"\n"), "");
+}
+
+TEST(ConfigFile, BadValuesAreNamed) {
+  const std::string m = error_of("[tuning]\nmethod = \"iv\"\n");
+  EXPECT_NE(m.find("[tuning] method"), std::string::npos) << m;
+  EXPECT_NE(m.find("valid: ls, m1, m2, prop, opt"), std::string::npos) << m;
+  EXPECT_NE(error_of("[rig]\nsamples = \"many\"\n").find("expected an integer"), std::string::npos);
+  EXPECT_NE(error_of("[tuning]\ntheta_init = [1.0]\n").find("theta_init"), std::string::npos);
+  EXPECT_NE(error_of("[noise]\nmodel = \"pink\"\n").find("unknown noise model"), std::string::npos);
+  EXPECT_NE(error_of("[noise]\nmodel = \"coloured\"\n").find("h_num"), std::string::npos);
+  EXPECT_NE(error_of("[feedback]\nnum = [1.0, 2.0]\n").find("strictly proper"), std::string::npos);
+  EXPECT_NE(error_of("[rig] = 3").find("test.toml:1:"), std::string::npos);  // TOML syntax
+}
+
+TEST(ConfigFile, MissingFileIsNamed) {
+  try {
+    load_rig_config("/nonexistent/rig.toml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/rig.toml"), std::string::npos);
+  }
+}
+
+TEST(ConfigFile, CustomPlantAndBasis) {
+  const RigConfig c = parse_rig_config(R"(
+[basis]
+functions = [ { name = "a", difference = 2 }, { name = "f", coefficients = [1.0] } ]
+[plant]
+form = "custom"
+theta0 = [22.0, 0.0]
+num = [1.7e-9]
+den = [1.0, -1.9, 0.9]
+[tuning]
+theta_init = [16.0, 0.0]
+)",
+                                       "custom.toml");
+  EXPECT_EQ(c.basis.names(), (std::vector<std::string>{"a", "f"}));
+  EXPECT_EQ(c.plant_form, PlantForm::kCustom);
+  EXPECT_EQ(true_plant(c).den().coefficients(), (std::vector<double>{1.0, -1.9, 0.9}));
+  EXPECT_EQ(c.limits.lower.size(), 0);  // the paper's bounds do not carry over
+}
+
+TEST(Csv, ReferenceExport) {
+  const RigConfig c = paper_setup();
+  const ReferenceSignals s = sample_reference(ThirdOrderSetpoint(c.reference), c.Ts, 2000);
+  const std::string path = testing::TempDir() + "/ffrig_reference.csv";
+  write_reference_csv(path, s);
+  std::ifstream in(path);
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t,r,v,a,j,s");
+  int rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, 2000);
+  EXPECT_THROW(write_reference_csv("/nonexistent/dir/r.csv", s), Error);
+}
+
+}  // namespace
+}  // namespace ffrig

@@ -1,0 +1,255 @@
+#include "ffrig/estimator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <Eigen/QR>
+#include <cmath>
+
+#include "ffrig/closed_loop.hpp"
+#include "ffrig/errors.hpp"
+#include "ffrig/rig_config.hpp"
+#include "test_helpers.hpp"
+
+namespace ffrig {
+namespace {
+
+const Method kAllMethods[] = {Method::kLeastSquares, Method::kMethod1, Method::kMethod2,
+                              Method::kProposed, Method::kOptimal};
+
+// Task data of the paper's loop: task `task` of `realization`, run with theta.
+TaskData paper_task(const RigConfig& c, const Eigen::VectorXd& theta, std::int64_t task,
+                    std::uint64_t realization = 0) {
+  FeedbackFeedforwardController ctrl(c.feedback, c.basis, reference_signal(c));
+  PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed);
+  TaskData d;
+  run_task(ctrl, plant, theta, task, realization, d);
+  return d;
+}
+
+Update update_from(const RigConfig& c, Method m, const Eigen::VectorXd& theta,
+                   std::uint64_t realization = 0) {
+  EstimatorConfig est = c.estimator;
+  est.method = m;
+  const TaskData first = paper_task(c, theta, 0, realization);
+  if (m != Method::kMethod2) return estimate_update(loop_model(c), est, first);
+  const TaskData second = paper_task(c, theta, 1, realization);
+  return estimate_update(loop_model(c), est, first, &second);
+}
+
+TEST(Estimator, MethodNames) {
+  for (Method m : kAllMethods) EXPECT_EQ(parse_method(method_name(m)), m);
+  EXPECT_THROW(parse_method("iv"), ConfigError);
+  EXPECT_EQ(tasks_per_update(Method::kMethod2), 2);
+  EXPECT_EQ(tasks_per_update(Method::kProposed), 1);
+}
+
+TEST(Estimator, NoiseFreeUpdateOfEveryMethodLandsOnTheta0) {
+  RigConfig c = paper_setup();
+  c.noise.model = NoiseModel::kNone;
+  for (Method m : kAllMethods) {
+    const Update u = update_from(c, m, c.theta_init);
+    EXPECT_LT(test::max_relative_error(u.theta_next, c.theta0), 5e-9) << method_name(m);
+    EXPECT_EQ(u.theta_prev, c.theta_init);
+    EXPECT_EQ(u.samples, static_cast<long>(c.samples));
+    EXPECT_LT(u.condition_number, 100.0);
+    EXPECT_TRUE(u.bootstrap_converged) << method_name(m);
+  }
+}
+
+TEST(Estimator, GeneralCriterionStillLandsOnTheta0WithoutNoise) {
+  // Prefilter L, extra lagged instruments (n_z = 3 n_theta) and a non-identity W do not move
+  // the noise-free solution: e_r = phi theta0^Delta holds sample by sample.
+  RigConfig c = paper_setup();
+  c.noise.model = NoiseModel::kNone;
+  c.estimator.prefilter = TransferFunction(Polynomial({0.5}), Polynomial({1.0, -0.5}));
+  c.estimator.instrument_lags = 2;
+  c.estimator.weighting = Eigen::MatrixXd::Identity(6, 6);
+  c.estimator.weighting(0, 0) = 3.0;
+  for (Method m : {Method::kMethod1, Method::kProposed}) {
+    const Update u = update_from(c, m, c.theta_init);
+    EXPECT_LT(test::max_relative_error(u.theta_next, c.theta0), 5e-8) << method_name(m);
+  }
+}
+
+TEST(Estimator, SolveIvWithZEqualPhiIsLeastSquares) {
+  // Independent check against Eigen's QR least squares on unscaled data, and the covariance
+  // identity sigma^2 (phi^T phi)^-1 of least squares.
+  const auto x1 = test::noise(400, 1), x2 = test::noise(400, 2), w = test::noise(400, 3);
+  Eigen::MatrixXd phi(400, 2);
+  Eigen::VectorXd e(400);
+  for (int k = 0; k < 400; ++k) {
+    phi(k, 0) = 1e6 * x1[k];
+    phi(k, 1) = 1e-6 * (x2[k] + 0.3 * x1[k]);
+    e(k) = phi(k, 0) * 2e-6 + phi(k, 1) * -5e5 + 0.1 * w[k];
+  }
+  const IvSolution s = solve_iv(phi, phi, e, Eigen::MatrixXd(), 1e10, {"p", "q"});
+  const Eigen::VectorXd ls = phi.householderQr().solve(e);
+  EXPECT_LT(test::max_relative_error(s.delta, ls), 1e-10);
+  const Eigen::VectorXd res = e - phi * ls;
+  const double sigma2 = res.squaredNorm() / 400.0;
+  const Eigen::MatrixXd cov = sigma2 * (phi.transpose() * phi).inverse();
+  EXPECT_LT(((s.covariance - cov).cwiseAbs().cwiseQuotient(cov.cwiseAbs())).maxCoeff(), 1e-8);
+  EXPECT_NEAR(s.residual_rms, std::sqrt(sigma2), 1e-12);
+}
+
+TEST(Estimator, ResultDoesNotDependOnUnits) {
+  // psi_s in other units (x 1e6) gives theta_s / 1e6 and the same condition number.
+  RigConfig c = paper_setup();
+  const Update base = update_from(c, Method::kProposed, c.theta_init);
+  RigConfig scaled = c;
+  scaled.basis = Basis({c.basis[0], {"s", c.basis[1].psi * 1e6}});
+  Eigen::VectorXd theta = c.theta_init;
+  theta[1] /= 1e6;
+  scaled.theta0[1] /= 1e6;
+  scaled.custom_plant = true_plant(c);
+  scaled.plant_form = PlantForm::kCustom;
+  const Update u = update_from(scaled, Method::kProposed, theta);
+  EXPECT_NEAR(u.theta_next[0], base.theta_next[0], 1e-9 * 22);
+  EXPECT_NEAR(u.theta_next[1] * 1e6, base.theta_next[1], 1e-8 * base.theta_next[1]);
+  EXPECT_NEAR(u.condition_number, base.condition_number, 1e-6 * base.condition_number);
+  EXPECT_NEAR(u.std[1] * 1e6, base.std[1], 1e-6 * base.std[1]);
+}
+
+TEST(Estimator, ProposedBootstrapReportsStepsAndItsCap) {
+  RigConfig c = paper_setup();
+  const Update u = update_from(c, Method::kProposed, c.theta_init);
+  EXPECT_TRUE(u.bootstrap_converged);
+  EXPECT_GE(u.bootstrap_steps, 2);
+  EXPECT_LT(u.bootstrap_steps, c.estimator.bootstrap_max_steps);
+  EXPECT_TRUE(u.warnings.empty());
+  c.estimator.bootstrap_max_steps = 2;
+  c.estimator.bootstrap_tolerance = 1e-300;
+  const Update capped = update_from(c, Method::kProposed, c.theta_init);
+  EXPECT_FALSE(capped.bootstrap_converged);
+  EXPECT_EQ(capped.bootstrap_steps, 2);
+  ASSERT_EQ(capped.warnings.size(), 1u);
+  EXPECT_NE(capped.warnings[0].find("did not settle"), std::string::npos);
+}
+
+// --- statistics over realizations (fixed seeds, tolerances from the sampling error) ---
+
+struct Spread {
+  Eigen::VectorXd mean, std, mean_data_std;
+  double coverage_min = 1.0;  // smallest per-parameter coverage of the 95% intervals
+};
+
+Spread spread_of(const RigConfig& c, Method m, const Eigen::VectorXd& theta, int realizations) {
+  const auto n = static_cast<Eigen::Index>(c.basis.size());
+  Eigen::MatrixXd est(realizations, n);
+  Eigen::VectorXd data_std = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd covered = Eigen::VectorXd::Zero(n);
+  for (int l = 0; l < realizations; ++l) {
+    const Update u = update_from(c, m, theta, static_cast<std::uint64_t>(l));
+    est.row(l) = u.theta_next.transpose();
+    data_std += u.std;
+    for (Eigen::Index i = 0; i < n; ++i)
+      covered[i] += (u.ci95_low[i] <= c.theta0[i] && c.theta0[i] <= u.ci95_high[i]);
+  }
+  Spread s;
+  s.mean = est.colwise().mean().transpose();
+  s.std = ((est.rowwise() - s.mean.transpose()).colwise().squaredNorm() / (realizations - 1))
+              .cwiseSqrt()
+              .transpose();
+  s.mean_data_std = data_std / realizations;
+  s.coverage_min = (covered / realizations).minCoeff();
+  return s;
+}
+
+TEST(EstimatorStatistics, InstrumentalVariablesAreUnbiasedUnderNoise) {
+  // m realizations of the first update from theta_init: the mean may differ from theta0 by
+  // sampling error only, |mean - theta0| < 4 std / sqrt(m) (a 4-sigma bound at a fixed seed).
+  const RigConfig c = paper_setup();
+  const int m = 60;
+  for (Method method : {Method::kMethod1, Method::kProposed, Method::kOptimal}) {
+    const Spread s = spread_of(c, method, c.theta_init, m);
+    for (Eigen::Index i = 0; i < 2; ++i)
+      EXPECT_LT(std::abs(s.mean[i] - c.theta0[i]), 4.0 * s.std[i] / std::sqrt(m))
+          << method_name(method) << " theta_" << c.basis[static_cast<std::size_t>(i)].name;
+  }
+}
+
+TEST(EstimatorStatistics, ConfidenceIntervalsCoverAtTheNominalRate) {
+  // At convergence (theta^j = theta0) the residual is the white eps: the data-based 95%
+  // interval covers theta0 in 95% of the realizations, give or take the binomial sampling
+  // error sqrt(0.95 * 0.05 / m); the data-based std matches the spread over realizations
+  // within the sampling error of a std, 1/sqrt(2 (m - 1)).
+  const RigConfig c = paper_setup();
+  const int m = 200;
+  const Spread s = spread_of(c, Method::kProposed, c.theta0, m);
+  EXPECT_GT(s.coverage_min, 0.95 - 4.0 * std::sqrt(0.95 * 0.05 / m));
+  const double tol = 4.0 / std::sqrt(2.0 * (m - 1));
+  for (Eigen::Index i = 0; i < 2; ++i) EXPECT_NEAR(s.mean_data_std[i] / s.std[i], 1.0, tol) << i;
+}
+
+// --- errors: each typed, each named, no estimate ---
+
+TEST(EstimatorErrors, ZeroReferenceIsIllConditioned) {
+  RigConfig c = paper_setup();
+  c.reference.moves = {};
+  for (Method m : {Method::kLeastSquares, Method::kMethod1, Method::kProposed}) {
+    try {
+      update_from(c, m, c.theta_init);
+      ADD_FAILURE() << method_name(m) << " returned an estimate for r = 0";
+    } catch (const IllConditionedError& e) {
+      EXPECT_NE(std::string(e.what()).find("does not excite"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(EstimatorErrors, NonFiniteDataNamesSignalAndSample) {
+  const RigConfig c = paper_setup();
+  TaskData d = paper_task(c, c.theta_init, 4);
+  d.y[17] = NAN;
+  try {
+    estimate_update(loop_model(c), c.estimator, d);
+    FAIL() << "no error for NaN";
+  } catch (const NonFiniteDataError& e) {
+    EXPECT_EQ(e.sample(), 17);
+    EXPECT_EQ(e.signal(), "task 4 y");
+    EXPECT_NE(std::string(e.what()).find("sample 17"), std::string::npos);
+  }
+  d = paper_task(c, c.theta_init, 4);
+  d.e[5] = INFINITY;
+  EXPECT_THROW(estimate_update(loop_model(c), c.estimator, d), NonFiniteDataError);
+}
+
+TEST(EstimatorErrors, MismatchedLengths) {
+  const RigConfig c = paper_setup();
+  TaskData d = paper_task(c, c.theta_init, 0);
+  d.y.pop_back();
+  EXPECT_THROW(estimate_update(loop_model(c), c.estimator, d), LengthMismatchError);
+  d = paper_task(c, c.theta_init, 0);
+  d.theta = Eigen::Vector3d(1, 2, 3);
+  EXPECT_THROW(estimate_update(loop_model(c), c.estimator, d), LengthMismatchError);
+}
+
+TEST(EstimatorErrors, UnstableInverseLoopFilter) {
+  // (Cfb + Cff(theta))^-1 has poles outside the unit circle for theta_s < 0.
+  const RigConfig c = paper_setup();
+  TaskData d = paper_task(c, c.theta_init, 0);
+  d.theta = Eigen::Vector2d(16.0, -1e-5);
+  try {
+    estimate_update(loop_model(c), c.estimator, d);
+    FAIL() << "no error for an unstable filter";
+  } catch (const UnstableFilterError& e) {
+    EXPECT_GT(e.max_pole_magnitude(), 1.0);
+    EXPECT_NE(std::string(e.what()).find("(Cfb + Cff(theta))^-1"), std::string::npos);
+  }
+}
+
+TEST(EstimatorErrors, MethodPrerequisites) {
+  const RigConfig c = paper_setup();
+  const TaskData d = paper_task(c, c.theta_init, 0);
+  EstimatorConfig est;
+  est.method = Method::kMethod2;
+  EXPECT_THROW(estimate_update(loop_model(c), est, d), ConfigError);  // no second task
+  const TaskData other = paper_task(c, c.theta0, 1);
+  EXPECT_THROW(estimate_update(loop_model(c), est, d, &other), ConfigError);  // other theta
+  est.method = Method::kOptimal;
+  LoopModel no_plant{c.feedback, c.basis, std::nullopt};
+  EXPECT_THROW(estimate_update(no_plant, est, d), ConfigError);
+}
+
+}  // namespace
+}  // namespace ffrig

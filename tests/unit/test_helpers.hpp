@@ -1,0 +1,42 @@
+// Shared helpers of the unit tests: reference signals and small comparisons.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "ffrig/random.hpp"
+
+namespace ffrig::test {
+
+/// Impulse response of length n from a filter function.
+inline std::vector<double> impulse(std::size_t n) {
+  std::vector<double> x(n, 0.0);
+  x[0] = 1.0;
+  return x;
+}
+
+/// Reproducible white noise for test inputs.
+inline std::vector<double> noise(std::size_t n, std::uint64_t seed) {
+  GaussianSource g(seed);
+  std::vector<double> x(n);
+  for (double& v : x) v = g.next();
+  return x;
+}
+
+/// Direct convolution (independent of the filter code).
+inline std::vector<double> convolve(const std::vector<double>& a, const std::vector<double>& b,
+                                    std::size_t n) {
+  std::vector<double> out(n, 0.0);
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t i = 0; i <= k && i < a.size(); ++i)
+      if (k - i < b.size()) out[k] += a[i] * b[k - i];
+  return out;
+}
+
+inline double max_relative_error(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return ((a - b).cwiseAbs().cwiseQuotient(b.cwiseAbs())).maxCoeff();
+}
+
+}  // namespace ffrig::test
