@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include "ffrig/config_file.hpp"
+#include "ffrig/csv.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/session.hpp"
 
@@ -31,6 +32,9 @@ int run(int argc, char** argv) {
   app.add_option_function<std::uint64_t>(
       "--seed", [&](std::uint64_t s) { seed = s, seed_given = true; },
       "noise seed (default: from config)");
+  std::string reference_csv;
+  app.add_option("--export-reference", reference_csv,
+                 "write the reference r and its derivatives (t,r,v,a,j,s) to this CSV file");
   CLI11_PARSE(app, argc, argv);
 
   ffrig::RigConfig config = ffrig::load_rig_config(config_path);
@@ -39,6 +43,12 @@ int run(int argc, char** argv) {
   if (seed_given) config.seed = seed;
 
   ffrig::InProcessSession session(config);
+  if (!reference_csv.empty()) {
+    ffrig::write_reference_csv(reference_csv,
+                               ffrig::sample_reference(ffrig::ThirdOrderSetpoint(config.reference),
+                                                       config.Ts, config.samples));
+    fmt::print("reference written to {}\n", reference_csv);
+  }
   const auto names = config.basis.names();
   fmt::print("ffrig session: method {}, {} tasks of {} samples, seed {}, config {}\n",
              ffrig::method_name(config.estimator.method), config.tasks, config.samples, config.seed,
