@@ -11,8 +11,9 @@ PACKAGES=(
   libeigen3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
+  libjchart2d-java libcommons-io-java
   python3 python3-matplotlib python3-numpy
-  iproute2 xvfb
+  iproute2 xvfb x11-apps imagemagick
 )
 
 install_packages() {
