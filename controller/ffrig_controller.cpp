@@ -1,0 +1,58 @@
+// ffrig-controller: runs a tuning session over the bus. Thin program over ControllerNode.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include "controller_node.hpp"
+#include "ffrig/config_file.hpp"
+#include "ffrig/rig/bus.hpp"
+
+namespace ffrig::rig {
+namespace {
+
+int run(int argc, char** argv) {
+  CLI::App app{
+      "ffrig-controller: runs task after task on the bus: reference r, feedback Cfb and "
+      "feedforward Cff(theta); publishes u(k) on FFRIG_PLANT_U, closes each sample with y(k) "
+      "from FFRIG_PLANT_Y, and applies a new theta from FFRIG_THETA only between tasks and only "
+      "if it passes the checks ([limits] of the config)."};
+  std::string config_path = default_config_path();
+  std::string url, clock, method, summary;
+  std::int64_t tasks = 0;
+  app.add_option("--config", config_path, "rig configuration (TOML)");
+  app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
+  app.add_option("--clock", clock, "lockstep or realtime (default: [controller] clock)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--method", method, "instrument the session tunes with (default: [tuning] method)");
+  app.add_option("--tasks", tasks, "tasks in the session (default: [rig] tasks)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--summary", summary, "write a JSON summary of the session to this file");
+  CLI11_PARSE(app, argc, argv);
+
+  LoadedConfig config = load_config(config_path);
+  if (!clock.empty())
+    config.process.controller.clock = clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
+  if (!method.empty()) config.rig.estimator.method = parse_method(method);
+  if (tasks > 0) config.rig.tasks = tasks;
+  if (!summary.empty()) config.process.controller.summary = summary;
+  config.process.lcm.url = provider_url(url.empty() ? config.process.lcm.url : url,
+                                        config.process.lcm.recv_buf_size);
+  install_shutdown_handlers();
+  auto lcm = open_bus(config.process.lcm.url);
+  Heartbeat heartbeat(config.process.lcm.url, "controller", config.process.lcm.heartbeat_period);
+  ControllerNode node(config, *lcm, heartbeat);
+  heartbeat.start();
+  return node.run();
+}
+
+}  // namespace
+}  // namespace ffrig::rig
+
+int main(int argc, char** argv) {
+  try {
+    return ffrig::rig::run(argc, argv);
+  } catch (const ffrig::Error& e) {
+    fmt::print(stderr, "ffrig-controller: {}\n", e.what());
+    return 2;
+  }
+}

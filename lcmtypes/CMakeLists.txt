@@ -1,0 +1,54 @@
+# ffrig_lcmtypes: the rig's LCM message types, generated from *.lcm at build time by lcm-gen
+# (Debian's LCM 1.3.1 ships no CMake package, so the rules are here). C++ headers for the rig;
+# a Java jar (compiled against Debian's lcm.jar) so that lcm-spy decodes every channel:
+#   CLASSPATH=build/lcmtypes/ffrig_lcmtypes.jar lcm-spy
+find_program(LCM_GEN lcm-gen REQUIRED)
+find_path(LCM_INCLUDE_DIR lcm/lcm-cpp.hpp REQUIRED)
+find_library(LCM_LIBRARY lcm REQUIRED)
+
+file(GLOB FFRIG_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
+set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/include)
+set(headers "")
+set(java_sources "")
+foreach(f ${FFRIG_LCM_FILES})
+  get_filename_component(name ${f} NAME_WE)
+  list(APPEND headers ${gen_dir}/ffrig_lcm/${name}.hpp)
+  list(APPEND java_sources ${CMAKE_CURRENT_BINARY_DIR}/java/ffrig_lcm/${name}.java)
+endforeach()
+
+add_custom_command(
+  OUTPUT ${headers}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
+  COMMAND ${LCM_GEN} --cpp --cpp-std c++11 --cpp-hpath ${gen_dir} ${FFRIG_LCM_FILES}
+  DEPENDS ${FFRIG_LCM_FILES}
+  COMMENT "lcm-gen: C++ headers of ffrig_lcm"
+  VERBATIM)
+add_custom_target(ffrig_lcmtypes_cpp DEPENDS ${headers})
+
+# Header-only: the generated types plus liblcm.
+add_library(ffrig_lcmtypes INTERFACE)
+add_dependencies(ffrig_lcmtypes ffrig_lcmtypes_cpp)
+target_include_directories(ffrig_lcmtypes SYSTEM INTERFACE ${gen_dir} ${LCM_INCLUDE_DIR})
+target_link_libraries(ffrig_lcmtypes INTERFACE ${LCM_LIBRARY})
+
+find_program(JAVAC javac)
+find_program(JAR jar)
+find_file(LCM_JAR lcm.jar PATHS /usr/share/java NO_DEFAULT_PATH)
+if(JAVAC AND JAR AND LCM_JAR)
+  set(jar_file ${CMAKE_CURRENT_BINARY_DIR}/ffrig_lcmtypes.jar)
+  add_custom_command(
+    OUTPUT ${jar_file}
+    COMMAND ${CMAKE_COMMAND} -E remove_directory ${CMAKE_CURRENT_BINARY_DIR}/java
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/java
+    COMMAND ${LCM_GEN} --java --jpath ${CMAKE_CURRENT_BINARY_DIR}/java ${FFRIG_LCM_FILES}
+    COMMAND ${JAVAC} -nowarn -source 8 -target 8 -cp ${LCM_JAR} -d ${CMAKE_CURRENT_BINARY_DIR}/java/classes ${java_sources}
+    COMMAND ${JAR} cf ${jar_file} -C ${CMAKE_CURRENT_BINARY_DIR}/java/classes .
+    DEPENDS ${FFRIG_LCM_FILES}
+    COMMENT "lcm-gen + javac: ffrig_lcmtypes.jar for lcm-spy"
+    VERBATIM)
+  add_custom_target(ffrig_lcmtypes_jar ALL DEPENDS ${jar_file})
+else()
+  message(WARNING "javac, jar or /usr/share/java/lcm.jar not found: no ffrig_lcmtypes.jar, "
+                  "lcm-spy will not decode the rig's channels (install default-jdk-headless "
+                  "and liblcm-java)")
+endif()

@@ -1,0 +1,15 @@
+# ffrig_rig: what the four processes share: the process sections of the config file, the LCM
+# glue (channels, URL, waiting, heartbeat, shutdown), message <-> core conversions and the
+# strict task log reader. The processes themselves are thin programs over it.
+add_library(ffrig_rig
+  src/bus.cpp
+  src/heartbeat.cpp
+  src/messages.cpp
+  src/settings.cpp
+  src/task_log.cpp
+)
+target_include_directories(ffrig_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+find_package(Threads REQUIRED)
+target_link_libraries(ffrig_rig
+  PUBLIC ffrig_core ffrig_config ffrig_lcmtypes nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE tomlplusplus::tomlplusplus ffrig_warnings)

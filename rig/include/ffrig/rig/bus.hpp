@@ -1,0 +1,85 @@
+// LCM glue shared by the rig's processes: channel names, the provider URL, waiting on the bus
+// with a sub-millisecond timeout, clocks and shutdown on SIGINT/SIGTERM.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "ffrig/errors.hpp"
+#include "ffrig/rig/settings.hpp"
+
+namespace ffrig::rig {
+
+/// Channels of the rig (README.md, "Channels"). The per-sample ones are at most 15 characters
+/// so that LCM's std::string of the channel name stays in the small-string buffer (no
+/// allocation per message in the loop).
+namespace channel {
+inline constexpr const char* kPlantInput = "FFRIG_PLANT_U";   // plant_input_t
+inline constexpr const char* kPlantOutput = "FFRIG_PLANT_Y";  // plant_output_t
+inline constexpr const char* kServo = "FFRIG_SERVO";          // servo_sample_t
+inline constexpr const char* kTaskStart = "FFRIG_TASK_START";  // task_start_t
+inline constexpr const char* kTaskEnd = "FFRIG_TASK_END";      // task_end_t
+inline constexpr const char* kTheta = "FFRIG_THETA";           // theta_update_t
+inline constexpr const char* kThetaDecision = "FFRIG_THETA_DECISION";  // theta_decision_t
+inline constexpr const char* kTunerRefusal = "FFRIG_TUNER_REFUSAL";    // tuner_refusal_t
+inline constexpr const char* kTaskFile = "FFRIG_TASK_FILE";            // task_file_t
+inline constexpr const char* kHeartbeatPrefix = "FFRIG_HEARTBEAT_";    // heartbeat_t + PROCESS
+}  // namespace channel
+
+/// "FFRIG_HEARTBEAT_PLANT" for "plant" etc.
+std::string heartbeat_channel(const std::string& process);
+
+/// The bus cannot be opened (bad URL, no multicast route, ...).
+class BusError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// `url` with recv_buf_size=<bytes> added if it is a udpm URL without one.
+std::string provider_url(const std::string& url, std::int64_t recv_buf_size);
+
+/// An open LCM instance. @throws BusError naming the URL if LCM cannot open it.
+std::unique_ptr<lcm::LCM> open_bus(const std::string& url);
+
+/// Subscribes owner->*Method to `channel` (a regex) through LCM's C API, with a queue of
+/// `capacity` messages. Unlike lcm::LCM::subscribe, whose wrapper builds a std::string of the
+/// channel name for every message (an allocation for names over 15 characters), this passes
+/// the name as it is: fit for the control loop.
+template <class Owner, void (Owner::*Method)(const lcm_recv_buf_t*, const char*) noexcept>
+lcm_subscription_t* subscribe_c(lcm::LCM& lcm, const std::string& channel, Owner* owner,
+                                int capacity) {
+  auto trampoline = [](const lcm_recv_buf_t* rb, const char* ch, void* user) {
+    (static_cast<Owner*>(user)->*Method)(rb, ch);
+  };
+  lcm_subscription_t* s = lcm_subscribe(lcm.getUnderlyingLCM(), channel.c_str(), trampoline, owner);
+  if (!s) throw BusError("cannot subscribe to " + channel);
+  lcm_subscription_set_queue_capacity(s, capacity);
+  return s;
+}
+
+/// Waits until a message is ready or `timeout_ns` passed, then dispatches at most one message.
+/// Returns 1 if one was handled, 0 on timeout, -1 on error. Allocates nothing.
+int handle_within(lcm::LCM& lcm, std::int64_t timeout_ns);
+/// Dispatches every message that is ready now (without waiting); returns how many.
+int handle_ready(lcm::LCM& lcm);
+
+/// [us] CLOCK_REALTIME (LCM's utime convention).
+std::int64_t utime_now();
+/// [ns] CLOCK_MONOTONIC.
+std::int64_t monotonic_ns();
+
+/// Installs SIGINT/SIGTERM handlers that only set a flag.
+void install_shutdown_handlers();
+bool shutdown_requested();
+/// Sets the flag as if a signal had come (e.g. on a fatal error in a handler).
+void request_shutdown();
+
+/// FNV-1a 64 of a byte range (the logger's file checksum and the reference fingerprint).
+std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t h = 14695981039346656037ull);
+std::string hex64(std::uint64_t v);
+
+}  // namespace ffrig::rig

@@ -1,0 +1,84 @@
+// The process sections of the rig's one TOML file ([lcm], [controller], [logger], [tuner],
+// [plant_sim]); the core loader (ffrig_config) reads the rest and leaves these to the processes.
+// Plain values with the defaults documented in config/paper.toml.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "ffrig/rig_config.hpp"
+
+namespace ffrig::rig {
+
+enum class ClockMode {
+  kLockstep,  ///< publish u(k), wait for y(k): as fast as the bus allows
+  kRealtime,  ///< a tick every Ts on CLOCK_MONOTONIC (absolute sleeps); late y(k) = overrun
+};
+enum class NoThetaPolicy {
+  kWait,    ///< keep waiting for a theta (saying so every theta_timeout)
+  kRepeat,  ///< run the next task with the same theta
+  kStop,    ///< end the session
+};
+const char* clock_mode_name(ClockMode mode);
+const char* no_theta_policy_name(NoThetaPolicy policy);
+
+struct LcmSettings {
+  /// Provider URL; the default is host-only (ttl=0). ttl=1 reaches other hosts.
+  std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  /// [bytes] SO_RCVBUF asked for on udpm URLs that do not set recv_buf_size themselves
+  /// (the kernel caps it at net.core.rmem_max).
+  std::int64_t recv_buf_size = 4 << 20;
+  /// [messages] queue of each subscription between two handle() calls (LCM's default: 30).
+  std::int64_t queue_capacity = 100000;
+  double heartbeat_period = 0.5;  ///< [s]
+};
+
+struct ControllerSettings {
+  ClockMode clock = ClockMode::kLockstep;
+  NoThetaPolicy no_theta = NoThetaPolicy::kRepeat;
+  double theta_timeout = 10.0;  ///< [s] wait for theta after a task before the policy applies
+  double plant_timeout = 0.5;   ///< [s] no y(k) this long: the task is stopped
+  double resend_after = 0.02;   ///< [s] lockstep: re-send u(k) if y(k) is this late
+  std::int64_t max_overruns = 0;  ///< realtime: a task with more is unusable for tuning
+  /// Processes whose heartbeat must be seen before the first task (plant, logger, tuner).
+  std::vector<std::string> wait_for = {"plant", "logger", "tuner"};
+  double startup_timeout = 10.0;  ///< [s] for wait_for
+  int realtime_priority = 0;      ///< SCHED_FIFO priority of the loop (0: leave as is)
+  bool lock_memory = false;       ///< mlockall before the first task
+  std::string summary;            ///< write a JSON summary of the session here ("" none)
+};
+
+struct LoggerSettings {
+  /// Session folder; strftime patterns are expanded at start-up.
+  std::string dir = "sessions/%Y%m%d-%H%M%S";
+};
+
+struct TunerSettings {
+  bool verify_checksum = true;  ///< --watch: check the announced checksum of each task file
+  double live_idle_timeout = 2.0;  ///< [s] --live: a started task silent this long is refused
+};
+
+struct PlantSimSettings {
+  std::int64_t realization = 0;  ///< noise realization (with seed and task id)
+};
+
+struct ProcessSettings {
+  LcmSettings lcm;
+  ControllerSettings controller;
+  LoggerSettings logger;
+  TunerSettings tuner;
+  PlantSimSettings plant_sim;
+};
+
+/// The whole file: the rig (core loader) and the process sections (strict: unknown keys are
+/// errors). @throws ConfigError "FILE:LINE:COL: [section] key: ...".
+struct LoadedConfig {
+  std::string path;
+  RigConfig rig;
+  ProcessSettings process;
+};
+LoadedConfig load_config(const std::string& path);
+ProcessSettings parse_process_settings(const std::string& text, const std::string& source);
+
+}  // namespace ffrig::rig

@@ -1,0 +1,103 @@
+// A task's data from the rig's messages: a strict reader of LCM log files and the assembly of
+// servo samples into TaskData, refusing anything incomplete. Used by ffrig-tuner (--log, --watch,
+// --live) and ffrig-logger (the index's sample counts and gaps).
+#pragma once
+
+#include <ffrig_lcm/servo_sample_t.hpp>
+#include <ffrig_lcm/task_end_t.hpp>
+#include <ffrig_lcm/task_start_t.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ffrig/errors.hpp"
+#include "ffrig/rig_config.hpp"
+#include "ffrig/task_data.hpp"
+
+namespace ffrig::rig {
+
+/// A log file cannot be read (missing, not an LCM log, truncated); the message names the file
+/// and the byte offset.
+class LogFileError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// A task's data cannot be used for an update; the message names the source, the task and what
+/// is wrong (e.g. the missing sample ranges).
+class TaskRefused : public Error {
+ public:
+  TaskRefused(std::int64_t task, const std::string& what) : Error(what), task_(task) {}
+  std::int64_t task() const { return task_; }
+
+ private:
+  std::int64_t task_;
+};
+
+struct LogEvent {
+  std::int64_t eventnum = 0;
+  std::int64_t timestamp = 0;  ///< [us]
+  std::string channel;
+  std::vector<std::uint8_t> data;
+  std::int64_t offset = 0;  ///< [bytes] where the event starts in the file
+};
+
+/// Every event of an LCM log file, strictly: the file must start with an event and end after
+/// one. (lcm_eventlog skips garbage looking for the next sync word and reports a truncated last
+/// event as the end of the file; a tuner must not estimate from such a file.)
+/// @throws LogFileError
+std::vector<LogEvent> read_log_file(const std::string& path);
+
+/// Index ranges [first, last] of the zero entries of `seen`.
+std::vector<std::pair<long, long>> missing_ranges(const std::vector<std::uint8_t>& seen);
+/// "k = 10..19, 30" (at most `limit` ranges, then "and N more").
+std::string describe_ranges(const std::vector<std::pair<long, long>>& ranges, std::size_t limit = 20);
+
+/// Collects one task: its start, servo samples (any order) and end.
+class TaskAssembler {
+ public:
+  explicit TaskAssembler(std::string source) : source_(std::move(source)) {}
+
+  void start(const ffrig_lcm::task_start_t& m);
+  /// A servo sample; samples of other tasks and indices out of range are counted, not used.
+  void sample(const ffrig_lcm::servo_sample_t& s);
+  void end(const ffrig_lcm::task_end_t& m);
+  /// Something that makes the task unusable on its own (e.g. an event that does not decode).
+  void problem(const std::string& what) { problems_.push_back(what); }
+
+  bool started() const { return start_.has_value(); }
+  bool ended() const { return end_.has_value(); }
+  std::int64_t task() const { return start_ ? start_->task : task_hint_; }
+  long samples_seen() const { return seen_count_; }
+  long duplicates() const { return static_cast<long>(duplicates_.size()); }
+  std::vector<std::pair<long, long>> missing() const { return missing_ranges(seen_); }
+  long expected_samples() const { return start_ ? static_cast<long>(start_->samples) : 0; }
+  const std::optional<ffrig_lcm::task_start_t>& start_message() const { return start_; }
+  const std::optional<ffrig_lcm::task_end_t>& end_message() const { return end_; }
+
+  /// The task's data. @throws TaskRefused "SOURCE: task J: ..." if the start or end is missing,
+  /// samples are missing or duplicated, the controller marked it unusable, or it ran with
+  /// another basis than `config`'s.
+  TaskData take(const RigConfig& config) const;
+
+ private:
+  std::string source_;
+  std::optional<ffrig_lcm::task_start_t> start_;
+  std::optional<ffrig_lcm::task_end_t> end_;
+  std::int64_t task_hint_ = -1;
+  TaskData data_;
+  std::vector<std::uint8_t> seen_;
+  long seen_count_ = 0;
+  std::vector<long> duplicates_;
+  long out_of_range_ = 0;
+  long foreign_ = 0;
+  std::vector<std::string> problems_;
+};
+
+/// One task from its log file (as the logger writes it). @throws LogFileError, TaskRefused.
+TaskData read_task_file(const std::string& path, const RigConfig& config);
+
+}  // namespace ffrig::rig

@@ -1,0 +1,90 @@
+#include "ffrig/rig/bus.hpp"
+
+#include <fmt/format.h>
+#include <poll.h>
+
+#include <csignal>
+#include <ctime>
+
+namespace ffrig::rig {
+
+std::string heartbeat_channel(const std::string& process) {
+  std::string up;
+  for (char c : process) up += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return channel::kHeartbeatPrefix + up;
+}
+
+std::string provider_url(const std::string& url, std::int64_t recv_buf_size) {
+  if (url.rfind("udpm://", 0) != 0 || recv_buf_size <= 0) return url;
+  if (url.find("recv_buf_size=") != std::string::npos) return url;
+  const char sep = url.find('?') == std::string::npos ? '?' : '&';
+  return fmt::format("{}{}recv_buf_size={}", url, sep, recv_buf_size);
+}
+
+std::unique_ptr<lcm::LCM> open_bus(const std::string& url) {
+  auto lcm = std::make_unique<lcm::LCM>(url);
+  if (!lcm->good())
+    throw BusError(fmt::format(
+        "cannot open the LCM bus '{}' (is the URL right, is there a multicast route, e.g. "
+        "`ip route add 224.0.0.0/4 dev lo` for a host-only bus?)",
+        url));
+  return lcm;
+}
+
+int handle_within(lcm::LCM& lcm, std::int64_t timeout_ns) {
+  pollfd pfd{lcm.getFileno(), POLLIN, 0};
+  if (timeout_ns < 0) timeout_ns = 0;
+  timespec ts{static_cast<time_t>(timeout_ns / 1000000000), static_cast<long>(timeout_ns % 1000000000)};
+  const int rc = ppoll(&pfd, 1, &ts, nullptr);
+  if (rc < 0) return errno == EINTR ? 0 : -1;
+  if (rc == 0) return 0;
+  return lcm.handle() == 0 ? 1 : -1;
+}
+
+int handle_ready(lcm::LCM& lcm) {
+  int n = 0;
+  while (handle_within(lcm, 0) == 1) ++n;
+  return n;
+}
+
+std::int64_t utime_now() {
+  timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+std::int64_t monotonic_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+namespace {
+volatile std::sig_atomic_t g_shutdown = 0;
+extern "C" void on_signal(int) { g_shutdown = 1; }
+}  // namespace
+
+void install_shutdown_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: blocking calls return EINTR and the loop sees the flag
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool shutdown_requested() { return g_shutdown != 0; }
+void request_shutdown() { g_shutdown = 1; }
+
+std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string hex64(std::uint64_t v) { return fmt::format("{:016x}", v); }
+
+}  // namespace ffrig::rig

@@ -1,0 +1,79 @@
+#include "ffrig/rig/heartbeat.hpp"
+
+#include <ffrig_lcm/heartbeat_t.hpp>
+#include <unistd.h>
+
+#include <chrono>
+
+#include "ffrig/rig/bus.hpp"
+
+namespace ffrig::rig {
+
+Heartbeat::Heartbeat(const std::string& url, const std::string& process, double period_s)
+    : process_("ffrig-" + process),
+      channel_(heartbeat_channel(process)),
+      url_(url),
+      period_s_(period_s) {
+  lcm_ = open_bus(url).release();
+}
+
+Heartbeat::~Heartbeat() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  delete static_cast<lcm::LCM*>(lcm_);
+}
+
+void Heartbeat::start() {
+  publish();
+  thread_ = std::thread([this] { run(); });
+}
+
+void Heartbeat::beat_now() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    beat_requested_ = true;
+  }
+  wake_.notify_all();
+}
+
+void Heartbeat::set_last_error(const std::string& error) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  last_error_ = error;
+}
+
+void Heartbeat::run() {
+  const auto period = std::chrono::duration<double>(period_s_);
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stop_) {
+    wake_.wait_for(lock, period, [this] { return stop_ || beat_requested_; });
+    if (stop_) break;
+    beat_requested_ = false;
+    lock.unlock();
+    publish();
+    lock.lock();
+  }
+}
+
+void Heartbeat::publish() {
+  ffrig_lcm::heartbeat_t m;
+  m.utime = utime_now();
+  m.process = process_;
+  m.pid = static_cast<int32_t>(getpid());
+  m.seq = seq_.fetch_add(1);
+  m.state = state_.load(std::memory_order_relaxed);
+  m.task = task_.load(std::memory_order_relaxed);
+  m.received = received_.load(std::memory_order_relaxed);
+  m.decode_errors = decode_errors_.load(std::memory_order_relaxed);
+  m.lost = lost_.load(std::memory_order_relaxed);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    m.last_error = last_error_;
+  }
+  static_cast<lcm::LCM*>(lcm_)->publish(channel_, &m);
+}
+
+}  // namespace ffrig::rig

@@ -1,0 +1,199 @@
+#include "ffrig/rig/settings.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <limits>
+#include <set>
+#include <toml++/toml.h>
+
+#include "ffrig/config_file.hpp"
+#include "ffrig/errors.hpp"
+
+namespace ffrig::rig {
+namespace {
+
+std::string where(const std::string& source, const toml::source_region& region) {
+  if (region.begin.line == 0) return source;
+  return fmt::format("{}:{}:{}", source, region.begin.line, region.begin.column);
+}
+
+// One process [section]: typed getters that keep defaults for absent keys and report keys
+// nobody read.
+class Section {
+ public:
+  Section(const toml::table& root, std::string name, std::string source)
+      : name_(std::move(name)), source_(std::move(source)) {
+    if (const toml::node* n = root.get(name_)) {
+      table_ = n->as_table();
+      if (!table_) fail(*n, "must be a table");
+    }
+  }
+  [[noreturn]] void fail(const toml::node& node, const std::string& message) const {
+    throw ConfigError(fmt::format("{}: [{}] {}", where(source_, node.source()), name_, message));
+  }
+  const toml::node* get(const std::string& key) {
+    used_.insert(key);
+    return table_ ? table_->get(key) : nullptr;
+  }
+  void number(const std::string& key, double& out, double min, double max) {
+    if (const toml::node* n = get(key)) {
+      auto v = n->value<double>();
+      if (!v) fail(*n, key + ": expected a number");
+      if (!(*v >= min && *v <= max)) fail(*n, fmt::format("{}: must be in [{}, {}]", key, min, max));
+      out = *v;
+    }
+  }
+  template <typename Int>
+  void integer(const std::string& key, Int& out, std::int64_t min, std::int64_t max) {
+    if (const toml::node* n = get(key)) {
+      auto v = n->value<std::int64_t>();
+      if (!v || !n->is_integer()) fail(*n, key + ": expected an integer");
+      if (*v < min || *v > max) fail(*n, fmt::format("{}: must be in [{}, {}]", key, min, max));
+      out = static_cast<Int>(*v);
+    }
+  }
+  void boolean(const std::string& key, bool& out) {
+    if (const toml::node* n = get(key)) {
+      auto v = n->value<bool>();
+      if (!v || !n->is_boolean()) fail(*n, key + ": expected true or false");
+      out = *v;
+    }
+  }
+  /// A string, optionally one of `choices`; returns the node (for errors) or nullptr.
+  const toml::node* string(const std::string& key, std::string& out,
+                           const std::vector<std::string>& choices = {}) {
+    const toml::node* n = get(key);
+    if (!n) return nullptr;
+    auto v = n->value<std::string>();
+    if (!v || !n->is_string()) fail(*n, key + ": expected a string");
+    if (!choices.empty() && std::find(choices.begin(), choices.end(), *v) == choices.end())
+      fail(*n, fmt::format("{}: '{}' is not one of {}", key, *v, fmt::join(choices, ", ")));
+    out = *v;
+    return n;
+  }
+  void strings(const std::string& key, std::vector<std::string>& out,
+               const std::vector<std::string>& choices) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (!a) fail(*n, key + ": expected an array of strings");
+    out.clear();
+    for (const toml::node& item : *a) {
+      auto v = item.value<std::string>();
+      if (!v) fail(item, key + ": expected an array of strings");
+      if (std::find(choices.begin(), choices.end(), *v) == choices.end())
+        fail(item, fmt::format("{}: '{}' is not one of {}", key, *v, fmt::join(choices, ", ")));
+      out.push_back(*v);
+    }
+  }
+  void check_no_unknown_keys() const {
+    if (!table_) return;
+    for (const auto& [k, v] : *table_) {
+      const std::string key(k.str());
+      if (!used_.count(key)) fail(v, "unknown key '" + key + "'");
+    }
+  }
+
+ private:
+  std::string name_;
+  std::string source_;
+  const toml::table* table_ = nullptr;
+  std::set<std::string> used_;
+};
+
+ProcessSettings from_table(const toml::table& root, const std::string& source) {
+  ProcessSettings p;
+  constexpr double kLong = 86400.0;
+
+  Section lcm(root, "lcm", source);
+  if (const toml::node* n = lcm.string("url", p.lcm.url)) {
+    if (p.lcm.url.find("://") == std::string::npos)
+      lcm.fail(*n, "url: expected a provider URL such as udpm://239.255.76.67:7667?ttl=0");
+  }
+  lcm.integer("recv_buf_size", p.lcm.recv_buf_size, 0, std::int64_t{1} << 30);
+  lcm.integer("queue_capacity", p.lcm.queue_capacity, 1, 100000000);
+  lcm.number("heartbeat_period", p.lcm.heartbeat_period, 0.01, 60.0);
+  lcm.check_no_unknown_keys();
+
+  Section ctl(root, "controller", source);
+  std::string clock = clock_mode_name(p.controller.clock);
+  ctl.string("clock", clock, {"lockstep", "realtime"});
+  p.controller.clock = clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
+  std::string policy = no_theta_policy_name(p.controller.no_theta);
+  ctl.string("no_theta", policy, {"wait", "repeat", "stop"});
+  p.controller.no_theta = policy == "wait"     ? NoThetaPolicy::kWait
+                          : policy == "stop" ? NoThetaPolicy::kStop
+                                             : NoThetaPolicy::kRepeat;
+  ctl.number("theta_timeout", p.controller.theta_timeout, 0.001, kLong);
+  ctl.number("plant_timeout", p.controller.plant_timeout, 0.001, 60.0);
+  ctl.number("resend_after", p.controller.resend_after, 0.0001, 60.0);
+  ctl.integer("max_overruns", p.controller.max_overruns, 0, std::int64_t{1} << 40);
+  ctl.strings("wait_for", p.controller.wait_for, {"plant", "logger", "tuner"});
+  ctl.number("startup_timeout", p.controller.startup_timeout, 0.0, kLong);
+  ctl.integer("realtime_priority", p.controller.realtime_priority, 0, 99);
+  ctl.boolean("lock_memory", p.controller.lock_memory);
+  ctl.string("summary", p.controller.summary);
+  ctl.check_no_unknown_keys();
+
+  Section logger(root, "logger", source);
+  if (const toml::node* n = logger.string("dir", p.logger.dir)) {
+    if (p.logger.dir.empty()) logger.fail(*n, "dir: must not be empty");
+  }
+  logger.check_no_unknown_keys();
+
+  Section tuner(root, "tuner", source);
+  tuner.boolean("verify_checksum", p.tuner.verify_checksum);
+  tuner.number("live_idle_timeout", p.tuner.live_idle_timeout, 0.01, kLong);
+  tuner.check_no_unknown_keys();
+
+  Section plant(root, "plant_sim", source);
+  plant.integer("realization", p.plant_sim.realization, 0, std::numeric_limits<std::int64_t>::max());
+  plant.check_no_unknown_keys();
+  return p;
+}
+
+}  // namespace
+
+const char* clock_mode_name(ClockMode mode) {
+  return mode == ClockMode::kRealtime ? "realtime" : "lockstep";
+}
+
+const char* no_theta_policy_name(NoThetaPolicy policy) {
+  switch (policy) {
+    case NoThetaPolicy::kWait:
+      return "wait";
+    case NoThetaPolicy::kRepeat:
+      return "repeat";
+    case NoThetaPolicy::kStop:
+      return "stop";
+  }
+  return "?";
+}
+
+ProcessSettings parse_process_settings(const std::string& text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}: {}", where(source, e.source()), e.description()));
+  }
+  return from_table(root, source);
+}
+
+LoadedConfig load_config(const std::string& path) {
+  LoadedConfig c;
+  c.path = path;
+  c.rig = load_rig_config(path);  // reports unreadable files and syntax errors first
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}: {}", where(path, e.source()), e.description()));
+  }
+  c.process = from_table(root, path);
+  return c;
+}
+
+}  // namespace ffrig::rig

@@ -1,0 +1,217 @@
+#include "ffrig/rig/task_log.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+
+#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/messages.hpp"
+
+namespace ffrig::rig {
+namespace {
+
+constexpr std::uint32_t kSyncWord = 0xEDA1DA01;
+constexpr std::size_t kHeaderSize = 4 + 8 + 8 + 4 + 4;
+
+std::uint64_t big_endian(const std::uint8_t* p, int bytes) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < bytes; ++i) v = (v << 8) | p[i];
+  return v;
+}
+
+}  // namespace
+
+std::vector<LogEvent> read_log_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LogFileError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
+  if (bytes.empty()) throw LogFileError(fmt::format("{}: the file is empty", path));
+  std::vector<LogEvent> events;
+  std::size_t pos = 0;
+  while (pos < bytes.size()) {
+    const std::size_t left = bytes.size() - pos;
+    const std::uint8_t* p = bytes.data() + pos;
+    if (left < kHeaderSize)
+      throw LogFileError(fmt::format(
+          "{}: truncated: {} bytes at offset {} after event {} are too few for an event header "
+          "({} bytes)",
+          path, left, pos, events.size(), kHeaderSize));
+    if (big_endian(p, 4) != kSyncWord)
+      throw LogFileError(fmt::format(
+          "{}: not an LCM log file or corrupt: no event sync word 0xEDA1DA01 at offset {} "
+          "(after {} good events)",
+          path, pos, events.size()));
+    LogEvent e;
+    e.offset = static_cast<std::int64_t>(pos);
+    e.eventnum = static_cast<std::int64_t>(big_endian(p + 4, 8));
+    e.timestamp = static_cast<std::int64_t>(big_endian(p + 12, 8));
+    const auto channel_len = static_cast<std::int32_t>(big_endian(p + 20, 4));
+    const auto data_len = static_cast<std::int32_t>(big_endian(p + 24, 4));
+    if (channel_len <= 0 || channel_len > 1024 || data_len < 0)
+      throw LogFileError(fmt::format(
+          "{}: corrupt event header at offset {}: channel length {}, data length {}", path, pos,
+          channel_len, data_len));
+    const std::size_t need = kHeaderSize + static_cast<std::size_t>(channel_len) +
+                             static_cast<std::size_t>(data_len);
+    if (left < need)
+      throw LogFileError(fmt::format(
+          "{}: truncated: event {} at offset {} needs {} bytes, the file has {} left", path,
+          events.size(), pos, need, left));
+    e.channel.assign(reinterpret_cast<const char*>(p + kHeaderSize),
+                     static_cast<std::size_t>(channel_len));
+    e.data.assign(p + kHeaderSize + channel_len, p + need);
+    events.push_back(std::move(e));
+    pos += need;
+  }
+  return events;
+}
+
+std::vector<std::pair<long, long>> missing_ranges(const std::vector<std::uint8_t>& seen) {
+  std::vector<std::pair<long, long>> out;
+  const long n = static_cast<long>(seen.size());
+  for (long k = 0; k < n; ++k) {
+    if (seen[static_cast<std::size_t>(k)]) continue;
+    long last = k;
+    while (last + 1 < n && !seen[static_cast<std::size_t>(last + 1)]) ++last;
+    out.emplace_back(k, last);
+    k = last;
+  }
+  return out;
+}
+
+std::string describe_ranges(const std::vector<std::pair<long, long>>& ranges, std::size_t limit) {
+  std::vector<std::string> parts;
+  for (std::size_t i = 0; i < ranges.size() && i < limit; ++i) {
+    const auto& [a, b] = ranges[i];
+    parts.push_back(a == b ? fmt::format("{}", a) : fmt::format("{}..{}", a, b));
+  }
+  std::string s = "k = " + fmt::format("{}", fmt::join(parts, ", "));
+  if (ranges.size() > limit) s += fmt::format(" and {} more ranges", ranges.size() - limit);
+  return s;
+}
+
+void TaskAssembler::start(const ffrig_lcm::task_start_t& m) {
+  if (start_) {
+    problem(fmt::format("a second task start (task {}) arrived for task {}", m.task, start_->task));
+    return;
+  }
+  start_ = m;
+  const auto n = static_cast<std::size_t>(std::max<std::int64_t>(m.samples, 0));
+  data_.task = m.task;
+  data_.theta = to_vector(m.theta);
+  data_.r.assign(n, 0.0);
+  data_.u.assign(n, 0.0);
+  data_.y.assign(n, 0.0);
+  data_.e.assign(n, 0.0);
+  seen_.assign(n, 0);
+}
+
+void TaskAssembler::sample(const ffrig_lcm::servo_sample_t& s) {
+  if (!start_) {
+    // Samples before the start are kept aside by nobody: the task is incomplete anyway.
+    task_hint_ = s.task;
+    ++foreign_;
+    return;
+  }
+  if (s.task != start_->task) {
+    ++foreign_;
+    return;
+  }
+  if (s.k < 0 || s.k >= static_cast<std::int64_t>(seen_.size())) {
+    ++out_of_range_;
+    return;
+  }
+  const auto k = static_cast<std::size_t>(s.k);
+  if (seen_[k]) {
+    duplicates_.push_back(static_cast<long>(s.k));
+    return;
+  }
+  seen_[k] = 1;
+  ++seen_count_;
+  data_.r[k] = s.r;
+  data_.u[k] = s.u;
+  data_.y[k] = s.y;
+  data_.e[k] = s.e;
+}
+
+void TaskAssembler::end(const ffrig_lcm::task_end_t& m) {
+  if (start_ && m.task != start_->task) {
+    problem(fmt::format("the task end is for task {}, not {}", m.task, start_->task));
+    return;
+  }
+  end_ = m;
+}
+
+TaskData TaskAssembler::take(const RigConfig& config) const {
+  const std::int64_t id = task();
+  auto refuse = [&](const std::string& what) {
+    return TaskRefused(id, fmt::format("{}: task {}: {}; no update computed", source_, id, what));
+  };
+  if (!start_)
+    throw refuse(fmt::format("no task start on {} ({} servo samples without one)",
+                             channel::kTaskStart, foreign_));
+  if (!problems_.empty()) throw refuse(fmt::format("{}", fmt::join(problems_, "; ")));
+  const auto missing = missing_ranges(seen_);
+  if (!missing.empty() || !duplicates_.empty() || out_of_range_ > 0) {
+    long n_missing = 0;
+    for (const auto& [a, b] : missing) n_missing += b - a + 1;
+    std::string what = fmt::format("{} of {} servo samples missing", n_missing, seen_.size());
+    if (!missing.empty()) what += " (" + describe_ranges(missing) + ")";
+    if (!duplicates_.empty()) {
+      std::vector<long> d(duplicates_.begin(),
+                          duplicates_.begin() + std::min<std::size_t>(duplicates_.size(), 20));
+      what += fmt::format(", {} duplicated (k = {}{})", duplicates_.size(), fmt::join(d, ", "),
+                          duplicates_.size() > 20 ? ", ..." : "");
+    }
+    if (out_of_range_ > 0) what += fmt::format(", {} with k outside 0..N-1", out_of_range_);
+    throw refuse(what);
+  }
+  if (!end_)
+    throw refuse(fmt::format("no task end on {} (the log or stream is cut off)", channel::kTaskEnd));
+  if (!end_->usable)
+    throw refuse(fmt::format("the controller marked it unusable for tuning: {}", end_->reason));
+  if (const std::string b = basis_mismatch(*start_, config.basis); !b.empty())
+    throw refuse("basis differs from this config: " + b);
+  if (reference_fingerprint(data_.r) != start_->reference_fnv)
+    throw refuse("the servo samples' r(k) differ from the reference the task start announced");
+  return data_;
+}
+
+TaskData read_task_file(const std::string& path, const RigConfig& config) {
+  const std::vector<LogEvent> events = read_log_file(path);
+  TaskAssembler a(path);
+  ffrig_lcm::servo_sample_t s;
+  for (const LogEvent& e : events) {
+    const int size = static_cast<int>(e.data.size());
+    auto bad = [&](const char* type) {
+      a.problem(fmt::format("event {} at offset {} on {} does not decode as {}", e.eventnum,
+                            e.offset, e.channel, type));
+    };
+    try {
+      if (e.channel == channel::kServo) {
+        if (s.decode(e.data.data(), 0, size) < 0) bad("servo_sample_t");
+        else a.sample(s);
+      } else if (e.channel == channel::kTaskStart) {
+        ffrig_lcm::task_start_t m;
+        if (m.decode(e.data.data(), 0, size) < 0) bad("task_start_t");
+        else a.start(m);
+      } else if (e.channel == channel::kTaskEnd) {
+        ffrig_lcm::task_end_t m;
+        if (m.decode(e.data.data(), 0, size) < 0) bad("task_end_t");
+        else a.end(m);
+      }
+    } catch (const std::exception&) {  // e.g. a corrupt array length
+      bad("its type (corrupt lengths)");
+    }
+  }
+  if (events.empty() || (!a.started() && a.samples_seen() == 0))
+    throw LogFileError(fmt::format("{}: holds no task: no {} and no {} events", path,
+                                   channel::kTaskStart, channel::kServo));
+  return a.take(config);
+}
+
+}  // namespace ffrig::rig

@@ -1,0 +1,34 @@
+# Integration tests: the real executables on a real LCM bus, each test in its own network
+# namespace (in_netns.sh), so that they run in parallel and need no host set-up.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
+add_executable(inprocess_thetas inprocess_thetas.cpp)
+target_link_libraries(inprocess_thetas PRIVATE ffrig_config nlohmann_json::nlohmann_json ffrig_warnings)
+add_executable(rig_probe rig_probe.cpp)
+target_link_libraries(rig_probe PRIVATE ffrig_lcmtypes ffrig_warnings)
+# Test tools stay out of build/bin/ (that holds the rig's programs).
+set_target_properties(inprocess_thetas rig_probe PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+set(netns ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh)
+set(env "FFRIG_BIN=${CMAKE_BINARY_DIR}/bin" "FFRIG_TEST_BIN=${CMAKE_CURRENT_BINARY_DIR}"
+        "FFRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
+
+# name, labels, timeout [s], script and arguments
+function(ffrig_integration_test name labels timeout)
+  add_test(NAME integration.${name}
+           COMMAND ${netns} ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${ARGN})
+  set_tests_properties(integration.${name} PROPERTIES LABELS "${labels}" TIMEOUT ${timeout}
+                       ENVIRONMENT "${env}")
+endfunction()
+
+foreach(method prop m1 m2)
+  ffrig_integration_test(lockstep_equals_inprocess_${method} "integration;slow" 120
+                         test_lockstep_equals_inprocess.py ${method})
+endforeach()
+ffrig_integration_test(tuner_log_live_watch_agree "integration;slow" 120 test_tuner_sources.py)
+ffrig_integration_test(realtime_reports_overruns_latency "integration" 60 test_realtime.py)
+ffrig_integration_test(controller_rejects_bad_theta "integration" 60 test_bad_theta.py)
+ffrig_integration_test(plant_killed_mid_task "integration" 60 test_plant_killed.py)
+ffrig_integration_test(tuner_refuses_bad_logs "integration" 60 test_tuner_refuses.py)
+ffrig_integration_test(startup_errors "integration" 30 test_startup_errors.py)

@@ -1,0 +1,157 @@
+"""Helpers for the integration tests: start the rig's real executables on the bus of the test's
+private network namespace, wait for what they print, stop them cleanly."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+BIN = os.environ.get("FFRIG_BIN", "build/bin")
+TEST_BIN = os.environ.get("FFRIG_TEST_BIN", "build/tests/integration")
+SOURCE = os.environ.get("FFRIG_SOURCE_DIR", ".")
+URL = "udpm://239.255.76.67:7667?ttl=0"
+
+
+def fail(message):
+    print("FAIL: " + message, flush=True)
+    sys.exit(1)
+
+
+def check(condition, message):
+    if not condition:
+        fail(message)
+    print("ok: " + message, flush=True)
+
+
+class Workdir:
+    """A temporary folder holding the test's config, logs and process outputs."""
+
+    def __init__(self, name):
+        self.path = tempfile.mkdtemp(prefix=f"ffrig-{name}-")
+
+    def file(self, name):
+        return os.path.join(self.path, name)
+
+    def config(self, text, name="rig.toml"):
+        path = self.file(name)
+        with open(path, "w") as f:
+            f.write(text)
+        return path
+
+
+class Process:
+    """A rig process with stdout and stderr in files of the work folder."""
+
+    def __init__(self, work, name, args):
+        self.name = name
+        self.out_path = work.file(name + ".out")
+        self.err_path = work.file(name + ".err")
+        self.proc = subprocess.Popen(args, stdout=open(self.out_path, "w"),
+                                     stderr=open(self.err_path, "w"))
+
+    def out(self):
+        with open(self.out_path) as f:
+            return f.read()
+
+    def err(self):
+        with open(self.err_path) as f:
+            return f.read()
+
+    def wait_for(self, text, timeout, stream="out"):
+        """Seconds until `text` appears in the process's output; fails after `timeout`."""
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < timeout:
+            if text in (self.out() if stream == "out" else self.err()):
+                return time.monotonic() - t0
+            if self.proc.poll() is not None and text not in (self.out() + self.err()):
+                break
+            time.sleep(0.01)
+        self.dump()
+        fail(f"{self.name}: '{text}' did not appear within {timeout} s")
+
+    def wait(self, timeout):
+        try:
+            return self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.dump()
+            self.proc.kill()
+            fail(f"{self.name} did not exit within {timeout} s")
+
+    def stop(self, timeout=5):
+        """SIGTERM and wait: every process must shut down cleanly and exit 0."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+        return self.wait(timeout)
+
+    def kill(self):
+        self.proc.kill()
+        self.proc.wait()
+
+    def dump(self):
+        print(f"--- {self.name} stdout ---\n{self.out()}--- {self.name} stderr ---\n{self.err()}",
+              flush=True)
+
+
+def start(work, name, *args):
+    return Process(work, name, [os.path.join(BIN, name)] + [str(a) for a in args])
+
+
+def json_lines(text):
+    out = []
+    for line in text.splitlines():
+        line = line.strip()
+        if line.startswith("{"):
+            out.append(json.loads(line))
+    return out
+
+
+def run(args, timeout=60):
+    return subprocess.run([str(a) for a in args], capture_output=True, text=True, timeout=timeout)
+
+
+def rig_config(work, method="prop", tasks=3, extra=""):
+    """A config file: the paper's setup with the test's method, task count and process settings."""
+    return work.config(f"""
+[rig]
+tasks = {tasks}
+
+[tuning]
+method = "{method}"
+
+[controller]
+theta_timeout = 20.0
+summary = "{work.file('summary.json')}"
+
+[logger]
+dir = "{work.file('log')}"
+{extra}
+""")
+
+
+def start_rig(work, config, tuner_args=("--watch",)):
+    """Plant, logger and tuner; the controller waits for their heartbeats itself."""
+    procs = {
+        "plant": start(work, "ffrig-plant", "--config", config),
+        "logger": start(work, "ffrig-logger", "--config", config),
+    }
+    if tuner_args is not None:
+        procs["tuner"] = start(work, "ffrig-tuner", "--config", config, *tuner_args)
+    return procs
+
+
+def stop_all(procs):
+    codes = {}
+    for name, p in procs.items():
+        codes[name] = p.stop()
+    for name, code in codes.items():
+        if code != 0:
+            procs[name].dump()
+            fail(f"{name} exited with {code} on SIGTERM (expected a clean 0)")
+    return codes
+
+
+def summary(work):
+    with open(work.file("summary.json")) as f:
+        return json.load(f)

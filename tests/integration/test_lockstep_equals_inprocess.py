@@ -1,0 +1,49 @@
+"""A session over LCM in lockstep gives exactly (bit for bit) the theta sequence of the
+in-process engine for the same config and seed; the control loop allocates nothing."""
+import json
+import os
+import sys
+
+import rig
+
+method = sys.argv[1]
+tasks = 4
+work = rig.Workdir("lockstep-" + method)
+config = rig.rig_config(work, method=method, tasks=tasks)
+
+reference = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"), config])
+rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
+expected = json.loads(reference.stdout)
+
+procs = rig.start_rig(work, config)
+controller = rig.start(work, "ffrig-controller", "--config", config)
+code = controller.wait(100)
+if code != 0:
+    controller.dump()
+rig.check(code == 0, "controller finished the session and exited 0")
+codes = rig.stop_all(procs)
+rig.check(all(c == 0 for c in codes.values()), "plant, logger and tuner shut down cleanly on SIGTERM")
+
+got = rig.summary(work)
+rig.check(got["complete"], "the session is complete")
+rig.check(len(got["tasks"]) == tasks, f"{tasks} tasks ran")
+for e, g in zip(expected["tasks"], got["tasks"]):
+    rig.check(g["theta_hex"] == e["theta_hex"],
+              f"task {e['task']}: theta {g['theta_hex']} == in-process {e['theta_hex']}")
+rig.check(got["final_theta_hex"] == expected["final_theta_hex"],
+          f"final theta {got['final_theta_hex']} == in-process {expected['final_theta_hex']}")
+updates = sum(1 for e in expected["tasks"] if e["update_due"])
+applied = sum(1 for t in got["tasks"] for d in t.get("decisions", []) if d["accepted"])
+rig.check(applied == updates and updates >= 2, f"{applied} updates applied, as in-process")
+rig.check(got["tasks"][0]["theta_hex"] != got["final_theta_hex"], "theta moved during the session")
+for t in got["tasks"]:
+    rig.check(t["loop_allocations"] == 0,
+              f"task {t['task']}: no heap allocation in the control loop ({t['loop_allocations']})")
+    rig.check(t["samples_closed"] == 6000 and t["usable"], f"task {t['task']}: 6000 samples, usable")
+
+with open(os.path.join(work.file("log"), "index.json")) as f:
+    index = json.load(f)
+rig.check([t["task"] for t in index["tasks"]] == list(range(tasks)), "the logger indexed every task")
+rig.check(all(t["complete"] and t["missing"] == 0 and t["servo_samples"] == 6000
+              for t in index["tasks"]), "every task file is complete (no sample lost)")
+print("PASS")

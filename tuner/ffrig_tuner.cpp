@@ -1,0 +1,333 @@
+// ffrig-tuner: estimates theta^{j+1} with any instrument of the core library.
+//   --log FILE [--log FILE2]  offline: prints the update as JSON and exits 0, or names the
+//                             problem and exits 1 (m2 takes the two files of a task pair)
+//   --watch                   reads each task file the logger announces on FFRIG_TASK_FILE and
+//                             broadcasts theta on FFRIG_THETA (the rig's normal loop)
+//   --live                    assembles tasks from FFRIG_TASK_START / FFRIG_SERVO /
+//                             FFRIG_TASK_END on the bus (e.g. replayed by lcm-logplayer)
+// A task that cannot be used (missing or duplicate samples, cut off, marked unusable, bad file,
+// estimator error) is refused on FFRIG_TUNER_REFUSAL with the reason; no theta is broadcast.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <ffrig_lcm/task_file_t.hpp>
+#include <ffrig_lcm/tuner_refusal_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include <deque>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "ffrig/config_file.hpp"
+#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/task_log.hpp"
+#include "ffrig/session.hpp"
+
+namespace ffrig::rig {
+namespace {
+
+std::string file_checksum(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::uint64_t h = fnv1a64(nullptr, 0);
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    h = fnv1a64(buf, static_cast<std::size_t>(in.gcount()), h);
+  }
+  return hex64(h);
+}
+
+// Tasks in, updates out: the same pairing rule as the in-process engine (UpdateScheduler).
+class Estimation {
+ public:
+  explicit Estimation(const RigConfig& config)
+      : config_(config), model_(loop_model(config)), scheduler_(config.estimator.method) {}
+
+  /// The update due after `task`, or nullopt (m2: first of a pair). @throws ffrig::Error
+  std::optional<Update> add(TaskData task) {
+    const auto due = scheduler_.task_finished(task.task, task.theta);
+    if (!due) {
+      pending_ = std::move(task);
+      return std::nullopt;
+    }
+    if (due->second >= 0) {
+      if (!pending_ || pending_->task != due->first)
+        throw ConfigError("m2: the first task of the pair is not at hand");
+      const TaskData first = std::move(*pending_);
+      pending_.reset();
+      return estimate_update(model_, config_.estimator, first, &task);
+    }
+    return estimate_update(model_, config_.estimator, task);
+  }
+  void reset() {
+    scheduler_.reset();
+    pending_.reset();
+  }
+  const RigConfig& config() const { return config_; }
+
+ private:
+  const RigConfig& config_;
+  LoopModel model_;
+  UpdateScheduler scheduler_;
+  std::optional<TaskData> pending_;
+};
+
+class TunerNode {
+ public:
+  TunerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live, bool once)
+      : config_(config), lcm_(lcm), heartbeat_(heartbeat), estimation_(config.rig), once_(once) {
+    const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
+    if (live) {
+      lcm_.subscribe(channel::kTaskStart, &TunerNode::on_live, this)->setQueueCapacity(capacity);
+      lcm_.subscribe(channel::kServo, &TunerNode::on_live, this)->setQueueCapacity(capacity);
+      lcm_.subscribe(channel::kTaskEnd, &TunerNode::on_live, this)->setQueueCapacity(capacity);
+    } else {
+      lcm_.subscribe(channel::kTaskFile, &TunerNode::on_task_file, this)->setQueueCapacity(capacity);
+    }
+  }
+
+  /// Runs until a signal (or, with --once, the first update or refusal). Returns the exit code.
+  int run() {
+    while (!shutdown_requested()) {
+      handle_within(lcm_, 50'000'000);
+      while (!files_.empty()) {
+        const auto a = std::move(files_.front());
+        files_.pop_front();
+        from_file(a);
+      }
+      if (live_ && live_->ended()) finish_live();
+      if (live_ && !live_->ended() && monotonic_ns() - live_last_ns_ >
+                                           static_cast<std::int64_t>(config_.process.tuner.live_idle_timeout * 1e9)) {
+        refuse(live_->task(), "live",
+               fmt::format("live: task {}: no message for {} s after {} of {} servo samples and no "
+                           "task end; no update computed",
+                           live_->task(), config_.process.tuner.live_idle_timeout,
+                           live_->samples_seen(), live_->expected_samples()));
+        live_.reset();
+      }
+      if (once_ && outcomes_ > 0) break;
+    }
+    return last_exit_;
+  }
+
+  void on_task_file(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
+    try {
+      heartbeat_.count_received();
+      ffrig_lcm::task_file_t a;
+      if (a.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
+        heartbeat_.count_decode_error();
+        fmt::print(stderr, "ffrig-tuner: a message on {} does not decode as task_file_t\n", channel);
+        return;
+      }
+      files_.push_back(std::move(a));
+    } catch (const std::exception& e) {
+      heartbeat_.count_decode_error();
+      fmt::print(stderr, "ffrig-tuner: corrupt message on {}: {}\n", channel, e.what());
+    }
+  }
+
+  void on_live(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
+    try {
+      heartbeat_.count_received();
+      live_last_ns_ = monotonic_ns();
+      const int size = static_cast<int>(rb->data_size);
+      if (channel == channel::kServo) {
+        if (servo_.decode(rb->data, 0, size) < 0) return live_decode_error(channel, "servo_sample_t");
+        if (live_ && !live_->ended()) live_->sample(servo_);
+        else if (orphans_++ == 0)
+          fmt::print(stderr, "ffrig-tuner: live: servo samples of task {} without a task start; "
+                             "ignored until the next task start\n", servo_.task);
+      } else if (channel == channel::kTaskStart) {
+        ffrig_lcm::task_start_t m;
+        if (m.decode(rb->data, 0, size) < 0) return live_decode_error(channel, "task_start_t");
+        if (live_ && !live_->ended()) {
+          refuse(live_->task(), "live",
+                 fmt::format("live: task {}: cut off by the start of task {} after {} of {} "
+                             "servo samples; no update computed",
+                             live_->task(), m.task, live_->samples_seen(), live_->expected_samples()));
+        }
+        if (live_ && live_->ended()) finish_live();
+        live_ = std::make_unique<TaskAssembler>("live");
+        live_->start(m);
+        orphans_ = 0;
+        heartbeat_.set_task(m.task);
+        heartbeat_.set_state("assembling a task");
+      } else if (channel == channel::kTaskEnd) {
+        ffrig_lcm::task_end_t m;
+        if (m.decode(rb->data, 0, size) < 0) return live_decode_error(channel, "task_end_t");
+        if (live_ && !live_->ended()) live_->end(m);
+      }
+    } catch (const std::exception& e) {
+      heartbeat_.count_decode_error();
+      fmt::print(stderr, "ffrig-tuner: corrupt message on {}: {}\n", channel, e.what());
+    }
+  }
+
+  /// Offline: files -> one update printed as JSON.
+  int offline(const std::vector<std::string>& paths) {
+    std::optional<Update> update;
+    try {
+      for (const auto& p : paths) {
+        TaskData t = read_task_file(p, config_.rig);
+        update = estimation_.add(std::move(t));
+      }
+    } catch (const Error& e) {
+      fmt::print(stderr, "ffrig-tuner: {}\n", e.what());
+      return 1;
+    }
+    if (!update) {
+      fmt::print(stderr, "ffrig-tuner: method m2 needs the two task files of a pair (--log A --log B)\n");
+      return 1;
+    }
+    std::cout << update_json(*update, config_.rig.basis.names(), paths.back()).dump() << std::endl;
+    return 0;
+  }
+
+ private:
+  void live_decode_error(const std::string& channel, const char* type) {
+    heartbeat_.count_decode_error();
+    const std::string what = fmt::format("a message on {} does not decode as {}", channel, type);
+    fmt::print(stderr, "ffrig-tuner: live: {}\n", what);
+    if (live_) live_->problem(what);
+  }
+
+  void from_file(const ffrig_lcm::task_file_t& a) {
+    heartbeat_.set_task(a.task);
+    heartbeat_.set_state("estimating");
+    try {
+      if (config_.process.tuner.verify_checksum) {
+        const std::string sum = file_checksum(a.path);
+        if (sum != a.checksum)
+          throw LogFileError(fmt::format(
+              "{}: checksum {} differs from the {} the logger announced (file changed or "
+              "damaged)",
+              a.path, sum, a.checksum));
+      }
+      handle(read_task_file(a.path, config_.rig), a.path);
+    } catch (const TaskRefused& e) {
+      estimation_.reset();
+      refuse(e.task(), a.path, e.what());
+    } catch (const Error& e) {
+      estimation_.reset();
+      refuse(a.task, a.path, e.what());
+    }
+    heartbeat_.set_state("watching");
+  }
+
+  void finish_live() {
+    try {
+      handle(live_->take(config_.rig), "live");
+    } catch (const TaskRefused& e) {
+      estimation_.reset();
+      refuse(e.task(), "live", e.what());
+    } catch (const Error& e) {
+      estimation_.reset();
+      refuse(live_->task(), "live", e.what());
+    }
+    live_.reset();
+    heartbeat_.set_state("listening");
+  }
+
+  void handle(TaskData task, const std::string& source) {
+    const std::int64_t id = task.task;
+    std::optional<Update> update;
+    try {
+      update = estimation_.add(std::move(task));
+    } catch (const Error& e) {
+      throw TaskRefused(id, fmt::format("{}: task {}: estimator: {}; no update computed", source, id, e.what()));
+    }
+    if (!update) {
+      fmt::print(stderr, "ffrig-tuner: task {} held as the first of an m2 pair\n", id);
+      return;
+    }
+    ffrig_lcm::theta_update_t m = to_message(*update, source);
+    m.utime = utime_now();
+    lcm_.publish(channel::kTheta, &m);
+    std::cout << update_json(*update, config_.rig.basis.names(), source).dump() << std::endl;
+    ++outcomes_;
+    last_exit_ = 0;
+  }
+
+  void refuse(std::int64_t task, const std::string& source, const std::string& reason) {
+    fmt::print(stderr, "ffrig-tuner: refused: {}\n", reason);
+    heartbeat_.set_last_error(reason);
+    ffrig_lcm::tuner_refusal_t r;
+    r.utime = utime_now();
+    r.task = task;
+    r.source = source;
+    r.reason = reason;
+    lcm_.publish(channel::kTunerRefusal, &r);
+    ++outcomes_;
+    last_exit_ = 1;
+  }
+
+  const LoadedConfig& config_;
+  lcm::LCM& lcm_;
+  Heartbeat& heartbeat_;
+  Estimation estimation_;
+  bool once_;
+  std::deque<ffrig_lcm::task_file_t> files_;
+  std::unique_ptr<TaskAssembler> live_;
+  std::int64_t live_last_ns_ = 0;
+  ffrig_lcm::servo_sample_t servo_{};
+  long orphans_ = 0;
+  int outcomes_ = 0;
+  int last_exit_ = 0;
+};
+
+int run(int argc, char** argv) {
+  CLI::App app{
+      "ffrig-tuner: estimates theta^{j+1} from task data with the instrument of [tuning] method "
+      "(or --method). Exactly one of --log, --watch, --live."};
+  std::string config_path = default_config_path();
+  std::string url, method;
+  std::vector<std::string> logs;
+  bool watch = false, live = false, once = false;
+  app.add_option("--config", config_path, "rig configuration (TOML)");
+  app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
+  app.add_option("--method", method, "instrument: ls, m1, m2, prop, opt (default: [tuning] method)");
+  app.add_option("--log", logs, "a logged task file; prints the update as JSON (m2: two files)");
+  app.add_flag("--watch", watch, "estimate from each task file the logger announces; broadcast theta");
+  app.add_flag("--live", live, "assemble tasks from the servo samples on the bus; broadcast theta");
+  app.add_flag("--once", once, "--watch/--live: exit after the first update (0) or refusal (1)");
+  CLI11_PARSE(app, argc, argv);
+  if ((logs.empty() ? 0 : 1) + (watch ? 1 : 0) + (live ? 1 : 0) != 1) {
+    fmt::print(stderr, "ffrig-tuner: give exactly one of --log FILE, --watch, --live (see --help)\n");
+    return 2;
+  }
+
+  LoadedConfig config = load_config(config_path);
+  if (!method.empty()) config.rig.estimator.method = parse_method(method);
+  const std::string bus = provider_url(url.empty() ? config.process.lcm.url : url,
+                                       config.process.lcm.recv_buf_size);
+  if (!logs.empty()) {
+    // Offline: no bus needed; an in-memory provider stands in.
+    auto lcm = std::make_unique<lcm::LCM>("memq://");
+    Heartbeat heartbeat("memq://", "tuner", 60.0);
+    TunerNode node(config, *lcm, heartbeat, false, true);
+    return node.offline(logs);
+  }
+  install_shutdown_handlers();
+  auto lcm = open_bus(bus);
+  Heartbeat heartbeat(bus, "tuner", config.process.lcm.heartbeat_period);
+  TunerNode node(config, *lcm, heartbeat, live, once);
+  heartbeat.set_state(live ? "listening" : "watching");
+  heartbeat.start();
+  fmt::print(stderr, "ffrig-tuner: {} on {}, method {}\n", live ? "live" : "watching task files", bus,
+             method_name(config.rig.estimator.method));
+  return node.run();
+}
+
+}  // namespace
+}  // namespace ffrig::rig
+
+int main(int argc, char** argv) {
+  try {
+    return ffrig::rig::run(argc, argv);
+  } catch (const ffrig::Error& e) {
+    fmt::print(stderr, "ffrig-tuner: {}\n", e.what());
+    return 2;
+  }
+}
