@@ -155,6 +155,10 @@ TaskData TaskAssembler::take(const RigConfig& config) const {
     throw refuse(fmt::format("no task start on {} ({} servo samples without one)",
                              channel::kTaskStart, foreign_));
   if (!problems_.empty()) throw refuse(fmt::format("{}", fmt::join(problems_, "; ")));
+  if (end_ && !end_->usable)
+    throw refuse(fmt::format("the controller marked it unusable for tuning: {} ({} of {} servo "
+                             "samples logged)",
+                             end_->reason, seen_count_, seen_.size()));
   const auto missing = missing_ranges(seen_);
   if (!missing.empty() || !duplicates_.empty() || out_of_range_ > 0) {
     long n_missing = 0;
@@ -172,8 +176,6 @@ TaskData TaskAssembler::take(const RigConfig& config) const {
   }
   if (!end_)
     throw refuse(fmt::format("no task end on {} (the log or stream is cut off)", channel::kTaskEnd));
-  if (!end_->usable)
-    throw refuse(fmt::format("the controller marked it unusable for tuning: {}", end_->reason));
   if (const std::string b = basis_mismatch(*start_, config.basis); !b.empty())
     throw refuse("basis differs from this config: " + b);
   if (reference_fingerprint(data_.r) != start_->reference_fnv)

@@ -111,18 +111,20 @@ def run(args, timeout=60):
     return subprocess.run([str(a) for a in args], capture_output=True, text=True, timeout=timeout)
 
 
-def rig_config(work, method="prop", tasks=3, extra=""):
-    """A config file: the paper's setup with the test's method, task count and process settings."""
+def rig_config(work, method="prop", tasks=3, extra="", samples=6000, controller=""):
+    """A config file: the paper's setup with the test's method, task count and process settings
+    (`controller` adds lines to [controller], `extra` adds sections)."""
     return work.config(f"""
 [rig]
 tasks = {tasks}
+samples = {samples}
 
 [tuning]
 method = "{method}"
 
 [controller]
-theta_timeout = 20.0
 summary = "{work.file('summary.json')}"
+{controller or "theta_timeout = 20.0"}
 
 [logger]
 dir = "{work.file('log')}"

@@ -1,0 +1,78 @@
+"""A logged task with samples removed (or duplicated), and a truncated or garbage log file, are
+refused by the tuner with a message that names the file and what is wrong; the live tuner
+refuses a replay with missing samples and broadcasts nothing."""
+import os
+import struct
+
+import rig
+
+work = rig.Workdir("tuner-refuses")
+config = rig.rig_config(work, tasks=1, samples=3000,
+                        controller='theta_timeout = 0.2\nwait_for = ["plant", "logger"]')
+procs = rig.start_rig(work, config, tuner_args=None)
+controller = rig.start(work, "ffrig-controller", "--config", config)
+rig.check(controller.wait(30) == 0, "a one-task session was logged")
+rig.stop_all(procs)
+good = os.path.join(work.file("log"), "task_0000.lcmlog")
+tuner = os.path.join(rig.BIN, "ffrig-tuner")
+r = rig.run([tuner, "--config", config, "--log", good])
+rig.check(r.returncode == 0, "the intact task file gives an update")
+
+
+def events(path):
+    data = open(path, "rb").read()
+    pos, out = 0, []
+    while pos < len(data):
+        _, _, _, clen, dlen = struct.unpack(">IqqII", data[pos:pos + 28])
+        end = pos + 28 + clen + dlen
+        out.append((data[pos + 28:pos + 28 + clen].decode(), data[pos:end], data[pos + 28 + clen:end]))
+        pos = end
+    return data, out
+
+
+def servo_k(payload):
+    return struct.unpack(">q", payload[8 + 16:8 + 24])[0]  # hash, utime, task, k
+
+
+data, evs = events(good)
+
+
+def write(name, chunks):
+    path = work.file(name)
+    with open(path, "wb") as f:
+        f.write(b"".join(chunks))
+    return path
+
+
+cut = write("cut.lcmlog", [raw for ch, raw, p in evs
+                           if not (ch == "FFRIG_SERVO" and (1000 <= servo_k(p) <= 1099 or servo_k(p) == 2500))])
+dup = write("dup.lcmlog", [raw for ch, raw, p in evs] +
+            [raw for ch, raw, p in evs if ch == "FFRIG_SERVO" and servo_k(p) == 42])
+truncated = write("truncated.lcmlog", [data[:len(data) // 2 + 13]])
+garbage = write("garbage.lcmlog", [os.urandom(5000)])
+no_end = write("no_end.lcmlog", [raw for ch, raw, p in evs if ch != "FFRIG_TASK_END"])
+
+cases = [
+    (cut, ["101 of 3000 servo samples missing", "k = 1000..1099, 2500", "task 0"]),
+    (dup, ["1 duplicated (k = 42)"]),
+    (truncated, ["truncated", "needs"]),
+    (garbage, ["not an LCM log file"]),
+    (no_end, ["no task end"]),
+    (work.file("absent.lcmlog"), ["cannot open"]),
+]
+for path, words in cases:
+    r = rig.run([tuner, "--config", config, "--log", path])
+    rig.check(r.returncode == 1 and r.stdout == "", f"{os.path.basename(path)}: refused, nothing printed as an update")
+    rig.check(path in r.stderr, f"{os.path.basename(path)}: the message names the file")
+    for w in words:
+        rig.check(w in r.stderr, f"{os.path.basename(path)}: the message says '{w}': {r.stderr.strip()}")
+
+# The live tuner on a replay with samples removed: refused with the ranges, no theta broadcast.
+live = rig.start(work, "ffrig-tuner", "--config", config, "--live", "--once")
+live.wait_for("live on", 5, stream="err")
+p = rig.run(["lcm-logplayer", "--speed=4", cut], timeout=30)
+rig.check(p.returncode == 0, "lcm-logplayer played the damaged file")
+rig.check(live.wait(10) == 1, "the live tuner refused the replayed task (exit 1)")
+rig.check("k = 1000..1099, 2500" in live.err(), "live: the refusal lists the missing ranges")
+rig.check(live.out().strip() == "", "live: no update printed or broadcast")
+print("PASS")
