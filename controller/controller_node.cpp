@@ -1,18 +1,18 @@
 #include "controller_node.hpp"
 
 #include <fmt/format.h>
+#include <sys/mman.h>
 #include <ffrig_lcm/task_start_t.hpp>
 #include <ffrig_lcm/theta_decision_t.hpp>
 #include <lcm/lcm-cpp.hpp>
-#include <sys/mman.h>
 
+#include <sched.h>
+#include <strings.h>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <ctime>
 #include <fstream>
-#include <sched.h>
-#include <strings.h>
 
 #include "alloc_counter.hpp"
 #include "ffrig/errors.hpp"
@@ -69,11 +69,13 @@ ControllerNode::ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartb
   theta_raw_.reserve(kRawSlot);
   refusal_raw_.reserve(kRawSlot);
   const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
-  subscribe_c<ControllerNode, &ControllerNode::on_output>(lcm_, channel::kPlantOutput, this, capacity);
+  subscribe_c<ControllerNode, &ControllerNode::on_output>(lcm_, channel::kPlantOutput, this,
+                                                          capacity);
   subscribe_c<ControllerNode, &ControllerNode::on_heartbeat>(
       lcm_, std::string(channel::kHeartbeatPrefix) + ".*", this, 1000);
   subscribe_c<ControllerNode, &ControllerNode::on_theta>(lcm_, channel::kTheta, this, 1000);
-  subscribe_c<ControllerNode, &ControllerNode::on_refusal>(lcm_, channel::kTunerRefusal, this, 1000);
+  subscribe_c<ControllerNode, &ControllerNode::on_refusal>(lcm_, channel::kTunerRefusal, this,
+                                                           1000);
 }
 
 // ---- handlers -------------------------------------------------------------------------------
@@ -198,9 +200,10 @@ int ControllerNode::run() {
     write_summary(false);
     return 3;
   }
-  fmt::print("ffrig-controller: session of {} tasks x {} samples, {} clock, method {}, theta = {}\n",
-             config_.rig.tasks, reference_.size(), clock_mode_name(cs.clock),
-             method_name(config_.rig.estimator.method), format_theta(theta_));
+  fmt::print(
+      "ffrig-controller: session of {} tasks x {} samples, {} clock, method {}, theta = {}\n",
+      config_.rig.tasks, reference_.size(), clock_mode_name(cs.clock),
+      method_name(config_.rig.estimator.method), format_theta(theta_));
   std::fflush(stdout);
   bool complete = true;
   for (std::int64_t task = 0; task < config_.rig.tasks; ++task) {
@@ -216,8 +219,8 @@ int ControllerNode::run() {
         "u->y p50 {:.0f} us p99 {:.0f} us max {:.0f} us, overruns {}, resends {}, loop "
         "allocations {}{}\n",
         task, end.status == 0 ? "done" : "STOPPED", end.samples_closed, end.samples,
-        format_theta(theta_), end.error_rms, end.duration_s, end.latency_p50_us,
-        end.latency_p99_us, end.latency_max_us, end.overruns, end.resends, end.loop_allocations,
+        format_theta(theta_), end.error_rms, end.duration_s, end.latency_p50_us, end.latency_p99_us,
+        end.latency_max_us, end.overruns, end.resends, end.loop_allocations,
         end.usable ? "" : "; unusable for tuning: " + end.reason);
     std::fflush(stdout);
     nlohmann::json t = {{"task", task},
@@ -281,8 +284,8 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
   const auto n = static_cast<std::int64_t>(reference_.size());
 
   controller_.begin_task(theta_);
-  ffrig_lcm::task_start_t start = make_task_start(config_.rig, clock_mode_name(cs.clock), task,
-                                                  theta_, reference_);
+  ffrig_lcm::task_start_t start =
+      make_task_start(config_.rig, clock_mode_name(cs.clock), task, theta_, reference_);
   start.utime = utime_now();
   start.theta_latency_us = last_theta_latency_us_;
   lcm_.publish(channel::kTaskStart, &start);
@@ -381,7 +384,8 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
     servo_.y = s.y;
     servo_.e = s.e;
     servo_.late = late ? 1 : 0;
-    const int bytes = servo_.encode(servo_buffer_.data(), 0, static_cast<int>(servo_buffer_.size()));
+    const int bytes =
+        servo_.encode(servo_buffer_.data(), 0, static_cast<int>(servo_buffer_.size()));
     lcm_.publish(servo_channel_, servo_buffer_.data(), static_cast<unsigned>(bytes));
     ++closed;
   }
@@ -410,9 +414,10 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
   else if (status == TaskStatus::kShutdown)
     reason = fmt::format("stopped at sample {} by a shutdown signal", stopped_at);
   else if (overruns > cs.max_overruns)
-    reason = fmt::format("{} overruns (late or missing y(k) in the realtime clock; [controller] "
-                         "max_overruns = {})",
-                         overruns, cs.max_overruns);
+    reason = fmt::format(
+        "{} overruns (late or missing y(k) in the realtime clock; [controller] "
+        "max_overruns = {})",
+        overruns, cs.max_overruns);
   end.usable = reason.empty() ? 1 : 0;
   end.reason = reason;
   result.last_sample_ns = last_y_ns;
@@ -446,17 +451,19 @@ void ControllerNode::drain_during_task_messages() {
   decode_raw(theta_raw_, theta_raw_pending_, theta_inbox_, channel::kTheta);
   decode_raw(refusal_raw_, refusal_raw_pending_, refusal_inbox_, channel::kTunerRefusal);
   for (const auto& m : theta_inbox_) {
-    const std::string reason =
-        fmt::format("theta from task {} arrived while task {} ran; theta changes only between "
-                    "tasks and must come from the task just run",
-                    m.task, arrived_during_task_);
+    const std::string reason = fmt::format(
+        "theta from task {} arrived while task {} ran; theta changes only between "
+        "tasks and must come from the task just run",
+        m.task, arrived_during_task_);
     decide(m.task, arrived_during_task_, false, reason);
   }
   theta_inbox_.clear();
   refusal_inbox_.clear();
   if (raw_dropped_ > 0) {
-    fmt::print(stderr, "ffrig-controller: {} theta/refusal messages arrived during a task and were "
-                       "dropped\n", raw_dropped_);
+    fmt::print(stderr,
+               "ffrig-controller: {} theta/refusal messages arrived during a task and were "
+               "dropped\n",
+               raw_dropped_);
     raw_dropped_ = 0;
   }
 }
@@ -500,7 +507,8 @@ void ControllerNode::decide(std::int64_t from_task, std::int64_t for_task, bool 
     fmt::print("ffrig-controller: theta from task {} applied: theta = {}\n", from_task,
                format_theta(theta_));
   else
-    fmt::print(stderr, "ffrig-controller: theta message from task {} rejected: {}; theta stays {}\n",
+    fmt::print(stderr,
+               "ffrig-controller: theta message from task {} rejected: {}; theta stays {}\n",
                from_task, reason, format_theta(theta_));
   std::fflush(stdout);
   if (!summary_tasks_.empty() && for_task == summary_tasks_.back()["task"].get<std::int64_t>()) {
@@ -529,8 +537,8 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
       last_theta_latency_us_ = (monotonic_ns() - last_sample_ns) / 1000;
       if (verdict.accepted) theta_ = to_vector(m.theta_next);
       decide(m.task, for_task, verdict.accepted, verdict.reason);
-      fmt::print("ffrig-controller: last sample of task {} -> theta decided: {:.1f} ms\n",
-                 for_task, static_cast<double>(last_theta_latency_us_) / 1000.0);
+      fmt::print("ffrig-controller: last sample of task {} -> theta decided: {:.1f} ms\n", for_task,
+                 static_cast<double>(last_theta_latency_us_) / 1000.0);
       theta_inbox_.clear();
       refusal_inbox_.clear();
       return AfterTask::kContinue;
@@ -567,12 +575,15 @@ ControllerNode::AfterTask ControllerNode::no_theta(const UpdateScheduler::Due& d
   const std::int64_t for_task = due.second >= 0 ? due.second : due.first;
   if (policy == NoThetaPolicy::kWait) {
     // A refusal is an answer: waiting longer would never bring a theta for this task.
-    decide(-1, for_task, false, why + "; no-theta policy 'wait' cannot apply to a refused task: "
-                                      "the next task runs with the same theta");
+    decide(-1, for_task, false,
+           why +
+               "; no-theta policy 'wait' cannot apply to a refused task: "
+               "the next task runs with the same theta");
     return AfterTask::kContinue;
   }
   if (policy == NoThetaPolicy::kRepeat) {
-    decide(-1, for_task, false, why + "; no-theta policy 'repeat': the next task runs with the same theta");
+    decide(-1, for_task, false,
+           why + "; no-theta policy 'repeat': the next task runs with the same theta");
     return AfterTask::kContinue;
   }
   decide(-1, for_task, false, why + "; no-theta policy 'stop': the session ends");

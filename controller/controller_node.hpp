@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "ffrig/controller.hpp"
-#include "ffrig/session.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/settings.hpp"
+#include "ffrig/session.hpp"
 
 #include <lcm/lcm.h>
 
@@ -60,7 +60,8 @@ class ControllerNode {
   AfterTask await_update(const UpdateScheduler::Due& due, std::int64_t last_sample_ns);
   AfterTask no_theta(const UpdateScheduler::Due& due, const std::string& why);
   /// "" if `m` answers `due` (task, pair, method, theta it ran with), else why not.
-  std::string wrong_update(const ffrig_lcm::theta_update_t& m, const UpdateScheduler::Due& due) const;
+  std::string wrong_update(const ffrig_lcm::theta_update_t& m,
+                           const UpdateScheduler::Due& due) const;
   void decide(std::int64_t from_task, std::int64_t for_task, bool accepted,
               const std::string& reason);
   void drain_during_task_messages();

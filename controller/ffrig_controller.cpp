@@ -1,6 +1,6 @@
 // ffrig-controller: runs a tuning session over the bus. Thin program over ControllerNode.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <lcm/lcm-cpp.hpp>
 
 #include "controller_node.hpp"
@@ -23,7 +23,8 @@ int run(int argc, char** argv) {
   app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
   app.add_option("--clock", clock, "lockstep or realtime (default: [controller] clock)")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--method", method, "instrument the session tunes with (default: [tuning] method)");
+  app.add_option("--method", method,
+                 "instrument the session tunes with (default: [tuning] method)");
   app.add_option("--tasks", tasks, "tasks in the session (default: [rig] tasks)")
       ->check(CLI::PositiveNumber);
   app.add_option("--summary", summary, "write a JSON summary of the session to this file");
@@ -31,12 +32,13 @@ int run(int argc, char** argv) {
 
   LoadedConfig config = load_config(config_path);
   if (!clock.empty())
-    config.process.controller.clock = clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
+    config.process.controller.clock =
+        clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
   if (!method.empty()) config.rig.estimator.method = parse_method(method);
   if (tasks > 0) config.rig.tasks = tasks;
   if (!summary.empty()) config.process.controller.summary = summary;
-  config.process.lcm.url = provider_url(url.empty() ? config.process.lcm.url : url,
-                                        config.process.lcm.recv_buf_size);
+  config.process.lcm.url =
+      provider_url(url.empty() ? config.process.lcm.url : url, config.process.lcm.recv_buf_size);
   install_shutdown_handlers();
   auto lcm = open_bus(config.process.lcm.url);
   Heartbeat heartbeat(config.process.lcm.url, "controller", config.process.lcm.heartbeat_period);

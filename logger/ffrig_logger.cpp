@@ -4,8 +4,8 @@
 // theta, decisions, refusals, announcements, heartbeats). After each task it rewrites
 // index.json (theta, sample counts, missing ranges, checksum) and announces the file on
 // FFRIG_TASK_FILE.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
@@ -34,24 +34,16 @@ std::string expand_time(const std::string& pattern) {
   return n > 0 ? std::string(buf, n) : pattern;
 }
 
-std::string file_checksum(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::uint64_t h = fnv1a64(nullptr, 0);
-  char buf[1 << 16];
-  while (in) {
-    in.read(buf, sizeof buf);
-    h = fnv1a64(buf, static_cast<std::size_t>(in.gcount()), h);
-  }
-  return hex64(h);
-}
-
 class LoggerNode {
  public:
-  LoggerNode(const LoadedConfig& config, const std::string& dir, lcm::LCM& lcm, Heartbeat& heartbeat)
+  LoggerNode(const LoadedConfig& config, const std::string& dir, lcm::LCM& lcm,
+             Heartbeat& heartbeat)
       : config_(config), dir_(fs::absolute(dir)), lcm_(lcm), heartbeat_(heartbeat) {
     std::error_code ec;
     fs::create_directories(dir_, ec);
-    if (ec) throw ConfigError(fmt::format("cannot create the log folder {}: {}", dir_.string(), ec.message()));
+    if (ec)
+      throw ConfigError(
+          fmt::format("cannot create the log folder {}: {}", dir_.string(), ec.message()));
     session_path_ = (dir_ / "session.lcmlog").string();
     session_ = std::make_unique<lcm::LogFile>(session_path_, "w");
     if (!session_->good()) throw ConfigError(fmt::format("cannot write {}", session_path_));
@@ -108,23 +100,29 @@ class LoggerNode {
       if (m.decode(rb->data, 0, size) < 0) {
         decode_failed("task_start_t", channel);
       } else {
-        if (task_file_) finish_task(nullptr, fmt::format("task {} started before task {} ended",
-                                                         m.task, assembler_->task()));
+        if (task_file_)
+          finish_task(nullptr, fmt::format("task {} started before task {} ended", m.task,
+                                           assembler_->task()));
         open_task(m);
       }
     }
     if (task_file_) write(*task_file_, rb, channel, task_events_);
     if (!stream && session_) write(*session_, rb, channel, session_events_);
     if (channel == channel::kServo && assembler_) {
-      if (servo_.decode(rb->data, 0, size) < 0) decode_failed("servo_sample_t", channel);
-      else if (!task_file_ || servo_.task != assembler_->task()) ++servo_outside_task_;
-      else assembler_->sample(servo_);
+      if (servo_.decode(rb->data, 0, size) < 0)
+        decode_failed("servo_sample_t", channel);
+      else if (!task_file_ || servo_.task != assembler_->task())
+        ++servo_outside_task_;
+      else
+        assembler_->sample(servo_);
     } else if (channel == channel::kServo) {
       ++servo_outside_task_;
     } else if (channel == channel::kTaskEnd && task_file_) {
       ffrig_lcm::task_end_t m;
-      if (m.decode(rb->data, 0, size) < 0) decode_failed("task_end_t", channel);
-      else if (m.task == assembler_->task()) finish_task(&m, "");
+      if (m.decode(rb->data, 0, size) < 0)
+        decode_failed("task_end_t", channel);
+      else if (m.task == assembler_->task())
+        finish_task(&m, "");
     }
   }
 
@@ -149,7 +147,7 @@ class LoggerNode {
     long n_missing = 0;
     for (const auto& [a, b] : missing) n_missing += b - a + 1;
     if (n_missing > 0) heartbeat_.count_lost(n_missing);
-    const std::string checksum = file_checksum(task_path_);
+    const std::string checksum = file_fnv1a64(task_path_);
     const auto& start = *assembler_->start_message();
     const bool complete = end && n_missing == 0 && assembler_->duplicates() == 0;
     nlohmann::json ranges = nlohmann::json::array();
@@ -233,8 +231,8 @@ int run(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const LoadedConfig config = load_config(config_path);
-  const std::string bus = provider_url(url.empty() ? config.process.lcm.url : url,
-                                       config.process.lcm.recv_buf_size);
+  const std::string bus =
+      provider_url(url.empty() ? config.process.lcm.url : url, config.process.lcm.recv_buf_size);
   install_shutdown_handlers();
   auto lcm = open_bus(bus);
   Heartbeat heartbeat(bus, "logger", config.process.lcm.heartbeat_period);

@@ -2,8 +2,8 @@
 // PlantEmulator (true system and noise from the config). A new task id restarts the plant from
 // rest with the noise stream of (seed, realization, task), so any task is reproducible alone.
 // In a real lab this process is replaced by the bridge to the stage.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
 
@@ -107,8 +107,8 @@ int run(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const LoadedConfig config = load_config(config_path);
-  const std::string bus = provider_url(url.empty() ? config.process.lcm.url : url,
-                                       config.process.lcm.recv_buf_size);
+  const std::string bus =
+      provider_url(url.empty() ? config.process.lcm.url : url, config.process.lcm.recv_buf_size);
   install_shutdown_handlers();
   auto lcm = open_bus(bus);
   Heartbeat heartbeat(bus, "plant", config.process.lcm.heartbeat_period);

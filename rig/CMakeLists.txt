@@ -13,3 +13,7 @@ find_package(Threads REQUIRED)
 target_link_libraries(ffrig_rig
   PUBLIC ffrig_core ffrig_config ffrig_lcmtypes nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus ffrig_warnings)
+
+# The bare LCM round trip the rig's loop is measured against (scripts/bench_rig.sh).
+add_executable(ffrig-lcm-pingpong bench/lcm_pingpong.cpp)
+target_link_libraries(ffrig-lcm-pingpong PRIVATE ffrig_rig ffrig_warnings)

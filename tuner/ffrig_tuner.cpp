@@ -7,8 +7,8 @@
 //                             FFRIG_TASK_END on the bus (e.g. replayed by lcm-logplayer)
 // A task that cannot be used (missing or duplicate samples, cut off, marked unusable, bad file,
 // estimator error) is refused on FFRIG_TUNER_REFUSAL with the reason; no theta is broadcast.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <ffrig_lcm/tuner_refusal_t.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -27,17 +27,6 @@
 
 namespace ffrig::rig {
 namespace {
-
-std::string file_checksum(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::uint64_t h = fnv1a64(nullptr, 0);
-  char buf[1 << 16];
-  while (in) {
-    in.read(buf, sizeof buf);
-    h = fnv1a64(buf, static_cast<std::size_t>(in.gcount()), h);
-  }
-  return hex64(h);
-}
 
 // Tasks in, updates out: the same pairing rule as the in-process engine (UpdateScheduler).
 class Estimation {
@@ -84,7 +73,8 @@ class TunerNode {
       lcm_.subscribe(channel::kServo, &TunerNode::on_live, this)->setQueueCapacity(capacity);
       lcm_.subscribe(channel::kTaskEnd, &TunerNode::on_live, this)->setQueueCapacity(capacity);
     } else {
-      lcm_.subscribe(channel::kTaskFile, &TunerNode::on_task_file, this)->setQueueCapacity(capacity);
+      lcm_.subscribe(channel::kTaskFile, &TunerNode::on_task_file, this)
+          ->setQueueCapacity(capacity);
     }
   }
 
@@ -98,8 +88,9 @@ class TunerNode {
         from_file(a);
       }
       if (live_ && live_->ended()) finish_live();
-      if (live_ && !live_->ended() && monotonic_ns() - live_last_ns_ >
-                                           static_cast<std::int64_t>(config_.process.tuner.live_idle_timeout * 1e9)) {
+      if (live_ && !live_->ended() &&
+          monotonic_ns() - live_last_ns_ >
+              static_cast<std::int64_t>(config_.process.tuner.live_idle_timeout * 1e9)) {
         refuse(live_->task(), "live",
                fmt::format("live: task {}: no message for {} s after {} of {} servo samples and no "
                            "task end; no update computed",
@@ -118,7 +109,8 @@ class TunerNode {
       ffrig_lcm::task_file_t a;
       if (a.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
         heartbeat_.count_decode_error();
-        fmt::print(stderr, "ffrig-tuner: a message on {} does not decode as task_file_t\n", channel);
+        fmt::print(stderr, "ffrig-tuner: a message on {} does not decode as task_file_t\n",
+                   channel);
         return;
       }
       files_.push_back(std::move(a));
@@ -134,19 +126,24 @@ class TunerNode {
       live_last_ns_ = monotonic_ns();
       const int size = static_cast<int>(rb->data_size);
       if (channel == channel::kServo) {
-        if (servo_.decode(rb->data, 0, size) < 0) return live_decode_error(channel, "servo_sample_t");
-        if (live_ && !live_->ended()) live_->sample(servo_);
+        if (servo_.decode(rb->data, 0, size) < 0)
+          return live_decode_error(channel, "servo_sample_t");
+        if (live_ && !live_->ended())
+          live_->sample(servo_);
         else if (orphans_++ == 0)
-          fmt::print(stderr, "ffrig-tuner: live: servo samples of task {} without a task start; "
-                             "ignored until the next task start\n", servo_.task);
+          fmt::print(stderr,
+                     "ffrig-tuner: live: servo samples of task {} without a task start; "
+                     "ignored until the next task start\n",
+                     servo_.task);
       } else if (channel == channel::kTaskStart) {
         ffrig_lcm::task_start_t m;
         if (m.decode(rb->data, 0, size) < 0) return live_decode_error(channel, "task_start_t");
         if (live_ && !live_->ended()) {
-          refuse(live_->task(), "live",
-                 fmt::format("live: task {}: cut off by the start of task {} after {} of {} "
-                             "servo samples; no update computed",
-                             live_->task(), m.task, live_->samples_seen(), live_->expected_samples()));
+          refuse(
+              live_->task(), "live",
+              fmt::format("live: task {}: cut off by the start of task {} after {} of {} "
+                          "servo samples; no update computed",
+                          live_->task(), m.task, live_->samples_seen(), live_->expected_samples()));
         }
         if (live_ && live_->ended()) finish_live();
         live_ = std::make_unique<TaskAssembler>("live");
@@ -178,7 +175,8 @@ class TunerNode {
       return 1;
     }
     if (!update) {
-      fmt::print(stderr, "ffrig-tuner: method m2 needs the two task files of a pair (--log A --log B)\n");
+      fmt::print(stderr,
+                 "ffrig-tuner: method m2 needs the two task files of a pair (--log A --log B)\n");
       return 1;
     }
     std::cout << update_json(*update, config_.rig.basis.names(), paths.back()).dump() << std::endl;
@@ -198,7 +196,7 @@ class TunerNode {
     heartbeat_.set_state("estimating");
     try {
       if (config_.process.tuner.verify_checksum) {
-        const std::string sum = file_checksum(a.path);
+        const std::string sum = file_fnv1a64(a.path);
         if (sum != a.checksum)
           throw LogFileError(fmt::format(
               "{}: checksum {} differs from the {} the logger announced (file changed or "
@@ -236,7 +234,8 @@ class TunerNode {
     try {
       update = estimation_.add(std::move(task));
     } catch (const Error& e) {
-      throw TaskRefused(id, fmt::format("{}: task {}: estimator: {}; no update computed", source, id, e.what()));
+      throw TaskRefused(
+          id, fmt::format("{}: task {}: estimator: {}; no update computed", source, id, e.what()));
     }
     if (!update) {
       fmt::print(stderr, "ffrig-tuner: task {} held as the first of an m2 pair\n", id);
@@ -287,21 +286,24 @@ int run(int argc, char** argv) {
   bool watch = false, live = false, once = false;
   app.add_option("--config", config_path, "rig configuration (TOML)");
   app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
-  app.add_option("--method", method, "instrument: ls, m1, m2, prop, opt (default: [tuning] method)");
+  app.add_option("--method", method,
+                 "instrument: ls, m1, m2, prop, opt (default: [tuning] method)");
   app.add_option("--log", logs, "a logged task file; prints the update as JSON (m2: two files)");
-  app.add_flag("--watch", watch, "estimate from each task file the logger announces; broadcast theta");
+  app.add_flag("--watch", watch,
+               "estimate from each task file the logger announces; broadcast theta");
   app.add_flag("--live", live, "assemble tasks from the servo samples on the bus; broadcast theta");
   app.add_flag("--once", once, "--watch/--live: exit after the first update (0) or refusal (1)");
   CLI11_PARSE(app, argc, argv);
   if ((logs.empty() ? 0 : 1) + (watch ? 1 : 0) + (live ? 1 : 0) != 1) {
-    fmt::print(stderr, "ffrig-tuner: give exactly one of --log FILE, --watch, --live (see --help)\n");
+    fmt::print(stderr,
+               "ffrig-tuner: give exactly one of --log FILE, --watch, --live (see --help)\n");
     return 2;
   }
 
   LoadedConfig config = load_config(config_path);
   if (!method.empty()) config.rig.estimator.method = parse_method(method);
-  const std::string bus = provider_url(url.empty() ? config.process.lcm.url : url,
-                                       config.process.lcm.recv_buf_size);
+  const std::string bus =
+      provider_url(url.empty() ? config.process.lcm.url : url, config.process.lcm.recv_buf_size);
   if (!logs.empty()) {
     // Offline: no bus needed; an in-memory provider stands in.
     auto lcm = std::make_unique<lcm::LCM>("memq://");
@@ -315,8 +317,8 @@ int run(int argc, char** argv) {
   TunerNode node(config, *lcm, heartbeat, live, once);
   heartbeat.set_state(live ? "listening" : "watching");
   heartbeat.start();
-  fmt::print(stderr, "ffrig-tuner: {} on {}, method {}\n", live ? "live" : "watching task files", bus,
-             method_name(config.rig.estimator.method));
+  fmt::print(stderr, "ffrig-tuner: {} on {}, method {}\n", live ? "live" : "watching task files",
+             bus, method_name(config.rig.estimator.method));
   return node.run();
 }
 

@@ -5,6 +5,7 @@
 
 #include <csignal>
 #include <ctime>
+#include <fstream>
 
 namespace ffrig::rig {
 
@@ -34,7 +35,8 @@ std::unique_ptr<lcm::LCM> open_bus(const std::string& url) {
 int handle_within(lcm::LCM& lcm, std::int64_t timeout_ns) {
   pollfd pfd{lcm.getFileno(), POLLIN, 0};
   if (timeout_ns < 0) timeout_ns = 0;
-  timespec ts{static_cast<time_t>(timeout_ns / 1000000000), static_cast<long>(timeout_ns % 1000000000)};
+  timespec ts{static_cast<time_t>(timeout_ns / 1000000000),
+              static_cast<long>(timeout_ns % 1000000000)};
   const int rc = ppoll(&pfd, 1, &ts, nullptr);
   if (rc < 0) return errno == EINTR ? 0 : -1;
   if (rc == 0) return 0;
@@ -86,5 +88,17 @@ std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t h) {
 }
 
 std::string hex64(std::uint64_t v) { return fmt::format("{:016x}", v); }
+
+std::string file_fnv1a64(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  std::uint64_t h = fnv1a64(nullptr, 0);
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    h = fnv1a64(buf, static_cast<std::size_t>(in.gcount()), h);
+  }
+  return hex64(h);
+}
 
 }  // namespace ffrig::rig

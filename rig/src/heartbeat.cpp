@@ -1,7 +1,7 @@
 #include "ffrig/rig/heartbeat.hpp"
 
-#include <ffrig_lcm/heartbeat_t.hpp>
 #include <unistd.h>
+#include <ffrig_lcm/heartbeat_t.hpp>
 
 #include <chrono>
 

@@ -102,7 +102,8 @@ ffrig_lcm::theta_update_t to_message(const Update& u, const std::string& source)
 nlohmann::json update_json(const Update& u, const std::vector<std::string>& names,
                            const std::string& source) {
   nlohmann::json ci = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < u.theta_next.size(); ++i) ci.push_back({u.ci95_low[i], u.ci95_high[i]});
+  for (Eigen::Index i = 0; i < u.theta_next.size(); ++i)
+    ci.push_back({u.ci95_low[i], u.ci95_high[i]});
   nlohmann::json j;
   j["task"] = u.task;
   if (u.second_task >= 0) j["second_task"] = u.second_task;

@@ -3,10 +3,10 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <limits>
 #include <set>
-#include <toml++/toml.h>
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
@@ -41,7 +41,8 @@ class Section {
     if (const toml::node* n = get(key)) {
       auto v = n->value<double>();
       if (!v) fail(*n, key + ": expected a number");
-      if (!(*v >= min && *v <= max)) fail(*n, fmt::format("{}: must be in [{}, {}]", key, min, max));
+      if (!(*v >= min && *v <= max))
+        fail(*n, fmt::format("{}: must be in [{}, {}]", key, min, max));
       out = *v;
     }
   }
@@ -123,7 +124,7 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   p.controller.clock = clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
   std::string policy = no_theta_policy_name(p.controller.no_theta);
   ctl.string("no_theta", policy, {"wait", "repeat", "stop"});
-  p.controller.no_theta = policy == "wait"     ? NoThetaPolicy::kWait
+  p.controller.no_theta = policy == "wait"   ? NoThetaPolicy::kWait
                           : policy == "stop" ? NoThetaPolicy::kStop
                                              : NoThetaPolicy::kRepeat;
   ctl.number("theta_timeout", p.controller.theta_timeout, 0.001, kLong);
@@ -149,7 +150,8 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   tuner.check_no_unknown_keys();
 
   Section plant(root, "plant_sim", source);
-  plant.integer("realization", p.plant_sim.realization, 0, std::numeric_limits<std::int64_t>::max());
+  plant.integer("realization", p.plant_sim.realization, 0,
+                std::numeric_limits<std::int64_t>::max());
   plant.check_no_unknown_keys();
   return p;
 }

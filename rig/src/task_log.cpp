@@ -52,15 +52,15 @@ std::vector<LogEvent> read_log_file(const std::string& path) {
     const auto channel_len = static_cast<std::int32_t>(big_endian(p + 20, 4));
     const auto data_len = static_cast<std::int32_t>(big_endian(p + 24, 4));
     if (channel_len <= 0 || channel_len > 1024 || data_len < 0)
-      throw LogFileError(fmt::format(
-          "{}: corrupt event header at offset {}: channel length {}, data length {}", path, pos,
-          channel_len, data_len));
-    const std::size_t need = kHeaderSize + static_cast<std::size_t>(channel_len) +
-                             static_cast<std::size_t>(data_len);
+      throw LogFileError(
+          fmt::format("{}: corrupt event header at offset {}: channel length {}, data length {}",
+                      path, pos, channel_len, data_len));
+    const std::size_t need =
+        kHeaderSize + static_cast<std::size_t>(channel_len) + static_cast<std::size_t>(data_len);
     if (left < need)
-      throw LogFileError(fmt::format(
-          "{}: truncated: event {} at offset {} needs {} bytes, the file has {} left", path,
-          events.size(), pos, need, left));
+      throw LogFileError(
+          fmt::format("{}: truncated: event {} at offset {} needs {} bytes, the file has {} left",
+                      path, events.size(), pos, need, left));
     e.channel.assign(reinterpret_cast<const char*>(p + kHeaderSize),
                      static_cast<std::size_t>(channel_len));
     e.data.assign(p + kHeaderSize + channel_len, p + need);
@@ -156,9 +156,10 @@ TaskData TaskAssembler::take(const RigConfig& config) const {
                              channel::kTaskStart, foreign_));
   if (!problems_.empty()) throw refuse(fmt::format("{}", fmt::join(problems_, "; ")));
   if (end_ && !end_->usable)
-    throw refuse(fmt::format("the controller marked it unusable for tuning: {} ({} of {} servo "
-                             "samples logged)",
-                             end_->reason, seen_count_, seen_.size()));
+    throw refuse(
+        fmt::format("the controller marked it unusable for tuning: {} ({} of {} servo "
+                    "samples logged)",
+                    end_->reason, seen_count_, seen_.size()));
   const auto missing = missing_ranges(seen_);
   if (!missing.empty() || !duplicates_.empty() || out_of_range_ > 0) {
     long n_missing = 0;
@@ -175,7 +176,8 @@ TaskData TaskAssembler::take(const RigConfig& config) const {
     throw refuse(what);
   }
   if (!end_)
-    throw refuse(fmt::format("no task end on {} (the log or stream is cut off)", channel::kTaskEnd));
+    throw refuse(
+        fmt::format("no task end on {} (the log or stream is cut off)", channel::kTaskEnd));
   if (const std::string b = basis_mismatch(*start_, config.basis); !b.empty())
     throw refuse("basis differs from this config: " + b);
   if (reference_fingerprint(data_.r) != start_->reference_fnv)
@@ -195,16 +197,22 @@ TaskData read_task_file(const std::string& path, const RigConfig& config) {
     };
     try {
       if (e.channel == channel::kServo) {
-        if (s.decode(e.data.data(), 0, size) < 0) bad("servo_sample_t");
-        else a.sample(s);
+        if (s.decode(e.data.data(), 0, size) < 0)
+          bad("servo_sample_t");
+        else
+          a.sample(s);
       } else if (e.channel == channel::kTaskStart) {
         ffrig_lcm::task_start_t m;
-        if (m.decode(e.data.data(), 0, size) < 0) bad("task_start_t");
-        else a.start(m);
+        if (m.decode(e.data.data(), 0, size) < 0)
+          bad("task_start_t");
+        else
+          a.start(m);
       } else if (e.channel == channel::kTaskEnd) {
         ffrig_lcm::task_end_t m;
-        if (m.decode(e.data.data(), 0, size) < 0) bad("task_end_t");
-        else a.end(m);
+        if (m.decode(e.data.data(), 0, size) < 0)
+          bad("task_end_t");
+        else
+          a.end(m);
       }
     } catch (const std::exception&) {  // e.g. a corrupt array length
       bad("its type (corrupt lengths)");

@@ -19,13 +19,18 @@ r = rig.run([tuner, "--config", config, "--log", good])
 rig.check(r.returncode == 0, "the intact task file gives an update")
 
 
+offsets = []
+
+
 def events(path):
     data = open(path, "rb").read()
     pos, out = 0, []
+    offsets.clear()
     while pos < len(data):
         _, _, _, clen, dlen = struct.unpack(">IqqII", data[pos:pos + 28])
         end = pos + 28 + clen + dlen
         out.append((data[pos + 28:pos + 28 + clen].decode(), data[pos:end], data[pos + 28 + clen:end]))
+        offsets.append(pos)
         pos = end
     return data, out
 
@@ -48,14 +53,14 @@ cut = write("cut.lcmlog", [raw for ch, raw, p in evs
                            if not (ch == "FFRIG_SERVO" and (1000 <= servo_k(p) <= 1099 or servo_k(p) == 2500))])
 dup = write("dup.lcmlog", [raw for ch, raw, p in evs] +
             [raw for ch, raw, p in evs if ch == "FFRIG_SERVO" and servo_k(p) == 42])
-truncated = write("truncated.lcmlog", [data[:len(data) // 2 + 13]])
+truncated = write("truncated.lcmlog", [data[:offsets[len(offsets) // 2] + 40]])  # inside an event
 garbage = write("garbage.lcmlog", [os.urandom(5000)])
 no_end = write("no_end.lcmlog", [raw for ch, raw, p in evs if ch != "FFRIG_TASK_END"])
 
 cases = [
     (cut, ["101 of 3000 servo samples missing", "k = 1000..1099, 2500", "task 0"]),
     (dup, ["1 duplicated (k = 42)"]),
-    (truncated, ["truncated", "needs"]),
+    (truncated, ["truncated", f"at offset {offsets[len(offsets) // 2]} needs"]),
     (garbage, ["not an LCM log file"]),
     (no_end, ["no task end"]),
     (work.file("absent.lcmlog"), ["cannot open"]),

@@ -18,12 +18,12 @@ namespace ffrig::rig {
 /// so that LCM's std::string of the channel name stays in the small-string buffer (no
 /// allocation per message in the loop).
 namespace channel {
-inline constexpr const char* kPlantInput = "FFRIG_PLANT_U";   // plant_input_t
-inline constexpr const char* kPlantOutput = "FFRIG_PLANT_Y";  // plant_output_t
-inline constexpr const char* kServo = "FFRIG_SERVO";          // servo_sample_t
-inline constexpr const char* kTaskStart = "FFRIG_TASK_START";  // task_start_t
-inline constexpr const char* kTaskEnd = "FFRIG_TASK_END";      // task_end_t
-inline constexpr const char* kTheta = "FFRIG_THETA";           // theta_update_t
+inline constexpr const char* kPlantInput = "FFRIG_PLANT_U";            // plant_input_t
+inline constexpr const char* kPlantOutput = "FFRIG_PLANT_Y";           // plant_output_t
+inline constexpr const char* kServo = "FFRIG_SERVO";                   // servo_sample_t
+inline constexpr const char* kTaskStart = "FFRIG_TASK_START";          // task_start_t
+inline constexpr const char* kTaskEnd = "FFRIG_TASK_END";              // task_end_t
+inline constexpr const char* kTheta = "FFRIG_THETA";                   // theta_update_t
 inline constexpr const char* kThetaDecision = "FFRIG_THETA_DECISION";  // theta_decision_t
 inline constexpr const char* kTunerRefusal = "FFRIG_TUNER_REFUSAL";    // tuner_refusal_t
 inline constexpr const char* kTaskFile = "FFRIG_TASK_FILE";            // task_file_t
@@ -79,7 +79,10 @@ bool shutdown_requested();
 void request_shutdown();
 
 /// FNV-1a 64 of a byte range (the logger's file checksum and the reference fingerprint).
-std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t h = 14695981039346656037ull);
+std::uint64_t fnv1a64(const void* data, std::size_t size,
+                      std::uint64_t h = 14695981039346656037ull);
 std::string hex64(std::uint64_t v);
+/// hex64 of the FNV-1a 64 of a file's bytes ("" if it cannot be read).
+std::string file_fnv1a64(const std::string& path);
 
 }  // namespace ffrig::rig

@@ -37,9 +37,9 @@ struct LcmSettings {
 struct ControllerSettings {
   ClockMode clock = ClockMode::kLockstep;
   NoThetaPolicy no_theta = NoThetaPolicy::kRepeat;
-  double theta_timeout = 10.0;  ///< [s] wait for theta after a task before the policy applies
-  double plant_timeout = 0.5;   ///< [s] no y(k) this long: the task is stopped
-  double resend_after = 0.02;   ///< [s] lockstep: re-send u(k) if y(k) is this late
+  double theta_timeout = 10.0;    ///< [s] wait for theta after a task before the policy applies
+  double plant_timeout = 0.5;     ///< [s] no y(k) this long: the task is stopped
+  double resend_after = 0.02;     ///< [s] lockstep: re-send u(k) if y(k) is this late
   std::int64_t max_overruns = 0;  ///< realtime: a task with more is unusable for tuning
   /// Processes whose heartbeat must be seen before the first task (plant, logger, tuner).
   std::vector<std::string> wait_for = {"plant", "logger", "tuner"};
@@ -55,7 +55,7 @@ struct LoggerSettings {
 };
 
 struct TunerSettings {
-  bool verify_checksum = true;  ///< --watch: check the announced checksum of each task file
+  bool verify_checksum = true;     ///< --watch: check the announced checksum of each task file
   double live_idle_timeout = 2.0;  ///< [s] --live: a started task silent this long is refused
 };
 

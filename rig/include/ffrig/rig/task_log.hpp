@@ -54,7 +54,8 @@ std::vector<LogEvent> read_log_file(const std::string& path);
 /// Index ranges [first, last] of the zero entries of `seen`.
 std::vector<std::pair<long, long>> missing_ranges(const std::vector<std::uint8_t>& seen);
 /// "k = 10..19, 30" (at most `limit` ranges, then "and N more").
-std::string describe_ranges(const std::vector<std::pair<long, long>>& ranges, std::size_t limit = 20);
+std::string describe_ranges(const std::vector<std::pair<long, long>>& ranges,
+                            std::size_t limit = 20);
 
 /// Collects one task: its start, servo samples (any order) and end.
 class TaskAssembler {
