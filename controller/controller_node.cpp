@@ -64,7 +64,9 @@ ControllerNode::ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartb
       Ts_ns_(seconds_ns(config.rig.Ts)),
       input_channel_(channel::kPlantInput),
       servo_channel_(channel::kServo),
-      latency_ns_(reference_.size()) {
+      latency_ns_(reference_.size()),
+      sent_ns_(reference_.size(), 0),
+      answered_(reference_.size(), 0) {
   validate(config_.rig);
   theta_raw_.reserve(kRawSlot);
   refusal_raw_.reserve(kRawSlot);
@@ -86,10 +88,19 @@ void ControllerNode::on_output(const lcm_recv_buf_t* rb, const char*) noexcept {
     heartbeat_.count_decode_error();
     return;
   }
-  if (in_task_ && !got_y_ && output_.task == task_ && output_.k == k_) {
+  const std::int64_t now = monotonic_ns();
+  const auto k = static_cast<std::size_t>(output_.k);
+  const bool ours = in_task_ && output_.task == task_ && output_.k >= 0 && output_.k <= k_;
+  if (ours && !answered_[k]) {
+    // The first answer to u(k), in time or late: its latency counts in the percentiles, so that
+    // they describe every answer and not only the punctual ones.
+    answered_[k] = 1;
+    latency_ns_[static_cast<std::size_t>(latency_count_++)] = now - sent_ns_[k];
+  }
+  if (ours && !got_y_ && output_.k == k_) {
     got_y_ = true;
     y_ = output_.y;
-    y_ns_ = monotonic_ns();
+    y_ns_ = now;
   } else {
     ++stale_y_;
   }
@@ -299,7 +310,7 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
   end.theta = to_std(theta_);
   end.samples = n;
   std::string reason;  // filled after the loop (allocation)
-  std::int64_t sent = 0, closed = 0, overruns = 0, resends = 0, latencies = 0;
+  std::int64_t sent = 0, closed = 0, overruns = 0, resends = 0;
   double sum_e2 = 0.0;
   TaskStatus status = TaskStatus::kComplete;
   std::int64_t stopped_at = -1;
@@ -313,6 +324,8 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
   in_task_ = true;
   handle_ready(lcm_);  // stale answers from an earlier task are counted before the clock starts
   stale_y_ = 0;
+  latency_count_ = 0;
+  std::fill(answered_.begin(), answered_.end(), 0);
   begin_counting_allocations();
   const std::int64_t t0 = monotonic_ns() + (realtime ? 1'000'000 : 0);
   std::int64_t last_y_ns = t0;
@@ -328,6 +341,7 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
     const double u = controller_.control();
     send_input(k, u, false);
     const std::int64_t sent_ns = monotonic_ns();
+    sent_ns_[static_cast<std::size_t>(k)] = sent_ns;
     ++sent;
     bool late = false;
     if (!realtime) {
@@ -359,7 +373,6 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
       }
     }
     if (got_y_) {
-      latency_ns_[static_cast<std::size_t>(latencies++)] = y_ns_ - sent_ns;
       last_y_ns = y_ns_;
     } else if (shutdown_requested()) {
       status = TaskStatus::kShutdown;
@@ -391,10 +404,11 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
   }
   const std::int64_t t_end = monotonic_ns();
   end.loop_allocations = end_counting_allocations();
+  handle_ready(lcm_);  // answers that arrived after the last tick still count, as late ones
   in_task_ = false;
 
-  std::sort(latency_ns_.begin(), latency_ns_.begin() + latencies);
-  const std::vector<std::int64_t> sorted(latency_ns_.begin(), latency_ns_.begin() + latencies);
+  std::sort(latency_ns_.begin(), latency_ns_.begin() + latency_count_);
+  const std::vector<std::int64_t> sorted(latency_ns_.begin(), latency_ns_.begin() + latency_count_);
   end.utime = utime_now();
   end.samples_sent = sent;
   end.samples_closed = closed;

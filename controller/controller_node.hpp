@@ -91,7 +91,10 @@ class ControllerNode {
   double y_ = 0.0;
   std::int64_t y_ns_ = 0;
   std::int64_t stale_y_ = 0;
-  std::vector<std::int64_t> latency_ns_;
+  std::vector<std::int64_t> latency_ns_;  // u->y of every answered sample, late ones too
+  std::vector<std::int64_t> sent_ns_;     // when u(k) was sent, per k
+  std::vector<char> answered_;            // y(k) seen, per k (a resend's answer counts once)
+  std::int64_t latency_count_ = 0;
 
   // Messages that arrive while a task runs are kept raw (one slot each) and judged after it.
   std::vector<std::uint8_t> theta_raw_, refusal_raw_;
