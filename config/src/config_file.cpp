@@ -2,10 +2,10 @@
 
 #include <fmt/format.h>
 
-#include <toml++/toml.h>
 #include <set>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/toml_section.hpp"
 
 namespace ffrig {
 namespace {
@@ -14,115 +14,7 @@ namespace {
 const std::set<std::string> kProcessSections = {"controller", "logger", "tuner",
                                                 "lcm",        "study",  "plant_sim"};
 
-std::string where(const std::string& source, const toml::source_region& region) {
-  if (region.begin.line == 0) return source;
-  return fmt::format("{}:{}:{}", source, region.begin.line, region.begin.column);
-}
-
-// One [section] of the file: typed getters that keep defaults for absent keys and remember
-// which keys were read, so that the rest can be reported as unknown.
-class Section {
- public:
-  Section(const toml::table& root, std::string name, std::string source)
-      : name_(std::move(name)), source_(std::move(source)) {
-    if (const toml::node* n = root.get(name_)) {
-      table_ = n->as_table();
-      if (!table_) fail(*n, "must be a table");
-    }
-  }
-
-  [[noreturn]] void fail(const toml::node& node, const std::string& message) const {
-    throw ConfigError(fmt::format("{}: [{}] {}", where(source_, node.source()), name_, message));
-  }
-  [[noreturn]] void fail_key(const std::string& key, const std::string& message) const {
-    const toml::node* n = table_ ? table_->get(key) : nullptr;
-    if (n) fail(*n, key + ": " + message);
-    throw ConfigError(fmt::format("{}: [{}] {}: {}", source_, name_, key, message));
-  }
-
-  const toml::node* get(const std::string& key) {
-    used_.insert(key);
-    return table_ ? table_->get(key) : nullptr;
-  }
-
-  void number(const std::string& key, double& out) {
-    if (const toml::node* n = get(key)) {
-      auto v = n->value<double>();
-      if (!v) fail(*n, key + ": expected a number");
-      out = *v;
-    }
-  }
-  template <typename Int>
-  void integer(const std::string& key, Int& out) {
-    if (const toml::node* n = get(key)) {
-      auto v = n->value<std::int64_t>();
-      if (!v || !n->is_integer()) fail(*n, key + ": expected an integer");
-      if (*v < 0 && std::is_unsigned<Int>::value) fail(*n, key + ": must be >= 0");
-      out = static_cast<Int>(*v);
-    }
-  }
-  void string(const std::string& key, std::string& out) {
-    if (const toml::node* n = get(key)) {
-      auto v = n->value<std::string>();
-      if (!v) fail(*n, key + ": expected a string");
-      out = *v;
-    }
-  }
-  bool numbers(const std::string& key, std::vector<double>& out) {
-    const toml::node* n = get(key);
-    if (!n) return false;
-    const toml::array* a = n->as_array();
-    if (!a) fail(*n, key + ": expected an array of numbers");
-    out.clear();
-    for (const toml::node& item : *a) {
-      auto v = item.value<double>();
-      if (!v) fail(item, key + ": expected an array of numbers");
-      out.push_back(*v);
-    }
-    return true;
-  }
-  void vector(const std::string& key, Eigen::VectorXd& out) {
-    std::vector<double> v;
-    if (numbers(key, v))
-      out = Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-  }
-  void polynomial(const std::string& key, Polynomial& out) {
-    std::vector<double> v;
-    if (numbers(key, v)) {
-      if (v.empty()) fail_key(key, "needs at least one coefficient");
-      out = Polynomial(v);
-    }
-  }
-  /// A rational filter given as <prefix>num / <prefix>den; absent keys keep `out`.
-  void transfer_function(const std::string& num_key, const std::string& den_key,
-                         TransferFunction& out) {
-    Polynomial num = out.num(), den = out.den();
-    polynomial(num_key, num);
-    polynomial(den_key, den);
-    try {
-      out = TransferFunction(num, den);
-    } catch (const ConfigError& e) {
-      fail_key(den_key, e.what());
-    }
-  }
-  void check_no_unknown_keys() const {
-    if (!table_) return;
-    for (const auto& [k, v] : *table_) {
-      const std::string key(k.str());
-      if (!used_.count(key)) fail(v, "unknown key '" + key + "'");
-    }
-  }
-  const toml::table* table() const { return table_; }
-  const std::string& source() const { return source_; }
-
- private:
-  std::string name_;
-  std::string source_;
-  const toml::table* table_ = nullptr;
-  std::set<std::string> used_;
-};
-
-Basis read_basis(Section& s, double Ts, const Basis& fallback) {
+Basis read_basis(TomlSection& s, double Ts, const Basis& fallback) {
   const toml::node* n = s.get("functions");
   if (!n) return fallback;
   const toml::array* list = n->as_array();
@@ -166,7 +58,7 @@ Basis read_basis(Section& s, double Ts, const Basis& fallback) {
   }
 }
 
-NoiseModel parse_noise_model(Section& s, const std::string& name) {
+NoiseModel parse_noise_model(TomlSection& s, const std::string& name) {
   if (name == "none") return NoiseModel::kNone;
   if (name == "inverse_sensitivity") return NoiseModel::kInverseSensitivity;
   if (name == "white") return NoiseModel::kWhite;
@@ -175,7 +67,7 @@ NoiseModel parse_noise_model(Section& s, const std::string& name) {
                           "' (valid: none, inverse_sensitivity, white, coloured)");
 }
 
-PlantForm parse_plant_form(Section& s, const std::string& name) {
+PlantForm parse_plant_form(TomlSection& s, const std::string& name) {
   if (name == "exact") return PlantForm::kExact;
   if (name == "paper_rounded") return PlantForm::kPaperRounded;
   if (name == "custom") return PlantForm::kCustom;
@@ -189,17 +81,18 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
     static const std::set<std::string> known = {"rig",   "basis",     "plant",  "feedback",
                                                 "noise", "reference", "tuning", "limits"};
     if (!known.count(key) && !kProcessSections.count(key))
-      throw ConfigError(fmt::format("{}: unknown section [{}]", where(source, v.source()), key));
+      throw ConfigError(
+          fmt::format("{}: unknown section [{}]", toml_where(source, v.source()), key));
   }
 
-  Section rig(root, "rig", source);
+  TomlSection rig(root, "rig", source);
   rig.number("Ts", c.Ts);
   rig.integer("samples", c.samples);
   rig.integer("tasks", c.tasks);
   rig.integer("seed", c.seed);
   rig.check_no_unknown_keys();
 
-  Section basis(root, "basis", source);
+  TomlSection basis(root, "basis", source);
   // The default basis follows Ts.
   c.basis = read_basis(basis, c.Ts, Basis({acceleration_basis(c.Ts), snap_basis(c.Ts)}));
   basis.check_no_unknown_keys();
@@ -209,7 +102,7 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
     c.limits.upper.resize(0);
   }
 
-  Section plant(root, "plant", source);
+  TomlSection plant(root, "plant", source);
   std::string form = "exact";
   plant.string("form", form);
   c.plant_form = parse_plant_form(plant, form);
@@ -223,11 +116,11 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   }
   plant.check_no_unknown_keys();
 
-  Section feedback(root, "feedback", source);
+  TomlSection feedback(root, "feedback", source);
   feedback.transfer_function("num", "den", c.feedback);
   feedback.check_no_unknown_keys();
 
-  Section noise(root, "noise", source);
+  TomlSection noise(root, "noise", source);
   std::string model = "inverse_sensitivity";
   noise.string("model", model);
   c.noise.model = parse_noise_model(noise, model);
@@ -237,7 +130,7 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
     noise.fail_key("model", "coloured needs h_num and h_den");
   noise.check_no_unknown_keys();
 
-  Section ref(root, "reference", source);
+  TomlSection ref(root, "reference", source);
   ref.number("start_time", c.reference.start_time);
   ref.number("dwell", c.reference.dwell);
   ref.numbers("moves", c.reference.moves);
@@ -247,7 +140,7 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   ref.number("j_max", c.reference.j_max);
   ref.check_no_unknown_keys();
 
-  Section tuning(root, "tuning", source);
+  TomlSection tuning(root, "tuning", source);
   std::string method = method_name(c.estimator.method);
   tuning.string("method", method);
   try {
@@ -279,7 +172,7 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   }
   tuning.check_no_unknown_keys();
 
-  Section limits(root, "limits", source);
+  TomlSection limits(root, "limits", source);
   limits.vector("lower", c.limits.lower);
   limits.vector("upper", c.limits.upper);
   limits.number("max_relative_step", c.limits.max_relative_step);
@@ -302,7 +195,7 @@ RigConfig parse_rig_config(const std::string& text, const std::string& source) {
   try {
     root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}: {}", where(source, e.source()), e.description()));
+    throw ConfigError(fmt::format("{}: {}", toml_where(source, e.source()), e.description()));
   }
   return from_table(root, source);
 }
@@ -315,7 +208,7 @@ RigConfig load_rig_config(const std::string& path) {
     const std::string desc(e.description());
     if (e.source().begin.line == 0)
       throw ConfigError(fmt::format("{}: cannot read config file: {}", path, desc));
-    throw ConfigError(fmt::format("{}: {}", where(path, e.source()), desc));
+    throw ConfigError(fmt::format("{}: {}", toml_where(path, e.source()), desc));
   }
   return from_table(root, path);
 }

@@ -10,105 +10,16 @@
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/toml_section.hpp"
 
 namespace ffrig::rig {
 namespace {
-
-std::string where(const std::string& source, const toml::source_region& region) {
-  if (region.begin.line == 0) return source;
-  return fmt::format("{}:{}:{}", source, region.begin.line, region.begin.column);
-}
-
-// One process [section]: typed getters that keep defaults for absent keys and report keys
-// nobody read.
-class Section {
- public:
-  Section(const toml::table& root, std::string name, std::string source)
-      : name_(std::move(name)), source_(std::move(source)) {
-    if (const toml::node* n = root.get(name_)) {
-      table_ = n->as_table();
-      if (!table_) fail(*n, "must be a table");
-    }
-  }
-  [[noreturn]] void fail(const toml::node& node, const std::string& message) const {
-    throw ConfigError(fmt::format("{}: [{}] {}", where(source_, node.source()), name_, message));
-  }
-  const toml::node* get(const std::string& key) {
-    used_.insert(key);
-    return table_ ? table_->get(key) : nullptr;
-  }
-  void number(const std::string& key, double& out, double min, double max) {
-    if (const toml::node* n = get(key)) {
-      auto v = n->value<double>();
-      if (!v) fail(*n, key + ": expected a number");
-      if (!(*v >= min && *v <= max))
-        fail(*n, fmt::format("{}: must be in [{}, {}]", key, min, max));
-      out = *v;
-    }
-  }
-  template <typename Int>
-  void integer(const std::string& key, Int& out, std::int64_t min, std::int64_t max) {
-    if (const toml::node* n = get(key)) {
-      auto v = n->value<std::int64_t>();
-      if (!v || !n->is_integer()) fail(*n, key + ": expected an integer");
-      if (*v < min || *v > max) fail(*n, fmt::format("{}: must be in [{}, {}]", key, min, max));
-      out = static_cast<Int>(*v);
-    }
-  }
-  void boolean(const std::string& key, bool& out) {
-    if (const toml::node* n = get(key)) {
-      auto v = n->value<bool>();
-      if (!v || !n->is_boolean()) fail(*n, key + ": expected true or false");
-      out = *v;
-    }
-  }
-  /// A string, optionally one of `choices`; returns the node (for errors) or nullptr.
-  const toml::node* string(const std::string& key, std::string& out,
-                           const std::vector<std::string>& choices = {}) {
-    const toml::node* n = get(key);
-    if (!n) return nullptr;
-    auto v = n->value<std::string>();
-    if (!v || !n->is_string()) fail(*n, key + ": expected a string");
-    if (!choices.empty() && std::find(choices.begin(), choices.end(), *v) == choices.end())
-      fail(*n, fmt::format("{}: '{}' is not one of {}", key, *v, fmt::join(choices, ", ")));
-    out = *v;
-    return n;
-  }
-  void strings(const std::string& key, std::vector<std::string>& out,
-               const std::vector<std::string>& choices) {
-    const toml::node* n = get(key);
-    if (!n) return;
-    const toml::array* a = n->as_array();
-    if (!a) fail(*n, key + ": expected an array of strings");
-    out.clear();
-    for (const toml::node& item : *a) {
-      auto v = item.value<std::string>();
-      if (!v) fail(item, key + ": expected an array of strings");
-      if (std::find(choices.begin(), choices.end(), *v) == choices.end())
-        fail(item, fmt::format("{}: '{}' is not one of {}", key, *v, fmt::join(choices, ", ")));
-      out.push_back(*v);
-    }
-  }
-  void check_no_unknown_keys() const {
-    if (!table_) return;
-    for (const auto& [k, v] : *table_) {
-      const std::string key(k.str());
-      if (!used_.count(key)) fail(v, "unknown key '" + key + "'");
-    }
-  }
-
- private:
-  std::string name_;
-  std::string source_;
-  const toml::table* table_ = nullptr;
-  std::set<std::string> used_;
-};
 
 ProcessSettings from_table(const toml::table& root, const std::string& source) {
   ProcessSettings p;
   constexpr double kLong = 86400.0;
 
-  Section lcm(root, "lcm", source);
+  TomlSection lcm(root, "lcm", source);
   if (const toml::node* n = lcm.string("url", p.lcm.url)) {
     if (p.lcm.url.find("://") == std::string::npos)
       lcm.fail(*n, "url: expected a provider URL such as udpm://239.255.76.67:7667?ttl=0");
@@ -118,7 +29,7 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   lcm.number("heartbeat_period", p.lcm.heartbeat_period, 0.01, 60.0);
   lcm.check_no_unknown_keys();
 
-  Section ctl(root, "controller", source);
+  TomlSection ctl(root, "controller", source);
   std::string clock = clock_mode_name(p.controller.clock);
   ctl.string("clock", clock, {"lockstep", "realtime"});
   p.controller.clock = clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
@@ -138,18 +49,18 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   ctl.string("summary", p.controller.summary);
   ctl.check_no_unknown_keys();
 
-  Section logger(root, "logger", source);
+  TomlSection logger(root, "logger", source);
   if (const toml::node* n = logger.string("dir", p.logger.dir)) {
     if (p.logger.dir.empty()) logger.fail(*n, "dir: must not be empty");
   }
   logger.check_no_unknown_keys();
 
-  Section tuner(root, "tuner", source);
+  TomlSection tuner(root, "tuner", source);
   tuner.boolean("verify_checksum", p.tuner.verify_checksum);
   tuner.number("live_idle_timeout", p.tuner.live_idle_timeout, 0.01, kLong);
   tuner.check_no_unknown_keys();
 
-  Section plant(root, "plant_sim", source);
+  TomlSection plant(root, "plant_sim", source);
   plant.integer("realization", p.plant_sim.realization, 0,
                 std::numeric_limits<std::int64_t>::max());
   plant.check_no_unknown_keys();
@@ -179,7 +90,7 @@ ProcessSettings parse_process_settings(const std::string& text, const std::strin
   try {
     root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}: {}", where(source, e.source()), e.description()));
+    throw ConfigError(fmt::format("{}: {}", toml_where(source, e.source()), e.description()));
   }
   return from_table(root, source);
 }
@@ -192,7 +103,7 @@ LoadedConfig load_config(const std::string& path) {
   try {
     root = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}: {}", where(path, e.source()), e.description()));
+    throw ConfigError(fmt::format("{}: {}", toml_where(path, e.source()), e.description()));
   }
   c.process = from_table(root, path);
   return c;
