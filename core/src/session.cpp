@@ -45,6 +45,14 @@ InProcessSession::InProcessSession(const RigConfig& config, std::uint64_t realiz
       scheduler_(config_.estimator.method),
       theta_(config_.theta_init) {}
 
+void InProcessSession::restart(std::uint64_t realization) {
+  realization_ = realization;
+  scheduler_.reset();
+  theta_ = config_.theta_init;
+  next_task_ = 0;
+  last_ = 1;
+}
+
 TaskOutcome InProcessSession::run_next_task() {
   const int previous = last_;
   last_ = 1 - last_;

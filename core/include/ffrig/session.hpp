@@ -44,9 +44,9 @@ ErrorStats error_stats(const std::vector<double>& e);
 
 struct TaskOutcome {
   std::int64_t task = 0;
-  Eigen::VectorXd theta;      ///< theta the task ran with
-  ErrorStats error;           ///< of e_m over the task [m]
-  bool update_due = false;    ///< an update was computed (or attempted) after this task
+  Eigen::VectorXd theta;    ///< theta the task ran with
+  ErrorStats error;         ///< of e_m over the task [m]
+  bool update_due = false;  ///< an update was computed (or attempted) after this task
   std::optional<Update> update;
   std::string estimator_error;  ///< why no update could be computed ("" if none)
   UpdateDecision decision;      ///< the controller's verdict on update->theta_next
@@ -60,6 +60,11 @@ class InProcessSession {
 
   /// Runs the next task with the current theta, then the update if one is due.
   TaskOutcome run_next_task();
+  /// Starts the session over as if newly constructed for `realization`: theta = theta_init,
+  /// task 0 next, nothing pending. Cheaper than a new session (no validation, no set-up), for
+  /// Monte Carlo engines that run many realizations with one session.
+  void restart(std::uint64_t realization);
+  std::uint64_t realization() const { return realization_; }
   const Eigen::VectorXd& theta() const { return theta_; }
   /// Data of the task run last.
   const TaskData& last_task() const { return tasks_[last_]; }
