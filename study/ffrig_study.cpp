@@ -1,0 +1,218 @@
+// ffrig-study: the paper's simulation study (Sect. VI) in one command: Monte Carlo over the
+// core's in-process session, outputs and figures in --out, a short table on stdout.
+#include <fmt/format.h>
+#include <unistd.h>
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+
+#include "ffrig/config_file.hpp"
+#include "ffrig/errors.hpp"
+#include "ffrig/study/monte_carlo.hpp"
+#include "ffrig/study/outputs.hpp"
+
+namespace {
+
+using namespace ffrig;
+using namespace ffrig::study;
+using Clock = std::chrono::steady_clock;
+
+// Realizations done, rate and ETA on one terminal line; silent when stderr is not a TTY.
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled), start_(Clock::now()) {}
+  void update(std::size_t done, std::size_t total) {
+    if (!enabled_) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto now = Clock::now();
+    if (done < total && now - last_ < std::chrono::milliseconds(100)) return;
+    last_ = now;
+    const double t = std::chrono::duration<double>(now - start_).count();
+    const double rate = t > 0 ? static_cast<double>(done) / t : 0.0;
+    const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0.0;
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(kWidth * done / std::max<std::size_t>(total, 1));
+    fmt::print(stderr, "\r[{}{}] {}/{} realizations  {:.1f}/s  ETA {:.1f} s ",
+               std::string(static_cast<std::size_t>(filled), '#'),
+               std::string(static_cast<std::size_t>(kWidth - filled), ' '), done, total, rate, eta);
+    if (done == total) fmt::print(stderr, "\n");
+  }
+
+ private:
+  bool enabled_;
+  Clock::time_point start_, last_;
+  std::mutex mutex_;
+};
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error("cannot read " + path);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string o = "'";
+  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+
+// The figures, by scripts/study_plots.py (matplotlib). A failure is reported, not fatal: the
+// data files are already written.
+bool make_plots(const std::string& python, const std::string& out) {
+  const std::string script = std::string(FFRIG_SOURCE_DIR) + "/scripts/study_plots.py";
+  const std::string cmd = shell_quote(python) + " " + shell_quote(script) + " " + shell_quote(out);
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    fmt::print(stderr, "ffrig-study: plotting failed ({}); data files are in {}\n", cmd, out);
+    return false;
+  }
+  return true;
+}
+
+std::vector<Method> parse_methods(const std::string& list) {
+  std::vector<Method> out;
+  std::stringstream ss(list);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(parse_method(item));
+  return out;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{
+      "The paper's simulation study (Boeren, Oomen, Steinbuch, ACC 2014, Sect. VI): Monte Carlo "
+      "realizations of iterative feedforward tuning per instrument, with Fig. 4-6 and Table I "
+      "(theory vs Monte Carlo std) written to --out."};
+  app.require_subcommand(0, 1);
+  std::string methods = "ls,m1,m2,prop,opt";
+  std::uint64_t realizations = 200;
+  int iterations = 10;
+  std::size_t samples = 0;
+  std::uint64_t seed = 0;
+  bool seed_given = false;
+  int threads = 0;
+  std::string config_path = default_config_path();
+  std::string out = "study-out";
+  bool count_tasks = false;
+  std::string range;
+  bool no_plots = false;
+  std::string python = "/usr/bin/python3";
+
+  auto add_output_options = [&](CLI::App* a) {
+    a->add_option("--out", out, "output folder (created if missing)")->capture_default_str();
+    a->add_flag("--no-plots", no_plots, "write the data files only, no PNG figures");
+    a->add_option("--python", python, "Python with matplotlib and numpy for the figures")
+        ->capture_default_str();
+  };
+  app.add_option("--methods", methods, "comma-separated instruments: ls, m1, m2, prop, opt")
+      ->capture_default_str();
+  app.add_option("--realizations", realizations, "Monte Carlo realizations m")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--tasks", iterations,
+                 "iterations per realization (updates; tasks with --count-tasks)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--samples", samples, "samples N per task (default: from the config, 6000)")
+      ->check(CLI::PositiveNumber);
+  app.add_option_function<std::uint64_t>(
+      "--seed", [&](std::uint64_t s) { seed = s, seed_given = true; },
+      "noise seed (default: from the config)");
+  app.add_option("--threads", threads,
+                 "worker threads (default 0: all cores); results do not "
+                 "depend on it")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--config", config_path,
+                 "rig configuration (TOML): plant, Cfb, basis, "
+                 "reference, noise, theta_init")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  app.add_flag("--count-tasks", count_tasks,
+               "count iterations in tasks instead of updates (m2 spends two tasks per update), "
+               "to compare methods at equal experimental cost");
+  app.add_option("--realizations-range", range,
+                 "run only realizations A..B-1 (A:B); realization l always gets the same noise, "
+                 "so slices merge into the whole study");
+  add_output_options(&app);
+
+  std::vector<std::string> merge_dirs;
+  CLI::App* merge = app.add_subcommand(
+      "merge",
+      "combine the output folders of --realizations-range slices into the outputs of "
+      "one run");
+  merge->add_option("dirs", merge_dirs, "slice output folders")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  add_output_options(merge);
+  CLI11_PARSE(app, argc, argv);
+
+  StudyRecord record;
+  std::vector<ThetaRow> rows;
+  const auto t0 = Clock::now();
+  if (merge->parsed()) {
+    MergedStudy m = merge_slices(merge_dirs);
+    record = std::move(m.record);
+    rows = std::move(m.rows);
+    fmt::print("ffrig-study merge: {} slices, realizations {}..{}\n", merge_dirs.size(),
+               record.settings.realization_begin, record.settings.realization_end - 1);
+  } else {
+    record.config_text = read_file(config_path);
+    RigConfig rig = load_rig_config(config_path);
+    if (samples > 0) rig.samples = samples;
+    if (seed_given) rig.seed = seed;
+    record.samples = rig.samples;
+    record.seed = rig.seed;
+    StudySettings& s = record.settings;
+    s.methods = parse_methods(methods);
+    s.iterations = iterations;
+    s.count_tasks = count_tasks;
+    s.threads = threads;
+    s.realization_begin = 0;
+    s.realization_end = realizations;
+    if (!range.empty()) {
+      const auto colon = range.find(':');
+      if (colon == std::string::npos)
+        throw ConfigError("--realizations-range must be A:B, got '" + range + "'");
+      s.realization_begin = std::stoull(range.substr(0, colon));
+      s.realization_end = std::stoull(range.substr(colon + 1));
+    }
+    fmt::print(
+        "ffrig-study: methods {}, realizations {}..{}, {} iterations ({}s), N = {}, "
+        "seed {}, config {}\n",
+        methods, s.realization_begin, s.realization_end - 1, s.iterations,
+        s.count_tasks ? "task" : "update", rig.samples, rig.seed, config_path);
+    ProgressBar bar(isatty(STDERR_FILENO) != 0);
+    rows = run_study(rig, s, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
+  }
+  const auto t1 = Clock::now();
+  const StudySummary summary = finish_study(out, record, rows);
+  const auto t2 = Clock::now();
+  bool plotted = true;
+  if (!no_plots) plotted = make_plots(python, out);
+  const auto t3 = Clock::now();
+  fmt::print("{}", final_table(summary, record.settings));
+  auto secs = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
+  fmt::print(
+      "outputs in {} (report.md{}); {:.2f} s Monte Carlo, {:.2f} s summary, {:.2f} s plots\n", out,
+      no_plots ? "" : ", fig4-6 PNG", secs(t1 - t0), secs(t2 - t1), secs(t3 - t2));
+  return plotted ? 0 : 3;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const ffrig::Error& e) {
+    fmt::print(stderr, "ffrig-study: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "ffrig-study: {}\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,75 @@
+// What the study shows: per method and iteration the Monte Carlo mean and spread of theta, the
+// spread Table I predicts, bias and coverage; and the servo error of the first update's
+// worst-case and mean iterate (Fig. 5-6). Computed from ThetaRows alone (plus the rig config for
+// theory and the worst-case tasks), so a merge of slices gives the same numbers as one run.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ffrig/study/monte_carlo.hpp"
+
+namespace ffrig::study {
+
+/// Two-sided 95% quantile of N(0, 1), as the core's ci95 uses.
+constexpr double kZ95 = 1.959963984540054;
+
+struct IterationStats {
+  int iteration = 0;
+  int updates = 0;
+  std::int64_t tasks = 0;
+  std::size_t realizations = 0;  ///< m
+  Eigen::VectorXd mean;          ///< theta-bar
+  Eigen::VectorXd std;           ///< sample std over realizations (m - 1)
+  /// sqrt(diag(P_IV / N)) of Table I at this iteration's mean iterate; absent for iteration 0
+  /// and for `ls`.
+  std::optional<Eigen::VectorXd> theory_std;
+  Eigen::VectorXd bias_z;         ///< (mean - theta0) / (std / sqrt(m)); NaN at iteration 0
+  Eigen::VectorXd coverage;       ///< fraction of data-based 95% intervals holding theta0
+  Eigen::VectorXd data_std_mean;  ///< mean over realizations of the data-based std
+  std::size_t failures = 0;       ///< realizations whose update at this iteration failed
+};
+
+struct MethodStats {
+  Method method = Method::kProposed;
+  int tasks_per_update = 1;
+  std::vector<IterationStats> iterations;
+};
+
+/// Fig. 5-6: the task run with the first update theta^1 of the worst-case realization and with
+/// the mean theta-bar^1, both with the worst-case realization's own noise of that task, so that
+/// their difference is the reference-induced part alone.
+struct WorstCase {
+  Method method = Method::kProposed;
+  std::uint64_t realization = 0;
+  /// max_i |theta_i - theta0_i| / |theta0_i|: the largest relative deviation over parameters.
+  double distance = 0.0;
+  int iteration = 1;      ///< iteration holding the first update
+  std::int64_t task = 0;  ///< task id whose noise the runs use (the task after the update)
+  Eigen::VectorXd theta_wc, theta_mean;
+  std::vector<double> e_wc, e_mean;    ///< [m] measured servo error
+  std::vector<double> e_wc_reference;  ///< [m] noise-free e of theta_wc: its reference part
+};
+
+struct StudySummary {
+  std::vector<std::string> names;
+  Eigen::VectorXd theta0, theta_init;
+  double Ts = 0.0;
+  std::size_t samples = 0;
+  double lambda = 0.0;
+  std::vector<MethodStats> methods;
+  std::vector<WorstCase> worst_cases;
+  std::vector<double> reference;  ///< r(k)
+};
+
+/// @throws ConfigError if the rows do not cover every realization and iteration of a method.
+StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
+                       const std::vector<ThetaRow>& rows);
+
+/// Largest relative deviation max_i |theta_i - theta0_i| / |theta0_i|.
+double relative_distance(const Eigen::VectorXd& theta, const Eigen::VectorXd& theta0);
+
+}  // namespace ffrig::study

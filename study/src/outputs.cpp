@@ -1,0 +1,458 @@
+#include "ffrig/study/outputs.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "ffrig/errors.hpp"
+#include "ffrig/session.hpp"
+
+namespace ffrig::study {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+std::ofstream open_out(const std::string& path) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw Error("cannot write " + path);
+  return f;
+}
+
+void close_out(std::ofstream& f, const std::string& path) {
+  f.close();
+  if (!f) throw Error("error writing " + path);
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error("cannot read " + path);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// Shortest round-trip form; NaN as "nan" (CSV) or null (JSON).
+std::string num(double v) { return std::isnan(v) ? "nan" : fmt::format("{}", v); }
+
+Json vec_json(const Eigen::VectorXd& v) {
+  Json a = Json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    a.push_back(std::isfinite(v[i]) ? Json(v[i]) : Json(nullptr));
+  return a;
+}
+
+std::vector<std::string> split(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  std::istringstream ss(line);
+  while (std::getline(ss, cur, sep)) out.push_back(cur);
+  if (!line.empty() && line.back() == sep) out.emplace_back();
+  return out;
+}
+
+double rms(const std::vector<double>& e) { return error_stats(e).rms; }
+
+std::string iteration_unit(const StudySettings& s) { return s.count_tasks ? "task" : "update"; }
+
+const IterationStats& last(const MethodStats& m) { return m.iterations.back(); }
+
+const MethodStats* find(const StudySummary& s, Method method) {
+  for (const auto& m : s.methods)
+    if (m.method == method) return &m;
+  return nullptr;
+}
+
+std::string m2_note(const StudySettings& s) {
+  return s.count_tasks
+             ? "m2 spends two tasks per update; iterations count tasks, so m2 updates only at "
+               "even iterations (its rows at odd iterations repeat the last update)"
+             : "m2 spends two tasks per update; iterations count updates, so m2 has run twice "
+               "as many tasks as the other methods at every iteration (--count-tasks compares "
+               "at equal experimental cost)";
+}
+
+void write_theta_csv(const std::string& path, const std::vector<std::string>& names,
+                     const std::vector<ThetaRow>& rows) {
+  auto f = open_out(path);
+  f << "method,realization,iteration";
+  for (const auto& n : names) f << ",theta_" << n;
+  f << ",tasks,updates";
+  for (const auto& n : names) f << ",data_std_" << n;
+  f << ",failed\n";
+  for (const ThetaRow& r : rows) {
+    f << method_name(r.method) << ',' << r.realization << ',' << r.iteration;
+    for (Eigen::Index i = 0; i < r.theta.size(); ++i) f << ',' << num(r.theta[i]);
+    f << ',' << r.tasks << ',' << r.updates;
+    for (Eigen::Index i = 0; i < r.data_std.size(); ++i) f << ',' << num(r.data_std[i]);
+    f << ',' << (r.failed ? 1 : 0) << '\n';
+  }
+  close_out(f, path);
+}
+
+Json summary_json(const StudyRecord& rec, const StudySummary& s) {
+  const StudySettings& st = rec.settings;
+  Json j;
+  Json study;
+  Json methods = Json::array();
+  for (Method m : st.methods) methods.push_back(method_name(m));
+  study["methods"] = methods;
+  study["realizations"] = {{"begin", st.realization_begin},
+                           {"end", st.realization_end},
+                           {"count", st.realization_end - st.realization_begin}};
+  study["iterations"] = st.iterations;
+  study["iteration_unit"] = iteration_unit(st);
+  study["samples"] = rec.samples;
+  study["seed"] = rec.seed;
+  study["Ts"] = s.Ts;
+  study["lambda"] = s.lambda;
+  study["config"] = "config.toml";
+  j["study"] = study;
+  j["names"] = s.names;
+  j["theta0"] = vec_json(s.theta0);
+  j["theta_init"] = vec_json(s.theta_init);
+  j["notes"] = {
+      m2_note(st),
+      "std: sample std over realizations (m - 1); bias_z = (mean - theta0) / (std / sqrt(m)); "
+      "relative sampling error of a std ~ 1/sqrt(2 (m - 1))",
+      "theory_std = sqrt(diag(P_IV / N)), Table I at the iteration's mean iterate (prop's "
+      "instrument at it, m2's instrument noise at the mean theta its tasks ran with); none for "
+      "ls, which Table I does not cover; it assumes a white residual, i.e. a converged "
+      "iterate: the first update from theta_init has an extra coloured term",
+      "coverage: fraction of realizations whose data-based 95% interval (theta -+ 1.96 std of "
+      "the update) holds theta0",
+      "worst_case: realization with the largest max_i |theta_i - theta0_i| / |theta0_i| after "
+      "the first update; e of the next task with theta_wc and with the mean theta, both with "
+      "that realization's noise"};
+  Json jm;
+  for (const MethodStats& m : s.methods) {
+    Json its = Json::array();
+    for (const IterationStats& it : m.iterations) {
+      Json i;
+      i["iteration"] = it.iteration;
+      i["updates"] = it.updates;
+      i["tasks"] = it.tasks;
+      i["mean"] = vec_json(it.mean);
+      i["std"] = vec_json(it.std);
+      if (it.theory_std) i["theory_std"] = vec_json(*it.theory_std);
+      i["bias_z"] = vec_json(it.bias_z);
+      i["coverage"] = vec_json(it.coverage);
+      i["data_std_mean"] = vec_json(it.data_std_mean);
+      i["failures"] = it.failures;
+      its.push_back(i);
+    }
+    jm[method_name(m.method)] = {{"tasks_per_update", m.tasks_per_update}, {"iterations", its}};
+  }
+  j["methods"] = jm;
+  Json jw;
+  for (const WorstCase& w : s.worst_cases) {
+    jw[method_name(w.method)] = {{"realization", w.realization},
+                                 {"distance", w.distance},
+                                 {"distance_definition", "max_i |theta_i - theta0_i| / |theta0_i|"},
+                                 {"iteration", w.iteration},
+                                 {"task", w.task},
+                                 {"theta_wc", vec_json(w.theta_wc)},
+                                 {"theta_mean", vec_json(w.theta_mean)},
+                                 {"rms_e_wc", rms(w.e_wc)},
+                                 {"rms_e_mean", rms(w.e_mean)},
+                                 {"rms_e_wc_reference", rms(w.e_wc_reference)}};
+  }
+  j["worst_case"] = jw;
+  return j;
+}
+
+void write_worst_case_csv(const std::string& path, const StudySummary& s) {
+  auto f = open_out(path);
+  f << "t";
+  for (const WorstCase& w : s.worst_cases) {
+    const char* m = method_name(w.method);
+    f << ',' << m << "_wc," << m << "_mean," << m << "_wc_reference";
+  }
+  f << '\n';
+  for (std::size_t k = 0; k < s.samples; ++k) {
+    f << num(static_cast<double>(k) * s.Ts);
+    for (const WorstCase& w : s.worst_cases)
+      f << ',' << num(w.e_wc[k]) << ',' << num(w.e_mean[k]) << ',' << num(w.e_wc_reference[k]);
+    f << '\n';
+  }
+  close_out(f, path);
+}
+
+void write_reference_csv(const std::string& path, const StudySummary& s) {
+  auto f = open_out(path);
+  f << "t,r\n";
+  for (std::size_t k = 0; k < s.reference.size(); ++k)
+    f << num(static_cast<double>(k) * s.Ts) << ',' << num(s.reference[k]) << '\n';
+  close_out(f, path);
+}
+
+std::string g3(double v) { return std::isfinite(v) ? fmt::format("{:.3g}", v) : "-"; }
+std::string g4(double v) { return std::isfinite(v) ? fmt::format("{:.4g}", v) : "-"; }
+
+std::string report_md(const StudyRecord& rec, const StudySummary& s) {
+  const StudySettings& st = rec.settings;
+  const std::size_t m = st.realization_end - st.realization_begin;
+  const double rel_se = m > 1 ? 1.0 / std::sqrt(2.0 * static_cast<double>(m - 1)) : NAN;
+  const MethodStats* opt = find(s, Method::kOptimal);
+  std::string o;
+  o += "# ffrig study: the paper's simulation study (Sect. VI, Fig. 4-6, Table I)\n\n";
+  o += fmt::format(
+      "m = {} realizations ({}..{}), N = {} samples a task, {} iterations (one iteration = one "
+      "{}), seed {}, lambda = {:g} m, theta0 = [{}], theta_init = [{}].\n\n",
+      m, st.realization_begin, st.realization_end - 1, rec.samples, st.iterations,
+      iteration_unit(st), rec.seed, s.lambda,
+      fmt::join(std::vector<double>(s.theta0.data(), s.theta0.data() + s.theta0.size()), ", "),
+      fmt::join(std::vector<double>(s.theta_init.data(), s.theta_init.data() + s.theta_init.size()),
+                ", "));
+  o += "Note: " + m2_note(st) + ".\n\n";
+  o += "## Table I: theory vs Monte Carlo std at the last iteration\n\n";
+  o += fmt::format(
+      "theory = sqrt(diag(P_IV / N)) at the mean iterate; MC = sample std over the m "
+      "realizations, whose relative sampling error is 1/sqrt(2(m-1)) = {:.3f}. \"converged\" = "
+      "mean of MC/theory over iterations with >= 2 updates (the first update from theta_init "
+      "has a coloured residual that Table I does not model).\n\n",
+      rel_se);
+  o += "| method | parameter | mean | theory std | MC std | MC / theory | MC / theory (converged) "
+       "| std / opt std |\n";
+  o += "|---|---|---|---|---|---|---|---|\n";
+  for (const MethodStats& ms : s.methods) {
+    const IterationStats& it = last(ms);
+    for (std::size_t i = 0; i < s.names.size(); ++i) {
+      const auto ii = static_cast<Eigen::Index>(i);
+      const double th = it.theory_std ? (*it.theory_std)[ii] : NAN;
+      double sum = 0.0;
+      int n = 0;
+      for (const auto& k : ms.iterations)
+        if (k.updates >= 2 && k.theory_std) {
+          sum += k.std[ii] / (*k.theory_std)[ii];
+          ++n;
+        }
+      const double conv = n ? sum / n : NAN;
+      const double ratio_opt = opt ? it.std[ii] / last(*opt).std[ii] : NAN;
+      o += fmt::format("| {} | theta_{} | {} | {} | {} | {} | {} | {} |\n", method_name(ms.method),
+                       s.names[i], g4(it.mean[ii]), g3(th), g3(it.std[ii]), g3(it.std[ii] / th),
+                       g3(conv), g3(ratio_opt));
+    }
+  }
+  o += "\n## Bias and coverage\n\n";
+  o += "bias_z = (mean - theta0) / (std / sqrt(m)) is ~ N(0, 1) for an unbiased method; coverage "
+       "is the fraction of data-based 95% intervals that hold theta0 (ideal 0.95, sampling "
+       "error ~ 0.22/sqrt(m)).\n\n";
+  o += "| method | parameter | rel. bias (mean/theta0 - 1) at last | bias_z at 1st | bias_z at "
+       "last | coverage at 1st | coverage at last |\n";
+  o += "|---|---|---|---|---|---|---|\n";
+  for (const MethodStats& ms : s.methods) {
+    const IterationStats* first = nullptr;
+    for (const auto& k : ms.iterations)
+      if (k.updates == 1) {
+        first = &k;
+        break;
+      }
+    const IterationStats& it = last(ms);
+    for (std::size_t i = 0; i < s.names.size(); ++i) {
+      const auto ii = static_cast<Eigen::Index>(i);
+      o += fmt::format("| {} | theta_{} | {} | {} | {} | {} | {} |\n", method_name(ms.method),
+                       s.names[i], g3(it.mean[ii] / s.theta0[ii] - 1.0),
+                       first ? g3(first->bias_z[ii]) : "-", g3(it.bias_z[ii]),
+                       first ? g3(first->coverage[ii]) : "-", g3(it.coverage[ii]));
+    }
+  }
+  o += "\n## Worst case after the first update (Fig. 5-6)\n\n";
+  o += "| method | realization | max rel. deviation | rms e (worst case) | rms e (mean theta) | "
+       "rms of its reference-induced part |\n";
+  o += "|---|---|---|---|---|---|\n";
+  for (const WorstCase& w : s.worst_cases)
+    o +=
+        fmt::format("| {} | {} | {} | {} m | {} m | {} m |\n", method_name(w.method), w.realization,
+                    g3(w.distance), g3(rms(w.e_wc)), g3(rms(w.e_mean)), g3(rms(w.e_wc_reference)));
+  o += "\n## Figures\n\n";
+  o += "![Fig. 4: theta per iteration](fig4_theta.png)\n\n";
+  o += "![Fig. 5: worst-case servo error after the first update](fig5_worst_case_error.png)\n\n";
+  o += "![Fig. 6: cumulative power spectrum of e](fig6_cumulative_spectrum.png)\n";
+  return o;
+}
+
+}  // namespace
+
+void write_outputs(const std::string& dir, const StudyRecord& record, const RigConfig& rig,
+                   const std::vector<ThetaRow>& rows, const StudySummary& summary) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error("cannot create " + dir + ": " + ec.message());
+  const std::string d = dir + "/";
+  write_theta_csv(d + "theta.csv", rig.basis.names(), rows);
+  {
+    auto f = open_out(d + "summary.json");
+    f << summary_json(record, summary).dump(2) << '\n';
+    close_out(f, d + "summary.json");
+  }
+  write_reference_csv(d + "reference.csv", summary);
+  write_worst_case_csv(d + "worst_case.csv", summary);
+  {
+    auto f = open_out(d + "report.md");
+    f << report_md(record, summary);
+    close_out(f, d + "report.md");
+  }
+  {
+    auto f = open_out(d + "config.toml");
+    f << record.config_text;
+    close_out(f, d + "config.toml");
+  }
+}
+
+std::vector<ThetaRow> read_theta_csv(const std::string& path,
+                                     const std::vector<std::string>& names) {
+  std::ifstream f(path);
+  if (!f) throw Error("cannot read " + path);
+  const std::size_t n = names.size();
+  std::string line;
+  std::getline(f, line);
+  std::string expected = "method,realization,iteration";
+  for (const auto& nm : names) expected += ",theta_" + nm;
+  expected += ",tasks,updates";
+  for (const auto& nm : names) expected += ",data_std_" + nm;
+  expected += ",failed";
+  if (line != expected)
+    throw Error(fmt::format("{}:1: header '{}' is not the expected '{}'", path, line, expected));
+  std::vector<ThetaRow> rows;
+  for (long ln = 2; std::getline(f, line); ++ln) {
+    if (line.empty()) continue;
+    const auto c = split(line, ',');
+    if (c.size() != 6 + 2 * n)
+      throw Error(fmt::format("{}:{}: {} fields, expected {}", path, ln, c.size(), 6 + 2 * n));
+    try {
+      ThetaRow r;
+      r.method = parse_method(c[0]);
+      r.realization = std::stoull(c[1]);
+      r.iteration = std::stoi(c[2]);
+      r.theta.resize(static_cast<Eigen::Index>(n));
+      r.data_std.resize(static_cast<Eigen::Index>(n));
+      for (std::size_t i = 0; i < n; ++i)
+        r.theta[static_cast<Eigen::Index>(i)] = std::stod(c[3 + i]);
+      r.tasks = std::stoll(c[3 + n]);
+      r.updates = std::stoi(c[4 + n]);
+      for (std::size_t i = 0; i < n; ++i)
+        r.data_std[static_cast<Eigen::Index>(i)] = std::stod(c[5 + n + i]);
+      r.failed = c[5 + 2 * n] == "1";
+      rows.push_back(std::move(r));
+    } catch (const std::exception& e) {
+      throw Error(fmt::format("{}:{}: {}", path, ln, e.what()));
+    }
+  }
+  return rows;
+}
+
+StudyRecord read_record(const std::string& dir) {
+  const std::string path = dir + "/summary.json";
+  Json j;
+  try {
+    j = Json::parse(read_text(path));
+    StudyRecord r;
+    const Json& s = j.at("study");
+    r.settings.methods.clear();
+    for (const auto& m : s.at("methods"))
+      r.settings.methods.push_back(parse_method(m.get<std::string>()));
+    r.settings.realization_begin = s.at("realizations").at("begin").get<std::uint64_t>();
+    r.settings.realization_end = s.at("realizations").at("end").get<std::uint64_t>();
+    r.settings.iterations = s.at("iterations").get<int>();
+    r.settings.count_tasks = s.at("iteration_unit").get<std::string>() == "task";
+    r.samples = s.at("samples").get<std::size_t>();
+    r.seed = s.at("seed").get<std::uint64_t>();
+    r.config_text = read_text(dir + "/" + s.at("config").get<std::string>());
+    return r;
+  } catch (const Json::exception& e) {
+    throw Error(path + ": " + e.what());
+  }
+}
+
+std::string final_table(const StudySummary& s, const StudySettings& st) {
+  const MethodStats* opt = find(s, Method::kOptimal);
+  std::string o = fmt::format("theta at the last iteration ({} {}s), m = {}:\n", st.iterations,
+                              iteration_unit(st), st.realization_end - st.realization_begin);
+  o += fmt::format("{:<6}{:<10}{:>28}{:>12}{:>10}\n", "method", "param", "mean +- std",
+                   "theory std", "std/opt");
+  for (const MethodStats& ms : s.methods) {
+    const IterationStats& it = last(ms);
+    for (std::size_t i = 0; i < s.names.size(); ++i) {
+      const auto ii = static_cast<Eigen::Index>(i);
+      const double th = it.theory_std ? (*it.theory_std)[ii] : NAN;
+      const double r = opt ? it.std[ii] / last(*opt).std[ii] : NAN;
+      o += fmt::format("{:<6}{:<10}{:>28}{:>12}{:>10}\n", i == 0 ? method_name(ms.method) : "",
+                       "theta_" + s.names[i],
+                       fmt::format("{:.7g} +- {:.3g}", it.mean[ii], it.std[ii]), g3(th), g3(r));
+    }
+  }
+  for (const MethodStats& ms : s.methods)
+    if (ms.method == Method::kMethod2) o += "note: " + m2_note(st) + "\n";
+  return o;
+}
+
+}  // namespace ffrig::study
+
+#include "ffrig/config_file.hpp"
+
+namespace ffrig::study {
+
+RigConfig rig_from_record(const StudyRecord& record) {
+  RigConfig rig = parse_rig_config(record.config_text, "config.toml");
+  rig.samples = record.samples;
+  rig.seed = record.seed;
+  validate(rig);
+  return rig;
+}
+
+StudySummary finish_study(const std::string& dir, const StudyRecord& record,
+                          const std::vector<ThetaRow>& rows) {
+  const RigConfig rig = rig_from_record(record);
+  StudySummary summary = summarize(rig, record.settings, rows);
+  write_outputs(dir, record, rig, rows, summary);
+  return summary;
+}
+
+MergedStudy merge_slices(const std::vector<std::string>& dirs) {
+  if (dirs.empty()) throw Error("merge: no slices given");
+  std::vector<StudyRecord> recs;
+  for (const auto& d : dirs) recs.push_back(read_record(d));
+  std::vector<std::size_t> order(dirs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return recs[a].settings.realization_begin < recs[b].settings.realization_begin;
+  });
+  MergedStudy out;
+  out.record = recs[order.front()];
+  const StudyRecord& ref = out.record;
+  std::uint64_t end = ref.settings.realization_begin;
+  for (std::size_t i : order) {
+    const StudyRecord& r = recs[i];
+    auto differs = [&](const char* what) {
+      throw Error(
+          fmt::format("merge: {} differs in {} from {}", dirs[i], what, dirs[order.front()]));
+    };
+    if (r.settings.methods != ref.settings.methods) differs("methods");
+    if (r.settings.iterations != ref.settings.iterations) differs("iterations");
+    if (r.settings.count_tasks != ref.settings.count_tasks) differs("iteration unit");
+    if (r.samples != ref.samples) differs("samples");
+    if (r.seed != ref.seed) differs("seed");
+    if (r.config_text != ref.config_text) differs("config.toml");
+    if (r.settings.realization_begin != end)
+      throw Error(
+          fmt::format("merge: {} starts at realization {}, expected {} (slices must "
+                      "tile one range without gaps or overlaps)",
+                      dirs[i], r.settings.realization_begin, end));
+    end = r.settings.realization_end;
+  }
+  out.record.settings.realization_end = end;
+  const RigConfig rig = rig_from_record(out.record);
+  for (std::size_t i : order) {
+    auto rows = read_theta_csv(dirs[i] + "/theta.csv", rig.basis.names());
+    for (auto& row : rows) out.rows.push_back(std::move(row));
+  }
+  sort_rows(out.rows, out.record.settings.methods);
+  return out;
+}
+
+}  // namespace ffrig::study

@@ -1,0 +1,171 @@
+#include "ffrig/study/statistics.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "ffrig/closed_loop.hpp"
+#include "ffrig/errors.hpp"
+#include "ffrig/theory.hpp"
+
+namespace ffrig::study {
+
+double relative_distance(const Eigen::VectorXd& theta, const Eigen::VectorXd& theta0) {
+  double d = 0.0;
+  for (Eigen::Index i = 0; i < theta.size(); ++i)
+    d = std::max(d, std::abs(theta[i] - theta0[i]) / std::abs(theta0[i]));
+  return d;
+}
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Rows of one method grouped by iteration, realizations in ascending order (rows are sorted).
+using ByIteration = std::vector<std::vector<const ThetaRow*>>;
+
+ByIteration group(const StudySettings& s, Method method, const std::vector<ThetaRow>& rows,
+                  std::size_t realizations) {
+  ByIteration g(static_cast<std::size_t>(s.iterations + 1));
+  for (const ThetaRow& r : rows)
+    if (r.method == method && r.iteration >= 0 && r.iteration <= s.iterations)
+      g[static_cast<std::size_t>(r.iteration)].push_back(&r);
+  for (std::size_t k = 0; k < g.size(); ++k)
+    if (g[k].size() != realizations)
+      throw ConfigError(fmt::format("study: method {} has {} rows at iteration {}, expected {}",
+                                    method_name(method), g[k].size(), k, realizations));
+  return g;
+}
+
+IterationStats iteration_stats(const std::vector<const ThetaRow*>& rows,
+                               const Eigen::VectorXd& theta0) {
+  IterationStats st;
+  const std::size_t m = rows.size();
+  const Eigen::Index n = theta0.size();
+  st.iteration = rows.front()->iteration;
+  st.updates = rows.front()->updates;
+  st.tasks = rows.front()->tasks;
+  st.realizations = m;
+  st.mean = Eigen::VectorXd::Zero(n);
+  for (const ThetaRow* r : rows) st.mean += r->theta;
+  st.mean /= static_cast<double>(m);
+  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+  for (const ThetaRow* r : rows) ss += (r->theta - st.mean).cwiseAbs2();
+  st.std = m > 1 ? Eigen::VectorXd((ss / static_cast<double>(m - 1)).cwiseSqrt())
+                 : Eigen::VectorXd::Constant(n, kNaN);
+  st.bias_z = Eigen::VectorXd::Constant(n, kNaN);
+  st.coverage = Eigen::VectorXd::Constant(n, kNaN);
+  st.data_std_mean = Eigen::VectorXd::Constant(n, kNaN);
+  for (const ThetaRow* r : rows) st.failures += r->failed ? 1 : 0;
+  if (st.updates == 0) return st;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (st.std[i] > 0.0)
+      st.bias_z[i] = (st.mean[i] - theta0[i]) / (st.std[i] / std::sqrt(double(m)));
+    std::size_t with_ci = 0, covered = 0;
+    double sum_std = 0.0;
+    for (const ThetaRow* r : rows) {
+      const double sd = r->data_std[i];
+      if (!std::isfinite(sd)) continue;
+      ++with_ci;
+      sum_std += sd;
+      // The same interval the core reports: theta_next -+ 1.96 std.
+      const double lo = r->theta[i] - kZ95 * sd, hi = r->theta[i] + kZ95 * sd;
+      if (lo <= theta0[i] && theta0[i] <= hi) ++covered;
+    }
+    if (with_ci > 0) {
+      st.coverage[i] = static_cast<double>(covered) / static_cast<double>(with_ci);
+      st.data_std_mean[i] = sum_std / static_cast<double>(with_ci);
+    }
+  }
+  return st;
+}
+
+// e(t) of one task of the closed loop with the core's objects.
+std::vector<double> task_error(const RigConfig& rig, const LoopModel& model,
+                               const std::vector<double>& r, const Eigen::VectorXd& theta,
+                               std::int64_t task, std::uint64_t realization, bool noise) {
+  NoiseConfig nc = rig.noise;
+  if (!noise) nc.model = NoiseModel::kNone;
+  FeedbackFeedforwardController controller(rig.feedback, rig.basis, r);
+  PlantEmulator plant(*model.true_plant, nc, rig.feedback, rig.seed);
+  TaskData data;
+  run_task(controller, plant, theta, task, realization, data);
+  return data.e;
+}
+
+}  // namespace
+
+StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
+                       const std::vector<ThetaRow>& rows) {
+  StudySummary out;
+  out.names = rig.basis.names();
+  out.theta0 = rig.theta0;
+  out.theta_init = rig.theta_init;
+  out.Ts = rig.Ts;
+  out.samples = rig.samples;
+  out.lambda = rig.noise.lambda;
+  out.reference = reference_signal(rig);
+  const LoopModel model = loop_model(rig);
+  const double N = static_cast<double>(rig.samples);
+  const std::size_t m = settings.realization_end - settings.realization_begin;
+
+  for (Method method : settings.methods) {
+    const ByIteration g = group(settings, method, rows, m);
+    MethodStats ms;
+    ms.method = method;
+    ms.tasks_per_update = tasks_per_update(method);
+    for (const auto& rs : g) ms.iterations.push_back(iteration_stats(rs, rig.theta0));
+
+    // Table I at the mean iterates: the update behind iteration k started from the mean theta
+    // of the iteration where its task(s) began and ended at this iteration's mean.
+    std::map<int, const IterationStats*> first_with_updates;
+    for (const auto& it : ms.iterations) first_with_updates.emplace(it.updates, &it);
+    for (auto& it : ms.iterations) {
+      if (it.updates == 0 || method == Method::kLeastSquares) continue;
+      TheoryPoint at;
+      at.theta_task = first_with_updates.at(it.updates - 1)->mean;
+      at.theta_instrument = it.mean;
+      try {
+        const auto p = asymptotic_covariance(method, model, out.reference, rig.noise.lambda, at);
+        if (p) it.theory_std = Eigen::VectorXd((p->diagonal() / N).cwiseSqrt());
+      } catch (const Error&) {
+        // e.g. an unstable (Cfb + Cff)^-1 at a diverged mean: no theory for that iteration.
+      }
+    }
+
+    // Fig. 5-6 at the first update.
+    const int k1 = [&] {
+      for (const auto& it : ms.iterations)
+        if (it.updates == 1) return it.iteration;
+      return -1;
+    }();
+    if (k1 > 0) {
+      WorstCase wc;
+      wc.method = method;
+      wc.iteration = k1;
+      const auto& rs = g[static_cast<std::size_t>(k1)];
+      for (const ThetaRow* r : rs) {
+        const double d = relative_distance(r->theta, rig.theta0);
+        if (d > wc.distance || r == rs.front()) {
+          wc.distance = d;
+          wc.realization = r->realization;
+          wc.theta_wc = r->theta;
+        }
+      }
+      wc.theta_mean = ms.iterations[static_cast<std::size_t>(k1)].mean;
+      wc.task = tasks_per_update(method);  // the first task run with theta^1
+      wc.e_wc = task_error(rig, model, out.reference, wc.theta_wc, wc.task, wc.realization, true);
+      wc.e_mean =
+          task_error(rig, model, out.reference, wc.theta_mean, wc.task, wc.realization, true);
+      wc.e_wc_reference =
+          task_error(rig, model, out.reference, wc.theta_wc, wc.task, wc.realization, false);
+      out.worst_cases.push_back(std::move(wc));
+    }
+    out.methods.push_back(std::move(ms));
+  }
+  return out;
+}
+
+}  // namespace ffrig::study
