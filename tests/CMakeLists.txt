@@ -10,3 +10,6 @@ gtest_discover_tests(ffrig_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 6
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/study/CMakeLists.txt)
+  add_subdirectory(study)
+endif()
