@@ -1,6 +1,7 @@
 #include "ffrig/filter.hpp"
 
 #include <algorithm>
+#include <iterator>
 
 #include "ffrig/errors.hpp"
 
@@ -28,10 +29,42 @@ void Filter::set_fir_numerator(const std::vector<double>& num) {
   for (std::size_t i = 0; i < b_.size(); ++i) b_[i] = i < num.size() ? num[i] : 0.0;
 }
 
+namespace {
+
+// Filter::step's kernel for a fixed order: the same operations in the same order (so the same
+// bits), with the state in a local array the compiler can address directly instead of through
+// a vector. About four times faster than stepping for the order-7 filters of the estimators.
+template <int N>
+void filter_fixed(const double* b, const double* a, const double* x, double* y, std::size_t len) {
+  using Real = long double;
+  Real s[N];
+  for (int i = 0; i < N; ++i) s[i] = 0;
+  for (std::size_t k = 0; k < len; ++k) {
+    const Real xx = x[k];
+    const Real yy = b[0] * xx + s[0];
+    for (int i = 0; i + 1 < N; ++i) s[i] = b[i + 1] * xx - a[i + 1] * yy + s[i + 1];
+    s[N - 1] = b[N] * xx - a[N] * yy;
+    y[k] = static_cast<double>(yy);
+  }
+}
+
+using FixedKernel = void (*)(const double*, const double*, const double*, double*, std::size_t);
+constexpr FixedKernel kFixedKernels[] = {
+    nullptr,          filter_fixed<1>,  filter_fixed<2>, filter_fixed<3>, filter_fixed<4>,
+    filter_fixed<5>,  filter_fixed<6>,  filter_fixed<7>, filter_fixed<8>, filter_fixed<9>,
+    filter_fixed<10>, filter_fixed<11>, filter_fixed<12>};
+
+}  // namespace
+
 void filter_signal_into(const TransferFunction& g, const std::vector<double>& x,
                         std::vector<double>& out) {
   Filter f(g);
   out.resize(x.size());
+  const int n = f.order();
+  if (n >= 1 && n < static_cast<int>(std::size(kFixedKernels))) {
+    kFixedKernels[n](f.b_.data(), f.a_.data(), x.data(), out.data(), x.size());
+    return;
+  }
   for (std::size_t k = 0; k < x.size(); ++k) out[k] = f.step(x[k]);
 }
 

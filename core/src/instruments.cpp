@@ -10,18 +10,28 @@ namespace {
 
 std::string format_theta(const Eigen::VectorXd& theta) {
   std::string s = "[";
-  for (Eigen::Index i = 0; i < theta.size(); ++i) s += fmt::format("{}{:.9g}", i ? ", " : "", theta[i]);
+  for (Eigen::Index i = 0; i < theta.size(); ++i)
+    s += fmt::format("{}{:.9g}", i ? ", " : "", theta[i]);
   return s + "]";
 }
 
-// Column = psi applied to x, written straight into the matrix column.
+// Column = psi applied to x, written straight into the matrix column. The same sums in the
+// same order as the textbook loop, with the start-up (k < taps) split off so that the steady
+// part runs without bounds arithmetic.
 void apply_fir(const Polynomial& psi, const std::vector<double>& x, double* out) {
   const std::size_t n = x.size();
   const std::size_t m = psi.size();
-  for (std::size_t k = 0; k < n; ++k) {
+  const double* c = psi.coefficients().data();
+  const double* xs = x.data();
+  const std::size_t head = std::min(n, m == 0 ? 0 : m - 1);
+  for (std::size_t k = 0; k < head; ++k) {
     double acc = 0.0;
-    const std::size_t taps = std::min(m, k + 1);
-    for (std::size_t i = 0; i < taps; ++i) acc += psi[i] * x[k - i];
+    for (std::size_t i = 0; i <= k; ++i) acc += c[i] * xs[k - i];
+    out[k] = acc;
+  }
+  for (std::size_t k = head; k < n; ++k) {
+    double acc = 0.0;
+    for (std::size_t i = 0; i < m; ++i) acc += c[i] * xs[k - i];
     out[k] = acc;
   }
 }
@@ -57,7 +67,9 @@ Eigen::MatrixXd basis_applied(const Basis& basis, const std::vector<double>& x) 
 
 Eigen::MatrixXd basis_filtered(const Basis& basis, const TransferFunction& g,
                                const std::vector<double>& x) {
-  return basis_applied(basis, filter_signal(g, x));
+  thread_local std::vector<double> filtered;  // scratch: no allocation once it has grown
+  filter_signal_into(g, x, filtered);
+  return basis_applied(basis, filtered);
 }
 
 Eigen::MatrixXd with_lags(const Eigen::MatrixXd& z, int lags) {

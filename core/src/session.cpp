@@ -67,7 +67,7 @@ TaskOutcome InProcessSession::run_next_task() {
     try {
       const TaskData* second = due->second >= 0 ? &data : nullptr;
       const TaskData& first = due->second >= 0 ? tasks_[previous] : data;
-      out.update = estimate_update(model_, config_.estimator, first, second);
+      out.update = estimate_update(model_, config_.estimator, first, second, cache_);
       out.decision =
           check_update(config_.limits, theta_, out.update->theta_next, config_.basis.names());
       if (out.decision.accepted) theta_ = out.update->theta_next;

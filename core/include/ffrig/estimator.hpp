@@ -35,22 +35,22 @@ struct EstimatorConfig {
   int instrument_lags = 0;     ///< extra delayed copies of z: n_z = n_theta (1 + lags)
   /// `prop`: stop when no entry of theta^{j+1} moves by more than this, relative, in a step.
   double bootstrap_tolerance = 1e-10;
-  int bootstrap_max_steps = 30;  ///< `prop`: cap on the bootstrap steps (a warning if hit)
+  int bootstrap_max_steps = 30;        ///< `prop`: cap on the bootstrap steps (a warning if hit)
   double max_condition_number = 1e10;  ///< of the scaled R_N; above it the data are refused
 };
 
 struct Update {
   Method method = Method::kProposed;
-  std::int64_t task = 0;        ///< task the update was computed from (the first, for `m2`)
+  std::int64_t task = 0;          ///< task the update was computed from (the first, for `m2`)
   std::int64_t second_task = -1;  ///< `m2`: the task the instrument came from
-  Eigen::VectorXd theta_prev;   ///< theta^j
-  Eigen::VectorXd theta_next;   ///< theta^{j+1} = theta^j + delta
-  Eigen::VectorXd delta;        ///< theta^Delta
+  Eigen::VectorXd theta_prev;     ///< theta^j
+  Eigen::VectorXd theta_next;     ///< theta^{j+1} = theta^j + delta
+  Eigen::VectorXd delta;          ///< theta^Delta
   /// Data-based covariance of theta^Delta (and of theta^{j+1}):
   /// lambda_hat^2 M J_N M^T / N with M = (R_N^T W R_N)^-1 R_N^T W.
   Eigen::MatrixXd covariance;
-  Eigen::VectorXd std;          ///< sqrt(diag(covariance))
-  Eigen::VectorXd ci95_low;     ///< theta_next -+ 1.96 std
+  Eigen::VectorXd std;       ///< sqrt(diag(covariance))
+  Eigen::VectorXd ci95_low;  ///< theta_next -+ 1.96 std
   Eigen::VectorXd ci95_high;
   double condition_number = 0;  ///< of R_N with columns of z and phi scaled to unit RMS
   double residual_rms = 0;      ///< lambda_hat [m]: RMS of L e_m - L phi theta^Delta
@@ -60,11 +60,30 @@ struct Update {
   std::vector<std::string> warnings;
 };
 
+/// What estimate_update may keep between calls: the signals that depend on the reference and
+/// the loop model only (Psi r for `m1` and the excitation check, Psi S P r for `opt`), recomputed
+/// whenever r or the model differs from the cached ones. Not thread-safe: one per session.
+class EstimatorCache {
+ public:
+  EstimatorCache() = default;
+
+ private:
+  friend struct EstimatorCacheAccess;
+  std::vector<double> r_;
+  std::vector<double> key_;  // model coefficients the cached signals were computed with
+  Eigen::MatrixXd psi_r_;
+  Eigen::VectorXd psi_r_rms_;
+  Eigen::MatrixXd optimal_;  // Psi S P r, empty until `opt` asks for it
+};
+
 /// One update from task data. For `m2`, `second` is the other task run with the same theta.
 /// @throws LengthMismatchError, NonFiniteDataError, UnstableFilterError, IllConditionedError,
 ///         ConfigError (e.g. `m2` without a second task, `opt` without a true plant).
-Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
-                       const TaskData& task, const TaskData* second = nullptr);
+Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
+                       const TaskData* second = nullptr);
+/// The same, reusing what `cache` holds for this reference and model (same results).
+Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
+                       const TaskData* second, EstimatorCache& cache);
 
 /// The solve of (4) on given regressor, instrument and error, with columns scaled to unit RMS
 /// so that the answer does not depend on units. Exposed for tests and the theory code.
@@ -74,8 +93,8 @@ struct IvSolution {
   double condition_number = 0;
   double residual_rms = 0;
 };
-IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi,
-                    const Eigen::VectorXd& e, const Eigen::MatrixXd& weighting,
-                    double max_condition_number, const std::vector<std::string>& names);
+IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi, const Eigen::VectorXd& e,
+                    const Eigen::MatrixXd& weighting, double max_condition_number,
+                    const std::vector<std::string>& names);
 
 }  // namespace ffrig

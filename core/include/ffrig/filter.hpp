@@ -26,9 +26,12 @@ class Filter {
   double step(double input) {
     const std::size_t n = state_.size();
     const Real x = input;
-    const Real y = b_[0] * x + (n ? state_[0] : Real(0));
-    for (std::size_t i = 0; i + 1 < n; ++i) state_[i] = b_[i + 1] * x - a_[i + 1] * y + state_[i + 1];
-    if (n) state_[n - 1] = b_[n] * x - a_[n] * y;
+    const double* b = b_.data();
+    const double* a = a_.data();
+    Real* s = state_.data();
+    const Real y = b[0] * x + (n ? s[0] : Real(0));
+    for (std::size_t i = 0; i + 1 < n; ++i) s[i] = b[i + 1] * x - a[i + 1] * y + s[i + 1];
+    if (n) s[n - 1] = b[n] * x - a[n] * y;
     return static_cast<double>(y);
   }
   /// The part of the next output that does not depend on the next input. For a strictly proper
@@ -45,9 +48,13 @@ class Filter {
   int order() const { return static_cast<int>(state_.size()); }
 
  private:
+  friend void filter_signal_into(const TransferFunction& g, const std::vector<double>& x,
+                                 std::vector<double>& out);
   using Real = long double;
-  std::vector<Real> b_;      // numerator, padded to order + 1
-  std::vector<Real> a_;      // denominator, a_[0] == 1, padded to order + 1
+  // Coefficients are doubles (they come from a TransferFunction); each product promotes them
+  // to Real, so the arithmetic is the extended one at a fraction of the load cost.
+  std::vector<double> b_;    // numerator, padded to order + 1
+  std::vector<double> a_;    // denominator, a_[0] == 1, padded to order + 1
   std::vector<Real> state_;  // order entries
   bool fir_;
 };

@@ -79,7 +79,8 @@ class InProcessSession {
   UpdateScheduler scheduler_;
   Eigen::VectorXd theta_;
   std::int64_t next_task_ = 0;
-  TaskData tasks_[2];  // the last two tasks (m2 needs the previous one)
+  TaskData tasks_[2];     // the last two tasks (m2 needs the previous one)
+  EstimatorCache cache_;  // reference-only instruments, kept across tasks
   int last_ = 1;
 };
 
