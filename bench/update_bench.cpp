@@ -49,7 +49,8 @@ void BM_Update(benchmark::State& state, Method method) {
   EstimatorConfig config = f.rig.estimator;
   config.method = method;
   for (auto _ : state) {
-    Update u = estimate_update(f.model, config, f.first, method == Method::kMethod2 ? &f.second : nullptr);
+    Update u =
+        estimate_update(f.model, config, f.first, method == Method::kMethod2 ? &f.second : nullptr);
     benchmark::DoNotOptimize(u.theta_next.data());
   }
 }

@@ -13,8 +13,10 @@ trap 'rm -rf "$out"' EXIT
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 time_study() {  # threads
   for _ in $(seq "$repeat"); do
-    /usr/bin/time -f %e build/bin/ffrig-study --threads "$1" --no-plots --out "$out" \
-      2>&1 >/dev/null | tail -1
+    t0=$(date +%s.%N)
+    build/bin/ffrig-study --threads "$1" --no-plots --out "$out" >/dev/null
+    t1=$(date +%s.%N)
+    awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f\n", b - a }'
   done | median
 }
 build/bin/ffrig-bench-update --benchmark_repetitions="$repeat" \

@@ -2,6 +2,9 @@
 // core's in-process session, outputs and figures in --out, a short table on stdout.
 #include <fmt/format.h>
 #include <unistd.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -206,6 +209,12 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // The estimators take and free N-row matrices per update; without this glibc returns them to
+  // the kernel each time (mmap / trim), and page faults cost a third of the run in system time.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
   try {
     return run(argc, argv);
   } catch (const ffrig::Error& e) {
