@@ -45,6 +45,14 @@ InProcessSession::InProcessSession(const RigConfig& config, std::uint64_t realiz
       scheduler_(config_.estimator.method),
       theta_(config_.theta_init) {}
 
+void InProcessSession::restart(std::uint64_t realization) {
+  realization_ = realization;
+  scheduler_.reset();
+  theta_ = config_.theta_init;
+  next_task_ = 0;
+  last_ = 1;
+}
+
 TaskOutcome InProcessSession::run_next_task() {
   const int previous = last_;
   last_ = 1 - last_;
@@ -59,7 +67,7 @@ TaskOutcome InProcessSession::run_next_task() {
     try {
       const TaskData* second = due->second >= 0 ? &data : nullptr;
       const TaskData& first = due->second >= 0 ? tasks_[previous] : data;
-      out.update = estimate_update(model_, config_.estimator, first, second);
+      out.update = estimate_update(model_, config_.estimator, first, second, cache_);
       out.decision =
           check_update(config_.limits, theta_, out.update->theta_next, config_.basis.names());
       if (out.decision.accepted) theta_ = out.update->theta_next;

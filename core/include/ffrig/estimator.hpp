@@ -60,11 +60,30 @@ struct Update {
   std::vector<std::string> warnings;
 };
 
+/// What estimate_update may keep between calls: the signals that depend on the reference and
+/// the loop model only (Psi r for `m1` and the excitation check, Psi S P r for `opt`), recomputed
+/// whenever r or the model differs from the cached ones. Not thread-safe: one per session.
+class EstimatorCache {
+ public:
+  EstimatorCache() = default;
+
+ private:
+  friend struct EstimatorCacheAccess;
+  std::vector<double> r_;
+  std::vector<double> key_;  // model coefficients the cached signals were computed with
+  Eigen::MatrixXd psi_r_;
+  Eigen::VectorXd psi_r_rms_;
+  Eigen::MatrixXd optimal_;  // Psi S P r, empty until `opt` asks for it
+};
+
 /// One update from task data. For `m2`, `second` is the other task run with the same theta.
 /// @throws LengthMismatchError, NonFiniteDataError, UnstableFilterError, IllConditionedError,
 ///         ConfigError (e.g. `m2` without a second task, `opt` without a true plant).
 Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
                        const TaskData* second = nullptr);
+/// The same, reusing what `cache` holds for this reference and model (same results).
+Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
+                       const TaskData* second, EstimatorCache& cache);
 
 /// The solve of (4) on given regressor, instrument and error, with columns scaled to unit RMS
 /// so that the answer does not depend on units. Exposed for tests and the theory code.

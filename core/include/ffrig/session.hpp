@@ -60,6 +60,11 @@ class InProcessSession {
 
   /// Runs the next task with the current theta, then the update if one is due.
   TaskOutcome run_next_task();
+  /// Starts the session over as if newly constructed for `realization`: theta = theta_init,
+  /// task 0 next, nothing pending. Cheaper than a new session (no validation, no set-up), for
+  /// Monte Carlo engines that run many realizations with one session.
+  void restart(std::uint64_t realization);
+  std::uint64_t realization() const { return realization_; }
   const Eigen::VectorXd& theta() const { return theta_; }
   /// Data of the task run last.
   const TaskData& last_task() const { return tasks_[last_]; }
@@ -74,7 +79,8 @@ class InProcessSession {
   UpdateScheduler scheduler_;
   Eigen::VectorXd theta_;
   std::int64_t next_task_ = 0;
-  TaskData tasks_[2];  // the last two tasks (m2 needs the previous one)
+  TaskData tasks_[2];     // the last two tasks (m2 needs the previous one)
+  EstimatorCache cache_;  // reference-only instruments, kept across tasks
   int last_ = 1;
 };
 
