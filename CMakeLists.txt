@@ -29,7 +29,7 @@ add_subdirectory(config)
 add_subdirectory(engine)
 
 # Subsystems added by later issues; each folder brings its own CMakeLists.txt.
-foreach(dir lcmtypes rig plant_sim controller logger tuner study bench)
+foreach(dir lcmtypes rig plant_sim controller logger tuner lab study bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
