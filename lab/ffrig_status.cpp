@@ -11,6 +11,7 @@
 #include <ffrig_lcm/heartbeat_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
+#include <ffrig_lcm/task_file_t.hpp>
 #include <ffrig_lcm/task_start_t.hpp>
 #include <ffrig_lcm/theta_decision_t.hpp>
 #include <ffrig_lcm/theta_update_t.hpp>
@@ -27,6 +28,7 @@
 #include "ffrig/config_file.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/task_log.hpp"
 
 namespace ffrig::rig {
 namespace {
@@ -68,6 +70,7 @@ struct TaskRecord {
   std::optional<ffrig_lcm::theta_update_t> update;
   std::optional<ffrig_lcm::theta_decision_t> decision;
   std::optional<std::string> refusal;
+  std::string file;  ///< the logger's task file, once announced
   bool printed = false;
 };
 
@@ -79,9 +82,13 @@ struct ProcessRecord {
 
 class Listener {
  public:
-  Listener(lcm::LCM& lcm, bool follow, bool as_json, std::int64_t queue_capacity)
-      : follow_(follow), json_(as_json) {
-    lcm::Subscription* s = lcm.subscribe("FFRIG_.*", &Listener::on_message, this);
+  Listener(lcm::LCM& lcm, const RigConfig& config, bool follow, bool as_json,
+           std::int64_t queue_capacity)
+      : config_(config), follow_(follow), json_(as_json) {
+    // Following a session needs no plant traffic (3 of every 4 messages): fewer to keep up with.
+    lcm::Subscription* s =
+        lcm.subscribe(follow ? "FFRIG_(SERVO|TASK_.*|THETA.*|TUNER_REFUSAL|HEARTBEAT_.*)" : "FFRIG_.*",
+                      &Listener::on_message, this);
     s->setQueueCapacity(static_cast<int>(queue_capacity));
   }
 
@@ -101,7 +108,8 @@ class Listener {
     for (auto& [id, t] : tasks_) {
       if (t.printed) continue;
       const bool next_started = tasks_.count(id + 1) > 0;
-      const bool m2_first = t.end && next_started && method_ == "m2" && !t.decision;
+      const bool m2_first = t.end && next_started && method_ == "m2" && !t.decision &&
+                            (!t.file.empty() || tasks_[id + 1].decision);
       if (all || t.decision || m2_first) print_task(t);
     }
   }
@@ -244,6 +252,10 @@ class Listener {
       const auto m = decode<ffrig_lcm::tuner_refusal_t>(rb);
       if (!m) return bad(channel);
       task(m->task).refusal = m->reason;
+    } else if (channel == channel::kTaskFile) {
+      const auto m = decode<ffrig_lcm::task_file_t>(rb);
+      if (!m) return bad(channel);
+      task(m->task).file = m->path;
     } else if (channel.rfind(channel::kHeartbeatPrefix, 0) == 0) {
       const auto m = decode<ffrig_lcm::heartbeat_t>(rb);
       if (!m) return bad(channel);
@@ -268,11 +280,26 @@ class Listener {
 
   void print_task(TaskRecord& t) {
     t.printed = true;
+    // The logged task is the record (the bus may drop a sample on the way to this listener).
+    std::string source = "bus";
+    if (!t.file.empty()) {
+      try {
+        const TaskData data = read_task_file(t.file, config_);
+        t.max_abs_e = 0.0;
+        for (double e : data.e) t.max_abs_e = std::max(t.max_abs_e, std::abs(e));
+        t.servo_seen = static_cast<std::int64_t>(data.samples());
+        source = "log";
+      } catch (const std::exception& e) {
+        fmt::print(stderr, "ffrig-status: {}: {}\n", t.file, e.what());
+      }
+    }
     json j = {{"task", t.task},
               {"theta", t.theta},
               {"servo_seen", t.servo_seen},
               {"samples", t.samples},
-              {"max_abs_e", t.max_abs_e}};
+              {"max_abs_e", t.max_abs_e},
+              {"max_abs_e_from", source},
+              {"file", t.file}};
     std::string what;
     if (t.end) {
       j["rms_e"] = t.end->error_rms;
@@ -304,7 +331,8 @@ class Listener {
       if (t.end)
         line += fmt::format("  rms(e) {:.3e} m  max|e| {:.3e} m", t.end->error_rms, t.max_abs_e);
       if (t.samples > 0 && t.servo_seen != t.samples)
-        line += fmt::format(" ({} of {} servo samples seen)", t.servo_seen, t.samples);
+        line += fmt::format(" ({} of {} servo samples {})", t.servo_seen, t.samples,
+                            source == "log" ? "logged" : "seen on the bus");
       if (t.update)
         line += fmt::format("  ->  {} {} (95%)", t.update->method, theta_with_interval(*t.update));
       fmt::print("{}  {}\n", line, what);
@@ -312,6 +340,7 @@ class Listener {
     std::fflush(stdout);
   }
 
+  const RigConfig& config_;
   bool follow_, json_;
   std::map<std::string, ProcessRecord> processes_;
   std::map<std::string, std::int64_t> channel_counts_;
@@ -348,7 +377,7 @@ int run(int argc, char** argv) {
       provider_url(url.empty() ? config.process.lcm.url : url, config.process.lcm.recv_buf_size);
   install_shutdown_handlers();
   auto lcm = open_bus(bus_url);
-  Listener listener(*lcm, follow, as_json, config.process.lcm.queue_capacity);
+  Listener listener(*lcm, config.rig, follow, as_json, config.process.lcm.queue_capacity);
   fmt::print(stderr, "ffrig-status: listening on {}\n", bus_url);
   std::fflush(stderr);
 

@@ -17,9 +17,12 @@ PACKAGES=(
 )
 
 install_packages() {
-  local missing=()
+  # One dpkg-query for all of them: fast enough to run before every `scripts/rig demo`.
+  local installed missing=()
+  installed=$(dpkg-query -W -f='${Package} ${Status}\n' "${PACKAGES[@]}" 2>/dev/null |
+              awk '$NF == "installed" {print $1}')
   for p in "${PACKAGES[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    grep -qx -- "$p" <<<"$installed" || missing+=("$p")
   done
   [ ${#missing[@]} -eq 0 ] && return 0
   local sudo=()
@@ -32,5 +35,6 @@ install_packages() {
 if [ "${FFRIG_SKIP_INSTALL:-0}" != 1 ]; then install_packages; fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
-cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+# Configure once; later builds re-run CMake by themselves when a CMakeLists.txt changed.
+[ -f build/CMakeCache.txt ] || cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build build -j"$jobs"
