@@ -32,3 +32,17 @@ ffrig_integration_test(controller_rejects_bad_theta "integration" 60 test_bad_th
 ffrig_integration_test(plant_killed_mid_task "integration" 60 test_plant_killed.py)
 ffrig_integration_test(tuner_refuses_bad_logs "integration" 60 test_tuner_refuses.py)
 ffrig_integration_test(startup_errors "integration" 30 test_startup_errors.py)
+
+# The lab workflow (scripts/rig): outside in_netns.sh, since the launcher makes its own network
+# namespaces (unique names per test, so they too run in parallel). Needs root for `ip netns`.
+set(lab_env ${env} "FFRIG_BUILD_DIR=${CMAKE_BINARY_DIR}")
+function(ffrig_lab_test name labels timeout)
+  add_test(NAME integration.${name}
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${ARGN})
+  set_tests_properties(integration.${name} PROPERTIES LABELS "${labels}" TIMEOUT ${timeout}
+                       ENVIRONMENT "${lab_env}")
+endfunction()
+ffrig_lab_test(rig_demo_end_to_end "integration;lab" 180 test_rig_demo.py)
+ffrig_lab_test(rig_stops_everything "integration;lab" 150 test_rig_stops_everything.py)
+ffrig_lab_test(rig_replay_live_equals_offline "integration;lab" 120 test_rig_replay_live.py)
+ffrig_lab_test(rig_multihost_equals_single_host "integration;lab;slow" 240 test_rig_multihost.py)

@@ -1,0 +1,62 @@
+"""`scripts/rig demo` end to end: a short session in its own namespace prints a line per task,
+writes the session folder (config, task logs, index, session.json, plots), theta converges to
+theta0, and nothing is left running; then `tune` re-tunes a logged task to the session's update
+and `compare` puts every instrument side by side (saying that m2 has no pair here)."""
+import json
+import os
+
+import lab
+import rig
+
+tasks = 4
+netns = lab.netns_name("demo")
+work = rig.Workdir("rig-demo")
+session = work.file("session")
+env = lab.env()
+p = lab.run_rig(env, "demo", "--no-build", "--tasks", tasks, "--netns", netns, "--session",
+                session, timeout=150)
+print(p.stdout + p.stderr)
+rig.check(p.returncode == 0, "scripts/rig demo exited 0")
+lines = [l for l in p.stdout.splitlines() if l.startswith("task ")]
+rig.check(len(lines) == tasks, f"one line per task ({len(lines)})")
+rig.check(all("applied" in l and "rms(e)" in l and "max|e|" in l and "±" in l for l in lines),
+          "each line has theta, rms and max |e|, the update's 95% interval and 'applied'")
+lab.check_clean(netns, session)
+
+files = set(os.listdir(session))
+for name in ["rig.toml", "index.json", "session.json", "controller.json", "theta.png",
+             "error.png", "error_rms.png", "plant.err", "controller.out", "logger.out",
+             "tuner.out"] + [f"task_{j:04d}.lcmlog" for j in range(tasks)]:
+    rig.check(name in files, f"the session folder has {name}")
+
+with open(os.path.join(session, "session.json")) as f:
+    report = json.load(f)
+rig.check(report["complete"] and len(report["tasks"]) == tasks, "session.json: complete, 4 tasks")
+rig.check(report["theta0_in_last_ci95"] and report["converged"],
+          "theta0 lies in the last update's 95% interval")
+rig.check(all(e < 1e-3 for e in report["relative_error"]),
+          f"final theta within 1e-3 of theta0 ({report['relative_error']})")
+t = report["tasks"]
+rig.check(t[0]["rms_e"] > 100 * t[-1]["rms_e"],
+          f"rms(e) fell from {t[0]['rms_e']:.2e} to {t[-1]['rms_e']:.2e} m")
+rig.check(all(r["max_abs_e"] >= r["rms_e"] > 0 for r in t), "max |e| >= rms(e) > 0 in every task")
+for name, min_rows in [("theta.png", 100), ("error.png", 100), ("error_rms.png", 80)]:
+    w, h, rows = lab.png_info(os.path.join(session, name))
+    rig.check(w >= 400 and h >= 250 and rows >= min_rows,
+              f"{name} is a real picture ({w}x{h}, {rows} distinct rows)")
+
+# Offline: the logged task 0 re-tuned with the session's method gives the session's update.
+task0 = os.path.join(session, "task_0000.lcmlog")
+p = lab.run_rig(env, "tune", task0, "--method", "prop", "--json")
+rig.check(p.returncode == 0, f"scripts/rig tune exited 0 ({p.stderr.strip()})")
+tuned = json.loads(p.stdout.strip().splitlines()[-1])
+rig.check(tuned["theta_next"] == t[0]["update"]["theta_next"] == t[1]["theta"],
+          "tune on task 0 == the update the session applied to task 1")
+p = lab.run_rig(env, "compare", task0)
+print(p.stdout + p.stderr)
+rows = {l.split()[0]: l for l in p.stdout.splitlines()[2:] if l.strip()}
+rig.check(p.returncode == 0 and set(rows) == {"ls", "m1", "m2", "prop", "opt"},
+          "compare prints a row per instrument")
+rig.check("same theta" in rows["m2"], "compare says m2 needs a second task with the same theta")
+rig.check(all("±" in rows[m] for m in ["ls", "m1", "prop", "opt"]), "the others show an update")
+print("PASS")
