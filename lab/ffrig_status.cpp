@@ -86,9 +86,9 @@ class Listener {
            std::int64_t queue_capacity)
       : config_(config), follow_(follow), json_(as_json) {
     // Following a session needs no plant traffic (3 of every 4 messages): fewer to keep up with.
-    lcm::Subscription* s =
-        lcm.subscribe(follow ? "FFRIG_(SERVO|TASK_.*|THETA.*|TUNER_REFUSAL|HEARTBEAT_.*)" : "FFRIG_.*",
-                      &Listener::on_message, this);
+    lcm::Subscription* s = lcm.subscribe(
+        follow ? "FFRIG_(SERVO|TASK_.*|THETA.*|TUNER_REFUSAL|HEARTBEAT_.*)" : "FFRIG_.*",
+        &Listener::on_message, this);
     s->setQueueCapacity(static_cast<int>(queue_capacity));
   }
 
@@ -293,12 +293,8 @@ class Listener {
         fmt::print(stderr, "ffrig-status: {}: {}\n", t.file, e.what());
       }
     }
-    json j = {{"task", t.task},
-              {"theta", t.theta},
-              {"servo_seen", t.servo_seen},
-              {"samples", t.samples},
-              {"max_abs_e", t.max_abs_e},
-              {"max_abs_e_from", source},
+    json j = {{"task", t.task},       {"theta", t.theta},         {"servo_seen", t.servo_seen},
+              {"samples", t.samples}, {"max_abs_e", t.max_abs_e}, {"max_abs_e_from", source},
               {"file", t.file}};
     std::string what;
     if (t.end) {

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The README's main command (until the distributed rig lands): installs, builds, and runs a
-# tuning session in-process, printing theta per task. Arguments pass to ffrig-session.
+# The tuning session in-process (ffrig-session, no bus; `scripts/rig demo` runs it on the rig's
+# processes and is the README's main command): installs, builds, prints theta per task.
+# Arguments pass to ffrig-session.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh >/dev/null
