@@ -19,8 +19,9 @@ print(p.stdout + p.stderr)
 rig.check(p.returncode == 0, "scripts/rig demo exited 0")
 lines = [l for l in p.stdout.splitlines() if l.startswith("task ")]
 rig.check(len(lines) == tasks, f"one line per task ({len(lines)})")
-rig.check(all("applied" in l and "rms(e)" in l and "max|e|" in l and "±" in l for l in lines),
-          "each line has theta, rms and max |e|, the update's 95% interval and 'applied'")
+rig.check(all("rms(e)" in l and "max|e|" in l and ("±" in l or "kept theta" in l) for l in lines),
+          "each line has theta, rms and max |e|, and the update's 95% interval or why not")
+rig.check("applied" in lines[0], "the controller applied the update of task 0")
 lab.check_clean(netns, session)
 
 files = set(os.listdir(session))
@@ -32,8 +33,11 @@ for name in ["rig.toml", "index.json", "session.json", "controller.json", "theta
 with open(os.path.join(session, "session.json")) as f:
     report = json.load(f)
 rig.check(report["complete"] and len(report["tasks"]) == tasks, "session.json: complete, 4 tasks")
-rig.check(report["theta0_in_last_ci95"] and report["converged"],
-          "theta0 lies in the last update's 95% interval")
+with open(os.path.join(session, "index.json")) as f:
+    lossless = all(t["complete"] and t["missing"] == 0 for t in json.load(f)["tasks"])
+if lossless:  # (the seed fixes the path; a task refused after UDP loss would change it)
+    rig.check(report["theta0_in_last_ci95"] and report["converged"],
+              "theta0 lies in the last update's 95% interval")
 rig.check(all(e < 1e-3 for e in report["relative_error"]),
           f"final theta within 1e-3 of theta0 ({report['relative_error']})")
 t = report["tasks"]

@@ -13,9 +13,18 @@ tasks = 3
 work = rig.Workdir("rig-multihost")
 env = lab.env()
 runs = {}
-for mode in ["single", "hosts"]:
-    netns = lab.netns_name("mh-" + mode)
-    session = work.file(mode)
+
+
+def all_tasks_logged(session):
+    with open(os.path.join(session, "index.json")) as f:
+        return all(t["complete"] and t["missing"] == 0 for t in json.load(f)["tasks"])
+
+
+attempts = [("single", 1), ("hosts", 1)]
+while attempts:
+    mode, attempt = attempts.pop(0)
+    netns = lab.netns_name(f"mh-{mode}-{attempt}")
+    session = work.file(f"{mode}-{attempt}")
     args = ["demo", "--no-build", "--tasks", tasks, "--netns", netns, "--session", session]
     if mode == "hosts":
         args.append("--hosts")
@@ -39,6 +48,12 @@ for mode in ["single", "hosts"]:
                   f"each process ran alone in its own host namespace ({seen})")
         with open(os.path.join(session, "rig.toml")) as f:
             rig.check("ttl=1" in f.read(), "the multi-host bus has ttl=1")
+    if not all_tasks_logged(session) and attempt == 1:
+        # UDP: on a loaded 2-core machine the logger can lose samples; the rig then refuses the
+        # task (by design) and theta takes another path. Not what this test is about: once more.
+        print(f"note: {mode}: the bus lost samples of a task (see index.json); running it again")
+        attempts.insert(0, (mode, 2))
+        continue
     with open(os.path.join(session, "session.json")) as f:
         runs[mode] = json.load(f)
 

@@ -39,14 +39,16 @@ try:
     # Messages no type decodes, on an FFRIG_ channel: spy lists it undecoded and the check fails.
     junk = work.file("junk.lcmlog")
     with open(junk, "wb") as f:
-        for i in range(40):
+        for i in range(20):
             data = bytes((i * 7 + j) % 256 for j in range(24))
             f.write(struct.pack(">IqqII", 0xEDA1DA01, i, 1_000_000 + i * 100_000, 10, len(data)))
             f.write(b"FFRIG_JUNK" + data)
-    player = subprocess.Popen(lab.rig_cmd("replay", junk, "--all-channels", "--netns", netns),
-                              stdout=subprocess.DEVNULL, env=env)
-    p = lab.run_rig(env, "spy", "--netns", netns, "--check", 3)
-    player.wait(30)
+    # Played over and over until spy is done: its JVM may take seconds to start on a busy machine.
+    spy = subprocess.Popen(lab.rig_cmd("spy", "--netns", netns, "--check", 3),
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    while spy.poll() is None:
+        lab.run_rig(env, "replay", junk, "--all-channels", "--speed", 8, "--netns", netns)
+    p = subprocess.CompletedProcess(spy.args, spy.returncode, *spy.communicate())
     print(p.stdout + p.stderr)
     rig.check(p.returncode == 1 and "FFRIG_JUNK ?" in p.stdout,
               "spy --check fails on a channel it cannot decode (FFRIG_JUNK ?)")
