@@ -234,6 +234,7 @@ int run(int argc, char** argv) {
   const std::string bus =
       provider_url(url.empty() ? config.process.lcm.url : url, config.process.lcm.recv_buf_size);
   install_shutdown_handlers();
+  raise_priority(config.process.logger.nice, "ffrig-logger");
   auto lcm = open_bus(bus);
   Heartbeat heartbeat(bus, "logger", config.process.lcm.heartbeat_period);
   LoggerNode node(config, expand_time(dir.empty() ? config.process.logger.dir : dir), *lcm,

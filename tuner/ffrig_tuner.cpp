@@ -312,6 +312,7 @@ int run(int argc, char** argv) {
     return node.offline(logs);
   }
   install_shutdown_handlers();
+  raise_priority(config.process.tuner.nice, "ffrig-tuner");
   auto lcm = open_bus(bus);
   Heartbeat heartbeat(bus, "tuner", config.process.lcm.heartbeat_period);
   TunerNode node(config, *lcm, heartbeat, live, once);

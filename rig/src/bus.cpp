@@ -1,5 +1,10 @@
 #include "ffrig/rig/bus.hpp"
 
+#include <sys/resource.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include <fmt/format.h>
 #include <poll.h>
 
@@ -65,6 +70,15 @@ namespace {
 volatile std::sig_atomic_t g_shutdown = 0;
 extern "C" void on_signal(int) { g_shutdown = 1; }
 }  // namespace
+
+void raise_priority(int nice, const char* process) {
+  if (nice == 0) return;
+  if (setpriority(PRIO_PROCESS, 0, nice) != 0)
+    fmt::print(stderr,
+               "{}: cannot set nice {} ({}); under CPU load it may lose packets (counted and "
+               "reported)\n",
+               process, nice, std::strerror(errno));
+}
 
 void install_shutdown_handlers() {
   struct sigaction sa {};

@@ -53,11 +53,13 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   if (const toml::node* n = logger.string("dir", p.logger.dir)) {
     if (p.logger.dir.empty()) logger.fail(*n, "dir: must not be empty");
   }
+  logger.integer("nice", p.logger.nice, -20, 19);
   logger.check_no_unknown_keys();
 
   TomlSection tuner(root, "tuner", source);
   tuner.boolean("verify_checksum", p.tuner.verify_checksum);
   tuner.number("live_idle_timeout", p.tuner.live_idle_timeout, 0.01, kLong);
+  tuner.integer("nice", p.tuner.nice, -20, 19);
   tuner.check_no_unknown_keys();
 
   TomlSection plant(root, "plant_sim", source);

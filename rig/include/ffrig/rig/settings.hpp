@@ -52,11 +52,13 @@ struct ControllerSettings {
 struct LoggerSettings {
   /// Session folder; strftime patterns are expanded at start-up.
   std::string dir = "sessions/%Y%m%d-%H%M%S";
+  int nice = -10;  ///< nice value at start (needs CAP_SYS_NICE below 0; 0: unchanged)
 };
 
 struct TunerSettings {
   bool verify_checksum = true;     ///< --watch: check the announced checksum of each task file
   double live_idle_timeout = 2.0;  ///< [s] --live: a started task silent this long is refused
+  int nice = -10;  ///< nice value of --live / --watch (needs CAP_SYS_NICE below 0; 0: unchanged)
 };
 
 struct PlantSimSettings {
