@@ -19,6 +19,7 @@ def exe(name):
 
 def bare(count, period_us):
     echo = subprocess.Popen([exe("ffrig-lcm-pingpong"), "echo"])
+    time.sleep(0.5)  # let the echo subscribe before the first ping (a lost first ping aborts)
     try:
         out = subprocess.run([exe("ffrig-lcm-pingpong"), "ping", str(count), str(period_us)],
                              capture_output=True, text=True, timeout=120).stdout
