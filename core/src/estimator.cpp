@@ -76,7 +76,7 @@ Eigen::MatrixXd prefiltered(const TransferFunction& l, Eigen::MatrixXd m) {
   if (is_identity(l)) return m;
   Eigen::MatrixXd out(m.rows(), m.cols());
   for (Eigen::Index c = 0; c < m.cols(); ++c) {
-    Filter f(l);
+    ExtendedFilter f(l);
     for (Eigen::Index k = 0; k < m.rows(); ++k) out(k, c) = f.step(m(k, c));
   }
   return out;

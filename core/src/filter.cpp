@@ -7,7 +7,8 @@
 
 namespace ffrig {
 
-Filter::Filter(const TransferFunction& g) {
+template <typename Real>
+BasicFilter<Real>::BasicFilter(const TransferFunction& g) {
   const int n = std::max(0, g.order());
   b_.assign(n + 1, 0.0);
   a_.assign(n + 1, 0.0);
@@ -15,13 +16,17 @@ Filter::Filter(const TransferFunction& g) {
     b_[i] = g.num()[i];
     a_[i] = g.den()[i];
   }
-  state_.assign(n, 0.0);
+  state_.assign(n, Real(0));
   fir_ = g.den().trimmed().size() <= 1;
 }
 
-void Filter::reset() { std::fill(state_.begin(), state_.end(), 0.0); }
+template <typename Real>
+void BasicFilter<Real>::reset() {
+  std::fill(state_.begin(), state_.end(), Real(0));
+}
 
-void Filter::set_fir_numerator(const std::vector<double>& num) {
+template <typename Real>
+void BasicFilter<Real>::set_fir_numerator(const std::vector<double>& num) {
   if (!fir_) throw ConfigError("set_fir_numerator: the filter is not FIR");
   if (num.size() > b_.size())
     throw ConfigError("set_fir_numerator: numerator of " + std::to_string(num.size()) +
@@ -29,14 +34,17 @@ void Filter::set_fir_numerator(const std::vector<double>& num) {
   for (std::size_t i = 0; i < b_.size(); ++i) b_[i] = i < num.size() ? num[i] : 0.0;
 }
 
+template class BasicFilter<double>;
+template class BasicFilter<long double>;
+
 namespace {
 
-// Filter::step's kernel for a fixed order: the same operations in the same order (so the same
-// bits), with the state in a local array the compiler can address directly instead of through
-// a vector. About four times faster than stepping for the order-7 filters of the estimators.
-template <int N>
+// BasicFilter::step's kernel for a fixed order: the same operations in the same order (so the
+// same bits), with the state in a local array the compiler can address directly instead of
+// through a vector. About four times faster than stepping for the order-7 filters of the
+// estimators.
+template <typename Real, int N>
 void filter_fixed(const double* b, const double* a, const double* x, double* y, std::size_t len) {
-  using Real = long double;
   Real s[N];
   for (int i = 0; i < N; ++i) s[i] = 0;
   for (std::size_t k = 0; k < len; ++k) {
@@ -48,29 +56,58 @@ void filter_fixed(const double* b, const double* a, const double* x, double* y, 
   }
 }
 
+template <typename Real>
 using FixedKernel = void (*)(const double*, const double*, const double*, double*, std::size_t);
-constexpr FixedKernel kFixedKernels[] = {
-    nullptr,          filter_fixed<1>,  filter_fixed<2>, filter_fixed<3>, filter_fixed<4>,
-    filter_fixed<5>,  filter_fixed<6>,  filter_fixed<7>, filter_fixed<8>, filter_fixed<9>,
-    filter_fixed<10>, filter_fixed<11>, filter_fixed<12>};
+template <typename Real>
+constexpr FixedKernel<Real> kFixedKernels[] = {nullptr,
+                                               filter_fixed<Real, 1>,
+                                               filter_fixed<Real, 2>,
+                                               filter_fixed<Real, 3>,
+                                               filter_fixed<Real, 4>,
+                                               filter_fixed<Real, 5>,
+                                               filter_fixed<Real, 6>,
+                                               filter_fixed<Real, 7>,
+                                               filter_fixed<Real, 8>,
+                                               filter_fixed<Real, 9>,
+                                               filter_fixed<Real, 10>,
+                                               filter_fixed<Real, 11>,
+                                               filter_fixed<Real, 12>};
 
-}  // namespace
-
-void filter_signal_into(const TransferFunction& g, const std::vector<double>& x,
-                        std::vector<double>& out) {
-  Filter f(g);
+template <typename Real>
+void filter_into(const TransferFunction& g, const std::vector<double>& x,
+                 std::vector<double>& out) {
+  BasicFilter<Real> f(g);
   out.resize(x.size());
   const int n = f.order();
-  if (n >= 1 && n < static_cast<int>(std::size(kFixedKernels))) {
-    kFixedKernels[n](f.b_.data(), f.a_.data(), x.data(), out.data(), x.size());
+  if (n >= 1 && n < static_cast<int>(std::size(kFixedKernels<Real>))) {
+    kFixedKernels<Real>[n](f.b().data(), f.a().data(), x.data(), out.data(), x.size());
     return;
   }
   for (std::size_t k = 0; k < x.size(); ++k) out[k] = f.step(x[k]);
 }
 
+}  // namespace
+
+void filter_signal_into(const TransferFunction& g, const std::vector<double>& x,
+                        std::vector<double>& out) {
+  filter_into<double>(g, x, out);
+}
+
 std::vector<double> filter_signal(const TransferFunction& g, const std::vector<double>& x) {
   std::vector<double> out;
   filter_signal_into(g, x, out);
+  return out;
+}
+
+void filter_signal_extended_into(const TransferFunction& g, const std::vector<double>& x,
+                                 std::vector<double>& out) {
+  filter_into<long double>(g, x, out);
+}
+
+std::vector<double> filter_signal_extended(const TransferFunction& g,
+                                           const std::vector<double>& x) {
+  std::vector<double> out;
+  filter_signal_extended_into(g, x, out);
   return out;
 }
 

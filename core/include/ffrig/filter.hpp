@@ -1,12 +1,15 @@
 // Running a TransferFunction on data: a per-sample stepper for the control loop and
-// whole-signal filtering for the estimators. Both run the same inline kernel (direct form II
-// transposed), so they give the same numbers to the last bit.
+// whole-signal filtering for the estimators. For each precision both run the same inline kernel
+// (direct form II transposed), so they give the same numbers to the last bit.
 //
-// The kernel computes in long double (x87 extended, 64-bit mantissa, on x86-64). The filters
-// of the estimators have clustered poles next to z = 1 (the roots of Nc + Dc F_theta), and a
+// Two precisions. The closed loop (controller and plant, sample by sample, in the engine and in
+// the distributed rig alike) runs in double: its filters are well conditioned (the plant's
+// double pole at z = 1 is realised by exact integrators, see PlantRealization). The filters of
+// the estimators have clustered poles next to z = 1 (the roots of Nc + Dc F_theta), and a
 // direct-form realisation of them in double loses about nine digits: one noise-free update
-// then misses theta_s by ~1e-6 relative. With the extended accumulator it is ~1e-9, at the
-// same speed for a recursion that is latency-bound anyway. Inputs and outputs stay double.
+// then misses theta_s by ~1e-6 relative. ExtendedFilter and filter_signal_extended_into compute
+// in long double (x87 extended, 64-bit mantissa, on x86-64): ~1e-9. Inputs and outputs stay
+// double.
 #pragma once
 
 #include <cstddef>
@@ -16,11 +19,13 @@
 
 namespace ffrig {
 
-/// Per-sample filter. All memory is taken in the constructor; step(), peek(), reset() and
-/// set_numerator() never allocate and are real-time safe.
-class Filter {
+/// Per-sample filter computing in Real. All memory is taken in the constructor; step(),
+/// peek(), reset() and set_numerator() never allocate and are real-time safe.
+template <typename RealT>
+class BasicFilter {
  public:
-  explicit Filter(const TransferFunction& g);
+  using Real = RealT;
+  explicit BasicFilter(const TransferFunction& g);
 
   /// y(k) = G x(k); advances the state by one sample.
   double step(double input) {
@@ -46,23 +51,36 @@ class Filter {
   void set_fir_numerator(const std::vector<double>& num);
 
   int order() const { return static_cast<int>(state_.size()); }
+  /// Coefficients as realised: numerator and denominator padded to order + 1 (a[0] == 1).
+  const std::vector<double>& b() const { return b_; }
+  const std::vector<double>& a() const { return a_; }
 
  private:
-  friend void filter_signal_into(const TransferFunction& g, const std::vector<double>& x,
-                                 std::vector<double>& out);
-  using Real = long double;
   // Coefficients are doubles (they come from a TransferFunction); each product promotes them
-  // to Real, so the arithmetic is the extended one at a fraction of the load cost.
+  // to Real, so for long double the arithmetic is the extended one at a fraction of the load
+  // cost.
   std::vector<double> b_;    // numerator, padded to order + 1
   std::vector<double> a_;    // denominator, a_[0] == 1, padded to order + 1
   std::vector<Real> state_;  // order entries
   bool fir_;
 };
 
-/// y = G x from rest, sample by sample with Filter::step.
+extern template class BasicFilter<double>;
+extern template class BasicFilter<long double>;
+
+/// The closed loop's filter: double arithmetic.
+using Filter = BasicFilter<double>;
+/// The estimators' filter: long double (extended) arithmetic.
+using ExtendedFilter = BasicFilter<long double>;
+
+/// y = G x from rest, sample by sample with Filter::step (double).
 std::vector<double> filter_signal(const TransferFunction& g, const std::vector<double>& x);
 /// The same into a caller's buffer (resized to x.size()); out may not alias x.
 void filter_signal_into(const TransferFunction& g, const std::vector<double>& x,
                         std::vector<double>& out);
+/// y = G x from rest with ExtendedFilter::step's arithmetic (long double), bit for bit.
+std::vector<double> filter_signal_extended(const TransferFunction& g, const std::vector<double>& x);
+void filter_signal_extended_into(const TransferFunction& g, const std::vector<double>& x,
+                                 std::vector<double>& out);
 
 }  // namespace ffrig

@@ -1,6 +1,6 @@
-// Seeded, platform-independent random numbers. The normal deviates come from our own
-// Marsaglia polar method over xoshiro256++, not from std::normal_distribution, whose algorithm
-// differs between standard libraries: a config and a seed must fix a run everywhere.
+// Seeded, platform-independent random numbers. The normal deviates come from our own ziggurat
+// over xoshiro256++, not from std::normal_distribution, whose algorithm differs between standard
+// libraries: a config and a seed must fix a run everywhere.
 #pragma once
 
 #include <cmath>
@@ -47,35 +47,41 @@ class Xoshiro256 {
   std::uint64_t s_[4];
 };
 
-/// Standard normal deviates (zero mean, unit variance), allocation-free.
+namespace detail {
+/// Layers of the normal ziggurat (Marsaglia and Tsang 2000, in Doornik's 2005 ZIGNOR form with
+/// 128 blocks): x[0..128] and the ratios r[i] = x[i+1] / x[i]; computed once, thread-safely.
+struct ZigguratTables {
+  static constexpr int kBlocks = 128;
+  double x[kBlocks + 1];
+  double r[kBlocks];
+};
+const ZigguratTables& ziggurat_tables();
+}  // namespace detail
+
+/// Standard normal deviates (zero mean, unit variance), allocation-free. Ziggurat method: one
+/// 64-bit draw per deviate in ~99% of the calls (the top 53 bits give u, the low 7 bits the
+/// block, so the two never share a bit); the wedges and the tail (|x| > 3.44) are sampled
+/// exactly by rejection.
 class GaussianSource {
  public:
-  explicit GaussianSource(std::uint64_t seed = 0) : rng_(seed) {}
-  void reseed(std::uint64_t seed) {
-    rng_.reseed(seed);
-    has_spare_ = false;
-  }
+  explicit GaussianSource(std::uint64_t seed = 0) : rng_(seed), zig_(&detail::ziggurat_tables()) {}
+  void reseed(std::uint64_t seed) { rng_.reseed(seed); }
   double next() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
+    for (;;) {
+      const std::uint64_t bits = rng_.next();
+      const unsigned i = static_cast<unsigned>(bits & 0x7f);
+      const double u = 2.0 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1.0;
+      if (std::fabs(u) < zig_->r[i]) return u * zig_->x[i];
+      const double x = slow(i, u);
+      if (x == x) return x;  // NaN: rejected in a wedge, draw again
     }
-    double u, v, s;
-    do {
-      u = 2.0 * rng_.uniform() - 1.0;
-      v = 2.0 * rng_.uniform() - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double m = std::sqrt(-2.0 * std::log(s) / s);
-    spare_ = v * m;
-    has_spare_ = true;
-    return u * m;
   }
 
  private:
+  // The bottom block's tail or a wedge; NaN when the point is rejected.
+  double slow(unsigned i, double u);
   Xoshiro256 rng_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
+  const detail::ZigguratTables* zig_;
 };
 
 }  // namespace ffrig
