@@ -86,7 +86,80 @@ void filter_into(const TransferFunction& g, const std::vector<double>& x,
   for (std::size_t k = 0; k < x.size(); ++k) out[k] = f.step(x[k]);
 }
 
+// The delta-operator kernel: direct form II transposed with accumulators for delays.
+// b[j], a[j] are the coefficients of delta^-j (a[0] == 1).
+template <int N>
+void delta_fixed(const double* b, const double* a, const double* x, double* y, std::size_t len) {
+  double v[N];
+  for (int i = 0; i < N; ++i) v[i] = 0;
+  for (std::size_t k = 0; k < len; ++k) {
+    const double xx = x[k];
+    const double yy = b[0] * xx + v[0];
+    for (int i = 0; i + 1 < N; ++i) v[i] += b[i + 1] * xx - a[i + 1] * yy + v[i + 1];
+    v[N - 1] += b[N] * xx - a[N] * yy;
+    y[k] = yy;
+  }
+}
+
+void delta_any(int n, const double* b, const double* a, const double* x, double* y, std::size_t len,
+               double* v) {
+  for (int i = 0; i < n; ++i) v[i] = 0;
+  for (std::size_t k = 0; k < len; ++k) {
+    const double xx = x[k];
+    const double yy = b[0] * xx + (n ? v[0] : 0.0);
+    for (int i = 0; i + 1 < n; ++i) v[i] += b[i + 1] * xx - a[i + 1] * yy + v[i + 1];
+    if (n) v[n - 1] += b[n] * xx - a[n] * yy;
+    y[k] = yy;
+  }
+}
+
+constexpr FixedKernel<double> kDeltaKernels[] = {
+    nullptr,         delta_fixed<1>,  delta_fixed<2>, delta_fixed<3>, delta_fixed<4>,
+    delta_fixed<5>,  delta_fixed<6>,  delta_fixed<7>, delta_fixed<8>, delta_fixed<9>,
+    delta_fixed<10>, delta_fixed<11>, delta_fixed<12>};
+
+// p(q^-1) of degree <= n as q^n p(q^-1) = sum_j c_j delta^j with q = 1 + delta:
+// c_j = sum_k p_k C(n - k, j), in long double.
+void to_delta(const Polynomial& p, int n, long double* c) {
+  for (int j = 0; j <= n; ++j) c[j] = 0;
+  for (int k = 0; k <= n && k < static_cast<int>(p.size()); ++k) {
+    long double binom = 1;  // C(n - k, j)
+    const int m = n - k;
+    for (int j = 0; j <= m; ++j) {
+      c[j] += static_cast<long double>(p[k]) * binom;
+      binom = binom * (m - j) / (j + 1);
+    }
+  }
+}
+
 }  // namespace
+
+void filter_signal_delta_into(const TransferFunction& g, const std::vector<double>& x,
+                              std::vector<double>& out) {
+  const int n = std::max(0, g.order());
+  thread_local std::vector<long double> cb, ca;
+  thread_local std::vector<double> b, a, v;
+  cb.resize(n + 1);
+  ca.resize(n + 1);
+  b.resize(n + 1);
+  a.resize(n + 1);
+  v.resize(n + 1);
+  to_delta(g.num(), n, cb.data());
+  to_delta(g.den(), n, ca.data());
+  // Coefficient of delta^-j is c_{n-j}; normalise by the leading one (a_0 of the shift form).
+  const long double lead = ca[n];
+  for (int j = 0; j <= n; ++j) {
+    b[j] = static_cast<double>(cb[n - j] / lead);
+    a[j] = static_cast<double>(ca[n - j] / lead);
+  }
+  a[0] = 1.0;
+  out.resize(x.size());
+  if (n >= 1 && n < static_cast<int>(std::size(kDeltaKernels))) {
+    kDeltaKernels[n](b.data(), a.data(), x.data(), out.data(), x.size());
+    return;
+  }
+  delta_any(n, b.data(), a.data(), x.data(), out.data(), x.size(), v.data());
+}
 
 void filter_signal_into(const TransferFunction& g, const std::vector<double>& x,
                         std::vector<double>& out) {

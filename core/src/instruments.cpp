@@ -68,7 +68,7 @@ Eigen::MatrixXd basis_applied(const Basis& basis, const std::vector<double>& x) 
 Eigen::MatrixXd basis_filtered(const Basis& basis, const TransferFunction& g,
                                const std::vector<double>& x) {
   thread_local std::vector<double> filtered;  // scratch: no allocation once it has grown
-  filter_signal_extended_into(g, x, filtered);
+  filter_signal_delta_into(g, x, filtered);
   return basis_applied(basis, filtered);
 }
 

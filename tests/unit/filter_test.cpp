@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -43,6 +44,24 @@ TEST(Filter, StepperEqualsWholeSignalFilteringBitForBit) {
   std::vector<double> stepped(x.size());
   for (std::size_t k = 0; k < x.size(); ++k) stepped[k] = f.step(x[k]);
   EXPECT_EQ(std::memcmp(whole.data(), stepped.data(), x.size() * sizeof(double)), 0);
+}
+
+TEST(Filter, DeltaRealisationMatchesTheShiftForm) {
+  // A well-conditioned filter: the delta-operator and the extended shift realisations agree to
+  // rounding; FIR and static gains too.
+  const TransferFunction g(Polynomial({0.0, 7.444e4, -1.47e5, 7.259e4}),
+                           Polynomial({1.0, -2.736, 2.49, -0.7537}));
+  const auto x = test::noise(3000, 5);
+  for (const TransferFunction& h : {g, TransferFunction::fir(Polynomial({0.5, -1.0, 2.0})),
+                                    TransferFunction(Polynomial({2.0}), Polynomial({4.0}))}) {
+    const auto ref = filter_signal_extended(h, x);
+    std::vector<double> d;
+    filter_signal_delta_into(h, x, d);
+    ASSERT_EQ(d.size(), ref.size());
+    double scale = 0.0;
+    for (double v : ref) scale = std::max(scale, std::abs(v));
+    for (std::size_t k = 0; k < x.size(); ++k) EXPECT_NEAR(d[k], ref[k], 1e-11 * scale) << k;
+  }
 }
 
 TEST(Filter, PeekIsTheNextOutputOfAStrictlyProperFilter) {

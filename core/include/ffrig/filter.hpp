@@ -83,4 +83,13 @@ std::vector<double> filter_signal_extended(const TransferFunction& g, const std:
 void filter_signal_extended_into(const TransferFunction& g, const std::vector<double>& x,
                                  std::vector<double>& out);
 
+/// y = G x from rest in double, realised with the delta operator instead of the shift: G is
+/// rewritten as a ratio of polynomials in delta = q - 1 (coefficients converted once in long
+/// double) and run as direct form II transposed with every delay replaced by the accumulator
+/// delta^-1 = q^-1 / (1 - q^-1). Poles clustered next to z = 1 (those of (Cfb + Cff)^-1) are
+/// then well conditioned: about as accurate as filter_signal_extended, at double speed. Not
+/// bit-identical to either.
+void filter_signal_delta_into(const TransferFunction& g, const std::vector<double>& x,
+                              std::vector<double>& out);
+
 }  // namespace ffrig
