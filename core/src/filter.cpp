@@ -87,29 +87,17 @@ void filter_into(const TransferFunction& g, const std::vector<double>& x,
 }
 
 // The delta-operator kernel: direct form II transposed with accumulators for delays.
-// b[j], a[j] are the coefficients of delta^-j (a[0] == 1).
+// b[j], a[j] are the coefficients of delta^-j (a[0] == 1). Each accumulator adds its increment
+// (small next to the state for poles near z = 1) as one term: that keeps the accuracy.
 template <int N>
 void delta_fixed(const double* b, const double* a, const double* x, double* y, std::size_t len) {
-  double v[N];
-  for (int i = 0; i < N; ++i) v[i] = 0;
+  double v[N + 1];
+  for (int i = 0; i <= N; ++i) v[i] = 0;  // v[N] stays 0: the last accumulator has no successor
   for (std::size_t k = 0; k < len; ++k) {
-    const double xx = x[k];
-    const double yy = b[0] * xx + v[0];
-    for (int i = 0; i + 1 < N; ++i) v[i] += b[i + 1] * xx - a[i + 1] * yy + v[i + 1];
-    v[N - 1] += b[N] * xx - a[N] * yy;
-    y[k] = yy;
-  }
-}
-
-void delta_any(int n, const double* b, const double* a, const double* x, double* y, std::size_t len,
-               double* v) {
-  for (int i = 0; i < n; ++i) v[i] = 0;
-  for (std::size_t k = 0; k < len; ++k) {
-    const double xx = x[k];
-    const double yy = b[0] * xx + (n ? v[0] : 0.0);
-    for (int i = 0; i + 1 < n; ++i) v[i] += b[i + 1] * xx - a[i + 1] * yy + v[i + 1];
-    if (n) v[n - 1] += b[n] * xx - a[n] * yy;
-    y[k] = yy;
+    const double in = x[k];
+    const double out = b[0] * in + v[0];
+    for (int i = 0; i < N; ++i) v[i] += b[i + 1] * in - a[i + 1] * out + v[i + 1];
+    y[k] = out;
   }
 }
 
@@ -138,12 +126,11 @@ void filter_signal_delta_into(const TransferFunction& g, const std::vector<doubl
                               std::vector<double>& out) {
   const int n = std::max(0, g.order());
   thread_local std::vector<long double> cb, ca;
-  thread_local std::vector<double> b, a, v;
+  thread_local std::vector<double> b, a;
   cb.resize(n + 1);
   ca.resize(n + 1);
   b.resize(n + 1);
   a.resize(n + 1);
-  v.resize(n + 1);
   to_delta(g.num(), n, cb.data());
   to_delta(g.den(), n, ca.data());
   // Coefficient of delta^-j is c_{n-j}; normalise by the leading one (a_0 of the shift form).
@@ -158,7 +145,11 @@ void filter_signal_delta_into(const TransferFunction& g, const std::vector<doubl
     kDeltaKernels[n](b.data(), a.data(), x.data(), out.data(), x.size());
     return;
   }
-  delta_any(n, b.data(), a.data(), x.data(), out.data(), x.size(), v.data());
+  if (n == 0) {
+    for (std::size_t k = 0; k < x.size(); ++k) out[k] = b[0] * x[k];
+    return;
+  }
+  filter_into<long double>(g, x, out);  // orders beyond the table: the extended shift form
 }
 
 void filter_signal_into(const TransferFunction& g, const std::vector<double>& x,
