@@ -53,14 +53,16 @@ void InProcessSession::restart(std::uint64_t realization) {
   last_ = 1;
 }
 
-TaskOutcome InProcessSession::run_next_task() {
-  const int previous = last_;
+TaskData& InProcessSession::begin_next_task(TaskOutcome& out, int& previous) {
+  previous = last_;
   last_ = 1 - last_;
-  TaskData& data = tasks_[last_];
-  TaskOutcome out;
   out.task = next_task_++;
   out.theta = theta_;
-  run_task(controller_, plant_, theta_, out.task, realization_, data);
+  return tasks_[last_];
+}
+
+void InProcessSession::finish_task(TaskOutcome& out, int previous) {
+  TaskData& data = tasks_[last_];
   out.error = error_stats(data.e);
   if (const auto due = scheduler_.task_finished(out.task, theta_)) {
     out.update_due = true;
@@ -77,7 +79,32 @@ TaskOutcome InProcessSession::run_next_task() {
     }
   }
   out.theta_after = theta_;
+}
+
+TaskOutcome InProcessSession::run_next_task() {
+  TaskOutcome out;
+  int previous = 0;
+  TaskData& data = begin_next_task(out, previous);
+  run_task(controller_, plant_, theta_, out.task, realization_, data);
+  finish_task(out, previous);
   return out;
+}
+
+void InProcessSession::run_next_tasks(InProcessSession* const* sessions, std::size_t count,
+                                      TaskOutcome* outcomes) {
+  if (count > kMaxInterleaved)
+    throw ConfigError("run_next_tasks: at most " + std::to_string(kMaxInterleaved) +
+                      " sessions at once, not " + std::to_string(count));
+  LoopLane lanes[kMaxInterleaved];
+  int previous[kMaxInterleaved];
+  for (std::size_t i = 0; i < count; ++i) {
+    InProcessSession& s = *sessions[i];
+    outcomes[i] = TaskOutcome{};
+    TaskData& data = s.begin_next_task(outcomes[i], previous[i]);
+    lanes[i] = {&s.controller_, &s.plant_, &s.theta_, outcomes[i].task, s.realization_, &data};
+  }
+  run_tasks(lanes, count);
+  for (std::size_t i = 0; i < count; ++i) sessions[i]->finish_task(outcomes[i], previous[i]);
 }
 
 }  // namespace ffrig

@@ -49,29 +49,47 @@ class Worker {
     }
   }
 
+  // The methods' sessions advance together, one task each per round (m2's second task of an
+  // update in a round of its own), their closed loops interleaved: each session's numbers are
+  // those it would give alone.
   void run(std::uint64_t realization, std::vector<ThetaRow>& out) {
+    const std::size_t m = sessions_.size();
     const Eigen::Index n = sessions_.front()->theta().size();
     const Eigen::VectorXd no_std =
         Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
-    for (std::size_t mi = 0; mi < sessions_.size(); ++mi) {
-      const Method method = settings_.methods[mi];
-      InProcessSession& session = *sessions_[mi];
-      session.restart(realization);
-      ThetaRow row;
-      row.method = method;
+    rows_.resize(m);
+    current_.assign(m, ThetaRow{});
+    tasks_.assign(m, 0);
+    for (std::size_t mi = 0; mi < m; ++mi) {
+      sessions_[mi]->restart(realization);
+      ThetaRow& row = current_[mi];
+      row.method = settings_.methods[mi];
       row.realization = realization;
-      row.theta = session.theta();
+      row.theta = sessions_[mi]->theta();
       row.data_std = no_std;
-      out.push_back(row);
-      std::int64_t tasks = 0;
-      for (int k = 1; k <= settings_.iterations; ++k) {
-        row.failed = false;
-        const std::int64_t target = tasks_at(settings_, method, k);
-        // Run the tasks this iteration stands for; an update is due after the last of them
-        // (m2's pairs never straddle an iteration: both count modes align them).
-        while (tasks < target) {
-          const TaskOutcome t = session.run_next_task();
-          ++tasks;
+      rows_[mi].clear();
+      rows_[mi].push_back(row);
+    }
+    InProcessSession* active[InProcessSession::kMaxInterleaved];
+    std::size_t index[InProcessSession::kMaxInterleaved];
+    TaskOutcome outcomes[InProcessSession::kMaxInterleaved];
+    for (int k = 1; k <= settings_.iterations; ++k) {
+      for (std::size_t mi = 0; mi < m; ++mi) current_[mi].failed = false;
+      // Run the tasks this iteration stands for; an update is due after the last of them
+      // (m2's pairs never straddle an iteration: both count modes align them).
+      for (;;) {
+        std::size_t count = 0;
+        for (std::size_t mi = 0; mi < m && count < InProcessSession::kMaxInterleaved; ++mi)
+          if (tasks_[mi] < tasks_at(settings_, settings_.methods[mi], k)) {
+            active[count] = sessions_[mi].get();
+            index[count++] = mi;
+          }
+        if (count == 0) break;
+        InProcessSession::run_next_tasks(active, count, outcomes);
+        for (std::size_t i = 0; i < count; ++i) {
+          const TaskOutcome& t = outcomes[i];
+          ThetaRow& row = current_[index[i]];
+          ++tasks_[index[i]];
           if (!t.update_due) continue;
           if (t.update && t.decision.accepted) {
             row.data_std = t.update->std;
@@ -80,18 +98,25 @@ class Worker {
             row.data_std = no_std;
           }
         }
+      }
+      for (std::size_t mi = 0; mi < m; ++mi) {
+        ThetaRow& row = current_[mi];
         row.iteration = k;
-        row.tasks = tasks;
-        row.updates = updates_at(settings_, method, k);
-        row.theta = session.theta();
-        out.push_back(row);
+        row.tasks = tasks_[mi];
+        row.updates = updates_at(settings_, settings_.methods[mi], k);
+        row.theta = sessions_[mi]->theta();
+        rows_[mi].push_back(row);
       }
     }
+    for (auto& r : rows_) out.insert(out.end(), r.begin(), r.end());
   }
 
  private:
   const StudySettings& settings_;
   std::vector<std::unique_ptr<InProcessSession>> sessions_;
+  std::vector<std::vector<ThetaRow>> rows_;  // per method, for this realization
+  std::vector<ThetaRow> current_;
+  std::vector<std::int64_t> tasks_;
 };
 
 }  // namespace

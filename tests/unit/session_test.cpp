@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+#include <vector>
+
 #include "ffrig/errors.hpp"
 
 namespace ffrig {
@@ -21,6 +24,31 @@ TEST(Session, ConfigAndSeedFixTheRun) {
   other.seed = 2;
   EXPECT_NE(thetas(c, 3), thetas(other, 3));
   EXPECT_NE(thetas(c, 3, 0), thetas(c, 3, 1));  // realizations differ
+}
+
+TEST(Session, InterleavedTasksEqualOneByOne) {
+  // run_next_tasks interleaves the closed loops of several sessions; each must get exactly the
+  // theta sequence and servo data it gets alone.
+  std::vector<std::unique_ptr<InProcessSession>> alone, together;
+  std::vector<InProcessSession*> ptrs;
+  for (Method m : {Method::kMethod1, Method::kMethod2, Method::kProposed}) {
+    RigConfig c = paper_setup();
+    c.estimator.method = m;
+    alone.push_back(std::make_unique<InProcessSession>(c, 3));
+    together.push_back(std::make_unique<InProcessSession>(c, 3));
+    ptrs.push_back(together.back().get());
+  }
+  TaskOutcome out[3];
+  for (int t = 0; t < 4; ++t) {
+    InProcessSession::run_next_tasks(ptrs.data(), ptrs.size(), out);
+    for (std::size_t i = 0; i < alone.size(); ++i) {
+      const TaskOutcome a = alone[i]->run_next_task();
+      EXPECT_EQ(a.theta_after, out[i].theta_after);
+      EXPECT_EQ(a.update_due, out[i].update_due);
+      EXPECT_EQ(alone[i]->last_task().y, together[i]->last_task().y);
+      EXPECT_EQ(alone[i]->last_task().u, together[i]->last_task().u);
+    }
+  }
 }
 
 TEST(Session, ProposedConvergesToTheta0) {

@@ -60,6 +60,12 @@ class InProcessSession {
 
   /// Runs the next task with the current theta, then the update if one is due.
   TaskOutcome run_next_task();
+  /// run_next_task() of several distinct sessions, their closed loops interleaved sample by
+  /// sample (run_tasks): each session's outcome is bit for bit what run_next_task() gives it.
+  /// outcomes[i] belongs to sessions[i]; at most kMaxInterleaved sessions per call.
+  static constexpr std::size_t kMaxInterleaved = 16;
+  static void run_next_tasks(InProcessSession* const* sessions, std::size_t count,
+                             TaskOutcome* outcomes);
   /// Starts the session over as if newly constructed for `realization`: theta = theta_init,
   /// task 0 next, nothing pending. Cheaper than a new session (no validation, no set-up), for
   /// Monte Carlo engines that run many realizations with one session.
@@ -71,6 +77,11 @@ class InProcessSession {
   const LoopModel& model() const { return model_; }
 
  private:
+  // run_next_task() in three parts: pick the buffer and describe the task, run the loop, then
+  // the statistics and the update.
+  TaskData& begin_next_task(TaskOutcome& out, int& previous);
+  void finish_task(TaskOutcome& out, int previous);
+
   RigConfig config_;
   LoopModel model_;
   std::uint64_t realization_;
