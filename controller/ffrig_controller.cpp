@@ -51,10 +51,5 @@ int run(int argc, char** argv) {
 }  // namespace ffrig::rig
 
 int main(int argc, char** argv) {
-  try {
-    return ffrig::rig::run(argc, argv);
-  } catch (const ffrig::Error& e) {
-    fmt::print(stderr, "ffrig-controller: {}\n", e.what());
-    return 2;
-  }
+  return ffrig::rig::guarded_main("ffrig-controller", ffrig::rig::run, argc, argv);
 }

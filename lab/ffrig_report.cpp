@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "ffrig/config_file.hpp"
+#include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/rig/task_log.hpp"
@@ -84,10 +85,5 @@ int run(int argc, char** argv) {
 }  // namespace ffrig::rig
 
 int main(int argc, char** argv) {
-  try {
-    return ffrig::rig::run(argc, argv);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "ffrig-report: {}\n", e.what());
-    return 2;
-  }
+  return ffrig::rig::guarded_main("ffrig-report", ffrig::rig::run, argc, argv);
 }

@@ -403,10 +403,5 @@ int run(int argc, char** argv) {
 }  // namespace ffrig::rig
 
 int main(int argc, char** argv) {
-  try {
-    return ffrig::rig::run(argc, argv);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "ffrig-status: {}\n", e.what());
-    return 2;
-  }
+  return ffrig::rig::guarded_main("ffrig-status", ffrig::rig::run, argc, argv);
 }

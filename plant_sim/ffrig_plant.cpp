@@ -134,10 +134,5 @@ int run(int argc, char** argv) {
 }  // namespace ffrig::rig
 
 int main(int argc, char** argv) {
-  try {
-    return ffrig::rig::run(argc, argv);
-  } catch (const ffrig::Error& e) {
-    fmt::print(stderr, "ffrig-plant: {}\n", e.what());
-    return 2;
-  }
+  return ffrig::rig::guarded_main("ffrig-plant", ffrig::rig::run, argc, argv);
 }

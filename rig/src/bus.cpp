@@ -71,6 +71,15 @@ volatile std::sig_atomic_t g_shutdown = 0;
 extern "C" void on_signal(int) { g_shutdown = 1; }
 }  // namespace
 
+int guarded_main(const char* process, int (*body)(int, char**), int argc, char** argv) {
+  try {
+    return body(argc, argv);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "{}: {}\n", process, e.what());
+    return 2;
+  }
+}
+
 void raise_priority(int nice, const char* process) {
   if (nice == 0) return;
   if (setpriority(PRIO_PROCESS, 0, nice) != 0)

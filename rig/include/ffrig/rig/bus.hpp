@@ -78,6 +78,10 @@ std::int64_t monotonic_ns();
 /// goes on. 0 leaves the priority as it is.
 void raise_priority(int nice, const char* process);
 
+/// The body of every process's main(): runs `body` and turns an error escaping it (a bad config,
+/// an unreachable bus, ...) into one line "PROCESS: what" on stderr and exit code 2.
+int guarded_main(const char* process, int (*body)(int, char**), int argc, char** argv);
+
 /// Installs SIGINT/SIGTERM handlers that only set a flag.
 void install_shutdown_handlers();
 bool shutdown_requested();
