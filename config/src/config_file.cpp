@@ -191,26 +191,15 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
 std::string default_config_path() { return FFRIG_DEFAULT_CONFIG; }
 
 RigConfig parse_rig_config(const std::string& text, const std::string& source) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}: {}", toml_where(source, e.source()), e.description()));
-  }
-  return from_table(root, source);
+  return from_table(parse_toml_text(text, source), source);
 }
 
 RigConfig load_rig_config(const std::string& path) {
-  toml::table root;
-  try {
-    root = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    const std::string desc(e.description());
-    if (e.source().begin.line == 0)
-      throw ConfigError(fmt::format("{}: cannot read config file: {}", path, desc));
-    throw ConfigError(fmt::format("{}: {}", toml_where(path, e.source()), desc));
-  }
-  return from_table(root, path);
+  return from_table(parse_toml_file(path), path);
+}
+
+RigConfig rig_config_from_toml(const toml::table& root, const std::string& source) {
+  return from_table(root, source);
 }
 
 }  // namespace ffrig

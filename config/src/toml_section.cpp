@@ -14,6 +14,25 @@ std::string toml_where(const std::string& source, const toml::source_region& reg
   return fmt::format("{}:{}:{}", source, region.begin.line, region.begin.column);
 }
 
+toml::table parse_toml_text(const std::string& text, const std::string& source) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}: {}", toml_where(source, e.source()), e.description()));
+  }
+}
+
+toml::table parse_toml_file(const std::string& path) {
+  try {
+    return toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    const std::string desc(e.description());
+    if (e.source().begin.line == 0)
+      throw ConfigError(fmt::format("{}: cannot read config file: {}", path, desc));
+    throw ConfigError(fmt::format("{}: {}", toml_where(path, e.source()), desc));
+  }
+}
+
 TomlSection::TomlSection(const toml::table& root, std::string name, std::string source)
     : name_(std::move(name)), source_(std::move(source)) {
   if (const toml::node* n = root.get(name_)) {

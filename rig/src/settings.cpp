@@ -88,25 +88,14 @@ const char* no_theta_policy_name(NoThetaPolicy policy) {
 }
 
 ProcessSettings parse_process_settings(const std::string& text, const std::string& source) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}: {}", toml_where(source, e.source()), e.description()));
-  }
-  return from_table(root, source);
+  return from_table(parse_toml_text(text, source), source);
 }
 
 LoadedConfig load_config(const std::string& path) {
   LoadedConfig c;
   c.path = path;
-  c.rig = load_rig_config(path);  // reports unreadable files and syntax errors first
-  toml::table root;
-  try {
-    root = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}: {}", toml_where(path, e.source()), e.description()));
-  }
+  const toml::table root = parse_toml_file(path);
+  c.rig = rig_config_from_toml(root, path);  // the core sections first, as ffrig-session reads them
   c.process = from_table(root, path);
   return c;
 }

@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include <toml++/toml.h>
+
 #include "ffrig/rig_config.hpp"
 
 namespace ffrig {
@@ -16,5 +18,7 @@ std::string default_config_path();
 RigConfig load_rig_config(const std::string& path);
 /// The same from TOML text; `source` names it in errors.
 RigConfig parse_rig_config(const std::string& text, const std::string& source);
+/// The same from a parsed file (for readers of the process sections, which parse it once).
+RigConfig rig_config_from_toml(const toml::table& root, const std::string& source);
 
 }  // namespace ffrig

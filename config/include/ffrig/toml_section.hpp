@@ -19,6 +19,11 @@ namespace ffrig {
 /// "FILE:LINE:COL" of a node, or FILE where the region is unknown.
 std::string toml_where(const std::string& source, const toml::source_region& region);
 
+/// Parses TOML text; `source` names it in errors. @throws ConfigError "SOURCE:LINE:COL: ...".
+toml::table parse_toml_text(const std::string& text, const std::string& source);
+/// Parses a TOML file. @throws ConfigError naming the file (unreadable, or where the syntax fails).
+toml::table parse_toml_file(const std::string& path);
+
 class TomlSection {
  public:
   /// @throws ConfigError if `name` exists but is not a table.
