@@ -37,8 +37,7 @@ int run(int argc, char** argv) {
   if (!method.empty()) config.rig.estimator.method = parse_method(method);
   if (tasks > 0) config.rig.tasks = tasks;
   if (!summary.empty()) config.process.controller.summary = summary;
-  config.process.lcm.url =
-      provider_url(url.empty() ? config.process.lcm.url : url, config.process.lcm.recv_buf_size);
+  config.process.lcm.url = bus_url(config.process.lcm, url);
   install_shutdown_handlers();
   auto lcm = open_bus(config.process.lcm.url);
   Heartbeat heartbeat(config.process.lcm.url, "controller", config.process.lcm.heartbeat_period);

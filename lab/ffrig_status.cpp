@@ -369,19 +369,18 @@ int run(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const LoadedConfig config = load_config(config_path);
-  const std::string bus_url =
-      provider_url(url.empty() ? config.process.lcm.url : url, config.process.lcm.recv_buf_size);
+  const std::string bus = bus_url(config.process.lcm, url);
   install_shutdown_handlers();
-  auto lcm = open_bus(bus_url);
+  auto lcm = open_bus(bus);
   Listener listener(*lcm, config.rig, follow, as_json, config.process.lcm.queue_capacity);
-  fmt::print(stderr, "ffrig-status: listening on {}\n", bus_url);
+  fmt::print(stderr, "ffrig-status: listening on {}\n", bus);
   std::fflush(stderr);
 
   const std::int64_t t0 = monotonic_ns();
   if (!follow) {
     while (!shutdown_requested() && monotonic_ns() - t0 < static_cast<std::int64_t>(wait_s * 1e9))
       handle_within(*lcm, 20'000'000);
-    listener.print_status(static_cast<double>(monotonic_ns() - t0) * 1e-9, bus_url);
+    listener.print_status(static_cast<double>(monotonic_ns() - t0) * 1e-9, bus);
     return listener.missing_processes() == 0 ? 0 : 1;
   }
   std::int64_t last_message_ns = monotonic_ns();

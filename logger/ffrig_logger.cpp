@@ -231,8 +231,7 @@ int run(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const LoadedConfig config = load_config(config_path);
-  const std::string bus =
-      provider_url(url.empty() ? config.process.lcm.url : url, config.process.lcm.recv_buf_size);
+  const std::string bus = bus_url(config.process.lcm, url);
   install_shutdown_handlers();
   raise_priority(config.process.logger.nice, "ffrig-logger");
   auto lcm = open_bus(bus);
@@ -243,12 +242,7 @@ int run(int argc, char** argv) {
   heartbeat.start();
   fmt::print("ffrig-logger: logging FFRIG_.* from {} into {}\n", bus, node.dir().string());
   std::fflush(stdout);
-  while (!shutdown_requested()) {
-    if (handle_within(*lcm, 100'000'000) < 0) {
-      fmt::print(stderr, "ffrig-logger: LCM handle failed on {}\n", bus);
-      break;
-    }
-  }
+  serve_until_shutdown(*lcm, "ffrig-logger", bus);  // on an LCM failure too: close the files
   handle_ready(*lcm);
   node.close("the logger was shut down during the task");
   heartbeat.set_state("stopped");

@@ -107,8 +107,7 @@ int run(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const LoadedConfig config = load_config(config_path);
-  const std::string bus =
-      provider_url(url.empty() ? config.process.lcm.url : url, config.process.lcm.recv_buf_size);
+  const std::string bus = bus_url(config.process.lcm, url);
   install_shutdown_handlers();
   auto lcm = open_bus(bus);
   Heartbeat heartbeat(bus, "plant", config.process.lcm.heartbeat_period);
@@ -119,12 +118,7 @@ int run(int argc, char** argv) {
              config.rig.plant_form == PlantForm::kExact ? "exact" : "configured",
              config.rig.noise.lambda, config.rig.seed, config.process.plant_sim.realization, bus);
   std::fflush(stdout);
-  while (!shutdown_requested()) {
-    if (handle_within(*lcm, 100'000'000) < 0) {
-      fmt::print(stderr, "ffrig-plant: LCM handle failed on {}\n", bus);
-      return 3;
-    }
-  }
+  if (!serve_until_shutdown(*lcm, "ffrig-plant", bus)) return 3;
   heartbeat.set_state("stopped");
   fmt::print("ffrig-plant: shut down\n");
   return 0;

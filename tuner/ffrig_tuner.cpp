@@ -302,8 +302,7 @@ int run(int argc, char** argv) {
 
   LoadedConfig config = load_config(config_path);
   if (!method.empty()) config.rig.estimator.method = parse_method(method);
-  const std::string bus =
-      provider_url(url.empty() ? config.process.lcm.url : url, config.process.lcm.recv_buf_size);
+  const std::string bus = bus_url(config.process.lcm, url);
   if (!logs.empty()) {
     // Offline: no bus needed; an in-memory provider stands in.
     auto lcm = std::make_unique<lcm::LCM>("memq://");

@@ -71,6 +71,20 @@ volatile std::sig_atomic_t g_shutdown = 0;
 extern "C" void on_signal(int) { g_shutdown = 1; }
 }  // namespace
 
+std::string bus_url(const LcmSettings& lcm, const std::string& cli_url) {
+  return provider_url(cli_url.empty() ? lcm.url : cli_url, lcm.recv_buf_size);
+}
+
+bool serve_until_shutdown(lcm::LCM& lcm, const char* process, const std::string& bus) {
+  while (!shutdown_requested()) {
+    if (handle_within(lcm, 100'000'000) < 0) {
+      fmt::print(stderr, "{}: LCM handle failed on {}\n", process, bus);
+      return false;
+    }
+  }
+  return true;
+}
+
 int guarded_main(const char* process, int (*body)(int, char**), int argc, char** argv) {
   try {
     return body(argc, argv);

@@ -41,6 +41,9 @@ class BusError : public Error {
 
 /// `url` with recv_buf_size=<bytes> added if it is a udpm URL without one.
 std::string provider_url(const std::string& url, std::int64_t recv_buf_size);
+/// The bus a process opens: `cli_url` (--lcm-url) if given, else [lcm] url, with the receive
+/// buffer of [lcm] recv_buf_size.
+std::string bus_url(const LcmSettings& lcm, const std::string& cli_url);
 
 /// An open LCM instance. @throws BusError naming the URL if LCM cannot open it.
 std::unique_ptr<lcm::LCM> open_bus(const std::string& url);
@@ -64,6 +67,8 @@ lcm_subscription_t* subscribe_c(lcm::LCM& lcm, const std::string& channel, Owner
 /// Waits until a message is ready or `timeout_ns` passed, then dispatches at most one message.
 /// Returns 1 if one was handled, 0 on timeout, -1 on error. Allocates nothing.
 int handle_within(lcm::LCM& lcm, std::int64_t timeout_ns);
+/// Handles messages until SIGINT/SIGTERM; false (after saying so) if LCM itself fails.
+bool serve_until_shutdown(lcm::LCM& lcm, const char* process, const std::string& bus);
 /// Dispatches every message that is ready now (without waiting); returns how many.
 int handle_ready(lcm::LCM& lcm);
 
