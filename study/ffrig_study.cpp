@@ -102,6 +102,8 @@ int run(int argc, char** argv) {
   std::string config_path = default_config_path();
   std::string out = "study-out";
   bool count_tasks = false;
+  std::string loop = "superposed";
+  int lockstep = StudySettings{}.lockstep;
   std::string range;
   bool no_plots = false;
   std::string python = "/usr/bin/python3";
@@ -138,6 +140,18 @@ int run(int argc, char** argv) {
   app.add_flag("--count-tasks", count_tasks,
                "count iterations in tasks instead of updates (m2 spends two tasks per update), "
                "to compare methods at equal experimental cost");
+  app.add_option("--loop", loop,
+                 "where the task data come from: superposed (the loop objects run once "
+                 "noise-free, then e = e_r(theta) + e_v per task; fast) or simulated (the "
+                 "controller and plant objects sample by sample, as the rig runs them); the "
+                 "same numbers up to rounding")
+      ->check(CLI::IsMember({"superposed", "simulated"}))
+      ->capture_default_str();
+  app.add_option("--lockstep", lockstep,
+                 "realizations a worker runs in lockstep, their updates batched into SIMD "
+                 "lanes (0: automatic, 8 superposed, 1 simulated); results do not depend on it")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--realizations-range", range,
                  "run only realizations A..B-1 (A:B); realization l always gets the same noise, "
                  "so slices merge into the whole study");
@@ -175,6 +189,8 @@ int run(int argc, char** argv) {
     s.iterations = iterations;
     s.count_tasks = count_tasks;
     s.threads = threads;
+    s.loop = loop == "simulated" ? LoopSource::kSimulated : LoopSource::kSuperposed;
+    s.lockstep = lockstep;
     s.realization_begin = 0;
     s.realization_end = realizations;
     if (!range.empty()) {

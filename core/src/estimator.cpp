@@ -344,4 +344,17 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config, co
   return u;
 }
 
+void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
+                      const UpdateRequest* requests, std::size_t count, EstimatorCache& cache,
+                      UpdateAttempt* out) {
+  for (std::size_t i = 0; i < count; ++i) {
+    out[i] = UpdateAttempt{};
+    try {
+      out[i].update = estimate_update(model, config, *requests[i].task, requests[i].second, cache);
+    } catch (const Error&) {
+      out[i].error = std::current_exception();
+    }
+  }
+}
+
 }  // namespace ffrig

@@ -34,6 +34,34 @@ const RigConfig& validated(const RigConfig& c) {
   validate(c);
   return c;
 }
+
+// Everything estimate_update reads besides the task data, as numbers (sizes before
+// coefficients, so that different splits cannot collide).
+std::vector<double> estimation_key(const LoopModel& model, const EstimatorConfig& c) {
+  std::vector<double> k;
+  auto add = [&](const Polynomial& p) {
+    k.push_back(static_cast<double>(p.size()));
+    k.insert(k.end(), p.coefficients().begin(), p.coefficients().end());
+  };
+  auto add_tf = [&](const TransferFunction& g) {
+    add(g.num());
+    add(g.den());
+  };
+  add_tf(model.feedback);
+  k.push_back(static_cast<double>(model.basis.size()));
+  for (const auto& f : model.basis.functions()) add(f.psi);
+  k.push_back(model.true_plant ? 1.0 : 0.0);
+  if (model.true_plant) add_tf(*model.true_plant);
+  k.push_back(static_cast<double>(c.method));
+  add_tf(c.prefilter);
+  k.push_back(static_cast<double>(c.weighting.size()));
+  k.insert(k.end(), c.weighting.data(), c.weighting.data() + c.weighting.size());
+  k.push_back(c.instrument_lags);
+  k.push_back(c.bootstrap_tolerance);
+  k.push_back(c.bootstrap_max_steps);
+  k.push_back(c.max_condition_number);
+  return k;
+}
 }  // namespace
 
 InProcessSession::InProcessSession(const RigConfig& config, std::uint64_t realization)
@@ -43,7 +71,8 @@ InProcessSession::InProcessSession(const RigConfig& config, std::uint64_t realiz
       controller_(config_.feedback, config_.basis, reference_signal(config_)),
       plant_(*model_.true_plant, config_.noise, config_.feedback, config_.seed),
       scheduler_(config_.estimator.method),
-      theta_(config_.theta_init) {}
+      theta_(config_.theta_init),
+      estimation_key_(estimation_key(model_, config_.estimator)) {}
 
 void InProcessSession::restart(std::uint64_t realization) {
   realization_ = realization;
@@ -61,24 +90,66 @@ TaskData& InProcessSession::begin_next_task(TaskOutcome& out, int& previous) {
   return tasks_[last_];
 }
 
-void InProcessSession::finish_task(TaskOutcome& out, int previous) {
-  TaskData& data = tasks_[last_];
-  out.error = error_stats(data.e);
-  if (const auto due = scheduler_.task_finished(out.task, theta_)) {
-    out.update_due = true;
-    try {
-      const TaskData* second = due->second >= 0 ? &data : nullptr;
-      const TaskData& first = due->second >= 0 ? tasks_[previous] : data;
-      out.update = estimate_update(model_, config_.estimator, first, second, cache_);
-      out.decision =
-          check_update(config_.limits, theta_, out.update->theta_next, config_.basis.names());
-      if (out.decision.accepted) theta_ = out.update->theta_next;
-    } catch (const Error& err) {
-      out.estimator_error = err.what();
-      out.decision = {false, "no update: " + out.estimator_error};
-    }
+void InProcessSession::apply_update(TaskOutcome& out, std::optional<Update> update,
+                                    const std::string& error) {
+  if (update) {
+    out.update = std::move(update);
+    out.decision =
+        check_update(config_.limits, theta_, out.update->theta_next, config_.basis.names());
+    if (out.decision.accepted) theta_ = out.update->theta_next;
+  } else {
+    out.estimator_error = error;
+    out.decision = {false, "no update: " + error};
   }
   out.theta_after = theta_;
+}
+
+void InProcessSession::finish_tasks(InProcessSession* const* sessions, std::size_t count,
+                                    TaskOutcome* outcomes, const int* previous) {
+  UpdateRequest requests[kMaxInterleaved];
+  bool due[kMaxInterleaved] = {};
+  for (std::size_t i = 0; i < count; ++i) {
+    InProcessSession& s = *sessions[i];
+    TaskOutcome& out = outcomes[i];
+    const TaskData& data = s.tasks_[s.last_];
+    out.error = error_stats(data.e);
+    if (const auto d = s.scheduler_.task_finished(out.task, s.theta_)) {
+      out.update_due = due[i] = true;
+      requests[i].second = d->second >= 0 ? &data : nullptr;
+      requests[i].task = d->second >= 0 ? &s.tasks_[previous[i]] : &data;
+    }
+  }
+  // Sessions that estimate alike (the same method on the same model) go in one batch.
+  std::size_t lane_of[kMaxInterleaved];
+  UpdateRequest batch[kMaxInterleaved];
+  UpdateAttempt attempts[kMaxInterleaved];
+  bool done[kMaxInterleaved] = {};
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!due[i] || done[i]) continue;
+    std::size_t n = 0;
+    for (std::size_t j = i; j < count; ++j)
+      if (due[j] && !done[j] && sessions[j]->estimation_key_ == sessions[i]->estimation_key_) {
+        lane_of[n] = j;
+        batch[n++] = requests[j];
+        done[j] = true;
+      }
+    InProcessSession& lead = *sessions[i];
+    estimate_updates(lead.model_, lead.config_.estimator, batch, n, lead.cache_, attempts);
+    for (std::size_t l = 0; l < n; ++l) {
+      std::string error;
+      if (attempts[l].error) {
+        try {
+          std::rethrow_exception(attempts[l].error);
+        } catch (const Error& err) {
+          error = err.what();
+        }
+      }
+      sessions[lane_of[l]]->apply_update(outcomes[lane_of[l]], std::move(attempts[l].update),
+                                         error);
+    }
+  }
+  for (std::size_t i = 0; i < count; ++i)
+    if (!due[i]) outcomes[i].theta_after = sessions[i]->theta_;
 }
 
 TaskOutcome InProcessSession::run_next_task() {
@@ -86,7 +157,8 @@ TaskOutcome InProcessSession::run_next_task() {
   int previous = 0;
   TaskData& data = begin_next_task(out, previous);
   run_task(controller_, plant_, theta_, out.task, realization_, data);
-  finish_task(out, previous);
+  InProcessSession* self = this;
+  finish_tasks(&self, 1, &out, &previous);
   return out;
 }
 
@@ -104,7 +176,28 @@ void InProcessSession::run_next_tasks(InProcessSession* const* sessions, std::si
     lanes[i] = {&s.controller_, &s.plant_, &s.theta_, outcomes[i].task, s.realization_, &data};
   }
   run_tasks(lanes, count);
-  for (std::size_t i = 0; i < count; ++i) sessions[i]->finish_task(outcomes[i], previous[i]);
+  finish_tasks(sessions, count, outcomes, previous);
+}
+
+void InProcessSession::run_next_tasks(InProcessSession* const* sessions, std::size_t count,
+                                      const SuperposedLoop& loop,
+                                      const std::vector<double>* const* noise,
+                                      TaskOutcome* outcomes) {
+  if (count > kMaxInterleaved)
+    throw ConfigError("run_next_tasks: at most " + std::to_string(kMaxInterleaved) +
+                      " sessions at once, not " + std::to_string(count));
+  int previous[kMaxInterleaved];
+  for (std::size_t i = 0; i < count; ++i) {
+    InProcessSession& s = *sessions[i];
+    if (loop.samples() != s.config_.samples)
+      throw LengthMismatchError("run_next_tasks: the superposed loop has " +
+                                std::to_string(loop.samples()) + " samples a task, the session " +
+                                std::to_string(s.config_.samples));
+    outcomes[i] = TaskOutcome{};
+    TaskData& data = s.begin_next_task(outcomes[i], previous[i]);
+    loop.fill_task(s.theta_, outcomes[i].task, *noise[i], data);
+  }
+  finish_tasks(sessions, count, outcomes, previous);
 }
 
 }  // namespace ffrig

@@ -10,6 +10,7 @@
 
 #include "ffrig/errors.hpp"
 #include "ffrig/session.hpp"
+#include "ffrig/superposed_loop.hpp"
 
 namespace ffrig::study {
 
@@ -35,61 +36,92 @@ void check_settings(const StudySettings& s) {
   if (s.realization_end <= s.realization_begin)
     throw ConfigError("study: the realization range is empty");
   if (s.threads < 0) throw ConfigError("study: threads must be >= 0");
+  if (s.lockstep < 0) throw ConfigError("study: lockstep must be >= 0 (0: automatic)");
 }
 
-// One session per method, reused over the realizations a worker runs (restart() instead of a
-// new session: no re-validation and no re-allocation per realization).
+// Sessions for `lockstep` realizations of every method, reused over the realizations a worker
+// runs (restart() instead of new sessions: no re-validation and no re-allocation).
 class Worker {
  public:
-  Worker(const RigConfig& rig, const StudySettings& settings) : settings_(settings) {
-    for (Method m : settings.methods) {
-      RigConfig c = rig;
-      c.estimator.method = m;
-      sessions_.push_back(std::make_unique<InProcessSession>(c, settings.realization_begin));
-    }
+  Worker(const RigConfig& rig, const StudySettings& settings)
+      : settings_(settings), lanes_(static_cast<std::size_t>(settings.lockstep)) {
+    if (settings.loop == LoopSource::kSuperposed) loop_ = std::make_unique<SuperposedLoop>(rig);
+    for (std::size_t b = 0; b < lanes_; ++b)
+      for (Method m : settings.methods) {
+        RigConfig c = rig;
+        c.estimator.method = m;
+        sessions_.push_back(std::make_unique<InProcessSession>(c, settings.realization_begin));
+      }
+    std::int64_t most = 0;
+    for (Method m : settings.methods)
+      most = std::max(most, tasks_at(settings, m, settings.iterations));
+    noise_.assign(lanes_, std::vector<std::vector<double>>(static_cast<std::size_t>(most)));
   }
 
-  // The methods' sessions advance together, one task each per round (m2's second task of an
-  // update in a round of its own), their closed loops interleaved: each session's numbers are
-  // those it would give alone.
-  void run(std::uint64_t realization, std::vector<ThetaRow>& out) {
-    const std::size_t m = sessions_.size();
+  std::size_t lanes() const { return lanes_; }
+
+  // Realizations first .. first + count - 1 (count <= lanes()), in lockstep: every round runs
+  // the next task of each session that still has one this iteration, then their updates,
+  // batched by method. out[b] receives realization first + b's rows. Each session's numbers
+  // are those it would give alone.
+  void run(std::uint64_t first, std::size_t count, std::vector<ThetaRow>* out) {
+    const std::size_t m = settings_.methods.size();
+    const std::size_t total = count * m;
     const Eigen::Index n = sessions_.front()->theta().size();
     const Eigen::VectorXd no_std =
         Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
-    rows_.resize(m);
-    current_.assign(m, ThetaRow{});
-    tasks_.assign(m, 0);
-    for (std::size_t mi = 0; mi < m; ++mi) {
-      sessions_[mi]->restart(realization);
-      ThetaRow& row = current_[mi];
-      row.method = settings_.methods[mi];
-      row.realization = realization;
-      row.theta = sessions_[mi]->theta();
+    rows_.resize(total);
+    current_.assign(total, ThetaRow{});
+    for (std::size_t s = 0; s < total; ++s) {
+      InProcessSession& session = *sessions_[s];
+      session.restart(first + s / m);
+      ThetaRow& row = current_[s];
+      row.method = settings_.methods[s % m];
+      row.realization = session.realization();
+      row.theta = session.theta();
       row.data_std = no_std;
-      rows_[mi].clear();
-      rows_[mi].push_back(row);
+      rows_[s].clear();
+      rows_[s].push_back(row);
     }
+    if (loop_)
+      for (std::size_t b = 0; b < count; ++b)
+        for (std::size_t t = 0; t < noise_[b].size(); ++t)
+          loop_->noise_response(first + b, static_cast<std::int64_t>(t), noise_[b][t]);
     InProcessSession* active[InProcessSession::kMaxInterleaved];
     std::size_t index[InProcessSession::kMaxInterleaved];
+    const std::vector<double>* noise[InProcessSession::kMaxInterleaved];
     TaskOutcome outcomes[InProcessSession::kMaxInterleaved];
     for (int k = 1; k <= settings_.iterations; ++k) {
-      for (std::size_t mi = 0; mi < m; ++mi) current_[mi].failed = false;
+      for (std::size_t s = 0; s < total; ++s) current_[s].failed = false;
       // Run the tasks this iteration stands for; an update is due after the last of them
       // (m2's pairs never straddle an iteration: both count modes align them).
-      for (;;) {
-        std::size_t count = 0;
-        for (std::size_t mi = 0; mi < m && count < InProcessSession::kMaxInterleaved; ++mi)
-          if (tasks_[mi] < tasks_at(settings_, settings_.methods[mi], k)) {
-            active[count] = sessions_[mi].get();
-            index[count++] = mi;
-          }
-        if (count == 0) break;
-        InProcessSession::run_next_tasks(active, count, outcomes);
-        for (std::size_t i = 0; i < count; ++i) {
+      for (std::size_t s = 0;;) {
+        std::size_t c = 0;
+        for (; s < total && c < InProcessSession::kMaxInterleaved; ++s) {
+          InProcessSession& session = *sessions_[s];
+          if (session.next_task() >= tasks_at(settings_, settings_.methods[s % m], k)) continue;
+          active[c] = &session;
+          noise[c] = &noise_[s / m][static_cast<std::size_t>(session.next_task())];
+          index[c++] = s;
+        }
+        if (c == 0) {
+          // Every session is through this round; another round if any has a task left
+          // (m2's second task of an update).
+          bool more = false;
+          for (std::size_t q = 0; q < total; ++q)
+            more = more ||
+                   sessions_[q]->next_task() < tasks_at(settings_, settings_.methods[q % m], k);
+          if (!more) break;
+          s = 0;
+          continue;
+        }
+        if (loop_)
+          InProcessSession::run_next_tasks(active, c, *loop_, noise, outcomes);
+        else
+          InProcessSession::run_next_tasks(active, c, outcomes);
+        for (std::size_t i = 0; i < c; ++i) {
           const TaskOutcome& t = outcomes[i];
           ThetaRow& row = current_[index[i]];
-          ++tasks_[index[i]];
           if (!t.update_due) continue;
           if (t.update && t.decision.accepted) {
             row.data_std = t.update->std;
@@ -99,24 +131,28 @@ class Worker {
           }
         }
       }
-      for (std::size_t mi = 0; mi < m; ++mi) {
-        ThetaRow& row = current_[mi];
+      for (std::size_t s = 0; s < total; ++s) {
+        ThetaRow& row = current_[s];
         row.iteration = k;
-        row.tasks = tasks_[mi];
-        row.updates = updates_at(settings_, settings_.methods[mi], k);
-        row.theta = sessions_[mi]->theta();
-        rows_[mi].push_back(row);
+        row.tasks = sessions_[s]->next_task();
+        row.updates = updates_at(settings_, settings_.methods[s % m], k);
+        row.theta = sessions_[s]->theta();
+        rows_[s].push_back(row);
       }
     }
-    for (auto& r : rows_) out.insert(out.end(), r.begin(), r.end());
+    for (std::size_t s = 0; s < total; ++s)
+      out[s / m].insert(out[s / m].end(), rows_[s].begin(), rows_[s].end());
   }
 
  private:
   const StudySettings& settings_;
+  std::size_t lanes_;
+  std::unique_ptr<SuperposedLoop> loop_;  // null for LoopSource::kSimulated
+  // lanes_ x methods sessions, realization-major: session s runs method s % m of lane s / m.
   std::vector<std::unique_ptr<InProcessSession>> sessions_;
-  std::vector<std::vector<ThetaRow>> rows_;  // per method, for this realization
+  std::vector<std::vector<std::vector<double>>> noise_;  // [lane][task]: e_v
+  std::vector<std::vector<ThetaRow>> rows_;              // per session, for this batch
   std::vector<ThetaRow> current_;
-  std::vector<std::int64_t> tasks_;
 };
 
 }  // namespace
@@ -136,9 +172,11 @@ void sort_rows(std::vector<ThetaRow>& rows, const std::vector<Method>& methods) 
 std::vector<ThetaRow> run_realization(const RigConfig& rig, const StudySettings& settings,
                                       std::uint64_t realization) {
   check_settings(settings);
-  Worker w(rig, settings);
+  StudySettings one = settings;
+  one.lockstep = 1;
+  Worker w(rig, one);
   std::vector<ThetaRow> rows;
-  w.run(realization, rows);
+  w.run(realization, 1, &rows);
   return rows;
 }
 
@@ -150,6 +188,11 @@ std::vector<ThetaRow> run_study(const RigConfig& rig, const StudySettings& setti
   unsigned threads = settings.threads > 0 ? static_cast<unsigned>(settings.threads)
                                           : std::max(1u, std::thread::hardware_concurrency());
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, total));
+  // Lockstep batches no larger than a fair share, so that a small study still uses every thread.
+  StudySettings run = settings;
+  run.lockstep = static_cast<int>(
+      std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(settings.lockstep),
+                                                     (total + threads - 1) / threads)));
 
   // Each realization's rows go to its own slot: the result does not depend on which thread ran
   // it or when.
@@ -159,10 +202,12 @@ std::vector<ThetaRow> run_study(const RigConfig& rig, const StudySettings& setti
   std::mutex failure_mutex;
   auto work = [&]() {
     try {
-      Worker w(rig, settings);
-      for (std::size_t i; (i = next.fetch_add(1)) < total;) {
-        w.run(settings.realization_begin + i, per_realization[i]);
-        const std::size_t d = done.fetch_add(1) + 1;
+      Worker w(rig, run);
+      const std::size_t lanes = w.lanes();
+      for (std::size_t i; (i = next.fetch_add(lanes)) < total;) {
+        const std::size_t count = std::min(lanes, total - i);
+        w.run(settings.realization_begin + i, count, &per_realization[i]);
+        const std::size_t d = done.fetch_add(count) + count;
         if (progress) progress(d, total);
       }
     } catch (...) {

@@ -106,6 +106,7 @@ Json summary_json(const StudyRecord& rec, const StudySummary& s) {
                            {"count", st.realization_end - st.realization_begin}};
   study["iterations"] = st.iterations;
   study["iteration_unit"] = iteration_unit(st);
+  study["loop"] = st.loop == LoopSource::kSimulated ? "simulated" : "superposed";
   study["samples"] = rec.samples;
   study["seed"] = rec.seed;
   study["Ts"] = s.Ts;
@@ -360,6 +361,10 @@ StudyRecord read_record(const std::string& dir) {
     r.settings.realization_end = s.at("realizations").at("end").get<std::uint64_t>();
     r.settings.iterations = s.at("iterations").get<int>();
     r.settings.count_tasks = s.at("iteration_unit").get<std::string>() == "task";
+    // Older outputs predate the superposed loop: their tasks were simulated.
+    r.settings.loop = s.value("loop", std::string("simulated")) == "superposed"
+                          ? LoopSource::kSuperposed
+                          : LoopSource::kSimulated;
     r.samples = s.at("samples").get<std::size_t>();
     r.seed = s.at("seed").get<std::uint64_t>();
     r.config_text = read_text(dir + "/" + s.at("config").get<std::string>());
@@ -435,6 +440,7 @@ MergedStudy merge_slices(const std::vector<std::string>& dirs) {
     if (r.settings.methods != ref.settings.methods) differs("methods");
     if (r.settings.iterations != ref.settings.iterations) differs("iterations");
     if (r.settings.count_tasks != ref.settings.count_tasks) differs("iteration unit");
+    if (r.settings.loop != ref.settings.loop) differs("loop (superposed or simulated)");
     if (r.samples != ref.samples) differs("samples");
     if (r.seed != ref.seed) differs("seed");
     if (r.config_text != ref.config_text) differs("config.toml");

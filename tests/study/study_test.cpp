@@ -244,5 +244,50 @@ TEST(StudyThreads, ResultsDoNotDependOnTheThreadCount) {
   }
 }
 
+TEST(StudyLockstep, ResultsDoNotDependOnTheLockstepBatches) {
+  const RigConfig rig = small_rig();
+  StudySettings s = small_settings(0, 5);
+  s.threads = 1;
+  s.lockstep = 1;
+  const auto one = run_study(rig, s);
+  s.lockstep = 3;  // batches of 3 and 2
+  const auto three = run_study(rig, s);
+  ASSERT_EQ(one.size(), three.size());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].theta, three[i].theta);  // bit for bit
+    EXPECT_EQ(one[i].failed, three[i].failed);
+  }
+}
+
+TEST(StudyLoop, SuperposedAndSimulatedTasksGiveTheSameStudy) {
+  // The two loop sources differ by the simulated loop's rounding (~1.5e-13 m, 6e-6 of the
+  // noise; superposed_loop_test). Even if all of it lined up with the regressor over the N
+  // samples, it would move theta by sqrt(N) 6e-6 ~ 3e-4 of the update's std: 1e-2 std bounds it.
+  const RigConfig rig = small_rig();
+  StudySettings s = small_settings(0, 4);
+  s.methods = {Method::kLeastSquares, Method::kMethod1, Method::kMethod2, Method::kProposed,
+               Method::kOptimal};
+  s.loop = LoopSource::kSimulated;
+  const auto simulated = run_study(rig, s);
+  s.loop = LoopSource::kSuperposed;
+  const auto superposed = run_study(rig, s);
+  ASSERT_EQ(simulated.size(), superposed.size());
+  for (std::size_t i = 0; i < simulated.size(); ++i) {
+    const ThetaRow& a = simulated[i];
+    const ThetaRow& b = superposed[i];
+    ASSERT_EQ(a.method, b.method);
+    ASSERT_EQ(a.iteration, b.iteration);
+    EXPECT_EQ(a.failed, b.failed);
+    if (a.iteration == 0) {
+      EXPECT_EQ(a.theta, b.theta);
+      continue;
+    }
+    for (Eigen::Index p = 0; p < a.theta.size(); ++p)
+      EXPECT_LT(std::abs(a.theta[p] - b.theta[p]), 1e-2 * a.data_std[p])
+          << method_name(a.method) << " realization " << a.realization << " iteration "
+          << a.iteration << " parameter " << p;
+  }
+}
+
 }  // namespace
 }  // namespace ffrig::study

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <exception>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -84,6 +86,23 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config, co
 /// The same, reusing what `cache` holds for this reference and model (same results).
 Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
                        const TaskData* second, EstimatorCache& cache);
+
+/// One lane of estimate_updates: a task (and for `m2` its second task).
+struct UpdateRequest {
+  const TaskData* task = nullptr;
+  const TaskData* second = nullptr;
+};
+/// Its result: the update, or the error estimate_update would have thrown (exactly one is set).
+struct UpdateAttempt {
+  std::optional<Update> update;
+  std::exception_ptr error;
+};
+/// Updates of several independent tasks with the same model and estimator config (e.g. the
+/// realizations of a Monte Carlo study in lockstep); lane i's result is bit for bit what
+/// estimate_update gives for request i alone. An error in one lane is that lane's only.
+void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
+                      const UpdateRequest* requests, std::size_t count, EstimatorCache& cache,
+                      UpdateAttempt* out);
 
 /// The solve of (4) on given regressor, instrument and error, with columns scaled to unit RMS
 /// so that the answer does not depend on units. Exposed for tests and the theory code.

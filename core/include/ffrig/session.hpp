@@ -13,6 +13,7 @@
 #include "ffrig/estimator.hpp"
 #include "ffrig/plant.hpp"
 #include "ffrig/rig_config.hpp"
+#include "ffrig/superposed_loop.hpp"
 #include "ffrig/update_limits.hpp"
 
 namespace ffrig {
@@ -63,9 +64,19 @@ class InProcessSession {
   /// run_next_task() of several distinct sessions, their closed loops interleaved sample by
   /// sample (run_tasks): each session's outcome is bit for bit what run_next_task() gives it.
   /// outcomes[i] belongs to sessions[i]; at most kMaxInterleaved sessions per call.
-  static constexpr std::size_t kMaxInterleaved = 16;
+  static constexpr std::size_t kMaxInterleaved = 64;
   static void run_next_tasks(InProcessSession* const* sessions, std::size_t count,
                              TaskOutcome* outcomes);
+  /// The same with the task data from a SuperposedLoop built from this session's config
+  /// instead of the loop objects: noise[i] is the noise response of session i's next task
+  /// (SuperposedLoop::noise_response of its realization and task). For Monte Carlo engines:
+  /// the numbers equal the loop's up to rounding, at a fraction of the cost. The updates of
+  /// sessions with the same model and estimator are computed together (one batch).
+  static void run_next_tasks(InProcessSession* const* sessions, std::size_t count,
+                             const SuperposedLoop& loop, const std::vector<double>* const* noise,
+                             TaskOutcome* outcomes);
+  /// The id of the task run_next_task() runs next.
+  std::int64_t next_task() const { return next_task_; }
   /// Starts the session over as if newly constructed for `realization`: theta = theta_init,
   /// task 0 next, nothing pending. Cheaper than a new session (no validation, no set-up), for
   /// Monte Carlo engines that run many realizations with one session.
@@ -80,7 +91,12 @@ class InProcessSession {
   // run_next_task() in three parts: pick the buffer and describe the task, run the loop, then
   // the statistics and the update.
   TaskData& begin_next_task(TaskOutcome& out, int& previous);
-  void finish_task(TaskOutcome& out, int previous);
+  // finish for several sessions at once; the updates of sessions that estimate alike are
+  // computed as one batch.
+  static void finish_tasks(InProcessSession* const* sessions, std::size_t count,
+                           TaskOutcome* outcomes, const int* previous);
+  // The update's verdict and theta for the next task, once the update (or its error) is known.
+  void apply_update(TaskOutcome& out, std::optional<Update> update, const std::string& error);
 
   RigConfig config_;
   LoopModel model_;
@@ -92,6 +108,8 @@ class InProcessSession {
   std::int64_t next_task_ = 0;
   TaskData tasks_[2];     // the last two tasks (m2 needs the previous one)
   EstimatorCache cache_;  // reference-only instruments, kept across tasks
+  // Model and estimator settings as numbers: sessions with equal keys can share a batch.
+  std::vector<double> estimation_key_;
   int last_ = 1;
 };
 

@@ -1,6 +1,9 @@
 // The paper's simulation study (Sect. VI) as a Monte Carlo engine over the core: every
-// realization runs InProcessSession, i.e. the controller and plant objects the distributed rig
-// runs, sample by sample, and the same estimator. No I/O here; writers live in outputs.hpp.
+// realization of every method is an InProcessSession, with the estimator, the update limits
+// and the scheduling the distributed rig runs. The task data come from the superposed loop by
+// default (the rig's loop objects run once, noise-free, and the noise response once per
+// realization and task; see superposed_loop.hpp), or from the loop objects sample by sample.
+// No I/O here; writers live in outputs.hpp.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,6 +17,12 @@
 #include "ffrig/rig_config.hpp"
 
 namespace ffrig::study {
+
+/// Where a study's task data come from. Both give the same numbers up to rounding.
+enum class LoopSource {
+  kSuperposed,  ///< e = e_r(theta) + e_v by superposition (fast; the default)
+  kSimulated,   ///< the controller and plant objects sample by sample, as the rig runs them
+};
 
 /// What a study runs. The rig itself (plant, Cfb, basis, reference, noise, theta_init, N, seed)
 /// comes from a RigConfig.
@@ -30,6 +39,11 @@ struct StudySettings {
   bool count_tasks = false;
   /// Worker threads; 0 = all cores. Results do not depend on it.
   int threads = 0;
+  LoopSource loop = LoopSource::kSuperposed;
+  /// Realizations a worker runs in lockstep, so that their updates are computed as batches
+  /// (SIMD lanes); 0 = automatic (8 superposed; 1 simulated, whose loops would outgrow the
+  /// cache). Results do not depend on it.
+  int lockstep = 0;
 };
 
 /// theta of one realization of one method after one iteration (iteration 0: theta_init).

@@ -1,0 +1,59 @@
+// The closed loop of a task by superposition, for Monte Carlo engines. The loop is linear and
+// Cff(theta) = sum_i psi_i theta_i acts on the reference only, so the servo error splits into
+//   e(theta) = e_r(0) - sum_i theta_i (S P psi_i r) + e_v,
+// a reference part affine in theta and the noise part e_v: the loop's response to the noise
+// alone (r = 0), which does not depend on theta. The reference parts are computed once, by the
+// controller and plant objects the rig runs (noise off); e_v once per (realization, task) and
+// shared by every method of a study. A task then costs N (n_theta + 1) multiply-adds instead of
+// a sample-by-sample loop, and gives run_task's numbers up to rounding (~1e-16 of the signals).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "ffrig/rig_config.hpp"
+#include "ffrig/task_data.hpp"
+
+namespace ffrig {
+
+class FeedbackFeedforwardController;
+class PlantEmulator;
+
+class SuperposedLoop {
+ public:
+  /// @throws ConfigError for an invalid config.
+  explicit SuperposedLoop(const RigConfig& config);
+  ~SuperposedLoop();
+  SuperposedLoop(const SuperposedLoop&) = delete;
+  SuperposedLoop& operator=(const SuperposedLoop&) = delete;
+
+  /// e_v of task `task` of `realization`: the noise the plant emulator draws for that task
+  /// (stream_seed(seed, realization, task)) through the closed loop with r = 0. With S H = 1
+  /// (the paper's noise model) it is -eps exactly (SPEC.md: e = e_r - eps); for white or
+  /// coloured v the loop objects run with a zero reference. Not thread-safe: one per worker.
+  void noise_response(std::uint64_t realization, std::int64_t task, std::vector<double>& out);
+
+  /// The data of task `task` run with Cff(theta) under the noise response `noise`:
+  /// e = e_r(theta) + e_v and y = r - e. u is left empty: no estimator reads it.
+  /// @throws LengthMismatchError if theta or noise does not fit.
+  void fill_task(const Eigen::VectorXd& theta, std::int64_t task, const std::vector<double>& noise,
+                 TaskData& out) const;
+
+  std::size_t samples() const { return reference_.size(); }
+  const std::vector<double>& reference() const { return reference_; }
+
+ private:
+  std::vector<double> reference_;
+  std::vector<double> free_error_;         // e_r(0) = S r: feedback alone, no feedforward
+  std::vector<std::vector<double>> gain_;  // gain_[i] = S P psi_i r: e_r(0) - e_r(unit_i)
+  NoiseModel noise_model_;
+  double lambda_;
+  std::uint64_t seed_;
+  // For white and coloured v: the loop objects with r = 0 that produce e_v.
+  std::unique_ptr<FeedbackFeedforwardController> quiet_controller_;
+  std::unique_ptr<PlantEmulator> noisy_plant_;
+};
+
+}  // namespace ffrig

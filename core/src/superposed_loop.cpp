@@ -1,0 +1,101 @@
+#include "ffrig/superposed_loop.hpp"
+
+#include <fmt/format.h>
+
+#include "ffrig/closed_loop.hpp"
+#include "ffrig/errors.hpp"
+#include "ffrig/random.hpp"
+
+namespace ffrig {
+
+namespace {
+
+// e of one noise-free task with Cff(theta), by the rig's own controller and plant objects.
+std::vector<double> noise_free_error(const RigConfig& config, const Eigen::VectorXd& theta) {
+  NoiseConfig quiet = config.noise;
+  quiet.model = NoiseModel::kNone;
+  FeedbackFeedforwardController controller(config.feedback, config.basis, reference_signal(config));
+  PlantEmulator plant(true_plant(config), quiet, config.feedback, config.seed);
+  TaskData data;
+  run_task(controller, plant, theta, 0, 0, data);
+  return data.e;
+}
+
+}  // namespace
+
+SuperposedLoop::SuperposedLoop(const RigConfig& config)
+    : reference_((validate(config), reference_signal(config))),
+      noise_model_(config.noise.model),
+      lambda_(config.noise.lambda),
+      seed_(config.seed) {
+  const auto n = static_cast<Eigen::Index>(config.basis.size());
+  free_error_ = noise_free_error(config, Eigen::VectorXd::Zero(n));
+  // e_r is affine in theta: its slope along theta_i is what a unit theta_i takes off e_r(0).
+  for (Eigen::Index i = 0; i < n; ++i) {
+    std::vector<double> g = noise_free_error(config, Eigen::VectorXd::Unit(n, i));
+    for (std::size_t k = 0; k < g.size(); ++k) g[k] = free_error_[k] - g[k];
+    gain_.push_back(std::move(g));
+  }
+  if (noise_model_ == NoiseModel::kWhite || noise_model_ == NoiseModel::kColoured) {
+    quiet_controller_ = std::make_unique<FeedbackFeedforwardController>(
+        config.feedback, config.basis, std::vector<double>(reference_.size(), 0.0));
+    noisy_plant_ = std::make_unique<PlantEmulator>(true_plant(config), config.noise,
+                                                   config.feedback, config.seed);
+  }
+}
+
+SuperposedLoop::~SuperposedLoop() = default;
+
+void SuperposedLoop::noise_response(std::uint64_t realization, std::int64_t task,
+                                    std::vector<double>& out) {
+  const std::size_t n = reference_.size();
+  out.resize(n);
+  switch (noise_model_) {
+    case NoiseModel::kNone:
+      std::fill(out.begin(), out.end(), 0.0);
+      return;
+    case NoiseModel::kInverseSensitivity: {
+      // The plant emulator draws one eps per sample from this stream; with S H = 1 the loop
+      // passes it to e unchanged: e = e_r - eps.
+      GaussianSource gauss(stream_seed(seed_, realization, static_cast<std::uint64_t>(task)));
+      for (std::size_t k = 0; k < n; ++k) out[k] = -(lambda_ * gauss.next());
+      return;
+    }
+    case NoiseModel::kWhite:
+    case NoiseModel::kColoured: {
+      TaskData data;
+      const Eigen::VectorXd no_feedforward =
+          Eigen::VectorXd::Zero(static_cast<Eigen::Index>(gain_.size()));
+      run_task(*quiet_controller_, *noisy_plant_, no_feedforward, task, realization, data);
+      out = data.e;
+      return;
+    }
+  }
+}
+
+void SuperposedLoop::fill_task(const Eigen::VectorXd& theta, std::int64_t task,
+                               const std::vector<double>& noise, TaskData& out) const {
+  const std::size_t n = reference_.size();
+  if (static_cast<std::size_t>(theta.size()) != gain_.size())
+    throw LengthMismatchError(fmt::format("superposed loop: theta has {} entries, the basis {}",
+                                          theta.size(), gain_.size()));
+  if (noise.size() != n)
+    throw LengthMismatchError(
+        fmt::format("superposed loop: task {}: noise response has {} samples, the task {}", task,
+                    noise.size(), n));
+  out.task = task;
+  out.theta = theta;
+  out.r = reference_;
+  out.u.clear();
+  out.y.resize(n);
+  out.e.resize(n);
+  for (std::size_t k = 0; k < n; ++k) out.e[k] = free_error_[k] + noise[k];
+  for (std::size_t i = 0; i < gain_.size(); ++i) {
+    const double t = theta[static_cast<Eigen::Index>(i)];
+    const double* g = gain_[i].data();
+    for (std::size_t k = 0; k < n; ++k) out.e[k] -= t * g[k];
+  }
+  for (std::size_t k = 0; k < n; ++k) out.y[k] = reference_[k] - out.e[k];
+}
+
+}  // namespace ffrig
