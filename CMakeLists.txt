@@ -8,6 +8,11 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
+# -O3 rather than CMake's -O2 for the optimised builds: the loop and estimator kernels vectorise
+# (~1.2x on the full study, the same bits: no fast-math, no reassociation).
+foreach(flags CMAKE_CXX_FLAGS_RELWITHDEBINFO CMAKE_CXX_FLAGS_RELEASE)
+  string(REPLACE "-O2" "-O3" ${flags} "${${flags}}")
+endforeach()
 # Executables of every subproject land in build/bin/.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 

@@ -19,13 +19,27 @@ std::optional<UpdateScheduler::Due> UpdateScheduler::task_finished(std::int64_t 
 }
 
 ErrorStats error_stats(const std::vector<double>& e) {
-  ErrorStats s;
-  double sum2 = 0.0;
-  for (double v : e) {
-    sum2 += v * v;
-    s.max_abs = std::max(s.max_abs, std::abs(v));
+  // Four independent partial sums and maxima (the compiler vectorises them): a study computes
+  // this for every task.
+  double sum2[4] = {0.0, 0.0, 0.0, 0.0}, peak[4] = {0.0, 0.0, 0.0, 0.0};
+  const std::size_t n = e.size();
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4)
+    for (std::size_t j = 0; j < 4; ++j) {
+      const double v = e[k + j];
+      sum2[j] += v * v;
+      const double a = std::abs(v);
+      peak[j] = a > peak[j] ? a : peak[j];
+    }
+  for (; k < n; ++k) {
+    sum2[0] += e[k] * e[k];
+    const double a = std::abs(e[k]);
+    peak[0] = a > peak[0] ? a : peak[0];
   }
-  s.rms = e.empty() ? 0.0 : std::sqrt(sum2 / static_cast<double>(e.size()));
+  ErrorStats s;
+  s.max_abs = std::max(std::max(peak[0], peak[1]), std::max(peak[2], peak[3]));
+  const double total = (sum2[0] + sum2[1]) + (sum2[2] + sum2[3]);
+  s.rms = n == 0 ? 0.0 : std::sqrt(total / static_cast<double>(n));
   return s;
 }
 

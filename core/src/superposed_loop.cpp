@@ -31,10 +31,12 @@ SuperposedLoop::SuperposedLoop(const RigConfig& config)
   const auto n = static_cast<Eigen::Index>(config.basis.size());
   free_error_ = noise_free_error(config, Eigen::VectorXd::Zero(n));
   // e_r is affine in theta: its slope along theta_i is what a unit theta_i takes off e_r(0).
+  basis_size_ = static_cast<std::size_t>(n);
+  gain_.resize(free_error_.size() * basis_size_);
   for (Eigen::Index i = 0; i < n; ++i) {
-    std::vector<double> g = noise_free_error(config, Eigen::VectorXd::Unit(n, i));
-    for (std::size_t k = 0; k < g.size(); ++k) g[k] = free_error_[k] - g[k];
-    gain_.push_back(std::move(g));
+    const std::vector<double> e = noise_free_error(config, Eigen::VectorXd::Unit(n, i));
+    for (std::size_t k = 0; k < e.size(); ++k)
+      gain_[k * basis_size_ + static_cast<std::size_t>(i)] = free_error_[k] - e[k];
   }
   if (noise_model_ == NoiseModel::kWhite || noise_model_ == NoiseModel::kColoured) {
     quiet_controller_ = std::make_unique<FeedbackFeedforwardController>(
@@ -65,7 +67,7 @@ void SuperposedLoop::noise_response(std::uint64_t realization, std::int64_t task
     case NoiseModel::kColoured: {
       TaskData data;
       const Eigen::VectorXd no_feedforward =
-          Eigen::VectorXd::Zero(static_cast<Eigen::Index>(gain_.size()));
+          Eigen::VectorXd::Zero(static_cast<Eigen::Index>(basis_size_));
       run_task(*quiet_controller_, *noisy_plant_, no_feedforward, task, realization, data);
       out = data.e;
       return;
@@ -76,26 +78,29 @@ void SuperposedLoop::noise_response(std::uint64_t realization, std::int64_t task
 void SuperposedLoop::fill_task(const Eigen::VectorXd& theta, std::int64_t task,
                                const std::vector<double>& noise, TaskData& out) const {
   const std::size_t n = reference_.size();
-  if (static_cast<std::size_t>(theta.size()) != gain_.size())
+  if (static_cast<std::size_t>(theta.size()) != basis_size_)
     throw LengthMismatchError(fmt::format("superposed loop: theta has {} entries, the basis {}",
-                                          theta.size(), gain_.size()));
+                                          theta.size(), basis_size_));
   if (noise.size() != n)
     throw LengthMismatchError(
         fmt::format("superposed loop: task {}: noise response has {} samples, the task {}", task,
                     noise.size(), n));
   out.task = task;
   out.theta = theta;
-  out.r = reference_;
+  out.r.assign(reference_.begin(), reference_.end());
   out.u.clear();
   out.y.resize(n);
   out.e.resize(n);
-  for (std::size_t k = 0; k < n; ++k) out.e[k] = free_error_[k] + noise[k];
-  for (std::size_t i = 0; i < gain_.size(); ++i) {
-    const double t = theta[static_cast<Eigen::Index>(i)];
-    const double* g = gain_[i].data();
-    for (std::size_t k = 0; k < n; ++k) out.e[k] -= t * g[k];
+  // One pass: e(k) = e_r(0)(k) + e_v(k) - sum_i theta_i gain_i(k), y(k) = r(k) - e(k).
+  const std::size_t nb = basis_size_;
+  const double* t = theta.data();
+  const double* g = gain_.data();
+  for (std::size_t k = 0; k < n; ++k, g += nb) {
+    double e = free_error_[k] + noise[k];
+    for (std::size_t i = 0; i < nb; ++i) e -= t[i] * g[i];
+    out.e[k] = e;
+    out.y[k] = reference_[k] - e;
   }
-  for (std::size_t k = 0; k < n; ++k) out.y[k] = reference_[k] - out.e[k];
 }
 
 }  // namespace ffrig

@@ -69,7 +69,9 @@ TEST(SuperposedLoop, EqualsTheSimulatedLoopForEveryNoiseModel) {
     c.noise.h = TransferFunction(Polynomial({1.0, 0.5}), Polynomial({1.0, -0.9}));
     const Compared d = compare_task(c, c.theta0 * (1.0 - 3e-3), 2, 5);
     EXPECT_LT(d.max_e_diff, rounding_bound(c)) << "noise model " << static_cast<int>(model);
-    if (model != NoiseModel::kNone) EXPECT_GT(d.max_e, c.noise.lambda);  // the noise is there
+    if (model != NoiseModel::kNone) {
+      EXPECT_GT(d.max_e, c.noise.lambda);  // the noise is there
+    }
   }
 }
 

@@ -46,8 +46,10 @@ class SuperposedLoop {
 
  private:
   std::vector<double> reference_;
-  std::vector<double> free_error_;         // e_r(0) = S r: feedback alone, no feedforward
-  std::vector<std::vector<double>> gain_;  // gain_[i] = S P psi_i r: e_r(0) - e_r(unit_i)
+  std::vector<double> free_error_;  // e_r(0) = S r: feedback alone, no feedforward
+  std::size_t basis_size_ = 0;
+  // Row-major N x basis_size_: gain_[k n + i] = (S P psi_i r)(k) = e_r(0)(k) - e_r(unit_i)(k).
+  std::vector<double> gain_;
   NoiseModel noise_model_;
   double lambda_;
   std::uint64_t seed_;
