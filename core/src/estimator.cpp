@@ -6,6 +6,7 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <cmath>
+#include <cstring>
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
@@ -39,30 +40,95 @@ int tasks_per_update(Method method) { return method == Method::kMethod2 ? 2 : 1;
 
 namespace {
 
-Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v) {
-  return {v.data(), static_cast<Eigen::Index>(v.size())};
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define FFRIG_TARGET_CLONES \
+  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define FFRIG_TARGET_CLONES
+#endif
+
+// 16 doubles: two AVX-512, four AVX2 or eight SSE2 registers, lane-wise IEEE arithmetic (and no
+// contraction, -ffp-contract=off), so the same bits on every CPU.
+constexpr int kLanes = 16;
+typedef double Lanes __attribute__((vector_size(8 * kLanes)));
+
+Lanes load(const double* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
 }
 
-void require_finite(const std::vector<double>& v, const std::string& name) {
+// The 16 partial sums added pairwise: (p0 + p8) ..., then halves again.
+double reduce(Lanes acc) {
+  double s[kLanes];
+  std::memcpy(s, &acc, sizeof s);
+  for (int w = kLanes / 2; w >= 1; w /= 2)
+    for (int i = 0; i < w; ++i) s[i] += s[i + w];
+  return s[0];
+}
+
+// Sum of a[k] b[k], sample k into partial sum k mod 16.
+FFRIG_TARGET_CLONES
+double dot(const double* a, const double* b, std::size_t n) {
+  Lanes acc = {};
+  std::size_t k = 0;
+  for (; k + kLanes <= n; k += kLanes) acc += load(a + k) * load(b + k);
+  for (std::size_t j = 0; k < n; ++k, ++j) acc[j] += a[k] * b[k];
+  return reduce(acc);
+}
+
+// Sum of (e[k] - sum_j phi_j[k] d[j])^2, the partial sums as in dot.
+FFRIG_TARGET_CLONES
+double residual_squares(const double* e, const double* const* phi, const double* d, int nt,
+                        std::size_t n) {
+  Lanes acc = {};
+  std::size_t k = 0;
+  for (; k + kLanes <= n; k += kLanes) {
+    Lanes r = load(e + k);
+    for (int j = 0; j < nt; ++j) r -= load(phi[j] + k) * d[j];
+    acc += r * r;
+  }
+  for (std::size_t l = 0; k < n; ++k, ++l) {
+    double r = e[k];
+    for (int j = 0; j < nt; ++j) r -= phi[j][k] * d[j];
+    acc[l] += r * r;
+  }
+  return reduce(acc);
+}
+
+// 0 if every v[k] is finite, else NaN: v * 0 is NaN exactly for NaN and +-Inf.
+FFRIG_TARGET_CLONES
+double finite_probe(const double* v, std::size_t n) {
+  Lanes acc = {};
+  std::size_t k = 0;
+  for (; k + kLanes <= n; k += kLanes) acc += load(v + k) * 0.0;
+  double s = reduce(acc);
+  for (; k < n; ++k) s += v[k] * 0.0;
+  return s;
+}
+
+void require_finite(const std::vector<double>& v, const std::string& label, const char* name) {
+  if (finite_probe(v.data(), v.size()) == 0.0) return;
   for (std::size_t k = 0; k < v.size(); ++k)
-    if (!std::isfinite(v[k])) throw NonFiniteDataError(name, static_cast<long>(k), v[k]);
+    if (!std::isfinite(v[k])) throw NonFiniteDataError(label + name, static_cast<long>(k), v[k]);
 }
 
-void validate_task(const TaskData& t, std::size_t n_theta, const std::string& label) {
+void validate_task(const TaskData& t, std::size_t n_theta) {
   const std::size_t n = t.r.size();
-  if (n == 0) throw LengthMismatchError(label + ": the task holds no samples");
+  const auto label = [&] { return fmt::format("task {}", t.task); };
+  if (n == 0) throw LengthMismatchError(label() + ": the task holds no samples");
   if (t.y.size() != n || t.e.size() != n)
-    throw LengthMismatchError(fmt::format("{}: signal lengths differ (r {}, y {}, e {})", label, n,
-                                          t.y.size(), t.e.size()));
+    throw LengthMismatchError(fmt::format("{}: signal lengths differ (r {}, y {}, e {})", label(),
+                                          n, t.y.size(), t.e.size()));
   if (static_cast<std::size_t>(t.theta.size()) != n_theta)
     throw LengthMismatchError(
-        fmt::format("{}: theta has {} entries, the basis {}", label, t.theta.size(), n_theta));
+        fmt::format("{}: theta has {} entries, the basis {}", label(), t.theta.size(), n_theta));
   for (Eigen::Index i = 0; i < t.theta.size(); ++i)
     if (!std::isfinite(t.theta[i]))
-      throw NonFiniteDataError(label + " theta", static_cast<long>(i), t.theta[i]);
-  require_finite(t.r, label + " r");
-  require_finite(t.y, label + " y");
-  require_finite(t.e, label + " e");
+      throw NonFiniteDataError(label() + " theta", static_cast<long>(i), t.theta[i]);
+  require_finite(t.r, label(), " r");
+  require_finite(t.y, label(), " y");
+  require_finite(t.e, label(), " e");
 }
 
 Eigen::VectorXd column_rms(const Eigen::MatrixXd& m) {
@@ -89,49 +155,23 @@ std::string column_name(const std::vector<std::string>& names, Eigen::Index i) {
   return fmt::format("{} (lag {})", names[static_cast<std::size_t>(i % n)], i / n);
 }
 
-}  // namespace
-
-namespace {
-
-// Sum of a[k] b[k] with four partial sums: four independent chains instead of one.
-double dot(const double* a, const double* b, Eigen::Index n) {
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-  Eigen::Index k = 0;
-  for (; k + 4 <= n; k += 4) {
-    s0 += a[k] * b[k];
-    s1 += a[k + 1] * b[k + 1];
-    s2 += a[k + 2] * b[k + 2];
-    s3 += a[k + 3] * b[k + 3];
-  }
-  for (; k < n; ++k) s0 += a[k] * b[k];
-  return (s0 + s1) + (s2 + s3);
-}
-
-}  // namespace
-
-IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi, const Eigen::VectorXd& e,
-                    const Eigen::MatrixXd& weighting, double max_condition_number,
-                    const std::vector<std::string>& names) {
-  const Eigen::Index n = phi.rows();
-  if (z.rows() != n || e.size() != n)
-    throw LengthMismatchError(
-        fmt::format("solve_iv: z has {} rows, phi {}, e {}", z.rows(), n, e.size()));
-  if (z.cols() < phi.cols())
-    throw ConfigError(fmt::format("n_z = {} must be >= n_theta = {}", z.cols(), phi.cols()));
+// solve_iv on columns given by pointers (n samples each): no copies of the N-row data.
+IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* const* phi,
+                         Eigen::Index nt, const double* e, std::size_t n,
+                         const Eigen::MatrixXd& weighting, double max_condition_number,
+                         const std::vector<std::string>& names) {
+  if (nz < nt) throw ConfigError(fmt::format("n_z = {} must be >= n_theta = {}", nz, nt));
   const double N = static_cast<double>(n);
-  const Eigen::Index nz = z.cols(), nt = phi.cols();
   // The sums of eq. (4) straight from the columns (no scaled copies of the N-row matrices);
   // scaling to unit RMS is applied to the small matrices afterwards, which is the same thing.
   Eigen::MatrixXd Jraw(nz, nz), Rraw(nz, nt);
   Eigen::VectorXd rraw(nz), s_phi(nt);
   for (Eigen::Index i = 0; i < nz; ++i) {
-    for (Eigen::Index j = 0; j <= i; ++j)
-      Jraw(i, j) = Jraw(j, i) = dot(z.col(i).data(), z.col(j).data(), n);
-    for (Eigen::Index j = 0; j < nt; ++j) Rraw(i, j) = dot(z.col(i).data(), phi.col(j).data(), n);
-    rraw[i] = dot(z.col(i).data(), e.data(), n);
+    for (Eigen::Index j = 0; j <= i; ++j) Jraw(i, j) = Jraw(j, i) = dot(z[i], z[j], n);
+    for (Eigen::Index j = 0; j < nt; ++j) Rraw(i, j) = dot(z[i], phi[j], n);
+    rraw[i] = dot(z[i], e, n);
   }
-  for (Eigen::Index j = 0; j < nt; ++j)
-    s_phi[j] = std::sqrt(dot(phi.col(j).data(), phi.col(j).data(), n) / N);
+  for (Eigen::Index j = 0; j < nt; ++j) s_phi[j] = std::sqrt(dot(phi[j], phi[j], n) / N);
   const Eigen::VectorXd s_z = (Jraw.diagonal() / N).cwiseSqrt();
   // Scale every column to unit RMS: theta_a ~ 22 and theta_s ~ 3e-5 give columns that differ
   // by ~12 orders of magnitude, and a zero column means a basis function is not excited.
@@ -157,11 +197,11 @@ IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi, const 
 
   // M = (R^T W R)^-1 R^T W in scaled coordinates; W in scaled units is Dz W Dz.
   Eigen::MatrixXd M;
-  if (z.cols() == phi.cols()) {
+  if (nz == nt) {
     M = R.inverse();
   } else {
     const Eigen::MatrixXd Ws =
-        weighting.size() == 0 ? Eigen::MatrixXd::Identity(z.cols(), z.cols())
+        weighting.size() == 0 ? Eigen::MatrixXd::Identity(nz, nz)
                               : Eigen::MatrixXd(s_z.asDiagonal() * weighting * s_z.asDiagonal());
     const Eigen::MatrixXd RtW = R.transpose() * Ws;
     M = (RtW * R).ldlt().solve(RtW);
@@ -169,13 +209,7 @@ IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi, const 
   const Eigen::VectorXd delta_s = M * rn;
   const Eigen::VectorXd delta = delta_s.cwiseQuotient(s_phi);
   // Residual e - phi delta, one pass, no N-row temporary.
-  double res2 = 0.0;
-  for (Eigen::Index k = 0; k < n; ++k) {
-    double r = e[k];
-    for (Eigen::Index j = 0; j < nt; ++j) r -= phi(k, j) * delta[j];
-    res2 += r * r;
-  }
-  const double lambda2 = res2 / N;
+  const double lambda2 = residual_squares(e, phi, delta.data(), static_cast<int>(nt), n) / N;
   const Eigen::MatrixXd cov_s = lambda2 * M * J * M.transpose() / N;
 
   IvSolution out;
@@ -186,9 +220,30 @@ IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi, const 
   return out;
 }
 
+std::vector<const double*> columns(const Eigen::MatrixXd& m) {
+  std::vector<const double*> c(static_cast<std::size_t>(m.cols()));
+  for (Eigen::Index i = 0; i < m.cols(); ++i) c[static_cast<std::size_t>(i)] = m.col(i).data();
+  return c;
+}
+
+}  // namespace
+
+IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi, const Eigen::VectorXd& e,
+                    const Eigen::MatrixXd& weighting, double max_condition_number,
+                    const std::vector<std::string>& names) {
+  const Eigen::Index n = phi.rows();
+  if (z.rows() != n || e.size() != n)
+    throw LengthMismatchError(
+        fmt::format("solve_iv: z has {} rows, phi {}, e {}", z.rows(), n, e.size()));
+  const auto zc = columns(z), pc = columns(phi);
+  return solve_columns(zc.data(), z.cols(), pc.data(), phi.cols(), e.data(),
+                       static_cast<std::size_t>(n), weighting, max_condition_number, names);
+}
+
 struct EstimatorCacheAccess {
-  static std::vector<double> model_key(const LoopModel& model) {
-    std::vector<double> k;
+  using Entry = EstimatorCache::Entry;
+  static void model_key(const LoopModel& model, std::vector<double>& k) {
+    k.clear();
     auto add = [&](const Polynomial& p) {
       k.push_back(static_cast<double>(p.size()));
       k.insert(k.end(), p.coefficients().begin(), p.coefficients().end());
@@ -200,29 +255,320 @@ struct EstimatorCacheAccess {
       add(model.true_plant->num());
       add(model.true_plant->den());
     }
-    return k;
   }
-  // Brings the cache up to date for r and the model; returns it.
-  static EstimatorCache& refresh(EstimatorCache& c, const LoopModel& model,
-                                 const std::vector<double>& r) {
-    std::vector<double> key = model_key(model);
-    if (c.r_ != r || c.key_ != key || c.psi_r_.rows() == 0) {
-      c.r_ = r;
-      c.key_ = std::move(key);
-      c.psi_r_ = basis_applied(model.basis, r);
-      c.psi_r_rms_ = column_rms(c.psi_r_);
-      c.optimal_.resize(0, 0);
+  static bool same(const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() &&
+           (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+  }
+  // Brings the cache up to date for the model and the references r[i] (nullptr: no lane);
+  // entry[i] is the index of lane i's entry. Entries no lane uses are dropped.
+  static void refresh(EstimatorCache& c, const LoopModel& model,
+                      const std::vector<const std::vector<double>*>& r,
+                      std::vector<std::size_t>& entry) {
+    model_key(model, c.scratch_);
+    if (!same(c.scratch_, c.key_)) {
+      c.entries_.clear();
+      std::swap(c.key_, c.scratch_);
     }
-    return c;
+    std::vector<Entry> next;
+    entry.assign(r.size(), 0);
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      if (!r[i]) continue;
+      bool found = false;
+      for (std::size_t j = 0; j < i && !found; ++j)  // the same vector as an earlier lane
+        if (r[j] == r[i]) entry[i] = entry[j], found = true;
+      for (std::size_t j = 0; j < next.size() && !found; ++j)
+        if (same(next[j].r, *r[i])) entry[i] = j, found = true;
+      for (auto it = c.entries_.begin(); it != c.entries_.end() && !found; ++it)
+        if (same(it->r, *r[i])) {
+          entry[i] = next.size();
+          next.push_back(std::move(*it));
+          c.entries_.erase(it);
+          found = true;
+        }
+      if (found) continue;
+      Entry e;
+      e.r = *r[i];
+      e.psi_r = basis_applied(model.basis, e.r);
+      e.psi_r_rms = column_rms(e.psi_r);
+      entry[i] = next.size();
+      next.push_back(std::move(e));
+    }
+    c.entries_ = std::move(next);
   }
-  static const Eigen::MatrixXd& psi_r(const EstimatorCache& c) { return c.psi_r_; }
-  static const Eigen::VectorXd& psi_r_rms(const EstimatorCache& c) { return c.psi_r_rms_; }
-  static const Eigen::MatrixXd& optimal(EstimatorCache& c, const LoopModel& model) {
-    if (c.optimal_.rows() == 0)
-      c.optimal_ = basis_filtered(model.basis, process_sensitivity(model), c.r_);
-    return c.optimal_;
+  static const Entry& get(const EstimatorCache& c, std::size_t i) { return c.entries_[i]; }
+  static const Eigen::MatrixXd& optimal(EstimatorCache& c, std::size_t i, const LoopModel& model) {
+    Entry& e = c.entries_[i];
+    if (e.optimal.rows() == 0)
+      e.optimal = basis_filtered(model.basis, process_sensitivity(model), e.r);
+    return e.optimal;
   }
 };
+
+namespace {
+
+// The working state of one request of estimate_updates.
+struct Lane {
+  std::size_t index = 0;  // into requests / out
+  const TaskData* task = nullptr;
+  const TaskData* second = nullptr;
+  bool live = false;           // no error so far and not finished
+  std::size_t entry = 0;       // the cache entry of its reference
+  TransferFunction g;          // (Cfb + Cff(theta^j))^-1, then the bootstrap's filter
+  std::vector<double> fy, fz;  // g y and g (r or second y)
+  Eigen::MatrixXd phi, raw, z;
+  Eigen::VectorXd e;  // L e (only with a prefilter)
+  const double* e_data = nullptr;
+  IvSolution s;
+  Update u;
+  double change = INFINITY;
+};
+
+template <typename F>
+void guarded(Lane& lane, UpdateAttempt* out, F&& f) {
+  if (!lane.live) return;
+  try {
+    f();
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (...) {
+    out[lane.index].error = std::current_exception();
+    lane.live = false;
+  }
+}
+
+}  // namespace
+
+void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
+                      const UpdateRequest* requests, std::size_t count, EstimatorCache& cache,
+                      UpdateAttempt* out) {
+  const std::size_t nt = model.basis.size();
+  const std::vector<std::string> names = model.basis.names();
+  const bool plain = is_identity(config.prefilter) && config.instrument_lags == 0;
+  const Method method = config.method;
+
+  thread_local std::vector<Lane> lanes;  // scratch: buffers are reused from call to call
+  if (lanes.size() < count) lanes.resize(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    out[i] = UpdateAttempt{};
+    Lane& l = lanes[i];
+    l.index = i;
+    l.task = requests[i].task;
+    l.second = requests[i].second;
+    l.live = true;
+    l.change = INFINITY;
+  }
+
+  // Validation, one lane at a time.
+  std::vector<const std::vector<double>*> refs(count, nullptr);
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    guarded(l, out, [&] {
+      if (!l.task) throw ConfigError("estimate_updates: request without a task");
+      const TaskData& task = *l.task;
+      validate_task(task, nt);
+      if (method == Method::kMethod2) {
+        if (!l.second) throw ConfigError("m2 needs a second task run with the same theta");
+        const TaskData& second = *l.second;
+        validate_task(second, nt);
+        if (second.samples() != task.samples())
+          throw LengthMismatchError(fmt::format("m2: task {} has {} samples, task {} has {}",
+                                                task.task, task.samples(), second.task,
+                                                second.samples()));
+        if (second.theta != task.theta)
+          throw ConfigError(
+              fmt::format("m2: tasks {} and {} ran with different theta", task.task, second.task));
+        if (second.r != task.r)
+          throw ConfigError(fmt::format("m2: tasks {} and {} ran with different references",
+                                        task.task, second.task));
+      }
+      refs[i] = &task.r;
+    });
+  }
+
+  // The reference must excite every basis function, whatever the instrument.
+  std::vector<std::size_t> entry;
+  EstimatorCacheAccess::refresh(cache, model, refs, entry);
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    guarded(l, out, [&] {
+      l.entry = entry[i];
+      const Eigen::VectorXd& psi_r_rms = EstimatorCacheAccess::get(cache, l.entry).psi_r_rms;
+      for (std::size_t k = 0; k < nt; ++k)
+        if (!(psi_r_rms[static_cast<Eigen::Index>(k)] > 0.0))
+          throw IllConditionedError(
+              fmt::format("task {}: the reference does not excite basis function "
+                          "'{}' (psi_{} r is identically zero)",
+                          l.task->task, names[k], names[k]),
+              INFINITY);
+      l.g = inverse_loop_filter(model, l.task->theta);
+    });
+  }
+
+  // Every filter pass through g(theta^j) of every lane side by side: g y for phi, and g r for
+  // `prop`'s first instrument or g y2 for `m2`'s.
+  std::vector<const TransferFunction*> jg;
+  std::vector<const std::vector<double>*> jx;
+  std::vector<std::vector<double>*> jout;
+  auto add_job = [&](const TransferFunction& g, const std::vector<double>& x,
+                     std::vector<double>& y) {
+    jg.push_back(&g);
+    jx.push_back(&x);
+    jout.push_back(&y);
+  };
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    if (!l.live) continue;
+    add_job(l.g, l.task->y, l.fy);
+    if (method == Method::kProposed) add_job(l.g, l.task->r, l.fz);
+    if (method == Method::kMethod2) add_job(l.g, l.second->y, l.fz);
+  }
+  filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
+
+  auto instrument = [&](Lane& l) -> const Eigen::MatrixXd& {
+    if (plain) return l.raw;
+    l.z = with_lags(prefiltered(config.prefilter, l.raw), config.instrument_lags);
+    return l.z;
+  };
+  auto solve = [&](Lane& l, const Eigen::MatrixXd& z) {
+    const auto zc = columns(z), pc = columns(l.phi);
+    return solve_columns(zc.data(), z.cols(), pc.data(), l.phi.cols(), l.e_data, l.task->samples(),
+                         config.weighting, config.max_condition_number, names);
+  };
+
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    guarded(l, out, [&] {
+      const TaskData& task = *l.task;
+      basis_applied_into(model.basis, l.fy.data(), l.fy.size(), l.phi);
+      if (!is_identity(config.prefilter)) {
+        l.phi = prefiltered(config.prefilter, std::move(l.phi));
+        l.e = prefiltered(config.prefilter,
+                          Eigen::Map<const Eigen::VectorXd>(
+                              task.e.data(), static_cast<Eigen::Index>(task.e.size())));
+        l.e_data = l.e.data();
+      } else {
+        l.e_data = task.e.data();
+      }
+      Update& u = l.u;
+      u = Update{};
+      u.method = method;
+      u.task = task.task;
+      u.theta_prev = task.theta;
+      u.samples = static_cast<long>(task.samples());
+      u.bootstrap_steps = 1;
+      switch (method) {
+        case Method::kLeastSquares:
+          if (config.instrument_lags == 0) {
+            l.s = solve(l, l.phi);
+          } else {
+            l.z = with_lags(l.phi, config.instrument_lags);
+            l.s = solve(l, l.z);
+          }
+          break;
+        case Method::kMethod1:
+          if (plain) {
+            l.s = solve(l, EstimatorCacheAccess::get(cache, l.entry).psi_r);
+          } else {
+            l.raw = EstimatorCacheAccess::get(cache, l.entry).psi_r;
+            l.s = solve(l, instrument(l));
+          }
+          break;
+        case Method::kMethod2:
+          u.second_task = l.second->task;
+          basis_applied_into(model.basis, l.fz.data(), l.fz.size(), l.raw);
+          l.s = solve(l, instrument(l));
+          break;
+        case Method::kOptimal:
+          if (plain) {
+            l.s = solve(l, EstimatorCacheAccess::optimal(cache, l.entry, model));
+          } else {
+            l.raw = EstimatorCacheAccess::optimal(cache, l.entry, model);
+            l.s = solve(l, instrument(l));
+          }
+          break;
+        case Method::kProposed:
+          // Sect. V-B: Step 1-2 with the instrument at theta^j, then Step 3-4 below.
+          basis_applied_into(model.basis, l.fz.data(), l.fz.size(), l.raw);
+          l.s = solve(l, instrument(l));
+          u.bootstrap_converged = false;
+          break;
+      }
+    });
+  }
+
+  // `prop`, Step 3-4: the instrument at theta^j + theta^Delta until theta^Delta settles. Each
+  // round filters r of the lanes still running side by side; a lane that settles (or errs)
+  // drops out, so it stops after exactly the steps it takes alone.
+  if (method == Method::kProposed) {
+    std::vector<Lane*> running;
+    for (std::size_t i = 0; i < count; ++i)
+      if (lanes[i].live) running.push_back(&lanes[i]);
+    while (!running.empty()) {
+      jg.clear();
+      jx.clear();
+      jout.clear();
+      std::vector<Lane*> stepping;
+      for (Lane* l : running) {
+        if (l->u.bootstrap_steps >= config.bootstrap_max_steps) continue;  // capped: done
+        guarded(*l, out, [&] {
+          const Eigen::VectorXd theta_b = l->task->theta + l->s.delta;
+          l->g = inverse_loop_filter(model, theta_b);
+          add_job(l->g, l->task->r, l->fz);
+          stepping.push_back(l);
+        });
+      }
+      filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
+      running.clear();
+      for (Lane* l : stepping) {
+        guarded(*l, out, [&] {
+          basis_applied_into(model.basis, l->fz.data(), l->fz.size(), l->raw);
+          IvSolution next = solve(*l, instrument(*l));
+          ++l->u.bootstrap_steps;
+          double change = 0.0;
+          for (std::size_t i = 0; i < nt; ++i) {
+            const auto ii = static_cast<Eigen::Index>(i);
+            const double scale = std::max(std::abs(l->task->theta[ii] + next.delta[ii]), 1e-300);
+            change = std::max(change, std::abs(next.delta[ii] - l->s.delta[ii]) / scale);
+          }
+          l->change = change;
+          l->s = std::move(next);
+          if (change <= config.bootstrap_tolerance)
+            l->u.bootstrap_converged = true;
+          else
+            running.push_back(l);
+        });
+      }
+    }
+  }
+
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    guarded(l, out, [&] {
+      Update& u = l.u;
+      const IvSolution& s = l.s;
+      if (method == Method::kProposed && !u.bootstrap_converged)
+        u.warnings.push_back(fmt::format(
+            "prop: the bootstrap did not settle within {} steps (last relative change {:.3g} > "
+            "tolerance {:.3g}); the last iterate is used",
+            config.bootstrap_max_steps, l.change, config.bootstrap_tolerance));
+      u.delta = s.delta;
+      u.theta_next = l.task->theta + s.delta;
+      u.covariance = s.covariance;
+      u.std = s.covariance.diagonal().cwiseSqrt();
+      constexpr double kZ95 = 1.959963984540054;  // two-sided 95% quantile of N(0, 1)
+      u.ci95_low = u.theta_next - kZ95 * u.std;
+      u.ci95_high = u.theta_next + kZ95 * u.std;
+      u.condition_number = s.condition_number;
+      u.residual_rms = s.residual_rms;
+      for (std::size_t k = 0; k < nt; ++k)
+        if (!std::isfinite(u.theta_next[static_cast<Eigen::Index>(k)]))
+          throw NonFiniteDataError("theta_next", static_cast<long>(k),
+                                   u.theta_next[static_cast<Eigen::Index>(k)]);
+      out[i].update = std::move(u);
+    });
+  }
+}
 
 Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
                        const TaskData* second) {
@@ -232,116 +578,11 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config, co
 
 Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
                        const TaskData* second, EstimatorCache& cache) {
-  const std::size_t nt = model.basis.size();
-  validate_task(task, nt, fmt::format("task {}", task.task));
-  if (config.method == Method::kMethod2) {
-    if (!second) throw ConfigError("m2 needs a second task run with the same theta");
-    validate_task(*second, nt, fmt::format("task {}", second->task));
-    if (second->samples() != task.samples())
-      throw LengthMismatchError(fmt::format("m2: task {} has {} samples, task {} has {}", task.task,
-                                            task.samples(), second->task, second->samples()));
-    if (second->theta != task.theta)
-      throw ConfigError(
-          fmt::format("m2: tasks {} and {} ran with different theta", task.task, second->task));
-    if (second->r != task.r)
-      throw ConfigError(fmt::format("m2: tasks {} and {} ran with different references", task.task,
-                                    second->task));
-  }
-  const std::vector<std::string> names = model.basis.names();
-
-  // The reference must excite every basis function, whatever the instrument.
-  EstimatorCacheAccess::refresh(cache, model, task.r);
-  const Eigen::MatrixXd& psi_r = EstimatorCacheAccess::psi_r(cache);
-  const Eigen::VectorXd& psi_r_rms = EstimatorCacheAccess::psi_r_rms(cache);
-  for (std::size_t i = 0; i < nt; ++i)
-    if (!(psi_r_rms[static_cast<Eigen::Index>(i)] > 0.0))
-      throw IllConditionedError(fmt::format("task {}: the reference does not excite basis function "
-                                            "'{}' (psi_{} r is identically zero)",
-                                            task.task, names[i], names[i]),
-                                INFINITY);
-
-  const TransferFunction g = inverse_loop_filter(model, task.theta);
-  const bool plain = is_identity(config.prefilter) && config.instrument_lags == 0;
-  const Eigen::MatrixXd phi = prefiltered(config.prefilter, basis_filtered(model.basis, g, task.y));
-  const Eigen::VectorXd e = prefiltered(config.prefilter, as_vector(task.e));
-
-  // With L = 1 and no lags the instrument is the raw signal: no copy.
-  Eigen::MatrixXd z_scratch;
-  auto instrument = [&](const Eigen::MatrixXd& raw) -> const Eigen::MatrixXd& {
-    if (plain) return raw;
-    z_scratch = with_lags(prefiltered(config.prefilter, raw), config.instrument_lags);
-    return z_scratch;
-  };
-  auto solve = [&](const Eigen::MatrixXd& z) {
-    return solve_iv(z, phi, e, config.weighting, config.max_condition_number, names);
-  };
-
-  Update u;
-  u.method = config.method;
-  u.task = task.task;
-  u.theta_prev = task.theta;
-  u.samples = static_cast<long>(task.samples());
-  u.bootstrap_steps = 1;
-  IvSolution s;
-  switch (config.method) {
-    case Method::kLeastSquares:
-      s = solve(with_lags(phi, config.instrument_lags));
-      break;
-    case Method::kMethod1:
-      s = solve(instrument(psi_r));
-      break;
-    case Method::kMethod2:
-      u.second_task = second->task;
-      s = solve(instrument(basis_filtered(model.basis, g, second->y)));
-      break;
-    case Method::kOptimal:
-      s = solve(instrument(EstimatorCacheAccess::optimal(cache, model)));
-      break;
-    case Method::kProposed: {
-      // Sect. V-B: Step 1-2 with the instrument at theta^j, then Step 3-4 repeated with the
-      // instrument at theta^j + theta^Delta until theta^Delta settles.
-      s = solve(instrument(basis_filtered(model.basis, g, task.r)));
-      u.bootstrap_converged = false;
-      double change = INFINITY;
-      while (u.bootstrap_steps < config.bootstrap_max_steps) {
-        const Eigen::VectorXd theta_b = task.theta + s.delta;
-        IvSolution next = solve(
-            instrument(basis_filtered(model.basis, inverse_loop_filter(model, theta_b), task.r)));
-        ++u.bootstrap_steps;
-        change = 0.0;
-        for (std::size_t i = 0; i < nt; ++i) {
-          const auto ii = static_cast<Eigen::Index>(i);
-          const double scale = std::max(std::abs(task.theta[ii] + next.delta[ii]), 1e-300);
-          change = std::max(change, std::abs(next.delta[ii] - s.delta[ii]) / scale);
-        }
-        s = std::move(next);
-        if (change <= config.bootstrap_tolerance) {
-          u.bootstrap_converged = true;
-          break;
-        }
-      }
-      if (!u.bootstrap_converged)
-        u.warnings.push_back(fmt::format(
-            "prop: the bootstrap did not settle within {} steps (last relative change {:.3g} > "
-            "tolerance {:.3g}); the last iterate is used",
-            config.bootstrap_max_steps, change, config.bootstrap_tolerance));
-      break;
-    }
-  }
-  u.delta = s.delta;
-  u.theta_next = task.theta + s.delta;
-  u.covariance = s.covariance;
-  u.std = s.covariance.diagonal().cwiseSqrt();
-  constexpr double kZ95 = 1.959963984540054;  // two-sided 95% quantile of N(0, 1)
-  u.ci95_low = u.theta_next - kZ95 * u.std;
-  u.ci95_high = u.theta_next + kZ95 * u.std;
-  u.condition_number = s.condition_number;
-  u.residual_rms = s.residual_rms;
-  for (std::size_t i = 0; i < nt; ++i)
-    if (!std::isfinite(u.theta_next[static_cast<Eigen::Index>(i)]))
-      throw NonFiniteDataError("theta_next", static_cast<long>(i),
-                               u.theta_next[static_cast<Eigen::Index>(i)]);
-  return u;
+  const UpdateRequest request{&task, second};
+  UpdateAttempt attempt;
+  estimate_updates(model, config, &request, 1, cache, &attempt);
+  if (attempt.error) std::rethrow_exception(attempt.error);
+  return std::move(*attempt.update);
 }
 
 }  // namespace ffrig

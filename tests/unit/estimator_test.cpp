@@ -5,6 +5,8 @@
 #include <Eigen/LU>
 #include <Eigen/QR>
 #include <cmath>
+#include <cstring>
+#include <typeinfo>
 
 #include "ffrig/closed_loop.hpp"
 #include "ffrig/errors.hpp"
@@ -249,6 +251,155 @@ TEST(EstimatorErrors, MethodPrerequisites) {
   est.method = Method::kOptimal;
   LoopModel no_plant{c.feedback, c.basis, std::nullopt};
   EXPECT_THROW(estimate_update(no_plant, est, d), ConfigError);
+}
+
+// --- batched updates: lane i is estimate_update of request i alone, bit for bit ---
+
+bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// The batch's answer for lane i against estimate_update on the request alone (fresh cache).
+void expect_lane_is_alone(const LoopModel& model, const EstimatorConfig& est,
+                          const UpdateRequest& request, const UpdateAttempt& lane,
+                          const std::string& what) {
+  ASSERT_TRUE(lane.update.has_value() != static_cast<bool>(lane.error)) << what;
+  try {
+    const Update alone = estimate_update(model, est, *request.task, request.second);
+    ASSERT_TRUE(lane.update.has_value()) << what << ": the lane failed, alone it did not";
+    const Update& u = *lane.update;
+    EXPECT_TRUE(same_bits(u.theta_next, alone.theta_next)) << what;
+    EXPECT_TRUE(same_bits(u.delta, alone.delta)) << what;
+    EXPECT_TRUE(same_bits(u.covariance, alone.covariance)) << what;
+    EXPECT_TRUE(same_bits(u.condition_number, alone.condition_number)) << what;
+    EXPECT_TRUE(same_bits(u.residual_rms, alone.residual_rms)) << what;
+    EXPECT_EQ(u.bootstrap_steps, alone.bootstrap_steps) << what;
+    EXPECT_EQ(u.bootstrap_converged, alone.bootstrap_converged) << what;
+    EXPECT_EQ(u.warnings, alone.warnings) << what;
+    EXPECT_EQ(u.task, alone.task) << what;
+    EXPECT_EQ(u.second_task, alone.second_task) << what;
+  } catch (const Error& alone) {
+    ASSERT_TRUE(lane.error) << what << ": alone it threw " << alone.what();
+    try {
+      std::rethrow_exception(lane.error);
+    } catch (const Error& e) {
+      EXPECT_EQ(typeid(e), typeid(alone)) << what;
+      EXPECT_STREQ(e.what(), alone.what()) << what;
+    }
+  }
+}
+
+struct BatchCase {
+  std::vector<TaskData> first, second;
+  std::vector<UpdateRequest> requests;
+};
+
+// A batch of 9 lanes: different theta (near and far from theta0, other realizations), one
+// with NaN data, one with an unstable theta, one with a too-short signal.
+BatchCase mixed_batch(const RigConfig& c) {
+  BatchCase b;
+  const Eigen::VectorXd thetas[] = {c.theta_init,
+                                    c.theta0 * (1.0 + 1e-4),
+                                    c.theta_init,
+                                    Eigen::Vector2d(16.0, -1e-5),
+                                    c.theta0,
+                                    Eigen::Vector2d(30.0, 5e-5),
+                                    c.theta_init,
+                                    Eigen::Vector2d(21.0, 2e-5),
+                                    c.theta0 * (1.0 - 3e-3)};
+  const std::size_t n = std::size(thetas);
+  for (std::size_t i = 0; i < n; ++i) {
+    b.first.push_back(paper_task(c, thetas[i], 2 * i, i));
+    b.second.push_back(paper_task(c, thetas[i], 2 * i + 1, i));
+  }
+  b.first[2].y[123] = NAN;      // bad data
+  b.second[6].y[9] = INFINITY;  // bad second task (m2 only)
+  b.first[7].e.pop_back();      // length mismatch
+  for (std::size_t i = 0; i < n; ++i) b.requests.push_back({&b.first[i], &b.second[i]});
+  return b;
+}
+
+TEST(EstimatorBatch, EveryLaneIsTheSingleUpdateBitForBit) {
+  const RigConfig c = paper_setup();
+  const LoopModel model = loop_model(c);
+  const BatchCase b = mixed_batch(c);
+  for (Method m : kAllMethods) {
+    EstimatorConfig est = c.estimator;
+    est.method = m;
+    std::vector<UpdateAttempt> out(b.requests.size());
+    EstimatorCache cache;
+    estimate_updates(model, est, b.requests.data(), b.requests.size(), cache, out.data());
+    EXPECT_TRUE(out[2].error) << method_name(m);
+    EXPECT_TRUE(out[3].error) << method_name(m);
+    EXPECT_TRUE(out[7].error) << method_name(m);
+    EXPECT_TRUE(out[0].update) << method_name(m);
+    for (std::size_t i = 0; i < out.size(); ++i)
+      expect_lane_is_alone(model, est, b.requests[i], out[i],
+                           std::string(method_name(m)) + " lane " + std::to_string(i));
+    if (m == Method::kProposed) {  // the lanes really do stop after different step counts
+      int lo = 1000, hi = 0;
+      for (const auto& a : out)
+        if (a.update)
+          lo = std::min(lo, a.update->bootstrap_steps),
+          hi = std::max(hi, a.update->bootstrap_steps);
+      EXPECT_LT(lo, hi);
+    }
+  }
+}
+
+TEST(EstimatorBatch, SubBatchesAndTheGeneralCriterionGiveTheSameBits) {
+  // Any batch composition: lanes 0..4 alone, in pairs, and with a prefilter, lags and W.
+  RigConfig c = paper_setup();
+  c.estimator.prefilter = TransferFunction(Polynomial({0.5}), Polynomial({1.0, -0.5}));
+  c.estimator.instrument_lags = 1;
+  const LoopModel model = loop_model(c);
+  const BatchCase b = mixed_batch(c);
+  for (Method m : {Method::kLeastSquares, Method::kMethod1, Method::kMethod2, Method::kProposed}) {
+    EstimatorConfig est = c.estimator;
+    est.method = m;
+    EstimatorCache cache;
+    for (std::size_t start = 0; start + 2 <= 6; start += 2) {
+      std::vector<UpdateAttempt> out(2);
+      estimate_updates(model, est, b.requests.data() + start, 2, cache, out.data());
+      for (std::size_t i = 0; i < 2; ++i)
+        expect_lane_is_alone(model, est, b.requests[start + i], out[i],
+                             std::string(method_name(m)) + " lane " + std::to_string(start + i));
+    }
+  }
+}
+
+TEST(EstimatorBatch, CacheFollowsAChangedReferenceAndLanesWithOtherReferences) {
+  const RigConfig c = paper_setup();
+  const LoopModel model = loop_model(c);
+  TaskData a = paper_task(c, c.theta_init, 0);
+  TaskData b = a;
+  for (double& v : b.r) v *= 1.5;  // another reference, in the same batch
+  EstimatorConfig est = c.estimator;
+  est.method = Method::kMethod1;
+  EstimatorCache cache;
+  UpdateRequest req[] = {{&a, nullptr}, {&b, nullptr}, {&a, nullptr}};
+  UpdateAttempt out[3];
+  estimate_updates(model, est, req, 3, cache, out);
+  for (int i = 0; i < 3; ++i) expect_lane_is_alone(model, est, req[i], out[i], std::to_string(i));
+  a.r[100] += 1e-3;  // changed in place: the cache must notice
+  estimate_updates(model, est, req, 1, cache, out);
+  expect_lane_is_alone(model, est, req[0], out[0], "changed r");
+  const Update reused = estimate_update(model, est, a, nullptr, cache);
+  EXPECT_TRUE(same_bits(reused.theta_next, out[0].update->theta_next));
+}
+
+TEST(EstimatorBatch, MissingTaskIsThatLanesConfigError) {
+  const RigConfig c = paper_setup();
+  const TaskData d = paper_task(c, c.theta_init, 0);
+  UpdateRequest req[] = {{nullptr, nullptr}, {&d, nullptr}};
+  UpdateAttempt out[2];
+  EstimatorCache cache;
+  estimate_updates(loop_model(c), c.estimator, req, 2, cache, out);
+  EXPECT_THROW(std::rethrow_exception(out[0].error), ConfigError);
+  EXPECT_TRUE(out[1].update.has_value());
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <exception>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,23 +62,30 @@ struct Update {
   std::vector<std::string> warnings;
 };
 
-/// What estimate_update may keep between calls: the signals that depend on the reference and
-/// the loop model only (Psi r for `m1` and the excitation check, Psi S P r for `opt`), recomputed
-/// whenever r or the model differs from the cached ones. Not thread-safe: one per session.
+/// What estimate_update(s) may keep between calls: the signals that depend on the reference and
+/// the loop model only (Psi r for `m1` and the excitation check, Psi S P r for `opt`), one entry
+/// per distinct reference of the last call, recomputed whenever r (compared sample by sample)
+/// or the model (compared coefficient by coefficient) differs from the cached ones. Not
+/// thread-safe: one per session or per batch of sessions.
 class EstimatorCache {
  public:
   EstimatorCache() = default;
 
  private:
   friend struct EstimatorCacheAccess;
-  std::vector<double> r_;
-  std::vector<double> key_;  // model coefficients the cached signals were computed with
-  Eigen::MatrixXd psi_r_;
-  Eigen::VectorXd psi_r_rms_;
-  Eigen::MatrixXd optimal_;  // Psi S P r, empty until `opt` asks for it
+  struct Entry {
+    std::vector<double> r;
+    Eigen::MatrixXd psi_r;
+    Eigen::VectorXd psi_r_rms;
+    Eigen::MatrixXd optimal;  // Psi S P r, empty until `opt` asks for it
+  };
+  std::vector<double> key_;      // model coefficients the entries were computed with
+  std::vector<double> scratch_;  // the model's key of the current call (no allocation)
+  std::vector<Entry> entries_;
 };
 
 /// One update from task data. For `m2`, `second` is the other task run with the same theta.
+/// Implemented as estimate_updates with one request.
 /// @throws LengthMismatchError, NonFiniteDataError, UnstableFilterError, IllConditionedError,
 ///         ConfigError (e.g. `m2` without a second task, `opt` without a true plant).
 Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
@@ -85,8 +94,36 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config, co
 Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
                        const TaskData* second, EstimatorCache& cache);
 
+/// One update of a batch: the task and, for `m2` only, the second task run with the same theta.
+/// The pointers must stay valid during the call.
+struct UpdateRequest {
+  const TaskData* task = nullptr;
+  const TaskData* second = nullptr;  ///< `m2` only
+};
+/// The outcome of one request: exactly one of `update` and `error` is set; `error` holds the
+/// typed exception estimate_update would have thrown for that request alone.
+struct UpdateAttempt {
+  std::optional<Update> update;
+  std::exception_ptr error;
+};
+
+/// Updates of several independent tasks with the same model and estimator config (e.g. the
+/// realizations of a Monte Carlo study in lockstep); lane i's result is bit for bit what
+/// estimate_update gives for request i alone. An error in one lane (bad data, unstable filter,
+/// ill-conditioned) is that lane's error only. The filter passes of all lanes (and, inside a
+/// lane, phi's and the first `prop` instrument's, or `m2`'s two y's) run side by side in SIMD
+/// lanes; `prop` lanes that settle early drop out of the later bootstrap steps, so each stops
+/// exactly where it would alone. `out` must hold `count` entries; it is overwritten. Throws
+/// nothing but std::bad_alloc.
+void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
+                      const UpdateRequest* requests, std::size_t count, EstimatorCache& cache,
+                      UpdateAttempt* out);
+
 /// The solve of (4) on given regressor, instrument and error, with columns scaled to unit RMS
 /// so that the answer does not depend on units. Exposed for tests and the theory code.
+/// Every sum over the N samples (of z^T z, z^T phi, z^T e, phi^T phi and the squared residual)
+/// is taken as 16 interleaved partial sums (sample k into partial k mod 16) added pairwise at
+/// the end: vectorised, and the same bits on every CPU.
 struct IvSolution {
   Eigen::VectorXd delta;
   Eigen::MatrixXd covariance;  ///< lambda_hat^2 M J_N M^T / N

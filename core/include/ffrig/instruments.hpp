@@ -34,6 +34,9 @@ Eigen::MatrixXd basis_filtered(const Basis& basis, const TransferFunction& g,
 
 /// Column i = psi_i x (the instrument of Method 1 when x = r).
 Eigen::MatrixXd basis_applied(const Basis& basis, const std::vector<double>& x);
+/// The same from x[0..n) into `out` (resized to n x basis.size(); no allocation if it has
+/// that size already).
+void basis_applied_into(const Basis& basis, const double* x, std::size_t n, Eigen::MatrixXd& out);
 
 /// Appends `lags` delayed copies of every column (zero before the start): n_z = n (1 + lags),
 /// the extended instruments of the general criterion.
