@@ -47,62 +47,92 @@ namespace {
 #define FFRIG_TARGET_CLONES
 #endif
 
-// 16 doubles: two AVX-512, four AVX2 or eight SSE2 registers, lane-wise IEEE arithmetic (and no
-// contraction, -ffp-contract=off), so the same bits on every CPU.
-constexpr int kLanes = 16;
-typedef double Lanes __attribute__((vector_size(8 * kLanes)));
+// The sums over the samples run as 16 interleaved partial sums (sample k into partial k mod
+// 16), held in four 4-wide vectors: four independent add chains, the same lane-wise IEEE
+// arithmetic (no contraction, -ffp-contract=off) whether a vector is an AVX register or two
+// SSE2 ones, so the same bits on every CPU.
+typedef double V4 __attribute__((vector_size(32)));
+constexpr std::size_t kPartials = 16;
 
-Lanes load(const double* p) {
-  Lanes v;
+V4 load4(const double* p) {
+  V4 v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
 
-// The 16 partial sums added pairwise: (p0 + p8) ..., then halves again.
-double reduce(Lanes acc) {
-  double s[kLanes];
-  std::memcpy(s, &acc, sizeof s);
-  for (int w = kLanes / 2; w >= 1; w /= 2)
-    for (int i = 0; i < w; ++i) s[i] += s[i + w];
+// The partial sums acc[0..3] plus the tail terms t[0..tail) (sample k of the tail into
+// partial k), added pairwise: (p0 + p8) ..., then halves again.
+double reduce(const V4* acc, const double* t, std::size_t tail) {
+  double s[kPartials];
+  std::memcpy(s, acc, sizeof s);
+  for (std::size_t j = 0; j < tail; ++j) s[j] += t[j];
+  for (std::size_t w = kPartials / 2; w >= 1; w /= 2)
+    for (std::size_t i = 0; i < w; ++i) s[i] += s[i + w];
   return s[0];
 }
 
-// Sum of a[k] b[k], sample k into partial sum k mod 16.
+// Sum of a[k] b[k].
 FFRIG_TARGET_CLONES
 double dot(const double* a, const double* b, std::size_t n) {
-  Lanes acc = {};
+  // Four named accumulators (not an array): GCC keeps them in registers.
+  V4 a0 = {}, a1 = {}, a2 = {}, a3 = {};
   std::size_t k = 0;
-  for (; k + kLanes <= n; k += kLanes) acc += load(a + k) * load(b + k);
-  for (std::size_t j = 0; k < n; ++k, ++j) acc[j] += a[k] * b[k];
-  return reduce(acc);
+  for (; k + kPartials <= n; k += kPartials) {
+    a0 += load4(a + k) * load4(b + k);
+    a1 += load4(a + k + 4) * load4(b + k + 4);
+    a2 += load4(a + k + 8) * load4(b + k + 8);
+    a3 += load4(a + k + 12) * load4(b + k + 12);
+  }
+  const V4 acc[4] = {a0, a1, a2, a3};
+  double t[kPartials];
+  const std::size_t tail = n - k;
+  for (std::size_t j = 0; j < tail; ++j) t[j] = a[k + j] * b[k + j];
+  return reduce(acc, t, tail);
 }
 
-// Sum of (e[k] - sum_j phi_j[k] d[j])^2, the partial sums as in dot.
+// Sum of (e[k] - sum_j phi_j[k] d[j])^2.
 FFRIG_TARGET_CLONES
 double residual_squares(const double* e, const double* const* phi, const double* d, int nt,
                         std::size_t n) {
-  Lanes acc = {};
+  V4 a0 = {}, a1 = {}, a2 = {}, a3 = {};
   std::size_t k = 0;
-  for (; k + kLanes <= n; k += kLanes) {
-    Lanes r = load(e + k);
-    for (int j = 0; j < nt; ++j) r -= load(phi[j] + k) * d[j];
-    acc += r * r;
+  for (; k + kPartials <= n; k += kPartials) {
+    V4 r0 = load4(e + k), r1 = load4(e + k + 4), r2 = load4(e + k + 8), r3 = load4(e + k + 12);
+    for (int i = 0; i < nt; ++i) {
+      const double* p = phi[i] + k;
+      r0 -= load4(p) * d[i];
+      r1 -= load4(p + 4) * d[i];
+      r2 -= load4(p + 8) * d[i];
+      r3 -= load4(p + 12) * d[i];
+    }
+    a0 += r0 * r0;
+    a1 += r1 * r1;
+    a2 += r2 * r2;
+    a3 += r3 * r3;
   }
-  for (std::size_t l = 0; k < n; ++k, ++l) {
-    double r = e[k];
-    for (int j = 0; j < nt; ++j) r -= phi[j][k] * d[j];
-    acc[l] += r * r;
+  const V4 acc[4] = {a0, a1, a2, a3};
+  double t[kPartials];
+  const std::size_t tail = n - k;
+  for (std::size_t j = 0; j < tail; ++j) {
+    double r = e[k + j];
+    for (int i = 0; i < nt; ++i) r -= phi[i][k + j] * d[i];
+    t[j] = r * r;
   }
-  return reduce(acc);
+  return reduce(acc, t, tail);
 }
 
 // 0 if every v[k] is finite, else NaN: v * 0 is NaN exactly for NaN and +-Inf.
 FFRIG_TARGET_CLONES
 double finite_probe(const double* v, std::size_t n) {
-  Lanes acc = {};
+  V4 a0 = {}, a1 = {};
   std::size_t k = 0;
-  for (; k + kLanes <= n; k += kLanes) acc += load(v + k) * 0.0;
-  double s = reduce(acc);
+  for (; k + 8 <= n; k += 8) {
+    a0 += load4(v + k) * 0.0;
+    a1 += load4(v + k + 4) * 0.0;
+  }
+  const V4 acc = a0 + a1;
+  double s = 0.0;
+  for (int i = 0; i < 4; ++i) s += acc[i];
   for (; k < n; ++k) s += v[k] * 0.0;
   return s;
 }

@@ -121,6 +121,7 @@ __attribute__((always_inline)) inline void delta_lanes(const double* b, const do
                                                        std::size_t len) {
   typedef double V __attribute__((vector_size(8 * W)));
   V bv[N + 1], av[N + 1], v[N + 1];
+#pragma GCC unroll 16
   for (int i = 0; i <= N; ++i) {
     std::memcpy(&bv[i], b + i * W, sizeof(V));
     std::memcpy(&av[i], a + i * W, sizeof(V));
@@ -130,6 +131,8 @@ __attribute__((always_inline)) inline void delta_lanes(const double* b, const do
     V in;
     std::memcpy(&in, x + k * W, sizeof(V));
     const V out = bv[0] * in + v[0];
+    // Unrolled, so that the state stays in registers.
+#pragma GCC unroll 16
     for (int i = 0; i < N; ++i) v[i] += bv[i + 1] * in - av[i + 1] * out + v[i + 1];
     std::memcpy(y + k * W, &out, sizeof(V));
   }

@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <utility>
+#include <cstring>
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
@@ -19,30 +19,18 @@ std::string format_theta(const Eigen::VectorXd& theta) {
 }
 
 // Column = psi applied to x, written straight into the matrix column: out[k] = sum_i c_i
-// x[k - i], summed from i = 0 up as in the textbook loop. The start-up (k < taps) is split off
-// so that the steady part runs without bounds arithmetic; for the usual short psi the tap count
-// is a template parameter, so the taps unroll and the loop over k vectorises (same sums in the
-// same order, so the same bits).
-template <std::size_t M>
-__attribute__((always_inline)) inline void fir_steady(const double* c, const double* xs,
-                                                      double* out, std::size_t head,
-                                                      std::size_t n) {
-  double cc[M];
-  for (std::size_t i = 0; i < M; ++i) cc[i] = c[i];
-  for (std::size_t k = head; k < n; ++k) {
-    double acc = 0.0;
-    for (std::size_t i = 0; i < M; ++i) acc += cc[i] * xs[k - i];
-    out[k] = acc;
-  }
+// x[k - i], summed from 0.0 and i = 0 up as in the textbook loop. The start-up (k < taps) is
+// split off so that the steady part runs without bounds arithmetic, 16 outputs at a time in
+// 4-wide vectors (lane-wise the same sums in the same order, so the same bits).
+typedef double V4 __attribute__((vector_size(32)));
+
+V4 load4(const double* p) {
+  V4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
 }
 
-template <std::size_t... Ms>
-__attribute__((always_inline)) inline bool fir_steady_fixed(std::size_t m, const double* c,
-                                                            const double* xs, double* out,
-                                                            std::size_t head, std::size_t n,
-                                                            std::index_sequence<Ms...>) {
-  return ((m == Ms + 1 ? (fir_steady<Ms + 1>(c, xs, out, head, n), true) : false) || ...);
-}
+void store4(double* p, V4 v) { std::memcpy(p, &v, sizeof v); }
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
@@ -54,8 +42,22 @@ void apply_fir_raw(const double* c, std::size_t m, const double* xs, std::size_t
     for (std::size_t i = 0; i <= k; ++i) acc += c[i] * xs[k - i];
     out[k] = acc;
   }
-  if (fir_steady_fixed(m, c, xs, out, head, n, std::make_index_sequence<8>{})) return;
-  for (std::size_t k = head; k < n; ++k) {
+  std::size_t k = head;
+  for (; k + 16 <= n; k += 16) {
+    V4 a0 = {}, a1 = {}, a2 = {}, a3 = {};
+    for (std::size_t i = 0; i < m; ++i) {
+      const double* p = xs + k - i;
+      a0 += c[i] * load4(p);
+      a1 += c[i] * load4(p + 4);
+      a2 += c[i] * load4(p + 8);
+      a3 += c[i] * load4(p + 12);
+    }
+    store4(out + k, a0);
+    store4(out + k + 4, a1);
+    store4(out + k + 8, a2);
+    store4(out + k + 12, a3);
+  }
+  for (; k < n; ++k) {
     double acc = 0.0;
     for (std::size_t i = 0; i < m; ++i) acc += c[i] * xs[k - i];
     out[k] = acc;
