@@ -7,6 +7,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
@@ -196,12 +197,22 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
   // scaling to unit RMS is applied to the small matrices afterwards, which is the same thing.
   Eigen::MatrixXd Jraw(nz, nz), Rraw(nz, nt);
   Eigen::VectorXd rraw(nz), s_phi(nt);
+  // A product of two columns is taken once (z = phi for `ls`): a b and b a have the same bits.
+  std::vector<std::pair<std::pair<const double*, const double*>, double>> done;
+  auto sum = [&](const double* a, const double* b) {
+    if (b < a) std::swap(a, b);
+    for (const auto& d : done)
+      if (d.first.first == a && d.first.second == b) return d.second;
+    const double v = dot(a, b, n);
+    done.push_back({{a, b}, v});
+    return v;
+  };
   for (Eigen::Index i = 0; i < nz; ++i) {
-    for (Eigen::Index j = 0; j <= i; ++j) Jraw(i, j) = Jraw(j, i) = dot(z[i], z[j], n);
-    for (Eigen::Index j = 0; j < nt; ++j) Rraw(i, j) = dot(z[i], phi[j], n);
-    rraw[i] = dot(z[i], e, n);
+    for (Eigen::Index j = 0; j <= i; ++j) Jraw(i, j) = Jraw(j, i) = sum(z[i], z[j]);
+    for (Eigen::Index j = 0; j < nt; ++j) Rraw(i, j) = sum(z[i], phi[j]);
+    rraw[i] = sum(z[i], e);
   }
-  for (Eigen::Index j = 0; j < nt; ++j) s_phi[j] = std::sqrt(dot(phi[j], phi[j], n) / N);
+  for (Eigen::Index j = 0; j < nt; ++j) s_phi[j] = std::sqrt(sum(phi[j], phi[j]) / N);
   const Eigen::VectorXd s_z = (Jraw.diagonal() / N).cwiseSqrt();
   // Scale every column to unit RMS: theta_a ~ 22 and theta_s ~ 3e-5 give columns that differ
   // by ~12 orders of magnitude, and a zero column means a basis function is not excited.

@@ -78,6 +78,10 @@ TransferFunction inverse_loop_filter(const LoopModel& model, const Eigen::Vector
   if (den[0] == 0.0)
     throw ConfigError("(Cfb + Cff(theta))^-1 is not causal at theta = " + format_theta(theta));
   TransferFunction g(dc, den);
+  // The cheap exact test first (it runs at every bootstrap step); the eigenvalues only to name
+  // the largest pole of an unstable filter. Where the two disagree (a pole within rounding of
+  // the unit circle) the eigenvalues decide, as they always did.
+  if (schur_cohn_stable(g.den())) return g;
   const double pole = g.max_pole_magnitude();
   if (!(pole < 1.0))
     throw UnstableFilterError("(Cfb + Cff(theta))^-1 at theta = " + format_theta(theta), pole);

@@ -73,6 +73,25 @@ double TransferFunction::max_pole_magnitude() const {
   return m;
 }
 
+bool schur_cohn_stable(const Polynomial& den) {
+  const Polynomial p = den.trimmed();
+  const int n = p.degree();
+  if (n < 0 || !(p[0] != 0.0)) return false;
+  // Step down A_m -> A_{m-1}: k_m = a_m / a_0 (monic), a_i <- (a_i - k_m a_{m-i}) / (1 - k_m^2).
+  // All roots are inside iff every |k_m| < 1.
+  long double a[64], b[64];
+  if (n >= 64) return TransferFunction(Polynomial({1.0}), p).max_pole_magnitude() < 1.0;
+  for (int i = 0; i <= n; ++i) a[i] = static_cast<long double>(p[i]) / p[0];
+  for (int m = n; m >= 1; --m) {
+    const long double k = a[m];
+    if (!(std::fabs(k) < 1.0L)) return false;
+    const long double d = 1.0L - k * k;
+    for (int i = 1; i < m; ++i) b[i] = (a[i] - k * a[m - i]) / d;
+    for (int i = 1; i < m; ++i) a[i] = b[i];
+  }
+  return true;
+}
+
 std::string describe(const Polynomial& p) {
   return fmt::format("[{:.10g}]", fmt::join(p.coefficients(), ", "));
 }

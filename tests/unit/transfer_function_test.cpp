@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
@@ -71,6 +72,35 @@ TEST(TransferFunction, DcGainPolesZerosStability) {
   EXPECT_TRUE(std::isinf(TransferFunction(Polynomial({1.0}), Polynomial({1.0, -1.0})).dc_gain()));
   EXPECT_TRUE(kG.strictly_proper());
   EXPECT_FALSE(kK.strictly_proper());
+}
+
+TEST(TransferFunction, SchurCohnAgreesWithTheEigenvalues) {
+  // Random denominators of degree 1..10, scaled so that about half are stable; cases with a
+  // root within 1e-9 of the unit circle are left out (rounding may decide either way there).
+  std::mt19937_64 rng(42);
+  auto uniform = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  int stable = 0, unstable = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int n = 1 + trial % 10;
+    std::vector<double> c(static_cast<std::size_t>(n) + 1);
+    c[0] = 1.0;
+    const double scale = 0.6 + 0.8 * uniform();
+    Polynomial p({1.0});
+    for (int i = 0; i < n; ++i) p = p * Polynomial({1.0, -scale * (2.0 * uniform() - 1.0)});
+    if (trial % 3 == 0) p = Polynomial({1.0, -1.9 * scale, 0.95 * scale * scale}) * p;  // complex
+    const double pole = TransferFunction(Polynomial({1.0}), p).max_pole_magnitude();
+    if (std::abs(pole - 1.0) < 1e-9) continue;
+    EXPECT_EQ(schur_cohn_stable(p), pole < 1.0) << trial << ": max |pole| " << pole;
+    (pole < 1.0 ? stable : unstable)++;
+  }
+  EXPECT_GT(stable, 300);
+  EXPECT_GT(unstable, 300);
+  // Poles at the boundary and beyond, and degenerate input.
+  EXPECT_FALSE(schur_cohn_stable(Polynomial({1.0, -1.0})));
+  EXPECT_FALSE(schur_cohn_stable(Polynomial({1.0, -2.0, 1.0})));
+  EXPECT_TRUE(schur_cohn_stable(Polynomial({1.0, -1.999, 0.999001})));  // 0.9995 +- 0.0005
+  EXPECT_TRUE(schur_cohn_stable(Polynomial({2.0})));
+  EXPECT_FALSE(schur_cohn_stable(Polynomial({1.0, NAN})));
 }
 
 }  // namespace
