@@ -22,4 +22,4 @@ target_include_directories(ffrig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(ffrig_core PUBLIC Eigen3::Eigen fmt::fmt PRIVATE ffrig_warnings)
 # No FMA contraction anywhere in the math: the SIMD-lane filter kernels (compiled per ISA with
 # target_clones) must give the scalar kernels' bits on every machine, lane by lane.
-target_compile_options(ffrig_core PRIVATE -ffp-contract=off)
+target_compile_options(ffrig_core PRIVATE -ffp-contract=off -Wno-psabi)

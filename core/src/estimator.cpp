@@ -41,7 +41,8 @@ int tasks_per_update(Method method) { return method == Method::kMethod2 ? 2 : 1;
 
 namespace {
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(FFRIG_NO_TARGET_CLONES)
 #define FFRIG_TARGET_CLONES \
   __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
@@ -55,7 +56,7 @@ namespace {
 typedef double V4 __attribute__((vector_size(32)));
 constexpr std::size_t kPartials = 16;
 
-V4 load4(const double* p) {
+__attribute__((always_inline)) inline V4 load4(const double* p) {
   V4 v;
   std::memcpy(&v, p, sizeof v);
   return v;
@@ -63,7 +64,8 @@ V4 load4(const double* p) {
 
 // The partial sums acc[0..3] plus the tail terms t[0..tail) (sample k of the tail into
 // partial k), added pairwise: (p0 + p8) ..., then halves again.
-double reduce(const V4* acc, const double* t, std::size_t tail) {
+__attribute__((always_inline)) inline double reduce(const V4* acc, const double* t,
+                                                    std::size_t tail) {
   double s[kPartials];
   std::memcpy(s, acc, sizeof s);
   for (std::size_t j = 0; j < tail; ++j) s[j] += t[j];

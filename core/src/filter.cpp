@@ -176,7 +176,7 @@ __attribute__((always_inline)) inline void delta_group(int order, std::size_t le
   }
 }
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(FFRIG_NO_TARGET_CLONES)
 #define FFRIG_TARGET_CLONES \
   __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else

@@ -24,15 +24,16 @@ std::string format_theta(const Eigen::VectorXd& theta) {
 // 4-wide vectors (lane-wise the same sums in the same order, so the same bits).
 typedef double V4 __attribute__((vector_size(32)));
 
-V4 load4(const double* p) {
+__attribute__((always_inline)) inline V4 load4(const double* p) {
   V4 v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
 
-void store4(double* p, V4 v) { std::memcpy(p, &v, sizeof v); }
+__attribute__((always_inline)) inline void store4(double* p, V4 v) { std::memcpy(p, &v, sizeof v); }
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(FFRIG_NO_TARGET_CLONES)
 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #endif
 void apply_fir_raw(const double* c, std::size_t m, const double* xs, std::size_t n, double* out) {
