@@ -176,7 +176,12 @@ __attribute__((always_inline)) inline void delta_group(int order, std::size_t le
   }
 }
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(FFRIG_NO_TARGET_CLONES)
+// Runtime dispatch (GCC ifunc): one clone per ISA, the loader picks the best the CPU has;
+// -DFFRIG_NO_TARGET_CLONES builds the baseline only. Trap: an AVX clone must not return with
+// dirty upper registers (every helper it calls is inlined, so GCC ends it with vzeroupper);
+// otherwise the SSE2 code after it (the closed loop) runs several times slower.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(FFRIG_NO_TARGET_CLONES)
 #define FFRIG_TARGET_CLONES \
   __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
