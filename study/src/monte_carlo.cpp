@@ -190,9 +190,12 @@ std::vector<ThetaRow> run_study(const RigConfig& rig, const StudySettings& setti
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, total));
   // Lockstep batches no larger than a fair share, so that a small study still uses every thread.
   StudySettings run = settings;
-  run.lockstep = static_cast<int>(
-      std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(settings.lockstep),
-                                                     (total + threads - 1) / threads)));
+  const int lockstep = settings.lockstep > 0                      ? settings.lockstep
+                       : settings.loop == LoopSource::kSuperposed ? 8
+                                                                  : 1;
+  run.lockstep = static_cast<int>(std::max<std::size_t>(
+      1,
+      std::min<std::size_t>(static_cast<std::size_t>(lockstep), (total + threads - 1) / threads)));
 
   // Each realization's rows go to its own slot: the result does not depend on which thread ran
   // it or when.
