@@ -149,7 +149,7 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--lockstep", lockstep,
                  "realizations a worker runs in lockstep, their updates batched into SIMD "
-                 "lanes (0: automatic, 8 superposed, 1 simulated); results do not depend on it")
+                 "lanes (0: automatic, 4 superposed, 1 simulated); results do not depend on it")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--realizations-range", range,

@@ -1,6 +1,9 @@
 #include "ffrig/session.hpp"
 
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "ffrig/errors.hpp"
 
@@ -19,26 +22,34 @@ std::optional<UpdateScheduler::Due> UpdateScheduler::task_finished(std::int64_t 
 }
 
 ErrorStats error_stats(const std::vector<double>& e) {
-  // Four independent partial sums and maxima (the compiler vectorises them): a study computes
-  // this for every task.
-  double sum2[4] = {0.0, 0.0, 0.0, 0.0}, peak[4] = {0.0, 0.0, 0.0, 0.0};
+  // Four partial sums and maxima: a study computes this for every task. SSE2 (baseline x86-64)
+  // where there is one, since GCC vectorises neither the sum (no reassociation) nor the max.
   const std::size_t n = e.size();
+  const double* x = e.data();
   std::size_t k = 0;
-  for (; k + 4 <= n; k += 4)
-    for (std::size_t j = 0; j < 4; ++j) {
-      const double v = e[k + j];
-      sum2[j] += v * v;
-      const double a = std::abs(v);
-      peak[j] = a > peak[j] ? a : peak[j];
-    }
+  double total = 0.0, peak = 0.0;
+#if defined(__SSE2__)
+  const __m128d magnitude = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
+  __m128d s0 = _mm_setzero_pd(), s1 = s0, p0 = s0, p1 = s0;
+  for (; k + 4 <= n; k += 4) {
+    const __m128d a = _mm_loadu_pd(x + k), b = _mm_loadu_pd(x + k + 2);
+    s0 = _mm_add_pd(s0, _mm_mul_pd(a, a));
+    s1 = _mm_add_pd(s1, _mm_mul_pd(b, b));
+    p0 = _mm_max_pd(_mm_and_pd(a, magnitude), p0);
+    p1 = _mm_max_pd(_mm_and_pd(b, magnitude), p1);
+  }
+  double sums[2], peaks[2];
+  _mm_storeu_pd(sums, _mm_add_pd(s0, s1));
+  _mm_storeu_pd(peaks, _mm_max_pd(p0, p1));
+  total = sums[0] + sums[1];
+  peak = std::max(peaks[0], peaks[1]);
+#endif
   for (; k < n; ++k) {
-    sum2[0] += e[k] * e[k];
-    const double a = std::abs(e[k]);
-    peak[0] = a > peak[0] ? a : peak[0];
+    total += x[k] * x[k];
+    peak = std::max(peak, std::abs(x[k]));
   }
   ErrorStats s;
-  s.max_abs = std::max(std::max(peak[0], peak[1]), std::max(peak[2], peak[3]));
-  const double total = (sum2[0] + sum2[1]) + (sum2[2] + sum2[3]);
+  s.max_abs = peak;
   s.rms = n == 0 ? 0.0 : std::sqrt(total / static_cast<double>(n));
   return s;
 }
@@ -98,7 +109,9 @@ void InProcessSession::restart(std::uint64_t realization) {
 
 TaskData& InProcessSession::begin_next_task(TaskOutcome& out, int& previous) {
   previous = last_;
-  last_ = 1 - last_;
+  // Only m2 estimates from two tasks; the others reuse one buffer (half the memory a Monte
+  // Carlo worker streams through).
+  last_ = tasks_per_update(config_.estimator.method) == 2 ? 1 - last_ : 0;
   out.task = next_task_++;
   out.theta = theta_;
   return tasks_[last_];
@@ -195,7 +208,7 @@ void InProcessSession::run_next_tasks(InProcessSession* const* sessions, std::si
 
 void InProcessSession::run_next_tasks(InProcessSession* const* sessions, std::size_t count,
                                       const SuperposedLoop& loop,
-                                      const std::vector<double>* const* noise,
+                                      const std::vector<double>* const* unforced,
                                       TaskOutcome* outcomes) {
   if (count > kMaxInterleaved)
     throw ConfigError("run_next_tasks: at most " + std::to_string(kMaxInterleaved) +
@@ -209,7 +222,7 @@ void InProcessSession::run_next_tasks(InProcessSession* const* sessions, std::si
                                 std::to_string(s.config_.samples));
     outcomes[i] = TaskOutcome{};
     TaskData& data = s.begin_next_task(outcomes[i], previous[i]);
-    loop.fill_task(s.theta_, outcomes[i].task, *noise[i], data);
+    loop.fill_task(s.theta_, outcomes[i].task, *unforced[i], data);
   }
   finish_tasks(sessions, count, outcomes, previous);
 }

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cstring>
+
 #include "ffrig/closed_loop.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/random.hpp"
@@ -36,7 +38,7 @@ SuperposedLoop::SuperposedLoop(const RigConfig& config)
   for (Eigen::Index i = 0; i < n; ++i) {
     const std::vector<double> e = noise_free_error(config, Eigen::VectorXd::Unit(n, i));
     for (std::size_t k = 0; k < e.size(); ++k)
-      gain_[k * basis_size_ + static_cast<std::size_t>(i)] = free_error_[k] - e[k];
+      gain_[static_cast<std::size_t>(i) * e.size() + k] = free_error_[k] - e[k];
   }
   if (noise_model_ == NoiseModel::kWhite || noise_model_ == NoiseModel::kColoured) {
     quiet_controller_ = std::make_unique<FeedbackFeedforwardController>(
@@ -75,31 +77,61 @@ void SuperposedLoop::noise_response(std::uint64_t realization, std::int64_t task
   }
 }
 
+void SuperposedLoop::unforced_error(std::uint64_t realization, std::int64_t task,
+                                    std::vector<double>& out) {
+  noise_response(realization, task, out);
+  for (std::size_t k = 0; k < out.size(); ++k) out[k] = free_error_[k] + out[k];
+}
+
 void SuperposedLoop::fill_task(const Eigen::VectorXd& theta, std::int64_t task,
-                               const std::vector<double>& noise, TaskData& out) const {
+                               const std::vector<double>& unforced, TaskData& out) const {
   const std::size_t n = reference_.size();
   if (static_cast<std::size_t>(theta.size()) != basis_size_)
     throw LengthMismatchError(fmt::format("superposed loop: theta has {} entries, the basis {}",
                                           theta.size(), basis_size_));
-  if (noise.size() != n)
+  if (unforced.size() != n)
     throw LengthMismatchError(
-        fmt::format("superposed loop: task {}: noise response has {} samples, the task {}", task,
-                    noise.size(), n));
+        fmt::format("superposed loop: task {}: the unforced error has {} samples, the task {}",
+                    task, unforced.size(), n));
   out.task = task;
   out.theta = theta;
-  out.r.assign(reference_.begin(), reference_.end());
+  // The session's buffers are reused task after task: r is mostly there already, and comparing
+  // reads half of what copying moves.
+  if (out.r.size() != n || std::memcmp(out.r.data(), reference_.data(), n * sizeof(double)) != 0)
+    out.r.assign(reference_.begin(), reference_.end());
   out.u.clear();
   out.y.resize(n);
   out.e.resize(n);
-  // One pass: e(k) = e_r(0)(k) + e_v(k) - sum_i theta_i gain_i(k), y(k) = r(k) - e(k).
-  const std::size_t nb = basis_size_;
-  const double* t = theta.data();
+  // One pass: e(k) = e_unforced(k) - sum_i theta_i gain_i(k), y(k) = r(k) - e(k); unrolled
+  // over the basis for the usual sizes, so that it vectorises along k.
+  switch (basis_size_) {
+    case 1:
+      fill<1>(theta.data(), unforced.data(), out);
+      break;
+    case 2:
+      fill<2>(theta.data(), unforced.data(), out);
+      break;
+    case 3:
+      fill<3>(theta.data(), unforced.data(), out);
+      break;
+    default:
+      fill<0>(theta.data(), unforced.data(), out);
+  }
+}
+
+template <std::size_t NB>
+void SuperposedLoop::fill(const double* theta, const double* unforced, TaskData& out) const {
+  const std::size_t n = reference_.size();
+  const std::size_t nb = NB > 0 ? NB : basis_size_;
   const double* g = gain_.data();
-  for (std::size_t k = 0; k < n; ++k, g += nb) {
-    double e = free_error_[k] + noise[k];
-    for (std::size_t i = 0; i < nb; ++i) e -= t[i] * g[i];
-    out.e[k] = e;
-    out.y[k] = reference_[k] - e;
+  const double* r = reference_.data();
+  double* e = out.e.data();
+  double* y = out.y.data();
+  for (std::size_t k = 0; k < n; ++k) {
+    double v = unforced[k];
+    for (std::size_t i = 0; i < nb; ++i) v -= theta[i] * g[i * n + k];
+    e[k] = v;
+    y[k] = r[k] - v;
   }
 }
 

@@ -52,10 +52,7 @@ class Worker {
         c.estimator.method = m;
         sessions_.push_back(std::make_unique<InProcessSession>(c, settings.realization_begin));
       }
-    std::int64_t most = 0;
-    for (Method m : settings.methods)
-      most = std::max(most, tasks_at(settings, m, settings.iterations));
-    noise_.assign(lanes_, std::vector<std::vector<double>>(static_cast<std::size_t>(most)));
+    unforced_.resize(lanes_);
   }
 
   std::size_t lanes() const { return lanes_; }
@@ -83,16 +80,15 @@ class Worker {
       rows_[s].clear();
       rows_[s].push_back(row);
     }
-    if (loop_)
-      for (std::size_t b = 0; b < count; ++b)
-        for (std::size_t t = 0; t < noise_[b].size(); ++t)
-          loop_->noise_response(first + b, static_cast<std::int64_t>(t), noise_[b][t]);
+    for (auto& slots : unforced_)
+      for (UnforcedSlot& slot : slots) slot.task = -1;
     InProcessSession* active[InProcessSession::kMaxInterleaved];
     std::size_t index[InProcessSession::kMaxInterleaved];
     const std::vector<double>* noise[InProcessSession::kMaxInterleaved];
     TaskOutcome outcomes[InProcessSession::kMaxInterleaved];
     for (int k = 1; k <= settings_.iterations; ++k) {
       for (std::size_t s = 0; s < total; ++s) current_[s].failed = false;
+      if (loop_) prepare_unforced(first, count, k);
       // Run the tasks this iteration stands for; an update is due after the last of them
       // (m2's pairs never straddle an iteration: both count modes align them).
       for (std::size_t s = 0;;) {
@@ -101,7 +97,7 @@ class Worker {
           InProcessSession& session = *sessions_[s];
           if (session.next_task() >= tasks_at(settings_, settings_.methods[s % m], k)) continue;
           active[c] = &session;
-          noise[c] = &noise_[s / m][static_cast<std::size_t>(session.next_task())];
+          noise[c] = loop_ ? &unforced(s / m, session.next_task()) : nullptr;
           index[c++] = s;
         }
         if (c == 0) {
@@ -145,13 +141,53 @@ class Worker {
   }
 
  private:
+  // The unforced error of one task of one lane (SuperposedLoop::unforced_error).
+  struct UnforcedSlot {
+    std::int64_t task = -1;
+    std::vector<double> e;
+  };
+
+  // Computes the unforced errors of the tasks iteration k runs, just before they are used
+  // (each is read by every method within the iteration, while it is still in cache), into the
+  // slots of tasks no longer needed: a few per lane instead of one per task of the realization.
+  void prepare_unforced(std::uint64_t first, std::size_t count, int k) {
+    needed_.clear();
+    for (Method method : settings_.methods)
+      for (std::int64_t t = tasks_at(settings_, method, k - 1); t < tasks_at(settings_, method, k);
+           ++t)
+        if (std::find(needed_.begin(), needed_.end(), t) == needed_.end()) needed_.push_back(t);
+    auto is_needed = [&](std::int64_t t) {
+      return std::find(needed_.begin(), needed_.end(), t) != needed_.end();
+    };
+    for (std::size_t b = 0; b < count; ++b) {
+      std::vector<UnforcedSlot>& slots = unforced_[b];
+      for (std::int64_t t : needed_) {
+        auto has = [&](const UnforcedSlot& slot) { return slot.task == t; };
+        if (std::any_of(slots.begin(), slots.end(), has)) continue;
+        auto free = std::find_if(slots.begin(), slots.end(),
+                                 [&](const UnforcedSlot& slot) { return !is_needed(slot.task); });
+        UnforcedSlot& slot = free != slots.end() ? *free : slots.emplace_back();
+        slot.task = t;
+        loop_->unforced_error(first + b, t, slot.e);
+      }
+    }
+  }
+
+  const std::vector<double>& unforced(std::size_t lane, std::int64_t task) const {
+    for (const UnforcedSlot& slot : unforced_[lane])
+      if (slot.task == task) return slot.e;
+    throw Error("study: the unforced error of task " + std::to_string(task) +
+                " was not prepared (a bug in the worker)");
+  }
+
   const StudySettings& settings_;
   std::size_t lanes_;
   std::unique_ptr<SuperposedLoop> loop_;  // null for LoopSource::kSimulated
   // lanes_ x methods sessions, realization-major: session s runs method s % m of lane s / m.
   std::vector<std::unique_ptr<InProcessSession>> sessions_;
-  std::vector<std::vector<std::vector<double>>> noise_;  // [lane][task]: e_v
-  std::vector<std::vector<ThetaRow>> rows_;              // per session, for this batch
+  std::vector<std::vector<UnforcedSlot>> unforced_;  // [lane]: the tasks of this iteration
+  std::vector<std::int64_t> needed_;                 // tasks of the current iteration
+  std::vector<std::vector<ThetaRow>> rows_;          // per session, for this batch
   std::vector<ThetaRow> current_;
 };
 
@@ -191,7 +227,7 @@ std::vector<ThetaRow> run_study(const RigConfig& rig, const StudySettings& setti
   // Lockstep batches no larger than a fair share, so that a small study still uses every thread.
   StudySettings run = settings;
   const int lockstep = settings.lockstep > 0                      ? settings.lockstep
-                       : settings.loop == LoopSource::kSuperposed ? 8
+                       : settings.loop == LoopSource::kSuperposed ? 4
                                                                   : 1;
   run.lockstep = static_cast<int>(std::max<std::size_t>(
       1,

@@ -26,7 +26,7 @@ Compared compare_task(const RigConfig& c, const Eigen::VectorXd& theta, std::int
   run_task(controller, plant, theta, task, realization, simulated);
   SuperposedLoop loop(c);
   std::vector<double> noise;
-  loop.noise_response(realization, task, noise);
+  loop.unforced_error(realization, task, noise);
   loop.fill_task(theta, task, noise, superposed);
   EXPECT_EQ(superposed.r, simulated.r);
   EXPECT_EQ(superposed.theta, simulated.theta);

@@ -68,12 +68,12 @@ class InProcessSession {
   static void run_next_tasks(InProcessSession* const* sessions, std::size_t count,
                              TaskOutcome* outcomes);
   /// The same with the task data from a SuperposedLoop built from this session's config
-  /// instead of the loop objects: noise[i] is the noise response of session i's next task
-  /// (SuperposedLoop::noise_response of its realization and task). For Monte Carlo engines:
+  /// instead of the loop objects: unforced[i] is the unforced error of session i's next task
+  /// (SuperposedLoop::unforced_error of its realization and task). For Monte Carlo engines:
   /// the numbers equal the loop's up to rounding, at a fraction of the cost. The updates of
   /// sessions with the same model and estimator are computed together (one batch).
   static void run_next_tasks(InProcessSession* const* sessions, std::size_t count,
-                             const SuperposedLoop& loop, const std::vector<double>* const* noise,
+                             const SuperposedLoop& loop, const std::vector<double>* const* unforced,
                              TaskOutcome* outcomes);
   /// The id of the task run_next_task() runs next.
   std::int64_t next_task() const { return next_task_; }
@@ -106,7 +106,7 @@ class InProcessSession {
   UpdateScheduler scheduler_;
   Eigen::VectorXd theta_;
   std::int64_t next_task_ = 0;
-  TaskData tasks_[2];     // the last two tasks (m2 needs the previous one)
+  TaskData tasks_[2];     // the last two tasks for m2 (it needs the previous one); else [0] only
   EstimatorCache cache_;  // reference-only instruments, kept across tasks
   // Model and estimator settings as numbers: sessions with equal keys can share a batch.
   std::vector<double> estimation_key_;

@@ -35,20 +35,28 @@ class SuperposedLoop {
   /// coloured v the loop objects run with a zero reference. Not thread-safe: one per worker.
   void noise_response(std::uint64_t realization, std::int64_t task, std::vector<double>& out);
 
-  /// The data of task `task` run with Cff(theta) under the noise response `noise`:
-  /// e = e_r(theta) + e_v and y = r - e. u is left empty: no estimator reads it.
-  /// @throws LengthMismatchError if theta or noise does not fit.
-  void fill_task(const Eigen::VectorXd& theta, std::int64_t task, const std::vector<double>& noise,
-                 TaskData& out) const;
+  /// e of task `task` of `realization` without feedforward (Cff = 0): e_r(0) + e_v, what
+  /// fill_task starts from. Computed once per task and shared by every theta (every method).
+  void unforced_error(std::uint64_t realization, std::int64_t task, std::vector<double>& out);
+
+  /// The data of task `task` run with Cff(theta), from its unforced_error():
+  /// e = e_unforced - sum_i theta_i S P psi_i r and y = r - e. u is left empty: no estimator
+  /// reads it. @throws LengthMismatchError if theta or the unforced error does not fit.
+  void fill_task(const Eigen::VectorXd& theta, std::int64_t task,
+                 const std::vector<double>& unforced, TaskData& out) const;
 
   std::size_t samples() const { return reference_.size(); }
   const std::vector<double>& reference() const { return reference_; }
 
  private:
+  // fill_task's arithmetic for NB basis functions (0: any number).
+  template <std::size_t NB>
+  void fill(const double* theta, const double* unforced, TaskData& out) const;
+
   std::vector<double> reference_;
   std::vector<double> free_error_;  // e_r(0) = S r: feedback alone, no feedforward
   std::size_t basis_size_ = 0;
-  // Row-major N x basis_size_: gain_[k n + i] = (S P psi_i r)(k) = e_r(0)(k) - e_r(unit_i)(k).
+  // Column i (N samples) of gain_ = S P psi_i r = e_r(0) - e_r(unit_i).
   std::vector<double> gain_;
   NoiseModel noise_model_;
   double lambda_;

@@ -41,7 +41,7 @@ struct StudySettings {
   int threads = 0;
   LoopSource loop = LoopSource::kSuperposed;
   /// Realizations a worker runs in lockstep, so that their updates are computed as batches
-  /// (SIMD lanes); 0 = automatic (8 superposed; 1 simulated, whose loops would outgrow the
+  /// (SIMD lanes); 0 = automatic (4 superposed; 1 simulated, whose loops would outgrow the
   /// cache). Results do not depend on it.
   int lockstep = 0;
 };
