@@ -74,23 +74,58 @@ __attribute__((always_inline)) inline double reduce(const V4* acc, const double*
   return s[0];
 }
 
-// Sum of a[k] b[k].
-FFRIG_TARGET_CLONES
-double dot(const double* a, const double* b, std::size_t n) {
-  // Four named accumulators (not an array): GCC keeps them in registers.
-  V4 a0 = {}, a1 = {}, a2 = {}, a3 = {};
+// Sums of a[p][k] b[p][k] for several pairs p in one pass over the samples, each with 16
+// partial sums (four accumulators of four) reduced pairwise: a pair's bits do not depend on
+// the other pairs. The columns of one solve (z, phi, e) are read once instead of once per
+// product. At most kMaxPairs pairs.
+constexpr std::size_t kMaxPairs = 16;
+// P pairs at a time, unrolled so that the accumulators can stay in registers.
+template <std::size_t P>
+__attribute__((always_inline)) inline void dots_of(const double* const* a, const double* const* b,
+                                                   std::size_t n, double* out) {
+  V4 acc[P][4] = {};
   std::size_t k = 0;
-  for (; k + kPartials <= n; k += kPartials) {
-    a0 += load4(a + k) * load4(b + k);
-    a1 += load4(a + k + 4) * load4(b + k + 4);
-    a2 += load4(a + k + 8) * load4(b + k + 8);
-    a3 += load4(a + k + 12) * load4(b + k + 12);
-  }
-  const V4 acc[4] = {a0, a1, a2, a3};
-  double t[kPartials];
+  for (; k + kPartials <= n; k += kPartials)
+#pragma GCC unroll 16
+    for (std::size_t p = 0; p < P; ++p) {
+      const double* x = a[p] + k;
+      const double* y = b[p] + k;
+      acc[p][0] += load4(x) * load4(y);
+      acc[p][1] += load4(x + 4) * load4(y + 4);
+      acc[p][2] += load4(x + 8) * load4(y + 8);
+      acc[p][3] += load4(x + 12) * load4(y + 12);
+    }
   const std::size_t tail = n - k;
-  for (std::size_t j = 0; j < tail; ++j) t[j] = a[k + j] * b[k + j];
-  return reduce(acc, t, tail);
+  for (std::size_t p = 0; p < P; ++p) {
+    double t[kPartials];
+    for (std::size_t j = 0; j < tail; ++j) t[j] = a[p][k + j] * b[p][k + j];
+    out[p] = reduce(acc[p], t, tail);
+  }
+}
+
+FFRIG_TARGET_CLONES
+void dots(const double* const* a, const double* const* b, std::size_t pairs, std::size_t n,
+          double* out) {
+  // Groups of up to four pairs: 16 accumulator vectors, what the registers hold.
+  while (pairs > 0) {
+    switch (pairs) {
+      case 1:
+        dots_of<1>(a, b, n, out);
+        return;
+      case 2:
+        dots_of<2>(a, b, n, out);
+        return;
+      case 3:
+        dots_of<3>(a, b, n, out);
+        return;
+      default:
+        dots_of<4>(a, b, n, out);
+        a += 4;
+        b += 4;
+        out += 4;
+        pairs -= 4;
+    }
+  }
 }
 
 // Sum of (e[k] - sum_j phi_j[k] d[j])^2.
@@ -199,22 +234,47 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
   // scaling to unit RMS is applied to the small matrices afterwards, which is the same thing.
   Eigen::MatrixXd Jraw(nz, nz), Rraw(nz, nt);
   Eigen::VectorXd rraw(nz), s_phi(nt);
-  // A product of two columns is taken once (z = phi for `ls`): a b and b a have the same bits.
-  std::vector<std::pair<std::pair<const double*, const double*>, double>> done;
-  auto sum = [&](const double* a, const double* b) {
+  // Every product of two columns, each taken once (z = phi for `ls`: a b and b a have the same
+  // bits), all in one pass (dots); then the matrices are filled from them.
+  std::vector<std::pair<const double*, const double*>> pairs;
+  auto slot = [&](const double* a, const double* b) {
     if (b < a) std::swap(a, b);
-    for (const auto& d : done)
-      if (d.first.first == a && d.first.second == b) return d.second;
-    const double v = dot(a, b, n);
-    done.push_back({{a, b}, v});
-    return v;
+    for (std::size_t i = 0; i < pairs.size(); ++i)
+      if (pairs[i].first == a && pairs[i].second == b) return i;
+    pairs.emplace_back(a, b);
+    return pairs.size() - 1;
   };
+  std::vector<std::size_t> j_slot(static_cast<std::size_t>(nz * nz)),
+      r_slot(static_cast<std::size_t>(nz * nt)), e_slot(static_cast<std::size_t>(nz)),
+      p_slot(static_cast<std::size_t>(nt));
   for (Eigen::Index i = 0; i < nz; ++i) {
-    for (Eigen::Index j = 0; j <= i; ++j) Jraw(i, j) = Jraw(j, i) = sum(z[i], z[j]);
-    for (Eigen::Index j = 0; j < nt; ++j) Rraw(i, j) = sum(z[i], phi[j]);
-    rraw[i] = sum(z[i], e);
+    for (Eigen::Index j = 0; j <= i; ++j)
+      j_slot[static_cast<std::size_t>(i * nz + j)] = slot(z[i], z[j]);
+    for (Eigen::Index j = 0; j < nt; ++j)
+      r_slot[static_cast<std::size_t>(i * nt + j)] = slot(z[i], phi[j]);
+    e_slot[static_cast<std::size_t>(i)] = slot(z[i], e);
   }
-  for (Eigen::Index j = 0; j < nt; ++j) s_phi[j] = std::sqrt(sum(phi[j], phi[j]) / N);
+  for (Eigen::Index j = 0; j < nt; ++j) p_slot[static_cast<std::size_t>(j)] = slot(phi[j], phi[j]);
+  std::vector<double> sums(pairs.size());
+  for (std::size_t first = 0; first < pairs.size(); first += kMaxPairs) {
+    const std::size_t count = std::min(kMaxPairs, pairs.size() - first);
+    const double* as[kMaxPairs];
+    const double* bs[kMaxPairs];
+    for (std::size_t i = 0; i < count; ++i) {
+      as[i] = pairs[first + i].first;
+      bs[i] = pairs[first + i].second;
+    }
+    dots(as, bs, count, n, sums.data() + first);
+  }
+  for (Eigen::Index i = 0; i < nz; ++i) {
+    for (Eigen::Index j = 0; j <= i; ++j)
+      Jraw(i, j) = Jraw(j, i) = sums[j_slot[static_cast<std::size_t>(i * nz + j)]];
+    for (Eigen::Index j = 0; j < nt; ++j)
+      Rraw(i, j) = sums[r_slot[static_cast<std::size_t>(i * nt + j)]];
+    rraw[i] = sums[e_slot[static_cast<std::size_t>(i)]];
+  }
+  for (Eigen::Index j = 0; j < nt; ++j)
+    s_phi[j] = std::sqrt(sums[p_slot[static_cast<std::size_t>(j)]] / N);
   const Eigen::VectorXd s_z = (Jraw.diagonal() / N).cwiseSqrt();
   // Scale every column to unit RMS: theta_a ~ 22 and theta_s ~ 3e-5 give columns that differ
   // by ~12 orders of magnitude, and a zero column means a basis function is not excited.
