@@ -11,6 +11,7 @@
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
+#include "target_clones.hpp"
 
 namespace ffrig {
 
@@ -40,14 +41,6 @@ Method parse_method(const std::string& name) {
 int tasks_per_update(Method method) { return method == Method::kMethod2 ? 2 : 1; }
 
 namespace {
-
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(FFRIG_NO_TARGET_CLONES)
-#define FFRIG_TARGET_CLONES \
-  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define FFRIG_TARGET_CLONES
-#endif
 
 // The sums over the samples run as 16 interleaved partial sums (sample k into partial k mod
 // 16), held in four 4-wide vectors: four independent add chains, the same lane-wise IEEE

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "ffrig/errors.hpp"
+#include "target_clones.hpp"
 
 namespace ffrig {
 
@@ -176,17 +177,7 @@ __attribute__((always_inline)) inline void delta_group(int order, std::size_t le
   }
 }
 
-// Runtime dispatch (GCC ifunc): one clone per ISA, the loader picks the best the CPU has;
-// -DFFRIG_NO_TARGET_CLONES builds the baseline only. Trap: an AVX clone must not return with
-// dirty upper registers (every helper it calls is inlined, so GCC ends it with vzeroupper);
-// otherwise the SSE2 code after it (the closed loop) runs several times slower.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(FFRIG_NO_TARGET_CLONES)
-#define FFRIG_TARGET_CLONES \
-  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define FFRIG_TARGET_CLONES
-#endif
+// One clone per ISA (target_clones.hpp); every helper below is inlined into it.
 
 FFRIG_TARGET_CLONES
 void delta_groups(int order, std::size_t len, const DeltaLane* lanes, std::size_t count,
