@@ -114,11 +114,13 @@ constexpr int kMaxDeltaOrder = static_cast<int>(std::size(kDeltaKernels)) - 1;
 // splits a W-wide vector into the registers the target has). Lane j runs exactly the scalar
 // kernel's operations in the same order; vector arithmetic is lane-wise IEEE, and the library
 // is compiled with -ffp-contract=off (no FMA), so every lane gets the scalar kernel's bits
-// whatever the batch and the machine. The inputs and outputs are interleaved (sample k of lane
-// j at k * W + j), the coefficients too (coefficient i of lane j at i * W + j).
+// whatever the batch and the machine. Sample k of every lane is gathered from its own signal
+// and scattered back in the loop (shuffles, off the floating-point ports): no interleaved
+// copies of the signals. The coefficients are interleaved (coefficient i of lane j at
+// i * W + j).
 template <int N, int W>
 __attribute__((always_inline)) inline void delta_lanes(const double* b, const double* a,
-                                                       const double* x, double* y,
+                                                       const double* const* x, double* const* y,
                                                        std::size_t len) {
   typedef double V __attribute__((vector_size(8 * W)));
   V bv[N + 1], av[N + 1], v[N + 1];
@@ -129,52 +131,57 @@ __attribute__((always_inline)) inline void delta_lanes(const double* b, const do
     v[i] = V{};
   }
   for (std::size_t k = 0; k < len; ++k) {
+    double gathered[W];
+#pragma GCC unroll 16
+    for (int j = 0; j < W; ++j) gathered[j] = x[j][k];
     V in;
-    std::memcpy(&in, x + k * W, sizeof(V));
+    std::memcpy(&in, gathered, sizeof(V));
     const V out = bv[0] * in + v[0];
     // Unrolled, so that the state stays in registers.
 #pragma GCC unroll 16
     for (int i = 0; i < N; ++i) v[i] += bv[i + 1] * in - av[i + 1] * out + v[i + 1];
-    std::memcpy(y + k * W, &out, sizeof(V));
+    double scattered[W];
+    std::memcpy(scattered, &out, sizeof(V));
+#pragma GCC unroll 16
+    for (int j = 0; j < W; ++j) y[j][k] = scattered[j];
   }
 }
 
 template <int W, int... Ns>
 __attribute__((always_inline)) inline void delta_lanes_of_order(int order, const double* b,
-                                                                const double* a, const double* x,
-                                                                double* y, std::size_t len,
+                                                                const double* a,
+                                                                const double* const* x,
+                                                                double* const* y, std::size_t len,
                                                                 std::integer_sequence<int, Ns...>) {
   ((order == Ns + 1 ? delta_lanes<Ns + 1, W>(b, a, x, y, len) : void()), ...);
 }
 
-// One group of up to W lanes of the same order and length: interleave, filter, de-interleave.
-// Lanes past `count` are padded with zeros (a zero input through a zero filter stays zero).
-// Compiled for AVX-512, AVX2 and baseline x86-64; the loader picks the best the CPU has.
+// One group of up to W lanes of the same order and length. Lanes past `count` filter zeros
+// through a zero filter into a scratch signal.
 template <int W>
 __attribute__((always_inline)) inline void delta_group(int order, std::size_t len,
                                                        const DeltaLane* lanes, std::size_t count,
                                                        std::vector<double>& scratch) {
   const std::size_t nc = static_cast<std::size_t>(order + 1) * W;
-  scratch.resize(2 * nc + 2 * len * W);
+  scratch.resize(2 * nc + 2 * len);
   double* b = scratch.data();
   double* a = b + nc;
-  double* x = a + nc;
-  double* y = x + len * W;
+  double* zeros = a + nc;
+  double* discard = zeros + len;
+  std::fill(zeros, zeros + len, 0.0);
+  const double* x[W];
+  double* y[W];
   for (std::size_t j = 0; j < static_cast<std::size_t>(W); ++j) {
     const bool live = j < count;
     for (int i = 0; i <= order; ++i) {
       b[i * W + j] = live ? lanes[j].b[i] : 0.0;
       a[i * W + j] = live ? lanes[j].a[i] : 0.0;
     }
-    const double* xs = live ? lanes[j].x : nullptr;
-    for (std::size_t k = 0; k < len; ++k) x[k * W + j] = live ? xs[k] : 0.0;
+    x[j] = live ? lanes[j].x : zeros;
+    y[j] = live ? lanes[j].y : discard;
   }
   delta_lanes_of_order<W>(order, b, a, x, y, len,
                           std::make_integer_sequence<int, kMaxDeltaOrder>{});
-  for (std::size_t j = 0; j < count; ++j) {
-    double* ys = lanes[j].y;
-    for (std::size_t k = 0; k < len; ++k) ys[k] = y[k * W + j];
-  }
 }
 
 // One clone per ISA (target_clones.hpp); every helper below is inlined into it.
