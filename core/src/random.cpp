@@ -42,6 +42,29 @@ const ZigguratTables& ziggurat_tables() {
 
 }  // namespace detail
 
+void GaussianSource::fill(double* out, std::size_t n) {
+  Xoshiro256 rng = rng_;  // local: slow() may use rng_, so it is handed back around the call
+  const detail::ZigguratTables* zig = zig_;
+  for (std::size_t k = 0; k < n; ++k)
+    for (;;) {  // next()'s steps, line for line
+      const std::uint64_t bits = rng.next();
+      const unsigned i = static_cast<unsigned>(bits & 0x7f);
+      const double u = 2.0 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1.0;
+      if (std::fabs(u) < zig->r[i]) {
+        out[k] = u * zig->x[i];
+        break;
+      }
+      rng_ = rng;
+      const double x = slow(i, u);
+      rng = rng_;
+      if (x == x) {
+        out[k] = x;
+        break;
+      }
+    }
+  rng_ = rng;
+}
+
 double GaussianSource::slow(unsigned i, double u) {
   const detail::ZigguratTables& z = *zig_;
   if (i == 0) {

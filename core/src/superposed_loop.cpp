@@ -62,7 +62,8 @@ void SuperposedLoop::noise_response(std::uint64_t realization, std::int64_t task
       // The plant emulator draws one eps per sample from this stream; with S H = 1 the loop
       // passes it to e unchanged: e = e_r - eps.
       GaussianSource gauss(stream_seed(seed_, realization, static_cast<std::uint64_t>(task)));
-      for (std::size_t k = 0; k < n; ++k) out[k] = -(lambda_ * gauss.next());
+      gauss.fill(out.data(), n);
+      for (std::size_t k = 0; k < n; ++k) out[k] = -(lambda_ * out[k]);
       return;
     }
     case NoiseModel::kWhite:

@@ -2,6 +2,8 @@
 // tails of N(0, 1) (the ziggurat's blocks, wedges and tail all contribute).
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include <cmath>
 
 #include "ffrig/random.hpp"
@@ -21,6 +23,16 @@ TEST(Random, SameSeedSameStream) {
   a.reseed(7);
   b.reseed(7);
   for (int i = 0; i < 100; ++i) EXPECT_EQ(a.next(), b.next());
+}
+
+TEST(Random, FillGivesTheDeviatesOfNext) {
+  // 200000 deviates take the tail and wedge paths (~1.2% of draws) a few thousand times, so
+  // the hand-over of the state around the slow path is exercised.
+  GaussianSource a(42), b(42);
+  std::vector<double> filled(200000);
+  a.fill(filled.data(), filled.size());
+  for (std::size_t k = 0; k < filled.size(); ++k) ASSERT_EQ(filled[k], b.next()) << "deviate " << k;
+  EXPECT_EQ(a.next(), b.next());  // and the stream goes on in step
 }
 
 TEST(Random, NormalMomentsAndTails) {

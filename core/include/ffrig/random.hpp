@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 namespace ffrig {
@@ -66,6 +67,9 @@ class GaussianSource {
  public:
   explicit GaussianSource(std::uint64_t seed = 0) : rng_(seed), zig_(&detail::ziggurat_tables()) {}
   void reseed(std::uint64_t seed) { rng_.reseed(seed); }
+  /// next() n times into out: the same deviates, faster (the generator's state stays in
+  /// registers instead of memory, which the out-of-line slow path otherwise forces).
+  void fill(double* out, std::size_t n);
   double next() {
     for (;;) {
       const std::uint64_t bits = rng_.next();
