@@ -7,6 +7,7 @@
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
+#include "target_clones.hpp"
 
 namespace ffrig {
 namespace {
@@ -32,10 +33,7 @@ __attribute__((always_inline)) inline V4 load4(const double* p) {
 
 __attribute__((always_inline)) inline void store4(double* p, V4 v) { std::memcpy(p, &v, sizeof v); }
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(FFRIG_NO_TARGET_CLONES)
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#endif
+FFRIG_TARGET_CLONES
 void apply_fir_raw(const double* c, std::size_t m, const double* xs, std::size_t n, double* out) {
   const std::size_t head = std::min(n, m == 0 ? 0 : m - 1);
   for (std::size_t k = 0; k < head; ++k) {
