@@ -12,7 +12,7 @@ PACKAGES=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
   libjchart2d-java libcommons-io-java
-  python3 python3-matplotlib python3-numpy
+  python3 python3-matplotlib python3-numpy python3-scipy
   iproute2 xvfb x11-apps imagemagick
 )
 

@@ -3,3 +3,10 @@
 add_executable(ffrig_study_tests study_test.cpp)
 target_link_libraries(ffrig_study_tests PRIVATE ffrig_study_io GTest::gtest_main ffrig_warnings)
 gtest_discover_tests(ffrig_study_tests PROPERTIES LABELS study DISCOVERY_TIMEOUT 60)
+
+# The speed yardstick of scripts/bench_study.sh must keep computing the study it stands for:
+# a reduced run (m = 20, 3 updates) whose m1/prop/opt means lie within 5 standard errors of
+# theta0 (the script exits 1 otherwise).
+add_test(NAME numpy_yardstick_is_unbiased
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/bench/numpy_study.py --check)
+set_tests_properties(numpy_yardstick_is_unbiased PROPERTIES LABELS study TIMEOUT 120)

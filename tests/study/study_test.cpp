@@ -214,6 +214,22 @@ TEST(StudySlices, TwoMergedSlicesEqualTheWholeRun) {
   for (const auto& d : {whole, a, b, merged}) std::filesystem::remove_all(d);
 }
 
+TEST(StudySlices, SlicesOfDifferentLoopSourcesDoNotMerge) {
+  // Superposed and simulated tasks agree only to rounding: one study must not mix them.
+  const std::string a = temp_dir("loop_a"), b = temp_dir("loop_b");
+  StudySettings first = small_settings(0, 2), second = small_settings(2, 4);
+  second.loop = LoopSource::kSimulated;
+  run_to(a, first);
+  run_to(b, second);
+  try {
+    merge_slices({a, b});
+    ADD_FAILURE() << "merge accepted slices of different loop sources";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("loop"), std::string::npos) << e.what();
+  }
+  for (const auto& d : {a, b}) std::filesystem::remove_all(d);
+}
+
 TEST(StudySlices, ARealizationGetsTheSameNumbersInAnySlice) {
   const RigConfig rig = small_rig();
   const auto alone = run_realization(rig, small_settings(5, 6), 5);
