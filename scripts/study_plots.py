@@ -17,8 +17,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.ticker  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
 import numpy as np  # noqa: E402
 
+CYCLE = plt.rcParams["axes.prop_cycle"].by_key()["color"]
 LABELS = {"ls": "least squares", "m1": "Method 1: z = Psi r", "m2": "Method 2: 2nd task",
           "prop": "proposed: z_p", "opt": "optimal: z_opt"}
 
@@ -44,9 +46,14 @@ def fig4(out, summary, theta):
         runs = theta.get(m, {})
         for r, name in enumerate(names):
             ax = axes[r][c]
-            for rows in runs.values():
-                rows = sorted(rows)
-                ax.plot([k for k, _ in rows], [v[r] for _, v in rows], lw=0.6, alpha=0.35)
+            # One collection of all realizations' lines (2000 separate plot() calls took ~2 s),
+            # coloured by the default colour cycle as plot() would.
+            segments = [np.array([(k, v[r]) for k, v in sorted(rows)]) for rows in runs.values()]
+            if segments:
+                lines = LineCollection(segments, linewidths=0.6, alpha=0.35,
+                                       colors=[CYCLE[i % len(CYCLE)] for i in range(len(segments))])
+                ax.add_collection(lines)
+                ax.autoscale_view()
             ax.axhline(theta0[r], color="k", ls="--", lw=1.0, label="theta0")
             # Zoom on the converged spread; iteration 0 (theta_init) is off the scale.
             late = [v[r] for rows in runs.values() for k, v in rows if k >= 1]
