@@ -336,22 +336,43 @@ IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi, const 
                        static_cast<std::size_t>(n), weighting, max_condition_number, names);
 }
 
+void append_model_key(const LoopModel& model, std::vector<double>& key) {
+  // Sizes before coefficients, so that different splits of the same numbers cannot collide.
+  auto add = [&](const Polynomial& p) {
+    key.push_back(static_cast<double>(p.size()));
+    key.insert(key.end(), p.coefficients().begin(), p.coefficients().end());
+  };
+  add(model.feedback.num());
+  add(model.feedback.den());
+  key.push_back(static_cast<double>(model.basis.size()));
+  for (const auto& f : model.basis.functions()) add(f.psi);
+  key.push_back(model.true_plant ? 1.0 : 0.0);
+  if (model.true_plant) {
+    add(model.true_plant->num());
+    add(model.true_plant->den());
+  }
+}
+
+std::vector<double> estimation_key(const LoopModel& model, const EstimatorConfig& config) {
+  std::vector<double> key;
+  append_model_key(model, key);
+  key.push_back(static_cast<double>(config.method));
+  const Polynomial* prefilter[] = {&config.prefilter.num(), &config.prefilter.den()};
+  for (const Polynomial* p : prefilter) {
+    key.push_back(static_cast<double>(p->size()));
+    key.insert(key.end(), p->coefficients().begin(), p->coefficients().end());
+  }
+  key.push_back(static_cast<double>(config.weighting.size()));
+  key.insert(key.end(), config.weighting.data(), config.weighting.data() + config.weighting.size());
+  key.push_back(config.instrument_lags);
+  key.push_back(config.bootstrap_tolerance);
+  key.push_back(config.bootstrap_max_steps);
+  key.push_back(config.max_condition_number);
+  return key;
+}
+
 struct EstimatorCacheAccess {
   using Entry = EstimatorCache::Entry;
-  static void model_key(const LoopModel& model, std::vector<double>& k) {
-    k.clear();
-    auto add = [&](const Polynomial& p) {
-      k.push_back(static_cast<double>(p.size()));
-      k.insert(k.end(), p.coefficients().begin(), p.coefficients().end());
-    };
-    add(model.feedback.num());
-    add(model.feedback.den());
-    for (const auto& f : model.basis.functions()) add(f.psi);
-    if (model.true_plant) {
-      add(model.true_plant->num());
-      add(model.true_plant->den());
-    }
-  }
   static bool same(const std::vector<double>& a, const std::vector<double>& b) {
     return a.size() == b.size() &&
            (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
@@ -361,7 +382,8 @@ struct EstimatorCacheAccess {
   static void refresh(EstimatorCache& c, const LoopModel& model,
                       const std::vector<const std::vector<double>*>& r,
                       std::vector<std::size_t>& entry) {
-    model_key(model, c.scratch_);
+    c.scratch_.clear();
+    append_model_key(model, c.scratch_);
     if (!same(c.scratch_, c.key_)) {
       c.entries_.clear();
       std::swap(c.key_, c.scratch_);

@@ -60,33 +60,6 @@ const RigConfig& validated(const RigConfig& c) {
   return c;
 }
 
-// Everything estimate_update reads besides the task data, as numbers (sizes before
-// coefficients, so that different splits cannot collide).
-std::vector<double> estimation_key(const LoopModel& model, const EstimatorConfig& c) {
-  std::vector<double> k;
-  auto add = [&](const Polynomial& p) {
-    k.push_back(static_cast<double>(p.size()));
-    k.insert(k.end(), p.coefficients().begin(), p.coefficients().end());
-  };
-  auto add_tf = [&](const TransferFunction& g) {
-    add(g.num());
-    add(g.den());
-  };
-  add_tf(model.feedback);
-  k.push_back(static_cast<double>(model.basis.size()));
-  for (const auto& f : model.basis.functions()) add(f.psi);
-  k.push_back(model.true_plant ? 1.0 : 0.0);
-  if (model.true_plant) add_tf(*model.true_plant);
-  k.push_back(static_cast<double>(c.method));
-  add_tf(c.prefilter);
-  k.push_back(static_cast<double>(c.weighting.size()));
-  k.insert(k.end(), c.weighting.data(), c.weighting.data() + c.weighting.size());
-  k.push_back(c.instrument_lags);
-  k.push_back(c.bootstrap_tolerance);
-  k.push_back(c.bootstrap_max_steps);
-  k.push_back(c.max_condition_number);
-  return k;
-}
 }  // namespace
 
 InProcessSession::InProcessSession(const RigConfig& config, std::uint64_t realization)

@@ -84,7 +84,7 @@ class Worker {
       for (UnforcedSlot& slot : slots) slot.task = -1;
     InProcessSession* active[InProcessSession::kMaxInterleaved];
     std::size_t index[InProcessSession::kMaxInterleaved];
-    const std::vector<double>* noise[InProcessSession::kMaxInterleaved];
+    const std::vector<double>* unforced_of[InProcessSession::kMaxInterleaved];
     TaskOutcome outcomes[InProcessSession::kMaxInterleaved];
     for (int k = 1; k <= settings_.iterations; ++k) {
       for (std::size_t s = 0; s < total; ++s) current_[s].failed = false;
@@ -97,7 +97,7 @@ class Worker {
           InProcessSession& session = *sessions_[s];
           if (session.next_task() >= tasks_at(settings_, settings_.methods[s % m], k)) continue;
           active[c] = &session;
-          noise[c] = loop_ ? &unforced(s / m, session.next_task()) : nullptr;
+          unforced_of[c] = loop_ ? &unforced(s / m, session.next_task()) : nullptr;
           index[c++] = s;
         }
         if (c == 0) {
@@ -112,7 +112,7 @@ class Worker {
           continue;
         }
         if (loop_)
-          InProcessSession::run_next_tasks(active, c, *loop_, noise, outcomes);
+          InProcessSession::run_next_tasks(active, c, *loop_, unforced_of, outcomes);
         else
           InProcessSession::run_next_tasks(active, c, outcomes);
         for (std::size_t i = 0; i < c; ++i) {

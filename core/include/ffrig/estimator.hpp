@@ -107,6 +107,13 @@ struct UpdateAttempt {
   std::exception_ptr error;
 };
 
+/// Everything of the model an update depends on besides the task data, as numbers, appended to
+/// `key` (allocation-free once `key` has grown).
+void append_model_key(const LoopModel& model, std::vector<double>& key);
+/// The model and the estimator settings as numbers: tasks whose keys are equal can share one
+/// estimate_updates batch.
+std::vector<double> estimation_key(const LoopModel& model, const EstimatorConfig& config);
+
 /// Updates of several independent tasks with the same model and estimator config (e.g. the
 /// realizations of a Monte Carlo study in lockstep); lane i's result is bit for bit what
 /// estimate_update gives for request i alone. An error in one lane (bad data, unstable filter,
