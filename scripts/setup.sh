@@ -19,7 +19,9 @@ PACKAGES=(
 install_packages() {
   # One dpkg-query for all of them: fast enough to run before every `scripts/rig demo`.
   local installed missing=()
-  installed=$(dpkg-query -W -f='${Package} ${Status}\n' "${PACKAGES[@]}" 2>/dev/null |
+  # dpkg-query exits 1 when any of them is not installed at all ("no packages found matching"):
+  # that is the normal case on a fresh machine, not an error, so its status is not checked here.
+  installed=$( (dpkg-query -W -f='${Package} ${Status}\n' "${PACKAGES[@]}" 2>/dev/null || true) |
               awk '$NF == "installed" {print $1}')
   for p in "${PACKAGES[@]}"; do
     grep -qx -- "$p" <<<"$installed" || missing+=("$p")
