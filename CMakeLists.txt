@@ -13,8 +13,26 @@ endif()
 foreach(flags CMAKE_CXX_FLAGS_RELWITHDEBINFO CMAKE_CXX_FLAGS_RELEASE)
   string(REPLACE "-O2" "-O3" ${flags} "${${flags}}")
 endforeach()
-# Executables of every subproject land in build/bin/.
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+include(GNUInstallDirs)
+# Executables of every subproject land in build/bin/, and what they ship with in build/share/ffrig/:
+# the same layout as an installed tree (PREFIX/bin, PREFIX/share/ffrig), so that a program finds
+# its data relative to itself in both (config/include/ffrig/install_layout.hpp).
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR})
+set(FFRIG_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/ffrig)
+set(FFRIG_BUILD_DATADIR ${CMAKE_BINARY_DIR}/${FFRIG_INSTALL_DATADIR})
+file(RELATIVE_PATH FFRIG_BIN_TO_DATA_DIR ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_DATADIR}/ffrig)
+# ffrig_ship_data(FILE...): copies shipped data files into build/share/ffrig/ (again whenever
+# they change: configure_file makes them configure dependencies).
+function(ffrig_ship_data)
+  foreach(f ${ARGN})
+    get_filename_component(name ${f} NAME)
+    configure_file(${f} ${FFRIG_BUILD_DATADIR}/${name} COPYONLY)
+  endforeach()
+endfunction()
+# No absolute source or build path in a binary, debug information included.
+add_compile_options(-ffile-prefix-map=${PROJECT_SOURCE_DIR}/=
+                    -ffile-prefix-map=${PROJECT_BINARY_DIR}/=)
 
 option(FFRIG_BUILD_TESTS "Build the tests" ON)
 option(FFRIG_BUILD_BENCHMARKS "Build the benchmarks" ON)
@@ -33,15 +51,17 @@ add_subdirectory(core)
 add_subdirectory(config)
 add_subdirectory(engine)
 
-# Subsystems added by later issues; each folder brings its own CMakeLists.txt.
 foreach(dir lcmtypes rig plant_sim controller logger tuner lab study bench)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()
+add_subdirectory(scripts)
+# `cmake --install`, find_package(ffrig) and the Debian package (cpack -G DEB).
+add_subdirectory(packaging)
 
 if(FFRIG_BUILD_TESTS)
   enable_testing()
+  # The unit and study test binaries are not in build/bin/: they are told where the data is.
+  set(FFRIG_TEST_DATA_ENV "FFRIG_DATA_DIR=${FFRIG_BUILD_DATADIR}")
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()

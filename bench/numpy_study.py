@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The speed yardstick: the full default study written the straightforward NumPy/SciPy way.
 
-Boeren, Oomen, Steinbuch (ACC 2014), Sect. VI, with the defaults of SPEC.md and
+Boeren, Oomen, Steinbuch (ACC 2014), Sect. VI, with the defaults of docs/paper-setup.md and
 config/paper.toml: 5 instruments (ls, m1, m2, prop, opt), m = 200 realizations, 10 updates each
 (m2 spends two tasks per update), N = 6000 samples a task, one core. Every filter is one SciPy call
 (lfilter, or sosfilt for Psi (Cfb + Cff)^-1 and S P: see psi_filtered) on a whole signal;
@@ -110,7 +110,7 @@ def psi_filtered(b, a, signals, form, what):
     """[Psi (b / a) x for x in signals], each an N x 2 matrix; b / a is (Cfb + Cff)^-1 for phi
     and prop, S P for opt. The filter is designed once and applied to every signal.
 
-    form "lfilter": each column as ONE shift-form filter Psi_i b / a (SPEC.md's wording). In double
+    form "lfilter": each column as ONE shift-form filter Psi_i b / a (docs/paper-setup.md's wording). In double
       precision its snap column is off by ~5e-4 relative: Psi_s has 1/Ts^4 ~ 1.6e13 coefficients
       whose products cancel in lfilter's state, next to poles at |z| ~ 0.99. The estimates stay
       sane, but that rounding jitters with theta at ~1e-6, so prop's bootstrap never gets below
@@ -210,7 +210,7 @@ def main():
         if mth not in ("ls", "m1", "m2", "prop", "opt"):
             ap.error(f"unknown method {mth!r} (ls, m1, m2, prop, opt)")
 
-    check_stable(A_CL, "the closed loop")   # check it, do not assume it (SPEC.md)
+    check_stable(A_CL, "the closed loop")   # check it, do not assume it (docs/paper-setup.md)
     r = reference(args.samples, TS)
     t0 = time.perf_counter()
     results = {mth: study(mth, args.realizations, args.updates, args.seed, r, args.filter)

@@ -1,6 +1,11 @@
 # ffrig_config: the rig's TOML file <-> RigConfig, and CSV export of signals.
-add_library(ffrig_config src/config_file.cpp src/csv.cpp src/toml_section.cpp)
-target_include_directories(ffrig_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+add_library(ffrig_config src/config_file.cpp src/csv.cpp src/install_layout.cpp src/toml_section.cpp)
+target_include_directories(ffrig_config PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ffrig_config PUBLIC ffrig_core tomlplusplus::tomlplusplus PRIVATE ffrig_warnings)
-target_compile_definitions(ffrig_config PUBLIC
-  FFRIG_DEFAULT_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/paper.toml")
+# Relative, never absolute: a binary finds its data from its own folder (install_layout.hpp).
+target_compile_definitions(ffrig_config PRIVATE FFRIG_BIN_TO_DATA_DIR="${FFRIG_BIN_TO_DATA_DIR}")
+
+# The shipped data, in the build tree where an installed tree has it (build/share/ffrig/).
+ffrig_ship_data(${CMAKE_CURRENT_SOURCE_DIR}/paper.toml)
+install(FILES paper.toml DESTINATION ${FFRIG_INSTALL_DATADIR} COMPONENT runtime)

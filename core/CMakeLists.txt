@@ -19,7 +19,8 @@ add_library(ffrig_core
   src/transfer_function.cpp
   src/update_limits.cpp
 )
-target_include_directories(ffrig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(ffrig_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ffrig_core PUBLIC Eigen3::Eigen fmt::fmt PRIVATE ffrig_warnings)
 # No FMA contraction anywhere in the math: the SIMD-lane filter kernels (compiled per ISA with
 # target_clones) must give the scalar kernels' bits on every machine, lane by lane.

@@ -24,4 +24,5 @@ if(JAVAC AND JAR AND LCM_JAR)
     COMMENT "javac: ffrig_spycheck.jar (scripts/rig spy --check)"
     VERBATIM)
   add_custom_target(ffrig_spycheck_jar ALL DEPENDS ${spycheck_jar})
+  install(FILES ${spycheck_jar} DESTINATION ${FFRIG_INSTALL_DATADIR} COMPONENT runtime)
 endif()

@@ -28,8 +28,12 @@ add_custom_target(ffrig_lcmtypes_cpp DEPENDS ${headers})
 # Header-only: the generated types plus liblcm.
 add_library(ffrig_lcmtypes INTERFACE)
 add_dependencies(ffrig_lcmtypes ffrig_lcmtypes_cpp)
-target_include_directories(ffrig_lcmtypes SYSTEM INTERFACE ${gen_dir} ${LCM_INCLUDE_DIR})
-target_link_libraries(ffrig_lcmtypes INTERFACE ${LCM_LIBRARY})
+target_include_directories(ffrig_lcmtypes SYSTEM INTERFACE $<BUILD_INTERFACE:${gen_dir}>
+                           $<BUILD_INTERFACE:${LCM_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Installed, liblcm is found by name on the system's library path (no build machine's path).
+target_link_libraries(ffrig_lcmtypes INTERFACE $<BUILD_INTERFACE:${LCM_LIBRARY}> $<INSTALL_INTERFACE:lcm>)
+# The generated headers, for other programs on the bus (a bridge to a real stage, say).
+install(DIRECTORY ${gen_dir}/ffrig_lcm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
 
 find_program(JAVAC javac)
 find_program(JAR jar)
@@ -47,6 +51,7 @@ if(JAVAC AND JAR AND LCM_JAR)
     COMMENT "lcm-gen + javac: ffrig_lcmtypes.jar for lcm-spy"
     VERBATIM)
   add_custom_target(ffrig_lcmtypes_jar ALL DEPENDS ${jar_file})
+  install(FILES ${jar_file} DESTINATION ${CMAKE_INSTALL_DATADIR}/java COMPONENT runtime)
 else()
   message(WARNING "javac, jar or /usr/share/java/lcm.jar not found: no ffrig_lcmtypes.jar, "
                   "lcm-spy will not decode the rig's channels (install default-jdk-headless "

@@ -8,7 +8,8 @@ add_library(ffrig_rig
   src/settings.cpp
   src/task_log.cpp
 )
-target_include_directories(ffrig_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(ffrig_rig PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 find_package(Threads REQUIRED)
 target_link_libraries(ffrig_rig
   PUBLIC ffrig_core ffrig_config ffrig_lcmtypes nlohmann_json::nlohmann_json Threads::Threads

@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PACKAGES=(
-  build-essential cmake pkg-config git
+  build-essential cmake pkg-config git dpkg-dev file
   libeigen3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
@@ -30,13 +30,38 @@ install_packages() {
   local sudo=()
   [ "$(id -u)" -ne 0 ] && sudo=(sudo)
   echo "setup: installing ${missing[*]}"
-  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
-  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  local rc=0
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq || rc=$?
+  if [ $rc -ne 0 ]; then
+    echo "setup: 'apt-get update' failed (exit $rc): the package lists could not be fetched" >&2
+    exit 1
+  fi
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+    "${missing[@]}" || rc=$?
+  if [ $rc -ne 0 ]; then
+    echo "setup: 'apt-get install' failed (exit $rc) for: ${missing[*]}" >&2
+    exit 1
+  fi
 }
 
 if [ "${FFRIG_SKIP_INSTALL:-0}" != 1 ]; then install_packages; fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
 # Configure once; later builds re-run CMake by themselves when a CMakeLists.txt changed.
-[ -f build/CMakeCache.txt ] || cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build build -j"$jobs"
+if [ ! -f build/CMakeCache.txt ]; then
+  rc=0
+  mkdir -p build
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >build/configure.log 2>&1 || rc=$?
+  if [ $rc -ne 0 ]; then
+    cat build/configure.log >&2
+    rm -rf build/CMakeCache.txt
+    echo "setup: configuring the build (cmake -S . -B build) failed (exit $rc); its output is above" >&2
+    exit 1
+  fi
+fi
+rc=0
+cmake --build build -j"$jobs" || rc=$?
+if [ $rc -ne 0 ]; then
+  echo "setup: the build (cmake --build build) failed (exit $rc); the compiler's messages are above" >&2
+  exit 1
+fi

@@ -11,4 +11,3 @@ target_link_libraries(ffrig_study_io PUBLIC ffrig_study ffrig_config
 
 add_executable(ffrig-study ffrig_study.cpp)
 target_link_libraries(ffrig-study PRIVATE ffrig_study_io CLI11::CLI11 ffrig_warnings)
-target_compile_definitions(ffrig-study PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

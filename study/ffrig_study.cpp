@@ -15,6 +15,7 @@
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/install_layout.hpp"
 #include "ffrig/study/monte_carlo.hpp"
 #include "ffrig/study/outputs.hpp"
 
@@ -68,7 +69,13 @@ std::string shell_quote(const std::string& s) {
 // The figures, by scripts/study_plots.py (matplotlib). A failure is reported, not fatal: the
 // data files are already written.
 bool make_plots(const std::string& python, const std::string& out) {
-  const std::string script = std::string(FFRIG_SOURCE_DIR) + "/scripts/study_plots.py";
+  std::string script;
+  try {
+    script = data_file("study_plots.py");
+  } catch (const ConfigError& e) {
+    fmt::print(stderr, "ffrig-study: plotting failed: {}; data files are in {}\n", e.what(), out);
+    return false;
+  }
   const std::string cmd = shell_quote(python) + " " + shell_quote(script) + " " + shell_quote(out);
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/install_layout.hpp"
 #include "ffrig/toml_section.hpp"
 
 namespace ffrig {
@@ -188,7 +189,7 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
 
 }  // namespace
 
-std::string default_config_path() { return FFRIG_DEFAULT_CONFIG; }
+std::string default_config_path() { return data_dir() + "/paper.toml"; }
 
 RigConfig parse_rig_config(const std::string& text, const std::string& source) {
   return from_table(parse_toml_text(text, source), source);

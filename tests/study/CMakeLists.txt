@@ -2,7 +2,8 @@
 # (label `study`), and slice/merge/thread determinism.
 add_executable(ffrig_study_tests study_test.cpp)
 target_link_libraries(ffrig_study_tests PRIVATE ffrig_study_io GTest::gtest_main ffrig_warnings)
-gtest_discover_tests(ffrig_study_tests PROPERTIES LABELS study DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(ffrig_study_tests PROPERTIES LABELS study ENVIRONMENT "${FFRIG_TEST_DATA_ENV}"
+                     DISCOVERY_TIMEOUT 60)
 
 # The speed yardstick of scripts/bench_study.sh must keep computing the study it stands for:
 # a reduced run (m = 20, 3 updates) whose m1/prop/opt means lie within 5 standard errors of

@@ -11,7 +11,8 @@
 
 namespace ffrig {
 
-/// The shipped default: the paper's setup (config/paper.toml).
+/// The shipped default, the paper's setup: config/paper.toml, found in the data folder
+/// (install_layout.hpp) as share/ffrig/paper.toml.
 std::string default_config_path();
 
 /// Reads and validates a config file. @throws ConfigError "FILE:LINE:COL: [section] key: ...".

@@ -14,7 +14,7 @@
 
 namespace ffrig {
 
-/// The instruments compared in ffrig (SPEC.md's table).
+/// The instruments compared in ffrig (docs/paper-setup.md's table).
 enum class Method {
   kLeastSquares,  ///< `ls`: z = phi^j (biased under noise)
   kMethod1,       ///< `m1`: z = Psi r (Boeren & Oomen 2013)

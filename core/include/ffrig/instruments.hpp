@@ -21,7 +21,7 @@ struct LoopModel {
 };
 
 /// (Cfb + Cff(theta))^-1 = Dc / (Nc + Dc F_theta) as one rational filter. Its poles lie next to
-/// z = 1, so it is never formed as an inverse followed by separate steps (SPEC.md).
+/// z = 1, so it is never formed as an inverse followed by separate steps (docs/paper-setup.md).
 /// @throws UnstableFilterError if it is unstable, naming theta.
 TransferFunction inverse_loop_filter(const LoopModel& model, const Eigen::VectorXd& theta);
 

@@ -31,8 +31,8 @@ class SuperposedLoop {
 
   /// e_v of task `task` of `realization`: the noise the plant emulator draws for that task
   /// (stream_seed(seed, realization, task)) through the closed loop with r = 0. With S H = 1
-  /// (the paper's noise model) it is -eps exactly (SPEC.md: e = e_r - eps); for white or
-  /// coloured v the loop objects run with a zero reference. Not thread-safe: one per worker.
+  /// (the paper's noise model) it is -eps exactly (docs/paper-setup.md: e = e_r - eps); for white
+  /// or coloured v the loop objects run with a zero reference. Not thread-safe: one per worker.
   void noise_response(std::uint64_t realization, std::int64_t task, std::vector<double>& out);
 
   /// e of task `task` of `realization` without feedforward (Cff = 0): e_r(0) + e_v, what

@@ -1,0 +1,117 @@
+"""ffrig installed like a Debian program, checked from outside the checkout:
+- `cmake --install` into a prefix, then the prefix moved elsewhere: no binary holds the source
+  or build folder's path, and from an empty working directory the moved tree runs an in-process
+  session, a study with its figures and a whole rig session (`ffrig-rig demo`, its own network
+  namespace);
+- a lab's own program (examples/stage_bridge) configures and builds against it with
+  find_package(ffrig);
+- `cpack -G DEB` builds the packages, with dependencies declared, and the programs of the
+  `dpkg -x`-extracted package re-tune a task file of that session (`ffrig-tuner --log`).
+Needs root (ip netns). Environment: FFRIG_SOURCE_DIR, FFRIG_BUILD_DIR."""
+import glob
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+SOURCE = os.path.realpath(os.environ["FFRIG_SOURCE_DIR"])
+BUILD = os.path.realpath(os.environ["FFRIG_BUILD_DIR"])
+failures = 0
+
+
+def check(ok, what):
+    global failures
+    print(("ok      " if ok else "FAILED  ") + what, flush=True)
+    failures += 0 if ok else 1
+    return ok
+
+
+def run(cmd, cwd, timeout=300, env=None):
+    p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env)
+    if p.returncode != 0:
+        print(f"--- {' '.join(cmd)} (exit {p.returncode})\n{p.stdout[-2000:]}\n{p.stderr[-2000:]}")
+    return p
+
+
+# The environment of a user who has nothing of the checkout set.
+env = {k: v for k, v in os.environ.items() if not k.startswith("FFRIG_")}
+tmp = tempfile.mkdtemp(prefix="ffrig-install-")
+try:
+    staged, prefix, work = (os.path.join(tmp, d) for d in ("staged", "moved/prefix", "work"))
+    os.makedirs(work)
+    p = run(["cmake", "--install", BUILD, "--prefix", staged], cwd=tmp)
+    check(p.returncode == 0, "cmake --install into a prefix")
+    os.makedirs(os.path.dirname(prefix))
+    shutil.move(staged, prefix)  # relocated: nothing may point back at where it was installed
+
+    expected = ["bin/ffrig-plant", "bin/ffrig-controller", "bin/ffrig-logger", "bin/ffrig-tuner",
+                "bin/ffrig-session", "bin/ffrig-study", "bin/ffrig-rig", "share/ffrig/paper.toml",
+                "share/ffrig/study_plots.py", "share/java/ffrig_lcmtypes.jar",
+                "include/ffrig_lcm/theta_update_t.hpp", "include/ffrig/estimator.hpp",
+                "lib/cmake/ffrig/ffrigConfig.cmake"]
+    missing = [f for f in expected if not glob.glob(os.path.join(prefix, f.replace("lib/", "lib*/")))]
+    check(not missing, f"the installed tree holds programs, data, jar, headers, CMake package "
+          f"(missing: {missing})")
+
+    leaks = []
+    for exe in glob.glob(os.path.join(prefix, "bin", "*")):
+        data = open(exe, "rb").read()
+        leaks += [f"{os.path.basename(exe)}: {d}" for d in (SOURCE, BUILD) if d.encode() in data]
+    check(not leaks, f"no installed binary holds the source or build path ({leaks[:4]})")
+
+    bin_dir = os.path.join(prefix, "bin")
+    p = run([os.path.join(bin_dir, "ffrig-session"), "--tasks", "2"], cwd=work, env=env)
+    check(p.returncode == 0 and "theta" in p.stdout,
+          "the moved ffrig-session runs a session from another working directory")
+    p = run([os.path.join(bin_dir, "ffrig-study"), "--realizations", "4", "--tasks", "2",
+             "--methods", "m1,prop", "--out", "study"], cwd=work, env=env)
+    figs = sorted(os.path.basename(f) for f in glob.glob(os.path.join(work, "study", "fig*.png")))
+    check(p.returncode == 0 and len(figs) >= 3,
+          f"the moved ffrig-study writes its results and figures ({figs})")
+
+    session = os.path.join(work, "session")
+    p = run([os.path.join(bin_dir, "ffrig-rig"), "demo", "--tasks", "2", "--session", session,
+             "--netns", f"ffinst{os.getpid()}"], cwd=work, env=env, timeout=240)
+    tasks = sorted(glob.glob(os.path.join(session, "task_*.lcmlog")))
+    check(p.returncode == 0 and len(tasks) == 2,
+          f"the moved ffrig-rig demo runs a rig session ({len(tasks)} task files; "
+          f"last line {p.stdout.strip().splitlines()[-1:] if p.stdout.strip() else ''})")
+
+    bridge = os.path.join(tmp, "bridge")
+    p = run(["cmake", "-S", os.path.join(SOURCE, "examples", "stage_bridge"), "-B", bridge,
+             f"-DCMAKE_PREFIX_PATH={prefix}"], cwd=tmp)
+    if check(p.returncode == 0, "examples/stage_bridge configures with find_package(ffrig)"):
+        p = run(["cmake", "--build", bridge, "-j2"], cwd=tmp)
+        check(p.returncode == 0 and os.path.exists(os.path.join(bridge, "stage-bridge")),
+              "examples/stage_bridge builds against the installed ffrig")
+
+    pkg = os.path.join(tmp, "pkg")
+    p = run(["cpack", "-G", "DEB", "--config", os.path.join(BUILD, "CPackConfig.cmake"),
+             "-B", pkg], cwd=tmp, timeout=600)
+    debs = {os.path.basename(d).split("_")[0]: d for d in glob.glob(os.path.join(pkg, "*.deb"))}
+    if check(p.returncode == 0 and {"ffrig", "ffrig-dev"} <= set(debs),
+             f"cpack -G DEB builds ffrig and ffrig-dev ({sorted(debs)})"):
+        depends = run(["dpkg-deb", "-f", debs["ffrig"], "Depends"], cwd=tmp).stdout
+        needed = ["libc6", "libstdc++6", "liblcm", "python3-matplotlib", "default-jre-headless",
+                  "liblcm-java", "liblcm-bin"]
+        check(all(n in depends for n in needed),
+              f"the package declares shared-library and runtime dependencies ({depends.strip()})")
+        extracted = os.path.join(tmp, "x")
+        p = run(["dpkg", "-x", debs["ffrig"], extracted], cwd=tmp)
+        tuner = os.path.join(extracted, "usr", "bin", "ffrig-tuner")
+        if check(p.returncode == 0 and os.path.exists(tuner), "dpkg -x of the package") and tasks:
+            p = run([tuner, "--log", tasks[0], "--config", os.path.join(session, "rig.toml")],
+                    cwd=work, env=env)
+            try:
+                update = json.loads(p.stdout)
+            except json.JSONDecodeError:
+                update = {}
+            check(p.returncode == 0 and len(update.get("theta_next", [])) == 2,
+                  f"the packaged ffrig-tuner --log re-tunes a task file ({p.stdout.strip()[:200]})")
+finally:
+    shutil.rmtree(tmp, ignore_errors=True)
+
+print(f"installed tree: {'all checks passed' if not failures else f'{failures} checks failed'}")
+sys.exit(1 if failures else 0)
