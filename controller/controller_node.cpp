@@ -52,18 +52,19 @@ double percentile(const std::vector<std::int64_t>& sorted, double p) {
 
 }  // namespace
 
-ControllerNode::ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat)
+ControllerNode::ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
+                               const AuthSettings& auth)
     : config_(config),
       lcm_(lcm),
       heartbeat_(heartbeat),
+      signer_(auth),
+      verifier_(auth, "ffrig-controller", &heartbeat),
       reference_(reference_signal(config.rig)),
       controller_(config.rig.feedback, config.rig.basis, reference_),
       scheduler_(config.rig.estimator.method),
       theta_(config.rig.theta_init),
       names_(config.rig.basis.names()),
       Ts_ns_(seconds_ns(config.rig.Ts)),
-      input_channel_(channel::kPlantInput),
-      servo_channel_(channel::kServo),
       latency_ns_(reference_.size()),
       sent_ns_(reference_.size(), 0),
       answered_(reference_.size(), 0) {
@@ -82,9 +83,11 @@ ControllerNode::ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartb
 
 // ---- handlers -------------------------------------------------------------------------------
 
-void ControllerNode::on_output(const lcm_recv_buf_t* rb, const char*) noexcept {
+void ControllerNode::on_output(const lcm_recv_buf_t* rb, const char* channel) noexcept {
   heartbeat_.count_received();
-  if (output_.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
+  const long size = verifier_.accept(rb, channel);
+  if (size < 0) return;
+  if (output_.decode(rb->data, 0, static_cast<int>(size)) < 0) {
     heartbeat_.count_decode_error();
     return;
   }
@@ -106,7 +109,8 @@ void ControllerNode::on_output(const lcm_recv_buf_t* rb, const char*) noexcept {
   }
 }
 
-void ControllerNode::on_heartbeat(const lcm_recv_buf_t*, const char* channel) noexcept {
+void ControllerNode::on_heartbeat(const lcm_recv_buf_t* rb, const char* channel) noexcept {
+  if (verifier_.accept(rb, channel) < 0) return;
   // The channel names the process; no decode (it would allocate the strings).
   const std::size_t prefix = std::strlen(channel::kHeartbeatPrefix);
   const std::size_t length = std::strlen(channel);
@@ -151,14 +155,18 @@ void take_control_message(const lcm_recv_buf_t* rb, bool in_task, std::vector<st
 }
 }  // namespace
 
-void ControllerNode::on_theta(const lcm_recv_buf_t* rb, const char*) noexcept {
+void ControllerNode::on_theta(const lcm_recv_buf_t* rb, const char* channel) noexcept {
+  lcm_recv_buf_t payload;
+  if (!verifier_.accept(rb, channel, payload)) return;
   if (in_task_ && !theta_raw_pending_) arrived_during_task_ = task_;
-  take_control_message(rb, in_task_, theta_raw_, theta_raw_pending_, raw_dropped_, theta_inbox_,
+  take_control_message(&payload, in_task_, theta_raw_, theta_raw_pending_, raw_dropped_, theta_inbox_,
                        heartbeat_, channel::kTheta);
 }
 
-void ControllerNode::on_refusal(const lcm_recv_buf_t* rb, const char*) noexcept {
-  take_control_message(rb, in_task_, refusal_raw_, refusal_raw_pending_, raw_dropped_,
+void ControllerNode::on_refusal(const lcm_recv_buf_t* rb, const char* channel) noexcept {
+  lcm_recv_buf_t payload;
+  if (!verifier_.accept(rb, channel, payload)) return;
+  take_control_message(&payload, in_task_, refusal_raw_, refusal_raw_pending_, raw_dropped_,
                        refusal_inbox_, heartbeat_, channel::kTunerRefusal);
 }
 
@@ -224,7 +232,7 @@ int ControllerNode::run() {
     }
     const TaskResult result = run_task(task);
     const auto& end = result.end;
-    lcm_.publish(channel::kTaskEnd, &end);
+    signer_.publish(lcm_, channel::kTaskEnd, end);
     fmt::print(
         "ffrig-controller: task {} {}: {}/{} samples, theta = {}, rms(e) = {:.3e} m, {:.3f} s, "
         "u->y p50 {:.0f} us p99 {:.0f} us max {:.0f} us, overruns {}, resends {}, loop "
@@ -286,7 +294,8 @@ void ControllerNode::send_input(std::int64_t k, double u, bool resend) {
   input_.u = u;
   input_.resend = resend ? 1 : 0;
   const int n = input_.encode(input_buffer_.data(), 0, static_cast<int>(input_buffer_.size()));
-  lcm_.publish(input_channel_, input_buffer_.data(), static_cast<unsigned>(n));
+  signer_.publish_encoded(lcm_, channel::kPlantInput, input_buffer_.data(),
+                          static_cast<std::size_t>(n), input_buffer_.size());
 }
 
 ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
@@ -299,7 +308,7 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
       make_task_start(config_.rig, clock_mode_name(cs.clock), task, theta_, reference_);
   start.utime = utime_now();
   start.theta_latency_us = last_theta_latency_us_;
-  lcm_.publish(channel::kTaskStart, &start);
+  signer_.publish(lcm_, channel::kTaskStart, start);
   heartbeat_.set_task(task);
   heartbeat_.set_state("running task");
 
@@ -399,7 +408,8 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
     servo_.late = late ? 1 : 0;
     const int bytes =
         servo_.encode(servo_buffer_.data(), 0, static_cast<int>(servo_buffer_.size()));
-    lcm_.publish(servo_channel_, servo_buffer_.data(), static_cast<unsigned>(bytes));
+    signer_.publish_encoded(lcm_, channel::kServo, servo_buffer_.data(),
+                            static_cast<std::size_t>(bytes), servo_buffer_.size());
     ++closed;
   }
   const std::int64_t t_end = monotonic_ns();
@@ -516,7 +526,7 @@ void ControllerNode::decide(std::int64_t from_task, std::int64_t for_task, bool 
   d.reason = reason;
   d.n_theta = static_cast<int32_t>(theta_.size());
   d.theta = to_std(theta_);
-  lcm_.publish(channel::kThetaDecision, &d);
+  signer_.publish(lcm_, channel::kThetaDecision, d);
   if (accepted)
     fmt::print("ffrig-controller: theta from task {} applied: theta = {}\n", from_task,
                format_theta(theta_));

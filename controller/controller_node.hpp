@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "ffrig/controller.hpp"
+#include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/session.hpp"
@@ -34,7 +35,8 @@ enum class TaskStatus : std::int8_t { kComplete = 0, kPlantSilent = 1, kShutdown
 class ControllerNode {
  public:
   /// @throws ConfigError for an invalid config.
-  ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat);
+  ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
+                 const AuthSettings& auth);
 
   /// Waits for the configured processes, runs the session, writes the summary.
   /// @return 0 after a full session, 3 if a process never showed up, 4 if the session stopped
@@ -71,6 +73,8 @@ class ControllerNode {
   LoadedConfig config_;
   lcm::LCM& lcm_;
   Heartbeat& heartbeat_;
+  Signer signer_;      // everything the controller publishes
+  Verifier verifier_;  // everything it receives
   std::vector<double> reference_;
   FeedbackFeedforwardController controller_;
   UpdateScheduler scheduler_;
@@ -80,11 +84,10 @@ class ControllerNode {
   std::int64_t last_theta_latency_us_ = -1;
 
   // Loop state, preallocated.
-  std::string input_channel_, servo_channel_;
   ffrig_lcm::plant_input_t input_{};
   ffrig_lcm::plant_output_t output_{};
   ffrig_lcm::servo_sample_t servo_{};
-  std::array<std::uint8_t, 128> input_buffer_{}, servo_buffer_{};
+  std::array<std::uint8_t, 128 + kTrailerBytes> input_buffer_{}, servo_buffer_{};
   bool in_task_ = false;
   std::int64_t task_ = -1, k_ = 0;
   bool got_y_ = false;

@@ -5,6 +5,7 @@
 
 #include "controller_node.hpp"
 #include "ffrig/config_file.hpp"
+#include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
 
 namespace ffrig::rig {
@@ -28,6 +29,8 @@ int run(int argc, char** argv) {
   app.add_option("--tasks", tasks, "tasks in the session (default: [rig] tasks)")
       ->check(CLI::PositiveNumber);
   app.add_option("--summary", summary, "write a JSON summary of the session to this file");
+  AuthOptions auth_options;
+  add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
 
   LoadedConfig config = load_config(config_path);
@@ -40,8 +43,10 @@ int run(int argc, char** argv) {
   config.process.lcm.url = bus_url(config.process.lcm, url);
   install_shutdown_handlers();
   auto lcm = open_bus(config.process.lcm.url);
-  Heartbeat heartbeat(config.process.lcm.url, "controller", config.process.lcm.heartbeat_period);
-  ControllerNode node(config, *lcm, heartbeat);
+  const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
+  Heartbeat heartbeat(config.process.lcm.url, "controller", config.process.lcm.heartbeat_period,
+                      auth);
+  ControllerNode node(config, *lcm, heartbeat, auth);
   heartbeat.start();
   return node.run();
 }

@@ -3,11 +3,14 @@
 #                 --follow prints one line per task of a running session
 #   ffrig-report  a session folder's task logs -> per-task servo error statistics (JSON) and the
 #                 samples as CSV for the session plots
+#   ffrig-key     a new bus key; re-signs a logged task for a running session (rig replay)
 #   ffrig_spycheck.jar  lcm-spy's own window and decoder, asked which channels it decoded
 add_executable(ffrig-status ffrig_status.cpp)
 target_link_libraries(ffrig-status PRIVATE ffrig_rig CLI11::CLI11 ffrig_warnings)
 add_executable(ffrig-report ffrig_report.cpp)
 target_link_libraries(ffrig-report PRIVATE ffrig_rig CLI11::CLI11 ffrig_warnings)
+add_executable(ffrig-key ffrig_key.cpp)
+target_link_libraries(ffrig-key PRIVATE ffrig_rig CLI11::CLI11 ffrig_warnings)
 
 find_program(JAVAC javac)
 find_program(JAR jar)

@@ -26,6 +26,8 @@
 #include <vector>
 
 #include "ffrig/config_file.hpp"
+#include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/task_log.hpp"
@@ -83,8 +85,12 @@ struct ProcessRecord {
 class Listener {
  public:
   Listener(lcm::LCM& lcm, const RigConfig& config, bool follow, bool as_json,
-           std::int64_t queue_capacity)
-      : config_(config), follow_(follow), json_(as_json) {
+           std::int64_t queue_capacity, const AuthSettings& auth)
+      : config_(config),
+        follow_(follow),
+        json_(as_json),
+        auth_(auth),
+        verifier_(auth, "ffrig-status", nullptr) {
     // Following a session needs no plant traffic (3 of every 4 messages): fewer to keep up with.
     lcm::Subscription* s = lcm.subscribe(
         follow ? "FFRIG_(SERVO|TASK_.*|THETA.*|TUNER_REFUSAL|HEARTBEAT_.*)" : "FFRIG_.*",
@@ -96,6 +102,7 @@ class Listener {
   std::int64_t session_over_ns() const { return session_over_ns_; }
 
   void on_message(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
+    if (verifier_.accept(rb, channel) < 0) return;  // counted, named on stderr, shown in status
     try {
       dispatch(rb, channel);
     } catch (const std::exception& e) {
@@ -139,7 +146,9 @@ class Listener {
                 {"listened_s", listened_s},
                 {"processes", procs},
                 {"channels", channels},
-                {"undecodable", undecodable_}};
+                {"undecodable", undecodable_},
+                {"refused", verifier_.refused()},
+                {"last_refusal", verifier_.last_refusal()}};
     if (!theta_.empty()) out["theta"] = theta_;
     if (last_end_)
       out["last_task_end"] = {{"task", last_end_->task},
@@ -187,6 +196,9 @@ class Listener {
         parts.push_back(fmt::format("{} {:.0f}/s", name, static_cast<double>(n) / listened_s));
       fmt::print("channels: {}\n", fmt::join(parts, ", "));
     }
+    if (verifier_.refused() > 0)
+      fmt::print("refused by authentication: {} messages; last {}\n", verifier_.refused(),
+                 verifier_.last_refusal());
     if (!theta_.empty()) fmt::print("theta in use: {}\n", theta_short(theta_));
     if (last_end_)
       fmt::print(
@@ -284,7 +296,7 @@ class Listener {
     std::string source = "bus";
     if (!t.file.empty()) {
       try {
-        const TaskData data = read_task_file(t.file, config_);
+        const TaskData data = read_task_file(t.file, config_, &auth_);
         t.max_abs_e = 0.0;
         for (double e : data.e) t.max_abs_e = std::max(t.max_abs_e, std::abs(e));
         t.servo_seen = static_cast<std::int64_t>(data.samples());
@@ -346,6 +358,8 @@ class Listener {
   std::optional<ffrig_lcm::task_end_t> last_end_;
   std::optional<ffrig_lcm::theta_decision_t> last_decision_;
   std::int64_t undecodable_ = 0;
+  AuthSettings auth_;
+  Verifier verifier_;
   std::int64_t session_over_ns_ = 0;
   std::string session_state_;
 };
@@ -366,13 +380,16 @@ int run(int argc, char** argv) {
   app.add_option("--idle-timeout", idle_s,
                  "[s] --follow: give up when no message came this long (0: never)");
   app.add_flag("--json", as_json, "print JSON");
+  AuthOptions auth_options;
+  add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
 
   const LoadedConfig config = load_config(config_path);
   const std::string bus = bus_url(config.process.lcm, url);
   install_shutdown_handlers();
   auto lcm = open_bus(bus);
-  Listener listener(*lcm, config.rig, follow, as_json, config.process.lcm.queue_capacity);
+  const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
+  Listener listener(*lcm, config.rig, follow, as_json, config.process.lcm.queue_capacity, auth);
   fmt::print(stderr, "ffrig-status: listening on {}\n", bus);
   std::fflush(stderr);
 

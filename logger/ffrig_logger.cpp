@@ -15,6 +15,8 @@
 #include <memory>
 
 #include "ffrig/config_file.hpp"
+#include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/messages.hpp"
@@ -37,8 +39,13 @@ std::string expand_time(const std::string& pattern) {
 class LoggerNode {
  public:
   LoggerNode(const LoadedConfig& config, const std::string& dir, lcm::LCM& lcm,
-             Heartbeat& heartbeat)
-      : config_(config), dir_(fs::absolute(dir)), lcm_(lcm), heartbeat_(heartbeat) {
+             Heartbeat& heartbeat, const AuthSettings& auth)
+      : config_(config),
+        dir_(fs::absolute(dir)),
+        lcm_(lcm),
+        heartbeat_(heartbeat),
+        signer_(auth),
+        verifier_(auth, "ffrig-logger", &heartbeat) {
     std::error_code ec;
     fs::create_directories(dir_, ec);
     if (ec)
@@ -57,6 +64,9 @@ class LoggerNode {
   const fs::path& dir() const { return dir_; }
 
   void on_message(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
+    // Only authentic messages are logged, with their trailer: a task file replays authenticated
+    // and the tuner verifies it.
+    if (verifier_.accept(rb, channel) < 0) return;
     try {
       record(rb, channel);
     } catch (const std::exception& e) {
@@ -186,7 +196,7 @@ class LoggerNode {
     a.missing = n_missing;
     a.complete = complete ? 1 : 0;
     a.checksum = checksum;
-    lcm_.publish(channel::kTaskFile, &a);
+    signer_.publish(lcm_, channel::kTaskFile, a);
     fmt::print("ffrig-logger: task {} -> {} ({} events, {}/{} servo samples{}{})\n", start.task,
                task_path_, task_events_, assembler_->samples_seen(), start.samples,
                missing.empty() ? "" : ", missing " + describe_ranges(missing),
@@ -210,6 +220,8 @@ class LoggerNode {
   fs::path dir_;
   lcm::LCM& lcm_;
   Heartbeat& heartbeat_;
+  Signer signer_;
+  Verifier verifier_;
   std::string session_path_, index_path_, task_path_;
   std::unique_ptr<lcm::LogFile> session_, task_file_;
   std::int64_t session_events_ = 0, task_events_ = 0, servo_outside_task_ = 0;
@@ -228,6 +240,8 @@ int run(int argc, char** argv) {
   app.add_option("--config", config_path, "rig configuration (TOML)");
   app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
   app.add_option("--dir", dir, "session folder (default: [logger] dir)");
+  AuthOptions auth_options;
+  add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
 
   const LoadedConfig config = load_config(config_path);
@@ -235,9 +249,10 @@ int run(int argc, char** argv) {
   install_shutdown_handlers();
   raise_priority(config.process.logger.nice, "ffrig-logger");
   auto lcm = open_bus(bus);
-  Heartbeat heartbeat(bus, "logger", config.process.lcm.heartbeat_period);
+  const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
+  Heartbeat heartbeat(bus, "logger", config.process.lcm.heartbeat_period, auth);
   LoggerNode node(config, expand_time(dir.empty() ? config.process.logger.dir : dir), *lcm,
-                  heartbeat);
+                  heartbeat, auth);
   heartbeat.set_state("idle");
   heartbeat.start();
   fmt::print("ffrig-logger: logging FFRIG_.* from {} into {}\n", bus, node.dir().string());

@@ -11,6 +11,8 @@
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/plant.hpp"
+#include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/settings.hpp"
@@ -20,12 +22,14 @@ namespace {
 
 class PlantNode {
  public:
-  PlantNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat)
+  PlantNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
+            const AuthSettings& auth)
       : lcm_(lcm),
         heartbeat_(heartbeat),
+        signer_(auth),
+        verifier_(auth, "ffrig-plant", &heartbeat),
         plant_(true_plant(config.rig), config.rig.noise, config.rig.feedback, config.rig.seed),
-        realization_(static_cast<std::uint64_t>(config.process.plant_sim.realization)),
-        output_channel_(channel::kPlantOutput) {
+        realization_(static_cast<std::uint64_t>(config.process.plant_sim.realization)) {
     lcm::Subscription* s = lcm_.subscribe(channel::kPlantInput, &PlantNode::on_input, this);
     s->setQueueCapacity(static_cast<int>(config.process.lcm.queue_capacity));
   }
@@ -43,7 +47,9 @@ class PlantNode {
  private:
   void answer(const lcm::ReceiveBuffer* rb) {
     heartbeat_.count_received();
-    if (in_.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
+    const long size = verifier_.accept(rb, channel::kPlantInput);
+    if (size < 0) return;
+    if (in_.decode(rb->data, 0, static_cast<int>(size)) < 0) {
       heartbeat_.count_decode_error();
       if (heartbeat_.decode_errors() <= 10)
         fmt::print(stderr, "ffrig-plant: a message on {} does not decode as plant_input_t\n",
@@ -79,17 +85,20 @@ class PlantNode {
     out_.u_utime = in_.utime;
     out_.utime = utime_now();
     const int n = out_.encode(buffer_.data(), 0, static_cast<int>(buffer_.size()));
-    if (n > 0) lcm_.publish(output_channel_, buffer_.data(), static_cast<unsigned>(n));
+    if (n > 0)
+      signer_.publish_encoded(lcm_, channel::kPlantOutput, buffer_.data(),
+                              static_cast<std::size_t>(n), buffer_.size());
   }
 
   lcm::LCM& lcm_;
   Heartbeat& heartbeat_;
+  Signer signer_;
+  Verifier verifier_;
   PlantEmulator plant_;
   std::uint64_t realization_;
-  std::string output_channel_;
   ffrig_lcm::plant_input_t in_{};
   ffrig_lcm::plant_output_t out_{};
-  std::array<std::uint8_t, 128> buffer_{};
+  std::array<std::uint8_t, 128 + kTrailerBytes> buffer_{};
   std::int64_t task_ = -1;
   std::int64_t next_k_ = 0;
   std::int64_t stale_ = 0;
@@ -102,16 +111,19 @@ int run(int argc, char** argv) {
       "FFRIG_PLANT_Y (true system and noise from the config; noise seeded per task)."};
   std::string config_path = default_config_path();
   std::string url;
+  AuthOptions auth_options;
   app.add_option("--config", config_path, "rig configuration (TOML)");
   app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
+  add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
 
   const LoadedConfig config = load_config(config_path);
   const std::string bus = bus_url(config.process.lcm, url);
   install_shutdown_handlers();
   auto lcm = open_bus(bus);
-  Heartbeat heartbeat(bus, "plant", config.process.lcm.heartbeat_period);
-  PlantNode node(config, *lcm, heartbeat);
+  const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
+  Heartbeat heartbeat(bus, "plant", config.process.lcm.heartbeat_period, auth);
+  PlantNode node(config, *lcm, heartbeat, auth);
   heartbeat.set_state("idle");
   heartbeat.start();
   fmt::print("ffrig-plant: {} plant, noise lambda {} m, seed {}, realization {}, bus {}\n",

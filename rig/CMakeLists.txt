@@ -2,6 +2,7 @@
 # glue (channels, URL, waiting, heartbeat, shutdown), message <-> core conversions and the
 # strict task log reader. The processes themselves are thin programs over it.
 add_library(ffrig_rig
+  src/auth.cpp
   src/bus.cpp
   src/heartbeat.cpp
   src/messages.cpp
@@ -10,8 +11,11 @@ add_library(ffrig_rig
 )
 target_include_directories(ffrig_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 target_link_libraries(ffrig_rig
   PUBLIC ffrig_core ffrig_config ffrig_lcmtypes nlohmann_json::nlohmann_json Threads::Threads
+  PkgConfig::SODIUM
   PRIVATE tomlplusplus::tomlplusplus ffrig_warnings)
 
 # The bare LCM round trip the rig's loop is measured against (scripts/bench_rig.sh).

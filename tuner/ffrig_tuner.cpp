@@ -19,6 +19,8 @@
 #include <memory>
 
 #include "ffrig/config_file.hpp"
+#include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/messages.hpp"
@@ -65,8 +67,16 @@ class Estimation {
 
 class TunerNode {
  public:
-  TunerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live, bool once)
-      : config_(config), lcm_(lcm), heartbeat_(heartbeat), estimation_(config.rig), once_(once) {
+  TunerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live, bool once,
+            const AuthSettings& auth)
+      : config_(config),
+        lcm_(lcm),
+        heartbeat_(heartbeat),
+        auth_(auth),
+        signer_(auth),
+        verifier_(auth, "ffrig-tuner", &heartbeat),
+        estimation_(config.rig),
+        once_(once) {
     const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
     if (live) {
       lcm_.subscribe(channel::kTaskStart, &TunerNode::on_live, this)->setQueueCapacity(capacity);
@@ -106,8 +116,10 @@ class TunerNode {
   void on_task_file(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
     try {
       heartbeat_.count_received();
+      const long payload = verifier_.accept(rb, channel);
+      if (payload < 0) return;
       ffrig_lcm::task_file_t a;
-      if (a.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
+      if (a.decode(rb->data, 0, static_cast<int>(payload)) < 0) {
         heartbeat_.count_decode_error();
         fmt::print(stderr, "ffrig-tuner: a message on {} does not decode as task_file_t\n",
                    channel);
@@ -123,8 +135,10 @@ class TunerNode {
   void on_live(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
     try {
       heartbeat_.count_received();
+      const long payload = verifier_.accept(rb, channel);
+      if (payload < 0) return;
       live_last_ns_ = monotonic_ns();
-      const int size = static_cast<int>(rb->data_size);
+      const int size = static_cast<int>(payload);
       if (channel == channel::kServo) {
         if (servo_.decode(rb->data, 0, size) < 0)
           return live_decode_error(channel, "servo_sample_t");
@@ -167,7 +181,7 @@ class TunerNode {
     std::optional<Update> update;
     try {
       for (const auto& p : paths) {
-        TaskData t = read_task_file(p, config_.rig);
+        TaskData t = read_task_file(p, config_.rig, &auth_);
         update = estimation_.add(std::move(t));
       }
     } catch (const Error& e) {
@@ -203,7 +217,7 @@ class TunerNode {
               "damaged)",
               a.path, sum, a.checksum));
       }
-      handle(read_task_file(a.path, config_.rig), a.path);
+      handle(read_task_file(a.path, config_.rig, &auth_), a.path);
     } catch (const TaskRefused& e) {
       estimation_.reset();
       refuse(e.task(), a.path, e.what());
@@ -243,7 +257,7 @@ class TunerNode {
     }
     ffrig_lcm::theta_update_t m = to_message(*update, source);
     m.utime = utime_now();
-    lcm_.publish(channel::kTheta, &m);
+    signer_.publish(lcm_, channel::kTheta, m);
     std::cout << update_json(*update, config_.rig.basis.names(), source).dump() << std::endl;
     ++outcomes_;
     last_exit_ = 0;
@@ -257,7 +271,7 @@ class TunerNode {
     r.task = task;
     r.source = source;
     r.reason = reason;
-    lcm_.publish(channel::kTunerRefusal, &r);
+    signer_.publish(lcm_, channel::kTunerRefusal, r);
     ++outcomes_;
     last_exit_ = 1;
   }
@@ -265,6 +279,9 @@ class TunerNode {
   const LoadedConfig& config_;
   lcm::LCM& lcm_;
   Heartbeat& heartbeat_;
+  AuthSettings auth_;
+  Signer signer_;
+  Verifier verifier_;
   Estimation estimation_;
   bool once_;
   std::deque<ffrig_lcm::task_file_t> files_;
@@ -293,6 +310,8 @@ int run(int argc, char** argv) {
                "estimate from each task file the logger announces; broadcast theta");
   app.add_flag("--live", live, "assemble tasks from the servo samples on the bus; broadcast theta");
   app.add_flag("--once", once, "--watch/--live: exit after the first update (0) or refusal (1)");
+  AuthOptions auth_options;
+  add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
   if ((logs.empty() ? 0 : 1) + (watch ? 1 : 0) + (live ? 1 : 0) != 1) {
     fmt::print(stderr,
@@ -304,17 +323,20 @@ int run(int argc, char** argv) {
   if (!method.empty()) config.rig.estimator.method = parse_method(method);
   const std::string bus = bus_url(config.process.lcm, url);
   if (!logs.empty()) {
-    // Offline: no bus needed; an in-memory provider stands in.
+    // Offline: no bus needed; an in-memory provider stands in. The files' events are verified
+    // with the key (of any one session unless the config or --session-id names it).
+    const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
     auto lcm = std::make_unique<lcm::LCM>("memq://");
-    Heartbeat heartbeat("memq://", "tuner", 60.0);
-    TunerNode node(config, *lcm, heartbeat, false, true);
+    Heartbeat heartbeat("memq://", "tuner", 60.0, auth);
+    TunerNode node(config, *lcm, heartbeat, false, true, auth);
     return node.offline(logs);
   }
   install_shutdown_handlers();
   raise_priority(config.process.tuner.nice, "ffrig-tuner");
   auto lcm = open_bus(bus);
-  Heartbeat heartbeat(bus, "tuner", config.process.lcm.heartbeat_period);
-  TunerNode node(config, *lcm, heartbeat, live, once);
+  const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
+  Heartbeat heartbeat(bus, "tuner", config.process.lcm.heartbeat_period, auth);
+  TunerNode node(config, *lcm, heartbeat, live, once, auth);
   heartbeat.set_state(live ? "listening" : "watching");
   heartbeat.start();
   fmt::print(stderr, "ffrig-tuner: {} on {}, method {}\n", live ? "live" : "watching task files",

@@ -4,16 +4,19 @@
 #include <ffrig_lcm/heartbeat_t.hpp>
 
 #include <chrono>
+#include <cstdio>
 
 #include "ffrig/rig/bus.hpp"
 
 namespace ffrig::rig {
 
-Heartbeat::Heartbeat(const std::string& url, const std::string& process, double period_s)
+Heartbeat::Heartbeat(const std::string& url, const std::string& process, double period_s,
+                     const AuthSettings& auth)
     : process_("ffrig-" + process),
       channel_(heartbeat_channel(process)),
       url_(url),
-      period_s_(period_s) {
+      period_s_(period_s),
+      signer_(auth) {
   lcm_ = open_bus(url).release();
 }
 
@@ -43,6 +46,16 @@ void Heartbeat::beat_now() {
 void Heartbeat::set_last_error(const std::string& error) {
   std::lock_guard<std::mutex> lock(mutex_);
   last_error_ = error;
+  refusal_is_last_ = false;
+}
+
+void Heartbeat::note_refusal(std::int64_t refused, const char* what) noexcept {
+  decode_errors_.fetch_add(1, std::memory_order_relaxed);
+  std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) return;
+  std::snprintf(refusal_, sizeof refusal_, "%lld messages refused by authentication; last: %s",
+                static_cast<long long>(refused), what);
+  refusal_is_last_ = true;
 }
 
 void Heartbeat::run() {
@@ -71,9 +84,9 @@ void Heartbeat::publish() {
   m.lost = lost_.load(std::memory_order_relaxed);
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    m.last_error = last_error_;
+    m.last_error = refusal_is_last_ ? std::string(refusal_) : last_error_;
   }
-  static_cast<lcm::LCM*>(lcm_)->publish(channel_, &m);
+  signer_.publish(*static_cast<lcm::LCM*>(lcm_), channel_.c_str(), m);
 }
 
 }  // namespace ffrig::rig

@@ -10,6 +10,7 @@
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/rig/auth.hpp"
 #include "ffrig/toml_section.hpp"
 
 namespace ffrig::rig {
@@ -27,6 +28,14 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   lcm.integer("recv_buf_size", p.lcm.recv_buf_size, 0, std::int64_t{1} << 30);
   lcm.integer("queue_capacity", p.lcm.queue_capacity, 1, 100000000);
   lcm.number("heartbeat_period", p.lcm.heartbeat_period, 0.01, 60.0);
+  lcm.string("key_file", p.lcm.key_file);
+  if (const toml::node* n = lcm.string("session_id", p.lcm.session_id)) {
+    try {
+      parse_session_id(p.lcm.session_id);
+    } catch (const AuthError& e) {
+      lcm.fail(*n, std::string("session_id: ") + e.what());
+    }
+  }
   lcm.check_no_unknown_keys();
 
   TomlSection ctl(root, "controller", source);

@@ -185,12 +185,24 @@ TaskData TaskAssembler::take(const RigConfig& config) const {
   return data_;
 }
 
-TaskData read_task_file(const std::string& path, const RigConfig& config) {
+TaskData read_task_file(const std::string& path, const RigConfig& config,
+                        const AuthSettings* auth) {
   const std::vector<LogEvent> events = read_log_file(path);
   TaskAssembler a(path);
   ffrig_lcm::servo_sample_t s;
+  std::optional<LogVerifier> verifier;
+  if (auth && auth->key) verifier.emplace(*auth->key, auth->session);
   for (const LogEvent& e : events) {
-    const int size = static_cast<int>(e.data.size());
+    int size = static_cast<int>(e.data.size());
+    if (verifier) {
+      std::string why;
+      const long payload = verifier->check(e.channel, e.data, why);
+      if (payload < 0)
+        throw LogFileError(fmt::format(
+            "{}: event {} at offset {} on {} fails authentication: {}; the file is not used", path,
+            e.eventnum, e.offset, e.channel, why));
+      size = static_cast<int>(payload);
+    }
     auto bad = [&](const char* type) {
       a.problem(fmt::format("event {} at offset {} on {} does not decode as {}", e.eventnum,
                             e.offset, e.channel, type));

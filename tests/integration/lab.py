@@ -22,6 +22,8 @@ def env():
     e = dict(os.environ)
     e["FFRIG_BUILD_DIR"] = BUILD
     e["FFRIG_STATE_DIR"] = tempfile.mkdtemp(prefix="ffrig-state-")
+    # The bus key scripts/rig creates when it is missing: the test's own, not the user's.
+    e["FFRIG_KEY_FILE"] = os.path.join(tempfile.mkdtemp(prefix="ffrig-key-"), "bus.key")
     return e
 
 

@@ -2,6 +2,7 @@
 private network namespace, wait for what they print, stop them cleanly."""
 import json
 import os
+import secrets
 import signal
 import subprocess
 import sys
@@ -33,6 +34,15 @@ class Workdir:
 
     def file(self, name):
         return os.path.join(self.path, name)
+
+    def key(self, name="bus.key"):
+        """A bus key of the test (64 hex digits, mode 0600), created on first use."""
+        path = self.file(name)
+        if not os.path.exists(path):
+            fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+            with os.fdopen(fd, "w") as f:
+                f.write(secrets.token_hex(32) + "\n")
+        return path
 
     def config(self, text, name="rig.toml"):
         path = self.file(name)
@@ -111,10 +121,19 @@ def run(args, timeout=60):
     return subprocess.run([str(a) for a in args], capture_output=True, text=True, timeout=timeout)
 
 
-def rig_config(work, method="prop", tasks=3, extra="", samples=6000, controller=""):
+SESSION_ID = "5e55101d00000001"
+
+
+def rig_config(work, method="prop", tasks=3, extra="", samples=6000, controller="", lcm=""):
     """A config file: the paper's setup with the test's method, task count and process settings
-    (`controller` adds lines to [controller], `extra` adds sections)."""
+    (`controller` adds lines to [controller], `lcm` to [lcm], `extra` adds sections). The bus is
+    authenticated with the work folder's key and session id SESSION_ID."""
     return work.config(f"""
+[lcm]
+key_file = "{work.key()}"
+session_id = "{SESSION_ID}"
+{lcm}
+
 [rig]
 tasks = {tasks}
 samples = {samples}

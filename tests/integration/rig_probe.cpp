@@ -1,7 +1,8 @@
 // A stand-in tuner for the integration tests: after the task end of a given task it publishes
 // crafted theta messages (wrong task, non-finite, out of bounds, garbage bytes, good), so that
-// the controller's checks can be exercised on a real bus.
-//   rig_probe URL METHOD STEP...   with STEP = TASK:KIND, KIND one of
+// the controller's checks can be exercised on a real bus. It holds the bus key (it stands in for
+// a process of the rig), so its messages pass authentication and reach the controller's checks.
+//   rig_probe URL METHOD KEY_FILE SESSION_ID STEP...   with STEP = TASK:KIND, KIND one of
 //     wrong_task, nan, inf, high, wrong_prev, garbage, good
 // Exits after the last step has been sent (or after 60 s).
 #include <ffrig_lcm/task_end_t.hpp>
@@ -17,10 +18,15 @@
 #include <utility>
 #include <vector>
 
+#include "ffrig/rig/auth.hpp"
+
 namespace {
+
+using ffrig::rig::Signer;
 
 struct Probe {
   lcm::LCM* lcm;
+  Signer* signer;
   std::string method;
   std::vector<std::pair<long, std::string>> steps;
   std::size_t next = 0;
@@ -35,8 +41,8 @@ struct Probe {
 
   void send(const ffrig_lcm::task_end_t& end, const std::string& kind) {
     if (kind == "garbage") {
-      const char junk[] = "this is not a theta_update_t";
-      lcm->publish("FFRIG_THETA", junk, sizeof junk);
+      std::uint8_t junk[128] = "this is not a theta_update_t";
+      signer->publish_encoded(*lcm, "FFRIG_THETA", junk, 29, sizeof junk);
       std::printf("sent garbage after task %ld\n", static_cast<long>(end.task));
       std::fflush(stdout);
       return;
@@ -66,7 +72,7 @@ struct Probe {
     m.bootstrap_steps = 1;
     m.bootstrap_converged = 1;
     m.n_warnings = 0;
-    lcm->publish("FFRIG_THETA", &m);
+    signer->publish(*lcm, "FFRIG_THETA", m);
     std::printf("sent %s after task %ld\n", kind.c_str(), static_cast<long>(end.task));
     std::fflush(stdout);
   }
@@ -75,14 +81,18 @@ struct Probe {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 4) {
-    std::fprintf(stderr, "usage: rig_probe URL METHOD TASK:KIND...\n");
+  if (argc < 6) {
+    std::fprintf(stderr, "usage: rig_probe URL METHOD KEY_FILE SESSION_ID TASK:KIND...\n");
     return 2;
   }
   lcm::LCM lcm(argv[1]);
   if (!lcm.good()) return 3;
-  Probe probe{&lcm, argv[2], {}};
-  for (int i = 3; i < argc; ++i) {
+  ffrig::rig::AuthSettings auth;
+  auth.key = ffrig::rig::load_key_file(argv[3]);
+  auth.session = ffrig::rig::parse_session_id(argv[4]);
+  Signer signer(auth);
+  Probe probe{&lcm, &signer, argv[2], {}};
+  for (int i = 5; i < argc; ++i) {
     const std::string s = argv[i];
     const auto colon = s.find(':');
     probe.steps.emplace_back(std::stol(s.substr(0, colon)), s.substr(colon + 1));
@@ -94,7 +104,8 @@ int main(int argc, char** argv) {
   while (probe.next < probe.steps.size() &&
          std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
     if (std::chrono::steady_clock::now() - last_beat > std::chrono::milliseconds(200)) {
-      lcm.publish("FFRIG_HEARTBEAT_TUNER", "probe", 5);  // the controller only reads the channel
+      std::uint8_t beat[128] = "probe";  // the controller only reads the channel (and the tag)
+      signer.publish_encoded(lcm, "FFRIG_HEARTBEAT_TUNER", beat, 5, sizeof beat);
       last_beat = std::chrono::steady_clock::now();
     }
     lcm.handleTimeout(50);

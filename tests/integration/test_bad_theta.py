@@ -9,6 +9,7 @@ config = rig.rig_config(work, tasks=4, samples=3000, controller="theta_timeout =
 plant = rig.start(work, "ffrig-plant", "--config", config)
 logger = rig.start(work, "ffrig-logger", "--config", config)
 probe = rig.Process(work, "rig_probe", [os.path.join(rig.TEST_BIN, "rig_probe"), rig.URL, "prop",
+                                       work.key(), rig.SESSION_ID,
                                        "0:wrong_task", "0:garbage", "0:nan",
                                        "1:high", "2:wrong_prev", "2:inf", "3:good"])
 controller = rig.start(work, "ffrig-controller", "--config", config)

@@ -8,7 +8,7 @@ import time
 import rig
 
 work = rig.Workdir("plant-killed")
-config = rig.rig_config(work, tasks=3, extra="[lcm]\nheartbeat_period = 0.1\n")
+config = rig.rig_config(work, tasks=3, lcm="heartbeat_period = 0.1")
 procs = rig.start_rig(work, config)
 controller = rig.start(work, "ffrig-controller", "--config", config)
 controller.wait_for("theta from task 0 applied", 30)

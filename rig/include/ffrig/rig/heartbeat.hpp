@@ -9,13 +9,17 @@
 #include <string>
 #include <thread>
 
+#include "ffrig/rig/auth.hpp"
+
 namespace ffrig::rig {
 
 class Heartbeat {
  public:
   /// @param process "plant", "controller", "logger" or "tuner"
+  /// @param auth signs the beats (their own sender id)
   /// @throws BusError if the bus cannot be opened.
-  Heartbeat(const std::string& url, const std::string& process, double period_s);
+  Heartbeat(const std::string& url, const std::string& process, double period_s,
+            const AuthSettings& auth);
   ~Heartbeat();
   Heartbeat(const Heartbeat&) = delete;
   Heartbeat& operator=(const Heartbeat&) = delete;
@@ -35,6 +39,10 @@ class Heartbeat {
   std::int64_t lost() const { return lost_.load(); }
   /// Not for the loop: takes a lock and copies the text.
   void set_last_error(const std::string& error);
+  /// A message refused by authentication (Verifier): counted as a decode error, and `what`
+  /// becomes the last error as "N messages refused ...; last: WHAT". Loop-safe: no allocation,
+  /// and the text is skipped rather than waited for if the lock is taken.
+  void note_refusal(std::int64_t refused, const char* what) noexcept;
 
  private:
   void run();
@@ -50,6 +58,9 @@ class Heartbeat {
   std::condition_variable wake_;
   bool stop_ = false, beat_requested_ = false;
   std::string last_error_;
+  char refusal_[320] = "";      // the last note_refusal text, under mutex_
+  bool refusal_is_last_ = false;  // it is newer than last_error_
+  Signer signer_;
   void* lcm_ = nullptr;  // lcm::LCM*, kept out of this header
   std::thread thread_;
 };

@@ -32,6 +32,12 @@ struct LcmSettings {
   /// [messages] queue of each subscription between two handle() calls (LCM's default: 30).
   std::int64_t queue_capacity = 100000;
   double heartbeat_period = 0.5;  ///< [s]
+  /// The bus key (auth.hpp): a file only its owner can read; "" none (--key-file, or
+  /// --insecure on a trusted bus).
+  std::string key_file;
+  /// Hex id shared by every process of one session (scripts/rig draws one per session); a
+  /// message from another session is refused. "" is session 0.
+  std::string session_id;
 };
 
 struct ControllerSettings {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/rig/auth.hpp"
 #include "ffrig/rig_config.hpp"
 #include "ffrig/task_data.hpp"
 
@@ -98,7 +99,10 @@ class TaskAssembler {
   std::vector<std::string> problems_;
 };
 
-/// One task from its log file (as the logger writes it). @throws LogFileError, TaskRefused.
-TaskData read_task_file(const std::string& path, const RigConfig& config);
+/// One task from its log file (as the logger writes it). With a key in `auth`, every event must
+/// be authentic (auth.hpp: LogVerifier), of session `auth->session` (0: of any one session),
+/// otherwise the file is refused naming the event. @throws LogFileError, TaskRefused.
+TaskData read_task_file(const std::string& path, const RigConfig& config,
+                        const AuthSettings* auth = nullptr);
 
 }  // namespace ffrig::rig

@@ -1,0 +1,130 @@
+// What authentication costs per message (rig/auth.hpp), against the baseline of what the loop
+// does anyway: encoding a servo sample. At 2 kHz the controller's per-sample path signs u(k),
+// verifies y(k) and signs the servo sample: that sum is printed against the 500 us period.
+// Medians of repetitions, all run in this one invocation; the ratios are printed at the end.
+#include <benchmark/benchmark.h>
+
+#include <ffrig_lcm/servo_sample_t.hpp>
+
+#include <array>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "ffrig/rig/auth.hpp"
+
+namespace {
+
+using namespace ffrig::rig;
+
+AuthSettings bench_auth() {
+  AuthSettings a;
+  AuthKey k;
+  k.fill(0x42);
+  a.key = k;
+  a.session = 0x5e55;
+  return a;
+}
+
+ffrig_lcm::servo_sample_t servo() {
+  ffrig_lcm::servo_sample_t s{};
+  s.task = 3;
+  s.k = 1234;
+  s.r = 1e-3;
+  s.u = 0.25;
+  s.y = 1e-3;
+  s.e = 1e-8;
+  return s;
+}
+
+// Baseline: the LCM encoding of one servo sample into a preallocated buffer.
+void BM_EncodeServo(benchmark::State& state) {
+  const auto s = servo();
+  std::array<std::uint8_t, 128 + kTrailerBytes> buf{};
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(s.encode(buf.data(), 0, 128));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_EncodeServo);
+
+// Encoding plus the trailer (keyed BLAKE2b over channel, payload and header).
+void BM_EncodeSealServo(benchmark::State& state) {
+  const auto s = servo();
+  Signer signer(bench_auth());
+  std::array<std::uint8_t, 128 + kTrailerBytes> buf{};
+  for (auto _ : state) {
+    const int n = s.encode(buf.data(), 0, 128);
+    benchmark::DoNotOptimize(
+        signer.seal("FFRIG_SERVO", buf.data(), static_cast<std::size_t>(n), buf.size()));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_EncodeSealServo);
+
+// A receiver's check of one sealed servo sample (tag, session, the sender's sequence).
+void BM_VerifyServo(benchmark::State& state) {
+  const auto s = servo();
+  Signer signer(bench_auth());
+  Verifier verifier(bench_auth(), "bench", nullptr);
+  // Pre-sealed messages with growing sequence numbers, so that every check is an acceptance.
+  constexpr std::size_t kBatch = 4096;
+  std::vector<std::array<std::uint8_t, 128 + kTrailerBytes>> msgs(kBatch);
+  std::size_t size = 0;
+  for (auto& m : msgs) {
+    const int n = s.encode(m.data(), 0, 128);
+    size = signer.seal("FFRIG_SERVO", m.data(), static_cast<std::size_t>(n), m.size());
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    if (i == kBatch) {  // re-seal outside the timing with newer sequence numbers
+      state.PauseTiming();
+      for (auto& m : msgs) signer.seal("FFRIG_SERVO", m.data(), size - kTrailerBytes, m.size());
+      i = 0;
+      state.ResumeTiming();
+    }
+    if (verifier.accept("FFRIG_SERVO", msgs[i++].data(), size) < 0)
+      state.SkipWithError("refused");
+  }
+}
+BENCHMARK(BM_VerifyServo);
+
+// Median real time [ns] per benchmark, from the aggregates.
+class MedianReporter : public benchmark::ConsoleReporter {
+ public:
+  std::map<std::string, double> median_ns;
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs)
+      if (r.aggregate_name == "median") median_ns[r.run_name.function_name] = r.GetAdjustedRealTime();
+    ConsoleReporter::ReportRuns(runs);
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<char*> args(argv, argv + argc);
+  std::string reps = "--benchmark_repetitions=9";
+  std::string only = "--benchmark_report_aggregates_only=true";
+  args.insert(args.begin() + 1, {reps.data(), only.data()});
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  MedianReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  const auto& m = reporter.median_ns;
+  if (m.count("BM_EncodeServo") && m.count("BM_EncodeSealServo") && m.count("BM_VerifyServo")) {
+    const double enc = m.at("BM_EncodeServo"), seal = m.at("BM_EncodeSealServo"),
+                 verify = m.at("BM_VerifyServo");
+    const double per_sample = 2 * (seal - enc) + verify;  // sign u and servo, verify y
+    std::printf(
+        "\nmedians: encode %.0f ns, encode+seal %.0f ns (%.1fx encode alone), verify %.0f ns "
+        "(%.1fx encode alone)\n"
+        "controller per sample at 2 kHz: seal u + verify y + seal servo = %.2f us = %.2f %% of "
+        "the 500 us period\n",
+        enc, seal, seal / enc, verify, verify / enc, per_sample / 1000.0,
+        per_sample / 500e3 * 100.0);
+  }
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,324 @@
+#include "ffrig/rig/auth.hpp"
+
+#include <fcntl.h>
+#include <sodium.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include <cctype>
+#include <cerrno>
+#include <cinttypes>
+#include <cstdio>
+#include <cstring>
+
+#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/settings.hpp"
+
+namespace ffrig::rig {
+namespace {
+
+constexpr std::uint8_t kMagic[4] = {'F', 'F', 'R', 'A'};
+constexpr std::uint8_t kVersion = 1;
+constexpr char kDomain[] = "ffrig-auth-v1";
+constexpr std::size_t kHeaderBytes = 32;  // the trailer before its tag
+constexpr std::size_t kTagBytes = kTrailerBytes - kHeaderBytes;
+static_assert(kTagBytes == crypto_generichash_BYTES, "a 32-byte BLAKE2b tag");
+static_assert(kKeyBytes == crypto_generichash_KEYBYTES, "a 32-byte BLAKE2b key");
+
+void init_sodium() {
+  if (sodium_init() < 0) throw AuthError("libsodium cannot be initialised");
+}
+
+void put_u64(std::uint8_t* p, std::uint64_t v) {
+  for (int i = 7; i >= 0; --i, v >>= 8) p[i] = static_cast<std::uint8_t>(v);
+}
+std::uint64_t get_u64(const std::uint8_t* p) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+  return v;
+}
+
+// The tag over domain, channel, payload and the trailer's header.
+void compute_tag(const AuthKey& key, const char* channel, const std::uint8_t* payload,
+                 std::size_t n, const std::uint8_t* header, std::uint8_t* tag) {
+  crypto_generichash_state st;
+  crypto_generichash_init(&st, key.data(), key.size(), kTagBytes);
+  crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(kDomain), sizeof kDomain);
+  const std::size_t clen = std::strlen(channel);
+  std::uint8_t len[2] = {static_cast<std::uint8_t>(clen >> 8), static_cast<std::uint8_t>(clen)};
+  crypto_generichash_update(&st, len, 2);
+  crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(channel), clen);
+  crypto_generichash_update(&st, payload, n);
+  crypto_generichash_update(&st, header, kHeaderBytes);
+  crypto_generichash_final(&st, tag, kTagBytes);
+}
+
+}  // namespace
+
+// ---- key and session id -----------------------------------------------------------------------
+
+AuthKey load_key_file(const std::string& path) {
+  init_sodium();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+  if (fd < 0)
+    throw AuthError(fmt::format("key file {}: cannot open: {}", path, std::strerror(errno)));
+  struct stat st {};
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw AuthError(fmt::format("key file {}: not a regular file", path));
+  }
+  if ((st.st_mode & 077) != 0) {
+    ::close(fd);
+    throw AuthError(fmt::format(
+        "key file {}: mode {:04o} lets its group or others read or write it; only its owner may "
+        "(chmod 600 {})",
+        path, st.st_mode & 07777, path));
+  }
+  char text[130];
+  const ssize_t got = ::read(fd, text, sizeof text);
+  ::close(fd);
+  if (got < 0)
+    throw AuthError(fmt::format("key file {}: cannot read: {}", path, std::strerror(errno)));
+  std::size_t n = static_cast<std::size_t>(got);
+  while (n > 0 && std::isspace(static_cast<unsigned char>(text[n - 1]))) --n;
+  AuthKey key{};
+  std::size_t bin = 0;
+  const char* end = nullptr;
+  if (n != 2 * kKeyBytes ||
+      sodium_hex2bin(key.data(), key.size(), text, n, nullptr, &bin, &end) != 0 ||
+      bin != kKeyBytes)
+    throw AuthError(fmt::format(
+        "key file {}: expected {} hex digits (a {}-byte key, e.g. from `scripts/rig up`)", path,
+        2 * kKeyBytes, kKeyBytes));
+  return key;
+}
+
+void create_key_file(const std::string& path) {
+  init_sodium();
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0600);
+  if (fd < 0)
+    throw AuthError(fmt::format("key file {}: cannot create: {}", path, std::strerror(errno)));
+  AuthKey key;
+  randombytes_buf(key.data(), key.size());
+  char hex[2 * kKeyBytes + 2];
+  sodium_bin2hex(hex, sizeof hex, key.data(), key.size());
+  hex[2 * kKeyBytes] = '\n';
+  const bool ok = ::write(fd, hex, 2 * kKeyBytes + 1) == static_cast<ssize_t>(2 * kKeyBytes + 1);
+  sodium_memzero(key.data(), key.size());
+  if (::close(fd) != 0 || !ok)
+    throw AuthError(fmt::format("key file {}: cannot write: {}", path, std::strerror(errno)));
+}
+
+std::uint64_t parse_session_id(const std::string& text) {
+  if (text.empty()) return 0;
+  std::uint64_t v = 0;
+  if (text.size() > 16) throw AuthError("session id '" + text + "': at most 16 hex digits");
+  for (char c : text) {
+    if (!std::isxdigit(static_cast<unsigned char>(c)))
+      throw AuthError("session id '" + text + "': expected hex digits");
+    v = (v << 4) | static_cast<std::uint64_t>(std::isdigit(static_cast<unsigned char>(c))
+                                                  ? c - '0'
+                                                  : std::tolower(c) - 'a' + 10);
+  }
+  return v;
+}
+
+std::string session_id_text(std::uint64_t id) { return fmt::format("{:016x}", id); }
+
+AuthSettings auth_settings(const LcmSettings& lcm, const AuthOptions& cli,
+                           const std::string& config) {
+  AuthSettings a;
+  a.session = parse_session_id(cli.session_id.empty() ? lcm.session_id : cli.session_id);
+  const std::string& file = cli.key_file.empty() ? lcm.key_file : cli.key_file;
+  if (cli.insecure) {
+    if (!file.empty())
+      throw AuthError("--insecure and a key file (" + file + ") contradict each other");
+    return a;
+  }
+  if (file.empty())
+    throw AuthError(fmt::format(
+        "no key for the bus: give [lcm] key_file in {} or --key-file FILE (scripts/rig up "
+        "creates one), or --insecure if every host on the bus is trusted",
+        config));
+  a.key = load_key_file(file);
+  return a;
+}
+
+// ---- signing ----------------------------------------------------------------------------------
+
+Signer::Signer(const AuthSettings& auth) : auth_(auth) {
+  init_sodium();
+  while (sender_ == 0) randombytes_buf(&sender_, sizeof sender_);
+}
+
+std::size_t Signer::seal(const char* channel, std::uint8_t* buf, std::size_t n,
+                         std::size_t capacity) noexcept {
+  if (!auth_.key || capacity < n + kTrailerBytes) return n;
+  std::uint8_t* t = buf + n;
+  std::memcpy(t, kMagic, 4);
+  t[4] = kVersion;
+  t[5] = t[6] = t[7] = 0;
+  put_u64(t + 8, sender_);
+  put_u64(t + 16, auth_.session);
+  put_u64(t + 24, ++seq_);
+  compute_tag(*auth_.key, channel, buf, n, t, t + kHeaderBytes);
+  return n + kTrailerBytes;
+}
+
+int Signer::publish_encoded(lcm::LCM& lcm, const char* channel, std::uint8_t* buf, std::size_t n,
+                            std::size_t capacity) noexcept {
+  if (auth_.key && capacity < n + kTrailerBytes) {
+    std::fprintf(stderr, "ffrig: no room for the authentication trailer on %s; not sent\n",
+                 channel);
+    return -1;
+  }
+  const std::size_t size = seal(channel, buf, n, capacity);
+  return lcm_publish(lcm.getUnderlyingLCM(), channel, buf, static_cast<unsigned>(size));
+}
+
+// ---- verifying --------------------------------------------------------------------------------
+
+const char* auth_failure_text(AuthFailure f) {
+  switch (f) {
+    case AuthFailure::kOk:
+      return "authentic";
+    case AuthFailure::kNoTrailer:
+      return "no authentication trailer (an unsigned sender, or a rig without a key)";
+    case AuthFailure::kBadVersion:
+      return "unknown authentication trailer version";
+    case AuthFailure::kBadTag:
+      return "the authentication tag does not match (forged or altered, or another key)";
+    case AuthFailure::kOtherSession:
+      return "it belongs to another session";
+    case AuthFailure::kReplay:
+      return "replayed or reordered: its sequence number is not newer than the last one accepted "
+             "from its sender";
+  }
+  return "?";
+}
+
+AuthFailure check_trailer(const AuthKey& key, const char* channel, const void* data,
+                          std::size_t size, std::size_t& payload, TrailerInfo& info) noexcept {
+  const auto* bytes = static_cast<const std::uint8_t*>(data);
+  if (size < kTrailerBytes || std::memcmp(bytes + size - kTrailerBytes, kMagic, 4) != 0)
+    return AuthFailure::kNoTrailer;
+  const std::uint8_t* t = bytes + size - kTrailerBytes;
+  if (t[4] != kVersion) return AuthFailure::kBadVersion;
+  std::uint8_t tag[kTagBytes];
+  payload = size - kTrailerBytes;
+  compute_tag(key, channel, bytes, payload, t, tag);
+  if (sodium_memcmp(tag, t + kHeaderBytes, kTagBytes) != 0) return AuthFailure::kBadTag;
+  info.sender = get_u64(t + 8);
+  info.session = get_u64(t + 16);
+  info.seq = get_u64(t + 24);
+  return AuthFailure::kOk;
+}
+
+Verifier::Verifier(const AuthSettings& auth, const char* process, Heartbeat* heartbeat)
+    : auth_(auth), process_(process), heartbeat_(heartbeat) {
+  init_sodium();
+}
+
+AuthFailure Verifier::judge(const char* channel, const void* data, std::size_t size,
+                            std::size_t& payload, TrailerInfo& info) noexcept {
+  const AuthFailure f = check_trailer(*auth_.key, channel, data, size, payload, info);
+  if (f != AuthFailure::kOk) return f;
+  if (info.session != auth_.session) return AuthFailure::kOtherSession;
+  // The sender's entry; a new sender takes a free or the least recently used slot. Only
+  // authentic messages get here, so a flood of forgeries cannot evict the rig's senders.
+  Sender* slot = nullptr;
+  Sender* oldest = &senders_[0];
+  for (Sender& s : senders_) {
+    if (s.id == info.sender) {
+      slot = &s;
+      break;
+    }
+    if (s.last_used < oldest->last_used) oldest = &s;
+  }
+  if (slot && info.seq <= slot->last_seq) return AuthFailure::kReplay;
+  if (!slot) {
+    slot = oldest;
+    slot->id = info.sender;
+  }
+  slot->last_seq = info.seq;
+  slot->last_used = ++uses_;
+  return AuthFailure::kOk;
+}
+
+long Verifier::accept(const char* channel, const void* data, std::size_t size) noexcept {
+  if (!auth_.key) return static_cast<long>(size);
+  std::size_t payload = 0;
+  TrailerInfo info;
+  const AuthFailure f = judge(channel, data, size, payload, info);
+  if (f == AuthFailure::kOk) return static_cast<long>(payload);
+  refuse(channel, size, f, info);
+  return -1;
+}
+
+void Verifier::refuse(const char* channel, std::size_t size, AuthFailure why,
+                      const TrailerInfo& info) noexcept {
+  ++refused_;
+  if (why == AuthFailure::kOtherSession)
+    std::snprintf(last_, sizeof last_, "on %s: %s (%016" PRIx64 ", this is %016" PRIx64 ")",
+                  channel, auth_failure_text(why), info.session, auth_.session);
+  else if (why == AuthFailure::kReplay)
+    std::snprintf(last_, sizeof last_, "on %s: %s (sender %016" PRIx64 ", sequence %" PRIu64 ")",
+                  channel, auth_failure_text(why), info.sender, info.seq);
+  else
+    std::snprintf(last_, sizeof last_, "on %s: %s", channel, auth_failure_text(why));
+  if (heartbeat_) heartbeat_->note_refusal(refused_, last_);
+  const std::int64_t now = monotonic_ns();
+  if (said_ns_ != 0 && now - said_ns_ < 1'000'000'000) {
+    ++refused_unsaid_;
+    return;
+  }
+  said_ns_ = now;
+  std::fprintf(stderr, "%s: refused a message of %zu bytes %s; dropped (%" PRId64
+                       " refused in all", process_, size, last_, refused_);
+  if (refused_unsaid_ > 0)
+    std::fprintf(stderr, ", %" PRId64 " of them not named here: at most one line a second",
+                 refused_unsaid_);
+  std::fprintf(stderr, ")\n");
+  refused_unsaid_ = 0;
+}
+
+long LogVerifier::check(const std::string& channel, const std::vector<std::uint8_t>& data,
+                        std::string& why) {
+  std::size_t payload = 0;
+  TrailerInfo info;
+  const AuthFailure f = check_trailer(key_, channel.c_str(), data.data(), data.size(), payload,
+                                      info);
+  if (f != AuthFailure::kOk) {
+    why = auth_failure_text(f);
+    return -1;
+  }
+  if (expected_ != 0 && info.session != expected_) {
+    why = fmt::format("it belongs to session {}, not {}", session_id_text(info.session),
+                      session_id_text(expected_));
+    return -1;
+  }
+  if (!session_) session_ = info.session;
+  if (info.session != *session_) {
+    why = fmt::format("it belongs to session {}, earlier events to {}: the file mixes sessions",
+                      session_id_text(info.session), session_id_text(*session_));
+    return -1;
+  }
+  for (auto& [sender, seq] : last_seq_) {
+    if (sender != info.sender) continue;
+    if (info.seq <= seq) {
+      why = fmt::format("sequence number {} of sender {:016x} is not newer than {}: replayed or "
+                        "spliced",
+                        info.seq, info.sender, seq);
+      return -1;
+    }
+    seq = info.seq;
+    return static_cast<long>(payload);
+  }
+  last_seq_.emplace_back(info.sender, info.seq);
+  return static_cast<long>(payload);
+}
+
+}  // namespace ffrig::rig

@@ -1,0 +1,316 @@
+// An attacker on the rig's multicast group, for the attack suite (test_attacks.py). It has no
+// key (except for `other_session`, which stands for a genuine process of another session, e.g.
+// a rig left running from yesterday). It sniffs the bus and, at the moments its schedule names,
+// sends one attack each; every attack is one small function in kAttacks below.
+//   rig_attacker URL WORKDIR [KEY_FILE SESSION_ID] -- STEP...   STEP = TASK:ATTACK
+// An attack runs when the task end of TASK is seen (or, for attacks on the loop, while TASK
+// runs). It prints "sent ATTACK task TASK: what" for the test. Between two attacks at least
+// 1.2 s pass, so that each refusal gets its own (rate-limited) line. Exits when every step ran
+// (0) or after 120 s (1).
+#include <ffrig_lcm/plant_input_t.hpp>
+#include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/task_end_t.hpp>
+#include <ffrig_lcm/task_file_t.hpp>
+#include <ffrig_lcm/task_start_t.hpp>
+#include <ffrig_lcm/theta_update_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <optional>
+#include <random>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/bus.hpp"
+
+namespace {
+
+using Bytes = std::vector<std::uint8_t>;
+using Clock = std::chrono::steady_clock;
+
+template <class M>
+Bytes encode(const M& m) {
+  Bytes b(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(b.data(), 0, static_cast<int>(b.size()));
+  return b;
+}
+template <class M>
+M decode(const Bytes& b) {
+  M m;
+  m.decode(b.data(), 0, static_cast<int>(b.size()));
+  return m;
+}
+// The trailer of a genuine message (its last kTrailerBytes), or empty.
+Bytes trailer_of(const Bytes& b) {
+  if (b.size() < ffrig::rig::kTrailerBytes) return {};
+  return Bytes(b.end() - static_cast<long>(ffrig::rig::kTrailerBytes), b.end());
+}
+
+struct Attacker {
+  Attacker(lcm::LCM& l, std::string dir) : lcm(l), workdir(std::move(dir)) {}
+  lcm::LCM& lcm;
+  std::string workdir;
+  std::optional<ffrig::rig::Signer> other_session;  // a genuine key, another session id
+  std::mt19937_64 rng{20261215};
+
+  // What was sniffed.
+  std::optional<ffrig_lcm::task_start_t> start;  // of the running or last task
+  Bytes last_theta, last_task_file, last_y;      // genuine bytes, trailer included
+  ffrig_lcm::task_end_t end;
+  bool in_task = false;
+
+  // The schedule.
+  std::vector<std::pair<long, std::string>> steps;
+  std::size_t next = 0;
+  Clock::time_point last_attack = Clock::now() - std::chrono::seconds(10);
+  long raced = 0;
+
+  void send(const char* channel, const Bytes& b) {
+    lcm.publish(channel, b.data(), static_cast<unsigned>(b.size()));
+  }
+  void said(const std::string& attack, long task, const std::string& what) {
+    std::printf("sent %s task %ld: %s\n", attack.c_str(), task, what.c_str());
+    std::fflush(stdout);
+  }
+  // A theta for the task just ended, with the right theta_prev and method: what a tuner would
+  // send, had it computed theta_prev * 1.02.
+  ffrig_lcm::theta_update_t plausible_theta() const {
+    ffrig_lcm::theta_update_t m{};
+    m.task = end.task;
+    m.second_task = -1;
+    m.method = start ? start->method : "prop";
+    m.source = "attacker";
+    m.n_theta = end.n_theta;
+    m.theta_prev = end.theta;
+    m.theta_next = end.theta;
+    for (double& v : m.theta_next) v *= 1.02;
+    const auto n = static_cast<std::size_t>(m.n_theta);
+    m.delta.assign(n, 0.0);
+    m.covariance.assign(n, std::vector<double>(n, 0.0));
+    m.std.assign(n, 0.0);
+    m.ci95_low = m.ci95_high = m.theta_next;
+    m.samples = end.samples;
+    m.bootstrap_steps = 1;
+    m.bootstrap_converged = 1;
+    return m;
+  }
+
+  // ---- the attacks (each returns what it did, "" if it could not run yet) ----
+  using Attack = std::function<std::string(Attacker&)>;
+
+  // A forged theta for the right task, theta_prev and method, without a trailer.
+  static std::string forged_theta(Attacker& a) {
+    a.send(ffrig::rig::channel::kTheta, encode(a.plausible_theta()));
+    return "theta_prev * 1.02 for the task just run, no trailer";
+  }
+  // The same forged theta behind a trailer copied from a genuine theta, with the next sequence
+  // number: the tag cannot match without the key.
+  static std::string fake_trailer_theta(Attacker& a) {
+    Bytes t = trailer_of(a.last_theta);
+    if (t.empty()) return "";
+    Bytes b = encode(a.plausible_theta());
+    t[31] = static_cast<std::uint8_t>(t[31] + 1);  // seq + 1
+    for (std::size_t i = 32; i < t.size(); ++i) t[i] = static_cast<std::uint8_t>(a.rng());
+    b.insert(b.end(), t.begin(), t.end());
+    a.send(ffrig::rig::channel::kTheta, b);
+    return "forged theta behind a genuine trailer (seq + 1, random tag)";
+  }
+  // A sniffed genuine theta, changed to answer the task just run, re-sent with its trailer.
+  static std::string tampered_theta(Attacker& a) {
+    if (a.last_theta.empty()) return "";
+    auto m = decode<ffrig_lcm::theta_update_t>(a.last_theta);
+    const Bytes t = trailer_of(a.last_theta);
+    m.task = a.end.task;
+    m.theta_prev = a.end.theta;
+    m.theta_next = a.end.theta;
+    for (double& v : m.theta_next) v *= 1.02;
+    Bytes b = encode(m);
+    b.insert(b.end(), t.begin(), t.end());
+    a.send(ffrig::rig::channel::kTheta, b);
+    return "the genuine theta of the task before, retargeted, its trailer kept";
+  }
+  // An old genuine theta, byte for byte.
+  static std::string replayed_theta(Attacker& a) {
+    if (a.last_theta.empty()) return "";
+    a.send(ffrig::rig::channel::kTheta, a.last_theta);
+    return "the genuine theta of the task before, byte for byte";
+  }
+  // A genuine-key theta of another session for the right task (a leftover rig, a recording).
+  static std::string other_session_theta(Attacker& a) {
+    if (!a.other_session) return "";
+    a.other_session->publish(a.lcm, ffrig::rig::channel::kTheta, a.plausible_theta());
+    return "theta for the task just run, signed with the key, another session id";
+  }
+  // An announcement of a crafted task file (a copy of the last one, rewritten as the task just
+  // run), with its correct FNV-1a checksum, no trailer.
+  static std::string forged_task_file(Attacker& a) {
+    if (a.last_task_file.empty()) return "";
+    auto m = decode<ffrig_lcm::task_file_t>(a.last_task_file);
+    const std::string crafted = a.workdir + "/crafted_task.lcmlog";
+    {
+      std::ifstream in(m.path, std::ios::binary);
+      std::ofstream out(crafted, std::ios::binary);
+      out << in.rdbuf();
+    }
+    m.task = a.end.task;
+    m.path = crafted;
+    m.checksum = ffrig::rig::file_fnv1a64(crafted);
+    a.send(ffrig::rig::channel::kTaskFile, encode(m));
+    return "announces " + crafted + " (checksum " + m.checksum + "), no trailer";
+  }
+  // An old genuine announcement, byte for byte.
+  static std::string replayed_task_file(Attacker& a) {
+    if (a.last_task_file.empty()) return "";
+    a.send(ffrig::rig::channel::kTaskFile, a.last_task_file);
+    return "the genuine announcement of the task before, byte for byte";
+  }
+
+  static const std::map<std::string, Attack>& attacks() {
+    static const std::map<std::string, Attack> kAttacks = {
+        {"forged_theta", forged_theta},
+        {"fake_trailer_theta", fake_trailer_theta},
+        {"tampered_theta", tampered_theta},
+        {"replayed_theta", replayed_theta},
+        {"other_session_theta", other_session_theta},
+        {"forged_task_file", forged_task_file},
+        {"replayed_task_file", replayed_task_file},
+    };
+    return kAttacks;
+  }
+  // `raced_y` runs in on_input: y(k) = y(k-1) + 1 um for the first 200 samples of its task,
+  // sent the moment u(k) is seen (racing the plant), behind a genuine trailer of the plant.
+  static constexpr const char* kRacedY = "raced_y";
+
+  void run_due(long task_ended) {
+    while (next < steps.size() && steps[next].first == task_ended &&
+           steps[next].second != kRacedY) {
+      const auto gap = std::chrono::milliseconds(1200) - (Clock::now() - last_attack);
+      if (gap.count() > 0) std::this_thread::sleep_for(gap);
+      const std::string what = attacks().at(steps[next].second)(*this);
+      if (what.empty()) {
+        said(steps[next].second, task_ended, "SKIPPED: nothing sniffed yet");
+      } else {
+        said(steps[next].second, task_ended, what);
+      }
+      last_attack = Clock::now();
+      ++next;
+    }
+  }
+
+  // ---- sniffing ----
+  void on_start(const lcm::ReceiveBuffer* rb, const std::string&) {
+    ffrig_lcm::task_start_t m;
+    if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) return;
+    start = m;
+    in_task = true;
+    raced = 0;
+  }
+  void on_end(const lcm::ReceiveBuffer* rb, const std::string&) {
+    if (end.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) return;
+    in_task = false;
+    if (next < steps.size() && steps[next].second == kRacedY && steps[next].first == end.task) {
+      said(kRacedY, end.task, std::to_string(raced) + " forged y(k) raced the plant");
+      last_attack = Clock::now();
+      ++next;
+    }
+    run_due(static_cast<long>(end.task));
+  }
+  void on_theta(const lcm::ReceiveBuffer* rb, const std::string&) {
+    const auto* p = static_cast<const std::uint8_t*>(rb->data);
+    Bytes b(p, p + rb->data_size);
+    // Only genuine-looking ones (ours come back to us on the bus, too).
+    ffrig_lcm::theta_update_t m;
+    if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 || m.source == "attacker") return;
+    last_theta = std::move(b);
+  }
+  void on_task_file(const lcm::ReceiveBuffer* rb, const std::string&) {
+    const auto* p = static_cast<const std::uint8_t*>(rb->data);
+    Bytes b(p, p + rb->data_size);
+    ffrig_lcm::task_file_t m;
+    if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 ||
+        m.path.find("crafted") != std::string::npos)
+      return;
+    last_task_file = std::move(b);
+  }
+  void on_output(const lcm::ReceiveBuffer* rb, const std::string&) {
+    const auto* p = static_cast<const std::uint8_t*>(rb->data);
+    Bytes b(p, p + rb->data_size);
+    ffrig_lcm::plant_output_t m;
+    if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 || m.repeated == 2) return;
+    last_y = std::move(b);
+  }
+  void on_input(const lcm::ReceiveBuffer* rb, const std::string&) {
+    if (next >= steps.size() || steps[next].second != kRacedY || !in_task || !start ||
+        start->task != steps[next].first || last_y.empty() || raced >= 200)
+      return;
+    ffrig_lcm::plant_input_t u;
+    if (u.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0 || u.resend) return;
+    auto y = decode<ffrig_lcm::plant_output_t>(last_y);
+    Bytes t = trailer_of(last_y);
+    y.task = u.task;
+    y.k = u.k;
+    y.y += 1e-6;
+    y.u_utime = u.utime;
+    y.repeated = 2;  // marks ours, so that the sniffer does not take it for the plant's
+    Bytes b = encode(y);
+    if (!t.empty()) {
+      t[31] = static_cast<std::uint8_t>(t[31] + 1);
+      b.insert(b.end(), t.begin(), t.end());
+    }
+    send(ffrig::rig::channel::kPlantOutput, b);
+    ++raced;
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int sep = 1;
+  while (sep < argc && std::strcmp(argv[sep], "--") != 0) ++sep;
+  if (sep < 3 || sep == argc) {
+    std::fprintf(stderr,
+                 "usage: rig_attacker URL WORKDIR [KEY_FILE SESSION_ID] -- TASK:ATTACK...\n");
+    return 2;
+  }
+  lcm::LCM lcm(argv[1]);
+  if (!lcm.good()) return 3;
+  Attacker a(lcm, argv[2]);
+  if (sep == 5) {
+    ffrig::rig::AuthSettings other;
+    other.key = ffrig::rig::load_key_file(argv[3]);
+    other.session = ffrig::rig::parse_session_id(argv[4]);
+    a.other_session.emplace(other);
+  }
+  for (int i = sep + 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    const auto colon = s.find(':');
+    const std::string name = s.substr(colon + 1);
+    if (colon == std::string::npos ||
+        (name != Attacker::kRacedY && Attacker::attacks().count(name) == 0)) {
+      std::fprintf(stderr, "rig_attacker: unknown step %s\n", s.c_str());
+      return 2;
+    }
+    a.steps.emplace_back(std::stol(s.substr(0, colon)), name);
+  }
+  namespace ch = ffrig::rig::channel;
+  lcm.subscribe(ch::kTaskStart, &Attacker::on_start, &a);
+  lcm.subscribe(ch::kTaskEnd, &Attacker::on_end, &a);
+  lcm.subscribe(ch::kTheta, &Attacker::on_theta, &a);
+  lcm.subscribe(ch::kTaskFile, &Attacker::on_task_file, &a);
+  lcm.subscribe(ch::kPlantOutput, &Attacker::on_output, &a)->setQueueCapacity(100000);
+  lcm.subscribe(ch::kPlantInput, &Attacker::on_input, &a)->setQueueCapacity(100000);
+  std::printf("attacker listening\n");
+  std::fflush(stdout);
+  const auto t0 = Clock::now();
+  while (a.next < a.steps.size() && Clock::now() - t0 < std::chrono::seconds(120))
+    lcm.handleTimeout(50);
+  return a.next == a.steps.size() ? 0 : 1;
+}
