@@ -271,18 +271,33 @@ void Verifier::refuse(const char* channel, std::size_t size, AuthFailure why,
     std::snprintf(last_, sizeof last_, "on %s: %s", channel, auth_failure_text(why));
   if (heartbeat_) heartbeat_->note_refusal(refused_, last_);
   const std::int64_t now = monotonic_ns();
-  if (said_ns_ != 0 && now - said_ns_ < 1'000'000'000) {
-    ++refused_unsaid_;
+  Said* said = nullptr;
+  Said* oldest = &said_[0];
+  for (Said& c : said_) {
+    if (std::strncmp(c.channel, channel, sizeof c.channel) == 0) {
+      said = &c;
+      break;
+    }
+    if (c.ns < oldest->ns) oldest = &c;
+  }
+  if (said && now - said->ns < 1'000'000'000) {
+    ++said->unsaid;
     return;
   }
-  said_ns_ = now;
+  if (!said) {
+    said = oldest;
+    std::snprintf(said->channel, sizeof said->channel, "%s", channel);
+    said->unsaid = 0;
+  }
+  said->ns = now;
   std::fprintf(stderr, "%s: refused a message of %zu bytes %s; dropped (%" PRId64
-                       " refused in all", process_, size, last_, refused_);
-  if (refused_unsaid_ > 0)
-    std::fprintf(stderr, ", %" PRId64 " of them not named here: at most one line a second",
-                 refused_unsaid_);
+                       " refused in all",
+               process_, size, last_, refused_);
+  if (said->unsaid > 0)
+    std::fprintf(stderr, "; %" PRId64 " more on %s not named: at most one line a second",
+                 said->unsaid, channel);
   std::fprintf(stderr, ")\n");
-  refused_unsaid_ = 0;
+  said->unsaid = 0;
 }
 
 long LogVerifier::check(const std::string& channel, const std::vector<std::uint8_t>& data,

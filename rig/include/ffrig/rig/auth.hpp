@@ -129,7 +129,8 @@ AuthFailure check_trailer(const AuthKey& key, const char* channel, const void* d
 
 /// Checks what one process receives: the tag, its own session, and that each sender's sequence
 /// numbers only grow. Refused messages are counted (and in the heartbeat's decode errors and
-/// last error) and named on stderr, at most one line per second. Allocation-free; not
+/// last error) and named on stderr, at most one line per second and channel (a flood on one
+/// channel does not hide a forgery on another). Allocation-free; not
 /// thread-safe (use it from the thread that handles the LCM instance).
 class Verifier {
  public:
@@ -179,8 +180,14 @@ class Verifier {
   Heartbeat* heartbeat_;
   std::array<Sender, kSenders> senders_{};
   std::uint64_t uses_ = 0;
-  std::int64_t refused_ = 0, refused_unsaid_ = 0;
-  std::int64_t said_ns_ = 0;
+  // Per channel: when a refusal was last named, and how many since then were not.
+  struct Said {
+    char channel[64] = "";
+    std::int64_t ns = 0, unsaid = 0;
+  };
+  static constexpr std::size_t kChannels = 16;  // the rig has 13; LRU beyond
+  std::array<Said, kChannels> said_{};
+  std::int64_t refused_ = 0;
   char last_[256] = "";
 };
 
