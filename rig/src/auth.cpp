@@ -133,9 +133,9 @@ AuthSettings auth_settings(const LcmSettings& lcm, const AuthOptions& cli,
   AuthSettings a;
   a.session = parse_session_id(cli.session_id.empty() ? lcm.session_id : cli.session_id);
   const std::string& file = cli.key_file.empty() ? lcm.key_file : cli.key_file;
-  if (cli.insecure) {
-    if (!file.empty())
-      throw AuthError("--insecure and a key file (" + file + ") contradict each other");
+  if (cli.insecure) {  // overrides [lcm] key_file: the command line is explicit
+    if (!cli.key_file.empty())
+      throw AuthError("--insecure and --key-file " + cli.key_file + " contradict each other");
     return a;
   }
   if (file.empty())

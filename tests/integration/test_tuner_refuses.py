@@ -65,8 +65,14 @@ cases = [
     (no_end, ["no task end"]),
     (work.file("absent.lcmlog"), ["cannot open"]),
 ]
+# A duplicated genuine event is a splice to the authenticated reader; the assembler's own
+# duplicate check is seen without a key (--insecure).
+r = rig.run([tuner, "--config", config, "--log", dup])
+rig.check(r.returncode == 1 and dup in r.stderr and "fails authentication" in r.stderr and
+          "replayed or spliced" in r.stderr, f"dup.lcmlog: refused as spliced ({r.stderr.strip()})")
 for path, words in cases:
-    r = rig.run([tuner, "--config", config, "--log", path])
+    insecure = ["--insecure"] if path == dup else []
+    r = rig.run([tuner, "--config", config, "--log", path] + insecure)
     rig.check(r.returncode == 1 and r.stdout == "", f"{os.path.basename(path)}: refused, nothing printed as an update")
     rig.check(path in r.stderr, f"{os.path.basename(path)}: the message names the file")
     for w in words:

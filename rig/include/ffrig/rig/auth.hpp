@@ -70,8 +70,8 @@ struct AuthOptions {
   bool insecure = false;
 };
 /// The settings a process runs with: --key-file else [lcm] key_file; --session-id else
-/// [lcm] session_id. Without a key and without --insecure: @throws AuthError saying how to give
-/// one (`config` names the file for the message).
+/// [lcm] session_id; --insecure: no key even if [lcm] key_file names one. Without a key and
+/// without --insecure: @throws AuthError saying how to give one (`config` names the file).
 AuthSettings auth_settings(const LcmSettings& lcm, const AuthOptions& cli,
                            const std::string& config);
 
