@@ -39,11 +39,15 @@ ffrig_lcm::servo_sample_t servo() {
 }
 
 // Baseline: the LCM encoding of one servo sample into a preallocated buffer.
+// The sample index changes every time, as in the loop, so that nothing is hoisted.
 void BM_EncodeServo(benchmark::State& state) {
-  const auto s = servo();
+  auto s = servo();
   std::array<std::uint8_t, 128 + kTrailerBytes> buf{};
   for (auto _ : state) {
+    ++s.k;
+    benchmark::DoNotOptimize(&s);
     benchmark::DoNotOptimize(s.encode(buf.data(), 0, 128));
+    benchmark::DoNotOptimize(buf.data());
     benchmark::ClobberMemory();
   }
 }
@@ -51,10 +55,12 @@ BENCHMARK(BM_EncodeServo);
 
 // Encoding plus the trailer (keyed BLAKE2b over channel, payload and header).
 void BM_EncodeSealServo(benchmark::State& state) {
-  const auto s = servo();
+  auto s = servo();
   Signer signer(bench_auth());
   std::array<std::uint8_t, 128 + kTrailerBytes> buf{};
   for (auto _ : state) {
+    ++s.k;
+    benchmark::DoNotOptimize(&s);
     const int n = s.encode(buf.data(), 0, 128);
     benchmark::DoNotOptimize(
         signer.seal("FFRIG_SERVO", buf.data(), static_cast<std::size_t>(n), buf.size()));
@@ -90,13 +96,14 @@ void BM_VerifyServo(benchmark::State& state) {
 }
 BENCHMARK(BM_VerifyServo);
 
-// Median real time [ns] per benchmark, from the aggregates.
+// Median CPU time [ns] per benchmark, from the aggregates (CPU, not wall: on a shared machine
+// the wall time also counts the other processes' turns).
 class MedianReporter : public benchmark::ConsoleReporter {
  public:
   std::map<std::string, double> median_ns;
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs)
-      if (r.aggregate_name == "median") median_ns[r.run_name.function_name] = r.GetAdjustedRealTime();
+      if (r.aggregate_name == "median") median_ns[r.run_name.function_name] = r.GetAdjustedCPUTime();
     ConsoleReporter::ReportRuns(runs);
   }
 };
@@ -118,7 +125,7 @@ int main(int argc, char** argv) {
                  verify = m.at("BM_VerifyServo");
     const double per_sample = 2 * (seal - enc) + verify;  // sign u and servo, verify y
     std::printf(
-        "\nmedians: encode %.0f ns, encode+seal %.0f ns (%.1fx encode alone), verify %.0f ns "
+        "\nmedians (CPU time): encode %.1f ns, encode+seal %.0f ns (%.1fx encode alone), verify %.0f ns "
         "(%.1fx encode alone)\n"
         "controller per sample at 2 kHz: seal u + verify y + seal servo = %.2f us = %.2f %% of "
         "the 500 us period\n",
