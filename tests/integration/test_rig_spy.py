@@ -47,7 +47,7 @@ try:
     spy = subprocess.Popen(lab.rig_cmd("spy", "--netns", netns, "--check", 3),
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     while spy.poll() is None:
-        lab.run_rig(env, "replay", junk, "--all-channels", "--speed", 8, "--netns", netns)
+        lab.run_rig(env, "replay", junk, "--all-channels", "--as-is", "--speed", 8, "--netns", netns)
     p = subprocess.CompletedProcess(spy.args, spy.returncode, *spy.communicate())
     print(p.stdout + p.stderr)
     rig.check(p.returncode == 1 and "FFRIG_JUNK ?" in p.stdout,
