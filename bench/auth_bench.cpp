@@ -90,8 +90,7 @@ void BM_VerifyServo(benchmark::State& state) {
       i = 0;
       state.ResumeTiming();
     }
-    if (verifier.accept("FFRIG_SERVO", msgs[i++].data(), size) < 0)
-      state.SkipWithError("refused");
+    if (verifier.accept("FFRIG_SERVO", msgs[i++].data(), size) < 0) state.SkipWithError("refused");
   }
 }
 BENCHMARK(BM_VerifyServo);
@@ -103,7 +102,8 @@ class MedianReporter : public benchmark::ConsoleReporter {
   std::map<std::string, double> median_ns;
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs)
-      if (r.aggregate_name == "median") median_ns[r.run_name.function_name] = r.GetAdjustedCPUTime();
+      if (r.aggregate_name == "median")
+        median_ns[r.run_name.function_name] = r.GetAdjustedCPUTime();
     ConsoleReporter::ReportRuns(runs);
   }
 };
@@ -125,7 +125,8 @@ int main(int argc, char** argv) {
                  verify = m.at("BM_VerifyServo");
     const double per_sample = 2 * (seal - enc) + verify;  // sign u and servo, verify y
     std::printf(
-        "\nmedians (CPU time): encode %.1f ns, encode+seal %.0f ns (%.1fx encode alone), verify %.0f ns "
+        "\nmedians (CPU time): encode %.1f ns, encode+seal %.0f ns (%.1fx encode alone), verify "
+        "%.0f ns "
         "(%.1fx encode alone)\n"
         "controller per sample at 2 kHz: seal u + verify y + seal servo = %.2f us = %.2f %% of "
         "the 500 us period\n",

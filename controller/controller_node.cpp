@@ -159,8 +159,8 @@ void ControllerNode::on_theta(const lcm_recv_buf_t* rb, const char* channel) noe
   lcm_recv_buf_t payload;
   if (!verifier_.accept(rb, channel, payload)) return;
   if (in_task_ && !theta_raw_pending_) arrived_during_task_ = task_;
-  take_control_message(&payload, in_task_, theta_raw_, theta_raw_pending_, raw_dropped_, theta_inbox_,
-                       heartbeat_, channel::kTheta);
+  take_control_message(&payload, in_task_, theta_raw_, theta_raw_pending_, raw_dropped_,
+                       theta_inbox_, heartbeat_, channel::kTheta);
 }
 
 void ControllerNode::on_refusal(const lcm_recv_buf_t* rb, const char* channel) noexcept {

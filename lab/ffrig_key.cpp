@@ -30,12 +30,12 @@ int reseal(const std::string& in, const std::string& out, const AuthSettings& au
     std::string why;
     const long payload = verifier.check(e.channel, e.data, why);
     if (payload < 0)
-      throw LogFileError(fmt::format("{}: event {} at offset {} on {} fails authentication: {}",
-                                     in, e.eventnum, e.offset, e.channel, why));
+      throw LogFileError(fmt::format("{}: event {} at offset {} on {} fails authentication: {}", in,
+                                     e.eventnum, e.offset, e.channel, why));
     buf.assign(e.data.begin(), e.data.begin() + payload);
     buf.resize(static_cast<std::size_t>(payload) + kTrailerBytes);
-    const std::size_t n = signer.seal(e.channel.c_str(), buf.data(),
-                                          static_cast<std::size_t>(payload), buf.size());
+    const std::size_t n =
+        signer.seal(e.channel.c_str(), buf.data(), static_cast<std::size_t>(payload), buf.size());
     lcm::LogEvent ev;
     ev.eventnum = e.eventnum;
     ev.timestamp = e.timestamp;
@@ -44,8 +44,8 @@ int reseal(const std::string& in, const std::string& out, const AuthSettings& au
     ev.data = buf.data();
     if (file.writeEvent(&ev) != 0) throw LogFileError("cannot write " + out);
   }
-  fmt::print(stderr, "ffrig-key: {} events of {} re-signed for session {} into {}\n",
-             events.size(), in, session_id_text(auth.session), out);
+  fmt::print(stderr, "ffrig-key: {} events of {} re-signed for session {} into {}\n", events.size(),
+             in, session_id_text(auth.session), out);
   return 0;
 }
 

@@ -88,8 +88,7 @@ AuthKey load_key_file(const std::string& path) {
   std::size_t bin = 0;
   const char* end = nullptr;
   if (n != 2 * kKeyBytes ||
-      sodium_hex2bin(key.data(), key.size(), text, n, nullptr, &bin, &end) != 0 ||
-      bin != kKeyBytes)
+      sodium_hex2bin(key.data(), key.size(), text, n, nullptr, &bin, &end) != 0 || bin != kKeyBytes)
     throw AuthError(fmt::format(
         "key file {}: expected {} hex digits (a {}-byte key, e.g. from `scripts/rig up`)", path,
         2 * kKeyBytes, kKeyBytes));
@@ -290,8 +289,7 @@ void Verifier::refuse(const char* channel, std::size_t size, AuthFailure why,
     said->unsaid = 0;
   }
   said->ns = now;
-  std::fprintf(stderr, "%s: refused a message of %zu bytes %s; dropped (%" PRId64
-                       " refused in all",
+  std::fprintf(stderr, "%s: refused a message of %zu bytes %s; dropped (%" PRId64 " refused in all",
                process_, size, last_, refused_);
   if (said->unsaid > 0)
     std::fprintf(stderr, "; %" PRId64 " more on %s not named: at most one line a second",
@@ -304,8 +302,8 @@ long LogVerifier::check(const std::string& channel, const std::vector<std::uint8
                         std::string& why) {
   std::size_t payload = 0;
   TrailerInfo info;
-  const AuthFailure f = check_trailer(key_, channel.c_str(), data.data(), data.size(), payload,
-                                      info);
+  const AuthFailure f =
+      check_trailer(key_, channel.c_str(), data.data(), data.size(), payload, info);
   if (f != AuthFailure::kOk) {
     why = auth_failure_text(f);
     return -1;
@@ -324,9 +322,10 @@ long LogVerifier::check(const std::string& channel, const std::vector<std::uint8
   for (auto& [sender, seq] : last_seq_) {
     if (sender != info.sender) continue;
     if (info.seq <= seq) {
-      why = fmt::format("sequence number {} of sender {:016x} is not newer than {}: replayed or "
-                        "spliced",
-                        info.seq, info.sender, seq);
+      why = fmt::format(
+          "sequence number {} of sender {:016x} is not newer than {}: replayed or "
+          "spliced",
+          info.seq, info.sender, seq);
       return -1;
     }
     seq = info.seq;

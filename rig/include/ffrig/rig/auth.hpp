@@ -203,7 +203,7 @@ class LogVerifier {
  private:
   AuthKey key_;
   std::uint64_t expected_;
-  std::optional<std::uint64_t> session_;  // of the first event
+  std::optional<std::uint64_t> session_;                           // of the first event
   std::vector<std::pair<std::uint64_t, std::uint64_t>> last_seq_;  // sender, seq
 };
 

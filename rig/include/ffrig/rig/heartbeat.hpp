@@ -58,7 +58,7 @@ class Heartbeat {
   std::condition_variable wake_;
   bool stop_ = false, beat_requested_ = false;
   std::string last_error_;
-  char refusal_[320] = "";      // the last note_refusal text, under mutex_
+  char refusal_[320] = "";        // the last note_refusal text, under mutex_
   bool refusal_is_last_ = false;  // it is newer than last_error_
   Signer signer_;
   void* lcm_ = nullptr;  // lcm::LCM*, kept out of this header
