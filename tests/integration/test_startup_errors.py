@@ -32,4 +32,16 @@ config = rig.rig_config(work, controller="startup_timeout = 0.5")
 r = rig.run([os.path.join(rig.BIN, "ffrig-controller"), "--config", config])
 rig.check(r.returncode == 3 and "no heartbeat from ffrig-plant (on FFRIG_HEARTBEAT_PLANT)" in r.stderr,
           f"missing processes named ({r.stderr.strip()})")
+# The bus key: none given, or readable by others, and the process refuses to start, saying why.
+no_key = work.config("[controller]\nstartup_timeout = 0.5\n", "no_key.toml")
+for name in ["ffrig-plant", "ffrig-controller", "ffrig-logger", "ffrig-tuner"]:
+    extra = ["--watch"] if name == "ffrig-tuner" else []
+    r = rig.run([os.path.join(rig.BIN, name), "--config", no_key] + extra)
+    rig.check(r.returncode == 2 and "no key for the bus" in r.stderr and "--insecure" in r.stderr,
+              f"{name}: no key, no start ({r.stderr.strip()})")
+readable = work.key("readable.key")
+os.chmod(readable, 0o644)
+r = rig.run([os.path.join(rig.BIN, "ffrig-plant"), "--config", no_key, "--key-file", readable])
+rig.check(r.returncode == 2 and readable in r.stderr and "mode 0644" in r.stderr,
+          f"a key readable by others is refused by name ({r.stderr.strip()})")
 print("PASS")
