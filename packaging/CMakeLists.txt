@@ -50,6 +50,6 @@ set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "xvfb, x11-apps, imagemagick")
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME ffrig-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
-    "ffrig (= ${PROJECT_VERSION}), liblcm-dev, libeigen3-dev, libfmt-dev, libtomlplusplus-dev, nlohmann-json3-dev")
+    "ffrig (= ${PROJECT_VERSION}), liblcm-dev, libeigen3-dev, libfmt-dev, libtomlplusplus-dev, nlohmann-json3-dev, libsodium-dev, pkg-config")
 set(CPACK_DEBIAN_DEV_PACKAGE_SHLIBDEPS OFF)
 include(CPack)

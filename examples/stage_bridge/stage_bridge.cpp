@@ -5,8 +5,13 @@
 // starts its tasks. Stage I/O is the one function to replace: here it is a 22 kg mass with
 // exact zero-order-hold sampling, standing in for the drive's command and encoder read.
 //
+// Every message on the rig's bus is authenticated (README, "Security"): the bridge holds the
+// rig's key and the session id, drops any u(k) that does not verify and signs every y(k).
+//
 // Built against the installed package (find_package(ffrig)); run it beside the other processes
-// with `scripts/rig up --without plant`, then `stage-bridge --lcm-url URL`.
+// with `scripts/rig up --without plant`, then
+//   stage-bridge --lcm-url URL --key-file ~/.config/ffrig/bus.key --session-id ID
+// (ID: [lcm] session_id of the session's rig.toml).
 #include <fmt/format.h>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
@@ -14,6 +19,7 @@
 #include <array>
 #include <string>
 
+#include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 
@@ -38,13 +44,20 @@ class Stage {
 
 class Bridge {
  public:
-  Bridge(lcm::LCM& lcm, ffrig::rig::Heartbeat& heartbeat, Stage& stage)
-      : lcm_(lcm), heartbeat_(heartbeat), stage_(stage) {
+  Bridge(lcm::LCM& lcm, ffrig::rig::Heartbeat& heartbeat, Stage& stage,
+         const ffrig::rig::AuthSettings& auth)
+      : lcm_(lcm),
+        heartbeat_(heartbeat),
+        stage_(stage),
+        signer_(auth),
+        verifier_(auth, "stage-bridge", &heartbeat) {
     lcm_.subscribe(ffrig::rig::channel::kPlantInput, &Bridge::on_input, this);
   }
 
-  void on_input(const lcm::ReceiveBuffer* rb, const std::string&) {
-    if (in_.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
+  void on_input(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+    const long size = verifier_.accept(rb, channel);  // forged or replayed: refused and counted
+    if (size < 0) return;
+    if (in_.decode(rb->data, 0, static_cast<int>(size)) < 0) {
       heartbeat_.count_decode_error();
       return;
     }
@@ -69,27 +82,43 @@ class Bridge {
     out_.u_utime = in_.utime;
     out_.utime = ffrig::rig::utime_now();
     const int n = out_.encode(buffer_.data(), 0, static_cast<int>(buffer_.size()));
-    if (n > 0) lcm_.publish(ffrig::rig::channel::kPlantOutput, buffer_.data(), n);
+    if (n > 0)
+      signer_.publish_encoded(lcm_, ffrig::rig::channel::kPlantOutput, buffer_.data(),
+                              static_cast<std::size_t>(n), buffer_.size());
   }
 
  private:
   lcm::LCM& lcm_;
   ffrig::rig::Heartbeat& heartbeat_;
   Stage& stage_;
+  ffrig::rig::Signer signer_;
+  ffrig::rig::Verifier verifier_;
   ffrig_lcm::plant_input_t in_{};
   ffrig_lcm::plant_output_t out_{};
-  std::array<std::uint8_t, 128> buffer_{};
+  std::array<std::uint8_t, 128 + ffrig::rig::kTrailerBytes> buffer_{};
   std::int64_t task_ = -1, next_k_ = 0;
 };
 
 int run(int argc, char** argv) {
-  std::string url = "udpm://239.255.76.67:7667?ttl=0";
-  if (argc == 3 && std::string(argv[1]) == "--lcm-url") url = argv[2];
+  std::string url = "udpm://239.255.76.67:7667?ttl=0", key_file, session_id;
+  for (int i = 1; i < argc; i += 2) {
+    const std::string opt = argv[i];
+    std::string* value = opt == "--lcm-url"      ? &url
+                         : opt == "--key-file"   ? &key_file
+                         : opt == "--session-id" ? &session_id
+                                                 : nullptr;
+    if (!value || i + 1 >= argc)
+      throw ffrig::Error("usage: stage-bridge [--lcm-url URL] --key-file FILE --session-id ID");
+    *value = argv[i + 1];
+  }
+  ffrig::rig::AuthSettings auth;
+  auth.key = ffrig::rig::load_key_file(key_file);  // @throws AuthError naming the file
+  auth.session = ffrig::rig::parse_session_id(session_id);
   ffrig::rig::install_shutdown_handlers();
   auto lcm = ffrig::rig::open_bus(url);
-  ffrig::rig::Heartbeat heartbeat(url, "plant", 0.25);
+  ffrig::rig::Heartbeat heartbeat(url, "plant", 0.25, auth);
   Stage stage(22.0, 5e-4);
-  Bridge bridge(*lcm, heartbeat, stage);
+  Bridge bridge(*lcm, heartbeat, stage, auth);
   heartbeat.set_state("idle");
   heartbeat.start();
   fmt::print("stage-bridge: answering FFRIG_PLANT_U on {}\n", url);
