@@ -66,7 +66,8 @@ ControllerNode::ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartb
       servo_channel_(channel::kServo),
       latency_ns_(reference_.size()),
       sent_ns_(reference_.size(), 0),
-      answered_(reference_.size(), 0) {
+      answered_(reference_.size(), 0),
+      kept_(reference_.size()) {
   validate(config_.rig);
   theta_raw_.reserve(kRawSlot);
   refusal_raw_.reserve(kRawSlot);
@@ -78,6 +79,9 @@ ControllerNode::ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartb
   subscribe_c<ControllerNode, &ControllerNode::on_theta>(lcm_, channel::kTheta, this, 1000);
   subscribe_c<ControllerNode, &ControllerNode::on_refusal>(lcm_, channel::kTunerRefusal, this,
                                                            1000);
+  subscribe_c<ControllerNode, &ControllerNode::on_repair_request>(lcm_, channel::kRepairRequest,
+                                                                  this, 1000);
+  subscribe_c<ControllerNode, &ControllerNode::on_task_file>(lcm_, channel::kTaskFile, this, 1000);
 }
 
 // ---- handlers -------------------------------------------------------------------------------
@@ -217,14 +221,17 @@ int ControllerNode::run() {
       method_name(config_.rig.estimator.method), format_theta(theta_));
   std::fflush(stdout);
   bool complete = true;
-  for (std::int64_t task = 0; task < config_.rig.tasks; ++task) {
+  for (std::int64_t task = resume_session(); task < config_.rig.tasks; ++task) {
     if (shutdown_requested()) {
       complete = false;
       break;
     }
+    write_progress(task + 1);  // the id is used from now on, even if this process dies
     const TaskResult result = run_task(task);
     const auto& end = result.end;
     lcm_.publish(channel::kTaskEnd, &end);
+    kept_end_ = end;
+    settle_task_file(end);
     fmt::print(
         "ffrig-controller: task {} {}: {}/{} samples, theta = {}, rms(e) = {:.3e} m, {:.3f} s, "
         "u->y p50 {:.0f} us p99 {:.0f} us max {:.0f} us, overruns {}, resends {}, loop "
@@ -300,6 +307,7 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
   start.utime = utime_now();
   start.theta_latency_us = last_theta_latency_us_;
   lcm_.publish(channel::kTaskStart, &start);
+  kept_start_ = start;  // for repairs: a logger that missed it asks again
   heartbeat_.set_task(task);
   heartbeat_.set_state("running task");
 
@@ -400,6 +408,7 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
     const int bytes =
         servo_.encode(servo_buffer_.data(), 0, static_cast<int>(servo_buffer_.size()));
     lcm_.publish(servo_channel_, servo_buffer_.data(), static_cast<unsigned>(bytes));
+    kept_[static_cast<std::size_t>(k)] = servo_;  // plain fields: a copy, no allocation
     ++closed;
   }
   const std::int64_t t_end = monotonic_ns();
@@ -465,6 +474,7 @@ void ControllerNode::drain_during_task_messages() {
   decode_raw(theta_raw_, theta_raw_pending_, theta_inbox_, channel::kTheta);
   decode_raw(refusal_raw_, refusal_raw_pending_, refusal_inbox_, channel::kTunerRefusal);
   for (const auto& m : theta_inbox_) {
+    if (repeated_theta(m)) continue;
     const std::string reason = fmt::format(
         "theta from task {} arrived while task {} ran; theta changes only between "
         "tasks and must come from the task just run",
@@ -517,6 +527,7 @@ void ControllerNode::decide(std::int64_t from_task, std::int64_t for_task, bool 
   d.n_theta = static_cast<int32_t>(theta_.size());
   d.theta = to_std(theta_);
   lcm_.publish(channel::kThetaDecision, &d);
+  if (from_task >= 0) last_decided_from_ = from_task;
   if (accepted)
     fmt::print("ffrig-controller: theta from task {} applied: theta = {}\n", from_task,
                format_theta(theta_));
@@ -538,9 +549,11 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
   const auto& cs = config_.process.controller;
   heartbeat_.set_state("waiting for theta");
   std::int64_t deadline = monotonic_ns() + seconds_ns(cs.theta_timeout);
+  std::int64_t next_reask = monotonic_ns() + seconds_ns(cs.theta_reask_after);
   const std::int64_t for_task = due.second >= 0 ? due.second : due.first;
   for (;;) {
     for (const auto& m : theta_inbox_) {
+      if (repeated_theta(m)) continue;
       const std::string wrong = wrong_update(m, due);
       if (!wrong.empty()) {
         decide(m.task, for_task, false, wrong);
@@ -569,6 +582,7 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
     }
     refusal_inbox_.clear();
     if (shutdown_requested()) return AfterTask::kStop;
+    reask_theta(next_reask);
     if (monotonic_ns() >= deadline) {
       const std::string why = fmt::format("no theta from task {} within {} s on {}", for_task,
                                           cs.theta_timeout, channel::kTheta);
@@ -627,15 +641,29 @@ void ControllerNode::write_summary(bool complete) const {
   const std::string& path = config_.process.controller.summary;
   if (path.empty()) return;
   nlohmann::json j = {{"complete", complete},
+                      {"finished", !writing_progress_},
+                      {"next_task", next_task_},
+                      {"repairs_sent", repairs_sent_},
                       {"method", method_name(config_.rig.estimator.method)},
                       {"clock", clock_mode_name(config_.process.controller.clock)},
                       {"seed", config_.rig.seed},
                       {"tasks", summary_tasks_},
                       {"final_theta", to_std(theta_)},
                       {"final_theta_hex", hex_list(theta_)}};
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  if (!out) fmt::print(stderr, "ffrig-controller: cannot write the summary {}\n", path);
+  // Replaced whole (a temporary file renamed): a restarted controller reads it to resume.
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(2) << "\n";
+    out.flush();
+    if (!out) {
+      fmt::print(stderr, "ffrig-controller: cannot write the summary {}\n", tmp);
+      return;
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    fmt::print(stderr, "ffrig-controller: cannot write the summary {}: {}\n", path,
+               std::strerror(errno));
 }
 
 }  // namespace ffrig::rig

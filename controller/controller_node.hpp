@@ -5,8 +5,10 @@
 
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/repair_request_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
+#include <ffrig_lcm/task_start_t.hpp>
 #include <ffrig_lcm/theta_update_t.hpp>
 #include <ffrig_lcm/tuner_refusal_t.hpp>
 
@@ -46,6 +48,9 @@ class ControllerNode {
   void on_heartbeat(const lcm_recv_buf_t* rb, const char* channel) noexcept;
   void on_theta(const lcm_recv_buf_t* rb, const char* channel) noexcept;
   void on_refusal(const lcm_recv_buf_t* rb, const char* channel) noexcept;
+  // Faults (task_repair.cpp): between tasks only; ignored while a task runs.
+  void on_repair_request(const lcm_recv_buf_t* rb, const char* channel) noexcept;
+  void on_task_file(const lcm_recv_buf_t* rb, const char* channel) noexcept;
 
  private:
   struct TaskResult {
@@ -67,6 +72,25 @@ class ControllerNode {
   void drain_during_task_messages();
   bool wait_for_plant(std::int64_t since_ns);
   void write_summary(bool complete) const;
+
+  // Faults and restarts (task_repair.cpp).
+  /// After a task end: waits for the logger's announcement of the task file (if a logger is on
+  /// the bus), sending the kept samples again that it asks for and the task end again if no
+  /// announcement comes, up to [controller] task_file_timeout.
+  void settle_task_file(const ffrig_lcm::task_end_t& end);
+  /// Answers the repair requests received so far for the last task.
+  void answer_repairs();
+  /// In await_update: no theta for theta_reask_after: the task end goes out again, the logger
+  /// announces the file again and the tuner answers again.
+  void reask_theta(std::int64_t& next_reask_ns);
+  /// True (after a note) for a theta of a task already decided: a repeated answer.
+  bool repeated_theta(const ffrig_lcm::theta_update_t& m) const;
+  /// A summary of an unfinished session at [controller] summary: continue it (next task id,
+  /// the theta after its last task). Returns the first task id to run.
+  std::int64_t resume_session();
+  /// The summary as it stands, with the next task id (written before each task start so that
+  /// a restarted controller never reuses an id).
+  void write_progress(std::int64_t next_task);
 
   LoadedConfig config_;
   lcm::LCM& lcm_;
@@ -108,6 +132,18 @@ class ControllerNode {
   std::array<std::int64_t, 3> seen_ns_{{0, 0, 0}};
 
   nlohmann::json summary_tasks_ = nlohmann::json::array();
+
+  // Faults: the last task's start, end and servo samples, kept for repairs (preallocated).
+  std::vector<ffrig_lcm::servo_sample_t> kept_;
+  ffrig_lcm::task_start_t kept_start_{};
+  ffrig_lcm::task_end_t kept_end_{};
+  std::vector<ffrig_lcm::repair_request_t> repair_inbox_;
+  std::int64_t task_file_seen_ = -1;     // last task the logger announced a file for
+  bool task_file_complete_ = false;      // ... and whether it said complete
+  std::int64_t last_decided_from_ = -1;  // task whose theta was last decided on
+  std::int64_t next_task_ = 0;           // for write_summary
+  bool writing_progress_ = false;        // write_summary of an unfinished session
+  std::int64_t repairs_sent_ = 0, ends_resent_ = 0, starts_resent_ = 0;
 };
 
 }  // namespace ffrig::rig

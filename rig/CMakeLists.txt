@@ -7,6 +7,7 @@ add_library(ffrig_rig
   src/messages.cpp
   src/settings.cpp
   src/task_log.cpp
+  src/repair.cpp
 )
 target_include_directories(ffrig_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)

@@ -16,6 +16,7 @@
 #include <deque>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include "ffrig/config_file.hpp"
@@ -191,10 +192,28 @@ class TunerNode {
     if (live_) live_->problem(what);
   }
 
+  /// A task file announced again (the controller asked again because no theta reached it):
+  /// the answer given is sent again; the task is not estimated twice. True if it was known.
+  bool answer_again(const ffrig_lcm::task_file_t& a) {
+    const auto k = answered_.find(a.task);
+    if (k == answered_.end() || k->second.first != a.checksum) return false;
+    if (const auto u = updates_.find(a.task); u != updates_.end())
+      lcm_.publish(channel::kTheta, &u->second);
+    if (const auto r = refusals_.find(a.task); r != refusals_.end())
+      lcm_.publish(channel::kTunerRefusal, &r->second);
+    fmt::print(stderr, "ffrig-tuner: task {} announced again: its answer sent again\n", a.task);
+    return true;
+  }
+
   void from_file(const ffrig_lcm::task_file_t& a) {
+    if (answer_again(a)) return;
+    answered_[a.task] = {a.checksum, true};
     heartbeat_.set_task(a.task);
     heartbeat_.set_state("estimating");
     try {
+      if (a.failed)
+        throw LogFileError(fmt::format("{}: the logger could not write it whole ({})", a.path,
+                                       a.problem));
       if (config_.process.tuner.verify_checksum) {
         const std::string sum = file_fnv1a64(a.path);
         if (sum != a.checksum)
@@ -244,6 +263,7 @@ class TunerNode {
     ffrig_lcm::theta_update_t m = to_message(*update, source);
     m.utime = utime_now();
     lcm_.publish(channel::kTheta, &m);
+    updates_[m.second_task >= 0 ? m.second_task : m.task] = m;
     std::cout << update_json(*update, config_.rig.basis.names(), source).dump() << std::endl;
     ++outcomes_;
     last_exit_ = 0;
@@ -258,6 +278,7 @@ class TunerNode {
     r.source = source;
     r.reason = reason;
     lcm_.publish(channel::kTunerRefusal, &r);
+    refusals_[task] = r;
     ++outcomes_;
     last_exit_ = 1;
   }
@@ -268,6 +289,10 @@ class TunerNode {
   Estimation estimation_;
   bool once_;
   std::deque<ffrig_lcm::task_file_t> files_;
+  // --watch: the answer to each task file (by task id), sent again when it is announced again.
+  std::map<std::int64_t, std::pair<std::string, bool>> answered_;  // checksum
+  std::map<std::int64_t, ffrig_lcm::theta_update_t> updates_;
+  std::map<std::int64_t, ffrig_lcm::tuner_refusal_t> refusals_;
   std::unique_ptr<TaskAssembler> live_;
   std::int64_t live_last_ns_ = 0;
   ffrig_lcm::servo_sample_t servo_{};

@@ -47,6 +47,9 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   ctl.integer("realtime_priority", p.controller.realtime_priority, 0, 99);
   ctl.boolean("lock_memory", p.controller.lock_memory);
   ctl.string("summary", p.controller.summary);
+  ctl.number("task_file_timeout", p.controller.task_file_timeout, 0.0, kLong);
+  ctl.number("end_resend_after", p.controller.end_resend_after, 0.001, 60.0);
+  ctl.number("theta_reask_after", p.controller.theta_reask_after, 0.001, kLong);
   ctl.check_no_unknown_keys();
 
   TomlSection logger(root, "logger", source);
@@ -54,6 +57,8 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
     if (p.logger.dir.empty()) logger.fail(*n, "dir: must not be empty");
   }
   logger.integer("nice", p.logger.nice, -20, 19);
+  logger.number("repair_timeout", p.logger.repair_timeout, 0.0, kLong);
+  logger.number("repair_interval", p.logger.repair_interval, 0.001, 60.0);
   logger.check_no_unknown_keys();
 
   TomlSection tuner(root, "tuner", source);

@@ -108,34 +108,45 @@ void TaskAssembler::start(const ffrig_lcm::task_start_t& m) {
   data_.y.assign(n, 0.0);
   data_.e.assign(n, 0.0);
   seen_.assign(n, 0);
+  fingerprint_.assign(n, 0);
 }
 
-void TaskAssembler::sample(const ffrig_lcm::servo_sample_t& s) {
+SampleFate TaskAssembler::sample(const ffrig_lcm::servo_sample_t& s) {
   if (!start_) {
     // Samples before the start are kept aside by nobody: the task is incomplete anyway.
     task_hint_ = s.task;
     ++foreign_;
-    return;
+    return SampleFate::kForeign;
   }
   if (s.task != start_->task) {
     ++foreign_;
-    return;
+    return SampleFate::kForeign;
   }
   if (s.k < 0 || s.k >= static_cast<std::int64_t>(seen_.size())) {
     ++out_of_range_;
-    return;
+    return SampleFate::kOutOfRange;
   }
   const auto k = static_cast<std::size_t>(s.k);
+  // Every field, bit for bit (the encoded message is exactly these fields).
+  std::uint64_t h = fnv1a64(&s.utime, sizeof s.utime);
+  for (const double v : {s.r, s.u_ff, s.u_fb, s.u, s.y, s.e}) h = fnv1a64(&v, sizeof v, h);
+  h = fnv1a64(&s.late, sizeof s.late, h);
   if (seen_[k]) {
+    if (fingerprint_[k] == h) {
+      ++exact_duplicates_;
+      return SampleFate::kExactDuplicate;
+    }
     duplicates_.push_back(static_cast<long>(s.k));
-    return;
+    return SampleFate::kConflict;
   }
+  fingerprint_[k] = h;
   seen_[k] = 1;
   ++seen_count_;
   data_.r[k] = s.r;
   data_.u[k] = s.u;
   data_.y[k] = s.y;
   data_.e[k] = s.e;
+  return SampleFate::kNew;
 }
 
 void TaskAssembler::end(const ffrig_lcm::task_end_t& m) {
@@ -169,7 +180,7 @@ TaskData TaskAssembler::take(const RigConfig& config) const {
     if (!duplicates_.empty()) {
       std::vector<long> d(duplicates_.begin(),
                           duplicates_.begin() + std::min<std::size_t>(duplicates_.size(), 20));
-      what += fmt::format(", {} duplicated (k = {}{})", duplicates_.size(), fmt::join(d, ", "),
+      what += fmt::format(", {} duplicated with other content (k = {}{})", duplicates_.size(), fmt::join(d, ", "),
                           duplicates_.size() > 20 ? ", ..." : "");
     }
     if (out_of_range_ > 0) what += fmt::format(", {} with k outside 0..N-1", out_of_range_);

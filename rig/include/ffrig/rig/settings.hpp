@@ -47,12 +47,21 @@ struct ControllerSettings {
   int realtime_priority = 0;      ///< SCHED_FIFO priority of the loop (0: leave as is)
   bool lock_memory = false;       ///< mlockall before the first task
   std::string summary;            ///< write a JSON summary of the session here ("" none)
+  /// [s] after a task: wait this long for the logger's task file, answering its repair requests
+  /// (only if a logger heartbeat was seen); then go on without it, saying so.
+  double task_file_timeout = 5.0;
+  double end_resend_after = 0.3;   ///< [s] no task file yet: publish the task end again
+  double theta_reask_after = 2.0;  ///< [s] no theta yet: publish the task end again (re-announce)
 };
 
 struct LoggerSettings {
   /// Session folder; strftime patterns are expanded at start-up.
   std::string dir = "sessions/%Y%m%d-%H%M%S";
   int nice = -10;  ///< nice value at start (needs CAP_SYS_NICE below 0; 0: unchanged)
+  /// [s] after a task end with samples missing: keep the file open this long for late samples
+  /// and repairs (asking the controller again every repair_interval), then close it incomplete.
+  double repair_timeout = 3.0;
+  double repair_interval = 0.1;  ///< [s]
 };
 
 struct TunerSettings {

@@ -57,6 +57,15 @@ std::vector<std::pair<long, long>> missing_ranges(const std::vector<std::uint8_t
 std::string describe_ranges(const std::vector<std::pair<long, long>>& ranges,
                             std::size_t limit = 20);
 
+/// What TaskAssembler::sample did with a servo sample.
+enum class SampleFate {
+  kNew,             ///< first copy of (task, k): used
+  kExactDuplicate,  ///< every field equal to the copy already held: dropped silently
+  kConflict,        ///< same (task, k) with other content: a fault, the task is refused
+  kForeign,         ///< another task, or no task start yet: counted, not used
+  kOutOfRange,      ///< k outside 0..N-1: counted, the task is refused
+};
+
 /// Collects one task: its start, servo samples (any order) and end.
 class TaskAssembler {
  public:
@@ -64,7 +73,9 @@ class TaskAssembler {
 
   void start(const ffrig_lcm::task_start_t& m);
   /// A servo sample; samples of other tasks and indices out of range are counted, not used.
-  void sample(const ffrig_lcm::servo_sample_t& s);
+  /// An exact copy of a sample already held (a network duplicate, or a repair that raced the
+  /// original) is dropped; a copy with other content is a conflict that refuses the task.
+  SampleFate sample(const ffrig_lcm::servo_sample_t& s);
   void end(const ffrig_lcm::task_end_t& m);
   /// Something that makes the task unusable on its own (e.g. an event that does not decode).
   void problem(const std::string& what) { problems_.push_back(what); }
@@ -73,7 +84,10 @@ class TaskAssembler {
   bool ended() const { return end_.has_value(); }
   std::int64_t task() const { return start_ ? start_->task : task_hint_; }
   long samples_seen() const { return seen_count_; }
+  /// Conflicting duplicates (same task and k, other content).
   long duplicates() const { return static_cast<long>(duplicates_.size()); }
+  /// Exact copies dropped.
+  long exact_duplicates() const { return exact_duplicates_; }
   std::vector<std::pair<long, long>> missing() const { return missing_ranges(seen_); }
   long expected_samples() const { return start_ ? static_cast<long>(start_->samples) : 0; }
   const std::optional<ffrig_lcm::task_start_t>& start_message() const { return start_; }
@@ -91,7 +105,9 @@ class TaskAssembler {
   std::int64_t task_hint_ = -1;
   TaskData data_;
   std::vector<std::uint8_t> seen_;
+  std::vector<std::uint64_t> fingerprint_;  // per k: FNV-1a of every field of the sample held
   long seen_count_ = 0;
+  long exact_duplicates_ = 0;
   std::vector<long> duplicates_;
   long out_of_range_ = 0;
   long foreign_ = 0;

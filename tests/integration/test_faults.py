@@ -1,0 +1,207 @@
+"""The fault suite (issue 13): a session of the real processes in this test's own network
+namespace, with one fault injected: packet loss on the multicast bus (nftables `numgen random`
+drops), kill -9 and restart of the logger or of the controller, a full tmpfs under the session
+folder. For every case it prints tasks run, tuned, repaired and refused, and asserts:
+  - every applied theta equals the offline tuner's (ffrig-tuner --log) on the final task file;
+  - no task file or index entry is lost or overwritten (one entry per task id, checksums of the
+    files as indexed);
+  - the session's report tells the truth (complete only if it is; the counts add up);
+  - loss up to 1 %: every task tunes, with the in-process engine's theta sequence bit for bit.
+    tests/integration/test_faults.py CASE   (loss0.1, loss1, loss10, kill_logger,
+                                             kill_controller, full_disk)
+"""
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import time
+
+import rig
+
+case = sys.argv[1]
+TASKS = 4
+SAMPLES = 3000
+work = rig.Workdir("faults-" + case)
+log_dir = work.file("log")
+controller_lines = 'theta_timeout = 20.0\nno_theta = "repeat"'
+config = rig.rig_config(work, method="prop", tasks=TASKS, samples=SAMPLES,
+                        controller=controller_lines)
+
+
+def nft(*args):
+    r = subprocess.run(["nft", *args], capture_output=True, text=True)
+    rig.check(r.returncode == 0, f"nft {' '.join(args)}: {r.stderr.strip()}")
+
+
+def drop_multicast(percent):
+    """Drops `percent` % of the multicast packets this namespace receives."""
+    nft("add", "table", "ip", "ffft")
+    nft("add", "chain", "ip", "ffft", "pre", "{ type filter hook prerouting priority 0; }")
+    nft("add", "rule", "ip", "ffft", "pre", "ip", "daddr", "224.0.0.0/4", "numgen", "random",
+        "mod", "10000", "<", str(round(percent * 100)), "counter", "drop")
+
+
+def dropped_packets():
+    r = subprocess.run(["nft", "list", "table", "ip", "ffft"], capture_output=True, text=True)
+    for word in r.stdout.split("packets")[1:]:
+        return int(word.split()[0])
+    return 0
+
+
+def fnv1a64(path):
+    h = 14695981039346656037
+    with open(path, "rb") as f:
+        for b in f.read():
+            h = ((h ^ b) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+    return f"{h:016x}"
+
+
+def offline_theta(path):
+    r = rig.run([os.path.join(rig.BIN, "ffrig-tuner"), "--config", config, "--log", path])
+    if r.returncode != 0:
+        return None, r.stderr.strip()
+    return rig.json_lines(r.stdout)[-1]["theta_next"], ""
+
+
+def wait_for_index(n, timeout):
+    """Waits until the logger's index holds `n` task entries."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            with open(os.path.join(log_dir, "index.json")) as f:
+                if len(json.load(f)["tasks"]) >= n:
+                    return True
+        except (OSError, ValueError):
+            pass
+        time.sleep(0.05)
+    return False
+
+
+expect_all_tuned = case in ("loss0.1", "loss1")
+if case.startswith("loss"):
+    drop_multicast(float(case[4:]))
+if case == "full_disk":
+    os.makedirs(log_dir)
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=700k", "tmpfs", log_dir],
+                       capture_output=True, text=True)
+    rig.check(r.returncode == 0, f"a 700 KB tmpfs mounted on the session folder ({r.stderr.strip()})")
+
+procs = rig.start_rig(work, config)
+controller = rig.start(work, "ffrig-controller", "--config", config)
+restarted = None
+if case == "kill_logger":
+    # Right after the end of task 1: the index and task files of tasks 0 and 1 must survive.
+    rig.check(wait_for_index(2, 60), "tasks 0 and 1 were indexed")
+    procs["logger"].kill()
+    procs["logger"] = rig.start(work, "ffrig-logger", "--config", config)
+    restarted = "logger"
+elif case == "kill_controller":
+    # During task 2: its id must not be used again, tasks 0-1 not overwritten.
+    rig.check(wait_for_index(2, 60), "tasks 0 and 1 were indexed")
+    time.sleep(0.3)
+    controller.kill()
+    before = {n: fnv1a64(os.path.join(log_dir, n)) for n in os.listdir(log_dir)
+              if n.endswith(".lcmlog") and n.startswith("task_")}
+    controller = rig.start(work, "ffrig-controller", "--config", config)
+    restarted = "controller"
+code = controller.wait(150)
+if code not in (0, 4):
+    controller.dump()
+rig.check(code in (0, 4), f"the controller ended the session (exit {code})")
+time.sleep(0.5)  # the last task file's announcement and theta
+codes = {name: p.stop() for name, p in procs.items()}
+for name, c in codes.items():
+    if c != 0:
+        procs[name].dump()
+    rig.check(c == 0, f"{name} kept running through the fault and stopped cleanly (exit {c})")
+dropped = dropped_packets() if case.startswith("loss") else 0
+
+summary = rig.summary(work)
+with open(os.path.join(log_dir, "index.json")) as f:
+    index = json.load(f)
+
+# ---- no task file or index entry lost or overwritten --------------------------------------
+ids = [t["task"] for t in index["tasks"]]
+rig.check(len(ids) == len(set(ids)), f"one index entry per task id ({ids})")
+run_ids = [t["task"] for t in summary["tasks"]]
+rig.check(len(run_ids) == len(set(run_ids)), f"no task id was used twice ({run_ids})")
+rig.check(run_ids == list(range(TASKS)), f"tasks 0..{TASKS - 1} ran, each once ({run_ids})")
+logged = {t["task"]: t for t in index["tasks"]}
+for t in summary["tasks"]:
+    if t.get("status") == -1:
+        continue  # cut off by the controller's own death: no task end exists
+    rig.check(t["task"] in logged, f"task {t['task']} is in the index")
+for t in index["tasks"]:
+    path = os.path.join(log_dir, t["file"])
+    rig.check(os.path.exists(path), f"{t['file']} exists")
+    if not t.get("failed"):
+        rig.check(fnv1a64(path) == t["checksum_fnv1a64"],
+                  f"{t['file']}: its bytes are what the index says (not overwritten)")
+if case == "kill_controller":
+    for name, h in before.items():
+        rig.check(fnv1a64(os.path.join(log_dir, name)) == h,
+                  f"{name}: not touched by the restarted controller's session")
+
+# ---- every applied theta is the offline tuner's on the final file -------------------------
+tuned, refused, reasons = 0, 0, []
+for t in summary["tasks"]:
+    for d in t.get("decisions", []):
+        if d["accepted"]:
+            tuned += 1
+            entry = logged[d["from_task"]]
+            theta, why = offline_theta(os.path.join(log_dir, entry["file"]))
+            rig.check(theta is not None, f"task {d['from_task']}: the offline tuner takes its file ({why})")
+            rig.check(theta == t["theta_after"],
+                      f"task {d['from_task']}: applied theta {t['theta_after']} == offline {theta}")
+        else:
+            refused += 1
+            reasons.append(d["reason"])
+            rig.check(d["reason"] != "", f"task {t['task']}: the refusal names its reason")
+repaired = sum(t.get("repaired", 0) for t in index["tasks"])
+updates_due = TASKS  # prop: one update after every task
+print(f"faults {case}: tasks run {len(run_ids)}, tuned {tuned}, repaired samples {repaired}, "
+      f"refused {refused}; packets dropped {dropped}"
+      + (f"; restarted {restarted}" if restarted else ""))
+for r in reasons:
+    print(f"  refused: {r[:200]}")
+
+# ---- the report is true --------------------------------------------------------------------
+honest = tuned == updates_due and all(t.get("usable") for t in summary["tasks"])
+if summary["complete"]:
+    rig.check(len(run_ids) == TASKS, "a session called complete ran every task")
+rig.check(tuned + refused >= sum(1 for t in summary["tasks"] if t.get("usable")),
+          "every usable task got a decision")
+
+if expect_all_tuned:
+    rig.check(tuned == TASKS, f"at {case[4:]} % loss every task tuned ({tuned} of {TASKS})")
+    reference = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"), config])
+    rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
+    expected = json.loads(reference.stdout)
+    for e, g in zip(expected["tasks"], summary["tasks"]):
+        rig.check(g["theta_hex"] == e["theta_hex"],
+                  f"task {e['task']}: theta {g['theta_hex']} == loss-free in-process {e['theta_hex']}")
+    rig.check(summary["final_theta_hex"] == expected["final_theta_hex"],
+              "the final theta is the loss-free one, bit for bit")
+    rig.check(summary["complete"], "the session is complete")
+if case == "loss10":
+    rig.check(repaired > 0, "at 10 % loss samples were repaired")
+if case == "kill_logger":
+    rig.check(ids[:2] == [0, 1], "the restarted logger kept tasks 0 and 1 in the index")
+    rig.check(len(ids) == TASKS, f"the restarted logger indexed every task ({ids})")
+    rig.check(tuned >= TASKS - 1, f"at most the task at the restart went untuned ({tuned})")
+if case == "kill_controller":
+    rig.check(any(t.get("status") == -1 for t in summary["tasks"]),
+              "the task cut off by the kill is in the summary, marked")
+    rig.check(summary["complete"], "the resumed session completed")
+if case == "full_disk":
+    failed = [t for t in index["tasks"] if t.get("failed")]
+    rig.check(len(failed) >= 1, "a task was reported failed when the disk filled")
+    for t in failed:
+        rig.check(not t["complete"] and "No space" in t["problem"],
+                  f"{t['file']}: failed, not complete: {t['problem']}")
+        rig.check(all(d["from_task"] != t["task"] or not d["accepted"]
+                      for s in summary["tasks"] for d in s.get("decisions", [])),
+                  f"no theta applied from the failed task {t['task']}")
+    subprocess.run(["umount", log_dir])
+print("PASS")
