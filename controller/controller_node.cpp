@@ -640,8 +640,16 @@ bool ControllerNode::wait_for_plant(std::int64_t since_ns) {
 void ControllerNode::write_summary(bool complete) const {
   const std::string& path = config_.process.controller.summary;
   if (path.empty()) return;
+  // The outcome in numbers, so that a report cannot call a session that tuned nothing a success.
+  std::int64_t applied = 0, refused = 0;
+  for (const auto& t : summary_tasks_)
+    if (t.contains("decisions"))
+      for (const auto& d : t["decisions"]) ++(d["accepted"].get<bool>() ? applied : refused);
   nlohmann::json j = {{"complete", complete},
                       {"finished", !writing_progress_},
+                      {"tasks_run", summary_tasks_.size()},
+                      {"updates_applied", applied},
+                      {"updates_refused", refused},
                       {"next_task", next_task_},
                       {"repairs_sent", repairs_sent_},
                       {"method", method_name(config_.rig.estimator.method)},

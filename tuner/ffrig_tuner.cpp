@@ -101,7 +101,8 @@ class TunerNode {
       }
       if (once_ && outcomes_ > 0) break;
     }
-    return last_exit_;
+    // --once answers with its one outcome; a watching tuner told to stop stopped cleanly.
+    return once_ ? last_exit_ : 0;
   }
 
   void on_task_file(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {

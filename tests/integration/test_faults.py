@@ -20,6 +20,10 @@ import time
 import rig
 
 case = sys.argv[1]
+if case == "full_disk" and os.environ.get("FFRIG_IN_MOUNTNS") != "1":
+    # A private mount namespace: the small tmpfs is this test's alone and goes away with it.
+    os.environ["FFRIG_IN_MOUNTNS"] = "1"
+    os.execvp("unshare", ["unshare", "--mount", "--", sys.executable] + sys.argv)
 TASKS = 4
 SAMPLES = 3000
 work = rig.Workdir("faults-" + case)
@@ -83,9 +87,9 @@ if case.startswith("loss"):
     drop_multicast(float(case[4:]))
 if case == "full_disk":
     os.makedirs(log_dir)
-    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=700k", "tmpfs", log_dir],
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1600k", "tmpfs", log_dir],
                        capture_output=True, text=True)
-    rig.check(r.returncode == 0, f"a 700 KB tmpfs mounted on the session folder ({r.stderr.strip()})")
+    rig.check(r.returncode == 0, f"a 1.6 MB tmpfs (two task files) mounted on the session folder ({r.stderr.strip()})")
 
 procs = rig.start_rig(work, config)
 controller = rig.start(work, "ffrig-controller", "--config", config)
@@ -131,6 +135,11 @@ logged = {t["task"]: t for t in index["tasks"]}
 for t in summary["tasks"]:
     if t.get("status") == -1:
         continue  # cut off by the controller's own death: no task end exists
+    if case == "full_disk" and t["task"] not in logged:
+        # The index cannot grow on a full disk; the old one stays whole, the logger says why.
+        rig.check(f"task {t['task']}: " in procs["logger"].err() and "reported as failed" in procs["logger"].err(),
+                  f"task {t['task']}: not in the index (disk full), reported failed by the logger")
+        continue
     rig.check(t["task"] in logged, f"task {t['task']} is in the index")
 for t in index["tasks"]:
     path = os.path.join(log_dir, t["file"])
@@ -149,6 +158,7 @@ for t in summary["tasks"]:
     for d in t.get("decisions", []):
         if d["accepted"]:
             tuned += 1
+            rig.check(d["from_task"] in logged, f"task {d['from_task']}: tuned from an indexed file")
             entry = logged[d["from_task"]]
             theta, why = offline_theta(os.path.join(log_dir, entry["file"]))
             rig.check(theta is not None, f"task {d['from_task']}: the offline tuner takes its file ({why})")
@@ -170,6 +180,9 @@ for r in reasons:
 honest = tuned == updates_due and all(t.get("usable") for t in summary["tasks"])
 if summary["complete"]:
     rig.check(len(run_ids) == TASKS, "a session called complete ran every task")
+rig.check(summary["updates_applied"] == tuned and summary["updates_refused"] == refused,
+          f"the summary's counts are the decisions ({summary['updates_applied']} applied, "
+          f"{summary['updates_refused']} refused)")
 rig.check(tuned + refused >= sum(1 for t in summary["tasks"] if t.get("usable")),
           "every usable task got a decision")
 
@@ -196,7 +209,10 @@ if case == "kill_controller":
     rig.check(summary["complete"], "the resumed session completed")
 if case == "full_disk":
     failed = [t for t in index["tasks"] if t.get("failed")]
-    rig.check(len(failed) >= 1, "a task was reported failed when the disk filled")
+    err = procs["logger"].err()
+    rig.check(len(failed) >= 1 or "reported as failed" in err,
+              "a task was reported failed when the disk filled")
+    rig.check(summary["updates_refused"] >= 1, "the summary counts the refused updates")
     for t in failed:
         rig.check(not t["complete"] and "No space" in t["problem"],
                   f"{t['file']}: failed, not complete: {t['problem']}")

@@ -17,6 +17,7 @@ good = os.path.join(work.file("log"), "task_0000.lcmlog")
 tuner = os.path.join(rig.BIN, "ffrig-tuner")
 r = rig.run([tuner, "--config", config, "--log", good])
 rig.check(r.returncode == 0, "the intact task file gives an update")
+intact = rig.json_lines(r.stdout)[-1]
 
 
 offsets = []
@@ -53,13 +54,22 @@ cut = write("cut.lcmlog", [raw for ch, raw, p in evs
                            if not (ch == "FFRIG_SERVO" and (1000 <= servo_k(p) <= 1099 or servo_k(p) == 2500))])
 dup = write("dup.lcmlog", [raw for ch, raw, p in evs] +
             [raw for ch, raw, p in evs if ch == "FFRIG_SERVO" and servo_k(p) == 42])
+
+
+def changed(raw):
+    """The event with the last byte of its payload (servo_sample_t.late) flipped: same k, other content."""
+    return raw[:-1] + bytes([raw[-1] ^ 1])
+
+
+conflict = write("conflict.lcmlog", [raw for ch, raw, p in evs] +
+                 [changed(raw) for ch, raw, p in evs if ch == "FFRIG_SERVO" and servo_k(p) == 42])
 truncated = write("truncated.lcmlog", [data[:offsets[len(offsets) // 2] + 40]])  # inside an event
 garbage = write("garbage.lcmlog", [os.urandom(5000)])
 no_end = write("no_end.lcmlog", [raw for ch, raw, p in evs if ch != "FFRIG_TASK_END"])
 
 cases = [
     (cut, ["101 of 3000 servo samples missing", "k = 1000..1099, 2500", "task 0"]),
-    (dup, ["1 duplicated (k = 42)"]),
+    (conflict, ["1 duplicated with other content (k = 42)"]),
     (truncated, ["truncated", f"at offset {offsets[len(offsets) // 2]} needs"]),
     (garbage, ["not an LCM log file"]),
     (no_end, ["no task end"]),
@@ -71,6 +81,12 @@ for path, words in cases:
     rig.check(path in r.stderr, f"{os.path.basename(path)}: the message names the file")
     for w in words:
         rig.check(w in r.stderr, f"{os.path.basename(path)}: the message says '{w}': {r.stderr.strip()}")
+
+# An exact copy of a sample (a network duplicate) is dropped: the same update as the intact file.
+r_dup = rig.run([tuner, "--config", config, "--log", dup])
+rig.check(r_dup.returncode == 0 and
+          rig.json_lines(r_dup.stdout)[-1]["theta_next"] == intact["theta_next"],
+          f"an exact duplicate is dropped silently: the same update ({r_dup.stderr.strip()})")
 
 # The live tuner on a replay with samples removed: refused with the ranges, no theta broadcast.
 live = rig.start(work, "ffrig-tuner", "--config", config, "--live", "--once")
