@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <set>
 
 #include "ffrig/errors.hpp"
@@ -74,6 +76,36 @@ PlantForm parse_plant_form(TomlSection& s, const std::string& name) {
   s.fail_key("form", "unknown plant form '" + name + "' (valid: exact, paper_rounded, custom)");
 }
 
+// Resource limits (README.md, "Faults"): samples per task and tasks per session are bounded by
+// [rig] max_samples and max_tasks, and the memory a process needs for one task (the reference,
+// the task's signals, the estimator's regressors: about kBytesPerSample a sample, measured at
+// 1e8 samples) must fit in this machine's memory. Checked before anything is allocated.
+constexpr std::int64_t kBytesPerSample = 32;
+
+void check_resource_limits(TomlSection& rig, const RigConfig& c) {
+  std::int64_t max_samples = 10'000'000, max_tasks = 100'000;
+  rig.integer("max_samples", max_samples, 10);
+  rig.integer("max_tasks", max_tasks, 1);
+  if (c.samples > max_samples)
+    rig.fail_key("samples", fmt::format("{} exceeds max_samples = {} (about {:.1f} GB per process "
+                                        "a task); raise [rig] max_samples to allow it",
+                                        c.samples, max_samples,
+                                        static_cast<double>(c.samples) * kBytesPerSample / 1e9));
+  if (c.tasks > max_tasks)
+    rig.fail_key("tasks", fmt::format("{} exceeds max_tasks = {}; raise [rig] max_tasks to allow "
+                                      "it",
+                                      c.tasks, max_tasks));
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0 && c.samples > 0) {
+    const double memory = static_cast<double>(pages) * static_cast<double>(page);
+    const double need = static_cast<double>(c.samples) * kBytesPerSample;
+    if (need > memory / 2)
+      rig.fail_key("samples", fmt::format("{} samples take about {:.1f} GB per process, more than "
+                                          "half of this machine's {:.1f} GB",
+                                          c.samples, need / 1e9, memory / 1e9));
+  }
+}
+
 RigConfig from_table(const toml::table& root, const std::string& source) {
   RigConfig c = paper_setup();
   for (const auto& [k, v] : root) {
@@ -90,6 +122,7 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   rig.integer("samples", c.samples);
   rig.integer("tasks", c.tasks);
   rig.integer("seed", c.seed);
+  check_resource_limits(rig, c);
   rig.check_no_unknown_keys();
 
   TomlSection basis(root, "basis", source);
