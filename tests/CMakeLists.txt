@@ -4,7 +4,8 @@ include(GoogleTest)
 file(GLOB FFRIG_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 if(FFRIG_UNIT_TESTS)  # none yet on a branch without tests/unit/
   add_executable(ffrig_unit_tests ${FFRIG_UNIT_TESTS})
-  target_link_libraries(ffrig_unit_tests PRIVATE ffrig_core ffrig_config GTest::gtest_main ffrig_warnings)
+  target_link_libraries(ffrig_unit_tests PRIVATE ffrig_core ffrig_config ffrig_rig GTest::gtest_main
+                        ffrig_warnings)
   target_compile_definitions(ffrig_unit_tests PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(ffrig_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
