@@ -231,7 +231,6 @@ int ControllerNode::run() {
     const auto& end = result.end;
     lcm_.publish(channel::kTaskEnd, &end);
     kept_end_ = end;
-    settle_task_file(end);
     fmt::print(
         "ffrig-controller: task {} {}: {}/{} samples, theta = {}, rms(e) = {:.3e} m, {:.3f} s, "
         "u->y p50 {:.0f} us p99 {:.0f} us max {:.0f} us, overruns {}, resends {}, loop "
@@ -258,6 +257,7 @@ int ControllerNode::run() {
                         {"duration_s", end.duration_s}};
     summary_tasks_.push_back(t);
     drain_during_task_messages();
+    settle_task_file(end);  // theta messages arriving meanwhile wait in the inbox
     if (end.status == static_cast<std::int8_t>(TaskStatus::kShutdown)) {
       complete = false;
       break;
@@ -527,7 +527,6 @@ void ControllerNode::decide(std::int64_t from_task, std::int64_t for_task, bool 
   d.n_theta = static_cast<int32_t>(theta_.size());
   d.theta = to_std(theta_);
   lcm_.publish(channel::kThetaDecision, &d);
-  if (from_task >= 0) last_decided_from_ = from_task;
   if (accepted)
     fmt::print("ffrig-controller: theta from task {} applied: theta = {}\n", from_task,
                format_theta(theta_));

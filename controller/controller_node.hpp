@@ -15,6 +15,7 @@
 #include <array>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -84,7 +85,7 @@ class ControllerNode {
   /// announces the file again and the tuner answers again.
   void reask_theta(std::int64_t& next_reask_ns);
   /// True (after a note) for a theta of a task already decided: a repeated answer.
-  bool repeated_theta(const ffrig_lcm::theta_update_t& m) const;
+  bool repeated_theta(const ffrig_lcm::theta_update_t& m);
   /// A summary of an unfinished session at [controller] summary: continue it (next task id,
   /// the theta after its last task). Returns the first task id to run.
   std::int64_t resume_session();
@@ -140,7 +141,7 @@ class ControllerNode {
   std::vector<ffrig_lcm::repair_request_t> repair_inbox_;
   std::int64_t task_file_seen_ = -1;     // last task the logger announced a file for
   bool task_file_complete_ = false;      // ... and whether it said complete
-  std::int64_t last_decided_from_ = -1;  // task whose theta was last decided on
+  std::set<std::pair<std::int64_t, std::uint64_t>> seen_thetas_;  // (task, FNV-1a) judged
   std::int64_t next_task_ = 0;           // for write_summary
   bool writing_progress_ = false;        // write_summary of an unfinished session
   std::int64_t repairs_sent_ = 0, ends_resent_ = 0, starts_resent_ = 0;

@@ -140,8 +140,13 @@ void ControllerNode::reask_theta(std::int64_t& next_reask_ns) {
   next_reask_ns = now + ns_of(config_.process.controller.theta_reask_after);
 }
 
-bool ControllerNode::repeated_theta(const ffrig_lcm::theta_update_t& m) const {
-  if (m.task != last_decided_from_) return false;
+bool ControllerNode::repeated_theta(const ffrig_lcm::theta_update_t& m) {
+  // The tuner sends an answer again byte for byte; any other message for the same task is
+  // judged on its own.
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  const std::pair<std::int64_t, std::uint64_t> id{m.task, fnv1a64(bytes.data(), bytes.size())};
+  if (seen_thetas_.insert(id).second) return false;
   fmt::print(stderr, "ffrig-controller: theta from task {} again (already decided): ignored\n",
              m.task);
   return true;
