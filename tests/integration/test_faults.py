@@ -28,7 +28,8 @@ TASKS = 4
 SAMPLES = 3000
 work = rig.Workdir("faults-" + case)
 log_dir = work.file("log")
-controller_lines = 'theta_timeout = 20.0\nno_theta = "repeat"'
+# A lost u(k) or y(k) costs resend_after in lockstep: 3 ms keeps the 10 % case short.
+controller_lines = 'theta_timeout = 20.0\nno_theta = "repeat"\nresend_after = 0.003'
 config = rig.rig_config(work, method="prop", tasks=TASKS, samples=SAMPLES,
                         controller=controller_lines)
 
