@@ -1,13 +1,13 @@
 """The fault suite (issue 13): a session of the real processes in this test's own network
 namespace, with one fault injected: packet loss on the multicast bus (nftables `numgen random`
-drops), kill -9 and restart of the logger or of the controller, a full tmpfs under the session
+drops), duplicated packets (nftables `dup to lo`), kill -9 and restart of the logger or of the controller, a full tmpfs under the session
 folder. For every case it prints tasks run, tuned, repaired and refused, and asserts:
   - every applied theta equals the offline tuner's (ffrig-tuner --log) on the final task file;
   - no task file or index entry is lost or overwritten (one entry per task id, checksums of the
     files as indexed);
   - the session's report tells the truth (complete only if it is; the counts add up);
   - loss up to 1 %: every task tunes, with the in-process engine's theta sequence bit for bit.
-    tests/integration/test_faults.py CASE   (loss0.1, loss1, loss10, kill_logger,
+    tests/integration/test_faults.py CASE   (loss0.1, loss1, loss10, dup1, kill_logger,
                                              kill_controller, full_disk)
 """
 import hashlib
@@ -47,8 +47,18 @@ def drop_multicast(percent):
         "mod", "10000", "<", str(round(percent * 100)), "counter", "drop")
 
 
-def dropped_packets():
-    r = subprocess.run(["nft", "list", "table", "ip", "ffft"], capture_output=True, text=True)
+def duplicate_multicast(percent):
+    """Delivers `percent` % of the multicast packets on lo twice: `dup to lo` at lo's ingress
+    sends a copy out on lo, which loops it back in (nftables has no reordering or delay)."""
+    nft("add", "table", "netdev", "ffftd")
+    nft("add", "chain", "netdev", "ffftd", "ing",
+        "{ type filter hook ingress device lo priority 0; }")
+    nft("add", "rule", "netdev", "ffftd", "ing", "ip", "daddr", "224.0.0.0/4", "numgen", "random",
+        "mod", "10000", "<", str(round(percent * 100)), "counter", "dup", "to", "lo")
+
+
+def dropped_packets(family="ip", table="ffft"):
+    r = subprocess.run(["nft", "list", "table", family, table], capture_output=True, text=True)
     for word in r.stdout.split("packets")[1:]:
         return int(word.split()[0])
     return 0
@@ -83,9 +93,11 @@ def wait_for_index(n, timeout):
     return False
 
 
-expect_all_tuned = case in ("loss0.1", "loss1")
+expect_all_tuned = case in ("loss0.1", "loss1", "dup1")
 if case.startswith("loss"):
     drop_multicast(float(case[4:]))
+if case.startswith("dup"):
+    duplicate_multicast(float(case[3:]))
 if case == "full_disk":
     os.makedirs(log_dir)
     r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1600k", "tmpfs", log_dir],
@@ -121,6 +133,7 @@ for name, c in codes.items():
         procs[name].dump()
     rig.check(c == 0, f"{name} kept running through the fault and stopped cleanly (exit {c})")
 dropped = dropped_packets() if case.startswith("loss") else 0
+duplicated = dropped_packets("netdev", "ffftd") if case.startswith("dup") else 0
 
 summary = rig.summary(work)
 with open(os.path.join(log_dir, "index.json")) as f:
@@ -172,7 +185,7 @@ for t in summary["tasks"]:
 repaired = sum(t.get("repaired", 0) for t in index["tasks"])
 updates_due = TASKS  # prop: one update after every task
 print(f"faults {case}: tasks run {len(run_ids)}, tuned {tuned}, repaired samples {repaired}, "
-      f"refused {refused}; packets dropped {dropped}"
+      f"refused {refused}; packets dropped {dropped}, duplicated {duplicated}"
       + (f"; restarted {restarted}" if restarted else ""))
 for r in reasons:
     print(f"  refused: {r[:200]}")
@@ -188,7 +201,7 @@ rig.check(tuned + refused >= sum(1 for t in summary["tasks"] if t.get("usable"))
           "every usable task got a decision")
 
 if expect_all_tuned:
-    rig.check(tuned == TASKS, f"at {case[4:]} % loss every task tuned ({tuned} of {TASKS})")
+    rig.check(tuned == TASKS, f"{case}: every task tuned ({tuned} of {TASKS})")
     reference = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"), config])
     rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
     expected = json.loads(reference.stdout)
@@ -198,6 +211,10 @@ if expect_all_tuned:
     rig.check(summary["final_theta_hex"] == expected["final_theta_hex"],
               "the final theta is the loss-free one, bit for bit")
     rig.check(summary["complete"], "the session is complete")
+if case == "dup1":
+    rig.check(duplicated > 0, "packets were duplicated")
+    rig.check(sum(t.get("exact_duplicates", 0) for t in index["tasks"]) > 0,
+              "the logger dropped exact duplicate servo samples")
 if case == "loss10":
     rig.check(repaired > 0, "at 10 % loss samples were repaired")
 if case == "kill_logger":
