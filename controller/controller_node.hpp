@@ -139,11 +139,11 @@ class ControllerNode {
   ffrig_lcm::task_start_t kept_start_{};
   ffrig_lcm::task_end_t kept_end_{};
   std::vector<ffrig_lcm::repair_request_t> repair_inbox_;
-  std::int64_t task_file_seen_ = -1;     // last task the logger announced a file for
-  bool task_file_complete_ = false;      // ... and whether it said complete
+  std::int64_t task_file_seen_ = -1;  // last task the logger announced a file for
+  bool task_file_complete_ = false;   // ... and whether it said complete
   std::set<std::pair<std::int64_t, std::uint64_t>> seen_thetas_;  // (task, FNV-1a) judged
-  std::int64_t next_task_ = 0;           // for write_summary
-  bool writing_progress_ = false;        // write_summary of an unfinished session
+  std::int64_t next_task_ = 0;                                    // for write_summary
+  bool writing_progress_ = false;  // write_summary of an unfinished session
   std::int64_t repairs_sent_ = 0, ends_resent_ = 0, starts_resent_ = 0;
 };
 

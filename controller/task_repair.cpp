@@ -118,10 +118,11 @@ void ControllerNode::settle_task_file(const ffrig_lcm::task_end_t& end) {
     handle_within(lcm_, 5'000'000);
   }
   if (repairs_sent_ > repairs_before) {
-    fmt::print("ffrig-controller: task {}: {} servo samples sent again for the logger; its file "
-               "is {}\n",
-               end.task, repairs_sent_ - repairs_before,
-               task_file_complete_ ? "complete" : "still incomplete");
+    fmt::print(
+        "ffrig-controller: task {}: {} servo samples sent again for the logger; its file "
+        "is {}\n",
+        end.task, repairs_sent_ - repairs_before,
+        task_file_complete_ ? "complete" : "still incomplete");
     std::fflush(stdout);
   }
   if (!summary_tasks_.empty()) {
@@ -161,9 +162,10 @@ std::int64_t ControllerNode::resume_session() {
   try {
     j = nlohmann::json::parse(in);
   } catch (const std::exception& e) {
-    throw ConfigError(fmt::format("{}: cannot resume the session from it: {}; move it away to "
-                                  "start a new session",
-                                  path, e.what()));
+    throw ConfigError(
+        fmt::format("{}: cannot resume the session from it: {}; move it away to "
+                    "start a new session",
+                    path, e.what()));
   }
   if (j.value("finished", true)) return 0;  // a finished session: a new one replaces it
   try {

@@ -108,7 +108,8 @@ class LoggerNode {
     if (resume)
       load_index();
     else
-      index_ = {{"dir", dir_.string()}, {"config", config.path}, {"tasks", nlohmann::json::array()}};
+      index_ = {
+          {"dir", dir_.string()}, {"config", config.path}, {"tasks", nlohmann::json::array()}};
     // A restarted logger appends to the session log instead of truncating it.
     session_ = std::make_unique<lcm::LogFile>(session_path_, resume ? "a" : "w");
     if (!session_->good()) throw ConfigError(fmt::format("cannot write {}", session_path_));
@@ -228,8 +229,8 @@ class LoggerNode {
     }
     if (task_file_ && assembler_->task() == m.task) return;  // sent again (repair): open already
     if (task_file_)
-      finish_task(fmt::format("task {} started before task {} was whole", m.task,
-                              assembler_->task()));
+      finish_task(
+          fmt::format("task {} started before task {} was whole", m.task, assembler_->task()));
     // A task cut off by a restart of this logger is logged again from the start if the
     // controller sends it again (it keeps the samples); the others are entered as incomplete.
     orphans_.erase(m.task);
@@ -284,8 +285,7 @@ class LoggerNode {
   }
 
   void request_repair(std::int64_t task, bool need_start) {
-    const auto missing =
-        need_start ? std::vector<std::pair<long, long>>{} : assembler_->missing();
+    const auto missing = need_start ? std::vector<std::pair<long, long>>{} : assembler_->missing();
     const ffrig_lcm::repair_request_t r = make_repair_request(task, missing, need_start);
     lcm_.publish(channel::kRepairRequest, &r);
     ++repair_requests_;
@@ -298,9 +298,10 @@ class LoggerNode {
     task_path_ = (dir_ / task_name(m.task)).string();
     part_path_ = task_path_ + ".part";
     if (fs::exists(task_path_))
-      throw ConfigError(fmt::format("{} exists already (not in {}); task {} is not logged, the "
-                                    "file is left as it is",
-                                    task_path_, index_path_, m.task));
+      throw ConfigError(
+          fmt::format("{} exists already (not in {}); task {} is not logged, the "
+                      "file is left as it is",
+                      task_path_, index_path_, m.task));
     task_file_ = std::make_unique<lcm::LogFile>(part_path_, "w");
     if (!task_file_->good()) {
       task_file_.reset();
@@ -349,8 +350,8 @@ class LoggerNode {
     std::string problem = write_error;
     if (problem.empty() && !why.empty()) problem = why;
     if (problem.empty() && assembler_->duplicates() > 0)
-      problem = fmt::format("{} servo samples duplicated with other content",
-                            assembler_->duplicates());
+      problem =
+          fmt::format("{} servo samples duplicated with other content", assembler_->duplicates());
     nlohmann::json ranges = nlohmann::json::array();
     for (const auto& [a, b] : missing) ranges.push_back({a, b});
     nlohmann::json t = {{"task", start.task},
@@ -397,14 +398,14 @@ class LoggerNode {
     announced_[start.task] = a;
     lcm_.publish(channel::kTaskFile, &a);
     if (!write_error.empty())
-      note_error(fmt::format("task {}: {}: {}; reported as failed", start.task, task_path_,
-                             write_error));
-    fmt::print("ffrig-logger: task {} -> {} ({} events, {}/{} servo samples{}{}{})\n", start.task,
-               task_path_, task_events_, assembler_->samples_seen(), start.samples,
-               after_end_ > 0 ? fmt::format(", {} after the task end (repaired or late)", after_end_)
-                              : "",
-               missing.empty() ? "" : ", missing " + describe_ranges(missing),
-               problem.empty() ? "" : "; incomplete: " + problem);
+      note_error(
+          fmt::format("task {}: {}: {}; reported as failed", start.task, task_path_, write_error));
+    fmt::print(
+        "ffrig-logger: task {} -> {} ({} events, {}/{} servo samples{}{}{})\n", start.task,
+        task_path_, task_events_, assembler_->samples_seen(), start.samples,
+        after_end_ > 0 ? fmt::format(", {} after the task end (repaired or late)", after_end_) : "",
+        missing.empty() ? "" : ", missing " + describe_ranges(missing),
+        problem.empty() ? "" : "; incomplete: " + problem);
     std::fflush(stdout);
     assembler_.reset();
     end_seen_ = false;
@@ -437,9 +438,10 @@ class LoggerNode {
         announced_[a.task] = a;
       }
     } catch (const std::exception& e) {
-      throw ConfigError(fmt::format("{} exists but cannot be resumed ({}); move it away to start "
-                                    "a new session in {}",
-                                    index_path_, e.what(), dir_.string()));
+      throw ConfigError(
+          fmt::format("{} exists but cannot be resumed ({}); move it away to start "
+                      "a new session in {}",
+                      index_path_, e.what(), dir_.string()));
     }
     fmt::print("ffrig-logger: resuming the session in {}: {} tasks in its index\n", dir_.string(),
                index_["tasks"].size());
@@ -495,7 +497,7 @@ class LoggerNode {
   bool session_write_failed_ = false;
   std::string task_write_error_;
   std::unique_ptr<TaskAssembler> assembler_;
-  bool end_seen_ = false;          // the open task's end arrived; now waiting for repairs
+  bool end_seen_ = false;  // the open task's end arrived; now waiting for repairs
   std::int64_t repair_deadline_ns_ = 0, next_request_ns_ = 0, next_start_request_ns_ = 0;
   long after_end_ = 0, repair_requests_ = 0, reannounced_ = 0;
   std::map<std::int64_t, ffrig_lcm::task_file_t> announced_;  // finished tasks

@@ -213,8 +213,8 @@ class TunerNode {
     heartbeat_.set_state("estimating");
     try {
       if (a.failed)
-        throw LogFileError(fmt::format("{}: the logger could not write it whole ({})", a.path,
-                                       a.problem));
+        throw LogFileError(
+            fmt::format("{}: the logger could not write it whole ({})", a.path, a.problem));
       if (config_.process.tuner.verify_checksum) {
         const std::string sum = file_fnv1a64(a.path);
         if (sum != a.checksum)

@@ -31,8 +31,9 @@ std::string decode_repair_request(const void* data, std::size_t size,
   constexpr std::size_t kCountAt = 8 + 8 + 8 + 1;
   if (size < kCountAt + 4) return fmt::format("{} bytes: too short for repair_request_t", size);
   const auto* p = static_cast<const std::uint8_t*>(data) + kCountAt;
-  const auto n = static_cast<std::int32_t>((std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) |
-                                           (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]});
+  const auto n =
+      static_cast<std::int32_t>((std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) |
+                                (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]});
   if (n < 0 || n > channel::kMaxRepairRanges)
     return fmt::format("n_ranges = {} outside 0..{}", n, channel::kMaxRepairRanges);
   if (out.decode(data, 0, static_cast<int>(size)) < 0) return "does not decode as repair_request_t";

@@ -180,8 +180,8 @@ TaskData TaskAssembler::take(const RigConfig& config) const {
     if (!duplicates_.empty()) {
       std::vector<long> d(duplicates_.begin(),
                           duplicates_.begin() + std::min<std::size_t>(duplicates_.size(), 20));
-      what += fmt::format(", {} duplicated with other content (k = {}{})", duplicates_.size(), fmt::join(d, ", "),
-                          duplicates_.size() > 20 ? ", ..." : "");
+      what += fmt::format(", {} duplicated with other content (k = {}{})", duplicates_.size(),
+                          fmt::join(d, ", "), duplicates_.size() > 20 ? ", ..." : "");
     }
     if (out_of_range_ > 0) what += fmt::format(", {} with k outside 0..N-1", out_of_range_);
     throw refuse(what);

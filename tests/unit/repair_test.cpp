@@ -125,9 +125,9 @@ TEST(ResourceLimits, SamplesAndTasksBeyondTheirMaximaNameFileAndKey) {
   }
   EXPECT_THROW(parse_rig_config("[rig]\ntasks = 20\nmax_tasks = 10\n", "t.toml"), ConfigError);
   // Raising the maximum does not let a task exceed the machine's memory (1e12 x 32 bytes).
-  EXPECT_THROW(parse_rig_config("[rig]\nsamples = 1000000000000\nmax_samples = 1000000000000\n",
-                                "m.toml"),
-               ConfigError);
+  EXPECT_THROW(
+      parse_rig_config("[rig]\nsamples = 1000000000000\nmax_samples = 1000000000000\n", "m.toml"),
+      ConfigError);
   EXPECT_EQ(parse_rig_config("[rig]\nsamples = 3000\nmax_samples = 3000\n", "ok.toml").samples,
             3000);
 }

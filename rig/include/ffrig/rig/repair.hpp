@@ -13,7 +13,8 @@
 
 namespace ffrig::rig {
 
-/// A request for `task` holding the first channel::kMaxRepairRanges of `missing` (ranges [first, last]).
+/// A request for `task` holding the first channel::kMaxRepairRanges of `missing` (ranges [first,
+/// last]).
 ffrig_lcm::repair_request_t make_repair_request(std::int64_t task,
                                                 const std::vector<std::pair<long, long>>& missing,
                                                 bool need_start);
