@@ -86,12 +86,12 @@ void check_resource_limits(TomlSection& rig, const RigConfig& c) {
   std::int64_t max_samples = 10'000'000, max_tasks = 100'000;
   rig.integer("max_samples", max_samples, 10);
   rig.integer("max_tasks", max_tasks, 1);
-  if (c.samples > max_samples)
+  if (static_cast<std::int64_t>(c.samples) > max_samples)
     rig.fail_key("samples", fmt::format("{} exceeds max_samples = {} (about {:.1f} GB per process "
                                         "a task); raise [rig] max_samples to allow it",
                                         c.samples, max_samples,
                                         static_cast<double>(c.samples) * kBytesPerSample / 1e9));
-  if (c.tasks > max_tasks)
+  if (static_cast<std::int64_t>(c.tasks) > max_tasks)
     rig.fail_key("tasks", fmt::format("{} exceeds max_tasks = {}; raise [rig] max_tasks to allow "
                                       "it",
                                       c.tasks, max_tasks));
