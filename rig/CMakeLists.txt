@@ -8,6 +8,7 @@ add_library(ffrig_rig
   src/messages.cpp
   src/settings.cpp
   src/task_log.cpp
+  src/repair.cpp
 )
 target_include_directories(ffrig_rig PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
