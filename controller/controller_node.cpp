@@ -1,12 +1,10 @@
 #include "controller_node.hpp"
 
 #include <fmt/format.h>
-#include <sys/mman.h>
 #include <ffrig_lcm/task_start_t.hpp>
 #include <ffrig_lcm/theta_decision_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
-#include <sched.h>
 #include <strings.h>
 #include <algorithm>
 #include <cmath>
@@ -197,16 +195,6 @@ bool ControllerNode::wait_for_processes() {
 
 int ControllerNode::run() {
   const auto& cs = config_.process.controller;
-  if (cs.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    fmt::print(stderr, "ffrig-controller: mlockall failed ({}); running unlocked\n",
-               std::strerror(errno));
-  if (cs.realtime_priority > 0) {
-    sched_param sp{};
-    sp.sched_priority = cs.realtime_priority;
-    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
-      fmt::print(stderr, "ffrig-controller: SCHED_FIFO priority {} refused ({}); normal priority\n",
-                 cs.realtime_priority, std::strerror(errno));
-  }
   if (!wait_for_processes()) {
     write_summary(false);
     return 3;
@@ -227,11 +215,11 @@ int ControllerNode::run() {
     lcm_.publish(channel::kTaskEnd, &end);
     fmt::print(
         "ffrig-controller: task {} {}: {}/{} samples, theta = {}, rms(e) = {:.3e} m, {:.3f} s, "
-        "u->y p50 {:.0f} us p99 {:.0f} us max {:.0f} us, overruns {}, resends {}, loop "
-        "allocations {}{}\n",
+        "u->y p50 {:.0f} us p99 {:.0f} us max {:.0f} us, late ticks {} (at most {:.0f} us behind), "
+        "resends {}, loop allocations {}{}\n",
         task, end.status == 0 ? "done" : "STOPPED", end.samples_closed, end.samples,
         format_theta(theta_), end.error_rms, end.duration_s, end.latency_p50_us, end.latency_p99_us,
-        end.latency_max_us, end.overruns, end.resends, end.loop_allocations,
+        end.latency_max_us, end.overruns, result.behind_max_us, end.resends, end.loop_allocations,
         end.usable ? "" : "; unusable for tuning: " + end.reason);
     std::fflush(stdout);
     nlohmann::json t = {{"task", task},
@@ -247,7 +235,9 @@ int ControllerNode::run() {
                         {"loop_allocations", end.loop_allocations},
                         {"latency_p50_us", end.latency_p50_us},
                         {"latency_p99_us", end.latency_p99_us},
+                        {"latency_p999_us", result.latency_p999_us},
                         {"latency_max_us", end.latency_max_us},
+                        {"behind_max_us", result.behind_max_us},
                         {"duration_s", end.duration_s}};
     summary_tasks_.push_back(t);
     drain_during_task_messages();
@@ -310,7 +300,7 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
   end.theta = to_std(theta_);
   end.samples = n;
   std::string reason;  // filled after the loop (allocation)
-  std::int64_t sent = 0, closed = 0, overruns = 0, resends = 0;
+  std::int64_t sent = 0, closed = 0, overruns = 0, resends = 0, behind_max_ns = 0;
   double sum_e2 = 0.0;
   TaskStatus status = TaskStatus::kComplete;
   std::int64_t stopped_at = -1;
@@ -335,6 +325,11 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
       stopped_at = k;
       break;
     }
+    // The clock (README, "The realtime clock"): tick k is due at t0 + k Ts on an absolute
+    // schedule. A tick whose time has passed (the previous y came late) fires at once, so the
+    // loop catches up by itself. In both clocks the loop then waits for y(k) itself, re-sending
+    // u(k) while it is missing: the data of a sample never depend on when it arrived, and a
+    // realtime session gives lockstep's theta sequence bit for bit. Lateness is only counted.
     if (realtime) sleep_until(t0 + k * Ts_ns_);
     k_ = k;
     got_y_ = false;
@@ -343,48 +338,34 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
     const std::int64_t sent_ns = monotonic_ns();
     sent_ns_[static_cast<std::size_t>(k)] = sent_ns;
     ++sent;
-    bool late = false;
-    if (!realtime) {
-      const std::int64_t silent_at = sent_ns + plant_timeout;
-      std::int64_t resend_at = sent_ns + resend_after;
-      for (;;) {
-        if (got_y_) break;
-        const std::int64_t now = monotonic_ns();
-        if (now >= silent_at) break;
-        if (now >= resend_at) {
-          send_input(k, u, true);
-          ++resends;
-          resend_at += resend_after;
-        }
-        if (shutdown_requested()) break;
-        handle_within(lcm_, std::min(silent_at, resend_at) - now);
+    const std::int64_t silent_at = sent_ns + plant_timeout;
+    std::int64_t resend_at = sent_ns + resend_after;
+    for (;;) {
+      if (got_y_) break;
+      const std::int64_t now = monotonic_ns();
+      if (now >= silent_at) break;
+      if (now >= resend_at) {
+        send_input(k, u, true);
+        ++resends;
+        resend_at += resend_after;
       }
-    } else {
-      const std::int64_t deadline = t0 + (k + 1) * Ts_ns_;
-      for (;;) {
-        if (got_y_) break;
-        const std::int64_t now = monotonic_ns();
-        if (now >= deadline || shutdown_requested()) break;
-        handle_within(lcm_, deadline - now);
-      }
-      if (!got_y_) {
-        ++overruns;
-        late = true;
-      }
+      if (shutdown_requested()) break;
+      handle_within(lcm_, std::min(silent_at, resend_at) - now);
     }
-    if (got_y_) {
-      last_y_ns = y_ns_;
-    } else if (shutdown_requested()) {
-      status = TaskStatus::kShutdown;
-      stopped_at = k;
-      break;
-    } else if (!realtime || monotonic_ns() - last_y_ns >= plant_timeout) {
-      status = TaskStatus::kPlantSilent;
+    if (!got_y_) {
+      status = shutdown_requested() ? TaskStatus::kShutdown : TaskStatus::kPlantSilent;
       stopped_at = k;
       break;
     }
-    // Realtime and late: hold the last y so that the loop keeps its clock; the task is marked.
-    controller_.measure(got_y_ ? y_ : controller_.last().y);
+    last_y_ns = y_ns_;
+    // Late: y(k) came after the next tick was due. Counted and marked, never held.
+    const std::int64_t behind = y_ns_ - (t0 + (k + 1) * Ts_ns_);
+    const bool late = realtime && behind > 0;
+    if (late) {
+      ++overruns;
+      behind_max_ns = std::max(behind_max_ns, behind);
+    }
+    controller_.measure(y_);
     const ServoSample& s = controller_.last();
     sum_e2 += s.e * s.e;
     servo_.utime = utime_now();
@@ -419,6 +400,8 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
   end.latency_p50_us = percentile(sorted, 50);
   end.latency_p99_us = percentile(sorted, 99);
   end.latency_max_us = sorted.empty() ? -1.0 : static_cast<double>(sorted.back()) / 1000.0;
+  result.latency_p999_us = percentile(sorted, 99.9);
+  result.behind_max_us = static_cast<double>(behind_max_ns) / 1000.0;
   end.error_rms = closed > 0 ? std::sqrt(sum_e2 / static_cast<double>(closed)) : 0.0;
   end.duration_s = static_cast<double>(t_end - t0) / 1e9;
   if (status == TaskStatus::kPlantSilent)
@@ -427,11 +410,6 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
         stopped_at, channel::kPlantOutput, cs.plant_timeout);
   else if (status == TaskStatus::kShutdown)
     reason = fmt::format("stopped at sample {} by a shutdown signal", stopped_at);
-  else if (overruns > cs.max_overruns)
-    reason = fmt::format(
-        "{} overruns (late or missing y(k) in the realtime clock; [controller] "
-        "max_overruns = {})",
-        overruns, cs.max_overruns);
   end.usable = reason.empty() ? 1 : 0;
   end.reason = reason;
   result.last_sample_ns = last_y_ns;

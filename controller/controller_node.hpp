@@ -51,6 +51,8 @@ class ControllerNode {
   struct TaskResult {
     ffrig_lcm::task_end_t end;
     std::int64_t last_sample_ns = 0;
+    double latency_p999_us = -1.0;  // not in task_end_t: the summary's and the benchmark's
+    double behind_max_us = 0.0;     // realtime: the latest y(k) after its deadline
   };
   enum class AfterTask { kContinue, kStop };
 

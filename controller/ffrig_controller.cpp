@@ -6,6 +6,7 @@
 #include "controller_node.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/realtime.hpp"
 
 namespace ffrig::rig {
 namespace {
@@ -39,6 +40,11 @@ int run(int argc, char** argv) {
   if (!summary.empty()) config.process.controller.summary = summary;
   config.process.lcm.url = bus_url(config.process.lcm, url);
   install_shutdown_handlers();
+  const auto& cs = config.process.controller;
+  // Realtime only: a lockstep loop runs as fast as the bus allows and, at SCHED_FIFO, would
+  // starve the logger. Before the bus opens, so that LCM's receive thread inherits the policy.
+  if (cs.clock == ClockMode::kRealtime)
+    enter_realtime({cs.realtime_priority, cs.lock_memory, cs.cpu}, "ffrig-controller");
   auto lcm = open_bus(config.process.lcm.url);
   Heartbeat heartbeat(config.process.lcm.url, "controller", config.process.lcm.heartbeat_period);
   ControllerNode node(config, *lcm, heartbeat);

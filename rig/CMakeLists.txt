@@ -4,6 +4,7 @@
 add_library(ffrig_rig
   src/bus.cpp
   src/heartbeat.cpp
+  src/realtime.cpp
   src/messages.cpp
   src/settings.cpp
   src/task_log.cpp

@@ -78,7 +78,9 @@ class TunerNode {
     }
   }
 
-  /// Runs until a signal (or, with --once, the first update or refusal). Returns the exit code.
+  /// Runs until a signal (or, with --once, the first update or refusal). Returns the exit code:
+  /// a daemon stopped by SIGINT/SIGTERM exits 0 whatever it refused (refusals are reported on
+  /// FFRIG_TUNER_REFUSAL); only --once reports its one outcome (0 update, 1 refusal).
   int run() {
     while (!shutdown_requested()) {
       handle_within(lcm_, 50'000'000);
@@ -100,7 +102,7 @@ class TunerNode {
       }
       if (once_ && outcomes_ > 0) break;
     }
-    return last_exit_;
+    return once_ ? last_exit_ : 0;
   }
 
   void on_task_file(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {

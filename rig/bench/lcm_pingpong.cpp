@@ -3,7 +3,8 @@
 // rig's plant_input_t / plant_output_t), back to back or paced on CLOCK_MONOTONIC.
 //   ffrig-lcm-pingpong echo [URL]
 //   ffrig-lcm-pingpong ping COUNT PERIOD_US [URL]   (PERIOD_US 0: back to back)
-// ping prints one JSON line: round trips per second and latency percentiles [us].
+// ping prints one JSON line: round trips per second, latency percentiles [us], and (paced) the
+// ticks whose answer came after the next tick was due ("late", the rig's definition).
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -81,7 +82,7 @@ int main(int argc, char** argv) {
   if (!ping.got) return 4;
   std::vector<long> rtt;
   rtt.reserve(static_cast<std::size_t>(count));
-  long lost = 0;
+  long lost = 0, late = 0;
   const long t0 = monotonic_ns() + 1'000'000;
   for (long k = 0; k < count; ++k) {
     if (period_ns > 0) {
@@ -96,10 +97,14 @@ int main(int argc, char** argv) {
     lcm.publish("PING_U", buf, static_cast<unsigned>(in.encode(buf, 0, sizeof buf)));
     while (!ping.got && monotonic_ns() - sent < 200'000'000)
       ffrig::rig::handle_within(lcm, 200'000'000 - (monotonic_ns() - sent));
+    const long received = monotonic_ns();
     if (ping.got)
-      rtt.push_back(monotonic_ns() - sent);
+      rtt.push_back(received - sent);
     else
       ++lost;
+    // The rig's late tick: the answer came after the next tick was due. A late tick's successor
+    // fires at once (absolute schedule), as in the rig's realtime clock.
+    if (period_ns > 0 && (!ping.got || received > t0 + (k + 1) * period_ns)) ++late;
   }
   const double total_s = static_cast<double>(monotonic_ns() - t0) / 1e9;
   std::sort(rtt.begin(), rtt.end());
@@ -115,8 +120,8 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"count\": %ld, \"period_us\": %ld, \"round_trips_per_s\": %.1f, \"p50_us\": %.1f, "
       "\"p99_us\": %.1f, \"p999_us\": %.1f, \"max_us\": %.1f, \"over_limit\": %ld, \"limit_us\": "
-      "%.0f, \"lost\": %ld}\n",
+      "%.0f, \"lost\": %ld, \"late\": %ld}\n",
       count, period_ns / 1000, static_cast<double>(rtt.size()) / total_s, pct(50), pct(99),
-      pct(99.9), rtt.empty() ? -1.0 : rtt.back() / 1000.0, over, limit / 1000.0, lost);
+      pct(99.9), rtt.empty() ? -1.0 : rtt.back() / 1000.0, over, limit / 1000.0, lost, late);
   return 0;
 }

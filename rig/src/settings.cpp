@@ -5,6 +5,7 @@
 
 #include <toml++/toml.h>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <set>
 
@@ -41,11 +42,16 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   ctl.number("theta_timeout", p.controller.theta_timeout, 0.001, kLong);
   ctl.number("plant_timeout", p.controller.plant_timeout, 0.001, 60.0);
   ctl.number("resend_after", p.controller.resend_after, 0.0001, 60.0);
-  ctl.integer("max_overruns", p.controller.max_overruns, 0, std::int64_t{1} << 40);
+  if (const toml::node* n = ctl.get("max_overruns"))
+    ctl.fail(*n,
+             "max_overruns: removed: in the realtime clock the controller waits for a late y(k) "
+             "and its data stay exact, so late ticks no longer make a task unusable (README, "
+             "\"The realtime clock\"); delete the key");
   ctl.strings("wait_for", p.controller.wait_for, {"plant", "logger", "tuner"});
   ctl.number("startup_timeout", p.controller.startup_timeout, 0.0, kLong);
   ctl.integer("realtime_priority", p.controller.realtime_priority, 0, 99);
   ctl.boolean("lock_memory", p.controller.lock_memory);
+  ctl.integer("cpu", p.controller.cpu, -1, 4095);
   ctl.string("summary", p.controller.summary);
   ctl.check_no_unknown_keys();
 
@@ -53,18 +59,34 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   if (const toml::node* n = logger.string("dir", p.logger.dir)) {
     if (p.logger.dir.empty()) logger.fail(*n, "dir: must not be empty");
   }
-  logger.integer("nice", p.logger.nice, -20, 19);
+  logger.integer("nice", p.logger.nice, 0, 19);  // never above the loop (README)
   logger.check_no_unknown_keys();
 
   TomlSection tuner(root, "tuner", source);
   tuner.boolean("verify_checksum", p.tuner.verify_checksum);
   tuner.number("live_idle_timeout", p.tuner.live_idle_timeout, 0.01, kLong);
-  tuner.integer("nice", p.tuner.nice, -20, 19);
+  tuner.integer("nice", p.tuner.nice, 0, 19);
   tuner.check_no_unknown_keys();
 
   TomlSection plant(root, "plant_sim", source);
   plant.integer("realization", p.plant_sim.realization, 0,
                 std::numeric_limits<std::int64_t>::max());
+  plant.integer("realtime_priority", p.plant_sim.realtime_priority, 0, 99);
+  plant.boolean("lock_memory", p.plant_sim.lock_memory);
+  plant.integer("cpu", p.plant_sim.cpu, -1, 4095);
+  auto sample_indices = [&plant](const char* key, std::vector<std::int64_t>& out) {
+    std::vector<double> ks;
+    if (!plant.numbers(key, ks)) return;
+    for (double k : ks) {
+      if (!(k >= 0 && k < 1e12 && k == std::floor(k)))
+        plant.fail(*plant.get(key), fmt::format("{}: {} is not a sample index k >= 0", key, k));
+      out.push_back(static_cast<std::int64_t>(k));
+    }
+  };
+  sample_indices("stall_at", p.plant_sim.stall_at);
+  sample_indices("lose_u_at", p.plant_sim.lose_u_at);
+  sample_indices("lose_y_at", p.plant_sim.lose_y_at);
+  plant.number("stall_ms", p.plant_sim.stall_ms, 0.0, 10000.0);
   plant.check_no_unknown_keys();
   return p;
 }

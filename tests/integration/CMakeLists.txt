@@ -6,8 +6,10 @@ add_executable(inprocess_thetas inprocess_thetas.cpp)
 target_link_libraries(inprocess_thetas PRIVATE ffrig_config nlohmann_json::nlohmann_json ffrig_warnings)
 add_executable(rig_probe rig_probe.cpp)
 target_link_libraries(rig_probe PRIVATE ffrig_lcmtypes ffrig_warnings)
+add_executable(servo_late_count servo_late_count.cpp)
+target_link_libraries(servo_late_count PRIVATE ffrig_lcmtypes ffrig_warnings)
 # Test tools stay out of build/bin/ (that holds the rig's programs).
-set_target_properties(inprocess_thetas rig_probe PROPERTIES
+set_target_properties(inprocess_thetas rig_probe servo_late_count PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 set(netns ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh)
@@ -27,7 +29,8 @@ foreach(method prop m1 m2)
                          test_lockstep_equals_inprocess.py ${method})
 endforeach()
 ffrig_integration_test(tuner_log_live_watch_agree "integration;slow" 120 test_tuner_sources.py)
-ffrig_integration_test(realtime_reports_overruns_latency "integration" 60 test_realtime.py)
+ffrig_integration_test(realtime_equals_inprocess "integration" 90 test_realtime.py)
+ffrig_integration_test(realtime_late_and_lost_messages "integration" 90 test_realtime_faults.py)
 ffrig_integration_test(controller_rejects_bad_theta "integration" 60 test_bad_theta.py)
 ffrig_integration_test(plant_killed_mid_task "integration" 60 test_plant_killed.py)
 ffrig_integration_test(tuner_refuses_bad_logs "integration" 60 test_tuner_refuses.py)

@@ -1,26 +1,28 @@
-"""Realtime mode runs Ts = 0.5 ms for a whole task on CLOCK_MONOTONIC and reports overrun counts
-and u->y latency percentiles (checked for being reported, not for being zero)."""
+"""The realtime clock (Ts = 0.5 ms on CLOCK_MONOTONIC) with the full rig gives the in-process
+engine's theta sequence bit for bit (and so lockstep's): late ticks are waited for and only
+counted; the counts the controller reports are those logged. A tuner daemon that refused a task
+still exits 0 on SIGTERM."""
 import rig
+import realtime_common as rt
 
+tasks = 3
 work = rig.Workdir("realtime")
-config = rig.rig_config(work, tasks=1, controller="""
+config = rig.rig_config(work, tasks=tasks, controller="""
 clock = "realtime"
-theta_timeout = 0.2
-wait_for = ["plant"]
-no_theta = "repeat"
+theta_timeout = 20.0
+""", extra="""
+[tuner]
+live_idle_timeout = 0.3
 """)
-plant = rig.start(work, "ffrig-plant", "--config", config)
-controller = rig.start(work, "ffrig-controller", "--config", config)
-rig.check(controller.wait(30) == 0, "the realtime session of one task ran")
-rig.check(plant.stop() == 0, "the plant shut down cleanly")
-task = rig.summary(work)["tasks"][0]
-print(task)
-rig.check(task["samples_closed"] == 6000, "6000 samples closed at Ts = 0.5 ms")
-rig.check(2.9 < task["duration_s"] < 3.3, f"the task took N Ts = 3 s of wall time ({task['duration_s']:.3f} s)")
-rig.check(isinstance(task["overruns"], int) and task["overruns"] >= 0, f"overruns reported: {task['overruns']}")
-rig.check(0 < task["latency_p50_us"] <= task["latency_p99_us"] <= task["latency_max_us"],
-          f"latency reported: p50 {task['latency_p50_us']} us, p99 {task['latency_p99_us']} us")
-rig.check(task["loop_allocations"] == 0, "no heap allocation in the realtime loop")
-rig.check(task["usable"] == (task["overruns"] == 0), "a task with overruns is unusable for tuning")
-rig.check("overruns" in controller.out(), "the controller prints the overruns")
+rt.run_session(work, config, tasks)
+
+# The daemon's exit code: a live tuner fed a task cut off mid-way refuses it, and still exits 0
+# on SIGTERM (a code for refused tasks belongs to --log and --once).
+live = rig.start(work, "ffrig-tuner", "--config", config, "--live")
+live.wait_for("live on", 5, stream="err")
+p = rig.run(["lcm-logplayer", "--speed=4", rt.cut_task_file(work, 1)], timeout=30)
+rig.check(p.returncode == 0, "lcm-logplayer played the cut task file")
+live.wait_for("refused", 5, stream="err")
+rig.check("task 1" in live.err(), "the live tuner refused task 1, naming it")
+rig.check(live.stop() == 0, "after a refusal, the tuner daemon exits 0 on SIGTERM")
 print("PASS")

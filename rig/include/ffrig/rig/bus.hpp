@@ -77,10 +77,9 @@ std::int64_t utime_now();
 /// [ns] CLOCK_MONOTONIC.
 std::int64_t monotonic_ns();
 
-/// Lowers the process's nice value to `nice` (e.g. -10) so that a process that must lose no
-/// packet (logger, live tuner) is not starved by the lockstep loop or other load: its receive
-/// buffer holds only ~0.2 s of a lockstep stream. Without the privilege it says so on stderr and
-/// goes on. 0 leaves the priority as it is.
+/// Sets the process's nice value to `nice` (config range 0..19: the logger and the tuner never
+/// run above the control loop, README "The realtime clock"). Without the privilege it says so on
+/// stderr and goes on. 0 leaves the priority as it is.
 void raise_priority(int nice, const char* process);
 
 /// The body of every process's main(): runs `body` and turns an error escaping it (a bad config,

@@ -13,7 +13,8 @@ namespace ffrig::rig {
 
 enum class ClockMode {
   kLockstep,  ///< publish u(k), wait for y(k): as fast as the bus allows
-  kRealtime,  ///< a tick every Ts on CLOCK_MONOTONIC (absolute sleeps); late y(k) = overrun
+  kRealtime,  ///< a tick every Ts on CLOCK_MONOTONIC (absolute sleeps); a late y(k) is waited
+              ///< for and counted (README, "The realtime clock")
 };
 enum class NoThetaPolicy {
   kWait,    ///< keep waiting for a theta (saying so every theta_timeout)
@@ -39,30 +40,38 @@ struct ControllerSettings {
   NoThetaPolicy no_theta = NoThetaPolicy::kRepeat;
   double theta_timeout = 10.0;    ///< [s] wait for theta after a task before the policy applies
   double plant_timeout = 0.5;     ///< [s] no y(k) this long: the task is stopped
-  double resend_after = 0.02;     ///< [s] lockstep: re-send u(k) if y(k) is this late
-  std::int64_t max_overruns = 0;  ///< realtime: a task with more is unusable for tuning
+  double resend_after = 0.02;     ///< [s] re-send u(k) if y(k) is this late (both clocks)
   /// Processes whose heartbeat must be seen before the first task (plant, logger, tuner).
   std::vector<std::string> wait_for = {"plant", "logger", "tuner"};
   double startup_timeout = 10.0;  ///< [s] for wait_for
-  int realtime_priority = 0;      ///< SCHED_FIFO priority of the loop (0: leave as is)
-  bool lock_memory = false;       ///< mlockall before the first task
+  int realtime_priority = 80;     ///< realtime clock: SCHED_FIFO priority (0: leave as is)
+  bool lock_memory = true;        ///< realtime clock: mlockall before the bus opens
+  int cpu = -1;                   ///< realtime clock: pin to this CPU (-1: no pinning)
   std::string summary;            ///< write a JSON summary of the session here ("" none)
 };
 
 struct LoggerSettings {
   /// Session folder; strftime patterns are expanded at start-up.
   std::string dir = "sessions/%Y%m%d-%H%M%S";
-  int nice = -10;  ///< nice value at start (needs CAP_SYS_NICE below 0; 0: unchanged)
+  int nice = 0;  ///< nice value at start, >= 0: never above the control loop (0: unchanged)
 };
 
 struct TunerSettings {
   bool verify_checksum = true;     ///< --watch: check the announced checksum of each task file
   double live_idle_timeout = 2.0;  ///< [s] --live: a started task silent this long is refused
-  int nice = -10;  ///< nice value of --live / --watch (needs CAP_SYS_NICE below 0; 0: unchanged)
+  int nice = 0;  ///< nice value of --live / --watch, >= 0: never above the loop (0: unchanged)
 };
 
 struct PlantSimSettings {
   std::int64_t realization = 0;  ///< noise realization (with seed and task id)
+  int realtime_priority = 80;    ///< realtime clock: SCHED_FIFO priority (0: leave as is)
+  bool lock_memory = true;       ///< realtime clock: mlockall before the bus opens
+  int cpu = -1;                  ///< realtime clock: pin to this CPU (-1: no pinning)
+  /// Fault injection for tests, the same k in every task: the first answer to u(k) is delayed
+  /// by stall_ms (the plant's thread sleeps: every message behind it waits too); the first send
+  /// of u(k) is lost (lose_u_at: not stepped, not answered); the first y(k) is lost (lose_y_at).
+  std::vector<std::int64_t> stall_at, lose_u_at, lose_y_at;
+  double stall_ms = 0.0;  ///< [ms]
 };
 
 struct ProcessSettings {

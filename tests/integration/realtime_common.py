@@ -1,0 +1,111 @@
+"""Shared by the realtime integration tests: a realtime session of the full rig (plant, logger,
+tuner --watch, controller) checked against the in-process engine bit for bit, with the timing
+figures checked against what was logged."""
+import glob
+import json
+import os
+
+import rig
+
+N, TS = 6000, 5e-4
+
+
+def inprocess(config):
+    reference = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"), config])
+    rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
+    return json.loads(reference.stdout)
+
+
+def logged_late(work, task):
+    path = os.path.join(work.file("log"), f"task_{task:04d}.lcmlog")
+    r = rig.run([os.path.join(rig.TEST_BIN, "servo_late_count"), path])
+    rig.check(r.returncode == 0, f"task {task}: the logged task file reads ({r.stderr.strip()})")
+    return json.loads(r.stdout)
+
+
+def thread_priorities(pid):
+    """(policy, nice) of every thread of a process (/proc/PID/task/*/stat fields 41 and 19)."""
+    out = []
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        with open(f"/proc/{pid}/task/{tid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        out.append((int(fields[38]), int(fields[16])))
+    return out
+
+
+def check_priorities(procs):
+    """The plant (every thread, LCM's receive thread too) at SCHED_FIFO, or one warning line
+    saying why not; the logger and the tuner at normal policy, nice >= 0 (never above the loop)."""
+    plant = thread_priorities(procs["plant"].proc.pid)
+    warnings = [l for l in procs["plant"].err().splitlines() if "real-time set-up refused" in l]
+    if warnings:
+        rig.check(len(warnings) == 1, f"the plant may not run at SCHED_FIFO and says so once: "
+                                      f"{warnings[0]}")
+    else:
+        rig.check(len(plant) >= 3 and all(policy == 1 for policy, _ in plant),
+                  f"every thread of the plant (main, LCM receive, heartbeat) at SCHED_FIFO: {plant}")
+    for name in ("logger", "tuner"):
+        threads = thread_priorities(procs[name].proc.pid)
+        rig.check(all(policy == 0 and nice >= 0 for policy, nice in threads),
+                  f"the {name} runs below the loop (SCHED_OTHER, nice >= 0): {threads}")
+
+
+def run_session(work, config, tasks):
+    """Runs the session; returns (summary, procs) with the rig already stopped (all exit 0)."""
+    expected = inprocess(config)
+    procs = rig.start_rig(work, config)
+    controller = rig.start(work, "ffrig-controller", "--config", config)
+    code = controller.wait(30 + 10 * tasks)
+    if code != 0:
+        controller.dump()
+    rig.check(code == 0, "the realtime session ran and the controller exited 0")
+    check_priorities(procs)
+    rig.stop_all(procs)  # fails unless plant, logger and tuner exit 0 on SIGTERM
+    got = rig.summary(work)
+    rig.check(got["complete"] and got["clock"] == "realtime", "the session is complete, realtime")
+    rig.check(len(got["tasks"]) == tasks, f"{tasks} tasks ran")
+    for e, g in zip(expected["tasks"], got["tasks"]):
+        rig.check(g["theta_hex"] == e["theta_hex"],
+                  f"task {e['task']}: theta {g['theta_hex']} == in-process {e['theta_hex']}")
+    rig.check(got["final_theta_hex"] == expected["final_theta_hex"],
+              f"final theta {got['final_theta_hex']} == in-process {expected['final_theta_hex']}")
+    updates = sum(1 for e in expected["tasks"] if e["update_due"])
+    applied = sum(1 for t in got["tasks"] for d in t.get("decisions", []) if d["accepted"])
+    rig.check(applied == updates and updates >= 2, f"{applied} updates applied, as in-process")
+    out = controller.out()
+    for t in got["tasks"]:
+        j = t["task"]
+        rig.check(t["samples_closed"] == N and t["usable"] and t["status"] == 0,
+                  f"task {j}: {N} samples, complete, usable (late ticks: {t['overruns']})")
+        rig.check(t["loop_allocations"] == 0, f"task {j}: no heap allocation in the loop")
+        # Paced: a lockstep run takes a fraction of N Ts. Catching up, never re-anchored: the
+        # task ends at most the largest lag after N Ts.
+        behind = t["behind_max_us"] / 1e6
+        rig.check((N - 1) * TS <= t["duration_s"] <= N * TS + behind + 0.05,
+                  f"task {j}: {t['duration_s']:.3f} s within [(N-1) Ts, N Ts + {behind:.4f} s "
+                  "largest lag + 50 ms]")
+        rig.check((t["overruns"] == 0) == (t["behind_max_us"] == 0),
+                  f"task {j}: late ticks {t['overruns']} and largest lag {t['behind_max_us']} us "
+                  "agree")
+        rig.check(0 < t["latency_p50_us"] <= t["latency_p99_us"] <= t["latency_p999_us"]
+                  <= t["latency_max_us"],
+                  f"task {j}: u->y p50 {t['latency_p50_us']} <= p99 {t['latency_p99_us']} <= "
+                  f"p99.9 {t['latency_p999_us']} <= max {t['latency_max_us']} us")
+        logged = logged_late(work, j)
+        rig.check(logged["servo_samples"] == N and logged["late"] == t["overruns"],
+                  f"task {j}: the log holds {logged['servo_samples']} servo samples, "
+                  f"{logged['late']} marked late == {t['overruns']} late ticks in TASK_END")
+        rig.check(f"task {j} done" in out and f"late ticks {t['overruns']} " in out,
+                  f"task {j}: the controller printed its late ticks ({t['overruns']})")
+    return got, procs
+
+
+def cut_task_file(work, task):
+    """A copy of a logged task file cut in half (a task that ends mid-way)."""
+    src = os.path.join(work.file("log"), f"task_{task:04d}.lcmlog")
+    cut = work.file("cut.lcmlog")
+    with open(src, "rb") as f:
+        data = f.read()
+    with open(cut, "wb") as f:
+        f.write(data[: len(data) // 2])
+    return cut
