@@ -18,6 +18,7 @@
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/realtime.hpp"
 #include "ffrig/rig/task_log.hpp"
 
 namespace ffrig::rig {
@@ -234,6 +235,10 @@ int run(int argc, char** argv) {
   const std::string bus = bus_url(config.process.lcm, url);
   install_shutdown_handlers();
   raise_priority(config.process.logger.nice, "ffrig-logger");
+  // Realtime clock: SCHED_FIFO below the loop (README, "The realtime clock"); in lockstep the
+  // loop runs at normal priority and so does the logger.
+  if (config.process.controller.clock == ClockMode::kRealtime)
+    enter_realtime({config.process.logger.realtime_priority, false, -1}, "ffrig-logger");
   auto lcm = open_bus(bus);
   Heartbeat heartbeat(bus, "logger", config.process.lcm.heartbeat_period);
   LoggerNode node(config, expand_time(dir.empty() ? config.process.logger.dir : dir), *lcm,

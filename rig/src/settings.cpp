@@ -60,6 +60,7 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
     if (p.logger.dir.empty()) logger.fail(*n, "dir: must not be empty");
   }
   logger.integer("nice", p.logger.nice, 0, 19);  // never above the loop (README)
+  logger.integer("realtime_priority", p.logger.realtime_priority, 0, 98);
   logger.check_no_unknown_keys();
 
   TomlSection tuner(root, "tuner", source);
@@ -88,6 +89,15 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   sample_indices("lose_y_at", p.plant_sim.lose_y_at);
   plant.number("stall_ms", p.plant_sim.stall_ms, 0.0, 10000.0);
   plant.check_no_unknown_keys();
+
+  // The logger may be real-time, but never above (or level with) the loop it records.
+  const int loop = std::min(p.controller.realtime_priority, p.plant_sim.realtime_priority);
+  if (p.logger.realtime_priority > 0 && p.logger.realtime_priority >= loop)
+    logger.fail_key("realtime_priority",
+                    fmt::format("{} is not below the loop's SCHED_FIFO priority {} ([controller] / "
+                                "[plant_sim] realtime_priority); the logger must never run above "
+                                "the loop (0 keeps it at normal priority)",
+                                p.logger.realtime_priority, loop));
   return p;
 }
 

@@ -24,30 +24,37 @@ def logged_late(work, task):
 
 
 def thread_priorities(pid):
-    """(policy, nice) of every thread of a process (/proc/PID/task/*/stat fields 41 and 19)."""
+    """(policy, rt priority, nice) of every thread of a process (/proc/PID/task/*/stat fields
+    41, 40 and 19)."""
     out = []
     for tid in os.listdir(f"/proc/{pid}/task"):
         with open(f"/proc/{pid}/task/{tid}/stat") as f:
             fields = f.read().rsplit(")", 1)[1].split()
-        out.append((int(fields[38]), int(fields[16])))
+        out.append((int(fields[38]), int(fields[37]), int(fields[16])))
     return out
 
 
 def check_priorities(procs):
     """The plant (every thread, LCM's receive thread too) at SCHED_FIFO, or one warning line
-    saying why not; the logger and the tuner at normal policy, nice >= 0 (never above the loop)."""
+    saying why not; the logger below it (SCHED_FIFO at a lower priority, or normal with
+    nice >= 0), the tuner at normal policy with nice >= 0: never above the loop."""
     plant = thread_priorities(procs["plant"].proc.pid)
     warnings = [l for l in procs["plant"].err().splitlines() if "real-time set-up refused" in l]
     if warnings:
         rig.check(len(warnings) == 1, f"the plant may not run at SCHED_FIFO and says so once: "
                                       f"{warnings[0]}")
+        loop = 0
     else:
-        rig.check(len(plant) >= 3 and all(policy == 1 for policy, _ in plant),
+        rig.check(len(plant) >= 3 and all(policy == 1 for policy, _, _ in plant),
                   f"every thread of the plant (main, LCM receive, heartbeat) at SCHED_FIFO: {plant}")
-    for name in ("logger", "tuner"):
-        threads = thread_priorities(procs[name].proc.pid)
-        rig.check(all(policy == 0 and nice >= 0 for policy, nice in threads),
-                  f"the {name} runs below the loop (SCHED_OTHER, nice >= 0): {threads}")
+        loop = min(prio for _, prio, _ in plant)
+    logger = thread_priorities(procs["logger"].proc.pid)
+    rig.check(all((policy == 1 and prio < loop) or (policy == 0 and nice >= 0)
+                  for policy, prio, nice in logger),
+              f"the logger runs below the loop (SCHED_FIFO {loop}): {logger}")
+    tuner = thread_priorities(procs["tuner"].proc.pid)
+    rig.check(all(policy == 0 and nice >= 0 for policy, _, nice in tuner),
+              f"the tuner runs below the loop (SCHED_OTHER, nice >= 0): {tuner}")
 
 
 def run_session(work, config, tasks):

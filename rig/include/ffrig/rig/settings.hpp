@@ -54,6 +54,9 @@ struct LoggerSettings {
   /// Session folder; strftime patterns are expanded at start-up.
   std::string dir = "sessions/%Y%m%d-%H%M%S";
   int nice = 0;  ///< nice value at start, >= 0: never above the control loop (0: unchanged)
+  /// Realtime clock: SCHED_FIFO priority, below the loop's (plant and controller), so that
+  /// background load cannot starve the recording while the loop still comes first (0: nice only).
+  int realtime_priority = 70;
 };
 
 struct TunerSettings {
