@@ -22,6 +22,7 @@
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/realtime.hpp"
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/session.hpp"
 
@@ -314,6 +315,10 @@ int run(int argc, char** argv) {
   }
   install_shutdown_handlers();
   raise_priority(config.process.tuner.nice, "ffrig-tuner");
+  // Realtime clock: SCHED_FIFO below the loop (README, "The realtime clock"), before the bus
+  // opens so that LCM's receive thread inherits it; in lockstep, normal priority like the loop.
+  if (config.process.controller.clock == ClockMode::kRealtime)
+    enter_realtime({config.process.tuner.realtime_priority, false, -1}, "ffrig-tuner");
   auto lcm = open_bus(bus);
   Heartbeat heartbeat(bus, "tuner", config.process.lcm.heartbeat_period);
   TunerNode node(config, *lcm, heartbeat, live, once);

@@ -67,6 +67,7 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   tuner.boolean("verify_checksum", p.tuner.verify_checksum);
   tuner.number("live_idle_timeout", p.tuner.live_idle_timeout, 0.01, kLong);
   tuner.integer("nice", p.tuner.nice, 0, 19);
+  tuner.integer("realtime_priority", p.tuner.realtime_priority, 0, 98);
   tuner.check_no_unknown_keys();
 
   TomlSection plant(root, "plant_sim", source);
@@ -90,14 +91,17 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   plant.number("stall_ms", p.plant_sim.stall_ms, 0.0, 10000.0);
   plant.check_no_unknown_keys();
 
-  // The logger may be real-time, but never above (or level with) the loop it records.
+  // The logger and the tuner may be real-time, but never above (or level with) the loop.
   const int loop = std::min(p.controller.realtime_priority, p.plant_sim.realtime_priority);
-  if (p.logger.realtime_priority > 0 && p.logger.realtime_priority >= loop)
-    logger.fail_key("realtime_priority",
-                    fmt::format("{} is not below the loop's SCHED_FIFO priority {} ([controller] / "
-                                "[plant_sim] realtime_priority); the logger must never run above "
-                                "the loop (0 keeps it at normal priority)",
-                                p.logger.realtime_priority, loop));
+  for (auto [section, priority] :
+       {std::pair<TomlSection*, int>{&logger, p.logger.realtime_priority},
+        {&tuner, p.tuner.realtime_priority}})
+    if (priority > 0 && priority >= loop)
+      section->fail_key("realtime_priority",
+                        fmt::format("{} is not below the loop's SCHED_FIFO priority {} "
+                                    "([controller] / [plant_sim] realtime_priority); it must never "
+                                    "run above the loop (0 keeps it at normal priority)",
+                                    priority, loop));
   return p;
 }
 

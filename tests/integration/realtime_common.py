@@ -36,8 +36,8 @@ def thread_priorities(pid):
 
 def check_priorities(procs):
     """The plant (every thread, LCM's receive thread too) at SCHED_FIFO, or one warning line
-    saying why not; the logger below it (SCHED_FIFO at a lower priority, or normal with
-    nice >= 0), the tuner at normal policy with nice >= 0: never above the loop."""
+    saying why not; the logger and the tuner below it (SCHED_FIFO at a lower priority, or
+    normal with nice >= 0): never above the loop."""
     plant = thread_priorities(procs["plant"].proc.pid)
     warnings = [l for l in procs["plant"].err().splitlines() if "real-time set-up refused" in l]
     if warnings:
@@ -53,8 +53,9 @@ def check_priorities(procs):
                   for policy, prio, nice in logger),
               f"the logger runs below the loop (SCHED_FIFO {loop}): {logger}")
     tuner = thread_priorities(procs["tuner"].proc.pid)
-    rig.check(all(policy == 0 and nice >= 0 for policy, _, nice in tuner),
-              f"the tuner runs below the loop (SCHED_OTHER, nice >= 0): {tuner}")
+    rig.check(all((policy == 1 and prio < loop) or (policy == 0 and nice >= 0)
+                  for policy, prio, nice in tuner),
+              f"the tuner runs below the loop (SCHED_FIFO {loop}): {tuner}")
 
 
 def run_session(work, config, tasks):

@@ -63,6 +63,9 @@ struct TunerSettings {
   bool verify_checksum = true;     ///< --watch: check the announced checksum of each task file
   double live_idle_timeout = 2.0;  ///< [s] --live: a started task silent this long is refused
   int nice = 0;  ///< nice value of --live / --watch, >= 0: never above the loop (0: unchanged)
+  /// Realtime clock, --live / --watch: SCHED_FIFO priority below the loop's (0: nice only). Its
+  /// socket receives the whole multicast group; starved, it would drop the task file message.
+  int realtime_priority = 60;
 };
 
 struct PlantSimSettings {
