@@ -13,7 +13,7 @@ PACKAGES=(
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
   libjchart2d-java libcommons-io-java
   python3 python3-matplotlib python3-numpy python3-scipy
-  iproute2 xvfb x11-apps imagemagick
+  iproute2 nftables xvfb x11-apps imagemagick
 )
 
 install_packages() {
