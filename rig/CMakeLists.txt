@@ -5,6 +5,7 @@ add_library(ffrig_rig
   src/auth.cpp
   src/bus.cpp
   src/heartbeat.cpp
+  src/realtime.cpp
   src/messages.cpp
   src/settings.cpp
   src/task_log.cpp

@@ -25,6 +25,7 @@
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/realtime.hpp"
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/session.hpp"
 
@@ -89,7 +90,9 @@ class TunerNode {
     }
   }
 
-  /// Runs until a signal (or, with --once, the first update or refusal). Returns the exit code.
+  /// Runs until a signal (or, with --once, the first update or refusal). Returns the exit code:
+  /// a daemon stopped by SIGINT/SIGTERM exits 0 whatever it refused (refusals are reported on
+  /// FFRIG_TUNER_REFUSAL); only --once reports its one outcome (0 update, 1 refusal).
   int run() {
     while (!shutdown_requested()) {
       handle_within(lcm_, 50'000'000);
@@ -359,6 +362,10 @@ int run(int argc, char** argv) {
   }
   install_shutdown_handlers();
   raise_priority(config.process.tuner.nice, "ffrig-tuner");
+  // Realtime clock: SCHED_FIFO below the loop (README, "The realtime clock"), before the bus
+  // opens so that LCM's receive thread inherits it; in lockstep, normal priority like the loop.
+  if (config.process.controller.clock == ClockMode::kRealtime)
+    enter_realtime({config.process.tuner.realtime_priority, false, -1}, "ffrig-tuner");
   auto lcm = open_bus(bus);
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
   Heartbeat heartbeat(bus, "tuner", config.process.lcm.heartbeat_period, auth);
