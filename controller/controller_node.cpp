@@ -266,8 +266,16 @@ int ControllerNode::run() {
     }
     const auto due = scheduler_.task_finished(task, theta_);
     if (!due) continue;  // m2: the first task of a pair; the next one runs with the same theta
-    if (await_update(*due, result.last_sample_ns) == AfterTask::kStop) {
+    const AfterTask after = await_update(*due, result.last_sample_ns);
+    if (after == AfterTask::kStop) {
       complete = false;
+      break;
+    }
+    if (after == AfterTask::kConverged) {  // stop = "end": tuning is done, the session too
+      fmt::print(
+          "ffrig-controller: tuning converged after task {}; the session ends (stop = "
+          "\"end\")\n",
+          converged_after_);
       break;
     }
   }
@@ -546,8 +554,26 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
         decide(m.task, for_task, false, wrong);
         continue;
       }
+      // The stop rule (core/stop_rule.hpp), as the in-process session applies it.
+      Eigen::MatrixXd cov(theta_.size(), theta_.size());
+      for (Eigen::Index i = 0; i < cov.rows(); ++i)
+        for (Eigen::Index j = 0; j < cov.cols(); ++j)
+          cov(i, j) = m.covariance[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+      const StopVerdict stop =
+          apply_stop_rule(config_.rig.stop, to_vector(m.delta), cov, for_task, converged_after_);
+      if (stop.converged)
+        fmt::print(
+            "ffrig-controller: converged after task {} (Wald T = {:.3g} <= {:.3g} at level "
+            "{:g}; stop = \"{}\")\n",
+            for_task, stop.wald.statistic, stop.wald.critical, config_.rig.stop.level,
+            stop_policy_name(config_.rig.stop.policy));
       const UpdateDecision verdict =
-          check_update(config_.rig.limits, theta_, to_vector(m.theta_next), names_);
+          stop.keep_theta
+              ? UpdateDecision{false, fmt::format("converged after task {} (stop = \"{}\"): theta "
+                                                  "kept",
+                                                  converged_after_,
+                                                  stop_policy_name(config_.rig.stop.policy))}
+              : check_update(config_.rig.limits, theta_, to_vector(m.theta_next), names_);
       last_theta_latency_us_ = (monotonic_ns() - last_sample_ns) / 1000;
       if (verdict.accepted) theta_ = to_vector(m.theta_next);
       decide(m.task, for_task, verdict.accepted, verdict.reason);
@@ -555,7 +581,7 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
                  static_cast<double>(last_theta_latency_us_) / 1000.0);
       theta_inbox_.clear();
       refusal_inbox_.clear();
-      return AfterTask::kContinue;
+      return stop.end_session ? AfterTask::kConverged : AfterTask::kContinue;
     }
     theta_inbox_.clear();
     for (const auto& r : refusal_inbox_) {
@@ -632,7 +658,8 @@ void ControllerNode::write_summary(bool complete) const {
                       {"seed", config_.rig.seed},
                       {"tasks", summary_tasks_},
                       {"final_theta", to_std(theta_)},
-                      {"final_theta_hex", hex_list(theta_)}};
+                      {"final_theta_hex", hex_list(theta_)},
+                      {"converged_after", converged_after_}};
   std::ofstream out(path);
   out << j.dump(2) << "\n";
   if (!out) fmt::print(stderr, "ffrig-controller: cannot write the summary {}\n", path);

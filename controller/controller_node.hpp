@@ -52,7 +52,7 @@ class ControllerNode {
     ffrig_lcm::task_end_t end;
     std::int64_t last_sample_ns = 0;
   };
-  enum class AfterTask { kContinue, kStop };
+  enum class AfterTask { kContinue, kStop, kConverged };
 
   bool wait_for_processes();
   TaskResult run_task(std::int64_t task);
@@ -78,6 +78,7 @@ class ControllerNode {
   std::vector<std::string> names_;
   std::int64_t Ts_ns_;
   std::int64_t last_theta_latency_us_ = -1;
+  std::int64_t converged_after_ = -1;  // [tuning] stop: task of the first insignificant update
 
   // Loop state, preallocated.
   std::string input_channel_, servo_channel_;

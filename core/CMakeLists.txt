@@ -14,6 +14,7 @@ add_library(ffrig_core
   src/reference.cpp
   src/rig_config.cpp
   src/session.cpp
+  src/stop_rule.cpp
   src/superposed_loop.cpp
   src/theory.cpp
   src/transfer_function.cpp

@@ -68,6 +68,18 @@ int run(int argc, char** argv) {
                  vec(u.theta_next), vec(u.std, "{:.2e}"), u.condition_number, u.bootstrap_steps,
                  t.decision.accepted ? "applied" : "rejected: " + t.decision.reason);
       for (const auto& w : u.warnings) fmt::print("          warning: {}\n", w);
+      if (t.wald)
+        fmt::print(
+            "          Wald test: T = {:.3g} (critical {:.3g} at level {:g}, p = {:.3g}): {}\n",
+            t.wald->statistic, t.wald->critical, config.stop.level, t.wald->p_value,
+            t.wald->significant ? "significant update" : "insignificant update");
+      if (t.converged)
+        fmt::print("          converged after task {} (stop = \"{}\")\n", t.task,
+                   ffrig::stop_policy_name(config.stop.policy));
+      if (t.session_ends) {
+        fmt::print("          the session ends (stop = \"end\")\n");
+        break;
+      }
     } else {
       fmt::print("          {}\n", t.decision.reason);
     }
@@ -75,6 +87,11 @@ int run(int argc, char** argv) {
   const Eigen::VectorXd rel = (session.theta() - config.theta0).cwiseQuotient(config.theta0);
   fmt::print("final theta = {}  relative error vs theta0 = {}\n", vec(session.theta()),
              vec(rel, "{:.2e}"));
+  if (session.converged_after() >= 0)
+    fmt::print("tuning converged after task {}\n", session.converged_after());
+  else
+    fmt::print("tuning did not converge (no statistically insignificant update at level {:g})\n",
+               config.stop.level);
   return 0;
 }
 

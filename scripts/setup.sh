@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 PACKAGES=(
   build-essential cmake pkg-config git
   libeigen3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libboost-dev
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
   libjchart2d-java libcommons-io-java
   python3 python3-matplotlib python3-numpy python3-scipy

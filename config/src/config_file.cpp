@@ -149,6 +149,16 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
     tuning.fail_key("method", e.what());
   }
   tuning.vector("theta_init", c.theta_init);
+  std::string stop = stop_policy_name(c.stop.policy);
+  tuning.string("stop", stop);
+  try {
+    c.stop.policy = parse_stop_policy(stop);
+  } catch (const ConfigError& e) {
+    tuning.fail_key("stop", e.what());
+  }
+  tuning.number("stop_level", c.stop.level);
+  if (!(c.stop.level > 0.0 && c.stop.level < 1.0))
+    tuning.fail_key("stop_level", fmt::format("stop_level = {} must lie in (0, 1)", c.stop.level));
   tuning.number("bootstrap_tolerance", c.estimator.bootstrap_tolerance);
   tuning.integer("bootstrap_max_steps", c.estimator.bootstrap_max_steps);
   tuning.integer("instrument_lags", c.estimator.instrument_lags);

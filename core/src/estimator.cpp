@@ -311,6 +311,7 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
   IvSolution out;
   out.delta = delta;
   out.covariance = iphi.asDiagonal() * cov_s * iphi.asDiagonal();
+  out.gain = iphi.asDiagonal() * M * iz.asDiagonal() / N;
   out.condition_number = cond;
   out.residual_rms = std::sqrt(lambda2);
   return out;
@@ -334,6 +335,47 @@ IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi, const 
   const auto zc = columns(z), pc = columns(phi);
   return solve_columns(zc.data(), z.cols(), pc.data(), phi.cols(), e.data(),
                        static_cast<std::size_t>(n), weighting, max_condition_number, names);
+}
+
+Eigen::MatrixXd sandwich_covariance(const Eigen::MatrixXd& gain,
+                                    const Eigen::MatrixXd& reversed_filtered,
+                                    const std::vector<double>& impulse, double residual_squares,
+                                    double* lambda2) {
+  const auto n = static_cast<std::size_t>(reversed_filtered.rows());
+  if (impulse.size() != n || gain.cols() != reversed_filtered.cols())
+    throw LengthMismatchError(
+        fmt::format("sandwich_covariance: {} filtered samples, {} impulse samples, gain {}x{}, "
+                    "{} instrument columns",
+                    n, impulse.size(), gain.rows(), gain.cols(), reversed_filtered.cols()));
+  // E sum_t rho(t)^2 = lambda^2 sum_t sum_{k <= t} h_k^2 = lambda^2 sum_k (N - k) h_k^2.
+  double energy = 0.0;
+  for (std::size_t k = 0; k < n; ++k)
+    energy += static_cast<double>(n - k) * impulse[k] * impulse[k];
+  const double l2 = residual_squares / energy;
+  if (lambda2) *lambda2 = l2;
+  const Eigen::MatrixXd s = reversed_filtered.transpose() * reversed_filtered;
+  return l2 * gain * s * gain.transpose();
+}
+
+void residual_filter_applied(const Basis& basis, const TransferFunction& g,
+                             const TransferFunction& prefilter, const Eigen::VectorXd& delta,
+                             const std::vector<double>& x, std::vector<double>& out) {
+  std::vector<double> a;
+  if (is_identity(prefilter)) {
+    a = x;
+  } else {
+    a.resize(x.size());
+    ExtendedFilter f(prefilter);
+    for (std::size_t k = 0; k < x.size(); ++k) a[k] = f.step(x[k]);
+  }
+  std::vector<double> b;
+  filter_signal_delta_into(g, a, b);
+  Eigen::MatrixXd psi_b;
+  basis_applied_into(basis, b.data(), b.size(), psi_b);
+  out.resize(x.size());
+  Eigen::Map<Eigen::VectorXd>(out.data(), static_cast<Eigen::Index>(out.size())) =
+      Eigen::Map<const Eigen::VectorXd>(a.data(), static_cast<Eigen::Index>(a.size())) +
+      psi_b * delta;
 }
 
 void append_model_key(const LoopModel& model, std::vector<double>& key) {
@@ -433,10 +475,17 @@ struct Lane {
   bool live = false;           // no error so far and not finished
   std::size_t entry = 0;       // the cache entry of its reference
   TransferFunction g;          // (Cfb + Cff(theta^j))^-1, then the bootstrap's filter
+  TransferFunction g_task;     // (Cfb + Cff(theta^j))^-1, for the residual filter h
   std::vector<double> fy, fz;  // g y and g (r or second y)
   Eigen::MatrixXd phi, raw, z;
   Eigen::VectorXd e;  // L e (only with a prefilter)
   const double* e_data = nullptr;
+  const Eigen::MatrixXd* z_used = nullptr;  // the instrument of the last solve
+  // The residual filter h's passes: [0] the unit impulse, [1 + c] column c of z reversed; in:
+  // L x, out: g L x, then h x.
+  std::vector<std::vector<double>> h_in, h_out;
+  Eigen::MatrixXd psi_b, reversed_filtered;
+  std::vector<double> impulse;
   IvSolution s;
   Update u;
   double change = INFINITY;
@@ -462,7 +511,8 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
                       UpdateAttempt* out) {
   const std::size_t nt = model.basis.size();
   const std::vector<std::string> names = model.basis.names();
-  const bool plain = is_identity(config.prefilter) && config.instrument_lags == 0;
+  // The instrument is used as built (no delayed copies): L acts on phi and e only.
+  const bool plain = config.instrument_lags == 0;
   const Method method = config.method;
 
   thread_local std::vector<Lane> lanes;  // scratch: buffers are reused from call to call
@@ -520,6 +570,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
                           l.task->task, names[k], names[k]),
               INFINITY);
       l.g = inverse_loop_filter(model, l.task->theta);
+      l.g_task = l.g;
     });
   }
 
@@ -545,10 +596,11 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
 
   auto instrument = [&](Lane& l) -> const Eigen::MatrixXd& {
     if (plain) return l.raw;
-    l.z = with_lags(prefiltered(config.prefilter, l.raw), config.instrument_lags);
+    l.z = with_lags(l.raw, config.instrument_lags);
     return l.z;
   };
   auto solve = [&](Lane& l, const Eigen::MatrixXd& z) {
+    l.z_used = &z;
     const auto zc = columns(z), pc = columns(l.phi);
     return solve_columns(zc.data(), z.cols(), pc.data(), l.phi.cols(), l.e_data, l.task->samples(),
                          config.weighting, config.max_condition_number, names);
@@ -658,6 +710,65 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
         });
       }
     }
+  }
+
+  // The covariance for the residual filter h = L (1 + Psi delta g_task) of each lane (see
+  // estimator.hpp): h's impulse response and h on every instrument column reversed in time.
+  // L first (extended precision, as for phi), then every lane's g passes side by side.
+  jg.clear();
+  jx.clear();
+  jout.clear();
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    guarded(l, out, [&] {
+      const Eigen::MatrixXd& z = *l.z_used;
+      const std::size_t n = l.task->samples();
+      const auto nz = static_cast<std::size_t>(z.cols());
+      l.h_in.resize(nz + 1);
+      l.h_out.resize(nz + 1);
+      l.h_in[0].assign(n, 0.0);
+      l.h_in[0][0] = 1.0;
+      for (std::size_t c = 0; c < nz; ++c) {
+        std::vector<double>& v = l.h_in[c + 1];
+        v.resize(n);
+        const double* col = z.col(static_cast<Eigen::Index>(c)).data();
+        for (std::size_t k = 0; k < n; ++k) v[k] = col[n - 1 - k];
+      }
+      if (!is_identity(config.prefilter))
+        for (std::vector<double>& v : l.h_in) {
+          ExtendedFilter f(config.prefilter);
+          for (double& x : v) x = f.step(x);
+        }
+      for (std::size_t c = 0; c <= nz; ++c) add_job(l.g_task, l.h_in[c], l.h_out[c]);
+    });
+  }
+  filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    guarded(l, out, [&] {
+      const std::size_t n = l.task->samples();
+      const auto nz = static_cast<Eigen::Index>(l.h_in.size() - 1);
+      l.reversed_filtered.resize(static_cast<Eigen::Index>(n), nz);
+      for (Eigen::Index c = 0; c <= nz; ++c) {
+        // h x = L x + Psi delta (g L x), as residual_filter_applied computes it.
+        std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
+        basis_applied_into(model.basis, b.data(), n, l.psi_b);
+        const Eigen::Map<const Eigen::VectorXd> a(l.h_in[static_cast<std::size_t>(c)].data(),
+                                                  static_cast<Eigen::Index>(n));
+        if (c == 0) {
+          l.impulse.resize(n);
+          Eigen::Map<Eigen::VectorXd>(l.impulse.data(), static_cast<Eigen::Index>(n)) =
+              a + l.psi_b * l.s.delta;
+        } else {
+          l.reversed_filtered.col(c - 1) = a + l.psi_b * l.s.delta;
+        }
+      }
+      double lambda2 = 0.0;
+      const double residual_squares = l.s.residual_rms * l.s.residual_rms * static_cast<double>(n);
+      l.s.covariance =
+          sandwich_covariance(l.s.gain, l.reversed_filtered, l.impulse, residual_squares, &lambda2);
+      l.u.lambda_hat = std::sqrt(lambda2);
+    });
   }
 
   for (std::size_t i = 0; i < count; ++i) {

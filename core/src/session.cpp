@@ -5,6 +5,8 @@
 #include <emmintrin.h>
 #endif
 
+#include <fmt/format.h>
+
 #include "ffrig/errors.hpp"
 
 namespace ffrig {
@@ -77,6 +79,7 @@ void InProcessSession::restart(std::uint64_t realization) {
   scheduler_.reset();
   theta_ = config_.theta_init;
   next_task_ = 0;
+  converged_after_ = -1;
   last_ = 1;
 }
 
@@ -94,9 +97,21 @@ void InProcessSession::apply_update(TaskOutcome& out, std::optional<Update> upda
                                     const std::string& error) {
   if (update) {
     out.update = std::move(update);
-    out.decision =
-        check_update(config_.limits, theta_, out.update->theta_next, config_.basis.names());
-    if (out.decision.accepted) theta_ = out.update->theta_next;
+    const StopVerdict stop = apply_stop_rule(config_.stop, out.update->delta,
+                                             out.update->covariance, out.task, converged_after_);
+    out.wald = stop.wald;
+    out.converged = stop.converged;
+    out.session_ends = stop.converged && stop.end_session;
+    if (stop.keep_theta) {
+      // keep / end: the insignificant update and every later one leave theta as it is.
+      out.theta_kept = true;
+      out.decision = {false, fmt::format("converged after task {} (stop = \"{}\"): theta kept",
+                                         converged_after_, stop_policy_name(config_.stop.policy))};
+    } else {
+      out.decision =
+          check_update(config_.limits, theta_, out.update->theta_next, config_.basis.names());
+      if (out.decision.accepted) theta_ = out.update->theta_next;
+    }
   } else {
     out.estimator_error = error;
     out.decision = {false, "no update: " + error};

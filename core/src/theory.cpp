@@ -1,16 +1,48 @@
 #include "ffrig/theory.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <algorithm>
 
 #include "ffrig/filter.hpp"
 
 namespace ffrig {
 
+namespace {
+
+std::vector<double> reversed(const double* x, std::size_t n) {
+  std::vector<double> out(n);
+  for (std::size_t k = 0; k < n; ++k) out[k] = x[n - 1 - k];
+  return out;
+}
+
+// The noise part of y per unit eps: S H (1 for S H = 1).
+std::optional<TransferFunction> noise_filter(const LoopModel& model, const TheorySettings& s) {
+  switch (s.noise) {
+    case NoiseModel::kNone:
+      return std::nullopt;
+    case NoiseModel::kInverseSensitivity:
+      return TransferFunction();
+    case NoiseModel::kWhite:
+      return TransferFunction().feedback(model.true_plant->series(model.feedback));
+    case NoiseModel::kColoured:
+      return TransferFunction().feedback(model.true_plant->series(model.feedback)).series(s.h);
+  }
+  return TransferFunction();
+}
+
+}  // namespace
+
 std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopModel& model,
                                                      const std::vector<double>& r, double lambda,
-                                                     const TheoryPoint& at) {
+                                                     const TheoryPoint& at,
+                                                     const TheorySettings& settings) {
   if (method == Method::kLeastSquares) return std::nullopt;
-  const double N = static_cast<double>(r.size());
+  const std::size_t n = r.size();
+  const double N = static_cast<double>(n);
+  const auto nt = static_cast<Eigen::Index>(model.basis.size());
+  const TransferFunction g_task = inverse_loop_filter(model, at.theta_task);
+  // phi_r = Psi (Cfb + Cff^j)^-1 S P (Cfb + Cff^j) r = Psi S P r, whatever theta^j.
   const Eigen::MatrixXd phi_r = basis_filtered(model.basis, process_sensitivity(model), r);
   Eigen::MatrixXd z;
   switch (method) {
@@ -27,19 +59,79 @@ std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopMo
     case Method::kLeastSquares:
       break;
   }
-  const Eigen::MatrixXd R = z.transpose() * phi_r / N;
-  Eigen::MatrixXd J = z.transpose() * z / N;
-  if (method == Method::kMethod2) {
-    // The second task's phi_2 = phi_r + Psi (Cfb + Cff)^-1 eps_2: its noise adds
-    // lambda^2 sum_k g_k g_k^T to E phi_2^T phi_2 and nothing to E phi_2^T phi_r.
-    std::vector<double> impulse(r.size(), 0.0);
-    impulse[0] = 1.0;
-    const Eigen::MatrixXd g =
-        basis_filtered(model.basis, inverse_loop_filter(model, at.theta_task), impulse);
-    J += lambda * lambda * g.transpose() * g;
+  z = with_lags(z, settings.instrument_lags);
+  const auto nz = z.cols();
+  const std::optional<TransferFunction> sh = noise_filter(model, settings);
+  if (!sh) return Eigen::MatrixXd(Eigen::MatrixXd::Zero(nt, nt));
+
+  // L phi_r and K = (R^T W R)^-1 R^T W with R = sum z^T L phi_r.
+  Eigen::MatrixXd l_phi = phi_r;
+  for (Eigen::Index c = 0; c < nt; ++c) {
+    const std::vector<double> col(phi_r.col(c).data(), phi_r.col(c).data() + n);
+    l_phi.col(c) = Eigen::Map<const Eigen::VectorXd>(
+        filter_signal_extended(settings.prefilter, col).data(), static_cast<Eigen::Index>(n));
   }
-  const Eigen::MatrixXd Rinv = R.inverse();
-  return Eigen::MatrixXd(lambda * lambda * Rinv * J * Rinv.transpose());
+  const Eigen::MatrixXd R = z.transpose() * l_phi;
+  Eigen::MatrixXd K;
+  if (nz == nt) {
+    K = R.inverse();
+  } else {
+    const Eigen::MatrixXd W = settings.weighting.size() == 0
+                                  ? Eigen::MatrixXd(Eigen::MatrixXd::Identity(nz, nz))
+                                  : settings.weighting;
+    const Eigen::MatrixXd RtW = R.transpose() * W;
+    K = (RtW * R).ldlt().solve(RtW);
+  }
+
+  // h = L G_* S H on a signal: L S H x, then + Psi delta_* g_task (L S H x).
+  const Eigen::VectorXd delta = at.theta_limit.size() == 0
+                                    ? Eigen::VectorXd(Eigen::VectorXd::Zero(nt))
+                                    : Eigen::VectorXd(at.theta_limit - at.theta_task);
+  const TransferFunction lsh = settings.prefilter.series(*sh);
+  auto h_of = [&](const std::vector<double>& x) {
+    std::vector<double> out;
+    residual_filter_applied(model.basis, g_task, lsh, delta, x, out);
+    return out;
+  };
+
+  // sum_s w w^T: h on every instrument column reversed in time.
+  Eigen::MatrixXd hz(static_cast<Eigen::Index>(n), nz);
+  for (Eigen::Index c = 0; c < nz; ++c)
+    hz.col(c) = Eigen::Map<const Eigen::VectorXd>(h_of(reversed(z.col(c).data(), n)).data(),
+                                                  static_cast<Eigen::Index>(n));
+  Eigen::MatrixXd S = lambda * lambda * hz.transpose() * hz;
+
+  if (method == Method::kMethod2) {
+    // The second task's instrument noise z_n = k eps_2, k = Psi g_task S H (column i). With
+    // w_n = z_n through the adjoint of h: E sum_s w_n w_n^T ~ N lambda^2 sum_d q(d) q(d)^T,
+    // q(d) = sum_tau h(tau) k(tau + d): for d >= 0 k reversed through h; for d = -m < 0 h
+    // reversed through k.
+    std::vector<double> impulse(n, 0.0);
+    impulse[0] = 1.0;
+    const std::vector<double> h = h_of(impulse);
+    std::vector<double> sh_impulse;
+    filter_signal_delta_into(*sh, impulse, sh_impulse);
+    const Eigen::MatrixXd k = basis_filtered(model.basis, g_task, sh_impulse);  // n x nt
+    const std::vector<double> h_rev = reversed(h.data(), n);
+    std::vector<double> sh_h_rev;
+    filter_signal_delta_into(*sh, h_rev, sh_h_rev);
+    const Eigen::MatrixXd k_on_h_rev = basis_filtered(model.basis, g_task, sh_h_rev);
+    // Row n - 1 + d holds q(d), d = -(n - 1) .. n - 1.
+    Eigen::MatrixXd q(2 * static_cast<Eigen::Index>(n) - 1, nt);
+    for (Eigen::Index i = 0; i < nt; ++i) {
+      const std::vector<double> qi = h_of(reversed(k.col(i).data(), n));  // reversed q(d >= 0)
+      for (std::size_t d = 0; d < n; ++d)
+        q(static_cast<Eigen::Index>(n - 1 + d), i) = qi[n - 1 - d];
+      for (std::size_t m = 1; m < n; ++m)  // q(-m) = sum_s k(s) h(s + m)
+        q(static_cast<Eigen::Index>(n - 1 - m), i) =
+            k_on_h_rev(static_cast<Eigen::Index>(n - 1 - m), i);
+    }
+    // Lags of the instrument are delayed copies of its columns: q of lag l is q shifted by l.
+    Eigen::MatrixXd ql = Eigen::MatrixXd::Zero(q.rows() + settings.instrument_lags, nz);
+    for (int l = 0; l <= settings.instrument_lags; ++l) ql.block(l, l * nt, q.rows(), nt) = q;
+    S += N * lambda * lambda * lambda * lambda * ql.transpose() * ql;
+  }
+  return Eigen::MatrixXd(N * K * S * K.transpose());
 }
 
 }  // namespace ffrig

@@ -119,7 +119,10 @@ class Worker {
           const TaskOutcome& t = outcomes[i];
           ThetaRow& row = current_[index[i]];
           if (!t.update_due) continue;
-          if (t.update && t.decision.accepted) {
+          if (t.converged) row.converged_after = t.task;
+          if (t.theta_kept) {
+            row.data_std = no_std;  // theta stays theta^j: no interval of this update
+          } else if (t.update && t.decision.accepted) {
             row.data_std = t.update->std;
           } else {
             row.failed = true;

@@ -83,13 +83,13 @@ void write_theta_csv(const std::string& path, const std::vector<std::string>& na
   for (const auto& n : names) f << ",theta_" << n;
   f << ",tasks,updates";
   for (const auto& n : names) f << ",data_std_" << n;
-  f << ",failed\n";
+  f << ",failed,converged_after\n";
   for (const ThetaRow& r : rows) {
     f << method_name(r.method) << ',' << r.realization << ',' << r.iteration;
     for (Eigen::Index i = 0; i < r.theta.size(); ++i) f << ',' << num(r.theta[i]);
     f << ',' << r.tasks << ',' << r.updates;
     for (Eigen::Index i = 0; i < r.data_std.size(); ++i) f << ',' << num(r.data_std[i]);
-    f << ',' << (r.failed ? 1 : 0) << '\n';
+    f << ',' << (r.failed ? 1 : 0) << ',' << r.converged_after << '\n';
   }
   close_out(f, path);
 }
@@ -120,10 +120,12 @@ Json summary_json(const StudyRecord& rec, const StudySummary& s) {
       m2_note(st),
       "std: sample std over realizations (m - 1); bias_z = (mean - theta0) / (std / sqrt(m)); "
       "relative sampling error of a std ~ 1/sqrt(2 (m - 1))",
-      "theory_std = sqrt(diag(P_IV / N)), Table I at the iteration's mean iterate (prop's "
-      "instrument at it, m2's instrument noise at the mean theta its tasks ran with); none for "
-      "ls, which Table I does not cover; it assumes a white residual, i.e. a converged "
-      "iterate: the first update from theta_init has an extra coloured term",
+      "theory_std = sqrt(diag(P_IV / N)), Table I generalised to every update (theory.hpp): "
+      "the instrument at the iteration's mean iterate (prop's at it, m2's instrument noise at "
+      "the mean theta its tasks ran with), the residual filter L (Cfb + Cff(theta_limit)) / "
+      "(Cfb + Cff(theta^j)) of the update (theta_limit = theta0 for the exact plant, else the "
+      "mean iterate) and the noise model's S H; none for ls, which Table I does not cover, and "
+      "where theory_note says why",
       "coverage: fraction of realizations whose data-based 95% interval (theta -+ 1.96 std of "
       "the update) holds theta0",
       "worst_case: realization with the largest max_i |theta_i - theta0_i| / |theta0_i| after "
@@ -140,13 +142,26 @@ Json summary_json(const StudyRecord& rec, const StudySummary& s) {
       i["mean"] = vec_json(it.mean);
       i["std"] = vec_json(it.std);
       if (it.theory_std) i["theory_std"] = vec_json(*it.theory_std);
+      if (!it.theory_note.empty()) i["theory_note"] = it.theory_note;
       i["bias_z"] = vec_json(it.bias_z);
       i["coverage"] = vec_json(it.coverage);
       i["data_std_mean"] = vec_json(it.data_std_mean);
       i["failures"] = it.failures;
       its.push_back(i);
     }
-    jm[method_name(m.method)] = {{"tasks_per_update", m.tasks_per_update}, {"iterations", its}};
+    const StopStats& sp = m.stop;
+    Json hist = Json::object();
+    for (const auto& [task, count] : sp.histogram) hist[std::to_string(task)] = count;
+    Json stop = {{"level", sp.level},
+                 {"stopped", sp.stopped},
+                 {"never_stopped", sp.never_stopped},
+                 {"stop_task_histogram", hist},
+                 {"stop_task_mean", sp.stop_task_mean},
+                 {"stop_task_median", sp.stop_task_median},
+                 {"theta_at_stop_mean", vec_json(sp.theta_mean)},
+                 {"theta_at_stop_std", vec_json(sp.theta_std)}};
+    jm[method_name(m.method)] = {
+        {"tasks_per_update", m.tasks_per_update}, {"iterations", its}, {"stop", stop}};
   }
   j["methods"] = jm;
   Json jw;
@@ -210,16 +225,22 @@ std::string report_md(const StudyRecord& rec, const StudySummary& s) {
       fmt::join(std::vector<double>(s.theta_init.data(), s.theta_init.data() + s.theta_init.size()),
                 ", "));
   o += "Note: " + m2_note(st) + ".\n\n";
-  o += "## Table I: theory vs Monte Carlo std at the last iteration\n\n";
+  o += "## Table I: theory vs Monte Carlo std\n\n";
   o += fmt::format(
-      "theory = sqrt(diag(P_IV / N)) at the mean iterate; MC = sample std over the m "
+      "theory = sqrt(diag(P_IV / N)) at the mean iterates, generalised to every update: the "
+      "first update's coloured residual L (Cfb + Cff(theta0)) / (Cfb + Cff(theta^j)) eps and "
+      "the noise model's S H are included (README, \"Statistics\"). MC = sample std over the m "
       "realizations, whose relative sampling error is 1/sqrt(2(m-1)) = {:.3f}. \"converged\" = "
-      "mean of MC/theory over iterations with >= 2 updates (the first update from theta_init "
-      "has a coloured residual that Table I does not model).\n\n",
+      "mean of MC/theory over iterations with >= 2 updates.\n\n",
       rel_se);
-  o += "| method | parameter | mean | theory std | MC std | MC / theory | MC / theory (converged) "
-       "| std / opt std |\n";
-  o += "|---|---|---|---|---|---|---|---|\n";
+  for (const MethodStats& ms : s.methods)
+    for (const auto& k : ms.iterations)
+      if (!k.theory_note.empty())
+        o += fmt::format("- {} at iteration {}: theory {}\n", method_name(ms.method), k.iteration,
+                         k.theory_note);
+  o += "\n| method | parameter | mean | theory std at 1st | MC std at 1st | MC / theory at 1st | "
+       "theory std | MC std | MC / theory | MC / theory (converged) | std / opt std |\n";
+  o += "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const MethodStats& ms : s.methods) {
     const IterationStats& it = last(ms);
     for (std::size_t i = 0; i < s.names.size(); ++i) {
@@ -234,9 +255,18 @@ std::string report_md(const StudyRecord& rec, const StudySummary& s) {
         }
       const double conv = n ? sum / n : NAN;
       const double ratio_opt = opt ? it.std[ii] / last(*opt).std[ii] : NAN;
-      o += fmt::format("| {} | theta_{} | {} | {} | {} | {} | {} | {} |\n", method_name(ms.method),
-                       s.names[i], g4(it.mean[ii]), g3(th), g3(it.std[ii]), g3(it.std[ii] / th),
-                       g3(conv), g3(ratio_opt));
+      const IterationStats* first = nullptr;
+      for (const auto& k : ms.iterations)
+        if (k.updates == 1) {
+          first = &k;
+          break;
+        }
+      const double th1 = first && first->theory_std ? (*first->theory_std)[ii] : NAN;
+      const double mc1 = first ? first->std[ii] : NAN;
+      o += fmt::format("| {} | theta_{} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                       method_name(ms.method), s.names[i], g4(it.mean[ii]), g3(th1), g3(mc1),
+                       g3(mc1 / th1), g3(th), g3(it.std[ii]), g3(it.std[ii] / th), g3(conv),
+                       g3(ratio_opt));
     }
   }
   o += "\n## Bias and coverage\n\n";
@@ -261,6 +291,29 @@ std::string report_md(const StudyRecord& rec, const StudySummary& s) {
                        first ? g3(first->bias_z[ii]) : "-", g3(it.bias_z[ii]),
                        first ? g3(first->coverage[ii]) : "-", g3(it.coverage[ii]));
     }
+  }
+  o += "\n## When tuning is done (stop rule)\n\n";
+  o += "A session's tuning has converged after task j when the update from task j is the "
+       "first statistically insignificant one: its Wald statistic delta^T cov^-1 delta lies "
+       "below the chi^2(n_theta) quantile at 1 - level ([tuning] stop_level). theta at stop is "
+       "theta^j, the one the test could not tell from theta^{j+1} (what stop = \"keep\" keeps). "
+       "Spread at stop: sample std over the realizations that stopped.\n\n";
+  o += "| method | level | stopped | never | stop task: mean | median | histogram (task: count) | "
+       "theta at stop: mean | std |\n";
+  o += "|---|---|---|---|---|---|---|---|---|\n";
+  for (const MethodStats& ms : s.methods) {
+    const StopStats& sp = ms.stop;
+    std::string hist;
+    for (const auto& [task, count] : sp.histogram)
+      hist += fmt::format("{}{}: {}", hist.empty() ? "" : ", ", task, count);
+    std::vector<std::string> mean, sd;
+    for (Eigen::Index i = 0; i < sp.theta_mean.size(); ++i) {
+      mean.push_back(g4(sp.theta_mean[i]));
+      sd.push_back(g3(sp.theta_std[i]));
+    }
+    o += fmt::format("| {} | {} | {} | {} | {} | {} | {} | [{}] | [{}] |\n", method_name(ms.method),
+                     sp.level, sp.stopped, sp.never_stopped, g3(sp.stop_task_mean),
+                     g3(sp.stop_task_median), hist, fmt::join(mean, ", "), fmt::join(sd, ", "));
   }
   o += "\n## Worst case after the first update (Fig. 5-6)\n\n";
   o += "| method | realization | max rel. deviation | rms e (worst case) | rms e (mean theta) | "
@@ -316,15 +369,15 @@ std::vector<ThetaRow> read_theta_csv(const std::string& path,
   for (const auto& nm : names) expected += ",theta_" + nm;
   expected += ",tasks,updates";
   for (const auto& nm : names) expected += ",data_std_" + nm;
-  expected += ",failed";
+  expected += ",failed,converged_after";
   if (line != expected)
     throw Error(fmt::format("{}:1: header '{}' is not the expected '{}'", path, line, expected));
   std::vector<ThetaRow> rows;
   for (long ln = 2; std::getline(f, line); ++ln) {
     if (line.empty()) continue;
     const auto c = split(line, ',');
-    if (c.size() != 6 + 2 * n)
-      throw Error(fmt::format("{}:{}: {} fields, expected {}", path, ln, c.size(), 6 + 2 * n));
+    if (c.size() != 7 + 2 * n)
+      throw Error(fmt::format("{}:{}: {} fields, expected {}", path, ln, c.size(), 7 + 2 * n));
     try {
       ThetaRow r;
       r.method = parse_method(c[0]);
@@ -339,6 +392,7 @@ std::vector<ThetaRow> read_theta_csv(const std::string& path,
       for (std::size_t i = 0; i < n; ++i)
         r.data_std[static_cast<Eigen::Index>(i)] = std::stod(c[5 + n + i]);
       r.failed = c[5 + 2 * n] == "1";
+      r.converged_after = std::stoll(c[6 + 2 * n]);
       rows.push_back(std::move(r));
     } catch (const std::exception& e) {
       throw Error(fmt::format("{}:{}: {}", path, ln, e.what()));

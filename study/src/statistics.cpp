@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -118,20 +119,76 @@ StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
     ms.tasks_per_update = tasks_per_update(method);
     for (const auto& rs : g) ms.iterations.push_back(iteration_stats(rs, rig.theta0));
 
-    // Table I at the mean iterates: the update behind iteration k started from the mean theta
-    // of the iteration where its task(s) began and ended at this iteration's mean.
+    // Table I at the mean iterates, every update included: the update behind iteration k
+    // started from the mean theta of the iteration where its task(s) began and goes to theta0
+    // (the exact plant) or, for other plants, to this iteration's mean (its limit theta_*).
+    // The residual filter and the noise model (S H from the true plant) are the config's.
+    TheorySettings ts;
+    ts.prefilter = rig.estimator.prefilter;
+    ts.weighting = rig.estimator.weighting;
+    ts.instrument_lags = rig.estimator.instrument_lags;
+    ts.noise = rig.noise.model;
+    ts.h = rig.noise.h;
     std::map<int, const IterationStats*> first_with_updates;
     for (const auto& it : ms.iterations) first_with_updates.emplace(it.updates, &it);
     for (auto& it : ms.iterations) {
       if (it.updates == 0 || method == Method::kLeastSquares) continue;
+      const IterationStats& before = *first_with_updates.at(it.updates - 1);
+      if (it.failures == it.realizations) {
+        it.theory_note = "n/a: no realization applied this update (all failed or rejected)";
+        continue;
+      }
       TheoryPoint at;
-      at.theta_task = first_with_updates.at(it.updates - 1)->mean;
+      at.theta_task = before.mean;
       at.theta_instrument = it.mean;
+      at.theta_limit = rig.plant_form == PlantForm::kExact ? rig.theta0 : it.mean;
       try {
-        const auto p = asymptotic_covariance(method, model, out.reference, rig.noise.lambda, at);
+        const auto p =
+            asymptotic_covariance(method, model, out.reference, rig.noise.lambda, at, ts);
         if (p) it.theory_std = Eigen::VectorXd((p->diagonal() / N).cwiseSqrt());
-      } catch (const Error&) {
+      } catch (const Error& e) {
         // e.g. an unstable (Cfb + Cff)^-1 at a diverged mean: no theory for that iteration.
+        it.theory_note = std::string("n/a: ") + e.what();
+      }
+    }
+
+    // The stop rule: each realization's first insignificant update and theta^j before it.
+    {
+      StopStats& sp = ms.stop;
+      sp.level = rig.stop.level;
+      std::vector<double> stop_tasks;
+      std::vector<Eigen::VectorXd> at_stop;
+      for (std::size_t l = 0; l < m; ++l) {
+        bool stopped = false;
+        for (std::size_t k = 1; k < g.size() && !stopped; ++k)
+          if (g[k][l]->converged_after >= 0) {
+            stopped = true;
+            ++sp.histogram[g[k][l]->converged_after];
+            stop_tasks.push_back(static_cast<double>(g[k][l]->converged_after));
+            at_stop.push_back(g[k - 1][l]->theta);
+          }
+        if (!stopped) ++sp.never_stopped;
+      }
+      sp.stopped = stop_tasks.size();
+      const Eigen::Index n = rig.theta0.size();
+      sp.theta_mean = Eigen::VectorXd::Constant(n, kNaN);
+      sp.theta_std = Eigen::VectorXd::Constant(n, kNaN);
+      if (!stop_tasks.empty()) {
+        double sum = 0.0;
+        for (double t : stop_tasks) sum += t;
+        sp.stop_task_mean = sum / static_cast<double>(stop_tasks.size());
+        std::vector<double> sorted = stop_tasks;
+        std::sort(sorted.begin(), sorted.end());
+        const std::size_t h = sorted.size() / 2;
+        sp.stop_task_median = sorted.size() % 2 ? sorted[h] : 0.5 * (sorted[h - 1] + sorted[h]);
+        sp.theta_mean = Eigen::VectorXd::Zero(n);
+        for (const auto& t : at_stop) sp.theta_mean += t;
+        sp.theta_mean /= static_cast<double>(at_stop.size());
+        if (at_stop.size() > 1) {
+          Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+          for (const auto& t : at_stop) ss += (t - sp.theta_mean).cwiseAbs2();
+          sp.theta_std = (ss / static_cast<double>(at_stop.size() - 1)).cwiseSqrt();
+        }
       }
     }
 

@@ -57,12 +57,12 @@ struct ReducedStudy : ::testing::Test {
       if (s.method == m) return s;
     throw std::runtime_error("method missing");
   }
-  // Iterations with >= 2 updates: Table I assumes the residual is white, which it is not for
-  // the first update from theta_init (its residual holds Psi G eps (theta0 - theta_init)).
+  // Every iteration with an update, the first included: the theory and the data-based
+  // intervals account for the first update's coloured residual (estimator.hpp, theory.hpp).
   static std::vector<const IterationStats*> converged(Method m) {
     std::vector<const IterationStats*> out;
     for (const auto& it : method(m).iterations)
-      if (it.updates >= 2) out.push_back(&it);
+      if (it.updates >= 1) out.push_back(&it);
     return out;
   }
 
@@ -78,7 +78,7 @@ StudySummary* ReducedStudy::summary_ = nullptr;
 constexpr Eigen::Index kA = 0, kS = 1;  // theta_a, theta_s
 
 TEST_F(ReducedStudy, Method1AndProposedAreUnbiased) {
-  const int checks = 2 * 2 * 2;  // methods x parameters x converged iterations
+  const int checks = 2 * 2 * 3;  // methods x parameters x iterations with an update
   const double limit = t_quantile(kFamilyAlpha / checks, kM - 1);
   for (Method m : {Method::kMethod1, Method::kProposed})
     for (const IterationStats* it : converged(m))
@@ -88,7 +88,7 @@ TEST_F(ReducedStudy, Method1AndProposedAreUnbiased) {
 }
 
 TEST_F(ReducedStudy, MonteCarloSpreadMatchesTableI) {
-  const int checks = 3 * 2 * 2;
+  const int checks = 3 * 2 * 3;
   const double limit = z_quantile(kFamilyAlpha / checks) * rel_se_std;
   for (Method m : {Method::kMethod1, Method::kProposed, Method::kOptimal})
     for (const IterationStats* it : converged(m))
@@ -107,7 +107,7 @@ double ratio_limit(int checks) {
 }
 
 TEST_F(ReducedStudy, ThetaASpreadIsComparableAndThetaSSpreadClearlySmallerForProposed) {
-  const double limit = ratio_limit(2 * 2);
+  const double limit = ratio_limit(2 * 3);
   const auto m1 = converged(Method::kMethod1);
   const auto prop = converged(Method::kProposed);
   ASSERT_EQ(m1.size(), prop.size());
@@ -127,7 +127,7 @@ TEST_F(ReducedStudy, ThetaASpreadIsComparableAndThetaSSpreadClearlySmallerForPro
 TEST_F(ReducedStudy, ProposedIsWithinSamplingErrorOfOptimal) {
   const auto prop = converged(Method::kProposed);
   const auto opt = converged(Method::kOptimal);
-  const int checks = 2 * 2 * 2;
+  const int checks = 2 * 2 * 3;
   const double z = z_quantile(kFamilyAlpha / checks);
   for (std::size_t k = 0; k < prop.size(); ++k)
     for (Eigen::Index i : {kA, kS}) {
@@ -138,8 +138,8 @@ TEST_F(ReducedStudy, ProposedIsWithinSamplingErrorOfOptimal) {
     }
 }
 
-TEST_F(ReducedStudy, DataBasedIntervalsCoverAtConvergedIterations) {
-  const int checks = 3 * 2 * 2;
+TEST_F(ReducedStudy, DataBasedIntervalsCoverAtEveryUpdate) {
+  const int checks = 3 * 2 * 3;
   const double limit =
       z_quantile(kFamilyAlpha / checks) * std::sqrt(0.95 * 0.05 / static_cast<double>(kM));
   for (Method m : {Method::kMethod1, Method::kProposed, Method::kOptimal})
@@ -147,6 +147,20 @@ TEST_F(ReducedStudy, DataBasedIntervalsCoverAtConvergedIterations) {
       for (Eigen::Index i : {kA, kS})
         EXPECT_LT(std::abs(it->coverage[i] - 0.95), limit + 0.5 / kM)
             << method_name(m) << " iteration " << it->iteration << " parameter " << i;
+}
+
+TEST_F(ReducedStudy, StopRuleCountsEveryRealizationOnce) {
+  // Each realization stops at most once; the first update from the paper's theta_init moves
+  // theta by ~40 % (hundreds of its std), so no Wald test can call it insignificant.
+  for (const MethodStats& ms : summary_->methods) {
+    std::size_t in_histogram = 0;
+    for (const auto& [task, count] : ms.stop.histogram) {
+      in_histogram += count;
+      EXPECT_GE(task, tasks_per_update(ms.method)) << method_name(ms.method);
+    }
+    EXPECT_EQ(in_histogram, ms.stop.stopped) << method_name(ms.method);
+    EXPECT_EQ(ms.stop.stopped + ms.stop.never_stopped, kM) << method_name(ms.method);
+  }
 }
 
 TEST_F(ReducedStudy, LeastSquaresIsBiasedInThetaS) {

@@ -70,7 +70,8 @@ TEST(Estimator, GeneralCriterionStillLandsOnTheta0WithoutNoise) {
   c.estimator.weighting(0, 0) = 3.0;
   for (Method m : {Method::kMethod1, Method::kProposed}) {
     const Update u = update_from(c, m, c.theta_init);
-    EXPECT_LT(test::max_relative_error(u.theta_next, c.theta0), 5e-8) << method_name(m);
+    // The prefiltered regressor's numerical floor (L phi through one more recursive filter).
+    EXPECT_LT(test::max_relative_error(u.theta_next, c.theta0), 1e-7) << method_name(m);
   }
 }
 

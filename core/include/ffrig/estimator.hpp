@@ -1,6 +1,19 @@
 // The update theta^{j+1} = theta^j + theta^Delta of one task (or task pair) by instrumental
 // variables, eq. (4): theta^Delta = (R_N^T W R_N)^-1 R_N^T W r_N with
-// R_N = 1/N sum z^T L phi^j and r_N = 1/N sum z^T L e_m^j.
+// R_N = 1/N sum z^T L phi^j and r_N = 1/N sum z^T L e_m^j: the prefilter L acts on phi and e,
+// never on the instrument z.
+//
+// Covariance. With S H = 1 and theta0 = theta^j + theta^Delta_0 the residual at the true update
+// is L e - L phi theta^Delta_0 = -h eps, h = L (Cfb + Cff(theta0)) / (Cfb + Cff(theta^j)) =
+// L (1 + Psi theta^Delta_0 (Cfb + Cff(theta^j))^-1): coloured unless theta^j = theta0 (the first
+// updates). theta^Delta - theta^Delta_0 = K sum_t z^T(t) (-h eps)(t) with K the gain of (4), so
+//   cov(theta^Delta) = lambda^2 K [sum_s w(s) w(s)^T] K^T,  w(s) = sum_{t >= s} h_{t-s} z(t)
+// (z through the adjoint of h: time-reversed filtering). The tuner estimates h with theta^{j+1}
+// for theta0 (it knows Cfb, Psi, theta^j and L) and lambda^2 from the residual's sum of squares:
+// E sum_t rho(t)^2 = lambda^2 sum_k (N - k) h_k^2 for white eps and filters from rest. For h = 1
+// this is the white-noise formula lambda_hat^2 M J M^T / N. Noise models with S H != 1 (white or
+// coloured v) colour the residual by S H too, which the tuner cannot know without a plant model:
+// there the data-based covariance is not calibrated (README, "Statistics").
 #pragma once
 
 #include <Eigen/Core>
@@ -48,14 +61,15 @@ struct Update {
   Eigen::VectorXd theta_prev;     ///< theta^j
   Eigen::VectorXd theta_next;     ///< theta^{j+1} = theta^j + delta
   Eigen::VectorXd delta;          ///< theta^Delta
-  /// Data-based covariance of theta^Delta (and of theta^{j+1}):
-  /// lambda_hat^2 M J_N M^T / N with M = (R_N^T W R_N)^-1 R_N^T W.
+  /// Data-based covariance of theta^Delta (and of theta^{j+1}) for the coloured residual of the
+  /// update (see the top of this file): lambda_hat^2 K [sum w w^T] K^T.
   Eigen::MatrixXd covariance;
   Eigen::VectorXd std;       ///< sqrt(diag(covariance))
   Eigen::VectorXd ci95_low;  ///< theta_next -+ 1.96 std
   Eigen::VectorXd ci95_high;
   double condition_number = 0;  ///< of R_N with columns of z and phi scaled to unit RMS
-  double residual_rms = 0;      ///< lambda_hat [m]: RMS of L e_m - L phi theta^Delta
+  double residual_rms = 0;      ///< [m] RMS of L e_m - L phi theta^Delta
+  double lambda_hat = 0;        ///< [m] estimate of lambda_eps (residual_rms for h = 1)
   long samples = 0;             ///< N used
   int bootstrap_steps = 0;      ///< `prop`: solves of (4) until theta^Delta settled (else 1)
   bool bootstrap_converged = true;
@@ -133,12 +147,34 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
 /// the end: vectorised, and the same bits on every CPU.
 struct IvSolution {
   Eigen::VectorXd delta;
-  Eigen::MatrixXd covariance;  ///< lambda_hat^2 M J_N M^T / N
+  /// lambda_hat^2 M J_N M^T / N: the covariance for a white residual (h = 1).
+  Eigen::MatrixXd covariance;
+  /// K (n_theta x n_z): delta = K sum_t z^T(t) e(t), in the units of the data.
+  Eigen::MatrixXd gain;
   double condition_number = 0;
   double residual_rms = 0;
 };
 IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi, const Eigen::VectorXd& e,
                     const Eigen::MatrixXd& weighting, double max_condition_number,
                     const std::vector<std::string>& names);
+
+/// The covariance of delta = K sum_t z^T(t) rho(t) when rho = h eps, eps white, h applied from
+/// rest, and lambda^2 is estimated from the N residuals:
+///   lambda_hat^2 = residual_squares / sum_k (N - k) h_k^2,
+///   cov = lambda_hat^2 K [sum_s w(s) w(s)^T] K^T,  w(s) = sum_{t >= s} h_{t-s} z(t).
+/// `reversed_filtered` holds in column c h applied to column c of z reversed in time (w up to
+/// the order of the samples, which the sum does not see); `impulse` holds h_0 .. h_{N-1}.
+/// Returns lambda_hat^2 in `lambda2` if given.
+Eigen::MatrixXd sandwich_covariance(const Eigen::MatrixXd& gain,
+                                    const Eigen::MatrixXd& reversed_filtered,
+                                    const std::vector<double>& impulse, double residual_squares,
+                                    double* lambda2 = nullptr);
+
+/// y = h x from rest for the residual filter of an update, h = L (1 + Psi delta g) with g =
+/// (Cfb + Cff(theta^j))^-1 the loop filter of the task (run in the delta-operator form, as for
+/// phi), i.e. h = L (Cfb + Cff(theta^j + delta)) / (Cfb + Cff(theta^j)).
+void residual_filter_applied(const Basis& basis, const TransferFunction& g,
+                             const TransferFunction& prefilter, const Eigen::VectorXd& delta,
+                             const std::vector<double>& x, std::vector<double>& out);
 
 }  // namespace ffrig

@@ -11,6 +11,7 @@
 #include "ffrig/estimator.hpp"
 #include "ffrig/plant.hpp"
 #include "ffrig/reference.hpp"
+#include "ffrig/stop_rule.hpp"
 #include "ffrig/update_limits.hpp"
 
 namespace ffrig {
@@ -37,6 +38,7 @@ struct RigConfig {
   ReferenceConfig reference;
   EstimatorConfig estimator;
   UpdateLimits limits;
+  StopRule stop;  ///< [tuning] stop, stop_level
 };
 
 /// The paper's simulation setup: Ts = 0.5 ms, psi_a and psi_s, theta0 = [22, 3e-5],

@@ -13,6 +13,7 @@
 #include "ffrig/estimator.hpp"
 #include "ffrig/plant.hpp"
 #include "ffrig/rig_config.hpp"
+#include "ffrig/stop_rule.hpp"
 #include "ffrig/superposed_loop.hpp"
 #include "ffrig/update_limits.hpp"
 
@@ -52,6 +53,15 @@ struct TaskOutcome {
   std::string estimator_error;  ///< why no update could be computed ("" if none)
   UpdateDecision decision;      ///< the controller's verdict on update->theta_next
   Eigen::VectorXd theta_after;  ///< theta for the next task
+  /// The stop rule's Wald test of the update (absent without an update).
+  std::optional<WaldTest> wald;
+  /// This task's update was the session's first statistically insignificant one: tuning
+  /// converged after this task.
+  bool converged = false;
+  /// The session ends after this task (stop = "end" once converged).
+  bool session_ends = false;
+  /// stop = "keep" / "end": the update was not applied because tuning had converged.
+  bool theta_kept = false;
 };
 
 class InProcessSession {
@@ -82,6 +92,11 @@ class InProcessSession {
   /// Monte Carlo engines that run many realizations with one session.
   void restart(std::uint64_t realization);
   std::uint64_t realization() const { return realization_; }
+  /// The task after which the stop rule found tuning converged (-1: not yet).
+  std::int64_t converged_after() const { return converged_after_; }
+  /// stop = "end" and converged: the session is over (run_next_task still runs tasks, with
+  /// theta kept, for engines that run a fixed count).
+  bool finished() const { return converged_after_ >= 0 && config_.stop.policy == StopPolicy::kEnd; }
   const Eigen::VectorXd& theta() const { return theta_; }
   /// Data of the task run last.
   const TaskData& last_task() const { return tasks_[last_]; }
@@ -106,6 +121,7 @@ class InProcessSession {
   UpdateScheduler scheduler_;
   Eigen::VectorXd theta_;
   std::int64_t next_task_ = 0;
+  std::int64_t converged_after_ = -1;
   TaskData tasks_[2];     // the last two tasks for m2 (it needs the previous one); else [0] only
   EstimatorCache cache_;  // reference-only instruments, kept across tasks
   // Model and estimator settings as numbers: sessions with equal keys can share a batch.

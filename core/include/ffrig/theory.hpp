@@ -1,7 +1,12 @@
-// Table I in code: the asymptotic covariance P_IV = lambda^2 R^-1 J R^-T (eq. 6) of each
-// instrument, with R = E z^T phi_r and J = E z^T z evaluated on the noise-free regressor
-// phi_r = Psi S P r of the true system. cov(theta_hat) ~ P_IV / N. Assumes S H = 1, so that
-// the residual at convergence is the white eps (Sect. III-A).
+// Table I in code, generalised to every update. The asymptotic covariance of theta^Delta for
+// instrument z (not prefiltered), regressor L phi_r (phi_r = Psi (Cfb + Cff^j)^-1 y_r, the
+// noise-free regressor of the true system) and the residual the update sees at its limit:
+//   L e - L phi theta^Delta_* = L G_* e_v,  G_* = 1 + Psi theta^Delta_* (Cfb + Cff(theta^j))^-1,
+// e_v = -S H eps the noise part of the servo error. With theta^j = theta0 and S H = 1 this is
+// -eps (white) and the result is eq. (6), P_IV = lambda^2 R^-1 J R^-T; elsewhere it is the
+// sandwich  N lambda^2 K [sum_s w(s) w(s)^T] K^T  with w = z through the adjoint of
+// h = L G_* S H and K = (R^T W R)^-1 R^T W / N, R = 1/N sum z^T L phi_r (estimator.hpp).
+// cov(theta_hat) ~ P_IV / N.
 #pragma once
 
 #include <Eigen/Core>
@@ -9,23 +14,39 @@
 #include <vector>
 
 #include "ffrig/estimator.hpp"
+#include "ffrig/plant.hpp"
 
 namespace ffrig {
 
 struct TheoryPoint {
-  /// theta^j the task ran with: sets the noise in `m2`'s instrument.
+  /// theta^j the task ran with: sets phi_r, the residual filter and the noise in `m2`'s
+  /// instrument.
   Eigen::VectorXd theta_task;
   /// theta at which `prop` builds its instrument (theta^j + theta^Delta once bootstrapped).
   Eigen::VectorXd theta_instrument;
+  /// theta^j + theta^Delta_*, where the update goes (theta0 for the exact plant); empty:
+  /// theta_task, i.e. the converged loop of Table I with its white residual.
+  Eigen::VectorXd theta_limit;
+};
+
+/// What besides the instrument sets the covariance: the estimator's prefilter, extended
+/// instruments and weighting, and the noise model (S H from the true plant and H).
+struct TheorySettings {
+  TransferFunction prefilter;  ///< L
+  Eigen::MatrixXd weighting;   ///< W; empty = I
+  int instrument_lags = 0;
+  NoiseModel noise = NoiseModel::kInverseSensitivity;
+  TransferFunction h;  ///< H for NoiseModel::kColoured
 };
 
 /// P_IV of `method` for reference r and noise level lambda; nullopt for `ls`, whose estimate is
-/// biased and whose spread Table I does not give. `m2` adds to J the covariance of its
-/// instrument's own noise, lambda^2 sum_k g_k g_k^T, g the impulse response of
-/// Psi (Cfb + Cff(theta_task))^-1.
-/// @throws ConfigError without a true plant in `model`.
+/// biased and whose spread Table I does not give. `m2` adds the covariance of its instrument's
+/// own noise (the second task's), lambda^2 sum_d q(d) q(d)^T with q the cross-correlation of h
+/// and the impulse response of Psi (Cfb + Cff(theta_task))^-1 S H. Zero for NoiseModel::kNone.
+/// @throws ConfigError without a true plant in `model`; UnstableFilterError.
 std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopModel& model,
                                                      const std::vector<double>& r, double lambda,
-                                                     const TheoryPoint& at);
+                                                     const TheoryPoint& at,
+                                                     const TheorySettings& settings = {});
 
 }  // namespace ffrig

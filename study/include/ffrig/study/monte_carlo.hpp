@@ -58,6 +58,9 @@ struct ThetaRow {
   /// the last update failed.
   Eigen::VectorXd data_std;
   bool failed = false;  ///< the update due at this iteration could not be computed or applied
+  /// The task after which the stop rule found this realization's tuning converged, once it has
+  /// (-1 before; kept on every later row).
+  std::int64_t converged_after = -1;
 };
 
 /// Tasks a method runs and the update each iteration stands for.

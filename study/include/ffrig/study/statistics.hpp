@@ -5,7 +5,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,19 +26,33 @@ struct IterationStats {
   std::size_t realizations = 0;  ///< m
   Eigen::VectorXd mean;          ///< theta-bar
   Eigen::VectorXd std;           ///< sample std over realizations (m - 1)
-  /// sqrt(diag(P_IV / N)) of Table I at this iteration's mean iterate; absent for iteration 0
-  /// and for `ls`.
+  /// sqrt(diag(P_IV / N)) of Table I generalised (theory.hpp) at this iteration's mean iterate,
+  /// the first update's coloured residual and the config's noise model included; absent for
+  /// iteration 0, for `ls` and where theory_note says why.
   std::optional<Eigen::VectorXd> theory_std;
+  /// Why theory_std is absent at an iteration with updates ("" otherwise).
+  std::string theory_note;
   Eigen::VectorXd bias_z;         ///< (mean - theta0) / (std / sqrt(m)); NaN at iteration 0
   Eigen::VectorXd coverage;       ///< fraction of data-based 95% intervals holding theta0
   Eigen::VectorXd data_std_mean;  ///< mean over realizations of the data-based std
   std::size_t failures = 0;       ///< realizations whose update at this iteration failed
 };
 
+/// The stop rule over realizations: when each realization's tuning converged (the task of its
+/// first statistically insignificant update) and theta there (theta^j of that update).
+struct StopStats {
+  double level = 0.05;
+  std::size_t stopped = 0, never_stopped = 0;
+  std::map<std::int64_t, std::size_t> histogram;  ///< stop task -> realizations
+  double stop_task_mean = NAN, stop_task_median = NAN;
+  Eigen::VectorXd theta_mean, theta_std;  ///< over the realizations that stopped
+};
+
 struct MethodStats {
   Method method = Method::kProposed;
   int tasks_per_update = 1;
   std::vector<IterationStats> iterations;
+  StopStats stop;
 };
 
 /// Fig. 5-6: the task run with the first update theta^1 of the worst-case realization and with

@@ -1,0 +1,79 @@
+#include "ffrig/stop_rule.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Cholesky>
+#include <boost/math/distributions/chi_squared.hpp>
+#include <cmath>
+
+#include "ffrig/errors.hpp"
+
+namespace ffrig {
+
+const char* stop_policy_name(StopPolicy p) {
+  switch (p) {
+    case StopPolicy::kNever:
+      return "never";
+    case StopPolicy::kKeep:
+      return "keep";
+    case StopPolicy::kEnd:
+      return "end";
+  }
+  return "?";
+}
+
+StopPolicy parse_stop_policy(const std::string& name) {
+  for (StopPolicy p : {StopPolicy::kNever, StopPolicy::kKeep, StopPolicy::kEnd})
+    if (name == stop_policy_name(p)) return p;
+  throw ConfigError("unknown stop policy '" + name + "' (valid: never, keep, end)");
+}
+
+WaldTest wald_test(const Eigen::VectorXd& delta, const Eigen::MatrixXd& covariance, double level) {
+  if (!(level > 0.0 && level < 1.0))
+    throw ConfigError(fmt::format("stop_level = {} must lie in (0, 1)", level));
+  const Eigen::Index n = delta.size();
+  if (n == 0 || covariance.rows() != n || covariance.cols() != n)
+    throw ConfigError(fmt::format("wald_test: delta has {} entries, the covariance is {}x{}", n,
+                                  covariance.rows(), covariance.cols()));
+  const boost::math::chi_squared chi2(static_cast<double>(n));
+  WaldTest t;
+  t.critical = boost::math::quantile(boost::math::complement(chi2, level));
+  // In units of the std: theta_a ~ 22 and theta_s ~ 3e-5 differ by 12 orders of magnitude.
+  const Eigen::VectorXd sd = covariance.diagonal().cwiseSqrt();
+  if (!delta.allFinite() || !covariance.allFinite() || !(sd.minCoeff() > 0.0)) {
+    t.statistic = INFINITY;
+    t.p_value = 0.0;
+    return t;
+  }
+  const Eigen::VectorXd d = delta.cwiseQuotient(sd);
+  const Eigen::MatrixXd c =
+      sd.cwiseInverse().asDiagonal() * covariance * sd.cwiseInverse().asDiagonal();
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(c);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
+      !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff())) {
+    t.statistic = INFINITY;
+    t.p_value = 0.0;
+    return t;
+  }
+  t.statistic = d.dot(ldlt.solve(d));
+  t.p_value = boost::math::cdf(boost::math::complement(chi2, t.statistic));
+  t.significant = !(t.statistic <= t.critical);
+  return t;
+}
+
+StopVerdict apply_stop_rule(const StopRule& rule, const Eigen::VectorXd& delta,
+                            const Eigen::MatrixXd& covariance, std::int64_t task,
+                            std::int64_t& converged_after) {
+  StopVerdict v;
+  v.wald = wald_test(delta, covariance, rule.level);
+  if (converged_after < 0 && !v.wald.significant) {
+    converged_after = task;
+    v.converged = true;
+  }
+  const bool done = converged_after >= 0;
+  v.keep_theta = done && rule.policy != StopPolicy::kNever;
+  v.end_session = done && rule.policy == StopPolicy::kEnd;
+  return v;
+}
+
+}  // namespace ffrig
