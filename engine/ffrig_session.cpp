@@ -66,7 +66,9 @@ int run(int argc, char** argv) {
       const auto& u = *t.update;
       fmt::print("          update: theta_next = {}  std = {}  cond = {:.3g}  steps = {}  {}\n",
                  vec(u.theta_next), vec(u.std, "{:.2e}"), u.condition_number, u.bootstrap_steps,
-                 t.decision.accepted ? "applied" : "rejected: " + t.decision.reason);
+                 t.decision.accepted ? "applied"
+                 : t.theta_kept      ? "not applied: " + t.decision.reason
+                                     : "rejected: " + t.decision.reason);
       for (const auto& w : u.warnings) fmt::print("          warning: {}\n", w);
       if (t.wald)
         fmt::print(

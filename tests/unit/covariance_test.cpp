@@ -12,6 +12,7 @@
 #include "ffrig/estimator.hpp"
 #include "ffrig/filter.hpp"
 #include "ffrig/rig_config.hpp"
+#include "ffrig/session.hpp"
 #include "ffrig/stop_rule.hpp"
 #include "ffrig/superposed_loop.hpp"
 #include "ffrig/theory.hpp"
@@ -314,6 +315,42 @@ TEST(StopRule, WaldStatisticAndQuantilesByHand) {
   EXPECT_THROW(wald_test(d, cov, 1.5), ConfigError);
   EXPECT_EQ(parse_stop_policy("keep"), StopPolicy::kKeep);
   EXPECT_THROW(parse_stop_policy("sometimes"), ConfigError);
+}
+
+TEST(StopRule, SessionKeepsThetaOnceConvergedOrEnds) {
+  // prop from the paper's theta_init: the first update is hugely significant, a later one is
+  // not (seed 1, realization 0; a run of 8 tasks always gets there in the study's statistics).
+  for (StopPolicy policy : {StopPolicy::kNever, StopPolicy::kKeep, StopPolicy::kEnd}) {
+    RigConfig c = paper_setup();
+    c.stop.policy = policy;
+    InProcessSession session(c);
+    std::int64_t converged = -1;
+    Eigen::VectorXd theta_at_stop;
+    for (int j = 0; j < 8; ++j) {
+      const TaskOutcome t = session.run_next_task();
+      ASSERT_TRUE(t.wald.has_value());
+      EXPECT_EQ(t.converged, !t.wald->significant && converged < 0);
+      if (t.task == 0) {
+        EXPECT_TRUE(t.wald->significant);
+      }
+      if (converged >= 0 && policy != StopPolicy::kNever) {
+        EXPECT_TRUE(t.theta_kept);
+        EXPECT_EQ(t.theta_after, theta_at_stop) << "task " << t.task;
+      }
+      if (t.converged) {
+        converged = t.task;
+        theta_at_stop = t.theta;
+        EXPECT_EQ(t.session_ends, policy == StopPolicy::kEnd);
+        EXPECT_EQ(t.theta_kept, policy != StopPolicy::kNever);
+        if (policy != StopPolicy::kNever) {
+          EXPECT_EQ(t.theta_after, t.theta);
+        }
+      }
+    }
+    ASSERT_GE(converged, 1) << stop_policy_name(policy);
+    EXPECT_EQ(session.converged_after(), converged);
+    EXPECT_EQ(session.finished(), policy == StopPolicy::kEnd);
+  }
 }
 
 }  // namespace
