@@ -62,7 +62,7 @@ class ControllerNode {
     double latency_p999_us = -1.0;  // not in task_end_t: the summary's and the benchmark's
     double behind_max_us = 0.0;     // realtime: the latest y(k) after its deadline
   };
-  enum class AfterTask { kContinue, kStop };
+  enum class AfterTask { kContinue, kStop, kConverged };
 
   bool wait_for_processes();
   TaskResult run_task(std::int64_t task);
@@ -109,6 +109,7 @@ class ControllerNode {
   std::vector<std::string> names_;
   std::int64_t Ts_ns_;
   std::int64_t last_theta_latency_us_ = -1;
+  std::int64_t converged_after_ = -1;  // [tuning] stop: task of the first insignificant update
 
   // Loop state, preallocated.
   ffrig_lcm::plant_input_t input_{};
