@@ -29,6 +29,15 @@ find_package(nlohmann_json 3 REQUIRED)
 add_library(ffrig_warnings INTERFACE)
 target_compile_options(ffrig_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
+# The fuzz targets (fuzz/, run by scripts/fuzz.sh): a separate build with clang, every library
+# under ASan and UBSan, only the libraries the targets need.
+option(FFRIG_FUZZ "Build the libFuzzer targets (clang; a build of its own)" OFF)
+if(FFRIG_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(config)
 add_subdirectory(engine)
@@ -39,6 +48,10 @@ foreach(dir lcmtypes rig plant_sim controller logger tuner lab study bench)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+if(FFRIG_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(FFRIG_BUILD_TESTS)
   enable_testing()

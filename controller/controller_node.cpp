@@ -17,6 +17,7 @@
 #include "alloc_counter.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
 
 namespace ffrig::rig {
@@ -122,7 +123,7 @@ namespace {
 template <class Message>
 void take_control_message(const lcm_recv_buf_t* rb, bool in_task, std::vector<std::uint8_t>& raw,
                           bool& raw_pending, std::int64_t& dropped, std::vector<Message>& inbox,
-                          Heartbeat& heartbeat, const char* channel) {
+                          Heartbeat& heartbeat, const char* channel, const MessageBounds& bounds) {
   heartbeat.count_received();
   if (in_task) {
     if (raw_pending || rb->data_size > raw.capacity()) {
@@ -136,10 +137,10 @@ void take_control_message(const lcm_recv_buf_t* rb, bool in_task, std::vector<st
   }
   try {
     Message m;
-    if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
+    std::string why;
+    if (!decode_bounded(m, rb->data, rb->data_size, bounds, channel, why)) {
       heartbeat.count_decode_error();
-      fmt::print(stderr, "ffrig-controller: a message on {} does not decode as {}; ignored\n",
-                 channel, Message::getTypeName());
+      fmt::print(stderr, "ffrig-controller: {}; ignored\n", why);
       return;
     }
     inbox.push_back(std::move(m));
@@ -154,12 +155,13 @@ void take_control_message(const lcm_recv_buf_t* rb, bool in_task, std::vector<st
 void ControllerNode::on_theta(const lcm_recv_buf_t* rb, const char*) noexcept {
   if (in_task_ && !theta_raw_pending_) arrived_during_task_ = task_;
   take_control_message(rb, in_task_, theta_raw_, theta_raw_pending_, raw_dropped_, theta_inbox_,
-                       heartbeat_, channel::kTheta);
+                       heartbeat_, channel::kTheta, config_.process.lcm.bounds);
 }
 
 void ControllerNode::on_refusal(const lcm_recv_buf_t* rb, const char*) noexcept {
   take_control_message(rb, in_task_, refusal_raw_, refusal_raw_pending_, raw_dropped_,
-                       refusal_inbox_, heartbeat_, channel::kTunerRefusal);
+                       refusal_inbox_, heartbeat_, channel::kTunerRefusal,
+                       config_.process.lcm.bounds);
 }
 
 // ---- the session ------------------------------------------------------------------------------
@@ -451,16 +453,13 @@ void ControllerNode::drain_during_task_messages() {
     pending = false;
     using Message = typename std::decay_t<decltype(inbox)>::value_type;
     Message m;
-    try {
-      if (m.decode(raw.data(), 0, static_cast<int>(raw.size())) >= 0) {
-        inbox.push_back(std::move(m));
-        return;
-      }
-    } catch (const std::exception&) {
+    std::string why;
+    if (decode_bounded(m, raw.data(), raw.size(), config_.process.lcm.bounds, channel, why)) {
+      inbox.push_back(std::move(m));
+      return;
     }
     heartbeat_.count_decode_error();
-    fmt::print(stderr, "ffrig-controller: a message on {} does not decode as {}; ignored\n",
-               channel, Message::getTypeName());
+    fmt::print(stderr, "ffrig-controller: {}; ignored\n", why);
   };
   decode_raw(theta_raw_, theta_raw_pending_, theta_inbox_, channel::kTheta);
   decode_raw(refusal_raw_, refusal_raw_pending_, refusal_inbox_, channel::kTunerRefusal);
@@ -539,6 +538,9 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
   heartbeat_.set_state("waiting for theta");
   std::int64_t deadline = monotonic_ns() + seconds_ns(cs.theta_timeout);
   const std::int64_t for_task = due.second >= 0 ? due.second : due.first;
+  // A theta the guard refuses is not an answer: anyone on the bus can send one for the right
+  // task, so the controller keeps waiting for an acceptable one until the deadline.
+  bool guard_refused = false;
   for (;;) {
     for (const auto& m : theta_inbox_) {
       const std::string wrong = wrong_update(m, due);
@@ -548,9 +550,15 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
       }
       const UpdateDecision verdict =
           check_update(config_.rig.limits, theta_, to_vector(m.theta_next), names_);
+      if (!verdict.accepted) {
+        decide(m.task, for_task, false, verdict.reason + "; still waiting for an acceptable theta");
+        guard_refused = true;
+        continue;
+      }
       last_theta_latency_us_ = (monotonic_ns() - last_sample_ns) / 1000;
-      if (verdict.accepted) theta_ = to_vector(m.theta_next);
-      decide(m.task, for_task, verdict.accepted, verdict.reason);
+      theta_ = to_vector(m.theta_next);
+      canonicalize_zeros(theta_);
+      decide(m.task, for_task, true, "");
       fmt::print("ffrig-controller: last sample of task {} -> theta decided: {:.1f} ms\n", for_task,
                  static_cast<double>(last_theta_latency_us_) / 1000.0);
       theta_inbox_.clear();
@@ -570,6 +578,15 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
     refusal_inbox_.clear();
     if (shutdown_requested()) return AfterTask::kStop;
     if (monotonic_ns() >= deadline) {
+      if (guard_refused) {
+        // A theta for the task came and the guard refused it: the next task runs with the same
+        // theta, whatever the no-theta policy (the tuner has answered; none better will come).
+        decide(-1, for_task, false,
+               fmt::format("no acceptable theta from task {} within {} s; the next task runs "
+                           "with the same theta",
+                           for_task, cs.theta_timeout));
+        return AfterTask::kContinue;
+      }
       const std::string why = fmt::format("no theta from task {} within {} s on {}", for_task,
                                           cs.theta_timeout, channel::kTheta);
       if (cs.no_theta == NoThetaPolicy::kWait) {

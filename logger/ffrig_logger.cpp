@@ -17,6 +17,7 @@
 #include "ffrig/config_file.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/task_log.hpp"
 
@@ -83,22 +84,22 @@ class LoggerNode {
     file.writeEvent(&ev);
   }
 
-  bool decode_failed(const char* type, const std::string& channel) {
+  bool decode_failed(const std::string& why) {
     heartbeat_.count_decode_error();
-    fmt::print(stderr, "ffrig-logger: a message on {} does not decode as {} (logged as is)\n",
-               channel, type);
+    fmt::print(stderr, "ffrig-logger: {} (logged as is)\n", why);
     return true;
   }
 
   void record(const lcm::ReceiveBuffer* rb, const std::string& channel) {
     heartbeat_.count_received();
-    const int size = static_cast<int>(rb->data_size);
+    const MessageBounds& bounds = config_.process.lcm.bounds;
+    std::string why;
     const bool stream = channel == channel::kServo || channel == channel::kPlantInput ||
                         channel == channel::kPlantOutput;
     if (channel == channel::kTaskStart) {
       ffrig_lcm::task_start_t m;
-      if (m.decode(rb->data, 0, size) < 0) {
-        decode_failed("task_start_t", channel);
+      if (!decode_bounded(m, rb->data, rb->data_size, bounds, channel::kTaskStart, why)) {
+        decode_failed(why);
       } else {
         if (task_file_)
           finish_task(nullptr, fmt::format("task {} started before task {} ended", m.task,
@@ -109,8 +110,8 @@ class LoggerNode {
     if (task_file_) write(*task_file_, rb, channel, task_events_);
     if (!stream && session_) write(*session_, rb, channel, session_events_);
     if (channel == channel::kServo && assembler_) {
-      if (servo_.decode(rb->data, 0, size) < 0)
-        decode_failed("servo_sample_t", channel);
+      if (!decode_bounded(servo_, rb->data, rb->data_size, bounds, channel::kServo, why))
+        decode_failed(why);
       else if (!task_file_ || servo_.task != assembler_->task())
         ++servo_outside_task_;
       else
@@ -119,8 +120,8 @@ class LoggerNode {
       ++servo_outside_task_;
     } else if (channel == channel::kTaskEnd && task_file_) {
       ffrig_lcm::task_end_t m;
-      if (m.decode(rb->data, 0, size) < 0)
-        decode_failed("task_end_t", channel);
+      if (!decode_bounded(m, rb->data, rb->data_size, bounds, channel::kTaskEnd, why))
+        decode_failed(why);
       else if (m.task == assembler_->task())
         finish_task(&m, "");
     }

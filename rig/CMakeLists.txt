@@ -3,7 +3,9 @@
 # strict task log reader. The processes themselves are thin programs over it.
 add_library(ffrig_rig
   src/bus.cpp
+  src/confined_file.cpp
   src/heartbeat.cpp
+  src/message_bounds.cpp
   src/messages.cpp
   src/settings.cpp
   src/task_log.cpp

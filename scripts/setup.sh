@@ -14,6 +14,7 @@ PACKAGES=(
   libjchart2d-java libcommons-io-java
   python3 python3-matplotlib python3-numpy python3-scipy
   iproute2 xvfb x11-apps imagemagick
+  clang-14 libclang-rt-14-dev   # scripts/fuzz.sh: libFuzzer with ASan and UBSan
 )
 
 install_packages() {

@@ -2,9 +2,14 @@
 # The README's test command: installs what is missing, builds, runs every test with ctest.
 #   scripts/test.sh              all tests
 #   scripts/test.sh -L unit      only the fast unit tests (any ctest arguments pass through)
+# Without arguments it also runs the fuzz targets for a bounded time (scripts/fuzz.sh, ~1 min
+# after its first build; FFRIG_SKIP_FUZZ=1 skips them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 jobs=$(nproc 2>/dev/null || echo 2)
-cd build
-ctest --output-on-failure -j"$jobs" "$@"
+fuzz=$([ $# -eq 0 ] && [ "${FFRIG_SKIP_FUZZ:-0}" != 1 ] && echo 1 || echo 0)
+(cd build && ctest --output-on-failure -j"$jobs" "$@")
+if [ "$fuzz" = 1 ]; then
+  scripts/fuzz.sh
+fi

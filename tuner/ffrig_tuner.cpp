@@ -20,7 +20,9 @@
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/confined_file.hpp"
 #include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/session.hpp"
@@ -65,8 +67,11 @@ class Estimation {
 
 class TunerNode {
  public:
-  TunerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live, bool once)
-      : config_(config), lcm_(lcm), heartbeat_(heartbeat), estimation_(config.rig), once_(once) {
+  /// `folder`: --watch reads task files only inside it (confinement_folder of [logger] dir).
+  TunerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live, bool once,
+            std::string folder = "")
+      : config_(config), lcm_(lcm), heartbeat_(heartbeat), estimation_(config.rig), once_(once),
+        folder_(std::move(folder)) {
     const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
     if (live) {
       lcm_.subscribe(channel::kTaskStart, &TunerNode::on_live, this)->setQueueCapacity(capacity);
@@ -82,7 +87,7 @@ class TunerNode {
   int run() {
     while (!shutdown_requested()) {
       handle_within(lcm_, 50'000'000);
-      while (!files_.empty()) {
+      while (!files_.empty() && !shutdown_requested()) {
         const auto a = std::move(files_.front());
         files_.pop_front();
         from_file(a);
@@ -107,10 +112,10 @@ class TunerNode {
     try {
       heartbeat_.count_received();
       ffrig_lcm::task_file_t a;
-      if (a.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
+      std::string why;
+      if (!decode_bounded(a, rb->data, rb->data_size, bounds(), channel::kTaskFile, why)) {
         heartbeat_.count_decode_error();
-        fmt::print(stderr, "ffrig-tuner: a message on {} does not decode as task_file_t\n",
-                   channel);
+        fmt::print(stderr, "ffrig-tuner: {}; ignored\n", why);
         return;
       }
       files_.push_back(std::move(a));
@@ -124,10 +129,10 @@ class TunerNode {
     try {
       heartbeat_.count_received();
       live_last_ns_ = monotonic_ns();
-      const int size = static_cast<int>(rb->data_size);
+      std::string why;
       if (channel == channel::kServo) {
-        if (servo_.decode(rb->data, 0, size) < 0)
-          return live_decode_error(channel, "servo_sample_t");
+        if (!decode_bounded(servo_, rb->data, rb->data_size, bounds(), channel::kServo, why))
+          return live_decode_error(why);
         if (live_ && !live_->ended())
           live_->sample(servo_);
         else if (orphans_++ == 0)
@@ -137,7 +142,8 @@ class TunerNode {
                      servo_.task);
       } else if (channel == channel::kTaskStart) {
         ffrig_lcm::task_start_t m;
-        if (m.decode(rb->data, 0, size) < 0) return live_decode_error(channel, "task_start_t");
+        if (!decode_bounded(m, rb->data, rb->data_size, bounds(), channel::kTaskStart, why))
+          return live_decode_error(why);
         if (live_ && !live_->ended()) {
           refuse(
               live_->task(), "live",
@@ -153,7 +159,8 @@ class TunerNode {
         heartbeat_.set_state("assembling a task");
       } else if (channel == channel::kTaskEnd) {
         ffrig_lcm::task_end_t m;
-        if (m.decode(rb->data, 0, size) < 0) return live_decode_error(channel, "task_end_t");
+        if (!decode_bounded(m, rb->data, rb->data_size, bounds(), channel::kTaskEnd, why))
+          return live_decode_error(why);
         if (live_ && !live_->ended()) live_->end(m);
       }
     } catch (const std::exception& e) {
@@ -167,7 +174,7 @@ class TunerNode {
     std::optional<Update> update;
     try {
       for (const auto& p : paths) {
-        TaskData t = read_task_file(p, config_.rig);
+        TaskData t = read_task_file(p, config_.rig, bounds());
         update = estimation_.add(std::move(t));
       }
     } catch (const Error& e) {
@@ -184,9 +191,10 @@ class TunerNode {
   }
 
  private:
-  void live_decode_error(const std::string& channel, const char* type) {
+  const MessageBounds& bounds() const { return config_.process.lcm.bounds; }
+
+  void live_decode_error(const std::string& what) {
     heartbeat_.count_decode_error();
-    const std::string what = fmt::format("a message on {} does not decode as {}", channel, type);
     fmt::print(stderr, "ffrig-tuner: live: {}\n", what);
     if (live_) live_->problem(what);
   }
@@ -195,15 +203,17 @@ class TunerNode {
     heartbeat_.set_task(a.task);
     heartbeat_.set_state("estimating");
     try {
-      if (config_.process.tuner.verify_checksum) {
-        const std::string sum = file_fnv1a64(a.path);
-        if (sum != a.checksum)
-          throw LogFileError(fmt::format(
-              "{}: checksum {} differs from the {} the logger announced (file changed or "
-              "damaged)",
-              a.path, sum, a.checksum));
-      }
-      handle(read_task_file(a.path, config_.rig), a.path);
+      // Only a regular file inside the session folder, read once; the refusal never tells
+      // anything about the file's bytes (no hash: that would make the tuner a hash oracle).
+      const auto& tc = config_.process.tuner;
+      const std::vector<std::uint8_t> bytes = read_confined_file(
+          folder_, a.path, {tc.max_file_bytes, tc.read_timeout, [] { return shutdown_requested(); }});
+      if (tc.verify_checksum && hex64(fnv1a64(bytes.data(), bytes.size())) != a.checksum)
+        throw LogFileError(fmt::format(
+            "{}: its FNV-1a checksum differs from the one the logger announced (file changed or "
+            "damaged)",
+            a.path));
+      handle(task_from_log_bytes(bytes, a.path, config_.rig, bounds()), a.path);
     } catch (const TaskRefused& e) {
       estimation_.reset();
       refuse(e.task(), a.path, e.what());
@@ -267,6 +277,7 @@ class TunerNode {
   Heartbeat& heartbeat_;
   Estimation estimation_;
   bool once_;
+  std::string folder_;
   std::deque<ffrig_lcm::task_file_t> files_;
   std::unique_ptr<TaskAssembler> live_;
   std::int64_t live_last_ns_ = 0;
@@ -281,7 +292,7 @@ int run(int argc, char** argv) {
       "ffrig-tuner: estimates theta^{j+1} from task data with the instrument of [tuning] method "
       "(or --method). Exactly one of --log, --watch, --live."};
   std::string config_path = default_config_path();
-  std::string url, method;
+  std::string url, method, dir;
   std::vector<std::string> logs;
   bool watch = false, live = false, once = false;
   app.add_option("--config", config_path, "rig configuration (TOML)");
@@ -292,6 +303,9 @@ int run(int argc, char** argv) {
   app.add_flag("--watch", watch,
                "estimate from each task file the logger announces; broadcast theta");
   app.add_flag("--live", live, "assemble tasks from the servo samples on the bus; broadcast theta");
+  app.add_option("--dir", dir,
+                 "--watch: the session folder; only task files inside it are read (default: "
+                 "[logger] dir up to its first strftime pattern)");
   app.add_flag("--once", once, "--watch/--live: exit after the first update (0) or refusal (1)");
   CLI11_PARSE(app, argc, argv);
   if ((logs.empty() ? 0 : 1) + (watch ? 1 : 0) + (live ? 1 : 0) != 1) {
@@ -314,7 +328,9 @@ int run(int argc, char** argv) {
   raise_priority(config.process.tuner.nice, "ffrig-tuner");
   auto lcm = open_bus(bus);
   Heartbeat heartbeat(bus, "tuner", config.process.lcm.heartbeat_period);
-  TunerNode node(config, *lcm, heartbeat, live, once);
+  const std::string folder =
+      confinement_folder(dir.empty() ? config.process.logger.dir : dir);
+  TunerNode node(config, *lcm, heartbeat, live, once, folder);
   heartbeat.set_state(live ? "listening" : "watching");
   heartbeat.start();
   fmt::print(stderr, "ffrig-tuner: {} on {}, method {}\n", live ? "live" : "watching task files",

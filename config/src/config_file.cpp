@@ -100,6 +100,8 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
     // The paper's bounds are for its two parameters; another basis brings its own or none.
     c.limits.lower.resize(0);
     c.limits.upper.resize(0);
+    c.limits.min_step.resize(0);
+    c.limits.sign.clear();
   }
 
   TomlSection plant(root, "plant", source);
@@ -176,6 +178,13 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   limits.vector("lower", c.limits.lower);
   limits.vector("upper", c.limits.upper);
   limits.number("max_relative_step", c.limits.max_relative_step);
+  limits.vector("min_step", c.limits.min_step);
+  if (limits.get("sign")) {
+    std::vector<std::string> signs;
+    limits.strings("sign", signs, {"any", "positive", "negative"});
+    c.limits.sign.clear();
+    for (const std::string& s : signs) c.limits.sign.push_back(parse_sign(s));
+  }
   limits.check_no_unknown_keys();
 
   try {

@@ -16,6 +16,8 @@ RigConfig paper_setup() {
   c.feedback = paper_feedback_controller();
   c.limits.lower = Eigen::Vector2d(0.0, 0.0);
   c.limits.upper = Eigen::Vector2d(1e3, 1e-2);
+  // About 5 % of theta0: the floor of a step at and near theta = 0.
+  c.limits.min_step = Eigen::Vector2d(1.0, 1e-6);
   return c;
 }
 
@@ -51,12 +53,10 @@ void validate(const RigConfig& c) {
   if (c.theta_init.size() != n)
     throw ConfigError(
         fmt::format("[tuning] theta_init has {} entries, the basis {}", c.theta_init.size(), n));
-  if (c.limits.lower.size() != 0 && c.limits.lower.size() != n)
-    throw ConfigError("[limits] lower must have one entry per basis function");
-  if (c.limits.upper.size() != 0 && c.limits.upper.size() != n)
-    throw ConfigError("[limits] upper must have one entry per basis function");
-  if (!(c.limits.max_relative_step > 0))
-    throw ConfigError("[limits] max_relative_step must be > 0");
+  if (const std::string l = limits_problem(c.limits, n); !l.empty()) throw ConfigError(l);
+  // theta_init drives the plant from the first sample: the guard's bounds apply to it too.
+  if (const std::string t = outside_limits(c.limits, c.theta_init, c.basis.names()); !t.empty())
+    throw ConfigError("[tuning] theta_init: " + t);
   if (!c.feedback.strictly_proper())
     throw ConfigError("[feedback] Cfb must be strictly proper (num[0] = 0)");
   if (c.estimator.bootstrap_max_steps < 1)

@@ -96,7 +96,10 @@ void InProcessSession::apply_update(TaskOutcome& out, std::optional<Update> upda
     out.update = std::move(update);
     out.decision =
         check_update(config_.limits, theta_, out.update->theta_next, config_.basis.names());
-    if (out.decision.accepted) theta_ = out.update->theta_next;
+    if (out.decision.accepted) {
+      theta_ = out.update->theta_next;
+      canonicalize_zeros(theta_);
+    }
   } else {
     out.estimator_error = error;
     out.decision = {false, "no update: " + error};

@@ -4,36 +4,119 @@
 
 #include <cmath>
 
+#include "ffrig/errors.hpp"
+
 namespace ffrig {
+namespace {
+
+std::string param_name(const std::vector<std::string>& names, Eigen::Index i) {
+  return static_cast<std::size_t>(i) < names.size()
+             ? "theta_" + names[static_cast<std::size_t>(i)]
+             : fmt::format("theta[{}]", i);
+}
+
+// {:.9g} prints -0 as "-0": the reason then shows why it was refused. NaN's sign bit means
+// nothing (TOML's nan may come with it set): always "nan".
+std::string number(double v) { return std::isnan(v) ? "nan" : fmt::format("{:.9g}", v); }
+
+}  // namespace
+
+const char* sign_name(SignConstraint s) {
+  switch (s) {
+    case SignConstraint::kAny:
+      return "any";
+    case SignConstraint::kPositive:
+      return "positive";
+    case SignConstraint::kNegative:
+      return "negative";
+  }
+  return "any";
+}
+
+SignConstraint parse_sign(const std::string& name) {
+  if (name == "any") return SignConstraint::kAny;
+  if (name == "positive") return SignConstraint::kPositive;
+  if (name == "negative") return SignConstraint::kNegative;
+  throw ConfigError("unknown sign '" + name + "' (valid: any, positive, negative)");
+}
+
+std::string outside_limits(const UpdateLimits& limits, const Eigen::VectorXd& theta,
+                           const std::vector<std::string>& names) {
+  const Eigen::Index n = theta.size();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double v = theta[i];
+    const std::string name = param_name(names, i);
+    if (!std::isfinite(v)) return fmt::format("{} = {} is not finite", name, number(v));
+    // Strict comparisons: -0 == 0, so -0 is no more inside (0, ...) than 0 is.
+    if (limits.lower.size() == n && !(v > limits.lower[i]))
+      return fmt::format("{} = {} is not above its lower bound {}", name, number(v),
+                         number(limits.lower[i]));
+    if (limits.upper.size() == n && !(v < limits.upper[i]))
+      return fmt::format("{} = {} is not below its upper bound {}", name, number(v),
+                         number(limits.upper[i]));
+    const auto s = static_cast<std::size_t>(i) < limits.sign.size()
+                       ? limits.sign[static_cast<std::size_t>(i)]
+                       : SignConstraint::kAny;
+    if ((s == SignConstraint::kPositive && !(v > 0.0)) ||
+        (s == SignConstraint::kNegative && !(v < 0.0)))
+      return fmt::format("{} = {} is not {}", name, number(v), sign_name(s));
+  }
+  return "";
+}
 
 UpdateDecision check_update(const UpdateLimits& limits, const Eigen::VectorXd& current,
                             const Eigen::VectorXd& proposed,
                             const std::vector<std::string>& names) {
-  auto name = [&](Eigen::Index i) {
-    return static_cast<std::size_t>(i) < names.size()
-               ? "theta_" + names[static_cast<std::size_t>(i)]
-               : fmt::format("theta[{}]", i);
-  };
   if (proposed.size() != current.size())
     return {false,
             fmt::format("theta has {} entries, expected {}", proposed.size(), current.size())};
+  if (std::string why = outside_limits(limits, proposed, names); !why.empty())
+    return {false, why};
   for (Eigen::Index i = 0; i < proposed.size(); ++i) {
-    const double v = proposed[i];
-    if (!std::isfinite(v)) return {false, fmt::format("{} = {} is not finite", name(i), v)};
-    if (limits.lower.size() == proposed.size() && v < limits.lower[i])
-      return {false, fmt::format("{} = {:.9g} is below its lower bound {:.9g}", name(i), v,
-                                 limits.lower[i])};
-    if (limits.upper.size() == proposed.size() && v > limits.upper[i])
-      return {false, fmt::format("{} = {:.9g} is above its upper bound {:.9g}", name(i), v,
-                                 limits.upper[i])};
-    if (current[i] != 0.0) {
-      const double step = std::abs(v - current[i]) / std::abs(current[i]);
-      if (step > limits.max_relative_step)
-        return {false, fmt::format("{} would move by {:.3g} of its value (limit {:.3g})", name(i),
-                                   step, limits.max_relative_step)};
-    }
+    const double floor = limits.min_step.size() == proposed.size() ? limits.min_step[i] : 0.0;
+    const double allowed = std::max(limits.max_relative_step * std::abs(current[i]), floor);
+    const double step = std::abs(proposed[i] - current[i]);
+    if (!(step <= allowed))
+      return {false, fmt::format("{} would move by {} from {} (limit {}: max_relative_step {} x "
+                                 "|theta|, at least min_step {})",
+                                 param_name(names, i), number(step), number(current[i]),
+                                 number(allowed), number(limits.max_relative_step),
+                                 number(floor))};
   }
   return {true, ""};
+}
+
+void canonicalize_zeros(Eigen::VectorXd& theta) {
+  theta.array() += 0.0;  // -0 + 0 = +0 in round-to-nearest; every other value is unchanged
+}
+
+std::string limits_problem(const UpdateLimits& l, Eigen::Index n) {
+  auto sized = [&](const char* key, Eigen::Index size) {
+    return size != 0 && size != n
+               ? fmt::format("[limits] {} has {} entries, the basis {}", key, size, n)
+               : std::string();
+  };
+  for (const auto& s : {sized("lower", l.lower.size()), sized("upper", l.upper.size()),
+                        sized("min_step", l.min_step.size()),
+                        sized("sign", static_cast<Eigen::Index>(l.sign.size()))})
+    if (!s.empty()) return s;
+  for (Eigen::Index i = 0; i < l.lower.size(); ++i)
+    if (std::isnan(l.lower[i])) return fmt::format("[limits] lower[{}] is NaN", i);
+  for (Eigen::Index i = 0; i < l.upper.size(); ++i)
+    if (std::isnan(l.upper[i])) return fmt::format("[limits] upper[{}] is NaN", i);
+  if (l.lower.size() == n && l.upper.size() == n)
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (!(l.lower[i] < l.upper[i]))
+        return fmt::format("[limits] lower[{}] = {} is not below upper[{}] = {}", i,
+                           number(l.lower[i]), i, number(l.upper[i]));
+  if (!(l.max_relative_step > 0) || !std::isfinite(l.max_relative_step))
+    return fmt::format("[limits] max_relative_step = {} must be finite and > 0",
+                       number(l.max_relative_step));
+  for (Eigen::Index i = 0; i < l.min_step.size(); ++i)
+    if (!(l.min_step[i] >= 0) || !std::isfinite(l.min_step[i]))
+      return fmt::format("[limits] min_step[{}] = {} must be finite and >= 0", i,
+                         number(l.min_step[i]));
+  return "";
 }
 
 }  // namespace ffrig

@@ -27,6 +27,13 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   lcm.integer("recv_buf_size", p.lcm.recv_buf_size, 0, std::int64_t{1} << 30);
   lcm.integer("queue_capacity", p.lcm.queue_capacity, 1, 100000000);
   lcm.number("heartbeat_period", p.lcm.heartbeat_period, 0.01, 60.0);
+  // Bounds of received length fields: below 2^31 / 8 so that no count times 8 bytes overflows.
+  constexpr std::int64_t kMaxCount = std::int64_t{1} << 27;
+  lcm.integer("max_n_theta", p.lcm.bounds.max_n_theta, 1, 4096);
+  lcm.integer("max_basis_length", p.lcm.bounds.max_basis_length, 1, 1 << 20);
+  lcm.integer("max_samples", p.lcm.bounds.max_samples, 10, kMaxCount);
+  lcm.integer("max_string_bytes", p.lcm.bounds.max_string_bytes, 256, 1 << 24);
+  lcm.integer("max_warnings", p.lcm.bounds.max_warnings, 0, 1 << 16);
   lcm.check_no_unknown_keys();
 
   TomlSection ctl(root, "controller", source);
@@ -60,6 +67,8 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   tuner.boolean("verify_checksum", p.tuner.verify_checksum);
   tuner.number("live_idle_timeout", p.tuner.live_idle_timeout, 0.01, kLong);
   tuner.integer("nice", p.tuner.nice, -20, 19);
+  tuner.integer("max_file_bytes", p.tuner.max_file_bytes, 1024, std::int64_t{1} << 40);
+  tuner.number("read_timeout", p.tuner.read_timeout, 0.01, kLong);
   tuner.check_no_unknown_keys();
 
   TomlSection plant(root, "plant_sim", source);
@@ -97,6 +106,18 @@ LoadedConfig load_config(const std::string& path) {
   const toml::table root = parse_toml_file(path);
   c.rig = rig_config_from_toml(root, path);  // the core sections first, as ffrig-session reads them
   c.process = from_table(root, path);
+  // The rig's own messages must pass its own bounds.
+  const MessageBounds& b = c.process.lcm.bounds;
+  if (c.rig.samples > b.max_samples)
+    throw ConfigError(fmt::format("{}: [rig] samples = {} exceeds [lcm] max_samples = {}", path,
+                                  c.rig.samples, b.max_samples));
+  if (static_cast<std::int64_t>(c.rig.basis.size()) > b.max_n_theta)
+    throw ConfigError(fmt::format("{}: [basis] has {} functions, more than [lcm] max_n_theta = {}",
+                                  path, c.rig.basis.size(), b.max_n_theta));
+  if (static_cast<std::int64_t>(c.rig.basis.max_length()) > b.max_basis_length)
+    throw ConfigError(fmt::format(
+        "{}: [basis] has a function of {} taps, more than [lcm] max_basis_length = {}", path,
+        c.rig.basis.max_length(), b.max_basis_length));
   return c;
 }
 

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
 
 namespace ffrig::rig {
@@ -24,11 +25,27 @@ std::uint64_t big_endian(const std::uint8_t* p, int bytes) {
 
 }  // namespace
 
-std::vector<LogEvent> read_log_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+std::vector<std::uint8_t> read_file_bytes(const std::string& path, std::int64_t max_bytes) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw LogFileError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                        std::istreambuf_iterator<char>());
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw LogFileError(fmt::format("{}: cannot tell its size", path));
+  if (size > max_bytes)
+    throw LogFileError(fmt::format("{}: {} bytes, more than the {} a task file may have", path,
+                                   size, max_bytes));
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+  in.seekg(0);
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), size))
+    throw LogFileError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
+  return bytes;
+}
+
+std::vector<LogEvent> read_log_file(const std::string& path) {
+  return parse_log_bytes(read_file_bytes(path, TunerFileDefaults::kMaxBytes), path);
+}
+
+std::vector<LogEvent> parse_log_bytes(const std::vector<std::uint8_t>& bytes,
+                                      const std::string& path) {
   if (bytes.empty()) throw LogFileError(fmt::format("{}: the file is empty", path));
   std::vector<LogEvent> events;
   std::size_t pos = 0;
@@ -97,6 +114,12 @@ std::string describe_ranges(const std::vector<std::pair<long, long>>& ranges, st
 void TaskAssembler::start(const ffrig_lcm::task_start_t& m) {
   if (start_) {
     problem(fmt::format("a second task start (task {}) arrived for task {}", m.task, start_->task));
+    return;
+  }
+  if (m.samples > max_samples_) {  // the buffers below are sized by it
+    task_hint_ = m.task;
+    problem(fmt::format("the task start claims samples = {}, more than [lcm] max_samples = {}",
+                        m.samples, max_samples_));
     return;
   }
   start_ = m;
@@ -185,43 +208,50 @@ TaskData TaskAssembler::take(const RigConfig& config) const {
   return data_;
 }
 
-TaskData read_task_file(const std::string& path, const RigConfig& config) {
-  const std::vector<LogEvent> events = read_log_file(path);
-  TaskAssembler a(path);
+TaskData task_from_log_bytes(const std::vector<std::uint8_t>& bytes, const std::string& path,
+                             const RigConfig& config, const MessageBounds& bounds) {
+  const std::vector<LogEvent> events = parse_log_bytes(bytes, path);
+  TaskAssembler a(path, bounds.max_samples);
   ffrig_lcm::servo_sample_t s;
+  std::string why;
   for (const LogEvent& e : events) {
-    const int size = static_cast<int>(e.data.size());
-    auto bad = [&](const char* type) {
-      a.problem(fmt::format("event {} at offset {} on {} does not decode as {}", e.eventnum,
-                            e.offset, e.channel, type));
+    // Every length field is checked on the raw bytes before decode() allocates from it.
+    auto bad = [&]() {
+      a.problem(fmt::format("event {} at offset {}: {}", e.eventnum, e.offset, why));
     };
-    try {
-      if (e.channel == channel::kServo) {
-        if (s.decode(e.data.data(), 0, size) < 0)
-          bad("servo_sample_t");
-        else
-          a.sample(s);
-      } else if (e.channel == channel::kTaskStart) {
-        ffrig_lcm::task_start_t m;
-        if (m.decode(e.data.data(), 0, size) < 0)
-          bad("task_start_t");
-        else
-          a.start(m);
-      } else if (e.channel == channel::kTaskEnd) {
-        ffrig_lcm::task_end_t m;
-        if (m.decode(e.data.data(), 0, size) < 0)
-          bad("task_end_t");
-        else
-          a.end(m);
-      }
-    } catch (const std::exception&) {  // e.g. a corrupt array length
-      bad("its type (corrupt lengths)");
+    const std::size_t size = e.data.size();
+    if (e.channel == channel::kServo) {
+      if (!decode_bounded(s, e.data.data(), size, bounds, channel::kServo, why))
+        bad();
+      else
+        a.sample(s);
+    } else if (e.channel == channel::kTaskStart) {
+      ffrig_lcm::task_start_t m;
+      if (!decode_bounded(m, e.data.data(), size, bounds, channel::kTaskStart, why))
+        bad();
+      else
+        a.start(m);
+    } else if (e.channel == channel::kTaskEnd) {
+      ffrig_lcm::task_end_t m;
+      if (!decode_bounded(m, e.data.data(), size, bounds, channel::kTaskEnd, why))
+        bad();
+      else
+        a.end(m);
     }
   }
-  if (events.empty() || (!a.started() && a.samples_seen() == 0))
+  if (events.empty() || (!a.started() && a.samples_seen() == 0)) {
+    if (!a.problems().empty())  // e.g. a task start refused for its lengths
+      throw LogFileError(fmt::format("{}: {}", path, fmt::join(a.problems(), "; ")));
     throw LogFileError(fmt::format("{}: holds no task: no {} and no {} events", path,
                                    channel::kTaskStart, channel::kServo));
+  }
   return a.take(config);
+}
+
+TaskData read_task_file(const std::string& path, const RigConfig& config,
+                        const MessageBounds& bounds) {
+  return task_from_log_bytes(read_file_bytes(path, TunerFileDefaults::kMaxBytes), path, config,
+                             bounds);
 }
 
 }  // namespace ffrig::rig

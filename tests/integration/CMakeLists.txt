@@ -6,8 +6,11 @@ add_executable(inprocess_thetas inprocess_thetas.cpp)
 target_link_libraries(inprocess_thetas PRIVATE ffrig_config nlohmann_json::nlohmann_json ffrig_warnings)
 add_executable(rig_probe rig_probe.cpp)
 target_link_libraries(rig_probe PRIVATE ffrig_lcmtypes ffrig_warnings)
+add_executable(announce_task_file announce_task_file.cpp)
+target_link_libraries(announce_task_file PRIVATE ffrig_rig ffrig_warnings)
+target_include_directories(announce_task_file PRIVATE ${PROJECT_SOURCE_DIR}/tests/rig_unit)
 # Test tools stay out of build/bin/ (that holds the rig's programs).
-set_target_properties(inprocess_thetas rig_probe PROPERTIES
+set_target_properties(inprocess_thetas rig_probe announce_task_file PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 set(netns ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh)
@@ -32,6 +35,7 @@ ffrig_integration_test(controller_rejects_bad_theta "integration" 60 test_bad_th
 ffrig_integration_test(plant_killed_mid_task "integration" 60 test_plant_killed.py)
 ffrig_integration_test(tuner_refuses_bad_logs "integration" 60 test_tuner_refuses.py)
 ffrig_integration_test(startup_errors "integration" 30 test_startup_errors.py)
+ffrig_integration_test(tuner_confined_to_session "integration" 60 test_tuner_confined.py)
 
 # The lab workflow (scripts/rig): outside in_netns.sh, since the launcher makes its own network
 # namespaces (unique names per test, so they too run in parallel). Needs root for `ip netns`.

@@ -71,6 +71,51 @@ TEST(ConfigFile, BadValuesAreNamed) {
   EXPECT_NE(error_of("[rig] = 3").find("test.toml:1:"), std::string::npos);  // TOML syntax
 }
 
+// Every config value that could send a non-finite or out-of-bounds force is refused at start,
+// naming the file and the key (issue 12).
+TEST(ConfigFile, ValuesThatWouldSendABadForceAreRefused) {
+  EXPECT_NE(error_of("[tuning]\ntheta_init = [nan, 1e-5]\n")
+                .find("test.toml: [tuning] theta_init: theta_a = nan is not finite"),
+            std::string::npos);
+  EXPECT_NE(error_of("[tuning]\ntheta_init = [16.0, inf]\n")
+                .find("test.toml: [tuning] theta_init: theta_s = inf is not finite"),
+            std::string::npos);
+  EXPECT_NE(error_of("[tuning]\ntheta_init = [2000.0, 1e-5]\n")
+                .find("test.toml: [tuning] theta_init: theta_a = 2000 is not below its upper "
+                      "bound 1000"),
+            std::string::npos);
+  EXPECT_NE(error_of("[tuning]\ntheta_init = [-0.0, 1e-5]\n")
+                .find("theta_a = -0 is not above its lower bound 0"),
+            std::string::npos);
+  EXPECT_NE(error_of("[limits]\nlower = [100.0, 0.0]\nupper = [10.0, 1.0]\n")
+                .find("test.toml: [limits] lower[0] = 100 is not below upper[0] = 10"),
+            std::string::npos);
+  EXPECT_NE(error_of("[limits]\nmax_relative_step = inf\n")
+                .find("test.toml: [limits] max_relative_step = inf must be finite"),
+            std::string::npos);
+  // NaN is refused where the number is read, with its line.
+  EXPECT_NE(error_of("[limits]\nmax_relative_step = nan\n").find("max_relative_step: must be in"),
+            std::string::npos);
+  EXPECT_NE(error_of("[limits]\nmin_step = [1.0, nan]\n")
+                .find("test.toml: [limits] min_step[1] = nan must be finite"),
+            std::string::npos);
+  EXPECT_NE(error_of("[limits]\nsign = [\"positive\", \"up\"]\n").find("sign: 'up' is not one of"),
+            std::string::npos);
+  EXPECT_NE(error_of("[limits]\nsign = [\"positive\", \"negative\"]\n")
+                .find("[tuning] theta_init: theta_s = 1e-05 is not negative"),
+            std::string::npos);
+}
+
+TEST(ConfigFile, LimitsKeysAreRead) {
+  const RigConfig c = parse_rig_config(
+      "[limits]\nsign = [\"positive\", \"any\"]\nmin_step = [2.0, 3e-6]\n", "test.toml");
+  ASSERT_EQ(c.limits.sign.size(), 2u);
+  EXPECT_EQ(c.limits.sign[0], SignConstraint::kPositive);
+  EXPECT_EQ(c.limits.sign[1], SignConstraint::kAny);
+  EXPECT_EQ(c.limits.min_step, Eigen::Vector2d(2.0, 3e-6));
+  EXPECT_EQ(load_rig_config(default_config_path()).limits.min_step, paper_setup().limits.min_step);
+}
+
 TEST(ConfigFile, MissingFileIsNamed) {
   try {
     load_rig_config("/nonexistent/rig.toml");

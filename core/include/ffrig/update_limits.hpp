@@ -1,18 +1,36 @@
-// The controller's guard on a new theta: it is applied only between tasks, only if finite,
-// within bounds and step limits, and computed from the task just run. Shared by the in-process
-// engine and ffrig-controller so that both decide alike.
+// The controller's guard on a theta: it is applied only between tasks, only if finite, strictly
+// inside its bounds and sign constraints, and a bounded step from the current theta, and only
+// if computed from the task just run. Shared by the in-process engine and ffrig-controller so
+// that both decide alike; the same bounds check refuses a bad theta_init at start.
 #pragma once
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 namespace ffrig {
 
+/// A parameter's allowed sign. -0 counts as 0: it is neither positive nor negative.
+enum class SignConstraint {
+  kAny,
+  kPositive,  ///< theta_i > 0
+  kNegative,  ///< theta_i < 0
+};
+/// "any", "positive", "negative".
+const char* sign_name(SignConstraint s);
+/// @throws ConfigError naming the valid values.
+SignConstraint parse_sign(const std::string& name);
+
 struct UpdateLimits {
-  Eigen::VectorXd lower;  ///< per-parameter lower bound (empty = none)
-  Eigen::VectorXd upper;  ///< per-parameter upper bound (empty = none)
-  /// Largest accepted |theta_next_i - theta_i| / |theta_i| (for theta_i = 0: no limit).
+  /// Per-parameter bounds, exclusive: lower_i < theta_i < upper_i (empty = none).
+  Eigen::VectorXd lower;
+  Eigen::VectorXd upper;
+  /// Per-parameter sign (empty = any).
+  std::vector<SignConstraint> sign;
+  /// A step may move theta_i by at most max(max_relative_step |theta_i|, min_step_i): relative
+  /// where theta_i is large, an absolute floor at and near zero (where a relative limit is 0).
   double max_relative_step = 10.0;
+  Eigen::VectorXd min_step;  ///< [units of theta_i] per parameter (empty = 0: no move from 0)
 };
 
 struct UpdateDecision {
@@ -20,8 +38,23 @@ struct UpdateDecision {
   std::string reason;  ///< why it was rejected ("" if accepted)
 };
 
+/// "" if every entry of `theta` is finite and inside the bounds and signs of `limits`, else what
+/// is wrong with the first entry that is not ("theta_a = -0 is not above its lower bound 0").
+/// `names` label the parameters.
+std::string outside_limits(const UpdateLimits& limits, const Eigen::VectorXd& theta,
+                           const std::vector<std::string>& names);
+
 /// Checks a proposed theta against the limits; `names` label the parameters in the reason.
 UpdateDecision check_update(const UpdateLimits& limits, const Eigen::VectorXd& current,
                             const Eigen::VectorXd& proposed, const std::vector<std::string>& names);
+
+/// Makes every -0 in `theta` +0 (in place, no allocation): a passed update is applied so, one
+/// bit pattern for zero, so that theta_prev comparisons and logged bits agree.
+void canonicalize_zeros(Eigen::VectorXd& theta);
+
+/// "" if the limits themselves are sound for `n` parameters (sizes, no NaN, lower < upper, a
+/// finite positive relative step, finite non-negative floors); else what is wrong, naming the
+/// [limits] key.
+std::string limits_problem(const UpdateLimits& limits, Eigen::Index n);
 
 }  // namespace ffrig

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig_config.hpp"
 
 namespace ffrig::rig {
@@ -32,6 +33,8 @@ struct LcmSettings {
   /// [messages] queue of each subscription between two handle() calls (LCM's default: 30).
   std::int64_t queue_capacity = 100000;
   double heartbeat_period = 0.5;  ///< [s]
+  /// Largest lengths a received message may claim (max_n_theta, max_samples, ...).
+  MessageBounds bounds;
 };
 
 struct ControllerSettings {
@@ -59,6 +62,10 @@ struct TunerSettings {
   bool verify_checksum = true;     ///< --watch: check the announced checksum of each task file
   double live_idle_timeout = 2.0;  ///< [s] --live: a started task silent this long is refused
   int nice = -10;  ///< nice value of --live / --watch (needs CAP_SYS_NICE below 0; 0: unchanged)
+  /// [bytes] --watch: a task file larger than this is refused unread.
+  std::int64_t max_file_bytes = std::int64_t{256} << 20;
+  /// [s] --watch: reading one task file takes at most this long, else it is refused.
+  double read_timeout = 5.0;
 };
 
 struct PlantSimSettings {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig_config.hpp"
 #include "ffrig/task_data.hpp"
 
@@ -50,6 +51,17 @@ struct LogEvent {
 /// event as the end of the file; a tuner must not estimate from such a file.)
 /// @throws LogFileError
 std::vector<LogEvent> read_log_file(const std::string& path);
+/// The same from a file's bytes; `path` names it in errors. (The fuzz target's entry point.)
+std::vector<LogEvent> parse_log_bytes(const std::vector<std::uint8_t>& bytes,
+                                      const std::string& path);
+
+/// The size limit of files read without the tuner's [tuner] max_file_bytes at hand (--log).
+struct TunerFileDefaults {
+  static constexpr std::int64_t kMaxBytes = std::int64_t{1} << 30;
+};
+/// A whole file, refused (LogFileError) if larger than `max_bytes`: the size is known before
+/// anything is allocated.
+std::vector<std::uint8_t> read_file_bytes(const std::string& path, std::int64_t max_bytes);
 
 /// Index ranges [first, last] of the zero entries of `seen`.
 std::vector<std::pair<long, long>> missing_ranges(const std::vector<std::uint8_t>& seen);
@@ -60,7 +72,10 @@ std::string describe_ranges(const std::vector<std::pair<long, long>>& ranges,
 /// Collects one task: its start, servo samples (any order) and end.
 class TaskAssembler {
  public:
-  explicit TaskAssembler(std::string source) : source_(std::move(source)) {}
+  /// `max_samples`: a task start claiming more is a problem, and nothing is allocated for it.
+  explicit TaskAssembler(std::string source,
+                         std::int64_t max_samples = MessageBounds{}.max_samples)
+      : source_(std::move(source)), max_samples_(max_samples) {}
 
   void start(const ffrig_lcm::task_start_t& m);
   /// A servo sample; samples of other tasks and indices out of range are counted, not used.
@@ -69,6 +84,7 @@ class TaskAssembler {
   /// Something that makes the task unusable on its own (e.g. an event that does not decode).
   void problem(const std::string& what) { problems_.push_back(what); }
 
+  const std::vector<std::string>& problems() const { return problems_; }
   bool started() const { return start_.has_value(); }
   bool ended() const { return end_.has_value(); }
   std::int64_t task() const { return start_ ? start_->task : task_hint_; }
@@ -86,6 +102,7 @@ class TaskAssembler {
 
  private:
   std::string source_;
+  std::int64_t max_samples_;
   std::optional<ffrig_lcm::task_start_t> start_;
   std::optional<ffrig_lcm::task_end_t> end_;
   std::int64_t task_hint_ = -1;
@@ -98,7 +115,12 @@ class TaskAssembler {
   std::vector<std::string> problems_;
 };
 
-/// One task from its log file (as the logger writes it). @throws LogFileError, TaskRefused.
-TaskData read_task_file(const std::string& path, const RigConfig& config);
+/// One task from its log file (as the logger writes it); every event's length fields are
+/// checked against `bounds` before it is decoded. @throws LogFileError, TaskRefused.
+TaskData read_task_file(const std::string& path, const RigConfig& config,
+                        const MessageBounds& bounds = {});
+/// The same from the file's bytes (read_confined_file's, or a fuzzer's).
+TaskData task_from_log_bytes(const std::vector<std::uint8_t>& bytes, const std::string& path,
+                             const RigConfig& config, const MessageBounds& bounds);
 
 }  // namespace ffrig::rig

@@ -1,0 +1,83 @@
+// Writes the fuzz targets' seed corpus into DIR/task_log and DIR/messages: a task file as the
+// logger writes it (the paper's config, the rig's own message builders) and a short cut-off
+// copy of it, and one genuine encoded message of every type.
+//   make_seed_corpus DIR
+#include <ffrig_lcm/heartbeat_t.hpp>
+#include <ffrig_lcm/plant_input_t.hpp>
+#include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/task_file_t.hpp>
+#include <ffrig_lcm/theta_decision_t.hpp>
+#include <ffrig_lcm/tuner_refusal_t.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "example_task.hpp"
+#include "ffrig/rig/task_log.hpp"
+
+namespace fs = std::filesystem;
+using namespace ffrig;
+using namespace ffrig::rig;
+
+namespace {
+
+template <class M>
+void write_message(const fs::path& dir, const std::string& name, const M& m) {
+  std::vector<char> b(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(b.data(), 0, static_cast<int>(b.size()));
+  std::ofstream(dir / name, std::ios::binary).write(b.data(), static_cast<long>(b.size()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: make_seed_corpus DIR\n";
+    return 2;
+  }
+  const fs::path root = argv[1];
+  const fs::path logs = root / "task_log", messages = root / "messages";
+  fs::create_directories(logs);
+  fs::create_directories(messages);
+
+  const RigConfig config = paper_setup();
+  testing::ExampleTask task = testing::example_task(config, 0);
+  testing::write_task_file((logs / "task_0000.lcmlog").string(), task);
+  // A short file the fuzzer mutates quickly: the start, 40 samples, the end.
+  testing::ExampleTask cut = task;
+  cut.servo.resize(40);
+  testing::write_task_file((logs / "task_cut.lcmlog").string(), cut);
+
+  write_message(messages, "task_start", task.start);
+  write_message(messages, "servo_sample", task.servo[100]);
+  write_message(messages, "task_end", task.end);
+  Update u;
+  u.task = 0;
+  u.theta_prev = u.theta_next = u.delta = u.std = u.ci95_low = u.ci95_high = config.theta_init;
+  u.covariance = Eigen::Matrix2d::Identity() * 1e-6;
+  u.warnings = {"bootstrap did not settle"};
+  write_message(messages, "theta_update", to_message(u, "live"));
+  ffrig_lcm::theta_decision_t d{};
+  d.reason = "accepted";
+  d.n_theta = 2;
+  d.theta = to_std(config.theta_init);
+  write_message(messages, "theta_decision", d);
+  ffrig_lcm::task_file_t f{};
+  f.path = "/tmp/session/task_0000.lcmlog";
+  f.index = "/tmp/session/index.json";
+  f.checksum = "0123456789abcdef";
+  write_message(messages, "task_file", f);
+  ffrig_lcm::heartbeat_t h{};
+  h.process = "ffrig-tuner";
+  h.state = "watching";
+  write_message(messages, "heartbeat", h);
+  ffrig_lcm::tuner_refusal_t r{};
+  r.source = "live";
+  r.reason = "k = 10..19 missing";
+  write_message(messages, "tuner_refusal", r);
+  write_message(messages, "plant_input", ffrig_lcm::plant_input_t{});
+  write_message(messages, "plant_output", ffrig_lcm::plant_output_t{});
+  std::cout << "make_seed_corpus: wrote " << root.string() << "\n";
+  return 0;
+}

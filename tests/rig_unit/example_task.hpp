@@ -1,0 +1,71 @@
+// A task file as ffrig-logger writes it (task start, N servo samples, task end; LCM log format),
+// built from the rig's own message builders for the paper's config: for the task-log reader's
+// tests and the fuzz targets' seed corpus, without a network. The servo data are a made-up
+// response (y = r delayed by one sample); the reader does not estimate.
+#pragma once
+
+#include <ffrig_lcm/servo_sample_t.hpp>
+#include <ffrig_lcm/task_end_t.hpp>
+#include <ffrig_lcm/task_start_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/messages.hpp"
+#include "ffrig/rig_config.hpp"
+
+namespace ffrig::rig::testing {
+
+struct ExampleTask {
+  ffrig_lcm::task_start_t start;
+  std::vector<ffrig_lcm::servo_sample_t> servo;
+  ffrig_lcm::task_end_t end;
+};
+
+inline ExampleTask example_task(const RigConfig& config, std::int64_t task = 0) {
+  ExampleTask t;
+  const std::vector<double> r = reference_signal(config);
+  t.start = make_task_start(config, "lockstep", task, config.theta_init, r);
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    ffrig_lcm::servo_sample_t s{};
+    s.task = task;
+    s.k = static_cast<std::int64_t>(k);
+    s.r = r[k];
+    s.y = k > 0 ? r[k - 1] : 0.0;
+    s.e = s.r - s.y;
+    s.u = s.u_ff = 1e3 * s.e;
+    t.servo.push_back(s);
+  }
+  t.end.task = task;
+  t.end.n_theta = static_cast<std::int32_t>(config.theta_init.size());
+  t.end.theta = to_std(config.theta_init);
+  t.end.samples = t.end.samples_sent = t.end.samples_closed = static_cast<std::int64_t>(r.size());
+  t.end.usable = 1;
+  return t;
+}
+
+inline void write_task_file(const std::string& path, const ExampleTask& t) {
+  lcm::LogFile log(path, "w");
+  if (!log.good()) throw std::runtime_error("cannot write " + path);
+  std::int64_t n = 0;
+  auto put = [&](const char* channel, const auto& m) {
+    std::vector<std::uint8_t> buf(static_cast<std::size_t>(m.getEncodedSize()));
+    m.encode(buf.data(), 0, static_cast<int>(buf.size()));
+    lcm::LogEvent ev{};
+    ev.eventnum = n;
+    ev.timestamp = 1000 * n++;
+    ev.channel = channel;
+    ev.datalen = static_cast<std::int32_t>(buf.size());
+    ev.data = buf.data();
+    log.writeEvent(&ev);
+  };
+  put(channel::kTaskStart, t.start);
+  for (const auto& s : t.servo) put(channel::kServo, s);
+  put(channel::kTaskEnd, t.end);
+}
+
+}  // namespace ffrig::rig::testing
