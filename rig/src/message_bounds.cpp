@@ -27,7 +27,8 @@ class Walk {
   void fingerprint(std::int64_t expected, const char* type) {
     if (!need(8, "the type fingerprint")) return;
     if (static_cast<std::int64_t>(take(8)) != expected)
-      fail(fmt::format("not a {} (its type fingerprint differs)", type));
+      problem_ = fmt::format("a message on {} does not decode as {} (its type fingerprint differs)",
+                             channel_, type);
   }
   void skip(std::size_t bytes, const char* field) {
     if (need(bytes, field)) pos_ += bytes;
@@ -62,7 +63,7 @@ class Walk {
     skip(static_cast<std::size_t>(len), field);
   }
   bool ok() const { return problem_.empty(); }
-  std::string problem() const { return problem_.empty() ? "" : channel_ + (": " + problem_); }
+  const std::string& problem() const { return problem_; }
 
  private:
   bool need(std::size_t bytes, const char* field) {
@@ -94,8 +95,8 @@ class Walk {
     for (int i = 0; i < bytes; ++i) v = (v << 8) | p_[pos_++];
     return v;
   }
-  void fail(std::string what) {
-    if (ok()) problem_ = std::move(what);
+  void fail(const std::string& what) {
+    if (ok()) problem_ = channel_ + ": " + what;
   }
 
   const std::uint8_t* p_;

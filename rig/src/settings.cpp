@@ -108,7 +108,7 @@ LoadedConfig load_config(const std::string& path) {
   c.process = from_table(root, path);
   // The rig's own messages must pass its own bounds.
   const MessageBounds& b = c.process.lcm.bounds;
-  if (c.rig.samples > b.max_samples)
+  if (static_cast<std::int64_t>(c.rig.samples) > b.max_samples)
     throw ConfigError(fmt::format("{}: [rig] samples = {} exceeds [lcm] max_samples = {}", path,
                                   c.rig.samples, b.max_samples));
   if (static_cast<std::int64_t>(c.rig.basis.size()) > b.max_n_theta)

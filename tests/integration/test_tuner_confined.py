@@ -42,20 +42,25 @@ big = os.path.join(log, "big.lcmlog")
 with open(big, "wb") as f:
     f.truncate(3_000_000)
 cases = [
-    (outside, "--example", "is not inside the session folder"),
-    (os.path.join(log, "link_out.lcmlog"), None, "is not inside the session folder"),
-    (os.path.join(log, "..", "outside.lcmlog"), None, "is not inside the session folder"),
-    ("/dev/zero", None, "is not inside the session folder"),
+    (outside, "--example", "it is not inside the session folder"),
+    (os.path.join(log, "link_out.lcmlog"), None, "it is not inside the session folder"),
+    (os.path.join(log, "..", "outside.lcmlog"), None, "it is not inside the session folder"),
+    ("/dev/zero", None, "it is not inside the session folder"),
     (fifo, None, "it is not a regular file"),
     (big, None, "it has 3000000 bytes, more than [tuner] max_file_bytes = 2000000"),
-    ("/etc/passwd", None, "is not inside the session folder"),
+    ("/etc/passwd", None, "it is not inside the session folder"),
 ]
 for i, (path, flag, why) in enumerate(cases):
     send(90 + i, path, *([flag] if flag else []))
     tuner.wait_for(f"refused: {path}: refused: {why}", 10, stream="err")
     if path == outside:  # now that it exists: a symlink inside the folder to a file inside
         send(0, genuine, "--example")
-        tuner.wait_for('"task":0', 20)  # a genuine file is read and estimated
+        # A genuine file is read and estimated: an update, or the estimator's verdict on the
+        # made-up data (not a refusal of the file).
+        t0 = time.monotonic()
+        while not ('"task":0' in tuner.out() or f"{genuine}: task 0: estimator" in tuner.err()):
+            rig.check(time.monotonic() - t0 < 20, "the genuine task file was estimated")
+            time.sleep(0.05)
         os.symlink(genuine, os.path.join(log, "link_in.lcmlog"))
         send(89, os.path.join(log, "link_in.lcmlog"))
         tuner.wait_for(f"refused: {os.path.join(log, 'link_in.lcmlog')}: refused: it is a "

@@ -124,7 +124,8 @@ TEST(MessageBounds, LongStringsNegativeAndZeroLengthsAreRefused) {
 TEST(MessageBounds, AnotherTypeIsRefusedByItsFingerprint) {
   const std::vector<std::uint8_t> b = encode(empty_update());
   std::string why = bounds_problem<ffrig_lcm::theta_decision_t>(b.data(), b.size(), {}, "CH");
-  EXPECT_EQ(why, "CH: not a theta_decision_t (its type fingerprint differs)");
+  EXPECT_EQ(why, "a message on CH does not decode as theta_decision_t (its type fingerprint "
+                 "differs)");
 }
 
 // Every genuine message passes; every proper prefix of it is refused (by the walk or by LCM),

@@ -73,7 +73,7 @@ bool decode_bounded(Message& m, const void* data, std::size_t size, const Messag
     if (m.decode(data, 0, static_cast<int>(size)) >= 0) return true;
   } catch (const std::exception&) {  // bad_alloc cannot come from a checked length; be safe
   }
-  why = std::string(channel) + ": the message does not decode as " + Message::getTypeName();
+  why = std::string("a message on ") + channel + " does not decode as " + Message::getTypeName();
   return false;
 }
 
