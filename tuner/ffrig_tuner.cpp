@@ -70,7 +70,11 @@ class TunerNode {
   /// `folder`: --watch reads task files only inside it (confinement_folder of [logger] dir).
   TunerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live, bool once,
             std::string folder = "")
-      : config_(config), lcm_(lcm), heartbeat_(heartbeat), estimation_(config.rig), once_(once),
+      : config_(config),
+        lcm_(lcm),
+        heartbeat_(heartbeat),
+        estimation_(config.rig),
+        once_(once),
         folder_(std::move(folder)) {
     const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
     if (live) {
@@ -207,7 +211,8 @@ class TunerNode {
       // anything about the file's bytes (no hash: that would make the tuner a hash oracle).
       const auto& tc = config_.process.tuner;
       const std::vector<std::uint8_t> bytes = read_confined_file(
-          folder_, a.path, {tc.max_file_bytes, tc.read_timeout, [] { return shutdown_requested(); }});
+          folder_, a.path,
+          {tc.max_file_bytes, tc.read_timeout, [] { return shutdown_requested(); }});
       if (tc.verify_checksum && hex64(fnv1a64(bytes.data(), bytes.size())) != a.checksum)
         throw LogFileError(fmt::format(
             "{}: its FNV-1a checksum differs from the one the logger announced (file changed or "
@@ -328,8 +333,7 @@ int run(int argc, char** argv) {
   raise_priority(config.process.tuner.nice, "ffrig-tuner");
   auto lcm = open_bus(bus);
   Heartbeat heartbeat(bus, "tuner", config.process.lcm.heartbeat_period);
-  const std::string folder =
-      confinement_folder(dir.empty() ? config.process.logger.dir : dir);
+  const std::string folder = confinement_folder(dir.empty() ? config.process.logger.dir : dir);
   TunerNode node(config, *lcm, heartbeat, live, once, folder);
   heartbeat.set_state(live ? "listening" : "watching");
   heartbeat.start();

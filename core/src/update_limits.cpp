@@ -10,9 +10,8 @@ namespace ffrig {
 namespace {
 
 std::string param_name(const std::vector<std::string>& names, Eigen::Index i) {
-  return static_cast<std::size_t>(i) < names.size()
-             ? "theta_" + names[static_cast<std::size_t>(i)]
-             : fmt::format("theta[{}]", i);
+  return static_cast<std::size_t>(i) < names.size() ? "theta_" + names[static_cast<std::size_t>(i)]
+                                                    : fmt::format("theta[{}]", i);
 }
 
 // {:.9g} prints -0 as "-0": the reason then shows why it was refused. NaN's sign bit means
@@ -70,8 +69,7 @@ UpdateDecision check_update(const UpdateLimits& limits, const Eigen::VectorXd& c
   if (proposed.size() != current.size())
     return {false,
             fmt::format("theta has {} entries, expected {}", proposed.size(), current.size())};
-  if (std::string why = outside_limits(limits, proposed, names); !why.empty())
-    return {false, why};
+  if (std::string why = outside_limits(limits, proposed, names); !why.empty()) return {false, why};
   for (Eigen::Index i = 0; i < proposed.size(); ++i) {
     const double floor = limits.min_step.size() == proposed.size() ? limits.min_step[i] : 0.0;
     const double allowed = std::max(limits.max_relative_step * std::abs(current[i]), floor);
@@ -80,8 +78,7 @@ UpdateDecision check_update(const UpdateLimits& limits, const Eigen::VectorXd& c
       return {false, fmt::format("{} would move by {} from {} (limit {}: max_relative_step {} x "
                                  "|theta|, at least min_step {})",
                                  param_name(names, i), number(step), number(current[i]),
-                                 number(allowed), number(limits.max_relative_step),
-                                 number(floor))};
+                                 number(allowed), number(limits.max_relative_step), number(floor))};
   }
   return {true, ""};
 }

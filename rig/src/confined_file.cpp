@@ -76,8 +76,7 @@ std::vector<std::uint8_t> read_confined_file(const std::string& folder, const st
   if (st.st_size > limits.max_bytes)
     throw refuse(fmt::format("it has {} bytes, more than [tuner] max_file_bytes = {}", st.st_size,
                              limits.max_bytes));
-  const std::int64_t deadline =
-      monotonic_ns() + static_cast<std::int64_t>(limits.timeout_s * 1e9);
+  const std::int64_t deadline = monotonic_ns() + static_cast<std::int64_t>(limits.timeout_s * 1e9);
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(st.st_size));
   std::size_t got = 0;
   constexpr std::size_t kChunk = 1 << 20;

@@ -21,7 +21,9 @@ namespace {
 class Walk {
  public:
   Walk(const void* data, std::size_t size, const MessageBounds& bounds, const char* channel)
-      : p_(static_cast<const std::uint8_t*>(data)), size_(size), bounds_(bounds),
+      : p_(static_cast<const std::uint8_t*>(data)),
+        size_(size),
+        bounds_(bounds),
         channel_(channel) {}
 
   void fingerprint(std::int64_t expected, const char* type) {

@@ -115,9 +115,9 @@ LoadedConfig load_config(const std::string& path) {
     throw ConfigError(fmt::format("{}: [basis] has {} functions, more than [lcm] max_n_theta = {}",
                                   path, c.rig.basis.size(), b.max_n_theta));
   if (static_cast<std::int64_t>(c.rig.basis.max_length()) > b.max_basis_length)
-    throw ConfigError(fmt::format(
-        "{}: [basis] has a function of {} taps, more than [lcm] max_basis_length = {}", path,
-        c.rig.basis.max_length(), b.max_basis_length));
+    throw ConfigError(
+        fmt::format("{}: [basis] has a function of {} taps, more than [lcm] max_basis_length = {}",
+                    path, c.rig.basis.max_length(), b.max_basis_length));
   return c;
 }
 

@@ -31,8 +31,8 @@ std::vector<std::uint8_t> read_file_bytes(const std::string& path, std::int64_t 
   const std::streamoff size = in.tellg();
   if (size < 0) throw LogFileError(fmt::format("{}: cannot tell its size", path));
   if (size > max_bytes)
-    throw LogFileError(fmt::format("{}: {} bytes, more than the {} a task file may have", path,
-                                   size, max_bytes));
+    throw LogFileError(
+        fmt::format("{}: {} bytes, more than the {} a task file may have", path, size, max_bytes));
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
   in.seekg(0);
   if (!in.read(reinterpret_cast<char*>(bytes.data()), size))

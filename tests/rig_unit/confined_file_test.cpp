@@ -43,7 +43,8 @@ class ConfinedFile : public ::testing::Test {
 };
 
 TEST_F(ConfinedFile, ReadsARegularFileInsideTheFolder) {
-  const auto b = read_confined_file(session_.string(), (session_ / "task_0000.lcmlog").string(), {});
+  const auto b =
+      read_confined_file(session_.string(), (session_ / "task_0000.lcmlog").string(), {});
   EXPECT_EQ(std::string(b.begin(), b.end()), "task bytes");
 }
 

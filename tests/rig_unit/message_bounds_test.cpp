@@ -49,7 +49,7 @@ constexpr std::size_t kUpdateNTheta = 47;
 
 TEST(MessageBounds, HugeNThetaIsRefusedByNameWithoutAllocating) {
   std::vector<std::uint8_t> b = encode(empty_update());
-  ASSERT_EQ(b.size(), 84u);  // the hand count above: 47 + 4 + 8 + 8 + 8 + 4 + 1 + 4
+  ASSERT_EQ(b.size(), 84u);                 // the hand count above: 47 + 4 + 8 + 8 + 8 + 4 + 1 + 4
   put_be32(b, kUpdateNTheta, 100'000'000);  // the case: 790 MB in the controller
   ffrig_lcm::theta_update_t m;
   std::string why;
@@ -124,8 +124,9 @@ TEST(MessageBounds, LongStringsNegativeAndZeroLengthsAreRefused) {
 TEST(MessageBounds, AnotherTypeIsRefusedByItsFingerprint) {
   const std::vector<std::uint8_t> b = encode(empty_update());
   std::string why = bounds_problem<ffrig_lcm::theta_decision_t>(b.data(), b.size(), {}, "CH");
-  EXPECT_EQ(why, "a message on CH does not decode as theta_decision_t (its type fingerprint "
-                 "differs)");
+  EXPECT_EQ(why,
+            "a message on CH does not decode as theta_decision_t (its type fingerprint "
+            "differs)");
 }
 
 // Every genuine message passes; every proper prefix of it is refused (by the walk or by LCM),

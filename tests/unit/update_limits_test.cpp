@@ -29,13 +29,13 @@ bool has(const std::string& text, const std::string& part) {
 
 TEST(UpdateLimits, NegativeZeroIsNotInsideABoundOfZero) {
   const UpdateLimits l = paper_like();
-  const UpdateDecision d = check_update(l, Eigen::Vector2d(16, 1e-5), Eigen::Vector2d(-0.0, 0.0),
-                                        kNames);
+  const UpdateDecision d =
+      check_update(l, Eigen::Vector2d(16, 1e-5), Eigen::Vector2d(-0.0, 0.0), kNames);
   EXPECT_FALSE(d.accepted);
   EXPECT_TRUE(has(d.reason, "theta_a = -0 is not above its lower bound 0")) << d.reason;
   // +0 is refused alike: the bounds are exclusive.
-  EXPECT_FALSE(check_update(l, Eigen::Vector2d(16, 1e-5), Eigen::Vector2d(0.0, 1e-5), kNames)
-                   .accepted);
+  EXPECT_FALSE(
+      check_update(l, Eigen::Vector2d(16, 1e-5), Eigen::Vector2d(0.0, 1e-5), kNames).accepted);
 }
 
 TEST(UpdateLimits, BoundsAreExclusive) {
@@ -77,10 +77,10 @@ TEST(UpdateLimits, StepFromZeroIsLimitedByTheFloor) {
   EXPECT_FALSE(
       check_update(l, Eigen::Vector2d(0.01, 0), Eigen::Vector2d(1.02, 0), kNames).accepted);
   // Far from zero the relative limit rules: 10 x 16 = 160.
-  EXPECT_TRUE(check_update(l, Eigen::Vector2d(16, 1e-5), Eigen::Vector2d(176, 1e-5), kNames)
-                  .accepted);
-  EXPECT_FALSE(check_update(l, Eigen::Vector2d(16, 1e-5), Eigen::Vector2d(176.5, 1e-5), kNames)
-                   .accepted);
+  EXPECT_TRUE(
+      check_update(l, Eigen::Vector2d(16, 1e-5), Eigen::Vector2d(176, 1e-5), kNames).accepted);
+  EXPECT_FALSE(
+      check_update(l, Eigen::Vector2d(16, 1e-5), Eigen::Vector2d(176.5, 1e-5), kNames).accepted);
 }
 
 TEST(UpdateLimits, NoFloorMeansNoMoveFromZero) {

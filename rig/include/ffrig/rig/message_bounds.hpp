@@ -29,12 +29,12 @@ namespace ffrig::rig {
 /// The largest length any field of a received message may claim ([lcm] max_*, documented in
 /// config/paper.toml). A message over one is refused by name before anything is allocated.
 struct MessageBounds {
-  std::int64_t max_n_theta = 64;          ///< n_theta: parameters of theta
-  std::int64_t max_basis_length = 4096;   ///< basis_length: FIR taps of a basis function
-  std::int64_t max_samples = 1'000'000;   ///< samples: N of a task (the logger and tuner
-                                          ///< allocate ~33 bytes per sample)
-  std::int64_t max_string_bytes = 4096;   ///< any string, its NUL included
-  std::int64_t max_warnings = 256;        ///< n_warnings of a theta_update_t
+  std::int64_t max_n_theta = 64;         ///< n_theta: parameters of theta
+  std::int64_t max_basis_length = 4096;  ///< basis_length: FIR taps of a basis function
+  std::int64_t max_samples = 1'000'000;  ///< samples: N of a task (the logger and tuner
+                                         ///< allocate ~33 bytes per sample)
+  std::int64_t max_string_bytes = 4096;  ///< any string, its NUL included
+  std::int64_t max_warnings = 256;       ///< n_warnings of a theta_update_t
 };
 
 /// "" if the bytes are a message of type `Message` whose every length field is within `bounds`
@@ -45,8 +45,8 @@ template <class Message>
 std::string bounds_problem(const void* data, std::size_t size, const MessageBounds& bounds,
                            const char* channel);
 
-#define FFRIG_BOUNDED_MESSAGE(T)                                                       \
-  template <>                                                                          \
+#define FFRIG_BOUNDED_MESSAGE(T)                                                           \
+  template <>                                                                              \
   std::string bounds_problem<ffrig_lcm::T>(const void*, std::size_t, const MessageBounds&, \
                                            const char*);
 FFRIG_BOUNDED_MESSAGE(heartbeat_t)

@@ -73,8 +73,7 @@ std::string describe_ranges(const std::vector<std::pair<long, long>>& ranges,
 class TaskAssembler {
  public:
   /// `max_samples`: a task start claiming more is a problem, and nothing is allocated for it.
-  explicit TaskAssembler(std::string source,
-                         std::int64_t max_samples = MessageBounds{}.max_samples)
+  explicit TaskAssembler(std::string source, std::int64_t max_samples = MessageBounds{}.max_samples)
       : source_(std::move(source)), max_samples_(max_samples) {}
 
   void start(const ffrig_lcm::task_start_t& m);
