@@ -33,6 +33,7 @@
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/realtime.hpp"
 #include "ffrig/rig/repair.hpp"
@@ -133,9 +134,10 @@ class LoggerNode {
   void on_message(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
     // Only authentic messages are logged, with their trailer: a task file replays authenticated
     // and the tuner verifies it.
-    if (verifier_.accept(rb, channel) < 0) return;
+    const long payload = verifier_.accept(rb, channel);  // the LCM encoding's size
+    if (payload < 0) return;
     try {
-      record(rb, channel);
+      record(rb, channel, static_cast<std::size_t>(payload));
     } catch (const std::exception& e) {
       note_error(fmt::format("error recording a message on {}: {}", channel, e.what()));
     }
@@ -197,24 +199,25 @@ class LoggerNode {
     }
   }
 
-  bool decode_failed(const char* type, const std::string& channel) {
+  bool decode_failed(const std::string& why) {
     heartbeat_.count_decode_error();
-    fmt::print(stderr, "ffrig-logger: a message on {} does not decode as {} (logged as is)\n",
-               channel, type);
+    fmt::print(stderr, "ffrig-logger: {} (logged as is)\n", why);
     return true;
   }
 
-  void record(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+  /// `size`: the message's LCM encoding (rb holds the authentication trailer after it).
+  void record(const lcm::ReceiveBuffer* rb, const std::string& channel, std::size_t size) {
     heartbeat_.count_received();
-    const int size = static_cast<int>(rb->data_size);
+    const MessageBounds& bounds = config_.process.lcm.bounds;
+    std::string why;
     const bool stream = channel == channel::kServo || channel == channel::kPlantInput ||
                         channel == channel::kPlantOutput;
     if (!stream) write_session_event(rb, channel);
-    if (channel == channel::kServo) return on_servo(rb, channel);
+    if (channel == channel::kServo) return on_servo(rb, channel, size);
     if (channel == channel::kTaskStart) {
       ffrig_lcm::task_start_t m;
-      if (m.decode(rb->data, 0, size) < 0) {
-        decode_failed("task_start_t", channel);
+      if (!decode_bounded(m, rb->data, size, bounds, channel::kTaskStart, why)) {
+        decode_failed(why);
         write_task_event(rb, channel);
         return;
       }
@@ -223,8 +226,8 @@ class LoggerNode {
     write_task_event(rb, channel);
     if (channel == channel::kTaskEnd) {
       ffrig_lcm::task_end_t m;
-      if (m.decode(rb->data, 0, size) < 0)
-        decode_failed("task_end_t", channel);
+      if (!decode_bounded(m, rb->data, size, bounds, channel::kTaskEnd, why))
+        decode_failed(why);
       else
         on_task_end(m);
     }
@@ -250,9 +253,10 @@ class LoggerNode {
     write_task_event(rb, channel);
   }
 
-  void on_servo(const lcm::ReceiveBuffer* rb, const std::string& channel) {
-    if (servo_.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) {
-      decode_failed("servo_sample_t", channel);
+  void on_servo(const lcm::ReceiveBuffer* rb, const std::string& channel, std::size_t size) {
+    std::string why;
+    if (!decode_bounded(servo_, rb->data, size, config_.process.lcm.bounds, channel::kServo, why)) {
+      decode_failed(why);
       write_task_event(rb, channel);
       return;
     }

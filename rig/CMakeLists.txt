@@ -4,7 +4,9 @@
 add_library(ffrig_rig
   src/auth.cpp
   src/bus.cpp
+  src/confined_file.cpp
   src/heartbeat.cpp
+  src/message_bounds.cpp
   src/realtime.cpp
   src/messages.cpp
   src/settings.cpp

@@ -23,7 +23,9 @@
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/confined_file.hpp"
 #include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/realtime.hpp"
 #include "ffrig/rig/task_log.hpp"
@@ -69,8 +71,9 @@ class Estimation {
 
 class TunerNode {
  public:
+  /// `folder`: --watch reads task files only inside it (confinement_folder of [logger] dir).
   TunerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live, bool once,
-            const AuthSettings& auth)
+            const AuthSettings& auth, std::string folder = "")
       : config_(config),
         lcm_(lcm),
         heartbeat_(heartbeat),
@@ -78,7 +81,8 @@ class TunerNode {
         signer_(auth),
         verifier_(auth, "ffrig-tuner", &heartbeat),
         estimation_(config.rig),
-        once_(once) {
+        once_(once),
+        folder_(std::move(folder)) {
     const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
     if (live) {
       lcm_.subscribe(channel::kTaskStart, &TunerNode::on_live, this)->setQueueCapacity(capacity);
@@ -96,7 +100,7 @@ class TunerNode {
   int run() {
     while (!shutdown_requested()) {
       handle_within(lcm_, 50'000'000);
-      while (!files_.empty()) {
+      while (!files_.empty() && !shutdown_requested()) {
         const auto a = std::move(files_.front());
         files_.pop_front();
         from_file(a);
@@ -124,10 +128,11 @@ class TunerNode {
       const long payload = verifier_.accept(rb, channel);
       if (payload < 0) return;
       ffrig_lcm::task_file_t a;
-      if (a.decode(rb->data, 0, static_cast<int>(payload)) < 0) {
+      std::string why;
+      if (!decode_bounded(a, rb->data, static_cast<std::size_t>(payload), bounds(),
+                          channel::kTaskFile, why)) {
         heartbeat_.count_decode_error();
-        fmt::print(stderr, "ffrig-tuner: a message on {} does not decode as task_file_t\n",
-                   channel);
+        fmt::print(stderr, "ffrig-tuner: {}; ignored\n", why);
         return;
       }
       files_.push_back(std::move(a));
@@ -143,10 +148,11 @@ class TunerNode {
       const long payload = verifier_.accept(rb, channel);
       if (payload < 0) return;
       live_last_ns_ = monotonic_ns();
-      const int size = static_cast<int>(payload);
+      const auto size = static_cast<std::size_t>(payload);  // without the trailer
+      std::string why;
       if (channel == channel::kServo) {
-        if (servo_.decode(rb->data, 0, size) < 0)
-          return live_decode_error(channel, "servo_sample_t");
+        if (!decode_bounded(servo_, rb->data, size, bounds(), channel::kServo, why))
+          return live_decode_error(why);
         if (live_ && !live_->ended())
           live_->sample(servo_);
         else if (orphans_++ == 0)
@@ -156,7 +162,8 @@ class TunerNode {
                      servo_.task);
       } else if (channel == channel::kTaskStart) {
         ffrig_lcm::task_start_t m;
-        if (m.decode(rb->data, 0, size) < 0) return live_decode_error(channel, "task_start_t");
+        if (!decode_bounded(m, rb->data, size, bounds(), channel::kTaskStart, why))
+          return live_decode_error(why);
         if (live_ && !live_->ended()) {
           refuse(
               live_->task(), "live",
@@ -172,7 +179,8 @@ class TunerNode {
         heartbeat_.set_state("assembling a task");
       } else if (channel == channel::kTaskEnd) {
         ffrig_lcm::task_end_t m;
-        if (m.decode(rb->data, 0, size) < 0) return live_decode_error(channel, "task_end_t");
+        if (!decode_bounded(m, rb->data, size, bounds(), channel::kTaskEnd, why))
+          return live_decode_error(why);
         if (live_ && !live_->ended()) live_->end(m);
       }
     } catch (const std::exception& e) {
@@ -186,7 +194,7 @@ class TunerNode {
     std::optional<Update> update;
     try {
       for (const auto& p : paths) {
-        TaskData t = read_task_file(p, config_.rig, &auth_);
+        TaskData t = read_task_file(p, config_.rig, bounds(), &auth_);
         update = estimation_.add(std::move(t));
       }
     } catch (const Error& e) {
@@ -203,9 +211,10 @@ class TunerNode {
   }
 
  private:
-  void live_decode_error(const std::string& channel, const char* type) {
+  const MessageBounds& bounds() const { return config_.process.lcm.bounds; }
+
+  void live_decode_error(const std::string& what) {
     heartbeat_.count_decode_error();
-    const std::string what = fmt::format("a message on {} does not decode as {}", channel, type);
     fmt::print(stderr, "ffrig-tuner: live: {}\n", what);
     if (live_) live_->problem(what);
   }
@@ -232,15 +241,18 @@ class TunerNode {
       if (a.failed)
         throw LogFileError(
             fmt::format("{}: the logger could not write it whole ({})", a.path, a.problem));
-      if (config_.process.tuner.verify_checksum) {
-        const std::string sum = file_fnv1a64(a.path);
-        if (sum != a.checksum)
-          throw LogFileError(fmt::format(
-              "{}: checksum {} differs from the {} the logger announced (file changed or "
-              "damaged)",
-              a.path, sum, a.checksum));
-      }
-      handle(read_task_file(a.path, config_.rig, &auth_), a.path);
+      // Only a regular file inside the session folder, read once; the refusal never tells
+      // anything about the file's bytes (no hash: that would make the tuner a hash oracle).
+      const auto& tc = config_.process.tuner;
+      const std::vector<std::uint8_t> bytes = read_confined_file(
+          folder_, a.path,
+          {tc.max_file_bytes, tc.read_timeout, [] { return shutdown_requested(); }});
+      if (tc.verify_checksum && hex64(fnv1a64(bytes.data(), bytes.size())) != a.checksum)
+        throw LogFileError(fmt::format(
+            "{}: its FNV-1a checksum differs from the one the logger announced (file changed or "
+            "damaged)",
+            a.path));
+      handle(task_from_log_bytes(bytes, a.path, config_.rig, bounds(), &auth_), a.path);
     } catch (const TaskRefused& e) {
       estimation_.reset();
       refuse(e.task(), a.path, e.what());
@@ -309,6 +321,7 @@ class TunerNode {
   Verifier verifier_;
   Estimation estimation_;
   bool once_;
+  std::string folder_;
   std::deque<ffrig_lcm::task_file_t> files_;
   // --watch: the answer to each task file (by task id), sent again when it is announced again.
   std::map<std::int64_t, std::pair<std::string, bool>> answered_;  // checksum
@@ -327,7 +340,7 @@ int run(int argc, char** argv) {
       "ffrig-tuner: estimates theta^{j+1} from task data with the instrument of [tuning] method "
       "(or --method). Exactly one of --log, --watch, --live."};
   std::string config_path = default_config_path();
-  std::string url, method;
+  std::string url, method, dir;
   std::vector<std::string> logs;
   bool watch = false, live = false, once = false;
   app.add_option("--config", config_path, "rig configuration (TOML)");
@@ -338,6 +351,9 @@ int run(int argc, char** argv) {
   app.add_flag("--watch", watch,
                "estimate from each task file the logger announces; broadcast theta");
   app.add_flag("--live", live, "assemble tasks from the servo samples on the bus; broadcast theta");
+  app.add_option("--dir", dir,
+                 "--watch: the session folder; only task files inside it are read (default: "
+                 "[logger] dir up to its first strftime pattern)");
   app.add_flag("--once", once, "--watch/--live: exit after the first update (0) or refusal (1)");
   AuthOptions auth_options;
   add_auth_options(app, auth_options);
@@ -369,7 +385,8 @@ int run(int argc, char** argv) {
   auto lcm = open_bus(bus);
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
   Heartbeat heartbeat(bus, "tuner", config.process.lcm.heartbeat_period, auth);
-  TunerNode node(config, *lcm, heartbeat, live, once, auth);
+  const std::string folder = confinement_folder(dir.empty() ? config.process.logger.dir : dir);
+  TunerNode node(config, *lcm, heartbeat, live, once, auth, folder);
   heartbeat.set_state(live ? "listening" : "watching");
   heartbeat.start();
   fmt::print(stderr, "ffrig-tuner: {} on {}, method {}\n", live ? "live" : "watching task files",

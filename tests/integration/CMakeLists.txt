@@ -10,8 +10,11 @@ add_executable(rig_attacker rig_attacker.cpp)
 target_link_libraries(rig_attacker PRIVATE ffrig_rig ffrig_warnings)
 add_executable(servo_late_count servo_late_count.cpp)
 target_link_libraries(servo_late_count PRIVATE ffrig_lcmtypes ffrig_warnings)
+add_executable(announce_task_file announce_task_file.cpp)
+target_link_libraries(announce_task_file PRIVATE ffrig_rig ffrig_warnings)
+target_include_directories(announce_task_file PRIVATE ${PROJECT_SOURCE_DIR}/tests/rig_unit)
 # Test tools stay out of build/bin/ (that holds the rig's programs).
-set_target_properties(inprocess_thetas rig_probe rig_attacker servo_late_count PROPERTIES
+set_target_properties(inprocess_thetas rig_probe rig_attacker servo_late_count announce_task_file PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 set(netns ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh)
@@ -45,6 +48,7 @@ endforeach()
 foreach(case loss10 kill_logger kill_controller)
   ffrig_integration_test(faults_${case} "integration;slow" 150 test_faults.py ${case})
 endforeach()
+ffrig_integration_test(tuner_confined_to_session "integration" 60 test_tuner_confined.py)
 
 # The lab workflow (scripts/rig): outside in_netns.sh, since the launcher makes its own network
 # namespaces (unique names per test, so they too run in parallel). Needs root for `ip netns`.

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig_config.hpp"
 
 namespace ffrig::rig {
@@ -39,6 +40,8 @@ struct LcmSettings {
   /// Hex id shared by every process of one session (scripts/rig draws one per session); a
   /// message from another session is refused. "" is session 0.
   std::string session_id;
+  /// Largest lengths a received message may claim (max_n_theta, max_samples, ...).
+  MessageBounds bounds;
 };
 
 struct ControllerSettings {
@@ -81,6 +84,10 @@ struct TunerSettings {
   /// Realtime clock, --live / --watch: SCHED_FIFO priority below the loop's (0: nice only). Its
   /// socket receives the whole multicast group; starved, it would drop the task file message.
   int realtime_priority = 60;
+  /// [bytes] --watch: a task file larger than this is refused unread.
+  std::int64_t max_file_bytes = std::int64_t{256} << 20;
+  /// [s] --watch: reading one task file takes at most this long, else it is refused.
+  double read_timeout = 5.0;
 };
 
 struct PlantSimSettings {
