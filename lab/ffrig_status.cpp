@@ -296,7 +296,7 @@ class Listener {
     std::string source = "bus";
     if (!t.file.empty()) {
       try {
-        const TaskData data = read_task_file(t.file, config_, &auth_);
+        const TaskData data = read_task_file(t.file, config_, MessageBounds{}, &auth_);
         t.max_abs_e = 0.0;
         for (double e : data.e) t.max_abs_e = std::max(t.max_abs_e, std::abs(e));
         t.servo_seen = static_cast<std::int64_t>(data.samples());

@@ -273,7 +273,7 @@ void Verifier::refuse(const char* channel, std::size_t size, AuthFailure why,
   Said* said = nullptr;
   Said* oldest = &said_[0];
   for (Said& c : said_) {
-    if (std::strncmp(c.channel, channel, sizeof c.channel) == 0) {
+    if (c.why == why && std::strncmp(c.channel, channel, sizeof c.channel) == 0) {
       said = &c;
       break;
     }
@@ -286,13 +286,14 @@ void Verifier::refuse(const char* channel, std::size_t size, AuthFailure why,
   if (!said) {
     said = oldest;
     std::snprintf(said->channel, sizeof said->channel, "%s", channel);
+    said->why = why;
     said->unsaid = 0;
   }
   said->ns = now;
   std::fprintf(stderr, "%s: refused a message of %zu bytes %s; dropped (%" PRId64 " refused in all",
                process_, size, last_, refused_);
   if (said->unsaid > 0)
-    std::fprintf(stderr, "; %" PRId64 " more on %s not named: at most one line a second",
+    std::fprintf(stderr, "; %" PRId64 " more like it on %s not named: at most one line a second",
                  said->unsaid, channel);
   std::fprintf(stderr, ")\n");
   said->unsaid = 0;

@@ -69,6 +69,10 @@ void Heartbeat::run() {
     publish();
     lock.lock();
   }
+  // One last beat as the process ends: its final state ("session done", say) reaches the
+  // listeners even when beat_now() came just before the destructor.
+  lock.unlock();
+  publish();
 }
 
 void Heartbeat::publish() {

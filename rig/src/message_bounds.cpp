@@ -216,6 +216,8 @@ std::string bounds_problem<ffrig_lcm::task_file_t>(const void* d, std::size_t s,
   w.i64("missing");
   w.i8("complete");
   w.string("checksum");
+  w.i8("failed");
+  w.string("problem");
   return w.problem();
 }
 

@@ -15,6 +15,7 @@
 #include <ffrig_lcm/theta_update_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -74,8 +75,10 @@ struct Attacker {
   long raced = 0;
 
   void send(const char* channel, const Bytes& b) {
+    mine.push_back(b);
     lcm.publish(channel, b.data(), static_cast<unsigned>(b.size()));
   }
+  std::vector<Bytes> mine;  // what this attacker sent: it comes back on the bus, not to be sniffed
   void said(const std::string& attack, long task, const std::string& what) {
     std::printf("sent %s task %ld: %s\n", attack.c_str(), task, what.c_str());
     std::fflush(stdout);
@@ -229,6 +232,7 @@ struct Attacker {
     // Only genuine-looking ones (ours come back to us on the bus, too).
     ffrig_lcm::theta_update_t m;
     if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 || m.source == "attacker") return;
+    if (std::find(mine.begin(), mine.end(), b) != mine.end()) return;  // e.g. the tampered one
     last_theta = std::move(b);
   }
   void on_task_file(const lcm::ReceiveBuffer* rb, const std::string&) {

@@ -37,7 +37,7 @@ ATTACKS = [
     Attack(5, "replayed_task_file", {"tuner": (FILE, REPLAY)}),
     Attack(6, "other_session_theta", {"controller": (THETA, OTHER_SESSION)}),
 ]
-TASKS = 8
+TASKS = 10  # three tasks after the last attack: a lagging attacker still hits a live controller
 SAMPLES = 4000
 # Peak RSS of each process. A session of 8 x 4000 samples needs ~15-40 MB per process; the
 # issue's attacks took the controller to 790 MB and the logger to 652 MB.

@@ -213,8 +213,14 @@ if expect_all_tuned:
     rig.check(summary["complete"], "the session is complete")
 if case == "dup1":
     rig.check(duplicated > 0, "packets were duplicated")
-    rig.check(sum(t.get("exact_duplicates", 0) for t in index["tasks"]) > 0,
-              "the logger dropped exact duplicate servo samples")
+    # A byte-identical copy repeats its authentication trailer's sequence number: the logger's
+    # verifier refuses it as a replay before the task assembler sees it (which would drop it as
+    # an exact duplicate on a bus without a key).
+    exact = sum(t.get("exact_duplicates", 0) for t in index["tasks"])
+    replays = procs["logger"].err().count("not newer than")
+    rig.check(exact > 0 or replays > 0,
+              f"the logger dropped the duplicated packets ({exact} exact duplicates, "
+              f"{replays} replay refusals named)")
 if case == "loss10":
     rig.check(repaired > 0, "at 10 % loss samples were repaired")
 if case == "kill_logger":

@@ -23,7 +23,9 @@ work = rig.Workdir("tuner-confined")
 config = rig.rig_config(work, tasks=1, extra="[tuner]\nmax_file_bytes = 2000000\n")
 log = work.file("log")
 os.makedirs(log)
-tuner = rig.start(work, "ffrig-tuner", "--config", config, "--watch")
+# --insecure: confinement is what stands between a key holder's (or a trusted bus's) forged
+# announcement and the tuner's file access; announce_task_file signs nothing.
+tuner = rig.start(work, "ffrig-tuner", "--config", config, "--watch", "--insecure")
 tuner.wait_for("watching task files", 10, stream="err")
 announce = os.path.join(rig.TEST_BIN, "announce_task_file")
 

@@ -56,9 +56,14 @@ dup = write("dup.lcmlog", [raw for ch, raw, p in evs] +
             [raw for ch, raw, p in evs if ch == "FFRIG_SERVO" and servo_k(p) == 42])
 
 
+TRAILER = 64  # the authentication trailer after each payload (rig/include/ffrig/rig/auth.hpp)
+
+
 def changed(raw):
-    """The event with the last byte of its payload (servo_sample_t.late) flipped: same k, other content."""
-    return raw[:-1] + bytes([raw[-1] ^ 1])
+    """The event with the last byte of its payload (servo_sample_t.late, just before the
+    authentication trailer) flipped: same k, other content."""
+    i = len(raw) - 1 - TRAILER
+    return raw[:i] + bytes([raw[i] ^ 1]) + raw[i + 1:]
 
 
 conflict = write("conflict.lcmlog", [raw for ch, raw, p in evs] +
@@ -75,21 +80,22 @@ cases = [
     (no_end, ["no task end"]),
     (work.file("absent.lcmlog"), ["cannot open"]),
 ]
-# A duplicated genuine event is a splice to the authenticated reader; the assembler's own
-# duplicate check is seen without a key (--insecure).
+# A duplicated genuine event is a splice to the authenticated reader, and an altered one fails
+# its tag; the assembler's own duplicate checks are seen without a key (--insecure).
 r = rig.run([tuner, "--config", config, "--log", dup])
 rig.check(r.returncode == 1 and dup in r.stderr and "fails authentication" in r.stderr and
           "replayed or spliced" in r.stderr, f"dup.lcmlog: refused as spliced ({r.stderr.strip()})")
 for path, words in cases:
-    insecure = ["--insecure"] if path == dup else []
+    insecure = ["--insecure"] if path in (dup, conflict) else []
     r = rig.run([tuner, "--config", config, "--log", path] + insecure)
     rig.check(r.returncode == 1 and r.stdout == "", f"{os.path.basename(path)}: refused, nothing printed as an update")
     rig.check(path in r.stderr, f"{os.path.basename(path)}: the message names the file")
     for w in words:
         rig.check(w in r.stderr, f"{os.path.basename(path)}: the message says '{w}': {r.stderr.strip()}")
 
-# An exact copy of a sample (a network duplicate) is dropped: the same update as the intact file.
-r_dup = rig.run([tuner, "--config", config, "--log", dup])
+# Without a key, an exact copy of a sample (a network duplicate) is dropped: the same update as
+# the intact file.
+r_dup = rig.run([tuner, "--config", config, "--log", dup, "--insecure"])
 rig.check(r_dup.returncode == 0 and
           rig.json_lines(r_dup.stdout)[-1]["theta_next"] == intact["theta_next"],
           f"an exact duplicate is dropped silently: the same update ({r_dup.stderr.strip()})")

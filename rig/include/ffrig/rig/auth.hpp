@@ -180,12 +180,14 @@ class Verifier {
   Heartbeat* heartbeat_;
   std::array<Sender, kSenders> senders_{};
   std::uint64_t uses_ = 0;
-  // Per channel: when a refusal was last named, and how many since then were not.
+  // Per channel and reason: when a refusal was last named, and how many since then were not (a
+  // flood of one kind does not hide a refusal of another kind on the same channel).
   struct Said {
     char channel[64] = "";
+    AuthFailure why = AuthFailure::kOk;
     std::int64_t ns = 0, unsaid = 0;
   };
-  static constexpr std::size_t kChannels = 16;  // the rig has 13; LRU beyond
+  static constexpr std::size_t kChannels = 32;  // the rig has 14 channels; LRU beyond
   std::array<Said, kChannels> said_{};
   std::int64_t refused_ = 0;
   char last_[256] = "";
