@@ -180,7 +180,13 @@ for process, n in sorted(refused.items()):
 task_file = os.path.join(log_dir, "task_0001.lcmlog")
 with open(task_file, "rb") as f:
     data = bytearray(f.read())
-data[len(data) // 2] ^= 0x01
+# One bit of a servo sample's payload in the middle of the file (not of the log's own event
+# header, whose timestamp no trailer covers): LCM log events are sync word, event number,
+# timestamp, channel length, data length (28 bytes), channel, data.
+SYNC = bytes.fromhex("EDA1DA01")
+event = data.find(SYNC, len(data) // 2)
+channel_len = int.from_bytes(data[event + 20:event + 24], "big")
+data[event + 28 + channel_len + 10] ^= 0x01
 tampered = work.file("tampered.lcmlog")
 with open(tampered, "wb") as f:
     f.write(data)
