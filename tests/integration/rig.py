@@ -176,3 +176,25 @@ def stop_all(procs):
 def summary(work):
     with open(work.file("summary.json")) as f:
         return json.load(f)
+
+
+def fnv1a64(path):
+    """FNV-1a 64 of a file's bytes, as the logger announces it (16 hex digits)."""
+    h = 14695981039346656037
+    with open(path, "rb") as f:
+        for b in f.read():
+            h = ((h ^ b) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+    return f"{h:016x}"
+
+
+def check_thetas_equal(got, expected):
+    """A rig session's summary (`got`) ran the in-process engine's theta sequence, bit for bit,
+    and applied as many updates."""
+    for e, g in zip(expected["tasks"], got["tasks"]):
+        check(g["theta_hex"] == e["theta_hex"],
+              f"task {e['task']}: theta {g['theta_hex']} == in-process {e['theta_hex']}")
+    check(got["final_theta_hex"] == expected["final_theta_hex"],
+          f"final theta {got['final_theta_hex']} == in-process {expected['final_theta_hex']}")
+    updates = sum(1 for e in expected["tasks"] if e["update_due"])
+    applied = sum(1 for t in got["tasks"] for d in t.get("decisions", []) if d["accepted"])
+    check(applied == updates and updates >= 2, f"{applied} updates applied, as in-process")

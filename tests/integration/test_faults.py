@@ -64,14 +64,6 @@ def dropped_packets(family="ip", table="ffft"):
     return 0
 
 
-def fnv1a64(path):
-    h = 14695981039346656037
-    with open(path, "rb") as f:
-        for b in f.read():
-            h = ((h ^ b) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
-    return f"{h:016x}"
-
-
 def offline_theta(path):
     r = rig.run([os.path.join(rig.BIN, "ffrig-tuner"), "--config", config, "--log", path])
     if r.returncode != 0:
@@ -118,7 +110,7 @@ elif case == "kill_controller":
     rig.check(wait_for_index(2, 60), "tasks 0 and 1 were indexed")
     time.sleep(0.3)
     controller.kill()
-    before = {n: fnv1a64(os.path.join(log_dir, n)) for n in os.listdir(log_dir)
+    before = {n: rig.fnv1a64(os.path.join(log_dir, n)) for n in os.listdir(log_dir)
               if n.endswith(".lcmlog") and n.startswith("task_")}
     controller = rig.start(work, "ffrig-controller", "--config", config)
     restarted = "controller"
@@ -159,11 +151,11 @@ for t in index["tasks"]:
     path = os.path.join(log_dir, t["file"])
     rig.check(os.path.exists(path), f"{t['file']} exists")
     if not t.get("failed"):
-        rig.check(fnv1a64(path) == t["checksum_fnv1a64"],
+        rig.check(rig.fnv1a64(path) == t["checksum_fnv1a64"],
                   f"{t['file']}: its bytes are what the index says (not overwritten)")
 if case == "kill_controller":
     for name, h in before.items():
-        rig.check(fnv1a64(os.path.join(log_dir, name)) == h,
+        rig.check(rig.fnv1a64(os.path.join(log_dir, name)) == h,
                   f"{name}: not touched by the restarted controller's session")
 
 # ---- every applied theta is the offline tuner's on the final file -------------------------

@@ -27,14 +27,7 @@ rig.check(all(c == 0 for c in codes.values()), "plant, logger and tuner shut dow
 got = rig.summary(work)
 rig.check(got["complete"], "the session is complete")
 rig.check(len(got["tasks"]) == tasks, f"{tasks} tasks ran")
-for e, g in zip(expected["tasks"], got["tasks"]):
-    rig.check(g["theta_hex"] == e["theta_hex"],
-              f"task {e['task']}: theta {g['theta_hex']} == in-process {e['theta_hex']}")
-rig.check(got["final_theta_hex"] == expected["final_theta_hex"],
-          f"final theta {got['final_theta_hex']} == in-process {expected['final_theta_hex']}")
-updates = sum(1 for e in expected["tasks"] if e["update_due"])
-applied = sum(1 for t in got["tasks"] for d in t.get("decisions", []) if d["accepted"])
-rig.check(applied == updates and updates >= 2, f"{applied} updates applied, as in-process")
+rig.check_thetas_equal(got, expected)
 rig.check(got["tasks"][0]["theta_hex"] != got["final_theta_hex"], "theta moved during the session")
 for t in got["tasks"]:
     rig.check(t["loop_allocations"] == 0,

@@ -11,14 +11,6 @@ import time
 import rig
 
 
-def fnv1a64(path):
-    h = 14695981039346656037
-    with open(path, "rb") as f:
-        for b in f.read():
-            h = ((h ^ b) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
-    return f"{h:016x}"
-
-
 work = rig.Workdir("tuner-confined")
 config = rig.rig_config(work, tasks=1, extra="[tuner]\nmax_file_bytes = 2000000\n")
 log = work.file("log")
@@ -72,7 +64,7 @@ err = tuner.err()
 refusals = [line for line in err.splitlines() if "refused" in line]
 rig.check(len(refusals) >= len(cases) + 1, "every forged announcement was refused")
 for path in ["/etc/passwd", outside, genuine]:
-    rig.check(fnv1a64(path) not in err, f"no hash of {path} on stderr (nor in the refusals)")
+    rig.check(rig.fnv1a64(path) not in err, f"no hash of {path} on stderr (nor in the refusals)")
 rig.check(not any(re.search(r"\b[0-9a-f]{16}\b", line) for line in refusals),
           "no refusal holds a 16-digit hash")
 
