@@ -60,7 +60,7 @@ add_subdirectory(core)
 add_subdirectory(config)
 add_subdirectory(engine)
 
-foreach(dir lcmtypes rig plant_sim controller logger tuner lab study bench)
+foreach(dir lcmtypes rig plant_sim controller logger tuner lab import study bench)
   add_subdirectory(${dir})
 endforeach()
 add_subdirectory(scripts)

@@ -11,6 +11,7 @@ PACKAGES=(
   libeigen3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libsodium-dev libboost-dev
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
+  libmatio-dev libcsv-dev   # ffrig-import: MATLAB .mat (v7.3 through HDF5) and CSV recordings
   libjchart2d-java libcommons-io-java
   python3 python3-matplotlib python3-numpy python3-scipy
   iproute2 nftables xvfb x11-apps imagemagick

@@ -1,0 +1,27 @@
+# ffrig_import: recordings of another tool (a lab's own real-time target) as the rig's task data:
+# CSV (libcsv) and MATLAB .mat v5 / v7.3 (libmatio, with HDF5) readers, the checks that make
+# the data fit for the tuner, a task file writer that seals events like the logger's, and the
+# export of a logged task back to CSV / .mat. ffrig-import is the program over it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+find_path(CSV_INCLUDE_DIR csv.h)
+find_library(CSV_LIBRARY csv)
+if(NOT CSV_INCLUDE_DIR OR NOT CSV_LIBRARY)
+  message(FATAL_ERROR "libcsv not found (Debian: libcsv-dev)")
+endif()
+
+add_library(ffrig_import
+  src/csv_recording.cpp
+  src/export.cpp
+  src/mat_recording.cpp
+  src/recording.cpp
+  src/recording_check.cpp
+  src/task_file_writer.cpp
+)
+target_include_directories(ffrig_import PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CSV_INCLUDE_DIR})
+target_link_libraries(ffrig_import PUBLIC ffrig_rig PRIVATE PkgConfig::MATIO ${CSV_LIBRARY}
+                      ffrig_warnings)
+
+add_executable(ffrig-import ffrig_import.cpp)
+target_link_libraries(ffrig-import PRIVATE ffrig_import CLI11::CLI11 ffrig_warnings)
