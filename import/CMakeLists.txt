@@ -3,7 +3,7 @@
 # the data fit for the tuner, a task file writer that seals events like the logger's, and the
 # export of a logged task back to CSV / .mat. ffrig-import is the program over it.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)  # global: the tests write .mat files too
 find_path(CSV_INCLUDE_DIR csv.h)
 find_library(CSV_LIBRARY csv)
 if(NOT CSV_INCLUDE_DIR OR NOT CSV_LIBRARY)

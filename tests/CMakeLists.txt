@@ -15,5 +15,6 @@ target_link_libraries(ffrig_rig_unit_tests PRIVATE ffrig_rig GTest::gtest_main f
 gtest_discover_tests(ffrig_rig_unit_tests PROPERTIES LABELS unit
                      ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)
 add_subdirectory(integration)
+add_subdirectory(import)
 add_subdirectory(study)
 add_subdirectory(install)

@@ -64,8 +64,8 @@ double ts_from_time(const Recording& rec, double tolerance) {
     const double step = t[k] - t[k - 1];
     if (std::abs(step - ts) > tolerance * ts)
       throw ImportError(fmt::format(
-          "{}: the time steps by {} s from the row before ({} s to {} s), the recording's Ts is "
-          "{} s: not uniform ({}); --ts-tolerance is {}",
+          "{}: the time steps by {:.6g} s from the row before ({:.9g} s to {:.9g} s), the "
+          "recording's Ts is {:.6g} s: not uniform ({}); --ts-tolerance is {}",
           rec.where(rec.t, k), step, t[k - 1], t[k], ts,
           step <= 0 ? "time goes backwards or repeats" : "a sample missing or repeated?",
           tolerance));
