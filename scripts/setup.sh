@@ -13,7 +13,7 @@ PACKAGES=(
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
   libmatio-dev libcsv-dev   # ffrig-import: MATLAB .mat (v7.3 through HDF5) and CSV recordings
   libjchart2d-java libcommons-io-java
-  python3 python3-matplotlib python3-numpy python3-scipy
+  python3 python3-matplotlib python3-numpy python3-scipy python3-h5py
   iproute2 nftables xvfb x11-apps imagemagick
   clang-14 libclang-rt-14-dev   # scripts/fuzz.sh: libFuzzer with ASan and UBSan
 )

@@ -8,3 +8,13 @@ gtest_discover_tests(ffrig_import_tests PROPERTIES LABELS unit
                      ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)
 set_target_properties(ffrig_import_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                                     ${CMAKE_CURRENT_BINARY_DIR})
+
+# The round trip through the real rig (one logged task in a private network namespace), SciPy's
+# savemat and h5py's v7.3; the command line's refusals. The Debian interpreter: numpy, scipy, h5py.
+set(import_env "FFRIG_BIN=${CMAKE_BINARY_DIR}/bin" "FFRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+               "FFRIG_BUILD_DIR=${CMAKE_BINARY_DIR}" "PYTHONDONTWRITEBYTECODE=1")
+add_test(NAME integration.import_round_trip
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/in_netns.sh /usr/bin/python3
+                 ${CMAKE_CURRENT_SOURCE_DIR}/test_import_round_trip.py)
+set_tests_properties(integration.import_round_trip PROPERTIES LABELS integration TIMEOUT 90
+                     ENVIRONMENT "${import_env}")
