@@ -18,3 +18,7 @@ add_test(NAME integration.import_round_trip
                  ${CMAKE_CURRENT_SOURCE_DIR}/test_import_round_trip.py)
 set_tests_properties(integration.import_round_trip PROPERTIES LABELS integration TIMEOUT 90
                      ENVIRONMENT "${import_env}")
+add_test(NAME integration.import_refusals
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_import_refusals.py)
+set_tests_properties(integration.import_refusals PROPERTIES LABELS integration TIMEOUT 60
+                     ENVIRONMENT "${import_env}")
