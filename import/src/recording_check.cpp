@@ -173,10 +173,23 @@ ImportedTask check_recording(const Recording& input, const ImportSettings& setti
       const double expected = rec.r.values[k] - rec.y.values[k];
       if (std::abs(rec.e.values[k] - expected) > tol) {
         const bool flipped = std::abs(rec.e.values[k] + expected) <= tol;
+        // e in other units than r and y (um against m, say): a power of ten at every row.
+        std::string hint;
+        if (flipped) {
+          hint = ": e looks like y - r (the other sign convention): give --e-scale -1";
+        } else if (expected != 0 && rec.e.values[k] / expected > 5) {
+          const double p = std::pow(10.0, std::round(std::log10(rec.e.values[k] / expected)));
+          bool everywhere = true;
+          for (std::size_t i = 0; i < n && everywhere; ++i)
+            everywhere = std::abs(rec.e.values[i] / p - (rec.r.values[i] - rec.y.values[i])) <= tol;
+          if (everywhere)
+            hint = fmt::format(
+                ": e is {:g} times r - y at every row (other units): give --e-scale {:g}", p,
+                1.0 / p);
+        }
         throw ImportError(fmt::format(
             "{}: e = {} but r - y = {} (r = {}, y = {}){}; --e-tolerance is {} of max |r|",
-            rec.where(rec.e, k), rec.e.values[k], expected, rec.r.values[k], rec.y.values[k],
-            flipped ? ": e looks like y - r (the other sign convention): give --e-scale -1" : "",
+            rec.where(rec.e, k), rec.e.values[k], expected, rec.r.values[k], rec.y.values[k], hint,
             settings.e_tolerance));
       }
       e[k] = rec.e.values[k];

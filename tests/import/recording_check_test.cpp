@@ -101,6 +101,16 @@ TEST_F(RecordingCheck, AnEOfTheOtherSignIsRefusedWithTheHint) {
   EXPECT_EQ(import(c).data.e, columns_.values[3]);
 }
 
+TEST_F(RecordingCheck, AnEInMicrometresIsRefusedWithTheHint) {
+  Columns c = columns_;
+  for (double& e : c.values[3]) e *= 1e6;
+  const std::string why = refusal(c);
+  EXPECT_NE(why.find(file() + ": column 'e', row "), std::string::npos) << why;
+  EXPECT_NE(why.find("e is 1e+06 times r - y at every row (other units): give --e-scale 1e-06"),
+            std::string::npos)
+      << why;
+}
+
 TEST_F(RecordingCheck, YInMillimetresAgainstRInMetresIsRefused) {
   Columns c = columns_;
   for (double& y : c.values[2]) y *= 1e3;
