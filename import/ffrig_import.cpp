@@ -103,7 +103,7 @@ int import_recording(const Options& o, const rig::LoadedConfig& config,
   const ImportedTask task = check_recording(rec, s, config.rig, config.path);
   for (const std::string& n : rec.notes) fmt::print(stderr, "ffrig-import: note: {}\n", n);
   for (const std::string& w : task.warnings) fmt::print(stderr, "ffrig-import: warning: {}\n", w);
-  write_task_file(o.out, task, config.rig, auth, o.file);
+  write_task_file(o.out, task, config.rig, auth, o.file, config.process.lcm.bounds);
   fmt::print(
       "ffrig-import: {} -> {}: task {}, {} samples, Ts {} s, theta {}, e {}, reference {}{}\n",
       o.file, o.out, task.data.task, task.data.samples(), task.Ts,

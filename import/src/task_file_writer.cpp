@@ -8,6 +8,7 @@
 #include <ffrig_lcm/task_start_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -17,6 +18,7 @@
 
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/task_log.hpp"
 
 namespace ffrig::import {
 namespace {
@@ -64,7 +66,8 @@ class SealedLog {
 };
 
 void write_events(const std::string& path, const ImportedTask& task, const RigConfig& config,
-                  const rig::AuthSettings& auth, const std::string& source) {
+                  const rig::AuthSettings& auth, const std::string& source,
+                  const rig::MessageBounds& bounds) {
   const TaskData& d = task.data;
   const std::size_t n = d.samples();
   // Event and message times: now for the task start, then one Ts a sample (lcm-logplayer
@@ -80,6 +83,11 @@ void write_events(const std::string& path, const ImportedTask& task, const RigCo
   start.utime = t0;
   start.Ts = task.Ts;
   start.reference = task.reference_text + "; imported from " + source;
+  // A string the readers would refuse as too long (a long path) is cut, not the file refused.
+  const auto max_text =
+      static_cast<std::size_t>(std::max<std::int64_t>(bounds.max_string_bytes, 4) - 4);
+  if (start.reference.size() > max_text)
+    start.reference = start.reference.substr(0, max_text) + "...";
   SealedLog log(path, auth);
   log.put(rig::channel::kTaskStart, start, t0);
 
@@ -117,10 +125,25 @@ void write_events(const std::string& path, const ImportedTask& task, const RigCo
 }  // namespace
 
 void write_task_file(const std::string& path, const ImportedTask& task, const RigConfig& config,
-                     const rig::AuthSettings& auth, const std::string& source) {
+                     const rig::AuthSettings& auth, const std::string& source,
+                     const rig::MessageBounds& bounds) {
   const std::string part = path + ".part";
   try {
-    write_events(part, task, config, auth, source);
+    write_events(part, task, config, auth, source, bounds);
+    // Read back as the tuner reads a task file: what is renamed into place is accepted there.
+    const TaskData back = rig::read_task_file(part, config, bounds, &auth);
+    if (back.r != task.data.r || back.y != task.data.y || back.e != task.data.e ||
+        back.theta != task.data.theta)
+      throw ImportError(
+          fmt::format("{}: the task file read back differs from the data written", part));
+  } catch (const rig::LogFileError& e) {
+    std::remove(part.c_str());
+    throw ImportError(
+        fmt::format("the task file written is not one the tuner accepts: {}", e.what()));
+  } catch (const rig::TaskRefused& e) {
+    std::remove(part.c_str());
+    throw ImportError(
+        fmt::format("the task file written is not one the tuner accepts: {}", e.what()));
   } catch (...) {
     std::remove(part.c_str());
     throw;

@@ -50,6 +50,14 @@ TEST_F(TaskFile, TheTunersReaderTakesItBackWithTheKey) {
   EXPECT_NE(why.find("fails authentication"), std::string::npos) << why;
 }
 
+TEST_F(TaskFile, ASourceNameTooLongForTheTaskStartIsCutNotRefused) {
+  const ImportedTask t = check_recording(read_csv_recording(write_csv("rec.csv", columns_), {}),
+                                         settings_, config_, "paper.toml");
+  const std::string out = path("task.lcmlog");
+  write_task_file(out, t, config_, {}, std::string(5000, 'x'));
+  EXPECT_EQ(rig::read_task_file(out, config_, {}, nullptr).y, t.data.y);
+}
+
 TEST_F(TaskFile, AFailedWriteLeavesNothing) {
   const ImportedTask t = check_recording(read_csv_recording(write_csv("rec.csv", columns_), {}),
                                          settings_, config_, "paper.toml");
