@@ -7,6 +7,7 @@ add_library(ffrig_core
   src/errors.cpp
   src/estimator.cpp
   src/filter.cpp
+  src/ilc.cpp
   src/instruments.cpp
   src/plant.cpp
   src/polynomial.cpp
