@@ -13,6 +13,7 @@ add_library(ffrig_core
   src/polynomial.cpp
   src/random.cpp
   src/reference.cpp
+  src/reference_evaluation.cpp
   src/rig_config.cpp
   src/session.cpp
   src/stop_rule.cpp
