@@ -1,5 +1,5 @@
 # What the programs run from scripts/: the study's figures (ffrig-study calls it from its data
 # folder) and the lab launcher, installed as `ffrig-rig`.
-ffrig_ship_data(${CMAKE_CURRENT_SOURCE_DIR}/study_plots.py)
-install(FILES study_plots.py DESTINATION ${FFRIG_INSTALL_DATADIR} COMPONENT runtime)
+ffrig_ship_data(${CMAKE_CURRENT_SOURCE_DIR}/study_plots.py ${CMAKE_CURRENT_SOURCE_DIR}/flexibility_plots.py)
+install(FILES study_plots.py flexibility_plots.py DESTINATION ${FFRIG_INSTALL_DATADIR} COMPONENT runtime)
 install(PROGRAMS rig DESTINATION ${CMAKE_INSTALL_BINDIR} RENAME ffrig-rig COMPONENT runtime)

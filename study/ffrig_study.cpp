@@ -16,6 +16,7 @@
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
+#include "ffrig/study/flexibility_outputs.hpp"
 #include "ffrig/study/monte_carlo.hpp"
 #include "ffrig/study/outputs.hpp"
 
@@ -68,10 +69,11 @@ std::string shell_quote(const std::string& s) {
 
 // The figures, by scripts/study_plots.py (matplotlib). A failure is reported, not fatal: the
 // data files are already written.
-bool make_plots(const std::string& python, const std::string& out) {
+bool make_plots(const std::string& python, const std::string& out,
+                const char* script_name = "study_plots.py") {
   std::string script;
   try {
-    script = data_file("study_plots.py");
+    script = data_file(script_name);
   } catch (const ConfigError& e) {
     fmt::print(stderr, "ffrig-study: plotting failed: {}; data files are in {}\n", e.what(), out);
     return false;
@@ -163,6 +165,33 @@ int run(int argc, char** argv) {
                  "run only realizations A..B-1 (A:B); realization l always gets the same noise, "
                  "so slices merge into the whole study");
   add_output_options(&app);
+  std::string evaluate_on;
+  std::string evaluate_methods = "prop";
+  FlexibilitySettings flex;
+  std::size_t evaluate_samples = 2000;
+  app.add_option("--evaluate-on", evaluate_on,
+                 "task flexibility, against ILC: comma-separated configs whose [reference] "
+                 "each method's theta (or ILC's signal) learned on this config's reference runs "
+                 "on, frozen; writes flexibility.csv, flexibility.png and a report section");
+  app.add_option("--evaluate-methods", evaluate_methods,
+                 "--evaluate-on: the IV methods beside the ILC baselines")
+      ->capture_default_str();
+  app.add_option("--evaluate-samples", evaluate_samples,
+                 "--evaluate-on: samples N per task (norm-optimal ILC's matrices are N x N)")
+      ->check(CLI::Range(std::size_t{1}, study::kMaxNormOptimalSamples))
+      ->capture_default_str();
+  app.add_option("--evaluate-realizations", flex.realizations,
+                 "--evaluate-on: noise realizations averaged")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--mass-error", flex.mass_error,
+                 "--evaluate-on: the ILC models' mass error (masses 1 +- this times the true)")
+      ->check(CLI::Range(0.01, 0.9))
+      ->capture_default_str();
+  app.add_option("--ilc-wdf", flex.weights.wdf,
+                 "--evaluate-on: norm-optimal ILC's weight on the change of f (relative)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
 
   std::vector<std::string> merge_dirs;
   CLI::App* merge = app.add_subcommand(
@@ -222,6 +251,19 @@ int run(int argc, char** argv) {
   if (!no_plots) plotted = make_plots(python, out);
   const auto t3 = Clock::now();
   fmt::print("{}", final_table(summary, record.settings));
+  if (!evaluate_on.empty() && !merge->parsed()) {
+    RigConfig rig = load_rig_config(config_path);
+    if (seed_given) rig.seed = seed;
+    rig.samples = evaluate_samples;
+    flex.methods = parse_methods(evaluate_methods);
+    flex.tasks = iterations;
+    std::vector<std::string> files;
+    std::stringstream list(evaluate_on);
+    for (std::string item; std::getline(list, item, ',');)
+      if (!item.empty()) files.push_back(item);
+    fmt::print("{}", run_flexibility_study(rig, files, flex, out));
+    if (!no_plots) plotted = make_plots(python, out, "flexibility_plots.py") && plotted;
+  }
   auto secs = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
   fmt::print(
       "outputs in {} (report.md{}); {:.2f} s Monte Carlo, {:.2f} s summary, {:.2f} s plots\n", out,

@@ -57,6 +57,13 @@ FrozenTaskError ReferenceEvaluator::evaluate(const Eigen::VectorXd& theta,
   return out;
 }
 
+void ReferenceEvaluator::task_error(const Eigen::VectorXd& theta, std::uint64_t realization,
+                                    std::int64_t task, std::vector<double>& e) {
+  noisy_->unforced_error(realization, task, scratch_);
+  noisy_->fill_task(theta, task, scratch_, task_);
+  e = task_.e;
+}
+
 std::vector<double> ReferenceEvaluator::process_sensitivity_times(const Eigen::VectorXd& f) const {
   if (static_cast<std::size_t>(f.size()) != free_error_.size())
     throw LengthMismatchError(

@@ -41,6 +41,9 @@ class ReferenceEvaluator {
   /// A task with Cff(theta) frozen; its noise is that of (config.seed, realization, task).
   FrozenTaskError evaluate(const Eigen::VectorXd& theta, std::uint64_t realization,
                            std::int64_t task);
+  /// The same task's measured error e (with noise), N samples [m], for learners that need it.
+  void task_error(const Eigen::VectorXd& theta, std::uint64_t realization, std::int64_t task,
+                  std::vector<double>& e);
   /// A task with a free feedforward signal f [N] (N samples) added to the plant input, e.g. an
   /// ILC's: e = e_unforced - S P f, S P by the true plant's transfer functions.
   /// @throws LengthMismatchError if f has not N samples.
