@@ -3,9 +3,12 @@
 #include <fmt/ranges.h>
 #include <CLI/CLI.hpp>
 
+#include <memory>
+
 #include "ffrig/config_file.hpp"
 #include "ffrig/csv.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/reference_evaluation.hpp"
 #include "ffrig/session.hpp"
 
 namespace {
@@ -35,6 +38,16 @@ int run(int argc, char** argv) {
   std::string reference_csv;
   app.add_option("--export-reference", reference_csv,
                  "write the reference r and its derivatives (t,r,v,a,j,s) to this CSV file");
+  std::vector<std::string> evaluate_on;
+  bool evaluate_each = false;
+  app.add_option("--evaluate-on", evaluate_on,
+                 "configs whose [reference] the final theta runs on, frozen (not tuned on): rms "
+                 "and max |e| with noise and its reference-induced part")
+      ->delimiter(',')
+      ->check(CLI::ExistingFile);
+  app.add_flag("--evaluate-each-task", evaluate_each,
+               "--evaluate-on after every task (with the theta for the next task), not only at "
+               "the end");
   CLI11_PARSE(app, argc, argv);
 
   ffrig::RigConfig config = ffrig::load_rig_config(config_path);
@@ -43,6 +56,23 @@ int run(int argc, char** argv) {
   if (seed_given) config.seed = seed;
 
   ffrig::InProcessSession session(config);
+  std::vector<std::unique_ptr<ffrig::ReferenceEvaluator>> evaluators;
+  for (const std::string& file : evaluate_on)
+    evaluators.push_back(std::make_unique<ffrig::ReferenceEvaluator>(
+        config, ffrig::load_rig_config(file).reference));
+  // A frozen task on each evaluation reference, with noise streams no tuning task uses.
+  auto evaluate = [&](const Eigen::VectorXd& theta, std::int64_t after, const char* indent) {
+    for (std::size_t b = 0; b < evaluators.size(); ++b) {
+      const std::int64_t task =
+          (std::int64_t{1} << 32) + static_cast<std::int64_t>(b + 1) * (std::int64_t{1} << 20) + after;
+      const ffrig::FrozenTaskError e = evaluators[b]->evaluate(theta, 0, task);
+      fmt::print(
+          "{}{} (theta frozen): rms(e) = {:.3e} m  max|e| = {:.3e} m  reference-induced: rms "
+          "{:.3e} m  max {:.3e} m\n",
+          indent, evaluate_on[b], e.with_noise.rms, e.with_noise.max_abs,
+          e.reference_induced.rms, e.reference_induced.max_abs);
+    }
+  };
   if (!reference_csv.empty()) {
     ffrig::write_reference_csv(reference_csv,
                                ffrig::sample_reference(ffrig::ThirdOrderSetpoint(config.reference),
@@ -58,6 +88,7 @@ int run(int argc, char** argv) {
     const ffrig::TaskOutcome t = session.run_next_task();
     fmt::print("task {:3d}  theta = {}  rms(e) = {:.3e} m  max|e| = {:.3e} m\n", t.task,
                vec(t.theta), t.error.rms, t.error.max_abs);
+    if (evaluate_each) evaluate(t.theta_after, t.task + 1, "          next theta on ");
     if (!t.update_due) {
       fmt::print("          (m2: first task of a pair; update after the next task)\n");
       continue;
@@ -89,6 +120,7 @@ int run(int argc, char** argv) {
   const Eigen::VectorXd rel = (session.theta() - config.theta0).cwiseQuotient(config.theta0);
   fmt::print("final theta = {}  relative error vs theta0 = {}\n", vec(session.theta()),
              vec(rel, "{:.2e}"));
+  evaluate(session.theta(), session.next_task(), "final theta on ");
   if (session.converged_after() >= 0)
     fmt::print("tuning converged after task {}\n", session.converged_after());
   else
