@@ -63,14 +63,14 @@ int run(int argc, char** argv) {
   // A frozen task on each evaluation reference, with noise streams no tuning task uses.
   auto evaluate = [&](const Eigen::VectorXd& theta, std::int64_t after, const char* indent) {
     for (std::size_t b = 0; b < evaluators.size(); ++b) {
-      const std::int64_t task =
-          (std::int64_t{1} << 32) + static_cast<std::int64_t>(b + 1) * (std::int64_t{1} << 20) + after;
+      const std::int64_t task = (std::int64_t{1} << 32) +
+                                static_cast<std::int64_t>(b + 1) * (std::int64_t{1} << 20) + after;
       const ffrig::FrozenTaskError e = evaluators[b]->evaluate(theta, 0, task);
       fmt::print(
           "{}{} (theta frozen): rms(e) = {:.3e} m  max|e| = {:.3e} m  reference-induced: rms "
           "{:.3e} m  max {:.3e} m\n",
-          indent, evaluate_on[b], e.with_noise.rms, e.with_noise.max_abs,
-          e.reference_induced.rms, e.reference_induced.max_abs);
+          indent, evaluate_on[b], e.with_noise.rms, e.with_noise.max_abs, e.reference_induced.rms,
+          e.reference_induced.max_abs);
     }
   };
   if (!reference_csv.empty()) {
