@@ -73,7 +73,7 @@ def main():
         for r in range(2):
             axes[r][c].grid(True, which="major", alpha=0.3)
             axes[r][c].xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
-    axes[0][0].set_ylabel("rms e_r [m] (noise-free)")
+    axes[0][0].set_ylabel("rms e_r [m] (the task noise-free)")
     axes[1][0].set_ylabel("rms e [m] (with noise)")
     axes[0][-1].legend(fontsize=7, loc="upper right", ncol=1)
     fig.suptitle("Task flexibility: learned on A, run frozen on each reference", fontsize=11)
