@@ -165,14 +165,16 @@ int run(int argc, char** argv) {
                  "run only realizations A..B-1 (A:B); realization l always gets the same noise, "
                  "so slices merge into the whole study");
   add_output_options(&app);
-  std::string evaluate_on;
+  std::vector<std::string> evaluate_on;
   std::string evaluate_methods = "prop";
   FlexibilitySettings flex;
   std::size_t evaluate_samples = 2000;
   app.add_option("--evaluate-on", evaluate_on,
                  "task flexibility, against ILC: comma-separated configs whose [reference] "
                  "each method's theta (or ILC's signal) learned on this config's reference runs "
-                 "on, frozen; writes flexibility.csv, flexibility.png and a report section");
+                 "on, frozen; writes flexibility.csv, flexibility.png and a report section")
+      ->delimiter(',')
+      ->check(CLI::ExistingFile);
   app.add_option("--evaluate-methods", evaluate_methods,
                  "--evaluate-on: the IV methods beside the ILC baselines")
       ->capture_default_str();
@@ -203,6 +205,8 @@ int run(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   add_output_options(merge);
   CLI11_PARSE(app, argc, argv);
+  if (merge->parsed() && !evaluate_on.empty())
+    throw ConfigError("--evaluate-on runs with a study, not with merge");
 
   StudyRecord record;
   std::vector<ThetaRow> rows;
@@ -257,11 +261,7 @@ int run(int argc, char** argv) {
     rig.samples = evaluate_samples;
     flex.methods = parse_methods(evaluate_methods);
     flex.tasks = iterations;
-    std::vector<std::string> files;
-    std::stringstream list(evaluate_on);
-    for (std::string item; std::getline(list, item, ',');)
-      if (!item.empty()) files.push_back(item);
-    fmt::print("{}", run_flexibility_study(rig, files, flex, out));
+    fmt::print("{}", run_flexibility_study(rig, evaluate_on, flex, out));
     if (!no_plots) plotted = make_plots(python, out, "flexibility_plots.py") && plotted;
   }
   auto secs = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };

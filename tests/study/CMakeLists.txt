@@ -11,3 +11,10 @@ gtest_discover_tests(ffrig_study_tests PROPERTIES LABELS study ENVIRONMENT "${FF
 add_test(NAME numpy_yardstick_is_unbiased
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/bench/numpy_study.py --check)
 set_tests_properties(numpy_yardstick_is_unbiased PROPERTIES LABELS study TIMEOUT 120)
+
+# ffrig-study --evaluate-on end to end (task flexibility against ILC): outputs written, the
+# study's own outputs unchanged by it, a missing reference file refused.
+add_test(NAME study_evaluate_on
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/evaluate_on_test.sh $<TARGET_FILE:ffrig-study>
+                 ${PROJECT_SOURCE_DIR}/study/references)
+set_tests_properties(study_evaluate_on PROPERTIES LABELS study TIMEOUT 300)
