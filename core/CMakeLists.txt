@@ -7,11 +7,13 @@ add_library(ffrig_core
   src/errors.cpp
   src/estimator.cpp
   src/filter.cpp
+  src/ilc.cpp
   src/instruments.cpp
   src/plant.cpp
   src/polynomial.cpp
   src/random.cpp
   src/reference.cpp
+  src/reference_evaluation.cpp
   src/rig_config.cpp
   src/session.cpp
   src/stop_rule.cpp
