@@ -64,6 +64,8 @@ foreach(dir lcmtypes rig plant_sim controller logger tuner lab study bench)
   add_subdirectory(${dir})
 endforeach()
 add_subdirectory(scripts)
+# The Python module `ffrig` (pybind11), before packaging/ (its Debian package python3-ffrig).
+add_subdirectory(python)
 # `cmake --install`, find_package(ffrig) and the Debian package (cpack -G DEB).
 add_subdirectory(packaging)
 

@@ -1,0 +1,66 @@
+// The pieces of the Python module `ffrig`: one bind_* per file, and what they share (the
+// config as Python sees it, array conversions). Only public headers of the libraries are used.
+#pragma once
+
+#include <pybind11/pybind11.h>
+#include <pybind11/numpy.h>
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "ffrig/rig/settings.hpp"
+#include "ffrig/rig_config.hpp"
+
+namespace ffrig::python {
+
+namespace py = pybind11;
+
+/// A config as Python holds it: the TOML table it was read from (so it can be shown, changed
+/// and written again), the rig's values and the process sections (bus bounds, key file), read by
+/// the same readers the programs use.
+struct Config {
+  toml::table table;
+  std::string source;  ///< file path, or "<dict>" / "<string>"
+  RigConfig rig;
+  rig::ProcessSettings process;
+};
+using ConfigPtr = std::shared_ptr<Config>;
+
+/// From a file (the programs' loader), from TOML text, from a parsed table.
+/// @throws ConfigError
+ConfigPtr load_config_file(const std::string& path);
+ConfigPtr config_from_table(toml::table table, const std::string& source);
+/// The table as TOML text (doubles in 17 digits: exact).
+std::string toml_text(const toml::table& table);
+/// `config` or, if None, the shipped default (share/ffrig/paper.toml next to the module).
+ConfigPtr config_or_default(const py::object& config);
+
+/// The data folder: $FFRIG_DATA_DIR, else share/ffrig relative to the module's own file (the
+/// same relative path in the build tree and in an installed tree).
+std::string module_data_dir();
+
+// Arrays in: a 1-D float64 array (any array-like; int arrays are converted) copied into the
+// std::vector the core's TaskData holds. `what` names the argument in errors.
+std::vector<double> to_vector(const py::handle& x, const char* what);
+Eigen::VectorXd to_eigen(const py::handle& x, const char* what);
+// Arrays out. A copy into a new NumPy array (for data the core does not keep).
+py::array_t<double> copy_array(const std::vector<double>& v);
+py::array_t<double> copy_array(const Eigen::VectorXd& v);
+/// A read-only NumPy view of memory owned by `owner` (kept alive by the array): no copy.
+py::array_t<double> view_array(const double* data, py::ssize_t n, py::handle owner);
+py::array_t<double> view_array(const double* data, py::ssize_t rows, py::ssize_t cols,
+                               bool column_major, py::handle owner);
+
+void bind_errors(py::module_& m);
+void bind_config(py::module_& m);
+void bind_models(py::module_& m);
+void bind_estimator(py::module_& m);
+void bind_task_log(py::module_& m);
+void bind_session(py::module_& m);
+void bind_study(py::module_& m);
+
+}  // namespace ffrig::python
