@@ -17,3 +17,4 @@ gtest_discover_tests(ffrig_rig_unit_tests PROPERTIES LABELS unit
 add_subdirectory(integration)
 add_subdirectory(study)
 add_subdirectory(install)
+add_subdirectory(python)
