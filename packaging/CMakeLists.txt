@@ -3,6 +3,7 @@
 #   ffrig      the programs, the launcher (ffrig-rig), the default config, the plot script and
 #              the Java types jar for lcm-spy
 #   ffrig-dev  the libraries, their headers, the generated LCM type headers, the CMake package
+#   python3-ffrig  the Python module `ffrig` (python/), in lib/python3/dist-packages
 # An installed program finds its data relative to itself (config/include/ffrig/install_layout.hpp).
 include(CMakePackageConfigHelpers)
 
@@ -40,6 +41,9 @@ set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEB_COMPONENT_INSTALL ON)
 set(CPACK_COMPONENTS_ALL runtime dev)
+if(TARGET ffrig_python)
+  list(APPEND CPACK_COMPONENTS_ALL python)
+endif()
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 # Shared libraries by dpkg-shlibdeps; what the launcher, the figures and lcm-spy run on by name.
@@ -52,4 +56,13 @@ set(CPACK_DEBIAN_DEV_PACKAGE_NAME ffrig-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
     "ffrig (= ${PROJECT_VERSION}), liblcm-dev, libeigen3-dev, libfmt-dev, libtomlplusplus-dev, nlohmann-json3-dev, libsodium-dev, pkg-config")
 set(CPACK_DEBIAN_DEV_PACKAGE_SHLIBDEPS OFF)
+# The module is built for one Python minor version (its ABI tag is in the file name); it reads
+# the default config from the ffrig package's share/ffrig.
+set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME python3-ffrig)
+set(CPACK_DEBIAN_PYTHON_PACKAGE_SECTION python)
+get_property(ffrig_python_min GLOBAL PROPERTY FFRIG_PYTHON_VERSION)      # e.g. 3.11
+get_property(ffrig_python_max GLOBAL PROPERTY FFRIG_PYTHON_NEXT_VERSION) # e.g. 3.12
+set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS
+    "ffrig (= ${PROJECT_VERSION}), python3 (>= ${ffrig_python_min}), python3 (<< ${ffrig_python_max}), python3-numpy")
+set(CPACK_DEBIAN_PYTHON_PACKAGE_SHLIBDEPS ON)
 include(CPack)

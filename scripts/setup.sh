@@ -13,6 +13,7 @@ PACKAGES=(
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
   libjchart2d-java libcommons-io-java
   python3 python3-matplotlib python3-numpy python3-scipy
+  pybind11-dev python3-dev python3-pytest   # the Python module ffrig (python/) and its tests
   iproute2 nftables xvfb x11-apps imagemagick
   clang-14 libclang-rt-14-dev   # scripts/fuzz.sh: libFuzzer with ASan and UBSan
 )

@@ -2,8 +2,8 @@
 // config as Python sees it, array conversions). Only public headers of the libraries are used.
 #pragma once
 
-#include <pybind11/pybind11.h>
 #include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
 
 #include <Eigen/Core>
 #include <memory>

@@ -15,7 +15,6 @@
 namespace ffrig::python {
 namespace {
 
-
 toml::table table_from_dict(const py::dict& d, const std::string& where);
 
 // Appends each converted element to an array (one sink type, so to_toml's recursion over
@@ -164,8 +163,8 @@ void bind_config(py::module_& m) {
           [](const Config& c, const py::dict& changes) {
             toml::table t = c.table;
             merge_into(t, table_from_dict(changes, ""));
-            return config_from_table(std::move(t), c.source == "<dict>" ? c.source
-                                                                           : c.source + " (updated)");
+            return config_from_table(std::move(t),
+                                     c.source == "<dict>" ? c.source : c.source + " (updated)");
           },
           py::arg("changes"),
           "A new Config with the keys of `changes` (same structure as from_dict) replaced.")
@@ -176,14 +175,17 @@ void bind_config(py::module_& m) {
           "toml", [](const Config& c) { return toml_text(c.table); },
           "The config as TOML text (exact: doubles in 17 digits).")
       .def_readonly("source", &Config::source, "The file it was read from, or '<dict>'.")
-      .def_property_readonly("Ts", [](const Config& c) { return c.rig.Ts; }, "[s] sample time")
+      .def_property_readonly(
+          "Ts", [](const Config& c) { return c.rig.Ts; }, "[s] sample time")
       .def_property_readonly(
           "samples", [](const Config& c) { return c.rig.samples; }, "N, samples per task")
-      .def_property_readonly("seed", [](const Config& c) { return c.rig.seed; }, "noise seed")
+      .def_property_readonly(
+          "seed", [](const Config& c) { return c.rig.seed; }, "noise seed")
       .def_property_readonly(
           "tasks", [](const Config& c) { return c.rig.tasks; }, "tasks in a session")
       .def_property_readonly(
-          "method", [](const Config& c) { return std::string(method_name(c.rig.estimator.method)); },
+          "method",
+          [](const Config& c) { return std::string(method_name(c.rig.estimator.method)); },
           "[tuning] method")
       .def_property_readonly(
           "theta0", [](const Config& c) { return copy_array(c.rig.theta0); },
@@ -208,9 +210,9 @@ void bind_config(py::module_& m) {
           "prefilter", [](const Config& c) { return c.rig.estimator.prefilter; },
           "the estimator's prefilter L")
       .def("__repr__", [](const Config& c) {
-        return "<ffrig.Config " + c.source + ": method " +
-               method_name(c.rig.estimator.method) + ", " + std::to_string(c.rig.samples) +
-               " samples, seed " + std::to_string(c.rig.seed) + ">";
+        return "<ffrig.Config " + c.source + ": method " + method_name(c.rig.estimator.method) +
+               ", " + std::to_string(c.rig.samples) + " samples, seed " +
+               std::to_string(c.rig.seed) + ">";
       });
 }
 

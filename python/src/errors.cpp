@@ -57,7 +57,8 @@ void translate(std::exception_ptr p) {
   try {
     if (p) std::rethrow_exception(p);
   } catch (const NonFiniteDataError& e) {
-    raise(g_non_finite, e, py::dict(py::arg("signal") = e.signal(), py::arg("sample") = e.sample()));
+    raise(g_non_finite, e,
+          py::dict(py::arg("signal") = e.signal(), py::arg("sample") = e.sample()));
   } catch (const LengthMismatchError& e) {
     raise(g_length, e);
   } catch (const ConfigError& e) {
@@ -102,9 +103,9 @@ void bind_errors(py::module_& m) {
   g_log_file = new_class(m, "LogFileError",
                          "A task log cannot be read (missing, not an LCM log, truncated).",
                          py::make_tuple(error));
-  g_task_refused = new_class(m, "TaskRefused",
-                             "A logged task cannot be used for an update (.task names it).",
-                             py::make_tuple(error));
+  g_task_refused =
+      new_class(m, "TaskRefused", "A logged task cannot be used for an update (.task names it).",
+                py::make_tuple(error));
   g_auth = new_class(m, "AuthError",
                      "The bus key is missing, malformed or readable by others, or a logged event "
                      "is not authentic.",

@@ -52,8 +52,8 @@ void bind_estimator(py::module_& m) {
                      "One update: theta^{j+1} = theta^j + delta, its data-based covariance and "
                      "diagnostics. Arrays are read-only views of the update (no copies), except "
                      "ci95 (an n_theta x 2 array [low, high], assembled).")
-      .def_property_readonly(
-          "method", [](const Update& u) { return std::string(method_name(u.method)); })
+      .def_property_readonly("method",
+                             [](const Update& u) { return std::string(method_name(u.method)); })
       .def_readonly("task", &Update::task)
       .def_readonly("second_task", &Update::second_task, "m2: the task of the instrument; else -1")
       .def_property_readonly("theta_prev", &vector_view<&Update::theta_prev>, "theta^j")
@@ -83,7 +83,8 @@ void bind_estimator(py::module_& m) {
       .def_readonly("residual_rms", &Update::residual_rms, "[m] RMS of L e - L phi delta")
       .def_readonly("lambda_hat", &Update::lambda_hat, "[m] estimate of lambda_eps")
       .def_readonly("samples", &Update::samples, "N used")
-      .def_readonly("steps", &Update::bootstrap_steps, "prop: solves of (4) until it settled; else 1")
+      .def_readonly("steps", &Update::bootstrap_steps,
+                    "prop: solves of (4) until it settled; else 1")
       .def_readonly("bootstrap_converged", &Update::bootstrap_converged)
       .def_readonly("warnings", &Update::warnings)
       .def("__repr__", [](const Update& u) {

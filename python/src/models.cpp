@@ -79,11 +79,10 @@ void bind_models(py::module_& m) {
           "apply",
           [](const Basis& b, const py::object& x) {
             Eigen::MatrixXd out = basis_applied(b, to_vector(x, "x"));
-            return py::array_t<double>(
-                {out.rows(), out.cols()},
-                {static_cast<py::ssize_t>(sizeof(double)),
-                 static_cast<py::ssize_t>(sizeof(double)) * out.rows()},
-                out.data());
+            return py::array_t<double>({out.rows(), out.cols()},
+                                       {static_cast<py::ssize_t>(sizeof(double)),
+                                        static_cast<py::ssize_t>(sizeof(double)) * out.rows()},
+                                       out.data());
           },
           py::arg("x"), "Psi x from rest: an N x n_theta array (m1's instrument for x = r).")
       .def("__repr__", [](const Basis& b) {
@@ -102,36 +101,41 @@ void bind_models(py::module_& m) {
            }),
            py::arg("config") = py::none())
       .def_property_readonly("Ts", [](const Reference& r) { return r.signals.Ts; })
-      .def_property_readonly("r",
-                             [](py::object self) {
-                               const auto& v = self.cast<const Reference&>().signals.r;
-                               return view_array(v.data(), v.size(), self);
-                             },
-                             "[m] position")
-      .def_property_readonly("v",
-                             [](py::object self) {
-                               const auto& v = self.cast<const Reference&>().signals.v;
-                               return view_array(v.data(), v.size(), self);
-                             },
-                             "[m/s] velocity")
-      .def_property_readonly("a",
-                             [](py::object self) {
-                               const auto& v = self.cast<const Reference&>().signals.a;
-                               return view_array(v.data(), v.size(), self);
-                             },
-                             "[m/s^2] acceleration")
-      .def_property_readonly("j",
-                             [](py::object self) {
-                               const auto& v = self.cast<const Reference&>().signals.j;
-                               return view_array(v.data(), v.size(), self);
-                             },
-                             "[m/s^3] jerk")
-      .def_property_readonly("s",
-                             [](py::object self) {
-                               const auto& v = self.cast<const Reference&>().signals.s;
-                               return view_array(v.data(), v.size(), self);
-                             },
-                             "[m/s^4] snap, sampled (j(k) - j(k-1)) / Ts")
+      .def_property_readonly(
+          "r",
+          [](py::object self) {
+            const auto& v = self.cast<const Reference&>().signals.r;
+            return view_array(v.data(), v.size(), self);
+          },
+          "[m] position")
+      .def_property_readonly(
+          "v",
+          [](py::object self) {
+            const auto& v = self.cast<const Reference&>().signals.v;
+            return view_array(v.data(), v.size(), self);
+          },
+          "[m/s] velocity")
+      .def_property_readonly(
+          "a",
+          [](py::object self) {
+            const auto& v = self.cast<const Reference&>().signals.a;
+            return view_array(v.data(), v.size(), self);
+          },
+          "[m/s^2] acceleration")
+      .def_property_readonly(
+          "j",
+          [](py::object self) {
+            const auto& v = self.cast<const Reference&>().signals.j;
+            return view_array(v.data(), v.size(), self);
+          },
+          "[m/s^3] jerk")
+      .def_property_readonly(
+          "s",
+          [](py::object self) {
+            const auto& v = self.cast<const Reference&>().signals.s;
+            return view_array(v.data(), v.size(), self);
+          },
+          "[m/s^4] snap, sampled (j(k) - j(k-1)) / Ts")
       .def_property_readonly("end_time", [](const Reference& r) { return r.setpoint.end_time(); })
       .def_property_readonly("final_position",
                              [](const Reference& r) { return r.setpoint.final_position(); })

@@ -41,34 +41,38 @@ py::array_t<double> theta_rows(const std::vector<TaskOutcome>& out, Eigen::Vecto
 void bind_session(py::module_& m) {
   py::class_<TaskOutcome>(m, "TaskOutcome", "What one task of a session did.")
       .def_readonly("task", &TaskOutcome::task)
-      .def_property_readonly("theta", [](const TaskOutcome& t) { return copy_array(t.theta); },
-                             "theta the task ran with")
-      .def_property_readonly("rms_e", [](const TaskOutcome& t) { return t.error.rms; },
-                             "[m] RMS of e_m over the task")
-      .def_property_readonly("max_abs_e", [](const TaskOutcome& t) { return t.error.max_abs; },
-                             "[m] largest |e_m|")
+      .def_property_readonly(
+          "theta", [](const TaskOutcome& t) { return copy_array(t.theta); },
+          "theta the task ran with")
+      .def_property_readonly(
+          "rms_e", [](const TaskOutcome& t) { return t.error.rms; }, "[m] RMS of e_m over the task")
+      .def_property_readonly(
+          "max_abs_e", [](const TaskOutcome& t) { return t.error.max_abs; }, "[m] largest |e_m|")
       .def_readonly("update_due", &TaskOutcome::update_due,
                     "an update was computed or attempted after this task (m2: every second)")
       .def_readonly("update", &TaskOutcome::update, "the Update, or None")
       .def_readonly("estimator_error", &TaskOutcome::estimator_error,
                     "why no update could be computed ('' if none)")
-      .def_property_readonly("accepted", [](const TaskOutcome& t) { return t.decision.accepted; },
-                             "the update limits applied update.theta_next")
-      .def_property_readonly("reason", [](const TaskOutcome& t) { return t.decision.reason; },
-                             "why it was not applied ('' if it was)")
-      .def_property_readonly("theta_after",
-                             [](const TaskOutcome& t) { return copy_array(t.theta_after); },
-                             "theta for the next task")
-      .def_property_readonly("wald", [](const TaskOutcome& t) { return wald_dict(t.wald); },
-                             "the stop rule's Wald test of the update (a dict), or None")
+      .def_property_readonly(
+          "accepted", [](const TaskOutcome& t) { return t.decision.accepted; },
+          "the update limits applied update.theta_next")
+      .def_property_readonly(
+          "reason", [](const TaskOutcome& t) { return t.decision.reason; },
+          "why it was not applied ('' if it was)")
+      .def_property_readonly(
+          "theta_after", [](const TaskOutcome& t) { return copy_array(t.theta_after); },
+          "theta for the next task")
+      .def_property_readonly(
+          "wald", [](const TaskOutcome& t) { return wald_dict(t.wald); },
+          "the stop rule's Wald test of the update (a dict), or None")
       .def_readonly("converged", &TaskOutcome::converged)
       .def_readonly("session_ends", &TaskOutcome::session_ends)
       .def_readonly("theta_kept", &TaskOutcome::theta_kept);
 
   py::class_<Session>(m, "Session",
                       "The in-process tuning session of a config (what ffrig-session runs).")
-      .def(py::init([](const py::object& config, const py::object& method,
-                       const py::object& seed, std::uint64_t realization) {
+      .def(py::init([](const py::object& config, const py::object& method, const py::object& seed,
+                       std::uint64_t realization) {
              Session s;
              s.rig = config_or_default(config)->rig;
              if (!method.is_none())

@@ -28,17 +28,15 @@ py::dict summary_dict(const StudySummary& s, const StudySettings& st) {
   py::dict d;
   py::list methods;
   for (Method m : st.methods) methods.append(method_name(m));
-  d["study"] = py::dict(py::arg("methods") = methods,
-                        py::arg("realizations") = py::dict(
-                            py::arg("begin") = st.realization_begin,
-                            py::arg("end") = st.realization_end,
-                            py::arg("count") = st.realization_end - st.realization_begin),
-                        py::arg("iterations") = st.iterations,
-                        py::arg("iteration_unit") = st.count_tasks ? "task" : "update",
-                        py::arg("loop") = st.loop == LoopSource::kSimulated ? "simulated"
-                                                                            : "superposed",
-                        py::arg("samples") = s.samples, py::arg("Ts") = s.Ts,
-                        py::arg("lambda") = s.lambda);
+  d["study"] =
+      py::dict(py::arg("methods") = methods,
+               py::arg("realizations") = py::dict(
+                   py::arg("begin") = st.realization_begin, py::arg("end") = st.realization_end,
+                   py::arg("count") = st.realization_end - st.realization_begin),
+               py::arg("iterations") = st.iterations,
+               py::arg("iteration_unit") = st.count_tasks ? "task" : "update",
+               py::arg("loop") = st.loop == LoopSource::kSimulated ? "simulated" : "superposed",
+               py::arg("samples") = s.samples, py::arg("Ts") = s.Ts, py::arg("lambda") = s.lambda);
   d["names"] = s.names;
   d["theta0"] = vec(s.theta0);
   d["theta_init"] = vec(s.theta_init);
@@ -71,19 +69,18 @@ py::dict summary_dict(const StudySummary& s, const StudySettings& st) {
                   py::arg("stop_task_median") = sp.stop_task_median,
                   py::arg("theta_at_stop_mean") = vec(sp.theta_mean),
                   py::arg("theta_at_stop_std") = vec(sp.theta_std));
-    jm[method_name(m.method)] =
-        py::dict(py::arg("tasks_per_update") = m.tasks_per_update, py::arg("iterations") = its,
-                 py::arg("stop") = stop);
+    jm[method_name(m.method)] = py::dict(py::arg("tasks_per_update") = m.tasks_per_update,
+                                         py::arg("iterations") = its, py::arg("stop") = stop);
   }
   d["methods"] = jm;
   py::dict jw;
   for (const WorstCase& w : s.worst_cases)
-    jw[method_name(w.method)] = py::dict(
-        py::arg("realization") = w.realization, py::arg("distance") = w.distance,
-        py::arg("iteration") = w.iteration, py::arg("task") = w.task,
-        py::arg("theta_wc") = vec(w.theta_wc), py::arg("theta_mean") = vec(w.theta_mean),
-        py::arg("rms_e_wc") = rms(w.e_wc), py::arg("rms_e_mean") = rms(w.e_mean),
-        py::arg("rms_e_wc_reference") = rms(w.e_wc_reference));
+    jw[method_name(w.method)] =
+        py::dict(py::arg("realization") = w.realization, py::arg("distance") = w.distance,
+                 py::arg("iteration") = w.iteration, py::arg("task") = w.task,
+                 py::arg("theta_wc") = vec(w.theta_wc), py::arg("theta_mean") = vec(w.theta_mean),
+                 py::arg("rms_e_wc") = rms(w.e_wc), py::arg("rms_e_mean") = rms(w.e_mean),
+                 py::arg("rms_e_wc_reference") = rms(w.e_wc_reference));
   d["worst_case"] = jw;
   return d;
 }
@@ -154,7 +151,8 @@ void bind_study(py::module_& m) {
           const auto ii = static_cast<py::ssize_t>(row.iteration);
           if (mi == n_m || ri < 0 || ri >= n_r || ii < 0 || ii >= n_i)
             throw Error("run_study: a row outside the study's methods, realizations or iterations");
-          for (py::ssize_t k = 0; k < n_t && k < row.theta.size(); ++k) th(mi, ri, ii, k) = row.theta[k];
+          for (py::ssize_t k = 0; k < n_t && k < row.theta.size(); ++k)
+            th(mi, ri, ii, k) = row.theta[k];
           for (py::ssize_t k = 0; k < n_t && k < row.data_std.size(); ++k)
             sd(mi, ri, ii, k) = row.data_std[k];
           ta(mi, ri, ii) = row.tasks;

@@ -3,8 +3,8 @@
 // it is incomplete, corrupt, not authentic or ran with another basis than the config's.
 #include <pybind11/stl.h>
 
-#include "bindings.hpp"
 #include <lcm/lcm-cpp.hpp>
+#include "bindings.hpp"
 
 #include "ffrig/errors.hpp"
 #include "ffrig/rig/auth.hpp"
@@ -87,8 +87,9 @@ void bind_task_log(py::module_& m) {
            py::arg("r"), py::arg("y"), py::arg("e"), py::arg("theta"), py::kw_only(),
            py::arg("u") = py::none(), py::arg("task") = 0)
       .def_readonly("task", &TaskData::task, "task id")
-      .def_property_readonly("theta", [](const TaskData& t) { return copy_array(t.theta); },
-                             "theta^j Cff ran with during the task")
+      .def_property_readonly(
+          "theta", [](const TaskData& t) { return copy_array(t.theta); },
+          "theta^j Cff ran with during the task")
       .def_property_readonly("r", &signal_view<&TaskData::r>, "[m] reference r(k)")
       .def_property_readonly("u", &signal_view<&TaskData::u>, "[N] plant input u(k)")
       .def_property_readonly("y", &signal_view<&TaskData::y>, "[m] measured output y_m(k)")

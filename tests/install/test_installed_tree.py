@@ -6,7 +6,8 @@
 - a lab's own program (examples/stage_bridge) configures and builds against it with
   find_package(ffrig);
 - `cpack -G DEB` builds the packages, with dependencies declared, and the programs of the
-  `dpkg -x`-extracted package re-tune a task file of that session (`ffrig-tuner --log`).
+  `dpkg -x`-extracted package re-tune a task file of that session (`ffrig-tuner --log`), as
+  does the Python module of the extracted python3-ffrig, to the same bits.
 Needs root (ip netns). Environment: FFRIG_SOURCE_DIR, FFRIG_BUILD_DIR."""
 import glob
 import json
@@ -50,7 +51,7 @@ try:
                 "bin/ffrig-session", "bin/ffrig-study", "bin/ffrig-rig", "share/ffrig/paper.toml",
                 "share/ffrig/study_plots.py", "share/java/ffrig_lcmtypes.jar",
                 "include/ffrig_lcm/theta_update_t.hpp", "include/ffrig/estimator.hpp",
-                "lib/cmake/ffrig/ffrigConfig.cmake"]
+                "lib/cmake/ffrig/ffrigConfig.cmake", "lib/python3/dist-packages/ffrig.*.so"]
     missing = [f for f in expected if not glob.glob(os.path.join(prefix, f.replace("lib/", "lib*/")))]
     check(not missing, f"the installed tree holds programs, data, jar, headers, CMake package "
           f"(missing: {missing})")
@@ -110,6 +111,30 @@ try:
                 update = {}
             check(p.returncode == 0 and len(update.get("theta_next", [])) == 2,
                   f"the packaged ffrig-tuner --log re-tunes a task file ({p.stdout.strip()[:200]})")
+            # python3-ffrig, extracted beside ffrig: the module re-tunes the same task file
+            # through the rig's reader (the bus key of rig.toml) to the tuner's numbers exactly.
+            if check("python3-ffrig" in debs, "cpack -G DEB builds python3-ffrig") and update:
+                pdeps = run(["dpkg-deb", "-f", debs["python3-ffrig"], "Depends"], cwd=tmp).stdout
+                check(all(n in pdeps for n in ("ffrig (= ", "python3-numpy", "python3 (<< ")),
+                      f"python3-ffrig declares its dependencies ({pdeps.strip()})")
+                run(["dpkg", "-x", debs["python3-ffrig"], extracted], cwd=tmp)
+                site = os.path.join(extracted, "usr", "lib", "python3", "dist-packages")
+                script = ("import ffrig, json, sys; c = ffrig.Config.load(sys.argv[2]); "
+                          "u = ffrig.estimate_task(ffrig.read_task_log(sys.argv[1], c), config=c); "
+                          "print(json.dumps([ffrig.__file__, u.theta_next.tolist(), "
+                          "u.std.tolist()]))")
+                p = run(["/usr/bin/python3", "-c", script, tasks[0],
+                         os.path.join(session, "rig.toml")], cwd=work,
+                        env=dict(env, PYTHONPATH=site))
+                try:
+                    where, theta, std = json.loads(p.stdout)
+                except (json.JSONDecodeError, ValueError):
+                    where, theta, std = "", [], []
+                check(p.returncode == 0 and where.startswith(site)
+                      and [x.hex() for x in theta] == [float(x).hex() for x in update["theta_next"]]
+                      and [x.hex() for x in std] == [float(x).hex() for x in update["std"]],
+                      f"the packaged module re-tunes the task file as the packaged tuner does "
+                      f"({p.stdout.strip()[:200]})")
 finally:
     shutil.rmtree(tmp, ignore_errors=True)
 

@@ -1,5 +1,5 @@
-"""The module as `cmake --install` installs it (into a DESTDIR with prefix /usr, as the Debian
-package lays it out): importable from PREFIX/lib/python3/dist-packages by a user who has
+"""The module as `cmake --install` installs it (components runtime and python, i.e. the Debian
+packages ffrig and python3-ffrig, into a DESTDIR with prefix /usr): importable from PREFIX/lib/python3/dist-packages by a user who has
 nothing of the checkout set, it finds the installed share/ffrig/paper.toml relative to itself,
 and no source or build path is compiled into it."""
 import glob
@@ -28,9 +28,10 @@ def test_installed_module_imports_and_runs(tmp_path):
         pytest.fail("FFRIG_BUILD_DIR is not set")
     dest = tmp_path / "dest"
     env = dict(os.environ, DESTDIR=str(dest))
-    p = subprocess.run(["cmake", "--install", BUILD, "--prefix", "/usr"], env=env,
-                       capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stderr
+    for component in ("runtime", "python"):
+        p = subprocess.run(["cmake", "--install", BUILD, "--prefix", "/usr", "--component",
+                            component], env=env, capture_output=True, text=True, timeout=300)
+        assert p.returncode == 0, p.stderr
     site = dest / "usr" / "lib" / "python3" / "dist-packages"
     modules = glob.glob(str(site / "ffrig*.so"))
     assert len(modules) == 1, f"one module in {site}: {modules}"
