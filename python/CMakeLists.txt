@@ -5,7 +5,15 @@
 # share/ffrig/paper.toml relative to itself in both) and installed by `cmake --install` into
 # PREFIX/lib/python3/dist-packages (Debian's path for packaged modules; component `python`,
 # Debian package python3-ffrig).
-option(FFRIG_BUILD_PYTHON "Build the Python module ffrig (pybind11)" ON)
+# Off by default in the sanitizer and fuzz builds (FFRIG_SANITIZE, FFRIG_FUZZ): a module built
+# with -fsanitize loads into python only with the sanitizer's runtime preloaded, and those
+# builds check the C++ code the module shares with the programs anyway.
+if(FFRIG_SANITIZE OR FFRIG_FUZZ)
+  set(python_default OFF)
+else()
+  set(python_default ON)
+endif()
+option(FFRIG_BUILD_PYTHON "Build the Python module ffrig (pybind11)" ${python_default})
 if(NOT FFRIG_BUILD_PYTHON)
   return()
 endif()
