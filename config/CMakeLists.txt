@@ -1,5 +1,5 @@
 # ffrig_config: the rig's TOML file <-> RigConfig, and CSV export of signals.
-add_library(ffrig_config src/config_file.cpp src/csv.cpp src/install_layout.cpp src/toml_section.cpp)
+add_library(ffrig_config src/config_file.cpp src/config_overrides.cpp src/csv.cpp src/install_layout.cpp src/toml_section.cpp)
 target_include_directories(ffrig_config PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ffrig_config PUBLIC ffrig_core tomlplusplus::tomlplusplus PRIVATE ffrig_warnings)

@@ -4,6 +4,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "controller_node.hpp"
+#include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
@@ -21,6 +22,8 @@ int run(int argc, char** argv) {
   std::string config_path = default_config_path();
   std::string url, clock, method, summary;
   std::int64_t tasks = 0;
+  std::vector<std::string> config_overrides;
+  add_override_option(app, config_overrides);
   app.add_option("--config", config_path, "rig configuration (TOML)");
   app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
   app.add_option("--clock", clock, "lockstep or realtime (default: [controller] clock)")
@@ -34,7 +37,7 @@ int run(int argc, char** argv) {
   add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
 
-  LoadedConfig config = load_config(config_path);
+  LoadedConfig config = load_config(config_path, config_overrides);
   if (!clock.empty())
     config.process.controller.clock =
         clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;

@@ -3,6 +3,7 @@
 #include <fmt/ranges.h>
 #include <CLI/CLI.hpp>
 
+#include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/csv.hpp"
 #include "ffrig/errors.hpp"
@@ -25,6 +26,8 @@ int run(int argc, char** argv) {
   std::int64_t tasks = 0;
   std::uint64_t seed = 0;
   bool seed_given = false;
+  std::vector<std::string> config_overrides;
+  ffrig::add_override_option(app, config_overrides);
   app.add_option("--config", config_path, "rig configuration (TOML)")->check(CLI::ExistingFile);
   app.add_option("--method", method, "instrument: ls, m1, m2, prop, opt (default: from config)");
   app.add_option("--tasks", tasks, "number of tasks (default: from config)")
@@ -37,7 +40,7 @@ int run(int argc, char** argv) {
                  "write the reference r and its derivatives (t,r,v,a,j,s) to this CSV file");
   CLI11_PARSE(app, argc, argv);
 
-  ffrig::RigConfig config = ffrig::load_rig_config(config_path);
+  ffrig::RigConfig config = ffrig::load_rig_config(config_path, config_overrides);
   if (!method.empty()) config.estimator.method = ffrig::parse_method(method);
   if (tasks > 0) config.tasks = tasks;
   if (seed_given) config.seed = seed;

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <lcm/lcm-cpp.hpp>
 
+#include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/auth_cli.hpp"
@@ -60,6 +61,8 @@ int run(int argc, char** argv) {
   CLI::App* re = app.add_subcommand("reseal", "re-sign a task log for the config's session");
   re->add_option("LOG", in, "the logged task")->required();
   re->add_option("OUT", out, "the re-signed copy")->required();
+  std::vector<std::string> config_overrides;
+  add_override_option(*re, config_overrides);
   re->add_option("--config", config_path, "rig configuration (TOML), for [lcm]");
   add_auth_options(*re, options);
   CLI11_PARSE(app, argc, argv);
@@ -69,7 +72,7 @@ int run(int argc, char** argv) {
     return 0;
   }
   if (options.insecure) throw AuthError("reseal needs a key");
-  const LoadedConfig config = load_config(config_path);
+  const LoadedConfig config = load_config(config_path, config_overrides);
   return reseal(in, out, auth_settings(config.process.lcm, options, config.path));
 }
 

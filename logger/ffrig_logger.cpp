@@ -28,6 +28,7 @@
 #include <memory>
 #include <set>
 
+#include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/auth_cli.hpp"
@@ -531,6 +532,8 @@ int run(int argc, char** argv) {
       "session's index.json, it resumes that session."};
   std::string config_path = default_config_path();
   std::string url, dir;
+  std::vector<std::string> config_overrides;
+  add_override_option(app, config_overrides);
   app.add_option("--config", config_path, "rig configuration (TOML)");
   app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
   app.add_option("--dir", dir, "session folder (default: [logger] dir)");
@@ -538,7 +541,7 @@ int run(int argc, char** argv) {
   add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
 
-  const LoadedConfig config = load_config(config_path);
+  const LoadedConfig config = load_config(config_path, config_overrides);
   const std::string bus = bus_url(config.process.lcm, url);
   install_shutdown_handlers();
   raise_priority(config.process.logger.nice, "ffrig-logger");

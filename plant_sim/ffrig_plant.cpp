@@ -17,6 +17,7 @@
 #include <array>
 #include <thread>
 
+#include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/plant.hpp"
 #include "ffrig/rig/auth.hpp"
@@ -147,12 +148,14 @@ int run(int argc, char** argv) {
   std::string config_path = default_config_path();
   std::string url;
   AuthOptions auth_options;
+  std::vector<std::string> config_overrides;
+  add_override_option(app, config_overrides);
   app.add_option("--config", config_path, "rig configuration (TOML)");
   app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
   add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
 
-  const LoadedConfig config = load_config(config_path);
+  const LoadedConfig config = load_config(config_path, config_overrides);
   const std::string bus = bus_url(config.process.lcm, url);
   install_shutdown_handlers();
   const auto& ps = config.process.plant_sim;

@@ -13,6 +13,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
@@ -139,6 +140,8 @@ int run(int argc, char** argv) {
                  "worker threads (default 0: all cores); results do not "
                  "depend on it")
       ->check(CLI::NonNegativeNumber);
+  std::vector<std::string> config_overrides;
+  add_override_option(app, config_overrides);
   app.add_option("--config", config_path,
                  "rig configuration (TOML): plant, Cfb, basis, "
                  "reference, noise, theta_init")
@@ -186,7 +189,7 @@ int run(int argc, char** argv) {
                record.settings.realization_begin, record.settings.realization_end - 1);
   } else {
     record.config_text = read_file(config_path);
-    RigConfig rig = load_rig_config(config_path);
+    RigConfig rig = load_rig_config(config_path, config_overrides);
     if (samples > 0) rig.samples = samples;
     if (seed_given) rig.seed = seed;
     record.samples = rig.samples;

@@ -6,6 +6,7 @@
 
 #include <set>
 
+#include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
 #include "ffrig/toml_section.hpp"
@@ -247,8 +248,8 @@ RigConfig parse_rig_config(const std::string& text, const std::string& source) {
   return from_table(parse_toml_text(text, source), source);
 }
 
-RigConfig load_rig_config(const std::string& path) {
-  return from_table(parse_toml_file(path), path);
+RigConfig load_rig_config(const std::string& path, const std::vector<std::string>& overrides) {
+  return from_table(load_toml_with_overrides(path, overrides), path);
 }
 
 RigConfig rig_config_from_toml(const toml::table& root, const std::string& source) {

@@ -5,11 +5,14 @@
 
 #include <algorithm>
 
+#include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
 
 namespace ffrig {
 
 std::string toml_where(const std::string& source, const toml::source_region& region) {
+  // A node a --set override put there is named by the override, not by the file.
+  if (region.path && region.path->rfind(kOverrideSource, 0) == 0) return *region.path;
   if (region.begin.line == 0) return source;
   return fmt::format("{}:{}:{}", source, region.begin.line, region.begin.column);
 }

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "ffrig/config_file.hpp"
+#include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/toml_section.hpp"
@@ -150,10 +151,10 @@ ProcessSettings parse_process_settings(const std::string& text, const std::strin
   return from_table(parse_toml_text(text, source), source);
 }
 
-LoadedConfig load_config(const std::string& path) {
+LoadedConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
   LoadedConfig c;
   c.path = path;
-  const toml::table root = parse_toml_file(path);
+  const toml::table root = load_toml_with_overrides(path, overrides);
   c.rig = rig_config_from_toml(root, path);  // the core sections first, as ffrig-session reads them
   c.process = from_table(root, path);
   // The rig's own messages must pass its own bounds.

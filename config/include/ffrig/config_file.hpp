@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <toml++/toml.h>
 
@@ -15,8 +16,9 @@ namespace ffrig {
 /// (install_layout.hpp) as share/ffrig/paper.toml.
 std::string default_config_path();
 
-/// Reads and validates a config file. @throws ConfigError "FILE:LINE:COL: [section] key: ...".
-RigConfig load_rig_config(const std::string& path);
+/// Reads and validates a config file, with --set `overrides` (config_overrides.hpp) applied
+/// first. @throws ConfigError "FILE:LINE:COL: [section] key: ..." (or "--set ...: ...").
+RigConfig load_rig_config(const std::string& path, const std::vector<std::string>& overrides = {});
 /// The same from TOML text; `source` names it in errors.
 RigConfig parse_rig_config(const std::string& text, const std::string& source);
 /// The same from a parsed file (for readers of the process sections, which parse it once).

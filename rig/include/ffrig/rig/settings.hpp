@@ -117,7 +117,8 @@ struct LoadedConfig {
   RigConfig rig;
   ProcessSettings process;
 };
-LoadedConfig load_config(const std::string& path);
+/// `overrides`: --set section.key=value, applied before validation (config_overrides.hpp).
+LoadedConfig load_config(const std::string& path, const std::vector<std::string>& overrides = {});
 ProcessSettings parse_process_settings(const std::string& text, const std::string& source);
 
 }  // namespace ffrig::rig
