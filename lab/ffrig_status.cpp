@@ -25,11 +25,13 @@
 #include <string>
 #include <vector>
 
+#include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/ready_file.hpp"
 #include "ffrig/rig/task_log.hpp"
 
 namespace ffrig::rig {
@@ -373,18 +375,23 @@ int run(int argc, char** argv) {
   std::string url;
   double wait_s = 1.6, idle_s = 0.0;
   bool follow = false, as_json = false;
+  std::string ready_file;
+  std::vector<std::string> config_overrides;
   app.add_option("--config", config_path, "rig configuration (TOML), for [lcm]");
+  add_override_option(app, config_overrides);
   app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url)");
   app.add_option("--wait", wait_s, "[s] how long to listen (status)")->check(CLI::PositiveNumber);
   app.add_flag("--follow", follow, "print one line per task until the session is over");
   app.add_option("--idle-timeout", idle_s,
                  "[s] --follow: give up when no message came this long (0: never)");
   app.add_flag("--json", as_json, "print JSON");
+  app.add_option("--ready-file", ready_file,
+                 "write this file (JSON: process, pid, bus) once listening (ready_file.hpp)");
   AuthOptions auth_options;
   add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
 
-  const LoadedConfig config = load_config(config_path);
+  const LoadedConfig config = load_config(config_path, config_overrides);
   const std::string bus = bus_url(config.process.lcm, url);
   install_shutdown_handlers();
   auto lcm = open_bus(bus);
@@ -392,6 +399,7 @@ int run(int argc, char** argv) {
   Listener listener(*lcm, config.rig, follow, as_json, config.process.lcm.queue_capacity, auth);
   fmt::print(stderr, "ffrig-status: listening on {}\n", bus);
   std::fflush(stderr);
+  announce_ready(ready_file, "ffrig-status", bus);
 
   const std::int64_t t0 = monotonic_ns();
   if (!follow) {

@@ -7,6 +7,7 @@ add_library(ffrig_rig
   src/confined_file.cpp
   src/heartbeat.cpp
   src/message_bounds.cpp
+  src/ready_file.cpp
   src/realtime.cpp
   src/messages.cpp
   src/settings.cpp

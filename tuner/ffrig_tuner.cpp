@@ -19,6 +19,7 @@
 #include <map>
 #include <memory>
 
+#include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/auth_cli.hpp"
@@ -33,6 +34,16 @@
 
 namespace ffrig::rig {
 namespace {
+
+// --json-out: every update also as one JSON line in this file, flushed at once, for scripts
+// (the same objects as on stdout; they read the file, not this process's output).
+std::ofstream json_out;
+
+void emit_update(const nlohmann::json& update) {
+  const std::string line = update.dump();
+  std::cout << line << std::endl;
+  if (json_out.is_open()) json_out << line << std::endl;
+}
 
 // Tasks in, updates out: the same pairing rule as the in-process engine (UpdateScheduler).
 class Estimation {
@@ -206,7 +217,7 @@ class TunerNode {
                  "ffrig-tuner: method m2 needs the two task files of a pair (--log A --log B)\n");
       return 1;
     }
-    std::cout << update_json(*update, config_.rig.basis.names(), paths.back()).dump() << std::endl;
+    emit_update(update_json(*update, config_.rig.basis.names(), paths.back()));
     return 0;
   }
 
@@ -294,7 +305,7 @@ class TunerNode {
     m.utime = utime_now();
     signer_.publish(lcm_, channel::kTheta, m);
     updates_[m.second_task >= 0 ? m.second_task : m.task] = m;
-    std::cout << update_json(*update, config_.rig.basis.names(), source).dump() << std::endl;
+    emit_update(update_json(*update, config_.rig.basis.names(), source));
     ++outcomes_;
     last_exit_ = 0;
   }
@@ -343,7 +354,10 @@ int run(int argc, char** argv) {
   std::string url, method, dir;
   std::vector<std::string> logs;
   bool watch = false, live = false, once = false;
+  std::string json_out_path;
+  std::vector<std::string> config_overrides;
   app.add_option("--config", config_path, "rig configuration (TOML)");
+  add_override_option(app, config_overrides);
   app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
   app.add_option("--method", method,
                  "instrument: ls, m1, m2, prop, opt (default: [tuning] method)");
@@ -354,6 +368,8 @@ int run(int argc, char** argv) {
   app.add_option("--dir", dir,
                  "--watch: the session folder; only task files inside it are read (default: "
                  "[logger] dir up to its first strftime pattern)");
+  app.add_option("--json-out", json_out_path,
+                 "also write each update here, one JSON object per line (as printed)");
   app.add_flag("--once", once, "--watch/--live: exit after the first update (0) or refusal (1)");
   AuthOptions auth_options;
   add_auth_options(app, auth_options);
@@ -364,7 +380,11 @@ int run(int argc, char** argv) {
     return 2;
   }
 
-  LoadedConfig config = load_config(config_path);
+  LoadedConfig config = load_config(config_path, config_overrides);
+  if (!json_out_path.empty()) {
+    json_out.open(json_out_path, std::ios::app);
+    if (!json_out) throw ConfigError("--json-out " + json_out_path + ": cannot write there");
+  }
   if (!method.empty()) config.rig.estimator.method = parse_method(method);
   const std::string bus = bus_url(config.process.lcm, url);
   if (!logs.empty()) {

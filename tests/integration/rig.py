@@ -81,6 +81,23 @@ class Process:
         self.dump()
         fail(f"{self.name}: '{text}' did not appear within {timeout} s")
 
+    def wait_ready(self, path, timeout):
+        """Seconds until the process wrote its ready file `path` (ready_file.hpp: JSON, renamed
+        into place); fails if it ends first or after `timeout`."""
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < timeout:
+            try:
+                with open(path) as f:
+                    json.load(f)
+                return time.monotonic() - t0
+            except (OSError, ValueError):
+                pass
+            if self.proc.poll() is not None:
+                break
+            time.sleep(0.01)
+        self.dump()
+        fail(f"{self.name}: wrote no ready file {path} within {timeout} s")
+
     def wait(self, timeout):
         try:
             return self.proc.wait(timeout)

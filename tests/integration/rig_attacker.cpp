@@ -31,6 +31,7 @@
 
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/ready_file.hpp"
 
 namespace {
 
@@ -313,6 +314,8 @@ int main(int argc, char** argv) {
   lcm.subscribe(ch::kPlantInput, &Attacker::on_input, &a)->setQueueCapacity(100000);
   std::printf("attacker listening\n");
   std::fflush(stdout);
+  // Ready: the test waits for this file, not for the line above.
+  ffrig::rig::announce_ready(std::string(argv[2]) + "/attacker.ready", "rig_attacker", argv[1]);
   const auto t0 = Clock::now();
   while (a.next < a.steps.size() && Clock::now() - t0 < std::chrono::seconds(120))
     lcm.handleTimeout(50);

@@ -50,12 +50,13 @@ rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.
 expected = json.loads(reference.stdout)
 
 procs = rig.start_rig(work, config)
-status = rig.start(work, "ffrig-status", "--config", config, "--follow", "--idle-timeout", "30")
-status.wait_for("listening", 10, stream="err")
+status = rig.start(work, "ffrig-status", "--config", config, "--follow", "--idle-timeout", "30",
+                   "--ready-file", work.file("status.ready"))
+status.wait_ready(work.file("status.ready"), 10)
 attacker = rig.Process(work, "rig_attacker", [
     os.path.join(rig.TEST_BIN, "rig_attacker"), rig.URL, work.path, work.key(),
     "0ddba11000000000", "--"] + [f"{a.task}:{a.name}" for a in ATTACKS])
-attacker.wait_for("attacker listening", 10)
+attacker.wait_ready(work.file("attacker.ready"), 10)
 controller = rig.start(work, "ffrig-controller", "--config", config)
 procs["controller"] = controller
 
