@@ -1,6 +1,7 @@
 #include "controller_node.hpp"
 
 #include <fmt/format.h>
+#include <ffrig_lcm/session_end_t.hpp>
 #include <ffrig_lcm/task_start_t.hpp>
 #include <ffrig_lcm/theta_decision_t.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -211,6 +212,7 @@ int ControllerNode::run() {
   const auto& cs = config_.process.controller;
   if (!wait_for_processes()) {
     write_summary(false);
+    publish_session_end(false, "processes missing at start-up ([controller] wait_for)");
     return 3;
   }
   fmt::print(
@@ -219,9 +221,11 @@ int ControllerNode::run() {
       method_name(config_.rig.estimator.method), format_theta(theta_));
   std::fflush(stdout);
   bool complete = true;
+  std::string stopped_because;  // for the session end message
   for (std::int64_t task = resume_session(); task < config_.rig.tasks; ++task) {
     if (shutdown_requested()) {
       complete = false;
+      stopped_because = "shut down (SIGINT/SIGTERM)";
       break;
     }
     write_progress(task + 1);  // the id is used from now on, even if this process dies
@@ -260,6 +264,7 @@ int ControllerNode::run() {
     settle_task_file(end);  // theta messages arriving meanwhile wait in the inbox
     if (end.status == static_cast<std::int8_t>(TaskStatus::kShutdown)) {
       complete = false;
+      stopped_because = fmt::format("task {} stopped: {}", task, end.reason);
       break;
     }
     if (!end.usable) {
@@ -267,6 +272,7 @@ int ControllerNode::run() {
       if (end.status == static_cast<std::int8_t>(TaskStatus::kPlantSilent) &&
           !wait_for_plant(monotonic_ns())) {
         complete = false;
+        stopped_because = fmt::format("the plant fell silent in task {} and did not return", task);
         break;
       }
       continue;
@@ -276,6 +282,7 @@ int ControllerNode::run() {
     const AfterTask after = await_update(*due, result.last_sample_ns);
     if (after == AfterTask::kStop) {
       complete = false;
+      stopped_because = fmt::format("no usable theta after task {} ([controller] no_theta)", task);
       break;
     }
     if (after == AfterTask::kConverged) {  // stop = "end": tuning is done, the session too
@@ -291,6 +298,7 @@ int ControllerNode::run() {
   fmt::print("ffrig-controller: session {}; final theta = {}\n",
              complete ? "complete" : "stopped early", format_theta(theta_));
   write_summary(complete);
+  publish_session_end(complete, stopped_because);
   return complete ? 0 : 4;
 }
 
@@ -669,6 +677,24 @@ bool ControllerNode::wait_for_plant(std::int64_t since_ns) {
     handle_within(lcm_, 50'000'000);
   }
   return false;
+}
+
+void ControllerNode::publish_session_end(bool complete, const std::string& reason) {
+  ffrig_lcm::session_end_t m{};
+  m.utime = utime_now();
+  m.complete = complete ? 1 : 0;
+  m.reason = reason;
+  m.tasks_planned = static_cast<std::int64_t>(config_.rig.tasks);
+  m.tasks_run = static_cast<std::int64_t>(summary_tasks_.size());
+  m.updates_applied = m.updates_refused = 0;
+  for (const auto& t : summary_tasks_)
+    if (t.contains("decisions"))
+      for (const auto& d : t["decisions"])
+        ++(d["accepted"].get<bool>() ? m.updates_applied : m.updates_refused);
+  m.converged_after = converged_after_;
+  m.n_theta = static_cast<std::int32_t>(theta_.size());
+  m.final_theta = to_std(theta_);
+  signer_.publish(lcm_, channel::kSessionEnd, m);
 }
 
 void ControllerNode::write_summary(bool complete) const {

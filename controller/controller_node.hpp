@@ -77,6 +77,8 @@ class ControllerNode {
   void drain_during_task_messages();
   bool wait_for_plant(std::int64_t since_ns);
   void write_summary(bool complete) const;
+  /// FFRIG_SESSION_END: the outcome the session report is built from (session_end_t).
+  void publish_session_end(bool complete, const std::string& reason);
 
   // Faults and restarts (task_repair.cpp).
   /// After a task end: waits for the logger's announcement of the task file (if a logger is on

@@ -1,14 +1,23 @@
 # The lab workflow's small tools (scripts/rig drives them):
 #   ffrig-status  listens to the bus: who is alive (heartbeats), channel rates, the last task;
 #                 --follow prints one line per task of a running session
-#   ffrig-report  a session folder's task logs -> per-task servo error statistics (JSON) and the
-#                 samples as CSV for the session plots
+#   ffrig-report  a session's report from its folder alone: session.lcmlog and the task files ->
+#                 session.json and servo.csv (the figures' data); its logic is ffrig_session_report
+#   ffrig-config  a config with its --set overrides, checked as the processes read it: the merged
+#                 file (a session's rig.toml) or the values in effect as JSON
 #   ffrig-key     a new bus key; re-signs a logged task for a running session (rig replay)
 #   ffrig_spycheck.jar  lcm-spy's own window and decoder, asked which channels it decoded
 add_executable(ffrig-status ffrig_status.cpp)
 target_link_libraries(ffrig-status PRIVATE ffrig_rig CLI11::CLI11 ffrig_warnings)
+# The session report as a library (the session log reader, the report from its messages), so
+# that tests build it from messages without a bus.
+add_library(ffrig_session_report src/session_log.cpp src/session_report.cpp)
+target_include_directories(ffrig_session_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ffrig_session_report PUBLIC ffrig_rig PRIVATE ffrig_warnings)
 add_executable(ffrig-report ffrig_report.cpp)
-target_link_libraries(ffrig-report PRIVATE ffrig_rig CLI11::CLI11 ffrig_warnings)
+target_link_libraries(ffrig-report PRIVATE ffrig_session_report CLI11::CLI11 ffrig_warnings)
+add_executable(ffrig-config ffrig_config.cpp)
+target_link_libraries(ffrig-config PRIVATE ffrig_rig CLI11::CLI11 ffrig_warnings)
 add_executable(ffrig-key ffrig_key.cpp)
 target_link_libraries(ffrig-key PRIVATE ffrig_rig CLI11::CLI11 ffrig_warnings)
 

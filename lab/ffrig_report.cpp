@@ -1,89 +1,126 @@
-// ffrig-report: a session folder's logged tasks (index.json and the task_NNNN.lcmlog files the
-// logger wrote) -> the servo error of every task. Prints JSON (per task: theta, samples, rms and
-// max |e|, or why the file could not be read) and, with --csv, writes the samples
-// (task, k, t, r, y, e) for the session plots. Reads the files as strictly as the tuner does.
+// ffrig-report: the report of a rig session, from its folder alone. Reads session.lcmlog (the
+// session's control traffic as the logger recorded it: task starts and ends, updates, refusals,
+// decisions, task files, the session's end) and the task files (the servo error of each task),
+// and writes session.json (session_report.hpp) and servo.csv (task, k, t, r, y, e of every
+// readable task: the figures' data). The config is the folder's rig.toml unless --config.
+// Prints the outcome line; exit 0 if the session tuned, 1 if it did not (the report is written
+// either way), 2 if no report could be made.
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
+#include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
+#include "ffrig/lab/session_log.hpp"
+#include "ffrig/lab/session_report.hpp"
+#include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/rig/task_log.hpp"
 
-namespace ffrig::rig {
+namespace ffrig::lab {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// The task file of task `id`: the one the logger announced (by name, in this folder: the folder
+// may have moved since), else task_NNNN.lcmlog if it is there.
+std::string task_file_of(const SessionMessages& log, std::int64_t id, const fs::path& dir) {
+  if (const auto f = log.task_files.find(id); f != log.task_files.end())
+    return (dir / fs::path(f->second.path).filename()).string();
+  const fs::path guess = dir / fmt::format("task_{:04d}.lcmlog", id);
+  return fs::exists(guess) ? guess.string() : "";
+}
+
+void write_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << text;
+    out.flush();
+    if (!out) throw ConfigError("cannot write " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw ConfigError("cannot write " + path);
+}
+
 int run(int argc, char** argv) {
   CLI::App app{
-      "ffrig-report: the servo error of every logged task of a session folder (index.json and "
-      "task_NNNN.lcmlog), as JSON; --csv writes the samples for plots."};
-  std::string dir, config_path, csv_path;
+      "ffrig-report: a rig session's report from its folder alone: session.lcmlog and the task "
+      "files -> session.json and servo.csv (the figures' data). Prints the outcome; exit 0 if the "
+      "session tuned, 1 if not, 2 if no report could be made."};
+  std::string dir, config_path, out_path, csv_path;
+  std::vector<std::string> config_overrides;
   app.add_option("dir", dir, "session folder (the logger's --dir)")->required();
-  app.add_option("--config", config_path,
-                 "rig configuration the session ran with (default: the one index.json names)");
-  app.add_option("--csv", csv_path, "write task,k,t,r,y,e of every readable task here");
+  app.add_option("--config", config_path, "rig configuration (default: the folder's rig.toml)");
+  add_override_option(app, config_overrides);
+  app.add_option("--out", out_path, "write the report here (default DIR/session.json)");
+  app.add_option("--csv", csv_path, "write task,k,t,r,y,e here (default DIR/servo.csv)");
+  rig::AuthOptions auth_options;
+  rig::add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
 
-  const fs::path index_path = fs::path(dir) / "index.json";
-  std::ifstream index_file(index_path);
-  if (!index_file) throw ConfigError("cannot read " + index_path.string());
-  json index;
-  try {
-    index = json::parse(index_file);
-  } catch (const json::exception& e) {
-    throw ConfigError(index_path.string() + ": " + e.what());
+  const fs::path folder = fs::absolute(dir).lexically_normal();
+  if (!fs::is_directory(folder)) throw ConfigError(dir + ": not a session folder");
+  if (config_path.empty()) {
+    config_path = (folder / "rig.toml").string();
+    if (!fs::exists(config_path))
+      throw ConfigError(dir + ": no rig.toml in the folder; give the session's config (--config)");
   }
-  if (config_path.empty()) config_path = index.value("config", default_config_path());
-  const LoadedConfig config = load_config(config_path);
-  const double Ts = config.rig.Ts;
+  const rig::LoadedConfig config = rig::load_config(config_path, config_overrides);
+  const rig::AuthSettings auth = rig::auth_settings(config.process.lcm, auth_options, config.path);
+  const rig::MessageBounds& bounds = config.process.lcm.bounds;
+  const std::string log_path = (folder / "session.lcmlog").string();
+  const SessionMessages log = read_session_log(log_path, bounds, &auth);
 
-  std::ofstream csv;
-  if (!csv_path.empty()) {
-    csv.open(csv_path);
-    if (!csv) throw ConfigError("cannot write " + csv_path);
-    csv << "task,k,t,r,y,e\n";
-  }
-  json tasks = json::array();
-  int unreadable = 0;
-  for (const json& entry : index.value("tasks", json::array())) {
-    const std::string file = (fs::path(dir) / entry.value("file", "")).string();
-    json t = {{"task", entry.value("task", -1)}, {"file", file}};
+  if (out_path.empty()) out_path = (folder / "session.json").string();
+  if (csv_path.empty()) csv_path = (folder / "servo.csv").string();
+  std::string csv = "task,k,t,r,y,e\n";
+  std::map<std::int64_t, TaskFileStats> files;
+  std::set<std::int64_t> ids;
+  for (const auto& [id, m] : log.starts) ids.insert(id);
+  for (const auto& [id, m] : log.ends) ids.insert(id);
+  for (std::int64_t id : ids) {
+    TaskFileStats st;
+    st.file = task_file_of(log, id, folder);
+    if (st.file.empty()) {
+      st.error = "no task file was announced or is in the folder";
+      files[id] = st;
+      continue;
+    }
     try {
-      const TaskData data = read_task_file(file, config.rig);
-      double sum2 = 0.0, max_abs = 0.0;
+      const TaskData data = rig::read_task_file(st.file, config.rig, bounds, &auth);
+      double sum2 = 0.0;
       for (double e : data.e) {
         sum2 += e * e;
-        max_abs = std::max(max_abs, std::abs(e));
+        st.max_abs_e = std::max(st.max_abs_e, std::abs(e));
       }
-      t["theta"] = to_std(data.theta);
-      t["samples"] = data.samples();
-      t["rms_e"] = data.e.empty() ? 0.0 : std::sqrt(sum2 / static_cast<double>(data.e.size()));
-      t["max_abs_e"] = max_abs;
-      if (csv)
-        for (std::size_t k = 0; k < data.samples(); ++k)
-          csv << fmt::format("{},{},{:.6f},{:.17g},{:.17g},{:.17g}\n", data.task, k,
-                             static_cast<double>(k) * Ts, data.r[k], data.y[k], data.e[k]);
+      st.samples = static_cast<std::int64_t>(data.samples());
+      st.rms_e = data.e.empty() ? 0.0 : std::sqrt(sum2 / static_cast<double>(data.e.size()));
+      for (std::size_t k = 0; k < data.samples(); ++k)
+        csv += fmt::format("{},{},{:.6f},{:.17g},{:.17g},{:.17g}\n", data.task, k,
+                           static_cast<double>(k) * config.rig.Ts, data.r[k], data.y[k], data.e[k]);
     } catch (const Error& e) {
-      ++unreadable;
-      t["error"] = e.what();
+      st.error = e.what();
     }
-    tasks.push_back(t);
+    files[id] = st;
   }
-  fmt::print("{}\n", json({{"dir", dir}, {"config", config_path}, {"tasks", tasks}}).dump(1));
-  return unreadable == 0 ? 0 : 1;
+  const json report =
+      build_session_report(log, files, {folder.string(), config_path, config.rig.theta0});
+  write_atomically(csv_path, csv);
+  write_atomically(out_path, report.dump(1) + "\n");
+  fmt::print("{}\n", report["outcome"].get<std::string>());
+  return report["tuned"].get<bool>() ? 0 : 1;
 }
 
 }  // namespace
-}  // namespace ffrig::rig
+}  // namespace ffrig::lab
 
 int main(int argc, char** argv) {
-  return ffrig::rig::guarded_main("ffrig-report", ffrig::rig::run, argc, argv);
+  return ffrig::rig::guarded_main("ffrig-report", ffrig::lab::run, argc, argv);
 }

@@ -3,3 +3,7 @@
 ffrig_ship_data(${CMAKE_CURRENT_SOURCE_DIR}/study_plots.py)
 install(FILES study_plots.py DESTINATION ${FFRIG_INSTALL_DATADIR} COMPONENT runtime)
 install(PROGRAMS rig DESTINATION ${CMAKE_INSTALL_BINDIR} RENAME ffrig-rig COMPONENT runtime)
+# The launcher's modules (scripts/ffrig_rig/), beside the data: ffrig-rig finds them in
+# PREFIX/share/ffrig/ffrig_rig.
+install(DIRECTORY ffrig_rig DESTINATION ${FFRIG_INSTALL_DATADIR} COMPONENT runtime
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)

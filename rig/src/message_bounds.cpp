@@ -6,6 +6,7 @@
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
+#include <ffrig_lcm/session_end_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <ffrig_lcm/task_start_t.hpp>
@@ -179,6 +180,20 @@ std::string bounds_problem<ffrig_lcm::task_start_t>(const void* d, std::size_t s
   w.string("reference");
   w.i64("reference_fnv");
   w.i64("theta_latency_us");
+  return w.problem();
+}
+
+template <>
+std::string bounds_problem<ffrig_lcm::session_end_t>(const void* d, std::size_t s,
+                                                     const MessageBounds& b, const char* c) {
+  Walk w = begin<ffrig_lcm::session_end_t>(d, s, b, c);
+  w.i64("utime");
+  w.i8("complete");
+  w.string("reason");
+  for (const char* f :
+       {"tasks_planned", "tasks_run", "updates_applied", "updates_refused", "converged_after"})
+    w.i64(f);
+  w.doubles("final_theta", w.length32("n_theta", b.max_n_theta, "max_n_theta"));
   return w.problem();
 }
 

@@ -47,7 +47,8 @@ try:
     shutil.move(staged, prefix)  # relocated: nothing may point back at where it was installed
 
     expected = ["bin/ffrig-plant", "bin/ffrig-controller", "bin/ffrig-logger", "bin/ffrig-tuner",
-                "bin/ffrig-session", "bin/ffrig-study", "bin/ffrig-rig", "share/ffrig/paper.toml",
+                "bin/ffrig-session", "bin/ffrig-study", "bin/ffrig-rig", "bin/ffrig-report",
+                "bin/ffrig-config", "share/ffrig/ffrig_rig/cli.py", "share/ffrig/paper.toml",
                 "share/ffrig/study_plots.py", "share/java/ffrig_lcmtypes.jar",
                 "include/ffrig_lcm/theta_update_t.hpp", "include/ffrig/estimator.hpp",
                 "lib/cmake/ffrig/ffrigConfig.cmake"]

@@ -1,9 +1,14 @@
 """`scripts/rig demo` end to end: a short session in its own namespace prints a line per task,
 writes the session folder (config, task logs, index, session.json, plots), theta converges to
-theta0, and nothing is left running; then `tune` re-tunes a logged task to the session's update
-and `compare` puts every instrument side by side (saying that m2 has no pair here)."""
+theta0, the last line is the report's outcome, and nothing is left running. The report comes
+from the folder alone: ffrig-report makes the same session.json again, also in a copy of the
+folder. Then `tune` re-tunes a logged task to the session's update and `compare` puts every
+instrument side by side (saying that m2 has no pair here). A bad --set is refused by name before
+anything starts, and a session in which the tuner refuses every task says so and exits 1."""
 import json
 import os
+import shutil
+import subprocess
 
 import lab
 import rig
@@ -23,6 +28,7 @@ rig.check(all("rms(e)" in l and "max|e|" in l and ("±" in l or "kept theta" in 
           "each line has theta, rms and max |e|, and the update's 95% interval or why not")
 rig.check("applied" in lines[0], "the controller applied the update of task 0")
 lab.check_clean(netns, session)
+outcome = p.stdout.strip().splitlines()[-1]
 
 files = set(os.listdir(session))
 for name in ["rig.toml", "index.json", "session.json", "controller.json", "theta.png",
@@ -33,6 +39,39 @@ for name in ["rig.toml", "index.json", "session.json", "controller.json", "theta
 with open(os.path.join(session, "session.json")) as f:
     report = json.load(f)
 rig.check(report["complete"] and len(report["tasks"]) == tasks, "session.json: complete, 4 tasks")
+rig.check(outcome == "rig: " + report["outcome"] and report["outcome"].startswith("complete: 4 tasks"),
+          f"the last line is the report's outcome ({outcome!r})")
+rig.check(report["tuned"] and report["updates_applied"] == tasks, "every update applied: tuned")
+
+# The report from the folder alone: again in place (the same bytes), and in a moved copy.
+report_bin = os.path.join(lab.BUILD, "bin", "ffrig-report")
+with open(os.path.join(session, "session.json"), "rb") as f:
+    first = f.read()
+with open(os.path.join(session, "servo.csv"), "rb") as f:
+    first_csv = f.read()
+os.remove(os.path.join(session, "session.json"))
+os.remove(os.path.join(session, "servo.csv"))
+r = subprocess.run([report_bin, session], capture_output=True, text=True)
+rig.check(r.returncode == 0 and r.stdout.strip() == report["outcome"],
+          f"ffrig-report re-made the report ({r.stdout.strip()} {r.stderr.strip()})")
+with open(os.path.join(session, "session.json"), "rb") as f:
+    rig.check(f.read() == first, "the re-made session.json is byte for byte the first")
+with open(os.path.join(session, "servo.csv"), "rb") as f:
+    rig.check(f.read() == first_csv, "the re-made servo.csv is byte for byte the first")
+copy = work.file("copy")
+shutil.copytree(session, copy, ignore=shutil.ignore_patterns("session.json", "servo.csv", "*.png",
+                                                             "controller.json", "*.out", "*.err",
+                                                             "index.json"))
+r = subprocess.run([report_bin, copy], capture_output=True, text=True)
+rig.check(r.returncode == 0, f"ffrig-report on a copy without the side files ({r.stderr.strip()})")
+with open(os.path.join(copy, "session.json")) as f:
+    again = json.load(f)
+for key in ("session", "config"):
+    again.pop(key), report.pop(key)
+for t_again, t_first in zip(again["tasks"], report["tasks"]):
+    rig.check(t_again.pop("log") == os.path.join(copy, os.path.basename(t_first.pop("log"))),
+              f"task {t_first['task']}: the copy's task file")
+rig.check(again == report, "the copy's report equals the session's (but for its paths)")
 with open(os.path.join(session, "index.json")) as f:
     lossless = all(t["complete"] and t["missing"] == 0 for t in json.load(f)["tasks"])
 if lossless:  # (the seed fixes the path; a task refused after UDP loss would change it)
@@ -63,4 +102,28 @@ rig.check(p.returncode == 0 and set(rows) == {"ls", "m1", "m2", "prop", "opt"},
           "compare prints a row per instrument")
 rig.check("same theta" in rows["m2"], "compare says m2 needs a second task with the same theta")
 rig.check(all("±" in rows[m] for m in ["ls", "m1", "prop", "opt"]), "the others show an update")
+# --set: a bad override is refused by name, before any process starts.
+p = lab.run_rig(env, "demo", "--no-build", "--tasks", 2, "--netns", netns, "--session",
+                work.file("bad-set"), "--set", 'rig.tasks="two"')
+rig.check(p.returncode == 1 and '--set rig.tasks="two": [rig] tasks: expected an integer' in
+          p.stdout + p.stderr, f"a bad --set is named ({(p.stdout + p.stderr).strip()[-300:]})")
+rig.check(not os.path.exists(os.path.join(work.file("bad-set"), "session.lcmlog")),
+          "nothing ran")
+
+# A session that tuned nothing says so: the tuner refuses every task (no update is well enough
+# conditioned), the controller keeps theta, the outcome says 0 applied and the exit is 1.
+refused = work.file("refused")
+p = lab.run_rig(env, "demo", "--no-build", "--tasks", 2, "--netns", netns, "--session", refused,
+                "--set", "tuning.max_condition_number=1.0", "--set", "controller.theta_timeout=2.0",
+                timeout=150)
+print(p.stdout + p.stderr)
+with open(os.path.join(refused, "session.json")) as f:
+    bad = json.load(f)
+last = p.stdout.strip().splitlines()[-1]
+rig.check(p.returncode == 1 and not bad["tuned"] and bad["updates_applied"] == 0,
+          f"nothing tuned: exit 1, tuned false ({p.returncode}, {bad['outcome']})")
+rig.check(last == "rig: " + bad["outcome"] and last.startswith("rig: 0 of "),
+          f"the last line says no update was applied ({last!r})")
+rig.check(all(t.get("refusal") for t in bad["tasks"]), "each task's refusal is in the report")
+lab.check_clean(netns, refused)
 print("PASS")

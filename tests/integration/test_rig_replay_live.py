@@ -40,8 +40,11 @@ try:
     deadline = time.monotonic() + 15
     updates = []
     while not updates and time.monotonic() < deadline:
-        with open(os.path.join(live, "tuner.out")) as f:
-            updates = [json.loads(l) for l in f if l.startswith("{")]
+        try:  # the tuner's --json-out (the launcher gives it tuner.jsonl): one update a line
+            with open(os.path.join(live, "tuner.jsonl")) as f:
+                updates = [json.loads(l) for l in f if l.endswith("\n")]
+        except FileNotFoundError:
+            pass
         time.sleep(0.1)
     rig.check(len(updates) == 1, "the live tuner computed one update from the replay")
     for key in ["theta_prev", "theta_next", "delta", "std", "ci95", "cond", "samples"]:

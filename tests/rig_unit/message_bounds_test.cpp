@@ -8,6 +8,7 @@
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
+#include <ffrig_lcm/session_end_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <ffrig_lcm/task_start_t.hpp>
@@ -167,6 +168,11 @@ TEST(MessageBounds, EveryGenuineMessagePasses) {
   d.n_theta = 2;
   d.theta = {1.0, 2.0};
   genuine_passes_prefixes_fail(d);
+  ffrig_lcm::session_end_t se{};
+  se.reason = "plant silent";
+  se.n_theta = 2;
+  se.final_theta = {22.0, 3e-5};
+  genuine_passes_prefixes_fail(se);
   ffrig_lcm::task_file_t f{};
   f.path = "/a/task_0002.lcmlog";
   f.index = "/a/index.json";

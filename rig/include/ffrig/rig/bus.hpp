@@ -28,6 +28,7 @@ inline constexpr const char* kThetaDecision = "FFRIG_THETA_DECISION";  // theta_
 inline constexpr const char* kTunerRefusal = "FFRIG_TUNER_REFUSAL";    // tuner_refusal_t
 inline constexpr const char* kTaskFile = "FFRIG_TASK_FILE";            // task_file_t
 inline constexpr const char* kRepairRequest = "FFRIG_REPAIR_REQUEST";  // repair_request_t
+inline constexpr const char* kSessionEnd = "FFRIG_SESSION_END";        // session_end_t
 /// The most ranges one repair_request_t carries (its decoder bounds n_ranges before allocating).
 inline constexpr int kMaxRepairRanges = 128;
 inline constexpr const char* kHeartbeatPrefix = "FFRIG_HEARTBEAT_";    // heartbeat_t + PROCESS

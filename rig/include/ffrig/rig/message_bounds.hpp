@@ -16,6 +16,7 @@ class heartbeat_t;
 class plant_input_t;
 class plant_output_t;
 class servo_sample_t;
+class session_end_t;
 class task_end_t;
 class task_file_t;
 class task_start_t;
@@ -53,6 +54,7 @@ FFRIG_BOUNDED_MESSAGE(heartbeat_t)
 FFRIG_BOUNDED_MESSAGE(plant_input_t)
 FFRIG_BOUNDED_MESSAGE(plant_output_t)
 FFRIG_BOUNDED_MESSAGE(servo_sample_t)
+FFRIG_BOUNDED_MESSAGE(session_end_t)
 FFRIG_BOUNDED_MESSAGE(task_end_t)
 FFRIG_BOUNDED_MESSAGE(task_file_t)
 FFRIG_BOUNDED_MESSAGE(task_start_t)

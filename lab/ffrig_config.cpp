@@ -1,0 +1,76 @@
+// ffrig-config: the rig's config as the processes will read it. Loads --config with its --set
+// overrides exactly as every process does (so a bad file or override is refused here first, by
+// name) and prints it: --toml the merged file (what scripts/rig writes as a session's rig.toml:
+// the processes then read one file), --json the values in effect, defaults included, for
+// scripts that must not repeat the defaults.
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include "ffrig/config_cli.hpp"
+#include "ffrig/config_file.hpp"
+#include "ffrig/config_overrides.hpp"
+#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/settings.hpp"
+
+namespace ffrig::rig {
+namespace {
+
+// The values in effect that the launcher needs; each straight from the loaded structs.
+nlohmann::json effective(const LoadedConfig& c) {
+  std::vector<std::string> methods;
+  for (Method m : {Method::kLeastSquares, Method::kMethod1, Method::kMethod2, Method::kProposed,
+                   Method::kOptimal})
+    methods.push_back(method_name(m));
+  return {
+      {"config", c.path},
+      {"rig",
+       {{"Ts", c.rig.Ts},
+        {"samples", c.rig.samples},
+        {"tasks", c.rig.tasks},
+        {"seed", c.rig.seed}}},
+      {"basis", {{"names", c.rig.basis.names()}}},
+      {"plant", {{"theta0", to_std(c.rig.theta0)}}},
+      {"tuning",
+       {{"method", method_name(c.rig.estimator.method)}, {"theta_init", to_std(c.rig.theta_init)}}},
+      {"controller", {{"clock", clock_mode_name(c.process.controller.clock)}}},
+      {"logger", {{"dir", c.process.logger.dir}}},
+      {"lcm",
+       {{"url", c.process.lcm.url},
+        {"key_file", c.process.lcm.key_file},
+        {"session_id", c.process.lcm.session_id}}},
+      {"methods", methods}};
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{
+      "ffrig-config: checks a rig config (with --set overrides) as the processes read it and "
+      "prints it: --toml the merged file, --json the values in effect (defaults included)."};
+  std::string config_path = default_config_path();
+  std::vector<std::string> config_overrides;
+  bool toml = false, json = false;
+  app.add_option("--config", config_path, "rig configuration (TOML)");
+  add_override_option(app, config_overrides);
+  app.add_flag("--toml", toml, "print the file with the overrides applied, as TOML");
+  app.add_flag("--json", json, "print the values in effect as JSON");
+  CLI11_PARSE(app, argc, argv);
+  if (toml == json) {
+    fmt::print(stderr, "ffrig-config: give one of --toml, --json\n");
+    return 2;
+  }
+  const LoadedConfig config = load_config(config_path, config_overrides);  // validates
+  if (toml)
+    fmt::print("{}", to_toml_text(load_toml_with_overrides(config_path, config_overrides)));
+  else
+    fmt::print("{}\n", effective(config).dump(1));
+  return 0;
+}
+
+}  // namespace
+}  // namespace ffrig::rig
+
+int main(int argc, char** argv) {
+  return ffrig::rig::guarded_main("ffrig-config", ffrig::rig::run, argc, argv);
+}

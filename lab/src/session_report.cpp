@@ -1,0 +1,214 @@
+#include "ffrig/lab/session_report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace ffrig::lab {
+namespace {
+
+using nlohmann::json;
+
+json update_row(const ffrig_lcm::theta_update_t& u) {
+  json ci95 = json::array();
+  for (std::size_t i = 0; i < u.ci95_low.size(); ++i)
+    ci95.push_back({u.ci95_low[i], u.ci95_high[i]});
+  return {{"task", u.task},
+          {"second_task", u.second_task},
+          {"method", u.method},
+          {"theta_prev", u.theta_prev},
+          {"theta_next", u.theta_next},
+          {"delta", u.delta},
+          {"std", u.std},
+          {"ci95", ci95},
+          {"cond", u.condition_number},
+          {"residual_rms", u.residual_rms},
+          {"samples", u.samples},
+          {"bootstrap_steps", u.bootstrap_steps},
+          {"warnings", u.warnings}};
+}
+
+// The commonest reason among the refusals, its first clause (the controller's reasons start with
+// what happened, then the details after ';').
+std::string commonest(const std::vector<std::string>& reasons) {
+  std::map<std::string, int> count;
+  for (const std::string& r : reasons) ++count[r.substr(0, std::min(r.find(';'), std::size_t{80}))];
+  std::string best;
+  int n = 0;
+  for (const auto& [r, c] : count)
+    if (c > n) best = r, n = c;
+  return best;
+}
+
+}  // namespace
+
+std::string hex_doubles(const std::vector<double>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += fmt::format("{}{:a}", i ? " " : "", v[i]);
+  return s;
+}
+
+json build_session_report(const SessionMessages& log,
+                          const std::map<std::int64_t, TaskFileStats>& files,
+                          const ReportContext& context) {
+  // Every task the controller started or ended, in task order.
+  std::set<std::int64_t> ids;
+  for (const auto& [id, m] : log.starts) ids.insert(id);
+  for (const auto& [id, m] : log.ends) ids.insert(id);
+  std::map<std::int64_t, std::vector<const ffrig_lcm::theta_decision_t*>> decided;
+  std::vector<std::string> refused_reasons;
+  std::int64_t applied = 0, refused = 0;
+  for (const auto& d : log.decisions) {
+    decided[d.for_task].push_back(&d);
+    if (d.accepted)
+      ++applied;
+    else
+      ++refused, refused_reasons.push_back(d.reason);
+  }
+
+  json tasks = json::array();
+  std::vector<double> theta_last;  // theta after the last task (its decision's, else its own)
+  const ffrig_lcm::task_start_t* first_start =
+      log.starts.empty() ? nullptr : &log.starts.begin()->second;
+  for (std::int64_t id : ids) {
+    json t = {{"task", id}};
+    const auto s = log.starts.find(id);
+    const auto e = log.ends.find(id);
+    const std::vector<double>& theta = s != log.starts.end() ? s->second.theta : e->second.theta;
+    t["theta"] = theta;
+    t["theta_hex"] = hex_doubles(theta);
+    theta_last = theta;
+    if (e != log.ends.end()) {
+      const ffrig_lcm::task_end_t& end = e->second;
+      t["status"] = end.status;
+      t["usable"] = end.usable != 0;
+      t["reason"] = end.reason;
+      t["samples"] = end.samples;
+      t["samples_closed"] = end.samples_closed;
+      t["overruns"] = end.overruns;
+      t["resends"] = end.resends;
+      t["stale_y"] = end.stale_y;
+      t["loop_allocations"] = end.loop_allocations;
+      t["latency_p50_us"] = end.latency_p50_us;
+      t["latency_p99_us"] = end.latency_p99_us;
+      t["latency_max_us"] = end.latency_max_us;
+      t["error_rms_controller"] = end.error_rms;
+      t["duration_s"] = end.duration_s;
+    } else {
+      t["status"] = nullptr;
+      t["usable"] = false;
+      t["reason"] = "no task end logged (the controller stopped during the task)";
+    }
+    const auto f = files.find(id);
+    if (f != files.end()) {
+      t["log"] = f->second.file;
+      if (f->second.error) {
+        t["log_error"] = *f->second.error;
+        t["rms_e"] = t["max_abs_e"] = nullptr;
+      } else {
+        t["log_error"] = nullptr;
+        t["rms_e"] = f->second.rms_e;
+        t["max_abs_e"] = f->second.max_abs_e;
+      }
+    } else {
+      t["log"] = t["log_error"] = t["rms_e"] = t["max_abs_e"] = nullptr;
+    }
+    json decisions = json::array();
+    for (const auto* d : decided[id]) {
+      decisions.push_back(
+          {{"from_task", d->task}, {"accepted", d->accepted != 0}, {"reason", d->reason}});
+      t["theta_after"] = d->theta;
+      theta_last = d->theta;
+    }
+    t["decisions"] = decisions;
+    if (!t.contains("theta_after")) t["theta_after"] = nullptr;
+    if (const auto u = log.updates.find(id); u != log.updates.end())
+      t["update"] = update_row(u->second);
+    if (const auto r = log.refusals.find(id); r != log.refusals.end())
+      t["refusal"] = r->second.reason;
+    tasks.push_back(std::move(t));
+  }
+
+  json problems = log.problems;
+  const bool ended = log.end.has_value();
+  const bool complete = ended && log.end->complete != 0;
+  if (ended && (log.end->updates_applied != applied || log.end->updates_refused != refused))
+    problems.push_back(fmt::format(
+        "the controller counted {} updates applied and {} refused; session.lcmlog holds {} and {} "
+        "decisions (some were not logged)",
+        log.end->updates_applied, log.end->updates_refused, applied, refused));
+  if (ended) {  // the controller's counts are the decisions it made; the log may have lost one
+    applied = log.end->updates_applied;
+    refused = log.end->updates_refused;
+  }
+  const std::vector<double> final_theta = ended ? log.end->final_theta : theta_last;
+
+  // The last update's 95 % interval against the true theta0.
+  const json* last = nullptr;
+  for (auto it = tasks.rbegin(); it != tasks.rend() && !last; ++it)
+    if (it->contains("update")) last = &(*it)["update"];
+  const Eigen::VectorXd& theta0 = context.theta0;
+  bool inside =
+      last != nullptr && (*last)["ci95"].size() == static_cast<std::size_t>(theta0.size());
+  for (Eigen::Index i = 0; inside && i < theta0.size(); ++i) {
+    const auto& ci = (*last)["ci95"][static_cast<std::size_t>(i)];
+    inside = ci[0].get<double>() <= theta0[i] && theta0[i] <= ci[1].get<double>();
+  }
+  json relative_error = json::array();
+  if (final_theta.size() == static_cast<std::size_t>(theta0.size()))
+    for (std::size_t i = 0; i < final_theta.size(); ++i)
+      relative_error.push_back(std::abs(final_theta[i] - theta0[static_cast<Eigen::Index>(i)]) /
+                               std::abs(theta0[static_cast<Eigen::Index>(i)]));
+  const bool converged = inside && complete && applied > 0;
+
+  std::string stop_reason;
+  if (!ended)
+    stop_reason =
+        "no session end in session.lcmlog: the controller did not finish (killed, or "
+        "still running)";
+  else if (!complete)
+    stop_reason = log.end->reason;
+  const std::string why = commonest(refused_reasons);
+  std::string outcome;
+  if (applied == 0) {
+    outcome = fmt::format("0 of {} updates applied: {}", applied + refused,
+                          refused ? fmt::format("every task refused ({})", why) : "no update came");
+    if (!complete) outcome += "; the session stopped early (" + stop_reason + ")";
+  } else {
+    outcome = fmt::format("{}: {} tasks, {} updates applied",
+                          complete ? "complete" : "stopped early", tasks.size(), applied);
+    if (refused) outcome += fmt::format(", {} refused ({})", refused, why);
+    outcome += converged ? ", converged" : ", not converged";
+    if (!complete) outcome += " (" + stop_reason + ")";
+  }
+  if (!problems.empty())
+    outcome += fmt::format("; {} problems in the logs (see session.json)", problems.size());
+
+  json report = {{"outcome", outcome},
+                 {"tuned", applied > 0 && complete},
+                 {"updates_applied", applied},
+                 {"updates_refused", refused},
+                 {"complete", complete},
+                 {"stop_reason", stop_reason},
+                 {"session", context.session},
+                 {"config", context.config},
+                 {"method", first_start ? json(first_start->method) : json(nullptr)},
+                 {"clock", first_start ? json(first_start->clock_mode) : json(nullptr)},
+                 {"seed", first_start ? json(first_start->seed) : json(nullptr)},
+                 {"theta_names", first_start ? json(first_start->theta_names) : json::array()},
+                 {"theta0", std::vector<double>(theta0.data(), theta0.data() + theta0.size())},
+                 {"final_theta", final_theta},
+                 {"final_theta_hex", hex_doubles(final_theta)},
+                 {"relative_error", relative_error},
+                 {"theta0_in_last_ci95", inside},
+                 {"converged", converged},
+                 {"converged_after", ended ? json(log.end->converged_after) : json(nullptr)},
+                 {"tasks_planned", ended ? json(log.end->tasks_planned) : json(nullptr)},
+                 {"tasks", tasks},
+                 {"problems", problems}};
+  return report;
+}
+
+}  // namespace ffrig::lab

@@ -1,0 +1,144 @@
+"""The rig's bus: where its processes run and how tools join them."""
+import os
+import re
+import signal
+import time
+
+from .errors import RigError, run, say, sudo
+from .layout import PROCESSES
+
+GROUP = "239.255.76.67:7667"
+SUBNET = "10.199.77"  # multi-host addresses, only inside the namespaces the rig creates
+
+
+class Bus:
+    """Where the rig's processes run and how tools join them.
+
+    single host (default): one namespace NAME with lo up, multicast on, 224.0.0.0/4 via lo; ttl=0.
+    --hosts: namespaces NAME-plant, -controller, -logger, -tuner and NAME-lab (the tools: status,
+      spy, replay), each with eth0 on a veth pair into bridge br0 in namespace NAME-net;
+      224.0.0.0/4 via eth0; ttl=1.
+    --host-bus: the host's network (ttl=0)."""
+
+    def __init__(self, name, hosts=False, host_bus=False):
+        if host_bus and hosts:
+            raise RigError("--hosts and --host-bus exclude each other")
+        if not re.fullmatch(r"[A-Za-z0-9_.-]{1,40}", name):
+            raise RigError(f"--netns {name!r}: use letters, digits, '-', '_' or '.' (at most 40)")
+        self.name, self.hosts, self.host_bus = name, hosts, host_bus
+        self.added_host_route = False
+        ttl = 1 if hosts else 0
+        self.url = f"udpm://{GROUP}?ttl={ttl}"
+
+    def to_state(self):
+        return {"name": self.name, "hosts": self.hosts, "host_bus": self.host_bus,
+                "added_host_route": self.added_host_route}
+
+    @staticmethod
+    def from_state(s):
+        b = Bus(s["name"], s["hosts"], s["host_bus"])
+        b.added_host_route = s.get("added_host_route", False)
+        return b
+
+    def host_of(self, process):
+        if self.host_bus:
+            return None
+        return f"{self.name}-{process}" if self.hosts else self.name
+
+    def namespaces(self):
+        if self.host_bus:
+            return []
+        if self.hosts:
+            return [f"{self.name}-{h}" for h in PROCESSES + ["lab", "net"]]
+        return [self.name]
+
+    def prefix(self, process):
+        """Command prefix that runs a program on `process`'s host (as the calling user)."""
+        ns = self.host_of(process)
+        if ns is None:
+            return []
+        cmd = sudo() + ["ip", "netns", "exec", ns]
+        if os.geteuid() != 0:
+            cmd += ["setpriv", f"--reuid={os.getuid()}", f"--regid={os.getgid()}", "--init-groups"]
+        return cmd
+
+    def exists(self):
+        if self.host_bus:
+            return False
+        listed = run(["ip", "netns", "list"], check=False).stdout.split()
+        return any(ns in listed for ns in self.namespaces())
+
+    def create(self):
+        if self.host_bus:
+            return self.ensure_host_route()
+        if self.exists():
+            pids = self.pids()
+            if pids:
+                raise RigError(f"network namespace {self.namespaces()[0]} is in use (pids "
+                               f"{' '.join(pids)}): `scripts/rig down --netns {self.name}`, or "
+                               f"pick another --netns")
+            self.destroy()
+        ip = sudo() + ["ip"]
+        try:
+            for ns in self.namespaces():
+                run(ip + ["netns", "add", ns])
+                run(ip + ["-n", ns, "link", "set", "lo", "up"])
+            if not self.hosts:
+                run(ip + ["-n", self.name, "link", "set", "lo", "multicast", "on"])
+                run(ip + ["-n", self.name, "route", "add", "224.0.0.0/4", "dev", "lo"])
+                return
+            net = f"{self.name}-net"
+            run(ip + ["-n", net, "link", "add", "br0", "type", "bridge", "mcast_snooping", "0"])
+            run(ip + ["-n", net, "link", "set", "br0", "up"])
+            for i, h in enumerate(PROCESSES + ["lab"]):
+                ns, port = f"{self.name}-{h}", f"p-{h}"
+                run(ip + ["-n", net, "link", "add", port, "type", "veth", "peer", "name", "eth0",
+                          "netns", ns])
+                run(ip + ["-n", net, "link", "set", port, "master", "br0", "up"])
+                run(ip + ["-n", ns, "addr", "add", f"{SUBNET}.{i + 1}/24", "dev", "eth0"])
+                run(ip + ["-n", ns, "link", "set", "eth0", "multicast", "on", "up"])
+                run(ip + ["-n", ns, "route", "add", "224.0.0.0/4", "dev", "eth0"])
+        except BaseException:
+            self.destroy()
+            raise
+
+    def ensure_host_route(self):
+        if run(["ip", "route", "get", GROUP.split(":")[0]], check=False).returncode == 0:
+            return
+        say("rig: the host has no route for multicast; adding 224.0.0.0/4 dev lo (--host-bus)")
+        run(sudo() + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"])
+        self.added_host_route = True
+
+    def pids(self):
+        out = []
+        for ns in self.namespaces():
+            out += run(sudo() + ["ip", "netns", "pids", ns], check=False).stdout.split()
+        return out
+
+    def destroy(self):
+        """Ends whatever still runs in the namespaces and deletes them (and their links)."""
+        if self.host_bus:
+            if self.added_host_route:
+                run(sudo() + ["ip", "route", "del", "224.0.0.0/4", "dev", "lo"], check=False)
+                self.added_host_route = False
+            return
+        for sig in (signal.SIGTERM, signal.SIGKILL):
+            pids = self.pids()
+            if not pids:
+                break
+            run(sudo() + ["kill", f"-{sig.name[3:]}"] + pids, check=False)
+            deadline = time.monotonic() + 3
+            while self.pids() and time.monotonic() < deadline:
+                time.sleep(0.05)
+        listed = run(["ip", "netns", "list"], check=False).stdout.split()
+        for ns in self.namespaces():
+            if ns in listed:
+                run(sudo() + ["ip", "netns", "del", ns], check=False)
+
+    def where(self):
+        """Where the processes run, in words for the launcher's first line."""
+        if self.host_bus:
+            return "the host's network"
+        if self.hosts:
+            return f"{len(PROCESSES)} hosts (namespaces {self.name}-*) on a bridge"
+        return f"network namespace {self.name}"

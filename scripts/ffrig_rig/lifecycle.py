@@ -1,0 +1,131 @@
+"""`scripts/rig up`, `down` and `status`: a rig left running in the background, its state
+(bus, session, pids) in $FFRIG_STATE_DIR (default /tmp/ffrig-rig)."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from . import layout
+from .bus import Bus
+from .errors import RigError, say
+from .processes import ensure_built, need_binaries, process_args, start, stop
+from .session import Session
+
+
+def state_path(name):
+    return os.path.join(layout.STATE_DIR, f"{name}.json")
+
+
+def load_state(name, required=True):
+    try:
+        with open(state_path(name)) as f:
+            return json.load(f)
+    except OSError:
+        if required:
+            raise RigError(f"no rig is up as {name!r} (scripts/rig up --netns {name})")
+        return None
+
+
+def cmd_up(args):
+    ensure_built(args)
+    need_binaries()
+    name = "host" if args.host_bus else args.netns
+    if load_state(name, required=False):
+        raise RigError(f"a rig is already up as {name!r}: scripts/rig status / down")
+    bus = Bus(args.netns, args.hosts, args.host_bus)
+    session = Session(args, "up")
+    session.write_config(args, bus)
+    wanted = [p for p in layout.PROCESSES if p not in (args.without or [])]
+    procs = {}
+    try:
+        bus.create()
+        for p in wanted:
+            procs[p] = start(bus, session, p, process_args(session, p, args.tuner))
+        time.sleep(0.5)
+        dead = {p: c for p, c in ((p, q.poll()) for p, q in procs.items()) if c is not None}
+        if dead and set(dead) - {"controller"}:
+            raise RigError(f"did not stay up: {dead}; see {session.dir}/*.err")
+    except BaseException:
+        stop(procs)
+        bus.destroy()
+        raise
+    os.makedirs(layout.STATE_DIR, exist_ok=True)
+    with open(state_path(name), "w") as f:
+        json.dump({"bus": bus.to_state(), "session": session.dir, "config": session.config,
+                   "url": bus.url, "pids": {p: q.pid for p, q in procs.items()}}, f, indent=1)
+    say(f"rig: up as {name!r} ({', '.join(wanted)}); session {session.dir}")
+    say("rig: scripts/rig status | spy | replay LOG | down" +
+        (f" (with --netns {name})" if name != "ffrig" else ""))
+    return 0
+
+
+def alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split()[2] != "Z"
+    except OSError:
+        return False
+
+
+def cmd_down(args):
+    name = "host" if args.host_bus else args.netns
+    state = load_state(name, required=False)
+    if state is None:
+        bus = Bus(args.netns, host_bus=args.host_bus)
+        for hosts in (False, True):
+            bus.hosts = hosts
+            if bus.exists():
+                bus.destroy()
+                say(f"rig: no record of a rig {name!r}; removed its namespaces")
+                return 0
+        say(f"rig: no rig is up as {name!r}")
+        return 0
+    bus = Bus.from_state(state["bus"])
+    pids = state["pids"]
+    for p, pid in pids.items():
+        if alive(pid):
+            try:
+                os.kill(pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+    deadline = time.monotonic() + 5
+    while any(alive(pid) for pid in pids.values()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    for p, pid in pids.items():
+        if alive(pid):
+            say(f"rig: ffrig-{p} (pid {pid}) ignored SIGTERM for 5 s: killed")
+            os.kill(pid, signal.SIGKILL)
+    bus.destroy()
+    os.remove(state_path(name))
+    say(f"rig: down; the session folder stays: {state['session']}")
+    return 0
+
+
+def cmd_status(args):
+    name = "host" if args.host_bus else args.netns
+    state = load_state(name)
+    bus = Bus.from_state(state["bus"])
+    say(f"session {state['session']}")
+    for p, pid in state["pids"].items():
+        say(f"  ffrig-{p:<11} pid {pid:<8} {'alive' if alive(pid) else 'not running'}")
+    try:
+        with open(os.path.join(state["session"], "index.json")) as f:
+            index = json.load(f)
+        if index["tasks"]:
+            t = index["tasks"][-1]
+            say(f"  last logged task {t['task']}: theta {t['theta']}, servo samples "
+                f"{t['servo_samples']}/{t['samples']}, missing {t['missing']}, "
+                f"{'usable' if t['usable'] else 'unusable: ' + t['reason']}")
+    except (OSError, KeyError, json.JSONDecodeError):
+        pass
+    cmd = bus.prefix("lab" if bus.hosts else "controller") + [
+        layout.program("ffrig-status"), "--config", state["config"], "--wait", str(args.wait)]
+    if args.json:
+        cmd.append("--json")
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    sys.stdout.write(p.stdout)
+    if p.returncode == 2:
+        sys.stderr.write(p.stderr)
+    return p.returncode

@@ -1,0 +1,99 @@
+"""Starting, waiting for and stopping the rig's programs; the build. A process says it is ready
+by writing its --ready-file (rig/include/ffrig/rig/ready_file.hpp), never in words."""
+import json
+import os
+import signal
+import subprocess
+import time
+
+from . import layout
+from .errors import RigError
+
+
+def start(bus, session, process, args, tool=None, host=None, pipe=False):
+    """Starts build/bin/ffrig-<process> on its host with its output in the session folder.
+    Each gets its own process group, so that a Ctrl-C reaches only the launcher, which then
+    stops every process itself."""
+    name = tool or f"ffrig-{process}"
+    out = subprocess.PIPE if pipe else open(session.file(f"{process}.out"), "w")
+    err = open(session.file(f"{process}.err"), "w")
+    cmd = bus.prefix(host or process) + [layout.program(name)] + [str(a) for a in args]
+    return subprocess.Popen(cmd, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
+                            start_new_session=True, text=True)
+
+
+def process_args(session, process, tuner="watch"):
+    args = ["--config", session.config]
+    if process == "tuner":
+        args += ["--" + tuner, "--json-out", session.file("tuner.jsonl")]
+    return args
+
+
+def wait_ready(path, timeout, proc):
+    """The ready file's JSON once `proc` wrote it; None if `proc` ended first or `timeout` [s]
+    passed."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            with open(path) as f:
+                return json.load(f)  # written whole (renamed into place)
+        except (OSError, json.JSONDecodeError):
+            pass
+        if proc.poll() is not None:
+            return None
+        time.sleep(0.02)
+    return None
+
+
+def tail(path, n=6):
+    try:
+        with open(path) as f:
+            return "".join(f.readlines()[-n:])
+    except OSError:
+        return ""
+
+
+def stop(procs, timeout=5.0):
+    """SIGTERM to every process still running, SIGKILL after `timeout`; returns exit codes."""
+    for p in procs.values():
+        if p.poll() is None:
+            try:
+                os.killpg(p.pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+    deadline = time.monotonic() + timeout
+    for p in procs.values():
+        try:
+            p.wait(max(0.05, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+    return {name: p.returncode for name, p in procs.items()}
+
+
+def how_it_ended(returncode):
+    if returncode < 0:
+        return f"killed by {signal.Signals(-returncode).name}"
+    return f"exit {returncode}"
+
+
+def ensure_built(args):
+    if getattr(args, "no_build", False) or layout.INSTALLED:
+        return
+    log = os.path.join(layout.ROOT, "build-setup.log") if not os.path.isdir(layout.BUILD) else \
+        os.path.join(layout.BUILD, "setup.log")
+    t0 = time.monotonic()
+    with open(log, "w") as f:
+        code = subprocess.call([os.path.join(layout.ROOT, "scripts", "setup.sh")], stdout=f,
+                               stderr=subprocess.STDOUT, cwd=layout.ROOT)
+    if code != 0:
+        raise RigError(f"scripts/setup.sh failed (exit {code}); its output:\n{tail(log, 30)}")
+    if time.monotonic() - t0 > 10:
+        from .errors import say
+        say(f"rig: installed and built in {time.monotonic() - t0:.0f} s (log {log})")
+
+
+def need_binaries():
+    for name in layout.PROGRAMS:
+        if not os.path.exists(layout.program(name)):
+            raise RigError(f"{layout.program(name)} is missing: {layout.SETUP_HINT}")

@@ -1,0 +1,132 @@
+"""`scripts/rig spy` and `replay`: tools that join the bus of a rig that is up."""
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+from . import layout
+from .bus import Bus
+from .errors import RigError, say
+from .lifecycle import load_state
+
+JAVA_JARS = ["lcm.jar", "jchart2d.jar", "jide-oss.jar", "xmlgraphics-commons.jar", "commons-io.jar"]
+
+
+def java_classpath(extra=()):
+    jars = []
+    for j in JAVA_JARS:
+        path = os.path.join("/usr/share/java", j)
+        if not os.path.exists(path):
+            raise RigError(f"{path} is missing (scripts/setup.sh installs liblcm-java, "
+                           f"libjchart2d-java and their jars)")
+        jars.append(path)
+    if not os.path.exists(layout.TYPES_JAR):
+        raise RigError(f"{layout.TYPES_JAR} is missing: {layout.SETUP_HINT}")
+    return ":".join(jars + [layout.TYPES_JAR] + list(extra))
+
+
+def free_display():
+    for n in range(90, 200):
+        if not os.path.exists(f"/tmp/.X11-unix/X{n}") and not os.path.exists(f"/tmp/.X{n}-lock"):
+            return n
+    raise RigError("no free X display number for Xvfb")
+
+
+def joined_bus(args):
+    """The bus of the rig that is up (its state), or the namespace named by --netns."""
+    name = "host" if args.host_bus else args.netns
+    state = load_state(name, required=False)
+    if state:
+        bus = Bus.from_state(state["bus"])
+        return bus, state
+    bus = Bus(args.netns, host_bus=args.host_bus)
+    if not bus.host_bus and not bus.exists():
+        raise RigError(f"no rig is up in network namespace {args.netns!r}: start one with "
+                       f"`scripts/rig up` (or use --host-bus for the host's network)")
+    return bus, None
+
+
+def cmd_spy(args):
+    bus, _ = joined_bus(args)
+    host = "lab" if bus.hosts else "controller"
+    # Debian's /usr/bin/lcm-spy runs `java -Xincgc`, an option Java 9 removed (the JVM refuses
+    # to start on Java 17), and names jchart2d.jar, which liblcm-java does not depend on; so the
+    # JVM is started here with the jars spy needs. jide-oss touches sun.swing internals.
+    java = ["java", "-Djava.net.preferIPv4Stack=true", "-Xmx256m",
+            "--add-exports", "java.desktop/sun.swing=ALL-UNNAMED",
+            "--add-opens", "java.desktop/javax.swing=ALL-UNNAMED"]
+    headless = args.check is not None or args.screenshot is not None
+    xvfb = None
+    env = dict(os.environ)
+    try:
+        if headless and (args.xvfb or not env.get("DISPLAY")):
+            n = free_display()
+            xvfb = subprocess.Popen(bus.prefix(host) + ["Xvfb", f":{n}", "-screen", "0",
+                                                        "1024x700x24", "-nolisten", "tcp"],
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                    start_new_session=True)
+            env["DISPLAY"] = f":{n}"
+            deadline = time.monotonic() + 10
+            while not os.path.exists(f"/tmp/.X11-unix/X{n}") and time.monotonic() < deadline:
+                time.sleep(0.05)
+        if not headless:
+            cmd = bus.prefix(host) + java + ["-cp", java_classpath(), "lcm.spy.Spy",
+                                             f"--lcm-url={bus.url}"]
+            say(f"rig: lcm-spy on {bus.url}" + (f" in {bus.host_of(host)}" if bus.host_of(host)
+                                                 else ""))
+            return subprocess.call(cmd, env=env)
+        if not os.path.exists(layout.SPYCHECK_JAR):
+            raise RigError(f"{layout.SPYCHECK_JAR} is missing: {layout.SETUP_HINT}")
+        seconds = args.check if args.check is not None else 4.0
+        cmd = bus.prefix(host) + java + ["-cp", java_classpath([layout.SPYCHECK_JAR]),
+                                         "lcm.spy.SpyCheck", bus.url, str(seconds), "FFRIG_"]
+        if args.screenshot:
+            cmd.append(os.path.abspath(args.screenshot))
+        p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=seconds + 60)
+        sys.stdout.write(p.stdout)
+        if p.returncode not in (0, 1):
+            sys.stderr.write(p.stderr)
+        return p.returncode
+    finally:
+        if xvfb:
+            os.killpg(xvfb.pid, signal.SIGTERM)
+            xvfb.wait()
+
+
+def task_files(path):
+    """A task file, or the task files of a session folder in task order."""
+    if os.path.isdir(path):
+        files = sorted(f for f in os.listdir(path) if re.fullmatch(r"task_\d+\.lcmlog", f))
+        if not files:
+            raise RigError(f"{path}: no task_NNNN.lcmlog in this folder")
+        return [os.path.join(path, f) for f in files]
+    if not os.path.exists(path):
+        raise RigError(f"{path}: no such file")
+    return [path]
+
+
+def cmd_replay(args):
+    bus, state = joined_bus(args)
+    host = "lab" if bus.hosts else "controller"
+    channels = ".*" if args.all_channels else layout.TASK_CHANNELS
+    for f in task_files(args.log):
+        played = f
+        if state and not args.as_is:
+            # The rig that is up refuses messages of another session (a replay attack, unless the
+            # key's holder re-signs them for its session): re-signed after checking every event.
+            played = os.path.join(layout.STATE_DIR, f"replay-{os.getpid()}.lcmlog")
+            p = subprocess.run([layout.program("ffrig-key"), "reseal", f, played, "--config",
+                                state["config"]], capture_output=True, text=True)
+            if p.returncode != 0:
+                raise RigError(f"cannot re-sign {f} for the rig's session: {p.stderr.strip()}")
+        say(f"rig: replaying {f} ({channels}) at {args.speed}x on {bus.url}")
+        cmd = bus.prefix(host) + ["lcm-logplayer", f"--speed={args.speed}",
+                                  f"--regexp={channels}", f"--lcm-url={bus.url}", played]
+        code = subprocess.call(cmd)
+        if played != f:
+            os.unlink(played)
+        if code != 0:
+            raise RigError(f"lcm-logplayer exited {code} on {f}")
+    return 0

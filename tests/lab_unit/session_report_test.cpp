@@ -1,0 +1,271 @@
+// The session report from messages alone (build_session_report) and from real files
+// (read_session_log on a signed session.lcmlog, one event of it altered).
+#include "ffrig/lab/session_report.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+#include <ffrig_lcm/heartbeat_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "ffrig/lab/session_log.hpp"
+#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/task_log.hpp"
+
+namespace ffrig::lab {
+namespace {
+
+using nlohmann::json;
+
+ffrig_lcm::task_start_t start(std::int64_t task, std::vector<double> theta) {
+  ffrig_lcm::task_start_t m{};
+  m.task = task;
+  m.method = "prop";
+  m.clock_mode = "lockstep";
+  m.seed = 5;
+  m.n_theta = 2;
+  m.theta_names = {"a", "s"};
+  m.theta = std::move(theta);
+  return m;
+}
+
+ffrig_lcm::task_end_t end(std::int64_t task, std::vector<double> theta, bool usable = true) {
+  ffrig_lcm::task_end_t m{};
+  m.task = task;
+  m.n_theta = 2;
+  m.theta = std::move(theta);
+  m.usable = usable ? 1 : 0;
+  m.status = usable ? 0 : 1;
+  m.reason = usable ? "" : "plant silent";
+  m.overruns = 3;
+  return m;
+}
+
+ffrig_lcm::theta_update_t update(std::int64_t task, std::vector<double> next, double half) {
+  ffrig_lcm::theta_update_t m{};
+  m.task = task;
+  m.second_task = -1;
+  m.method = "prop";
+  m.n_theta = 2;
+  m.theta_next = m.theta_prev = m.delta = next;  // every array of n_theta (LCM encodes them)
+  m.covariance = {{1.0, 0.0}, {0.0, 1.0}};
+  m.std = {half / 1.96, half / 1.96};
+  for (double v : next) m.ci95_low.push_back(v - half), m.ci95_high.push_back(v + half);
+  m.condition_number = 12.5;
+  m.bootstrap_steps = 2;
+  return m;
+}
+
+ffrig_lcm::theta_decision_t decision(std::int64_t for_task, bool accepted,
+                                     std::vector<double> theta, std::string reason = "") {
+  ffrig_lcm::theta_decision_t m{};
+  m.task = for_task;
+  m.for_task = for_task;
+  m.accepted = accepted ? 1 : 0;
+  m.reason = std::move(reason);
+  m.n_theta = 2;
+  m.theta = std::move(theta);
+  return m;
+}
+
+ffrig_lcm::session_end_t session_end(bool complete, std::int64_t applied, std::int64_t refused,
+                                     std::vector<double> theta, std::string reason = "") {
+  ffrig_lcm::session_end_t m{};
+  m.complete = complete ? 1 : 0;
+  m.reason = std::move(reason);
+  m.tasks_planned = 2;
+  m.tasks_run = 2;
+  m.updates_applied = applied;
+  m.updates_refused = refused;
+  m.converged_after = -1;
+  m.n_theta = 2;
+  m.final_theta = std::move(theta);
+  return m;
+}
+
+const ReportContext kContext{"/s", "/s/rig.toml", Eigen::Vector2d(22.0, 3e-5)};
+
+// Two tasks, each update applied; the last interval [21.9, 22.1] x [2.9e-5, 3.1e-5] holds theta0.
+SessionMessages tuned_session() {
+  SessionMessages s;
+  s.starts[0] = start(0, {16.0, 1e-5});
+  s.ends[0] = end(0, {16.0, 1e-5});
+  s.updates[0] = update(0, {22.05, 3.05e-5}, 0.1);
+  s.decisions.push_back(decision(0, true, {22.05, 3.05e-5}));
+  s.starts[1] = start(1, {22.05, 3.05e-5});
+  s.ends[1] = end(1, {22.05, 3.05e-5});
+  s.updates[1] = update(1, {22.0, 3.0e-5}, 0.1);
+  s.decisions.push_back(decision(1, true, {22.0, 3.0e-5}));
+  s.end = session_end(true, 2, 0, {22.0, 3.0e-5});
+  return s;
+}
+
+TEST(SessionReport, ATunedSessionIsCompleteAndConverged) {
+  std::map<std::int64_t, TaskFileStats> files;
+  files[0] = {"/s/task_0000.lcmlog", std::nullopt, 1e-4, 5e-4, 100};
+  files[1] = {"/s/task_0001.lcmlog", std::string("3 of 100 servo samples missing"), 0, 0, 0};
+  const json r = build_session_report(tuned_session(), files, kContext);
+  EXPECT_EQ(r["outcome"], "complete: 2 tasks, 2 updates applied, converged");
+  EXPECT_TRUE(r["tuned"]);
+  EXPECT_TRUE(r["complete"]);
+  EXPECT_TRUE(r["converged"]);
+  EXPECT_TRUE(r["theta0_in_last_ci95"]);
+  EXPECT_EQ(r["method"], "prop");
+  EXPECT_EQ(r["seed"], 5);
+  EXPECT_EQ(r["theta_names"], json({"a", "s"}));
+  EXPECT_EQ(r["final_theta"], json({22.0, 3e-5}));
+  EXPECT_EQ(r["final_theta_hex"], "0x1.6p+4 " + fmt::format("{:a}", 3e-5));
+  EXPECT_EQ(r["relative_error"], json({0.0, 0.0}));
+  ASSERT_EQ(r["tasks"].size(), 2u);
+  const json& t0 = r["tasks"][0];
+  EXPECT_EQ(t0["theta"], json({16.0, 1e-5}));
+  EXPECT_EQ(t0["rms_e"], 1e-4);
+  EXPECT_EQ(t0["max_abs_e"], 5e-4);
+  EXPECT_EQ(t0["overruns"], 3);
+  EXPECT_EQ(t0["theta_after"], json({22.05, 3.05e-5}));
+  EXPECT_EQ(t0["decisions"][0]["accepted"], true);
+  EXPECT_EQ(t0["update"]["theta_next"], json({22.05, 3.05e-5}));
+  EXPECT_EQ(t0["update"]["ci95"][0], json({22.05 - 0.1, 22.05 + 0.1}));
+  EXPECT_EQ(t0["update"]["cond"], 12.5);
+  const json& t1 = r["tasks"][1];
+  EXPECT_TRUE(t1["rms_e"].is_null());
+  EXPECT_EQ(t1["log_error"], "3 of 100 servo samples missing");
+  EXPECT_TRUE(r["problems"].empty());
+}
+
+TEST(SessionReport, AnIntervalMissingTheta0IsNotConverged) {
+  SessionMessages s = tuned_session();
+  s.updates[1] = update(1, {22.5, 3.0e-5}, 0.1);  // [22.4, 22.6] misses 22
+  const json r = build_session_report(s, {}, kContext);
+  EXPECT_FALSE(r["theta0_in_last_ci95"]);
+  EXPECT_FALSE(r["converged"]);
+  EXPECT_TRUE(r["tuned"]);  // it tuned, only not to theta0
+  EXPECT_EQ(r["outcome"], "complete: 2 tasks, 2 updates applied, not converged");
+}
+
+TEST(SessionReport, EveryUpdateRefusedIsNotTuned) {
+  SessionMessages s = tuned_session();
+  s.decisions = {decision(0, false, {16.0, 1e-5}, "servo samples missing; k = 10..19"),
+                 decision(1, false, {16.0, 1e-5}, "servo samples missing; k = 3")};
+  s.end = session_end(true, 0, 2, {16.0, 1e-5});
+  const json r = build_session_report(s, {}, kContext);
+  EXPECT_FALSE(r["tuned"]);
+  EXPECT_FALSE(r["converged"]);
+  EXPECT_EQ(r["updates_refused"], 2);
+  EXPECT_EQ(r["outcome"], "0 of 2 updates applied: every task refused (servo samples missing)");
+}
+
+TEST(SessionReport, ASessionWithoutItsEndIsNotComplete) {
+  SessionMessages s = tuned_session();
+  s.end.reset();
+  s.starts[2] = start(2, {22.0, 3e-5});  // killed during task 2: a start, no end
+  const json r = build_session_report(s, {}, kContext);
+  EXPECT_FALSE(r["complete"]);
+  EXPECT_FALSE(r["tuned"]);
+  EXPECT_FALSE(r["converged"]);
+  EXPECT_EQ(r["final_theta"], json({22.0, 3e-5}));  // the last decision's
+  ASSERT_EQ(r["tasks"].size(), 3u);
+  EXPECT_TRUE(r["tasks"][2]["status"].is_null());
+  EXPECT_FALSE(r["tasks"][2]["usable"]);
+  const std::string outcome = r["outcome"];
+  EXPECT_EQ(outcome.rfind("stopped early: 3 tasks, 2 updates applied, not converged (no session "
+                          "end in session.lcmlog",
+                          0),
+            0u)
+      << outcome;
+}
+
+TEST(SessionReport, AStoppedSessionSaysWhy) {
+  SessionMessages s = tuned_session();
+  s.end = session_end(false, 2, 0, {22.0, 3e-5}, "the plant fell silent in task 1");
+  const json r = build_session_report(s, {}, kContext);
+  EXPECT_FALSE(r["tuned"]);
+  EXPECT_EQ(r["stop_reason"], "the plant fell silent in task 1");
+  EXPECT_EQ(r["outcome"],
+            "stopped early: 2 tasks, 2 updates applied, not converged (the plant fell silent in "
+            "task 1)");
+}
+
+TEST(SessionReport, LostDecisionsAreAProblemTheCountsComeFromTheController) {
+  SessionMessages s = tuned_session();
+  s.decisions.pop_back();  // one decision message was not logged
+  const json r = build_session_report(s, {}, kContext);
+  EXPECT_EQ(r["updates_applied"], 2);
+  ASSERT_EQ(r["problems"].size(), 1u);
+  EXPECT_NE(r["problems"][0].get<std::string>().find("1 and 0 decisions"), std::string::npos)
+      << r["problems"][0];
+  EXPECT_NE(r["outcome"].get<std::string>().find("; 1 problems in the logs"), std::string::npos);
+}
+
+// A real signed session.lcmlog: every message is read back; an altered event is left out and
+// named; a heartbeat (not needed) is skipped.
+TEST(SessionLog, ReadsASignedLogAndNamesAnAlteredEvent) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / "ffrig_session_log_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string key = (dir / "bus.key").string();
+  rig::create_key_file(key);
+  rig::AuthSettings auth;
+  auth.key = rig::load_key_file(key);
+  auth.session = 0x1234;
+  rig::Signer signer(auth);
+  const std::string path = (dir / "session.lcmlog").string();
+  {
+    lcm::LogFile log(path, "w");
+    std::int64_t n = 0;
+    auto put = [&](const char* channel, const auto& m, bool alter = false) {
+      std::vector<std::uint8_t> buf(static_cast<std::size_t>(m.getEncodedSize()) +
+                                    rig::kTrailerBytes);
+      const int size = m.encode(buf.data(), 0, m.getEncodedSize());
+      buf.resize(signer.seal(channel, buf.data(), static_cast<std::size_t>(size), buf.size()));
+      if (alter) buf[10] ^= 1;
+      lcm::LogEvent ev{};
+      ev.eventnum = n;
+      ev.timestamp = 1000 * n++;
+      ev.channel = channel;
+      ev.datalen = static_cast<std::int32_t>(buf.size());
+      ev.data = buf.data();
+      log.writeEvent(&ev);
+    };
+    const SessionMessages s = tuned_session();
+    put(rig::channel::kTaskStart, s.starts.at(0));
+    ffrig_lcm::heartbeat_t h{};
+    h.process = "ffrig-plant";
+    put("FFRIG_HEARTBEAT_PLANT", h);
+    put(rig::channel::kTaskEnd, s.ends.at(0));
+    put(rig::channel::kTheta, s.updates.at(0));
+    put(rig::channel::kThetaDecision, s.decisions[0]);
+    put(rig::channel::kTaskStart, s.starts.at(1));
+    put(rig::channel::kTaskEnd, s.ends.at(1), true);  // altered: refused
+    put(rig::channel::kTheta, s.updates.at(1));
+    put(rig::channel::kThetaDecision, s.decisions[1]);
+    put(rig::channel::kSessionEnd, *s.end);
+  }
+  const SessionMessages got = read_session_log(path, {}, &auth);
+  EXPECT_EQ(got.starts.size(), 2u);
+  EXPECT_EQ(got.ends.size(), 1u);
+  EXPECT_EQ(got.updates.size(), 2u);
+  EXPECT_EQ(got.decisions.size(), 2u);
+  ASSERT_TRUE(got.end.has_value());
+  EXPECT_EQ(got.end->final_theta, (std::vector<double>{22.0, 3e-5}));
+  ASSERT_EQ(got.problems.size(), 1u);
+  EXPECT_NE(got.problems[0].find("event 6 at offset"), std::string::npos) << got.problems[0];
+  EXPECT_NE(got.problems[0].find("on FFRIG_TASK_END: fails authentication"), std::string::npos)
+      << got.problems[0];
+  // The report still tells: task 1 has no end, and the problem is counted in the outcome.
+  const json r = build_session_report(got, {}, kContext);
+  EXPECT_TRUE(r["tasks"][1]["status"].is_null());
+  EXPECT_NE(r["outcome"].get<std::string>().find("1 problems in the logs"), std::string::npos);
+  // Without the key nothing verifies: a wrong key refuses every event.
+  rig::AuthSettings other;
+  other.key = rig::AuthKey{};
+  EXPECT_EQ(read_session_log(path, {}, &other).problems.size(), 10u);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace ffrig::lab
