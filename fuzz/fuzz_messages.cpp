@@ -5,6 +5,7 @@
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
+#include <ffrig_lcm/session_end_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <ffrig_lcm/task_start_t.hpp>
@@ -40,6 +41,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try_decode<ffrig_lcm::plant_input_t>(data, size);
   try_decode<ffrig_lcm::plant_output_t>(data, size);
   try_decode<ffrig_lcm::servo_sample_t>(data, size);
+  try_decode<ffrig_lcm::session_end_t>(data, size);
   try_decode<ffrig_lcm::task_end_t>(data, size);
   try_decode<ffrig_lcm::task_file_t>(data, size);
   try_decode<ffrig_lcm::theta_decision_t>(data, size);

@@ -5,6 +5,7 @@
 #include <ffrig_lcm/heartbeat_t.hpp>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/session_end_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <ffrig_lcm/theta_decision_t.hpp>
 #include <ffrig_lcm/tuner_refusal_t.hpp>
@@ -76,6 +77,11 @@ int main(int argc, char** argv) {
   r.source = "live";
   r.reason = "k = 10..19 missing";
   write_message(messages, "tuner_refusal", r);
+  ffrig_lcm::session_end_t se{};
+  se.complete = 1;
+  se.n_theta = 2;
+  se.final_theta = to_std(config.theta_init);
+  write_message(messages, "session_end", se);
   write_message(messages, "plant_input", ffrig_lcm::plant_input_t{});
   write_message(messages, "plant_output", ffrig_lcm::plant_output_t{});
   std::cout << "make_seed_corpus: wrote " << root.string() << "\n";
