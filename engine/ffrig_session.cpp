@@ -5,6 +5,7 @@
 
 #include <memory>
 
+#include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/csv.hpp"
 #include "ffrig/errors.hpp"
@@ -28,6 +29,8 @@ int run(int argc, char** argv) {
   std::int64_t tasks = 0;
   std::uint64_t seed = 0;
   bool seed_given = false;
+  std::vector<std::string> config_overrides;
+  ffrig::add_override_option(app, config_overrides);
   app.add_option("--config", config_path, "rig configuration (TOML)")->check(CLI::ExistingFile);
   app.add_option("--method", method, "instrument: ls, m1, m2, prop, opt (default: from config)");
   app.add_option("--tasks", tasks, "number of tasks (default: from config)")
@@ -50,7 +53,7 @@ int run(int argc, char** argv) {
                "the end");
   CLI11_PARSE(app, argc, argv);
 
-  ffrig::RigConfig config = ffrig::load_rig_config(config_path);
+  ffrig::RigConfig config = ffrig::load_rig_config(config_path, config_overrides);
   if (!method.empty()) config.estimator.method = ffrig::parse_method(method);
   if (tasks > 0) config.tasks = tasks;
   if (seed_given) config.seed = seed;
