@@ -179,7 +179,7 @@ void ControllerNode::on_refusal(const lcm_recv_buf_t* rb, const char* channel) n
 bool ControllerNode::wait_for_processes() {
   const auto& wait_for = config_.process.controller.wait_for;
   if (wait_for.empty()) return true;
-  heartbeat_.set_state("waiting for processes");
+  heartbeat_.set_state(state::kWaitingForProcesses);
   fmt::print("ffrig-controller: waiting for {} (heartbeats on {}*)\n", fmt::join(wait_for, ", "),
              channel::kHeartbeatPrefix);
   std::fflush(stdout);
@@ -210,6 +210,8 @@ bool ControllerNode::wait_for_processes() {
 int ControllerNode::run() {
   const auto& cs = config_.process.controller;
   if (!wait_for_processes()) {
+    heartbeat_.set_state(state::kNoProcesses);
+    heartbeat_.beat_now();
     write_summary(false);
     return 3;
   }
@@ -286,7 +288,7 @@ int ControllerNode::run() {
       break;
     }
   }
-  heartbeat_.set_state(complete ? "session done" : "session stopped");
+  heartbeat_.set_state(complete ? state::kSessionDone : state::kSessionStopped);
   heartbeat_.beat_now();
   fmt::print("ffrig-controller: session {}; final theta = {}\n",
              complete ? "complete" : "stopped early", format_theta(theta_));
@@ -318,7 +320,7 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
   signer_.publish(lcm_, channel::kTaskStart, start);
   kept_start_ = start;  // for repairs: a logger that missed it asks again
   heartbeat_.set_task(task);
-  heartbeat_.set_state("running task");
+  heartbeat_.set_state(state::kRunningTask);
 
   TaskResult result;
   ffrig_lcm::task_end_t& end = result.end;
@@ -447,7 +449,7 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
                reason);
     heartbeat_.set_last_error(fmt::format("task {} {}", task, reason));
   }
-  heartbeat_.set_state("between tasks");
+  heartbeat_.set_state(state::kBetweenTasks);
   return result;
 }
 
@@ -541,7 +543,7 @@ void ControllerNode::decide(std::int64_t from_task, std::int64_t for_task, bool 
 ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Due& due,
                                                        std::int64_t last_sample_ns) {
   const auto& cs = config_.process.controller;
-  heartbeat_.set_state("waiting for theta");
+  heartbeat_.set_state(state::kWaitingForTheta);
   std::int64_t deadline = monotonic_ns() + seconds_ns(cs.theta_timeout);
   std::int64_t next_reask = monotonic_ns() + seconds_ns(cs.theta_reask_after);
   const std::int64_t for_task = due.second >= 0 ? due.second : due.first;
@@ -653,7 +655,7 @@ ControllerNode::AfterTask ControllerNode::no_theta(const UpdateScheduler::Due& d
 }
 
 bool ControllerNode::wait_for_plant(std::int64_t since_ns) {
-  heartbeat_.set_state("waiting for the plant");
+  heartbeat_.set_state(state::kWaitingForPlant);
   fmt::print(stderr, "ffrig-controller: waiting for the plant to come back (heartbeat on {})\n",
              heartbeat_channel("plant"));
   std::int64_t next_note = monotonic_ns() + 5 * kNsPerS;

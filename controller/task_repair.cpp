@@ -99,7 +99,7 @@ void ControllerNode::answer_repairs() {
 void ControllerNode::settle_task_file(const ffrig_lcm::task_end_t& end) {
   const auto& cs = config_.process.controller;
   if (seen_ns_[1] == 0 || cs.task_file_timeout <= 0) return;  // no logger on this bus
-  heartbeat_.set_state("waiting for the task file");
+  heartbeat_.set_state(state::kWaitingForTaskFile);
   const std::int64_t t0 = monotonic_ns();
   const std::int64_t deadline = t0 + ns_of(cs.task_file_timeout);
   std::int64_t next_end = t0 + ns_of(cs.end_resend_after);

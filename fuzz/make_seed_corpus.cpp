@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
   ffrig_lcm::heartbeat_t h{};
   h.process = "ffrig-tuner";
   h.state = "watching";
+  h.state_code = ffrig_lcm::heartbeat_t::READY;
   write_message(messages, "heartbeat", h);
   ffrig_lcm::tuner_refusal_t r{};
   r.source = "live";

@@ -2,6 +2,7 @@
 //   (default)  listens --wait seconds, then prints who is alive with their heartbeats (state,
 //              task, messages received per second, losses, decode errors, last error), the rate
 //              of every FFRIG_ channel and the last task end and theta decision seen
+//   --channels prints the rig's channel table (rig/channels.hpp) and exits
 //   --follow   prints one line per task of a running session (theta, rms and max |e|, the
 //              update's theta_next with its 95 % interval, what the controller did with it) and
 //              exits when the controller's heartbeat says the session is over
@@ -29,6 +30,7 @@
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/task_log.hpp"
 
@@ -99,6 +101,10 @@ class Listener {
   }
 
   bool session_over() const { return session_over_ns_ > 0; }
+  /// The session ended, and not because the controller failed to start it.
+  bool session_ran() const {
+    return session_over() && session_code_ != ffrig_lcm::heartbeat_t::FAILED;
+  }
   std::int64_t session_over_ns() const { return session_over_ns_; }
 
   void on_message(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
@@ -277,9 +283,13 @@ class Listener {
       if (p.beats++ == 0) p.first = *m;
       p.last = *m;
       p.last_seen_ns = monotonic_ns();
-      if (name == "controller" && (m->state == "session done" || m->state == "session stopped")) {
+      // The controller's state code says when the session is over (never its text).
+      using H = ffrig_lcm::heartbeat_t;
+      const bool over = m->state_code == H::SESSION_DONE || m->state_code == H::SESSION_STOPPED ||
+                        m->state_code == H::FAILED;
+      if (name == "controller" && over) {
         if (session_over_ns_ == 0) session_over_ns_ = monotonic_ns();
-        session_state_ = m->state;
+        session_code_ = m->state_code;
       }
     }
     if (follow_) flush(false);
@@ -361,7 +371,7 @@ class Listener {
   AuthSettings auth_;
   Verifier verifier_;
   std::int64_t session_over_ns_ = 0;
-  std::string session_state_;
+  std::int8_t session_code_ = ffrig_lcm::heartbeat_t::STARTING;
 };
 
 int run(int argc, char** argv) {
@@ -380,9 +390,17 @@ int run(int argc, char** argv) {
   app.add_option("--idle-timeout", idle_s,
                  "[s] --follow: give up when no message came this long (0: never)");
   app.add_flag("--json", as_json, "print JSON");
+  bool list_channels = false;
+  app.add_flag("--channels", list_channels,
+               "print the rig's channel table (channel, type, publisher, subscribers, rate, "
+               "meaning; Markdown, or JSON with --json) and exit");
   AuthOptions auth_options;
   add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
+  if (list_channels) {
+    fmt::print("{}", as_json ? channels_json().dump(1) + "\n" : channels_markdown());
+    return 0;
+  }
 
   const LoadedConfig config = load_config(config_path);
   const std::string bus = bus_url(config.process.lcm, url);
@@ -412,7 +430,7 @@ int run(int argc, char** argv) {
     }
   }
   listener.flush(true);
-  return listener.session_over() ? 0 : 1;
+  return listener.session_ran() ? 0 : 1;
 }
 
 }  // namespace

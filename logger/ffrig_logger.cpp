@@ -124,7 +124,8 @@ class LoggerNode {
     if (!session_->good()) throw ConfigError(fmt::format("cannot write {}", session_path_));
     if (resume) find_orphans();
     if (const std::string e = write_index(); !e.empty()) throw ConfigError(e);
-    lcm::Subscription* s = lcm_.subscribe("FFRIG_.*", &LoggerNode::on_message, this);
+    // Every channel of the rig's table (rig/channels.hpp), and nothing else.
+    lcm::Subscription* s = lcm_.subscribe(channels_regex(), &LoggerNode::on_message, this);
     s->setQueueCapacity(static_cast<int>(config.process.lcm.queue_capacity));
   }
 
@@ -210,9 +211,8 @@ class LoggerNode {
     heartbeat_.count_received();
     const MessageBounds& bounds = config_.process.lcm.bounds;
     std::string why;
-    const bool stream = channel == channel::kServo || channel == channel::kPlantInput ||
-                        channel == channel::kPlantOutput;
-    if (!stream) write_session_event(rb, channel);
+    // The session log holds the control traffic: everything but the per-sample stream.
+    if (!per_sample_channel(channel)) write_session_event(rb, channel);
     if (channel == channel::kServo) return on_servo(rb, channel, size);
     if (channel == channel::kTaskStart) {
       ffrig_lcm::task_start_t m;
@@ -330,7 +330,7 @@ class LoggerNode {
     assembler_ = std::make_unique<TaskAssembler>(task_path_);
     assembler_->start(m);
     heartbeat_.set_task(m.task);
-    heartbeat_.set_state("logging task");
+    heartbeat_.set_state(state::kLoggingTask);
   }
 
   /// Flushes, fsyncs, closes and renames the task file; "" or what failed.
@@ -424,7 +424,7 @@ class LoggerNode {
     std::fflush(stdout);
     assembler_.reset();
     end_seen_ = false;
-    heartbeat_.set_state("idle");
+    heartbeat_.set_state(state::kIdle);
   }
 
   std::string write_index() { return replace_file(index_path_, index_.dump(2) + "\n"); }
@@ -551,9 +551,10 @@ int run(int argc, char** argv) {
   Heartbeat heartbeat(bus, "logger", config.process.lcm.heartbeat_period, auth);
   LoggerNode node(config, expand_time(dir.empty() ? config.process.logger.dir : dir), *lcm,
                   heartbeat, auth);
-  heartbeat.set_state("idle");
+  heartbeat.set_state(state::kIdle);
   heartbeat.start();
-  fmt::print("ffrig-logger: logging FFRIG_.* from {} into {}\n", bus, node.dir().string());
+  fmt::print("ffrig-logger: logging the rig's {} channels from {} into {}\n", kChannels.size(), bus,
+             node.dir().string());
   std::fflush(stdout);
   const std::int64_t tick_ns =
       std::min<std::int64_t>(seconds_ns(config.process.logger.repair_interval) / 2, 20'000'000);
@@ -566,7 +567,7 @@ int run(int argc, char** argv) {
   }
   handle_ready(*lcm);
   node.close("the logger was shut down during the task");
-  heartbeat.set_state("stopped");
+  heartbeat.set_state(state::kStopped);
   fmt::print("ffrig-logger: shut down, files closed\n");
   return 0;
 }

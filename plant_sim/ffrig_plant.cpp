@@ -81,7 +81,7 @@ class PlantNode {
       next_k_ = 0;
       plant_.begin_task(static_cast<std::uint64_t>(task_), realization_);
       heartbeat_.set_task(task_);
-      heartbeat_.set_state("running task");
+      heartbeat_.set_state(state::kRunningTask);
     }
     if (in_.k == next_k_ - 1 && next_k_ > 0) {
       // The controller did not get y(k): answer again without stepping the plant.
@@ -164,14 +164,14 @@ int run(int argc, char** argv) {
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
   Heartbeat heartbeat(bus, "plant", config.process.lcm.heartbeat_period, auth);
   PlantNode node(config, *lcm, heartbeat, auth);
-  heartbeat.set_state("idle");
+  heartbeat.set_state(state::kIdle);
   heartbeat.start();
   fmt::print("ffrig-plant: {} plant, noise lambda {} m, seed {}, realization {}, bus {}\n",
              config.rig.plant_form == PlantForm::kExact ? "exact" : "configured",
              config.rig.noise.lambda, config.rig.seed, config.process.plant_sim.realization, bus);
   std::fflush(stdout);
   if (!serve_until_shutdown(*lcm, "ffrig-plant", bus)) return 3;
-  heartbeat.set_state("stopped");
+  heartbeat.set_state(state::kStopped);
   fmt::print("ffrig-plant: shut down\n");
   return 0;
 }

@@ -4,6 +4,7 @@
 add_library(ffrig_rig
   src/auth.cpp
   src/bus.cpp
+  src/channels.cpp
   src/confined_file.cpp
   src/heartbeat.cpp
   src/message_bounds.cpp

@@ -176,7 +176,7 @@ class TunerNode {
         live_->start(m);
         orphans_ = 0;
         heartbeat_.set_task(m.task);
-        heartbeat_.set_state("assembling a task");
+        heartbeat_.set_state(state::kAssembling);
       } else if (channel == channel::kTaskEnd) {
         ffrig_lcm::task_end_t m;
         if (!decode_bounded(m, rb->data, size, bounds(), channel::kTaskEnd, why))
@@ -236,7 +236,7 @@ class TunerNode {
     if (answer_again(a)) return;
     answered_[a.task] = {a.checksum, true};
     heartbeat_.set_task(a.task);
-    heartbeat_.set_state("estimating");
+    heartbeat_.set_state(state::kEstimating);
     try {
       if (a.failed)
         throw LogFileError(
@@ -260,7 +260,7 @@ class TunerNode {
       estimation_.reset();
       refuse(a.task, a.path, e.what());
     }
-    heartbeat_.set_state("watching");
+    heartbeat_.set_state(state::kWatching);
   }
 
   void finish_live() {
@@ -274,7 +274,7 @@ class TunerNode {
       refuse(live_->task(), "live", e.what());
     }
     live_.reset();
-    heartbeat_.set_state("listening");
+    heartbeat_.set_state(state::kListening);
   }
 
   void handle(TaskData task, const std::string& source) {
@@ -387,7 +387,7 @@ int run(int argc, char** argv) {
   Heartbeat heartbeat(bus, "tuner", config.process.lcm.heartbeat_period, auth);
   const std::string folder = confinement_folder(dir.empty() ? config.process.logger.dir : dir);
   TunerNode node(config, *lcm, heartbeat, live, once, auth, folder);
-  heartbeat.set_state(live ? "listening" : "watching");
+  heartbeat.set_state(live ? state::kListening : state::kWatching);
   heartbeat.start();
   fmt::print(stderr, "ffrig-tuner: {} on {}, method {}\n", live ? "live" : "watching task files",
              bus, method_name(config.rig.estimator.method));

@@ -119,7 +119,7 @@ int run(int argc, char** argv) {
   ffrig::rig::Heartbeat heartbeat(url, "plant", 0.25, auth);
   Stage stage(22.0, 5e-4);
   Bridge bridge(*lcm, heartbeat, stage, auth);
-  heartbeat.set_state("idle");
+  heartbeat.set_state(ffrig::rig::state::kIdle);
   heartbeat.start();
   fmt::print("stage-bridge: answering FFRIG_PLANT_U on {}\n", url);
   return ffrig::rig::serve_until_shutdown(*lcm, "stage-bridge", url) ? 0 : 3;

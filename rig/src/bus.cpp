@@ -18,12 +18,6 @@
 
 namespace ffrig::rig {
 
-std::string heartbeat_channel(const std::string& process) {
-  std::string up;
-  for (char c : process) up += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return channel::kHeartbeatPrefix + up;
-}
-
 std::string provider_url(const std::string& url, std::int64_t recv_buf_size) {
   if (url.rfind("udpm://", 0) != 0 || recv_buf_size <= 0) return url;
   if (url.find("recv_buf_size=") != std::string::npos) return url;

@@ -81,7 +81,9 @@ void Heartbeat::publish() {
   m.process = process_;
   m.pid = static_cast<int32_t>(getpid());
   m.seq = seq_.fetch_add(1);
-  m.state = state_.load(std::memory_order_relaxed);
+  const ProcessState* state = state_.load(std::memory_order_relaxed);
+  m.state = state->text;
+  m.state_code = state->code;
   m.task = task_.load(std::memory_order_relaxed);
   m.received = received_.load(std::memory_order_relaxed);
   m.decode_errors = decode_errors_.load(std::memory_order_relaxed);

@@ -157,6 +157,7 @@ std::string bounds_problem<ffrig_lcm::heartbeat_t>(const void* d, std::size_t s,
   w.i64("decode_errors");
   w.i64("lost");
   w.string("last_error");
+  w.i8("state_code");
   return w.problem();
 }
 

@@ -175,6 +175,7 @@ TEST(MessageBounds, EveryGenuineMessagePasses) {
   ffrig_lcm::heartbeat_t h{};
   h.process = "ffrig-tuner";
   h.state = "watching";
+  h.state_code = ffrig_lcm::heartbeat_t::READY;
   h.last_error = "";
   genuine_passes_prefixes_fail(h);
   ffrig_lcm::tuner_refusal_t r{};

@@ -1,4 +1,4 @@
-// LCM glue shared by the rig's processes: channel names, the provider URL, waiting on the bus
+// LCM glue shared by the rig's processes: the provider URL, waiting on the bus
 // with a sub-millisecond timeout, clocks and shutdown on SIGINT/SIGTERM.
 #pragma once
 
@@ -10,31 +10,10 @@
 #include <string>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/settings.hpp"
 
 namespace ffrig::rig {
-
-/// Channels of the rig (README.md, "Channels"). The per-sample ones are at most 15 characters
-/// so that LCM's std::string of the channel name stays in the small-string buffer (no
-/// allocation per message in the loop).
-namespace channel {
-inline constexpr const char* kPlantInput = "FFRIG_PLANT_U";            // plant_input_t
-inline constexpr const char* kPlantOutput = "FFRIG_PLANT_Y";           // plant_output_t
-inline constexpr const char* kServo = "FFRIG_SERVO";                   // servo_sample_t
-inline constexpr const char* kTaskStart = "FFRIG_TASK_START";          // task_start_t
-inline constexpr const char* kTaskEnd = "FFRIG_TASK_END";              // task_end_t
-inline constexpr const char* kTheta = "FFRIG_THETA";                   // theta_update_t
-inline constexpr const char* kThetaDecision = "FFRIG_THETA_DECISION";  // theta_decision_t
-inline constexpr const char* kTunerRefusal = "FFRIG_TUNER_REFUSAL";    // tuner_refusal_t
-inline constexpr const char* kTaskFile = "FFRIG_TASK_FILE";            // task_file_t
-inline constexpr const char* kRepairRequest = "FFRIG_REPAIR_REQUEST";  // repair_request_t
-/// The most ranges one repair_request_t carries (its decoder bounds n_ranges before allocating).
-inline constexpr int kMaxRepairRanges = 128;
-inline constexpr const char* kHeartbeatPrefix = "FFRIG_HEARTBEAT_";    // heartbeat_t + PROCESS
-}  // namespace channel
-
-/// "FFRIG_HEARTBEAT_PLANT" for "plant" etc.
-std::string heartbeat_channel(const std::string& process);
 
 /// The bus cannot be opened (bad URL, no multicast route, ...).
 class BusError : public Error {

@@ -9,9 +9,42 @@
 #include <string>
 #include <thread>
 
+#include <ffrig_lcm/heartbeat_t.hpp>
+
 #include "ffrig/rig/auth.hpp"
 
 namespace ffrig::rig {
+
+/// What a process is doing: the code other programs act on (heartbeat_t's state_code constants)
+/// and the words people read. Only objects of static storage duration (the constants in
+/// `state::` below, or a program's own `static const ProcessState`): the heartbeat keeps a
+/// pointer, so that setting a state in the control loop is one atomic store.
+struct ProcessState {
+  std::int8_t code;
+  const char* text;
+};
+
+/// The states the rig's processes report (codes from lcmtypes/heartbeat_t.lcm).
+namespace state {
+using H = ffrig_lcm::heartbeat_t;
+inline constexpr ProcessState kStarting{H::STARTING, "starting"};
+inline constexpr ProcessState kIdle{H::READY, "idle"};
+inline constexpr ProcessState kWatching{H::READY, "watching"};
+inline constexpr ProcessState kListening{H::READY, "listening"};
+inline constexpr ProcessState kWaitingForProcesses{H::RUNNING, "waiting for processes"};
+inline constexpr ProcessState kRunningTask{H::RUNNING, "running task"};
+inline constexpr ProcessState kBetweenTasks{H::RUNNING, "between tasks"};
+inline constexpr ProcessState kWaitingForTheta{H::RUNNING, "waiting for theta"};
+inline constexpr ProcessState kWaitingForPlant{H::RUNNING, "waiting for the plant"};
+inline constexpr ProcessState kWaitingForTaskFile{H::RUNNING, "waiting for the task file"};
+inline constexpr ProcessState kLoggingTask{H::RUNNING, "logging task"};
+inline constexpr ProcessState kAssembling{H::RUNNING, "assembling a task"};
+inline constexpr ProcessState kEstimating{H::RUNNING, "estimating"};
+inline constexpr ProcessState kSessionDone{H::SESSION_DONE, "session done"};
+inline constexpr ProcessState kSessionStopped{H::SESSION_STOPPED, "session stopped"};
+inline constexpr ProcessState kNoProcesses{H::FAILED, "failed: processes missing"};
+inline constexpr ProcessState kStopped{H::STOPPED, "stopped"};
+}  // namespace state
 
 class Heartbeat {
  public:
@@ -29,8 +62,9 @@ class Heartbeat {
   /// Publishes a beat now (e.g. after a state change), from any thread.
   void beat_now();
 
-  /// Loop-safe setters (atomics). `state` must be a string literal.
-  void set_state(const char* state) { state_.store(state, std::memory_order_relaxed); }
+  /// Loop-safe setters (atomics). `state` must outlive the heartbeat (see ProcessState).
+  void set_state(const ProcessState& state) { state_.store(&state, std::memory_order_relaxed); }
+  const ProcessState& state() const { return *state_.load(std::memory_order_relaxed); }
   void set_task(std::int64_t task) { task_.store(task, std::memory_order_relaxed); }
   void count_received(std::int64_t n = 1) { received_.fetch_add(n, std::memory_order_relaxed); }
   void count_decode_error() { decode_errors_.fetch_add(1, std::memory_order_relaxed); }
@@ -52,7 +86,7 @@ class Heartbeat {
   std::string channel_;
   std::string url_;
   double period_s_;
-  std::atomic<const char*> state_{"starting"};
+  std::atomic<const ProcessState*> state_{&state::kStarting};
   std::atomic<std::int64_t> task_{-1}, received_{0}, decode_errors_{0}, lost_{0}, seq_{0};
   std::mutex mutex_;  // last_error_, wake-ups, the LCM instance
   std::condition_variable wake_;

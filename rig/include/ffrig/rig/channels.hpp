@@ -1,0 +1,120 @@
+// The rig's channels, in one table: name, message type, who publishes it, who subscribes, how
+// often, what it means. Everything else that lists channels comes from here: the constants the
+// processes publish and subscribe with, the logger's subscription and its session log's choice,
+// ffrig-status (`--channels` prints the table; the lcm-spy check and the README's table are
+// checked against that output).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+namespace ffrig::rig {
+
+/// Channel names. The per-sample ones are at most 15 characters so that LCM's std::string of
+/// the channel name stays in the small-string buffer (no allocation per message in the loop).
+namespace channel {
+inline constexpr const char* kPlantInput = "FFRIG_PLANT_U";
+inline constexpr const char* kPlantOutput = "FFRIG_PLANT_Y";
+inline constexpr const char* kServo = "FFRIG_SERVO";
+inline constexpr const char* kTaskStart = "FFRIG_TASK_START";
+inline constexpr const char* kTaskEnd = "FFRIG_TASK_END";
+inline constexpr const char* kTheta = "FFRIG_THETA";
+inline constexpr const char* kThetaDecision = "FFRIG_THETA_DECISION";
+inline constexpr const char* kTunerRefusal = "FFRIG_TUNER_REFUSAL";
+inline constexpr const char* kTaskFile = "FFRIG_TASK_FILE";
+inline constexpr const char* kRepairRequest = "FFRIG_REPAIR_REQUEST";
+inline constexpr const char* kHeartbeatPlant = "FFRIG_HEARTBEAT_PLANT";
+inline constexpr const char* kHeartbeatController = "FFRIG_HEARTBEAT_CONTROLLER";
+inline constexpr const char* kHeartbeatLogger = "FFRIG_HEARTBEAT_LOGGER";
+inline constexpr const char* kHeartbeatTuner = "FFRIG_HEARTBEAT_TUNER";
+/// FFRIG_HEARTBEAT_ + the process in capitals (heartbeat_channel()).
+inline constexpr const char* kHeartbeatPrefix = "FFRIG_HEARTBEAT_";
+/// The most ranges one repair_request_t carries (its decoder bounds n_ranges before allocating).
+inline constexpr int kMaxRepairRanges = 128;
+}  // namespace channel
+
+/// How often a channel carries a message. kPerSample channels are the control loop's stream:
+/// fixed-size types, kept out of the logger's session log.
+enum class ChannelRate : std::int8_t { kPerSample, kPerTask, kPerEvent, kPeriodic };
+
+struct ChannelInfo {
+  const char* name;
+  const char* type;         ///< the ffrig_lcm type (lcmtypes/TYPE.lcm)
+  const char* publisher;    ///< the process that publishes it
+  const char* subscribers;  ///< the processes that subscribe to it, comma separated
+  ChannelRate rate;
+  const char* rate_text;  ///< the rate in words
+  const char* meaning;
+};
+
+/// Every channel of the rig, in the order the README lists them.
+inline constexpr std::array<ChannelInfo, 14> kChannels{{
+    {channel::kPlantInput, "plant_input_t", "ffrig-controller", "ffrig-plant, ffrig-logger",
+     ChannelRate::kPerSample, "1 per sample",
+     "u(k) [N] with task id and sample index k; `resend` = 1 for a lockstep repeat"},
+    {channel::kPlantOutput, "plant_output_t", "ffrig-plant", "ffrig-controller, ffrig-logger",
+     ChannelRate::kPerSample, "1 per sample",
+     "y(k) [m], the answer to u(k) (task, k, utime of the u answered)"},
+    {channel::kServo, "servo_sample_t", "ffrig-controller", "ffrig-logger, ffrig-tuner --live",
+     ChannelRate::kPerSample, "1 per sample",
+     "task, k, r, u_ff, u_fb, u, y, e of a closed sample; `late` in realtime when y(k) missed "
+     "its tick"},
+    {channel::kTaskStart, "task_start_t", "ffrig-controller", "ffrig-logger, ffrig-tuner --live",
+     ChannelRate::kPerTask, "1 per task",
+     "task id, N, Ts, clock mode, method, theta in use, the basis (names, coefficients), the "
+     "reference (settings, FNV-1a of r), last theta latency"},
+    {channel::kTaskEnd, "task_end_t", "ffrig-controller", "ffrig-logger, ffrig-tuner --live",
+     ChannelRate::kPerTask, "1 per task",
+     "theta, samples planned/sent/closed, status (complete, plant silent, shutdown), usable + "
+     "reason, overruns, resends, stale y, loop allocations, u→y latency p50/p99/max, rms(e), "
+     "duration"},
+    {channel::kTheta, "theta_update_t", "ffrig-tuner", "ffrig-controller, ffrig-logger",
+     ChannelRate::kPerEvent, "1 per update",
+     "from task (and second task, m2), method, source, theta_prev, theta_next, delta, "
+     "covariance, std, 95 % intervals, cond, residual rms, N, bootstrap steps, warnings"},
+    {channel::kThetaDecision, "theta_decision_t", "ffrig-controller", "ffrig-logger",
+     ChannelRate::kPerEvent, "per theta message / missing theta",
+     "accepted or why not (or which no-theta policy), theta for the next task"},
+    {channel::kTunerRefusal, "tuner_refusal_t", "ffrig-tuner", "ffrig-controller, ffrig-logger",
+     ChannelRate::kPerEvent, "per refused task",
+     "task, source, reason (e.g. the missing sample ranges); no theta is sent for it"},
+    {channel::kTaskFile, "task_file_t", "ffrig-logger", "ffrig-tuner --watch, ffrig-controller",
+     ChannelRate::kPerTask, "1 per task",
+     "the logger closed a task file: path, index, events, servo samples, missing, complete, "
+     "FNV-1a checksum, failed (a write failed) and the problem"},
+    {channel::kRepairRequest, "repair_request_t", "ffrig-logger", "ffrig-controller",
+     ChannelRate::kPerEvent, "after a task end with samples missing",
+     "task, up to 128 missing ranges [first, last] of k, need_start (the task start was lost); "
+     "the controller sends those servo samples again on FFRIG_SERVO"},
+    {channel::kHeartbeatPlant, "heartbeat_t", "ffrig-plant", "ffrig-controller, ffrig-logger",
+     ChannelRate::kPeriodic, "`[lcm] heartbeat_period`",
+     "process, pid, seq, state (text) and state_code, task, received, decode errors, lost, "
+     "last error"},
+    {channel::kHeartbeatController, "heartbeat_t", "ffrig-controller", "ffrig-logger",
+     ChannelRate::kPeriodic, "`[lcm] heartbeat_period`",
+     "as FFRIG_HEARTBEAT_PLANT; state_code SESSION_DONE / SESSION_STOPPED / FAILED when the "
+     "session is over"},
+    {channel::kHeartbeatLogger, "heartbeat_t", "ffrig-logger", "ffrig-controller, ffrig-logger",
+     ChannelRate::kPeriodic, "`[lcm] heartbeat_period`", "as FFRIG_HEARTBEAT_PLANT"},
+    {channel::kHeartbeatTuner, "heartbeat_t", "ffrig-tuner", "ffrig-controller, ffrig-logger",
+     ChannelRate::kPeriodic, "`[lcm] heartbeat_period`", "as FFRIG_HEARTBEAT_PLANT"},
+}};
+
+/// The row of `name`, nullptr if it is no channel of the rig.
+const ChannelInfo* find_channel(const std::string& name);
+/// True for the loop's per-sample stream (u, y, servo samples).
+bool per_sample_channel(const std::string& name);
+/// An LCM subscription regex matching exactly the table's channels.
+std::string channels_regex();
+/// "FFRIG_HEARTBEAT_PLANT" for "plant" etc.
+std::string heartbeat_channel(const std::string& process);
+
+/// The table as a Markdown table (the README's "Channels" section is this, byte for byte).
+std::string channels_markdown();
+/// The table as JSON: an array of {channel, type, publisher, subscribers, rate, meaning}.
+nlohmann::json channels_json();
+
+}  // namespace ffrig::rig
