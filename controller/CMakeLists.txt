@@ -1,4 +1,12 @@
+# ffrig_controller_node: the controller's session over a bus (ControllerNode: the loop in
+# lockstep or realtime, the update decisions, the no-theta policies, repairs and resume). The
+# executable is a thin adapter over it; tests/node_unit runs it on LCM's memq:// provider.
+# alloc_counter.cpp replaces the global operator new (counted per thread only while a task
+# runs): it belongs to the node, whose task ends report the loop's allocations.
+add_library(ffrig_controller_node STATIC controller_node.cpp task_repair.cpp alloc_counter.cpp)
+target_include_directories(ffrig_controller_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ffrig_controller_node PUBLIC ffrig_rig PRIVATE ffrig_warnings)
+
 # ffrig-controller: the session over the bus (lockstep or realtime clock).
-add_executable(ffrig-controller ffrig_controller.cpp controller_node.cpp task_repair.cpp
-               alloc_counter.cpp)
-target_link_libraries(ffrig-controller PRIVATE ffrig_rig CLI11::CLI11 ffrig_warnings)
+add_executable(ffrig-controller ffrig_controller.cpp)
+target_link_libraries(ffrig-controller PRIVATE ffrig_controller_node CLI11::CLI11 ffrig_warnings)

@@ -14,6 +14,14 @@ add_executable(ffrig_rig_unit_tests ${FFRIG_RIG_UNIT_TESTS} rig_unit/allocated_b
 target_link_libraries(ffrig_rig_unit_tests PRIVATE ffrig_rig GTest::gtest_main ffrig_warnings)
 gtest_discover_tests(ffrig_rig_unit_tests PROPERTIES LABELS unit
                      ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)
+# Unit tests of the processes' node libraries on LCM's memq:// provider: no network, no root
+# (label unit; the whole binary runs in a few seconds).
+file(GLOB FFRIG_NODE_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/node_unit/*_test.cpp)
+add_executable(ffrig_node_unit_tests ${FFRIG_NODE_UNIT_TESTS})
+target_link_libraries(ffrig_node_unit_tests PRIVATE ffrig_controller_node ffrig_rig
+                      GTest::gtest_main ffrig_warnings)
+gtest_discover_tests(ffrig_node_unit_tests PROPERTIES LABELS "unit;node" TIMEOUT 30
+                     ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)
 add_subdirectory(integration)
 add_subdirectory(study)
 add_subdirectory(install)

@@ -1,0 +1,72 @@
+// The node unit tests' bus: LCM's memq:// provider (one process, no network, no root). A
+// message published on a memq instance is queued and delivered to that instance's subscribers
+// on a later handle(), one per call, in order: a node and the test's stand-ins for the other
+// processes share one instance and take turns on one thread, deterministically.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include <deque>
+#include <functional>
+#include <string>
+
+#include "ffrig/rig/auth.hpp"
+
+namespace ffrig::rig::test {
+
+/// A fixed test key and session id: every node and stand-in signs and verifies with it, so the
+/// tests run the authenticated path the rig runs by default.
+inline AuthSettings test_auth() {
+  AuthSettings a;
+  AuthKey key{};
+  for (std::size_t i = 0; i < key.size(); ++i) key[i] = static_cast<std::uint8_t>(17 * i + 3);
+  a.key = key;
+  a.session = 0x5e55101d00000001ull;
+  return a;
+}
+
+/// A stand-in process on the memq bus: signs what it publishes, verifies what it receives
+/// (with its own Verifier, as a real process does) and hands on the decoded message.
+class StandIn {
+ public:
+  StandIn(lcm::LCM& lcm, const AuthSettings& auth, const char* name)
+      : lcm_(lcm), signer_(auth), verifier_(auth, name, nullptr) {}
+
+  template <class Message>
+  void publish(const char* channel, const Message& m) {
+    ASSERT_GE(signer_.publish(lcm_, channel, m), 0) << channel;
+  }
+
+  /// Calls `f` with each authentic message on `channel` decoded as Message.
+  template <class Message>
+  void on(const std::string& channel, std::function<void(const Message&)> f) {
+    handlers_.push_back([this, f](const lcm_recv_buf_t* rb, const char* ch) {
+      const long n = verifier_.accept(rb, ch);
+      if (n < 0) return;
+      Message m;
+      if (m.decode(rb->data, 0, static_cast<int>(n)) < 0) {
+        ADD_FAILURE() << "a message on " << ch << " does not decode";
+        return;
+      }
+      f(m);
+    });
+    struct Trampoline {
+      static void call(const lcm_recv_buf_t* rb, const char* ch, void* user) {
+        (*static_cast<Handler*>(user))(rb, ch);
+      }
+    };
+    lcm_subscribe(lcm_.getUnderlyingLCM(), channel.c_str(), &Trampoline::call, &handlers_.back());
+  }
+
+  std::int64_t refused() const { return verifier_.refused(); }
+
+ private:
+  using Handler = std::function<void(const lcm_recv_buf_t*, const char*)>;
+  lcm::LCM& lcm_;
+  Signer signer_;
+  Verifier verifier_;
+  std::deque<Handler> handlers_;  // a deque: their addresses (the subscriptions' user data) stay
+};
+
+}  // namespace ffrig::rig::test
