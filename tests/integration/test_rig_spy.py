@@ -1,6 +1,7 @@
 """`scripts/rig spy` on a running rig: lcm-spy itself (its window under Xvfb, its decoder, the
 ffrig types jar) lists every FFRIG_ channel with its ffrig_lcm type, and a picture of its window
 is saved. The check can fail: a channel whose messages are no ffrig type makes it exit 1."""
+import json
 import os
 import struct
 import subprocess
@@ -15,13 +16,11 @@ env.pop("DISPLAY", None)
 session = work.file("session")
 p = lab.run_rig(env, "up", "--no-build", "--tasks", 40, "--netns", netns, "--session", session)
 rig.check(p.returncode == 0, f"scripts/rig up ({p.stdout} {p.stderr})")
-expected = {
-    "FFRIG_PLANT_U": "plant_input_t", "FFRIG_PLANT_Y": "plant_output_t",
-    "FFRIG_SERVO": "servo_sample_t", "FFRIG_TASK_START": "task_start_t",
-    "FFRIG_TASK_END": "task_end_t", "FFRIG_THETA": "theta_update_t",
-    "FFRIG_THETA_DECISION": "theta_decision_t", "FFRIG_TASK_FILE": "task_file_t",
-    "FFRIG_HEARTBEAT_PLANT": "heartbeat_t", "FFRIG_HEARTBEAT_CONTROLLER": "heartbeat_t",
-    "FFRIG_HEARTBEAT_LOGGER": "heartbeat_t", "FFRIG_HEARTBEAT_TUNER": "heartbeat_t"}
+# What spy must decode, channel by channel: the rig's channel table, as the program prints it.
+table = rig.run([os.path.join(rig.BIN, "ffrig-status"), "--channels", "--json"])
+rig.check(table.returncode == 0, f"ffrig-status --channels --json ({table.stderr})")
+expected = {row["channel"]: row["type"] for row in json.loads(table.stdout)}
+rig.check(len(expected) >= 14, f"the channel table lists the rig's channels ({len(expected)})")
 try:
     picture = work.file("spy.png")
     p = lab.run_rig(env, "spy", "--netns", netns, "--check", 5, "--screenshot", picture)
@@ -29,9 +28,15 @@ try:
     rig.check(p.returncode == 0, "spy --check: every FFRIG_ channel decoded")
     listed = {l.split()[0]: l.split()[1] for l in p.stdout.splitlines()
               if l.startswith("FFRIG_")}
+    # A healthy session carries every channel but the fault-only ones (no refusal, no repair).
+    fault_only = {"FFRIG_TUNER_REFUSAL", "FFRIG_REPAIR_REQUEST"}
     for channel, type_name in expected.items():
+        if channel in fault_only and channel not in listed:
+            continue
         rig.check(listed.get(channel) == "ffrig_lcm." + type_name,
                   f"lcm-spy decodes {channel} as ffrig_lcm.{type_name}")
+    for channel in listed:
+        rig.check(channel in expected, f"{channel} is in the rig's channel table")
     w, h, rows = lab.png_info(picture)
     rig.check(w >= 600 and h >= 400 and rows >= 40,
               f"the spy window picture has its table drawn ({w}x{h}, {rows} distinct rows)")
