@@ -5,8 +5,12 @@
 #                 samples as CSV for the session plots
 #   ffrig-key     a new bus key; re-signs a logged task for a running session (rig replay)
 #   ffrig_spycheck.jar  lcm-spy's own window and decoder, asked which channels it decoded
+# ffrig_status_node: ffrig-status's listener (status_listener.hpp), unit-tested on memq://.
+add_library(ffrig_status_node STATIC status_listener.cpp)
+target_include_directories(ffrig_status_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ffrig_status_node PUBLIC ffrig_rig PRIVATE ffrig_warnings)
 add_executable(ffrig-status ffrig_status.cpp)
-target_link_libraries(ffrig-status PRIVATE ffrig_rig CLI11::CLI11 ffrig_warnings)
+target_link_libraries(ffrig-status PRIVATE ffrig_status_node CLI11::CLI11 ffrig_warnings)
 add_executable(ffrig-report ffrig_report.cpp)
 target_link_libraries(ffrig-report PRIVATE ffrig_rig CLI11::CLI11 ffrig_warnings)
 add_executable(ffrig-key ffrig_key.cpp)

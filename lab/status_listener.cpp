@@ -1,0 +1,387 @@
+// ffrig-status's listener (status_listener.hpp): what it heard of each process, channel and task.
+#include "status_listener.hpp"
+
+#include <fmt/format.h>
+#include <ffrig_lcm/heartbeat_t.hpp>
+#include <ffrig_lcm/servo_sample_t.hpp>
+#include <ffrig_lcm/task_end_t.hpp>
+#include <ffrig_lcm/task_file_t.hpp>
+#include <ffrig_lcm/task_start_t.hpp>
+#include <ffrig_lcm/theta_decision_t.hpp>
+#include <ffrig_lcm/theta_update_t.hpp>
+#include <ffrig_lcm/tuner_refusal_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/channels.hpp"
+#include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/task_log.hpp"
+
+namespace ffrig::rig {
+namespace {
+
+using nlohmann::json;
+
+constexpr const char* kProcessOrder[] = {"plant", "controller", "logger", "tuner"};
+
+/// A message decoded as T; nullopt if it does not decode (counted by the caller).
+template <class T>
+std::optional<T> decode(const lcm::ReceiveBuffer* rb) {
+  T m;
+  if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) return std::nullopt;
+  return m;
+}
+
+std::string theta_short(const std::vector<double>& theta) {
+  std::vector<std::string> parts;
+  for (double v : theta) parts.push_back(fmt::format("{:.9g}", v));
+  return "[" + fmt::format("{}", fmt::join(parts, ", ")) + "]";
+}
+
+/// "[21.9999988 ±7.4e-05, 2.99923839e-05 ±2.8e-08]": theta_next with half its 95 % interval.
+std::string theta_with_interval(const ffrig_lcm::theta_update_t& u) {
+  std::vector<std::string> parts;
+  for (std::size_t i = 0; i < u.theta_next.size(); ++i)
+    parts.push_back(
+        fmt::format("{:.9g} ±{:.2g}", u.theta_next[i], 0.5 * (u.ci95_high[i] - u.ci95_low[i])));
+  return "[" + fmt::format("{}", fmt::join(parts, ", ")) + "]";
+}
+
+/// Everything the bus said about one task.
+struct TaskRecord {
+  std::int64_t task = -1;
+  std::vector<double> theta;
+  std::int64_t samples = 0, servo_seen = 0;
+  double max_abs_e = 0.0;
+  std::optional<ffrig_lcm::task_end_t> end;
+  std::optional<ffrig_lcm::theta_update_t> update;
+  std::optional<ffrig_lcm::theta_decision_t> decision;
+  std::optional<std::string> refusal;
+  std::string file;  ///< the logger's task file, once announced
+  bool printed = false;
+};
+
+struct ProcessRecord {
+  ffrig_lcm::heartbeat_t first, last;
+  std::int64_t beats = 0;
+  std::int64_t last_seen_ns = 0;
+};
+
+class ListenerImpl {
+ public:
+  ListenerImpl(lcm::LCM& lcm, const RigConfig& config, bool follow, bool as_json,
+               std::int64_t queue_capacity, const AuthSettings& auth)
+      : config_(config),
+        follow_(follow),
+        json_(as_json),
+        auth_(auth),
+        verifier_(auth, "ffrig-status", nullptr) {
+    // Following a session needs no plant traffic (3 of every 4 messages): fewer to keep up with.
+    lcm::Subscription* s = lcm.subscribe(
+        follow ? "FFRIG_(SERVO|TASK_.*|THETA.*|TUNER_REFUSAL|HEARTBEAT_.*)" : "FFRIG_.*",
+        &ListenerImpl::on_message, this);
+    s->setQueueCapacity(static_cast<int>(queue_capacity));
+  }
+
+  bool session_over() const { return session_over_ns_ > 0; }
+  /// The session ended, and not because the controller failed to start it.
+  bool session_ran() const {
+    return session_over() && session_code_ != ffrig_lcm::heartbeat_t::FAILED;
+  }
+  std::int64_t session_over_ns() const { return session_over_ns_; }
+
+  void on_message(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
+    if (verifier_.accept(rb, channel) < 0) return;  // counted, named on stderr, shown in status
+    try {
+      dispatch(rb, channel);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "ffrig-status: message on {}: {}\n", channel, e.what());
+    }
+  }
+
+  /// --follow: prints every task whose line is complete; `all` prints the rest too.
+  void flush(bool all) {
+    for (auto& [id, t] : tasks_) {
+      if (t.printed) continue;
+      const bool next_started = tasks_.count(id + 1) > 0;
+      const bool m2_first = t.end && next_started && method_ == "m2" && !t.decision &&
+                            (!t.file.empty() || tasks_[id + 1].decision);
+      if (all || t.decision || m2_first) print_task(t);
+    }
+  }
+
+  void print_status(double listened_s, const std::string& url) const {
+    json procs = json::object();
+    for (const auto& [name, p] : processes_) {
+      const double dt = static_cast<double>(p.last.utime - p.first.utime) * 1e-6;
+      const double rate =
+          dt > 0 ? static_cast<double>(p.last.received - p.first.received) / dt : NAN;
+      procs[name] = {{"pid", p.last.pid},
+                     {"state", p.last.state},
+                     {"task", p.last.task},
+                     {"seq", p.last.seq},
+                     {"beats", p.beats},
+                     {"received", p.last.received},
+                     {"received_per_s", std::isfinite(rate) ? json(rate) : json(nullptr)},
+                     {"decode_errors", p.last.decode_errors},
+                     {"lost", p.last.lost},
+                     {"last_error", p.last.last_error},
+                     {"age_s", static_cast<double>(monotonic_ns() - p.last_seen_ns) * 1e-9}};
+    }
+    json channels = json::object();
+    for (const auto& [name, n] : channel_counts_)
+      channels[name] = {{"messages", n}, {"per_s", static_cast<double>(n) / listened_s}};
+    json out = {{"url", url},
+                {"listened_s", listened_s},
+                {"processes", procs},
+                {"channels", channels},
+                {"undecodable", undecodable_},
+                {"refused", verifier_.refused()},
+                {"last_refusal", verifier_.last_refusal()}};
+    if (!theta_.empty()) out["theta"] = theta_;
+    if (last_end_)
+      out["last_task_end"] = {{"task", last_end_->task},
+                              {"theta", last_end_->theta},
+                              {"status", last_end_->status},
+                              {"usable", last_end_->usable != 0},
+                              {"reason", last_end_->reason},
+                              {"samples_closed", last_end_->samples_closed},
+                              {"overruns", last_end_->overruns},
+                              {"resends", last_end_->resends},
+                              {"stale_y", last_end_->stale_y},
+                              {"error_rms", last_end_->error_rms},
+                              {"latency_p99_us", last_end_->latency_p99_us}};
+    if (last_decision_)
+      out["last_decision"] = {{"task", last_decision_->task},
+                              {"for_task", last_decision_->for_task},
+                              {"accepted", last_decision_->accepted != 0},
+                              {"reason", last_decision_->reason},
+                              {"theta", last_decision_->theta}};
+    if (json_) {
+      fmt::print("{}\n", out.dump());
+      return;
+    }
+    fmt::print("bus {}, listened {:.1f} s\n", url, listened_s);
+    fmt::print("{:<11} {:>7} {:<24} {:>5} {:>6} {:>10} {:>6} {:>6}  {}\n", "process", "pid",
+               "state", "task", "age s", "recv/s", "lost", "decerr", "last error");
+    for (const char* name : kProcessOrder) {
+      auto it = processes_.find(name);
+      if (it == processes_.end()) {
+        fmt::print("{:<11} {:>7} {:<24}\n", name, "-", "no heartbeat (not running?)");
+        continue;
+      }
+      const json& p = procs[name];
+      fmt::print(
+          "{:<11} {:>7} {:<24} {:>5} {:>6.1f} {:>10} {:>6} {:>6}  {}\n", name, p["pid"].get<int>(),
+          p["state"].get<std::string>(), p["task"].get<std::int64_t>(), p["age_s"].get<double>(),
+          p["received_per_s"].is_null() ? std::string("-")
+                                        : fmt::format("{:.0f}", p["received_per_s"].get<double>()),
+          p["lost"].get<std::int64_t>(), p["decode_errors"].get<std::int64_t>(),
+          p["last_error"].get<std::string>());
+    }
+    if (!channel_counts_.empty()) {
+      std::vector<std::string> parts;
+      for (const auto& [name, n] : channel_counts_)
+        parts.push_back(fmt::format("{} {:.0f}/s", name, static_cast<double>(n) / listened_s));
+      fmt::print("channels: {}\n", fmt::join(parts, ", "));
+    }
+    if (verifier_.refused() > 0)
+      fmt::print("refused by authentication: {} messages; last {}\n", verifier_.refused(),
+                 verifier_.last_refusal());
+    if (!theta_.empty()) fmt::print("theta in use: {}\n", theta_short(theta_));
+    if (last_end_)
+      fmt::print(
+          "last task end: task {} {} rms(e) {:.3e} m, overruns {}, resends {}, stale y {}, u->y "
+          "p99 {:.0f} us{}\n",
+          last_end_->task, last_end_->status == 0 ? "complete" : "STOPPED", last_end_->error_rms,
+          last_end_->overruns, last_end_->resends, last_end_->stale_y, last_end_->latency_p99_us,
+          last_end_->usable ? "" : ", unusable: " + last_end_->reason);
+    if (last_decision_)
+      fmt::print("last decision: for task {}: {}{}\n", last_decision_->for_task,
+                 last_decision_->accepted ? "applied" : "kept theta",
+                 last_decision_->reason.empty() ? "" : " (" + last_decision_->reason + ")");
+  }
+
+  int missing_processes() const {
+    int n = 0;
+    for (const char* name : kProcessOrder) n += processes_.count(name) == 0 ? 1 : 0;
+    return n;
+  }
+
+ private:
+  TaskRecord& task(std::int64_t id) {
+    TaskRecord& t = tasks_[id];
+    t.task = id;
+    return t;
+  }
+
+  void dispatch(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+    ++channel_counts_[channel];
+    if (channel == channel::kServo) {
+      if (!follow_) return;
+      const auto s = decode<ffrig_lcm::servo_sample_t>(rb);
+      if (!s) return bad(channel);
+      TaskRecord& t = task(s->task);
+      ++t.servo_seen;
+      t.max_abs_e = std::max(t.max_abs_e, std::abs(s->e));
+    } else if (channel == channel::kTaskStart) {
+      const auto m = decode<ffrig_lcm::task_start_t>(rb);
+      if (!m) return bad(channel);
+      theta_ = m->theta;
+      method_ = m->method;
+      TaskRecord& t = task(m->task);
+      t.theta = m->theta;
+      t.samples = m->samples;
+    } else if (channel == channel::kTaskEnd) {
+      const auto m = decode<ffrig_lcm::task_end_t>(rb);
+      if (!m) return bad(channel);
+      last_end_ = *m;
+      TaskRecord& t = task(m->task);
+      if (t.theta.empty()) t.theta = m->theta;
+      t.end = *m;
+    } else if (channel == channel::kTheta) {
+      const auto m = decode<ffrig_lcm::theta_update_t>(rb);
+      if (!m) return bad(channel);
+      task(m->second_task >= 0 ? m->second_task : m->task).update = *m;
+    } else if (channel == channel::kThetaDecision) {
+      const auto m = decode<ffrig_lcm::theta_decision_t>(rb);
+      if (!m) return bad(channel);
+      last_decision_ = *m;
+      theta_ = m->theta;
+      task(m->for_task).decision = *m;
+    } else if (channel == channel::kTunerRefusal) {
+      const auto m = decode<ffrig_lcm::tuner_refusal_t>(rb);
+      if (!m) return bad(channel);
+      task(m->task).refusal = m->reason;
+    } else if (channel == channel::kTaskFile) {
+      const auto m = decode<ffrig_lcm::task_file_t>(rb);
+      if (!m) return bad(channel);
+      task(m->task).file = m->path;
+    } else if (channel.rfind(channel::kHeartbeatPrefix, 0) == 0) {
+      const auto m = decode<ffrig_lcm::heartbeat_t>(rb);
+      if (!m) return bad(channel);
+      std::string name = m->process;
+      if (name.rfind("ffrig-", 0) == 0) name = name.substr(6);
+      ProcessRecord& p = processes_[name];
+      if (p.beats++ == 0) p.first = *m;
+      p.last = *m;
+      p.last_seen_ns = monotonic_ns();
+      // The controller's state code says when the session is over (never its text).
+      using H = ffrig_lcm::heartbeat_t;
+      const bool over = m->state_code == H::SESSION_DONE || m->state_code == H::SESSION_STOPPED ||
+                        m->state_code == H::FAILED;
+      if (name == "controller" && over) {
+        if (session_over_ns_ == 0) session_over_ns_ = monotonic_ns();
+        session_code_ = m->state_code;
+      }
+    }
+    if (follow_) flush(false);
+  }
+
+  void bad(const std::string& channel) {
+    ++undecodable_;
+    fmt::print(stderr, "ffrig-status: a message on {} does not decode as its type\n", channel);
+  }
+
+  void print_task(TaskRecord& t) {
+    t.printed = true;
+    // The logged task is the record (the bus may drop a sample on the way to this listener).
+    std::string source = "bus";
+    if (!t.file.empty()) {
+      try {
+        const TaskData data = read_task_file(t.file, config_, MessageBounds{}, &auth_);
+        t.max_abs_e = 0.0;
+        for (double e : data.e) t.max_abs_e = std::max(t.max_abs_e, std::abs(e));
+        t.servo_seen = static_cast<std::int64_t>(data.samples());
+        source = "log";
+      } catch (const std::exception& e) {
+        fmt::print(stderr, "ffrig-status: {}: {}\n", t.file, e.what());
+      }
+    }
+    json j = {{"task", t.task},       {"theta", t.theta},         {"servo_seen", t.servo_seen},
+              {"samples", t.samples}, {"max_abs_e", t.max_abs_e}, {"max_abs_e_from", source},
+              {"file", t.file}};
+    std::string what;
+    if (t.end) {
+      j["rms_e"] = t.end->error_rms;
+      j["status"] = t.end->status;
+      j["usable"] = t.end->usable != 0;
+      j["overruns"] = t.end->overruns;
+    }
+    if (t.update) {
+      j["theta_next"] = t.update->theta_next;
+      j["ci95_low"] = t.update->ci95_low;
+      j["ci95_high"] = t.update->ci95_high;
+      j["method"] = t.update->method;
+    }
+    if (t.refusal) j["refusal"] = *t.refusal;
+    if (t.decision) {
+      j["accepted"] = t.decision->accepted != 0;
+      j["reason"] = t.decision->reason;
+      what = t.decision->accepted ? "applied" : "kept theta: " + t.decision->reason;
+    } else if (method_ == "m2" && t.end && !t.update) {
+      what = "first task of an m2 pair: the update comes after the next task";
+    } else {
+      what = "no decision seen";
+    }
+    j["controller"] = what;
+    if (json_) {
+      fmt::print("{}\n", j.dump());
+    } else {
+      std::string line = fmt::format("task {:>3}  theta {}", t.task, theta_short(t.theta));
+      if (t.end)
+        line += fmt::format("  rms(e) {:.3e} m  max|e| {:.3e} m", t.end->error_rms, t.max_abs_e);
+      if (t.samples > 0 && t.servo_seen != t.samples)
+        line += fmt::format(" ({} of {} servo samples {})", t.servo_seen, t.samples,
+                            source == "log" ? "logged" : "seen on the bus");
+      if (t.update)
+        line += fmt::format("  ->  {} {} (95%)", t.update->method, theta_with_interval(*t.update));
+      fmt::print("{}  {}\n", line, what);
+    }
+    std::fflush(stdout);
+  }
+
+  const RigConfig& config_;
+  bool follow_, json_;
+  std::map<std::string, ProcessRecord> processes_;
+  std::map<std::string, std::int64_t> channel_counts_;
+  std::map<std::int64_t, TaskRecord> tasks_;
+  std::vector<double> theta_;
+  std::string method_;
+  std::optional<ffrig_lcm::task_end_t> last_end_;
+  std::optional<ffrig_lcm::theta_decision_t> last_decision_;
+  std::int64_t undecodable_ = 0;
+  AuthSettings auth_;
+  Verifier verifier_;
+  std::int64_t session_over_ns_ = 0;
+  std::int8_t session_code_ = ffrig_lcm::heartbeat_t::STARTING;
+};
+
+}  // namespace
+
+struct StatusListener::Impl : ListenerImpl {
+  using ListenerImpl::ListenerImpl;
+};
+
+StatusListener::StatusListener(lcm::LCM& lcm, const RigConfig& config, bool follow, bool as_json,
+                               std::int64_t queue_capacity, const AuthSettings& auth)
+    : impl_(std::make_unique<Impl>(lcm, config, follow, as_json, queue_capacity, auth)) {}
+StatusListener::~StatusListener() = default;
+bool StatusListener::session_over() const { return impl_->session_over(); }
+bool StatusListener::session_ran() const { return impl_->session_ran(); }
+std::int64_t StatusListener::session_over_ns() const { return impl_->session_over_ns(); }
+void StatusListener::flush(bool all) { impl_->flush(all); }
+void StatusListener::print_status(double listened_s, const std::string& url) const {
+  impl_->print_status(listened_s, url);
+}
+int StatusListener::missing_processes() const { return impl_->missing_processes(); }
+
+}  // namespace ffrig::rig
