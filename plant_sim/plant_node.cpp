@@ -1,0 +1,153 @@
+// ffrig-plant: answers each u(k) on FFRIG_PLANT_U with y(k) on FFRIG_PLANT_Y, stepping the core's
+// PlantEmulator (true system and noise from the config). A new task id restarts the plant from
+// rest with the noise stream of (seed, realization, task), so any task is reproducible alone.
+// In a real lab this process is replaced by the bridge to the stage.
+//
+// Each (task, k) steps the plant exactly once and in order: u(k) is applied only when the plant
+// stands at k. A repeat of the last u is answered again without stepping (the controller missed
+// y); any other u (old, ahead of the plant, or a task that does not start at k = 0) is counted
+// and not answered, so the emulator can never run a step behind or ahead of the controller,
+// which re-sends u(k) until it gets y(k) (README, "The realtime clock").
+#include "plant_node.hpp"
+
+#include <fmt/format.h>
+#include <ffrig_lcm/plant_input_t.hpp>
+#include <ffrig_lcm/plant_output_t.hpp>
+
+#include <algorithm>
+#include <array>
+#include <thread>
+
+#include "ffrig/plant.hpp"
+#include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/realtime.hpp"
+#include "ffrig/rig/settings.hpp"
+
+namespace ffrig::rig {
+namespace {
+
+class PlantNodeImpl {
+ public:
+  PlantNodeImpl(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
+                const AuthSettings& auth)
+      : lcm_(lcm),
+        heartbeat_(heartbeat),
+        signer_(auth),
+        verifier_(auth, "ffrig-plant", &heartbeat),
+        plant_(true_plant(config.rig), config.rig.noise, config.rig.feedback, config.rig.seed),
+        realization_(static_cast<std::uint64_t>(config.process.plant_sim.realization)),
+        stall_at_(config.process.plant_sim.stall_at),
+        lose_u_at_(config.process.plant_sim.lose_u_at),
+        lose_y_at_(config.process.plant_sim.lose_y_at),
+        stall_(std::chrono::microseconds(
+            static_cast<std::int64_t>(config.process.plant_sim.stall_ms * 1000.0))) {
+    for (auto* v : {&stall_at_, &lose_u_at_, &lose_y_at_}) std::sort(v->begin(), v->end());
+    lcm::Subscription* s = lcm_.subscribe(channel::kPlantInput, &PlantNodeImpl::on_input, this);
+    s->setQueueCapacity(static_cast<int>(config.process.lcm.queue_capacity));
+  }
+
+  // Allocation-free: decodes into a member, encodes into a member buffer. Nothing escapes.
+  void on_input(const lcm::ReceiveBuffer* rb, const std::string&) noexcept {
+    try {
+      answer(rb);
+    } catch (const std::exception& e) {
+      heartbeat_.count_decode_error();
+      fmt::print(stderr, "ffrig-plant: error handling {}: {}\n", channel::kPlantInput, e.what());
+    }
+  }
+
+ private:
+  void answer(const lcm::ReceiveBuffer* rb) {
+    heartbeat_.count_received();
+    const long size = verifier_.accept(rb, channel::kPlantInput);
+    if (size < 0) return;
+    if (in_.decode(rb->data, 0, static_cast<int>(size)) < 0) {
+      heartbeat_.count_decode_error();
+      if (heartbeat_.decode_errors() <= 10)
+        fmt::print(stderr, "ffrig-plant: a message on {} does not decode as plant_input_t\n",
+                   channel::kPlantInput);
+      return;
+    }
+    if (in_.task != task_) {
+      if (in_.k != 0) {
+        // A task starts from rest at k = 0; joining one midway would answer with a wrong y.
+        ignore("u(k) of task {} at k = {}: the task did not start at k = 0 here");
+        return;
+      }
+      task_ = in_.task;
+      next_k_ = 0;
+      plant_.begin_task(static_cast<std::uint64_t>(task_), realization_);
+      heartbeat_.set_task(task_);
+      heartbeat_.set_state(state::kRunningTask);
+    }
+    if (in_.k == next_k_ - 1 && next_k_ > 0) {
+      // The controller did not get y(k): answer again without stepping the plant.
+      out_.repeated = 1;
+    } else if (in_.k != next_k_) {
+      // Old (reordered, replayed) or ahead of the plant (u(next_k) was lost; the controller never
+      // sends it, it re-sends u(next_k)): stepping over would leave the plant a step behind.
+      ignore(in_.k < next_k_ ? "an old u of task {} at k = {}: the plant does not step backwards"
+                             : "u of task {} at k = {} ahead of the plant: not stepped over");
+      return;
+    } else {
+      // Fault injection ([plant_sim] lose_u_at, stall_at, lose_y_at): a first send of u(k)
+      // lost on the way, an answer delayed, a y(k) lost on the way.
+      if (in_.resend == 0 && listed(lose_u_at_, in_.k)) return;
+      if (listed(stall_at_, in_.k)) std::this_thread::sleep_for(stall_);
+      out_.y = plant_.respond(in_.u);
+      out_.repeated = 0;
+      next_k_ = in_.k + 1;
+      if (listed(lose_y_at_, in_.k)) return;
+    }
+    out_.task = in_.task;
+    out_.k = in_.k;
+    out_.u_utime = in_.utime;
+    out_.utime = utime_now();
+    const int n = out_.encode(buffer_.data(), 0, static_cast<int>(buffer_.size()));
+    if (n > 0)
+      signer_.publish_encoded(lcm_, channel::kPlantOutput, buffer_.data(),
+                              static_cast<std::size_t>(n), buffer_.size());
+  }
+
+  // `what` is a format string of (task, k); printed for the first 10 only (it allocates).
+  void ignore(const char* what) {
+    ++ignored_;
+    if (ignored_ <= 10)
+      fmt::print(stderr,
+                 "ffrig-plant: ignored {} (the plant stands at k = {} of task {}); {} so far\n",
+                 fmt::format(fmt::runtime(what), in_.task, in_.k), next_k_, task_, ignored_);
+  }
+  static bool listed(const std::vector<std::int64_t>& sorted, std::int64_t k) {
+    return std::binary_search(sorted.begin(), sorted.end(), k);
+  }
+
+  lcm::LCM& lcm_;
+  Heartbeat& heartbeat_;
+  Signer signer_;
+  Verifier verifier_;
+  PlantEmulator plant_;
+  std::uint64_t realization_;
+  ffrig_lcm::plant_input_t in_{};
+  ffrig_lcm::plant_output_t out_{};
+  std::array<std::uint8_t, 128 + kTrailerBytes> buffer_{};
+  std::int64_t task_ = -1;
+  std::int64_t next_k_ = 0;
+  std::int64_t ignored_ = 0;
+  std::vector<std::int64_t> stall_at_, lose_u_at_, lose_y_at_;
+  std::chrono::microseconds stall_;
+};
+
+}  // namespace
+
+struct PlantNode::Impl : PlantNodeImpl {
+  using PlantNodeImpl::PlantNodeImpl;
+};
+
+PlantNode::PlantNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
+                     const AuthSettings& auth)
+    : impl_(std::make_unique<Impl>(config, lcm, heartbeat, auth)) {}
+PlantNode::~PlantNode() = default;
+
+}  // namespace ffrig::rig
