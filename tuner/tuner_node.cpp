@@ -1,0 +1,351 @@
+// ffrig-tuner: estimates theta^{j+1} with any instrument of the core library.
+//   --log FILE [--log FILE2]  offline: prints the update as JSON and exits 0, or names the
+//                             problem and exits 1 (m2 takes the two files of a task pair)
+//   --watch                   reads each task file the logger announces on FFRIG_TASK_FILE and
+//                             broadcasts theta on FFRIG_THETA (the rig's normal loop)
+//   --live                    assembles tasks from FFRIG_TASK_START / FFRIG_SERVO /
+//                             FFRIG_TASK_END on the bus (e.g. replayed by lcm-logplayer)
+// A task that cannot be used (missing or duplicate samples, cut off, marked unusable, bad file,
+// estimator error) is refused on FFRIG_TUNER_REFUSAL with the reason; no theta is broadcast.
+#include "tuner_node.hpp"
+
+#include <fmt/format.h>
+#include <ffrig_lcm/task_file_t.hpp>
+#include <ffrig_lcm/tuner_refusal_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include <deque>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+
+#include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/confined_file.hpp"
+#include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/message_bounds.hpp"
+#include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/realtime.hpp"
+#include "ffrig/rig/task_log.hpp"
+#include "ffrig/session.hpp"
+
+namespace ffrig::rig {
+namespace {
+
+// Tasks in, updates out: the same pairing rule as the in-process engine (UpdateScheduler).
+class Estimation {
+ public:
+  explicit Estimation(const RigConfig& config)
+      : config_(config), model_(loop_model(config)), scheduler_(config.estimator.method) {}
+
+  /// The update due after `task`, or nullopt (m2: first of a pair). @throws ffrig::Error
+  std::optional<Update> add(TaskData task) {
+    const auto due = scheduler_.task_finished(task.task, task.theta);
+    if (!due) {
+      pending_ = std::move(task);
+      return std::nullopt;
+    }
+    if (due->second >= 0) {
+      if (!pending_ || pending_->task != due->first)
+        throw ConfigError("m2: the first task of the pair is not at hand");
+      const TaskData first = std::move(*pending_);
+      pending_.reset();
+      return estimate_update(model_, config_.estimator, first, &task);
+    }
+    return estimate_update(model_, config_.estimator, task);
+  }
+  void reset() {
+    scheduler_.reset();
+    pending_.reset();
+  }
+  const RigConfig& config() const { return config_; }
+
+ private:
+  const RigConfig& config_;
+  LoopModel model_;
+  UpdateScheduler scheduler_;
+  std::optional<TaskData> pending_;
+};
+
+class TunerNodeImpl {
+ public:
+  /// `folder`: --watch reads task files only inside it (confinement_folder of [logger] dir).
+  TunerNodeImpl(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live,
+                bool once, const AuthSettings& auth, std::string folder = "")
+      : config_(config),
+        lcm_(lcm),
+        heartbeat_(heartbeat),
+        auth_(auth),
+        signer_(auth),
+        verifier_(auth, "ffrig-tuner", &heartbeat),
+        estimation_(config.rig),
+        once_(once),
+        folder_(std::move(folder)) {
+    const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
+    if (live) {
+      lcm_.subscribe(channel::kTaskStart, &TunerNodeImpl::on_live, this)
+          ->setQueueCapacity(capacity);
+      lcm_.subscribe(channel::kServo, &TunerNodeImpl::on_live, this)->setQueueCapacity(capacity);
+      lcm_.subscribe(channel::kTaskEnd, &TunerNodeImpl::on_live, this)->setQueueCapacity(capacity);
+    } else {
+      lcm_.subscribe(channel::kTaskFile, &TunerNodeImpl::on_task_file, this)
+          ->setQueueCapacity(capacity);
+    }
+  }
+
+  /// Runs until a signal (or, with --once, the first update or refusal). Returns the exit code:
+  /// a daemon stopped by SIGINT/SIGTERM exits 0 whatever it refused (refusals are reported on
+  /// FFRIG_TUNER_REFUSAL); only --once reports its one outcome (0 update, 1 refusal).
+  int run() {
+    while (!shutdown_requested()) {
+      handle_within(lcm_, 50'000'000);
+      while (!files_.empty() && !shutdown_requested()) {
+        const auto a = std::move(files_.front());
+        files_.pop_front();
+        from_file(a);
+      }
+      if (live_ && live_->ended()) finish_live();
+      if (live_ && !live_->ended() &&
+          monotonic_ns() - live_last_ns_ >
+              static_cast<std::int64_t>(config_.process.tuner.live_idle_timeout * 1e9)) {
+        refuse(live_->task(), "live",
+               fmt::format("live: task {}: no message for {} s after {} of {} servo samples and no "
+                           "task end; no update computed",
+                           live_->task(), config_.process.tuner.live_idle_timeout,
+                           live_->samples_seen(), live_->expected_samples()));
+        live_.reset();
+      }
+      if (once_ && outcomes_ > 0) break;
+    }
+    // --once answers with its one outcome; a watching tuner told to stop stopped cleanly.
+    return once_ ? last_exit_ : 0;
+  }
+
+  void on_task_file(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
+    try {
+      heartbeat_.count_received();
+      const long payload = verifier_.accept(rb, channel);
+      if (payload < 0) return;
+      ffrig_lcm::task_file_t a;
+      std::string why;
+      if (!decode_bounded(a, rb->data, static_cast<std::size_t>(payload), bounds(),
+                          channel::kTaskFile, why)) {
+        heartbeat_.count_decode_error();
+        fmt::print(stderr, "ffrig-tuner: {}; ignored\n", why);
+        return;
+      }
+      files_.push_back(std::move(a));
+    } catch (const std::exception& e) {
+      heartbeat_.count_decode_error();
+      fmt::print(stderr, "ffrig-tuner: corrupt message on {}: {}\n", channel, e.what());
+    }
+  }
+
+  void on_live(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
+    try {
+      heartbeat_.count_received();
+      const long payload = verifier_.accept(rb, channel);
+      if (payload < 0) return;
+      live_last_ns_ = monotonic_ns();
+      const auto size = static_cast<std::size_t>(payload);  // without the trailer
+      std::string why;
+      if (channel == channel::kServo) {
+        if (!decode_bounded(servo_, rb->data, size, bounds(), channel::kServo, why))
+          return live_decode_error(why);
+        if (live_ && !live_->ended())
+          live_->sample(servo_);
+        else if (orphans_++ == 0)
+          fmt::print(stderr,
+                     "ffrig-tuner: live: servo samples of task {} without a task start; "
+                     "ignored until the next task start\n",
+                     servo_.task);
+      } else if (channel == channel::kTaskStart) {
+        ffrig_lcm::task_start_t m;
+        if (!decode_bounded(m, rb->data, size, bounds(), channel::kTaskStart, why))
+          return live_decode_error(why);
+        if (live_ && !live_->ended()) {
+          refuse(
+              live_->task(), "live",
+              fmt::format("live: task {}: cut off by the start of task {} after {} of {} "
+                          "servo samples; no update computed",
+                          live_->task(), m.task, live_->samples_seen(), live_->expected_samples()));
+        }
+        if (live_ && live_->ended()) finish_live();
+        live_ = std::make_unique<TaskAssembler>("live");
+        live_->start(m);
+        orphans_ = 0;
+        heartbeat_.set_task(m.task);
+        heartbeat_.set_state(state::kAssembling);
+      } else if (channel == channel::kTaskEnd) {
+        ffrig_lcm::task_end_t m;
+        if (!decode_bounded(m, rb->data, size, bounds(), channel::kTaskEnd, why))
+          return live_decode_error(why);
+        if (live_ && !live_->ended()) live_->end(m);
+      }
+    } catch (const std::exception& e) {
+      heartbeat_.count_decode_error();
+      fmt::print(stderr, "ffrig-tuner: corrupt message on {}: {}\n", channel, e.what());
+    }
+  }
+
+  /// Offline: files -> one update printed as JSON.
+  int offline(const std::vector<std::string>& paths) {
+    std::optional<Update> update;
+    try {
+      for (const auto& p : paths) {
+        TaskData t = read_task_file(p, config_.rig, bounds(), &auth_);
+        update = estimation_.add(std::move(t));
+      }
+    } catch (const Error& e) {
+      fmt::print(stderr, "ffrig-tuner: {}\n", e.what());
+      return 1;
+    }
+    if (!update) {
+      fmt::print(stderr,
+                 "ffrig-tuner: method m2 needs the two task files of a pair (--log A --log B)\n");
+      return 1;
+    }
+    std::cout << update_json(*update, config_.rig.basis.names(), paths.back()).dump() << std::endl;
+    return 0;
+  }
+
+ private:
+  const MessageBounds& bounds() const { return config_.process.lcm.bounds; }
+
+  void live_decode_error(const std::string& what) {
+    heartbeat_.count_decode_error();
+    fmt::print(stderr, "ffrig-tuner: live: {}\n", what);
+    if (live_) live_->problem(what);
+  }
+
+  /// A task file announced again (the controller asked again because no theta reached it):
+  /// the answer given is sent again; the task is not estimated twice. True if it was known.
+  bool answer_again(const ffrig_lcm::task_file_t& a) {
+    const auto k = answered_.find(a.task);
+    if (k == answered_.end() || k->second.first != a.checksum) return false;
+    if (const auto u = updates_.find(a.task); u != updates_.end())
+      signer_.publish(lcm_, channel::kTheta, u->second);
+    if (const auto r = refusals_.find(a.task); r != refusals_.end())
+      signer_.publish(lcm_, channel::kTunerRefusal, r->second);
+    fmt::print(stderr, "ffrig-tuner: task {} announced again: its answer sent again\n", a.task);
+    return true;
+  }
+
+  void from_file(const ffrig_lcm::task_file_t& a) {
+    if (answer_again(a)) return;
+    answered_[a.task] = {a.checksum, true};
+    heartbeat_.set_task(a.task);
+    heartbeat_.set_state(state::kEstimating);
+    try {
+      if (a.failed)
+        throw LogFileError(
+            fmt::format("{}: the logger could not write it whole ({})", a.path, a.problem));
+      // Only a regular file inside the session folder, read once; the refusal never tells
+      // anything about the file's bytes (no hash: that would make the tuner a hash oracle).
+      const auto& tc = config_.process.tuner;
+      const std::vector<std::uint8_t> bytes = read_confined_file(
+          folder_, a.path,
+          {tc.max_file_bytes, tc.read_timeout, [] { return shutdown_requested(); }});
+      if (tc.verify_checksum && hex64(fnv1a64(bytes.data(), bytes.size())) != a.checksum)
+        throw LogFileError(fmt::format(
+            "{}: its FNV-1a checksum differs from the one the logger announced (file changed or "
+            "damaged)",
+            a.path));
+      handle(task_from_log_bytes(bytes, a.path, config_.rig, bounds(), &auth_), a.path);
+    } catch (const TaskRefused& e) {
+      estimation_.reset();
+      refuse(e.task(), a.path, e.what());
+    } catch (const Error& e) {
+      estimation_.reset();
+      refuse(a.task, a.path, e.what());
+    }
+    heartbeat_.set_state(state::kWatching);
+  }
+
+  void finish_live() {
+    try {
+      handle(live_->take(config_.rig), "live");
+    } catch (const TaskRefused& e) {
+      estimation_.reset();
+      refuse(e.task(), "live", e.what());
+    } catch (const Error& e) {
+      estimation_.reset();
+      refuse(live_->task(), "live", e.what());
+    }
+    live_.reset();
+    heartbeat_.set_state(state::kListening);
+  }
+
+  void handle(TaskData task, const std::string& source) {
+    const std::int64_t id = task.task;
+    std::optional<Update> update;
+    try {
+      update = estimation_.add(std::move(task));
+    } catch (const Error& e) {
+      throw TaskRefused(
+          id, fmt::format("{}: task {}: estimator: {}; no update computed", source, id, e.what()));
+    }
+    if (!update) {
+      fmt::print(stderr, "ffrig-tuner: task {} held as the first of an m2 pair\n", id);
+      return;
+    }
+    ffrig_lcm::theta_update_t m = to_message(*update, source);
+    m.utime = utime_now();
+    signer_.publish(lcm_, channel::kTheta, m);
+    updates_[m.second_task >= 0 ? m.second_task : m.task] = m;
+    std::cout << update_json(*update, config_.rig.basis.names(), source).dump() << std::endl;
+    ++outcomes_;
+    last_exit_ = 0;
+  }
+
+  void refuse(std::int64_t task, const std::string& source, const std::string& reason) {
+    fmt::print(stderr, "ffrig-tuner: refused: {}\n", reason);
+    heartbeat_.set_last_error(reason);
+    ffrig_lcm::tuner_refusal_t r;
+    r.utime = utime_now();
+    r.task = task;
+    r.source = source;
+    r.reason = reason;
+    signer_.publish(lcm_, channel::kTunerRefusal, r);
+    refusals_[task] = r;
+    ++outcomes_;
+    last_exit_ = 1;
+  }
+
+  const LoadedConfig& config_;
+  lcm::LCM& lcm_;
+  Heartbeat& heartbeat_;
+  AuthSettings auth_;
+  Signer signer_;
+  Verifier verifier_;
+  Estimation estimation_;
+  bool once_;
+  std::string folder_;
+  std::deque<ffrig_lcm::task_file_t> files_;
+  // --watch: the answer to each task file (by task id), sent again when it is announced again.
+  std::map<std::int64_t, std::pair<std::string, bool>> answered_;  // checksum
+  std::map<std::int64_t, ffrig_lcm::theta_update_t> updates_;
+  std::map<std::int64_t, ffrig_lcm::tuner_refusal_t> refusals_;
+  std::unique_ptr<TaskAssembler> live_;
+  std::int64_t live_last_ns_ = 0;
+  ffrig_lcm::servo_sample_t servo_{};
+  long orphans_ = 0;
+  int outcomes_ = 0;
+  int last_exit_ = 0;
+};
+
+}  // namespace
+
+struct TunerNode::Impl : TunerNodeImpl {
+  using TunerNodeImpl::TunerNodeImpl;
+};
+
+TunerNode::TunerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live,
+                     bool once, const AuthSettings& auth, std::string folder)
+    : impl_(std::make_unique<Impl>(config, lcm, heartbeat, live, once, auth, std::move(folder))) {}
+TunerNode::~TunerNode() = default;
+int TunerNode::run() { return impl_->run(); }
+int TunerNode::offline(const std::vector<std::string>& paths) { return impl_->offline(paths); }
+
+}  // namespace ffrig::rig
