@@ -23,7 +23,7 @@ target_link_libraries(ffrig_node_unit_tests PRIVATE ffrig_controller_node ffrig_
                       GTest::gtest_main ffrig_warnings)
 # The README's channel table is checked against the program's (channel_table_test.cpp).
 target_compile_definitions(ffrig_node_unit_tests PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(ffrig_node_unit_tests PROPERTIES LABELS "unit;node" TIMEOUT 30
+gtest_discover_tests(ffrig_node_unit_tests PROPERTIES LABELS unit TIMEOUT 30
                      ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)
 add_subdirectory(integration)
 add_subdirectory(study)

@@ -8,6 +8,8 @@
 #include <ffrig_lcm/theta_decision_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -70,7 +72,8 @@ class ControllerSession {
         plant_(lcm_, auth_, "plant stand-in"),
         tuner_(lcm_, auth_, "tuner stand-in"),
         observer_(lcm_, auth_, "observer") {
-    summary_ = testing::TempDir() + "ffrig-node-summary.json";
+    // One file per process: ctest runs the tests of this binary in parallel processes.
+    summary_ = testing::TempDir() + "ffrig-node-summary-" + std::to_string(::getpid()) + ".json";
     std::remove(summary_.c_str());
     config_.process.controller.summary = summary_;
     plant_.on<ffrig_lcm::plant_input_t>(channel::kPlantInput, [this](const auto& u) {
@@ -97,6 +100,8 @@ class ControllerSession {
     observer_.on<ffrig_lcm::task_start_t>(channel::kTaskStart,
                                           [this](const auto& s) { starts.push_back(s); });
   }
+
+  ~ControllerSession() { std::remove(summary_.c_str()); }
 
   /// The session; then the messages still queued (the last decision) reach the stand-ins.
   int run() {

@@ -15,7 +15,10 @@
 namespace ffrig::rig {
 namespace {
 
-std::string temp_path(const char* name) { return ::testing::TempDir() + name; }
+// One file per process: ctest runs the tests of this binary in parallel processes.
+std::string temp_path(const char* name) {
+  return ::testing::TempDir() + std::to_string(::getpid()) + "-" + name;
+}
 
 // The example task with every event sealed by `auth` (as the logger records authentic
 // messages, trailers included).
