@@ -126,6 +126,7 @@ class ListenerImpl {
           dt > 0 ? static_cast<double>(p.last.received - p.first.received) / dt : NAN;
       procs[name] = {{"pid", p.last.pid},
                      {"state", p.last.state},
+                     {"state_code", p.last.state_code},  // heartbeat_t's constants
                      {"task", p.last.task},
                      {"seq", p.last.seq},
                      {"beats", p.beats},
