@@ -58,6 +58,7 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(config)
+add_subdirectory(fastpath)
 add_subdirectory(engine)
 
 foreach(dir lcmtypes rig plant_sim controller logger tuner lab study bench)

@@ -5,7 +5,7 @@ if(NOT FFRIG_BUILD_BENCHMARKS)
 endif()
 find_package(benchmark REQUIRED)
 add_executable(ffrig-bench-update update_bench.cpp)
-target_link_libraries(ffrig-bench-update PRIVATE ffrig_core benchmark::benchmark ffrig_warnings)
+target_link_libraries(ffrig-bench-update PRIVATE ffrig_engine benchmark::benchmark ffrig_warnings)
 # Cost of authenticating a message (rig/auth.hpp) against encoding it.
 add_executable(ffrig-bench-auth auth_bench.cpp)
 target_link_libraries(ffrig-bench-auth PRIVATE ffrig_rig benchmark::benchmark ffrig_warnings)

@@ -1,10 +1,12 @@
-# ffrig_config: the rig's TOML file <-> RigConfig, and CSV export of signals.
-add_library(ffrig_config src/config_file.cpp src/csv.cpp src/install_layout.cpp src/toml_section.cpp)
+# ffrig_config: RigConfig (what a rig session is made of), its TOML file <-> RigConfig, and CSV export of signals.
+add_library(ffrig_config src/rig_config.cpp src/config_file.cpp src/csv.cpp src/install_layout.cpp src/toml_section.cpp)
 target_include_directories(ffrig_config PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ffrig_config PUBLIC ffrig_core tomlplusplus::tomlplusplus PRIVATE ffrig_warnings)
 # Relative, never absolute: a binary finds its data from its own folder (install_layout.hpp).
 target_compile_definitions(ffrig_config PRIVATE FFRIG_BIN_TO_DATA_DIR="${FFRIG_BIN_TO_DATA_DIR}")
+# RigConfig builds the reference and the loop model: no FMA contraction, as in core.
+target_compile_options(ffrig_config PRIVATE -ffp-contract=off)
 
 # The shipped data, in the build tree where an installed tree has it (build/share/ffrig/).
 ffrig_ship_data(${CMAKE_CURRENT_SOURCE_DIR}/paper.toml)

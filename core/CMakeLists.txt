@@ -12,10 +12,7 @@ add_library(ffrig_core
   src/polynomial.cpp
   src/random.cpp
   src/reference.cpp
-  src/rig_config.cpp
-  src/session.cpp
   src/stop_rule.cpp
-  src/superposed_loop.cpp
   src/theory.cpp
   src/transfer_function.cpp
   src/update_limits.cpp

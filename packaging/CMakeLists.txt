@@ -13,11 +13,12 @@ install(TARGETS ${programs} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONEN
 # The libraries a lab's own program links (a bridge to a real stage, say): the mathematics, the
 # config file, the processes' shared LCM glue and the message types.
 set(cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/ffrig)
-install(TARGETS ffrig_core ffrig_config ffrig_rig ffrig_lcmtypes ffrig_warnings
+install(TARGETS ffrig_core ffrig_config ffrig_fastpath ffrig_engine ffrig_rig ffrig_lcmtypes ffrig_warnings
         EXPORT ffrigTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-foreach(dir core/include/ffrig config/include/ffrig rig/include/ffrig)
+foreach(dir core/include/ffrig config/include/ffrig fastpath/include/ffrig engine/include/ffrig
+            rig/include/ffrig)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
           COMPONENT dev)
 endforeach()

@@ -19,7 +19,7 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 target_link_libraries(ffrig_rig
-  PUBLIC ffrig_core ffrig_config ffrig_lcmtypes nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC ffrig_core ffrig_config ffrig_engine ffrig_lcmtypes nlohmann_json::nlohmann_json Threads::Threads
   PkgConfig::SODIUM
   PRIVATE tomlplusplus::tomlplusplus ffrig_warnings)
 

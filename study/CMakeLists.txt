@@ -2,7 +2,7 @@
 add_library(ffrig_study src/monte_carlo.cpp src/statistics.cpp)
 target_include_directories(ffrig_study PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
-target_link_libraries(ffrig_study PUBLIC ffrig_core Threads::Threads PRIVATE ffrig_warnings)
+target_link_libraries(ffrig_study PUBLIC ffrig_engine Threads::Threads PRIVATE ffrig_warnings)
 
 # ffrig_study_io: its output files (CSV, JSON, Markdown) and the merge of slices.
 add_library(ffrig_study_io src/outputs.cpp)

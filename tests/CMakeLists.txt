@@ -3,7 +3,7 @@ include(GoogleTest)
 # Fast unit tests of the math: one executable, one <unit>_test.cpp per unit.
 file(GLOB FFRIG_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 add_executable(ffrig_unit_tests ${FFRIG_UNIT_TESTS})
-target_link_libraries(ffrig_unit_tests PRIVATE ffrig_core ffrig_config ffrig_rig GTest::gtest_main
+target_link_libraries(ffrig_unit_tests PRIVATE ffrig_core ffrig_config ffrig_fastpath ffrig_engine ffrig_rig GTest::gtest_main
                       ffrig_warnings)
 gtest_discover_tests(ffrig_unit_tests PROPERTIES LABELS unit ENVIRONMENT "${FFRIG_TEST_DATA_ENV}"
                      DISCOVERY_TIMEOUT 60)

@@ -3,7 +3,7 @@
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 add_executable(inprocess_thetas inprocess_thetas.cpp)
-target_link_libraries(inprocess_thetas PRIVATE ffrig_config nlohmann_json::nlohmann_json ffrig_warnings)
+target_link_libraries(inprocess_thetas PRIVATE ffrig_engine ffrig_config nlohmann_json::nlohmann_json ffrig_warnings)
 add_executable(rig_probe rig_probe.cpp)
 target_link_libraries(rig_probe PRIVATE ffrig_rig ffrig_warnings)
 add_executable(rig_attacker rig_attacker.cpp)
