@@ -5,6 +5,7 @@ add_library(ffrig_core
   src/closed_loop.cpp
   src/controller.cpp
   src/errors.cpp
+  src/instrument_table.cpp
   src/estimator.cpp
   src/filter.cpp
   src/instruments.cpp

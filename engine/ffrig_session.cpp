@@ -26,7 +26,14 @@ int run(int argc, char** argv) {
   std::uint64_t seed = 0;
   bool seed_given = false;
   app.add_option("--config", config_path, "rig configuration (TOML)")->check(CLI::ExistingFile);
-  app.add_option("--method", method, "instrument: ls, m1, m2, prop, opt (default: from config)");
+  app.add_option("--method", method,
+                 "instrument: " + ffrig::method_names() + " (default: from config)");
+  // For launchers and people: the instruments of the table, so that none hard-codes them.
+  bool list_methods = false;
+  app.add_flag("--list-methods", list_methods,
+               "print the instruments (name, tasks, true plant, bootstrapped, theory, z, summary; "
+               "tab-separated) "
+               "and exit");
   app.add_option("--tasks", tasks, "number of tasks (default: from config)")
       ->check(CLI::PositiveNumber);
   app.add_option_function<std::uint64_t>(
@@ -36,6 +43,10 @@ int run(int argc, char** argv) {
   app.add_option("--export-reference", reference_csv,
                  "write the reference r and its derivatives (t,r,v,a,j,s) to this CSV file");
   CLI11_PARSE(app, argc, argv);
+  if (list_methods) {
+    fmt::print("{}", ffrig::method_listing());
+    return 0;
+  }
 
   ffrig::RigConfig config = ffrig::load_rig_config(config_path);
   if (!method.empty()) config.estimator.method = ffrig::parse_method(method);

@@ -99,7 +99,7 @@ int run(int argc, char** argv) {
       "realizations of iterative feedforward tuning per instrument, with Fig. 4-6 and Table I "
       "(theory vs Monte Carlo std) written to --out."};
   app.require_subcommand(0, 1);
-  std::string methods = "ls,m1,m2,prop,opt";
+  std::string methods = method_names(",");
   std::uint64_t realizations = 200;
   int iterations = 10;
   std::size_t samples = 0;
@@ -121,7 +121,7 @@ int run(int argc, char** argv) {
     a->add_option("--python", python, "Python with matplotlib and numpy for the figures")
         ->capture_default_str();
   };
-  app.add_option("--methods", methods, "comma-separated instruments: ls, m1, m2, prop, opt")
+  app.add_option("--methods", methods, "comma-separated instruments: " + method_names())
       ->capture_default_str();
   app.add_option("--realizations", realizations, "Monte Carlo realizations m")
       ->check(CLI::PositiveNumber)

@@ -346,7 +346,7 @@ int run(int argc, char** argv) {
   app.add_option("--config", config_path, "rig configuration (TOML)");
   app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
   app.add_option("--method", method,
-                 "instrument: ls, m1, m2, prop, opt (default: [tuning] method)");
+                 "instrument: " + method_names() + " (default: [tuning] method)");
   app.add_option("--log", logs, "a logged task file; prints the update as JSON (m2: two files)");
   app.add_flag("--watch", watch,
                "estimate from each task file the logger announces; broadcast theta");

@@ -1,3 +1,6 @@
+// The reference estimator: eq. (4) of the paper one task at a time, in plain Eigen and scalar
+// loops, with z from the instrument table. The fast path (fastpath/batched_estimator.cpp) must
+// give these bits; it shares only the small-matrix part (solve_iv_from_sums) and the checks.
 #include "ffrig/estimator.hpp"
 
 #include <fmt/format.h>
@@ -6,175 +9,32 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <cmath>
-#include <cstring>
 #include <utility>
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
-#include "target_clones.hpp"
 
 namespace ffrig {
-
-const char* method_name(Method method) {
-  switch (method) {
-    case Method::kLeastSquares:
-      return "ls";
-    case Method::kMethod1:
-      return "m1";
-    case Method::kMethod2:
-      return "m2";
-    case Method::kProposed:
-      return "prop";
-    case Method::kOptimal:
-      return "opt";
-  }
-  return "?";
-}
-
-Method parse_method(const std::string& name) {
-  for (Method m : {Method::kLeastSquares, Method::kMethod1, Method::kMethod2, Method::kProposed,
-                   Method::kOptimal})
-    if (name == method_name(m)) return m;
-  throw ConfigError("unknown method '" + name + "' (valid: ls, m1, m2, prop, opt)");
-}
-
-int tasks_per_update(Method method) { return method == Method::kMethod2 ? 2 : 1; }
-
 namespace {
 
-// The sums over the samples run as 16 interleaved partial sums (sample k into partial k mod
-// 16), held in four 4-wide vectors: four independent add chains, the same lane-wise IEEE
-// arithmetic (no contraction, -ffp-contract=off) whether a vector is an AVX register or two
-// SSE2 ones, so the same bits on every CPU.
-typedef double V4 __attribute__((vector_size(32)));
 constexpr std::size_t kPartials = 16;
 
-__attribute__((always_inline)) inline V4 load4(const double* p) {
-  V4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-
-// The partial sums acc[0..3] plus the tail terms t[0..tail) (sample k of the tail into
-// partial k), added pairwise: (p0 + p8) ..., then halves again.
-__attribute__((always_inline)) inline double reduce(const V4* acc, const double* t,
-                                                    std::size_t tail) {
-  double s[kPartials];
-  std::memcpy(s, acc, sizeof s);
-  for (std::size_t j = 0; j < tail; ++j) s[j] += t[j];
+// The 16 partials added pairwise: (p0 + p8) ..., then halves again.
+double pairwise(double* s) {
   for (std::size_t w = kPartials / 2; w >= 1; w /= 2)
     for (std::size_t i = 0; i < w; ++i) s[i] += s[i + w];
   return s[0];
 }
 
-// Sums of a[p][k] b[p][k] for several pairs p in one pass over the samples, each with 16
-// partial sums (four accumulators of four) reduced pairwise: a pair's bits do not depend on
-// the other pairs. The columns of one solve (z, phi, e) are read once instead of once per
-// product. At most kMaxPairs pairs.
-constexpr std::size_t kMaxPairs = 16;
-// P pairs at a time, unrolled so that the accumulators can stay in registers.
-template <std::size_t P>
-__attribute__((always_inline)) inline void dots_of(const double* const* a, const double* const* b,
-                                                   std::size_t n, double* out) {
-  V4 acc[P][4] = {};
-  std::size_t k = 0;
-  for (; k + kPartials <= n; k += kPartials)
-#pragma GCC unroll 16
-    for (std::size_t p = 0; p < P; ++p) {
-      const double* x = a[p] + k;
-      const double* y = b[p] + k;
-      acc[p][0] += load4(x) * load4(y);
-      acc[p][1] += load4(x + 4) * load4(y + 4);
-      acc[p][2] += load4(x + 8) * load4(y + 8);
-      acc[p][3] += load4(x + 12) * load4(y + 12);
-    }
-  const std::size_t tail = n - k;
-  for (std::size_t p = 0; p < P; ++p) {
-    double t[kPartials];
-    for (std::size_t j = 0; j < tail; ++j) t[j] = a[p][k + j] * b[p][k + j];
-    out[p] = reduce(acc[p], t, tail);
-  }
-}
-
-FFRIG_TARGET_CLONES
-void dots(const double* const* a, const double* const* b, std::size_t pairs, std::size_t n,
-          double* out) {
-  // Groups of up to four pairs: 16 accumulator vectors, what the registers hold.
-  while (pairs > 0) {
-    switch (pairs) {
-      case 1:
-        dots_of<1>(a, b, n, out);
-        return;
-      case 2:
-        dots_of<2>(a, b, n, out);
-        return;
-      case 3:
-        dots_of<3>(a, b, n, out);
-        return;
-      default:
-        dots_of<4>(a, b, n, out);
-        a += 4;
-        b += 4;
-        out += 4;
-        pairs -= 4;
-    }
-  }
-}
-
-// Sum of (e[k] - sum_j phi_j[k] d[j])^2.
-FFRIG_TARGET_CLONES
-double residual_squares(const double* e, const double* const* phi, const double* d, int nt,
-                        std::size_t n) {
-  V4 a0 = {}, a1 = {}, a2 = {}, a3 = {};
-  std::size_t k = 0;
-  for (; k + kPartials <= n; k += kPartials) {
-    V4 r0 = load4(e + k), r1 = load4(e + k + 4), r2 = load4(e + k + 8), r3 = load4(e + k + 12);
-    for (int i = 0; i < nt; ++i) {
-      const double* p = phi[i] + k;
-      r0 -= load4(p) * d[i];
-      r1 -= load4(p + 4) * d[i];
-      r2 -= load4(p + 8) * d[i];
-      r3 -= load4(p + 12) * d[i];
-    }
-    a0 += r0 * r0;
-    a1 += r1 * r1;
-    a2 += r2 * r2;
-    a3 += r3 * r3;
-  }
-  const V4 acc[4] = {a0, a1, a2, a3};
-  double t[kPartials];
-  const std::size_t tail = n - k;
-  for (std::size_t j = 0; j < tail; ++j) {
-    double r = e[k + j];
-    for (int i = 0; i < nt; ++i) r -= phi[i][k + j] * d[i];
-    t[j] = r * r;
-  }
-  return reduce(acc, t, tail);
-}
-
-// 0 if every v[k] is finite, else NaN: v * 0 is NaN exactly for NaN and +-Inf.
-FFRIG_TARGET_CLONES
-double finite_probe(const double* v, std::size_t n) {
-  V4 a0 = {}, a1 = {};
-  std::size_t k = 0;
-  for (; k + 8 <= n; k += 8) {
-    a0 += load4(v + k) * 0.0;
-    a1 += load4(v + k + 4) * 0.0;
-  }
-  const V4 acc = a0 + a1;
-  double s = 0.0;
-  for (int i = 0; i < 4; ++i) s += acc[i];
-  for (; k < n; ++k) s += v[k] * 0.0;
-  return s;
-}
-
-void require_finite(const std::vector<double>& v, const std::string& label, const char* name) {
-  if (finite_probe(v.data(), v.size()) == 0.0) return;
+void require_finite(const std::vector<double>& v, const std::string& label, const char* name,
+                    bool (*all_finite)(const double*, std::size_t)) {
+  if (all_finite && all_finite(v.data(), v.size())) return;
   for (std::size_t k = 0; k < v.size(); ++k)
     if (!std::isfinite(v[k])) throw NonFiniteDataError(label + name, static_cast<long>(k), v[k]);
 }
 
-void validate_task(const TaskData& t, std::size_t n_theta) {
+void validate_task(const TaskData& t, std::size_t n_theta,
+                   bool (*all_finite)(const double*, std::size_t)) {
   const std::size_t n = t.r.size();
   const auto label = [&] { return fmt::format("task {}", t.task); };
   if (n == 0) throw LengthMismatchError(label() + ": the task holds no samples");
@@ -187,18 +47,14 @@ void validate_task(const TaskData& t, std::size_t n_theta) {
   for (Eigen::Index i = 0; i < t.theta.size(); ++i)
     if (!std::isfinite(t.theta[i]))
       throw NonFiniteDataError(label() + " theta", static_cast<long>(i), t.theta[i]);
-  require_finite(t.r, label(), " r");
-  require_finite(t.y, label(), " y");
-  require_finite(t.e, label(), " e");
-}
-
-Eigen::VectorXd column_rms(const Eigen::MatrixXd& m) {
-  return (m.colwise().squaredNorm() / static_cast<double>(m.rows())).cwiseSqrt().transpose();
+  require_finite(t.r, label(), " r", all_finite);
+  require_finite(t.y, label(), " y", all_finite);
+  require_finite(t.e, label(), " e", all_finite);
 }
 
 bool is_identity(const TransferFunction& l) { return l.order() == 0 && l.num()[0] == 1.0; }
 
-// Applies L(q) to every column (no-op for L = 1).
+// Applies L(q) to every column (no-op for L = 1), in extended precision.
 Eigen::MatrixXd prefiltered(const TransferFunction& l, Eigen::MatrixXd m) {
   if (is_identity(l)) return m;
   Eigen::MatrixXd out(m.rows(), m.cols());
@@ -216,59 +72,104 @@ std::string column_name(const std::vector<std::string>& names, Eigen::Index i) {
   return fmt::format("{} (lag {})", names[static_cast<std::size_t>(i % n)], i / n);
 }
 
-// solve_iv on columns given by pointers (n samples each): no copies of the N-row data.
-IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* const* phi,
-                         Eigen::Index nt, const double* e, std::size_t n,
-                         const Eigen::MatrixXd& weighting, double max_condition_number,
-                         const std::vector<std::string>& names) {
-  if (nz < nt) throw ConfigError(fmt::format("n_z = {} must be >= n_theta = {}", nz, nt));
+// sum_k (e[k] - sum_i phi(k, i) d[i])^2 in interleaved_sum's order.
+double residual_squares(const Eigen::VectorXd& e, const Eigen::MatrixXd& phi,
+                        const Eigen::VectorXd& d) {
+  double p[kPartials] = {};
+  for (Eigen::Index k = 0; k < e.size(); ++k) {
+    double r = e[k];
+    for (Eigen::Index i = 0; i < phi.cols(); ++i) r -= phi(k, i) * d[i];
+    p[static_cast<std::size_t>(k) % kPartials] += r * r;
+  }
+  return pairwise(p);
+}
+
+// Delayed copies of z for instrument_lags > 0 (the general criterion's extended instrument).
+Eigen::MatrixXd lagged(const Eigen::MatrixXd& z, int lags) {
+  return lags == 0 ? z : with_lags(z, lags);
+}
+
+}  // namespace
+
+double interleaved_sum(const double* a, const double* b, std::size_t n) {
+  double p[kPartials] = {};
+  for (std::size_t k = 0; k < n; ++k) p[k % kPartials] += a[k] * b[k];
+  return pairwise(p);
+}
+
+Eigen::VectorXd column_rms(const Eigen::MatrixXd& m) {
+  return (m.colwise().squaredNorm() / static_cast<double>(m.rows())).cwiseSqrt().transpose();
+}
+
+void validate_request(const Instrument& instrument, const TaskData* task, const TaskData* second,
+                      std::size_t n_theta, bool (*all_finite)(const double*, std::size_t)) {
+  if (!task) throw ConfigError("estimate_update: request without a task");
+  validate_task(*task, n_theta, all_finite);
+  if (instrument.tasks < 2) return;
+  if (!second)
+    throw ConfigError(
+        fmt::format("{} needs a second task run with the same theta", instrument.name));
+  validate_task(*second, n_theta, all_finite);
+  if (second->samples() != task->samples())
+    throw LengthMismatchError(fmt::format("{}: task {} has {} samples, task {} has {}",
+                                          instrument.name, task->task, task->samples(),
+                                          second->task, second->samples()));
+  if (second->theta != task->theta)
+    throw ConfigError(fmt::format("{}: tasks {} and {} ran with different theta", instrument.name,
+                                  task->task, second->task));
+  if (second->r != task->r)
+    throw ConfigError(fmt::format("{}: tasks {} and {} ran with different references",
+                                  instrument.name, task->task, second->task));
+}
+
+void require_excitation(const std::vector<std::string>& names, const Eigen::VectorXd& psi_r_rms,
+                        std::int64_t task) {
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (!(psi_r_rms[static_cast<Eigen::Index>(k)] > 0.0))
+      throw IllConditionedError(fmt::format("task {}: the reference does not excite basis function "
+                                            "'{}' (psi_{} r is identically zero)",
+                                            task, names[k], names[k]),
+                                INFINITY);
+}
+
+double bootstrap_change(const Eigen::VectorXd& theta, const Eigen::VectorXd& previous_delta,
+                        const Eigen::VectorXd& delta) {
+  double change = 0.0;
+  for (Eigen::Index i = 0; i < theta.size(); ++i) {
+    const double scale = std::max(std::abs(theta[i] + delta[i]), 1e-300);
+    change = std::max(change, std::abs(delta[i] - previous_delta[i]) / scale);
+  }
+  return change;
+}
+
+void finish_update(Update& u, const TaskData& task, const IvSolution& s,
+                   const Instrument& instrument, const EstimatorConfig& config, double change) {
+  if (!u.bootstrap_converged)
+    u.warnings.push_back(fmt::format(
+        "{}: the bootstrap did not settle within {} steps (last relative change {:.3g} > "
+        "tolerance {:.3g}); the last iterate is used",
+        instrument.name, config.bootstrap_max_steps, change, config.bootstrap_tolerance));
+  u.delta = s.delta;
+  u.theta_next = task.theta + s.delta;
+  u.covariance = s.covariance;
+  u.std = s.covariance.diagonal().cwiseSqrt();
+  constexpr double kZ95 = 1.959963984540054;  // two-sided 95% quantile of N(0, 1)
+  u.ci95_low = u.theta_next - kZ95 * u.std;
+  u.ci95_high = u.theta_next + kZ95 * u.std;
+  u.condition_number = s.condition_number;
+  u.residual_rms = s.residual_rms;
+  for (Eigen::Index k = 0; k < u.theta_next.size(); ++k)
+    if (!std::isfinite(u.theta_next[k]))
+      throw NonFiniteDataError("theta_next", static_cast<long>(k), u.theta_next[k]);
+}
+
+IvSolution solve_iv_from_sums(const IvSums& sums, std::size_t n, const Eigen::MatrixXd& weighting,
+                              double max_condition_number, const std::vector<std::string>& names,
+                              const std::function<double(const Eigen::VectorXd&)>& residual_sq) {
   const double N = static_cast<double>(n);
-  // The sums of eq. (4) straight from the columns (no scaled copies of the N-row matrices);
-  // scaling to unit RMS is applied to the small matrices afterwards, which is the same thing.
-  Eigen::MatrixXd Jraw(nz, nz), Rraw(nz, nt);
-  Eigen::VectorXd rraw(nz), s_phi(nt);
-  // Every product of two columns, each taken once (z = phi for `ls`: a b and b a have the same
-  // bits), all in one pass (dots); then the matrices are filled from them.
-  std::vector<std::pair<const double*, const double*>> pairs;
-  auto slot = [&](const double* a, const double* b) {
-    if (b < a) std::swap(a, b);
-    for (std::size_t i = 0; i < pairs.size(); ++i)
-      if (pairs[i].first == a && pairs[i].second == b) return i;
-    pairs.emplace_back(a, b);
-    return pairs.size() - 1;
-  };
-  std::vector<std::size_t> j_slot(static_cast<std::size_t>(nz * nz)),
-      r_slot(static_cast<std::size_t>(nz * nt)), e_slot(static_cast<std::size_t>(nz)),
-      p_slot(static_cast<std::size_t>(nt));
-  for (Eigen::Index i = 0; i < nz; ++i) {
-    for (Eigen::Index j = 0; j <= i; ++j)
-      j_slot[static_cast<std::size_t>(i * nz + j)] = slot(z[i], z[j]);
-    for (Eigen::Index j = 0; j < nt; ++j)
-      r_slot[static_cast<std::size_t>(i * nt + j)] = slot(z[i], phi[j]);
-    e_slot[static_cast<std::size_t>(i)] = slot(z[i], e);
-  }
-  for (Eigen::Index j = 0; j < nt; ++j) p_slot[static_cast<std::size_t>(j)] = slot(phi[j], phi[j]);
-  std::vector<double> sums(pairs.size());
-  for (std::size_t first = 0; first < pairs.size(); first += kMaxPairs) {
-    const std::size_t count = std::min(kMaxPairs, pairs.size() - first);
-    const double* as[kMaxPairs];
-    const double* bs[kMaxPairs];
-    for (std::size_t i = 0; i < count; ++i) {
-      as[i] = pairs[first + i].first;
-      bs[i] = pairs[first + i].second;
-    }
-    dots(as, bs, count, n, sums.data() + first);
-  }
-  for (Eigen::Index i = 0; i < nz; ++i) {
-    for (Eigen::Index j = 0; j <= i; ++j)
-      Jraw(i, j) = Jraw(j, i) = sums[j_slot[static_cast<std::size_t>(i * nz + j)]];
-    for (Eigen::Index j = 0; j < nt; ++j)
-      Rraw(i, j) = sums[r_slot[static_cast<std::size_t>(i * nt + j)]];
-    rraw[i] = sums[e_slot[static_cast<std::size_t>(i)]];
-  }
-  for (Eigen::Index j = 0; j < nt; ++j)
-    s_phi[j] = std::sqrt(sums[p_slot[static_cast<std::size_t>(j)]] / N);
-  const Eigen::VectorXd s_z = (Jraw.diagonal() / N).cwiseSqrt();
+  const Eigen::Index nz = sums.zz.rows();
+  const Eigen::VectorXd s_phi = (sums.phiphi / N).cwiseSqrt();
+  const Eigen::VectorXd s_z = (sums.zz.diagonal() / N).cwiseSqrt();
   // Scale every column to unit RMS: theta_a ~ 22 and theta_s ~ 3e-5 give columns that differ
   // by ~12 orders of magnitude, and a zero column means a basis function is not excited.
   for (Eigen::Index i = 0; i < s_phi.size(); ++i)
@@ -282,9 +183,9 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
                                             s_z[i] > 0.0 ? "not finite" : "identically zero"),
                                 INFINITY);
   const Eigen::VectorXd iz = s_z.cwiseInverse(), iphi = s_phi.cwiseInverse();
-  const Eigen::MatrixXd R = iz.asDiagonal() * Rraw * iphi.asDiagonal() / N;
-  const Eigen::VectorXd rn = iz.asDiagonal() * rraw / N;
-  const Eigen::MatrixXd J = iz.asDiagonal() * Jraw * iz.asDiagonal() / N;
+  const Eigen::MatrixXd R = iz.asDiagonal() * sums.zphi * iphi.asDiagonal() / N;
+  const Eigen::VectorXd rn = iz.asDiagonal() * sums.ze / N;
+  const Eigen::MatrixXd J = iz.asDiagonal() * sums.zz * iz.asDiagonal() / N;
 
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(R);
   const auto& sv = svd.singularValues();
@@ -293,7 +194,7 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
 
   // M = (R^T W R)^-1 R^T W in scaled coordinates; W in scaled units is Dz W Dz.
   Eigen::MatrixXd M;
-  if (nz == nt) {
+  if (nz == s_phi.size()) {
     M = R.inverse();
   } else {
     const Eigen::MatrixXd Ws =
@@ -304,8 +205,7 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
   }
   const Eigen::VectorXd delta_s = M * rn;
   const Eigen::VectorXd delta = delta_s.cwiseQuotient(s_phi);
-  // Residual e - phi delta, one pass, no N-row temporary.
-  const double lambda2 = residual_squares(e, phi, delta.data(), static_cast<int>(nt), n) / N;
+  const double lambda2 = residual_sq(delta) / N;
   const Eigen::MatrixXd cov_s = lambda2 * M * J * M.transpose() / N;
 
   IvSolution out;
@@ -317,24 +217,31 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
   return out;
 }
 
-std::vector<const double*> columns(const Eigen::MatrixXd& m) {
-  std::vector<const double*> c(static_cast<std::size_t>(m.cols()));
-  for (Eigen::Index i = 0; i < m.cols(); ++i) c[static_cast<std::size_t>(i)] = m.col(i).data();
-  return c;
-}
-
-}  // namespace
-
 IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi, const Eigen::VectorXd& e,
                     const Eigen::MatrixXd& weighting, double max_condition_number,
                     const std::vector<std::string>& names) {
-  const Eigen::Index n = phi.rows();
+  const Eigen::Index n = phi.rows(), nz = z.cols(), nt = phi.cols();
   if (z.rows() != n || e.size() != n)
     throw LengthMismatchError(
         fmt::format("solve_iv: z has {} rows, phi {}, e {}", z.rows(), n, e.size()));
-  const auto zc = columns(z), pc = columns(phi);
-  return solve_columns(zc.data(), z.cols(), pc.data(), phi.cols(), e.data(),
-                       static_cast<std::size_t>(n), weighting, max_condition_number, names);
+  if (nz < nt) throw ConfigError(fmt::format("n_z = {} must be >= n_theta = {}", nz, nt));
+  // R_N = 1/N sum z^T phi, r_N = 1/N sum z^T e (and z^T z for the covariance), sum by sum.
+  const auto N = static_cast<std::size_t>(n);
+  const auto sum = [&](const double* a, const double* b) { return interleaved_sum(a, b, N); };
+  IvSums s;
+  s.zz.resize(nz, nz);
+  s.zphi.resize(nz, nt);
+  s.ze.resize(nz);
+  s.phiphi.resize(nt);
+  for (Eigen::Index i = 0; i < nz; ++i) {
+    for (Eigen::Index j = 0; j <= i; ++j)
+      s.zz(i, j) = s.zz(j, i) = sum(z.col(i).data(), z.col(j).data());
+    for (Eigen::Index j = 0; j < nt; ++j) s.zphi(i, j) = sum(z.col(i).data(), phi.col(j).data());
+    s.ze[i] = sum(z.col(i).data(), e.data());
+  }
+  for (Eigen::Index j = 0; j < nt; ++j) s.phiphi[j] = sum(phi.col(j).data(), phi.col(j).data());
+  return solve_iv_from_sums(s, N, weighting, max_condition_number, names,
+                            [&](const Eigen::VectorXd& d) { return residual_squares(e, phi, d); });
 }
 
 Eigen::MatrixXd sandwich_covariance(const Eigen::MatrixXd& gain,
@@ -378,440 +285,81 @@ void residual_filter_applied(const Basis& basis, const TransferFunction& g,
       psi_b * delta;
 }
 
-void append_model_key(const LoopModel& model, std::vector<double>& key) {
-  // Sizes before coefficients, so that different splits of the same numbers cannot collide.
-  auto add = [&](const Polynomial& p) {
-    key.push_back(static_cast<double>(p.size()));
-    key.insert(key.end(), p.coefficients().begin(), p.coefficients().end());
-  };
-  add(model.feedback.num());
-  add(model.feedback.den());
-  key.push_back(static_cast<double>(model.basis.size()));
-  for (const auto& f : model.basis.functions()) add(f.psi);
-  key.push_back(model.true_plant ? 1.0 : 0.0);
-  if (model.true_plant) {
-    add(model.true_plant->num());
-    add(model.true_plant->den());
-  }
-}
-
-std::vector<double> estimation_key(const LoopModel& model, const EstimatorConfig& config) {
-  std::vector<double> key;
-  append_model_key(model, key);
-  key.push_back(static_cast<double>(config.method));
-  const Polynomial* prefilter[] = {&config.prefilter.num(), &config.prefilter.den()};
-  for (const Polynomial* p : prefilter) {
-    key.push_back(static_cast<double>(p->size()));
-    key.insert(key.end(), p->coefficients().begin(), p->coefficients().end());
-  }
-  key.push_back(static_cast<double>(config.weighting.size()));
-  key.insert(key.end(), config.weighting.data(), config.weighting.data() + config.weighting.size());
-  key.push_back(config.instrument_lags);
-  key.push_back(config.bootstrap_tolerance);
-  key.push_back(config.bootstrap_max_steps);
-  key.push_back(config.max_condition_number);
-  return key;
-}
-
-struct EstimatorCacheAccess {
-  using Entry = EstimatorCache::Entry;
-  static bool same(const std::vector<double>& a, const std::vector<double>& b) {
-    return a.size() == b.size() &&
-           (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
-  }
-  // Brings the cache up to date for the model and the references r[i] (nullptr: no lane);
-  // entry[i] is the index of lane i's entry. Entries no lane uses are dropped.
-  static void refresh(EstimatorCache& c, const LoopModel& model,
-                      const std::vector<const std::vector<double>*>& r,
-                      std::vector<std::size_t>& entry) {
-    c.scratch_.clear();
-    append_model_key(model, c.scratch_);
-    if (!same(c.scratch_, c.key_)) {
-      c.entries_.clear();
-      std::swap(c.key_, c.scratch_);
-    }
-    std::vector<Entry> next;
-    entry.assign(r.size(), 0);
-    for (std::size_t i = 0; i < r.size(); ++i) {
-      if (!r[i]) continue;
-      bool found = false;
-      for (std::size_t j = 0; j < i && !found; ++j)  // the same vector as an earlier lane
-        if (r[j] == r[i]) entry[i] = entry[j], found = true;
-      for (std::size_t j = 0; j < next.size() && !found; ++j)
-        if (same(next[j].r, *r[i])) entry[i] = j, found = true;
-      for (auto it = c.entries_.begin(); it != c.entries_.end() && !found; ++it)
-        if (same(it->r, *r[i])) {
-          entry[i] = next.size();
-          next.push_back(std::move(*it));
-          c.entries_.erase(it);
-          found = true;
-        }
-      if (found) continue;
-      Entry e;
-      e.r = *r[i];
-      e.psi_r = basis_applied(model.basis, e.r);
-      e.psi_r_rms = column_rms(e.psi_r);
-      entry[i] = next.size();
-      next.push_back(std::move(e));
-    }
-    c.entries_ = std::move(next);
-  }
-  static const Entry& get(const EstimatorCache& c, std::size_t i) { return c.entries_[i]; }
-  static const Eigen::MatrixXd& optimal(EstimatorCache& c, std::size_t i, const LoopModel& model) {
-    Entry& e = c.entries_[i];
-    if (e.optimal.rows() == 0)
-      e.optimal = basis_filtered(model.basis, process_sensitivity(model), e.r);
-    return e.optimal;
-  }
-};
-
-namespace {
-
-// The working state of one request of estimate_updates.
-struct Lane {
-  std::size_t index = 0;  // into requests / out
-  const TaskData* task = nullptr;
-  const TaskData* second = nullptr;
-  bool live = false;           // no error so far and not finished
-  std::size_t entry = 0;       // the cache entry of its reference
-  TransferFunction g;          // (Cfb + Cff(theta^j))^-1, then the bootstrap's filter
-  TransferFunction g_task;     // (Cfb + Cff(theta^j))^-1, for the residual filter h
-  std::vector<double> fy, fz;  // g y and g (r or second y)
-  Eigen::MatrixXd phi, raw, z;
-  Eigen::VectorXd e;  // L e (only with a prefilter)
-  const double* e_data = nullptr;
-  const Eigen::MatrixXd* z_used = nullptr;  // the instrument of the last solve
-  // The residual filter h's passes: [0] the unit impulse, [1 + c] column c of z reversed; in:
-  // L x, out: g L x, then h x.
-  std::vector<std::vector<double>> h_in, h_out;
-  Eigen::MatrixXd psi_b, reversed_filtered;
-  std::vector<double> impulse;
-  IvSolution s;
-  Update u;
-  double change = INFINITY;
-};
-
-template <typename F>
-void guarded(Lane& lane, UpdateAttempt* out, F&& f) {
-  if (!lane.live) return;
-  try {
-    f();
-  } catch (const std::bad_alloc&) {
-    throw;
-  } catch (...) {
-    out[lane.index].error = std::current_exception();
-    lane.live = false;
-  }
-}
-
-}  // namespace
-
-void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
-                      const UpdateRequest* requests, std::size_t count, EstimatorCache& cache,
-                      UpdateAttempt* out) {
-  const std::size_t nt = model.basis.size();
+Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
+                       const Instrument& instrument, const TaskData& task, const TaskData* second) {
   const std::vector<std::string> names = model.basis.names();
-  // The instrument is used as built (no delayed copies): L acts on phi and e only.
-  const bool plain = config.instrument_lags == 0;
-  const Method method = config.method;
-
-  thread_local std::vector<Lane> lanes;  // scratch: buffers are reused from call to call
-  if (lanes.size() < count) lanes.resize(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    out[i] = UpdateAttempt{};
-    Lane& l = lanes[i];
-    l.index = i;
-    l.task = requests[i].task;
-    l.second = requests[i].second;
-    l.live = true;
-    l.change = INFINITY;
-  }
-
-  // Validation, one lane at a time.
-  std::vector<const std::vector<double>*> refs(count, nullptr);
-  for (std::size_t i = 0; i < count; ++i) {
-    Lane& l = lanes[i];
-    guarded(l, out, [&] {
-      if (!l.task) throw ConfigError("estimate_updates: request without a task");
-      const TaskData& task = *l.task;
-      validate_task(task, nt);
-      if (method == Method::kMethod2) {
-        if (!l.second) throw ConfigError("m2 needs a second task run with the same theta");
-        const TaskData& second = *l.second;
-        validate_task(second, nt);
-        if (second.samples() != task.samples())
-          throw LengthMismatchError(fmt::format("m2: task {} has {} samples, task {} has {}",
-                                                task.task, task.samples(), second.task,
-                                                second.samples()));
-        if (second.theta != task.theta)
-          throw ConfigError(
-              fmt::format("m2: tasks {} and {} ran with different theta", task.task, second.task));
-        if (second.r != task.r)
-          throw ConfigError(fmt::format("m2: tasks {} and {} ran with different references",
-                                        task.task, second.task));
-      }
-      refs[i] = &task.r;
-    });
-  }
-
+  validate_request(instrument, &task, second, model.basis.size());
+  if (config.instrument_lags < 0) throw ConfigError("instrument_lags must be >= 0");
   // The reference must excite every basis function, whatever the instrument.
-  std::vector<std::size_t> entry;
-  EstimatorCacheAccess::refresh(cache, model, refs, entry);
-  for (std::size_t i = 0; i < count; ++i) {
-    Lane& l = lanes[i];
-    guarded(l, out, [&] {
-      l.entry = entry[i];
-      const Eigen::VectorXd& psi_r_rms = EstimatorCacheAccess::get(cache, l.entry).psi_r_rms;
-      for (std::size_t k = 0; k < nt; ++k)
-        if (!(psi_r_rms[static_cast<Eigen::Index>(k)] > 0.0))
-          throw IllConditionedError(
-              fmt::format("task {}: the reference does not excite basis function "
-                          "'{}' (psi_{} r is identically zero)",
-                          l.task->task, names[k], names[k]),
-              INFINITY);
-      l.g = inverse_loop_filter(model, l.task->theta);
-      l.g_task = l.g;
-    });
-  }
+  require_excitation(names, column_rms(basis_applied(model.basis, task.r)), task.task);
 
-  // Every filter pass through g(theta^j) of every lane side by side: g y for phi, and g r for
-  // `prop`'s first instrument or g y2 for `m2`'s.
-  std::vector<const TransferFunction*> jg;
-  std::vector<const std::vector<double>*> jx;
-  std::vector<std::vector<double>*> jout;
-  auto add_job = [&](const TransferFunction& g, const std::vector<double>& x,
-                     std::vector<double>& y) {
-    jg.push_back(&g);
-    jx.push_back(&x);
-    jout.push_back(&y);
+  // The regressor phi^j = Psi (Cfb + Cff^j)^-1 y_m and the error, both through L.
+  const TransferFunction g = inverse_loop_filter(model, task.theta);
+  const Eigen::MatrixXd phi = prefiltered(config.prefilter, basis_filtered(model.basis, g, task.y));
+  const Eigen::Map<const Eigen::VectorXd> e_m(task.e.data(),
+                                              static_cast<Eigen::Index>(task.e.size()));
+  const Eigen::VectorXd e = prefiltered(config.prefilter, e_m);
+
+  Update u;
+  u.method = &instrument >= instrument_table().data() &&
+                     &instrument < instrument_table().data() + instrument_table().size()
+                 ? method_of(instrument)
+                 : config.method;
+  u.task = task.task;
+  if (instrument.tasks == 2) u.second_task = second->task;
+  u.theta_prev = task.theta;
+  u.samples = static_cast<long>(task.samples());
+  u.bootstrap_steps = 1;
+  u.bootstrap_converged = !instrument.bootstrapped;
+
+  // Eq. (4) with z formed at theta^j.
+  const auto instrument_at = [&](const Eigen::VectorXd& theta) {
+    return lagged(instrument.form({model, task, second, phi, theta}), config.instrument_lags);
   };
-  for (std::size_t i = 0; i < count; ++i) {
-    Lane& l = lanes[i];
-    if (!l.live) continue;
-    add_job(l.g, l.task->y, l.fy);
-    if (method == Method::kProposed) add_job(l.g, l.task->r, l.fz);
-    if (method == Method::kMethod2) add_job(l.g, l.second->y, l.fz);
-  }
-  filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
+  Eigen::MatrixXd z = instrument_at(task.theta);
+  IvSolution s = solve_iv(z, phi, e, config.weighting, config.max_condition_number, names);
 
-  auto instrument = [&](Lane& l) -> const Eigen::MatrixXd& {
-    if (plain) return l.raw;
-    l.z = with_lags(l.raw, config.instrument_lags);
-    return l.z;
-  };
-  auto solve = [&](Lane& l, const Eigen::MatrixXd& z) {
-    l.z_used = &z;
-    const auto zc = columns(z), pc = columns(l.phi);
-    return solve_columns(zc.data(), z.cols(), pc.data(), l.phi.cols(), l.e_data, l.task->samples(),
-                         config.weighting, config.max_condition_number, names);
-  };
-
-  for (std::size_t i = 0; i < count; ++i) {
-    Lane& l = lanes[i];
-    guarded(l, out, [&] {
-      const TaskData& task = *l.task;
-      basis_applied_into(model.basis, l.fy.data(), l.fy.size(), l.phi);
-      if (!is_identity(config.prefilter)) {
-        l.phi = prefiltered(config.prefilter, std::move(l.phi));
-        l.e = prefiltered(config.prefilter,
-                          Eigen::Map<const Eigen::VectorXd>(
-                              task.e.data(), static_cast<Eigen::Index>(task.e.size())));
-        l.e_data = l.e.data();
-      } else {
-        l.e_data = task.e.data();
-      }
-      Update& u = l.u;
-      u = Update{};
-      u.method = method;
-      u.task = task.task;
-      u.theta_prev = task.theta;
-      u.samples = static_cast<long>(task.samples());
-      u.bootstrap_steps = 1;
-      switch (method) {
-        case Method::kLeastSquares:
-          if (config.instrument_lags == 0) {
-            l.s = solve(l, l.phi);
-          } else {
-            l.z = with_lags(l.phi, config.instrument_lags);
-            l.s = solve(l, l.z);
-          }
-          break;
-        case Method::kMethod1:
-          if (plain) {
-            l.s = solve(l, EstimatorCacheAccess::get(cache, l.entry).psi_r);
-          } else {
-            l.raw = EstimatorCacheAccess::get(cache, l.entry).psi_r;
-            l.s = solve(l, instrument(l));
-          }
-          break;
-        case Method::kMethod2:
-          u.second_task = l.second->task;
-          basis_applied_into(model.basis, l.fz.data(), l.fz.size(), l.raw);
-          l.s = solve(l, instrument(l));
-          break;
-        case Method::kOptimal:
-          if (plain) {
-            l.s = solve(l, EstimatorCacheAccess::optimal(cache, l.entry, model));
-          } else {
-            l.raw = EstimatorCacheAccess::optimal(cache, l.entry, model);
-            l.s = solve(l, instrument(l));
-          }
-          break;
-        case Method::kProposed:
-          // Sect. V-B: Step 1-2 with the instrument at theta^j, then Step 3-4 below.
-          basis_applied_into(model.basis, l.fz.data(), l.fz.size(), l.raw);
-          l.s = solve(l, instrument(l));
-          u.bootstrap_converged = false;
-          break;
-      }
-    });
-  }
-
-  // `prop`, Step 3-4: the instrument at theta^j + theta^Delta until theta^Delta settles. Each
-  // round filters r of the lanes still running side by side; a lane that settles (or errs)
-  // drops out, so it stops after exactly the steps it takes alone.
-  if (method == Method::kProposed) {
-    std::vector<Lane*> running;
-    for (std::size_t i = 0; i < count; ++i)
-      if (lanes[i].live) running.push_back(&lanes[i]);
-    while (!running.empty()) {
-      jg.clear();
-      jx.clear();
-      jout.clear();
-      std::vector<Lane*> stepping;
-      for (Lane* l : running) {
-        if (l->u.bootstrap_steps >= config.bootstrap_max_steps) continue;  // capped: done
-        guarded(*l, out, [&] {
-          const Eigen::VectorXd theta_b = l->task->theta + l->s.delta;
-          l->g = inverse_loop_filter(model, theta_b);
-          add_job(l->g, l->task->r, l->fz);
-          stepping.push_back(l);
-        });
-      }
-      filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
-      running.clear();
-      for (Lane* l : stepping) {
-        guarded(*l, out, [&] {
-          basis_applied_into(model.basis, l->fz.data(), l->fz.size(), l->raw);
-          IvSolution next = solve(*l, instrument(*l));
-          ++l->u.bootstrap_steps;
-          double change = 0.0;
-          for (std::size_t i = 0; i < nt; ++i) {
-            const auto ii = static_cast<Eigen::Index>(i);
-            const double scale = std::max(std::abs(l->task->theta[ii] + next.delta[ii]), 1e-300);
-            change = std::max(change, std::abs(next.delta[ii] - l->s.delta[ii]) / scale);
-          }
-          l->change = change;
-          l->s = std::move(next);
-          if (change <= config.bootstrap_tolerance)
-            l->u.bootstrap_converged = true;
-          else
-            running.push_back(l);
-        });
-      }
+  // A bootstrapped instrument (Sect. V-B, Step 3-4): z at theta^j + theta^Delta, solved again
+  // until theta^Delta settles.
+  double change = INFINITY;
+  while (instrument.bootstrapped && u.bootstrap_steps < config.bootstrap_max_steps) {
+    const Eigen::VectorXd theta_b = task.theta + s.delta;
+    z = instrument_at(theta_b);
+    IvSolution next = solve_iv(z, phi, e, config.weighting, config.max_condition_number, names);
+    ++u.bootstrap_steps;
+    change = bootstrap_change(task.theta, s.delta, next.delta);
+    s = std::move(next);
+    if (change <= config.bootstrap_tolerance) {
+      u.bootstrap_converged = true;
+      break;
     }
   }
 
-  // The covariance for the residual filter h = L (1 + Psi delta g_task) of each lane (see
-  // estimator.hpp): h's impulse response and h on every instrument column reversed in time.
-  // L first (extended precision, as for phi), then every lane's g passes side by side.
-  jg.clear();
-  jx.clear();
-  jout.clear();
-  for (std::size_t i = 0; i < count; ++i) {
-    Lane& l = lanes[i];
-    guarded(l, out, [&] {
-      const Eigen::MatrixXd& z = *l.z_used;
-      const std::size_t n = l.task->samples();
-      const auto nz = static_cast<std::size_t>(z.cols());
-      l.h_in.resize(nz + 1);
-      l.h_out.resize(nz + 1);
-      l.h_in[0].assign(n, 0.0);
-      l.h_in[0][0] = 1.0;
-      for (std::size_t c = 0; c < nz; ++c) {
-        std::vector<double>& v = l.h_in[c + 1];
-        v.resize(n);
-        const double* col = z.col(static_cast<Eigen::Index>(c)).data();
-        for (std::size_t k = 0; k < n; ++k) v[k] = col[n - 1 - k];
-      }
-      if (!is_identity(config.prefilter))
-        for (std::vector<double>& v : l.h_in) {
-          ExtendedFilter f(config.prefilter);
-          for (double& x : v) x = f.step(x);
-        }
-      for (std::size_t c = 0; c <= nz; ++c) add_job(l.g_task, l.h_in[c], l.h_out[c]);
-    });
+  // The covariance for the coloured residual h eps, h = L (1 + Psi delta g) (estimator.hpp):
+  // h's impulse response and h on every column of z reversed in time.
+  const std::size_t n = task.samples();
+  std::vector<double> x(n, 0.0), hx;
+  x[0] = 1.0;
+  std::vector<double> impulse;
+  residual_filter_applied(model.basis, g, config.prefilter, s.delta, x, impulse);
+  Eigen::MatrixXd reversed_filtered(static_cast<Eigen::Index>(n), z.cols());
+  for (Eigen::Index c = 0; c < z.cols(); ++c) {
+    for (std::size_t k = 0; k < n; ++k) x[k] = z(static_cast<Eigen::Index>(n - 1 - k), c);
+    residual_filter_applied(model.basis, g, config.prefilter, s.delta, x, hx);
+    reversed_filtered.col(c) =
+        Eigen::Map<const Eigen::VectorXd>(hx.data(), static_cast<Eigen::Index>(n));
   }
-  filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
-  for (std::size_t i = 0; i < count; ++i) {
-    Lane& l = lanes[i];
-    guarded(l, out, [&] {
-      const std::size_t n = l.task->samples();
-      const auto nz = static_cast<Eigen::Index>(l.h_in.size() - 1);
-      l.reversed_filtered.resize(static_cast<Eigen::Index>(n), nz);
-      for (Eigen::Index c = 0; c <= nz; ++c) {
-        // h x = L x + Psi delta (g L x), as residual_filter_applied computes it.
-        std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
-        basis_applied_into(model.basis, b.data(), n, l.psi_b);
-        const Eigen::Map<const Eigen::VectorXd> a(l.h_in[static_cast<std::size_t>(c)].data(),
-                                                  static_cast<Eigen::Index>(n));
-        if (c == 0) {
-          l.impulse.resize(n);
-          Eigen::Map<Eigen::VectorXd>(l.impulse.data(), static_cast<Eigen::Index>(n)) =
-              a + l.psi_b * l.s.delta;
-        } else {
-          l.reversed_filtered.col(c - 1) = a + l.psi_b * l.s.delta;
-        }
-      }
-      double lambda2 = 0.0;
-      const double residual_squares = l.s.residual_rms * l.s.residual_rms * static_cast<double>(n);
-      l.s.covariance =
-          sandwich_covariance(l.s.gain, l.reversed_filtered, l.impulse, residual_squares, &lambda2);
-      l.u.lambda_hat = std::sqrt(lambda2);
-    });
-  }
-
-  for (std::size_t i = 0; i < count; ++i) {
-    Lane& l = lanes[i];
-    guarded(l, out, [&] {
-      Update& u = l.u;
-      const IvSolution& s = l.s;
-      if (method == Method::kProposed && !u.bootstrap_converged)
-        u.warnings.push_back(fmt::format(
-            "prop: the bootstrap did not settle within {} steps (last relative change {:.3g} > "
-            "tolerance {:.3g}); the last iterate is used",
-            config.bootstrap_max_steps, l.change, config.bootstrap_tolerance));
-      u.delta = s.delta;
-      u.theta_next = l.task->theta + s.delta;
-      u.covariance = s.covariance;
-      u.std = s.covariance.diagonal().cwiseSqrt();
-      constexpr double kZ95 = 1.959963984540054;  // two-sided 95% quantile of N(0, 1)
-      u.ci95_low = u.theta_next - kZ95 * u.std;
-      u.ci95_high = u.theta_next + kZ95 * u.std;
-      u.condition_number = s.condition_number;
-      u.residual_rms = s.residual_rms;
-      for (std::size_t k = 0; k < nt; ++k)
-        if (!std::isfinite(u.theta_next[static_cast<Eigen::Index>(k)]))
-          throw NonFiniteDataError("theta_next", static_cast<long>(k),
-                                   u.theta_next[static_cast<Eigen::Index>(k)]);
-      out[i].update = std::move(u);
-    });
-  }
+  double lambda2 = 0.0;
+  const double squares = s.residual_rms * s.residual_rms * static_cast<double>(n);
+  s.covariance = sandwich_covariance(s.gain, reversed_filtered, impulse, squares, &lambda2);
+  u.lambda_hat = std::sqrt(lambda2);
+  finish_update(u, task, s, instrument, config, change);
+  return u;
 }
 
 Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
                        const TaskData* second) {
-  EstimatorCache cache;
-  return estimate_update(model, config, task, second, cache);
-}
-
-Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
-                       const TaskData* second, EstimatorCache& cache) {
-  const UpdateRequest request{&task, second};
-  UpdateAttempt attempt;
-  estimate_updates(model, config, &request, 1, cache, &attempt);
-  if (attempt.error) std::rethrow_exception(attempt.error);
-  return std::move(*attempt.update);
+  return estimate_update(model, config, instrument(config.method), task, second);
 }
 
 }  // namespace ffrig

@@ -37,7 +37,7 @@ std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopMo
                                                      const std::vector<double>& r, double lambda,
                                                      const TheoryPoint& at,
                                                      const TheorySettings& settings) {
-  if (method == Method::kLeastSquares) return std::nullopt;
+  if (!instrument(method).has_theory) return std::nullopt;
   const std::size_t n = r.size();
   const double N = static_cast<double>(n);
   const auto nt = static_cast<Eigen::Index>(model.basis.size());

@@ -186,8 +186,8 @@ Spread spread(Loop& lp, Method method, const Eigen::VectorXd& theta, int m) {
     const TaskData first = lp.task(theta, 0, r);
     TaskData second;
     if (method == Method::kMethod2) second = lp.task(theta, 1, r);
-    const Update u = estimate_update(lp.model, est, first,
-                                     method == Method::kMethod2 ? &second : nullptr, cache);
+    const Update u = estimate_update_fast(lp.model, est, first,
+                                          method == Method::kMethod2 ? &second : nullptr, cache);
     th.row(l) = u.theta_next.transpose();
     s.data_std += u.std / m;
     for (Eigen::Index i = 0; i < n; ++i)

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <typeinfo>
 
+#include "ffrig/batched_estimator.hpp"
 #include "ffrig/closed_loop.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/rig_config.hpp"
@@ -16,8 +17,8 @@
 namespace ffrig {
 namespace {
 
-const Method kAllMethods[] = {Method::kLeastSquares, Method::kMethod1, Method::kMethod2,
-                              Method::kProposed, Method::kOptimal};
+// Every instrument of the table.
+const std::vector<Method> kAllMethods = all_methods();
 
 // Task data of the paper's loop: task `task` of `realization`, run with theta.
 TaskData paper_task(const RigConfig& c, const Eigen::VectorXd& theta, std::int64_t task,
@@ -388,7 +389,7 @@ TEST(EstimatorBatch, CacheFollowsAChangedReferenceAndLanesWithOtherReferences) {
   a.r[100] += 1e-3;  // changed in place: the cache must notice
   estimate_updates(model, est, req, 1, cache, out);
   expect_lane_is_alone(model, est, req[0], out[0], "changed r");
-  const Update reused = estimate_update(model, est, a, nullptr, cache);
+  const Update reused = estimate_update_fast(model, est, a, nullptr, cache);
   EXPECT_TRUE(same_bits(reused.theta_next, out[0].update->theta_next));
 }
 

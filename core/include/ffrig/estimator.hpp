@@ -17,31 +17,15 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <exception>
-#include <optional>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "ffrig/instrument_table.hpp"
 #include "ffrig/instruments.hpp"
 #include "ffrig/task_data.hpp"
 
 namespace ffrig {
-
-/// The instruments compared in ffrig (docs/paper-setup.md's table).
-enum class Method {
-  kLeastSquares,  ///< `ls`: z = phi^j (biased under noise)
-  kMethod1,       ///< `m1`: z = Psi r (Boeren & Oomen 2013)
-  kMethod2,       ///< `m2`: z = phi of a second task with the same Cff (van der Meulen 2008)
-  kProposed,      ///< `prop`: z = Psi (Cfb + Cff^j + Cff^Delta)^-1 r, bootstrapped (Sect. V-B)
-  kOptimal,       ///< `opt`: z = phi_r^j, noise-free; needs the true plant (benchmark)
-};
-
-/// "ls", "m1", "m2", "prop", "opt".
-const char* method_name(Method method);
-/// @throws ConfigError naming the valid methods.
-Method parse_method(const std::string& name);
-/// Tasks of data one update consumes (2 for `m2`, else 1).
-int tasks_per_update(Method method);
 
 struct EstimatorConfig {
   Method method = Method::kProposed;
@@ -76,75 +60,20 @@ struct Update {
   std::vector<std::string> warnings;
 };
 
-/// What estimate_update(s) may keep between calls: the signals that depend on the reference and
-/// the loop model only (Psi r for `m1` and the excitation check, Psi S P r for `opt`), one entry
-/// per distinct reference of the last call, recomputed whenever r (compared sample by sample)
-/// or the model (compared coefficient by coefficient) differs from the cached ones. Not
-/// thread-safe: one per session or per batch of sessions.
-class EstimatorCache {
- public:
-  EstimatorCache() = default;
-
- private:
-  friend struct EstimatorCacheAccess;
-  struct Entry {
-    std::vector<double> r;
-    Eigen::MatrixXd psi_r;
-    Eigen::VectorXd psi_r_rms;
-    Eigen::MatrixXd optimal;  // Psi S P r, empty until `opt` asks for it
-  };
-  std::vector<double> key_;      // model coefficients the entries were computed with
-  std::vector<double> scratch_;  // the model's key of the current call (no allocation)
-  std::vector<Entry> entries_;
-};
-
-/// One update from task data. For `m2`, `second` is the other task run with the same theta.
-/// Implemented as estimate_updates with one request.
+/// One update from task data: core's reference estimator, eq. (4) as the paper writes it, one
+/// task at a time, with the instrument of config.method from the table (instrument_table.hpp).
+/// For `m2`, `second` is the other task run with the same theta. The fast path
+/// (fastpath/, batched_estimator.hpp) gives the same bits (tests/unit/fastpath_test.cpp).
 /// @throws LengthMismatchError, NonFiniteDataError, UnstableFilterError, IllConditionedError,
 ///         ConfigError (e.g. `m2` without a second task, `opt` without a true plant).
 Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
                        const TaskData* second = nullptr);
-/// The same, reusing what `cache` holds for this reference and model (same results).
-Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
-                       const TaskData* second, EstimatorCache& cache);
+/// The same with any instrument, in the product table or not (config.method is not read; the
+/// Update's `method` is the table row's, or config.method for an instrument outside the table).
+Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
+                       const Instrument& instrument, const TaskData& task,
+                       const TaskData* second = nullptr);
 
-/// One update of a batch: the task and, for `m2` only, the second task run with the same theta.
-/// The pointers must stay valid during the call.
-struct UpdateRequest {
-  const TaskData* task = nullptr;
-  const TaskData* second = nullptr;  ///< `m2` only
-};
-/// The outcome of one request: exactly one of `update` and `error` is set; `error` holds the
-/// typed exception estimate_update would have thrown for that request alone.
-struct UpdateAttempt {
-  std::optional<Update> update;
-  std::exception_ptr error;
-};
-
-/// Everything of the model an update depends on besides the task data, as numbers, appended to
-/// `key` (allocation-free once `key` has grown).
-void append_model_key(const LoopModel& model, std::vector<double>& key);
-/// The model and the estimator settings as numbers: tasks whose keys are equal can share one
-/// estimate_updates batch.
-std::vector<double> estimation_key(const LoopModel& model, const EstimatorConfig& config);
-
-/// Updates of several independent tasks with the same model and estimator config (e.g. the
-/// realizations of a Monte Carlo study in lockstep); lane i's result is bit for bit what
-/// estimate_update gives for request i alone. An error in one lane (bad data, unstable filter,
-/// ill-conditioned) is that lane's error only. The filter passes of all lanes (and, inside a
-/// lane, phi's and the first `prop` instrument's, or `m2`'s two y's) run side by side in SIMD
-/// lanes; `prop` lanes that settle early drop out of the later bootstrap steps, so each stops
-/// exactly where it would alone. `out` must hold `count` entries; it is overwritten. Throws
-/// nothing but std::bad_alloc.
-void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
-                      const UpdateRequest* requests, std::size_t count, EstimatorCache& cache,
-                      UpdateAttempt* out);
-
-/// The solve of (4) on given regressor, instrument and error, with columns scaled to unit RMS
-/// so that the answer does not depend on units. Exposed for tests and the theory code.
-/// Every sum over the N samples (of z^T z, z^T phi, z^T e, phi^T phi and the squared residual)
-/// is taken as 16 interleaved partial sums (sample k into partial k mod 16) added pairwise at
-/// the end: vectorised, and the same bits on every CPU.
 struct IvSolution {
   Eigen::VectorXd delta;
   /// lambda_hat^2 M J_N M^T / N: the covariance for a white residual (h = 1).
@@ -154,6 +83,51 @@ struct IvSolution {
   double condition_number = 0;
   double residual_rms = 0;
 };
+
+// --- The pieces every estimator (the reference and the fast path) shares --------------------
+
+/// The checks of one request: signal lengths, theta's size and every sample finite (the
+/// fast path passes a vectorised `all_finite`; the reference looks at every sample), and for
+/// an instrument of two tasks that the second exists, has as many samples and ran with the same
+/// theta and reference. @throws LengthMismatchError, NonFiniteDataError, ConfigError.
+void validate_request(const Instrument& instrument, const TaskData* task, const TaskData* second,
+                      std::size_t n_theta,
+                      bool (*all_finite)(const double* v, std::size_t n) = nullptr);
+/// The reference must excite every basis function, whatever the instrument: `psi_r_rms` holds
+/// the RMS of psi_i r. @throws IllConditionedError naming the first function it does not excite.
+void require_excitation(const std::vector<std::string>& names, const Eigen::VectorXd& psi_r_rms,
+                        std::int64_t task);
+/// Column RMS values of m.
+Eigen::VectorXd column_rms(const Eigen::MatrixXd& m);
+/// theta^{j+1}, its std and 95% interval from the solution, the bootstrap's warning; throws
+/// NonFiniteDataError for a non-finite theta^{j+1}. `change`: the bootstrap's last relative step.
+void finish_update(Update& u, const TaskData& task, const IvSolution& s,
+                   const Instrument& instrument, const EstimatorConfig& config, double change);
+/// Largest relative change of theta^{j+1} between two bootstrap solves.
+double bootstrap_change(const Eigen::VectorXd& theta, const Eigen::VectorXd& previous_delta,
+                        const Eigen::VectorXd& delta);
+
+/// sum_k a[k] b[k] in that order: sample k into partial k mod 16, the partials added pairwise.
+double interleaved_sum(const double* a, const double* b, std::size_t n);
+
+/// The sums of (4) over the N samples, in the data's units: z^T z, z^T phi, z^T e and the
+/// diagonal of phi^T phi.
+struct IvSums {
+  Eigen::MatrixXd zz, zphi;
+  Eigen::VectorXd ze, phiphi;
+};
+/// The rest of the solve from the sums (the small matrices only): scaling, condition check,
+/// delta; `residual_squares(delta)` returns sum_t (e - phi delta)^2 for the covariance.
+IvSolution solve_iv_from_sums(
+    const IvSums& sums, std::size_t n, const Eigen::MatrixXd& weighting,
+    double max_condition_number, const std::vector<std::string>& names,
+    const std::function<double(const Eigen::VectorXd&)>& residual_squares);
+/// The solve of (4) on given regressor, instrument and error, with columns scaled to unit RMS
+/// so that the answer does not depend on units. Exposed for tests and the theory code.
+/// Every sum over the N samples (of z^T z, z^T phi, z^T e, phi^T phi and the squared residual)
+/// is taken as 16 interleaved partial sums (sample k into partial k mod 16) added pairwise at
+/// the end (interleaved_sum): one fixed order, so the same bits on every CPU and in the fast
+/// path's SIMD lanes.
 IvSolution solve_iv(const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi, const Eigen::VectorXd& e,
                     const Eigen::MatrixXd& weighting, double max_condition_number,
                     const std::vector<std::string>& names);

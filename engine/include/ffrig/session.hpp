@@ -8,9 +8,9 @@
 #include <optional>
 #include <string>
 
+#include "ffrig/batched_estimator.hpp"
 #include "ffrig/closed_loop.hpp"
 #include "ffrig/controller.hpp"
-#include "ffrig/estimator.hpp"
 #include "ffrig/plant.hpp"
 #include "ffrig/rig_config.hpp"
 #include "ffrig/stop_rule.hpp"

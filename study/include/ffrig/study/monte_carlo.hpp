@@ -27,8 +27,7 @@ enum class LoopSource {
 /// What a study runs. The rig itself (plant, Cfb, basis, reference, noise, theta_init, N, seed)
 /// comes from a RigConfig.
 struct StudySettings {
-  std::vector<Method> methods = {Method::kLeastSquares, Method::kMethod1, Method::kMethod2,
-                                 Method::kProposed, Method::kOptimal};
+  std::vector<Method> methods = all_methods();  ///< every instrument of the table
   /// Realizations [begin, end) are run; realization l always gets the noise of
   /// stream_seed(seed, l, task), whatever the slice.
   std::uint64_t realization_begin = 0;

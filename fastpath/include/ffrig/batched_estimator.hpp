@@ -1,0 +1,77 @@
+// The fast path of the estimator: updates of many tasks at once (the realizations of a Monte
+// Carlo study in lockstep), their filter passes side by side in SIMD lanes, signals that depend
+// only on the reference cached across calls, the sums of (4) in SIMD. Lane i gives bit for bit
+// what core's reference estimator (ffrig/estimator.hpp, estimate_update) gives for request i
+// alone: the same filters, the same order of every sum (interleaved_sum), the same small-matrix
+// solve (solve_iv_from_sums). tests/unit/fastpath_test.cpp checks this on every instrument of
+// the table.
+#pragma once
+
+#include <exception>
+#include <optional>
+#include <vector>
+
+#include "ffrig/estimator.hpp"
+
+namespace ffrig {
+
+/// What estimate_updates may keep between calls: the signals that depend on the reference and
+/// the loop model only (Psi r for `m1` and the excitation check, Psi S P r for `opt`), one entry
+/// per distinct reference of the last call, recomputed whenever r (compared sample by sample)
+/// or the model (compared coefficient by coefficient) differs from the cached ones. Not
+/// thread-safe: one per session or per batch of sessions.
+class EstimatorCache {
+ public:
+  EstimatorCache() = default;
+
+ private:
+  friend struct EstimatorCacheAccess;
+  struct Entry {
+    std::vector<double> r;
+    Eigen::MatrixXd psi_r;
+    Eigen::VectorXd psi_r_rms;
+    Eigen::MatrixXd optimal;  // Psi S P r, empty until `opt` asks for it
+  };
+  std::vector<double> key_;      // model coefficients the entries were computed with
+  std::vector<double> scratch_;  // the model's key of the current call (no allocation)
+  std::vector<Entry> entries_;
+};
+
+/// One update of a batch: the task and, for an instrument of two tasks (`m2`), the second task
+/// run with the same theta. The pointers must stay valid during the call.
+struct UpdateRequest {
+  const TaskData* task = nullptr;
+  const TaskData* second = nullptr;
+};
+/// The outcome of one request: exactly one of `update` and `error` is set; `error` holds the
+/// typed exception estimate_update would have thrown for that request alone.
+struct UpdateAttempt {
+  std::optional<Update> update;
+  std::exception_ptr error;
+};
+
+/// Everything of the model an update depends on besides the task data, as numbers, appended to
+/// `key` (allocation-free once `key` has grown).
+void append_model_key(const LoopModel& model, std::vector<double>& key);
+/// The model and the estimator settings as numbers: tasks whose keys are equal can share one
+/// estimate_updates batch.
+std::vector<double> estimation_key(const LoopModel& model, const EstimatorConfig& config);
+
+/// Updates of several independent tasks with the same model and estimator config; lane i's
+/// result is bit for bit estimate_update's for request i alone. An error in one lane (bad data,
+/// unstable filter, ill-conditioned) is that lane's error only. The filter passes of all lanes
+/// (and, inside a lane, phi's and the first `prop` instrument's, or `m2`'s two y's) run side by
+/// side in SIMD lanes; `prop` lanes that settle early drop out of the later bootstrap steps, so
+/// each stops exactly where it would alone. An instrument of the table without a fast kernel
+/// here is formed by its table function, lane by lane. `out` must hold `count` entries; it is
+/// overwritten. Throws nothing but std::bad_alloc.
+void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
+                      const UpdateRequest* requests, std::size_t count, EstimatorCache& cache,
+                      UpdateAttempt* out);
+
+/// estimate_updates with one request, reusing what `cache` holds (the reference's bits).
+/// @throws what estimate_update throws.
+Update estimate_update_fast(const LoopModel& model, const EstimatorConfig& config,
+                            const TaskData& task, const TaskData* second, EstimatorCache& cache);
+
+}  // namespace ffrig

@@ -1,0 +1,615 @@
+// The fast path of the estimator (batched_estimator.hpp): the reference's arithmetic, lanes side
+// by side. Every helper of an FFRIG_TARGET_CLONES function is inlined into it (the vzeroupper
+// trap, target_clones.hpp).
+#include "ffrig/batched_estimator.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <cmath>
+#include <cstring>
+#include <utility>
+
+#include "ffrig/errors.hpp"
+#include "ffrig/filter.hpp"
+#include "target_clones.hpp"
+
+namespace ffrig {
+
+namespace {
+
+// The sums over the samples run as 16 interleaved partial sums (sample k into partial k mod
+// 16), held in four 4-wide vectors: four independent add chains, the same lane-wise IEEE
+// arithmetic (no contraction, -ffp-contract=off) whether a vector is an AVX register or two
+// SSE2 ones, so the same bits on every CPU.
+typedef double V4 __attribute__((vector_size(32)));
+constexpr std::size_t kPartials = 16;
+
+__attribute__((always_inline)) inline V4 load4(const double* p) {
+  V4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// The partial sums acc[0..3] plus the tail terms t[0..tail) (sample k of the tail into
+// partial k), added pairwise: (p0 + p8) ..., then halves again.
+__attribute__((always_inline)) inline double reduce(const V4* acc, const double* t,
+                                                    std::size_t tail) {
+  double s[kPartials];
+  std::memcpy(s, acc, sizeof s);
+  for (std::size_t j = 0; j < tail; ++j) s[j] += t[j];
+  for (std::size_t w = kPartials / 2; w >= 1; w /= 2)
+    for (std::size_t i = 0; i < w; ++i) s[i] += s[i + w];
+  return s[0];
+}
+
+// Sums of a[p][k] b[p][k] for several pairs p in one pass over the samples, each with 16
+// partial sums (four accumulators of four) reduced pairwise: a pair's bits do not depend on
+// the other pairs. The columns of one solve (z, phi, e) are read once instead of once per
+// product. At most kMaxPairs pairs.
+constexpr std::size_t kMaxPairs = 16;
+// P pairs at a time, unrolled so that the accumulators can stay in registers.
+template <std::size_t P>
+__attribute__((always_inline)) inline void dots_of(const double* const* a, const double* const* b,
+                                                   std::size_t n, double* out) {
+  V4 acc[P][4] = {};
+  std::size_t k = 0;
+  for (; k + kPartials <= n; k += kPartials)
+#pragma GCC unroll 16
+    for (std::size_t p = 0; p < P; ++p) {
+      const double* x = a[p] + k;
+      const double* y = b[p] + k;
+      acc[p][0] += load4(x) * load4(y);
+      acc[p][1] += load4(x + 4) * load4(y + 4);
+      acc[p][2] += load4(x + 8) * load4(y + 8);
+      acc[p][3] += load4(x + 12) * load4(y + 12);
+    }
+  const std::size_t tail = n - k;
+  for (std::size_t p = 0; p < P; ++p) {
+    double t[kPartials];
+    for (std::size_t j = 0; j < tail; ++j) t[j] = a[p][k + j] * b[p][k + j];
+    out[p] = reduce(acc[p], t, tail);
+  }
+}
+
+FFRIG_TARGET_CLONES
+void dots(const double* const* a, const double* const* b, std::size_t pairs, std::size_t n,
+          double* out) {
+  // Groups of up to four pairs: 16 accumulator vectors, what the registers hold.
+  while (pairs > 0) {
+    switch (pairs) {
+      case 1:
+        dots_of<1>(a, b, n, out);
+        return;
+      case 2:
+        dots_of<2>(a, b, n, out);
+        return;
+      case 3:
+        dots_of<3>(a, b, n, out);
+        return;
+      default:
+        dots_of<4>(a, b, n, out);
+        a += 4;
+        b += 4;
+        out += 4;
+        pairs -= 4;
+    }
+  }
+}
+
+// Sum of (e[k] - sum_j phi_j[k] d[j])^2.
+FFRIG_TARGET_CLONES
+double residual_squares(const double* e, const double* const* phi, const double* d, int nt,
+                        std::size_t n) {
+  V4 a0 = {}, a1 = {}, a2 = {}, a3 = {};
+  std::size_t k = 0;
+  for (; k + kPartials <= n; k += kPartials) {
+    V4 r0 = load4(e + k), r1 = load4(e + k + 4), r2 = load4(e + k + 8), r3 = load4(e + k + 12);
+    for (int i = 0; i < nt; ++i) {
+      const double* p = phi[i] + k;
+      r0 -= load4(p) * d[i];
+      r1 -= load4(p + 4) * d[i];
+      r2 -= load4(p + 8) * d[i];
+      r3 -= load4(p + 12) * d[i];
+    }
+    a0 += r0 * r0;
+    a1 += r1 * r1;
+    a2 += r2 * r2;
+    a3 += r3 * r3;
+  }
+  const V4 acc[4] = {a0, a1, a2, a3};
+  double t[kPartials];
+  const std::size_t tail = n - k;
+  for (std::size_t j = 0; j < tail; ++j) {
+    double r = e[k + j];
+    for (int i = 0; i < nt; ++i) r -= phi[i][k + j] * d[i];
+    t[j] = r * r;
+  }
+  return reduce(acc, t, tail);
+}
+
+// 0 if every v[k] is finite, else NaN: v * 0 is NaN exactly for NaN and +-Inf.
+FFRIG_TARGET_CLONES
+double finite_probe(const double* v, std::size_t n) {
+  V4 a0 = {}, a1 = {};
+  std::size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    a0 += load4(v + k) * 0.0;
+    a1 += load4(v + k + 4) * 0.0;
+  }
+  const V4 acc = a0 + a1;
+  double s = 0.0;
+  for (int i = 0; i < 4; ++i) s += acc[i];
+  for (; k < n; ++k) s += v[k] * 0.0;
+  return s;
+}
+
+bool all_finite(const double* v, std::size_t n) { return finite_probe(v, n) == 0.0; }
+
+bool is_identity(const TransferFunction& l) { return l.order() == 0 && l.num()[0] == 1.0; }
+
+// Applies L(q) to every column (no-op for L = 1).
+Eigen::MatrixXd prefiltered(const TransferFunction& l, Eigen::MatrixXd m) {
+  if (is_identity(l)) return m;
+  Eigen::MatrixXd out(m.rows(), m.cols());
+  for (Eigen::Index c = 0; c < m.cols(); ++c) {
+    ExtendedFilter f(l);
+    for (Eigen::Index k = 0; k < m.rows(); ++k) out(k, c) = f.step(m(k, c));
+  }
+  return out;
+}
+
+// solve_iv on columns given by pointers (n samples each): no copies of the N-row data.
+IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* const* phi,
+                         Eigen::Index nt, const double* e, std::size_t n,
+                         const Eigen::MatrixXd& weighting, double max_condition_number,
+                         const std::vector<std::string>& names) {
+  if (nz < nt) throw ConfigError(fmt::format("n_z = {} must be >= n_theta = {}", nz, nt));
+  // The sums of eq. (4) straight from the columns (no scaled copies of the N-row matrices);
+  // scaling to unit RMS is applied to the small matrices afterwards, which is the same thing.
+  Eigen::MatrixXd Jraw(nz, nz), Rraw(nz, nt);
+  Eigen::VectorXd rraw(nz);
+  // Every product of two columns, each taken once (z = phi for `ls`: a b and b a have the same
+  // bits), all in one pass (dots); then the matrices are filled from them.
+  std::vector<std::pair<const double*, const double*>> pairs;
+  auto slot = [&](const double* a, const double* b) {
+    if (b < a) std::swap(a, b);
+    for (std::size_t i = 0; i < pairs.size(); ++i)
+      if (pairs[i].first == a && pairs[i].second == b) return i;
+    pairs.emplace_back(a, b);
+    return pairs.size() - 1;
+  };
+  std::vector<std::size_t> j_slot(static_cast<std::size_t>(nz * nz)),
+      r_slot(static_cast<std::size_t>(nz * nt)), e_slot(static_cast<std::size_t>(nz)),
+      p_slot(static_cast<std::size_t>(nt));
+  for (Eigen::Index i = 0; i < nz; ++i) {
+    for (Eigen::Index j = 0; j <= i; ++j)
+      j_slot[static_cast<std::size_t>(i * nz + j)] = slot(z[i], z[j]);
+    for (Eigen::Index j = 0; j < nt; ++j)
+      r_slot[static_cast<std::size_t>(i * nt + j)] = slot(z[i], phi[j]);
+    e_slot[static_cast<std::size_t>(i)] = slot(z[i], e);
+  }
+  for (Eigen::Index j = 0; j < nt; ++j) p_slot[static_cast<std::size_t>(j)] = slot(phi[j], phi[j]);
+  std::vector<double> sums(pairs.size());
+  for (std::size_t first = 0; first < pairs.size(); first += kMaxPairs) {
+    const std::size_t count = std::min(kMaxPairs, pairs.size() - first);
+    const double* as[kMaxPairs];
+    const double* bs[kMaxPairs];
+    for (std::size_t i = 0; i < count; ++i) {
+      as[i] = pairs[first + i].first;
+      bs[i] = pairs[first + i].second;
+    }
+    dots(as, bs, count, n, sums.data() + first);
+  }
+  for (Eigen::Index i = 0; i < nz; ++i) {
+    for (Eigen::Index j = 0; j <= i; ++j)
+      Jraw(i, j) = Jraw(j, i) = sums[j_slot[static_cast<std::size_t>(i * nz + j)]];
+    for (Eigen::Index j = 0; j < nt; ++j)
+      Rraw(i, j) = sums[r_slot[static_cast<std::size_t>(i * nt + j)]];
+    rraw[i] = sums[e_slot[static_cast<std::size_t>(i)]];
+  }
+  IvSums out;
+  out.zz = std::move(Jraw);
+  out.zphi = std::move(Rraw);
+  out.ze = std::move(rraw);
+  out.phiphi.resize(nt);
+  for (Eigen::Index j = 0; j < nt; ++j) out.phiphi[j] = sums[p_slot[static_cast<std::size_t>(j)]];
+  return solve_iv_from_sums(
+      out, n, weighting, max_condition_number, names, [&](const Eigen::VectorXd& delta) {
+        // e - phi delta, one pass, no N-row temporary.
+        return residual_squares(e, phi, delta.data(), static_cast<int>(nt), n);
+      });
+}
+
+std::vector<const double*> columns(const Eigen::MatrixXd& m) {
+  std::vector<const double*> c(static_cast<std::size_t>(m.cols()));
+  for (Eigen::Index i = 0; i < m.cols(); ++i) c[static_cast<std::size_t>(i)] = m.col(i).data();
+  return c;
+}
+
+}  // namespace
+
+void append_model_key(const LoopModel& model, std::vector<double>& key) {
+  // Sizes before coefficients, so that different splits of the same numbers cannot collide.
+  auto add = [&](const Polynomial& p) {
+    key.push_back(static_cast<double>(p.size()));
+    key.insert(key.end(), p.coefficients().begin(), p.coefficients().end());
+  };
+  add(model.feedback.num());
+  add(model.feedback.den());
+  key.push_back(static_cast<double>(model.basis.size()));
+  for (const auto& f : model.basis.functions()) add(f.psi);
+  key.push_back(model.true_plant ? 1.0 : 0.0);
+  if (model.true_plant) {
+    add(model.true_plant->num());
+    add(model.true_plant->den());
+  }
+}
+
+std::vector<double> estimation_key(const LoopModel& model, const EstimatorConfig& config) {
+  std::vector<double> key;
+  append_model_key(model, key);
+  key.push_back(static_cast<double>(config.method));
+  const Polynomial* prefilter[] = {&config.prefilter.num(), &config.prefilter.den()};
+  for (const Polynomial* p : prefilter) {
+    key.push_back(static_cast<double>(p->size()));
+    key.insert(key.end(), p->coefficients().begin(), p->coefficients().end());
+  }
+  key.push_back(static_cast<double>(config.weighting.size()));
+  key.insert(key.end(), config.weighting.data(), config.weighting.data() + config.weighting.size());
+  key.push_back(config.instrument_lags);
+  key.push_back(config.bootstrap_tolerance);
+  key.push_back(config.bootstrap_max_steps);
+  key.push_back(config.max_condition_number);
+  return key;
+}
+
+struct EstimatorCacheAccess {
+  using Entry = EstimatorCache::Entry;
+  static bool same(const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() &&
+           (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+  }
+  // Brings the cache up to date for the model and the references r[i] (nullptr: no lane);
+  // entry[i] is the index of lane i's entry. Entries no lane uses are dropped.
+  static void refresh(EstimatorCache& c, const LoopModel& model,
+                      const std::vector<const std::vector<double>*>& r,
+                      std::vector<std::size_t>& entry) {
+    c.scratch_.clear();
+    append_model_key(model, c.scratch_);
+    if (!same(c.scratch_, c.key_)) {
+      c.entries_.clear();
+      std::swap(c.key_, c.scratch_);
+    }
+    std::vector<Entry> next;
+    entry.assign(r.size(), 0);
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      if (!r[i]) continue;
+      bool found = false;
+      for (std::size_t j = 0; j < i && !found; ++j)  // the same vector as an earlier lane
+        if (r[j] == r[i]) entry[i] = entry[j], found = true;
+      for (std::size_t j = 0; j < next.size() && !found; ++j)
+        if (same(next[j].r, *r[i])) entry[i] = j, found = true;
+      for (auto it = c.entries_.begin(); it != c.entries_.end() && !found; ++it)
+        if (same(it->r, *r[i])) {
+          entry[i] = next.size();
+          next.push_back(std::move(*it));
+          c.entries_.erase(it);
+          found = true;
+        }
+      if (found) continue;
+      Entry e;
+      e.r = *r[i];
+      e.psi_r = basis_applied(model.basis, e.r);
+      e.psi_r_rms = column_rms(e.psi_r);
+      entry[i] = next.size();
+      next.push_back(std::move(e));
+    }
+    c.entries_ = std::move(next);
+  }
+  static const Entry& get(const EstimatorCache& c, std::size_t i) { return c.entries_[i]; }
+  static const Eigen::MatrixXd& optimal(EstimatorCache& c, std::size_t i, const LoopModel& model) {
+    Entry& e = c.entries_[i];
+    if (e.optimal.rows() == 0)
+      e.optimal = basis_filtered(model.basis, process_sensitivity(model), e.r);
+    return e.optimal;
+  }
+};
+
+namespace {
+
+// The working state of one request of estimate_updates.
+struct Lane {
+  std::size_t index = 0;  // into requests / out
+  const TaskData* task = nullptr;
+  const TaskData* second = nullptr;
+  bool live = false;           // no error so far and not finished
+  std::size_t entry = 0;       // the cache entry of its reference
+  TransferFunction g;          // (Cfb + Cff(theta^j))^-1, then the bootstrap's filter
+  TransferFunction g_task;     // (Cfb + Cff(theta^j))^-1, for the residual filter h
+  std::vector<double> fy, fz;  // g y and g (r or second y)
+  Eigen::MatrixXd phi, raw, z;
+  Eigen::VectorXd e;  // L e (only with a prefilter)
+  const double* e_data = nullptr;
+  const Eigen::MatrixXd* z_used = nullptr;  // the instrument of the last solve
+  // The residual filter h's passes: [0] the unit impulse, [1 + c] column c of z reversed; in:
+  // L x, out: g L x, then h x.
+  std::vector<std::vector<double>> h_in, h_out;
+  Eigen::MatrixXd psi_b, reversed_filtered;
+  std::vector<double> impulse;
+  IvSolution s;
+  Update u;
+  double change = INFINITY;
+};
+
+template <typename F>
+void guarded(Lane& lane, UpdateAttempt* out, F&& f) {
+  if (!lane.live) return;
+  try {
+    f();
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (...) {
+    out[lane.index].error = std::current_exception();
+    lane.live = false;
+  }
+}
+
+}  // namespace
+
+void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
+                      const UpdateRequest* requests, std::size_t count, EstimatorCache& cache,
+                      UpdateAttempt* out) {
+  const std::size_t nt = model.basis.size();
+  const std::vector<std::string> names = model.basis.names();
+  // The instrument is used as built (no delayed copies): L acts on phi and e only.
+  const bool plain = config.instrument_lags == 0;
+  const Method method = config.method;
+  const Instrument& ins = instrument(method);
+
+  thread_local std::vector<Lane> lanes;  // scratch: buffers are reused from call to call
+  if (lanes.size() < count) lanes.resize(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    out[i] = UpdateAttempt{};
+    Lane& l = lanes[i];
+    l.index = i;
+    l.task = requests[i].task;
+    l.second = requests[i].second;
+    l.live = true;
+    l.change = INFINITY;
+  }
+
+  // Validation, one lane at a time.
+  std::vector<const std::vector<double>*> refs(count, nullptr);
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    guarded(l, out, [&] {
+      validate_request(ins, l.task, l.second, nt, all_finite);
+      const TaskData& task = *l.task;
+      refs[i] = &task.r;
+    });
+  }
+
+  // The reference must excite every basis function, whatever the instrument.
+  std::vector<std::size_t> entry;
+  EstimatorCacheAccess::refresh(cache, model, refs, entry);
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    guarded(l, out, [&] {
+      l.entry = entry[i];
+      require_excitation(names, EstimatorCacheAccess::get(cache, l.entry).psi_r_rms, l.task->task);
+      l.g = inverse_loop_filter(model, l.task->theta);
+      l.g_task = l.g;
+    });
+  }
+
+  // Every filter pass through g(theta^j) of every lane side by side: g y for phi, and g r for
+  // `prop`'s first instrument or g y2 for `m2`'s.
+  std::vector<const TransferFunction*> jg;
+  std::vector<const std::vector<double>*> jx;
+  std::vector<std::vector<double>*> jout;
+  auto add_job = [&](const TransferFunction& g, const std::vector<double>& x,
+                     std::vector<double>& y) {
+    jg.push_back(&g);
+    jx.push_back(&x);
+    jout.push_back(&y);
+  };
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    if (!l.live) continue;
+    add_job(l.g, l.task->y, l.fy);
+    if (method == Method::kProposed) add_job(l.g, l.task->r, l.fz);
+    if (method == Method::kMethod2) add_job(l.g, l.second->y, l.fz);
+  }
+  filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
+
+  auto lagged_z = [&](Lane& l) -> const Eigen::MatrixXd& {
+    if (plain) return l.raw;
+    l.z = with_lags(l.raw, config.instrument_lags);
+    return l.z;
+  };
+  auto solve = [&](Lane& l, const Eigen::MatrixXd& z) {
+    l.z_used = &z;
+    const auto zc = columns(z), pc = columns(l.phi);
+    return solve_columns(zc.data(), z.cols(), pc.data(), l.phi.cols(), l.e_data, l.task->samples(),
+                         config.weighting, config.max_condition_number, names);
+  };
+
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    guarded(l, out, [&] {
+      const TaskData& task = *l.task;
+      basis_applied_into(model.basis, l.fy.data(), l.fy.size(), l.phi);
+      if (!is_identity(config.prefilter)) {
+        l.phi = prefiltered(config.prefilter, std::move(l.phi));
+        l.e = prefiltered(config.prefilter,
+                          Eigen::Map<const Eigen::VectorXd>(
+                              task.e.data(), static_cast<Eigen::Index>(task.e.size())));
+        l.e_data = l.e.data();
+      } else {
+        l.e_data = task.e.data();
+      }
+      Update& u = l.u;
+      u = Update{};
+      u.method = method;
+      u.task = task.task;
+      u.theta_prev = task.theta;
+      u.samples = static_cast<long>(task.samples());
+      u.bootstrap_steps = 1;
+      if (ins.tasks == 2) u.second_task = l.second->task;
+      u.bootstrap_converged = !ins.bootstrapped;
+      // The fast kernels of the table's instruments; any other is formed by its function.
+      if (method == Method::kLeastSquares) {
+        if (config.instrument_lags == 0) {
+          l.s = solve(l, l.phi);
+        } else {
+          l.z = with_lags(l.phi, config.instrument_lags);
+          l.s = solve(l, l.z);
+        }
+      } else if (method == Method::kMethod1 && plain) {
+        l.s = solve(l, EstimatorCacheAccess::get(cache, l.entry).psi_r);
+      } else if (method == Method::kMethod1) {
+        l.raw = EstimatorCacheAccess::get(cache, l.entry).psi_r;
+        l.s = solve(l, lagged_z(l));
+      } else if (method == Method::kOptimal && plain) {
+        l.s = solve(l, EstimatorCacheAccess::optimal(cache, l.entry, model));
+      } else if (method == Method::kOptimal) {
+        l.raw = EstimatorCacheAccess::optimal(cache, l.entry, model);
+        l.s = solve(l, lagged_z(l));
+      } else if (method == Method::kMethod2 || method == Method::kProposed) {
+        // Psi g y2, or Sect. V-B's Step 1-2 with the instrument at theta^j (Step 3-4 below).
+        basis_applied_into(model.basis, l.fz.data(), l.fz.size(), l.raw);
+        l.s = solve(l, lagged_z(l));
+      } else {
+        l.raw = ins.form({model, task, l.second, l.phi, task.theta});
+        l.s = solve(l, lagged_z(l));
+      }
+    });
+  }
+
+  // `prop`, Step 3-4: the instrument at theta^j + theta^Delta until theta^Delta settles. Each
+  // round filters r of the lanes still running side by side; a lane that settles (or errs)
+  // drops out, so it stops after exactly the steps it takes alone.
+  if (ins.bootstrapped) {
+    std::vector<Lane*> running;
+    for (std::size_t i = 0; i < count; ++i)
+      if (lanes[i].live) running.push_back(&lanes[i]);
+    while (!running.empty()) {
+      jg.clear();
+      jx.clear();
+      jout.clear();
+      std::vector<Lane*> stepping;
+      for (Lane* l : running) {
+        if (l->u.bootstrap_steps >= config.bootstrap_max_steps) continue;  // capped: done
+        guarded(*l, out, [&] {
+          const Eigen::VectorXd theta_b = l->task->theta + l->s.delta;
+          if (method == Method::kProposed) {
+            l->g = inverse_loop_filter(model, theta_b);
+            add_job(l->g, l->task->r, l->fz);
+          } else {
+            l->raw = ins.form({model, *l->task, l->second, l->phi, theta_b});
+          }
+          stepping.push_back(l);
+        });
+      }
+      filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
+      running.clear();
+      for (Lane* l : stepping) {
+        guarded(*l, out, [&] {
+          if (method == Method::kProposed)
+            basis_applied_into(model.basis, l->fz.data(), l->fz.size(), l->raw);
+          IvSolution next = solve(*l, lagged_z(*l));
+          ++l->u.bootstrap_steps;
+          const double change = bootstrap_change(l->task->theta, l->s.delta, next.delta);
+          l->change = change;
+          l->s = std::move(next);
+          if (change <= config.bootstrap_tolerance)
+            l->u.bootstrap_converged = true;
+          else
+            running.push_back(l);
+        });
+      }
+    }
+  }
+
+  // The covariance for the residual filter h = L (1 + Psi delta g_task) of each lane (see
+  // estimator.hpp): h's impulse response and h on every instrument column reversed in time.
+  // L first (extended precision, as for phi), then every lane's g passes side by side.
+  jg.clear();
+  jx.clear();
+  jout.clear();
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    guarded(l, out, [&] {
+      const Eigen::MatrixXd& z = *l.z_used;
+      const std::size_t n = l.task->samples();
+      const auto nz = static_cast<std::size_t>(z.cols());
+      l.h_in.resize(nz + 1);
+      l.h_out.resize(nz + 1);
+      l.h_in[0].assign(n, 0.0);
+      l.h_in[0][0] = 1.0;
+      for (std::size_t c = 0; c < nz; ++c) {
+        std::vector<double>& v = l.h_in[c + 1];
+        v.resize(n);
+        const double* col = z.col(static_cast<Eigen::Index>(c)).data();
+        for (std::size_t k = 0; k < n; ++k) v[k] = col[n - 1 - k];
+      }
+      if (!is_identity(config.prefilter))
+        for (std::vector<double>& v : l.h_in) {
+          ExtendedFilter f(config.prefilter);
+          for (double& x : v) x = f.step(x);
+        }
+      for (std::size_t c = 0; c <= nz; ++c) add_job(l.g_task, l.h_in[c], l.h_out[c]);
+    });
+  }
+  filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    guarded(l, out, [&] {
+      const std::size_t n = l.task->samples();
+      const auto nz = static_cast<Eigen::Index>(l.h_in.size() - 1);
+      l.reversed_filtered.resize(static_cast<Eigen::Index>(n), nz);
+      for (Eigen::Index c = 0; c <= nz; ++c) {
+        // h x = L x + Psi delta (g L x), as residual_filter_applied computes it.
+        std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
+        basis_applied_into(model.basis, b.data(), n, l.psi_b);
+        const Eigen::Map<const Eigen::VectorXd> a(l.h_in[static_cast<std::size_t>(c)].data(),
+                                                  static_cast<Eigen::Index>(n));
+        if (c == 0) {
+          l.impulse.resize(n);
+          Eigen::Map<Eigen::VectorXd>(l.impulse.data(), static_cast<Eigen::Index>(n)) =
+              a + l.psi_b * l.s.delta;
+        } else {
+          l.reversed_filtered.col(c - 1) = a + l.psi_b * l.s.delta;
+        }
+      }
+      double lambda2 = 0.0;
+      const double residual_squares = l.s.residual_rms * l.s.residual_rms * static_cast<double>(n);
+      l.s.covariance =
+          sandwich_covariance(l.s.gain, l.reversed_filtered, l.impulse, residual_squares, &lambda2);
+      l.u.lambda_hat = std::sqrt(lambda2);
+    });
+  }
+
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    guarded(l, out, [&] {
+      finish_update(l.u, *l.task, l.s, ins, config, l.change);
+      Update& u = l.u;
+      out[i].update = std::move(u);
+    });
+  }
+}
+
+Update estimate_update_fast(const LoopModel& model, const EstimatorConfig& config,
+                            const TaskData& task, const TaskData* second, EstimatorCache& cache) {
+  const UpdateRequest request{&task, second};
+  UpdateAttempt attempt;
+  estimate_updates(model, config, &request, 1, cache, &attempt);
+  if (attempt.error) std::rethrow_exception(attempt.error);
+  return std::move(*attempt.update);
+}
+
+}  // namespace ffrig

@@ -1,0 +1,226 @@
+// The fast path (fastpath/, batched lanes and SIMD kernels) against core's reference estimator,
+// on every instrument of the table; and a sixth instrument added by one table entry and one
+// function, outside the product table.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+
+#include "ffrig/batched_estimator.hpp"
+#include "ffrig/closed_loop.hpp"
+#include "ffrig/errors.hpp"
+#include "ffrig/estimator.hpp"
+#include "ffrig/instrument_table.hpp"
+#include "ffrig/rig_config.hpp"
+#include "test_helpers.hpp"
+
+namespace ffrig {
+namespace {
+
+TaskData paper_task(const RigConfig& c, const Eigen::VectorXd& theta, std::int64_t task,
+                    std::uint64_t realization) {
+  FeedbackFeedforwardController ctrl(c.feedback, c.basis, reference_signal(c));
+  PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed);
+  TaskData d;
+  run_task(ctrl, plant, theta, task, realization, d);
+  return d;
+}
+
+bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+void expect_same(const Update& fast, const Update& ref, const std::string& what) {
+  EXPECT_EQ(fast.method, ref.method) << what;
+  EXPECT_TRUE(same_bits(fast.theta_next, ref.theta_next)) << what;
+  EXPECT_TRUE(same_bits(fast.delta, ref.delta)) << what;
+  EXPECT_TRUE(same_bits(fast.covariance, ref.covariance)) << what;
+  EXPECT_TRUE(same_bits(fast.std, ref.std)) << what;
+  EXPECT_TRUE(same_bits(fast.condition_number, ref.condition_number)) << what;
+  EXPECT_TRUE(same_bits(fast.residual_rms, ref.residual_rms)) << what;
+  EXPECT_TRUE(same_bits(fast.lambda_hat, ref.lambda_hat)) << what;
+  EXPECT_EQ(fast.bootstrap_steps, ref.bootstrap_steps) << what;
+  EXPECT_EQ(fast.bootstrap_converged, ref.bootstrap_converged) << what;
+  EXPECT_EQ(fast.warnings, ref.warnings) << what;
+  EXPECT_EQ(fast.task, ref.task) << what;
+  EXPECT_EQ(fast.second_task, ref.second_task) << what;
+}
+
+// Estimator settings the fast path has separate code for: the plain instrument, and the general
+// criterion (prefilter L, lagged instruments, a weighting W).
+std::vector<std::pair<std::string, EstimatorConfig>> settings(const RigConfig& c) {
+  EstimatorConfig general = c.estimator;
+  general.prefilter = TransferFunction(Polynomial({0.5}), Polynomial({1.0, -0.5}));
+  general.instrument_lags = 1;
+  general.weighting = Eigen::MatrixXd::Identity(4, 4);
+  general.weighting(0, 0) = 3.0;
+  return {{"plain", c.estimator}, {"general", general}};
+}
+
+// The summation order is the same in both (interleaved_sum; the SIMD filters give the scalar
+// kernels' bits lane by lane; -ffp-contract=off), so the agreement is bit for bit: no tolerance.
+TEST(FastPath, EqualsTheReferenceOnEveryInstrumentOfTheTable) {
+  const RigConfig c = paper_setup();  // noisy: the instruments differ
+  const LoopModel model = loop_model(c);
+  ASSERT_EQ(instrument_table().size(), 5u);
+  const Eigen::VectorXd theta = c.theta_init;
+  std::vector<TaskData> first, second;
+  for (std::uint64_t l = 0; l < 3; ++l) {
+    first.push_back(paper_task(c, theta, 0, l));
+    second.push_back(paper_task(c, theta, 1, l));
+  }
+  for (const auto& [label, base] : settings(c))
+    for (const Instrument& ins : instrument_table()) {
+      EstimatorConfig est = base;
+      est.method = method_of(ins);
+      const bool two = ins.tasks == 2;
+      std::vector<UpdateRequest> requests;
+      for (std::size_t l = 0; l < first.size(); ++l)
+        requests.push_back({&first[l], two ? &second[l] : nullptr});
+      std::vector<UpdateAttempt> lanes(requests.size());
+      EstimatorCache cache;
+      estimate_updates(model, est, requests.data(), requests.size(), cache, lanes.data());
+      for (std::size_t l = 0; l < requests.size(); ++l) {
+        const std::string what =
+            std::string(ins.name) + ", " + label + ", lane " + std::to_string(l);
+        const Update ref = estimate_update(model, est, ins, first[l], two ? &second[l] : nullptr);
+        ASSERT_TRUE(lanes[l].update.has_value()) << what;
+        expect_same(*lanes[l].update, ref, what);
+        // One request alone through the fast path, with the cache of the batch.
+        expect_same(estimate_update_fast(model, est, first[l], two ? &second[l] : nullptr, cache),
+                    ref, what + " (alone)");
+      }
+    }
+}
+
+TEST(FastPath, RefusesWhatTheReferenceRefusesWithTheSameError) {
+  const RigConfig c = paper_setup();
+  const LoopModel model = loop_model(c);
+  TaskData bad = paper_task(c, c.theta_init, 0, 0);
+  bad.y[17] = NAN;
+  for (const Instrument& ins : instrument_table()) {
+    EstimatorConfig est = c.estimator;
+    est.method = method_of(ins);
+    const TaskData* second = ins.tasks == 2 ? &bad : nullptr;
+    std::string ref, fast;
+    try {
+      estimate_update(model, est, bad, second);
+    } catch (const NonFiniteDataError& e) {
+      ref = e.what();
+    }
+    EstimatorCache cache;
+    try {
+      estimate_update_fast(model, est, bad, second, cache);
+    } catch (const NonFiniteDataError& e) {
+      fast = e.what();
+    }
+    EXPECT_NE(ref.find("sample 17"), std::string::npos) << ins.name << ": " << ref;
+    EXPECT_EQ(fast, ref) << ins.name;
+  }
+}
+
+// --- A sixth instrument: one table entry and one function, registered here ---
+
+int g_delay = 0;  // d of the toy instrument
+
+// z = Psi r delayed by d samples (zero before the start).
+Eigen::MatrixXd delayed_reference_z(const InstrumentInputs& in) {
+  const Eigen::MatrixXd psi_r = basis_applied(in.model.basis, in.task.r);
+  Eigen::MatrixXd z = Eigen::MatrixXd::Zero(psi_r.rows(), psi_r.cols());
+  z.bottomRows(psi_r.rows() - g_delay) = psi_r.topRows(psi_r.rows() - g_delay);
+  return z;
+}
+
+const Instrument kDelayedReference{
+    "m1-delayed", "q^-d Psi r", "Method 1 delayed (a test)", 1, false,
+    false,        true,         delayed_reference_z};
+
+TEST(ToyInstrument, WithoutDelayIsMethod1BitForBit) {
+  const RigConfig c = paper_setup();
+  const TaskData d = paper_task(c, c.theta_init, 0, 2);
+  EstimatorConfig est = c.estimator;
+  est.method = Method::kMethod1;
+  g_delay = 0;
+  const Update toy = estimate_update(loop_model(c), est, kDelayedReference, d);
+  const Update m1 = estimate_update(loop_model(c), est, d);
+  expect_same(toy, m1, "d = 0");
+}
+
+TEST(ToyInstrument, DelayedIsConsistentNoiseFreeAndDiffersFromMethod1UnderNoise) {
+  // Noise-free, e = phi theta0^Delta sample by sample, so every instrument with R_N of full
+  // rank solves (4) exactly: theta^{j+1} = theta0 to the regressor's floor (the bound the other
+  // instruments meet in estimator_test). Under noise a different z gives a different estimate.
+  RigConfig c = paper_setup();
+  g_delay = 3;
+  EstimatorConfig est = c.estimator;
+  est.method = Method::kMethod1;
+  c.noise.model = NoiseModel::kNone;
+  const Update clean =
+      estimate_update(loop_model(c), est, kDelayedReference, paper_task(c, c.theta_init, 0, 0));
+  EXPECT_LT(test::max_relative_error(clean.theta_next, c.theta0), 5e-9);
+  EXPECT_EQ(clean.method, Method::kMethod1);  // outside the table: config.method is reported
+  EXPECT_EQ(clean.bootstrap_steps, 1);
+
+  const RigConfig noisy = paper_setup();
+  const TaskData d = paper_task(noisy, noisy.theta_init, 0, 0);
+  const Update toy = estimate_update(loop_model(noisy), est, kDelayedReference, d);
+  const Update m1 = estimate_update(loop_model(noisy), est, d);
+  EXPECT_FALSE(same_bits(toy.theta_next, m1.theta_next));
+  // Both are consistent estimates from the same data: sd(toy - m1) <= sd(toy) + sd(m1), so
+  // four times that bounds the difference (a 4-sigma event has probability < 1e-4).
+  for (Eigen::Index i = 0; i < toy.theta_next.size(); ++i)
+    EXPECT_LT(std::abs(toy.theta_next[i] - m1.theta_next[i]), 4 * (toy.std[i] + m1.std[i])) << i;
+}
+
+// --- Everything else comes from the table ---
+
+TEST(InstrumentTable, NamesValidationAndListingComeFromTheTable) {
+  const auto& t = instrument_table();
+  std::string names;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    EXPECT_EQ(parse_method(t[i].name), static_cast<Method>(i));
+    EXPECT_STREQ(method_name(static_cast<Method>(i)), t[i].name);
+    EXPECT_EQ(tasks_per_update(static_cast<Method>(i)), t[i].tasks);
+    EXPECT_EQ(&instrument(static_cast<Method>(i)), &t[i]);
+    names += (i ? ", " : "") + std::string(t[i].name);
+  }
+  EXPECT_EQ(method_names(), names);
+  EXPECT_EQ(all_methods().size(), t.size());
+  try {
+    parse_method("iv");
+    ADD_FAILURE() << "parse_method accepted 'iv'";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("(valid: " + names + ")"), std::string::npos) << e.what();
+  }
+  const std::string listing = method_listing();
+  EXPECT_EQ(static_cast<std::size_t>(std::count(listing.begin(), listing.end(), '\n')),
+            t.size() + 1);
+  EXPECT_EQ(listing.find("m2\t2\tno\tno\tyes\t"), listing.find("\nm2\t") + 1);
+  EXPECT_NE(listing.find("\nopt\t1\tyes\tno\tyes\t"), std::string::npos);
+  EXPECT_NE(listing.find("\nprop\t1\tno\tyes\tyes\t"), std::string::npos);
+  EXPECT_NE(listing.find("\nls\t1\tno\tno\tno\t"), std::string::npos);
+  EXPECT_THROW(method_of(kDelayedReference), ConfigError);
+}
+
+TEST(InstrumentTable, TheTablesRequirementsAreEnforced) {
+  const RigConfig c = paper_setup();
+  const TaskData d = paper_task(c, c.theta_init, 0, 0);
+  LoopModel no_plant = loop_model(c);
+  no_plant.true_plant.reset();
+  for (const Instrument& ins : instrument_table()) {
+    EstimatorConfig est = c.estimator;
+    if (ins.tasks == 2) {
+      EXPECT_THROW(estimate_update(loop_model(c), est, ins, d), ConfigError) << ins.name;
+    } else if (ins.needs_true_plant) {
+      EXPECT_THROW(estimate_update(no_plant, est, ins, d), ConfigError) << ins.name;
+    } else {
+      EXPECT_NO_THROW(estimate_update(no_plant, est, ins, d)) << ins.name;
+    }
+    if (ins.bootstrapped) EXPECT_GT(estimate_update(loop_model(c), est, ins, d).bootstrap_steps, 1);
+  }
+}
+
+}  // namespace
+}  // namespace ffrig
