@@ -5,6 +5,7 @@ add_library(ffrig_core
   src/closed_loop.cpp
   src/controller.cpp
   src/errors.cpp
+  src/instrument_table.cpp
   src/estimator.cpp
   src/filter.cpp
   src/ilc.cpp
@@ -13,11 +14,7 @@ add_library(ffrig_core
   src/polynomial.cpp
   src/random.cpp
   src/reference.cpp
-  src/reference_evaluation.cpp
-  src/rig_config.cpp
-  src/session.cpp
   src/stop_rule.cpp
-  src/superposed_loop.cpp
   src/theory.cpp
   src/transfer_function.cpp
   src/update_limits.cpp

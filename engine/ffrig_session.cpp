@@ -32,7 +32,14 @@ int run(int argc, char** argv) {
   std::vector<std::string> config_overrides;
   ffrig::add_override_option(app, config_overrides);
   app.add_option("--config", config_path, "rig configuration (TOML)")->check(CLI::ExistingFile);
-  app.add_option("--method", method, "instrument: ls, m1, m2, prop, opt (default: from config)");
+  app.add_option("--method", method,
+                 "instrument: " + ffrig::method_names() + " (default: from config)");
+  // For launchers and people: the instruments of the table, so that none hard-codes them.
+  bool list_methods = false;
+  app.add_flag("--list-methods", list_methods,
+               "print the instruments (name, tasks, true plant, bootstrapped, theory, z, summary; "
+               "tab-separated) "
+               "and exit");
   app.add_option("--tasks", tasks, "number of tasks (default: from config)")
       ->check(CLI::PositiveNumber);
   app.add_option_function<std::uint64_t>(
@@ -52,6 +59,10 @@ int run(int argc, char** argv) {
                "--evaluate-on after every task (with the theta for the next task), not only at "
                "the end");
   CLI11_PARSE(app, argc, argv);
+  if (list_methods) {
+    fmt::print("{}", ffrig::method_listing());
+    return 0;
+  }
 
   ffrig::RigConfig config = ffrig::load_rig_config(config_path, config_overrides);
   if (!method.empty()) config.estimator.method = ffrig::parse_method(method);
