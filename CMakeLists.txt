@@ -36,6 +36,20 @@ add_compile_options(-ffile-prefix-map=${PROJECT_SOURCE_DIR}/=
 
 option(FFRIG_BUILD_TESTS "Build the tests" ON)
 option(FFRIG_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# lcm-spy's side of the rig (lcmtypes/: ffrig_lcmtypes.jar, lab/: ffrig_spycheck.jar). On, its
+# tools are required: a missing one stops the configuration, instead of a build that quietly
+# lacks them. Off only for builds that need no Java (the sanitizer and fuzz builds).
+option(FFRIG_JAVA "Build the Java message types and the spy check (javac, jar, liblcm-java)" ON)
+if(FFRIG_JAVA)
+  find_program(JAVAC javac)
+  find_program(JAR jar)
+  find_file(LCM_JAR lcm.jar PATHS /usr/share/java NO_DEFAULT_PATH)
+  if(NOT JAVAC OR NOT JAR OR NOT LCM_JAR)
+    message(FATAL_ERROR "javac, jar or /usr/share/java/lcm.jar not found (javac: ${JAVAC}, jar: "
+                        "${JAR}, lcm.jar: ${LCM_JAR}): install default-jdk-headless and "
+                        "liblcm-java (scripts/setup.sh does), or configure with -DFFRIG_JAVA=OFF")
+  endif()
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -43,9 +57,22 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-# Warnings for our own targets only.
+# Warnings for our own targets only (third-party headers are included as SYSTEM, and nothing
+# third-party is compiled here). FFRIG_WERROR makes them errors: scripts/test.sh (CI) turns it on.
+option(FFRIG_WERROR "Treat warnings in ffrig's own targets as errors" OFF)
 add_library(ffrig_warnings INTERFACE)
-target_compile_options(ffrig_warnings INTERFACE -Wall -Wextra -Wpedantic)
+target_compile_options(ffrig_warnings INTERFACE -Wall -Wextra -Wpedantic
+                       $<BUILD_INTERFACE:$<$<BOOL:${FFRIG_WERROR}>:-Werror>>)
+
+# The sanitizer builds of CI (scripts/sanitize.sh: build-asan/ with "address,undefined",
+# build-tsan/ with "thread"): every target, third-party code in headers included, compiled with
+# the sanitizer; a finding aborts the process (-fno-sanitize-recover), never only a message.
+set(FFRIG_SANITIZE "" CACHE STRING "Sanitizers for a checking build, e.g. address,undefined or thread")
+if(FFRIG_SANITIZE)
+  add_compile_options(-fsanitize=${FFRIG_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${FFRIG_SANITIZE})
+endif()
 
 # The fuzz targets (fuzz/, run by scripts/fuzz.sh): a separate build with clang, every library
 # under ASan and UBSan, only the libraries the targets need.

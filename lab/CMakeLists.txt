@@ -12,10 +12,7 @@ target_link_libraries(ffrig-report PRIVATE ffrig_rig CLI11::CLI11 ffrig_warnings
 add_executable(ffrig-key ffrig_key.cpp)
 target_link_libraries(ffrig-key PRIVATE ffrig_rig CLI11::CLI11 ffrig_warnings)
 
-find_program(JAVAC javac)
-find_program(JAR jar)
-find_file(LCM_JAR lcm.jar PATHS /usr/share/java NO_DEFAULT_PATH)
-if(JAVAC AND JAR AND LCM_JAR)
+if(FFRIG_JAVA)  # required when on (top level), never dropped quietly
   set(spycheck_jar ${CMAKE_CURRENT_BINARY_DIR}/ffrig_spycheck.jar)
   add_custom_command(
     OUTPUT ${spycheck_jar}

@@ -35,10 +35,8 @@ target_link_libraries(ffrig_lcmtypes INTERFACE $<BUILD_INTERFACE:${LCM_LIBRARY}>
 # The generated headers, for other programs on the bus (a bridge to a real stage, say).
 install(DIRECTORY ${gen_dir}/ffrig_lcm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
 
-find_program(JAVAC javac)
-find_program(JAR jar)
-find_file(LCM_JAR lcm.jar PATHS /usr/share/java NO_DEFAULT_PATH)
-if(JAVAC AND JAR AND LCM_JAR)
+# The Java message types for lcm-spy (FFRIG_JAVA, top level): required, never dropped quietly.
+if(FFRIG_JAVA)
   set(jar_file ${CMAKE_CURRENT_BINARY_DIR}/ffrig_lcmtypes.jar)
   add_custom_command(
     OUTPUT ${jar_file}
@@ -52,8 +50,4 @@ if(JAVAC AND JAR AND LCM_JAR)
     VERBATIM)
   add_custom_target(ffrig_lcmtypes_jar ALL DEPENDS ${jar_file})
   install(FILES ${jar_file} DESTINATION ${CMAKE_INSTALL_DATADIR}/java COMPONENT runtime)
-else()
-  message(WARNING "javac, jar or /usr/share/java/lcm.jar not found: no ffrig_lcmtypes.jar, "
-                  "lcm-spy will not decode the rig's channels (install default-jdk-headless "
-                  "and liblcm-java)")
 endif()

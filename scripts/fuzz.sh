@@ -12,7 +12,7 @@ cxx=${FFRIG_FUZZ_CXX:-clang++-14}
 command -v "$cxx" >/dev/null || { echo "fuzz.sh: $cxx not found (scripts/setup.sh installs clang-14)" >&2; exit 2; }
 
 cmake -S . -B "$build" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DFFRIG_FUZZ=ON -DFFRIG_BUILD_TESTS=OFF -DFFRIG_BUILD_BENCHMARKS=OFF >/dev/null
+  -DFFRIG_FUZZ=ON -DFFRIG_BUILD_TESTS=OFF -DFFRIG_BUILD_BENCHMARKS=OFF -DFFRIG_JAVA=OFF >/dev/null
 cmake --build "$build" -j"${FFRIG_FUZZ_JOBS:-2}" --target fuzz_task_log fuzz_messages make_seed_corpus
 
 corpus="$build/fuzz/corpus"

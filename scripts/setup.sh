@@ -49,10 +49,13 @@ if [ "${FFRIG_SKIP_INSTALL:-0}" != 1 ]; then install_packages; fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
 # Configure once; later builds re-run CMake by themselves when a CMakeLists.txt changed.
-if [ ! -f build/CMakeCache.txt ]; then
+# FFRIG_CMAKE_ARGS: more configure arguments (scripts/test.sh: -DFFRIG_WERROR=ON); when given,
+# they are applied to an existing build/ as well.
+read -r -a extra_args <<<"${FFRIG_CMAKE_ARGS:-}"
+if [ ! -f build/CMakeCache.txt ] || [ ${#extra_args[@]} -gt 0 ]; then
   rc=0
   mkdir -p build
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >build/configure.log 2>&1 || rc=$?
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo "${extra_args[@]}" >build/configure.log 2>&1 || rc=$?
   if [ $rc -ne 0 ]; then
     cat build/configure.log >&2
     rm -rf build/CMakeCache.txt

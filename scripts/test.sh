@@ -2,14 +2,20 @@
 # The README's test command: installs what is missing, builds, runs every test with ctest.
 #   scripts/test.sh              all tests
 #   scripts/test.sh -L unit      only the fast unit tests (any ctest arguments pass through)
-# Without arguments it also runs the fuzz targets for a bounded time (scripts/fuzz.sh, ~1 min
-# after its first build; FFRIG_SKIP_FUZZ=1 skips them).
+# The build is warnings-as-errors (FFRIG_WERROR: -Wall -Wextra -Wpedantic -Werror on ffrig's own
+# targets). Without arguments it then runs the checking builds: the unit tests and the
+# integration tests labelled `sanitize` under ASan+UBSan and under TSan (scripts/sanitize.sh;
+# FFRIG_SKIP_SANITIZE=1 skips them), and the fuzz targets for a bounded time (scripts/fuzz.sh,
+# ~1 min after its first build; FFRIG_SKIP_FUZZ=1 skips them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh
+FFRIG_CMAKE_ARGS="-DFFRIG_WERROR=ON ${FFRIG_CMAKE_ARGS:-}" scripts/setup.sh
 jobs=$(nproc 2>/dev/null || echo 2)
-fuzz=$([ $# -eq 0 ] && [ "${FFRIG_SKIP_FUZZ:-0}" != 1 ] && echo 1 || echo 0)
+all=$([ $# -eq 0 ] && echo 1 || echo 0)
 (cd build && ctest --output-on-failure -j"$jobs" "$@")
-if [ "$fuzz" = 1 ]; then
+if [ "$all" = 1 ] && [ "${FFRIG_SKIP_SANITIZE:-0}" != 1 ]; then
+  scripts/sanitize.sh
+fi
+if [ "$all" = 1 ] && [ "${FFRIG_SKIP_FUZZ:-0}" != 1 ]; then
   scripts/fuzz.sh
 fi

@@ -2,7 +2,10 @@ include(GoogleTest)
 
 # Fast unit tests of the math: one executable, one <unit>_test.cpp per unit.
 file(GLOB FFRIG_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
-add_executable(ffrig_unit_tests ${FFRIG_UNIT_TESTS})
+# controller/alloc_counter.cpp: the controller's heap-call counter (malloc interposed), which
+# allocation_test.cpp uses to prove the loop allocates nothing.
+add_executable(ffrig_unit_tests ${FFRIG_UNIT_TESTS} ${PROJECT_SOURCE_DIR}/controller/alloc_counter.cpp)
+target_include_directories(ffrig_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/controller)
 target_link_libraries(ffrig_unit_tests PRIVATE ffrig_core ffrig_config ffrig_rig GTest::gtest_main
                       ffrig_warnings)
 gtest_discover_tests(ffrig_unit_tests PROPERTIES LABELS unit ENVIRONMENT "${FFRIG_TEST_DATA_ENV}"

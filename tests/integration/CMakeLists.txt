@@ -23,6 +23,10 @@ set(env "FFRIG_BIN=${CMAKE_BINARY_DIR}/bin" "FFRIG_TEST_BIN=${CMAKE_CURRENT_BINA
 
 # name, labels, timeout [s], script and arguments
 function(ffrig_integration_test name labels timeout)
+  # A sanitizer build (scripts/sanitize.sh) runs everything several times slower (TSan ~5-15x).
+  if(FFRIG_SANITIZE)
+    math(EXPR timeout "${timeout} * 4")
+  endif()
   add_test(NAME integration.${name}
            COMMAND ${netns} ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${ARGN})
   set_tests_properties(integration.${name} PROPERTIES LABELS "${labels}" TIMEOUT ${timeout}
@@ -49,6 +53,17 @@ foreach(case loss10 kill_logger kill_controller)
   ffrig_integration_test(faults_${case} "integration;slow" 150 test_faults.py ${case})
 endforeach()
 ffrig_integration_test(tuner_confined_to_session "integration" 60 test_tuner_confined.py)
+ffrig_integration_test(loop_allocations_counted "integration" 60 test_loop_allocations.py)
+# The subset the sanitizer builds run (label `sanitize`, scripts/sanitize.sh), chosen to cover
+# every process and its threads (LCM receive, heartbeat, the realtime loop) in both clocks, and
+# every hostile-input path, within CI's time: a realtime session with a stall (late samples,
+# catch-up), a lockstep session against the in-process engine, the loop's heap count under the
+# sanitizer's hooks, bad theta into the controller, bad logs into the tuner, the attack suite.
+# Left out: the other fault cases and sources (the same code paths again, and minutes long).
+foreach(name realtime_equals_inprocess lockstep_equals_inprocess_prop loop_allocations_counted
+        controller_rejects_bad_theta tuner_refuses_bad_logs attacks_change_nothing)
+  set_property(TEST integration.${name} APPEND PROPERTY LABELS sanitize)
+endforeach()
 
 # The lab workflow (scripts/rig): outside in_netns.sh, since the launcher makes its own network
 # namespaces (unique names per test, so they too run in parallel). Needs root for `ip netns`.

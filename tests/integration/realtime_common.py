@@ -101,6 +101,38 @@ def run_session(work, config, tasks):
     return got, procs
 
 
+def check_injected_late(work, got, stall_at, stall_ms):
+    """The late samples a plant stall must cause, each found marked late in the log, in every
+    task. A stall of S ms at k delays y(k) by more than S, and every later y comes after it: y(k+j)
+    arrives after t0 + k Ts + S, so it is late (after tick k+j+1 was due) for every j with
+    (j + 1) Ts <= S. Those floor(S / Ts) samples are late whatever the machine's load; later ones
+    may be late too (catching up takes time), and so may others on a loaded machine: they are
+    counted like any other, but only the forced ones are asserted. Returns the late ticks per task
+    that no stall forced."""
+    forced_per_stall = int(stall_ms * 1e-3 / TS + 1e-9)
+    rig.check(forced_per_stall >= 1, f"a stall of {stall_ms} ms forces a late sample at Ts = {TS}")
+    unforced = []
+    for t in got["tasks"]:
+        j = t["task"]
+        late_k = logged_late(work, j)["late_k"]
+        late = set(late_k)
+        rig.check(len(late) == len(late_k) == t["overruns"],
+                  f"task {j}: {len(late_k)} samples marked late, each once, == {t['overruns']} "
+                  "late ticks in TASK_END")
+        forced = set()
+        for k in stall_at:
+            want = set(range(k, k + forced_per_stall))
+            missing = sorted(want - late)
+            rig.check(not missing, f"task {j}: the stall at k = {k} ({stall_ms} ms) makes samples "
+                                   f"{k}..{k + forced_per_stall - 1} late; not marked: {missing}")
+            forced |= want
+        unforced.append(len(late - forced))
+        rig.check(t["behind_max_us"] > (forced_per_stall - 1) * TS * 1e6,
+                  f"task {j}: largest lag {t['behind_max_us']:.0f} us > {forced_per_stall - 1} Ts "
+                  "(the stall)")
+    return unforced
+
+
 def cut_task_file(work, task):
     """A copy of a logged task file cut in half (a task that ends mid-way)."""
     src = os.path.join(work.file("log"), f"task_{task:04d}.lcmlog")

@@ -1,12 +1,14 @@
-// Reads a logged task file and prints, as JSON, how many servo samples it holds and how many of
-// them are marked late (servo_sample_t.late), so that the realtime tests can check what was
-// logged against what the controller reported.
+// Reads a logged task file and prints, as JSON, how many servo samples it holds, how many of
+// them are marked late (servo_sample_t.late) and which (their k, in log order), so that the
+// realtime tests can check what was logged against what the controller reported and against
+// the late samples they caused.
 //   servo_late_count TASK_FILE.lcmlog
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
 #include <cstdio>
 #include <cstring>
+#include <vector>
 
 int main(int argc, char** argv) {
   if (argc != 2) {
@@ -19,6 +21,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   long samples = 0, late = 0, bad = 0;
+  std::vector<long long> late_k;
   while (const lcm::LogEvent* e = log.readNextEvent()) {
     if (e->channel != "FFRIG_SERVO") continue;
     ffrig_lcm::servo_sample_t s;
@@ -27,9 +30,14 @@ int main(int argc, char** argv) {
       continue;
     }
     ++samples;
-    late += s.late != 0;
+    if (s.late != 0) {
+      ++late;
+      late_k.push_back(static_cast<long long>(s.k));
+    }
   }
-  std::printf("{\"servo_samples\": %ld, \"late\": %ld, \"undecodable\": %ld}\n", samples, late,
-              bad);
+  std::printf("{\"servo_samples\": %ld, \"late\": %ld, \"undecodable\": %ld, \"late_k\": [", samples,
+              late, bad);
+  for (std::size_t i = 0; i < late_k.size(); ++i) std::printf(i ? ", %lld" : "%lld", late_k[i]);
+  std::printf("]}\n");
   return 0;
 }

@@ -45,13 +45,9 @@ total_resends = sum(t["resends"] for t in got["tasks"])
 rig.check(total_resends >= 2 * tasks + dropped // 2,
           f"{total_resends} re-sends: at least one per lost u(2000) and y(2500) of each task and "
           f"per two dropped packets ({dropped})")
-# A stall of S ms leaves y(k) at least S - Ts late; each catch-up tick gains at most Ts, so at
-# least (S - Ts) / Ts ticks are late per stall.
-min_late = 2 * int((stall_ms - 0.5) / 0.5)
+# Each stall forces floor(S / Ts) samples late from its k on, each found marked late by its k.
+rt.check_injected_late(work, got, [1000, 3000], stall_ms)
 for t in got["tasks"]:
-    rig.check(t["overruns"] >= min_late,
-              f"task {t['task']}: {t['overruns']} late ticks >= {min_late} from two "
-              f"{stall_ms:.0f} ms stalls")
     rig.check(t["behind_max_us"] >= (stall_ms - 0.5) * 1000,
               f"task {t['task']}: largest lag {t['behind_max_us']:.0f} us >= the stall")
     rig.check(t["resends"] >= 2, f"task {t['task']}: {t['resends']} re-sends (u(2000), y(2500))")

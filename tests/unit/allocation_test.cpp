@@ -1,71 +1,85 @@
-// Proves that the control loop allocates nothing: malloc and friends are interposed in this
-// test binary and counted while a flag is set (Eigen and operator new both end in malloc).
-#include <dlfcn.h>
+// Proves that the control loop allocates nothing: the heap calls of this thread are counted
+// with the controller's own counter (controller/alloc_counter.cpp, linked into this binary: malloc
+// and friends interposed, or the sanitizer's hooks), which sees Eigen, operator new and C code.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
+#include <cstring>
+#include <thread>
+#include <vector>
 
+#include "alloc_counter.hpp"
 #include "ffrig/closed_loop.hpp"
 #include "ffrig/rig_config.hpp"
-
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void* __libc_memalign(std::size_t, std::size_t);
-
-namespace {
-std::atomic<long> g_allocations{0};
-thread_local bool g_counting = false;
-inline void count() {
-  if (g_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t n) {
-  count();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t m) {
-  count();
-  return __libc_calloc(n, m);
-}
-void* realloc(void* p, std::size_t n) {
-  count();
-  return __libc_realloc(p, n);
-}
-void* aligned_alloc(std::size_t a, std::size_t n) {
-  count();
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** out, std::size_t a, std::size_t n) {
-  count();
-  *out = __libc_memalign(a, n);
-  return *out ? 0 : 12;
-}
-}
 
 namespace ffrig {
 namespace {
 
+/// Counts this thread's heap calls for its lifetime.
 class CountAllocations {
  public:
-  CountAllocations() {
-    g_allocations = 0;
-    g_counting = true;
+  CountAllocations() { rig::begin_counting_allocations(); }
+  ~CountAllocations() { stop(); }
+  long stop() {
+    if (!stopped_) calls_ = rig::end_counting_allocations();
+    stopped_ = true;
+    return calls_;
   }
-  ~CountAllocations() { g_counting = false; }
-  long count() const { return g_allocations.load(); }
+
+ private:
+  bool stopped_ = false;
+  long calls_ = 0;
 };
 
-TEST(Allocation, TheCounterSeesAllocations) {
-  // The check below must be able to fail: an allocation in the window is counted.
+// The checks below must be able to fail: each kind of heap call in the window is counted, one
+// call each. The pointers escape through volatile variables, so that the compiler may not drop
+// an allocation it can see is freed again.
+std::vector<double>* volatile g_vector;
+void* volatile g_block;
+
+TEST(Allocation, TheCounterSeesOperatorNewAndDelete) {
   CountAllocations counter;
-  std::vector<double>* v = new std::vector<double>(100);
-  const long seen = counter.count();
-  delete v;
-  EXPECT_GE(seen, 2);
+  g_vector = new std::vector<double>(100);  // the vector and its storage
+  delete g_vector;                          // both freed
+  EXPECT_EQ(counter.stop(), 4);
+}
+
+TEST(Allocation, TheCounterSeesCAllocations) {
+  CountAllocations counter;
+  g_block = std::malloc(32);
+  std::free(g_block);
+  g_block = std::calloc(4, 8);
+  std::free(g_block);
+  g_block = std::realloc(nullptr, 64);  // a fresh block (a resize may count as two under ASan)
+  std::free(g_block);
+  g_block = strdup("glibc allocates inside itself");
+  std::free(g_block);
+  std::free(nullptr);  // not a heap call
+  EXPECT_EQ(counter.stop(), 8);
+}
+
+TEST(Allocation, TheCounterSeesAlignedAllocations) {
+  if (rig::counter_misses_aligned_allocations())
+    GTEST_SKIP() << "TSan's malloc hook is not called for aligned allocations (alloc_counter.hpp)";
+  CountAllocations counter;
+  void* aligned = nullptr;
+  ASSERT_EQ(posix_memalign(&aligned, 64, 128), 0);
+  std::free(aligned);
+  g_block = aligned_alloc(64, 128);
+  std::free(g_block);
+  EXPECT_EQ(counter.stop(), 4);
+}
+
+TEST(Allocation, TheCounterCountsThisThreadOnly) {
+  // A thread that allocates costs this thread what an empty thread costs (std::thread's own
+  // state), no more: the other thread's malloc and free are not in this thread's count.
+  CountAllocations empty;
+  std::thread([] {}).join();
+  const long empty_thread = empty.stop();
+  CountAllocations busy;
+  std::thread([] { std::free(g_block = std::malloc(16)); }).join();
+  EXPECT_EQ(busy.stop(), empty_thread);
+  EXPECT_GT(empty_thread, 0);
 }
 
 TEST(Allocation, ControllerAndPlantAllocateNothingPerTaskOrSample) {
@@ -86,7 +100,7 @@ TEST(Allocation, ControllerAndPlantAllocateNothingPerTaskOrSample) {
         sink += controller.last().e;
       }
     }
-    allocations = counter.count();
+    allocations = counter.stop();
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_TRUE(std::isfinite(sink));
