@@ -41,15 +41,17 @@ long test_mallocs_per_window() {
 #ifdef FFRIG_SANITIZER_OWNS_MALLOC
 // The sanitizer's runtime defines malloc itself (a definition here would hand it blocks it did
 // not allocate); it calls these hooks on every allocation and free instead.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 
 namespace {
 void on_malloc(const volatile void*, std::size_t size) { count_allocation(size); }
 void on_free(const volatile void* p) {
   if (p != nullptr) count_call();
 }
-[[maybe_unused]] const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
+[[maybe_unused]] const int g_hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
 }  // namespace
 #else
 // glibc's allocator under its exported names, for the replacements below to forward to.

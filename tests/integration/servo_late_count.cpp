@@ -35,8 +35,8 @@ int main(int argc, char** argv) {
       late_k.push_back(static_cast<long long>(s.k));
     }
   }
-  std::printf("{\"servo_samples\": %ld, \"late\": %ld, \"undecodable\": %ld, \"late_k\": [", samples,
-              late, bad);
+  std::printf("{\"servo_samples\": %ld, \"late\": %ld, \"undecodable\": %ld, \"late_k\": [",
+              samples, late, bad);
   for (std::size_t i = 0; i < late_k.size(); ++i) std::printf(i ? ", %lld" : "%lld", late_k[i]);
   std::printf("]}\n");
   return 0;
