@@ -72,7 +72,9 @@ TEST(Allocation, TheCounterSeesAlignedAllocations) {
 
 TEST(Allocation, TheCounterCountsThisThreadOnly) {
   // A thread that allocates costs this thread what an empty thread costs (std::thread's own
-  // state), no more: the other thread's malloc and free are not in this thread's count.
+  // state), no more: the other thread's malloc and free are not in this thread's count. A first
+  // thread beforehand, so that both measured ones reuse glibc's cached thread stack.
+  std::thread([] {}).join();
   CountAllocations empty;
   std::thread([] {}).join();
   const long empty_thread = empty.stop();
