@@ -11,9 +11,11 @@ target_link_libraries(ffrig_unit_tests PRIVATE ffrig_core ffrig_config ffrig_rig
 gtest_discover_tests(ffrig_unit_tests PROPERTIES LABELS unit ENVIRONMENT "${FFRIG_TEST_DATA_ENV}"
                      DISCOVERY_TIMEOUT 60)
 # Unit tests of the rig's adapter library (bounded decoding, the task-log reader, confined file
-# access): no network; one binary with a counting operator new (allocated_bytes.cpp).
+# access): no network; one binary with the controller's heap counter (allocated_bytes.cpp).
 file(GLOB FFRIG_RIG_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rig_unit/*_test.cpp)
-add_executable(ffrig_rig_unit_tests ${FFRIG_RIG_UNIT_TESTS} rig_unit/allocated_bytes.cpp)
+add_executable(ffrig_rig_unit_tests ${FFRIG_RIG_UNIT_TESTS} rig_unit/allocated_bytes.cpp
+               ${PROJECT_SOURCE_DIR}/controller/alloc_counter.cpp)
+target_include_directories(ffrig_rig_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/controller)
 target_link_libraries(ffrig_rig_unit_tests PRIVATE ffrig_rig GTest::gtest_main ffrig_warnings)
 gtest_discover_tests(ffrig_rig_unit_tests PROPERTIES LABELS unit
                      ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)
