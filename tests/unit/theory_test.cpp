@@ -13,7 +13,7 @@ namespace {
 
 Eigen::MatrixXd theory(Method m, const RigConfig& c, const Eigen::VectorXd& theta) {
   return *asymptotic_covariance(m, loop_model(c), reference_signal(c), c.noise.lambda,
-                                TheoryPoint{theta, theta});
+                                TheoryPoint{theta, theta, Eigen::VectorXd()});
 }
 
 // Smallest eigenvalue of (A - B) relative to the size of B: >= 0 means A >= B.
@@ -35,7 +35,8 @@ TEST(Theory, OptimalIsTheLowerBound) {
   // ... and strictly worse in theta_s for m1 (the paper's Fig. 4).
   EXPECT_GT(p_m1(1, 1), 1.5 * p_opt(1, 1));
   EXPECT_FALSE(asymptotic_covariance(Method::kLeastSquares, loop_model(c), reference_signal(c),
-                                     c.noise.lambda, TheoryPoint{c.theta0, c.theta0}));
+                                     c.noise.lambda,
+                                     TheoryPoint{c.theta0, c.theta0, Eigen::VectorXd()}));
 }
 
 TEST(Theory, ProposedAtTheta0IsOptimal) {
