@@ -2,15 +2,20 @@ include(GoogleTest)
 
 # Fast unit tests of the math: one executable, one <unit>_test.cpp per unit.
 file(GLOB FFRIG_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
-add_executable(ffrig_unit_tests ${FFRIG_UNIT_TESTS})
+# controller/alloc_counter.cpp: the controller's heap-call counter (malloc interposed), which
+# allocation_test.cpp uses to prove the loop allocates nothing.
+add_executable(ffrig_unit_tests ${FFRIG_UNIT_TESTS} ${PROJECT_SOURCE_DIR}/controller/alloc_counter.cpp)
+target_include_directories(ffrig_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/controller)
 target_link_libraries(ffrig_unit_tests PRIVATE ffrig_core ffrig_config ffrig_fastpath ffrig_engine ffrig_rig GTest::gtest_main
                       ffrig_warnings)
 gtest_discover_tests(ffrig_unit_tests PROPERTIES LABELS unit ENVIRONMENT "${FFRIG_TEST_DATA_ENV}"
                      DISCOVERY_TIMEOUT 60)
 # Unit tests of the rig's adapter library (bounded decoding, the task-log reader, confined file
-# access): no network; one binary with a counting operator new (allocated_bytes.cpp).
+# access): no network; one binary with the controller's heap counter (allocated_bytes.cpp).
 file(GLOB FFRIG_RIG_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rig_unit/*_test.cpp)
-add_executable(ffrig_rig_unit_tests ${FFRIG_RIG_UNIT_TESTS} rig_unit/allocated_bytes.cpp)
+add_executable(ffrig_rig_unit_tests ${FFRIG_RIG_UNIT_TESTS} rig_unit/allocated_bytes.cpp
+               ${PROJECT_SOURCE_DIR}/controller/alloc_counter.cpp)
+target_include_directories(ffrig_rig_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/controller)
 target_link_libraries(ffrig_rig_unit_tests PRIVATE ffrig_rig GTest::gtest_main ffrig_warnings)
 gtest_discover_tests(ffrig_rig_unit_tests PROPERTIES LABELS unit
                      ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)
