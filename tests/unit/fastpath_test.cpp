@@ -218,7 +218,9 @@ TEST(InstrumentTable, TheTablesRequirementsAreEnforced) {
     } else {
       EXPECT_NO_THROW(estimate_update(no_plant, est, ins, d)) << ins.name;
     }
-    if (ins.bootstrapped) EXPECT_GT(estimate_update(loop_model(c), est, ins, d).bootstrap_steps, 1);
+    if (ins.bootstrapped) {
+      EXPECT_GT(estimate_update(loop_model(c), est, ins, d).bootstrap_steps, 1);
+    }
   }
 }
 
