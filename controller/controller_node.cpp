@@ -218,7 +218,8 @@ int ControllerNode::run() {
     return 3;
   }
   fmt::print(
-      "ffrig-controller: session of {} tasks x {} samples, {} clock, method {}, theta = {}\n",
+      "ffrig-controller: {} of {} tasks x {} samples, {} clock, method {}, theta = {}\n",
+      cs.frozen ? "frozen evaluation ([controller] frozen: theta fixed, nothing tuned)" : "session",
       config_.rig.tasks, reference_.size(), clock_mode_name(cs.clock),
       method_name(config_.rig.estimator.method), format_theta(theta_));
   std::fflush(stdout);
@@ -277,6 +278,10 @@ int ControllerNode::run() {
         stopped_because = fmt::format("the plant fell silent in task {} and did not return", task);
         break;
       }
+      continue;
+    }
+    if (cs.frozen) {  // an evaluation: theta_init throughout, no update waited for or applied
+      refuse_thetas_while_frozen(task);
       continue;
     }
     const auto due = scheduler_.task_finished(task, theta_);
@@ -641,6 +646,17 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
   }
 }
 
+void ControllerNode::refuse_thetas_while_frozen(std::int64_t task) {
+  handle_ready(lcm_);  // what has arrived so far; nothing is waited for
+  for (const auto& m : theta_inbox_) {
+    if (repeated_theta(m)) continue;
+    decide(m.task, task, false,
+           "frozen evaluation ([controller] frozen); theta stays [tuning] theta_init");
+  }
+  theta_inbox_.clear();
+  refusal_inbox_.clear();  // nothing was asked for: a refusal changes nothing
+}
+
 ControllerNode::AfterTask ControllerNode::no_theta(const UpdateScheduler::Due& due,
                                                    const std::string& why) {
   const auto policy = config_.process.controller.no_theta;
@@ -696,6 +712,7 @@ void ControllerNode::publish_session_end(bool complete, const std::string& reaso
   m.converged_after = converged_after_;
   m.n_theta = static_cast<std::int32_t>(theta_.size());
   m.final_theta = to_std(theta_);
+  m.frozen = config_.process.controller.frozen ? 1 : 0;
   signer_.publish(lcm_, channel::kSessionEnd, m);
 }
 
@@ -720,7 +737,8 @@ void ControllerNode::write_summary(bool complete) const {
                       {"tasks", summary_tasks_},
                       {"final_theta", to_std(theta_)},
                       {"final_theta_hex", hex_list(theta_)},
-                      {"converged_after", converged_after_}};
+                      {"converged_after", converged_after_},
+                      {"frozen", config_.process.controller.frozen}};
   // Replaced whole (a temporary file renamed): a restarted controller reads it to resume.
   const std::string tmp = path + ".tmp";
   {

@@ -69,6 +69,8 @@ class ControllerNode {
   void send_input(std::int64_t k, double u, bool resend);
   AfterTask await_update(const UpdateScheduler::Due& due, std::int64_t last_sample_ns);
   AfterTask no_theta(const UpdateScheduler::Due& due, const std::string& why);
+  /// [controller] frozen, after a task: every theta received so far is refused (theta stays).
+  void refuse_thetas_while_frozen(std::int64_t task);
   /// "" if `m` answers `due` (task, pair, method, theta it ran with), else why not.
   std::string wrong_update(const ffrig_lcm::theta_update_t& m,
                            const UpdateScheduler::Due& due) const;

@@ -3,7 +3,8 @@
 // decisions, task files, the session's end) and the task files (the servo error of each task),
 // and writes session.json (session_report.hpp) and servo.csv (task, k, t, r, y, e of every
 // readable task: the figures' data). The config is the folder's rig.toml unless --config.
-// Prints the outcome line; exit 0 if the session tuned, 1 if it did not (the report is written
+// Prints the outcome line; exit 0 if the session tuned (or, a frozen evaluation, ran every task
+// complete), 1 if it did not (the report is written
 // either way), 2 if no report could be made.
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -53,7 +54,8 @@ int run(int argc, char** argv) {
   CLI::App app{
       "ffrig-report: a rig session's report from its folder alone: session.lcmlog and the task "
       "files -> session.json and servo.csv (the figures' data). Prints the outcome; exit 0 if the "
-      "session tuned, 1 if not, 2 if no report could be made."};
+      "session tuned (a frozen evaluation: ran every task complete), 1 if not, 2 if no report "
+      "could be made."};
   std::string dir, config_path, out_path, csv_path;
   std::vector<std::string> config_overrides;
   app.add_option("dir", dir, "session folder (the logger's --dir)")->required();
@@ -115,7 +117,7 @@ int run(int argc, char** argv) {
   write_atomically(csv_path, csv);
   write_atomically(out_path, report.dump(1) + "\n");
   fmt::print("{}\n", report["outcome"].get<std::string>());
-  return report["tuned"].get<bool>() ? 0 : 1;
+  return report["tuned"].get<bool>() || report["evaluated"].get<bool>() ? 0 : 1;
 }
 
 }  // namespace

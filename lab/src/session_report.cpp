@@ -171,8 +171,34 @@ json build_session_report(const SessionMessages& log,
   else if (!complete)
     stop_reason = log.end->reason;
   const std::string why = commonest(refused_reasons);
+  // A frozen evaluation ([controller] frozen) tunes nothing by design: its outcome is the error
+  // its tasks ran with, over the samples of every task file (an equal-length mean of rms^2).
+  const bool frozen = ended && log.end->frozen != 0;
+  bool every_task_measured = !tasks.empty();
+  double sum_rms2 = 0.0, max_abs_e = 0.0;
+  for (const json& t : tasks) {
+    if (t["rms_e"].is_null() || t["status"] != 0) {
+      every_task_measured = false;
+      continue;
+    }
+    sum_rms2 += t["rms_e"].get<double>() * t["rms_e"].get<double>();
+    max_abs_e = std::max(max_abs_e, t["max_abs_e"].get<double>());
+  }
+  const double rms_e =
+      tasks.empty() ? 0.0 : std::sqrt(sum_rms2 / static_cast<double>(tasks.size()));
+  const bool evaluated = frozen && complete && every_task_measured;
   std::string outcome;
-  if (applied == 0) {
+  if (frozen) {
+    outcome = fmt::format("frozen evaluation, nothing tuned: {} tasks with theta = [{}]",
+                          tasks.size(), fmt::join(final_theta, ", "));
+    if (evaluated)
+      outcome += fmt::format(", rms e = {:.4e} m, max |e| = {:.4e} m", rms_e, max_abs_e);
+    else if (!complete)
+      outcome += "; stopped early (" + stop_reason + ")";
+    else
+      outcome += "; incomplete: a task stopped or its task file is missing or unreadable";
+    if (refused) outcome += fmt::format("; {} thetas sent to it were refused", refused);
+  } else if (applied == 0) {
     outcome = fmt::format("0 of {} updates applied: {}", applied + refused,
                           refused ? fmt::format("every task refused ({})", why) : "no update came");
     if (!complete) outcome += "; the session stopped early (" + stop_reason + ")";
@@ -187,7 +213,11 @@ json build_session_report(const SessionMessages& log,
     outcome += fmt::format("; {} problems in the logs (see session.json)", problems.size());
 
   json report = {{"outcome", outcome},
-                 {"tuned", applied > 0 && complete},
+                 {"tuned", applied > 0 && complete && !frozen},
+                 {"frozen", frozen},
+                 {"evaluated", evaluated},
+                 {"evaluation_rms_e", evaluated ? json(rms_e) : json(nullptr)},
+                 {"evaluation_max_abs_e", evaluated ? json(max_abs_e) : json(nullptr)},
                  {"updates_applied", applied},
                  {"updates_refused", refused},
                  {"complete", complete},

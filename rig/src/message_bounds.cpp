@@ -195,6 +195,7 @@ std::string bounds_problem<ffrig_lcm::session_end_t>(const void* d, std::size_t 
        {"tasks_planned", "tasks_run", "updates_applied", "updates_refused", "converged_after"})
     w.i64(f);
   w.doubles("final_theta", w.length32("n_theta", b.max_n_theta, "max_n_theta"));
+  w.i8("frozen");
   return w.problem();
 }
 

@@ -73,6 +73,7 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
   ctl.number("task_file_timeout", p.controller.task_file_timeout, 0.0, kLong);
   ctl.number("end_resend_after", p.controller.end_resend_after, 0.001, 60.0);
   ctl.number("theta_reask_after", p.controller.theta_reask_after, 0.001, kLong);
+  ctl.boolean("frozen", p.controller.frozen);
   ctl.check_no_unknown_keys();
 
   TomlSection logger(root, "logger", source);

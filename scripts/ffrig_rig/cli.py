@@ -73,6 +73,12 @@ def main(argv):
                        "The last line is the report's outcome; exit 0 when the session tuned.")
     session_options(p)
     bus_options(p)
+    p.add_argument("--evaluate-on", type=lambda v: [f for f in v.split(",") if f], default=[],
+                   metavar="B.toml[,C.toml]",
+                   help="after tuning, run one task on each file's [reference] with the final "
+                   "theta frozen ([controller] frozen: not tuned on), each a session in a "
+                   "subfolder evaluate-NAME; prints rms and max |e| and adds \"evaluations\" to "
+                   "session.json (e.g. study/references/B_short_slow.toml)")
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("up", help="start the process set in the background",

@@ -1,5 +1,6 @@
-"""`scripts/rig demo`: one tuning session end to end, then its report. The last line printed is
-the report's outcome (ffrig-report's, from the session folder)."""
+"""`scripts/rig demo`: one tuning session end to end, then its report, then (--evaluate-on) a
+frozen evaluation of its final theta on each other reference. The last line printed is the
+tuning session's report's outcome (ffrig-report's, from the session folder)."""
 import os
 import select
 import signal
@@ -8,6 +9,8 @@ import time
 from . import layout
 from .bus import Bus
 from .errors import Interrupted, RigError, on_signal, say
+from .evaluate import (add_to_report, evaluation_args, evaluation_row, final_theta,
+                       say_evaluation)
 from .processes import (ensure_built, how_it_ended, need_binaries, process_args, start, stop,
                         tail, wait_ready)
 from .report import report_and_plot, say_report
@@ -28,23 +31,17 @@ def relay(stream, pending):
     return pending
 
 
-def cmd_demo(args):
-    t_start = time.monotonic()
-    ensure_built(args)
-    need_binaries()
-    bus = Bus(args.netns, args.hosts, args.host_bus)
-    method = settings(args.config, command_line_overrides(args))["tuning"]["method"]
-    session = Session(args, method)  # sessions/<date>-<time>-<method>
-    session.write_config(args, bus)
-    s = session.settings
-    say(f"rig: {s['rig']['tasks']} tasks, method {s['tuning']['method']}, "
-        f"{s['controller']['clock']}, on {bus.where()}; session {session.dir}")
+def run_processes(session, bus, processes):
+    """Starts `processes` (in layout.PROCESSES order), ffrig-status --follow and the controller on
+    the bus, relays the status lines until the controller ends, and stops everything, also on a
+    signal or when a process dies. Returns the exit code: 0 if the controller exited 0 and every
+    process stopped cleanly."""
     procs, code, died = {}, 1, None
     for sig in SIGNALS:
         signal.signal(sig, on_signal)
     try:
         bus.create()
-        for p in layout.PROCESSES[:-1]:
+        for p in processes:
             procs[p] = start(bus, session, p, process_args(session, p))
         ready = session.file("status.ready")
         procs["status"] = start(bus, session, "status",
@@ -63,7 +60,7 @@ def cmd_demo(args):
             pending = relay(procs["status"].stdout, pending)
             if procs["controller"].poll() is not None:
                 break
-            for p in layout.PROCESSES[:-1]:
+            for p in processes:
                 if procs[p].poll() is not None:
                     died = p
                     raise RigError(f"ffrig-{p} died ({how_it_ended(procs[p].returncode)}) during "
@@ -99,16 +96,65 @@ def cmd_demo(args):
     if unclean:
         say(f"rig: processes that did not stop cleanly: {unclean}")
         code = 1
+    return code
+
+
+def session_report(session, code):
+    """(session.json, the exit code): the report of the session's folder, None if none."""
     if not os.path.exists(session.file("session.lcmlog")):
         say("rig: no session report: the logger wrote no session.lcmlog")
-        return code or 1
+        return None, code or 1
     try:
         report, figures = report_and_plot(session.dir)
     except RigError as e:
         say(f"rig: no session report: {e}")
-        return code or 1
+        return None, code or 1
+    return (report, figures), code
+
+
+def evaluate_frozen(args, bus, session, report):
+    """The --evaluate-on sessions (evaluate.py); True if every one ran complete."""
+    rows = []
+    for file in args.evaluate_on:
+        ev = evaluation_args(args, session.dir, report, file)
+        sub = Session(ev, "evaluate")
+        sub.write_config(ev, bus)
+        say(f"rig: frozen evaluation on {file}: theta = {final_theta(report)}; session {sub.dir}")
+        code = run_processes(sub, bus, ["plant", "logger"])
+        got, code = session_report(sub, code)
+        row = evaluation_row(file, sub.dir, got[0] if got else None)
+        row["evaluated"] = row["evaluated"] and code == 0
+        say_evaluation(row)
+        rows.append(row)
+        if code == 130:
+            break
+    add_to_report(session.dir, rows)
+    return len(rows) == len(args.evaluate_on) and all(r["evaluated"] for r in rows)
+
+
+def cmd_demo(args):
+    t_start = time.monotonic()
+    ensure_built(args)
+    need_binaries()
+    bus = Bus(args.netns, args.hosts, args.host_bus)
+    method = settings(args.config, command_line_overrides(args))["tuning"]["method"]
+    session = Session(args, method)  # sessions/<date>-<time>-<method>
+    session.write_config(args, bus)
+    s = session.settings
+    say(f"rig: {s['rig']['tasks']} tasks, method {s['tuning']['method']}, "
+        f"{s['controller']['clock']}, on {bus.where()}; session {session.dir}")
+    code = run_processes(session, bus, layout.PROCESSES[:-1])
+    got, code = session_report(session, code)
+    if got is None:
+        return code
+    report, figures = got
     say_report(report, session.dir, figures, time.monotonic() - t_start)
     if not report["tuned"]:
         code = code or 1
+    if args.evaluate_on and code == 0:
+        if not evaluate_frozen(args, bus, session, report):
+            code = 1
+    elif args.evaluate_on:
+        say("rig: no frozen evaluation: the session did not tune")
     say(f"rig: {report['outcome']}")  # the last line says whether the session tuned
     return code

@@ -158,6 +158,49 @@ TEST(SessionReport, EveryUpdateRefusedIsNotTuned) {
   EXPECT_EQ(r["outcome"], "0 of 2 updates applied: every task refused (servo samples missing)");
 }
 
+// [controller] frozen: two tasks with the same theta, no update, no decision.
+SessionMessages frozen_session() {
+  SessionMessages s;
+  for (std::int64_t j = 0; j < 2; ++j) {
+    s.starts[j] = start(j, {20.0, 2.5e-5});
+    s.ends[j] = end(j, {20.0, 2.5e-5});
+  }
+  s.end = session_end(true, 0, 0, {20.0, 2.5e-5});
+  s.end->frozen = 1;
+  return s;
+}
+
+TEST(SessionReport, AFrozenEvaluationReportsItsErrorNotATuningFailure) {
+  std::map<std::int64_t, TaskFileStats> files;
+  files[0] = {"/s/task_0000.lcmlog", std::nullopt, 3e-6, 9e-6, 100};
+  files[1] = {"/s/task_0001.lcmlog", std::nullopt, 4e-6, 7e-6, 100};
+  const json r = build_session_report(frozen_session(), files, kContext);
+  EXPECT_FALSE(r["tuned"]);
+  EXPECT_TRUE(r["frozen"]);
+  EXPECT_TRUE(r["evaluated"]);
+  EXPECT_TRUE(r["complete"]);
+  // rms over both tasks' samples: sqrt((9 + 16) / 2) 1e-6; max |e| the larger task maximum.
+  EXPECT_DOUBLE_EQ(r["evaluation_rms_e"].get<double>(), std::sqrt(12.5) * 1e-6);
+  EXPECT_EQ(r["evaluation_max_abs_e"], 9e-6);
+  EXPECT_EQ(r["outcome"].get<std::string>().rfind(
+                "frozen evaluation, nothing tuned: 2 tasks with theta = [20, 2.5e-05], rms e = "
+                "3.5355e-06 m, max |e| = 9.0000e-06 m",
+                0),
+            0u)
+      << r["outcome"];
+}
+
+TEST(SessionReport, AFrozenEvaluationWithAnUnreadableTaskIsNotEvaluated) {
+  std::map<std::int64_t, TaskFileStats> files;
+  files[0] = {"/s/task_0000.lcmlog", std::nullopt, 3e-6, 9e-6, 100};
+  files[1] = {"/s/task_0001.lcmlog", std::string("3 of 100 servo samples missing"), 0, 0, 0};
+  const json r = build_session_report(frozen_session(), files, kContext);
+  EXPECT_FALSE(r["tuned"]);
+  EXPECT_FALSE(r["evaluated"]);
+  EXPECT_TRUE(r["evaluation_rms_e"].is_null());
+  EXPECT_NE(r["outcome"].get<std::string>().find("incomplete"), std::string::npos) << r["outcome"];
+}
+
 TEST(SessionReport, ASessionWithoutItsEndIsNotComplete) {
   SessionMessages s = tuned_session();
   s.end.reset();

@@ -5,11 +5,13 @@
 #include "controller_node.hpp"
 
 #include <gtest/gtest.h>
+#include <ffrig_lcm/session_end_t.hpp>
 #include <ffrig_lcm/theta_decision_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -99,6 +101,8 @@ class ControllerSession {
                                               [this](const auto& d) { decisions.push_back(d); });
     observer_.on<ffrig_lcm::task_start_t>(channel::kTaskStart,
                                           [this](const auto& s) { starts.push_back(s); });
+    observer_.on<ffrig_lcm::session_end_t>(channel::kSessionEnd,
+                                           [this](const auto& e) { session_ends.push_back(e); });
   }
 
   ~ControllerSession() { std::remove(summary_.c_str()); }
@@ -133,6 +137,7 @@ class ControllerSession {
   std::vector<ffrig_lcm::theta_decision_t> decisions;
   std::vector<ffrig_lcm::task_start_t> starts;
   std::vector<ffrig_lcm::task_end_t> ends;
+  std::vector<ffrig_lcm::session_end_t> session_ends;
 
  private:
   lcm::LCM lcm_{"memq://"};
@@ -326,6 +331,58 @@ TEST(ControllerNode, AThetaArrivingMidTaskIsJudgedAfterItOneSlotOnly) {
   EXPECT_EQ(s.decisions[1].theta, next);
   ASSERT_EQ(s.ends.size(), 1u);
   EXPECT_EQ(s.ends[0].samples_closed, 3000);
+}
+
+// [controller] frozen: a valid theta for every task comes and none is applied; every task runs
+// with theta_init, and the session end and the summary say it was a frozen evaluation.
+TEST(ControllerNode, AFrozenControllerAppliesNoTheta) {
+  ControllerSession s(session_config("frozen = true\n", 3));
+  s.tuner_script = [&](const ffrig_lcm::task_end_t& end, int nth) {
+    if (nth == 1) s.send_theta(update(end.task, kThetaInit, {20.0, 2e-5}, "prop"));
+  };
+  EXPECT_EQ(s.run(), 0);
+  ASSERT_EQ(s.starts.size(), 3u);
+  for (const auto& st : s.starts) EXPECT_EQ(st.theta, kThetaInit) << "task " << st.task;
+  ASSERT_GE(s.decisions.size(), 1u);  // the thetas were received, and refused
+  for (const auto& d : s.decisions) {
+    EXPECT_EQ(d.accepted, 0);
+    EXPECT_EQ(d.theta, kThetaInit);
+  }
+  ASSERT_EQ(s.ends.size(), 3u);  // each task end once: no re-ask for a theta
+  for (const auto& e : s.ends) {
+    EXPECT_EQ(e.samples_closed, 3000);
+    EXPECT_EQ(e.loop_allocations, 0) << "task " << e.task;
+  }
+  ASSERT_EQ(s.session_ends.size(), 1u);
+  EXPECT_EQ(s.session_ends[0].frozen, 1);
+  EXPECT_EQ(s.session_ends[0].complete, 1);
+  EXPECT_EQ(s.session_ends[0].updates_applied, 0);
+  EXPECT_EQ(s.session_ends[0].final_theta, kThetaInit);
+  const auto j = s.summary();
+  EXPECT_TRUE(j["frozen"].get<bool>());
+  EXPECT_EQ(j["updates_applied"], 0);
+  EXPECT_EQ(j["final_theta"], kThetaInit);
+}
+
+// With no tuner, no-theta policy "stop" and a theta timeout far longer than the session: a frozen
+// controller never waits, so it runs every task and ends complete well before one timeout.
+TEST(ControllerNode, AFrozenControllerDoesNotWaitForATheta) {
+  // session_config's 0.25 s would hide a wait among the tasks' own time: 60 s would not.
+  LoadedConfig config = session_config("frozen = true\nno_theta = \"stop\"\n", 2);
+  config.process.controller.theta_timeout = 60.0;
+  config.process.controller.theta_reask_after = 30.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  ControllerSession slow(config);
+  EXPECT_EQ(slow.run(), 0);
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(wall_s, 30.0);
+  EXPECT_EQ(slow.starts.size(), 2u);
+  EXPECT_TRUE(slow.decisions.empty());  // nothing came, nothing was decided
+  EXPECT_EQ(slow.ends.size(), 2u);      // no task end re-sent to ask for a theta
+  ASSERT_EQ(slow.session_ends.size(), 1u);
+  EXPECT_EQ(slow.session_ends[0].reason, "");
+  EXPECT_EQ(slow.summary()["updates_refused"], 0);
 }
 
 }  // namespace

@@ -26,6 +26,7 @@ TEST(ProcessSettings, AnEmptyFileGivesTheDocumentedDefaults) {
   EXPECT_EQ(p.controller.clock, ClockMode::kLockstep);
   EXPECT_EQ(p.controller.no_theta, NoThetaPolicy::kRepeat);
   EXPECT_EQ(p.controller.theta_timeout, 10.0);
+  EXPECT_FALSE(p.controller.frozen);
   EXPECT_EQ(p.controller.wait_for, (std::vector<std::string>{"plant", "logger", "tuner"}));
   EXPECT_EQ(p.logger.dir, "sessions/%Y%m%d-%H%M%S");
   EXPECT_EQ(p.logger.realtime_priority, 70);
@@ -37,7 +38,7 @@ TEST(ProcessSettings, ValuesAreTakenAsWritten) {
   const ProcessSettings p = parse_process_settings(
       "[lcm]\nurl = \"memq://\"\nsession_id = \"00ff\"\nmax_n_theta = 8\n"
       "[controller]\nclock = \"realtime\"\nno_theta = \"stop\"\ntheta_timeout = 2.5\n"
-      "wait_for = [\"plant\"]\n"
+      "frozen = true\nwait_for = [\"plant\"]\n"
       "[logger]\ndir = \"out\"\nrepair_interval = 0.05\n"
       "[tuner]\nmax_file_bytes = 4096\n"
       "[plant_sim]\nlose_y_at = [3, 10]\nstall_ms = 1.5\n",
@@ -48,6 +49,7 @@ TEST(ProcessSettings, ValuesAreTakenAsWritten) {
   EXPECT_EQ(p.controller.clock, ClockMode::kRealtime);
   EXPECT_EQ(p.controller.no_theta, NoThetaPolicy::kStop);
   EXPECT_EQ(p.controller.theta_timeout, 2.5);
+  EXPECT_TRUE(p.controller.frozen);
   EXPECT_EQ(p.controller.wait_for, std::vector<std::string>{"plant"});
   EXPECT_EQ(p.logger.dir, "out");
   EXPECT_EQ(p.logger.repair_interval, 0.05);
@@ -64,6 +66,7 @@ TEST(ProcessSettings, AnUnknownKeyIsRefusedWithFileAndLine) {
 
 TEST(ProcessSettings, OutOfRangeAndWrongNamesAreRefused) {
   EXPECT_NE(refusal("[controller]\nno_theta = \"retry\"\n").find("no_theta"), std::string::npos);
+  EXPECT_NE(refusal("[controller]\nfrozen = 1\n").find("frozen"), std::string::npos);
   EXPECT_NE(refusal("[controller]\nwait_for = [\"plotter\"]\n").find("plotter"), std::string::npos);
   EXPECT_NE(refusal("[logger]\nnice = -5\n").find("nice"), std::string::npos);
   EXPECT_NE(refusal("[lcm]\nurl = \"localhost\"\n").find("provider URL"), std::string::npos);

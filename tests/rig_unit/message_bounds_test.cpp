@@ -172,6 +172,7 @@ TEST(MessageBounds, EveryGenuineMessagePasses) {
   se.reason = "plant silent";
   se.n_theta = 2;
   se.final_theta = {22.0, 3e-5};
+  se.frozen = 1;
   genuine_passes_prefixes_fail(se);
   ffrig_lcm::task_file_t f{};
   f.path = "/a/task_0002.lcmlog";

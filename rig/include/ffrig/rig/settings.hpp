@@ -62,6 +62,9 @@ struct ControllerSettings {
   double task_file_timeout = 5.0;
   double end_resend_after = 0.3;   ///< [s] no task file yet: publish the task end again
   double theta_reask_after = 2.0;  ///< [s] no theta yet: publish the task end again (re-announce)
+  /// A frozen evaluation: every task runs with [tuning] theta_init; no theta is waited for,
+  /// asked for or applied (a theta that comes is refused), and the session end says "frozen".
+  bool frozen = false;
 };
 
 struct LoggerSettings {
