@@ -138,6 +138,10 @@ def cmd_demo(args):
     need_binaries()
     bus = Bus(args.netns, args.hosts, args.host_bus)
     method = settings(args.config, command_line_overrides(args))["tuning"]["method"]
+    for file in args.evaluate_on:  # a bad reference file is refused before anything starts
+        if not os.path.isfile(file):
+            raise RigError(f"--evaluate-on {file}: no such file")
+        settings(file)
     session = Session(args, method)  # sessions/<date>-<time>-<method>
     session.write_config(args, bus)
     s = session.settings
