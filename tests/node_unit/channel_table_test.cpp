@@ -22,7 +22,7 @@ TEST(ChannelTable, NamesAreUniqueAndTypesAreTheRigsOwn) {
     static const std::set<std::string> types{
         "plant_input_t",    "plant_output_t", "servo_sample_t",  "task_start_t",
         "task_end_t",       "theta_update_t", "theta_decision_t", "tuner_refusal_t",
-        "task_file_t",      "repair_request_t", "heartbeat_t"};
+        "task_file_t",      "repair_request_t", "session_end_t",  "heartbeat_t"};
     EXPECT_TRUE(types.count(c.type)) << c.name << " " << c.type;
   }
   for (const char* p : {"plant", "controller", "logger", "tuner"})
