@@ -28,8 +28,9 @@ try:
     rig.check(p.returncode == 0, "spy --check: every FFRIG_ channel decoded")
     listed = {l.split()[0]: l.split()[1] for l in p.stdout.splitlines()
               if l.startswith("FFRIG_")}
-    # A healthy session carries every channel but the fault-only ones (no refusal, no repair).
-    fault_only = {"FFRIG_TUNER_REFUSAL", "FFRIG_REPAIR_REQUEST"}
+    # A healthy session carries every channel but the fault-only ones (no refusal, no repair)
+    # and the session end, which comes once the 40 tasks are over (spy looks while they run).
+    fault_only = {"FFRIG_TUNER_REFUSAL", "FFRIG_REPAIR_REQUEST", "FFRIG_SESSION_END"}
     for channel, type_name in expected.items():
         if channel in fault_only and channel not in listed:
             continue

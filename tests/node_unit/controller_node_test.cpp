@@ -170,7 +170,10 @@ TEST(ControllerNode, AppliesTheUpdateOfTheTaskJustRun) {
   for (const auto& e : s.ends) {
     EXPECT_EQ(e.samples_closed, 3000);
     EXPECT_EQ(e.status, 0);
-    EXPECT_EQ(e.loop_allocations, 0) << "task " << e.task;  // operator new in the loop
+    // No loop-allocation check here: the heap count covers malloc, and memq:// (this test's
+    // seam) copies every message onto the heap, as do the stand-in plant's handlers on this
+    // thread. The zero contract is checked over the real UDP provider by
+    // integration.loop_allocations_counted, and for the loop objects by allocation_test.cpp.
   }
   const auto j = s.summary();
   EXPECT_EQ(j["updates_applied"], 2);
@@ -350,8 +353,7 @@ TEST(ControllerNode, AFrozenControllerAppliesNoTheta) {
   }
   ASSERT_EQ(s.ends.size(), 3u);  // each task end once: no re-ask for a theta
   for (const auto& e : s.ends) {
-    EXPECT_EQ(e.samples_closed, 3000);
-    EXPECT_EQ(e.loop_allocations, 0) << "task " << e.task;
+    EXPECT_EQ(e.samples_closed, 3000);  // (loop allocations: see AppliesTheUpdateOfTheTaskJustRun)
   }
   ASSERT_EQ(s.session_ends.size(), 1u);
   EXPECT_EQ(s.session_ends[0].frozen, 1);
