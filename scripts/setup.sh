@@ -71,3 +71,17 @@ if [ $rc -ne 0 ]; then
   echo "setup: the build (cmake --build build) failed (exit $rc); the compiler's messages are above" >&2
   exit 1
 fi
+
+# The Python module (python/) in the build tree goes on the user's path: a .pth file in the
+# Debian interpreter's user site, so that `python3 -c "import ffrig"` works after set-up (the
+# python3-ffrig package installs it system-wide instead; FFRIG_NO_PTH=1 leaves the site alone).
+module_dir="$PWD/build/lib/python3/dist-packages"
+if [ "${FFRIG_NO_PTH:-0}" != 1 ] && [ -d "$module_dir" ] && [ -x /usr/bin/python3 ]; then
+  if site=$(/usr/bin/python3 -m site --user-site 2>/dev/null) && mkdir -p "$site" &&
+    echo "$module_dir" >"$site/ffrig-build-tree.pth"; then
+    :
+  else
+    echo "setup: could not put the Python module on the path (no user site); use" \
+      "PYTHONPATH=$module_dir" >&2
+  fi
+fi
