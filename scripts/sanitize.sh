@@ -13,8 +13,11 @@ jobs=${FFRIG_SANITIZE_JOBS:-$(nproc 2>/dev/null || echo 2)}
 command -v "$cxx" >/dev/null || { echo "sanitize.sh: $cxx not found (scripts/setup.sh installs clang-14)" >&2; exit 2; }
 
 # What the unit tests and the `sanitize` integration tests run (tests/integration/CMakeLists.txt).
-targets=(ffrig_unit_tests ffrig_rig_unit_tests ffrig-plant ffrig-controller ffrig-logger
-         ffrig-tuner inprocess_thetas rig_probe rig_attacker servo_late_count announce_task_file)
+# Every unit-test binary: gtest_discover_tests lists only the tests of binaries that were built,
+# so one left out here would silently not run.
+targets=(ffrig_unit_tests ffrig_rig_unit_tests ffrig_node_unit_tests ffrig_lab_unit_tests
+         ffrig_import_tests ffrig-plant ffrig-controller ffrig-logger ffrig-tuner ffrig-status
+         inprocess_thetas rig_probe rig_attacker servo_late_count announce_task_file)
 suppressions=$PWD/tests/sanitizers
 
 run() {
