@@ -15,6 +15,18 @@
 #include "ffrig/filter.hpp"
 
 namespace ffrig {
+bool is_identity(const TransferFunction& l) { return l.order() == 0 && l.num()[0] == 1.0; }
+
+// Applies L(q) to every column (no-op for L = 1), in extended precision.
+Eigen::MatrixXd prefiltered(const TransferFunction& l, Eigen::MatrixXd m) {
+  if (is_identity(l)) return m;
+  Eigen::MatrixXd out(m.rows(), m.cols());
+  for (Eigen::Index c = 0; c < m.cols(); ++c) {
+    ExtendedFilter f(l);
+    for (Eigen::Index k = 0; k < m.rows(); ++k) out(k, c) = f.step(m(k, c));
+  }
+  return out;
+}
 namespace {
 
 constexpr std::size_t kPartials = 16;
@@ -50,19 +62,6 @@ void validate_task(const TaskData& t, std::size_t n_theta,
   require_finite(t.r, label(), " r", all_finite);
   require_finite(t.y, label(), " y", all_finite);
   require_finite(t.e, label(), " e", all_finite);
-}
-
-bool is_identity(const TransferFunction& l) { return l.order() == 0 && l.num()[0] == 1.0; }
-
-// Applies L(q) to every column (no-op for L = 1), in extended precision.
-Eigen::MatrixXd prefiltered(const TransferFunction& l, Eigen::MatrixXd m) {
-  if (is_identity(l)) return m;
-  Eigen::MatrixXd out(m.rows(), m.cols());
-  for (Eigen::Index c = 0; c < m.cols(); ++c) {
-    ExtendedFilter f(l);
-    for (Eigen::Index k = 0; k < m.rows(); ++k) out(k, c) = f.step(m(k, c));
-  }
-  return out;
 }
 
 std::string column_name(const std::vector<std::string>& names, Eigen::Index i) {

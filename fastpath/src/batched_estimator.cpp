@@ -148,19 +148,6 @@ double finite_probe(const double* v, std::size_t n) {
 
 bool all_finite(const double* v, std::size_t n) { return finite_probe(v, n) == 0.0; }
 
-bool is_identity(const TransferFunction& l) { return l.order() == 0 && l.num()[0] == 1.0; }
-
-// Applies L(q) to every column (no-op for L = 1).
-Eigen::MatrixXd prefiltered(const TransferFunction& l, Eigen::MatrixXd m) {
-  if (is_identity(l)) return m;
-  Eigen::MatrixXd out(m.rows(), m.cols());
-  for (Eigen::Index c = 0; c < m.cols(); ++c) {
-    ExtendedFilter f(l);
-    for (Eigen::Index k = 0; k < m.rows(); ++k) out(k, c) = f.step(m(k, c));
-  }
-  return out;
-}
-
 // solve_iv on columns given by pointers (n samples each): no copies of the N-row data.
 IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* const* phi,
                          Eigen::Index nt, const double* e, std::size_t n,

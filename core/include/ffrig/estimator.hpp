@@ -66,6 +66,12 @@ struct Update {
 /// (fastpath/, batched_estimator.hpp) gives the same bits (tests/unit/fastpath_test.cpp).
 /// @throws LengthMismatchError, NonFiniteDataError, UnstableFilterError, IllConditionedError,
 ///         ConfigError (e.g. `m2` without a second task, `opt` without a true plant).
+/// True for L(q) = 1 (the prefilter then changes nothing).
+bool is_identity(const TransferFunction& l);
+/// L(q) applied to every column, in extended precision (no-op for L = 1). The reference and the
+/// fast path both prefilter with this one function, so they give the same bits.
+Eigen::MatrixXd prefiltered(const TransferFunction& l, Eigen::MatrixXd m);
+
 Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
                        const TaskData* second = nullptr);
 /// The same with any instrument, in the product table or not (config.method is not read; the
