@@ -1,6 +1,7 @@
 # ffrig_config: RigConfig (what a rig session is made of), its TOML file <-> RigConfig (with --set
 # overrides), and CSV export of signals.
-add_library(ffrig_config src/rig_config.cpp src/config_file.cpp src/config_overrides.cpp src/csv.cpp
+add_library(ffrig_config src/rig_config.cpp src/config_file.cpp src/config_location.cpp src/toml_origins.cpp
+            src/config_overrides.cpp src/csv.cpp
             src/install_layout.cpp src/toml_section.cpp)
 target_include_directories(ffrig_config PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

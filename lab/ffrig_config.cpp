@@ -8,12 +8,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
+
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/config_overrides.hpp"
+#include "ffrig/errors.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/settings.hpp"
+#include "ffrig/toml_origins.hpp"
 
 namespace ffrig::rig {
 namespace {
@@ -54,6 +58,17 @@ nlohmann::json effective(const LoadedConfig& c) {
       {"methods", methods}};
 }
 
+void write_origins(const std::string& path, const toml::table& merged, const std::string& source,
+                   const std::string& text) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const TomlOrigin& o : toml_origins(merged, source, text))
+    out.push_back({{"line", o.line}, {"column", o.column}, {"from", o.from}});
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw ConfigError("--origins " + path + ": cannot write it");
+  fmt::print(f, "{}\n", out.dump());
+  if (std::fclose(f) != 0) throw ConfigError("--origins " + path + ": cannot write it");
+}
+
 int run(int argc, char** argv) {
   CLI::App app{
       "ffrig-config: checks a rig config (with --set overrides) as the processes read it and "
@@ -65,16 +80,25 @@ int run(int argc, char** argv) {
   add_override_option(app, config_overrides);
   app.add_flag("--toml", toml, "print the file with the overrides applied, as TOML");
   app.add_flag("--json", json, "print the values in effect as JSON");
+  std::string origins_path;
+  app.add_option("--origins", origins_path,
+                 "with --toml: write here, as JSON, where each value of the printed file came "
+                 "from (the --config file's line:column, or the --set): scripts/rig maps a "
+                 "process's error in a session's rig.toml back to the user's file with it");
   CLI11_PARSE(app, argc, argv);
   if (toml == json) {
     fmt::print(stderr, "ffrig-config: give one of --toml, --json\n");
     return 2;
   }
   const LoadedConfig config = load_config(config_path, config_overrides);  // validates
-  if (toml)
-    fmt::print("{}", to_toml_text(load_toml_with_overrides(config_path, config_overrides)));
-  else
+  if (toml) {
+    const toml::table merged = load_toml_with_overrides(config_path, config_overrides);
+    const std::string text = to_toml_text(merged);
+    if (!origins_path.empty()) write_origins(origins_path, merged, config_path, text);
+    fmt::print("{}", text);
+  } else {
     fmt::print("{}\n", effective(config).dump(1));
+  }
   return 0;
 }
 

@@ -117,7 +117,7 @@ int run(int argc, char** argv) {
   write_atomically(csv_path, csv);
   write_atomically(out_path, report.dump(1) + "\n");
   fmt::print("{}\n", report["outcome"].get<std::string>());
-  return report["tuned"].get<bool>() || report["evaluated"].get<bool>() ? 0 : 1;
+  return report["ok"].get<bool>() ? 0 : 1;  // tuned with no failed update, or evaluated
 }
 
 }  // namespace

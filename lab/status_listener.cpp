@@ -322,6 +322,7 @@ class ListenerImpl {
       j["ci95_low"] = t.update->ci95_low;
       j["ci95_high"] = t.update->ci95_high;
       j["method"] = t.update->method;
+      j["warnings"] = t.update->warnings;
     }
     if (t.refusal) j["refusal"] = *t.refusal;
     if (t.decision) {
@@ -330,6 +331,8 @@ class ListenerImpl {
       what = t.decision->accepted ? "applied" : "kept theta: " + t.decision->reason;
     } else if (method_ == "m2" && t.end && !t.update) {
       what = "first task of an m2 pair: the update comes after the next task";
+    } else if (t.refusal) {
+      what = "no update: the tuner refused the task: " + *t.refusal;
     } else {
       what = "no decision seen";
     }
@@ -346,6 +349,9 @@ class ListenerImpl {
       if (t.update)
         line += fmt::format("  ->  {} {} (95%)", t.update->method, theta_with_interval(*t.update));
       fmt::print("{}  {}\n", line, what);
+      // The update's warnings under its line, so that none stays in tuner.out alone (issue 17).
+      if (t.update)
+        for (const std::string& w : t.update->warnings) fmt::print("          warning: {}\n", w);
     }
     std::fflush(stdout);
   }

@@ -1,6 +1,7 @@
 // ffrig-study: the paper's simulation study (Sect. VI) in one command: Monte Carlo over the
 // core's in-process session, outputs and figures in --out, a short table on stdout.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <unistd.h>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -96,11 +97,43 @@ std::vector<Method> parse_methods(const std::string& list) {
   return out;
 }
 
+// The study's last line and exit code (issue 17): a study in which updates failed says so, per
+// method, and exits 4, so that "theta_init +- 0" with "failures" only in summary.json cannot
+// pass for a result. A plotting failure (exit 3) is named above it by make_plots.
+constexpr int kExitUpdatesFailed = 4;
+
+int say_outcome(const StudySummary& summary, int exit_code) {
+  std::vector<std::string> failed;
+  for (const MethodStats& ms : summary.methods) {
+    std::size_t n = 0, every = 0, with_updates = 0;
+    for (const IterationStats& it : ms.iterations) {
+      if (it.iteration == 0) continue;
+      n += it.failures;
+      ++with_updates;
+      if (it.failures == it.realizations) ++every;
+    }
+    if (n == 0) continue;
+    failed.push_back(fmt::format("{} {} failed{}", method_name(ms.method), n,
+                                 every == with_updates ? " (every one: nothing tuned)" : ""));
+  }
+  if (failed.empty()) {
+    fmt::print("ffrig-study: complete: every update applied{}\n",
+               exit_code == 0 ? "" : fmt::format(" (exit {}: see above)", exit_code));
+    return exit_code;
+  }
+  fmt::print(
+      "ffrig-study: updates failed: {} (per iteration in summary.json, \"failures\"); "
+      "exit {}\n",
+      fmt::join(failed, ", "), kExitUpdatesFailed);
+  return kExitUpdatesFailed;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{
       "The paper's simulation study (Boeren, Oomen, Steinbuch, ACC 2014, Sect. VI): Monte Carlo "
       "realizations of iterative feedforward tuning per instrument, with Fig. 4-6 and Table I "
-      "(theory vs Monte Carlo std) written to --out."};
+      "(theory vs Monte Carlo std) written to --out. Exit 0; 2 bad input; 3 plotting failed; 4 "
+      "updates failed (the last line says which method and how many)."};
   app.require_subcommand(0, 1);
   std::string methods = method_names(",");
   std::uint64_t realizations = 200;
@@ -271,7 +304,7 @@ int run(int argc, char** argv) {
   fmt::print(
       "outputs in {} (report.md{}); {:.2f} s Monte Carlo, {:.2f} s summary, {:.2f} s plots\n", out,
       no_plots ? "" : ", fig4-6 PNG", secs(t1 - t0), secs(t2 - t1), secs(t3 - t2));
-  return plotted ? 0 : 3;
+  return say_outcome(summary, plotted ? 0 : 3);
 }
 
 }  // namespace

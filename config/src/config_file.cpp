@@ -6,6 +6,7 @@
 
 #include <set>
 
+#include "ffrig/config_location.hpp"
 #include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
@@ -234,6 +235,8 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
 
   try {
     validate(c);
+  } catch (const MisconfiguredKey& e) {
+    throw ConfigError(where_in_config(root, source, e.keys()) + ": " + e.what());
   } catch (const ConfigError& e) {
     throw ConfigError(source + ": " + e.what());
   }

@@ -42,6 +42,74 @@ std::string commonest(const std::vector<std::string>& reasons) {
   return best;
 }
 
+// Updates that failed (issue 17): the session says so in its outcome and exit code. A task's
+// update failed when the tuner refused the task, or when the controller refused every theta for
+// it (its guard, a wrong task); a theta kept because tuning had converged (stop = "keep"/"end")
+// is the stop rule working, not a failure, and an accepted theta after a refused one (a forged
+// theta on the bus, then the tuner's) is a success.
+struct UpdateFailures {
+  std::map<std::int64_t, std::string> reasons;  ///< task -> why its update failed
+};
+
+bool kept_by_stop_rule(const ffrig_lcm::theta_decision_t& d) {
+  return d.reason.rfind("converged after task", 0) == 0;  // the controller's kept-theta reason
+}
+
+UpdateFailures failed_updates(const SessionMessages& log) {
+  UpdateFailures f;
+  std::map<std::int64_t, bool> accepted;
+  for (const auto& d : log.decisions) {
+    if (d.accepted) {
+      accepted[d.for_task] = true;
+    } else if (!kept_by_stop_rule(d)) {
+      accepted.emplace(d.for_task, false);
+      f.reasons.emplace(d.for_task, "the controller refused its theta: " + d.reason);
+    }
+  }
+  for (const auto& [task, r] : log.refusals)
+    f.reasons.insert_or_assign(task, "the tuner refused it: " + r.reason);
+  for (const auto& [task, ok] : accepted)
+    if (ok) f.reasons.erase(task);
+  return f;
+}
+
+json failures_json(const UpdateFailures& f) {
+  json out = json::array();
+  for (const auto& [task, reason] : f.reasons) out.push_back({{"task", task}, {"reason", reason}});
+  return out;
+}
+
+// Every warning the tuner's updates carried (theta_update_t.warnings: the bootstrap's cap, the
+// model-set diagnostics, ...), in task order, each with its task and method.
+json update_warnings(const SessionMessages& log) {
+  json out = json::array();
+  for (const auto& [task, u] : log.updates)
+    for (const std::string& w : u.warnings)
+      out.push_back({{"task", task}, {"method", u.method}, {"warning", w}});
+  return out;
+}
+
+// "task 2: the tuner refused it: ...": the first failed update, its first clause.
+std::string first_failure(const UpdateFailures& f) {
+  const auto& [task, reason] = *f.reasons.begin();
+  return fmt::format("task {}: {}", task,
+                     reason.substr(0, std::min(reason.find(';'), std::size_t{120})));
+}
+
+// What the outcome line adds for failed updates (when some were applied: else the line is about
+// them already) and for warnings; "" when there are none.
+std::string failures_and_warnings(const UpdateFailures& f, const json& warnings,
+                                  bool name_failures) {
+  std::string s;
+  if (name_failures && !f.reasons.empty())
+    s += fmt::format("; {} updates failed ({})", f.reasons.size(), first_failure(f));
+  if (!warnings.empty())
+    s += fmt::format("; {} warnings (task {}: {})", warnings.size(),
+                     warnings[0]["task"].get<std::int64_t>(),
+                     warnings[0]["warning"].get<std::string>().substr(0, 120));
+  return s;
+}
+
 }  // namespace
 
 std::string hex_doubles(const std::vector<double>& v) {
@@ -187,6 +255,8 @@ json build_session_report(const SessionMessages& log,
   const double rms_e =
       tasks.empty() ? 0.0 : std::sqrt(sum_rms2 / static_cast<double>(tasks.size()));
   const bool evaluated = frozen && complete && every_task_measured;
+  const UpdateFailures failures = failed_updates(log);
+  const json warnings = update_warnings(log);
   std::string outcome;
   if (frozen) {
     outcome = fmt::format("frozen evaluation, nothing tuned: {} tasks with theta = [{}]",
@@ -199,21 +269,37 @@ json build_session_report(const SessionMessages& log,
       outcome += "; incomplete: a task stopped or its task file is missing or unreadable";
     if (refused) outcome += fmt::format("; {} thetas sent to it were refused", refused);
   } else if (applied == 0) {
-    outcome = fmt::format("0 of {} updates applied: {}", applied + refused,
-                          refused ? fmt::format("every task refused ({})", why) : "no update came");
+    const auto failed = static_cast<std::int64_t>(failures.reasons.size());
+    outcome =
+        fmt::format("0 of {} updates applied: {}", std::max(failed, refused),
+                    refused  ? fmt::format("every task refused ({})", why)
+                    : failed ? fmt::format("every update failed ({})", first_failure(failures))
+                             : std::string("no update came"));
     if (!complete) outcome += "; the session stopped early (" + stop_reason + ")";
   } else {
+    // A session whose updates failed does not call itself complete (issue 17).
     outcome = fmt::format("{}: {} tasks, {} updates applied",
-                          complete ? "complete" : "stopped early", tasks.size(), applied);
+                          !complete                  ? "stopped early"
+                          : failures.reasons.empty() ? "complete"
+                                                     : "updates failed",
+                          tasks.size(), applied);
     if (refused) outcome += fmt::format(", {} refused ({})", refused, why);
     outcome += converged ? ", converged" : ", not converged";
     if (!complete) outcome += " (" + stop_reason + ")";
   }
+  outcome += failures_and_warnings(failures, warnings, applied > 0 && !frozen);
   if (!problems.empty())
     outcome += fmt::format("; {} problems in the logs (see session.json)", problems.size());
+  const bool tuned = applied > 0 && complete && !frozen;
 
   json report = {{"outcome", outcome},
-                 {"tuned", applied > 0 && complete && !frozen},
+                 {"tuned", tuned},
+                 // tuned and no update failed (or a frozen evaluation that ran): exit 0
+                 {"ok", (tuned && failures.reasons.empty()) || evaluated},
+                 {"updates_failed", failures.reasons.size()},
+                 {"failed_updates", failures_json(failures)},
+                 {"warnings_count", warnings.size()},
+                 {"warnings", warnings},
                  {"frozen", frozen},
                  {"evaluated", evaluated},
                  {"evaluation_rms_e", evaluated ? json(rms_e) : json(nullptr)},

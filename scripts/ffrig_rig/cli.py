@@ -70,7 +70,9 @@ def main(argv):
                        "logs, session.lcmlog, index.json, session.json and servo.csv by "
                        "ffrig-report, theta.png, error.png, error_rms.png, each process's output) "
                        "and stops everything it started, also on Ctrl-C or when a process dies. "
-                       "The last line is the report's outcome; exit 0 when the session tuned.")
+                       "The last line is the report's outcome, with the count of failed updates "
+                       "and warnings (each also listed above it); exit 0 when the session tuned "
+                       "and no update failed.")
     session_options(p)
     bus_options(p)
     p.add_argument("--evaluate-on", type=lambda v: [f for f in v.split(",") if f], default=[],

@@ -11,8 +11,10 @@ from .bus import Bus
 from .errors import Interrupted, RigError, on_signal, say
 from .evaluate import (add_to_report, evaluation_args, evaluation_row, final_theta,
                        say_evaluation)
-from .processes import (ensure_built, how_it_ended, need_binaries, process_args, start, stop,
-                        tail, wait_ready)
+from .processes import died as process_died
+from .processes import (ensure_built, first_dead, need_binaries, process_args, start, stop,
+                        wait_ready)
+from .outcome import say_warnings_and_failures, session_ok
 from .report import report_and_plot, say_report
 from .session import Session, command_line_overrides, settings
 
@@ -49,23 +51,28 @@ def run_processes(session, bus, processes):
                                  "--ready-file", ready],
                                 tool="ffrig-status", host="lab" if bus.hosts else "controller",
                                 pipe=True)
-        if wait_ready(ready, 10, procs["status"]) is None:
-            raise RigError("ffrig-status did not get ready within 10 s"
-                           + (f" ({how_it_ended(procs['status'].returncode)}): "
-                              f"{tail(session.file('status.err'))}"
-                              if procs["status"].poll() is not None else ""))
+        got_ready = wait_ready(ready, 10, procs["status"])
+        # A process that failed at start is the cause of whatever else went wrong: named first,
+        # with its own message (its stderr, passed through).
+        dead = first_dead(procs, processes)
+        if dead:
+            died = dead
+            raise process_died(session, dead, procs[dead], "failed at start")
+        if got_ready is None:
+            if procs["status"].poll() is not None:
+                raise process_died(session, "status", procs["status"], "failed at start")
+            raise RigError("ffrig-status did not get ready within 10 s")
         procs["controller"] = start(bus, session, "controller", process_args(session, "controller"))
         pending = ""
         while True:
             pending = relay(procs["status"].stdout, pending)
             if procs["controller"].poll() is not None:
                 break
-            for p in processes:
-                if procs[p].poll() is not None:
-                    died = p
-                    raise RigError(f"ffrig-{p} died ({how_it_ended(procs[p].returncode)}) during "
-                                   f"the session; stopping everything. Its last words:\n"
-                                   f"{tail(session.file(p + '.err'))}")
+            dead = first_dead(procs, processes)
+            if dead:
+                died = dead
+                raise process_died(session, dead, procs[dead],
+                                   "died during the session; stopping everything")
         code = procs["controller"].returncode
         # The status listener prints the last task's line once it saw the final decision.
         deadline = time.monotonic() + 3
@@ -77,7 +84,7 @@ def run_processes(session, bus, processes):
             if line:
                 say(line)
         if code != 0:
-            raise RigError(f"ffrig-controller exited {code}:\n{tail(session.file('controller.err'))}")
+            raise process_died(session, "controller", procs["controller"], "failed")
     except Interrupted as e:
         say(f"\nrig: {e}: stopping the rig")
         code = 130
@@ -153,7 +160,8 @@ def cmd_demo(args):
         return code
     report, figures = got
     say_report(report, session.dir, figures, time.monotonic() - t_start)
-    if not report["tuned"]:
+    say_warnings_and_failures(report)
+    if not session_ok(report):  # nothing tuned, or an update failed
         code = code or 1
     if args.evaluate_on and code == 0:
         if not evaluate_frozen(args, bus, session, report):

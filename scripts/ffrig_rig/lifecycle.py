@@ -10,7 +10,7 @@ import time
 from . import layout
 from .bus import Bus
 from .errors import RigError, say
-from .processes import ensure_built, need_binaries, process_args, start, stop
+from .processes import died, ensure_built, first_dead, need_binaries, process_args, start, stop
 from .session import Session
 
 
@@ -44,9 +44,9 @@ def cmd_up(args):
         for p in wanted:
             procs[p] = start(bus, session, p, process_args(session, p, args.tuner))
         time.sleep(0.5)
-        dead = {p: c for p, c in ((p, q.poll()) for p, q in procs.items()) if c is not None}
-        if dead and set(dead) - {"controller"}:
-            raise RigError(f"did not stay up: {dead}; see {session.dir}/*.err")
+        dead = first_dead(procs, [p for p in wanted if p != "controller"])
+        if dead:
+            raise died(session, dead, procs[dead], "did not stay up")
     except BaseException:
         stop(procs)
         bus.destroy()

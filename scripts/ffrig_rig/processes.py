@@ -53,6 +53,38 @@ def tail(path, n=6):
         return ""
 
 
+def its_stderr(session, process, limit=60):
+    """What `process` wrote to its stderr (<process>.err), as it wrote it (the last `limit`
+    lines if longer, saying so), with places in the session's rig.toml named at the user's own
+    file and line (origins.py)."""
+    path = session.file(f"{process}.err")
+    try:
+        with open(path, errors="replace") as f:
+            lines = f.read().splitlines()
+    except OSError:
+        return f"  (no {path})"
+    if not lines:
+        return f"  (nothing on its stderr, {path})"
+    shown = lines[-limit:]
+    note = [f"  ({len(lines) - limit} earlier lines in {path})"] if len(lines) > limit else []
+    return "\n".join(note + ["  " + session.origins.locate(line) for line in shown])
+
+
+def died(session, process, proc, when):
+    """RigError: ffrig-<process> ended (how) `when`, with its stderr passed through."""
+    name = "ffrig-status" if process == "status" else f"ffrig-{process}"
+    return RigError(f"{name} {when} ({how_it_ended(proc.returncode)}); its stderr:\n"
+                    f"{its_stderr(session, process)}")
+
+
+def first_dead(procs, names):
+    """The first of `names` (in order) whose process has ended, or None."""
+    for p in names:
+        if p in procs and procs[p].poll() is not None:
+            return p
+    return None
+
+
 def stop(procs, timeout=5.0):
     """SIGTERM to every process still running, SIGKILL after `timeout`; returns exit codes."""
     for p in procs.values():

@@ -116,6 +116,8 @@ def report_and_plot(session_dir):
         return report, ", ".join(figures) or "no figures (no task data)"
     except ImportError as e:
         return report, f"no figures: {e} (python3-matplotlib)"
+    except Exception as e:  # noqa: BLE001 - a figure that fails must not hide the outcome
+        return report, f"no figures: plotting failed ({type(e).__name__}: {e})"
 
 
 def say_report(report, session_dir, figures, wall_s):

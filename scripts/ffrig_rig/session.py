@@ -1,6 +1,8 @@
 """A session folder and its config. rig.toml is the --config file with the command line's
 overrides applied, written by ffrig-config (which checks it as every process does); every process
-then reads that one file, and so do replay, tune and compare later. Nothing here knows a config
+then reads that one file, and so do replay, tune and compare later. rig.origins.json says where
+each of its values came from (the user's file and line, or the --set), so that a process's error
+in rig.toml is shown at the user's line (origins.py). Nothing here knows a config
 default: what the session runs with is asked of ffrig-config (--json)."""
 import datetime
 import json
@@ -10,6 +12,7 @@ import subprocess
 
 from . import layout
 from .errors import RigError, say
+from .origins import Origins
 
 
 def toml_str(s):
@@ -17,12 +20,15 @@ def toml_str(s):
     return json.dumps(s)
 
 
-def ffrig_config(config, overrides, form):
+def ffrig_config(config, overrides, form, origins=None):
     """ffrig-config --config CONFIG --set ... --toml|--json: the text, or RigError with its
-    message (which names the file or the override at fault)."""
+    message (which names the file or the override at fault). `origins`: with --toml, where
+    ffrig-config writes the origin of each value of the text (origins.py)."""
     cmd = [layout.program("ffrig-config"), "--config", config, f"--{form}"]
     for o in overrides:
         cmd += ["--set", o]
+    if origins:
+        cmd += ["--origins", origins]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         raise RigError(p.stderr.strip().removeprefix("ffrig-config: ") or
@@ -98,6 +104,7 @@ class Session:
                            f"{e.strerror or e}")
         self.config = os.path.join(self.dir, "rig.toml")
         self.settings = {}
+        self.origins = Origins(self.config, None, 0)
 
     def file(self, name):
         return os.path.join(self.dir, name)
@@ -116,10 +123,11 @@ class Session:
                    f"lcm.url={toml_str(bus.url)}",
                    f"lcm.key_file={toml_str(key)}",
                    f"lcm.session_id={toml_str(secrets.token_hex(8))}"]
-        text = ffrig_config(src, user + session, "toml")
+        text = ffrig_config(src, user + session, "toml", self.file("rig.origins.json"))
+        header = [f"# Session config written by scripts/rig (ffrig-config) from {src}"] + \
+            [f"#   --set {o}" for o in user]
         with open(self.config, "w") as f:
-            f.write(f"# Session config written by scripts/rig (ffrig-config) from {src}\n")
-            for o in user:
-                f.write(f"#   --set {o}\n")
+            f.write("".join(line + "\n" for line in header))
             f.write(text)
+        self.origins = Origins(self.config, self.file("rig.origins.json"), len(header))
         self.settings = settings(self.config)

@@ -310,5 +310,81 @@ TEST(SessionLog, ReadsASignedLogAndNamesAnAlteredEvent) {
   fs::remove_all(dir);
 }
 
+// Issue 17: failed updates and warnings are in the outcome line, session.json and "ok".
+ffrig_lcm::tuner_refusal_t refusal(std::int64_t task, std::string reason) {
+  ffrig_lcm::tuner_refusal_t m{};
+  m.task = task;
+  m.source = "live";
+  m.reason = std::move(reason);
+  return m;
+}
+
+TEST(SessionReport, ABasisTheTunerRefusesEveryTaskIsAFailedSession) {
+  SessionMessages s = tuned_session();
+  s.updates.clear();
+  s.decisions.clear();
+  s.refusals[0] = refusal(0, "R_N is singular (condition 3e+17): the basis does not excite");
+  s.refusals[1] = refusal(1, "R_N is singular (condition 3e+17): the basis does not excite");
+  s.end = session_end(true, 0, 0, {16.0, 1e-5});  // the controller ran every task: complete
+  const json r = build_session_report(s, {}, kContext);
+  EXPECT_FALSE(r["tuned"]);
+  EXPECT_FALSE(r["ok"]);
+  EXPECT_EQ(r["updates_failed"], 2);
+  EXPECT_EQ(r["failed_updates"][1]["task"], 1);
+  EXPECT_EQ(r["outcome"],
+            "0 of 2 updates applied: every update failed (task 0: the tuner refused it: R_N is "
+            "singular (condition 3e+17): the basis does not excite)");
+}
+
+TEST(SessionReport, OneFailedUpdateIsNotCalledComplete) {
+  SessionMessages s = tuned_session();
+  s.updates.erase(1);
+  s.decisions.pop_back();
+  s.refusals[1] = refusal(1, "non-finite y at k = 7; from the plant");
+  s.end = session_end(true, 1, 0, {22.05, 3.05e-5});
+  const json r = build_session_report(s, {}, kContext);
+  EXPECT_TRUE(r["tuned"]);  // one update applied: its theta is the session's result
+  EXPECT_FALSE(r["ok"]);    // but the session exits non-zero
+  EXPECT_EQ(r["updates_failed"], 1);
+  EXPECT_EQ(r["outcome"],
+            "updates failed: 2 tasks, 1 updates applied, converged; 1 updates failed (task 1: "
+            "the tuner refused it: non-finite y at k = 7)");
+}
+
+TEST(SessionReport, AThetaKeptByTheStopRuleOrAForgedOneRefusedIsNoFailure) {
+  SessionMessages s = tuned_session();
+  // Task 0: a forged theta refused, then the tuner's accepted. Task 1: kept (stop = "keep").
+  s.decisions = {
+      decision(0, false, {16.0, 1e-5}, "theta for task 7, expected task 0"),
+      decision(0, true, {22.05, 3.05e-5}),
+      decision(1, false, {22.05, 3.05e-5}, "converged after task 1 (stop = \"keep\"): theta kept")};
+  s.end = session_end(true, 1, 2, {22.05, 3.05e-5});
+  const json r = build_session_report(s, {}, kContext);
+  EXPECT_EQ(r["updates_failed"], 0);
+  EXPECT_TRUE(r["ok"]);
+  EXPECT_EQ(r["outcome"].get<std::string>().rfind("complete: 2 tasks, 1 updates applied", 0), 0u)
+      << r["outcome"];
+}
+
+TEST(SessionReport, EveryUpdatesWarningIsCountedAndInTheOutcome) {
+  SessionMessages s = tuned_session();
+  s.updates[0].warnings = {"prop: the bootstrap did not settle within 30 steps"};
+  s.updates[0].n_warnings = 1;
+  s.updates[1].warnings = {"residual rms 4.1 lambda", "residual not white (Ljung-Box p = 1e-9)"};
+  s.updates[1].n_warnings = 2;
+  const json r = build_session_report(s, {}, kContext);
+  EXPECT_TRUE(r["ok"]);  // warnings are told, they do not fail the session
+  EXPECT_EQ(r["warnings_count"], 3);
+  EXPECT_EQ(r["warnings"][0],
+            json({{"task", 0},
+                  {"method", "prop"},
+                  {"warning", "prop: the bootstrap did not settle within 30 steps"}}));
+  EXPECT_EQ(r["warnings"][2]["task"], 1);
+  EXPECT_EQ(r["warnings"][2]["warning"], "residual not white (Ljung-Box p = 1e-9)");
+  EXPECT_EQ(r["outcome"],
+            "complete: 2 tasks, 2 updates applied, converged; 3 warnings (task 0: prop: the "
+            "bootstrap did not settle within 30 steps)");
+}
+
 }  // namespace
 }  // namespace ffrig::lab

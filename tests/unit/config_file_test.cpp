@@ -71,33 +71,64 @@ TEST(ConfigFile, BadValuesAreNamed) {
   EXPECT_NE(error_of("[rig] = 3").find("test.toml:1:"), std::string::npos);  // TOML syntax
 }
 
+// Issue 17: a check across sections (run after every key was read) names the line of the key
+// to blame: the user's own file and line, as a key read wrong does.
+TEST(ConfigFile, CrossSectionMistakesNameTheLineOfTheKeyToBlame) {
+  EXPECT_EQ(error_of("[rig]\nTs = 1e-3\n[feedback]\nnum = [1.0, 2.0]\nden = [1.0]\n"),
+            "test.toml:4:7: [feedback] Cfb must be strictly proper (num[0] = 0)");
+  // Positive feedback around the paper's double integrator: unstable.
+  const std::string unstable = error_of(
+      "\n[feedback]\nnum = [0.0, -7.444e4, 1.47e5, -7.259e4]\n"
+      "den = [1.0, -2.736, 2.49, -0.7537]\n");
+  EXPECT_EQ(unstable.rfind("test.toml:3:7: [feedback] the closed loop P/(1+P Cfb) is unstable", 0),
+            0u)
+      << unstable;
+  const std::string long_ref = error_of(
+      "[reference]\ndwell = 0.3\nmoves = [0.1, -0.1, 0.1]\n"
+      "[rig]\nsamples = 2000\n");
+  EXPECT_EQ(long_ref.rfind("test.toml:3:9: [reference] the reference ends at t = ", 0), 0u)
+      << long_ref;
+  EXPECT_EQ(error_of("# a comment\n[tuning]\ntheta_init = [1.0, 2.0, 3.0]\n"),
+            "test.toml:3:14: [tuning] theta_init has 3 entries, the basis 2");
+  EXPECT_EQ(error_of("[reference]\nv_max = -0.5\n"),
+            "test.toml:2:9: [reference] v_max = -0.5 must be finite and > 0");
+  // A three-function basis with the paper's theta0 left as it is: the basis's line is named.
+  EXPECT_EQ(error_of("[basis]\nfunctions = [{name = \"v\", difference = 1}, {name = \"a\", "
+                     "difference = 2},\n  {name = \"j\", difference = 3}]\n"
+                     "[tuning]\ntheta_init = [1.0, 2.0, 3.0]\n"),
+            "test.toml:2:13: [plant] theta0 has 2 entries, the basis 3");
+  // The key to blame (moves) kept its default: its section's header is named.
+  const std::string dwell = error_of("[reference]\ndwell = 5.0\n");
+  EXPECT_EQ(dwell.rfind("test.toml:1:1: [reference] the reference ends at t = ", 0), 0u) << dwell;
+}
+
 // Every config value that could send a non-finite or out-of-bounds force is refused at start,
 // naming the file and the key (issue 12).
 TEST(ConfigFile, ValuesThatWouldSendABadForceAreRefused) {
   EXPECT_NE(error_of("[tuning]\ntheta_init = [nan, 1e-5]\n")
-                .find("test.toml: [tuning] theta_init: theta_a = nan is not finite"),
+                .find("test.toml:2:14: [tuning] theta_init: theta_a = nan is not finite"),
             std::string::npos);
   EXPECT_NE(error_of("[tuning]\ntheta_init = [16.0, inf]\n")
-                .find("test.toml: [tuning] theta_init: theta_s = inf is not finite"),
+                .find("test.toml:2:14: [tuning] theta_init: theta_s = inf is not finite"),
             std::string::npos);
   EXPECT_NE(error_of("[tuning]\ntheta_init = [2000.0, 1e-5]\n")
-                .find("test.toml: [tuning] theta_init: theta_a = 2000 is not below its upper "
+                .find("test.toml:2:14: [tuning] theta_init: theta_a = 2000 is not below its upper "
                       "bound 1000"),
             std::string::npos);
   EXPECT_NE(error_of("[tuning]\ntheta_init = [-0.0, 1e-5]\n")
                 .find("theta_a = -0 is not above its lower bound 0"),
             std::string::npos);
   EXPECT_NE(error_of("[limits]\nlower = [100.0, 0.0]\nupper = [10.0, 1.0]\n")
-                .find("test.toml: [limits] lower[0] = 100 is not below upper[0] = 10"),
+                .find("test.toml:2:9: [limits] lower[0] = 100 is not below upper[0] = 10"),
             std::string::npos);
   EXPECT_NE(error_of("[limits]\nmax_relative_step = inf\n")
-                .find("test.toml: [limits] max_relative_step = inf must be finite"),
+                .find("test.toml:2:21: [limits] max_relative_step = inf must be finite"),
             std::string::npos);
   // NaN is refused where the number is read, with its line.
   EXPECT_NE(error_of("[limits]\nmax_relative_step = nan\n").find("max_relative_step: must be in"),
             std::string::npos);
   EXPECT_NE(error_of("[limits]\nmin_step = [1.0, nan]\n")
-                .find("test.toml: [limits] min_step[1] = nan must be finite"),
+                .find("test.toml:2:12: [limits] min_step[1] = nan must be finite"),
             std::string::npos);
   EXPECT_NE(error_of("[limits]\nsign = [\"positive\", \"up\"]\n").find("sign: 'up' is not one of"),
             std::string::npos);

@@ -53,7 +53,7 @@ LoopModel loop_model(const RigConfig& config);
 /// r(k), k = 0..N-1. @throws ConfigError if the setpoint does not fit in a task.
 std::vector<double> reference_signal(const RigConfig& config);
 /// Checks sizes and ranges across sections (theta sizes vs basis, limits, ...).
-/// @throws ConfigError naming the offending key.
+/// @throws MisconfiguredKey (config_location.hpp): the message and the keys to blame for it.
 void validate(const RigConfig& config);
 
 }  // namespace ffrig

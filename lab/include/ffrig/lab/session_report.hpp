@@ -36,7 +36,9 @@ struct ReportContext {
 /// theta0_in_last_ci95, stop_reason, problems, and per task (by id): theta (and _hex), status,
 /// usable, reason, rms_e, max_abs_e, log, log_error, overruns, resends, latency_p99_us,
 /// duration_s, decisions, theta_after, update (theta_next, delta, std, ci95, cond, ...),
-/// refusal.
+/// refusal; updates_failed and failed_updates (task, reason: the tuner refused the task or the
+/// controller every theta for it), warnings (task, method, warning: every update's) and
+/// warnings_count; ok (tuned and no update failed, or a frozen evaluation that ran).
 nlohmann::json build_session_report(const SessionMessages& log,
                                     const std::map<std::int64_t, TaskFileStats>& files,
                                     const ReportContext& context);
