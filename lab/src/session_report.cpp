@@ -103,10 +103,12 @@ std::string failures_and_warnings(const UpdateFailures& f, const json& warnings,
   std::string s;
   if (name_failures && !f.reasons.empty())
     s += fmt::format("; {} updates failed ({})", f.reasons.size(), first_failure(f));
-  if (!warnings.empty())
+  if (!warnings.empty()) {
+    const std::string first = warnings[0]["warning"];
     s += fmt::format("; {} warnings (task {}: {})", warnings.size(),
                      warnings[0]["task"].get<std::int64_t>(),
-                     warnings[0]["warning"].get<std::string>().substr(0, 120));
+                     first.substr(0, std::min(first.find(';'), std::size_t{120})));
+  }
   return s;
 }
 

@@ -27,3 +27,13 @@ def say_warnings_and_failures(report):
 def session_ok(report):
     """Exit 0 only for this: every update applied that came, and at least one did."""
     return report.get("ok", report.get("tuned", False))
+
+
+def session_state(report):
+    """"complete" only for a session that ran every task and tuned with no failed update."""
+    if not report["complete"]:
+        return "stopped early"
+    if report.get("updates_failed") or not report.get("tuned", True):
+        return "ran every task, but updates failed" if report.get("updates_failed") else \
+            "ran every task, but tuned nothing"
+    return "complete"

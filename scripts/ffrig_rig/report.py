@@ -7,6 +7,7 @@ import subprocess
 
 from . import layout
 from .errors import RigError, say
+from .outcome import session_state
 
 FIGURES = ["theta.png", "error.png", "error_rms.png"]
 
@@ -123,8 +124,8 @@ def report_and_plot(session_dir):
 def say_report(report, session_dir, figures, wall_s):
     f = report["final_theta"]
     err = report["relative_error"]
-    say(f"rig: session {'complete' if report['complete'] else 'stopped early'}: final theta = "
+    say(f"rig: session {session_state(report)}: final theta = "
         f"[{', '.join(f'{v:.9g}' for v in f)}], theta0 = {report['theta0']}, relative error "
-        f"[{', '.join(f'{e:.1e}' for e in err)}]"
+        f"[{', '.join(f'{e:.1e}' if e is not None else 'n/a' for e in err)}]"
         f"{', theta0 inside the last 95% interval' if report['theta0_in_last_ci95'] else ''}")
     say(f"rig: wrote {os.path.join(session_dir, 'session.json')} and {figures}; {wall_s:.1f} s")

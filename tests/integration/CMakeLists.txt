@@ -85,4 +85,4 @@ set_tests_properties(integration.rig_spy_decodes_every_channel PROPERTIES RUN_SE
 # Issue 17: config mistakes named at the user's file and line; the 3-parameter own stage through
 # the rig and the study, and failed updates in the last line and exit code.
 ffrig_lab_test(rig_config_errors_named_at_the_users_line "integration;lab" 90 test_rig_config_errors.py)
-ffrig_lab_test(own_stage_through_rig_and_study "integration;lab;slow" 300 test_own_stage.py)
+ffrig_lab_test(own_stage_through_rig_and_study "integration;lab" 240 test_own_stage.py)

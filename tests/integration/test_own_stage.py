@@ -2,7 +2,7 @@
 friction at Ts = 0.25 ms, its own PID + lead, a v/a/j basis, white noise, its own move, theta0 =
 [20, 5, 0]) runs through `scripts/rig demo` and `ffrig-study` to complete reports and figures;
 and a study or a session whose updates fail says so in its last line and exit code. Bounded: 3
-tasks on the rig, 4 realizations of 2 updates in the study."""
+tasks on the rig, 4 realizations of 2 updates in the study (about 25 s)."""
 import json
 import os
 import subprocess
@@ -88,9 +88,11 @@ rig.check(p.returncode == 1 and not bad_report["ok"] and bad_report["updates_fai
           f"a session whose updates all failed exits 1, 2 failures in session.json "
           f"({p.returncode}, {bad_report['updates_failed']})")
 rig.check(last == "rig: " + bad_report["outcome"] and
-          last.startswith("rig: 0 of 2 updates applied: every update failed (task 0: the tuner "
-                          "refused it"),
+          last.startswith("rig: 0 of 2 updates applied: every task refused (the tuner refused "
+                          "task 0"),
           f"its last line says every update failed, and why ({last!r})")
-rig.check("rig: 2 updates failed:" in p.stdout, "the failures are listed on the console")
+rig.check("rig: 2 updates failed:" in p.stdout and "does not excite basis function 'w'" in
+          p.stdout, "the failures are listed on the console, with the tuner's reason")
+rig.check("session complete" not in p.stdout, "nothing on the console calls it complete")
 lab.check_clean(netns, refused)
 print("PASS")

@@ -82,8 +82,8 @@ rig.check(p.returncode == 1 and "--set tuning.theta_init=[1.0]" in p.stderr and
 
 # A process that fails at start: its stderr, passed through and naming it, with the place in the
 # session's rig.toml shown at the user's own line. The session's copy is written as scripts/rig
-# writes it (session.py, ffrig-config --origins), then changed where the user's line 'Ts = ...'
-# landed, as a process would then find it, and the real ffrig-plant is run on it.
+# writes it (session.py, ffrig-config --origins), then changed where the user's line
+# 'samples = 6000' landed (to 6 samples), and the real ffrig-plant is run on it.
 sys.path.insert(0, os.path.join(rig.SOURCE, "scripts"))
 os.environ["FFRIG_BUILD_DIR"] = lab.BUILD
 from ffrig_rig import processes, session as session_mod  # noqa: E402
@@ -106,9 +106,9 @@ s = session_mod.Session(Args, "test")
 s.write_config(Args, NoBus)
 with open(s.config) as f:
     copy = f.read().splitlines()
-ts_at = [i for i, line in enumerate(copy) if re.match(r"\s*Ts = ", line)]
-rig.check(len(ts_at) == 1, f"the session's rig.toml has one Ts line ({ts_at})")
-copy[ts_at[0]] = copy[ts_at[0]].replace("Ts = ", "Ts = -", 1)
+at = [i for i, line in enumerate(copy) if re.match(r"\s*samples = 6000$", line)]
+rig.check(len(at) == 1, f"the session's rig.toml has one samples line ({at})")
+copy[at[0]] = copy[at[0]].replace("6000", "6", 1)
 with open(s.config, "w") as f:
     f.write("\n".join(copy) + "\n")
 with open(s.file("plant.err"), "w") as err:
@@ -117,10 +117,10 @@ with open(s.file("plant.err"), "w") as err:
     proc.wait(timeout=20)
 message = str(processes.died(s, "plant", proc, "failed at start"))
 print(message)
-user_ts = line_of("Ts = ")
+user_line = line_of("samples = ")
 rig.check(message.startswith("ffrig-plant failed at start (exit 2); its stderr:"),
           "the console names the process and how it ended")
-rig.check(f"{STAGE}:{user_ts}:" in message and f"{s.config}:{ts_at[0] + 1}:" in message and
-          "[rig] Ts must be > 0" in message,
-          f"its message is passed through, at the user's line {user_ts} (and the copy's)")
+rig.check(f"{STAGE}:{user_line}:" in message and f"{s.config}:{at[0] + 1}:" in message and
+          "[rig] samples must be >= 10" in message,
+          f"its message is passed through, at the user's line {user_line} (and the copy's)")
 print("PASS")
