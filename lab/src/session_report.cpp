@@ -34,7 +34,8 @@ json update_row(const ffrig_lcm::theta_update_t& u) {
 // what happened, then the details after ';').
 std::string commonest(const std::vector<std::string>& reasons) {
   std::map<std::string, int> count;
-  for (const std::string& r : reasons) ++count[r.substr(0, std::min(r.find(';'), std::size_t{80}))];
+  for (const std::string& r : reasons)
+    ++count[r.substr(0, std::min(r.find(';'), std::size_t{240}))];
   std::string best;
   int n = 0;
   for (const auto& [r, c] : count)
