@@ -3,9 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
+#include <sstream>
 
+#include "ffrig/config_overrides.hpp"
 #include "ffrig/csv.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/toml_origins.hpp"
+#include "ffrig/toml_section.hpp"
 
 namespace ffrig {
 namespace {
@@ -100,6 +105,25 @@ TEST(ConfigFile, CrossSectionMistakesNameTheLineOfTheKeyToBlame) {
   // The key to blame (moves) kept its default: its section's header is named.
   const std::string dwell = error_of("[reference]\ndwell = 5.0\n");
   EXPECT_EQ(dwell.rfind("test.toml:1:1: [reference] the reference ends at t = ", 0), 0u) << dwell;
+}
+
+// The session's rig.toml is written anew; each of its values is traced back to the user's
+// file:line:col, or to the --set that gave it (ffrig-config --origins).
+TEST(ConfigFile, OriginsTraceTheWrittenFileBackToTheUsersLines) {
+  toml::table root =
+      parse_toml_text("# mine\n[rig]\n\nTs = 1e-3\n[tuning]\nmethod = \"m1\"\n", "stage.toml");
+  apply_overrides(root, {"rig.tasks=3"});
+  const std::string text = to_toml_text(root);
+  std::map<std::string, std::string> from_line;  // the written line's text -> its origin
+  std::istringstream lines(text);
+  std::vector<std::string> written;
+  for (std::string l; std::getline(lines, l);) written.push_back(l);
+  for (const TomlOrigin& o : toml_origins(root, "stage.toml", text))
+    from_line[written.at(static_cast<std::size_t>(o.line - 1))] = o.from;
+  EXPECT_EQ(from_line["Ts = 0.001"], "stage.toml:4:6");
+  EXPECT_EQ(from_line["method = 'm1'"], "stage.toml:6:10");
+  EXPECT_EQ(from_line["tasks = 3"], "--set rig.tasks=3");
+  EXPECT_EQ(from_line["[tuning]"], "stage.toml:5:1");
 }
 
 // Every config value that could send a non-finite or out-of-bounds force is refused at start,
