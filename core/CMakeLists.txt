@@ -10,6 +10,7 @@ add_library(ffrig_core
   src/filter.cpp
   src/ilc.cpp
   src/instruments.cpp
+  src/loop_analysis.cpp
   src/plant.cpp
   src/polynomial.cpp
   src/random.cpp

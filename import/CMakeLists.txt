@@ -1,7 +1,7 @@
 # ffrig_import: recordings of another tool (a lab's own real-time target) as the rig's task data:
 # CSV (libcsv) and MATLAB .mat v5 / v7.3 (libmatio, with HDF5) readers, the checks that make
 # the data fit for the tuner, a task file writer that seals events like the logger's, and the
-# export of a logged task back to CSV / .mat. ffrig-import is the program over it.
+# export of a logged task back to CSV / .mat, and of a tuned theta (JSON, C header, .mat). ffrig-import is the program over it.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET GLOBAL matio)  # global: the tests write .mat files too
 find_path(CSV_INCLUDE_DIR csv.h)
@@ -17,6 +17,7 @@ add_library(ffrig_import
   src/recording.cpp
   src/recording_check.cpp
   src/task_file_writer.cpp
+  src/theta_export.cpp
 )
 target_include_directories(ffrig_import PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                            PRIVATE ${CSV_INCLUDE_DIR})
@@ -25,3 +26,6 @@ target_link_libraries(ffrig_import PUBLIC ffrig_rig PRIVATE PkgConfig::MATIO ${C
 
 add_executable(ffrig-import ffrig_import.cpp)
 target_link_libraries(ffrig-import PRIVATE ffrig_import CLI11::CLI11 ffrig_warnings)
+# ffrig-export: a tuned theta for a controller of one's own (JSON, C header, .mat; theta_export.hpp).
+add_executable(ffrig-export ffrig_export.cpp)
+target_link_libraries(ffrig-export PRIVATE ffrig_import CLI11::CLI11 ffrig_warnings)

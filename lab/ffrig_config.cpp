@@ -2,7 +2,8 @@
 // overrides exactly as every process does (so a bad file or override is refused here first, by
 // name) and prints it: --toml the merged file (what scripts/rig writes as a session's rig.toml:
 // the processes then read one file), --json the values in effect, defaults included, for
-// scripts that must not repeat the defaults.
+// scripts that must not repeat the defaults (with "feedback": the loop's margins, max|S| and
+// max|T|, feedback_report.hpp), --feedback those checks as lines for the console.
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
@@ -11,6 +12,7 @@
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/config_overrides.hpp"
+#include "ffrig/lab/feedback_report.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/settings.hpp"
@@ -51,7 +53,8 @@ nlohmann::json effective(const LoadedConfig& c) {
        {{"url", c.process.lcm.url},
         {"key_file", c.process.lcm.key_file},
         {"session_id", c.process.lcm.session_id}}},
-      {"methods", methods}};
+      {"methods", methods},
+      {"feedback", lab::feedback_checks_json(lab::config_feedback_checks(c.rig))}};
 }
 
 int run(int argc, char** argv) {
@@ -60,18 +63,23 @@ int run(int argc, char** argv) {
       "prints it: --toml the merged file, --json the values in effect (defaults included)."};
   std::string config_path = default_config_path();
   std::vector<std::string> config_overrides;
-  bool toml = false, json = false;
+  bool toml = false, json = false, feedback = false;
   app.add_option("--config", config_path, "rig configuration (TOML)");
   add_override_option(app, config_overrides);
   app.add_flag("--toml", toml, "print the file with the overrides applied, as TOML");
   app.add_flag("--json", json, "print the values in effect as JSON");
+  app.add_flag("--feedback", feedback,
+               "print the feedback checks of L = P Cfb (margins, max|S|, max|T|, warnings)");
   CLI11_PARSE(app, argc, argv);
-  if (toml == json) {
-    fmt::print(stderr, "ffrig-config: give one of --toml, --json\n");
+  if (int{toml} + int{json} + int{feedback} != 1) {
+    fmt::print(stderr, "ffrig-config: give one of --toml, --json, --feedback\n");
     return 2;
   }
   const LoadedConfig config = load_config(config_path, config_overrides);  // validates
-  if (toml)
+  if (feedback)
+    for (const std::string& line : describe(lab::config_feedback_checks(config.rig)))
+      fmt::print("{}\n", line);
+  else if (toml)
     fmt::print("{}", to_toml_text(load_toml_with_overrides(config_path, config_overrides)));
   else
     fmt::print("{}\n", effective(config).dump(1));

@@ -1,8 +1,10 @@
 // ffrig-report: the report of a rig session, from its folder alone. Reads session.lcmlog (the
 // session's control traffic as the logger recorded it: task starts and ends, updates, refusals,
 // decisions, task files, the session's end) and the task files (the servo error of each task),
-// and writes session.json (session_report.hpp) and servo.csv (task, k, t, r, y, e of every
-// readable task: the figures' data). The config is the folder's rig.toml unless --config.
+// and writes session.json (session_report.hpp, with the config's feedback checks:
+// feedback_report.hpp), servo.csv (task, k, t, r, y, e, u, u_ff, u_fb of every readable task:
+// the figures' data) and loop.csv (L, S and T of the config's loop: loop.png's data). The config
+// is the folder's rig.toml unless --config.
 // Prints the outcome line; exit 0 if the session tuned (or, a frozen evaluation, ran every task
 // complete), 1 if it did not (the report is written
 // either way), 2 if no report could be made.
@@ -16,6 +18,7 @@
 
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
+#include "ffrig/lab/feedback_report.hpp"
 #include "ffrig/lab/session_log.hpp"
 #include "ffrig/lab/session_report.hpp"
 #include "ffrig/rig/auth_cli.hpp"
@@ -62,7 +65,11 @@ int run(int argc, char** argv) {
   app.add_option("--config", config_path, "rig configuration (default: the folder's rig.toml)");
   add_override_option(app, config_overrides);
   app.add_option("--out", out_path, "write the report here (default DIR/session.json)");
-  app.add_option("--csv", csv_path, "write task,k,t,r,y,e here (default DIR/servo.csv)");
+  app.add_option("--csv", csv_path,
+                 "write task,k,t,r,y,e,u,u_ff,u_fb here (default DIR/servo.csv)");
+  std::string loop_path;
+  app.add_option("--loop-csv", loop_path,
+                 "write the loop's frequency response here (default DIR/loop.csv)");
   rig::AuthOptions auth_options;
   rig::add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
@@ -82,7 +89,8 @@ int run(int argc, char** argv) {
 
   if (out_path.empty()) out_path = (folder / "session.json").string();
   if (csv_path.empty()) csv_path = (folder / "servo.csv").string();
-  std::string csv = "task,k,t,r,y,e\n";
+  if (loop_path.empty()) loop_path = (folder / "loop.csv").string();
+  std::string csv = "task,k,t,r,y,e,u,u_ff,u_fb\n";
   std::map<std::int64_t, TaskFileStats> files;
   std::set<std::int64_t> ids;
   for (const auto& [id, m] : log.starts) ids.insert(id);
@@ -96,7 +104,9 @@ int run(int argc, char** argv) {
       continue;
     }
     try {
-      const TaskData data = rig::read_task_file(st.file, config.rig, bounds, &auth);
+      const rig::TaskWithInputSplit read =
+          rig::read_task_file_with_input_split(st.file, config.rig, bounds, &auth);
+      const TaskData& data = read.data;
       double sum2 = 0.0;
       for (double e : data.e) {
         sum2 += e * e;
@@ -105,15 +115,17 @@ int run(int argc, char** argv) {
       st.samples = static_cast<std::int64_t>(data.samples());
       st.rms_e = data.e.empty() ? 0.0 : std::sqrt(sum2 / static_cast<double>(data.e.size()));
       for (std::size_t k = 0; k < data.samples(); ++k)
-        csv += fmt::format("{},{},{:.6f},{:.17g},{:.17g},{:.17g}\n", data.task, k,
-                           static_cast<double>(k) * config.rig.Ts, data.r[k], data.y[k], data.e[k]);
+        csv += fmt::format("{},{},{:.6f},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
+                           data.task, k, static_cast<double>(k) * config.rig.Ts, data.r[k],
+                           data.y[k], data.e[k], data.u[k], read.u_ff[k], read.u_fb[k]);
     } catch (const Error& e) {
       st.error = e.what();
     }
     files[id] = st;
   }
-  const json report =
-      build_session_report(log, files, {folder.string(), config_path, config.rig.theta0});
+  json report = build_session_report(log, files, {folder.string(), config_path, config.rig.theta0});
+  add_feedback_checks(report, config_feedback_checks(config.rig));
+  write_atomically(loop_path, loop_csv(config.rig));
   write_atomically(csv_path, csv);
   write_atomically(out_path, report.dump(1) + "\n");
   fmt::print("{}\n", report["outcome"].get<std::string>());

@@ -8,7 +8,8 @@
 include(CMakePackageConfigHelpers)
 
 set(programs ffrig-plant ffrig-controller ffrig-logger ffrig-tuner ffrig-session ffrig-study
-             ffrig-status ffrig-report ffrig-config ffrig-key ffrig-import ffrig-lcm-pingpong)
+             ffrig-status ffrig-report ffrig-config ffrig-key ffrig-import ffrig-export
+             ffrig-lcm-pingpong)
 install(TARGETS ${programs} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 
 # The libraries a lab's own program links (a bridge to a real stage, say): the mathematics, the

@@ -17,6 +17,7 @@
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
+#include "ffrig/loop_analysis.hpp"
 #include "ffrig/study/flexibility_outputs.hpp"
 #include "ffrig/study/monte_carlo.hpp"
 #include "ffrig/study/outputs.hpp"
@@ -248,6 +249,9 @@ int run(int argc, char** argv) {
         "seed {}, config {}\n",
         methods, s.realization_begin, s.realization_end - 1, s.iterations,
         s.count_tasks ? "task" : "update", rig.samples, rig.seed, config_path);
+    // The loop every realization runs: its margins, and a warning past the usual limits.
+    for (const std::string& line : describe(feedback_checks(true_plant(rig), rig.feedback, rig.Ts)))
+      fmt::print("ffrig-study: {}\n", line);
     ProgressBar bar(isatty(STDERR_FILENO) != 0);
     rows = run_study(rig, s, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
   }

@@ -131,6 +131,10 @@ void TaskAssembler::start(const ffrig_lcm::task_start_t& m) {
   data_.u.assign(n, 0.0);
   data_.y.assign(n, 0.0);
   data_.e.assign(n, 0.0);
+  if (keep_input_split_) {
+    u_ff_.assign(n, 0.0);
+    u_fb_.assign(n, 0.0);
+  }
   seen_.assign(n, 0);
   fingerprint_.assign(n, 0);
 }
@@ -170,6 +174,10 @@ SampleFate TaskAssembler::sample(const ffrig_lcm::servo_sample_t& s) {
   data_.u[k] = s.u;
   data_.y[k] = s.y;
   data_.e[k] = s.e;
+  if (keep_input_split_) {
+    u_ff_[k] = s.u_ff;
+    u_fb_[k] = s.u_fb;
+  }
   return SampleFate::kNew;
 }
 
@@ -220,11 +228,13 @@ TaskData TaskAssembler::take(const RigConfig& config) const {
   return data_;
 }
 
-TaskData task_from_log_bytes(const std::vector<std::uint8_t>& bytes, const std::string& path,
-                             const RigConfig& config, const MessageBounds& bounds,
-                             const AuthSettings* auth) {
+namespace {
+
+TaskWithInputSplit task_from_bytes(const std::vector<std::uint8_t>& bytes, const std::string& path,
+                                   const RigConfig& config, const MessageBounds& bounds,
+                                   const AuthSettings* auth, bool keep_input_split) {
   const std::vector<LogEvent> events = parse_log_bytes(bytes, path);
-  TaskAssembler a(path, bounds.max_samples);
+  TaskAssembler a(path, bounds.max_samples, keep_input_split);
   ffrig_lcm::servo_sample_t s;
   std::optional<LogVerifier> verifier;
   if (auth && auth->key) verifier.emplace(*auth->key, auth->session);
@@ -268,13 +278,28 @@ TaskData task_from_log_bytes(const std::vector<std::uint8_t>& bytes, const std::
     throw LogFileError(fmt::format("{}: holds no task: no {} and no {} events", path,
                                    channel::kTaskStart, channel::kServo));
   }
-  return a.take(config);
+  return {a.take(config), a.u_ff(), a.u_fb()};
+}
+
+}  // namespace
+
+TaskData task_from_log_bytes(const std::vector<std::uint8_t>& bytes, const std::string& path,
+                             const RigConfig& config, const MessageBounds& bounds,
+                             const AuthSettings* auth) {
+  return task_from_bytes(bytes, path, config, bounds, auth, false).data;
 }
 
 TaskData read_task_file(const std::string& path, const RigConfig& config,
                         const MessageBounds& bounds, const AuthSettings* auth) {
   return task_from_log_bytes(read_file_bytes(path, TunerFileDefaults::kMaxBytes), path, config,
                              bounds, auth);
+}
+
+TaskWithInputSplit read_task_file_with_input_split(const std::string& path, const RigConfig& config,
+                                                   const MessageBounds& bounds,
+                                                   const AuthSettings* auth) {
+  return task_from_bytes(read_file_bytes(path, TunerFileDefaults::kMaxBytes), path, config, bounds,
+                         auth, true);
 }
 
 }  // namespace ffrig::rig

@@ -147,6 +147,8 @@ def cmd_demo(args):
     s = session.settings
     say(f"rig: {s['rig']['tasks']} tasks, method {s['tuning']['method']}, "
         f"{s['controller']['clock']}, on {bus.where()}; session {session.dir}")
+    for line in s["feedback"]["lines"]:  # the loop's margins (ffrig-config), warnings included
+        say(f"rig: {line}")
     code = run_processes(session, bus, layout.PROCESSES[:-1])
     got, code = session_report(session, code)
     if got is None:

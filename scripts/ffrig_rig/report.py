@@ -5,7 +5,7 @@ import json
 import os
 import subprocess
 
-from . import layout
+from . import layout, loop_figure
 from .errors import RigError, say
 
 FIGURES = ["theta.png", "error.png", "error_rms.png"]
@@ -113,6 +113,7 @@ def report_and_plot(session_dir):
     report = make_report(session_dir)
     try:
         figures = plot(session_dir, report)
+        figures += [f for f in [loop_figure.plot_loop(session_dir)] if f]  # loop.png
         return report, ", ".join(figures) or "no figures (no task data)"
     except ImportError as e:
         return report, f"no figures: {e} (python3-matplotlib)"

@@ -22,3 +22,8 @@ add_test(NAME integration.import_refusals
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_import_refusals.py)
 set_tests_properties(integration.import_refusals PROPERTIES LABELS integration TIMEOUT 60
                      ENVIRONMENT "${import_env}")
+# ffrig-export: theta as JSON, a C header (compiled as C99 and run) and .mat (SciPy's loadmat).
+add_test(NAME import.theta_export
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_theta_export.py)
+set_tests_properties(import.theta_export PROPERTIES LABELS unit TIMEOUT 60
+                     ENVIRONMENT "${import_env}")

@@ -88,6 +88,29 @@ for name, min_rows in [("theta.png", 100), ("error.png", 100), ("error_rms.png",
     rig.check(w >= 400 and h >= 250 and rows >= min_rows,
               f"{name} is a real picture ({w}x{h}, {rows} distinct rows)")
 
+# Feedback checks at start (the console and session.json) and loop.png; servo.csv's u, u_ff and
+# u_fb (the controller computes u = u_ff + u_fb, so the sum is exact); the final theta exported.
+fb = report["feedback"]
+rig.check(fb["closed_loop_stable"] and fb["warnings"] == [] and 1.9 < fb["max_sensitivity"] < 2,
+          f"session.json: the paper's loop is stable, max|S| {fb['max_sensitivity']:.3g} < 2")
+rig.check(any(l.startswith("rig: feedback checks: gain margin") for l in p.stdout.splitlines()),
+          "the margins are printed at start")
+w, h, rows = lab.png_info(os.path.join(session, "loop.png"))
+rig.check(w >= 400 and h >= 250 and rows >= 100, f"loop.png is a real picture ({w}x{h}, {rows} rows)")
+with open(os.path.join(session, "servo.csv")) as f:
+    header = f.readline().strip()
+    sample = [f.readline().strip().split(",") for _ in range(401)][-1]  # task 0, k = 400: mid-move
+rig.check(header == "task,k,t,r,y,e,u,u_ff,u_fb", f"servo.csv's columns ({header})")
+u, u_ff, u_fb = (float(v) for v in sample[6:9])
+rig.check(u == u_ff + u_fb and u_ff != 0 and u_fb != 0, f"u = u_ff + u_fb ({u}, {u_ff}, {u_fb})")
+x = subprocess.run([os.path.join(lab.BUILD, "bin", "ffrig-export"), session], capture_output=True,
+                   text=True)
+with open(os.path.join(session, "theta.json")) as f:
+    exported = json.load(f)
+rig.check(x.returncode == 0 and exported["theta"] == report["final_theta"],
+          f"ffrig-export: the final theta ({x.stdout.strip()} {x.stderr.strip()})")
+os.remove(os.path.join(session, "theta.json"))
+
 # Offline: the logged task 0 re-tuned with the session's method gives the session's update.
 task0 = os.path.join(session, "task_0000.lcmlog")
 p = lab.run_rig(env, "tune", task0, "--method", "prop", "--json")

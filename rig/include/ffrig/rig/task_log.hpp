@@ -83,8 +83,13 @@ enum class SampleFate {
 class TaskAssembler {
  public:
   /// `max_samples`: a task start claiming more is a problem, and nothing is allocated for it.
-  explicit TaskAssembler(std::string source, std::int64_t max_samples = MessageBounds{}.max_samples)
-      : source_(std::move(source)), max_samples_(max_samples) {}
+  /// `keep_input_split`: also keep u_ff(k) and u_fb(k) (u_ff(), u_fb(); 16 more bytes a sample,
+  /// which the tuner and logger do not hold: the estimators use neither).
+  explicit TaskAssembler(std::string source, std::int64_t max_samples = MessageBounds{}.max_samples,
+                         bool keep_input_split = false)
+      : source_(std::move(source)),
+        max_samples_(max_samples),
+        keep_input_split_(keep_input_split) {}
 
   void start(const ffrig_lcm::task_start_t& m);
   /// A servo sample; samples of other tasks and indices out of range are counted, not used.
@@ -108,6 +113,9 @@ class TaskAssembler {
   long expected_samples() const { return start_ ? static_cast<long>(start_->samples) : 0; }
   const std::optional<ffrig_lcm::task_start_t>& start_message() const { return start_; }
   const std::optional<ffrig_lcm::task_end_t>& end_message() const { return end_; }
+  /// [N] Cff r and Cfb e per k (empty unless keep_input_split).
+  const std::vector<double>& u_ff() const { return u_ff_; }
+  const std::vector<double>& u_fb() const { return u_fb_; }
 
   /// The task's data. @throws TaskRefused "SOURCE: task J: ..." if the start or end is missing,
   /// samples are missing or duplicated, the controller marked it unusable, or it ran with
@@ -117,10 +125,12 @@ class TaskAssembler {
  private:
   std::string source_;
   std::int64_t max_samples_;
+  bool keep_input_split_;
   std::optional<ffrig_lcm::task_start_t> start_;
   std::optional<ffrig_lcm::task_end_t> end_;
   std::int64_t task_hint_ = -1;
   TaskData data_;
+  std::vector<double> u_ff_, u_fb_;
   std::vector<std::uint8_t> seen_;
   std::vector<std::uint64_t> fingerprint_;  // per k: FNV-1a of every field of the sample held
   long seen_count_ = 0;
@@ -137,6 +147,16 @@ class TaskAssembler {
 /// otherwise the file is refused naming the event. @throws LogFileError, TaskRefused.
 TaskData read_task_file(const std::string& path, const RigConfig& config,
                         const MessageBounds& bounds = {}, const AuthSettings* auth = nullptr);
+/// A task's data and the two parts of its u (servo_sample_t's u_ff and u_fb).
+struct TaskWithInputSplit {
+  TaskData data;
+  std::vector<double> u_ff;  ///< [N] Cff(theta) r
+  std::vector<double> u_fb;  ///< [N] Cfb e
+};
+/// read_task_file that also keeps u_ff(k) and u_fb(k): ffrig-report's servo.csv.
+TaskWithInputSplit read_task_file_with_input_split(const std::string& path, const RigConfig& config,
+                                                   const MessageBounds& bounds = {},
+                                                   const AuthSettings* auth = nullptr);
 /// The same from the file's bytes (read_confined_file's, or a fuzzer's).
 TaskData task_from_log_bytes(const std::vector<std::uint8_t>& bytes, const std::string& path,
                              const RigConfig& config, const MessageBounds& bounds,
