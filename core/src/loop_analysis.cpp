@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/plant.hpp"
 
 namespace ffrig {
 namespace {
@@ -24,11 +25,14 @@ Complex evaluate(const Polynomial& p, Complex w) {
   return acc;
 }
 
-// L = n / d on the unit circle, as functions of the normalised angular frequency omega in
-// [0, pi] (omega = 2 pi f Ts).
+// L = n / (d (1 - q^-1)^integrators) on the unit circle, as functions of the normalised angular
+// frequency omega in [0, pi] (omega = 2 pi f Ts). The poles at z = 1 are kept apart, as the
+// plant emulator realises them (realize_with_integrators): (1 - w)^m is exact and small near
+// DC where the expanded polynomial would cancel, and exactly 0 at DC (S = 0, T = 1 there).
 struct Loop {
   Polynomial n;
   Polynomial d;
+  int integrators = 0;
 
   struct Value {
     Complex n, d;
@@ -38,7 +42,9 @@ struct Loop {
     const Complex w = omega == kPi  ? Complex(-1.0L, 0.0L)
                       : omega == 0 ? Complex(1.0L, 0.0L)
                                    : Complex(std::cos(omega), -std::sin(omega));
-    return {evaluate(n, w), evaluate(d, w)};
+    Complex den = evaluate(d, w);
+    for (int i = 0; i < integrators; ++i) den *= 1.0L - w;
+    return {evaluate(n, w), den};
   }
   // Zero at a gain crossover (|L| = 1).
   long double log_gain(long double omega) const {
@@ -65,7 +71,9 @@ struct Loop {
 };
 
 Loop make_loop(const TransferFunction& plant, const TransferFunction& controller) {
-  return {plant.num() * controller.num(), plant.den() * controller.den()};
+  const PlantRealization p = realize_with_integrators(plant);
+  const PlantRealization c = realize_with_integrators(controller);
+  return {p.rest.num() * c.rest.num(), p.rest.den() * c.rest.den(), p.integrators + c.integrators};
 }
 
 // The grid in omega: 0, then kPointsPerDecade per decade from 1e-kDecades pi to pi exactly.
@@ -168,7 +176,9 @@ FeedbackChecks feedback_checks(const TransferFunction& plant, const TransferFunc
   c.grid_points = w.size();
   c.limits = limits;
 
-  const TransferFunction closed(plant.num() * controller.num(), loop.d + loop.n);
+  // The closed loop's poles: the roots of den_P den_C + num_P num_C (as validate() checks).
+  const TransferFunction closed(plant.num() * controller.num(),
+                                plant.den() * controller.den() + plant.num() * controller.num());
   c.closed_loop_max_pole = closed.max_pole_magnitude();
   c.closed_loop_stable = schur_cohn_stable(closed.den());
 

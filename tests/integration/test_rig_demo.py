@@ -99,7 +99,7 @@ w, h, rows = lab.png_info(os.path.join(session, "loop.png"))
 rig.check(w >= 400 and h >= 250 and rows >= 100, f"loop.png is a real picture ({w}x{h}, {rows} rows)")
 with open(os.path.join(session, "servo.csv")) as f:
     header = f.readline().strip()
-    sample = [f.readline().strip().split(",") for _ in range(401)][-1]  # task 0, k = 400: mid-move
+    sample = [f.readline().strip().split(",") for _ in range(251)][-1]  # task 0, k = 250: accelerating
 rig.check(header == "task,k,t,r,y,e,u,u_ff,u_fb", f"servo.csv's columns ({header})")
 u, u_ff, u_fb = (float(v) for v in sample[6:9])
 rig.check(u == u_ff + u_fb and u_ff != 0 and u_fb != 0, f"u = u_ff + u_fb ({u}, {u_ff}, {u_fb})")

@@ -120,18 +120,22 @@ TEST(LoopAnalysis, PaperLoopIdentitiesAndPeaks) {
   const LoopResponse r = loop_response(P, C, config.Ts, f);
   for (std::size_t i = 0; i < f.size(); ++i) {
     EXPECT_NEAR(std::abs(r.S[i] + r.T[i] - 1.0), 0.0, 1e-12) << "f = " << f[i];
-    if (i > 0) EXPECT_NEAR(std::abs(r.S[i] * (1.0 + r.L[i]) - 1.0), 0.0, 1e-9) << "f = " << f[i];
+    if (i > 0) {
+      EXPECT_NEAR(std::abs(r.S[i] * (1.0 + r.L[i]) - 1.0), 0.0, 1e-9) << "f = " << f[i];
+    }
   }
   EXPECT_EQ(std::abs(r.S[0]), 0.0);  // the plant's integrators: S(1) = 0, T(1) = 1
   EXPECT_NEAR(std::abs(r.T[0]), 1.0, 1e-12);
 
   const FeedbackChecks c = feedback_checks(P, C, config.Ts);
   EXPECT_TRUE(c.closed_loop_stable);
-  const TransferFunction L = P.series(C);
+  // P and C evaluated apart in double (the expanded product P C would cancel near z = 1: its
+  // coefficients are ~1e7 times its value at the crossover).
+  auto L = [&](double w) { return P.at(std::polar(1.0, w)) * C.at(std::polar(1.0, w)); };
   double scan_s = 0, scan_t = 0;
   for (int i = 1; i <= 200000; ++i) {
     const double w = kPi * i / 200000.0;
-    const std::complex<double> l = L.at(std::polar(1.0, w));
+    const std::complex<double> l = L(w);
     scan_s = std::max(scan_s, 1 / std::abs(1.0 + l));
     scan_t = std::max(scan_t, std::abs(l / (1.0 + l)));
   }
@@ -141,12 +145,12 @@ TEST(LoopAnalysis, PaperLoopIdentitiesAndPeaks) {
   EXPECT_LE(c.max_complementary, scan_t * (1 + 1e-4));
   ASSERT_FALSE(c.gain_crossovers.empty());
   for (const LoopCrossover& x : c.gain_crossovers) {
-    const std::complex<double> l = L.at(std::polar(1.0, 2 * kPi * x.f * config.Ts));
+    const std::complex<double> l = L(2 * kPi * x.f * config.Ts);
     EXPECT_NEAR(std::abs(l), 1.0, 1e-9);
     EXPECT_NEAR(x.margin, deg(std::arg(-l)), 1e-6);
   }
   for (const LoopCrossover& x : c.phase_crossovers) {
-    const std::complex<double> l = L.at(std::polar(1.0, 2 * kPi * x.f * config.Ts));
+    const std::complex<double> l = L(2 * kPi * x.f * config.Ts);
     EXPECT_NEAR(std::abs(std::arg(-l)), 0.0, 1e-6);
     EXPECT_NEAR(x.margin * std::abs(l), 1.0, 1e-6);
   }
