@@ -122,12 +122,13 @@ std::pair<long double, long double> golden_max(const F& h, long double a, long d
   return best;
 }
 
-// The largest value of h on the grid, refined between the grid neighbours of its index.
+// The largest value of h on the grid, refined between the grid neighbours of its index. NaN
+// values (0/0: a zero and a pole of L both at z = 1 make S and T undefined at DC) never win.
 template <class F>
 std::pair<long double, long double> peak(const F& h, const std::vector<long double>& w) {
   std::size_t best = 0;
-  long double best_value = h(w[0]);
-  for (std::size_t i = 1; i < w.size(); ++i)
+  long double best_value = -std::numeric_limits<long double>::infinity();
+  for (std::size_t i = 0; i < w.size(); ++i)
     if (const long double v = h(w[i]); v > best_value) best = i, best_value = v;
   const long double a = w[best == 0 ? 0 : best - 1];
   const long double b = w[std::min(best + 1, w.size() - 1)];

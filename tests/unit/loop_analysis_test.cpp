@@ -156,6 +156,17 @@ TEST(LoopAnalysis, PaperLoopIdentitiesAndPeaks) {
   }
 }
 
+TEST(LoopAnalysis, AZeroAndAPoleAtDcLeaveThePeaksDefined) {
+  // L = K (1 - q^-1) q^-1 / (1 - q^-1)^2 = K / (z - 1) with the factor (1 - q^-1) not cancelled:
+  // S and T are 0/0 at f = 0, and elsewhere those of the integrator loop (max|S| = 2/(2 - K)).
+  const double K = 0.5;
+  const FeedbackChecks c = feedback_checks(TransferFunction({0.0, 1.0, -1.0}, {1.0, -2.0, 1.0}),
+                                           TransferFunction({K}, {1.0}), kTs);
+  EXPECT_NEAR(c.max_sensitivity, 2 / (2 - K), 1e-12);
+  EXPECT_NEAR(c.max_complementary, 1.0, 1e-6);  // |T| -> 1 as f -> 0
+  EXPECT_GT(c.f_max_complementary, 0.0);
+}
+
 TEST(LoopAnalysis, RefusesABadSampleTime) {
   EXPECT_THROW(loop_frequency_grid(0.0), ConfigError);
   EXPECT_THROW(loop_frequency_grid(std::nan("")), ConfigError);
