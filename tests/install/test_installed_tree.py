@@ -48,7 +48,7 @@ try:
     shutil.move(staged, prefix)  # relocated: nothing may point back at where it was installed
 
     expected = ["bin/ffrig-plant", "bin/ffrig-controller", "bin/ffrig-logger", "bin/ffrig-tuner",
-                "bin/ffrig-import",
+                "bin/ffrig-import", "bin/ffrig-export",
                 "bin/ffrig-session", "bin/ffrig-study", "bin/ffrig-rig", "bin/ffrig-report",
                 "bin/ffrig-config", "share/ffrig/ffrig_rig/cli.py", "share/ffrig/paper.toml",
                 "share/ffrig/study_plots.py", "share/java/ffrig_lcmtypes.jar",
