@@ -1,114 +1,174 @@
 #!/usr/bin/python3
-"""Figures of an ffrig-study output folder (the paper's Fig. 4-6).
+"""Figures of an ffrig-study output folder (the paper's Fig. 4-6), for any basis.
 
     /usr/bin/python3 scripts/study_plots.py OUT_DIR
+    /usr/bin/python3 scripts/study_plots.py --wait     (OUT_DIR on stdin, see below)
 
-reads theta.csv, worst_case.csv and summary.json from OUT_DIR and writes
-fig4_theta.png, fig5_worst_case_error.png and fig6_cumulative_spectrum.png there.
-ffrig-study calls it at the end of every run (and merge); it can be re-run on its own.
+reads theta.csv, worst_case.csv, summary.json and config.toml (the basis: names and units of
+theta) from OUT_DIR and writes fig4_theta.png, fig5_worst_case_error.png and
+fig6_cumulative_spectrum.png there; exit 0 only if all three were written (they are removed
+first, so that a failed run leaves none behind to be mistaken for its own).
+
+ffrig-study starts it with --wait before its Monte Carlo, so that Python and matplotlib load
+(~0.5 s of CPU) while the study runs: it then reads one line, OUT_DIR, from stdin once the data
+files are written, and an end of input without a line (the study failed) ends it drawing
+nothing. Fig. 4 is drawn in a forked process beside Fig. 5 and 6 (the modules are loaded once).
+It can be re-run on its own on a folder to redraw.
+
+Where the time went (README, "The study's figures"): tight_layout drew every axis' ticks twice,
+so the margins are fixed here; one LineCollection per panel draws all realizations.
 """
-import csv
 import json
 import os
 import sys
 
-import matplotlib
+import figure_labels as fl
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
-import matplotlib.ticker  # noqa: E402
-import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.ticker import MaxNLocator, NullLocator  # noqa: E402
 import numpy as np  # noqa: E402
 
-CYCLE = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+FIGURES = ["fig4_theta.png", "fig5_worst_case_error.png", "fig6_cumulative_spectrum.png"]
 LABELS = {"ls": "least squares", "m1": "Method 1: z = Psi r", "m2": "Method 2: 2nd task",
           "prop": "proposed: z_p", "opt": "optimal: z_opt"}
+COLOURS = {"ls": "tab:gray", "m1": "tab:purple", "m2": "tab:olive", "prop": "tab:blue",
+           "opt": "tab:cyan"}
+DPI = 100
+# zlib level 1: a third of the time of the default 6, for files ~1.3x larger.
+PNG = {"compress_level": 1}
 
 
 def load_theta(path, names):
-    data = {}
-    with open(path, newline="") as f:
-        for row in csv.DictReader(f):
-            key = (row["method"], int(row["realization"]))
-            data.setdefault(row["method"], {}).setdefault(key[1], []).append(
-                (int(row["iteration"]), [float(row["theta_" + n]) for n in names]))
-    return data
-
-
-def fig4(out, summary, theta):
-    names = summary["names"]
-    methods = summary["study"]["methods"]
-    theta0 = summary["theta0"]
-    unit = summary["study"]["iteration_unit"]
-    fig, axes = plt.subplots(len(names), len(methods), figsize=(3.2 * len(methods), 2.6 * len(names)),
-                             squeeze=False, sharex=True)
-    for c, m in enumerate(methods):
-        runs = theta.get(m, {})
-        for r, name in enumerate(names):
-            ax = axes[r][c]
-            # One collection of all realizations' lines (2000 separate plot() calls took ~2 s),
-            # coloured by the default colour cycle as plot() would.
-            segments = [np.array([(k, v[r]) for k, v in sorted(rows)]) for rows in runs.values()]
-            if segments:
-                lines = LineCollection(segments, linewidths=0.6, alpha=0.35,
-                                       colors=[CYCLE[i % len(CYCLE)] for i in range(len(segments))])
-                ax.add_collection(lines)
-                ax.autoscale_view()
-            ax.axhline(theta0[r], color="k", ls="--", lw=1.0, label="theta0")
-            # Zoom on the converged spread; iteration 0 (theta_init) is off the scale.
-            late = [v[r] for rows in runs.values() for k, v in rows if k >= 1]
-            if late:
-                lo, hi = np.percentile(late, [0.5, 99.5])
-                pad = max(hi - lo, 1e-12 * abs(theta0[r])) * 0.6
-                ax.set_ylim(min(lo, theta0[r]) - pad, max(hi, theta0[r]) + pad)
-            if r == 0:
-                ax.set_title(LABELS.get(m, m), fontsize=9)
-            if c == 0:
-                ax.set_ylabel("theta_" + name)
-            if r == len(names) - 1:
-                ax.set_xlabel("iteration (" + unit + "s)")
-            ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
-            ax.tick_params(labelsize=7)
-            ax.yaxis.get_offset_text().set_fontsize(7)
-    m = summary["study"]["realizations"]["count"]
-    fig.suptitle(f"Fig. 4: theta per iteration, {m} realizations per method "
-                 "(iteration 0 = theta_init, off scale)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig4_theta.png"), dpi=110)
-    plt.close(fig)
+    """{method: array realizations x iterations x n_theta} from theta.csv."""
+    with open(path) as f:
+        header = f.readline().rstrip("\n").split(",")
+        rows = [line.split(",") for line in f.read().splitlines() if line]
+    col = {h: i for i, h in enumerate(header)}
+    out = {}
+    if not rows:
+        return out
+    methods = np.array([r[col["method"]] for r in rows])
+    num = np.array([[r[col["realization"]], r[col["iteration"]]] +
+                    [r[col["theta_" + n]] for n in names] for r in rows], dtype=float)
+    for m in dict.fromkeys(methods.tolist()):
+        sel = num[methods == m]
+        real = sel[:, 0].astype(int)
+        it = sel[:, 1].astype(int)
+        arr = np.full((real.max() - real.min() + 1, it.max() + 1, len(names)), np.nan)
+        arr[real - real.min(), it] = sel[:, 2:]
+        out[m] = arr
+    return out
 
 
 def load_columns(path):
-    with open(path, newline="") as f:
-        reader = csv.reader(f)
-        header = next(reader)
-        cols = np.array([[float(x) for x in row] for row in reader])
+    """{column: array} of a CSV of numbers with a header line (worst_case.csv)."""
+    with open(path) as f:
+        header = f.readline().rstrip("\n").split(",")
+        flat = np.array(f.read().replace("\n", ",").rstrip(",").split(","), dtype=float)
+    cols = flat.reshape(-1, len(header))
     return {h: cols[:, i] for i, h in enumerate(header)}
 
 
+def margins(fig, left=0.8, right=0.15, bottom=0.5, top=0.55, wspace=0.06, hspace=0.1):
+    """Fixed margins in inches, the gaps between panels as fractions of a panel (tight_layout
+    would draw every tick once more to measure them)."""
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h,
+                        wspace=wspace, hspace=hspace)
+
+
+def title(m):
+    return LABELS.get(m, m)
+
+
+def fig4(out, summary, theta, units):
+    """theta per iteration: every realization's line, mean +- std band, theta0; one row per
+    parameter with one y scale across the methods (a row compares them)."""
+    names, theta0 = summary["names"], summary["theta0"]
+    methods = summary["study"]["methods"]
+    n, k = len(names), len(methods)
+    fig = Figure(figsize=(1.0 + 2.7 * k, 0.9 + 2.1 * n), dpi=DPI)
+    axes = fig.subplots(n, k, squeeze=False, sharex=True, sharey="row")
+    for r, name in enumerate(names):
+        late = np.concatenate([theta[m][:, 1:, r].ravel() for m in methods if m in theta] or
+                              [np.array([])])
+        lo, hi = fl.padded_limits(late.tolist(), theta0[r])
+        power = fl.scale_power(lo, hi)
+        scale = 10.0 ** -power
+        for c, m in enumerate(methods):
+            ax = axes[r][c]
+            if m in theta:
+                runs = theta[m][:, :, r] * scale
+                its = np.arange(runs.shape[1], dtype=float)
+                segs = np.stack([np.broadcast_to(its, runs.shape), runs], axis=-1)
+                ax.add_collection(LineCollection(segs, linewidths=0.5, alpha=0.3,
+                                                 colors=COLOURS.get(m, "tab:blue")))
+            stats = summary["methods"].get(m, {}).get("iterations", [])
+            pts = [(s["iteration"], s["mean"][r], s["std"][r]) for s in stats
+                   if s.get("mean") is not None and s["mean"][r] is not None]
+            if pts:
+                it, mu, sd = (np.array(v, dtype=float) for v in zip(*pts))
+                sd = np.nan_to_num(sd)
+                # Over the realization lines, so that the spread reads at a glance.
+                ax.fill_between(it, (mu - sd) * scale, (mu + sd) * scale, color="k", alpha=0.3,
+                                lw=0.6, edgecolor="k", label="mean ± std", zorder=3)
+                ax.plot(it, mu * scale, color="k", lw=1.2, label="mean", zorder=4)
+            ax.axhline(theta0[r] * scale, color="tab:red", ls="--", lw=1.0, label="θ0", zorder=5)
+            ax.set_ylim(lo * scale, hi * scale)
+            ax.set_xlim(0, summary["study"]["iterations"])
+            if r == 0:
+                ax.set_title(title(m), fontsize=9, y=1.0)
+            if r == n - 1:
+                ax.set_xlabel(f"iteration [{summary['study']['iteration_unit']}s]", fontsize=8)
+            ax.tick_params(labelsize=7)
+        axes[r][0].set_ylabel(fl.axis_label(fl.theta_symbol(name), units[name], power),
+                              fontsize=8)
+        fl.plain_ticks(axes[r][0].yaxis, 0)
+        # Few ticks: each one is a handful of matplotlib artists, made per axis (~1/4 of the time).
+        axes[r][0].yaxis.set_major_locator(MaxNLocator(nbins=4))
+        axes[r][0].xaxis.set_major_locator(MaxNLocator(nbins=5, integer=True))
+    axes[0][-1].legend(fontsize=6, loc="upper right")
+    m = summary["study"]["realizations"]["count"]
+    fig.suptitle(f"Fig. 4: θ per iteration, {m} realizations per method (iteration 0 = θ_init, "
+                 "off scale); band: mean ± std over the realizations", fontsize=9)
+    margins(fig, left=0.95, hspace=0.1)
+    fig.savefig(os.path.join(out, FIGURES[0]), pil_kwargs=PNG)
+
+
+def worst_case_methods(summary, wc):
+    return [m for m in summary["study"]["methods"] if m + "_wc" in wc]
+
+
 def fig5(out, summary, wc):
-    methods = [m for m in summary["study"]["methods"] if m + "_wc" in wc]
-    fig, axes = plt.subplots(1, len(methods), figsize=(3.4 * len(methods), 3.0), squeeze=False,
-                             sharey=True)
+    methods = worst_case_methods(summary, wc)
+    fig = Figure(figsize=(1.0 + 2.8 * len(methods), 3.0), dpi=DPI)
+    axes = fig.subplots(1, len(methods), squeeze=False, sharey=True)[0]
     t = wc["t"]
-    for c, m in enumerate(methods):
-        ax = axes[0][c]
-        info = summary["worst_case"][m]
+    for ax, m in zip(axes, methods):
+        info = summary["worst_case"].get(m, {})
         ax.plot(t, wc[m + "_wc"] * 1e9, lw=0.5, color="tab:red", label="e_wc (measured)")
         ax.plot(t, wc[m + "_wc_reference"] * 1e9, lw=1.0, color="k",
                 label="reference-induced part")
-        ax.set_title(f"{LABELS.get(m, m)}\nrealization {info['realization']}, "
-                     f"max rel. dev. {info['distance']:.2g}", fontsize=8)
-        ax.set_xlabel("t [s]")
-        if c == 0:
-            ax.set_ylabel("e [nm]")
-            ax.legend(fontsize=7, loc="upper right")
+        d = info.get("distance")
+        dev = f", max rel. dev. {d:.2g}" if isinstance(d, (int, float)) else ""
+        ax.set_title(f"{title(m)}\nrealization {info.get('realization', '?')}{dev}", fontsize=8,
+                     y=1.0)
+        ax.set_xlabel("t [s]", fontsize=8)
         ax.tick_params(labelsize=7)
+    if len(axes):
+        axes[0].set_ylabel("e [nm]", fontsize=8)
+        fl.plain_ticks(axes[0].yaxis)
+        axes[0].yaxis.set_major_locator(MaxNLocator(nbins=5))
+        axes[0].xaxis.set_major_locator(MaxNLocator(nbins=4))
+        axes[0].legend(fontsize=6, loc="upper right")
     fig.suptitle("Fig. 5: servo error in the task after the first update, worst-case realization",
-                 fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig5_worst_case_error.png"), dpi=110)
-    plt.close(fig)
+                 fontsize=9)
+    margins(fig, top=0.65)
+    fig.savefig(os.path.join(out, FIGURES[1]), pil_kwargs=PNG)
 
 
 def cumulative_spectrum(e, Ts):
@@ -124,41 +184,76 @@ def cumulative_spectrum(e, Ts):
 
 
 def fig6(out, summary, wc):
-    methods = [m for m in summary["study"]["methods"] if m + "_wc" in wc]
+    methods = worst_case_methods(summary, wc)
     Ts = summary["study"]["Ts"]
-    fig, axes = plt.subplots(1, len(methods), figsize=(3.4 * len(methods), 3.0), squeeze=False,
-                             sharey=True)
-    for c, m in enumerate(methods):
-        ax = axes[0][c]
+    fig = Figure(figsize=(1.0 + 2.8 * len(methods), 3.0), dpi=DPI)
+    axes = fig.subplots(1, len(methods), squeeze=False, sharey=True)[0]
+    for ax, m in zip(axes, methods):
         f, pm = cumulative_spectrum(wc[m + "_mean"], Ts)
         _, pw = cumulative_spectrum(wc[m + "_wc"], Ts)
-        ax.semilogx(f[1:], pm[1:] * 1e18, color="tab:blue", label="mean theta")
-        ax.semilogx(f[1:], pw[1:] * 1e18, color="tab:red", label="worst-case theta")
-        ax.set_title(LABELS.get(m, m), fontsize=9)
-        ax.set_xlabel("f [Hz]")
-        if c == 0:
-            ax.set_ylabel("cumulative power of e [nm^2]")
-            ax.legend(fontsize=7, loc="upper left")
+        ax.semilogx(f[1:], pm[1:] * 1e18, color="tab:blue", label="mean θ")
+        ax.semilogx(f[1:], pw[1:] * 1e18, color="tab:red", label="worst-case θ")
+        ax.set_title(title(m), fontsize=9, y=1.0)
+        ax.set_xlabel("f [Hz]", fontsize=8)
         ax.tick_params(labelsize=7)
+        ax.xaxis.set_minor_locator(NullLocator())  # decades only: 40 minor ticks an axis cost 1/3
+        ax.grid(True, which="major", alpha=0.3)
+    if len(axes):
+        axes[0].set_ylabel("cumulative power of e [nm$^2$]", fontsize=8)
+        fl.plain_ticks(axes[0].yaxis)
+        axes[0].legend(fontsize=6, loc="upper left")
     fig.suptitle("Fig. 6: cumulative power spectrum of e in the task after the first update",
-                 fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig6_cumulative_spectrum.png"), dpi=110)
-    plt.close(fig)
+                 fontsize=9)
+    margins(fig)
+    fig.savefig(os.path.join(out, FIGURES[2]), pil_kwargs=PNG)
+
+
+def draw(out):
+    """All three figures; True if all were written."""
+    for name in FIGURES:
+        try:
+            os.unlink(os.path.join(out, name))
+        except FileNotFoundError:
+            pass
+    with open(os.path.join(out, "summary.json")) as f:
+        summary = json.load(f)
+    names = summary["names"]
+    units = fl.basis_units(os.path.join(out, summary["study"].get("config", "config.toml")), names)
+    wc = load_columns(os.path.join(out, "worst_case.csv"))
+    pid = os.fork() if hasattr(os, "fork") else -1
+    if pid == 0:  # the child: Fig. 4, the largest
+        code = 1
+        try:
+            fig4(out, summary, load_theta(os.path.join(out, "theta.csv"), names), units)
+            code = 0
+        except Exception as e:  # reported, and the parent sees the exit code
+            print(f"study_plots: fig4: {type(e).__name__}: {e}", file=sys.stderr)
+        finally:
+            os._exit(code)
+    ok = True
+    if pid < 0:
+        fig4(out, summary, load_theta(os.path.join(out, "theta.csv"), names), units)
+    for fig in (fig5, fig6):
+        try:
+            fig(out, summary, wc)
+        except Exception as e:
+            print(f"study_plots: {fig.__name__}: {type(e).__name__}: {e}", file=sys.stderr)
+            ok = False
+    if pid > 0:
+        ok = os.waitpid(pid, 0)[1] == 0 and ok
+    return ok and all(os.path.exists(os.path.join(out, n)) for n in FIGURES)
 
 
 def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     out = sys.argv[1]
-    with open(os.path.join(out, "summary.json")) as f:
-        summary = json.load(f)
-    theta = load_theta(os.path.join(out, "theta.csv"), summary["names"])
-    wc = load_columns(os.path.join(out, "worst_case.csv"))
-    fig4(out, summary, theta)
-    fig5(out, summary, wc)
-    fig6(out, summary, wc)
+    if out == "--wait":
+        out = sys.stdin.readline().rstrip("\n")
+        if not out:
+            return 0  # the study ended without data: nothing to draw
+    return 0 if draw(out) else 1
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -1,6 +1,8 @@
 // ffrig-study: the paper's simulation study (Sect. VI) in one command: Monte Carlo over the
 // core's in-process session, outputs and figures in --out, a short table on stdout.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -8,8 +10,11 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <sstream>
 
@@ -68,8 +73,8 @@ std::string shell_quote(const std::string& s) {
   return o + "'";
 }
 
-// The figures, by scripts/study_plots.py (matplotlib). A failure is reported, not fatal: the
-// data files are already written.
+// The figures of a data folder, by a script in the data dir (matplotlib): the flexibility
+// figure. A failure is reported, not fatal: the data files are already written.
 bool make_plots(const std::string& python, const std::string& out,
                 const char* script_name = "study_plots.py") {
   std::string script;
@@ -87,6 +92,57 @@ bool make_plots(const std::string& python, const std::string& out,
   }
   return true;
 }
+
+// Fig. 4-6, by scripts/study_plots.py --wait, started before the Monte Carlo: Python and
+// matplotlib take ~0.5 s of CPU to load, most of the figures' cost, and load while the study
+// runs. draw() hands it the output folder once the data files are written and waits; if the
+// study fails first, the destructor closes its input and it ends without drawing.
+class FigureProcess {
+ public:
+  FigureProcess(const std::string& python, std::string out) : out_(std::move(out)) {
+    try {
+      cmd_ = shell_quote(python) + " " + shell_quote(data_file("study_plots.py")) + " --wait";
+    } catch (const ConfigError& e) {
+      error_ = e.what();
+      return;
+    }
+    std::signal(SIGPIPE, SIG_IGN);  // a plotter that died must not take the study with it
+    pipe_ = popen(cmd_.c_str(), "w");
+    if (!pipe_) error_ = "cannot start " + cmd_;
+  }
+  FigureProcess(const FigureProcess&) = delete;
+  FigureProcess& operator=(const FigureProcess&) = delete;
+  ~FigureProcess() {
+    if (pipe_) pclose(pipe_);
+  }
+
+  // True if fig4-6 were written; otherwise says why and which figures are missing.
+  bool draw() {
+    if (pipe_) {
+      const bool sent = std::fputs((out_ + "\n").c_str(), pipe_) >= 0 && std::fflush(pipe_) == 0;
+      const int status = pclose(pipe_);
+      pipe_ = nullptr;
+      if (!sent || status != 0)
+        error_ = fmt::format("{} exited {} for {}", cmd_,
+                             WIFEXITED(status) ? WEXITSTATUS(status) : status, out_);
+    }
+    std::vector<std::string> missing;
+    for (const char* f : kFigures)
+      if (!std::ifstream(out_ + "/" + f)) missing.push_back(f);
+    if (error_.empty() && !missing.empty()) error_ = "the figures are not there";
+    if (error_.empty()) return true;
+    fmt::print(stderr, "ffrig-study: plotting failed ({}); not written: {}; data files are in {}\n",
+               error_, fmt::join(missing, ", "), out_);
+    return false;
+  }
+
+  static constexpr const char* kFigures[] = {"fig4_theta.png", "fig5_worst_case_error.png",
+                                             "fig6_cumulative_spectrum.png"};
+
+ private:
+  std::string out_, cmd_, error_;
+  FILE* pipe_ = nullptr;
+};
 
 std::vector<Method> parse_methods(const std::string& list) {
   std::vector<Method> out;
@@ -214,7 +270,9 @@ int run(int argc, char** argv) {
   StudyRecord record;
   std::vector<ThetaRow> rows;
   const auto t0 = Clock::now();
+  std::unique_ptr<FigureProcess> figures;
   if (merge->parsed()) {
+    if (!no_plots) figures = std::make_unique<FigureProcess>(python, out);
     MergedStudy m = merge_slices(merge_dirs);
     record = std::move(m.record);
     rows = std::move(m.rows);
@@ -248,6 +306,7 @@ int run(int argc, char** argv) {
         "seed {}, config {}\n",
         methods, s.realization_begin, s.realization_end - 1, s.iterations,
         s.count_tasks ? "task" : "update", rig.samples, rig.seed, config_path);
+    if (!no_plots) figures = std::make_unique<FigureProcess>(python, out);
     ProgressBar bar(isatty(STDERR_FILENO) != 0);
     rows = run_study(rig, s, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
   }
@@ -255,7 +314,7 @@ int run(int argc, char** argv) {
   const StudySummary summary = finish_study(out, record, rows);
   const auto t2 = Clock::now();
   bool plotted = true;
-  if (!no_plots) plotted = make_plots(python, out);
+  if (figures) plotted = figures->draw();
   const auto t3 = Clock::now();
   fmt::print("{}", final_table(summary, record.settings));
   if (!evaluate_on.empty() && !merge->parsed()) {
@@ -270,7 +329,7 @@ int run(int argc, char** argv) {
   auto secs = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
   fmt::print(
       "outputs in {} (report.md{}); {:.2f} s Monte Carlo, {:.2f} s summary, {:.2f} s plots\n", out,
-      no_plots ? "" : ", fig4-6 PNG", secs(t1 - t0), secs(t2 - t1), secs(t3 - t2));
+      figures && plotted ? ", fig4-6 PNG" : "", secs(t1 - t0), secs(t2 - t1), secs(t3 - t2));
   return plotted ? 0 : 3;
 }
 

@@ -1,0 +1,156 @@
+"""Axis labels and tick formats shared by ffrig's figures (the study's, the flexibility study's
+and the rig demo's), for any basis.
+
+Units of theta_i, derived from the basis (README, "Units of theta"): the loop's input u is a force
+[N] and its output y a position [m], and Cff(theta) r = sum_i theta_i psi_i r is a force. A basis
+function with `difference = k` is (1 - q^-1)^k / Ts^k, the k-th derivative of r [m s^-k], so
+theta_i [N] / [m s^-k] = [kg s^(k-2)]: k = 0 stiffness [N/m], 1 viscous friction [N s/m],
+2 mass [kg], 3 [kg s], 4 [kg s^2]. A `coefficients = [...]` function is read the same way, with k
+the number of its zeros at q = 1 (the order of the derivative it estimates at low frequency,
+its coefficients then carrying the 1/Ts^k). An entry's `unit = "..."` says otherwise (a stage
+whose input is a voltage or a current, a basis that is no derivative).
+
+Only the standard library is imported here (tomllib), so that a caller can import this module
+before matplotlib.
+"""
+import math
+import os
+import tomllib
+
+_NAMED_UNITS = {0: "N/m", 1: "N s/m", 2: "kg"}  # the usual names for k = 0, 1, 2
+
+
+def unit_of_order(k):
+    """theta's unit for a k-th derivative basis function (force input, position output)."""
+    if k in _NAMED_UNITS:
+        return _NAMED_UNITS[k]
+    return "kg s" if k == 3 else f"kg s^{k - 2}"
+
+
+def zeros_at_one(coefficients, rel_tol=1e-9):
+    """How many times (1 - q^-1) divides the FIR polynomial sum_i c_i q^-i."""
+    c = [float(x) for x in coefficients]
+    k = 0
+    while len(c) > 1:
+        scale = sum(abs(x) for x in c)
+        if scale == 0.0 or abs(sum(c)) > rel_tol * scale:
+            break
+        # c(x) = (1 - x) d(x): d_i = c_0 + ... + c_i, and the last partial sum is ~0.
+        d, acc = [], 0.0
+        for x in c[:-1]:
+            acc += x
+            d.append(acc)
+        c, k = d, k + 1
+    return k
+
+
+def _default_basis_functions():
+    """[basis] functions of the shipped default config (paper.toml), which an absent key keeps."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    for path in (os.path.join(here, "paper.toml"),                        # share/ffrig/
+                 os.path.join(here, os.pardir, "config", "paper.toml")):  # the source tree
+        if os.path.exists(path):
+            with open(path, "rb") as f:
+                return tomllib.load(f).get("basis", {}).get("functions", [])
+    return []
+
+
+def _basis_functions(config_path):
+    functions = None
+    if config_path and os.path.exists(config_path):
+        with open(config_path, "rb") as f:
+            functions = tomllib.load(f).get("basis", {}).get("functions")
+    if functions is None:
+        functions = _default_basis_functions()
+    return [fn for fn in functions if isinstance(fn, dict) and "name" in fn]
+
+
+def basis_names(config_path):
+    """The parameter names of the config's basis, in order (theta_i multiplies the i-th)."""
+    return [fn["name"] for fn in _basis_functions(config_path)]
+
+
+def basis_units(config_path, names):
+    """{name: unit} for the basis of the config file at config_path (the study's config.toml,
+    the session's rig.toml); a name the config does not describe gets "" (no unit claimed)."""
+    units = {}
+    for fn in _basis_functions(config_path):
+        if isinstance(fn.get("unit"), str):
+            units[fn["name"]] = fn["unit"]
+        elif isinstance(fn.get("difference"), int):
+            units[fn["name"]] = unit_of_order(fn["difference"])
+        elif isinstance(fn.get("coefficients"), list) and fn["coefficients"]:
+            units[fn["name"]] = unit_of_order(zeros_at_one(fn["coefficients"]))
+    return {n: units.get(n, "") for n in names}
+
+
+def _tex_unit(unit):
+    """'kg s^2' -> mathtext with a superscript; plain text otherwise."""
+    out = []
+    for word in unit.split(" "):
+        base, sep, power = word.partition("^")
+        out.append(f"{base}$^{{{power}}}$" if sep and power else word)
+    return " ".join(out)
+
+
+def theta_symbol(name):
+    """theta_<name> as mathtext (theta with the name as subscript), plain text if unusual."""
+    if name.replace("_", "").isalnum() and name.isascii():
+        return r"$\theta_\mathrm{" + name.replace("_", r"\_") + "}$"
+    return "theta_" + name
+
+
+def axis_label(what, unit, power=0):
+    """'what [10^power unit]', e.g. theta_s [10^-5 kg s^2]; the scale written into the unit, so
+    that no offset or multiplier text floats over the axis."""
+    scale = f"10$^{{{power}}}$ " if power else ""
+    u = _tex_unit(unit) if unit else ""
+    if not scale and not u:
+        return what
+    return f"{what} [{scale}{u}]".replace(" ]", "]")
+
+
+def scale_power(lo, hi):
+    """The power of ten the tick labels of [lo, hi] are written in: 0 for magnitudes from 1e-2 to
+    1e4, else the decade of the larger end (so 3.0001e-5 reads 3.0001 on a 10^-5 axis)."""
+    big = max(abs(lo), abs(hi))
+    if not math.isfinite(big) or big == 0.0:
+        return 0
+    p = math.floor(math.log10(big))
+    return 0 if -2 <= p <= 4 else p
+
+
+def plain_ticks(axis, power=0):
+    """Tick labels without offset notation ('+2e1', '1e-5+5') and, for power != 0, in units of
+    10^power (the scale goes into the axis label, axis_label above)."""
+    from matplotlib.ticker import ScalarFormatter
+
+    fmt = ScalarFormatter(useOffset=False)
+    fmt.set_powerlimits((power, power) if power else (-99, 99))
+    axis.set_major_formatter(fmt)
+    axis.get_offset_text().set_visible(False)
+
+
+def padded_limits(values, anchor, rel_pad=0.6):
+    """y limits around the bulk of values (0.5 to 99.5 percentile) and anchor (theta0); never
+    empty, also when every value equals anchor or anchor is 0."""
+    finite = sorted(v for v in values if math.isfinite(v))
+    if finite:
+        lo = finite[int(0.005 * (len(finite) - 1))]
+        hi = finite[int(math.ceil(0.995 * (len(finite) - 1)))]
+    else:
+        lo = hi = anchor
+    lo, hi = min(lo, anchor), max(hi, anchor)
+    span = hi - lo
+    if span <= 1e-12 * max(abs(lo), abs(hi)):
+        span = max(abs(anchor) * 1e-6, 1e-12)
+    pad = span * rel_pad
+    return lo - pad, hi + pad
+
+
+def length_unit(max_abs):
+    """(factor, unit) to show lengths of magnitude max_abs [m] in nm, µm, mm or m."""
+    for factor, unit in ((1e9, "nm"), (1e6, "µm"), (1e3, "mm")):
+        if max_abs * factor < 1000.0:
+            return factor, unit
+    return 1.0, "m"

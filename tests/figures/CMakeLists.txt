@@ -1,0 +1,17 @@
+# The figures for any basis (pytest, Debian's interpreter: it has matplotlib): theta's units from
+# the basis, the rig demo's figures for one parameter and for three with a theta0 entry of 0
+# (unit: no process runs), and ffrig-study's Fig. 4-6 for the same bases (integration: it runs a
+# small study).
+set(figures_env "FFRIG_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "FFRIG_BIN=${CMAKE_BINARY_DIR}/bin"
+    "PYTHONDONTWRITEBYTECODE=1" "MPLBACKEND=Agg")
+add_test(NAME figures.any_basis
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                 ${CMAKE_CURRENT_SOURCE_DIR}/test_figure_labels.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/test_rig_report_figures.py)
+set_tests_properties(figures.any_basis PROPERTIES LABELS unit TIMEOUT 120
+                     ENVIRONMENT "${figures_env}")
+add_test(NAME integration.study_figures_any_basis
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                 ${CMAKE_CURRENT_SOURCE_DIR}/test_study_figures.py)
+set_tests_properties(integration.study_figures_any_basis PROPERTIES LABELS "integration;study"
+                     TIMEOUT 300 ENVIRONMENT "${figures_env}")
