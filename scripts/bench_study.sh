@@ -2,13 +2,17 @@
 # Times the full default study (5 methods, m = 200, 10 updates, N = 6000) and prints ratios
 # against baselines run in the same invocation (the machine is shared and noisy: medians of
 # REPEAT runs, and ratios rather than absolute times):
-#   - the straightforward NumPy/SciPy version of the same study (bench/numpy_study.py, one core),
-#     the issue's yardstick;
+#   - the straightforward NumPy/SciPy version of the same Monte Carlo (bench/numpy_study.py, one
+#     core, no figures), the issue's yardstick, against the whole ffrig-study command WITH its
+#     figures (Fig. 4-6) and without;
 #   - ffrig-study --loop simulated (the controller and plant objects sample by sample).
-# Then the per-update Google Benchmark.
+# Then the figures alone (scripts/study_plots.py on the study's folder, Python start included),
+# how the study's cost grows (realizations, tasks, N, n_theta = 2, 4, 8), and the per-update
+# Google Benchmark.
 #   scripts/bench_study.sh            build, then time (REPEAT=3)
 #   REPEAT=5 scripts/bench_study.sh   median of 5 runs
 #   NUMPY=0 scripts/bench_study.sh    skip the NumPy yardstick (~5 s a run)
+#   GROWTH=0 scripts/bench_study.sh   skip the cost-growth table
 set -euo pipefail
 cd "$(dirname "$0")/.."
 FFRIG_SKIP_INSTALL=${FFRIG_SKIP_INSTALL:-1} scripts/setup.sh >/dev/null
@@ -24,16 +28,21 @@ seconds() {  # command...: wall seconds of one run
   awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f\n", b - a }'
 }
 time_study() {  # ffrig-study options...
-  for _ in $(seq "$repeat"); do seconds build/bin/ffrig-study --no-plots --out "$out" "$@"; done |
-    median
+  for _ in $(seq "$repeat"); do seconds build/bin/ffrig-study --out "$out" "$@"; done | median
 }
 cores=$(nproc)
-t_all=$(time_study --threads 0)
-t_one=$(time_study --threads 1)
-t_sim=$(time_study --threads 0 --loop simulated)
+t_fig=$(time_study --threads 0)
+t_all=$(time_study --threads 0 --no-plots)
+t_one=$(time_study --threads 1 --no-plots)
+t_sim=$(time_study --threads 0 --no-plots --loop simulated)
+t_plot=$(for _ in $(seq "$repeat"); do
+  seconds /usr/bin/python3 build/share/ffrig/study_plots.py "$out"; done | median)
 echo "full default study, median of ${repeat} (wall, incl. start-up and writing the outputs):"
-echo "  ffrig-study:                  ${t_all} s on ${cores} cores, ${t_one} s on 1 core"
-echo "  ffrig-study --loop simulated: ${t_sim} s on ${cores} cores"
+echo "  ffrig-study with Fig. 4-6:    ${t_fig} s on ${cores} cores"
+echo "  ffrig-study --no-plots:       ${t_all} s on ${cores} cores, ${t_one} s on 1 core"
+echo "  ffrig-study --loop simulated: ${t_sim} s on ${cores} cores (no plots)"
+echo "  the figures alone (study_plots.py, Python start included): ${t_plot} s;" \
+  "added to the study's wall time: $(awk -v f="$t_fig" -v a="$t_all" 'BEGIN { printf "%.3f", f - a }') s"
 awk -v a="$t_all" -v o="$t_one" -v s="$t_sim" -v c="$cores" 'BEGIN {
   printf "  thread scaling %.2fx on %d cores; superposed vs simulated loop: %.1fx\n", o / a, c, s / a }'
 if [ "${NUMPY:-1}" != 0 ]; then
@@ -41,8 +50,35 @@ if [ "${NUMPY:-1}" != 0 ]; then
     /usr/bin/python3 bench/numpy_study.py | sed -n 's/^numpy-study: \([0-9.]*\) s.*/\1/p'
   done | median)
   echo "  NumPy/SciPy yardstick (bench/numpy_study.py, 1 core, Monte Carlo only): ${t_np} s"
-  awk -v a="$t_all" -v o="$t_one" -v n="$t_np" -v c="$cores" 'BEGIN {
-    printf "  ffrig-study vs the yardstick: %.1fx (%d cores), %.1fx (1 core)\n", n / a, c, n / o }'
+  awk -v f="$t_fig" -v a="$t_all" -v o="$t_one" -v n="$t_np" -v c="$cores" 'BEGIN {
+    printf "  ffrig-study vs the yardstick: %.1fx with its figures (target >= 5), %.1fx without (%d cores), %.1fx (1 core, without)\n",
+      n / f, n / a, c, n / o }'
+fi
+if [ "${GROWTH:-1}" != 0 ]; then
+  # How the cost grows, from a base of prop alone, m = 50, 5 updates, N = 6000, 2 basis
+  # functions (the paper's), no figures, all cores; one thing changed a row. n_theta = 4 and 8
+  # add velocity, jerk and the 5th to 8th differences with theta0 = 0 (the plant stays the
+  # paper's), so that every update estimates them.
+  base=(--methods prop --realizations 50 --tasks 5 --no-plots --threads 0)
+  row() {  # label, ffrig-study options...
+    local label=$1
+    shift
+    local t
+    t=$(time_study "${base[@]}" "$@")
+    printf "  | %-28s | %6s |\n" "$label" "$t"
+  }
+  echo "how the study's cost grows (wall s, median of ${repeat}; base: prop, m = 50, 5 updates, N = 6000, n_theta = 2):"
+  echo "  | changed                      | wall s |"
+  echo "  |---|---|"
+  row "base" --realizations 50
+  row "realizations 100" --realizations 100
+  row "realizations 200" --realizations 200
+  row "updates 10" --tasks 10
+  row "updates 20" --tasks 20
+  row "N 12000" --samples 12000
+  row "N 24000" --samples 24000
+  row "n_theta 4 (v, a, j, s)" --config bench/study_ntheta4.toml
+  row "n_theta 8 (v, a, j, s, d5-d8; lambda/100)" --config bench/study_ntheta8.toml
 fi
 build/bin/ffrig-bench-update --benchmark_repetitions="$repeat" \
   --benchmark_report_aggregates_only=true 2>/dev/null | grep -E "median|Benchmark" || true

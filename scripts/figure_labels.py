@@ -15,6 +15,7 @@ before matplotlib.
 """
 import math
 import os
+import re
 import tomllib
 
 _NAMED_UNITS = {0: "N/m", 1: "N s/m", 2: "kg"}  # the usual names for k = 0, 1, 2
@@ -85,12 +86,8 @@ def basis_units(config_path, names):
 
 
 def _tex_unit(unit):
-    """'kg s^2' -> mathtext with a superscript; plain text otherwise."""
-    out = []
-    for word in unit.split(" "):
-        base, sep, power = word.partition("^")
-        out.append(f"{base}$^{{{power}}}$" if sep and power else word)
-    return " ".join(out)
+    """'kg s^2', 'N s^2/m' -> mathtext superscripts for the powers; the rest as written."""
+    return re.sub(r"\^(-?\d+)", r"$^{\1}$", unit)
 
 
 def theta_symbol(name):

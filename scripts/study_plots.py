@@ -81,6 +81,11 @@ def margins(fig, left=0.8, right=0.15, bottom=0.5, top=0.55, wspace=0.06, hspace
                         wspace=wspace, hspace=hspace)
 
 
+def suptitle(fig, text):
+    """The figure's title a fixed 0.08 in below its top edge, whatever the figure's height."""
+    fig.suptitle(text, y=1 - 0.08 / fig.get_size_inches()[1], va="top", fontsize=9)
+
+
 def title(m):
     return LABELS.get(m, m)
 
@@ -91,7 +96,7 @@ def fig4(out, summary, theta, units):
     names, theta0 = summary["names"], summary["theta0"]
     methods = summary["study"]["methods"]
     n, k = len(names), len(methods)
-    fig = Figure(figsize=(1.0 + 2.7 * k, 0.9 + 2.1 * n), dpi=DPI)
+    fig = Figure(figsize=(max(1.0 + 2.7 * k, 7.0), 1.1 + 2.1 * n), dpi=DPI)
     axes = fig.subplots(n, k, squeeze=False, sharex=True, sharey="row")
     for r, name in enumerate(names):
         late = np.concatenate([theta[m][:, 1:, r].ravel() for m in methods if m in theta] or
@@ -105,7 +110,10 @@ def fig4(out, summary, theta, units):
                 runs = theta[m][:, :, r] * scale
                 its = np.arange(runs.shape[1], dtype=float)
                 segs = np.stack([np.broadcast_to(its, runs.shape), runs], axis=-1)
-                ax.add_collection(LineCollection(segs, linewidths=0.5, alpha=0.3,
+                # Paler the more lines there are, so that a few stay visible and many do not
+                # hide the band.
+                alpha = min(0.8, max(0.15, 10.0 / max(len(segs), 1)))
+                ax.add_collection(LineCollection(segs, linewidths=0.5, alpha=alpha,
                                                  colors=COLOURS.get(m, "tab:blue")))
             stats = summary["methods"].get(m, {}).get("iterations", [])
             pts = [(s["iteration"], s["mean"][r], s["std"][r]) for s in stats
@@ -133,9 +141,9 @@ def fig4(out, summary, theta, units):
         axes[r][0].xaxis.set_major_locator(MaxNLocator(nbins=5, integer=True))
     axes[0][-1].legend(fontsize=6, loc="upper right")
     m = summary["study"]["realizations"]["count"]
-    fig.suptitle(f"Fig. 4: θ per iteration, {m} realizations per method (iteration 0 = θ_init, "
-                 "off scale); band: mean ± std over the realizations", fontsize=9)
-    margins(fig, left=0.95, hspace=0.1)
+    suptitle(fig, f"Fig. 4: θ per iteration, {m} realizations per method\n(iteration 0 = θ_init, "
+                 "off scale; band: mean ± std over the realizations)")
+    margins(fig, left=0.95, top=0.75, hspace=0.1)
     fig.savefig(os.path.join(out, FIGURES[0]), pil_kwargs=PNG)
 
 
@@ -165,8 +173,7 @@ def fig5(out, summary, wc):
         axes[0].yaxis.set_major_locator(MaxNLocator(nbins=5))
         axes[0].xaxis.set_major_locator(MaxNLocator(nbins=4))
         axes[0].legend(fontsize=6, loc="upper right")
-    fig.suptitle("Fig. 5: servo error in the task after the first update, worst-case realization",
-                 fontsize=9)
+    suptitle(fig, "Fig. 5: servo error in the task after the first update, worst-case realization")
     margins(fig, top=0.65)
     fig.savefig(os.path.join(out, FIGURES[1]), pil_kwargs=PNG)
 
@@ -202,14 +209,13 @@ def fig6(out, summary, wc):
         axes[0].set_ylabel("cumulative power of e [nm$^2$]", fontsize=8)
         fl.plain_ticks(axes[0].yaxis)
         axes[0].legend(fontsize=6, loc="upper left")
-    fig.suptitle("Fig. 6: cumulative power spectrum of e in the task after the first update",
-                 fontsize=9)
+    suptitle(fig, "Fig. 6: cumulative power spectrum of e in the task after the first update")
     margins(fig)
     fig.savefig(os.path.join(out, FIGURES[2]), pil_kwargs=PNG)
 
 
-def draw(out):
-    """All three figures; True if all were written."""
+def draw(out, parallel=True):
+    """All three figures (Fig. 4 in a forked process if parallel); True if all were written."""
     for name in FIGURES:
         try:
             os.unlink(os.path.join(out, name))
@@ -220,7 +226,7 @@ def draw(out):
     names = summary["names"]
     units = fl.basis_units(os.path.join(out, summary["study"].get("config", "config.toml")), names)
     wc = load_columns(os.path.join(out, "worst_case.csv"))
-    pid = os.fork() if hasattr(os, "fork") else -1
+    pid = os.fork() if parallel and hasattr(os, "fork") else -1
     if pid == 0:  # the child: Fig. 4, the largest
         code = 1
         try:

@@ -36,7 +36,9 @@ Basis read_basis(TomlSection& s, double Ts, const Basis& fallback) {
     const toml::array* coeffs = (*t)["coefficients"].as_array();
     for (const auto& [k, v] : *t) {
       const std::string key(k.str());
-      if (key != "name" && key != "difference" && key != "coefficients")
+      // unit: theta's unit for the figures (scripts/figure_labels.py), not used by the math.
+      if (key == "unit" && !v.is_string()) s.fail(v, "functions: unit must be a string");
+      if (key != "name" && key != "difference" && key != "coefficients" && key != "unit")
         s.fail(v, "functions: unknown key '" + key + "' in '" + *name + "'");
     }
     if (order.has_value() == (coeffs != nullptr))

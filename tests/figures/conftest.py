@@ -43,10 +43,13 @@ theta_init = [15.0, 4.0, 0.0]
 min_step = [1.0, 0.25, 0.01]
 """
 
-# One parameter, the mass alone, on the same stage without friction.
+# One parameter, the mass alone, on the same stage without friction; its basis function as
+# coefficients ((1 - q^-1)^2 / Ts^2) with a unit of its own (kg written as N s^2/m).
 MASS_ONLY = (OWN_STAGE
              .replace('  { name = "v", difference = 1 },\n', "")
              .replace('  { name = "j", difference = 3 },\n', "")
+             .replace('{ name = "a", difference = 2 }',
+                      '{ name = "a", coefficients = [1.6e7, -3.2e7, 1.6e7], unit = "N s^2/m" }')
              .replace("theta0 = [20.0, 5.0, 0.0]", "theta0 = [5.0]")
              .replace("theta_init = [15.0, 4.0, 0.0]", "theta_init = [4.0]")
              .replace("min_step = [1.0, 0.25, 0.01]", "min_step = [0.25]"))

@@ -46,3 +46,8 @@ def test_scale_power_and_label():
     assert fl.scale_power(0.0, 0.0) == 0
     assert fl.axis_label("x", "kg s^2", -5) == "x [10$^{-5}$ kg s$^{2}$]"
     assert fl.axis_label("x", "") == "x"
+
+
+def test_unit_powers_become_superscripts():
+    assert fl.axis_label("x", "N s^2/m") == "x [N s$^{2}$/m]"
+    assert fl.axis_label("x", "kg s^-1") == "x [kg s$^{-1}$]"

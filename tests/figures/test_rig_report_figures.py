@@ -39,10 +39,10 @@ def make_session(folder, config, theta0, theta_init):
 
 
 @pytest.mark.parametrize("config,theta0,theta_init,symbols,units", [
-    (MASS_ONLY, [5.0], [4.0], ["a"], ["[kg]"]),
+    (MASS_ONLY, [5.0], [4.0], ["a"], ["[N s$^{2}$/m]"]),
     (OWN_STAGE, [20.0, 5.0, 0.0], [15.0, 4.0, 0.0], ["v", "a", "j"],
      ["[N s/m]", "[kg]", "[kg s]"]),
-])
+], ids=["mass_only", "own_stage_vaj"])
 def test_figures_for_any_basis(tmp_path, saved_figures, config, theta0, theta_init, symbols,
                                units):
     rep = make_session(tmp_path, config, theta0, theta_init)

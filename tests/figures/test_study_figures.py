@@ -24,16 +24,16 @@ def run_study(tmp_path, config, *extra):
 
 
 @pytest.mark.parametrize("config,expected", [
-    (MASS_ONLY, [("a", "[kg]")]),
+    (MASS_ONLY, [("a", "[N s$^{2}$/m]")]),
     (OWN_STAGE, [("v", "[N s/m]"), ("a", "[kg]"), ("j", " kg s]")]),  # theta_j: [10^p kg s]
-])
+], ids=["mass_only", "own_stage_vaj"])
 def test_study_figures_for_any_basis(tmp_path, saved_figures, config, expected):
     p, out = run_study(tmp_path, config)
     assert p.returncode == 0, p.stderr
     assert "fig4-6 PNG" in p.stdout.splitlines()[-1]
     for name in study_plots.FIGURES:
         assert (out / name).stat().st_size > 1000, name
-    assert study_plots.draw(str(out))
+    assert study_plots.draw(str(out), parallel=False)  # in this process, to be recorded
     fig4 = labels(saved_figures["fig4_theta.png"])
     for name, unit in expected:
         mine = [t for t in fig4 if r"\mathrm{" + name + "}" in t]
