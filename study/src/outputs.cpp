@@ -15,6 +15,14 @@
 namespace ffrig::study {
 namespace {
 
+// statistics.cpp's relative_distance, in words.
+std::string worst_case_definition(const Eigen::VectorXd& theta0) {
+  std::string d = "max_i |theta_i - theta0_i| / |theta0_i|";
+  if ((theta0.array() == 0.0).any())
+    d += "; where theta0_i = 0: |theta_i| / (Monte Carlo std of theta_i)";
+  return d;
+}
+
 using Json = nlohmann::ordered_json;
 
 std::ofstream open_out(const std::string& path) {
@@ -168,7 +176,7 @@ Json summary_json(const StudyRecord& rec, const StudySummary& s) {
   for (const WorstCase& w : s.worst_cases) {
     jw[method_name(w.method)] = {{"realization", w.realization},
                                  {"distance", w.distance},
-                                 {"distance_definition", "max_i |theta_i - theta0_i| / |theta0_i|"},
+                                 {"distance_definition", worst_case_definition(s.theta0)},
                                  {"iteration", w.iteration},
                                  {"task", w.task},
                                  {"theta_wc", vec_json(w.theta_wc)},

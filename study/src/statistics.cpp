@@ -13,10 +13,15 @@
 
 namespace ffrig::study {
 
-double relative_distance(const Eigen::VectorXd& theta, const Eigen::VectorXd& theta0) {
+double relative_distance(const Eigen::VectorXd& theta, const Eigen::VectorXd& theta0,
+                         const Eigen::VectorXd& scale_at_zero) {
   double d = 0.0;
-  for (Eigen::Index i = 0; i < theta.size(); ++i)
-    d = std::max(d, std::abs(theta[i] - theta0[i]) / std::abs(theta0[i]));
+  for (Eigen::Index i = 0; i < theta.size(); ++i) {
+    // |theta0_i| is no scale for a parameter whose true value is 0 (a NaN would pick no worst
+    // case): there the spread is.
+    const double scale = theta0[i] != 0.0 ? std::abs(theta0[i]) : scale_at_zero[i];
+    if (scale > 0.0) d = std::max(d, std::abs(theta[i] - theta0[i]) / scale);
+  }
   return d;
 }
 
@@ -204,7 +209,8 @@ StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
       wc.iteration = k1;
       const auto& rs = g[static_cast<std::size_t>(k1)];
       for (const ThetaRow* r : rs) {
-        const double d = relative_distance(r->theta, rig.theta0);
+        const double d =
+            relative_distance(r->theta, rig.theta0, ms.iterations[static_cast<std::size_t>(k1)].std);
         if (d > wc.distance || r == rs.front()) {
           wc.distance = d;
           wc.realization = r->realization;
