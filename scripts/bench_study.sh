@@ -13,9 +13,12 @@
 #   REPEAT=5 scripts/bench_study.sh   median of 5 runs
 #   NUMPY=0 scripts/bench_study.sh    skip the NumPy yardstick (~5 s a run)
 #   GROWTH=0 scripts/bench_study.sh   skip the cost-growth table
+#   BUILD=0 scripts/bench_study.sh    time what build/ holds (ffrig-study at least), no set-up
 set -euo pipefail
 cd "$(dirname "$0")/.."
-FFRIG_SKIP_INSTALL=${FFRIG_SKIP_INSTALL:-1} scripts/setup.sh >/dev/null
+if [ "${BUILD:-1}" != 0 ]; then
+  FFRIG_SKIP_INSTALL=${FFRIG_SKIP_INSTALL:-1} scripts/setup.sh >/dev/null
+fi
 repeat=${REPEAT:-3}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT

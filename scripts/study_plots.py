@@ -21,6 +21,7 @@ so the margins are fixed here; one LineCollection per panel draws all realizatio
 import json
 import os
 import sys
+import time
 
 import figure_labels as fl
 
@@ -43,23 +44,26 @@ PNG = {"compress_level": 1}
 
 
 def load_theta(path, names):
-    """{method: array realizations x iterations x n_theta} from theta.csv."""
+    """{method: array realizations x iterations x n_theta} from theta.csv (its first column is the
+    method; the rest are numbers, converted in one call: a csv.DictReader took 0.1 s)."""
     with open(path) as f:
         header = f.readline().rstrip("\n").split(",")
-        rows = [line.split(",") for line in f.read().splitlines() if line]
-    col = {h: i for i, h in enumerate(header)}
+        lines = f.read().splitlines()
     out = {}
-    if not rows:
+    if not lines:
         return out
-    methods = np.array([r[col["method"]] for r in rows])
-    num = np.array([[r[col["realization"]], r[col["iteration"]]] +
-                    [r[col["theta_" + n]] for n in names] for r in rows], dtype=float)
+    heads = [line.split(",", 1) for line in lines]
+    methods = np.array([h[0] for h in heads])
+    num = np.array(",".join(h[1] for h in heads).split(","), dtype=float).reshape(len(lines), -1)
+    col = {h: i - 1 for i, h in enumerate(header)}  # numeric columns start at header[1]
+    real = num[:, col["realization"]].astype(int)
+    it = num[:, col["iteration"]].astype(int)
+    values = num[:, [col["theta_" + n] for n in names]]
     for m in dict.fromkeys(methods.tolist()):
-        sel = num[methods == m]
-        real = sel[:, 0].astype(int)
-        it = sel[:, 1].astype(int)
-        arr = np.full((real.max() - real.min() + 1, it.max() + 1, len(names)), np.nan)
-        arr[real - real.min(), it] = sel[:, 2:]
+        sel = methods == m
+        r0 = real[sel].min()
+        arr = np.full((real[sel].max() - r0 + 1, it[sel].max() + 1, len(names)), np.nan)
+        arr[real[sel] - r0, it[sel]] = values[sel]
         out[m] = arr
     return out
 
@@ -162,7 +166,7 @@ def fig5(out, summary, wc):
         ax.plot(t, wc[m + "_wc_reference"] * 1e9, lw=1.0, color="k",
                 label="reference-induced part")
         d = info.get("distance")
-        dev = f", max rel. dev. {d:.2g}" if isinstance(d, (int, float)) else ""
+        dev = f", distance {d:.2g}" if isinstance(d, (int, float)) else ""  # summary.json says how
         ax.set_title(f"{title(m)}\nrealization {info.get('realization', '?')}{dev}", fontsize=8,
                      y=1.0)
         ax.set_xlabel("t [s]", fontsize=8)
@@ -214,8 +218,23 @@ def fig6(out, summary, wc):
     fig.savefig(os.path.join(out, FIGURES[2]), pil_kwargs=PNG)
 
 
+class Times:
+    """FFRIG_PLOT_TIMES=1: CPU seconds of each step on stderr (README, "The study's figures")."""
+
+    def __init__(self):
+        self.on = os.environ.get("FFRIG_PLOT_TIMES") == "1"
+        self.last = time.process_time()
+
+    def say(self, what):
+        now = time.process_time()
+        if self.on:
+            print(f"study_plots: {what}: {now - self.last:.3f} s CPU", file=sys.stderr)
+        self.last = now
+
+
 def draw(out, parallel=True):
     """All three figures (Fig. 4 in a forked process if parallel); True if all were written."""
+    times = Times()
     for name in FIGURES:
         try:
             os.unlink(os.path.join(out, name))
@@ -226,11 +245,14 @@ def draw(out, parallel=True):
     names = summary["names"]
     units = fl.basis_units(os.path.join(out, summary["study"].get("config", "config.toml")), names)
     wc = load_columns(os.path.join(out, "worst_case.csv"))
+    times.say("summary.json, worst_case.csv")
     pid = os.fork() if parallel and hasattr(os, "fork") else -1
     if pid == 0:  # the child: Fig. 4, the largest
+        times.last = 0.0  # its CPU clock starts at the fork
         code = 1
         try:
             fig4(out, summary, load_theta(os.path.join(out, "theta.csv"), names), units)
+            times.say("theta.csv and fig4 (forked)")
             code = 0
         except Exception as e:  # reported, and the parent sees the exit code
             print(f"study_plots: fig4: {type(e).__name__}: {e}", file=sys.stderr)
@@ -242,6 +264,7 @@ def draw(out, parallel=True):
     for fig in (fig5, fig6):
         try:
             fig(out, summary, wc)
+            times.say(fig.__name__)
         except Exception as e:
             print(f"study_plots: {fig.__name__}: {type(e).__name__}: {e}", file=sys.stderr)
             ok = False
@@ -254,6 +277,9 @@ def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     out = sys.argv[1]
+    start = Times()
+    start.last = 0.0  # CPU since the process started
+    start.say("Python start and imports")
     if out == "--wait":
         out = sys.stdin.readline().rstrip("\n")
         if not out:
