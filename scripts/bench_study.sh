@@ -26,12 +26,13 @@ median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 seconds() {  # command...: wall seconds of one run
   local t0 t1
   t0=$(date +%s.%N)
-  "$@" >/dev/null
+  "$@" >/dev/null || { echo "bench_study: failed: $*" >&2; return 1; }
   t1=$(date +%s.%N)
   awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f\n", b - a }'
 }
 time_study() {  # ffrig-study options...
-  for _ in $(seq "$repeat"); do seconds build/bin/ffrig-study --out "$out" "$@"; done | median
+  for _ in $(seq "$repeat"); do seconds build/bin/ffrig-study --out "$out" "$@" || exit 1; done |
+    median
 }
 cores=$(nproc)
 t_fig=$(time_study --threads 0)
@@ -39,7 +40,7 @@ t_all=$(time_study --threads 0 --no-plots)
 t_one=$(time_study --threads 1 --no-plots)
 t_sim=$(time_study --threads 0 --no-plots --loop simulated)
 t_plot=$(for _ in $(seq "$repeat"); do
-  seconds /usr/bin/python3 build/share/ffrig/study_plots.py "$out"; done | median)
+  seconds /usr/bin/python3 build/share/ffrig/study_plots.py "$out" || exit 1; done | median)
 echo "full default study, median of ${repeat} (wall, incl. start-up and writing the outputs):"
 echo "  ffrig-study with Fig. 4-6:    ${t_fig} s on ${cores} cores"
 echo "  ffrig-study --no-plots:       ${t_all} s on ${cores} cores, ${t_one} s on 1 core"
@@ -62,26 +63,25 @@ if [ "${GROWTH:-1}" != 0 ]; then
   # functions (the paper's), no figures, all cores; one thing changed a row. n_theta = 4 and 8
   # add velocity, jerk and the 5th to 8th differences with theta0 = 0 (the plant stays the
   # paper's), so that every update estimates them.
-  base=(--methods prop --realizations 50 --tasks 5 --no-plots --threads 0)
-  row() {  # label, ffrig-study options...
-    local label=$1
-    shift
+  row() {  # label, realizations, updates, N, config
     local t
-    t=$(time_study "${base[@]}" "$@")
-    printf "  | %-28s | %6s |\n" "$label" "$t"
+    t=$(time_study --methods prop --realizations "$2" --tasks "$3" --samples "$4" --config "$5" \
+      --no-plots --threads 0)
+    printf "  | %-40s | %6s |\n" "$1" "$t"
   }
+  paper=config/paper.toml
   echo "how the study's cost grows (wall s, median of ${repeat}; base: prop, m = 50, 5 updates, N = 6000, n_theta = 2):"
-  echo "  | changed                      | wall s |"
+  echo "  | changed                                  | wall s |"
   echo "  |---|---|"
-  row "base" --realizations 50
-  row "realizations 100" --realizations 100
-  row "realizations 200" --realizations 200
-  row "updates 10" --tasks 10
-  row "updates 20" --tasks 20
-  row "N 12000" --samples 12000
-  row "N 24000" --samples 24000
-  row "n_theta 4 (v, a, j, s)" --config bench/study_ntheta4.toml
-  row "n_theta 8 (v, a, j, s, d5-d8; lambda/100)" --config bench/study_ntheta8.toml
+  row "base" 50 5 6000 $paper
+  row "realizations 100" 100 5 6000 $paper
+  row "realizations 200" 200 5 6000 $paper
+  row "updates 10" 50 10 6000 $paper
+  row "updates 20" 50 20 6000 $paper
+  row "N 12000" 50 5 12000 $paper
+  row "N 24000" 50 5 24000 $paper
+  row "n_theta 4 (v, a, j, s)" 50 5 6000 bench/study_ntheta4.toml
+  row "n_theta 8 (v, a, j, s, d5-d8; lambda/100)" 50 5 6000 bench/study_ntheta8.toml
 fi
 build/bin/ffrig-bench-update --benchmark_repetitions="$repeat" \
   --benchmark_report_aggregates_only=true 2>/dev/null | grep -E "median|Benchmark" || true

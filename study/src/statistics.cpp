@@ -209,8 +209,8 @@ StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
       wc.iteration = k1;
       const auto& rs = g[static_cast<std::size_t>(k1)];
       for (const ThetaRow* r : rs) {
-        const double d =
-            relative_distance(r->theta, rig.theta0, ms.iterations[static_cast<std::size_t>(k1)].std);
+        const double d = relative_distance(r->theta, rig.theta0,
+                                           ms.iterations[static_cast<std::size_t>(k1)].std);
         if (d > wc.distance || r == rs.front()) {
           wc.distance = d;
           wc.realization = r->realization;

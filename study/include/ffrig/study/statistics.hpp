@@ -86,7 +86,8 @@ StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
                        const std::vector<ThetaRow>& rows);
 
 /// Largest relative deviation max_i |theta_i - theta0_i| / |theta0_i|; where theta0_i = 0,
-/// |theta_i| / scale_at_zero_i (the Monte Carlo std; entries with a scale of 0 or NaN are left out).
+/// |theta_i| / scale_at_zero_i (the Monte Carlo std; entries with a scale of 0 or NaN are left
+/// out).
 double relative_distance(const Eigen::VectorXd& theta, const Eigen::VectorXd& theta0,
                          const Eigen::VectorXd& scale_at_zero);
 
