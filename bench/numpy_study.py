@@ -212,10 +212,10 @@ def main():
 
     check_stable(A_CL, "the closed loop")   # check it, do not assume it (docs/paper-setup.md)
     r = reference(args.samples, TS)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     results = {mth: study(mth, args.realizations, args.updates, args.seed, r, args.filter)
                for mth in methods}
-    seconds = time.perf_counter() - t0
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
 
     print(f"numpy-study: theta after the last update, mean +- std over {args.realizations} "
           f"realizations (filter {args.filter})")
@@ -233,7 +233,7 @@ def main():
         if mth in ("m1", "prop", "opt") and np.any(np.abs(mean - THETA0) > 5 * stderr):
             failed.append(mth)
     print(f"numpy-study: {seconds:.3f} s for {','.join(methods)} m={args.realizations} "
-          f"updates={args.updates} N={args.samples}")
+          f"updates={args.updates} N={args.samples} ({cpu:.3f} s CPU)")
     if args.check and failed:
         print(f"numpy-study: check FAILED: mean theta of {', '.join(failed)} is more than 5 "
               f"standard errors from theta0 = {THETA0.tolist()}", file=sys.stderr)

@@ -30,19 +30,26 @@ seconds() {  # command...: wall seconds of one run
   t1=$(date +%s.%N)
   awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f\n", b - a }'
 }
+cpu_seconds() {  # command...: CPU seconds (user + sys, its children included) of one run
+  ( "$@" >/dev/null || exit 1; times ) | awk 'NR == 2 {
+    split($1, u, /[ms]/); split($2, s, /[ms]/); printf "%.3f\n", u[1] * 60 + u[2] + s[1] * 60 + s[2] }'
+}
 time_study() {  # ffrig-study options...
   for _ in $(seq "$repeat"); do seconds build/bin/ffrig-study --out "$out" "$@" || exit 1; done |
     median
 }
 cores=$(nproc)
 t_fig=$(time_study --threads 0)
+# CPU time as well: on a loaded machine it grows far less than wall time.
+c_fig=$(for _ in $(seq "$repeat"); do
+  cpu_seconds build/bin/ffrig-study --out "$out" --threads 0 || exit 1; done | median)
 t_all=$(time_study --threads 0 --no-plots)
 t_one=$(time_study --threads 1 --no-plots)
 t_sim=$(time_study --threads 0 --no-plots --loop simulated)
 t_plot=$(for _ in $(seq "$repeat"); do
   seconds /usr/bin/python3 build/share/ffrig/study_plots.py "$out" || exit 1; done | median)
 echo "full default study, median of ${repeat} (wall, incl. start-up and writing the outputs):"
-echo "  ffrig-study with Fig. 4-6:    ${t_fig} s on ${cores} cores"
+echo "  ffrig-study with Fig. 4-6:    ${t_fig} s on ${cores} cores (${c_fig} s CPU)"
 echo "  ffrig-study --no-plots:       ${t_all} s on ${cores} cores, ${t_one} s on 1 core"
 echo "  ffrig-study --loop simulated: ${t_sim} s on ${cores} cores (no plots)"
 echo "  the figures alone (study_plots.py, Python start included): ${t_plot} s;" \
@@ -50,13 +57,18 @@ echo "  the figures alone (study_plots.py, Python start included): ${t_plot} s;"
 awk -v a="$t_all" -v o="$t_one" -v s="$t_sim" -v c="$cores" 'BEGIN {
   printf "  thread scaling %.2fx on %d cores; superposed vs simulated loop: %.1fx\n", o / a, c, s / a }'
 if [ "${NUMPY:-1}" != 0 ]; then
-  t_np=$(for _ in $(seq "$repeat"); do
-    /usr/bin/python3 bench/numpy_study.py | sed -n 's/^numpy-study: \([0-9.]*\) s.*/\1/p'
-  done | median)
-  echo "  NumPy/SciPy yardstick (bench/numpy_study.py, 1 core, Monte Carlo only): ${t_np} s"
+  np_runs=$(for _ in $(seq "$repeat"); do
+    /usr/bin/python3 bench/numpy_study.py |
+      sed -n 's/^numpy-study: \([0-9.]*\) s .*(\([0-9.]*\) s CPU)$/\1 \2/p'
+  done)
+  t_np=$(awk '{print $1}' <<<"$np_runs" | median)
+  c_np=$(awk '{print $2}' <<<"$np_runs" | median)
+  echo "  NumPy/SciPy yardstick (bench/numpy_study.py, 1 core, Monte Carlo only): ${t_np} s (${c_np} s CPU)"
   awk -v f="$t_fig" -v a="$t_all" -v o="$t_one" -v n="$t_np" -v c="$cores" 'BEGIN {
     printf "  ffrig-study vs the yardstick: %.1fx with its figures (target >= 5), %.1fx without (%d cores), %.1fx (1 core, without)\n",
       n / f, n / a, c, n / o }'
+  awk -v f="$c_fig" -v n="$c_np" 'BEGIN {
+    printf "  in CPU time: %.1fx with its figures (the yardstick on 1 core, ffrig-study on all)\n", n / f }'
 fi
 if [ "${GROWTH:-1}" != 0 ]; then
   # How the cost grows, from a base of prop alone, m = 50, 5 updates, N = 6000, 2 basis
