@@ -8,6 +8,7 @@ import sys
 
 from . import layout
 from .errors import RigError, say
+from .outcome import session_state
 
 FIGURES = ["theta.png", "error.png", "error_rms.png"]
 
@@ -159,6 +160,8 @@ def report_and_plot(session_dir):
         return report, ", ".join(figures) or "no figures (no task data)"
     except ImportError as e:
         return report, f"no figures: {e} (python3-matplotlib)"
+    except Exception as e:  # noqa: BLE001 - a figure that fails must not hide the outcome
+        return report, f"no figures: plotting failed ({type(e).__name__}: {e})"
 
 
 def say_report(report, session_dir, figures, wall_s):
@@ -166,7 +169,7 @@ def say_report(report, session_dir, figures, wall_s):
     # Relative where theta0_i != 0; the absolute error (in theta_i's unit) where it is 0.
     err = [f"{abs(v - t0) / abs(t0):.1e}" if t0 else f"abs {abs(v - t0):.1e}"
            for v, t0 in zip(f, report["theta0"])]
-    say(f"rig: session {'complete' if report['complete'] else 'stopped early'}: final theta = "
+    say(f"rig: session {session_state(report)}: final theta = "
         f"[{', '.join(f'{v:.9g}' for v in f)}], theta0 = {report['theta0']}, relative error "
         f"[{', '.join(err)}]"
         f"{', theta0 inside the last 95% interval' if report['theta0_in_last_ci95'] else ''}")

@@ -13,6 +13,12 @@ import study_plots
 FFRIG_STUDY = os.path.join(os.environ.get("FFRIG_BIN", "build/bin"), "ffrig-study")
 
 
+def outputs_line(p):
+    """ffrig-study's line naming what it wrote ("outputs in DIR (report.md, ...)")."""
+    [line] = [x for x in p.stdout.splitlines() if x.startswith("outputs in ")]
+    return line
+
+
 def run_study(tmp_path, config, *extra):
     cfg = tmp_path / "stage.toml"
     cfg.write_text(config)
@@ -30,7 +36,7 @@ def run_study(tmp_path, config, *extra):
 def test_study_figures_for_any_basis(tmp_path, saved_figures, config, expected):
     p, out = run_study(tmp_path, config)
     assert p.returncode == 0, p.stderr
-    assert "fig4-6 PNG" in p.stdout.splitlines()[-1]
+    assert "fig4-6 PNG" in outputs_line(p)
     for name in study_plots.FIGURES:
         assert (out / name).stat().st_size > 1000, name
     assert study_plots.draw(str(out), parallel=False)  # in this process, to be recorded
@@ -53,6 +59,6 @@ def test_study_figures_for_any_basis(tmp_path, saved_figures, config, expected):
 def test_a_failed_plotter_is_reported_and_no_figure_claimed(tmp_path):
     p, out = run_study(tmp_path, MASS_ONLY, "--python", "/bin/false")
     assert p.returncode == 3
-    assert "fig4-6" not in p.stdout.splitlines()[-1]
+    assert "fig4-6" not in outputs_line(p)
     assert "plotting failed" in p.stderr and "fig4_theta.png" in p.stderr
     assert not (out / "fig4_theta.png").exists()
