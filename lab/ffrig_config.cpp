@@ -21,9 +21,7 @@ namespace {
 // The values in effect that the launcher needs; each straight from the loaded structs.
 nlohmann::json effective(const LoadedConfig& c) {
   std::vector<std::string> methods;
-  for (Method m : {Method::kLeastSquares, Method::kMethod1, Method::kMethod2, Method::kProposed,
-                   Method::kOptimal})
-    methods.push_back(method_name(m));
+  for (Method m : all_methods()) methods.push_back(method_name(m));
   return {
       {"config", c.path},
       {"rig",

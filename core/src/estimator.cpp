@@ -284,8 +284,9 @@ void residual_filter_applied(const Basis& basis, const TransferFunction& g,
       psi_b * delta;
 }
 
-Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
-                       const Instrument& instrument, const TaskData& task, const TaskData* second) {
+Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
+                       const TaskData* second) {
+  const Instrument& instrument = ffrig::instrument(config.method);
   const std::vector<std::string> names = model.basis.names();
   validate_request(instrument, &task, second, model.basis.size());
   if (config.instrument_lags < 0) throw ConfigError("instrument_lags must be >= 0");
@@ -300,10 +301,7 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
   const Eigen::VectorXd e = prefiltered(config.prefilter, e_m);
 
   Update u;
-  u.method = &instrument >= instrument_table().data() &&
-                     &instrument < instrument_table().data() + instrument_table().size()
-                 ? method_of(instrument)
-                 : config.method;
+  u.method = config.method;
   u.task = task.task;
   if (instrument.tasks == 2) u.second_task = second->task;
   u.theta_prev = task.theta;
@@ -354,11 +352,6 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
   u.lambda_hat = std::sqrt(lambda2);
   finish_update(u, task, s, instrument, config, change);
   return u;
-}
-
-Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
-                       const TaskData* second) {
-  return estimate_update(model, config, instrument(config.method), task, second);
 }
 
 }  // namespace ffrig

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <stdexcept>
+#include <utility>
+
 #include "ffrig/errors.hpp"
 
 namespace ffrig {
@@ -32,11 +35,10 @@ Eigen::MatrixXd optimal_z(const InstrumentInputs& in) {
   return basis_filtered(in.model.basis, process_sensitivity(in.model), in.task.r);
 }
 
-}  // namespace
-
-const std::vector<Instrument>& instrument_table() {
-  // In the order of Method.
-  static const std::vector<Instrument> table = {
+// The product rows, in the order of the named Methods (instrument_table.hpp); a new instrument
+// is one more row here and its function above.
+std::deque<Instrument> product_rows() {
+  std::deque<Instrument> rows = {
       {"ls", "phi^j", "least squares (biased under noise)", 1, false, false, false,
        least_squares_z},
       {"m1", "Psi r", "Method 1 (Boeren & Oomen 2013)", 1, false, false, true, method1_z},
@@ -47,30 +49,64 @@ const std::vector<Instrument>& instrument_table() {
       {"opt", "Psi S P r", "the optimal instrument (noise-free; a benchmark)", 1, true, false, true,
        optimal_z},
   };
-  return table;
+  // The named Methods must point at their rows.
+  const std::pair<Method, const char*> named[] = {{Method::kLeastSquares, "ls"},
+                                                  {Method::kMethod1, "m1"},
+                                                  {Method::kMethod2, "m2"},
+                                                  {Method::kProposed, "prop"},
+                                                  {Method::kOptimal, "opt"}};
+  for (const auto& [method, name] : named)
+    if (method.row() >= rows.size() || std::string(rows[method.row()].name) != name)
+      throw std::logic_error(
+          fmt::format("instrument table: row {} is not '{}'", method.row(), name));
+  return rows;
 }
+
+// The table itself: a deque, so that a registration never moves the rows others refer to.
+std::deque<Instrument>& table() {
+  static std::deque<Instrument> rows = product_rows();
+  return rows;
+}
+
+}  // namespace
+
+const std::deque<Instrument>& instrument_table() { return table(); }
 
 const Instrument& instrument(Method method) {
-  return instrument_table().at(static_cast<std::size_t>(method));
+  const auto& t = instrument_table();
+  if (method.row() >= t.size())
+    throw ConfigError(fmt::format("no instrument in row {} of the table (it has {} rows: {})",
+                                  method.row(), t.size(), method_names()));
+  return t[method.row()];
 }
 
-Method method_of(const Instrument& instrument) {
-  const auto& t = instrument_table();
-  for (std::size_t i = 0; i < t.size(); ++i)
-    if (&t[i] == &instrument) return static_cast<Method>(i);
-  throw ConfigError(std::string("instrument '") + instrument.name +
-                    "' is not in the product table");
+InstrumentRegistration::InstrumentRegistration(const Instrument& row) : method_(table().size()) {
+  if (!row.name || !*row.name) throw ConfigError("instrument registration: the row has no name");
+  for (const Instrument& i : table())
+    if (std::string(i.name) == row.name)
+      throw ConfigError(fmt::format("instrument '{}' is already in the table", row.name));
+  if (!row.form)
+    throw ConfigError(fmt::format("instrument '{}': no function forms its z", row.name));
+  if (row.tasks != 1 && row.tasks != 2)
+    throw ConfigError(
+        fmt::format("instrument '{}': tasks must be 1 or 2, not {}", row.name, row.tasks));
+  table().push_back(row);
+}
+
+InstrumentRegistration::~InstrumentRegistration() {
+  // Only the last row can go (registrations end in the reverse order of their start), so the
+  // rows before it keep their Methods.
+  if (method_.row() + 1 == table().size()) table().pop_back();
 }
 
 const char* method_name(Method method) {
-  const auto i = static_cast<std::size_t>(method);
-  return i < instrument_table().size() ? instrument_table()[i].name : "?";
+  return method.row() < instrument_table().size() ? instrument_table()[method.row()].name : "?";
 }
 
 Method parse_method(const std::string& name) {
   const auto& t = instrument_table();
   for (std::size_t i = 0; i < t.size(); ++i)
-    if (name == t[i].name) return static_cast<Method>(i);
+    if (name == t[i].name) return Method(i);
   throw ConfigError("unknown method '" + name + "' (valid: " + method_names() + ")");
 }
 
@@ -85,7 +121,7 @@ std::string method_names(const char* separator) {
 
 std::vector<Method> all_methods() {
   std::vector<Method> out;
-  for (std::size_t i = 0; i < instrument_table().size(); ++i) out.push_back(static_cast<Method>(i));
+  for (std::size_t i = 0; i < instrument_table().size(); ++i) out.push_back(Method(i));
   return out;
 }
 

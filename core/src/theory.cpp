@@ -45,20 +45,12 @@ std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopMo
   // phi_r = Psi (Cfb + Cff^j)^-1 S P (Cfb + Cff^j) r = Psi S P r, whatever theta^j.
   const Eigen::MatrixXd phi_r = basis_filtered(model.basis, process_sensitivity(model), r);
   Eigen::MatrixXd z;
-  switch (method) {
-    case Method::kMethod1:
-      z = basis_applied(model.basis, r);
-      break;
-    case Method::kProposed:
-      z = basis_filtered(model.basis, inverse_loop_filter(model, at.theta_instrument), r);
-      break;
-    case Method::kOptimal:
-    case Method::kMethod2:
-      z = phi_r;
-      break;
-    case Method::kLeastSquares:
-      break;
-  }
+  if (method == Method::kMethod1)
+    z = basis_applied(model.basis, r);
+  else if (method == Method::kProposed)
+    z = basis_filtered(model.basis, inverse_loop_filter(model, at.theta_instrument), r);
+  else if (method == Method::kOptimal || method == Method::kMethod2)
+    z = phi_r;
   z = with_lags(z, settings.instrument_lags);
   const auto nz = z.cols();
   const std::optional<TransferFunction> sh = noise_filter(model, settings);

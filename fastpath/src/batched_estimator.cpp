@@ -238,7 +238,7 @@ void append_model_key(const LoopModel& model, std::vector<double>& key) {
 std::vector<double> estimation_key(const LoopModel& model, const EstimatorConfig& config) {
   std::vector<double> key;
   append_model_key(model, key);
-  key.push_back(static_cast<double>(config.method));
+  key.push_back(static_cast<double>(config.method.row()));
   const Polynomial* prefilter[] = {&config.prefilter.num(), &config.prefilter.den()};
   for (const Polynomial* p : prefilter) {
     key.push_back(static_cast<double>(p->size()));
@@ -307,6 +307,29 @@ struct EstimatorCacheAccess {
 
 namespace {
 
+// How the fast path forms z of the instruments it has a kernel for; every other row of the
+// table (a new instrument) is formed by its own function, lane by lane (`kTableFunction`).
+enum class Kernel {
+  kTableFunction,
+  kRegressor,       // z = L phi^j itself
+  kPsiR,            // z = Psi r, cached per reference
+  kPsiSPR,          // z = Psi S P r, cached per reference
+  kLoopFilteredR,   // z = Psi (Cfb + Cff(theta))^-1 r, theta bootstrapped; g r beside g y
+  kLoopFilteredY2,  // z = Psi (Cfb + Cff^j)^-1 y of the second task; g y2 beside g y
+};
+
+Kernel kernel_of(Method method) {
+  static constexpr std::pair<Method, Kernel> kKernels[] = {
+      {Method::kLeastSquares, Kernel::kRegressor},
+      {Method::kMethod1, Kernel::kPsiR},
+      {Method::kMethod2, Kernel::kLoopFilteredY2},
+      {Method::kProposed, Kernel::kLoopFilteredR},
+      {Method::kOptimal, Kernel::kPsiSPR}};
+  for (const auto& [m, kernel] : kKernels)
+    if (m == method) return kernel;
+  return Kernel::kTableFunction;
+}
+
 // The working state of one request of estimate_updates.
 struct Lane {
   std::size_t index = 0;  // into requests / out
@@ -355,6 +378,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
   const bool plain = config.instrument_lags == 0;
   const Method method = config.method;
   const Instrument& ins = instrument(method);
+  const Kernel kernel = kernel_of(method);
 
   thread_local std::vector<Lane> lanes;  // scratch: buffers are reused from call to call
   if (lanes.size() < count) lanes.resize(count);
@@ -407,8 +431,8 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
     Lane& l = lanes[i];
     if (!l.live) continue;
     add_job(l.g, l.task->y, l.fy);
-    if (method == Method::kProposed) add_job(l.g, l.task->r, l.fz);
-    if (method == Method::kMethod2) add_job(l.g, l.second->y, l.fz);
+    if (kernel == Kernel::kLoopFilteredR) add_job(l.g, l.task->r, l.fz);
+    if (kernel == Kernel::kLoopFilteredY2) add_job(l.g, l.second->y, l.fz);
   }
   filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
 
@@ -448,24 +472,24 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       if (ins.tasks == 2) u.second_task = l.second->task;
       u.bootstrap_converged = !ins.bootstrapped;
       // The fast kernels of the table's instruments; any other is formed by its function.
-      if (method == Method::kLeastSquares) {
+      if (kernel == Kernel::kRegressor) {
         if (config.instrument_lags == 0) {
           l.s = solve(l, l.phi);
         } else {
           l.z = with_lags(l.phi, config.instrument_lags);
           l.s = solve(l, l.z);
         }
-      } else if (method == Method::kMethod1 && plain) {
+      } else if (kernel == Kernel::kPsiR && plain) {
         l.s = solve(l, EstimatorCacheAccess::get(cache, l.entry).psi_r);
-      } else if (method == Method::kMethod1) {
+      } else if (kernel == Kernel::kPsiR) {
         l.raw = EstimatorCacheAccess::get(cache, l.entry).psi_r;
         l.s = solve(l, lagged_z(l));
-      } else if (method == Method::kOptimal && plain) {
+      } else if (kernel == Kernel::kPsiSPR && plain) {
         l.s = solve(l, EstimatorCacheAccess::optimal(cache, l.entry, model));
-      } else if (method == Method::kOptimal) {
+      } else if (kernel == Kernel::kPsiSPR) {
         l.raw = EstimatorCacheAccess::optimal(cache, l.entry, model);
         l.s = solve(l, lagged_z(l));
-      } else if (method == Method::kMethod2 || method == Method::kProposed) {
+      } else if (kernel == Kernel::kLoopFilteredY2 || kernel == Kernel::kLoopFilteredR) {
         // Psi g y2, or Sect. V-B's Step 1-2 with the instrument at theta^j (Step 3-4 below).
         basis_applied_into(model.basis, l.fz.data(), l.fz.size(), l.raw);
         l.s = solve(l, lagged_z(l));
@@ -492,7 +516,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
         if (l->u.bootstrap_steps >= config.bootstrap_max_steps) continue;  // capped: done
         guarded(*l, out, [&] {
           const Eigen::VectorXd theta_b = l->task->theta + l->s.delta;
-          if (method == Method::kProposed) {
+          if (kernel == Kernel::kLoopFilteredR) {
             l->g = inverse_loop_filter(model, theta_b);
             add_job(l->g, l->task->r, l->fz);
           } else {
@@ -505,7 +529,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       running.clear();
       for (Lane* l : stepping) {
         guarded(*l, out, [&] {
-          if (method == Method::kProposed)
+          if (kernel == Kernel::kLoopFilteredR)
             basis_applied_into(model.basis, l->fz.data(), l->fz.size(), l->raw);
           IvSolution next = solve(*l, lagged_z(*l));
           ++l->u.bootstrap_steps;

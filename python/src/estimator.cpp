@@ -39,10 +39,10 @@ void bind_estimator(py::module_& m) {
       "methods",
       [] {
         std::vector<std::string> names;
-        for (Method method : study::StudySettings{}.methods) names.push_back(method_name(method));
+        for (Method method : all_methods()) names.push_back(method_name(method));
         return names;
       },
-      "The instruments: ['ls', 'm1', 'm2', 'prop', 'opt'] (from the core).");
+      "The instruments of the core's table, in table order: ['ls', 'm1', 'm2', 'prop', 'opt'].");
   m.def(
       "tasks_per_update",
       [](const std::string& method) { return tasks_per_update(parse_method(method)); },

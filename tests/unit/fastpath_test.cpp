@@ -1,6 +1,6 @@
 // The fast path (fastpath/, batched lanes and SIMD kernels) against core's reference estimator,
-// on every instrument of the table; and a sixth instrument added by one table entry and one
-// function, outside the product table.
+// on every instrument of the table; and a sixth instrument added by one table row and one
+// function (InstrumentRegistration: the row as it would stand in core/src/instrument_table.cpp).
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -59,40 +59,46 @@ std::vector<std::pair<std::string, EstimatorConfig>> settings(const RigConfig& c
   return {{"plain", c.estimator}, {"general", general}};
 }
 
-// The summation order is the same in both (interleaved_sum; the SIMD filters give the scalar
-// kernels' bits lane by lane; -ffp-contract=off), so the agreement is bit for bit: no tolerance.
-TEST(FastPath, EqualsTheReferenceOnEveryInstrumentOfTheTable) {
+// The fast path (a batch of three lanes, and each request alone) against the reference on one
+// instrument of the table, with both settings. The summation order is the same in both
+// (interleaved_sum; the SIMD filters give the scalar kernels' bits lane by lane;
+// -ffp-contract=off), so the agreement is bit for bit: no tolerance.
+void expect_fast_path_equals_reference(Method method) {
   const RigConfig c = paper_setup();  // noisy: the instruments differ
   const LoopModel model = loop_model(c);
-  ASSERT_EQ(instrument_table().size(), 5u);
+  const Instrument& ins = instrument(method);
   const Eigen::VectorXd theta = c.theta_init;
   std::vector<TaskData> first, second;
   for (std::uint64_t l = 0; l < 3; ++l) {
     first.push_back(paper_task(c, theta, 0, l));
     second.push_back(paper_task(c, theta, 1, l));
   }
-  for (const auto& [label, base] : settings(c))
-    for (const Instrument& ins : instrument_table()) {
-      EstimatorConfig est = base;
-      est.method = method_of(ins);
-      const bool two = ins.tasks == 2;
-      std::vector<UpdateRequest> requests;
-      for (std::size_t l = 0; l < first.size(); ++l)
-        requests.push_back({&first[l], two ? &second[l] : nullptr});
-      std::vector<UpdateAttempt> lanes(requests.size());
-      EstimatorCache cache;
-      estimate_updates(model, est, requests.data(), requests.size(), cache, lanes.data());
-      for (std::size_t l = 0; l < requests.size(); ++l) {
-        const std::string what =
-            std::string(ins.name) + ", " + label + ", lane " + std::to_string(l);
-        const Update ref = estimate_update(model, est, ins, first[l], two ? &second[l] : nullptr);
-        ASSERT_TRUE(lanes[l].update.has_value()) << what;
-        expect_same(*lanes[l].update, ref, what);
-        // One request alone through the fast path, with the cache of the batch.
-        expect_same(estimate_update_fast(model, est, first[l], two ? &second[l] : nullptr, cache),
-                    ref, what + " (alone)");
-      }
+  for (const auto& [label, base] : settings(c)) {
+    EstimatorConfig est = base;
+    est.method = method;
+    const bool two = ins.tasks == 2;
+    std::vector<UpdateRequest> requests;
+    for (std::size_t l = 0; l < first.size(); ++l)
+      requests.push_back({&first[l], two ? &second[l] : nullptr});
+    std::vector<UpdateAttempt> lanes(requests.size());
+    EstimatorCache cache;
+    estimate_updates(model, est, requests.data(), requests.size(), cache, lanes.data());
+    for (std::size_t l = 0; l < requests.size(); ++l) {
+      const std::string what = std::string(ins.name) + ", " + label + ", lane " + std::to_string(l);
+      const Update ref = estimate_update(model, est, first[l], two ? &second[l] : nullptr);
+      EXPECT_EQ(ref.method, method) << what;
+      ASSERT_TRUE(lanes[l].update.has_value()) << what;
+      expect_same(*lanes[l].update, ref, what);
+      // One request alone through the fast path, with the cache of the batch.
+      expect_same(estimate_update_fast(model, est, first[l], two ? &second[l] : nullptr, cache),
+                  ref, what + " (alone)");
     }
+  }
+}
+
+TEST(FastPath, EqualsTheReferenceOnEveryInstrumentOfTheTable) {
+  ASSERT_GE(instrument_table().size(), 5u);
+  for (const Method method : all_methods()) expect_fast_path_equals_reference(method);
 }
 
 TEST(FastPath, RefusesWhatTheReferenceRefusesWithTheSameError) {
@@ -100,9 +106,10 @@ TEST(FastPath, RefusesWhatTheReferenceRefusesWithTheSameError) {
   const LoopModel model = loop_model(c);
   TaskData bad = paper_task(c, c.theta_init, 0, 0);
   bad.y[17] = NAN;
-  for (const Instrument& ins : instrument_table()) {
+  for (const Method method : all_methods()) {
+    const Instrument& ins = instrument(method);
     EstimatorConfig est = c.estimator;
-    est.method = method_of(ins);
+    est.method = method;
     const TaskData* second = ins.tasks == 2 ? &bad : nullptr;
     std::string ref, fast;
     try {
@@ -121,57 +128,88 @@ TEST(FastPath, RefusesWhatTheReferenceRefusesWithTheSameError) {
   }
 }
 
-// --- A sixth instrument: one table entry and one function, registered here ---
+// --- A sixth instrument: one table row and one function, nothing else ---
 
-int g_delay = 0;  // d of the toy instrument
-
-// z = Psi r delayed by d samples (zero before the start).
+// z = Psi r delayed by D samples (zero before the start).
+template <int D>
 Eigen::MatrixXd delayed_reference_z(const InstrumentInputs& in) {
   const Eigen::MatrixXd psi_r = basis_applied(in.model.basis, in.task.r);
   Eigen::MatrixXd z = Eigen::MatrixXd::Zero(psi_r.rows(), psi_r.cols());
-  z.bottomRows(psi_r.rows() - g_delay) = psi_r.topRows(psi_r.rows() - g_delay);
+  z.bottomRows(psi_r.rows() - D) = psi_r.topRows(psi_r.rows() - D);
   return z;
 }
 
+// The row, as it would stand in core/src/instrument_table.cpp's product_rows().
 const Instrument kDelayedReference{
-    "m1-delayed", "q^-d Psi r", "Method 1 delayed (a test)", 1, false,
-    false,        true,         delayed_reference_z};
+    "m1-delayed", "q^-3 Psi r",          "Method 1 delayed by 3 samples (a test)", 1, false, false,
+    true,         delayed_reference_z<3>};
+
+TEST(ToyInstrument, EverythingThatReadsTheTableKnowsIt) {
+  const std::size_t rows = instrument_table().size();
+  {
+    const InstrumentRegistration toy(kDelayedReference);
+    EXPECT_EQ(toy.method().row(), rows);
+    EXPECT_EQ(parse_method("m1-delayed"), toy.method());
+    EXPECT_STREQ(method_name(toy.method()), "m1-delayed");
+    EXPECT_EQ(tasks_per_update(toy.method()), 1);
+    EXPECT_EQ(all_methods().back(), toy.method());  // the study's default list
+    EXPECT_EQ(method_names().substr(method_names().size() - 12), ", m1-delayed");
+    EXPECT_NE(method_listing().find("\nm1-delayed\t1\tno\tno\tyes\tq^-3 Psi r\tMethod 1 delayed"),
+              std::string::npos)
+        << method_listing();
+    EXPECT_THROW(InstrumentRegistration again(kDelayedReference), ConfigError);
+  }
+  EXPECT_EQ(instrument_table().size(), rows);  // the registration has ended
+  EXPECT_THROW(parse_method("m1-delayed"), ConfigError);
+}
+
+TEST(ToyInstrument, TheFastPathEqualsTheReferenceOnIt) {
+  const InstrumentRegistration toy(kDelayedReference);
+  expect_fast_path_equals_reference(toy.method());  // formed by its function, lane by lane
+}
 
 TEST(ToyInstrument, WithoutDelayIsMethod1BitForBit) {
+  Instrument undelayed = kDelayedReference;
+  undelayed.name = "m1-delayed-0";
+  undelayed.form = delayed_reference_z<0>;
+  const InstrumentRegistration toy(undelayed);
   const RigConfig c = paper_setup();
   const TaskData d = paper_task(c, c.theta_init, 0, 2);
   EstimatorConfig est = c.estimator;
   est.method = Method::kMethod1;
-  g_delay = 0;
-  const Update toy = estimate_update(loop_model(c), est, kDelayedReference, d);
   const Update m1 = estimate_update(loop_model(c), est, d);
-  expect_same(toy, m1, "d = 0");
+  est.method = toy.method();
+  Update z0 = estimate_update(loop_model(c), est, d);
+  EXPECT_EQ(z0.method, toy.method());
+  z0.method = Method::kMethod1;
+  expect_same(z0, m1, "d = 0");
 }
 
 TEST(ToyInstrument, DelayedIsConsistentNoiseFreeAndDiffersFromMethod1UnderNoise) {
   // Noise-free, e = phi theta0^Delta sample by sample, so every instrument with R_N of full
   // rank solves (4) exactly: theta^{j+1} = theta0 to the regressor's floor (the bound the other
   // instruments meet in estimator_test). Under noise a different z gives a different estimate.
+  const InstrumentRegistration toy(kDelayedReference);
   RigConfig c = paper_setup();
-  g_delay = 3;
   EstimatorConfig est = c.estimator;
-  est.method = Method::kMethod1;
+  est.method = toy.method();
   c.noise.model = NoiseModel::kNone;
-  const Update clean =
-      estimate_update(loop_model(c), est, kDelayedReference, paper_task(c, c.theta_init, 0, 0));
+  const Update clean = estimate_update(loop_model(c), est, paper_task(c, c.theta_init, 0, 0));
   EXPECT_LT(test::max_relative_error(clean.theta_next, c.theta0), 5e-9);
-  EXPECT_EQ(clean.method, Method::kMethod1);  // outside the table: config.method is reported
+  EXPECT_EQ(clean.method, toy.method());
   EXPECT_EQ(clean.bootstrap_steps, 1);
 
   const RigConfig noisy = paper_setup();
   const TaskData d = paper_task(noisy, noisy.theta_init, 0, 0);
-  const Update toy = estimate_update(loop_model(noisy), est, kDelayedReference, d);
+  const Update delayed = estimate_update(loop_model(noisy), est, d);
+  est.method = Method::kMethod1;
   const Update m1 = estimate_update(loop_model(noisy), est, d);
-  EXPECT_FALSE(same_bits(toy.theta_next, m1.theta_next));
+  EXPECT_FALSE(same_bits(delayed.theta_next, m1.theta_next));
   // Both are consistent estimates from the same data: sd(toy - m1) <= sd(toy) + sd(m1), so
   // four times that bounds the difference (a 4-sigma event has probability < 1e-4).
-  for (Eigen::Index i = 0; i < toy.theta_next.size(); ++i)
-    EXPECT_LT(std::abs(toy.theta_next[i] - m1.theta_next[i]), 4 * (toy.std[i] + m1.std[i])) << i;
+  for (Eigen::Index i = 0; i < delayed.theta_next.size(); ++i)
+    EXPECT_LT(std::abs(delayed.theta_next[i] - m1.theta_next[i]), 4 * (delayed.std[i] + m1.std[i]))
+        << i;
 }
 
 // --- Everything else comes from the table ---
@@ -180,10 +218,10 @@ TEST(InstrumentTable, NamesValidationAndListingComeFromTheTable) {
   const auto& t = instrument_table();
   std::string names;
   for (std::size_t i = 0; i < t.size(); ++i) {
-    EXPECT_EQ(parse_method(t[i].name), static_cast<Method>(i));
-    EXPECT_STREQ(method_name(static_cast<Method>(i)), t[i].name);
-    EXPECT_EQ(tasks_per_update(static_cast<Method>(i)), t[i].tasks);
-    EXPECT_EQ(&instrument(static_cast<Method>(i)), &t[i]);
+    EXPECT_EQ(parse_method(t[i].name), Method(i));
+    EXPECT_STREQ(method_name(Method(i)), t[i].name);
+    EXPECT_EQ(tasks_per_update(Method(i)), t[i].tasks);
+    EXPECT_EQ(&instrument(Method(i)), &t[i]);
     names += (i ? ", " : "") + std::string(t[i].name);
   }
   EXPECT_EQ(method_names(), names);
@@ -201,7 +239,13 @@ TEST(InstrumentTable, NamesValidationAndListingComeFromTheTable) {
   EXPECT_NE(listing.find("\nopt\t1\tyes\tno\tyes\t"), std::string::npos);
   EXPECT_NE(listing.find("\nprop\t1\tno\tyes\tyes\t"), std::string::npos);
   EXPECT_NE(listing.find("\nls\t1\tno\tno\tno\t"), std::string::npos);
-  EXPECT_THROW(method_of(kDelayedReference), ConfigError);
+  EXPECT_THROW(instrument(Method(t.size())), ConfigError);
+  // The named Methods are the rows of their names.
+  EXPECT_STREQ(method_name(Method::kLeastSquares), "ls");
+  EXPECT_STREQ(method_name(Method::kMethod1), "m1");
+  EXPECT_STREQ(method_name(Method::kMethod2), "m2");
+  EXPECT_STREQ(method_name(Method::kProposed), "prop");
+  EXPECT_STREQ(method_name(Method::kOptimal), "opt");
 }
 
 TEST(InstrumentTable, TheTablesRequirementsAreEnforced) {
@@ -209,17 +253,19 @@ TEST(InstrumentTable, TheTablesRequirementsAreEnforced) {
   const TaskData d = paper_task(c, c.theta_init, 0, 0);
   LoopModel no_plant = loop_model(c);
   no_plant.true_plant.reset();
-  for (const Instrument& ins : instrument_table()) {
+  for (const Method method : all_methods()) {
+    const Instrument& ins = instrument(method);
     EstimatorConfig est = c.estimator;
+    est.method = method;
     if (ins.tasks == 2) {
-      EXPECT_THROW(estimate_update(loop_model(c), est, ins, d), ConfigError) << ins.name;
+      EXPECT_THROW(estimate_update(loop_model(c), est, d), ConfigError) << ins.name;
     } else if (ins.needs_true_plant) {
-      EXPECT_THROW(estimate_update(no_plant, est, ins, d), ConfigError) << ins.name;
+      EXPECT_THROW(estimate_update(no_plant, est, d), ConfigError) << ins.name;
     } else {
-      EXPECT_NO_THROW(estimate_update(no_plant, est, ins, d)) << ins.name;
+      EXPECT_NO_THROW(estimate_update(no_plant, est, d)) << ins.name;
     }
     if (ins.bootstrapped) {
-      EXPECT_GT(estimate_update(loop_model(c), est, ins, d).bootstrap_steps, 1);
+      EXPECT_GT(estimate_update(loop_model(c), est, d).bootstrap_steps, 1);
     }
   }
 }

@@ -60,24 +60,19 @@ struct Update {
   std::vector<std::string> warnings;
 };
 
-/// One update from task data: core's reference estimator, eq. (4) as the paper writes it, one
-/// task at a time, with the instrument of config.method from the table (instrument_table.hpp).
-/// For `m2`, `second` is the other task run with the same theta. The fast path
-/// (fastpath/, batched_estimator.hpp) gives the same bits (tests/unit/fastpath_test.cpp).
-/// @throws LengthMismatchError, NonFiniteDataError, UnstableFilterError, IllConditionedError,
-///         ConfigError (e.g. `m2` without a second task, `opt` without a true plant).
 /// True for L(q) = 1 (the prefilter then changes nothing).
 bool is_identity(const TransferFunction& l);
 /// L(q) applied to every column, in extended precision (no-op for L = 1). The reference and the
 /// fast path both prefilter with this one function, so they give the same bits.
 Eigen::MatrixXd prefiltered(const TransferFunction& l, Eigen::MatrixXd m);
 
+/// One update from task data: core's reference estimator, eq. (4) as the paper writes it, one
+/// task at a time, with the instrument of config.method from the table (instrument_table.hpp).
+/// For `m2`, `second` is the other task run with the same theta. The fast path
+/// (fastpath/, batched_estimator.hpp) gives the same bits (tests/unit/fastpath_test.cpp).
+/// @throws LengthMismatchError, NonFiniteDataError, UnstableFilterError, IllConditionedError,
+///         ConfigError (e.g. `m2` without a second task, `opt` without a true plant).
 Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
-                       const TaskData* second = nullptr);
-/// The same with any instrument, in the product table or not (config.method is not read; the
-/// Update's `method` is the table row's, or config.method for an instrument outside the table).
-Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
-                       const Instrument& instrument, const TaskData& task,
                        const TaskData* second = nullptr);
 
 struct IvSolution {

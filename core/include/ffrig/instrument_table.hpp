@@ -6,6 +6,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -14,14 +17,32 @@
 
 namespace ffrig {
 
-/// The rows of the product table, in table order: the enumerator is the row's index.
-enum class Method {
-  kLeastSquares,  ///< `ls`: z = phi^j (biased under noise)
-  kMethod1,       ///< `m1`: z = Psi r (Boeren & Oomen 2013)
-  kMethod2,       ///< `m2`: z = phi of a second task with the same Cff (van der Meulen 2008)
-  kProposed,      ///< `prop`: z = Psi (Cfb + Cff^j + Cff^Delta)^-1 r, bootstrapped (Sect. V-B)
-  kOptimal,       ///< `opt`: z = phi_r^j, noise-free; needs the true plant (benchmark)
+/// An instrument: a handle on its row of the table (the row's index). The named constants are
+/// the product rows the code refers to by name (the study's notes on `m2`, the fast path's
+/// kernels); any other row, say a sixth instrument, needs none: parse_method, all_methods and
+/// the table give its Method.
+class Method {
+ public:
+  constexpr explicit Method(std::size_t row) : row_(static_cast<std::uint16_t>(row)) {}
+  static const Method kLeastSquares;  ///< `ls`: z = phi^j (biased under noise)
+  static const Method kMethod1;       ///< `m1`: z = Psi r (Boeren & Oomen 2013)
+  static const Method kMethod2;       ///< `m2`: z = phi of a second task with the same Cff (2008)
+  static const Method kProposed;  ///< `prop`: z = Psi (Cfb + Cff^j + Cff^Delta)^-1 r (Sect. V-B)
+  static const Method kOptimal;   ///< `opt`: z = phi_r^j, noise-free; needs the true plant
+  /// The index of the row in instrument_table().
+  constexpr std::size_t row() const { return row_; }
+  friend constexpr bool operator==(Method a, Method b) { return a.row_ == b.row_; }
+  friend constexpr bool operator!=(Method a, Method b) { return a.row_ != b.row_; }
+
+ private:
+  std::uint16_t row_;
 };
+// The product rows' places in instrument_table() (checked when the table is built).
+inline constexpr Method Method::kLeastSquares{0};
+inline constexpr Method Method::kMethod1{1};
+inline constexpr Method Method::kMethod2{2};
+inline constexpr Method Method::kProposed{3};
+inline constexpr Method Method::kOptimal{4};
 
 /// What an instrument's function may use to form z (n samples x n_theta columns).
 struct InstrumentInputs {
@@ -52,11 +73,30 @@ struct Instrument {
   InstrumentFunction form;
 };
 
-/// The product table, indexed by Method.
-const std::vector<Instrument>& instrument_table();
+/// The table: the product rows (core/src/instrument_table.cpp), then any added by an
+/// InstrumentRegistration; indexed by Method::row().
+const std::deque<Instrument>& instrument_table();
+/// @throws ConfigError for a Method with no row.
 const Instrument& instrument(Method method);
-/// The Method of a product-table row.
-Method method_of(const Instrument& instrument);
+
+/// A row added to the table for this object's lifetime: an instrument a program (or a test)
+/// brings without editing core. Everything that reads the table sees it: its name is accepted
+/// by parse_method, listed by method_names and method_listing, run by the study's default
+/// list, the reference estimator and the fast path. Registrations end in the reverse order of
+/// their start. Not thread-safe: register before other threads read the table.
+class InstrumentRegistration {
+ public:
+  /// @throws ConfigError for a name already in the table, an empty name, no function, or
+  ///         tasks not 1 or 2.
+  explicit InstrumentRegistration(const Instrument& row);
+  ~InstrumentRegistration();
+  InstrumentRegistration(const InstrumentRegistration&) = delete;
+  InstrumentRegistration& operator=(const InstrumentRegistration&) = delete;
+  Method method() const { return method_; }
+
+ private:
+  Method method_;
+};
 
 /// "ls", "m1", "m2", "prop", "opt".
 const char* method_name(Method method);
