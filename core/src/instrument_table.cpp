@@ -35,19 +35,58 @@ Eigen::MatrixXd optimal_z(const InstrumentInputs& in) {
   return basis_filtered(in.model.basis, process_sensitivity(in.model), in.task.r);
 }
 
+// The noise-free limits of z for Table I (theory.hpp), one per instrument that has one.
+
+// m1: Psi r holds no noise.
+Eigen::MatrixXd method1_theory_z(const TheoryInputs& in) {
+  return basis_applied(in.model.basis, in.r);
+}
+
+// m2 and opt: the noise-free regressor phi_r (m2's second-task noise is added by the theory).
+Eigen::MatrixXd noise_free_regressor_z(const TheoryInputs& in) { return in.phi_r; }
+
+// prop: Psi (Cfb + Cff(theta))^-1 r at the theta the instrument is formed at.
+Eigen::MatrixXd proposed_theory_z(const TheoryInputs& in) {
+  return basis_filtered(in.model.basis, inverse_loop_filter(in.model, in.theta_instrument), in.r);
+}
+
 // The product rows, in the order of the named Methods (instrument_table.hpp); a new instrument
 // is one more row here and its function above.
 std::deque<Instrument> product_rows() {
   std::deque<Instrument> rows = {
-      {"ls", "phi^j", "least squares (biased under noise)", 1, false, false, false,
-       least_squares_z},
-      {"m1", "Psi r", "Method 1 (Boeren & Oomen 2013)", 1, false, false, true, method1_z},
-      {"m2", "Psi (Cfb + Cff^j)^-1 y of a second task", "Method 2 (van der Meulen 2008)", 2, false,
-       false, true, method2_z},
-      {"prop", "Psi (Cfb + Cff^j + Cff^Delta)^-1 r", "the proposed instrument (Sect. V-B)", 1,
-       false, true, true, proposed_z},
-      {"opt", "Psi S P r", "the optimal instrument (noise-free; a benchmark)", 1, true, false, true,
-       optimal_z},
+      {"ls", "phi^j", "least squares (biased under noise)", 1, false, false, least_squares_z, {}},
+      {"m1",
+       "Psi r",
+       "Method 1 (Boeren & Oomen 2013)",
+       1,
+       false,
+       false,
+       method1_z,
+       {method1_theory_z, false}},
+      {"m2",
+       "Psi (Cfb + Cff^j)^-1 y of a second task",
+       "Method 2 (van der Meulen 2008)",
+       2,
+       false,
+       false,
+       method2_z,
+       {noise_free_regressor_z, true}},
+      {"prop",
+       "Psi (Cfb + Cff^j + Cff^Delta)^-1 r",
+       "the proposed instrument (Sect. V-B)",
+       1,
+       false,
+       true,
+       proposed_z,
+       {proposed_theory_z, false}},
+      {"opt",
+       "Psi S P r",
+       "the optimal instrument (noise-free; a benchmark)",
+       1,
+       true,
+       false,
+       optimal_z,
+       {noise_free_regressor_z, false}},
   };
   // The named Methods must point at their rows.
   const std::pair<Method, const char*> named[] = {{Method::kLeastSquares, "ls"},
@@ -130,7 +169,7 @@ std::string method_listing() {
   for (const Instrument& i : instrument_table())
     s += fmt::format("{}\t{}\t{}\t{}\t{}\t{}\t{}\n", i.name, i.tasks,
                      i.needs_true_plant ? "yes" : "no", i.bootstrapped ? "yes" : "no",
-                     i.has_theory ? "yes" : "no", i.z, i.summary);
+                     i.has_theory() ? "yes" : "no", i.z, i.summary);
   return s;
 }
 

@@ -37,21 +37,18 @@ std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopMo
                                                      const std::vector<double>& r, double lambda,
                                                      const TheoryPoint& at,
                                                      const TheorySettings& settings) {
-  if (!instrument(method).has_theory) return std::nullopt;
+  const Instrument& ins = instrument(method);
+  if (!ins.has_theory()) return std::nullopt;
   const std::size_t n = r.size();
   const double N = static_cast<double>(n);
   const auto nt = static_cast<Eigen::Index>(model.basis.size());
   const TransferFunction g_task = inverse_loop_filter(model, at.theta_task);
   // phi_r = Psi (Cfb + Cff^j)^-1 S P (Cfb + Cff^j) r = Psi S P r, whatever theta^j.
   const Eigen::MatrixXd phi_r = basis_filtered(model.basis, process_sensitivity(model), r);
-  Eigen::MatrixXd z;
-  if (method == Method::kMethod1)
-    z = basis_applied(model.basis, r);
-  else if (method == Method::kProposed)
-    z = basis_filtered(model.basis, inverse_loop_filter(model, at.theta_instrument), r);
-  else if (method == Method::kOptimal || method == Method::kMethod2)
-    z = phi_r;
-  z = with_lags(z, settings.instrument_lags);
+  // The instrument's noise-free limit, as its row of the table forms it.
+  const Eigen::MatrixXd z =
+      with_lags(ins.theory.z({model, r, phi_r, at.theta_task, at.theta_instrument}),
+                settings.instrument_lags);
   const auto nz = z.cols();
   const std::optional<TransferFunction> sh = noise_filter(model, settings);
   if (!sh) return Eigen::MatrixXd(Eigen::MatrixXd::Zero(nt, nt));
@@ -93,7 +90,7 @@ std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopMo
                                                   static_cast<Eigen::Index>(n));
   Eigen::MatrixXd S = lambda * lambda * hz.transpose() * hz;
 
-  if (method == Method::kMethod2) {
+  if (ins.theory.second_task_noise) {
     // The second task's instrument noise z_n = k eps_2, k = Psi g_task S H (column i). With
     // w_n = z_n through the adjoint of h: E sum_s w_n w_n^T ~ N lambda^2 sum_d q(d) q(d)^T,
     // q(d) = sum_tau h(tau) k(tau + d): for d >= 0 k reversed through h; for d = -m < 0 h

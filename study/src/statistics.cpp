@@ -132,7 +132,7 @@ StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
     std::map<int, const IterationStats*> first_with_updates;
     for (const auto& it : ms.iterations) first_with_updates.emplace(it.updates, &it);
     for (auto& it : ms.iterations) {
-      if (it.updates == 0 || !instrument(method).has_theory) continue;
+      if (it.updates == 0 || !instrument(method).has_theory()) continue;
       const IterationStats& before = *first_with_updates.at(it.updates - 1);
       if (it.failures == it.realizations) {
         it.theory_note = "n/a: no realization applied this update (all failed or rejected)";

@@ -3,6 +3,7 @@
 // function (InstrumentRegistration: the row as it would stand in core/src/instrument_table.cpp).
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cstring>
 #include <string>
 
@@ -12,6 +13,7 @@
 #include "ffrig/estimator.hpp"
 #include "ffrig/instrument_table.hpp"
 #include "ffrig/rig_config.hpp"
+#include "ffrig/theory.hpp"
 #include "test_helpers.hpp"
 
 namespace ffrig {
@@ -130,19 +132,33 @@ TEST(FastPath, RefusesWhatTheReferenceRefusesWithTheSameError) {
 
 // --- A sixth instrument: one table row and one function, nothing else ---
 
-// z = Psi r delayed by D samples (zero before the start).
+// z = Psi r delayed by D samples (zero before the start); with no noise in it, it is its own
+// noise-free limit for the theory.
 template <int D>
-Eigen::MatrixXd delayed_reference_z(const InstrumentInputs& in) {
-  const Eigen::MatrixXd psi_r = basis_applied(in.model.basis, in.task.r);
+Eigen::MatrixXd delayed(const Basis& basis, const std::vector<double>& r) {
+  const Eigen::MatrixXd psi_r = basis_applied(basis, r);
   Eigen::MatrixXd z = Eigen::MatrixXd::Zero(psi_r.rows(), psi_r.cols());
   z.bottomRows(psi_r.rows() - D) = psi_r.topRows(psi_r.rows() - D);
   return z;
 }
+template <int D>
+Eigen::MatrixXd delayed_reference_z(const InstrumentInputs& in) {
+  return delayed<D>(in.model.basis, in.task.r);
+}
+template <int D>
+Eigen::MatrixXd delayed_reference_theory_z(const TheoryInputs& in) {
+  return delayed<D>(in.model.basis, in.r);
+}
 
 // The row, as it would stand in core/src/instrument_table.cpp's product_rows().
-const Instrument kDelayedReference{
-    "m1-delayed", "q^-3 Psi r",          "Method 1 delayed by 3 samples (a test)", 1, false, false,
-    true,         delayed_reference_z<3>};
+const Instrument kDelayedReference{"m1-delayed",
+                                   "q^-3 Psi r",
+                                   "Method 1 delayed by 3 samples (a test)",
+                                   /*tasks=*/1,
+                                   /*needs_true_plant=*/false,
+                                   /*bootstrapped=*/false,
+                                   delayed_reference_z<3>,
+                                   {delayed_reference_theory_z<3>, false}};
 
 TEST(ToyInstrument, EverythingThatReadsTheTableKnowsIt) {
   const std::size_t rows = instrument_table().size();
@@ -172,6 +188,7 @@ TEST(ToyInstrument, WithoutDelayIsMethod1BitForBit) {
   Instrument undelayed = kDelayedReference;
   undelayed.name = "m1-delayed-0";
   undelayed.form = delayed_reference_z<0>;
+  undelayed.theory.z = delayed_reference_theory_z<0>;
   const InstrumentRegistration toy(undelayed);
   const RigConfig c = paper_setup();
   const TaskData d = paper_task(c, c.theta_init, 0, 2);
@@ -183,6 +200,30 @@ TEST(ToyInstrument, WithoutDelayIsMethod1BitForBit) {
   EXPECT_EQ(z0.method, toy.method());
   z0.method = Method::kMethod1;
   expect_same(z0, m1, "d = 0");
+  // Table I from the row as well: d = 0 has m1's covariance, bit for bit.
+  const TheoryPoint at{c.theta0, c.theta0, Eigen::VectorXd()};
+  const auto p_z0 =
+      asymptotic_covariance(toy.method(), loop_model(c), reference_signal(c), c.noise.lambda, at);
+  const auto p_m1 = asymptotic_covariance(Method::kMethod1, loop_model(c), reference_signal(c),
+                                          c.noise.lambda, at);
+  ASSERT_TRUE(p_z0.has_value() && p_m1.has_value());
+  EXPECT_TRUE(same_bits(*p_z0, *p_m1));
+}
+
+TEST(ToyInstrument, TheTheoryOfTheDelayedOneIsBoundedByTheOptimalInstrument) {
+  // Any instrument uncorrelated with the noise has P_IV >= P_opt (Sect. IV; Lemma A.4 of
+  // Soderstrom & Stoica): the covariance Table I forms from the toy row must obey it.
+  const InstrumentRegistration toy(kDelayedReference);
+  const RigConfig c = paper_setup();
+  const TheoryPoint at{c.theta0, c.theta0, Eigen::VectorXd()};
+  const auto p = [&](Method m) {
+    return *asymptotic_covariance(m, loop_model(c), reference_signal(c), c.noise.lambda, at);
+  };
+  const Eigen::MatrixXd p_toy = p(toy.method()), p_opt = p(Method::kOptimal);
+  const Eigen::VectorXd d = p_opt.diagonal().cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd diff = d.asDiagonal() * (p_toy - p_opt) * d.asDiagonal();
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(diff).eigenvalues().minCoeff(), -1e-9);
+  EXPECT_FALSE(same_bits(p_toy, p(Method::kMethod1)));  // the delay changes the covariance
 }
 
 TEST(ToyInstrument, DelayedIsConsistentNoiseFreeAndDiffersFromMethod1UnderNoise) {

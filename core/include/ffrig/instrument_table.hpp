@@ -1,8 +1,8 @@
 // The table of instruments: every instrument ffrig compares is one row here (name, what it
-// needs, how z is formed) and one small function that forms z. Everything else -- the names the
-// config and the programs accept, their help, the valid-names message, the checks of a request,
-// the theory's applicability, the study's default method list, `--list-methods` -- is read from
-// this table (docs/developing.md, "A new instrument").
+// needs, how z is formed, how Table I forms its covariance) and one small function that forms
+// z. Everything else -- the names the config and the programs accept, their help, the
+// valid-names message, the checks of a request, the theory, the study's default method list,
+// `--list-methods` -- is read from this table (docs/developing.md, "A new instrument").
 #pragma once
 
 #include <Eigen/Core>
@@ -58,6 +58,29 @@ struct InstrumentInputs {
 /// Forms the instrument z (before the extra lags of EstimatorConfig::instrument_lags).
 using InstrumentFunction = Eigen::MatrixXd (*)(const InstrumentInputs& in);
 
+/// What Table I (theory.hpp) may use to form an instrument's noise-free limit.
+struct TheoryInputs {
+  const LoopModel& model;  ///< with the true plant
+  const std::vector<double>& r;
+  /// phi_r = Psi S P r: the regressor without noise (the same for every theta^j).
+  const Eigen::MatrixXd& phi_r;
+  const Eigen::VectorXd& theta_task;  ///< theta^j the task ran with
+  /// Where the instrument is formed (theta^j + theta^Delta once a bootstrap has settled).
+  const Eigen::VectorXd& theta_instrument;
+};
+/// z without noise (n samples x n_theta columns, before extra lags).
+using TheoryFunction = Eigen::MatrixXd (*)(const TheoryInputs& in);
+
+/// How Table I's asymptotic covariance of an instrument is formed.
+struct InstrumentTheory {
+  /// z's noise-free limit; null: Table I does not apply (`ls`: its estimate is biased, z is
+  /// correlated with the noise).
+  TheoryFunction z = nullptr;
+  /// z carries the noise of a second task through Psi (Cfb + Cff^j)^-1 (`m2`): the covariance
+  /// of that noise is added.
+  bool second_task_noise = false;
+};
+
 struct Instrument {
   const char* name;       ///< what configs and command lines call it
   const char* z;          ///< how z is formed, for help texts ("Psi r")
@@ -67,10 +90,11 @@ struct Instrument {
   /// z depends on theta^Delta: (4) is solved again with z formed at theta^j + theta^Delta until
   /// theta^Delta settles (Sect. V-B).
   bool bootstrapped;
-  /// Table I's asymptotic covariance applies (theory.hpp): z is uncorrelated with the noise.
-  /// Not for `ls`, whose estimate is biased.
-  bool has_theory;
   InstrumentFunction form;
+  InstrumentTheory theory;  ///< how theory.hpp forms its asymptotic covariance
+
+  /// Table I's asymptotic covariance applies (theory.hpp): z is uncorrelated with the noise.
+  bool has_theory() const { return theory.z != nullptr; }
 };
 
 /// The table: the product rows (core/src/instrument_table.cpp), then any added by an

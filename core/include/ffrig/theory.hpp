@@ -39,10 +39,12 @@ struct TheorySettings {
   TransferFunction h;  ///< H for NoiseModel::kColoured
 };
 
-/// P_IV of `method` for reference r and noise level lambda; nullopt for `ls`, whose estimate is
-/// biased and whose spread Table I does not give. `m2` adds the covariance of its instrument's
-/// own noise (the second task's), lambda^2 sum_d q(d) q(d)^T with q the cross-correlation of h
-/// and the impulse response of Psi (Cfb + Cff(theta_task))^-1 S H. Zero for NoiseModel::kNone.
+/// P_IV of `method` for reference r and noise level lambda, with z's noise-free limit as the
+/// method's row of the instrument table forms it (Instrument::theory); nullopt for a row without
+/// one (`ls`, whose estimate is biased and whose spread Table I does not give). An instrument
+/// whose z carries a second task's noise (`m2`) adds the covariance of that noise,
+/// lambda^2 sum_d q(d) q(d)^T with q the cross-correlation of h and the impulse response of
+/// Psi (Cfb + Cff(theta_task))^-1 S H. Zero for NoiseModel::kNone.
 /// @throws ConfigError without a true plant in `model`; UnstableFilterError.
 std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopModel& model,
                                                      const std::vector<double>& r, double lambda,
