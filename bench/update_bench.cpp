@@ -6,6 +6,7 @@
 #include "ffrig/closed_loop.hpp"
 #include "ffrig/estimator.hpp"
 #include "ffrig/filter.hpp"
+#include "ffrig/filter_lanes.hpp"
 #include "ffrig/rig_config.hpp"
 #include "ffrig/session.hpp"
 

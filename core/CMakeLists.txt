@@ -4,6 +4,7 @@ add_library(ffrig_core
   src/basis.cpp
   src/closed_loop.cpp
   src/controller.cpp
+  src/error_stats.cpp
   src/errors.cpp
   src/instrument_table.cpp
   src/estimator.cpp
@@ -22,6 +23,6 @@ add_library(ffrig_core
 target_include_directories(ffrig_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ffrig_core PUBLIC Eigen3::Eigen fmt::fmt PRIVATE ffrig_warnings)
-# No FMA contraction anywhere in the math: the SIMD-lane filter kernels (compiled per ISA with
-# target_clones) must give the scalar kernels' bits on every machine, lane by lane.
+# No FMA contraction anywhere in the math: the fast path's SIMD kernels (fastpath/, compiled per
+# ISA) must give these scalar kernels' bits on every machine, lane by lane.
 target_compile_options(ffrig_core PRIVATE -ffp-contract=off -Wno-psabi)

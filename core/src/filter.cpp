@@ -6,7 +6,6 @@
 #include <utility>
 
 #include "ffrig/errors.hpp"
-#include "target_clones.hpp"
 
 namespace ffrig {
 
@@ -109,99 +108,7 @@ constexpr FixedKernel<double> kDeltaKernels[] = {
     delta_fixed<5>,  delta_fixed<6>,  delta_fixed<7>, delta_fixed<8>, delta_fixed<9>,
     delta_fixed<10>, delta_fixed<11>, delta_fixed<12>};
 constexpr int kMaxDeltaOrder = static_cast<int>(std::size(kDeltaKernels)) - 1;
-
-// delta_fixed on W signals at once, one per SIMD lane (GCC vector extensions: the compiler
-// splits a W-wide vector into the registers the target has). Lane j runs exactly the scalar
-// kernel's operations in the same order; vector arithmetic is lane-wise IEEE, and the library
-// is compiled with -ffp-contract=off (no FMA), so every lane gets the scalar kernel's bits
-// whatever the batch and the machine. Sample k of every lane is gathered from its own signal
-// and scattered back in the loop (shuffles, off the floating-point ports): no interleaved
-// copies of the signals. The coefficients are interleaved (coefficient i of lane j at
-// i * W + j).
-template <int N, int W>
-__attribute__((always_inline)) inline void delta_lanes(const double* b, const double* a,
-                                                       const double* const* x, double* const* y,
-                                                       std::size_t len) {
-  typedef double V __attribute__((vector_size(8 * W)));
-  V bv[N + 1], av[N + 1], v[N + 1];
-#pragma GCC unroll 16
-  for (int i = 0; i <= N; ++i) {
-    std::memcpy(&bv[i], b + i * W, sizeof(V));
-    std::memcpy(&av[i], a + i * W, sizeof(V));
-    v[i] = V{};
-  }
-  for (std::size_t k = 0; k < len; ++k) {
-    double gathered[W];
-#pragma GCC unroll 16
-    for (int j = 0; j < W; ++j) gathered[j] = x[j][k];
-    V in;
-    std::memcpy(&in, gathered, sizeof(V));
-    const V out = bv[0] * in + v[0];
-    // Unrolled, so that the state stays in registers.
-#pragma GCC unroll 16
-    for (int i = 0; i < N; ++i) v[i] += bv[i + 1] * in - av[i + 1] * out + v[i + 1];
-    double scattered[W];
-    std::memcpy(scattered, &out, sizeof(V));
-#pragma GCC unroll 16
-    for (int j = 0; j < W; ++j) y[j][k] = scattered[j];
-  }
-}
-
-template <int W, int... Ns>
-__attribute__((always_inline)) inline void delta_lanes_of_order(int order, const double* b,
-                                                                const double* a,
-                                                                const double* const* x,
-                                                                double* const* y, std::size_t len,
-                                                                std::integer_sequence<int, Ns...>) {
-  ((order == Ns + 1 ? delta_lanes<Ns + 1, W>(b, a, x, y, len) : void()), ...);
-}
-
-// One group of up to W lanes of the same order and length. Lanes past `count` filter zeros
-// through a zero filter into a scratch signal.
-template <int W>
-__attribute__((always_inline)) inline void delta_group(int order, std::size_t len,
-                                                       const DeltaLane* lanes, std::size_t count,
-                                                       std::vector<double>& scratch) {
-  const std::size_t nc = static_cast<std::size_t>(order + 1) * W;
-  scratch.resize(2 * nc + 2 * len);
-  double* b = scratch.data();
-  double* a = b + nc;
-  double* zeros = a + nc;
-  double* discard = zeros + len;
-  std::fill(zeros, zeros + len, 0.0);
-  const double* x[W];
-  double* y[W];
-  for (std::size_t j = 0; j < static_cast<std::size_t>(W); ++j) {
-    const bool live = j < count;
-    for (int i = 0; i <= order; ++i) {
-      b[i * W + j] = live ? lanes[j].b[i] : 0.0;
-      a[i * W + j] = live ? lanes[j].a[i] : 0.0;
-    }
-    x[j] = live ? lanes[j].x : zeros;
-    y[j] = live ? lanes[j].y : discard;
-  }
-  delta_lanes_of_order<W>(order, b, a, x, y, len,
-                          std::make_integer_sequence<int, kMaxDeltaOrder>{});
-}
-
-// One clone per ISA (target_clones.hpp); every helper below is inlined into it.
-
-FFRIG_TARGET_CLONES
-void delta_groups(int order, std::size_t len, const DeltaLane* lanes, std::size_t count,
-                  std::vector<double>& scratch) {
-  // 8 lanes fill an AVX-512 register (two AVX2 ones); a smaller remainder takes 4 lanes.
-  while (count > 0) {
-    if (count > 4) {
-      const std::size_t m = std::min<std::size_t>(count, 8);
-      delta_group<8>(order, len, lanes, m, scratch);
-      lanes += m;
-      count -= m;
-    } else {
-      delta_group<4>(order, len, lanes, count, scratch);
-      count = 0;
-    }
-  }
-}
+static_assert(kMaxDeltaOrder == kMaxDeltaKernelOrder, "a kernel for every order up to the bound");
 
 // p(q^-1) of degree <= n as q^n p(q^-1) = sum_j c_j delta^j with q = 1 + delta:
 // c_j = sum_k p_k C(n - k, j), in long double.
@@ -248,64 +155,17 @@ void delta_filter(int order, const double* b, const double* a, const double* x, 
   kDeltaKernels[order](b, a, x, y, len);
 }
 
-void delta_filter_lanes(int order, std::size_t len, const DeltaLane* lanes, std::size_t count) {
-  if (order < 1 || order > kMaxDeltaOrder)
-    throw ConfigError("delta_filter_lanes: order " + std::to_string(order) + " is not in 1.." +
-                      std::to_string(kMaxDeltaOrder));
-  if (count == 1) {  // one lane: the scalar kernel, no interleaving (the same bits)
-    kDeltaKernels[order](lanes[0].b, lanes[0].a, lanes[0].x, lanes[0].y, len);
-    return;
-  }
-  thread_local std::vector<double> scratch;  // no allocation once it has grown
-  delta_groups(order, len, lanes, count, scratch);
-}
-
 void filter_signal_delta_into(const TransferFunction& g, const std::vector<double>& x,
                               std::vector<double>& out) {
-  std::vector<double>* outs[] = {&out};
-  const std::vector<double>* xs[] = {&x};
-  const TransferFunction* gs[] = {&g};
-  filter_signals_delta(gs, xs, outs, 1);
-}
-
-void filter_signals_delta(const TransferFunction* const* g, const std::vector<double>* const* x,
-                          std::vector<double>* const* out, std::size_t count) {
-  // Coefficients of every job, then the jobs grouped by (order, length) into lanes.
-  thread_local std::vector<std::vector<double>> bs, as;
-  thread_local std::vector<int> orders;
-  thread_local std::vector<DeltaLane> lanes;
-  thread_local std::vector<char> done;
-  if (bs.size() < count) {
-    bs.resize(count);
-    as.resize(count);
-  }
-  orders.resize(count);
-  done.assign(count, 0);
-  for (std::size_t i = 0; i < count; ++i) {
-    orders[i] = delta_coefficients(*g[i], bs[i], as[i]);
-    out[i]->resize(x[i]->size());
-  }
-  for (std::size_t i = 0; i < count; ++i) {
-    if (done[i]) continue;
-    const int n = orders[i];
-    const std::size_t len = x[i]->size();
-    if (n == 0) {
-      for (std::size_t k = 0; k < len; ++k) (*out[i])[k] = bs[i][0] * (*x[i])[k];
-      done[i] = 1;
-      continue;
-    }
-    if (n > kMaxDeltaOrder) {
-      filter_into<long double>(*g[i], *x[i], *out[i]);  // beyond the table: extended shift form
-      done[i] = 1;
-      continue;
-    }
-    lanes.clear();
-    for (std::size_t j = i; j < count; ++j)
-      if (!done[j] && orders[j] == n && x[j]->size() == len) {
-        lanes.push_back({bs[j].data(), as[j].data(), x[j]->data(), out[j]->data()});
-        done[j] = 1;
-      }
-    delta_filter_lanes(n, len, lanes.data(), lanes.size());
+  std::vector<double> b, a;
+  const int n = delta_coefficients(g, b, a);
+  out.resize(x.size());
+  if (n == 0) {
+    for (std::size_t k = 0; k < x.size(); ++k) out[k] = b[0] * x[k];
+  } else if (n > kMaxDeltaOrder) {
+    filter_into<long double>(g, x, out);  // beyond the table: extended shift form
+  } else {
+    kDeltaKernels[n](b.data(), a.data(), x.data(), out.data(), x.size());
   }
 }
 

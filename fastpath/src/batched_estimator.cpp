@@ -14,6 +14,8 @@
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
+#include "ffrig/filter_lanes.hpp"
+#include "ffrig/fir_kernel.hpp"
 #include "target_clones.hpp"
 
 namespace ffrig {
@@ -452,7 +454,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
     Lane& l = lanes[i];
     guarded(l, out, [&] {
       const TaskData& task = *l.task;
-      basis_applied_into(model.basis, l.fy.data(), l.fy.size(), l.phi);
+      basis_applied_fast_into(model.basis, l.fy.data(), l.fy.size(), l.phi);
       if (!is_identity(config.prefilter)) {
         l.phi = prefiltered(config.prefilter, std::move(l.phi));
         l.e = prefiltered(config.prefilter,
@@ -491,7 +493,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
         l.s = solve(l, lagged_z(l));
       } else if (kernel == Kernel::kLoopFilteredY2 || kernel == Kernel::kLoopFilteredR) {
         // Psi g y2, or Sect. V-B's Step 1-2 with the instrument at theta^j (Step 3-4 below).
-        basis_applied_into(model.basis, l.fz.data(), l.fz.size(), l.raw);
+        basis_applied_fast_into(model.basis, l.fz.data(), l.fz.size(), l.raw);
         l.s = solve(l, lagged_z(l));
       } else {
         l.raw = ins.form({model, task, l.second, l.phi, task.theta});
@@ -530,7 +532,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       for (Lane* l : stepping) {
         guarded(*l, out, [&] {
           if (kernel == Kernel::kLoopFilteredR)
-            basis_applied_into(model.basis, l->fz.data(), l->fz.size(), l->raw);
+            basis_applied_fast_into(model.basis, l->fz.data(), l->fz.size(), l->raw);
           IvSolution next = solve(*l, lagged_z(*l));
           ++l->u.bootstrap_steps;
           const double change = bootstrap_change(l->task->theta, l->s.delta, next.delta);
@@ -585,7 +587,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       for (Eigen::Index c = 0; c <= nz; ++c) {
         // h x = L x + Psi delta (g L x), as residual_filter_applied computes it.
         std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
-        basis_applied_into(model.basis, b.data(), n, l.psi_b);
+        basis_applied_fast_into(model.basis, b.data(), n, l.psi_b);
         const Eigen::Map<const Eigen::VectorXd> a(l.h_in[static_cast<std::size_t>(c)].data(),
                                                   static_cast<Eigen::Index>(n));
         if (c == 0) {

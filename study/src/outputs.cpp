@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "ffrig/error_stats_fast.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/session.hpp"
 
@@ -55,7 +56,7 @@ std::vector<std::string> split(const std::string& line, char sep) {
   return out;
 }
 
-double rms(const std::vector<double>& e) { return error_stats(e).rms; }
+double rms(const std::vector<double>& e) { return error_stats_fast(e).rms; }
 
 std::string iteration_unit(const StudySettings& s) { return s.count_tasks ? "task" : "update"; }
 

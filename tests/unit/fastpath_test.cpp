@@ -19,14 +19,7 @@
 namespace ffrig {
 namespace {
 
-TaskData paper_task(const RigConfig& c, const Eigen::VectorXd& theta, std::int64_t task,
-                    std::uint64_t realization) {
-  FeedbackFeedforwardController ctrl(c.feedback, c.basis, reference_signal(c));
-  PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed);
-  TaskData d;
-  run_task(ctrl, plant, theta, task, realization, d);
-  return d;
-}
+using test::paper_task;
 
 bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() &&

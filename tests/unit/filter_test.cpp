@@ -8,6 +8,7 @@
 #include <random>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/filter_lanes.hpp"
 #include "test_helpers.hpp"
 
 namespace ffrig {

@@ -6,9 +6,21 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "ffrig/closed_loop.hpp"
 #include "ffrig/random.hpp"
+#include "ffrig/rig_config.hpp"
 
 namespace ffrig::test {
+
+/// Task `task` of `realization` of config c's closed loop, run alone with Cff(theta).
+inline TaskData paper_task(const RigConfig& c, const Eigen::VectorXd& theta, std::int64_t task,
+                           std::uint64_t realization) {
+  FeedbackFeedforwardController ctrl(c.feedback, c.basis, reference_signal(c));
+  PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed);
+  TaskData d;
+  run_task(ctrl, plant, theta, task, realization, d);
+  return d;
+}
 
 /// Impulse response of length n from a filter function.
 inline std::vector<double> impulse(std::size_t n) {

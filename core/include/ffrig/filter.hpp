@@ -83,40 +83,26 @@ std::vector<double> filter_signal_extended(const TransferFunction& g, const std:
 void filter_signal_extended_into(const TransferFunction& g, const std::vector<double>& x,
                                  std::vector<double>& out);
 
+/// Largest order the delta-operator kernels take (higher orders run the extended shift form).
+inline constexpr int kMaxDeltaKernelOrder = 12;
+
 /// y = G x from rest in double, realised with the delta operator instead of the shift: G is
 /// rewritten as a ratio of polynomials in delta = q - 1 (coefficients converted once in long
 /// double) and run as direct form II transposed with every delay replaced by the accumulator
 /// delta^-1 = q^-1 / (1 - q^-1). Poles clustered next to z = 1 (those of (Cfb + Cff)^-1) are
 /// then well conditioned: about as accurate as filter_signal_extended, at double speed. Not
-/// bit-identical to either.
+/// bit-identical to either. One signal, the scalar kernel (delta_filter); the fast path runs
+/// many signals in SIMD lanes with the same bits (fastpath/, filter_lanes.hpp).
 void filter_signal_delta_into(const TransferFunction& g, const std::vector<double>& x,
                               std::vector<double>& out);
-
-/// filter_signal_delta_into for several independent signals at once: out[i] = g[i] x[i], each
-/// bit for bit what filter_signal_delta_into gives for it alone. Jobs of the same order and
-/// length run side by side in SIMD lanes (AVX-512, AVX2 or SSE2, chosen at run time). out[i]
-/// may not alias any x[j]. Not real-time safe (scratch grows on first use, per thread).
-void filter_signals_delta(const TransferFunction* const* g, const std::vector<double>* const* x,
-                          std::vector<double>* const* out, std::size_t count);
 
 /// The delta-operator realisation filter_signal_delta_into runs: b[j], a[j] are the
 /// coefficients of delta^-j (order + 1 each, a[0] == 1). Returns the order.
 int delta_coefficients(const TransferFunction& g, std::vector<double>& b, std::vector<double>& a);
-/// Largest order the fixed kernels below take (higher orders run the extended shift form).
+/// kMaxDeltaKernelOrder.
 int max_delta_kernel_order();
 /// The scalar delta-operator kernel on one signal from rest: y[0..len) from x[0..len).
 /// @throws ConfigError unless 1 <= order <= max_delta_kernel_order().
 void delta_filter(int order, const double* b, const double* a, const double* x, double* y,
                   std::size_t len);
-/// One signal of delta_filter_lanes: its coefficients (order + 1 each), input and output.
-struct DeltaLane {
-  const double* b = nullptr;
-  const double* a = nullptr;
-  const double* x = nullptr;
-  double* y = nullptr;
-};
-/// delta_filter on `count` signals of the same order and length, in SIMD lanes; lane i gives
-/// delta_filter's bits for lane i alone, whatever the other lanes and the CPU.
-void delta_filter_lanes(int order, std::size_t len, const DeltaLane* lanes, std::size_t count);
-
 }  // namespace ffrig

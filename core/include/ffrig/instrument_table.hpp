@@ -113,10 +113,12 @@ class InstrumentRegistration {
   /// @throws ConfigError for a name already in the table, an empty name, no function, or
   ///         tasks not 1 or 2.
   explicit InstrumentRegistration(const Instrument& row);
+  /// The row's Method while the registration lasts.
+  Method method() const { return method_; }
+  /// Removes the row, if it is still the last one of the table.
   ~InstrumentRegistration();
   InstrumentRegistration(const InstrumentRegistration&) = delete;
   InstrumentRegistration& operator=(const InstrumentRegistration&) = delete;
-  Method method() const { return method_; }
 
  private:
   Method method_;

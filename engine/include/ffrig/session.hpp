@@ -11,6 +11,7 @@
 #include "ffrig/batched_estimator.hpp"
 #include "ffrig/closed_loop.hpp"
 #include "ffrig/controller.hpp"
+#include "ffrig/error_stats.hpp"
 #include "ffrig/plant.hpp"
 #include "ffrig/rig_config.hpp"
 #include "ffrig/stop_rule.hpp"
@@ -37,12 +38,6 @@ class UpdateScheduler {
   Method method_;
   std::optional<std::pair<std::int64_t, Eigen::VectorXd>> pending_;
 };
-
-/// Root mean square and largest |.| of a signal.
-struct ErrorStats {
-  double rms = 0.0, max_abs = 0.0;
-};
-ErrorStats error_stats(const std::vector<double>& e);
 
 struct TaskOutcome {
   std::int64_t task = 0;
