@@ -1,11 +1,14 @@
 // The table of instruments: every instrument ffrig compares is one row here (name, what it
-// needs, how z is formed) and one small function that forms z. Everything else -- the names the
-// config and the programs accept, their help, the valid-names message, the checks of a request,
-// the theory's applicability, the study's default method list, `--list-methods` -- is read from
-// this table (docs/developing.md, "A new instrument").
+// needs, how z is formed, how Table I forms its covariance) and one small function that forms
+// z. Everything else -- the names the config and the programs accept, their help, the
+// valid-names message, the checks of a request, the theory, the study's default method list,
+// `--list-methods` -- is read from this table (docs/developing.md, "A new instrument").
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -14,14 +17,32 @@
 
 namespace ffrig {
 
-/// The rows of the product table, in table order: the enumerator is the row's index.
-enum class Method {
-  kLeastSquares,  ///< `ls`: z = phi^j (biased under noise)
-  kMethod1,       ///< `m1`: z = Psi r (Boeren & Oomen 2013)
-  kMethod2,       ///< `m2`: z = phi of a second task with the same Cff (van der Meulen 2008)
-  kProposed,      ///< `prop`: z = Psi (Cfb + Cff^j + Cff^Delta)^-1 r, bootstrapped (Sect. V-B)
-  kOptimal,       ///< `opt`: z = phi_r^j, noise-free; needs the true plant (benchmark)
+/// An instrument: a handle on its row of the table (the row's index). The named constants are
+/// the product rows the code refers to by name (the study's notes on `m2`, the fast path's
+/// kernels); any other row, say a sixth instrument, needs none: parse_method, all_methods and
+/// the table give its Method.
+class Method {
+ public:
+  constexpr explicit Method(std::size_t row) : row_(static_cast<std::uint16_t>(row)) {}
+  static const Method kLeastSquares;  ///< `ls`: z = phi^j (biased under noise)
+  static const Method kMethod1;       ///< `m1`: z = Psi r (Boeren & Oomen 2013)
+  static const Method kMethod2;       ///< `m2`: z = phi of a second task with the same Cff (2008)
+  static const Method kProposed;  ///< `prop`: z = Psi (Cfb + Cff^j + Cff^Delta)^-1 r (Sect. V-B)
+  static const Method kOptimal;   ///< `opt`: z = phi_r^j, noise-free; needs the true plant
+  /// The index of the row in instrument_table().
+  constexpr std::size_t row() const { return row_; }
+  friend constexpr bool operator==(Method a, Method b) { return a.row_ == b.row_; }
+  friend constexpr bool operator!=(Method a, Method b) { return a.row_ != b.row_; }
+
+ private:
+  std::uint16_t row_;
 };
+// The product rows' places in instrument_table() (checked when the table is built).
+inline constexpr Method Method::kLeastSquares{0};
+inline constexpr Method Method::kMethod1{1};
+inline constexpr Method Method::kMethod2{2};
+inline constexpr Method Method::kProposed{3};
+inline constexpr Method Method::kOptimal{4};
 
 /// What an instrument's function may use to form z (n samples x n_theta columns).
 struct InstrumentInputs {
@@ -37,6 +58,29 @@ struct InstrumentInputs {
 /// Forms the instrument z (before the extra lags of EstimatorConfig::instrument_lags).
 using InstrumentFunction = Eigen::MatrixXd (*)(const InstrumentInputs& in);
 
+/// What Table I (theory.hpp) may use to form an instrument's noise-free limit.
+struct TheoryInputs {
+  const LoopModel& model;  ///< with the true plant
+  const std::vector<double>& r;
+  /// phi_r = Psi S P r: the regressor without noise (the same for every theta^j).
+  const Eigen::MatrixXd& phi_r;
+  const Eigen::VectorXd& theta_task;  ///< theta^j the task ran with
+  /// Where the instrument is formed (theta^j + theta^Delta once a bootstrap has settled).
+  const Eigen::VectorXd& theta_instrument;
+};
+/// z without noise (n samples x n_theta columns, before extra lags).
+using TheoryFunction = Eigen::MatrixXd (*)(const TheoryInputs& in);
+
+/// How Table I's asymptotic covariance of an instrument is formed.
+struct InstrumentTheory {
+  /// z's noise-free limit; null: Table I does not apply (`ls`: its estimate is biased, z is
+  /// correlated with the noise).
+  TheoryFunction z = nullptr;
+  /// z carries the noise of a second task through Psi (Cfb + Cff^j)^-1 (`m2`): the covariance
+  /// of that noise is added.
+  bool second_task_noise = false;
+};
+
 struct Instrument {
   const char* name;       ///< what configs and command lines call it
   const char* z;          ///< how z is formed, for help texts ("Psi r")
@@ -46,17 +90,39 @@ struct Instrument {
   /// z depends on theta^Delta: (4) is solved again with z formed at theta^j + theta^Delta until
   /// theta^Delta settles (Sect. V-B).
   bool bootstrapped;
-  /// Table I's asymptotic covariance applies (theory.hpp): z is uncorrelated with the noise.
-  /// Not for `ls`, whose estimate is biased.
-  bool has_theory;
   InstrumentFunction form;
+  InstrumentTheory theory;  ///< how theory.hpp forms its asymptotic covariance
+
+  /// Table I's asymptotic covariance applies (theory.hpp): z is uncorrelated with the noise.
+  bool has_theory() const { return theory.z != nullptr; }
 };
 
-/// The product table, indexed by Method.
-const std::vector<Instrument>& instrument_table();
+/// The table: the product rows (core/src/instrument_table.cpp), then any added by an
+/// InstrumentRegistration; indexed by Method::row().
+const std::deque<Instrument>& instrument_table();
+/// @throws ConfigError for a Method with no row.
 const Instrument& instrument(Method method);
-/// The Method of a product-table row.
-Method method_of(const Instrument& instrument);
+
+/// A row added to the table for this object's lifetime: an instrument a program (or a test)
+/// brings without editing core. Everything that reads the table sees it: its name is accepted
+/// by parse_method, listed by method_names and method_listing, run by the study's default
+/// list, the reference estimator and the fast path. Registrations end in the reverse order of
+/// their start. Not thread-safe: register before other threads read the table.
+class InstrumentRegistration {
+ public:
+  /// @throws ConfigError for a name already in the table, an empty name, no function, or
+  ///         tasks not 1 or 2.
+  explicit InstrumentRegistration(const Instrument& row);
+  /// The row's Method while the registration lasts.
+  Method method() const { return method_; }
+  /// Removes the row, if it is still the last one of the table.
+  ~InstrumentRegistration();
+  InstrumentRegistration(const InstrumentRegistration&) = delete;
+  InstrumentRegistration& operator=(const InstrumentRegistration&) = delete;
+
+ private:
+  Method method_;
+};
 
 /// "ls", "m1", "m2", "prop", "opt".
 const char* method_name(Method method);
