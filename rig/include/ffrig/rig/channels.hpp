@@ -70,7 +70,7 @@ inline constexpr std::array<ChannelInfo, 15> kChannels{{
     {channel::kTaskEnd, "task_end_t", "ffrig-controller", "ffrig-logger, ffrig-tuner --live",
      ChannelRate::kPerTask, "1 per task",
      "theta, samples planned/sent/closed, status (complete, plant silent, shutdown), usable + "
-     "reason, overruns, resends, stale y, loop allocations, u→y latency p50/p99/max, rms(e), "
+     "reason, overruns, resends, stale y, loop heap calls, u→y latency p50/p99/max, rms(e), "
      "duration"},
     {channel::kTheta, "theta_update_t", "ffrig-tuner", "ffrig-controller, ffrig-logger",
      ChannelRate::kPerEvent, "1 per update",
