@@ -252,7 +252,9 @@ class TunerNodeImpl {
             "{}: its FNV-1a checksum differs from the one the logger announced (file changed or "
             "damaged)",
             a.path));
-      handle(task_from_log_bytes(bytes, a.path, config_.rig, bounds(), &auth_), a.path);
+      TaskData task = task_from_log_bytes(bytes, a.path, config_.rig, bounds(), &auth_);
+      check_announced_task(a, task);
+      handle(std::move(task), a.path);
     } catch (const TaskRefused& e) {
       estimation_.reset();
       refuse(e.task(), a.path, e.what());
@@ -261,6 +263,14 @@ class TunerNodeImpl {
       refuse(a.task, a.path, e.what());
     }
     heartbeat_.set_state(state::kWatching);
+  }
+
+  /// A file that holds another task than its announcement names is not that task's data (a
+  /// mix-up or a replay): refused, naming both, so no theta is sent for the announced task.
+  static void check_announced_task(const ffrig_lcm::task_file_t& a, const TaskData& task) {
+    if (task.task != a.task)
+      throw LogFileError(fmt::format("{}: it holds task {}, announced as task {}; not used", a.path,
+                                     task.task, a.task));
   }
 
   void finish_live() {

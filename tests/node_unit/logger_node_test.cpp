@@ -1,0 +1,243 @@
+// LoggerNode on memq://, with a stand-in controller publishing one task (start, servo samples,
+// end) and an observer of what the logger announces: a whole task becomes a task file that reads
+// back with the samples sent and an announcement whose checksum is the file's; missing samples
+// are asked for by range and, unrepaired, named with their ranges; a conflicting duplicate, a
+// task start over its length bounds and an unsigned message are refused as the header of
+// logger_node.cpp says. Expected values come from what the stand-in sent, not from the logger.
+#include "logger_node.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <ffrig_lcm/repair_request_t.hpp>
+#include <ffrig_lcm/task_file_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <thread>
+
+#include "../rig_unit/example_task.hpp"
+#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/task_log.hpp"
+#include "memq_bus.hpp"
+
+namespace ffrig::rig {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::int64_t kTask = 3;
+constexpr long kSamples = 2000;  // 1 s: the paper's reference needs 0.92 s
+
+// FNV-1a 64 of a file's bytes, written out here (offset basis and prime of the FNV spec) so
+// that the announced checksum is checked against an implementation that is not the logger's.
+std::string fnv1a64_of_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (std::istreambuf_iterator<char> it(in), end; it != end; ++it) {
+    h ^= static_cast<unsigned char>(*it);
+    h *= 0x100000001b3ull;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+class LoggerOnMemq : public ::testing::Test {
+ protected:
+  LoggerOnMemq() {
+    config_.path = "node-test.toml";
+    config_.rig = paper_setup();
+    config_.rig.samples = kSamples;
+    // Short repair timers: a test waits for the repair deadline in real time.
+    config_.process = parse_process_settings(
+        "[logger]\nrepair_timeout = 0.05\nrepair_interval = 0.01\n", config_.path);
+    task_ = testing::example_task(config_.rig, kTask);
+    observer_.on<ffrig_lcm::task_file_t>(channel::kTaskFile,
+                                         [this](const auto& a) { announced_.push_back(a); });
+    observer_.on<ffrig_lcm::repair_request_t>(channel::kRepairRequest,
+                                              [this](const auto& r) { repairs_.push_back(r); });
+    fs::remove_all(dir_);
+  }
+  ~LoggerOnMemq() override { fs::remove_all(dir_); }
+
+  template <class Message>
+  void send(const char* channel, const Message& m) {
+    controller_.publish(channel, m);
+    handle_ready(lcm_);
+  }
+  /// The task start, the servo samples whose k `skip` does not hold, and (if `end`) the end.
+  void send_task(const std::set<long>& skip = {}, bool end = true) {
+    send(channel::kTaskStart, task_.start);
+    for (const auto& s : task_.servo)
+      if (!skip.count(static_cast<long>(s.k))) send(channel::kServo, s);
+    if (end) send(channel::kTaskEnd, task_.end);
+  }
+  nlohmann::json index() const {
+    std::ifstream in(dir_ + "/index.json");
+    return nlohmann::json::parse(in);
+  }
+  std::string task_path() const { return fs::absolute(dir_ + "/task_0003.lcmlog").string(); }
+  /// Waits out the repair deadline, then lets the logger's timer close the task.
+  void after_repair_timeout(LoggerNode& node) {
+    std::this_thread::sleep_for(
+        std::chrono::duration<double>(config_.process.logger.repair_timeout + 0.02));
+    node.tick();
+    handle_ready(lcm_);
+  }
+
+  lcm::LCM lcm_{"memq://"};
+  LoadedConfig config_;
+  AuthSettings auth_ = test::test_auth();
+  Heartbeat heartbeat_{"memq://", "logger", 10.0, auth_};
+  test::StandIn controller_{lcm_, auth_, "controller stand-in"};
+  test::StandIn observer_{lcm_, auth_, "observer"};
+  testing::ExampleTask task_;
+  // One folder per process: ctest runs the tests of this binary in parallel processes.
+  std::string dir_ = ::testing::TempDir() + "ffrig-node-logger-" + std::to_string(::getpid());
+  std::vector<ffrig_lcm::task_file_t> announced_;
+  std::vector<ffrig_lcm::repair_request_t> repairs_;
+};
+
+TEST_F(LoggerOnMemq, AWholeTaskIsAFileThatReadsBackAndIsAnnouncedComplete) {
+  LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
+  send_task();
+  ASSERT_EQ(announced_.size(), 1u);
+  const auto& a = announced_[0];
+  EXPECT_EQ(a.task, kTask);
+  EXPECT_EQ(a.path, task_path());
+  EXPECT_EQ(a.complete, 1);
+  EXPECT_EQ(a.failed, 0);
+  EXPECT_EQ(a.problem, "");
+  EXPECT_EQ(a.samples, kSamples);
+  EXPECT_EQ(a.servo_samples, kSamples);
+  EXPECT_EQ(a.missing, 0);
+  EXPECT_EQ(a.events, kSamples + 2);  // start, N samples, end
+  EXPECT_EQ(a.checksum, fnv1a64_of_file(a.path));
+  EXPECT_FALSE(fs::exists(a.path + ".part"));
+  EXPECT_TRUE(repairs_.empty());
+  // The file holds what was sent, sealed as it came (read with the key).
+  const TaskData d = read_task_file(a.path, config_.rig, MessageBounds{}, &auth_);
+  ASSERT_EQ(d.samples(), static_cast<std::size_t>(kSamples));
+  EXPECT_EQ(d.task, kTask);
+  for (std::size_t k : {0u, 1u, 500u, 999u}) {
+    EXPECT_EQ(d.r[k], task_.servo[k].r) << k;
+    EXPECT_EQ(d.e[k], task_.servo[k].e) << k;
+  }
+  const auto j = index();
+  ASSERT_EQ(j["tasks"].size(), 1u);
+  EXPECT_EQ(j["tasks"][0]["file"], "task_0003.lcmlog");
+  EXPECT_EQ(j["tasks"][0]["complete"], true);
+  EXPECT_EQ(j["tasks"][0]["servo_samples"], kSamples);
+  EXPECT_EQ(j["tasks"][0]["checksum_fnv1a64"], a.checksum);
+  EXPECT_EQ(node.tasks_in_index(), 1u);
+  EXPECT_EQ(controller_.refused() + observer_.refused(), 0);
+}
+
+TEST_F(LoggerOnMemq, MissingSamplesAreAskedForByRangeThenNamedWithTheirRanges) {
+  LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
+  send_task({10, 11, 12, 13, 14, kSamples - 1});
+  // The end came with 6 samples missing: no announcement yet, a request for exactly those.
+  EXPECT_TRUE(announced_.empty());
+  ASSERT_GE(repairs_.size(), 1u);
+  EXPECT_EQ(repairs_[0].task, kTask);
+  EXPECT_EQ(repairs_[0].need_start, 0);
+  EXPECT_EQ(repairs_[0].first, (std::vector<std::int64_t>{10, kSamples - 1}));
+  EXPECT_EQ(repairs_[0].last, (std::vector<std::int64_t>{14, kSamples - 1}));
+  after_repair_timeout(node);
+  ASSERT_EQ(announced_.size(), 1u);
+  const auto& a = announced_[0];
+  EXPECT_EQ(a.complete, 0);
+  EXPECT_EQ(a.missing, 6);
+  EXPECT_EQ(a.servo_samples, kSamples - 6);
+  EXPECT_NE(a.problem.find("samples still missing"), std::string::npos) << a.problem;
+  EXPECT_EQ(a.checksum, fnv1a64_of_file(a.path));
+  const auto t = index()["tasks"][0];
+  EXPECT_EQ(t["complete"], false);
+  EXPECT_EQ(t["missing"], 6);
+  EXPECT_EQ(t["missing_ranges"], nlohmann::json::parse("[[10, 14], [1999, 1999]]"));
+  EXPECT_EQ(t["problem"], a.problem);
+  EXPECT_EQ(heartbeat_.lost(), 6);
+  // The tuner refuses the file naming the same samples.
+  try {
+    read_task_file(a.path, config_.rig, MessageBounds{}, &auth_);
+    ADD_FAILURE() << "a task file with samples missing was read as a task";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("10"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(LoggerOnMemq, SamplesRepairedAfterTheEndMakeTheTaskWhole) {
+  LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
+  send_task({10, 11, 12});
+  ASSERT_EQ(repairs_.size(), 1u);
+  EXPECT_TRUE(announced_.empty());
+  for (long k : {10, 11, 12}) send(channel::kServo, task_.servo[static_cast<std::size_t>(k)]);
+  ASSERT_EQ(announced_.size(), 1u);
+  EXPECT_EQ(announced_[0].complete, 1);
+  EXPECT_EQ(announced_[0].servo_samples, kSamples);
+  EXPECT_EQ(index()["tasks"][0]["repaired"], 3);
+  EXPECT_EQ(read_task_file(announced_[0].path, config_.rig, MessageBounds{}, &auth_).samples(),
+            static_cast<std::size_t>(kSamples));
+}
+
+TEST_F(LoggerOnMemq, AConflictingDuplicateIsNamedAndAnExactCopyDropped) {
+  LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
+  send(channel::kTaskStart, task_.start);
+  for (const auto& s : task_.servo) send(channel::kServo, s);
+  send(channel::kServo, task_.servo[7]);  // a network copy: dropped
+  auto other = task_.servo[9];
+  other.y += 1e-3;  // same (task, k), other content
+  send(channel::kServo, other);
+  send(channel::kTaskEnd, task_.end);
+  ASSERT_EQ(announced_.size(), 1u);
+  EXPECT_EQ(announced_[0].complete, 0);
+  EXPECT_EQ(announced_[0].problem, "1 servo samples duplicated with other content");
+  EXPECT_EQ(announced_[0].events, kSamples + 3);  // the conflicting copy is kept as evidence
+  const auto t = index()["tasks"][0];
+  EXPECT_EQ(t["duplicates"], 1);
+  EXPECT_EQ(t["exact_duplicates"], 1);
+}
+
+TEST_F(LoggerOnMemq, ATaskStartOverItsLengthBoundsOpensNoFileAndTheEndAsksForTheStart) {
+  LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
+  auto oversized = task_.start;
+  // One byte more than [lcm] max_string_bytes allows (4096 with its NUL).
+  oversized.reference =
+      std::string(static_cast<std::size_t>(config_.process.lcm.bounds.max_string_bytes), 'x');
+  send(channel::kTaskStart, oversized);
+  EXPECT_EQ(heartbeat_.decode_errors(), 1);
+  for (const auto& s : task_.servo) send(channel::kServo, s);  // no task open: not logged
+  send(channel::kTaskEnd, task_.end);
+  EXPECT_FALSE(fs::exists(task_path()));
+  EXPECT_FALSE(fs::exists(task_path() + ".part"));
+  EXPECT_TRUE(announced_.empty());
+  ASSERT_EQ(repairs_.size(), 1u);
+  EXPECT_EQ(repairs_[0].task, kTask);
+  EXPECT_EQ(repairs_[0].need_start, 1);
+  EXPECT_EQ(repairs_[0].first.size(), 0u);
+  // The controller answers with the start and the samples again: the task is logged whole.
+  send_task();
+  ASSERT_EQ(announced_.size(), 1u);
+  EXPECT_EQ(announced_[0].complete, 1);
+  EXPECT_EQ(announced_[0].events, kSamples + 2);
+}
+
+TEST_F(LoggerOnMemq, AnUnsignedTaskStartIsNotLogged) {
+  LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
+  std::vector<std::uint8_t> buf(static_cast<std::size_t>(task_.start.getEncodedSize()));
+  task_.start.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  lcm_.publish(channel::kTaskStart, buf.data(), static_cast<unsigned>(buf.size()));
+  handle_ready(lcm_);
+  for (std::size_t k = 0; k < 10; ++k) send(channel::kServo, task_.servo[k]);
+  EXPECT_FALSE(fs::exists(task_path() + ".part"));
+  EXPECT_TRUE(announced_.empty());
+  EXPECT_GE(heartbeat_.decode_errors(), 1);  // the refusal is counted with the decode errors
+  EXPECT_EQ(node.tasks_in_index(), 0u);
+}
+
+}  // namespace
+}  // namespace ffrig::rig
