@@ -3,10 +3,14 @@
 // `scripts/rig spy --check`. In package lcm.spy to read the Spy's channel list, which is
 // package-private.
 //   java -cp lcm.jar:...:ffrig_lcmtypes.jar:ffrig_spycheck.jar lcm.spy.SpyCheck URL SECONDS
-//        [PREFIX [SCREENSHOT.png]]
-// Saves a picture of the spy window (its Swing contents drawn off screen) if asked, prints "CHANNEL TYPE received N errors E" per channel (TYPE "?" when not decoded) and exits 0
-// if at least one channel starting with PREFIX was seen and every such channel was decoded
-// without errors, 1 otherwise.
+//        [--screenshot SCREENSHOT.png] CHANNEL=TYPE...
+// The CHANNEL=TYPE pairs are the rig's channel table (rig/channels.hpp, as `ffrig-status
+// --channels --json` prints it; scripts/rig passes it), so this check keeps no list of its own.
+// Saves a picture of the spy window (its Swing contents drawn off screen) if asked, prints
+// "CHANNEL TYPE received N errors E" per channel lcm-spy lists (TYPE "?" when not decoded, and a
+// note when the channel is not in the table or not decoded as its table type) and exits 0 if at
+// least one table channel was seen and every channel seen is in the table and was decoded as
+// ffrig_lcm.TYPE without errors, 1 otherwise (the rig's bus carries the rig's channels only).
 package lcm.spy;
 
 import java.awt.Frame;
@@ -14,18 +18,36 @@ import java.awt.Graphics2D;
 import java.awt.image.BufferedImage;
 import java.io.File;
 import java.util.ArrayList;
+import java.util.LinkedHashMap;
 import java.util.List;
+import java.util.Map;
 
 public class SpyCheck {
   public static void main(String[] args) throws Exception {
-    if (args.length < 2) {
-      System.err.println("usage: SpyCheck URL SECONDS [PREFIX [SCREENSHOT.png]]");
+    if (args.length < 3) {
+      System.err.println("usage: SpyCheck URL SECONDS [--screenshot SCREENSHOT.png] CHANNEL=TYPE...");
       System.exit(2);
     }
     String url = args[0];
     long millis = (long) (Double.parseDouble(args[1]) * 1000);
-    String prefix = args.length > 2 ? args[2] : "FFRIG_";
-    String screenshot = args.length > 3 ? args[3] : null;
+    String screenshot = null;
+    Map<String, String> table = new LinkedHashMap<String, String>();  // channel -> ffrig_lcm type
+    for (int i = 2; i < args.length; ++i) {
+      if (args[i].equals("--screenshot") && i + 1 < args.length) {
+        screenshot = args[++i];
+        continue;
+      }
+      int eq = args[i].indexOf('=');
+      if (eq <= 0) {
+        System.err.println("SpyCheck: " + args[i] + " is not CHANNEL=TYPE");
+        System.exit(2);
+      }
+      table.put(args[i].substring(0, eq), "ffrig_lcm." + args[i].substring(eq + 1));
+    }
+    if (table.isEmpty()) {
+      System.err.println("SpyCheck: no channel table given (CHANNEL=TYPE...)");
+      System.exit(2);
+    }
     Spy spy = new Spy(url);
     Thread.sleep(millis);
     if (screenshot != null) saveWindow(screenshot);
@@ -37,19 +59,29 @@ public class SpyCheck {
         if (attempt > 100) throw e;
       }
     }
-    int seen = 0, bad = 0;
+    int seen = 0, bad = 0, strangers = 0;
     for (ChannelData cd : channels) {
       String type = cd.cls == null ? "?" : cd.cls.getName();
-      System.out.println(cd.name + " " + type + " received " + cd.nreceived + " errors " + cd.nerrors);
-      if (cd.name.startsWith(prefix)) {
+      String expected = table.get(cd.name);
+      String note = "";
+      if (expected == null) {
+        ++strangers;
+        note = " (not in the channel table)";
+      } else {
         ++seen;
-        if (cd.cls == null || cd.nerrors > 0) ++bad;
+        if (!type.equals(expected) || cd.nerrors > 0) {
+          ++bad;
+          if (!type.equals(expected)) note = " (the channel table says " + expected + ")";
+        }
       }
+      System.out.println(cd.name + " " + type + " received " + cd.nreceived + " errors "
+          + cd.nerrors + note);
     }
-    System.out.println("spycheck: " + seen + " channels " + prefix + "*, " + (seen - bad)
-        + " decoded, " + bad + " not");
+    System.out.println("spycheck: " + seen + " of the " + table.size() + " table channels seen, "
+        + (seen - bad) + " decoded as their table type, " + bad + " not; " + strangers
+        + " channels not in the table");
     System.out.flush();
-    System.exit(seen > 0 && bad == 0 ? 0 : 1);
+    System.exit(seen > 0 && bad == 0 && strangers == 0 ? 0 : 1);
   }
 
   /** Draws lcm-spy's window ("LCM Spy") into a PNG, on the Swing thread. */

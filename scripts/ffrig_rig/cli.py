@@ -124,7 +124,8 @@ def main(argv):
 
     p = sub.add_parser("replay", help="play a logged task or session into the rig's bus",
                        description="lcm-logplayer on the rig's bus. By default only the task "
-                       f"channels {layout.TASK_CHANNELS} are played: a task file also holds "
+                       "channels (those ffrig-tuner --live reads in the channel table, "
+                       "`ffrig-status --channels`) are played: a task file also holds "
                        "FFRIG_PLANT_U, which a running plant would answer. E.g. `scripts/rig up "
                        "--without controller --without plant --tuner live` and replay a task "
                        "into the live tuner.")

@@ -3,7 +3,12 @@ the folder with CMakeLists.txt): the programs in build/bin, set up by scripts/se
 under the checkout. Installed (PREFIX/share/ffrig/ffrig_rig, the launcher PREFIX/bin/ffrig-rig, by
 `cmake --install` or the Debian package): the programs in PREFIX/bin, the data in
 PREFIX/share/ffrig, no set-up, sessions under the working directory."""
+import json
 import os
+import re
+import subprocess
+
+from .errors import RigError
 
 PACKAGE = os.path.dirname(os.path.realpath(__file__))
 _PARENT = os.path.dirname(PACKAGE)  # scripts/, or share/ffrig/
@@ -28,10 +33,42 @@ STATE_DIR = os.environ.get("FFRIG_STATE_DIR", "/tmp/ffrig-rig")
 # The bus key every process signs and checks messages with (README, "Security").
 KEY_FILE = os.environ.get("FFRIG_KEY_FILE", os.path.expanduser("~/.config/ffrig/bus.key"))
 PROCESSES = ["plant", "logger", "tuner", "controller"]  # start order
-TASK_CHANNELS = "FFRIG_(TASK_START|SERVO|TASK_END)"
 PROGRAMS = ["ffrig-plant", "ffrig-controller", "ffrig-logger", "ffrig-tuner", "ffrig-status",
             "ffrig-report", "ffrig-config", "ffrig-key"]
 
 
 def program(name):
     return os.path.join(BIN, name)
+
+
+_channel_table = None
+
+
+def channel_table():
+    """The rig's channels, one dict per row (channel, type, publisher, subscribers, rate,
+    meaning): the one channel table (rig/include/ffrig/rig/channels.hpp), as `ffrig-status
+    --channels --json` prints it, read once per run of the launcher."""
+    global _channel_table
+    if _channel_table is None:
+        status = program("ffrig-status")
+        try:
+            p = subprocess.run([status, "--channels", "--json"], capture_output=True, text=True,
+                               timeout=30)
+        except FileNotFoundError:
+            raise RigError(f"{status} is missing: {SETUP_HINT}") from None
+        if p.returncode != 0:
+            raise RigError(f"{status} --channels --json failed: {p.stderr.strip()}")
+        _channel_table = json.loads(p.stdout)
+    return _channel_table
+
+
+def task_channels():
+    """An lcm-logplayer channel regex of the task channels: those `ffrig-tuner --live` reads in
+    the channel table (task start, servo samples, task end), i.e. what a replayed task must carry
+    for the live tuner; not FFRIG_PLANT_U, which a running plant would answer."""
+    names = [row["channel"] for row in channel_table()
+             if "ffrig-tuner --live" in row["subscribers"]]
+    if not names:
+        raise RigError("the channel table (ffrig-status --channels) names no channel "
+                       "ffrig-tuner --live reads")
+    return "(" + "|".join(re.escape(n) for n in names) + ")"

@@ -81,9 +81,11 @@ def cmd_spy(args):
             raise RigError(f"{layout.SPYCHECK_JAR} is missing: {layout.SETUP_HINT}")
         seconds = args.check if args.check is not None else 4.0
         cmd = bus.prefix(host) + java + ["-cp", java_classpath([layout.SPYCHECK_JAR]),
-                                         "lcm.spy.SpyCheck", bus.url, str(seconds), "FFRIG_"]
+                                         "lcm.spy.SpyCheck", bus.url, str(seconds)]
         if args.screenshot:
-            cmd.append(os.path.abspath(args.screenshot))
+            cmd += ["--screenshot", os.path.abspath(args.screenshot)]
+        # What spy must decode, channel by channel: the rig's one channel table.
+        cmd += [f"{row['channel']}={row['type']}" for row in layout.channel_table()]
         p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=seconds + 60)
         sys.stdout.write(p.stdout)
         if p.returncode not in (0, 1):
@@ -110,7 +112,7 @@ def task_files(path):
 def cmd_replay(args):
     bus, state = joined_bus(args)
     host = "lab" if bus.hosts else "controller"
-    channels = ".*" if args.all_channels else layout.TASK_CHANNELS
+    channels = ".*" if args.all_channels else layout.task_channels()
     for f in task_files(args.log):
         played = f
         if state and not args.as_is:
