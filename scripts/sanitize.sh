@@ -34,16 +34,21 @@ run() {
   cmake --build "$dir" -j"$jobs" --target "${targets[@]}"
   local reports=$PWD/$dir/sanitizer-reports
   rm -rf "$reports" && mkdir -p "$reports"
-  # halt_on_error: the first finding ends the process (UBSan: also -fno-sanitize-recover=all).
+  # halt_on_error: the first finding ends the process with a failing exit code (UBSan: also
+  # -fno-sanitize-recover=all). Each build gets only its own sanitizers' options: the TSan
+  # runtime also reads UBSAN_OPTIONS, whose log_path would rename its reports.
   local common="halt_on_error=1"
+  local -a options
+  case "$name" in
+    asan) options=("ASAN_OPTIONS=$common:detect_leaks=1:log_path=$reports/asan"
+                   "LSAN_OPTIONS=suppressions=$suppressions/lsan.supp"
+                   "UBSAN_OPTIONS=$common:print_stacktrace=1:log_path=$reports/ubsan") ;;
+    tsan) options=("TSAN_OPTIONS=$common:exitcode=66:second_deadlock_stack=1:log_path=$reports/tsan:suppressions=$suppressions/tsan.supp") ;;
+  esac
   local rc=0
   echo "sanitize.sh: $dir: unit tests and the integration tests labelled sanitize"
-  (cd "$dir" &&
-    ASAN_OPTIONS="$common:detect_leaks=1:log_path=$reports/asan" \
-    LSAN_OPTIONS="suppressions=$suppressions/lsan.supp" \
-    UBSAN_OPTIONS="$common:print_stacktrace=1:log_path=$reports/ubsan" \
-    TSAN_OPTIONS="$common:second_deadlock_stack=1:log_path=$reports/tsan:suppressions=$suppressions/tsan.supp" \
-    ctest --output-on-failure -j"$jobs" -L '^(unit|sanitize)$') || rc=$?
+  (cd "$dir" && env "${options[@]}" ctest --output-on-failure -j"$jobs" -L '^(unit|sanitize)$') ||
+    rc=$?
   if compgen -G "$reports/*" >/dev/null; then
     for f in "$reports"/*; do
       echo "=== $f" >&2

@@ -3,10 +3,11 @@
 #   scripts/test.sh              all tests
 #   scripts/test.sh -L unit      only the fast unit tests (any ctest arguments pass through)
 # The build is warnings-as-errors (FFRIG_WERROR: -Wall -Wextra -Wpedantic -Werror on ffrig's own
-# targets). Without arguments it then runs the checking builds: with FFRIG_SANITIZE_RUNS=1 the
-# unit tests and the integration tests labelled `sanitize` under ASan+UBSan and under TSan
-# (scripts/sanitize.sh), and the fuzz targets for a bounded time (scripts/fuzz.sh,
-# ~1 min after its first build; FFRIG_SKIP_FUZZ=1 skips them).
+# targets). Without arguments it then runs the checking builds: the unit tests and the
+# integration tests labelled `sanitize` under ASan+UBSan and under TSan (scripts/sanitize.sh,
+# ~15 min on 2 cores from a clean clone; FFRIG_SKIP_SANITIZE=1 skips them), and the fuzz
+# targets for a bounded time (scripts/fuzz.sh, ~1 min after its first build; FFRIG_SKIP_FUZZ=1
+# skips them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 FFRIG_CMAKE_ARGS="-DFFRIG_WERROR=ON ${FFRIG_CMAKE_ARGS:-}" scripts/setup.sh
@@ -17,11 +18,16 @@ all=$([ $# -eq 0 ] && echo 1 || echo 0)
 # only into its log.
 sed -n 's/^\(=\+ .*\(passed\|failed\|error\).* in [0-9.]\+s.*=\+\)$/pytest: \1/p' \
   build/Testing/Temporary/LastTest.log 2>/dev/null || true
-# The sanitizer runs are opt-in until their whole cost on 2 cores is measured inside CI's
-# 45 minutes (FFRIG_SANITIZE_RUNS=1 runs them).
-if [ "$all" = 1 ] && [ "${FFRIG_SANITIZE_RUNS:-0}" = 1 ]; then
+# Each stage's wall time, for CI's 45-minute budget (README, "What scripts/test.sh checks").
+echo "test.sh: build and ctest: $SECONDS s"
+if [ "$all" = 1 ] && [ "${FFRIG_SKIP_SANITIZE:-0}" != 1 ]; then
+  start=$SECONDS
   scripts/sanitize.sh
+  echo "test.sh: sanitizer runs: $((SECONDS - start)) s"
 fi
 if [ "$all" = 1 ] && [ "${FFRIG_SKIP_FUZZ:-0}" != 1 ]; then
+  start=$SECONDS
   scripts/fuzz.sh
+  echo "test.sh: fuzzing: $((SECONDS - start)) s"
 fi
+echo "test.sh: passed in $SECONDS s"
