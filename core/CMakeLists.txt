@@ -10,10 +10,13 @@ add_library(ffrig_core
   src/filter.cpp
   src/ilc.cpp
   src/instruments.cpp
+  src/model_set_analysis.cpp
   src/plant.cpp
   src/polynomial.cpp
   src/random.cpp
   src/reference.cpp
+  src/residual_diagnostics.cpp
+  src/robust_covariance.cpp
   src/stop_rule.cpp
   src/theory.cpp
   src/transfer_function.cpp

@@ -1,5 +1,6 @@
 # ffrig_study: the Monte Carlo engine of the paper's simulation study (no I/O).
-add_library(ffrig_study src/monte_carlo.cpp src/statistics.cpp src/flexibility.cpp)
+add_library(ffrig_study src/monte_carlo.cpp src/statistics.cpp src/flexibility.cpp
+            src/disagreement.cpp)
 target_include_directories(ffrig_study PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
 target_link_libraries(ffrig_study PUBLIC ffrig_engine Threads::Threads PRIVATE ffrig_warnings)

@@ -13,6 +13,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "ffrig/config_overrides.hpp"
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
@@ -221,7 +222,11 @@ int run(int argc, char** argv) {
     fmt::print("ffrig-study merge: {} slices, realizations {}..{}\n", merge_dirs.size(),
                record.settings.realization_begin, record.settings.realization_end - 1);
   } else {
-    record.config_text = read_file(config_path);
+    // The config as it ran: the summary (Table I's noise model, ...) is recomputed from this
+    // text, so --set overrides must be in it (config.toml in --out says what ran, too).
+    record.config_text = config_overrides.empty()
+                             ? read_file(config_path)
+                             : to_toml_text(load_toml_with_overrides(config_path, config_overrides));
     RigConfig rig = load_rig_config(config_path, config_overrides);
     if (samples > 0) rig.samples = samples;
     if (seed_given) rig.seed = seed;
@@ -258,6 +263,7 @@ int run(int argc, char** argv) {
   if (!no_plots) plotted = make_plots(python, out);
   const auto t3 = Clock::now();
   fmt::print("{}", final_table(summary, record.settings));
+  for (const std::string& d : summary.disagreements) fmt::print("warning: {}\n", d);
   if (!evaluate_on.empty() && !merge->parsed()) {
     RigConfig rig = load_rig_config(config_path);
     if (seed_given) rig.seed = seed;

@@ -295,6 +295,9 @@ class TunerNodeImpl {
     signer_.publish(lcm_, channel::kTheta, m);
     updates_[m.second_task >= 0 ? m.second_task : m.task] = m;
     emit_update(update_json(*update, config_.rig.basis.names(), source));
+    // The estimator's warnings (bootstrap, model-set tests) on the console, not only in JSON.
+    for (const std::string& w : update->warnings)
+      fmt::print(stderr, "ffrig-tuner: task {}: warning: {}\n", id, w);
     ++outcomes_;
     last_exit_ = 0;
   }

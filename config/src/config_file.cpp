@@ -166,6 +166,10 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   if (c.noise.model == NoiseModel::kColoured && c.noise.h.order() == 0 && c.noise.h.num()[0] == 1.0)
     noise.fail_key("model", "coloured needs h_num and h_den");
   noise.check_no_unknown_keys();
+  // The residual level check knows the level only for S H = 1, where the model set's output
+  // error is eps (residual_diagnostics.hpp); other noise models colour it by S H.
+  c.estimator.diagnostics.expected_noise_rms =
+      c.noise.model == NoiseModel::kInverseSensitivity ? c.noise.lambda : 0.0;
 
   TomlSection ref(root, "reference", source);
   ref.number("start_time", c.reference.start_time);
@@ -200,6 +204,10 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   tuning.integer("bootstrap_max_steps", c.estimator.bootstrap_max_steps);
   tuning.integer("instrument_lags", c.estimator.instrument_lags);
   tuning.number("max_condition_number", c.estimator.max_condition_number);
+  tuning.integer("noise_max_order", c.estimator.noise_max_order);
+  if (c.estimator.noise_max_order < 0 || c.estimator.noise_max_order > 200)
+    tuning.fail_key("noise_max_order", "noise_max_order must lie in 0 .. 200");
+  tuning.boolean("diagnostics", c.estimator.diagnostics.enabled);
   tuning.transfer_function("prefilter_num", "prefilter_den", c.estimator.prefilter);
   if (const toml::node* w = tuning.get("weighting")) {
     const toml::array* rows = w->as_array();

@@ -18,6 +18,8 @@ RigConfig paper_setup() {
   c.limits.upper = Eigen::Vector2d(1e3, 1e-2);
   // About 5 % of theta0: the floor of a step at and near theta = 0.
   c.limits.min_step = Eigen::Vector2d(1.0, 1e-6);
+  // S H = 1: the model set's output error is eps itself (residual_diagnostics.hpp).
+  c.estimator.diagnostics.expected_noise_rms = c.noise.lambda;
   return c;
 }
 

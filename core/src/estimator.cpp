@@ -8,11 +8,13 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
+#include "ffrig/model_set_analysis.hpp"
 
 namespace ffrig {
 bool is_identity(const TransferFunction& l) { return l.order() == 0 && l.num()[0] == 1.0; }
@@ -132,10 +134,11 @@ void require_excitation(const std::vector<std::string>& names, const Eigen::Vect
 }
 
 double bootstrap_change(const Eigen::VectorXd& theta, const Eigen::VectorXd& previous_delta,
-                        const Eigen::VectorXd& delta) {
+                        const Eigen::VectorXd& delta, const Eigen::VectorXd& std) {
   double change = 0.0;
   for (Eigen::Index i = 0; i < theta.size(); ++i) {
-    const double scale = std::max(std::abs(theta[i] + delta[i]), 1e-300);
+    const double sd = i < std.size() && std::isfinite(std[i]) ? std[i] : 0.0;
+    const double scale = std::max({std::abs(theta[i] + delta[i]), sd, 1e-300});
     change = std::max(change, std::abs(delta[i] - previous_delta[i]) / scale);
   }
   return change;
@@ -143,8 +146,9 @@ double bootstrap_change(const Eigen::VectorXd& theta, const Eigen::VectorXd& pre
 
 void finish_update(Update& u, const TaskData& task, const IvSolution& s,
                    const Instrument& instrument, const EstimatorConfig& config, double change) {
+  // First among the warnings (the model-set tests' come before finish_update).
   if (!u.bootstrap_converged)
-    u.warnings.push_back(fmt::format(
+    u.warnings.insert(u.warnings.begin(), fmt::format(
         "{}: the bootstrap did not settle within {} steps (last relative change {:.3g} > "
         "tolerance {:.3g}); the last iterate is used",
         instrument.name, config.bootstrap_max_steps, change, config.bootstrap_tolerance));
@@ -326,7 +330,8 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
     z = instrument_at(theta_b);
     IvSolution next = solve_iv(z, phi, e, config.weighting, config.max_condition_number, names);
     ++u.bootstrap_steps;
-    change = bootstrap_change(task.theta, s.delta, next.delta);
+    change = bootstrap_change(task.theta, s.delta, next.delta,
+                              next.covariance.diagonal().cwiseSqrt());
     s = std::move(next);
     if (change <= config.bootstrap_tolerance) {
       u.bootstrap_converged = true;
@@ -348,9 +353,12 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
     reversed_filtered.col(c) =
         Eigen::Map<const Eigen::VectorXd>(hx.data(), static_cast<Eigen::Index>(n));
   }
+  // The residual tests and the noise colour from the data (robust_covariance.hpp).
+  const NoiseColour colour = analyse_model_set(model, config, instrument, task, s.delta, z, u);
   double lambda2 = 0.0;
   const double squares = s.residual_rms * s.residual_rms * static_cast<double>(n);
   s.covariance = sandwich_covariance(s.gain, reversed_filtered, impulse, squares, &lambda2);
+  if (colour.order() > 0) s.covariance = coloured_sandwich(colour, s.gain, reversed_filtered);
   u.lambda_hat = std::sqrt(lambda2);
   finish_update(u, task, s, instrument, config, change);
   return u;

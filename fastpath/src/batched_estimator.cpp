@@ -14,6 +14,7 @@
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
+#include "ffrig/model_set_analysis.hpp"
 #include "target_clones.hpp"
 
 namespace ffrig {
@@ -509,7 +510,8 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
             basis_applied_into(model.basis, l->fz.data(), l->fz.size(), l->raw);
           IvSolution next = solve(*l, lagged_z(*l));
           ++l->u.bootstrap_steps;
-          const double change = bootstrap_change(l->task->theta, l->s.delta, next.delta);
+          const double change = bootstrap_change(l->task->theta, l->s.delta, next.delta,
+                                                 next.covariance.diagonal().cwiseSqrt());
           l->change = change;
           l->s = std::move(next);
           if (change <= config.bootstrap_tolerance)
@@ -572,10 +574,15 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
           l.reversed_filtered.col(c - 1) = a + l.psi_b * l.s.delta;
         }
       }
+      // The residual tests and the noise colour, as the reference does (model_set_analysis.hpp).
+      const NoiseColour colour =
+          analyse_model_set(model, config, ins, *l.task, l.s.delta, *l.z_used, l.u);
       double lambda2 = 0.0;
       const double residual_squares = l.s.residual_rms * l.s.residual_rms * static_cast<double>(n);
       l.s.covariance =
           sandwich_covariance(l.s.gain, l.reversed_filtered, l.impulse, residual_squares, &lambda2);
+      if (colour.order() > 0)
+        l.s.covariance = coloured_sandwich(colour, l.s.gain, l.reversed_filtered);
       l.u.lambda_hat = std::sqrt(lambda2);
     });
   }

@@ -1,5 +1,6 @@
 """`scripts/rig tune` and `compare`: a logged task re-tuned offline by ffrig-tuner --log."""
 import json
+import math
 import os
 import subprocess
 import tempfile
@@ -143,6 +144,37 @@ def cmd_compare(args):
             f"  (tasks {', '.join(os.path.basename(l) for l in logs)})"
         say(f"{method:<6}  {fmt_update(u):<52} {u['cond']:>7.3g} "
             f"{u.get('bootstrap_steps', 1):>5}{note}")
+    for method, u, _, _ in rows:
+        for w in (u or {}).get("warnings", []):
+            say(f"warning: {w}")
+    for line in disagreements([(m, u) for m, u, _, _ in rows if u]):
+        say(line)
     if args.json:
         say(json.dumps({m: (u if u else {"error": e}) for m, u, e, _ in rows}))
     return 0 if all(u or m == "m2" for m, u, _, _ in rows) else 1
+
+
+def disagreements(updates, alpha=0.01):
+    """Warnings for pairs of instruments whose theta_next differ beyond their intervals:
+    max_i |a_i - b_i| / sqrt(std_a,i^2 + std_b,i^2) above the Bonferroni bound
+    z_{1 - alpha / (2 n_theta)} (core's instruments_disagree, residual_diagnostics.hpp). Both
+    see the same noise, so their difference varies less than the sum of variances says: the
+    flag is conservative. ls is left out: it is biased under noise by design."""
+    from statistics import NormalDist
+    ivs = [(m, u) for m, u in updates if m != "ls"]
+    out = []
+    for i, (ma, a) in enumerate(ivs):
+        for mb, b in ivs[i + 1:]:
+            n = len(a["theta_next"])
+            bound = NormalDist().inv_cdf(1 - alpha / (2 * n))
+            stats = []
+            for k in range(n):
+                s = math.hypot(a["std"][k], b["std"][k])
+                stats.append(abs(a["theta_next"][k] - b["theta_next"][k]) / s if s > 0 else 0.0)
+            k = max(range(n), key=lambda j: stats[j])
+            if stats[k] > bound:
+                out.append(f"warning: {ma} and {mb} disagree beyond their intervals: theta[{k}] "
+                           f"{a['theta_next'][k]:.6g} vs {b['theta_next'][k]:.6g}, "
+                           f"{stats[k]:.3g} combined std > {bound:.3g} (level {alpha}): "
+                           f"the plant is likely outside the model set")
+    return out

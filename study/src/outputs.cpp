@@ -164,6 +164,7 @@ Json summary_json(const StudyRecord& rec, const StudySummary& s) {
         {"tasks_per_update", m.tasks_per_update}, {"iterations", its}, {"stop", stop}};
   }
   j["methods"] = jm;
+  if (!s.disagreements.empty()) j["disagreements"] = s.disagreements;  // only when there are
   Json jw;
   for (const WorstCase& w : s.worst_cases) {
     jw[method_name(w.method)] = {{"realization", w.realization},
@@ -291,6 +292,10 @@ std::string report_md(const StudyRecord& rec, const StudySummary& s) {
                        first ? g3(first->bias_z[ii]) : "-", g3(it.bias_z[ii]),
                        first ? g3(first->coverage[ii]) : "-", g3(it.coverage[ii]));
     }
+  }
+  if (!s.disagreements.empty()) {
+    o += "\n## Instruments that disagree\n\n";
+    for (const std::string& d : s.disagreements) o += "- warning: " + d + "\n";
   }
   o += "\n## When tuning is done (stop rule)\n\n";
   o += "A session's tuning has converged after task j when the update from task j is the "

@@ -9,6 +9,7 @@
 
 #include "ffrig/closed_loop.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/study/disagreement.hpp"
 #include "ffrig/theory.hpp"
 
 namespace ffrig::study {
@@ -222,6 +223,8 @@ StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
     }
     out.methods.push_back(std::move(ms));
   }
+  for (const PairDisagreement& d : disagreeing_instruments(settings, rows, out.names))
+    out.disagreements.push_back(d.text);
   return out;
 }
 

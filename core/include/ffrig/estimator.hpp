@@ -23,6 +23,7 @@
 
 #include "ffrig/instrument_table.hpp"
 #include "ffrig/instruments.hpp"
+#include "ffrig/residual_diagnostics.hpp"
 #include "ffrig/task_data.hpp"
 
 namespace ffrig {
@@ -32,10 +33,17 @@ struct EstimatorConfig {
   TransferFunction prefilter;  ///< L(q), default 1
   Eigen::MatrixXd weighting;   ///< W (n_z x n_z, symmetric positive definite); empty = I
   int instrument_lags = 0;     ///< extra delayed copies of z: n_z = n_theta (1 + lags)
-  /// `prop`: stop when no entry of theta^{j+1} moves by more than this, relative, in a step.
+  /// `prop`: stop when no entry of theta^{j+1} moves by more than this in a step, relative to
+  /// max(|theta_i|, std_i) (bootstrap_change): a parameter whose value is 0 settles too.
   double bootstrap_tolerance = 1e-10;
   int bootstrap_max_steps = 30;        ///< `prop`: cap on the bootstrap steps (a warning if hit)
   double max_condition_number = 1e10;  ///< of the scaled R_N; above it the data are refused
+  /// Largest AR order of the residual's noise colour in the covariance (robust_covariance.hpp);
+  /// 0: the S H = 1 sandwich (the paper's noise model assumed).
+  int noise_max_order = 20;
+  /// Width M of the Parzen lag window of the coloured-noise covariance (robust_covariance.hpp).
+  int covariance_lag_window = 150;
+  DiagnosticsConfig diagnostics;  ///< the model-set tests of every update
 };
 
 struct Update {
@@ -57,6 +65,8 @@ struct Update {
   long samples = 0;             ///< N used
   int bootstrap_steps = 0;      ///< `prop`: solves of (4) until theta^Delta settled (else 1)
   bool bootstrap_converged = true;
+  int noise_order = 0;               ///< AR order of the noise colour in `covariance` (0: S H = 1)
+  ModelSetDiagnostics diagnostics;   ///< the residual tests' numbers (residual_diagnostics.hpp)
   std::vector<std::string> warnings;
 };
 
@@ -109,9 +119,14 @@ Eigen::VectorXd column_rms(const Eigen::MatrixXd& m);
 /// NonFiniteDataError for a non-finite theta^{j+1}. `change`: the bootstrap's last relative step.
 void finish_update(Update& u, const TaskData& task, const IvSolution& s,
                    const Instrument& instrument, const EstimatorConfig& config, double change);
-/// Largest relative change of theta^{j+1} between two bootstrap solves.
+/// Largest change of theta^{j+1} between two bootstrap solves, entry i relative to
+/// max(|theta_i + delta_i|, std_i) with std the latest solve's white-residual std
+/// (sqrt(diag(IvSolution::covariance))): |theta_i| alone never settles for a parameter whose
+/// value is 0 (rounding of delta_i is then not small against |theta_i|), while a step far below
+/// the parameter's statistical uncertainty cannot matter. Where |theta_i| > std_i (every
+/// parameter of the paper's setup) this is the relative rule.
 double bootstrap_change(const Eigen::VectorXd& theta, const Eigen::VectorXd& previous_delta,
-                        const Eigen::VectorXd& delta);
+                        const Eigen::VectorXd& delta, const Eigen::VectorXd& std);
 
 /// sum_k a[k] b[k] in that order: sample k into partial k mod 16, the partials added pairwise.
 double interleaved_sum(const double* a, const double* b, std::size_t n);

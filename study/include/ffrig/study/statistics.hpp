@@ -79,6 +79,8 @@ struct StudySummary {
   std::vector<MethodStats> methods;
   std::vector<WorstCase> worst_cases;
   std::vector<double> reference;  ///< r(k)
+  /// Pairs of instruments disagreeing beyond their intervals (disagreement.hpp); usually none.
+  std::vector<std::string> disagreements;
 };
 
 /// @throws ConfigError if the rows do not cover every realization and iteration of a method.

@@ -1,0 +1,247 @@
+// Model-set diagnostics (residual_diagnostics.hpp), the noise-colour covariance
+// (robust_covariance.hpp) and the bootstrap's stopping rule on plants in and outside the model
+// set and under white and coloured noise.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "ffrig/batched_estimator.hpp"
+#include "ffrig/closed_loop.hpp"
+#include "ffrig/estimator.hpp"
+#include "ffrig/residual_diagnostics.hpp"
+#include "ffrig/rig_config.hpp"
+#include "ffrig/robust_covariance.hpp"
+#include "test_helpers.hpp"
+
+namespace ffrig {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+TaskData run(const RigConfig& c, const Eigen::VectorXd& theta, std::uint64_t realization) {
+  FeedbackFeedforwardController ctrl(c.feedback, c.basis, reference_signal(c));
+  PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed);
+  TaskData d;
+  run_task(ctrl, plant, theta, 0, realization, d);
+  return d;
+}
+
+Update update(const RigConfig& c, Method m, const Eigen::VectorXd& theta,
+              std::uint64_t realization) {
+  EstimatorConfig est = c.estimator;
+  est.method = m;
+  return estimate_update(loop_model(c), est, run(c, theta, realization));
+}
+
+bool has(const Update& u, const std::string& what) {
+  for (const auto& w : u.warnings)
+    if (w.find(what) != std::string::npos) return true;
+  return false;
+}
+bool model_set_warning(const Update& u) { return has(u, "model set:"); }
+
+// The paper's loop with the exact plant times a lightly damped resonance (DC gain 1), or with
+// one more sample of delay: both outside the model set.
+RigConfig resonant(double hz, double zeta) {
+  RigConfig c = paper_setup();
+  const double w = 2 * kPi * hz, rad = std::exp(-zeta * w * c.Ts);
+  const double wd = w * std::sqrt(1 - zeta * zeta) * c.Ts;
+  const Polynomial a({1.0, -2 * rad * std::cos(wd), rad * rad});
+  const double gain = 1.0 - 2 * rad * std::cos(wd) + rad * rad;  // A(1)
+  c.plant_form = PlantForm::kCustom;
+  c.custom_plant = exact_plant(c.basis, c.theta0).series(TransferFunction(Polynomial({gain}), a));
+  return c;
+}
+RigConfig delayed() {
+  RigConfig c = paper_setup();
+  c.plant_form = PlantForm::kCustom;
+  c.custom_plant =
+      exact_plant(c.basis, c.theta0).series(TransferFunction(Polynomial({0.0, 1.0}), {1.0}));
+  return c;
+}
+
+// --- The AR noise model --------------------------------------------------------------------
+
+TEST(NoiseColour, RecoversAnAr1WithinSamplingErrorAndWhiteNoiseIsOrderZero) {
+  // x(t) = 0.6 x(t - 1) + e(t): A = 1 - 0.6 q^-1. Yule-Walker's a_1 has std sqrt((1 - 0.36) /
+  // N) = 0.0057 at N = 20000; 4 std.
+  const std::size_t n = 20000;
+  const std::vector<double> e = test::noise(n, 7);
+  std::vector<double> x(n);
+  for (std::size_t t = 0; t < n; ++t) x[t] = e[t] + (t ? 0.6 * x[t - 1] : 0.0);
+  const NoiseColour c = fit_noise_colour(x.data(), n, 10);
+  ASSERT_EQ(c.order(), 1);
+  EXPECT_NEAR(c.a[1], -0.6, 4 * 0.0057);
+  // Innovation variance 1 (relative sampling error sqrt(2 / N) = 0.01).
+  EXPECT_NEAR(c.innovation_variance, 1.0, 0.04);
+  // BIC's false order >= 1 on white noise: P(chi^2_1 > log N = 9.9) ~ 0.002 per order.
+  EXPECT_EQ(fit_noise_colour(e.data(), n, 10).order(), 0);
+}
+
+TEST(NoiseColour, InverseUndoesTheFilter) {
+  NoiseColour c;
+  c.a = {1.0, -0.5, 0.2};
+  std::vector<double> x = test::noise(50, 3), y = x;
+  apply_ar(c, y);
+  EXPECT_NEAR(y[1], x[1] - 0.5 * x[0], 1e-15);  // by hand
+  EXPECT_NEAR(y[2], x[2] - 0.5 * x[1] + 0.2 * x[0], 1e-15);
+  apply_inverse_ar(c, y.data(), y.size());
+  for (std::size_t t = 0; t < x.size(); ++t) EXPECT_NEAR(y[t], x[t], 1e-12);
+}
+
+TEST(NoiseColour, ColouredSandwichIsTheExactVarianceForAKnownAutocovariance) {
+  // delta = K sum_t z(t) rho(t) with rho an MA(1) (gamma(0) = 1.25, gamma(1) = 0.5): the exact
+  // variance is K [sum_s sum_t z(s) z(t) gamma(s - t)] K^T; the Parzen weight of lag 1 at a
+  // width M is k(1 / M), here by hand for M = 4: 1 - 6/16 + 6/64 = 0.71875.
+  const Eigen::Index n = 40;
+  const Eigen::MatrixXd z = Eigen::MatrixXd::Random(n, 1);
+  NoiseColour c;
+  c.a = {1.0, 0.1};
+  c.autocovariance = {1.25, 0.5, 0.0, 0.0};
+  const Eigen::MatrixXd k = Eigen::MatrixXd::Constant(1, 1, 2.0);
+  double exact = 0.0;
+  for (Eigen::Index s = 0; s < n; ++s)
+    for (Eigen::Index t = 0; t < n; ++t) {
+      const auto lag = std::abs(s - t);
+      const double g = lag == 0 ? 1.25 : lag == 1 ? 0.71875 * 0.5 : 0.0;
+      exact += z(s) * z(t) * g;
+    }
+  EXPECT_DOUBLE_EQ(parzen_window(0.25), 0.71875);
+  EXPECT_NEAR(coloured_sandwich(c, k, z)(0, 0), 4.0 * exact, 1e-12 * std::abs(exact) + 1e-14);
+}
+
+// --- The bootstrap's stopping rule ---------------------------------------------------------
+
+TEST(BootstrapRule, StepsAreMeasuredAgainstTheLargerOfThetaAndItsStd) {
+  const Eigen::Vector2d theta(22.0, 0.0), prev(0.0, 1e-7), next(1e-9, 2e-7), sd(1e-5, 1e-3);
+  // |1e-9| / 22 and |1e-7| / max(|2e-7|, 1e-3) = 1e-4.
+  EXPECT_DOUBLE_EQ(bootstrap_change(theta, prev, next, sd), 1e-7 / 1e-3);
+  // Where |theta| > std (the paper's setup) the rule is the relative one.
+  EXPECT_DOUBLE_EQ(bootstrap_change(theta, prev, next, Eigen::Vector2d(1e-5, 1e-9)),
+                   1e-7 / 2e-7);
+}
+
+TEST(BootstrapRule, SettlesForAParameterWhoseValueIsZero) {
+  // theta0_s = 0: theta_s^{j+1} is pure noise, its relative steps never reach 1e-10.
+  RigConfig c = paper_setup();
+  c.theta0 = Eigen::Vector2d(22.0, 0.0);
+  for (std::uint64_t l = 0; l < 3; ++l) {
+    const Update u = update(c, Method::kProposed, c.theta0, l);
+    EXPECT_TRUE(u.bootstrap_converged) << l;
+    EXPECT_LT(u.bootstrap_steps, c.estimator.bootstrap_max_steps) << l;
+    EXPECT_FALSE(has(u, "did not settle")) << l;
+  }
+}
+
+// --- Residual diagnostics on plants in and outside the model set ---------------------------
+
+// Three tests at level 0.01 each per update: at most 3 % false alarms (Bonferroni; the
+// cross-correlation bounds are conservative). Of 2 x 24 exact-plant updates at most 5 alarm:
+// P(Bin(48, 0.03) >= 6) = 0.017 at the worst-case rate (the seeds fix the outcome; the bound
+// says the outcome is not a lucky one).
+TEST(ModelSetDiagnostics, TheExactPlantRaisesNoWarningAtTheStatedRate) {
+  const RigConfig c = paper_setup();
+  int alarms = 0, updates = 0;
+  for (Method m : {Method::kMethod1, Method::kProposed})
+    for (std::uint64_t l = 0; l < 12; ++l)
+      for (const Eigen::VectorXd& theta : {c.theta_init, c.theta0}) {
+        const Update u = update(c, m, theta, l);
+        ASSERT_TRUE(u.diagnostics.computed);
+        alarms += model_set_warning(u);
+        ++updates;
+        // The output error is eps: its RMS is lambda within 4 x 1 / sqrt(2 N).
+        EXPECT_NEAR(u.diagnostics.residual_rms / c.noise.lambda, 1.0,
+                    4 / std::sqrt(2.0 * static_cast<double>(c.samples)));
+      }
+  EXPECT_EQ(updates, 48);
+  EXPECT_LE(alarms, 5);
+}
+
+TEST(ModelSetDiagnostics, AResonanceRaisesThemWithNumbers) {
+  const RigConfig c = resonant(300.0, 0.02);
+  for (Method m : {Method::kMethod1, Method::kProposed})
+    for (std::uint64_t l = 0; l < 4; ++l) {
+      const Update u = update(c, m, c.theta_init, l);
+      EXPECT_TRUE(model_set_warning(u)) << method_name(m) << " " << l;
+      EXPECT_TRUE(has(u, "correlated with the instrument") || has(u, "not white"))
+          << method_name(m) << " " << l;
+    }
+}
+
+TEST(ModelSetDiagnostics, AnExtraDelayRaisesThem) {
+  const RigConfig c = delayed();
+  for (Method m : {Method::kMethod1, Method::kProposed})
+    for (std::uint64_t l = 0; l < 4; ++l) {
+      const Update u = update(c, m, c.theta_init, l);
+      EXPECT_TRUE(model_set_warning(u)) << method_name(m) << " " << l;
+      EXPECT_GT(u.diagnostics.residual_rms, 1.5 * c.noise.lambda) << l;
+    }
+}
+
+TEST(ModelSetDiagnostics, InstrumentsDisagreeingBeyondTheirIntervalsAreFlagged) {
+  // By hand: |20.3 - 20.0| / sqrt(0.01^2 + 0.01^2) = 21.2 > z_{1 - 0.01 / 4} = 2.81.
+  const Disagreement d = instruments_disagree(Eigen::Vector2d(20.3, 5.0), Eigen::Vector2d(0.01, 1),
+                                              Eigen::Vector2d(20.0, 5.0), Eigen::Vector2d(0.01, 1));
+  EXPECT_TRUE(d.disagree);
+  EXPECT_EQ(d.parameter, 0);
+  EXPECT_NEAR(d.statistic, 0.3 / std::sqrt(2e-4), 1e-9);
+  EXPECT_NEAR(d.bound, 2.807, 1e-3);
+  EXPECT_FALSE(instruments_disagree(Eigen::Vector2d(20.01, 5.0), Eigen::Vector2d(0.01, 1),
+                                    Eigen::Vector2d(20.0, 5.0), Eigen::Vector2d(0.01, 1))
+                   .disagree);
+}
+
+// --- Coverage of the data-based 95 % intervals ---------------------------------------------
+
+// Coverage of theta0 by theta^{j+1} -+ 1.96 std over `m` realizations of one `prop` update from
+// theta_init, per parameter.
+Eigen::Vector2d coverage(const RigConfig& c, Method method, int m) {
+  Eigen::Vector2d hits = Eigen::Vector2d::Zero();
+  for (int l = 0; l < m; ++l) {
+    const Update u = update(c, method, c.theta_init, static_cast<std::uint64_t>(l));
+    for (int i = 0; i < 2; ++i)
+      hits[i] += (u.ci95_low[i] <= c.theta0[i] && c.theta0[i] <= u.ci95_high[i]) ? 1.0 : 0.0;
+  }
+  return hits / m;
+}
+
+// Binomial sampling error of a coverage over m = 150 realizations: sqrt(0.95 0.05 / 150) =
+// 0.0178; 3.5 of it (two parameters, two noise models: 4 checks at ~5e-4 each).
+constexpr int kCoverageRealizations = 150;
+const double kCoverageTolerance = 3.5 * std::sqrt(0.95 * 0.05 / kCoverageRealizations);
+
+TEST(Coverage, WhiteNoiseIntervalsHoldTheirLevel) {
+  RigConfig c = paper_setup();
+  c.noise.model = NoiseModel::kWhite;
+  c.estimator.diagnostics.enabled = false;
+  const Eigen::Vector2d cov = coverage(c, Method::kProposed, kCoverageRealizations);
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(cov[i], 0.95, kCoverageTolerance) << i;
+}
+
+TEST(Coverage, ThePapersNoiseIntervalsHoldTheirLevel) {
+  RigConfig c = paper_setup();
+  c.estimator.diagnostics.enabled = false;
+  const Eigen::Vector2d cov = coverage(c, Method::kProposed, kCoverageRealizations);
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(cov[i], 0.95, kCoverageTolerance) << i;
+}
+
+TEST(Coverage, FastPathGivesTheReferencesNoiseOrderAndCovariance) {
+  RigConfig c = paper_setup();
+  c.noise.model = NoiseModel::kWhite;
+  EstimatorCache cache;
+  for (Method m : {Method::kMethod1, Method::kProposed, Method::kLeastSquares}) {
+    EstimatorConfig est = c.estimator;
+    est.method = m;
+    const TaskData d = run(c, c.theta_init, 0);
+    const Update ref = estimate_update(loop_model(c), est, d);
+    const Update fast = estimate_update_fast(loop_model(c), est, d, nullptr, cache);
+    EXPECT_GT(ref.noise_order, 0) << method_name(m);  // white v: S colours it
+    EXPECT_EQ(fast.noise_order, ref.noise_order);
+    EXPECT_EQ(fast.covariance, ref.covariance) << method_name(m);
+    EXPECT_EQ(fast.warnings, ref.warnings) << method_name(m);
+  }
+}
+
+}  // namespace
+}  // namespace ffrig
