@@ -137,7 +137,11 @@ double bootstrap_change(const Eigen::VectorXd& theta, const Eigen::VectorXd& pre
                         const Eigen::VectorXd& delta, const Eigen::VectorXd& std) {
   double change = 0.0;
   for (Eigen::Index i = 0; i < theta.size(); ++i) {
-    const double sd = i < std.size() && std::isfinite(std[i]) ? std[i] : 0.0;
+    // 1e3 std: a step of tolerance x 1e3 std (1e-7 std at the default) cannot matter, and the
+    // bootstrap's rounding floor (z through (Cfb + Cff(theta_b))^-1, poles next to z = 1) lies
+    // near it; below |theta_i| for every parameter of the paper's setup (std / |theta| < 1e-3).
+    constexpr double kStdMultiple = 1e3;
+    const double sd = i < std.size() && std::isfinite(std[i]) ? kStdMultiple * std[i] : 0.0;
     const double scale = std::max({std::abs(theta[i] + delta[i]), sd, 1e-300});
     change = std::max(change, std::abs(delta[i] - previous_delta[i]) / scale);
   }

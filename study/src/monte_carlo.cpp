@@ -50,6 +50,10 @@ class Worker {
       for (Method m : settings.methods) {
         RigConfig c = rig;
         c.estimator.method = m;
+        // The per-update residual tests (residual_diagnostics.hpp) cost about twice the
+        // update itself; the study measures coverage and instruments' disagreement over the
+        // realizations instead (disagreement.hpp). The noise colour for the covariance stays.
+        c.estimator.diagnostics.enabled = false;
         sessions_.push_back(std::make_unique<InProcessSession>(c, settings.realization_begin));
       }
     unforced_.resize(lanes_);

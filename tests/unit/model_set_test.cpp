@@ -114,11 +114,11 @@ TEST(NoiseColour, ColouredSandwichIsTheExactVarianceForAKnownAutocovariance) {
 // --- The bootstrap's stopping rule ---------------------------------------------------------
 
 TEST(BootstrapRule, StepsAreMeasuredAgainstTheLargerOfThetaAndItsStd) {
-  const Eigen::Vector2d theta(22.0, 0.0), prev(0.0, 1e-7), next(1e-9, 2e-7), sd(1e-5, 1e-3);
-  // |1e-9| / 22 and |1e-7| / max(|2e-7|, 1e-3) = 1e-4.
+  const Eigen::Vector2d theta(22.0, 0.0), prev(0.0, 1e-7), next(1e-9, 2e-7), sd(1e-5, 1e-6);
+  // |1e-9| / 22 and |1e-7| / max(|2e-7|, 1e3 x 1e-6) = 1e-4.
   EXPECT_DOUBLE_EQ(bootstrap_change(theta, prev, next, sd), 1e-7 / 1e-3);
-  // Where |theta| > std (the paper's setup) the rule is the relative one.
-  EXPECT_DOUBLE_EQ(bootstrap_change(theta, prev, next, Eigen::Vector2d(1e-5, 1e-9)),
+  // Where |theta| > 1e3 std (the paper's setup) the rule is the relative one.
+  EXPECT_DOUBLE_EQ(bootstrap_change(theta, prev, next, Eigen::Vector2d(1e-5, 1e-12)),
                    1e-7 / 2e-7);
 }
 
@@ -130,7 +130,7 @@ TEST(BootstrapRule, SettlesForAParameterWhoseValueIsZero) {
     const Update u = update(c, Method::kProposed, c.theta0, l);
     EXPECT_TRUE(u.bootstrap_converged) << l;
     EXPECT_LT(u.bootstrap_steps, c.estimator.bootstrap_max_steps) << l;
-    EXPECT_FALSE(has(u, "did not settle")) << l;
+    EXPECT_FALSE(has(u, "did not settle")) << l << (u.warnings.empty() ? "" : u.warnings[0]);
   }
 }
 
@@ -164,8 +164,12 @@ TEST(ModelSetDiagnostics, AResonanceRaisesThemWithNumbers) {
     for (std::uint64_t l = 0; l < 4; ++l) {
       const Update u = update(c, m, c.theta_init, l);
       EXPECT_TRUE(model_set_warning(u)) << method_name(m) << " " << l;
-      EXPECT_TRUE(has(u, "correlated with the instrument") || has(u, "not white"))
-          << method_name(m) << " " << l;
+      // Every model-set warning carries its numbers: a statistic against its bound, the residual
+      // level against the expected one, or (m1 here: theta_s^{j+1} < 0) the unstable loop
+      // filter at theta^{j+1} with its pole, for which the model set predicts nothing.
+      EXPECT_TRUE(has(u, " > ") || has(u, "x the expected noise level") ||
+                  has(u, "no residual analysis"))
+          << method_name(m) << l << ": " << (u.warnings.empty() ? "" : u.warnings[0]);
     }
 }
 

@@ -34,7 +34,7 @@ struct EstimatorConfig {
   Eigen::MatrixXd weighting;   ///< W (n_z x n_z, symmetric positive definite); empty = I
   int instrument_lags = 0;     ///< extra delayed copies of z: n_z = n_theta (1 + lags)
   /// `prop`: stop when no entry of theta^{j+1} moves by more than this in a step, relative to
-  /// max(|theta_i|, std_i) (bootstrap_change): a parameter whose value is 0 settles too.
+  /// max(|theta_i|, 1e3 std_i) (bootstrap_change): a parameter whose value is 0 settles too.
   double bootstrap_tolerance = 1e-10;
   int bootstrap_max_steps = 30;        ///< `prop`: cap on the bootstrap steps (a warning if hit)
   double max_condition_number = 1e10;  ///< of the scaled R_N; above it the data are refused
@@ -120,10 +120,10 @@ Eigen::VectorXd column_rms(const Eigen::MatrixXd& m);
 void finish_update(Update& u, const TaskData& task, const IvSolution& s,
                    const Instrument& instrument, const EstimatorConfig& config, double change);
 /// Largest change of theta^{j+1} between two bootstrap solves, entry i relative to
-/// max(|theta_i + delta_i|, std_i) with std the latest solve's white-residual std
+/// max(|theta_i + delta_i|, 1e3 std_i) with std the latest solve's white-residual std
 /// (sqrt(diag(IvSolution::covariance))): |theta_i| alone never settles for a parameter whose
 /// value is 0 (rounding of delta_i is then not small against |theta_i|), while a step far below
-/// the parameter's statistical uncertainty cannot matter. Where |theta_i| > std_i (every
+/// the parameter's statistical uncertainty cannot matter. Where |theta_i| > 1e3 std_i (every
 /// parameter of the paper's setup) this is the relative rule.
 double bootstrap_change(const Eigen::VectorXd& theta, const Eigen::VectorXd& previous_delta,
                         const Eigen::VectorXd& delta, const Eigen::VectorXd& std);
