@@ -13,9 +13,9 @@
 #include <mutex>
 #include <sstream>
 
-#include "ffrig/config_overrides.hpp"
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
+#include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
 #include "ffrig/study/flexibility_outputs.hpp"
@@ -224,9 +224,10 @@ int run(int argc, char** argv) {
   } else {
     // The config as it ran: the summary (Table I's noise model, ...) is recomputed from this
     // text, so --set overrides must be in it (config.toml in --out says what ran, too).
-    record.config_text = config_overrides.empty()
-                             ? read_file(config_path)
-                             : to_toml_text(load_toml_with_overrides(config_path, config_overrides));
+    record.config_text =
+        config_overrides.empty()
+            ? read_file(config_path)
+            : to_toml_text(load_toml_with_overrides(config_path, config_overrides));
     RigConfig rig = load_rig_config(config_path, config_overrides);
     if (samples > 0) rig.samples = samples;
     if (seed_given) rig.seed = seed;

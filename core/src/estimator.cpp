@@ -152,10 +152,12 @@ void finish_update(Update& u, const TaskData& task, const IvSolution& s,
                    const Instrument& instrument, const EstimatorConfig& config, double change) {
   // First among the warnings (the model-set tests' come before finish_update).
   if (!u.bootstrap_converged)
-    u.warnings.insert(u.warnings.begin(), fmt::format(
-        "{}: the bootstrap did not settle within {} steps (last relative change {:.3g} > "
-        "tolerance {:.3g}); the last iterate is used",
-        instrument.name, config.bootstrap_max_steps, change, config.bootstrap_tolerance));
+    u.warnings.insert(
+        u.warnings.begin(),
+        fmt::format(
+            "{}: the bootstrap did not settle within {} steps (last relative change {:.3g} > "
+            "tolerance {:.3g}); the last iterate is used",
+            instrument.name, config.bootstrap_max_steps, change, config.bootstrap_tolerance));
   u.delta = s.delta;
   u.theta_next = task.theta + s.delta;
   u.covariance = s.covariance;
@@ -334,8 +336,8 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
     z = instrument_at(theta_b);
     IvSolution next = solve_iv(z, phi, e, config.weighting, config.max_condition_number, names);
     ++u.bootstrap_steps;
-    change = bootstrap_change(task.theta, s.delta, next.delta,
-                              next.covariance.diagonal().cwiseSqrt());
+    change =
+        bootstrap_change(task.theta, s.delta, next.delta, next.covariance.diagonal().cwiseSqrt());
     s = std::move(next);
     if (change <= config.bootstrap_tolerance) {
       u.bootstrap_converged = true;

@@ -16,9 +16,9 @@ NoiseColour analyse_model_set(const LoopModel& model, const EstimatorConfig& con
   try {
     eps_hat = model_set_output_error(model, task, delta);
   } catch (const UnstableFilterError& e) {
-    u.warnings.push_back(fmt::format(
-        "{}: model set: no residual analysis and the S H = 1 covariance: {}", instrument.name,
-        e.what()));
+    u.warnings.push_back(
+        fmt::format("{}: model set: no residual analysis and the S H = 1 covariance: {}",
+                    instrument.name, e.what()));
     return NoiseColour{};
   }
   const NoiseColour colour =

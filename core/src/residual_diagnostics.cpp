@@ -56,7 +56,8 @@ std::vector<double> model_set_output_error(const LoopModel& model, const TaskDat
   std::vector<double> w;
   filter_signal_delta_into(g_next, task.r, w);
   const Eigen::MatrixXd W = basis_applied(model.basis, w);
-  const Eigen::Map<const Eigen::VectorXd> e(task.e.data(), static_cast<Eigen::Index>(task.e.size()));
+  const Eigen::Map<const Eigen::VectorXd> e(task.e.data(),
+                                            static_cast<Eigen::Index>(task.e.size()));
   // e - W beta with beta the least-squares fit of e on W (columns scaled to unit RMS first:
   // they differ by orders of magnitude); W delta is a point of that span, so this is eps_hat
   // less its part along W.
@@ -139,8 +140,8 @@ ModelSetDiagnostics diagnose_residual(const std::vector<double>& eps_hat, const 
     apply_ar(colour, x);
     Eigen::Index at = 0;
     d.xcorr_instrument[c] = max_normalised_xcorr(eta, sigma, x.data(), n, lags, at);
-    if (d.xcorr_instrument[c] > worst) worst = d.xcorr_instrument[c], worst_col = c,
-                                       d.xcorr_instrument_lag = at;
+    if (d.xcorr_instrument[c] > worst)
+      worst = d.xcorr_instrument[c], worst_col = c, d.xcorr_instrument_lag = at;
   }
   if (worst > d.xcorr_bound)
     warnings.push_back(fmt::format(

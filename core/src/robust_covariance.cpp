@@ -22,8 +22,7 @@ std::vector<double> autocovariance(const double* x, std::size_t n, int max_lag) 
 
 NoiseColour fit_noise_colour(const double* x, std::size_t n, int max_order, int window) {
   if (max_order < 0) throw ConfigError("fit_noise_colour: max_order must be >= 0");
-  if (n > 0 && static_cast<std::size_t>(max_order) >= n)
-    max_order = static_cast<int>(n) - 1;
+  if (n > 0 && static_cast<std::size_t>(max_order) >= n) max_order = static_cast<int>(n) - 1;
   NoiseColour best;
   const std::vector<double> g = autocovariance(x, n, max_order);
   best.residual_variance = g[0];
@@ -97,12 +96,11 @@ Eigen::MatrixXd coloured_sandwich(const NoiseColour& c, const Eigen::MatrixXd& g
   // give a matrix and its transpose (reversed time swaps them, which the sum does not see).
   Eigen::MatrixXd S = c.autocovariance[0] * (reversed_filtered.transpose() * reversed_filtered);
   for (Eigen::Index l = 1; l < width && l < n; ++l) {
-    const double weight =
-        parzen_window(static_cast<double>(l) / static_cast<double>(width)) *
-        c.autocovariance[static_cast<std::size_t>(l)];
+    const double weight = parzen_window(static_cast<double>(l) / static_cast<double>(width)) *
+                          c.autocovariance[static_cast<std::size_t>(l)];
     if (weight == 0.0) continue;
-    const Eigen::MatrixXd wl = reversed_filtered.topRows(n - l).transpose() *
-                               reversed_filtered.bottomRows(n - l);
+    const Eigen::MatrixXd wl =
+        reversed_filtered.topRows(n - l).transpose() * reversed_filtered.bottomRows(n - l);
     S += weight * (wl + wl.transpose());
   }
   return gain * S * gain.transpose();

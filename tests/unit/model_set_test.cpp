@@ -118,8 +118,7 @@ TEST(BootstrapRule, StepsAreMeasuredAgainstTheLargerOfThetaAndItsStd) {
   // |1e-9| / 22 and |1e-7| / max(|2e-7|, 1e3 x 1e-6) = 1e-4.
   EXPECT_DOUBLE_EQ(bootstrap_change(theta, prev, next, sd), 1e-7 / 1e-3);
   // Where |theta| > 1e3 std (the paper's setup) the rule is the relative one.
-  EXPECT_DOUBLE_EQ(bootstrap_change(theta, prev, next, Eigen::Vector2d(1e-5, 1e-12)),
-                   1e-7 / 2e-7);
+  EXPECT_DOUBLE_EQ(bootstrap_change(theta, prev, next, Eigen::Vector2d(1e-5, 1e-12)), 1e-7 / 2e-7);
 }
 
 TEST(BootstrapRule, SettlesForAParameterWhoseValueIsZero) {

@@ -65,8 +65,8 @@ struct Update {
   long samples = 0;             ///< N used
   int bootstrap_steps = 0;      ///< `prop`: solves of (4) until theta^Delta settled (else 1)
   bool bootstrap_converged = true;
-  int noise_order = 0;               ///< AR order of the noise colour in `covariance` (0: S H = 1)
-  ModelSetDiagnostics diagnostics;   ///< the residual tests' numbers (residual_diagnostics.hpp)
+  int noise_order = 0;              ///< AR order of the noise colour in `covariance` (0: S H = 1)
+  ModelSetDiagnostics diagnostics;  ///< the residual tests' numbers (residual_diagnostics.hpp)
   std::vector<std::string> warnings;
 };
 

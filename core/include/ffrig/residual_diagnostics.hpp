@@ -9,9 +9,9 @@
 // -S H eps + W (theta^Delta_0 - theta^Delta): noise plus the estimate's own error, a smooth
 // r-driven term that is not noise and would look like colour (m1's first update: its error is
 // large); the projection removes it, and n_theta of N degrees of freedom of the noise. What
-// stays is noise only, independent of r, with no trace of the plant or of the prefilter. Its AR noise model
-// A eps_hat = eta (robust_covariance.hpp) gives the prediction errors eta, white if the stage is
-// in the model set and the noise is stationary. Three tests, each at level alpha:
+// stays is noise only, independent of r, with no trace of the plant or of the prefilter. Its AR
+// noise model A eps_hat = eta (robust_covariance.hpp) gives the prediction errors eta, white if the
+// stage is in the model set and the noise is stationary. Three tests, each at level alpha:
 //   - whiteness: Ljung-Box Q = N (N + 2) sum_{k=1}^{m} rho_k^2 / (N - k) of eta, chi^2 with
 //     m - p degrees of freedom (p the AR order);
 //   - cross-correlation of eta with A z_i (each instrument column) and with A r at lags
@@ -38,10 +38,10 @@ namespace ffrig {
 
 struct DiagnosticsConfig {
   bool enabled = true;
-  double level = 0.01;          ///< alpha of each test
-  int whiteness_lags = 20;      ///< m of Ljung-Box
-  int correlation_lags = 50;    ///< M: cross-correlation lags 0 .. M
-  int noise_max_order = 20;     ///< largest AR order of the noise model (BIC picks)
+  double level = 0.01;            ///< alpha of each test
+  int whiteness_lags = 20;        ///< m of Ljung-Box
+  int correlation_lags = 50;      ///< M: cross-correlation lags 0 .. M
+  int noise_max_order = 20;       ///< largest AR order of the noise model (BIC picks)
   double expected_noise_rms = 0;  ///< [m] lambda of eps for S H = 1; 0: no level check
   double rms_ratio_limit = 1.5;   ///< k of the level check
 };
@@ -49,16 +49,16 @@ struct DiagnosticsConfig {
 /// The numbers of the diagnostics (all from the data of one update).
 struct ModelSetDiagnostics {
   bool computed = false;
-  double residual_rms = 0;         ///< [m] RMS of eps_hat
-  double expected_rms = 0;         ///< [m] the expected level (0: not given)
-  int noise_order = 0;             ///< p of A
-  double whiteness_q = 0;          ///< Ljung-Box Q of eta
-  int whiteness_dof = 0;           ///< m - p
-  double whiteness_p = 1;          ///< P(chi^2 > Q)
-  double xcorr_bound = 0;          ///< Bonferroni bound on |s|
-  Eigen::VectorXd xcorr_instrument;  ///< max_tau |s| per instrument column
+  double residual_rms = 0;                ///< [m] RMS of eps_hat
+  double expected_rms = 0;                ///< [m] the expected level (0: not given)
+  int noise_order = 0;                    ///< p of A
+  double whiteness_q = 0;                 ///< Ljung-Box Q of eta
+  int whiteness_dof = 0;                  ///< m - p
+  double whiteness_p = 1;                 ///< P(chi^2 > Q)
+  double xcorr_bound = 0;                 ///< Bonferroni bound on |s|
+  Eigen::VectorXd xcorr_instrument;       ///< max_tau |s| per instrument column
   Eigen::Index xcorr_instrument_lag = 0;  ///< lag of the largest over all columns
-  double xcorr_reference = 0;      ///< max_tau |s| with r
+  double xcorr_reference = 0;             ///< max_tau |s| with r
   Eigen::Index xcorr_reference_lag = 0;
 };
 
@@ -80,9 +80,9 @@ ModelSetDiagnostics diagnose_residual(const std::vector<double>& eps_hat, const 
 /// for two estimates from the same data it is conservative only if they are positively
 /// correlated, which they are: both see the same noise). Above z_{1 - alpha / (2 n)}: disagree.
 struct Disagreement {
-  double statistic = 0;   ///< the largest normalised difference
+  double statistic = 0;  ///< the largest normalised difference
   Eigen::Index parameter = 0;
-  double bound = 0;       ///< the Bonferroni bound at alpha
+  double bound = 0;  ///< the Bonferroni bound at alpha
   bool disagree = false;
 };
 Disagreement instruments_disagree(const Eigen::VectorXd& theta_a, const Eigen::VectorXd& std_a,

@@ -30,7 +30,7 @@ namespace ffrig {
 /// A(q) eps_hat = eta: the AR noise model of the model set's output error, and its
 /// autocovariance for the covariance when it is coloured.
 struct NoiseColour {
-  std::vector<double> a{1.0};     ///< a[0] = 1, a[1..p]: A(q) = sum_k a[k] q^-k
+  std::vector<double> a{1.0};      ///< a[0] = 1, a[1..p]: A(q) = sum_k a[k] q^-k
   double innovation_variance = 0;  ///< of eta (Yule-Walker's prediction error variance)
   double residual_variance = 0;    ///< of eps_hat (lag-0 autocovariance)
   /// gamma(0 .. M) of eps_hat, M = the lag window's width; empty at order 0.
