@@ -12,10 +12,13 @@ add_library(ffrig_core
   src/ilc.cpp
   src/instruments.cpp
   src/loop_analysis.cpp
+  src/model_set_analysis.cpp
   src/plant.cpp
   src/polynomial.cpp
   src/random.cpp
   src/reference.cpp
+  src/residual_diagnostics.cpp
+  src/robust_covariance.cpp
   src/stop_rule.cpp
   src/theory.cpp
   src/transfer_function.cpp
