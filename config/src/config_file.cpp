@@ -173,6 +173,14 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   // error is eps (residual_diagnostics.hpp); other noise models colour it by S H.
   c.estimator.diagnostics.expected_noise_rms =
       c.noise.model == NoiseModel::kInverseSensitivity ? c.noise.lambda : 0.0;
+  // The colour of the loop's output noise follows from the stated noise model: with S H = 1 (the
+  // paper's model, and the default) it is eps, white, so there is no colour to fit and the paper's
+  // covariance is used as published (the study's numbers stay the paper's; a BIC fit would
+  // wrongly pick an order in ~0.3 % of its updates). Any other stated model leaves the output
+  // noise coloured by S H: its colour is fitted from the data (robust_covariance.hpp).
+  // [tuning] noise_max_order overrides either default.
+  c.estimator.noise_max_order =
+      c.noise.model == NoiseModel::kInverseSensitivity ? 0 : EstimatorConfig{}.noise_max_order;
 
   TomlSection ref(root, "reference", source);
   ref.number("start_time", c.reference.start_time);

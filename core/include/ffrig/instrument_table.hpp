@@ -33,6 +33,8 @@ class Method {
   constexpr std::size_t row() const { return row_; }
   friend constexpr bool operator==(Method a, Method b) { return a.row_ == b.row_; }
   friend constexpr bool operator!=(Method a, Method b) { return a.row_ != b.row_; }
+  // Table order, so a Method can key an ordered map (the study's per-method results).
+  friend constexpr bool operator<(Method a, Method b) { return a.row_ < b.row_; }
 
  private:
   std::uint16_t row_;
