@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "ffrig/import/recording.hpp"
+#include "mat_file.hpp"
 
 namespace ffrig::import {
 namespace {
@@ -35,12 +36,7 @@ void export_csv(const std::string& path, const TaskData& task, double Ts) {
 }
 
 void export_mat(const std::string& path, const TaskData& task, double Ts, MatVersion version) {
-  const mat_ft ft = version == MatVersion::kV73 ? MAT_FT_MAT73 : MAT_FT_MAT5;
-  mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, ft);
-  if (!mat)
-    throw ImportError(fmt::format(
-        "{}: cannot create a MATLAB {} file{}", path, version == MatVersion::kV73 ? "v7.3" : "v5",
-        version == MatVersion::kV73 ? " (is libmatio built with HDF5?)" : ""));
+  mat_t* mat = create_mat_file(path, version);
   std::string error;
   auto put = [&](const char* name, std::vector<double> values, bool column) {
     if (!error.empty()) return;

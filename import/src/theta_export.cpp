@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ffrig/import/recording.hpp"
+#include "mat_file.hpp"
 
 namespace ffrig::import {
 namespace {
@@ -127,12 +128,7 @@ std::string theta_c_header(const ThetaExport& t, const std::string& name) {
 }
 
 void write_theta_mat(const std::string& path, const ThetaExport& t, MatVersion version) {
-  const mat_ft ft = version == MatVersion::kV73 ? MAT_FT_MAT73 : MAT_FT_MAT5;
-  mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, ft);
-  if (!mat)
-    throw ImportError(fmt::format(
-        "{}: cannot create a MATLAB {} file{}", path, version == MatVersion::kV73 ? "v7.3" : "v5",
-        version == MatVersion::kV73 ? " (is libmatio built with HDF5?)" : ""));
+  mat_t* mat = create_mat_file(path, version);
   std::string error;
   auto write = [&](const std::string& name, matvar_t* v) {
     if (error.empty() && (!v || Mat_VarWrite(mat, v, MAT_COMPRESSION_NONE) != 0))

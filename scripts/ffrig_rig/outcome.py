@@ -7,21 +7,25 @@ from .errors import say
 SHOWN = 20  # lines of each list on the console; session.json has them all
 
 
+def say_listed(items, heading, line, key):
+    """Says heading(count), then the first SHOWN items one line each; the rest are in
+    session.json under key."""
+    if not items:
+        return
+    say(f"rig: {heading(len(items))}:")
+    for item in items[:SHOWN]:
+        say(f"  {line(item)}")
+    if len(items) > SHOWN:
+        say(f"  ... {len(items) - SHOWN} more in session.json (\"{key}\")")
+
+
 def say_warnings_and_failures(report):
-    warnings = report.get("warnings", [])
-    if warnings:
-        say(f"rig: {len(warnings)} warning{'s' if len(warnings) != 1 else ''} from the updates:")
-        for w in warnings[:SHOWN]:
-            say(f"  task {w['task']} ({w['method']}): {w['warning']}")
-        if len(warnings) > SHOWN:
-            say(f"  ... {len(warnings) - SHOWN} more in session.json (\"warnings\")")
-    failed = report.get("failed_updates", [])
-    if failed:
-        say(f"rig: {len(failed)} update{'s' if len(failed) != 1 else ''} failed:")
-        for f in failed[:SHOWN]:
-            say(f"  task {f['task']}: {f['reason']}")
-        if len(failed) > SHOWN:
-            say(f"  ... {len(failed) - SHOWN} more in session.json (\"failed_updates\")")
+    say_listed(report.get("warnings", []),
+               lambda n: f"{n} warning{'s' if n != 1 else ''} from the updates",
+               lambda w: f"task {w['task']} ({w['method']}): {w['warning']}", "warnings")
+    say_listed(report.get("failed_updates", []),
+               lambda n: f"{n} update{'s' if n != 1 else ''} failed",
+               lambda f: f"task {f['task']}: {f['reason']}", "failed_updates")
 
 
 def session_ok(report):

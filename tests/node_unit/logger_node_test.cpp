@@ -22,6 +22,7 @@
 #include "../rig_unit/example_task.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/task_log.hpp"
+#include "fnv1a_oracle.hpp"
 #include "memq_bus.hpp"
 
 namespace ffrig::rig {
@@ -32,19 +33,7 @@ namespace fs = std::filesystem;
 constexpr std::int64_t kTask = 3;
 constexpr long kSamples = 2000;  // 1 s: the paper's reference needs 0.92 s
 
-// FNV-1a 64 of a file's bytes, written out here (offset basis and prime of the FNV spec) so
-// that the announced checksum is checked against an implementation that is not the logger's.
-std::string fnv1a64_of_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (std::istreambuf_iterator<char> it(in), end; it != end; ++it) {
-    h ^= static_cast<unsigned char>(*it);
-    h *= 0x100000001b3ull;
-  }
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
-}
+using ffrig::test::fnv1a64_of_file;
 
 class LoggerOnMemq : public ::testing::Test {
  protected:

@@ -21,6 +21,7 @@
 #include "ffrig/estimator.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/task_log.hpp"
+#include "fnv1a_oracle.hpp"
 #include "memq_bus.hpp"
 #include "sealed_task_file.hpp"
 
@@ -31,19 +32,7 @@ namespace fs = std::filesystem;
 
 constexpr std::int64_t kTask = 3;
 
-// FNV-1a 64 of a file's bytes (the FNV spec's offset basis and prime), 16 hex digits: the
-// checksum a logger announces, computed here independently of the rig's code.
-std::string fnv1a64_of_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (std::istreambuf_iterator<char> it(in), end; it != end; ++it) {
-    h ^= static_cast<unsigned char>(*it);
-    h *= 0x100000001b3ull;
-  }
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
-}
+using ffrig::test::fnv1a64_of_file;
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
