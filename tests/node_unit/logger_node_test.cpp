@@ -129,13 +129,15 @@ TEST_F(LoggerOnMemq, AWholeTaskIsAFileThatReadsBackAndIsAnnouncedComplete) {
 TEST_F(LoggerOnMemq, MissingSamplesAreAskedForByRangeThenNamedWithTheirRanges) {
   LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
   send_task({10, 11, 12, 13, 14, kSamples - 1});
-  // The end came with 6 samples missing: no announcement yet, a request for exactly those.
+  // The end came with 6 samples missing: no announcement yet, a request for exactly those. (On a
+  // slow machine a request for 10..14 alone may come mid-task, once repair_interval has passed:
+  // the one that counts is the last, sent at the end.)
   EXPECT_TRUE(announced_.empty());
   ASSERT_GE(repairs_.size(), 1u);
-  EXPECT_EQ(repairs_[0].task, kTask);
-  EXPECT_EQ(repairs_[0].need_start, 0);
-  EXPECT_EQ(repairs_[0].first, (std::vector<std::int64_t>{10, kSamples - 1}));
-  EXPECT_EQ(repairs_[0].last, (std::vector<std::int64_t>{14, kSamples - 1}));
+  EXPECT_EQ(repairs_.back().task, kTask);
+  EXPECT_EQ(repairs_.back().need_start, 0);
+  EXPECT_EQ(repairs_.back().first, (std::vector<std::int64_t>{10, kSamples - 1}));
+  EXPECT_EQ(repairs_.back().last, (std::vector<std::int64_t>{14, kSamples - 1}));
   after_repair_timeout(node);
   ASSERT_EQ(announced_.size(), 1u);
   const auto& a = announced_[0];
@@ -162,7 +164,7 @@ TEST_F(LoggerOnMemq, MissingSamplesAreAskedForByRangeThenNamedWithTheirRanges) {
 TEST_F(LoggerOnMemq, SamplesRepairedAfterTheEndMakeTheTaskWhole) {
   LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
   send_task({10, 11, 12});
-  ASSERT_EQ(repairs_.size(), 1u);
+  ASSERT_GE(repairs_.size(), 1u);  // one mid-task too on a slow machine (above)
   EXPECT_TRUE(announced_.empty());
   for (long k : {10, 11, 12}) send(channel::kServo, task_.servo[static_cast<std::size_t>(k)]);
   ASSERT_EQ(announced_.size(), 1u);
