@@ -528,7 +528,7 @@ std::string ControllerNode::wrong_update(const ffrig_lcm::theta_update_t& m,
 
 void ControllerNode::decide(std::int64_t from_task, std::int64_t for_task, bool accepted,
                             const std::string& reason) {
-  ffrig_lcm::theta_decision_t d;
+  ffrig_lcm::theta_decision_t d{};
   d.utime = utime_now();
   d.task = from_task;
   d.for_task = for_task;

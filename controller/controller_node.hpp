@@ -57,7 +57,7 @@ class ControllerNode {
 
  private:
   struct TaskResult {
-    ffrig_lcm::task_end_t end;
+    ffrig_lcm::task_end_t end{};
     std::int64_t last_sample_ns = 0;
     double latency_p999_us = -1.0;  // not in task_end_t: the summary's and the benchmark's
     double behind_max_us = 0.0;     // realtime: the latest y(k) after its deadline

@@ -29,7 +29,7 @@ void ControllerNode::on_repair_request(const lcm_recv_buf_t* rb, const char* cha
   lcm_recv_buf_t payload;
   if (!verifier_.accept(rb, channel, payload)) return;  // only the rig's logger asks for repairs
   try {
-    ffrig_lcm::repair_request_t m;
+    ffrig_lcm::repair_request_t m{};
     const std::string bad = decode_repair_request(payload.data, payload.data_size, m);
     if (!bad.empty()) {
       heartbeat_.count_decode_error();
@@ -51,7 +51,7 @@ void ControllerNode::on_task_file(const lcm_recv_buf_t* rb, const char* channel)
   lcm_recv_buf_t payload;
   if (!verifier_.accept(rb, channel, payload)) return;
   try {
-    ffrig_lcm::task_file_t m;
+    ffrig_lcm::task_file_t m{};
     if (m.decode(payload.data, 0, static_cast<int>(payload.data_size)) < 0) {
       heartbeat_.count_decode_error();
       return;

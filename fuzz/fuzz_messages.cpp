@@ -47,7 +47,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try_decode<ffrig_lcm::theta_decision_t>(data, size);
   try_decode<ffrig_lcm::theta_update_t>(data, size);
   try_decode<ffrig_lcm::tuner_refusal_t>(data, size);
-  ffrig_lcm::task_start_t start;
+  ffrig_lcm::task_start_t start{};
   if (decode(start, data, size)) {
     ffrig::rig::TaskAssembler a("fuzz");
     a.start(start);

@@ -205,7 +205,7 @@ class LoggerNodeImpl {
     if (!per_sample_channel(channel)) write_session_event(rb, channel);
     if (channel == channel::kServo) return on_servo(rb, channel, size);
     if (channel == channel::kTaskStart) {
-      ffrig_lcm::task_start_t m;
+      ffrig_lcm::task_start_t m{};
       if (!decode_bounded(m, rb->data, size, bounds, channel::kTaskStart, why)) {
         decode_failed(why);
         write_task_event(rb, channel);
@@ -215,7 +215,7 @@ class LoggerNodeImpl {
     }
     write_task_event(rb, channel);
     if (channel == channel::kTaskEnd) {
-      ffrig_lcm::task_end_t m;
+      ffrig_lcm::task_end_t m{};
       if (!decode_bounded(m, rb->data, size, bounds, channel::kTaskEnd, why))
         decode_failed(why);
       else
@@ -387,7 +387,7 @@ class LoggerNodeImpl {
     index_["tasks"].push_back(t);
     if (const std::string e = write_index(); !e.empty()) note_error(e);
 
-    ffrig_lcm::task_file_t a;
+    ffrig_lcm::task_file_t a{};
     a.utime = utime_now();
     a.task = start.task;
     a.path = task_path_;

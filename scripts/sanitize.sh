@@ -47,12 +47,10 @@ run() {
   esac
   local rc=0
   echo "sanitize.sh: $dir: unit tests and the integration tests labelled sanitize"
-  # until-pass:2: a test that fails runs once more. Instrumented code on a loaded machine is ~3x
-  # slower, and LoggerOnMemq.MissingSamplesAreAskedForByRangeThenNamedWithTheirRanges was seen to
-  # fail 1 run in ~6 under ASan with ctest -j2 (the task file was closed at the task end with no
-  # repair request; not reproduced alone in 40 runs; open). Sanitizer findings are not retried
-  # away: any report file below fails the run, whichever attempt wrote it.
-  (cd "$dir" && env "${options[@]}" ctest --output-on-failure -j"$jobs" --repeat until-pass:2 \
+  # No retries: a failure here is a finding. (A logger test that failed 1 run in ~6 under ASan
+  # was an uninitialised task_end_t.status in the test's stand-in task; LCM's generated structs
+  # are not initialised, so every message built for sending is value-initialised with {}.)
+  (cd "$dir" && env "${options[@]}" ctest --output-on-failure -j"$jobs" \
     -L '^(unit|sanitize)$') || rc=$?
   if compgen -G "$reports/*" >/dev/null; then
     for f in "$reports"/*; do

@@ -127,7 +127,7 @@ class TunerNodeImpl {
       heartbeat_.count_received();
       const long payload = verifier_.accept(rb, channel);
       if (payload < 0) return;
-      ffrig_lcm::task_file_t a;
+      ffrig_lcm::task_file_t a{};
       std::string why;
       if (!decode_bounded(a, rb->data, static_cast<std::size_t>(payload), bounds(),
                           channel::kTaskFile, why)) {
@@ -161,7 +161,7 @@ class TunerNodeImpl {
                      "ignored until the next task start\n",
                      servo_.task);
       } else if (channel == channel::kTaskStart) {
-        ffrig_lcm::task_start_t m;
+        ffrig_lcm::task_start_t m{};
         if (!decode_bounded(m, rb->data, size, bounds(), channel::kTaskStart, why))
           return live_decode_error(why);
         if (live_ && !live_->ended()) {
@@ -178,7 +178,7 @@ class TunerNodeImpl {
         heartbeat_.set_task(m.task);
         heartbeat_.set_state(state::kAssembling);
       } else if (channel == channel::kTaskEnd) {
-        ffrig_lcm::task_end_t m;
+        ffrig_lcm::task_end_t m{};
         if (!decode_bounded(m, rb->data, size, bounds(), channel::kTaskEnd, why))
           return live_decode_error(why);
         if (live_ && !live_->ended()) live_->end(m);
@@ -315,7 +315,7 @@ class TunerNodeImpl {
   void refuse(std::int64_t task, const std::string& source, const std::string& reason) {
     fmt::print(stderr, "ffrig-tuner: refused: {}\n", reason);
     heartbeat_.set_last_error(reason);
-    ffrig_lcm::tuner_refusal_t r;
+    ffrig_lcm::tuner_refusal_t r{};
     r.utime = utime_now();
     r.task = task;
     r.source = source;

@@ -76,7 +76,7 @@ void Heartbeat::run() {
 }
 
 void Heartbeat::publish() {
-  ffrig_lcm::heartbeat_t m;
+  ffrig_lcm::heartbeat_t m{};
   m.utime = utime_now();
   m.process = process_;
   m.pid = static_cast<int32_t>(getpid());

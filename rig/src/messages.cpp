@@ -30,7 +30,7 @@ std::int64_t reference_fingerprint(const std::vector<double>& r) {
 ffrig_lcm::task_start_t make_task_start(const RigConfig& config, const char* clock_mode,
                                         std::int64_t task, const Eigen::VectorXd& theta,
                                         const std::vector<double>& reference) {
-  ffrig_lcm::task_start_t m;
+  ffrig_lcm::task_start_t m{};
   m.utime = 0;
   m.task = task;
   m.samples = static_cast<std::int64_t>(reference.size());
@@ -71,7 +71,7 @@ std::string basis_mismatch(const ffrig_lcm::task_start_t& start, const Basis& ba
 }
 
 ffrig_lcm::theta_update_t to_message(const Update& u, const std::string& source) {
-  ffrig_lcm::theta_update_t m;
+  ffrig_lcm::theta_update_t m{};
   m.utime = 0;
   m.task = u.task;
   m.second_task = u.second_task;

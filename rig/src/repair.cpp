@@ -11,7 +11,7 @@ namespace ffrig::rig {
 ffrig_lcm::repair_request_t make_repair_request(std::int64_t task,
                                                 const std::vector<std::pair<long, long>>& missing,
                                                 bool need_start) {
-  ffrig_lcm::repair_request_t m;
+  ffrig_lcm::repair_request_t m{};
   m.utime = utime_now();
   m.task = task;
   m.need_start = need_start ? 1 : 0;

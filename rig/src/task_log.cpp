@@ -235,7 +235,7 @@ TaskWithInputSplit task_from_bytes(const std::vector<std::uint8_t>& bytes, const
                                    const AuthSettings* auth, bool keep_input_split) {
   const std::vector<LogEvent> events = parse_log_bytes(bytes, path);
   TaskAssembler a(path, bounds.max_samples, keep_input_split);
-  ffrig_lcm::servo_sample_t s;
+  ffrig_lcm::servo_sample_t s{};
   std::optional<LogVerifier> verifier;
   if (auth && auth->key) verifier.emplace(*auth->key, auth->session);
   std::string why;
@@ -259,13 +259,13 @@ TaskWithInputSplit task_from_bytes(const std::vector<std::uint8_t>& bytes, const
       else
         a.sample(s);
     } else if (e.channel == channel::kTaskStart) {
-      ffrig_lcm::task_start_t m;
+      ffrig_lcm::task_start_t m{};
       if (!decode_bounded(m, e.data.data(), size, bounds, channel::kTaskStart, why))
         bad();
       else
         a.start(m);
     } else if (e.channel == channel::kTaskEnd) {
-      ffrig_lcm::task_end_t m;
+      ffrig_lcm::task_end_t m{};
       if (!decode_bounded(m, e.data.data(), size, bounds, channel::kTaskEnd, why))
         bad();
       else

@@ -66,7 +66,7 @@ struct Attacker {
   // What was sniffed.
   std::optional<ffrig_lcm::task_start_t> start;  // of the running or last task
   Bytes last_theta, last_task_file, last_y;      // genuine bytes, trailer included
-  ffrig_lcm::task_end_t end;
+  ffrig_lcm::task_end_t end{};
   bool in_task = false;
 
   // The schedule.
@@ -211,7 +211,7 @@ struct Attacker {
 
   // ---- sniffing ----
   void on_start(const lcm::ReceiveBuffer* rb, const std::string&) {
-    ffrig_lcm::task_start_t m;
+    ffrig_lcm::task_start_t m{};
     if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) return;
     start = m;
     in_task = true;
@@ -231,7 +231,7 @@ struct Attacker {
     const auto* p = static_cast<const std::uint8_t*>(rb->data);
     Bytes b(p, p + rb->data_size);
     // Only genuine-looking ones (ours come back to us on the bus, too).
-    ffrig_lcm::theta_update_t m;
+    ffrig_lcm::theta_update_t m{};
     if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 || m.source == "attacker") return;
     if (std::find(mine.begin(), mine.end(), b) != mine.end()) return;  // e.g. the tampered one
     last_theta = std::move(b);
@@ -239,7 +239,7 @@ struct Attacker {
   void on_task_file(const lcm::ReceiveBuffer* rb, const std::string&) {
     const auto* p = static_cast<const std::uint8_t*>(rb->data);
     Bytes b(p, p + rb->data_size);
-    ffrig_lcm::task_file_t m;
+    ffrig_lcm::task_file_t m{};
     if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 ||
         m.path.find("crafted") != std::string::npos)
       return;
@@ -248,7 +248,7 @@ struct Attacker {
   void on_output(const lcm::ReceiveBuffer* rb, const std::string&) {
     const auto* p = static_cast<const std::uint8_t*>(rb->data);
     Bytes b(p, p + rb->data_size);
-    ffrig_lcm::plant_output_t m;
+    ffrig_lcm::plant_output_t m{};
     if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 || m.repeated == 2) return;
     last_y = std::move(b);
   }
@@ -256,7 +256,7 @@ struct Attacker {
     if (next >= steps.size() || steps[next].second != kRacedY || !in_task || !start ||
         start->task != steps[next].first || last_y.empty() || raced >= 200)
       return;
-    ffrig_lcm::plant_input_t u;
+    ffrig_lcm::plant_input_t u{};
     if (u.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0 || u.resend) return;
     auto y = decode<ffrig_lcm::plant_output_t>(last_y);
     Bytes t = trailer_of(last_y);

@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   std::vector<long long> late_k;
   while (const lcm::LogEvent* e = log.readNextEvent()) {
     if (e->channel != "FFRIG_SERVO") continue;
-    ffrig_lcm::servo_sample_t s;
+    ffrig_lcm::servo_sample_t s{};
     if (s.decode(e->data, 0, static_cast<int>(e->datalen)) < 0) {
       ++bad;
       continue;

@@ -21,9 +21,9 @@
 namespace ffrig::rig::testing {
 
 struct ExampleTask {
-  ffrig_lcm::task_start_t start;
+  ffrig_lcm::task_start_t start{};
   std::vector<ffrig_lcm::servo_sample_t> servo;
-  ffrig_lcm::task_end_t end;
+  ffrig_lcm::task_end_t end{};
 };
 
 inline ExampleTask example_task(const RigConfig& config, std::int64_t task = 0) {

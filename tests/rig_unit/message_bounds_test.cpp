@@ -52,7 +52,7 @@ TEST(MessageBounds, HugeNThetaIsRefusedByNameWithoutAllocating) {
   std::vector<std::uint8_t> b = encode(empty_update());
   ASSERT_EQ(b.size(), 84u);                 // the hand count above: 47 + 4 + 8 + 8 + 8 + 4 + 1 + 4
   put_be32(b, kUpdateNTheta, 100'000'000);  // the case: 790 MB in the controller
-  ffrig_lcm::theta_update_t m;
+  ffrig_lcm::theta_update_t m{};
   std::string why;
   bool ok = true;
   const std::size_t bytes = bytes_allocated_by(
@@ -66,7 +66,7 @@ TEST(MessageBounds, LcmAloneAllocatesFromTheLengthField) {
   // The reason for the pre-check: LCM's decode sizes the arrays before it looks at the buffer.
   std::vector<std::uint8_t> b = encode(empty_update());
   put_be32(b, kUpdateNTheta, 1'000'000);
-  ffrig_lcm::theta_update_t m;
+  ffrig_lcm::theta_update_t m{};
   const std::size_t bytes = bytes_allocated_by([&] {
     try {
       EXPECT_LT(m.decode(b.data(), 0, static_cast<int>(b.size())), 0);
@@ -90,7 +90,7 @@ TEST(MessageBounds, TaskStartWithHugeSamplesIsRefused) {
   ffrig_lcm::task_start_t s = make_task_start(c, "lockstep", 3, c.theta_init, reference_signal(c));
   s.samples = 20'000'000;  // the case: the logger went to 652 MB
   const std::vector<std::uint8_t> b = encode(s);
-  ffrig_lcm::task_start_t m;
+  ffrig_lcm::task_start_t m{};
   std::string why;
   EXPECT_FALSE(decode_bounded(m, b.data(), b.size(), MessageBounds{}, "FFRIG_TASK_START", why));
   EXPECT_EQ(why,

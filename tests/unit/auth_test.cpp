@@ -101,7 +101,7 @@ TEST_F(AuthTest, LcmDecodesASealedMessageAsTheBareOne) {
   const int n = m.encode(buf.data(), 0, m.getEncodedSize());
   const std::size_t total =
       signer_.seal("FFRIG_THETA", buf.data(), static_cast<std::size_t>(n), buf.size());
-  ffrig_lcm::theta_update_t d;
+  ffrig_lcm::theta_update_t d{};
   ASSERT_EQ(d.decode(buf.data(), 0, static_cast<int>(total)), n);  // stops before the trailer
   EXPECT_EQ(d.theta_next, m.theta_next);
   EXPECT_EQ(verifier_.accept("FFRIG_THETA", buf.data(), total), n);

@@ -90,7 +90,7 @@ TEST(RepairRequest, HoldsAtMostTheBoundAndRoundTrips) {
   const auto m = make_repair_request(4, missing, false);
   EXPECT_EQ(m.n_ranges, channel::kMaxRepairRanges);
   const auto bytes = encode(m);
-  ffrig_lcm::repair_request_t back;
+  ffrig_lcm::repair_request_t back{};
   EXPECT_EQ(decode_repair_request(bytes.data(), bytes.size(), back), "");
   EXPECT_EQ(back.task, 4);
   EXPECT_EQ(back.first[127], 1270);
@@ -103,7 +103,7 @@ TEST(RepairRequest, HostileLengthsAreRefusedBeforeDecoding) {
   // n_ranges sits after the 8-byte hash, utime, task and need_start: make it 2^31 - 1.
   const std::uint8_t huge[4] = {0x7f, 0xff, 0xff, 0xff};
   std::memcpy(bytes.data() + 25, huge, 4);
-  ffrig_lcm::repair_request_t out;
+  ffrig_lcm::repair_request_t out{};
   EXPECT_NE(decode_repair_request(bytes.data(), bytes.size(), out).find("n_ranges = 2147483647"),
             std::string::npos);
   EXPECT_NE(decode_repair_request(bytes.data(), 10, out).find("too short"), std::string::npos);
