@@ -14,7 +14,7 @@ from .evaluate import (add_to_report, evaluation_args, evaluation_row, final_the
 from .processes import died as process_died
 from .processes import (ensure_built, first_dead, need_binaries, process_args, start, stop,
                         wait_ready)
-from .outcome import say_warnings_and_failures, session_ok
+from .outcome import say_feedback, say_warnings_and_failures, session_ok
 from .report import report_and_plot, say_report
 from .session import Session, command_line_overrides, settings
 
@@ -154,8 +154,7 @@ def cmd_demo(args):
     s = session.settings
     say(f"rig: {s['rig']['tasks']} tasks, method {s['tuning']['method']}, "
         f"{s['controller']['clock']}, on {bus.where()}; session {session.dir}")
-    for line in s["feedback"]["lines"]:  # the loop's margins (ffrig-config), warnings included
-        say(f"rig: {line}")
+    say_feedback(s)
     code = run_processes(session, bus, layout.PROCESSES[:-1])
     got, code = session_report(session, code)
     if got is None:

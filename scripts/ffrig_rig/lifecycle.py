@@ -10,6 +10,7 @@ import time
 from . import layout
 from .bus import Bus
 from .errors import RigError, say
+from .outcome import say_feedback
 from .processes import died, ensure_built, first_dead, need_binaries, process_args, start, stop
 from .session import Session
 
@@ -37,6 +38,7 @@ def cmd_up(args):
     bus = Bus(args.netns, args.hosts, args.host_bus)
     session = Session(args, "up")
     session.write_config(args, bus)
+    say_feedback(session.settings)
     wanted = [p for p in layout.PROCESSES if p not in (args.without or [])]
     procs = {}
     try:

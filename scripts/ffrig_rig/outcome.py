@@ -19,6 +19,14 @@ def say_listed(items, heading, line, key):
         say(f"  ... {len(items) - SHOWN} more in session.json (\"{key}\")")
 
 
+def say_feedback(settings):
+    """The loop's checks at start (ffrig-config: modulus, gain and phase margins, max|S|,
+    max|T|, and a warning past conventional limits), one line each, as `rig demo` and `rig up`
+    print them before the processes start."""
+    for line in settings["feedback"]["lines"]:
+        say(f"rig: {line}")
+
+
 def say_warnings_and_failures(report):
     say_listed(report.get("warnings", []),
                lambda n: f"{n} warning{'s' if n != 1 else ''} from the updates",

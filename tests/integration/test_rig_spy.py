@@ -16,6 +16,9 @@ env.pop("DISPLAY", None)
 session = work.file("session")
 p = lab.run_rig(env, "up", "--no-build", "--tasks", 40, "--netns", netns, "--session", session)
 rig.check(p.returncode == 0, f"scripts/rig up ({p.stdout} {p.stderr})")
+# `up` prints the loop's feedback checks before it starts the processes, as `demo` does.
+rig.check("max|S|" in p.stdout and "phase margin" in p.stdout,
+          f"scripts/rig up prints the feedback checks ({p.stdout})")
 # What spy must decode, channel by channel: the rig's channel table, as the program prints it.
 table = rig.run([os.path.join(rig.BIN, "ffrig-status"), "--channels", "--json"])
 rig.check(table.returncode == 0, f"ffrig-status --channels --json ({table.stderr})")
