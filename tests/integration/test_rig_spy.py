@@ -26,7 +26,9 @@ expected = {row["channel"]: row["type"] for row in json.loads(table.stdout)}
 rig.check(len(expected) >= 14, f"the channel table lists the rig's channels ({len(expected)})")
 try:
     picture = work.file("spy.png")
-    p = lab.run_rig(env, "spy", "--netns", netns, "--check", 5, "--screenshot", picture)
+    # 12 s: a loaded machine's lcm-spy (Java) drops datagrams in per-sample bursts, and a task's
+    # end comes right after one; over 12 s it sees several task ends (about one a second).
+    p = lab.run_rig(env, "spy", "--netns", netns, "--check", 12, "--screenshot", picture)
     print(p.stdout + p.stderr)
     rig.check(p.returncode == 0, "spy --check: every FFRIG_ channel decoded")
     listed = {l.split()[0]: l.split()[1] for l in p.stdout.splitlines()
