@@ -28,6 +28,8 @@ import figure_labels as fl
 import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
+# Tick labels' size once for every axis: tick_params on each axis rebuilds its ticks.
+matplotlib.rcParams.update({"xtick.labelsize": 7, "ytick.labelsize": 7})
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import MaxNLocator, NullLocator  # noqa: E402
@@ -69,12 +71,41 @@ def load_theta(path, names):
 
 
 def load_columns(path):
-    """{column: array} of a CSV of numbers with a header line (worst_case.csv)."""
+    """{column: array} of a CSV of numbers with a header line (worst_case.csv), parsed by
+    numpy's C text reader (a third of the time of splitting it in Python)."""
     with open(path) as f:
         header = f.readline().rstrip("\n").split(",")
-        flat = np.array(f.read().replace("\n", ",").rstrip(",").split(","), dtype=float)
+        flat = np.fromstring(f.read().replace("\n", ","), sep=",")
     cols = flat.reshape(-1, len(header))
     return {h: cols[:, i] for i, h in enumerate(header)}
+
+
+def envelope(x, y, column):
+    """The line through (x, y) reduced to the first, lowest, highest and last sample of each run of
+    samples with the same `column` (nondecreasing integers: the pixel column each sample falls
+    in, or a finer one), in their order. It covers the pixels the full line covers (every sample
+    lies between its run's extremes, and consecutive runs join) with a fraction of the points:
+    Agg's path simplification cannot thin a noisy e(t), whose every sample turns the line, and
+    the 6000-point lines were a third of Fig. 5's drawing."""
+    column = np.asarray(column)
+    if len(y) < 2:
+        return x, y
+    first = np.flatnonzero(np.r_[True, column[1:] != column[:-1]])
+    last = np.r_[first[1:] - 1, len(y) - 1]
+    order = np.lexsort((y, column))  # by column, then by value: runs' min first, max last
+    idx = np.unique(np.concatenate([first, last, order[first], order[last]]))
+    return x[idx], y[idx]
+
+
+def pixel_columns(ax, x, per_pixel=2, log=False):
+    """`per_pixel` columns a pixel for the samples x on ax's x axis (its width from the figure's
+    fixed margins, its limits from x's range)."""
+    width = ax.get_position().width * ax.figure.get_figwidth() * ax.figure.dpi
+    u = np.log10(x) if log else np.asarray(x, dtype=float)
+    span = u[-1] - u[0]
+    if not span > 0:
+        return np.zeros(len(u), dtype=int)
+    return ((u - u[0]) / span * (width * per_pixel)).astype(int)
 
 
 def margins(fig, left=0.8, right=0.15, bottom=0.5, top=0.55, wspace=0.06, hspace=0.1):
@@ -126,8 +157,9 @@ def fig4(out, summary, theta, units):
                 it, mu, sd = (np.array(v, dtype=float) for v in zip(*pts))
                 sd = np.nan_to_num(sd)
                 # Over the realization lines, so that the spread reads at a glance.
-                ax.fill_between(it, (mu - sd) * scale, (mu + sd) * scale, color="k", alpha=0.3,
-                                lw=0.6, edgecolor="k", label="mean ± std", zorder=3)
+                # One polygon (fill_between builds a PolyCollection: ~4x the time).
+                ax.fill(np.r_[it, it[::-1]], np.r_[mu - sd, (mu + sd)[::-1]] * scale, color="k",
+                        alpha=0.3, lw=0.6, label="mean ± std", zorder=3)
                 ax.plot(it, mu * scale, color="k", lw=1.2, label="mean", zorder=4)
             ax.axhline(theta0[r] * scale, color="tab:red", ls="--", lw=1.0, label="θ0", zorder=5)
             ax.set_ylim(lo * scale, hi * scale)
@@ -136,7 +168,6 @@ def fig4(out, summary, theta, units):
                 ax.set_title(title(m), fontsize=9, y=1.0)
             if r == n - 1:
                 ax.set_xlabel(f"iteration [{summary['study']['iteration_unit']}s]", fontsize=8)
-            ax.tick_params(labelsize=7)
         axes[r][0].set_ylabel(fl.axis_label(fl.theta_symbol(name), units[name], power),
                               fontsize=8)
         fl.plain_ticks(axes[r][0].yaxis, 0)
@@ -158,27 +189,29 @@ def worst_case_methods(summary, wc):
 def fig5(out, summary, wc):
     methods = worst_case_methods(summary, wc)
     fig = Figure(figsize=(1.0 + 2.8 * len(methods), 3.0), dpi=DPI)
-    axes = fig.subplots(1, len(methods), squeeze=False, sharey=True)[0]
+    margins(fig, top=0.65)  # first: the panels' pixel widths thin the lines below
+    axes = fig.subplots(1, len(methods), squeeze=False, sharex=True, sharey=True)[0]
     t = wc["t"]
+    columns = pixel_columns(axes[0], t) if len(axes) else None
     for ax, m in zip(axes, methods):
         info = summary["worst_case"].get(m, {})
-        ax.plot(t, wc[m + "_wc"] * 1e9, lw=0.5, color="tab:red", label="e_wc (measured)")
-        ax.plot(t, wc[m + "_wc_reference"] * 1e9, lw=1.0, color="k",
+        ax.plot(*envelope(t, wc[m + "_wc"] * 1e9, columns), lw=0.5, color="tab:red",
+                label="e_wc (measured)")
+        ax.plot(*envelope(t, wc[m + "_wc_reference"] * 1e9, columns), lw=1.0, color="k",
                 label="reference-induced part")
         d = info.get("distance")
         dev = f", distance {d:.2g}" if isinstance(d, (int, float)) else ""  # summary.json says how
         ax.set_title(f"{title(m)}\nrealization {info.get('realization', '?')}{dev}", fontsize=8,
                      y=1.0)
         ax.set_xlabel("t [s]", fontsize=8)
-        ax.tick_params(labelsize=7)
     if len(axes):
+        ax.set_xlim(t[0], t[-1])
         axes[0].set_ylabel("e [nm]", fontsize=8)
         fl.plain_ticks(axes[0].yaxis)
         axes[0].yaxis.set_major_locator(MaxNLocator(nbins=5))
         axes[0].xaxis.set_major_locator(MaxNLocator(nbins=4))
         axes[0].legend(fontsize=6, loc="upper right")
     suptitle(fig, "Fig. 5: servo error in the task after the first update, worst-case realization")
-    margins(fig, top=0.65)
     fig.savefig(os.path.join(out, FIGURES[1]), pil_kwargs=PNG)
 
 
@@ -198,23 +231,28 @@ def fig6(out, summary, wc):
     methods = worst_case_methods(summary, wc)
     Ts = summary["study"]["Ts"]
     fig = Figure(figsize=(1.0 + 2.8 * len(methods), 3.0), dpi=DPI)
-    axes = fig.subplots(1, len(methods), squeeze=False, sharey=True)[0]
+    margins(fig)  # first: the panels' pixel widths thin the lines below
+    axes = fig.subplots(1, len(methods), squeeze=False, sharex=True, sharey=True)[0]
+    columns = None
     for ax, m in zip(axes, methods):
         f, pm = cumulative_spectrum(wc[m + "_mean"], Ts)
         _, pw = cumulative_spectrum(wc[m + "_wc"], Ts)
-        ax.semilogx(f[1:], pm[1:] * 1e18, color="tab:blue", label="mean θ")
-        ax.semilogx(f[1:], pw[1:] * 1e18, color="tab:red", label="worst-case θ")
+        f = f[1:]
+        if columns is None:
+            columns = pixel_columns(ax, f, log=True)
+        ax.semilogx(*envelope(f, pm[1:] * 1e18, columns), color="tab:blue", label="mean θ")
+        ax.semilogx(*envelope(f, pw[1:] * 1e18, columns), color="tab:red", label="worst-case θ")
         ax.set_title(title(m), fontsize=9, y=1.0)
         ax.set_xlabel("f [Hz]", fontsize=8)
-        ax.tick_params(labelsize=7)
-        ax.xaxis.set_minor_locator(NullLocator())  # decades only: 40 minor ticks an axis cost 1/3
         ax.grid(True, which="major", alpha=0.3)
     if len(axes):
+        ax.set_xlim(f[0], f[-1])
+        axes[0].xaxis.set_minor_locator(NullLocator())  # decades only: 40 minor ticks an axis
         axes[0].set_ylabel("cumulative power of e [nm$^2$]", fontsize=8)
         fl.plain_ticks(axes[0].yaxis)
+        axes[0].yaxis.set_major_locator(MaxNLocator(nbins=5))
         axes[0].legend(fontsize=6, loc="upper left")
     suptitle(fig, "Fig. 6: cumulative power spectrum of e in the task after the first update")
-    margins(fig)
     fig.savefig(os.path.join(out, FIGURES[2]), pil_kwargs=PNG)
 
 
@@ -232,8 +270,43 @@ class Times:
         self.last = now
 
 
+def warm_up():
+    """Draw a small figure with the figures' fonts, mathtext, collections and PNG writer once, so
+    that the first-use costs (font files, the mathtext parser, PIL's PNG plugin) are paid while
+    ffrig-study computes and, with draw's forks, once rather than in each process."""
+    import io
+
+    fig = Figure(figsize=(2.0, 1.5), dpi=DPI)
+    ax = fig.subplots()
+    ax.add_collection(LineCollection([[(0, 0), (1, 1)]], linewidths=0.5, alpha=0.5))
+    ax.fill([0, 1, 1], [0, 0, 1], color="k", alpha=0.3, lw=0.6, label="mean ± std")
+    ax.semilogx([1, 10], [0, 1], label="θ0")
+    ax.set_title("warm-up", fontsize=9)
+    ax.set_xlabel("t [s]", fontsize=8)
+    ax.set_ylabel(fl.axis_label(fl.theta_symbol("a"), "kg s^2", -5), fontsize=8)
+    ax.legend(fontsize=6)
+    suptitle(fig, "warm-up")
+    fig.savefig(io.BytesIO(), format="png", pil_kwargs=PNG)
+
+
+def _in_child(what, job):
+    """Fork; the child runs job() and exits 0 if it succeeded (else says why, exit 1). The pid."""
+    pid = os.fork()
+    if pid == 0:
+        code = 1
+        try:
+            job()
+            code = 0
+        except Exception as e:  # reported, and the parent sees the exit code
+            print(f"study_plots: {what}: {type(e).__name__}: {e}", file=sys.stderr)
+        finally:
+            os._exit(code)
+    return pid
+
+
 def draw(out, parallel=True):
-    """All three figures (Fig. 4 in a forked process if parallel); True if all were written."""
+    """All three figures, each in a process of its own if parallel (forks of this one: the
+    modules, fonts and parser load once); True if all were written."""
     times = Times()
     for name in FIGURES:
         try:
@@ -246,29 +319,22 @@ def draw(out, parallel=True):
     units = fl.basis_units(os.path.join(out, summary["study"].get("config", "config.toml")), names)
     wc = load_columns(os.path.join(out, "worst_case.csv"))
     times.say("summary.json, worst_case.csv")
-    pid = os.fork() if parallel and hasattr(os, "fork") else -1
-    if pid == 0:  # the child: Fig. 4, the largest
-        times.last = 0.0  # its CPU clock starts at the fork
-        code = 1
+    jobs = [("fig4", lambda: fig4(out, summary, load_theta(os.path.join(out, "theta.csv"), names),
+                                  units)),
+            ("fig5", lambda: fig5(out, summary, wc)), ("fig6", lambda: fig6(out, summary, wc))]
+    parallel = parallel and hasattr(os, "fork")
+    ok, children = True, []
+    for i, (what, job) in enumerate(jobs):
+        if parallel and i < len(jobs) - 1:  # the last one in this process
+            children.append(_in_child(what, job))
+            continue
         try:
-            fig4(out, summary, load_theta(os.path.join(out, "theta.csv"), names), units)
-            times.say("theta.csv and fig4 (forked)")
-            code = 0
-        except Exception as e:  # reported, and the parent sees the exit code
-            print(f"study_plots: fig4: {type(e).__name__}: {e}", file=sys.stderr)
-        finally:
-            os._exit(code)
-    ok = True
-    if pid < 0:
-        fig4(out, summary, load_theta(os.path.join(out, "theta.csv"), names), units)
-    for fig in (fig5, fig6):
-        try:
-            fig(out, summary, wc)
-            times.say(fig.__name__)
+            job()
+            times.say(what)
         except Exception as e:
-            print(f"study_plots: {fig.__name__}: {type(e).__name__}: {e}", file=sys.stderr)
+            print(f"study_plots: {what}: {type(e).__name__}: {e}", file=sys.stderr)
             ok = False
-    if pid > 0:
+    for pid in children:
         ok = os.waitpid(pid, 0)[1] == 0 and ok
     return ok and all(os.path.exists(os.path.join(out, n)) for n in FIGURES)
 
@@ -281,6 +347,8 @@ def main():
     start.last = 0.0  # CPU since the process started
     start.say("Python start and imports")
     if out == "--wait":
+        warm_up()
+        start.say("warm-up")
         out = sys.stdin.readline().rstrip("\n")
         if not out:
             return 0  # the study ended without data: nothing to draw
