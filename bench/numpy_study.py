@@ -3,13 +3,21 @@
 
 Boeren, Oomen, Steinbuch (ACC 2014), Sect. VI, with the defaults of docs/paper-setup.md and
 config/paper.toml: 5 instruments (ls, m1, m2, prop, opt), m = 200 realizations, 10 updates each
-(m2 spends two tasks per update), N = 6000 samples a task, one core. Every filter is one SciPy call
-(lfilter, or sosfilt for Psi (Cfb + Cff)^-1 and S P: see psi_filtered) on a whole signal;
-realizations, tasks and bootstrap steps are plain Python loops. This is what a competent engineer
-writes in an afternoon, not a tuned implementation: it is meant to run beside ffrig-study so that
-the speed-up is a ratio measured in the same run (the machine is shared and noisy). The noise
-comes from numpy's generator, not the rig's, so theta differs from ffrig-study's realization by
-realization; the statistics agree.
+(m2 spends two tasks per update), N = 6000 samples a task, one core. This is what a competent
+engineer writes in an afternoon, not a tuned implementation: it is meant to run beside ffrig-study
+so that the speed-up is a ratio measured in the same run (the machine is shared and noisy).
+- A task's servo error is linear in theta (the plant is exactly in the model set): e = S P Psi r
+  (theta0 - theta) - v, so the tasks of all realizations are one matrix product on S P Psi r,
+  filtered once, and one draw of noise per task (ffrig-study's default superposed loop does the
+  same). The noise comes from numpy's generator, not the rig's, so theta differs from
+  ffrig-study's realization by realization; the statistics agree.
+- Every filter that depends on a realization's theta (the regressor, prop's instrument) is one
+  SciPy call per signal: sosfilt of (Cfb + Cff)^-1 in second-order sections, then lfilter of the
+  FIR Psi (see psi_filtered); realizations and bootstrap steps are plain Python loops.
+The first version (until this one) designed the sections with scipy.signal.zpk2sos, whose Python
+pole pairing was two thirds of its 15 s; ~3x slower than the issue's plain NumPy/SciPy 4.5-5.9 s,
+a slow yardstick that flattered the ratio. The sections now come from np.roots, conjugate pairs
+side by side (sections below).
 
     /usr/bin/python3 bench/numpy_study.py            # full study, prints time and theta stats
     /usr/bin/python3 bench/numpy_study.py --check    # m = 20, 3 updates; exit 1 if biased
@@ -21,12 +29,13 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
+import functools  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 from numpy.polynomial import polynomial as poly  # noqa: E402  (ascending powers = powers of q^-1)
-from scipy.signal import lfilter, sosfilt, tf2zpk, zpk2sos  # noqa: E402
+from scipy.signal import lfilter, sosfilt  # noqa: E402
 
 # ---- The paper's setup (Sect. VI); polynomials are coefficient arrays in powers of q^-1.
 TS = 5e-4
@@ -100,10 +109,51 @@ def reference(n, ts, start=0.1, dwell=0.3, moves=(0.1, -0.1), p_init=0.0,
 
 
 def run_task(theta, r, rng):
-    """One task with Cff(theta): e = S (1 - P Cff) r - eps, y = r - e (S H = 1, the stable form)."""
+    """One task with Cff(theta) simulated as one filter: e = S (1 - P Cff) r - eps, y = r - e
+    (S H = 1, the stable form). study() uses the superposition instead; --check compares."""
     b_er = poly.polymul(DC, poly.polysub(DP, poly.polymul(NP, feedforward(theta))))
     e = lfilter(b_er, A_CL, r) - LAMBDA * rng.standard_normal(r.size)
     return e, r - e
+
+
+def sections(b, a):
+    """b / a (coefficients in powers of q^-1) as second-order sections for sosfilt, from the roots:
+    complex poles with their conjugates, real ones two by two, zeros likewise (the missing ones
+    at the origin), the gain in the first section. scipy.signal.zpk2sos gives the same filter,
+    with a pairing that keeps each section's gain low; here in double precision with three
+    sections that does not matter (the estimates agree to ~1e-12), and zpk2sos's pairing in
+    Python cost 2/3 of this script's time."""
+    poles, zeros = np.roots(a), _zeros(tuple(b))
+    if not np.abs(poles).max() < 1.0:  # check it, do not assume it
+        raise RuntimeError(f"unstable (pole magnitude {np.abs(poles).max():.6g})")
+    n = (max(len(poles), len(zeros)) + 1) // 2
+    den, num = _quadratics(poles, n), _quadratics(zeros, n)
+    num[0] *= b[0] / a[0]
+    return np.hstack([num, den])
+
+
+@functools.lru_cache(maxsize=8)
+def _zeros(b):
+    """The roots of b, a tuple: the numerator Dc is the same in every update."""
+    return np.roots(b)
+
+
+def fir(psi, x):
+    """The FIR filter psi (powers of q^-1) on x, from rest: lfilter(psi, [1], x), without
+    lfilter's per-call set-up for a = [1] (np.apply_along_axis; half of lfilter's time here)."""
+    return np.convolve(x, psi)[:len(x)]
+
+
+def _quadratics(roots, n):
+    """n monic quadratics [1, c1, c2] whose product has these roots (padded with roots at 0)."""
+    upper = roots[roots.imag > 0]  # one of each conjugate pair
+    real = np.sort(roots[roots.imag == 0].real)
+    out = [[1.0, -2.0 * p.real, abs(p) ** 2] for p in upper]
+    out += [[1.0, -(p + q), p * q] for p, q in zip(real[0::2], real[1::2])]
+    if len(real) % 2:
+        out.append([1.0, -real[-1], 0.0])
+    out += [[1.0, 0.0, 0.0]] * (n - len(out))
+    return np.array(out)
 
 
 def psi_filtered(b, a, signals, form, what):
@@ -115,20 +165,19 @@ def psi_filtered(b, a, signals, form, what):
       whose products cancel in lfilter's state, next to poles at |z| ~ 0.99. The estimates stay
       sane, but that rounding jitters with theta at ~1e-6, so prop's bootstrap never gets below
       the 1e-10 tolerance and runs to the cap of 30 solves every update (the C++ settles in 3-4).
-      (sosfilt of tf2sos(Psi_s b, a) is worse, ~2e-3: np.roots splits the 4-fold zero at z = 1.)
-    form "sos" (default): b / a as one filter in second-order sections (tf2zpk, zpk2sos, sosfilt),
-      then the FIR Psi_i, as the C++ core does it (inverse_loop_filter, then basis_applied).
-      ~1e-7 relative, and the bootstrap settles in 3-5 solves like the C++."""
+      (lfilter of b / a, then the FIR Psi, is ~4e-6 off: the bootstrap still runs to the cap.)
+    form "sos" (default): b / a as one filter in second-order sections (sections, sosfilt), then
+      the FIR Psi_i, as the C++ core does it (inverse_loop_filter, then basis_applied). ~1e-7
+      relative, and the bootstrap settles in 3-5 solves like the C++."""
     if form == "lfilter":
         check_stable(a, what)
         return [np.column_stack([lfilter(poly.polymul(psi, b), a, x) for psi in PSI])
                 for x in signals]
-    zeros, poles, gain = tf2zpk(b, a)
-    if not np.abs(poles).max() < 1.0:   # check it, do not assume it
-        raise RuntimeError(f"{what} is unstable (pole magnitude {np.abs(poles).max():.6g})")
-    sos = zpk2sos(zeros, poles, gain)
-    return [np.column_stack([lfilter(psi, [1.0], g) for psi in PSI])
-            for g in (sosfilt(sos, x) for x in signals)]
+    try:
+        sos = sections(b, a)
+    except RuntimeError as e:
+        raise RuntimeError(f"{what} is {e}") from None
+    return [np.column_stack([fir(psi, g) for psi in PSI]) for g in (sosfilt(sos, x) for x in signals)]
 
 
 def psi_inverse_loop(theta, signals, form):
@@ -140,24 +189,41 @@ def psi_inverse_loop(theta, signals, form):
 
 def solve_iv(z, phi, e):
     """theta_Delta = (Z^T Phi)^-1 Z^T e, columns scaled to unit RMS: theta_a ~ 22 and
-    theta_s ~ 3e-5 make the raw columns differ by ~12 orders of magnitude."""
-    sz = np.sqrt(np.mean(z**2, axis=0))
-    sp = np.sqrt(np.mean(phi**2, axis=0))
-    zs, ps = z / sz, phi / sp
-    return np.linalg.solve(zs.T @ ps, zs.T @ e) / sp
+    theta_s ~ 3e-5 make the raw columns differ by ~12 orders of magnitude. The scaling is applied
+    to the 2 x 2 products (the same numbers as scaling the N x 2 columns first)."""
+    sz = np.sqrt(np.einsum("ij,ij->j", z, z) / len(z))
+    sp = np.sqrt(np.einsum("ij,ij->j", phi, phi) / len(phi))
+    return np.linalg.solve((z.T @ phi) / np.outer(sz, sp), (z.T @ e) / sz) / sp
 
 
 def study(method, m, updates, seed, r, form):
     """theta after the last update of each realization, and prop's solves per update."""
-    psi_r = np.column_stack([lfilter(psi, [1.0], r) for psi in PSI])           # m1
+    psi_r = np.column_stack([fir(psi, r) for psi in PSI])                       # m1
     [z_opt] = psi_filtered(poly.polymul(NP, DC), A_CL, [r], form, "S P")       # opt: Psi S P r
-    thetas, solves = np.empty((m, 2)), []
-    for real in range(m):
-        theta, task = THETA_INIT.copy(), 0
-        for _ in range(updates):
-            # Noise of task `task` of realization `real`: the same for every method.
-            e, y = run_task(theta, r, np.random.default_rng([seed, real, task]))
-            task += 1
+    # e = S (1 - P Cff(theta)) r - v = S P Psi r (theta0 - theta) - v: P = 1 / (Psi theta0).
+    sp_psi_r = z_opt.T.copy()                                                   # n_theta x N
+    thetas = np.tile(THETA_INIT, (m, 1))
+    solves, task = [], 0
+
+    def noise():
+        """lambda x white noise of task `task`, m x N: row `real` is realization real's, the same
+        for every method."""
+        nonlocal task
+        task += 1
+        return LAMBDA * np.random.default_rng([seed, task - 1]).standard_normal((m, r.size))
+
+    def run_task_at(theta, v):
+        """One task at theta with noise v: (e, y), y = r - e."""
+        e = (THETA0 - theta) @ sp_psi_r - v
+        return e, r - e
+
+    for _ in range(updates):
+        v_all = noise()
+        if method == "m2":
+            v2_all = noise()  # a second task with the same theta; its phi is the instrument
+        for real in range(m):
+            theta = thetas[real].copy()
+            e, y = run_task_at(theta, v_all[real])
             if method == "prop":
                 # Sect. V-B: instrument from r at theta, then at theta + theta_Delta, repeated
                 # until theta_Delta settles (relative change <= tol; at most 30 solves in all).
@@ -174,18 +240,26 @@ def study(method, m, updates, seed, r, form):
                         break
                 solves.append(count)
             elif method == "m2":
-                # A second task with the same theta; its phi is the instrument.
-                _, y2 = run_task(theta, r, np.random.default_rng([seed, real, task]))
-                task += 1
-                phi, z = psi_inverse_loop(theta, [y, y2], form)
+                phi, z = psi_inverse_loop(theta, [y, run_task_at(theta, v2_all[real])[1]], form)
                 delta = solve_iv(z, phi, e)
             else:
                 [phi] = psi_inverse_loop(theta, [y], form)
                 z = {"ls": phi, "m1": psi_r, "opt": z_opt}[method]
                 delta = solve_iv(z, phi, e)
-            theta = theta + delta   # the rig's update limits never bind here; left out
-        thetas[real] = theta
+            thetas[real] = theta + delta  # the rig's update limits never bind here; left out
     return thetas, np.array(solves)
+
+
+def superposition_error(r, tol=1e-4):
+    """None if study()'s task, S P Psi r (theta0 - theta), matches the task filtered as one
+    rational filter (run_task, noise-free) at theta_init; else what differs. The tolerance is
+    the one filter's rounding (~4e-6 relative: its numerator carries Psi_s's 1/Ts^4)."""
+    [sp_psi_r] = psi_filtered(poly.polymul(NP, DC), A_CL, [r], "sos", "S P")
+    e_sum = (THETA0 - THETA_INIT) @ sp_psi_r.T
+    e_one, _ = run_task(THETA_INIT, r, np.random.default_rng(0))
+    e_one += LAMBDA * np.random.default_rng(0).standard_normal(r.size)  # the same draw back out
+    err = np.abs(e_sum - e_one).max() / np.abs(e_one).max()
+    return None if err < tol else f"superposed task differs from run_task by {err:.3g} relative"
 
 
 def main():
@@ -212,6 +286,8 @@ def main():
 
     check_stable(A_CL, "the closed loop")   # check it, do not assume it (docs/paper-setup.md)
     r = reference(args.samples, TS)
+    if args.check:
+        failed_superposition = superposition_error(r)
     t0, c0 = time.perf_counter(), time.process_time()
     results = {mth: study(mth, args.realizations, args.updates, args.seed, r, args.filter)
                for mth in methods}
@@ -234,6 +310,9 @@ def main():
             failed.append(mth)
     print(f"numpy-study: {seconds:.3f} s for {','.join(methods)} m={args.realizations} "
           f"updates={args.updates} N={args.samples} ({cpu:.3f} s CPU)")
+    if args.check and failed_superposition:
+        print(f"numpy-study: check FAILED: {failed_superposition}", file=sys.stderr)
+        return 1
     if args.check and failed:
         print(f"numpy-study: check FAILED: mean theta of {', '.join(failed)} is more than 5 "
               f"standard errors from theta0 = {THETA0.tolist()}", file=sys.stderr)
