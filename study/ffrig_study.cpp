@@ -204,6 +204,7 @@ int run(int argc, char** argv) {
   bool count_tasks = false;
   std::string loop = "superposed";
   int lockstep = StudySettings{}.lockstep;
+  int diagnose = StudySettings{}.diagnose;
   std::string range;
   bool no_plots = false;
   std::string python = "/usr/bin/python3";
@@ -252,6 +253,12 @@ int run(int argc, char** argv) {
   app.add_option("--lockstep", lockstep,
                  "realizations a worker runs in lockstep, their updates batched into SIMD "
                  "lanes (0: automatic, 4 superposed, 1 simulated); results do not depend on it")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--diagnose", diagnose,
+                 "realizations (the first of the range) run again with the per-update model-set "
+                 "diagnostics on, for the warnings printed and in summary.json (each ~1.5% of "
+                 "the default study's time); 0: none")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--realizations-range", range,
@@ -331,6 +338,7 @@ int run(int argc, char** argv) {
     s.threads = threads;
     s.loop = loop == "simulated" ? LoopSource::kSimulated : LoopSource::kSuperposed;
     s.lockstep = lockstep;
+    s.diagnose = diagnose;
     s.realization_begin = 0;
     s.realization_end = realizations;
     if (!range.empty()) {
@@ -360,6 +368,8 @@ int run(int argc, char** argv) {
   const auto t3 = Clock::now();
   fmt::print("{}", final_table(summary, record.settings));
   for (const std::string& d : summary.disagreements) fmt::print("warning: {}\n", d);
+  fmt::print("ffrig-study: per-update warnings (model-set diagnostics, bootstrap, failed updates)\n");
+  for (const std::string& line : describe(summary.model_set)) fmt::print("  {}\n", line);
   if (!evaluate_on.empty() && !merge->parsed()) {
     RigConfig rig = load_rig_config(config_path);
     if (seed_given) rig.seed = seed;

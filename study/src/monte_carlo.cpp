@@ -10,6 +10,7 @@
 
 #include "ffrig/errors.hpp"
 #include "ffrig/session.hpp"
+#include "ffrig/study/update_warnings.hpp"
 #include "ffrig/superposed_loop.hpp"
 
 namespace ffrig::study {
@@ -43,7 +44,9 @@ void check_settings(const StudySettings& s) {
 // runs (restart() instead of new sessions: no re-validation and no re-allocation).
 class Worker {
  public:
-  Worker(const RigConfig& rig, const StudySettings& settings)
+  // diagnose: the per-update model-set diagnostics on, and every update's warnings logged
+  // (set_log); the study's own run has them off.
+  Worker(const RigConfig& rig, const StudySettings& settings, bool diagnose = false)
       : settings_(settings), lanes_(static_cast<std::size_t>(settings.lockstep)) {
     if (settings.loop == LoopSource::kSuperposed) loop_ = std::make_unique<SuperposedLoop>(rig);
     for (std::size_t b = 0; b < lanes_; ++b)
@@ -53,13 +56,14 @@ class Worker {
         // The per-update residual tests (residual_diagnostics.hpp) cost about twice the
         // update itself; the study measures coverage and instruments' disagreement over the
         // realizations instead (disagreement.hpp). The noise colour for the covariance stays.
-        c.estimator.diagnostics.enabled = false;
+        c.estimator.diagnostics.enabled = diagnose;
         sessions_.push_back(std::make_unique<InProcessSession>(c, settings.realization_begin));
       }
     unforced_.resize(lanes_);
   }
 
   std::size_t lanes() const { return lanes_; }
+  void set_log(std::vector<UpdateWarnings>* log) { log_ = log; }
 
   // Realizations first .. first + count - 1 (count <= lanes()), in lockstep: every round runs
   // the next task of each session that still has one this iteration, then their updates,
@@ -123,6 +127,7 @@ class Worker {
           const TaskOutcome& t = outcomes[i];
           ThetaRow& row = current_[index[i]];
           if (!t.update_due) continue;
+          if (log_) log_update(settings_.methods[index[i] % m], *sessions_[index[i]], t);
           if (t.converged) row.converged_after = t.task;
           if (t.theta_kept) {
             row.data_std = no_std;  // theta stays theta^j: no interval of this update
@@ -187,7 +192,23 @@ class Worker {
                 " was not prepared (a bug in the worker)");
   }
 
+  void log_update(Method method, const InProcessSession& session, const TaskOutcome& t) {
+    UpdateWarnings u;
+    u.method = method;
+    u.realization = session.realization();
+    u.task = t.task;
+    if (t.update) {
+      u.diagnostics = t.update->diagnostics;
+      u.warnings = t.update->warnings;
+    }
+    if (!t.estimator_error.empty())
+      u.warnings.push_back(std::string(method_name(method)) + ": update failed: " +
+                           t.estimator_error);
+    log_->push_back(std::move(u));
+  }
+
   const StudySettings& settings_;
+  std::vector<UpdateWarnings>* log_ = nullptr;
   std::size_t lanes_;
   std::unique_ptr<SuperposedLoop> loop_;  // null for LoopSource::kSimulated
   // lanes_ x methods sessions, realization-major: session s runs method s % m of lane s / m.
@@ -221,6 +242,29 @@ std::vector<ThetaRow> run_realization(const RigConfig& rig, const StudySettings&
   std::vector<ThetaRow> rows;
   w.run(realization, 1, &rows);
   return rows;
+}
+
+std::vector<UpdateWarnings> diagnose_realizations(const RigConfig& rig,
+                                                  const StudySettings& settings,
+                                                  std::uint64_t first, std::size_t count) {
+  check_settings(settings);
+  StudySettings one = settings;
+  one.lockstep = 1;
+  Worker w(rig, one, true);
+  std::vector<UpdateWarnings> log;
+  w.set_log(&log);
+  std::vector<ThetaRow> rows;
+  for (std::size_t i = 0; i < count; ++i) w.run(first + i, 1, &rows);
+  const auto rank = [&](Method m) {
+    return std::find(settings.methods.begin(), settings.methods.end(), m) -
+           settings.methods.begin();
+  };
+  std::stable_sort(log.begin(), log.end(), [&](const UpdateWarnings& a, const UpdateWarnings& b) {
+    if (rank(a.method) != rank(b.method)) return rank(a.method) < rank(b.method);
+    if (a.realization != b.realization) return a.realization < b.realization;
+    return a.task < b.task;
+  });
+  return log;
 }
 
 std::vector<ThetaRow> run_study(const RigConfig& rig, const StudySettings& settings,

@@ -11,6 +11,7 @@
 
 #include "ffrig/error_stats_fast.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/lab/feedback_report.hpp"
 #include "ffrig/session.hpp"
 
 namespace ffrig::study {
@@ -103,6 +104,29 @@ void write_theta_csv(const std::string& path, const std::vector<std::string>& na
   close_out(f, path);
 }
 
+// {method: {"realizations", "updates", "updates_with_warnings", "warnings": [{"kind",
+// "updates", "worst", ...}]}}: how many of the diagnosed updates raised each warning.
+Json warnings_json(const std::vector<MethodWarnings>& warnings) {
+  Json out = Json::object();
+  for (const MethodWarnings& mw : warnings) {
+    Json kinds = Json::array();
+    for (const WarningKind& k : mw.kinds) {
+      Json jk = {{"kind", k.kind},
+                 {"updates", k.updates},
+                 {"worst", k.worst},
+                 {"worst_realization", k.worst_realization},
+                 {"worst_task", k.worst_task}};
+      if (std::isfinite(k.worst_value)) jk[k.worst_value_name] = k.worst_value;
+      kinds.push_back(jk);
+    }
+    out[method_name(mw.method)] = {{"realizations", mw.realizations},
+                                   {"updates", mw.updates},
+                                   {"updates_with_warnings", mw.updates_with_warnings},
+                                   {"warnings", kinds}};
+  }
+  return out;
+}
+
 Json summary_json(const StudyRecord& rec, const StudySummary& s) {
   const StudySettings& st = rec.settings;
   Json j;
@@ -188,6 +212,8 @@ Json summary_json(const StudyRecord& rec, const StudySummary& s) {
                                  {"rms_e_wc_reference", rms(w.e_wc_reference)}};
   }
   j["worst_case"] = jw;
+  j["feedback"] = lab::feedback_checks_json(s.feedback);
+  j["model_set_warnings"] = warnings_json(s.model_set);
   return j;
 }
 
@@ -482,6 +508,13 @@ StudySummary finish_study(const std::string& dir, const StudyRecord& record,
                           const std::vector<ThetaRow>& rows) {
   const RigConfig rig = rig_from_record(record);
   StudySummary summary = summarize(rig, record.settings, rows);
+  summary.feedback = lab::config_feedback_checks(rig);
+  const StudySettings& st = record.settings;
+  const std::size_t diagnosed =
+      std::min<std::size_t>(static_cast<std::size_t>(std::max(st.diagnose, 0)),
+                            st.realization_end - st.realization_begin);
+  summary.model_set = count_warnings(
+      diagnose_realizations(rig, st, st.realization_begin, diagnosed), st.methods);
   write_outputs(dir, record, rig, rows, summary);
   return summary;
 }

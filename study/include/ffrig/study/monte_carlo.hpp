@@ -43,6 +43,9 @@ struct StudySettings {
   /// (SIMD lanes); 0 = automatic (4 superposed; 1 simulated, whose loops would outgrow the
   /// cache). Results do not depend on it.
   int lockstep = 0;
+  /// Realizations (the first of the range) run again with the per-update model-set diagnostics
+  /// on, for the study's warnings (update_warnings.hpp); 0: none. Results do not depend on it.
+  int diagnose = 1;
 };
 
 /// theta of one realization of one method after one iteration (iteration 0: theta_init).

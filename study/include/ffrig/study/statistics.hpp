@@ -12,7 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "ffrig/loop_analysis.hpp"
 #include "ffrig/study/monte_carlo.hpp"
+#include "ffrig/study/update_warnings.hpp"
 
 namespace ffrig::study {
 
@@ -81,6 +83,11 @@ struct StudySummary {
   std::vector<double> reference;  ///< r(k)
   /// Pairs of instruments disagreeing beyond their intervals (disagreement.hpp); usually none.
   std::vector<std::string> disagreements;
+  /// The per-update warnings of the diagnosed realizations, per method (update_warnings.hpp;
+  /// finish_study fills it).
+  std::vector<MethodWarnings> model_set;
+  /// The feedback checks of the loop every realization runs (loop_analysis.hpp; finish_study).
+  FeedbackChecks feedback;
 };
 
 /// @throws ConfigError if the rows do not cover every realization and iteration of a method.
