@@ -305,8 +305,8 @@ def _in_child(what, job):
 
 
 def draw(out, parallel=True):
-    """All three figures, each in a process of its own if parallel (forks of this one: the
-    modules, fonts and parser load once); True if all were written."""
+    """All three figures, Fig. 4 in a forked process if parallel (the modules, fonts and parser
+    load once); True if all were written."""
     times = Times()
     for name in FIGURES:
         try:
@@ -322,12 +322,14 @@ def draw(out, parallel=True):
     jobs = [("fig4", lambda: fig4(out, summary, load_theta(os.path.join(out, "theta.csv"), names),
                                   units)),
             ("fig5", lambda: fig5(out, summary, wc)), ("fig6", lambda: fig6(out, summary, wc))]
-    parallel = parallel and hasattr(os, "fork")
+    # Two processes, for two cores: Fig. 4 (the largest, ~half the work) forked, Fig. 5 and 6
+    # here. A third process costs more than it gains: each fork redoes the caches the figures
+    # share (text layout, glyphs) and copies the pages it touches.
     ok, children = True, []
-    for i, (what, job) in enumerate(jobs):
-        if parallel and i < len(jobs) - 1:  # the last one in this process
-            children.append(_in_child(what, job))
-            continue
+    if parallel and hasattr(os, "fork"):
+        children.append(_in_child(*jobs[0]))
+        jobs = jobs[1:]
+    for what, job in jobs:
         try:
             job()
             times.say(what)
