@@ -56,6 +56,7 @@ target_link_options(ffrig_python PRIVATE -Wl,--exclude-libs,ALL)
 # A shared object needs position-independent code in the static libraries it takes in (the
 # same object code the programs link, so the same numbers).
 set_target_properties(ffrig_core ffrig_config ffrig_fastpath ffrig_engine ffrig_rig ffrig_study ffrig_study_io
+                      ffrig_session_report
                       PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # For the Debian package's dependencies (packaging/): this minor version of Python only.

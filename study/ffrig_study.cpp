@@ -257,8 +257,8 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--diagnose", diagnose,
                  "realizations (the first of the range) run again with the per-update model-set "
-                 "diagnostics on, for the warnings printed and in summary.json (each ~1.5% of "
-                 "the default study's time); 0: none")
+                 "diagnostics on, for the warnings printed and in summary.json (each ~5% of "
+                 "the default study's CPU, beside its summary); 0: none")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--realizations-range", range,

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -507,14 +508,18 @@ RigConfig rig_from_record(const StudyRecord& record) {
 StudySummary finish_study(const std::string& dir, const StudyRecord& record,
                           const std::vector<ThetaRow>& rows) {
   const RigConfig rig = rig_from_record(record);
-  StudySummary summary = summarize(rig, record.settings, rows);
-  summary.feedback = lab::config_feedback_checks(rig);
   const StudySettings& st = record.settings;
   const std::size_t diagnosed =
       std::min<std::size_t>(static_cast<std::size_t>(std::max(st.diagnose, 0)),
                             st.realization_end - st.realization_begin);
-  summary.model_set = count_warnings(
-      diagnose_realizations(rig, st, st.realization_begin, diagnosed), st.methods);
+  // The diagnosed realizations (~5% of the default study's CPU) on a second thread beside the
+  // summary, which is single-threaded: on two cores they add little to the wall time.
+  auto log = std::async(std::launch::async, [&] {
+    return diagnose_realizations(rig, st, st.realization_begin, diagnosed);
+  });
+  StudySummary summary = summarize(rig, st, rows);
+  summary.feedback = lab::config_feedback_checks(rig);
+  summary.model_set = count_warnings(log.get(), st.methods);
   write_outputs(dir, record, rig, rows, summary);
   return summary;
 }
