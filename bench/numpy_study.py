@@ -177,7 +177,8 @@ def psi_filtered(b, a, signals, form, what):
         sos = sections(b, a)
     except RuntimeError as e:
         raise RuntimeError(f"{what} is {e}") from None
-    return [np.column_stack([fir(psi, g) for psi in PSI]) for g in (sosfilt(sos, x) for x in signals)]
+    return [np.column_stack([fir(psi, g) for psi in PSI])
+            for g in (sosfilt(sos, x) for x in signals)]
 
 
 def psi_inverse_loop(theta, signals, form):
