@@ -12,8 +12,8 @@ first, so that a failed run leaves none behind to be mistaken for its own).
 ffrig-study starts it with --wait before its Monte Carlo, so that Python and matplotlib load
 (~0.5 s of CPU) while the study runs: it then reads one line, OUT_DIR, from stdin once the data
 files are written, and an end of input without a line (the study failed) ends it drawing
-nothing. While it waits it draws a small warm-up figure (fonts, mathtext, PNG writer: their first-use
-costs). Fig. 4 is drawn in a forked process beside Fig. 5 and 6 (the modules are loaded once).
+nothing. While it waits it draws a small warm-up figure (fonts, mathtext, PNG writer: their
+first-use costs). Fig. 4 is drawn in a forked process beside Fig. 5 and 6 (the modules are loaded once).
 It can be re-run on its own on a folder to redraw.
 
 Where the time went (README, "The study's figures"): tight_layout drew every axis' ticks twice,
