@@ -368,7 +368,8 @@ int run(int argc, char** argv) {
   const auto t3 = Clock::now();
   fmt::print("{}", final_table(summary, record.settings));
   for (const std::string& d : summary.disagreements) fmt::print("warning: {}\n", d);
-  fmt::print("ffrig-study: per-update warnings (model-set diagnostics, bootstrap, failed updates)\n");
+  fmt::print(
+      "ffrig-study: per-update warnings (model-set diagnostics, bootstrap, failed updates)\n");
   for (const std::string& line : describe(summary.model_set)) fmt::print("  {}\n", line);
   if (!evaluate_on.empty() && !merge->parsed()) {
     RigConfig rig = load_rig_config(config_path);

@@ -202,8 +202,8 @@ class Worker {
       u.warnings = t.update->warnings;
     }
     if (!t.estimator_error.empty())
-      u.warnings.push_back(std::string(method_name(method)) + ": update failed: " +
-                           t.estimator_error);
+      u.warnings.push_back(std::string(method_name(method)) +
+                           ": update failed: " + t.estimator_error);
     log_->push_back(std::move(u));
   }
 

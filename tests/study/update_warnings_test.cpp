@@ -24,9 +24,10 @@ UpdateWarnings not_white(std::int64_t task, double p) {
   u.task = task;
   u.diagnostics.computed = true;
   u.diagnostics.whiteness_p = p;
-  u.warnings = {"prop: model set: residual not white: Ljung-Box Q = 50 at lags 1..20 (20 dof "
-                "after the AR(0) noise model), p = " +
-                std::to_string(p) + " < 0.01: the plant is outside the model set"};
+  u.warnings = {
+      "prop: model set: residual not white: Ljung-Box Q = 50 at lags 1..20 (20 dof "
+      "after the AR(0) noise model), p = " +
+      std::to_string(p) + " < 0.01: the plant is outside the model set"};
   return u;
 }
 
@@ -79,10 +80,9 @@ RigConfig resonant() {
   const double wd = w * std::sqrt(1 - zeta * zeta) * c.Ts;
   const Polynomial a({1.0, -2 * rad * std::cos(wd), rad * rad});
   c.plant_form = PlantForm::kCustom;
-  c.custom_plant = exact_plant(c.basis, c.theta0)
-                       .series(TransferFunction(Polynomial({1.0 - 2 * rad * std::cos(wd) +
-                                                            rad * rad}),
-                                                a));
+  c.custom_plant =
+      exact_plant(c.basis, c.theta0)
+          .series(TransferFunction(Polynomial({1.0 - 2 * rad * std::cos(wd) + rad * rad}), a));
   return c;
 }
 
@@ -137,8 +137,7 @@ TEST(StudyWarnings, SummaryJsonHasTheWarningsAndTheFeedbackChecks) {
   // The paper's loop (docs/paper-setup.md): stable, max|S| ~ 1.98 at ~22 Hz, margins finite.
   EXPECT_TRUE(fb["closed_loop_stable"].get<bool>());
   EXPECT_NEAR(fb["max_sensitivity"].get<double>(), 1.98, 0.01);
-  EXPECT_NEAR(fb["modulus_margin"].get<double>() * fb["max_sensitivity"].get<double>(), 1.0,
-              1e-12);
+  EXPECT_NEAR(fb["modulus_margin"].get<double>() * fb["max_sensitivity"].get<double>(), 1.0, 1e-12);
   for (const char* k : {"max_complementary", "gain_margin", "phase_margin_deg"})
     EXPECT_TRUE(fb[k].is_number()) << k;
   EXPECT_TRUE(fb["warnings"].is_array());
