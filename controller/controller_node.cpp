@@ -54,10 +54,24 @@ double percentile(const std::vector<std::int64_t>& sorted, double p) {
 
 ControllerNode::ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
                                const AuthSettings& auth)
+    : ControllerNode(config, std::make_unique<RigBus>(lcm, ""), nullptr, heartbeat, auth) {}
+
+ControllerNode::ControllerNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbeat,
+                               const AuthSettings& auth)
+    : ControllerNode(config, nullptr, &bus, heartbeat, auth) {}
+
+ControllerNode::ControllerNode(const LoadedConfig& config, std::unique_ptr<RigBus> own_bus,
+                               RigBus* bus, Heartbeat& heartbeat, const AuthSettings& auth)
     : config_(config),
-      lcm_(lcm),
+      own_bus_(std::move(own_bus)),
+      bus_(bus ? *bus : *own_bus_),
+      lcm_(bus_.control()),
+      u_bus_(bus_.of(channel::kPlantInput)),
+      servo_bus_(bus_.of(channel::kServo)),
       heartbeat_(heartbeat),
       signer_(auth),
+      u_signer_(auth),
+      servo_signer_(auth),
       verifier_(auth, "ffrig-controller", &heartbeat),
       reference_(reference_signal(config.rig)),
       controller_(config.rig.feedback, config.rig.basis, reference_),
@@ -73,8 +87,8 @@ ControllerNode::ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartb
   theta_raw_.reserve(kRawSlot);
   refusal_raw_.reserve(kRawSlot);
   const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
-  subscribe_c<ControllerNode, &ControllerNode::on_output>(lcm_, channel::kPlantOutput, this,
-                                                          capacity);
+  subscribe_c<ControllerNode, &ControllerNode::on_output>(bus_.of(channel::kPlantOutput),
+                                                          channel::kPlantOutput, this, capacity);
   subscribe_c<ControllerNode, &ControllerNode::on_heartbeat>(
       lcm_, std::string(channel::kHeartbeatPrefix) + ".*", this, 1000);
   subscribe_c<ControllerNode, &ControllerNode::on_theta>(lcm_, channel::kTheta, this, 1000);
@@ -204,7 +218,7 @@ bool ControllerNode::wait_for_processes() {
                  config_.process.lcm.url, config_.path);
       return false;
     }
-    handle_within(lcm_, 50'000'000);
+    bus_.handle_within(50'000'000);
   }
 }
 
@@ -316,8 +330,8 @@ void ControllerNode::send_input(std::int64_t k, double u, bool resend) {
   input_.u = u;
   input_.resend = resend ? 1 : 0;
   const int n = input_.encode(input_buffer_.data(), 0, static_cast<int>(input_buffer_.size()));
-  signer_.publish_encoded(lcm_, channel::kPlantInput, input_buffer_.data(),
-                          static_cast<std::size_t>(n), input_buffer_.size());
+  u_signer_.publish_encoded(u_bus_, channel::kPlantInput, input_buffer_.data(),
+                            static_cast<std::size_t>(n), input_buffer_.size());
 }
 
 ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
@@ -354,7 +368,7 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
   got_y_ = false;
   y_ = 0.0;
   in_task_ = true;
-  handle_ready(lcm_);  // stale answers from an earlier task are counted before the clock starts
+  bus_.handle_ready();  // stale answers from an earlier task are counted before the clock starts
   stale_y_ = 0;
   latency_count_ = 0;
   std::fill(answered_.begin(), answered_.end(), 0);
@@ -392,7 +406,7 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
         resend_at += resend_after;
       }
       if (shutdown_requested()) break;
-      handle_within(lcm_, std::min(silent_at, resend_at) - now);
+      bus_.handle_within(std::min(silent_at, resend_at) - now);
     }
     if (!got_y_) {
       status = shutdown_requested() ? TaskStatus::kShutdown : TaskStatus::kPlantSilent;
@@ -422,14 +436,14 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
     servo_.late = late ? 1 : 0;
     const int bytes =
         servo_.encode(servo_buffer_.data(), 0, static_cast<int>(servo_buffer_.size()));
-    signer_.publish_encoded(lcm_, channel::kServo, servo_buffer_.data(),
-                            static_cast<std::size_t>(bytes), servo_buffer_.size());
+    servo_signer_.publish_encoded(servo_bus_, channel::kServo, servo_buffer_.data(),
+                                  static_cast<std::size_t>(bytes), servo_buffer_.size());
     kept_[static_cast<std::size_t>(k)] = servo_;  // plain fields: a copy, no allocation
     ++closed;
   }
   const std::int64_t t_end = monotonic_ns();
   end.loop_allocations = end_counting_allocations();
-  handle_ready(lcm_);  // answers that arrived after the last tick still count, as late ones
+  bus_.handle_ready();  // answers that arrived after the last tick still count, as late ones
   in_task_ = false;
 
   std::sort(latency_ns_.begin(), latency_ns_.begin() + latency_count_);
@@ -642,12 +656,12 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
         return no_theta(due, why);
       }
     }
-    handle_within(lcm_, 20'000'000);
+    bus_.handle_within(20'000'000);
   }
 }
 
 void ControllerNode::refuse_thetas_while_frozen(std::int64_t task) {
-  handle_ready(lcm_);  // what has arrived so far; nothing is waited for
+  bus_.handle_ready();  // what has arrived so far; nothing is waited for
   for (const auto& m : theta_inbox_) {
     if (repeated_theta(m)) continue;
     decide(m.task, task, false,
@@ -692,7 +706,7 @@ bool ControllerNode::wait_for_plant(std::int64_t since_ns) {
       fmt::print(stderr, "ffrig-controller: still no plant heartbeat\n");
       next_note += 5 * kNsPerS;
     }
-    handle_within(lcm_, 50'000'000);
+    bus_.handle_within(50'000'000);
   }
   return false;
 }

@@ -13,6 +13,7 @@
 #include <ffrig_lcm/tuner_refusal_t.hpp>
 
 #include <array>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -21,6 +22,7 @@
 
 #include "ffrig/controller.hpp"
 #include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/session.hpp"
@@ -38,7 +40,11 @@ enum class TaskStatus : std::int8_t { kComplete = 0, kPlantSilent = 1, kShutdown
 class ControllerNode {
  public:
   /// @throws ConfigError for an invalid config.
+  /// Every channel on `lcm` (e.g. memq://).
   ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
+                 const AuthSettings& auth);
+  /// The rig's way: u, y and the servo samples each on a port of their own (bus.hpp).
+  ControllerNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbeat,
                  const AuthSettings& auth);
 
   /// Waits for the configured processes, runs the session, writes the summary.
@@ -63,6 +69,9 @@ class ControllerNode {
     double behind_max_us = 0.0;     // realtime: the latest y(k) after its deadline
   };
   enum class AfterTask { kContinue, kStop, kConverged };
+
+  ControllerNode(const LoadedConfig& config, std::unique_ptr<RigBus> own_bus, RigBus* bus,
+                 Heartbeat& heartbeat, const AuthSettings& auth);
 
   bool wait_for_processes();
   TaskResult run_task(std::int64_t task);
@@ -102,9 +111,16 @@ class ControllerNode {
   void write_progress(std::int64_t next_task);
 
   LoadedConfig config_;
-  lcm::LCM& lcm_;
+  std::unique_ptr<RigBus> own_bus_;  // the one-instance constructor's
+  RigBus& bus_;
+  lcm::LCM& lcm_;        // the control channels
+  lcm::LCM& u_bus_;      // FFRIG_PLANT_U goes out here
+  lcm::LCM& servo_bus_;  // FFRIG_SERVO goes out here
   Heartbeat& heartbeat_;
-  Signer signer_;      // everything the controller publishes
+  Signer signer_;  // what the controller publishes on the control bus
+  // One sender per port (auth.hpp: sequence numbers per sender): a receiver of two ports sees
+  // each sender's messages in order, whatever the order it handles the two sockets in.
+  Signer u_signer_, servo_signer_;
   Verifier verifier_;  // everything it receives
   std::vector<double> reference_;
   FeedbackFeedforwardController controller_;

@@ -87,8 +87,8 @@ void ControllerNode::answer_repairs() {
         const int bytes = s.encode(servo_buffer_.data(), 0, static_cast<int>(servo_buffer_.size()));
         // The same payload as the first send, with a trailer of its own (a new sequence number:
         // the logger's verifier refuses a repeated one as a replay).
-        signer_.publish_encoded(lcm_, channel::kServo, servo_buffer_.data(),
-                                static_cast<std::size_t>(bytes), servo_buffer_.size());
+        servo_signer_.publish_encoded(servo_bus_, channel::kServo, servo_buffer_.data(),
+                                      static_cast<std::size_t>(bytes), servo_buffer_.size());
         ++repairs_sent_;
       }
     }
@@ -122,7 +122,7 @@ void ControllerNode::settle_task_file(const ffrig_lcm::task_end_t& end) {
       ++ends_resent_;
       next_end = now + ns_of(cs.end_resend_after);
     }
-    handle_within(lcm_, 5'000'000);
+    bus_.handle_within(5'000'000);
   }
   if (repairs_sent_ > repairs_before) {
     fmt::print(

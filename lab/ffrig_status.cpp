@@ -63,8 +63,9 @@ int run(int argc, char** argv) {
   install_shutdown_handlers();
   auto lcm = open_bus(bus);
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
+  RigBus rig_bus(*lcm, bus);  // --follow: the servo samples from their own port (bus.hpp)
   StatusListener listener(*lcm, config.rig, follow, as_json, config.process.lcm.queue_capacity,
-                          auth);
+                          auth, follow ? &rig_bus.of(channel::kServo) : nullptr);
   fmt::print(stderr, "ffrig-status: listening on {}\n", bus);
   std::fflush(stderr);
   announce_ready(ready_file, "ffrig-status", bus);
@@ -72,13 +73,13 @@ int run(int argc, char** argv) {
   const std::int64_t t0 = monotonic_ns();
   if (!follow) {
     while (!shutdown_requested() && monotonic_ns() - t0 < static_cast<std::int64_t>(wait_s * 1e9))
-      handle_within(*lcm, 20'000'000);
+      rig_bus.handle_within(20'000'000);
     listener.print_status(static_cast<double>(monotonic_ns() - t0) * 1e-9, bus);
     return listener.missing_processes() == 0 ? 0 : 1;
   }
   std::int64_t last_message_ns = monotonic_ns();
   while (!shutdown_requested()) {
-    if (handle_within(*lcm, 20'000'000) > 0) last_message_ns = monotonic_ns();
+    if (rig_bus.handle_within(20'000'000) > 0) last_message_ns = monotonic_ns();
     // The last decision may arrive just after the controller's final heartbeat.
     if (listener.session_over() && monotonic_ns() - listener.session_over_ns() > 300'000'000) break;
     if (idle_s > 0 && monotonic_ns() - last_message_ns > static_cast<std::int64_t>(idle_s * 1e9)) {

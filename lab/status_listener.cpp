@@ -78,7 +78,7 @@ struct ProcessRecord {
 class ListenerImpl {
  public:
   ListenerImpl(lcm::LCM& lcm, const RigConfig& config, bool follow, bool as_json,
-               std::int64_t queue_capacity, const AuthSettings& auth)
+               std::int64_t queue_capacity, const AuthSettings& auth, lcm::LCM* servo)
       : config_(config),
         follow_(follow),
         json_(as_json),
@@ -89,6 +89,9 @@ class ListenerImpl {
         follow ? "FFRIG_(SERVO|TASK_.*|THETA.*|TUNER_REFUSAL|HEARTBEAT_.*)" : "FFRIG_.*",
         &ListenerImpl::on_message, this);
     s->setQueueCapacity(static_cast<int>(queue_capacity));
+    if (follow && servo && servo != &lcm)
+      servo->subscribe(channel::kServo, &ListenerImpl::on_message, this)
+          ->setQueueCapacity(static_cast<int>(queue_capacity));
   }
 
   bool session_over() const { return session_over_ns_ > 0; }
@@ -373,8 +376,9 @@ struct StatusListener::Impl : ListenerImpl {
 };
 
 StatusListener::StatusListener(lcm::LCM& lcm, const RigConfig& config, bool follow, bool as_json,
-                               std::int64_t queue_capacity, const AuthSettings& auth)
-    : impl_(std::make_unique<Impl>(lcm, config, follow, as_json, queue_capacity, auth)) {}
+                               std::int64_t queue_capacity, const AuthSettings& auth,
+                               lcm::LCM* servo)
+    : impl_(std::make_unique<Impl>(lcm, config, follow, as_json, queue_capacity, auth, servo)) {}
 StatusListener::~StatusListener() = default;
 bool StatusListener::session_over() const { return impl_->session_over(); }
 bool StatusListener::session_ran() const { return impl_->session_ran(); }

@@ -18,8 +18,10 @@ class StatusListener {
  public:
   /// Subscribes on `lcm`: with `follow`, to the task and control channels only (no plant
   /// traffic); else to every FFRIG_ channel. `as_json`: print JSON instead of text.
+  /// `servo`: with `follow`, where the servo samples travel if not on `lcm` (their own port,
+  /// bus.hpp); nullptr: on `lcm`.
   StatusListener(lcm::LCM& lcm, const RigConfig& config, bool follow, bool as_json,
-                 std::int64_t queue_capacity, const AuthSettings& auth);
+                 std::int64_t queue_capacity, const AuthSettings& auth, lcm::LCM* servo = nullptr);
   ~StatusListener();
   StatusListener(const StatusListener&) = delete;
   StatusListener& operator=(const StatusListener&) = delete;

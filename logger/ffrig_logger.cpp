@@ -71,7 +71,8 @@ int run(int argc, char** argv) {
   auto lcm = open_bus(bus);
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
   Heartbeat heartbeat(bus, "logger", config.process.lcm.heartbeat_period, auth);
-  LoggerNode node(config, expand_time(dir.empty() ? config.process.logger.dir : dir), *lcm,
+  RigBus rig_bus(*lcm, bus);  // the servo samples on their own port (bus.hpp)
+  LoggerNode node(config, expand_time(dir.empty() ? config.process.logger.dir : dir), rig_bus,
                   heartbeat, auth);
   heartbeat.set_state(state::kIdle);
   heartbeat.start();
@@ -81,13 +82,13 @@ int run(int argc, char** argv) {
   const std::int64_t tick_ns =
       std::min<std::int64_t>(seconds_ns(config.process.logger.repair_interval) / 2, 20'000'000);
   while (!shutdown_requested()) {
-    if (handle_within(*lcm, tick_ns) < 0) {
+    if (rig_bus.handle_within(tick_ns) < 0) {
       fmt::print(stderr, "ffrig-logger: LCM handle failed on {}\n", bus);
       break;  // close the files all the same
     }
     node.tick();
   }
-  handle_ready(*lcm);
+  rig_bus.handle_ready();
   node.close("the logger was shut down during the task");
   heartbeat.set_state(state::kStopped);
   fmt::print("ffrig-logger: shut down, files closed\n");

@@ -8,8 +8,9 @@
 // Faults (README.md, "Faults"): after a task end with samples missing, the file stays open for
 // late samples and the logger asks the controller for the rest on FFRIG_REPAIR_REQUEST until
 // the file is whole or [logger] repair_timeout passes. Exact duplicates are dropped, conflicting
-// ones kept (the task is refused). A task file is written as task_NNNN.lcmlog.part, fsynced and
-// renamed; the index is replaced atomically; a finished task file is never reopened. A
+// ones kept (the task is refused). A task file is written as task_NNNN.lcmlog.part, renamed,
+// announced (the tuner reads it from the page cache), then fsynced with its folder; the index is
+// replaced atomically after that; a finished task file is never reopened. A
 // restarted logger loads the session's index.json and appends. A failed write (ENOSPC, EIO)
 // marks the task failed, on the bus and in the index; the logger goes on.
 #include "logger_node.hpp"
@@ -88,7 +89,8 @@ std::string replace_file(const std::string& path, const std::string& text) {
 
 class LoggerNodeImpl {
  public:
-  LoggerNodeImpl(const LoadedConfig& config, const std::string& dir, lcm::LCM& lcm,
+  /// `servo`: where the servo samples come from (`lcm` itself, or their own port).
+  LoggerNodeImpl(const LoadedConfig& config, const std::string& dir, lcm::LCM& lcm, lcm::LCM& servo,
                  Heartbeat& heartbeat, const AuthSettings& auth)
       : config_(config),
         dir_(fs::absolute(dir)),
@@ -114,9 +116,13 @@ class LoggerNodeImpl {
     if (!session_->good()) throw ConfigError(fmt::format("cannot write {}", session_path_));
     if (resume) find_orphans();
     if (const std::string e = write_index(); !e.empty()) throw ConfigError(e);
-    // Every channel of the rig's table (rig/channels.hpp), and nothing else.
-    lcm::Subscription* s = lcm_.subscribe(channels_regex(), &LoggerNodeImpl::on_message, this);
-    s->setQueueCapacity(static_cast<int>(config.process.lcm.queue_capacity));
+    // Every channel of the rig's table (rig/channels.hpp), and nothing else. On udpm the
+    // per-sample ones travel on ports of their own: of those only the servo samples are taken.
+    const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
+    lcm_.subscribe(channels_regex(), &LoggerNodeImpl::on_message, this)->setQueueCapacity(capacity);
+    if (&servo != &lcm_)
+      servo.subscribe(channel::kServo, &LoggerNodeImpl::on_message, this)
+          ->setQueueCapacity(capacity);
   }
 
   const fs::path& dir() const { return dir_; }
@@ -323,21 +329,30 @@ class LoggerNodeImpl {
     heartbeat_.set_state(state::kLoggingTask);
   }
 
-  /// Flushes, fsyncs, closes and renames the task file; "" or what failed.
+  /// Flushes, closes and renames the task file: whole in the page cache under its final name,
+  /// readable by the tuner; "" or what failed. Not yet on the disk: make_task_file_durable().
   std::string close_task_file() {
     std::string error = task_write_error_;
     FILE* fp = task_file_->getFilePtr();
     if (error.empty() && std::fflush(fp) != 0)
       error = fmt::format("write failed: {}", std::strerror(errno));
-    if (error.empty() && ::fsync(fileno(fp)) != 0)
-      error = fmt::format("fsync failed: {}", std::strerror(errno));
     task_file_.reset();  // fclose
     // The file goes under its final name even when damaged: the index names it, the tuner
     // refuses it (its announcement says it is not complete).
     if (::rename(part_path_.c_str(), task_path_.c_str()) != 0 && error.empty())
       error = fmt::format("cannot rename {}: {}", part_path_, std::strerror(errno));
-    fsync_path(dir_.string(), true);
     return error;
+  }
+
+  /// fsync of the task file and of the folder (its new name); "" or what failed. After the
+  /// announcement: the tuner reads the bytes from the page cache meanwhile, and the fsyncs
+  /// (milliseconds each on a busy disk) are off the path from task end to theta.
+  std::string make_task_file_durable() {
+    if (const std::string e = fsync_path(task_path_, false); !e.empty())
+      return fmt::format("fsync failed: {}", e);
+    if (const std::string e = fsync_path(dir_.string(), true); !e.empty())
+      return fmt::format("fsync of the folder failed: {}", e);
+    return "";
   }
 
   /// Closes the open task; `why` is "" when it ended whole, else why it is incomplete.
@@ -384,9 +399,6 @@ class LoggerNodeImpl {
       t["usable"] = false;
       t["reason"] = why;
     }
-    index_["tasks"].push_back(t);
-    if (const std::string e = write_index(); !e.empty()) note_error(e);
-
     ffrig_lcm::task_file_t a;
     a.utime = utime_now();
     a.task = start.task;
@@ -402,6 +414,14 @@ class LoggerNodeImpl {
     a.problem = problem;
     announced_[start.task] = a;
     signer_.publish(lcm_, channel::kTaskFile, a);
+    // Off the path to theta: the disk (fsyncs) and the index (rewritten and fsynced).
+    if (const std::string e = make_task_file_durable(); !e.empty()) {
+      t["failed"] = true;
+      t["problem"] = e;
+      note_error(fmt::format("task {}: {}: {}", start.task, task_path_, e));
+    }
+    index_["tasks"].push_back(t);
+    if (const std::string e = write_index(); !e.empty()) note_error(e);
     if (!write_error.empty())
       note_error(
           fmt::format("task {}: {}: {}; reported as failed", start.task, task_path_, write_error));
@@ -521,7 +541,12 @@ struct LoggerNode::Impl : LoggerNodeImpl {
 
 LoggerNode::LoggerNode(const LoadedConfig& config, const std::string& dir, lcm::LCM& lcm,
                        Heartbeat& heartbeat, const AuthSettings& auth)
-    : impl_(std::make_unique<Impl>(config, dir, lcm, heartbeat, auth)),
+    : impl_(std::make_unique<Impl>(config, dir, lcm, lcm, heartbeat, auth)),
+      dir_(impl_->dir().string()) {}
+LoggerNode::LoggerNode(const LoadedConfig& config, const std::string& dir, RigBus& bus,
+                       Heartbeat& heartbeat, const AuthSettings& auth)
+    : impl_(std::make_unique<Impl>(config, dir, bus.control(), bus.of(channel::kServo), heartbeat,
+                                   auth)),
       dir_(impl_->dir().string()) {}
 LoggerNode::~LoggerNode() = default;
 const std::string& LoggerNode::dir() const { return dir_; }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/settings.hpp"
 
@@ -23,6 +24,10 @@ class LoggerNode {
   /// @throws ConfigError if the folder or its files cannot be written or resumed.
   LoggerNode(const LoadedConfig& config, const std::string& dir, lcm::LCM& lcm,
              Heartbeat& heartbeat, const AuthSettings& auth);
+  /// The rig's way: the servo samples from their own port (bus.of(FFRIG_SERVO), bus.hpp), the
+  /// rest from the control bus; u and y are not received (each servo sample holds them).
+  LoggerNode(const LoadedConfig& config, const std::string& dir, RigBus& bus, Heartbeat& heartbeat,
+             const AuthSettings& auth);
   ~LoggerNode();
   LoggerNode(const LoggerNode&) = delete;
   LoggerNode& operator=(const LoggerNode&) = delete;

@@ -40,14 +40,17 @@ int run(int argc, char** argv) {
   auto lcm = open_bus(bus);
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
   Heartbeat heartbeat(bus, "plant", config.process.lcm.heartbeat_period, auth);
-  PlantNode node(config, *lcm, heartbeat, auth);
+  RigBus rig_bus(*lcm, bus);  // u and y each on a port of their own (bus.hpp)
+  PlantNode node(config, rig_bus, heartbeat, auth);
   heartbeat.set_state(state::kIdle);
   heartbeat.start();
-  fmt::print("ffrig-plant: {} plant, noise lambda {} m, seed {}, realization {}, bus {}\n",
-             config.rig.plant_form == PlantForm::kExact ? "exact" : "configured",
-             config.rig.noise.lambda, config.rig.seed, config.process.plant_sim.realization, bus);
+  fmt::print(
+      "ffrig-plant: {} plant, noise lambda {} m, seed {}, realization {}, bus {} (u on {})\n",
+      config.rig.plant_form == PlantForm::kExact ? "exact" : "configured", config.rig.noise.lambda,
+      config.rig.seed, config.process.plant_sim.realization, bus,
+      channel_url(bus, channel::kPlantInput));
   std::fflush(stdout);
-  if (!serve_until_shutdown(*lcm, "ffrig-plant", bus)) return 3;
+  if (!serve_until_shutdown(rig_bus, "ffrig-plant", bus)) return 3;
   heartbeat.set_state(state::kStopped);
   fmt::print("ffrig-plant: shut down\n");
   return 0;

@@ -30,9 +30,10 @@ namespace {
 
 class PlantNodeImpl {
  public:
-  PlantNodeImpl(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
+  /// Receives u on `in`, publishes y on `out` (the same instance, or each on its port).
+  PlantNodeImpl(const LoadedConfig& config, lcm::LCM& in, lcm::LCM& out, Heartbeat& heartbeat,
                 const AuthSettings& auth)
-      : lcm_(lcm),
+      : lcm_(out),
         heartbeat_(heartbeat),
         signer_(auth),
         verifier_(auth, "ffrig-plant", &heartbeat),
@@ -44,7 +45,7 @@ class PlantNodeImpl {
         stall_(std::chrono::microseconds(
             static_cast<std::int64_t>(config.process.plant_sim.stall_ms * 1000.0))) {
     for (auto* v : {&stall_at_, &lose_u_at_, &lose_y_at_}) std::sort(v->begin(), v->end());
-    lcm::Subscription* s = lcm_.subscribe(channel::kPlantInput, &PlantNodeImpl::on_input, this);
+    lcm::Subscription* s = in.subscribe(channel::kPlantInput, &PlantNodeImpl::on_input, this);
     s->setQueueCapacity(static_cast<int>(config.process.lcm.queue_capacity));
   }
 
@@ -123,7 +124,7 @@ class PlantNodeImpl {
     return std::binary_search(sorted.begin(), sorted.end(), k);
   }
 
-  lcm::LCM& lcm_;
+  lcm::LCM& lcm_;  // y goes out here
   Heartbeat& heartbeat_;
   Signer signer_;
   Verifier verifier_;
@@ -147,7 +148,11 @@ struct PlantNode::Impl : PlantNodeImpl {
 
 PlantNode::PlantNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
                      const AuthSettings& auth)
-    : impl_(std::make_unique<Impl>(config, lcm, heartbeat, auth)) {}
+    : impl_(std::make_unique<Impl>(config, lcm, lcm, heartbeat, auth)) {}
+PlantNode::PlantNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbeat,
+                     const AuthSettings& auth)
+    : impl_(std::make_unique<Impl>(config, bus.of(channel::kPlantInput),
+                                   bus.of(channel::kPlantOutput), heartbeat, auth)) {}
 PlantNode::~PlantNode() = default;
 
 }  // namespace ffrig::rig

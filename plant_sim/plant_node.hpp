@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/settings.hpp"
 
@@ -24,6 +25,9 @@ class PlantNode {
   /// Subscribes to FFRIG_PLANT_U on `lcm`; answers on the same instance.
   /// @throws ConfigError for an invalid plant config.
   PlantNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
+            const AuthSettings& auth);
+  /// The rig's way: u on its own port (bus.of(FFRIG_PLANT_U)), y on its own (bus.hpp).
+  PlantNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbeat,
             const AuthSettings& auth);
   ~PlantNode();
   PlantNode(const PlantNode&) = delete;

@@ -71,10 +71,14 @@ class Estimation {
 class TunerNodeImpl {
  public:
   /// `folder`: --watch reads task files only inside it (confinement_folder of [logger] dir).
-  TunerNodeImpl(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live,
-                bool once, const AuthSettings& auth, std::string folder = "")
+  /// `own_bus`: the one-instance constructor's bus (`bus` is then nullptr).
+  TunerNodeImpl(const LoadedConfig& config, std::unique_ptr<RigBus> own_bus, RigBus* bus,
+                Heartbeat& heartbeat, bool live, bool once, const AuthSettings& auth,
+                std::string folder = "")
       : config_(config),
-        lcm_(lcm),
+        own_bus_(std::move(own_bus)),
+        bus_(bus ? *bus : *own_bus_),
+        lcm_(bus_.control()),
         heartbeat_(heartbeat),
         auth_(auth),
         signer_(auth),
@@ -87,6 +91,8 @@ class TunerNodeImpl {
       lcm_.subscribe(channel::kTaskStart, &TunerNodeImpl::on_live, this)
           ->setQueueCapacity(capacity);
       lcm_.subscribe(channel::kServo, &TunerNodeImpl::on_live, this)->setQueueCapacity(capacity);
+      if (lcm::LCM& servo = bus_.of(channel::kServo); &servo != &lcm_)
+        servo.subscribe(channel::kServo, &TunerNodeImpl::on_live, this)->setQueueCapacity(capacity);
       lcm_.subscribe(channel::kTaskEnd, &TunerNodeImpl::on_live, this)->setQueueCapacity(capacity);
     } else {
       lcm_.subscribe(channel::kTaskFile, &TunerNodeImpl::on_task_file, this)
@@ -99,7 +105,7 @@ class TunerNodeImpl {
   /// FFRIG_TUNER_REFUSAL); only --once reports its one outcome (0 update, 1 refusal).
   int run() {
     while (!shutdown_requested()) {
-      handle_within(lcm_, 50'000'000);
+      bus_.handle_within(50'000'000);
       while (!files_.empty() && !shutdown_requested()) {
         const auto a = std::move(files_.front());
         files_.pop_front();
@@ -314,7 +320,9 @@ class TunerNodeImpl {
   }
 
   const LoadedConfig& config_;
-  lcm::LCM& lcm_;
+  std::unique_ptr<RigBus> own_bus_;
+  RigBus& bus_;
+  lcm::LCM& lcm_;  // the control bus
   Heartbeat& heartbeat_;
   AuthSettings auth_;
   Signer signer_;
@@ -354,7 +362,12 @@ struct TunerNode::Impl : TunerNodeImpl {
 
 TunerNode::TunerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live,
                      bool once, const AuthSettings& auth, std::string folder)
-    : impl_(std::make_unique<Impl>(config, lcm, heartbeat, live, once, auth, std::move(folder))) {}
+    : impl_(std::make_unique<Impl>(config, std::make_unique<RigBus>(lcm, ""), nullptr, heartbeat,
+                                   live, once, auth, std::move(folder))) {}
+TunerNode::TunerNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbeat, bool live,
+                     bool once, const AuthSettings& auth, std::string folder)
+    : impl_(std::make_unique<Impl>(config, nullptr, &bus, heartbeat, live, once, auth,
+                                   std::move(folder))) {}
 TunerNode::~TunerNode() = default;
 int TunerNode::run() { return impl_->run(); }
 int TunerNode::offline(const std::vector<std::string>& paths) { return impl_->offline(paths); }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/settings.hpp"
 
@@ -26,6 +27,10 @@ class TunerNode {
   /// `folder`: --watch reads task files only inside it (confinement_folder of [logger] dir).
   /// `once`: run() ends after the first update or refusal.
   TunerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live, bool once,
+            const AuthSettings& auth, std::string folder = "");
+  /// The rig's way (bus.hpp): --watch needs the control bus only; --live takes the servo
+  /// samples from their own port and from the control bus (where lcm-logplayer replays a file).
+  TunerNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbeat, bool live, bool once,
             const AuthSettings& auth, std::string folder = "");
   ~TunerNode();
   TunerNode(const TunerNode&) = delete;

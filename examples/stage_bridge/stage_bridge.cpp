@@ -44,14 +44,16 @@ class Stage {
 
 class Bridge {
  public:
-  Bridge(lcm::LCM& lcm, ffrig::rig::Heartbeat& heartbeat, Stage& stage,
+  // u and y each travel on a port of their own (ffrig/rig/bus.hpp, RigBus).
+  Bridge(ffrig::rig::RigBus& bus, ffrig::rig::Heartbeat& heartbeat, Stage& stage,
          const ffrig::rig::AuthSettings& auth)
-      : lcm_(lcm),
+      : lcm_(bus.of(ffrig::rig::channel::kPlantOutput)),
         heartbeat_(heartbeat),
         stage_(stage),
         signer_(auth),
         verifier_(auth, "stage-bridge", &heartbeat) {
-    lcm_.subscribe(ffrig::rig::channel::kPlantInput, &Bridge::on_input, this);
+    bus.of(ffrig::rig::channel::kPlantInput)
+        .subscribe(ffrig::rig::channel::kPlantInput, &Bridge::on_input, this);
   }
 
   void on_input(const lcm::ReceiveBuffer* rb, const std::string& channel) {
@@ -88,7 +90,7 @@ class Bridge {
   }
 
  private:
-  lcm::LCM& lcm_;
+  lcm::LCM& lcm_;  // y goes out here
   ffrig::rig::Heartbeat& heartbeat_;
   Stage& stage_;
   ffrig::rig::Signer signer_;
@@ -118,11 +120,13 @@ int run(int argc, char** argv) {
   auto lcm = ffrig::rig::open_bus(url);
   ffrig::rig::Heartbeat heartbeat(url, "plant", 0.25, auth);
   Stage stage(22.0, 5e-4);
-  Bridge bridge(*lcm, heartbeat, stage, auth);
+  ffrig::rig::RigBus bus(*lcm, url);
+  Bridge bridge(bus, heartbeat, stage, auth);
   heartbeat.set_state(ffrig::rig::state::kIdle);
   heartbeat.start();
-  fmt::print("stage-bridge: answering FFRIG_PLANT_U on {}\n", url);
-  return ffrig::rig::serve_until_shutdown(*lcm, "stage-bridge", url) ? 0 : 3;
+  fmt::print("stage-bridge: answering FFRIG_PLANT_U on {}\n",
+             ffrig::rig::channel_url(url, ffrig::rig::channel::kPlantInput));
+  return ffrig::rig::serve_until_shutdown(bus, "stage-bridge", url) ? 0 : 3;
 }
 
 }  // namespace

@@ -1,8 +1,15 @@
 // ffrig-lcm-pingpong: a bare LCM round trip, the yardstick for the rig's loop, measured on the
 // same bus and machine. One process echoes, the other pings with fixed-size messages (the
-// rig's plant_input_t / plant_output_t), back to back or paced on CLOCK_MONOTONIC.
-//   ffrig-lcm-pingpong echo [URL]
-//   ffrig-lcm-pingpong ping COUNT PERIOD_US [URL]   (PERIOD_US 0: back to back)
+// rig's plant_input_t / plant_output_t with the rig's 64-byte authentication trailer, on channel
+// names as long as the rig's), back to back or paced on CLOCK_MONOTONIC.
+//   ffrig-lcm-pingpong echo [URL [WAIT [PORTS]]]
+//   ffrig-lcm-pingpong ping COUNT PERIOD_US [URL [WAIT [PORTS]]]   (PERIOD_US 0: back to back)
+// WAIT is how a process waits for the next message: "block" (plain lcm_handle, the simplest
+// liblcm loop) or "poll" (ppoll on LCM's file descriptor, then lcm_handle: the rig's way, which
+// lets it wait with a timeout). PORTS is "one" (ping and pong on the URL: each end also receives
+// its own messages, multicast loops them back) or "own" (ping on the URL's port + 1, pong on
+// + 2, as the rig's u and y: each end receives only the other's). The benchmark runs them all
+// and takes the fastest as the yardstick.
 // ping prints one JSON line: round trips per second, latency percentiles [us], and (paced) the
 // ticks whose answer came after the next tick was due ("late", the rig's definition).
 #include <ffrig_lcm/plant_input_t.hpp>
@@ -12,27 +19,44 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
 
 namespace {
 
+using ffrig::rig::kTrailerBytes;
 using ffrig::rig::monotonic_ns;
+
+// Channel names as long as FFRIG_PLANT_U / FFRIG_PLANT_Y: the same packet sizes as the rig's.
+constexpr const char* kPing = "BENCH_PLANT_U";
+constexpr const char* kPong = "BENCH_PLANT_Y";
+
+bool g_block = false;  // WAIT = block
+
+/// Waits up to `timeout_ns` for a message and handles it (block: lcm_handle, no timeout).
+void wait_once(lcm::LCM& lcm, long timeout_ns) {
+  if (g_block)
+    lcm.handle();
+  else
+    ffrig::rig::handle_within(lcm, timeout_ns);
+}
 
 struct Echo {
   lcm::LCM* lcm;
   ffrig_lcm::plant_input_t in{};
   ffrig_lcm::plant_output_t out{};
-  unsigned char buf[128];
+  unsigned char buf[128 + kTrailerBytes]{};
   void on(const lcm::ReceiveBuffer* rb, const std::string&) {
     if (in.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) return;
     out.task = in.task;
     out.k = in.k;
     out.y = in.u;
     const int n = out.encode(buf, 0, sizeof buf);
-    lcm->publish("PING_Y", buf, static_cast<unsigned>(n));
+    lcm->publish(kPong, buf, static_cast<unsigned>(n) + kTrailerBytes);
   }
 };
 
@@ -50,34 +74,54 @@ struct Ping {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: ffrig-lcm-pingpong echo [URL] | ping COUNT PERIOD_US [URL]\n");
+    std::fprintf(stderr,
+                 "usage: ffrig-lcm-pingpong echo [URL [block|poll]] | ping COUNT PERIOD_US [URL "
+                 "[block|poll]]\n");
     return 2;
   }
   const std::string mode = argv[1];
   const int url_arg = mode == "echo" ? 2 : 4;
   const std::string url = ffrig::rig::provider_url(
       argc > url_arg ? argv[url_arg] : "udpm://239.255.76.67:7667?ttl=0", 4 << 20);
-  lcm::LCM lcm(url);
+  g_block = argc > url_arg + 1 && std::string(argv[url_arg + 1]) == "block";
+  const bool own_ports = argc > url_arg + 2 && std::string(argv[url_arg + 2]) == "own";
+  // `lcm` receives, `out` sends (the same instance on one port).
+  const std::string in_url = !own_ports ? url
+                             : mode == "echo"
+                                 ? ffrig::rig::channel_url(url, ffrig::rig::channel::kPlantInput)
+                                 : ffrig::rig::channel_url(url, ffrig::rig::channel::kPlantOutput);
+  const std::string out_url = !own_ports ? url
+                              : mode == "echo"
+                                  ? ffrig::rig::channel_url(url, ffrig::rig::channel::kPlantOutput)
+                                  : ffrig::rig::channel_url(url, ffrig::rig::channel::kPlantInput);
+  lcm::LCM lcm(in_url);
   if (!lcm.good()) return 3;
+  std::unique_ptr<lcm::LCM> own_out;
+  if (out_url != in_url) own_out = std::make_unique<lcm::LCM>(out_url);
+  lcm::LCM& out = own_out ? *own_out : lcm;
+  if (!out.good()) return 3;
   ffrig::rig::install_shutdown_handlers();
   if (mode == "echo") {
-    Echo echo{&lcm, {}, {}, {}};
-    lcm.subscribe("PING_U", &Echo::on, &echo)->setQueueCapacity(100000);
-    while (!ffrig::rig::shutdown_requested()) ffrig::rig::handle_within(lcm, 100'000'000);
+    Echo echo{&out, {}, {}, {}};
+    lcm.subscribe(kPing, &Echo::on, &echo)->setQueueCapacity(100000);
+    while (!ffrig::rig::shutdown_requested()) wait_once(lcm, 100'000'000);
     return 0;
   }
   const long count = std::atol(argv[2]);
   const long period_ns = std::atol(argv[3]) * 1000;
   Ping ping;
-  lcm.subscribe("PING_Y", &Ping::on, &ping)->setQueueCapacity(100000);
+  lcm.subscribe(kPong, &Ping::on, &ping)->setQueueCapacity(100000);
   ffrig_lcm::plant_input_t in{};
-  unsigned char buf[128];
+  unsigned char buf[128 + kTrailerBytes]{};
+  auto send = [&] {
+    out.publish(kPing, buf, static_cast<unsigned>(in.encode(buf, 0, sizeof buf)) + kTrailerBytes);
+  };
   // Wait for the echo to answer.
   for (int i = 0; i < 100 && !ping.got; ++i) {
     ping.expect = -1 - i;
     in.k = ping.expect;
-    lcm.publish("PING_U", buf, static_cast<unsigned>(in.encode(buf, 0, sizeof buf)));
-    ffrig::rig::handle_within(lcm, 100'000'000);
+    send();
+    ffrig::rig::handle_within(lcm, 100'000'000);  // not blocking: a lost ping is asked again
   }
   if (!ping.got) return 4;
   std::vector<long> rtt;
@@ -94,9 +138,9 @@ int main(int argc, char** argv) {
     ping.got = false;
     in.k = k;
     const long sent = monotonic_ns();
-    lcm.publish("PING_U", buf, static_cast<unsigned>(in.encode(buf, 0, sizeof buf)));
+    send();
     while (!ping.got && monotonic_ns() - sent < 200'000'000)
-      ffrig::rig::handle_within(lcm, 200'000'000 - (monotonic_ns() - sent));
+      wait_once(lcm, 200'000'000 - (monotonic_ns() - sent));
     const long received = monotonic_ns();
     if (ping.got)
       rtt.push_back(received - sent);

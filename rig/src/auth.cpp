@@ -301,10 +301,14 @@ void Verifier::refuse(const char* channel, std::size_t size, AuthFailure why,
 
 long LogVerifier::check(const std::string& channel, const std::vector<std::uint8_t>& data,
                         std::string& why) {
+  return check(channel, data.data(), data.size(), why);
+}
+
+long LogVerifier::check(const std::string& channel, const std::uint8_t* data, std::size_t size,
+                        std::string& why) {
   std::size_t payload = 0;
   TrailerInfo info;
-  const AuthFailure f =
-      check_trailer(key_, channel.c_str(), data.data(), data.size(), payload, info);
+  const AuthFailure f = check_trailer(key_, channel.c_str(), data, size, payload, info);
   if (f != AuthFailure::kOk) {
     why = auth_failure_text(f);
     return -1;

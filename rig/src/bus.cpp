@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 
 #include <csignal>
 #include <ctime>
@@ -33,6 +34,80 @@ std::unique_ptr<lcm::LCM> open_bus(const std::string& url) {
         "`ip route add 224.0.0.0/4 dev lo` for a host-only bus?)",
         url));
   return lcm;
+}
+
+std::string channel_url(const std::string& url, const char* channel) {
+  const int offset = channel_port_offset(channel);
+  if (offset == 0 || url.rfind("udpm://", 0) != 0) return url;
+  // udpm://GROUP:PORT?OPTIONS (LCM's own defaults when GROUP or PORT is missing).
+  const std::size_t host = 7;
+  const std::size_t options = url.find('?', host);
+  const std::string address =
+      url.substr(host, options == std::string::npos ? std::string::npos : options - host);
+  const std::string rest = options == std::string::npos ? "" : url.substr(options);
+  std::string group = address.empty() ? "239.255.76.67" : address;
+  long port = 7667;
+  if (const std::size_t colon = address.rfind(':'); colon != std::string::npos) {
+    group = address.substr(0, colon);
+    char* end = nullptr;
+    const std::string digits = address.substr(colon + 1);
+    port = std::strtol(digits.c_str(), &end, 10);
+    if (digits.empty() || *end != '\0' || port <= 0 || port > 65535)
+      throw BusError(fmt::format("cannot read the port of the LCM URL '{}'", url));
+  }
+  if (port + offset > 65535)
+    throw BusError(fmt::format("the LCM URL '{}': {} needs port {} + {}, above 65535", url, channel,
+                               port, offset));
+  return fmt::format("udpm://{}:{}{}", group, port + offset, rest);
+}
+
+RigBus::RigBus(lcm::LCM& control, std::string url) : control_(control), url_(std::move(url)) {
+  open_[0] = &control_;
+}
+
+RigBus::~RigBus() = default;
+
+lcm::LCM& RigBus::of(const char* channel) {
+  const std::string url = channel_url(url_, channel);
+  if (url == url_) return control_;
+  const auto offset = static_cast<std::size_t>(channel_port_offset(channel));
+  if (offset >= kMaxInstances)
+    throw BusError(fmt::format("{}: port offset {} out of range", channel, offset));
+  if (!own_[offset]) {
+    own_[offset] = open_bus(url);
+    open_[n_open_++] = own_[offset].get();
+  }
+  return *own_[offset];
+}
+
+int RigBus::handle_within(std::int64_t timeout_ns) {
+  if (n_open_ == 1) return rig::handle_within(control_, timeout_ns);
+  std::array<pollfd, kMaxInstances> pfd{};
+  for (std::size_t i = 0; i < n_open_; ++i) pfd[i] = {open_[i]->getFileno(), POLLIN, 0};
+  if (timeout_ns < 0) timeout_ns = 0;
+  timespec ts{static_cast<time_t>(timeout_ns / 1000000000),
+              static_cast<long>(timeout_ns % 1000000000)};
+  const int rc = ppoll(pfd.data(), n_open_, &ts, nullptr);
+  if (rc < 0) return errno == EINTR ? 0 : -1;
+  // The per-sample instances first; the control bus only when none of them has a message: a
+  // task end is published after the task's last servo sample and is best handled after it.
+  int handled = 0;
+  for (std::size_t i = 1; i < n_open_ && rc > 0; ++i) {
+    if ((pfd[i].revents & POLLIN) == 0) continue;
+    if (open_[i]->handle() != 0) return -1;
+    ++handled;
+  }
+  if (handled == 0 && rc > 0 && (pfd[0].revents & POLLIN) != 0) {
+    if (control_.handle() != 0) return -1;
+    ++handled;
+  }
+  return handled;
+}
+
+int RigBus::handle_ready() {
+  int n = 0;
+  for (int got; (got = handle_within(0)) > 0;) n += got;
+  return n;
 }
 
 int handle_within(lcm::LCM& lcm, std::int64_t timeout_ns) {
@@ -76,6 +151,16 @@ std::string bus_url(const LcmSettings& lcm, const std::string& cli_url) {
 bool serve_until_shutdown(lcm::LCM& lcm, const char* process, const std::string& bus) {
   while (!shutdown_requested()) {
     if (handle_within(lcm, 100'000'000) < 0) {
+      fmt::print(stderr, "{}: LCM handle failed on {}\n", process, bus);
+      return false;
+    }
+  }
+  return true;
+}
+
+bool serve_until_shutdown(RigBus& rig_bus, const char* process, const std::string& bus) {
+  while (!shutdown_requested()) {
+    if (rig_bus.handle_within(100'000'000) < 0) {
       fmt::print(stderr, "{}: LCM handle failed on {}\n", process, bus);
       return false;
     }

@@ -30,13 +30,23 @@ std::string heartbeat_channel(const std::string& process) {
   return channel::kHeartbeatPrefix + up;
 }
 
+std::string channel_bus_text(const ChannelInfo& c) {
+  return c.port_offset == 0 ? "url" : "url port + " + std::to_string(c.port_offset);
+}
+
+int channel_port_offset(const std::string& name) {
+  const ChannelInfo* c = find_channel(name);
+  return c ? c->port_offset : 0;
+}
+
 std::string channels_markdown() {
   std::string s =
-      "| channel | type | publisher | subscribers | rate | what |\n"
-      "|---|---|---|---|---|---|\n";
+      "| channel | type | publisher | subscribers | rate | bus | what |\n"
+      "|---|---|---|---|---|---|---|\n";
   for (const ChannelInfo& c : kChannels)
     s += std::string("| ") + c.name + " | `" + c.type + "` | " + c.publisher + " | " +
-         c.subscribers + " | " + c.rate_text + " | " + c.meaning + " |\n";
+         c.subscribers + " | " + c.rate_text + " | " + channel_bus_text(c) + " | " + c.meaning +
+         " |\n";
   return s;
 }
 
@@ -48,6 +58,8 @@ nlohmann::json channels_json() {
                     {"publisher", c.publisher},
                     {"subscribers", c.subscribers},
                     {"rate", c.rate_text},
+                    {"bus", channel_bus_text(c)},
+                    {"port_offset", c.port_offset},
                     {"meaning", c.meaning}});
   return rows;
 }

@@ -45,11 +45,10 @@ std::vector<LogEvent> read_log_file(const std::string& path) {
   return parse_log_bytes(read_file_bytes(path, TunerFileDefaults::kMaxBytes), path);
 }
 
-std::vector<LogEvent> parse_log_bytes(const std::vector<std::uint8_t>& bytes,
-                                      const std::string& path) {
+void for_each_log_event(const std::vector<std::uint8_t>& bytes, const std::string& path,
+                        const std::function<void(const LogEventView&)>& visit) {
   if (bytes.empty()) throw LogFileError(fmt::format("{}: the file is empty", path));
-  std::vector<LogEvent> events;
-  std::size_t pos = 0;
+  std::size_t pos = 0, count = 0;
   while (pos < bytes.size()) {
     const std::size_t left = bytes.size() - pos;
     const std::uint8_t* p = bytes.data() + pos;
@@ -57,13 +56,13 @@ std::vector<LogEvent> parse_log_bytes(const std::vector<std::uint8_t>& bytes,
       throw LogFileError(fmt::format(
           "{}: truncated: {} bytes at offset {} after event {} are too few for an event header "
           "({} bytes)",
-          path, left, pos, events.size(), kHeaderSize));
+          path, left, pos, count, kHeaderSize));
     if (big_endian(p, 4) != kSyncWord)
       throw LogFileError(fmt::format(
           "{}: not an LCM log file or corrupt: no event sync word 0xEDA1DA01 at offset {} "
           "(after {} good events)",
-          path, pos, events.size()));
-    LogEvent e;
+          path, pos, count));
+    LogEventView e;
     e.offset = static_cast<std::int64_t>(pos);
     e.eventnum = static_cast<std::int64_t>(big_endian(p + 4, 8));
     e.timestamp = static_cast<std::int64_t>(big_endian(p + 12, 8));
@@ -78,13 +77,29 @@ std::vector<LogEvent> parse_log_bytes(const std::vector<std::uint8_t>& bytes,
     if (left < need)
       throw LogFileError(
           fmt::format("{}: truncated: event {} at offset {} needs {} bytes, the file has {} left",
-                      path, events.size(), pos, need, left));
-    e.channel.assign(reinterpret_cast<const char*>(p + kHeaderSize),
-                     static_cast<std::size_t>(channel_len));
-    e.data.assign(p + kHeaderSize + channel_len, p + need);
-    events.push_back(std::move(e));
+                      path, count, pos, need, left));
+    e.channel = reinterpret_cast<const char*>(p + kHeaderSize);
+    e.channel_size = static_cast<std::size_t>(channel_len);
+    e.data = p + kHeaderSize + channel_len;
+    e.size = static_cast<std::size_t>(data_len);
+    visit(e);
+    ++count;
     pos += need;
   }
+}
+
+std::vector<LogEvent> parse_log_bytes(const std::vector<std::uint8_t>& bytes,
+                                      const std::string& path) {
+  std::vector<LogEvent> events;
+  for_each_log_event(bytes, path, [&](const LogEventView& v) {
+    LogEvent e;
+    e.offset = v.offset;
+    e.eventnum = v.eventnum;
+    e.timestamp = v.timestamp;
+    e.channel.assign(v.channel, v.channel_size);
+    e.data.assign(v.data, v.data + v.size);
+    events.push_back(std::move(e));
+  });
   return events;
 }
 
@@ -223,46 +238,50 @@ TaskData TaskAssembler::take(const RigConfig& config) const {
 TaskData task_from_log_bytes(const std::vector<std::uint8_t>& bytes, const std::string& path,
                              const RigConfig& config, const MessageBounds& bounds,
                              const AuthSettings* auth) {
-  const std::vector<LogEvent> events = parse_log_bytes(bytes, path);
   TaskAssembler a(path, bounds.max_samples);
   ffrig_lcm::servo_sample_t s;
   std::optional<LogVerifier> verifier;
   if (auth && auth->key) verifier.emplace(*auth->key, auth->session);
   std::string why;
-  for (const LogEvent& e : events) {
-    std::size_t size = e.data.size();
+  std::string name;  // the rig's names fit the small-string buffer: no allocation per event
+  std::size_t n_events = 0;
+  // In place: a task file of N samples is checked and decoded without a copy of its events.
+  for_each_log_event(bytes, path, [&](const LogEventView& e) {
+    ++n_events;
+    name.assign(e.channel, e.channel_size);
+    std::size_t size = e.size;
     if (verifier) {
-      const long payload = verifier->check(e.channel, e.data, why);
+      const long payload = verifier->check(name, e.data, e.size, why);
       if (payload < 0)
         throw LogFileError(fmt::format(
             "{}: event {} at offset {} on {} fails authentication: {}; the file is not used", path,
-            e.eventnum, e.offset, e.channel, why));
+            e.eventnum, e.offset, name, why));
       size = static_cast<std::size_t>(payload);
     }
     // Every length field is checked on the raw bytes before decode() allocates from it.
     auto bad = [&]() {
       a.problem(fmt::format("event {} at offset {}: {}", e.eventnum, e.offset, why));
     };
-    if (e.channel == channel::kServo) {
-      if (!decode_bounded(s, e.data.data(), size, bounds, channel::kServo, why))
+    if (name == channel::kServo) {
+      if (!decode_bounded(s, e.data, size, bounds, channel::kServo, why))
         bad();
       else
         a.sample(s);
-    } else if (e.channel == channel::kTaskStart) {
+    } else if (name == channel::kTaskStart) {
       ffrig_lcm::task_start_t m;
-      if (!decode_bounded(m, e.data.data(), size, bounds, channel::kTaskStart, why))
+      if (!decode_bounded(m, e.data, size, bounds, channel::kTaskStart, why))
         bad();
       else
         a.start(m);
-    } else if (e.channel == channel::kTaskEnd) {
+    } else if (name == channel::kTaskEnd) {
       ffrig_lcm::task_end_t m;
-      if (!decode_bounded(m, e.data.data(), size, bounds, channel::kTaskEnd, why))
+      if (!decode_bounded(m, e.data, size, bounds, channel::kTaskEnd, why))
         bad();
       else
         a.end(m);
     }
-  }
-  if (events.empty() || (!a.started() && a.samples_seen() == 0)) {
+  });
+  if (n_events == 0 || (!a.started() && a.samples_seen() == 0)) {
     if (!a.problems().empty())  // e.g. a task start refused for its lengths
       throw LogFileError(fmt::format("{}: {}", path, fmt::join(a.problems(), "; ")));
     throw LogFileError(fmt::format("{}: holds no task: no {} and no {} events", path,

@@ -120,6 +120,9 @@ def main(argv):
                    help="headless: watch this long, list the decoded channels, exit 0/1")
     p.add_argument("--screenshot", metavar="FILE.png", help="headless: save the window here")
     p.add_argument("--xvfb", action="store_true", help="use a private Xvfb even with $DISPLAY")
+    p.add_argument("--channel", metavar="NAME",
+                   help="spy on the port this channel travels on: FFRIG_PLANT_U, FFRIG_PLANT_Y "
+                   "and FFRIG_SERVO each have their own ([lcm] url port + 1, 2, 3)")
     p.set_defaults(func=cmd_spy)
 
     p = sub.add_parser("replay", help="play a logged task or session into the rig's bus",

@@ -1,4 +1,5 @@
 """`scripts/rig spy` and `replay`: tools that join the bus of a rig that is up."""
+import json
 import os
 import re
 import signal
@@ -48,8 +49,27 @@ def joined_bus(args):
     return bus, None
 
 
+def channel_bus_url(url, channel):
+    """The URL `channel` travels on: the per-sample channels have ports of their own (the
+    channel table's bus column, `ffrig-status --channels --json`: [lcm] url's port + offset)."""
+    p = subprocess.run([layout.program("ffrig-status"), "--channels", "--json"],
+                       capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RigError(f"ffrig-status --channels: {p.stderr.strip()}")
+    rows = {r["channel"]: r for r in json.loads(p.stdout)}
+    if channel not in rows:
+        raise RigError(f"--channel {channel}: not a channel of the rig ({', '.join(rows)})")
+    offset = rows[channel]["port_offset"]
+    m = re.fullmatch(r"udpm://([^:?]*):(\d+)(.*)", url)
+    if offset == 0 or not m:
+        return url
+    return f"udpm://{m.group(1)}:{int(m.group(2)) + offset}{m.group(3)}"
+
+
 def cmd_spy(args):
     bus, _ = joined_bus(args)
+    if args.channel:  # a per-sample channel: its own port
+        bus.url = channel_bus_url(bus.url, args.channel)
     host = "lab" if bus.hosts else "controller"
     # Debian's /usr/bin/lcm-spy runs `java -Xincgc`, an option Java 9 removed (the JVM refuses
     # to start on Java 17), and names jchart2d.jar, which liblcm-java does not depend on; so the

@@ -57,8 +57,8 @@ Bytes trailer_of(const Bytes& b) {
 }
 
 struct Attacker {
-  Attacker(lcm::LCM& l, std::string dir) : lcm(l), workdir(std::move(dir)) {}
-  lcm::LCM& lcm;
+  Attacker(ffrig::rig::RigBus& b, std::string dir) : bus(b), workdir(std::move(dir)) {}
+  ffrig::rig::RigBus& bus;  // each channel on its port, as the rig's processes (bus.hpp)
   std::string workdir;
   std::optional<ffrig::rig::Signer> other_session;  // a genuine key, another session id
   std::mt19937_64 rng{20261215};
@@ -77,7 +77,7 @@ struct Attacker {
 
   void send(const char* channel, const Bytes& b) {
     mine.push_back(b);
-    lcm.publish(channel, b.data(), static_cast<unsigned>(b.size()));
+    bus.of(channel).publish(channel, b.data(), static_cast<unsigned>(b.size()));
   }
   std::vector<Bytes> mine;  // what this attacker sent: it comes back on the bus, not to be sniffed
   void said(const std::string& attack, long task, const std::string& what) {
@@ -150,7 +150,7 @@ struct Attacker {
   // A genuine-key theta of another session for the right task (a leftover rig, a recording).
   static std::string other_session_theta(Attacker& a) {
     if (!a.other_session) return "";
-    a.other_session->publish(a.lcm, ffrig::rig::channel::kTheta, a.plausible_theta());
+    a.other_session->publish(a.bus.control(), ffrig::rig::channel::kTheta, a.plausible_theta());
     return "theta for the task just run, signed with the key, another session id";
   }
   // An announcement of a crafted task file (a copy of the last one, rewritten as the task just
@@ -287,7 +287,8 @@ int main(int argc, char** argv) {
   }
   lcm::LCM lcm(argv[1]);
   if (!lcm.good()) return 3;
-  Attacker a(lcm, argv[2]);
+  ffrig::rig::RigBus bus(lcm, argv[1]);
+  Attacker a(bus, argv[2]);
   if (sep == 5) {
     ffrig::rig::AuthSettings other;
     other.key = ffrig::rig::load_key_file(argv[3]);
@@ -310,14 +311,18 @@ int main(int argc, char** argv) {
   lcm.subscribe(ch::kTaskEnd, &Attacker::on_end, &a);
   lcm.subscribe(ch::kTheta, &Attacker::on_theta, &a);
   lcm.subscribe(ch::kTaskFile, &Attacker::on_task_file, &a);
-  lcm.subscribe(ch::kPlantOutput, &Attacker::on_output, &a)->setQueueCapacity(100000);
-  lcm.subscribe(ch::kPlantInput, &Attacker::on_input, &a)->setQueueCapacity(100000);
+  bus.of(ch::kPlantOutput)
+      .subscribe(ch::kPlantOutput, &Attacker::on_output, &a)
+      ->setQueueCapacity(100000);
+  bus.of(ch::kPlantInput)
+      .subscribe(ch::kPlantInput, &Attacker::on_input, &a)
+      ->setQueueCapacity(100000);
   std::printf("attacker listening\n");
   std::fflush(stdout);
   // Ready: the test waits for this file, not for the line above.
   ffrig::rig::announce_ready(std::string(argv[2]) + "/attacker.ready", "rig_attacker", argv[1]);
   const auto t0 = Clock::now();
   while (a.next < a.steps.size() && Clock::now() - t0 < std::chrono::seconds(120))
-    lcm.handleTimeout(50);
+    bus.handle_within(50'000'000);
   return a.next == a.steps.size() ? 0 : 1;
 }

@@ -24,13 +24,14 @@ lose_y_at = [2500]
 """)
 
 # LCM's small-message layout after the UDP header: "LC02", a sequence number, the channel name.
-# Match the channels FFRIG_PLANT_U and FFRIG_PLANT_Y only: a lost servo sample would be lost data.
+# Match the channels FFRIG_PLANT_U and FFRIG_PLANT_Y only (on their ports, [lcm] url port + 1
+# and + 2): a lost servo sample would be lost data.
 plant_channels = "0x" + b"FFRIG_PLANT_".hex()
 for cmd in (["nft", "add", "table", "ip", "ffrt"],
             ["nft", "add", "chain", "ip", "ffrt", "pre",
              "{ type filter hook prerouting priority 0; }"],
             ["nft", "add", "rule", "ip", "ffrt", "pre", "ip", "daddr", "224.0.0.0/4", "udp",
-             "dport", "7667", "@th,128,96", plant_channels, "numgen", "random", "mod", "1000",
+             "dport", "7668-7669", "@th,128,96", plant_channels, "numgen", "random", "mod", "1000",
              "<", "10", "counter", "drop"]):
     r = subprocess.run(cmd, capture_output=True, text=True)
     rig.check(r.returncode == 0, f"{' '.join(cmd[:4])}: {r.stderr.strip() or 'ok'}")

@@ -21,6 +21,10 @@ table = rig.run([os.path.join(rig.BIN, "ffrig-status"), "--channels", "--json"])
 rig.check(table.returncode == 0, f"ffrig-status --channels --json ({table.stderr})")
 expected = {row["channel"]: row["type"] for row in json.loads(table.stdout)}
 rig.check(len(expected) >= 14, f"the channel table lists the rig's channels ({len(expected)})")
+# The per-sample channels travel on ports of their own: spy sees each with --channel NAME.
+own_port = {row["channel"] for row in json.loads(table.stdout) if row["port_offset"] > 0}
+rig.check(own_port == {"FFRIG_PLANT_U", "FFRIG_PLANT_Y", "FFRIG_SERVO"},
+          f"u, y and the servo samples have ports of their own ({sorted(own_port)})")
 try:
     picture = work.file("spy.png")
     p = lab.run_rig(env, "spy", "--netns", netns, "--check", 5, "--screenshot", picture)
@@ -32,12 +36,21 @@ try:
     # and the session end, which comes once the 40 tasks are over (spy looks while they run).
     fault_only = {"FFRIG_TUNER_REFUSAL", "FFRIG_REPAIR_REQUEST", "FFRIG_SESSION_END"}
     for channel, type_name in expected.items():
-        if channel in fault_only and channel not in listed:
+        if channel in own_port or (channel in fault_only and channel not in listed):
             continue
         rig.check(listed.get(channel) == "ffrig_lcm." + type_name,
                   f"lcm-spy decodes {channel} as ffrig_lcm.{type_name}")
     for channel in listed:
-        rig.check(channel in expected, f"{channel} is in the rig's channel table")
+        rig.check(channel in expected and channel not in own_port,
+                  f"{channel} is in the rig's channel table, on the control bus")
+    for channel in sorted(own_port):
+        p = lab.run_rig(env, "spy", "--netns", netns, "--check", 3, "--channel", channel)
+        print(p.stdout + p.stderr)
+        on_port = {l.split()[0]: l.split()[1] for l in p.stdout.splitlines()
+                   if l.startswith("FFRIG_")}
+        rig.check(p.returncode == 0 and on_port == {channel: "ffrig_lcm." + expected[channel]},
+                  f"spy --channel {channel}: only {channel} on its port, decoded as "
+                  f"ffrig_lcm.{expected[channel]} ({on_port})")
     w, h, rows = lab.png_info(picture)
     rig.check(w >= 600 and h >= 400 and rows >= 40,
               f"the spy window picture has its table drawn ({w}x{h}, {rows} distinct rows)")

@@ -201,6 +201,8 @@ class LogVerifier {
       : key_(key), expected_(expected_session) {}
   /// The payload size, or -1 with `why` set to what is wrong (e.g. "the tag does not match").
   long check(const std::string& channel, const std::vector<std::uint8_t>& data, std::string& why);
+  long check(const std::string& channel, const std::uint8_t* data, std::size_t size,
+             std::string& why);
 
  private:
   AuthKey key_;

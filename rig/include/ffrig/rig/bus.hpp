@@ -4,6 +4,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -30,6 +31,47 @@ std::string bus_url(const LcmSettings& lcm, const std::string& cli_url);
 /// An open LCM instance. @throws BusError naming the URL if LCM cannot open it.
 std::unique_ptr<lcm::LCM> open_bus(const std::string& url);
 
+/// The URL `channel` travels on, given the rig's URL: on udpm, a channel with a port of its own
+/// (channels.hpp port_offset, the per-sample stream) goes to the same group, ttl and options at
+/// port + offset; any other channel, and every channel of another provider (memq://, file://),
+/// travels on `url` itself. @throws BusError for a udpm URL whose port cannot be read.
+std::string channel_url(const std::string& url, const char* channel);
+
+/// The LCM instances a process of the rig talks through: the control bus (the rig's URL) and,
+/// on udpm, one instance per per-sample channel it uses, on that channel's port. An instance
+/// only receives once something subscribes on it, so a process receives only the per-sample
+/// channels it subscribes to. On other providers every channel is on the control instance.
+class RigBus {
+ public:
+  /// `control` is open on `url` and outlives this object.
+  RigBus(lcm::LCM& control, std::string url);
+  RigBus(const RigBus&) = delete;
+  RigBus& operator=(const RigBus&) = delete;
+  ~RigBus();
+
+  lcm::LCM& control() { return control_; }
+  const std::string& url() const { return url_; }
+  /// The instance `channel` travels on, opened on first use (before the loop: opening
+  /// allocates). @throws BusError if it cannot be opened.
+  lcm::LCM& of(const char* channel);
+
+  /// Waits until a message is ready on any open instance or `timeout_ns` passed, then
+  /// dispatches one message from each ready per-sample instance, or, if none is ready, one from
+  /// the control bus. Returns how many were handled, 0 on timeout, -1 on error. Allocates
+  /// nothing.
+  int handle_within(std::int64_t timeout_ns);
+  /// Dispatches every message that is ready now on any instance; returns how many.
+  int handle_ready();
+
+ private:
+  static constexpr std::size_t kMaxInstances = 4;  // control + u, y, servo samples
+  lcm::LCM& control_;
+  std::string url_;
+  std::array<std::unique_ptr<lcm::LCM>, kMaxInstances> own_;  // by port offset (0 unused)
+  std::array<lcm::LCM*, kMaxInstances> open_{};               // distinct open instances
+  std::size_t n_open_ = 1;
+};
+
 /// Subscribes owner->*Method to `channel` (a regex) through LCM's C API, with a queue of
 /// `capacity` messages. Unlike lcm::LCM::subscribe, whose wrapper builds a std::string of the
 /// channel name for every message (an allocation for names over 15 characters), this passes
@@ -51,6 +93,8 @@ lcm_subscription_t* subscribe_c(lcm::LCM& lcm, const std::string& channel, Owner
 int handle_within(lcm::LCM& lcm, std::int64_t timeout_ns);
 /// Handles messages until SIGINT/SIGTERM; false (after saying so) if LCM itself fails.
 bool serve_until_shutdown(lcm::LCM& lcm, const char* process, const std::string& bus);
+/// The same over every instance of `rig_bus`.
+bool serve_until_shutdown(RigBus& rig_bus, const char* process, const std::string& bus);
 /// Dispatches every message that is ready now (without waiting); returns how many.
 int handle_ready(lcm::LCM& lcm);
 

@@ -8,6 +8,7 @@
 #include <ffrig_lcm/task_start_t.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -46,6 +47,23 @@ struct LogEvent {
   std::vector<std::uint8_t> data;
   std::int64_t offset = 0;  ///< [bytes] where the event starts in the file
 };
+
+/// One event of an LCM log file in place: pointers into the file's bytes, nothing copied.
+struct LogEventView {
+  std::int64_t eventnum = 0;
+  std::int64_t timestamp = 0;  ///< [us]
+  const char* channel = nullptr;
+  std::size_t channel_size = 0;
+  const std::uint8_t* data = nullptr;
+  std::size_t size = 0;
+  std::int64_t offset = 0;  ///< [bytes] where the event starts in the file
+};
+
+/// Calls `visit` for each event of the bytes of an LCM log file, in order, as strictly as
+/// parse_log_bytes (the same errors, before any event past the damage is visited); copies
+/// nothing. @throws LogFileError
+void for_each_log_event(const std::vector<std::uint8_t>& bytes, const std::string& path,
+                        const std::function<void(const LogEventView&)>& visit);
 
 /// Every event of an LCM log file, strictly: the file must start with an event and end after
 /// one. (lcm_eventlog skips garbage looking for the next sync word and reports a truncated last
