@@ -237,6 +237,17 @@ int ControllerNode::run() {
       config_.rig.tasks, reference_.size(), clock_mode_name(cs.clock),
       method_name(config_.rig.estimator.method), format_theta(theta_));
   std::fflush(stdout);
+  // LCM (GLib) allocates an instance's locks on its first publish and its first dispatch: here,
+  // not in the first task. The y instance dispatches only its subscription's channel, so it gets
+  // one y of no task (task -1: counted as stale and forgotten at the task start).
+  bus_.warm_up(0);
+  output_.task = -1;
+  output_.k = -1;
+  const int warm = output_.encode(input_buffer_.data(), 0, static_cast<int>(input_buffer_.size()));
+  u_signer_.publish_encoded(bus_.of(channel::kPlantOutput), channel::kPlantOutput,
+                            input_buffer_.data(), static_cast<std::size_t>(warm),
+                            input_buffer_.size());
+  bus_.warm_up(50'000'000);
   bool complete = true;
   std::string stopped_because;  // for the session end message
   for (std::int64_t task = resume_session(); task < config_.rig.tasks; ++task) {

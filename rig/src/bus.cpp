@@ -104,6 +104,15 @@ int RigBus::handle_within(std::int64_t timeout_ns) {
   return handled;
 }
 
+void RigBus::warm_up(std::int64_t wait_ns) {
+  static const char kText[] = "lcm self test";
+  for (std::size_t i = 1; i < n_open_; ++i)
+    open_[i]->publish("LCM_SELF_TEST", kText, static_cast<unsigned>(sizeof kText - 1));
+  const std::int64_t end = monotonic_ns() + wait_ns;
+  for (std::int64_t now = monotonic_ns(); now < end; now = monotonic_ns())
+    if (handle_within(end - now) < 0) return;
+}
+
 int RigBus::handle_ready() {
   int n = 0;
   for (int got; (got = handle_within(0)) > 0;) n += got;

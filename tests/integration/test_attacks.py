@@ -128,7 +128,8 @@ wanted = collections.Counter()
 for a in ATTACKS:
     for process, (channel, reason) in a.named.items():
         wanted[(process, channel, reason)] += 1
-        wanted[("logger", channel, reason)] += 1
+        if channel != Y:  # the logger does not receive y: it travels on a port of its own
+            wanted[("logger", channel, reason)] += 1
 for (process, channel, reason), n in sorted(wanted.items()):
     lines = [l for l in errs[process].splitlines()
              if f"ffrig-{process}: refused a message" in l and f"on {channel}: {reason}" in l]

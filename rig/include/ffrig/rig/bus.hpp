@@ -62,6 +62,11 @@ class RigBus {
   int handle_within(std::int64_t timeout_ns);
   /// Dispatches every message that is ready now on any instance; returns how many.
   int handle_ready();
+  /// Before a loop that must not allocate: LCM (GLib) allocates its locks on an instance's first
+  /// publish and first dispatch. Publishes LCM's own self-test message (channel LCM_SELF_TEST,
+  /// which every LCM instance sends when it starts receiving and no one subscribes to) on each
+  /// instance of a port of its own and dispatches what comes back for up to `wait_ns`.
+  void warm_up(std::int64_t wait_ns);
 
  private:
   static constexpr std::size_t kMaxInstances = 4;  // control + u, y, servo samples
