@@ -2,18 +2,24 @@
 // overrides exactly as every process does (so a bad file or override is refused here first, by
 // name) and prints it: --toml the merged file (what scripts/rig writes as a session's rig.toml:
 // the processes then read one file), --json the values in effect, defaults included, for
-// scripts that must not repeat the defaults.
+// scripts that must not repeat the defaults (with "feedback": the loop's margins, max|S| and
+// max|T|, feedback_report.hpp), --feedback those checks as lines for the console.
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
+
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/config_overrides.hpp"
+#include "ffrig/errors.hpp"
+#include "ffrig/lab/feedback_report.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/settings.hpp"
+#include "ffrig/toml_origins.hpp"
 
 namespace ffrig::rig {
 namespace {
@@ -21,9 +27,7 @@ namespace {
 // The values in effect that the launcher needs; each straight from the loaded structs.
 nlohmann::json effective(const LoadedConfig& c) {
   std::vector<std::string> methods;
-  for (Method m : {Method::kLeastSquares, Method::kMethod1, Method::kMethod2, Method::kProposed,
-                   Method::kOptimal})
-    methods.push_back(method_name(m));
+  for (Method m : all_methods()) methods.push_back(method_name(m));
   return {
       {"config", c.path},
       {"rig",
@@ -51,7 +55,19 @@ nlohmann::json effective(const LoadedConfig& c) {
        {{"url", c.process.lcm.url},
         {"key_file", c.process.lcm.key_file},
         {"session_id", c.process.lcm.session_id}}},
-      {"methods", methods}};
+      {"methods", methods},
+      {"feedback", lab::feedback_checks_json(lab::config_feedback_checks(c.rig))}};
+}
+
+void write_origins(const std::string& path, const toml::table& merged, const std::string& source,
+                   const std::string& text) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const TomlOrigin& o : toml_origins(merged, source, text))
+    out.push_back({{"line", o.line}, {"column", o.column}, {"from", o.from}});
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw ConfigError("--origins " + path + ": cannot write it");
+  fmt::print(f, "{}\n", out.dump());
+  if (std::fclose(f) != 0) throw ConfigError("--origins " + path + ": cannot write it");
 }
 
 int run(int argc, char** argv) {
@@ -60,21 +76,35 @@ int run(int argc, char** argv) {
       "prints it: --toml the merged file, --json the values in effect (defaults included)."};
   std::string config_path = default_config_path();
   std::vector<std::string> config_overrides;
-  bool toml = false, json = false;
+  bool toml = false, json = false, feedback = false;
   app.add_option("--config", config_path, "rig configuration (TOML)");
   add_override_option(app, config_overrides);
   app.add_flag("--toml", toml, "print the file with the overrides applied, as TOML");
   app.add_flag("--json", json, "print the values in effect as JSON");
+  std::string origins_path;
+  app.add_option("--origins", origins_path,
+                 "with --toml: write here, as JSON, where each value of the printed file came "
+                 "from (the --config file's line:column, or the --set): scripts/rig maps a "
+                 "process's error in a session's rig.toml back to the user's file with it");
+  app.add_flag("--feedback", feedback,
+               "print the feedback checks of L = P Cfb (margins, max|S|, max|T|, warnings)");
   CLI11_PARSE(app, argc, argv);
-  if (toml == json) {
-    fmt::print(stderr, "ffrig-config: give one of --toml, --json\n");
+  if (int{toml} + int{json} + int{feedback} != 1) {
+    fmt::print(stderr, "ffrig-config: give one of --toml, --json, --feedback\n");
     return 2;
   }
   const LoadedConfig config = load_config(config_path, config_overrides);  // validates
-  if (toml)
-    fmt::print("{}", to_toml_text(load_toml_with_overrides(config_path, config_overrides)));
-  else
+  if (feedback) {
+    for (const std::string& line : describe(lab::config_feedback_checks(config.rig)))
+      fmt::print("{}\n", line);
+  } else if (toml) {
+    const toml::table merged = load_toml_with_overrides(config_path, config_overrides);
+    const std::string text = to_toml_text(merged);
+    if (!origins_path.empty()) write_origins(origins_path, merged, config_path, text);
+    fmt::print("{}", text);
+  } else {
     fmt::print("{}\n", effective(config).dump(1));
+  }
   return 0;
 }
 

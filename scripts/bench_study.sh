@@ -2,16 +2,23 @@
 # Times the full default study (5 methods, m = 200, 10 updates, N = 6000) and prints ratios
 # against baselines run in the same invocation (the machine is shared and noisy: medians of
 # REPEAT runs, and ratios rather than absolute times):
-#   - the straightforward NumPy/SciPy version of the same study (bench/numpy_study.py, one core),
-#     the issue's yardstick;
+#   - the straightforward NumPy/SciPy version of the same Monte Carlo (bench/numpy_study.py, one
+#     core, no figures), the issue's yardstick, against the whole ffrig-study command WITH its
+#     figures (Fig. 4-6) and without;
 #   - ffrig-study --loop simulated (the controller and plant objects sample by sample).
-# Then the per-update Google Benchmark.
+# Then the figures alone (scripts/study_plots.py on the study's folder, Python start included),
+# how the study's cost grows (realizations, tasks, N, n_theta = 2, 4, 8), and the per-update
+# Google Benchmark.
 #   scripts/bench_study.sh            build, then time (REPEAT=3)
 #   REPEAT=5 scripts/bench_study.sh   median of 5 runs
 #   NUMPY=0 scripts/bench_study.sh    skip the NumPy yardstick (~5 s a run)
+#   GROWTH=0 scripts/bench_study.sh   skip the cost-growth table
+#   BUILD=0 scripts/bench_study.sh    time what build/ holds (ffrig-study at least), no set-up
 set -euo pipefail
 cd "$(dirname "$0")/.."
-FFRIG_SKIP_INSTALL=${FFRIG_SKIP_INSTALL:-1} scripts/setup.sh >/dev/null
+if [ "${BUILD:-1}" != 0 ]; then
+  FFRIG_SKIP_INSTALL=${FFRIG_SKIP_INSTALL:-1} scripts/setup.sh >/dev/null
+fi
 repeat=${REPEAT:-3}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
@@ -19,30 +26,74 @@ median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 seconds() {  # command...: wall seconds of one run
   local t0 t1
   t0=$(date +%s.%N)
-  "$@" >/dev/null
+  "$@" >/dev/null || { echo "bench_study: failed: $*" >&2; return 1; }
   t1=$(date +%s.%N)
   awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f\n", b - a }'
 }
+cpu_seconds() {  # command...: CPU seconds (user + sys, its children included) of one run
+  ( "$@" >/dev/null || exit 1; times ) | awk 'NR == 2 {
+    split($1, u, /[ms]/); split($2, s, /[ms]/); printf "%.3f\n", u[1] * 60 + u[2] + s[1] * 60 + s[2] }'
+}
 time_study() {  # ffrig-study options...
-  for _ in $(seq "$repeat"); do seconds build/bin/ffrig-study --no-plots --out "$out" "$@"; done |
+  for _ in $(seq "$repeat"); do seconds build/bin/ffrig-study --out "$out" "$@" || exit 1; done |
     median
 }
 cores=$(nproc)
-t_all=$(time_study --threads 0)
-t_one=$(time_study --threads 1)
-t_sim=$(time_study --threads 0 --loop simulated)
+t_fig=$(time_study --threads 0)
+# CPU time as well: on a loaded machine it grows far less than wall time.
+c_fig=$(for _ in $(seq "$repeat"); do
+  cpu_seconds build/bin/ffrig-study --out "$out" --threads 0 || exit 1; done | median)
+t_all=$(time_study --threads 0 --no-plots)
+t_one=$(time_study --threads 1 --no-plots)
+t_sim=$(time_study --threads 0 --no-plots --loop simulated)
+t_plot=$(for _ in $(seq "$repeat"); do
+  seconds /usr/bin/python3 build/share/ffrig/study_plots.py "$out" || exit 1; done | median)
 echo "full default study, median of ${repeat} (wall, incl. start-up and writing the outputs):"
-echo "  ffrig-study:                  ${t_all} s on ${cores} cores, ${t_one} s on 1 core"
-echo "  ffrig-study --loop simulated: ${t_sim} s on ${cores} cores"
+echo "  ffrig-study with Fig. 4-6:    ${t_fig} s on ${cores} cores (${c_fig} s CPU)"
+echo "  ffrig-study --no-plots:       ${t_all} s on ${cores} cores, ${t_one} s on 1 core"
+echo "  ffrig-study --loop simulated: ${t_sim} s on ${cores} cores (no plots)"
+echo "  the figures alone (study_plots.py, Python start included): ${t_plot} s;" \
+  "added to the study's wall time: $(awk -v f="$t_fig" -v a="$t_all" 'BEGIN { printf "%.3f", f - a }') s"
 awk -v a="$t_all" -v o="$t_one" -v s="$t_sim" -v c="$cores" 'BEGIN {
   printf "  thread scaling %.2fx on %d cores; superposed vs simulated loop: %.1fx\n", o / a, c, s / a }'
 if [ "${NUMPY:-1}" != 0 ]; then
-  t_np=$(for _ in $(seq "$repeat"); do
-    /usr/bin/python3 bench/numpy_study.py | sed -n 's/^numpy-study: \([0-9.]*\) s.*/\1/p'
-  done | median)
-  echo "  NumPy/SciPy yardstick (bench/numpy_study.py, 1 core, Monte Carlo only): ${t_np} s"
-  awk -v a="$t_all" -v o="$t_one" -v n="$t_np" -v c="$cores" 'BEGIN {
-    printf "  ffrig-study vs the yardstick: %.1fx (%d cores), %.1fx (1 core)\n", n / a, c, n / o }'
+  np_runs=$(for _ in $(seq "$repeat"); do
+    /usr/bin/python3 bench/numpy_study.py |
+      sed -n 's/^numpy-study: \([0-9.]*\) s .*(\([0-9.]*\) s CPU)$/\1 \2/p'
+  done)
+  t_np=$(awk '{print $1}' <<<"$np_runs" | median)
+  c_np=$(awk '{print $2}' <<<"$np_runs" | median)
+  echo "  NumPy/SciPy yardstick (bench/numpy_study.py, 1 core, Monte Carlo only): ${t_np} s (${c_np} s CPU)"
+  awk -v f="$t_fig" -v a="$t_all" -v o="$t_one" -v n="$t_np" -v c="$cores" 'BEGIN {
+    printf "  ffrig-study vs the yardstick: %.1fx with its figures (target >= 5), %.1fx without (%d cores), %.1fx (1 core, without)\n",
+      n / f, n / a, c, n / o }'
+  awk -v f="$c_fig" -v n="$c_np" 'BEGIN {
+    printf "  in CPU time: %.1fx with its figures (the yardstick on 1 core, ffrig-study on all)\n", n / f }'
+fi
+if [ "${GROWTH:-1}" != 0 ]; then
+  # How the cost grows, from a base of prop alone, m = 50, 5 updates, N = 6000, 2 basis
+  # functions (the paper's), no figures, all cores; one thing changed a row. n_theta = 4 and 8
+  # add velocity, jerk and the 5th to 8th differences with theta0 = 0 (the plant stays the
+  # paper's), so that every update estimates them.
+  row() {  # label, realizations, updates, N, config
+    local t
+    t=$(time_study --methods prop --realizations "$2" --tasks "$3" --samples "$4" --config "$5" \
+      --no-plots --threads 0)
+    printf "  | %-40s | %6s |\n" "$1" "$t"
+  }
+  paper=config/paper.toml
+  echo "how the study's cost grows (wall s, median of ${repeat}; base: prop, m = 50, 5 updates, N = 6000, n_theta = 2):"
+  echo "  | changed                                  | wall s |"
+  echo "  |---|---|"
+  row "base" 50 5 6000 $paper
+  row "realizations 100" 100 5 6000 $paper
+  row "realizations 200" 200 5 6000 $paper
+  row "updates 10" 50 10 6000 $paper
+  row "updates 20" 50 20 6000 $paper
+  row "N 12000" 50 5 12000 $paper
+  row "N 24000" 50 5 24000 $paper
+  row "n_theta 4 (v, a, j, s)" 50 5 6000 bench/study_ntheta4.toml
+  row "n_theta 8 (v, a, j, s, d5-d8; lambda/100)" 50 5 6000 bench/study_ntheta8.toml
 fi
 build/bin/ffrig-bench-update --benchmark_repetitions="$repeat" \
   --benchmark_report_aggregates_only=true 2>/dev/null | grep -E "median|Benchmark" || true

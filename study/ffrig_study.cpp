@@ -1,6 +1,8 @@
 // ffrig-study: the paper's simulation study (Sect. VI) in one command: Monte Carlo over the
 // core's in-process session, outputs and figures in --out, a short table on stdout.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -8,15 +10,20 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <sstream>
 
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
+#include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
+#include "ffrig/loop_analysis.hpp"
 #include "ffrig/study/flexibility_outputs.hpp"
 #include "ffrig/study/monte_carlo.hpp"
 #include "ffrig/study/outputs.hpp"
@@ -68,8 +75,8 @@ std::string shell_quote(const std::string& s) {
   return o + "'";
 }
 
-// The figures, by scripts/study_plots.py (matplotlib). A failure is reported, not fatal: the
-// data files are already written.
+// The figures of a data folder, by a script in the data dir (matplotlib): the flexibility
+// figure. A failure is reported, not fatal: the data files are already written.
 bool make_plots(const std::string& python, const std::string& out,
                 const char* script_name = "study_plots.py") {
   std::string script;
@@ -88,6 +95,57 @@ bool make_plots(const std::string& python, const std::string& out,
   return true;
 }
 
+// Fig. 4-6, by scripts/study_plots.py --wait, started before the Monte Carlo: Python and
+// matplotlib take ~0.5 s of CPU to load, most of the figures' cost, and load while the study
+// runs. draw() hands it the output folder once the data files are written and waits; if the
+// study fails first, the destructor closes its input and it ends without drawing.
+class FigureProcess {
+ public:
+  FigureProcess(const std::string& python, std::string out) : out_(std::move(out)) {
+    try {
+      cmd_ = shell_quote(python) + " " + shell_quote(data_file("study_plots.py")) + " --wait";
+    } catch (const ConfigError& e) {
+      error_ = e.what();
+      return;
+    }
+    std::signal(SIGPIPE, SIG_IGN);  // a plotter that died must not take the study with it
+    pipe_ = popen(cmd_.c_str(), "w");
+    if (!pipe_) error_ = "cannot start " + cmd_;
+  }
+  FigureProcess(const FigureProcess&) = delete;
+  FigureProcess& operator=(const FigureProcess&) = delete;
+  ~FigureProcess() {
+    if (pipe_) pclose(pipe_);
+  }
+
+  // True if fig4-6 were written; otherwise says why and which figures are missing.
+  bool draw() {
+    if (pipe_) {
+      const bool sent = std::fputs((out_ + "\n").c_str(), pipe_) >= 0 && std::fflush(pipe_) == 0;
+      const int status = pclose(pipe_);
+      pipe_ = nullptr;
+      if (!sent || status != 0)
+        error_ = fmt::format("{} exited {} for {}", cmd_,
+                             WIFEXITED(status) ? WEXITSTATUS(status) : status, out_);
+    }
+    std::vector<std::string> missing;
+    for (const char* f : kFigures)
+      if (!std::ifstream(out_ + "/" + f)) missing.push_back(f);
+    if (error_.empty() && !missing.empty()) error_ = "the figures are not there";
+    if (error_.empty()) return true;
+    fmt::print(stderr, "ffrig-study: plotting failed ({}); not written: {}; data files are in {}\n",
+               error_, fmt::join(missing, ", "), out_);
+    return false;
+  }
+
+  static constexpr const char* kFigures[] = {"fig4_theta.png", "fig5_worst_case_error.png",
+                                             "fig6_cumulative_spectrum.png"};
+
+ private:
+  std::string out_, cmd_, error_;
+  FILE* pipe_ = nullptr;
+};
+
 std::vector<Method> parse_methods(const std::string& list) {
   std::vector<Method> out;
   std::stringstream ss(list);
@@ -96,11 +154,43 @@ std::vector<Method> parse_methods(const std::string& list) {
   return out;
 }
 
+// The study's last line and exit code (issue 17): a study in which updates failed says so, per
+// method, and exits 4, so that "theta_init +- 0" with "failures" only in summary.json cannot
+// pass for a result. A plotting failure (exit 3) is named above it by FigureProcess::draw.
+constexpr int kExitUpdatesFailed = 4;
+
+int say_outcome(const StudySummary& summary, int exit_code) {
+  std::vector<std::string> failed;
+  for (const MethodStats& ms : summary.methods) {
+    std::size_t n = 0, every = 0, with_updates = 0;
+    for (const IterationStats& it : ms.iterations) {
+      if (it.iteration == 0) continue;
+      n += it.failures;
+      ++with_updates;
+      if (it.failures == it.realizations) ++every;
+    }
+    if (n == 0) continue;
+    failed.push_back(fmt::format("{} {} failed{}", method_name(ms.method), n,
+                                 every == with_updates ? " (every one: nothing tuned)" : ""));
+  }
+  if (failed.empty()) {
+    fmt::print("ffrig-study: complete: every update applied{}\n",
+               exit_code == 0 ? "" : fmt::format(" (exit {}: see above)", exit_code));
+    return exit_code;
+  }
+  fmt::print(
+      "ffrig-study: updates failed: {} (per iteration in summary.json, \"failures\"); "
+      "exit {}\n",
+      fmt::join(failed, ", "), kExitUpdatesFailed);
+  return kExitUpdatesFailed;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{
       "The paper's simulation study (Boeren, Oomen, Steinbuch, ACC 2014, Sect. VI): Monte Carlo "
       "realizations of iterative feedforward tuning per instrument, with Fig. 4-6 and Table I "
-      "(theory vs Monte Carlo std) written to --out."};
+      "(theory vs Monte Carlo std) written to --out. Exit 0; 2 bad input; 3 plotting failed; 4 "
+      "updates failed (the last line says which method and how many)."};
   app.require_subcommand(0, 1);
   std::string methods = method_names(",");
   std::uint64_t realizations = 200;
@@ -214,14 +304,21 @@ int run(int argc, char** argv) {
   StudyRecord record;
   std::vector<ThetaRow> rows;
   const auto t0 = Clock::now();
+  std::unique_ptr<FigureProcess> figures;
   if (merge->parsed()) {
+    if (!no_plots) figures = std::make_unique<FigureProcess>(python, out);
     MergedStudy m = merge_slices(merge_dirs);
     record = std::move(m.record);
     rows = std::move(m.rows);
     fmt::print("ffrig-study merge: {} slices, realizations {}..{}\n", merge_dirs.size(),
                record.settings.realization_begin, record.settings.realization_end - 1);
   } else {
-    record.config_text = read_file(config_path);
+    // The config as it ran: the summary (Table I's noise model, ...) is recomputed from this
+    // text, so --set overrides must be in it (config.toml in --out says what ran, too).
+    record.config_text =
+        config_overrides.empty()
+            ? read_file(config_path)
+            : to_toml_text(load_toml_with_overrides(config_path, config_overrides));
     RigConfig rig = load_rig_config(config_path, config_overrides);
     if (samples > 0) rig.samples = samples;
     if (seed_given) rig.seed = seed;
@@ -248,6 +345,10 @@ int run(int argc, char** argv) {
         "seed {}, config {}\n",
         methods, s.realization_begin, s.realization_end - 1, s.iterations,
         s.count_tasks ? "task" : "update", rig.samples, rig.seed, config_path);
+    // The loop every realization runs: its margins, and a warning past the usual limits.
+    for (const std::string& line : describe(feedback_checks(true_plant(rig), rig.feedback, rig.Ts)))
+      fmt::print("ffrig-study: {}\n", line);
+    if (!no_plots) figures = std::make_unique<FigureProcess>(python, out);
     ProgressBar bar(isatty(STDERR_FILENO) != 0);
     rows = run_study(rig, s, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
   }
@@ -255,9 +356,10 @@ int run(int argc, char** argv) {
   const StudySummary summary = finish_study(out, record, rows);
   const auto t2 = Clock::now();
   bool plotted = true;
-  if (!no_plots) plotted = make_plots(python, out);
+  if (figures) plotted = figures->draw();
   const auto t3 = Clock::now();
   fmt::print("{}", final_table(summary, record.settings));
+  for (const std::string& d : summary.disagreements) fmt::print("warning: {}\n", d);
   if (!evaluate_on.empty() && !merge->parsed()) {
     RigConfig rig = load_rig_config(config_path);
     if (seed_given) rig.seed = seed;
@@ -270,8 +372,8 @@ int run(int argc, char** argv) {
   auto secs = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
   fmt::print(
       "outputs in {} (report.md{}); {:.2f} s Monte Carlo, {:.2f} s summary, {:.2f} s plots\n", out,
-      no_plots ? "" : ", fig4-6 PNG", secs(t1 - t0), secs(t2 - t1), secs(t3 - t2));
-  return plotted ? 0 : 3;
+      figures && plotted ? ", fig4-6 PNG" : "", secs(t1 - t0), secs(t2 - t1), secs(t3 - t2));
+  return say_outcome(summary, plotted ? 0 : 3);
 }
 
 }  // namespace

@@ -258,7 +258,9 @@ class TunerNodeImpl {
             "{}: its FNV-1a checksum differs from the one the logger announced (file changed or "
             "damaged)",
             a.path));
-      handle(task_from_log_bytes(bytes, a.path, config_.rig, bounds(), &auth_), a.path);
+      TaskData task = task_from_log_bytes(bytes, a.path, config_.rig, bounds(), &auth_);
+      check_announced_task(a, task);
+      handle(std::move(task), a.path);
     } catch (const TaskRefused& e) {
       estimation_.reset();
       refuse(e.task(), a.path, e.what());
@@ -267,6 +269,14 @@ class TunerNodeImpl {
       refuse(a.task, a.path, e.what());
     }
     heartbeat_.set_state(state::kWatching);
+  }
+
+  /// A file that holds another task than its announcement names is not that task's data (a
+  /// mix-up or a replay): refused, naming both, so no theta is sent for the announced task.
+  static void check_announced_task(const ffrig_lcm::task_file_t& a, const TaskData& task) {
+    if (task.task != a.task)
+      throw LogFileError(fmt::format("{}: it holds task {}, announced as task {}; not used", a.path,
+                                     task.task, a.task));
   }
 
   void finish_live() {
@@ -301,6 +311,9 @@ class TunerNodeImpl {
     signer_.publish(lcm_, channel::kTheta, m);
     updates_[m.second_task >= 0 ? m.second_task : m.task] = m;
     emit_update(update_json(*update, config_.rig.basis.names(), source));
+    // The estimator's warnings (bootstrap, model-set tests) on the console, not only in JSON.
+    for (const std::string& w : update->warnings)
+      fmt::print(stderr, "ffrig-tuner: task {}: warning: {}\n", id, w);
     ++outcomes_;
     last_exit_ = 0;
   }

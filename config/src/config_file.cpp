@@ -6,6 +6,7 @@
 
 #include <set>
 
+#include "ffrig/config_location.hpp"
 #include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
@@ -36,7 +37,9 @@ Basis read_basis(TomlSection& s, double Ts, const Basis& fallback) {
     const toml::array* coeffs = (*t)["coefficients"].as_array();
     for (const auto& [k, v] : *t) {
       const std::string key(k.str());
-      if (key != "name" && key != "difference" && key != "coefficients")
+      // unit: theta's unit for the figures (scripts/figure_labels.py), not used by the math.
+      if (key == "unit" && !v.is_string()) s.fail(v, "functions: unit must be a string");
+      if (key != "name" && key != "difference" && key != "coefficients" && key != "unit")
         s.fail(v, "functions: unknown key '" + key + "' in '" + *name + "'");
     }
     if (order.has_value() == (coeffs != nullptr))
@@ -166,6 +169,18 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   if (c.noise.model == NoiseModel::kColoured && c.noise.h.order() == 0 && c.noise.h.num()[0] == 1.0)
     noise.fail_key("model", "coloured needs h_num and h_den");
   noise.check_no_unknown_keys();
+  // The residual level check knows the level only for S H = 1, where the model set's output
+  // error is eps (residual_diagnostics.hpp); other noise models colour it by S H.
+  c.estimator.diagnostics.expected_noise_rms =
+      c.noise.model == NoiseModel::kInverseSensitivity ? c.noise.lambda : 0.0;
+  // The colour of the loop's output noise follows from the stated noise model: with S H = 1 (the
+  // paper's model, and the default) it is eps, white, so there is no colour to fit and the paper's
+  // covariance is used as published (the study's numbers stay the paper's; a BIC fit would
+  // wrongly pick an order in ~0.3 % of its updates). Any other stated model leaves the output
+  // noise coloured by S H: its colour is fitted from the data (robust_covariance.hpp).
+  // [tuning] noise_max_order overrides either default.
+  c.estimator.noise_max_order =
+      c.noise.model == NoiseModel::kInverseSensitivity ? 0 : EstimatorConfig{}.noise_max_order;
 
   TomlSection ref(root, "reference", source);
   ref.number("start_time", c.reference.start_time);
@@ -200,6 +215,10 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   tuning.integer("bootstrap_max_steps", c.estimator.bootstrap_max_steps);
   tuning.integer("instrument_lags", c.estimator.instrument_lags);
   tuning.number("max_condition_number", c.estimator.max_condition_number);
+  tuning.integer("noise_max_order", c.estimator.noise_max_order);
+  if (c.estimator.noise_max_order < 0 || c.estimator.noise_max_order > 200)
+    tuning.fail_key("noise_max_order", "noise_max_order must lie in 0 .. 200");
+  tuning.boolean("diagnostics", c.estimator.diagnostics.enabled);
   tuning.transfer_function("prefilter_num", "prefilter_den", c.estimator.prefilter);
   if (const toml::node* w = tuning.get("weighting")) {
     const toml::array* rows = w->as_array();
@@ -234,6 +253,8 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
 
   try {
     validate(c);
+  } catch (const MisconfiguredKey& e) {
+    throw ConfigError(where_in_config(root, source, e.keys()) + ": " + e.what());
   } catch (const ConfigError& e) {
     throw ConfigError(source + ": " + e.what());
   }

@@ -8,11 +8,13 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
+#include "ffrig/model_set_analysis.hpp"
 
 namespace ffrig {
 bool is_identity(const TransferFunction& l) { return l.order() == 0 && l.num()[0] == 1.0; }
@@ -132,10 +134,15 @@ void require_excitation(const std::vector<std::string>& names, const Eigen::Vect
 }
 
 double bootstrap_change(const Eigen::VectorXd& theta, const Eigen::VectorXd& previous_delta,
-                        const Eigen::VectorXd& delta) {
+                        const Eigen::VectorXd& delta, const Eigen::VectorXd& std) {
   double change = 0.0;
   for (Eigen::Index i = 0; i < theta.size(); ++i) {
-    const double scale = std::max(std::abs(theta[i] + delta[i]), 1e-300);
+    // 1e3 std: a step of tolerance x 1e3 std (1e-7 std at the default) cannot matter, and the
+    // bootstrap's rounding floor (z through (Cfb + Cff(theta_b))^-1, poles next to z = 1) lies
+    // near it; below |theta_i| for every parameter of the paper's setup (std / |theta| < 1e-3).
+    constexpr double kStdMultiple = 1e3;
+    const double sd = i < std.size() && std::isfinite(std[i]) ? kStdMultiple * std[i] : 0.0;
+    const double scale = std::max({std::abs(theta[i] + delta[i]), sd, 1e-300});
     change = std::max(change, std::abs(delta[i] - previous_delta[i]) / scale);
   }
   return change;
@@ -143,11 +150,14 @@ double bootstrap_change(const Eigen::VectorXd& theta, const Eigen::VectorXd& pre
 
 void finish_update(Update& u, const TaskData& task, const IvSolution& s,
                    const Instrument& instrument, const EstimatorConfig& config, double change) {
+  // First among the warnings (the model-set tests' come before finish_update).
   if (!u.bootstrap_converged)
-    u.warnings.push_back(fmt::format(
-        "{}: the bootstrap did not settle within {} steps (last relative change {:.3g} > "
-        "tolerance {:.3g}); the last iterate is used",
-        instrument.name, config.bootstrap_max_steps, change, config.bootstrap_tolerance));
+    u.warnings.insert(
+        u.warnings.begin(),
+        fmt::format(
+            "{}: the bootstrap did not settle within {} steps (last relative change {:.3g} > "
+            "tolerance {:.3g}); the last iterate is used",
+            instrument.name, config.bootstrap_max_steps, change, config.bootstrap_tolerance));
   u.delta = s.delta;
   u.theta_next = task.theta + s.delta;
   u.covariance = s.covariance;
@@ -284,8 +294,9 @@ void residual_filter_applied(const Basis& basis, const TransferFunction& g,
       psi_b * delta;
 }
 
-Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
-                       const Instrument& instrument, const TaskData& task, const TaskData* second) {
+Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
+                       const TaskData* second) {
+  const Instrument& instrument = ffrig::instrument(config.method);
   const std::vector<std::string> names = model.basis.names();
   validate_request(instrument, &task, second, model.basis.size());
   if (config.instrument_lags < 0) throw ConfigError("instrument_lags must be >= 0");
@@ -300,10 +311,7 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
   const Eigen::VectorXd e = prefiltered(config.prefilter, e_m);
 
   Update u;
-  u.method = &instrument >= instrument_table().data() &&
-                     &instrument < instrument_table().data() + instrument_table().size()
-                 ? method_of(instrument)
-                 : config.method;
+  u.method = config.method;
   u.task = task.task;
   if (instrument.tasks == 2) u.second_task = second->task;
   u.theta_prev = task.theta;
@@ -326,7 +334,8 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
     z = instrument_at(theta_b);
     IvSolution next = solve_iv(z, phi, e, config.weighting, config.max_condition_number, names);
     ++u.bootstrap_steps;
-    change = bootstrap_change(task.theta, s.delta, next.delta);
+    change =
+        bootstrap_change(task.theta, s.delta, next.delta, next.covariance.diagonal().cwiseSqrt());
     s = std::move(next);
     if (change <= config.bootstrap_tolerance) {
       u.bootstrap_converged = true;
@@ -348,17 +357,15 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config,
     reversed_filtered.col(c) =
         Eigen::Map<const Eigen::VectorXd>(hx.data(), static_cast<Eigen::Index>(n));
   }
+  // The residual tests and the noise colour from the data (robust_covariance.hpp).
+  const NoiseColour colour = analyse_model_set(model, config, instrument, task, s.delta, z, u);
   double lambda2 = 0.0;
   const double squares = s.residual_rms * s.residual_rms * static_cast<double>(n);
   s.covariance = sandwich_covariance(s.gain, reversed_filtered, impulse, squares, &lambda2);
+  if (colour.order() > 0) s.covariance = coloured_sandwich(colour, s.gain, reversed_filtered);
   u.lambda_hat = std::sqrt(lambda2);
   finish_update(u, task, s, instrument, config, change);
   return u;
-}
-
-Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
-                       const TaskData* second) {
-  return estimate_update(model, config, instrument(config.method), task, second);
 }
 
 }  // namespace ffrig

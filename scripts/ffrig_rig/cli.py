@@ -70,7 +70,9 @@ def main(argv):
                        "logs, session.lcmlog, index.json, session.json and servo.csv by "
                        "ffrig-report, theta.png, error.png, error_rms.png, each process's output) "
                        "and stops everything it started, also on Ctrl-C or when a process dies. "
-                       "The last line is the report's outcome; exit 0 when the session tuned.")
+                       "The last line is the report's outcome, with the count of failed updates "
+                       "and warnings (each also listed above it); exit 0 when the session tuned "
+                       "and no update failed.")
     session_options(p)
     bus_options(p)
     p.add_argument("--evaluate-on", type=lambda v: [f for f in v.split(",") if f], default=[],
@@ -127,7 +129,8 @@ def main(argv):
 
     p = sub.add_parser("replay", help="play a logged task or session into the rig's bus",
                        description="lcm-logplayer on the rig's bus. By default only the task "
-                       f"channels {layout.TASK_CHANNELS} are played: a task file also holds "
+                       "channels (those ffrig-tuner --live reads in the channel table, "
+                       "`ffrig-status --channels`) are played: a task file also holds "
                        "FFRIG_PLANT_U, which a running plant would answer. E.g. `scripts/rig up "
                        "--without controller --without plant --tuner live` and replay a task "
                        "into the live tuner.")

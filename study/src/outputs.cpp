@@ -9,11 +9,20 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "ffrig/error_stats_fast.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/session.hpp"
 
 namespace ffrig::study {
 namespace {
+
+// statistics.cpp's relative_distance, in words.
+std::string worst_case_definition(const Eigen::VectorXd& theta0) {
+  std::string d = "max_i |theta_i - theta0_i| / |theta0_i|";
+  if ((theta0.array() == 0.0).any())
+    d += "; where theta0_i = 0: |theta_i| / (Monte Carlo std of theta_i)";
+  return d;
+}
 
 using Json = nlohmann::ordered_json;
 
@@ -55,7 +64,7 @@ std::vector<std::string> split(const std::string& line, char sep) {
   return out;
 }
 
-double rms(const std::vector<double>& e) { return error_stats(e).rms; }
+double rms(const std::vector<double>& e) { return error_stats_fast(e).rms; }
 
 std::string iteration_unit(const StudySettings& s) { return s.count_tasks ? "task" : "update"; }
 
@@ -164,11 +173,12 @@ Json summary_json(const StudyRecord& rec, const StudySummary& s) {
         {"tasks_per_update", m.tasks_per_update}, {"iterations", its}, {"stop", stop}};
   }
   j["methods"] = jm;
+  if (!s.disagreements.empty()) j["disagreements"] = s.disagreements;  // only when there are
   Json jw;
   for (const WorstCase& w : s.worst_cases) {
     jw[method_name(w.method)] = {{"realization", w.realization},
                                  {"distance", w.distance},
-                                 {"distance_definition", "max_i |theta_i - theta0_i| / |theta0_i|"},
+                                 {"distance_definition", worst_case_definition(s.theta0)},
                                  {"iteration", w.iteration},
                                  {"task", w.task},
                                  {"theta_wc", vec_json(w.theta_wc)},
@@ -291,6 +301,10 @@ std::string report_md(const StudyRecord& rec, const StudySummary& s) {
                        first ? g3(first->bias_z[ii]) : "-", g3(it.bias_z[ii]),
                        first ? g3(first->coverage[ii]) : "-", g3(it.coverage[ii]));
     }
+  }
+  if (!s.disagreements.empty()) {
+    o += "\n## Instruments that disagree\n\n";
+    for (const std::string& d : s.disagreements) o += "- warning: " + d + "\n";
   }
   o += "\n## When tuning is done (stop rule)\n\n";
   o += "A session's tuning has converged after task j when the update from task j is the "

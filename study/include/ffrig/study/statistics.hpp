@@ -79,13 +79,18 @@ struct StudySummary {
   std::vector<MethodStats> methods;
   std::vector<WorstCase> worst_cases;
   std::vector<double> reference;  ///< r(k)
+  /// Pairs of instruments disagreeing beyond their intervals (disagreement.hpp); usually none.
+  std::vector<std::string> disagreements;
 };
 
 /// @throws ConfigError if the rows do not cover every realization and iteration of a method.
 StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
                        const std::vector<ThetaRow>& rows);
 
-/// Largest relative deviation max_i |theta_i - theta0_i| / |theta0_i|.
-double relative_distance(const Eigen::VectorXd& theta, const Eigen::VectorXd& theta0);
+/// Largest relative deviation max_i |theta_i - theta0_i| / |theta0_i|; where theta0_i = 0,
+/// |theta_i| / scale_at_zero_i (the Monte Carlo std; entries with a scale of 0 or NaN are left
+/// out).
+double relative_distance(const Eigen::VectorXd& theta, const Eigen::VectorXd& theta0,
+                         const Eigen::VectorXd& scale_at_zero);
 
 }  // namespace ffrig::study
