@@ -13,6 +13,7 @@ add_library(ffrig_rig
   src/messages.cpp
   src/settings.cpp
   src/task_log.cpp
+  src/task_file_reader.cpp
   src/repair.cpp
 )
 target_include_directories(ffrig_rig PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

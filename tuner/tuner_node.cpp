@@ -27,6 +27,7 @@
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/realtime.hpp"
+#include "ffrig/rig/task_file_reader.hpp"
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/session.hpp"
 
@@ -40,24 +41,25 @@ class Estimation {
       : config_(config), model_(loop_model(config)), scheduler_(config.estimator.method) {}
 
   /// The update due after `task`, or nullopt (m2: first of a pair). @throws ffrig::Error
-  std::optional<Update> add(TaskData task) {
+  /// (The first of an m2 pair is copied into buffers kept from pair to pair.)
+  std::optional<Update> add(const TaskData& task) {
     const auto due = scheduler_.task_finished(task.task, task.theta);
     if (!due) {
-      pending_ = std::move(task);
+      pending_ = task;
+      has_pending_ = true;
       return std::nullopt;
     }
     if (due->second >= 0) {
-      if (!pending_ || pending_->task != due->first)
+      if (!has_pending_ || pending_.task != due->first)
         throw ConfigError("m2: the first task of the pair is not at hand");
-      const TaskData first = std::move(*pending_);
-      pending_.reset();
-      return estimate_update(model_, config_.estimator, first, &task);
+      has_pending_ = false;
+      return estimate_update(model_, config_.estimator, pending_, &task);
     }
     return estimate_update(model_, config_.estimator, task);
   }
   void reset() {
     scheduler_.reset();
-    pending_.reset();
+    has_pending_ = false;
   }
   const RigConfig& config() const { return config_; }
 
@@ -65,7 +67,8 @@ class Estimation {
   const RigConfig& config_;
   LoopModel model_;
   UpdateScheduler scheduler_;
-  std::optional<TaskData> pending_;
+  TaskData pending_;
+  bool has_pending_ = false;
 };
 
 class TunerNodeImpl {
@@ -84,6 +87,7 @@ class TunerNodeImpl {
         signer_(auth),
         verifier_(auth, "ffrig-tuner", &heartbeat),
         estimation_(config.rig),
+        reader_(config.rig, config.process.lcm.bounds, &auth_),
         once_(once),
         folder_(std::move(folder)) {
     const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
@@ -200,8 +204,7 @@ class TunerNodeImpl {
     std::optional<Update> update;
     try {
       for (const auto& p : paths) {
-        TaskData t = read_task_file(p, config_.rig, bounds(), &auth_);
-        update = estimation_.add(std::move(t));
+        update = estimation_.add(read_task_file(p, config_.rig, bounds(), &auth_));
       }
     } catch (const Error& e) {
       fmt::print(stderr, "ffrig-tuner: {}\n", e.what());
@@ -247,20 +250,16 @@ class TunerNodeImpl {
       if (a.failed)
         throw LogFileError(
             fmt::format("{}: the logger could not write it whole ({})", a.path, a.problem));
-      // Only a regular file inside the session folder, read once; the refusal never tells
-      // anything about the file's bytes (no hash: that would make the tuner a hash oracle).
+      // Only a regular file inside the session folder, read once, streamed through the
+      // reader's buffers (task_file_reader.hpp); the refusal never tells anything about the
+      // file's bytes (no hash: that would make the tuner a hash oracle).
       const auto& tc = config_.process.tuner;
-      const std::vector<std::uint8_t> bytes = read_confined_file(
-          folder_, a.path,
-          {tc.max_file_bytes, tc.read_timeout, [] { return shutdown_requested(); }});
-      if (tc.verify_checksum && hex64(fnv1a64(bytes.data(), bytes.size())) != a.checksum)
-        throw LogFileError(fmt::format(
-            "{}: its FNV-1a checksum differs from the one the logger announced (file changed or "
-            "damaged)",
-            a.path));
-      TaskData task = task_from_log_bytes(bytes, a.path, config_.rig, bounds(), &auth_);
+      const TaskData& task =
+          reader_.read(folder_, a.path,
+                       {tc.max_file_bytes, tc.read_timeout, [] { return shutdown_requested(); }},
+                       tc.verify_checksum ? &a.checksum : nullptr);
       check_announced_task(a, task);
-      handle(std::move(task), a.path);
+      handle(task, a.path);
     } catch (const TaskRefused& e) {
       estimation_.reset();
       refuse(e.task(), a.path, e.what());
@@ -293,11 +292,11 @@ class TunerNodeImpl {
     heartbeat_.set_state(state::kListening);
   }
 
-  void handle(TaskData task, const std::string& source) {
+  void handle(const TaskData& task, const std::string& source) {
     const std::int64_t id = task.task;
     std::optional<Update> update;
     try {
-      update = estimation_.add(std::move(task));
+      update = estimation_.add(task);
     } catch (const Error& e) {
       throw TaskRefused(
           id, fmt::format("{}: task {}: estimator: {}; no update computed", source, id, e.what()));
@@ -341,6 +340,7 @@ class TunerNodeImpl {
   Signer signer_;
   Verifier verifier_;
   Estimation estimation_;
+  TaskFileReader reader_;  // --watch: its buffers serve every task file
   bool once_;
   std::string folder_;
   std::deque<ffrig_lcm::task_file_t> files_;

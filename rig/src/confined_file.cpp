@@ -54,8 +54,12 @@ std::string outside_folder(const std::string& folder, const std::string& path,
   return "";
 }
 
-std::vector<std::uint8_t> read_confined_file(const std::string& folder, const std::string& path,
-                                             const FileReadLimits& limits) {
+OpenedFile::~OpenedFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+OpenedFile open_confined_file(const std::string& folder, const std::string& path,
+                              const FileReadLimits& limits) {
   auto refuse = [&](const std::string& why) {
     return LogFileError(fmt::format("{}: refused: {}", path, why));
   };
@@ -76,15 +80,26 @@ std::vector<std::uint8_t> read_confined_file(const std::string& folder, const st
   if (st.st_size > limits.max_bytes)
     throw refuse(fmt::format("it has {} bytes, more than [tuner] max_file_bytes = {}", st.st_size,
                              limits.max_bytes));
+  const int fd = f.fd;
+  f.fd = -1;  // now the OpenedFile's
+  return OpenedFile(fd, static_cast<std::size_t>(st.st_size));
+}
+
+std::vector<std::uint8_t> read_confined_file(const std::string& folder, const std::string& path,
+                                             const FileReadLimits& limits) {
+  auto refuse = [&](const std::string& why) {
+    return LogFileError(fmt::format("{}: refused: {}", path, why));
+  };
+  const OpenedFile f = open_confined_file(folder, path, limits);
   const std::int64_t deadline = monotonic_ns() + static_cast<std::int64_t>(limits.timeout_s * 1e9);
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(st.st_size));
+  std::vector<std::uint8_t> bytes(f.size());
   std::size_t got = 0;
   constexpr std::size_t kChunk = 1 << 20;
   while (got < bytes.size()) {
     if (limits.cancelled && limits.cancelled()) throw refuse("the read was cancelled");
     if (monotonic_ns() > deadline)
       throw refuse(fmt::format("not read within [tuner] read_timeout = {} s", limits.timeout_s));
-    const ssize_t n = ::read(f.fd, bytes.data() + got, std::min(kChunk, bytes.size() - got));
+    const ssize_t n = ::read(f.fd(), bytes.data() + got, std::min(kChunk, bytes.size() - got));
     if (n < 0) {
       if (errno == EINTR || errno == EAGAIN) continue;
       throw refuse(fmt::format("read failed: {}", std::strerror(errno)));

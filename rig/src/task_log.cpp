@@ -16,7 +16,7 @@ namespace ffrig::rig {
 namespace {
 
 constexpr std::uint32_t kSyncWord = 0xEDA1DA01;
-constexpr std::size_t kHeaderSize = 4 + 8 + 8 + 4 + 4;
+constexpr std::size_t kHeaderSize = kLogEventHeaderBytes;
 
 std::uint64_t big_endian(const std::uint8_t* p, int bytes) {
   std::uint64_t v = 0;
@@ -45,46 +45,50 @@ std::vector<LogEvent> read_log_file(const std::string& path) {
   return parse_log_bytes(read_file_bytes(path, TunerFileDefaults::kMaxBytes), path);
 }
 
+std::size_t log_event_at(const std::uint8_t* p, std::size_t offset, std::size_t file_size,
+                         std::size_t count, const std::string& path, LogEventView& e) {
+  const std::size_t left = file_size - offset;
+  if (left < kHeaderSize)
+    throw LogFileError(fmt::format(
+        "{}: truncated: {} bytes at offset {} after event {} are too few for an event header "
+        "({} bytes)",
+        path, left, offset, count, kHeaderSize));
+  if (big_endian(p, 4) != kSyncWord)
+    throw LogFileError(fmt::format(
+        "{}: not an LCM log file or corrupt: no event sync word 0xEDA1DA01 at offset {} "
+        "(after {} good events)",
+        path, offset, count));
+  e.offset = static_cast<std::int64_t>(offset);
+  e.eventnum = static_cast<std::int64_t>(big_endian(p + 4, 8));
+  e.timestamp = static_cast<std::int64_t>(big_endian(p + 12, 8));
+  const auto channel_len = static_cast<std::int32_t>(big_endian(p + 20, 4));
+  const auto data_len = static_cast<std::int32_t>(big_endian(p + 24, 4));
+  if (channel_len <= 0 || channel_len > 1024 || data_len < 0)
+    throw LogFileError(
+        fmt::format("{}: corrupt event header at offset {}: channel length {}, data length {}",
+                    path, offset, channel_len, data_len));
+  const std::size_t need =
+      kHeaderSize + static_cast<std::size_t>(channel_len) + static_cast<std::size_t>(data_len);
+  if (left < need)
+    throw LogFileError(
+        fmt::format("{}: truncated: event {} at offset {} needs {} bytes, the file has {} left",
+                    path, count, offset, need, left));
+  e.channel = reinterpret_cast<const char*>(p + kHeaderSize);
+  e.channel_size = static_cast<std::size_t>(channel_len);
+  e.data = p + kHeaderSize + channel_len;
+  e.size = static_cast<std::size_t>(data_len);
+  return need;
+}
+
 void for_each_log_event(const std::vector<std::uint8_t>& bytes, const std::string& path,
                         const std::function<void(const LogEventView&)>& visit) {
   if (bytes.empty()) throw LogFileError(fmt::format("{}: the file is empty", path));
   std::size_t pos = 0, count = 0;
   while (pos < bytes.size()) {
-    const std::size_t left = bytes.size() - pos;
-    const std::uint8_t* p = bytes.data() + pos;
-    if (left < kHeaderSize)
-      throw LogFileError(fmt::format(
-          "{}: truncated: {} bytes at offset {} after event {} are too few for an event header "
-          "({} bytes)",
-          path, left, pos, count, kHeaderSize));
-    if (big_endian(p, 4) != kSyncWord)
-      throw LogFileError(fmt::format(
-          "{}: not an LCM log file or corrupt: no event sync word 0xEDA1DA01 at offset {} "
-          "(after {} good events)",
-          path, pos, count));
     LogEventView e;
-    e.offset = static_cast<std::int64_t>(pos);
-    e.eventnum = static_cast<std::int64_t>(big_endian(p + 4, 8));
-    e.timestamp = static_cast<std::int64_t>(big_endian(p + 12, 8));
-    const auto channel_len = static_cast<std::int32_t>(big_endian(p + 20, 4));
-    const auto data_len = static_cast<std::int32_t>(big_endian(p + 24, 4));
-    if (channel_len <= 0 || channel_len > 1024 || data_len < 0)
-      throw LogFileError(
-          fmt::format("{}: corrupt event header at offset {}: channel length {}, data length {}",
-                      path, pos, channel_len, data_len));
-    const std::size_t need =
-        kHeaderSize + static_cast<std::size_t>(channel_len) + static_cast<std::size_t>(data_len);
-    if (left < need)
-      throw LogFileError(
-          fmt::format("{}: truncated: event {} at offset {} needs {} bytes, the file has {} left",
-                      path, count, pos, need, left));
-    e.channel = reinterpret_cast<const char*>(p + kHeaderSize);
-    e.channel_size = static_cast<std::size_t>(channel_len);
-    e.data = p + kHeaderSize + channel_len;
-    e.size = static_cast<std::size_t>(data_len);
+    pos += log_event_at(bytes.data() + pos, pos, bytes.size(), count, path, e);
     visit(e);
     ++count;
-    pos += need;
   }
 }
 
@@ -204,7 +208,47 @@ void TaskAssembler::end(const ffrig_lcm::task_end_t& m) {
   end_ = m;
 }
 
+void TaskAssembler::restart(std::string source) {
+  source_ = std::move(source);
+  start_.reset();
+  end_.reset();
+  task_hint_ = -1;
+  seen_.clear();
+  seen_count_ = 0;
+  exact_duplicates_ = 0;
+  duplicates_.clear();
+  out_of_range_ = 0;
+  foreign_ = 0;
+  problems_.clear();
+}
+
+void TaskAssembler::reserve(std::size_t n) {
+  for (auto* v : {&data_.r, &data_.u, &data_.y, &data_.e}) v->assign(n, 0.0);
+  if (keep_input_split_) {
+    u_ff_.assign(n, 0.0);
+    u_fb_.assign(n, 0.0);
+  }
+  seen_.assign(n, 0);
+  fingerprint_.assign(n, 0);
+  seen_.clear();  // capacity kept: no task is held
+}
+
 TaskData TaskAssembler::take(const RigConfig& config) const {
+  check(config);
+  return data_;
+}
+
+void TaskAssembler::take_into(const RigConfig& config, TaskData& out) {
+  check(config);
+  out.task = data_.task;
+  out.theta.swap(data_.theta);
+  out.r.swap(data_.r);
+  out.u.swap(data_.u);
+  out.y.swap(data_.y);
+  out.e.swap(data_.e);
+}
+
+void TaskAssembler::check(const RigConfig& config) const {
   const std::int64_t id = task();
   auto refuse = [&](const std::string& what) {
     return TaskRefused(id, fmt::format("{}: task {}: {}; no update computed", source_, id, what));
@@ -240,64 +284,84 @@ TaskData TaskAssembler::take(const RigConfig& config) const {
     throw refuse("basis differs from this config: " + b);
   if (reference_fingerprint(data_.r) != start_->reference_fnv)
     throw refuse("the servo samples' r(k) differ from the reference the task start announced");
-  return data_;
+}
+
+TaskFileDecoder::TaskFileDecoder(const MessageBounds& bounds, const AuthSettings* auth,
+                                 bool keep_input_split)
+    : bounds_(bounds), auth_(auth), assembler_("", bounds.max_samples, keep_input_split) {}
+
+void TaskFileDecoder::restart(const std::string& path) {
+  path_ = path;
+  assembler_.restart(path);
+  verifier_.reset();
+  if (auth_ && auth_->key) verifier_.emplace(*auth_->key, auth_->session);
+  events_ = 0;
+}
+
+void TaskFileDecoder::event(const LogEventView& e) {
+  ++events_;
+  name_.assign(e.channel, e.channel_size);
+  std::size_t size = e.size;
+  if (verifier_) {
+    const long payload = verifier_->check(name_, e.data, e.size, why_);
+    if (payload < 0)
+      throw LogFileError(fmt::format(
+          "{}: event {} at offset {} on {} fails authentication: {}; the file is not used", path_,
+          e.eventnum, e.offset, name_, why_));
+    size = static_cast<std::size_t>(payload);
+  }
+  // Every length field is checked on the raw bytes before decode() allocates from it.
+  auto bad = [&]() {
+    assembler_.problem(fmt::format("event {} at offset {}: {}", e.eventnum, e.offset, why_));
+  };
+  if (name_ == channel::kServo) {
+    if (!decode_bounded(servo_, e.data, size, bounds_, channel::kServo, why_))
+      bad();
+    else
+      assembler_.sample(servo_);
+  } else if (name_ == channel::kTaskStart) {
+    ffrig_lcm::task_start_t m;
+    if (!decode_bounded(m, e.data, size, bounds_, channel::kTaskStart, why_))
+      bad();
+    else
+      assembler_.start(m);
+  } else if (name_ == channel::kTaskEnd) {
+    ffrig_lcm::task_end_t m;
+    if (!decode_bounded(m, e.data, size, bounds_, channel::kTaskEnd, why_))
+      bad();
+    else
+      assembler_.end(m);
+  }
+}
+
+void TaskFileDecoder::check_holds_a_task() const {
+  if (events_ == 0 || (!assembler_.started() && assembler_.samples_seen() == 0)) {
+    if (!assembler_.problems().empty())  // e.g. a task start refused for its lengths
+      throw LogFileError(fmt::format("{}: {}", path_, fmt::join(assembler_.problems(), "; ")));
+    throw LogFileError(fmt::format("{}: holds no task: no {} and no {} events", path_,
+                                   channel::kTaskStart, channel::kServo));
+  }
+}
+
+void TaskFileDecoder::take(const RigConfig& config, TaskData& out) {
+  check_holds_a_task();
+  assembler_.take_into(config, out);
 }
 
 namespace {
 
+// The plain reference: the whole file's bytes, event by event (TaskFileReader streams instead).
 TaskWithInputSplit task_from_bytes(const std::vector<std::uint8_t>& bytes, const std::string& path,
                                    const RigConfig& config, const MessageBounds& bounds,
                                    const AuthSettings* auth, bool keep_input_split) {
-  TaskAssembler a(path, bounds.max_samples, keep_input_split);
-  ffrig_lcm::servo_sample_t s;
-  std::optional<LogVerifier> verifier;
-  if (auth && auth->key) verifier.emplace(*auth->key, auth->session);
-  std::string why;
-  std::string name;  // the rig's names fit the small-string buffer: no allocation per event
-  std::size_t n_events = 0;
-  // In place: a task file of N samples is checked and decoded without a copy of its events.
-  for_each_log_event(bytes, path, [&](const LogEventView& e) {
-    ++n_events;
-    name.assign(e.channel, e.channel_size);
-    std::size_t size = e.size;
-    if (verifier) {
-      const long payload = verifier->check(name, e.data, e.size, why);
-      if (payload < 0)
-        throw LogFileError(fmt::format(
-            "{}: event {} at offset {} on {} fails authentication: {}; the file is not used", path,
-            e.eventnum, e.offset, name, why));
-      size = static_cast<std::size_t>(payload);
-    }
-    // Every length field is checked on the raw bytes before decode() allocates from it.
-    auto bad = [&]() {
-      a.problem(fmt::format("event {} at offset {}: {}", e.eventnum, e.offset, why));
-    };
-    if (name == channel::kServo) {
-      if (!decode_bounded(s, e.data, size, bounds, channel::kServo, why))
-        bad();
-      else
-        a.sample(s);
-    } else if (name == channel::kTaskStart) {
-      ffrig_lcm::task_start_t m;
-      if (!decode_bounded(m, e.data, size, bounds, channel::kTaskStart, why))
-        bad();
-      else
-        a.start(m);
-    } else if (name == channel::kTaskEnd) {
-      ffrig_lcm::task_end_t m;
-      if (!decode_bounded(m, e.data, size, bounds, channel::kTaskEnd, why))
-        bad();
-      else
-        a.end(m);
-    }
-  });
-  if (n_events == 0 || (!a.started() && a.samples_seen() == 0)) {
-    if (!a.problems().empty())  // e.g. a task start refused for its lengths
-      throw LogFileError(fmt::format("{}: {}", path, fmt::join(a.problems(), "; ")));
-    throw LogFileError(fmt::format("{}: holds no task: no {} and no {} events", path,
-                                   channel::kTaskStart, channel::kServo));
-  }
-  return {a.take(config), a.u_ff(), a.u_fb()};
+  TaskFileDecoder d(bounds, auth, keep_input_split);
+  d.restart(path);
+  for_each_log_event(bytes, path, [&](const LogEventView& e) { d.event(e); });
+  TaskWithInputSplit out;
+  d.take(config, out.data);
+  out.u_ff = d.u_ff();
+  out.u_fb = d.u_fb();
+  return out;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // within a read deadline, stopping early when asked to (a shutdown signal).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -34,5 +35,24 @@ struct FileReadLimits {
 /// was cancelled). The message never holds anything read from the file.
 std::vector<std::uint8_t> read_confined_file(const std::string& folder, const std::string& path,
                                              const FileReadLimits& limits);
+
+/// A file open_confined_file opened: its descriptor (closed with this) and its size.
+class OpenedFile {
+ public:
+  OpenedFile(int fd, std::size_t size) : fd_(fd), size_(size) {}
+  ~OpenedFile();
+  OpenedFile(const OpenedFile&) = delete;
+  OpenedFile& operator=(const OpenedFile&) = delete;
+  int fd() const { return fd_; }
+  std::size_t size() const { return size_; }
+
+ private:
+  int fd_;
+  std::size_t size_;
+};
+/// read_confined_file's checks before it reads (all but the read deadline and cancellation):
+/// the file opened for reading, its size at most max_bytes. @throws LogFileError as it does.
+OpenedFile open_confined_file(const std::string& folder, const std::string& path,
+                              const FileReadLimits& limits);
 
 }  // namespace ffrig::rig

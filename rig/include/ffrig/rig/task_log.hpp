@@ -59,6 +59,17 @@ struct LogEventView {
   std::int64_t offset = 0;  ///< [bytes] where the event starts in the file
 };
 
+/// The LCM log format's event header: sync word, eventnum, timestamp, channel and data lengths.
+inline constexpr std::size_t kLogEventHeaderBytes = 4 + 8 + 8 + 4 + 4;
+
+/// The event at byte `offset` of a log file of `file_size` bytes whose header is at `p` (its
+/// kLogEventHeaderBytes readable unless the file has fewer left); `count`: the events before
+/// it. Fills `e` (channel and data point after the header at `p`) and returns the bytes the
+/// whole event takes. @throws LogFileError as for_each_log_event: too few bytes left for a
+/// header or for the event, no sync word, impossible lengths.
+std::size_t log_event_at(const std::uint8_t* p, std::size_t offset, std::size_t file_size,
+                         std::size_t count, const std::string& path, LogEventView& e);
+
 /// Calls `visit` for each event of the bytes of an LCM log file, in order, as strictly as
 /// parse_log_bytes (the same errors, before any event past the damage is visited); copies
 /// nothing. @throws LogFileError
@@ -115,6 +126,10 @@ class TaskAssembler {
   /// original) is dropped; a copy with other content is a conflict that refuses the task.
   SampleFate sample(const ffrig_lcm::servo_sample_t& s);
   void end(const ffrig_lcm::task_end_t& m);
+  /// Forgets the task held, keeping the buffers' memory for the next one (`source` names it).
+  void restart(std::string source);
+  /// Allocates and touches the buffers for tasks of up to `n` samples.
+  void reserve(std::size_t n);
   /// Something that makes the task unusable on its own (e.g. an event that does not decode).
   void problem(const std::string& what) { problems_.push_back(what); }
 
@@ -139,6 +154,9 @@ class TaskAssembler {
   /// samples are missing or duplicated, the controller marked it unusable, or it ran with
   /// another basis than `config`'s.
   TaskData take(const RigConfig& config) const;
+  /// take() into `out` by swapping buffers (no copy, no allocation); the assembler then holds
+  /// `out`'s old buffers until restart() and start(). @throws as take()
+  void take_into(const RigConfig& config, TaskData& out);
 
  private:
   std::string source_;
@@ -157,6 +175,42 @@ class TaskAssembler {
   long out_of_range_ = 0;
   long foreign_ = 0;
   std::vector<std::string> problems_;
+
+  void check(const RigConfig& config) const;  // take()'s refusals
+};
+
+/// A task file's events in file order into a TaskAssembler: each authenticated (with a key),
+/// its length fields checked against the bounds before it is decoded; the task start, servo
+/// samples and task end kept. task_from_log_bytes and TaskFileReader (task_file_reader.hpp)
+/// both decode through it. Reusable: restart() keeps its buffers.
+class TaskFileDecoder {
+ public:
+  TaskFileDecoder(const MessageBounds& bounds, const AuthSettings* auth,
+                  bool keep_input_split = false);
+  void restart(const std::string& path);
+  void reserve(std::size_t n) { assembler_.reserve(n); }
+  /// @throws LogFileError if the event is not authentic (the file is then not used at all).
+  void event(const LogEventView& e);
+  /// After the last event. @throws LogFileError (the file holds no task), TaskRefused.
+  void take(const RigConfig& config, TaskData& out);
+  const TaskAssembler& assembler() const { return assembler_; }
+
+ private:
+  void check_holds_a_task() const;
+
+  MessageBounds bounds_;
+  const AuthSettings* auth_;
+  std::string path_;
+  TaskAssembler assembler_;
+  std::optional<LogVerifier> verifier_;
+  std::size_t events_ = 0;
+  ffrig_lcm::servo_sample_t servo_{};
+  std::string name_, why_;  // the rig's channel names fit the small-string buffer
+
+ public:
+  /// For task_from_log_bytes' input split.
+  const std::vector<double>& u_ff() const { return assembler_.u_ff(); }
+  const std::vector<double>& u_fb() const { return assembler_.u_fb(); }
 };
 
 /// One task from its log file (as the logger writes it); every event's length fields are
