@@ -211,7 +211,7 @@ class LoggerNodeImpl {
     if (!per_sample_channel(channel)) write_session_event(rb, channel);
     if (channel == channel::kServo) return on_servo(rb, channel, size);
     if (channel == channel::kTaskStart) {
-      ffrig_lcm::task_start_t m;
+      ffrig_lcm::task_start_t m{};
       if (!decode_bounded(m, rb->data, size, bounds, channel::kTaskStart, why)) {
         decode_failed(why);
         write_task_event(rb, channel);
@@ -221,7 +221,7 @@ class LoggerNodeImpl {
     }
     write_task_event(rb, channel);
     if (channel == channel::kTaskEnd) {
-      ffrig_lcm::task_end_t m;
+      ffrig_lcm::task_end_t m{};
       if (!decode_bounded(m, rb->data, size, bounds, channel::kTaskEnd, why))
         decode_failed(why);
       else
@@ -399,7 +399,7 @@ class LoggerNodeImpl {
       t["usable"] = false;
       t["reason"] = why;
     }
-    ffrig_lcm::task_file_t a;
+    ffrig_lcm::task_file_t a{};
     a.utime = utime_now();
     a.task = start.task;
     a.path = task_path_;

@@ -320,13 +320,13 @@ void TaskFileDecoder::event(const LogEventView& e) {
     else
       assembler_.sample(servo_);
   } else if (name_ == channel::kTaskStart) {
-    ffrig_lcm::task_start_t m;
+    ffrig_lcm::task_start_t m{};
     if (!decode_bounded(m, e.data, size, bounds_, channel::kTaskStart, why_))
       bad();
     else
       assembler_.start(m);
   } else if (name_ == channel::kTaskEnd) {
-    ffrig_lcm::task_end_t m;
+    ffrig_lcm::task_end_t m{};
     if (!decode_bounded(m, e.data, size, bounds_, channel::kTaskEnd, why_))
       bad();
     else

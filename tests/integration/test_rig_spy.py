@@ -16,6 +16,9 @@ env.pop("DISPLAY", None)
 session = work.file("session")
 p = lab.run_rig(env, "up", "--no-build", "--tasks", 40, "--netns", netns, "--session", session)
 rig.check(p.returncode == 0, f"scripts/rig up ({p.stdout} {p.stderr})")
+# `up` prints the loop's feedback checks before it starts the processes, as `demo` does.
+rig.check("max|S|" in p.stdout and "phase margin" in p.stdout,
+          f"scripts/rig up prints the feedback checks ({p.stdout})")
 # What spy must decode, channel by channel: the rig's channel table, as the program prints it.
 table = rig.run([os.path.join(rig.BIN, "ffrig-status"), "--channels", "--json"])
 rig.check(table.returncode == 0, f"ffrig-status --channels --json ({table.stderr})")
@@ -27,7 +30,9 @@ rig.check(own_port == {"FFRIG_PLANT_U", "FFRIG_PLANT_Y", "FFRIG_SERVO"},
           f"u, y and the servo samples have ports of their own ({sorted(own_port)})")
 try:
     picture = work.file("spy.png")
-    p = lab.run_rig(env, "spy", "--netns", netns, "--check", 5, "--screenshot", picture)
+    # 12 s: a loaded machine's lcm-spy (Java) drops datagrams in per-sample bursts, and a task's
+    # end comes right after one; over 12 s it sees several task ends (about one a second).
+    p = lab.run_rig(env, "spy", "--netns", netns, "--check", 12, "--screenshot", picture)
     print(p.stdout + p.stderr)
     rig.check(p.returncode == 0, "spy --check: every FFRIG_ channel decoded")
     listed = {l.split()[0]: l.split()[1] for l in p.stdout.splitlines()
