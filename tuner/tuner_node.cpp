@@ -27,6 +27,7 @@
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/realtime.hpp"
+#include "ffrig/rig/task_file_reader.hpp"
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/session.hpp"
 
@@ -40,24 +41,25 @@ class Estimation {
       : config_(config), model_(loop_model(config)), scheduler_(config.estimator.method) {}
 
   /// The update due after `task`, or nullopt (m2: first of a pair). @throws ffrig::Error
-  std::optional<Update> add(TaskData task) {
+  /// (The first of an m2 pair is copied into buffers kept from pair to pair.)
+  std::optional<Update> add(const TaskData& task) {
     const auto due = scheduler_.task_finished(task.task, task.theta);
     if (!due) {
-      pending_ = std::move(task);
+      pending_ = task;
+      has_pending_ = true;
       return std::nullopt;
     }
     if (due->second >= 0) {
-      if (!pending_ || pending_->task != due->first)
+      if (!has_pending_ || pending_.task != due->first)
         throw ConfigError("m2: the first task of the pair is not at hand");
-      const TaskData first = std::move(*pending_);
-      pending_.reset();
-      return estimate_update(model_, config_.estimator, first, &task);
+      has_pending_ = false;
+      return estimate_update(model_, config_.estimator, pending_, &task);
     }
     return estimate_update(model_, config_.estimator, task);
   }
   void reset() {
     scheduler_.reset();
-    pending_.reset();
+    has_pending_ = false;
   }
   const RigConfig& config() const { return config_; }
 
@@ -65,21 +67,27 @@ class Estimation {
   const RigConfig& config_;
   LoopModel model_;
   UpdateScheduler scheduler_;
-  std::optional<TaskData> pending_;
+  TaskData pending_;
+  bool has_pending_ = false;
 };
 
 class TunerNodeImpl {
  public:
   /// `folder`: --watch reads task files only inside it (confinement_folder of [logger] dir).
-  TunerNodeImpl(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live,
-                bool once, const AuthSettings& auth, std::string folder = "")
+  /// `own_bus`: the one-instance constructor's bus (`bus` is then nullptr).
+  TunerNodeImpl(const LoadedConfig& config, std::unique_ptr<RigBus> own_bus, RigBus* bus,
+                Heartbeat& heartbeat, bool live, bool once, const AuthSettings& auth,
+                std::string folder = "")
       : config_(config),
-        lcm_(lcm),
+        own_bus_(std::move(own_bus)),
+        bus_(bus ? *bus : *own_bus_),
+        lcm_(bus_.control()),
         heartbeat_(heartbeat),
         auth_(auth),
         signer_(auth),
         verifier_(auth, "ffrig-tuner", &heartbeat),
         estimation_(config.rig),
+        reader_(config.rig, config.process.lcm.bounds, &auth_),
         once_(once),
         folder_(std::move(folder)) {
     const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
@@ -87,6 +95,8 @@ class TunerNodeImpl {
       lcm_.subscribe(channel::kTaskStart, &TunerNodeImpl::on_live, this)
           ->setQueueCapacity(capacity);
       lcm_.subscribe(channel::kServo, &TunerNodeImpl::on_live, this)->setQueueCapacity(capacity);
+      if (lcm::LCM& servo = bus_.of(channel::kServo); &servo != &lcm_)
+        servo.subscribe(channel::kServo, &TunerNodeImpl::on_live, this)->setQueueCapacity(capacity);
       lcm_.subscribe(channel::kTaskEnd, &TunerNodeImpl::on_live, this)->setQueueCapacity(capacity);
     } else {
       lcm_.subscribe(channel::kTaskFile, &TunerNodeImpl::on_task_file, this)
@@ -99,7 +109,7 @@ class TunerNodeImpl {
   /// FFRIG_TUNER_REFUSAL); only --once reports its one outcome (0 update, 1 refusal).
   int run() {
     while (!shutdown_requested()) {
-      handle_within(lcm_, 50'000'000);
+      bus_.handle_within(50'000'000);
       while (!files_.empty() && !shutdown_requested()) {
         const auto a = std::move(files_.front());
         files_.pop_front();
@@ -194,8 +204,7 @@ class TunerNodeImpl {
     std::optional<Update> update;
     try {
       for (const auto& p : paths) {
-        TaskData t = read_task_file(p, config_.rig, bounds(), &auth_);
-        update = estimation_.add(std::move(t));
+        update = estimation_.add(read_task_file(p, config_.rig, bounds(), &auth_));
       }
     } catch (const Error& e) {
       fmt::print(stderr, "ffrig-tuner: {}\n", e.what());
@@ -241,20 +250,16 @@ class TunerNodeImpl {
       if (a.failed)
         throw LogFileError(
             fmt::format("{}: the logger could not write it whole ({})", a.path, a.problem));
-      // Only a regular file inside the session folder, read once; the refusal never tells
-      // anything about the file's bytes (no hash: that would make the tuner a hash oracle).
+      // Only a regular file inside the session folder, read once, streamed through the
+      // reader's buffers (task_file_reader.hpp); the refusal never tells anything about the
+      // file's bytes (no hash: that would make the tuner a hash oracle).
       const auto& tc = config_.process.tuner;
-      const std::vector<std::uint8_t> bytes = read_confined_file(
-          folder_, a.path,
-          {tc.max_file_bytes, tc.read_timeout, [] { return shutdown_requested(); }});
-      if (tc.verify_checksum && hex64(fnv1a64(bytes.data(), bytes.size())) != a.checksum)
-        throw LogFileError(fmt::format(
-            "{}: its FNV-1a checksum differs from the one the logger announced (file changed or "
-            "damaged)",
-            a.path));
-      TaskData task = task_from_log_bytes(bytes, a.path, config_.rig, bounds(), &auth_);
+      const TaskData& task =
+          reader_.read(folder_, a.path,
+                       {tc.max_file_bytes, tc.read_timeout, [] { return shutdown_requested(); }},
+                       tc.verify_checksum ? &a.checksum : nullptr);
       check_announced_task(a, task);
-      handle(std::move(task), a.path);
+      handle(task, a.path);
     } catch (const TaskRefused& e) {
       estimation_.reset();
       refuse(e.task(), a.path, e.what());
@@ -287,11 +292,11 @@ class TunerNodeImpl {
     heartbeat_.set_state(state::kListening);
   }
 
-  void handle(TaskData task, const std::string& source) {
+  void handle(const TaskData& task, const std::string& source) {
     const std::int64_t id = task.task;
     std::optional<Update> update;
     try {
-      update = estimation_.add(std::move(task));
+      update = estimation_.add(task);
     } catch (const Error& e) {
       throw TaskRefused(
           id, fmt::format("{}: task {}: estimator: {}; no update computed", source, id, e.what()));
@@ -327,12 +332,15 @@ class TunerNodeImpl {
   }
 
   const LoadedConfig& config_;
-  lcm::LCM& lcm_;
+  std::unique_ptr<RigBus> own_bus_;
+  RigBus& bus_;
+  lcm::LCM& lcm_;  // the control bus
   Heartbeat& heartbeat_;
   AuthSettings auth_;
   Signer signer_;
   Verifier verifier_;
   Estimation estimation_;
+  TaskFileReader reader_;  // --watch: its buffers serve every task file
   bool once_;
   std::string folder_;
   std::deque<ffrig_lcm::task_file_t> files_;
@@ -367,7 +375,12 @@ struct TunerNode::Impl : TunerNodeImpl {
 
 TunerNode::TunerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat, bool live,
                      bool once, const AuthSettings& auth, std::string folder)
-    : impl_(std::make_unique<Impl>(config, lcm, heartbeat, live, once, auth, std::move(folder))) {}
+    : impl_(std::make_unique<Impl>(config, std::make_unique<RigBus>(lcm, ""), nullptr, heartbeat,
+                                   live, once, auth, std::move(folder))) {}
+TunerNode::TunerNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbeat, bool live,
+                     bool once, const AuthSettings& auth, std::string folder)
+    : impl_(std::make_unique<Impl>(config, nullptr, &bus, heartbeat, live, once, auth,
+                                   std::move(folder))) {}
 TunerNode::~TunerNode() = default;
 int TunerNode::run() { return impl_->run(); }
 int TunerNode::offline(const std::vector<std::string>& paths) { return impl_->offline(paths); }
