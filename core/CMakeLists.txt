@@ -19,6 +19,7 @@ add_library(ffrig_core
   src/reference.cpp
   src/residual_diagnostics.cpp
   src/robust_covariance.cpp
+  src/lagged_products.cpp
   src/stop_rule.cpp
   src/theory.cpp
   src/transfer_function.cpp

@@ -12,6 +12,7 @@
 
 #include "ffrig/estimator.hpp"
 #include "ffrig/filter.hpp"
+#include "ffrig/lagged_products.hpp"
 
 namespace ffrig {
 
@@ -23,19 +24,23 @@ double bonferroni_bound(double alpha, double k) {
 }
 
 // max over tau in 0..lags of |sum_t eta(t) x(t - tau)| / (sigma ||x(. - tau)||); its lag.
+// `products` is scratch for the lagged sums (lagged_products: every lag in one pass).
 double max_normalised_xcorr(const std::vector<double>& eta, double sigma, const double* x,
-                            std::size_t n, int lags, Eigen::Index& at) {
+                            std::size_t n, int lags, Eigen::Index& at,
+                            std::vector<double>& products) {
   double best = 0.0;
   at = 0;
+  if (n == 0 || lags < 0) return best;
+  const int top = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(lags), n - 1));
+  products.resize(static_cast<std::size_t>(top) + 1);
+  lagged_products(eta.data(), x, n, top, products.data());
   double tail_energy = 0.0;  // sum_{t < n - tau} x(t)^2, built down from tau = 0
   for (std::size_t t = 0; t < n; ++t) tail_energy += x[t] * x[t];
-  for (int l = 0; l <= lags && static_cast<std::size_t>(l) < n; ++l) {
+  for (int l = 0; l <= top; ++l) {
     const auto lag = static_cast<std::size_t>(l);
     if (lag > 0) tail_energy -= x[n - lag] * x[n - lag];
     if (!(tail_energy > 0.0)) break;
-    double s = 0.0;
-    for (std::size_t t = lag; t < n; ++t) s += eta[t] * x[t - lag];
-    const double v = std::abs(s) / (sigma * std::sqrt(tail_energy));
+    const double v = std::abs(products[lag]) / (sigma * std::sqrt(tail_energy));
     if (v > best) best = v, at = l;
   }
   return best;
@@ -134,12 +139,12 @@ ModelSetDiagnostics diagnose_residual(const std::vector<double>& eps_hat, const 
   d.xcorr_instrument.resize(nz);
   double worst = 0.0;
   Eigen::Index worst_col = 0;
-  std::vector<double> x(n);
+  std::vector<double> x(n), products;
   for (Eigen::Index c = 0; c < nz; ++c) {
     for (std::size_t t = 0; t < n; ++t) x[t] = z(static_cast<Eigen::Index>(t), c);
     apply_ar(colour, x);
     Eigen::Index at = 0;
-    d.xcorr_instrument[c] = max_normalised_xcorr(eta, sigma, x.data(), n, lags, at);
+    d.xcorr_instrument[c] = max_normalised_xcorr(eta, sigma, x.data(), n, lags, at, products);
     if (d.xcorr_instrument[c] > worst)
       worst = d.xcorr_instrument[c], worst_col = c, d.xcorr_instrument_lag = at;
   }
@@ -152,7 +157,8 @@ ModelSetDiagnostics diagnose_residual(const std::vector<double>& eps_hat, const 
   const double r_bound = bonferroni_bound(alpha, static_cast<double>(lags + 1));
   x = r;
   apply_ar(colour, x);
-  d.xcorr_reference = max_normalised_xcorr(eta, sigma, x.data(), n, lags, d.xcorr_reference_lag);
+  d.xcorr_reference =
+      max_normalised_xcorr(eta, sigma, x.data(), n, lags, d.xcorr_reference_lag, products);
   if (d.xcorr_reference > r_bound)
     warnings.push_back(fmt::format(
         "{}: model set: residual correlated with r: max |s| = {:.3g} at lag {} > {:.3g} (lags "

@@ -5,18 +5,15 @@
 #include <cmath>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/lagged_products.hpp"
 
 namespace ffrig {
 
 std::vector<double> autocovariance(const double* x, std::size_t n, int max_lag) {
   std::vector<double> g(static_cast<std::size_t>(max_lag) + 1, 0.0);
   if (n == 0) return g;
-  for (int l = 0; l <= max_lag; ++l) {
-    const auto lag = static_cast<std::size_t>(l);
-    double s = 0.0;
-    for (std::size_t t = lag; t < n; ++t) s += x[t] * x[t - lag];
-    g[lag] = s / static_cast<double>(n);
-  }
+  lagged_products(x, x, n, max_lag, g.data());
+  for (double& v : g) v /= static_cast<double>(n);
   return g;
 }
 
