@@ -276,7 +276,9 @@ Eigen::MatrixXd sandwich_covariance(const Eigen::MatrixXd& gain,
 void residual_filter_applied(const Basis& basis, const TransferFunction& g,
                              const TransferFunction& prefilter, const Eigen::VectorXd& delta,
                              const std::vector<double>& x, std::vector<double>& out) {
-  std::vector<double> a;
+  // Scratch, reused from call to call (one call per instrument column of every update).
+  thread_local std::vector<double> a, b;
+  thread_local Eigen::MatrixXd psi_b;
   if (is_identity(prefilter)) {
     a = x;
   } else {
@@ -284,9 +286,7 @@ void residual_filter_applied(const Basis& basis, const TransferFunction& g,
     ExtendedFilter f(prefilter);
     for (std::size_t k = 0; k < x.size(); ++k) a[k] = f.step(x[k]);
   }
-  std::vector<double> b;
   filter_signal_delta_into(g, a, b);
-  Eigen::MatrixXd psi_b;
   basis_applied_into(basis, b.data(), b.size(), psi_b);
   out.resize(x.size());
   Eigen::Map<Eigen::VectorXd>(out.data(), static_cast<Eigen::Index>(out.size())) =
@@ -346,11 +346,12 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config, co
   // The covariance for the coloured residual h eps, h = L (1 + Psi delta g) (estimator.hpp):
   // h's impulse response and h on every column of z reversed in time.
   const std::size_t n = task.samples();
-  std::vector<double> x(n, 0.0), hx;
+  thread_local std::vector<double> x, hx, impulse;  // scratch, reused from update to update
+  thread_local Eigen::MatrixXd reversed_filtered;
+  x.assign(n, 0.0);
   x[0] = 1.0;
-  std::vector<double> impulse;
   residual_filter_applied(model.basis, g, config.prefilter, s.delta, x, impulse);
-  Eigen::MatrixXd reversed_filtered(static_cast<Eigen::Index>(n), z.cols());
+  reversed_filtered.resize(static_cast<Eigen::Index>(n), z.cols());
   for (Eigen::Index c = 0; c < z.cols(); ++c) {
     for (std::size_t k = 0; k < n; ++k) x[k] = z(static_cast<Eigen::Index>(n - 1 - k), c);
     residual_filter_applied(model.basis, g, config.prefilter, s.delta, x, hx);

@@ -58,19 +58,23 @@ std::string column_label(const std::vector<std::string>& names, Eigen::Index c) 
 std::vector<double> model_set_output_error(const LoopModel& model, const TaskData& task,
                                            const Eigen::VectorXd& delta) {
   const TransferFunction g_next = inverse_loop_filter(model, task.theta + delta);
-  std::vector<double> w;
+  // Scratch of the N-row signals, reused from update to update (the same arithmetic as fresh
+  // ones; allocating and freeing them cost more than the arithmetic).
+  thread_local std::vector<double> w;
+  thread_local Eigen::MatrixXd Ws;
+  thread_local Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr;
   filter_signal_delta_into(g_next, task.r, w);
-  const Eigen::MatrixXd W = basis_applied(model.basis, w);
+  basis_applied_into(model.basis, w.data(), w.size(), Ws);
   const Eigen::Map<const Eigen::VectorXd> e(task.e.data(),
                                             static_cast<Eigen::Index>(task.e.size()));
   // e - W beta with beta the least-squares fit of e on W (columns scaled to unit RMS first:
   // they differ by orders of magnitude); W delta is a point of that span, so this is eps_hat
   // less its part along W.
-  const Eigen::VectorXd s = column_rms(W);
-  Eigen::MatrixXd Ws = W;
-  for (Eigen::Index c = 0; c < W.cols(); ++c)
+  const Eigen::VectorXd s = column_rms(Ws);
+  for (Eigen::Index c = 0; c < Ws.cols(); ++c)
     if (s[c] > 0.0) Ws.col(c) /= s[c];
-  const Eigen::VectorXd beta = Ws.colPivHouseholderQr().solve(e);
+  qr.compute(Ws);
+  const Eigen::VectorXd beta = qr.solve(e);
   std::vector<double> out(task.e.size());
   Eigen::Map<Eigen::VectorXd>(out.data(), static_cast<Eigen::Index>(out.size())) = e - Ws * beta;
   return out;
@@ -105,7 +109,8 @@ ModelSetDiagnostics diagnose_residual(const std::vector<double>& eps_hat, const 
   }
 
   // Prediction errors of the noise model, and A applied to the signals they are tested against.
-  std::vector<double> eta = eps_hat;
+  thread_local std::vector<double> eta, x, products;  // scratch, reused from update to update
+  eta = eps_hat;
   apply_ar(colour, eta);
   double eta_ss = 0.0;
   for (double v : eta) eta_ss += v * v;
@@ -139,7 +144,7 @@ ModelSetDiagnostics diagnose_residual(const std::vector<double>& eps_hat, const 
   d.xcorr_instrument.resize(nz);
   double worst = 0.0;
   Eigen::Index worst_col = 0;
-  std::vector<double> x(n), products;
+  x.resize(n);
   for (Eigen::Index c = 0; c < nz; ++c) {
     for (std::size_t t = 0; t < n; ++t) x[t] = z(static_cast<Eigen::Index>(t), c);
     apply_ar(colour, x);
