@@ -6,6 +6,8 @@ file(GLOB FFRIG_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_
 # allocation_test.cpp uses to prove the loop allocates nothing.
 add_executable(ffrig_unit_tests ${FFRIG_UNIT_TESTS} ${PROJECT_SOURCE_DIR}/controller/alloc_counter.cpp)
 target_include_directories(ffrig_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/controller)
+# The examples the unit tests load (examples/own_stage/stage.toml: model_set_test.cpp).
+target_compile_definitions(ffrig_unit_tests PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(ffrig_unit_tests PRIVATE ffrig_core ffrig_config ffrig_fastpath ffrig_engine ffrig_rig GTest::gtest_main
                       ffrig_warnings)
 gtest_discover_tests(ffrig_unit_tests PROPERTIES LABELS unit ENVIRONMENT "${FFRIG_TEST_DATA_ENV}"

@@ -181,6 +181,10 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   // [tuning] noise_max_order overrides either default.
   c.estimator.noise_max_order =
       c.noise.model == NoiseModel::kInverseSensitivity ? 0 : EstimatorConfig{}.noise_max_order;
+  // The covariance takes the residual colour S H from the stated model (estimator.hpp).
+  c.estimator.noise_model = c.noise.model;
+  c.estimator.noise_filter =
+      c.noise.model == NoiseModel::kColoured ? c.noise.h : TransferFunction{};
 
   TomlSection ref(root, "reference", source);
   ref.number("start_time", c.reference.start_time);

@@ -294,6 +294,30 @@ void residual_filter_applied(const Basis& basis, const TransferFunction& g,
       psi_b * delta;
 }
 
+bool sensitivity_coloured(NoiseModel model) {
+  return model == NoiseModel::kWhite || model == NoiseModel::kColoured;
+}
+
+void coloured_residual_filter_applied(const Basis& basis, const TransferFunction& g,
+                                      const TransferFunction& prefilter,
+                                      const TransferFunction& noise_filter,
+                                      const Eigen::VectorXd& theta_next,
+                                      const std::vector<double>& x, std::vector<double>& out) {
+  thread_local std::vector<double> a, b;  // scratch, reused from call to call
+  thread_local Eigen::MatrixXd psi_b;
+  a = x;
+  for (const TransferFunction* f : {&prefilter, &noise_filter}) {
+    if (is_identity(*f)) continue;
+    ExtendedFilter e(*f);
+    for (double& v : a) v = e.step(v);
+  }
+  filter_signal_delta_into(g, a, b);
+  basis_applied_into(basis, b.data(), b.size(), psi_b);
+  out.resize(x.size());
+  Eigen::Map<Eigen::VectorXd>(out.data(), static_cast<Eigen::Index>(out.size())) =
+      psi_b * theta_next;
+}
+
 Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
                        const TaskData* second) {
   const Instrument& instrument = ffrig::instrument(config.method);
@@ -348,13 +372,23 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config, co
   const std::size_t n = task.samples();
   thread_local std::vector<double> x, hx, impulse;  // scratch, reused from update to update
   thread_local Eigen::MatrixXd reversed_filtered;
+  // With white or coloured v stated, h c for h (estimator.hpp).
+  const bool coloured = sensitivity_coloured(config.noise_model);
+  const Eigen::VectorXd theta_next = task.theta + s.delta;
+  const auto filter = [&](const std::vector<double>& in, std::vector<double>& out) {
+    if (coloured)
+      coloured_residual_filter_applied(model.basis, g, config.prefilter, config.noise_filter,
+                                       theta_next, in, out);
+    else
+      residual_filter_applied(model.basis, g, config.prefilter, s.delta, in, out);
+  };
   x.assign(n, 0.0);
   x[0] = 1.0;
-  residual_filter_applied(model.basis, g, config.prefilter, s.delta, x, impulse);
+  filter(x, impulse);
   reversed_filtered.resize(static_cast<Eigen::Index>(n), z.cols());
   for (Eigen::Index c = 0; c < z.cols(); ++c) {
     for (std::size_t k = 0; k < n; ++k) x[k] = z(static_cast<Eigen::Index>(n - 1 - k), c);
-    residual_filter_applied(model.basis, g, config.prefilter, s.delta, x, hx);
+    filter(x, hx);
     reversed_filtered.col(c) =
         Eigen::Map<const Eigen::VectorXd>(hx.data(), static_cast<Eigen::Index>(n));
   }
@@ -363,7 +397,8 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config, co
   double lambda2 = 0.0;
   const double squares = s.residual_rms * s.residual_rms * static_cast<double>(n);
   s.covariance = sandwich_covariance(s.gain, reversed_filtered, impulse, squares, &lambda2);
-  if (colour.order() > 0) s.covariance = coloured_sandwich(colour, s.gain, reversed_filtered);
+  if (colour.order() > 0 && !coloured)
+    s.covariance = coloured_sandwich(colour, s.gain, reversed_filtered);
   u.lambda_hat = std::sqrt(lambda2);
   finish_update(u, task, s, instrument, config, change);
   return u;

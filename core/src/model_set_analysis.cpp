@@ -21,9 +21,10 @@ NoiseColour analyse_model_set(const LoopModel& model, const EstimatorConfig& con
                     instrument.name, e.what()));
     return NoiseColour{};
   }
+  // The lag window's autocovariance only where the covariance uses it (estimator.hpp).
   const NoiseColour colour =
       fit_noise_colour(eps_hat.data(), eps_hat.size(), std::max(config.noise_max_order, 0),
-                       config.covariance_lag_window);
+                       sensitivity_coloured(config.noise_model) ? 0 : config.covariance_lag_window);
   u.noise_order = colour.order();
   if (config.diagnostics.enabled)
     u.diagnostics = diagnose_residual(eps_hat, colour, z, task.r, model.basis.names(),

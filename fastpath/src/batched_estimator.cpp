@@ -253,6 +253,11 @@ std::vector<double> estimation_key(const LoopModel& model, const EstimatorConfig
   key.push_back(config.bootstrap_tolerance);
   key.push_back(config.bootstrap_max_steps);
   key.push_back(config.max_condition_number);
+  key.push_back(static_cast<double>(config.noise_model));
+  for (const Polynomial* p : {&config.noise_filter.num(), &config.noise_filter.den()}) {
+    key.push_back(static_cast<double>(p->size()));
+    key.insert(key.end(), p->coefficients().begin(), p->coefficients().end());
+  }
   return key;
 }
 
@@ -552,6 +557,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
   // The covariance for the residual filter h = L (1 + Psi delta g_task) of each lane (see
   // estimator.hpp): h's impulse response and h on every instrument column reversed in time.
   // L first (extended precision, as for phi), then every lane's g passes side by side.
+  const bool coloured = sensitivity_coloured(config.noise_model);
   jg.clear();
   jx.clear();
   jout.clear();
@@ -571,11 +577,14 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
         const double* col = z.col(static_cast<Eigen::Index>(c)).data();
         for (std::size_t k = 0; k < n; ++k) v[k] = col[n - 1 - k];
       }
-      if (!is_identity(config.prefilter))
+      // L, and with white or coloured v stated H (the residual colour c = S H; estimator.hpp).
+      for (const TransferFunction* filter : {&config.prefilter, &config.noise_filter}) {
+        if (is_identity(*filter) || (filter == &config.noise_filter && !coloured)) continue;
         for (std::vector<double>& v : l.h_in) {
-          ExtendedFilter f(config.prefilter);
+          ExtendedFilter f(*filter);
           for (double& x : v) x = f.step(x);
         }
+      }
       for (std::size_t c = 0; c <= nz; ++c) add_job(l.g_task, l.h_in[c], l.h_out[c]);
     });
   }
@@ -586,19 +595,23 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       const std::size_t n = l.task->samples();
       const auto nz = static_cast<Eigen::Index>(l.h_in.size() - 1);
       l.reversed_filtered.resize(static_cast<Eigen::Index>(n), nz);
+      const Eigen::VectorXd theta_next = l.task->theta + l.s.delta;
+      l.impulse.resize(n);
       for (Eigen::Index c = 0; c <= nz; ++c) {
-        // h x = L x + Psi delta (g L x), as residual_filter_applied computes it.
+        // h x = L x + Psi delta (g L x), as residual_filter_applied computes it; with the
+        // stated colour (h c) x = Psi theta_next (g H L x), as coloured_residual_filter_applied.
         std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
         basis_applied_fast_into(model.basis, b.data(), n, l.psi_b);
         const Eigen::Map<const Eigen::VectorXd> a(l.h_in[static_cast<std::size_t>(c)].data(),
                                                   static_cast<Eigen::Index>(n));
-        if (c == 0) {
-          l.impulse.resize(n);
-          Eigen::Map<Eigen::VectorXd>(l.impulse.data(), static_cast<Eigen::Index>(n)) =
-              a + l.psi_b * l.s.delta;
-        } else {
-          l.reversed_filtered.col(c - 1) = a + l.psi_b * l.s.delta;
-        }
+        Eigen::Map<Eigen::VectorXd> dst =
+            c == 0 ? Eigen::Map<Eigen::VectorXd>(l.impulse.data(), static_cast<Eigen::Index>(n))
+                   : Eigen::Map<Eigen::VectorXd>(l.reversed_filtered.col(c - 1).data(),
+                                                 static_cast<Eigen::Index>(n));
+        if (coloured)
+          dst = l.psi_b * theta_next;
+        else
+          dst = a + l.psi_b * l.s.delta;
       }
       // The residual tests and the noise colour, as the reference does (model_set_analysis.hpp).
       const NoiseColour colour =
@@ -607,7 +620,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       const double residual_squares = l.s.residual_rms * l.s.residual_rms * static_cast<double>(n);
       l.s.covariance =
           sandwich_covariance(l.s.gain, l.reversed_filtered, l.impulse, residual_squares, &lambda2);
-      if (colour.order() > 0)
+      if (colour.order() > 0 && !coloured)
         l.s.covariance = coloured_sandwich(colour, l.s.gain, l.reversed_filtered);
       l.u.lambda_hat = std::sqrt(lambda2);
     });

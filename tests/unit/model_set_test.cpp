@@ -8,6 +8,7 @@
 
 #include "ffrig/batched_estimator.hpp"
 #include "ffrig/closed_loop.hpp"
+#include "ffrig/config_file.hpp"
 #include "ffrig/estimator.hpp"
 #include "ffrig/residual_diagnostics.hpp"
 #include "ffrig/rig_config.hpp"
@@ -217,6 +218,7 @@ const double kCoverageTolerance = 3.5 * std::sqrt(0.95 * 0.05 / kCoverageRealiza
 TEST(Coverage, WhiteNoiseIntervalsHoldTheirLevel) {
   RigConfig c = paper_setup();
   c.noise.model = NoiseModel::kWhite;
+  c.estimator.noise_model = c.noise.model;  // as the config file states it
   c.estimator.diagnostics.enabled = false;
   const Eigen::Vector2d cov = coverage(c, Method::kProposed, kCoverageRealizations);
   for (int i = 0; i < 2; ++i) EXPECT_NEAR(cov[i], 0.95, kCoverageTolerance) << i;
@@ -227,6 +229,95 @@ TEST(Coverage, ThePapersNoiseIntervalsHoldTheirLevel) {
   c.estimator.diagnostics.enabled = false;
   const Eigen::Vector2d cov = coverage(c, Method::kProposed, kCoverageRealizations);
   for (int i = 0; i < 2; ++i) EXPECT_NEAR(cov[i], 0.95, kCoverageTolerance) << i;
+}
+
+// --- Converged updates on the issue's own stage (examples/own_stage/stage.toml) -------------
+//
+// A 5 kg mass with viscous friction, v/a/j basis, theta0 = [20, 5, 0]. Per realization: one
+// `prop` update from theta_init, then the second update from its theta^1 (converged: the
+// intervals the issue found 1.2-1.35x too wide under white v) on a task with fresh noise.
+// Two checks per parameter over m realizations:
+//   - coverage of theta0 by the 95 % interval: binomial, sd sqrt(0.95 0.05 / m);
+//   - calibration: the mean over realizations of ((theta^2 - theta0) / std)^2, 1 for a correct
+//     std, sd sqrt(2 / m) (chi^2_1 / m); intervals 1.27x too wide give 0.62.
+// Both within 3.5 sd (12 checks of two noise models at ~5e-4 each).
+struct Calibration {
+  Eigen::VectorXd coverage, mean_square;
+};
+
+RigConfig own_stage(const std::vector<std::string>& overrides = {}) {
+  return load_rig_config(std::string(FFRIG_SOURCE_DIR) + "/examples/own_stage/stage.toml",
+                         overrides);
+}
+
+Calibration converged_calibration(const RigConfig& c, int m) {
+  const LoopModel model = loop_model(c);
+  FeedbackFeedforwardController ctrl(c.feedback, c.basis, reference_signal(c));
+  PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed);
+  const auto n = c.theta0.size();
+  Calibration out{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
+  TaskData d;
+  for (int l = 0; l < m; ++l) {
+    const auto realization = static_cast<std::uint64_t>(l);
+    run_task(ctrl, plant, c.theta_init, 0, realization, d);
+    const Update first = estimate_update(model, c.estimator, d);
+    run_task(ctrl, plant, first.theta_next, 1, realization, d);
+    const Update u = estimate_update(model, c.estimator, d);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      out.coverage[i] += (u.ci95_low[i] <= c.theta0[i] && c.theta0[i] <= u.ci95_high[i]) ? 1 : 0;
+      const double z = (u.theta_next[i] - c.theta0[i]) / u.std[i];
+      out.mean_square[i] += z * z;
+    }
+  }
+  out.coverage /= m;
+  out.mean_square /= m;
+  return out;
+}
+
+constexpr int kConvergedRealizations = 300;
+
+void expect_calibrated(const RigConfig& c) {
+  const int m = kConvergedRealizations;
+  const double coverage_tol = 3.5 * std::sqrt(0.95 * 0.05 / m);  // 0.044
+  const double square_tol = 3.5 * std::sqrt(2.0 / m);            // 0.286
+  const Calibration k = converged_calibration(c, m);
+  for (Eigen::Index i = 0; i < k.coverage.size(); ++i) {
+    EXPECT_NEAR(k.coverage[i], 0.95, coverage_tol) << c.basis.names()[i];
+    EXPECT_NEAR(k.mean_square[i], 1.0, square_tol) << c.basis.names()[i];
+  }
+}
+
+TEST(Coverage, OwnStageWhiteNoiseConvergedIntervalsHoldTheirLevel) {
+  const RigConfig c = own_stage();
+  ASSERT_EQ(c.noise.model, NoiseModel::kWhite);
+  ASSERT_EQ(c.estimator.noise_model, NoiseModel::kWhite);
+  expect_calibrated(c);
+}
+
+TEST(Coverage, OwnStageColouredNoiseConvergedIntervalsHoldTheirLevel) {
+  // v = H eps, H = (1 + 0.5 q^-1) / (1 - 0.9 q^-1): low-pass coloured noise.
+  const RigConfig c =
+      own_stage({"noise.model=\"coloured\"", "noise.h_num=[1.0, 0.5]", "noise.h_den=[1.0, -0.9]"});
+  ASSERT_EQ(c.estimator.noise_model, NoiseModel::kColoured);
+  expect_calibrated(c);
+}
+
+TEST(Coverage, FastPathGivesTheReferencesCovarianceUnderTheStatedColour) {
+  const std::vector<std::string> coloured{"noise.model=\"coloured\"", "noise.h_num=[1.0, 0.5]",
+                                          "noise.h_den=[1.0, -0.9]"};
+  for (const std::vector<std::string>& model : {std::vector<std::string>{}, coloured}) {
+    const RigConfig c = own_stage(model);
+    EstimatorCache cache;
+    for (Method m : {Method::kMethod1, Method::kProposed}) {
+      EstimatorConfig est = c.estimator;
+      est.method = m;
+      const TaskData d = run(c, c.theta_init, 0);
+      const Update ref = estimate_update(loop_model(c), est, d);
+      const Update fast = estimate_update_fast(loop_model(c), est, d, nullptr, cache);
+      EXPECT_EQ(fast.covariance, ref.covariance) << model.size() << " " << method_name(m);
+      EXPECT_EQ(fast.warnings, ref.warnings) << model.size() << " " << method_name(m);
+    }
+  }
 }
 
 TEST(Coverage, FastPathGivesTheReferencesNoiseOrderAndCovariance) {

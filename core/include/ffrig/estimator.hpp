@@ -12,8 +12,13 @@
 // for theta0 (it knows Cfb, Psi, theta^j and L) and lambda^2 from the residual's sum of squares:
 // E sum_t rho(t)^2 = lambda^2 sum_k (N - k) h_k^2 for white eps and filters from rest. For h = 1
 // this is the white-noise formula lambda_hat^2 M J M^T / N. Noise models with S H != 1 (white or
-// coloured v) colour the residual by S H too, which the tuner cannot know without a plant model:
-// there the data-based covariance is not calibrated (README, "Statistics").
+// coloured v) colour the residual by c = S H too: the residual is -h c eps. The model set gives S:
+// P = 1 / Cff(theta0), so S = Cff(theta0) / (Cfb + Cff(theta0)), and with theta^{j+1} for
+// theta0 the product is h c = L H Cff(theta^{j+1}) (Cfb + Cff(theta^j))^-1 (the (Cfb + Cff0)
+// factors cancel). The covariance is then the same sandwich with h c for h, H the stated noise
+// filter (1 for white v): exact under the stated noise model, with S's zeros at z = 1 (the
+// plant's integrators) exactly where the instrument lives, which no lag window or finite AR
+// model of the residual reproduces (robust_covariance.hpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -23,6 +28,7 @@
 
 #include "ffrig/instrument_table.hpp"
 #include "ffrig/instruments.hpp"
+#include "ffrig/plant.hpp"
 #include "ffrig/residual_diagnostics.hpp"
 #include "ffrig/task_data.hpp"
 
@@ -43,6 +49,11 @@ struct EstimatorConfig {
   int noise_max_order = 20;
   /// Width M of the Parzen lag window of the coloured-noise covariance (robust_covariance.hpp).
   int covariance_lag_window = 150;
+  /// The stated noise model ([noise] model): with white or coloured v the covariance is the
+  /// sandwich for the residual colour c = S H of the model set (top of this file); with S H = 1
+  /// (or no noise) c = 1 and the residual's own AR colour decides (noise_max_order).
+  NoiseModel noise_model = NoiseModel::kInverseSensitivity;
+  TransferFunction noise_filter;  ///< H of coloured v ([noise] h_num / h_den); 1 otherwise
   DiagnosticsConfig diagnostics;  ///< the model-set tests of every update
 };
 
@@ -166,5 +177,16 @@ Eigen::MatrixXd sandwich_covariance(const Eigen::MatrixXd& gain,
 void residual_filter_applied(const Basis& basis, const TransferFunction& g,
                              const TransferFunction& prefilter, const Eigen::VectorXd& delta,
                              const std::vector<double>& x, std::vector<double>& out);
+
+/// True if the stated noise model colours the residual by S H (white or coloured v).
+bool sensitivity_coloured(NoiseModel model);
+/// y = (h c) x from rest for the residual filter times the stated colour c = S H (top of this
+/// file): h c = L H Psi theta_next g, run as H L x, then g (delta-operator form), then Psi
+/// theta_next. `noise_filter` H is skipped when it is 1.
+void coloured_residual_filter_applied(const Basis& basis, const TransferFunction& g,
+                                      const TransferFunction& prefilter,
+                                      const TransferFunction& noise_filter,
+                                      const Eigen::VectorXd& theta_next,
+                                      const std::vector<double>& x, std::vector<double>& out);
 
 }  // namespace ffrig
