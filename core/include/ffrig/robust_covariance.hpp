@@ -19,6 +19,10 @@
 //      Parzen's spectral window is >= 0, so the estimate is positive semidefinite). Not the AR
 //      model's spectrum: white v gives c = S, whose double zero at z = 1 (the plant's double
 //      integrator) no finite AR model has, and the acceleration instrument lives exactly there.
+//      Nor does the lag window: it leaks the spectrum into those zeros (intervals 1.2-2.6x too
+//      wide on the own stage, converged). So with white or coloured v stated the estimator
+//      takes c = S H from the model set instead (estimator.hpp), and step 2 serves only the
+//      S H = 1 model with noise_max_order > 0; the fit stays the diagnostics' noise model.
 #pragma once
 
 #include <Eigen/Core>
