@@ -26,13 +26,34 @@ void lagged_products(const double* a, const double* b, std::size_t n, int max_la
   double* __restrict br = reversed.data();
   for (std::size_t k = 0; k < n; ++k) br[k] = b[n - 1 - k];
   double* __restrict s = out;
-  for (std::size_t t = 0; t < n; ++t) {
+  // s[l] gets its term of time t after those of every earlier t: each sum's own order.
+  const auto one_time = [&](std::size_t t) {
     const double at = a[t];
     const double* __restrict col = br + (n - 1 - t);
     const std::size_t m = std::min(lags, t + 1);  // lags l <= t only
-    // s[l] gets its term of time t after those of every earlier t: each sum's own order.
     for (std::size_t l = 0; l < m; ++l) s[l] += at * col[l];
+  };
+  const std::size_t head = std::min(lags - 1, n);  // before it, not every lag has a term
+  std::size_t t = 0;
+  for (; t < head; ++t) one_time(t);
+  // Then four times at once: each s[l] is loaded once and gets the terms of t, t+1, t+2, t+3 in
+  // that order, its own order still.
+  for (; t + 4 <= n; t += 4) {
+    const double a0 = a[t], a1 = a[t + 1], a2 = a[t + 2], a3 = a[t + 3];
+    const double* __restrict c0 = br + (n - 1 - t);
+    const double* __restrict c1 = c0 - 1;
+    const double* __restrict c2 = c0 - 2;
+    const double* __restrict c3 = c0 - 3;
+    for (std::size_t l = 0; l < lags; ++l) {
+      double v = s[l];
+      v += a0 * c0[l];
+      v += a1 * c1[l];
+      v += a2 * c2[l];
+      v += a3 * c3[l];
+      s[l] = v;
+    }
   }
+  for (; t < n; ++t) one_time(t);
 }
 
 }  // namespace ffrig
