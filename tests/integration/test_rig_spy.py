@@ -14,7 +14,7 @@ work = rig.Workdir("rig-spy")
 env = lab.env()
 env.pop("DISPLAY", None)
 session = work.file("session")
-p = lab.run_rig(env, "up", "--no-build", "--tasks", 40, "--netns", netns, "--session", session)
+p = lab.run_rig(env, "up", "--no-build", "--tasks", 120, "--netns", netns, "--session", session)
 rig.check(p.returncode == 0, f"scripts/rig up ({p.stdout} {p.stderr})")
 # `up` prints the loop's feedback checks before it starts the processes, as `demo` does.
 rig.check("max|S|" in p.stdout and "phase margin" in p.stdout,
@@ -38,7 +38,8 @@ try:
     listed = {l.split()[0]: l.split()[1] for l in p.stdout.splitlines()
               if l.startswith("FFRIG_")}
     # A healthy session carries every channel but the fault-only ones (no refusal, no repair)
-    # and the session end, which comes once the 40 tasks are over (spy looks while they run).
+    # and the session end, which comes once the 120 tasks are over (spy looks while they run:
+    # 12 s here, then 3 s for each per-sample channel on its own port).
     fault_only = {"FFRIG_TUNER_REFUSAL", "FFRIG_REPAIR_REQUEST", "FFRIG_SESSION_END"}
     for channel, type_name in expected.items():
         if channel in own_port or (channel in fault_only and channel not in listed):

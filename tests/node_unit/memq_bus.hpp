@@ -11,20 +11,10 @@
 #include <functional>
 #include <string>
 
+#include "../rig_unit/test_auth.hpp"
 #include "ffrig/rig/auth.hpp"
 
 namespace ffrig::rig::test {
-
-/// A fixed test key and session id: every node and stand-in signs and verifies with it, so the
-/// tests run the authenticated path the rig runs by default.
-inline AuthSettings test_auth() {
-  AuthSettings a;
-  AuthKey key{};
-  for (std::size_t i = 0; i < key.size(); ++i) key[i] = static_cast<std::uint8_t>(17 * i + 3);
-  a.key = key;
-  a.session = 0x5e55101d00000001ull;
-  return a;
-}
 
 /// A stand-in process on the memq bus: signs what it publishes, verifies what it receives
 /// (with its own Verifier, as a real process does) and hands on the decoded message.

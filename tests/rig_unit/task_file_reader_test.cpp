@@ -20,20 +20,12 @@
 #include "allocated_bytes.hpp"
 #include "example_task.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "test_auth.hpp"
 
 namespace ffrig::rig {
 namespace {
 
 namespace fs = std::filesystem;
-
-AuthSettings auth_for_test() {
-  AuthSettings a;
-  AuthKey key{};
-  for (std::size_t i = 0; i < key.size(); ++i) key[i] = static_cast<std::uint8_t>(31 * i + 7);
-  a.key = key;
-  a.session = 0x7e57f11e00000001ull;
-  return a;
-}
 
 // What a read gave: the task's data, or the refusal's type and message.
 struct Outcome {
@@ -123,7 +115,7 @@ class TaskFileReaderTest : public ::testing::Test {
   }
   RigConfig config_ = small_paper_setup();
   MessageBounds bounds_;
-  AuthSettings auth_ = auth_for_test();
+  AuthSettings auth_ = test::test_auth();
   fs::path dir_;
   std::vector<std::string> paths_;
   std::vector<std::uint8_t> original_;
