@@ -194,7 +194,9 @@ struct Attacker {
   static constexpr const char* kRacedY = "raced_y";
 
   void run_due(long task_ended) {
-    while (next < steps.size() && steps[next].first == task_ended &&
+    // `<=`: an attacker that lags the rig (it sleeps between attacks, the rig runs a task in
+    // under half a second) still sends every attack, in order, as the task ends come in.
+    while (next < steps.size() && steps[next].first <= task_ended &&
            steps[next].second != kRacedY) {
       const auto gap = std::chrono::milliseconds(1200) - (Clock::now() - last_attack);
       if (gap.count() > 0) std::this_thread::sleep_for(gap);
@@ -220,7 +222,10 @@ struct Attacker {
   void on_end(const lcm::ReceiveBuffer* rb, const std::string&) {
     if (end.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) return;
     in_task = false;
-    if (next < steps.size() && steps[next].second == kRacedY && steps[next].first == end.task) {
+    // The race is over with the first task at or after its step in which it forged a y(k) (a
+    // lagging attacker may have seen no u(k) of its step's own task live).
+    if (next < steps.size() && steps[next].second == kRacedY && steps[next].first <= end.task &&
+        raced > 0) {
       said(kRacedY, end.task, std::to_string(raced) + " forged y(k) raced the plant");
       last_attack = Clock::now();
       ++next;
@@ -254,10 +259,12 @@ struct Attacker {
   }
   void on_input(const lcm::ReceiveBuffer* rb, const std::string&) {
     if (next >= steps.size() || steps[next].second != kRacedY || !in_task || !start ||
-        start->task != steps[next].first || last_y.empty() || raced >= 200)
+        start->task < steps[next].first || last_y.empty() || raced >= 200)
       return;
     ffrig_lcm::plant_input_t u{};
-    if (u.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0 || u.resend) return;
+    if (u.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0 || u.resend ||
+        u.task != start->task)
+      return;
     auto y = decode<ffrig_lcm::plant_output_t>(last_y);
     Bytes t = trailer_of(last_y);
     y.task = u.task;

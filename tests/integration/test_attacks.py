@@ -15,6 +15,7 @@ function in rig_attacker.cpp."""
 import collections
 import json
 import os
+import re
 import struct
 import threading
 import time
@@ -37,9 +38,11 @@ ATTACKS = [
     Attack(5, "replayed_task_file", {"tuner": (FILE, REPLAY)}),
     Attack(6, "other_session_theta", {"controller": (THETA, OTHER_SESSION)}),
 ]
-TASKS = 10  # three tasks after the last attack: a lagging attacker still hits a live controller
+# The attacker waits 1.2 s between attacks (8 of them) and a task of 4000 samples takes under
+# 0.5 s: 20 tasks, so that the lagging attacker's last attack still hits a live controller.
+TASKS = 20
 SAMPLES = 4000
-# Peak RSS of each process. A session of 8 x 4000 samples needs ~15-40 MB per process; the
+# Peak RSS of each process. A session of 20 x 4000 samples needs ~15-40 MB per process; the
 # issue's attacks took the controller to 790 MB and the logger to 652 MB.
 RSS_BOUND_MB = 150
 
@@ -92,9 +95,12 @@ rig.check(status.wait(10) == 0, "ffrig-status followed the session to its end")
 rig.stop_all(procs)
 sent = attacker.out()
 print(sent)
+rig.check("SKIPPED" not in sent, "the attacker had sniffed what every attack needs")
 for a in ATTACKS:
-    rig.check(f"sent {a.name} task {a.task}:" in sent and "SKIPPED" not in sent,
-              f"attack {a.name} was sent after task {a.task}")
+    # At or after its task: the attacker lags the rig (it waits between attacks).
+    after = [int(t) for t in re.findall(rf"^sent {a.name} task (\d+):", sent, re.M)]
+    rig.check(len(after) == 1 and after[0] >= a.task,
+              f"attack {a.name} was sent once, after task {a.task} ({after})")
 for name, kb in sorted(peak_kb.items()):
     rig.check(0 < kb < RSS_BOUND_MB * 1024, f"ffrig-{name}: peak RSS {kb / 1024:.1f} MB < "
               f"{RSS_BOUND_MB} MB")
