@@ -311,26 +311,20 @@ void TaskFileDecoder::event(const LogEventView& e) {
     size = static_cast<std::size_t>(payload);
   }
   // Every length field is checked on the raw bytes before decode() allocates from it.
-  auto bad = [&]() {
-    assembler_.problem(fmt::format("event {} at offset {}: {}", e.eventnum, e.offset, why_));
+  auto take = [&](auto& m, const char* channel, auto&& use) {
+    if (decode_bounded(m, e.data, size, bounds_, channel, why_))
+      use(m);
+    else
+      assembler_.problem(fmt::format("event {} at offset {}: {}", e.eventnum, e.offset, why_));
   };
   if (name_ == channel::kServo) {
-    if (!decode_bounded(servo_, e.data, size, bounds_, channel::kServo, why_))
-      bad();
-    else
-      assembler_.sample(servo_);
+    take(servo_, channel::kServo, [&](const auto& m) { assembler_.sample(m); });
   } else if (name_ == channel::kTaskStart) {
     ffrig_lcm::task_start_t m{};
-    if (!decode_bounded(m, e.data, size, bounds_, channel::kTaskStart, why_))
-      bad();
-    else
-      assembler_.start(m);
+    take(m, channel::kTaskStart, [&](const auto& d) { assembler_.start(d); });
   } else if (name_ == channel::kTaskEnd) {
     ffrig_lcm::task_end_t m{};
-    if (!decode_bounded(m, e.data, size, bounds_, channel::kTaskEnd, why_))
-      bad();
-    else
-      assembler_.end(m);
+    take(m, channel::kTaskEnd, [&](const auto& d) { assembler_.end(d); });
   }
 }
 
