@@ -11,5 +11,18 @@ add_library(ffrig_study_io src/outputs.cpp src/flexibility_outputs.cpp)
 target_link_libraries(ffrig_study_io PUBLIC ffrig_study ffrig_config
                       PRIVATE nlohmann_json::nlohmann_json ffrig_session_report ffrig_warnings)
 
+# ffrig_study_figure_data: what Fig. 4-6 show (series, limits, ticks, labels); no drawing.
+add_library(ffrig_study_figure_data src/figure_data.cpp)
+target_link_libraries(ffrig_study_figure_data PUBLIC ffrig_study PRIVATE ffrig_config ffrig_warnings)
+
+# ffrig_study_figures: Fig. 4-6 drawn by PLplot (memcairo) and written by libpng.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+find_package(PNG REQUIRED)
+add_library(ffrig_study_figures src/figures.cpp src/png_file.cpp)
+target_link_libraries(ffrig_study_figures PUBLIC ffrig_study_figure_data
+                      PRIVATE PkgConfig::PLPLOT PNG::PNG ffrig_warnings)
+
 add_executable(ffrig-study ffrig_study.cpp)
-target_link_libraries(ffrig-study PRIVATE ffrig_study_io CLI11::CLI11 ffrig_warnings)
+target_link_libraries(ffrig-study PRIVATE ffrig_study_io ffrig_study_figures CLI11::CLI11
+                      ffrig_warnings)

@@ -24,6 +24,8 @@
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
 #include "ffrig/loop_analysis.hpp"
+#include "ffrig/study/figure_data.hpp"
+#include "ffrig/study/figures.hpp"
 #include "ffrig/study/flexibility_outputs.hpp"
 #include "ffrig/study/monte_carlo.hpp"
 #include "ffrig/study/outputs.hpp"
@@ -146,6 +148,26 @@ class FigureProcess {
   FILE* pipe_ = nullptr;
 };
 
+// Fig. 4-6 drawn here (figures.hpp: PLplot), from the rows and summary the data files hold.
+// True if all three were written; otherwise says which failed and why.
+bool draw_figures(const std::string& out, const StudyRecord& record,
+                  const std::vector<ThetaRow>& rows, const StudySummary& summary) {
+  try {
+    const RigConfig rig = rig_from_record(record);
+    draw_study_figures(
+        out, fig4_data(summary, record.settings, rows, basis_units(record.config_text, rig.basis)),
+        fig5_data(summary), fig6_data(summary));
+    return true;
+  } catch (const Error& e) {
+    std::vector<std::string> missing;
+    for (const char* f : kFigureFiles)
+      if (!std::ifstream(out + "/" + f)) missing.push_back(f);
+    fmt::print(stderr, "ffrig-study: plotting failed ({}); not written: {}; data files are in {}\n",
+               e.what(), fmt::join(missing, ", "), out);
+    return false;
+  }
+}
+
 std::vector<Method> parse_methods(const std::string& list) {
   std::vector<Method> out;
   std::stringstream ss(list);
@@ -207,12 +229,19 @@ int run(int argc, char** argv) {
   int diagnose = StudySettings{}.diagnose;
   std::string range;
   bool no_plots = false;
+  std::string plots = "cpp";
   std::string python = "/usr/bin/python3";
 
   auto add_output_options = [&](CLI::App* a) {
     a->add_option("--out", out, "output folder (created if missing)")->capture_default_str();
     a->add_flag("--no-plots", no_plots, "write the data files only, no PNG figures");
-    a->add_option("--python", python, "Python with matplotlib and numpy for the figures")
+    a->add_option("--plots", plots,
+                  "who draws Fig. 4-6: cpp (here, PLplot) or python (scripts/study_plots.py, "
+                  "matplotlib: the reference rendering, ~1 s more)")
+        ->check(CLI::IsMember({"cpp", "python"}))
+        ->capture_default_str();
+    a->add_option("--python", python,
+                  "Python with matplotlib and numpy for --plots python and --evaluate-on's figure")
         ->capture_default_str();
   };
   app.add_option("--methods", methods, "comma-separated instruments: " + method_names())
@@ -313,7 +342,7 @@ int run(int argc, char** argv) {
   const auto t0 = Clock::now();
   std::unique_ptr<FigureProcess> figures;
   if (merge->parsed()) {
-    if (!no_plots) figures = std::make_unique<FigureProcess>(python, out);
+    if (!no_plots && plots == "python") figures = std::make_unique<FigureProcess>(python, out);
     MergedStudy m = merge_slices(merge_dirs);
     record = std::move(m.record);
     rows = std::move(m.rows);
@@ -356,7 +385,7 @@ int run(int argc, char** argv) {
     // The loop every realization runs: its margins, and a warning past the usual limits.
     for (const std::string& line : describe(feedback_checks(true_plant(rig), rig.feedback, rig.Ts)))
       fmt::print("ffrig-study: {}\n", line);
-    if (!no_plots) figures = std::make_unique<FigureProcess>(python, out);
+    if (!no_plots && plots == "python") figures = std::make_unique<FigureProcess>(python, out);
     ProgressBar bar(isatty(STDERR_FILENO) != 0);
     rows = run_study(rig, s, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
   }
@@ -365,6 +394,8 @@ int run(int argc, char** argv) {
   const auto t2 = Clock::now();
   bool plotted = true;
   if (figures) plotted = figures->draw();
+  if (!no_plots && plots == "cpp") plotted = draw_figures(out, record, rows, summary);
+  const bool figures_written = !no_plots && plotted;
   const auto t3 = Clock::now();
   fmt::print("{}", final_table(summary, record.settings));
   for (const std::string& d : summary.disagreements) fmt::print("warning: {}\n", d);
@@ -383,7 +414,7 @@ int run(int argc, char** argv) {
   auto secs = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
   fmt::print(
       "outputs in {} (report.md{}); {:.2f} s Monte Carlo, {:.2f} s summary, {:.2f} s plots\n", out,
-      figures && plotted ? ", fig4-6 PNG" : "", secs(t1 - t0), secs(t2 - t1), secs(t3 - t2));
+      figures_written ? ", fig4-6 PNG" : "", secs(t1 - t0), secs(t2 - t1), secs(t3 - t2));
   return say_outcome(summary, plotted ? 0 : 3);
 }
 

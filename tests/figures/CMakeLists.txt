@@ -15,3 +15,11 @@ add_test(NAME integration.study_figures_any_basis
                  ${CMAKE_CURRENT_SOURCE_DIR}/test_study_figures.py)
 set_tests_properties(integration.study_figures_any_basis PROPERTIES LABELS "integration;study"
                      TIMEOUT 300 ENVIRONMENT "${figures_env}")
+
+# Fig. 4-6 in C++ (study/src/figure_data.cpp, figures.cpp): the data against their definitions,
+# the drawing as PNG files of the right size with something drawn, failures named.
+find_package(PNG REQUIRED)
+add_executable(ffrig_figure_unit_tests figure_data_test.cpp figures_test.cpp)
+target_link_libraries(ffrig_figure_unit_tests PRIVATE ffrig_study_figures PNG::PNG
+                      GTest::gtest_main ffrig_warnings)
+gtest_discover_tests(ffrig_figure_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
