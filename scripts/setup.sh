@@ -12,6 +12,7 @@ PACKAGES=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libsodium-dev libboost-dev
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
   libmatio-dev libcsv-dev   # ffrig-import: MATLAB .mat (v7.3 through HDF5) and CSV recordings
+  libplplot-dev plplot-driver-cairo libpng-dev   # ffrig-study's Fig. 4-6 (memcairo device, PNG)
   libjchart2d-java libcommons-io-java
   python3 python3-matplotlib python3-numpy python3-scipy python3-h5py
   pybind11-dev python3-dev python3-pytest   # the Python module ffrig (python/) and its tests

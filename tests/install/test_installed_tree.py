@@ -98,6 +98,7 @@ try:
              f"cpack -G DEB builds ffrig and ffrig-dev ({sorted(debs)})"):
         depends = run(["dpkg-deb", "-f", debs["ffrig"], "Depends"], cwd=tmp).stdout
         needed = ["libc6", "libstdc++6", "liblcm", "python3-matplotlib", "default-jre-headless",
+                  "plplot-driver-cairo", "libplplot17",
                   "liblcm-java", "liblcm-bin"]
         check(all(n in depends for n in needed),
               f"the package declares shared-library and runtime dependencies ({depends.strip()})")
