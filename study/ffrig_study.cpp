@@ -97,7 +97,8 @@ bool make_plots(const std::string& python, const std::string& out,
   return true;
 }
 
-// Fig. 4-6, by scripts/study_plots.py --wait, started before the Monte Carlo: Python and
+// --plots python: Fig. 4-6 by scripts/study_plots.py --wait (the reference rendering), started
+// before the Monte Carlo: Python and
 // matplotlib take ~0.5 s of CPU to load, most of the figures' cost, and load while the study
 // runs. draw() hands it the output folder once the data files are written and waits; if the
 // study fails first, the destructor closes its input and it ends without drawing.
@@ -131,7 +132,7 @@ class FigureProcess {
                              WIFEXITED(status) ? WEXITSTATUS(status) : status, out_);
     }
     std::vector<std::string> missing;
-    for (const char* f : kFigures)
+    for (const char* f : kFigureFiles)
       if (!std::ifstream(out_ + "/" + f)) missing.push_back(f);
     if (error_.empty() && !missing.empty()) error_ = "the figures are not there";
     if (error_.empty()) return true;
@@ -140,32 +141,68 @@ class FigureProcess {
     return false;
   }
 
-  static constexpr const char* kFigures[] = {"fig4_theta.png", "fig5_worst_case_error.png",
-                                             "fig6_cumulative_spectrum.png"};
-
  private:
   std::string out_, cmd_, error_;
   FILE* pipe_ = nullptr;
 };
 
-// Fig. 4-6 drawn here (figures.hpp: PLplot), from the rows and summary the data files hold.
-// True if all three were written; otherwise says which failed and why.
+// FFRIG_PLOT_TIMES=1: the wall seconds of each step of the figures on stderr (README, "The
+// study's figures").
+class StepTimes {
+ public:
+  StepTimes() : on_(std::getenv("FFRIG_PLOT_TIMES") != nullptr), last_(Clock::now()) {}
+  void say(const char* what) {
+    const auto now = Clock::now();
+    if (on_)
+      fmt::print(stderr, "ffrig-study: figures: {}: {:.3f} s\n", what,
+                 std::chrono::duration<double>(now - last_).count());
+    last_ = now;
+  }
+
+ private:
+  bool on_;
+  Clock::time_point last_;
+};
+
+// Fig. 4-6 drawn here (figures.hpp: PLplot), from the rows and summary the data files hold,
+// after them: ~0.15 s of CPU in all. (Fig. 4 in a forked child beside Fig. 5 and 6 saved ~0.04 s
+// of wall time on an idle machine, cost ~0.06 s more CPU and lost on a loaded one; the Monte
+// Carlo before them keeps both cores busy.) True if all three were written; otherwise says
+// which failed and why.
 bool draw_figures(const std::string& out, const StudyRecord& record,
                   const std::vector<ThetaRow>& rows, const StudySummary& summary) {
-  try {
-    const RigConfig rig = rig_from_record(record);
-    draw_study_figures(
-        out, fig4_data(summary, record.settings, rows, basis_units(record.config_text, rig.basis)),
-        fig5_data(summary), fig6_data(summary));
-    return true;
-  } catch (const Error& e) {
-    std::vector<std::string> missing;
-    for (const char* f : kFigureFiles)
-      if (!std::ifstream(out + "/" + f)) missing.push_back(f);
-    fmt::print(stderr, "ffrig-study: plotting failed ({}); not written: {}; data files are in {}\n",
-               e.what(), fmt::join(missing, ", "), out);
-    return false;
+  std::string paths[3];
+  for (int i = 0; i < 3; ++i) {
+    paths[i] = out + "/" + kFigureFiles[i];
+    std::remove(paths[i].c_str());  // a failure leaves none behind to pass for this run's
   }
+  std::string error;
+  try {
+    StepTimes times;
+    const RigConfig rig = rig_from_record(record);
+    const Fig4Data fig4 =
+        fig4_data(summary, record.settings, rows, basis_units(record.config_text, rig.basis));
+    times.say("Fig. 4 data");
+    draw_fig4(paths[0], fig4);
+    times.say("Fig. 4 drawn and written");
+    const ErrorFigureData fig5 = fig5_data(summary);
+    times.say("Fig. 5 data");
+    draw_error_figure(paths[1], fig5, false);
+    times.say("Fig. 5 drawn and written");
+    const ErrorFigureData fig6 = fig6_data(summary);
+    times.say("Fig. 6 data");
+    draw_error_figure(paths[2], fig6, true);
+    times.say("Fig. 6 drawn and written");
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  std::vector<std::string> missing;
+  for (int i = 0; i < 3; ++i)
+    if (!std::ifstream(paths[i])) missing.push_back(kFigureFiles[i]);
+  if (error.empty() && missing.empty()) return true;
+  fmt::print(stderr, "ffrig-study: plotting failed ({}); not written: {}; data files are in {}\n",
+             error.empty() ? "the figures are not there" : error, fmt::join(missing, ", "), out);
+  return false;
 }
 
 std::vector<Method> parse_methods(const std::string& list) {

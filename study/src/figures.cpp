@@ -421,16 +421,4 @@ void draw_error_figure(const std::string& path, const ErrorFigureData& d, bool s
   c.save(path);
 }
 
-void draw_study_figures(const std::string& dir, const Fig4Data& fig4, const ErrorFigureData& fig5,
-                        const ErrorFigureData& fig6) {
-  std::string paths[3];
-  for (int i = 0; i < 3; ++i) {
-    paths[i] = dir + "/" + kFigureFiles[i];
-    std::remove(paths[i].c_str());
-  }
-  draw_fig4(paths[0], fig4);
-  draw_error_figure(paths[1], fig5, false);
-  draw_error_figure(paths[2], fig6, true);
-}
-
 }  // namespace ffrig::study

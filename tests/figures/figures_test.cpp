@@ -133,25 +133,21 @@ TEST(StudyFigures, TheErrorFiguresArePngsWithTheirLinesDrawn) {
   rmdir(dir.c_str());
 }
 
-TEST(StudyFigures, AFigureThatCannotBeWrittenIsAnErrorNamingItAndNoneIsClaimed) {
+TEST(StudyFigures, AFigureThatCannotBeWrittenIsAnErrorNamingIt) {
   const std::string dir = temp_dir();
-  // fig5's name taken by a folder that is not empty: Fig. 4 is written, Fig. 5 fails, Fig. 6
-  // is not drawn.
+  // The figure's name taken by a folder that is not empty.
   const std::string taken = dir + "/fig5_worst_case_error.png";
   ASSERT_EQ(mkdir(taken.c_str(), 0755), 0);
   std::ofstream(taken + "/keep") << "x";
   try {
-    draw_study_figures(dir, small_fig4(), small_error_figure(), fig6_data(small_study()));
+    draw_error_figure(taken, small_error_figure(), false);
     FAIL() << "no error";
   } catch (const FigureError& err) {
-    EXPECT_NE(std::string(err.what()).find("fig5_worst_case_error.png"), std::string::npos)
-        << err.what();
+    EXPECT_NE(std::string(err.what()).find(taken), std::string::npos) << err.what();
   }
-  EXPECT_EQ(read_png(dir + "/fig4_theta.png").width, 700);
-  EXPECT_FALSE(std::ifstream(dir + "/fig6_cumulative_spectrum.png"));
+  EXPECT_THROW(draw_fig4("/nonexistent-dir/fig4_theta.png", small_fig4()), FigureError);
   EXPECT_THROW(write_png("/nonexistent-dir/x.png", 2, 2, std::vector<unsigned char>(16).data()),
                FigureError);
-  std::remove((dir + "/fig4_theta.png").c_str());
   std::remove((taken + "/keep").c_str());
   rmdir(taken.c_str());
   rmdir(dir.c_str());

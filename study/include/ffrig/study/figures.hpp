@@ -20,12 +20,8 @@ class FigureError : public Error {
 /// The file names of Fig. 4, 5 and 6 in a study's output folder.
 extern const char* const kFigureFiles[3];
 
-/// Draws fig4_theta.png, fig5_worst_case_error.png and fig6_cumulative_spectrum.png into dir
-/// (each removed first, so that a failure leaves none behind to pass for this run's).
-/// @throws FigureError naming the figure that failed; those before it are written.
-void draw_study_figures(const std::string& dir, const Fig4Data& fig4, const ErrorFigureData& fig5,
-                        const ErrorFigureData& fig6);
-
+/// Each @throws FigureError naming the file when it cannot be written (PLplot's own errors end
+/// the process with exit 3, saying so).
 void draw_fig4(const std::string& path, const Fig4Data& data);
 /// Fig. 5 (spectrum false) or Fig. 6 (true: log frequency axis and grid).
 void draw_error_figure(const std::string& path, const ErrorFigureData& data, bool spectrum);
