@@ -98,9 +98,8 @@ bool make_plots(const std::string& python, const std::string& out,
 }
 
 // --plots python: Fig. 4-6 by scripts/study_plots.py --wait (the reference rendering), started
-// before the Monte Carlo: Python and
-// matplotlib take ~0.5 s of CPU to load, most of the figures' cost, and load while the study
-// runs. draw() hands it the output folder once the data files are written and waits; if the
+// before the Monte Carlo: Python and matplotlib take ~0.5 s of CPU to load, most of the figures'
+// cost, and load while the study runs. draw() hands it the output folder once the data files are written and waits; if the
 // study fails first, the destructor closes its input and it ends without drawing.
 class FigureProcess {
  public:
