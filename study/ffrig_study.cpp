@@ -13,6 +13,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <mutex>
@@ -99,8 +100,9 @@ bool make_plots(const std::string& python, const std::string& out,
 
 // --plots python: Fig. 4-6 by scripts/study_plots.py --wait (the reference rendering), started
 // before the Monte Carlo: Python and matplotlib take ~0.5 s of CPU to load, most of the figures'
-// cost, and load while the study runs. draw() hands it the output folder once the data files are written and waits; if the
-// study fails first, the destructor closes its input and it ends without drawing.
+// cost, and load while the study runs. draw() hands it the output folder once the data files are
+// written and waits; if the study fails first, the destructor closes its input and it ends without
+// drawing.
 class FigureProcess {
  public:
   FigureProcess(const std::string& python, std::string out) : out_(std::move(out)) {
@@ -132,7 +134,7 @@ class FigureProcess {
     }
     std::vector<std::string> missing;
     for (const char* f : kFigureFiles)
-      if (!std::ifstream(out_ + "/" + f)) missing.push_back(f);
+      if (!std::filesystem::is_regular_file(out_ + "/" + f)) missing.push_back(f);
     if (error_.empty() && !missing.empty()) error_ = "the figures are not there";
     if (error_.empty()) return true;
     fmt::print(stderr, "ffrig-study: plotting failed ({}); not written: {}; data files are in {}\n",
@@ -197,7 +199,7 @@ bool draw_figures(const std::string& out, const StudyRecord& record,
   }
   std::vector<std::string> missing;
   for (int i = 0; i < 3; ++i)
-    if (!std::ifstream(paths[i])) missing.push_back(kFigureFiles[i]);
+    if (!std::filesystem::is_regular_file(paths[i])) missing.push_back(kFigureFiles[i]);
   if (error.empty() && missing.empty()) return true;
   fmt::print(stderr, "ffrig-study: plotting failed ({}); not written: {}; data files are in {}\n",
              error.empty() ? "the figures are not there" : error, fmt::join(missing, ", "), out);
