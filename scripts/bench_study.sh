@@ -6,9 +6,9 @@
 #     core, no figures), the issue's yardstick, against the whole ffrig-study command WITH its
 #     figures (Fig. 4-6) and without;
 #   - ffrig-study --loop simulated (the controller and plant objects sample by sample).
-# Then the figures alone (scripts/study_plots.py on the study's folder, Python start included),
-# how the study's cost grows (realizations, tasks, N, n_theta = 2, 4, 8), and the per-update
-# Google Benchmark.
+# Then the figures alone: ffrig-study's own (C++, PLplot; its "... s plots") and the reference
+# rendering scripts/study_plots.py on the study's folder (Python start included); how the study's
+# cost grows (realizations, tasks, N, n_theta = 2, 4, 8), and the per-update Google Benchmark.
 #   scripts/bench_study.sh            build, then time (REPEAT=3)
 #   REPEAT=5 scripts/bench_study.sh   median of 5 runs
 #   NUMPY=0 scripts/bench_study.sh    skip the NumPy yardstick (~5 s a run)
@@ -46,14 +46,19 @@ c_fig=$(for _ in $(seq "$repeat"); do
 t_all=$(time_study --threads 0 --no-plots)
 t_one=$(time_study --threads 1 --no-plots)
 t_sim=$(time_study --threads 0 --no-plots --loop simulated)
+# The C++ figures' own time, as ffrig-study reports it ("... s plots"), median of the runs.
+p_fig=$(for _ in $(seq "$repeat"); do
+  build/bin/ffrig-study --out "$out" --threads 0 | sed -n 's/.*, \([0-9.]*\) s plots$/\1/p'
+done | median)
 t_plot=$(for _ in $(seq "$repeat"); do
   seconds /usr/bin/python3 build/share/ffrig/study_plots.py "$out" || exit 1; done | median)
-echo "full default study, median of ${repeat} (wall, incl. start-up and writing the outputs):"
+echo "full default study, median of ${repeat} (wall, incl. start-up and writing the outputs; load average $(cut -d' ' -f1-3 /proc/loadavg)):"
 echo "  ffrig-study with Fig. 4-6:    ${t_fig} s on ${cores} cores (${c_fig} s CPU)"
 echo "  ffrig-study --no-plots:       ${t_all} s on ${cores} cores, ${t_one} s on 1 core"
 echo "  ffrig-study --loop simulated: ${t_sim} s on ${cores} cores (no plots)"
-echo "  the figures alone (study_plots.py, Python start included): ${t_plot} s;" \
+echo "  the figures alone (C++, in ffrig-study): ${p_fig} s (target <= 0.5 s);" \
   "added to the study's wall time: $(awk -v f="$t_fig" -v a="$t_all" 'BEGIN { printf "%.3f", f - a }') s"
+echo "  the reference rendering (study_plots.py on the same folder, Python start included): ${t_plot} s"
 awk -v a="$t_all" -v o="$t_one" -v s="$t_sim" -v c="$cores" 'BEGIN {
   printf "  thread scaling %.2fx on %d cores; superposed vs simulated loop: %.1fx\n", o / a, c, s / a }'
 if [ "${NUMPY:-1}" != 0 ]; then

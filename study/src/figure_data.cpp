@@ -392,13 +392,17 @@ Fig4Data fig4_data(const StudySummary& summary, const StudySettings& settings,
 
 namespace {
 
-ErrorFigureData error_figure(const StudySummary& summary, double top) {
+// A row of one panel per worst case, with the figure's texts.
+ErrorFigureData error_figure(const StudySummary& summary, double top, const char* title,
+                             const char* x_label, const char* y_label,
+                             std::vector<std::string> legend) {
   ErrorFigureData d;
   const std::size_t k = summary.worst_cases.size();
   d.layout.width_in = 1.0 + 2.8 * static_cast<double>(k);
   d.layout.height_in = 3.0;
   d.layout.cols = static_cast<int>(std::max<std::size_t>(k, 1));
   d.layout.top = top;
+  d.title = title, d.x_label = x_label, d.y_label = y_label, d.legend = std::move(legend);
   return d;
 }
 
@@ -413,11 +417,10 @@ void finish_limits(ErrorFigureData& d) {
 }  // namespace
 
 ErrorFigureData fig5_data(const StudySummary& summary) {
-  ErrorFigureData d = error_figure(summary, 0.65);
-  d.title = "Fig. 5: servo error in the task after the first update, worst-case realization";
-  d.x_label = "t [s]";
-  d.y_label = "e [nm]";
-  d.legend = {"e_wc (measured)", "reference-induced part"};
+  ErrorFigureData d =
+      error_figure(summary, 0.65,
+                   "Fig. 5: servo error in the task after the first update, worst-case realization",
+                   "t [s]", "e [nm]", {"e_wc (measured)", "reference-induced part"});
   std::vector<double> t(summary.samples);
   for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i) * summary.Ts;
   d.columns = pixel_columns(t, d.layout.panel_width_px());
@@ -436,11 +439,9 @@ ErrorFigureData fig5_data(const StudySummary& summary) {
 }
 
 ErrorFigureData fig6_data(const StudySummary& summary) {
-  ErrorFigureData d = error_figure(summary, 0.55);
-  d.title = "Fig. 6: cumulative power spectrum of e in the task after the first update";
-  d.x_label = "f [Hz]";
-  d.y_label = "cumulative power of e [nm$^2$]";
-  d.legend = {"mean θ", "worst-case θ"};
+  ErrorFigureData d = error_figure(
+      summary, 0.55, "Fig. 6: cumulative power spectrum of e in the task after the first update",
+      "f [Hz]", "cumulative power of e [nm$^2$]", {"mean θ", "worst-case θ"});
   // Frequency 0 left out: it has no place on a log axis.
   std::vector<double> f = rfft_frequencies(summary.samples, summary.Ts);
   if (!f.empty()) f.erase(f.begin());
