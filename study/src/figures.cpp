@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <plplot.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -299,6 +300,14 @@ void legend(Canvas& c, const std::vector<LegendEntry>& entries, bool right) {
   (void)c;
 }
 
+// The y axis label left of the longest tick label (matplotlib places it so too): its distance
+// from the frame in character heights.
+double y_label_distance(const Ticks& ticks) {
+  std::size_t longest = 0;
+  for (double v : ticks.values) longest = std::max(longest, tick_label(v, ticks.decimals).size());
+  return 2.0 + 0.62 * static_cast<double>(longest);
+}
+
 void y_axis_label(const std::string& label, double pt, double disp) {
   font(pt);
   plmtex("l", disp, 0.5, 0.5, plplot_text(label).c_str());
@@ -349,7 +358,7 @@ void draw_fig4(const std::string& path, const Fig4Data& d) {
       axes(d.x_ticks, r + 1 == n, d.y_ticks[r], k == 0, x0, x1, y0, y1, 7);
       if (r == 0) panel_title(d.column_titles[k], 9);
       if (r + 1 == n) x_axis_label(d.x_label, 8);
-      if (k == 0) y_axis_label(d.y_labels[r], 8, 6.2);
+      if (k == 0) y_axis_label(d.y_labels[r], 8, y_label_distance(d.y_ticks[r]));
       if (r == 0 && k + 1 == d.panels[r].size())
         legend(c,
                {{"mean ± std", kBlack, 0.3, 0, false},
@@ -409,7 +418,7 @@ void draw_error_figure(const std::string& path, const ErrorFigureData& d, bool s
     panel_title(p.title, spectrum ? 9 : 8);
     x_axis_label(d.x_label, 8);
     if (k == 0) {
-      y_axis_label(d.y_label, 8, 4.5);
+      y_axis_label(d.y_label, 8, y_label_distance(d.y_ticks));
       legend(c,
              {{d.legend.at(0), colours[0], 1.0, widths[0], false},
               {d.legend.at(1), colours[1], 1.0, widths[1], false}},
