@@ -151,7 +151,10 @@ class FigureProcess {
 // study's figures").
 class StepTimes {
  public:
-  StepTimes() : on_(std::getenv("FFRIG_PLOT_TIMES") != nullptr), last_(Clock::now()) {}
+  StepTimes() : last_(Clock::now()) {
+    const char* v = std::getenv("FFRIG_PLOT_TIMES");
+    on_ = v != nullptr && std::string(v) == "1";
+  }
   void say(const char* what) {
     const auto now = Clock::now();
     if (on_)
@@ -161,7 +164,7 @@ class StepTimes {
   }
 
  private:
-  bool on_;
+  bool on_ = false;
   Clock::time_point last_;
 };
 
