@@ -269,7 +269,7 @@ struct LegendEntry {
 };
 
 // A legend box in the current panel's upper right (or left) corner.
-void legend(Canvas& c, const std::vector<LegendEntry>& entries, bool right) {
+void legend(const std::vector<LegendEntry>& entries, bool right) {
   const int n = static_cast<int>(entries.size());
   std::vector<PLINT> opt(n), text_colours(n, 1), box_colours(n), box_patterns(n, 0),
       line_colours(n), line_styles(n);
@@ -297,7 +297,6 @@ void legend(Canvas& c, const std::vector<LegendEntry>& entries, bool right) {
            text.data(), box_colours.data(), box_patterns.data(), box_scales.data(),
            box_widths.data(), line_colours.data(), line_styles.data(), line_widths.data(), nullptr,
            nullptr, nullptr, nullptr);
-  (void)c;
 }
 
 // The y axis label left of the longest tick label (matplotlib places it so too): its distance
@@ -360,8 +359,7 @@ void draw_fig4(const std::string& path, const Fig4Data& d) {
       if (r + 1 == n) x_axis_label(d.x_label, 8);
       if (k == 0) y_axis_label(d.y_labels[r], 8, y_label_distance(d.y_ticks[r]));
       if (r == 0 && k + 1 == d.panels[r].size())
-        legend(c,
-               {{"mean ± std", kBlack, 0.3, 0, false},
+        legend({{"mean ± std", kBlack, 0.3, 0, false},
                 {"mean", kBlack, 1.0, 1.2, false},
                 {"θ0", kRed, 1.0, 1.0, true}},
                true);
@@ -419,8 +417,7 @@ void draw_error_figure(const std::string& path, const ErrorFigureData& d, bool s
     x_axis_label(d.x_label, 8);
     if (k == 0) {
       y_axis_label(d.y_label, 8, y_label_distance(d.y_ticks));
-      legend(c,
-             {{d.legend.at(0), colours[0], 1.0, widths[0], false},
+      legend({{d.legend.at(0), colours[0], 1.0, widths[0], false},
               {d.legend.at(1), colours[1], 1.0, widths[1], false}},
              !spectrum);
     }
