@@ -15,7 +15,7 @@ command -v "$cxx" >/dev/null || { echo "sanitize.sh: $cxx not found (scripts/set
 # What the unit tests and the `sanitize` integration tests run (tests/integration/CMakeLists.txt).
 # Every unit-test binary: gtest_discover_tests lists only the tests of binaries that were built,
 # so one left out here would silently not run.
-targets=(ffrig_unit_tests ffrig_rig_unit_tests ffrig_node_unit_tests ffrig_lab_unit_tests
+targets=(ffrig_unit_tests ffrig_rig_unit_tests ffrig_node_unit_tests ffrig_lab_unit_tests ffrig_figure_unit_tests
          ffrig_import_tests ffrig-export ffrig-plant ffrig-controller ffrig-logger ffrig-tuner ffrig-status
          inprocess_thetas rig_probe rig_attacker servo_late_count announce_task_file)
 suppressions=$PWD/tests/sanitizers
