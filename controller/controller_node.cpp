@@ -67,7 +67,7 @@ ControllerNode::ControllerNode(const LoadedConfig& config, std::unique_ptr<RigBu
       bus_(bus ? *bus : *own_bus_),
       lcm_(bus_.control()),
       u_bus_(bus_.of(channel::kPlantInput)),
-      servo_bus_(bus_.of(channel::kServo)),
+      servo_bus_(bus_.of(channel::kServoBlock)),
       heartbeat_(heartbeat),
       signer_(auth),
       u_signer_(auth),
@@ -79,6 +79,7 @@ ControllerNode::ControllerNode(const LoadedConfig& config, std::unique_ptr<RigBu
       theta_(config.rig.theta_init),
       names_(config.rig.basis.names()),
       Ts_ns_(seconds_ns(config.rig.Ts)),
+      block_buffer_(static_cast<std::size_t>(block_.getEncodedSize()) + kTrailerBytes),
       latency_ns_(reference_.size()),
       sent_ns_(reference_.size(), 0),
       answered_(reference_.size(), 0),
@@ -345,6 +346,19 @@ void ControllerNode::send_input(std::int64_t k, double u, bool resend) {
                             static_cast<std::size_t>(n), input_buffer_.size());
 }
 
+void ControllerNode::send_block(std::int64_t task) noexcept {
+  if (block_.n == 0) return;
+  for (std::int32_t i = block_.n; i < ffrig_lcm::servo_block_t::CAPACITY; ++i)
+    block_.samples[i] = ffrig_lcm::servo_sample_t{};
+  block_.utime = utime_now();
+  block_.task = task;
+  const int n = block_.encode(block_buffer_.data(), 0, static_cast<int>(block_buffer_.size()));
+  if (n > 0)
+    servo_signer_.publish_encoded(servo_bus_, channel::kServoBlock, block_buffer_.data(),
+                                  static_cast<std::size_t>(n), block_buffer_.size());
+  block_.n = 0;
+}
+
 ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
   const auto& cs = config_.process.controller;
   const bool realtime = cs.clock == ClockMode::kRealtime;
@@ -405,6 +419,8 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
     const std::int64_t sent_ns = monotonic_ns();
     sent_ns_[static_cast<std::size_t>(k)] = sent_ns;
     ++sent;
+    // A full block goes out while the plant works on u(k): the send is off the round trip.
+    if (block_full()) send_block(task);
     const std::int64_t silent_at = sent_ns + plant_timeout;
     std::int64_t resend_at = sent_ns + resend_after;
     for (;;) {
@@ -445,13 +461,11 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
     servo_.y = s.y;
     servo_.e = s.e;
     servo_.late = late ? 1 : 0;
-    const int bytes =
-        servo_.encode(servo_buffer_.data(), 0, static_cast<int>(servo_buffer_.size()));
-    servo_signer_.publish_encoded(servo_bus_, channel::kServo, servo_buffer_.data(),
-                                  static_cast<std::size_t>(bytes), servo_buffer_.size());
+    add_to_block(servo_);
     kept_[static_cast<std::size_t>(k)] = servo_;  // plain fields: a copy, no allocation
     ++closed;
   }
+  send_block(task);  // the rest, before the task end
   const std::int64_t t_end = monotonic_ns();
   end.loop_allocations = end_counting_allocations();
   bus_.handle_ready();  // answers that arrived after the last tick still count, as late ones

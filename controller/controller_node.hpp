@@ -6,6 +6,7 @@
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
 #include <ffrig_lcm/repair_request_t.hpp>
+#include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_start_t.hpp>
@@ -76,6 +77,12 @@ class ControllerNode {
   bool wait_for_processes();
   TaskResult run_task(std::int64_t task);
   void send_input(std::int64_t k, double u, bool resend);
+  /// Appends a closed sample to the block being filled (no bus traffic).
+  void add_to_block(const ffrig_lcm::servo_sample_t& s) noexcept { block_.samples[block_.n++] = s; }
+  bool block_full() const noexcept { return block_.n == ffrig_lcm::servo_block_t::CAPACITY; }
+  /// Sends the block of `task` on FFRIG_SERVO_BLK if it holds a sample (entries past n zeroed),
+  /// then empties it. Allocation-free.
+  void send_block(std::int64_t task) noexcept;
   AfterTask await_update(const UpdateScheduler::Due& due, std::int64_t last_sample_ns);
   AfterTask no_theta(const UpdateScheduler::Due& due, const std::string& why);
   /// [controller] frozen, after a task: every theta received so far is refused (theta stays).
@@ -115,7 +122,7 @@ class ControllerNode {
   RigBus& bus_;
   lcm::LCM& lcm_;        // the control channels
   lcm::LCM& u_bus_;      // FFRIG_PLANT_U goes out here
-  lcm::LCM& servo_bus_;  // FFRIG_SERVO goes out here
+  lcm::LCM& servo_bus_;  // FFRIG_SERVO_BLK goes out here
   Heartbeat& heartbeat_;
   Signer signer_;  // what the controller publishes on the control bus
   // One sender per port (auth.hpp: sequence numbers per sender): a receiver of two ports sees
@@ -135,7 +142,11 @@ class ControllerNode {
   ffrig_lcm::plant_input_t input_{};
   ffrig_lcm::plant_output_t output_{};
   ffrig_lcm::servo_sample_t servo_{};
-  std::array<std::uint8_t, 128 + kTrailerBytes> input_buffer_{}, servo_buffer_{};
+  std::array<std::uint8_t, 128 + kTrailerBytes> input_buffer_{};
+  // The servo samples go out in blocks (servo_block_t): one message per 64 samples for the
+  // logger to wake for instead of one per sample, sent after the next u(k) (off the round trip).
+  ffrig_lcm::servo_block_t block_{};
+  std::vector<std::uint8_t> block_buffer_;  // its encoding and trailer, sized once
   bool in_task_ = false;
   std::int64_t task_ = -1, k_ = 0;
   bool got_y_ = false;

@@ -83,15 +83,14 @@ void ControllerNode::answer_repairs() {
       const std::int64_t first = std::max<std::int64_t>(r.first[static_cast<std::size_t>(i)], 0);
       const std::int64_t last = std::min(r.last[static_cast<std::size_t>(i)], closed - 1);
       for (std::int64_t k = first; k <= last; ++k) {
-        const auto& s = kept_[static_cast<std::size_t>(k)];
-        const int bytes = s.encode(servo_buffer_.data(), 0, static_cast<int>(servo_buffer_.size()));
-        // The same payload as the first send, with a trailer of its own (a new sequence number:
-        // the logger's verifier refuses a repeated one as a replay).
-        servo_signer_.publish_encoded(servo_bus_, channel::kServo, servo_buffer_.data(),
-                                      static_cast<std::size_t>(bytes), servo_buffer_.size());
+        // The same samples as the first sends, in blocks of their own with trailers of their
+        // own (new sequence numbers: the logger's verifier refuses a repeated one as a replay).
+        add_to_block(kept_[static_cast<std::size_t>(k)]);
+        if (block_full()) send_block(task);
         ++repairs_sent_;
       }
     }
+    send_block(task);
   }
   repair_inbox_.clear();
 }

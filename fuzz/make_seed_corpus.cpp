@@ -5,6 +5,7 @@
 #include <ffrig_lcm/heartbeat_t.hpp>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/session_end_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <ffrig_lcm/theta_decision_t.hpp>
@@ -49,9 +50,16 @@ int main(int argc, char** argv) {
   testing::ExampleTask cut = task;
   cut.servo.resize(40);
   testing::write_task_file((logs / "task_cut.lcmlog").string(), cut);
+  // The logger's way: the servo samples in blocks (one of 40 here).
+  testing::write_task_file((logs / "task_cut_blocks.lcmlog").string(), cut,
+                           testing::ServoEvents::kBlocks);
 
   write_message(messages, "task_start", task.start);
   write_message(messages, "servo_sample", task.servo[100]);
+  ffrig_lcm::servo_block_t block{};
+  block.task = task.start.task;
+  for (std::size_t k = 100; k < 110; ++k) block.samples[block.n++] = task.servo[k];
+  write_message(messages, "servo_block", block);
   write_message(messages, "task_end", task.end);
   Update u;
   u.task = 0;

@@ -65,7 +65,7 @@ int run(int argc, char** argv) {
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
   RigBus rig_bus(*lcm, bus);  // --follow: the servo samples from their own port (bus.hpp)
   StatusListener listener(*lcm, config.rig, follow, as_json, config.process.lcm.queue_capacity,
-                          auth, follow ? &rig_bus.of(channel::kServo) : nullptr);
+                          auth, follow ? &rig_bus.of(channel::kServoBlock) : nullptr);
   fmt::print(stderr, "ffrig-status: listening on {}\n", bus);
   std::fflush(stderr);
   announce_ready(ready_file, "ffrig-status", bus);

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 #include <ffrig_lcm/heartbeat_t.hpp>
+#include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
@@ -86,11 +87,11 @@ class ListenerImpl {
         verifier_(auth, "ffrig-status", nullptr) {
     // Following a session needs no plant traffic (3 of every 4 messages): fewer to keep up with.
     lcm::Subscription* s = lcm.subscribe(
-        follow ? "FFRIG_(SERVO|TASK_.*|THETA.*|TUNER_REFUSAL|HEARTBEAT_.*)" : "FFRIG_.*",
+        follow ? "FFRIG_(SERVO|SERVO_BLK|TASK_.*|THETA.*|TUNER_REFUSAL|HEARTBEAT_.*)" : "FFRIG_.*",
         &ListenerImpl::on_message, this);
     s->setQueueCapacity(static_cast<int>(queue_capacity));
     if (follow && servo && servo != &lcm)
-      servo->subscribe(channel::kServo, &ListenerImpl::on_message, this)
+      servo->subscribe(channel::kServoBlock, &ListenerImpl::on_message, this)
           ->setQueueCapacity(static_cast<int>(queue_capacity));
   }
 
@@ -229,13 +230,21 @@ class ListenerImpl {
 
   void dispatch(const lcm::ReceiveBuffer* rb, const std::string& channel) {
     ++channel_counts_[channel];
-    if (channel == channel::kServo) {
+    auto servo_seen = [&](const ffrig_lcm::servo_sample_t& s) {
+      TaskRecord& t = task(s.task);
+      ++t.servo_seen;
+      t.max_abs_e = std::max(t.max_abs_e, std::abs(s.e));
+    };
+    if (channel == channel::kServoBlock) {
+      if (!follow_) return;
+      const auto b = decode<ffrig_lcm::servo_block_t>(rb);  // fixed size: nothing allocated
+      if (!b || b->n < 1 || b->n > ffrig_lcm::servo_block_t::CAPACITY) return bad(channel);
+      for (std::int32_t i = 0; i < b->n; ++i) servo_seen(b->samples[i]);
+    } else if (channel == channel::kServo) {  // a replayed file of single samples
       if (!follow_) return;
       const auto s = decode<ffrig_lcm::servo_sample_t>(rb);
       if (!s) return bad(channel);
-      TaskRecord& t = task(s->task);
-      ++t.servo_seen;
-      t.max_abs_e = std::max(t.max_abs_e, std::abs(s->e));
+      servo_seen(*s);
     } else if (channel == channel::kTaskStart) {
       const auto m = decode<ffrig_lcm::task_start_t>(rb);
       if (!m) return bad(channel);

@@ -18,6 +18,7 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <unistd.h>
+#include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
@@ -117,11 +118,11 @@ class LoggerNodeImpl {
     if (resume) find_orphans();
     if (const std::string e = write_index(); !e.empty()) throw ConfigError(e);
     // Every channel of the rig's table (rig/channels.hpp), and nothing else. On udpm the
-    // per-sample ones travel on ports of their own: of those only the servo samples are taken.
+    // per-sample ones travel on ports of their own: of those only the servo blocks are taken.
     const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
     lcm_.subscribe(channels_regex(), &LoggerNodeImpl::on_message, this)->setQueueCapacity(capacity);
     if (&servo != &lcm_)
-      servo.subscribe(channel::kServo, &LoggerNodeImpl::on_message, this)
+      servo.subscribe(channel::kServoBlock, &LoggerNodeImpl::on_message, this)
           ->setQueueCapacity(capacity);
   }
 
@@ -209,7 +210,7 @@ class LoggerNodeImpl {
     std::string why;
     // The session log holds the control traffic: everything but the per-sample stream.
     if (!per_sample_channel(channel)) write_session_event(rb, channel);
-    if (channel == channel::kServo) return on_servo(rb, channel, size);
+    if (channel == channel::kServoBlock) return on_servo_block(rb, channel, size);
     if (channel == channel::kTaskStart) {
       ffrig_lcm::task_start_t m{};
       if (!decode_bounded(m, rb->data, size, bounds, channel::kTaskStart, why)) {
@@ -249,22 +250,32 @@ class LoggerNodeImpl {
     write_task_event(rb, channel);
   }
 
-  void on_servo(const lcm::ReceiveBuffer* rb, const std::string& channel, std::size_t size) {
+  /// A block of servo samples: each sample is judged on its own (new, exact copy, conflict,
+  /// ...); the block is logged as it came (authenticated by its trailer) unless every sample in
+  /// it is an exact copy of one held (a network duplicate, or a repair that raced the original).
+  void on_servo_block(const lcm::ReceiveBuffer* rb, const std::string& channel, std::size_t size) {
     std::string why;
-    if (!decode_bounded(servo_, rb->data, size, config_.process.lcm.bounds, channel::kServo, why)) {
+    if (!decode_bounded(block_, rb->data, size, config_.process.lcm.bounds, channel::kServoBlock,
+                        why)) {
       decode_failed(why);
       write_task_event(rb, channel);
       return;
     }
-    if (!task_file_ || servo_.task != assembler_->task()) {
-      ++servo_outside_task_;
+    if (!task_file_ || block_.task != assembler_->task()) {
+      servo_outside_task_ += block_.n;
       return;
     }
-    const SampleFate fate = assembler_->sample(servo_);
-    if (fate == SampleFate::kExactDuplicate) return;  // a copy: nothing new to log
+    bool anything_but_copies = false;
+    long added = 0;
+    for (std::int32_t i = 0; i < block_.n; ++i) {
+      const SampleFate fate = assembler_->sample(block_.samples[i]);
+      anything_but_copies = anything_but_copies || fate != SampleFate::kExactDuplicate;
+      added += fate == SampleFate::kNew ? 1 : 0;
+    }
+    if (!anything_but_copies) return;  // nothing new to log
     write_task_event(rb, channel);
-    if (fate == SampleFate::kNew && end_seen_) {
-      ++after_end_;
+    if (added > 0 && end_seen_) {
+      after_end_ += added;
       if (assembler_->samples_seen() == assembler_->expected_samples()) finish_task("");
     }
   }
@@ -529,7 +540,7 @@ class LoggerNodeImpl {
   long after_end_ = 0, repair_requests_ = 0, reannounced_ = 0;
   std::map<std::int64_t, ffrig_lcm::task_file_t> announced_;  // finished tasks
   std::set<std::int64_t> orphans_;  // .part files of tasks cut off by a restart of the logger
-  ffrig_lcm::servo_sample_t servo_{};
+  ffrig_lcm::servo_block_t block_{};
   nlohmann::json index_;
 };
 
@@ -545,8 +556,8 @@ LoggerNode::LoggerNode(const LoadedConfig& config, const std::string& dir, lcm::
       dir_(impl_->dir().string()) {}
 LoggerNode::LoggerNode(const LoadedConfig& config, const std::string& dir, RigBus& bus,
                        Heartbeat& heartbeat, const AuthSettings& auth)
-    : impl_(std::make_unique<Impl>(config, dir, bus.control(), bus.of(channel::kServo), heartbeat,
-                                   auth)),
+    : impl_(std::make_unique<Impl>(config, dir, bus.control(), bus.of(channel::kServoBlock),
+                                   heartbeat, auth)),
       dir_(impl_->dir().string()) {}
 LoggerNode::~LoggerNode() = default;
 const std::string& LoggerNode::dir() const { return dir_; }

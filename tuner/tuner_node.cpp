@@ -10,6 +10,7 @@
 #include "tuner_node.hpp"
 
 #include <fmt/format.h>
+#include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <ffrig_lcm/tuner_refusal_t.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -94,9 +95,14 @@ class TunerNodeImpl {
     if (live) {
       lcm_.subscribe(channel::kTaskStart, &TunerNodeImpl::on_live, this)
           ->setQueueCapacity(capacity);
+      // The servo blocks from their port, and from the URL too (lcm-logplayer replays a task
+      // file there), where a file of single samples (ffrig-import's) replays FFRIG_SERVO.
       lcm_.subscribe(channel::kServo, &TunerNodeImpl::on_live, this)->setQueueCapacity(capacity);
-      if (lcm::LCM& servo = bus_.of(channel::kServo); &servo != &lcm_)
-        servo.subscribe(channel::kServo, &TunerNodeImpl::on_live, this)->setQueueCapacity(capacity);
+      lcm_.subscribe(channel::kServoBlock, &TunerNodeImpl::on_live, this)
+          ->setQueueCapacity(capacity);
+      if (lcm::LCM& servo = bus_.of(channel::kServoBlock); &servo != &lcm_)
+        servo.subscribe(channel::kServoBlock, &TunerNodeImpl::on_live, this)
+            ->setQueueCapacity(capacity);
       lcm_.subscribe(channel::kTaskEnd, &TunerNodeImpl::on_live, this)->setQueueCapacity(capacity);
     } else {
       lcm_.subscribe(channel::kTaskFile, &TunerNodeImpl::on_task_file, this)
@@ -160,16 +166,22 @@ class TunerNodeImpl {
       live_last_ns_ = monotonic_ns();
       const auto size = static_cast<std::size_t>(payload);  // without the trailer
       std::string why;
-      if (channel == channel::kServo) {
-        if (!decode_bounded(servo_, rb->data, size, bounds(), channel::kServo, why))
+      if (channel == channel::kServo || channel == channel::kServoBlock) {
+        const bool block = channel == channel::kServoBlock;
+        if (block ? !decode_bounded(block_, rb->data, size, bounds(), channel::kServoBlock, why)
+                  : !decode_bounded(servo_, rb->data, size, bounds(), channel::kServo, why))
           return live_decode_error(why);
-        if (live_ && !live_->ended())
-          live_->sample(servo_);
-        else if (orphans_++ == 0)
-          fmt::print(stderr,
-                     "ffrig-tuner: live: servo samples of task {} without a task start; "
-                     "ignored until the next task start\n",
-                     servo_.task);
+        const std::int32_t n = block ? block_.n : 1;
+        for (std::int32_t i = 0; i < n; ++i) {
+          const ffrig_lcm::servo_sample_t& s = block ? block_.samples[i] : servo_;
+          if (live_ && !live_->ended())
+            live_->sample(s);
+          else if (orphans_++ == 0)
+            fmt::print(stderr,
+                       "ffrig-tuner: live: servo samples of task {} without a task start; "
+                       "ignored until the next task start\n",
+                       s.task);
+        }
       } else if (channel == channel::kTaskStart) {
         ffrig_lcm::task_start_t m{};
         if (!decode_bounded(m, rb->data, size, bounds(), channel::kTaskStart, why))
@@ -351,6 +363,7 @@ class TunerNodeImpl {
   std::unique_ptr<TaskAssembler> live_;
   std::int64_t live_last_ns_ = 0;
   ffrig_lcm::servo_sample_t servo_{};
+  ffrig_lcm::servo_block_t block_{};
   long orphans_ = 0;
   int outcomes_ = 0;
   int last_exit_ = 0;

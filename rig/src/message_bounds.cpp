@@ -5,6 +5,7 @@
 #include <ffrig_lcm/heartbeat_t.hpp>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <ffrig_lcm/session_end_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
@@ -44,6 +45,13 @@ class Walk {
   void count64(const char* field, std::int64_t max, const char* key) {
     if (!need(8, field)) return;
     check_count(field, static_cast<std::int64_t>(take(8)), max, key);
+  }
+  /// An int32 count with fixed limits (not a length LCM allocates from, but one a reader loops
+  /// over): checked against [lo, hi].
+  void count32_within(const char* field, std::int64_t lo, std::int64_t hi) {
+    if (!need(4, field)) return;
+    const auto v = static_cast<std::int64_t>(static_cast<std::int32_t>(take(4)));
+    if (v < lo || v > hi) fail(fmt::format("{} = {} outside {}..{}", field, v, lo, hi));
   }
   /// An int32 length field; returns it (0 after a problem).
   std::int64_t length32(const char* field, std::int64_t max, const char* key) {
@@ -142,6 +150,21 @@ template <>
 std::string bounds_problem<ffrig_lcm::servo_sample_t>(const void* d, std::size_t s,
                                                       const MessageBounds& b, const char* c) {
   return fixed_size<ffrig_lcm::servo_sample_t>(d, s, b, c);
+}
+
+template <>
+std::string bounds_problem<ffrig_lcm::servo_block_t>(const void* d, std::size_t s,
+                                                     const MessageBounds& b, const char* c) {
+  // Fixed size, and n within 1..CAPACITY: a reader takes samples[0..n-1] only.
+  using Block = ffrig_lcm::servo_block_t;
+  Walk w = begin<Block>(d, s, b, c);
+  w.i64("utime");
+  w.i64("task");
+  w.count32_within("n", 1, Block::CAPACITY);
+  w.skip(static_cast<std::size_t>(Block::CAPACITY *
+                                  ffrig_lcm::servo_sample_t{}._getEncodedSizeNoHash()),
+         "samples");
+  return w.problem();
 }
 
 template <>

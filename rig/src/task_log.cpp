@@ -317,7 +317,11 @@ void TaskFileDecoder::event(const LogEventView& e) {
     else
       assembler_.problem(fmt::format("event {} at offset {}: {}", e.eventnum, e.offset, why_));
   };
-  if (name_ == channel::kServo) {
+  if (name_ == channel::kServoBlock) {
+    take(block_, channel::kServoBlock, [&](const auto& m) {
+      for (std::int32_t i = 0; i < m.n; ++i) assembler_.sample(m.samples[i]);
+    });
+  } else if (name_ == channel::kServo) {
     take(servo_, channel::kServo, [&](const auto& m) { assembler_.sample(m); });
   } else if (name_ == channel::kTaskStart) {
     ffrig_lcm::task_start_t m{};
@@ -332,8 +336,8 @@ void TaskFileDecoder::check_holds_a_task() const {
   if (events_ == 0 || (!assembler_.started() && assembler_.samples_seen() == 0)) {
     if (!assembler_.problems().empty())  // e.g. a task start refused for its lengths
       throw LogFileError(fmt::format("{}: {}", path_, fmt::join(assembler_.problems(), "; ")));
-    throw LogFileError(fmt::format("{}: holds no task: no {} and no {} events", path_,
-                                   channel::kTaskStart, channel::kServo));
+    throw LogFileError(fmt::format("{}: holds no task: no {} and no {} or {} events", path_,
+                                   channel::kTaskStart, channel::kServoBlock, channel::kServo));
   }
 }
 

@@ -124,7 +124,7 @@ def main(argv):
     p.add_argument("--xvfb", action="store_true", help="use a private Xvfb even with $DISPLAY")
     p.add_argument("--channel", metavar="NAME",
                    help="spy on the port this channel travels on: FFRIG_PLANT_U, FFRIG_PLANT_Y "
-                   "and FFRIG_SERVO each have their own ([lcm] url port + 1, 2, 3)")
+                   "and FFRIG_SERVO_BLK each have their own ([lcm] url port + 1, 2, 3)")
     p.set_defaults(func=cmd_spy)
 
     p = sub.add_parser("replay", help="play a logged task or session into the rig's bus",

@@ -3,6 +3,7 @@
 // realtime tests can check what was logged against what the controller reported and against
 // the late samples they caused.
 //   servo_late_count TASK_FILE.lcmlog
+#include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
@@ -22,17 +23,30 @@ int main(int argc, char** argv) {
   }
   long samples = 0, late = 0, bad = 0;
   std::vector<long long> late_k;
-  while (const lcm::LogEvent* e = log.readNextEvent()) {
-    if (e->channel != "FFRIG_SERVO") continue;
-    ffrig_lcm::servo_sample_t s{};
-    if (s.decode(e->data, 0, static_cast<int>(e->datalen)) < 0) {
-      ++bad;
-      continue;
-    }
+  auto count = [&](const ffrig_lcm::servo_sample_t& s) {
     ++samples;
     if (s.late != 0) {
       ++late;
       late_k.push_back(static_cast<long long>(s.k));
+    }
+  };
+  // The logger's blocks (FFRIG_SERVO_BLK), or single samples (FFRIG_SERVO) of older files.
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    if (e->channel == "FFRIG_SERVO_BLK") {
+      ffrig_lcm::servo_block_t b{};
+      if (b.decode(e->data, 0, static_cast<int>(e->datalen)) < 0 || b.n < 1 ||
+          b.n > ffrig_lcm::servo_block_t::CAPACITY) {
+        ++bad;
+        continue;
+      }
+      for (std::int32_t i = 0; i < b.n; ++i) count(b.samples[i]);
+    } else if (e->channel == "FFRIG_SERVO") {
+      ffrig_lcm::servo_sample_t s{};
+      if (s.decode(e->data, 0, static_cast<int>(e->datalen)) < 0) {
+        ++bad;
+        continue;
+      }
+      count(s);
     }
   }
   std::printf("{\"servo_samples\": %ld, \"late\": %ld, \"undecodable\": %ld, \"late_k\": [",

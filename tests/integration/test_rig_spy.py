@@ -26,7 +26,7 @@ expected = {row["channel"]: row["type"] for row in json.loads(table.stdout)}
 rig.check(len(expected) >= 14, f"the channel table lists the rig's channels ({len(expected)})")
 # The per-sample channels travel on ports of their own: spy sees each with --channel NAME.
 own_port = {row["channel"] for row in json.loads(table.stdout) if row["port_offset"] > 0}
-rig.check(own_port == {"FFRIG_PLANT_U", "FFRIG_PLANT_Y", "FFRIG_SERVO"},
+rig.check(own_port == {"FFRIG_PLANT_U", "FFRIG_PLANT_Y", "FFRIG_SERVO_BLK"},
           f"u, y and the servo samples have ports of their own ({sorted(own_port)})")
 try:
     picture = work.file("spy.png")

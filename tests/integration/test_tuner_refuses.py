@@ -36,8 +36,28 @@ def events(path):
     return data, out
 
 
-def servo_k(payload):
-    return struct.unpack(">q", payload[8 + 16:8 + 24])[0]  # hash, utime, task, k
+SAMPLE = 73  # bytes of one servo_sample_t in a block: utime, task, k, 6 doubles, late
+
+
+def servo_ks(channel, payload):
+    """The k of every servo sample of an FFRIG_SERVO_BLK event (hash, utime, task, n, samples)."""
+    if channel != "FFRIG_SERVO_BLK":
+        return []
+    n = struct.unpack(">i", payload[24:28])[0]
+    return [struct.unpack(">q", payload[28 + SAMPLE * i + 16:28 + SAMPLE * i + 24])[0]
+            for i in range(n)]
+
+
+def ranges_text(ks):
+    """As the tuner names missing samples: "a..b, c"."""
+    ks, parts, i = sorted(ks), [], 0
+    while i < len(ks):
+        j = i
+        while j + 1 < len(ks) and ks[j + 1] == ks[j] + 1:
+            j += 1
+        parts.append(f"{ks[i]}..{ks[j]}" if j > i else f"{ks[i]}")
+        i = j + 1
+    return ", ".join(parts)
 
 
 data, evs = events(good)
@@ -50,31 +70,38 @@ def write(name, chunks):
     return path
 
 
+# The logger writes the servo samples in blocks: the blocks holding k = 1000, 1099 or 2500 go.
+dropped = [k for ch, raw, p in evs if {1000, 1099, 2500} & set(servo_ks(ch, p))
+           for k in servo_ks(ch, p)]
+rig.check(len(dropped) >= 3 and 1099 in dropped, f"the blocks to drop ({len(dropped)} samples)")
 cut = write("cut.lcmlog", [raw for ch, raw, p in evs
-                           if not (ch == "FFRIG_SERVO" and (1000 <= servo_k(p) <= 1099 or servo_k(p) == 2500))])
-dup = write("dup.lcmlog", [raw for ch, raw, p in evs] +
-            [raw for ch, raw, p in evs if ch == "FFRIG_SERVO" and servo_k(p) == 42])
+                           if not {1000, 1099, 2500} & set(servo_ks(ch, p))])
+with42 = [(raw, servo_ks(ch, p)) for ch, raw, p in evs if 42 in servo_ks(ch, p)]
+rig.check(len(with42) == 1, "one block holds k = 42")
+dup = write("dup.lcmlog", [raw for ch, raw, p in evs] + [with42[0][0]])
 
 
 TRAILER = 64  # the authentication trailer after each payload (rig/include/ffrig/rig/auth.hpp)
 
 
 def changed(raw):
-    """The event with the last byte of its payload (servo_sample_t.late, just before the
-    authentication trailer) flipped: same k, other content."""
+    """The event with the last byte of its payload (the late field of the block's last entry,
+    just before the authentication trailer) flipped: same k, other content."""
     i = len(raw) - 1 - TRAILER
     return raw[:i] + bytes([raw[i] ^ 1]) + raw[i + 1:]
 
 
-conflict = write("conflict.lcmlog", [raw for ch, raw, p in evs] +
-                 [changed(raw) for ch, raw, p in evs if ch == "FFRIG_SERVO" and servo_k(p) == 42])
+conflict = write("conflict.lcmlog", [raw for ch, raw, p in evs] + [changed(with42[0][0])])
+last_of_block = with42[0][1][-1]
+rig.check(len(with42[0][1]) == 64, "a full block (its last entry is a sample)")
 truncated = write("truncated.lcmlog", [data[:offsets[len(offsets) // 2] + 40]])  # inside an event
 garbage = write("garbage.lcmlog", [os.urandom(5000)])
 no_end = write("no_end.lcmlog", [raw for ch, raw, p in evs if ch != "FFRIG_TASK_END"])
 
 cases = [
-    (cut, ["101 of 3000 servo samples missing", "k = 1000..1099, 2500", "task 0"]),
-    (conflict, ["1 duplicated with other content (k = 42)"]),
+    (cut, [f"{len(dropped)} of 3000 servo samples missing", f"k = {ranges_text(dropped)}",
+           "task 0"]),
+    (conflict, [f"1 duplicated with other content (k = {last_of_block})"]),
     (truncated, ["truncated", f"at offset {offsets[len(offsets) // 2]} needs"]),
     (garbage, ["not an LCM log file"]),
     (no_end, ["no task end"]),
@@ -106,6 +133,7 @@ live.wait_for("live on", 5, stream="err")
 p = rig.run(["lcm-logplayer", "--speed=4", cut], timeout=30)
 rig.check(p.returncode == 0, "lcm-logplayer played the damaged file")
 rig.check(live.wait(10) == 1, "the live tuner refused the replayed task (exit 1)")
-rig.check("k = 1000..1099, 2500" in live.err(), "live: the refusal lists the missing ranges")
+rig.check(f"k = {ranges_text(dropped)}" in live.err(),
+          "live: the refusal lists the missing ranges")
 rig.check(live.out().strip() == "", "live: no update printed or broadcast")
 print("PASS")

@@ -30,7 +30,7 @@ for key in ["theta_prev", "theta_next", "delta", "std", "ci95", "cond"]:
 # Replay the logged task into a live tuner (only the task's own channels, at 4x speed).
 live = rig.start(work, "ffrig-tuner", "--config", config, "--live", "--once")
 live.wait_for("live on", 5, stream="err")
-player = rig.run(["lcm-logplayer", "--speed=4", "--regexp=FFRIG_(TASK_START|SERVO|TASK_END)",
+player = rig.run(["lcm-logplayer", "--speed=4", "--regexp=FFRIG_(TASK_START|SERVO_BLK|SERVO|TASK_END)",
                   task_file], timeout=30)
 rig.check(player.returncode == 0, "lcm-logplayer played the task file")
 rig.check(live.wait(15) == 0, "--live computed an update from the replay and exited 0")

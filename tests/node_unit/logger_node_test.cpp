@@ -1,14 +1,15 @@
-// LoggerNode on memq://, with a stand-in controller publishing one task (start, servo samples,
-// end) and an observer of what the logger announces: a whole task becomes a task file that reads
-// back with the samples sent and an announcement whose checksum is the file's; missing samples
-// are asked for by range and, unrepaired, named with their ranges; a conflicting duplicate, a
-// task start over its length bounds and an unsigned message are refused as the header of
+// LoggerNode on memq://, with a stand-in controller publishing one task (start, servo samples in
+// blocks, end) and an observer of what the logger announces: a whole task becomes a task file that
+// reads back with the samples sent and an announcement whose checksum is the file's; missing
+// samples are asked for by range and, unrepaired, named with their ranges; a conflicting duplicate,
+// a task start over its length bounds and an unsigned message are refused as the header of
 // logger_node.cpp says. Expected values come from what the stand-in sent, not from the logger.
 #include "logger_node.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <ffrig_lcm/repair_request_t.hpp>
+#include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
@@ -58,12 +59,37 @@ class LoggerOnMemq : public ::testing::Test {
     controller_.publish(channel, m);
     handle_ready(lcm_);
   }
+  /// `samples` as the controller sends them: in blocks of up to 64, in order. Returns how many
+  /// blocks went out.
+  long send_servo(const std::vector<ffrig_lcm::servo_sample_t>& samples) {
+    ffrig_lcm::servo_block_t b{};
+    long blocks = 0;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      b.samples[b.n++] = samples[i];
+      if (b.n == ffrig_lcm::servo_block_t::CAPACITY || i + 1 == samples.size()) {
+        b.task = kTask;
+        send(channel::kServoBlock, b);
+        ++blocks;
+        b = ffrig_lcm::servo_block_t{};
+      }
+    }
+    return blocks;
+  }
+  std::vector<ffrig_lcm::servo_sample_t> samples(const std::vector<long>& ks) const {
+    std::vector<ffrig_lcm::servo_sample_t> out;
+    for (long k : ks) out.push_back(task_.servo[static_cast<std::size_t>(k)]);
+    return out;
+  }
   /// The task start, the servo samples whose k `skip` does not hold, and (if `end`) the end.
-  void send_task(const std::set<long>& skip = {}, bool end = true) {
+  /// Returns the blocks of servo samples sent.
+  long send_task(const std::set<long>& skip = {}, bool end = true) {
     send(channel::kTaskStart, task_.start);
+    std::vector<ffrig_lcm::servo_sample_t> kept;
     for (const auto& s : task_.servo)
-      if (!skip.count(static_cast<long>(s.k))) send(channel::kServo, s);
+      if (!skip.count(static_cast<long>(s.k))) kept.push_back(s);
+    const long blocks = send_servo(kept);
     if (end) send(channel::kTaskEnd, task_.end);
+    return blocks;
   }
   nlohmann::json index() const {
     std::ifstream in(dir_ + "/index.json");
@@ -93,7 +119,8 @@ class LoggerOnMemq : public ::testing::Test {
 
 TEST_F(LoggerOnMemq, AWholeTaskIsAFileThatReadsBackAndIsAnnouncedComplete) {
   LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
-  send_task();
+  const long blocks = send_task();
+  EXPECT_EQ(blocks, (kSamples + 63) / 64);
   ASSERT_EQ(announced_.size(), 1u);
   const auto& a = announced_[0];
   EXPECT_EQ(a.task, kTask);
@@ -104,7 +131,7 @@ TEST_F(LoggerOnMemq, AWholeTaskIsAFileThatReadsBackAndIsAnnouncedComplete) {
   EXPECT_EQ(a.samples, kSamples);
   EXPECT_EQ(a.servo_samples, kSamples);
   EXPECT_EQ(a.missing, 0);
-  EXPECT_EQ(a.events, kSamples + 2);  // start, N samples, end
+  EXPECT_EQ(a.events, blocks + 2);  // start, the blocks of N samples, end
   EXPECT_EQ(a.checksum, fnv1a64_of_file(a.path));
   EXPECT_FALSE(fs::exists(a.path + ".part"));
   EXPECT_TRUE(repairs_.empty());
@@ -166,7 +193,7 @@ TEST_F(LoggerOnMemq, SamplesRepairedAfterTheEndMakeTheTaskWhole) {
   send_task({10, 11, 12});
   ASSERT_GE(repairs_.size(), 1u);  // one mid-task too on a slow machine (above)
   EXPECT_TRUE(announced_.empty());
-  for (long k : {10, 11, 12}) send(channel::kServo, task_.servo[static_cast<std::size_t>(k)]);
+  send_servo(samples({10, 11, 12}));  // the controller's answer: one block
   ASSERT_EQ(announced_.size(), 1u);
   EXPECT_EQ(announced_[0].complete, 1);
   EXPECT_EQ(announced_[0].servo_samples, kSamples);
@@ -178,19 +205,60 @@ TEST_F(LoggerOnMemq, SamplesRepairedAfterTheEndMakeTheTaskWhole) {
 TEST_F(LoggerOnMemq, AConflictingDuplicateIsNamedAndAnExactCopyDropped) {
   LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
   send(channel::kTaskStart, task_.start);
-  for (const auto& s : task_.servo) send(channel::kServo, s);
-  send(channel::kServo, task_.servo[7]);  // a network copy: dropped
+  const long blocks = send_servo(task_.servo);
+  send_servo(samples({7}));  // a network copy: dropped
   auto other = task_.servo[9];
   other.y += 1e-3;  // same (task, k), other content
-  send(channel::kServo, other);
+  send_servo({other});
   send(channel::kTaskEnd, task_.end);
   ASSERT_EQ(announced_.size(), 1u);
   EXPECT_EQ(announced_[0].complete, 0);
   EXPECT_EQ(announced_[0].problem, "1 servo samples duplicated with other content");
-  EXPECT_EQ(announced_[0].events, kSamples + 3);  // the conflicting copy is kept as evidence
+  EXPECT_EQ(announced_[0].events, blocks + 3);  // the conflicting copy is kept as evidence
   const auto t = index()["tasks"][0];
   EXPECT_EQ(t["duplicates"], 1);
   EXPECT_EQ(t["exact_duplicates"], 1);
+}
+
+TEST_F(LoggerOnMemq, ABlockOfCopiesAndNewSamplesIsLoggedAndTheCopiesDropped) {
+  // A repair that raced the original: some of the block's samples are held already.
+  LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
+  const long blocks = send_task({20, 21});
+  EXPECT_TRUE(announced_.empty());
+  send_servo(samples({19, 20, 21, 22}));
+  ASSERT_EQ(announced_.size(), 1u);
+  EXPECT_EQ(announced_[0].complete, 1);
+  const auto t = index()["tasks"][0];
+  // Start, blocks, end, the repair block, and the logger's own requests (it logs the bus).
+  EXPECT_EQ(announced_[0].events, blocks + 3 + t["repair_requests"].get<long>());
+  EXPECT_EQ(t["repaired"], 2);
+  EXPECT_EQ(t["exact_duplicates"], 2);
+  EXPECT_EQ(read_task_file(announced_[0].path, config_.rig, MessageBounds{}, &auth_).samples(),
+            static_cast<std::size_t>(kSamples));
+}
+
+TEST_F(LoggerOnMemq, ABlockClaimingMoreThanItsCapacityIsNamedAndTheTaskIsIncomplete) {
+  LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
+  send(channel::kTaskStart, task_.start);
+  send_servo(task_.servo);
+  ffrig_lcm::servo_block_t b{};
+  b.task = kTask;
+  b.n = ffrig_lcm::servo_block_t::CAPACITY;
+  std::vector<std::uint8_t> buf(static_cast<std::size_t>(b.getEncodedSize()));
+  b.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  buf[8 + 8 + 8 + 3] = 65;  // n = 65: samples[64] is past the array
+  controller_.publish_bytes(channel::kServoBlock, buf);
+  handle_ready(lcm_);
+  EXPECT_EQ(heartbeat_.decode_errors(), 1);
+  send(channel::kTaskEnd, task_.end);
+  ASSERT_EQ(announced_.size(), 1u);
+  // Logged as it came: the reader names it and refuses the task.
+  try {
+    read_task_file(announced_[0].path, config_.rig, MessageBounds{}, &auth_);
+    ADD_FAILURE() << "a task file with a block of n = 65 was read as a task";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("n = 65 outside 1..64"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(LoggerOnMemq, ATaskStartOverItsLengthBoundsOpensNoFileAndTheEndAsksForTheStart) {
@@ -201,7 +269,7 @@ TEST_F(LoggerOnMemq, ATaskStartOverItsLengthBoundsOpensNoFileAndTheEndAsksForThe
       std::string(static_cast<std::size_t>(config_.process.lcm.bounds.max_string_bytes), 'x');
   send(channel::kTaskStart, oversized);
   EXPECT_EQ(heartbeat_.decode_errors(), 1);
-  for (const auto& s : task_.servo) send(channel::kServo, s);  // no task open: not logged
+  send_servo(task_.servo);  // no task open: not logged
   send(channel::kTaskEnd, task_.end);
   EXPECT_FALSE(fs::exists(task_path()));
   EXPECT_FALSE(fs::exists(task_path() + ".part"));
@@ -214,7 +282,7 @@ TEST_F(LoggerOnMemq, ATaskStartOverItsLengthBoundsOpensNoFileAndTheEndAsksForThe
   send_task();
   ASSERT_EQ(announced_.size(), 1u);
   EXPECT_EQ(announced_[0].complete, 1);
-  EXPECT_EQ(announced_[0].events, kSamples + 2);
+  EXPECT_EQ(announced_[0].events, (kSamples + 63) / 64 + 2);
 }
 
 TEST_F(LoggerOnMemq, AnUnsignedTaskStartIsNotLogged) {
@@ -223,7 +291,7 @@ TEST_F(LoggerOnMemq, AnUnsignedTaskStartIsNotLogged) {
   task_.start.encode(buf.data(), 0, static_cast<int>(buf.size()));
   lcm_.publish(channel::kTaskStart, buf.data(), static_cast<unsigned>(buf.size()));
   handle_ready(lcm_);
-  for (std::size_t k = 0; k < 10; ++k) send(channel::kServo, task_.servo[k]);
+  send_servo(samples({0, 1, 2, 3, 4, 5, 6, 7, 8, 9}));
   EXPECT_FALSE(fs::exists(task_path() + ".part"));
   EXPECT_TRUE(announced_.empty());
   EXPECT_GE(heartbeat_.decode_errors(), 1);  // the refusal is counted with the decode errors

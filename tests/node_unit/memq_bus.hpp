@@ -10,6 +10,7 @@
 #include <deque>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "../rig_unit/test_auth.hpp"
 #include "ffrig/rig/auth.hpp"
@@ -26,6 +27,13 @@ class StandIn {
   template <class Message>
   void publish(const char* channel, const Message& m) {
     ASSERT_GE(signer_.publish(lcm_, channel, m), 0) << channel;
+  }
+
+  /// Signs and publishes raw bytes (an LCM encoding, hostile or not).
+  void publish_bytes(const char* channel, std::vector<std::uint8_t> bytes) {
+    const std::size_t n = bytes.size();
+    bytes.resize(n + kTrailerBytes);
+    ASSERT_GE(signer_.publish_encoded(lcm_, channel, bytes.data(), n, bytes.size()), 0) << channel;
   }
 
   /// Calls `f` with each authentic message on `channel` decoded as Message.

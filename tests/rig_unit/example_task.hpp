@@ -1,9 +1,11 @@
-// A task file as ffrig-logger writes it (task start, N servo samples, task end; LCM log format),
+// A task file as ffrig-logger writes it (task start, N servo samples in blocks of 64, task end;
+// LCM log format), or with one servo sample an event (as ffrig-import and older loggers wrote),
 // built from the rig's own message builders for the paper's config: for the task-log reader's
 // tests and the fuzz targets' seed corpus, without a network. The servo data are a made-up
 // response (y = r delayed by one sample); the reader does not estimate.
 #pragma once
 
+#include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_start_t.hpp>
@@ -48,7 +50,12 @@ inline ExampleTask example_task(const RigConfig& config, std::int64_t task = 0) 
   return t;
 }
 
-inline void write_task_file(const std::string& path, const ExampleTask& t) {
+/// How the servo samples are written: blocks of servo_block_t::CAPACITY (the logger's way) or
+/// one servo_sample_t an event.
+enum class ServoEvents { kBlocks, kSamples };
+
+inline void write_task_file(const std::string& path, const ExampleTask& t,
+                            ServoEvents servo = ServoEvents::kSamples) {
   lcm::LogFile log(path, "w");
   if (!log.good()) throw std::runtime_error("cannot write " + path);
   std::int64_t n = 0;
@@ -64,7 +71,20 @@ inline void write_task_file(const std::string& path, const ExampleTask& t) {
     log.writeEvent(&ev);
   };
   put(channel::kTaskStart, t.start);
-  for (const auto& s : t.servo) put(channel::kServo, s);
+  if (servo == ServoEvents::kSamples) {
+    for (const auto& s : t.servo) put(channel::kServo, s);
+  } else {
+    ffrig_lcm::servo_block_t b{};
+    b.task = t.start.task;
+    for (std::size_t i = 0; i < t.servo.size(); ++i) {
+      b.samples[b.n++] = t.servo[i];
+      if (b.n == ffrig_lcm::servo_block_t::CAPACITY || i + 1 == t.servo.size()) {
+        put(channel::kServoBlock, b);
+        b = ffrig_lcm::servo_block_t{};
+        b.task = t.start.task;
+      }
+    }
+  }
   put(channel::kTaskEnd, t.end);
 }
 

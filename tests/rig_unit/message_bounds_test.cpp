@@ -7,6 +7,7 @@
 #include <ffrig_lcm/heartbeat_t.hpp>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <ffrig_lcm/session_end_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
@@ -17,6 +18,8 @@
 #include <ffrig_lcm/tuner_refusal_t.hpp>
 
 #include <cstring>
+
+#include <fmt/format.h>
 
 #include "allocated_bytes.hpp"
 #include "example_task.hpp"
@@ -191,6 +194,27 @@ TEST(MessageBounds, EveryGenuineMessagePasses) {
   genuine_passes_prefixes_fail(r);
   genuine_passes_prefixes_fail(ffrig_lcm::plant_input_t{});
   genuine_passes_prefixes_fail(ffrig_lcm::plant_output_t{});
+  ffrig_lcm::servo_block_t block{};
+  block.task = 2;
+  for (std::size_t k = 0; k < 5; ++k) block.samples[block.n++] = t.servo[k];
+  genuine_passes_prefixes_fail(block);
+}
+
+TEST(MessageBounds, AServoBlockHoldsOneToCapacitySamples) {
+  // n is what a reader loops over in samples[]: outside 1..64 the block is refused by name.
+  const testing::ExampleTask t = testing::example_task(paper_setup(), 0);
+  ffrig_lcm::servo_block_t block{};
+  block.n = ffrig_lcm::servo_block_t::CAPACITY;
+  for (std::int32_t i = 0; i < block.n; ++i)
+    block.samples[i] = t.servo[static_cast<std::size_t>(i)];
+  std::vector<std::uint8_t> b = encode(block);
+  EXPECT_EQ(bounds_problem<ffrig_lcm::servo_block_t>(b.data(), b.size(), {}, "CH"), "");
+  constexpr std::size_t kN = 8 + 8 + 8;  // after the fingerprint, utime and task
+  for (const std::uint32_t n : {0u, 65u, 0x80000000u}) {
+    put_be32(b, kN, n);
+    EXPECT_EQ(bounds_problem<ffrig_lcm::servo_block_t>(b.data(), b.size(), {}, "CH"),
+              fmt::format("CH: n = {} outside 1..64", static_cast<std::int32_t>(n)));
+  }
 }
 
 }  // namespace

@@ -15,12 +15,13 @@
 namespace ffrig::rig {
 namespace {
 
-std::vector<std::uint8_t> example_file_bytes(const RigConfig& c) {
+std::vector<std::uint8_t> example_file_bytes(
+    const RigConfig& c, testing::ServoEvents servo = testing::ServoEvents::kSamples) {
   char path[] = "/tmp/ffrig-task-XXXXXX";
   const int fd = ::mkstemp(path);
   EXPECT_GE(fd, 0);
   ::close(fd);
-  testing::write_task_file(path, testing::example_task(c, 0));
+  testing::write_task_file(path, testing::example_task(c, 0), servo);
   const auto bytes = read_file_bytes(path, 1 << 30);
   ::unlink(path);
   return bytes;
@@ -33,6 +34,21 @@ TEST(TaskLog, AnExampleTaskFileReadsBack) {
   ASSERT_EQ(static_cast<long>(t.r.size()), c.samples);
   EXPECT_EQ(t.theta, c.theta_init);
   EXPECT_EQ(t.e[5], t.r[5] - t.r[4]);
+}
+
+TEST(TaskLog, ServoBlocksReadAsTheSameSamplesOneAnEvent) {
+  // The logger writes blocks of 64 (the last one shorter); ffrig-import one sample an event.
+  const RigConfig c = paper_setup();
+  ASSERT_NE(c.samples % 64, 0) << "the last block is a partial one";
+  const TaskData blocks = task_from_log_bytes(example_file_bytes(c, testing::ServoEvents::kBlocks),
+                                              "blocks", c, MessageBounds{});
+  const TaskData samples =
+      task_from_log_bytes(example_file_bytes(c), "samples", c, MessageBounds{});
+  EXPECT_EQ(blocks.r, samples.r);
+  EXPECT_EQ(blocks.u, samples.u);
+  EXPECT_EQ(blocks.y, samples.y);
+  EXPECT_EQ(blocks.e, samples.e);
+  EXPECT_EQ(blocks.theta, samples.theta);
 }
 
 TEST(TaskLog, AFlippedBitInNThetaIsRefusedByNameWithoutAllocating) {

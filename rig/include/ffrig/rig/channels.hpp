@@ -18,6 +18,10 @@ namespace ffrig::rig {
 namespace channel {
 inline constexpr const char* kPlantInput = "FFRIG_PLANT_U";
 inline constexpr const char* kPlantOutput = "FFRIG_PLANT_Y";
+/// The servo samples in blocks (servo_block_t), the bus's way.
+inline constexpr const char* kServoBlock = "FFRIG_SERVO_BLK";
+/// One servo sample (servo_sample_t) an event: in task files ffrig-import and older controllers
+/// wrote (every task file reader takes both), no longer on the bus.
 inline constexpr const char* kServo = "FFRIG_SERVO";
 inline constexpr const char* kTaskStart = "FFRIG_TASK_START";
 inline constexpr const char* kTaskEnd = "FFRIG_TASK_END";
@@ -39,6 +43,7 @@ inline constexpr int kMaxRepairRanges = 128;
 
 /// How often a channel carries a message. kPerSample channels are the control loop's stream:
 /// fixed-size types, kept out of the logger's session log.
+/// (FFRIG_SERVO_BLK, a message per 64 samples, is the per-sample stream too.)
 enum class ChannelRate : std::int8_t { kPerSample, kPerTask, kPerEvent, kPeriodic };
 
 struct ChannelInfo {
@@ -65,11 +70,12 @@ inline constexpr std::array<ChannelInfo, 15> kChannels{{
     {channel::kPlantOutput, "plant_output_t", "ffrig-plant", "ffrig-controller",
      ChannelRate::kPerSample, "1 per sample",
      "y(k) [m], the answer to u(k) (task, k, utime of the u answered)", 2},
-    {channel::kServo, "servo_sample_t", "ffrig-controller",
+    {channel::kServoBlock, "servo_block_t", "ffrig-controller",
      "ffrig-logger, ffrig-tuner --live, ffrig-status --follow", ChannelRate::kPerSample,
-     "1 per sample",
-     "task, k, r, u_ff, u_fb, u, y, e of a closed sample; `late` in realtime when y(k) missed "
-     "its tick",
+     "1 per 64 samples",
+     "up to 64 closed samples of a task, each task, k, r, u_ff, u_fb, u, y, e and `late` "
+     "(realtime: y(k) missed its tick); full blocks during the task, the rest before its end, "
+     "and the samples a repair request asks for",
      3},
     {channel::kTaskStart, "task_start_t", "ffrig-controller", "ffrig-logger, ffrig-tuner --live",
      ChannelRate::kPerTask, "1 per task",
@@ -101,7 +107,7 @@ inline constexpr std::array<ChannelInfo, 15> kChannels{{
     {channel::kRepairRequest, "repair_request_t", "ffrig-logger", "ffrig-controller",
      ChannelRate::kPerEvent, "after a task end with samples missing",
      "task, up to 128 missing ranges [first, last] of k, need_start (the task start was lost); "
-     "the controller sends those servo samples again on FFRIG_SERVO",
+     "the controller sends those servo samples again on FFRIG_SERVO_BLK",
      0},
     {channel::kSessionEnd, "session_end_t", "ffrig-controller", "ffrig-logger",
      ChannelRate::kPerEvent, "1 per session",

@@ -15,6 +15,7 @@ namespace ffrig_lcm {
 class heartbeat_t;
 class plant_input_t;
 class plant_output_t;
+class servo_block_t;
 class servo_sample_t;
 class session_end_t;
 class task_end_t;
@@ -53,6 +54,7 @@ std::string bounds_problem(const void* data, std::size_t size, const MessageBoun
 FFRIG_BOUNDED_MESSAGE(heartbeat_t)
 FFRIG_BOUNDED_MESSAGE(plant_input_t)
 FFRIG_BOUNDED_MESSAGE(plant_output_t)
+FFRIG_BOUNDED_MESSAGE(servo_block_t)
 FFRIG_BOUNDED_MESSAGE(servo_sample_t)
 FFRIG_BOUNDED_MESSAGE(session_end_t)
 FFRIG_BOUNDED_MESSAGE(task_end_t)

@@ -3,6 +3,7 @@
 // --live) and ffrig-logger (the index's sample counts and gaps).
 #pragma once
 
+#include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_start_t.hpp>
@@ -205,6 +206,7 @@ class TaskFileDecoder {
   std::optional<LogVerifier> verifier_;
   std::size_t events_ = 0;
   ffrig_lcm::servo_sample_t servo_{};
+  ffrig_lcm::servo_block_t block_{};
   std::string name_, why_;  // the rig's channel names fit the small-string buffer
 
  public:
