@@ -24,7 +24,7 @@ class LoggerNode {
   /// @throws ConfigError if the folder or its files cannot be written or resumed.
   LoggerNode(const LoadedConfig& config, const std::string& dir, lcm::LCM& lcm,
              Heartbeat& heartbeat, const AuthSettings& auth);
-  /// The rig's way: the servo samples from their own port (bus.of(FFRIG_SERVO), bus.hpp), the
+  /// The rig's way: the servo samples from their own port (bus.of(FFRIG_SERVO_BLK), bus.hpp), the
   /// rest from the control bus; u and y are not received (each servo sample holds them).
   LoggerNode(const LoadedConfig& config, const std::string& dir, RigBus& bus, Heartbeat& heartbeat,
              const AuthSettings& auth);

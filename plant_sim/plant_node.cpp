@@ -152,7 +152,7 @@ PlantNode::PlantNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heart
 PlantNode::PlantNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbeat,
                      const AuthSettings& auth)
     : impl_(std::make_unique<Impl>(config, bus.of(channel::kPlantInput),
-                                   bus.of(channel::kPlantOutput), heartbeat, auth)) {}
+                                   bus.sender(channel::kPlantOutput), heartbeat, auth)) {}
 PlantNode::~PlantNode() = default;
 
 }  // namespace ffrig::rig

@@ -26,7 +26,8 @@ class PlantNode {
   /// @throws ConfigError for an invalid plant config.
   PlantNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
             const AuthSettings& auth);
-  /// The rig's way: u on its own port (bus.of(FFRIG_PLANT_U)), y on its own (bus.hpp).
+  /// The rig's way: u received on its own port (bus.of(FFRIG_PLANT_U)), y published on its own
+  /// (bus.sender(FFRIG_PLANT_Y), bus.hpp: the plant never receives its own y).
   PlantNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbeat,
             const AuthSettings& auth);
   ~PlantNode();

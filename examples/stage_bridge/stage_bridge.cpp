@@ -47,7 +47,7 @@ class Bridge {
   // u and y each travel on a port of their own (ffrig/rig/bus.hpp, RigBus).
   Bridge(ffrig::rig::RigBus& bus, ffrig::rig::Heartbeat& heartbeat, Stage& stage,
          const ffrig::rig::AuthSettings& auth)
-      : lcm_(bus.of(ffrig::rig::channel::kPlantOutput)),
+      : lcm_(bus.sender(ffrig::rig::channel::kPlantOutput)),  // y: published only
         heartbeat_(heartbeat),
         stage_(stage),
         signer_(auth),

@@ -2,6 +2,7 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -62,39 +63,50 @@ std::string channel_url(const std::string& url, const char* channel) {
 }
 
 RigBus::RigBus(lcm::LCM& control, std::string url) : control_(control), url_(std::move(url)) {
-  open_[0] = &control_;
+  received_[0] = &control_;
 }
 
 RigBus::~RigBus() = default;
 
-lcm::LCM& RigBus::of(const char* channel) {
+lcm::LCM* RigBus::own(const char* channel) {
   const std::string url = channel_url(url_, channel);
-  if (url == url_) return control_;
+  if (url == url_) return nullptr;
   const auto offset = static_cast<std::size_t>(channel_port_offset(channel));
   if (offset >= kMaxInstances)
     throw BusError(fmt::format("{}: port offset {} out of range", channel, offset));
-  if (!own_[offset]) {
-    own_[offset] = open_bus(url);
-    open_[n_open_++] = own_[offset].get();
-  }
-  return *own_[offset];
+  if (!own_[offset]) own_[offset] = open_bus(url);
+  return own_[offset].get();
+}
+
+lcm::LCM& RigBus::of(const char* channel) {
+  lcm::LCM* lcm = own(channel);
+  if (!lcm) return control_;
+  if (std::find(received_.begin(), received_.begin() + n_received_, lcm) ==
+      received_.begin() + n_received_)
+    received_[n_received_++] = lcm;
+  return *lcm;
+}
+
+lcm::LCM& RigBus::sender(const char* channel) {
+  lcm::LCM* lcm = own(channel);
+  return lcm ? *lcm : control_;
 }
 
 int RigBus::handle_within(std::int64_t timeout_ns) {
-  if (n_open_ == 1) return rig::handle_within(control_, timeout_ns);
+  if (n_received_ == 1) return rig::handle_within(control_, timeout_ns);
   std::array<pollfd, kMaxInstances> pfd{};
-  for (std::size_t i = 0; i < n_open_; ++i) pfd[i] = {open_[i]->getFileno(), POLLIN, 0};
+  for (std::size_t i = 0; i < n_received_; ++i) pfd[i] = {received_[i]->getFileno(), POLLIN, 0};
   if (timeout_ns < 0) timeout_ns = 0;
   timespec ts{static_cast<time_t>(timeout_ns / 1000000000),
               static_cast<long>(timeout_ns % 1000000000)};
-  const int rc = ppoll(pfd.data(), n_open_, &ts, nullptr);
+  const int rc = ppoll(pfd.data(), n_received_, &ts, nullptr);
   if (rc < 0) return errno == EINTR ? 0 : -1;
   // The per-sample instances first; the control bus only when none of them has a message: a
   // task end is published after the task's last servo sample and is best handled after it.
   int handled = 0;
-  for (std::size_t i = 1; i < n_open_ && rc > 0; ++i) {
+  for (std::size_t i = 1; i < n_received_ && rc > 0; ++i) {
     if ((pfd[i].revents & POLLIN) == 0) continue;
-    if (open_[i]->handle() != 0) return -1;
+    if (received_[i]->handle() != 0) return -1;
     ++handled;
   }
   if (handled == 0 && rc > 0 && (pfd[0].revents & POLLIN) != 0) {
@@ -106,8 +118,8 @@ int RigBus::handle_within(std::int64_t timeout_ns) {
 
 void RigBus::warm_up(std::int64_t wait_ns) {
   static const char kText[] = "lcm self test";
-  for (std::size_t i = 1; i < n_open_; ++i)
-    open_[i]->publish("LCM_SELF_TEST", kText, static_cast<unsigned>(sizeof kText - 1));
+  for (const auto& lcm : own_)  // every instance publishes: its first publish allocates
+    if (lcm) lcm->publish("LCM_SELF_TEST", kText, static_cast<unsigned>(sizeof kText - 1));
   const std::int64_t end = monotonic_ns() + wait_ns;
   for (std::int64_t now = monotonic_ns(); now < end; now = monotonic_ns())
     if (handle_within(end - now) < 0) return;

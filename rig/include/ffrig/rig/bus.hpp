@@ -38,9 +38,12 @@ std::unique_ptr<lcm::LCM> open_bus(const std::string& url);
 std::string channel_url(const std::string& url, const char* channel);
 
 /// The LCM instances a process of the rig talks through: the control bus (the rig's URL) and,
-/// on udpm, one instance per per-sample channel it uses, on that channel's port. An instance
-/// only receives once something subscribes on it, so a process receives only the per-sample
-/// channels it subscribes to. On other providers every channel is on the control instance.
+/// on udpm, one instance per per-sample channel it uses, on that channel's port. A process
+/// receives on the instances it asks for with of() and only publishes on those it asks for with
+/// sender(): LCM 1.3 opens an instance's receiving socket (and its receive thread) as soon as its
+/// file descriptor is asked for, and a socket on the port of one's own stream receives every
+/// message one sends there (the plant its own y, the controller its own u and servo blocks).
+/// On other providers every channel is on the control instance.
 class RigBus {
  public:
   /// `control` is open on `url` and outlives this object.
@@ -51,16 +54,19 @@ class RigBus {
 
   lcm::LCM& control() { return control_; }
   const std::string& url() const { return url_; }
-  /// The instance `channel` travels on, opened on first use (before the loop: opening
-  /// allocates). @throws BusError if it cannot be opened.
+  /// The instance `channel` is received on, opened on first use (before the loop: opening
+  /// allocates) and waited on by handle_within. @throws BusError if it cannot be opened.
   lcm::LCM& of(const char* channel);
+  /// The instance `channel` is published on, never waited on (no socket receives there unless
+  /// of() asks for the same port). @throws BusError if it cannot be opened.
+  lcm::LCM& sender(const char* channel);
 
-  /// Waits until a message is ready on any open instance or `timeout_ns` passed, then
+  /// Waits until a message is ready on any instance received on or `timeout_ns` passed, then
   /// dispatches one message from each ready per-sample instance, or, if none is ready, one from
   /// the control bus. Returns how many were handled, 0 on timeout, -1 on error. Allocates
   /// nothing.
   int handle_within(std::int64_t timeout_ns);
-  /// Dispatches every message that is ready now on any instance; returns how many.
+  /// Dispatches every message that is ready now on any instance received on; returns how many.
   int handle_ready();
   /// Before a loop that must not allocate: LCM (GLib) allocates its locks on an instance's first
   /// publish and first dispatch. Publishes LCM's own self-test message (channel LCM_SELF_TEST,
@@ -70,11 +76,13 @@ class RigBus {
 
  private:
   static constexpr std::size_t kMaxInstances = 4;  // control + u, y, servo samples
+  /// The instance of `channel`'s port, opened if needed; nullptr: the control bus.
+  lcm::LCM* own(const char* channel);
   lcm::LCM& control_;
   std::string url_;
   std::array<std::unique_ptr<lcm::LCM>, kMaxInstances> own_;  // by port offset (0 unused)
-  std::array<lcm::LCM*, kMaxInstances> open_{};               // distinct open instances
-  std::size_t n_open_ = 1;
+  std::array<lcm::LCM*, kMaxInstances> received_{};           // distinct instances received on
+  std::size_t n_received_ = 1;
 };
 
 /// Subscribes owner->*Method to `channel` (a regex) through LCM's C API, with a queue of
