@@ -38,11 +38,12 @@ ATTACKS = [
     Attack(5, "replayed_task_file", {"tuner": (FILE, REPLAY)}),
     Attack(6, "other_session_theta", {"controller": (THETA, OTHER_SESSION)}),
 ]
-# The attacker waits 1.2 s between attacks (8 of them) and a task of 4000 samples takes under
-# 0.5 s: 20 tasks, so that the lagging attacker's last attack still hits a live controller.
+# The attacker waits 1.2 s between attacks (8 of them, 9.6 s) and a task of 12000 samples takes
+# 0.5-1 s (lockstep at 12,000-25,000 samples/s): 20 tasks, so that the lagging attacker's last
+# attack still hits a live controller.
 TASKS = 20
-SAMPLES = 4000
-# Peak RSS of each process. A session of 20 x 4000 samples needs ~15-40 MB per process; the
+SAMPLES = 12000
+# Peak RSS of each process. A session of 20 x 12000 samples needs ~15-40 MB per process; the
 # issue's attacks took the controller to 790 MB and the logger to 652 MB.
 RSS_BOUND_MB = 150
 

@@ -92,9 +92,10 @@ if case.startswith("dup"):
     duplicate_multicast(float(case[3:]))
 if case == "full_disk":
     os.makedirs(log_dir)
-    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1600k", "tmpfs", log_dir],
+    # A task file of 3000 samples in servo blocks is ~230 kB: the third task fills the disk.
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=560k", "tmpfs", log_dir],
                        capture_output=True, text=True)
-    rig.check(r.returncode == 0, f"a 1.6 MB tmpfs (two task files) mounted on the session folder ({r.stderr.strip()})")
+    rig.check(r.returncode == 0, f"a 560 kB tmpfs (two task files) mounted on the session folder ({r.stderr.strip()})")
 
 procs = rig.start_rig(work, config)
 controller = rig.start(work, "ffrig-controller", "--config", config)
