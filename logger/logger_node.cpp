@@ -248,6 +248,28 @@ class LoggerNodeImpl {
     adopt_orphans();
     open_task(m);
     write_task_event(rb, channel);
+    // The blocks of this task that came before its start, after it in the file.
+    std::vector<EarlyBlock> early;
+    early.swap(early_);
+    for (EarlyBlock& e : early) {
+      lcm::ReceiveBuffer b{};
+      b.data = e.bytes.data();
+      b.data_size = static_cast<std::uint32_t>(e.bytes.size());
+      b.recv_utime = e.recv_utime;
+      if (e.task == m.task) on_servo_block(&b, channel::kServoBlock, e.payload);
+    }
+  }
+
+  /// A block with no task of its own open. The logger handles its servo socket before its
+  /// control socket (a task end is best handled after the task's last block), so a logger that
+  /// was slow to run finds a task's first blocks before its start: a few are kept (bytes and
+  /// receive time) for the next task start; the rest, and blocks of finished tasks (a repair
+  /// that raced the original), are counted only.
+  void keep_early(const lcm::ReceiveBuffer* rb, std::size_t payload) {
+    servo_outside_task_ += block_.n;
+    if (early_.size() >= kEarlyBlocks || announced_.count(block_.task)) return;
+    const auto* p = static_cast<const std::uint8_t*>(rb->data);
+    early_.push_back({block_.task, payload, rb->recv_utime, {p, p + rb->data_size}});
   }
 
   /// A block of servo samples: each sample is judged on its own (new, exact copy, conflict,
@@ -262,7 +284,7 @@ class LoggerNodeImpl {
       return;
     }
     if (!task_file_ || block_.task != assembler_->task()) {
-      servo_outside_task_ += block_.n;
+      keep_early(rb, size);
       return;
     }
     bool anything_but_copies = false;
@@ -541,6 +563,14 @@ class LoggerNodeImpl {
   std::map<std::int64_t, ffrig_lcm::task_file_t> announced_;  // finished tasks
   std::set<std::int64_t> orphans_;  // .part files of tasks cut off by a restart of the logger
   ffrig_lcm::servo_block_t block_{};
+  struct EarlyBlock {
+    std::int64_t task;
+    std::size_t payload;  // the LCM encoding's size (the trailer follows)
+    std::int64_t recv_utime;
+    std::vector<std::uint8_t> bytes;
+  };
+  static constexpr std::size_t kEarlyBlocks = 16;  // 1024 samples, ~77 kB
+  std::vector<EarlyBlock> early_;
   nlohmann::json index_;
 };
 

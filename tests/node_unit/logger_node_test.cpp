@@ -68,7 +68,8 @@ class LoggerOnMemq : public ::testing::Test {
       b.samples[b.n++] = samples[i];
       if (b.n == ffrig_lcm::servo_block_t::CAPACITY || i + 1 == samples.size()) {
         b.task = kTask;
-        send(channel::kServoBlock, b);
+        servo_sender_.publish(channel::kServoBlock, b);
+        handle_ready(lcm_);
         ++blocks;
         b = ffrig_lcm::servo_block_t{};
       }
@@ -109,6 +110,8 @@ class LoggerOnMemq : public ::testing::Test {
   AuthSettings auth_ = test::test_auth();
   Heartbeat heartbeat_{"memq://", "logger", 10.0, auth_};
   test::StandIn controller_{lcm_, auth_, "controller stand-in"};
+  // The controller signs its servo blocks with a sender of their own (their own port).
+  test::StandIn servo_sender_{lcm_, auth_, "controller stand-in, servo blocks"};
   test::StandIn observer_{lcm_, auth_, "observer"};
   testing::ExampleTask task_;
   // One folder per process: ctest runs the tests of this binary in parallel processes.
@@ -233,6 +236,23 @@ TEST_F(LoggerOnMemq, ABlockOfCopiesAndNewSamplesIsLoggedAndTheCopiesDropped) {
   EXPECT_EQ(announced_[0].events, blocks + 3 + t["repair_requests"].get<long>());
   EXPECT_EQ(t["repaired"], 2);
   EXPECT_EQ(t["exact_duplicates"], 2);
+  EXPECT_EQ(read_task_file(announced_[0].path, config_.rig, MessageBounds{}, &auth_).samples(),
+            static_cast<std::size_t>(kSamples));
+}
+
+TEST_F(LoggerOnMemq, BlocksBeforeTheirTaskStartAreKeptAndLoggedAfterIt) {
+  // A logger slow to run handles its servo socket first: the task's first blocks before its start.
+  LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
+  std::vector<ffrig_lcm::servo_sample_t> first(task_.servo.begin(), task_.servo.begin() + 128);
+  std::vector<ffrig_lcm::servo_sample_t> rest(task_.servo.begin() + 128, task_.servo.end());
+  const long early = send_servo(first);
+  send(channel::kTaskStart, task_.start);
+  const long blocks = early + send_servo(rest);
+  send(channel::kTaskEnd, task_.end);
+  ASSERT_EQ(announced_.size(), 1u);
+  EXPECT_EQ(announced_[0].complete, 1);
+  EXPECT_EQ(announced_[0].events, blocks + 2);
+  EXPECT_TRUE(repairs_.empty());
   EXPECT_EQ(read_task_file(announced_[0].path, config_.rig, MessageBounds{}, &auth_).samples(),
             static_cast<std::size_t>(kSamples));
 }
