@@ -220,14 +220,42 @@ class LoggerNodeImpl {
       }
       return on_task_start(m, rb, channel);
     }
-    write_task_event(rb, channel);
     if (channel == channel::kTaskEnd) {
       ffrig_lcm::task_end_t m{};
-      if (!decode_bounded(m, rb->data, size, bounds, channel::kTaskEnd, why))
+      if (!decode_bounded(m, rb->data, size, bounds, channel::kTaskEnd, why)) {
         decode_failed(why);
+        write_task_event(rb, channel);
+        return;
+      }
+      // The open task's end goes into its file when the file is whole, after every sample: a
+      // task's last block can reach the servo socket after the end reached the control socket,
+      // and a file replayed in order (lcm-logplayer into ffrig-tuner --live) must end with it.
+      if (task_file_ && assembler_->task() == m.task && !end_seen_)
+        keep_end(rb);
       else
-        on_task_end(m);
+        write_task_event(rb, channel);
+      on_task_end(m);
+      return;
     }
+    write_task_event(rb, channel);
+  }
+
+  void keep_end(const lcm::ReceiveBuffer* rb) {
+    const auto* p = static_cast<const std::uint8_t*>(rb->data);
+    end_bytes_.assign(p, p + rb->data_size);
+    end_recv_utime_ = rb->recv_utime;
+    end_kept_ = true;
+  }
+
+  /// The kept task end into the task file (finish_task, before the file closes).
+  void write_kept_end() {
+    if (!end_kept_) return;
+    end_kept_ = false;
+    lcm::ReceiveBuffer b{};
+    b.data = end_bytes_.data();
+    b.data_size = static_cast<std::uint32_t>(end_bytes_.size());
+    b.recv_utime = end_recv_utime_;
+    write_task_event(&b, channel::kTaskEnd);
   }
 
   void on_task_start(const ffrig_lcm::task_start_t& m, const lcm::ReceiveBuffer* rb,
@@ -354,6 +382,7 @@ class LoggerNodeImpl {
     task_events_ = 0;
     task_write_error_.clear();
     end_seen_ = false;
+    end_kept_ = false;
     after_end_ = 0;
     repair_requests_ = 0;
     assembler_ = std::make_unique<TaskAssembler>(task_path_);
@@ -390,6 +419,7 @@ class LoggerNodeImpl {
 
   /// Closes the open task; `why` is "" when it ended whole, else why it is incomplete.
   void finish_task(const std::string& why) {
+    write_kept_end();
     const std::string write_error = close_task_file();
     const auto missing = assembler_->missing();
     long n_missing = 0;
@@ -570,6 +600,9 @@ class LoggerNodeImpl {
     std::vector<std::uint8_t> bytes;
   };
   static constexpr std::size_t kEarlyBlocks = 16;  // 1024 samples, ~77 kB
+  std::vector<std::uint8_t> end_bytes_;  // the open task's end, written when the file is whole
+  std::int64_t end_recv_utime_ = 0;
+  bool end_kept_ = false;
   std::vector<EarlyBlock> early_;
   nlohmann::json index_;
 };

@@ -203,6 +203,11 @@ TEST_F(LoggerOnMemq, SamplesRepairedAfterTheEndMakeTheTaskWhole) {
   EXPECT_EQ(index()["tasks"][0]["repaired"], 3);
   EXPECT_EQ(read_task_file(announced_[0].path, config_.rig, MessageBounds{}, &auth_).samples(),
             static_cast<std::size_t>(kSamples));
+  // The end is the file's last event, after the repaired samples: the file replays in order.
+  lcm::LogFile file(announced_[0].path, "r");
+  std::string last;
+  while (const lcm::LogEvent* e = file.readNextEvent()) last = e->channel;
+  EXPECT_EQ(last, channel::kTaskEnd);
 }
 
 TEST_F(LoggerOnMemq, AConflictingDuplicateIsNamedAndAnExactCopyDropped) {
