@@ -8,11 +8,11 @@ import time
 import rig
 
 work = rig.Workdir("plant-killed")
-config = rig.rig_config(work, tasks=3, lcm="heartbeat_period = 0.1")
+config = rig.rig_config(work, tasks=3, samples=20000, lcm="heartbeat_period = 0.1")
 procs = rig.start_rig(work, config)
 controller = rig.start(work, "ffrig-controller", "--config", config)
 controller.wait_for("theta from task 0 applied", 30)
-time.sleep(0.4)  # task 1 is running (it takes > 1 s)
+time.sleep(0.4)  # task 1 is running (20000 samples take over 1 s)
 rig.check("task 1 done" not in controller.out(), "task 1 is running when the plant is killed")
 procs["plant"].kill()
 t_kill = time.monotonic()
