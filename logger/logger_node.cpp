@@ -18,6 +18,7 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <unistd.h>
+#include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
@@ -117,11 +118,11 @@ class LoggerNodeImpl {
     if (resume) find_orphans();
     if (const std::string e = write_index(); !e.empty()) throw ConfigError(e);
     // Every channel of the rig's table (rig/channels.hpp), and nothing else. On udpm the
-    // per-sample ones travel on ports of their own: of those only the servo samples are taken.
+    // per-sample ones travel on ports of their own: of those only the servo blocks are taken.
     const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
     lcm_.subscribe(channels_regex(), &LoggerNodeImpl::on_message, this)->setQueueCapacity(capacity);
     if (&servo != &lcm_)
-      servo.subscribe(channel::kServo, &LoggerNodeImpl::on_message, this)
+      servo.subscribe(channel::kServoBlock, &LoggerNodeImpl::on_message, this)
           ->setQueueCapacity(capacity);
   }
 
@@ -209,7 +210,7 @@ class LoggerNodeImpl {
     std::string why;
     // The session log holds the control traffic: everything but the per-sample stream.
     if (!per_sample_channel(channel)) write_session_event(rb, channel);
-    if (channel == channel::kServo) return on_servo(rb, channel, size);
+    if (channel == channel::kServoBlock) return on_servo_block(rb, channel, size);
     if (channel == channel::kTaskStart) {
       ffrig_lcm::task_start_t m{};
       if (!decode_bounded(m, rb->data, size, bounds, channel::kTaskStart, why)) {
@@ -219,14 +220,42 @@ class LoggerNodeImpl {
       }
       return on_task_start(m, rb, channel);
     }
-    write_task_event(rb, channel);
     if (channel == channel::kTaskEnd) {
       ffrig_lcm::task_end_t m{};
-      if (!decode_bounded(m, rb->data, size, bounds, channel::kTaskEnd, why))
+      if (!decode_bounded(m, rb->data, size, bounds, channel::kTaskEnd, why)) {
         decode_failed(why);
+        write_task_event(rb, channel);
+        return;
+      }
+      // The open task's end goes into its file when the file is whole, after every sample: a
+      // task's last block can reach the servo socket after the end reached the control socket,
+      // and a file replayed in order (lcm-logplayer into ffrig-tuner --live) must end with it.
+      if (task_file_ && assembler_->task() == m.task && !end_seen_)
+        keep_end(rb);
       else
-        on_task_end(m);
+        write_task_event(rb, channel);
+      on_task_end(m);
+      return;
     }
+    write_task_event(rb, channel);
+  }
+
+  void keep_end(const lcm::ReceiveBuffer* rb) {
+    const auto* p = static_cast<const std::uint8_t*>(rb->data);
+    end_bytes_.assign(p, p + rb->data_size);
+    end_recv_utime_ = rb->recv_utime;
+    end_kept_ = true;
+  }
+
+  /// The kept task end into the task file (finish_task, before the file closes).
+  void write_kept_end() {
+    if (!end_kept_) return;
+    end_kept_ = false;
+    lcm::ReceiveBuffer b{};
+    b.data = end_bytes_.data();
+    b.data_size = static_cast<std::uint32_t>(end_bytes_.size());
+    b.recv_utime = end_recv_utime_;
+    write_task_event(&b, channel::kTaskEnd);
   }
 
   void on_task_start(const ffrig_lcm::task_start_t& m, const lcm::ReceiveBuffer* rb,
@@ -247,24 +276,56 @@ class LoggerNodeImpl {
     adopt_orphans();
     open_task(m);
     write_task_event(rb, channel);
+    // The blocks of this task that came before its start, after it in the file.
+    std::vector<EarlyBlock> early;
+    early.swap(early_);
+    for (EarlyBlock& e : early) {
+      lcm::ReceiveBuffer b{};
+      b.data = e.bytes.data();
+      b.data_size = static_cast<std::uint32_t>(e.bytes.size());
+      b.recv_utime = e.recv_utime;
+      if (e.task == m.task) on_servo_block(&b, channel::kServoBlock, e.payload);
+    }
   }
 
-  void on_servo(const lcm::ReceiveBuffer* rb, const std::string& channel, std::size_t size) {
+  /// A block with no task of its own open. The logger handles its servo socket before its
+  /// control socket (a task end is best handled after the task's last block), so a logger that
+  /// was slow to run finds a task's first blocks before its start: a few are kept (bytes and
+  /// receive time) for the next task start; the rest, and blocks of finished tasks (a repair
+  /// that raced the original), are counted only.
+  void keep_early(const lcm::ReceiveBuffer* rb, std::size_t payload) {
+    servo_outside_task_ += block_.n;
+    if (early_.size() >= kEarlyBlocks || announced_.count(block_.task)) return;
+    const auto* p = static_cast<const std::uint8_t*>(rb->data);
+    early_.push_back({block_.task, payload, rb->recv_utime, {p, p + rb->data_size}});
+  }
+
+  /// A block of servo samples: each sample is judged on its own (new, exact copy, conflict,
+  /// ...); the block is logged as it came (authenticated by its trailer) unless every sample in
+  /// it is an exact copy of one held (a network duplicate, or a repair that raced the original).
+  void on_servo_block(const lcm::ReceiveBuffer* rb, const std::string& channel, std::size_t size) {
     std::string why;
-    if (!decode_bounded(servo_, rb->data, size, config_.process.lcm.bounds, channel::kServo, why)) {
+    if (!decode_bounded(block_, rb->data, size, config_.process.lcm.bounds, channel::kServoBlock,
+                        why)) {
       decode_failed(why);
       write_task_event(rb, channel);
       return;
     }
-    if (!task_file_ || servo_.task != assembler_->task()) {
-      ++servo_outside_task_;
+    if (!task_file_ || block_.task != assembler_->task()) {
+      keep_early(rb, size);
       return;
     }
-    const SampleFate fate = assembler_->sample(servo_);
-    if (fate == SampleFate::kExactDuplicate) return;  // a copy: nothing new to log
+    bool anything_but_copies = false;
+    long added = 0;
+    for (std::int32_t i = 0; i < block_.n; ++i) {
+      const SampleFate fate = assembler_->sample(block_.samples[i]);
+      anything_but_copies = anything_but_copies || fate != SampleFate::kExactDuplicate;
+      added += fate == SampleFate::kNew ? 1 : 0;
+    }
+    if (!anything_but_copies) return;  // nothing new to log
     write_task_event(rb, channel);
-    if (fate == SampleFate::kNew && end_seen_) {
-      ++after_end_;
+    if (added > 0 && end_seen_) {
+      after_end_ += added;
       if (assembler_->samples_seen() == assembler_->expected_samples()) finish_task("");
     }
   }
@@ -321,6 +382,7 @@ class LoggerNodeImpl {
     task_events_ = 0;
     task_write_error_.clear();
     end_seen_ = false;
+    end_kept_ = false;
     after_end_ = 0;
     repair_requests_ = 0;
     assembler_ = std::make_unique<TaskAssembler>(task_path_);
@@ -357,6 +419,7 @@ class LoggerNodeImpl {
 
   /// Closes the open task; `why` is "" when it ended whole, else why it is incomplete.
   void finish_task(const std::string& why) {
+    write_kept_end();
     const std::string write_error = close_task_file();
     const auto missing = assembler_->missing();
     long n_missing = 0;
@@ -529,7 +592,18 @@ class LoggerNodeImpl {
   long after_end_ = 0, repair_requests_ = 0, reannounced_ = 0;
   std::map<std::int64_t, ffrig_lcm::task_file_t> announced_;  // finished tasks
   std::set<std::int64_t> orphans_;  // .part files of tasks cut off by a restart of the logger
-  ffrig_lcm::servo_sample_t servo_{};
+  ffrig_lcm::servo_block_t block_{};
+  struct EarlyBlock {
+    std::int64_t task;
+    std::size_t payload;  // the LCM encoding's size (the trailer follows)
+    std::int64_t recv_utime;
+    std::vector<std::uint8_t> bytes;
+  };
+  static constexpr std::size_t kEarlyBlocks = 16;  // 1024 samples, ~77 kB
+  std::vector<std::uint8_t> end_bytes_;  // the open task's end, written when the file is whole
+  std::int64_t end_recv_utime_ = 0;
+  bool end_kept_ = false;
+  std::vector<EarlyBlock> early_;
   nlohmann::json index_;
 };
 
@@ -545,8 +619,8 @@ LoggerNode::LoggerNode(const LoadedConfig& config, const std::string& dir, lcm::
       dir_(impl_->dir().string()) {}
 LoggerNode::LoggerNode(const LoadedConfig& config, const std::string& dir, RigBus& bus,
                        Heartbeat& heartbeat, const AuthSettings& auth)
-    : impl_(std::make_unique<Impl>(config, dir, bus.control(), bus.of(channel::kServo), heartbeat,
-                                   auth)),
+    : impl_(std::make_unique<Impl>(config, dir, bus.control(), bus.of(channel::kServoBlock),
+                                   heartbeat, auth)),
       dir_(impl_->dir().string()) {}
 LoggerNode::~LoggerNode() = default;
 const std::string& LoggerNode::dir() const { return dir_; }
