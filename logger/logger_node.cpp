@@ -184,8 +184,16 @@ class LoggerNodeImpl {
 
   void write_task_event(const lcm::ReceiveBuffer* rb, const std::string& channel) {
     if (!task_file_ || !task_write_error_.empty()) return;
-    if (!write(*task_file_, rb, channel, task_events_))
+    const std::int64_t eventnum = task_events_;
+    if (!write(*task_file_, rb, channel, task_events_)) {
       task_write_error_ = fmt::format("write failed: {}", std::strerror(errno));
+      return;
+    }
+    // The announcement's checksum, kept as the file grows: at the task end it is at hand
+    // instead of a read of the whole file (1.1 MB at N = 6000) between task end and theta.
+    // (liblcm numbers the events of a file 0, 1, ... as they are written, as task_events_.)
+    task_fnv_ =
+        fnv1a64_log_event(task_fnv_, eventnum, rb->recv_utime, channel, rb->data, rb->data_size);
   }
 
   void write_session_event(const lcm::ReceiveBuffer* rb, const std::string& channel) {
@@ -319,6 +327,7 @@ class LoggerNodeImpl {
       throw ConfigError(fmt::format("cannot write {}: {}", part_path_, std::strerror(errno)));
     }
     task_events_ = 0;
+    task_fnv_ = fnv1a64(nullptr, 0);
     task_write_error_.clear();
     end_seen_ = false;
     after_end_ = 0;
@@ -362,7 +371,8 @@ class LoggerNodeImpl {
     long n_missing = 0;
     for (const auto& [a, b] : missing) n_missing += b - a + 1;
     if (n_missing > 0) heartbeat_.count_lost(n_missing);
-    const std::string checksum = file_fnv1a64(task_path_);
+    // A file whose write failed is read back: its bytes are what the index must describe.
+    const std::string checksum = write_error.empty() ? hex64(task_fnv_) : file_fnv1a64(task_path_);
     const auto& start = *assembler_->start_message();
     const auto& end = assembler_->end_message();
     const bool complete =
@@ -523,6 +533,7 @@ class LoggerNodeImpl {
   std::int64_t session_events_ = 0, task_events_ = 0, servo_outside_task_ = 0;
   bool session_write_failed_ = false;
   std::string task_write_error_;
+  std::uint64_t task_fnv_ = 0;  // FNV-1a 64 of the task file's bytes written so far
   std::unique_ptr<TaskAssembler> assembler_;
   bool end_seen_ = false;  // the open task's end arrived; now waiting for repairs
   std::int64_t repair_deadline_ns_ = 0, next_request_ns_ = 0, next_start_request_ns_ = 0;

@@ -80,6 +80,23 @@ std::size_t log_event_at(const std::uint8_t* p, std::size_t offset, std::size_t 
   return need;
 }
 
+std::uint64_t fnv1a64_log_event(std::uint64_t h, std::int64_t eventnum, std::int64_t timestamp,
+                                const std::string& channel, const void* data, std::size_t size) {
+  std::uint8_t header[kHeaderSize];
+  auto put = [&](std::size_t at, std::uint64_t v, int bytes) {
+    for (int i = bytes - 1; i >= 0; --i, v >>= 8)
+      header[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v);
+  };
+  put(0, kSyncWord, 4);
+  put(4, static_cast<std::uint64_t>(eventnum), 8);
+  put(12, static_cast<std::uint64_t>(timestamp), 8);
+  put(20, channel.size(), 4);
+  put(24, size, 4);
+  h = fnv1a64(header, sizeof header, h);
+  h = fnv1a64(channel.data(), channel.size(), h);
+  return fnv1a64(data, size, h);
+}
+
 void for_each_log_event(const std::vector<std::uint8_t>& bytes, const std::string& path,
                         const std::function<void(const LogEventView&)>& visit) {
   if (bytes.empty()) throw LogFileError(fmt::format("{}: the file is empty", path));

@@ -70,6 +70,13 @@ inline constexpr std::size_t kLogEventHeaderBytes = 4 + 8 + 8 + 4 + 4;
 std::size_t log_event_at(const std::uint8_t* p, std::size_t offset, std::size_t file_size,
                          std::size_t count, const std::string& path, LogEventView& e);
 
+/// The FNV-1a 64 `h` continued over the bytes of one event as an LCM log file holds it (header
+/// big-endian: sync word, eventnum, timestamp, channel and data lengths; then the channel and
+/// the data): the logger's running checksum of the task file it writes, equal to the file's
+/// (file_fnv1a64) without reading it back.
+std::uint64_t fnv1a64_log_event(std::uint64_t h, std::int64_t eventnum, std::int64_t timestamp,
+                                const std::string& channel, const void* data, std::size_t size);
+
 /// Calls `visit` for each event of the bytes of an LCM log file, in order, as strictly as
 /// parse_log_bytes (the same errors, before any event past the damage is visited); copies
 /// nothing. @throws LogFileError
