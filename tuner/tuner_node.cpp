@@ -20,6 +20,7 @@
 #include <map>
 #include <memory>
 
+#include "ffrig/batched_estimator.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/confined_file.hpp"
@@ -34,7 +35,9 @@
 namespace ffrig::rig {
 namespace {
 
-// Tasks in, updates out: the same pairing rule as the in-process engine (UpdateScheduler).
+// Tasks in, updates out: the same pairing rule as the in-process engine (UpdateScheduler), and
+// its estimator (fastpath's, bit for bit core's estimate_update): the signals that depend only
+// on the reference and the model are kept from task to task in `cache_`.
 class Estimation {
  public:
   explicit Estimation(const RigConfig& config)
@@ -53,9 +56,9 @@ class Estimation {
       if (!has_pending_ || pending_.task != due->first)
         throw ConfigError("m2: the first task of the pair is not at hand");
       has_pending_ = false;
-      return estimate_update(model_, config_.estimator, pending_, &task);
+      return estimate_update_fast(model_, config_.estimator, pending_, &task, cache_);
     }
-    return estimate_update(model_, config_.estimator, task);
+    return estimate_update_fast(model_, config_.estimator, task, nullptr, cache_);
   }
   void reset() {
     scheduler_.reset();
@@ -67,6 +70,7 @@ class Estimation {
   const RigConfig& config_;
   LoopModel model_;
   UpdateScheduler scheduler_;
+  EstimatorCache cache_;
   TaskData pending_;
   bool has_pending_ = false;
 };
