@@ -8,11 +8,13 @@
 
 #include <array>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/tag_lanes.hpp"
 
 namespace {
 
@@ -95,6 +97,60 @@ void BM_VerifyServo(benchmark::State& state) {
 }
 BENCHMARK(BM_VerifyServo);
 
+// The tuner's check of a task file's tags (TaskFileReader): servo samples' tags computed
+// TagLanes::kLanes at a time with the key's block compressed once, against BM_TagOneByOne,
+// libsodium's crypto_generichash one message at a time (check_trailer, the reference). Per
+// message (items).
+std::vector<std::array<std::uint8_t, 128 + kTrailerBytes>> sealed_servos(std::size_t count,
+                                                                         std::size_t& size) {
+  auto s = servo();
+  Signer signer(bench_auth());
+  std::vector<std::array<std::uint8_t, 128 + kTrailerBytes>> msgs(count);
+  for (auto& m : msgs) {
+    ++s.k;
+    const int n = s.encode(m.data(), 0, 128);
+    size = signer.seal("FFRIG_SERVO", m.data(), static_cast<std::size_t>(n), m.size());
+  }
+  return msgs;
+}
+
+void BM_TagOneByOne(benchmark::State& state) {
+  std::size_t size = 0;
+  const auto msgs = sealed_servos(TagLanes::kLanes, size);
+  const AuthKey key = *bench_auth().key;
+  for (auto _ : state) {
+    for (const auto& m : msgs) {
+      std::size_t payload = 0;
+      TrailerInfo info;
+      if (check_trailer(key, "FFRIG_SERVO", m.data(), size, payload, info) != AuthFailure::kOk)
+        state.SkipWithError("refused");
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(msgs.size()));
+}
+BENCHMARK(BM_TagOneByOne);
+
+void BM_TagLanes(benchmark::State& state) {
+  std::size_t size = 0;
+  const auto msgs = sealed_servos(TagLanes::kLanes, size);
+  const TagLanes lanes(*bench_auth().key);
+  std::array<TagLanes::Message, TagLanes::kLanes> in;
+  for (std::size_t l = 0; l < in.size(); ++l)
+    in[l] = {"FFRIG_SERVO", 11, msgs[l].data(), size - kTrailerBytes,
+             msgs[l].data() + size - kTrailerBytes};
+  std::array<AuthTag, TagLanes::kLanes> tags;
+  for (auto _ : state) {
+    lanes.tags(in.data(), in.size(), tags.data());
+    benchmark::DoNotOptimize(tags.data());
+    benchmark::ClobberMemory();
+  }
+  for (std::size_t l = 0; l < in.size(); ++l)
+    if (std::memcmp(tags[l].data(), msgs[l].data() + size - kAuthTagBytes, kAuthTagBytes) != 0)
+      state.SkipWithError("a tag differs from libsodium's");
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(in.size()));
+}
+BENCHMARK(BM_TagLanes);
+
 // Median CPU time [ns] per benchmark, from the aggregates (CPU, not wall: on a shared machine
 // the wall time also counts the other processes' turns).
 class MedianReporter : public benchmark::ConsoleReporter {
@@ -132,6 +188,14 @@ int main(int argc, char** argv) {
         "the 500 us period\n",
         enc, seal, seal / enc, verify, verify / enc, per_sample / 1000.0,
         per_sample / 500e3 * 100.0);
+  }
+  if (m.count("BM_TagOneByOne") && m.count("BM_TagLanes")) {
+    const double one = m.at("BM_TagOneByOne") / TagLanes::kLanes,
+                 lanes = m.at("BM_TagLanes") / TagLanes::kLanes;
+    std::printf(
+        "a task file's servo tags (tuner): %.0f ns a message in lanes of %zu, %.0f ns one by one "
+        "(libsodium): %.1fx; %.2f ms against %.2f ms for N = 6000\n",
+        lanes, TagLanes::kLanes, one, one / lanes, 6000 * lanes / 1e6, 6000 * one / 1e6);
   }
   benchmark::Shutdown();
   return 0;

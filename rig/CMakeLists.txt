@@ -13,9 +13,12 @@ add_library(ffrig_rig
   src/messages.cpp
   src/settings.cpp
   src/task_log.cpp
+  src/tag_lanes.cpp
   src/task_file_reader.cpp
   src/repair.cpp
 )
+# tag_lanes.cpp: 512-bit GCC vectors, compiled per ISA (target clones): no ABI note for them.
+set_source_files_properties(src/tag_lanes.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
 target_include_directories(ffrig_rig PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 find_package(Threads REQUIRED)

@@ -305,7 +305,13 @@ void TaskAssembler::check(const RigConfig& config) const {
 
 TaskFileDecoder::TaskFileDecoder(const MessageBounds& bounds, const AuthSettings* auth,
                                  bool keep_input_split)
-    : bounds_(bounds), auth_(auth), assembler_("", bounds.max_samples, keep_input_split) {}
+    : bounds_(bounds), auth_(auth), assembler_("", bounds.max_samples, keep_input_split) {
+  if (auth_ && auth_->key) {
+    lanes_.emplace(*auth_->key);
+    sealed_.resize(kBatch);
+    verdicts_.resize(kBatch);
+  }
+}
 
 void TaskFileDecoder::restart(const std::string& path) {
   path_ = path;
@@ -321,12 +327,43 @@ void TaskFileDecoder::event(const LogEventView& e) {
   std::size_t size = e.size;
   if (verifier_) {
     const long payload = verifier_->check(name_, e.data, e.size, why_);
-    if (payload < 0)
-      throw LogFileError(fmt::format(
-          "{}: event {} at offset {} on {} fails authentication: {}; the file is not used", path_,
-          e.eventnum, e.offset, name_, why_));
+    if (payload < 0) refuse_unauthentic(e);
     size = static_cast<std::size_t>(payload);
   }
+  decode_event(e, size);
+}
+
+void TaskFileDecoder::events(const LogEventView* e, std::size_t count) {
+  if (!verifier_) {
+    for (std::size_t i = 0; i < count; ++i) event(e[i]);
+    return;
+  }
+  for (std::size_t first = 0; first < count; first += kBatch) {
+    const std::size_t n = std::min(kBatch, count - first);
+    for (std::size_t i = 0; i < n; ++i) {
+      const LogEventView& v = e[first + i];
+      sealed_[i] = {v.channel, v.channel_size, v.data, v.size};
+    }
+    check_trailers(*lanes_, sealed_.data(), n, verdicts_.data());
+    for (std::size_t i = 0; i < n; ++i) {
+      const LogEventView& v = e[first + i];
+      const TrailerVerdict& t = verdicts_[i];
+      ++events_;
+      name_.assign(v.channel, v.channel_size);
+      const long payload = verifier_->check_judged(t.failure, t.payload, t.info, why_);
+      if (payload < 0) refuse_unauthentic(v);
+      decode_event(v, static_cast<std::size_t>(payload));
+    }
+  }
+}
+
+void TaskFileDecoder::refuse_unauthentic(const LogEventView& e) const {
+  throw LogFileError(
+      fmt::format("{}: event {} at offset {} on {} fails authentication: {}; the file is not used",
+                  path_, e.eventnum, e.offset, name_, why_));
+}
+
+void TaskFileDecoder::decode_event(const LogEventView& e, std::size_t size) {
   // Every length field is checked on the raw bytes before decode() allocates from it.
   auto take = [&](auto& m, const char* channel, auto&& use) {
     if (decode_bounded(m, e.data, size, bounds_, channel, why_))

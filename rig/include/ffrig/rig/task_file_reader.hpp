@@ -5,7 +5,8 @@
 //    checked and decoded (task_from_log_bytes);
 //  - TaskFileReader, the tuner's: the file streams through one bounded chunk buffer, its
 //    checksum computed as the bytes arrive and each event's length fields, tag and content
-//    checked as it streams, into task arrays kept from task to task. Its memory is O(N) doubles
+//    checked as it streams (the tags of a chunk's events side by side, tag_lanes.hpp), into
+//    task arrays kept from task to task. Its memory is O(N) doubles
 //    and the chunk, not O(file bytes); buffers sized once for the configured N are touched at
 //    construction, so a task of that N reads without a page fault or a heap call for its
 //    samples (on this kind of machine a page fault costs microseconds).
@@ -57,6 +58,7 @@ class TaskFileReader {
   const AuthSettings* auth_;
   std::vector<std::uint8_t> chunk_;
   TaskFileDecoder decoder_;
+  std::vector<LogEventView> batch_;  // the events of the chunk, for decoder_.events()
   TaskData task_;
 };
 

@@ -17,6 +17,7 @@
 #include "ffrig/errors.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/message_bounds.hpp"
+#include "ffrig/rig/tag_lanes.hpp"
 #include "ffrig/rig_config.hpp"
 #include "ffrig/task_data.hpp"
 
@@ -198,18 +199,29 @@ class TaskFileDecoder {
   void reserve(std::size_t n) { assembler_.reserve(n); }
   /// @throws LogFileError if the event is not authentic (the file is then not used at all).
   void event(const LogEventView& e);
+  /// event() on each of `count` events in file order, their tags computed side by side
+  /// (tag_lanes.hpp) instead of one by one: the same outcome, the same first refusal.
+  void events(const LogEventView* e, std::size_t count);
+  /// The events events() takes at once, its buffers' size (allocated at construction).
+  static constexpr std::size_t kBatch = 256;
   /// After the last event. @throws LogFileError (the file holds no task), TaskRefused.
   void take(const RigConfig& config, TaskData& out);
   const TaskAssembler& assembler() const { return assembler_; }
 
  private:
   void check_holds_a_task() const;
+  /// event() after its authentication: `size` is the payload's.
+  void decode_event(const LogEventView& e, std::size_t size);
+  [[noreturn]] void refuse_unauthentic(const LogEventView& e) const;
 
   MessageBounds bounds_;
   const AuthSettings* auth_;
   std::string path_;
   TaskAssembler assembler_;
   std::optional<LogVerifier> verifier_;
+  std::optional<TagLanes> lanes_;  // with a key: events()' tags
+  std::vector<SealedMessage> sealed_;
+  std::vector<TrailerVerdict> verdicts_;
   std::size_t events_ = 0;
   ffrig_lcm::servo_sample_t servo_{};
   std::string name_, why_;  // the rig's channel names fit the small-string buffer
