@@ -6,6 +6,7 @@ add_library(ffrig_rig
   src/bus.cpp
   src/channels.cpp
   src/confined_file.cpp
+  src/fnv1a_thread.cpp
   src/heartbeat.cpp
   src/message_bounds.cpp
   src/ready_file.cpp

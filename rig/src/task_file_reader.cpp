@@ -54,7 +54,13 @@ const TaskData& TaskFileReader::read(const std::string& folder, const std::strin
   const std::size_t total = opened.size();
   const std::int64_t deadline = monotonic_ns() + static_cast<std::int64_t>(limits.timeout_s * 1e9);
   decoder_.restart(path);
-  std::uint64_t hash = fnv1a64(nullptr, 0);
+  // The checksum runs on its own thread over each range as it is read, beside the parsing of
+  // that range; the chunk is written again only after it is done with it (and on every way out).
+  checksum_.restart(fnv1a64(nullptr, 0));
+  struct WaitForChecksum {
+    Fnv1aThread& thread;
+    ~WaitForChecksum() { thread.wait(); }
+  } wait_for_checksum{checksum_};
   // The first problem of the file's content. Kept until the whole file is read: the reference
   // refuses for a read error first, then for the checksum, then for the content.
   std::optional<LogFileError> content_error;
@@ -101,6 +107,7 @@ const TaskData& TaskFileReader::read(const std::string& folder, const std::strin
     if (monotonic_ns() > deadline)
       throw LogFileError(fmt::format("{}: refused: not read within [tuner] read_timeout = {} s",
                                      path, limits.timeout_s));
+    checksum_.wait();  // before the chunk's bytes move or are read over
     // Room after the unparsed bytes: move them to the front; an event larger than the chunk
     // grows it to that event (bounded by the file's size, itself bounded by max_bytes).
     if (begin > 0) {
@@ -118,7 +125,7 @@ const TaskData& TaskFileReader::read(const std::string& folder, const std::strin
     if (n == 0)
       throw LogFileError(
           fmt::format("{}: refused: it shrank to {} bytes while read", path, read_bytes));
-    hash = fnv1a64(chunk_.data() + end, static_cast<std::size_t>(n), hash);
+    checksum_.post(chunk_.data() + end, static_cast<std::size_t>(n));
     end += static_cast<std::size_t>(n);
     read_bytes += static_cast<std::size_t>(n);
     if (content_error) {
@@ -132,7 +139,7 @@ const TaskData& TaskFileReader::read(const std::string& folder, const std::strin
       begin = end = 0;
     }
   }
-  if (checksum && hex64(hash) != *checksum) throw checksum_differs(path);
+  if (checksum && hex64(checksum_.value()) != *checksum) throw checksum_differs(path);
   if (total == 0) throw LogFileError(fmt::format("{}: the file is empty", path));
   if (content_error) throw *content_error;
   decoder_.take(config_, task_);

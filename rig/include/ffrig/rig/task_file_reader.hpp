@@ -4,12 +4,13 @@
 //    (read_confined_file), its FNV-1a 64 compared with the announcement, then every event
 //    checked and decoded (task_from_log_bytes);
 //  - TaskFileReader, the tuner's: the file streams through one bounded chunk buffer, its
-//    checksum computed as the bytes arrive and each event's length fields, tag and content
-//    checked as it streams (the tags of a chunk's events side by side, tag_lanes.hpp), into
-//    task arrays kept from task to task. Its memory is O(N) doubles
-//    and the chunk, not O(file bytes); buffers sized once for the configured N are touched at
-//    construction, so a task of that N reads without a page fault or a heap call for its
-//    samples (on this kind of machine a page fault costs microseconds).
+//    checksum computed as the bytes arrive (on a thread of its own beside the parsing,
+//    fnv1a_thread.hpp) and each event's length fields, tag and content checked as it streams
+//    (the tags of a chunk's events side by side, tag_lanes.hpp), into task arrays kept from
+//    task to task. Its memory is O(N) doubles and the chunk, not O(file bytes); buffers sized
+//    once for the configured N are touched at construction, so a task of that N reads without
+//    a page fault or a heap call for its samples (on this kind of machine a page fault costs
+//    microseconds).
 // Both keep the confinement of confined_file.hpp (regular files inside the session folder,
 // O_NOFOLLOW, one link, bounded size, the read timeout and cancellation).
 #pragma once
@@ -22,6 +23,7 @@
 
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/confined_file.hpp"
+#include "ffrig/rig/fnv1a_thread.hpp"
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/rig_config.hpp"
@@ -59,6 +61,7 @@ class TaskFileReader {
   std::vector<std::uint8_t> chunk_;
   TaskFileDecoder decoder_;
   std::vector<LogEventView> batch_;  // the events of the chunk, for decoder_.events()
+  Fnv1aThread checksum_;             // the file's FNV-1a, beside the parsing
   TaskData task_;
 };
 
