@@ -83,7 +83,10 @@ u64 load_le64(const std::uint8_t* p) {
 class Stream {
  public:
   Stream() = default;  // no bytes: an unused lane
-  explicit Stream(const TagLanes::Message& m) {
+  // In place: piece_[1] points into this object, so a Stream is never copied.
+  Stream(const Stream&) = delete;
+  Stream& operator=(const Stream&) = delete;
+  void assign(const TagLanes::Message& m) {
     const std::size_t clen = channel_length(m);
     length_[0] = static_cast<std::uint8_t>(clen >> 8);
     length_[1] = static_cast<std::uint8_t>(clen);
@@ -92,6 +95,8 @@ class Stream {
     piece_[2] = {reinterpret_cast<const std::uint8_t*>(m.channel), clen};
     piece_[3] = {m.payload, m.size};
     piece_[4] = {m.header, kHeaderBytes};
+    at_ = 0;
+    used_ = 0;
   }
   static std::size_t channel_length(const TagLanes::Message& m) {
     const void* nul = std::memchr(m.channel, 0, m.channel_size);
@@ -136,7 +141,7 @@ void lanes_tags(const u64* keyed, const TagLanes::Message* messages, std::size_t
   for (int i = 0; i < 8; ++i)
     for (std::size_t l = 0; l < L; ++l) h[i][l] = keyed[i];
   Stream streams[L];  // unused lanes hash zeros; their result is not read
-  for (std::size_t l = 0; l < count; ++l) streams[l] = Stream(messages[l]);
+  for (std::size_t l = 0; l < count; ++l) streams[l].assign(messages[l]);
   const std::size_t blocks = (bytes + kBlock - 1) / kBlock;
   alignas(64) std::uint8_t block[kBlock];
   alignas(64) u64 words[16][L];  // word j of each lane's block

@@ -69,6 +69,31 @@ TEST(TagLanesTest, EveryLengthAndLaneCountGivesLibsodiumsTag) {
   }
 }
 
+TEST(TagLanesTest, LanesOfOtherChannelsThatHashAsManyBytes) {
+  // As in a task file: heartbeats of several processes side by side, each with its own name's
+  // length (hashed as two bytes of each lane's own).
+  std::mt19937 rng(5);
+  const AuthSettings auth = random_key(rng);
+  Signer signer(auth);
+  const TagLanes lanes(*auth.key);
+  std::vector<std::string> channels;
+  std::vector<Sealed> sealed;
+  for (std::size_t l = 0; l < TagLanes::kLanes; ++l) {
+    channels.push_back(std::string(10 + 3 * l, static_cast<char>('A' + l)));
+    sealed.push_back(seal(signer, channels.back(), 300 - 3 * l, rng));
+  }
+  std::vector<TagLanes::Message> messages;
+  for (std::size_t l = 0; l < TagLanes::kLanes; ++l)
+    messages.push_back(message(channels[l], sealed[l]));
+  std::vector<AuthTag> tags(TagLanes::kLanes);
+  lanes.tags(messages.data(), messages.size(), tags.data());
+  for (std::size_t l = 0; l < TagLanes::kLanes; ++l) {
+    const Sealed& s = sealed[l];
+    EXPECT_EQ(std::memcmp(tags[l].data(), s.bytes.data() + s.payload + 32, kAuthTagBytes), 0)
+        << "lane " << l;
+  }
+}
+
 TEST(TagLanesTest, AChannelNameEndsAtItsFirstNulAsACString) {
   std::mt19937 rng(11);
   const AuthSettings auth = random_key(rng);
