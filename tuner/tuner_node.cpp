@@ -21,6 +21,7 @@
 #include <memory>
 
 #include "ffrig/batched_estimator.hpp"
+#include "ffrig/closed_loop.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/confined_file.hpp"
@@ -35,9 +36,11 @@
 namespace ffrig::rig {
 namespace {
 
-// Tasks in, updates out: the same pairing rule as the in-process engine (UpdateScheduler), and
-// its estimator (fastpath's, bit for bit core's estimate_update): the signals that depend only
-// on the reference and the model are kept from task to task in `cache_`.
+// Tasks in, updates out: the same pairing rule as the in-process engine (UpdateScheduler). The
+// rig's loop (--watch, --live) estimates with the engine's estimator (fastpath's, bit for bit
+// core's estimate_update), keeping the signals that depend only on the reference and the model
+// from task to task in `cache_`; --log with core's reference, so that tuner_log_live_watch_agree
+// holds the one to the other on real task files.
 class Estimation {
  public:
   explicit Estimation(const RigConfig& config)
@@ -56,9 +59,30 @@ class Estimation {
       if (!has_pending_ || pending_.task != due->first)
         throw ConfigError("m2: the first task of the pair is not at hand");
       has_pending_ = false;
-      return estimate_update_fast(model_, config_.estimator, pending_, &task, cache_);
+      return estimate(pending_, &task);
     }
-    return estimate_update_fast(model_, config_.estimator, task, nullptr, cache_);
+    return estimate(task, nullptr);
+  }
+  /// --log: core's reference estimator from now on.
+  void use_reference() { reference_ = true; }
+  /// One update of a task of the config's own loop, simulated (when the config has a true
+  /// plant) and dropped: the first task from the rig then finds the reference's signals in
+  /// `cache_` and the estimator's memory touched, as every later task does (without it, its
+  /// update took ~3 ms longer). Nothing is kept but the cache.
+  void warm_up() {
+    if (!model_.true_plant) return;
+    try {
+      FeedbackFeedforwardController c(config_.feedback, config_.basis, reference_signal(config_));
+      PlantEmulator p(*model_.true_plant, config_.noise, config_.feedback, config_.seed);
+      TaskData first, second;
+      run_task(c, p, config_.theta0, 0, 0, first);
+      const bool pair = tasks_per_update(config_.estimator.method) == 2;
+      if (pair) run_task(c, p, config_.theta0, 1, 0, second);
+      estimate(first, pair ? &second : nullptr);
+    } catch (const std::exception&) {
+      // Only a warm-up: a config whose simulated task cannot be estimated is the real tasks'
+      // to refuse, by name.
+    }
   }
   void reset() {
     scheduler_.reset();
@@ -67,10 +91,16 @@ class Estimation {
   const RigConfig& config() const { return config_; }
 
  private:
+  Update estimate(const TaskData& task, const TaskData* second) {
+    return reference_ ? estimate_update(model_, config_.estimator, task, second)
+                      : estimate_update_fast(model_, config_.estimator, task, second, cache_);
+  }
+
   const RigConfig& config_;
   LoopModel model_;
   UpdateScheduler scheduler_;
   EstimatorCache cache_;
+  bool reference_ = false;
   TaskData pending_;
   bool has_pending_ = false;
 };
@@ -112,6 +142,7 @@ class TunerNodeImpl {
   /// a daemon stopped by SIGINT/SIGTERM exits 0 whatever it refused (refusals are reported on
   /// FFRIG_TUNER_REFUSAL); only --once reports its one outcome (0 update, 1 refusal).
   int run() {
+    estimation_.warm_up();  // before the first task's file is announced (a task takes longer)
     while (!shutdown_requested()) {
       bus_.handle_within(50'000'000);
       while (!files_.empty() && !shutdown_requested()) {
@@ -206,6 +237,7 @@ class TunerNodeImpl {
   /// Offline: files -> one update printed as JSON.
   int offline(const std::vector<std::string>& paths) {
     std::optional<Update> update;
+    estimation_.use_reference();
     try {
       for (const auto& p : paths) {
         update = estimation_.add(read_task_file(p, config_.rig, bounds(), &auth_));
