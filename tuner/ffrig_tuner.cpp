@@ -96,6 +96,7 @@ int run(int argc, char** argv) {
   RigBus rig_bus(*lcm, bus);  // --live: the servo samples on their own port (bus.hpp)
   TunerNode node(config, rig_bus, heartbeat, live, once, auth, folder);
   if (json_out.is_open()) node.also_write_updates_to(&json_out);
+  node.warm_up();
   heartbeat.set_state(live ? state::kListening : state::kWatching);
   heartbeat.start();
   fmt::print(stderr, "ffrig-tuner: {} on {}, method {}\n", live ? "live" : "watching task files",

@@ -142,7 +142,6 @@ class TunerNodeImpl {
   /// a daemon stopped by SIGINT/SIGTERM exits 0 whatever it refused (refusals are reported on
   /// FFRIG_TUNER_REFUSAL); only --once reports its one outcome (0 update, 1 refusal).
   int run() {
-    estimation_.warm_up();  // before the first task's file is announced (a task takes longer)
     while (!shutdown_requested()) {
       bus_.handle_within(50'000'000);
       while (!files_.empty() && !shutdown_requested()) {
@@ -166,6 +165,8 @@ class TunerNodeImpl {
     // --once answers with its one outcome; a watching tuner told to stop stopped cleanly.
     return once_ ? last_exit_ : 0;
   }
+
+  void warm_up() { estimation_.warm_up(); }
 
   void on_task_file(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
     try {
@@ -418,6 +419,7 @@ TunerNode::TunerNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbe
     : impl_(std::make_unique<Impl>(config, nullptr, &bus, heartbeat, live, once, auth,
                                    std::move(folder))) {}
 TunerNode::~TunerNode() = default;
+void TunerNode::warm_up() { impl_->warm_up(); }
 int TunerNode::run() { return impl_->run(); }
 int TunerNode::offline(const std::vector<std::string>& paths) { return impl_->offline(paths); }
 void TunerNode::also_write_updates_to(std::ostream* out) { impl_->json_out_ = out; }

@@ -36,6 +36,10 @@ class TunerNode {
   TunerNode(const TunerNode&) = delete;
   TunerNode& operator=(const TunerNode&) = delete;
 
+  /// One update of a simulated task of the config's loop, dropped (when the config has a true
+  /// plant): the first real task's update then costs what every later one does. Before the
+  /// heartbeat says the tuner is there, so that no message waits for it.
+  void warm_up();
   /// Runs until a signal (or, with `once`, the first update or refusal). The exit code: 0 for
   /// a daemon stopped by a signal; with `once` 0 for an update, 1 for a refusal.
   int run();
