@@ -123,12 +123,13 @@ int main(int argc, char** argv) {
   if (m.count("BM_EncodeServo") && m.count("BM_EncodeSealServo") && m.count("BM_VerifyServo")) {
     const double enc = m.at("BM_EncodeServo"), seal = m.at("BM_EncodeSealServo"),
                  verify = m.at("BM_VerifyServo");
-    const double per_sample = 2 * (seal - enc) + verify;  // sign u and servo, verify y
+    // Sign u, verify y; the servo block's seal comes once per 64 samples (not counted here).
+    const double per_sample = (seal - enc) + verify;
     std::printf(
         "\nmedians (CPU time): encode %.1f ns, encode+seal %.0f ns (%.1fx encode alone), verify "
         "%.0f ns "
         "(%.1fx encode alone)\n"
-        "controller per sample at 2 kHz: seal u + verify y + seal servo = %.2f us = %.2f %% of "
+        "controller per sample at 2 kHz: seal u + verify y = %.2f us = %.2f %% of "
         "the 500 us period\n",
         enc, seal, seal / enc, verify, verify / enc, per_sample / 1000.0,
         per_sample / 500e3 * 100.0);

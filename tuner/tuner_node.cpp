@@ -21,6 +21,8 @@
 #include <map>
 #include <memory>
 
+#include "ffrig/batched_estimator.hpp"
+#include "ffrig/closed_loop.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/confined_file.hpp"
@@ -35,7 +37,11 @@
 namespace ffrig::rig {
 namespace {
 
-// Tasks in, updates out: the same pairing rule as the in-process engine (UpdateScheduler).
+// Tasks in, updates out: the same pairing rule as the in-process engine (UpdateScheduler). The
+// rig's loop (--watch, --live) estimates with the engine's estimator (fastpath's, bit for bit
+// core's estimate_update), keeping the signals that depend only on the reference and the model
+// from task to task in `cache_`; --log with core's reference, so that tuner_log_live_watch_agree
+// holds the one to the other on real task files.
 class Estimation {
  public:
   explicit Estimation(const RigConfig& config)
@@ -54,9 +60,30 @@ class Estimation {
       if (!has_pending_ || pending_.task != due->first)
         throw ConfigError("m2: the first task of the pair is not at hand");
       has_pending_ = false;
-      return estimate_update(model_, config_.estimator, pending_, &task);
+      return estimate(pending_, &task);
     }
-    return estimate_update(model_, config_.estimator, task);
+    return estimate(task, nullptr);
+  }
+  /// --log: core's reference estimator from now on.
+  void use_reference() { reference_ = true; }
+  /// One update of a task of the config's own loop, simulated (when the config has a true
+  /// plant) and dropped: the first task from the rig then finds the reference's signals in
+  /// `cache_` and the estimator's memory touched, as every later task does (without it, its
+  /// update took ~3 ms longer). Nothing is kept but the cache.
+  void warm_up() {
+    if (!model_.true_plant) return;
+    try {
+      FeedbackFeedforwardController c(config_.feedback, config_.basis, reference_signal(config_));
+      PlantEmulator p(*model_.true_plant, config_.noise, config_.feedback, config_.seed);
+      TaskData first, second;
+      run_task(c, p, config_.theta0, 0, 0, first);
+      const bool pair = tasks_per_update(config_.estimator.method) == 2;
+      if (pair) run_task(c, p, config_.theta0, 1, 0, second);
+      estimate(first, pair ? &second : nullptr);
+    } catch (const std::exception&) {
+      // Only a warm-up: a config whose simulated task cannot be estimated is the real tasks'
+      // to refuse, by name.
+    }
   }
   void reset() {
     scheduler_.reset();
@@ -65,9 +92,16 @@ class Estimation {
   const RigConfig& config() const { return config_; }
 
  private:
+  Update estimate(const TaskData& task, const TaskData* second) {
+    return reference_ ? estimate_update(model_, config_.estimator, task, second)
+                      : estimate_update_fast(model_, config_.estimator, task, second, cache_);
+  }
+
   const RigConfig& config_;
   LoopModel model_;
   UpdateScheduler scheduler_;
+  EstimatorCache cache_;
+  bool reference_ = false;
   TaskData pending_;
   bool has_pending_ = false;
 };
@@ -121,7 +155,7 @@ class TunerNodeImpl {
         files_.pop_front();
         from_file(a);
       }
-      if (live_ && live_->ended()) finish_live();
+      if (live_ && live_->ended() && live_whole_or_given_up()) finish_live();
       if (live_ && !live_->ended() &&
           monotonic_ns() - live_last_ns_ >
               static_cast<std::int64_t>(config_.process.tuner.live_idle_timeout * 1e9)) {
@@ -137,6 +171,8 @@ class TunerNodeImpl {
     // --once answers with its one outcome; a watching tuner told to stop stopped cleanly.
     return once_ ? last_exit_ : 0;
   }
+
+  void warm_up() { estimation_.warm_up(); }
 
   void on_task_file(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
     try {
@@ -174,7 +210,7 @@ class TunerNodeImpl {
         const std::int32_t n = block ? block_.n : 1;
         for (std::int32_t i = 0; i < n; ++i) {
           const ffrig_lcm::servo_sample_t& s = block ? block_.samples[i] : servo_;
-          if (live_ && !live_->ended())
+          if (live_)  // also after its end: a late sample, or the controller's repair
             live_->sample(s);
           else if (orphans_++ == 0)
             fmt::print(stderr,
@@ -203,7 +239,10 @@ class TunerNodeImpl {
         ffrig_lcm::task_end_t m{};
         if (!decode_bounded(m, rb->data, size, bounds(), channel::kTaskEnd, why))
           return live_decode_error(why);
-        if (live_ && !live_->ended()) live_->end(m);
+        if (live_ && !live_->ended()) {
+          live_->end(m);
+          live_end_ns_ = monotonic_ns();
+        }
       }
     } catch (const std::exception& e) {
       heartbeat_.count_decode_error();
@@ -214,6 +253,7 @@ class TunerNodeImpl {
   /// Offline: files -> one update printed as JSON.
   int offline(const std::vector<std::string>& paths) {
     std::optional<Update> update;
+    estimation_.use_reference();
     try {
       for (const auto& p : paths) {
         update = estimation_.add(read_task_file(p, config_.rig, bounds(), &auth_));
@@ -290,6 +330,16 @@ class TunerNodeImpl {
                                      task.task, a.task));
   }
 
+  /// A live task is estimated once its end has come and every sample is in, or once
+  /// [logger] repair_timeout has passed since its end. The servo samples travel on a port of
+  /// their own, so the last ones can be read after the task end; samples the network lost come
+  /// back as the controller's answers to the logger's repair requests within that time.
+  bool live_whole_or_given_up() const {
+    return live_->samples_seen() >= live_->expected_samples() ||
+           monotonic_ns() - live_end_ns_ >
+               static_cast<std::int64_t>(config_.process.logger.repair_timeout * 1e9);
+  }
+
   void finish_live() {
     try {
       handle(live_->take(config_.rig), "live");
@@ -362,6 +412,7 @@ class TunerNodeImpl {
   std::map<std::int64_t, ffrig_lcm::tuner_refusal_t> refusals_;
   std::unique_ptr<TaskAssembler> live_;
   std::int64_t live_last_ns_ = 0;
+  std::int64_t live_end_ns_ = 0;  // when the live task's end came
   ffrig_lcm::servo_sample_t servo_{};
   ffrig_lcm::servo_block_t block_{};
   long orphans_ = 0;
@@ -395,6 +446,7 @@ TunerNode::TunerNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbe
     : impl_(std::make_unique<Impl>(config, nullptr, &bus, heartbeat, live, once, auth,
                                    std::move(folder))) {}
 TunerNode::~TunerNode() = default;
+void TunerNode::warm_up() { impl_->warm_up(); }
 int TunerNode::run() { return impl_->run(); }
 int TunerNode::offline(const std::vector<std::string>& paths) { return impl_->offline(paths); }
 void TunerNode::also_write_updates_to(std::ostream* out) { impl_->json_out_ = out; }

@@ -44,6 +44,7 @@ TaskFileReader::TaskFileReader(const RigConfig& config, const MessageBounds& bou
   const auto n = static_cast<std::size_t>(std::max<std::int64_t>(
       0, std::min<std::int64_t>(static_cast<std::int64_t>(config.samples), bounds.max_samples)));
   decoder_.reserve(n);
+  batch_.reserve(TaskFileDecoder::kBatch);
   for (auto* v : {&task_.r, &task_.u, &task_.y, &task_.e}) v->assign(n, 0.0);
 }
 
@@ -53,7 +54,13 @@ const TaskData& TaskFileReader::read(const std::string& folder, const std::strin
   const std::size_t total = opened.size();
   const std::int64_t deadline = monotonic_ns() + static_cast<std::int64_t>(limits.timeout_s * 1e9);
   decoder_.restart(path);
-  std::uint64_t hash = fnv1a64(nullptr, 0);
+  // The checksum runs on its own thread over each range as it is read, beside the parsing of
+  // that range; the chunk is written again only after it is done with it (and on every way out).
+  checksum_.restart(fnv1a64(nullptr, 0));
+  struct WaitForChecksum {
+    Fnv1aThread& thread;
+    ~WaitForChecksum() { thread.wait(); }
+  } wait_for_checksum{checksum_};
   // The first problem of the file's content. Kept until the whole file is read: the reference
   // refuses for a read error first, then for the checksum, then for the content.
   std::optional<LogFileError> content_error;
@@ -63,28 +70,44 @@ const TaskData& TaskFileReader::read(const std::string& folder, const std::strin
   std::size_t offset = 0;  // the file offset of chunk_[begin]
   std::size_t events = 0;
   std::size_t need = 0;  // bytes of the event at `offset`, once its header is read (0: not yet)
+  // The whole events in the chunk go to the decoder together (their tags side by side), before
+  // the chunk's bytes move; a damaged header after them is refused after they are taken, as
+  // the reference refuses an event after those before it.
   auto parse = [&] {
+    batch_.clear();
     while (begin < end || offset < total) {
       const std::size_t have = end - begin;
       const std::size_t left = total - offset;
       // The header's checks need its 28 bytes, or all the file has left if fewer.
-      if (have < std::min(left, kLogEventHeaderBytes)) return;
+      if (have < std::min(left, kLogEventHeaderBytes)) break;
       LogEventView e;
-      need = log_event_at(chunk_.data() + begin, offset, total, events, path, e);
-      if (have < need) return;
-      decoder_.event(e);
+      try {
+        need = log_event_at(chunk_.data() + begin, offset, total, events, path, e);
+      } catch (const LogFileError&) {
+        decoder_.events(batch_.data(), batch_.size());
+        throw;
+      }
+      if (have < need) break;
+      if (batch_.size() == batch_.capacity()) {
+        decoder_.events(batch_.data(), batch_.size());
+        batch_.clear();
+      }
+      batch_.push_back(e);
       ++events;
       begin += need;
       offset += need;
       need = 0;
     }
+    decoder_.events(batch_.data(), batch_.size());
   };
+
   while (read_bytes < total) {
     if (limits.cancelled && limits.cancelled())
       throw LogFileError(fmt::format("{}: refused: the read was cancelled", path));
     if (monotonic_ns() > deadline)
       throw LogFileError(fmt::format("{}: refused: not read within [tuner] read_timeout = {} s",
                                      path, limits.timeout_s));
+    checksum_.wait();  // before the chunk's bytes move or are read over
     // Room after the unparsed bytes: move them to the front; an event larger than the chunk
     // grows it to that event (bounded by the file's size, itself bounded by max_bytes).
     if (begin > 0) {
@@ -102,7 +125,7 @@ const TaskData& TaskFileReader::read(const std::string& folder, const std::strin
     if (n == 0)
       throw LogFileError(
           fmt::format("{}: refused: it shrank to {} bytes while read", path, read_bytes));
-    hash = fnv1a64(chunk_.data() + end, static_cast<std::size_t>(n), hash);
+    checksum_.post(chunk_.data() + end, static_cast<std::size_t>(n));
     end += static_cast<std::size_t>(n);
     read_bytes += static_cast<std::size_t>(n);
     if (content_error) {
@@ -116,7 +139,7 @@ const TaskData& TaskFileReader::read(const std::string& folder, const std::strin
       begin = end = 0;
     }
   }
-  if (checksum && hex64(hash) != *checksum) throw checksum_differs(path);
+  if (checksum && hex64(checksum_.value()) != *checksum) throw checksum_differs(path);
   if (total == 0) throw LogFileError(fmt::format("{}: the file is empty", path));
   if (content_error) throw *content_error;
   decoder_.take(config_, task_);

@@ -80,6 +80,23 @@ std::size_t log_event_at(const std::uint8_t* p, std::size_t offset, std::size_t 
   return need;
 }
 
+std::uint64_t fnv1a64_log_event(std::uint64_t h, std::int64_t eventnum, std::int64_t timestamp,
+                                const std::string& channel, const void* data, std::size_t size) {
+  std::uint8_t header[kHeaderSize];
+  auto put = [&](std::size_t at, std::uint64_t v, int bytes) {
+    for (int i = bytes - 1; i >= 0; --i, v >>= 8)
+      header[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v);
+  };
+  put(0, kSyncWord, 4);
+  put(4, static_cast<std::uint64_t>(eventnum), 8);
+  put(12, static_cast<std::uint64_t>(timestamp), 8);
+  put(20, channel.size(), 4);
+  put(24, size, 4);
+  h = fnv1a64(header, sizeof header, h);
+  h = fnv1a64(channel.data(), channel.size(), h);
+  return fnv1a64(data, size, h);
+}
+
 void for_each_log_event(const std::vector<std::uint8_t>& bytes, const std::string& path,
                         const std::function<void(const LogEventView&)>& visit) {
   if (bytes.empty()) throw LogFileError(fmt::format("{}: the file is empty", path));
@@ -304,12 +321,23 @@ void TaskFileDecoder::event(const LogEventView& e) {
   std::size_t size = e.size;
   if (verifier_) {
     const long payload = verifier_->check(name_, e.data, e.size, why_);
-    if (payload < 0)
-      throw LogFileError(fmt::format(
-          "{}: event {} at offset {} on {} fails authentication: {}; the file is not used", path_,
-          e.eventnum, e.offset, name_, why_));
+    if (payload < 0) refuse_unauthentic(e);
     size = static_cast<std::size_t>(payload);
   }
+  decode_event(e, size);
+}
+
+void TaskFileDecoder::events(const LogEventView* e, std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i) event(e[i]);
+}
+
+void TaskFileDecoder::refuse_unauthentic(const LogEventView& e) const {
+  throw LogFileError(
+      fmt::format("{}: event {} at offset {} on {} fails authentication: {}; the file is not used",
+                  path_, e.eventnum, e.offset, name_, why_));
+}
+
+void TaskFileDecoder::decode_event(const LogEventView& e, std::size_t size) {
   // Every length field is checked on the raw bytes before decode() allocates from it.
   auto take = [&](auto& m, const char* channel, auto&& use) {
     if (decode_bounded(m, e.data, size, bounds_, channel, why_))

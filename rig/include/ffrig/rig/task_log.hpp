@@ -71,6 +71,13 @@ inline constexpr std::size_t kLogEventHeaderBytes = 4 + 8 + 8 + 4 + 4;
 std::size_t log_event_at(const std::uint8_t* p, std::size_t offset, std::size_t file_size,
                          std::size_t count, const std::string& path, LogEventView& e);
 
+/// The FNV-1a 64 `h` continued over the bytes of one event as an LCM log file holds it (header
+/// big-endian: sync word, eventnum, timestamp, channel and data lengths; then the channel and
+/// the data): the logger's running checksum of the task file it writes, equal to the file's
+/// (file_fnv1a64) without reading it back.
+std::uint64_t fnv1a64_log_event(std::uint64_t h, std::int64_t eventnum, std::int64_t timestamp,
+                                const std::string& channel, const void* data, std::size_t size);
+
 /// Calls `visit` for each event of the bytes of an LCM log file, in order, as strictly as
 /// parse_log_bytes (the same errors, before any event past the damage is visited); copies
 /// nothing. @throws LogFileError
@@ -192,12 +199,20 @@ class TaskFileDecoder {
   void reserve(std::size_t n) { assembler_.reserve(n); }
   /// @throws LogFileError if the event is not authentic (the file is then not used at all).
   void event(const LogEventView& e);
+  /// event() on each of `count` events in file order (a chunk's events, as the streaming
+  /// reader finds them): the same outcome, the same first refusal.
+  void events(const LogEventView* e, std::size_t count);
+  /// The events the streaming reader gathers before it calls events().
+  static constexpr std::size_t kBatch = 256;
   /// After the last event. @throws LogFileError (the file holds no task), TaskRefused.
   void take(const RigConfig& config, TaskData& out);
   const TaskAssembler& assembler() const { return assembler_; }
 
  private:
   void check_holds_a_task() const;
+  /// event() after its authentication: `size` is the payload's.
+  void decode_event(const LogEventView& e, std::size_t size);
+  [[noreturn]] void refuse_unauthentic(const LogEventView& e) const;
 
   MessageBounds bounds_;
   const AuthSettings* auth_;
