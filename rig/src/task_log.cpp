@@ -175,6 +175,30 @@ void TaskAssembler::start(const ffrig_lcm::task_start_t& m) {
   fingerprint_.assign(n, 0);
 }
 
+namespace {
+
+/// Every field of a servo sample, bit for bit (the encoded message is exactly these fields),
+/// folded into 64 bits a word at a time: FNV-1a's xor-multiply step on 64-bit words instead of
+/// bytes, 8 multiplies a sample instead of 57 (byte-wise it was ~0.4 ms of the tuner's read at
+/// N = 6000). It only tells an exact copy from a conflicting one of a sample already held, and
+/// is never stored or compared across processes; what reaches it has passed the tag check.
+std::uint64_t sample_fingerprint(const ffrig_lcm::servo_sample_t& s) {
+  constexpr std::uint64_t kPrime = 0x100000001b3ULL;
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  auto fold = [&h](std::uint64_t w) { h = (h ^ w) * kPrime; };
+  auto bits = [](double v) {
+    std::uint64_t w;
+    std::memcpy(&w, &v, sizeof w);
+    return w;
+  };
+  fold(static_cast<std::uint64_t>(s.utime));
+  for (const double v : {s.r, s.u_ff, s.u_fb, s.u, s.y, s.e}) fold(bits(v));
+  fold(static_cast<std::uint8_t>(s.late));
+  return h;
+}
+
+}  // namespace
+
 SampleFate TaskAssembler::sample(const ffrig_lcm::servo_sample_t& s) {
   if (!start_) {
     // Samples before the start are kept aside by nobody: the task is incomplete anyway.
@@ -191,10 +215,7 @@ SampleFate TaskAssembler::sample(const ffrig_lcm::servo_sample_t& s) {
     return SampleFate::kOutOfRange;
   }
   const auto k = static_cast<std::size_t>(s.k);
-  // Every field, bit for bit (the encoded message is exactly these fields).
-  std::uint64_t h = fnv1a64(&s.utime, sizeof s.utime);
-  for (const double v : {s.r, s.u_ff, s.u_fb, s.u, s.y, s.e}) h = fnv1a64(&v, sizeof v, h);
-  h = fnv1a64(&s.late, sizeof s.late, h);
+  const std::uint64_t h = sample_fingerprint(s);
   if (seen_[k]) {
     if (fingerprint_[k] == h) {
       ++exact_duplicates_;
