@@ -39,9 +39,12 @@ run() {
   # runtime also reads UBSAN_OPTIONS, whose log_path would rename its reports.
   local common="halt_on_error=1"
   local -a options
+  # print_suppressions=0: LeakSanitizer would otherwise write its list of matched suppressions
+  # (fontconfig's caches behind PLplot, lsan.supp) to the report folder at every clean exit, and
+  # any file there fails the run; a leak that is not suppressed is still reported.
   case "$name" in
     asan) options=("ASAN_OPTIONS=$common:detect_leaks=1:log_path=$reports/asan"
-                   "LSAN_OPTIONS=suppressions=$suppressions/lsan.supp"
+                   "LSAN_OPTIONS=suppressions=$suppressions/lsan.supp:print_suppressions=0"
                    "UBSAN_OPTIONS=$common:print_stacktrace=1:log_path=$reports/ubsan") ;;
     tsan) options=("TSAN_OPTIONS=$common:exitcode=66:second_deadlock_stack=1:log_path=$reports/tsan:suppressions=$suppressions/tsan.supp") ;;
   esac
