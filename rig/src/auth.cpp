@@ -199,28 +199,20 @@ const char* auth_failure_text(AuthFailure f) {
   return "?";
 }
 
-AuthFailure trailer_frame(const void* data, std::size_t size, std::size_t& payload) noexcept {
+AuthFailure check_trailer(const AuthKey& key, const char* channel, const void* data,
+                          std::size_t size, std::size_t& payload, TrailerInfo& info) noexcept {
   const auto* bytes = static_cast<const std::uint8_t*>(data);
   if (size < kTrailerBytes || std::memcmp(bytes + size - kTrailerBytes, kMagic, 4) != 0)
     return AuthFailure::kNoTrailer;
-  if (bytes[size - kTrailerBytes + 4] != kVersion) return AuthFailure::kBadVersion;
-  payload = size - kTrailerBytes;
-  return AuthFailure::kOk;
-}
-
-TrailerInfo trailer_info(const std::uint8_t* t) noexcept {
-  return {get_u64(t + 8), get_u64(t + 16), get_u64(t + 24)};
-}
-
-AuthFailure check_trailer(const AuthKey& key, const char* channel, const void* data,
-                          std::size_t size, std::size_t& payload, TrailerInfo& info) noexcept {
-  if (const AuthFailure f = trailer_frame(data, size, payload); f != AuthFailure::kOk) return f;
-  const auto* bytes = static_cast<const std::uint8_t*>(data);
-  const std::uint8_t* t = bytes + payload;
+  const std::uint8_t* t = bytes + size - kTrailerBytes;
+  if (t[4] != kVersion) return AuthFailure::kBadVersion;
   std::uint8_t tag[kTagBytes];
+  payload = size - kTrailerBytes;
   compute_tag(key, channel, bytes, payload, t, tag);
   if (sodium_memcmp(tag, t + kHeaderBytes, kTagBytes) != 0) return AuthFailure::kBadTag;
-  info = trailer_info(t);
+  info.sender = get_u64(t + 8);
+  info.session = get_u64(t + 16);
+  info.seq = get_u64(t + 24);
   return AuthFailure::kOk;
 }
 
@@ -317,11 +309,6 @@ long LogVerifier::check(const std::string& channel, const std::uint8_t* data, st
   std::size_t payload = 0;
   TrailerInfo info;
   const AuthFailure f = check_trailer(key_, channel.c_str(), data, size, payload, info);
-  return check_judged(f, payload, info, why);
-}
-
-long LogVerifier::check_judged(AuthFailure f, std::size_t payload, const TrailerInfo& info,
-                               std::string& why) {
   if (f != AuthFailure::kOk) {
     why = auth_failure_text(f);
     return -1;

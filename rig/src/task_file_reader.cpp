@@ -44,7 +44,6 @@ TaskFileReader::TaskFileReader(const RigConfig& config, const MessageBounds& bou
   const auto n = static_cast<std::size_t>(std::max<std::int64_t>(
       0, std::min<std::int64_t>(static_cast<std::int64_t>(config.samples), bounds.max_samples)));
   decoder_.reserve(n);
-  batch_.reserve(TaskFileDecoder::kBatch);
   for (auto* v : {&task_.r, &task_.u, &task_.y, &task_.e}) v->assign(n, 0.0);
 }
 
@@ -70,37 +69,22 @@ const TaskData& TaskFileReader::read(const std::string& folder, const std::strin
   std::size_t offset = 0;  // the file offset of chunk_[begin]
   std::size_t events = 0;
   std::size_t need = 0;  // bytes of the event at `offset`, once its header is read (0: not yet)
-  // The whole events in the chunk go to the decoder together (their tags side by side), before
-  // the chunk's bytes move; a damaged header after them is refused after they are taken, as
-  // the reference refuses an event after those before it.
   auto parse = [&] {
-    batch_.clear();
     while (begin < end || offset < total) {
       const std::size_t have = end - begin;
       const std::size_t left = total - offset;
       // The header's checks need its 28 bytes, or all the file has left if fewer.
-      if (have < std::min(left, kLogEventHeaderBytes)) break;
+      if (have < std::min(left, kLogEventHeaderBytes)) return;
       LogEventView e;
-      try {
-        need = log_event_at(chunk_.data() + begin, offset, total, events, path, e);
-      } catch (const LogFileError&) {
-        decoder_.events(batch_.data(), batch_.size());
-        throw;
-      }
-      if (have < need) break;
-      if (batch_.size() == batch_.capacity()) {
-        decoder_.events(batch_.data(), batch_.size());
-        batch_.clear();
-      }
-      batch_.push_back(e);
+      need = log_event_at(chunk_.data() + begin, offset, total, events, path, e);
+      if (have < need) return;
+      decoder_.event(e);
       ++events;
       begin += need;
       offset += need;
       need = 0;
     }
-    decoder_.events(batch_.data(), batch_.size());
   };
-
   while (read_bytes < total) {
     if (limits.cancelled && limits.cancelled())
       throw LogFileError(fmt::format("{}: refused: the read was cancelled", path));

@@ -348,10 +348,6 @@ void TaskFileDecoder::event(const LogEventView& e) {
   decode_event(e, size);
 }
 
-void TaskFileDecoder::events(const LogEventView* e, std::size_t count) {
-  for (std::size_t i = 0; i < count; ++i) event(e[i]);
-}
-
 void TaskFileDecoder::refuse_unauthentic(const LogEventView& e) const {
   throw LogFileError(
       fmt::format("{}: event {} at offset {} on {} fails authentication: {}; the file is not used",

@@ -126,11 +126,6 @@ struct TrailerInfo {
 /// On kOk, `payload` is the LCM encoding's size and `info` the trailer's fields.
 AuthFailure check_trailer(const AuthKey& key, const char* channel, const void* data,
                           std::size_t size, std::size_t& payload, TrailerInfo& info) noexcept;
-/// check_trailer's checks before the tag: kNoTrailer, kBadVersion, or kOk with `payload` set
-/// (the trailer then starts at data + payload; its tag is its last 32 bytes).
-AuthFailure trailer_frame(const void* data, std::size_t size, std::size_t& payload) noexcept;
-/// The fields of the trailer at `trailer`.
-TrailerInfo trailer_info(const std::uint8_t* trailer) noexcept;
 
 /// Checks what one process receives: the tag, its own session, and that each sender's sequence
 /// numbers only grow. Refused messages are counted (and in the heartbeat's decode errors and
@@ -208,10 +203,6 @@ class LogVerifier {
   long check(const std::string& channel, const std::vector<std::uint8_t>& data, std::string& why);
   long check(const std::string& channel, const std::uint8_t* data, std::size_t size,
              std::string& why);
-  /// check's rules after the tag, for a message whose trailer was judged `tag` (check_trailer's
-  /// verdict) with `payload` and `info`.
-  long check_judged(AuthFailure tag, std::size_t payload, const TrailerInfo& info,
-                    std::string& why);
 
  private:
   AuthKey key_;

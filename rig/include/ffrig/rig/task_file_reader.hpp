@@ -6,11 +6,10 @@
 //  - TaskFileReader, the tuner's: the file streams through one bounded chunk buffer, its
 //    checksum computed as the bytes arrive (on a thread of its own beside the parsing,
 //    fnv1a_thread.hpp) and each event's length fields, tag and content checked as it streams
-//    (libsodium, one event after the other), into task arrays kept from
-//    task to task. Its memory is O(N) doubles and the chunk, not O(file bytes); buffers sized
-//    once for the configured N are touched at construction, so a task of that N reads without
-//    a page fault or a heap call for its samples (on this kind of machine a page fault costs
-//    microseconds).
+//    (libsodium), into task arrays kept from task to task. Its memory is O(N) doubles and the
+//    chunk, not O(file bytes); buffers sized once for the configured N are touched at construction,
+//    so a task of that N reads without a page fault or a heap call for its samples (on this kind of
+//    machine a page fault costs microseconds).
 // Both keep the confinement of confined_file.hpp (regular files inside the session folder,
 // O_NOFOLLOW, one link, bounded size, the read timeout and cancellation).
 #pragma once
@@ -60,8 +59,7 @@ class TaskFileReader {
   const AuthSettings* auth_;
   std::vector<std::uint8_t> chunk_;
   TaskFileDecoder decoder_;
-  std::vector<LogEventView> batch_;  // the events of the chunk, for decoder_.events()
-  Fnv1aThread checksum_;             // the file's FNV-1a, beside the parsing
+  Fnv1aThread checksum_;  // the file's FNV-1a, beside the parsing
   TaskData task_;
 };
 

@@ -199,11 +199,6 @@ class TaskFileDecoder {
   void reserve(std::size_t n) { assembler_.reserve(n); }
   /// @throws LogFileError if the event is not authentic (the file is then not used at all).
   void event(const LogEventView& e);
-  /// event() on each of `count` events in file order (a chunk's events, as the streaming
-  /// reader finds them): the same outcome, the same first refusal.
-  void events(const LogEventView* e, std::size_t count);
-  /// The events the streaming reader gathers before it calls events().
-  static constexpr std::size_t kBatch = 256;
   /// After the last event. @throws LogFileError (the file holds no task), TaskRefused.
   void take(const RigConfig& config, TaskData& out);
   const TaskAssembler& assembler() const { return assembler_; }
