@@ -278,6 +278,7 @@ int ControllerNode::run() {
                         {"usable", end.usable != 0},
                         {"reason", end.reason},
                         {"samples_closed", end.samples_closed},
+                        {"error_rms", end.error_rms},
                         {"overruns", end.overruns},
                         {"resends", end.resends},
                         {"stale_y", end.stale_y},
@@ -412,6 +413,7 @@ ControllerNode::TaskResult ControllerNode::run_task(std::int64_t task) {
     // u(k) while it is missing: the data of a sample never depend on when it arrived, and a
     // realtime session gives lockstep's theta sequence bit for bit. Lateness is only counted.
     if (realtime) sleep_until(t0 + k * Ts_ns_);
+    kill_point_.at(task, k);
     k_ = k;
     got_y_ = false;
     const double u = controller_.control();

@@ -25,6 +25,7 @@
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/kill_point.hpp"
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/session.hpp"
 
@@ -157,6 +158,7 @@ class ControllerNode {
   std::vector<std::int64_t> sent_ns_;     // when u(k) was sent, per k
   std::vector<char> answered_;            // y(k) seen, per k (a resend's answer counts once)
   std::int64_t latency_count_ = 0;
+  KillPoint kill_point_{"ffrig-controller"};  // test-only (kill_point.hpp)
 
   // Messages that arrive while a task runs are kept raw (one slot each) and judged after it.
   std::vector<std::uint8_t> theta_raw_, refusal_raw_;

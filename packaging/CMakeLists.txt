@@ -4,6 +4,7 @@
 #              the Java types jar for lcm-spy
 #   ffrig-dev  the libraries, their headers, the generated LCM type headers, the CMake package
 #   python3-ffrig  the Python module `ffrig` (python/), in lib/python3/dist-packages
+#   ffrig-dbgsym, python3-ffrig-dbgsym  the debug symbols of the (stripped) programs and module
 # An installed program finds its data relative to itself (config/include/ffrig/install_layout.hpp).
 include(CMakePackageConfigHelpers)
 
@@ -47,6 +48,13 @@ if(TARGET ffrig_python)
   list(APPEND CPACK_COMPONENTS_ALL python)
 endif()
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+# The programs are built with -g (RelWithDebInfo) and link the libraries statically: unstripped,
+# the ffrig package was 178 MB. They are packaged stripped, their debug symbols split off into
+# ffrig-dbgsym (and python3-ffrig-dbgsym), .ddeb files beside the .deb ones (install them to
+# debug a packaged program: gdb finds them by build id under /usr/lib/debug/.build-id). The
+# static archives are ffrig-dev's alone (the install() rules above: COMPONENT dev).
+set(CPACK_DEBIAN_RUNTIME_DEBUGINFO_PACKAGE ON)
+set(CPACK_DEBIAN_PYTHON_DEBUGINFO_PACKAGE ON)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 # Shared libraries by dpkg-shlibdeps; what the launcher, the figures and lcm-spy run on by name.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)

@@ -22,6 +22,7 @@
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/kill_point.hpp"
 #include "ffrig/rig/realtime.hpp"
 #include "ffrig/rig/settings.hpp"
 
@@ -96,6 +97,7 @@ class PlantNodeImpl {
       // Fault injection ([plant_sim] lose_u_at, stall_at, lose_y_at): a first send of u(k)
       // lost on the way, an answer delayed, a y(k) lost on the way.
       if (in_.resend == 0 && listed(lose_u_at_, in_.k)) return;
+      kill_point_.at(in_.task, in_.k);  // test-only (kill_point.hpp): dies before answering
       if (listed(stall_at_, in_.k)) std::this_thread::sleep_for(stall_);
       out_.y = plant_.respond(in_.u);
       out_.repeated = 0;
@@ -138,6 +140,7 @@ class PlantNodeImpl {
   std::int64_t ignored_ = 0;
   std::vector<std::int64_t> stall_at_, lose_u_at_, lose_y_at_;
   std::chrono::microseconds stall_;
+  KillPoint kill_point_{"ffrig-plant"};
 };
 
 }  // namespace

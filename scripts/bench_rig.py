@@ -61,11 +61,12 @@ def bare(count, period_us, realtime, wait="poll", ports="own"):
                                    URL, wait, ports]),
                              capture_output=True, text=True, timeout=120).stdout
     finally:
-        echo.terminate()
+        # The ping's last messages stop the echo (exit 0); a signal only if they were lost (or
+        # the ping failed): SIGTERM, which a blocking echo takes by its default action.
         try:
             echo.wait(2)
-        except subprocess.TimeoutExpired:  # a blocking lcm_handle may not see the signal
-            echo.kill()
+        except subprocess.TimeoutExpired:
+            echo.terminate()
             echo.wait()
     return json.loads(out)
 

@@ -2,16 +2,24 @@
 // stage (README, "A real stage in place of ffrig-plant"). It answers every u(k) on FFRIG_PLANT_U
 // once per (task, k) with the measured y(k) on FFRIG_PLANT_Y, repeats the answer for a resent
 // u(k) without moving the stage twice, and beats on FFRIG_HEARTBEAT_PLANT so that the controller
-// starts its tasks. Stage I/O is the one function to replace: here it is a 22 kg mass with
-// exact zero-order-hold sampling, standing in for the drive's command and encoder read.
+// starts its tasks. Stage I/O is the one class to replace (Stage below).
+//
+// The stand-in stage here is the config's own true system ([plant]) with the config's noise
+// ([noise], [rig] seed), stepped by ffrig's PlantEmulator: the system the tuner's model set and
+// the feedback checks of the config describe, so a session tunes with it as it does with
+// ffrig-plant. (An earlier stand-in, a bare 22 kg mass with zero-order-hold sampling and no
+// noise, is outside that model set: it has a factor (1 + q^-1) / 2 that no acceleration-and-snap
+// feedforward has, the tuner fitted a negative snap coefficient and refused every update as
+// an unstable (Cfb + Cff(theta))^-1.) With a real stage, [plant] is your model of it
+// (form = "custom") and the noise is the stage's own.
 //
 // Every message on the rig's bus is authenticated (README, "Security"): the bridge holds the
-// rig's key and the session id, drops any u(k) that does not verify and signs every y(k).
+// rig's key and the session id ([lcm] key_file and session_id of the config), drops any u(k)
+// that does not verify and signs every y(k).
 //
-// Built against the installed package (find_package(ffrig)); run it beside the other processes
-// with `scripts/rig up --without plant`, then
-//   stage-bridge --lcm-url URL --key-file ~/.config/ffrig/bus.key --session-id ID
-// (ID: [lcm] session_id of the session's rig.toml).
+//   stage-bridge --config SESSION/rig.toml [--lcm-url URL] [--ready-file PATH]
+//     [--key-file FILE] [--session-id ID]   (default: [lcm] key_file, session_id of the config)
+// examples/stage_bridge/run.sh runs a whole session with it (logger, tuner, bridge, controller).
 #include <fmt/format.h>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
@@ -19,27 +27,33 @@
 #include <array>
 #include <string>
 
+#include "ffrig/plant.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/ready_file.hpp"
+#include "ffrig/rig/settings.hpp"
+#include "ffrig/rig_config.hpp"
 
 namespace {
 
-/// Stand-in for the stage: a rigid mass, u [N] held over one sample of Ts [s], y [m] read at
-/// the sample instant. Replace apply_and_measure() with the drive and encoder of the stage.
+/// Stand-in for the stage: home() brings it to rest at the start of a task, apply_and_measure()
+/// applies u(k) [N] and returns y(k) [m]. Replace both with the drive and the encoder of the
+/// stage. Here: the config's true system and noise (the noise of task t is ffrig-plant's).
 class Stage {
  public:
-  Stage(double mass, double ts) : mass_(mass), ts_(ts) {}
-  void home() { x_ = v_ = 0.0; }
-  double apply_and_measure(double u) {
-    const double a = u / mass_;
-    x_ += v_ * ts_ + 0.5 * a * ts_ * ts_;
-    v_ += a * ts_;
-    return x_;
+  explicit Stage(const ffrig::rig::LoadedConfig& config)
+      : emulator_(ffrig::true_plant(config.rig), config.rig.noise, config.rig.feedback,
+                  config.rig.seed),
+        realization_(static_cast<std::uint64_t>(config.process.plant_sim.realization)) {}
+  void home(std::int64_t task) {
+    emulator_.begin_task(static_cast<std::uint64_t>(task), realization_);
   }
+  double apply_and_measure(double u) { return emulator_.respond(u); }
 
  private:
-  double mass_, ts_, x_ = 0.0, v_ = 0.0;
+  ffrig::PlantEmulator emulator_;
+  std::uint64_t realization_;
 };
 
 class Bridge {
@@ -67,7 +81,7 @@ class Bridge {
     if (in_.task != task_) {  // a new task starts from rest
       task_ = in_.task;
       next_k_ = 0;
-      stage_.home();
+      stage_.home(task_);
       heartbeat_.set_task(task_);
     }
     if (in_.k == next_k_ - 1) {
@@ -102,31 +116,44 @@ class Bridge {
 };
 
 int run(int argc, char** argv) {
-  std::string url = "udpm://239.255.76.67:7667?ttl=0", key_file, session_id;
+  std::string config_path, url, ready_file;
+  ffrig::rig::AuthOptions auth_options;
   for (int i = 1; i < argc; i += 2) {
     const std::string opt = argv[i];
-    std::string* value = opt == "--lcm-url"      ? &url
-                         : opt == "--key-file"   ? &key_file
-                         : opt == "--session-id" ? &session_id
+    std::string* value = opt == "--config"       ? &config_path
+                         : opt == "--lcm-url"    ? &url
+                         : opt == "--ready-file" ? &ready_file
+                         : opt == "--key-file"   ? &auth_options.key_file
+                         : opt == "--session-id" ? &auth_options.session_id
                                                  : nullptr;
     if (!value || i + 1 >= argc)
-      throw ffrig::Error("usage: stage-bridge [--lcm-url URL] --key-file FILE --session-id ID");
+      throw ffrig::Error(
+          "usage: stage-bridge --config RIG.toml [--lcm-url URL] [--ready-file PATH] "
+          "[--key-file FILE] [--session-id ID]");
     *value = argv[i + 1];
   }
-  ffrig::rig::AuthSettings auth;
-  auth.key = ffrig::rig::load_key_file(key_file);  // @throws AuthError naming the file
-  auth.session = ffrig::rig::parse_session_id(session_id);
+  if (config_path.empty())
+    throw ffrig::Error("stage-bridge: --config RIG.toml is required (the session's rig.toml)");
+  // The session's config: bus, key, session id, heartbeat period, and the stand-in's system.
+  const ffrig::rig::LoadedConfig config = ffrig::rig::load_config(config_path);
+  const std::string bus = ffrig::rig::bus_url(config.process.lcm, url);
+  const ffrig::rig::AuthSettings auth =
+      ffrig::rig::auth_settings(config.process.lcm, auth_options, config.path);
   ffrig::rig::install_shutdown_handlers();
-  auto lcm = ffrig::rig::open_bus(url);
-  ffrig::rig::Heartbeat heartbeat(url, "plant", 0.25, auth);
-  Stage stage(22.0, 5e-4);
-  ffrig::rig::RigBus bus(*lcm, url);
-  Bridge bridge(bus, heartbeat, stage, auth);
+  auto lcm = ffrig::rig::open_bus(bus);
+  ffrig::rig::Heartbeat heartbeat(bus, "plant", config.process.lcm.heartbeat_period, auth);
+  Stage stage(config);
+  ffrig::rig::RigBus rig_bus(*lcm, bus);
+  Bridge bridge(rig_bus, heartbeat, stage, auth);
   heartbeat.set_state(ffrig::rig::state::kIdle);
   heartbeat.start();
-  fmt::print("stage-bridge: answering FFRIG_PLANT_U on {}\n",
-             ffrig::rig::channel_url(url, ffrig::rig::channel::kPlantInput));
-  return ffrig::rig::serve_until_shutdown(bus, "stage-bridge", url) ? 0 : 3;
+  fmt::print("stage-bridge: answering FFRIG_PLANT_U on {} (stand-in stage: the [plant] of {})\n",
+             ffrig::rig::channel_url(bus, ffrig::rig::channel::kPlantInput), config.path);
+  std::fflush(stdout);
+  ffrig::rig::announce_ready(ready_file, "stage-bridge", bus);
+  if (!ffrig::rig::serve_until_shutdown(rig_bus, "stage-bridge", bus)) return 3;
+  fmt::print("stage-bridge: shut down\n");
+  return 0;
 }
 
 }  // namespace

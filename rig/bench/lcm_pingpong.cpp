@@ -11,7 +11,12 @@
 // + 2, as the rig's u and y: each end receives only the other's). The benchmark runs them all
 // and takes the fastest as the yardstick.
 // ping prints one JSON line: round trips per second, latency percentiles [us], and (paced) the
-// ticks whose answer came after the next tick was due ("late", the rig's definition).
+// ticks whose answer came after the next tick was due ("late", the rig's definition). At its end
+// it tells the echo to stop (a message of task kStopTask), and the echo exits 0: no signal needs
+// to interrupt a blocking lcm_handle, whose read liblcm reports as an error when a signal cuts it
+// ("Error: lcm_handle read: Interrupted system call"). A SIGINT/SIGTERM still ends either end:
+// with WAIT = poll at the next wake-up (ppoll returns EINTR, the loop sees the flag), with WAIT =
+// block by the signal's default action (a plain liblcm program, no handler to return into).
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -35,7 +40,8 @@ using ffrig::rig::monotonic_ns;
 constexpr const char* kPing = "BENCH_PLANT_U";
 constexpr const char* kPong = "BENCH_PLANT_Y";
 
-bool g_block = false;  // WAIT = block
+bool g_block = false;                   // WAIT = block
+constexpr std::int64_t kStopTask = -2;  // the ping's last message: the echo exits
 
 /// Waits up to `timeout_ns` for a message and handles it (block: lcm_handle, no timeout).
 void wait_once(lcm::LCM& lcm, long timeout_ns) {
@@ -50,8 +56,13 @@ struct Echo {
   ffrig_lcm::plant_input_t in{};
   ffrig_lcm::plant_output_t out{};
   unsigned char buf[128 + kTrailerBytes]{};
+  bool stop = false;
   void on(const lcm::ReceiveBuffer* rb, const std::string&) {
     if (in.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) return;
+    if (in.task == kStopTask) {
+      stop = true;
+      return;
+    }
     out.task = in.task;
     out.k = in.k;
     out.y = in.u;
@@ -100,11 +111,11 @@ int main(int argc, char** argv) {
   if (out_url != in_url) own_out = std::make_unique<lcm::LCM>(out_url);
   lcm::LCM& out = own_out ? *own_out : lcm;
   if (!out.good()) return 3;
-  ffrig::rig::install_shutdown_handlers();
+  if (!g_block) ffrig::rig::install_shutdown_handlers();
   if (mode == "echo") {
-    Echo echo{&out, {}, {}, {}};
+    Echo echo{&out, {}, {}, {}, false};
     lcm.subscribe(kPing, &Echo::on, &echo)->setQueueCapacity(100000);
-    while (!ffrig::rig::shutdown_requested()) wait_once(lcm, 100'000'000);
+    while (!echo.stop && !ffrig::rig::shutdown_requested()) wait_once(lcm, 100'000'000);
     return 0;
   }
   const long count = std::atol(argv[2]);
@@ -151,6 +162,9 @@ int main(int argc, char** argv) {
     if (period_ns > 0 && (!ping.got || received > t0 + (k + 1) * period_ns)) ++late;
   }
   const double total_s = static_cast<double>(monotonic_ns() - t0) / 1e9;
+  // The echo's stop, three times (UDP: one may be lost; the bench then ends it by a signal).
+  in.task = kStopTask;
+  for (int i = 0; i < 3; ++i) send();
   std::sort(rtt.begin(), rtt.end());
   auto pct = [&](double p) {
     return rtt.empty() ? -1.0

@@ -54,6 +54,7 @@ foreach(case loss10 kill_logger kill_controller)
 endforeach()
 ffrig_integration_test(tuner_confined_to_session "integration" 60 test_tuner_confined.py)
 ffrig_integration_test(loop_allocations_counted "integration" 60 test_loop_allocations.py)
+ffrig_integration_test(lcm_pingpong_quiet "integration" 60 test_lcm_pingpong.py)
 # The subset the sanitizer builds run (label `sanitize`, scripts/sanitize.sh), chosen to cover
 # every process and its threads (LCM receive, heartbeat, the realtime loop) in both clocks, and
 # every hostile-input path, within CI's time: a realtime session with a stall (late samples,
@@ -86,3 +87,5 @@ set_tests_properties(integration.rig_spy_decodes_every_channel PROPERTIES RUN_SE
 # the rig and the study, and failed updates in the last line and exit code.
 ffrig_lab_test(rig_config_errors_named_at_the_users_line "integration;lab" 90 test_rig_config_errors.py)
 ffrig_lab_test(own_stage_through_rig_and_study "integration;lab" 240 test_own_stage.py)
+# Issue 29: examples/stage_bridge as its run.sh runs it, against the rig: it tunes.
+ffrig_lab_test(stage_bridge_example_tunes "integration;lab" 180 test_stage_bridge.py)

@@ -54,12 +54,15 @@ class Workdir:
 class Process:
     """A rig process with stdout and stderr in files of the work folder."""
 
-    def __init__(self, work, name, args):
+    def __init__(self, work, name, args, env=None):
+        """`env`: variables added to this process's environment (e.g. a test-only
+        FFRIG_TEST_SIGKILL_AT, rig/include/ffrig/rig/kill_point.hpp)."""
         self.name = name
         self.out_path = work.file(name + ".out")
         self.err_path = work.file(name + ".err")
         self.proc = subprocess.Popen(args, stdout=open(self.out_path, "w"),
-                                     stderr=open(self.err_path, "w"))
+                                     stderr=open(self.err_path, "w"),
+                                     env=dict(os.environ, **env) if env else None)
 
     def out(self):
         with open(self.out_path) as f:
@@ -121,8 +124,22 @@ class Process:
               flush=True)
 
 
-def start(work, name, *args):
-    return Process(work, name, [os.path.join(BIN, name)] + [str(a) for a in args])
+def start(work, name, *args, env=None):
+    return Process(work, name, [os.path.join(BIN, name)] + [str(a) for a in args], env)
+
+
+def kill_at(task, k):
+    """The environment that makes a rig process SIGKILL itself at sample k of task `task`
+    (kill_point.hpp): a fault at a chosen point, never after a sleep."""
+    return {"FFRIG_TEST_SIGKILL_AT": f"{task}:{k}"}
+
+
+def wait_killed(process, timeout):
+    """Waits for `process` to die of its kill point; fails unless it did (SIGKILL, its line)."""
+    code = process.wait(timeout)
+    if code != -9 or "FFRIG_TEST_SIGKILL_AT: SIGKILL at task" not in process.err():
+        process.dump()
+        fail(f"{process.name} did not die at its kill point (exit {code})")
 
 
 def json_lines(text):

@@ -98,7 +98,10 @@ if case == "full_disk":
     rig.check(r.returncode == 0, f"a 560 kB tmpfs (two task files) mounted on the session folder ({r.stderr.strip()})")
 
 procs = rig.start_rig(work, config)
-controller = rig.start(work, "ffrig-controller", "--config", config)
+# kill_controller: the controller kills itself at sample SAMPLES // 2 of task 2 (kill_point.hpp),
+# a chosen point, not a moment a sleep happens to land on.
+controller = rig.start(work, "ffrig-controller", "--config", config,
+                       env=rig.kill_at(2, SAMPLES // 2) if case == "kill_controller" else None)
 restarted = None
 if case == "kill_logger":
     # Right after the end of task 1: the index and task files of tasks 0 and 1 must survive.
@@ -108,9 +111,10 @@ if case == "kill_logger":
     restarted = "logger"
 elif case == "kill_controller":
     # During task 2: its id must not be used again, tasks 0-1 not overwritten.
+    rig.wait_killed(controller, 60)
+    rig.check(f"SIGKILL at task 2 sample {SAMPLES // 2}" in controller.err(),
+              "the controller died in task 2, at its kill point")
     rig.check(wait_for_index(2, 60), "tasks 0 and 1 were indexed")
-    time.sleep(0.3)
-    controller.kill()
     before = {n: rig.fnv1a64(os.path.join(log_dir, n)) for n in os.listdir(log_dir)
               if n.endswith(".lcmlog") and n.startswith("task_")}
     controller = rig.start(work, "ffrig-controller", "--config", config)
@@ -119,7 +123,13 @@ code = controller.wait(150)
 if code not in (0, 4):
     controller.dump()
 rig.check(code in (0, 4), f"the controller ended the session (exit {code})")
-time.sleep(0.5)  # the last task file's announcement and theta
+# The logger announces the last task file (which ended the controller's wait for it), then
+# rewrites the index and prints its line for the task: the line, not a sleep, says it is done.
+last_task = rig.summary(work)["tasks"][-1]["task"]
+deadline = time.monotonic() + 10
+while (f"ffrig-logger: task {last_task} -> " not in procs["logger"].out()
+       and time.monotonic() < deadline and procs["logger"].proc.poll() is None):
+    time.sleep(0.02)
 codes = {name: p.stop() for name, p in procs.items()}
 for name, c in codes.items():
     if c != 0:

@@ -9,22 +9,27 @@ import rig
 
 work = rig.Workdir("plant-killed")
 config = rig.rig_config(work, tasks=3, samples=20000, lcm="heartbeat_period = 0.1")
-procs = rig.start_rig(work, config)
+# The plant kills itself mid-task 1, before it answers u(10000) (kill_point.hpp): a chosen
+# sample, not a moment after a sleep.
+KILL_K = 10000
+procs = {
+    "plant": rig.start(work, "ffrig-plant", "--config", config, env=rig.kill_at(1, KILL_K)),
+    "logger": rig.start(work, "ffrig-logger", "--config", config),
+    "tuner": rig.start(work, "ffrig-tuner", "--config", config, "--watch"),
+}
 controller = rig.start(work, "ffrig-controller", "--config", config)
-controller.wait_for("theta from task 0 applied", 30)
-time.sleep(0.4)  # task 1 is running (20000 samples take over 1 s)
-rig.check("task 1 done" not in controller.out(), "task 1 is running when the plant is killed")
-procs["plant"].kill()
+rig.wait_killed(procs["plant"], 60)
 t_kill = time.monotonic()
+rig.check("theta from task 0 applied" in controller.out(), "task 0 ran and was tuned first")
 controller.wait_for("task 1 STOPPED", 3)
 elapsed = time.monotonic() - t_kill
 rig.check(elapsed < 1.0, f"the controller stopped task 1 {elapsed:.2f} s after the plant died (< 1 s)")
-rig.check("no y(k) from the plant on FFRIG_PLANT_Y" in controller.err(), "and said why, naming the channel")
+rig.check(f"task 1 stopped at sample {KILL_K}: no y(k) from the plant on FFRIG_PLANT_Y" in controller.err(),
+          "and said where and why, naming the sample and the channel")
 controller.wait_for("waiting for the plant to come back", 2, stream="err")
-time.sleep(0.5)
-rig.check(controller.proc.poll() is None, "the controller waits for the plant instead of exiting or hanging")
 
 procs["tuner"].wait_for("marked it unusable", 5, stream="err")
+rig.check(controller.proc.poll() is None, "the controller waits for the plant instead of exiting or hanging")
 rig.check("task 1: the controller marked it unusable" in procs["tuner"].err(), "the tuner refused task 1, naming it")
 rig.check(all(u["task"] != 1 for u in rig.json_lines(procs["tuner"].out())), "no theta computed from task 1")
 
