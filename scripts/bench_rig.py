@@ -55,7 +55,7 @@ def bare(count, period_us, realtime, wait="poll", ports="own"):
     `ports` "one" (both ways on the URL) or "own" (ping and pong on ports of their own)."""
     wrap = fifo if realtime else (lambda c: c)
     echo = subprocess.Popen(wrap([exe("ffrig-lcm-pingpong"), "echo", URL, wait, ports]))
-    time.sleep(0.5)  # let the echo subscribe before the first ping (a lost first ping aborts)
+    # No wait for the echo here: the ping asks every 100 ms until the echo answers (up to 10 s).
     try:
         out = subprocess.run(wrap([exe("ffrig-lcm-pingpong"), "ping", str(count), str(period_us),
                                    URL, wait, ports]),

@@ -11,13 +11,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 [ $# -eq 0 ] && set -- 3
 # A run that succeeded prints no error line (from the rig's processes, liblcm or the bare
-# ping-pong): one is a fault of the bench or of the rig, and fails the run here.
+# ping-pong): one is a fault of the bench or of the rig, and fails the run here (a line with the
+# word "error", as liblcm's "Error: lcm_handle read: ...", or a process's ": cannot ...").
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 rc=0
 tests/integration/in_netns.sh python3 scripts/bench_rig.py "$@" 2>&1 | tee "$out" || rc=$?
 [ "$rc" -ne 0 ] && exit "$rc"
-if grep -niE '\berror\b' "$out" >&2; then
+if grep -niE '\berror\b|: cannot ' "$out" >&2; then
   echo "bench_rig: the run printed the error lines above (line numbers of its output)" >&2
   exit 1
 fi

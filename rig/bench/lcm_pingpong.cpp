@@ -127,12 +127,16 @@ int main(int argc, char** argv) {
   auto send = [&] {
     out.publish(kPing, buf, static_cast<unsigned>(in.encode(buf, 0, sizeof buf)) + kTrailerBytes);
   };
-  // Wait for the echo to answer.
+  // Wait for the echo to answer (up to 10 s: it may still be starting): a ping every 100 ms
+  // until one is answered. Each wait lasts its 100 ms whatever else arrives (on one port the
+  // ping's own messages loop back to it), and never blocks: a lost ping is asked again.
   for (int i = 0; i < 100 && !ping.got; ++i) {
     ping.expect = -1 - i;
     in.k = ping.expect;
     send();
-    ffrig::rig::handle_within(lcm, 100'000'000);  // not blocking: a lost ping is asked again
+    const long until = monotonic_ns() + 100'000'000;
+    for (long now = monotonic_ns(); !ping.got && now < until; now = monotonic_ns())
+      ffrig::rig::handle_within(lcm, until - now);
   }
   if (!ping.got) return 4;
   std::vector<long> rtt;
