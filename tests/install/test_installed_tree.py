@@ -5,8 +5,9 @@
   namespace);
 - a lab's own program (examples/stage_bridge) configures and builds against it with
   find_package(ffrig);
-- `cpack -G DEB` builds the packages, with dependencies declared, and the programs of the
-  `dpkg -x`-extracted package re-tune a task file of that session (`ffrig-tuner --log`), as
+- `cpack -G DEB` builds the packages, with dependencies declared, the ffrig package under 20 MB
+  (stripped programs, their symbols in ffrig-dbgsym, static archives in ffrig-dev only), and the
+  programs of the `dpkg -x`-extracted package re-tune a task file of that session (`ffrig-tuner --log`), as
   does the Python module of the extracted python3-ffrig, to the same bits.
 Needs root (ip netns). Environment: FFRIG_SOURCE_DIR, FFRIG_BUILD_DIR."""
 import glob
@@ -102,9 +103,30 @@ try:
                   "liblcm-java", "liblcm-bin"]
         check(all(n in depends for n in needed),
               f"the package declares shared-library and runtime dependencies ({depends.strip()})")
+        # A sensible size: stripped programs, the debug symbols in ffrig-dbgsym, the static
+        # archives in ffrig-dev only (unstripped, the package was 178 MB).
+        size = os.path.getsize(debs["ffrig"])
+        installed_kib = int(run(["dpkg-deb", "-f", debs["ffrig"], "Installed-Size"],
+                                cwd=tmp).stdout.strip() or 0)
+        check(size < 20e6, f"the ffrig package is under 20 MB ({size / 1e6:.1f} MB, "
+              f"{installed_kib / 1024:.0f} MiB installed)")
+        listing = run(["dpkg-deb", "-c", debs["ffrig"]], cwd=tmp).stdout
+        archives = [line.split()[-1] for line in listing.splitlines() if line.endswith(".a")]
+        check(not archives, f"no static archive in the ffrig package ({archives[:3]})")
+        dev_listing = run(["dpkg-deb", "-c", debs["ffrig-dev"]], cwd=tmp).stdout
+        check("libffrig_rig.a" in dev_listing, "the static archives are in ffrig-dev")
         extracted = os.path.join(tmp, "x")
         p = run(["dpkg", "-x", debs["ffrig"], extracted], cwd=tmp)
         tuner = os.path.join(extracted, "usr", "bin", "ffrig-tuner")
+        sections = run(["readelf", "-S", "-W", tuner], cwd=tmp).stdout
+        build_id = run(["readelf", "-n", tuner], cwd=tmp).stdout.split("Build ID:")[-1].split()
+        check(".symtab" not in sections and ".debug_info" not in sections,
+              "the packaged programs are stripped (ffrig-tuner: no .symtab, no .debug_info)")
+        ddebs = glob.glob(os.path.join(pkg, "ffrig-dbgsym_*.ddeb"))
+        if check(len(ddebs) == 1 and build_id, f"cpack -G DEB builds ffrig-dbgsym ({ddebs})"):
+            want = f"./usr/lib/debug/.build-id/{build_id[0][:2]}/{build_id[0][2:]}.debug"
+            dbg = run(["dpkg-deb", "-c", ddebs[0]], cwd=tmp).stdout
+            check(want in dbg, f"ffrig-dbgsym holds ffrig-tuner's debug symbols ({want})")
         if check(p.returncode == 0 and os.path.exists(tuner), "dpkg -x of the package") and tasks:
             p = run([tuner, "--log", tasks[0], "--config", os.path.join(session, "rig.toml")],
                     cwd=work, env=env)
