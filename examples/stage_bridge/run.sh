@@ -80,7 +80,7 @@ if [ ! -f "$ready" ]; then
   cat "$session/stage-bridge.out" "$session/stage-bridge.err" >&2
   exit 2
 fi
-say "$(head -n1 "$session/stage-bridge.out")"
+head -n1 "$session/stage-bridge.out"
 
 # The controller: the session, in the foreground (its output also in controller.out).
 rc=0
@@ -93,14 +93,17 @@ if [ ! -f "$summary" ]; then
   exit 1
 fi
 python3 - "$summary" "$config" "$rc" <<'PY'
-import json, sys
+import json, sys, tomllib
 s = json.load(open(sys.argv[1]))
+with open(sys.argv[2], "rb") as f:
+    lam = tomllib.load(f).get("noise", {}).get("lambda", float("nan"))
 tasks = s["tasks"]
 last = tasks[-1] if tasks else {}
 ok = int(sys.argv[3]) == 0 and s["complete"] and s["updates_refused"] == 0 and s["updates_applied"] > 0
 print(f"stage-bridge example: {'complete' if s['complete'] else 'NOT complete'}: {len(tasks)} tasks, "
       f"{s['updates_applied']} updates applied, {s['updates_refused']} refused; final theta "
-      f"{s['final_theta']}; rms(e) of the last task {last.get('error_rms', float('nan')):.3e} m; "
+      f"{s['final_theta']}; rms(e) of the last task {last.get('error_rms', float('nan')):.3e} m "
+      f"(noise lambda {lam:.3e} m); "
       f"session {sys.argv[1].rsplit('/', 1)[0]}")
 sys.exit(0 if ok else 1)
 PY
