@@ -69,8 +69,9 @@ rig.check(not any(re.search(r"\b[0-9a-f]{16}\b", line) for line in refusals),
           "no refusal holds a 16-digit hash")
 
 # Still responsive after the attacks; SIGTERM right after an announcement ends it within 1 s.
+# SIGTERM at once after the send (no sleep aimed at a moment): whether it lands before, during or
+# after the tuner's read of the file, the tuner must be gone within the second.
 send(1, genuine)
-time.sleep(0.05)
 t0 = time.monotonic()
 tuner.proc.send_signal(signal.SIGTERM)
 tuner.wait(5)
