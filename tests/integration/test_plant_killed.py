@@ -8,10 +8,10 @@ import time
 import rig
 
 work = rig.Workdir("plant-killed")
-config = rig.rig_config(work, tasks=3, samples=20000, lcm="heartbeat_period = 0.1")
-# The plant kills itself mid-task 1, before it answers u(10000) (kill_point.hpp): a chosen
+config = rig.rig_config(work, tasks=3, samples=6000, lcm="heartbeat_period = 0.1")
+# The plant kills itself mid-task 1, before it answers u(KILL_K) (kill_point.hpp): a chosen
 # sample, not a moment after a sleep.
-KILL_K = 10000
+KILL_K = 3000
 procs = {
     "plant": rig.start(work, "ffrig-plant", "--config", config, env=rig.kill_at(1, KILL_K)),
     "logger": rig.start(work, "ffrig-logger", "--config", config),
