@@ -21,7 +21,7 @@ while [ $# -gt 0 ]; do
     --netns) netns=$2; shift 2 ;;
     --session) session=$2; shift 2 ;;
     --no-build) build_first=0; shift ;;
-    -h | --help) sed -n '2,12p' "$0" | cut -c3-; exit 0 ;;
+    -h | --help) sed -n '2,11p' "$0" | cut -c3-; exit 0 ;;
     *) up_args+=("$1"); shift ;;
   esac
 done

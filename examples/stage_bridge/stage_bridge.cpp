@@ -133,7 +133,7 @@ int run(int argc, char** argv) {
     *value = argv[i + 1];
   }
   if (config_path.empty())
-    throw ffrig::Error("stage-bridge: --config RIG.toml is required (the session's rig.toml)");
+    throw ffrig::Error("--config RIG.toml is required (the session's rig.toml)");
   // The session's config: bus, key, session id, heartbeat period, and the stand-in's system.
   const ffrig::rig::LoadedConfig config = ffrig::rig::load_config(config_path);
   const std::string bus = ffrig::rig::bus_url(config.process.lcm, url);
