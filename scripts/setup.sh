@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages ffrig needs (idempotent; sudo only where not root) and builds
-# everything into build/ (executables in build/bin/).
+# everything into build/ (executables in build/bin/). Each step says what it does and how far it
+# is; the full logs are build/setup-packages.log, build/configure.log and build/build.log.
 #   scripts/setup.sh            install what is missing, configure, build
 #   FFRIG_SKIP_INSTALL=1 ...    build only
 set -euo pipefail
@@ -14,6 +15,7 @@ PACKAGES=(
   libmatio-dev libcsv-dev   # ffrig-import: MATLAB .mat (v7.3 through HDF5) and CSV recordings
   libplplot-dev plplot-driver-cairo libpng-dev   # ffrig-study's Fig. 4-6 (memcairo device, PNG)
   libjchart2d-java libcommons-io-java
+  mkdocs mkdocs-material   # the documentation site (mkdocs.yml, docs/), built by scripts/test.sh
   python3 python3-matplotlib python3-numpy python3-scipy python3-h5py
   pybind11-dev python3-dev python3-pytest   # the Python module ffrig (python/) and its tests
   iproute2 nftables xvfb x11-apps imagemagick
@@ -33,19 +35,71 @@ install_packages() {
   [ ${#missing[@]} -eq 0 ] && return 0
   local sudo=()
   [ "$(id -u)" -ne 0 ] && sudo=(sudo)
-  echo "setup: installing ${missing[*]}"
+  mkdir -p build
+  local log=build/setup-packages.log
+  echo "setup: installing ${#missing[@]} Debian packages with apt-get (full log $log): ${missing[*]}"
   local rc=0
-  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq || rc=$?
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -q >"$log" 2>&1 || rc=$?
   if [ $rc -ne 0 ]; then
+    tail -n 20 "$log" >&2
     echo "setup: 'apt-get update' failed (exit $rc): the package lists could not be fetched" >&2
     exit 1
   fi
-  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-    "${missing[@]}" || rc=$?
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+    "${missing[@]}" 2>&1 | package_progress "$log" || rc=$?
   if [ $rc -ne 0 ]; then
+    tail -n 20 "$log" >&2
     echo "setup: 'apt-get install' failed (exit $rc) for: ${missing[*]}" >&2
     exit 1
   fi
+}
+
+# apt-get's output, whole into the log ($1, appended), and on the console a line per tenth of the
+# packages set up: apt says how many it installs with their dependencies ("N newly installed"),
+# and dpkg prints "Setting up P" for each.
+package_progress() {
+  local line total=0 done=0 shown=-1 start=$SECONDS
+  while IFS= read -r line; do
+    printf '%s\n' "$line" >>"$1"
+    if [[ $line =~ ^[0-9]+\ upgraded,\ ([0-9]+)\ newly\ installed ]]; then
+      total=${BASH_REMATCH[1]}
+      echo "setup: packages: downloading and unpacking $total (with their dependencies)"
+    elif [[ $line =~ ^Setting\ up\ ([^ ]+) ]]; then
+      done=$((done + 1))
+      local tenth=$((total > 0 ? done * 10 / total : 0))
+      if [ "$tenth" -gt "$shown" ]; then
+        shown=$tenth
+        echo "setup: packages: $done of $total set up ($((SECONDS - start)) s; ${BASH_REMATCH[1]})"
+      fi
+    fi
+  done
+}
+
+# The build's output, whole into the log ($1), and on the console a line when it starts and one
+# per tenth of the way (CMake's Makefiles print "[ 42%] Building ...", Ninja "[12/345] ..."),
+# nothing when everything was up to date.
+build_progress() {
+  local line pct shown=-1 start=$SECONDS
+  : >"$1"
+  while IFS= read -r line; do
+    printf '%s\n' "$line" >>"$1"
+    pct=
+    if [[ $line =~ ^\[\ *([0-9]+)%\]\ (Building|Linking) ]]; then
+      pct=${BASH_REMATCH[1]}
+    elif [[ $line =~ ^\[([0-9]+)/([0-9]+)\]\  ]]; then
+      pct=$((BASH_REMATCH[1] * 100 / BASH_REMATCH[2]))
+    fi
+    [ -z "$pct" ] && continue
+    if [ "$shown" -lt 0 ]; then
+      echo "setup: building with $jobs jobs (cmake --build build; full log $1)"
+    fi
+    if [ $((pct / 10)) -gt "$shown" ]; then
+      shown=$((pct / 10))
+      echo "setup: build $(printf '%3d' "$pct")% ($((SECONDS - start)) s)"
+    fi
+  done
+  [ "$shown" -ge 0 ] && echo "setup: built in $((SECONDS - start)) s"
+  return 0
 }
 
 if [ "${FFRIG_SKIP_INSTALL:-0}" != 1 ]; then install_packages; fi
@@ -58,6 +112,7 @@ read -r -a extra_args <<<"${FFRIG_CMAKE_ARGS:-}"
 if [ ! -f build/CMakeCache.txt ] || [ ${#extra_args[@]} -gt 0 ]; then
   rc=0
   mkdir -p build
+  echo "setup: configuring the build (cmake -S . -B build; log build/configure.log)"
   cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo "${extra_args[@]}" >build/configure.log 2>&1 || rc=$?
   if [ $rc -ne 0 ]; then
     cat build/configure.log >&2
@@ -67,9 +122,12 @@ if [ ! -f build/CMakeCache.txt ] || [ ${#extra_args[@]} -gt 0 ]; then
   fi
 fi
 rc=0
-cmake --build build -j"$jobs" || rc=$?
+mkdir -p build
+cmake --build build -j"$jobs" 2>&1 | build_progress build/build.log || rc=$?
 if [ $rc -ne 0 ]; then
-  echo "setup: the build (cmake --build build) failed (exit $rc); the compiler's messages are above" >&2
+  # The compiler's messages: the log's error lines and what follows them, else its end.
+  grep -A4 -E 'error|Error [0-9]' build/build.log | head -n 60 >&2 || tail -n 40 build/build.log >&2
+  echo "setup: the build (cmake --build build) failed (exit $rc); the compiler's messages are above (full log build/build.log)" >&2
   exit 1
 fi
 

@@ -115,13 +115,23 @@ def ensure_built(args):
     log = os.path.join(layout.ROOT, "build-setup.log") if not os.path.isdir(layout.BUILD) else \
         os.path.join(layout.BUILD, "setup.log")
     t0 = time.monotonic()
+    from .errors import say
+    # setup.sh's own lines ("setup: building ...", its progress) reach the console as they come,
+    # so a first run that installs and builds for minutes says what it does; everything it
+    # prints is in the log. Up to date, it prints nothing.
     with open(log, "w") as f:
-        code = subprocess.call([os.path.join(layout.ROOT, "scripts", "setup.sh")], stdout=f,
-                               stderr=subprocess.STDOUT, cwd=layout.ROOT)
+        p = subprocess.Popen([os.path.join(layout.ROOT, "scripts", "setup.sh")],
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, cwd=layout.ROOT,
+                             text=True, errors="replace")
+        for line in p.stdout:
+            f.write(line)
+            f.flush()
+            if line.startswith("setup: ") and " failed " not in line:  # failures: below
+                say(line.rstrip("\n"))
+        code = p.wait()
     if code != 0:
         raise RigError(f"scripts/setup.sh failed (exit {code}); its output:\n{tail(log, 30)}")
     if time.monotonic() - t0 > 10:
-        from .errors import say
         say(f"rig: installed and built in {time.monotonic() - t0:.0f} s (log {log})")
 
 

@@ -3,7 +3,8 @@ the install step runs with shims on PATH for dpkg-query (which answers like the 
 and "no packages found matching P" on stderr for a package it has never heard of, a status line
 for one that was removed), apt-get and sudo (which record their arguments), id (root or not) and
 cmake (records the build step). Asserted: exactly the missing packages are installed, the build
-goes on after the install, a failing apt-get is named with what it was installing.
+goes on after the install, a failing apt-get is named with what it was installing, and each
+step says what it does, shows its progress and keeps its full output in the log it names.
 
   python3 test_setup_shims.py [SETUP_SH]    (default: the checkout's scripts/setup.sh)
 """
@@ -45,7 +46,22 @@ sys.exit(rc)
 '''
 RECORDER = '''#!/bin/sh
 echo "$(basename "$0") $*" >> "$SHIM_LOG"
-[ "$(basename "$0")" = apt-get ] && [ "$1" = install ] && exit "${APT_INSTALL_RC:-0}"
+if [ "$(basename "$0")" = apt-get ] && [ "$1" = install ]; then
+  # As apt-get prints it: the count with dependencies, then dpkg's line for each package.
+  pkgs=$(for a in "$@"; do case "$a" in -*|install) ;; *) echo "$a";; esac; done)
+  echo "0 upgraded, $(echo "$pkgs" | wc -l) newly installed, 0 to remove and 0 not upgraded."
+  for p in $pkgs; do echo "Setting up $p (1.0-1) ..."; done
+  exit "${APT_INSTALL_RC:-0}"
+fi
+if [ "$(basename "$0")" = cmake ] && [ "$1" = --build ] && [ -n "$BUILD_LINES" ]; then
+  # CMake's Makefile output: a percentage line per object, then the end.
+  i=1
+  while [ $i -le "$BUILD_LINES" ]; do
+    echo "[$(printf '%3d' $((i * 100 / BUILD_LINES)))%] Building CXX object obj$i.o"; i=$((i + 1))
+  done
+  echo "[100%] Built target all"
+  exit "${BUILD_RC:-0}"
+fi
 exit 0
 '''
 SUDO = '''#!/bin/sh
@@ -74,17 +90,25 @@ def setup_tree(tmp):
     return repo, bin_dir
 
 
-def run_setup(never="", removed="", uid="0", apt_rc="0"):
+def run_setup(never="", removed="", uid="0", apt_rc="0", build_lines="", build_rc="0",
+              logs=None):
+    """setup.sh with the shims; `logs`, if given, gets the text of the logs setup wrote."""
     with tempfile.TemporaryDirectory() as tmp:
         repo, bin_dir = setup_tree(tmp)
         log = os.path.join(tmp, "shim.log")
         env = dict(os.environ, PATH=bin_dir + ":" + os.environ["PATH"], SHIM_LOG=log,
                    MISSING_NEVER=never, MISSING_REMOVED=removed, SHIM_UID=uid,
-                   APT_INSTALL_RC=apt_rc)
+                   APT_INSTALL_RC=apt_rc, BUILD_LINES=build_lines, BUILD_RC=build_rc)
         env.pop("FFRIG_SKIP_INSTALL", None)
+        env.pop("FFRIG_CMAKE_ARGS", None)
         p = subprocess.run(["bash", os.path.join(repo, "scripts", "setup.sh")], env=env,
                            capture_output=True, text=True, timeout=60)
         calls = open(log).read().splitlines() if os.path.exists(log) else []
+        if logs is not None:
+            for name in ("setup-packages.log", "build.log", "configure.log"):
+                path = os.path.join(repo, "build", name)
+                if os.path.exists(path):
+                    logs[name] = open(path).read()
         return p, calls
 
 
@@ -130,6 +154,35 @@ check(p.returncode != 0, "a failing apt-get install fails set-up")
 check("apt-get install" in p.stderr and "libeigen3-dev" in p.stderr and "100" in p.stderr,
       f"the failure names apt-get, its exit code and the package (stderr {p.stderr.strip()!r})")
 check(not builds(calls), "no build after a failed install")
+
+# 5. Set-up that talks: each step says what it does and how far it is; the whole output is in
+# the logs it names.
+logs = {}
+p, calls = run_setup(never="libfmt-dev libcli11-dev", build_lines="40", logs=logs)
+out = p.stdout.splitlines()
+check(any(l.startswith("setup: installing 2 Debian packages") and "build/setup-packages.log" in l
+          for l in out), f"the install step says what it installs and where its log is ({out})")
+check("setup: packages: 1 of 2 set up" in p.stdout and "setup: packages: 2 of 2 set up" in p.stdout,
+      "the install step shows its progress, package by package set up")
+check("Setting up libfmt-dev" in logs.get("setup-packages.log", ""),
+      "apt-get's whole output is in build/setup-packages.log")
+check(any(l.startswith("setup: configuring the build") for l in out),
+      "the configure step says what it does")
+pcts = [l for l in out if l.startswith("setup: build ") and "%" in l]
+check(any("building with" in l and "build/build.log" in l for l in out),
+      f"the build step says that it builds and where its log is ({out})")
+tenths = [int(l.split()[2].rstrip("%")) // 10 for l in pcts]
+check(tenths == list(range(11)) and pcts[-1].startswith("setup: build 100%"),
+      f"the build shows a line per tenth of the way, up to 100% ({pcts})")
+check(logs.get("build.log", "").count("Building CXX object") == 40,
+      "every line of the build's output is in build/build.log")
+check(not any("Building CXX object" in l for l in out), "the console is not flooded")
+p, calls = run_setup(build_lines="0")
+check(p.returncode == 0 and "setup: build" not in p.stdout,
+      f"nothing to build: no build lines ({p.stdout!r})")
+p, calls = run_setup(build_lines="5", build_rc="2")
+check(p.returncode != 0 and "the build (cmake --build build) failed (exit 2)" in p.stderr,
+      f"a failing build is named with its exit code ({p.stderr.strip()!r})")
 
 print(f"setup shims: {'all checks passed' if not failures else f'{failures} checks failed'}")
 sys.exit(1 if failures else 0)
