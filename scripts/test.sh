@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's test command: installs what is missing, builds, runs every test with ctest.
+# The test command (README.md, docs/testing.md): installs what is missing, builds, runs every test with ctest.
 #   scripts/test.sh              all tests
 #   scripts/test.sh -L unit      only the fast unit tests (any ctest arguments pass through)
 # The build is warnings-as-errors (FFRIG_WERROR: -Wall -Wextra -Wpedantic -Werror on ffrig's own
@@ -18,8 +18,12 @@ all=$([ $# -eq 0 ] && echo 1 || echo 0)
 # only into its log.
 sed -n 's/^\(=\+ .*\(passed\|failed\|error\).* in [0-9.]\+s.*=\+\)$/pytest: \1/p' \
   build/Testing/Temporary/LastTest.log 2>/dev/null || true
-# Each stage's wall time, for CI's 45-minute budget (README, "What scripts/test.sh checks").
+# Each stage's wall time, for CI's 45-minute budget (docs/testing.md).
 echo "test.sh: build and ctest: $SECONDS s"
+# The documentation site (mkdocs.yml, docs/), as a user builds it; a warning fails it.
+start=$SECONDS
+mkdocs build --strict --quiet -d build/site
+echo "test.sh: docs site (build/site): $((SECONDS - start)) s"
 if [ "$all" = 1 ] && [ "${FFRIG_SKIP_SANITIZE:-0}" != 1 ]; then
   start=$SECONDS
   scripts/sanitize.sh

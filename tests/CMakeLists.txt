@@ -28,7 +28,7 @@ add_executable(ffrig_node_unit_tests ${FFRIG_NODE_UNIT_TESTS})
 target_link_libraries(ffrig_node_unit_tests PRIVATE ffrig_controller_node ffrig_status_node
                       ffrig_plant_node ffrig_logger_node ffrig_tuner_node ffrig_rig
                       GTest::gtest_main ffrig_warnings)
-# The README's channel table is checked against the program's (channel_table_test.cpp).
+# The docs' channel table (docs/generated/channels.txt) is checked against the program's.
 target_compile_definitions(ffrig_node_unit_tests PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(ffrig_node_unit_tests PROPERTIES LABELS unit TIMEOUT 30
                      ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)
@@ -38,6 +38,7 @@ add_subdirectory(study)
 add_subdirectory(install)
 add_subdirectory(python)
 add_subdirectory(figures)
+add_subdirectory(docs)
 # Unit tests of the session report (ffrig-report's library): messages and real log files, no bus.
 file(GLOB FFRIG_LAB_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lab_unit/*_test.cpp)
 add_executable(ffrig_lab_unit_tests ${FFRIG_LAB_UNIT_TESTS})

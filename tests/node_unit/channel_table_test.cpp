@@ -1,4 +1,4 @@
-// The channel table (rig/channels.hpp): complete and consistent, and the README's table is the
+// The channel table (rig/channels.hpp): complete and consistent, and the docs' table is the
 // program's (ffrig-status --channels prints channels_markdown()).
 #include "ffrig/rig/channels.hpp"
 
@@ -59,22 +59,16 @@ TEST(ChannelTable, JsonHasARowPerChannel) {
   EXPECT_EQ(j[1]["publisher"], "ffrig-plant");
 }
 
-TEST(ChannelTable, ReadmeHoldsTheProgramsTable) {
-  std::ifstream in(std::string(FFRIG_SOURCE_DIR) + "/README.md");
-  ASSERT_TRUE(in) << FFRIG_SOURCE_DIR "/README.md";
+TEST(ChannelTable, DocsHoldTheProgramsTable) {
+  // docs/rig/channels.md includes this file; scripts/docs.sh writes it from the program.
+  const std::string path = std::string(FFRIG_SOURCE_DIR) + "/docs/generated/channels.txt";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
   std::stringstream ss;
   ss << in.rdbuf();
-  const std::string readme = ss.str();
-  const std::string begin = "<!-- channel table: the output of `ffrig-status --channels`";
-  const std::string end = "<!-- end of the channel table -->";
-  const auto a = readme.find(begin);
-  ASSERT_NE(a, std::string::npos) << "README.md lost its channel table's marker";
-  const auto from = readme.find('\n', a) + 1;
-  const auto to = readme.find(end, from);
-  ASSERT_NE(to, std::string::npos);
-  EXPECT_EQ(readme.substr(from, to - from), channels_markdown())
-      << "README.md's channel table differs from the program's: replace it by the output of "
-         "build/bin/ffrig-status --channels";
+  EXPECT_EQ(ss.str(), channels_markdown())
+      << path << " differs from the program's channel table: run scripts/docs.sh (it writes the "
+      << "output of build/bin/ffrig-status --channels there)";
 }
 
 }  // namespace

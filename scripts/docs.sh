@@ -1,0 +1,133 @@
+#!/usr/bin/env bash
+# Writes every console transcript, program-printed table and measured figure the docs show, from
+# real runs of the programs, into docs/generated/ (the pages include them with --8<--), and the
+# figures the pages show into docs/img/. Never paste output into a page: run this.
+#   scripts/docs.sh                  every default job (below), about two minutes
+#   scripts/docs.sh demo channels    only these jobs
+#   scripts/docs.sh perf             the performance figures (minutes; not a default job)
+#   scripts/docs.sh --out DIR ...    write the transcripts into DIR instead, and no figures, no
+#                                    README (the transcript test compares DIR with docs/generated)
+# Jobs: channels feedback demo own_stage refused config_errors study own_study flexibility | perf
+# Needs a built tree (scripts/setup.sh). The rig's jobs run in network namespace $FFRIG_NETNS
+# (default ffrig). Temporary folders are written as /home/me in the transcripts.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+OUT=docs/generated
+FIGURES=1
+DEFAULT_JOBS=(channels feedback demo own_stage refused config_errors study own_study flexibility)
+usage() { sed -n '2,12s/^# \{0,1\}//p' "$0"; }
+jobs=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --out) OUT=$2; FIGURES=0; shift 2 ;;
+    -h|--help) usage; exit 0 ;;
+    *) jobs+=("$1"); shift ;;
+  esac
+done
+[ ${#jobs[@]} -eq 0 ] && jobs=("${DEFAULT_JOBS[@]}")
+mkdir -p "$OUT"
+OUT=$(cd "$OUT" && pwd)
+for p in ffrig-status ffrig-config ffrig-study; do
+  [ -x build/bin/$p ] || { echo "docs: build/bin/$p is missing: run scripts/setup.sh" >&2; exit 1; }
+done
+
+# The commands run in a scratch folder that holds the checkout's folders the docs' commands name
+# (build/bin/..., config/, examples/, study/references/), so that they run as the docs write them.
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+for d in build scripts config examples study; do ln -s "$ROOT/$d" "$WORK/$d"; done
+export FFRIG_NETNS=${FFRIG_NETNS:-ffrig}
+
+# What a command printed (stdout and stderr, as a console shows them), with the scratch folder
+# written as /home/me; its exit code is not ours to judge (some jobs show refusals).
+capture() {  # file command...
+  local file=$1
+  shift
+  (cd "$WORK" && "$@" 2>&1 || true) | sed -e "s|$WORK|/home/me|g" >"$OUT/$file"
+  echo "docs: wrote $OUT/$file ($(wc -l <"$OUT/$file") lines)"
+}
+# The session folder a demo transcript names in its first line ("session sessions/...").
+session_of() { sed -n '1s/.*; session \(.*\)$/\1/p' "$OUT/$1"; }
+figure() {  # from to: copy a figure a page shows (not with --out)
+  [ "$FIGURES" = 1 ] && [ -f "$1" ] && cp "$1" "docs/img/$2" && echo "docs: wrote docs/img/$2"
+  return 0
+}
+demo() { scripts/rig demo --no-build "$@"; }
+
+job_channels() {  # the channel table (docs/rig/channels.md; ChannelTable.DocsHoldTheProgramsTable)
+  build/bin/ffrig-status --channels >"$OUT/channels.txt"
+  echo "docs: wrote $OUT/channels.txt"
+}
+job_feedback() { capture feedback.txt build/bin/ffrig-config --feedback; }
+job_demo() {
+  capture demo.txt demo
+  local s
+  s=$(session_of demo.txt)
+  figure "$ROOT/$s/theta.png" session-theta.png
+  if [ "$FIGURES" = 1 ]; then  # README.md shows the same transcript, between its markers
+    python3 - "$OUT/demo.txt" <<'EOF'
+import re, sys
+text = open(sys.argv[1]).read()
+readme = open("README.md").read()
+begin = "<!-- the transcript: docs/generated/demo.txt, copied here by scripts/docs.sh -->\n```\n"
+end = "```\n<!-- end of the transcript -->"
+a = readme.index(begin) + len(begin)
+b = readme.index(end, a)
+open("README.md", "w").write(readme[:a] + text + readme[b:])
+print("docs: wrote the transcript into README.md")
+EOF
+  fi
+}
+job_own_stage() { capture own_stage_demo.txt demo --config examples/own_stage/stage.toml --tasks 3; }
+job_refused() {  # a basis function that excites nothing: every update refused
+  capture own_stage_refused.txt demo --config examples/own_stage/stage.toml --tasks 2 \
+    --set 'basis.functions=[{name="v", difference=1}, {name="a", difference=2}, {name="w", coefficients=[0.0]}]'
+}
+job_config_errors() {  # three mistakes in a copy of the own stage's config, as the user sees them
+  sed 's/^v_max = /vmax = /' examples/own_stage/stage.toml >"$WORK/my_stage.toml"
+  sed 's/^num = \[0.0, 878378.5224813683, -1731679.1983034026, 853443.1065845719\]/num = [0.0, -878378.5224813683, 1731679.1983034026, -853443.1065845719]/' \
+    examples/own_stage/stage.toml >"$WORK/my_stage_sign.toml"
+  cp examples/own_stage/stage.toml "$WORK/my_stage_theta.toml"
+  {
+    for args in "--config my_stage.toml" "--config my_stage_sign.toml" \
+                "--config my_stage_theta.toml --set tuning.theta_init=[1.0]"; do
+      echo "\$ scripts/rig demo $args"
+      # shellcheck disable=SC2086
+      (set -f; cd "$WORK" && scripts/rig demo --no-build $args 2>&1 || true)
+    done
+  } | sed -e "s|$WORK|/home/me|g" >"$OUT/config_errors.txt"
+  echo "docs: wrote $OUT/config_errors.txt"
+}
+job_study() {
+  capture study.txt build/bin/ffrig-study --out study-out
+  figure "$WORK/study-out/fig4_theta.png" study_fig4_theta.png
+}
+job_own_study() {
+  capture own_stage_study.txt build/bin/ffrig-study --config examples/own_stage/stage.toml \
+    --methods prop,m1 --realizations 20 --tasks 3 --no-plots --out own-study
+}
+job_flexibility() {
+  capture flexibility.txt build/bin/ffrig-study --no-plots --out flex-out --evaluate-on \
+    study/references/B_short_slow.toml,study/references/C_sequence.toml,study/references/D_aggressive.toml
+  figure "$WORK/flex-out/flexibility.png" flexibility.png
+}
+job_perf() {  # docs/performance.md: each file says when, where and at which load it ran
+  mkdir -p "$OUT/perf"
+  local stamp
+  stamp() { echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores, load average before: $(cut -d' ' -f1-3 /proc/loadavg)"; }
+  { stamp; BUILD=0 scripts/bench_study.sh 2>&1; echo "# load average after: $(cut -d' ' -f1-3 /proc/loadavg)"; } >"$OUT/perf/bench_study.txt"
+  echo "docs: wrote $OUT/perf/bench_study.txt"
+  { stamp; scripts/bench_rig.sh 3 2>&1; echo "# load average after: $(cut -d' ' -f1-3 /proc/loadavg)"; } >"$OUT/perf/bench_rig.txt"
+  echo "docs: wrote $OUT/perf/bench_rig.txt"
+  { stamp; build/bin/ffrig-bench-auth 2>&1; } >"$OUT/perf/bench_auth.txt"
+  echo "docs: wrote $OUT/perf/bench_auth.txt"
+}
+
+for j in "${jobs[@]}"; do
+  if ! declare -F "job_$j" >/dev/null; then
+    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf)" >&2
+    exit 2
+  fi
+  "job_$j"
+done
