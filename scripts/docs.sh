@@ -9,7 +9,8 @@
 #                                    README (the transcript test compares DIR with docs/generated)
 # Jobs: channels feedback demo own_stage refused config_errors study own_study flexibility | perf
 # Needs a built tree (scripts/setup.sh). The rig's jobs run in network namespace $FFRIG_NETNS
-# (default ffrig). Temporary folders are written as /home/me in the transcripts.
+# (default ffrig). In the transcripts the scratch folder is written as /home/me and paths in the
+# checkout relative to it (sessions/...), as from a clone in your home.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -38,22 +39,26 @@ WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 for d in build scripts config examples study; do ln -s "$ROOT/$d" "$WORK/$d"; done
 export FFRIG_NETNS=${FFRIG_NETNS:-ffrig}
+# The bus key in the scratch folder: the demo job shows a first run, which creates it; the other
+# jobs find it there.
+export FFRIG_KEY_FILE=$WORK/.config/ffrig/bus.key
+key() { [ -f "$FFRIG_KEY_FILE" ] || { mkdir -p "$(dirname "$FFRIG_KEY_FILE")" && build/bin/ffrig-key new "$FFRIG_KEY_FILE" >/dev/null; }; }
 
 # What a command printed (stdout and stderr, as a console shows them), with the scratch folder
 # written as /home/me; its exit code is not ours to judge (some jobs show refusals).
 capture() {  # file command...
   local file=$1
   shift
-  (cd "$WORK" && "$@" 2>&1 || true) | sed -e "s|$WORK|/home/me|g" >"$OUT/$file"
+  (cd "$WORK" && "$@" 2>&1 || true) | sed -e "s|$WORK|/home/me|g" -e "s|$ROOT/||g" >"$OUT/$file"
   echo "docs: wrote $OUT/$file ($(wc -l <"$OUT/$file") lines)"
 }
 # The session folder a demo transcript names in its first line ("session sessions/...").
-session_of() { sed -n '1s/.*; session \(.*\)$/\1/p' "$OUT/$1"; }
+session_of() { sed -n 's/^rig: .*; session \(.*\)$/\1/p' "$OUT/$1" | head -n 1; }
 figure() {  # from to: copy a figure a page shows (not with --out)
   [ "$FIGURES" = 1 ] && [ -f "$1" ] && cp "$1" "docs/img/$2" && echo "docs: wrote docs/img/$2"
   return 0
 }
-demo() { scripts/rig demo --no-build "$@"; }
+demo() { key && scripts/rig demo --no-build "$@"; }
 
 job_channels() {  # the channel table (docs/rig/channels.md; ChannelTable.DocsHoldTheProgramsTable)
   build/bin/ffrig-status --channels >"$OUT/channels.txt"
@@ -61,7 +66,8 @@ job_channels() {  # the channel table (docs/rig/channels.md; ChannelTable.DocsHo
 }
 job_feedback() { capture feedback.txt build/bin/ffrig-config --feedback; }
 job_demo() {
-  capture demo.txt demo
+  rm -f "$FFRIG_KEY_FILE"
+  capture demo.txt scripts/rig demo --no-build
   local s
   s=$(session_of demo.txt)
   figure "$ROOT/$s/theta.png" session-theta.png
@@ -94,9 +100,9 @@ job_config_errors() {  # three mistakes in a copy of the own stage's config, as 
                 "--config my_stage_theta.toml --set tuning.theta_init=[1.0]"; do
       echo "\$ scripts/rig demo $args"
       # shellcheck disable=SC2086
-      (set -f; cd "$WORK" && scripts/rig demo --no-build $args 2>&1 || true)
+      (set -f; key; cd "$WORK" && scripts/rig demo --no-build $args 2>&1 || true)
     done
-  } | sed -e "s|$WORK|/home/me|g" >"$OUT/config_errors.txt"
+  } | sed -e "s|$WORK|/home/me|g" -e "s|$ROOT/||g" >"$OUT/config_errors.txt"
   echo "docs: wrote $OUT/config_errors.txt"
 }
 job_study() {
@@ -108,7 +114,7 @@ job_own_study() {
     --methods prop,m1 --realizations 20 --tasks 3 --no-plots --out own-study
 }
 job_flexibility() {
-  capture flexibility.txt build/bin/ffrig-study --no-plots --out flex-out --evaluate-on \
+  capture flexibility.txt build/bin/ffrig-study --out flex-out --evaluate-on \
     study/references/B_short_slow.toml,study/references/C_sequence.toml,study/references/D_aggressive.toml
   figure "$WORK/flex-out/flexibility.png" flexibility.png
 }
