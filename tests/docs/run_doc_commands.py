@@ -3,8 +3,9 @@ of mkdocs.yml's navigation, in that order, and runs it as a bash script (`set -e
 jobs stopped at the block's end; shell variables a block sets are kept for the page's later
 blocks) in a private network namespace, in a scratch folder that links the checkout's folders
 the commands name, with HOME inside it. A block preceded by `<!-- docs: not run (why) -->` is
-skipped (docs/testing.md). Placeholders: `sessions/X` is an `m2` session of 4 tasks run first by
-`scripts/rig demo`, a bare `rig.toml` its config, `/opt/ffrig` a folder in the scratch folder.
+skipped (docs/testing.md). Placeholders: `sessions/X` is a session of 4 tasks (`prop`) and
+`sessions/M2` one of `m2` (tasks 2 and 3 ran with the same θ), both run first by `scripts/rig
+demo`; a bare `rig.toml` is sessions/X's config, `/opt/ffrig` a folder in the scratch folder.
 
   python3 run_doc_commands.py [PAGE...]     (default: README.md and every page of the nav)
 """
@@ -32,9 +33,9 @@ KNOWN_FAILING = {
     # and ffrig-key put it (~/.config/ffrig/bus.key): "bus key lookup for ffrig-tuner --log".
     "build/bin/ffrig-tuner --log sessions/demo/task_0003.lcmlog":
         "bus key lookup of ffrig-tuner --log (branch first)",
-    # ffrig-tuner --method m2 with two --log files: "ffrig-tuner --method m2 with two --log".
-    "--log sessions/X/task_0003.lcmlog --method m2":
-        "ffrig-tuner --method m2 with two --log files (branch first)",
+    # ffrig-tuner --method m2 with two --log files (and, without --config, the key lookup above).
+    "--log sessions/M2/task_0003.lcmlog --method m2":
+        "ffrig-tuner --method m2 with two --log files, bus key lookup (branch first)",
 }
 
 
@@ -78,9 +79,10 @@ def shell_blocks(path):
     return blocks
 
 
-def fill_placeholders(text, fixture, scratch):
-    text = re.sub(r"sessions/X\b", fixture, text)
-    text = re.sub(r"(?<![\w/.-])rig\.toml\b", os.path.join(fixture, "rig.toml"), text)
+def fill_placeholders(text, fixtures, scratch):
+    text = re.sub(r"sessions/X\b", fixtures["prop"], text)
+    text = re.sub(r"sessions/M2\b", fixtures["m2"], text)
+    text = re.sub(r"(?<![\w/.-])rig\.toml\b", os.path.join(fixtures["prop"], "rig.toml"), text)
     return text.replace("/opt/ffrig", os.path.join(scratch, "opt", "ffrig"))
 
 
@@ -112,15 +114,18 @@ def main(argv):
                    FFRIG_NETNS=f"fdoc{os.getpid()}",
                    PYTHONPATH=os.path.join(ROOT, "build", "lib", "python3", "dist-packages"))
         env.pop("DISPLAY", None)
-        fixture = os.path.join(scratch, "sessions", "fixture-m2")
-        p = subprocess.run([os.path.join(ROOT, "scripts", "rig"), "demo", "--no-build",
-                            "--method", "m2", "--tasks", "4", "--session", fixture],
-                           cwd=scratch, env=env, capture_output=True, text=True, timeout=600)
-        if p.returncode != 0 or not os.path.exists(os.path.join(fixture, "task_0003.lcmlog")):
-            print(f"FAILED  the fixture session (scripts/rig demo --method m2 --tasks 4) exited "
-                  f"{p.returncode}:\n{p.stdout[-2000:]}{p.stderr[-2000:]}")
-            return 1
-        print(f"fixture: an m2 session of 4 tasks in {fixture}")
+        fixtures = {}
+        for method in ("prop", "m2"):
+            fixtures[method] = os.path.join(scratch, "sessions", f"fixture-{method}")
+            p = subprocess.run([os.path.join(ROOT, "scripts", "rig"), "demo", "--no-build",
+                                "--method", method, "--tasks", "4", "--session", fixtures[method]],
+                               cwd=scratch, env=env, capture_output=True, text=True, timeout=600)
+            if p.returncode != 0 or not os.path.exists(
+                    os.path.join(fixtures[method], "task_0003.lcmlog")):
+                print(f"FAILED  the fixture session (scripts/rig demo --method {method} --tasks 4) "
+                      f"exited {p.returncode}:\n{p.stdout[-2000:]}{p.stderr[-2000:]}")
+                return 1
+            print(f"fixture: a {method} session of 4 tasks in {fixtures[method]}")
         for page in pages:
             state = os.path.join(scratch, "state.sh")
             open(state, "w").close()
@@ -130,7 +135,7 @@ def main(argv):
                     print(f"skip    {where}: {reason}")
                     continue
                 lines = []
-                for cmd in commands(fill_placeholders(text, fixture, scratch)):
+                for cmd in commands(text):  # matched as the docs write it, then filled in
                     known = next((k for k in KNOWN_FAILING if k in cmd), None)
                     if known:
                         used_known.add(known)
@@ -138,11 +143,14 @@ def main(argv):
                               f"{KNOWN_FAILING[known]}")
                         lines.append(": known failing line skipped")
                     else:
-                        lines.append(cmd)
+                        lines.append(fill_placeholders(cmd, fixtures, scratch))
                 names = sorted(set(re.findall(r"^\s*([A-Za-z_][A-Za-z0-9_]*)=", text, re.M)))
                 script = "\n".join([
                     f"source {state}",
-                    "trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null' EXIT",
+                    # At the end (or the first failing line) the block's background jobs
+                    # stop; the block's own exit status stays.
+                    "trap 'rc=$?; set +e; j=$(jobs -p); [ -n \"$j\" ] && kill $j 2>/dev/null;"
+                    " wait 2>/dev/null; exit $rc' EXIT",
                     "set -e",
                     *lines,
                     *[f"declare -p {n} >> {state}" for n in names],
