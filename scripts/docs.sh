@@ -107,6 +107,10 @@ job_config_errors() {  # three mistakes in a copy of the own stage's config, as 
 }
 job_study() {
   capture study.txt build/bin/ffrig-study --out study-out
+  # Its report.md (Table I, bias and coverage, the stop rule), headings one level down for the
+  # page that includes it, without its figure links (the page shows Fig. 4 itself).
+  sed -e '/^#* Figures$/,$d' -e 's/^#/##/' -e "s|$WORK|/home/me|g" -e "s|$ROOT/||g" "$WORK/study-out/report.md" >"$OUT/study_report.txt"
+  echo "docs: wrote $OUT/study_report.txt"
   figure "$WORK/study-out/fig4_theta.png" study_fig4_theta.png
 }
 job_own_study() {

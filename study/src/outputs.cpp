@@ -266,7 +266,7 @@ std::string report_md(const StudyRecord& rec, const StudySummary& s) {
   o += fmt::format(
       "theory = sqrt(diag(P_IV / N)) at the mean iterates, generalised to every update: the "
       "first update's coloured residual L (Cfb + Cff(theta0)) / (Cfb + Cff(theta^j)) eps and "
-      "the noise model's S H are included (README, \"Statistics\"). MC = sample std over the m "
+      "the noise model's S H are included (docs/mathematics.md). MC = sample std over the m "
       "realizations, whose relative sampling error is 1/sqrt(2(m-1)) = {:.3f}. \"converged\" = "
       "mean of MC/theory over iterations with >= 2 updates.\n\n",
       rel_se);
