@@ -7,7 +7,8 @@
 #   scripts/docs.sh perf             the performance figures (minutes; not a default job)
 #   scripts/docs.sh --out DIR ...    write the transcripts into DIR instead, and no figures, no
 #                                    README (the transcript test compares DIR with docs/generated)
-# Jobs: channels feedback demo own_stage refused config_errors study own_study flexibility | perf
+# Jobs: channels feedback demo own_stage refused config_errors study own_study flexibility;
+#       perf (= perf_study perf_rig perf_auth) only when named
 # Needs a built tree (scripts/setup.sh). The rig's jobs run in network namespace $FFRIG_NETNS
 # (default ffrig). In the transcripts the scratch folder is written as /home/me and paths in the
 # checkout relative to it (sessions/...), as from a clone in your home.
@@ -108,8 +109,8 @@ job_config_errors() {  # three mistakes in a copy of the own stage's config, as 
 job_study() {
   capture study.txt build/bin/ffrig-study --out study-out
   # Its report.md (Table I, bias and coverage, the stop rule), headings one level down for the
-  # page that includes it, without its figure links (the page shows Fig. 4 itself).
-  sed -e '/^#* Figures$/,$d' -e 's/^#/##/' -e "s|$WORK|/home/me|g" -e "s|$ROOT/||g" "$WORK/study-out/report.md" >"$OUT/study_report.txt"
+  # page that includes it (two levels down), without its figure links (the page shows Fig. 4).
+  sed -e '/^#* Figures$/,$d' -e 's/^#/###/' -e "s|$WORK|/home/me|g" -e "s|$ROOT/||g" "$WORK/study-out/report.md" >"$OUT/study_report.txt"
   echo "docs: wrote $OUT/study_report.txt"
   figure "$WORK/study-out/fig4_theta.png" study_fig4_theta.png
 }
@@ -122,21 +123,30 @@ job_flexibility() {
     study/references/B_short_slow.toml,study/references/C_sequence.toml,study/references/D_aggressive.toml
   figure "$WORK/flex-out/flexibility.png" flexibility.png
 }
-job_perf() {  # docs/performance.md: each file says when, where and at which load it ran
+# docs/performance.md: each file says when, on how many cores and at which load it ran.
+stamp() { echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores, load average before: $(cut -d' ' -f1-3 /proc/loadavg)"; }
+after() { echo "# load average after: $(cut -d' ' -f1-3 /proc/loadavg)"; }
+job_perf_study() {
   mkdir -p "$OUT/perf"
-  local stamp
-  stamp() { echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores, load average before: $(cut -d' ' -f1-3 /proc/loadavg)"; }
-  { stamp; BUILD=0 scripts/bench_study.sh 2>&1; echo "# load average after: $(cut -d' ' -f1-3 /proc/loadavg)"; } >"$OUT/perf/bench_study.txt"
+  { stamp; BUILD=0 scripts/bench_study.sh 2>&1; after; } >"$OUT/perf/bench_study.txt"
   echo "docs: wrote $OUT/perf/bench_study.txt"
-  { stamp; scripts/bench_rig.sh 3 2>&1; echo "# load average after: $(cut -d' ' -f1-3 /proc/loadavg)"; } >"$OUT/perf/bench_rig.txt"
+}
+job_perf_rig() {
+  mkdir -p "$OUT/perf"
+  { stamp; scripts/bench_rig.sh 3 2>&1; after; } >"$OUT/perf/bench_rig.txt"
   echo "docs: wrote $OUT/perf/bench_rig.txt"
-  { stamp; build/bin/ffrig-bench-auth 2>&1; } >"$OUT/perf/bench_auth.txt"
+}
+job_perf_auth() {
+  mkdir -p "$OUT/perf"
+  # (its table is coloured whatever the flags: the escapes are taken out)
+  { stamp; build/bin/ffrig-bench-auth 2>&1 | sed 's/\x1b\[[0-9;]*m//g'; after; } >"$OUT/perf/bench_auth.txt"
   echo "docs: wrote $OUT/perf/bench_auth.txt"
 }
+job_perf() { job_perf_study; job_perf_rig; job_perf_auth; }
 
 for j in "${jobs[@]}"; do
   if ! declare -F "job_$j" >/dev/null; then
-    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf)" >&2
+    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf perf_study perf_rig perf_auth)" >&2
     exit 2
   fi
   "job_$j"
