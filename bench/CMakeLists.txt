@@ -9,3 +9,6 @@ target_link_libraries(ffrig-bench-update PRIVATE ffrig_engine benchmark::benchma
 # Cost of authenticating a message (rig/auth.hpp) against encoding it.
 add_executable(ffrig-bench-auth auth_bench.cpp)
 target_link_libraries(ffrig-bench-auth PRIVATE ffrig_rig benchmark::benchmark ffrig_warnings)
+# What a forged message costs a receiver (the bound filter, the Verifier) against a genuine one.
+add_executable(ffrig-bench-forged forged_bench.cpp)
+target_link_libraries(ffrig-bench-forged PRIVATE ffrig_rig benchmark::benchmark ffrig_warnings)

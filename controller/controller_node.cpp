@@ -72,7 +72,7 @@ ControllerNode::ControllerNode(const LoadedConfig& config, std::unique_ptr<RigBu
       signer_(auth),
       u_signer_(auth),
       servo_signer_(auth),
-      verifier_(auth, "ffrig-controller", &heartbeat),
+      verifier_(auth, "ffrig-controller", &heartbeat, config.process.lcm.bounds),
       reference_(reference_signal(config.rig)),
       controller_(config.rig.feedback, config.rig.basis, reference_),
       scheduler_(config.rig.estimator.method),

@@ -55,7 +55,8 @@ int run(int argc, char** argv) {
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
   Heartbeat heartbeat(config.process.lcm.url, "controller", config.process.lcm.heartbeat_period,
                       auth);
-  RigBus rig_bus(*lcm, config.process.lcm.url);  // u, y, servo samples on their ports (bus.hpp)
+  RigBus rig_bus(*lcm, config.process.lcm.url, config.process.lcm.bounds,
+                 "ffrig-controller");  // u, y, servo samples on their ports (bus.hpp)
   ControllerNode node(config, rig_bus, heartbeat, auth);
   heartbeat.start();
   return node.run();

@@ -63,9 +63,11 @@ int run(int argc, char** argv) {
   install_shutdown_handlers();
   auto lcm = open_bus(bus);
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
-  RigBus rig_bus(*lcm, bus);  // --follow: the servo samples from their own port (bus.hpp)
+  RigBus rig_bus(*lcm, bus, config.process.lcm.bounds,
+                 "ffrig-status");  // --follow: the servo samples from their own port (bus.hpp)
   StatusListener listener(*lcm, config.rig, follow, as_json, config.process.lcm.queue_capacity,
-                          auth, follow ? &rig_bus.of(channel::kServoBlock) : nullptr);
+                          auth, follow ? &rig_bus.of(channel::kServoBlock) : nullptr,
+                          config.process.lcm.bounds);
   fmt::print(stderr, "ffrig-status: listening on {}\n", bus);
   std::fflush(stderr);
   announce_ready(ready_file, "ffrig-status", bus);

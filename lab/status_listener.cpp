@@ -79,12 +79,13 @@ struct ProcessRecord {
 class ListenerImpl {
  public:
   ListenerImpl(lcm::LCM& lcm, const RigConfig& config, bool follow, bool as_json,
-               std::int64_t queue_capacity, const AuthSettings& auth, lcm::LCM* servo)
+               std::int64_t queue_capacity, const AuthSettings& auth, lcm::LCM* servo,
+               const MessageBounds& bounds)
       : config_(config),
         follow_(follow),
         json_(as_json),
         auth_(auth),
-        verifier_(auth, "ffrig-status", nullptr) {
+        verifier_(auth, "ffrig-status", nullptr, bounds) {
     // Following a session needs no plant traffic (3 of every 4 messages): fewer to keep up with.
     lcm::Subscription* s = lcm.subscribe(
         follow ? "FFRIG_(SERVO|SERVO_BLK|TASK_.*|THETA.*|TUNER_REFUSAL|HEARTBEAT_.*)" : "FFRIG_.*",
@@ -392,8 +393,9 @@ struct StatusListener::Impl : ListenerImpl {
 
 StatusListener::StatusListener(lcm::LCM& lcm, const RigConfig& config, bool follow, bool as_json,
                                std::int64_t queue_capacity, const AuthSettings& auth,
-                               lcm::LCM* servo)
-    : impl_(std::make_unique<Impl>(lcm, config, follow, as_json, queue_capacity, auth, servo)) {}
+                               lcm::LCM* servo, const MessageBounds& bounds)
+    : impl_(std::make_unique<Impl>(lcm, config, follow, as_json, queue_capacity, auth, servo,
+                                   bounds)) {}
 StatusListener::~StatusListener() = default;
 bool StatusListener::session_over() const { return impl_->session_over(); }
 bool StatusListener::session_ran() const { return impl_->session_ran(); }

@@ -19,9 +19,10 @@ class StatusListener {
   /// Subscribes on `lcm`: with `follow`, to the task and control channels only (no plant
   /// traffic); else to every FFRIG_ channel. `as_json`: print JSON instead of text.
   /// `servo`: with `follow`, where the servo samples travel if not on `lcm` (their own port,
-  /// bus.hpp); nullptr: on `lcm`.
+  /// bus.hpp); nullptr: on `lcm`. `bounds`: [lcm] max_*, each channel's bound (channel_bounds.hpp).
   StatusListener(lcm::LCM& lcm, const RigConfig& config, bool follow, bool as_json,
-                 std::int64_t queue_capacity, const AuthSettings& auth, lcm::LCM* servo = nullptr);
+                 std::int64_t queue_capacity, const AuthSettings& auth, lcm::LCM* servo = nullptr,
+                 const MessageBounds& bounds = {});
   ~StatusListener();
   StatusListener(const StatusListener&) = delete;
   StatusListener& operator=(const StatusListener&) = delete;

@@ -98,7 +98,7 @@ class LoggerNodeImpl {
         lcm_(lcm),
         heartbeat_(heartbeat),
         signer_(auth),
-        verifier_(auth, "ffrig-logger", &heartbeat) {
+        verifier_(auth, "ffrig-logger", &heartbeat, config.process.lcm.bounds) {
     std::error_code ec;
     fs::create_directories(dir_, ec);
     if (ec)

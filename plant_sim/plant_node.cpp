@@ -36,7 +36,7 @@ class PlantNodeImpl {
       : lcm_(out),
         heartbeat_(heartbeat),
         signer_(auth),
-        verifier_(auth, "ffrig-plant", &heartbeat),
+        verifier_(auth, "ffrig-plant", &heartbeat, config.process.lcm.bounds),
         plant_(true_plant(config.rig), config.rig.noise, config.rig.feedback, config.rig.seed),
         realization_(static_cast<std::uint64_t>(config.process.plant_sim.realization)),
         stall_at_(config.process.plant_sim.stall_at),

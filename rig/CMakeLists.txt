@@ -3,7 +3,9 @@
 # strict task log reader. The processes themselves are thin programs over it.
 add_library(ffrig_rig
   src/auth.cpp
+  src/bound_filter.cpp
   src/bus.cpp
+  src/channel_bounds.cpp
   src/channels.cpp
   src/confined_file.cpp
   src/fnv1a_thread.cpp

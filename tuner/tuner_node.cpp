@@ -120,7 +120,7 @@ class TunerNodeImpl {
         heartbeat_(heartbeat),
         auth_(auth),
         signer_(auth),
-        verifier_(auth, "ffrig-tuner", &heartbeat),
+        verifier_(auth, "ffrig-tuner", &heartbeat, config.process.lcm.bounds),
         estimation_(config.rig),
         reader_(config.rig, config.process.lcm.bounds, &auth_),
         once_(once),

@@ -120,7 +120,7 @@ int run(int argc, char** argv) {
   auto lcm = ffrig::rig::open_bus(url);
   ffrig::rig::Heartbeat heartbeat(url, "plant", 0.25, auth);
   Stage stage(22.0, 5e-4);
-  ffrig::rig::RigBus bus(*lcm, url);
+  ffrig::rig::RigBus bus(*lcm, url, {}, "stage-bridge");  // the default [lcm] max_* bounds
   Bridge bridge(bus, heartbeat, stage, auth);
   heartbeat.set_state(ffrig::rig::state::kIdle);
   heartbeat.start();

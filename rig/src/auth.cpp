@@ -184,6 +184,8 @@ const char* auth_failure_text(AuthFailure f) {
   switch (f) {
     case AuthFailure::kOk:
       return "authentic";
+    case AuthFailure::kTooLarge:
+      return "larger than any message of the channel under the configured bounds ([lcm] max_*)";
     case AuthFailure::kNoTrailer:
       return "no authentication trailer (an unsigned sender, or a rig without a key)";
     case AuthFailure::kBadVersion:
@@ -199,33 +201,69 @@ const char* auth_failure_text(AuthFailure f) {
   return "?";
 }
 
-AuthFailure check_trailer(const AuthKey& key, const char* channel, const void* data,
-                          std::size_t size, std::size_t& payload, TrailerInfo& info) noexcept {
-  const auto* bytes = static_cast<const std::uint8_t*>(data);
+namespace {
+// The trailer's fields, unverified: magic and version checked, `info` read, no tag computed.
+AuthFailure read_trailer(const std::uint8_t* bytes, std::size_t size, std::size_t& payload,
+                         TrailerInfo& info) noexcept {
   if (size < kTrailerBytes || std::memcmp(bytes + size - kTrailerBytes, kMagic, 4) != 0)
     return AuthFailure::kNoTrailer;
   const std::uint8_t* t = bytes + size - kTrailerBytes;
   if (t[4] != kVersion) return AuthFailure::kBadVersion;
-  std::uint8_t tag[kTagBytes];
   payload = size - kTrailerBytes;
-  compute_tag(key, channel, bytes, payload, t, tag);
-  if (sodium_memcmp(tag, t + kHeaderBytes, kTagBytes) != 0) return AuthFailure::kBadTag;
   info.sender = get_u64(t + 8);
   info.session = get_u64(t + 16);
   info.seq = get_u64(t + 24);
   return AuthFailure::kOk;
 }
 
-Verifier::Verifier(const AuthSettings& auth, const char* process, Heartbeat* heartbeat)
-    : auth_(auth), process_(process), heartbeat_(heartbeat) {
+// The tag over bytes[0, payload) and the trailer's header, compared with the trailer's.
+bool tag_matches(const AuthKey& key, const char* channel, const std::uint8_t* bytes,
+                 std::size_t payload) noexcept {
+  const std::uint8_t* t = bytes + payload;
+  std::uint8_t tag[kTagBytes];
+  compute_tag(key, channel, bytes, payload, t, tag);
+  return sodium_memcmp(tag, t + kHeaderBytes, kTagBytes) == 0;
+}
+}  // namespace
+
+AuthFailure check_trailer(const AuthKey& key, const char* channel, const void* data,
+                          std::size_t size, std::size_t& payload, TrailerInfo& info) noexcept {
+  const auto* bytes = static_cast<const std::uint8_t*>(data);
+  TrailerInfo claimed;
+  const AuthFailure f = read_trailer(bytes, size, payload, claimed);
+  if (f != AuthFailure::kOk) return f;
+  if (!tag_matches(key, channel, bytes, payload)) return AuthFailure::kBadTag;
+  info = claimed;
+  return AuthFailure::kOk;
+}
+
+Verifier::Verifier(const AuthSettings& auth, const char* process, Heartbeat* heartbeat,
+                   const MessageBounds& bounds)
+    : auth_(auth), process_(process), heartbeat_(heartbeat), bounds_(channel_bounds(bounds)) {
   init_sodium();
+}
+
+std::size_t Verifier::max_bytes(const char* channel) noexcept {
+  if (std::strcmp(bounds_[last_bound_].channel, channel) == 0)
+    return bounds_[last_bound_].max_bytes;
+  for (std::size_t i = 0; i < bounds_.size(); ++i)
+    if (std::strcmp(bounds_[i].channel, channel) == 0) {
+      last_bound_ = i;
+      return bounds_[i].max_bytes;
+    }
+  return channel_max_bytes(bounds_, channel);  // not the rig's: the largest bound
 }
 
 AuthFailure Verifier::judge(const char* channel, const void* data, std::size_t size,
                             std::size_t& payload, TrailerInfo& info) noexcept {
-  const AuthFailure f = check_trailer(*auth_.key, channel, data, size, payload, info);
+  // What costs nothing first: the size and the claimed session. The tag is a hash over every
+  // byte, so a forgery must not decide how many bytes are hashed.
+  if (size > max_bytes(channel)) return AuthFailure::kTooLarge;
+  const auto* bytes = static_cast<const std::uint8_t*>(data);
+  const AuthFailure f = read_trailer(bytes, size, payload, info);
   if (f != AuthFailure::kOk) return f;
   if (info.session != auth_.session) return AuthFailure::kOtherSession;
+  if (!tag_matches(*auth_.key, channel, bytes, payload)) return AuthFailure::kBadTag;
   // The sender's entry; a new sender takes a free or the least recently used slot. Only
   // authentic messages get here, so a flood of forgeries cannot evict the rig's senders.
   Sender* slot = nullptr;
@@ -248,9 +286,13 @@ AuthFailure Verifier::judge(const char* channel, const void* data, std::size_t s
 }
 
 long Verifier::accept(const char* channel, const void* data, std::size_t size) noexcept {
-  if (!auth_.key) return static_cast<long>(size);
   std::size_t payload = 0;
   TrailerInfo info;
+  if (!auth_.key) {
+    if (size <= max_bytes(channel)) return static_cast<long>(size);
+    refuse(channel, size, AuthFailure::kTooLarge, info);
+    return -1;
+  }
   const AuthFailure f = judge(channel, data, size, payload, info);
   if (f == AuthFailure::kOk) return static_cast<long>(payload);
   refuse(channel, size, f, info);
@@ -260,7 +302,10 @@ long Verifier::accept(const char* channel, const void* data, std::size_t size) n
 void Verifier::refuse(const char* channel, std::size_t size, AuthFailure why,
                       const TrailerInfo& info) noexcept {
   ++refused_;
-  if (why == AuthFailure::kOtherSession)
+  if (why == AuthFailure::kTooLarge)
+    std::snprintf(last_, sizeof last_, "on %s: %s (at most %zu bytes)", channel,
+                  auth_failure_text(why), max_bytes(channel));
+  else if (why == AuthFailure::kOtherSession)
     std::snprintf(last_, sizeof last_, "on %s: %s (%016" PRIx64 ", this is %016" PRIx64 ")",
                   channel, auth_failure_text(why), info.session, auth_.session);
   else if (why == AuthFailure::kReplay)
@@ -308,7 +353,11 @@ long LogVerifier::check(const std::string& channel, const std::uint8_t* data, st
                         std::string& why) {
   std::size_t payload = 0;
   TrailerInfo info;
-  const AuthFailure f = check_trailer(key_, channel.c_str(), data, size, payload, info);
+  // The expected session before the tag, as Verifier does: a foreign event costs no hash.
+  AuthFailure f = read_trailer(data, size, payload, info);
+  if (f == AuthFailure::kOk && (expected_ == 0 || info.session == expected_) &&
+      !tag_matches(key_, channel.c_str(), data, payload))
+    f = AuthFailure::kBadTag;
   if (f != AuthFailure::kOk) {
     why = auth_failure_text(f);
     return -1;

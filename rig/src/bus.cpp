@@ -1,5 +1,7 @@
 #include "ffrig/rig/bus.hpp"
 
+#include "ffrig/rig/bound_filter.hpp"
+
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -37,6 +39,25 @@ std::unique_ptr<lcm::LCM> open_bus(const std::string& url) {
   return lcm;
 }
 
+namespace {
+// The port of a udpm://GROUP:PORT?OPTIONS URL (LCM's own 7667 when it names none).
+long udpm_port(const std::string& url) {
+  const std::size_t host = 7;
+  const std::size_t options = url.find('?', host);
+  const std::string address =
+      url.substr(host, options == std::string::npos ? std::string::npos : options - host);
+  long port = 7667;
+  if (const std::size_t colon = address.rfind(':'); colon != std::string::npos) {
+    char* end = nullptr;
+    const std::string digits = address.substr(colon + 1);
+    port = std::strtol(digits.c_str(), &end, 10);
+    if (digits.empty() || *end != '\0' || port <= 0 || port > 65535)
+      throw BusError(fmt::format("cannot read the port of the LCM URL '{}'", url));
+  }
+  return port;
+}
+}  // namespace
+
 std::string channel_url(const std::string& url, const char* channel) {
   const int offset = channel_port_offset(channel);
   if (offset == 0 || url.rfind("udpm://", 0) != 0) return url;
@@ -46,24 +67,47 @@ std::string channel_url(const std::string& url, const char* channel) {
   const std::string address =
       url.substr(host, options == std::string::npos ? std::string::npos : options - host);
   const std::string rest = options == std::string::npos ? "" : url.substr(options);
-  std::string group = address.empty() ? "239.255.76.67" : address;
-  long port = 7667;
-  if (const std::size_t colon = address.rfind(':'); colon != std::string::npos) {
-    group = address.substr(0, colon);
-    char* end = nullptr;
-    const std::string digits = address.substr(colon + 1);
-    port = std::strtol(digits.c_str(), &end, 10);
-    if (digits.empty() || *end != '\0' || port <= 0 || port > 65535)
-      throw BusError(fmt::format("cannot read the port of the LCM URL '{}'", url));
-  }
+  const std::size_t colon = address.rfind(':');
+  const std::string group = colon != std::string::npos ? address.substr(0, colon)
+                            : address.empty()          ? "239.255.76.67"
+                                                       : address;
+  const long port = udpm_port(url);
   if (port + offset > 65535)
     throw BusError(fmt::format("the LCM URL '{}': {} needs port {} + {}, above 65535", url, channel,
                                port, offset));
   return fmt::format("udpm://{}:{}{}", group, port + offset, rest);
 }
 
-RigBus::RigBus(lcm::LCM& control, std::string url) : control_(control), url_(std::move(url)) {
+RigBus::RigBus(lcm::LCM& control, std::string url, const MessageBounds& bounds, const char* process)
+    : control_(control), url_(std::move(url)), bounds_(channel_bounds(bounds)), process_(process) {
   received_[0] = &control_;
+  bound(control_, 0);
+}
+
+void RigBus::bound(lcm::LCM& lcm, int offset) {
+  if (url_.rfind("udpm://", 0) != 0 || bounded_[static_cast<std::size_t>(offset)]) return;
+  bounded_[static_cast<std::size_t>(offset)] = true;
+  // LCM 1.3.1 opens the instance's receive socket (and starts its receive thread) when its file
+  // descriptor is first asked for; until something subscribes it drops every message unread.
+  lcm.getFileno();
+  const long port = udpm_port(url_) + offset;
+  std::vector<DatagramBound> channels;
+  for (const ChannelBound& b : bounds_)
+    if (b.port_offset == offset)
+      channels.push_back({b.channel, static_cast<std::uint32_t>(b.max_bytes)});
+  std::string why;
+  const std::vector<int> fds = udp_sockets_on_port(static_cast<int>(port));
+  if (fds.empty()) why = "no UDP socket of this process is bound to it";
+  const std::vector<sock_filter> program = bound_filter_program(channels);
+  for (int fd : fds) {
+    why = attach_bound_filter(fd, program);
+    if (!why.empty()) break;
+  }
+  if (!why.empty())
+    fmt::print(stderr,
+               "{}: cannot bound the messages of port {} ({}): a forged message there can make "
+               "this process allocate up to {} MB\n",
+               process_, port, why, kLcmMaxMessageBytes >> 20);
 }
 
 RigBus::~RigBus() = default;
@@ -81,6 +125,7 @@ lcm::LCM* RigBus::own(const char* channel) {
 lcm::LCM& RigBus::of(const char* channel) {
   lcm::LCM* lcm = own(channel);
   if (!lcm) return control_;
+  bound(*lcm, channel_port_offset(channel));
   if (std::find(received_.begin(), received_.begin() + n_received_, lcm) ==
       received_.begin() + n_received_)
     received_[n_received_++] = lcm;

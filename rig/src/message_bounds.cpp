@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <limits>
+
 #include <ffrig_lcm/heartbeat_t.hpp>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
@@ -19,7 +21,8 @@ namespace ffrig::rig {
 namespace {
 
 // Walks a message's encoding field by field. The first problem is kept; every later call is a
-// no-op, so a walk reads as the message's field list.
+// no-op, so a walk reads as the message's field list. A measuring walk (no bytes) reads every
+// length field as its maximum and counts the bytes: the largest encoding the bounds allow.
 class Walk {
  public:
   Walk(const void* data, std::size_t size, const MessageBounds& bounds, const char* channel)
@@ -27,8 +30,15 @@ class Walk {
         size_(size),
         bounds_(bounds),
         channel_(channel) {}
+  /// A walk that measures the largest encoding under `bounds`.
+  static Walk measuring(const MessageBounds& bounds) {
+    Walk w(nullptr, std::numeric_limits<std::size_t>::max(), bounds, "");
+    w.measuring_ = true;
+    return w;
+  }
 
   void fingerprint(std::int64_t expected, const char* type) {
+    if (measuring_) return skip(8, type);
     if (!need(8, "the type fingerprint")) return;
     if (static_cast<std::int64_t>(take(8)) != expected)
       problem_ = fmt::format("a message on {} does not decode as {} (its type fingerprint differs)",
@@ -43,18 +53,24 @@ class Walk {
   void i32(const char* f) { skip(4, f); }
   /// An int64 field that sizes what a reader allocates (samples): checked, not skipped blindly.
   void count64(const char* field, std::int64_t max, const char* key) {
+    if (measuring_) return skip(8, field);
     if (!need(8, field)) return;
     check_count(field, static_cast<std::int64_t>(take(8)), max, key);
   }
   /// An int32 count with fixed limits (not a length LCM allocates from, but one a reader loops
   /// over): checked against [lo, hi].
   void count32_within(const char* field, std::int64_t lo, std::int64_t hi) {
+    if (measuring_) return skip(4, field);
     if (!need(4, field)) return;
     const auto v = static_cast<std::int64_t>(static_cast<std::int32_t>(take(4)));
     if (v < lo || v > hi) fail(fmt::format("{} = {} outside {}..{}", field, v, lo, hi));
   }
-  /// An int32 length field; returns it (0 after a problem).
+  /// An int32 length field; returns it (0 after a problem; measuring: `max`).
   std::int64_t length32(const char* field, std::int64_t max, const char* key) {
+    if (measuring_) {
+      skip(4, field);
+      return max;
+    }
     if (!need(4, field)) return 0;
     const auto v = static_cast<std::int64_t>(static_cast<std::int32_t>(take(4)));
     return check_count(field, v, max, key) ? v : 0;
@@ -75,9 +91,12 @@ class Walk {
   }
   bool ok() const { return problem_.empty(); }
   const std::string& problem() const { return problem_; }
+  /// The bytes walked so far (a measuring walk: the largest encoding).
+  std::size_t bytes() const { return pos_; }
 
  private:
   bool need(std::size_t bytes, const char* field) {
+    if (measuring_) return true;  // bounded counts of at most 8-byte elements: no overflow
     if (!ok()) return false;
     if (size_ - pos_ < bytes) {
       fail(fmt::format("{} needs {} bytes at offset {}, the message has {} left", field, bytes,
@@ -116,6 +135,7 @@ class Walk {
   const MessageBounds& bounds_;
   std::string channel_;
   std::string problem_;
+  bool measuring_ = false;
 };
 
 template <class Message>
@@ -127,50 +147,35 @@ Walk begin(const void* data, std::size_t size, const MessageBounds& b, const cha
 
 // Messages of fixed size: decode() checks the size and allocates nothing.
 template <class Message>
-std::string fixed_size(const void* data, std::size_t size, const MessageBounds& b,
-                       const char* channel) {
-  Walk w = begin<Message>(data, size, b, channel);
+void fixed_size(Walk& w) {
   w.skip(static_cast<std::size_t>(Message{}.getEncodedSize()) - 8, Message::getTypeName());
-  return w.problem();
 }
 
-}  // namespace
+// Each type's fields after its fingerprint, in order: one list serves both the check of a
+// received message (bounds_problem) and its largest size (max_encoded_size).
 
-template <>
-std::string bounds_problem<ffrig_lcm::plant_input_t>(const void* d, std::size_t s,
-                                                     const MessageBounds& b, const char* c) {
-  return fixed_size<ffrig_lcm::plant_input_t>(d, s, b, c);
+void fields(Walk& w, const MessageBounds&, const ffrig_lcm::plant_input_t*) {
+  fixed_size<ffrig_lcm::plant_input_t>(w);
 }
-template <>
-std::string bounds_problem<ffrig_lcm::plant_output_t>(const void* d, std::size_t s,
-                                                      const MessageBounds& b, const char* c) {
-  return fixed_size<ffrig_lcm::plant_output_t>(d, s, b, c);
+void fields(Walk& w, const MessageBounds&, const ffrig_lcm::plant_output_t*) {
+  fixed_size<ffrig_lcm::plant_output_t>(w);
 }
-template <>
-std::string bounds_problem<ffrig_lcm::servo_sample_t>(const void* d, std::size_t s,
-                                                      const MessageBounds& b, const char* c) {
-  return fixed_size<ffrig_lcm::servo_sample_t>(d, s, b, c);
+void fields(Walk& w, const MessageBounds&, const ffrig_lcm::servo_sample_t*) {
+  fixed_size<ffrig_lcm::servo_sample_t>(w);
 }
 
-template <>
-std::string bounds_problem<ffrig_lcm::servo_block_t>(const void* d, std::size_t s,
-                                                     const MessageBounds& b, const char* c) {
+void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::servo_block_t*) {
   // Fixed size, and n within 1..CAPACITY: a reader takes samples[0..n-1] only.
   using Block = ffrig_lcm::servo_block_t;
-  Walk w = begin<Block>(d, s, b, c);
   w.i64("utime");
   w.i64("task");
   w.count32_within("n", 1, Block::CAPACITY);
   w.skip(static_cast<std::size_t>(Block::CAPACITY *
                                   ffrig_lcm::servo_sample_t{}._getEncodedSizeNoHash()),
          "samples");
-  return w.problem();
 }
 
-template <>
-std::string bounds_problem<ffrig_lcm::heartbeat_t>(const void* d, std::size_t s,
-                                                   const MessageBounds& b, const char* c) {
-  Walk w = begin<ffrig_lcm::heartbeat_t>(d, s, b, c);
+void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::heartbeat_t*) {
   w.i64("utime");
   w.string("process");
   w.i32("pid");
@@ -182,13 +187,9 @@ std::string bounds_problem<ffrig_lcm::heartbeat_t>(const void* d, std::size_t s,
   w.i64("lost");
   w.string("last_error");
   w.i8("state_code");
-  return w.problem();
 }
 
-template <>
-std::string bounds_problem<ffrig_lcm::task_start_t>(const void* d, std::size_t s,
-                                                    const MessageBounds& b, const char* c) {
-  Walk w = begin<ffrig_lcm::task_start_t>(d, s, b, c);
+void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::task_start_t*) {
   w.i64("utime");
   w.i64("task");
   w.count64("samples", b.max_samples, "max_samples");
@@ -204,13 +205,9 @@ std::string bounds_problem<ffrig_lcm::task_start_t>(const void* d, std::size_t s
   w.string("reference");
   w.i64("reference_fnv");
   w.i64("theta_latency_us");
-  return w.problem();
 }
 
-template <>
-std::string bounds_problem<ffrig_lcm::session_end_t>(const void* d, std::size_t s,
-                                                     const MessageBounds& b, const char* c) {
-  Walk w = begin<ffrig_lcm::session_end_t>(d, s, b, c);
+void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::session_end_t*) {
   w.i64("utime");
   w.i8("complete");
   w.string("reason");
@@ -219,13 +216,9 @@ std::string bounds_problem<ffrig_lcm::session_end_t>(const void* d, std::size_t 
     w.i64(f);
   w.doubles("final_theta", w.length32("n_theta", b.max_n_theta, "max_n_theta"));
   w.i8("frozen");
-  return w.problem();
 }
 
-template <>
-std::string bounds_problem<ffrig_lcm::task_end_t>(const void* d, std::size_t s,
-                                                  const MessageBounds& b, const char* c) {
-  Walk w = begin<ffrig_lcm::task_end_t>(d, s, b, c);
+void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::task_end_t*) {
   w.i64("utime");
   w.i64("task");
   w.doubles("theta", w.length32("n_theta", b.max_n_theta, "max_n_theta"));
@@ -239,13 +232,9 @@ std::string bounds_problem<ffrig_lcm::task_end_t>(const void* d, std::size_t s,
   for (const char* f :
        {"latency_p50_us", "latency_p99_us", "latency_max_us", "error_rms", "duration_s"})
     w.f64(f);
-  return w.problem();
 }
 
-template <>
-std::string bounds_problem<ffrig_lcm::task_file_t>(const void* d, std::size_t s,
-                                                   const MessageBounds& b, const char* c) {
-  Walk w = begin<ffrig_lcm::task_file_t>(d, s, b, c);
+void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::task_file_t*) {
   w.i64("utime");
   w.i64("task");
   w.string("path");
@@ -258,26 +247,18 @@ std::string bounds_problem<ffrig_lcm::task_file_t>(const void* d, std::size_t s,
   w.string("checksum");
   w.i8("failed");
   w.string("problem");
-  return w.problem();
 }
 
-template <>
-std::string bounds_problem<ffrig_lcm::theta_decision_t>(const void* d, std::size_t s,
-                                                        const MessageBounds& b, const char* c) {
-  Walk w = begin<ffrig_lcm::theta_decision_t>(d, s, b, c);
+void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::theta_decision_t*) {
   w.i64("utime");
   w.i64("task");
   w.i64("for_task");
   w.i8("accepted");
   w.string("reason");
   w.doubles("theta", w.length32("n_theta", b.max_n_theta, "max_n_theta"));
-  return w.problem();
 }
 
-template <>
-std::string bounds_problem<ffrig_lcm::theta_update_t>(const void* d, std::size_t s,
-                                                      const MessageBounds& b, const char* c) {
-  Walk w = begin<ffrig_lcm::theta_update_t>(d, s, b, c);
+void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::theta_update_t*) {
   w.i64("utime");
   w.i64("task");
   w.i64("second_task");
@@ -293,18 +274,49 @@ std::string bounds_problem<ffrig_lcm::theta_update_t>(const void* d, std::size_t
   w.i32("bootstrap_steps");
   w.i8("bootstrap_converged");
   w.strings("warnings", w.length32("n_warnings", b.max_warnings, "max_warnings"));
-  return w.problem();
 }
 
-template <>
-std::string bounds_problem<ffrig_lcm::tuner_refusal_t>(const void* d, std::size_t s,
-                                                       const MessageBounds& b, const char* c) {
-  Walk w = begin<ffrig_lcm::tuner_refusal_t>(d, s, b, c);
+void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::tuner_refusal_t*) {
   w.i64("utime");
   w.i64("task");
   w.string("source");
   w.string("reason");
+}
+
+}  // namespace
+
+template <class Message>
+std::string bounds_problem(const void* data, std::size_t size, const MessageBounds& bounds,
+                           const char* channel) {
+  Walk w = begin<Message>(data, size, bounds, channel);
+  fields(w, bounds, static_cast<const Message*>(nullptr));
   return w.problem();
 }
+
+template <class Message>
+std::size_t max_encoded_size(const MessageBounds& bounds) {
+  Walk w = Walk::measuring(bounds);
+  w.fingerprint(Message::getHash(), Message::getTypeName());
+  fields(w, bounds, static_cast<const Message*>(nullptr));
+  return w.bytes();
+}
+
+#define FFRIG_BOUNDED_MESSAGE(T)                                                        \
+  template std::string bounds_problem<ffrig_lcm::T>(const void*, std::size_t,           \
+                                                    const MessageBounds&, const char*); \
+  template std::size_t max_encoded_size<ffrig_lcm::T>(const MessageBounds&);
+FFRIG_BOUNDED_MESSAGE(heartbeat_t)
+FFRIG_BOUNDED_MESSAGE(plant_input_t)
+FFRIG_BOUNDED_MESSAGE(plant_output_t)
+FFRIG_BOUNDED_MESSAGE(servo_block_t)
+FFRIG_BOUNDED_MESSAGE(servo_sample_t)
+FFRIG_BOUNDED_MESSAGE(session_end_t)
+FFRIG_BOUNDED_MESSAGE(task_end_t)
+FFRIG_BOUNDED_MESSAGE(task_file_t)
+FFRIG_BOUNDED_MESSAGE(task_start_t)
+FFRIG_BOUNDED_MESSAGE(theta_decision_t)
+FFRIG_BOUNDED_MESSAGE(theta_update_t)
+FFRIG_BOUNDED_MESSAGE(tuner_refusal_t)
+#undef FFRIG_BOUNDED_MESSAGE
 
 }  // namespace ffrig::rig

@@ -45,6 +45,7 @@ ffrig_integration_test(plant_killed_mid_task "integration" 60 test_plant_killed.
 ffrig_integration_test(tuner_refuses_bad_logs "integration" 60 test_tuner_refuses.py)
 ffrig_integration_test(startup_errors "integration" 30 test_startup_errors.py)
 ffrig_integration_test(attacks_change_nothing "integration" 120 test_attacks.py)
+ffrig_integration_test(forged_fragments_cost_nothing "integration" 90 test_forged_fragments.py)
 # The fault suite (issue 13): one fault per case, each in its own namespace.
 foreach(case loss0.1 loss1 dup1 full_disk)
   ffrig_integration_test(faults_${case} "integration" 90 test_faults.py ${case})

@@ -7,6 +7,10 @@
 // runs). It prints "sent ATTACK task TASK: what" for the test. Between two attacks at least
 // 1.2 s pass, so that each refusal gets its own (rate-limited) line. Exits when every step ran
 // (0) or after 120 s (1).
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
@@ -57,8 +61,10 @@ Bytes trailer_of(const Bytes& b) {
 }
 
 struct Attacker {
-  Attacker(ffrig::rig::RigBus& b, std::string dir) : bus(b), workdir(std::move(dir)) {}
+  Attacker(ffrig::rig::RigBus& b, std::string dir)
+      : bus(b), url(b.url()), workdir(std::move(dir)) {}
   ffrig::rig::RigBus& bus;  // each channel on its port, as the rig's processes (bus.hpp)
+  std::string url;
   std::string workdir;
   std::optional<ffrig::rig::Signer> other_session;  // a genuine key, another session id
   std::mt19937_64 rng{20261215};
@@ -177,6 +183,71 @@ struct Attacker {
     return "the genuine announcement of the task before, byte for byte";
   }
 
+  // Two datagrams per channel of the rig, on that channel's port, written by hand with a UDP
+  // socket: fragment 0 of 2 of a message declaring 2^28 - 64 bytes (LCM 1.3.1 takes up to 2^28),
+  // with the channel name and 1 kB, and fragment 1 at offset total - 64 carrying a trailer-shaped
+  // tail with the session id. Unbounded, LCM reassembles it (a 256 MB malloc) and hands it over;
+  // the whole message sent twice. Counted by the test in each receiving socket's kernel drops.
+  static std::string huge_fragments(Attacker& a) {
+    constexpr std::uint32_t kTotal = (std::uint32_t{1} << 28) - 64;
+    if (a.last_y.empty()) return "";
+    const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    if (fd < 0) return "";
+    const unsigned char ttl = 0;  // the host-only bus of the test's namespace
+    setsockopt(fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl);
+    const auto be32 = [](Bytes& b, std::uint32_t v) {
+      for (int i = 3; i >= 0; --i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+    };
+    const auto be16 = [](Bytes& b, std::uint16_t v) {
+      b.push_back(static_cast<std::uint8_t>(v >> 8));
+      b.push_back(static_cast<std::uint8_t>(v));
+    };
+    const auto fragment = [&](std::uint32_t seqno, std::uint32_t offset, std::uint16_t no) {
+      Bytes b;
+      be32(b, 0x4c433033);  // "LC03"
+      be32(b, seqno);
+      be32(b, kTotal);
+      be32(b, offset);
+      be16(b, no);
+      be16(b, 2);
+      return b;
+    };
+    long sent = 0;
+    std::uint32_t seqno = 0x7f000000;
+    for (int round = 0; round < 2; ++round) {
+      for (const auto& c : ffrig::rig::kChannels) {
+        const std::string url = ffrig::rig::channel_url(a.url, c.name);
+        const auto colon = url.rfind(':'), q = url.find('?');
+        sockaddr_in to{};
+        to.sin_family = AF_INET;
+        to.sin_port =
+            htons(static_cast<std::uint16_t>(std::stoi(url.substr(colon + 1, q - colon - 1))));
+        inet_pton(AF_INET, url.substr(7, colon - 7).c_str(), &to.sin_addr);
+        Bytes first = fragment(++seqno, 0, 0);
+        first.insert(first.end(), c.name, c.name + std::strlen(c.name) + 1);
+        for (int i = 0; i < 1024; ++i) first.push_back(static_cast<std::uint8_t>(a.rng()));
+        Bytes last = fragment(seqno, kTotal - 64, 1);
+        const Bytes tail = a.trailer_shaped_tail();
+        last.insert(last.end(), tail.begin(), tail.end());
+        for (const Bytes* d : {&first, &last})
+          if (sendto(fd, d->data(), d->size(), 0, reinterpret_cast<const sockaddr*>(&to),
+                     sizeof to) == static_cast<ssize_t>(d->size()))
+            ++sent;
+      }
+    }
+    close(fd);
+    return std::to_string(sent) + " datagrams: fragments 0 and 1 of a " + std::to_string(kTotal) +
+           "-byte message on every channel's port, twice";
+  }
+  // A genuine y's trailer (magic, version, sender, the session's id) with the next sequence
+  // number and a random tag.
+  Bytes trailer_shaped_tail() {
+    Bytes t = trailer_of(last_y);
+    t[31] = static_cast<std::uint8_t>(t[31] + 1);
+    for (std::size_t i = 32; i < t.size(); ++i) t[i] = static_cast<std::uint8_t>(rng());
+    return t;
+  }
+
   static const std::map<std::string, Attack>& attacks() {
     static const std::map<std::string, Attack> kAttacks = {
         {"forged_theta", forged_theta},
@@ -186,6 +257,7 @@ struct Attacker {
         {"other_session_theta", other_session_theta},
         {"forged_task_file", forged_task_file},
         {"replayed_task_file", replayed_task_file},
+        {"huge_fragments", huge_fragments},
     };
     return kAttacks;
   }

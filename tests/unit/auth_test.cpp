@@ -160,6 +160,44 @@ TEST_F(AuthTest, RefusesEveryAlteredOrForeignMessage) {
   EXPECT_GT(verifier_.accept("FFRIG_SERVO", m.data(), m.size()), 0);
 }
 
+// Issue 32: what a forgery claims must not decide how much a receiver hashes. Larger than its
+// channel's bound: refused on the size alone; another session: refused on the claimed session
+// before the tag (a wrong tag would otherwise be the reason named).
+TEST_F(AuthTest, ChecksSizeAndSessionBeforeTheTag) {
+  const std::size_t bound = channel_max_bytes(channel_bounds(MessageBounds{}), "FFRIG_SERVO");
+  std::vector<std::uint8_t> huge(bound + 1, 0);
+  const std::size_t n = huge.size() - kTrailerBytes;
+  huge.resize(signer_.seal("FFRIG_SERVO", huge.data(), n, huge.size()));
+  EXPECT_EQ(verifier_.accept("FFRIG_SERVO", huge.data(), huge.size()), -1);  // genuine, too big
+  EXPECT_NE(std::strstr(verifier_.last_refusal(), "larger than any message"), nullptr)
+      << verifier_.last_refusal();
+  EXPECT_NE(std::strstr(verifier_.last_refusal(),
+                        ("at most " + std::to_string(bound) + " bytes").c_str()),
+            nullptr);
+  // At the bound exactly: accepted (the bound is what a genuine message may take).
+  std::vector<std::uint8_t> full(bound, 0);
+  full.resize(signer_.seal("FFRIG_SERVO", full.data(), bound - kTrailerBytes, full.size()));
+  EXPECT_EQ(verifier_.accept("FFRIG_SERVO", full.data(), full.size()),
+            static_cast<long>(bound - kTrailerBytes));
+  // Another key and another session: the session is named, so no tag was computed first.
+  Signer stranger(settings(8, 0x1234));
+  const auto s = sealed(stranger, "FFRIG_SERVO", encoded_servo(1));
+  EXPECT_EQ(verifier_.accept("FFRIG_SERVO", s.data(), s.size()), -1);
+  EXPECT_NE(std::strstr(verifier_.last_refusal(), "another session"), nullptr)
+      << verifier_.last_refusal();
+  EXPECT_EQ(verifier_.refused(), 2);
+}
+
+TEST(AuthInsecure, RefusesOnlyWhatExceedsTheChannelsBound) {
+  const AuthSettings none;
+  Verifier verifier(none, "auth_test", nullptr);
+  const std::size_t bound = channel_max_bytes(channel_bounds(MessageBounds{}), "FFRIG_PLANT_U");
+  std::vector<std::uint8_t> m(bound + 1, 0);
+  EXPECT_EQ(verifier.accept("FFRIG_PLANT_U", m.data(), bound), static_cast<long>(bound));
+  EXPECT_EQ(verifier.accept("FFRIG_PLANT_U", m.data(), bound + 1), -1);
+  EXPECT_EQ(verifier.refused(), 1);
+}
+
 TEST(AuthInsecure, SignsNothingAndAcceptsEverything) {
   const AuthSettings none;
   Signer signer(none);

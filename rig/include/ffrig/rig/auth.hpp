@@ -11,9 +11,11 @@
 //   [24,32) sequence number: 1, 2, ... per sender
 //   [32,64) tag: keyed BLAKE2b-256 (libsodium crypto_generichash) with the rig's key over
 //           domain "ffrig-auth-v1", the channel's length and name, the LCM payload and [0,32)
-// A receiver accepts a message only if the tag verifies, the session id is its own and the
+// A receiver accepts a message only if it is no larger than its channel can carry
+// (channel_bounds.hpp), the tag verifies, the session id is its own and the
 // sequence number is newer than the last one it accepted from that sender: forged, altered,
-// foreign-session and replayed messages are all refused.
+// foreign-session and replayed messages are all refused. The size and the session are checked
+// before the tag: what a forgery claims never makes a receiver hash more than its channel's bound.
 #pragma once
 
 #include <lcm/lcm.h>
@@ -28,6 +30,7 @@
 #include <vector>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/rig/channel_bounds.hpp"
 
 namespace ffrig::rig {
 
@@ -114,7 +117,7 @@ class Signer {
 };
 
 /// Why a message was refused (kOk: accepted).
-enum class AuthFailure { kOk, kNoTrailer, kBadVersion, kBadTag, kOtherSession, kReplay };
+enum class AuthFailure { kOk, kTooLarge, kNoTrailer, kBadVersion, kBadTag, kOtherSession, kReplay };
 const char* auth_failure_text(AuthFailure f);
 
 /// The fields of a verified trailer.
@@ -127,19 +130,22 @@ struct TrailerInfo {
 AuthFailure check_trailer(const AuthKey& key, const char* channel, const void* data,
                           std::size_t size, std::size_t& payload, TrailerInfo& info) noexcept;
 
-/// Checks what one process receives: the tag, its own session, and that each sender's sequence
-/// numbers only grow. Refused messages are counted (and in the heartbeat's decode errors and
-/// last error) and named on stderr, at most one line per second and channel (a flood on one
-/// channel does not hide a forgery on another). Allocation-free; not
+/// Checks what one process receives: its size against its channel's bound, its own session, the
+/// tag, and that each sender's sequence numbers only grow (in that order: the first two cost
+/// nothing, the tag is a hash over the whole message). Refused messages are counted (and in the
+/// heartbeat's decode errors and last error) and named on stderr, at most one line per second and
+/// channel (a flood on one channel does not hide a forgery on another). Allocation-free; not
 /// thread-safe (use it from the thread that handles the LCM instance).
 class Verifier {
  public:
   /// @param process "ffrig-controller" etc., for the stderr lines
   /// @param heartbeat counts the refusals there (nullptr: only here)
-  Verifier(const AuthSettings& auth, const char* process, Heartbeat* heartbeat);
+  /// @param bounds the process's [lcm] max_*: each channel's bound (channel_bounds.hpp)
+  Verifier(const AuthSettings& auth, const char* process, Heartbeat* heartbeat,
+           const MessageBounds& bounds = {});
 
   /// The payload size (the LCM encoding without the trailer) if the message is accepted, -1 if
-  /// it is refused. Insecure: every message, with its full size.
+  /// it is refused. Insecure: every message within its channel's bound, with its full size.
   long accept(const char* channel, const void* data, std::size_t size) noexcept;
   long accept(const lcm_recv_buf_t* rb, const char* channel) noexcept {
     return accept(channel, rb->data, rb->data_size);
@@ -169,6 +175,8 @@ class Verifier {
                     TrailerInfo& info) noexcept;
   void refuse(const char* channel, std::size_t size, AuthFailure why,
               const TrailerInfo& info) noexcept;
+  /// The bound of `channel` (the last one asked for first: a process mostly hears one channel).
+  std::size_t max_bytes(const char* channel) noexcept;
 
   struct Sender {
     std::uint64_t id = 0, last_seq = 0, last_used = 0;
@@ -178,6 +186,8 @@ class Verifier {
   AuthSettings auth_;
   const char* process_;
   Heartbeat* heartbeat_;
+  ChannelBounds bounds_;
+  std::size_t last_bound_ = 0;  // index into bounds_ of the last channel looked up
   std::array<Sender, kSenders> senders_{};
   std::uint64_t uses_ = 0;
   // Per channel and reason: when a refusal was last named, and how many since then were not (a

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/rig/channel_bounds.hpp"
 #include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/settings.hpp"
 
@@ -44,10 +45,18 @@ std::string channel_url(const std::string& url, const char* channel);
 /// file descriptor is asked for, and a socket on the port of one's own stream receives every
 /// message one sends there (the plant its own y, the controller its own u and servo blocks).
 /// On other providers every channel is on the control instance.
+///
+/// Every instance it receives on is bounded (udpm only): a kernel filter on its receive socket
+/// drops each datagram that claims more than its channel's bound under `bounds`
+/// (channel_bounds.hpp, bound_filter.hpp), so that no forged length makes LCM allocate more. The
+/// filter is attached when the instance is first asked for, before anything subscribes on it (LCM
+/// drops what no one subscribes to without allocating). If it cannot be attached, one line on
+/// stderr says so (naming `process` and the port) and the process goes on unbounded.
 class RigBus {
  public:
-  /// `control` is open on `url` and outlives this object.
-  RigBus(lcm::LCM& control, std::string url);
+  /// `control` is open on `url` and outlives this object; it is bounded here.
+  RigBus(lcm::LCM& control, std::string url, const MessageBounds& bounds = {},
+         const char* process = "ffrig");
   RigBus(const RigBus&) = delete;
   RigBus& operator=(const RigBus&) = delete;
   ~RigBus();
@@ -78,8 +87,14 @@ class RigBus {
   static constexpr std::size_t kMaxInstances = 4;  // control + u, y, servo samples
   /// The instance of `channel`'s port, opened if needed; nullptr: the control bus.
   lcm::LCM* own(const char* channel);
+  /// Attaches the bound filter to the receive socket of `lcm`, the instance of port offset
+  /// `offset` (once; udpm only).
+  void bound(lcm::LCM& lcm, int offset);
   lcm::LCM& control_;
   std::string url_;
+  ChannelBounds bounds_;
+  const char* process_;
+  std::array<bool, kMaxInstances> bounded_{};                 // by port offset
   std::array<std::unique_ptr<lcm::LCM>, kMaxInstances> own_;  // by port offset (0 unused)
   std::array<lcm::LCM*, kMaxInstances> received_{};           // distinct instances received on
   std::size_t n_received_ = 1;

@@ -47,22 +47,16 @@ template <class Message>
 std::string bounds_problem(const void* data, std::size_t size, const MessageBounds& bounds,
                            const char* channel);
 
-#define FFRIG_BOUNDED_MESSAGE(T)                                                           \
-  template <>                                                                              \
-  std::string bounds_problem<ffrig_lcm::T>(const void*, std::size_t, const MessageBounds&, \
-                                           const char*);
-FFRIG_BOUNDED_MESSAGE(heartbeat_t)
-FFRIG_BOUNDED_MESSAGE(plant_input_t)
-FFRIG_BOUNDED_MESSAGE(plant_output_t)
-FFRIG_BOUNDED_MESSAGE(servo_block_t)
-FFRIG_BOUNDED_MESSAGE(servo_sample_t)
-FFRIG_BOUNDED_MESSAGE(session_end_t)
-FFRIG_BOUNDED_MESSAGE(task_end_t)
-FFRIG_BOUNDED_MESSAGE(task_file_t)
-FFRIG_BOUNDED_MESSAGE(task_start_t)
-FFRIG_BOUNDED_MESSAGE(theta_decision_t)
-FFRIG_BOUNDED_MESSAGE(theta_update_t)
-FFRIG_BOUNDED_MESSAGE(tuner_refusal_t)
+/// The largest LCM encoding of a `Message` whose every length field is at its maximum in
+/// `bounds` (fingerprint included, trailer not): what a receiver must be ready to take on a
+/// channel of that type and no more (channel_bounds.hpp). Defined for every type below.
+template <class Message>
+std::size_t max_encoded_size(const MessageBounds& bounds);
+
+#define FFRIG_BOUNDED_MESSAGE(T)                                                               \
+  extern template std::string bounds_problem<ffrig_lcm::T>(const void*, std::size_t,           \
+                                                           const MessageBounds&, const char*); \
+  extern template std::size_t max_encoded_size<ffrig_lcm::T>(const MessageBounds&);
 #undef FFRIG_BOUNDED_MESSAGE
 
 /// Decodes `data` into `m` if bounds_problem() finds nothing and LCM's decode succeeds; else
