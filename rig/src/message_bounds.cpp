@@ -164,7 +164,7 @@ void fields(Walk& w, const MessageBounds&, const ffrig_lcm::servo_sample_t*) {
   fixed_size<ffrig_lcm::servo_sample_t>(w);
 }
 
-void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::servo_block_t*) {
+void fields(Walk& w, const MessageBounds&, const ffrig_lcm::servo_block_t*) {
   // Fixed size, and n within 1..CAPACITY: a reader takes samples[0..n-1] only.
   using Block = ffrig_lcm::servo_block_t;
   w.i64("utime");
@@ -175,7 +175,7 @@ void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::servo_block_t*) {
          "samples");
 }
 
-void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::heartbeat_t*) {
+void fields(Walk& w, const MessageBounds&, const ffrig_lcm::heartbeat_t*) {
   w.i64("utime");
   w.string("process");
   w.i32("pid");
@@ -276,7 +276,7 @@ void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::theta_update_t*) {
   w.strings("warnings", w.length32("n_warnings", b.max_warnings, "max_warnings"));
 }
 
-void fields(Walk& w, const MessageBounds& b, const ffrig_lcm::tuner_refusal_t*) {
+void fields(Walk& w, const MessageBounds&, const ffrig_lcm::tuner_refusal_t*) {
   w.i64("utime");
   w.i64("task");
   w.string("source");

@@ -107,7 +107,7 @@ del procs["status"]
 rig.stop_all(procs)
 sent = attacker.out()
 print(sent.strip())
-after = [int(t) for t in re.findall(r"^sent huge_fragments task (\d+): (\d+) datagrams", sent, re.M)]
+after = [int(t) for t in re.findall(r"^sent huge_fragments task (\d+): \d+ datagrams", sent, re.M)]
 rig.check(len(after) == 1 and 1 <= after[0] < TASKS - 1,
           f"the forgeries were sent once, during the session (after task {after})")
 n_sent = int(re.search(r"huge_fragments task \d+: (\d+) datagrams", sent).group(1))

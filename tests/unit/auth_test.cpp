@@ -141,7 +141,8 @@ TEST_F(AuthTest, RefusesEveryAlteredOrForeignMessage) {
     }
   }
   // The genuine bytes on another channel: the channel is authenticated too.
-  EXPECT_EQ(verifier_.accept("FFRIG_PLANT_Y", m.data(), m.size()), -1);
+  // (FFRIG_SERVO_BLK: a channel whose bound fits a servo sample; y's does not, issue 32)
+  EXPECT_EQ(verifier_.accept("FFRIG_SERVO_BLK", m.data(), m.size()), -1);
   EXPECT_NE(std::strstr(verifier_.last_refusal(), "does not match"), nullptr);
   // Another key.
   Signer stranger(settings(8, 0x5e55));
