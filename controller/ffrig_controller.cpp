@@ -55,8 +55,8 @@ int run(int argc, char** argv) {
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
   Heartbeat heartbeat(config.process.lcm.url, "controller", config.process.lcm.heartbeat_period,
                       auth);
-  RigBus rig_bus(*lcm, config.process.lcm.url, config.process.lcm.bounds,
-                 "ffrig-controller");  // u, y, servo samples on their ports (bus.hpp)
+  // u, y, servo samples on their ports (bus.hpp); every socket it receives on bounded
+  RigBus rig_bus(*lcm, config.process.lcm.url, config.process.lcm.bounds, "ffrig-controller");
   ControllerNode node(config, rig_bus, heartbeat, auth);
   heartbeat.start();
   return node.run();

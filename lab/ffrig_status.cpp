@@ -63,8 +63,8 @@ int run(int argc, char** argv) {
   install_shutdown_handlers();
   auto lcm = open_bus(bus);
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
-  RigBus rig_bus(*lcm, bus, config.process.lcm.bounds,
-                 "ffrig-status");  // --follow: the servo samples from their own port (bus.hpp)
+  // --follow: the servo samples from their own port (bus.hpp); every socket it receives on bounded
+  RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-status");
   StatusListener listener(*lcm, config.rig, follow, as_json, config.process.lcm.queue_capacity,
                           auth, follow ? &rig_bus.of(channel::kServoBlock) : nullptr,
                           config.process.lcm.bounds);

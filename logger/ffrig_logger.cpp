@@ -71,7 +71,8 @@ int run(int argc, char** argv) {
   auto lcm = open_bus(bus);
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
   Heartbeat heartbeat(bus, "logger", config.process.lcm.heartbeat_period, auth);
-  RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-logger");  // the servo samples on their own port (bus.hpp)
+  // the servo samples on their own port (bus.hpp); every socket it receives on bounded
+  RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-logger");
   LoggerNode node(config, expand_time(dir.empty() ? config.process.logger.dir : dir), rig_bus,
                   heartbeat, auth);
   heartbeat.set_state(state::kIdle);

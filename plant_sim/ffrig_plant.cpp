@@ -40,7 +40,8 @@ int run(int argc, char** argv) {
   auto lcm = open_bus(bus);
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
   Heartbeat heartbeat(bus, "plant", config.process.lcm.heartbeat_period, auth);
-  RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-plant");  // u and y each on a port of their own (bus.hpp)
+  // u and y each on a port of their own (bus.hpp); every socket it receives on bounded
+  RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-plant");
   PlantNode node(config, rig_bus, heartbeat, auth);
   heartbeat.set_state(state::kIdle);
   heartbeat.start();

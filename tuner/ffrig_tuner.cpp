@@ -93,7 +93,8 @@ int run(int argc, char** argv) {
   const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
   Heartbeat heartbeat(bus, "tuner", config.process.lcm.heartbeat_period, auth);
   const std::string folder = confinement_folder(dir.empty() ? config.process.logger.dir : dir);
-  RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-tuner");  // --live: the servo samples on their own port (bus.hpp)
+  // --live: the servo samples on their own port (bus.hpp); every socket it receives on bounded
+  RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-tuner");
   TunerNode node(config, rig_bus, heartbeat, live, once, auth, folder);
   if (json_out.is_open()) node.also_write_updates_to(&json_out);
   node.warm_up();
