@@ -143,7 +143,7 @@ int run(int argc, char** argv) {
   auto lcm = ffrig::rig::open_bus(bus);
   ffrig::rig::Heartbeat heartbeat(bus, "plant", config.process.lcm.heartbeat_period, auth);
   Stage stage(config);
-  ffrig::rig::RigBus rig_bus(*lcm, bus);
+  ffrig::rig::RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "stage-bridge");
   Bridge bridge(rig_bus, heartbeat, stage, auth);
   heartbeat.set_state(ffrig::rig::state::kIdle);
   heartbeat.start();
