@@ -2,7 +2,7 @@
 # overrides), and CSV export of signals.
 add_library(ffrig_config src/rig_config.cpp src/config_file.cpp src/config_location.cpp src/toml_origins.cpp
             src/config_overrides.cpp src/csv.cpp
-            src/install_layout.cpp src/toml_section.cpp)
+            src/install_layout.cpp src/toml_section.cpp src/toml_depth.cpp src/regular_file.cpp)
 target_include_directories(ffrig_config PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ffrig_config PUBLIC ffrig_core tomlplusplus::tomlplusplus PRIVATE ffrig_warnings)

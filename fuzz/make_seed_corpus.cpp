@@ -1,6 +1,8 @@
-// Writes the fuzz targets' seed corpus into DIR/task_log and DIR/messages: a task file as the
-// logger writes it (the paper's config, the rig's own message builders) and a short cut-off
-// copy of it, and one genuine encoded message of every type.
+// Writes the fuzz targets' seed corpus into DIR/task_log, DIR/messages and DIR/config: a task
+// file as the logger writes it (the paper's config, the rig's own message builders) and a short
+// cut-off copy of it, one genuine encoded message of every type, and configs: a small one and
+// the ones that crashed toml++ (issue 32: a dotted key ~31,000 levels deep, deep arrays, deep
+// inline tables; scripts/fuzz.sh adds config/paper.toml).
 //   make_seed_corpus DIR
 #include <ffrig_lcm/heartbeat_t.hpp>
 #include <ffrig_lcm/plant_input_t.hpp>
@@ -39,9 +41,23 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path root = argv[1];
-  const fs::path logs = root / "task_log", messages = root / "messages";
+  const fs::path logs = root / "task_log", messages = root / "messages", configs = root / "config";
   fs::create_directories(logs);
   fs::create_directories(messages);
+  fs::create_directories(configs);
+  auto write_text = [](const fs::path& path, const std::string& text) {
+    std::ofstream(path, std::ios::binary) << text;
+  };
+  std::string deep_key = "a";
+  for (int i = 0; i < 31'000; ++i) deep_key += ".a";
+  write_text(configs / "deep_key.toml", deep_key + "=1\n");
+  write_text(configs / "deep_array.toml", "x = " + std::string(30'000, '[') + "\n");
+  std::string deep_inline = "x = ";
+  for (int i = 0; i < 10'000; ++i) deep_inline += "{a=";
+  write_text(configs / "deep_inline_table.toml", deep_inline + "1\n");
+  write_text(configs / "small.toml",
+             "# a comment [with] brackets.and.dots\n[rig]\ntasks = 3\nsamples = 600\n"
+             "[tuning]\nmethod = \"m1\" # \"quoted.dots\" and [brackets]\n");
 
   const RigConfig config = paper_setup();
   testing::ExampleTask task = testing::example_task(config, 0);

@@ -20,6 +20,7 @@
 #include "ffrig/config_file.hpp"
 #include "ffrig/import/recording.hpp"
 #include "ffrig/import/theta_export.hpp"
+#include "ffrig/regular_file.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/settings.hpp"
 
@@ -29,16 +30,15 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr std::uintmax_t kMaxSourceBytes = 64u << 20;  // a session.json of 100 000 tasks fits
+constexpr std::int64_t kMaxSourceBytes = 64u << 20;  // a session.json of 100 000 tasks fits
 
 json read_json_file(const std::string& path, bool last_line) {
-  std::error_code ec;
-  const std::uintmax_t size = fs::file_size(path, ec);
-  if (ec) throw ImportError(fmt::format("{}: cannot read: {}", path, ec.message()));
-  if (size > kMaxSourceBytes)
-    throw ImportError(fmt::format("{}: {} bytes, more than the {} a source may have", path, size,
-                                  kMaxSourceBytes));
-  std::ifstream in(path);
+  std::istringstream in;
+  try {
+    in.str(read_regular_file(path, kMaxSourceBytes));  // regular_file.hpp: no FIFO, folder, device
+  } catch (const FileError& e) {
+    throw ImportError(e.what());
+  }
   std::string text, line, last;
   long number = 0, last_number = 0;
   while (std::getline(in, line)) {

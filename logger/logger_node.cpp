@@ -1,18 +1,19 @@
 // ffrig-logger: records the rig's channels into standard LCM log files (lcm::LogFile, readable
 // by lcm-logplayer): one file per task (everything on the bus from its task start to its task
-// end) and session.lcmlog (the control traffic of the whole session: task starts and ends,
-// theta, decisions, refusals, announcements, heartbeats). After each task it rewrites
-// index.json (theta, sample counts, missing ranges, checksum) and announces the file on
-// FFRIG_TASK_FILE.
+// end, then the servo samples a repair brings, then the task end once, last) and session.lcmlog
+// (the control traffic of the whole session: task starts and ends, theta, decisions, refusals,
+// announcements, heartbeats). After each task it rewrites index.json (theta, sample counts, missing
+// ranges, checksum) and announces the file on FFRIG_TASK_FILE.
 //
 // Faults (README.md, "Faults"): after a task end with samples missing, the file stays open for
 // late samples and the logger asks the controller for the rest on FFRIG_REPAIR_REQUEST until
 // the file is whole or [logger] repair_timeout passes. Exact duplicates are dropped, conflicting
 // ones kept (the task is refused). A task file is written as task_NNNN.lcmlog.part, renamed,
-// announced (the tuner reads it from the page cache), then fsynced with its folder; the index is
-// replaced atomically after that; a finished task file is never reopened. A
-// restarted logger loads the session's index.json and appends. A failed write (ENOSPC, EIO)
-// marks the task failed, on the bus and in the index; the logger goes on.
+// read back with the tuner's own reader (task_file_reader.hpp: a file the tuner would refuse is
+// never indexed or announced as complete), announced (the tuner reads it from the page cache), then
+// fsynced with its folder; the index is replaced atomically after that; a finished task file is
+// never reopened. A restarted logger loads the session's index.json and appends. A failed write
+// (ENOSPC, EIO) marks the task failed, on the bus and in the index; the logger goes on.
 #include "logger_node.hpp"
 
 #include <fcntl.h>
@@ -38,6 +39,7 @@
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/realtime.hpp"
 #include "ffrig/rig/repair.hpp"
+#include "ffrig/rig/task_file_reader.hpp"
 #include "ffrig/rig/task_log.hpp"
 
 namespace ffrig::rig {
@@ -98,7 +100,9 @@ class LoggerNodeImpl {
         lcm_(lcm),
         heartbeat_(heartbeat),
         signer_(auth),
-        verifier_(auth, "ffrig-logger", &heartbeat) {
+        verifier_(auth, "ffrig-logger", &heartbeat),
+        auth_(auth),
+        tuner_reader_(config.rig, config.process.lcm.bounds, &auth_) {
     std::error_code ec;
     fs::create_directories(dir_, ec);
     if (ec)
@@ -183,7 +187,16 @@ class LoggerNodeImpl {
     return false;
   }
 
+  /// An event into the open task file. After the task's end arrived (kept, written last) only
+  /// its servo samples go in; the rest is in the session log. So whatever the end's sender
+  /// sends after it (the end again while a repair runs: end_resend_after) stays behind the end
+  /// and each sender's sequence numbers grow through the file, as the tuner's reader demands.
   void write_task_event(const lcm::ReceiveBuffer* rb, const std::string& channel) {
+    if (end_seen_ && channel != channel::kServoBlock) return;
+    append_task_event(rb, channel);
+  }
+
+  void append_task_event(const lcm::ReceiveBuffer* rb, const std::string& channel) {
     if (!task_file_ || !task_write_error_.empty()) return;
     const std::int64_t eventnum = task_events_;
     if (!write(*task_file_, rb, channel, task_events_)) {
@@ -238,10 +251,14 @@ class LoggerNodeImpl {
       // The open task's end goes into its file when the file is whole, after every sample: a
       // task's last block can reach the servo socket after the end reached the control socket,
       // and a file replayed in order (lcm-logplayer into ffrig-tuner --live) must end with it.
-      if (task_file_ && assembler_->task() == m.task && !end_seen_)
-        keep_end(rb);
-      else
+      // It is written once: the controller's repeats while the repair runs (end_resend_after)
+      // carry newer sequence numbers of the same sender; one of them before the kept end would
+      // make the file's sequence go backwards, which the tuner refuses as a replay.
+      if (task_file_ && assembler_->task() == m.task) {
+        if (!end_seen_) keep_end(rb);
+      } else {
         write_task_event(rb, channel);
+      }
       on_task_end(m);
       return;
     }
@@ -263,7 +280,7 @@ class LoggerNodeImpl {
     b.data = end_bytes_.data();
     b.data_size = static_cast<std::uint32_t>(end_bytes_.size());
     b.recv_utime = end_recv_utime_;
-    write_task_event(&b, channel::kTaskEnd);
+    append_task_event(&b, channel::kTaskEnd);
   }
 
   void on_task_start(const ffrig_lcm::task_start_t& m, const lcm::ReceiveBuffer* rb,
@@ -438,13 +455,21 @@ class LoggerNodeImpl {
     const std::string checksum = write_error.empty() ? hex64(task_fnv_) : file_fnv1a64(task_path_);
     const auto& start = *assembler_->start_message();
     const auto& end = assembler_->end_message();
-    const bool complete =
-        end && n_missing == 0 && assembler_->duplicates() == 0 && write_error.empty();
+    bool complete = end && n_missing == 0 && assembler_->duplicates() == 0 && write_error.empty();
     std::string problem = write_error;
     if (problem.empty() && !why.empty()) problem = why;
     if (problem.empty() && assembler_->duplicates() > 0)
       problem =
           fmt::format("{} servo samples duplicated with other content", assembler_->duplicates());
+    // A file the index would call complete and usable is first read as the tuner reads it:
+    // the index and the announcement never call usable what the tuner refuses.
+    std::string tuner_refusal;
+    if (complete && end->usable) tuner_refusal = tuner_refuses(checksum);
+    if (!tuner_refusal.empty()) {
+      complete = false;
+      problem = "the tuner's reader refuses it: " + tuner_refusal;
+      note_error(fmt::format("task {}: {}", start_task(), problem));
+    }
     nlohmann::json ranges = nlohmann::json::array();
     for (const auto& [a, b] : missing) ranges.push_back({a, b});
     nlohmann::json t = {{"task", start.task},
@@ -463,9 +488,10 @@ class LoggerNodeImpl {
                         {"failed", !write_error.empty()},
                         {"problem", problem},
                         {"checksum_fnv1a64", checksum}};
+    t["tuner_accepts"] = complete && end->usable;
     if (end) {
       t["status"] = end->status;
-      t["usable"] = end->usable != 0;
+      t["usable"] = end->usable != 0 && tuner_refusal.empty();
       t["reason"] = end->reason;
     } else {
       t["status"] = "no task end";
@@ -508,6 +534,24 @@ class LoggerNodeImpl {
     assembler_.reset();
     end_seen_ = false;
     heartbeat_.set_state(state::kIdle);
+  }
+
+  std::int64_t start_task() const { return assembler_->start_message()->task; }
+
+  /// "" if the tuner's reader (TaskFileReader, as ffrig-tuner --watch reads an announced file)
+  /// takes the closed task file whose FNV-1a is `checksum`; else its refusal. The file is in
+  /// the page cache (just written).
+  std::string tuner_refuses(const std::string& checksum) {
+    const auto& tc = config_.process.tuner;
+    try {
+      const TaskData& task = tuner_reader_.read(
+          dir_.string(), task_path_, {tc.max_file_bytes, tc.read_timeout, {}}, &checksum);
+      if (task.task != start_task())
+        return fmt::format("it holds task {}, not {}", task.task, start_task());
+      return "";
+    } catch (const std::exception& e) {
+      return e.what();
+    }
   }
 
   std::string write_index() { return replace_file(index_path_, index_.dump(2) + "\n"); }
@@ -616,6 +660,8 @@ class LoggerNodeImpl {
   bool end_kept_ = false;
   std::vector<EarlyBlock> early_;
   nlohmann::json index_;
+  AuthSettings auth_;
+  TaskFileReader tuner_reader_;  // the tuner's own reader: checks a file before it is announced
 };
 
 }  // namespace

@@ -25,11 +25,13 @@
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
 #include "ffrig/loop_analysis.hpp"
+#include "ffrig/regular_file.hpp"
 #include "ffrig/study/figure_data.hpp"
 #include "ffrig/study/figures.hpp"
 #include "ffrig/study/flexibility_outputs.hpp"
 #include "ffrig/study/monte_carlo.hpp"
 #include "ffrig/study/outputs.hpp"
+#include "ffrig/toml_section.hpp"
 
 namespace {
 
@@ -65,11 +67,7 @@ class ProgressBar {
 };
 
 std::string read_file(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error("cannot read " + path);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  return read_regular_file(path, kMaxConfigBytes);  // regular_file.hpp: no FIFO, folder, device
 }
 
 std::string shell_quote(const std::string& s) {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/toml_depth.hpp"
 #include "ffrig/toml_section.hpp"
 
 namespace ffrig {
@@ -50,8 +51,15 @@ void apply_one(toml::table& root, const std::string& text) {
   // Parsed as the document "[section]\nkey = value", named after the override: its nodes keep
   // that name as their source when moved into `root`.
   toml::table doc;
+  const std::string text = fmt::format("[{}]\n{} = {}\n", section, key, value);
+  // A deep dotted key or value crashes toml++ as it would in a file (toml_depth.hpp).
+  if (!toml_depth_problem(text, name).empty())
+    throw ConfigError(
+        fmt::format("{}{}: nested deeper than {} levels (dotted key segments, "
+                    "arrays and inline tables); a config needs a few",
+                    name.substr(0, 80), name.size() > 80 ? "..." : "", kMaxTomlDepth));
   try {
-    doc = toml::parse(fmt::format("[{}]\n{} = {}\n", section, key, value), name);
+    doc = toml::parse(text, name);
   } catch (const toml::parse_error& e) {
     throw ConfigError(
         fmt::format("{}: the value is not TOML ({}); strings need quotes, e.g. "

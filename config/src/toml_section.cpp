@@ -7,6 +7,8 @@
 
 #include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/regular_file.hpp"
+#include "ffrig/toml_depth.hpp"
 
 namespace ffrig {
 
@@ -18,6 +20,10 @@ std::string toml_where(const std::string& source, const toml::source_region& reg
 }
 
 toml::table parse_toml_text(const std::string& text, const std::string& source) {
+  // Before toml++ sees it: its recursion (parser and destructor) overflows the stack on a
+  // deep enough dotted key, table or array (toml_depth.hpp).
+  if (const std::string deep = toml_depth_problem(text, source); !deep.empty())
+    throw ConfigError(deep);
   try {
     return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
@@ -26,14 +32,13 @@ toml::table parse_toml_text(const std::string& text, const std::string& source) 
 }
 
 toml::table parse_toml_file(const std::string& path) {
+  std::string text;
   try {
-    return toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    const std::string desc(e.description());
-    if (e.source().begin.line == 0)
-      throw ConfigError(fmt::format("{}: cannot read config file: {}", path, desc));
-    throw ConfigError(fmt::format("{}: {}", toml_where(path, e.source()), desc));
+    text = read_regular_file(path, kMaxConfigBytes);
+  } catch (const FileError& e) {
+    throw ConfigError(fmt::format("{}: cannot read config file: {}", path, e.reason()));
   }
+  return parse_toml_text(text, path);
 }
 
 TomlSection::TomlSection(const toml::table& root, std::string name, std::string source)

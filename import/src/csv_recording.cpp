@@ -8,11 +8,16 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <optional>
+#include <sstream>
+
+#include "ffrig/regular_file.hpp"
 
 namespace ffrig::import {
 namespace {
+
+// [bytes] A recording is read whole: 10 million rows (CsvOptions::max_rows) of ~100 bytes.
+constexpr std::int64_t kMaxRecordingBytes = std::int64_t{1} << 30;
 
 std::string trimmed(std::string s) {
   const auto first = s.find_first_not_of(" \t\r\n");
@@ -164,8 +169,12 @@ class CsvTable {
 
 Recording read_csv_recording(const std::string& path, const SignalNames& names,
                              const CsvOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ImportError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+  std::istringstream in;
+  try {
+    in.str(read_regular_file(path, kMaxRecordingBytes));  // regular_file.hpp
+  } catch (const FileError& e) {
+    throw ImportError(e.what());
+  }
   Recording rec;
   rec.file = path;
   rec.kind = "column";

@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 #include <matio.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <memory>
+
+#include "ffrig/regular_file.hpp"
 
 namespace ffrig::import {
 namespace {
@@ -131,9 +133,13 @@ void read_variable(mat_t* mat, Recording& rec, Signal& s, bool required, std::in
 }  // namespace
 
 bool looks_like_mat_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  char head[6] = {};
-  return in.read(head, sizeof head) && std::memcmp(head, "MATLAB", 6) == 0;
+  try {
+    RegularFile f(path);  // a FIFO would block a stream's open; a folder or device is no .mat
+    char head[6] = {};
+    return ::read(f.fd(), head, sizeof head) == sizeof head && std::memcmp(head, "MATLAB", 6) == 0;
+  } catch (const FileError&) {
+    return false;  // the reader says why
+  }
 }
 
 Recording read_mat_recording(const std::string& path, const SignalNames& names,
@@ -142,9 +148,10 @@ Recording read_mat_recording(const std::string& path, const SignalNames& names,
   Recording rec;
   rec.file = path;
   rec.kind = "variable";
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) throw ImportError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+  try {
+    RegularFile probe(path);  // regular_file.hpp: libmatio then opens the regular file
+  } catch (const FileError& e) {
+    throw ImportError(e.what());
   }
   matio_message.clear();
   MatFile mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));

@@ -10,7 +10,9 @@
 #include <climits>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 
+#include "ffrig/regular_file.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/task_log.hpp"
 
@@ -21,14 +23,6 @@ std::string real_path(const std::string& p) {
   char buf[PATH_MAX];
   return ::realpath(p.c_str(), buf) ? std::string(buf) : std::string();
 }
-
-// Closes the descriptor on every path out.
-struct Fd {
-  int fd;
-  ~Fd() {
-    if (fd >= 0) ::close(fd);
-  }
-};
 
 }  // namespace
 
@@ -70,19 +64,23 @@ OpenedFile open_confined_file(const std::string& folder, const std::string& path
   struct stat link {};
   if (::lstat(path.c_str(), &link) == 0 && S_ISLNK(link.st_mode))
     throw refuse("it is a symbolic link");
-  Fd f{::open(real.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC | O_NOCTTY)};
-  if (f.fd < 0) throw refuse(fmt::format("cannot open: {}", std::strerror(errno)));
-  struct stat st {};
-  if (::fstat(f.fd, &st) != 0) throw refuse(fmt::format("cannot stat: {}", std::strerror(errno)));
-  if (!S_ISREG(st.st_mode)) throw refuse("it is not a regular file");
+  // The one way every program opens a path (regular_file.hpp): O_NONBLOCK for the open, fstat,
+  // a regular file or a refusal saying what it is.
+  std::optional<RegularFile> file;
+  try {
+    file.emplace(real, O_NOFOLLOW);
+  } catch (const FileError& e) {
+    const std::string& why = e.reason();
+    throw refuse(why.rfind("is ", 0) == 0 ? "it is not a regular file: it " + why : why);
+  }
+  const struct stat& st = file->status();
   if (st.st_nlink != 1)
     throw refuse(fmt::format("it has {} hard links (a task file has one)", st.st_nlink));
   if (st.st_size > limits.max_bytes)
     throw refuse(fmt::format("it has {} bytes, more than [tuner] max_file_bytes = {}", st.st_size,
                              limits.max_bytes));
-  const int fd = f.fd;
-  f.fd = -1;  // now the OpenedFile's
-  return OpenedFile(fd, static_cast<std::size_t>(st.st_size));
+  const auto size = static_cast<std::size_t>(st.st_size);
+  return OpenedFile(file->release(), size);  // the descriptor is now the OpenedFile's
 }
 
 std::vector<std::uint8_t> read_confined_file(const std::string& folder, const std::string& path,

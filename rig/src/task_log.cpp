@@ -5,9 +5,9 @@
 
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 #include <optional>
 
+#include "ffrig/regular_file.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
@@ -27,18 +27,17 @@ std::uint64_t big_endian(const std::uint8_t* p, int bytes) {
 }  // namespace
 
 std::vector<std::uint8_t> read_file_bytes(const std::string& path, std::int64_t max_bytes) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw LogFileError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw LogFileError(fmt::format("{}: cannot tell its size", path));
-  if (size > max_bytes)
-    throw LogFileError(
-        fmt::format("{}: {} bytes, more than the {} a task file may have", path, size, max_bytes));
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
-  in.seekg(0);
-  if (!in.read(reinterpret_cast<char*>(bytes.data()), size))
-    throw LogFileError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
-  return bytes;
+  // A regular file or nothing (regular_file.hpp): a FIFO does not block, a folder or a device
+  // is named as what it is.
+  try {
+    RegularFile file(path);
+    if (file.size() > max_bytes)
+      throw LogFileError(fmt::format("{}: {} bytes, more than the {} a task file may have", path,
+                                     file.size(), max_bytes));
+    return file.read_all_bytes(max_bytes);
+  } catch (const FileError& e) {
+    throw LogFileError(e.what());
+  }
 }
 
 std::vector<LogEvent> read_log_file(const std::string& path) {

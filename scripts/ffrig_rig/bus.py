@@ -1,6 +1,7 @@
 """The rig's bus: where its processes run and how tools join them."""
 import os
 import re
+import shutil
 import signal
 import time
 
@@ -9,6 +10,15 @@ from .layout import PROCESSES
 
 GROUP = "239.255.76.67:7667"
 SUBNET = "10.199.77"  # multi-host addresses, only inside the namespaces the rig creates
+
+
+def may_be_root():
+    """True if this user is root, or may run commands as root with sudo without a password."""
+    if os.geteuid() == 0:
+        return True
+    if shutil.which("sudo") is None:
+        return False
+    return run(["sudo", "-n", "true"], check=False).returncode == 0
 
 
 class Bus:
@@ -39,6 +49,26 @@ class Bus:
         b = Bus(s["name"], s["hosts"], s["host_bus"])
         b.added_host_route = s.get("added_host_route", False)
         return b
+
+    def has_host_route(self):
+        return run(["ip", "route", "get", GROUP.split(":")[0]], check=False).returncode == 0
+
+    def check_privileges(self, command):
+        """Before anything starts: RigError in one line if this bus needs root and this user has
+        neither root nor sudo (a Python traceback from a missing sudo is no answer)."""
+        if may_be_root():
+            return
+        if not self.host_bus:
+            raise RigError(
+                f"the rig's private network namespace needs root or sudo, and this user has "
+                f"neither; `scripts/rig {command} --host-bus` runs it on this host's loopback "
+                f"multicast instead (ttl=0: nothing leaves the machine, but every program on "
+                f"this host can see and send the rig's traffic)")
+        if not self.has_host_route():
+            raise RigError(
+                "--host-bus: this host has no route for multicast and adding it (`ip route add "
+                "224.0.0.0/4 dev lo`) needs root or sudo, which this user has not; ask an "
+                "administrator to add it")
 
     def host_of(self, process):
         if self.host_bus:
@@ -103,7 +133,7 @@ class Bus:
             raise
 
     def ensure_host_route(self):
-        if run(["ip", "route", "get", GROUP.split(":")[0]], check=False).returncode == 0:
+        if self.has_host_route():
             return
         say("rig: the host has no route for multicast; adding 224.0.0.0/4 dev lo (--host-bus)")
         run(sudo() + ["ip", "route", "add", "224.0.0.0/4", "dev", "lo"])

@@ -141,9 +141,10 @@ def evaluate_frozen(args, bus, session, report):
 
 def cmd_demo(args):
     t_start = time.monotonic()
+    bus = Bus(args.netns, args.hosts, args.host_bus)
+    bus.check_privileges("demo")  # before a build: a user without root learns it at once
     ensure_built(args)
     need_binaries()
-    bus = Bus(args.netns, args.hosts, args.host_bus)
     method = settings(args.config, command_line_overrides(args))["tuning"]["method"]
     for file in args.evaluate_on:  # a bad reference file is refused before anything starts
         if not os.path.isfile(file):

@@ -30,12 +30,13 @@ def load_state(name, required=True):
 
 
 def cmd_up(args):
+    bus = Bus(args.netns, args.hosts, args.host_bus)
+    bus.check_privileges("up")  # before a build: a user without root learns it at once
     ensure_built(args)
     need_binaries()
     name = "host" if args.host_bus else args.netns
     if load_state(name, required=False):
         raise RigError(f"a rig is already up as {name!r}: scripts/rig status / down")
-    bus = Bus(args.netns, args.hosts, args.host_bus)
     session = Session(args, "up")
     session.write_config(args, bus)
     say_feedback(session.settings)

@@ -12,6 +12,8 @@
 
 #include <toml++/toml.h>
 
+#include "ffrig/toml_depth.hpp"
+
 namespace ffrig::study {
 
 // ---- labels and units -------------------------------------------------------------------------
@@ -47,6 +49,7 @@ std::vector<std::string> basis_units(const std::string& config_text, const Basis
   // An entry's own unit (a stage whose input is no force, a basis that is no derivative): the
   // config was validated when the study loaded it, so a text that does not parse has none.
   toml::table config;
+  if (!toml_depth_problem(config_text, "config").empty()) return units;  // toml++ would crash
   try {
     config = toml::parse(config_text);
   } catch (const toml::parse_error&) {

@@ -13,6 +13,7 @@
 #include "ffrig/error_stats_fast.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/lab/feedback_report.hpp"
+#include "ffrig/regular_file.hpp"
 #include "ffrig/session.hpp"
 
 namespace ffrig::study {
@@ -40,11 +41,8 @@ void close_out(std::ofstream& f, const std::string& path) {
 }
 
 std::string read_text(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error("cannot read " + path);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  // regular_file.hpp: no FIFO, folder or device; a study's JSON of a few MB, bounded anyway.
+  return read_regular_file(path, std::int64_t{1} << 30);
 }
 
 // Shortest round-trip form; NaN as "nan" (CSV) or null (JSON).

@@ -53,6 +53,13 @@ foreach(case loss10 kill_logger kill_controller)
   ffrig_integration_test(faults_${case} "integration;slow" 150 test_faults.py ${case})
 endforeach()
 ffrig_integration_test(tuner_confined_to_session "integration" 60 test_tuner_confined.py)
+# Issue 32: repairs that outlast end_resend_after leave files the tuner takes; paths that are
+# not regular files are refused at once; the launcher without root offers the host bus.
+foreach(case servo_loss40 logger_stop)
+  ffrig_integration_test(repair_order_${case} "integration;slow" 240 test_repair_order.py ${case})
+endforeach()
+ffrig_integration_test(paths_not_regular "integration" 60 test_paths_not_regular.py)
+ffrig_integration_test(rig_without_root "integration;lab" 180 test_rig_without_root.py)
 ffrig_integration_test(loop_allocations_counted "integration" 60 test_loop_allocations.py)
 # The subset the sanitizer builds run (label `sanitize`, scripts/sanitize.sh), chosen to cover
 # every process and its threads (LCM receive, heartbeat, the realtime loop) in both clocks, and

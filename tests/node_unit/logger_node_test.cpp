@@ -13,6 +13,7 @@
 #include <ffrig_lcm/task_file_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -208,6 +209,50 @@ TEST_F(LoggerOnMemq, SamplesRepairedAfterTheEndMakeTheTaskWhole) {
   std::string last;
   while (const lcm::LogEvent* e = file.readNextEvent()) last = e->channel;
   EXPECT_EQ(last, channel::kTaskEnd);
+}
+
+TEST_F(LoggerOnMemq, TheEndSentAgainWhileARepairRunsIsWrittenOnceLastAndTheTunerTakesTheFile) {
+  LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
+  send_task({10, 11, 12});
+  // The controller publishes its end again (end_resend_after) while the repair runs: newer
+  // sequence numbers of the end's sender than the kept first end's.
+  send(channel::kTaskEnd, task_.end);
+  send(channel::kTaskEnd, task_.end);
+  EXPECT_TRUE(announced_.empty());
+  send_servo(samples({10, 11, 12}));
+  ASSERT_EQ(announced_.size(), 1u);
+  EXPECT_EQ(announced_[0].complete, 1) << announced_[0].problem;
+  // The tuner's reader checks each sender's sequence numbers: before the fix it refused this
+  // file ("sequence number ... is not newer than ...: replayed or spliced").
+  EXPECT_EQ(read_task_file(announced_[0].path, config_.rig, MessageBounds{}, &auth_).samples(),
+            static_cast<std::size_t>(kSamples));
+  lcm::LogFile file(announced_[0].path, "r");
+  std::vector<std::string> channels;
+  while (const lcm::LogEvent* e = file.readNextEvent()) channels.push_back(e->channel);
+  EXPECT_EQ(std::count(channels.begin(), channels.end(), channel::kTaskEnd), 1);
+  EXPECT_EQ(channels.back(), channel::kTaskEnd);
+  EXPECT_EQ(index()["tasks"][0]["tuner_accepts"], true);
+  EXPECT_EQ(index()["tasks"][0]["usable"], true);
+}
+
+TEST_F(LoggerOnMemq, AFileTheTunersReaderRefusesIsNeitherCompleteNorUsableInTheIndex) {
+  LoggerNode node(config_, dir_, lcm_, heartbeat_, auth_);
+  // Every sample there, but the start announces another reference than the samples' r(k): the
+  // logger's own count calls it whole, the tuner refuses it.
+  task_.start.reference_fnv ^= 1;
+  send_task();
+  ASSERT_EQ(announced_.size(), 1u);
+  EXPECT_EQ(announced_[0].complete, 0);
+  EXPECT_NE(announced_[0].problem.find("the tuner's reader refuses it"), std::string::npos)
+      << announced_[0].problem;
+  EXPECT_NE(announced_[0].problem.find("differ from the reference the task start announced"),
+            std::string::npos)
+      << announced_[0].problem;
+  const auto t = index()["tasks"][0];
+  EXPECT_EQ(t["complete"], false);
+  EXPECT_EQ(t["usable"], false);
+  EXPECT_EQ(t["tuner_accepts"], false);
+  EXPECT_EQ(t["problem"], announced_[0].problem);
 }
 
 TEST_F(LoggerOnMemq, AConflictingDuplicateIsNamedAndAnExactCopyDropped) {

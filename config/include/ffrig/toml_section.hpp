@@ -19,9 +19,16 @@ namespace ffrig {
 /// "FILE:LINE:COL" of a node, or FILE where the region is unknown.
 std::string toml_where(const std::string& source, const toml::source_region& region);
 
-/// Parses TOML text; `source` names it in errors. @throws ConfigError "SOURCE:LINE:COL: ...".
+/// [bytes] A config file larger than this is refused unread (the paper's is ~10 kB).
+inline constexpr std::int64_t kMaxConfigBytes = std::int64_t{16} << 20;
+
+/// Parses TOML text; `source` names it in errors. A text nested deeper than kMaxTomlDepth
+/// (toml_depth.hpp) is refused before it is parsed.
+/// @throws ConfigError "SOURCE:LINE:COL: ..." (or "SOURCE:LINE: nested deeper ...").
 toml::table parse_toml_text(const std::string& text, const std::string& source);
-/// Parses a TOML file. @throws ConfigError naming the file (unreadable, or where the syntax fails).
+/// Parses a TOML file, opened as a regular file (regular_file.hpp: a FIFO, a folder or a
+/// device is refused with what it is). @throws ConfigError naming the file (unreadable, too
+/// deep, or where the syntax fails).
 toml::table parse_toml_file(const std::string& path);
 
 class TomlSection {
