@@ -51,15 +51,15 @@ void apply_one(toml::table& root, const std::string& text) {
   // Parsed as the document "[section]\nkey = value", named after the override: its nodes keep
   // that name as their source when moved into `root`.
   toml::table doc;
-  const std::string text = fmt::format("[{}]\n{} = {}\n", section, key, value);
+  const std::string doc_text = fmt::format("[{}]\n{} = {}\n", section, key, value);
   // A deep dotted key or value crashes toml++ as it would in a file (toml_depth.hpp).
-  if (!toml_depth_problem(text, name).empty())
+  if (!toml_depth_problem(doc_text, name).empty())
     throw ConfigError(
         fmt::format("{}{}: nested deeper than {} levels (dotted key segments, "
                     "arrays and inline tables); a config needs a few",
                     name.substr(0, 80), name.size() > 80 ? "..." : "", kMaxTomlDepth));
   try {
-    doc = toml::parse(text, name);
+    doc = toml::parse(doc_text, name);
   } catch (const toml::parse_error& e) {
     throw ConfigError(
         fmt::format("{}: the value is not TOML ({}); strings need quotes, e.g. "

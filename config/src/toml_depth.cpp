@@ -7,8 +7,9 @@
 namespace ffrig {
 namespace {
 
-/// One pass over the text. Where the parser would descend, the depth is the open table header's
-/// segments + the open arrays and inline tables + the segments of the key being read.
+/// One pass over the text. A container (the top level under its table header, an array, an
+/// inline table) sits at a depth; a key in it adds its segments, a value that opens an array or
+/// inline table one more. The open containers' depths are kept on a stack, bounded by the limit.
 class DepthScan {
  public:
   DepthScan(const std::string& text, std::size_t max_depth) : t_(text), max_(max_depth) {}
@@ -21,7 +22,7 @@ class DepthScan {
         ++line_;
         ++i_;
         // A new line at the top level starts a key (or a header); inside an array it does not.
-        if (open_ == 0) start_key();
+        if (open_.empty()) start_key();
         continue;
       }
       if (c == '#') {
@@ -32,7 +33,7 @@ class DepthScan {
         skip_string();
         continue;
       }
-      if (in_key_ && open_ == 0 && c == '[' && !key_started_) {
+      if (in_key_ && open_.empty() && c == '[' && !key_started_) {
         if (header()) return line_;
         continue;
       }
@@ -42,22 +43,22 @@ class DepthScan {
         if (c == '=') {
           in_key_ = false;
         } else if (c == '.') {
-          if (++key_segments_ + header_segments_ + open_ > max_) return line_;
+          ++key_segments_;
+          if (value_depth() > max_) return line_;
         } else {
           key_started_ = true;
         }
         continue;
       }
       if (c == '[' || c == '{') {
-        // Bounded by the limit: a deeper text is refused before the stack grows further.
-        if (++open_ + header_segments_ + key_segments_ > max_) return line_;
-        inline_table_.resize(open_);
-        inline_table_[open_ - 1] = c == '{';
+        const std::size_t depth = value_depth() + 1;
+        if (depth > max_) return line_;  // before the stack grows further
+        open_.push_back({depth, c == '{'});
         if (c == '{') start_key();
-      } else if ((c == ']' || c == '}') && open_ > 0) {
-        --open_;
+      } else if ((c == ']' || c == '}') && !open_.empty()) {
+        open_.pop_back();
         in_key_ = false;
-      } else if (c == ',' && open_ > 0 && inline_table_[open_ - 1]) {
+      } else if (c == ',' && !open_.empty() && open_.back().inline_table) {
         start_key();
       }
     }
@@ -65,11 +66,21 @@ class DepthScan {
   }
 
  private:
+  struct Container {
+    std::size_t depth;
+    bool inline_table;  // else an array
+  };
+
+  /// The depth of the value being read: an array's element sits at the array's depth; a key's
+  /// value (top level, inline table) at its container's depth plus the key's segments.
+  std::size_t value_depth() const {
+    if (open_.empty()) return header_segments_ + key_segments_;
+    return open_.back().depth + (open_.back().inline_table ? key_segments_ : 0);
+  }
+
   void start_key() {
     in_key_ = true;
     key_started_ = false;
-    // A key in an inline table adds its segments to its table's depth; at the top level a key
-    // starts from the header's depth.
     key_segments_ = 1;
   }
 
@@ -128,8 +139,7 @@ class DepthScan {
   const std::string& t_;
   std::size_t max_;
   std::size_t i_ = 0, line_ = 1;
-  std::size_t open_ = 0;             // arrays and inline tables open here
-  std::vector<bool> inline_table_;   // per open bracket: an inline table (else an array)
+  std::vector<Container> open_;      // the arrays and inline tables open here
   std::size_t header_segments_ = 0;  // of the last [table] header
   std::size_t key_segments_ = 1;
   bool in_key_ = true, key_started_ = false;

@@ -282,8 +282,10 @@ TEST_F(LoggerOnMemq, ABlockOfCopiesAndNewSamplesIsLoggedAndTheCopiesDropped) {
   ASSERT_EQ(announced_.size(), 1u);
   EXPECT_EQ(announced_[0].complete, 1);
   const auto t = index()["tasks"][0];
-  // Start, blocks, end, the repair block, and the logger's own requests (it logs the bus).
-  EXPECT_EQ(announced_[0].events, blocks + 3 + t["repair_requests"].get<long>());
+  // Start, blocks, the repair block and the end: after the end only servo samples go into the
+  // file (the logger's own repair requests are in session.lcmlog), the end last.
+  EXPECT_GE(t["repair_requests"].get<long>(), 1);
+  EXPECT_EQ(announced_[0].events, blocks + 3);
   EXPECT_EQ(t["repaired"], 2);
   EXPECT_EQ(t["exact_duplicates"], 2);
   EXPECT_EQ(read_task_file(announced_[0].path, config_.rig, MessageBounds{}, &auth_).samples(),
