@@ -55,7 +55,7 @@ endforeach()
 ffrig_integration_test(tuner_confined_to_session "integration" 60 test_tuner_confined.py)
 # Issue 32: repairs that outlast end_resend_after leave files the tuner takes; paths that are
 # not regular files are refused at once; the launcher without root offers the host bus.
-foreach(case servo_loss40 logger_stop)
+foreach(case servo_loss40 logger_stop logger_stop_lossy)
   ffrig_integration_test(repair_order_${case} "integration;slow" 240 test_repair_order.py ${case})
 endforeach()
 ffrig_integration_test(paths_not_regular "integration" 60 test_paths_not_regular.py)

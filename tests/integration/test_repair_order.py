@@ -4,7 +4,10 @@ controller publishes its task end again while the logger's repair runs:
   servo_loss40  nftables drops 40 % of the packets to the servo blocks' port (FFRIG_SERVO_BLK);
   logger_stop   the logger is stopped (SIGSTOP) when the start of task STOP_TASK is on the bus
                 and continued (SIGCONT) when the controller has published that task's end
-                STOP_ENDS times (its first send and resends: the logger missed them all).
+                STOP_ENDS times (its first send and resends: ~3 s in all);
+  logger_stop_lossy  the same, and the servo blocks' port drops everything while the logger is
+                stopped (as an overflowing socket buffer would): the task is certain to need a
+                repair, run after the end and its repeats are already queued for the logger.
 It asserts, for every task file the logger wrote:
   - the file order the tuner's reader demands: per sender, authentication sequence numbers grow
     through the file; the task start is the first event, the task end the last and only once;
@@ -27,7 +30,7 @@ case = sys.argv[1]
 TASKS = 8 if case == "servo_loss40" else 5
 SAMPLES = 3000
 STOP_TASK = 2
-STOP_ENDS = 6  # the first send and 5 resends (end_resend_after = 0.3 s): ~3 s stopped in all
+STOP_ENDS = 9  # the first send and 8 resends (end_resend_after = 0.3 s): ~3 s stopped in all
 GROUP, PORT = "239.255.76.67", 7667
 SERVO_PORT = PORT + 3  # channels.hpp: FFRIG_SERVO_BLK's port_offset
 work = rig.Workdir("repair-order-" + case)
@@ -46,6 +49,17 @@ def drop_servo_blocks(percent):
     nft("add", "chain", "ip", "ffro", "pre", "{ type filter hook prerouting priority 0; }")
     nft("add", "rule", "ip", "ffro", "pre", "ip", "daddr", "224.0.0.0/4", "udp", "dport",
         str(SERVO_PORT), "numgen", "random", "mod", "100", "<", str(percent), "counter", "drop")
+
+
+def drop_all_servo_blocks(on):
+    """Drops every packet to the servo blocks' port (on) or stops dropping them (off)."""
+    if on:
+        nft("add", "table", "ip", "ffrs")
+        nft("add", "chain", "ip", "ffrs", "pre", "{ type filter hook prerouting priority 0; }")
+        nft("add", "rule", "ip", "ffrs", "pre", "ip", "daddr", "224.0.0.0/4", "udp", "dport",
+            str(SERVO_PORT), "counter", "drop")
+    else:
+        nft("delete", "table", "ip", "ffrs")
 
 
 def dropped_packets():
@@ -132,17 +146,20 @@ def check_file_order(path):
 
 if case == "servo_loss40":
     drop_servo_blocks(40)
-listener = bus_listener() if case == "logger_stop" else None
+stopping = case.startswith("logger_stop")
+listener = bus_listener() if stopping else None
 procs = rig.start_rig(work, config)
 controller = rig.start(work, "ffrig-controller", "--config", config)
 stopped_for = None
-if case == "logger_stop":
+if stopping:
     while True:
         m = next_control_message(listener, 120)
         if m is None:
             rig.fail(f"no start of task {STOP_TASK} on the bus within 120 s")
         if m == ("FFRIG_TASK_START", STOP_TASK):
             break
+    if case == "logger_stop_lossy":
+        drop_all_servo_blocks(True)
     procs["logger"].proc.send_signal(19)  # SIGSTOP
     t_stop = time.monotonic()
     ends = 0
@@ -153,6 +170,8 @@ if case == "logger_stop":
                      f"not {STOP_ENDS}")
         if m == ("FFRIG_TASK_END", STOP_TASK):
             ends += 1
+    if case == "logger_stop_lossy":
+        drop_all_servo_blocks(False)
     procs["logger"].proc.send_signal(18)  # SIGCONT
     stopped_for = time.monotonic() - t_stop
     listener.close()
@@ -182,6 +201,11 @@ rig.check(session_ends > TASKS,
 if case == "servo_loss40":
     rig.check(dropped_packets() > 0 and repaired > 0,
               f"{dropped_packets()} servo packets dropped, {repaired} samples repaired")
+if case == "logger_stop_lossy":
+    stopped_entry = index["tasks"][STOP_TASK]
+    rig.check(stopped_entry["repaired"] > 0 and stopped_entry["repair_requests"] > 0,
+              f"task {STOP_TASK}: {stopped_entry['repaired']} samples repaired after the stop "
+              f"({stopped_entry['repair_requests']} requests)")
 
 # ---- every file in the tuner's order; the index true to the tuner --------------------------
 for t in index["tasks"]:
