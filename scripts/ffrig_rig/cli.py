@@ -14,7 +14,8 @@ The bus: by default the processes run in a private network namespace (`--netns`,
 nothing leaves it; spy, replay and status join that namespace. `--host-bus` runs on the host's
 own network instead (adding the multicast route on lo if it is missing, and removing it again on
 down). `--hosts` puts every process on its own "host": namespaces joined by a bridge (itself in a
-namespace of its own), bus with ttl=1. Needs root (or sudo) for the namespaces.
+namespace of its own), bus with ttl=1. Needs root (or sudo) for the namespaces; without either,
+`demo` and `up` say so and offer `--host-bus` (no root needed where the host has a multicast route).
 
 `scripts/rig COMMAND --help` describes each command.
 """
@@ -54,7 +55,8 @@ def bus_options(p):
     p.add_argument("--netns", default=os.environ.get("FFRIG_NETNS", "ffrig"),
                    help="name of the rig's network namespace (default ffrig, or $FFRIG_NETNS)")
     p.add_argument("--host-bus", action="store_true",
-                   help="run on the host's network (adds the multicast route on lo if missing)")
+                   help="run on the host's network, ttl=0 (adds the multicast route on lo if "
+                   "missing, which needs root); the way to run without root or sudo")
 
 
 def main(argv):
