@@ -8,10 +8,12 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "controller_node.hpp"
+#include "ffrig/regular_file.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/repair.hpp"
@@ -162,11 +164,11 @@ bool ControllerNode::repeated_theta(const ffrig_lcm::theta_update_t& m) {
 std::int64_t ControllerNode::resume_session() {
   const std::string& path = config_.process.controller.summary;
   if (path.empty()) return 0;
-  std::ifstream in(path);
-  if (!in) return 0;
+  if (!std::filesystem::exists(path)) return 0;  // a new session
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    // regular_file.hpp: a FIFO or folder there is named, not waited on or read as huge.
+    j = nlohmann::json::parse(read_regular_file(path, std::int64_t{1} << 30));
   } catch (const std::exception& e) {
     throw ConfigError(
         fmt::format("{}: cannot resume the session from it: {}; move it away to "

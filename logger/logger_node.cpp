@@ -32,6 +32,7 @@
 #include <memory>
 #include <set>
 
+#include "ffrig/regular_file.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
@@ -464,7 +465,10 @@ class LoggerNodeImpl {
     // A file the index would call complete and usable is first read as the tuner reads it:
     // the index and the announcement never call usable what the tuner refuses.
     std::string tuner_refusal;
-    if (complete && end->usable) tuner_refusal = tuner_refuses(checksum);
+    const std::int64_t check_begin_ns = monotonic_ns();
+    const bool checked = complete && end->usable;
+    if (checked) tuner_refusal = tuner_refuses(checksum);
+    const double check_ms = static_cast<double>(monotonic_ns() - check_begin_ns) * 1e-6;
     if (!tuner_refusal.empty()) {
       complete = false;
       problem = "the tuner's reader refuses it: " + tuner_refusal;
@@ -525,10 +529,13 @@ class LoggerNodeImpl {
       note_error(
           fmt::format("task {}: {}: {}; reported as failed", start.task, task_path_, write_error));
     fmt::print(
-        "ffrig-logger: task {} -> {} ({} events, {}/{} servo samples{}{}{})\n", start.task,
+        "ffrig-logger: task {} -> {} ({} events, {}/{} servo samples{}{}{}{})\n", start.task,
         task_path_, task_events_, assembler_->samples_seen(), start.samples,
         after_end_ > 0 ? fmt::format(", {} after the task end (repaired or late)", after_end_) : "",
         missing.empty() ? "" : ", missing " + describe_ranges(missing),
+        checked && tuner_refusal.empty()
+            ? fmt::format(", taken by the tuner's reader in {:.1f} ms", check_ms)
+            : "",
         problem.empty() ? "" : "; incomplete: " + problem);
     std::fflush(stdout);
     assembler_.reset();
@@ -560,8 +567,8 @@ class LoggerNodeImpl {
   /// it (so that a task end repeated for one of them re-announces it).
   void load_index() {
     try {
-      std::ifstream in(index_path_);
-      index_ = nlohmann::json::parse(in);
+      // regular_file.hpp: a FIFO or folder named index.json is refused, not waited on.
+      index_ = nlohmann::json::parse(read_regular_file(index_path_, std::int64_t{1} << 30));
       if (!index_.is_object() || !index_.contains("tasks") || !index_["tasks"].is_array())
         throw std::runtime_error("no \"tasks\" array");
       for (const auto& t : index_["tasks"]) {

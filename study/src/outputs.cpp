@@ -399,8 +399,7 @@ void write_outputs(const std::string& dir, const StudyRecord& record, const RigC
 
 std::vector<ThetaRow> read_theta_csv(const std::string& path,
                                      const std::vector<std::string>& names) {
-  std::ifstream f(path);
-  if (!f) throw Error("cannot read " + path);
+  std::istringstream f(read_text(path));
   const std::size_t n = names.size();
   std::string line;
   std::getline(f, line);
