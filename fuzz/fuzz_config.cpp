@@ -11,6 +11,7 @@
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/config_overrides.hpp"
+#include "ffrig/errors.hpp"
 #include "ffrig/rig/settings.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
