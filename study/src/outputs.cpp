@@ -13,6 +13,7 @@
 #include "ffrig/error_stats_fast.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/lab/feedback_report.hpp"
+#include "ffrig/regular_file.hpp"
 #include "ffrig/session.hpp"
 
 namespace ffrig::study {
@@ -40,11 +41,8 @@ void close_out(std::ofstream& f, const std::string& path) {
 }
 
 std::string read_text(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error("cannot read " + path);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  // regular_file.hpp: no FIFO, folder or device; a study's JSON of a few MB, bounded anyway.
+  return read_regular_file(path, std::int64_t{1} << 30);
 }
 
 // Shortest round-trip form; NaN as "nan" (CSV) or null (JSON).
@@ -401,8 +399,7 @@ void write_outputs(const std::string& dir, const StudyRecord& record, const RigC
 
 std::vector<ThetaRow> read_theta_csv(const std::string& path,
                                      const std::vector<std::string>& names) {
-  std::ifstream f(path);
-  if (!f) throw Error("cannot read " + path);
+  std::istringstream f(read_text(path));
   const std::size_t n = names.size();
   std::string line;
   std::getline(f, line);
