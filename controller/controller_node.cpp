@@ -632,8 +632,8 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
         refusal_inbox_.clear();
         return stop.end_session ? AfterTask::kConverged : AfterTask::kContinue;
       }
-      const UpdateDecision verdict =
-          check_update(config_.rig.limits, theta_, to_vector(m.theta_next), names_);
+      const UpdateDecision verdict = check_update(
+          config_.rig.limits, theta_, to_vector(m.theta_next), names_, to_vector(m.std));
       if (!verdict.accepted) {
         decide(m.task, for_task, false, verdict.reason + "; still waiting for an acceptable theta");
         guard_refused = true;

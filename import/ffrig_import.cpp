@@ -155,7 +155,10 @@ int run(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const rig::LoadedConfig config = rig::load_config(config_path);
-  const rig::AuthSettings auth = rig::auth_settings(config.process.lcm, auth_options, config.path);
+  // --export reads a task file: the rig.toml beside it may name the key (key_lookup.hpp).
+  const rig::AuthSettings auth = rig::auth_settings(
+      config.process.lcm, auth_options, config.path,
+      o.export_format.empty() ? std::vector<std::string>{} : std::vector<std::string>{o.file});
   try {
     return o.export_format.empty() ? import_recording(o, config, auth)
                                    : export_task(o, config, auth);

@@ -73,7 +73,7 @@ int run(int argc, char** argv) {
   }
   if (options.insecure) throw AuthError("reseal needs a key");
   const LoadedConfig config = load_config(config_path, config_overrides);
-  return reseal(in, out, auth_settings(config.process.lcm, options, config.path));
+  return reseal(in, out, auth_settings(config.process.lcm, options, config.path, {in}));
 }
 
 }  // namespace

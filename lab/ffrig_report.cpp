@@ -82,9 +82,10 @@ int run(int argc, char** argv) {
       throw ConfigError(dir + ": no rig.toml in the folder; give the session's config (--config)");
   }
   const rig::LoadedConfig config = rig::load_config(config_path, config_overrides);
-  const rig::AuthSettings auth = rig::auth_settings(config.process.lcm, auth_options, config.path);
   const rig::MessageBounds& bounds = config.process.lcm.bounds;
   const std::string log_path = (folder / "session.lcmlog").string();
+  const rig::AuthSettings auth =
+      rig::auth_settings(config.process.lcm, auth_options, config.path, {log_path});
   const SessionMessages log = read_session_log(log_path, bounds, &auth);
 
   if (out_path.empty()) out_path = (folder / "session.json").string();

@@ -50,6 +50,10 @@ int run(int argc, char** argv) {
   app.add_flag("--channels", list_channels,
                "print the rig's channel table (channel, type, publisher, subscribers, rate, "
                "meaning; Markdown, or JSON with --json) and exit");
+  std::vector<std::string> finished;
+  app.add_option("--finished", finished,
+                 "PROCESS=WHAT: this process ran to its end and exited (scripts/rig status: the "
+                 "controller after its session); shown as finished, not missing (repeatable)");
   AuthOptions auth_options;
   add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
@@ -66,6 +70,10 @@ int run(int argc, char** argv) {
   RigBus rig_bus(*lcm, bus);  // --follow: the servo samples from their own port (bus.hpp)
   StatusListener listener(*lcm, config.rig, follow, as_json, config.process.lcm.queue_capacity,
                           auth, follow ? &rig_bus.of(channel::kServoBlock) : nullptr);
+  for (const std::string& f : finished) {
+    const std::size_t eq = f.find('=');
+    listener.mark_finished(f.substr(0, eq), eq == std::string::npos ? "" : f.substr(eq + 1));
+  }
   fmt::print(stderr, "ffrig-status: listening on {}\n", bus);
   std::fflush(stderr);
   announce_ready(ready_file, "ffrig-status", bus);

@@ -150,7 +150,8 @@ class ListenerImpl {
                 {"channels", channels},
                 {"undecodable", undecodable_},
                 {"refused", verifier_.refused()},
-                {"last_refusal", verifier_.last_refusal()}};
+                {"last_refusal", verifier_.last_refusal()},
+                {"finished", finished_}};
     if (!theta_.empty()) out["theta"] = theta_;
     if (last_end_)
       out["last_task_end"] = {{"task", last_end_->task},
@@ -180,7 +181,10 @@ class ListenerImpl {
     for (const char* name : kProcessOrder) {
       auto it = processes_.find(name);
       if (it == processes_.end()) {
-        fmt::print("{:<11} {:>7} {:<24}\n", name, "-", "no heartbeat (not running?)");
+        const auto f = finished_.find(name);
+        fmt::print("{:<11} {:>7} {}\n", name, "-",
+                   f != finished_.end() ? "finished: " + f->second
+                                        : std::string("no heartbeat (not running?)"));
         continue;
       }
       const json& p = procs[name];
@@ -215,9 +219,14 @@ class ListenerImpl {
                  last_decision_->reason.empty() ? "" : " (" + last_decision_->reason + ")");
   }
 
+  void mark_finished(const std::string& process, const std::string& what) {
+    finished_[process] = what;
+  }
+
   int missing_processes() const {
     int n = 0;
-    for (const char* name : kProcessOrder) n += processes_.count(name) == 0 ? 1 : 0;
+    for (const char* name : kProcessOrder)
+      n += processes_.count(name) == 0 && finished_.count(name) == 0 ? 1 : 0;
     return n;
   }
 
@@ -371,6 +380,8 @@ class ListenerImpl {
   const RigConfig& config_;
   bool follow_, json_;
   std::map<std::string, ProcessRecord> processes_;
+  // Processes known to have done their work and exited (mark_finished), with what they did.
+  std::map<std::string, std::string> finished_;
   std::map<std::string, std::int64_t> channel_counts_;
   std::map<std::int64_t, TaskRecord> tasks_;
   std::vector<double> theta_;
@@ -403,5 +414,8 @@ void StatusListener::print_status(double listened_s, const std::string& url) con
   impl_->print_status(listened_s, url);
 }
 int StatusListener::missing_processes() const { return impl_->missing_processes(); }
+void StatusListener::mark_finished(const std::string& process, const std::string& what) {
+  impl_->mark_finished(process, what);
+}
 
 }  // namespace ffrig::rig

@@ -37,8 +37,11 @@ class StatusListener {
   void flush(bool all);
   /// The status report: processes, channel rates, the last task end and decision.
   void print_status(double listened_s, const std::string& url) const;
-  /// How many of plant, controller, logger, tuner sent no heartbeat.
+  /// How many of plant, controller, logger, tuner sent no heartbeat and are not finished.
   int missing_processes() const;
+  /// `process` ran to its end and exited (the controller after its session): without a
+  /// heartbeat it is shown as "finished: `what`", not as missing.
+  void mark_finished(const std::string& process, const std::string& what);
 
  private:
   struct Impl;

@@ -39,6 +39,7 @@ class PlantNodeImpl {
         verifier_(auth, "ffrig-plant", &heartbeat),
         plant_(true_plant(config.rig), config.rig.noise, config.rig.feedback, config.rig.seed),
         realization_(static_cast<std::uint64_t>(config.process.plant_sim.realization)),
+        samples_(static_cast<std::int64_t>(config.rig.samples)),
         stall_at_(config.process.plant_sim.stall_at),
         lose_u_at_(config.process.plant_sim.lose_u_at),
         lose_y_at_(config.process.plant_sim.lose_y_at),
@@ -100,6 +101,9 @@ class PlantNodeImpl {
       out_.y = plant_.respond(in_.u);
       out_.repeated = 0;
       next_k_ = in_.k + 1;
+      // The task's last sample answered: idle until the next task (a finished session's plant
+      // is not "running task", issue 29); a repeat of this u is still answered.
+      if (next_k_ == samples_) heartbeat_.set_state(state::kIdle);
       if (listed(lose_y_at_, in_.k)) return;
     }
     out_.task = in_.task;
@@ -130,6 +134,7 @@ class PlantNodeImpl {
   Verifier verifier_;
   PlantEmulator plant_;
   std::uint64_t realization_;
+  std::int64_t samples_;  // of a task: after the last, the plant is idle
   ffrig_lcm::plant_input_t in_{};
   ffrig_lcm::plant_output_t out_{};
   std::array<std::uint8_t, 128 + kTrailerBytes> buffer_{};

@@ -8,6 +8,7 @@ add_library(ffrig_rig
   src/confined_file.cpp
   src/fnv1a_thread.cpp
   src/heartbeat.cpp
+  src/key_lookup.cpp
   src/message_bounds.cpp
   src/ready_file.cpp
   src/realtime.cpp

@@ -10,4 +10,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ $# -eq 0 ] && set -- 3
-exec tests/integration/in_netns.sh python3 scripts/bench_rig.py "$@"
+exec tests/integration/in_netns.sh /usr/bin/python3 scripts/bench_rig.py "$@"

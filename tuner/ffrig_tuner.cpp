@@ -76,7 +76,7 @@ int run(int argc, char** argv) {
   if (!logs.empty()) {
     // Offline: no bus needed; an in-memory provider stands in. The files' events are verified
     // with the key (of any one session unless the config or --session-id names it).
-    const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
+    const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path, logs);
     auto lcm = std::make_unique<lcm::LCM>("memq://");
     Heartbeat heartbeat("memq://", "tuner", 60.0, auth);
     TunerNode node(config, *lcm, heartbeat, false, true, auth);

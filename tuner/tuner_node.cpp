@@ -254,17 +254,33 @@ class TunerNodeImpl {
   int offline(const std::vector<std::string>& paths) {
     std::optional<Update> update;
     estimation_.use_reference();
+    std::vector<std::pair<std::int64_t, Eigen::VectorXd>> read;  // task, theta: for m2's words
     try {
       for (const auto& p : paths) {
-        update = estimation_.add(read_task_file(p, config_.rig, bounds(), &auth_));
+        const TaskData task = read_task_file(p, config_.rig, bounds(), &auth_);
+        read.emplace_back(task.task, task.theta);
+        update = estimation_.add(task);
       }
     } catch (const Error& e) {
       fmt::print(stderr, "ffrig-tuner: {}\n", e.what());
       return 1;
     }
     if (!update) {
-      fmt::print(stderr,
-                 "ffrig-tuner: method m2 needs the two task files of a pair (--log A --log B)\n");
+      // m2 pairs two tasks run with the same theta (UpdateScheduler): say which rule the files
+      // broke, not only that a pair is wanted.
+      if (read.size() < 2)
+        fmt::print(stderr,
+                   "ffrig-tuner: method m2 needs two task files run with the same theta (--log A "
+                   "--log B); {} given\n",
+                   read.size());
+      else
+        fmt::print(stderr,
+                   "ffrig-tuner: task {} ({}) ran theta = {} and task {} ({}) ran theta = {}: m2 "
+                   "needs two tasks run with the same theta (a session with --method m2 runs "
+                   "them in pairs)\n",
+                   read[read.size() - 2].first, paths[read.size() - 2],
+                   format_theta(read[read.size() - 2].second), read.back().first, paths.back(),
+                   format_theta(read.back().second));
       return 1;
     }
     emit_update(update_json(*update, config_.rig.basis.names(), paths.back()));

@@ -247,6 +247,7 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   limits.vector("upper", c.limits.upper);
   limits.number("max_relative_step", c.limits.max_relative_step);
   limits.vector("min_step", c.limits.min_step);
+  limits.number("interval_steps", c.limits.interval_steps);
   if (limits.get("sign")) {
     std::vector<std::string> signs;
     limits.strings("sign", signs, {"any", "positive", "negative"});

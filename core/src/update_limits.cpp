@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "ffrig/errors.hpp"
@@ -17,6 +18,9 @@ std::string param_name(const std::vector<std::string>& names, Eigen::Index i) {
 // {:.9g} prints -0 as "-0": the reason then shows why it was refused. NaN's sign bit means
 // nothing (TOML's nan may come with it set): always "nan".
 std::string number(double v) { return std::isnan(v) ? "nan" : fmt::format("{:.9g}", v); }
+
+// The 95 % half-width in std: the quantile the update's interval is made with (estimator.cpp).
+constexpr double kHalfWidth95 = 1.959963984540054;
 
 }  // namespace
 
@@ -64,21 +68,30 @@ std::string outside_limits(const UpdateLimits& limits, const Eigen::VectorXd& th
 }
 
 UpdateDecision check_update(const UpdateLimits& limits, const Eigen::VectorXd& current,
-                            const Eigen::VectorXd& proposed,
-                            const std::vector<std::string>& names) {
+                            const Eigen::VectorXd& proposed, const std::vector<std::string>& names,
+                            const Eigen::VectorXd& std) {
   if (proposed.size() != current.size())
     return {false,
             fmt::format("theta has {} entries, expected {}", proposed.size(), current.size())};
   if (std::string why = outside_limits(limits, proposed, names); !why.empty()) return {false, why};
   for (Eigen::Index i = 0; i < proposed.size(); ++i) {
     const double floor = limits.min_step.size() == proposed.size() ? limits.min_step[i] : 0.0;
-    const double allowed = std::max(limits.max_relative_step * std::abs(current[i]), floor);
+    // The interval's floor only where the update says how sure it is (a NaN std floors nothing).
+    const double half = std.size() == proposed.size() && std::isfinite(std[i]) && std[i] >= 0.0
+                            ? kHalfWidth95 * std[i]
+                            : 0.0;
+    const double data_floor = limits.interval_steps * half;
+    const double allowed =
+        std::max({limits.max_relative_step * std::abs(current[i]), floor, data_floor});
     const double step = std::abs(proposed[i] - current[i]);
     if (!(step <= allowed))
-      return {false, fmt::format("{} would move by {} from {} (limit {}: max_relative_step {} x "
-                                 "|theta|, at least min_step {})",
-                                 param_name(names, i), number(step), number(current[i]),
-                                 number(allowed), number(limits.max_relative_step), number(floor))};
+      return {false,
+              fmt::format("{} would move by {} from {} (limit {}: max_relative_step {} x |theta|, "
+                          "at least min_step {} and interval_steps {} x the update's 95% "
+                          "half-width {})",
+                          param_name(names, i), number(step), number(current[i]), number(allowed),
+                          number(limits.max_relative_step), number(floor),
+                          number(limits.interval_steps), number(half))};
   }
   return {true, ""};
 }
@@ -109,6 +122,9 @@ std::string limits_problem(const UpdateLimits& l, Eigen::Index n) {
   if (!(l.max_relative_step > 0) || !std::isfinite(l.max_relative_step))
     return fmt::format("[limits] max_relative_step = {} must be finite and > 0",
                        number(l.max_relative_step));
+  if (!(l.interval_steps >= 0) || !std::isfinite(l.interval_steps))
+    return fmt::format("[limits] interval_steps = {} must be finite and >= 0",
+                       number(l.interval_steps));
   for (Eigen::Index i = 0; i < l.min_step.size(); ++i)
     if (!(l.min_step[i] >= 0) || !std::isfinite(l.min_step[i]))
       return fmt::format("[limits] min_step[{}] = {} must be finite and >= 0", i,

@@ -74,8 +74,8 @@ void InProcessSession::apply_update(TaskOutcome& out, std::optional<Update> upda
       out.decision = {false, fmt::format("converged after task {} (stop = \"{}\"): theta kept",
                                          converged_after_, stop_policy_name(config_.stop.policy))};
     } else {
-      out.decision =
-          check_update(config_.limits, theta_, out.update->theta_next, config_.basis.names());
+      out.decision = check_update(config_.limits, theta_, out.update->theta_next,
+                                  config_.basis.names(), out.update->std);
       if (out.decision.accepted) {
         theta_ = out.update->theta_next;
         canonicalize_zeros(theta_);

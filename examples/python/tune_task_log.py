@@ -4,8 +4,9 @@ m1 update against eq. (4) written out in a few lines of NumPy.
 
     examples/python/tune_task_log.py [TASK_LOG [SECOND_LOG]] [--config rig.toml] [--out DIR]
 
-TASK_LOG: a task file of a rig session (sessions/X/task_0000.lcmlog; --config
-sessions/X/rig.toml names its bus key and session). m2 needs the pair's second task
+TASK_LOG: a task file of a rig session (sessions/X/task_0000.lcmlog; its bus key is found as
+every program finds it: --config's [lcm] key_file, the rig.toml beside the file, then
+~/.config/ffrig/bus.key). m2 needs the pair's second task
 (SECOND_LOG, run with the same theta). Without a file, the example makes its own: two tasks of
 the in-process session (the numbers the rig logs for the same config and seed), written as task
 logs the way ffrig-logger writes them, then read back like any logged task.
@@ -19,14 +20,21 @@ import argparse
 import os
 import sys
 
-import matplotlib
+try:
+    import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from scipy.signal import lfilter, sosfilt, tf2zpk, zpk2sos  # noqa: E402
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: E402
+    import numpy as np  # noqa: E402
+    from scipy.signal import lfilter, sosfilt, tf2zpk, zpk2sos  # noqa: E402
 
-import ffrig  # noqa: E402
+    import ffrig  # noqa: E402
+except ImportError as e:
+    # Another python3 first on PATH (a pyenv shim, a virtualenv) may see the ffrig module on
+    # PYTHONPATH but not Debian's NumPy, SciPy and matplotlib: say so in one line.
+    sys.exit(f"tune_task_log.py: {sys.executable} has no module {e.name or e}: run it with "
+             f"Debian's /usr/bin/python3 (python3-numpy, python3-scipy, python3-matplotlib; "
+             f"ffrig on PYTHONPATH), e.g. /usr/bin/python3 {sys.argv[0]}")
 
 
 def logged_tasks(args, config):
@@ -152,4 +160,7 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except ffrig.Error as e:  # a bad file, config or key: named in one line, not a traceback
+        sys.exit(f"tune_task_log.py: {type(e).__name__}: {e}")

@@ -241,7 +241,26 @@ json build_session_report(const SessionMessages& log,
         "still running)";
   else if (!complete)
     stop_reason = log.end->reason;
-  const std::string why = commonest(refused_reasons);
+  // The outcome counts tasks (one update due each), not decisions: a task whose theta the guard
+  // refused has a second decision when its wait ends (the no-theta policy's), and "0 of 6
+  // updates" for 3 tasks would count the same update twice. The reason is that of the theta
+  // refused (a decision from a task: task >= 0), else of the policy's decision.
+  std::map<std::int64_t, const ffrig_lcm::theta_decision_t*> refusal_of;
+  std::set<std::int64_t> accepted_tasks;
+  for (const auto& d : log.decisions) {
+    if (d.accepted) {
+      accepted_tasks.insert(d.for_task);
+      continue;
+    }
+    auto [it, fresh] = refusal_of.emplace(d.for_task, &d);
+    if (!fresh && it->second->task < 0 && d.task >= 0) it->second = &d;
+  }
+  std::vector<std::string> task_refusals;
+  for (const auto& [task, d] : refusal_of)
+    if (!accepted_tasks.count(task)) task_refusals.push_back(d->reason);
+  const auto refused_tasks = static_cast<std::int64_t>(task_refusals.size());
+  const auto tasks_decided = static_cast<std::int64_t>(accepted_tasks.size()) + refused_tasks;
+  const std::string why = commonest(task_refusals.empty() ? refused_reasons : task_refusals);
   // A frozen evaluation ([controller] frozen) tunes nothing by design: its outcome is the error
   // its tasks ran with, over the samples of every task file (an equal-length mean of rms^2).
   const bool frozen = ended && log.end->frozen != 0;
@@ -274,10 +293,10 @@ json build_session_report(const SessionMessages& log,
   } else if (applied == 0) {
     const auto failed = static_cast<std::int64_t>(failures.reasons.size());
     outcome =
-        fmt::format("0 of {} updates applied: {}", std::max(failed, refused),
-                    refused  ? fmt::format("every task refused ({})", why)
-                    : failed ? fmt::format("every update failed ({})", first_failure(failures))
-                             : std::string("no update came"));
+        fmt::format("0 of {} updates applied: {}", std::max(failed, tasks_decided),
+                    refused_tasks ? fmt::format("every task refused ({})", why)
+                    : failed      ? fmt::format("every update failed ({})", first_failure(failures))
+                                  : std::string("no update came"));
     if (!complete) outcome += "; the session stopped early (" + stop_reason + ")";
   } else {
     // A session whose updates failed does not call itself complete (issue 17).
@@ -286,7 +305,7 @@ json build_session_report(const SessionMessages& log,
                           : failures.reasons.empty() ? "complete"
                                                      : "updates failed",
                           tasks.size(), applied);
-    if (refused) outcome += fmt::format(", {} refused ({})", refused, why);
+    if (refused_tasks) outcome += fmt::format(", {} refused ({})", refused_tasks, why);
     outcome += converged ? ", converged" : ", not converged";
     if (!complete) outcome += " (" + stop_reason + ")";
   }

@@ -106,14 +106,15 @@ void bind_task_log(py::module_& m) {
          const std::string& session_id, bool insecure) {
         const ConfigPtr c = config_or_default(config);
         const rig::AuthSettings auth =
-            rig::auth_settings(c->process.lcm, {key_file, session_id, insecure}, c->source);
+            rig::auth_settings(c->process.lcm, {key_file, session_id, insecure}, c->source, {path});
         py::gil_scoped_release unlocked;
         return rig::read_task_file(path, c->rig, c->process.lcm.bounds, &auth);
       },
       py::arg("path"), py::arg("config") = py::none(), py::kw_only(), py::arg("key_file") = "",
       py::arg("session_id") = "", py::arg("insecure") = false,
       R"(One task from its log file (task_NNNN.lcmlog, as ffrig-logger writes it), read as
-ffrig-tuner --log reads it: with the bus key (key_file, else the config's [lcm] key_file) every
+ffrig-tuner --log reads it: with the bus key (key_file, else the config's [lcm] key_file, else
+the rig.toml beside the file, $FFRIG_KEY_FILE, ~/.config/ffrig/bus.key) every
 event must be authentic and of one session (session_id, else the config's, else any one);
 insecure=True reads without checking. Raises LogFileError, TaskRefused, AuthError.)");
 

@@ -70,16 +70,38 @@ struct Ping {
   }
 };
 
+constexpr const char* kUsage =
+    "usage: ffrig-lcm-pingpong echo [URL [block|poll [one|own]]]\n"
+    "       ffrig-lcm-pingpong ping COUNT PERIOD_US [URL [block|poll [one|own]]]\n"
+    "A bare LCM round trip, the yardstick for the rig's loop (scripts/bench_rig.sh runs it).\n"
+    "  echo       answers every ping\n"
+    "  ping       sends COUNT pings, back to back (PERIOD_US 0) or one every PERIOD_US [us],\n"
+    "             and prints one JSON line: round trips per second, latency percentiles [us],\n"
+    "             lost and late round trips\n"
+    "  URL        LCM provider (default udpm://239.255.76.67:7667?ttl=0)\n"
+    "  block|poll how to wait: lcm_handle, or ppoll then lcm_handle as the rig does (default)\n"
+    "  one|own    ping and pong on the URL's port, or on port + 1 and + 2 as the rig's u and y\n";
+
+// A whole non-negative number, or -1.
+long count_arg(const char* text) {
+  char* end = nullptr;
+  const long v = std::strtol(text, &end, 10);
+  return end != text && *end == '\0' && v >= 0 ? v : -1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr,
-                 "usage: ffrig-lcm-pingpong echo [URL [block|poll]] | ping COUNT PERIOD_US [URL "
-                 "[block|poll]]\n");
+  const std::string mode = argc > 1 ? argv[1] : "";
+  if (mode == "--help" || mode == "-h") {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if ((mode != "echo" && mode != "ping") ||
+      (mode == "ping" && (argc < 4 || count_arg(argv[2]) < 0 || count_arg(argv[3]) < 0))) {
+    std::fputs(kUsage, stderr);
     return 2;
   }
-  const std::string mode = argv[1];
   const int url_arg = mode == "echo" ? 2 : 4;
   const std::string url = ffrig::rig::provider_url(
       argc > url_arg ? argv[url_arg] : "udpm://239.255.76.67:7667?ttl=0", 4 << 20);
@@ -107,8 +129,8 @@ int main(int argc, char** argv) {
     while (!ffrig::rig::shutdown_requested()) wait_once(lcm, 100'000'000);
     return 0;
   }
-  const long count = std::atol(argv[2]);
-  const long period_ns = std::atol(argv[3]) * 1000;
+  const long count = count_arg(argv[2]);
+  const long period_ns = count_arg(argv[3]) * 1000;
   Ping ping;
   lcm.subscribe(kPong, &Ping::on, &ping)->setQueueCapacity(100000);
   ffrig_lcm::plant_input_t in{};

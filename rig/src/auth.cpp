@@ -15,6 +15,7 @@
 
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/key_lookup.hpp"
 #include "ffrig/rig/settings.hpp"
 
 namespace ffrig::rig {
@@ -128,21 +129,22 @@ std::uint64_t parse_session_id(const std::string& text) {
 std::string session_id_text(std::uint64_t id) { return fmt::format("{:016x}", id); }
 
 AuthSettings auth_settings(const LcmSettings& lcm, const AuthOptions& cli,
-                           const std::string& config) {
+                           const std::string& config, const std::vector<std::string>& read_files) {
   AuthSettings a;
   a.session = parse_session_id(cli.session_id.empty() ? lcm.session_id : cli.session_id);
-  const std::string& file = cli.key_file.empty() ? lcm.key_file : cli.key_file;
   if (cli.insecure) {  // overrides [lcm] key_file: the command line is explicit
     if (!cli.key_file.empty())
       throw AuthError("--insecure and --key-file " + cli.key_file + " contradict each other");
     return a;
   }
-  if (file.empty())
-    throw AuthError(fmt::format(
-        "no key for the bus: give [lcm] key_file in {} or --key-file FILE (scripts/rig up "
-        "creates one), or --insecure if every host on the bus is trusted",
-        config));
-  a.key = load_key_file(file);
+  const FoundKeyFile found = find_key_file(lcm, cli, config, read_files);  // @throws AuthError
+  try {
+    a.key = load_key_file(found.path);
+  } catch (const AuthError& e) {
+    // A key that is there but unusable is never replaced by the next place's: say where it was.
+    if (found.where == "--key-file") throw;
+    throw AuthError(fmt::format("{} (the bus key of {})", e.what(), found.where));
+  }
   return a;
 }
 

@@ -104,8 +104,9 @@ def main(argv):
                        description="The processes `up` started, the last logged task, and what "
                        "ffrig-status hears on the bus: each process's heartbeat (state, task, "
                        "messages per second, losses, decode errors), the channel rates, theta in "
-                       "use, the last task end (overruns, resends) and decision. Exit 1 when a "
-                       "process is silent.")
+                       "use, the last task end (overruns, resends) and decision. A controller "
+                       "that ran its session to the end and exited shows as finished. Exit 1 "
+                       "when a process is silent that should not be.")
     bus_options(p)
     p.add_argument("--wait", type=float, default=1.6, help="[s] how long to listen")
     p.add_argument("--json", action="store_true", help="the bus part as JSON")

@@ -105,6 +105,21 @@ def cmd_down(args):
     return 0
 
 
+def finished_session(folder):
+    """What the controller's summary (controller.json) says of a session it finished, or None
+    if it did not finish it (it is still running, or was killed)."""
+    try:
+        with open(os.path.join(folder, "controller.json")) as f:
+            summary = json.load(f)
+    except (OSError, ValueError):
+        return None
+    if not summary.get("finished"):
+        return None
+    return (f"{'complete' if summary.get('complete') else 'stopped early'}, "
+            f"{summary.get('tasks_run', 0)} tasks run, {summary.get('updates_applied', 0)} "
+            "updates applied")
+
+
 def cmd_status(args):
     name = "host" if args.host_bus else args.netns
     state = load_state(name)
@@ -124,6 +139,12 @@ def cmd_status(args):
         pass
     cmd = bus.prefix("lab" if bus.hosts else "controller") + [
         layout.program("ffrig-status"), "--config", state["config"], "--wait", str(args.wait)]
+    # A controller that ran its session and exited is finished, not missing: a normal state.
+    pid = state["pids"].get("controller")
+    done = finished_session(state["session"]) if pid is not None and not alive(pid) else None
+    if done:
+        say(f"  session finished: {done}")
+        cmd += ["--finished", f"controller={done}"]
     if args.json:
         cmd.append("--json")
     p = subprocess.run(cmd, capture_output=True, text=True)

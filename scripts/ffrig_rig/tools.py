@@ -2,6 +2,7 @@
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -33,6 +34,27 @@ def free_display():
         if not os.path.exists(f"/tmp/.X11-unix/X{n}") and not os.path.exists(f"/tmp/.X{n}-lock"):
             return n
     raise RigError("no free X display number for Xvfb")
+
+
+def display_problem(prefix, env):
+    """Why lcm-spy's window cannot open ("" if it can): no $DISPLAY, or one that cannot be opened
+    from where spy runs (the rig's network namespace: a TCP display such as ssh -X's
+    localhost:10 is not reachable from there). Asked before the JVM starts, so that the answer
+    is one line, not Java's HeadlessException."""
+    display = env.get("DISPLAY", "")
+    if not display:
+        return "$DISPLAY is not set (no X server)"
+    if not shutil.which("xdpyinfo"):  # x11-utils: without it, try and let Java say
+        return ""
+    try:
+        p = subprocess.run(prefix + ["xdpyinfo"], env=env, capture_output=True, text=True,
+                           timeout=10)
+    except subprocess.TimeoutExpired:
+        return f"display {display} does not answer"
+    if p.returncode != 0:
+        return (f"cannot open display {display}" +
+                (" from the rig's network namespace" if prefix else ""))
+    return ""
 
 
 def joined_bus(args):
@@ -92,6 +114,12 @@ def cmd_spy(args):
             while not os.path.exists(f"/tmp/.X11-unix/X{n}") and time.monotonic() < deadline:
                 time.sleep(0.05)
         if not headless:
+            problem = display_problem(bus.prefix(host), env)
+            if problem:
+                raise RigError(f"lcm-spy needs a display: {problem}; headless: `scripts/rig spy "
+                               "--check 10` (lcm-spy on a private Xvfb: lists every channel and "
+                               "the type it decoded; --screenshot FILE.png saves its window), or "
+                               "the bus as text: `scripts/rig status`, `ffrig-status --follow`")
             cmd = bus.prefix(host) + java + ["-cp", java_classpath(), "lcm.spy.Spy",
                                              f"--lcm-url={bus.url}"]
             say(f"rig: lcm-spy on {bus.url}" + (f" in {bus.host_of(host)}" if bus.host_of(host)

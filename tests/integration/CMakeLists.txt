@@ -86,3 +86,9 @@ set_tests_properties(integration.rig_spy_decodes_every_channel PROPERTIES RUN_SE
 # the rig and the study, and failed updates in the last line and exit code.
 ffrig_lab_test(rig_config_errors_named_at_the_users_line "integration;lab" 90 test_rig_config_errors.py)
 ffrig_lab_test(own_stage_through_rig_and_study "integration;lab" 240 test_own_stage.py)
+# Issue 29, a newcomer's first hour: --help of every program and launcher command; the bus key
+# found where the launcher made it; a finished session's status; spy without a display; m2's
+# reason; an own stage with a parameter at 0 and no [limits] through the rig and ffrig-session.
+ffrig_lab_test(every_help_works "integration" 120 test_every_help.py)
+ffrig_lab_test(first_hour_key_status_spy "integration;lab" 240 test_first_hour.py)
+ffrig_lab_test(own_stage_zero_parameter_no_limits "integration;lab" 240 test_own_stage_zero.py)

@@ -146,6 +146,37 @@ TEST(SessionReport, AnIntervalMissingTheta0IsNotConverged) {
   EXPECT_EQ(r["outcome"], "complete: 2 tasks, 2 updates applied, not converged");
 }
 
+// Issue 29: a theta the guard refused, then the no-theta policy when the wait ended: two
+// decisions for one task. The outcome counts the 2 tasks' updates, not the 4 decisions, and
+// names the guard's reason, not the policy's.
+TEST(SessionReport, RefusalAndPolicyDecisionsOfOneTaskCountOnce) {
+  SessionMessages s = tuned_session();
+  auto policy = [](std::int64_t for_task) {
+    ffrig_lcm::theta_decision_t d = decision(for_task, false, {16.0, 1e-5},
+                                             "no theta within 10 s; no-theta policy 'repeat': the "
+                                             "next task runs with the same theta");
+    d.task = -1;
+    return d;
+  };
+  const std::string guard = "theta_s would move by 9.5e-08 from 0 (limit 0); still waiting";
+  s.decisions = {decision(0, false, {16.0, 1e-5}, guard), policy(0),
+                 decision(1, false, {16.0, 1e-5}, guard), policy(1)};
+  s.end = session_end(true, 0, 4, {16.0, 1e-5});
+  const json r = build_session_report(s, {}, kContext);
+  EXPECT_EQ(r["updates_refused"], 4);  // the controller's count: decisions
+  EXPECT_EQ(r["outcome"],
+            "0 of 2 updates applied: every task refused (theta_s would move by 9.5e-08 from 0 "
+            "(limit 0))");
+  // One task refused so, one applied: "1 refused", not 2.
+  s.decisions = {decision(0, true, {22.0, 3e-5}), decision(1, false, {22.0, 3e-5}, guard),
+                 policy(1)};
+  s.end = session_end(true, 1, 2, {22.0, 3e-5});
+  const std::string outcome = build_session_report(s, {}, kContext)["outcome"];
+  EXPECT_NE(outcome.find("2 tasks, 1 updates applied, 1 refused (theta_s would move"),
+            std::string::npos)
+      << outcome;
+}
+
 TEST(SessionReport, EveryUpdateRefusedIsNotTuned) {
   SessionMessages s = tuned_session();
   s.decisions = {decision(0, false, {16.0, 1e-5}, "servo samples missing; k = 10..19"),

@@ -89,6 +89,54 @@ TEST(UpdateLimits, NoFloorMeansNoMoveFromZero) {
   EXPECT_TRUE(check_update(l, Eigen::Vector2d(0, 1), Eigen::Vector2d(0, 2), kNames).accepted);
 }
 
+TEST(UpdateLimits, AParameterAtZeroMovesWithinItsIntervalWithoutMinStep) {
+  UpdateLimits l;  // an own basis: no min_step; interval_steps 4 by default
+  const Eigen::Vector2d cur(10.0, 0.0);
+  // The case: theta_j = 0 and a step of 9.5e-8 with a std of 5e-8 (half-width 9.8e-8).
+  const Eigen::Vector2d std(0.01, 5e-8);
+  EXPECT_TRUE(check_update(l, cur, Eigen::Vector2d(10.5, 9.5e-8), kNames, std).accepted);
+  // Up to 4 half-widths (4 x 1.96 x 5e-8 = 3.92e-7), and not beyond.
+  EXPECT_TRUE(check_update(l, cur, Eigen::Vector2d(10.5, -3.9e-7), kNames, std).accepted);
+  const UpdateDecision d = check_update(l, cur, Eigen::Vector2d(10.5, 4e-7), kNames, std);
+  EXPECT_FALSE(d.accepted);
+  EXPECT_TRUE(has(d.reason, "theta_s would move by 4e-07 from 0 (limit 3.91992797e-07"))
+      << d.reason;
+  EXPECT_TRUE(has(d.reason, "interval_steps 4 x the update's 95% half-width 9.79981992e-08"))
+      << d.reason;
+  // Without the update's std (or with interval_steps 0) a parameter at 0 does not move.
+  EXPECT_FALSE(check_update(l, cur, Eigen::Vector2d(10.5, 9.5e-8), kNames).accepted);
+  l.interval_steps = 0.0;
+  EXPECT_FALSE(check_update(l, cur, Eigen::Vector2d(10.5, 9.5e-8), kNames, std).accepted);
+}
+
+TEST(UpdateLimits, AWildStepFromZeroIsStillRefused) {
+  UpdateLimits l;
+  const Eigen::Vector2d cur(10.0, 0.0);
+  // A step of 1 from 0 that the update itself is sure of to 1e-6: not what its data allow.
+  const UpdateDecision d =
+      check_update(l, cur, Eigen::Vector2d(10.0, 1.0), kNames, Eigen::Vector2d(0.01, 1e-6));
+  EXPECT_FALSE(d.accepted);
+  EXPECT_TRUE(has(d.reason, "theta_s would move by 1 from 0")) << d.reason;
+  // A std that says nothing (NaN, negative, infinite) floors nothing.
+  for (double bad : {kNaN, -1.0, kInf})
+    EXPECT_FALSE(
+        check_update(l, cur, Eigen::Vector2d(10.0, 1e-9), kNames, Eigen::Vector2d(0.01, bad))
+            .accepted)
+        << bad;
+  // The relative limit still rules a large theta: 10 x 10 = 100, whatever the interval.
+  EXPECT_FALSE(check_update(l, cur, Eigen::Vector2d(111.0, 0.0), kNames, Eigen::Vector2d(1.0, 0.0))
+                   .accepted);
+}
+
+TEST(UpdateLimits, IntervalStepsMustBeFiniteAndNonNegative) {
+  UpdateLimits l;
+  EXPECT_EQ(limits_problem(l, 2), "");
+  l.interval_steps = -1.0;
+  EXPECT_TRUE(has(limits_problem(l, 2), "[limits] interval_steps = -1 must be finite and >= 0"));
+  l.interval_steps = kInf;
+  EXPECT_FALSE(limits_problem(l, 2).empty());
+}
+
 TEST(UpdateLimits, NonFiniteProposalsAreRefused) {
   const UpdateLimits l = paper_like();
   const Eigen::Vector2d cur(16, 1e-5);

@@ -27,10 +27,15 @@ struct UpdateLimits {
   Eigen::VectorXd upper;
   /// Per-parameter sign (empty = any).
   std::vector<SignConstraint> sign;
-  /// A step may move theta_i by at most max(max_relative_step |theta_i|, min_step_i): relative
-  /// where theta_i is large, an absolute floor at and near zero (where a relative limit is 0).
+  /// A step may move theta_i by at most max(max_relative_step |theta_i|, min_step_i,
+  /// interval_steps h_i), h_i the half-width of the update's own 95 % interval (1.96 std_i):
+  /// relative where theta_i is large; at and near zero, where a relative limit is 0, an absolute
+  /// floor of the user's (min_step) or, without one, of the data's: a step within a few
+  /// half-widths of the estimate's own uncertainty is what the data say, not a wild step.
   double max_relative_step = 10.0;
-  Eigen::VectorXd min_step;  ///< [units of theta_i] per parameter (empty = 0: no move from 0)
+  Eigen::VectorXd min_step;  ///< [units of theta_i] per parameter (empty = 0)
+  /// [-] finite, >= 0 (0: no floor from the interval, only min_step)
+  double interval_steps = 4.0;
 };
 
 struct UpdateDecision {
@@ -45,8 +50,11 @@ std::string outside_limits(const UpdateLimits& limits, const Eigen::VectorXd& th
                            const std::vector<std::string>& names);
 
 /// Checks a proposed theta against the limits; `names` label the parameters in the reason.
+/// `std`: the update's std per parameter (its 95 % half-width is 1.96 std), for the floor of
+/// interval_steps; empty, or a non-finite or negative entry: no floor from the interval.
 UpdateDecision check_update(const UpdateLimits& limits, const Eigen::VectorXd& current,
-                            const Eigen::VectorXd& proposed, const std::vector<std::string>& names);
+                            const Eigen::VectorXd& proposed, const std::vector<std::string>& names,
+                            const Eigen::VectorXd& std = Eigen::VectorXd());
 
 /// Makes every -0 in `theta` +0 (in place, no allocation): a passed update is applied so, one
 /// bit pattern for zero, so that theta_prev comparisons and logged bits agree.

@@ -69,11 +69,14 @@ struct AuthOptions {
   std::string session_id;
   bool insecure = false;
 };
-/// The settings a process runs with: --key-file else [lcm] key_file; --session-id else
-/// [lcm] session_id; --insecure: no key even if [lcm] key_file names one. Without a key and
-/// without --insecure: @throws AuthError saying how to give one (`config` names the file).
+/// The settings a process runs with: the key file found in the order of key_lookup.hpp
+/// (--key-file, [lcm] key_file, the rig.toml beside each of `read_files`, $FFRIG_KEY_FILE,
+/// ~/.config/ffrig/bus.key); --session-id else [lcm] session_id; --insecure: no key even if
+/// [lcm] key_file names one. Without a key and without --insecure: @throws AuthError listing
+/// every place looked in and why each had none (`config` names the file).
 AuthSettings auth_settings(const LcmSettings& lcm, const AuthOptions& cli,
-                           const std::string& config);
+                           const std::string& config,
+                           const std::vector<std::string>& read_files = {});
 
 /// Signs what one instance publishes. Not thread-safe: one per publishing thread.
 class Signer {
