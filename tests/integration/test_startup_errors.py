@@ -33,10 +33,14 @@ r = rig.run([os.path.join(rig.BIN, "ffrig-controller"), "--config", config])
 rig.check(r.returncode == 3 and "no heartbeat from ffrig-plant (on FFRIG_HEARTBEAT_PLANT)" in r.stderr,
           f"missing processes named ({r.stderr.strip()})")
 # The bus key: none given, or readable by others, and the process refuses to start, saying why.
+# A home without a key and no $FFRIG_KEY_FILE: the places the key is looked for hold none.
 no_key = work.config("[controller]\nstartup_timeout = 0.5\n", "no_key.toml")
+keyless = {k: v for k, v in os.environ.items() if k != "FFRIG_KEY_FILE"}
+keyless["HOME"] = work.file("home")
 for name in ["ffrig-plant", "ffrig-controller", "ffrig-logger", "ffrig-tuner"]:
     extra = ["--watch"] if name == "ffrig-tuner" else []
-    r = rig.run([os.path.join(rig.BIN, name), "--config", no_key] + extra)
+    r = subprocess.run([os.path.join(rig.BIN, name), "--config", no_key] + extra,
+                       capture_output=True, text=True, timeout=60, env=keyless)
     rig.check(r.returncode == 2 and "no key for the bus" in r.stderr and "--insecure" in r.stderr,
               f"{name}: no key, no start ({r.stderr.strip()})")
 readable = work.key("readable.key")

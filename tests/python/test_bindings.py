@@ -100,7 +100,10 @@ def test_exceptions_carry_type_and_message(task, config):
         ffrig.Config.from_dict({"tuning": {"method": object()}})
 
 
-def test_task_log_errors(tmp_path, task, config):
+def test_task_log_errors(tmp_path, task, config, monkeypatch):
+    # No key anywhere the module looks (the user's ~/.config/ffrig/bus.key is not this test's).
+    monkeypatch.setenv("HOME", str(tmp_path))
+    monkeypatch.delenv("FFRIG_KEY_FILE", raising=False)
     bad = tmp_path / "garbage.lcmlog"
     bad.write_bytes(b"not an LCM log at all")
     with pytest.raises(ffrig.LogFileError) as info:
