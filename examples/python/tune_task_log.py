@@ -32,9 +32,12 @@ try:
 except ImportError as e:
     # Another python3 first on PATH (a pyenv shim, a virtualenv) may see the ffrig module on
     # PYTHONPATH but not Debian's NumPy, SciPy and matplotlib: say so in one line.
-    sys.exit(f"tune_task_log.py: {sys.executable} has no module {e.name or e}: run it with "
-             f"Debian's /usr/bin/python3 (python3-numpy, python3-scipy, python3-matplotlib; "
-             f"ffrig on PYTHONPATH), e.g. /usr/bin/python3 {sys.argv[0]}")
+    missing = "ffrig (PYTHONPATH=build/lib/python3/dist-packages, or python3-ffrig)" \
+        if e.name == "ffrig" else (e.name or str(e))
+    how = (f"run it with Debian's /usr/bin/python3: /usr/bin/python3 {sys.argv[0]}"
+           if os.path.realpath(sys.executable) != os.path.realpath("/usr/bin/python3")
+           else "scripts/setup.sh installs python3-numpy, python3-scipy, python3-matplotlib")
+    sys.exit(f"tune_task_log.py: {sys.executable} has no module {missing}; {how}")
 
 
 def logged_tasks(args, config):

@@ -23,3 +23,19 @@ def test_example_runs_end_to_end(tmp_path):
         path = out / name
         assert path.exists() and path.stat().st_size > 1000, name
     assert (out / "theta.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_example_says_in_one_line_what_is_missing_or_wrong(tmp_path, monkeypatch):
+    """Issue 29: another python3 without NumPy (here: -S, no site packages), and a task file
+    that is not one, each end in one line naming the problem, not a traceback."""
+    script = os.path.join(SOURCE, "examples", "python", "tune_task_log.py")
+    p = subprocess.run([sys.executable, "-S", script, "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=60, env={"PATH": "/usr/bin:/bin"})
+    assert p.returncode == 1 and "Traceback" not in p.stderr, p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and "has no module" in p.stderr, p.stderr
+    bad = tmp_path / "task_0000.lcmlog"
+    bad.write_bytes(b"not an LCM log")
+    p = subprocess.run([sys.executable, script, str(bad), "--insecure", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 1 and "Traceback" not in p.stderr, p.stderr
+    assert p.stderr.startswith("tune_task_log.py: LogFileError: "), p.stderr

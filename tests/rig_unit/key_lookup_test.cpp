@@ -12,6 +12,7 @@
 #include <fstream>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/settings.hpp"
@@ -105,16 +106,16 @@ TEST_F(KeyLookup, NoKeyAnywhereListsEveryPlaceAndWhy) {
     FAIL() << "a key was found";
   } catch (const AuthError& e) {
     const std::string m = e.what();
-    for (const std::string part :
-         {"no key for the bus; looked in, in this order:\n  1. --key-file: not given",
-          "\n  2. [lcm] key_file of paper.toml: empty",
-          "\n  3. [lcm] key_file of " + path("session/rig.toml") + " beside " +
-              path("session/task_0000.lcmlog") + ": empty",
-          "\n  4. [lcm] key_file of " + path("elsewhere/rig.toml") + " beside " +
-              path("elsewhere/task_0001.lcmlog") + ": no rig.toml there",
-          "\n  5. $FFRIG_KEY_FILE: not set",
-          "\n  6. " + path("home") + "/.config/ffrig/bus.key: no such file",
-          "or --insecure if every host on the bus is trusted"})
+    for (const std::string& part : std::vector<std::string>{
+             "no key for the bus; looked in, in this order:\n  1. --key-file: not given",
+             "\n  2. [lcm] key_file of paper.toml: empty",
+             "\n  3. [lcm] key_file of " + path("session/rig.toml") + " beside " +
+                 path("session/task_0000.lcmlog") + ": empty",
+             "\n  4. [lcm] key_file of " + path("elsewhere/rig.toml") + " beside " +
+                 path("elsewhere/task_0001.lcmlog") + ": no rig.toml there",
+             "\n  5. $FFRIG_KEY_FILE: not set",
+             "\n  6. " + path("home") + "/.config/ffrig/bus.key: no such file",
+             "or --insecure if every host on the bus is trusted"})
       EXPECT_NE(m.find(part), std::string::npos) << part << "\nin\n" << m;
   }
 }
