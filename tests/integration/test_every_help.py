@@ -10,8 +10,9 @@ import lab
 import rig
 
 BIN = os.path.join(lab.BUILD, "bin")
+# The rig's programs; the GoogleTest binaries that share build/bin are tests, not programs.
 programs = sorted(f for f in os.listdir(BIN)
-                  if os.path.isfile(os.path.join(BIN, f)) and
+                  if os.path.isfile(os.path.join(BIN, f)) and not f.endswith("_tests") and
                   os.stat(os.path.join(BIN, f)).st_mode & stat.S_IXUSR)
 rig.check(len(programs) >= 12 and "ffrig-lcm-pingpong" in programs,
           f"build/bin holds the rig's programs ({programs})")
@@ -19,7 +20,9 @@ for name in programs:
     p = subprocess.run([os.path.join(BIN, name), "--help"], capture_output=True, text=True,
                        timeout=60, env=lab.env())
     rig.check(p.returncode == 0, f"{name} --help exits 0 ({p.returncode}: {p.stderr.strip()[:300]})")
-    rig.check(re.search(r"^usage:", p.stdout, re.IGNORECASE | re.MULTILINE) is not None,
+    # Google Benchmark's programs (ffrig-bench-*) answer with their flags instead of "usage".
+    usage = r"^usage:" if not name.startswith("ffrig-bench-") else r"--benchmark_filter"
+    rig.check(re.search(usage, p.stdout, re.IGNORECASE | re.MULTILINE) is not None,
               f"{name} --help prints its usage on stdout ({p.stdout[:200]!r})")
 
 # The launcher: its own --help names every command, and each command's --help works.

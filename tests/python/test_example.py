@@ -25,7 +25,7 @@ def test_example_runs_end_to_end(tmp_path):
     assert (out / "theta.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_example_says_in_one_line_what_is_missing_or_wrong(tmp_path, monkeypatch):
+def test_example_says_in_one_line_what_is_missing_or_wrong(tmp_path):
     """Issue 29: another python3 without NumPy (here: -S, no site packages), and a task file
     that is not one, each end in one line naming the problem, not a traceback."""
     script = os.path.join(SOURCE, "examples", "python", "tune_task_log.py")
