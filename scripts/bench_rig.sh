@@ -16,7 +16,7 @@ cd "$(dirname "$0")/.."
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 rc=0
-tests/integration/in_netns.sh python3 scripts/bench_rig.py "$@" 2>&1 | tee "$out" || rc=$?
+tests/integration/in_netns.sh /usr/bin/python3 scripts/bench_rig.py "$@" 2>&1 | tee "$out" || rc=$?
 [ "$rc" -ne 0 ] && exit "$rc"
 if grep -niE '\berror\b|: cannot ' "$out" >&2; then
   echo "bench_rig: the run printed the error lines above (line numbers of its output)" >&2
