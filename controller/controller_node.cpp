@@ -615,8 +615,8 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
       for (Eigen::Index i = 0; i < cov.rows(); ++i)
         for (Eigen::Index j = 0; j < cov.cols(); ++j)
           cov(i, j) = m.covariance[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
-      const StopVerdict stop =
-          apply_stop_rule(config_.rig.stop, to_vector(m.delta), cov, for_task, converged_after_);
+      const StopVerdict stop = apply_stop_rule(config_.rig.stop, to_vector(m.delta), cov,
+                                               theta_covariance_, for_task, converged_after_);
       if (stop.converged)
         fmt::print(
             "ffrig-controller: converged after task {} (Wald T = {:.3g} <= {:.3g} at level "
@@ -641,6 +641,7 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
       }
       last_theta_latency_us_ = (monotonic_ns() - last_sample_ns) / 1000;
       theta_ = to_vector(m.theta_next);
+      theta_covariance_ = cov;
       canonicalize_zeros(theta_);
       decide(m.task, for_task, true, "");
       fmt::print("ffrig-controller: last sample of task {} -> theta decided: {:.1f} ms\n", for_task,

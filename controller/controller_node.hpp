@@ -133,6 +133,9 @@ class ControllerNode {
   FeedbackFeedforwardController controller_;
   UpdateScheduler scheduler_;
   Eigen::VectorXd theta_;
+  // Covariance of theta_ (that of the update it came from; empty for theta_init): the stop rule
+  // tests an update against its own covariance plus this (core/stop_rule.hpp).
+  Eigen::MatrixXd theta_covariance_;
   std::vector<std::string> names_;
   std::int64_t Ts_ns_;
   std::int64_t last_theta_latency_us_ = -1;

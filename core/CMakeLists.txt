@@ -18,6 +18,7 @@ add_library(ffrig_core
   src/random.cpp
   src/reference.cpp
   src/residual_diagnostics.cpp
+  src/residual_whitening.cpp
   src/robust_covariance.cpp
   src/lagged_products.cpp
   src/stop_rule.cpp

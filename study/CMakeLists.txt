@@ -1,6 +1,6 @@
 # ffrig_study: the Monte Carlo engine of the paper's simulation study (no I/O).
 add_library(ffrig_study src/monte_carlo.cpp src/statistics.cpp src/flexibility.cpp
-            src/disagreement.cpp src/update_warnings.cpp)
+            src/disagreement.cpp src/update_warnings.cpp src/alarm_calibration.cpp)
 target_include_directories(ffrig_study PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
 target_link_libraries(ffrig_study PUBLIC ffrig_engine Threads::Threads PRIVATE ffrig_warnings)
@@ -22,6 +22,11 @@ find_package(PNG REQUIRED)
 add_library(ffrig_study_figures src/figures.cpp src/png_file.cpp)
 target_link_libraries(ffrig_study_figures PUBLIC ffrig_study_figure_data
                       PRIVATE PkgConfig::PLPLOT PNG::PNG ffrig_warnings)
+
+# ffrig-alarm-calibration: the alarms' rejection rates on one stage (scripts/calibrate_alarms.sh).
+add_executable(ffrig-alarm-calibration ffrig_alarm_calibration.cpp)
+target_link_libraries(ffrig-alarm-calibration PRIVATE ffrig_study ffrig_config CLI11::CLI11
+                      ffrig_warnings)
 
 add_executable(ffrig-study ffrig_study.cpp)
 target_link_libraries(ffrig-study PRIVATE ffrig_study_io ffrig_study_figures CLI11::CLI11

@@ -13,6 +13,7 @@
 #include "ffrig/estimator.hpp"
 #include "ffrig/filter.hpp"
 #include "ffrig/lagged_products.hpp"
+#include "ffrig/robust_covariance.hpp"
 
 namespace ffrig {
 
@@ -80,46 +81,40 @@ std::vector<double> model_set_output_error(const LoopModel& model, const TaskDat
   return out;
 }
 
-ModelSetDiagnostics diagnose_residual(const std::vector<double>& eps_hat, const NoiseColour& colour,
-                                      const Eigen::MatrixXd& z, const std::vector<double>& r,
+ModelSetDiagnostics diagnose_residual(const std::vector<double>& w, const Eigen::MatrixXd& z,
+                                      const std::vector<double>& r,
                                       const std::vector<std::string>& z_names,
                                       const DiagnosticsConfig& config, const std::string& who,
                                       std::vector<std::string>& warnings) {
   ModelSetDiagnostics d;
-  const std::size_t n = eps_hat.size();
+  const std::size_t n = w.size();
   if (n < 2) return d;
   d.computed = true;
   double ss = 0.0;
-  for (double v : eps_hat) ss += v * v;
+  for (double v : w) ss += v * v;
   d.residual_rms = std::sqrt(ss / static_cast<double>(n));
-  d.noise_order = colour.order();
+  // The model-set alarm's level, split over its three tests (header).
   const double alpha = config.level;
+  const double each = alpha / 3.0;
 
-  // Level: eps_hat = -eps for S H = 1 in the model set.
+  // Level: the whitened residual is -eps for S H = 1 in the model set.
   if (config.expected_noise_rms > 0.0) {
     d.expected_rms = config.expected_noise_rms;
     const double ratio = d.residual_rms / d.expected_rms;
     if (!(ratio <= config.rms_ratio_limit && ratio >= 1.0 / config.rms_ratio_limit))
       warnings.push_back(fmt::format(
           "{}: model set: residual RMS {:.3g} m is {:.3g} x the expected noise level {:.3g} m "
-          "(limit {:.3g} x; sampling error {:.2g} relative): the noise level or the model set is "
-          "wrong",
+          "(limit {:.3g} x; sampling error {:.2g} relative): the [noise] lambda or the model set "
+          "is wrong; measure the standstill noise and compare",
           who, d.residual_rms, ratio, d.expected_rms, config.rms_ratio_limit,
           1.0 / std::sqrt(2.0 * static_cast<double>(n))));
   }
-
-  // Prediction errors of the noise model, and A applied to the signals they are tested against.
-  thread_local std::vector<double> eta, x, products;  // scratch, reused from update to update
-  eta = eps_hat;
-  apply_ar(colour, eta);
-  double eta_ss = 0.0;
-  for (double v : eta) eta_ss += v * v;
-  const double sigma = std::sqrt(eta_ss / static_cast<double>(n));
+  const double sigma = d.residual_rms;
   if (!(sigma > 0.0)) return d;
 
-  // Whiteness: Ljung-Box on eta, m - p degrees of freedom.
+  // Whiteness: Ljung-Box, m degrees of freedom (the colour is known, not fitted).
   const int m = std::min<int>(config.whiteness_lags, static_cast<int>(n) - 1);
-  const std::vector<double> g = autocovariance(eta.data(), n, m);
+  const std::vector<double> g = autocovariance(w.data(), n, m);
   const double N = static_cast<double>(n);
   double q = 0.0;
   for (int k = 1; k <= m; ++k) {
@@ -127,48 +122,49 @@ ModelSetDiagnostics diagnose_residual(const std::vector<double>& eps_hat, const 
     q += rho * rho / (N - k);
   }
   d.whiteness_q = N * (N + 2.0) * q;
-  d.whiteness_dof = std::max(1, m - d.noise_order);
+  d.whiteness_dof = std::max(1, m);
   d.whiteness_p = boost::math::cdf(
       boost::math::complement(boost::math::chi_squared(d.whiteness_dof), d.whiteness_q));
-  if (d.whiteness_p < alpha)
+  if (d.whiteness_p < each)
     warnings.push_back(fmt::format(
-        "{}: model set: residual not white: Ljung-Box Q = {:.4g} at lags 1..{} ({} dof after the "
-        "AR({}) noise model), p = {:.2g} < {:.3g}: the plant is outside the model set or the noise "
-        "is not stationary",
-        who, d.whiteness_q, m, d.whiteness_dof, d.noise_order, d.whiteness_p, alpha));
+        "{}: model set: residual not white: Ljung-Box Q = {:.4g} at lags 1..{} ({} dof), p = "
+        "{:.2g} < {:.3g} (the model-set level {:.3g} over 3 tests), after whitening by the stated "
+        "noise model: the plant is outside the model set (a resonance, a delay: extend the basis) "
+        "or the noise is not as stated in [noise]",
+        who, d.whiteness_q, m, d.whiteness_dof, d.whiteness_p, each, alpha));
 
-  // Cross-correlation with the instrument columns and with r, prewhitened by the same A.
+  // Cross-correlation with the instrument columns and with r.
+  thread_local std::vector<double> x, products;  // scratch, reused from update to update
   const int lags = config.correlation_lags;
   const auto nz = z.cols();
-  d.xcorr_bound = bonferroni_bound(alpha, static_cast<double>(lags + 1) * static_cast<double>(nz));
+  d.xcorr_bound = bonferroni_bound(each, static_cast<double>(lags + 1) * static_cast<double>(nz));
   d.xcorr_instrument.resize(nz);
   double worst = 0.0;
   Eigen::Index worst_col = 0;
   x.resize(n);
   for (Eigen::Index c = 0; c < nz; ++c) {
     for (std::size_t t = 0; t < n; ++t) x[t] = z(static_cast<Eigen::Index>(t), c);
-    apply_ar(colour, x);
     Eigen::Index at = 0;
-    d.xcorr_instrument[c] = max_normalised_xcorr(eta, sigma, x.data(), n, lags, at, products);
+    d.xcorr_instrument[c] = max_normalised_xcorr(w, sigma, x.data(), n, lags, at, products);
     if (d.xcorr_instrument[c] > worst)
       worst = d.xcorr_instrument[c], worst_col = c, d.xcorr_instrument_lag = at;
   }
   if (worst > d.xcorr_bound)
     warnings.push_back(fmt::format(
         "{}: model set: residual correlated with the instrument {}: max |s| = {:.3g} at lag {} > "
-        "{:.3g} (lags 0..{}, level {:.3g}): the plant is outside the model set",
+        "{:.3g} (lags 0..{}, level {:.3g} of the model set's {:.3g}): the reference drives an "
+        "error the basis cannot produce: the plant is outside the model set (extend the basis)",
         who, column_label(z_names, worst_col), worst, d.xcorr_instrument_lag, d.xcorr_bound, lags,
-        alpha));
-  const double r_bound = bonferroni_bound(alpha, static_cast<double>(lags + 1));
-  x = r;
-  apply_ar(colour, x);
+        each, alpha));
+  d.xcorr_reference_bound = bonferroni_bound(each, static_cast<double>(lags + 1));
   d.xcorr_reference =
-      max_normalised_xcorr(eta, sigma, x.data(), n, lags, d.xcorr_reference_lag, products);
-  if (d.xcorr_reference > r_bound)
+      max_normalised_xcorr(w, sigma, r.data(), n, lags, d.xcorr_reference_lag, products);
+  if (d.xcorr_reference > d.xcorr_reference_bound)
     warnings.push_back(fmt::format(
         "{}: model set: residual correlated with r: max |s| = {:.3g} at lag {} > {:.3g} (lags "
-        "0..{}, level {:.3g}): the plant is outside the model set",
-        who, d.xcorr_reference, d.xcorr_reference_lag, r_bound, lags, alpha));
+        "0..{}, level {:.3g} of the model set's {:.3g}): the reference drives an error the basis "
+        "cannot produce: the plant is outside the model set (extend the basis)",
+        who, d.xcorr_reference, d.xcorr_reference_lag, d.xcorr_reference_bound, lags, each, alpha));
   return d;
 }
 

@@ -61,11 +61,22 @@ WaldTest wald_test(const Eigen::VectorXd& delta, const Eigen::MatrixXd& covarian
   return t;
 }
 
+Eigen::MatrixXd update_difference_covariance(const Eigen::MatrixXd& covariance,
+                                             const Eigen::MatrixXd& theta_covariance) {
+  if (theta_covariance.size() == 0) return covariance;
+  if (theta_covariance.rows() != covariance.rows() || theta_covariance.cols() != covariance.cols())
+    throw ConfigError(fmt::format("stop rule: the update's covariance is {}x{}, theta^j's {}x{}",
+                                  covariance.rows(), covariance.cols(), theta_covariance.rows(),
+                                  theta_covariance.cols()));
+  return covariance + theta_covariance;
+}
+
 StopVerdict apply_stop_rule(const StopRule& rule, const Eigen::VectorXd& delta,
-                            const Eigen::MatrixXd& covariance, std::int64_t task,
+                            const Eigen::MatrixXd& covariance,
+                            const Eigen::MatrixXd& theta_covariance, std::int64_t task,
                             std::int64_t& converged_after) {
   StopVerdict v;
-  v.wald = wald_test(delta, covariance, rule.level);
+  v.wald = wald_test(delta, update_difference_covariance(covariance, theta_covariance), rule.level);
   if (converged_after < 0 && !v.wald.significant) {
     converged_after = task;
     v.converged = true;

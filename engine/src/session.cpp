@@ -44,6 +44,7 @@ void InProcessSession::restart(std::uint64_t realization) {
   realization_ = realization;
   scheduler_.reset();
   theta_ = config_.theta_init;
+  theta_covariance_.resize(0, 0);
   next_task_ = 0;
   converged_after_ = -1;
   last_ = 1;
@@ -63,8 +64,9 @@ void InProcessSession::apply_update(TaskOutcome& out, std::optional<Update> upda
                                     const std::string& error) {
   if (update) {
     out.update = std::move(update);
-    const StopVerdict stop = apply_stop_rule(config_.stop, out.update->delta,
-                                             out.update->covariance, out.task, converged_after_);
+    const StopVerdict stop =
+        apply_stop_rule(config_.stop, out.update->delta, out.update->covariance, theta_covariance_,
+                        out.task, converged_after_);
     out.wald = stop.wald;
     out.converged = stop.converged;
     out.session_ends = stop.converged && stop.end_session;
@@ -78,6 +80,7 @@ void InProcessSession::apply_update(TaskOutcome& out, std::optional<Update> upda
           check_update(config_.limits, theta_, out.update->theta_next, config_.basis.names());
       if (out.decision.accepted) {
         theta_ = out.update->theta_next;
+        theta_covariance_ = out.update->covariance;
         canonicalize_zeros(theta_);
       }
     }

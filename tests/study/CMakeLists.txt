@@ -19,3 +19,13 @@ add_test(NAME study_evaluate_on
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/evaluate_on_test.sh $<TARGET_FILE:ffrig-study>
                  ${PROJECT_SOURCE_DIR}/study/references)
 set_tests_properties(study_evaluate_on PROPERTIES LABELS study TIMEOUT 300)
+
+# Every alarm at its level (issue 31): rejection counts over 400 realizations of three stages in
+# the model set against binomial bounds (alarm_calibration.hpp). Slow: ~ 8000 updates.
+add_executable(ffrig_alarm_calibration_tests alarm_calibration_test.cpp)
+target_compile_definitions(ffrig_alarm_calibration_tests PRIVATE
+                           FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(ffrig_alarm_calibration_tests PRIVATE ffrig_study ffrig_config
+                      GTest::gtest_main ffrig_warnings)
+gtest_discover_tests(ffrig_alarm_calibration_tests PROPERTIES LABELS "study;slow" TIMEOUT 600
+                     ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)

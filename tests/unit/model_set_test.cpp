@@ -136,10 +136,11 @@ TEST(BootstrapRule, SettlesForAParameterWhoseValueIsZero) {
 
 // --- Residual diagnostics on plants in and outside the model set ---------------------------
 
-// Three tests at level 0.01 each per update: at most 3 % false alarms (Bonferroni; the
-// cross-correlation bounds are conservative). Of 2 x 24 exact-plant updates at most 5 alarm:
-// P(Bin(48, 0.03) >= 6) = 0.017 at the worst-case rate (the seeds fix the outcome; the bound
-// says the outcome is not a lucky one).
+// The model-set alarm at level 0.01 (its three tests at 0.01 / 3 each): at most 1 % false alarms
+// on a plant in the model set, at the first update and converged alike (issue 31; the full
+// calibration is tests/study/alarm_calibration_test.cpp). Of 2 x 24 exact-plant updates at most
+// 2 alarm: P(Bin(48, 0.01) >= 3) = 0.013 at the worst-case rate (the seeds fix the outcome; the
+// bound says the outcome is not a lucky one).
 TEST(ModelSetDiagnostics, TheExactPlantRaisesNoWarningAtTheStatedRate) {
   const RigConfig c = paper_setup();
   int alarms = 0, updates = 0;
@@ -150,12 +151,12 @@ TEST(ModelSetDiagnostics, TheExactPlantRaisesNoWarningAtTheStatedRate) {
         ASSERT_TRUE(u.diagnostics.computed);
         alarms += model_set_warning(u);
         ++updates;
-        // The output error is eps: its RMS is lambda within 4 x 1 / sqrt(2 N).
+        // The whitened residual is eps: its RMS is lambda within 4 x 1 / sqrt(2 N).
         EXPECT_NEAR(u.diagnostics.residual_rms / c.noise.lambda, 1.0,
                     4 / std::sqrt(2.0 * static_cast<double>(c.samples)));
       }
   EXPECT_EQ(updates, 48);
-  EXPECT_LE(alarms, 5);
+  EXPECT_LE(alarms, 2);
 }
 
 TEST(ModelSetDiagnostics, AResonanceRaisesThemWithNumbers) {

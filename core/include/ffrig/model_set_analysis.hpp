@@ -1,7 +1,7 @@
 // The model-set part of an update, shared by the reference estimator and the fast path so that
-// both give the same bits: the model set's output error eps_hat at theta^{j+1}, its AR noise
-// colour for the covariance (robust_covariance.hpp) and the residual tests' warnings
-// (residual_diagnostics.hpp).
+// both give the same bits: the model set's output error eps_hat at theta^{j+1} and its AR noise
+// colour for the covariance (robust_covariance.hpp), and the residual tests' warnings on the
+// residual whitened by its known colour (residual_whitening.hpp, residual_diagnostics.hpp).
 #pragma once
 
 #include <Eigen/Core>

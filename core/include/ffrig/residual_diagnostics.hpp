@@ -1,29 +1,28 @@
-// Model-set diagnostics of one update, from its data (issue 17, item 4): system
+// Model-set diagnostics of one update, from its data (issue 17, item 4; issue 31): system
 // identification's residual analysis for the feedforward model set.
 //
-// The residual analysed is the model set's closed-loop output error at theta^{j+1},
-//   e_m - W theta^Delta,  W = Psi (Cfb + Cff(theta^{j+1}))^-1 r
-// (it equals y_model(r) - y: (Cfb + Cff^j) / (Cfb + Cff^{j+1}) = 1 - Psi theta^Delta
-// (Cfb + Cff^{j+1})^-1), less its part along the columns of W: eps_hat = e_m - W beta with beta
-// the least-squares fit. If P = 1 / (Psi theta0) and theta^{j+1} = theta0 the output error is
-// -S H eps + W (theta^Delta_0 - theta^Delta): noise plus the estimate's own error, a smooth
-// r-driven term that is not noise and would look like colour (m1's first update: its error is
-// large); the projection removes it, and n_theta of N degrees of freedom of the noise. What
-// stays is noise only, independent of r, with no trace of the plant or of the prefilter. Its AR
-// noise model A eps_hat = eta (robust_covariance.hpp) gives the prediction errors eta, white if the
-// stage is in the model set and the noise is stationary. Three tests, each at level alpha:
-//   - whiteness: Ljung-Box Q = N (N + 2) sum_{k=1}^{m} rho_k^2 / (N - k) of eta, chi^2 with
-//     m - p degrees of freedom (p the AR order);
-//   - cross-correlation of eta with A z_i (each instrument column) and with A r at lags
-//     0 .. M: under the null s(tau) = sum_t eta(t) x(t - tau) / (sigma_eta ||x||) is N(0, 1)
-//     (eta white and independent of the deterministic x), and the largest |s| over the lags is
-//     compared with the Bonferroni bound z_{1 - alpha / (2 (M + 1))} (conservative: the lags
-//     are correlated);
-//   - with an expected noise level lambda (the [noise] section's, for S H = 1, where eps_hat
-//     = -eps): RMS(eps_hat) / lambda outside [1 / k, k] (k = rms_ratio_limit, a gross check: the
-//     level is the user's statement, not a measurement; the RMS's own sampling error is
-//     1 / sqrt(2 N) relative).
-// Each failed test adds a warning with its numbers.
+// The residual tested is the update's residual whitened by the colour the stated noise model and
+// the first update's filter give it, less its part along the whitened regressors
+// (residual_whitening.hpp): under the null (plant in the model set, noise as stated) it is the
+// white eps less n_theta of N degrees of freedom, at the first update and once converged, for
+// S H = 1, white and coloured v alike. Three tests make the model-set alarm; its level alpha
+// (DiagnosticsConfig::level) is split evenly over them (Bonferroni: the alarm as a whole rejects
+// a plant in the model set with probability <= alpha):
+//   - whiteness: Ljung-Box Q = N (N + 2) sum_{k=1}^{m} rho_k^2 / (N - k), chi^2 with m degrees
+//     of freedom (the whitening filter is known up to theta^{j+1}, whose relative error is far
+//     below 1 / sqrt(N), and the n_theta projected regressors are r-driven: neither costs a
+//     degree of freedom to first order), at level alpha / 3;
+//   - cross-correlation of it with each instrument column z_i and with r at lags 0 .. M:
+//     s(tau) = sum_t w(t) x(t - tau) / (sigma ||x||) is N(0, <= 1) under the null (w white and
+//     independent of the deterministic x; the projection only shrinks it), and the largest |s|
+//     over the lags (and columns) is compared with the Bonferroni bound
+//     z_{1 - alpha / (3 . 2 (M + 1) n)} (conservative: the lags are correlated), at level
+//     alpha / 3 for the instrument and alpha / 3 for r;
+//   - with an expected noise level lambda (the [noise] section's, for S H = 1, where the
+//     whitened residual is -eps): RMS / lambda outside [1 / k, k] (k = rms_ratio_limit, a gross
+//     check: the level is the user's statement, not a measurement; the RMS's own sampling error
+//     is 1 / sqrt(2 N) relative).
+// Each failed test adds a warning with its numbers and what to do about it.
 #pragma once
 
 #include <Eigen/Core>
@@ -31,17 +30,15 @@
 #include <vector>
 
 #include "ffrig/instruments.hpp"
-#include "ffrig/robust_covariance.hpp"
 #include "ffrig/task_data.hpp"
 
 namespace ffrig {
 
 struct DiagnosticsConfig {
   bool enabled = true;
-  double level = 0.01;            ///< alpha of each test
+  double level = 0.01;            ///< alpha of the model-set alarm (alpha / 3 for each test)
   int whiteness_lags = 20;        ///< m of Ljung-Box
   int correlation_lags = 50;      ///< M: cross-correlation lags 0 .. M
-  int noise_max_order = 20;       ///< largest AR order of the noise model (BIC picks)
   double expected_noise_rms = 0;  ///< [m] lambda of eps for S H = 1; 0: no level check
   double rms_ratio_limit = 1.5;   ///< k of the level check
 };
@@ -49,28 +46,31 @@ struct DiagnosticsConfig {
 /// The numbers of the diagnostics (all from the data of one update).
 struct ModelSetDiagnostics {
   bool computed = false;
-  double residual_rms = 0;                ///< [m] RMS of eps_hat
+  double residual_rms = 0;                ///< [m] RMS of the whitened residual
   double expected_rms = 0;                ///< [m] the expected level (0: not given)
-  int noise_order = 0;                    ///< p of A
-  double whiteness_q = 0;                 ///< Ljung-Box Q of eta
-  int whiteness_dof = 0;                  ///< m - p
+  double whiteness_q = 0;                 ///< Ljung-Box Q of the whitened residual
+  int whiteness_dof = 0;                  ///< m
   double whiteness_p = 1;                 ///< P(chi^2 > Q)
-  double xcorr_bound = 0;                 ///< Bonferroni bound on |s|
+  double xcorr_bound = 0;                 ///< Bonferroni bound on |s| over the instrument
+  double xcorr_reference_bound = 0;       ///< the same for r
   Eigen::VectorXd xcorr_instrument;       ///< max_tau |s| per instrument column
   Eigen::Index xcorr_instrument_lag = 0;  ///< lag of the largest over all columns
   double xcorr_reference = 0;             ///< max_tau |s| with r
   Eigen::Index xcorr_reference_lag = 0;
 };
 
-/// eps_hat of the update (see above): one filter pass of r through the loop filter at
-/// theta^{j+1}. @throws UnstableFilterError if (Cfb + Cff(theta^{j+1}))^-1 is unstable.
+/// The model set's closed-loop output error at theta^{j+1}, eps_hat = e - W beta with
+/// W = Psi (Cfb + Cff(theta^{j+1}))^-1 r and beta the least-squares fit: -S H eps under the model
+/// set at theta^{j+1} = theta0. The covariance's AR noise colour is fitted to it
+/// (robust_covariance.hpp); the tests use the whitened residual instead. @throws
+/// UnstableFilterError if (Cfb + Cff(theta^{j+1}))^-1 is unstable.
 std::vector<double> model_set_output_error(const LoopModel& model, const TaskData& task,
                                            const Eigen::VectorXd& delta);
 
-/// The tests on eps_hat with the instrument z (N x n_z) and r; appends one warning per failed
-/// test to `warnings` (prefixed by `who`). `colour` is eps_hat's fitted AR model.
-ModelSetDiagnostics diagnose_residual(const std::vector<double>& eps_hat, const NoiseColour& colour,
-                                      const Eigen::MatrixXd& z, const std::vector<double>& r,
+/// The tests on the whitened residual `w` (residual_whitening.hpp) with the instrument z
+/// (N x n_z) and r; appends one warning per failed test to `warnings` (prefixed by `who`).
+ModelSetDiagnostics diagnose_residual(const std::vector<double>& w, const Eigen::MatrixXd& z,
+                                      const std::vector<double>& r,
                                       const std::vector<std::string>& z_names,
                                       const DiagnosticsConfig& config, const std::string& who,
                                       std::vector<std::string>& warnings);

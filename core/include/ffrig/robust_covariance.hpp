@@ -22,7 +22,8 @@
 //      Nor does the lag window: it leaks the spectrum into those zeros (intervals 1.2-2.6x too
 //      wide on the own stage, converged). So with white or coloured v stated the estimator
 //      takes c = S H from the model set instead (estimator.hpp), and step 2 serves only the
-//      S H = 1 model with noise_max_order > 0; the fit stays the diagnostics' noise model.
+//      S H = 1 model with noise_max_order > 0. The model-set tests do not use this fit: they
+//      whiten by the stated colour, which is known (residual_whitening.hpp).
 #pragma once
 
 #include <Eigen/Core>

@@ -115,6 +115,9 @@ class InProcessSession {
   PlantEmulator plant_;
   UpdateScheduler scheduler_;
   Eigen::VectorXd theta_;
+  /// Covariance of theta_ as an estimate (the update that produced it); empty for theta_init.
+  /// The stop rule tests theta^Delta against the update's covariance plus this (stop_rule.hpp).
+  Eigen::MatrixXd theta_covariance_;
   std::int64_t next_task_ = 0;
   std::int64_t converged_after_ = -1;
   TaskData tasks_[2];     // the last two tasks for m2 (it needs the previous one); else [0] only
