@@ -317,6 +317,39 @@ TEST(StopRule, WaldStatisticAndQuantilesByHand) {
   EXPECT_THROW(parse_stop_policy("sometimes"), ConfigError);
 }
 
+TEST(StopRule, TheDifferenceIsTestedAgainstBothCovariances) {
+  // theta^Delta = eta_{j+1} - eta_j: cov = P_j + P_{j-1} (stop_rule.hpp); none for theta_init.
+  Eigen::Matrix2d p, q;
+  p << 4.0, 1.0, 1.0, 2.0;
+  q << 1.0, 0.0, 0.0, 3.0;
+  EXPECT_EQ(update_difference_covariance(p, Eigen::MatrixXd()), Eigen::MatrixXd(p));
+  EXPECT_EQ(update_difference_covariance(p, q), Eigen::MatrixXd(p + q));
+  EXPECT_THROW(update_difference_covariance(p, Eigen::Matrix3d::Identity()), ConfigError);
+  // By hand: with P_{j-1} = P_j the old test (P_j alone) sees T = 2 chi^2_2, and calls a
+  // converged update insignificant with P(chi^2_2 <= q_0.95 / 2) = 1 - exp(-q_0.95 / 4) = 0.776,
+  // not 0.95: the statistic halves with the summed covariance.
+  const Eigen::Vector2d d(1.0, -2.0);
+  EXPECT_NEAR(wald_test(d, update_difference_covariance(p, p), 0.05).statistic,
+              0.5 * wald_test(d, p, 0.05).statistic, 1e-12);
+  std::int64_t converged = -1;
+  const StopVerdict v = apply_stop_rule(StopRule{}, d, p, q, 3, converged);
+  EXPECT_NEAR(v.wald.statistic, d.dot((p + q).inverse() * d), 1e-12);
+}
+
+TEST(StopRule, TheSessionCarriesTheCovarianceOfTheThetaItApplied) {
+  const RigConfig c = paper_setup();
+  InProcessSession session(c);
+  Eigen::MatrixXd previous;  // theta_init: exact
+  for (int j = 0; j < 3; ++j) {
+    const TaskOutcome t = session.run_next_task();
+    ASSERT_TRUE(t.update.has_value() && t.wald.has_value());
+    const WaldTest want = wald_test(
+        t.update->delta, update_difference_covariance(t.update->covariance, previous), 0.05);
+    EXPECT_EQ(t.wald->statistic, want.statistic) << "task " << j;
+    previous = t.update->covariance;
+  }
+}
+
 TEST(StopRule, SessionKeepsThetaOnceConvergedOrEnds) {
   // prop from the paper's theta_init: the first update is hugely significant, a later one is
   // not (seed 1, realization 0; a run of 8 tasks always gets there in the study's statistics).
