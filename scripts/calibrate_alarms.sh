@@ -35,7 +35,10 @@ instrument's level over n_z. The stop rule row's "first update" starts from thet
 the null "theta^j is tuned" holds exactly); from theta_init it is the test's power. The
 instruments row compares \`prop\` and \`m1\` of the same realization at the same update.
 
-In the model set (noise as stated): every rate at most its level, the stop rule's at it.
+In the model set (noise as stated): every rate at most its level, the stop rule's at it. The three
+stages in the model set draw the same eps (same seed, realizations and tasks), and the whitened
+residual is eps itself: their whiteness counts agree, as they should; they are one sample of the
+test's size, not three.
 
 HEAD
   run() {  # title, realizations, config
@@ -52,7 +55,7 @@ HEAD
   run "Own stage with one sample of unmodelled delay, tests/alarms/own_delay.toml" "$m_power" \
     tests/alarms/own_delay.toml
 } >"$tmp"
-echo "Run time: $(($(date +%s) - start)) s on one core." >>"$tmp"
+echo "Wall time: $(($(date +%s) - start)) s (one process, on a shared machine)." >>"$tmp"
 mv "$tmp" "$out"
 trap - EXIT
 echo "calibrate_alarms: wrote $out"

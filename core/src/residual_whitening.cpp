@@ -54,13 +54,19 @@ std::vector<double> whiten_sequence(const LoopModel& model, NoiseModel noise_mod
                                     const TransferFunction& noise_filter,
                                     const Eigen::VectorXd& theta, const Eigen::VectorXd& theta_next,
                                     const std::vector<double>& x) {
+  std::vector<double> out;
+  if (!sensitivity_coloured(noise_model)) {
+    // G^-1 = (Cfb + Cff(theta^j)) / (Cfb + F1) = 1 - Psi theta^Delta g1: the covariance's own
+    // residual filter (estimator.hpp) with g1 for g and -theta^Delta for theta^Delta.
+    residual_filter_applied(model.basis, inverse_loop_filter(model, theta_next), TransferFunction{},
+                            theta - theta_next, x, out);
+    return out;
+  }
   const Polynomial loop =
       model.feedback.num() + model.feedback.den() * model.basis.feedforward(theta);
-  const TransferFunction g_inverse =
-      TransferFunction(loop, model.feedback.den())
-          .series(whitening_filter(model, noise_model, noise_filter, theta_next));
-  std::vector<double> out;
-  filter_signal_extended_into(g_inverse, x, out);
+  apply(TransferFunction(loop, model.feedback.den())
+            .series(whitening_filter(model, noise_model, noise_filter, theta_next)),
+        x, out);
   return out;
 }
 
