@@ -27,5 +27,7 @@ target_compile_definitions(ffrig_alarm_calibration_tests PRIVATE
                            FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(ffrig_alarm_calibration_tests PRIVATE ffrig_study ffrig_config
                       GTest::gtest_main ffrig_warnings)
-gtest_discover_tests(ffrig_alarm_calibration_tests PROPERTIES LABELS "study;slow" TIMEOUT 600
-                     ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)
+# One ctest entry (gtest_discover_tests cannot pass the two labels through): three stages, ~80 s.
+add_test(NAME alarm_calibration COMMAND ffrig_alarm_calibration_tests)
+set_tests_properties(alarm_calibration PROPERTIES LABELS "study;slow" TIMEOUT 900
+                     ENVIRONMENT "${FFRIG_TEST_DATA_ENV}")

@@ -72,5 +72,24 @@ TEST(AlarmCalibration, TheOwnStageWithColouredNoiseHoldsEveryLevel) {
   expect_at_level("tests/alarms/own_coloured.toml");
 }
 
+// Power: main's build flagged 400 of 400 prop updates of both stages (ffrig-study --methods prop
+// --realizations 100 --diagnose 100 --tasks 4); at least as often now: a count of 50 not below
+// Bin(50, 0.983)'s 0.1 % quantile (0.983: the 99.9 % Clopper-Pearson lower bound of 400 / 400).
+void expect_flagged(const std::string& config) {
+  const AlarmCalibration c = calibrate_alarms(stage(config), 50, 2);
+  const AlarmRow& ms = row(c, "model set");
+  for (const AlarmCount* a : {&ms.first, &ms.converged}) {
+    ASSERT_EQ(a->trials, 50u) << config;
+    EXPECT_GE(static_cast<double>(a->rejections), lower(a->trials, 0.983)) << config;
+  }
+}
+
+TEST(AlarmCalibration, AResonanceIsFlagged) {
+  expect_flagged("tests/alarms/own_resonance300.toml");
+}
+TEST(AlarmCalibration, AnUnmodelledDelayIsFlagged) {
+  expect_flagged("tests/alarms/own_delay.toml");
+}
+
 }  // namespace
 }  // namespace ffrig::study
