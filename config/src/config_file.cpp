@@ -169,10 +169,10 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   if (c.noise.model == NoiseModel::kColoured && c.noise.h.order() == 0 && c.noise.h.num()[0] == 1.0)
     noise.fail_key("model", "coloured needs h_num and h_den");
   noise.check_no_unknown_keys();
-  // The residual level check knows the level only for S H = 1, where the model set's output
-  // error is eps (residual_diagnostics.hpp); other noise models colour it by S H.
+  // The residual level check: the whitened residual is eps under every stated noise model
+  // (residual_whitening.hpp), so its RMS is lambda.
   c.estimator.diagnostics.expected_noise_rms =
-      c.noise.model == NoiseModel::kInverseSensitivity ? c.noise.lambda : 0.0;
+      c.noise.model == NoiseModel::kNone ? 0.0 : c.noise.lambda;
   // The colour of the loop's output noise follows from the stated noise model: with S H = 1 (the
   // paper's model, and the default) it is eps, white, so there is no colour to fit and the paper's
   // covariance is used as published (the study's numbers stay the paper's; a BIC fit would

@@ -97,7 +97,7 @@ ModelSetDiagnostics diagnose_residual(const std::vector<double>& w, const Eigen:
   const double alpha = config.level;
   const double each = alpha / 3.0;
 
-  // Level: the whitened residual is -eps for S H = 1 in the model set.
+  // Level: the whitened residual is -eps in the model set, whatever the stated noise model.
   if (config.expected_noise_rms > 0.0) {
     d.expected_rms = config.expected_noise_rms;
     const double ratio = d.residual_rms / d.expected_rms;

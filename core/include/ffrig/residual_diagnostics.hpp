@@ -18,10 +18,10 @@
 //     over the lags (and columns) is compared with the Bonferroni bound
 //     z_{1 - alpha / (3 . 2 (M + 1) n)} (conservative: the lags are correlated), at level
 //     alpha / 3 for the instrument and alpha / 3 for r;
-//   - with an expected noise level lambda (the [noise] section's, for S H = 1, where the
-//     whitened residual is -eps): RMS / lambda outside [1 / k, k] (k = rms_ratio_limit, a gross
-//     check: the level is the user's statement, not a measurement; the RMS's own sampling error
-//     is 1 / sqrt(2 N) relative).
+//   - with an expected noise level lambda (the [noise] section's: the whitened residual is -eps
+//     under every stated noise model): RMS / lambda outside [1 / k, k] (k = rms_ratio_limit, a
+//     gross check: the level is the user's statement, not a measurement; the RMS's own sampling
+//     error is 1 / sqrt(2 N) relative).
 // Each failed test adds a warning with its numbers and what to do about it.
 #pragma once
 
@@ -39,7 +39,7 @@ struct DiagnosticsConfig {
   double level = 0.01;            ///< alpha of the model-set alarm (alpha / 3 for each test)
   int whiteness_lags = 20;        ///< m of Ljung-Box
   int correlation_lags = 50;      ///< M: cross-correlation lags 0 .. M
-  double expected_noise_rms = 0;  ///< [m] lambda of eps for S H = 1; 0: no level check
+  double expected_noise_rms = 0;  ///< [m] lambda of eps; 0: no level check
   double rms_ratio_limit = 1.5;   ///< k of the level check
 };
 
