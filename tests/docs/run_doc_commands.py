@@ -25,17 +25,11 @@ LINKED = ["build", "scripts", "config", "examples", "study", "tests", "bench", "
           "lcmtypes", "mkdocs.yml", "CHANGELOG.md", "README.md"]
 NOT_RUN = re.compile(r"<!--\s*docs:\s*not run\b")
 
-# Command lines that fail because of a program bug another branch fixes. Known until branch
-# `first` merges; the lead removes each entry after merging it (the test says which entries no
-# longer match any line). A line holding the text on the left is skipped, with its reason.
+# Command lines that fail because of a program bug another branch fixes: a line holding the
+# text on the left is skipped, with its reason on the right (the bug and the branch that fixes
+# it). Remove each entry after merging that branch (the test says which entries no longer match
+# any line). Empty: every line of the docs is expected to run.
 KNOWN_FAILING = {
-    # ffrig-tuner --log looks the bus key up only in --key-file/--config, not where scripts/rig
-    # and ffrig-key put it (~/.config/ffrig/bus.key): "bus key lookup for ffrig-tuner --log".
-    "build/bin/ffrig-tuner --log sessions/demo/task_0003.lcmlog":
-        "bus key lookup of ffrig-tuner --log (branch first)",
-    # ffrig-tuner --method m2 with two --log files (and, without --config, the key lookup above).
-    "--log sessions/M2/task_0003.lcmlog --method m2":
-        "ffrig-tuner --method m2 with two --log files, bus key lookup (branch first)",
 }
 
 
