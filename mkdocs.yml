@@ -34,6 +34,7 @@ nav:
       - The paper's study: study.md
       - Task flexibility against ILC: flexibility.md
       - The mathematics: mathematics.md
+      - Alarms and their calibration: alarms.md
   - The rig:
       - Processes and sessions: rig/index.md
       - Clocks: rig/clocks.md
