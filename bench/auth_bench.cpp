@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ffrig/rig/auth.hpp"
+#include "median_runs.hpp"
 
 namespace {
 
@@ -95,31 +96,10 @@ void BM_VerifyServo(benchmark::State& state) {
 }
 BENCHMARK(BM_VerifyServo);
 
-// Median CPU time [ns] per benchmark, from the aggregates (CPU, not wall: on a shared machine
-// the wall time also counts the other processes' turns).
-class MedianReporter : public benchmark::ConsoleReporter {
- public:
-  std::map<std::string, double> median_ns;
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& r : runs)
-      if (r.aggregate_name == "median")
-        median_ns[r.run_name.function_name] = r.GetAdjustedCPUTime();
-    ConsoleReporter::ReportRuns(runs);
-  }
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<char*> args(argv, argv + argc);
-  std::string reps = "--benchmark_repetitions=9";
-  std::string only = "--benchmark_report_aggregates_only=true";
-  args.insert(args.begin() + 1, {reps.data(), only.data()});
-  int n = static_cast<int>(args.size());
-  benchmark::Initialize(&n, args.data());
-  MedianReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  const auto& m = reporter.median_ns;
+  const std::map<std::string, double> m = ffrig::bench::run_medians(argc, argv, 9);
   if (m.count("BM_EncodeServo") && m.count("BM_EncodeSealServo") && m.count("BM_VerifyServo")) {
     const double enc = m.at("BM_EncodeServo"), seal = m.at("BM_EncodeSealServo"),
                  verify = m.at("BM_VerifyServo");

@@ -27,6 +27,7 @@
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bound_filter.hpp"
 #include "ffrig/rig/channel_bounds.hpp"
+#include "median_runs.hpp"
 
 namespace {
 
@@ -204,29 +205,10 @@ void BM_TagPerByteBefore(benchmark::State& state) {
 }
 BENCHMARK(BM_TagPerByteBefore)->Iterations(4);
 
-class MedianReporter : public benchmark::ConsoleReporter {
- public:
-  std::map<std::string, double> median_ns;
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& r : runs)
-      if (r.aggregate_name == "median")
-        median_ns[r.run_name.function_name] = r.GetAdjustedCPUTime();
-    ConsoleReporter::ReportRuns(runs);
-  }
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<char*> args(argv, argv + argc);
-  std::string reps = "--benchmark_repetitions=5";
-  std::string only = "--benchmark_report_aggregates_only=true";
-  args.insert(args.begin() + 1, {reps.data(), only.data()});
-  int n = static_cast<int>(args.size());
-  benchmark::Initialize(&n, args.data());
-  MedianReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  const auto& m = reporter.median_ns;
+  const std::map<std::string, double> m = ffrig::bench::run_medians(argc, argv, 5);
   const auto has = [&](const char* k) { return m.count(k) != 0; };
   if (has("BM_GenuineDatagram") && has("BM_ForgedFragmentDropped") && has("BM_VerifyGenuine") &&
       has("BM_RefuseOversize") && has("BM_RefuseForgedAtBound") && has("BM_TagPerByteBefore")) {

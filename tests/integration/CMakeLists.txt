@@ -103,3 +103,6 @@ ffrig_lab_test(stage_bridge_example_tunes "integration;lab" 180 test_stage_bridg
 ffrig_lab_test(every_help_works "integration" 120 test_every_help.py)
 ffrig_lab_test(first_hour_key_status_spy "integration;lab" 240 test_first_hour.py)
 ffrig_lab_test(own_stage_zero_parameter_no_limits "integration;lab" 240 test_own_stage_zero.py)
+# Issue 32, item 3: a config nested ~31,000 levels deep (file or --set) is refused by every
+# program that reads one, naming file and line, instead of crashing it.
+ffrig_lab_test(config_depth_refused_everywhere "integration;lab" 120 test_config_depth.py)

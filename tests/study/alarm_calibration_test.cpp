@@ -43,10 +43,12 @@ void expect_at_level(const std::string& config) {
   // The model-set alarm and each of its tests: at most their level (they may be conservative).
   for (const AlarmRow& r : c.rows) {
     if (r.alarm.rfind("stop rule", 0) == 0 || r.alarm.rfind("instruments", 0) == 0) continue;
-    for (const AlarmCount* a : {&r.first, &r.converged})
-      if (a->trials > 0)
+    for (const AlarmCount* a : {&r.first, &r.converged}) {
+      if (a->trials > 0) {
         EXPECT_LE(static_cast<double>(a->rejections), upper(a->trials, r.level))
             << config << ": " << r.alarm << " " << a->rejections << " / " << a->trials;
+      }
+    }
   }
   const AlarmRow& ms = row(c, "model set");
   EXPECT_GE(ms.first.trials, kRealizations);
