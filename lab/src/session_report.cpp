@@ -31,11 +31,13 @@ json update_row(const ffrig_lcm::theta_update_t& u) {
 }
 
 // The commonest reason among the refusals, its first clause (the controller's reasons start with
-// what happened, then the details after ';').
+// what happened, then the details after ';'). The cap is for a reason with no ';' at all; it is
+// long enough that a clause naming a task file under an ordinary path is never cut, so the
+// summary does not depend on where the session folder is.
 std::string commonest(const std::vector<std::string>& reasons) {
   std::map<std::string, int> count;
   for (const std::string& r : reasons)
-    ++count[r.substr(0, std::min(r.find(';'), std::size_t{240}))];
+    ++count[r.substr(0, std::min(r.find(';'), std::size_t{1024}))];
   std::string best;
   int n = 0;
   for (const auto& [r, c] : count)
