@@ -12,21 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "bench_auth.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "median_runs.hpp"
 
 namespace {
 
 using namespace ffrig::rig;
-
-AuthSettings bench_auth() {
-  AuthSettings a;
-  AuthKey k;
-  k.fill(0x42);
-  a.key = k;
-  a.session = 0x5e55;
-  return a;
-}
+using ffrig::bench::bench_auth;
 
 ffrig_lcm::servo_sample_t servo() {
   ffrig_lcm::servo_sample_t s{};

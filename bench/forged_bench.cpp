@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_auth.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bound_filter.hpp"
 #include "ffrig/rig/channel_bounds.hpp"
@@ -32,18 +33,10 @@
 namespace {
 
 using namespace ffrig::rig;
+using ffrig::bench::bench_auth;
 using Bytes = std::vector<std::uint8_t>;
 
 constexpr std::uint32_t kForgedTotal = (std::uint32_t{1} << 28) - 64;
-
-AuthSettings bench_auth() {
-  AuthSettings a;
-  AuthKey k;
-  k.fill(0x42);
-  a.key = k;
-  a.session = 0x5e55;
-  return a;
-}
 
 void be32(Bytes& b, std::uint32_t v) {
   for (int i = 3; i >= 0; --i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i)));

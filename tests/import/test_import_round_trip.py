@@ -18,13 +18,7 @@ import numpy as np  # noqa: E402
 import scipy.io  # noqa: E402
 
 work = rig.Workdir("import-round-trip")
-config = rig.rig_config(work, tasks=1, samples=3000,
-                        controller='theta_timeout = 0.2\nwait_for = ["plant", "logger"]')
-procs = rig.start_rig(work, config, tuner_args=None)
-controller = rig.start(work, "ffrig-controller", "--config", config)
-rig.check(controller.wait(30) == 0, "the rig logged one task")
-rig.stop_all(procs)
-logged = os.path.join(work.file("log"), "task_0000.lcmlog")
+config, logged = rig.logged_task(work)
 
 TUNER = os.path.join(rig.BIN, "ffrig-tuner")
 IMPORT = os.path.join(rig.BIN, "ffrig-import")

@@ -232,3 +232,67 @@ def check_thetas_equal(got, expected):
     updates = sum(1 for e in expected["tasks"] if e["update_due"])
     applied = sum(1 for t in got["tasks"] for d in t.get("decisions", []) if d["accepted"])
     check(applied == updates and updates >= 2, f"{applied} updates applied, as in-process")
+
+
+def peak_rss_kb(pid):
+    """A process's peak resident set (VmHWM) in kB; OSError if it is gone."""
+    with open(f"/proc/{pid}/status") as f:
+        for line in f:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1])
+    return 0
+
+
+class Sampler:
+    """Calls `sample()` every `period` seconds on a thread of its own until stop(), which takes
+    one last sample (of what is still running) before it returns."""
+
+    def __init__(self, sample, period):
+        import threading
+        self._sample, self._period = sample, period
+        self._done = threading.Event()
+        self._thread = threading.Thread(target=self._run)
+        self._thread.start()
+
+    def _run(self):
+        while not self._done.is_set():
+            self._sample()
+            self._done.wait(self._period)
+
+    def stop(self):
+        self._done.set()
+        self._thread.join()
+        self._sample()
+
+
+def attacked_session(work, config, attacker_args):
+    """The attack suites' set-up: the in-process engine's thetas for `config` (the reference),
+    plant, logger and tuner, ffrig-status following the session, rig_attacker (URL, work folder,
+    then `attacker_args`) ready on the bus, and last the controller, which starts the session.
+    Returns (expected, procs, status, attacker, controller); procs holds the rig and the
+    controller."""
+    reference = run([os.path.join(TEST_BIN, "inprocess_thetas"), config])
+    check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
+    expected = json.loads(reference.stdout)
+    procs = start_rig(work, config)
+    status = start(work, "ffrig-status", "--config", config, "--follow", "--idle-timeout", "30",
+                   "--ready-file", work.file("status.ready"))
+    status.wait_ready(work.file("status.ready"), 10)
+    attacker = Process(work, "rig_attacker", [os.path.join(TEST_BIN, "rig_attacker"), URL,
+                                              work.path] + list(attacker_args))
+    attacker.wait_ready(work.file("attacker.ready"), 10)
+    controller = start(work, "ffrig-controller", "--config", config)
+    procs["controller"] = controller
+    return expected, procs, status, attacker, controller
+
+
+def logged_task(work, samples=3000):
+    """A one-task session run on the real rig without a tuner (the controller waits for plant
+    and logger only): returns (config, the path of task_0000.lcmlog)."""
+    config = rig_config(work, tasks=1, samples=samples,
+                        controller='theta_timeout = 0.2\nwait_for = ["plant", "logger"]')
+    procs = start_rig(work, config, tuner_args=None)
+    controller = start(work, "ffrig-controller", "--config", config)
+    check(controller.wait(30) == 0, "the rig logged one task")
+    stop_all(procs)
+    return config, os.path.join(work.file("log"), "task_0000.lcmlog")

@@ -13,12 +13,9 @@ Each attack is one entry of ATTACKS (the task after whose end it is sent, its na
 rig_attacker, and the refusal text expected per process); a new attack is one entry here and one
 function in rig_attacker.cpp."""
 import collections
-import json
 import os
 import re
 import struct
-import threading
-import time
 
 import rig
 
@@ -49,45 +46,25 @@ RSS_BOUND_MB = 150
 
 work = rig.Workdir("attacks")
 config = rig.rig_config(work, tasks=TASKS, samples=SAMPLES, controller="theta_timeout = 20.0")
-reference = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"), config])
-rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
-expected = json.loads(reference.stdout)
-
-procs = rig.start_rig(work, config)
-status = rig.start(work, "ffrig-status", "--config", config, "--follow", "--idle-timeout", "30",
-                   "--ready-file", work.file("status.ready"))
-status.wait_ready(work.file("status.ready"), 10)
-attacker = rig.Process(work, "rig_attacker", [
-    os.path.join(rig.TEST_BIN, "rig_attacker"), rig.URL, work.path, work.key(),
-    "0ddba11000000000", "--"] + [f"{a.task}:{a.name}" for a in ATTACKS])
-attacker.wait_ready(work.file("attacker.ready"), 10)
-controller = rig.start(work, "ffrig-controller", "--config", config)
-procs["controller"] = controller
+expected, procs, status, attacker, controller = rig.attacked_session(
+    work, config, [work.key(), "0ddba11000000000", "--"] + [f"{a.task}:{a.name}" for a in ATTACKS])
 
 # Peak RSS per process, sampled while they run (the controller exits by itself at the end).
 peak_kb = collections.defaultdict(int)
-sampling = True
 
 
 def sample_rss():
-    while sampling:
-        for name, p in procs.items():
-            try:
-                with open(f"/proc/{p.proc.pid}/status") as f:
-                    for line in f:
-                        if line.startswith("VmHWM:"):
-                            peak_kb[name] = max(peak_kb[name], int(line.split()[1]))
-            except OSError:
-                pass
-        time.sleep(0.05)
+    for name, p in procs.items():
+        try:
+            peak_kb[name] = max(peak_kb[name], rig.peak_rss_kb(p.proc.pid))
+        except OSError:
+            pass
 
 
-sampler = threading.Thread(target=sample_rss)
-sampler.start()
+sampler = rig.Sampler(sample_rss, 0.05)
 code = controller.wait(90)
 rig.check(attacker.wait(20) == 0, "the attacker ran every attack")
-sampling = False
-sampler.join()
+sampler.stop()
 if code != 0:
     controller.dump()
 rig.check(code == 0, "the controller completed the session under attack and exited 0")

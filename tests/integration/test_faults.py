@@ -17,6 +17,7 @@ import subprocess
 import sys
 import time
 
+import netfault
 import rig
 
 case = sys.argv[1]
@@ -34,34 +35,19 @@ config = rig.rig_config(work, method="prop", tasks=TASKS, samples=SAMPLES,
                         controller=controller_lines)
 
 
-def nft(*args):
-    r = subprocess.run(["nft", *args], capture_output=True, text=True)
-    rig.check(r.returncode == 0, f"nft {' '.join(args)}: {r.stderr.strip()}")
+MULTICAST = ["ip", "daddr", "224.0.0.0/4"]
 
 
 def drop_multicast(percent):
     """Drops `percent` % of the multicast packets this namespace receives."""
-    nft("add", "table", "ip", "ffft")
-    nft("add", "chain", "ip", "ffft", "pre", "{ type filter hook prerouting priority 0; }")
-    nft("add", "rule", "ip", "ffft", "pre", "ip", "daddr", "224.0.0.0/4", "numgen", "random",
-        "mod", "10000", "<", str(round(percent * 100)), "counter", "drop")
+    netfault.add_rule("ffft", MULTICAST + netfault.random_share(percent) + ["counter", "drop"])
 
 
 def duplicate_multicast(percent):
     """Delivers `percent` % of the multicast packets on lo twice: `dup to lo` at lo's ingress
     sends a copy out on lo, which loops it back in (nftables has no reordering or delay)."""
-    nft("add", "table", "netdev", "ffftd")
-    nft("add", "chain", "netdev", "ffftd", "ing",
-        "{ type filter hook ingress device lo priority 0; }")
-    nft("add", "rule", "netdev", "ffftd", "ing", "ip", "daddr", "224.0.0.0/4", "numgen", "random",
-        "mod", "10000", "<", str(round(percent * 100)), "counter", "dup", "to", "lo")
-
-
-def dropped_packets(family="ip", table="ffft"):
-    r = subprocess.run(["nft", "list", "table", family, table], capture_output=True, text=True)
-    for word in r.stdout.split("packets")[1:]:
-        return int(word.split()[0])
-    return 0
+    netfault.add_rule("ffftd", MULTICAST + netfault.random_share(percent) +
+                      ["counter", "dup", "to", "lo"], family="netdev", hook="ingress device lo")
 
 
 def offline_theta(path):
@@ -135,8 +121,8 @@ for name, c in codes.items():
     if c != 0:
         procs[name].dump()
     rig.check(c == 0, f"{name} kept running through the fault and stopped cleanly (exit {c})")
-dropped = dropped_packets() if case.startswith("loss") else 0
-duplicated = dropped_packets("netdev", "ffftd") if case.startswith("dup") else 0
+dropped = netfault.matched_packets("ffft") if case.startswith("loss") else 0
+duplicated = netfault.matched_packets("ffftd", "netdev") if case.startswith("dup") else 0
 
 summary = rig.summary(work)
 with open(os.path.join(log_dir, "index.json")) as f:

@@ -11,11 +11,8 @@ Asserts that
 - each process's peak RSS (VmHWM) stays under 64 MB;
 - no task is stopped, and the theta sequence equals the in-process engine's, bit for bit."""
 import collections
-import json
 import os
 import re
-import threading
-import time
 
 import rig
 
@@ -29,21 +26,9 @@ ROUNDS, FRAGMENTS = 2, 2  # the attack sends each forged message twice, two data
 
 work = rig.Workdir("forged-fragments")
 config = rig.rig_config(work, tasks=TASKS, samples=SAMPLES)
-reference = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"), config])
-rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
-expected = json.loads(reference.stdout)
-
-procs = rig.start_rig(work, config)
-status = rig.start(work, "ffrig-status", "--config", config, "--follow", "--idle-timeout", "30",
-                   "--ready-file", work.file("status.ready"))
-status.wait_ready(work.file("status.ready"), 10)
+expected, procs, status, attacker, controller = rig.attacked_session(
+    work, config, ["--", "1:huge_fragments"])
 procs["status"] = status
-attacker = rig.Process(work, "rig_attacker", [
-    os.path.join(rig.TEST_BIN, "rig_attacker"), rig.URL, work.path, "--", "1:huge_fragments"])
-attacker.wait_ready(work.file("attacker.ready"), 10)
-controller = rig.start(work, "ffrig-controller", "--config", config)
-procs["controller"] = controller
-
 
 def udp_drops():
     """{socket inode: (local port, kernel drops)} of this namespace's UDP sockets."""
@@ -69,35 +54,26 @@ def socket_inodes(pid):
 # (the controller exits by itself at the end).
 peak_kb = collections.defaultdict(int)
 drops = collections.defaultdict(dict)  # process -> {inode: (port, drops)}
-sampling = True
 
 
 def sample():
-    while sampling:
-        table = udp_drops()
-        for name, p in procs.items():
-            try:
-                with open(f"/proc/{p.proc.pid}/status") as f:
-                    for line in f:
-                        if line.startswith("VmHWM:"):
-                            peak_kb[name] = max(peak_kb[name], int(line.split()[1]))
-                for inode in socket_inodes(p.proc.pid):
-                    if inode in table and table[inode][0] in PORT_CHANNELS:
-                        port, n = table[inode]
-                        old = drops[name].get(inode, (port, 0))[1]
-                        drops[name][inode] = (port, max(old, n))
-            except OSError:
-                pass
-        time.sleep(0.02)
+    table = udp_drops()
+    for name, p in procs.items():
+        try:
+            peak_kb[name] = max(peak_kb[name], rig.peak_rss_kb(p.proc.pid))
+            for inode in socket_inodes(p.proc.pid):
+                if inode in table and table[inode][0] in PORT_CHANNELS:
+                    port, n = table[inode]
+                    old = drops[name].get(inode, (port, 0))[1]
+                    drops[name][inode] = (port, max(old, n))
+        except OSError:
+            pass
 
 
-sampler = threading.Thread(target=sample)
-sampler.start()
+sampler = rig.Sampler(sample, 0.02)
 code = controller.wait(90)
 rig.check(attacker.wait(20) == 0, "the attacker ran its attack")
-time.sleep(0.1)  # one more sample of the processes still running
-sampling = False
-sampler.join()
+sampler.stop()  # its last sample is of the processes still running
 if code != 0:
     controller.dump()
 rig.check(code == 0, "the controller completed the session under attack and exited 0")

@@ -20,10 +20,10 @@ import os
 import select
 import socket
 import struct
-import subprocess
 import sys
 import time
 
+import netfault
 import rig
 
 case = sys.argv[1]
@@ -39,34 +39,24 @@ config = rig.rig_config(work, method="prop", tasks=TASKS, samples=SAMPLES,
                         controller='theta_timeout = 20.0\nno_theta = "repeat"')
 
 
-def nft(*args):
-    r = subprocess.run(["nft", *args], capture_output=True, text=True)
-    rig.check(r.returncode == 0, f"nft {' '.join(args)}: {r.stderr.strip()}")
+SERVO_BLOCKS = ["ip", "daddr", "224.0.0.0/4", "udp", "dport", str(SERVO_PORT)]
 
 
 def drop_servo_blocks(percent):
-    nft("add", "table", "ip", "ffro")
-    nft("add", "chain", "ip", "ffro", "pre", "{ type filter hook prerouting priority 0; }")
-    nft("add", "rule", "ip", "ffro", "pre", "ip", "daddr", "224.0.0.0/4", "udp", "dport",
-        str(SERVO_PORT), "numgen", "random", "mod", "100", "<", str(percent), "counter", "drop")
+    netfault.add_rule("ffro", SERVO_BLOCKS + netfault.random_share(percent, 100) +
+                      ["counter", "drop"])
 
 
 def drop_all_servo_blocks(on):
     """Drops every packet to the servo blocks' port (on) or stops dropping them (off)."""
     if on:
-        nft("add", "table", "ip", "ffrs")
-        nft("add", "chain", "ip", "ffrs", "pre", "{ type filter hook prerouting priority 0; }")
-        nft("add", "rule", "ip", "ffrs", "pre", "ip", "daddr", "224.0.0.0/4", "udp", "dport",
-            str(SERVO_PORT), "counter", "drop")
+        netfault.add_rule("ffrs", SERVO_BLOCKS + ["counter", "drop"])
     else:
-        nft("delete", "table", "ip", "ffrs")
+        netfault.delete("ffrs")
 
 
 def dropped_packets():
-    r = subprocess.run(["nft", "list", "table", "ip", "ffro"], capture_output=True, text=True)
-    for word in r.stdout.split("packets")[1:]:
-        return int(word.split()[0])
-    return 0
+    return netfault.matched_packets("ffro")
 
 
 def bus_listener():

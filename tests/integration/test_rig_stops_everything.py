@@ -33,15 +33,21 @@ def wait_for_task(log, p, timeout=60):
     rig.fail("the demo did not finish task 0")
 
 
+def finish(p, log):
+    """The launcher's exit code and its output, once it has exited."""
+    code = p.wait(30)
+    with open(log) as f:
+        text = f.read()
+    print(text)
+    return code, text
+
+
 # Ctrl-C: SIGINT to the launcher (its processes are in their own groups, so only it gets it).
 p, netns, session, log = start_demo("sigint")
 wait_for_task(log, p)
 rig.check(len(lab.processes_mentioning(session)) >= 5, "plant, logger, tuner, controller, status run")
 p.send_signal(signal.SIGINT)
-code = p.wait(30)
-with open(log) as f:
-    text = f.read()
-print(text)
+code, text = finish(p, log)
 rig.check(code == 130, f"the interrupted demo exits 130 ({code})")
 rig.check("stopping the rig" in text, "it says it stops the rig")
 lab.check_clean(netns, session)
@@ -52,10 +58,7 @@ wait_for_task(log, p)
 plants = [pid for pid, cmd in lab.processes_mentioning(session) if "ffrig-plant" in cmd]
 rig.check(len(plants) == 1, "the plant runs")
 os.kill(plants[0], signal.SIGKILL)
-code = p.wait(30)
-with open(log) as f:
-    text = f.read()
-print(text)
+code, text = finish(p, log)
 rig.check(code == 1, f"the demo exits 1 when a process dies ({code})")
 rig.check("ffrig-plant died" in text, "it names the process that died")
 lab.check_clean(netns, session)

@@ -7,13 +7,7 @@ import struct
 import rig
 
 work = rig.Workdir("tuner-refuses")
-config = rig.rig_config(work, tasks=1, samples=3000,
-                        controller='theta_timeout = 0.2\nwait_for = ["plant", "logger"]')
-procs = rig.start_rig(work, config, tuner_args=None)
-controller = rig.start(work, "ffrig-controller", "--config", config)
-rig.check(controller.wait(30) == 0, "a one-task session was logged")
-rig.stop_all(procs)
-good = os.path.join(work.file("log"), "task_0000.lcmlog")
+config, good = rig.logged_task(work)
 tuner = os.path.join(rig.BIN, "ffrig-tuner")
 r = rig.run([tuner, "--config", config, "--log", good])
 rig.check(r.returncode == 0, "the intact task file gives an update")
