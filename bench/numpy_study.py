@@ -160,7 +160,8 @@ def psi_filtered(b, a, signals, form, what):
     """[Psi (b / a) x for x in signals], each an N x 2 matrix; b / a is (Cfb + Cff)^-1 for phi
     and prop, S P for opt. The filter is designed once and applied to every signal.
 
-    form "lfilter": each column as ONE shift-form filter Psi_i b / a (docs/paper-setup.md's wording). In double
+    form "lfilter": each column as ONE shift-form filter Psi_i b / a (docs/paper-setup.md's
+    wording). In double
       precision its snap column is off by ~5e-4 relative: Psi_s has 1/Ts^4 ~ 1.6e13 coefficients
       whose products cancel in lfilter's state, next to poles at |z| ~ 0.99. The estimates stay
       sane, but that rounding jitters with theta at ~1e-6, so prop's bootstrap never gets below

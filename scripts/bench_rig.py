@@ -182,7 +182,8 @@ best = max(b2b, key=lambda w: med(b2b[w]))
 bare_rate = med(b2b[best])
 for wait, ports in b2b:
     r = med(b2b[(wait, ports)])
-    print(f"bare LCM round trip, back to back ({wait:5s}, {ports} port{'s' if ports == 'own' else ''})"
+    print(f"bare LCM round trip, back to back "
+          f"({wait:5s}, {ports} port{'s' if ports == 'own' else ''})"
           f": {r:8.0f} round trips/s ({1e6 / r:.0f} us each)")
 print(f"rig lockstep (plant+logger+tuner)              : {med(lock):8.0f} samples/s "
       f"= {med(lock) / bare_rate:.2f} x the best bare ({best[0]}, {best[1]} port"

@@ -20,6 +20,7 @@ PACKAGES=(
   pybind11-dev python3-dev python3-pytest   # the Python module ffrig (python/) and its tests
   iproute2 nftables xvfb x11-apps imagemagick
   clang-14 libclang-rt-14-dev   # scripts/fuzz.sh: libFuzzer with ASan and UBSan
+  clang-format flake8   # scripts/lint.sh (run by scripts/test.sh): C++ format, Python lint
 )
 
 install_packages() {

@@ -13,7 +13,8 @@ ffrig-study starts it with --wait before its Monte Carlo, so that Python and mat
 (~0.5 s of CPU) while the study runs: it then reads one line, OUT_DIR, from stdin once the data
 files are written, and an end of input without a line (the study failed) ends it drawing
 nothing. While it waits it draws a small warm-up figure (fonts, mathtext, PNG writer: their
-first-use costs). Fig. 4 is drawn in a forked process beside Fig. 5 and 6 (the modules are loaded once).
+first-use costs). Fig. 4 is drawn in a forked process beside Fig. 5 and 6 (the modules are loaded
+once).
 It can be re-run on its own on a folder to redraw.
 
 Where the time went (README, "The study's figures"): tight_layout drew every axis' ticks twice,
@@ -178,7 +179,7 @@ def fig4(out, summary, theta, units):
     axes[0][-1].legend(fontsize=6, loc="upper right")
     m = summary["study"]["realizations"]["count"]
     suptitle(fig, f"Fig. 4: θ per iteration, {m} realizations per method\n(iteration 0 = θ_init, "
-                 "off scale; band: mean ± std over the realizations)")
+                  "off scale; band: mean ± std over the realizations)")
     margins(fig, left=0.95, top=0.75, hspace=0.1)
     fig.savefig(os.path.join(out, FIGURES[0]), pil_kwargs=PNG)
 

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The test command (README.md, docs/testing.md): installs what is missing, builds, runs every test with ctest.
+# The test command (README.md, docs/testing.md): installs what is missing, builds, checks format
+# and lint (scripts/lint.sh), runs every test with ctest.
 #   scripts/test.sh              all tests
 #   scripts/test.sh -L unit      only the fast unit tests (any ctest arguments pass through)
 # The build is warnings-as-errors (FFRIG_WERROR: -Wall -Wextra -Wpedantic -Werror on ffrig's own
@@ -11,6 +12,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 FFRIG_CMAKE_ARGS="-DFFRIG_WERROR=ON ${FFRIG_CMAKE_ARGS:-}" scripts/setup.sh
+# Format and lint (scripts/lint.sh: clang-format on the C++, flake8 on the Python; seconds). A
+# finding fails the run at its end; the tests still run, so one pass shows everything.
+start=$SECONDS
+lint_rc=0
+scripts/lint.sh || lint_rc=$?
+echo "test.sh: format and lint: $((SECONDS - start)) s"
 jobs=$(nproc 2>/dev/null || echo 2)
 all=$([ $# -eq 0 ] && echo 1 || echo 0)
 (cd build && ctest --output-on-failure -j"$jobs" "$@")
@@ -33,5 +40,9 @@ if [ "$all" = 1 ] && [ "${FFRIG_SKIP_FUZZ:-0}" != 1 ]; then
   start=$SECONDS
   scripts/fuzz.sh
   echo "test.sh: fuzzing: $((SECONDS - start)) s"
+fi
+if [ "$lint_rc" != 0 ]; then
+  echo "test.sh: FAILED: scripts/lint.sh found format or lint errors (listed above, 'lint: ...')" >&2
+  exit 1
 fi
 echo "test.sh: passed in $SECONDS s"

@@ -39,6 +39,7 @@ add_subdirectory(install)
 add_subdirectory(python)
 add_subdirectory(figures)
 add_subdirectory(docs)
+add_subdirectory(lint)
 # Unit tests of the session report (ffrig-report's library): messages and real log files, no bus.
 file(GLOB FFRIG_LAB_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lab_unit/*_test.cpp)
 add_executable(ffrig_lab_unit_tests ${FFRIG_LAB_UNIT_TESTS})

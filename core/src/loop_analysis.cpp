@@ -39,7 +39,7 @@ struct Loop {
   };
   Value at(long double omega) const {
     // q^-1 = e^{-j omega}; exactly real at 0 and Nyquist, where L is real (sinl(pi) is not 0).
-    const Complex w = omega == kPi  ? Complex(-1.0L, 0.0L)
+    const Complex w = omega == kPi ? Complex(-1.0L, 0.0L)
                       : omega == 0 ? Complex(1.0L, 0.0L)
                                    : Complex(std::cos(omega), -std::sin(omega));
     Complex den = evaluate(d, w);

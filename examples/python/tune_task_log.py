@@ -106,7 +106,8 @@ def main():
               + "".join(f"  warning: {w}" for w in u.warnings))
 
     # ffrig's m1 against eq. (4) in NumPy: the difference, in units of the update's std.
-    if "m1" in updates and np.all(config.prefilter.num == [1.0]) and np.all(config.prefilter.den == [1.0]):
+    if "m1" in updates and np.all(config.prefilter.num == [1.0]) \
+            and np.all(config.prefilter.den == [1.0]):
         ours, mine = updates["m1"].theta_next, m1_by_numpy(config, task)
         in_std = np.abs(ours - mine) / updates["m1"].std
         print(f"m1 by NumPy: theta_next = {mine}; ffrig - NumPy = {ours - mine} "

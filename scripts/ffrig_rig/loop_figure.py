@@ -47,7 +47,8 @@ def plot_loop(session_dir):
         if fb["f_max_complementary_hz"] > 0:
             mag.plot(fb["f_max_complementary_hz"], fb["max_complementary_db"], "^", color="C2",
                      label=f"max|T| = {fb['max_complementary']:.3g} "
-                     f"({fb['max_complementary_db']:.1f} dB) at {fb['f_max_complementary_hz']:.3g} Hz")
+                     f"({fb['max_complementary_db']:.1f} dB) "
+                     f"at {fb['f_max_complementary_hz']:.3g} Hz")
     top = max(40.0, min(120.0, float(np.nanmax(db(abs_l)))))
     mag.set_ylim(max(-120.0, float(np.nanmin(db(abs_s))) - 5), top + 5)
     mag.set_ylabel("magnitude [dB]")
@@ -102,7 +103,8 @@ def plot_loop(session_dir):
 
     title = "feedback loop L = P Cfb of the session's config"
     if fb:
-        title += ": " + ("closed loop stable" if fb["closed_loop_stable"] else "closed loop UNSTABLE")
+        title += ": " + ("closed loop stable" if fb["closed_loop_stable"]
+                         else "closed loop UNSTABLE")
         if fb["warnings"]:
             title += f", {len(fb['warnings'])} warning(s) (session.json feedback)"
     fig.suptitle(title, fontsize=10)

@@ -96,9 +96,9 @@ def logs_for(method, logs, say_pair=True):
 
 
 def cmd_tune(args):
-    logs = [task_files(l)[0] if os.path.isdir(l) else l for l in args.log]
-    for l in logs:
-        task_files(l)
+    logs = [task_files(p)[0] if os.path.isdir(p) else p for p in args.log]
+    for log in logs:
+        task_files(log)
     config = config_for_log(logs[0], args.config)
     method = args.method or settings(config)["tuning"]["method"]
     logs, why = logs_for(method, logs)

@@ -123,7 +123,7 @@ def cmd_spy(args):
             cmd = bus.prefix(host) + java + ["-cp", java_classpath(), "lcm.spy.Spy",
                                              f"--lcm-url={bus.url}"]
             say(f"rig: lcm-spy on {bus.url}" + (f" in {bus.host_of(host)}" if bus.host_of(host)
-                                                 else ""))
+                                                else ""))
             return subprocess.call(cmd, env=env)
         if not os.path.exists(layout.SPYCHECK_JAR):
             raise RigError(f"{layout.SPYCHECK_JAR} is missing: {layout.SETUP_HINT}")

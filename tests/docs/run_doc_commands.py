@@ -163,9 +163,9 @@ def main(argv):
                 else:
                     failures += 1
                     print(f"FAILED  {where}: exit {rc}; the block:\n" +
-                          "\n".join("        " + l for l in text.split("\n")) +
+                          "\n".join("        " + ln for ln in text.split("\n")) +
                           "\n        its output (end):\n" +
-                          "\n".join("        " + l for l in out.strip().split("\n")[-25:]))
+                          "\n".join("        " + ln for ln in out.strip().split("\n")[-25:]))
         for k in sorted(set(KNOWN_FAILING) - used_known):
             print(f"note    KNOWN_FAILING entry matches no line any more: {k!r}")
     finally:

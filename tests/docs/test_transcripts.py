@@ -41,7 +41,8 @@ def masked(text):
 def readme_check():
     """README.md shows docs/generated/demo.txt between its markers, unchanged."""
     readme = open(os.path.join(ROOT, "README.md")).read()
-    begin = "<!-- the transcript: docs/generated/demo.txt, copied here by scripts/docs.sh -->\n```\n"
+    begin = ("<!-- the transcript: docs/generated/demo.txt, copied here by scripts/docs.sh -->"
+             "\n```\n")
     end = "```\n<!-- end of the transcript -->"
     if begin not in readme or end not in readme:
         print("FAILED  README.md lost the markers of its demo transcript")

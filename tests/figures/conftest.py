@@ -6,7 +6,8 @@ import sys
 import pytest
 
 SOURCE = os.environ.get("FFRIG_SOURCE_DIR",
-                        os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+                        os.path.dirname(os.path.dirname(os.path.dirname(
+                               os.path.abspath(__file__)))))
 sys.path.insert(0, os.path.join(SOURCE, "scripts"))
 
 # The own stage of README's walk-through (examples/own_stage/): a 5 kg mass with viscous friction

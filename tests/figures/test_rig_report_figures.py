@@ -15,7 +15,6 @@ from ffrig_rig import report
 
 def make_session(folder, config, theta0, theta_init):
     (folder / "rig.toml").write_text(config)
-    n = len(theta0)
     tasks, rows = [], ["task,k,t,r,y,e"]
     theta = list(theta_init)
     for j in range(3):

@@ -58,7 +58,8 @@ def same_update(imported, what):
     differs = [k for k in original if u.get(k) != original[k]]
     rig.check(not differs and u.keys() == original.keys(),
               f"{what}: the update is bit-identical to the logged task's "
-              f"(theta_next {u['theta_next']}){' differs in ' + ', '.join(differs) if differs else ''}")
+              f"(theta_next {u['theta_next']})"
+              f"{' differs in ' + ', '.join(differs) if differs else ''}")
 
 
 # Export the logged task and import it back, in each format.

@@ -82,7 +82,7 @@ check(p.returncode == 0, f"the header compiles as C99 with -Wall -Wextra -pedant
 if p.returncode == 0:
     out = subprocess.run([exe], capture_output=True, text=True).stdout.split("\n")
     check(float(out[0]) == 5e-4, f"Ts ({out[0]})")
-    rows = [l.split(" ") for l in out[1:] if l]
+    rows = [line.split(" ") for line in out[1:] if line]
     check([r[0] for r in rows] == ["a", "s"], f"names ({rows})")
     check([r[1:-1] for r in rows] == [["kg"], ["kg", "s^2"]], "units")
     check([float.fromhex(r[-1]) for r in rows] == theta, "the C values are theta bit for bit")
@@ -107,7 +107,8 @@ check(float(m["Ts"][0, 0]) == 5e-4 and str(m["method"][0]) == "prop", "Ts and me
 tuner = os.path.join(work, "updates.json")
 with open(tuner, "w") as f:
     for k, t in enumerate([[20.0, 2e-5], [21.5, 2.9e-5]]):
-        f.write(json.dumps({"task": k, "method": "m1", "names": ["a", "s"], "theta_next": t}) + "\n")
+        f.write(json.dumps({"task": k, "method": "m1", "names": ["a", "s"],
+                            "theta_next": t}) + "\n")
 p = run(tuner, "--config", os.path.join(session, "rig.toml"))
 check(p.returncode == 0, f"tuner JSON export exits 0 ({p.stderr.strip()})")
 with open(os.path.join(work, "theta.json")) as f:
@@ -116,6 +117,8 @@ check(j["theta"] == [21.5, 2.9e-5] and j["method"] == "m1" and "task 1" in j["or
       f"the last update's theta_next ({j['theta']}, {j['origin']})")
 
 # Refusals: exit 1, the reason named, nothing written.
+
+
 def refused(args, words, what):
     p = run(*args)
     check(p.returncode == 1 and all(w in p.stderr for w in words),
@@ -142,7 +145,8 @@ refused([other], ["3 entries", "basis"], "theta of the wrong length")
 with open(other, "w") as f:
     f.write('{"names": ["a", "s"], "theta_next": [1.0, NaN]}\n')
 p = run(other)
-check(p.returncode == 1 and "not a JSON update" in p.stderr, f"NaN is not JSON ({p.stderr.strip()})")
+check(p.returncode == 1 and "not a JSON update" in p.stderr,
+      f"NaN is not JSON ({p.stderr.strip()})")
 p = run(session, "--format", "c", "--c-name", "2bad")
 check(p.returncode == 1 and "not a C identifier" in p.stderr, f"a bad C name ({p.stderr.strip()})")
 

@@ -7,7 +7,8 @@
   find_package(ffrig);
 - `cpack -G DEB` builds the packages, with dependencies declared, the ffrig package under 20 MB
   (stripped programs, their symbols in ffrig-dbgsym, static archives in ffrig-dev only), and the
-  programs of the `dpkg -x`-extracted package re-tune a task file of that session (`ffrig-tuner --log`), as
+  programs of the `dpkg -x`-extracted package re-tune a task file of that session
+  (`ffrig-tuner --log`), as
   does the Python module of the extracted python3-ffrig, to the same bits.
 Needs root (ip netns). Environment: FFRIG_SOURCE_DIR, FFRIG_BUILD_DIR."""
 import glob
@@ -55,7 +56,8 @@ try:
                 "share/ffrig/study_plots.py", "share/java/ffrig_lcmtypes.jar",
                 "include/ffrig_lcm/theta_update_t.hpp", "include/ffrig/estimator.hpp",
                 "lib/cmake/ffrig/ffrigConfig.cmake", "lib/python3/dist-packages/ffrig.*.so"]
-    missing = [f for f in expected if not glob.glob(os.path.join(prefix, f.replace("lib/", "lib*/")))]
+    missing = [f for f in expected
+               if not glob.glob(os.path.join(prefix, f.replace("lib/", "lib*/")))]
     check(not missing, f"the installed tree holds programs, data, jar, headers, CMake package "
           f"(missing: {missing})")
 

@@ -126,12 +126,15 @@ def builds(calls):
     return [c for c in calls if c.startswith("cmake ") and "--build" in c]
 
 
-# 1. Two packages dpkg has never seen (header-only ones) and one that was removed.
-p, calls = run_setup(never="libcli11-dev nlohmann-json3-dev", removed="libtomlplusplus-dev")
+# 1. Three packages dpkg has never seen (header-only ones and flake8, which scripts/lint.sh
+# needs) and one that was removed.
+p, calls = run_setup(never="libcli11-dev nlohmann-json3-dev flake8",
+                     removed="libtomlplusplus-dev")
 check(p.returncode == 0, f"setup.sh exits 0 with packages missing (exit {p.returncode}; "
       f"stderr {p.stderr.strip()[-300:]!r})")
-check(sorted(installs(calls)) == ["libcli11-dev", "libtomlplusplus-dev", "nlohmann-json3-dev"],
-      f"exactly the three missing packages are installed (apt-get calls: {calls})")
+check(sorted(installs(calls)) == ["flake8", "libcli11-dev", "libtomlplusplus-dev",
+                                  "nlohmann-json3-dev"],
+      f"exactly the four missing packages are installed (apt-get calls: {calls})")
 check(any(c.startswith("apt-get update") for c in calls), "apt-get update runs before install")
 check(len(builds(calls)) == 1, f"the build goes on after the install (cmake calls: {calls})")
 check(not any(c.startswith("sudo") for c in calls), "as root, no sudo")
@@ -160,23 +163,24 @@ check(not builds(calls), "no build after a failed install")
 logs = {}
 p, calls = run_setup(never="libfmt-dev libcli11-dev", build_lines="40", logs=logs)
 out = p.stdout.splitlines()
-check(any(l.startswith("setup: installing 2 Debian packages") and "build/setup-packages.log" in l
-          for l in out), f"the install step says what it installs and where its log is ({out})")
+check(any(line.startswith("setup: installing 2 Debian packages")
+          and "build/setup-packages.log" in line
+          for line in out), f"the install step says what it installs and where its log is ({out})")
 check("setup: packages: 1 of 2 set up" in p.stdout and "setup: packages: 2 of 2 set up" in p.stdout,
       "the install step shows its progress, package by package set up")
 check("Setting up libfmt-dev" in logs.get("setup-packages.log", ""),
       "apt-get's whole output is in build/setup-packages.log")
-check(any(l.startswith("setup: configuring the build") for l in out),
+check(any(line.startswith("setup: configuring the build") for line in out),
       "the configure step says what it does")
-pcts = [l for l in out if l.startswith("setup: build ") and "%" in l]
-check(any("building with" in l and "build/build.log" in l for l in out),
+pcts = [line for line in out if line.startswith("setup: build ") and "%" in line]
+check(any("building with" in line and "build/build.log" in line for line in out),
       f"the build step says that it builds and where its log is ({out})")
-tenths = [int(l.split()[2].rstrip("%")) // 10 for l in pcts]
+tenths = [int(line.split()[2].rstrip("%")) // 10 for line in pcts]
 check(tenths == list(range(11)) and pcts[-1].startswith("setup: build 100%"),
       f"the build shows a line per tenth of the way, up to 100% ({pcts})")
 check(logs.get("build.log", "").count("Building CXX object") == 40,
       "every line of the build's output is in build/build.log")
-check(not any("Building CXX object" in l for l in out), "the console is not flooded")
+check(not any("Building CXX object" in line for line in out), "the console is not flooded")
 p, calls = run_setup(build_lines="0")
 check(p.returncode == 0 and "setup: build" not in p.stdout,
       f"nothing to build: no build lines ({p.stdout!r})")

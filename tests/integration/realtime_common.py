@@ -1,7 +1,6 @@
 """Shared by the realtime integration tests: a realtime session of the full rig (plant, logger,
 tuner --watch, controller) checked against the in-process engine bit for bit, with the timing
 figures checked against what was logged."""
-import glob
 import json
 import os
 
@@ -39,14 +38,16 @@ def check_priorities(procs):
     saying why not; the logger and the tuner below it (SCHED_FIFO at a lower priority, or
     normal with nice >= 0): never above the loop."""
     plant = thread_priorities(procs["plant"].proc.pid)
-    warnings = [l for l in procs["plant"].err().splitlines() if "real-time set-up refused" in l]
+    warnings = [line for line in procs["plant"].err().splitlines()
+                if "real-time set-up refused" in line]
     if warnings:
         rig.check(len(warnings) == 1, f"the plant may not run at SCHED_FIFO and says so once: "
                                       f"{warnings[0]}")
         loop = 0
     else:
         rig.check(len(plant) >= 3 and all(policy == 1 for policy, _, _ in plant),
-                  f"every thread of the plant (main, LCM receive, heartbeat) at SCHED_FIFO: {plant}")
+                  f"every thread of the plant (main, LCM receive, heartbeat) at SCHED_FIFO: "
+                  f"{plant}")
         loop = min(prio for _, prio, _ in plant)
     logger = thread_priorities(procs["logger"].proc.pid)
     rig.check(all((policy == 1 and prio < loop) or (policy == 0 and nice >= 0)

@@ -113,7 +113,8 @@ log_dir = work.file("log")
 for t in got["tasks"][:-1]:
     j = t["task"]
     task_file = os.path.join(log_dir, f"task_{j:04d}.lcmlog")
-    offline = rig.run([os.path.join(rig.BIN, "ffrig-tuner"), "--config", config, "--log", task_file])
+    offline = rig.run([os.path.join(rig.BIN, "ffrig-tuner"), "--config", config,
+                       "--log", task_file])
     rig.check(offline.returncode == 0, f"offline tuner on task {j} ({offline.stderr.strip()})")
     theta_next = rig.json_lines(offline.stdout)[0]["theta_next"]
     applied = [float.fromhex(h) for h in got["tasks"][j + 1]["theta_hex"].split()]
@@ -138,8 +139,9 @@ for a in ATTACKS:
         if channel != Y:  # the logger does not receive y: it travels on a port of its own
             wanted[("logger", channel, reason)] += 1
 for (process, channel, reason), n in sorted(wanted.items()):
-    lines = [l for l in errs[process].splitlines()
-             if f"ffrig-{process}: refused a message" in l and f"on {channel}: {reason}" in l]
+    lines = [line for line in errs[process].splitlines()
+             if f"ffrig-{process}: refused a message" in line
+             and f"on {channel}: {reason}" in line]
     rig.check(len(lines) >= n, f"ffrig-{process} named {n} refusal(s) on {channel}: '{reason}' "
               f"({len(lines)} lines)")
 rig.check("refused by authentication" in status.out() + status.err() or

@@ -10,9 +10,9 @@ config = rig.rig_config(work, tasks=4, samples=3000, controller="theta_timeout =
 plant = rig.start(work, "ffrig-plant", "--config", config)
 logger = rig.start(work, "ffrig-logger", "--config", config)
 probe = rig.Process(work, "rig_probe", [os.path.join(rig.TEST_BIN, "rig_probe"), rig.URL, "prop",
-                                       work.key(), rig.SESSION_ID,
-                                       "0:wrong_task", "0:garbage", "0:nan",
-                                       "1:high", "2:wrong_prev", "2:inf", "3:nan", "3:good"])
+                                        work.key(), rig.SESSION_ID,
+                                        "0:wrong_task", "0:garbage", "0:nan",
+                                        "1:high", "2:wrong_prev", "2:inf", "3:nan", "3:good"])
 controller = rig.start(work, "ffrig-controller", "--config", config)
 rig.check(controller.wait(40) == 0, "the session ran to its end")
 rig.check(probe.wait(10) == 0, "the probe sent every message")
@@ -30,7 +30,8 @@ rig.check("a message on FFRIG_THETA does not decode as theta_update_t" in err,
           "garbage on FFRIG_THETA named as undecodable")
 rig.check(any("theta_a = nan is not finite" in r for r in d0), "NaN rejected and named")
 d1 = [d["reason"] for d in s["tasks"][1]["decisions"]]
-rig.check(any("theta_a = 5000 is not below its upper bound 1000" in r for r in d1), "out of bounds rejected and named")
+rig.check(any("theta_a = 5000 is not below its upper bound 1000" in r for r in d1),
+          "out of bounds rejected and named")
 d2 = [d["reason"] for d in s["tasks"][2]["decisions"]]
 rig.check(any("theta_prev" in r and "is not the theta" in r for r in d2),
           "an update computed from another theta rejected and named")

@@ -19,7 +19,8 @@ rig.check(len(programs) >= 12 and "ffrig-lcm-pingpong" in programs,
 for name in programs:
     p = subprocess.run([os.path.join(BIN, name), "--help"], capture_output=True, text=True,
                        timeout=60, env=lab.env())
-    rig.check(p.returncode == 0, f"{name} --help exits 0 ({p.returncode}: {p.stderr.strip()[:300]})")
+    rig.check(p.returncode == 0,
+              f"{name} --help exits 0 ({p.returncode}: {p.stderr.strip()[:300]})")
     # Google Benchmark's programs (ffrig-bench-*) answer with their flags instead of "usage".
     usage = r"^usage:" if not name.startswith("ffrig-bench-") else r"--benchmark_filter"
     rig.check(re.search(usage, p.stdout, re.IGNORECASE | re.MULTILINE) is not None,

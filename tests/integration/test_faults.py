@@ -1,6 +1,7 @@
 """The fault suite (issue 13): a session of the real processes in this test's own network
 namespace, with one fault injected: packet loss on the multicast bus (nftables `numgen random`
-drops), duplicated packets (nftables `dup to lo`), kill -9 and restart of the logger or of the controller, a full tmpfs under the session
+drops), duplicated packets (nftables `dup to lo`), kill -9 and restart of the logger or of the
+controller, a full tmpfs under the session
 folder. For every case it prints tasks run, tuned, repaired and refused, and asserts:
   - every applied theta equals the offline tuner's (ffrig-tuner --log) on the final task file;
   - no task file or index entry is lost or overwritten (one entry per task id, checksums of the
@@ -10,7 +11,6 @@ folder. For every case it prints tasks run, tuned, repaired and refused, and ass
     tests/integration/test_faults.py CASE   (loss0.1, loss1, loss10, dup1, kill_logger,
                                              kill_controller, full_disk)
 """
-import hashlib
 import json
 import os
 import subprocess
@@ -95,7 +95,8 @@ if case == "full_disk":
     # A task file of 3000 samples in servo blocks is ~230 kB: the third task fills the disk.
     r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=560k", "tmpfs", log_dir],
                        capture_output=True, text=True)
-    rig.check(r.returncode == 0, f"a 560 kB tmpfs (two task files) mounted on the session folder ({r.stderr.strip()})")
+    rig.check(r.returncode == 0, f"a 560 kB tmpfs (two task files) mounted on the session folder "
+              f"({r.stderr.strip()})")
 
 procs = rig.start_rig(work, config)
 # kill_controller: the controller kills itself at sample SAMPLES // 2 of task 2 (kill_point.hpp),
@@ -154,7 +155,8 @@ for t in summary["tasks"]:
         continue  # cut off by the controller's own death: no task end exists
     if case == "full_disk" and t["task"] not in logged:
         # The index cannot grow on a full disk; the old one stays whole, the logger says why.
-        rig.check(f"task {t['task']}: " in procs["logger"].err() and "reported as failed" in procs["logger"].err(),
+        rig.check(f"task {t['task']}: " in procs["logger"].err()
+                  and "reported as failed" in procs["logger"].err(),
                   f"task {t['task']}: not in the index (disk full), reported failed by the logger")
         continue
     rig.check(t["task"] in logged, f"task {t['task']} is in the index")
@@ -175,10 +177,12 @@ for t in summary["tasks"]:
     for d in t.get("decisions", []):
         if d["accepted"]:
             tuned += 1
-            rig.check(d["from_task"] in logged, f"task {d['from_task']}: tuned from an indexed file")
+            rig.check(d["from_task"] in logged,
+                      f"task {d['from_task']}: tuned from an indexed file")
             entry = logged[d["from_task"]]
             theta, why = offline_theta(os.path.join(log_dir, entry["file"]))
-            rig.check(theta is not None, f"task {d['from_task']}: the offline tuner takes its file ({why})")
+            rig.check(theta is not None,
+                      f"task {d['from_task']}: the offline tuner takes its file ({why})")
             rig.check(theta == t["theta_after"],
                       f"task {d['from_task']}: applied theta {t['theta_after']} == offline {theta}")
         else:
@@ -210,7 +214,8 @@ if expect_all_tuned:
     expected = json.loads(reference.stdout)
     for e, g in zip(expected["tasks"], summary["tasks"]):
         rig.check(g["theta_hex"] == e["theta_hex"],
-                  f"task {e['task']}: theta {g['theta_hex']} == loss-free in-process {e['theta_hex']}")
+                  f"task {e['task']}: theta {g['theta_hex']} == "
+                  f"loss-free in-process {e['theta_hex']}")
     rig.check(summary["final_theta_hex"] == expected["final_theta_hex"],
               "the final theta is the loss-free one, bit for bit")
     rig.check(summary["complete"], "the session is complete")

@@ -124,7 +124,7 @@ for name in ["plant", "controller", "logger", "tuner", "status"]:
         rig.check(n >= want, f"ffrig-{name}: its socket on port {port} dropped {n} datagrams "
                   f"(>= the {want} forged ones there)")
 errs = {name: p.err() for name, p in {**procs, "controller": controller,
-                                                   "status": status}.items()}
+                                      "status": status}.items()}
 for name, err in sorted(errs.items()):
     rig.check("larger than any message" not in err and "cannot bound" not in err,
               f"ffrig-{name}: no forgery reached it, and its filters were attached")

@@ -22,7 +22,8 @@ if code != 0:
     controller.dump()
 rig.check(code == 0, "controller finished the session and exited 0")
 codes = rig.stop_all(procs)
-rig.check(all(c == 0 for c in codes.values()), "plant, logger and tuner shut down cleanly on SIGTERM")
+rig.check(all(c == 0 for c in codes.values()),
+          "plant, logger and tuner shut down cleanly on SIGTERM")
 
 got = rig.summary(work)
 rig.check(got["complete"], "the session is complete")
@@ -32,11 +33,13 @@ rig.check(got["tasks"][0]["theta_hex"] != got["final_theta_hex"], "theta moved d
 for t in got["tasks"]:
     rig.check(t["loop_allocations"] == 0,
               f"task {t['task']}: no heap allocation in the control loop ({t['loop_allocations']})")
-    rig.check(t["samples_closed"] == 6000 and t["usable"], f"task {t['task']}: 6000 samples, usable")
+    rig.check(t["samples_closed"] == 6000 and t["usable"],
+              f"task {t['task']}: 6000 samples, usable")
 
 with open(os.path.join(work.file("log"), "index.json")) as f:
     index = json.load(f)
-rig.check([t["task"] for t in index["tasks"]] == list(range(tasks)), "the logger indexed every task")
+rig.check([t["task"] for t in index["tasks"]] == list(range(tasks)),
+          "the logger indexed every task")
 rig.check(all(t["complete"] and t["missing"] == 0 and t["servo_samples"] == 6000
               for t in index["tasks"]), "every task file is complete (no sample lost)")
 print("PASS")

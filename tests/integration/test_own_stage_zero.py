@@ -54,8 +54,9 @@ rig.check_thetas_equal(got, expected)
 s = subprocess.run([os.path.join(rig.BIN, "ffrig-session"), "--config", config, "--tasks",
                     str(tasks)], capture_output=True, text=True, timeout=120)
 print(s.stdout + s.stderr)
-updates = [l for l in s.stdout.splitlines() if "update: theta_next" in l]
-rig.check(s.returncode == 0 and len(updates) == tasks and all(l.endswith("applied") for l in updates),
+updates = [line for line in s.stdout.splitlines() if "update: theta_next" in line]
+rig.check(s.returncode == 0 and len(updates) == tasks
+          and all(line.endswith("applied") for line in updates),
           f"ffrig-session applied all {tasks} updates ({len(updates)})")
 m = re.search(r"^final theta = \[([^\]]*)\]", s.stdout, re.M)
 session_final = [float(v) for v in m.group(1).split(",")] if m else []

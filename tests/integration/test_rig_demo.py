@@ -22,9 +22,10 @@ p = lab.run_rig(env, "demo", "--no-build", "--tasks", tasks, "--netns", netns, "
                 session, timeout=150)
 print(p.stdout + p.stderr)
 rig.check(p.returncode == 0, "scripts/rig demo exited 0")
-lines = [l for l in p.stdout.splitlines() if l.startswith("task ")]
+lines = [line for line in p.stdout.splitlines() if line.startswith("task ")]
 rig.check(len(lines) == tasks, f"one line per task ({len(lines)})")
-rig.check(all("rms(e)" in l and "max|e|" in l and ("±" in l or "kept theta" in l) for l in lines),
+rig.check(all("rms(e)" in line and "max|e|" in line and ("±" in line or "kept theta" in line)
+              for line in lines),
           "each line has theta, rms and max |e|, and the update's 95% interval or why not")
 rig.check("applied" in lines[0], "the controller applied the update of task 0")
 lab.check_clean(netns, session)
@@ -39,7 +40,8 @@ for name in ["rig.toml", "index.json", "session.json", "controller.json", "theta
 with open(os.path.join(session, "session.json")) as f:
     report = json.load(f)
 rig.check(report["complete"] and len(report["tasks"]) == tasks, "session.json: complete, 4 tasks")
-rig.check(outcome == "rig: " + report["outcome"] and report["outcome"].startswith("complete: 4 tasks"),
+rig.check(outcome == "rig: " + report["outcome"]
+          and report["outcome"].startswith("complete: 4 tasks"),
           f"the last line is the report's outcome ({outcome!r})")
 rig.check(report["tuned"] and report["updates_applied"] == tasks, "every update applied: tuned")
 
@@ -93,13 +95,16 @@ for name, min_rows in [("theta.png", 100), ("error.png", 100), ("error_rms.png",
 fb = report["feedback"]
 rig.check(fb["closed_loop_stable"] and fb["warnings"] == [] and 1.9 < fb["max_sensitivity"] < 2,
           f"session.json: the paper's loop is stable, max|S| {fb['max_sensitivity']:.3g} < 2")
-rig.check(any(l.startswith("rig: feedback checks: gain margin") for l in p.stdout.splitlines()),
+rig.check(any(line.startswith("rig: feedback checks: gain margin")
+              for line in p.stdout.splitlines()),
           "the margins are printed at start")
 w, h, rows = lab.png_info(os.path.join(session, "loop.png"))
-rig.check(w >= 400 and h >= 250 and rows >= 100, f"loop.png is a real picture ({w}x{h}, {rows} rows)")
+rig.check(w >= 400 and h >= 250 and rows >= 100,
+          f"loop.png is a real picture ({w}x{h}, {rows} rows)")
 with open(os.path.join(session, "servo.csv")) as f:
     header = f.readline().strip()
-    sample = [f.readline().strip().split(",") for _ in range(251)][-1]  # task 0, k = 250: accelerating
+    # task 0, k = 250: accelerating
+    sample = [f.readline().strip().split(",") for _ in range(251)][-1]
 rig.check(header == "task,k,t,r,y,e,u,u_ff,u_fb", f"servo.csv's columns ({header})")
 u, u_ff, u_fb = (float(v) for v in sample[6:9])
 rig.check(u == u_ff + u_fb and u_ff != 0 and u_fb != 0, f"u = u_ff + u_fb ({u}, {u_ff}, {u_fb})")
@@ -120,7 +125,7 @@ rig.check(tuned["theta_next"] == t[0]["update"]["theta_next"] == t[1]["theta"],
           "tune on task 0 == the update the session applied to task 1")
 p = lab.run_rig(env, "compare", task0)
 print(p.stdout + p.stderr)
-rows = {l.split()[0]: l for l in p.stdout.splitlines()[2:] if l.strip()}
+rows = {line.split()[0]: line for line in p.stdout.splitlines()[2:] if line.strip()}
 rig.check(p.returncode == 0 and set(rows) == {"ls", "m1", "m2", "prop", "opt"},
           "compare prints a row per instrument")
 rig.check("same theta" in rows["m2"], "compare says m2 needs a second task with the same theta")

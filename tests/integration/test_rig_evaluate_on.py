@@ -8,7 +8,6 @@ import json
 import math
 import os
 import re
-import subprocess
 import tomllib
 
 import lab
@@ -45,7 +44,8 @@ rig.check(frozen["frozen"] and frozen["evaluated"] and not frozen["tuned"],
           "the frozen session's report: an evaluation, not a tuning")
 rig.check(frozen["outcome"].startswith("frozen evaluation, nothing tuned: 1 tasks"),
           f"its outcome says so ({frozen['outcome']})")
-rig.check(len(frozen["tasks"]) == 1 and frozen["tasks"][0]["theta_hex"] == report["final_theta_hex"],
+rig.check(len(frozen["tasks"]) == 1
+          and frozen["tasks"][0]["theta_hex"] == report["final_theta_hex"],
           "the frozen task ran with the session's final theta, bit for bit")
 rig.check(frozen["updates_applied"] == 0 and frozen["updates_refused"] == 0,
           "no theta was applied or even offered (no tuner ran)")

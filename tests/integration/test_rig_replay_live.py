@@ -42,7 +42,7 @@ try:
     while not updates and time.monotonic() < deadline:
         try:  # the tuner's --json-out (the launcher gives it tuner.jsonl): one update a line
             with open(os.path.join(live, "tuner.jsonl")) as f:
-                updates = [json.loads(l) for l in f if l.endswith("\n")]
+                updates = [json.loads(line) for line in f if line.endswith("\n")]
         except FileNotFoundError:
             pass
         time.sleep(0.1)

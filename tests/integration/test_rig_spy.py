@@ -35,8 +35,8 @@ try:
     p = lab.run_rig(env, "spy", "--netns", netns, "--check", 12, "--screenshot", picture)
     print(p.stdout + p.stderr)
     rig.check(p.returncode == 0, "spy --check: every FFRIG_ channel decoded")
-    listed = {l.split()[0]: l.split()[1] for l in p.stdout.splitlines()
-              if l.startswith("FFRIG_")}
+    listed = {line.split()[0]: line.split()[1] for line in p.stdout.splitlines()
+              if line.startswith("FFRIG_")}
     # A healthy session carries every channel but the fault-only ones (no refusal, no repair)
     # and the session end, which comes once the 120 tasks are over (spy looks while they run:
     # 12 s here, then 3 s for each per-sample channel on its own port).
@@ -52,8 +52,8 @@ try:
     for channel in sorted(own_port):
         p = lab.run_rig(env, "spy", "--netns", netns, "--check", 3, "--channel", channel)
         print(p.stdout + p.stderr)
-        on_port = {l.split()[0]: l.split()[1] for l in p.stdout.splitlines()
-                   if l.startswith("FFRIG_")}
+        on_port = {line.split()[0]: line.split()[1] for line in p.stdout.splitlines()
+                   if line.startswith("FFRIG_")}
         rig.check(p.returncode == 0 and on_port == {channel: "ffrig_lcm." + expected[channel]},
                   f"spy --channel {channel}: only {channel} on its port, decoded as "
                   f"ffrig_lcm.{expected[channel]} ({on_port})")
@@ -72,7 +72,8 @@ try:
     spy = subprocess.Popen(lab.rig_cmd("spy", "--netns", netns, "--check", 3),
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     while spy.poll() is None:
-        lab.run_rig(env, "replay", junk, "--all-channels", "--as-is", "--speed", 8, "--netns", netns)
+        lab.run_rig(env, "replay", junk, "--all-channels", "--as-is", "--speed", 8,
+                    "--netns", netns)
     p = subprocess.CompletedProcess(spy.args, spy.returncode, *spy.communicate())
     print(p.stdout + p.stderr)
     rig.check(p.returncode == 1 and "FFRIG_JUNK ?" in p.stdout,

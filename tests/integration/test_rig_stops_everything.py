@@ -36,7 +36,8 @@ def wait_for_task(log, p, timeout=60):
 # Ctrl-C: SIGINT to the launcher (its processes are in their own groups, so only it gets it).
 p, netns, session, log = start_demo("sigint")
 wait_for_task(log, p)
-rig.check(len(lab.processes_mentioning(session)) >= 5, "plant, logger, tuner, controller, status run")
+rig.check(len(lab.processes_mentioning(session)) >= 5,
+          "plant, logger, tuner, controller, status run")
 p.send_signal(signal.SIGINT)
 code = p.wait(30)
 with open(log) as f:

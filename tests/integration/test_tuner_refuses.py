@@ -30,7 +30,8 @@ def events(path):
     while pos < len(data):
         _, _, _, clen, dlen = struct.unpack(">IqqII", data[pos:pos + 28])
         end = pos + 28 + clen + dlen
-        out.append((data[pos + 28:pos + 28 + clen].decode(), data[pos:end], data[pos + 28 + clen:end]))
+        out.append((data[pos + 28:pos + 28 + clen].decode(), data[pos:end],
+                    data[pos + 28 + clen:end]))
         offsets.append(pos)
         pos = end
     return data, out
@@ -115,10 +116,12 @@ rig.check(r.returncode == 1 and dup in r.stderr and "fails authentication" in r.
 for path, words in cases:
     insecure = ["--insecure"] if path in (dup, conflict) else []
     r = rig.run([tuner, "--config", config, "--log", path] + insecure)
-    rig.check(r.returncode == 1 and r.stdout == "", f"{os.path.basename(path)}: refused, nothing printed as an update")
+    rig.check(r.returncode == 1 and r.stdout == "",
+              f"{os.path.basename(path)}: refused, nothing printed as an update")
     rig.check(path in r.stderr, f"{os.path.basename(path)}: the message names the file")
     for w in words:
-        rig.check(w in r.stderr, f"{os.path.basename(path)}: the message says '{w}': {r.stderr.strip()}")
+        rig.check(w in r.stderr,
+                  f"{os.path.basename(path)}: the message says '{w}': {r.stderr.strip()}")
 
 # Without a key, an exact copy of a sample (a network duplicate) is dropped: the same update as
 # the intact file.

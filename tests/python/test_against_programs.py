@@ -48,7 +48,8 @@ def test_update_from_arrays_equals_tuner_log(method, config, config_file, tmp_pa
             assert np.array_equal(getattr(a, signal), getattr(b, signal)), signal
 
     t = logged[0]
-    kw = dict(second_y=logged[1].y, second_e=logged[1].e, second_task=logged[1].task) if pair else {}
+    kw = (dict(second_y=logged[1].y, second_e=logged[1].e, second_task=logged[1].task)
+          if pair else {})
     u = ffrig.estimate_update(t.r, t.y, t.e, t.theta, method=method, config=config,
                               task=t.task, **kw)
     assert u.method == method
@@ -89,7 +90,7 @@ def test_session_equals_ffrig_session_and_engine(config, config_file):
             assert hexes(result["theta"][j]) == hexes(map(float.fromhex, t["theta_hex"].split()))
             assert bool(result["accepted"][j]) == t["accepted"]
         assert hexes(result["final_theta"]) == hexes(map(float.fromhex,
-                                                          exact["final_theta_hex"].split()))
+                                                         exact["final_theta_hex"].split()))
 
 
 def test_study_equals_ffrig_study(config, config_file, tmp_path):

@@ -1,5 +1,6 @@
 """The module as `cmake --install` installs it (components runtime and python, i.e. the Debian
-packages ffrig and python3-ffrig, into a DESTDIR with prefix /usr): importable from PREFIX/lib/python3/dist-packages by a user who has
+packages ffrig and python3-ffrig, into a DESTDIR with prefix /usr): importable from
+PREFIX/lib/python3/dist-packages by a user who has
 nothing of the checkout set, it finds the installed share/ffrig/paper.toml relative to itself,
 and no source or build path is compiled into it."""
 import glob

@@ -47,9 +47,9 @@ struct LcmSettings {
 struct ControllerSettings {
   ClockMode clock = ClockMode::kLockstep;
   NoThetaPolicy no_theta = NoThetaPolicy::kRepeat;
-  double theta_timeout = 10.0;    ///< [s] wait for theta after a task before the policy applies
-  double plant_timeout = 0.5;     ///< [s] no y(k) this long: the task is stopped
-  double resend_after = 0.02;     ///< [s] re-send u(k) if y(k) is this late (both clocks)
+  double theta_timeout = 10.0;  ///< [s] wait for theta after a task before the policy applies
+  double plant_timeout = 0.5;   ///< [s] no y(k) this long: the task is stopped
+  double resend_after = 0.02;   ///< [s] re-send u(k) if y(k) is this late (both clocks)
   /// Processes whose heartbeat must be seen before the first task (plant, logger, tuner).
   std::vector<std::string> wait_for = {"plant", "logger", "tuner"};
   double startup_timeout = 10.0;  ///< [s] for wait_for
