@@ -34,6 +34,10 @@ if [ ${#args[@]} -gt 0 ]; then
   done
 else
   # Tracked files only: build trees, scratch files and third-party checkouts are not ours.
+  if ! git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+    echo "lint: $top is not a git checkout: name the files to check (scripts/lint.sh FILE...)" >&2
+    exit 2
+  fi
   while IFS= read -r -d '' f; do
     [ -f "$f" ] && classify "$f"
   done < <(git ls-files -z)

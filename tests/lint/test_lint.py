@@ -1,5 +1,6 @@
 """scripts/test.sh fails on a misformatted C++ file and on a Python lint error, and
-scripts/lint.sh names each offending file and line. The checks run on a scratch git checkout
+scripts/lint.sh names each offending file and line; the unit-name check (test_names.py) fails on
+a new library source without a test named after it. The checks run on a scratch git checkout
 (the real scripts/test.sh, scripts/lint.sh, .clang-format and .flake8; a set-up that builds
 nothing; ctest and mkdocs shims on PATH), so the real tree is neither built nor changed.
 
@@ -121,6 +122,30 @@ with tempfile.TemporaryDirectory() as tmp:
     check(rc == 0, f"lint.sh on a formatted file exits 0 (exit {rc}): {out}")
     rc, out = lint_sh("missing.cpp", cwd=tmp)
     check(rc == 2 and "missing.cpp: no such file" in out, f"a missing file is named ({out})")
+
+# 6. The unit-name check (test_names.py) on a scratch checkout with the same sources and test
+# names (empty files): it passes, and a new source without a test fails it, by name.
+names_py = os.path.join(TOP, "tests", "lint", "test_names.py")
+listed = subprocess.run(["git", "-C", TOP, "ls-files"], capture_output=True, text=True,
+                        check=True).stdout.split()
+kept = [p for p in listed if p.startswith("tests/") or "/src/" in p]
+with tempfile.TemporaryDirectory() as tmp:
+    repo = checkout(tmp, {p: "" for p in kept})
+    p = subprocess.run([sys.executable, names_py, repo], capture_output=True, text=True)
+    check(p.returncode == 0, f"test_names: the checkout's sources pass ({p.stdout.strip()})")
+    write(os.path.join(repo, "core", "src", "brand_new.cpp"), "")
+    subprocess.run(["git", "-C", repo, "add", "-A"], check=True)
+    p = subprocess.run([sys.executable, names_py, repo], capture_output=True, text=True)
+    check(p.returncode == 1 and "core/src/brand_new.cpp: no test named after it" in p.stdout,
+          f"test_names: a new source without a test fails, named ({p.stdout.strip()})")
+    write(os.path.join(repo, "tests", "unit", "brand_new_test.cpp"), "")
+    # An allowed source that gets a test of its own: the entry must go.
+    write(os.path.join(repo, "tests", "unit", "instruments_test.cpp"), "")
+    subprocess.run(["git", "-C", repo, "add", "-A"], check=True)
+    p = subprocess.run([sys.executable, names_py, repo], capture_output=True, text=True)
+    check(p.returncode == 1 and "brand_new" not in p.stdout
+          and "core/src/instruments.cpp has a test named after it now" in p.stdout,
+          f"test_names: an ALLOWED entry with its own test is stale ({p.stdout.strip()})")
 
 print(f"lint: {'all checks passed' if not failures else f'{failures} checks failed'}")
 sys.exit(1 if failures else 0)

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <cstring>
 #include <vector>
 
 #include "ffrig/closed_loop.hpp"
@@ -49,6 +50,14 @@ inline std::vector<double> convolve(const std::vector<double>& a, const std::vec
 
 inline double max_relative_error(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return ((a - b).cwiseAbs().cwiseQuotient(b.cwiseAbs())).maxCoeff();
+}
+
+/// The same n doubles, bit for bit (what "the same sums in the same order" promises).
+inline bool same_bits(const double* a, const double* b, std::size_t n) {
+  return n == 0 || std::memcmp(a, b, n * sizeof(double)) == 0;
+}
+inline bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && same_bits(a.data(), b.data(), a.size());
 }
 
 }  // namespace ffrig::test

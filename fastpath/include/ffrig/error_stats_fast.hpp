@@ -2,7 +2,7 @@
 // is the same bits; the sum of squares runs in four interleaved partial sums instead of one, so
 // the RMS agrees with the reference to within (n + 4) u of itself (u = 2^-53; the rounding bound
 // of an n-term sum of non-negative terms in any order, plus the division and the root), which
-// tests/unit/fastpath_kernels_test.cpp checks.
+// tests/unit/error_stats_fast_test.cpp checks.
 #pragma once
 
 #include <vector>

@@ -1,6 +1,6 @@
 // The delta-operator filter of core (filter.hpp, filter_signal_delta_into) on many signals at
 // once, in SIMD lanes: the fast path's filter passes. Lane i gives bit for bit what core's
-// scalar kernel gives for signal i alone (tests/unit/filter_test.cpp, DeltaLanes.*).
+// scalar kernel gives for signal i alone (tests/unit/filter_lanes_test.cpp).
 #pragma once
 
 #include <cstddef>

@@ -1,6 +1,6 @@
 // The FIR of core's basis_applied_into (instruments.hpp) in 4-wide vectors: the fast path's
 // Psi x. The same sums in the same order, lane by lane, so the same bits as core's scalar loop
-// (tests/unit/fastpath_kernels_test.cpp).
+// (tests/unit/fir_kernel_test.cpp).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,0 +1,160 @@
+"""Every library source has a test named after its unit: for <lib>/src/<name>.cpp a
+tests/**/<name>_test.cpp (GoogleTest) or tests/**/test_<name>.py (pytest or a script). The
+sources that are really covered under other names are listed in ALLOWED below, each with where
+and why; a new source without such a test fails this check, and so does an entry of ALLOWED
+that has its own test by now or whose source is gone (remove the entry), so the list can only
+shrink on purpose.
+
+  python3 test_names.py [CHECKOUT]    (default: this test's checkout)
+"""
+import os
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+TOP = os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else os.path.join(HERE, "..", "..")
+
+# Source (path in the checkout) -> where its behaviour is tested instead, and why it has no test
+# of its own name.
+ALLOWED = {
+    # config: the loader's layers, tested through the loader that uses them.
+    "config/src/config_location.cpp":
+        "where_in_config, the file:line of a refused key: the loader's refusals in "
+        "tests/unit/config_file_test.cpp and tests/integration/test_rig_config_errors.py",
+    "config/src/csv.cpp":
+        "write_reference_csv: tests/unit/config_file_test.cpp (written, read back, an "
+        "unwritable path)",
+    "config/src/install_layout.cpp":
+        "where an installed program finds share/ffrig: only observable in an installed tree "
+        "(tests/install/test_installed_tree.py, tests/python/test_installed_module.py)",
+    "config/src/rig_config.cpp":
+        "the paper's setup and its loop model, which nearly every unit test builds on; the "
+        "exact plant in tests/unit/plant_test.cpp",
+    "config/src/toml_origins.cpp":
+        "toml_origins: tests/unit/config_file_test.cpp (each key's file and line)",
+    "config/src/toml_section.cpp":
+        "the TOML reading and key checks: tests/unit/config_file_test.cpp, "
+        "toml_depth_test.cpp, tests/rig_unit/key_lookup_test.cpp",
+    # core
+    "core/src/instrument_table.cpp":
+        "every instrument's z and theory: tests/unit/estimator_test.cpp, fastpath_test.cpp, "
+        "covariance_test.cpp (issue 30 item 4 changes the table on another branch)",
+    "core/src/instruments.cpp":
+        "basis_applied, basis_filtered, apply_fir: tests/unit/fir_kernel_test.cpp, "
+        "filter_lanes_test.cpp, covariance_test.cpp (dense hand-built matrices)",
+    "core/src/model_set_analysis.cpp":
+        "analyse_model_set: tests/unit/residual_whitening_test.cpp, model_set_test.cpp",
+    # fastpath
+    "fastpath/src/batched_estimator.cpp":
+        "held to core's estimate_update bit for bit: tests/unit/fastpath_test.cpp",
+    # import
+    "import/src/export.cpp": "tests/import/task_file_test.cpp (export of a task file)",
+    "import/src/recording.cpp":
+        "Recording::where, the place a refusal names: tests/import/csv_recording_test.cpp, "
+        "mat_recording_test.cpp, test_import_refusals.py",
+    "import/src/task_file_writer.cpp":
+        "tests/import/task_file_test.cpp (written and read back), "
+        "tests/node_unit/task_log_auth_test.cpp",
+    # lab
+    "lab/src/session_log.cpp": "tests/lab_unit/session_report_test.cpp (real log files)",
+    # python: the module's bindings, tested from Python (pytest, tests/python/).
+    "python/src/arrays.cpp": "tests/python/test_bindings.py",
+    "python/src/config.cpp": "tests/python/test_bindings.py",
+    "python/src/data_dir.cpp": "tests/python/test_installed_module.py",
+    "python/src/errors.cpp": "tests/python/test_bindings.py (the exceptions Python sees)",
+    "python/src/estimator.cpp": "tests/python/test_bindings.py, test_against_programs.py",
+    "python/src/session.cpp": "tests/python/test_bindings.py, test_example.py",
+    "python/src/study.cpp": "tests/python/test_bindings.py",
+    "python/src/task_log.cpp": "tests/python/test_against_programs.py (the programs' task files)",
+    "python/src/models.cpp": "tests/python/test_bindings.py, test_against_programs.py",
+    "python/src/module.cpp": "tests/python/test_bindings.py (the module itself)",
+    # rig: the adapters, tested on memq:// in tests/node_unit and on a real bus.
+    "rig/src/bus.cpp":
+        "split by concern on branch ctrl (issue 30 item 3); every tests/node_unit test "
+        "runs on it (memq://)",
+    "rig/src/channels.cpp": "tests/node_unit/channel_table_test.cpp (the channel table)",
+    "rig/src/fnv1a_thread.cpp":
+        "the task files' checksum thread: tests/node_unit/logger_node_test.cpp and "
+        "tuner_node_test.cpp against tests/node_unit/fnv1a_oracle.hpp",
+    "rig/src/heartbeat.cpp":
+        "tests/unit/auth_test.cpp (signed heartbeats), tests/node_unit (memq_bus.hpp), "
+        "tests/integration/test_startup_errors.py (no heartbeat)",
+    "rig/src/messages.cpp":
+        "tests/rig_unit/message_bounds_test.cpp, tests/node_unit/message_init_test.cpp",
+    "rig/src/ready_file.cpp":
+        "announce_ready: the ready files every integration test waits for "
+        "(tests/integration/rig.py)",
+    # study: the Monte Carlo study and its outputs, run reduced in tests/study/study_test.cpp.
+    "study/src/flexibility_outputs.cpp": "tests/study/flexibility_test.cpp",
+    "study/src/monte_carlo.cpp":
+        "tests/study/study_test.cpp (slice, merge and thread determinism, the paper's claims)",
+    "study/src/outputs.cpp":
+        "tests/study/study_test.cpp, update_warnings_test.cpp, tests/figures/",
+    "study/src/png_file.cpp": "tests/figures/figures_test.cpp (the PNG files written)",
+}
+
+
+def tracked(top):
+    out = subprocess.run(["git", "-C", top, "ls-files", "-z"], capture_output=True, text=True,
+                         check=True).stdout
+    return [p for p in out.split("\0") if p]
+
+
+def library_sources(files):
+    """<lib>/src/*.cpp at the top of the checkout: the libraries' units."""
+    return sorted(p for p in files
+                  if p.count("/") == 2 and p.split("/")[1] == "src" and p.endswith(".cpp"))
+
+
+# Libraries whose tests live in one folder of their own: only a test there counts (python/src's
+# errors.cpp is not core's, whose test is tests/unit/errors_test.cpp).
+TEST_FOLDER = {"python": "tests/python/"}
+
+
+def test_names(files, folder="tests/"):
+    """The unit names the tests carry: <name>_test.cpp and test_<name>.py under `folder`."""
+    names = set()
+    for p in files:
+        if not p.startswith(folder):
+            continue
+        base = os.path.basename(p)
+        if base.endswith("_test.cpp"):
+            names.add(base[:-len("_test.cpp")])
+        elif base.startswith("test_") and base.endswith(".py"):
+            names.add(base[len("test_"):-len(".py")])
+    return names
+
+
+def main():
+    files = tracked(TOP)
+    sources = library_sources(files)
+    named = {folder: test_names(files, folder)
+             for folder in set(TEST_FOLDER.values()) | {"tests/"}}
+
+    def has_test(source):
+        folder = TEST_FOLDER.get(source.split("/")[0], "tests/")
+        return os.path.basename(source)[:-len(".cpp")] in named[folder]
+
+    untested = [s for s in sources if not has_test(s)]
+    new = [s for s in untested if s not in ALLOWED]
+    stale_tested = [s for s in ALLOWED if s in sources and s not in untested]
+    stale_gone = [s for s in ALLOWED if s not in sources]
+    for s in new:
+        unit = os.path.basename(s)[:-len(".cpp")]
+        where = TEST_FOLDER.get(s.split("/")[0], "tests/<folder>/")
+        print(f"test_names: {s}: no test named after it ({where}{unit}_test.cpp or "
+              f"test_{unit}.py); "
+              f"write one, or add it to ALLOWED in {os.path.relpath(__file__, TOP)} with where "
+              f"it is tested")
+    for s in stale_tested:
+        print(f"test_names: {s} has a test named after it now: remove it from ALLOWED")
+    for s in stale_gone:
+        print(f"test_names: {s} is in ALLOWED but no longer a library source: remove it")
+    print(f"test_names: {len(sources)} library sources, {len(sources) - len(untested)} with a "
+          f"test named after them, {len(untested) - len(new)} allowed without "
+          f"(ALLOWED: {len(ALLOWED)}), {len(new)} new without one")
+    return 1 if new or stale_tested or stale_gone else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
