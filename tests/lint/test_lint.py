@@ -140,11 +140,11 @@ with tempfile.TemporaryDirectory() as tmp:
           f"test_names: a new source without a test fails, named ({p.stdout.strip()})")
     write(os.path.join(repo, "tests", "unit", "brand_new_test.cpp"), "")
     # An allowed source that gets a test of its own: the entry must go.
-    write(os.path.join(repo, "tests", "unit", "instruments_test.cpp"), "")
+    write(os.path.join(repo, "tests", "unit", "model_set_analysis_test.cpp"), "")
     subprocess.run(["git", "-C", repo, "add", "-A"], check=True)
     p = subprocess.run([sys.executable, names_py, repo], capture_output=True, text=True)
     check(p.returncode == 1 and "brand_new" not in p.stdout
-          and "core/src/instruments.cpp has a test named after it now" in p.stdout,
+          and "core/src/model_set_analysis.cpp has a test named after it now" in p.stdout,
           f"test_names: an ALLOWED entry with its own test is stale ({p.stdout.strip()})")
 
 print(f"lint: {'all checks passed' if not failures else f'{failures} checks failed'}")

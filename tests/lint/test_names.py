@@ -39,9 +39,6 @@ ALLOWED = {
     "core/src/instrument_table.cpp":
         "every instrument's z and theory: tests/unit/estimator_test.cpp, fastpath_test.cpp, "
         "covariance_test.cpp (issue 30 item 4 changes the table on another branch)",
-    "core/src/instruments.cpp":
-        "basis_applied, basis_filtered, apply_fir: tests/unit/fir_kernel_test.cpp, "
-        "filter_lanes_test.cpp, covariance_test.cpp (dense hand-built matrices)",
     "core/src/model_set_analysis.cpp":
         "analyse_model_set: tests/unit/residual_whitening_test.cpp, model_set_test.cpp",
     # fastpath
