@@ -45,7 +45,8 @@ def finish(p, log):
 # Ctrl-C: SIGINT to the launcher (its processes are in their own groups, so only it gets it).
 p, netns, session, log = start_demo("sigint")
 wait_for_task(log, p)
-rig.check(len(lab.processes_mentioning(session)) >= 5, "plant, logger, tuner, controller, status run")
+rig.check(len(lab.processes_mentioning(session)) >= 5,
+          "plant, logger, tuner, controller, status run")
 p.send_signal(signal.SIGINT)
 code, text = finish(p, log)
 rig.check(code == 130, f"the interrupted demo exits 130 ({code})")
