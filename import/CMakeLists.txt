@@ -27,5 +27,13 @@ target_link_libraries(ffrig_import PUBLIC ffrig_rig PRIVATE PkgConfig::MATIO ${C
 add_executable(ffrig-import ffrig_import.cpp)
 target_link_libraries(ffrig-import PRIVATE ffrig_import CLI11::CLI11 ffrig_warnings)
 # ffrig-export: a tuned theta for a controller of one's own (JSON, C header, .mat; theta_export.hpp).
+# ffrig_mcap: a session as MCAP (session_mcap.hpp), written by the MCAP writer of its own
+# (mcap_writer.hpp), zstd-compressed (Debian: libzstd-dev); ffrig-export --mcap.
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+find_package(ZLIB REQUIRED)  # the format's CRC-32
+add_library(ffrig_mcap src/mcap_writer.cpp src/session_mcap.cpp)
+target_include_directories(ffrig_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ffrig_mcap PUBLIC ffrig_rig PRIVATE ffrig_session_report PkgConfig::ZSTD
+                      ZLIB::ZLIB ffrig_warnings)
 add_executable(ffrig-export ffrig_export.cpp)
-target_link_libraries(ffrig-export PRIVATE ffrig_import CLI11::CLI11 ffrig_warnings)
+target_link_libraries(ffrig-export PRIVATE ffrig_import ffrig_mcap CLI11::CLI11 ffrig_warnings)

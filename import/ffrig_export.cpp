@@ -4,6 +4,8 @@
 // A session folder gives the theta the controller ended with (session.json's final_theta, after
 // its last accepted update; a session that applied no update is refused: nothing was tuned). A
 // tuner JSON (ffrig-tuner --json-out, one update per line) gives the last line's theta_next.
+//   ffrig-export --mcap SESSION_DIR [-o FILE]   the whole session as MCAP (session_mcap.hpp), for
+//                                               Foxglove and PlotJuggler (default DIR/session.mcap)
 // Names, units and psi come from the config's basis (the folder's rig.toml unless --config); a
 // source whose names differ from the basis is refused. Exit 0 written, 1 refused, 2 bad
 // command line or config.
@@ -18,9 +20,12 @@
 
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
+#include "ffrig/import/mcap_writer.hpp"
 #include "ffrig/import/recording.hpp"
+#include "ffrig/import/session_mcap.hpp"
 #include "ffrig/import/theta_export.hpp"
 #include "ffrig/regular_file.hpp"
+#include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/settings.hpp"
 
@@ -121,6 +126,33 @@ void write_text(const std::string& path, const std::string& text) {
   if (!out) throw ImportError(fmt::format("{}: cannot write", path));
 }
 
+// --mcap: the session folder `dir` as MCAP in `out` (default DIR/session.mcap).
+int export_mcap(const std::string& dir, std::string config_path,
+                const std::vector<std::string>& overrides, const rig::AuthOptions& auth_options,
+                std::string out) {
+  if (!fs::is_directory(dir)) throw ConfigError(dir + ": --mcap takes a session folder");
+  if (config_path.empty()) config_path = (fs::path(dir) / "rig.toml").string();
+  if (out.empty()) out = (fs::path(dir) / "session.mcap").string();
+  const rig::LoadedConfig config = rig::load_config(config_path, overrides);
+  const std::string log_path = (fs::path(dir) / "session.lcmlog").string();
+  const rig::AuthSettings auth =
+      rig::auth_settings(config.process.lcm, auth_options, config.path, {log_path});
+  TopicCounts counts;
+  try {
+    counts = export_session_mcap(dir, config, auth, out);
+  } catch (const ImportError& e) {
+    fmt::print(stderr, "ffrig-export: {}\n", e.what());
+    return 1;
+  } catch (const McapError& e) {
+    fmt::print(stderr, "ffrig-export: {}\n", e.what());
+    return 1;
+  }
+  std::vector<std::string> shown;
+  for (const auto& [topic, n] : counts) shown.push_back(fmt::format("{} {}", topic, n));
+  fmt::print("ffrig-export: {} -> {} (mcap, zstd): {}\n", dir, out, fmt::join(shown, ", "));
+  return 0;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{
       "ffrig-export: a tuned theta for a controller of one's own, as JSON, a C header or a .mat "
@@ -129,11 +161,16 @@ int run(int argc, char** argv) {
       "last update's theta_next)."};
   std::string source, config_path, out, format = "json", c_name = "ffrig_theta";
   std::vector<std::string> overrides;
-  bool allow_untuned = false;
+  bool allow_untuned = false, mcap = false;
+  rig::AuthOptions auth_options;
   app.add_option("source", source, "session folder, or a tuner JSON file")->required();
+  app.add_flag("--mcap", mcap,
+               "write the whole session folder as MCAP (theta with its interval, decisions, "
+               "refusals, task ends, servo samples, heartbeats) for Foxglove and PlotJuggler");
   app.add_option("--format", format, "json | c | mat (v5) | mat73")->capture_default_str();
-  app.add_option("--out", out,
-                 "file to write (default: theta.json, theta.h or theta.mat beside the source)");
+  app.add_option("-o,--out", out,
+                 "file to write (default: theta.json, theta.h or theta.mat beside the source; "
+                 "--mcap: session.mcap in the folder)");
   app.add_option("--config", config_path,
                  "rig configuration (default: the session folder's rig.toml; for a tuner JSON "
                  "the shipped paper.toml)");
@@ -142,7 +179,9 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--allow-untuned", allow_untuned,
                "export a session's theta even if no update was applied");
+  rig::add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
+  if (mcap) return export_mcap(source, config_path, overrides, auth_options, out);
 
   const std::string ext = format == "json"                       ? "json"
                           : format == "c"                        ? "h"

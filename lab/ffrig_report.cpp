@@ -33,15 +33,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// The task file of task `id`: the one the logger announced (by name, in this folder: the folder
-// may have moved since), else task_NNNN.lcmlog if it is there.
-std::string task_file_of(const SessionMessages& log, std::int64_t id, const fs::path& dir) {
-  if (const auto f = log.task_files.find(id); f != log.task_files.end())
-    return (dir / fs::path(f->second.path).filename()).string();
-  const fs::path guess = dir / fmt::format("task_{:04d}.lcmlog", id);
-  return fs::exists(guess) ? guess.string() : "";
-}
-
 void write_atomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
@@ -98,7 +89,7 @@ int run(int argc, char** argv) {
   for (const auto& [id, m] : log.ends) ids.insert(id);
   for (std::int64_t id : ids) {
     TaskFileStats st;
-    st.file = task_file_of(log, id, folder);
+    st.file = task_file_of(log, id, folder.string());
     if (st.file.empty()) {
       st.error = "no task file was announced or is in the folder";
       files[id] = st;

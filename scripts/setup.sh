@@ -13,6 +13,7 @@ PACKAGES=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libsodium-dev libboost-dev
   liblcm-dev liblcm-bin liblcm-java default-jdk-headless
   libmatio-dev libcsv-dev   # ffrig-import: MATLAB .mat (v7.3 through HDF5) and CSV recordings
+  libzstd-dev zlib1g-dev   # ffrig-export --mcap: zstd chunks, CRC-32 (its test: npm, tests/mcap)
   libplplot-dev plplot-driver-cairo libpng-dev   # ffrig-study's Fig. 4-6 (memcairo device, PNG)
   libjchart2d-java libcommons-io-java
   mkdocs mkdocs-material   # the documentation site (mkdocs.yml, docs/), built by scripts/test.sh
@@ -102,7 +103,21 @@ build_progress() {
   return 0
 }
 
-if [ "${FFRIG_SKIP_INSTALL:-0}" != 1 ]; then install_packages; fi
+# The npm packages the tests use, exactly as their lock files pin them (npm ci), into the
+# folder beside each lock: tests/mcap (the independent MCAP reader of ffrig-export --mcap's test).
+install_npm_packages() {
+  local dir
+  for dir in tests/mcap; do
+    [ -f "$dir/node_modules/.package-lock.json" ] && [ "$dir/node_modules/.package-lock.json" -nt "$dir/package-lock.json" ] && continue
+    echo "setup: npm ci in $dir (pinned by its package-lock.json)"
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || {
+      echo "setup: 'npm ci' failed in $dir" >&2
+      exit 1
+    }
+  done
+}
+
+if [ "${FFRIG_SKIP_INSTALL:-0}" != 1 ]; then install_packages; install_npm_packages; fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
 # Configure once; later builds re-run CMake by themselves when a CMakeLists.txt changed.

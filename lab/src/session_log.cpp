@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <optional>
 
 #include "ffrig/rig/bus.hpp"
@@ -44,10 +45,21 @@ void SessionMessages::add(const std::string& channel, const std::uint8_t* data, 
   } else if (channel == ch::kThetaDecision) {
     if (auto m = decode<ffrig_lcm::theta_decision_t>(data, size, bounds, channel, where, problems))
       decisions.push_back(std::move(*m));
+  } else if (channel.rfind(ch::kHeartbeatPrefix, 0) == 0) {
+    if (auto m = decode<ffrig_lcm::heartbeat_t>(data, size, bounds, channel, where, problems))
+      heartbeats.push_back(std::move(*m));
   } else if (channel == ch::kSessionEnd) {
     if (auto m = decode<ffrig_lcm::session_end_t>(data, size, bounds, channel, where, problems))
       end = std::move(*m);
   }
+}
+
+std::string task_file_of(const SessionMessages& log, std::int64_t id, const std::string& dir) {
+  namespace fs = std::filesystem;
+  if (const auto f = log.task_files.find(id); f != log.task_files.end())
+    return (fs::path(dir) / fs::path(f->second.path).filename()).string();
+  const fs::path guess = fs::path(dir) / fmt::format("task_{:04d}.lcmlog", id);
+  return fs::exists(guess) ? guess.string() : "";
 }
 
 SessionMessages read_session_log(const std::string& path, const rig::MessageBounds& bounds,

@@ -106,3 +106,5 @@ ffrig_lab_test(own_stage_zero_parameter_no_limits "integration;lab" 240 test_own
 # Issue 32, item 3: a config nested ~31,000 levels deep (file or --set) is refused by every
 # program that reads one, naming file and line, instead of crashing it.
 ffrig_lab_test(config_depth_refused_everywhere "integration;lab" 120 test_config_depth.py)
+# Issue 27, part 3: a session exported with ffrig-export --mcap, read back by @mcap/core.
+ffrig_lab_test(export_mcap_read_back "integration;lab" 180 test_export_mcap.py)

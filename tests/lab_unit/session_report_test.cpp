@@ -275,7 +275,7 @@ TEST(SessionReport, LostDecisionsAreAProblemTheCountsComeFromTheController) {
 }
 
 // A real signed session.lcmlog: every message is read back; an altered event is left out and
-// named; a heartbeat (not needed) is skipped.
+// named; a heartbeat is kept (the MCAP export's).
 TEST(SessionLog, ReadsASignedLogAndNamesAnAlteredEvent) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(::testing::TempDir()) / "ffrig_session_log_test";
@@ -324,6 +324,8 @@ TEST(SessionLog, ReadsASignedLogAndNamesAnAlteredEvent) {
   EXPECT_EQ(got.ends.size(), 1u);
   EXPECT_EQ(got.updates.size(), 2u);
   EXPECT_EQ(got.decisions.size(), 2u);
+  ASSERT_EQ(got.heartbeats.size(), 1u);
+  EXPECT_EQ(got.heartbeats[0].process, "ffrig-plant");
   ASSERT_TRUE(got.end.has_value());
   EXPECT_EQ(got.end->final_theta, (std::vector<double>{22.0, 3e-5}));
   ASSERT_EQ(got.problems.size(), 1u);
