@@ -37,6 +37,21 @@ def run_rig(environment, *args, timeout=120):
     return p
 
 
+def run_demo(test, tasks, timeout=150):
+    """`scripts/rig demo` of `tasks` tasks in a namespace of its own (named after `test`), into the
+    folder "session" of a new work folder; its output printed, its exit 0 checked.
+    Returns (env, work, netns, session, the finished process)."""
+    netns = netns_name(test)
+    work = rig.Workdir(f"rig-{test}")
+    session = work.file("session")
+    environment = env()
+    p = run_rig(environment, "demo", "--no-build", "--tasks", tasks, "--netns", netns,
+                "--session", session, timeout=timeout)
+    print(p.stdout + p.stderr)
+    rig.check(p.returncode == 0, "scripts/rig demo exited 0")
+    return environment, work, netns, session, p
+
+
 def namespaces():
     p = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True)
     return [line.split()[0] for line in p.stdout.splitlines() if line.strip()]

@@ -22,14 +22,7 @@ if not os.path.isdir(os.path.join(CHECK_DIR, "node_modules", "@mcap", "core")):
     rig.fail(f"{CHECK_DIR}/node_modules has no @mcap/core: run scripts/setup.sh (npm ci there)")
 
 tasks = 3
-netns = lab.netns_name("mcap")
-work = rig.Workdir("export-mcap")
-session = work.file("session")
-env = lab.env()
-p = lab.run_rig(env, "demo", "--no-build", "--tasks", tasks, "--netns", netns, "--session",
-                session, timeout=150)
-print(p.stdout + p.stderr)
-rig.check(p.returncode == 0, "scripts/rig demo exited 0")
+env, work, netns, session, _ = lab.run_demo("mcap", tasks)
 lab.check_clean(netns, session)
 with open(os.path.join(session, "session.json")) as f:
     report = json.load(f)

@@ -14,14 +14,7 @@ import lab
 import rig
 
 tasks = 4
-netns = lab.netns_name("demo")
-work = rig.Workdir("rig-demo")
-session = work.file("session")
-env = lab.env()
-p = lab.run_rig(env, "demo", "--no-build", "--tasks", tasks, "--netns", netns, "--session",
-                session, timeout=150)
-print(p.stdout + p.stderr)
-rig.check(p.returncode == 0, "scripts/rig demo exited 0")
+env, work, netns, session, p = lab.run_demo("demo", tasks)
 lines = [l for l in p.stdout.splitlines() if l.startswith("task ")]
 rig.check(len(lines) == tasks, f"one line per task ({len(lines)})")
 rig.check(all("rms(e)" in l and "max|e|" in l and ("±" in l or "kept theta" in l) for l in lines),
