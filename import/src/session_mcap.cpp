@@ -52,6 +52,43 @@ Json object_schema(const std::string& title, const std::string& description,
           {"required", required}};
 }
 
+// Foxglove's well-known log message (its Log panel lists these; the schema name selects it):
+// the decisions, the tuner's refusals and the unusable tasks, as lines of text.
+Json foxglove_log_schema() {
+  const Json count = {{"type", "integer"}, {"minimum", 0}};
+  return {{"$schema", "http://json-schema.org/draft-07/schema#"},
+          {"title", "foxglove.Log"},
+          {"description",
+           "A log line: level 2 info (an update applied), 3 warning (an update refused, a task "
+           "the tuner refused or the controller marked unusable)"},
+          {"type", "object"},
+          {"properties",
+           {{"timestamp",
+             {{"type", "object"},
+              {"properties",
+               {{"sec", count},
+                {"nsec", {{"type", "integer"}, {"minimum", 0}, {"maximum", 999999999}}}}},
+              {"required", {"sec", "nsec"}}}},
+            {"level", {{"type", "integer"}, {"enum", {0, 1, 2, 3, 4, 5}}}},
+            {"message", {{"type", "string"}}},
+            {"name", {{"type", "string"}}},
+            {"file", {{"type", "string"}}},
+            {"line", count}}},
+          {"required", {"timestamp", "level", "message", "name", "file", "line"}}};
+}
+
+enum LogLevel { kInfo = 2, kWarning = 3 };
+
+Json log_line(std::uint64_t time_ns, LogLevel level, const std::string& message,
+              const std::string& process) {
+  return {{"timestamp", {{"sec", time_ns / 1000000000u}, {"nsec", time_ns % 1000000000u}}},
+          {"level", static_cast<int>(level)},
+          {"message", message},
+          {"name", process},
+          {"file", ""},
+          {"line", 0}};
+}
+
 struct Topic {
   const char* topic;
   const char* schema_name;
@@ -126,6 +163,7 @@ std::vector<Topic> topics() {
                       {"u_ff", "number"},
                       {"u_fb", "number"},
                       {"late", "boolean"}})},
+      {"/ffrig/log", "foxglove.Log", foxglove_log_schema()},
       {"/ffrig/heartbeat", "ffrig.Heartbeat",
        object_schema("ffrig.Heartbeat",
                      "A process's heartbeat: state_code 0 starting, 1 ready, 2 running, 3 session "
@@ -266,6 +304,11 @@ std::vector<Message> session_messages(const lab::SessionMessages& log,
   auto add = [&](const char* topic, std::int64_t utime, const std::string& what, const Json& j) {
     out.push_back({log_time_ns(utime, what), channel.at(topic), j.dump()});
   };
+  auto log_line_at = [&](std::int64_t utime, const std::string& what, LogLevel level,
+                         const std::string& message, const char* process) {
+    const std::uint64_t t = log_time_ns(utime, what);
+    out.push_back({t, channel.at("/ffrig/log"), log_line(t, level, message, process).dump()});
+  };
   for (const auto& [task, u] : log.updates)
     add("/ffrig/theta", u.utime, fmt::format("the update of task {}", task), theta_json(u, names));
   for (const ffrig_lcm::theta_decision_t& d : log.decisions)
@@ -275,6 +318,21 @@ std::vector<Message> session_messages(const lab::SessionMessages& log,
              {"accepted", d.accepted != 0},
              {"reason", d.reason},
              {"theta", d.theta}});
+  for (const ffrig_lcm::theta_decision_t& d : log.decisions)
+    log_line_at(
+        d.utime, fmt::format("the decision for task {}", d.for_task), d.accepted ? kInfo : kWarning,
+        d.accepted ? fmt::format("after task {}: the update of task {} applied, theta = [{}]",
+                                 d.for_task, d.task, fmt::join(d.theta, ", "))
+                   : fmt::format("after task {}: no update applied ({}), theta = [{}]", d.for_task,
+                                 d.reason, fmt::join(d.theta, ", ")),
+        "ffrig-controller");
+  for (const auto& [task, r] : log.refusals)
+    log_line_at(r.utime, fmt::format("the refusal of task {}", task), kWarning,
+                fmt::format("task {} refused by the tuner: {}", task, r.reason), "ffrig-tuner");
+  for (const auto& [task, m] : log.ends)
+    if (!m.usable)
+      log_line_at(m.utime, fmt::format("the end of task {}", task), kWarning,
+                  fmt::format("task {} is not usable: {}", task, m.reason), "ffrig-controller");
   for (const auto& [task, r] : log.refusals)
     add("/ffrig/refusal", r.utime, fmt::format("the refusal of task {}", task),
         Json{{"task", r.task}, {"source", r.source}, {"reason", r.reason}});

@@ -4,7 +4,8 @@ scripts/setup.sh with npm ci): indexed and streamed with every CRC checked, ever
 message count equal to the session's (session.json's tasks, updates, decisions and samples; the
 heartbeats counted in session.lcmlog by this test's own reading of the LCM log format), every
 message valid against its channel's JSON Schema (ajv), theta and its 95 % interval bit for bit
-(the report's, and its hex), a servo sample as servo.csv has it. Then the refusals: a truncated
+(the report's, and its hex), servo samples as servo.csv has them; a session whose tasks the tuner
+refused shows them as refusals and foxglove.Log warnings. Then the refusals: a truncated
 task file or session.lcmlog is named, the export exits 1, and nothing is left half-written (an
 earlier export at the same path is untouched, no .partial file)."""
 import json
@@ -75,12 +76,16 @@ expected = {
     "/ffrig/servo": sum(t["samples"] for t in report["tasks"]),
     "/ffrig/heartbeat": heartbeats,
 }
+# foxglove.Log lines: each decision, each refusal, each task the controller marked unusable.
+expected["/ffrig/log"] = (expected["/ffrig/decision"] + expected["/ffrig/refusal"]
+                          + sum(t.get("usable") is False for t in report["tasks"]))
 rig.check(expected["/ffrig/servo"] == tasks * 6000 and expected["/ffrig/theta"] == tasks
           and heartbeats > 0, f"the session has what it should ({expected})")
 rig.check(got["counts"] == expected, f"every topic's count is the session's ({got['counts']})")
 rig.check(got["stream_counts"] == expected, f"and so streamed ({got['stream_counts']})")
 rig.check(got["statistics"] == expected, f"and in the statistics record ({got['statistics']})")
-rig.check(all(e == ["json", f"ffrig.{e[1][6:]}", "jsonschema"] for e in got["encodings"].values()),
+rig.check(all(e[0] == "json" and e[2] == "jsonschema" and e[1].startswith(("ffrig.", "foxglove."))
+              for e in got["encodings"].values()) and got["encodings"]["/ffrig/log"][1] == "foxglove.Log",
           f"JSON messages with JSON Schemas ({got['encodings']})")
 rig.check(got["compression"] == ["zstd"] and got["chunks"] > tasks,
           f"zstd chunks ({got['chunks']}, {got['compression']})")
@@ -101,12 +106,36 @@ last = json.loads(got["last"]["/ffrig/decision"])
 final = [float.fromhex(h) for h in report["final_theta_hex"].split()]
 rig.check(last["accepted"] and last["theta"] == final,
           f"the last decision's theta is the final theta's bits ({last['theta']}, {final})")
-servo = json.loads(got["first"]["/ffrig/servo"])
 with open(os.path.join(session, "servo.csv")) as f:
-    row = f.readlines()[1].strip().split(",")
-rig.check([servo[k] for k in ["task", "k"]] == [0, 0] and
-          [servo[k] for k in ["r", "y", "e", "u", "u_ff", "u_fb"]] == [float(v) for v in row[3:9]],
-          f"servo sample 0 as servo.csv has it ({servo})")
+    rows = f.read().splitlines()
+for end, row in [("first", rows[1]), ("last", rows[-1])]:  # task,k,t,r,y,e,u,u_ff,u_fb
+    servo = json.loads(got[end]["/ffrig/servo"])
+    cells = row.split(",")
+    rig.check([servo["task"], servo["k"]] == [int(v) for v in cells[:2]] and
+              [servo[k] for k in ["r", "y", "e", "u", "u_ff", "u_fb"]] == [float(v) for v in cells[3:9]],
+              f"the {end} servo sample as servo.csv has it ({servo})")
+
+line = json.loads(got["last"]["/ffrig/log"])
+rig.check(line["level"] == 2 and f"after task {tasks - 1}: the update of task {tasks - 1} applied" in
+          line["message"] and line["name"] == "ffrig-controller",
+          f"the last log line says the last update was applied ({line})")
+
+# A session in which the tuner refuses every task: its refusals and the kept theta as warnings.
+refused = work.file("refused")
+p = lab.run_rig(env, "demo", "--no-build", "--tasks", 2, "--netns", netns, "--session", refused,
+                "--set", "tuning.max_condition_number=1.0", "--set", "controller.theta_timeout=2.0",
+                timeout=150)
+rig.check(p.returncode == 1, f"the refused session ran and tuned nothing ({p.returncode})")
+lab.check_clean(netns, refused)
+p = export(refused, work.file("refused.mcap"))
+rig.check(p.returncode == 0, f"a session that tuned nothing exports too ({p.stderr.strip()})")
+bad = read_back(work.file("refused.mcap"))
+rig.check(bad["counts"]["/ffrig/refusal"] == 2 and bad["counts"]["/ffrig/theta"] == 0
+          and bad["counts"]["/ffrig/log"] == 4 and not bad["schema_errors"],
+          f"two refusals, no update, four log lines ({bad['counts']})")
+line = json.loads(bad["first"]["/ffrig/log"])
+rig.check(line["level"] == 3 and "refused by the tuner" in line["message"],
+          f"the first log line is the refusal, a warning ({line['message'][:80]})")
 
 # Refusals, each named; nothing half-written: the good file at the same path stays as it was.
 with open(mcap, "rb") as f:

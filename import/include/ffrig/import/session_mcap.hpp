@@ -1,12 +1,13 @@
 // A finished session as an MCAP file for Foxglove and PlotJuggler: JSON messages, each topic
 // with its JSON Schema, read from the session folder the way ffrig-report reads it (session.lcmlog
 // strictly, every task file through the tuner's strict reader, signatures checked with a key).
-// The topics (docs: importing.md, "MCAP"):
+// The topics (the manual's MCAP section says what each holds):
 //   /ffrig/theta      each update of the tuner: theta before and after, its 95 % interval, std
 //   /ffrig/decision   each decision of the controller on an update (accepted or why not)
 //   /ffrig/refusal    each task the tuner refused, and why
 //   /ffrig/task       each task's end: theta it ran with, rms(e), the loop's counters
 //   /ffrig/servo      every servo sample of every task: r, y, e, u, u_ff, u_fb, late
+//   /ffrig/log        foxglove.Log lines: each decision, refusal and unusable task, in words
 //   /ffrig/heartbeat  every process's heartbeats: state, counters, last error
 // Log (and publish) times are the messages' own utime, in ns.
 #pragma once
