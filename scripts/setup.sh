@@ -108,7 +108,13 @@ build_progress() {
 install_npm_packages() {
   local dir
   for dir in tests/mcap; do
-    [ -f "$dir/node_modules/.package-lock.json" ] && [ "$dir/node_modules/.package-lock.json" -nt "$dir/package-lock.json" ] && continue
+    [ -f "$dir/package-lock.json" ] || continue
+    local installed="$dir/node_modules/.package-lock.json"  # npm ci writes it last
+    [ -f "$installed" ] && [ "$installed" -nt "$dir/package-lock.json" ] && continue
+    if ! command -v npm >/dev/null 2>&1; then
+      echo "setup: npm (with Node.js) is needed for $dir's test packages and is not on PATH" >&2
+      exit 1
+    fi
     echo "setup: npm ci in $dir (pinned by its package-lock.json)"
     (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || {
       echo "setup: 'npm ci' failed in $dir" >&2

@@ -5,7 +5,6 @@
 #include <ffrig_lcm/servo_sample_t.hpp>
 
 #include <algorithm>
-#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
