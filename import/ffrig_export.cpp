@@ -164,10 +164,12 @@ int run(int argc, char** argv) {
   bool allow_untuned = false, mcap = false;
   rig::AuthOptions auth_options;
   app.add_option("source", source, "session folder, or a tuner JSON file")->required();
-  app.add_flag("--mcap", mcap,
-               "write the whole session folder as MCAP (theta with its interval, decisions, "
-               "refusals, task ends, servo samples, heartbeats) for Foxglove and PlotJuggler");
-  app.add_option("--format", format, "json | c | mat (v5) | mat73")->capture_default_str();
+  CLI::Option* mcap_flag =
+      app.add_flag("--mcap", mcap,
+                   "write the whole session folder as MCAP (theta with its interval, decisions, "
+                   "refusals, task ends, servo samples, heartbeats) for Foxglove and PlotJuggler");
+  CLI::Option* format_option =
+      app.add_option("--format", format, "json | c | mat (v5) | mat73")->capture_default_str();
   app.add_option("-o,--out", out,
                  "file to write (default: theta.json, theta.h or theta.mat beside the source; "
                  "--mcap: session.mcap in the folder)");
@@ -175,10 +177,13 @@ int run(int argc, char** argv) {
                  "rig configuration (default: the session folder's rig.toml; for a tuner JSON "
                  "the shipped paper.toml)");
   add_override_option(app, overrides);
-  app.add_option("--c-name", c_name, "C: the array's name (its guard and macros in capitals)")
-      ->capture_default_str();
-  app.add_flag("--allow-untuned", allow_untuned,
-               "export a session's theta even if no update was applied");
+  CLI::Option* c_name_option =
+      app.add_option("--c-name", c_name, "C: the array's name (its guard and macros in capitals)")
+          ->capture_default_str();
+  CLI::Option* untuned_flag = app.add_flag(
+      "--allow-untuned", allow_untuned, "export a session's theta even if no update was applied");
+  // --mcap writes the whole session, not a theta: the theta formats' options do not apply.
+  mcap_flag->excludes(format_option)->excludes(c_name_option)->excludes(untuned_flag);
   rig::add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
   if (mcap) return export_mcap(source, config_path, overrides, auth_options, out);

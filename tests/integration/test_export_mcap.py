@@ -137,6 +137,10 @@ line = json.loads(bad["first"]["/ffrig/log"])
 rig.check(line["level"] == 3 and "refused by the tuner" in line["message"],
           f"the first log line is the refusal, a warning ({line['message'][:80]})")
 
+p = subprocess.run([EXPORT, "--mcap", session, "--format", "c"], capture_output=True, text=True)
+rig.check(p.returncode != 0 and "--mcap excludes --format" in p.stderr,
+          f"--mcap with a theta format is a bad command line ({p.stderr.strip()})")
+
 # Refusals, each named; nothing half-written: the good file at the same path stays as it was.
 with open(mcap, "rb") as f:
     good = f.read()
