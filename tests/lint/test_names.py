@@ -27,9 +27,6 @@ ALLOWED = {
     "config/src/install_layout.cpp":
         "where an installed program finds share/ffrig: only observable in an installed tree "
         "(tests/install/test_installed_tree.py, tests/python/test_installed_module.py)",
-    "config/src/rig_config.cpp":
-        "the paper's setup and its loop model, which nearly every unit test builds on; the "
-        "exact plant in tests/unit/plant_test.cpp",
     "config/src/toml_origins.cpp":
         "toml_origins: tests/unit/config_file_test.cpp (each key's file and line)",
     "config/src/toml_section.cpp":
