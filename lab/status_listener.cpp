@@ -211,9 +211,10 @@ class ListenerImpl {
       fmt::print(
           "last task end: task {} {} rms(e) {:.3e} m, overruns {}, resends {}, stale y {}, u->y "
           "p99 {:.0f} us{}\n",
-          last_end_->task, last_end_->status == 0 ? "complete" : "STOPPED", last_end_->error_rms,
-          last_end_->overruns, last_end_->resends, last_end_->stale_y, last_end_->latency_p99_us,
-          last_end_->usable ? "" : ", unusable: " + last_end_->reason);
+          last_end_->task,
+          last_end_->status == ffrig_lcm::task_end_t::STATUS_COMPLETE ? "complete" : "STOPPED",
+          last_end_->error_rms, last_end_->overruns, last_end_->resends, last_end_->stale_y,
+          last_end_->latency_p99_us, last_end_->usable ? "" : ", unusable: " + last_end_->reason);
     if (last_decision_)
       fmt::print("last decision: for task {}: {}{}\n", last_decision_->for_task,
                  last_decision_->accepted ? "applied" : "kept theta",

@@ -20,6 +20,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 #include <ffrig_lcm/servo_block_t.hpp>
+#include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
@@ -377,7 +378,8 @@ class LoggerNodeImpl {
     end_seen_ = true;
     assembler_->end(m);
     if (assembler_->samples_seen() == assembler_->expected_samples()) return finish_task("");
-    if (m.status != 0) return finish_task("");  // stopped early: the rest was never sampled
+    // Stopped early: the rest was never sampled.
+    if (m.status != ffrig_lcm::task_end_t::STATUS_COMPLETE) return finish_task("");
     repair_deadline_ns_ = monotonic_ns() + seconds_ns(config_.process.logger.repair_timeout);
     request_repair(m.task, false);
   }

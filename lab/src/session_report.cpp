@@ -269,7 +269,7 @@ json build_session_report(const SessionMessages& log,
   bool every_task_measured = !tasks.empty();
   double sum_rms2 = 0.0, max_abs_e = 0.0;
   for (const json& t : tasks) {
-    if (t["rms_e"].is_null() || t["status"] != 0) {
+    if (t["rms_e"].is_null() || t["status"] != ffrig_lcm::task_end_t::STATUS_COMPLETE) {
       every_task_measured = false;
       continue;
     }
