@@ -5,7 +5,7 @@
 # runs): it belongs to the node, whose task ends report the loop's allocations.
 add_library(ffrig_controller_node STATIC controller_node.cpp task_repair.cpp alloc_counter.cpp)
 target_include_directories(ffrig_controller_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ffrig_controller_node PUBLIC ffrig_rig PRIVATE ffrig_warnings)
+target_link_libraries(ffrig_controller_node PUBLIC ffrig_rig PRIVATE ffrig_records ffrig_warnings)
 
 # ffrig-controller: the session over the bus (lockstep or realtime clock).
 add_executable(ffrig-controller ffrig_controller.cpp)

@@ -15,6 +15,7 @@
 
 #include "alloc_counter.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/records/task_end_json.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
@@ -271,24 +272,14 @@ int ControllerNode::run() {
         end.latency_max_us, end.overruns, result.behind_max_us, end.resends, end.loop_allocations,
         end.usable ? "" : "; unusable for tuning: " + end.reason);
     std::fflush(stdout);
-    nlohmann::json t = {{"task", task},
-                        {"theta", to_std(theta_)},
-                        {"theta_hex", hex_list(theta_)},
-                        {"status", end.status},
-                        {"usable", end.usable != 0},
-                        {"reason", end.reason},
-                        {"samples_closed", end.samples_closed},
-                        {"error_rms", end.error_rms},
-                        {"overruns", end.overruns},
-                        {"resends", end.resends},
-                        {"stale_y", end.stale_y},
-                        {"loop_allocations", end.loop_allocations},
-                        {"latency_p50_us", end.latency_p50_us},
-                        {"latency_p99_us", end.latency_p99_us},
-                        {"latency_p999_us", result.latency_p999_us},
-                        {"latency_max_us", end.latency_max_us},
-                        {"behind_max_us", result.behind_max_us},
-                        {"duration_s", end.duration_s}};
+    // The task end as session.json spells it too (records/task_end_json.hpp), and what only the
+    // controller knows.
+    nlohmann::json t = records::task_end_json(end);
+    t.update(nlohmann::json{{"task", task},
+                            {"theta", to_std(theta_)},
+                            {"theta_hex", hex_list(theta_)},
+                            {"latency_p999_us", result.latency_p999_us},
+                            {"behind_max_us", result.behind_max_us}});
     summary_tasks_.push_back(t);
     drain_during_task_messages();
     settle_task_file(end);  // theta messages arriving meanwhile wait in the inbox
@@ -587,8 +578,11 @@ void ControllerNode::decide(std::int64_t from_task, std::int64_t for_task, bool 
                from_task, reason, format_theta(theta_));
   std::fflush(stdout);
   if (!summary_tasks_.empty() && for_task == summary_tasks_.back()["task"].get<std::int64_t>()) {
-    summary_tasks_.back()["decisions"].push_back(
-        {{"from_task", from_task}, {"accepted", accepted}, {"reason", reason}});
+    nlohmann::json decision = {
+        {"from_task", from_task}, {"accepted", accepted}, {"reason", reason}};
+    // An applied theta's latency (last sample -> decided), for the benches (bench_rig.py).
+    if (accepted) decision["latency_ms"] = static_cast<double>(last_theta_latency_us_) / 1000.0;
+    summary_tasks_.back()["decisions"].push_back(decision);
     summary_tasks_.back()["theta_after"] = to_std(theta_);
     summary_tasks_.back()["theta_after_hex"] = hex_list(theta_);
   }

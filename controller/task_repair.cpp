@@ -4,6 +4,7 @@
 // when an announcement or a theta does not come, and resumes an unfinished session after a
 // restart. Everything here runs between tasks; the handlers ignore the bus while a task runs.
 #include <fmt/format.h>
+#include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 
 #include <cmath>
@@ -192,7 +193,7 @@ std::int64_t ControllerNode::resume_session() {
     if (last_logged < next - 1)
       summary_tasks_.push_back({{"task", next - 1},
                                 {"theta", to_std(theta_)},
-                                {"status", -1},
+                                {"status", ffrig_lcm::task_end_t::STATUS_NO_TASK_END},
                                 {"usable", false},
                                 {"reason", "the controller stopped during the task"}});
     repairs_sent_ = j.value("repairs_sent", std::int64_t{0});

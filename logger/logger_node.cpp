@@ -33,6 +33,7 @@
 #include <memory>
 #include <set>
 
+#include "ffrig/records/index.hpp"
 #include "ffrig/regular_file.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
@@ -116,8 +117,7 @@ class LoggerNodeImpl {
     if (resume)
       load_index();
     else
-      index_ = {
-          {"dir", dir_.string()}, {"config", config.path}, {"tasks", nlohmann::json::array()}};
+      index_ = {dir_.string(), config.path, {}};
     // A restarted logger appends to the session log instead of truncating it.
     session_ = std::make_unique<lcm::LogFile>(session_path_, resume ? "a" : "w");
     if (!session_->good()) throw ConfigError(fmt::format("cannot write {}", session_path_));
@@ -133,7 +133,7 @@ class LoggerNodeImpl {
   }
 
   const fs::path& dir() const { return dir_; }
-  std::size_t tasks_in_index() const { return index_["tasks"].size(); }
+  std::size_t tasks_in_index() const { return index_.tasks.size(); }
 
   void on_message(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
     // Only authentic messages are logged, with their trailer: a task file replays authenticated
@@ -476,33 +476,33 @@ class LoggerNodeImpl {
       problem = "the tuner's reader refuses it: " + tuner_refusal;
       note_error(fmt::format("task {}: {}", start_task(), problem));
     }
-    nlohmann::json ranges = nlohmann::json::array();
-    for (const auto& [a, b] : missing) ranges.push_back({a, b});
-    nlohmann::json t = {{"task", start.task},
-                        {"file", fs::path(task_path_).filename().string()},
-                        {"theta", start.theta},
-                        {"samples", start.samples},
-                        {"servo_samples", assembler_->samples_seen()},
-                        {"missing", n_missing},
-                        {"missing_ranges", ranges},
-                        {"duplicates", assembler_->duplicates()},
-                        {"exact_duplicates", assembler_->exact_duplicates()},
-                        {"repaired", after_end_},
-                        {"repair_requests", repair_requests_},
-                        {"events", task_events_},
-                        {"complete", complete},
-                        {"failed", !write_error.empty()},
-                        {"problem", problem},
-                        {"checksum_fnv1a64", checksum}};
-    t["tuner_accepts"] = complete && end->usable;
+    records::LoggedTask logged;
+    logged.theta = start.theta;
+    logged.samples = start.samples;
+    logged.servo_samples = assembler_->samples_seen();
+    logged.missing = n_missing;
+    logged.missing_ranges.assign(missing.begin(), missing.end());
+    logged.duplicates = assembler_->duplicates();
+    logged.exact_duplicates = assembler_->exact_duplicates();
+    logged.repaired = after_end_;
+    logged.repair_requests = repair_requests_;
+    logged.events = task_events_;
+    logged.tuner_accepts = complete && end->usable;
+    records::IndexEntry t;
+    t.task = start.task;
+    t.file = fs::path(task_path_).filename().string();
+    t.logged = std::move(logged);
+    t.complete = complete;
+    t.failed = !write_error.empty();
+    t.problem = problem;
+    t.checksum_fnv1a64 = checksum;
     if (end) {
-      t["status"] = end->status;
-      t["usable"] = end->usable != 0 && tuner_refusal.empty();
-      t["reason"] = end->reason;
+      t.status = end->status;
+      t.usable = end->usable != 0 && tuner_refusal.empty();
+      t.reason = end->reason;
     } else {
-      t["status"] = "no task end";
-      t["usable"] = false;
-      t["reason"] = why;
+      t.usable = false;  // status none: "no task end"
+      t.reason = why;
     }
     ffrig_lcm::task_file_t a{};
     a.utime = utime_now();
@@ -521,11 +521,11 @@ class LoggerNodeImpl {
     signer_.publish(lcm_, channel::kTaskFile, a);
     // Off the path to theta: the disk (fsyncs) and the index (rewritten and fsynced).
     if (const std::string e = make_task_file_durable(); !e.empty()) {
-      t["failed"] = true;
-      t["problem"] = e;
+      t.failed = true;
+      t.problem = e;
       note_error(fmt::format("task {}: {}: {}", start.task, task_path_, e));
     }
-    index_["tasks"].push_back(t);
+    index_.tasks.push_back(std::move(t));
     if (const std::string e = write_index(); !e.empty()) note_error(e);
     if (!write_error.empty())
       note_error(
@@ -563,29 +563,30 @@ class LoggerNodeImpl {
     }
   }
 
-  std::string write_index() { return replace_file(index_path_, index_.dump(2) + "\n"); }
+  std::string write_index() { return replace_file(index_path_, records::index_text(index_)); }
 
   /// A restarted logger: the session's index as it was, and the announcement of every task in
   /// it (so that a task end repeated for one of them re-announces it).
   void load_index() {
     try {
       // regular_file.hpp: a FIFO or folder named index.json is refused, not waited on.
-      index_ = nlohmann::json::parse(read_regular_file(index_path_, std::int64_t{1} << 30));
-      if (!index_.is_object() || !index_.contains("tasks") || !index_["tasks"].is_array())
-        throw std::runtime_error("no \"tasks\" array");
-      for (const auto& t : index_["tasks"]) {
+      index_ =
+          records::parse_index(read_regular_file(index_path_, std::int64_t{1} << 30), "index.json");
+      for (const records::IndexEntry& t : index_.tasks) {
         ffrig_lcm::task_file_t a{};
-        a.task = t.at("task").get<std::int64_t>();
-        a.path = (dir_ / t.at("file").get<std::string>()).string();
+        a.task = t.task;
+        a.path = (dir_ / t.file).string();
         a.index = index_path_;
-        a.events = t.value("events", std::int64_t{0});
-        a.servo_samples = t.value("servo_samples", std::int64_t{0});
-        a.samples = t.value("samples", std::int64_t{0});
-        a.missing = t.value("missing", std::int64_t{0});
-        a.complete = t.value("complete", false) ? 1 : 0;
-        a.checksum = t.value("checksum_fnv1a64", std::string());
-        a.failed = t.value("failed", false) ? 1 : 0;
-        a.problem = t.value("problem", std::string());
+        if (t.logged) {
+          a.events = t.logged->events;
+          a.servo_samples = t.logged->servo_samples;
+          a.samples = t.logged->samples;
+          a.missing = t.logged->missing;
+        }
+        a.complete = t.complete ? 1 : 0;
+        a.checksum = t.checksum_fnv1a64;
+        a.failed = t.failed ? 1 : 0;
+        a.problem = t.problem;
         announced_[a.task] = a;
       }
     } catch (const std::exception& e) {
@@ -595,7 +596,7 @@ class LoggerNodeImpl {
                       index_path_, e.what(), dir_.string()));
     }
     fmt::print("ffrig-logger: resuming the session in {}: {} tasks in its index\n", dir_.string(),
-               index_["tasks"].size());
+               index_.tasks.size());
   }
 
   /// Task files left as .part by a logger that died during a task: kept, and entered in the
@@ -620,15 +621,12 @@ class LoggerNodeImpl {
       a.problem = "the logger stopped during the task";
       a.checksum = file_fnv1a64(a.path);
       announced_[task] = a;
-      index_["tasks"].push_back({{"task", task},
-                                 {"file", name},
-                                 {"complete", false},
-                                 {"failed", false},
-                                 {"status", "no task end"},
-                                 {"usable", false},
-                                 {"problem", a.problem},
-                                 {"reason", a.problem},
-                                 {"checksum_fnv1a64", a.checksum}});
+      records::IndexEntry t;  // no LoggedTask, no status: this logger never saw its start
+      t.task = task;
+      t.file = name;
+      t.problem = t.reason = a.problem;
+      t.checksum_fnv1a64 = a.checksum;
+      index_.tasks.push_back(std::move(t));
       fmt::print(stderr, "ffrig-logger: {}: {}; entered in the index as incomplete\n", name,
                  a.problem);
     }
@@ -668,7 +666,7 @@ class LoggerNodeImpl {
   std::int64_t end_recv_utime_ = 0;
   bool end_kept_ = false;
   std::vector<EarlyBlock> early_;
-  nlohmann::json index_;
+  records::SessionIndex index_;
   AuthSettings auth_;
   TaskFileReader tuner_reader_;  // the tuner's own reader: checks a file before it is announced
 };

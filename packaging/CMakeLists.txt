@@ -60,7 +60,7 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME ffrig)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS
-    "python3 (>= 3.11), python3-matplotlib, python3-numpy, plplot-driver-cairo, liblcm-bin, liblcm-java, default-jre-headless | java17-runtime-headless, libjchart2d-java, libcommons-io-java, iproute2")
+    "python3 (>= 3.11), python3-matplotlib, python3-numpy, python3-jsonschema, plplot-driver-cairo, liblcm-bin, liblcm-java, default-jre-headless | java17-runtime-headless, libjchart2d-java, libcommons-io-java, iproute2")
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "xvfb, x11-apps, imagemagick")
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME ffrig-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS

@@ -8,3 +8,7 @@ install(PROGRAMS rig DESTINATION ${CMAKE_INSTALL_BINDIR} RENAME ffrig-rig COMPON
 # PREFIX/share/ffrig/ffrig_rig.
 install(DIRECTORY ffrig_rig DESTINATION ${FFRIG_INSTALL_DATADIR} COMPONENT runtime
         FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+# The JSON Schemas of index.json, controller.json and session.json (schemas/), which the
+# launcher checks the files against: PREFIX/share/ffrig/schemas.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/schemas DESTINATION ${FFRIG_INSTALL_DATADIR} COMPONENT runtime
+        FILES_MATCHING PATTERN "*.schema.json")

@@ -11,7 +11,6 @@ repeats, with ratios rig / bare, all from the same run.
 import argparse
 import json
 import os
-import re
 import secrets
 import statistics
 import struct
@@ -22,6 +21,8 @@ import time
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 BIN = os.path.join(ROOT, "build", "bin")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from ffrig_rig import records  # noqa: E402  (the JSON files, checked against schemas/)
 parser = argparse.ArgumentParser()
 parser.add_argument("repeats", nargs="?", type=int, default=3)
 parser.add_argument("--theta-n", default="6000", help="N (samples per task) of the latency runs")
@@ -134,18 +135,18 @@ dir = "{log}"
              subprocess.Popen([exe("ffrig-logger"), "--config", cfg], stdout=subprocess.DEVNULL),
              subprocess.Popen([exe("ffrig-tuner"), "--config", cfg, "--watch"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
-    out = subprocess.run([exe("ffrig-controller"), "--config", cfg], capture_output=True,
-                         text=True, timeout=300 + samples * tasks / 1000).stdout
+    subprocess.run([exe("ffrig-controller"), "--config", cfg], stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL, timeout=300 + samples * tasks / 1000)
     time.sleep(0.3)  # the logger's index of the last task
     memory = {"logger": vm_hwm_kib(procs[1].pid), "tuner": vm_hwm_kib(procs[2].pid)}
     for p in procs:
         p.terminate()
         p.wait()
-    with open(summary) as f:
-        s = json.load(f)
-    with open(os.path.join(log, "index.json")) as f:
-        index = json.load(f)
-    latencies = [float(m) for m in re.findall(r"theta decided: ([0-9.]+) ms", out)]
+    s = records.load("controller", summary)
+    index = records.load_in(log, "index")
+    # Each applied theta's last sample -> decided, as the controller measured it.
+    latencies = [d["latency_ms"] for t in s["tasks"] for d in t.get("decisions", [])
+                 if d["accepted"]]
     times = session_log_times(os.path.join(log, "session.lcmlog"))
     steps = []
     for t in range(tasks):

@@ -38,11 +38,13 @@ add_subdirectory(study)
 add_subdirectory(install)
 add_subdirectory(python)
 add_subdirectory(figures)
+add_subdirectory(launcher)
 add_subdirectory(docs)
-# Unit tests of the session report (ffrig-report's library): messages and real log files, no bus.
+# Unit tests of the session report (ffrig-report's library): messages and real log files, no bus;
+# and of the records it and the logger write (records/: index.json, a task end as JSON).
 file(GLOB FFRIG_LAB_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lab_unit/*_test.cpp)
 add_executable(ffrig_lab_unit_tests ${FFRIG_LAB_UNIT_TESTS})
-target_link_libraries(ffrig_lab_unit_tests PRIVATE ffrig_session_report GTest::gtest_main
-                      ffrig_warnings)
+target_link_libraries(ffrig_lab_unit_tests PRIVATE ffrig_session_report ffrig_records
+                      GTest::gtest_main ffrig_warnings)
 gtest_discover_tests(ffrig_lab_unit_tests PROPERTIES LABELS unit
                      ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)

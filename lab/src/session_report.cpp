@@ -6,6 +6,8 @@
 #include <cmath>
 #include <set>
 
+#include "ffrig/records/task_end_json.hpp"
+
 namespace ffrig::lab {
 namespace {
 
@@ -154,21 +156,7 @@ json build_session_report(const SessionMessages& log,
     t["theta_hex"] = hex_doubles(theta);
     theta_last = theta;
     if (e != log.ends.end()) {
-      const ffrig_lcm::task_end_t& end = e->second;
-      t["status"] = end.status;
-      t["usable"] = end.usable != 0;
-      t["reason"] = end.reason;
-      t["samples"] = end.samples;
-      t["samples_closed"] = end.samples_closed;
-      t["overruns"] = end.overruns;
-      t["resends"] = end.resends;
-      t["stale_y"] = end.stale_y;
-      t["loop_allocations"] = end.loop_allocations;
-      t["latency_p50_us"] = end.latency_p50_us;
-      t["latency_p99_us"] = end.latency_p99_us;
-      t["latency_max_us"] = end.latency_max_us;
-      t["error_rms_controller"] = end.error_rms;
-      t["duration_s"] = end.duration_s;
+      t.update(records::task_end_json(e->second));  // the controller.json spelling
     } else {
       t["status"] = nullptr;
       t["usable"] = false;

@@ -8,6 +8,7 @@ import argparse
 import json
 import os
 
+from . import records
 from .errors import RigError, say
 from .session import settings, toml_str
 
@@ -80,9 +81,9 @@ def add_to_report(session_dir, rows):
     made again from the folder alone leaves them out; each evaluation has its own session.json
     in its subfolder)."""
     path = os.path.join(session_dir, "session.json")
-    with open(path) as f:
-        report = json.load(f)
+    report = records.load("session", path)
     report["evaluations"] = rows
+    records.check("session", report, path)  # the rows are the schema's "evaluation"
     with open(path + ".tmp", "w") as f:
         f.write(json.dumps(report, indent=1) + "\n")
     os.replace(path + ".tmp", path)

@@ -21,6 +21,7 @@ if INSTALLED:
     TYPES_JAR = os.path.join(PREFIX, "share", "java", "ffrig_lcmtypes.jar")
     SPYCHECK_JAR = os.path.join(_PARENT, "ffrig_spycheck.jar")
     DEFAULT_CONFIG = os.path.join(_PARENT, "paper.toml")
+    SCHEMAS = os.path.join(_PARENT, "schemas")
 else:
     ROOT = os.path.dirname(_PARENT)
     BUILD = os.environ.get("FFRIG_BUILD_DIR", os.path.join(ROOT, "build"))
@@ -28,6 +29,7 @@ else:
     TYPES_JAR = os.path.join(BUILD, "lcmtypes", "ffrig_lcmtypes.jar")
     SPYCHECK_JAR = os.path.join(BUILD, "lab", "ffrig_spycheck.jar")
     DEFAULT_CONFIG = os.path.join(ROOT, "config", "paper.toml")
+    SCHEMAS = os.path.join(ROOT, "schemas")
 SETUP_HINT = "reinstall ffrig" if INSTALLED else "run scripts/setup.sh"
 STATE_DIR = os.environ.get("FFRIG_STATE_DIR", "/tmp/ffrig-rig")
 # The bus key every process signs and checks messages with (README, "Security").

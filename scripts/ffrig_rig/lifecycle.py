@@ -7,7 +7,7 @@ import subprocess
 import sys
 import time
 
-from . import layout
+from . import layout, records
 from .bus import Bus
 from .errors import RigError, say
 from .outcome import say_feedback
@@ -110,15 +110,40 @@ def finished_session(folder):
     """What the controller's summary (controller.json) says of a session it finished, or None
     if it did not finish it (it is still running, or was killed)."""
     try:
-        with open(os.path.join(folder, "controller.json")) as f:
-            summary = json.load(f)
-    except (OSError, ValueError):
+        summary = records.load_in(folder, "controller")
+    except OSError:
+        return None
+    except records.RecordError as e:
+        say(f"  {e}")
         return None
     if not summary.get("finished"):
         return None
     return (f"{'complete' if summary.get('complete') else 'stopped early'}, "
             f"{summary.get('tasks_run', 0)} tasks run, {summary.get('updates_applied', 0)} "
             "updates applied")
+
+
+def last_task_line(t):
+    """The last index.json entry in words. An entry the logger adopted after a restart (its
+    .part file: the logger never saw the task start) has no theta and no counts."""
+    usable = "usable" if t["usable"] else "unusable: " + t["reason"]
+    if "theta" not in t:
+        return (f"last logged task {t['task']}: {t['file']}, no task start logged "
+                f"({t['problem']}), {usable}")
+    return (f"last logged task {t['task']}: theta {t['theta']}, servo samples "
+            f"{t['servo_samples']}/{t['samples']}, missing {t['missing']}, {usable}")
+
+
+def index_lines(folder):
+    """What `rig status` says of the session's index.json: its last entry, or what is wrong with
+    the file; nothing before the logger wrote it."""
+    try:
+        index = records.load_in(folder, "index")
+    except OSError:
+        return []
+    except records.RecordError as e:
+        return [str(e)]
+    return [last_task_line(index["tasks"][-1])] if index["tasks"] else []
 
 
 def cmd_status(args):
@@ -128,16 +153,8 @@ def cmd_status(args):
     say(f"session {state['session']}")
     for p, pid in state["pids"].items():
         say(f"  ffrig-{p:<11} pid {pid:<8} {'alive' if alive(pid) else 'not running'}")
-    try:
-        with open(os.path.join(state["session"], "index.json")) as f:
-            index = json.load(f)
-        if index["tasks"]:
-            t = index["tasks"][-1]
-            say(f"  last logged task {t['task']}: theta {t['theta']}, servo samples "
-                f"{t['servo_samples']}/{t['samples']}, missing {t['missing']}, "
-                f"{'usable' if t['usable'] else 'unusable: ' + t['reason']}")
-    except (OSError, KeyError, json.JSONDecodeError):
-        pass
+    for line in index_lines(state["session"]):
+        say(f"  {line}")
     cmd = bus.prefix("lab" if bus.hosts else "controller") + [
         layout.program("ffrig-status"), "--config", state["config"], "--wait", str(args.wait)]
     # A controller that ran its session and exited is finished, not missing: a normal state.

@@ -2,8 +2,9 @@
 session.json's "feedback" (the margins): Bode magnitude of L, S and T with max|S|, max|T| and the
 crossovers marked, the phase of L, and the Nyquist plot of L near -1 with the modulus-margin
 circle."""
-import json
 import os
+
+from . import records
 
 FIGURE = "loop.png"
 
@@ -21,8 +22,7 @@ def plot_loop(session_dir):
 
     d = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
     f, abs_l, phase_l, re_l, im_l, abs_s, abs_t = d.T
-    with open(os.path.join(session_dir, "session.json")) as fh:
-        fb = json.load(fh).get("feedback", {})
+    fb = records.load_in(session_dir, "session").get("feedback", {})
 
     def db(x):
         return 20 * np.log10(np.maximum(x, 1e-300))

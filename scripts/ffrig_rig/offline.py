@@ -5,7 +5,7 @@ import os
 import subprocess
 import tempfile
 
-from . import layout
+from . import layout, records
 from .errors import RigError, say
 from .session import settings
 from .tools import task_files
@@ -20,24 +20,24 @@ def config_for_log(log, explicit):
     if os.path.exists(os.path.join(folder, "rig.toml")):
         return os.path.join(folder, "rig.toml")
     try:
-        with open(os.path.join(folder, "index.json")) as f:
-            c = json.load(f).get("config")
-            if c and os.path.exists(c):
-                return c
-    except (OSError, json.JSONDecodeError):
+        c = records.load_in(folder, "index")["config"]
+        if os.path.exists(c):
+            return c
+    except OSError:
         pass
     return layout.DEFAULT_CONFIG
 
 
 def index_entry(log):
+    """The index.json entry of the task file `log` (None if its folder has no index or the
+    index does not name it) and every entry; RecordError if the index is not what its schema
+    says."""
     folder, name = os.path.split(os.path.abspath(log))
     try:
-        with open(os.path.join(folder, "index.json")) as f:
-            index = json.load(f)
-    except (OSError, json.JSONDecodeError):
+        tasks = records.load_in(folder, "index")["tasks"]
+    except OSError:
         return None, []
-    tasks = index.get("tasks", [])
-    return next((t for t in tasks if t.get("file") == name), None), tasks
+    return next((t for t in tasks if t["file"] == name), None), tasks
 
 
 def m2_partner(log):
@@ -47,8 +47,9 @@ def m2_partner(log):
     if not me:
         return None
     folder = os.path.dirname(os.path.abspath(log))
-    same = [t for t in tasks if t["task"] != me["task"] and t.get("theta") == me.get("theta")
-            and t.get("usable", True)]
+    # An entry without theta (a task the logger adopted after a restart) pairs with none.
+    same = [t for t in tasks if t["task"] != me["task"] and "theta" in t
+            and t["theta"] == me.get("theta") and t["usable"]]
     after = [t for t in same if t["task"] > me["task"]]
     pick = min(after, key=lambda t: t["task"]) if after else \
         (max(same, key=lambda t: t["task"]) if same else None)

@@ -1,12 +1,11 @@
 """A session's report and its figures. session.json and servo.csv are made by ffrig-report from
 the session folder alone (session.lcmlog and the task files); this module only runs it and draws
 theta.png, error.png and error_rms.png from what it wrote."""
-import json
 import os
 import subprocess
 import sys
 
-from . import layout, loop_figure
+from . import layout, loop_figure, records
 from .errors import RigError, say
 from .outcome import session_state
 
@@ -19,8 +18,7 @@ def make_report(session_dir):
                        text=True)
     if p.returncode not in (0, 1):  # 1: a report of a session that did not tune
         raise RigError(p.stderr.strip() or f"ffrig-report exited {p.returncode}")
-    with open(os.path.join(session_dir, "session.json")) as f:
-        return json.load(f)
+    return records.load_in(session_dir, "session")
 
 
 def _figure_labels():

@@ -52,7 +52,8 @@ try:
                 "bin/ffrig-import", "bin/ffrig-export",
                 "bin/ffrig-session", "bin/ffrig-study", "bin/ffrig-rig", "bin/ffrig-report",
                 "bin/ffrig-config", "share/ffrig/ffrig_rig/cli.py", "share/ffrig/paper.toml",
-                "share/ffrig/study_plots.py", "share/java/ffrig_lcmtypes.jar",
+                "share/ffrig/study_plots.py", "share/ffrig/schemas/index.schema.json",
+                "share/java/ffrig_lcmtypes.jar",
                 "include/ffrig_lcm/theta_update_t.hpp", "include/ffrig/estimator.hpp",
                 "lib/cmake/ffrig/ffrigConfig.cmake", "lib/python3/dist-packages/ffrig.*.so"]
     missing = [f for f in expected if not glob.glob(os.path.join(prefix, f.replace("lib/", "lib*/")))]

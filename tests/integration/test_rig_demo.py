@@ -9,9 +9,13 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 
 import lab
 import rig
+
+sys.path.insert(0, os.path.join(rig.SOURCE, "scripts"))
+from ffrig_rig import records  # noqa: E402
 
 tasks = 4
 netns = lab.netns_name("demo")
@@ -35,6 +39,18 @@ for name in ["rig.toml", "index.json", "session.json", "controller.json", "theta
              "error.png", "error_rms.png", "plant.err", "controller.out", "logger.out",
              "tuner.out"] + [f"task_{j:04d}.lcmlog" for j in range(tasks)]:
     rig.check(name in files, f"the session folder has {name}")
+
+# The session's three JSON files hold what their schemas say (schemas/*.schema.json), as the
+# launcher reads them (scripts/ffrig_rig/records.py), and a file that does not is named by path.
+for kind in records.KINDS:
+    with open(os.path.join(session, f"{kind}.json")) as f:
+        data = json.load(f)
+    found = records.problems(kind, data)
+    rig.check(found == [], f"{kind}.json validates against schemas/{kind}.schema.json {found[:3]}")
+    data["tasks"][0]["status"] = "done"
+    found = records.problems(kind, data)
+    rig.check(len(found) > 0 and found[0].startswith("tasks/0/status: "),
+              f"{kind}.json with a task status \"done\" does not ({found[:1]})")
 
 with open(os.path.join(session, "session.json")) as f:
     report = json.load(f)

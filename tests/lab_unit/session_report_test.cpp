@@ -12,6 +12,7 @@
 #include <filesystem>
 
 #include "ffrig/lab/session_log.hpp"
+#include "ffrig/records/task_end_json.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/task_log.hpp"
 
@@ -125,6 +126,10 @@ TEST(SessionReport, ATunedSessionIsCompleteAndConverged) {
   EXPECT_EQ(t0["rms_e"], 1e-4);
   EXPECT_EQ(t0["max_abs_e"], 5e-4);
   EXPECT_EQ(t0["overruns"], 3);
+  // The task end as controller.json spells it (records/task_end_json.hpp), its every key.
+  const json end0 = records::task_end_json(tuned_session().ends.at(0));
+  for (const auto& [key, value] : end0.items()) EXPECT_EQ(t0.at(key), value) << key;
+  EXPECT_FALSE(t0.contains("error_rms_controller"));
   EXPECT_EQ(t0["theta_after"], json({22.05, 3.05e-5}));
   EXPECT_EQ(t0["decisions"][0]["accepted"], true);
   EXPECT_EQ(t0["update"]["theta_next"], json({22.05, 3.05e-5}));

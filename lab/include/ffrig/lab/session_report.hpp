@@ -31,14 +31,9 @@ struct ReportContext {
   Eigen::VectorXd theta0;  ///< [plant] theta0: the simulated plant's true parameters
 };
 
-/// session.json: outcome, tuned, updates_applied, updates_refused, complete, converged,
-/// method, clock, seed, theta0, theta_names, final_theta (and _hex), relative_error,
-/// theta0_in_last_ci95, stop_reason, problems, and per task (by id): theta (and _hex), status,
-/// usable, reason, rms_e, max_abs_e, log, log_error, overruns, resends, latency_p99_us,
-/// duration_s, decisions, theta_after, update (theta_next, delta, std, ci95, cond, ...),
-/// refusal; updates_failed and failed_updates (task, reason: the tuner refused the task or the
-/// controller every theta for it), warnings (task, method, warning: every update's) and
-/// warnings_count; ok (tuned and no update failed, or a frozen evaluation that ran).
+/// session.json, as schemas/session.schema.json says (docs: "The rig's JSON files"): the outcome
+/// line and its numbers, and per task (by id) its task end (records/task_end_json.hpp, the
+/// controller.json spelling), the task file's servo error, the decisions and the update.
 nlohmann::json build_session_report(const SessionMessages& log,
                                     const std::map<std::int64_t, TaskFileStats>& files,
                                     const ReportContext& context);
