@@ -40,6 +40,7 @@ def problems(kind, data):
     """What is wrong with `data` as a KIND file: one line per error, with its JSON path
     ("tasks/3/theta: ..."); [] if it is valid."""
     out = []
+
     def order(e):  # by path; an index and a key never compare
         return [(isinstance(p, str), p) for p in e.absolute_path]
 

@@ -12,8 +12,8 @@ import sys
 
 import pytest
 
-SOURCE = os.environ.get("FFRIG_SOURCE_DIR",
-                        os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCE = os.environ.get("FFRIG_SOURCE_DIR", os.path.dirname(os.path.dirname(HERE)))
 BUILD = os.environ.get("FFRIG_BUILD_DIR", os.path.join(SOURCE, "build"))
 sys.path.insert(0, os.path.join(SOURCE, "scripts"))
 from ffrig_rig import records  # noqa: E402
