@@ -41,7 +41,6 @@ add_subdirectory(figures)
 add_subdirectory(launcher)
 add_subdirectory(docs)
 add_subdirectory(lint)
-# Unit tests of the session report (ffrig-report's library): messages and real log files, no bus.
 # Unit tests of the session report (ffrig-report's library): messages and real log files, no bus;
 # and of the records it and the logger write (records/: index.json, a task end as JSON).
 file(GLOB FFRIG_LAB_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lab_unit/*_test.cpp)
