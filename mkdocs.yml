@@ -39,6 +39,7 @@ nav:
       - Processes and sessions: rig/index.md
       - Clocks: rig/clocks.md
       - Channels: rig/channels.md
+      - Session files: rig/files.md
       - Faults: rig/faults.md
       - Security: rig/security.md
   - Your own stage: own-stage.md
