@@ -88,7 +88,7 @@ add_subdirectory(config)
 add_subdirectory(fastpath)
 add_subdirectory(engine)
 
-foreach(dir lcmtypes rig plant_sim controller logger tuner lab import study bench examples)
+foreach(dir lcmtypes rig plant_sim controller logger tuner lab view import study bench examples)
   add_subdirectory(${dir})
 endforeach()
 add_subdirectory(scripts)

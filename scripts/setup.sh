@@ -20,6 +20,8 @@ PACKAGES=(
   pybind11-dev python3-dev python3-pytest   # the Python module ffrig (python/) and its tests
   iproute2 nftables xvfb x11-apps imagemagick
   clang-14 libclang-rt-14-dev   # scripts/fuzz.sh: libFuzzer with ASan and UBSan
+  libcpp-httplib-dev nodejs   # ffrig-view: its HTTP server; npm (uPlot for its page, below)
+  chromium chromium-driver python3-selenium   # ffrig-view's browser test (headless)
 )
 
 install_packages() {
@@ -103,6 +105,19 @@ build_progress() {
 }
 
 if [ "${FFRIG_SKIP_INSTALL:-0}" != 1 ]; then install_packages; fi
+
+# ffrig-view's page: uPlot from npm, exactly as view/web/package-lock.json pins it, into
+# view/web/node_modules (the build copies it next to the page; nothing is fetched at run time).
+if [ ! -f view/web/node_modules/.package-lock.json ] ||
+  [ view/web/package-lock.json -nt view/web/node_modules/.package-lock.json ]; then
+  echo "setup: npm ci in view/web (uPlot, pinned by package-lock.json; log build/npm.log)"
+  mkdir -p build
+  if ! (cd view/web && npm ci --no-audit --no-fund) >build/npm.log 2>&1; then
+    cat build/npm.log >&2
+    echo "setup: 'npm ci' in view/web failed; its output is above" >&2
+    exit 1
+  fi
+fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
 # Configure once; later builds re-run CMake by themselves when a CMakeLists.txt changed.

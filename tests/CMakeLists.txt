@@ -26,7 +26,7 @@ gtest_discover_tests(ffrig_rig_unit_tests PROPERTIES LABELS unit
 file(GLOB FFRIG_NODE_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/node_unit/*_test.cpp)
 add_executable(ffrig_node_unit_tests ${FFRIG_NODE_UNIT_TESTS})
 target_link_libraries(ffrig_node_unit_tests PRIVATE ffrig_controller_node ffrig_status_node
-                      ffrig_plant_node ffrig_logger_node ffrig_tuner_node ffrig_rig
+                      ffrig_plant_node ffrig_logger_node ffrig_tuner_node ffrig_view_node ffrig_rig
                       GTest::gtest_main ffrig_warnings)
 # The docs' channel table (docs/generated/channels.txt) is checked against the program's.
 target_compile_definitions(ffrig_node_unit_tests PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

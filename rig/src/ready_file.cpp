@@ -15,10 +15,12 @@
 
 namespace ffrig::rig {
 
-void announce_ready(const std::string& path, const std::string& process, const std::string& bus) {
+void announce_ready(const std::string& path, const std::string& process, const std::string& bus,
+                    const std::vector<std::pair<std::string, std::string>>& extra) {
   if (path.empty()) return;
-  const nlohmann::json j = {
+  nlohmann::json j = {
       {"process", process}, {"pid", ::getpid()}, {"utime", utime_now()}, {"bus", bus}};
+  for (const auto& [key, value] : extra) j[key] = value;
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);

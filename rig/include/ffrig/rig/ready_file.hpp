@@ -4,14 +4,18 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace ffrig::rig {
 
 /// Writes `path` atomically (PATH.tmp, then rename): a JSON object
 /// {"process": PROCESS, "pid": PID, "utime": [us] CLOCK_REALTIME, "bus": BUS}. A reader sees
-/// either no file or the whole one. "" does nothing.
+/// either no file or the whole one. "" does nothing. `extra`: more string members (ffrig-view:
+/// its URL and token).
 /// @throws ConfigError naming the path if it cannot be written.
 void announce_ready(const std::string& path, const std::string& process,
-                    const std::string& bus = "");
+                    const std::string& bus = "",
+                    const std::vector<std::pair<std::string, std::string>>& extra = {});
 
 }  // namespace ffrig::rig
