@@ -19,9 +19,9 @@ Envelope::Envelope(std::int64_t task, std::int64_t samples, double Ts)
 bool Envelope::add(std::int64_t k, double e, double r) {
   if (k < 0 || k >= samples_ || !std::isfinite(e) || !std::isfinite(r)) return false;
   // In doubles: k * bins could overflow int64 for a task that claims ~1e16 samples.
-  const auto b = std::min(bins() - 1, static_cast<std::size_t>(static_cast<double>(k) *
-                                                               static_cast<double>(bins()) /
-                                                               static_cast<double>(samples_)));
+  const auto b = std::min(
+      bins() - 1, static_cast<std::size_t>(static_cast<double>(k) * static_cast<double>(bins()) /
+                                           static_cast<double>(samples_)));
   if (count_[b]++ == 0) {
     e_min_[b] = e_max_[b] = e;
     r_min_[b] = r_max_[b] = r;

@@ -109,9 +109,10 @@ int run(int argc, char** argv) {
   fmt::print("ffrig-view: {}\n", server.url());
   if (unix_path.empty() && server_options.host != "127.0.0.1" && server_options.host != "::1" &&
       server_options.host != "localhost")
-    fmt::print("ffrig-view: listening beyond this host on {}: anyone with the URL (its token) "
-               "sees the page\n",
-               server_options.host);
+    fmt::print(
+        "ffrig-view: listening beyond this host on {}: anyone with the URL (its token) "
+        "sees the page\n",
+        server_options.host);
   std::fflush(stdout);
   fmt::print(stderr, "ffrig-view: listening on {}\n", bus);
   std::fflush(stderr);

@@ -45,8 +45,8 @@ std::int64_t play_file(const std::string& path, ViewListener& listener, ViewMode
 std::int64_t play_session(const std::string& dir, ViewListener& listener, ViewModel& model,
                           const rig::AuthSettings& auth) {
   namespace fs = std::filesystem;
-  std::int64_t last_ns = play_file((fs::path(dir) / "session.lcmlog").string(), listener, model,
-                                   auth);
+  std::int64_t last_ns =
+      play_file((fs::path(dir) / "session.lcmlog").string(), listener, model, auth);
   std::vector<std::string> tasks;
   const std::regex task_file(R"(task_[0-9]{4,}\.lcmlog)");
   std::error_code ec;

@@ -44,6 +44,12 @@ class SnapshotSlot {
     std::lock_guard<std::mutex> lock(mutex_);
     return latest_;
   }
+  /// The newest snapshot and (in `version`) its version.
+  Snapshot latest(std::uint64_t& version) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    version = version_;
+    return latest_;
+  }
   std::uint64_t version() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return version_;

@@ -30,9 +30,10 @@ ViewListener::ViewListener(lcm::LCM& control, lcm::LCM* servo, ViewModel& model,
   namespace ch = rig::channel;
   // No plant traffic (u and y, 2 of every 3 messages at 2 kHz): the page does not show it.
   control
-      .subscribe("FFRIG_(SERVO|SERVO_BLK|TASK_START|TASK_END|THETA|THETA_DECISION|TUNER_REFUSAL|"
-                 "HEARTBEAT_.*)",
-                 &ViewListener::on_message, this)
+      .subscribe(
+          "FFRIG_(SERVO|SERVO_BLK|TASK_START|TASK_END|THETA|THETA_DECISION|TUNER_REFUSAL|"
+          "HEARTBEAT_.*)",
+          &ViewListener::on_message, this)
       ->setQueueCapacity(static_cast<int>(queue_capacity));
   if (servo && servo != &control)
     servo->subscribe(ch::kServoBlock, &ViewListener::on_message, this)

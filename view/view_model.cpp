@@ -55,20 +55,31 @@ json envelope_json(const Envelope& env) {
     rmin.push_back(static_cast<float>(env.r_min(b)));
     rmax.push_back(static_cast<float>(env.r_max(b)));
   }
-  return {{"task", env.task()}, {"samples", env.samples()}, {"seen", env.seen()},
-          {"max_abs_e", env.max_abs_e()}, {"t", t}, {"e_min", emin}, {"e_max", emax},
-          {"r_min", rmin}, {"r_max", rmax}};
+  return {{"task", env.task()},
+          {"samples", env.samples()},
+          {"seen", env.seen()},
+          {"max_abs_e", env.max_abs_e()},
+          {"t", t},
+          {"e_min", emin},
+          {"e_max", emax},
+          {"r_min", rmin},
+          {"r_max", rmax}};
 }
 
 }  // namespace
 
 const char* liveness_name(Liveness l) {
   switch (l) {
-    case Liveness::kAlive: return "alive";
-    case Liveness::kLate: return "late";
-    case Liveness::kGone: return "gone";
-    case Liveness::kFinished: return "finished";
-    case Liveness::kStopped: return "stopped";
+    case Liveness::kAlive:
+      return "alive";
+    case Liveness::kLate:
+      return "late";
+    case Liveness::kGone:
+      return "gone";
+    case Liveness::kFinished:
+      return "finished";
+    case Liveness::kStopped:
+      return "stopped";
   }
   return "?";
 }
@@ -203,9 +214,10 @@ std::string ViewModel::render(std::int64_t now_ns) {
   urgent_ = false;
   json tasks = json::array();
   for (const auto& [id, t] : tasks_) {
-    json j = {{"task", id},         {"theta", numbers(t.theta)},   {"theta_text", theta_text(t.theta)},
-              {"samples", t.samples}, {"servo_seen", t.servo_seen}, {"max_abs_e", t.max_abs_e},
-              {"line", task_line(t)}};
+    json j = {
+        {"task", id},           {"theta", numbers(t.theta)},  {"theta_text", theta_text(t.theta)},
+        {"samples", t.samples}, {"servo_seen", t.servo_seen}, {"max_abs_e", t.max_abs_e},
+        {"line", task_line(t)}};
     if (t.end)
       j.update({{"rms_e", number(t.end->error_rms)},
                 {"rms_e_text", fmt::format("{:.3e}", t.end->error_rms)},
@@ -225,7 +237,8 @@ std::string ViewModel::render(std::int64_t now_ns) {
                 {"lambda_hat", number(t.update->residual_rms)},
                 {"warnings", t.update->warnings}});
     if (t.decision)
-      j["decision"] = {{"accepted", t.decision->accepted != 0},
+      j["decision"] = {{"utime", t.decision->utime},  // the controller's clock, not ours
+                       {"accepted", t.decision->accepted != 0},
                        {"reason", t.decision->reason},
                        {"theta", numbers(t.decision->theta)},
                        {"theta_text", theta_text(t.decision->theta)}};
@@ -236,24 +249,25 @@ std::string ViewModel::render(std::int64_t now_ns) {
   for (const auto& [name, p] : processes_) {
     const double age_s = static_cast<double>(now_ns - p.seen_ns) * 1e-9;
     const char* live = liveness_name(liveness(name, now_ns));
-    procs.push_back({{"name", name},
-                     {"liveness", live},
-                     {"pid", p.last.pid},
-                     {"state", p.last.state},
-                     {"state_code", p.last.state_code},
-                     {"task", p.last.task},
-                     {"age_s", age_s},
-                     {"beats", p.beats},
-                     {"received", p.last.received},
-                     {"lost", p.last.lost},
-                     {"decode_errors", p.last.decode_errors},
-                     {"last_error", p.last.last_error},
-                     {"line", fmt::format("{:<11} {:<8} pid {:>7} {:<24} task {:>5} age {:.1f} s, "
-                                          "received {}, lost {}, decode errors {}{}",
-                                          name, live, p.last.pid, p.last.state, p.last.task, age_s,
-                                          p.last.received, p.last.lost, p.last.decode_errors,
-                                          p.last.last_error.empty() ? "" : ", last error: " +
-                                                                               p.last.last_error)}});
+    procs.push_back(
+        {{"name", name},
+         {"liveness", live},
+         {"pid", p.last.pid},
+         {"state", p.last.state},
+         {"state_code", p.last.state_code},
+         {"task", p.last.task},
+         {"age_s", age_s},
+         {"beats", p.beats},
+         {"received", p.last.received},
+         {"lost", p.last.lost},
+         {"decode_errors", p.last.decode_errors},
+         {"last_error", p.last.last_error},
+         {"line",
+          fmt::format("{:<11} {:<8} pid {:>7} {:<24} task {:>5} age {:.1f} s, "
+                      "received {}, lost {}, decode errors {}{}",
+                      name, live, p.last.pid, p.last.state, p.last.task, age_s, p.last.received,
+                      p.last.lost, p.last.decode_errors,
+                      p.last.last_error.empty() ? "" : ", last error: " + p.last.last_error)}});
   }
   json events = json::array();
   for (const Event& e : events_)

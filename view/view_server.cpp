@@ -21,8 +21,11 @@ constexpr std::size_t kMaxFileBytes = 4 << 20;  // uPlot's minified file is ~50 
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(fmt::format("ffrig-view: cannot read {} (run scripts/setup.sh: "
-                                         "it installs the page's files)", path));
+  if (!in)
+    throw ConfigError(
+        fmt::format("ffrig-view: cannot read {} (run scripts/setup.sh: "
+                    "it installs the page's files)",
+                    path));
   std::string bytes(kMaxFileBytes + 1, '\0');
   in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   bytes.resize(static_cast<std::size_t>(in.gcount()));
@@ -71,6 +74,14 @@ ViewServer::~ViewServer() { stop(); }
 void ViewServer::routes() {
   httplib::Server& s = *server_;
   s.set_write_timeout(5, 0);  // a browser that reads nothing for 5 s is dropped
+  // A thread per connection: a browser keeps several open (keep-alive) and one waiting for the
+  // next state, and the streams hold theirs. httplib's default pool (8) would make a new request
+  // wait for a kept-alive one to time out (seconds); idle connections are let go after 2 s.
+  const int threads = 16 + options_.max_streams;
+  s.new_task_queue = [threads] {
+    return new httplib::ThreadPool(static_cast<std::size_t>(threads));
+  };
+  s.set_keep_alive_timeout(2);
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     if (same_token(req.get_param_value("token"), options_.token))
       return httplib::Server::HandlerResponse::Unhandled;
@@ -92,10 +103,26 @@ void ViewServer::routes() {
     }
     res.set_content(it->second.second, it->second.first.c_str());
   });
-  s.Get("/state.json", [this](const httplib::Request&, httplib::Response& res) {
-    const SnapshotSlot::Snapshot snap = slot_.latest();
+  // The page's updates: ?after=V answers once a version newer than V exists (or after 10 s,
+  // the newest as it is). The page asks for the next state only when it has drawn the last one:
+  // one state in flight per browser, so a slow browser never works through a backlog.
+  s.Get("/state.json", [this](const httplib::Request& req, httplib::Response& res) {
+    std::uint64_t version = 0;
+    SnapshotSlot::Snapshot snap;
+    if (req.has_param("after")) {
+      try {
+        version = std::stoull(req.get_param_value("after"));
+      } catch (const std::exception&) {
+        version = 0;
+      }
+      snap = slot_.wait_newer(version, std::chrono::milliseconds(10'000));
+    }
+    if (!snap) snap = slot_.latest(version);
     res.set_header("Cache-Control", "no-store");
-    res.set_content(snap ? *snap : std::string("{}"), "application/json");
+    res.set_header("X-Ffrig-Version", std::to_string(version));
+    // Not "application/json" exactly: httplib would brotli-compress ~100 kB 4 times a second for
+    // every browser (Chromium asks for br), ~0.7 s each on a busy machine, for loopback.
+    res.set_content(snap ? *snap : std::string("{}"), "application/json; charset=utf-8");
   });
   s.Get("/events", [this](const httplib::Request&, httplib::Response& res) {
     if (streams_.fetch_add(1) >= options_.max_streams) {

@@ -1,5 +1,6 @@
 // ffrig-view's HTTP side (cpp-httplib): the page and its files from disk (the web folder, read
-// once at start), the page state as JSON, and its live updates as server-sent events. Every
+// once at start), the page state as JSON (long-polled by the page: ?after=VERSION), and the same
+// states as server-sent events (/events) for other clients. Every
 // request must carry the token (?token=...): without it, or with another, 403 and no data. The
 // server reads only from the SnapshotSlot: no request ever reaches the bus side.
 #pragma once

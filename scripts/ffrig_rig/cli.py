@@ -8,6 +8,7 @@
   scripts/rig replay    play a logged task (or session folder) into the rig's bus
   scripts/rig tune      re-tune a logged task offline and print the update
   scripts/rig compare   every instrument on the same logged task, side by side
+  scripts/rig view      serve a finished session's live page (ffrig-view) from its files
 
 The bus: by default the processes run in a private network namespace (`--netns`, default
 "ffrig") with multicast routed to its loopback, so nothing on the host needs setting up and
@@ -29,6 +30,7 @@ from .errors import Interrupted, RigError
 from .lifecycle import cmd_down, cmd_status, cmd_up
 from .offline import cmd_compare, cmd_tune
 from .tools import cmd_replay, cmd_spy
+from . import view
 
 
 def session_options(p):
@@ -83,6 +85,7 @@ def main(argv):
                    "theta frozen ([controller] frozen: not tuned on), each a session in a "
                    "subfolder evaluate-NAME; prints rms and max |e| and adds \"evaluations\" to "
                    "session.json (e.g. study/references/B_short_slow.toml)")
+    view.add_options(p)
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("up", help="start the process set in the background",
@@ -96,6 +99,7 @@ def main(argv):
                    "replay logs into the tuner, --without plant for a real stage")
     p.add_argument("--tuner", choices=["watch", "live"], default="watch",
                    help="tuner source: task files from the logger, or servo samples on the bus")
+    view.add_options(p)
     p.set_defaults(func=cmd_up)
 
     p = sub.add_parser("down", help="stop what `up` started and remove its namespaces")
@@ -166,6 +170,14 @@ def main(argv):
     p.add_argument("--config", help="rig configuration (default: the session's rig.toml)")
     p.add_argument("--json", action="store_true", help="also print every update as JSON")
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("view", help="serve a finished session's page (ffrig-view)",
+                       description="ffrig-view on a session folder's files (session.lcmlog, the "
+                       "task logs): the page `--view` showed live, with every task, on the "
+                       "host's 127.0.0.1:PORT; prints the URL with its token; Ctrl-C ends it.")
+    p.add_argument("session_dir", metavar="SESSION_DIR", help="a session folder")
+    view.add_options(p)
+    p.set_defaults(func=view.cmd_view)
 
     args = top.parse_args(argv)
     if getattr(args, "tasks", None) is not None and args.tasks < 1:

@@ -17,6 +17,7 @@ from .processes import (ensure_built, first_dead, need_binaries, process_args, s
 from .outcome import say_feedback, say_warnings_and_failures, session_ok
 from .report import report_and_plot, say_report
 from .session import Session, command_line_overrides, settings
+from . import view
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
@@ -33,11 +34,11 @@ def relay(stream, pending):
     return pending
 
 
-def run_processes(session, bus, processes):
-    """Starts `processes` (in layout.PROCESSES order), ffrig-status --follow and the controller on
-    the bus, relays the status lines until the controller ends, and stops everything, also on a
-    signal or when a process dies. Returns the exit code: 0 if the controller exited 0 and every
-    process stopped cleanly."""
+def run_processes(session, bus, processes, args=None):
+    """Starts `processes` (in layout.PROCESSES order), ffrig-status --follow, ffrig-view if
+    `args` asks for it (--view), and the controller on the bus, relays the status lines until the
+    controller ends, and stops everything, also on a signal or when a process dies. Returns the
+    exit code: 0 if the controller exited 0 and every process stopped cleanly."""
     procs, code, died = {}, 1, None
     for sig in SIGNALS:
         signal.signal(sig, on_signal)
@@ -62,6 +63,8 @@ def run_processes(session, bus, processes):
             if procs["status"].poll() is not None:
                 raise process_died(session, "status", procs["status"], "failed at start")
             raise RigError("ffrig-status did not get ready within 10 s")
+        if args is not None and view.wanted(args):
+            view.start_view(args, bus, session, procs, host="lab" if bus.hosts else "controller")
         procs["controller"] = start(bus, session, "controller", process_args(session, "controller"))
         pending = ""
         while True:
@@ -156,7 +159,7 @@ def cmd_demo(args):
     say(f"rig: {s['rig']['tasks']} tasks, method {s['tuning']['method']}, "
         f"{s['controller']['clock']}, on {bus.where()}; session {session.dir}")
     say_feedback(s)
-    code = run_processes(session, bus, layout.PROCESSES[:-1])
+    code = run_processes(session, bus, layout.PROCESSES[:-1], args)
     got, code = session_report(session, code)
     if got is None:
         return code

@@ -34,7 +34,7 @@ STATE_DIR = os.environ.get("FFRIG_STATE_DIR", "/tmp/ffrig-rig")
 KEY_FILE = os.environ.get("FFRIG_KEY_FILE", os.path.expanduser("~/.config/ffrig/bus.key"))
 PROCESSES = ["plant", "logger", "tuner", "controller"]  # start order
 PROGRAMS = ["ffrig-plant", "ffrig-controller", "ffrig-logger", "ffrig-tuner", "ffrig-status",
-            "ffrig-report", "ffrig-config", "ffrig-key"]
+            "ffrig-report", "ffrig-config", "ffrig-key", "ffrig-view"]
 
 
 def program(name):

@@ -13,6 +13,7 @@ from .errors import RigError, say
 from .outcome import say_feedback
 from .processes import died, ensure_built, first_dead, need_binaries, process_args, start, stop
 from .session import Session
+from . import view
 
 
 def state_path(name):
@@ -45,7 +46,11 @@ def cmd_up(args):
     try:
         bus.create()
         for p in wanted:
+            if p == "controller" and view.wanted(args):  # the page sees the session from task 0
+                view.start_view(args, bus, session, procs, host="lab" if bus.hosts else "controller")
             procs[p] = start(bus, session, p, process_args(session, p, args.tuner))
+        if view.wanted(args) and "view" not in procs:  # --without controller
+            view.start_view(args, bus, session, procs, host="lab" if bus.hosts else "controller")
         time.sleep(0.5)
         dead = first_dead(procs, [p for p in wanted if p != "controller"])
         if dead:

@@ -91,6 +91,9 @@ ffrig_lab_test(rig_multihost_equals_single_host "integration;lab;slow" 240 test_
 ffrig_lab_test(rig_spy_decodes_every_channel "integration;lab" 120 test_rig_spy.py)
 # The JVM's start-up starves the other rigs on 2 cores (their loggers then lose samples): alone.
 set_tests_properties(integration.rig_spy_decodes_every_channel PROPERTIES RUN_SERIAL TRUE)
+# Issue 27: ffrig-view's page in headless Chromium (selenium), alone for the same reason.
+ffrig_lab_test(rig_view_in_a_browser "integration;lab;slow" 240 test_rig_view.py)
+set_tests_properties(integration.rig_view_in_a_browser PROPERTIES RUN_SERIAL TRUE)
 # Issue 17: config mistakes named at the user's file and line; the 3-parameter own stage through
 # the rig and the study, and failed updates in the last line and exit code.
 ffrig_lab_test(rig_config_errors_named_at_the_users_line "integration;lab" 90 test_rig_config_errors.py)

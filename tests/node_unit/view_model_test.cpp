@@ -136,9 +136,9 @@ TEST_F(ViewOnMemq, AForgedMessageChangesNothingAndIsListed) {
   rig::AuthSettings insecure;  // no key: no trailer
   rig::test::StandIn forger(lcm_, insecure, "forger");
   testing::internal::CaptureStderr();
-  forger.publish(rig::channel::kTaskStart,
-                 rig::make_task_start(config_, "realtime", 5, config_.theta_init,
-                                      reference_signal(config_)));
+  forger.publish(
+      rig::channel::kTaskStart,
+      rig::make_task_start(config_, "realtime", 5, config_.theta_init, reference_signal(config_)));
   rig::handle_ready(lcm_);
   testing::internal::GetCapturedStderr();
   const json s = state();

@@ -74,8 +74,8 @@ TEST_F(ViewServerTest, TheTokenOpensThePageItsFilesAndTheState) {
   r = get("/state.json?token=" + token_);
   ASSERT_TRUE(r);
   EXPECT_NE(r->body.find("[16, 1e-05]"), std::string::npos);
-  EXPECT_EQ(server_->url(), "http://127.0.0.1:" + std::to_string(server_->port()) +
-                                "/?token=" + token_);
+  EXPECT_EQ(server_->url(),
+            "http://127.0.0.1:" + std::to_string(server_->port()) + "/?token=" + token_);
 }
 
 TEST_F(ViewServerTest, AStalledBrowserNeitherBlocksTheBusSideNorQueuesSnapshots) {

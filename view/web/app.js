@@ -4,7 +4,9 @@
 (function () {
   const token = window.FFRIG_TOKEN;
   const plots = {};  // name -> uPlot (window.ffrigView.plots: tests read their data)
-  window.ffrigView = { plots: plots, state: null, updates: 0 };
+  // shown: [ms, this machine's clock] when each task's decision was first on the page (tests
+  // compare it with the decision's own utime); opened: when the first state was shown.
+  window.ffrigView = { plots: plots, state: null, updates: 0, shown: {}, opened: null, received: 0, showMs: 0 };
   const $ = (id) => document.getElementById(id);
   const fmt = (v, d) => (v === null || v === undefined) ? "-" : Number(v).toPrecision(d || 4);
 
@@ -134,17 +136,43 @@
   }
 
   function show(s) {
+    const began = performance.now();
     window.ffrigView.state = s;
     window.ffrigView.updates++;
     tables(s);
+    const now = Date.now();
+    if (window.ffrigView.opened === null) window.ffrigView.opened = now;
+    s.tasks.forEach((t) => { if (t.decision && !(t.task in window.ffrigView.shown)) window.ffrigView.shown[t.task] = now; });
     thetaPlots(s);
     servoPlots(s);
     rmsPlot(s);
+    window.ffrigView.showMs = performance.now() - began;  // how long drawing a state takes
   }
 
-  fetch("state.json?token=" + token).then((r) => r.json()).then(show).catch(() => {});
-  const events = new EventSource("events?token=" + token);
-  events.onopen = () => { $("connection").textContent = "live"; $("connection").className = ""; };
-  events.onerror = () => { $("connection").textContent = "connection lost: retrying"; $("connection").className = "lost"; };
-  events.onmessage = (m) => show(JSON.parse(m.data));
+  // Each state is asked for once the last one is drawn (state.json?after=VERSION answers when a
+  // newer one exists): one in flight, so a browser slower than the rig skips states instead of
+  // working through a backlog of them. (events?token= streams the same states as server-sent
+  // events, for other clients.)
+  let version = 0;
+  function next() {
+    fetch(`state.json?token=${token}&after=${version}`, { cache: "no-store" })
+      .then((r) => {
+        if (!r.ok) throw new Error("HTTP " + r.status);
+        version = Number(r.headers.get("X-Ffrig-Version")) || version;
+        return r.json();
+      })
+      .then((s) => {
+        $("connection").textContent = "live";
+        $("connection").className = "";
+        window.ffrigView.received++;
+        show(s);
+        next();
+      })
+      .catch((e) => {
+        $("connection").textContent = "connection lost (" + e.message + "): retrying";
+        $("connection").className = "lost";
+        setTimeout(next, 1000);
+      });
+  }
+  next();
 })();
