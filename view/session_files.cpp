@@ -15,27 +15,36 @@
 namespace ffrig::view {
 namespace {
 
-/// Plays one log file; returns the last event's time [ns] (0 if none).
+/// Plays one log file; returns the last event's time [ns] (0 if none). A file that ends in a
+/// damaged event (a logger killed mid-write) is played up to it, and the damage is listed.
 std::int64_t play_file(const std::string& path, ViewListener& listener, ViewModel& model,
                        const rig::AuthSettings& auth) {
   std::optional<rig::LogVerifier> verifier;
   if (auth.key) verifier.emplace(*auth.key, auth.session);
   std::int64_t last_ns = 0;
-  for (const rig::LogEvent& e : rig::read_log_file(path)) {
-    long size = static_cast<long>(e.data.size());
+  const std::vector<std::uint8_t> bytes =
+      rig::read_file_bytes(path, rig::TunerFileDefaults::kMaxBytes);
+  const auto visit = [&](const rig::LogEventView& e) {
+    const std::string channel(e.channel, e.channel_size);
+    long size = static_cast<long>(e.size);
     if (verifier) {
       std::string why;
-      size = verifier->check(e.channel, e.data, why);
+      size = verifier->check(channel, e.data, e.size, why);
       if (size < 0) {
         model.on_bus_problem(fmt::format("{}: event {} on {} fails authentication: {}; not used",
-                                         path, e.eventnum, e.channel, why),
+                                         path, e.eventnum, channel, why),
                              0);
-        continue;
+        return;
       }
     }
     last_ns = e.timestamp * 1000;
     listener.set_clock(last_ns);
-    listener.deliver(e.data.data(), static_cast<std::size_t>(size), e.channel);
+    listener.deliver(e.data, static_cast<std::size_t>(size), channel);
+  };
+  try {
+    rig::for_each_log_event(bytes, path, visit);
+  } catch (const rig::LogFileError& e) {
+    model.on_bus_problem(fmt::format("{} (played up to there)", e.what()), 0);
   }
   return last_ns;
 }

@@ -106,7 +106,7 @@ try:
                 page_seen[j] = decided[str(j)]  # (decided, shown, page opened) [s]
         if running and not running[1] and running[2] > 0:
             drawn[running[0]] = running[2]
-        time.sleep(0.1)
+        time.sleep(0.25)  # the browser shares 2 cores with the rig: not too many questions
     print("page: " + json.dumps(driver.execute_script(
         "const v = window.ffrigView; return {updates: v.updates, received: v.received, "
         "last_draw_ms: v.showMs};")))
@@ -133,7 +133,7 @@ try:
         gone = row[1] if row else ""
         if row and row[0] == "gone":
             break
-        time.sleep(0.1)
+        time.sleep(0.25)  # the browser shares 2 cores with the rig: not too many questions
     rig.check("gone" in gone, f"the killed logger shows as gone ({gone!r})")
     shot = os.path.join(session, "view.png")
     driver.save_screenshot(shot)

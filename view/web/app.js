@@ -10,12 +10,17 @@
   const $ = (id) => document.getElementById(id);
   const fmt = (v, d) => (v === null || v === undefined) ? "-" : Number(v).toPrecision(d || 4);
 
+  // Axis numbers with 3 significant digits: uPlot's default shows 3e-5 as 0.
+  const axes = [{}, { size: 70, values: (u, vals) => vals.map((v) => v === null ? "" : Number(v).toPrecision(3)) }];
+
   function plot(name, el, opts, data) {
     const width = Math.max(420, Math.min(700, (el.parentElement.clientWidth || 900) / 2 - 20));
-    if (!plots[name] || plots[name].series.length !== opts.series.length) {
+    const labels = opts.series.map((x) => x.label).join("|");
+    if (!plots[name] || plots[name].ffrigLabels !== labels) {  // new series or new task names
       if (plots[name]) plots[name].destroy();
       el.innerHTML = "";
-      plots[name] = new uPlot(Object.assign({ width: width, height: 220 }, opts), data, el);
+      plots[name] = new uPlot(Object.assign({ width: width, height: 220, axes: axes }, opts), data, el);
+      plots[name].ffrigLabels = labels;
     } else {
       plots[name].setData(data);
     }
