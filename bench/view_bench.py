@@ -69,6 +69,7 @@ def session(i, view):
             break
     if pid:  # sample the view until it exits (the demo stops it after the session)
         import threading
+
         def watch():
             nonlocal last
             while True:

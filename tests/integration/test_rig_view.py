@@ -14,7 +14,6 @@ import signal
 import shutil
 import socket
 import subprocess
-import sys
 import time
 import urllib.error
 import urllib.request
@@ -166,8 +165,11 @@ try:
     code, body = status_of(m.group(1) + "state.json?token=" + m.group(2))
     state = json.loads(body)
     decided = [t for t in state["tasks"] if "decision" in t]
-    rig.check(code == 200 and len(decided) == TASKS,
-              f"the finished session's page has every task's decision ({len(decided)})")
+    rig.check(code == 200 and len(state["tasks"]) == TASKS,
+              f"the finished session's page has every task ({len(state['tasks'])})")
+    # The logger was killed: what it had not written yet (the last decision, maybe) is not in
+    # session.lcmlog, and a damaged last event is named on the page.
+    rig.check(len(decided) >= TASKS - 1, f"and the decisions the log holds ({len(decided)})")
     rig.check(state["last"] is not None and len(state["last"]["t"]) > 0,
               "and the e(t) of the task before the last, from its task file")
 finally:
