@@ -47,7 +47,8 @@ def cmd_up(args):
         bus.create()
         for p in wanted:
             if p == "controller" and view.wanted(args):  # the page sees the session from task 0
-                view.start_view(args, bus, session, procs, host="lab" if bus.hosts else "controller")
+                view.start_view(args, bus, session, procs,
+                                host="lab" if bus.hosts else "controller")
             procs[p] = start(bus, session, p, process_args(session, p, args.tuner))
         if view.wanted(args) and "view" not in procs:  # --without controller
             view.start_view(args, bus, session, procs, host="lab" if bus.hosts else "controller")
