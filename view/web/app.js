@@ -10,8 +10,11 @@
   const $ = (id) => document.getElementById(id);
   const fmt = (v, d) => (v === null || v === undefined) ? "-" : Number(v).toPrecision(d || 4);
 
-  // Axis numbers with 3 significant digits: uPlot's default shows 3e-5 as 0.
-  const axes = [{}, { size: 70, values: (u, vals) => vals.map((v) => v === null ? "" : Number(v).toPrecision(3)) }];
+  // Axis numbers with 3 significant digits (exponents for the small ones): uPlot's default
+  // shows 3e-5 as 0.
+  const tick = (v) => v === null ? "" : (v !== 0 && (Math.abs(v) < 1e-2 || Math.abs(v) >= 1e5))
+    ? Number(v).toExponential(2) : Number(v).toPrecision(3);
+  const axes = [{}, { size: 70, values: (u, vals) => vals.map(tick) }];
 
   function plot(name, el, opts, data) {
     const width = Math.max(420, Math.min(700, (el.parentElement.clientWidth || 900) / 2 - 20));
