@@ -18,7 +18,7 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 RIG = os.path.join(ROOT, "scripts", "rig")
 parser = argparse.ArgumentParser()
 parser.add_argument("repeats", nargs="?", type=int, default=3)
-parser.add_argument("--tasks", type=int, default=4)
+parser.add_argument("--tasks", type=int, default=8)
 args = parser.parse_args()
 work = tempfile.mkdtemp(prefix="ffrig-view-bench-")
 env = dict(os.environ, FFRIG_STATE_DIR=os.path.join(work, "state"),
@@ -26,7 +26,7 @@ env = dict(os.environ, FFRIG_STATE_DIR=os.path.join(work, "state"),
 TICK = os.sysconf("SC_CLK_TCK")
 
 
-def browser(url):
+def browser():
     from selenium import webdriver
     from selenium.webdriver.chrome.options import Options
     from selenium.webdriver.chrome.service import Service
@@ -34,9 +34,7 @@ def browser(url):
     o.binary_location = "/usr/bin/chromium"
     for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"):
         o.add_argument(a)
-    d = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=o)
-    d.get(url)
-    return d
+    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=o)
 
 
 def sample(pid):
@@ -57,15 +55,17 @@ def session(i, view):
            f"ffvb-{os.getpid()}", "--session", folder]
     if view:
         cmd += ["--view", "0"]
+    # Chromium starts before the session (seconds on a loaded machine), so that the page is open
+    # from the session's first task on.
+    driver = browser() if view else None
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
-    driver, pid, last, t0 = None, None, None, None
+    pid, last, t0, url = None, None, None, None
     for line in p.stdout:
         m = re.search(r"rig: the live view: (\S+)", line)
         if m:
             with open(os.path.join(folder, "view.ready")) as f:
                 pid = json.load(f)["pid"]
-            t0 = time.monotonic()
-            driver = browser(m.group(1))
+            t0, url = time.monotonic(), m.group(1)
             break
     if pid:  # sample the view until it exits (the demo stops it after the session)
         import threading
@@ -80,6 +80,7 @@ def session(i, view):
                 time.sleep(0.2)
         w = threading.Thread(target=watch)
         w.start()
+        driver.get(url)
     out = p.stdout.read()
     p.wait()
     if pid:
