@@ -25,6 +25,7 @@
 #include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/task_log.hpp"
+#include "ffrig/rig/theta_text.hpp"
 
 namespace ffrig::rig {
 namespace {
@@ -39,21 +40,6 @@ std::optional<T> decode(const lcm::ReceiveBuffer* rb) {
   T m;
   if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) return std::nullopt;
   return m;
-}
-
-std::string theta_short(const std::vector<double>& theta) {
-  std::vector<std::string> parts;
-  for (double v : theta) parts.push_back(fmt::format("{:.9g}", v));
-  return "[" + fmt::format("{}", fmt::join(parts, ", ")) + "]";
-}
-
-/// "[21.9999988 ±7.4e-05, 2.99923839e-05 ±2.8e-08]": theta_next with half its 95 % interval.
-std::string theta_with_interval(const ffrig_lcm::theta_update_t& u) {
-  std::vector<std::string> parts;
-  for (std::size_t i = 0; i < u.theta_next.size(); ++i)
-    parts.push_back(
-        fmt::format("{:.9g} ±{:.2g}", u.theta_next[i], 0.5 * (u.ci95_high[i] - u.ci95_low[i])));
-  return "[" + fmt::format("{}", fmt::join(parts, ", ")) + "]";
 }
 
 /// Everything the bus said about one task.
@@ -206,7 +192,7 @@ class ListenerImpl {
     if (verifier_.refused() > 0)
       fmt::print("refused by authentication: {} messages; last {}\n", verifier_.refused(),
                  verifier_.last_refusal());
-    if (!theta_.empty()) fmt::print("theta in use: {}\n", theta_short(theta_));
+    if (!theta_.empty()) fmt::print("theta in use: {}\n", theta_text(theta_));
     if (last_end_)
       fmt::print(
           "last task end: task {} {} rms(e) {:.3e} m, overruns {}, resends {}, stale y {}, u->y "
@@ -362,14 +348,14 @@ class ListenerImpl {
     if (json_) {
       fmt::print("{}\n", j.dump());
     } else {
-      std::string line = fmt::format("task {:>3}  theta {}", t.task, theta_short(t.theta));
+      std::string line = fmt::format("task {:>3}  theta {}", t.task, theta_text(t.theta));
       if (t.end)
         line += fmt::format("  rms(e) {:.3e} m  max|e| {:.3e} m", t.end->error_rms, t.max_abs_e);
       if (t.samples > 0 && t.servo_seen != t.samples)
         line += fmt::format(" ({} of {} servo samples {})", t.servo_seen, t.samples,
                             source == "log" ? "logged" : "seen on the bus");
       if (t.update)
-        line += fmt::format("  ->  {} {} (95%)", t.update->method, theta_with_interval(*t.update));
+        line += fmt::format("  ->  {} {} (95%)", t.update->method, theta_interval_text(*t.update));
       fmt::print("{}  {}\n", line, what);
       // The update's warnings under its line, so that none stays in tuner.out alone (issue 17).
       if (t.update)

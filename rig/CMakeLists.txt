@@ -19,6 +19,7 @@ add_library(ffrig_rig
   src/settings.cpp
   src/task_log.cpp
   src/task_file_reader.cpp
+  src/theta_text.cpp
   src/repair.cpp
 )
 target_include_directories(ffrig_rig PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

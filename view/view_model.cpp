@@ -8,6 +8,8 @@
 #include <cmath>
 #include <utility>
 
+#include "ffrig/rig/theta_text.hpp"
+
 namespace ffrig::view {
 namespace {
 
@@ -28,19 +30,8 @@ json numbers(const std::vector<double>& v) {
 }
 
 // The console's formats (ffrig-status --follow): the same digits on the page.
-std::string theta_text(const std::vector<double>& theta) {
-  std::vector<std::string> parts;
-  for (double v : theta) parts.push_back(fmt::format("{:.9g}", v));
-  return "[" + fmt::format("{}", fmt::join(parts, ", ")) + "]";
-}
-
-std::string interval_text(const ffrig_lcm::theta_update_t& u) {
-  std::vector<std::string> parts;
-  for (std::size_t i = 0; i < u.theta_next.size(); ++i)
-    parts.push_back(
-        fmt::format("{:.9g} ±{:.2g}", u.theta_next[i], 0.5 * (u.ci95_high[i] - u.ci95_low[i])));
-  return "[" + fmt::format("{}", fmt::join(parts, ", ")) + "]";
-}
+using rig::theta_interval_text;
+using rig::theta_text;
 
 /// An envelope's bins as the page's plot series; floats (9 digits) keep the JSON small.
 json envelope_json(const Envelope& env) {
@@ -202,7 +193,7 @@ std::string ViewModel::task_line(const TaskRow& t) const {
   if (t.end)
     line += fmt::format("  rms(e) {:.3e} m  max|e| {:.3e} m", t.end->error_rms, t.max_abs_e);
   if (t.update)
-    line += fmt::format("  ->  {} {} (95%)", t.update->method, interval_text(*t.update));
+    line += fmt::format("  ->  {} {} (95%)", t.update->method, theta_interval_text(*t.update));
   if (t.decision)
     line += t.decision->accepted ? "  applied" : "  kept theta: " + t.decision->reason;
   else if (t.refusal)
@@ -233,7 +224,7 @@ std::string ViewModel::render(std::int64_t now_ns) {
                 {"theta_next", numbers(t.update->theta_next)},
                 {"ci95_low", numbers(t.update->ci95_low)},
                 {"ci95_high", numbers(t.update->ci95_high)},
-                {"interval_text", interval_text(*t.update)},
+                {"interval_text", theta_interval_text(*t.update)},
                 {"lambda_hat", number(t.update->residual_rms)},
                 {"warnings", t.update->warnings}});
     if (t.decision)
