@@ -23,6 +23,8 @@ PACKAGES=(
   iproute2 nftables xvfb x11-apps imagemagick
   clang-14 libclang-rt-14-dev   # scripts/fuzz.sh: libFuzzer with ASan and UBSan
   clang-format flake8   # scripts/lint.sh (run by scripts/test.sh): C++ format, Python lint
+  libcpp-httplib-dev   # ffrig-view: its HTTP server (its page's uPlot comes from npm, below)
+  chromium chromium-driver python3-selenium   # ffrig-view's browser test (headless)
 )
 
 install_packages() {
@@ -105,27 +107,32 @@ build_progress() {
   return 0
 }
 
-# The npm packages the tests use, exactly as their lock files pin them (npm ci), into the
-# folder beside each lock: tests/mcap (the independent MCAP reader of ffrig-export --mcap's test).
+# The npm packages, exactly as their lock files pin them (npm ci), into the folder beside each
+# lock: view/web (uPlot for ffrig-view's page; the build copies it next to the page) and
+# tests/mcap (the independent MCAP reader of ffrig-export --mcap's test). Nothing is fetched at
+# run time. Node.js and npm are the machine's own (Debian 12's nodejs has no npm).
 install_npm_packages() {
   local dir
-  for dir in tests/mcap; do
+  for dir in view/web tests/mcap; do
     [ -f "$dir/package-lock.json" ] || continue
     local installed="$dir/node_modules/.package-lock.json"  # npm ci writes it last
     [ -f "$installed" ] && [ "$installed" -nt "$dir/package-lock.json" ] && continue
     if ! command -v npm >/dev/null 2>&1; then
-      echo "setup: npm (with Node.js) is needed for $dir's test packages and is not on PATH" >&2
+      echo "setup: npm (with Node.js) is needed for $dir's packages and is not on PATH" >&2
       exit 1
     fi
-    echo "setup: npm ci in $dir (pinned by its package-lock.json)"
-    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || {
-      echo "setup: 'npm ci' failed in $dir" >&2
+    echo "setup: npm ci in $dir (pinned by its package-lock.json; log build/npm.log)"
+    mkdir -p build
+    if ! (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error) >build/npm.log 2>&1; then
+      cat build/npm.log >&2
+      echo "setup: 'npm ci' failed in $dir; its output is above" >&2
       exit 1
-    }
+    fi
   done
 }
 
-if [ "${FFRIG_SKIP_INSTALL:-0}" != 1 ]; then install_packages; install_npm_packages; fi
+if [ "${FFRIG_SKIP_INSTALL:-0}" != 1 ]; then install_packages; fi
+install_npm_packages
 
 jobs=$(nproc 2>/dev/null || echo 2)
 # Configure once; later builds re-run CMake by themselves when a CMakeLists.txt changed.
