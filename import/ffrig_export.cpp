@@ -18,10 +18,11 @@
 
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
+#include "ffrig/errors.hpp"
 #include "ffrig/import/recording.hpp"
 #include "ffrig/import/theta_export.hpp"
 #include "ffrig/regular_file.hpp"
-#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/settings.hpp"
 
 namespace ffrig::import {

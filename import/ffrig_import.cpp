@@ -15,6 +15,7 @@
 #include <optional>
 
 #include "ffrig/config_file.hpp"
+#include "ffrig/errors.hpp"
 #include "ffrig/import/csv_recording.hpp"
 #include "ffrig/import/export.hpp"
 #include "ffrig/import/mat_recording.hpp"
@@ -22,7 +23,7 @@
 #include "ffrig/import/task_file_writer.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/auth_cli.hpp"
-#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/rig/task_log.hpp"

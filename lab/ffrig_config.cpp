@@ -16,7 +16,7 @@
 #include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/lab/feedback_report.hpp"
-#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/toml_origins.hpp"

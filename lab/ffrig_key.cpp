@@ -13,7 +13,7 @@
 #include "ffrig/config_file.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/auth_cli.hpp"
-#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/rig/task_log.hpp"
 

@@ -18,11 +18,12 @@
 
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
+#include "ffrig/errors.hpp"
 #include "ffrig/lab/feedback_report.hpp"
 #include "ffrig/lab/session_log.hpp"
 #include "ffrig/lab/session_report.hpp"
 #include "ffrig/rig/auth_cli.hpp"
-#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/rig/task_log.hpp"

@@ -18,8 +18,12 @@
 #include "ffrig/config_file.hpp"
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/bus_url.hpp"
 #include "ffrig/rig/channels.hpp"
+#include "ffrig/rig/clocks.hpp"
+#include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/ready_file.hpp"
+#include "ffrig/rig/shutdown.hpp"
 #include "status_listener.hpp"
 
 namespace ffrig::rig {

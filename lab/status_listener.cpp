@@ -21,9 +21,10 @@
 #include <vector>
 
 #include "ffrig/rig/auth.hpp"
-#include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/channels.hpp"
+#include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/settings.hpp"
 #include "ffrig/rig/task_log.hpp"
 
 namespace ffrig::rig {

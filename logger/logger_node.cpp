@@ -35,6 +35,8 @@
 #include "ffrig/regular_file.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/clocks.hpp"
+#include "ffrig/rig/fnv1a.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"

@@ -6,9 +6,12 @@
 #include "ffrig/config_file.hpp"
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/bus_url.hpp"
+#include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/realtime.hpp"
 #include "ffrig/rig/settings.hpp"
+#include "ffrig/rig/shutdown.hpp"
 
 #include "plant_node.hpp"
 

@@ -21,6 +21,7 @@
 #include "ffrig/plant.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/kill_point.hpp"
 #include "ffrig/rig/realtime.hpp"

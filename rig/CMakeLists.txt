@@ -1,14 +1,18 @@
 # ffrig_rig: what the four processes share: the process sections of the config file, the LCM
-# glue (channels, URL, waiting, heartbeat, shutdown), message <-> core conversions and the
-# strict task log reader. The processes themselves are thin programs over it.
+# glue (channels, URLs, the bus, clocks, heartbeat, shutdown, FNV-1a), message <-> core
+# conversions and the strict task log reader. The processes themselves are thin programs over it.
 add_library(ffrig_rig
   src/auth.cpp
   src/bound_filter.cpp
   src/bus.cpp
+  src/bus_url.cpp
+  src/clocks.cpp
   src/channel_bounds.cpp
   src/channels.cpp
   src/confined_file.cpp
+  src/fnv1a.cpp
   src/fnv1a_thread.cpp
+  src/guarded_main.cpp
   src/heartbeat.cpp
   src/key_lookup.cpp
   src/kill_point.cpp
@@ -16,7 +20,9 @@ add_library(ffrig_rig
   src/ready_file.cpp
   src/realtime.cpp
   src/messages.cpp
+  src/priority.cpp
   src/settings.cpp
+  src/shutdown.cpp
   src/task_log.cpp
   src/task_file_reader.cpp
   src/repair.cpp

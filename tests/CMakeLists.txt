@@ -8,8 +8,10 @@ add_executable(ffrig_unit_tests ${FFRIG_UNIT_TESTS} ${PROJECT_SOURCE_DIR}/contro
 target_include_directories(ffrig_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/controller)
 # The examples the unit tests load (examples/own_stage/stage.toml: model_set_test.cpp).
 target_compile_definitions(ffrig_unit_tests PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# ffrig_controller_node: the controller's parts (session_summary_test.cpp, task_loop_test.cpp, ...;
+# those on a bus use LCM's memq:// provider, node_unit/memq_bus.hpp).
 target_link_libraries(ffrig_unit_tests PRIVATE ffrig_core ffrig_config ffrig_fastpath ffrig_engine ffrig_rig GTest::gtest_main
-                      ffrig_warnings)
+                      ffrig_controller_node ffrig_warnings)
 gtest_discover_tests(ffrig_unit_tests PROPERTIES LABELS unit ENVIRONMENT "${FFRIG_TEST_DATA_ENV}"
                      DISCOVERY_TIMEOUT 60)
 # Unit tests of the rig's adapter library (bounded decoding, the task-log reader, confined file

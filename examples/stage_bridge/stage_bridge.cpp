@@ -30,9 +30,13 @@
 #include "ffrig/plant.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/bus_url.hpp"
+#include "ffrig/rig/clocks.hpp"
+#include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/ready_file.hpp"
 #include "ffrig/rig/settings.hpp"
+#include "ffrig/rig/shutdown.hpp"
 #include "ffrig/rig_config.hpp"
 
 namespace {

@@ -1,4 +1,6 @@
 #include "ffrig/import/task_file_writer.hpp"
+#include "ffrig/rig/channels.hpp"
+#include "ffrig/rig/settings.hpp"
 
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -16,7 +18,6 @@
 #include <cstring>
 #include <filesystem>
 
-#include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/task_log.hpp"
 

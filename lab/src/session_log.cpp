@@ -1,10 +1,10 @@
 #include "ffrig/lab/session_log.hpp"
+#include "ffrig/rig/settings.hpp"
 
 #include <fmt/format.h>
 
 #include <optional>
 
-#include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/task_log.hpp"
 
 namespace ffrig::lab {

@@ -8,7 +8,7 @@
 
 #include "ffrig/errors.hpp"
 #include "ffrig/rig/auth.hpp"
-#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/task_data.hpp"

@@ -30,6 +30,9 @@
 
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/bus_url.hpp"
+#include "ffrig/rig/clocks.hpp"
+#include "ffrig/rig/shutdown.hpp"
 
 namespace {
 

@@ -1,4 +1,5 @@
 #include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/clocks.hpp"
 
 #include <fcntl.h>
 #include <sodium.h>
@@ -13,7 +14,6 @@
 #include <cstdio>
 #include <cstring>
 
-#include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/key_lookup.hpp"
 #include "ffrig/rig/settings.hpp"

@@ -1,33 +1,22 @@
 #include "ffrig/rig/bus.hpp"
 
-#include "ffrig/rig/bound_filter.hpp"
-
-#include <sys/resource.h>
-
-#include <algorithm>
-#include <cerrno>
-#include <cstring>
-
 #include <fmt/format.h>
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
-
-#include <csignal>
+#include <cstring>
 #include <ctime>
-#include <fstream>
+
+#include "ffrig/rig/bound_filter.hpp"
+#include "ffrig/rig/bus_url.hpp"
+#include "ffrig/rig/clocks.hpp"
+#include "ffrig/rig/shutdown.hpp"
 
 namespace ffrig::rig {
-
-std::string provider_url(const std::string& url, std::int64_t recv_buf_size) {
-  if (url.rfind("udpm://", 0) != 0 || recv_buf_size <= 0) return url;
-  if (url.find("recv_buf_size=") != std::string::npos) return url;
-  const char sep = url.find('?') == std::string::npos ? '?' : '&';
-  return fmt::format("{}{}recv_buf_size={}", url, sep, recv_buf_size);
-}
 
 std::unique_ptr<lcm::LCM> open_bus(const std::string& url) {
   auto lcm = std::make_unique<lcm::LCM>(url);
@@ -37,45 +26,6 @@ std::unique_ptr<lcm::LCM> open_bus(const std::string& url) {
         "`ip route add 224.0.0.0/4 dev lo` for a host-only bus?)",
         url));
   return lcm;
-}
-
-namespace {
-// The port of a udpm://GROUP:PORT?OPTIONS URL (LCM's own 7667 when it names none).
-long udpm_port(const std::string& url) {
-  const std::size_t host = 7;
-  const std::size_t options = url.find('?', host);
-  const std::string address =
-      url.substr(host, options == std::string::npos ? std::string::npos : options - host);
-  long port = 7667;
-  if (const std::size_t colon = address.rfind(':'); colon != std::string::npos) {
-    char* end = nullptr;
-    const std::string digits = address.substr(colon + 1);
-    port = std::strtol(digits.c_str(), &end, 10);
-    if (digits.empty() || *end != '\0' || port <= 0 || port > 65535)
-      throw BusError(fmt::format("cannot read the port of the LCM URL '{}'", url));
-  }
-  return port;
-}
-}  // namespace
-
-std::string channel_url(const std::string& url, const char* channel) {
-  const int offset = channel_port_offset(channel);
-  if (offset == 0 || url.rfind("udpm://", 0) != 0) return url;
-  // udpm://GROUP:PORT?OPTIONS (LCM's own defaults when GROUP or PORT is missing).
-  const std::size_t host = 7;
-  const std::size_t options = url.find('?', host);
-  const std::string address =
-      url.substr(host, options == std::string::npos ? std::string::npos : options - host);
-  const std::string rest = options == std::string::npos ? "" : url.substr(options);
-  const std::size_t colon = address.rfind(':');
-  const std::string group = colon != std::string::npos ? address.substr(0, colon)
-                            : address.empty()          ? "239.255.76.67"
-                                                       : address;
-  const long port = udpm_port(url);
-  if (port + offset > 65535)
-    throw BusError(fmt::format("the LCM URL '{}': {} needs port {} + {}, above 65535", url, channel,
-                               port, offset));
-  return fmt::format("udpm://{}:{}{}", group, port + offset, rest);
 }
 
 RigBus::RigBus(lcm::LCM& control, std::string url, const MessageBounds& bounds, const char* process)
@@ -193,27 +143,6 @@ int handle_ready(lcm::LCM& lcm) {
   return n;
 }
 
-std::int64_t utime_now() {
-  timespec ts;
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
-
-std::int64_t monotonic_ns() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
-namespace {
-volatile std::sig_atomic_t g_shutdown = 0;
-extern "C" void on_signal(int) { g_shutdown = 1; }
-}  // namespace
-
-std::string bus_url(const LcmSettings& lcm, const std::string& cli_url) {
-  return provider_url(cli_url.empty() ? lcm.url : cli_url, lcm.recv_buf_size);
-}
-
 bool serve_until_shutdown(lcm::LCM& lcm, const char* process, const std::string& bus) {
   while (!shutdown_requested()) {
     if (handle_within(lcm, 100'000'000) < 0) {
@@ -232,88 +161,6 @@ bool serve_until_shutdown(RigBus& rig_bus, const char* process, const std::strin
     }
   }
   return true;
-}
-
-namespace {
-// A FILE* over a file descriptor whose writes never fail: what cannot be written (a full disk,
-// stderr on /dev/full, a closed pipe) is dropped. fmt::print throws on a failing stream, and a
-// process must not die because its diagnostics cannot be written.
-ssize_t write_dropping_errors(void* cookie, const char* buf, size_t size) {
-  const int fd = static_cast<int>(reinterpret_cast<std::intptr_t>(cookie));
-  size_t done = 0;
-  while (done < size) {
-    const ssize_t n = ::write(fd, buf + done, size - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    done += static_cast<size_t>(n);
-  }
-  return static_cast<ssize_t>(size);
-}
-
-FILE* never_failing(int fd, int buffering) {
-  cookie_io_functions_t io{};
-  io.write = write_dropping_errors;
-  FILE* f = fopencookie(reinterpret_cast<void*>(static_cast<std::intptr_t>(fd)), "w", io);
-  if (f) setvbuf(f, nullptr, buffering, BUFSIZ);
-  return f;
-}
-}  // namespace
-
-int guarded_main(const char* process, int (*body)(int, char**), int argc, char** argv) {
-  std::fflush(stdout);
-  std::fflush(stderr);
-  if (FILE* f = never_failing(STDOUT_FILENO, _IOLBF)) stdout = f;
-  if (FILE* f = never_failing(STDERR_FILENO, _IOLBF)) stderr = f;
-  try {
-    return body(argc, argv);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "{}: {}\n", process, e.what());
-    return 2;
-  }
-}
-
-void raise_priority(int nice, const char* process) {
-  if (nice == 0) return;
-  if (setpriority(PRIO_PROCESS, 0, nice) != 0)
-    fmt::print(stderr,
-               "{}: cannot set nice {} ({}); under CPU load it may lose packets (counted and "
-               "reported)\n",
-               process, nice, std::strerror(errno));
-}
-
-void install_shutdown_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;  // no SA_RESTART: blocking calls return EINTR and the loop sees the flag
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
-bool shutdown_requested() { return g_shutdown != 0; }
-void request_shutdown() { g_shutdown = 1; }
-
-std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t h) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < size; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-std::string hex64(std::uint64_t v) { return fmt::format("{:016x}", v); }
-
-std::string file_fnv1a64(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return "";
-  std::uint64_t h = fnv1a64(nullptr, 0);
-  char buf[1 << 16];
-  while (in) {
-    in.read(buf, sizeof buf);
-    h = fnv1a64(buf, static_cast<std::size_t>(in.gcount()), h);
-  }
-  return hex64(h);
 }
 
 }  // namespace ffrig::rig

@@ -1,4 +1,5 @@
 #include "ffrig/rig/confined_file.hpp"
+#include "ffrig/rig/clocks.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -13,7 +14,6 @@
 #include <optional>
 
 #include "ffrig/regular_file.hpp"
-#include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/task_log.hpp"
 
 namespace ffrig::rig {

@@ -1,6 +1,5 @@
 #include "ffrig/rig/fnv1a_thread.hpp"
-
-#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/fnv1a.hpp"
 
 namespace ffrig::rig {
 

@@ -1,4 +1,5 @@
 #include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/clocks.hpp"
 
 #include <unistd.h>
 #include <ffrig_lcm/heartbeat_t.hpp>

@@ -1,9 +1,8 @@
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/fnv1a.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-
-#include "ffrig/rig/bus.hpp"
 
 namespace ffrig::rig {
 

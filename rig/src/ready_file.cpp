@@ -1,4 +1,5 @@
 #include "ffrig/rig/ready_file.hpp"
+#include "ffrig/rig/clocks.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -11,7 +12,6 @@
 #include <fstream>
 
 #include "ffrig/errors.hpp"
-#include "ffrig/rig/bus.hpp"
 
 namespace ffrig::rig {
 

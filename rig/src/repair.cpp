@@ -1,10 +1,10 @@
 #include "ffrig/rig/repair.hpp"
+#include "ffrig/rig/channels.hpp"
+#include "ffrig/rig/clocks.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
-
-#include "ffrig/rig/bus.hpp"
 
 namespace ffrig::rig {
 

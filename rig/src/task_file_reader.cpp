@@ -1,4 +1,7 @@
 #include "ffrig/rig/task_file_reader.hpp"
+#include "ffrig/rig/clocks.hpp"
+#include "ffrig/rig/fnv1a.hpp"
+#include "ffrig/rig/settings.hpp"
 
 #include <unistd.h>
 
@@ -9,8 +12,6 @@
 #include <cstring>
 #include <optional>
 #include <utility>
-
-#include "ffrig/rig/bus.hpp"
 
 namespace ffrig::rig {
 namespace {

@@ -1,4 +1,7 @@
 #include "ffrig/rig/task_log.hpp"
+#include "ffrig/rig/channels.hpp"
+#include "ffrig/rig/fnv1a.hpp"
+#include "ffrig/rig/settings.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -8,7 +11,6 @@
 #include <optional>
 
 #include "ffrig/regular_file.hpp"
-#include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
 

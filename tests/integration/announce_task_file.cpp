@@ -11,7 +11,9 @@
 #include <thread>
 
 #include "example_task.hpp"
-#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/channels.hpp"
+#include "ffrig/rig/clocks.hpp"
+#include "ffrig/rig/fnv1a.hpp"
 
 int main(int argc, char** argv) {
   if (argc < 4) {

@@ -35,6 +35,8 @@
 
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/bus_url.hpp"
+#include "ffrig/rig/fnv1a.hpp"
 #include "ffrig/rig/ready_file.hpp"
 
 namespace {

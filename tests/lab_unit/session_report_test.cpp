@@ -1,6 +1,7 @@
 // The session report from messages alone (build_session_report) and from real files
 // (read_session_log on a signed session.lcmlog, one event of it altered).
 #include "ffrig/lab/session_report.hpp"
+#include "ffrig/rig/channels.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +13,6 @@
 #include <filesystem>
 
 #include "ffrig/lab/session_log.hpp"
-#include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/task_log.hpp"
 
 namespace ffrig::lab {

@@ -8,8 +8,6 @@
 #include <set>
 #include <sstream>
 
-#include "ffrig/rig/bus.hpp"
-
 namespace ffrig::rig {
 namespace {
 

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig_config.hpp"
 

@@ -4,6 +4,9 @@
 // same refusal; a reader reused for many tasks holds nothing of an earlier one; its heap use
 // for a task does not grow with the file.
 #include "ffrig/rig/task_file_reader.hpp"
+#include "ffrig/rig/channels.hpp"
+#include "ffrig/rig/fnv1a.hpp"
+#include "ffrig/rig/settings.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -19,7 +22,6 @@
 #include "../node_unit/sealed_task_file.hpp"
 #include "allocated_bytes.hpp"
 #include "example_task.hpp"
-#include "ffrig/rig/bus.hpp"
 #include "test_auth.hpp"
 
 namespace ffrig::rig {

@@ -1,42 +1,24 @@
-// LCM glue shared by the rig's processes: the provider URL, waiting on the bus
-// with a sub-millisecond timeout, clocks and shutdown on SIGINT/SIGTERM.
+// The rig's bus: opening it, its instances per port (RigBus), allocation-free subscriptions and
+// waiting on it with a sub-millisecond timeout. URLs: bus_url.hpp; clocks: clocks.hpp; shutdown:
+// shutdown.hpp; FNV-1a: fnv1a.hpp; nice: priority.hpp; guarded_main: guarded_main.hpp.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
 
 #include <array>
-#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
 
-#include "ffrig/errors.hpp"
+#include "ffrig/rig/bus_error.hpp"
 #include "ffrig/rig/channel_bounds.hpp"
 #include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/settings.hpp"
 
 namespace ffrig::rig {
 
-/// The bus cannot be opened (bad URL, no multicast route, ...).
-class BusError : public Error {
- public:
-  using Error::Error;
-};
-
-/// `url` with recv_buf_size=<bytes> added if it is a udpm URL without one.
-std::string provider_url(const std::string& url, std::int64_t recv_buf_size);
-/// The bus a process opens: `cli_url` (--lcm-url) if given, else [lcm] url, with the receive
-/// buffer of [lcm] recv_buf_size.
-std::string bus_url(const LcmSettings& lcm, const std::string& cli_url);
-
 /// An open LCM instance. @throws BusError naming the URL if LCM cannot open it.
 std::unique_ptr<lcm::LCM> open_bus(const std::string& url);
-
-/// The URL `channel` travels on, given the rig's URL: on udpm, a channel with a port of its own
-/// (channels.hpp port_offset, the per-sample stream) goes to the same group, ttl and options at
-/// port + offset; any other channel, and every channel of another provider (memq://, file://),
-/// travels on `url` itself. @throws BusError for a udpm URL whose port cannot be read.
-std::string channel_url(const std::string& url, const char* channel);
 
 /// The LCM instances a process of the rig talks through: the control bus (the rig's URL) and,
 /// on udpm, one instance per per-sample channel it uses, on that channel's port. A process
@@ -125,32 +107,5 @@ bool serve_until_shutdown(lcm::LCM& lcm, const char* process, const std::string&
 bool serve_until_shutdown(RigBus& rig_bus, const char* process, const std::string& bus);
 /// Dispatches every message that is ready now (without waiting); returns how many.
 int handle_ready(lcm::LCM& lcm);
-
-/// [us] CLOCK_REALTIME (LCM's utime convention).
-std::int64_t utime_now();
-/// [ns] CLOCK_MONOTONIC.
-std::int64_t monotonic_ns();
-
-/// Sets the process's nice value to `nice` (config range 0..19: the logger and the tuner never
-/// run above the control loop, README "The realtime clock"). Without the privilege it says so on
-/// stderr and goes on. 0 leaves the priority as it is.
-void raise_priority(int nice, const char* process);
-
-/// The body of every process's main(): runs `body` and turns an error escaping it (a bad config,
-/// an unreachable bus, ...) into one line "PROCESS: what" on stderr and exit code 2.
-int guarded_main(const char* process, int (*body)(int, char**), int argc, char** argv);
-
-/// Installs SIGINT/SIGTERM handlers that only set a flag.
-void install_shutdown_handlers();
-bool shutdown_requested();
-/// Sets the flag as if a signal had come (e.g. on a fatal error in a handler).
-void request_shutdown();
-
-/// FNV-1a 64 of a byte range (the logger's file checksum and the reference fingerprint).
-std::uint64_t fnv1a64(const void* data, std::size_t size,
-                      std::uint64_t h = 14695981039346656037ull);
-std::string hex64(std::uint64_t v);
-/// hex64 of the FNV-1a 64 of a file's bytes ("" if it cannot be read).
-std::string file_fnv1a64(const std::string& path);
 
 }  // namespace ffrig::rig

@@ -1,0 +1,258 @@
+#include "task_loop.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <ctime>
+
+#include "alloc_counter.hpp"
+#include "ffrig/rig/clocks.hpp"
+#include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/shutdown.hpp"
+#include "ffrig/session.hpp"
+
+namespace ffrig::rig {
+namespace {
+
+// task_end_t's status codes (lcmtypes/task_end_t.lcm).
+struct Status {
+  static constexpr std::int8_t STATUS_COMPLETE = 0, STATUS_PLANT_SILENT = 1, STATUS_SHUTDOWN = 2;
+};
+
+constexpr std::int64_t kNsPerS = 1000000000;
+
+void sleep_until(std::int64_t t_ns) {
+  timespec ts{static_cast<time_t>(t_ns / kNsPerS), static_cast<long>(t_ns % kNsPerS)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    if (shutdown_requested()) return;
+  }
+}
+
+// Percentile of sorted data (nearest rank).
+double percentile(const std::vector<std::int64_t>& sorted, double p) {
+  if (sorted.empty()) return -1.0;
+  const auto i = static_cast<std::size_t>(
+      std::min<double>(static_cast<double>(sorted.size() - 1),
+                       std::ceil(p / 100.0 * static_cast<double>(sorted.size())) - 1));
+  return static_cast<double>(sorted[i]) / 1000.0;
+}
+
+}  // namespace
+
+TaskLoop::TaskLoop(ControllerPorts ports, const AuthSettings& auth, ServoBlocks& blocks,
+                   KeptTask& kept)
+    : ports_(ports),
+      u_bus_(ports.bus.sender(channel::kPlantInput)),
+      u_signer_(auth),
+      blocks_(blocks),
+      kept_(kept),
+      reference_(reference_signal(ports.config.rig)),
+      controller_(ports.config.rig.feedback, ports.config.rig.basis, reference_),
+      Ts_ns_(seconds_ns(ports.config.rig.Ts)),
+      latency_ns_(reference_.size()),
+      sent_ns_(reference_.size(), 0),
+      answered_(reference_.size(), 0) {
+  kept_.samples.resize(reference_.size());
+}
+
+void TaskLoop::on_output(const lcm_recv_buf_t* rb, const char* channel) noexcept {
+  ports_.heartbeat.count_received();
+  const long size = ports_.verifier.accept(rb, channel);
+  if (size < 0) return;
+  if (output_.decode(rb->data, 0, static_cast<int>(size)) < 0) {
+    ports_.heartbeat.count_decode_error();
+    return;
+  }
+  const std::int64_t now = monotonic_ns();
+  const auto k = static_cast<std::size_t>(output_.k);
+  const bool ours = in_task_ && output_.task == task_ && output_.k >= 0 && output_.k <= k_;
+  if (ours && !answered_[k]) {
+    // The first answer to u(k), in time or late: its latency counts in the percentiles, so that
+    // they describe every answer and not only the punctual ones.
+    answered_[k] = 1;
+    latency_ns_[static_cast<std::size_t>(latency_count_++)] = now - sent_ns_[k];
+  }
+  if (ours && !got_y_ && output_.k == k_) {
+    got_y_ = true;
+    y_ = output_.y;
+    y_ns_ = now;
+  } else {
+    ++stale_y_;
+  }
+}
+
+void TaskLoop::warm_up() {
+  // The y instance dispatches only its subscription's channel, so it gets one y of no task
+  // (task -1: counted as stale and forgotten at the task start).
+  ports_.bus.warm_up(0);
+  output_.task = -1;
+  output_.k = -1;
+  const int warm = output_.encode(input_buffer_.data(), 0, static_cast<int>(input_buffer_.size()));
+  u_signer_.publish_encoded(ports_.bus.of(channel::kPlantOutput), channel::kPlantOutput,
+                            input_buffer_.data(), static_cast<std::size_t>(warm),
+                            input_buffer_.size());
+  ports_.bus.warm_up(50'000'000);
+}
+
+void TaskLoop::send_input(std::int64_t k, double u, bool resend) {
+  input_.utime = utime_now();
+  input_.task = task_;
+  input_.k = k;
+  input_.u = u;
+  input_.resend = resend ? 1 : 0;
+  const int n = input_.encode(input_buffer_.data(), 0, static_cast<int>(input_buffer_.size()));
+  u_signer_.publish_encoded(u_bus_, channel::kPlantInput, input_buffer_.data(),
+                            static_cast<std::size_t>(n), input_buffer_.size());
+}
+
+TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
+                         std::int64_t theta_latency_us) {
+  const auto& cs = ports_.config.process.controller;
+  const bool realtime = cs.clock == ClockMode::kRealtime;
+  const auto n = static_cast<std::int64_t>(reference_.size());
+
+  controller_.begin_task(theta);
+  ffrig_lcm::task_start_t start =
+      make_task_start(ports_.config.rig, clock_mode_name(cs.clock), task, theta, reference_);
+  start.utime = utime_now();
+  start.theta_latency_us = theta_latency_us;
+  ports_.signer.publish(ports_.control, channel::kTaskStart, start);
+  kept_.start = start;  // for repairs: a logger that missed it asks again
+  ports_.heartbeat.set_task(task);
+  ports_.heartbeat.set_state(state::kRunningTask);
+
+  TaskResult result;
+  ffrig_lcm::task_end_t& end = result.end;
+  end.task = task;
+  end.n_theta = static_cast<int32_t>(theta.size());
+  end.theta = to_std(theta);
+  end.samples = n;
+  std::string reason;  // filled after the loop (allocation)
+  std::int64_t sent = 0, closed = 0, overruns = 0, resends = 0, behind_max_ns = 0;
+  double sum_e2 = 0.0;
+  std::int8_t status = Status::STATUS_COMPLETE;
+  std::int64_t stopped_at = -1;
+  const std::int64_t plant_timeout = seconds_ns(cs.plant_timeout);
+  const std::int64_t resend_after = seconds_ns(cs.resend_after);
+
+  task_ = task;
+  stale_y_ = 0;
+  got_y_ = false;
+  y_ = 0.0;
+  in_task_ = true;
+  ports_.bus.handle_ready();  // stale answers from an earlier task are counted before the clock
+  stale_y_ = 0;
+  latency_count_ = 0;
+  std::fill(answered_.begin(), answered_.end(), 0);
+  begin_counting_allocations();
+  const std::int64_t t0 = monotonic_ns() + (realtime ? 1'000'000 : 0);
+  std::int64_t last_y_ns = t0;
+  for (std::int64_t k = 0; k < n; ++k) {
+    if (shutdown_requested()) {
+      status = Status::STATUS_SHUTDOWN;
+      stopped_at = k;
+      break;
+    }
+    // The clock (README, "The realtime clock"): tick k is due at t0 + k Ts on an absolute
+    // schedule. A tick whose time has passed (the previous y came late) fires at once, so the
+    // loop catches up by itself. In both clocks the loop then waits for y(k) itself, re-sending
+    // u(k) while it is missing: the data of a sample never depend on when it arrived, and a
+    // realtime session gives lockstep's theta sequence bit for bit. Lateness is only counted.
+    if (realtime) sleep_until(t0 + k * Ts_ns_);
+    kill_point_.at(task, k);
+    k_ = k;
+    got_y_ = false;
+    const double u = controller_.control();
+    send_input(k, u, false);
+    const std::int64_t sent_ns = monotonic_ns();
+    sent_ns_[static_cast<std::size_t>(k)] = sent_ns;
+    ++sent;
+    // A full block goes out while the plant works on u(k): the send is off the round trip.
+    if (blocks_.full()) blocks_.send(task);
+    const std::int64_t silent_at = sent_ns + plant_timeout;
+    std::int64_t resend_at = sent_ns + resend_after;
+    for (;;) {
+      if (got_y_) break;
+      const std::int64_t now = monotonic_ns();
+      if (now >= silent_at) break;
+      if (now >= resend_at) {
+        send_input(k, u, true);
+        ++resends;
+        resend_at += resend_after;
+      }
+      if (shutdown_requested()) break;
+      ports_.bus.handle_within(std::min(silent_at, resend_at) - now);
+    }
+    if (!got_y_) {
+      status = shutdown_requested() ? Status::STATUS_SHUTDOWN : Status::STATUS_PLANT_SILENT;
+      stopped_at = k;
+      break;
+    }
+    last_y_ns = y_ns_;
+    // Late: y(k) came after the next tick was due. Counted and marked, never held.
+    const std::int64_t behind = y_ns_ - (t0 + (k + 1) * Ts_ns_);
+    const bool late = realtime && behind > 0;
+    if (late) {
+      ++overruns;
+      behind_max_ns = std::max(behind_max_ns, behind);
+    }
+    controller_.measure(y_);
+    const ServoSample& s = controller_.last();
+    sum_e2 += s.e * s.e;
+    servo_.utime = utime_now();
+    servo_.task = task;
+    servo_.k = s.k;
+    servo_.r = s.r;
+    servo_.u_ff = s.u_ff;
+    servo_.u_fb = s.u_fb;
+    servo_.u = s.u;
+    servo_.y = s.y;
+    servo_.e = s.e;
+    servo_.late = late ? 1 : 0;
+    blocks_.add(servo_);
+    kept_.samples[static_cast<std::size_t>(k)] = servo_;  // plain fields: a copy, no allocation
+    ++closed;
+  }
+  blocks_.send(task);  // the rest, before the task end
+  const std::int64_t t_end = monotonic_ns();
+  end.loop_allocations = end_counting_allocations();
+  ports_.bus.handle_ready();  // answers that arrived after the last tick still count, as late
+  in_task_ = false;
+
+  std::sort(latency_ns_.begin(), latency_ns_.begin() + latency_count_);
+  const std::vector<std::int64_t> sorted(latency_ns_.begin(), latency_ns_.begin() + latency_count_);
+  end.utime = utime_now();
+  end.samples_sent = sent;
+  end.samples_closed = closed;
+  end.status = status;
+  end.overruns = overruns;
+  end.resends = resends;
+  end.stale_y = stale_y_;
+  end.latency_p50_us = percentile(sorted, 50);
+  end.latency_p99_us = percentile(sorted, 99);
+  end.latency_max_us = sorted.empty() ? -1.0 : static_cast<double>(sorted.back()) / 1000.0;
+  result.latency_p999_us = percentile(sorted, 99.9);
+  result.behind_max_us = static_cast<double>(behind_max_ns) / 1000.0;
+  end.error_rms = closed > 0 ? std::sqrt(sum_e2 / static_cast<double>(closed)) : 0.0;
+  end.duration_s = static_cast<double>(t_end - t0) / 1e9;
+  if (status == Status::STATUS_PLANT_SILENT)
+    reason = fmt::format(
+        "stopped at sample {}: no y(k) from the plant on {} for {} s (is ffrig-plant running?)",
+        stopped_at, channel::kPlantOutput, cs.plant_timeout);
+  else if (status == Status::STATUS_SHUTDOWN)
+    reason = fmt::format("stopped at sample {} by a shutdown signal", stopped_at);
+  end.usable = reason.empty() ? 1 : 0;
+  end.reason = reason;
+  result.last_sample_ns = last_y_ns;
+  if (status == Status::STATUS_PLANT_SILENT) {
+    fmt::print(stderr, "ffrig-controller: task {} {}; no theta will be computed from it\n", task,
+               reason);
+    ports_.heartbeat.set_last_error(fmt::format("task {} {}", task, reason));
+  }
+  ports_.heartbeat.set_state(state::kBetweenTasks);
+  return result;
+}
+
+}  // namespace ffrig::rig

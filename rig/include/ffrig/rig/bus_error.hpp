@@ -1,0 +1,14 @@
+// The error of a bus that cannot be opened or read (bus.hpp, bus_url.hpp).
+#pragma once
+
+#include "ffrig/errors.hpp"
+
+namespace ffrig::rig {
+
+/// The bus cannot be opened (bad URL, no multicast route, ...).
+class BusError : public Error {
+ public:
+  using Error::Error;
+};
+
+}  // namespace ffrig::rig
