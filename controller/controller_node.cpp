@@ -14,11 +14,7 @@
 namespace ffrig::rig {
 namespace {
 
-// task_end_t's status codes (lcmtypes/task_end_t.lcm).
-struct Status {
-  static constexpr std::int8_t STATUS_PLANT_SILENT = 1, STATUS_SHUTDOWN = 2,
-                               STATUS_NO_TASK_END = -1;
-};
+using Status = ffrig_lcm::task_end_t;  // its STATUS_* constants (lcmtypes/task_end_t.lcm)
 
 // The summary's record of a task the loop ran.
 TaskRecord task_record(const TaskResult& result) {
@@ -127,10 +123,11 @@ int ControllerNode::run() {
         "ffrig-controller: task {} {}: {}/{} samples, theta = {}, rms(e) = {:.3e} m, {:.3f} s, "
         "u->y p50 {:.0f} us p99 {:.0f} us max {:.0f} us, late ticks {} (at most {:.0f} us behind), "
         "resends {}, loop allocations {}{}\n",
-        task, end.status == 0 ? "done" : "STOPPED", end.samples_closed, end.samples,
-        format_theta(intake_.theta()), end.error_rms, end.duration_s, end.latency_p50_us,
-        end.latency_p99_us, end.latency_max_us, end.overruns, result.behind_max_us, end.resends,
-        end.loop_allocations, end.usable ? "" : "; unusable for tuning: " + end.reason);
+        task, end.status == Status::STATUS_COMPLETE ? "done" : "STOPPED", end.samples_closed,
+        end.samples, format_theta(intake_.theta()), end.error_rms, end.duration_s,
+        end.latency_p50_us, end.latency_p99_us, end.latency_max_us, end.overruns,
+        result.behind_max_us, end.resends, end.loop_allocations,
+        end.usable ? "" : "; unusable for tuning: " + end.reason);
     std::fflush(stdout);
     summary_.tasks.push_back(task_record(result));
     intake_.refuse_mid_task_arrivals();

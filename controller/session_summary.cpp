@@ -35,6 +35,12 @@ void SessionSummary::record_decision(std::int64_t for_task, const SummaryDecisio
   tasks.back().theta_after = theta_now;
 }
 
+// The measures and a decision under their members' names (controller.schema.json's keys).
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TaskMeasures, samples_closed, error_rms, overruns, resends,
+                                   stale_y, loop_allocations, latency_p50_us, latency_p99_us,
+                                   latency_p999_us, latency_max_us, behind_max_us, duration_s)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SummaryDecision, from_task, accepted, reason)
+
 namespace {
 
 nlohmann::json task_json(const TaskRecord& t) {
@@ -43,25 +49,12 @@ nlohmann::json task_json(const TaskRecord& t) {
                       {"status", t.status},
                       {"usable", t.usable},
                       {"reason", t.reason}};
-  if (const auto& m = t.measured) {
+  if (t.measured) {
     j["theta_hex"] = hex_list(t.theta);
-    j["samples_closed"] = m->samples_closed;
-    j["error_rms"] = m->error_rms;
-    j["overruns"] = m->overruns;
-    j["resends"] = m->resends;
-    j["stale_y"] = m->stale_y;
-    j["loop_allocations"] = m->loop_allocations;
-    j["latency_p50_us"] = m->latency_p50_us;
-    j["latency_p99_us"] = m->latency_p99_us;
-    j["latency_p999_us"] = m->latency_p999_us;
-    j["latency_max_us"] = m->latency_max_us;
-    j["behind_max_us"] = m->behind_max_us;
-    j["duration_s"] = m->duration_s;
+    j.update(nlohmann::json(*t.measured));
   }
   if (!t.decisions.empty()) {
-    for (const SummaryDecision& d : t.decisions)
-      j["decisions"].push_back(
-          {{"from_task", d.from_task}, {"accepted", d.accepted}, {"reason", d.reason}});
+    j["decisions"] = t.decisions;
     j["theta_after"] = t.theta_after;
     j["theta_after_hex"] = hex_list(t.theta_after);
   }
@@ -78,26 +71,9 @@ TaskRecord task_of(const nlohmann::json& j) {
   t.status = j.at("status").get<int>();
   t.usable = j.at("usable").get<bool>();
   t.reason = j.at("reason").get<std::string>();
-  if (j.contains("samples_closed")) {
-    TaskMeasures m;
-    m.samples_closed = j.at("samples_closed").get<std::int64_t>();
-    m.error_rms = j.at("error_rms").get<double>();
-    m.overruns = j.at("overruns").get<std::int64_t>();
-    m.resends = j.at("resends").get<std::int64_t>();
-    m.stale_y = j.at("stale_y").get<std::int64_t>();
-    m.loop_allocations = j.at("loop_allocations").get<std::int64_t>();
-    m.latency_p50_us = j.at("latency_p50_us").get<double>();
-    m.latency_p99_us = j.at("latency_p99_us").get<double>();
-    m.latency_p999_us = j.at("latency_p999_us").get<double>();
-    m.latency_max_us = j.at("latency_max_us").get<double>();
-    m.behind_max_us = j.at("behind_max_us").get<double>();
-    m.duration_s = j.at("duration_s").get<double>();
-    t.measured = m;
-  }
+  if (j.contains("samples_closed")) t.measured = j.get<TaskMeasures>();
   if (j.contains("decisions")) {
-    for (const auto& d : j.at("decisions"))
-      t.decisions.push_back({d.at("from_task").get<std::int64_t>(), d.at("accepted").get<bool>(),
-                             d.at("reason").get<std::string>()});
+    t.decisions = j.at("decisions").get<std::vector<SummaryDecision>>();
     t.theta_after = j.at("theta_after").get<std::vector<double>>();
   }
   if (j.contains("repairs_sent")) t.repairs_sent = j.at("repairs_sent").get<std::int64_t>();

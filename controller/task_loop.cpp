@@ -16,10 +16,7 @@
 namespace ffrig::rig {
 namespace {
 
-// task_end_t's status codes (lcmtypes/task_end_t.lcm).
-struct Status {
-  static constexpr std::int8_t STATUS_COMPLETE = 0, STATUS_PLANT_SILENT = 1, STATUS_SHUTDOWN = 2;
-};
+using Status = ffrig_lcm::task_end_t;  // its STATUS_* constants (lcmtypes/task_end_t.lcm)
 
 constexpr std::int64_t kNsPerS = 1000000000;
 

@@ -9,11 +9,19 @@
 #include "../node_unit/memq_bus.hpp"
 #include "controller_ports.hpp"
 #include "ffrig/rig_config.hpp"
+#include "kept_task.hpp"
+#include "mid_task_inbox.hpp"
+#include "peer_watch.hpp"
+#include "servo_blocks.hpp"
+#include "session_summary.hpp"
+#include "task_loop.hpp"
+#include "task_repair.hpp"
+#include "theta_intake.hpp"
 
 namespace ffrig::rig::test {
 
 inline LoadedConfig part_config(const std::string& controller_lines = "wait_for = []\n",
-                                std::int64_t samples = 200) {
+                                std::int64_t samples = 2000) {
   LoadedConfig c;
   c.path = "part-test.toml";
   c.rig = paper_setup();
@@ -42,5 +50,44 @@ struct PartPorts {
   Signer signer;
   Verifier verifier;
 };
+
+/// Every part of the controller, wired as ControllerNode wires them, nothing subscribed: a test
+/// subscribes the handlers of the parts it tests.
+struct PartRig : PartPorts {
+  explicit PartRig(const LoadedConfig& c)
+      : PartPorts(c),
+        blocks(bus, auth),
+        loop(ports(), auth, blocks, kept),
+        peers(ports()),
+        inbox(ports(), loop),
+        repair(ports(), blocks, kept, loop, peers),
+        intake(ports(), inbox, repair, summary) {}
+  KeptTask kept;
+  ServoBlocks blocks;
+  TaskLoop loop;
+  PeerWatch peers;
+  MidTaskInbox inbox;
+  TaskRepair repair;
+  SessionSummary summary;
+  ThetaIntake intake;
+};
+
+/// A theta update from `task` (theta_prev: the paper's theta_init [16, 1e-5]) to `next`.
+inline ffrig_lcm::theta_update_t theta_update(std::int64_t task, const std::vector<double>& next,
+                                              const std::string& method = "prop") {
+  const std::vector<double> init{16.0, 1e-5};
+  ffrig_lcm::theta_update_t u{};
+  u.task = task;
+  u.second_task = -1;
+  u.method = method;
+  u.n_theta = 2;
+  u.theta_prev = init;
+  u.theta_next = next;
+  u.ci95_low = u.ci95_high = next;
+  for (std::size_t i = 0; i < 2; ++i) u.delta.push_back(next[i] - init[i]);
+  u.covariance = {{1e-2, 0.0}, {0.0, 1e-14}};
+  u.std = {0.1, 1e-7};
+  return u;
+}
 
 }  // namespace ffrig::rig::test

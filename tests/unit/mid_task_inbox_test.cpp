@@ -13,36 +13,12 @@
 namespace ffrig::rig {
 namespace {
 
-using test::PartPorts;
-
-ffrig_lcm::theta_update_t theta_from(std::int64_t task, double first) {
-  ffrig_lcm::theta_update_t u{};
-  u.task = task;
-  u.second_task = -1;
-  u.method = "prop";
-  u.n_theta = 2;
-  u.theta_prev = {16.0, 1e-5};
-  u.theta_next = {first, 1e-5};
-  u.delta = {first - 16.0, 0.0};
-  u.covariance = {{1e-2, 0.0}, {0.0, 1e-14}};
-  u.std = {0.1, 1e-7};
-  u.ci95_low = u.theta_next;
-  u.ci95_high = u.theta_next;
-  return u;
-}
-
-struct InboxRig {
+struct InboxRig : test::PartRig {
   explicit InboxRig(const LoadedConfig& config)
-      : p(config),
-        blocks(p.bus, p.auth),
-        loop(p.ports(), p.auth, blocks, kept),
-        inbox(p.ports(), loop),
-        plant(p.lcm, p.auth, "plant stand-in"),
-        tuner(p.lcm, p.auth, "tuner stand-in") {
-    subscribe_c<TaskLoop, &TaskLoop::on_output>(p.lcm, channel::kPlantOutput, &loop, 1000);
-    subscribe_c<MidTaskInbox, &MidTaskInbox::on_theta>(p.lcm, channel::kTheta, &inbox, 1000);
-    subscribe_c<MidTaskInbox, &MidTaskInbox::on_refusal>(p.lcm, channel::kTunerRefusal, &inbox,
-                                                         1000);
+      : PartRig(config), plant(lcm, auth, "plant stand-in"), tuner(lcm, auth, "tuner stand-in") {
+    subscribe_c<TaskLoop, &TaskLoop::on_output>(lcm, channel::kPlantOutput, &loop, 1000);
+    subscribe_c<MidTaskInbox, &MidTaskInbox::on_theta>(lcm, channel::kTheta, &inbox, 1000);
+    subscribe_c<MidTaskInbox, &MidTaskInbox::on_refusal>(lcm, channel::kTunerRefusal, &inbox, 1000);
     plant.on<ffrig_lcm::plant_input_t>(channel::kPlantInput, [this](const auto& u) {
       if (during_task) during_task(u);
       ffrig_lcm::plant_output_t y{};
@@ -51,26 +27,21 @@ struct InboxRig {
       plant.publish(channel::kPlantOutput, y);
     });
   }
-  PartPorts p;
-  KeptTask kept;
-  ServoBlocks blocks;
-  TaskLoop loop;
-  MidTaskInbox inbox;
   test::StandIn plant, tuner;
   std::function<void(const ffrig_lcm::plant_input_t&)> during_task;
 };
 
 TEST(MidTaskInbox, BetweenTasksAThetaDecodesAtOnceACorruptOneIsCounted) {
   InboxRig r(test::part_config());
-  r.tuner.publish(channel::kTheta, theta_from(4, 20.0));
+  r.tuner.publish(channel::kTheta, test::theta_update(4, {20.0, 1e-5}));
   r.tuner.publish_bytes(channel::kTheta, {0xde, 0xad, 0xbe, 0xef});
   testing::internal::CaptureStderr();
-  handle_ready(r.p.lcm);
+  handle_ready(r.lcm);
   const std::string err = testing::internal::GetCapturedStderr();
   ASSERT_EQ(r.inbox.thetas().size(), 1u);
   EXPECT_EQ(r.inbox.thetas()[0].task, 4);
   EXPECT_EQ(r.inbox.thetas()[0].theta_next[0], 20.0);
-  EXPECT_EQ(r.p.heartbeat.decode_errors(), 1);
+  EXPECT_EQ(r.heartbeat.decode_errors(), 1);
   EXPECT_NE(err.find("ignored"), std::string::npos) << err;
   r.inbox.clear();
   EXPECT_TRUE(r.inbox.thetas().empty());
@@ -80,15 +51,16 @@ TEST(MidTaskInbox, DuringATaskOneSlotPerChannelTheRestDroppedAndCounted) {
   InboxRig r(test::part_config());
   r.during_task = [&](const ffrig_lcm::plant_input_t& u) {
     if (u.k != 50 || u.resend) return;
-    r.tuner.publish(channel::kTheta, theta_from(0, 25.0));  // kept
-    r.tuner.publish(channel::kTheta, theta_from(0, 26.0));  // the slot is full: dropped
+    r.tuner.publish(channel::kTheta, test::theta_update(0, {25.0, 1e-5}));  // kept
+    r.tuner.publish(channel::kTheta,
+                    test::theta_update(0, {26.0, 1e-5}));  // the slot is full: dropped
     ffrig_lcm::tuner_refusal_t refusal{};
     refusal.task = 0;
     refusal.reason = "during the task";
     r.tuner.publish(channel::kTunerRefusal, refusal);  // kept in its own slot
     r.tuner.publish(channel::kTunerRefusal, refusal);  // dropped
   };
-  r.loop.run(0, r.p.config.rig.theta_init, -1);
+  r.loop.run(0, r.config.rig.theta_init, -1);
   EXPECT_TRUE(r.inbox.thetas().empty());  // kept raw until the task is over
   EXPECT_TRUE(r.inbox.refusals().empty());
   r.inbox.decode_kept();

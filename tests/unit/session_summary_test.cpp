@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <ffrig_lcm/task_end_t.hpp>
 
 #include <cstdio>
 #include <fstream>
@@ -46,7 +47,7 @@ TEST(SessionSummary, ARunTaskHasEveryMeasureADiedTaskOnlyItsStatus) {
   TaskRecord died;
   died.task = 1;
   died.theta = {16.0, 1e-5};
-  died.status = -1;
+  died.status = ffrig_lcm::task_end_t::STATUS_NO_TASK_END;
   died.reason = "the controller stopped during the task";
   s.tasks.push_back(died);
   const nlohmann::json j = to_json(s);

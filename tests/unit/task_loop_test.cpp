@@ -11,24 +11,16 @@
 namespace ffrig::rig {
 namespace {
 
-using test::PartPorts;
-
-// The parts a TaskLoop needs and a plant that answers u(k) with y(k) = 0 up to `answer_until`.
-struct LoopRig {
+// The controller's parts and a plant that answers u(k) with y(k) = 0 up to `answer_until`.
+struct LoopRig : test::PartRig {
   explicit LoopRig(const LoadedConfig& config, std::int64_t answer_until = -1)
-      : p(config),
-        blocks(p.bus, p.auth),
-        loop(p.ports(), p.auth, blocks, kept),
-        plant(p.lcm, p.auth, "plant stand-in"),
-        logger(p.lcm, p.auth, "logger stand-in") {
-    subscribe_c<TaskLoop, &TaskLoop::on_output>(p.lcm, channel::kPlantOutput, &loop, 1000);
+      : PartRig(config), plant(lcm, auth, "plant stand-in"), logger(lcm, auth, "logger stand-in") {
+    subscribe_c<TaskLoop, &TaskLoop::on_output>(lcm, channel::kPlantOutput, &loop, 1000);
     plant.on<ffrig_lcm::plant_input_t>(channel::kPlantInput, [this, answer_until](const auto& u) {
-      ++inputs;
       if (answer_until >= 0 && u.k >= answer_until) return;
       ffrig_lcm::plant_output_t y{};
       y.task = u.task;
       y.k = u.k;
-      y.y = 0.0;
       plant.publish(channel::kPlantOutput, y);
     });
     logger.on<ffrig_lcm::servo_block_t>(channel::kServoBlock, [this](const auto& b) {
@@ -36,23 +28,18 @@ struct LoopRig {
     });
     loop.warm_up();
   }
-  PartPorts p;
-  KeptTask kept;
-  ServoBlocks blocks;
-  TaskLoop loop;
   test::StandIn plant, logger;
-  std::int64_t inputs = 0;
   std::vector<std::int64_t> logged_k;
 };
 
 TEST(TaskLoop, ATaskClosesEverySampleKeepsItAndSendsItInBlocks) {
   LoopRig r(test::part_config());
-  const Eigen::VectorXd theta = r.p.config.rig.theta_init;
+  const Eigen::VectorXd theta = r.config.rig.theta_init;
   EXPECT_FALSE(r.loop.in_task());
   const TaskResult result = r.loop.run(3, theta, 1234);
-  handle_ready(r.p.lcm);
+  handle_ready(r.lcm);
   const auto n = static_cast<std::int64_t>(r.loop.samples());
-  EXPECT_EQ(n, 200);
+  EXPECT_EQ(n, 2000);
   EXPECT_EQ(result.end.task, 3);
   EXPECT_EQ(result.end.status, 0);
   EXPECT_EQ(result.end.usable, 1);
@@ -71,14 +58,14 @@ TEST(TaskLoop, ATaskClosesEverySampleKeepsItAndSendsItInBlocks) {
     EXPECT_EQ(r.kept.samples[static_cast<std::size_t>(k)].k, k);
     EXPECT_EQ(r.kept.samples[static_cast<std::size_t>(k)].task, 3);
   }
-  ASSERT_EQ(r.logged_k.size(), static_cast<std::size_t>(n));  // 3 full blocks and the rest
+  ASSERT_EQ(r.logged_k.size(), static_cast<std::size_t>(n));  // 31 full blocks and the rest
   for (std::int64_t k = 0; k < n; ++k) EXPECT_EQ(r.logged_k[static_cast<std::size_t>(k)], k);
 }
 
 TEST(TaskLoop, APlantThatFallsSilentStopsTheTaskAtThatSample) {
   LoopRig r(test::part_config("wait_for = []\nplant_timeout = 0.2\nresend_after = 0.05\n"), 120);
   testing::internal::CaptureStderr();
-  const TaskResult result = r.loop.run(0, r.p.config.rig.theta_init, -1);
+  const TaskResult result = r.loop.run(0, r.config.rig.theta_init, -1);
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_EQ(result.end.status, 1);  // plant silent
   EXPECT_EQ(result.end.usable, 0);

@@ -14,21 +14,14 @@
 namespace ffrig::rig {
 namespace {
 
-using test::PartPorts;
-
-struct RepairRig {
+struct RepairRig : test::PartRig {
   explicit RepairRig(const LoadedConfig& config)
-      : p(config),
-        blocks(p.bus, p.auth),
-        loop(p.ports(), p.auth, blocks, kept),
-        peers(p.ports()),
-        repair(p.ports(), blocks, kept, loop, peers),
-        logger(p.lcm, p.auth, "logger stand-in") {
+      : PartRig(config), logger(lcm, auth, "logger stand-in") {
     subscribe_c<PeerWatch, &PeerWatch::on_heartbeat>(
-        p.lcm, std::string(channel::kHeartbeatPrefix) + ".*", &peers, 100);
-    subscribe_c<TaskRepair, &TaskRepair::on_repair_request>(p.lcm, channel::kRepairRequest, &repair,
+        lcm, std::string(channel::kHeartbeatPrefix) + ".*", &peers, 100);
+    subscribe_c<TaskRepair, &TaskRepair::on_repair_request>(lcm, channel::kRepairRequest, &repair,
                                                             100);
-    subscribe_c<TaskRepair, &TaskRepair::on_task_file>(p.lcm, channel::kTaskFile, &repair, 100);
+    subscribe_c<TaskRepair, &TaskRepair::on_task_file>(lcm, channel::kTaskFile, &repair, 100);
     logger.on<ffrig_lcm::servo_block_t>(channel::kServoBlock, [this](const auto& b) {
       for (int i = 0; i < b.n; ++i) resent_k.push_back(b.samples[i].k);
       if (announce_after_repairs && b.task == 2) announce(2, true);
@@ -46,12 +39,6 @@ struct RepairRig {
     f.complete = complete ? 1 : 0;
     logger.publish(channel::kTaskFile, f);
   }
-  PartPorts p;
-  KeptTask kept;
-  ServoBlocks blocks;
-  TaskLoop loop;
-  PeerWatch peers;
-  TaskRepair repair;
   test::StandIn logger;
   std::vector<std::int64_t> resent_k;
   bool announce_after_repairs = false;
@@ -65,7 +52,7 @@ TEST(TaskRepair, TheRequestedSamplesGoOutAgainUntilTheFileIsAnnounced) {
   r.logger.publish(channel::kRepairRequest,
                    make_repair_request(2, {{3, 4}, {8, 40}}, false));  // 40: past the closed
   r.logger.publish(channel::kRepairRequest, make_repair_request(1, {{0, 0}}, false));
-  handle_ready(r.p.lcm);
+  handle_ready(r.lcm);
   r.announce_after_repairs = true;
   testing::internal::CaptureStderr();
   const auto settled = r.repair.settle_task_file(r.kept.end);

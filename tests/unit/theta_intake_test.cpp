@@ -12,57 +12,18 @@
 namespace ffrig::rig {
 namespace {
 
-using test::PartPorts;
-
-const std::vector<double> kInit{16.0, 1e-5};  // the paper's theta_init
-
-ffrig_lcm::theta_update_t update(std::int64_t task, const std::vector<double>& next,
-                                 const std::string& method = "prop") {
-  ffrig_lcm::theta_update_t u{};
-  u.task = task;
-  u.second_task = -1;
-  u.method = method;
-  u.n_theta = 2;
-  u.theta_prev = kInit;
-  u.theta_next = next;
-  u.delta = {next[0] - kInit[0], next[1] - kInit[1]};
-  u.covariance = {{1e-2, 0.0}, {0.0, 1e-14}};
-  u.std = {0.1, 1e-7};
-  u.ci95_low = next;
-  u.ci95_high = next;
-  return u;
-}
-
-struct IntakeRig {
+struct IntakeRig : test::PartRig {
   explicit IntakeRig(const LoadedConfig& config)
-      : p(config),
-        blocks(p.bus, p.auth),
-        loop(p.ports(), p.auth, blocks, kept),
-        peers(p.ports()),
-        inbox(p.ports(), loop),
-        repair(p.ports(), blocks, kept, loop, peers),
-        intake(p.ports(), inbox, repair, summary),
-        tuner(p.lcm, p.auth, "tuner stand-in"),
-        observer(p.lcm, p.auth, "observer") {
-    subscribe_c<MidTaskInbox, &MidTaskInbox::on_theta>(p.lcm, channel::kTheta, &inbox, 1000);
-    subscribe_c<MidTaskInbox, &MidTaskInbox::on_refusal>(p.lcm, channel::kTunerRefusal, &inbox,
-                                                         1000);
+      : PartRig(config), tuner(lcm, auth, "tuner stand-in"), observer(lcm, auth, "observer") {
+    subscribe_c<MidTaskInbox, &MidTaskInbox::on_theta>(lcm, channel::kTheta, &inbox, 1000);
+    subscribe_c<MidTaskInbox, &MidTaskInbox::on_refusal>(lcm, channel::kTunerRefusal, &inbox, 1000);
     observer.on<ffrig_lcm::theta_decision_t>(channel::kThetaDecision,
                                              [this](const auto& d) { decisions.push_back(d); });
     TaskRecord t;  // the task just run, as the node records it before the decisions
     t.task = 0;
-    t.theta = kInit;
+    t.theta = {16.0, 1e-5};
     summary.tasks.push_back(t);
   }
-  PartPorts p;
-  KeptTask kept;
-  ServoBlocks blocks;
-  TaskLoop loop;
-  PeerWatch peers;
-  MidTaskInbox inbox;
-  TaskRepair repair;
-  SessionSummary summary;
-  ThetaIntake intake;
   test::StandIn tuner, observer;
   std::vector<ffrig_lcm::theta_decision_t> decisions;
 };
@@ -71,13 +32,13 @@ const char* kShort = "wait_for = []\ntheta_timeout = 0.1\ntheta_reask_after = 10
 
 TEST(ThetaIntake, AWrongUpdateIsRefusedByNameTheRightOneApplied) {
   IntakeRig r(test::part_config(kShort));
-  r.tuner.publish(channel::kTheta, update(5, {20.0, 2e-5}));        // another task
-  r.tuner.publish(channel::kTheta, update(0, {20.0, 2e-5}, "m2"));  // another method
-  r.tuner.publish(channel::kTheta, update(0, {21.0, 2e-5}));        // the answer
+  r.tuner.publish(channel::kTheta, test::theta_update(5, {20.0, 2e-5}));        // another task
+  r.tuner.publish(channel::kTheta, test::theta_update(0, {20.0, 2e-5}, "m2"));  // another method
+  r.tuner.publish(channel::kTheta, test::theta_update(0, {21.0, 2e-5}));        // the answer
   testing::internal::CaptureStderr();
   EXPECT_EQ(r.intake.await_update({0, -1}, 0), AfterTask::kContinue);
   testing::internal::GetCapturedStderr();
-  handle_ready(r.p.lcm);
+  handle_ready(r.lcm);
   EXPECT_EQ(r.intake.theta(), Eigen::Vector2d(21.0, 2e-5));
   ASSERT_EQ(r.decisions.size(), 3u);
   EXPECT_EQ(r.decisions[0].reason,
@@ -125,8 +86,8 @@ TEST(ThetaIntake, NoThetaPoliciesAfterASilentTunerAndARefusal) {
 
 TEST(ThetaIntake, AFrozenSessionRefusesEveryThetaOnce) {
   IntakeRig r(test::part_config(std::string(kShort) + "frozen = true\n"));
-  r.tuner.publish(channel::kTheta, update(0, {20.0, 2e-5}));
-  r.tuner.publish(channel::kTheta, update(0, {20.0, 2e-5}));  // the same answer again
+  r.tuner.publish(channel::kTheta, test::theta_update(0, {20.0, 2e-5}));
+  r.tuner.publish(channel::kTheta, test::theta_update(0, {20.0, 2e-5}));  // the same answer again
   testing::internal::CaptureStderr();
   r.intake.refuse_while_frozen(0);
   const std::string err = testing::internal::GetCapturedStderr();
