@@ -132,7 +132,7 @@ std::optional<UnfinishedSession> read_unfinished_session(const std::string& path
     // regular_file.hpp: a FIFO or folder there is named, not waited on or read as huge.
     j = nlohmann::json::parse(read_regular_file(path, std::int64_t{1} << 30));
   } catch (const std::exception& e) {
-    throw ConfigError(
+    throw ProtocolError(
         fmt::format("{}: cannot resume the session from it: {}; move it away to "
                     "start a new session",
                     path, e.what()));
@@ -144,15 +144,15 @@ std::optional<UnfinishedSession> read_unfinished_session(const std::string& path
     std::istringstream words(j.at("final_theta_hex").get<std::string>());
     for (std::string w; words >> w;) u.theta.push_back(std::strtod(w.c_str(), nullptr));
     if (u.theta.size() != n_theta)
-      throw ConfigError(
+      throw ProtocolError(
           fmt::format("final_theta_hex holds {} values, the basis {}", u.theta.size(), n_theta));
     for (const auto& t : j.at("tasks")) u.tasks.push_back(task_of(t));
     u.repairs_sent = j.value("repairs_sent", std::int64_t{0});
     return u;
-  } catch (const ConfigError&) {
+  } catch (const ProtocolError&) {
     throw;
   } catch (const std::exception& e) {
-    throw ConfigError(fmt::format("{}: cannot resume the session from it: {}", path, e.what()));
+    throw ProtocolError(fmt::format("{}: cannot resume the session from it: {}", path, e.what()));
   }
 }
 

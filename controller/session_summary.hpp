@@ -82,8 +82,8 @@ struct UnfinishedSession {
 };
 
 /// The unfinished session at `path`, if there is one (no file, or a finished session: none).
-/// @throws ConfigError naming the file if it cannot be read or parsed or its theta does not have
-///         `n_theta` values.
+/// @throws ProtocolError naming the file if it cannot be read or parsed or its theta does not
+///         have `n_theta` values.
 std::optional<UnfinishedSession> read_unfinished_session(const std::string& path,
                                                          std::size_t n_theta);
 

@@ -110,7 +110,7 @@ class LoggerNodeImpl {
     std::error_code ec;
     fs::create_directories(dir_, ec);
     if (ec)
-      throw ConfigError(
+      throw IoError(
           fmt::format("cannot create the log folder {}: {}", dir_.string(), ec.message()));
     index_path_ = (dir_ / "index.json").string();
     session_path_ = (dir_ / "session.lcmlog").string();
@@ -122,9 +122,9 @@ class LoggerNodeImpl {
           {"dir", dir_.string()}, {"config", config.path}, {"tasks", nlohmann::json::array()}};
     // A restarted logger appends to the session log instead of truncating it.
     session_ = std::make_unique<lcm::LogFile>(session_path_, resume ? "a" : "w");
-    if (!session_->good()) throw ConfigError(fmt::format("cannot write {}", session_path_));
+    if (!session_->good()) throw IoError(fmt::format("cannot write {}", session_path_));
     if (resume) find_orphans();
-    if (const std::string e = write_index(); !e.empty()) throw ConfigError(e);
+    if (const std::string e = write_index(); !e.empty()) throw IoError(e);
     // Every channel of the rig's table (rig/channels.hpp), and nothing else. On udpm the
     // per-sample ones travel on ports of their own: of those only the servo blocks are taken.
     const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
@@ -400,14 +400,14 @@ class LoggerNodeImpl {
     task_path_ = (dir_ / task_name(m.task)).string();
     part_path_ = task_path_ + ".part";
     if (fs::exists(task_path_))
-      throw ConfigError(
+      throw IoError(
           fmt::format("{} exists already (not in {}); task {} is not logged, the "
                       "file is left as it is",
                       task_path_, index_path_, m.task));
     task_file_ = std::make_unique<lcm::LogFile>(part_path_, "w");
     if (!task_file_->good()) {
       task_file_.reset();
-      throw ConfigError(fmt::format("cannot write {}: {}", part_path_, std::strerror(errno)));
+      throw IoError(fmt::format("cannot write {}: {}", part_path_, std::strerror(errno)));
     }
     task_events_ = 0;
     task_fnv_ = fnv1a64(nullptr, 0);
@@ -591,7 +591,7 @@ class LoggerNodeImpl {
         announced_[a.task] = a;
       }
     } catch (const std::exception& e) {
-      throw ConfigError(
+      throw ProtocolError(
           fmt::format("{} exists but cannot be resumed ({}); move it away to start "
                       "a new session in {}",
                       index_path_, e.what(), dir_.string()));

@@ -21,7 +21,8 @@ namespace ffrig::rig {
 class LoggerNode {
  public:
   /// Creates (or resumes) the session folder `dir` and subscribes to the rig's channels.
-  /// @throws ConfigError if the folder or its files cannot be written or resumed.
+  /// @throws IoError if the folder or its files cannot be written, ProtocolError if its index
+  ///         cannot be resumed.
   LoggerNode(const LoadedConfig& config, const std::string& dir, lcm::LCM& lcm,
              Heartbeat& heartbeat, const AuthSettings& auth);
   /// The rig's way: the servo samples from their own port (bus.of(FFRIG_SERVO_BLK), bus.hpp), the

@@ -73,7 +73,7 @@ int run(int argc, char** argv) {
   std::ofstream json_out;
   if (!json_out_path.empty()) {
     json_out.open(json_out_path, std::ios::app);
-    if (!json_out) throw ConfigError("--json-out " + json_out_path + ": cannot write there");
+    if (!json_out) throw IoError("--json-out " + json_out_path + ": cannot write there");
   }
   if (!method.empty()) config.rig.estimator.method = parse_method(method);
   const std::string bus = bus_url(config.process.lcm, url);

@@ -60,7 +60,7 @@ class Estimation {
     }
     if (due->second >= 0) {
       if (!has_pending_ || pending_.task != due->first)
-        throw ConfigError("m2: the first task of the pair is not at hand");
+        throw ProtocolError("m2: the first task of the pair is not at hand");
       has_pending_ = false;
       return estimate(pending_, &task);
     }

@@ -24,11 +24,10 @@ void announce_ready(const std::string& path, const std::string& process, const s
     std::ofstream out(tmp);
     out << j.dump() << "\n";
     out.flush();
-    if (!out) throw ConfigError(fmt::format("cannot write the ready file {}", tmp));
+    if (!out) throw IoError(fmt::format("cannot write the ready file {}", tmp));
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw ConfigError(
-        fmt::format("cannot write the ready file {}: {}", path, std::strerror(errno)));
+    throw IoError(fmt::format("cannot write the ready file {}: {}", path, std::strerror(errno)));
 }
 
 }  // namespace ffrig::rig

@@ -137,14 +137,14 @@ TEST(SessionSummary, AResumeFileThatDoesNotFitIsNamed) {
   try {
     read_unfinished_session(path, 2);
     ADD_FAILURE() << "a theta of 3 values resumed for a basis of 2";
-  } catch (const Error& e) {
+  } catch (const ProtocolError& e) {
     EXPECT_STREQ(e.what(), "final_theta_hex holds 3 values, the basis 2");
   }
   std::ofstream(path) << "{\"finished\": false, \"next_task\": 1}";
   try {
     read_unfinished_session(path, 2);
     ADD_FAILURE() << "a summary without final_theta_hex resumed";
-  } catch (const Error& e) {
+  } catch (const ProtocolError& e) {
     EXPECT_NE(std::string(e.what()).find(path + ": cannot resume the session from it: "),
               std::string::npos)
         << e.what();

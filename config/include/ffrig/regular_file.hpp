@@ -17,10 +17,10 @@
 namespace ffrig {
 
 /// A path cannot be read as a regular file; what() is "PATH: REASON", reason() the REASON.
-class FileError : public Error {
+class FileError : public IoError {
  public:
   FileError(const std::string& path, const std::string& reason)
-      : Error(path + ": " + reason), reason_(reason) {}
+      : IoError(path + ": " + reason), reason_(reason) {}
   const std::string& reason() const { return reason_; }
 
  private:

@@ -20,6 +20,22 @@ class ConfigError : public Error {
   using Error::Error;
 };
 
+/// A file, folder or stream cannot be read or written (missing, not a regular file, too large, a
+/// write or rename that fails), or the bus cannot be opened. Not a config value's fault: the
+/// message names the path or URL and what the system said.
+class IoError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// What another process wrote or sent breaks the rig's protocol: a task file, summary or message
+/// that does not parse or holds values that do not fit together. The message names the file or
+/// channel and what is wrong.
+class ProtocolError : public Error {
+ public:
+  using Error::Error;
+};
+
 /// Signals that must have equal length do not.
 class LengthMismatchError : public Error {
  public:

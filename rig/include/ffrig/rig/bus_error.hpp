@@ -1,4 +1,4 @@
-// The error of a bus that cannot be opened or read (bus.hpp, bus_url.hpp).
+// The error of a bus that cannot be opened or read (bus.hpp, bus_url.hpp): an I/O error.
 #pragma once
 
 #include "ffrig/errors.hpp"
@@ -6,9 +6,9 @@
 namespace ffrig::rig {
 
 /// The bus cannot be opened (bad URL, no multicast route, ...).
-class BusError : public Error {
+class BusError : public IoError {
  public:
-  using Error::Error;
+  using IoError::IoError;
 };
 
 }  // namespace ffrig::rig

@@ -10,7 +10,7 @@ namespace ffrig::rig {
 /// Writes `path` atomically (PATH.tmp, then rename): a JSON object
 /// {"process": PROCESS, "pid": PID, "utime": [us] CLOCK_REALTIME, "bus": BUS}. A reader sees
 /// either no file or the whole one. "" does nothing.
-/// @throws ConfigError naming the path if it cannot be written.
+/// @throws IoError naming the path if it cannot be written.
 void announce_ready(const std::string& path, const std::string& process,
                     const std::string& bus = "");
 
