@@ -26,6 +26,7 @@ TaskRecord task_record(const TaskResult& result) {
   t.usable = end.usable != 0;
   t.reason = end.reason;
   TaskMeasures m;
+  m.samples = end.samples;
   m.samples_closed = end.samples_closed;
   m.error_rms = end.error_rms;
   m.overruns = end.overruns;

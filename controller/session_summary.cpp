@@ -36,10 +36,20 @@ void SessionSummary::record_decision(std::int64_t for_task, const SummaryDecisio
 }
 
 // The measures and a decision under their members' names (controller.schema.json's keys).
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TaskMeasures, samples_closed, error_rms, overruns, resends,
-                                   stale_y, loop_allocations, latency_p50_us, latency_p99_us,
-                                   latency_p999_us, latency_max_us, behind_max_us, duration_s)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(SummaryDecision, from_task, accepted, reason)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TaskMeasures, samples, samples_closed, error_rms, overruns,
+                                   resends, stale_y, loop_allocations, latency_p50_us,
+                                   latency_p99_us, latency_p999_us, latency_max_us, behind_max_us,
+                                   duration_s)
+void to_json(nlohmann::json& j, const SummaryDecision& d) {
+  j = {{"from_task", d.from_task}, {"accepted", d.accepted}, {"reason", d.reason}};
+  if (d.latency_ms) j["latency_ms"] = *d.latency_ms;
+}
+void from_json(const nlohmann::json& j, SummaryDecision& d) {
+  d.from_task = j.at("from_task").get<std::int64_t>();
+  d.accepted = j.at("accepted").get<bool>();
+  d.reason = j.at("reason").get<std::string>();
+  if (j.contains("latency_ms")) d.latency_ms = j.at("latency_ms").get<double>();
+}
 
 namespace {
 

@@ -18,10 +18,12 @@ struct SummaryDecision {
   std::int64_t from_task = -1;  // the task the theta came from; -1: no theta (a no-theta policy)
   bool accepted = false;
   std::string reason;
+  std::optional<double> latency_ms;  // an applied theta's: last sample -> decided (the benches')
 };
 
 /// What the loop measured in a task (task_end_t and the two figures it does not carry).
 struct TaskMeasures {
+  std::int64_t samples = 0;  // planned
   std::int64_t samples_closed = 0;
   double error_rms = 0.0;
   std::int64_t overruns = 0, resends = 0, stale_y = 0, loop_allocations = 0;

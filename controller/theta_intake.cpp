@@ -79,7 +79,10 @@ void ThetaIntake::decide(std::int64_t from_task, std::int64_t for_task, bool acc
                "ffrig-controller: theta message from task {} rejected: {}; theta stays {}\n",
                from_task, reason, format_theta(theta_));
   std::fflush(stdout);
-  summary_.record_decision(for_task, {from_task, accepted, reason}, d.theta);
+  SummaryDecision recorded{from_task, accepted, reason, std::nullopt};
+  // An applied theta's latency (last sample -> decided), for the benches (bench_rig.py).
+  if (accepted) recorded.latency_ms = static_cast<double>(last_theta_latency_us_) / 1000.0;
+  summary_.record_decision(for_task, recorded, d.theta);
 }
 
 AfterTask ThetaIntake::await_update(const UpdateScheduler::Due& due, std::int64_t last_sample_ns) {

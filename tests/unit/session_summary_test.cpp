@@ -53,7 +53,7 @@ TEST(SessionSummary, ARunTaskHasEveryMeasureADiedTaskOnlyItsStatus) {
   const nlohmann::json j = to_json(s);
   EXPECT_EQ(
       keys(j["tasks"][0]),
-      (std::set<std::string>{"task", "theta", "theta_hex", "status", "usable", "reason",
+      (std::set<std::string>{"task", "theta", "theta_hex", "status", "usable", "reason", "samples",
                              "samples_closed", "error_rms", "overruns", "resends", "stale_y",
                              "loop_allocations", "latency_p50_us", "latency_p99_us",
                              "latency_p999_us", "latency_max_us", "behind_max_us", "duration_s"}));

@@ -51,6 +51,9 @@ TEST(ThetaIntake, AWrongUpdateIsRefusedByNameTheRightOneApplied) {
   ASSERT_EQ(t.decisions.size(), 3u);
   EXPECT_EQ(t.decisions[0].from_task, 5);
   EXPECT_TRUE(t.decisions[2].accepted);
+  EXPECT_FALSE(t.decisions[0].latency_ms.has_value());  // only an applied theta has one
+  ASSERT_TRUE(t.decisions[2].latency_ms.has_value());
+  EXPECT_EQ(*t.decisions[2].latency_ms, static_cast<double>(r.intake.theta_latency_us()) / 1000.0);
   EXPECT_EQ(t.theta_after, (std::vector<double>{21.0, 2e-5}));
   EXPECT_GE(r.intake.theta_latency_us(), 0);
 }
