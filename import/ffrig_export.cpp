@@ -20,6 +20,7 @@
 
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
+#include "ffrig/errors.hpp"
 #include "ffrig/import/mcap_writer.hpp"
 #include "ffrig/import/recording.hpp"
 #include "ffrig/import/session_mcap.hpp"
@@ -27,6 +28,7 @@
 #include "ffrig/regular_file.hpp"
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/settings.hpp"
 
 namespace ffrig::import {

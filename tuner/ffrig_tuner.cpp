@@ -16,11 +16,15 @@
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/bus_url.hpp"
 #include "ffrig/rig/confined_file.hpp"
+#include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/priority.hpp"
 #include "ffrig/rig/realtime.hpp"
+#include "ffrig/rig/shutdown.hpp"
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/session.hpp"
 
@@ -69,7 +73,7 @@ int run(int argc, char** argv) {
   std::ofstream json_out;
   if (!json_out_path.empty()) {
     json_out.open(json_out_path, std::ios::app);
-    if (!json_out) throw ConfigError("--json-out " + json_out_path + ": cannot write there");
+    if (!json_out) throw IoError("--json-out " + json_out_path + ": cannot write there");
   }
   if (!method.empty()) config.rig.estimator.method = parse_method(method);
   const std::string bus = bus_url(config.process.lcm, url);

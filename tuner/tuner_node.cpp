@@ -25,11 +25,13 @@
 #include "ffrig/closed_loop.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/confined_file.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/realtime.hpp"
+#include "ffrig/rig/shutdown.hpp"
 #include "ffrig/rig/task_file_reader.hpp"
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/session.hpp"
@@ -58,7 +60,7 @@ class Estimation {
     }
     if (due->second >= 0) {
       if (!has_pending_ || pending_.task != due->first)
-        throw ConfigError("m2: the first task of the pair is not at hand");
+        throw ProtocolError("m2: the first task of the pair is not at hand");
       has_pending_ = false;
       return estimate(pending_, &task);
     }

@@ -1,4 +1,5 @@
 #include "ffrig/rig/ready_file.hpp"
+#include "ffrig/rig/clocks.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -11,7 +12,6 @@
 #include <fstream>
 
 #include "ffrig/errors.hpp"
-#include "ffrig/rig/bus.hpp"
 
 namespace ffrig::rig {
 
@@ -26,11 +26,10 @@ void announce_ready(const std::string& path, const std::string& process, const s
     std::ofstream out(tmp);
     out << j.dump() << "\n";
     out.flush();
-    if (!out) throw ConfigError(fmt::format("cannot write the ready file {}", tmp));
+    if (!out) throw IoError(fmt::format("cannot write the ready file {}", tmp));
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw ConfigError(
-        fmt::format("cannot write the ready file {}: {}", path, std::strerror(errno)));
+    throw IoError(fmt::format("cannot write the ready file {}: {}", path, std::strerror(errno)));
 }
 
 }  // namespace ffrig::rig
