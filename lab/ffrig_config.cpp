@@ -3,7 +3,8 @@
 // name) and prints it: --toml the merged file (what scripts/rig writes as a session's rig.toml:
 // the processes then read one file), --json the values in effect, defaults included, for
 // scripts that must not repeat the defaults (with "feedback": the loop's margins, max|S| and
-// max|T|, feedback_report.hpp), --feedback those checks as lines for the console.
+// max|T|, feedback_report.hpp), --feedback those checks as lines for the console, --keys the
+// reference of the keys (config_keys.hpp).
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
@@ -13,6 +14,7 @@
 
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
+#include "ffrig/config_keys.hpp"
 #include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/lab/feedback_report.hpp"
@@ -24,39 +26,25 @@
 namespace ffrig::rig {
 namespace {
 
-// The values in effect that the launcher needs; each straight from the loaded structs.
+// The values in effect: every core key from the key table (config_keys.hpp), the basis's names
+// and units, the process settings the launcher needs, the instruments, and the loop's checks.
 nlohmann::json effective(const LoadedConfig& c) {
   std::vector<std::string> methods;
   for (Method m : all_methods()) methods.push_back(method_name(m));
-  return {
-      {"config", c.path},
-      {"rig",
-       {{"Ts", c.rig.Ts},
-        {"samples", c.rig.samples},
-        {"tasks", c.rig.tasks},
-        {"seed", c.rig.seed}}},
-      {"basis", {{"names", c.rig.basis.names()}}},
-      {"plant", {{"theta0", to_std(c.rig.theta0)}}},
-      {"tuning",
-       {{"method", method_name(c.rig.estimator.method)}, {"theta_init", to_std(c.rig.theta_init)}}},
-      {"reference",  // every key: scripts/rig demo --evaluate-on passes a file's [reference] whole
-       {{"start_time", c.rig.reference.start_time},
-        {"dwell", c.rig.reference.dwell},
-        {"moves", c.rig.reference.moves},
-        {"initial_position", c.rig.reference.initial_position},
-        {"v_max", c.rig.reference.v_max},
-        {"a_max", c.rig.reference.a_max},
-        {"j_max", c.rig.reference.j_max}}},
-      {"controller",
-       {{"clock", clock_mode_name(c.process.controller.clock)},
-        {"frozen", c.process.controller.frozen}}},
-      {"logger", {{"dir", c.process.logger.dir}}},
-      {"lcm",
-       {{"url", c.process.lcm.url},
-        {"key_file", c.process.lcm.key_file},
-        {"session_id", c.process.lcm.session_id}}},
-      {"methods", methods},
-      {"feedback", lab::feedback_checks_json(lab::config_feedback_checks(c.rig))}};
+  nlohmann::json j = rig_config_values(c.rig);
+  j["config"] = c.path;
+  j["basis"]["names"] = c.rig.basis.names();
+  j["basis"]["units"] = c.rig.basis.units();
+  j["controller"] = {{"clock", clock_mode_name(c.process.controller.clock)},
+                     {"frozen", c.process.controller.frozen}};
+  j["logger"] = {{"dir", c.process.logger.dir}};
+  j["lcm"] = {{"url", c.process.lcm.url},
+              {"key_file", c.process.lcm.key_file},
+              {"session_id", c.process.lcm.session_id}};
+  j["methods"] = methods;
+  // [feedback]'s num and den beside the checks of the loop they make (margins, max|S|, ...).
+  j["feedback"].update(lab::feedback_checks_json(lab::config_feedback_checks(c.rig)));
+  return j;
 }
 
 void write_origins(const std::string& path, const toml::table& merged, const std::string& source,
@@ -76,7 +64,7 @@ int run(int argc, char** argv) {
       "prints it: --toml the merged file, --json the values in effect (defaults included)."};
   std::string config_path = default_config_path();
   std::vector<std::string> config_overrides;
-  bool toml = false, json = false, feedback = false;
+  bool toml = false, json = false, feedback = false, keys = false;
   app.add_option("--config", config_path, "rig configuration (TOML)");
   add_override_option(app, config_overrides);
   app.add_flag("--toml", toml, "print the file with the overrides applied, as TOML");
@@ -88,10 +76,17 @@ int run(int argc, char** argv) {
                  "process's error in a session's rig.toml back to the user's file with it");
   app.add_flag("--feedback", feedback,
                "print the feedback checks of L = P Cfb (margins, max|S|, max|T|, warnings)");
+  app.add_flag("--keys", keys,
+               "print the reference of the core sections' keys (type, default, unit, meaning) "
+               "as Markdown (docs/generated/config_keys.md)");
   CLI11_PARSE(app, argc, argv);
-  if (int{toml} + int{json} + int{feedback} != 1) {
-    fmt::print(stderr, "ffrig-config: give one of --toml, --json, --feedback\n");
+  if (int{toml} + int{json} + int{feedback} + int{keys} != 1) {
+    fmt::print(stderr, "ffrig-config: give one of --toml, --json, --feedback, --keys\n");
     return 2;
+  }
+  if (keys) {
+    fmt::print("{}", rig_config_reference());
+    return 0;
   }
   const LoadedConfig config = load_config(config_path, config_overrides);  // validates
   if (feedback) {

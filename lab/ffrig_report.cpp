@@ -124,7 +124,8 @@ int run(int argc, char** argv) {
     }
     files[id] = st;
   }
-  json report = build_session_report(log, files, {folder.string(), config_path, config.rig.theta0});
+  json report = build_session_report(
+      log, files, {folder.string(), config_path, config.rig.theta0, config.rig.basis.units()});
   add_feedback_checks(report, config_feedback_checks(config.rig));
   write_atomically(loop_path, loop_csv(config.rig));
   write_atomically(csv_path, csv);

@@ -7,7 +7,7 @@
 #   scripts/docs.sh perf             the performance figures (minutes; not a default job)
 #   scripts/docs.sh --out DIR ...    write the transcripts into DIR instead, and no figures, no
 #                                    README (the transcript test compares DIR with docs/generated)
-# Jobs: channels feedback demo own_stage refused config_errors study own_study flexibility;
+# Jobs: channels feedback keys demo own_stage refused config_errors study own_study flexibility;
 #       perf (= perf_study perf_rig perf_auth) only when named
 # Needs a built tree (scripts/setup.sh). The rig's jobs run in network namespace $FFRIG_NETNS
 # (default ffrig). In the transcripts the scratch folder is written as /home/me and paths in the
@@ -17,7 +17,7 @@ cd "$(dirname "$0")/.."
 ROOT=$PWD
 OUT=docs/generated
 FIGURES=1
-DEFAULT_JOBS=(channels feedback demo own_stage refused config_errors study own_study flexibility)
+DEFAULT_JOBS=(channels feedback keys demo own_stage refused config_errors study own_study flexibility)
 usage() { sed -n '2,12s/^# \{0,1\}//p' "$0"; }
 jobs=()
 while [ $# -gt 0 ]; do
@@ -66,6 +66,8 @@ job_channels() {  # the channel table (docs/rig/channels.md; ChannelTable.DocsHo
   echo "docs: wrote $OUT/channels.txt"
 }
 job_feedback() { capture feedback.txt build/bin/ffrig-config --feedback; }
+# The reference of the config's keys (docs/configuration.md), from the loader's key table.
+job_keys() { capture config_keys.md build/bin/ffrig-config --keys; }
 job_demo() {
   rm -f "$FFRIG_KEY_FILE"
   capture demo.txt scripts/rig demo --no-build

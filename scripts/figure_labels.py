@@ -1,14 +1,9 @@
 """Axis labels and tick formats shared by ffrig's figures (the study's, the flexibility study's
 and the rig demo's), for any basis.
 
-Units of theta_i, derived from the basis (README, "Units of theta"): the loop's input u is a force
-[N] and its output y a position [m], and Cff(theta) r = sum_i theta_i psi_i r is a force. A basis
-function with `difference = k` is (1 - q^-1)^k / Ts^k, the k-th derivative of r [m s^-k], so
-theta_i [N] / [m s^-k] = [kg s^(k-2)]: k = 0 stiffness [N/m], 1 viscous friction [N s/m],
-2 mass [kg], 3 [kg s], 4 [kg s^2]. A `coefficients = [...]` function is read the same way, with k
-the number of its zeros at q = 1 (the order of the derivative it estimates at low frequency,
-its coefficients then carrying the 1/Ts^k). An entry's `unit = "..."` says otherwise (a stage
-whose input is a voltage or a current, a basis that is no derivative).
+theta's unit per basis function is not derived here: the loaded basis carries it (C++
+BasisFunction::unit, from the config's `unit = "..."` or psi's zeros at q = 1), and the programs
+write it beside the names (summary.json "units", session.json "theta_units").
 
 Only the standard library is imported here (tomllib), so that a caller can import this module
 before matplotlib.
@@ -17,32 +12,6 @@ import math
 import os
 import re
 import tomllib
-
-_NAMED_UNITS = {0: "N/m", 1: "N s/m", 2: "kg"}  # the usual names for k = 0, 1, 2
-
-
-def unit_of_order(k):
-    """theta's unit for a k-th derivative basis function (force input, position output)."""
-    if k in _NAMED_UNITS:
-        return _NAMED_UNITS[k]
-    return "kg s" if k == 3 else f"kg s^{k - 2}"
-
-
-def zeros_at_one(coefficients, rel_tol=1e-9):
-    """How many times (1 - q^-1) divides the FIR polynomial sum_i c_i q^-i."""
-    c = [float(x) for x in coefficients]
-    k = 0
-    while len(c) > 1:
-        scale = sum(abs(x) for x in c)
-        if scale == 0.0 or abs(sum(c)) > rel_tol * scale:
-            break
-        # c(x) = (1 - x) d(x): d_i = c_0 + ... + c_i, and the last partial sum is ~0.
-        d, acc = [], 0.0
-        for x in c[:-1]:
-            acc += x
-            d.append(acc)
-        c, k = d, k + 1
-    return k
 
 
 def _default_basis_functions():
@@ -71,18 +40,13 @@ def basis_names(config_path):
     return [fn["name"] for fn in _basis_functions(config_path)]
 
 
-def basis_units(config_path, names):
-    """{name: unit} for the basis of the config file at config_path (the study's config.toml,
-    the session's rig.toml); a name the config does not describe gets "" (no unit claimed)."""
-    units = {}
-    for fn in _basis_functions(config_path):
-        if isinstance(fn.get("unit"), str):
-            units[fn["name"]] = fn["unit"]
-        elif isinstance(fn.get("difference"), int):
-            units[fn["name"]] = unit_of_order(fn["difference"])
-        elif isinstance(fn.get("coefficients"), list) and fn["coefficients"]:
-            units[fn["name"]] = unit_of_order(zeros_at_one(fn["coefficients"]))
-    return {n: units.get(n, "") for n in names}
+def units_by_name(names, units):
+    """{name: unit} from a program's names and units lists (summary.json "names" and "units",
+    session.json "theta_names" and "theta_units"); a name without a unit gets "" (none claimed:
+    an output that predates the units)."""
+    units = units if isinstance(units, list) else []
+    return {n: (units[i] if i < len(units) and isinstance(units[i], str) else "")
+            for i, n in enumerate(names)}
 
 
 def _tex_unit(unit):

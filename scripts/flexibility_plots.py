@@ -3,11 +3,13 @@
 
     /usr/bin/python3 scripts/flexibility_plots.py OUT_DIR
 
-reads OUT_DIR/flexibility.csv and writes OUT_DIR/flexibility.png: one column per reference
+reads OUT_DIR/flexibility.csv and instruments.json (the IV methods' titles and colours, from the
+instrument table) and writes OUT_DIR/flexibility.png: one column per reference
 (A, the training one, first), rms of the reference-induced error e_r (top) and of the error with
 noise e (bottom) against the training tasks run on A, one line per method.
 """
 import csv
+import json
 import os
 import sys
 
@@ -18,15 +20,15 @@ import matplotlib.ticker  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 
 
-def style(method):
-    """Colour by family, line style by model: IV solid, true-model ILC solid, perturbed dashed."""
+def style(method, instruments):
+    """Colour by family, line style by model: IV solid, true-model ILC solid, perturbed dashed.
+    An IV method's colour is its instrument's (instruments.json, from the instrument table)."""
     if method.startswith("ilc_no"):
         colour = "tab:red"
     elif method.startswith("ilc_bf"):
         colour = "tab:green"
     else:
-        colour = {"prop": "tab:blue", "opt": "tab:cyan", "m1": "tab:purple",
-                  "m2": "tab:olive", "ls": "tab:gray"}.get(method, "tab:blue")
+        colour = instruments.get(method, {}).get("colour", "k")
     ls = "-"
     if "_m+" in method:
         ls = "--"
@@ -35,12 +37,23 @@ def style(method):
     return colour, ls
 
 
+def load_instruments(out):
+    """{name: {"title", "colour"}} of the IV methods, as ffrig-study wrote them from the
+    instrument table (core/include/ffrig/instrument_table.hpp); {} for an older output."""
+    try:
+        with open(os.path.join(out, "instruments.json")) as f:
+            return json.load(f)
+    except FileNotFoundError:
+        return {}
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     out = sys.argv[1]
     rows = {}
     methods, refs = [], []
+    instruments = load_instruments(out)
     with open(os.path.join(out, "flexibility.csv"), newline="") as f:
         for r in csv.DictReader(f):
             m, ref = r["method"], r["reference"]
@@ -57,13 +70,14 @@ def main():
             pts = sorted(rows.get((m, ref), []))
             if not pts:
                 continue
-            colour, ls = style(m)
+            colour, ls = style(m, instruments)
             j = [p[0] for p in pts]
             # The IV methods wide and pale underneath: basis-function ILC with the true model
             # can lie exactly on them.
             iv = not m.startswith("ilc_")
             kw = dict(color=colour, ls=ls, lw=4.0 if iv else 1.3, alpha=0.45 if iv else 1.0,
-                      label=m + (" (IV, no model)" if iv else ""), zorder=1 if iv else 2)
+                      label=(instruments.get(m, {}).get("title", m) + " (IV, no model)") if iv
+                      else m, zorder=1 if iv else 2)
             # Clipped for the log axis (an exact zero would vanish from it).
             axes[0][c].semilogy(j, [max(p[1], 1e-16) for p in pts], **kw)
             axes[1][c].semilogy(j, [p[2] for p in pts], **kw)

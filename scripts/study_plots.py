@@ -4,10 +4,11 @@
     /usr/bin/python3 scripts/study_plots.py OUT_DIR
     /usr/bin/python3 scripts/study_plots.py --wait     (OUT_DIR on stdin, see below)
 
-reads theta.csv, worst_case.csv, summary.json and config.toml (the basis: names and units of
-theta) from OUT_DIR and writes fig4_theta.png, fig5_worst_case_error.png and
-fig6_cumulative_spectrum.png there; exit 0 only if all three were written (they are removed
-first, so that a failed run leaves none behind to be mistaken for its own).
+reads theta.csv, worst_case.csv and summary.json (the names and units of theta, each
+instrument's title and colour) from OUT_DIR and writes fig4_theta.png,
+fig5_worst_case_error.png and fig6_cumulative_spectrum.png there; exit 0 only if all three were
+written (they are removed first, so that a failed run leaves none behind to be mistaken for its
+own).
 
 ffrig-study starts it with --wait before its Monte Carlo, so that Python and matplotlib load
 (~0.5 s of CPU) while the study runs: it then reads one line, OUT_DIR, from stdin once the data
@@ -37,10 +38,6 @@ from matplotlib.ticker import MaxNLocator, NullLocator  # noqa: E402
 import numpy as np  # noqa: E402
 
 FIGURES = ["fig4_theta.png", "fig5_worst_case_error.png", "fig6_cumulative_spectrum.png"]
-LABELS = {"ls": "least squares", "m1": "Method 1: z = Psi r", "m2": "Method 2: 2nd task",
-          "prop": "proposed: z_p", "opt": "optimal: z_opt"}
-COLOURS = {"ls": "tab:gray", "m1": "tab:purple", "m2": "tab:olive", "prop": "tab:blue",
-           "opt": "tab:cyan"}
 DPI = 100
 # zlib level 1: a third of the time of the default 6, for files ~1.3x larger.
 PNG = {"compress_level": 1}
@@ -122,8 +119,15 @@ def suptitle(fig, text):
     fig.suptitle(text, y=1 - 0.08 / fig.get_size_inches()[1], va="top", fontsize=9)
 
 
-def title(m):
-    return LABELS.get(m, m)
+def title(summary, m):
+    """The instrument's title, from the instrument table (summary.json "instruments", as
+    ffrig-study wrote it from core/include/ffrig/instrument_table.hpp); else its name."""
+    return summary.get("instruments", {}).get(m, {}).get("title", m)
+
+
+def colour(summary, m):
+    """The instrument's colour, "#rrggbb", from the instrument table (as title); else black."""
+    return summary.get("instruments", {}).get(m, {}).get("colour", "k")
 
 
 def fig4(out, summary, theta, units):
@@ -150,7 +154,7 @@ def fig4(out, summary, theta, units):
                 # hide the band.
                 alpha = min(0.8, max(0.15, 10.0 / max(len(segs), 1)))
                 ax.add_collection(LineCollection(segs, linewidths=0.5, alpha=alpha,
-                                                 colors=COLOURS.get(m, "tab:blue")))
+                                                 colors=colour(summary, m)))
             stats = summary["methods"].get(m, {}).get("iterations", [])
             pts = [(s["iteration"], s["mean"][r], s["std"][r]) for s in stats
                    if s.get("mean") is not None and s["mean"][r] is not None]
@@ -166,7 +170,7 @@ def fig4(out, summary, theta, units):
             ax.set_ylim(lo * scale, hi * scale)
             ax.set_xlim(0, summary["study"]["iterations"])
             if r == 0:
-                ax.set_title(title(m), fontsize=9, y=1.0)
+                ax.set_title(title(summary, m), fontsize=9, y=1.0)
             if r == n - 1:
                 ax.set_xlabel(f"iteration [{summary['study']['iteration_unit']}s]", fontsize=8)
         axes[r][0].set_ylabel(fl.axis_label(fl.theta_symbol(name), units[name], power),
@@ -202,8 +206,8 @@ def fig5(out, summary, wc):
                 label="reference-induced part")
         d = info.get("distance")
         dev = f", distance {d:.2g}" if isinstance(d, (int, float)) else ""  # summary.json says how
-        ax.set_title(f"{title(m)}\nrealization {info.get('realization', '?')}{dev}", fontsize=8,
-                     y=1.0)
+        ax.set_title(f"{title(summary, m)}\nrealization {info.get('realization', '?')}{dev}",
+                     fontsize=8, y=1.0)
         ax.set_xlabel("t [s]", fontsize=8)
     if len(axes):
         ax.set_xlim(t[0], t[-1])
@@ -243,7 +247,7 @@ def fig6(out, summary, wc):
             columns = pixel_columns(ax, f, log=True)
         ax.semilogx(*envelope(f, pm[1:] * 1e18, columns), color="tab:blue", label="mean θ")
         ax.semilogx(*envelope(f, pw[1:] * 1e18, columns), color="tab:red", label="worst-case θ")
-        ax.set_title(title(m), fontsize=9, y=1.0)
+        ax.set_title(title(summary, m), fontsize=9, y=1.0)
         ax.set_xlabel("f [Hz]", fontsize=8)
         ax.grid(True, which="major", alpha=0.3)
     if len(axes):
@@ -317,7 +321,7 @@ def draw(out, parallel=True):
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
     names = summary["names"]
-    units = fl.basis_units(os.path.join(out, summary["study"].get("config", "config.toml")), names)
+    units = fl.units_by_name(names, summary.get("units"))
     wc = load_columns(os.path.join(out, "worst_case.csv"))
     times.say("summary.json, worst_case.csv")
     jobs = [("fig4", lambda: fig4(out, summary, load_theta(os.path.join(out, "theta.csv"), names),

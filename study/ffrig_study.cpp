@@ -182,8 +182,7 @@ bool draw_figures(const std::string& out, const StudyRecord& record,
   try {
     StepTimes times;
     const RigConfig rig = rig_from_record(record);
-    const Fig4Data fig4 =
-        fig4_data(summary, record.settings, rows, basis_units(record.config_text, rig.basis));
+    const Fig4Data fig4 = fig4_data(summary, record.settings, rows, rig.basis.units());
     times.say("Fig. 4 data");
     draw_fig4(paths[0], fig4);
     times.say("Fig. 4 drawn and written");

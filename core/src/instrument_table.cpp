@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <iterator>
 #include <stdexcept>
 #include <utility>
 
@@ -51,10 +52,20 @@ Eigen::MatrixXd proposed_theory_z(const TheoryInputs& in) {
 }
 
 // The product rows, in the order of the named Methods (instrument_table.hpp); a new instrument
-// is one more row here and its function above.
+// is one more row here and its function above. Colours: matplotlib's tab10 (gray, purple, olive,
+// blue, cyan), as the figures have always drawn them.
 std::deque<Instrument> product_rows() {
   std::deque<Instrument> rows = {
-      {"ls", "phi^j", "least squares (biased under noise)", 1, false, false, least_squares_z, {}},
+      {"ls",
+       "phi^j",
+       "least squares (biased under noise)",
+       1,
+       false,
+       false,
+       least_squares_z,
+       {},
+       "least squares",
+       "#7f7f7f"},
       {"m1",
        "Psi r",
        "Method 1 (Boeren & Oomen 2013)",
@@ -62,7 +73,9 @@ std::deque<Instrument> product_rows() {
        false,
        false,
        method1_z,
-       {method1_theory_z, false}},
+       {method1_theory_z, false},
+       "Method 1: z = Psi r",
+       "#9467bd"},
       {"m2",
        "Psi (Cfb + Cff^j)^-1 y of a second task",
        "Method 2 (van der Meulen 2008)",
@@ -70,7 +83,9 @@ std::deque<Instrument> product_rows() {
        false,
        false,
        method2_z,
-       {noise_free_regressor_z, true}},
+       {noise_free_regressor_z, true},
+       "Method 2: 2nd task",
+       "#bcbd22"},
       {"prop",
        "Psi (Cfb + Cff^j + Cff^Delta)^-1 r",
        "the proposed instrument (Sect. V-B)",
@@ -78,7 +93,9 @@ std::deque<Instrument> product_rows() {
        false,
        true,
        proposed_z,
-       {proposed_theory_z, false}},
+       {proposed_theory_z, false},
+       "proposed: z_p",
+       "#1f77b4"},
       {"opt",
        "Psi S P r",
        "the optimal instrument (noise-free; a benchmark)",
@@ -86,7 +103,9 @@ std::deque<Instrument> product_rows() {
        true,
        false,
        optimal_z,
-       {noise_free_regressor_z, false}},
+       {noise_free_regressor_z, false},
+       "optimal: z_opt",
+       "#17becf"},
   };
   // The named Methods must point at their rows.
   const std::pair<Method, const char*> named[] = {{Method::kLeastSquares, "ls"},
@@ -130,6 +149,25 @@ InstrumentRegistration::InstrumentRegistration(const Instrument& row) : method_(
     throw ConfigError(
         fmt::format("instrument '{}': tasks must be 1 or 2, not {}", row.name, row.tasks));
   table().push_back(row);
+}
+
+namespace {
+// For registered rows without a colour: the tab10 colours no product row uses (orange, green,
+// red, brown, pink), then again.
+constexpr const char* kSpareColours[] = {"#ff7f0e", "#2ca02c", "#d62728", "#8c564b", "#e377c2"};
+constexpr std::size_t kProductRows = 5;
+}  // namespace
+
+std::string instrument_title(Method method) {
+  const Instrument& row = instrument(method);
+  return row.title ? row.title : row.name;
+}
+
+std::string instrument_colour(Method method) {
+  const Instrument& row = instrument(method);
+  if (row.colour) return row.colour;
+  const std::size_t spare = method.row() < kProductRows ? 0 : method.row() - kProductRows;
+  return kSpareColours[spare % std::size(kSpareColours)];
 }
 
 InstrumentRegistration::~InstrumentRegistration() {

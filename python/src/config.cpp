@@ -9,6 +9,7 @@
 
 #include "bindings.hpp"
 #include "ffrig/config_file.hpp"
+#include "ffrig/config_keys.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/toml_section.hpp"
 
@@ -95,6 +96,29 @@ void merge_into(toml::table& base, const toml::table& changes) {
   }
 }
 
+// A JSON value as Python objects (doubles survive: nlohmann writes them to round-trip).
+py::object from_json(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+// ffrig.config_keys(): the key table (config_keys.hpp) as a list of dicts.
+py::list config_keys() {
+  const RigConfig defaults = parse_rig_config("", "<defaults>");
+  py::list out;
+  for (const ConfigSectionInfo& section : rig_config_sections())
+    for (const ConfigKeyInfo& key : section.keys) {
+      py::dict d;
+      d["section"] = section.name;
+      d["key"] = key.name;
+      d["type"] = key.type;
+      d["unit"] = key.unit;
+      d["meaning"] = key.meaning;
+      d["default"] = from_json(key.value(defaults));
+      out.append(d);
+    }
+  return out;
+}
+
 }  // namespace
 
 std::string toml_text(const toml::table& t) {
@@ -135,6 +159,9 @@ void bind_config(py::module_& m) {
   m.def("data_dir", &module_data_dir,
         "The folder of the shipped data (paper.toml): $FFRIG_DATA_DIR, else share/ffrig "
         "relative to the module's file.");
+  m.def("config_keys", &config_keys,
+        "Every key of the core sections ([rig] to [limits]): dicts of section, key, type, unit, "
+        "meaning and default (the value without the key), from the loader's own key table.");
   m.def(
       "default_config_path", [] { return module_data_dir() + "/paper.toml"; },
       "The shipped default config, the paper's setup.");
@@ -174,6 +201,10 @@ void bind_config(py::module_& m) {
       .def_property_readonly(
           "toml", [](const Config& c) { return toml_text(c.table); },
           "The config as TOML text (exact: doubles in 17 digits).")
+      .def_property_readonly(
+          "values", [](const Config& c) { return from_json(rig_config_values(c.rig)); },
+          "Every core key's value in effect, defaults included, as {section: {key: value}} (the "
+          "loader's key table; what ffrig-config --json prints for them).")
       .def_readonly("source", &Config::source, "The file it was read from, or '<dict>'.")
       .def_property_readonly(
           "Ts", [](const Config& c) { return c.rig.Ts; }, "[s] sample time")
@@ -196,6 +227,9 @@ void bind_config(py::module_& m) {
       .def_property_readonly(
           "names", [](const Config& c) { return c.rig.basis.names(); },
           "the basis functions' names (theta_<name>)")
+      .def_property_readonly(
+          "units", [](const Config& c) { return c.rig.basis.units(); },
+          "theta's unit per basis function (the config's unit, else from psi)")
       .def_property_readonly(
           "noise_lambda", [](const Config& c) { return c.rig.noise.lambda; },
           "[m] standard deviation of eps")

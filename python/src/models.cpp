@@ -60,6 +60,8 @@ void bind_models(py::module_& m) {
 
   py::class_<Basis>(m, "Basis", "The basis functions psi_i(q^-1); Cff(theta) = sum psi_i theta_i.")
       .def_property_readonly("names", &Basis::names)
+      .def_property_readonly("units", &Basis::units,
+                             "theta's unit per function (the config's unit, else from psi)")
       .def("__len__", &Basis::size)
       .def_property_readonly(
           "psi",

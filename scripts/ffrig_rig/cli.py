@@ -31,9 +31,14 @@ from .offline import cmd_compare, cmd_tune
 from .tools import cmd_replay, cmd_spy
 
 
+# The instruments are the table's (core/include/ffrig/instrument_table.hpp), never listed here.
+METHOD_HELP = ("instrument, a name of the instrument table (build/bin/ffrig-session --list-methods "
+               "lists them; default: the config's [tuning] method)")
+
+
 def session_options(p):
     p.add_argument("--method", metavar="METHOD",
-                   help="instrument: ls, m1, m2, prop, opt (default: the config's [tuning] method)")
+                   help=METHOD_HELP)
     p.add_argument("--tasks", type=int, help="tasks in the session (default: [rig] tasks)")
     p.add_argument("--config", default=layout.DEFAULT_CONFIG, help="rig configuration (TOML)")
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
@@ -153,13 +158,13 @@ def main(argv):
                        "taken from the folder's index.json.")
     p.add_argument("log", nargs="+", help="task_NNNN.lcmlog (m2: one or two)")
     p.add_argument("--method", metavar="METHOD",
-                   help="instrument: ls, m1, m2, prop, opt (default: the config's [tuning] method)")
+                   help=METHOD_HELP)
     p.add_argument("--config", help="rig configuration (default: the session's rig.toml)")
     p.add_argument("--json", action="store_true", help="print the tuner's JSON")
     p.set_defaults(func=cmd_tune)
 
     p = sub.add_parser("compare", help="every instrument on the same logged task",
-                       description="ls, m1, m2, prop and opt on one logged task, side by side "
+                       description="every instrument of the table on one logged task, side by side "
                        "(m2 with a second task of the same theta: given, or found in the "
                        "folder's index.json, else it says so).")
     p.add_argument("log", nargs="+", help="task_NNNN.lcmlog [second task for m2]")

@@ -43,7 +43,7 @@ def _theta_names(session_dir, report):
 
 def plot(session_dir, report):
     """The figures from session.json and servo.csv, for any basis (any n_theta, theta0 entries of
-    0, units from rig.toml's basis); returns the names written."""
+    0, units from session.json's theta_units); returns the names written."""
     import matplotlib
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
@@ -58,7 +58,7 @@ def plot(session_dir, report):
     ids = [t["task"] for t in tasks]
     theta0 = report["theta0"]
     names = _theta_names(session_dir, report)
-    units = fl.basis_units(file("rig.toml"), names)
+    units = fl.units_by_name(names, report.get("theta_units"))
     out = []
     n = len(theta0)
     fig = Figure(figsize=(10, 2.3 * n + 0.9), dpi=80)

@@ -10,63 +10,9 @@
 #include <regex>
 #include <unsupported/Eigen/FFT>
 
-#include <toml++/toml.h>
-
-#include "ffrig/toml_depth.hpp"
-
 namespace ffrig::study {
 
 // ---- labels and units -------------------------------------------------------------------------
-
-std::string unit_of_order(int k) {
-  if (k == 0) return "N/m";
-  if (k == 1) return "N s/m";
-  if (k == 2) return "kg";
-  return k == 3 ? "kg s" : fmt::format("kg s^{}", k - 2);
-}
-
-int zeros_at_one(const std::vector<double>& coefficients, double rel_tol) {
-  std::vector<double> c = coefficients;
-  int k = 0;
-  while (c.size() > 1) {
-    double scale = 0.0, sum = 0.0;
-    for (double x : c) scale += std::abs(x), sum += x;
-    if (scale == 0.0 || std::abs(sum) > rel_tol * scale) break;
-    // c(x) = (1 - x) d(x): d_i = c_0 + ... + c_i, and the last partial sum is ~0.
-    std::vector<double> d;
-    double acc = 0.0;
-    for (std::size_t i = 0; i + 1 < c.size(); ++i) d.push_back(acc += c[i]);
-    c = std::move(d);
-    ++k;
-  }
-  return k;
-}
-
-std::vector<std::string> basis_units(const std::string& config_text, const Basis& basis) {
-  std::vector<std::string> units;
-  for (const BasisFunction& f : basis.functions())
-    units.push_back(unit_of_order(zeros_at_one(f.psi.coefficients())));
-  // An entry's own unit (a stage whose input is no force, a basis that is no derivative): the
-  // config was validated when the study loaded it, so a text that does not parse has none.
-  toml::table config;
-  if (!toml_depth_problem(config_text, "config").empty()) return units;  // toml++ would crash
-  try {
-    config = toml::parse(config_text);
-  } catch (const toml::parse_error&) {
-    return units;
-  }
-  if (const toml::array* fns = config["basis"]["functions"].as_array())
-    for (const toml::node& item : *fns) {
-      const toml::table* t = item.as_table();
-      if (!t) continue;
-      const auto name = (*t)["name"].value<std::string>();
-      const auto unit = (*t)["unit"].value<std::string>();
-      if (!name || !unit) continue;
-      for (std::size_t i = 0; i < basis.size(); ++i)
-        if (basis[i].name == *name) units[i] = *unit;
-    }
-  return units;
-}
 
 std::string theta_symbol(const std::string& name) {
   const bool plain = !name.empty() && std::all_of(name.begin(), name.end(), [](char ch) {
@@ -258,17 +204,7 @@ std::vector<double> cumulative_spectrum_dft(const std::vector<double>& e) {
 
 // ---- the figures ------------------------------------------------------------------------------
 
-std::string method_title(Method m) {
-  static const std::pair<const char*, const char*> kTitles[] = {{"ls", "least squares"},
-                                                                {"m1", "Method 1: z = Psi r"},
-                                                                {"m2", "Method 2: 2nd task"},
-                                                                {"prop", "proposed: z_p"},
-                                                                {"opt", "optimal: z_opt"}};
-  const std::string name = method_name(m);
-  for (const auto& [n, title] : kTitles)
-    if (name == n) return title;
-  return name;  // an instrument a program registered
-}
+std::string method_title(Method m) { return instrument_title(m); }
 
 namespace {
 
@@ -358,6 +294,7 @@ Fig4Data fig4_data(const StudySummary& summary, const StudySettings& settings,
     for (std::size_t c = 0; c < k; ++c) {
       ThetaPanel panel;
       panel.method = d.methods[c];
+      panel.colour = instrument_colour(settings.methods[c]);
       panel.alpha = alpha;
       panel.theta0 = theta0 * scale;
       for (std::size_t l = 0; l < m; ++l) {

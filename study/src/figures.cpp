@@ -96,16 +96,16 @@ namespace {
 struct Rgb {
   int r, g, b;
 };
-// matplotlib's tab10 colours, as the reference rendering uses them.
-constexpr Rgb kGray{127, 127, 127}, kPurple{148, 103, 189}, kOlive{188, 189, 34},
-    kBlue{31, 119, 180}, kCyan{23, 190, 207}, kRed{214, 39, 40}, kBlack{0, 0, 0};
+// matplotlib's tab10 blue and red, as the reference rendering draws Fig. 5 and 6's lines.
+constexpr Rgb kBlue{31, 119, 180}, kRed{214, 39, 40}, kBlack{0, 0, 0};
 
-Rgb method_colour(const std::string& m) {
-  if (m == "ls") return kGray;
-  if (m == "m1") return kPurple;
-  if (m == "m2") return kOlive;
-  if (m == "opt") return kCyan;
-  return kBlue;
+// "#rrggbb" (the instrument table's colours) as RGB; anything else is black.
+Rgb hex_colour(const std::string& hex) {
+  unsigned r = 0, g = 0, b = 0;
+  if (hex.size() != 7 || hex[0] != '#' ||
+      std::sscanf(hex.c_str() + 1, "%2x%2x%2x", &r, &g, &b) != 3)
+    return kBlack;
+  return {static_cast<int>(r), static_cast<int>(g), static_cast<int>(b)};
 }
 
 // PLplot ends the process on an error of its own (plexit, after this handler): the study says
@@ -334,7 +334,7 @@ void draw_fig4(const std::string& path, const Fig4Data& d) {
       // Every realization, paler the more there are, under the band and the mean.
       pllsty(1);
       c.width(0.5);
-      c.colour(method_colour(p.method), p.alpha);
+      c.colour(hex_colour(p.colour), p.alpha);
       for (const std::vector<double>& run : p.runs) c.broken_line(its, run);
       if (p.band.x.size() >= 2) {
         c.colour(kBlack, 0.3);

@@ -10,6 +10,7 @@
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/study/outputs.hpp"
 
 namespace ffrig::study {
 
@@ -124,6 +125,7 @@ std::string run_flexibility_study(const RigConfig& rig, const std::vector<std::s
   }
   const std::vector<FlexibilityRow> rows = run_flexibility(rig, others, settings);
   write_flexibility_csv(out, rows);
+  write_instruments_json(out + "/instruments.json", settings.methods);
   const std::string report = out + "/report.md";
   std::ofstream f(report, std::ios::app);
   f << flexibility_markdown(rows, sources, settings, rig.samples, rig.noise.lambda);

@@ -126,6 +126,15 @@ Json warnings_json(const std::vector<MethodWarnings>& warnings) {
   return out;
 }
 
+// {name: {"title", "colour"}} of each method from the instrument table: what the Python figures
+// draw them with (study_plots.py, flexibility_plots.py), so that they hard-code none.
+Json instruments_json(const std::vector<Method>& methods) {
+  Json j = Json::object();
+  for (Method m : methods)
+    j[method_name(m)] = {{"title", instrument_title(m)}, {"colour", instrument_colour(m)}};
+  return j;
+}
+
 Json summary_json(const StudyRecord& rec, const StudySummary& s) {
   const StudySettings& st = rec.settings;
   Json j;
@@ -371,6 +380,12 @@ std::string report_md(const StudyRecord& rec, const StudySummary& s) {
 
 }  // namespace
 
+void write_instruments_json(const std::string& path, const std::vector<Method>& methods) {
+  auto f = open_out(path);
+  f << instruments_json(methods).dump(2) << '\n';
+  close_out(f, path);
+}
+
 void write_outputs(const std::string& dir, const StudyRecord& record, const RigConfig& rig,
                    const std::vector<ThetaRow>& rows, const StudySummary& summary) {
   std::error_code ec;
@@ -380,7 +395,10 @@ void write_outputs(const std::string& dir, const StudyRecord& record, const RigC
   write_theta_csv(d + "theta.csv", rig.basis.names(), rows);
   {
     auto f = open_out(d + "summary.json");
-    f << summary_json(record, summary).dump(2) << '\n';
+    Json j = summary_json(record, summary);
+    j["units"] = rig.basis.units();  // theta's unit per name, for the figures (study_plots.py)
+    j["instruments"] = instruments_json(record.settings.methods);  // for study_plots.py
+    f << j.dump(2) << '\n';
     close_out(f, d + "summary.json");
   }
   write_reference_csv(d + "reference.csv", summary);

@@ -22,8 +22,9 @@ set_tests_properties(integration.study_figures_any_basis PROPERTIES LABELS "inte
 # Fig. 4-6 in C++ (study/src/figure_data.cpp, figures.cpp): the data against their definitions,
 # the drawing as PNG files of the right size with something drawn, failures named.
 find_package(PNG REQUIRED)
-add_executable(ffrig_figure_unit_tests figure_data_test.cpp figures_test.cpp)
-target_link_libraries(ffrig_figure_unit_tests PRIVATE ffrig_study_figures PNG::PNG
+add_executable(ffrig_figure_unit_tests figure_data_test.cpp figures_test.cpp
+               instrument_figures_test.cpp)
+target_link_libraries(ffrig_figure_unit_tests PRIVATE ffrig_study_figures ffrig_study_io PNG::PNG
                       GTest::gtest_main ffrig_warnings)
 gtest_discover_tests(ffrig_figure_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

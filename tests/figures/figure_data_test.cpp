@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "ffrig/config_file.hpp"
+
 #include <cmath>
 #include <random>
 
@@ -19,19 +21,19 @@ TEST(FigureLabels, UnitsFollowTheBasisOrderUnlessTheConfigNamesOne) {
     EXPECT_EQ(zeros_at_one(difference_basis("x", k, 2.5e-4).psi.coefficients()), k) << k;
   EXPECT_EQ(zeros_at_one({1.6e7, -3.2e7, 1.6e7}), 2);
   EXPECT_EQ(zeros_at_one({1.0, 0.5}), 0);
-  const Basis basis({difference_basis("v", 1, 1e-3),
-                     difference_basis("a", 2, 1e-3),
-                     {"c", Polynomial({1.0, -1.0})}});
+  // The config's unit is the basis function's, carried by the loaded basis to the figures; a
+  // coefficients entry without one gets the unit of its zeros at q = 1 (snap at Ts = 0.5 ms).
   const std::string config = R"(
 [basis]
 functions = [
-  { name = "v", difference = 1 },
   { name = "a", difference = 2, unit = "N s^2/m" },
-  { name = "c", coefficients = [1.0, -1.0] },
+  { name = "c", coefficients = [1.6e13, -6.4e13, 9.6e13, -6.4e13, 1.6e13] },
 ]
 )";
-  EXPECT_EQ(basis_units(config, basis), (std::vector<std::string>{"N s/m", "N s^2/m", "N s/m"}));
-  EXPECT_EQ(basis_units("not toml [", basis), (std::vector<std::string>{"N s/m", "kg", "N s/m"}));
+  EXPECT_EQ(parse_rig_config(config, "config").basis.units(),
+            (std::vector<std::string>{"N s^2/m", "kg s^2"}));
+  EXPECT_EQ(Basis({difference_basis("a", 2, 1e-3), {"c", Polynomial({1.0, -1.0})}}).units(),
+            (std::vector<std::string>{"kg", "N s/m"}));
 }
 
 TEST(FigureLabels, AxisLabelsAreTheReferenceRenderingsMathtext) {

@@ -67,6 +67,7 @@ Fig4Data small_fig4() {
   for (const std::string& m : d.methods) {
     ThetaPanel p;
     p.method = m;
+    p.colour = instrument_colour(parse_method(m));
     p.alpha = 0.8;
     p.theta0 = 22.0;
     for (int l = 0; l < 20; ++l) {

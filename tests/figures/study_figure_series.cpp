@@ -49,8 +49,7 @@ int main(int argc, char** argv) {
   const RigConfig rig = rig_from_record(record);
   const std::vector<ThetaRow> rows = read_theta_csv(dir + "/theta.csv", rig.basis.names());
   const StudySummary summary = summarize(rig, record.settings, rows);
-  const Fig4Data f4 =
-      fig4_data(summary, record.settings, rows, basis_units(record.config_text, rig.basis));
+  const Fig4Data f4 = fig4_data(summary, record.settings, rows, rig.basis.units());
   json panels = json::array();
   for (const auto& row : f4.panels) {
     json r = json::array();

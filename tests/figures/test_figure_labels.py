@@ -1,34 +1,22 @@
-"""figure_labels: theta's unit from the basis, by hand-derived cases."""
+"""figure_labels: names and units as the programs write them, limits and labels."""
 import figure_labels as fl
 
 
-def test_units_of_derivative_orders():
-    # theta_i psi_i r is a force [N = kg m s^-2]; psi_i r is the k-th derivative [m s^-k].
-    assert [fl.unit_of_order(k) for k in range(6)] == [
-        "N/m", "N s/m", "kg", "kg s", "kg s^2", "kg s^3"]
+def test_units_are_the_programs_by_position(tmp_path):
+    # summary.json "names"/"units", session.json "theta_names"/"theta_units" (C++ Basis::units).
+    assert fl.units_by_name(["v", "k", "i"], ["N s/m", "N s/m", "A"]) == {
+        "v": "N s/m", "k": "N s/m", "i": "A"}
+    # An output that predates the units claims none.
+    assert fl.units_by_name(["a", "s"], None) == {"a": "", "s": ""}
+    assert fl.units_by_name(["a", "s"], ["kg"]) == {"a": "kg", "s": ""}
 
 
-def test_zeros_at_one_counts_difference_factors():
-    Ts = 2.5e-4
-    assert fl.zeros_at_one([1.0, -2.0, 1.0]) == 2
-    assert fl.zeros_at_one([c / Ts**4 for c in (1, -4, 6, -4, 1)]) == 4
-    assert fl.zeros_at_one([1.0, -1.0, 0.0]) == 1
-    assert fl.zeros_at_one([1.0, 0.5]) == 0
-    assert fl.zeros_at_one([3.0]) == 0
-
-
-def test_basis_units_from_config(tmp_path):
+def test_basis_names_from_config(tmp_path):
     cfg = tmp_path / "c.toml"
     cfg.write_text('[basis]\nfunctions = [\n { name = "v", difference = 1 },\n'
                    ' { name = "k", coefficients = [2.0, -2.0] },\n'
                    ' { name = "i", coefficients = [1.0], unit = "A" },\n]\n')
     assert fl.basis_names(str(cfg)) == ["v", "k", "i"]
-    assert fl.basis_units(str(cfg), ["v", "k", "i", "x"]) == {
-        "v": "N s/m", "k": "N s/m", "i": "A", "x": ""}
-
-
-def test_absent_basis_is_the_papers():
-    assert fl.basis_units("/nonexistent.toml", ["a", "s"]) == {"a": "kg", "s": "kg s^2"}
 
 
 def test_limits_never_empty():

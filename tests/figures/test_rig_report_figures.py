@@ -1,7 +1,8 @@
 """The rig demo's figures (scripts/ffrig_rig/report.py) for any basis: one parameter, three with a
 theta0 entry of 0 (which made the report divide by zero), labels with the basis' names and
-units. The session is made up (session.json, servo.csv and rig.toml as ffrig-report and
-ffrig-config write them), so no rig runs."""
+units (session.json's theta_units, as ffrig-report writes them from the loaded basis). The
+session is made up (session.json, servo.csv and rig.toml as ffrig-report and ffrig-config write
+them), so no rig runs."""
 import io
 import json
 import contextlib
@@ -11,6 +12,11 @@ import pytest
 
 from conftest import MASS_ONLY, OWN_STAGE, labels
 from ffrig_rig import report
+
+
+# theta's units as ffrig-report writes them for these configs (Basis::units: MASS_ONLY's own
+# unit, the own stage's from the difference orders).
+UNITS = {MASS_ONLY: ["N s^2/m"], OWN_STAGE: ["N s/m", "kg", "kg s"]}
 
 
 def make_session(folder, config, theta0, theta_init):
@@ -32,6 +38,7 @@ def make_session(folder, config, theta0, theta_init):
             rows.append(f"{j},{k},{t:.6f},{r},{r - e},{e}")
     (folder / "servo.csv").write_text("\n".join(rows) + "\n")
     rep = {"method": "prop", "clock": "lockstep", "seed": 1, "theta0": theta0, "tasks": tasks,
+           "theta_units": UNITS[config],
            "final_theta": theta, "relative_error": None, "complete": True,
            "theta0_in_last_ci95": True}
     (folder / "session.json").write_text(json.dumps(rep))

@@ -28,6 +28,24 @@ def test_config_from_dict_is_the_file(config):
     assert config.tasks == 4
 
 
+def test_config_values_and_keys_come_from_the_loaders_table():
+    paper = ffrig.Config.load()
+    values = paper.values
+    assert values["rig"]["Ts"] == paper.Ts and values["rig"]["samples"] == paper.samples
+    assert values["tuning"]["method"] == "prop" and values["tuning"]["stop_level"] == 0.05
+    assert [f["unit"] for f in values["basis"]["functions"]] == paper.units == ["kg", "kg s^2"]
+    assert paper.basis.units == paper.units
+    keys = ffrig.config_keys()
+    # Every key of the table has its value in effect (or none that applies), and the reverse.
+    listed = {(k["section"], k["key"]) for k in keys}
+    assert {(s, k) for s, section in values.items() for k in section} <= listed
+    ts = next(k for k in keys if k["section"] == "rig" and k["key"] == "Ts")
+    assert ts["unit"] == "s" and ts["default"] == 5e-4 and ts["type"] == "number"
+    own = ffrig.Config.from_dict({"basis": {"functions": [
+        {"name": "a", "difference": 2, "unit": "N s^2/m"}, {"name": "s", "difference": 4}]}})
+    assert own.units == ["N s^2/m", "kg s^2"]
+
+
 def test_model_objects(config):
     ref = ffrig.Reference(config)
     assert ref.r.shape == (config.samples,) and ref.r[0] == ref.at(0.0)[0]

@@ -28,6 +28,9 @@ struct RigConfig {
   std::size_t samples = 6000;  ///< N, samples per task
   std::uint64_t seed = 1;      ///< fixes every noise sample of the session
   std::int64_t tasks = 8;      ///< tasks in a session
+  /// Bounds on samples and tasks (resource limits, checked by the loader before allocating).
+  std::int64_t max_samples = 10'000'000;
+  std::int64_t max_tasks = 100'000;
   Basis basis;                 ///< psi_a, psi_s by default
   Eigen::VectorXd theta0;      ///< true parameters (define the exact plant)
   Eigen::VectorXd theta_init;  ///< theta^0 of a session

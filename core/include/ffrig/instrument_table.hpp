@@ -1,8 +1,9 @@
 // The table of instruments: every instrument ffrig compares is one row here (name, what it
-// needs, how z is formed, how Table I forms its covariance) and one small function that forms
-// z. Everything else -- the names the config and the programs accept, their help, the
-// valid-names message, the checks of a request, the theory, the study's default method list,
-// `--list-methods` -- is read from this table (docs/developing.md, "A new instrument").
+// needs, how z is formed, how Table I forms its covariance, its title and colour in figures)
+// and one small function that forms z. Everything else -- the names the config and the
+// programs accept, their help, the valid-names message, the checks of a request, the theory,
+// the study's default method list, `--list-methods`, every figure's titles, legends and
+// colours -- is read from this table (docs/developing.md, "A new instrument").
 #pragma once
 
 #include <Eigen/Core>
@@ -94,6 +95,12 @@ struct Instrument {
   bool bootstrapped;
   InstrumentFunction form;
   InstrumentTheory theory;  ///< how theory.hpp forms its asymptotic covariance
+  /// What every figure calls it (panel titles, legends: "proposed: z_p"); a registered row
+  /// without one is titled by its name.
+  const char* title = nullptr;
+  /// Its colour in every figure, "#rrggbb"; a registered row without one gets a colour no
+  /// product row has (instrument_colour).
+  const char* colour = nullptr;
 
   /// Table I's asymptotic covariance applies (theory.hpp): z is uncorrelated with the noise.
   bool has_theory() const { return theory.z != nullptr; }
@@ -128,6 +135,10 @@ class InstrumentRegistration {
 
 /// "ls", "m1", "m2", "prop", "opt".
 const char* method_name(Method method);
+/// The row's title for figures ("proposed: z_p"), its name if it gives none.
+std::string instrument_title(Method method);
+/// The row's colour for figures, "#rrggbb" (see Instrument::colour).
+std::string instrument_colour(Method method);
 /// @throws ConfigError naming the valid methods.
 Method parse_method(const std::string& name);
 /// Tasks of data one update consumes (2 for `m2`, else 1).

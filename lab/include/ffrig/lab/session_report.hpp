@@ -11,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ffrig/lab/session_log.hpp"
 
@@ -29,10 +30,12 @@ struct ReportContext {
   std::string session;     ///< the session folder
   std::string config;      ///< the config the session ran with
   Eigen::VectorXd theta0;  ///< [plant] theta0: the simulated plant's true parameters
+  /// theta's unit per basis function (Basis::units), for the figures
+  std::vector<std::string> theta_units = {};
 };
 
 /// session.json: outcome, tuned, updates_applied, updates_refused, complete, converged,
-/// method, clock, seed, theta0, theta_names, final_theta (and _hex), relative_error,
+/// method, clock, seed, theta0, theta_names, theta_units, final_theta (and _hex), relative_error,
 /// theta0_in_last_ci95, stop_reason, problems, and per task (by id): theta (and _hex), status,
 /// usable, reason, rms_e, max_abs_e, log, log_error, overruns, resends, latency_p99_us,
 /// duration_s, decisions, theta_after, update (theta_next, delta, std, ci95, cond, ...),

@@ -15,13 +15,6 @@ namespace ffrig::study {
 
 // ---- labels and units (figure_labels.py) ------------------------------------------------------
 
-/// theta's unit for a k-th derivative basis function (force input, position output).
-std::string unit_of_order(int k);
-/// How many times (1 - q^-1) divides the FIR polynomial sum_i c_i q^-i.
-int zeros_at_one(const std::vector<double>& coefficients, double rel_tol = 1e-9);
-/// theta's unit per basis function: the config's `unit = "..."` where [basis] functions gives
-/// one (config_text is the study's config.toml), else from psi's zeros at q = 1.
-std::vector<std::string> basis_units(const std::string& config_text, const Basis& basis);
 /// theta_<name> as mathtext, as figure_labels.theta_symbol writes it.
 std::string theta_symbol(const std::string& name);
 /// "what [10^power unit]" in mathtext, as figure_labels.axis_label writes it.
@@ -89,6 +82,7 @@ struct Series {
 /// One panel of Fig. 4: parameter `row`, method `col`.
 struct ThetaPanel {
   std::string method;                     ///< ls, m1, ...
+  std::string colour;                     ///< the instrument's, "#rrggbb" (instrument_table.hpp)
   std::vector<std::vector<double>> runs;  ///< per realization, theta per iteration (scaled)
   double alpha = 0.15;                    ///< of the realization lines
   Series band;                            ///< closed polygon: mean - std forward, mean + std back
@@ -127,9 +121,9 @@ struct ErrorFigureData {
   std::vector<long> columns;  ///< the pixel columns the lines were thinned by
 };
 
-/// "least squares", "Method 1: z = Psi r", ... (study_plots.LABELS).
+/// The instrument's title from the table: "least squares", "Method 1: z = Psi r", ...
 std::string method_title(Method m);
-/// The paper's Fig. 4 from the study's rows and summary; units per parameter (basis_units).
+/// The paper's Fig. 4 from the study's rows and summary; units per parameter (Basis::units).
 Fig4Data fig4_data(const StudySummary& summary, const StudySettings& settings,
                    const std::vector<ThetaRow>& rows, const std::vector<std::string>& units);
 /// Fig. 5: e of the worst-case realization's task after the first update, and its reference part.

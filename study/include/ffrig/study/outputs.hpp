@@ -26,6 +26,9 @@ struct StudyRecord {
 
 /// Writes every output file but the figures into `dir` (created if missing).
 /// @throws Error naming the file that could not be written.
+/// {name: {"title": ..., "colour": "#rrggbb"}} of each method from the instrument table, as
+/// JSON at `path` (the flexibility study's instruments.json, for flexibility_plots.py).
+void write_instruments_json(const std::string& path, const std::vector<Method>& methods);
 void write_outputs(const std::string& dir, const StudyRecord& record, const RigConfig& rig,
                    const std::vector<ThetaRow>& rows, const StudySummary& summary);
 

@@ -1,0 +1,56 @@
+// The keys of the rig's core config sections ([rig] to [limits]), each described once: name,
+// type, unit, meaning, how the loader reads it into a RigConfig and its value in effect. The
+// loader (config_file.cpp), `ffrig-config --json`, the Python module's Config.values and the
+// reference page (`ffrig-config --keys`, docs/generated/config_keys.md) all come from this
+// table, so a new key is one entry in config_keys.cpp (docs/developing.md, "A new config key").
+// The process sections ([lcm], [controller], ...) are read by rig/src/settings.cpp.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "ffrig/rig_config.hpp"
+#include "ffrig/toml_section.hpp"
+
+namespace ffrig {
+
+/// One key of a core section.
+struct ConfigKeyInfo {
+  const char* name;
+  const char* type;     ///< as the reference page writes it ("number", "array of numbers", ...)
+  const char* unit;     ///< SI unit of the value, "" where it has none
+  const char* meaning;  ///< one line for the reference page
+  /// Reads the key from its section into the config; an absent key keeps the config's value.
+  /// Errors name file, line, section and key (TomlSection). Null for the second key of a pair
+  /// that the first one's reader reads with it (num and den of a transfer function).
+  void (*read)(TomlSection& section, RigConfig& config);
+  /// The value in effect; null where the key does not apply (a custom plant's num under
+  /// another form, no weighting given).
+  nlohmann::json (*value)(const RigConfig& config);
+};
+
+/// One core section: its keys in reading order (an error names the first bad key in it).
+struct ConfigSectionInfo {
+  const char* name;
+  const char* meaning;
+  std::vector<ConfigKeyInfo> keys;
+  /// After its keys are read, before unknown keys are refused: checks across the keys and the
+  /// values derived from them (null: none).
+  void (*finish)(TomlSection& section, RigConfig& config);
+};
+
+/// The core sections, in the order the loader reads them (later sections use earlier values:
+/// the default basis follows [rig] Ts, [tuning]'s defaults follow [noise] model).
+const std::vector<ConfigSectionInfo>& rig_config_sections();
+
+/// {"rig": {"Ts": 0.0005, ...}, "basis": {...}, ...}: every key's value in effect (keys whose
+/// value is null left out), as a config file would give it.
+nlohmann::json rig_config_values(const RigConfig& config);
+
+/// The reference page (Markdown): per section a table of each key's type, default (the value
+/// of a file without the key), unit and meaning.
+std::string rig_config_reference();
+
+}  // namespace ffrig
