@@ -194,23 +194,17 @@ void finish_noise(TomlSection& s, RigConfig& c) {
 
 // ---- [tuning] ----------------------------------------------------------------------------------
 
-void read_method(TomlSection& s, RigConfig& c) {
-  std::string method = method_name(c.estimator.method);
-  s.string("method", method);
+// A string key parsed by the core's own parser (parse_method, parse_stop_policy), whose refusal
+// names the valid values.
+template <class T>
+void read_parsed(TomlSection& s, const char* key, const char* (*name)(T),
+                 T (*parse)(const std::string&), T& out) {
+  std::string text = name(out);
+  s.string(key, text);
   try {
-    c.estimator.method = parse_method(method);
+    out = parse(text);
   } catch (const ConfigError& e) {
-    s.fail_key("method", e.what());
-  }
-}
-
-void read_stop(TomlSection& s, RigConfig& c) {
-  std::string stop = stop_policy_name(c.stop.policy);
-  s.string("stop", stop);
-  try {
-    c.stop.policy = parse_stop_policy(stop);
-  } catch (const ConfigError& e) {
-    s.fail_key("stop", e.what());
+    s.fail_key(key, e.what());
   }
 }
 
@@ -376,14 +370,20 @@ std::vector<ConfigSectionInfo> build_sections() {
        "the estimator, the initial theta and when tuning is done",
        {
            {"method", "string: an instrument of the table", "",
-            "the instrument (ffrig-session --list-methods)", read_method,
+            "the instrument (ffrig-session --list-methods)",
+            [](TomlSection& s, RigConfig& c) {
+              read_parsed(s, "method", method_name, parse_method, c.estimator.method);
+            },
             [](const RigConfig& c) -> Json { return method_name(c.estimator.method); }},
            {"theta_init", "array of numbers", "units of theta_i", "theta^0 of a session",
             FFRIG_VECTOR("theta_init", theta_init)},
            {"stop", "string: never | keep | end", "",
             "after an insignificant update (Wald test at stop_level): keep tuning, keep theta, or "
             "end the session",
-            read_stop, [](const RigConfig& c) -> Json { return stop_policy_name(c.stop.policy); }},
+            [](TomlSection& s, RigConfig& c) {
+              read_parsed(s, "stop", stop_policy_name, parse_stop_policy, c.stop.policy);
+            },
+            [](const RigConfig& c) -> Json { return stop_policy_name(c.stop.policy); }},
            {"stop_level", "number in (0, 1)", "", "the stop rule's test level",
             [](TomlSection& s, RigConfig& c) {
               s.number("stop_level", c.stop.level);
