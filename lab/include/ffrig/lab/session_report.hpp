@@ -11,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ffrig/lab/session_log.hpp"
 
@@ -29,6 +30,8 @@ struct ReportContext {
   std::string session;     ///< the session folder
   std::string config;      ///< the config the session ran with
   Eigen::VectorXd theta0;  ///< [plant] theta0: the simulated plant's true parameters
+  /// theta's unit per basis function (Basis::units), for the figures
+  std::vector<std::string> theta_units = {};
 };
 
 /// session.json, as schemas/session.schema.json says (docs: "The rig's JSON files"): the outcome
