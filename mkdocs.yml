@@ -49,6 +49,7 @@ nav:
   - Performance: performance.md
   - Developing:
       - Where to change what: developing.md
+      - How the controller is built: controller.md
       - Tests and documentation: testing.md
       - The paper's setup: paper-setup.md
       - Changes: changelog.md
