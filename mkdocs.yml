@@ -40,6 +40,7 @@ nav:
       - Clocks: rig/clocks.md
       - Channels: rig/channels.md
       - Session files: rig/files.md
+      - Watching in a browser: rig/view.md
       - Faults: rig/faults.md
       - Security: rig/security.md
   - Your own stage: own-stage.md

@@ -8,7 +8,7 @@
 #   scripts/docs.sh --out DIR ...    write the transcripts into DIR instead, and no figures, no
 #                                    README (the transcript test compares DIR with docs/generated)
 # Jobs: channels schemas feedback keys demo own_stage refused config_errors study own_study
-#       flexibility; perf (= perf_study perf_rig perf_auth) only when named
+#       flexibility; perf (= perf_study perf_rig perf_auth perf_view) only when named
 # Needs a built tree (scripts/setup.sh). The rig's jobs run in network namespace $FFRIG_NETNS
 # (default ffrig). In the transcripts the scratch folder is written as /home/me and paths in the
 # checkout relative to it (sessions/...), as from a clone in your home.
@@ -149,11 +149,28 @@ job_perf_auth() {
   { stamp; build/bin/ffrig-bench-auth 2>&1 | sed 's/\x1b\[[0-9;]*m//g'; after; } >"$OUT/perf/bench_auth.txt"
   echo "docs: wrote $OUT/perf/bench_auth.txt"
 }
-job_perf() { job_perf_study; job_perf_rig; job_perf_auth; }
+job_perf_view() {  # ffrig-view's cost (docs/rig/view.md), and its last line into README.md
+  mkdir -p "$OUT/perf"
+  { stamp; python3 bench/view_bench.py 3 2>&1; after; } >"$OUT/perf/view_bench.txt"
+  echo "docs: wrote $OUT/perf/view_bench.txt"
+  [ "$FIGURES" = 1 ] || return 0
+  python3 - "$OUT/perf/view_bench.txt" <<'EOF'
+import sys
+cost = [l for l in open(sys.argv[1]) if l.startswith("ffrig-view: CPU")][-1]
+readme = open("README.md").read()
+begin = "<!-- ffrig-view's cost: docs/generated/perf/view_bench.txt, copied by scripts/docs.sh -->\n"
+end = "<!-- end of ffrig-view's cost -->"
+a = readme.index(begin) + len(begin)
+b = readme.index(end, a)
+open("README.md", "w").write(readme[:a] + cost + readme[b:])
+print("docs: wrote ffrig-view's cost into README.md")
+EOF
+}
+job_perf() { job_perf_study; job_perf_rig; job_perf_auth; job_perf_view; }
 
 for j in "${jobs[@]}"; do
   if ! declare -F "job_$j" >/dev/null; then
-    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf perf_study perf_rig perf_auth)" >&2
+    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf perf_study perf_rig perf_auth perf_view)" >&2
     exit 2
   fi
   "job_$j"
