@@ -21,6 +21,7 @@
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/bus_url.hpp"
+#include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/message_bounds.hpp"

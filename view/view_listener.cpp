@@ -9,6 +9,7 @@
 
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/channels.hpp"
+#include "ffrig/rig/clocks.hpp"
 
 namespace ffrig::view {
 namespace {

@@ -12,6 +12,7 @@
 #include <ctime>
 
 #include "ffrig/rig/bound_filter.hpp"
+#include "ffrig/rig/bus_error.hpp"
 #include "ffrig/rig/bus_url.hpp"
 #include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/shutdown.hpp"

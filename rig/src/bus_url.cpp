@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 
+#include "ffrig/rig/bus_error.hpp"
 #include "ffrig/rig/channels.hpp"
 
 namespace ffrig::rig {

@@ -13,6 +13,7 @@
 
 #include "ffrig/regular_file.hpp"
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/bus_error.hpp"
 #include "ffrig/rig/bus_url.hpp"
 #include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/ready_file.hpp"
