@@ -15,6 +15,7 @@
 
 #include "alloc_counter.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/feedforward_guard.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
@@ -634,8 +635,13 @@ ControllerNode::AfterTask ControllerNode::await_update(const UpdateScheduler::Du
         refusal_inbox_.clear();
         return stop.end_session ? AfterTask::kConverged : AfterTask::kContinue;
       }
-      const UpdateDecision verdict = check_update(
-          config_.rig.limits, theta_, to_vector(m.theta_next), names_, to_vector(m.std));
+      UpdateDecision verdict = check_update(config_.rig.limits, theta_, to_vector(m.theta_next),
+                                            names_, to_vector(m.std));
+      // A rational Cff(theta) with an unstable A(theta) is never applied (feedforward_guard.hpp).
+      if (const std::string unstable =
+              unstable_feedforward(config_.rig.basis, to_vector(m.theta_next));
+          verdict.accepted && !unstable.empty())
+        verdict = {false, unstable};
       if (!verdict.accepted) {
         decide(m.task, for_task, false, verdict.reason + "; still waiting for an acceptable theta");
         guard_refused = true;

@@ -8,13 +8,17 @@ add_library(ffrig_core
   src/errors.cpp
   src/instrument_table.cpp
   src/estimator.cpp
+  src/feedforward_guard.cpp
   src/filter.cpp
   src/ilc.cpp
   src/instruments.cpp
+  src/iv_steps.cpp
   src/loop_analysis.cpp
   src/model_set_analysis.cpp
   src/plant.cpp
   src/polynomial.cpp
+  src/rational_estimator.cpp
+  src/rational_theory.cpp
   src/random.cpp
   src/reference.cpp
   src/residual_diagnostics.cpp

@@ -8,6 +8,7 @@ add_library(ffrig_fastpath
   src/filter_lanes.cpp
   src/fir_kernel.cpp
   src/interleaved_loop.cpp
+  src/rational_batched.cpp
   src/superposed_loop.cpp
 )
 target_include_directories(ffrig_fastpath PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -405,6 +405,13 @@ int run(int argc, char** argv) {
     s.count_tasks = count_tasks;
     s.threads = threads;
     s.loop = loop == "simulated" ? LoopSource::kSimulated : LoopSource::kSuperposed;
+    // Superposition needs the loop affine in theta; B/A is not in theta_a (superposed_loop.hpp).
+    if (rig.basis.rational() && s.loop == LoopSource::kSuperposed) {
+      fmt::print(
+          "ffrig-study: a rational basis (Cff = B/A) is not affine in theta: the tasks are "
+          "simulated sample by sample (--loop simulated)\n");
+      s.loop = LoopSource::kSimulated;
+    }
     s.lockstep = lockstep;
     s.diagnose = diagnose;
     s.realization_begin = 0;

@@ -19,49 +19,67 @@ namespace {
 const std::set<std::string> kProcessSections = {"controller", "logger", "tuner",
                                                 "lcm",        "study",  "plant_sim"};
 
-Basis read_basis(TomlSection& s, double Ts, const Basis& fallback) {
-  const toml::node* n = s.get("functions");
-  if (!n) return fallback;
-  const toml::array* list = n->as_array();
-  if (!list) s.fail(*n, "functions: expected an array of tables");
+// The entries of [basis] functions or denominator (`key`): {name, difference} or
+// {name, coefficients}. A denominator `difference = n` is delta^n without its constant term
+// (denominator_difference, basis.hpp), so that A(theta) keeps its leading 1.
+std::vector<BasisFunction> read_basis_list(TomlSection& s, const toml::node& n,
+                                           const std::string& key, double Ts) {
+  const bool den = key == "denominator";
+  const toml::array* list = n.as_array();
+  if (!list) s.fail(n, key + ": expected an array of tables");
   std::vector<BasisFunction> fns;
   for (const toml::node& item : *list) {
     const toml::table* t = item.as_table();
     if (!t)
-      s.fail(item,
-             "functions: each entry must be a table {name = ..., difference = N} or "
-             "{name = ..., coefficients = [...]}");
+      s.fail(item, key +
+                       ": each entry must be a table {name = ..., difference = N} or "
+                       "{name = ..., coefficients = [...]}");
     const auto name = (*t)["name"].value<std::string>();
-    if (!name) s.fail(item, "functions: an entry has no name");
+    if (!name) s.fail(item, key + ": an entry has no name");
     const auto order = (*t)["difference"].value<std::int64_t>();
     const toml::array* coeffs = (*t)["coefficients"].as_array();
     for (const auto& [k, v] : *t) {
-      const std::string key(k.str());
+      const std::string entry(k.str());
       // unit: theta's unit for the figures (scripts/figure_labels.py), not used by the math.
-      if (key == "unit" && !v.is_string()) s.fail(v, "functions: unit must be a string");
-      if (key != "name" && key != "difference" && key != "coefficients" && key != "unit")
-        s.fail(v, "functions: unknown key '" + key + "' in '" + *name + "'");
+      if (entry == "unit" && !v.is_string()) s.fail(v, key + ": unit must be a string");
+      if (entry != "name" && entry != "difference" && entry != "coefficients" && entry != "unit")
+        s.fail(v, key + ": unknown key '" + entry + "' in '" + *name + "'");
     }
     if (order.has_value() == (coeffs != nullptr))
-      s.fail(item, "functions: '" + *name + "' needs exactly one of difference or coefficients");
+      s.fail(item, key + ": '" + *name + "' needs exactly one of difference or coefficients");
     if (order) {
-      if (*order < 0 || *order > 8) s.fail(item, "functions: difference order must be 0..8");
-      fns.push_back(difference_basis(*name, static_cast<int>(*order), Ts));
+      if (*order < (den ? 1 : 0) || *order > 8)
+        s.fail(item, key + (den ? ": difference order must be 1..8 (A's constant term is the "
+                                  "fixed 1)"
+                                : ": difference order must be 0..8"));
+      fns.push_back(den ? denominator_difference(*name, static_cast<int>(*order), Ts)
+                        : difference_basis(*name, static_cast<int>(*order), Ts));
     } else {
       std::vector<double> c;
       for (const toml::node& v : *coeffs) {
         auto d = v.value<double>();
-        if (!d) s.fail(v, "functions: coefficients must be numbers");
+        if (!d) s.fail(v, key + ": coefficients must be numbers");
         c.push_back(*d);
       }
-      if (c.empty()) s.fail(item, "functions: '" + *name + "' has no coefficients");
+      if (c.empty()) s.fail(item, key + ": '" + *name + "' has no coefficients");
       fns.push_back({*name, Polynomial(c)});
     }
   }
+  return fns;
+}
+
+Basis read_basis(TomlSection& s, double Ts, const Basis& fallback) {
+  const toml::node* n = s.get("functions");
+  const toml::node* d = s.get("denominator");
+  if (!n && !d) return fallback;
+  std::vector<BasisFunction> fns =
+      n ? read_basis_list(s, *n, "functions", Ts) : fallback.functions();
+  std::vector<BasisFunction> den;
+  if (d) den = read_basis_list(s, *d, "denominator", Ts);
   try {
-    return Basis(std::move(fns));
+    return Basis(std::move(fns), std::move(den));
   } catch (const ConfigError& e) {
-    s.fail(*n, e.what());
+    s.fail(d ? *d : *n, e.what());
   }
 }
 
@@ -134,7 +152,7 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
   // The default basis follows Ts.
   c.basis = read_basis(basis, c.Ts, Basis({acceleration_basis(c.Ts), snap_basis(c.Ts)}));
   basis.check_no_unknown_keys();
-  if (basis.table() && basis.table()->get("functions")) {
+  if (basis.table() && (basis.table()->get("functions") || basis.table()->get("denominator"))) {
     // The paper's bounds are for its two parameters; another basis brings its own or none.
     c.limits.lower.resize(0);
     c.limits.upper.resize(0);

@@ -78,6 +78,16 @@ void validate(const RigConfig& c) {
   // theta_init drives the plant from the first sample: the guard's bounds apply to it too.
   if (const std::string t = outside_limits(c.limits, c.theta_init, c.basis.names()); !t.empty())
     blame({{"tuning", "theta_init"}, {"limits", ""}}, "[tuning] theta_init: " + t);
+  // A rational Cff(theta_init) = B/A runs from the first sample: A must be stable.
+  if (c.basis.rational())
+    if (const TransferFunction a =
+            TransferFunction(Polynomial({1.0}), c.basis.denominator_polynomial(c.theta_init));
+        !a.is_stable())
+      blame({{"tuning", "theta_init"}, {"basis", "denominator"}},
+            fmt::format("[tuning] theta_init: A(theta_init) of Cff = B/A has a root of magnitude "
+                        "{:.6f} (on or outside the unit circle): Cff would be unstable; choose "
+                        "theta_init's denominator entries smaller (theta_a = 0 is always stable)",
+                        a.max_pole_magnitude()));
   if (!c.feedback.strictly_proper())
     blame({{"feedback", "num"}, {"feedback", ""}},
           "[feedback] Cfb must be strictly proper (num[0] = 0)");

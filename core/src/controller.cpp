@@ -10,8 +10,9 @@ FeedbackFeedforwardController::FeedbackFeedforwardController(const TransferFunct
     : basis_(basis),
       reference_(std::move(reference)),
       feedback_(feedback),
-      feedforward_(TransferFunction::fir(basis.feedforward(Eigen::VectorXd::Zero(basis.size())))),
-      cff_(basis.max_length(), 0.0),
+      feedforward_(basis.cff(Eigen::VectorXd::Zero(basis.size()))),
+      cff_(basis.numerator_length(), 0.0),
+      cff_den_(basis.denominator_length(), 0.0),
       theta_(Eigen::VectorXd::Zero(basis.size())) {
   if (!feedback.strictly_proper())
     throw ConfigError("the feedback controller Cfb must be strictly proper (numerator " +
@@ -26,8 +27,18 @@ void FeedbackFeedforwardController::begin_task(const Eigen::VectorXd& theta) {
                       std::to_string(theta_.size()));
   theta_ = theta;  // same size: Eigen assigns in place
   // Cff(theta) coefficient by coefficient into the existing filter (no allocation).
-  basis_.feedforward_into(theta_, cff_);
-  feedforward_.set_fir_numerator(cff_);
+  if (basis_.rational()) {
+    // B(theta) / A(theta) as one filter (A monic: the explicit recursion of 1/A), its state
+    // carried from sample to sample through the task. A never-stable A is refused before.
+    basis_.rational_into(theta_, cff_, cff_den_);
+    if (!schur_cohn_stable(cff_den_.data(), cff_den_.size()))
+      throw UnstableFilterError("A(theta) of Cff(theta) = B/A at the task's theta",
+                                basis_.cff(theta_).max_pole_magnitude());
+    feedforward_.set_coefficients(cff_, cff_den_);
+  } else {
+    basis_.feedforward_into(theta_, cff_);
+    feedforward_.set_fir_numerator(cff_);
+  }
   feedforward_.reset();
   feedback_.reset();
   k_ = 0;

@@ -15,6 +15,8 @@
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
 #include "ffrig/model_set_analysis.hpp"
+#include "ffrig/rational_estimator.hpp"
+#include "iv_steps.hpp"
 
 namespace ffrig {
 bool is_identity(const TransferFunction& l) { return l.order() == 0 && l.num()[0] == 1.0; }
@@ -320,6 +322,8 @@ void coloured_residual_filter_applied(const Basis& basis, const TransferFunction
 
 Update estimate_update(const LoopModel& model, const EstimatorConfig& config, const TaskData& task,
                        const TaskData* second) {
+  // Cff = B/A: the relation filtered by 1/A(theta^j), its own regressor and instruments.
+  if (model.basis.rational()) return estimate_rational_update(model, config, task, second);
   const Instrument& instrument = ffrig::instrument(config.method);
   const std::vector<std::string> names = model.basis.names();
   validate_request(instrument, &task, second, model.basis.size());
@@ -334,38 +338,17 @@ Update estimate_update(const LoopModel& model, const EstimatorConfig& config, co
                                               static_cast<Eigen::Index>(task.e.size()));
   const Eigen::VectorXd e = prefiltered(config.prefilter, e_m);
 
-  Update u;
-  u.method = config.method;
-  u.task = task.task;
-  if (instrument.tasks == 2) u.second_task = second->task;
-  u.theta_prev = task.theta;
-  u.samples = static_cast<long>(task.samples());
-  u.bootstrap_steps = 1;
-  u.bootstrap_converged = !instrument.bootstrapped;
+  Update u = internal::started_update(config, instrument, task, second);
 
-  // Eq. (4) with z formed at theta^j.
+  // Eq. (4) with z formed at theta^j, and a bootstrapped instrument (Sect. V-B, Step 3-4) at
+  // theta^j + theta^Delta until theta^Delta settles.
   const auto instrument_at = [&](const Eigen::VectorXd& theta) {
     return lagged(instrument.form({model, task, second, phi, theta}), config.instrument_lags);
   };
-  Eigen::MatrixXd z = instrument_at(task.theta);
-  IvSolution s = solve_iv(z, phi, e, config.weighting, config.max_condition_number, names);
-
-  // A bootstrapped instrument (Sect. V-B, Step 3-4): z at theta^j + theta^Delta, solved again
-  // until theta^Delta settles.
+  Eigen::MatrixXd z;
   double change = INFINITY;
-  while (instrument.bootstrapped && u.bootstrap_steps < config.bootstrap_max_steps) {
-    const Eigen::VectorXd theta_b = task.theta + s.delta;
-    z = instrument_at(theta_b);
-    IvSolution next = solve_iv(z, phi, e, config.weighting, config.max_condition_number, names);
-    ++u.bootstrap_steps;
-    change =
-        bootstrap_change(task.theta, s.delta, next.delta, next.covariance.diagonal().cwiseSqrt());
-    s = std::move(next);
-    if (change <= config.bootstrap_tolerance) {
-      u.bootstrap_converged = true;
-      break;
-    }
-  }
+  IvSolution s = internal::bootstrapped_solve(instrument_at, phi, e, config, instrument, names,
+                                              task.theta, u, z, change);
 
   // The covariance for the coloured residual h eps, h = L (1 + Psi delta g) (estimator.hpp):
   // h's impulse response and h on every column of z reversed in time.

@@ -36,6 +36,23 @@ void BasicFilter<Real>::set_fir_numerator(const std::vector<double>& num) {
   for (std::size_t i = 0; i < b_.size(); ++i) b_[i] = i < num.size() ? num[i] : 0.0;
 }
 
+template <typename Real>
+void BasicFilter<Real>::set_coefficients(const std::vector<double>& num,
+                                         const std::vector<double>& den) {
+  if (den.empty() || den[0] != 1.0)
+    throw ConfigError("set_coefficients: the denominator must start with 1");
+  if (num.size() > b_.size() || den.size() > a_.size())
+    throw ConfigError("set_coefficients: " + std::to_string(num.size()) + " numerator and " +
+                      std::to_string(den.size()) +
+                      " denominator coefficients do not fit a filter of order " +
+                      std::to_string(order()));
+  for (std::size_t i = 0; i < b_.size(); ++i) {
+    b_[i] = i < num.size() ? num[i] : 0.0;
+    a_[i] = i < den.size() ? den[i] : 0.0;
+  }
+  fir_ = std::all_of(den.begin() + 1, den.end(), [](double v) { return v == 0.0; });
+}
+
 template class BasicFilter<double>;
 template class BasicFilter<long double>;
 

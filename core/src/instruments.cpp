@@ -30,13 +30,20 @@ void apply_fir(const Polynomial& psi, const double* x, std::size_t n, double* ou
 }  // namespace
 
 TransferFunction inverse_loop_filter(const LoopModel& model, const Eigen::VectorXd& theta) {
-  const Polynomial f = model.basis.feedforward(theta);
   const Polynomial& nc = model.feedback.num();
   const Polynomial& dc = model.feedback.den();
-  const Polynomial den = nc + dc * f;
+  // Polynomial Cff = F: Dc / (Nc + Dc F). Rational Cff = B/A: Dc A / (Nc A + Dc B).
+  Polynomial num = dc, den;
+  if (model.basis.rational()) {
+    const Polynomial a = model.basis.denominator_polynomial(theta);
+    num = dc * a;
+    den = nc * a + dc * model.basis.numerator_polynomial(theta);
+  } else {
+    den = nc + dc * model.basis.feedforward(theta);
+  }
   if (den[0] == 0.0)
     throw ConfigError("(Cfb + Cff(theta))^-1 is not causal at theta = " + format_theta(theta));
-  TransferFunction g(dc, den);
+  TransferFunction g(num, den);
   // The cheap exact test first (it runs at every bootstrap step); the eigenvalues only to name
   // the largest pole of an unstable filter. Where the two disagree (a pole within rounding of
   // the unit circle) the eigenvalues decide, as they always did.
@@ -60,8 +67,9 @@ Eigen::MatrixXd basis_applied(const Basis& basis, const std::vector<double>& x) 
 }
 
 void basis_applied_into(const Basis& basis, const double* x, std::size_t n, Eigen::MatrixXd& out) {
-  out.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(basis.size()));
-  for (std::size_t i = 0; i < basis.size(); ++i)
+  // The numerator functions psi_i (all of a polynomial basis).
+  out.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(basis.numerator_size()));
+  for (std::size_t i = 0; i < basis.numerator_size(); ++i)
     apply_fir(basis[i].psi, x, n, out.col(static_cast<Eigen::Index>(i)).data());
 }
 

@@ -7,6 +7,15 @@
 namespace ffrig {
 
 TransferFunction exact_plant(const Basis& basis, const Eigen::VectorXd& theta0) {
+  if (basis.rational()) {
+    // P = Cff(theta0)^-1 = A(theta0) / B(theta0): A's roots are the stage's zeros (the
+    // anti-resonance), B's the poles (the rigid body's double pole at z = 1 among them).
+    const Polynomial b = basis.numerator_polynomial(theta0);
+    if (b[0] == 0.0)
+      throw ConfigError(
+          "the exact plant A(theta0)/B(theta0) is not causal: B(theta0) starts with 0");
+    return TransferFunction(basis.denominator_polynomial(theta0), b);
+  }
   const Polynomial a = basis.feedforward(theta0);
   if (a[0] == 0.0)
     throw ConfigError("the exact plant 1/(Psi theta0) is not causal: Psi theta0 starts with 0");

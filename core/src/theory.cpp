@@ -5,6 +5,8 @@
 #include <algorithm>
 
 #include "ffrig/filter.hpp"
+#include "ffrig/rational_theory.hpp"
+#include "iv_steps.hpp"
 
 namespace ffrig {
 
@@ -37,6 +39,9 @@ std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopMo
                                                      const std::vector<double>& r, double lambda,
                                                      const TheoryPoint& at,
                                                      const TheorySettings& settings) {
+  // Cff = B/A: its own regressor, instruments and residual filter (rational_theory.hpp).
+  if (model.basis.rational())
+    return rational_asymptotic_covariance(method, model, r, lambda, at, settings);
   const Instrument& ins = instrument(method);
   if (!ins.has_theory()) return std::nullopt;
   const std::size_t n = r.size();
@@ -61,16 +66,7 @@ std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopMo
         filter_signal_extended(settings.prefilter, col).data(), static_cast<Eigen::Index>(n));
   }
   const Eigen::MatrixXd R = z.transpose() * l_phi;
-  Eigen::MatrixXd K;
-  if (nz == nt) {
-    K = R.inverse();
-  } else {
-    const Eigen::MatrixXd W = settings.weighting.size() == 0
-                                  ? Eigen::MatrixXd(Eigen::MatrixXd::Identity(nz, nz))
-                                  : settings.weighting;
-    const Eigen::MatrixXd RtW = R.transpose() * W;
-    K = (RtW * R).ldlt().solve(RtW);
-  }
+  const Eigen::MatrixXd K = internal::iv_gain(R, settings.weighting);
 
   // h = L G_* S H on a signal: L S H x, then + Psi delta_* g_task (L S H x).
   const Eigen::VectorXd delta = at.theta_limit.size() == 0

@@ -74,13 +74,19 @@ double TransferFunction::max_pole_magnitude() const {
 }
 
 bool schur_cohn_stable(const Polynomial& den) {
-  const Polynomial p = den.trimmed();
-  const int n = p.degree();
+  return schur_cohn_stable(den.coefficients().data(), den.size());
+}
+
+bool schur_cohn_stable(const double* p, std::size_t size) {
+  while (size > 0 && p[size - 1] == 0.0) --size;  // trailing zeros are no roots
+  const int n = static_cast<int>(size) - 1;
   if (n < 0 || !(p[0] != 0.0)) return false;
   // Step down A_m -> A_{m-1}: k_m = a_m / a_0 (monic), a_i <- (a_i - k_m a_{m-i}) / (1 - k_m^2).
   // All roots are inside iff every |k_m| < 1.
   long double a[64], b[64];
-  if (n >= 64) return TransferFunction(Polynomial({1.0}), p).max_pole_magnitude() < 1.0;
+  if (n >= 64)
+    return TransferFunction(Polynomial({1.0}), Polynomial(std::vector<double>(p, p + size)))
+               .max_pole_magnitude() < 1.0;
   for (int i = 0; i <= n; ++i) a[i] = static_cast<long double>(p[i]) / p[0];
   for (int m = n; m >= 1; --m) {
     const long double k = a[m];

@@ -6,6 +6,7 @@
 
 #include "ffrig/error_stats_fast.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/feedforward_guard.hpp"
 #include "ffrig/interleaved_loop.hpp"
 
 namespace ffrig {
@@ -78,6 +79,10 @@ void InProcessSession::apply_update(TaskOutcome& out, std::optional<Update> upda
     } else {
       out.decision = check_update(config_.limits, theta_, out.update->theta_next,
                                   config_.basis.names(), out.update->std);
+      // A rational Cff(theta) with an unstable A(theta) is never applied (feedforward_guard.hpp).
+      if (const std::string unstable = unstable_feedforward(config_.basis, out.update->theta_next);
+          out.decision.accepted && !unstable.empty())
+        out.decision = {false, unstable};
       if (out.decision.accepted) {
         theta_ = out.update->theta_next;
         theta_covariance_ = out.update->covariance;

@@ -17,6 +17,7 @@
 #include "ffrig/filter_lanes.hpp"
 #include "ffrig/fir_kernel.hpp"
 #include "ffrig/model_set_analysis.hpp"
+#include "ffrig/rational_batched.hpp"
 #include "target_clones.hpp"
 
 namespace ffrig {
@@ -231,6 +232,7 @@ void append_model_key(const LoopModel& model, std::vector<double>& key) {
   add(model.feedback.den());
   key.push_back(static_cast<double>(model.basis.size()));
   for (const auto& f : model.basis.functions()) add(f.psi);
+  for (const auto& f : model.basis.denominator()) add(f.psi);  // none for a polynomial basis
   key.push_back(model.true_plant ? 1.0 : 0.0);
   if (model.true_plant) {
     add(model.true_plant->num());
@@ -380,6 +382,8 @@ void guarded(Lane& lane, UpdateAttempt* out, F&& f) {
 void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
                       const UpdateRequest* requests, std::size_t count, EstimatorCache& cache,
                       UpdateAttempt* out) {
+  // Cff = B/A has its own lanes (rational_batched.hpp); everything below is the polynomial's.
+  if (model.basis.rational()) return estimate_rational_updates(model, config, requests, count, out);
   const std::size_t nt = model.basis.size();
   const std::vector<std::string> names = model.basis.names();
   // The instrument is used as built (no delayed copies): L acts on phi and e only.

@@ -30,6 +30,10 @@ SuperposedLoop::SuperposedLoop(const RigConfig& config)
       noise_model_(config.noise.model),
       lambda_(config.noise.lambda),
       seed_(config.seed) {
+  if (config.basis.rational())
+    throw ConfigError(
+        "the superposed loop needs Cff affine in theta, which a rational basis B/A is not: "
+        "simulate the tasks sample by sample (ffrig-study --loop simulated)");
   const auto n = static_cast<Eigen::Index>(config.basis.size());
   free_error_ = noise_free_error(config, Eigen::VectorXd::Zero(n));
   // e_r is affine in theta: its slope along theta_i is what a unit theta_i takes off e_r(0).

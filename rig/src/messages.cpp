@@ -42,8 +42,10 @@ ffrig_lcm::task_start_t make_task_start(const RigConfig& config, const char* clo
   m.theta_names = config.basis.names();
   m.theta = to_std(theta);
   m.basis_length = static_cast<int32_t>(config.basis.max_length());
-  for (const BasisFunction& f : config.basis.functions()) {
-    std::vector<double> c = f.psi.coefficients();
+  // Every parameter's function, numerator psi_i then denominator phi_j (basis_mismatch reads
+  // them back by parameter index).
+  for (std::size_t i = 0; i < config.basis.size(); ++i) {
+    std::vector<double> c = config.basis[i].psi.coefficients();
     c.resize(static_cast<std::size_t>(m.basis_length), 0.0);
     m.basis.push_back(std::move(c));
   }

@@ -32,6 +32,8 @@ class FeedbackFeedforwardController {
                                 std::vector<double> reference);
 
   /// Starts a task with Cff(theta) from rest. Allocation-free (theta must have basis size).
+  /// @throws UnstableFilterError (naming the largest root of A) for a rational theta whose A(theta)
+  ///         has a root on or outside the unit circle: such a Cff is never applied.
   void begin_task(const Eigen::VectorXd& theta);
   /// u(k) for the current sample. Call once per sample, then measure(). Allocation-free.
   double control();
@@ -53,7 +55,8 @@ class FeedbackFeedforwardController {
   std::vector<double> reference_;
   Filter feedback_;
   Filter feedforward_;
-  std::vector<double> cff_;  // scratch for the coefficients of Cff(theta), sized once
+  std::vector<double> cff_;      // scratch for the coefficients of Cff(theta) (B), sized once
+  std::vector<double> cff_den_;  // A(theta) of a rational basis, sized once
   Eigen::VectorXd theta_;
   ServoSample pending_;
   ServoSample last_;

@@ -49,6 +49,10 @@ class BasicFilter {
   /// @throws ConfigError if the filter is not FIR or the numerator is too long.
   void set_fir_numerator(const Polynomial& num) { set_fir_numerator(num.coefficients()); }
   void set_fir_numerator(const std::vector<double>& num);
+  /// Replaces numerator and denominator (den[0] must be 1) with ones of no larger degree than
+  /// the filter's order, without allocating; used to apply a new theta to a rational Cff.
+  /// The state is kept. @throws ConfigError if den[0] != 1 or either does not fit.
+  void set_coefficients(const std::vector<double>& num, const std::vector<double>& den);
 
   int order() const { return static_cast<int>(state_.size()); }
   /// Coefficients as realised: numerator and denominator padded to order + 1 (a[0] == 1).

@@ -20,7 +20,8 @@ struct LoopModel {
   std::optional<TransferFunction> true_plant;  ///< P, for `opt` and the theory of Table I
 };
 
-/// (Cfb + Cff(theta))^-1 = Dc / (Nc + Dc F_theta) as one rational filter. Its poles lie next to
+/// (Cfb + Cff(theta))^-1 = Dc / (Nc + Dc F_theta) as one rational filter (for a rational basis
+/// Dc A / (Nc A + Dc B)). Its poles lie next to
 /// z = 1, so it is never formed as an inverse followed by separate steps (docs/paper-setup.md).
 /// @throws UnstableFilterError if it is unstable, naming theta.
 TransferFunction inverse_loop_filter(const LoopModel& model, const Eigen::VectorXd& theta);
@@ -32,9 +33,9 @@ TransferFunction process_sensitivity(const LoopModel& model);
 Eigen::MatrixXd basis_filtered(const Basis& basis, const TransferFunction& g,
                                const std::vector<double>& x);
 
-/// Column i = psi_i x (the instrument of Method 1 when x = r).
+/// Column i = psi_i x (the instrument of Method 1 when x = r); the numerator functions only.
 Eigen::MatrixXd basis_applied(const Basis& basis, const std::vector<double>& x);
-/// The same from x[0..n) into `out` (resized to n x basis.size(); no allocation if it has
+/// The same from x[0..n) into `out` (resized to n x basis.numerator_size(); no allocation if it has
 /// that size already).
 void basis_applied_into(const Basis& basis, const double* x, std::size_t n, Eigen::MatrixXd& out);
 

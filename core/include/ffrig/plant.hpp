@@ -25,8 +25,9 @@ struct NoiseConfig {
   TransferFunction h;      ///< H for kColoured
 };
 
-/// P = 1 / (Psi theta0): the plant for which theta0 is exactly in the model set.
-/// @throws ConfigError if Psi theta0 has a zero leading coefficient.
+/// P = 1 / (Psi theta0): the plant for which theta0 is exactly in the model set; for a rational
+/// basis P = A(theta0) / B(theta0).
+/// @throws ConfigError if Psi theta0 (B(theta0)) has a zero leading coefficient.
 TransferFunction exact_plant(const Basis& basis, const Eigen::VectorXd& theta0);
 /// The paper's printed, rounded coefficients (Sect. VI). Not the default: its A(1) = 1e-4 and two
 /// of its poles lie just outside the unit circle.

@@ -56,6 +56,9 @@ class TransferFunction {
 /// times cheaper than the eigenvalues of max_pole_magnitude(). False for den[0] == 0 or
 /// non-finite coefficients.
 bool schur_cohn_stable(const Polynomial& den);
+/// The same on den[0..size) without allocating (up to degree 63), for the control loop's task
+/// boundaries.
+bool schur_cohn_stable(const double* den, std::size_t size);
 
 /// Formats coefficients as "[c0, c1, ...]" for error messages and logs.
 std::string describe(const Polynomial& p);

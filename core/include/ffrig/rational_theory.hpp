@@ -1,0 +1,27 @@
+// Table I for a rational basis Cff = B/A (rational_estimator.hpp): the asymptotic covariance of
+// an update with z's noise-free limit, the noise-free regressor
+//   phi_r = [psi_i S P r / A^j, -phi_k S r / A^j]   (g y_r = S P r and w_r = F0 S P r = S r)
+// and the residual filter of the estimator's covariance at theta_limit for theta0:
+//   N lambda^2 K [sum_s w(s) w(s)^T] K^T,  K = R^-1,  R = sum z^T L phi_r.
+// At theta^j = theta0 with S H = 1 the residual is eps (white) and this is eq. (6),
+// lambda^2 R^-1 J R^-T. theory.hpp's asymptotic_covariance calls it for a rational basis.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "ffrig/theory.hpp"
+
+namespace ffrig {
+
+/// Why Table I does not apply to `method` for a rational basis, or "" where it does.
+std::string rational_theory_unavailable(Method method);
+
+/// P_IV of `method` for a rational basis; nullopt where rational_theory_unavailable() says why.
+/// @throws ConfigError without a true plant; UnstableFilterError.
+std::optional<Eigen::MatrixXd> rational_asymptotic_covariance(Method method, const LoopModel& model,
+                                                              const std::vector<double>& r,
+                                                              double lambda, const TheoryPoint& at,
+                                                              const TheorySettings& settings);
+
+}  // namespace ffrig

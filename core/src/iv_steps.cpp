@@ -1,0 +1,55 @@
+#include "iv_steps.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <cmath>
+#include <utility>
+
+namespace ffrig::internal {
+
+Update started_update(const EstimatorConfig& config, const Instrument& instrument,
+                      const TaskData& task, const TaskData* second) {
+  Update u;
+  u.method = config.method;
+  u.task = task.task;
+  if (instrument.tasks == 2) u.second_task = second->task;
+  u.theta_prev = task.theta;
+  u.samples = static_cast<long>(task.samples());
+  u.bootstrap_steps = 1;
+  u.bootstrap_converged = !instrument.bootstrapped;
+  return u;
+}
+
+IvSolution bootstrapped_solve(
+    const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& instrument_at,
+    const Eigen::MatrixXd& phi, const Eigen::VectorXd& e, const EstimatorConfig& config,
+    const Instrument& instrument, const std::vector<std::string>& names,
+    const Eigen::VectorXd& theta, Update& u, Eigen::MatrixXd& z, double& change) {
+  z = instrument_at(theta);
+  IvSolution s = solve_iv(z, phi, e, config.weighting, config.max_condition_number, names);
+  change = INFINITY;
+  while (instrument.bootstrapped && u.bootstrap_steps < config.bootstrap_max_steps) {
+    const Eigen::VectorXd theta_b = theta + s.delta;
+    z = instrument_at(theta_b);
+    IvSolution next = solve_iv(z, phi, e, config.weighting, config.max_condition_number, names);
+    ++u.bootstrap_steps;
+    change = bootstrap_change(theta, s.delta, next.delta, next.covariance.diagonal().cwiseSqrt());
+    s = std::move(next);
+    if (change <= config.bootstrap_tolerance) {
+      u.bootstrap_converged = true;
+      break;
+    }
+  }
+  return s;
+}
+
+Eigen::MatrixXd iv_gain(const Eigen::MatrixXd& R, const Eigen::MatrixXd& weighting) {
+  const Eigen::Index nz = R.rows();
+  if (nz == R.cols()) return R.inverse();
+  const Eigen::MatrixXd W =
+      weighting.size() == 0 ? Eigen::MatrixXd(Eigen::MatrixXd::Identity(nz, nz)) : weighting;
+  const Eigen::MatrixXd RtW = R.transpose() * W;
+  return (RtW * R).ldlt().solve(RtW);
+}
+
+}  // namespace ffrig::internal

@@ -1,0 +1,32 @@
+// Core-internal steps every reference estimator of one task runs alike (the polynomial one,
+// estimator.cpp, and the rational one, rational_estimator.cpp): the Update's header and the
+// solve of (4) with its bootstrap.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ffrig/estimator.hpp"
+
+namespace ffrig::internal {
+
+/// An Update with the request's fields set (method, tasks, theta^j, N, one solve so far).
+Update started_update(const EstimatorConfig& config, const Instrument& instrument,
+                      const TaskData& task, const TaskData* second);
+
+/// Eq. (4) with z = instrument_at(theta^j), and for a bootstrapped instrument (Sect. V-B, Step
+/// 3-4) again with z at theta^j + theta^Delta until theta^Delta settles: counts the solves and
+/// sets the convergence in `u`, leaves the last instrument in `z` and the last relative step in
+/// `change` (INFINITY without a bootstrap).
+IvSolution bootstrapped_solve(
+    const std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>& instrument_at,
+    const Eigen::MatrixXd& phi, const Eigen::VectorXd& e, const EstimatorConfig& config,
+    const Instrument& instrument, const std::vector<std::string>& names,
+    const Eigen::VectorXd& theta, Update& u, Eigen::MatrixXd& z, double& change);
+
+/// K = (R^T W R)^-1 R^T W of Table I (R^-1 for n_z = n_theta; W empty = I).
+Eigen::MatrixXd iv_gain(const Eigen::MatrixXd& R, const Eigen::MatrixXd& weighting);
+
+}  // namespace ffrig::internal

@@ -1,0 +1,179 @@
+// The reference estimator of a rational basis (rational_estimator.hpp): the exact linear
+// relation filtered by 1 / A(theta^j), solved by (4) with the paper's instruments carried over.
+#include "ffrig/rational_estimator.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <utility>
+
+#include "ffrig/errors.hpp"
+#include "ffrig/filter.hpp"
+#include "iv_steps.hpp"
+
+namespace ffrig {
+namespace {
+
+// x / A(theta) from rest in extended precision (A's roots are the anti-resonance's, close to
+// the unit circle).
+void divided_by_a(const Basis& basis, const Eigen::VectorXd& theta, const std::vector<double>& x,
+                  std::vector<double>& out) {
+  filter_signal_extended_into(
+      TransferFunction(Polynomial({1.0}), basis.denominator_polynomial(theta)), x, out);
+}
+
+// F(theta) x = (B / A) x from rest, extended precision.
+std::vector<double> cff_applied(const Basis& basis, const Eigen::VectorXd& theta,
+                                const std::vector<double>& x) {
+  std::vector<double> out;
+  filter_signal_extended_into(basis.cff(theta), x, out);
+  return out;
+}
+
+std::vector<double> delta_filtered(const TransferFunction& g, const std::vector<double>& x) {
+  std::vector<double> out;
+  filter_signal_delta_into(g, x, out);
+  return out;
+}
+
+std::vector<double> plus(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> out(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) out[k] = a[k] + b[k];
+  return out;
+}
+
+// Applies h from rest (the delta-operator form: its poles are those of (Cfb + Cff)^-1, next to
+// z = 1).
+void residual_applied(const TransferFunction& h, const std::vector<double>& x,
+                      std::vector<double>& out) {
+  filter_signal_delta_into(h, x, out);
+}
+
+}  // namespace
+
+Eigen::MatrixXd rational_columns(const Basis& basis, const Eigen::VectorXd& theta_filter,
+                                 const std::vector<double>& x_b, const std::vector<double>& x_a) {
+  if (x_a.size() != x_b.size())
+    throw LengthMismatchError(
+        fmt::format("rational_columns: x_b has {} samples, x_a {}", x_b.size(), x_a.size()));
+  const auto n = static_cast<Eigen::Index>(x_b.size());
+  const auto nb = static_cast<Eigen::Index>(basis.numerator_size());
+  const auto na = static_cast<Eigen::Index>(basis.denominator_size());
+  std::vector<double> f;
+  Eigen::MatrixXd cols, out(n, nb + na);
+  divided_by_a(basis, theta_filter, x_b, f);
+  basis_applied_into(basis, f.data(), f.size(), cols);  // the numerator functions psi_i
+  out.leftCols(nb) = cols;
+  divided_by_a(basis, theta_filter, x_a, f);
+  basis_applied_into(Basis(basis.denominator()), f.data(), f.size(), cols);
+  out.rightCols(na) = -cols;
+  return out;
+}
+
+Eigen::MatrixXd rational_regressor(const LoopModel& model, const TaskData& task) {
+  const std::vector<double> gy = delta_filtered(inverse_loop_filter(model, task.theta), task.y);
+  return rational_columns(model.basis, task.theta, gy,
+                          plus(task.e, cff_applied(model.basis, task.theta, gy)));
+}
+
+Eigen::MatrixXd rational_instrument(const LoopModel& model, Method method, const TaskData& task,
+                                    const TaskData* second, const Eigen::MatrixXd& regressor,
+                                    const Eigen::VectorXd& theta_instrument) {
+  const Basis& basis = model.basis;
+  if (method == Method::kLeastSquares) return regressor;
+  if (method == Method::kMethod2) return rational_regressor(model, *second);
+  if (method == Method::kMethod1)
+    return rational_columns(basis, task.theta, task.r,
+                            cff_applied(basis, theta_instrument, task.r));
+  if (method == Method::kProposed) {
+    const std::vector<double> gr =
+        delta_filtered(inverse_loop_filter(model, theta_instrument), task.r);
+    return rational_columns(basis, task.theta, gr, cff_applied(basis, theta_instrument, gr));
+  }
+  if (method == Method::kOptimal) {
+    const TransferFunction sp = process_sensitivity(model);
+    const TransferFunction s =
+        TransferFunction().feedback(model.true_plant->series(model.feedback));
+    return rational_columns(basis, task.theta, delta_filtered(sp, task.r),
+                            delta_filtered(s, task.r));
+  }
+  throw ConfigError(
+      fmt::format("instrument '{}' has no form for a rational basis (ls, m1, m2, "
+                  "prop and opt have)",
+                  method_name(method)));
+}
+
+TransferFunction rational_residual_filter(const LoopModel& model, const EstimatorConfig& config,
+                                          const Eigen::VectorXd& theta_task,
+                                          const Eigen::VectorXd& theta_next) {
+  const Basis& basis = model.basis;
+  const Polynomial& nc = model.feedback.num();
+  const Polynomial& dc = model.feedback.den();
+  const Polynomial den =
+      nc * basis.denominator_polynomial(theta_task) + dc * basis.numerator_polynomial(theta_task);
+  TransferFunction h;
+  if (sensitivity_coloured(config.noise_model))
+    h = TransferFunction(dc * basis.numerator_polynomial(theta_next), den)
+            .series(config.noise_filter);
+  else
+    h = TransferFunction(
+        nc * basis.denominator_polynomial(theta_next) + dc * basis.numerator_polynomial(theta_next),
+        den);
+  return is_identity(config.prefilter) ? h : h.series(config.prefilter);
+}
+
+Update estimate_rational_update(const LoopModel& model, const EstimatorConfig& config,
+                                const TaskData& task, const TaskData* second) {
+  const Instrument& instrument = ffrig::instrument(config.method);
+  const std::vector<std::string> names = model.basis.names();
+  validate_request(instrument, &task, second, model.basis.size());
+  if (config.instrument_lags < 0) throw ConfigError("instrument_lags must be >= 0");
+  // The reference must excite every numerator function, whatever the instrument.
+  require_excitation(model.basis.numerator_basis().names(),
+                     column_rms(basis_applied(model.basis, task.r)), task.task);
+  // Cff(theta^j) ran during the task: its A must have been stable for the data to mean anything.
+  if (!schur_cohn_stable(model.basis.denominator_polynomial(task.theta)))
+    throw UnstableFilterError(
+        fmt::format("A(theta) of task {}'s Cff = B/A", task.task),
+        TransferFunction(Polynomial({1.0}), model.basis.denominator_polynomial(task.theta))
+            .max_pole_magnitude());
+
+  const Eigen::MatrixXd phi = prefiltered(config.prefilter, rational_regressor(model, task));
+  const Eigen::Map<const Eigen::VectorXd> e_m(task.e.data(),
+                                              static_cast<Eigen::Index>(task.e.size()));
+  const Eigen::VectorXd e = prefiltered(config.prefilter, e_m);
+
+  Update u = internal::started_update(config, instrument, task, second);
+  // The instrument of the table's row (ls: the regressor L phi, as in the polynomial case).
+  const auto instrument_at = [&](const Eigen::VectorXd& theta) {
+    return with_lags(rational_instrument(model, config.method, task, second, phi, theta),
+                     config.instrument_lags);
+  };
+  Eigen::MatrixXd z;
+  double change = INFINITY;
+  IvSolution s = internal::bootstrapped_solve(instrument_at, phi, e, config, instrument, names,
+                                              task.theta, u, z, change);
+
+  // The sandwich with the rational residual filter h (rational_estimator.hpp).
+  const std::size_t n = task.samples();
+  const TransferFunction h =
+      rational_residual_filter(model, config, task.theta, task.theta + s.delta);
+  std::vector<double> x(n, 0.0), hx, impulse;
+  x[0] = 1.0;
+  residual_applied(h, x, impulse);
+  Eigen::MatrixXd reversed_filtered(static_cast<Eigen::Index>(n), z.cols());
+  for (Eigen::Index c = 0; c < z.cols(); ++c) {
+    for (std::size_t k = 0; k < n; ++k) x[k] = z(static_cast<Eigen::Index>(n - 1 - k), c);
+    residual_applied(h, x, hx);
+    reversed_filtered.col(c) =
+        Eigen::Map<const Eigen::VectorXd>(hx.data(), static_cast<Eigen::Index>(n));
+  }
+  double lambda2 = 0.0;
+  const double squares = s.residual_rms * s.residual_rms * static_cast<double>(n);
+  s.covariance = sandwich_covariance(s.gain, reversed_filtered, impulse, squares, &lambda2);
+  u.lambda_hat = std::sqrt(lambda2);
+  finish_update(u, task, s, instrument, config, change);
+  return u;
+}
+
+}  // namespace ffrig
