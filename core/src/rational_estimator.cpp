@@ -82,9 +82,9 @@ Eigen::MatrixXd rational_instrument(const LoopModel& model, Method method, const
   const Basis& basis = model.basis;
   if (method == Method::kLeastSquares) return regressor;
   if (method == Method::kMethod2) return rational_regressor(model, *second);
-  if (method == Method::kMethod1)
-    return rational_columns(basis, task.theta, task.r,
-                            cff_applied(basis, theta_instrument, task.r));
+  // Psi r for both parts (the loop dropped: S P -> 1 and S -> 1). F^j r for x_a would be FIR
+  // in r like psi_i r, and at A^j = 1 its columns phi_k B^j r fall into the span of psi_i r.
+  if (method == Method::kMethod1) return rational_columns(basis, task.theta, task.r, task.r);
   if (method == Method::kProposed) {
     const std::vector<double> gr =
         delta_filtered(inverse_loop_filter(model, theta_instrument), task.r);
@@ -144,9 +144,16 @@ Update estimate_rational_update(const LoopModel& model, const EstimatorConfig& c
   const Eigen::VectorXd e = prefiltered(config.prefilter, e_m);
 
   Update u = internal::started_update(config, instrument, task, second);
-  // The instrument of the table's row (ls: the regressor L phi, as in the polynomial case).
+  // The instrument of the table's row (ls: the regressor L phi, as in the polynomial case). A
+  // bootstrapped one starts from m1's Psi r: at theta^j its own columns -phi_k F^j g r / A^j are
+  // the Gauss-Newton directions of Cff^j, which from a polynomial start (A^j = 1) fall into the
+  // span of the psi_i g r (phi_k B^j is a polynomial in the differences like the psi_i); the
+  // bootstrap then iterates to prop's own fixed point, which does not depend on the start.
+  bool first = true;
   const auto instrument_at = [&](const Eigen::VectorXd& theta) {
-    return with_lags(rational_instrument(model, config.method, task, second, phi, theta),
+    const Method m = first && instrument.bootstrapped ? Method::kMethod1 : config.method;
+    first = false;
+    return with_lags(rational_instrument(model, m, task, second, phi, theta),
                      config.instrument_lags);
   };
   Eigen::MatrixXd z;

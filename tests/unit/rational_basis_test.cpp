@@ -69,9 +69,10 @@ TEST(RationalBasis, ExactPlantIsTheInverseOfCffAtTheta0) {
     max_exact = std::max(max_exact, std::abs(exact.e[k]));
   }
   rms_init = std::sqrt(rms_init / static_cast<double>(init.e.size()));
-  // The rigid-body feedforward leaves the anti-resonance's error; Cff(theta0) leaves rounding.
+  // The rigid-body feedforward leaves the anti-resonance's error; Cff(theta0) leaves the double
+  // loop's rounding (~1e-8 of it: Cff's snap coefficients ~3e7 cancel to u ~ 100 N).
   EXPECT_GT(rms_init, 1e-7);
-  EXPECT_LT(max_exact, 1e-9 * rms_init);
+  EXPECT_LT(max_exact, 1e-7 * rms_init);
 }
 
 TEST(RationalBasis, UnstableDenominatorIsNeverApplied) {

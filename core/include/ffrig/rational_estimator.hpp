@@ -18,10 +18,11 @@
 //
 // The instruments carried over (each is the regressor's columns with the noisy y, w replaced):
 //   ls   z = phi (biased under noise, as in the paper)
-//   m1   psi_i r / A^j,  -phi_k F^j r / A^j
+//   m1   psi_i r / A^j,  -phi_k r / A^j  (Psi r of both parts: the loop dropped)
 //   m2   the regressor of the second task run with the same theta
 //   prop psi_i g_b r / A^j,  -phi_k F_b g_b r / A^j,  g_b, F_b at theta_b = theta^j + delta,
-//        bootstrapped to its fixed point as in the polynomial case (Sect. V-B)
+//        bootstrapped to its fixed point as in the polynomial case (Sect. V-B), from m1's
+//        solve: at theta_b = theta^j its columns are degenerate from a polynomial start
 //   opt  psi_i S P r / A^j,  -phi_k S r / A^j  (the noise-free regressor; needs the true P)
 // Covariance: the sandwich of estimator.hpp with the residual filter
 // h = L (Nc A' + Dc B') / (Nc A^j + Dc B^j) at theta' = theta^{j+1} for theta0, or with white or
