@@ -2,6 +2,13 @@ include(GoogleTest)
 
 # Fast unit tests of the math: one executable, one <unit>_test.cpp per unit.
 file(GLOB FFRIG_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
+# The rational basis's Monte Carlo coverage (issue 25) takes minutes: its own binary, label slow.
+list(FILTER FFRIG_UNIT_TESTS EXCLUDE REGEX "rational_covariance_test[.]cpp$")
+add_executable(ffrig_rational_mc_tests unit/rational_covariance_test.cpp)
+target_link_libraries(ffrig_rational_mc_tests PRIVATE ffrig_core ffrig_config GTest::gtest_main
+                      ffrig_warnings)
+gtest_discover_tests(ffrig_rational_mc_tests PROPERTIES LABELS slow TIMEOUT 1200
+                     DISCOVERY_TIMEOUT 60)
 # controller/alloc_counter.cpp: the controller's heap-call counter (malloc interposed), which
 # allocation_test.cpp uses to prove the loop allocates nothing.
 add_executable(ffrig_unit_tests ${FFRIG_UNIT_TESTS} ${PROJECT_SOURCE_DIR}/controller/alloc_counter.cpp)

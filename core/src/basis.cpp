@@ -36,6 +36,15 @@ void check_functions(const std::vector<BasisFunction>& fns, std::set<std::string
       throw ConfigError("basis function name '" + f.name + "' is used twice");
   }
 }
+// B(theta) = sum_i psi_i theta_i into b, padded to `length` (no allocation once b has it).
+void numerator_into(const std::vector<BasisFunction>& fns, const Eigen::VectorXd& theta,
+                    std::size_t length, std::vector<double>& b) {
+  b.resize(length);
+  std::fill(b.begin(), b.end(), 0.0);
+  for (std::size_t i = 0; i < fns.size(); ++i)
+    for (std::size_t k = 0; k < fns[i].psi.size(); ++k)
+      b[k] += fns[i].psi[k] * theta[static_cast<Eigen::Index>(i)];
+}
 }  // namespace
 
 Basis::Basis(std::vector<BasisFunction> functions) : functions_(std::move(functions)) {
@@ -103,21 +112,13 @@ void Basis::feedforward_into(const Eigen::VectorXd& theta, std::vector<double>& 
   if (rational())
     throw ConfigError("Cff(theta) of a rational basis is B(theta) / A(theta), not one polynomial");
   check_size(theta);
-  out.resize(max_length());
-  std::fill(out.begin(), out.end(), 0.0);
-  for (std::size_t i = 0; i < functions_.size(); ++i)
-    for (std::size_t k = 0; k < functions_[i].psi.size(); ++k)
-      out[k] += functions_[i].psi[k] * theta[static_cast<Eigen::Index>(i)];
+  numerator_into(functions_, theta, max_length(), out);
 }
 
 void Basis::rational_into(const Eigen::VectorXd& theta, std::vector<double>& b,
                           std::vector<double>& a) const {
   check_size(theta);
-  b.resize(numerator_length());
-  std::fill(b.begin(), b.end(), 0.0);
-  for (std::size_t i = 0; i < functions_.size(); ++i)
-    for (std::size_t k = 0; k < functions_[i].psi.size(); ++k)
-      b[k] += functions_[i].psi[k] * theta[static_cast<Eigen::Index>(i)];
+  numerator_into(functions_, theta, numerator_length(), b);
   a.resize(denominator_length());
   std::fill(a.begin(), a.end(), 0.0);
   a[0] = 1.0;

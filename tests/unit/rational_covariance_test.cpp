@@ -1,7 +1,7 @@
 // The covariance of a rational update (rational_estimator.hpp) over realizations: the 95 %
 // intervals cover theta0 at 0.95 within the binomial sampling error, at the first update (from the
 // rigid-body theta_init) and at an update from theta0 (the converged loop), and Table I's rational
-// analogue (rational_theory.hpp) matches the spread.
+// analogue (rational_theory.hpp) matches the spread. Label slow (its own binary): ~2 min.
 #include <gtest/gtest.h>
 
 #include <cmath>
