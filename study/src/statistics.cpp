@@ -9,6 +9,7 @@
 
 #include "ffrig/closed_loop.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/rational_theory.hpp"
 #include "ffrig/study/disagreement.hpp"
 #include "ffrig/theory.hpp"
 
@@ -152,6 +153,9 @@ StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
         const auto p =
             asymptotic_covariance(method, model, out.reference, rig.noise.lambda, at, ts);
         if (p) it.theory_std = Eigen::VectorXd((p->diagonal() / N).cwiseSqrt());
+        // A rational basis has no Table I for some rows (rational_theory.hpp): say why.
+        else if (rig.basis.rational())
+          it.theory_note = "n/a: " + rational_theory_unavailable(method);
       } catch (const Error& e) {
         // e.g. an unstable (Cfb + Cff)^-1 at a diverged mean: no theory for that iteration.
         it.theory_note = std::string("n/a: ") + e.what();
