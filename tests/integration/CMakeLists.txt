@@ -37,6 +37,8 @@ foreach(method prop m1 m2)
   ffrig_integration_test(lockstep_equals_inprocess_${method} "integration;slow" 120
                          test_lockstep_equals_inprocess.py ${method})
 endforeach()
+ffrig_integration_test(rational_lockstep_equals_inprocess "integration;slow" 240
+                       test_rational_lockstep.py)
 ffrig_integration_test(tuner_log_live_watch_agree "integration;slow" 120 test_tuner_sources.py)
 ffrig_integration_test(realtime_equals_inprocess "integration" 90 test_realtime.py)
 ffrig_integration_test(realtime_late_and_lost_messages "integration" 90 test_realtime_faults.py)
