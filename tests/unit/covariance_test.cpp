@@ -202,18 +202,6 @@ Spread spread(Loop& lp, Method method, const Eigen::VectorXd& theta, int m) {
   return s;
 }
 
-// z of a two-sided test at family-wise level 0.01 over `cases` comparisons (Bonferroni).
-double bonferroni_z(int cases) {
-  // Phi^-1(1 - 0.005 / cases) by bisection on erfc.
-  double lo = 0.0, hi = 10.0;
-  const double tail = 0.005 / cases;
-  for (int i = 0; i < 100; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(mid / std::sqrt(2.0)) > tail ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
 TEST(CovarianceMonteCarlo, FirstUpdateIntervalsCoverFromEitherSideForEveryInstrument) {
   // The first update from below (the paper's theta_init) and above theta0: the data-based
   // intervals cover theta0 at 0.95 +- z sqrt(0.95 0.05 / m), z Bonferroni-corrected over the
@@ -223,7 +211,7 @@ TEST(CovarianceMonteCarlo, FirstUpdateIntervalsCoverFromEitherSideForEveryInstru
   const Method methods[] = {Method::kMethod1, Method::kMethod2, Method::kProposed,
                             Method::kOptimal};
   const int cases = 4 * 2 * 3;
-  const double z = bonferroni_z(cases);
+  const double z = test::bonferroni_z(cases);
   const double tol = z * std::sqrt(0.95 * 0.05 / m);
   RigConfig c = paper_setup();
   Loop lp(c);
@@ -242,7 +230,7 @@ TEST(CovarianceMonteCarlo, FirstUpdateIntervalsCoverFromEitherSideForEveryInstru
 TEST(CovarianceMonteCarlo, PrefilteredUpdateStillCovers) {
   // L != 1 acts on phi and e only; the residual filter includes it.
   const int m = 250;
-  const double z = bonferroni_z(2 * 2);
+  const double z = test::bonferroni_z(2 * 2);
   const double tol = z * std::sqrt(0.95 * 0.05 / m);
   RigConfig c = paper_setup();
   c.estimator.prefilter = TransferFunction(Polynomial({0.3}), Polynomial({1.0, -0.7}));
@@ -258,7 +246,7 @@ TEST(CovarianceMonteCarlo, TableIAtTheFirstUpdateMatchesTheSpread) {
   // MC std of the first update from theta_init against the generalised Table I (the residual
   // filter at theta0), within z of the relative sampling error of a std, 1/sqrt(2 (m - 1)).
   const int m = 250;
-  const double tol = bonferroni_z(2 * 2 * 3) / std::sqrt(2.0 * (m - 1));
+  const double tol = test::bonferroni_z(2 * 2 * 3) / std::sqrt(2.0 * (m - 1));
   RigConfig c = paper_setup();
   Loop lp(c);
   const Eigen::VectorXd above = Eigen::Vector2d(30.0, 9e-5);

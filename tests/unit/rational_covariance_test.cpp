@@ -41,24 +41,13 @@ Spread spread(const RigConfig& c, Method method, const Eigen::VectorXd& theta, i
   return s;
 }
 
-// z of a two-sided test at family-wise level 0.01 over `cases` comparisons (Bonferroni).
-double bonferroni_z(int cases) {
-  double lo = 0.0, hi = 10.0;
-  const double tail = 0.005 / cases;
-  for (int i = 0; i < 100; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(mid / std::sqrt(2.0)) > tail ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
 TEST(RationalCovarianceMonteCarlo, IntervalsCoverAtTheFirstAndTheConvergedUpdate) {
   const int m = 200;
   const Method methods[] = {Method::kMethod1, Method::kMethod2, Method::kProposed,
                             Method::kOptimal};
   const RigConfig c = test::two_mass_setup();
   const int cases = 4 * 2 * 5;
-  const double tol = bonferroni_z(cases) * std::sqrt(0.95 * 0.05 / m);
+  const double tol = test::bonferroni_z(cases) * std::sqrt(0.95 * 0.05 / m);
   for (const Eigen::VectorXd& theta : {c.theta_init, c.theta0})
     for (Method method : methods) {
       const Spread s = spread(c, method, theta, m);
@@ -75,7 +64,7 @@ TEST(RationalCovarianceMonteCarlo, TableIMatchesTheSpread) {
   const int m = 200;
   const RigConfig c = test::two_mass_setup();
   const LoopModel model = loop_model(c);
-  const double tol = bonferroni_z(2 * 5) / std::sqrt(2.0 * (m - 1));
+  const double tol = test::bonferroni_z(2 * 5) / std::sqrt(2.0 * (m - 1));
   EXPECT_FALSE(rational_theory_unavailable(Method::kMethod2).empty());
   EXPECT_FALSE(asymptotic_covariance(Method::kLeastSquares, model, reference_signal(c),
                                      c.noise.lambda, {c.theta0, c.theta0, c.theta0})

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <cmath>
 #include <vector>
 
 #include "ffrig/closed_loop.hpp"
@@ -45,6 +46,18 @@ inline std::vector<double> convolve(const std::vector<double>& a, const std::vec
     for (std::size_t i = 0; i <= k && i < a.size(); ++i)
       if (k - i < b.size()) out[k] += a[i] * b[k - i];
   return out;
+}
+
+/// z of a two-sided test at family-wise level 0.01 over `cases` comparisons (Bonferroni):
+/// Phi^-1(1 - 0.005 / cases) by bisection on erfc.
+inline double bonferroni_z(int cases) {
+  double lo = 0.0, hi = 10.0;
+  const double tail = 0.005 / cases;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(mid / std::sqrt(2.0)) > tail ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
 }
 
 inline double max_relative_error(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
