@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ffrig/feedforward_guard.hpp"
 #include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/fnv1a.hpp"
 #include "ffrig/rig/messages.hpp"
@@ -124,8 +125,13 @@ AfterTask ThetaIntake::await_update(const UpdateScheduler::Due& due, std::int64_
         inbox_.clear();
         return stop.end_session ? AfterTask::kConverged : AfterTask::kContinue;
       }
-      const UpdateDecision verdict = check_update(
-          config.rig.limits, theta_, to_vector(m.theta_next), names_, to_vector(m.std));
+      UpdateDecision verdict = check_update(config.rig.limits, theta_, to_vector(m.theta_next),
+                                            names_, to_vector(m.std));
+      // A rational Cff(theta) with an unstable A(theta) is never applied (feedforward_guard.hpp).
+      if (const std::string unstable =
+              unstable_feedforward(config.rig.basis, to_vector(m.theta_next));
+          verdict.accepted && !unstable.empty())
+        verdict = {false, unstable};
       if (!verdict.accepted) {
         decide(m.task, for_task, false, verdict.reason + "; still waiting for an acceptable theta");
         guard_refused = true;
