@@ -2,6 +2,7 @@
 # programs over it.
 add_library(ffrig_core
   src/basis.cpp
+  src/basis_advice.cpp
   src/closed_loop.cpp
   src/controller.cpp
   src/error_stats.cpp

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "ffrig/basis_advice.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
 
@@ -43,7 +44,8 @@ TransferFunction inverse_loop_filter(const LoopModel& model, const Eigen::Vector
   if (schur_cohn_stable(g.den())) return g;
   const double pole = g.max_pole_magnitude();
   if (!(pole < 1.0))
-    throw UnstableFilterError("(Cfb + Cff(theta))^-1 at theta = " + format_theta(theta), pole);
+    throw UnstableLoopFilterError("(Cfb + Cff(theta))^-1 at theta = " + format_theta(theta), pole,
+                                  unstable_loop_filter_advice(model.basis, theta, pole));
   return g;
 }
 

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include "ffrig/basis_advice.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/residual_diagnostics.hpp"
 #include "ffrig/residual_whitening.hpp"
@@ -41,8 +42,11 @@ NoiseColour analyse_model_set(const LoopModel& model, const EstimatorConfig& con
         fmt::format("{}: model set: no residual analysis: {}", instrument.name, e.what()));
     return colour;
   }
+  const std::size_t before = u.warnings.size();
   u.diagnostics = diagnose_residual(w, z, task.r, model.basis.names(), config.diagnostics,
                                     instrument.name, u.warnings);
+  // What the correlation warnings mean for the basis, in words (basis_advice.hpp).
+  advise_on_model_set_warnings(w, task.r, model.basis, before, u.warnings);
   return colour;
 }
 
