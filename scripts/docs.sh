@@ -7,7 +7,7 @@
 #   scripts/docs.sh perf             the performance figures (minutes; not a default job)
 #   scripts/docs.sh --out DIR ...    write the transcripts into DIR instead, and no figures, no
 #                                    README (the transcript test compares DIR with docs/generated)
-# Jobs: channels feedback demo own_stage refused config_errors study own_study flexibility;
+# Jobs: channels feedback demo own_stage refused config_errors study own_study flexibility two_mass;
 #       perf (= perf_study perf_rig perf_auth) only when named
 # Needs a built tree (scripts/setup.sh). The rig's jobs run in network namespace $FFRIG_NETNS
 # (default ffrig). In the transcripts the scratch folder is written as /home/me and paths in the
@@ -17,7 +17,7 @@ cd "$(dirname "$0")/.."
 ROOT=$PWD
 OUT=docs/generated
 FIGURES=1
-DEFAULT_JOBS=(channels feedback demo own_stage refused config_errors study own_study flexibility)
+DEFAULT_JOBS=(channels feedback demo own_stage refused config_errors study own_study flexibility two_mass)
 usage() { sed -n '2,12s/^# \{0,1\}//p' "$0"; }
 jobs=()
 while [ $# -gt 0 ]; do
@@ -122,6 +122,18 @@ job_flexibility() {
   capture flexibility.txt build/bin/ffrig-study --out flex-out --evaluate-on \
     study/references/B_short_slow.toml,study/references/C_sequence.toml,study/references/D_aggressive.toml
   figure "$WORK/flex-out/flexibility.png" flexibility.png
+}
+job_two_mass() {  # the two-mass walk-through: the polynomial basis measured, the advice it prints
+  capture two_mass_polynomial.md examples/two_mass/measure.py --config examples/two_mass/stage.toml \
+    --lambda 2e-8 --set 'basis.denominator=[]' --set 'plant.theta0=[5.0, 0.0, 0.0]' \
+    --set 'tuning.theta_init=[4.0, 0.0, 0.0]' --set 'limits.min_step=[0.5, 1e-4, 1e-5]'
+  capture two_mass_rational.md examples/two_mass/measure.py --config examples/two_mass/stage.toml \
+    --lambda 2e-8
+  capture two_mass_advice.txt build/bin/ffrig-session --config examples/two_mass/issue25_stage.toml \
+    --method prop --tasks 1
+  capture two_mass_advice_aj.txt build/bin/ffrig-session --config examples/two_mass/issue25_stage.toml \
+    --method prop --tasks 1 --set 'basis.functions=[{name="a", difference=2}, {name="j", difference=3}]' \
+    --set 'plant.theta0=[22.0, 0.0]' --set 'tuning.theta_init=[20.0, 0.0]' --set 'limits.min_step=[1.0, 1e-4]'
 }
 # docs/performance.md: each file says when, on how many cores and at which load it ran.
 stamp() { echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores, load average before: $(cut -d' ' -f1-3 /proc/loadavg)"; }

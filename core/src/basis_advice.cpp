@@ -145,7 +145,15 @@ std::string unstable_loop_filter_advice(const Basis& basis, const Eigen::VectorX
       "with a pole at |z| = {:.4g} the estimators' filters diverge: no update from a task run "
       "with this theta (ls, m1, m2) and no bootstrap step to it (prop)",
       pole);
-  if (static_cast<std::size_t>(theta.size()) != basis.size() || basis.size() < 2) return cannot;
+  if (static_cast<std::size_t>(theta.size()) != basis.size()) return cannot;
+  if (basis.rational())  // the anti-resonance is the denominator's: theta is far from the stage
+    return fmt::format(
+        "{}. With a rational basis this theta is far from the stage's inverse: start nearer "
+        "([tuning] theta_init, e.g. the stage's masses and its anti-resonance), bound the "
+        "parameters ([limits] lower, upper, sign), or check that Cfb and [plant] describe the "
+        "stage",
+        cannot);
+  if (basis.size() < 2) return cannot;
   // The lowest- and highest-order functions with a non-zero parameter.
   const std::vector<std::size_t> order = by_length(basis);
   std::size_t lo = basis.size(), hi = basis.size();

@@ -54,7 +54,7 @@ def main():
         cells = [f"{v:.3e}" for v in rms] + [""] * (tasks - len(rms))
         last = f"{rms[-1] / a.lam:.3g}" if rms else "-"
         print(f"| {method} | " + " | ".join(cells) + f" | {last} | {applied} | {refused} |")
-    print(f"\nrms(e) [m] per task; λ = {a.lam:g} m; config {a.config}")
+    print(f"\nrms(e) [m] per task; λ = {a.lam:g} m")
 
 
 if __name__ == "__main__":
