@@ -95,6 +95,9 @@ set_tests_properties(integration.rig_spy_decodes_every_channel PROPERTIES RUN_SE
 # the rig and the study, and failed updates in the last line and exit code.
 ffrig_lab_test(rig_config_errors_named_at_the_users_line "integration;lab" 90 test_rig_config_errors.py)
 ffrig_lab_test(own_stage_through_rig_and_study "integration;lab" 240 test_own_stage.py)
+# Issue 25: a two-mass stage with the rational basis B/A through the rig: converges to lambda,
+# theta0 within its intervals, the in-process engine's theta sequence bit for bit.
+ffrig_lab_test(two_mass_rational_through_rig "integration;lab" 300 test_two_mass_rational.py)
 # Issue 29: examples/stage_bridge as its run.sh runs it, against the rig: it tunes.
 ffrig_lab_test(stage_bridge_example_tunes "integration;lab" 180 test_stage_bridge.py)
 # Issue 29, a newcomer's first hour: --help of every program and launcher command; the bus key
