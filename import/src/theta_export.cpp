@@ -70,15 +70,38 @@ std::string theta_unit(const BasisFunction& f, double Ts) {
   return "";
 }
 
+// phi_n = ((1 - q^-1)^n - 1) / Ts^n multiplies theta_a into the dimensionless A: [s^n].
+std::string denominator_unit(const BasisFunction& f, double Ts) {
+  for (int n = 1; n <= 8; ++n)
+    if (denominator_difference(f.name, n, Ts).psi.coefficients() == f.psi.coefficients())
+      return n == 1 ? "s" : fmt::format("s^{}", n);
+  return "";
+}
+
 ThetaExport theta_export_for(const Basis& basis, double Ts) {
   ThetaExport t;
   t.Ts = Ts;
-  for (const BasisFunction& f : basis.functions()) {
+  for (std::size_t i = 0; i < basis.size(); ++i) {
+    const BasisFunction& f = basis[i];
+    const bool numerator = i < basis.numerator_size();
     t.names.push_back(f.name);
-    t.units.push_back(theta_unit(f, Ts));
+    t.units.push_back(numerator ? theta_unit(f, Ts) : denominator_unit(f, Ts));
     t.psi.push_back(f.psi.coefficients());
   }
+  t.numerator_count = basis.rational() ? basis.numerator_size() : 0;
   return t;
+}
+
+void rational_coefficients(const ThetaExport& t, std::vector<double>& b, std::vector<double>& a) {
+  const std::size_t nb = t.numerator_count > 0 ? t.numerator_count : t.psi.size();
+  b.assign(1, 0.0);
+  a.assign(1, 1.0);
+  for (std::size_t i = 0; i < t.psi.size() && static_cast<Eigen::Index>(i) < t.theta.size(); ++i) {
+    std::vector<double>& out = i < nb ? b : a;
+    if (out.size() < t.psi[i].size()) out.resize(t.psi[i].size(), 0.0);
+    for (std::size_t k = 0; k < t.psi[i].size(); ++k)
+      out[k] += t.theta[static_cast<Eigen::Index>(i)] * t.psi[i][k];
+  }
 }
 
 std::string theta_json(const ThetaExport& t) {
@@ -88,6 +111,13 @@ std::string theta_json(const ThetaExport& t) {
   nlohmann::json j = {{"names", t.names},   {"units", t.units},   {"theta", theta},
                       {"theta_hex", hex},   {"psi", t.psi},       {"Ts", t.Ts},
                       {"source", t.source}, {"method", t.method}, {"origin", t.origin}};
+  if (t.numerator_count > 0) {
+    std::vector<double> b, a;
+    rational_coefficients(t, b, a);
+    j["numerator_count"] = t.numerator_count;
+    j["numerator"] = b;
+    j["denominator"] = a;
+  }
   return j.dump(1) + "\n";
 }
 
@@ -123,6 +153,27 @@ std::string theta_c_header(const ThetaExport& t, const std::string& name) {
   };
   strings("names", t.names);
   strings("units", t.units);
+  if (t.numerator_count > 0) {
+    std::vector<double> b, a;
+    rational_coefficients(t, b, a);
+    h += fmt::format(
+        "\n/* Cff = B / A: theta[0 .. {0}_NUMERATOR_COUNT - 1] weigh B's psi_i, the rest A's "
+        "phi_i\n"
+        " * (A = 1 + sum phi_i theta_i). The filter, in q^-1: u_ff(k) = sum_i {1}_b[i] r(k - i)\n"
+        " * - sum_(i >= 1) {1}_a[i] u_ff(k - i) [N], r in [m]; {1}_a[0] = 1. */\n",
+        upper, name);
+    h += fmt::format("#define {}_NUMERATOR_COUNT {}\n", upper, t.numerator_count);
+    h += fmt::format("#define {}_B_LENGTH {}\n#define {}_A_LENGTH {}\n", upper, b.size(), upper,
+                     a.size());
+    auto coefficients = [&](const char* what, const char* len, const std::vector<double>& v) {
+      std::vector<std::string> cs;
+      for (const double x : v) cs.push_back(c_double(x));
+      h += fmt::format("static const double {}_{}[{}_{}] = {{{}}};\n", name, what, upper, len,
+                       fmt::join(cs, ", "));
+    };
+    coefficients("b", "B_LENGTH", b);
+    coefficients("a", "A_LENGTH", a);
+  }
   h += fmt::format("\n#endif /* {}_H */\n", upper);
   return h;
 }
@@ -159,6 +210,13 @@ void write_theta_mat(const std::string& path, const ThetaExport& t, MatVersion v
   write("source", text("source", t.source));
   write("method", text("method", t.method));
   write("origin", text("origin", t.origin));
+  if (t.numerator_count > 0) {
+    std::vector<double> b, a;
+    rational_coefficients(t, b, a);
+    doubles("numerator_count", {static_cast<double>(t.numerator_count)});
+    doubles("numerator", b);
+    doubles("denominator", a);
+  }
   for (std::size_t i = 0; i < t.names.size(); ++i) {
     const std::string var = "theta_" + t.names[i];
     if (is_identifier(var) && var.size() <= 63)

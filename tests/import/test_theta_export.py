@@ -1,7 +1,9 @@
 """ffrig-export round trips: a session folder's final theta and a tuner JSON's last update as JSON
 (parsed back), a C header (compiled as C99 with -Werror and run: the printed hex floats are the
 values bit for bit) and .mat (read back with SciPy's loadmat), names and units from the basis;
-and the refusals: a session that tuned nothing, names that are not the basis's, a non-finite
+a rational basis (examples/two_mass/stage.toml): the numerator's and the denominator's
+coefficients B, A in JSON, the C header (a filter run in C equals one run here) and .mat; and
+the refusals: a session that tuned nothing, names that are not the basis's, a non-finite
 theta, a bad C name."""
 import json
 import os
@@ -114,6 +116,71 @@ with open(os.path.join(work, "theta.json")) as f:
     j = json.load(f)
 check(j["theta"] == [21.5, 2.9e-5] and j["method"] == "m1" and "task 1" in j["origin"],
       f"the last update's theta_next ({j['theta']}, {j['origin']})")
+
+# A rational basis: Cff = B / A with A monic; B and A carried in every format.
+rational = os.path.join(work, "rational")
+os.makedirs(rational)
+shutil.copy(os.path.join(SOURCE, "examples", "two_mass", "stage.toml"),
+            os.path.join(rational, "rig.toml"))
+theta_r = [0.16970389621504559, 1.3504606972289248e-05, 1.7911041284609238e-07,
+           2.7009213944578494e-06, 5.970347094869747e-08]
+with open(os.path.join(rational, "session.json"), "w") as f:
+    json.dump({"outcome": "complete", "method": "prop", "updates_applied": 1,
+               "final_theta": theta_r,
+               "tasks": [{"task": 0, "decisions": [{"from_task": 0, "accepted": True}]}]}, f)
+p = run(rational, "--format", "json")
+check(p.returncode == 0, f"rational json export exits 0 ({p.stderr.strip()})")
+with open(os.path.join(rational, "theta.json")) as f:
+    j = json.load(f)
+Ts = 2.5e-4
+d = lambda n: np.polynomial.polynomial.polypow([1.0, -1.0], n) / Ts**n  # delta^n in q^-1
+b = theta_r[0] * d(2)
+b = np.pad(b, (0, 5 - len(b))) + np.pad(theta_r[1] * d(3), (0, 1)) + theta_r[2] * d(4)
+a = np.pad(theta_r[3] * (d(1) - [1 / Ts, 0]), (0, 1)) + theta_r[4] * (d(2) - [1 / Ts**2, 0, 0])
+a[0] += 1.0
+check(j["names"] == ["a", "j", "s", "d1", "d2"] and j["numerator_count"] == 3 and
+      j["units"][3:] == ["s", "s^2"], f"names, numerator_count, units ({j['names']}, {j['units']})")
+check(np.allclose(j["numerator"], b, rtol=1e-12, atol=0) and len(j["denominator"]) == 3 and
+      j["denominator"][0] == 1.0 and np.allclose(j["denominator"], a, rtol=1e-12, atol=0),
+      f"B = sum theta_b psi ({j['numerator']}) and monic A = 1 + sum theta_a phi ({j['denominator']})")
+header_r = os.path.join(work, "rational.h")
+p = run(rational, "--format", "c", "--out", header_r, "--c-name", "ff")
+prog = os.path.join(work, "use_rational.c")
+with open(prog, "w") as f:
+    f.write("""#include <stdio.h>
+#include "rational.h"
+int main(void) {
+  double u[8] = {0}, r[8] = {0};
+  int k, i;
+  r[0] = 1.0; /* the impulse response of B / A */
+  for (k = 0; k < 8; ++k) {
+    for (i = 0; i < FF_B_LENGTH && i <= k; ++i) u[k] += ff_b[i] * r[k - i];
+    for (i = 1; i < FF_A_LENGTH && i <= k; ++i) u[k] -= ff_a[i] * u[k - i];
+    printf("%a\\n", u[k]);
+  }
+  return FF_NUMERATOR_COUNT == 3 ? 0 : 1;
+}
+""")
+exe = os.path.join(work, "use_rational")
+c = subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-o", exe, prog],
+                   capture_output=True, text=True, cwd=work)
+check(p.returncode == 0 and c.returncode == 0, f"the rational header compiles ({c.stderr.strip()})")
+if c.returncode == 0:
+    q = subprocess.run([exe], capture_output=True, text=True)
+    got = [float.fromhex(v) for v in q.stdout.split()]
+    want = []
+    for k in range(8):
+        v = (j["numerator"][k] if k < len(j["numerator"]) else 0.0)
+        v -= sum(j["denominator"][i] * want[k - i] for i in range(1, min(3, k + 1)))
+        want.append(v)
+    check(q.returncode == 0 and np.allclose(got, want, rtol=1e-12, atol=0),
+          f"B / A run in C is the filter of the JSON's B and A ({got[:3]} ...)")
+mat_r = os.path.join(work, "rational.mat")
+p = run(rational, "--format", "mat", "--out", mat_r)
+m = scipy.io.loadmat(mat_r)
+check(p.returncode == 0 and int(m["numerator_count"][0, 0]) == 3 and
+      list(m["numerator"][:, 0]) == j["numerator"] and list(m["denominator"][:, 0]) == j["denominator"],
+      f".mat carries numerator_count, numerator, denominator ({p.stderr.strip()})")
 
 # Refusals: exit 1, the reason named, nothing written.
 def refused(args, words, what):
