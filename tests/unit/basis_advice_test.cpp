@@ -121,6 +121,19 @@ TEST(UnstableLoopFilterAdvice, SignsThatAgreeGetTheGeneralAdvice) {
             std::string::npos);
 }
 
+TEST(UnstableLoopFilterAdvice, ARationalBasisGetsItsOwnWords) {
+  const double Ts = 5e-4;
+  const Basis b({acceleration_basis(Ts), jerk_basis(Ts), snap_basis(Ts)},
+                {denominator_difference("d1", 1, Ts), denominator_difference("d2", 2, Ts)});
+  Eigen::VectorXd theta(5);
+  theta << 21.98, 0.0, -8.29e-5, 0.0, 0.0;
+  const std::string a = unstable_loop_filter_advice(b, theta, 1.2);
+  EXPECT_NE(a.find("With a rational basis this theta is far from the stage's inverse"),
+            std::string::npos)
+      << a;
+  EXPECT_EQ(a.find("has the sign opposite"), std::string::npos) << a;
+}
+
 TEST(UnstableLoopFilterAdvice, IsPartOfTheRefusal) {
   RigConfig c = paper_setup();
   c.basis = ajs(c.Ts);
