@@ -129,6 +129,12 @@ job_two_mass() {  # the two-mass walk-through: the polynomial basis measured, th
     --set 'tuning.theta_init=[4.0, 0.0, 0.0]' --set 'limits.min_step=[0.5, 1e-4, 1e-5]'
   capture two_mass_rational.md examples/two_mass/measure.py --config examples/two_mass/stage.toml \
     --lambda 2e-8
+  capture two_mass_rig_stage_polynomial.md examples/two_mass/measure.py --config \
+    "$ROOT/tests/two_mass/rig_stage.toml" --lambda 3e-8 --methods prop,m1,opt \
+    --set 'basis.denominator=[]' --set 'plant.theta0=[12.0, 0.0, 0.0]' \
+    --set 'tuning.theta_init=[10.0, 0.0, 0.0]' --set 'limits.min_step=[1.0, 1e-3, 1e-4]'
+  capture two_mass_rig_stage_rational.md examples/two_mass/measure.py --config \
+    "$ROOT/tests/two_mass/rig_stage.toml" --lambda 3e-8 --methods prop,m1,opt
   capture two_mass_advice.txt build/bin/ffrig-session --config examples/two_mass/issue25_stage.toml \
     --method prop --tasks 1
   capture two_mass_advice_aj.txt build/bin/ffrig-session --config examples/two_mass/issue25_stage.toml \
