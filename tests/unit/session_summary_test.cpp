@@ -74,10 +74,11 @@ TEST(SessionSummary, ADecisionGoesOnTheLastTaskOnlyAndIsCounted) {
   SessionSummary s;
   s.tasks.push_back(run_task(0, {16.0, 1e-5}));
   s.tasks.push_back(run_task(1, {16.0, 1e-5}));
-  s.record_decision(0, {0, true, ""}, {20.0, 2e-5});  // task 0 is not the last: not recorded
-  s.record_decision(1, {1, false, "too large"}, {16.0, 1e-5});
-  s.record_decision(1, {-1, false, "no theta"}, {16.0, 1e-5});
-  s.record_decision(1, {1, true, ""}, {21.0, 2e-5});
+  s.record_decision(0, {0, true, "", std::nullopt},
+                    {20.0, 2e-5});  // task 0 is not the last: not recorded
+  s.record_decision(1, {1, false, "too large", std::nullopt}, {16.0, 1e-5});
+  s.record_decision(1, {-1, false, "no theta", std::nullopt}, {16.0, 1e-5});
+  s.record_decision(1, {1, true, "", std::nullopt}, {21.0, 2e-5});
   EXPECT_TRUE(s.tasks[0].decisions.empty());
   ASSERT_EQ(s.tasks[1].decisions.size(), 3u);
   EXPECT_EQ(s.tasks[1].theta_after, (std::vector<double>{21.0, 2e-5}));
@@ -101,7 +102,7 @@ TEST(SessionSummary, AnUnfinishedSessionReadsBackAsItWasWritten) {
   s.tasks.push_back(run_task(0, {16.0, 1e-5}));
   s.tasks.back().repairs_sent = 17;
   s.tasks.back().task_file_complete = true;
-  s.record_decision(0, {0, true, ""}, {0.1, -0.0});
+  s.record_decision(0, {0, true, "", std::nullopt}, {0.1, -0.0});
   s.tasks.push_back(run_task(1, {0.1, -0.0}));
   s.final_theta = {0.1 + 0.2, 1.0 / 3.0};  // not exact in decimal: the hex keeps it
   write_summary(path, s);
