@@ -35,6 +35,7 @@ nav:
       - Task flexibility against ILC: flexibility.md
       - The mathematics: mathematics.md
       - Alarms and their calibration: alarms.md
+      - Rational feedforward: rational.md
   - The rig:
       - Processes and sessions: rig/index.md
       - Clocks: rig/clocks.md
@@ -43,7 +44,9 @@ nav:
       - Watching in a browser: rig/view.md
       - Faults: rig/faults.md
       - Security: rig/security.md
-  - Your own stage: own-stage.md
+  - Stages:
+      - Your own stage: own-stage.md
+      - A flexible stage: two-mass.md
   - Python: python.md
   - Importing and exporting: importing.md
   - Configuration reference: configuration.md
