@@ -169,7 +169,8 @@ job_perf_auth() {
 }
 job_perf_view() {  # ffrig-view's cost (docs/rig/view.md), and its last line into README.md
   mkdir -p "$OUT/perf"
-  { stamp; python3 bench/view_bench.py 3 2>&1; after; } >"$OUT/perf/view_bench.txt"
+  # Debian's python3, with Debian's selenium (a python3 earlier on PATH may lack it)
+  { stamp; /usr/bin/python3 bench/view_bench.py 3 2>&1; after; } >"$OUT/perf/view_bench.txt"
   echo "docs: wrote $OUT/perf/view_bench.txt"
   [ "$FIGURES" = 1 ] || return 0
   python3 - "$OUT/perf/view_bench.txt" <<'EOF'

@@ -134,7 +134,12 @@ check(p.returncode == 0, f"rational json export exits 0 ({p.stderr.strip()})")
 with open(os.path.join(rational, "theta.json")) as f:
     j = json.load(f)
 Ts = 2.5e-4
-d = lambda n: np.polynomial.polynomial.polypow([1.0, -1.0], n) / Ts**n  # delta^n in q^-1
+
+
+def d(n):  # delta^n in q^-1
+    return np.polynomial.polynomial.polypow([1.0, -1.0], n) / Ts**n
+
+
 b = theta_r[0] * d(2)
 b = np.pad(b, (0, 5 - len(b))) + np.pad(theta_r[1] * d(3), (0, 1)) + theta_r[2] * d(4)
 a = np.pad(theta_r[3] * (d(1) - [1 / Ts, 0]), (0, 1)) + theta_r[4] * (d(2) - [1 / Ts**2, 0, 0])
@@ -143,7 +148,8 @@ check(j["names"] == ["a", "j", "s", "d1", "d2"] and j["numerator_count"] == 3 an
       j["units"][3:] == ["s", "s^2"], f"names, numerator_count, units ({j['names']}, {j['units']})")
 check(np.allclose(j["numerator"], b, rtol=1e-12, atol=0) and len(j["denominator"]) == 3 and
       j["denominator"][0] == 1.0 and np.allclose(j["denominator"], a, rtol=1e-12, atol=0),
-      f"B = sum theta_b psi ({j['numerator']}) and monic A = 1 + sum theta_a phi ({j['denominator']})")
+      f"B = sum theta_b psi ({j['numerator']}) "
+      f"and monic A = 1 + sum theta_a phi ({j['denominator']})")
 header_r = os.path.join(work, "rational.h")
 p = run(rational, "--format", "c", "--out", header_r, "--c-name", "ff")
 prog = os.path.join(work, "use_rational.c")
@@ -180,7 +186,8 @@ mat_r = os.path.join(work, "rational.mat")
 p = run(rational, "--format", "mat", "--out", mat_r)
 m = scipy.io.loadmat(mat_r)
 check(p.returncode == 0 and int(m["numerator_count"][0, 0]) == 3 and
-      list(m["numerator"][:, 0]) == j["numerator"] and list(m["denominator"][:, 0]) == j["denominator"],
+      list(m["numerator"][:, 0]) == j["numerator"]
+      and list(m["denominator"][:, 0]) == j["denominator"],
       f".mat carries numerator_count, numerator, denominator ({p.stderr.strip()})")
 
 # Refusals: exit 1, the reason named, nothing written.

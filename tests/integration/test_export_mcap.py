@@ -61,7 +61,8 @@ def lcm_channels(path):
 mcap = work.file("session.mcap")
 p = export(session, mcap)
 print(p.stdout + p.stderr)
-rig.check(p.returncode == 0 and "-> " + mcap in p.stdout, f"ffrig-export --mcap exits 0 ({p.returncode})")
+rig.check(p.returncode == 0 and "-> " + mcap in p.stdout,
+          f"ffrig-export --mcap exits 0 ({p.returncode})")
 rig.check(not os.path.exists(mcap + ".partial"), "no .partial file is left")
 got = read_back(mcap)
 print({k: got[k] for k in ["counts", "chunks", "compression", "bytes", "validated"]})
@@ -85,7 +86,8 @@ rig.check(got["counts"] == expected, f"every topic's count is the session's ({go
 rig.check(got["stream_counts"] == expected, f"and so streamed ({got['stream_counts']})")
 rig.check(got["statistics"] == expected, f"and in the statistics record ({got['statistics']})")
 rig.check(all(e[0] == "json" and e[2] == "jsonschema" and e[1].startswith(("ffrig.", "foxglove."))
-              for e in got["encodings"].values()) and got["encodings"]["/ffrig/log"][1] == "foxglove.Log",
+              for e in got["encodings"].values())
+          and got["encodings"]["/ffrig/log"][1] == "foxglove.Log",
           f"JSON messages with JSON Schemas ({got['encodings']})")
 rig.check(got["compression"] == ["zstd"] and got["chunks"] > tasks,
           f"zstd chunks ({got['chunks']}, {got['compression']})")
@@ -99,7 +101,8 @@ first = json.loads(got["first"]["/ffrig/theta"])
 update = report["tasks"][0]["update"]
 ci = [list(pair) for pair in zip(first["ci95_low"], first["ci95_high"])]
 print("theta_next of task 0:", " ".join(f"{v:.17g}" for v in first["theta_next"]))
-rig.check(first["task"] == 0 and first["theta_next"] == update["theta_next"] and ci == update["ci95"]
+rig.check(first["task"] == 0 and first["theta_next"] == update["theta_next"]
+          and ci == update["ci95"]
           and first["std"] == update["std"] and first["names"] == report["theta_names"],
           f"task 0's update bit for bit ({first['theta_next']}, {ci})")
 last = json.loads(got["last"]["/ffrig/decision"])
@@ -112,12 +115,13 @@ for end, row in [("first", rows[1]), ("last", rows[-1])]:  # task,k,t,r,y,e,u,u_
     servo = json.loads(got[end]["/ffrig/servo"])
     cells = row.split(",")
     rig.check([servo["task"], servo["k"]] == [int(v) for v in cells[:2]] and
-              [servo[k] for k in ["r", "y", "e", "u", "u_ff", "u_fb"]] == [float(v) for v in cells[3:9]],
+              [servo[k] for k in ["r", "y", "e", "u", "u_ff", "u_fb"]]
+              == [float(v) for v in cells[3:9]],
               f"the {end} servo sample as servo.csv has it ({servo})")
 
 line = json.loads(got["last"]["/ffrig/log"])
-rig.check(line["level"] == 2 and f"after task {tasks - 1}: the update of task {tasks - 1} applied" in
-          line["message"] and line["name"] == "ffrig-controller",
+applied = f"after task {tasks - 1}: the update of task {tasks - 1} applied"
+rig.check(line["level"] == 2 and applied in line["message"] and line["name"] == "ffrig-controller",
           f"the last log line says the last update was applied ({line})")
 
 # A session in which the tuner refuses every task: its refusals and the kept theta as warnings.
@@ -152,7 +156,8 @@ for name, cut in [("task_0001.lcmlog", 100), ("session.lcmlog", 7)]:
     p = export(broken, mcap)
     print(p.stderr)
     rig.check(p.returncode == 1 and path in p.stderr and "truncated" in p.stderr.lower(),
-              f"{name} cut by {cut} bytes: refused, naming the file ({p.returncode}: {p.stderr.strip()})")
+              f"{name} cut by {cut} bytes: refused, naming the file "
+              f"({p.returncode}: {p.stderr.strip()})")
     with open(mcap, "rb") as f:
         rig.check(f.read() == good, "the earlier export is untouched")
     rig.check(not os.path.exists(mcap + ".partial"), "no .partial file is left")

@@ -30,6 +30,7 @@ expected, procs, status, attacker, controller = rig.attacked_session(
     work, config, ["--", "1:huge_fragments"])
 procs["status"] = status
 
+
 def udp_drops():
     """{socket inode: (local port, kernel drops)} of this namespace's UDP sockets."""
     out = {}

@@ -16,10 +16,12 @@ session_id = "{rig.SESSION_ID}"
 tasks = {tasks}
 samples = 6000
 [basis]
-functions = [{{ name = "a", difference = 2 }}, {{ name = "j", difference = 3 }}, {{ name = "s", difference = 4 }}]
+functions = [{{ name = "a", difference = 2 }},
+             {{ name = "j", difference = 3 }}, {{ name = "s", difference = 4 }}]
 denominator = [{{ name = "d1", difference = 1 }}, {{ name = "d2", difference = 2 }}]
 [plant]
-theta0 = [0.7493958891996114, 7.951337339924297e-05, 2.8761241860002593e-06, 3.6142442454201355e-06, 2.396770155000216e-07]
+theta0 = [0.7493958891996114, 7.951337339924297e-05, 2.8761241860002593e-06,
+          3.6142442454201355e-06, 2.396770155000216e-07]
 [tuning]
 method = "prop"
 theta_init = [20.0, 0.0, 0.0, 0.0, 0.0]

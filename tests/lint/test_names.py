@@ -17,6 +17,34 @@ TOP = os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else os.path.join(HERE, 
 # Source (path in the checkout) -> where its behaviour is tested instead, and why it has no test
 # of its own name.
 ALLOWED = {
+    # Issue 25's core: tested through the rational estimator and the session.
+    "core/src/iv_steps.cpp":
+        "the update header, bootstrap and IV gain both estimators share: tests/unit/"
+        "estimator_test.cpp and tests/unit/rational_estimator_test.cpp",
+    "core/src/rational_theory.cpp":
+        "Table I of a rational basis: the Monte Carlo coverage tests of ffrig_rational_mc_tests "
+        "(tests/unit/rational_covariance_test.cpp)",
+    "fastpath/src/rational_batched.cpp":
+        "the fast path's rational requests run the reference: tests/unit/fastpath_test.cpp and "
+        "tests/integration/test_rational_lockstep.py (same bits)",
+    # Issue 27: the MCAP export, read back by an independent reader.
+    "import/src/session_mcap.cpp":
+        "tests/integration/test_export_mcap.py (@mcap/core reads every topic back) and "
+        "tests/import/mcap_writer_test.cpp",
+    # The pieces bus.hpp was split into: tested where the processes use them.
+    "rig/src/bus_url.cpp": "tests/unit/errors_test.cpp (a bad URL) and every integration test",
+    "rig/src/clocks.cpp": "the controller's clock: tests/unit/task_loop_test.cpp, test_realtime.py",
+    "rig/src/fnv1a.cpp":
+        "tests/rig_unit/task_file_reader_test.cpp and tests/lab_unit/index_test.cpp (checksums "
+        "against tests/integration/rig.py's own FNV-1a)",
+    "rig/src/guarded_main.cpp":
+        "tests/unit/errors_test.cpp, tests/integration/test_startup_errors.py",
+    "rig/src/priority.cpp": "tests/integration/test_realtime.py (the realtime clock's priorities)",
+    "rig/src/shutdown.cpp":
+        "tests/integration/test_rig_stops_everything.py and every test's clean SIGTERM exit",
+    "rig/src/theta_text.cpp":
+        "the console's theta format: tests/node_unit/view_model_test.cpp and "
+        "tests/lab_unit/status_listener tests (ffrig-status)",
     # config: the loader's layers, tested through the loader that uses them.
     "config/src/config_location.cpp":
         "where_in_config, the file:line of a refused key: the loader's refusals in "

@@ -25,7 +25,8 @@ def test_session_tunes_the_rational_two_mass_stage(tmp_path):
     expected = json.loads(run([os.path.join(TEST_BIN, "inprocess_thetas"), str(cfg)]))
     for row, e in zip(out["theta"], expected["tasks"]):
         assert list(row) == [float.fromhex(h) for h in e["theta_hex"].split()]
-    assert list(out["final_theta"]) == [float.fromhex(h) for h in expected["final_theta_hex"].split()]
+    assert list(out["final_theta"]) == [float.fromhex(h)
+                                        for h in expected["final_theta_hex"].split()]
 
 
 def test_rational_config_round_trips_as_a_dict():
