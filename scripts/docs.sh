@@ -62,6 +62,19 @@ figure() {  # from to: copy a figure a page shows (not with --out)
 }
 demo() { key && scripts/rig demo --no-build "$@"; }
 
+# Replaces what README.md holds between the markers BEGIN and END (Python string escapes, e.g.
+# \n) by the text of FILE: the README shows a few of the generated outputs, never typed in.
+into_readme() {  # file begin end
+  python3 - "$@" <<'EOF'
+import sys
+path, begin, end = sys.argv[1], *(m.encode().decode("unicode_escape") for m in sys.argv[2:4])
+readme = open("README.md").read()
+a = readme.index(begin) + len(begin)
+b = readme.index(end, a)
+open("README.md", "w").write(readme[:a] + open(path).read() + readme[b:])
+print(f"docs: wrote {path.split('/')[-1]} into README.md")
+EOF
+}
 job_channels() {  # the channel table (docs/rig/channels.md; ChannelTable.DocsHoldTheProgramsTable)
   build/bin/ffrig-status --channels >"$OUT/channels.txt"
   echo "docs: wrote $OUT/channels.txt"
@@ -79,19 +92,14 @@ job_demo() {
   local s
   s=$(session_of demo.txt)
   figure "$ROOT/$s/theta.png" session-theta.png
-  if [ "$FIGURES" = 1 ]; then  # README.md shows the same transcript, between its markers
-    python3 - "$OUT/demo.txt" <<'EOF'
-import re, sys
-text = open(sys.argv[1]).read()
-readme = open("README.md").read()
-begin = "<!-- the transcript: docs/generated/demo.txt, copied here by scripts/docs.sh -->\n```\n"
-end = "```\n<!-- end of the transcript -->"
-a = readme.index(begin) + len(begin)
-b = readme.index(end, a)
-open("README.md", "w").write(readme[:a] + text + readme[b:])
-print("docs: wrote the transcript into README.md")
-EOF
-  fi
+  # README.md shows the same transcript, between its markers
+  [ "$FIGURES" = 1 ] && into_readme "$OUT/demo.txt" \
+    '<!-- the transcript: docs/generated/demo.txt, copied here by scripts/docs.sh -->
+```
+' \
+    '```
+<!-- end of the transcript -->'
+  return 0
 }
 job_own_stage() { capture own_stage_demo.txt demo --config examples/own_stage/stage.toml --tasks 3; }
 job_refused() {  # a basis function that excites nothing: every update refused
@@ -173,17 +181,10 @@ job_perf_view() {  # ffrig-view's cost (docs/rig/view.md), and its last line int
   { stamp; /usr/bin/python3 bench/view_bench.py 3 2>&1; after; } >"$OUT/perf/view_bench.txt"
   echo "docs: wrote $OUT/perf/view_bench.txt"
   [ "$FIGURES" = 1 ] || return 0
-  python3 - "$OUT/perf/view_bench.txt" <<'EOF'
-import sys
-cost = [l for l in open(sys.argv[1]) if l.startswith("ffrig-view: CPU")][-1]
-readme = open("README.md").read()
-begin = "<!-- ffrig-view's cost: docs/generated/perf/view_bench.txt, copied by scripts/docs.sh -->\n"
-end = "<!-- end of ffrig-view's cost -->"
-a = readme.index(begin) + len(begin)
-b = readme.index(end, a)
-open("README.md", "w").write(readme[:a] + cost + readme[b:])
-print("docs: wrote ffrig-view's cost into README.md")
-EOF
+  grep '^ffrig-view: CPU' "$OUT/perf/view_bench.txt" | tail -n 1 >"$WORK/view_cost.txt"
+  into_readme "$WORK/view_cost.txt" \
+    "<!-- ffrig-view's cost: docs/generated/perf/view_bench.txt, copied by scripts/docs.sh -->\n" \
+    "<!-- end of ffrig-view's cost -->"
 }
 job_perf() { job_perf_study; job_perf_rig; job_perf_auth; job_perf_view; }
 
