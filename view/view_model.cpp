@@ -8,6 +8,7 @@
 #include <cmath>
 #include <utility>
 
+#include "ffrig/enum_names.hpp"
 #include "ffrig/rig/theta_text.hpp"
 
 namespace ffrig::view {
@@ -57,23 +58,15 @@ json envelope_json(const Envelope& env) {
           {"r_max", rmax}};
 }
 
+constexpr EnumName<Liveness> kLivenessNames[] = {{Liveness::kAlive, "alive"},
+                                                 {Liveness::kLate, "late"},
+                                                 {Liveness::kGone, "gone"},
+                                                 {Liveness::kFinished, "finished"},
+                                                 {Liveness::kStopped, "stopped"}};
+
 }  // namespace
 
-const char* liveness_name(Liveness l) {
-  switch (l) {
-    case Liveness::kAlive:
-      return "alive";
-    case Liveness::kLate:
-      return "late";
-    case Liveness::kGone:
-      return "gone";
-    case Liveness::kFinished:
-      return "finished";
-    case Liveness::kStopped:
-      return "stopped";
-  }
-  return "?";
-}
+const char* liveness_name(Liveness l) { return name_in(kLivenessNames, l); }
 
 ViewModel::ViewModel(std::vector<double> theta0, double heartbeat_period)
     : theta0_(std::move(theta0)), heartbeat_period_(heartbeat_period) {}

@@ -6,26 +6,20 @@
 #include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
 
+#include "ffrig/enum_names.hpp"
 #include "ffrig/errors.hpp"
 
 namespace ffrig {
 
-const char* stop_policy_name(StopPolicy p) {
-  switch (p) {
-    case StopPolicy::kNever:
-      return "never";
-    case StopPolicy::kKeep:
-      return "keep";
-    case StopPolicy::kEnd:
-      return "end";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumName<StopPolicy> kStopPolicyNames[] = {
+    {StopPolicy::kNever, "never"}, {StopPolicy::kKeep, "keep"}, {StopPolicy::kEnd, "end"}};
+}  // namespace
+
+const char* stop_policy_name(StopPolicy p) { return name_in(kStopPolicyNames, p); }
 
 StopPolicy parse_stop_policy(const std::string& name) {
-  for (StopPolicy p : {StopPolicy::kNever, StopPolicy::kKeep, StopPolicy::kEnd})
-    if (name == stop_policy_name(p)) return p;
-  throw ConfigError("unknown stop policy '" + name + "' (valid: never, keep, end)");
+  return parse_in(kStopPolicyNames, name, "stop policy");
 }
 
 WaldTest wald_test(const Eigen::VectorXd& delta, const Eigen::MatrixXd& covariance, double level) {

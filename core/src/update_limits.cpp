@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ffrig/enum_names.hpp"
 #include "ffrig/errors.hpp"
 
 namespace ffrig {
@@ -22,26 +23,15 @@ std::string number(double v) { return std::isnan(v) ? "nan" : fmt::format("{:.9g
 // The 95 % half-width in std: the quantile the update's interval is made with (estimator.cpp).
 constexpr double kHalfWidth95 = 1.959963984540054;
 
+constexpr EnumName<SignConstraint> kSignNames[] = {{SignConstraint::kAny, "any"},
+                                                   {SignConstraint::kPositive, "positive"},
+                                                   {SignConstraint::kNegative, "negative"}};
+
 }  // namespace
 
-const char* sign_name(SignConstraint s) {
-  switch (s) {
-    case SignConstraint::kAny:
-      return "any";
-    case SignConstraint::kPositive:
-      return "positive";
-    case SignConstraint::kNegative:
-      return "negative";
-  }
-  return "any";
-}
+const char* sign_name(SignConstraint s) { return name_in(kSignNames, s, "any"); }
 
-SignConstraint parse_sign(const std::string& name) {
-  if (name == "any") return SignConstraint::kAny;
-  if (name == "positive") return SignConstraint::kPositive;
-  if (name == "negative") return SignConstraint::kNegative;
-  throw ConfigError("unknown sign '" + name + "' (valid: any, positive, negative)");
-}
+SignConstraint parse_sign(const std::string& name) { return parse_in(kSignNames, name, "sign"); }
 
 std::string outside_limits(const UpdateLimits& limits, const Eigen::VectorXd& theta,
                            const std::vector<std::string>& names) {

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "ffrig/enum_names.hpp"
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/key_lookup.hpp"
 #include "ffrig/rig/settings.hpp"
@@ -182,26 +183,23 @@ int Signer::publish_encoded(lcm::LCM& lcm, const char* channel, std::uint8_t* bu
 
 // ---- verifying --------------------------------------------------------------------------------
 
-const char* auth_failure_text(AuthFailure f) {
-  switch (f) {
-    case AuthFailure::kOk:
-      return "authentic";
-    case AuthFailure::kTooLarge:
-      return "larger than any message of the channel under the configured bounds ([lcm] max_*)";
-    case AuthFailure::kNoTrailer:
-      return "no authentication trailer (an unsigned sender, or a rig without a key)";
-    case AuthFailure::kBadVersion:
-      return "unknown authentication trailer version";
-    case AuthFailure::kBadTag:
-      return "the authentication tag does not match (forged or altered, or another key)";
-    case AuthFailure::kOtherSession:
-      return "it belongs to another session";
-    case AuthFailure::kReplay:
-      return "replayed or reordered: its sequence number is not newer than the last one accepted "
-             "from its sender";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumName<AuthFailure> kAuthFailureTexts[] = {
+    {AuthFailure::kOk, "authentic"},
+    {AuthFailure::kTooLarge,
+     "larger than any message of the channel under the configured bounds ([lcm] max_*)"},
+    {AuthFailure::kNoTrailer,
+     "no authentication trailer (an unsigned sender, or a rig without a key)"},
+    {AuthFailure::kBadVersion, "unknown authentication trailer version"},
+    {AuthFailure::kBadTag,
+     "the authentication tag does not match (forged or altered, or another key)"},
+    {AuthFailure::kOtherSession, "it belongs to another session"},
+    {AuthFailure::kReplay,
+     "replayed or reordered: its sequence number is not newer than the last one accepted from "
+     "its sender"}};
+}  // namespace
+
+const char* auth_failure_text(AuthFailure f) { return name_in(kAuthFailureTexts, f); }
 
 namespace {
 // The trailer's fields, unverified: magic and version checked, `info` read, no tag computed.

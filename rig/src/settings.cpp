@@ -11,12 +11,19 @@
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/config_overrides.hpp"
+#include "ffrig/enum_names.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/toml_section.hpp"
 
 namespace ffrig::rig {
 namespace {
+
+constexpr EnumName<ClockMode> kClockModeNames[] = {{ClockMode::kLockstep, "lockstep"},
+                                                   {ClockMode::kRealtime, "realtime"}};
+constexpr EnumName<NoThetaPolicy> kNoThetaPolicyNames[] = {{NoThetaPolicy::kWait, "wait"},
+                                                           {NoThetaPolicy::kRepeat, "repeat"},
+                                                           {NoThetaPolicy::kStop, "stop"}};
 
 ProcessSettings from_table(const toml::table& root, const std::string& source) {
   ProcessSettings p;
@@ -49,13 +56,11 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
 
   TomlSection ctl(root, "controller", source);
   std::string clock = clock_mode_name(p.controller.clock);
-  ctl.string("clock", clock, {"lockstep", "realtime"});
-  p.controller.clock = clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
+  ctl.string("clock", clock, names_in(kClockModeNames));
+  p.controller.clock = parse_in(kClockModeNames, clock, "clock");
   std::string policy = no_theta_policy_name(p.controller.no_theta);
-  ctl.string("no_theta", policy, {"wait", "repeat", "stop"});
-  p.controller.no_theta = policy == "wait"   ? NoThetaPolicy::kWait
-                          : policy == "stop" ? NoThetaPolicy::kStop
-                                             : NoThetaPolicy::kRepeat;
+  ctl.string("no_theta", policy, names_in(kNoThetaPolicyNames));
+  p.controller.no_theta = parse_in(kNoThetaPolicyNames, policy, "no_theta policy");
   ctl.number("theta_timeout", p.controller.theta_timeout, 0.001, kLong);
   ctl.number("plant_timeout", p.controller.plant_timeout, 0.001, 60.0);
   ctl.number("resend_after", p.controller.resend_after, 0.0001, 60.0);
@@ -132,20 +137,10 @@ ProcessSettings from_table(const toml::table& root, const std::string& source) {
 
 }  // namespace
 
-const char* clock_mode_name(ClockMode mode) {
-  return mode == ClockMode::kRealtime ? "realtime" : "lockstep";
-}
+const char* clock_mode_name(ClockMode mode) { return name_in(kClockModeNames, mode, "lockstep"); }
 
 const char* no_theta_policy_name(NoThetaPolicy policy) {
-  switch (policy) {
-    case NoThetaPolicy::kWait:
-      return "wait";
-    case NoThetaPolicy::kRepeat:
-      return "repeat";
-    case NoThetaPolicy::kStop:
-      return "stop";
-  }
-  return "?";
+  return name_in(kNoThetaPolicyNames, policy);
 }
 
 ProcessSettings parse_process_settings(const std::string& text, const std::string& source) {
