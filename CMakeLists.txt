@@ -64,6 +64,13 @@ add_library(ffrig_warnings INTERFACE)
 target_compile_options(ffrig_warnings INTERFACE -Wall -Wextra -Wpedantic
                        $<BUILD_INTERFACE:$<$<BOOL:${FFRIG_WERROR}>:-Werror>>)
 
+# A library's public headers: the calling folder's include/ in the build tree, the installed
+# include folder for users of an installed ffrig.
+function(ffrig_public_headers target)
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+endfunction()
+
 # The sanitizer builds of CI (scripts/sanitize.sh: build-asan/ with "address,undefined",
 # build-tsan/ with "thread"): every target, third-party code in headers included, compiled with
 # the sanitizer; a finding aborts the process (-fno-sanitize-recover), never only a message.

@@ -3,8 +3,7 @@
 add_library(ffrig_config src/rig_config.cpp src/config_file.cpp src/config_keys.cpp src/config_location.cpp src/toml_origins.cpp
             src/config_overrides.cpp src/csv.cpp
             src/install_layout.cpp src/toml_section.cpp src/toml_depth.cpp src/regular_file.cpp)
-target_include_directories(ffrig_config PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+ffrig_public_headers(ffrig_config)
 target_link_libraries(ffrig_config PUBLIC ffrig_core tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json PRIVATE ffrig_warnings)
 # Relative, never absolute: a binary finds its data from its own folder (install_layout.hpp).

@@ -31,8 +31,7 @@ add_library(ffrig_core
   src/transfer_function.cpp
   src/update_limits.cpp
 )
-target_include_directories(ffrig_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+ffrig_public_headers(ffrig_core)
 target_link_libraries(ffrig_core PUBLIC Eigen3::Eigen fmt::fmt PRIVATE ffrig_warnings)
 # No FMA contraction anywhere in the math: the fast path's SIMD kernels (fastpath/, compiled per
 # ISA) must give these scalar kernels' bits on every machine, lane by lane.

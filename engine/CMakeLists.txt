@@ -1,8 +1,7 @@
 # ffrig_engine: the in-process engine, a tuning session task after task (session.hpp); the
 # distributed rig runs the same pieces in separate processes and gives the same numbers.
 add_library(ffrig_engine src/session.cpp src/reference_evaluation.cpp)
-target_include_directories(ffrig_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+ffrig_public_headers(ffrig_engine)
 target_link_libraries(ffrig_engine PUBLIC ffrig_fastpath ffrig_config PRIVATE ffrig_warnings)
 target_compile_options(ffrig_engine PRIVATE -ffp-contract=off)
 

@@ -11,8 +11,7 @@ add_library(ffrig_fastpath
   src/rational_batched.cpp
   src/superposed_loop.cpp
 )
-target_include_directories(ffrig_fastpath PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+ffrig_public_headers(ffrig_fastpath)
 target_link_libraries(ffrig_fastpath PUBLIC ffrig_core ffrig_config PRIVATE ffrig_warnings)
 # No FMA contraction: the SIMD kernels must give the reference's bits lane by lane.
 target_compile_options(ffrig_fastpath PRIVATE -ffp-contract=off -Wno-psabi)

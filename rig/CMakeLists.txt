@@ -28,8 +28,7 @@ add_library(ffrig_rig
   src/theta_text.cpp
   src/repair.cpp
 )
-target_include_directories(ffrig_rig PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+ffrig_public_headers(ffrig_rig)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
