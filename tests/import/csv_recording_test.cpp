@@ -12,11 +12,7 @@ using CsvRecording = ImportTest;
 TEST_F(CsvRecording, ReadsTheNamedColumnsBitForBit) {
   const std::string p = write_csv("rec.csv", columns_);
   const Recording rec = read_csv_recording(p, {});
-  EXPECT_EQ(rec.t.values, columns_.values[0]);
-  EXPECT_EQ(rec.r.values, columns_.values[1]);
-  EXPECT_EQ(rec.y.values, columns_.values[2]);
-  EXPECT_EQ(rec.e.values, columns_.values[3]);
-  EXPECT_FALSE(rec.u.present);
+  expect_example_columns(rec);
   ASSERT_EQ(rec.lines.size(), columns_.values[0].size());
   EXPECT_EQ(rec.lines.front(), 2);  // line 1 is the header
 }

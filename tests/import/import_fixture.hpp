@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "../rig_unit/temp_folder.hpp"
 #include "ffrig/import/recording_check.hpp"
 #include "ffrig/rig_config.hpp"
 
@@ -40,16 +41,21 @@ inline Columns example_columns(const RigConfig& c) {
 class ImportTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    char dir[] = "/tmp/ffrig-import-test-XXXXXX";
-    ASSERT_NE(::mkdtemp(dir), nullptr);
-    dir_ = dir;
     config_ = paper_setup();
     columns_ = example_columns(config_);
     settings_.theta = config_.theta_init;
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
 
   std::string path(const std::string& name) const { return dir_ + "/" + name; }
+
+  /// `rec` holds the example's t, r, y and e bit for bit, and no u.
+  void expect_example_columns(const Recording& rec) const {
+    EXPECT_EQ(rec.t.values, columns_.values[0]);
+    EXPECT_EQ(rec.r.values, columns_.values[1]);
+    EXPECT_EQ(rec.y.values, columns_.values[2]);
+    EXPECT_EQ(rec.e.values, columns_.values[3]);
+    EXPECT_FALSE(rec.u.present);
+  }
 
   /// Writes `c` as CSV; `text` overrides the cell (row, column) (data row, 0-based).
   std::string write_csv(
@@ -93,7 +99,8 @@ class ImportTest : public ::testing::Test {
     return p;
   }
 
-  std::string dir_;
+  rig::test::TempFolder folder_{"ffrig-import-test"};
+  std::string dir_ = folder_.path().string();
   RigConfig config_;
   Columns columns_;
   ImportSettings settings_;

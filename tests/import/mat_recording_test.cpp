@@ -16,11 +16,7 @@ TEST_P(MatRecording, ReadsTheNamedVariablesBitForBit) {
   const std::string p = write_mat("rec.mat", columns_, GetParam());
   ASSERT_TRUE(looks_like_mat_file(p));
   const Recording rec = read_mat_recording(p, {});
-  EXPECT_EQ(rec.t.values, columns_.values[0]);
-  EXPECT_EQ(rec.r.values, columns_.values[1]);
-  EXPECT_EQ(rec.y.values, columns_.values[2]);
-  EXPECT_EQ(rec.e.values, columns_.values[3]);
-  EXPECT_FALSE(rec.u.present);
+  expect_example_columns(rec);
   const ImportedTask t = check_recording(rec, settings_, config_, "paper.toml");
   EXPECT_EQ(t.data.y, columns_.values[2]);
 }

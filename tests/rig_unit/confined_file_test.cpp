@@ -12,6 +12,7 @@
 #include <fstream>
 
 #include "ffrig/rig/task_log.hpp"
+#include "temp_folder.hpp"
 
 namespace ffrig::rig {
 namespace {
@@ -21,15 +22,11 @@ namespace fs = std::filesystem;
 class ConfinedFile : public ::testing::Test {
  protected:
   void SetUp() override {
-    char tmpl[] = "/tmp/ffrig-confined-XXXXXX";
-    ASSERT_NE(::mkdtemp(tmpl), nullptr);
-    base_ = tmpl;
     session_ = base_ / "session";
     fs::create_directories(session_);
     write(session_ / "task_0000.lcmlog", "task bytes");
     write(base_ / "outside.lcmlog", "secret");
   }
-  void TearDown() override { fs::remove_all(base_); }
   static void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
   std::string refusal(const fs::path& p, FileReadLimits limits = {}) {
     try {
@@ -39,7 +36,9 @@ class ConfinedFile : public ::testing::Test {
     }
     return "";
   }
-  fs::path base_, session_;
+  test::TempFolder folder_{"ffrig-confined"};
+  const fs::path& base_ = folder_.path();
+  fs::path session_;
 };
 
 TEST_F(ConfinedFile, ReadsARegularFileInsideTheFolder) {

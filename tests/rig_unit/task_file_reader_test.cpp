@@ -22,6 +22,7 @@
 #include "../node_unit/sealed_task_file.hpp"
 #include "allocated_bytes.hpp"
 #include "example_task.hpp"
+#include "temp_folder.hpp"
 #include "test_auth.hpp"
 
 namespace ffrig::rig {
@@ -56,9 +57,6 @@ Outcome outcome_of(Read read) {
 class TaskFileReaderTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    char tmpl[] = "/tmp/ffrig-reader-XXXXXX";
-    ASSERT_NE(::mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
     for (std::int64_t task = 0; task < 2; ++task) {
       paths_.push_back((dir_ / fmt::format("task_{:04d}.lcmlog", task)).string());
       test::write_sealed_task_file(paths_.back(), testing::example_task(config_, task), auth_);
@@ -66,7 +64,6 @@ class TaskFileReaderTest : public ::testing::Test {
     std::ifstream in(paths_[0], std::ios::binary);
     original_.assign(std::istreambuf_iterator<char>(in), {});
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   std::string write_variant(const std::vector<std::uint8_t>& bytes) {
     const std::string p = (dir_ / "variant.lcmlog").string();
@@ -118,7 +115,8 @@ class TaskFileReaderTest : public ::testing::Test {
   RigConfig config_ = small_paper_setup();
   MessageBounds bounds_;
   AuthSettings auth_ = test::test_auth();
-  fs::path dir_;
+  test::TempFolder folder_{"ffrig-reader"};
+  const fs::path& dir_ = folder_.path();
   std::vector<std::string> paths_;
   std::vector<std::uint8_t> original_;
   TaskFileReader reused_{config_, bounds_, &auth_};

@@ -12,6 +12,7 @@
 #include "ffrig/closed_loop.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/rig_config.hpp"
+#include "same_update.hpp"
 #include "test_helpers.hpp"
 
 namespace ffrig {
@@ -257,12 +258,7 @@ TEST(EstimatorErrors, MethodPrerequisites) {
 
 // --- batched updates: lane i is estimate_update of request i alone, bit for bit ---
 
-bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
-}
-
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+using test::same_bits;
 
 // The batch's answer for lane i against estimate_update on the request alone (fresh cache).
 void expect_lane_is_alone(const LoopModel& model, const EstimatorConfig& est,
@@ -272,17 +268,7 @@ void expect_lane_is_alone(const LoopModel& model, const EstimatorConfig& est,
   try {
     const Update alone = estimate_update(model, est, *request.task, request.second);
     ASSERT_TRUE(lane.update.has_value()) << what << ": the lane failed, alone it did not";
-    const Update& u = *lane.update;
-    EXPECT_TRUE(same_bits(u.theta_next, alone.theta_next)) << what;
-    EXPECT_TRUE(same_bits(u.delta, alone.delta)) << what;
-    EXPECT_TRUE(same_bits(u.covariance, alone.covariance)) << what;
-    EXPECT_TRUE(same_bits(u.condition_number, alone.condition_number)) << what;
-    EXPECT_TRUE(same_bits(u.residual_rms, alone.residual_rms)) << what;
-    EXPECT_EQ(u.bootstrap_steps, alone.bootstrap_steps) << what;
-    EXPECT_EQ(u.bootstrap_converged, alone.bootstrap_converged) << what;
-    EXPECT_EQ(u.warnings, alone.warnings) << what;
-    EXPECT_EQ(u.task, alone.task) << what;
-    EXPECT_EQ(u.second_task, alone.second_task) << what;
+    test::expect_same_update(*lane.update, alone, what);
   } catch (const Error& alone) {
     ASSERT_TRUE(lane.error) << what << ": alone it threw " << alone.what();
     try {

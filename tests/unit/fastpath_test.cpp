@@ -14,6 +14,7 @@
 #include "ffrig/instrument_table.hpp"
 #include "ffrig/rig_config.hpp"
 #include "ffrig/theory.hpp"
+#include "same_update.hpp"
 #include "test_helpers.hpp"
 
 namespace ffrig {
@@ -21,27 +22,8 @@ namespace {
 
 using test::paper_task;
 
-bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
-}
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-
-void expect_same(const Update& fast, const Update& ref, const std::string& what) {
-  EXPECT_EQ(fast.method, ref.method) << what;
-  EXPECT_TRUE(same_bits(fast.theta_next, ref.theta_next)) << what;
-  EXPECT_TRUE(same_bits(fast.delta, ref.delta)) << what;
-  EXPECT_TRUE(same_bits(fast.covariance, ref.covariance)) << what;
-  EXPECT_TRUE(same_bits(fast.std, ref.std)) << what;
-  EXPECT_TRUE(same_bits(fast.condition_number, ref.condition_number)) << what;
-  EXPECT_TRUE(same_bits(fast.residual_rms, ref.residual_rms)) << what;
-  EXPECT_TRUE(same_bits(fast.lambda_hat, ref.lambda_hat)) << what;
-  EXPECT_EQ(fast.bootstrap_steps, ref.bootstrap_steps) << what;
-  EXPECT_EQ(fast.bootstrap_converged, ref.bootstrap_converged) << what;
-  EXPECT_EQ(fast.warnings, ref.warnings) << what;
-  EXPECT_EQ(fast.task, ref.task) << what;
-  EXPECT_EQ(fast.second_task, ref.second_task) << what;
-}
+using test::expect_same_update;
+using test::same_bits;
 
 // Estimator settings the fast path has separate code for: the plain instrument, and the general
 // criterion (prefilter L, lagged instruments, a weighting W).
@@ -83,10 +65,11 @@ void expect_fast_path_equals_reference(Method method) {
       const Update ref = estimate_update(model, est, first[l], two ? &second[l] : nullptr);
       EXPECT_EQ(ref.method, method) << what;
       ASSERT_TRUE(lanes[l].update.has_value()) << what;
-      expect_same(*lanes[l].update, ref, what);
+      expect_same_update(*lanes[l].update, ref, what);
       // One request alone through the fast path, with the cache of the batch.
-      expect_same(estimate_update_fast(model, est, first[l], two ? &second[l] : nullptr, cache),
-                  ref, what + " (alone)");
+      expect_same_update(
+          estimate_update_fast(model, est, first[l], two ? &second[l] : nullptr, cache), ref,
+          what + " (alone)");
     }
   }
 }
@@ -192,7 +175,7 @@ TEST(ToyInstrument, WithoutDelayIsMethod1BitForBit) {
   Update z0 = estimate_update(loop_model(c), est, d);
   EXPECT_EQ(z0.method, toy.method());
   z0.method = Method::kMethod1;
-  expect_same(z0, m1, "d = 0");
+  expect_same_update(z0, m1, "d = 0");
   // Table I from the row as well: d = 0 has m1's covariance, bit for bit.
   const TheoryPoint at{c.theta0, c.theta0, Eigen::VectorXd()};
   const auto p_z0 =
