@@ -9,12 +9,6 @@ import rig
 N, TS = 6000, 5e-4
 
 
-def inprocess(config):
-    reference = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"), config])
-    rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
-    return json.loads(reference.stdout)
-
-
 def logged_late(work, task):
     path = os.path.join(work.file("log"), f"task_{task:04d}.lcmlog")
     r = rig.run([os.path.join(rig.TEST_BIN, "servo_late_count"), path])
@@ -61,7 +55,7 @@ def check_priorities(procs):
 
 def run_session(work, config, tasks):
     """Runs the session; returns (summary, procs) with the rig already stopped (all exit 0)."""
-    expected = inprocess(config)
+    expected = rig.inprocess_thetas(config)
     procs = rig.start_rig(work, config)
     controller = rig.start(work, "ffrig-controller", "--config", config)
     code = controller.wait(30 + 10 * tasks)

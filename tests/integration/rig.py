@@ -221,6 +221,30 @@ def fnv1a64(path):
     return f"{h:016x}"
 
 
+def inprocess_thetas(config):
+    """The in-process engine's theta sequence for `config` (tests/integration/inprocess_thetas),
+    the reference a rig session is held to bit for bit (check_thetas_equal)."""
+    reference = run([os.path.join(TEST_BIN, "inprocess_thetas"), config])
+    check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
+    return json.loads(reference.stdout)
+
+
+def run_session(work, config, timeout):
+    """A whole session on the real rig: plant, logger and tuner, then the controller until it
+    ends the session (within `timeout` s, exit 0), then the others stopped cleanly. Returns the
+    controller's summary."""
+    procs = start_rig(work, config)
+    controller = start(work, "ffrig-controller", "--config", config)
+    code = controller.wait(timeout)
+    if code != 0:
+        controller.dump()
+    check(code == 0, "controller finished the session and exited 0")
+    codes = stop_all(procs)
+    check(all(c == 0 for c in codes.values()),
+          "plant, logger and tuner shut down cleanly on SIGTERM")
+    return summary(work)
+
+
 def check_thetas_equal(got, expected):
     """A rig session's summary (`got`) ran the in-process engine's theta sequence, bit for bit,
     and applied as many updates."""
@@ -271,9 +295,7 @@ def attacked_session(work, config, attacker_args):
     then `attacker_args`) ready on the bus, and last the controller, which starts the session.
     Returns (expected, procs, status, attacker, controller); procs holds the rig and the
     controller."""
-    reference = run([os.path.join(TEST_BIN, "inprocess_thetas"), config])
-    check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
-    expected = json.loads(reference.stdout)
+    expected = inprocess_thetas(config)
     procs = start_rig(work, config)
     status = start(work, "ffrig-status", "--config", config, "--follow", "--idle-timeout", "30",
                    "--ready-file", work.file("status.ready"))

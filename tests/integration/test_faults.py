@@ -195,9 +195,7 @@ rig.check(tuned + refused >= sum(1 for t in summary["tasks"] if t.get("usable"))
 
 if expect_all_tuned:
     rig.check(tuned == TASKS, f"{case}: every task tuned ({tuned} of {TASKS})")
-    reference = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"), config])
-    rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
-    expected = json.loads(reference.stdout)
+    expected = rig.inprocess_thetas(config)
     for e, g in zip(expected["tasks"], summary["tasks"]):
         rig.check(g["theta_hex"] == e["theta_hex"],
                   f"task {e['task']}: theta {g['theta_hex']} == "

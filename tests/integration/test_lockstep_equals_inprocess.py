@@ -11,21 +11,8 @@ tasks = 4
 work = rig.Workdir("lockstep-" + method)
 config = rig.rig_config(work, method=method, tasks=tasks)
 
-reference = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"), config])
-rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
-expected = json.loads(reference.stdout)
-
-procs = rig.start_rig(work, config)
-controller = rig.start(work, "ffrig-controller", "--config", config)
-code = controller.wait(100)
-if code != 0:
-    controller.dump()
-rig.check(code == 0, "controller finished the session and exited 0")
-codes = rig.stop_all(procs)
-rig.check(all(c == 0 for c in codes.values()),
-          "plant, logger and tuner shut down cleanly on SIGTERM")
-
-got = rig.summary(work)
+expected = rig.inprocess_thetas(config)
+got = rig.run_session(work, config, 100)
 rig.check(got["complete"], "the session is complete")
 rig.check(len(got["tasks"]) == tasks, f"{tasks} tasks ran")
 rig.check_thetas_equal(got, expected)

@@ -1,8 +1,6 @@
 """A rational Cff = B/A (issue 25) over LCM in lockstep: the two-mass stage of
 tests/unit/two_mass_setup.hpp, exactly in the model set, gives the in-process engine's theta
 sequence bit for bit, B/A runs in the controller without a heap call, and theta moves."""
-import json
-import os
 
 import rig
 
@@ -33,18 +31,8 @@ theta_timeout = 60.0
 [logger]
 dir = "{work.file('log')}"
 """)
-reference = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"), config])
-rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
-expected = json.loads(reference.stdout)
-procs = rig.start_rig(work, config)
-controller = rig.start(work, "ffrig-controller", "--config", config)
-code = controller.wait(200)
-if code != 0:
-    controller.dump()
-rig.check(code == 0, "controller finished")
-codes = rig.stop_all(procs)
-rig.check(all(c == 0 for c in codes.values()), "plant, logger and tuner shut down cleanly")
-got = rig.summary(work)
+expected = rig.inprocess_thetas(config)
+got = rig.run_session(work, config, 200)
 rig.check(got["complete"], "complete")
 rig.check_thetas_equal(got, expected)
 rig.check(got["tasks"][0]["theta_hex"] != got["final_theta_hex"], "theta moved")

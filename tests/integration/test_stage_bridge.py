@@ -43,10 +43,7 @@ rig.check(0.8 * LAMBDA < rms < 1.5 * LAMBDA,
           f"the last task's rms(e) {rms:.3e} m is close to lambda {LAMBDA:.1e} m")
 
 # The bridge's stand-in is ffrig-plant's emulator: the in-process engine's thetas, bit for bit.
-reference = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"),
-                     os.path.join(session, "rig.toml")])
-rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
-expected = json.loads(reference.stdout)
+expected = rig.inprocess_thetas(os.path.join(session, "rig.toml"))
 for e, g in zip(expected["tasks"], s["tasks"]):
     rig.check(g["theta_hex"] == e["theta_hex"],
               f"task {e['task']}: theta {g['theta_hex']} == in-process {e['theta_hex']}")

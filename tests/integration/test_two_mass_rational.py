@@ -41,10 +41,7 @@ lab.check_clean(netns, session)
 
 # The same theta sequence as the in-process engine (ffrig-session's) on the rig's own config,
 # bit for bit.
-inproc = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"),
-                  os.path.join(session, "rig.toml")])
-rig.check(inproc.returncode == 0, f"in-process engine ran ({inproc.stderr.strip()})")
-expected = json.loads(inproc.stdout)
+expected = rig.inprocess_thetas(os.path.join(session, "rig.toml"))
 rig.check(len(expected["tasks"]) == TASKS, f"the in-process engine ran {TASKS} tasks")
 for e, g in zip(expected["tasks"], report["tasks"]):
     rig.check(g["theta_hex"] == e["theta_hex"],
