@@ -27,6 +27,7 @@
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/priority.hpp"
+#include "ffrig/rig/process_start.hpp"
 #include "ffrig/rig/realtime.hpp"
 #include "ffrig/rig/repair.hpp"
 #include "ffrig/rig/shutdown.hpp"
@@ -54,32 +55,23 @@ int run(int argc, char** argv) {
       "(task_NNNN.lcmlog, playable with lcm-logplayer) plus session.lcmlog and index.json, and "
       "announces each finished task file on FFRIG_TASK_FILE. Started on a folder that holds a "
       "session's index.json, it resumes that session."};
-  std::string config_path = default_config_path();
-  std::string url, dir;
-  std::vector<std::string> config_overrides;
-  add_override_option(app, config_overrides);
-  app.add_option("--config", config_path, "rig configuration (TOML)");
-  app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
+  ProcessOptions options;
+  std::string dir;
+  add_process_options(app, options);
   app.add_option("--dir", dir, "session folder (default: [logger] dir)");
-  AuthOptions auth_options;
-  add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
 
-  const LoadedConfig config = load_config(config_path, config_overrides);
-  const std::string bus = bus_url(config.process.lcm, url);
-  install_shutdown_handlers();
-  raise_priority(config.process.logger.nice, "ffrig-logger");
-  // Realtime clock: SCHED_FIFO below the loop (README, "The realtime clock"); in lockstep the
-  // loop runs at normal priority and so does the logger.
-  if (config.process.controller.clock == ClockMode::kRealtime)
-    enter_realtime({config.process.logger.realtime_priority, false, -1}, "ffrig-logger");
-  auto lcm = open_bus(bus);
-  const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
-  Heartbeat heartbeat(bus, "logger", config.process.lcm.heartbeat_period, auth);
-  // the servo samples on their own port (bus.hpp); every socket it receives on bounded
-  RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-logger");
+  const LoadedConfig config = load_config(options.config_path, options.config_overrides);
+  const std::string bus = bus_url(config.process.lcm, options.url);
+  // Realtime clock: SCHED_FIFO below the loop (README, "The realtime clock"). The servo samples
+  // come on their own port (bus.hpp).
+  ProcessBus process(
+      config, bus, options.auth, "logger",
+      {config.process.logger.nice, {config.process.logger.realtime_priority, false, -1}});
+  RigBus& rig_bus = process.bus;
+  Heartbeat& heartbeat = process.heartbeat;
   LoggerNode node(config, expand_time(dir.empty() ? config.process.logger.dir : dir), rig_bus,
-                  heartbeat, auth);
+                  heartbeat, process.auth);
   heartbeat.set_state(state::kIdle);
   heartbeat.start();
   fmt::print("ffrig-logger: logging the rig's {} channels from {} into {}\n", kChannels.size(), bus,

@@ -9,6 +9,7 @@
 #include "ffrig/rig/bus_url.hpp"
 #include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/process_start.hpp"
 #include "ffrig/rig/realtime.hpp"
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/rig/shutdown.hpp"
@@ -22,30 +23,19 @@ int run(int argc, char** argv) {
   CLI::App app{
       "ffrig-plant: the emulated stage. Answers each u(k) on FFRIG_PLANT_U with y(k) on "
       "FFRIG_PLANT_Y (true system and noise from the config; noise seeded per task)."};
-  std::string config_path = default_config_path();
-  std::string url;
-  AuthOptions auth_options;
-  std::vector<std::string> config_overrides;
-  add_override_option(app, config_overrides);
-  app.add_option("--config", config_path, "rig configuration (TOML)");
-  app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
-  add_auth_options(app, auth_options);
+  ProcessOptions options;
+  add_process_options(app, options);
   CLI11_PARSE(app, argc, argv);
 
-  const LoadedConfig config = load_config(config_path, config_overrides);
-  const std::string bus = bus_url(config.process.lcm, url);
-  install_shutdown_handlers();
+  const LoadedConfig config = load_config(options.config_path, options.config_overrides);
+  const std::string bus = bus_url(config.process.lcm, options.url);
   const auto& ps = config.process.plant_sim;
-  // Realtime only (the lockstep loop at SCHED_FIFO would starve the logger); before the bus
-  // opens, so that LCM's receive thread inherits the policy.
-  if (config.process.controller.clock == ClockMode::kRealtime)
-    enter_realtime({ps.realtime_priority, ps.lock_memory, ps.cpu}, "ffrig-plant");
-  auto lcm = open_bus(bus);
-  const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
-  Heartbeat heartbeat(bus, "plant", config.process.lcm.heartbeat_period, auth);
-  // u and y each on a port of their own (bus.hpp); every socket it receives on bounded
-  RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-plant");
-  PlantNode node(config, rig_bus, heartbeat, auth);
+  // u and y each on a port of their own (bus.hpp).
+  ProcessBus process(config, bus, options.auth, "plant",
+                     {0, {ps.realtime_priority, ps.lock_memory, ps.cpu}});
+  RigBus& rig_bus = process.bus;
+  Heartbeat& heartbeat = process.heartbeat;
+  PlantNode node(config, rig_bus, heartbeat, process.auth);
   heartbeat.set_state(state::kIdle);
   heartbeat.start();
   fmt::print(

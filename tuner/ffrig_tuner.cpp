@@ -23,6 +23,7 @@
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/priority.hpp"
+#include "ffrig/rig/process_start.hpp"
 #include "ffrig/rig/realtime.hpp"
 #include "ffrig/rig/shutdown.hpp"
 #include "ffrig/rig/task_log.hpp"
@@ -37,15 +38,12 @@ int run(int argc, char** argv) {
   CLI::App app{
       "ffrig-tuner: estimates theta^{j+1} from task data with the instrument of [tuning] method "
       "(or --method). Exactly one of --log, --watch, --live."};
-  std::string config_path = default_config_path();
-  std::string url, method, dir;
+  ProcessOptions options;
+  std::string method, dir;
   std::vector<std::string> logs;
   bool watch = false, live = false, once = false;
   std::string json_out_path;
-  std::vector<std::string> config_overrides;
-  app.add_option("--config", config_path, "rig configuration (TOML)");
-  add_override_option(app, config_overrides);
-  app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
+  add_process_options(app, options);
   app.add_option("--method", method,
                  "instrument: " + method_names() + " (default: [tuning] method)");
   app.add_option("--log", logs, "a logged task file; prints the update as JSON (m2: two files)");
@@ -58,8 +56,6 @@ int run(int argc, char** argv) {
   app.add_option("--json-out", json_out_path,
                  "also write each update here, one JSON object per line (as printed)");
   app.add_flag("--once", once, "--watch/--live: exit after the first update (0) or refusal (1)");
-  AuthOptions auth_options;
-  add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
   if ((logs.empty() ? 0 : 1) + (watch ? 1 : 0) + (live ? 1 : 0) != 1) {
     fmt::print(stderr,
@@ -67,7 +63,7 @@ int run(int argc, char** argv) {
     return 2;
   }
 
-  LoadedConfig config = load_config(config_path, config_overrides);
+  LoadedConfig config = load_config(options.config_path, options.config_overrides);
   // --json-out: every update also as one JSON line in this file, for scripts (they read the
   // file, not this process's output).
   std::ofstream json_out;
@@ -76,30 +72,25 @@ int run(int argc, char** argv) {
     if (!json_out) throw IoError("--json-out " + json_out_path + ": cannot write there");
   }
   if (!method.empty()) config.rig.estimator.method = parse_method(method);
-  const std::string bus = bus_url(config.process.lcm, url);
+  const std::string bus = bus_url(config.process.lcm, options.url);
   if (!logs.empty()) {
     // Offline: no bus needed; an in-memory provider stands in. The files' events are verified
     // with the key (of any one session unless the config or --session-id names it).
-    const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path, logs);
+    const AuthSettings auth = auth_settings(config.process.lcm, options.auth, config.path, logs);
     auto lcm = std::make_unique<lcm::LCM>("memq://");
     Heartbeat heartbeat("memq://", "tuner", 60.0, auth);
     TunerNode node(config, *lcm, heartbeat, false, true, auth);
     if (json_out.is_open()) node.also_write_updates_to(&json_out);
     return node.offline(logs);
   }
-  install_shutdown_handlers();
-  raise_priority(config.process.tuner.nice, "ffrig-tuner");
-  // Realtime clock: SCHED_FIFO below the loop (README, "The realtime clock"), before the bus
-  // opens so that LCM's receive thread inherits it; in lockstep, normal priority like the loop.
-  if (config.process.controller.clock == ClockMode::kRealtime)
-    enter_realtime({config.process.tuner.realtime_priority, false, -1}, "ffrig-tuner");
-  auto lcm = open_bus(bus);
-  const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
-  Heartbeat heartbeat(bus, "tuner", config.process.lcm.heartbeat_period, auth);
+  // Realtime clock: SCHED_FIFO below the loop (README, "The realtime clock"). --live: the servo
+  // samples on their own port (bus.hpp).
+  ProcessBus process(
+      config, bus, options.auth, "tuner",
+      {config.process.tuner.nice, {config.process.tuner.realtime_priority, false, -1}});
+  Heartbeat& heartbeat = process.heartbeat;
   const std::string folder = confinement_folder(dir.empty() ? config.process.logger.dir : dir);
-  // --live: the servo samples on their own port (bus.hpp); every socket it receives on bounded
-  RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-tuner");
-  TunerNode node(config, rig_bus, heartbeat, live, once, auth, folder);
+  TunerNode node(config, process.bus, heartbeat, live, once, process.auth, folder);
   if (json_out.is_open()) node.also_write_updates_to(&json_out);
   node.warm_up();
   heartbeat.set_state(live ? state::kListening : state::kWatching);
