@@ -38,6 +38,18 @@ Eigen::VectorXd to_eigen(const py::handle& x, const char* what) {
   return Eigen::Map<const Eigen::VectorXd>(a.data(), a.size());
 }
 
+TaskData task_from_arrays(std::int64_t task, const py::handle& theta, const py::handle& r,
+                          const py::handle& y, const py::handle& e, const py::handle& u) {
+  TaskData t;
+  t.task = task;
+  t.theta = to_eigen(theta, "theta");
+  t.r = to_vector(r, "r");
+  t.y = to_vector(y, "y");
+  t.e = to_vector(e, "e");
+  if (!u.is_none()) t.u = to_vector(u, "u");
+  return t;
+}
+
 py::array_t<double> copy_array(const std::vector<double>& v) {
   py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
   std::copy(v.begin(), v.end(), a.mutable_data());

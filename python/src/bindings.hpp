@@ -14,6 +14,7 @@
 
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/rig_config.hpp"
+#include "ffrig/task_data.hpp"
 
 namespace ffrig::python {
 
@@ -47,6 +48,9 @@ std::string module_data_dir();
 // std::vector the core's TaskData holds. `what` names the argument in errors.
 std::vector<double> to_vector(const py::handle& x, const char* what);
 Eigen::VectorXd to_eigen(const py::handle& x, const char* what);
+/// A task from Python's arrays (u optional: None), as Task(...) and estimate_update take them.
+TaskData task_from_arrays(std::int64_t task, const py::handle& theta, const py::handle& r,
+                          const py::handle& y, const py::handle& e, const py::handle& u);
 // Arrays out. A copy into a new NumPy array (for data the core does not keep).
 py::array_t<double> copy_array(const std::vector<double>& v);
 py::array_t<double> copy_array(const Eigen::VectorXd& v);

@@ -103,13 +103,7 @@ void bind_estimator(py::module_& m) {
          std::int64_t second_task) {
         const ConfigPtr c = config_or_default(config);
         const EstimatorConfig est = estimator_for(*c, method);
-        TaskData t;
-        t.task = task;
-        t.theta = to_eigen(theta, "theta");
-        t.r = to_vector(r, "r");
-        t.y = to_vector(y, "y");
-        t.e = to_vector(e, "e");
-        if (!u.is_none()) t.u = to_vector(u, "u");
+        const TaskData t = task_from_arrays(task, theta, r, y, e, u);
         if (second_y.is_none() != second_e.is_none())
           throw ConfigError("m2: give both second_y and second_e (or neither)");
         if (second_y.is_none()) return estimate(*c, est, t, nullptr);

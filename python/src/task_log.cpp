@@ -10,6 +10,7 @@
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/numbered_log.hpp"
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/task_data.hpp"
 
@@ -29,24 +30,9 @@ void write_task_file(const std::string& path, const TaskData& t, const RigConfig
   const std::size_t n = t.samples();
   if (t.y.size() != n || t.e.size() != n || (!t.u.empty() && t.u.size() != n))
     throw LengthMismatchError("write_task_log: signal lengths differ");
-  lcm::LogFile log(path, "w");
-  if (!log.good()) throw rig::LogFileError("write_task_log: cannot write " + path);
   rig::Signer signer(auth);
-  std::vector<std::uint8_t> buf;
-  std::int64_t count = 0;
-  auto put = [&](const char* channel, const auto& msg) {
-    const auto size = static_cast<std::size_t>(msg.getEncodedSize());
-    buf.resize(size + rig::kTrailerBytes);
-    msg.encode(buf.data(), 0, static_cast<int>(size));
-    const std::size_t sealed = signer.seal(channel, buf.data(), size, buf.size());
-    lcm::LogEvent ev{};
-    ev.eventnum = count;
-    ev.timestamp = 1000 * count++;
-    ev.channel = channel;
-    ev.datalen = static_cast<std::int32_t>(sealed);
-    ev.data = buf.data();
-    if (log.writeEvent(&ev) != 0) throw rig::LogFileError("write_task_log: cannot write " + path);
-  };
+  rig::NumberedLog log(path, &signer);
+  auto put = [&](const char* channel, const auto& msg) { log.put(channel, msg); };
   put(rig::channel::kTaskStart, rig::make_task_start(config, "lockstep", t.task, t.theta, t.r));
   for (std::size_t k = 0; k < n; ++k) {
     ffrig_lcm::servo_sample_t s{};
@@ -74,16 +60,8 @@ void bind_task_log(py::module_& m) {
                        "The measured data of one task. The signals are read-only views of the "
                        "task's own vectors (no copies).")
       .def(py::init([](const py::object& r, const py::object& y, const py::object& e,
-                       const py::object& theta, const py::object& u, std::int64_t task) {
-             TaskData t;
-             t.task = task;
-             t.theta = to_eigen(theta, "theta");
-             t.r = to_vector(r, "r");
-             t.y = to_vector(y, "y");
-             t.e = to_vector(e, "e");
-             if (!u.is_none()) t.u = to_vector(u, "u");
-             return t;
-           }),
+                       const py::object& theta, const py::object& u,
+                       std::int64_t task) { return task_from_arrays(task, theta, r, y, e, u); }),
            py::arg("r"), py::arg("y"), py::arg("e"), py::arg("theta"), py::kw_only(),
            py::arg("u") = py::none(), py::arg("task") = 0)
       .def_readonly("task", &TaskData::task, "task id")

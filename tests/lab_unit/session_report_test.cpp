@@ -14,6 +14,7 @@
 
 #include "ffrig/lab/session_log.hpp"
 #include "ffrig/records/task_end_json.hpp"
+#include "ffrig/rig/numbered_log.hpp"
 #include "ffrig/rig/task_log.hpp"
 
 namespace ffrig::lab {
@@ -294,21 +295,11 @@ TEST(SessionLog, ReadsASignedLogAndNamesAnAlteredEvent) {
   rig::Signer signer(auth);
   const std::string path = (dir / "session.lcmlog").string();
   {
-    lcm::LogFile log(path, "w");
-    std::int64_t n = 0;
+    rig::NumberedLog log(path, &signer);
     auto put = [&](const char* channel, const auto& m, bool alter = false) {
-      std::vector<std::uint8_t> buf(static_cast<std::size_t>(m.getEncodedSize()) +
-                                    rig::kTrailerBytes);
-      const int size = m.encode(buf.data(), 0, m.getEncodedSize());
-      buf.resize(signer.seal(channel, buf.data(), static_cast<std::size_t>(size), buf.size()));
-      if (alter) buf[10] ^= 1;
-      lcm::LogEvent ev{};
-      ev.eventnum = n;
-      ev.timestamp = 1000 * n++;
-      ev.channel = channel;
-      ev.datalen = static_cast<std::int32_t>(buf.size());
-      ev.data = buf.data();
-      log.writeEvent(&ev);
+      std::vector<std::uint8_t> bytes = log.encoded(channel, m);
+      if (alter) bytes[10] ^= 1;
+      log.put_bytes(channel, std::move(bytes));
     };
     const SessionMessages s = tuned_session();
     put(rig::channel::kTaskStart, s.starts.at(0));

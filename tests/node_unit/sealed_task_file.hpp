@@ -12,31 +12,17 @@
 
 #include "../rig_unit/example_task.hpp"
 #include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/numbered_log.hpp"
 
 namespace ffrig::rig::test {
 
 inline void write_sealed_task_file(const std::string& path, const testing::ExampleTask& t,
                                    const AuthSettings& auth) {
-  lcm::LogFile log(path, "w");
-  ASSERT_TRUE(log.good()) << path;
   Signer signer(auth);
-  std::int64_t n = 0;
-  auto put = [&](const char* channel, const auto& m) {
-    std::vector<std::uint8_t> buf(static_cast<std::size_t>(m.getEncodedSize()) + kTrailerBytes);
-    const int size = m.encode(buf.data(), 0, static_cast<int>(buf.size()));
-    const std::size_t sealed =
-        signer.seal(channel, buf.data(), static_cast<std::size_t>(size), buf.size());
-    lcm::LogEvent ev{};
-    ev.eventnum = n;
-    ev.timestamp = 1000 * n++;
-    ev.channel = channel;
-    ev.datalen = static_cast<std::int32_t>(sealed);
-    ev.data = buf.data();
-    log.writeEvent(&ev);
-  };
-  put(channel::kTaskStart, t.start);
-  for (const auto& s : t.servo) put(channel::kServo, s);
-  put(channel::kTaskEnd, t.end);
+  NumberedLog log(path, &signer);
+  log.put(channel::kTaskStart, t.start);
+  for (const auto& s : t.servo) log.put(channel::kServo, s);
+  log.put(channel::kTaskEnd, t.end);
 }
 
 }  // namespace ffrig::rig::test

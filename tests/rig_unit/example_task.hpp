@@ -18,6 +18,7 @@
 
 #include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/numbered_log.hpp"
 #include "ffrig/rig_config.hpp"
 
 namespace ffrig::rig::testing {
@@ -56,20 +57,8 @@ enum class ServoEvents { kBlocks, kSamples };
 
 inline void write_task_file(const std::string& path, const ExampleTask& t,
                             ServoEvents servo = ServoEvents::kSamples) {
-  lcm::LogFile log(path, "w");
-  if (!log.good()) throw std::runtime_error("cannot write " + path);
-  std::int64_t n = 0;
-  auto put = [&](const char* channel, const auto& m) {
-    std::vector<std::uint8_t> buf(static_cast<std::size_t>(m.getEncodedSize()));
-    m.encode(buf.data(), 0, static_cast<int>(buf.size()));
-    lcm::LogEvent ev{};
-    ev.eventnum = n;
-    ev.timestamp = 1000 * n++;
-    ev.channel = channel;
-    ev.datalen = static_cast<std::int32_t>(buf.size());
-    ev.data = buf.data();
-    log.writeEvent(&ev);
-  };
+  NumberedLog log(path, nullptr);
+  auto put = [&](const char* channel, const auto& m) { log.put(channel, m); };
   put(channel::kTaskStart, t.start);
   if (servo == ServoEvents::kSamples) {
     for (const auto& s : t.servo) put(channel::kServo, s);
