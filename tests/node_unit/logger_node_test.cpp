@@ -26,6 +26,7 @@
 #include "ffrig/rig/task_log.hpp"
 #include "fnv1a_oracle.hpp"
 #include "memq_bus.hpp"
+#include "node_on_memq.hpp"
 
 namespace ffrig::rig {
 namespace {
@@ -37,11 +38,9 @@ constexpr long kSamples = 2000;  // 1 s: the paper's reference needs 0.92 s
 
 using ffrig::test::fnv1a64_of_file;
 
-class LoggerOnMemq : public ::testing::Test {
+class LoggerOnMemq : public test::NodeOnMemq {
  protected:
-  LoggerOnMemq() {
-    config_.path = "node-test.toml";
-    config_.rig = paper_setup();
+  LoggerOnMemq() : NodeOnMemq("logger") {
     config_.rig.samples = kSamples;
     // Short repair timers: a test waits for the repair deadline in real time.
     config_.process = parse_process_settings(
@@ -106,10 +105,6 @@ class LoggerOnMemq : public ::testing::Test {
     handle_ready(lcm_);
   }
 
-  lcm::LCM lcm_{"memq://"};
-  LoadedConfig config_;
-  AuthSettings auth_ = test::test_auth();
-  Heartbeat heartbeat_{"memq://", "logger", 10.0, auth_};
   test::StandIn controller_{lcm_, auth_, "controller stand-in"};
   // The controller signs its servo blocks with a sender of their own (their own port).
   test::StandIn servo_sender_{lcm_, auth_, "controller stand-in, servo blocks"};

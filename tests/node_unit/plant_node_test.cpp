@@ -11,15 +11,14 @@
 #include "ffrig/plant.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "memq_bus.hpp"
+#include "node_on_memq.hpp"
 
 namespace ffrig::rig {
 namespace {
 
-class PlantOnMemq : public ::testing::Test {
+class PlantOnMemq : public test::NodeOnMemq {
  protected:
-  PlantOnMemq() {
-    config_.path = "node-test.toml";
-    config_.rig = paper_setup();
+  PlantOnMemq() : NodeOnMemq("plant") {
     controller_.on<ffrig_lcm::plant_output_t>(channel::kPlantOutput,
                                               [this](const auto& y) { answers_.push_back(y); });
   }
@@ -39,10 +38,6 @@ class PlantOnMemq : public ::testing::Test {
   }
   double u_of(std::int64_t k) const { return 0.5 * static_cast<double>(k % 7) - 1.0; }
 
-  lcm::LCM lcm_{"memq://"};
-  LoadedConfig config_;
-  AuthSettings auth_ = test::test_auth();
-  Heartbeat heartbeat_{"memq://", "plant", 10.0, auth_};
   test::StandIn controller_{lcm_, auth_, "controller stand-in"};
   std::vector<ffrig_lcm::plant_output_t> answers_;
 };

@@ -23,6 +23,7 @@
 #include "ffrig/rig/task_log.hpp"
 #include "fnv1a_oracle.hpp"
 #include "memq_bus.hpp"
+#include "node_on_memq.hpp"
 #include "sealed_task_file.hpp"
 
 namespace ffrig::rig {
@@ -38,11 +39,9 @@ bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-class TunerOnMemq : public ::testing::Test {
+class TunerOnMemq : public test::NodeOnMemq {
  protected:
-  TunerOnMemq() {
-    config_.path = "node-test.toml";
-    config_.rig = paper_setup();
+  TunerOnMemq() : NodeOnMemq("tuner") {
     config_.rig.samples = 2000;
     // m1 (z = Psi r, one solve): the example's made-up response (y = r delayed) is no closed
     // loop, so prop's bootstrap through (Cfb + Cff)^-1 would refuse it as unstable.
@@ -88,10 +87,6 @@ class TunerOnMemq : public ::testing::Test {
     return refusals_.empty() ? ffrig_lcm::tuner_refusal_t{} : refusals_[0];
   }
 
-  lcm::LCM lcm_{"memq://"};
-  LoadedConfig config_;
-  AuthSettings auth_ = test::test_auth();
-  Heartbeat heartbeat_{"memq://", "tuner", 10.0, auth_};
   test::StandIn logger_{lcm_, auth_, "logger stand-in"};
   test::StandIn observer_{lcm_, auth_, "observer"};
   testing::ExampleTask task_;

@@ -62,6 +62,11 @@ struct PartRig : PartPorts {
         inbox(ports(), loop),
         repair(ports(), blocks, kept, loop, peers),
         intake(ports(), inbox, repair, summary) {}
+  /// The inbox on FFRIG_THETA and FFRIG_TUNER_REFUSAL, as ControllerNode subscribes it.
+  void subscribe_inbox() {
+    subscribe_c<MidTaskInbox, &MidTaskInbox::on_theta>(lcm, channel::kTheta, &inbox, 1000);
+    subscribe_c<MidTaskInbox, &MidTaskInbox::on_refusal>(lcm, channel::kTunerRefusal, &inbox, 1000);
+  }
   KeptTask kept;
   ServoBlocks blocks;
   TaskLoop loop;

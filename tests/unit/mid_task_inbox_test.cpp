@@ -17,8 +17,7 @@ struct InboxRig : test::PartRig {
   explicit InboxRig(const LoadedConfig& config)
       : PartRig(config), plant(lcm, auth, "plant stand-in"), tuner(lcm, auth, "tuner stand-in") {
     subscribe_c<TaskLoop, &TaskLoop::on_output>(lcm, channel::kPlantOutput, &loop, 1000);
-    subscribe_c<MidTaskInbox, &MidTaskInbox::on_theta>(lcm, channel::kTheta, &inbox, 1000);
-    subscribe_c<MidTaskInbox, &MidTaskInbox::on_refusal>(lcm, channel::kTunerRefusal, &inbox, 1000);
+    subscribe_inbox();
     plant.on<ffrig_lcm::plant_input_t>(channel::kPlantInput, [this](const auto& u) {
       if (during_task) during_task(u);
       ffrig_lcm::plant_output_t y{};

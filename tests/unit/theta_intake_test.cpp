@@ -15,8 +15,7 @@ namespace {
 struct IntakeRig : test::PartRig {
   explicit IntakeRig(const LoadedConfig& config)
       : PartRig(config), tuner(lcm, auth, "tuner stand-in"), observer(lcm, auth, "observer") {
-    subscribe_c<MidTaskInbox, &MidTaskInbox::on_theta>(lcm, channel::kTheta, &inbox, 1000);
-    subscribe_c<MidTaskInbox, &MidTaskInbox::on_refusal>(lcm, channel::kTunerRefusal, &inbox, 1000);
+    subscribe_inbox();
     observer.on<ffrig_lcm::theta_decision_t>(channel::kThetaDecision,
                                              [this](const auto& d) { decisions.push_back(d); });
     TaskRecord t;  // the task just run, as the node records it before the decisions
