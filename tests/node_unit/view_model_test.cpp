@@ -14,6 +14,7 @@
 
 #include <cmath>
 
+#include "../rig_unit/example_theta_update.hpp"
 #include "envelope.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/channels.hpp"
@@ -70,15 +71,7 @@ class ViewOnMemq : public ::testing::Test {
 
 TEST_F(ViewOnMemq, ThetaAndItsIntervalWithTheConsolesDigits) {
   start_task(0);
-  ffrig_lcm::theta_update_t u{};
-  u.task = 0;
-  u.second_task = -1;
-  u.method = "prop";
-  u.n_theta = 2;
-  u.theta_prev = {16.0, 1e-5};
-  u.theta_next = {21.9999988, 2.99923839e-05};
-  u.delta = u.std = {0.0, 0.0};
-  u.covariance = {{0.0, 0.0}, {0.0, 0.0}};
+  ffrig_lcm::theta_update_t u = rig::test::theta_update(0, {21.9999988, 2.99923839e-05});
   u.ci95_low = {21.9999988 - 7.4e-5, 2.99923839e-05 - 2.8e-8};
   u.ci95_high = {21.9999988 + 7.4e-5, 2.99923839e-05 + 2.8e-8};
   u.residual_rms = 2.5e-8;

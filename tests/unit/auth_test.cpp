@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "../rig_unit/example_theta_update.hpp"
+
 namespace ffrig::rig {
 namespace {
 
@@ -88,15 +90,7 @@ TEST_F(AuthTest, TrailerIsTheDocumentedLayoutAndTag) {
 }
 
 TEST_F(AuthTest, LcmDecodesASealedMessageAsTheBareOne) {
-  ffrig_lcm::theta_update_t m{};
-  m.task = 4;
-  m.second_task = -1;
-  m.method = "prop";
-  m.n_theta = 2;
-  m.theta_prev = {16.0, 1e-5};
-  m.theta_next = {22.0, 3e-5};
-  m.delta = m.std = m.ci95_low = m.ci95_high = {0.0, 0.0};
-  m.covariance = {{1.0, 0.0}, {0.0, 1.0}};
+  const ffrig_lcm::theta_update_t m = test::theta_update(4, {22.0, 3e-5});
   std::vector<std::uint8_t> buf(static_cast<std::size_t>(m.getEncodedSize()) + kTrailerBytes);
   const int n = m.encode(buf.data(), 0, m.getEncodedSize());
   const std::size_t total =

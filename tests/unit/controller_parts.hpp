@@ -7,6 +7,7 @@
 #include <string>
 
 #include "../node_unit/memq_bus.hpp"
+#include "../rig_unit/example_theta_update.hpp"
 #include "controller_ports.hpp"
 #include "ffrig/rig_config.hpp"
 #include "kept_task.hpp"
@@ -76,23 +77,5 @@ struct PartRig : PartPorts {
   SessionSummary summary;
   ThetaIntake intake;
 };
-
-/// A theta update from `task` (theta_prev: the paper's theta_init [16, 1e-5]) to `next`.
-inline ffrig_lcm::theta_update_t theta_update(std::int64_t task, const std::vector<double>& next,
-                                              const std::string& method = "prop") {
-  const std::vector<double> init{16.0, 1e-5};
-  ffrig_lcm::theta_update_t u{};
-  u.task = task;
-  u.second_task = -1;
-  u.method = method;
-  u.n_theta = 2;
-  u.theta_prev = init;
-  u.theta_next = next;
-  u.ci95_low = u.ci95_high = next;
-  for (std::size_t i = 0; i < 2; ++i) u.delta.push_back(next[i] - init[i]);
-  u.covariance = {{1e-2, 0.0}, {0.0, 1e-14}};
-  u.std = {0.1, 1e-7};
-  return u;
-}
 
 }  // namespace ffrig::rig::test
