@@ -12,9 +12,11 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../rig_unit/temp_folder.hpp"
+#include "../unit/error_message.hpp"
 #include "ffrig/import/recording_check.hpp"
 #include "ffrig/rig_config.hpp"
 
@@ -109,12 +111,7 @@ class ImportTest : public ::testing::Test {
 /// The message of the ImportError `f` throws ("" if it throws none).
 template <class F>
 std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const ImportError& e) {
-    return e.what();
-  }
-  return "";
+  return ffrig::test::error_message<ImportError>(std::forward<F>(f));
 }
 
 }  // namespace ffrig::import::testing

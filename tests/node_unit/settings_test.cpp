@@ -5,18 +5,14 @@
 
 #include <gtest/gtest.h>
 
+#include "../unit/error_message.hpp"
 #include "ffrig/errors.hpp"
 
 namespace ffrig::rig {
 namespace {
 
 std::string refusal(const std::string& text) {
-  try {
-    parse_process_settings(text, "lab.toml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return ffrig::test::error_message<ConfigError>([&] { parse_process_settings(text, "lab.toml"); });
 }
 
 TEST(ProcessSettings, AnEmptyFileGivesTheDocumentedDefaults) {

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "error_message.hpp"
 #include "ffrig/config_overrides.hpp"
 #include "ffrig/csv.hpp"
 #include "ffrig/errors.hpp"
@@ -16,12 +17,7 @@ namespace ffrig {
 namespace {
 
 std::string error_of(const std::string& toml) {
-  try {
-    parse_rig_config(toml, "test.toml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_message<ConfigError>([&] { parse_rig_config(toml, "test.toml"); });
 }
 
 TEST(ConfigFile, ShippedFileIsThePapersSetup) {

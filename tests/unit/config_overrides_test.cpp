@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "error_message.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/rig/settings.hpp"
@@ -14,12 +15,8 @@ namespace ffrig {
 namespace {
 
 std::string error_of(const std::vector<std::string>& overrides) {
-  try {
-    rig::load_config(default_config_path(), overrides);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_message<ConfigError>(
+      [&] { rig::load_config(default_config_path(), overrides); });
 }
 
 TEST(ConfigOverrides, ReplaceAndAddKeysOfTheFile) {

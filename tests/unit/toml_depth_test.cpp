@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "error_message.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/rig/settings.hpp"
@@ -65,12 +66,7 @@ TEST(TomlDepth, ThePapersConfigPasses) {
 }
 
 std::string config_error(const std::string& path, const std::vector<std::string>& set = {}) {
-  try {
-    rig::load_config(path, set);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_message<ConfigError>([&] { rig::load_config(path, set); });
 }
 
 TEST(TomlDepth, TheIssuesFileAndSetValueAreConfigErrorsNotACrash) {
