@@ -22,6 +22,7 @@
 #include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/guarded_main.hpp"
+#include "ffrig/rig/process_start.hpp"
 #include "ffrig/rig/ready_file.hpp"
 #include "ffrig/rig/shutdown.hpp"
 #include "status_listener.hpp"
@@ -34,15 +35,11 @@ int run(int argc, char** argv) {
       "ffrig-status: listens to the rig's bus (publishes nothing). Prints who is alive with their "
       "heartbeats, channel rates and the last task; --follow prints one line per task of a "
       "running session and exits when the session is over."};
-  std::string config_path = default_config_path();
-  std::string url;
+  ProcessOptions options;
   double wait_s = 1.6, idle_s = 0.0;
   bool follow = false, as_json = false;
   std::string ready_file;
-  std::vector<std::string> config_overrides;
-  app.add_option("--config", config_path, "rig configuration (TOML), for [lcm]");
-  add_override_option(app, config_overrides);
-  app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url)");
+  add_process_options(app, options, "rig configuration (TOML), for [lcm]");
   app.add_option("--wait", wait_s, "[s] how long to listen (status)")->check(CLI::PositiveNumber);
   app.add_flag("--follow", follow, "print one line per task until the session is over");
   app.add_option("--idle-timeout", idle_s,
@@ -58,19 +55,17 @@ int run(int argc, char** argv) {
   app.add_option("--finished", finished,
                  "PROCESS=WHAT: this process ran to its end and exited (scripts/rig status: the "
                  "controller after its session); shown as finished, not missing (repeatable)");
-  AuthOptions auth_options;
-  add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
   if (list_channels) {
     fmt::print("{}", as_json ? channels_json().dump(1) + "\n" : channels_markdown());
     return 0;
   }
 
-  const LoadedConfig config = load_config(config_path, config_overrides);
-  const std::string bus = bus_url(config.process.lcm, url);
+  const LoadedConfig config = load_config(options.config_path, options.config_overrides);
+  const std::string bus = bus_url(config.process.lcm, options.url);
   install_shutdown_handlers();
   auto lcm = open_bus(bus);
-  const AuthSettings auth = auth_settings(config.process.lcm, auth_options, config.path);
+  const AuthSettings auth = auth_settings(config.process.lcm, options.auth, config.path);
   // --follow: the servo samples from their own port (bus.hpp); every socket it receives on bounded
   RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-status");
   StatusListener listener(*lcm, config.rig, follow, as_json, config.process.lcm.queue_capacity,

@@ -23,6 +23,7 @@
 #include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/guarded_main.hpp"
+#include "ffrig/rig/process_start.hpp"
 #include "ffrig/rig/ready_file.hpp"
 #include "ffrig/rig/shutdown.hpp"
 #include "session_files.hpp"
@@ -62,13 +63,10 @@ int run(int argc, char** argv) {
       "ffrig-view: a live page of the rig (theta per task with its 95% interval, the servo error "
       "of the running task, rms(e) per task, heartbeats, refusals and warnings), served over "
       "HTTP from a read-only listener on the bus. Prints the URL with its token at start."};
-  std::string config_path = default_config_path();
-  std::string url, listen = "127.0.0.1:8750", unix_path, ready_file;
+  rig::ProcessOptions options;
+  std::string listen = "127.0.0.1:8750", unix_path, ready_file;
   std::string web_dir, session_dir;
-  std::vector<std::string> config_overrides;
-  app.add_option("--config", config_path, "rig configuration (TOML): [lcm], theta0");
-  add_override_option(app, config_overrides);
-  app.add_option("--lcm-url", url, "LCM provider URL (default: [lcm] url)");
+  rig::add_process_options(app, options, "rig configuration (TOML): [lcm], theta0");
   app.add_option("--listen", listen,
                  "ADDR:PORT to serve on (default 127.0.0.1:8750; 0.0.0.0:PORT for a lab network; "
                  "port 0: any free one); every request needs the printed token");
@@ -81,8 +79,6 @@ int run(int argc, char** argv) {
   app.add_option("--session", session_dir,
                  "serve this finished session from its folder (session.lcmlog, the last two task "
                  "files) instead of listening to the bus; with its rig.toml as --config");
-  rig::AuthOptions auth_options;
-  rig::add_auth_options(app, auth_options);
   CLI11_PARSE(app, argc, argv);
 
   ServerOptions server_options;
@@ -90,12 +86,13 @@ int run(int argc, char** argv) {
   server_options.unix_path = unix_path;
   server_options.web_dir = web_dir.empty() ? data_dir() + "/view" : web_dir;
 
-  const rig::LoadedConfig config = rig::load_config(config_path, config_overrides);
+  const rig::LoadedConfig config = rig::load_config(options.config_path, options.config_overrides);
   // A finished session is read from its files: no bus (a memq:// instance to subscribe on).
-  const std::string bus = session_dir.empty() ? rig::bus_url(config.process.lcm, url) : "memq://";
+  const std::string bus =
+      session_dir.empty() ? rig::bus_url(config.process.lcm, options.url) : "memq://";
   rig::install_shutdown_handlers();
   auto lcm = rig::open_bus(bus);
-  const rig::AuthSettings auth = rig::auth_settings(config.process.lcm, auth_options, config.path);
+  const rig::AuthSettings auth = rig::auth_settings(config.process.lcm, options.auth, config.path);
   rig::RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-view");
   std::vector<double> theta0;
   if (config.rig.plant_form != PlantForm::kCustom)  // a custom plant has no theta0

@@ -33,9 +33,11 @@ struct ProcessOptions {
   AuthOptions auth;
 };
 
-/// --config, --set, --lcm-url and the key's options, into `o`.
-inline void add_process_options(CLI::App& app, ProcessOptions& o) {
-  app.add_option("--config", o.config_path, "rig configuration (TOML)");
+/// --config, --set, --lcm-url and the key's options, into `o` (also for the bus's listeners,
+/// ffrig-status and ffrig-view; `config_help` says what of the config they read).
+inline void add_process_options(CLI::App& app, ProcessOptions& o,
+                                const char* config_help = "rig configuration (TOML)") {
+  app.add_option("--config", o.config_path, config_help);
   add_override_option(app, o.config_overrides);
   app.add_option("--lcm-url", o.url, "LCM provider URL (default: [lcm] url, host-only ttl=0)");
   add_auth_options(app, o.auth);
