@@ -4,6 +4,17 @@ include(GoogleTest)
 file(GLOB FFRIG_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 # The rational basis's Monte Carlo coverage (issue 25) takes minutes: its own binary, label slow.
 list(FILTER FFRIG_UNIT_TESTS EXCLUDE REGEX "rational_covariance_test[.]cpp$")
+# The multi-axis stage (issue 26): core only, its own binaries (unit; the Monte Carlo slow).
+list(FILTER FFRIG_UNIT_TESTS EXCLUDE REGEX "mimo_[a-z_]*test[.]cpp$")
+add_executable(ffrig_mimo_tests unit/mimo_stage_test.cpp unit/mimo_estimator_test.cpp)
+target_link_libraries(ffrig_mimo_tests PRIVATE ffrig_core ffrig_config GTest::gtest_main
+                      ffrig_warnings)
+gtest_discover_tests(ffrig_mimo_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+add_executable(ffrig_mimo_mc_tests unit/mimo_coverage_test.cpp)
+target_link_libraries(ffrig_mimo_mc_tests PRIVATE ffrig_core ffrig_config GTest::gtest_main
+                      ffrig_warnings)
+gtest_discover_tests(ffrig_mimo_mc_tests PROPERTIES LABELS slow TIMEOUT 1200
+                     DISCOVERY_TIMEOUT 60)
 add_executable(ffrig_rational_mc_tests unit/rational_covariance_test.cpp)
 target_link_libraries(ffrig_rational_mc_tests PRIVATE ffrig_core ffrig_config GTest::gtest_main
                       ffrig_warnings)

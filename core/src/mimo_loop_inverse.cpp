@@ -1,0 +1,86 @@
+#include "mimo_loop_inverse.hpp"
+
+#include "ffrig/filter.hpp"
+
+namespace ffrig::internal {
+
+LoopInverse::LoopInverse(const MimoLoopModel& model, const Eigen::VectorXd& theta, bool transposed)
+    : n_(model.axes()) {
+  mimo_inverse_loop_filter(model, theta);  // the stability test of M^-1 (det(Q)'s roots)
+  const std::size_t n = n_;
+  const std::vector<Polynomial> f = model.cff.polynomials(theta);
+  off_.assign(n * n, zero_transfer_function());
+  for (std::size_t a = 0; a < n; ++a) {
+    const TransferFunction& c = model.feedback[a * n + a];
+    const Polynomial& fa = f[a * n + a];
+    // Dc / (Nc + Dc F), as inverse_loop_filter forms it.
+    g_.emplace_back(c.den(), fa.empty() ? c.num() : c.num() + c.den() * fa);
+    for (std::size_t b = 0; b < n; ++b) {
+      if (a == b) continue;
+      const TransferFunction& cab = model.feedback[a * n + b];
+      const Polynomial& fab = f[a * n + b];
+      TransferFunction m = is_zero(cab) ? zero_transfer_function() : cab;
+      if (!fab.empty())
+        m = is_zero(cab) ? TransferFunction::fir(fab)
+                         : TransferFunction(cab.num() + cab.den() * fab, cab.den());
+      if (is_zero(m)) continue;
+      off_[transposed ? b * n + a : a * n + b] = m;
+      diagonal_ = false;
+    }
+  }
+  Eigen::MatrixXd a0 =
+      Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b)
+      if (a != b)
+        a0(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) =
+            g_[a].num()[0] * off_[a * n + b].num()[0];
+  instantaneous_.compute(a0);
+}
+
+void LoopInverse::apply(const std::vector<std::vector<double>>& x,
+                        std::vector<std::vector<double>>& out) const {
+  const std::size_t n = n_;
+  std::size_t N = 0;
+  for (const auto& s : x) N = std::max(N, s.size());
+  out.resize(n);
+  if (diagonal_) {
+    for (std::size_t a = 0; a < n; ++a) {
+      if (x[a].empty()) {
+        out[a].assign(N, 0.0);
+        continue;
+      }
+      filter_signal_delta_into(g_[a], x[a], out[a]);
+    }
+    return;
+  }
+  std::vector<ExtendedFilter> g;
+  for (const TransferFunction& t : g_) g.emplace_back(t);
+  struct Off {
+    std::size_t a, b;
+    ExtendedFilter f;
+  };
+  std::vector<Off> off;
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b)
+      if (!is_zero(off_[a * n + b])) off.push_back({a, b, ExtendedFilter(off_[a * n + b])});
+  for (auto& s : out) s.assign(N, 0.0);
+  Eigen::VectorXd rhs(static_cast<Eigen::Index>(n)), w(static_cast<Eigen::Index>(n));
+  std::vector<double> s(n);
+  for (std::size_t k = 0; k < N; ++k) {
+    // w_a(k) = g0_a (x_a(k) - sum_b (m0_ab w_b(k) + peek M_ab)) + peek g_a, solved for w(k).
+    for (std::size_t a = 0; a < n; ++a) s[a] = x[a].empty() ? 0.0 : x[a][k];
+    for (const Off& o : off) s[o.a] -= o.f.peek();
+    for (std::size_t a = 0; a < n; ++a)
+      rhs[static_cast<Eigen::Index>(a)] = g_[a].num()[0] * s[a] + g[a].peek();
+    w = instantaneous_.solve(rhs);
+    for (std::size_t a = 0; a < n; ++a) s[a] = x[a].empty() ? 0.0 : x[a][k];
+    for (Off& o : off) s[o.a] -= o.f.step(w[static_cast<Eigen::Index>(o.b)]);
+    for (std::size_t a = 0; a < n; ++a) {
+      g[a].step(s[a]);
+      out[a][k] = w[static_cast<Eigen::Index>(a)];
+    }
+  }
+}
+
+}  // namespace ffrig::internal
