@@ -78,6 +78,7 @@ MimoLoop::MimoLoop(const std::vector<TransferFunction>& plant, const MimoLoopMod
         {e.row, e.col,
          Filter(e.basis.cff(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(e.basis.size()))))});
     longest = std::max(longest, e.basis.max_length());
+    entry_theta_.emplace_back(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(e.basis.size())));
   }
   if (noise.model == NoiseModel::kColoured)
     for (std::size_t a = 0; a < n; ++a) noise_colour_.emplace_back(noise.h);
@@ -93,9 +94,9 @@ void MimoLoop::begin_task(const Eigen::VectorXd& theta, std::uint64_t task,
         fmt::format("theta has {} entries, the structure of Cff {}", theta.size(), cff_.size()));
   for (std::size_t e = 0; e < feedforward_.size(); ++e) {
     const Basis& basis = cff_.entries()[e].basis;
-    entry_theta_ = theta.segment(static_cast<Eigen::Index>(cff_.offset(e)),
-                                 static_cast<Eigen::Index>(basis.size()));
-    basis.feedforward_into(entry_theta_, coefficients_);
+    entry_theta_[e] = theta.segment(static_cast<Eigen::Index>(cff_.offset(e)),
+                                    static_cast<Eigen::Index>(basis.size()));
+    basis.feedforward_into(entry_theta_[e], coefficients_);
     feedforward_[e].filter.set_fir_numerator(coefficients_);
     feedforward_[e].filter.reset();
   }

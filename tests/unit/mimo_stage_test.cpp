@@ -6,6 +6,7 @@
 #include <Eigen/LU>
 #include <complex>
 
+#include "alloc_counter.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/mimo_loop.hpp"
 #include "ffrig/mimo_stage.hpp"
@@ -146,6 +147,18 @@ TEST(MimoLoop, PerfectFeedforwardOfTheCoupledStageLeavesNoError) {
     EXPECT_LT(e_max, 1e-10 * r_max) << "axis " << c;
     EXPECT_GT(cross_max, 1e-7) << "axis " << c;
   }
+}
+
+TEST(MimoLoop, ATaskAllocatesNothingOnceSetUp) {
+  // The second task into the same buffers: begin_task sets coefficients in place and no sample
+  // touches the heap (controller/alloc_counter.cpp counts every heap call of this thread).
+  const test::HDrive h = test::hdrive();
+  MimoLoop loop(*h.model.true_plant, h.model, h.noise, h.reference, 1);
+  MimoTaskData d;
+  loop.run_task(h.theta_init, 0, 0, d);
+  rig::begin_counting_allocations();
+  loop.run_task(h.theta0, 1, 0, d);
+  EXPECT_EQ(rig::end_counting_allocations(), 0);
 }
 
 TEST(MimoLoop, RefusesMismatchedSizes) {

@@ -79,7 +79,7 @@ class MimoLoop {
   std::vector<GaussianSource> gauss_;
   // Per-sample scratch, sized once.
   std::vector<double> u_ff_, u_fb_, u_, w_, eps_, y_, e_, coefficients_;
-  Eigen::VectorXd entry_theta_;
+  std::vector<Eigen::VectorXd> entry_theta_;  // one per entry, sized once
 };
 
 }  // namespace ffrig
