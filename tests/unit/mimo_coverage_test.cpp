@@ -24,18 +24,20 @@ Spread spread(const test::HDrive& h, Method method, const Eigen::VectorXd& theta
   EstimatorConfig est;
   est.method = method;
   const Eigen::Index n = theta.size();
-  Spread s{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
-  Eigen::MatrixXd th(m, n);
+  Eigen::MatrixXd th(m, n), covered(m, n);
   for (int l = 0; l < m; ++l) {
     const auto realization = static_cast<std::uint64_t>(l);
-    const MimoTaskData first = test::hdrive_task(h, theta, 0, realization);
-    const MimoTaskData second = test::hdrive_task(h, theta, 1, realization);
-    const Update u = estimate_mimo_update(h.model, est, first, &second).update;
+    const MimoTaskData tasks[] = {test::hdrive_task(h, theta, 0, realization),
+                                  test::hdrive_task(h, theta, 1, realization)};
+    const Update u = estimate_mimo_update(h.model, est, tasks[0], &tasks[1]).update;
     th.row(l) = u.theta_next.transpose();
-    for (Eigen::Index i = 0; i < n; ++i)
-      s.coverage[i] +=
-          (u.ci95_low[i] <= h.theta0[i] && h.theta0[i] <= u.ci95_high[i]) / static_cast<double>(m);
+    covered.row(l) =
+        ((u.ci95_low.array() <= h.theta0.array()) && (h.theta0.array() <= u.ci95_high.array()))
+            .cast<double>()
+            .transpose();
   }
+  Spread s;
+  s.coverage = covered.colwise().mean().transpose();
   const Eigen::RowVectorXd mean = th.colwise().mean();
   s.mc_std = ((th.rowwise() - mean).colwise().squaredNorm() / (m - 1)).cwiseSqrt().transpose();
   return s;

@@ -37,27 +37,10 @@ bool same(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
          test::same_bits(a.data(), b.data(), static_cast<std::size_t>(a.size()));
 }
 
-TEST(MimoEstimator, OneAxisIsTheSisoEstimatorBitForBit) {
-  const OneAxis s;
-  const LoopModel siso = loop_model(s.c);
-  for (std::uint64_t realization : {0u, 1u, 5u}) {
-    const MimoTaskData first = s.task(0, realization), second = s.task(1, realization);
-    const TaskData t1 = siso_task(first), t2 = siso_task(second);
-    for (Method method : kAll) {
-      EstimatorConfig est = s.c.estimator;
-      est.method = method;
-      const MimoUpdate m = estimate_mimo_update(s.model, est, first, &second);
-      const Update u = estimate_update(siso, est, t1, &t2);
-      EXPECT_TRUE(same(m.update.theta_next, u.theta_next)) << method_name(method);
-      EXPECT_TRUE(same(m.update.covariance, u.covariance)) << method_name(method);
-    }
-  }
-}
-
-TEST(MimoEstimator, StackedRelationOnOneAxisGivesTheSisoBits) {
-  // ls, m1 and m2 form the SISO z through the MIMO code: the same bits (the AR colour, which
-  // the stacked relation does not fit, off). prop and opt form the same z another way
-  // (psi g y^ for psi G_b r, psi g y0 for psi S P r): equal to rounding.
+// Every instrument on three realizations of the paper's loop run as a one-axis stage:
+// check(method, the MIMO update, the SISO update on the same data).
+template <typename Check>
+void against_siso(bool stacked, int noise_max_order, const Check& check) {
   const OneAxis s;
   const LoopModel siso = loop_model(s.c);
   for (std::uint64_t realization : {0u, 2u, 9u}) {
@@ -66,18 +49,34 @@ TEST(MimoEstimator, StackedRelationOnOneAxisGivesTheSisoBits) {
     for (Method method : kAll) {
       EstimatorConfig est = s.c.estimator;
       est.method = method;
-      est.noise_max_order = 0;
-      const MimoUpdate m = estimate_mimo_update_stacked(s.model, est, first, &second);
-      const Update u = estimate_update(siso, est, t1, &t2);
-      if (method == Method::kProposed || method == Method::kOptimal) {
-        EXPECT_LT(test::max_relative_error(m.update.theta_next, u.theta_next), 1e-9);
-        EXPECT_LT(test::max_relative_error(m.update.std, u.std), 1e-6) << method_name(method);
-      } else {
-        EXPECT_TRUE(same(m.update.theta_next, u.theta_next)) << method_name(method);
-        EXPECT_TRUE(same(m.update.covariance, u.covariance)) << method_name(method);
-      }
+      if (noise_max_order >= 0) est.noise_max_order = noise_max_order;
+      const MimoUpdate m = stacked ? estimate_mimo_update_stacked(s.model, est, first, &second)
+                                   : estimate_mimo_update(s.model, est, first, &second);
+      check(method, m.update, estimate_update(siso, est, t1, &t2));
     }
   }
+}
+
+TEST(MimoEstimator, OneAxisIsTheSisoEstimatorBitForBit) {
+  against_siso(false, -1, [](Method method, const Update& m, const Update& u) {
+    EXPECT_TRUE(same(m.theta_next, u.theta_next)) << method_name(method);
+    EXPECT_TRUE(same(m.covariance, u.covariance)) << method_name(method);
+  });
+}
+
+TEST(MimoEstimator, StackedRelationOnOneAxisGivesTheSisoBits) {
+  // ls, m1 and m2 form the SISO z through the MIMO code: the same bits (the AR colour, which
+  // the stacked relation does not fit, off). prop and opt form the same z another way
+  // (psi g y^ for psi G_b r, psi g y0 for psi S P r): equal to rounding.
+  against_siso(true, 0, [](Method method, const Update& m, const Update& u) {
+    if (method == Method::kProposed || method == Method::kOptimal) {
+      EXPECT_LT(test::max_relative_error(m.theta_next, u.theta_next), 1e-9) << method_name(method);
+      EXPECT_LT(test::max_relative_error(m.std, u.std), 1e-6) << method_name(method);
+    } else {
+      EXPECT_TRUE(same(m.theta_next, u.theta_next)) << method_name(method);
+      EXPECT_TRUE(same(m.covariance, u.covariance)) << method_name(method);
+    }
+  });
 }
 
 TEST(MimoEstimator, DecoupledStageGivesTheTwoSisoUpdates) {
