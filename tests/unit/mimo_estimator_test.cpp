@@ -134,7 +134,7 @@ TEST(MimoEstimator, NoiseFreeUpdateRecoversEveryEntryWithEveryInstrument) {
       EstimatorConfig est;
       est.method = method;
       const MimoUpdate m = estimate_mimo_update(h.model, est, first, &second);
-      EXPECT_LT(test::max_relative_error(m.update.theta_next, h.theta0), 1e-7)
+      EXPECT_LT(test::max_relative_error(m.update.theta_next, h.theta0), 1e-8)
           << method_name(method) << " from " << start.transpose();
     }
   }
