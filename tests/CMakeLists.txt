@@ -6,9 +6,12 @@ file(GLOB FFRIG_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_
 list(FILTER FFRIG_UNIT_TESTS EXCLUDE REGEX "rational_covariance_test[.]cpp$")
 # The multi-axis stage (issue 26): core only, its own binaries (unit; the Monte Carlo slow).
 list(FILTER FFRIG_UNIT_TESTS EXCLUDE REGEX "mimo_[a-z_]*test[.]cpp$")
-add_executable(ffrig_mimo_tests unit/mimo_stage_test.cpp unit/mimo_estimator_test.cpp
+# mimo_loop_inverse_test.cpp tests a core-internal header (core/src).
+add_executable(ffrig_mimo_tests unit/mimo_stage_test.cpp unit/mimo_loop_test.cpp
+               unit/mimo_loop_inverse_test.cpp unit/mimo_estimator_test.cpp
                ${PROJECT_SOURCE_DIR}/controller/alloc_counter.cpp)
-target_include_directories(ffrig_mimo_tests PRIVATE ${PROJECT_SOURCE_DIR}/controller)
+target_include_directories(ffrig_mimo_tests PRIVATE ${PROJECT_SOURCE_DIR}/controller
+                           ${PROJECT_SOURCE_DIR}/core/src)
 target_link_libraries(ffrig_mimo_tests PRIVATE ffrig_core ffrig_config GTest::gtest_main
                       ffrig_warnings)
 gtest_discover_tests(ffrig_mimo_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -1,12 +1,18 @@
 #include "mimo_loop_inverse.hpp"
 
+#include <fmt/format.h>
+
+#include <Eigen/LU>
+#include <cmath>
+#include <complex>
+
+#include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
 
 namespace ffrig::internal {
 
 LoopInverse::LoopInverse(const MimoLoopModel& model, const Eigen::VectorXd& theta, bool transposed)
     : n_(model.axes()) {
-  mimo_inverse_loop_filter(model, theta);  // the stability test of M^-1 (det(Q)'s roots)
   const std::size_t n = n_;
   const std::vector<Polynomial> f = model.cff.polynomials(theta);
   off_.assign(n * n, zero_transfer_function());
@@ -36,6 +42,50 @@ LoopInverse::LoopInverse(const MimoLoopModel& model, const Eigen::VectorXd& thet
         a0(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) =
             g_[a].num()[0] * off_[a * n + b].num()[0];
   instantaneous_.compute(a0);
+  require_stable(model, theta);
+}
+
+void LoopInverse::require_stable(const MimoLoopModel& model, const Eigen::VectorXd& theta) const {
+  // The diagonal loops: the SISO test of each 1 / M_aa.
+  for (const TransferFunction& g : g_)
+    if (!schur_cohn_stable(g.den()))
+      throw UnstableFilterError("(Cfb + Cff(theta))^-1 of the multi-axis loop: a diagonal loop",
+                                g.max_pole_magnitude());
+  if (diagonal_) return;
+  // The coupling: M = Dg (I + K), K = Dg^-1 Off stable, so M^-1 is stable iff det(I + K(z))
+  // does not wind around 0 on the unit circle (the generalised Nyquist criterion). det(Q)'s
+  // roots would say the same, but its coefficients misplace roots clustered next to z = 1.
+  const auto n = static_cast<Eigen::Index>(n_);
+  constexpr int kPoints = 8192;
+  double phase = 0.0;
+  std::complex<double> previous;
+  double smallest = INFINITY;
+  for (int m = 0; m <= kPoints; ++m) {
+    const std::complex<double> z = std::polar(1.0, 2.0 * M_PI * m / kPoints);
+    Eigen::MatrixXcd k = Eigen::MatrixXcd::Identity(n, n);
+    for (Eigen::Index a = 0; a < n; ++a)
+      for (Eigen::Index b = 0; b < n; ++b)
+        if (a != b && !is_zero(off_[static_cast<std::size_t>(a * n + b)]))
+          k(a, b) = g_[static_cast<std::size_t>(a)].at(z) *
+                    off_[static_cast<std::size_t>(a * n + b)].at(z);
+    const std::complex<double> d = k.determinant();
+    smallest = std::min(smallest, std::abs(d));
+    if (m > 0) phase += std::arg(d / previous);
+    previous = d;
+  }
+  const long winding = std::lround(phase / (2.0 * M_PI));
+  if (winding == 0 && smallest > 0.0) return;
+  double pole = 1.0;  // for the message: det(Q)'s largest root, as far as its coefficients say
+  try {
+    mimo_inverse_loop_filter(model, theta);
+  } catch (const UnstableFilterError& e) {
+    pole = e.max_pole_magnitude();
+  }
+  throw UnstableFilterError(
+      fmt::format("(Cfb + Cff(theta))^-1 of the multi-axis loop: det(I + K) winds {} times "
+                  "around 0 (the coupling entries destabilise it)",
+                  winding),
+      pole);
 }
 
 void LoopInverse::apply(const std::vector<std::vector<double>>& x,

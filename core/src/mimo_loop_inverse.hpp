@@ -22,7 +22,8 @@ namespace ffrig::internal {
 class LoopInverse {
  public:
   /// M = Cfb + Cff(theta), or its transpose (for the adjoint of a filter through M^-1).
-  /// @throws UnstableFilterError if M^-1 is unstable (mimo_inverse_loop_filter's test).
+  /// @throws UnstableFilterError if M^-1 is unstable: a diagonal loop 1 / M_aa, or the coupling
+  ///         by the generalised Nyquist criterion.
   LoopInverse(const MimoLoopModel& model, const Eigen::VectorXd& theta, bool transposed = false);
   /// out = M^-1 x from rest (n signals of one length); a zero input signal may be empty.
   void apply(const std::vector<std::vector<double>>& x,
@@ -31,6 +32,7 @@ class LoopInverse {
   std::size_t axes() const { return n_; }
 
  private:
+  void require_stable(const MimoLoopModel& model, const Eigen::VectorXd& theta) const;
   std::size_t n_;
   std::vector<TransferFunction> g_;    // 1 / M_aa, the SISO form
   std::vector<TransferFunction> off_;  // M_ab for a != b (row-major; zero on the diagonal)

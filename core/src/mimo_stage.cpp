@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "ffrig/errors.hpp"
 
@@ -95,6 +96,35 @@ void require_stable(const Polynomial& den, const Eigen::VectorXd& theta) {
     throw UnstableFilterError("(Cfb + Cff(theta))^-1 of the multi-axis loop at theta = [" + t + "]",
                               pole);
   }
+}
+
+// p / (1 - q^-1) by synthetic division, if p has a root at z = 1 (up to rounding).
+bool divide_by_one_minus_q(Polynomial& p) {
+  const std::vector<double> a = p.trimmed().coefficients();
+  double sum = 0.0, scale = 0.0;
+  for (double v : a) {
+    sum += v;
+    scale += std::abs(v);
+  }
+  if (a.size() < 2 || std::abs(sum) > 1e-12 * scale) return false;
+  std::vector<double> q(a.size() - 1);
+  double acc = 0.0;
+  for (std::size_t i = 0; i + 1 < a.size(); ++i) q[i] = acc += a[i];
+  p = Polynomial(std::move(q));
+  return true;
+}
+
+// num / den without the factors (1 - q^-1) they share: a rigid-body stage's det(F0) holds
+// (1 - q^-1)^(2n), of which adj(F0) holds all but two; left in, the plant's realisation would
+// integrate the rounding of zeros that should cancel.
+TransferFunction without_common_integrators(Polynomial num, Polynomial den) {
+  for (;;) {
+    Polynomial n2 = num, d2 = den;
+    if (!divide_by_one_minus_q(n2) || !divide_by_one_minus_q(d2)) break;
+    num = std::move(n2);
+    den = std::move(d2);
+  }
+  return TransferFunction(num, den);
 }
 
 }  // namespace
@@ -239,7 +269,7 @@ std::vector<TransferFunction> exact_stage(const CffStructure& cff, const Eigen::
   const std::vector<Polynomial> adj = adjugate(f, n);
   std::vector<TransferFunction> p(n * n, zero_transfer_function());
   for (std::size_t i = 0; i < n * n; ++i)
-    if (!empty_polynomial(adj[i])) p[i] = TransferFunction(adj[i], det);
+    if (!empty_polynomial(adj[i])) p[i] = without_common_integrators(adj[i], det);
   return p;
 }
 

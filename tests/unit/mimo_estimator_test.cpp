@@ -122,22 +122,31 @@ TEST(MimoEstimator, DecoupledStageGivesTheTwoSisoUpdates) {
   }
 }
 
-TEST(MimoEstimator, NoiseFreeUpdateRecoversEveryEntryWithEveryInstrument) {
-  // From theta_init (no coupling yet: G diagonal) and from a theta with coupling (G full), one
-  // noise-free update lands on theta0, the coupling entries included.
-  const test::HDrive h = test::hdrive();
-  Eigen::VectorXd coupled_start = 0.8 * h.theta0;
-  for (const Eigen::VectorXd& start : {h.theta_init, coupled_start}) {
-    const MimoTaskData first = test::hdrive_task(h, start, 0, 0, false);
-    const MimoTaskData second = test::hdrive_task(h, start, 1, 0, false);
-    for (Method method : kAll) {
-      EstimatorConfig est;
-      est.method = method;
-      const MimoUpdate m = estimate_mimo_update(h.model, est, first, &second);
-      EXPECT_LT(test::max_relative_error(m.update.theta_next, h.theta0), 1e-8)
-          << method_name(method) << " from " << start.transpose();
-    }
+// One noise-free update from `start` lands on theta0 with every instrument.
+void expect_noise_free_recovery(const test::HDrive& h, const Eigen::VectorXd& start) {
+  const MimoTaskData first = test::hdrive_task(h, start, 0, 0, false);
+  const MimoTaskData second = test::hdrive_task(h, start, 1, 0, false);
+  for (Method method : kAll) {
+    EstimatorConfig est;
+    est.method = method;
+    const MimoUpdate m = estimate_mimo_update(h.model, est, first, &second);
+    EXPECT_LT(test::max_relative_error(m.update.theta_next, h.theta0), 1e-8)
+        << method_name(method) << " from " << start.transpose();
   }
+}
+
+TEST(MimoEstimator, NoiseFreeUpdateRecoversEveryEntryWithEveryInstrument) {
+  // From theta_init (no coupling yet: G diagonal) and from a theta with coupling (G full), the
+  // coupling entries included.
+  const test::HDrive h = test::hdrive();
+  expect_noise_free_recovery(h, h.theta_init);
+  expect_noise_free_recovery(h, 0.8 * h.theta0);
+}
+
+TEST(MimoEstimator, NoiseFreeUpdateRecoversAThreeAxisStage) {
+  const test::HDrive s = test::three_axis();
+  expect_noise_free_recovery(s, s.theta_init);
+  expect_noise_free_recovery(s, 0.9 * s.theta0);
 }
 
 TEST(MimoEstimator, NamesWhatIsWrongWithARequest) {
@@ -154,6 +163,11 @@ TEST(MimoEstimator, NamesWhatIsWrongWithARequest) {
   MimoTaskData short_theta = t;
   short_theta.theta = Eigen::VectorXd::Zero(5);
   EXPECT_THROW(estimate_mimo_update(h.model, est, short_theta), LengthMismatchError);
+  // Coupling entries larger than the masses allow (a[x,y] a[y,x] > a[x,x] a[y,y]): the loop
+  // filter through them is unstable, and the update is refused before any filtering.
+  MimoTaskData wild = t;
+  wild.theta[2] = wild.theta[3] = 40.0;
+  EXPECT_THROW(estimate_mimo_update(h.model, est, wild), UnstableFilterError);
   t.y[1][17] = NAN;
   try {
     estimate_mimo_update(h.model, est, t);

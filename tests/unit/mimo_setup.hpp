@@ -77,4 +77,25 @@ inline MimoTaskData hdrive_task(const HDrive& h, const Eigen::VectorXd& theta, s
   return d;
 }
 
+/// A three-axis stage (x, y, z of a printer head): the diagonal {a}, couplings x <- y, y <- z and
+/// z <- x {a}; theta = [a[x,x], a[x,y], a[y,y], a[y,z], a[z,z], a[z,x]].
+inline HDrive three_axis() {
+  HDrive s;
+  const Basis a({difference_basis("a", 2, s.Ts)});
+  s.model.cff = CffStructure(3, {{0, 0, a}, {0, 1, a}, {1, 1, a}, {1, 2, a}, {2, 2, a}, {2, 0, a}});
+  const TransferFunction c = paper_feedback_controller();
+  s.model.feedback = diagonal_matrix({c, c, c});
+  s.model.axis_names = {"x", "y", "z"};
+  s.theta0.resize(6);
+  s.theta0 << 22.0, 1.5, 18.0, -1.0, 12.0, 0.8;
+  s.theta_init.resize(6);
+  s.theta_init << 16.0, 0.0, 14.0, 0.0, 9.0, 0.0;
+  s.model.true_plant = exact_stage(s.model.cff, s.theta0);
+  s.reference = {hdrive_reference(0.1, {0.1, -0.1}, s.Ts, s.samples),
+                 hdrive_reference(0.22, {-0.06, 0.06}, s.Ts, s.samples),
+                 hdrive_reference(0.16, {0.03, -0.03}, s.Ts, s.samples)};
+  s.noise.lambda = {2.5e-8, 2.5e-8, 2.5e-8};
+  return s;
+}
+
 }  // namespace ffrig::test

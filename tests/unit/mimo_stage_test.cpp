@@ -1,14 +1,11 @@
-// The multi-axis stage's matrices and its closed loop: determinants and adjugates by hand,
-// (Cfb + Cff) G = I and Cff(theta0) P = I in the frequency domain, the loop's one-axis case
-// against the SISO loop bit for bit, and perfect feedforward of the coupled stage.
+// The multi-axis stage's matrices: determinants and adjugates by hand, (Cfb + Cff) G = I and
+// Cff(theta0) P = I in the frequency domain, the structure of theta.
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
 #include <complex>
 
-#include "alloc_counter.hpp"
 #include "ffrig/errors.hpp"
-#include "ffrig/mimo_loop.hpp"
 #include "ffrig/mimo_stage.hpp"
 #include "mimo_setup.hpp"
 #include "test_helpers.hpp"
@@ -105,70 +102,6 @@ TEST(MimoStage, StructureOrdersThetaAndRefusesBadEntries) {
   EXPECT_THROW(CffStructure(2, {}), ConfigError);
   const Basis rational({difference_basis("a", 2, 5e-4)}, {denominator_difference("d", 1, 5e-4)});
   EXPECT_THROW(CffStructure(2, {{0, 0, rational}}), ConfigError);
-}
-
-TEST(MimoLoop, OneAxisIsTheSisoLoopBitForBit) {
-  const RigConfig c = paper_setup();
-  MimoLoopModel m;
-  m.feedback = {c.feedback};
-  m.cff = CffStructure(1, {{0, 0, c.basis}});
-  for (NoiseModel model : {NoiseModel::kInverseSensitivity, NoiseModel::kWhite}) {
-    RigConfig cc = c;
-    cc.noise.model = model;
-    MimoLoop loop({true_plant(cc)}, m, MimoNoise{model, {cc.noise.lambda}, {}},
-                  {reference_signal(cc)}, cc.seed);
-    for (std::uint64_t realization : {0u, 3u, 11u}) {
-      const TaskData siso = test::paper_task(cc, cc.theta_init, 2, realization);
-      MimoTaskData mimo;
-      loop.run_task(cc.theta_init, 2, realization, mimo);
-      ASSERT_EQ(mimo.samples(), siso.samples());
-      EXPECT_TRUE(test::same_bits(mimo.y[0].data(), siso.y.data(), siso.samples()));
-      EXPECT_TRUE(test::same_bits(mimo.u[0].data(), siso.u.data(), siso.samples()));
-      EXPECT_TRUE(test::same_bits(mimo.e[0].data(), siso.e.data(), siso.samples()));
-    }
-  }
-}
-
-TEST(MimoLoop, PerfectFeedforwardOfTheCoupledStageLeavesNoError) {
-  // Cff(theta0) P = I: the feedforward alone puts y on r, whatever Cfb does, coupling included;
-  // with the coupling entries at 0 the cross-talk shows in e.
-  const test::HDrive h = test::hdrive();
-  const MimoTaskData at0 = test::hdrive_task(h, h.theta0, 0, 0, false);
-  Eigen::VectorXd no_coupling = h.theta0;
-  no_coupling[2] = no_coupling[3] = 0.0;
-  const MimoTaskData cross = test::hdrive_task(h, no_coupling, 0, 0, false);
-  for (std::size_t c = 0; c < 2; ++c) {
-    double e_max = 0.0, r_max = 0.0, cross_max = 0.0;
-    for (std::size_t k = 0; k < h.samples; ++k) {
-      e_max = std::max(e_max, std::abs(at0.e[c][k]));
-      r_max = std::max(r_max, std::abs(at0.r[c][k]));
-      cross_max = std::max(cross_max, std::abs(cross.e[c][k]));
-    }
-    EXPECT_LT(e_max, 1e-10 * r_max) << "axis " << c;
-    EXPECT_GT(cross_max, 1e-7) << "axis " << c;
-  }
-}
-
-TEST(MimoLoop, ATaskAllocatesNothingOnceSetUp) {
-  // The second task into the same buffers: begin_task sets coefficients in place and no sample
-  // touches the heap (controller/alloc_counter.cpp counts every heap call of this thread).
-  const test::HDrive h = test::hdrive();
-  MimoLoop loop(*h.model.true_plant, h.model, h.noise, h.reference, 1);
-  MimoTaskData d;
-  loop.run_task(h.theta_init, 0, 0, d);
-  rig::begin_counting_allocations();
-  loop.run_task(h.theta0, 1, 0, d);
-  EXPECT_EQ(rig::end_counting_allocations(), 0);
-}
-
-TEST(MimoLoop, RefusesMismatchedSizes) {
-  const test::HDrive h = test::hdrive();
-  EXPECT_THROW(MimoLoop(*h.model.true_plant, h.model, MimoNoise{NoiseModel::kNone, {0.0}, {}},
-                        h.reference, 1),
-               ConfigError);
-  MimoLoop loop(*h.model.true_plant, h.model, h.noise, h.reference, 1);
-  MimoTaskData d;
-  EXPECT_THROW(loop.run_task(Eigen::VectorXd::Zero(3), 0, 0, d), LengthMismatchError);
 }
 
 }  // namespace
