@@ -87,8 +87,10 @@ std::vector<Polynomial> adjugate(const std::vector<Polynomial>& q, std::size_t n
 /// filter G_ca = adj(Q)_ca D_a / det(Q) with D_a the common denominator of Cfb's row a and
 /// Q = D (Cfb + Cff) a polynomial matrix. For a diagonal Cfb + Cff it is the diagonal of the
 /// SISO filters D_a / (N_a + D_a F_aa) (inverse_loop_filter's form); off-diagonal entries are
-/// then exactly 0. @throws UnstableFilterError if det(Q) has a root on or outside the unit
-/// circle, ConfigError for a non-causal inverse.
+/// then exactly 0. For analysis and messages: det(Q)'s roots cluster next to z = 1 and its
+/// rounded coefficients misplace them, so the estimator filters through M^-1 sample by sample
+/// instead (core/src/mimo_loop_inverse.hpp). @throws UnstableFilterError if det(Q) has a root
+/// on or outside the unit circle, ConfigError for a non-causal inverse.
 std::vector<TransferFunction> mimo_inverse_loop_filter(const MimoLoopModel& model,
                                                        const Eigen::VectorXd& theta);
 
