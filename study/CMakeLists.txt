@@ -1,12 +1,13 @@
 # ffrig_study: the Monte Carlo engine of the paper's simulation study (no I/O).
 add_library(ffrig_study src/monte_carlo.cpp src/statistics.cpp src/flexibility.cpp
-            src/disagreement.cpp src/update_warnings.cpp src/alarm_calibration.cpp)
+            src/disagreement.cpp src/update_warnings.cpp src/alarm_calibration.cpp
+            src/cff_response.cpp)
 target_include_directories(ffrig_study PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
 target_link_libraries(ffrig_study PUBLIC ffrig_engine Threads::Threads PRIVATE ffrig_warnings)
 
 # ffrig_study_io: its output files (CSV, JSON, Markdown) and the merge of slices.
-add_library(ffrig_study_io src/outputs.cpp src/flexibility_outputs.cpp)
+add_library(ffrig_study_io src/outputs.cpp src/flexibility_outputs.cpp src/cff_response_csv.cpp)
 # ffrig_session_report: the feedback checks as session.json has them (feedback_report.hpp).
 target_link_libraries(ffrig_study_io PUBLIC ffrig_study ffrig_config
                       PRIVATE nlohmann_json::nlohmann_json ffrig_session_report ffrig_warnings)

@@ -440,6 +440,9 @@ int run(int argc, char** argv) {
   bool plotted = true;
   if (figures) plotted = figures->draw();
   if (!no_plots && plots == "cpp") plotted = draw_figures(out, record, rows, summary);
+  // A rational basis: |Cff| against |P^-1| (finish_study wrote cff_response.csv).
+  if (!no_plots && rig_from_record(record).basis.rational())
+    plotted = make_plots(python, out, "cff_plots.py") && plotted;
   const bool figures_written = !no_plots && plotted;
   const auto t3 = Clock::now();
   fmt::print("{}", final_table(summary, record.settings));

@@ -536,6 +536,15 @@ StudySummary finish_study(const std::string& dir, const StudyRecord& record,
   summary.feedback = lab::config_feedback_checks(rig);
   summary.model_set = count_warnings(log.get(), st.methods);
   write_outputs(dir, record, rig, rows, summary);
+  // A rational basis: |Cff| at theta0 and at each method's mean last iterate against |P^-1|,
+  // with the best polynomial beside it (cff_response.png, by scripts/cff_plots.py).
+  if (rig.basis.rational()) {
+    std::vector<NamedTheta> thetas = {{"theta0", rig.theta0}};
+    for (const MethodStats& m : summary.methods)
+      if (!m.iterations.empty() && m.iterations.back().updates > 0)
+        thetas.emplace_back(method_name(m.method), m.iterations.back().mean);
+    write_cff_response_csv(dir, cff_response(rig, thetas));
+  }
   return summary;
 }
 

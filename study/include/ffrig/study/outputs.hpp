@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "ffrig/study/cff_response.hpp"
 #include "ffrig/study/statistics.hpp"
 
 namespace ffrig::study {
@@ -31,6 +32,10 @@ struct StudyRecord {
 void write_instruments_json(const std::string& path, const std::vector<Method>& methods);
 void write_outputs(const std::string& dir, const StudyRecord& record, const RigConfig& rig,
                    const std::vector<ThetaRow>& rows, const StudySummary& summary);
+
+/// Writes dir/cff_response.csv: frequency_hz, inverse_plant, rational_<name> per theta,
+/// polynomial (magnitudes; cff_response.hpp). @throws Error if it cannot be written.
+void write_cff_response_csv(const std::string& dir, const CffResponse& response);
 
 /// Reads theta.csv. @throws Error naming file and line on malformed input.
 std::vector<ThetaRow> read_theta_csv(const std::string& path,
