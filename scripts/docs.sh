@@ -8,7 +8,8 @@
 #   scripts/docs.sh --out DIR ...    write the transcripts into DIR instead, and no figures, no
 #                                    README (the transcript test compares DIR with docs/generated)
 # Jobs: channels schemas feedback keys demo own_stage refused config_errors study own_study
-#       flexibility two_mass; perf (= perf_study perf_rig perf_auth perf_view) only when named
+#       flexibility two_mass; perf (= perf_study perf_rig perf_auth perf_view) and rational_study
+#       only when named
 # Needs a built tree (scripts/setup.sh). The rig's jobs run in network namespace $FFRIG_NETNS
 # (default ffrig). In the transcripts the scratch folder is written as /home/me and paths in the
 # checkout relative to it (sessions/...), as from a clone in your home.
@@ -19,7 +20,7 @@ OUT=docs/generated
 FIGURES=1
 DEFAULT_JOBS=(channels schemas feedback keys demo own_stage refused config_errors study own_study
               flexibility two_mass)
-usage() { sed -n '2,11s/^# \{0,1\}//p' "$0"; }
+usage() { sed -n '2,12s/^# \{0,1\}//p' "$0"; }
 jobs=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -156,6 +157,17 @@ job_two_mass() {  # the two-mass walk-through: the polynomial basis measured, th
     --method prop --tasks 1 --set 'basis.functions=[{name="a", difference=2}, {name="j", difference=3}]' \
     --set 'plant.theta0=[22.0, 0.0]' --set 'tuning.theta_init=[20.0, 0.0]' --set 'limits.min_step=[1.0, 1e-4]'
 }
+# docs/rational.md: the rational basis's coverage and Table I on the example at m = 1000 (about
+# 8 minutes on two loaded cores: not a default job), and docs/two-mass.md's |Cff| figure.
+job_rational_study() {
+  { stamp; (cd "$WORK" && build/bin/ffrig-study --config examples/two_mass/stage.toml \
+    --realizations 1000 --out rational-study 2>&1 || true); after; } |
+    sed -e "s|$WORK|/home/me|g" -e "s|$ROOT/||g" >"$OUT/rational_study.txt"
+  echo "docs: wrote $OUT/rational_study.txt"
+  scripts/rational_coverage.py "$WORK/rational-study" >"$OUT/rational_coverage.md"
+  echo "docs: wrote $OUT/rational_coverage.md"
+  figure "$WORK/rational-study/cff_response.png" two_mass_cff_response.png
+}
 # docs/performance.md: each file says when, on how many cores and at which load it ran.
 stamp() { echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores, load average before: $(cut -d' ' -f1-3 /proc/loadavg)"; }
 after() { echo "# load average after: $(cut -d' ' -f1-3 /proc/loadavg)"; }
@@ -190,7 +202,7 @@ job_perf() { job_perf_study; job_perf_rig; job_perf_auth; job_perf_view; }
 
 for j in "${jobs[@]}"; do
   if ! declare -F "job_$j" >/dev/null; then
-    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf perf_study perf_rig perf_auth perf_view)" >&2
+    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf perf_study perf_rig perf_auth perf_view rational_study)" >&2
     exit 2
   fi
   "job_$j"

@@ -1,9 +1,11 @@
 # The study's tests: a reduced Monte Carlo study checked against the paper's claims and Table I
 # (label `study`), and slice/merge/thread determinism.
 add_executable(ffrig_study_tests study_test.cpp flexibility_test.cpp update_warnings_test.cpp
-               statistics_test.cpp disagreement_test.cpp)
+               statistics_test.cpp disagreement_test.cpp cff_response_test.cpp)
 target_link_libraries(ffrig_study_tests PRIVATE ffrig_study_io nlohmann_json::nlohmann_json GTest::gtest_main
                                                 ffrig_warnings)
+# cff_response_test.cpp loads examples/two_mass/stage.toml.
+target_compile_definitions(ffrig_study_tests PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(ffrig_study_tests PROPERTIES LABELS study ENVIRONMENT "${FFRIG_TEST_DATA_ENV}"
                      DISCOVERY_TIMEOUT 60)
 
@@ -32,3 +34,11 @@ target_link_libraries(ffrig_alarm_calibration_tests PRIVATE ffrig_study ffrig_co
 add_test(NAME alarm_calibration COMMAND ffrig_alarm_calibration_tests)
 set_tests_properties(alarm_calibration PROPERTIES LABELS "study;slow" TIMEOUT 900
                      ENVIRONMENT "${FFRIG_TEST_DATA_ENV}")
+
+# Issue 25: the rational basis's coverage and Table I on examples/two_mass/stage.toml at
+# m = 1000 (m2, prop, opt; 4 updates): its own binary, label slow.
+add_executable(ffrig_rational_study_tests rational_coverage_test.cpp)
+target_link_libraries(ffrig_rational_study_tests PRIVATE ffrig_study GTest::gtest_main ffrig_warnings)
+target_compile_definitions(ffrig_rational_study_tests PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(ffrig_rational_study_tests PROPERTIES LABELS "study;slow" TIMEOUT 1200
+                     DISCOVERY_TIMEOUT 60)

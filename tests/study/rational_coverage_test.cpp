@@ -1,0 +1,88 @@
+// Issue 25's study check on examples/two_mass/stage.toml (its N = 6000, its theta_init, its
+// limits): at m = 1000 realizations the data-based 95 % interval of every updated parameter
+// covers theta0 at 0.95, and the Monte Carlo std matches the rational Table I, at every update,
+// for each method that applies:
+//   opt, prop: coverage and Table I;  m2: coverage (Table I is n/a for m2, rational_theory.hpp);
+//   ls: biased (as in the paper), not checked;  m1: its std on this stage is 500-1000 times
+//   opt's, 3-59 % of its updates are refused (unstable filters) and its intervals over-cover
+//   (1.000): see docs/rational.md, "The study on the example".
+// Cost: the study's simulated loop (a rational basis is not affine in theta), ~0.07 s of CPU a
+// task and update; 1000 realizations x 4 updates x (m2's 2 + prop's 1 + opt's 1 tasks) is about
+// 70 s of CPU on this machine's cores (label slow, its own binary). 4 updates, not the study's
+// default 10: the first two are from theta_init, the next two from the converged loop, which
+// the later updates repeat (docs/rational.md shows all 10 of the full study).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ffrig/config_file.hpp"
+#include "ffrig/study/monte_carlo.hpp"
+#include "ffrig/study/statistics.hpp"
+
+namespace ffrig::study {
+namespace {
+
+constexpr int kRealizations = 1000;
+constexpr int kUpdates = 4;
+
+TEST(RationalStudyOnTheExample, CoverageAndTableIAtEveryUpdate) {
+  const RigConfig rig =
+      load_rig_config(std::string(FFRIG_SOURCE_DIR) + "/examples/two_mass/stage.toml");
+  ASSERT_TRUE(rig.basis.rational());
+  StudySettings s;
+  s.methods = {Method::kMethod2, Method::kProposed, Method::kOptimal};
+  s.realization_end = kRealizations;
+  s.iterations = kUpdates;
+  s.loop = LoopSource::kSimulated;
+  s.diagnose = 0;
+  const std::vector<ThetaRow> rows = run_study(rig, s);
+  const StudySummary summary = summarize(rig, s, rows);
+  const auto n = static_cast<Eigen::Index>(rig.basis.size());
+  const std::vector<std::string> names = rig.basis.names();
+  // Coverage: a realization's interval covers theta0 with p = 0.95, independently across
+  // realizations, so the count is binomial: sd of the fraction sqrt(p (1 - p) / m) = 0.0069 at
+  // m = 1000 (m: the realizations whose update was applied, >= 940 here). The issue's band
+  // [0.925, 0.975] is +-3.6 sd, a two-sided tail of 3.2e-4 per case; over the 3 x 5 x 4 = 60
+  // cases (Bonferroni) a correct covariance fails it with probability <= 0.02, and the band is
+  // checked as it stands, with the sd at the actual m beside it.
+  // MC std / theory: (m - 1) s^2 / sigma^2 is chi^2(m - 1), so s / sigma has relative sd
+  // 1 / sqrt(2 (m - 1)) = 0.0224; z = 3.66 is Bonferroni's for the 2 x 5 x 4 = 40 cases at
+  // family-wise 0.01: |s / sigma - 1| <= 0.082. The std is over the realizations whose update was
+  // applied (a refused update leaves theta where it was, a different population; the study's
+  // own std includes them, which inflates prop's at the first updates).
+  for (const MethodStats& ms : summary.methods) {
+    const char* method = method_name(ms.method);
+    for (int k = 1; k <= kUpdates; ++k) {
+      std::vector<const ThetaRow*> applied;
+      for (const ThetaRow& r : rows)
+        if (r.method == ms.method && r.iteration == k && !r.failed) applied.push_back(&r);
+      const double m = static_cast<double>(applied.size());
+      ASSERT_GE(m, 0.9 * kRealizations) << method << " update " << k << ": too many refused";
+      const IterationStats& it = ms.iterations[static_cast<std::size_t>(k)];
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const std::string what = std::string(method) + " theta_" + names[std::size_t(i)] +
+                                 " update " + std::to_string(k);
+        int covered = 0;
+        double mean = 0.0;
+        for (const ThetaRow* r : applied) {
+          const double lo = r->theta[i] - kZ95 * r->data_std[i];
+          const double hi = r->theta[i] + kZ95 * r->data_std[i];
+          covered += lo <= rig.theta0[i] && rig.theta0[i] <= hi;
+          mean += r->theta[i] / m;
+        }
+        const double coverage = covered / m;
+        EXPECT_GE(coverage, 0.925) << what << " (binomial sd " << std::sqrt(0.95 * 0.05 / m) << ")";
+        EXPECT_LE(coverage, 0.975) << what << " (binomial sd " << std::sqrt(0.95 * 0.05 / m) << ")";
+        if (!it.theory_std) continue;  // m2: Table I n/a
+        double ss = 0.0;
+        for (const ThetaRow* r : applied) ss += (r->theta[i] - mean) * (r->theta[i] - mean);
+        const double mc_std = std::sqrt(ss / (m - 1.0));
+        EXPECT_NEAR(mc_std / (*it.theory_std)[i], 1.0, 3.66 / std::sqrt(2.0 * (m - 1.0))) << what;
+      }
+    }
+  }
+  EXPECT_FALSE(summary.methods[0].iterations[1].theory_std.has_value()) << "m2 has no Table I";
+}
+
+}  // namespace
+}  // namespace ffrig::study
