@@ -36,9 +36,10 @@ set_tests_properties(alarm_calibration PROPERTIES LABELS "study;slow" TIMEOUT 90
                      ENVIRONMENT "${FFRIG_TEST_DATA_ENV}")
 
 # Issue 25: the rational basis's coverage and Table I on examples/two_mass/stage.toml at
-# m = 1000 (m2, prop, opt; 4 updates): its own binary, label slow.
+# m = 1000 (m2, prop, opt; 4 updates): its own binary, label slow (one label: a list does not
+# survive gtest_discover_tests).
 add_executable(ffrig_rational_study_tests rational_coverage_test.cpp)
 target_link_libraries(ffrig_rational_study_tests PRIVATE ffrig_study GTest::gtest_main ffrig_warnings)
 target_compile_definitions(ffrig_rational_study_tests PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(ffrig_rational_study_tests PROPERTIES LABELS "study;slow" TIMEOUT 1200
+gtest_discover_tests(ffrig_rational_study_tests PROPERTIES LABELS slow TIMEOUT 1200
                      DISCOVERY_TIMEOUT 60)

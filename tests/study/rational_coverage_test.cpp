@@ -6,11 +6,13 @@
 //   ls: biased (as in the paper), not checked;  m1: its std on this stage is 500-1000 times
 //   opt's, 3-59 % of its updates are refused (unstable filters) and its intervals over-cover
 //   (1.000): see docs/rational.md, "The study on the example".
-// Cost: the study's simulated loop (a rational basis is not affine in theta), ~0.07 s of CPU a
-// task and update; 1000 realizations x 4 updates x (m2's 2 + prop's 1 + opt's 1 tasks) is about
-// 70 s of CPU on this machine's cores (label slow, its own binary). 4 updates, not the study's
-// default 10: the first two are from theta_init, the next two from the converged loop, which
-// the later updates repeat (docs/rational.md shows all 10 of the full study).
+// Cost: the study's simulated loop (a rational basis is not affine in theta). The whole study on
+// the example (5 methods, 10 updates, m = 1000) took 88 s of CPU (user) here; this test runs 16
+// of its 60 tasks a realization (m2's 8, prop's 4, opt's 4): 40 s user + 9 s system measured,
+// 5.6 min of wall time on this machine's 2 cores at load 20, about 25 s on 2 idle ones (label
+// slow, its own binary). 4 updates, not the study's default 10: the first two are from
+// theta_init, the next two from the converged loop, which the later updates repeat
+// (docs/rational.md shows all 10 of the full study).
 #include <gtest/gtest.h>
 
 #include <cmath>
