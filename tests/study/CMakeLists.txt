@@ -1,7 +1,8 @@
 # The study's tests: a reduced Monte Carlo study checked against the paper's claims and Table I
 # (label `study`), and slice/merge/thread determinism.
 add_executable(ffrig_study_tests study_test.cpp flexibility_test.cpp update_warnings_test.cpp
-               statistics_test.cpp disagreement_test.cpp cff_response_test.cpp)
+               statistics_test.cpp disagreement_test.cpp cff_response_test.cpp
+               cff_response_csv_test.cpp)
 target_link_libraries(ffrig_study_tests PRIVATE ffrig_study_io nlohmann_json::nlohmann_json GTest::gtest_main
                                                 ffrig_warnings)
 # cff_response_test.cpp loads examples/two_mass/stage.toml.
