@@ -19,6 +19,7 @@ add_library(ffrig_core
   src/plant.cpp
   src/polynomial.cpp
   src/rational_estimator.cpp
+  src/rational_model_set.cpp
   src/rational_theory.cpp
   src/random.cpp
   src/reference.cpp

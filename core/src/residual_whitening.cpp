@@ -19,9 +19,9 @@ namespace {
 // split by ~eps^(1/k) when computed; k <= 4 here), matched by zeros of u - F1 y.
 constexpr double kUnitRootTolerance = 1e-4;
 
-TransferFunction inverse_feedforward(const LoopModel& model, const TransferFunction& h,
-                                     const Eigen::VectorXd& theta_next) {
-  const Polynomial f = model.basis.feedforward(theta_next);
+}  // namespace
+
+TransferFunction inverse_feedforward_numerator(const Polynomial& f, const TransferFunction& h) {
   if (f[0] == 0.0)
     throw ConfigError("1 / Cff(theta^{j+1}) is not causal (Cff's q^0 coefficient is 0)");
   double worst = 0.0;
@@ -30,6 +30,13 @@ TransferFunction inverse_feedforward(const LoopModel& model, const TransferFunct
   if (!(worst < 1.0))
     throw UnstableFilterError("1 / Cff(theta^{j+1}) (the noise model's whitening filter)", worst);
   return TransferFunction(h.den(), h.num() * f);
+}
+
+namespace {
+
+TransferFunction inverse_feedforward(const LoopModel& model, const TransferFunction& h,
+                                     const Eigen::VectorXd& theta_next) {
+  return inverse_feedforward_numerator(model.basis.feedforward(theta_next), h);
 }
 
 // y = G x from rest in the delta-operator form: poles at or next to z = 1 stay well

@@ -51,6 +51,11 @@ TransferFunction whitening_filter(const LoopModel& model, NoiseModel noise_model
                                   const TransferFunction& noise_filter,
                                   const Eigen::VectorXd& theta_next);
 
+/// 1 / (H f) for a feedforward numerator f (Cff = f, or the rational B(theta^{j+1})): Q of white
+/// or coloured v. @throws UnstableFilterError if 1 / f has a pole outside the unit circle beyond
+/// the basis' differences at z = 1; ConfigError if f's q^0 coefficient is 0.
+TransferFunction inverse_feedforward_numerator(const Polynomial& f, const TransferFunction& h);
+
 /// G^-1 x from rest for a sequence x: (Cfb + Cff(theta^j)) Q x. For tests and for reading the
 /// derivation; the data path (whitened_residual) uses the identity above instead.
 std::vector<double> whiten_sequence(const LoopModel& model, NoiseModel noise_model,
