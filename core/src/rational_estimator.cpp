@@ -9,6 +9,7 @@
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
+#include "ffrig/rational_model_set.hpp"
 #include "iv_steps.hpp"
 
 namespace ffrig {
@@ -179,6 +180,7 @@ Update estimate_rational_update(const LoopModel& model, const EstimatorConfig& c
   const double squares = s.residual_rms * s.residual_rms * static_cast<double>(n);
   s.covariance = sandwich_covariance(s.gain, reversed_filtered, impulse, squares, &lambda2);
   u.lambda_hat = std::sqrt(lambda2);
+  analyse_rational_model_set(model, config, instrument, task, s.delta, z, u);
   finish_update(u, task, s, instrument, config, change);
   return u;
 }
