@@ -40,6 +40,8 @@ endforeach()
 ffrig_integration_test(rational_lockstep_equals_inprocess "integration;slow" 240
                        test_rational_lockstep.py)
 ffrig_integration_test(tuner_log_live_watch_agree "integration;slow" 120 test_tuner_sources.py)
+ffrig_integration_test(tuner_log_live_watch_agree_rational "integration;slow" 180
+                       test_tuner_sources.py rational)
 ffrig_integration_test(realtime_equals_inprocess "integration" 90 test_realtime.py)
 ffrig_integration_test(realtime_late_and_lost_messages "integration" 90 test_realtime_faults.py)
 ffrig_integration_test(controller_rejects_bad_theta "integration" 60 test_bad_theta.py)

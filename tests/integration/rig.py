@@ -158,10 +158,11 @@ def run(args, timeout=60):
 SESSION_ID = "5e55101d00000001"
 
 
-def rig_config(work, method="prop", tasks=3, extra="", samples=6000, controller="", lcm=""):
+def rig_config(work, method="prop", tasks=3, extra="", samples=6000, controller="", lcm="",
+               tuning=""):
     """A config file: the paper's setup with the test's method, task count and process settings
-    (`controller` adds lines to [controller], `lcm` to [lcm], `extra` adds sections). The bus is
-    authenticated with the work folder's key and session id SESSION_ID."""
+    (`controller` adds lines to [controller], `lcm` to [lcm], `tuning` to [tuning], `extra` adds
+    sections). The bus is authenticated with the work folder's key and session id SESSION_ID."""
     return work.config(f"""
 [lcm]
 key_file = "{work.key()}"
@@ -174,6 +175,7 @@ samples = {samples}
 
 [tuning]
 method = "{method}"
+{tuning}
 
 [controller]
 summary = "{work.file('summary.json')}"
@@ -232,6 +234,35 @@ def check_thetas_equal(got, expected):
     updates = sum(1 for e in expected["tasks"] if e["update_due"])
     applied = sum(1 for t in got["tasks"] for d in t.get("decisions", []) if d["accepted"])
     check(applied == updates and updates >= 2, f"{applied} updates applied, as in-process")
+
+
+def check_converged_to_theta0(report, lam):
+    """A session.json (`report`) converged: rms(e) of the last task within 1.25 lam and every
+    parameter of the final theta within 1.96 std of the last update (the one that gave it) of
+    theta0 (a fixed seed: the outcome is the same on every run)."""
+    last = report["tasks"][-1]
+    check(last["rms_e"] <= 1.25 * lam,
+          f"rms(e) of the last task {last['rms_e']:.4g} m is within 1.25 lambda = {1.25 * lam:g}")
+    theta0, final, std = report["theta0"], report["final_theta"], last["update"]["std"]
+    off = [i for i in range(len(theta0)) if abs(final[i] - theta0[i]) > 1.96 * std[i]]
+    check(not off, f"final theta {final} is theta0 {theta0} within 1.96 std {std} (off: {off})")
+
+
+def check_session_equals_inprocess(session, tasks):
+    """A `scripts/rig demo` session folder ran the in-process engine's (ffrig-session's) theta
+    sequence on the session's own rig.toml, bit for bit."""
+    inproc = run([os.path.join(TEST_BIN, "inprocess_thetas"), os.path.join(session, "rig.toml")])
+    check(inproc.returncode == 0, f"in-process engine ran ({inproc.stderr.strip()})")
+    expected = json.loads(inproc.stdout)
+    check(len(expected["tasks"]) == tasks, f"the in-process engine ran {tasks} tasks")
+    with open(os.path.join(session, "session.json")) as f:
+        report = json.load(f)
+    for e, g in zip(expected["tasks"], report["tasks"]):
+        check(g["theta_hex"] == e["theta_hex"],
+              f"task {e['task']}: the rig ran theta {g['theta_hex']} == in-process "
+              f"{e['theta_hex']}")
+    check(report["final_theta_hex"] == expected["final_theta_hex"],
+          f"final theta {report['final_theta_hex']} == in-process {expected['final_theta_hex']}")
 
 
 def peak_rss_kb(pid):
