@@ -105,6 +105,11 @@ ffrig_lab_test(own_stage_through_rig_and_study "integration;lab" 240 test_own_st
 # Issue 25: a two-mass stage with the rational basis B/A through the rig: converges to lambda,
 # theta0 within its intervals, the in-process engine's theta sequence bit for bit.
 ffrig_lab_test(two_mass_rational_through_rig "integration;lab" 300 test_two_mass_rational.py)
+# ... and in the realtime clock and on several hosts, a third stage (the paper's loop).
+ffrig_lab_test(two_mass_rational_realtime "integration;lab" 300
+               test_two_mass_rational_clocks.py realtime)
+ffrig_lab_test(two_mass_rational_hosts "integration;lab;slow" 300
+               test_two_mass_rational_clocks.py hosts)
 # Issue 29: examples/stage_bridge as its run.sh runs it, against the rig: it tunes.
 ffrig_lab_test(stage_bridge_example_tunes "integration;lab" 180 test_stage_bridge.py)
 # Issue 29, a newcomer's first hour: --help of every program and launcher command; the bus key
