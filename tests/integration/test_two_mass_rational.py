@@ -27,31 +27,13 @@ with open(os.path.join(session, "session.json")) as f:
 rig.check(p.returncode == 0 and report["ok"], f"scripts/rig demo exited 0 ({p.returncode})")
 rig.check(report["theta_names"] == ["a", "j", "s", "d1", "d2"],
           f"session.json names the numerator, then the denominator ({report['theta_names']})")
-last = report["tasks"][-1]
-rig.check(last["rms_e"] <= 1.25 * LAMBDA,
-          f"rms(e) of the last task {last['rms_e']:.4g} m is within "
-          f"1.25 lambda = {1.25 * LAMBDA:g}")
-theta0 = report["theta0"]
-final = report["final_theta"]
-std = last["update"]["std"]  # the update that gave the final theta
-# 95 %: 1.96 std each (a fixed seed and lockstep: the outcome is the same on every run).
-off = [i for i in range(5) if abs(final[i] - theta0[i]) > 1.96 * std[i]]
-rig.check(not off, f"final theta {final} is theta0 {theta0} within 1.96 std {std} (off: {off})")
+rig.check_converged_to_theta0(report, LAMBDA)
 lab.check_clean(netns, session)
 
 # The same theta sequence as the in-process engine (ffrig-session's) on the rig's own config,
 # bit for bit.
-inproc = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"),
-                  os.path.join(session, "rig.toml")])
-rig.check(inproc.returncode == 0, f"in-process engine ran ({inproc.stderr.strip()})")
-expected = json.loads(inproc.stdout)
-rig.check(len(expected["tasks"]) == TASKS, f"the in-process engine ran {TASKS} tasks")
-for e, g in zip(expected["tasks"], report["tasks"]):
-    rig.check(g["theta_hex"] == e["theta_hex"],
-              f"task {e['task']}: the rig ran theta {g['theta_hex']} == in-process "
-              f"{e['theta_hex']}")
-rig.check(report["final_theta_hex"] == expected["final_theta_hex"],
-          f"final theta {report['final_theta_hex']} == in-process {expected['final_theta_hex']}")
+rig.check_session_equals_inprocess(session, TASKS)
+
 session_bin = os.path.join(rig.BIN, "ffrig-session")
 
 # The polynomial basis on the same stage: far from lambda (the docs report the number).
