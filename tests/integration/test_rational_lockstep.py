@@ -2,10 +2,12 @@
 tests/unit/two_mass_setup.hpp, exactly in the model set, gives the in-process engine's theta
 sequence bit for bit, B/A runs in the controller without a heap call, and theta moves."""
 
+import rational_stage
 import rig
 
 tasks = 3
 work = rig.Workdir("lockstep-rational")
+<<<<<<< HEAD
 config = work.config(f"""
 [lcm]
 key_file = "{work.key()}"
@@ -33,6 +35,23 @@ dir = "{work.file('log')}"
 """)
 expected = rig.inprocess_thetas(config)
 got = rig.run_session(work, config, 200)
+=======
+config = rig.rig_config(work, tasks=tasks, controller="theta_timeout = 60.0",
+                        tuning=rational_stage.TUNING,
+                        extra=rational_stage.BASIS_PLANT + rational_stage.LIMITS)
+reference = rig.run([os.path.join(rig.TEST_BIN, "inprocess_thetas"), config])
+rig.check(reference.returncode == 0, f"in-process engine ran ({reference.stderr.strip()})")
+expected = json.loads(reference.stdout)
+procs = rig.start_rig(work, config)
+controller = rig.start(work, "ffrig-controller", "--config", config)
+code = controller.wait(200)
+if code != 0:
+    controller.dump()
+rig.check(code == 0, "controller finished")
+codes = rig.stop_all(procs)
+rig.check(all(c == 0 for c in codes.values()), "plant, logger and tuner shut down cleanly")
+got = rig.summary(work)
+>>>>>>> ratrig
 rig.check(got["complete"], "complete")
 rig.check_thetas_equal(got, expected)
 rig.check(got["tasks"][0]["theta_hex"] != got["final_theta_hex"], "theta moved")
