@@ -4,6 +4,7 @@
 # it; core never does. tests/unit/fastpath_test.cpp holds it to core's reference estimator.
 add_library(ffrig_fastpath
   src/batched_estimator.cpp
+  src/covariance_lanes.cpp
   src/error_stats_fast.cpp
   src/filter_lanes.cpp
   src/fir_kernel.cpp

@@ -16,6 +16,7 @@
 #include "ffrig/filter.hpp"
 #include "ffrig/model_set_analysis.hpp"
 #include "ffrig/rational_estimator.hpp"
+#include "ffrig/sandwich_sums.hpp"
 #include "iv_steps.hpp"
 
 namespace ffrig {
@@ -265,14 +266,24 @@ Eigen::MatrixXd sandwich_covariance(const Eigen::MatrixXd& gain,
         fmt::format("sandwich_covariance: {} filtered samples, {} impulse samples, gain {}x{}, "
                     "{} instrument columns",
                     n, impulse.size(), gain.rows(), gain.cols(), reversed_filtered.cols()));
+  const Eigen::MatrixXd s = reversed_filtered.transpose() * reversed_filtered;
+  return sandwich_from_sums(gain, s, residual_squares, impulse_energy(impulse), lambda2);
+}
+
+double impulse_energy(const std::vector<double>& impulse) {
   // E sum_t rho(t)^2 = lambda^2 sum_t sum_{k <= t} h_k^2 = lambda^2 sum_k (N - k) h_k^2.
+  const std::size_t n = impulse.size();
   double energy = 0.0;
   for (std::size_t k = 0; k < n; ++k)
     energy += static_cast<double>(n - k) * impulse[k] * impulse[k];
+  return energy;
+}
+
+Eigen::MatrixXd sandwich_from_sums(const Eigen::MatrixXd& gain, const Eigen::MatrixXd& gram,
+                                   double residual_squares, double energy, double* lambda2) {
   const double l2 = residual_squares / energy;
   if (lambda2) *lambda2 = l2;
-  const Eigen::MatrixXd s = reversed_filtered.transpose() * reversed_filtered;
-  return l2 * gain * s * gain.transpose();
+  return l2 * gain * gram * gain.transpose();
 }
 
 void residual_filter_applied(const Basis& basis, const TransferFunction& g,

@@ -12,12 +12,14 @@
 #include <cstring>
 #include <utility>
 
+#include "ffrig/covariance_lanes.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
 #include "ffrig/filter_lanes.hpp"
 #include "ffrig/fir_kernel.hpp"
 #include "ffrig/model_set_analysis.hpp"
 #include "ffrig/rational_batched.hpp"
+#include "ffrig/sandwich_sums.hpp"
 #include "target_clones.hpp"
 
 namespace ffrig {
@@ -357,8 +359,9 @@ struct Lane {
   // The residual filter h's passes: [0] the unit impulse, [1 + c] column c of z reversed; in:
   // L x, out: g L x, then h x.
   std::vector<std::vector<double>> h_in, h_out;
-  Eigen::MatrixXd psi_b, reversed_filtered;
+  Eigen::MatrixXd psi_b, reversed_filtered, gram;
   std::vector<double> impulse;
+  NoiseColour colour;  // of the model set's output error (model_set_analysis.hpp)
   IvSolution s;
   Update u;
   double change = INFINITY;
@@ -605,27 +608,47 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
         // h x = L x + Psi delta (g L x), as residual_filter_applied computes it; with the
         // stated colour (h c) x = Psi theta_next (g H L x), as coloured_residual_filter_applied.
         std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
-        basis_applied_fast_into(model.basis, b.data(), n, l.psi_b);
-        const Eigen::Map<const Eigen::VectorXd> a(l.h_in[static_cast<std::size_t>(c)].data(),
-                                                  static_cast<Eigen::Index>(n));
-        Eigen::Map<Eigen::VectorXd> dst =
-            c == 0 ? Eigen::Map<Eigen::VectorXd>(l.impulse.data(), static_cast<Eigen::Index>(n))
-                   : Eigen::Map<Eigen::VectorXd>(l.reversed_filtered.col(c - 1).data(),
-                                                 static_cast<Eigen::Index>(n));
-        if (coloured)
-          dst = l.psi_b * theta_next;
-        else
-          dst = a + l.psi_b * l.s.delta;
+        const std::vector<double>& a = l.h_in[static_cast<std::size_t>(c)];
+        double* dst = c == 0 ? l.impulse.data() : l.reversed_filtered.col(c - 1).data();
+        if (coloured) {
+          basis_applied_fast_into(model.basis, b.data(), n, l.psi_b);
+          Eigen::Map<Eigen::VectorXd>(dst, static_cast<Eigen::Index>(n)) = l.psi_b * theta_next;
+        } else {  // a + Psi(b) delta without the N-row Psi(b)
+          basis_combination_fast_into(model.basis, b.data(), n, a.data(), l.s.delta.data(), dst);
+        }
       }
       // The residual tests and the noise colour, as the reference does (model_set_analysis.hpp).
-      const NoiseColour colour =
-          analyse_model_set(model, config, ins, *l.task, l.s.delta, *l.z_used, l.u);
+      l.colour = analyse_model_set(model, config, ins, *l.task, l.s.delta, *l.z_used, l.u);
+      if (l.impulse.size() != n || l.s.gain.cols() != nz)  // the reference's error
+        sandwich_covariance(l.s.gain, l.reversed_filtered, l.impulse, 0.0);
+    });
+  }
+  // sandwich_covariance's two long sums of every lane side by side (covariance_lanes.hpp).
+  std::vector<const std::vector<double>*> impulses;
+  std::vector<const Eigen::MatrixXd*> filtered;
+  std::vector<Eigen::MatrixXd*> grams;
+  std::vector<Lane*> summed;
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    if (!l.live) continue;
+    impulses.push_back(&l.impulse);
+    filtered.push_back(&l.reversed_filtered);
+    grams.push_back(&l.gram);
+    summed.push_back(&l);
+  }
+  std::vector<double> energies(summed.size());
+  impulse_energies(impulses.data(), impulses.size(), energies.data());
+  gram_matrices(filtered.data(), filtered.size(), grams.data());
+  for (std::size_t j = 0; j < summed.size(); ++j) {
+    Lane& l = *summed[j];
+    guarded(l, out, [&] {
+      const auto n = static_cast<double>(l.task->samples());
       double lambda2 = 0.0;
-      const double residual_squares = l.s.residual_rms * l.s.residual_rms * static_cast<double>(n);
+      const double residual_squares = l.s.residual_rms * l.s.residual_rms * n;
       l.s.covariance =
-          sandwich_covariance(l.s.gain, l.reversed_filtered, l.impulse, residual_squares, &lambda2);
-      if (colour.order() > 0 && !coloured)
-        l.s.covariance = coloured_sandwich(colour, l.s.gain, l.reversed_filtered);
+          sandwich_from_sums(l.s.gain, l.gram, residual_squares, energies[j], &lambda2);
+      if (l.colour.order() > 0 && !coloured)
+        l.s.covariance = coloured_sandwich(l.colour, l.s.gain, l.reversed_filtered);
       l.u.lambda_hat = std::sqrt(lambda2);
     });
   }

@@ -54,7 +54,70 @@ void apply_fir_raw(const double* c, std::size_t m, const double* xs, std::size_t
   }
 }
 
+// basis_combination_fast_into's kernel for nf FIRs c[f] of m[f] taps (nf <= kMaxCombined).
+constexpr std::size_t kMaxCombined = 16;
+
+FFRIG_TARGET_CLONES
+void combine_fir_raw(const double* const* c, const std::size_t* m, std::size_t nf, const double* w,
+                     const double* xs, std::size_t n, const double* a, double* out) {
+  std::size_t head = 0;  // before it, some FIR is still in its start-up
+  for (std::size_t f = 0; f < nf; ++f) head = std::max(head, m[f] == 0 ? 0 : m[f] - 1);
+  head = std::min(head, n);
+  // One output: each FIR as apply_fir_raw sums it (from 0.0, tap 0 up, taps k - i >= 0 only),
+  // the products with w from 0.0 in basis order (Eigen's gemv), then a[k] + that.
+  const auto one = [&](std::size_t k) {
+    double combined = 0.0;
+    for (std::size_t f = 0; f < nf; ++f) {
+      double acc = 0.0;
+      for (std::size_t i = 0; i < m[f] && i <= k; ++i) acc += c[f][i] * xs[k - i];
+      combined += acc * w[f];
+    }
+    out[k] = a[k] + combined;
+  };
+  std::size_t k = 0;
+  for (; k < head; ++k) one(k);
+  for (; k + 8 <= n; k += 8) {
+    V4 s0 = {}, s1 = {};
+    for (std::size_t f = 0; f < nf; ++f) {
+      V4 a0 = {}, a1 = {};
+      for (std::size_t i = 0; i < m[f]; ++i) {
+        const double* p = xs + k - i;
+        a0 += c[f][i] * load4(p);
+        a1 += c[f][i] * load4(p + 4);
+      }
+      s0 += a0 * w[f];
+      s1 += a1 * w[f];
+    }
+    store4(out + k, load4(a + k) + s0);
+    store4(out + k + 4, load4(a + k + 4) + s1);
+  }
+  for (; k < n; ++k) one(k);
+}
+
 }  // namespace
+
+void basis_combination_fast_into(const Basis& basis, const double* x, std::size_t n,
+                                 const double* a, const double* w, double* out) {
+  const std::size_t nf = basis.size();
+  // Not the table's sizes, or one sample (Eigen then takes a dot product, another order): the
+  // matrix and Eigen's product themselves.
+  if (nf > kMaxCombined || n <= 1) {
+    thread_local Eigen::MatrixXd p;
+    basis_applied_fast_into(basis, x, n, p);
+    const auto len = static_cast<Eigen::Index>(n);
+    const auto nt = static_cast<Eigen::Index>(nf);
+    Eigen::Map<Eigen::VectorXd>(out, len) =
+        Eigen::Map<const Eigen::VectorXd>(a, len) + p * Eigen::Map<const Eigen::VectorXd>(w, nt);
+    return;
+  }
+  const double* c[kMaxCombined];
+  std::size_t m[kMaxCombined];
+  for (std::size_t f = 0; f < nf; ++f) {
+    c[f] = basis[f].psi.coefficients().data();
+    m[f] = basis[f].psi.size();
+  }
+  combine_fir_raw(c, m, nf, w, x, n, a, out);
+}
 
 void basis_applied_fast_into(const Basis& basis, const double* x, std::size_t n,
                              Eigen::MatrixXd& out) {

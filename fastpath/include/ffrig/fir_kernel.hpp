@@ -15,4 +15,11 @@ namespace ffrig {
 void basis_applied_fast_into(const Basis& basis, const double* x, std::size_t n,
                              Eigen::MatrixXd& out);
 
+/// out[k] = a[k] + (Psi x)[k] w, bit for bit what Eigen gives for `a + P * w` with P =
+/// basis_applied_fast_into(x) (its matrix-vector kernel: the terms P(k, i) w_i summed from 0 in
+/// column order, then added to a[k]), without forming P: the covariance's h x = x + Psi delta g x
+/// (batched_estimator.cpp). `out` holds n values and may not overlap x or a.
+void basis_combination_fast_into(const Basis& basis, const double* x, std::size_t n,
+                                 const double* a, const double* w, double* out);
+
 }  // namespace ffrig
