@@ -76,20 +76,28 @@ void combine_fir_raw(const double* const* c, const std::size_t* m, std::size_t n
   };
   std::size_t k = 0;
   for (; k < head; ++k) one(k);
-  for (; k + 8 <= n; k += 8) {
-    V4 s0 = {}, s1 = {};
+  // 16 outputs at a time: four independent chains per FIR, as in apply_fir_raw.
+  for (; k + 16 <= n; k += 16) {
+    V4 s0 = {}, s1 = {}, s2 = {}, s3 = {};
     for (std::size_t f = 0; f < nf; ++f) {
-      V4 a0 = {}, a1 = {};
+      V4 a0 = {}, a1 = {}, a2 = {}, a3 = {};
       for (std::size_t i = 0; i < m[f]; ++i) {
         const double* p = xs + k - i;
-        a0 += c[f][i] * load4(p);
-        a1 += c[f][i] * load4(p + 4);
+        const double ci = c[f][i];
+        a0 += ci * load4(p);
+        a1 += ci * load4(p + 4);
+        a2 += ci * load4(p + 8);
+        a3 += ci * load4(p + 12);
       }
       s0 += a0 * w[f];
       s1 += a1 * w[f];
+      s2 += a2 * w[f];
+      s3 += a3 * w[f];
     }
     store4(out + k, load4(a + k) + s0);
     store4(out + k + 4, load4(a + k + 4) + s1);
+    store4(out + k + 8, load4(a + k + 8) + s2);
+    store4(out + k + 12, load4(a + k + 12) + s3);
   }
   for (; k < n; ++k) one(k);
 }

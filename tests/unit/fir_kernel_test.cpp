@@ -45,7 +45,7 @@ TEST(FirKernel, FastEqualsCoreAndTheTextbookConvolutionBitForBit) {
 TEST(FirKernel, CombinationEqualsEigensProductOnCoresMatrixBitForBit) {
   // a + Psi(x) w as the covariance forms it (batched_estimator.cpp; core's
   // residual_filter_applied): with the paper's basis, one of five functions up to 20 taps, and
-  // lengths around the 8-sample blocks and the start-up; w with a zero (signed zeros kept).
+  // lengths around the 16-sample blocks and the start-up; w with a zero (signed zeros kept).
   const Basis paper({difference_basis("a", 2, 1e-3), difference_basis("s", 4, 1e-3)});
   std::vector<BasisFunction> functions = paper.functions();
   for (std::size_t taps : {1u, 7u, 20u}) {
@@ -54,7 +54,7 @@ TEST(FirKernel, CombinationEqualsEigensProductOnCoresMatrixBitForBit) {
   }
   const Basis wide(functions);
   for (const Basis* basis : {&paper, &wide})
-    for (std::size_t n : {0u, 1u, 2u, 3u, 7u, 8u, 9u, 19u, 21u, 1003u}) {
+    for (std::size_t n : {0u, 1u, 2u, 3u, 7u, 15u, 16u, 17u, 19u, 21u, 35u, 1003u}) {
       const std::vector<double> x = test::noise(n, n + 11), a = test::noise(n, n + 12);
       std::vector<double> w = test::noise(basis->size(), n + 13);
       w[0] *= 1e-6;
