@@ -72,64 +72,69 @@ std::size_t gemm_block_depth(std::size_t n) {
   return static_cast<std::size_t>(std::max<Eigen::Index>(kc, 1));
 }
 
-}  // namespace
-
-void impulse_energies(const std::vector<double>* const* impulse, std::size_t count, double* out) {
-  thread_local std::vector<double> zeros;  // the idle lanes' signal (no allocation once grown)
+// Calls run(index, m) for groups of m <= kLanes of the items 0 .. count-1 that have the same
+// length(j) (each once, every group started at its first item), and length(j) == 0 marks one
+// that no lane takes.
+template <typename Length, typename Run>
+void in_groups(std::size_t count, Length length, Run run) {
   thread_local std::vector<char> done;
   done.assign(count, 0);
-  for (std::size_t i = 0; i < count;) {
-    if (done[i]) {
-      ++i;
-      continue;
-    }
-    const std::size_t n = impulse[i]->size();
-    if (zeros.size() < n) zeros.resize(n, 0.0);
-    // Up to four signals of this length at once.
-    const double* h[kLanes];
-    std::size_t index[kLanes], m = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (done[i] || length(i) == 0) continue;
+    std::size_t index[kLanes] = {}, m = 0;
     for (std::size_t j = i; j < count && m < kLanes; ++j)
-      if (!done[j] && impulse[j]->size() == n) {
-        h[m] = impulse[j]->data();
+      if (!done[j] && length(j) == length(i)) {
         index[m++] = j;
         done[j] = 1;
       }
-    for (std::size_t j = m; j < kLanes; ++j) h[j] = zeros.data();
-    double e[kLanes];
-    energy_lanes(h, n, e);
-    for (std::size_t j = 0; j < m; ++j) out[index[j]] = e[j];
+    run(index, m);
   }
+}
+
+// The idle lanes' signal: n zeros (no allocation once grown).
+const double* zeros(std::size_t n) {
+  thread_local std::vector<double> z;
+  if (z.size() < n) z.resize(n, 0.0);
+  return z.data();
+}
+
+}  // namespace
+
+void impulse_energies(const std::vector<double>* const* impulse, std::size_t count, double* out) {
+  for (std::size_t i = 0; i < count; ++i)
+    if (impulse[i]->empty()) out[i] = 0.0;  // impulse_energy's empty sum
+  in_groups(
+      count, [&](std::size_t j) { return impulse[j]->size(); },
+      [&](const std::size_t* index, std::size_t m) {
+        const std::size_t n = impulse[index[0]]->size();
+        const double* h[kLanes];
+        for (std::size_t j = 0; j < kLanes; ++j)
+          h[j] = j < m ? impulse[index[j]]->data() : zeros(n);
+        double e[kLanes];
+        energy_lanes(h, n, e);
+        for (std::size_t j = 0; j < m; ++j) out[index[j]] = e[j];
+      });
 }
 
 void gram_matrices(const Eigen::MatrixXd* const* r, std::size_t count,
                    Eigen::MatrixXd* const* out) {
-  thread_local std::vector<double> zeros;
-  thread_local std::vector<char> done;
-  done.assign(count, 0);
-  for (std::size_t i = 0; i < count;) {
-    if (done[i]) {
-      ++i;
-      continue;
-    }
-    // Eigen forms a product this short coefficient by coefficient (another order): its own.
-    if (r[i]->cols() != 2 || r[i]->rows() < kShortProduct) {
-      *out[i] = r[i]->transpose() * *r[i];
-      done[i] = 1;
-      continue;
-    }
-    const auto n = static_cast<std::size_t>(r[i]->rows());
-    if (zeros.size() < n) zeros.resize(n, 0.0);
+  // Eigen forms a product this short coefficient by coefficient (another order), and one of
+  // another width by another kernel: those are Eigen's own.
+  const auto lanes_length = [&](std::size_t j) -> std::size_t {
+    return r[j]->cols() == 2 && r[j]->rows() >= kShortProduct
+               ? static_cast<std::size_t>(r[j]->rows())
+               : 0;
+  };
+  for (std::size_t i = 0; i < count; ++i)
+    if (lanes_length(i) == 0) *out[i] = r[i]->transpose() * *r[i];
+  in_groups(count, lanes_length, [&](const std::size_t* index, std::size_t m) {
+    const std::size_t n = lanes_length(index[0]);
     const double* c0[kLanes];
     const double* c1[kLanes];
-    std::size_t index[kLanes], m = 0;
-    for (std::size_t j = i; j < count && m < kLanes; ++j)
-      if (!done[j] && r[j]->cols() == 2 && static_cast<std::size_t>(r[j]->rows()) == n) {
-        c0[m] = r[j]->col(0).data();
-        c1[m] = r[j]->col(1).data();
-        index[m++] = j;
-        done[j] = 1;
-      }
-    for (std::size_t j = m; j < kLanes; ++j) c0[j] = c1[j] = zeros.data();
+    for (std::size_t j = 0; j < kLanes; ++j) {
+      c0[j] = j < m ? r[index[j]]->col(0).data() : zeros(n);
+      c1[j] = j < m ? r[index[j]]->col(1).data() : zeros(n);
+    }
     double s00[kLanes], s01[kLanes], s11[kLanes];
     gram2_lanes(c0, c1, n, gemm_block_depth(n), s00, s01, s11);
     for (std::size_t j = 0; j < m; ++j) {
@@ -137,7 +142,7 @@ void gram_matrices(const Eigen::MatrixXd* const* r, std::size_t count,
       s.resize(2, 2);
       s << s00[j], s01[j], s01[j], s11[j];
     }
-  }
+  });
 }
 
 }  // namespace ffrig
