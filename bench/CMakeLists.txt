@@ -12,3 +12,6 @@ target_link_libraries(ffrig-bench-auth PRIVATE ffrig_rig benchmark::benchmark ff
 # What a forged message costs a receiver (the bound filter, the Verifier) against a genuine one.
 add_executable(ffrig-bench-forged forged_bench.cpp)
 target_link_libraries(ffrig-bench-forged PRIVATE ffrig_rig benchmark::benchmark ffrig_warnings)
+# The rational basis's fast path against its reference (ratios printed at the end).
+add_executable(ffrig-bench-rational rational_bench.cpp)
+target_link_libraries(ffrig-bench-rational PRIVATE ffrig_engine benchmark::benchmark ffrig_warnings)

@@ -122,8 +122,8 @@ TransferFunction rational_residual_filter(const LoopModel& model, const Estimato
   return is_identity(config.prefilter) ? h : h.series(config.prefilter);
 }
 
-Update estimate_rational_update(const LoopModel& model, const EstimatorConfig& config,
-                                const TaskData& task, const TaskData* second) {
+RationalSolve rational_solve(const LoopModel& model, const EstimatorConfig& config,
+                             const TaskData& task, const TaskData* second) {
   const Instrument& instrument = ffrig::instrument(config.method);
   const std::vector<std::string> names = model.basis.names();
   validate_request(instrument, &task, second, model.basis.size());
@@ -143,7 +143,8 @@ Update estimate_rational_update(const LoopModel& model, const EstimatorConfig& c
                                               static_cast<Eigen::Index>(task.e.size()));
   const Eigen::VectorXd e = prefiltered(config.prefilter, e_m);
 
-  Update u = internal::started_update(config, instrument, task, second);
+  RationalSolve out;
+  out.update = internal::started_update(config, instrument, task, second);
   // The instrument of the table's row (ls: the regressor L phi, as in the polynomial case). A
   // bootstrapped one starts from m1's Psi r: at theta^j its own columns -phi_k F^j g r / A^j are
   // the Gauss-Newton directions of Cff^j, which from a polynomial start (A^j = 1) fall into the
@@ -156,31 +157,54 @@ Update estimate_rational_update(const LoopModel& model, const EstimatorConfig& c
     return with_lags(rational_instrument(model, m, task, second, phi, theta),
                      config.instrument_lags);
   };
-  Eigen::MatrixXd z;
-  double change = INFINITY;
-  IvSolution s = internal::bootstrapped_solve(instrument_at, phi, e, config, instrument, names,
-                                              task.theta, u, z, change);
+  out.change = INFINITY;
+  out.solution = internal::bootstrapped_solve(instrument_at, phi, e, config, instrument, names,
+                                              task.theta, out.update, out.instrument, out.change);
+  out.residual_filter =
+      rational_residual_filter(model, config, task.theta, task.theta + out.solution.delta);
+  return out;
+}
 
+std::vector<std::vector<double>> rational_sandwich_inputs(const RationalSolve& solve) {
+  const Eigen::MatrixXd& z = solve.instrument;
+  const auto n = static_cast<std::size_t>(z.rows());
+  std::vector<std::vector<double>> x(static_cast<std::size_t>(z.cols()) + 1,
+                                     std::vector<double>(n, 0.0));
+  if (n > 0) x[0][0] = 1.0;
+  for (Eigen::Index c = 0; c < z.cols(); ++c)
+    for (std::size_t k = 0; k < n; ++k)
+      x[static_cast<std::size_t>(c) + 1][k] = z(static_cast<Eigen::Index>(n - 1 - k), c);
+  return x;
+}
+
+Update rational_update_from(const EstimatorConfig& config, const TaskData& task,
+                            RationalSolve&& solve,
+                            const std::vector<std::vector<double>>& filtered) {
   // The sandwich with the rational residual filter h (rational_estimator.hpp).
-  const std::size_t n = task.samples();
-  const TransferFunction h =
-      rational_residual_filter(model, config, task.theta, task.theta + s.delta);
-  std::vector<double> x(n, 0.0), hx, impulse;
-  x[0] = 1.0;
-  residual_applied(h, x, impulse);
-  Eigen::MatrixXd reversed_filtered(static_cast<Eigen::Index>(n), z.cols());
-  for (Eigen::Index c = 0; c < z.cols(); ++c) {
-    for (std::size_t k = 0; k < n; ++k) x[k] = z(static_cast<Eigen::Index>(n - 1 - k), c);
-    residual_applied(h, x, hx);
+  IvSolution& s = solve.solution;
+  const auto n = static_cast<Eigen::Index>(task.samples());
+  const Eigen::Index nz = solve.instrument.cols();
+  Eigen::MatrixXd reversed_filtered(n, nz);
+  for (Eigen::Index c = 0; c < nz; ++c)
     reversed_filtered.col(c) =
-        Eigen::Map<const Eigen::VectorXd>(hx.data(), static_cast<Eigen::Index>(n));
-  }
+        Eigen::Map<const Eigen::VectorXd>(filtered[static_cast<std::size_t>(c) + 1].data(), n);
   double lambda2 = 0.0;
   const double squares = s.residual_rms * s.residual_rms * static_cast<double>(n);
-  s.covariance = sandwich_covariance(s.gain, reversed_filtered, impulse, squares, &lambda2);
+  s.covariance = sandwich_covariance(s.gain, reversed_filtered, filtered[0], squares, &lambda2);
+  Update u = std::move(solve.update);
   u.lambda_hat = std::sqrt(lambda2);
-  finish_update(u, task, s, instrument, config, change);
+  finish_update(u, task, s, ffrig::instrument(config.method), config, solve.change);
   return u;
+}
+
+Update estimate_rational_update(const LoopModel& model, const EstimatorConfig& config,
+                                const TaskData& task, const TaskData* second) {
+  RationalSolve solve = rational_solve(model, config, task, second);
+  const std::vector<std::vector<double>> inputs = rational_sandwich_inputs(solve);
+  std::vector<std::vector<double>> filtered(inputs.size());
+  for (std::size_t i = 0; i < inputs.size(); ++i)
+    residual_applied(solve.residual_filter, inputs[i], filtered[i]);
+  return rational_update_from(config, task, std::move(solve), filtered);
 }
 
 }  // namespace ffrig

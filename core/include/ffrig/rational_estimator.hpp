@@ -55,7 +55,30 @@ TransferFunction rational_residual_filter(const LoopModel& model, const Estimato
                                           const Eigen::VectorXd& theta_task,
                                           const Eigen::VectorXd& theta_next);
 
-/// One update of a rational basis; estimate_update calls it for model.basis.rational().
+/// One update of a rational basis up to its covariance's filter passes: the checks, the solve of
+/// (4) with its bootstrap, and the residual filter h of the sandwich.
+struct RationalSolve {
+  Update update;                     ///< the header and bootstrap counts (started_update)
+  IvSolution solution;               ///< of the last solve
+  Eigen::MatrixXd instrument;        ///< z of the last solve, lags included (N x n_z)
+  double change = 0.0;               ///< the bootstrap's last relative step (INFINITY without one)
+  TransferFunction residual_filter;  ///< h (rational_residual_filter at theta^j + delta)
+};
+/// @throws what estimate_update throws.
+RationalSolve rational_solve(const LoopModel& model, const EstimatorConfig& config,
+                             const TaskData& task, const TaskData* second);
+
+/// The signals the sandwich filters by h (from rest, filter_signal_delta_into): the unit impulse,
+/// then each instrument column in reversed time (n_z + 1 signals of N samples).
+std::vector<std::vector<double>> rational_sandwich_inputs(const RationalSolve& solve);
+
+/// The update from its solve and h applied to rational_sandwich_inputs (`filtered`, same order).
+Update rational_update_from(const EstimatorConfig& config, const TaskData& task,
+                            RationalSolve&& solve,
+                            const std::vector<std::vector<double>>& filtered);
+
+/// One update of a rational basis; estimate_update calls it for model.basis.rational():
+/// rational_solve, h on rational_sandwich_inputs one signal at a time, rational_update_from.
 /// @throws what estimate_update throws.
 Update estimate_rational_update(const LoopModel& model, const EstimatorConfig& config,
                                 const TaskData& task, const TaskData* second = nullptr);
