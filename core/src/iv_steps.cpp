@@ -43,6 +43,29 @@ IvSolution bootstrapped_solve(
   return s;
 }
 
+void refine_solution(IvSolution& s, const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi,
+                     const Eigen::VectorXd& e, int steps) {
+  const auto n = static_cast<std::size_t>(phi.rows());
+  const auto residual = [&] {
+    Eigen::VectorXd r(phi.rows());
+    for (Eigen::Index k = 0; k < phi.rows(); ++k) {
+      double v = e[k];
+      for (Eigen::Index i = 0; i < phi.cols(); ++i) v -= phi(k, i) * s.delta[i];
+      r[k] = v;
+    }
+    return r;
+  };
+  Eigen::VectorXd r = residual();
+  for (int step = 0; step < steps; ++step) {
+    Eigen::VectorXd zr(z.cols());
+    for (Eigen::Index c = 0; c < z.cols(); ++c)
+      zr[c] = interleaved_sum(z.col(c).data(), r.data(), n);
+    s.delta += s.gain * zr;
+    r = residual();
+  }
+  s.residual_rms = std::sqrt(interleaved_sum(r.data(), r.data(), n) / static_cast<double>(n));
+}
+
 Eigen::MatrixXd iv_gain(const Eigen::MatrixXd& R, const Eigen::MatrixXd& weighting) {
   const Eigen::Index nz = R.rows();
   if (nz == R.cols()) return R.inverse();

@@ -26,6 +26,15 @@ IvSolution bootstrapped_solve(
     const Instrument& instrument, const std::vector<std::string>& names,
     const Eigen::VectorXd& theta, Update& u, Eigen::MatrixXd& z, double& change);
 
+/// Iterative refinement of a solve of (4), `steps` times: delta += K sum_t z^T(t) (e - phi
+/// delta)(t), then residual_rms for the refined delta. K is formed from sums over N samples in
+/// double, with a relative error ~sqrt(N) eps that cond(R_N) amplifies (~1e-7 of delta for the
+/// two-mass stage's damping parameters, 2e-5 with m1's Psi r); the residual is small, so each step
+/// multiplies delta's error by that same ~1e-7. Used by the rational estimator only (the
+/// polynomial results stay bit for bit).
+void refine_solution(IvSolution& s, const Eigen::MatrixXd& z, const Eigen::MatrixXd& phi,
+                     const Eigen::VectorXd& e, int steps);
+
 /// K = (R^T W R)^-1 R^T W of Table I (R^-1 for n_z = n_theta; W empty = I).
 Eigen::MatrixXd iv_gain(const Eigen::MatrixXd& R, const Eigen::MatrixXd& weighting);
 

@@ -160,6 +160,9 @@ RationalSolve rational_solve(const LoopModel& model, const EstimatorConfig& conf
   out.change = INFINITY;
   out.solution = internal::bootstrapped_solve(instrument_at, phi, e, config, instrument, names,
                                               task.theta, out.update, out.instrument, out.change);
+  // Two steps of iterative refinement (iv_steps.hpp): noise-free, one update then recovers theta0
+  // to the data's own accuracy instead of to cond(R_N) times the rounding of the sums.
+  internal::refine_solution(out.solution, out.instrument, phi, e, 2);
   out.residual_filter =
       rational_residual_filter(model, config, task.theta, task.theta + out.solution.delta);
   return out;

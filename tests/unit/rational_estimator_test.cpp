@@ -47,8 +47,18 @@ TEST(RationalEstimator, RelationIsExactAwayFromTheta0) {
 
 TEST(RationalEstimator, RegressorIsMinusTheDerivativeOfTheRationalErrorAtTheta0) {
   // Gauss-Newton's linearisation: at theta0, phi_i = -de/dtheta_i, by central differences of the
-  // servo error. e is linear in theta_b (a large step is exact); in theta_a the lightly damped
-  // A makes the O(h^2) term large, so two steps are combined (Richardson: O(h^4)).
+  // servo error (e of the real loop, test::paper_task), d_h = (e(+h) - e(-h)) / 2h.
+  // Step and tolerance. The error of d_h relative to max|phi_i| has two parts: truncation
+  // (h^2/6) e''' and rounding eps_e / (2h) with eps_e ~ 1e-12 m the loop's rounding of e
+  // (AnUpdateFromTheta0MovesOnlyByTheLoopsRounding: 7e-13 at theta0).
+  // - theta_b: e = S (1 - P B/A) r is affine in B, so truncation is 0 and h is taken large,
+  //   h = 0.1 |theta_i|: rounding eps_e / (0.2 max|phi_i theta_i|) <= 1e-12 / (0.2 * 1e-5) = 5e-7
+  //   for the weakest column (theta_j: max|phi_j theta_j| ~ 1e-5 m); tolerance 1e-6.
+  // - theta_a: 1/A is lightly damped, each derivative grows by ~1/zeta = 50 per order, so the
+  //   O(h^2) term of one step is ~(50 h/theta)^2 / 6: Richardson's (4 d_h - d_2h) / 3 cancels
+  //   it, leaving (50 h/theta)^4 ~ 6e-6 at h = 1e-3 |theta_i|, and rounding
+  //   (5/3) eps_e / (2e-3 max|phi_i theta_i|) ~ 2e-6 (theta_d1: max ~ 6e-4 m); tolerance 1e-4,
+  //   a margin for the 1/zeta estimate.
   const RigConfig c = noise_free();
   const Eigen::MatrixXd phi =
       rational_regressor(loop_model(c), test::paper_task(c, c.theta0, 0, 0));
@@ -102,11 +112,43 @@ void expect_recovery(const RigConfig& c, const TaskData& first, const TaskData& 
 TEST(RationalEstimator, NoiseFreeEveryInstrumentRecoversTheta0) {
   // On the rig's loop data (double, ~1e-9 of rounding in e: RelationIsExactAwayFromTheta0): one
   // update from the rigid-body theta_init lands on theta0 within that rounding amplified by the
-  // conditioning of the weakly excited damping parameters (theta_j, theta_d1). Measured: ls, m2,
-  // prop 1.4e-7, opt 3.6e-8, m1 2.3e-5 (largest relative error over the five parameters).
+  // conditioning of the weakly excited damping parameters (theta_j, theta_d1). Measured with the
+  // solve's iterative refinement (iv_steps.hpp): ls, m2, prop, opt 5.6e-8 (1.4e-7 before it),
+  // m1 2.3e-5 (largest relative error over the five parameters). The 1e-9 is not reached
+  // on these data: an update from theta0 itself moves 1.7e-8 (next test).
   const RigConfig c = noise_free();
   expect_recovery(c, test::paper_task(c, c.theta_init, 0, 0),
                   test::paper_task(c, c.theta_init, 1, 0), 1e-6);
+}
+
+TEST(RationalEstimator, AnUpdateFromTheta0MovesOnlyByTheLoopsRounding) {
+  // The cause of the 1e-7 above: at theta0 the rig loop's e is its double rounding alone (~7e-13
+  // of a 0.1 m move: B's coefficients ~1e8 cancel to u ~ 100 N, and the plant's resonance and
+  // integrators carry it on), and the damping parameters theta_j, theta_d1 are so weakly excited
+  // (rms(phi_j theta_j) ~ 3e-6 m against rms(phi_d2 theta_d2) ~ 2e-2 m, condition number 6e6)
+  // that one update from theta0 itself steps 1.7e-8 (ls, m2, prop, opt) and 7.5e-6 (m1) away on
+  // them. More tasks do not help: each task's rounding is new. The bounds asserted are that
+  // measured floor with a margin of 4.
+  const RigConfig c = noise_free();
+  const LoopModel model = loop_model(c);
+  const TaskData first = test::paper_task(c, c.theta0, 0, 0);
+  const TaskData second = test::paper_task(c, c.theta0, 1, 0);
+  double e_max = 0.0;
+  for (double v : first.e) e_max = std::max(e_max, std::abs(v));
+  EXPECT_LT(e_max, 1e-11 * 0.1) << "the loop's rounding at theta0";
+  for (Method m : kPaperMethods) {
+    EstimatorConfig est = c.estimator;
+    est.method = m;
+    const Update u = estimate_update(model, est, first, &second);
+    double worst = 0.0;
+    for (Eigen::Index i = 0; i < c.theta0.size(); ++i)
+      worst = std::max(worst, std::abs(u.theta_next[i] - c.theta0[i]) / std::abs(c.theta0[i]));
+    std::printf("%s: largest relative step from theta0 %.2e\n", method_name(m), worst);
+    for (Eigen::Index i = 0; i < c.theta0.size(); ++i)
+      EXPECT_LT(std::abs(u.theta_next[i] - c.theta0[i]) / std::abs(c.theta0[i]),
+                m == Method::kMethod1 ? 3e-5 : 7e-8)
+          << method_name(m) << " theta_" << c.basis[static_cast<std::size_t>(i)].name;
+  }
 }
 
 TEST(RationalEstimator, TaskWithAnUnstableDenominatorIsRefused) {
