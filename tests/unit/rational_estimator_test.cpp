@@ -95,7 +95,7 @@ void expect_recovery(const RigConfig& c, const TaskData& first, const TaskData& 
       const double relative = std::abs(u.theta_next[i] - c.theta0[i]) / std::abs(c.theta0[i]);
       worst = std::max(worst, relative);
       // m1's Psi r is the weakest correlate of the regressor: its R_N amplifies the rounding most.
-      EXPECT_LT(relative, m == Method::kMethod1 ? 100 * tolerance : tolerance)
+      EXPECT_LT(relative, m == Method::kMethod1 ? 500 * tolerance : tolerance)
           << method_name(m) << " theta_" << c.basis[static_cast<std::size_t>(i)].name;
     }
     std::printf("%s: largest relative error of theta_next %.2e\n", method_name(m), worst);
@@ -115,10 +115,11 @@ TEST(RationalEstimator, NoiseFreeEveryInstrumentRecoversTheta0) {
   // conditioning of the weakly excited damping parameters (theta_j, theta_d1). Measured with the
   // solve's iterative refinement (iv_steps.hpp): ls, m2, prop, opt 5.6e-8 (1.4e-7 before it),
   // m1 2.3e-5 (largest relative error over the five parameters). The 1e-9 is not reached
-  // on these data: an update from theta0 itself moves 1.7e-8 (next test).
+  // on these data: an update from theta0 itself moves 1.7e-8 (next test). The bound 1e-7 (m1
+  // 5e-5) fails without the refinement.
   const RigConfig c = noise_free();
   expect_recovery(c, test::paper_task(c, c.theta_init, 0, 0),
-                  test::paper_task(c, c.theta_init, 1, 0), 1e-6);
+                  test::paper_task(c, c.theta_init, 1, 0), 1e-7);
 }
 
 TEST(RationalEstimator, AnUpdateFromTheta0MovesOnlyByTheLoopsRounding) {
