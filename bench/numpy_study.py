@@ -30,6 +30,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import functools  # noqa: E402
+import json  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 
@@ -275,6 +276,8 @@ def main():
                     help="how Psi (Cfb + Cff)^-1 is filtered (see psi_filtered): sos (default, "
                          "accurate) or lfilter (one shift-form filter; prop's bootstrap then "
                          "never settles and always runs 30 solves)")
+    ap.add_argument("--json", metavar="FILE",
+                    help="write the run's wall and CPU seconds here as JSON (the benches read it)")
     ap.add_argument("--check", action="store_true",
                     help="sanity test: m = 20, 3 updates; exit 1 unless the m1/prop/opt means "
                          "are within 5 standard errors (std / sqrt(m)) of theta0")
@@ -312,6 +315,11 @@ def main():
             failed.append(mth)
     print(f"numpy-study: {seconds:.3f} s for {','.join(methods)} m={args.realizations} "
           f"updates={args.updates} N={args.samples} ({cpu:.3f} s CPU)")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"seconds": seconds, "cpu_seconds": cpu, "methods": methods,
+                       "realizations": args.realizations, "updates": args.updates,
+                       "samples": args.samples}, f)
     if args.check and failed_superposition:
         print(f"numpy-study: check FAILED: {failed_superposition}", file=sys.stderr)
         return 1

@@ -24,6 +24,8 @@ work = tempfile.mkdtemp(prefix="ffrig-view-bench-")
 env = dict(os.environ, FFRIG_STATE_DIR=os.path.join(work, "state"),
            FFRIG_KEY_FILE=os.path.join(work, "bus.key"))
 TICK = os.sysconf("SC_CLK_TCK")
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+from ffrig_rig import records  # noqa: E402
 
 
 def browser():
@@ -58,15 +60,23 @@ def session(i, view):
     # Chromium starts before the session (seconds on a loaded machine), so that the page is open
     # from the session's first task on.
     driver = browser() if view else None
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    log = open(os.path.join(work, f"s{i}-{'view' if view else 'bare'}.out"), "w+")
+    p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, text=True, env=env)
     pid, last, t0, url = None, None, None, None
-    for line in p.stdout:
-        m = re.search(r"rig: the live view: (\S+)", line)
-        if m:
+    # The view's and its relay's ready files (JSON, written whole), not the launcher's words:
+    # the page's URL is the relay's port and the view's token (scripts/ffrig_rig/view.py).
+    while view and p.poll() is None:
+        try:
+            with open(os.path.join(folder, "view-relay.ready")) as f:
+                relay = json.load(f)
             with open(os.path.join(folder, "view.ready")) as f:
-                pid = json.load(f)["pid"]
-            t0, url = time.monotonic(), m.group(1)
-            break
+                ready = json.load(f)
+        except (OSError, json.JSONDecodeError):
+            time.sleep(0.05)
+            continue
+        pid, t0 = ready["pid"], time.monotonic()
+        url = f"http://127.0.0.1:{relay['port']}/?token={ready['token']}"
+        break
     if pid:  # sample the view until it exits (the demo stops it after the session)
         import threading
 
@@ -81,14 +91,15 @@ def session(i, view):
         w = threading.Thread(target=watch)
         w.start()
         driver.get(url)
-    out = p.stdout.read()
     p.wait()
+    log.seek(0)
+    out = log.read()
+    log.close()
     if pid:
         w.join()
     if driver:
         driver.quit()
-    with open(os.path.join(folder, "session.json")) as f:
-        report = json.load(f)
+    report = records.load_in(folder, "session")  # checked against schemas/session.schema.json
     late = sum(t.get("overruns", 0) for t in report["tasks"])
     return late, last, p.returncode, out
 

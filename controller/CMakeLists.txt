@@ -9,7 +9,7 @@ add_library(ffrig_controller_node STATIC controller_node.cpp mid_task_inbox.cpp 
             servo_blocks.cpp session_summary.cpp task_loop.cpp task_repair.cpp theta_intake.cpp
             alloc_counter.cpp)
 target_include_directories(ffrig_controller_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ffrig_controller_node PUBLIC ffrig_rig PRIVATE ffrig_records ffrig_warnings)
+target_link_libraries(ffrig_controller_node PUBLIC ffrig_rig ffrig_records PRIVATE ffrig_warnings)
 
 # ffrig-controller: the session over the bus (lockstep or realtime clock).
 add_executable(ffrig-controller ffrig_controller.cpp)

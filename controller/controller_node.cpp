@@ -18,28 +18,12 @@ using Status = ffrig_lcm::task_end_t;  // its STATUS_* constants (lcmtypes/task_
 
 // The summary's record of a task the loop ran.
 TaskRecord task_record(const TaskResult& result) {
-  const auto& end = result.end;
   TaskRecord t;
-  t.task = end.task;
-  t.theta = end.theta;
-  t.status = end.status;
-  t.usable = end.usable != 0;
-  t.reason = end.reason;
-  TaskMeasures m;
-  m.samples = end.samples;
-  m.samples_closed = end.samples_closed;
-  m.error_rms = end.error_rms;
-  m.overruns = end.overruns;
-  m.resends = end.resends;
-  m.stale_y = end.stale_y;
-  m.loop_allocations = end.loop_allocations;
-  m.latency_p50_us = end.latency_p50_us;
-  m.latency_p99_us = end.latency_p99_us;
-  m.latency_p999_us = result.latency_p999_us;
-  m.latency_max_us = end.latency_max_us;
-  m.behind_max_us = result.behind_max_us;
-  m.duration_s = end.duration_s;
-  t.measured = m;
+  t.task = result.end.task;
+  t.theta = result.end.theta;
+  t.end = records::task_end_record(result.end);
+  t.latency_p999_us = result.latency_p999_us;
+  t.behind_max_us = result.behind_max_us;
   return t;
 }
 
@@ -194,9 +178,9 @@ std::int64_t ControllerNode::resume_session() {
     TaskRecord died;  // the task the earlier controller stopped during
     died.task = next - 1;
     died.theta = to_std(intake_.theta());
-    died.status = Status::STATUS_NO_TASK_END;
-    died.usable = false;
-    died.reason = "the controller stopped during the task";
+    died.end.status = Status::STATUS_NO_TASK_END;
+    died.end.usable = false;
+    died.end.reason = "the controller stopped during the task";
     summary_.tasks.push_back(died);
   }
   repair_.resume_count(u->repairs_sent);

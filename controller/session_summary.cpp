@@ -35,11 +35,7 @@ void SessionSummary::record_decision(std::int64_t for_task, const SummaryDecisio
   tasks.back().theta_after = theta_now;
 }
 
-// The measures and a decision under their members' names (controller.schema.json's keys).
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(TaskMeasures, samples, samples_closed, error_rms, overruns,
-                                   resends, stale_y, loop_allocations, latency_p50_us,
-                                   latency_p99_us, latency_p999_us, latency_max_us, behind_max_us,
-                                   duration_s)
+// A decision under its members' names (controller.schema.json's keys).
 void to_json(nlohmann::json& j, const SummaryDecision& d) {
   j = {{"from_task", d.from_task}, {"accepted", d.accepted}, {"reason", d.reason}};
   if (d.latency_ms) j["latency_ms"] = *d.latency_ms;
@@ -54,14 +50,13 @@ void from_json(const nlohmann::json& j, SummaryDecision& d) {
 namespace {
 
 nlohmann::json task_json(const TaskRecord& t) {
-  nlohmann::json j = {{"task", t.task},
-                      {"theta", t.theta},
-                      {"status", t.status},
-                      {"usable", t.usable},
-                      {"reason", t.reason}};
-  if (t.measured) {
+  nlohmann::json j = records::to_json(t.end);
+  j["task"] = t.task;
+  j["theta"] = t.theta;
+  if (t.end.measured()) {
     j["theta_hex"] = hex_list(t.theta);
-    j.update(nlohmann::json(*t.measured));
+    j["latency_p999_us"] = t.latency_p999_us;
+    j["behind_max_us"] = t.behind_max_us;
   }
   if (!t.decisions.empty()) {
     j["decisions"] = t.decisions;
@@ -78,10 +73,11 @@ TaskRecord task_of(const nlohmann::json& j) {
   TaskRecord t;
   t.task = j.at("task").get<std::int64_t>();
   t.theta = j.at("theta").get<std::vector<double>>();
-  t.status = j.at("status").get<int>();
-  t.usable = j.at("usable").get<bool>();
-  t.reason = j.at("reason").get<std::string>();
-  if (j.contains("samples_closed")) t.measured = j.get<TaskMeasures>();
+  t.end = records::task_end_from_json(j, fmt::format("task {}", t.task));
+  if (t.end.measured()) {
+    t.latency_p999_us = j.at("latency_p999_us").get<double>();
+    t.behind_max_us = j.at("behind_max_us").get<double>();
+  }
   if (j.contains("decisions")) {
     t.decisions = j.at("decisions").get<std::vector<SummaryDecision>>();
     t.theta_after = j.at("theta_after").get<std::vector<double>>();

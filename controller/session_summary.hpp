@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ffrig/records/task_end_json.hpp"
+
 namespace ffrig::rig {
 
 /// One theta decision about a task (theta_decision_t as the summary keeps it).
@@ -21,24 +23,15 @@ struct SummaryDecision {
   std::optional<double> latency_ms;  // an applied theta's: last sample -> decided (the benches')
 };
 
-/// What the loop measured in a task (task_end_t and the two figures it does not carry).
-struct TaskMeasures {
-  std::int64_t samples = 0;  // planned
-  std::int64_t samples_closed = 0;
-  double error_rms = 0.0;
-  std::int64_t overruns = 0, resends = 0, stale_y = 0, loop_allocations = 0;
-  double latency_p50_us = -1.0, latency_p99_us = -1.0, latency_p999_us = -1.0;
-  double latency_max_us = -1.0, behind_max_us = 0.0, duration_s = 0.0;
-};
-
 /// One task of the session.
 struct TaskRecord {
   std::int64_t task = -1;
   std::vector<double> theta;  // the theta it ran with
-  int status = 0;             // task_end_t's status; STATUS_NO_TASK_END: the controller died in it
-  bool usable = false;
-  std::string reason;
-  std::optional<TaskMeasures> measured;  // absent for a task the controller died in
+  /// The task end as every file spells it (records/task_end_json.hpp); its status
+  /// STATUS_NO_TASK_END (the default): the controller died in the task, no measures.
+  records::TaskEndRecord end;
+  // The loop's two figures the task end does not carry (written with a measured end).
+  double latency_p999_us = -1.0, behind_max_us = 0.0;
   std::vector<SummaryDecision> decisions;
   std::vector<double> theta_after;           // theta after the last decision (if any)
   std::optional<std::int64_t> repairs_sent;  // servo samples sent again (logger announced it)

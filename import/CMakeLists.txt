@@ -36,4 +36,5 @@ target_include_directories(ffrig_mcap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(ffrig_mcap PUBLIC ffrig_rig PRIVATE ffrig_session_report PkgConfig::ZSTD
                       ZLIB::ZLIB ffrig_warnings)
 add_executable(ffrig-export ffrig_export.cpp)
-target_link_libraries(ffrig-export PRIVATE ffrig_import ffrig_mcap CLI11::CLI11 ffrig_warnings)
+target_link_libraries(ffrig-export PRIVATE ffrig_import ffrig_mcap ffrig_records CLI11::CLI11
+                                           ffrig_warnings)

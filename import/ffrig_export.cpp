@@ -25,6 +25,7 @@
 #include "ffrig/import/recording.hpp"
 #include "ffrig/import/session_mcap.hpp"
 #include "ffrig/import/theta_export.hpp"
+#include "ffrig/records/session.hpp"
 #include "ffrig/regular_file.hpp"
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
@@ -74,35 +75,37 @@ std::vector<double> doubles_of(const json& j, const std::string& key, const std:
   return v;
 }
 
-// The session's final theta and which update it is from.
+// The session's final theta and which update it is from (session.json read by its one reader,
+// records/session.hpp).
 void from_session(const fs::path& dir, ThetaExport& t, bool allow_untuned) {
   const std::string path = (dir / "session.json").string();
   if (!fs::exists(path))
     throw ImportError(fmt::format("{}: no session.json; make it first (ffrig-report {})",
                                   dir.string(), dir.string()));
-  const json s = read_json_file(path, false);
-  const std::vector<double> theta = doubles_of(s, "final_theta", path);
-  const std::int64_t applied = s.value("updates_applied", std::int64_t{0});
-  if (applied <= 0 && !allow_untuned)
+  records::SessionRecord s;
+  try {
+    s = records::parse_session(read_regular_file(path, kMaxSourceBytes), path);
+  } catch (const FileError& e) {
+    throw ImportError(e.what());
+  } catch (const records::RecordError& e) {
+    throw ImportError(e.what());
+  }
+  if (s.updates_applied <= 0 && !allow_untuned)
     throw ImportError(fmt::format(
         "{}: the session applied no update ({}); its theta is theta_init, nothing tuned to "
         "export (--allow-untuned exports it anyway)",
-        path, s.value("outcome", std::string("no outcome"))));
+        path, s.outcome));
   // The last accepted decision: its update's task and instrument.
-  std::string origin = applied > 0 ? "final theta" : "final theta (no update applied)";
-  std::string method = s.value("method", json()).is_string() ? s["method"].get<std::string>() : "";
-  if (s.contains("tasks") && s["tasks"].is_array())
-    for (const json& task : s["tasks"])
-      if (task.contains("decisions") && task["decisions"].is_array())
-        for (const json& d : task["decisions"])
-          if (d.value("accepted", false))
-            origin = fmt::format("final theta, from the update of task {} applied after task {}",
-                                 d.value("from_task", std::int64_t{-1}),
-                                 task.value("task", std::int64_t{-1}));
-  t.theta =
-      Eigen::Map<const Eigen::VectorXd>(theta.data(), static_cast<Eigen::Index>(theta.size()));
+  std::string origin = s.updates_applied > 0 ? "final theta" : "final theta (no update applied)";
+  for (const records::SessionTask& task : s.tasks)
+    for (const records::SessionDecision& d : task.decisions)
+      if (d.accepted)
+        origin = fmt::format("final theta, from the update of task {} applied after task {}",
+                             d.from_task, task.task);
+  t.theta = Eigen::Map<const Eigen::VectorXd>(s.final_theta.data(),
+                                              static_cast<Eigen::Index>(s.final_theta.size()));
   t.source = path;
-  t.method = method;
+  t.method = s.method.value_or("");
   t.origin = origin;
 }
 

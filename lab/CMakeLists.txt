@@ -10,7 +10,7 @@
 # ffrig_status_node: ffrig-status's listener (status_listener.hpp), unit-tested on memq://.
 add_library(ffrig_status_node STATIC status_listener.cpp)
 target_include_directories(ffrig_status_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ffrig_status_node PUBLIC ffrig_rig PRIVATE ffrig_warnings)
+target_link_libraries(ffrig_status_node PUBLIC ffrig_rig PRIVATE ffrig_records ffrig_warnings)
 add_executable(ffrig-status ffrig_status.cpp)
 target_link_libraries(ffrig-status PRIVATE ffrig_status_node CLI11::CLI11 ffrig_warnings)
 # The session report as a library (the session log reader, the report from its messages), so
@@ -18,7 +18,7 @@ target_link_libraries(ffrig-status PRIVATE ffrig_status_node CLI11::CLI11 ffrig_
 add_library(ffrig_session_report src/session_log.cpp src/session_report.cpp
                                  src/feedback_report.cpp)
 target_include_directories(ffrig_session_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ffrig_session_report PUBLIC ffrig_rig PRIVATE ffrig_records ffrig_warnings)
+target_link_libraries(ffrig_session_report PUBLIC ffrig_rig ffrig_records PRIVATE ffrig_warnings)
 add_executable(ffrig-report ffrig_report.cpp)
 target_link_libraries(ffrig-report PRIVATE ffrig_session_report CLI11::CLI11 ffrig_warnings)
 add_executable(ffrig-config ffrig_config.cpp)

@@ -20,14 +20,15 @@
 #include "ffrig/lab/feedback_report.hpp"
 #include "ffrig/rig/guarded_main.hpp"
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/process_keys.hpp"
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/toml_origins.hpp"
 
 namespace ffrig::rig {
 namespace {
 
-// The values in effect: every core key from the key table (config_keys.hpp), the basis's names
-// and units, the process settings the launcher needs, the instruments, and the loop's checks.
+// The values in effect: every key from the key tables (config_keys.hpp, process_keys.hpp), the
+// basis's names and units, the instruments, and the loop's checks.
 nlohmann::json effective(const LoadedConfig& c) {
   std::vector<std::string> methods;
   for (Method m : all_methods()) methods.push_back(method_name(m));
@@ -35,12 +36,7 @@ nlohmann::json effective(const LoadedConfig& c) {
   j["config"] = c.path;
   j["basis"]["names"] = c.rig.basis.names();
   j["basis"]["units"] = c.rig.basis.units();
-  j["controller"] = {{"clock", clock_mode_name(c.process.controller.clock)},
-                     {"frozen", c.process.controller.frozen}};
-  j["logger"] = {{"dir", c.process.logger.dir}};
-  j["lcm"] = {{"url", c.process.lcm.url},
-              {"key_file", c.process.lcm.key_file},
-              {"session_id", c.process.lcm.session_id}};
+  j.update(process_values(c.process));  // [lcm], [controller], ...: process_keys.hpp's table
   j["methods"] = methods;
   // [feedback]'s num and den beside the checks of the loop they make (margins, max|S|, ...).
   j["feedback"].update(lab::feedback_checks_json(lab::config_feedback_checks(c.rig)));
@@ -77,7 +73,7 @@ int run(int argc, char** argv) {
   app.add_flag("--feedback", feedback,
                "print the feedback checks of L = P Cfb (margins, max|S|, max|T|, warnings)");
   app.add_flag("--keys", keys,
-               "print the reference of the core sections' keys (type, default, unit, meaning) "
+               "print the reference of every section's keys (type, default, unit, meaning) "
                "as Markdown (docs/generated/config_keys.md)");
   CLI11_PARSE(app, argc, argv);
   if (int{toml} + int{json} + int{feedback} + int{keys} != 1) {
@@ -85,7 +81,7 @@ int run(int argc, char** argv) {
     return 2;
   }
   if (keys) {
-    fmt::print("{}", rig_config_reference());
+    fmt::print("{}{}", rig_config_reference(), process_reference());
     return 0;
   }
   const LoadedConfig config = load_config(config_path, config_overrides);  // validates

@@ -116,14 +116,14 @@ int run(int argc, char** argv) {
     }
     files[id] = st;
   }
-  json report = build_session_report(
+  records::SessionRecord report = session_record(
       log, files, {folder.string(), config_path, config.rig.theta0, config.rig.basis.units()});
   add_feedback_checks(report, config_feedback_checks(config.rig));
   write_atomically(loop_path, loop_csv(config.rig));
   write_atomically(csv_path, csv);
-  write_atomically(out_path, report.dump(1) + "\n");
-  fmt::print("{}\n", report["outcome"].get<std::string>());
-  return report["ok"].get<bool>() ? 0 : 1;  // tuned with no failed update, or evaluated
+  write_atomically(out_path, records::session_text(report));
+  fmt::print("{}\n", report.outcome);
+  return report.ok ? 0 : 1;  // tuned with no failed update, or evaluated
 }
 
 }  // namespace

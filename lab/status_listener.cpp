@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "ffrig/records/task_end_json.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/clocks.hpp"
@@ -141,18 +142,12 @@ class ListenerImpl {
                 {"last_refusal", verifier_.last_refusal()},
                 {"finished", finished_}};
     if (!theta_.empty()) out["theta"] = theta_;
-    if (last_end_)
-      out["last_task_end"] = {{"task", last_end_->task},
-                              {"theta", last_end_->theta},
-                              {"status", last_end_->status},
-                              {"usable", last_end_->usable != 0},
-                              {"reason", last_end_->reason},
-                              {"samples_closed", last_end_->samples_closed},
-                              {"overruns", last_end_->overruns},
-                              {"resends", last_end_->resends},
-                              {"stale_y", last_end_->stale_y},
-                              {"error_rms", last_end_->error_rms},
-                              {"latency_p99_us", last_end_->latency_p99_us}};
+    if (last_end_) {  // as controller.json and session.json spell a task end
+      json end = records::task_end_json(*last_end_);
+      end["task"] = last_end_->task;
+      end["theta"] = last_end_->theta;
+      out["last_task_end"] = std::move(end);
+    }
     if (last_decision_)
       out["last_decision"] = {{"task", last_decision_->task},
                               {"for_task", last_decision_->for_task},

@@ -21,6 +21,7 @@ add_library(ffrig_rig
   src/realtime.cpp
   src/messages.cpp
   src/priority.cpp
+  src/process_keys.cpp
   src/settings.cpp
   src/shutdown.cpp
   src/task_log.cpp

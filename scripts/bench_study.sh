@@ -46,9 +46,15 @@ c_fig=$(for _ in $(seq "$repeat"); do
 t_all=$(time_study --threads 0 --no-plots)
 t_one=$(time_study --threads 1 --no-plots)
 t_sim=$(time_study --threads 0 --no-plots --loop simulated)
-# The C++ figures' own time, as ffrig-study reports it ("... s plots"), median of the runs.
+# The C++ figures' own time, as ffrig-study writes it (--timings: JSON), median of the runs.
+# json_key FILE KEY...: the keys' values in a JSON file, space-separated.
+json_key() {
+  /usr/bin/python3 -c 'import json, sys; d = json.load(open(sys.argv[1]))
+print(" ".join(str(d[k]) for k in sys.argv[2:]))' "$@"
+}
 p_fig=$(for _ in $(seq "$repeat"); do
-  build/bin/ffrig-study --out "$out" --threads 0 | sed -n 's/.*, \([0-9.]*\) s plots$/\1/p'
+  build/bin/ffrig-study --out "$out" --threads 0 --timings "$out/timings.json" >/dev/null || exit 1
+  json_key "$out/timings.json" plots_s
 done | median)
 t_plot=$(for _ in $(seq "$repeat"); do
   seconds /usr/bin/python3 build/share/ffrig/study_plots.py "$out" || exit 1; done | median)
@@ -63,8 +69,8 @@ awk -v a="$t_all" -v o="$t_one" -v s="$t_sim" -v c="$cores" 'BEGIN {
   printf "  thread scaling %.2fx on %d cores; superposed vs simulated loop: %.1fx\n", o / a, c, s / a }'
 if [ "${NUMPY:-1}" != 0 ]; then
   np_runs=$(for _ in $(seq "$repeat"); do
-    /usr/bin/python3 bench/numpy_study.py |
-      sed -n 's/^numpy-study: \([0-9.]*\) s .*(\([0-9.]*\) s CPU)$/\1 \2/p'
+    /usr/bin/python3 bench/numpy_study.py --json "$out/numpy_study.json" >/dev/null || exit 1
+    json_key "$out/numpy_study.json" seconds cpu_seconds
   done)
   t_np=$(awk '{print $1}' <<<"$np_runs" | median)
   c_np=$(awk '{print $2}' <<<"$np_runs" | median)

@@ -296,6 +296,10 @@ int run(int argc, char** argv) {
   app.add_option_function<std::uint64_t>(
       "--seed", [&](std::uint64_t s) { seed = s, seed_given = true; },
       "noise seed (default: from the config)");
+  std::string timings_path;
+  app.add_option("--timings", timings_path,
+                 "write the phases' wall times here as JSON ({\"monte_carlo_s\", \"summary_s\", "
+                 "\"plots_s\"}; the benches read it)");
   app.add_option("--threads", threads,
                  "worker threads (default 0: all cores); results do not "
                  "depend on it")
@@ -460,6 +464,13 @@ int run(int argc, char** argv) {
   fmt::print(
       "outputs in {} (report.md{}); {:.2f} s Monte Carlo, {:.2f} s summary, {:.2f} s plots\n", out,
       figures_written ? ", fig4-6 PNG" : "", secs(t1 - t0), secs(t2 - t1), secs(t3 - t2));
+  if (!timings_path.empty()) {
+    std::ofstream timings(timings_path);
+    timings << fmt::format(
+        "{{\"monte_carlo_s\": {:.6f}, \"summary_s\": {:.6f}, \"plots_s\": {:.6f}}}\n",
+        secs(t1 - t0), secs(t2 - t1), secs(t3 - t2));
+    if (!timings.flush()) throw ConfigError(timings_path + ": cannot write the timings");
+  }
   return say_outcome(summary, plotted ? 0 : 3);
 }
 

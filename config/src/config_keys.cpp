@@ -486,34 +486,25 @@ const std::vector<ConfigSectionInfo>& rig_config_sections() {
 }
 
 nlohmann::json rig_config_values(const RigConfig& config) {
-  Json out = Json::object();
-  for (const ConfigSectionInfo& section : rig_config_sections()) {
-    Json& values = out[section.name] = Json::object();
-    for (const ConfigKeyInfo& key : section.keys)
-      if (Json v = key.value(config); !v.is_null()) values[key.name] = std::move(v);
+  return config_values(rig_config_sections(), config);
+}
+
+std::string config_reference_section(const char* name, const char* meaning,
+                                     const std::vector<ConfigReferenceRow>& rows) {
+  std::string out = fmt::format("### [{}]\n\n{}.\n\n", name, meaning);
+  out += "| key | type | default | unit | meaning |\n|---|---|---|---|---|\n";
+  for (const ConfigReferenceRow& row : rows) {
+    std::string type;  // a table cell: the pipe of "a | b" escaped
+    for (const char* p = row.type; *p; ++p)
+      type += *p == '|' ? std::string("\\|") : std::string(1, *p);
+    out += fmt::format("| `{}` | {} | `{}` | {} | {} |\n", row.name, type, row.shown, row.unit,
+                       row.meaning);
   }
-  return out;
+  return out + "\n";
 }
 
 std::string rig_config_reference() {
-  const RigConfig defaults = parse_rig_config("", "<defaults>");
-  std::string out;
-  for (const ConfigSectionInfo& section : rig_config_sections()) {
-    out += fmt::format("### [{}]\n\n{}.\n\n", section.name, section.meaning);
-    out += "| key | type | default | unit | meaning |\n|---|---|---|---|---|\n";
-    for (const ConfigKeyInfo& key : section.keys) {
-      const Json v = key.value(defaults);
-      std::string shown = v.is_null() ? "(none)" : v.dump();
-      // A table cell: the pipe of "a | b" escaped.
-      std::string type;
-      for (const char* p = key.type; *p; ++p)
-        type += *p == '|' ? std::string("\\|") : std::string(1, *p);
-      out += fmt::format("| `{}` | {} | `{}` | {} | {} |\n", key.name, type, shown, key.unit,
-                         key.meaning);
-    }
-    out += "\n";
-  }
-  return out;
+  return config_reference(rig_config_sections(), parse_rig_config("", "<defaults>"));
 }
 
 }  // namespace ffrig

@@ -58,12 +58,11 @@ json feedback_checks_json(const FeedbackChecks& c) {
   return j;
 }
 
-void add_feedback_checks(json& report, const FeedbackChecks& checks) {
-  report["feedback"] = feedback_checks_json(checks);
-  if (!checks.warnings.empty() && report.contains("outcome") && report["outcome"].is_string())
-    report["outcome"] = fmt::format("{}; {} feedback warning{} (see session.json feedback)",
-                                    report["outcome"].get<std::string>(), checks.warnings.size(),
-                                    checks.warnings.size() == 1 ? "" : "s");
+void add_feedback_checks(records::SessionRecord& report, const FeedbackChecks& checks) {
+  report.feedback = feedback_checks_json(checks);
+  if (!checks.warnings.empty())
+    report.outcome += fmt::format("; {} feedback warning{} (see session.json feedback)",
+                                  checks.warnings.size(), checks.warnings.size() == 1 ? "" : "s");
 }
 
 std::string loop_csv(const RigConfig& config) {

@@ -6,30 +6,26 @@
 #include <cmath>
 #include <set>
 
-#include "ffrig/records/task_end_json.hpp"
-
 namespace ffrig::lab {
 namespace {
 
-using nlohmann::json;
-
-json update_row(const ffrig_lcm::theta_update_t& u) {
-  json ci95 = json::array();
+records::SessionUpdate update_row(const ffrig_lcm::theta_update_t& u) {
+  records::SessionUpdate r;
+  r.task = u.task;
+  r.second_task = u.second_task;
+  r.method = u.method;
+  r.theta_prev = u.theta_prev;
+  r.theta_next = u.theta_next;
+  r.delta = u.delta;
+  r.std = u.std;
   for (std::size_t i = 0; i < u.ci95_low.size(); ++i)
-    ci95.push_back({u.ci95_low[i], u.ci95_high[i]});
-  return {{"task", u.task},
-          {"second_task", u.second_task},
-          {"method", u.method},
-          {"theta_prev", u.theta_prev},
-          {"theta_next", u.theta_next},
-          {"delta", u.delta},
-          {"std", u.std},
-          {"ci95", ci95},
-          {"cond", u.condition_number},
-          {"residual_rms", u.residual_rms},
-          {"samples", u.samples},
-          {"bootstrap_steps", u.bootstrap_steps},
-          {"warnings", u.warnings}};
+    r.ci95.push_back({u.ci95_low[i], u.ci95_high[i]});
+  r.cond = u.condition_number;
+  r.residual_rms = u.residual_rms;
+  r.samples = u.samples;
+  r.bootstrap_steps = u.bootstrap_steps;
+  r.warnings = u.warnings;
+  return r;
 }
 
 // The commonest reason among the refusals, its first clause (the controller's reasons start with
@@ -78,19 +74,18 @@ UpdateFailures failed_updates(const SessionMessages& log) {
   return f;
 }
 
-json failures_json(const UpdateFailures& f) {
-  json out = json::array();
-  for (const auto& [task, reason] : f.reasons) out.push_back({{"task", task}, {"reason", reason}});
+std::vector<records::FailedUpdate> failures_list(const UpdateFailures& f) {
+  std::vector<records::FailedUpdate> out;
+  for (const auto& [task, reason] : f.reasons) out.push_back({task, reason});
   return out;
 }
 
 // Every warning the tuner's updates carried (theta_update_t.warnings: the bootstrap's cap, the
 // model-set diagnostics, ...), in task order, each with its task and method.
-json update_warnings(const SessionMessages& log) {
-  json out = json::array();
+std::vector<records::UpdateWarning> update_warnings(const SessionMessages& log) {
+  std::vector<records::UpdateWarning> out;
   for (const auto& [task, u] : log.updates)
-    for (const std::string& w : u.warnings)
-      out.push_back({{"task", task}, {"method", u.method}, {"warning", w}});
+    for (const std::string& w : u.warnings) out.push_back({task, u.method, w});
   return out;
 }
 
@@ -103,15 +98,15 @@ std::string first_failure(const UpdateFailures& f) {
 
 // What the outcome line adds for failed updates (when some were applied: else the line is about
 // them already) and for warnings; "" when there are none.
-std::string failures_and_warnings(const UpdateFailures& f, const json& warnings,
+std::string failures_and_warnings(const UpdateFailures& f,
+                                  const std::vector<records::UpdateWarning>& warnings,
                                   bool name_failures) {
   std::string s;
   if (name_failures && !f.reasons.empty())
     s += fmt::format("; {} updates failed ({})", f.reasons.size(), first_failure(f));
   if (!warnings.empty()) {
-    const std::string first = warnings[0]["warning"];
-    s += fmt::format("; {} warnings (task {}: {})", warnings.size(),
-                     warnings[0]["task"].get<std::int64_t>(),
+    const std::string& first = warnings[0].warning;
+    s += fmt::format("; {} warnings (task {}: {})", warnings.size(), warnings[0].task,
                      first.substr(0, std::min(first.find(';'), std::size_t{120})));
   }
   return s;
@@ -125,9 +120,9 @@ std::string hex_doubles(const std::vector<double>& v) {
   return s;
 }
 
-json build_session_report(const SessionMessages& log,
-                          const std::map<std::int64_t, TaskFileStats>& files,
-                          const ReportContext& context) {
+records::SessionRecord session_record(const SessionMessages& log,
+                                      const std::map<std::int64_t, TaskFileStats>& files,
+                                      const ReportContext& context) {
   // Every task the controller started or ended, in task order.
   std::set<std::int64_t> ids;
   for (const auto& [id, m] : log.starts) ids.insert(id);
@@ -143,56 +138,39 @@ json build_session_report(const SessionMessages& log,
       ++refused, refused_reasons.push_back(d.reason);
   }
 
-  json tasks = json::array();
+  std::vector<records::SessionTask> tasks;
   std::vector<double> theta_last;  // theta after the last task (its decision's, else its own)
   const ffrig_lcm::task_start_t* first_start =
       log.starts.empty() ? nullptr : &log.starts.begin()->second;
   for (std::int64_t id : ids) {
-    json t = {{"task", id}};
+    records::SessionTask t;
+    t.task = id;
     const auto s = log.starts.find(id);
     const auto e = log.ends.find(id);
-    const std::vector<double>& theta = s != log.starts.end() ? s->second.theta : e->second.theta;
-    t["theta"] = theta;
-    t["theta_hex"] = hex_doubles(theta);
-    theta_last = theta;
+    t.theta = s != log.starts.end() ? s->second.theta : e->second.theta;
+    t.theta_hex = hex_doubles(t.theta);
+    theta_last = t.theta;
     if (e != log.ends.end()) {
-      t.update(records::task_end_json(e->second));  // the controller.json spelling
+      t.end = records::task_end_record(e->second);  // the controller.json spelling
     } else {
-      t["status"] = nullptr;
-      t["usable"] = false;
-      t["reason"] = "no task end logged (the controller stopped during the task)";
+      t.end.usable = false;
+      t.end.reason = "no task end logged (the controller stopped during the task)";
     }
-    const auto f = files.find(id);
-    if (f != files.end()) {
-      t["log"] = f->second.file;
-      if (f->second.error) {
-        t["log_error"] = *f->second.error;
-        t["rms_e"] = t["max_abs_e"] = nullptr;
-      } else {
-        t["log_error"] = nullptr;
-        t["rms_e"] = f->second.rms_e;
-        t["max_abs_e"] = f->second.max_abs_e;
-      }
-    } else {
-      t["log"] = t["log_error"] = t["rms_e"] = t["max_abs_e"] = nullptr;
-    }
-    json decisions = json::array();
+    if (const auto f = files.find(id); f != files.end())
+      t.log = records::TaskFileError{f->second.file, f->second.error, f->second.rms_e,
+                                     f->second.max_abs_e};
     for (const auto* d : decided[id]) {
-      decisions.push_back(
-          {{"from_task", d->task}, {"accepted", d->accepted != 0}, {"reason", d->reason}});
-      t["theta_after"] = d->theta;
+      t.decisions.push_back({d->task, d->accepted != 0, d->reason});
+      t.theta_after = d->theta;
       theta_last = d->theta;
     }
-    t["decisions"] = decisions;
-    if (!t.contains("theta_after")) t["theta_after"] = nullptr;
     if (const auto u = log.updates.find(id); u != log.updates.end())
-      t["update"] = update_row(u->second);
-    if (const auto r = log.refusals.find(id); r != log.refusals.end())
-      t["refusal"] = r->second.reason;
+      t.update = update_row(u->second);
+    if (const auto r = log.refusals.find(id); r != log.refusals.end()) t.refusal = r->second.reason;
     tasks.push_back(std::move(t));
   }
 
-  json problems = log.problems;
+  std::vector<std::string> problems = log.problems;
   const bool ended = log.end.has_value();
   const bool complete = ended && log.end->complete != 0;
   if (ended && (log.end->updates_applied != applied || log.end->updates_refused != refused))
@@ -207,17 +185,16 @@ json build_session_report(const SessionMessages& log,
   const std::vector<double> final_theta = ended ? log.end->final_theta : theta_last;
 
   // The last update's 95 % interval against the true theta0.
-  const json* last = nullptr;
+  const records::SessionUpdate* last = nullptr;
   for (auto it = tasks.rbegin(); it != tasks.rend() && !last; ++it)
-    if (it->contains("update")) last = &(*it)["update"];
+    if (it->update) last = &*it->update;
   const Eigen::VectorXd& theta0 = context.theta0;
-  bool inside =
-      last != nullptr && (*last)["ci95"].size() == static_cast<std::size_t>(theta0.size());
+  bool inside = last != nullptr && last->ci95.size() == static_cast<std::size_t>(theta0.size());
   for (Eigen::Index i = 0; inside && i < theta0.size(); ++i) {
-    const auto& ci = (*last)["ci95"][static_cast<std::size_t>(i)];
-    inside = ci[0].get<double>() <= theta0[i] && theta0[i] <= ci[1].get<double>();
+    const auto& ci = last->ci95[static_cast<std::size_t>(i)];
+    inside = ci[0] <= theta0[i] && theta0[i] <= ci[1];
   }
-  json relative_error = json::array();
+  std::vector<double> relative_error;
   if (final_theta.size() == static_cast<std::size_t>(theta0.size()))
     for (std::size_t i = 0; i < final_theta.size(); ++i)
       relative_error.push_back(std::abs(final_theta[i] - theta0[static_cast<Eigen::Index>(i)]) /
@@ -256,19 +233,19 @@ json build_session_report(const SessionMessages& log,
   const bool frozen = ended && log.end->frozen != 0;
   bool every_task_measured = !tasks.empty();
   double sum_rms2 = 0.0, max_abs_e = 0.0;
-  for (const json& t : tasks) {
-    if (t["rms_e"].is_null() || t["status"] != ffrig_lcm::task_end_t::STATUS_COMPLETE) {
+  for (const records::SessionTask& t : tasks) {
+    if (!t.log || t.log->error || t.end.status != ffrig_lcm::task_end_t::STATUS_COMPLETE) {
       every_task_measured = false;
       continue;
     }
-    sum_rms2 += t["rms_e"].get<double>() * t["rms_e"].get<double>();
-    max_abs_e = std::max(max_abs_e, t["max_abs_e"].get<double>());
+    sum_rms2 += t.log->rms_e * t.log->rms_e;
+    max_abs_e = std::max(max_abs_e, t.log->max_abs_e);
   }
   const double rms_e =
       tasks.empty() ? 0.0 : std::sqrt(sum_rms2 / static_cast<double>(tasks.size()));
   const bool evaluated = frozen && complete && every_task_measured;
   const UpdateFailures failures = failed_updates(log);
-  const json warnings = update_warnings(log);
+  std::vector<records::UpdateWarning> warnings = update_warnings(log);
   std::string outcome;
   if (frozen) {
     outcome = fmt::format("frozen evaluation, nothing tuned: {} tasks with theta = [{}]",
@@ -304,40 +281,44 @@ json build_session_report(const SessionMessages& log,
     outcome += fmt::format("; {} problems in the logs (see session.json)", problems.size());
   const bool tuned = applied > 0 && complete && !frozen;
 
-  json report = {{"outcome", outcome},
-                 {"tuned", tuned},
-                 // tuned and no update failed (or a frozen evaluation that ran): exit 0
-                 {"ok", (tuned && failures.reasons.empty()) || evaluated},
-                 {"updates_failed", failures.reasons.size()},
-                 {"failed_updates", failures_json(failures)},
-                 {"warnings_count", warnings.size()},
-                 {"warnings", warnings},
-                 {"frozen", frozen},
-                 {"evaluated", evaluated},
-                 {"evaluation_rms_e", evaluated ? json(rms_e) : json(nullptr)},
-                 {"evaluation_max_abs_e", evaluated ? json(max_abs_e) : json(nullptr)},
-                 {"updates_applied", applied},
-                 {"updates_refused", refused},
-                 {"complete", complete},
-                 {"stop_reason", stop_reason},
-                 {"session", context.session},
-                 {"config", context.config},
-                 {"method", first_start ? json(first_start->method) : json(nullptr)},
-                 {"clock", first_start ? json(first_start->clock_mode) : json(nullptr)},
-                 {"seed", first_start ? json(first_start->seed) : json(nullptr)},
-                 {"theta_names", first_start ? json(first_start->theta_names) : json::array()},
-                 {"theta_units", context.theta_units},
-                 {"theta0", std::vector<double>(theta0.data(), theta0.data() + theta0.size())},
-                 {"final_theta", final_theta},
-                 {"final_theta_hex", hex_doubles(final_theta)},
-                 {"relative_error", relative_error},
-                 {"theta0_in_last_ci95", inside},
-                 {"converged", converged},
-                 {"converged_after", ended ? json(log.end->converged_after) : json(nullptr)},
-                 {"tasks_planned", ended ? json(log.end->tasks_planned) : json(nullptr)},
-                 {"tasks", tasks},
-                 {"problems", problems}};
-  return report;
+  records::SessionRecord r;
+  r.outcome = outcome;
+  r.tuned = tuned;
+  r.ok = (tuned && failures.reasons.empty()) || evaluated;  // no update failed, or evaluated
+  r.failed_updates = failures_list(failures);
+  r.warnings = std::move(warnings);
+  r.frozen = frozen;
+  r.evaluated = evaluated;
+  if (evaluated) r.evaluation_rms_e = rms_e, r.evaluation_max_abs_e = max_abs_e;
+  r.updates_applied = applied;
+  r.updates_refused = refused;
+  r.complete = complete;
+  r.stop_reason = stop_reason;
+  r.session = context.session;
+  r.config = context.config;
+  if (first_start) {
+    r.method = first_start->method;
+    r.clock = first_start->clock_mode;
+    r.seed = first_start->seed;
+    r.theta_names = first_start->theta_names;
+  }
+  r.theta_units = context.theta_units;
+  r.theta0.assign(theta0.data(), theta0.data() + theta0.size());
+  r.final_theta = final_theta;
+  r.final_theta_hex = hex_doubles(final_theta);
+  r.relative_error = std::move(relative_error);
+  r.theta0_in_last_ci95 = inside;
+  r.converged = converged;
+  if (ended) r.converged_after = log.end->converged_after, r.tasks_planned = log.end->tasks_planned;
+  r.tasks = std::move(tasks);
+  r.problems = std::move(problems);
+  return r;
+}
+
+nlohmann::json build_session_report(const SessionMessages& log,
+                                    const std::map<std::int64_t, TaskFileStats>& files,
+                                    const ReportContext& context) {
+  return records::to_json(session_record(log, files, context));
 }
 
 }  // namespace ffrig::lab

@@ -11,6 +11,7 @@
 #include "ffrig/config_file.hpp"
 #include "ffrig/config_keys.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/rig/process_keys.hpp"
 #include "ffrig/toml_section.hpp"
 
 namespace ffrig::python {
@@ -101,21 +102,26 @@ py::object from_json(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
 }
 
-// ffrig.config_keys(): the key table (config_keys.hpp) as a list of dicts.
+// ffrig.config_keys(): the key tables (config_keys.hpp, then process_keys.hpp) as a list of dicts.
 py::list config_keys() {
-  const RigConfig defaults = parse_rig_config("", "<defaults>");
   py::list out;
+  auto add = [&out](const char* section, const auto& key, const nlohmann::json& value) {
+    py::dict d;
+    d["section"] = section;
+    d["key"] = key.name;
+    d["type"] = key.type;
+    d["unit"] = key.unit;
+    d["meaning"] = key.meaning;
+    d["default"] = from_json(value);
+    out.append(d);
+  };
+  const RigConfig defaults = parse_rig_config("", "<defaults>");
   for (const ConfigSectionInfo& section : rig_config_sections())
-    for (const ConfigKeyInfo& key : section.keys) {
-      py::dict d;
-      d["section"] = section.name;
-      d["key"] = key.name;
-      d["type"] = key.type;
-      d["unit"] = key.unit;
-      d["meaning"] = key.meaning;
-      d["default"] = from_json(key.value(defaults));
-      out.append(d);
-    }
+    for (const ConfigKeyInfo& key : section.keys) add(section.name, key, key.value(defaults));
+  const rig::ProcessSettings process_defaults;
+  for (const rig::ProcessSectionInfo& section : rig::process_sections())
+    for (const rig::ProcessKeyInfo& key : section.keys)
+      if (key.type) add(section.name, key, key.value(process_defaults));  // not a removed key
   return out;
 }
 
@@ -202,9 +208,14 @@ void bind_config(py::module_& m) {
           "toml", [](const Config& c) { return toml_text(c.table); },
           "The config as TOML text (exact: doubles in 17 digits).")
       .def_property_readonly(
-          "values", [](const Config& c) { return from_json(rig_config_values(c.rig)); },
-          "Every core key's value in effect, defaults included, as {section: {key: value}} (the "
-          "loader's key table; what ffrig-config --json prints for them).")
+          "values",
+          [](const Config& c) {
+            nlohmann::json j = rig_config_values(c.rig);
+            j.update(rig::process_values(c.process));
+            return from_json(j);
+          },
+          "Every key's value in effect, defaults included, as {section: {key: value}} (the "
+          "loaders' key tables; what ffrig-config --json prints for them).")
       .def_readonly("source", &Config::source, "The file it was read from, or '<dict>'.")
       .def_property_readonly(
           "Ts", [](const Config& c) { return c.rig.Ts; }, "[s] sample time")

@@ -2,26 +2,11 @@
 
 #include <fmt/format.h>
 
+#include "field.hpp"
+
 namespace ffrig::records {
-namespace {
-
+using detail::field;
 using nlohmann::json;
-
-// The value of `key` in object `j` as T; RecordError saying where when it is absent or of
-// another type.
-template <typename T>
-T field(const json& j, const char* key, const std::string& where) {
-  const auto it = j.find(key);
-  if (it == j.end()) throw RecordError(fmt::format("{}: no \"{}\"", where, key));
-  try {
-    return it->get<T>();
-  } catch (const json::exception&) {
-    throw RecordError(
-        fmt::format("{}: \"{}\" is {}, not what the schema says", where, key, it->type_name()));
-  }
-}
-
-}  // namespace
 
 json to_json(const IndexEntry& e) {
   json t = {{"task", e.task},     {"file", e.file},       {"complete", e.complete},
@@ -101,13 +86,7 @@ IndexEntry parse_index_entry(const json& j, const std::string& where) {
 }
 
 SessionIndex parse_index(const std::string& text, const std::string& where) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    throw RecordError(fmt::format("{}: not JSON: {}", where, e.what()));
-  }
-  if (!j.is_object()) throw RecordError(fmt::format("{}: not an object", where));
+  const json j = detail::parse_object(text, where);
   SessionIndex index;
   index.dir = field<std::string>(j, "dir", where);
   index.config = field<std::string>(j, "config", where);

@@ -5,116 +5,34 @@
 
 #include <toml++/toml.h>
 #include <algorithm>
-#include <cmath>
-#include <limits>
-#include <set>
+#include <deque>
+#include <stdexcept>
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
-#include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/process_keys.hpp"
 #include "ffrig/toml_section.hpp"
 
 namespace ffrig::rig {
 namespace {
 
+// The process sections, each key as process_keys.cpp describes it; unknown keys refused.
 ProcessSettings from_table(const toml::table& root, const std::string& source) {
   ProcessSettings p;
-  constexpr double kLong = 86400.0;
-
-  TomlSection lcm(root, "lcm", source);
-  if (const toml::node* n = lcm.string("url", p.lcm.url)) {
-    if (p.lcm.url.find("://") == std::string::npos)
-      lcm.fail(*n, "url: expected a provider URL such as udpm://239.255.76.67:7667?ttl=0");
+  std::deque<TomlSection> sections;  // kept: the checks across sections below name their keys
+  for (const ProcessSectionInfo& info : process_sections()) {
+    TomlSection& section = sections.emplace_back(root, info.name, source);
+    for (const ProcessKeyInfo& key : info.keys) key.read(section, p);
+    section.check_no_unknown_keys();
   }
-  lcm.integer("recv_buf_size", p.lcm.recv_buf_size, 0, std::int64_t{1} << 30);
-  lcm.integer("queue_capacity", p.lcm.queue_capacity, 1, 100000000);
-  lcm.number("heartbeat_period", p.lcm.heartbeat_period, 0.01, 60.0);
-  lcm.string("key_file", p.lcm.key_file);
-  if (const toml::node* n = lcm.string("session_id", p.lcm.session_id)) {
-    try {
-      parse_session_id(p.lcm.session_id);
-    } catch (const AuthError& e) {
-      lcm.fail(*n, std::string("session_id: ") + e.what());
-    }
-  }
-  // Bounds of received length fields: below 2^31 / 8 so that no count times 8 bytes overflows.
-  constexpr std::int64_t kMaxCount = std::int64_t{1} << 27;
-  lcm.integer("max_n_theta", p.lcm.bounds.max_n_theta, 1, 4096);
-  lcm.integer("max_basis_length", p.lcm.bounds.max_basis_length, 1, 1 << 20);
-  lcm.integer("max_samples", p.lcm.bounds.max_samples, 10, kMaxCount);
-  lcm.integer("max_string_bytes", p.lcm.bounds.max_string_bytes, 256, 1 << 24);
-  lcm.integer("max_warnings", p.lcm.bounds.max_warnings, 0, 1 << 16);
-  lcm.check_no_unknown_keys();
-
-  TomlSection ctl(root, "controller", source);
-  std::string clock = clock_mode_name(p.controller.clock);
-  ctl.string("clock", clock, {"lockstep", "realtime"});
-  p.controller.clock = clock == "realtime" ? ClockMode::kRealtime : ClockMode::kLockstep;
-  std::string policy = no_theta_policy_name(p.controller.no_theta);
-  ctl.string("no_theta", policy, {"wait", "repeat", "stop"});
-  p.controller.no_theta = policy == "wait"   ? NoThetaPolicy::kWait
-                          : policy == "stop" ? NoThetaPolicy::kStop
-                                             : NoThetaPolicy::kRepeat;
-  ctl.number("theta_timeout", p.controller.theta_timeout, 0.001, kLong);
-  ctl.number("plant_timeout", p.controller.plant_timeout, 0.001, 60.0);
-  ctl.number("resend_after", p.controller.resend_after, 0.0001, 60.0);
-  if (const toml::node* n = ctl.get("max_overruns"))
-    ctl.fail(*n,
-             "max_overruns: removed: in the realtime clock the controller waits for a late y(k) "
-             "and its data stay exact, so late ticks no longer make a task unusable (README, "
-             "\"The realtime clock\"); delete the key");
-  ctl.strings("wait_for", p.controller.wait_for, {"plant", "logger", "tuner"});
-  ctl.number("startup_timeout", p.controller.startup_timeout, 0.0, kLong);
-  ctl.integer("realtime_priority", p.controller.realtime_priority, 0, 99);
-  ctl.boolean("lock_memory", p.controller.lock_memory);
-  ctl.integer("cpu", p.controller.cpu, -1, 4095);
-  ctl.string("summary", p.controller.summary);
-  ctl.number("task_file_timeout", p.controller.task_file_timeout, 0.0, kLong);
-  ctl.number("end_resend_after", p.controller.end_resend_after, 0.001, 60.0);
-  ctl.number("theta_reask_after", p.controller.theta_reask_after, 0.001, kLong);
-  ctl.boolean("frozen", p.controller.frozen);
-  ctl.check_no_unknown_keys();
-
-  TomlSection logger(root, "logger", source);
-  if (const toml::node* n = logger.string("dir", p.logger.dir)) {
-    if (p.logger.dir.empty()) logger.fail(*n, "dir: must not be empty");
-  }
-  logger.integer("nice", p.logger.nice, 0, 19);  // never above the loop (README)
-  logger.integer("realtime_priority", p.logger.realtime_priority, 0, 98);
-  logger.number("repair_timeout", p.logger.repair_timeout, 0.0, kLong);
-  logger.number("repair_interval", p.logger.repair_interval, 0.001, 60.0);
-  logger.check_no_unknown_keys();
-
-  TomlSection tuner(root, "tuner", source);
-  tuner.boolean("verify_checksum", p.tuner.verify_checksum);
-  tuner.number("live_idle_timeout", p.tuner.live_idle_timeout, 0.01, kLong);
-  tuner.integer("nice", p.tuner.nice, 0, 19);
-  tuner.integer("realtime_priority", p.tuner.realtime_priority, 0, 98);
-  tuner.integer("max_file_bytes", p.tuner.max_file_bytes, 1024, std::int64_t{1} << 40);
-  tuner.number("read_timeout", p.tuner.read_timeout, 0.01, kLong);
-  tuner.check_no_unknown_keys();
-
-  TomlSection plant(root, "plant_sim", source);
-  plant.integer("realization", p.plant_sim.realization, 0,
-                std::numeric_limits<std::int64_t>::max());
-  plant.integer("realtime_priority", p.plant_sim.realtime_priority, 0, 99);
-  plant.boolean("lock_memory", p.plant_sim.lock_memory);
-  plant.integer("cpu", p.plant_sim.cpu, -1, 4095);
-  auto sample_indices = [&plant](const char* key, std::vector<std::int64_t>& out) {
-    std::vector<double> ks;
-    if (!plant.numbers(key, ks)) return;
-    for (double k : ks) {
-      if (!(k >= 0 && k < 1e12 && k == std::floor(k)))
-        plant.fail(*plant.get(key), fmt::format("{}: {} is not a sample index k >= 0", key, k));
-      out.push_back(static_cast<std::int64_t>(k));
-    }
+  auto named = [&sections](const std::string& name) -> TomlSection& {
+    for (std::size_t i = 0; i < sections.size(); ++i)
+      if (name == process_sections()[i].name) return sections[i];
+    throw std::logic_error("no process section [" + name + "]");
   };
-  sample_indices("stall_at", p.plant_sim.stall_at);
-  sample_indices("lose_u_at", p.plant_sim.lose_u_at);
-  sample_indices("lose_y_at", p.plant_sim.lose_y_at);
-  plant.number("stall_ms", p.plant_sim.stall_ms, 0.0, 10000.0);
-  plant.check_no_unknown_keys();
+  TomlSection& logger = named("logger");
+  TomlSection& tuner = named("tuner");
 
   // The logger and the tuner may be real-time, but never above (or level with) the loop.
   const int loop = std::min(p.controller.realtime_priority, p.plant_sim.realtime_priority);

@@ -9,7 +9,7 @@ from . import layout
 from .errors import RigError
 
 KINDS = ("index", "controller", "session")
-STATUS_COMPLETE, STATUS_PLANT_SILENT, STATUS_SHUTDOWN = 0, 1, 2  # task_end_t.lcm's STATUS_*
+STATUS_COMPLETE, STATUS_PLANT_SILENT, STATUS_SHUTDOWN = 0, 1, 2  # task_end_t.lcm (test_records.py)
 STATUS_NO_TASK_END = -1  # controller.json only; index.json says "no task end", session.json null
 
 _validators = {}

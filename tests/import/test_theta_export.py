@@ -12,6 +12,7 @@ import subprocess
 import sys
 import tempfile
 
+import jsonschema
 import numpy as np
 import scipy.io
 
@@ -27,6 +28,31 @@ def check(ok, what):
         failures.append(what)
 
 
+def write_session(folder, outcome, applied, final_theta, decided=(), tasks=0, method="prop"):
+    """FOLDER/session.json as ffrig-report writes it (checked against its schema): `tasks` tasks
+    without a task end, an accepted decision for each task in `decided`."""
+    rows = [{"task": j, "theta": final_theta, "theta_hex": " ".join(x.hex() for x in final_theta),
+             "status": None, "usable": False, "reason": "no task end logged",
+             "log": None, "log_error": None, "rms_e": None, "max_abs_e": None,
+             "decisions": ([{"from_task": j, "accepted": True, "reason": ""}]
+                           if j in decided else []),
+             "theta_after": final_theta if j in decided else None} for j in range(tasks)]
+    s = {"outcome": outcome, "tuned": applied > 0, "ok": applied > 0, "updates_failed": 0,
+         "failed_updates": [], "warnings_count": 0, "warnings": [], "frozen": False,
+         "evaluated": False, "evaluation_rms_e": None, "evaluation_max_abs_e": None,
+         "updates_applied": applied, "updates_refused": 0, "complete": True, "stop_reason": "",
+         "session": folder, "config": os.path.join(folder, "rig.toml"), "method": method,
+         "clock": "lockstep", "seed": 1, "theta_names": [], "theta0": [],
+         "final_theta": final_theta,
+         "final_theta_hex": " ".join(x.hex() for x in final_theta), "relative_error": [],
+         "theta0_in_last_ci95": False, "converged": False, "converged_after": -1,
+         "tasks_planned": tasks, "tasks": rows, "problems": []}
+    with open(os.path.join(SOURCE, "schemas", "session.schema.json")) as f:
+        jsonschema.validate(s, json.load(f))
+    with open(os.path.join(folder, "session.json"), "w") as f:
+        json.dump(s, f)
+
+
 def run(*args):
     return subprocess.run([EXPORT, *map(str, args)], capture_output=True, text=True)
 
@@ -37,12 +63,8 @@ os.makedirs(session)
 shutil.copy(os.path.join(SOURCE, "config", "paper.toml"), os.path.join(session, "rig.toml"))
 # Values whose decimal forms need all 17 digits, so that a lossy format would show.
 theta = [22.000001182000001, 1 / 3 * 1e-4]
-with open(os.path.join(session, "session.json"), "w") as f:
-    json.dump({"outcome": "complete: 3 tasks, 2 updates applied, converged", "method": "prop",
-               "updates_applied": 2, "final_theta": theta,
-               "tasks": [{"task": 0, "decisions": [{"from_task": 0, "accepted": True}]},
-                         {"task": 1, "decisions": [{"from_task": 1, "accepted": True}]},
-                         {"task": 2, "decisions": []}]}, f)
+write_session(session, "complete: 3 tasks, 2 updates applied, converged", 2, theta,
+              decided=(0, 1), tasks=3)
 
 # JSON
 p = run(session, "--format", "json")
@@ -125,10 +147,7 @@ shutil.copy(os.path.join(SOURCE, "examples", "two_mass", "stage.toml"),
             os.path.join(rational, "rig.toml"))
 theta_r = [0.16970389621504559, 1.3504606972289248e-05, 1.7911041284609238e-07,
            2.7009213944578494e-06, 5.970347094869747e-08]
-with open(os.path.join(rational, "session.json"), "w") as f:
-    json.dump({"outcome": "complete", "method": "prop", "updates_applied": 1,
-               "final_theta": theta_r,
-               "tasks": [{"task": 0, "decisions": [{"from_task": 0, "accepted": True}]}]}, f)
+write_session(rational, "complete", 1, theta_r, decided=(0,), tasks=1)
 p = run(rational, "--format", "json")
 check(p.returncode == 0, f"rational json export exits 0 ({p.stderr.strip()})")
 with open(os.path.join(rational, "theta.json")) as f:
@@ -202,13 +221,17 @@ def refused(args, words, what):
 untuned = os.path.join(work, "untuned")
 os.makedirs(untuned)
 shutil.copy(os.path.join(session, "rig.toml"), untuned)
-with open(os.path.join(untuned, "session.json"), "w") as f:
-    json.dump({"outcome": "0 of 2 updates applied", "updates_applied": 0,
-               "final_theta": [16.0, 1e-5]}, f)
+write_session(untuned, "0 of 2 updates applied", 0, [16.0, 1e-5])
 refused([untuned], ["applied no update", "--allow-untuned"], "a session that tuned nothing")
 check(not os.path.exists(os.path.join(untuned, "theta.json")), "nothing written for it")
 p = run(untuned, "--allow-untuned")
 check(p.returncode == 0, "--allow-untuned exports it anyway")
+partial = os.path.join(work, "partial")
+os.makedirs(partial)
+shutil.copy(os.path.join(session, "rig.toml"), partial)
+with open(os.path.join(partial, "session.json"), "w") as f:
+    json.dump({"updates_applied": 1, "final_theta": [16.0, 1e-5]}, f)
+refused([partial], ["session.json", "no \"outcome\""], "a session.json that is not ffrig-report's")
 other = os.path.join(work, "other.json")
 with open(other, "w") as f:
     f.write(json.dumps({"names": ["v", "a"], "theta_next": [1.0, 2.0]}) + "\n")

@@ -21,23 +21,26 @@ TEST(FeedbackReport, InfiniteMarginsAreNullWithANote) {
   EXPECT_NE(j["phase_margin_note"].get<std::string>().find("infinite"), std::string::npos);
   EXPECT_DOUBLE_EQ(j["max_sensitivity"].get<double>(), 1 / 1.5);
   EXPECT_TRUE(j["warnings"].empty());
-  nlohmann::json report = {{"outcome", "complete: 2 tasks"}};
+  records::SessionRecord report;
+  report.outcome = "complete: 2 tasks";
   add_feedback_checks(report, c);
-  EXPECT_EQ(report["outcome"], "complete: 2 tasks");  // nothing to warn about: unchanged
+  EXPECT_EQ(report.outcome, "complete: 2 tasks");  // nothing to warn about: unchanged
 }
 
 TEST(FeedbackReport, WarningsReachTheOutcomeLine) {
   // L = 1.8 / (z - 1): max|S| = 10, GM 0.9 dB, PM 25.8 deg (loop_analysis_test.cpp).
   const FeedbackChecks c = feedback_checks(TransferFunction({0.0, 1.0}, {1.0, -1.0}),
                                            TransferFunction({1.8}, {1.0}), 1e-3);
-  nlohmann::json report = {{"outcome", "complete: 2 tasks"}};
+  records::SessionRecord report;
+  report.outcome = "complete: 2 tasks";
   add_feedback_checks(report, c);
-  EXPECT_EQ(report["outcome"],
-            "complete: 2 tasks; 3 feedback warnings (see session.json feedback)");
-  ASSERT_EQ(report["feedback"]["warnings"].size(), 3u);
-  EXPECT_NEAR(report["feedback"]["gain_margin"].get<double>(), 2 / 1.8, 1e-12);
-  EXPECT_DOUBLE_EQ(report["feedback"]["f_gain_margin_hz"].get<double>(), 500.0);
-  EXPECT_EQ(report["feedback"]["lines"].size(), 5u);  // two summary lines, three warnings
+  EXPECT_EQ(report.outcome, "complete: 2 tasks; 3 feedback warnings (see session.json feedback)");
+  ASSERT_TRUE(report.feedback.has_value());
+  const nlohmann::json& feedback = *report.feedback;
+  ASSERT_EQ(feedback["warnings"].size(), 3u);
+  EXPECT_NEAR(feedback["gain_margin"].get<double>(), 2 / 1.8, 1e-12);
+  EXPECT_DOUBLE_EQ(feedback["f_gain_margin_hz"].get<double>(), 500.0);
+  EXPECT_EQ(feedback["lines"].size(), 5u);  // two summary lines, three warnings
 }
 
 TEST(FeedbackReport, LoopCsvHasOneRowPerGridFrequencyAboveZero) {

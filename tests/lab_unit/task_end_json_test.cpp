@@ -30,5 +30,31 @@ TEST(TaskEndJson, TheMessagesFieldsByTheirNames) {
       "latency_max_us": 595.5, "error_rms": 1.5e-4, "duration_s": 0.25})"));
 }
 
+TEST(TaskEndJson, ReadsBackAndATaskWithoutAnEndHasOnlyItsStatus) {
+  ffrig_lcm::task_end_t m{};
+  m.status = ffrig_lcm::task_end_t::STATUS_PLANT_SILENT;
+  m.reason = "plant silent";
+  m.samples = 6000;
+  m.samples_closed = 17;
+  m.latency_p50_us = -1.0;
+  m.error_rms = 0.1 + 0.2;
+  const TaskEndRecord r = task_end_from_json(task_end_json(m), "t");
+  EXPECT_EQ(to_json(r), task_end_json(m));
+  EXPECT_EQ(r.error_rms, 0.1 + 0.2);
+  TaskEndRecord died;  // controller.json's task the controller stopped during
+  died.reason = "the controller stopped during the task";
+  EXPECT_EQ(to_json(died), nlohmann::json::parse(R"({"status": -1, "usable": false,
+      "reason": "the controller stopped during the task"})"));
+  EXPECT_FALSE(task_end_from_json(to_json(died), "t").measured());
+  nlohmann::json no_samples = task_end_json(m);
+  no_samples.erase("samples_closed");
+  try {
+    task_end_from_json(no_samples, "controller.json: task 3");
+    ADD_FAILURE() << "a task end without samples_closed was read";
+  } catch (const RecordError& e) {
+    EXPECT_STREQ(e.what(), "controller.json: task 3: no \"samples_closed\"");
+  }
+}
+
 }  // namespace
 }  // namespace ffrig::records

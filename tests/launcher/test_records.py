@@ -97,3 +97,17 @@ def test_an_invalid_index_is_named_by_path(adopted):
     assert any(p.startswith("tasks/0: ") and "theta" in p for p in found), found
     with pytest.raises(records.RecordError, match=r"index\.json.*tasks/0"):
         records.check("index", index, str(session / "index.json"))
+
+
+def test_status_constants_are_task_end_t_s():
+    """records.py's STATUS_* are lcmtypes/task_end_t.lcm's, value for value (the one place the
+    numbers are written; the schemas' enums use them too)."""
+    import re
+    with open(os.path.join(SOURCE, "lcmtypes", "task_end_t.lcm")) as f:
+        lcm = dict(re.findall(r"const int8_t (STATUS_\w+) = (-?\d+);", f.read()))
+    assert lcm and {k: int(v) for k, v in lcm.items()} == {
+        k: getattr(records, k) for k in lcm}
+    for kind in ("controller", "session"):
+        with open(records.schema_path(kind)) as f:
+            enum = json.load(f)["$defs"]["task"]["properties"]["status"]["enum"]
+        assert {s for s in enum if s is not None} <= {int(v) for v in lcm.values()}, kind

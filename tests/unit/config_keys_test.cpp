@@ -14,6 +14,7 @@
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
+#include "paper_toml_keys.hpp"
 
 namespace ffrig {
 namespace {
@@ -110,23 +111,6 @@ TEST(ConfigKeys, EveryKeyIsReadAndAWrongKindIsRefusedByName) {
         EXPECT_EQ(what.find("unknown key"), std::string::npos) << what;
       }
     }
-}
-
-// The keys config/paper.toml shows per core section, commented-out ones ("# sign = ...") too.
-std::map<std::string, std::set<std::string>> paper_toml_keys() {
-  std::ifstream f(std::string(FFRIG_SOURCE_DIR) + "/config/paper.toml");
-  std::map<std::string, std::set<std::string>> keys;
-  std::string line, section;
-  // A key line, or a commented one ("# sign = ..."; not prose like "# Cfb = num / den").
-  const std::regex header(R"(^\[(\w+)\])"), key(R"(^(\w+) = |^# ([a-z_]+) = )");
-  std::smatch m;
-  while (std::getline(f, line)) {
-    if (std::regex_search(line, m, header))
-      section = m[1];
-    else if (std::regex_search(line, m, key) && !section.empty())
-      keys[section].insert(m[1].matched ? m[1].str() : m[2].str());
-  }
-  return keys;
 }
 
 TEST(ConfigKeys, PaperTomlShowsEveryKeyWithItsDefault) {

@@ -21,13 +21,11 @@ TaskRecord run_task(std::int64_t task, std::vector<double> theta) {
   TaskRecord t;
   t.task = task;
   t.theta = std::move(theta);
-  t.status = 0;
-  t.usable = true;
-  TaskMeasures m;
-  m.samples_closed = 3000;
-  m.error_rms = 1.25e-6;
-  m.latency_p50_us = -1.0;  // no answer measured: stays a float in the JSON
-  t.measured = m;
+  t.end.status = ffrig_lcm::task_end_t::STATUS_COMPLETE;
+  t.end.usable = true;
+  t.end.samples_closed = 3000;
+  t.end.error_rms = 1.25e-6;
+  t.end.latency_p50_us = -1.0;  // no answer measured: stays a float in the JSON
   return t;
 }
 
@@ -47,8 +45,8 @@ TEST(SessionSummary, ARunTaskHasEveryMeasureADiedTaskOnlyItsStatus) {
   TaskRecord died;
   died.task = 1;
   died.theta = {16.0, 1e-5};
-  died.status = ffrig_lcm::task_end_t::STATUS_NO_TASK_END;
-  died.reason = "the controller stopped during the task";
+  died.end.status = ffrig_lcm::task_end_t::STATUS_NO_TASK_END;
+  died.end.reason = "the controller stopped during the task";
   s.tasks.push_back(died);
   const nlohmann::json j = to_json(s);
   EXPECT_EQ(

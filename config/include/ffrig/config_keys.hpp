@@ -3,7 +3,8 @@
 // loader (config_file.cpp), `ffrig-config --json`, the Python module's Config.values and the
 // reference page (`ffrig-config --keys`, docs/generated/config_keys.md) all come from this
 // table, so a new key is one entry in config_keys.cpp (docs/developing.md, "A new config key").
-// The process sections ([lcm], [controller], ...) are read by rig/src/settings.cpp.
+// The process sections ([lcm], [controller], ...) have a table of their own in the same form
+// (rig/process_keys.hpp).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -16,20 +17,26 @@
 
 namespace ffrig {
 
-/// One key of a core section.
-struct ConfigKeyInfo {
+/// One key of a section, read into a `Config` (RigConfig here, rig::ProcessSettings in
+/// rig/process_keys.hpp).
+template <class Config>
+struct KeyInfo {
   const char* name;
-  const char* type;     ///< as the reference page writes it ("number", "array of numbers", ...)
+  /// as the reference page writes it ("number", "array of numbers", ...); null: a removed key,
+  /// refused with its reason by `read` and not listed
+  const char* type;
   const char* unit;     ///< SI unit of the value, "" where it has none
   const char* meaning;  ///< one line for the reference page
   /// Reads the key from its section into the config; an absent key keeps the config's value.
   /// Errors name file, line, section and key (TomlSection). Null for the second key of a pair
   /// that the first one's reader reads with it (num and den of a transfer function).
-  void (*read)(TomlSection& section, RigConfig& config);
+  void (*read)(TomlSection& section, Config& config);
   /// The value in effect; null where the key does not apply (a custom plant's num under
   /// another form, no weighting given).
-  nlohmann::json (*value)(const RigConfig& config);
+  nlohmann::json (*value)(const Config& config);
 };
+/// One key of a core section.
+using ConfigKeyInfo = KeyInfo<RigConfig>;
 
 /// One core section: its keys in reading order (an error names the first bad key in it).
 struct ConfigSectionInfo {
@@ -52,5 +59,48 @@ nlohmann::json rig_config_values(const RigConfig& config);
 /// The reference page (Markdown): per section a table of each key's type, default (the value
 /// of a file without the key), unit and meaning.
 std::string rig_config_reference();
+
+/// One row of a section's reference table.
+struct ConfigReferenceRow {
+  const char* name;
+  const char* type;
+  std::string shown;  ///< the default, as JSON ("(none)" where there is none)
+  const char* unit;
+  const char* meaning;
+};
+/// "### [name]", its meaning and the table of its keys (Markdown).
+std::string config_reference_section(const char* name, const char* meaning,
+                                     const std::vector<ConfigReferenceRow>& rows);
+
+/// A key table's sections (each with name, meaning and keys) as the reference page shows them,
+/// the defaults taken from `defaults`; removed keys left out.
+template <class Sections, class Config>
+std::string config_reference(const Sections& sections, const Config& defaults) {
+  std::string out;
+  for (const auto& section : sections) {
+    std::vector<ConfigReferenceRow> rows;
+    for (const auto& key : section.keys) {
+      if (!key.type) continue;
+      const nlohmann::json v = key.value(defaults);
+      rows.push_back(
+          {key.name, key.type, v.is_null() ? "(none)" : v.dump(), key.unit, key.meaning});
+    }
+    out += config_reference_section(section.name, section.meaning, rows);
+  }
+  return out;
+}
+
+/// {section: {key: value}} of a key table's sections for `config` (keys whose value is null
+/// left out).
+template <class Sections, class Config>
+nlohmann::json config_values(const Sections& sections, const Config& config) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& section : sections) {
+    nlohmann::json& values = out[section.name] = nlohmann::json::object();
+    for (const auto& key : section.keys)
+      if (nlohmann::json v = key.value(config); !v.is_null()) values[key.name] = std::move(v);
+  }
+  return out;
+}
 
 }  // namespace ffrig

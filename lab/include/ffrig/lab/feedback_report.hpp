@@ -8,6 +8,7 @@
 #include <string>
 
 #include "ffrig/loop_analysis.hpp"
+#include "ffrig/records/session.hpp"
 #include "ffrig/rig_config.hpp"
 
 namespace ffrig::lab {
@@ -25,7 +26,7 @@ nlohmann::json feedback_checks_json(const FeedbackChecks& checks);
 
 /// session.json's "feedback" (feedback_checks_json); when a check warns, the outcome line ends
 /// with "; N feedback warnings (see session.json feedback)".
-void add_feedback_checks(nlohmann::json& report, const FeedbackChecks& checks);
+void add_feedback_checks(records::SessionRecord& report, const FeedbackChecks& checks);
 
 /// loop.csv: f_hz, abs_L, phase_L_deg, re_L, im_L, abs_S, abs_T on the config's grid (f > 0).
 std::string loop_csv(const RigConfig& config);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "ffrig/lab/session_log.hpp"
+#include "ffrig/records/session.hpp"
 
 namespace ffrig::lab {
 
@@ -34,9 +35,13 @@ struct ReportContext {
   std::vector<std::string> theta_units = {};
 };
 
-/// session.json, as schemas/session.schema.json says (docs: "The rig's JSON files"): the outcome
-/// line and its numbers, and per task (by id) its task end (records/task_end_json.hpp, the
+/// session.json's record (records/session.hpp; schemas/session.schema.json, docs: "The rig's
+/// JSON files"): the outcome line and its numbers, and per task (by id) its task end (the
 /// controller.json spelling), the task file's servo error, the decisions and the update.
+records::SessionRecord session_record(const SessionMessages& log,
+                                      const std::map<std::int64_t, TaskFileStats>& files,
+                                      const ReportContext& context);
+/// records::to_json(session_record(...)): the file's JSON.
 nlohmann::json build_session_report(const SessionMessages& log,
                                     const std::map<std::int64_t, TaskFileStats>& files,
                                     const ReportContext& context);

@@ -6,19 +6,15 @@
 
 #include <cstdint>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-namespace ffrig::records {
+#include "ffrig/records/record_error.hpp"
 
-/// A file that does not hold what its schema says: what is wrong and where (file, entry, key).
-struct RecordError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+namespace ffrig::records {
 
 /// What the logger saw of a task whose start it received. A task cut off by a restart of the
 /// logger (its task_NNNN.lcmlog.part adopted) has none of it.
