@@ -32,6 +32,18 @@ constexpr std::int64_t kMaxCount = std::int64_t{1} << 27;
   [](TomlSection& s, ProcessSettings& p) { s.integer(#key, p.lcm.bounds.key, lo, hi); }, \
       [](const ProcessSettings& p) -> Json { return p.lcm.bounds.key; }
 
+// The realtime clock's keys of the two loop processes (the controller and the plant), alike.
+// clang-format off
+#define FFRIG_LOOP_REALTIME_KEYS(section)                                                 \
+  {"realtime_priority", "integer in 0 .. 99", "",                                         \
+   "realtime clock: SCHED_FIFO priority (0: leave as is)",                                \
+   FFRIG_INTEGER(section, realtime_priority, 0, 99)},                                     \
+  {"lock_memory", "boolean", "", "realtime clock: mlockall before the bus opens",         \
+   FFRIG_BOOLEAN(section, lock_memory)},                                                  \
+  {"cpu", "integer", "", "realtime clock: pin to this CPU (-1: no pinning)",              \
+   FFRIG_INTEGER(section, cpu, -1, 4095)}
+// clang-format on
+
 // [plant_sim]'s fault injection: sample indices k >= 0, the same k in every task.
 void read_sample_indices(TomlSection& plant, const char* key, std::vector<std::int64_t>& out) {
   std::vector<double> ks;
@@ -145,13 +157,7 @@ std::vector<ProcessSectionInfo> build_sections() {
             [](const ProcessSettings& p) -> Json { return p.controller.wait_for; }},
            {"startup_timeout", "number", "s", "wait this long for wait_for",
             FFRIG_NUMBER(controller, startup_timeout, 0.0, kLong)},
-           {"realtime_priority", "integer in 0 .. 99", "",
-            "realtime clock: SCHED_FIFO priority (0: leave as is)",
-            FFRIG_INTEGER(controller, realtime_priority, 0, 99)},
-           {"lock_memory", "boolean", "", "realtime clock: mlockall before the bus opens",
-            FFRIG_BOOLEAN(controller, lock_memory)},
-           {"cpu", "integer", "", "realtime clock: pin to this CPU (-1: no pinning)",
-            FFRIG_INTEGER(controller, cpu, -1, 4095)},
+           FFRIG_LOOP_REALTIME_KEYS(controller),
            {"summary", "string: a path", "",
             "write the session summary here (controller.json; \"\": none)",
             FFRIG_STRING(controller, summary)},
@@ -212,13 +218,7 @@ std::vector<ProcessSectionInfo> build_sections() {
        {
            {"realization", "integer", "", "noise realization (with [rig] seed and the task id)",
             FFRIG_INTEGER(plant_sim, realization, 0, std::numeric_limits<std::int64_t>::max())},
-           {"realtime_priority", "integer in 0 .. 99", "",
-            "realtime clock: SCHED_FIFO priority (0: leave as is)",
-            FFRIG_INTEGER(plant_sim, realtime_priority, 0, 99)},
-           {"lock_memory", "boolean", "", "realtime clock: mlockall before the bus opens",
-            FFRIG_BOOLEAN(plant_sim, lock_memory)},
-           {"cpu", "integer", "", "realtime clock: pin to this CPU (-1: no pinning)",
-            FFRIG_INTEGER(plant_sim, cpu, -1, 4095)},
+           FFRIG_LOOP_REALTIME_KEYS(plant_sim),
            {"stall_at", "array of integers", "",
             "tests: delay the first answer to u(k) by stall_ms at these k",
             FFRIG_SAMPLES(stall_at)},
@@ -238,6 +238,7 @@ std::vector<ProcessSectionInfo> build_sections() {
 #undef FFRIG_STRING
 #undef FFRIG_BOUND
 #undef FFRIG_SAMPLES
+#undef FFRIG_LOOP_REALTIME_KEYS
 
 }  // namespace
 
