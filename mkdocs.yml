@@ -36,6 +36,7 @@ nav:
       - The mathematics: mathematics.md
       - Alarms and their calibration: alarms.md
       - Rational feedforward: rational.md
+      - Multi-axis stages (library): multi-axis.md
   - The rig:
       - Processes and sessions: rig/index.md
       - Clocks: rig/clocks.md
