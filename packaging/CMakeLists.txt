@@ -73,6 +73,6 @@ set(CPACK_DEBIAN_PYTHON_PACKAGE_SECTION python)
 get_property(ffrig_python_min GLOBAL PROPERTY FFRIG_PYTHON_VERSION)      # e.g. 3.11
 get_property(ffrig_python_max GLOBAL PROPERTY FFRIG_PYTHON_NEXT_VERSION) # e.g. 3.12
 set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS
-    "ffrig (= ${PROJECT_VERSION}), python3 (>= ${ffrig_python_min}), python3 (<< ${ffrig_python_max}), python3-numpy")
+    "ffrig (= ${PROJECT_VERSION}), python3 (>= ${ffrig_python_min}), python3 (<< ${ffrig_python_max}), python3-numpy, python3-distributed, python3-matplotlib")
 set(CPACK_DEBIAN_PYTHON_PACKAGE_SHLIBDEPS ON)
 include(CPack)

@@ -43,6 +43,7 @@ pybind11_add_module(ffrig_python MODULE
   src/models.cpp
   src/session.cpp
   src/study.cpp
+  src/sweep.cpp
   src/task_log.cpp
 )
 set_target_properties(ffrig_python PROPERTIES
@@ -64,4 +65,18 @@ math(EXPR next_minor "${Python3_VERSION_MINOR} + 1")
 set_property(GLOBAL PROPERTY FFRIG_PYTHON_VERSION "${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}")
 set_property(GLOBAL PROPERTY FFRIG_PYTHON_NEXT_VERSION "${Python3_VERSION_MAJOR}.${next_minor}")
 
+# ffrig-sweep's engine (python/ffrig_sweep/, Dask distributed) beside the module, so that
+# ffrig.sweep imports it, and its program in bin/ (it finds the package at
+# ../lib/python3/dist-packages in the build tree and in an installed tree).
+file(GLOB ffrig_sweep_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ffrig_sweep/*.py)
+foreach(f ${ffrig_sweep_sources})
+  get_filename_component(name ${f} NAME)
+  configure_file(${f} ${CMAKE_BINARY_DIR}/${FFRIG_PYTHON_INSTALL_DIR}/ffrig_sweep/${name} COPYONLY)
+endforeach()
+configure_file(ffrig-sweep ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}/ffrig-sweep COPYONLY
+               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
+               WORLD_READ WORLD_EXECUTE)
+install(DIRECTORY ffrig_sweep DESTINATION ${FFRIG_PYTHON_INSTALL_DIR} COMPONENT python
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+install(PROGRAMS ffrig-sweep DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT python)
 install(TARGETS ffrig_python LIBRARY DESTINATION ${FFRIG_PYTHON_INSTALL_DIR} COMPONENT python)

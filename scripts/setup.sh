@@ -18,6 +18,7 @@ PACKAGES=(
   libjchart2d-java libcommons-io-java
   mkdocs mkdocs-material   # the documentation site (mkdocs.yml, docs/), built by scripts/test.sh
   python3 python3-matplotlib python3-numpy python3-scipy python3-h5py
+  python3-distributed   # ffrig-sweep: grids of the study on Dask (python/ffrig_sweep/)
   python3-jsonschema   # the launcher checks index.json, controller.json, session.json (schemas/)
   pybind11-dev python3-dev python3-pytest   # the Python module ffrig (python/) and its tests
   iproute2 nftables xvfb x11-apps imagemagick

@@ -27,12 +27,21 @@ struct Config {
   std::string source;  ///< file path, or "<dict>" / "<string>"
   RigConfig rig;
   rig::ProcessSettings process;
+  /// The config's text as ffrig-study records it (config.toml), set by Config.load(path,
+  /// overrides): the file's text, or with overrides the table written by the programs' own
+  /// writer, so that a study run from Python equals `ffrig-study --set ...` byte for byte.
+  /// Empty otherwise: run_study records the table's text.
+  std::string study_text;
 };
 using ConfigPtr = std::shared_ptr<Config>;
 
 /// From a file (the programs' loader), from TOML text, from a parsed table.
 /// @throws ConfigError
 ConfigPtr load_config_file(const std::string& path);
+/// The file with `--set`-style overrides ("section.key=value") applied, as ffrig-study reads
+/// it (study_text set). @throws ConfigError naming the override or the file.
+ConfigPtr load_config_with_overrides(const std::string& path,
+                                     const std::vector<std::string>& overrides);
 ConfigPtr config_from_table(toml::table table, const std::string& source);
 /// The table as TOML text (doubles in 17 digits: exact).
 std::string toml_text(const toml::table& table);
@@ -62,5 +71,6 @@ void bind_estimator(py::module_& m);
 void bind_task_log(py::module_& m);
 void bind_session(py::module_& m);
 void bind_study(py::module_& m);
+void bind_sweep(py::module_& m);
 
 }  // namespace ffrig::python

@@ -10,7 +10,9 @@
 #include "bindings.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/config_keys.hpp"
+#include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/regular_file.hpp"
 #include "ffrig/toml_section.hpp"
 
 namespace ffrig::python {
@@ -137,6 +139,21 @@ ConfigPtr load_config_file(const std::string& path) {
   return c;
 }
 
+ConfigPtr load_config_with_overrides(const std::string& path,
+                                     const std::vector<std::string>& overrides) {
+  // ffrig-study's reading: the file's text if nothing is overridden, else the changed table.
+  if (overrides.empty()) {
+    ConfigPtr c = load_config_file(path);
+    c->study_text = read_regular_file(path, kMaxConfigBytes);
+    return c;
+  }
+  toml::table table = load_toml_with_overrides(path, overrides);
+  std::string text = to_toml_text(table);
+  ConfigPtr c = config_from_table(std::move(table), path);
+  c->study_text = std::move(text);
+  return c;
+}
+
 ConfigPtr config_from_table(toml::table table, const std::string& source) {
   auto c = std::make_shared<Config>();
   c->rig = rig_config_from_toml(table, source);
@@ -170,9 +187,18 @@ void bind_config(py::module_& m) {
                                 "The rig's configuration (one TOML file; config/paper.toml is the "
                                 "annotated default). Immutable: updated() gives a changed copy.")
       .def_static(
-          "load", [](const py::object& path) { return config_or_default(path); },
-          py::arg("path") = py::none(),
-          "Reads a TOML config file (default: the shipped paper.toml) as the programs do.")
+          "load",
+          [](const py::object& path, const py::object& overrides) {
+            if (overrides.is_none()) return config_or_default(path);
+            const std::string file = path.is_none() ? module_data_dir() + "/paper.toml"
+                                                    : py::str(path).cast<std::string>();
+            return load_config_with_overrides(file, overrides.cast<std::vector<std::string>>());
+          },
+          py::arg("path") = py::none(), py::arg("overrides") = py::none(),
+          "Reads a TOML config file (default: the shipped paper.toml) as the programs do. "
+          "overrides: ['section.key=value', ...] applied as ffrig-study's --set applies them "
+          "(values in TOML: strings in quotes); run_study then records the config as "
+          "ffrig-study does, so its files equal the program's byte for byte.")
       .def_static(
           "from_toml",
           [](const std::string& text, const std::string& source) {

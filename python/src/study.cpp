@@ -97,7 +97,7 @@ void bind_study(py::module_& m) {
          const py::object& out) {
         const ConfigPtr c = config_or_default(config);
         StudyRecord record;
-        record.config_text = toml_text(c->table);
+        record.config_text = c->study_text.empty() ? toml_text(c->table) : c->study_text;
         RigConfig rig = c->rig;
         if (!samples.is_none()) rig.samples = samples.cast<std::size_t>();
         if (!seed.is_none()) rig.seed = seed.cast<std::uint64_t>();
