@@ -49,7 +49,8 @@ def sweep(out, grid_axes, methods=None, realizations=200, iterations=10, config=
     `ffrig-study --set <its overrides>`, whatever else the grid holds. workers: local worker
     processes (default: the cores); scheduler: tcp://HOST:PORT of a running scheduler instead
     (wait_workers: wait until that many workers joined). Returns {"rows": the table, "ran":
-    cells run now, "already_written": cells found written, "figures": paths}."""
+    cells run now, "already_written": cells found written, "figures": paths, "timing": wall
+    seconds of the cluster's start, of the cells (submitted to all done) and in total}."""
     import ffrig
     axes = [a if isinstance(a, grid.Axis) else grid.parse_axis(a) for a in grid_axes]
     all_cells = grid.cells(axes)
@@ -77,15 +78,18 @@ def sweep(out, grid_axes, methods=None, realizations=200, iterations=10, config=
     written = [j["cell"] for j in jobs if j not in todo]
     _say(quiet, f"{len(all_cells)} cells ({len(written)} already written, {len(todo)} to run), "
                 f"methods {','.join(methods or ['all'])}, m = {realizations}, out {out}")
-    ran, t0 = [], time.monotonic()
+    ran, t0, timing = [], time.monotonic(), {}
     if todo:
         workers = workers or os.cpu_count() or 1
         client, cluster = _client(workers, threads_per_worker, scheduler, wait_workers, timeout)
+        started = time.monotonic()
         try:
             n = len(client.scheduler_info()["workers"])
             where = f"scheduler {scheduler}" if scheduler else "a local cluster"
             _say(quiet, f"running on {where}: {n} workers")
             _run(client, todo, False if quiet else progress)
+            timing["cells"] = time.monotonic() - started
+            timing["start"] = started - t0
             # Run now: the cells written now (a task Dask ran again after its worker died with
             # the result, finds its cell written and writes nothing: counted once).
             ran = [j["cell"] for j in todo if cellmod.read_cell(out, j["cell"]) is not None]
@@ -105,7 +109,9 @@ def sweep(out, grid_axes, methods=None, realizations=200, iterations=10, config=
             paths = figures.draw(out, axes, rows, json.load(f))
     _say(quiet, f"{len(ran)} cells run in {time.monotonic() - t0:.1f} s; results.csv, "
                 f"results.json{''.join(', ' + os.path.basename(p) for p in paths)} in {out}")
-    return {"rows": rows, "ran": ran, "already_written": written, "figures": paths}
+    timing["total"] = time.monotonic() - t0
+    return {"rows": rows, "ran": ran, "already_written": written, "figures": paths,
+            "timing": timing}
 
 
 def _run(client, jobs, show):
