@@ -93,6 +93,10 @@ def run_cell(job):
     config = ffrig.Config.load(job["config"], overrides=overrides)
     kwargs = {k: job[k] for k in ("realizations", "iterations", "count_tasks", "loop",
                                   "samples", "seed") if job[k] is not None}
+    # As ffrig-study: a rational basis (Cff = B/A) is not affine in theta, its tasks are
+    # simulated sample by sample.
+    if config.to_dict().get("basis", {}).get("denominator"):
+        kwargs["loop"] = "simulated"
     if job["lockstep"] is not None:
         kwargs["lockstep"] = job["lockstep"]
     ffrig.run_study(config, methods=job["methods"], threads=job["threads"], out=partial, **kwargs)
