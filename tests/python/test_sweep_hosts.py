@@ -3,7 +3,6 @@ namespace of its own (hosts on a bridge, as scripts/rig --hosts sets them up: ve
 br0 in a namespace of their own, a private subnet, nothing routed out), ffrig-sweep --scheduler
 from a fourth; the table equals a local cluster's, and both workers ran cells.
 Needs root (ip netns); every namespace it makes is deleted at the end."""
-import csv
 import json
 import os
 import subprocess
@@ -11,6 +10,7 @@ import subprocess
 import pytest
 
 from conftest import program
+from test_sweep import table
 
 NAME = f"ffsw{os.getpid()}"
 SUBNET = "10.199.78"   # only inside the namespaces made here
@@ -63,14 +63,6 @@ def hosts():
 def start(host, *cmd):
     return subprocess.Popen(["ip", "netns", "exec", ns(host)] + list(cmd),
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-
-
-def table(out):
-    with open(os.path.join(out, "results.csv")) as f:
-        rows = list(csv.DictReader(f))
-    for r in rows:
-        del r["seconds"]
-    return rows
 
 
 def test_scheduler_and_workers_on_hosts_of_their_own(hosts, tmp_path):
