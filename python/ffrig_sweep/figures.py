@@ -50,19 +50,18 @@ def draw(out, axes, rows, summary):
                 fixed = dict(zip((a.key for a in others), group))
                 ls, marker = styles[gi % len(styles)]
                 suffix = "".join(f", {key}={v}" for key, v in fixed.items())
-                for m in methods:
+                for mi, m in enumerate(methods):
                     sel = [r for r in rows if r["method"] == m and r["parameter"] == name
                            and all(r[key] == v for key, v in fixed.items())]
                     sel.sort(key=lambda r: float(r[axis.key]))
                     x = [float(r[axis.key]) for r in sel]
-                    colour = instruments.get(m, {}).get("colour", "k")
+                    colour = instruments.get(m, {}).get("colour", f"C{mi % 10}")
                     title = instruments.get(m, {}).get("title", m)
                     ax.plot(x, [r["std"] for r in sel], ls, marker=marker, ms=4, color=colour,
-                            label=f"{title}{suffix}")
+                            label=f"{title}{suffix}" if k == 0 else None)
                     th = [r["theory_std"] for r in sel]
                     if any(t == t for t in th):   # NaN where the study has no theory
-                        ax.plot(x, th, "--", color=colour, lw=0.8, alpha=0.8,
-                                label=f"{title}{suffix}: Table I theory")
+                        ax.plot(x, th, "--", color=colour, lw=0.8, alpha=0.8)
             values = [float(v) for v in axis.values]
             if min(values) > 0 and max(values) / min(values) >= 10:
                 ax.set_xscale("log")
@@ -70,10 +69,11 @@ def draw(out, axes, rows, summary):
             ax.set_xlabel(axis.key)
             ax.set_ylabel(fl.axis_label(f"std {fl.theta_symbol(name)}", units.get(name, "")))
             ax.grid(True, which="both", lw=0.3, alpha=0.5)
-        fig.axes[0].legend(fontsize=6, loc="best")
         fig.suptitle(f"Monte Carlo std at the last iteration against {axis.key} "
                      f"(dashed: Table I's theory)", fontsize=9)
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0.1, 1, 1))
+        fig.legend(loc="lower center", ncol=min(len(methods) * len(groups), 6), fontsize=7,
+                   frameon=False)
         path = os.path.join(out, f"fig_{axis.key}.png")
         fig.savefig(path + ".tmp.png", dpi=120)
         os.replace(path + ".tmp.png", path)
