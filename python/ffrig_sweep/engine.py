@@ -29,9 +29,11 @@ def _client(workers, threads_per_worker, scheduler, wait_workers, timeout):
     if workers < 1:
         raise SweepError(f"--workers {workers}: at least 1")
     # Processes, not threads: one study per process (each single-threaded by default), and a
-    # killed worker takes only its own cell. No dashboard, loopback only.
+    # killed worker takes only its own cell. Loopback only, no dashboard; the scheduler's HTTP
+    # routes (health) on a free port, so that sweeps side by side do not contend for 8787.
     cluster = LocalCluster(n_workers=workers, threads_per_worker=threads_per_worker,
                            processes=True, host="127.0.0.1", dashboard_address=None,
+                           scheduler_kwargs={"dashboard": False, "dashboard_address": ":0"},
                            memory_limit=0, silence_logs=logging.CRITICAL)
     return Client(cluster), cluster
 
