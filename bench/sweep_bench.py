@@ -35,7 +35,9 @@ def engine(work, lambdas, m, workers):
     r = ffrig.sweep(fresh(work, f"sweep{workers}"), [f"noise.lambda={','.join(lambdas)}"],
                     realizations=m, workers=workers, plots=False, quiet=True)
     assert len(r["ran"]) == len(lambdas)
-    return r["timing"]
+    # The cells' own wall times (sweep_cell.json: Config.load, run_study, its files), one a cell.
+    in_task = {row["cell"]: row["seconds"] for row in r["rows"]}
+    return dict(r["timing"], in_task=sum(in_task.values()))
 
 
 def main():
@@ -62,6 +64,9 @@ def main():
     print(f"study alone: {t_alone:.2f} s a cell (ffrig.run_study, 1 thread, files written)")
     print(f"engine, 1 worker: {t_cell:.2f} s a cell (submitted to done), cluster start "
           f"{start:.2f} s once")
+    t_task = med(t["in_task"] for t in one) / k
+    print(f"  of which in the task: {t_task:.2f} s a cell ({t_task / t_alone:.3f}x the study "
+          f"alone), dispatch and result: {t_cell - t_task:.2f} s")
     print(f"overhead per cell: {t_cell / t_alone:.3f}x the study alone "
           f"({100 * (t_cell / t_alone - 1):+.1f} %, {t_cell - t_alone:+.3f} s)")
     print(f"scaling 1 -> 2 workers: {t_one / t_two:.2f}x ({t_one:.2f} s -> {t_two:.2f} s for "
