@@ -20,12 +20,14 @@ import csv
 import sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 print("method parameter  std/lambda at lambda = " +
-      "  ".join(dict.fromkeys(r["noise.lambda"] for r in rows)) + "   std/theory (same order)")
+      "  ".join(dict.fromkeys(r["noise.lambda"] for r in rows)) +
+      "   std/theory, coverage (same order)")
 for key in dict.fromkeys((r["method"], r["parameter"]) for r in rows):
     sel = [r for r in rows if (r["method"], r["parameter"]) == key]
     per = "  ".join(f"{float(r['std']) / float(r['noise.lambda']):.4g}" for r in sel)
     th = "  ".join(f"{float(r['std_over_theory']):.3f}" for r in sel)
-    print(f"{key[0]:6} {key[1]:9}  {per}   {th}")
+    cov = "  ".join(f"{float(r['coverage']):.3f}" for r in sel)
+    print(f"{key[0]:6} {key[1]:9}  {per}   {th}   {cov}")
 PY
 /usr/bin/python3 bench/sweep_bench.py 3 >"$OUT/sweep_bench.txt" 2>&1
 echo "sweep_docs: wrote $OUT/sweep_lambda.txt, sweep_lambda.png, sweep_bench.txt"
