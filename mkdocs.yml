@@ -35,6 +35,7 @@ nav:
       - Task flexibility against ILC: flexibility.md
       - The mathematics: mathematics.md
       - Alarms and their calibration: alarms.md
+      - Sweeps on Dask: sweep.md
       - Rational feedforward: rational.md
       - Multi-axis stages (library): multi-axis.md
   - The rig:

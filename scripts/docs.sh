@@ -8,8 +8,8 @@
 #   scripts/docs.sh --out DIR ...    write the transcripts into DIR instead, and no figures, no
 #                                    README (the transcript test compares DIR with docs/generated)
 # Jobs: channels schemas feedback keys demo own_stage refused config_errors study own_study
-#       flexibility two_mass; perf (= perf_study perf_rig perf_auth perf_view) and rational_study
-#       only when named
+#       flexibility two_mass; perf (= perf_study perf_rig perf_auth perf_view perf_sweep),
+#       rational_study and sweep only when named
 # Needs a built tree (scripts/setup.sh). The rig's jobs run in network namespace $FFRIG_NETNS
 # (default ffrig). In the transcripts the scratch folder is written as /home/me and paths in the
 # checkout relative to it (sessions/...), as from a clone in your home.
@@ -168,6 +168,17 @@ job_rational_study() {
   echo "docs: wrote $OUT/rational_coverage.md"
   figure "$WORK/rational-study/cff_response.png" two_mass_cff_response.png
 }
+# docs/sweep.md: a sweep of the noise level (4 cells x every instrument, m = 200, 2 local
+# workers; a minute or two: not a default job), its table condensed and its figure.
+job_sweep() {
+  export PYTHONPATH="$ROOT/build/lib/python3/dist-packages" MPLBACKEND=Agg
+  { stamp; build/bin/ffrig-sweep --grid noise.lambda=1e-8,2.5e-8,5e-8,1e-7 --realizations 200 \
+    --workers 2 --out "$WORK/sweep-lambda" 2>&1
+    /usr/bin/python3 scripts/sweep_table.py "$WORK/sweep-lambda/results.csv" noise.lambda; after; } |
+    sed -e "s|$WORK|/home/me|g" -e "s|$ROOT/||g" >"$OUT/sweep_lambda.txt"
+  echo "docs: wrote $OUT/sweep_lambda.txt"
+  figure "$WORK/sweep-lambda/fig_noise.lambda.png" sweep_lambda.png
+}
 # docs/performance.md: each file says when, on how many cores and at which load it ran.
 stamp() { echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores, load average before: $(cut -d' ' -f1-3 /proc/loadavg)"; }
 after() { echo "# load average after: $(cut -d' ' -f1-3 /proc/loadavg)"; }
@@ -198,11 +209,17 @@ job_perf_view() {  # ffrig-view's cost (docs/rig/view.md), and its last line int
     "<!-- ffrig-view's cost: docs/generated/perf/view_bench.txt, copied by scripts/docs.sh -->\n" \
     "<!-- end of ffrig-view's cost -->"
 }
-job_perf() { job_perf_study; job_perf_rig; job_perf_auth; job_perf_view; }
+job_perf_sweep() {  # the sweep engine's cost per cell, 1 -> 2 workers (docs/sweep.md)
+  mkdir -p "$OUT/perf"
+  { stamp; PYTHONPATH="$ROOT/build/lib/python3/dist-packages" /usr/bin/python3 bench/sweep_bench.py 3 2>&1
+    after; } >"$OUT/perf/sweep_bench.txt"
+  echo "docs: wrote $OUT/perf/sweep_bench.txt"
+}
+job_perf() { job_perf_study; job_perf_rig; job_perf_auth; job_perf_view; job_perf_sweep; }
 
 for j in "${jobs[@]}"; do
   if ! declare -F "job_$j" >/dev/null; then
-    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf perf_study perf_rig perf_auth perf_view rational_study)" >&2
+    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf perf_study perf_rig perf_auth perf_view perf_sweep rational_study sweep)" >&2
     exit 2
   fi
   "job_$j"

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The reference of the rig's JSON files as Markdown, from their schemas (schemas/*.schema.json):
-a table per object (key, type, required, meaning). docs/_incoming/types.md's tables are its output:
+a table per object (key, type, required, meaning). docs/rig/files.md is its output:
   scripts/schema_reference.py index controller session"""
 import json
 import os

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """rms(e) per task against lambda, per method, from ffrig-session runs: the table the two-mass
-walk-through shows (docs/_incoming/ratuse.md).
+walk-through shows (docs/two-mass.md).
 
   examples/two_mass/measure.py --config examples/two_mass/stage.toml --methods ls,m1,m2,prop,opt
 
