@@ -12,8 +12,8 @@
 #include "ffrig/config_keys.hpp"
 #include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
-#include "ffrig/rig/process_keys.hpp"
 #include "ffrig/regular_file.hpp"
+#include "ffrig/rig/process_keys.hpp"
 #include "ffrig/toml_section.hpp"
 
 namespace ffrig::python {

@@ -24,9 +24,6 @@ ALLOWED = {
     "core/src/rational_theory.cpp":
         "Table I of a rational basis: the Monte Carlo coverage tests of ffrig_rational_mc_tests "
         "(tests/unit/rational_covariance_test.cpp)",
-    "fastpath/src/rational_batched.cpp":
-        "the fast path's rational requests run the reference: tests/unit/fastpath_test.cpp and "
-        "tests/integration/test_rational_lockstep.py (same bits)",
     # Issue 27: the MCAP export, read back by an independent reader.
     "import/src/session_mcap.cpp":
         "tests/integration/test_export_mcap.py (@mcap/core reads every topic back) and "
