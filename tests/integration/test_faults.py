@@ -43,11 +43,25 @@ def drop_multicast(percent):
     netfault.add_rule("ffft", MULTICAST + netfault.random_share(percent) + ["counter", "drop"])
 
 
+def servo_block_port():
+    """The UDP port FFRIG_SERVO_BLK travels on (the rig URL's port + its offset in the channel
+    table, `ffrig-status --channels --json`): the logger's samples, a message per 64 of them."""
+    r = rig.run([os.path.join(rig.BIN, "ffrig-status"), "--channels", "--json"])
+    rig.check(r.returncode == 0, f"ffrig-status --channels --json ran ({r.stderr.strip()})")
+    offset = {row["channel"]: row for row in json.loads(r.stdout)}["FFRIG_SERVO_BLK"]["port_offset"]
+    return int(rig.URL.split(":")[2].split("?")[0]) + offset
+
+
 def duplicate_multicast(percent):
     """Delivers `percent` % of the multicast packets on lo twice: `dup to lo` at lo's ingress
-    sends a copy out on lo, which loops it back in (nftables has no reordering or delay)."""
+    sends a copy out on lo, which loops it back in (nftables has no reordering or delay). The
+    logger receives only the servo blocks and the control traffic, a few hundred messages, so 1 %
+    at random may miss all of them; a second rule therefore duplicates every 16th servo block by
+    its count (the copy is the next count, so it is not copied again)."""
     netfault.add_rule("ffftd", MULTICAST + netfault.random_share(percent) +
                       ["counter", "dup", "to", "lo"], family="netdev", hook="ingress device lo")
+    netfault.nft("add", "rule", "netdev", "ffftd", "c", *MULTICAST, "udp", "dport",
+                 str(servo_block_port()), "numgen", "inc", "mod", "16", "0", "dup", "to", "lo")
 
 
 def offline_theta(path):
