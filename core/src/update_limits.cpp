@@ -74,14 +74,22 @@ UpdateDecision check_update(const UpdateLimits& limits, const Eigen::VectorXd& c
     const double allowed =
         std::max({limits.max_relative_step * std::abs(current[i]), floor, data_floor});
     const double step = std::abs(proposed[i] - current[i]);
-    if (!(step <= allowed))
+    if (!(step <= allowed)) {
+      // At 0 the relative limit is 0: say which key lets such a parameter move (a user whose
+      // basis starts at 0, e.g. a rational denominator, otherwise sees it refused every task).
+      const std::string at_zero =
+          current[i] == 0.0
+              ? fmt::format(
+                    "; to let it leave 0 by more on one update, raise [limits] min_step[{}]", i)
+              : std::string();
       return {false,
               fmt::format("{} would move by {} from {} (limit {}: max_relative_step {} x |theta|, "
                           "at least min_step {} and interval_steps {} x the update's 95% "
-                          "half-width {})",
+                          "half-width {}){}",
                           param_name(names, i), number(step), number(current[i]), number(allowed),
                           number(limits.max_relative_step), number(floor),
-                          number(limits.interval_steps), number(half))};
+                          number(limits.interval_steps), number(half), at_zero)};
+    }
   }
   return {true, ""};
 }

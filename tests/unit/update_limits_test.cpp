@@ -117,6 +117,14 @@ TEST(UpdateLimits, AWildStepFromZeroIsStillRefused) {
       check_update(l, cur, Eigen::Vector2d(10.0, 1.0), kNames, Eigen::Vector2d(0.01, 1e-6));
   EXPECT_FALSE(d.accepted);
   EXPECT_TRUE(has(d.reason, "theta_s would move by 1 from 0")) << d.reason;
+  // At 0 the refusal names the key that lets the parameter move; away from 0 it does not.
+  EXPECT_TRUE(has(d.reason, "to let it leave 0 by more on one update, raise [limits] min_step[1]"))
+      << d.reason;
+  const UpdateDecision away =
+      check_update(l, Eigen::Vector2d(10.0, 1e-3), Eigen::Vector2d(10.0, 1.0), kNames,
+                   Eigen::Vector2d(0.01, 1e-6));
+  EXPECT_FALSE(away.accepted);
+  EXPECT_FALSE(has(away.reason, "leave 0")) << away.reason;
   // A std that says nothing (NaN, negative, infinite) floors nothing.
   for (double bad : {kNaN, -1.0, kInf})
     EXPECT_FALSE(
