@@ -72,9 +72,11 @@ int export_task(const Options& o, const rig::LoadedConfig& config, const rig::Au
 int import_recording(const Options& o, const rig::LoadedConfig& config,
                      const rig::AuthSettings& auth) {
   if (o.theta.empty())
-    throw ImportError(fmt::format(
-        "give --theta: the theta the recording ran with, one value per basis function ({})",
-        fmt::join(config.rig.basis.names(), ", ")));
+    throw ImportError(
+        fmt::format("give --theta: the theta the recording ran with, one value per {} ({})",
+                    config.rig.basis.rational() ? "parameter, numerator first, then denominator"
+                                                : "basis function",
+                    fmt::join(config.rig.basis.names(), ", ")));
   ImportSettings s;
   s.theta = parse_number_list(o.theta, "--theta");
   if (!o.ts.empty()) s.Ts = parse_number(o.ts, "--ts");
@@ -126,7 +128,8 @@ int run(int argc, char** argv) {
       ->required();
   app.add_option("--config", config_path, "rig configuration (TOML): basis, Ts, Cfb, [lcm] key");
   app.add_option("--theta", o.theta,
-                 "theta the recording ran with, comma-separated, one per basis function");
+                 "theta the recording ran with, comma-separated, one per basis function (a "
+                 "rational basis: numerator first, then denominator)");
   app.add_option("--ts", o.ts, "[s] sample time, if the recording has no time column");
   app.add_option("--task", o.task, "task id of the task file (default 0)");
   app.add_option("--format", o.format, "csv or mat (default: from the file)");

@@ -73,6 +73,41 @@ double ts_from_time(const Recording& rec, double tolerance) {
   return ts;
 }
 
+// theta: one entry per parameter of the config's basis (the task file carries that basis), and
+// for Cff = B/A a stable A(theta): the target cannot have run a B/A that diverges, so such a
+// theta is a typing slip (or the numerator and denominator entries swapped).
+void check_theta(const ImportSettings& settings, const RigConfig& config,
+                 const std::string& config_name) {
+  const Basis& basis = config.basis;
+  const std::vector<std::string> names = basis.names();
+  const std::string per =
+      basis.rational() ? fmt::format("numerator ({}) first, then denominator ({})",
+                                     fmt::join(basis.numerator_basis().names(), ", "),
+                                     fmt::join(Basis(basis.denominator()).names(), ", "))
+                       : fmt::format("one value per basis function ({})", fmt::join(names, ", "));
+  if (static_cast<std::size_t>(settings.theta.size()) != names.size())
+    throw ImportError(fmt::format(
+        "--theta has {} entries, the basis of {} has {} ({}): give the theta the recording ran "
+        "with, {}",
+        settings.theta.size(), config_name, names.size(), fmt::join(names, ", "), per));
+  for (Eigen::Index i = 0; i < settings.theta.size(); ++i)
+    if (!std::isfinite(settings.theta[i]))
+      throw ImportError(fmt::format("--theta entry {} ({}) is not finite", i + 1, names[i]));
+  if (!basis.rational()) return;
+  const Polynomial a = basis.denominator_polynomial(settings.theta);
+  if (schur_cohn_stable(a)) return;
+  std::vector<std::string> entries;
+  for (std::size_t i = basis.numerator_size(); i < names.size(); ++i)
+    entries.push_back(
+        fmt::format("{} = {}", names[i], settings.theta[static_cast<Eigen::Index>(i)]));
+  throw ImportError(fmt::format(
+      "--theta (task {}): A(theta) = 1 + sum phi_j theta_j of the [basis] denominator of {} ({}) "
+      "has a root of magnitude {:.6f} (on or outside the unit circle): Cff = B/A diverges with "
+      "it, so the recording cannot have run with this theta; give the theta the target ran, {}",
+      settings.task, config_name, fmt::join(entries, ", "),
+      TransferFunction(Polynomial({1.0}), a).max_pole_magnitude(), per));
+}
+
 }  // namespace
 
 double parse_number(const std::string& text, const std::string& what) {
@@ -105,16 +140,7 @@ ImportedTask check_recording(const Recording& input, const ImportSettings& setti
   const std::size_t n = rec.r.values.size();
   ImportedTask out;
 
-  // theta: one entry per basis function of the config (the task file carries that basis).
-  const std::vector<std::string> names = config.basis.names();
-  if (static_cast<std::size_t>(settings.theta.size()) != names.size())
-    throw ImportError(fmt::format(
-        "--theta has {} entries, the basis of {} has {} ({}): give the theta the recording ran "
-        "with, one value per basis function",
-        settings.theta.size(), config_name, names.size(), fmt::join(names, ", ")));
-  for (Eigen::Index i = 0; i < settings.theta.size(); ++i)
-    if (!std::isfinite(settings.theta[i]))
-      throw ImportError(fmt::format("--theta entry {} ({}) is not finite", i + 1, names[i]));
+  check_theta(settings, config, config_name);
 
   // Ts: the basis and Cfb are discrete-time at the config's Ts; data at another rate would be
   // estimated with the wrong filters.

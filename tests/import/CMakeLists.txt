@@ -2,7 +2,7 @@
 # export. The round trip through the real rig and SciPy's savemat is test_import_round_trip.py.
 file(GLOB FFRIG_IMPORT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(ffrig_import_tests ${FFRIG_IMPORT_TESTS})
-target_link_libraries(ffrig_import_tests PRIVATE ffrig_import ffrig_mcap PkgConfig::MATIO
+target_link_libraries(ffrig_import_tests PRIVATE ffrig_import ffrig_mcap ffrig_engine PkgConfig::MATIO
                       GTest::gtest_main ffrig_warnings)
 gtest_discover_tests(ffrig_import_tests PROPERTIES LABELS unit
                      ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)
@@ -18,6 +18,13 @@ add_test(NAME integration.import_round_trip
                  ${CMAKE_CURRENT_SOURCE_DIR}/test_import_round_trip.py)
 set_tests_properties(integration.import_round_trip PROPERTIES LABELS integration TIMEOUT 90
                      ENVIRONMENT "${import_env}")
+# A rational basis Cff = B/A (issue 25): a task of the two-mass stage logged by the rig, exported
+# and imported back, gives its update and the in-process engine's; the refusals of a bad theta.
+add_test(NAME integration.import_rational
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/in_netns.sh /usr/bin/python3
+                 ${CMAKE_CURRENT_SOURCE_DIR}/test_import_rational.py)
+set_tests_properties(integration.import_rational PROPERTIES LABELS integration TIMEOUT 120
+                     ENVIRONMENT "${import_env};FFRIG_TEST_BIN=${CMAKE_BINARY_DIR}/tests/integration")
 add_test(NAME integration.import_refusals
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_import_refusals.py)
 set_tests_properties(integration.import_refusals PROPERTIES LABELS integration TIMEOUT 60
