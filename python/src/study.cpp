@@ -116,6 +116,9 @@ void bind_study(py::module_& m) {
         if (loop != "superposed" && loop != "simulated")
           throw ConfigError("loop must be 'superposed' or 'simulated', got '" + loop + "'");
         s.loop = loop == "simulated" ? LoopSource::kSimulated : LoopSource::kSuperposed;
+        // As ffrig-study: superposition needs the loop affine in theta, which B/A is not in
+        // theta_a (superposed_loop.hpp), so a rational basis simulates the tasks.
+        if (rig.basis.rational()) s.loop = LoopSource::kSimulated;
         s.lockstep = lockstep;
 
         std::vector<ThetaRow> rows;
@@ -188,7 +191,9 @@ NaN where none), tasks, updates, failed, converged_after (methods x realizations
 (iterations + 1)), methods, names, realizations (begin, end) and summary (summary.json's
 structure: per method and iteration mean, std, theory_std, bias_z, coverage, ...; the stop
 rule; the worst case). methods: names (default: every instrument). out: also write
-ffrig-study's data files (theta.csv, summary.json, report.md, ...) into that folder.)");
+ffrig-study's data files (theta.csv, summary.json, report.md, ...) into that folder. A rational
+basis (Cff = B/A) is not affine in theta: its tasks are simulated (loop 'simulated'), as
+ffrig-study does.)");
 }
 
 }  // namespace ffrig::python
