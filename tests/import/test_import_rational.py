@@ -10,11 +10,13 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.environ.get("FFRIG_SOURCE_DIR", "."), "tests", "integration"))
+import import_steps  # noqa: E402
 import rational_stage  # noqa: E402
 import rig  # noqa: E402
 
 work = rig.Workdir("import-rational")
-config = rig.rig_config(work, tasks=1, controller='theta_timeout = 0.2\nwait_for = ["plant", "logger"]',
+config = rig.rig_config(work, tasks=1,
+                        controller='theta_timeout = 0.2\nwait_for = ["plant", "logger"]',
                         tuning=rational_stage.TUNING,
                         extra=rational_stage.BASIS_PLANT + rational_stage.LIMITS)
 procs = rig.start_rig(work, config, tuner_args=None)
@@ -23,22 +25,13 @@ rig.check(controller.wait(60) == 0, "the rig logged one task of the rational sta
 rig.stop_all(procs)
 logged = os.path.join(work.file("log"), "task_0000.lcmlog")
 
-TUNER = os.path.join(rig.BIN, "ffrig-tuner")
-IMPORT = os.path.join(rig.BIN, "ffrig-import")
-
 
 def update(log):
-    r = rig.run([TUNER, "--config", config, "--log", log])
-    if r.returncode != 0:
-        print(r.stderr)
-        rig.fail(f"ffrig-tuner --log {log} exited {r.returncode}")
-    u = rig.json_lines(r.stdout)[-1]
-    u.pop("source")
-    return u
+    return import_steps.tuner_update(config, log)
 
 
 def run_import(*args):
-    return rig.run([IMPORT, "--config", config] + list(args))
+    return import_steps.ffrig_import(config, *args)
 
 
 original = update(logged)
@@ -56,7 +49,8 @@ for fmt, name in [("csv", "rec.csv"), ("mat", "rec5.mat")]:
     r = run_import(logged, "--export", fmt, "--out", exported)
     printed = r.stdout.strip().split("--theta ")[-1].split(",")
     rig.check(r.returncode == 0 and [float(x) for x in printed] == original["theta_prev"],
-              f"--export {fmt} prints the five-entry --theta ({r.stdout.strip()} {r.stderr.strip()})")
+              f"--export {fmt} prints the five-entry --theta ({r.stdout.strip()} "
+              f"{r.stderr.strip()})")
     imported = work.file(f"imported_{fmt}.lcmlog")
     r = run_import(exported, "--out", imported, "--theta", theta)
     rig.check(r.returncode == 0, f"import of {name} exits 0 ({r.stderr.strip()})")

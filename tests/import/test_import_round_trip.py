@@ -12,6 +12,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.join(os.environ.get("FFRIG_SOURCE_DIR", "."), "tests", "integration"))
+import import_steps  # noqa: E402
 import rig  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -20,22 +21,13 @@ import scipy.io  # noqa: E402
 work = rig.Workdir("import-round-trip")
 config, logged = rig.logged_task(work)
 
-TUNER = os.path.join(rig.BIN, "ffrig-tuner")
-IMPORT = os.path.join(rig.BIN, "ffrig-import")
-
 
 def update(log):
-    r = rig.run([TUNER, "--config", config, "--log", log])
-    if r.returncode != 0:
-        print(r.stderr)
-        rig.fail(f"ffrig-tuner --log {log} exited {r.returncode}")
-    u = rig.json_lines(r.stdout)[-1]
-    u.pop("source")
-    return u
+    return import_steps.tuner_update(config, log)
 
 
 def run_import(*args):
-    r = rig.run([IMPORT, "--config", config] + list(args))
+    r = import_steps.ffrig_import(config, *args)
     if r.returncode != 0:
         print(r.stdout, r.stderr)
         rig.fail(f"ffrig-import {' '.join(args)} exited {r.returncode}")
