@@ -197,8 +197,11 @@ Update rational_update_from(const LoopModel& model, const EstimatorConfig& confi
   s.covariance = sandwich_covariance(s.gain, reversed_filtered, filtered[0], squares, &lambda2);
   Update u = std::move(solve.update);
   u.lambda_hat = std::sqrt(lambda2);
-  analyse_rational_model_set(model, config, ffrig::instrument(config.method), task, s.delta,
-                             solve.instrument, u);
+  // The residual's AR colour with S H = 1 stated (robust_covariance.hpp), as a polynomial basis.
+  const NoiseColour colour = analyse_rational_model_set(
+      model, config, ffrig::instrument(config.method), task, s.delta, solve.instrument, u);
+  if (colour.order() > 0 && !sensitivity_coloured(config.noise_model))
+    s.covariance = coloured_sandwich(colour, s.gain, reversed_filtered);
   finish_update(u, task, s, ffrig::instrument(config.method), config, solve.change);
   return u;
 }

@@ -127,21 +127,48 @@ std::vector<double> rational_whitened_residual(const LoopModel& model, NoiseMode
   return projected(basis, q, w, y_m, u_m);
 }
 
-void analyse_rational_model_set(const LoopModel& model, const EstimatorConfig& config,
-                                const Instrument& instrument, const TaskData& task,
-                                const Eigen::VectorXd& delta, const Eigen::MatrixXd& z, Update& u) {
-  if (!config.diagnostics.enabled) return;
+NoiseColour analyse_rational_model_set(const LoopModel& model, const EstimatorConfig& config,
+                                       const Instrument& instrument, const TaskData& task,
+                                       const Eigen::VectorXd& delta, const Eigen::MatrixXd& z,
+                                       Update& u) {
+  if (config.noise_max_order == 0 && !config.diagnostics.enabled) return NoiseColour{};
+  NoiseColour colour;
+  // The covariance's AR colour, fitted as for a polynomial basis (model_set_analysis.cpp) on
+  // the residual whitened by S H = 1: in the model set that is -c eps, c the noise's colour
+  // whatever is stated (the lag window only where the covariance uses it, estimator.hpp).
+  const bool stated_colour = sensitivity_coloured(config.noise_model);
+  std::vector<double> eps_hat;
+  if (config.noise_max_order > 0) {
+    try {
+      eps_hat = rational_whitened_residual(model, NoiseModel::kInverseSensitivity,
+                                           TransferFunction{}, task, delta);
+    } catch (const Error& e) {
+      u.warnings.push_back(
+          fmt::format("{}: model set: no residual analysis and the S H = 1 covariance: {}",
+                      instrument.name, e.what()));
+      return NoiseColour{};
+    }
+    colour = fit_noise_colour(eps_hat.data(), eps_hat.size(), config.noise_max_order,
+                              stated_colour ? 0 : config.covariance_lag_window);
+    u.noise_order = colour.order();
+  }
+  if (!config.diagnostics.enabled) return colour;
   std::vector<double> w;
   try {
-    w = rational_whitened_residual(model, config.noise_model, config.noise_filter, task, delta);
+    // With S H = 1 stated the tests' residual is the one just fitted.
+    w = !stated_colour && !eps_hat.empty()
+            ? std::move(eps_hat)
+            : rational_whitened_residual(model, config.noise_model, config.noise_filter, task,
+                                         delta);
   } catch (const Error& e) {
     u.warnings.push_back(
         fmt::format("{}: model set: no residual analysis: {}", instrument.name, e.what()));
-    return;
+    return colour;
   }
   // The polynomial basis' advice ("may need a rational basis") is left out: this one is.
   u.diagnostics = diagnose_residual(w, z, task.r, model.basis.names(), config.diagnostics,
                                     instrument.name, u.warnings);
+  return colour;
 }
 
 }  // namespace ffrig

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "ffrig/estimator.hpp"
+#include "ffrig/robust_covariance.hpp"
 
 namespace ffrig {
 
@@ -45,10 +46,14 @@ std::vector<double> rational_whitened_residual(const LoopModel& model, NoiseMode
                                                const TaskData& task, const Eigen::VectorXd& delta);
 
 /// Fills u.diagnostics and appends the tests' warnings to u.warnings (nothing when
-/// config.diagnostics is off). z is the instrument of the last solve. A theta^{j+1} whose
-/// whitening filter is unstable skips the tests with a warning naming the pole.
-void analyse_rational_model_set(const LoopModel& model, const EstimatorConfig& config,
-                                const Instrument& instrument, const TaskData& task,
-                                const Eigen::VectorXd& delta, const Eigen::MatrixXd& z, Update& u);
+/// config.diagnostics is off), and returns the residual's AR noise colour for the covariance
+/// (robust_covariance.hpp; order 0 with config.noise_max_order = 0), fitted on the residual
+/// whitened by S H = 1 as model_set_analysis.hpp fits a polynomial basis' (u.noise_order). z is
+/// the instrument of the last solve. A theta^{j+1} whose whitening filter is unstable skips the
+/// tests with a warning naming the pole (order 0).
+NoiseColour analyse_rational_model_set(const LoopModel& model, const EstimatorConfig& config,
+                                       const Instrument& instrument, const TaskData& task,
+                                       const Eigen::VectorXd& delta, const Eigen::MatrixXd& z,
+                                       Update& u);
 
 }  // namespace ffrig
