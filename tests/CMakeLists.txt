@@ -25,6 +25,13 @@ target_link_libraries(ffrig_rational_mc_tests PRIVATE ffrig_core ffrig_config GT
                       ffrig_warnings)
 gtest_discover_tests(ffrig_rational_mc_tests PROPERTIES LABELS slow TIMEOUT 1200
                      DISCOVERY_TIMEOUT 60)
+# The rational update's coverage under coloured noise (the fitted AR colour): label slow.
+list(FILTER FFRIG_UNIT_TESTS EXCLUDE REGEX "rational_noise_colour_test[.]cpp$")
+add_executable(ffrig_rational_colour_tests unit/rational_noise_colour_test.cpp)
+target_link_libraries(ffrig_rational_colour_tests PRIVATE ffrig_core ffrig_config
+                      GTest::gtest_main ffrig_warnings)
+gtest_discover_tests(ffrig_rational_colour_tests PROPERTIES LABELS slow TIMEOUT 1200
+                     DISCOVERY_TIMEOUT 60)
 # controller/alloc_counter.cpp: the controller's heap-call counter (malloc interposed), which
 # allocation_test.cpp uses to prove the loop allocates nothing.
 add_executable(ffrig_unit_tests ${FFRIG_UNIT_TESTS} ${PROJECT_SOURCE_DIR}/controller/alloc_counter.cpp)
