@@ -10,6 +10,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <utility>
 
 #include "ffrig/covariance_lanes.hpp"
@@ -155,10 +156,29 @@ double finite_probe(const double* v, std::size_t n) {
 bool all_finite(const double* v, std::size_t n) { return finite_probe(v, n) == 0.0; }
 
 // solve_iv on columns given by pointers (n samples each): no copies of the N-row data.
+bool is_stable(const KnownSums& k, const double* a, const double* b) {
+  bool sa = false, sb = false;
+  for (const double* p : k.stable) {
+    sa = sa || p == a;
+    sb = sb || p == b;
+  }
+  return sa && sb;
+}
+
+// The sum of pair (a, b) if `k` holds it.
+const double* known_sum(const KnownSums& k, const double* a, const double* b) {
+  for (std::size_t i = 0; i < k.sum.size(); ++i)
+    if (k.a[i] == a && k.b[i] == b) return &k.sum[i];
+  return nullptr;
+}
+
+// solve_iv on columns given by pointers (n samples each): no copies of the N-row data. The
+// sums of pairs of `known[i]`'s stable columns come from it (and are kept there once formed).
 IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* const* phi,
                          Eigen::Index nt, const double* e, std::size_t n,
                          const Eigen::MatrixXd& weighting, double max_condition_number,
-                         const std::vector<std::string>& names) {
+                         const std::vector<std::string>& names, KnownSums* const* known,
+                         std::size_t nknown) {
   if (nz < nt) throw ConfigError(fmt::format("n_z = {} must be >= n_theta = {}", nz, nt));
   // The sums of eq. (4) straight from the columns (no scaled copies of the N-row matrices);
   // scaling to unit RMS is applied to the small matrices afterwards, which is the same thing.
@@ -186,15 +206,36 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
   }
   for (Eigen::Index j = 0; j < nt; ++j) p_slot[static_cast<std::size_t>(j)] = slot(phi[j], phi[j]);
   std::vector<double> sums(pairs.size());
-  for (std::size_t first = 0; first < pairs.size(); first += kMaxPairs) {
-    const std::size_t count = std::min(kMaxPairs, pairs.size() - first);
+  std::vector<std::size_t> todo;  // the pairs no `known` holds
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const double* found = nullptr;
+    for (std::size_t q = 0; q < nknown && !found; ++q)
+      found = known_sum(*known[q], pairs[i].first, pairs[i].second);
+    if (found)
+      sums[i] = *found;
+    else
+      todo.push_back(i);
+  }
+  for (std::size_t first = 0; first < todo.size(); first += kMaxPairs) {
+    const std::size_t count = std::min(kMaxPairs, todo.size() - first);
     const double* as[kMaxPairs];
     const double* bs[kMaxPairs];
+    double formed[kMaxPairs];
     for (std::size_t i = 0; i < count; ++i) {
-      as[i] = pairs[first + i].first;
-      bs[i] = pairs[first + i].second;
+      as[i] = pairs[todo[first + i]].first;
+      bs[i] = pairs[todo[first + i]].second;
     }
-    dots(as, bs, count, n, sums.data() + first);
+    dots(as, bs, count, n, formed);
+    for (std::size_t i = 0; i < count; ++i) {
+      sums[todo[first + i]] = formed[i];
+      for (std::size_t q = 0; q < nknown; ++q)
+        if (is_stable(*known[q], as[i], bs[i])) {
+          known[q]->a.push_back(as[i]);
+          known[q]->b.push_back(bs[i]);
+          known[q]->sum.push_back(formed[i]);
+          break;
+        }
+    }
   }
   for (Eigen::Index i = 0; i < nz; ++i) {
     for (Eigen::Index j = 0; j <= i; ++j)
@@ -309,6 +350,7 @@ struct EstimatorCacheAccess {
     c.entries_ = std::move(next);
   }
   static const Entry& get(const EstimatorCache& c, std::size_t i) { return c.entries_[i]; }
+  static Entry& mutable_entry(EstimatorCache& c, std::size_t i) { return c.entries_[i]; }
   static const Eigen::MatrixXd& optimal(EstimatorCache& c, std::size_t i, const LoopModel& model) {
     Entry& e = c.entries_[i];
     if (e.optimal.rows() == 0)
@@ -359,13 +401,24 @@ struct Lane {
   // The residual filter h's passes: [0] the unit impulse, [1 + c] column c of z reversed; in:
   // L x, out: g L x, then h x.
   std::vector<std::vector<double>> h_in, h_out;
+  std::vector<const std::vector<double>*> h_src;  // L x: h_in[c], or the shared unit impulse
   Eigen::MatrixXd psi_b, reversed_filtered, gram;
   std::vector<double> impulse;
   NoiseColour colour;  // of the model set's output error (model_set_analysis.hpp)
+  KnownSums known;     // of phi's columns and e
   IvSolution s;
   Update u;
   double change = INFINITY;
 };
+
+// The unit impulse of n samples (1, 0, 0, ...), one per length in `kept`.
+const std::vector<double>& unit_impulse(std::deque<std::vector<double>>& kept, std::size_t n) {
+  for (const std::vector<double>& v : kept)
+    if (v.size() == n) return v;
+  std::vector<double>& v = kept.emplace_back(n, 0.0);
+  if (n > 0) v[0] = 1.0;
+  return v;
+}
 
 template <typename F>
 void guarded(Lane& lane, UpdateAttempt* out, F&& f) {
@@ -456,11 +509,15 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
     l.z = with_lags(l.raw, config.instrument_lags);
     return l.z;
   };
-  auto solve = [&](Lane& l, const Eigen::MatrixXd& z) {
+  // entry_sums: the sums of z's columns kept in the cache entry z belongs to (or nullptr).
+  auto solve = [&](Lane& l, const Eigen::MatrixXd& z, KnownSums* entry_sums = nullptr) {
     l.z_used = &z;
     const auto zc = columns(z), pc = columns(l.phi);
+    if (entry_sums && entry_sums->stable.empty()) entry_sums->stable = zc;
+    KnownSums* known[] = {&l.known, entry_sums};
     return solve_columns(zc.data(), z.cols(), pc.data(), l.phi.cols(), l.e_data, l.task->samples(),
-                         config.weighting, config.max_condition_number, names);
+                         config.weighting, config.max_condition_number, names, known,
+                         entry_sums ? 2 : 1);
   };
 
   for (std::size_t i = 0; i < count; ++i) {
@@ -477,6 +534,10 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       } else {
         l.e_data = task.e.data();
       }
+      // phi and e stay as they are through this lane's solves (the bootstrap's steps).
+      l.known.reset();
+      l.known.stable = columns(l.phi);
+      l.known.stable.push_back(l.e_data);
       Update& u = l.u;
       u = Update{};
       u.method = method;
@@ -495,12 +556,14 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
           l.s = solve(l, l.z);
         }
       } else if (kernel == Kernel::kPsiR && plain) {
-        l.s = solve(l, EstimatorCacheAccess::get(cache, l.entry).psi_r);
+        l.s = solve(l, EstimatorCacheAccess::get(cache, l.entry).psi_r,
+                    &EstimatorCacheAccess::mutable_entry(cache, l.entry).psi_r_sums);
       } else if (kernel == Kernel::kPsiR) {
         l.raw = EstimatorCacheAccess::get(cache, l.entry).psi_r;
         l.s = solve(l, lagged_z(l));
       } else if (kernel == Kernel::kPsiSPR && plain) {
-        l.s = solve(l, EstimatorCacheAccess::optimal(cache, l.entry, model));
+        const Eigen::MatrixXd& z = EstimatorCacheAccess::optimal(cache, l.entry, model);
+        l.s = solve(l, z, &EstimatorCacheAccess::mutable_entry(cache, l.entry).optimal_sums);
       } else if (kernel == Kernel::kPsiSPR) {
         l.raw = EstimatorCacheAccess::optimal(cache, l.entry, model);
         l.s = solve(l, lagged_z(l));
@@ -565,6 +628,10 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
   // estimator.hpp): h's impulse response and h on every instrument column reversed in time.
   // L first (extended precision, as for phi), then every lane's g passes side by side.
   const bool coloured = sensitivity_coloured(config.noise_model);
+  // The unit impulses of the lengths met, kept from call to call (a deque: the jobs point into
+  // it); a few lengths at most, renewed when more turn up.
+  thread_local std::deque<std::vector<double>> impulses_of_length;
+  if (impulses_of_length.size() > 8) impulses_of_length.clear();
   jg.clear();
   jx.clear();
   jout.clear();
@@ -576,8 +643,17 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       const auto nz = static_cast<std::size_t>(z.cols());
       l.h_in.resize(nz + 1);
       l.h_out.resize(nz + 1);
-      l.h_in[0].assign(n, 0.0);
-      l.h_in[0][0] = 1.0;
+      l.h_src.resize(nz + 1);
+      for (std::size_t c = 0; c <= nz; ++c) l.h_src[c] = &l.h_in[c];
+      const bool prefiltered_h =
+          !is_identity(config.prefilter) || (coloured && !is_identity(config.noise_filter));
+      if (prefiltered_h) {  // L (and H) on the impulse of this lane
+        l.h_in[0].assign(n, 0.0);
+        l.h_in[0][0] = 1.0;
+      } else {  // the impulse itself, one for every lane of this length
+        l.h_in[0].clear();
+        l.h_src[0] = &unit_impulse(impulses_of_length, n);
+      }
       for (std::size_t c = 0; c < nz; ++c) {
         std::vector<double>& v = l.h_in[c + 1];
         v.resize(n);
@@ -588,11 +664,12 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       for (const TransferFunction* filter : {&config.prefilter, &config.noise_filter}) {
         if (is_identity(*filter) || (filter == &config.noise_filter && !coloured)) continue;
         for (std::vector<double>& v : l.h_in) {
+          if (v.empty()) continue;  // the shared impulse (no filter here)
           ExtendedFilter f(*filter);
           for (double& x : v) x = f.step(x);
         }
       }
-      for (std::size_t c = 0; c <= nz; ++c) add_job(l.g_task, l.h_in[c], l.h_out[c]);
+      for (std::size_t c = 0; c <= nz; ++c) add_job(l.g_task, *l.h_src[c], l.h_out[c]);
     });
   }
   filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
@@ -608,7 +685,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
         // h x = L x + Psi delta (g L x), as residual_filter_applied computes it; with the
         // stated colour (h c) x = Psi theta_next (g H L x), as coloured_residual_filter_applied.
         std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
-        const std::vector<double>& a = l.h_in[static_cast<std::size_t>(c)];
+        const std::vector<double>& a = *l.h_src[static_cast<std::size_t>(c)];
         double* dst = c == 0 ? l.impulse.data() : l.reversed_filtered.col(c - 1).data();
         if (coloured) {
           basis_applied_fast_into(model.basis, b.data(), n, l.psi_b);

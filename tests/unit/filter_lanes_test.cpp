@@ -41,7 +41,8 @@ TransferFunction random_stable(int order, std::uint64_t seed) {
 TEST(DeltaLanes, EveryLaneIsTheScalarKernelBitForBit) {
   const std::size_t len = 1003;
   for (int order = 1; order <= max_delta_kernel_order(); ++order) {
-    for (std::size_t count : {1u, 2u, 3u, 5u, 7u, 8u, 9u, 13u, 17u}) {
+    // 9 to 12: the 8 + 4 lanes of one loop (AVX-512); 13, 17, 21: 8 at a time, then the rest.
+    for (std::size_t count : {1u, 2u, 3u, 5u, 7u, 8u, 9u, 10u, 11u, 12u, 13u, 17u, 21u}) {
       std::vector<std::vector<double>> b(count), a(count), x(count), y(count);
       std::vector<DeltaLane> lanes(count);
       for (std::size_t j = 0; j < count; ++j) {

@@ -15,6 +15,22 @@
 
 namespace ffrig {
 
+/// Sums over the samples of products of two columns whose contents stay as they are while it
+/// lives (a lane's phi and e over the bootstrap's solves, a cached instrument over the calls),
+/// each formed once: the same bits as forming it again (a pair's sum does not depend on the
+/// others formed beside it).
+struct KnownSums {
+  std::vector<const double*> stable;  // the columns it may hold products of
+  std::vector<const double*> a, b;    // pair i: a[i] <= b[i]
+  std::vector<double> sum;
+  void reset() {
+    stable.clear();
+    a.clear();
+    b.clear();
+    sum.clear();
+  }
+};
+
 /// What estimate_updates may keep between calls: the signals that depend on the reference and
 /// the loop model only (Psi r for `m1` and the excitation check, Psi S P r for `opt`), one entry
 /// per distinct reference of the last call, recomputed whenever r (compared sample by sample)
@@ -30,7 +46,8 @@ class EstimatorCache {
     std::vector<double> r;
     Eigen::MatrixXd psi_r;
     Eigen::VectorXd psi_r_rms;
-    Eigen::MatrixXd optimal;  // Psi S P r, empty until `opt` asks for it
+    Eigen::MatrixXd optimal;             // Psi S P r, empty until `opt` asks for it
+    KnownSums psi_r_sums, optimal_sums;  // of their own columns (z^T z of `m1`, `opt`)
   };
   std::vector<double> key_;      // model coefficients the entries were computed with
   std::vector<double> scratch_;  // the model's key of the current call (no allocation)
