@@ -513,7 +513,10 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
   auto solve = [&](Lane& l, const Eigen::MatrixXd& z, KnownSums* entry_sums = nullptr) {
     l.z_used = &z;
     const auto zc = columns(z), pc = columns(l.phi);
-    if (entry_sums && entry_sums->stable.empty()) entry_sums->stable = zc;
+    if (entry_sums && entry_sums->stable != zc) {  // new, or its matrix has moved
+      entry_sums->reset();
+      entry_sums->stable = zc;
+    }
     KnownSums* known[] = {&l.known, entry_sums};
     return solve_columns(zc.data(), z.cols(), pc.data(), l.phi.cols(), l.e_data, l.task->samples(),
                          config.weighting, config.max_condition_number, names, known,
