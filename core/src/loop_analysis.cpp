@@ -46,28 +46,17 @@ struct Loop {
     for (int i = 0; i < integrators; ++i) den *= 1.0L - w;
     return {evaluate(n, w), den};
   }
+  // The functions of L below, of a value of at(): feedback_checks evaluates at() once per grid
+  // point and derives them all from it (the same operations, so the same bits as from at()).
   // Zero at a gain crossover (|L| = 1).
-  long double log_gain(long double omega) const {
-    const Value v = at(omega);
+  static long double log_gain(const Value& v) {
     return std::log(std::abs(v.n)) - std::log(std::abs(v.d));
   }
   // Im(L) |d|^2, continuous (no poles): zero where L is real.
-  long double imaginary(long double omega) const {
-    const Value v = at(omega);
-    return (v.n * std::conj(v.d)).imag();
-  }
-  long double real(long double omega) const {
-    const Value v = at(omega);
-    return (v.n * std::conj(v.d)).real();
-  }
-  long double abs_s(long double omega) const {
-    const Value v = at(omega);
-    return std::abs(v.d) / std::abs(v.d + v.n);
-  }
-  long double abs_t(long double omega) const {
-    const Value v = at(omega);
-    return std::abs(v.n) / std::abs(v.d + v.n);
-  }
+  static long double imaginary(const Value& v) { return (v.n * std::conj(v.d)).imag(); }
+  static long double real(const Value& v) { return (v.n * std::conj(v.d)).real(); }
+  static long double abs_s(const Value& v) { return std::abs(v.d) / std::abs(v.d + v.n); }
+  static long double abs_t(const Value& v) { return std::abs(v.n) / std::abs(v.d + v.n); }
 };
 
 Loop make_loop(const TransferFunction& plant, const TransferFunction& controller) {
@@ -77,15 +66,19 @@ Loop make_loop(const TransferFunction& plant, const TransferFunction& controller
 }
 
 // The grid in omega: 0, then kPointsPerDecade per decade from 1e-kDecades pi to pi exactly.
-std::vector<long double> omega_grid() {
-  const int n = kPointsPerDecade * kDecades;
-  std::vector<long double> w(static_cast<std::size_t>(n) + 2);
-  w[0] = 0.0L;
-  for (int i = 0; i <= n; ++i)
-    w[static_cast<std::size_t>(i) + 1] =
-        kPi * std::pow(10.0L, static_cast<long double>(i - n) / kPointsPerDecade);
-  w.back() = kPi;
-  return w;
+// Computed once per process (10^4 powl calls; every study computes the checks twice).
+const std::vector<long double>& omega_grid() {
+  static const std::vector<long double> grid = [] {
+    const int n = kPointsPerDecade * kDecades;
+    std::vector<long double> w(static_cast<std::size_t>(n) + 2);
+    w[0] = 0.0L;
+    for (int i = 0; i <= n; ++i)
+      w[static_cast<std::size_t>(i) + 1] =
+          kPi * std::pow(10.0L, static_cast<long double>(i - n) / kPointsPerDecade);
+    w.back() = kPi;
+    return w;
+  }();
+  return grid;
 }
 
 template <class F>
@@ -122,14 +115,16 @@ std::pair<long double, long double> golden_max(const F& h, long double a, long d
   return best;
 }
 
-// The largest value of h on the grid, refined between the grid neighbours of its index. NaN
-// values (0/0: a zero and a pole of L both at z = 1 make S and T undefined at DC) never win.
+// The largest value of h on the grid, refined between the grid neighbours of its index; on_grid
+// holds h's values at w. NaN values (0/0: a zero and a pole of L both at z = 1 make S and T
+// undefined at DC) never win.
 template <class F>
-std::pair<long double, long double> peak(const F& h, const std::vector<long double>& w) {
+std::pair<long double, long double> peak(const F& h, const std::vector<long double>& w,
+                                         const std::vector<long double>& on_grid) {
   std::size_t best = 0;
   long double best_value = -std::numeric_limits<long double>::infinity();
   for (std::size_t i = 0; i < w.size(); ++i)
-    if (const long double v = h(w[i]); v > best_value) best = i, best_value = v;
+    if (const long double v = on_grid[i]; v > best_value) best = i, best_value = v;
   const long double a = w[best == 0 ? 0 : best - 1];
   const long double b = w[std::min(best + 1, w.size() - 1)];
   const auto refined = golden_max(h, a, b);
@@ -169,7 +164,15 @@ FeedbackChecks feedback_checks(const TransferFunction& plant, const TransferFunc
                                double Ts, const FeedbackLimits& limits) {
   loop_frequency_grid(Ts);  // checks Ts
   const Loop loop = make_loop(plant, controller);
-  const std::vector<long double> w = omega_grid();
+  const std::vector<long double>& w = omega_grid();
+  // L's value at every grid point once; the peaks and crossovers below read these.
+  std::vector<Loop::Value> at_grid(w.size());
+  for (std::size_t i = 0; i < w.size(); ++i) at_grid[i] = loop.at(w[i]);
+  auto on_grid = [&](long double (*f)(const Loop::Value&)) {
+    std::vector<long double> v(w.size());
+    for (std::size_t i = 0; i < w.size(); ++i) v[i] = f(at_grid[i]);
+    return v;
+  };
   const long double to_hz = 1.0L / (2.0L * kPi * static_cast<long double>(Ts));
   FeedbackChecks c;
   c.Ts = Ts;
@@ -183,18 +186,20 @@ FeedbackChecks feedback_checks(const TransferFunction& plant, const TransferFunc
   c.closed_loop_max_pole = closed.max_pole_magnitude();
   c.closed_loop_stable = schur_cohn_stable(closed.den());
 
-  const auto s = peak([&](long double x) { return loop.abs_s(x); }, w);
+  const auto s =
+      peak([&](long double x) { return Loop::abs_s(loop.at(x)); }, w, on_grid(&Loop::abs_s));
   c.max_sensitivity = static_cast<double>(s.second);
   c.f_max_sensitivity = static_cast<double>(s.first * to_hz);
   c.modulus_margin = 1.0 / c.max_sensitivity;
-  const auto t = peak([&](long double x) { return loop.abs_t(x); }, w);
+  const auto t =
+      peak([&](long double x) { return Loop::abs_t(loop.at(x)); }, w, on_grid(&Loop::abs_t));
   c.max_complementary = static_cast<double>(t.second);
   c.f_max_complementary = static_cast<double>(t.first * to_hz);
 
   // Crossovers: sign changes between grid neighbours (omega > 0: L is infinite at a pole of
   // z = 1), and grid points where the function is exactly 0 (omega = pi always has Im L = 0).
-  auto gain = [&](long double x) { return loop.log_gain(x); };
-  auto imag = [&](long double x) { return loop.imaginary(x); };
+  auto gain = [&](long double x) { return Loop::log_gain(loop.at(x)); };
+  auto imag = [&](long double x) { return Loop::imaginary(loop.at(x)); };
   auto add_gain_crossover = [&](long double x) {
     const Loop::Value v = loop.at(x);
     c.gain_crossovers.push_back(
@@ -202,17 +207,19 @@ FeedbackChecks feedback_checks(const TransferFunction& plant, const TransferFunc
          static_cast<double>(degrees(std::arg(-(v.n * std::conj(v.d)))))});  // 180 + arg L
   };
   auto add_phase_crossover = [&](long double x) {
-    if (loop.real(x) >= 0) return;  // arg L = 0, not -180 deg
     const Loop::Value v = loop.at(x);
+    if (Loop::real(v) >= 0) return;  // arg L = 0, not -180 deg
     c.phase_crossovers.push_back(
         {static_cast<double>(x * to_hz), static_cast<double>(std::abs(v.d) / std::abs(v.n))});
   };
+  const std::vector<long double> gains = on_grid(&Loop::log_gain);
+  const std::vector<long double> imags = on_grid(&Loop::imaginary);
   for (std::size_t i = 1; i < w.size(); ++i) {
-    const long double g0 = gain(w[i]), h0 = imag(w[i]);
+    const long double g0 = gains[i], h0 = imags[i];
     if (g0 == 0.0L) add_gain_crossover(w[i]);
     if (h0 == 0.0L) add_phase_crossover(w[i]);
     if (i + 1 == w.size()) break;
-    const long double g1 = gain(w[i + 1]), h1 = imag(w[i + 1]);
+    const long double g1 = gains[i + 1], h1 = imags[i + 1];
     if (g0 != 0.0L && g1 != 0.0L && (g0 < 0) != (g1 < 0))
       add_gain_crossover(bisect(gain, w[i], w[i + 1]));
     if (h0 != 0.0L && h1 != 0.0L && (h0 < 0) != (h1 < 0))

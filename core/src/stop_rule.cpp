@@ -14,6 +14,18 @@ namespace ffrig {
 namespace {
 constexpr EnumName<StopPolicy> kStopPolicyNames[] = {
     {StopPolicy::kNever, "never"}, {StopPolicy::kKeep, "keep"}, {StopPolicy::kEnd, "end"}};
+
+// The chi-square quantile of the test, a function of n and the level alone: boost inverts the
+// incomplete gamma for it (most of a test's cost), so each thread keeps its last one.
+double critical_value(const boost::math::chi_squared& chi2, double level) {
+  thread_local double last_n = -1.0, last_level = -1.0, last = 0.0;
+  if (chi2.degrees_of_freedom() != last_n || level != last_level) {
+    last = boost::math::quantile(boost::math::complement(chi2, level));
+    last_n = chi2.degrees_of_freedom();
+    last_level = level;
+  }
+  return last;
+}
 }  // namespace
 
 const char* stop_policy_name(StopPolicy p) { return name_in(kStopPolicyNames, p); }
@@ -31,7 +43,7 @@ WaldTest wald_test(const Eigen::VectorXd& delta, const Eigen::MatrixXd& covarian
                                   covariance.rows(), covariance.cols()));
   const boost::math::chi_squared chi2(static_cast<double>(n));
   WaldTest t;
-  t.critical = boost::math::quantile(boost::math::complement(chi2, level));
+  t.critical = critical_value(chi2, level);
   // In units of the std: theta_a ~ 22 and theta_s ~ 3e-5 differ by 12 orders of magnitude.
   const Eigen::VectorXd sd = covariance.diagonal().cwiseSqrt();
   if (!delta.allFinite() || !covariance.allFinite() || !(sd.minCoeff() > 0.0)) {

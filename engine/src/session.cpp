@@ -51,11 +51,15 @@ void InProcessSession::restart(std::uint64_t realization) {
   last_ = 1;
 }
 
-TaskData& InProcessSession::begin_next_task(TaskOutcome& out, int& previous) {
+TaskData& InProcessSession::begin_next_task(TaskOutcome& out, int& previous,
+                                            std::uint64_t& r_from) {
   previous = last_;
   // Only m2 estimates from two tasks; the others reuse one buffer (half the memory a Monte
   // Carlo worker streams through).
   last_ = tasks_per_update(config_.estimator.method) == 2 ? 1 - last_ : 0;
+  filled_[last_].reset();
+  r_from = r_from_[last_];
+  r_from_[last_] = 0;
   out.task = next_task_++;
   out.theta = theta_;
   return tasks_[last_];
@@ -97,18 +101,29 @@ void InProcessSession::apply_update(TaskOutcome& out, std::optional<Update> upda
 }
 
 void InProcessSession::finish_tasks(InProcessSession* const* sessions, std::size_t count,
-                                    TaskOutcome* outcomes, const int* previous) {
+                                    TaskOutcome* outcomes, const int* previous,
+                                    const std::vector<double>* shared_r,
+                                    std::uint64_t shared_r_loop) {
   UpdateRequest requests[kMaxInterleaved];
   bool due[kMaxInterleaved] = {};
   for (std::size_t i = 0; i < count; ++i) {
     InProcessSession& s = *sessions[i];
     TaskOutcome& out = outcomes[i];
     const TaskData& data = s.tasks_[s.last_];
-    out.error = error_stats_fast(data.e);
+    // The superposed loop's fill has the statistics of finite data already (the same bits).
+    const auto seen_finite = [&](int buffer) {
+      return s.filled_[buffer].has_value() && s.filled_[buffer]->finite;
+    };
+    out.error = seen_finite(s.last_) ? s.filled_[s.last_]->error : error_stats_fast(data.e);
     if (const auto d = s.scheduler_.task_finished(out.task, s.theta_)) {
       out.update_due = due[i] = true;
-      requests[i].second = d->second >= 0 ? &data : nullptr;
-      requests[i].task = d->second >= 0 ? &s.tasks_[previous[i]] : &data;
+      const bool two = d->second >= 0;
+      requests[i].second = two ? &data : nullptr;
+      requests[i].task = two ? &s.tasks_[previous[i]] : &data;
+      requests[i].finite = seen_finite(s.last_) && (!two || seen_finite(previous[i]));
+      const bool r_shared = shared_r && s.r_from_[s.last_] == shared_r_loop &&
+                            (!two || s.r_from_[previous[i]] == shared_r_loop);
+      requests[i].shared_r = r_shared ? shared_r : nullptr;
     }
   }
   // Sessions that estimate alike (the same method on the same model) go in one batch.
@@ -147,7 +162,8 @@ void InProcessSession::finish_tasks(InProcessSession* const* sessions, std::size
 TaskOutcome InProcessSession::run_next_task() {
   TaskOutcome out;
   int previous = 0;
-  TaskData& data = begin_next_task(out, previous);
+  std::uint64_t r_from = 0;
+  TaskData& data = begin_next_task(out, previous, r_from);
   run_task(controller_, plant_, theta_, out.task, realization_, data);
   InProcessSession* self = this;
   finish_tasks(&self, 1, &out, &previous);
@@ -164,7 +180,8 @@ void InProcessSession::run_next_tasks(InProcessSession* const* sessions, std::si
   for (std::size_t i = 0; i < count; ++i) {
     InProcessSession& s = *sessions[i];
     outcomes[i] = TaskOutcome{};
-    TaskData& data = s.begin_next_task(outcomes[i], previous[i]);
+    std::uint64_t r_from = 0;
+    TaskData& data = s.begin_next_task(outcomes[i], previous[i], r_from);
     lanes[i] = {&s.controller_, &s.plant_, &s.theta_, outcomes[i].task, s.realization_, &data};
   }
   run_tasks(lanes, count);
@@ -186,10 +203,14 @@ void InProcessSession::run_next_tasks(InProcessSession* const* sessions, std::si
                                 std::to_string(loop.samples()) + " samples a task, the session " +
                                 std::to_string(s.config_.samples));
     outcomes[i] = TaskOutcome{};
-    TaskData& data = s.begin_next_task(outcomes[i], previous[i]);
-    loop.fill_task(s.theta_, outcomes[i].task, *unforced[i], data);
+    std::uint64_t r_from = 0;
+    TaskData& data = s.begin_next_task(outcomes[i], previous[i], r_from);
+    // A buffer this loop filled before holds its reference still: no compare, no copy.
+    s.filled_[s.last_] =
+        loop.fill_task(s.theta_, outcomes[i].task, *unforced[i], data, r_from == loop.id());
+    s.r_from_[s.last_] = loop.id();
   }
-  finish_tasks(sessions, count, outcomes, previous);
+  finish_tasks(sessions, count, outcomes, previous, &loop.reference(), loop.id());
 }
 
 }  // namespace ffrig

@@ -153,6 +153,8 @@ double finite_probe(const double* v, std::size_t n) {
 }
 
 bool all_finite(const double* v, std::size_t n) { return finite_probe(v, n) == 0.0; }
+// For a request whose data the caller has already seen finite (UpdateRequest::finite).
+bool seen_finite(const double*, std::size_t) { return true; }
 
 // solve_iv on columns given by pointers (n samples each): no copies of the N-row data.
 IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* const* phi,
@@ -412,9 +414,9 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
   for (std::size_t i = 0; i < count; ++i) {
     Lane& l = lanes[i];
     guarded(l, out, [&] {
-      validate_request(ins, l.task, l.second, nt, all_finite);
+      validate_request(ins, l.task, l.second, nt, requests[i].finite ? seen_finite : all_finite);
       const TaskData& task = *l.task;
-      refs[i] = &task.r;
+      refs[i] = requests[i].shared_r ? requests[i].shared_r : &task.r;
     });
   }
 

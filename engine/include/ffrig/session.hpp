@@ -100,11 +100,17 @@ class InProcessSession {
  private:
   // run_next_task() in three parts: pick the buffer and describe the task, run the loop, then
   // the statistics and the update.
-  TaskData& begin_next_task(TaskOutcome& out, int& previous);
+  // r_from: the id of the superposed loop whose reference the buffer's r held (r_from_), which
+  // is forgotten: whoever fills the buffer now records it again.
+  TaskData& begin_next_task(TaskOutcome& out, int& previous, std::uint64_t& r_from);
   // finish for several sessions at once; the updates of sessions that estimate alike are
   // computed as one batch.
+  // shared_r: the superposed loop's reference, which the buffers the loop filled hold
+  // (UpdateRequest::shared_r); nullptr for the loop objects.
   static void finish_tasks(InProcessSession* const* sessions, std::size_t count,
-                           TaskOutcome* outcomes, const int* previous);
+                           TaskOutcome* outcomes, const int* previous,
+                           const std::vector<double>* shared_r = nullptr,
+                           std::uint64_t shared_r_loop = 0);
   // The update's verdict and theta for the next task, once the update (or its error) is known.
   void apply_update(TaskOutcome& out, std::optional<Update> update, const std::string& error);
 
@@ -120,7 +126,11 @@ class InProcessSession {
   Eigen::MatrixXd theta_covariance_;
   std::int64_t next_task_ = 0;
   std::int64_t converged_after_ = -1;
-  TaskData tasks_[2];     // the last two tasks for m2 (it needs the previous one); else [0] only
+  TaskData tasks_[2];  // the last two tasks for m2 (it needs the previous one); else [0] only
+  // Per buffer, what the superposed loop's fill learnt of it (unset for the loop objects), and
+  // the id of the loop whose reference its r holds (0: none known).
+  std::optional<SuperposedLoop::Filled> filled_[2];
+  std::uint64_t r_from_[2] = {0, 0};
   EstimatorCache cache_;  // reference-only instruments, kept across tasks
   // Model and estimator settings as numbers: sessions with equal keys can share a batch.
   std::vector<double> estimation_key_;

@@ -42,6 +42,13 @@ class EstimatorCache {
 struct UpdateRequest {
   const TaskData* task = nullptr;
   const TaskData* second = nullptr;
+  /// The caller has seen every sample of r, y and e of the task(s) finite (the superposed loop
+  /// does while it writes them): the validation skips its pass over them.
+  bool finite = false;
+  /// A vector equal to task->r that stays valid during the call and that other requests may
+  /// share (the superposed loop's reference): requests with the same one are matched to their
+  /// cached instruments by the pointer, without comparing the samples. nullptr: task->r.
+  const std::vector<double>* shared_r = nullptr;
 };
 /// The outcome of one request: exactly one of `update` and `error` is set; `error` holds the
 /// typed exception estimate_update would have thrown for that request alone.

@@ -13,6 +13,7 @@
 #include <memory>
 #include <vector>
 
+#include "ffrig/error_stats.hpp"
 #include "ffrig/rig_config.hpp"
 #include "ffrig/task_data.hpp"
 
@@ -39,21 +40,33 @@ class SuperposedLoop {
   /// fill_task starts from. Computed once per task and shared by every theta (every method).
   void unforced_error(std::uint64_t realization, std::int64_t task, std::vector<double>& out);
 
+  /// What fill_task learnt of the data while writing them, so that no later pass re-reads
+  /// them for it: whether every sample of r, y and e is finite, and (when they are) e's
+  /// error_stats_fast, the same bits.
+  struct Filled {
+    bool finite = false;
+    ErrorStats error;
+  };
+
   /// The data of task `task` run with Cff(theta), from its unforced_error():
   /// e = e_unforced - sum_i theta_i S P psi_i r and y = r - e. u is left empty: no estimator
-  /// reads it. @throws LengthMismatchError if theta or the unforced error does not fit.
-  void fill_task(const Eigen::VectorXd& theta, std::int64_t task,
-                 const std::vector<double>& unforced, TaskData& out) const;
+  /// reads it. r_in_place: out.r already holds reference() (the caller filled this buffer from
+  /// this loop before, see id()), so it is neither compared nor copied.
+  /// @throws LengthMismatchError if theta or the unforced error does not fit.
+  Filled fill_task(const Eigen::VectorXd& theta, std::int64_t task,
+                   const std::vector<double>& unforced, TaskData& out,
+                   bool r_in_place = false) const;
 
+  /// Distinct for every loop of the process (never 0): a buffer filled by the loop with this id
+  /// holds its reference(), which never changes.
+  std::uint64_t id() const { return id_; }
   std::size_t samples() const { return reference_.size(); }
   const std::vector<double>& reference() const { return reference_; }
 
  private:
-  // fill_task's arithmetic for NB basis functions (0: any number).
-  template <std::size_t NB>
-  void fill(const double* theta, const double* unforced, TaskData& out) const;
-
+  std::uint64_t id_;
   std::vector<double> reference_;
+  bool reference_finite_ = false;
   std::vector<double> free_error_;  // e_r(0) = S r: feedback alone, no feedforward
   std::size_t basis_size_ = 0;
   // Column i (N samples) of gain_ = S P psi_i r = e_r(0) - e_r(unit_i).
