@@ -79,6 +79,36 @@ TEST(FastPath, EqualsTheReferenceOnEveryInstrumentOfTheTable) {
   for (const Method method : all_methods()) expect_fast_path_equals_reference(method);
 }
 
+// A caller that has seen the data finite and shares one reference among the requests
+// (UpdateRequest::finite, ::shared_r; the superposed loop's sessions) gets the same bits.
+TEST(FastPath, SeenFiniteDataAndASharedReferenceGiveTheSameUpdates) {
+  const RigConfig c = paper_setup();
+  const LoopModel model = loop_model(c);
+  std::vector<TaskData> first, second;
+  for (std::uint64_t l = 0; l < 3; ++l) {
+    first.push_back(paper_task(c, c.theta_init, 0, l));
+    second.push_back(paper_task(c, c.theta_init, 1, l));
+  }
+  const std::vector<double> shared = first[0].r;
+  for (const Method method : all_methods()) {
+    EstimatorConfig est = c.estimator;
+    est.method = method;
+    const bool two = instrument(method).tasks == 2;
+    std::vector<UpdateRequest> requests;
+    for (std::size_t l = 0; l < first.size(); ++l)
+      requests.push_back({&first[l], two ? &second[l] : nullptr, true, &shared});
+    std::vector<UpdateAttempt> lanes(requests.size());
+    EstimatorCache cache;
+    estimate_updates(model, est, requests.data(), requests.size(), cache, lanes.data());
+    for (std::size_t l = 0; l < requests.size(); ++l) {
+      const std::string what = std::string(method_name(method)) + ", lane " + std::to_string(l);
+      ASSERT_TRUE(lanes[l].update.has_value()) << what;
+      expect_same_update(*lanes[l].update,
+                         estimate_update(model, est, first[l], two ? &second[l] : nullptr), what);
+    }
+  }
+}
+
 TEST(FastPath, RefusesWhatTheReferenceRefusesWithTheSameError) {
   const RigConfig c = paper_setup();
   const LoopModel model = loop_model(c);
