@@ -2,7 +2,8 @@
 # overrides), and CSV export of signals.
 add_library(ffrig_config src/rig_config.cpp src/config_file.cpp src/config_keys.cpp src/config_location.cpp src/toml_origins.cpp
             src/config_overrides.cpp src/csv.cpp
-            src/install_layout.cpp src/toml_section.cpp src/toml_depth.cpp src/regular_file.cpp)
+            src/install_layout.cpp src/toml_section.cpp src/toml_depth.cpp src/regular_file.cpp
+            src/mimo_config.cpp src/mimo_config_file.cpp)
 ffrig_public_headers(ffrig_config)
 target_link_libraries(ffrig_config PUBLIC ffrig_core tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json PRIVATE ffrig_warnings)

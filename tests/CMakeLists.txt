@@ -15,6 +15,13 @@ target_include_directories(ffrig_mimo_tests PRIVATE ${PROJECT_SOURCE_DIR}/contro
 target_link_libraries(ffrig_mimo_tests PRIVATE ffrig_core ffrig_config GTest::gtest_main
                       ffrig_warnings)
 gtest_discover_tests(ffrig_mimo_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+# The multi-axis config and the in-process engine on it (examples/gantry, tests/gantry).
+add_executable(ffrig_mimo_config_tests unit/mimo_config_test.cpp)
+target_compile_definitions(ffrig_mimo_config_tests PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(ffrig_mimo_config_tests PRIVATE ffrig_config ffrig_engine GTest::gtest_main
+                      ffrig_warnings)
+gtest_discover_tests(ffrig_mimo_config_tests PROPERTIES LABELS unit
+                     ENVIRONMENT "${FFRIG_TEST_DATA_ENV}" DISCOVERY_TIMEOUT 60)
 add_executable(ffrig_mimo_mc_tests unit/mimo_coverage_test.cpp)
 target_link_libraries(ffrig_mimo_mc_tests PRIVATE ffrig_core ffrig_config GTest::gtest_main
                       ffrig_warnings)

@@ -10,6 +10,7 @@
 #include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
+#include "mimo_config_file.hpp"
 
 namespace ffrig {
 namespace {
@@ -25,10 +26,14 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
     const std::string key(k.str());
     const bool core = std::any_of(sections.begin(), sections.end(),
                                   [&](const ConfigSectionInfo& s) { return key == s.name; });
-    if (!core && !kProcessSections.count(key))
+    if (!core && !kProcessSections.count(key) && !kMimoSections.count(key))
       throw ConfigError(
           fmt::format("{}: unknown section [{}]", toml_where(source, v.source()), key));
   }
+  // [[axes]] makes it a multi-axis stage: the core sections' readers know it from the start (some
+  // keys change their meaning or are refused), the axes themselves are read after them (their
+  // defaults are the core sections' values).
+  if (root.get("axes")) c.mimo.emplace();
   // Each section's keys in the table's order (config_keys.cpp), then its checks across them.
   for (const ConfigSectionInfo& info : sections) {
     TomlSection section(root, info.name, source);
@@ -37,6 +42,7 @@ RigConfig from_table(const toml::table& root, const std::string& source) {
     if (info.finish) info.finish(section, c);
     section.check_no_unknown_keys();
   }
+  read_mimo_sections(root, source, c);
 
   try {
     validate(c);

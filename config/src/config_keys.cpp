@@ -6,52 +6,16 @@
 
 #include <limits>
 
+#include "basis_keys.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/errors.hpp"
 
 namespace ffrig {
-namespace {
-
-using Json = nlohmann::json;
-
-Json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-Json poly(const Polynomial& p) { return p.coefficients(); }
-
-// ---- [rig] -------------------------------------------------------------------------------------
-
-// Resource limits (README.md, "Faults"): samples per task and tasks per session are bounded by
-// [rig] max_samples and max_tasks, and the memory a process needs for one task (the reference,
-// the task's signals, the estimator's regressors: about kBytesPerSample a sample, measured at
-// 1e8 samples) must fit in this machine's memory. Checked before anything is allocated.
-constexpr std::int64_t kBytesPerSample = 32;
-
-void check_resource_limits(TomlSection& rig, RigConfig& c) {
-  if (static_cast<std::int64_t>(c.samples) > c.max_samples)
-    rig.fail_key("samples", fmt::format("{} exceeds max_samples = {} (about {:.1f} GB per process "
-                                        "a task); raise [rig] max_samples to allow it",
-                                        c.samples, c.max_samples,
-                                        static_cast<double>(c.samples) * kBytesPerSample / 1e9));
-  if (static_cast<std::int64_t>(c.tasks) > c.max_tasks)
-    rig.fail_key("tasks", fmt::format("{} exceeds max_tasks = {}; raise [rig] max_tasks to allow "
-                                      "it",
-                                      c.tasks, c.max_tasks));
-  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
-  if (pages > 0 && page > 0 && c.samples > 0) {
-    const double memory = static_cast<double>(pages) * static_cast<double>(page);
-    const double need = static_cast<double>(c.samples) * kBytesPerSample;
-    if (need > memory / 2)
-      rig.fail_key("samples", fmt::format("{} samples take about {:.1f} GB per process, more than "
-                                          "half of this machine's {:.1f} GB",
-                                          c.samples, need / 1e9, memory / 1e9));
-  }
-}
 
 // ---- [basis] -----------------------------------------------------------------------------------
 
-// The entries of [basis] functions or denominator (`key`): {name, difference} or
-// {name, coefficients}, each with an optional unit. A denominator `difference = n` is delta^n
-// without its constant term (denominator_difference, basis.hpp), so that A(theta) keeps its
-// leading 1.
+// A denominator `difference = n` is delta^n without its constant term (denominator_difference,
+// basis.hpp), so that A(theta) keeps its leading 1.
 std::vector<BasisFunction> read_basis_list(TomlSection& s, const toml::node& n,
                                            const std::string& key, double Ts) {
   const bool den = key == "denominator";
@@ -98,6 +62,42 @@ std::vector<BasisFunction> read_basis_list(TomlSection& s, const toml::node& n,
     }
   }
   return fns;
+}
+
+namespace {
+
+using Json = nlohmann::json;
+
+Json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+Json poly(const Polynomial& p) { return p.coefficients(); }
+
+// ---- [rig] -------------------------------------------------------------------------------------
+
+// Resource limits (README.md, "Faults"): samples per task and tasks per session are bounded by
+// [rig] max_samples and max_tasks, and the memory a process needs for one task (the reference,
+// the task's signals, the estimator's regressors: about kBytesPerSample a sample, measured at
+// 1e8 samples) must fit in this machine's memory. Checked before anything is allocated.
+constexpr std::int64_t kBytesPerSample = 32;
+
+void check_resource_limits(TomlSection& rig, RigConfig& c) {
+  if (static_cast<std::int64_t>(c.samples) > c.max_samples)
+    rig.fail_key("samples", fmt::format("{} exceeds max_samples = {} (about {:.1f} GB per process "
+                                        "a task); raise [rig] max_samples to allow it",
+                                        c.samples, c.max_samples,
+                                        static_cast<double>(c.samples) * kBytesPerSample / 1e9));
+  if (static_cast<std::int64_t>(c.tasks) > c.max_tasks)
+    rig.fail_key("tasks", fmt::format("{} exceeds max_tasks = {}; raise [rig] max_tasks to allow "
+                                      "it",
+                                      c.tasks, c.max_tasks));
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0 && c.samples > 0) {
+    const double memory = static_cast<double>(pages) * static_cast<double>(page);
+    const double need = static_cast<double>(c.samples) * kBytesPerSample;
+    if (need > memory / 2)
+      rig.fail_key("samples", fmt::format("{} samples take about {:.1f} GB per process, more than "
+                                          "half of this machine's {:.1f} GB",
+                                          c.samples, need / 1e9, memory / 1e9));
+  }
 }
 
 Basis read_basis(TomlSection& s, double Ts, const Basis& fallback) {
@@ -176,7 +176,45 @@ void read_choice(TomlSection& s, const char* key, const char* what, const Names<
   s.fail_key(key, fmt::format("unknown {} '{}' (valid: {})", what, name, valid));
 }
 
+// A multi-axis stage ([[axes]]) takes exact or custom; its custom P is [[plant.entries]], read
+// with the axes (mimo_config_file.cpp), and the one-axis plant_form stays exact.
+void read_plant_form(TomlSection& s, RigConfig& c) {
+  if (!c.mimo) {
+    read_choice(s, "form", "plant form", kPlantForms, c.plant_form);
+    return;
+  }
+  PlantForm form = c.mimo->custom_plant ? PlantForm::kCustom : PlantForm::kExact;
+  read_choice(s, "form", "plant form", kPlantForms, form);
+  if (form == PlantForm::kPaperRounded)
+    s.fail_key("form",
+               "paper_rounded is the paper's one-axis stage; a multi-axis stage "
+               "([[axes]]) is exact or custom");
+  c.mimo->custom_plant = form == PlantForm::kCustom;
+}
+
+Json plant_form_value(const RigConfig& c) {
+  if (c.mimo) return c.mimo->custom_plant ? "custom" : "exact";
+  return name_of(kPlantForms, c.plant_form);
+}
+
+// [[plant.entries]]: marked read here, read with the axes (mimo_config_file.cpp).
+void read_plant_entries(TomlSection& s, RigConfig& c) {
+  if (s.get("entries") && !c.mimo)
+    s.fail_key("entries",
+               "[[plant.entries]] are the entries of a multi-axis stage: they need "
+               "[[axes]] (a one-axis stage is num / den)");
+}
+
 void read_custom_plant(TomlSection& s, RigConfig& c) {
+  if (c.mimo) {
+    if (s.get("num") || s.get("den"))
+      s.fail_key(s.table()->get("num") ? "num" : "den",
+                 "a multi-axis stage ([[axes]]) gives P entry by entry in [[plant.entries]] "
+                 "{output, input, num, den}");
+    if (c.mimo->custom_plant && !s.table()->get("entries"))
+      s.fail_key("form", "custom needs [[plant.entries]] {output, input, num, den}");
+    return;
+  }
   if (c.plant_form == PlantForm::kCustom) {
     if (!s.table() || !s.table()->get("num") || !s.table()->get("den"))
       s.fail_key("form", "custom needs num and den");
@@ -339,16 +377,17 @@ std::vector<ConfigSectionInfo> build_sections() {
            {"form", "string: exact | paper_rounded | custom", "",
             "exact: P = 1 / (Psi theta0); paper_rounded: the paper's printed coefficients; "
             "custom: num / den",
-            [](TomlSection& s, RigConfig& c) {
-              read_choice(s, "form", "plant form", kPlantForms, c.plant_form);
-            },
-            [](const RigConfig& c) -> Json { return name_of(kPlantForms, c.plant_form); }},
+            read_plant_form, plant_form_value},
            {"theta0", "array of numbers", "units of theta_i", "true parameters",
             FFRIG_VECTOR("theta0", theta0)},
            {"num", "array of numbers", "", "form = \"custom\": P's numerator in q^-1",
             read_custom_plant, [](const RigConfig& c) { return custom_plant_part(c, true); }},
            {"den", "array of numbers", "", "form = \"custom\": P's denominator in q^-1", nullptr,
             [](const RigConfig& c) { return custom_plant_part(c, false); }},
+           {"entries", "array of tables {output, input, num, den}", "",
+            "[[plant.entries]], a multi-axis stage with form = \"custom\": P_(output, input) = "
+            "num / den in q^-1, output and input axis names (absent entries 0; see [[axes]])",
+            read_plant_entries, [](const RigConfig&) -> Json { return nullptr; }},
        },
        nullptr},
       {"feedback",
@@ -445,6 +484,21 @@ std::vector<ConfigSectionInfo> build_sections() {
             FFRIG_FILTER("prefilter_num", "prefilter_den", estimator.prefilter)},
            {"prefilter_den", "array of numbers", "", "the prefilter L's denominator in q^-1",
             FFRIG_FILTER_DEN(estimator.prefilter)},
+           {"coupling", "boolean", "",
+            "a multi-axis stage: false tunes only Cff's diagonal [[feedforward]] entries (the "
+            "stage keeps its coupling), to measure the cross-talk they leave",
+            [](TomlSection& s, RigConfig& c) {
+              if (!c.mimo) {
+                if (s.get("coupling"))
+                  s.fail_key("coupling", "only for a multi-axis stage ([[axes]])");
+                return;
+              }
+              s.boolean("coupling", c.mimo->coupling);
+            },
+            [](const RigConfig& c) -> Json {
+              if (!c.mimo) return nullptr;
+              return c.mimo->coupling;
+            }},
            {"weighting", "array of arrays of numbers", "",
             "W, n_z x n_z, symmetric positive definite (default: I)", read_weighting,
             weighting_value},
@@ -486,7 +540,9 @@ const std::vector<ConfigSectionInfo>& rig_config_sections() {
 }
 
 nlohmann::json rig_config_values(const RigConfig& config) {
-  return config_values(rig_config_sections(), config);
+  nlohmann::json out = config_values(rig_config_sections(), config);
+  if (config.mimo) out.update(mimo_config_values(*config.mimo));
+  return out;
 }
 
 std::string config_reference_section(const char* name, const char* meaning,
@@ -504,7 +560,8 @@ std::string config_reference_section(const char* name, const char* meaning,
 }
 
 std::string rig_config_reference() {
-  return config_reference(rig_config_sections(), parse_rig_config("", "<defaults>"));
+  return config_reference(rig_config_sections(), parse_rig_config("", "<defaults>")) +
+         mimo_config_reference();
 }
 
 }  // namespace ffrig

@@ -42,21 +42,33 @@ toml::table parse_toml_file(const std::string& path) {
 }
 
 TomlSection::TomlSection(const toml::table& root, std::string name, std::string source)
-    : name_(std::move(name)), source_(std::move(source)) {
+    : name_(std::move(name)), label_("[" + name_ + "]"), source_(std::move(source)) {
   if (const toml::node* n = root.get(name_)) {
     table_ = n->as_table();
     if (!table_) fail(*n, "must be a table");
   }
 }
 
+TomlSection TomlSection::element(const toml::table& table, std::string label, std::string source) {
+  TomlSection s;
+  s.name_ = label;
+  s.label_ = std::move(label);
+  s.source_ = std::move(source);
+  s.table_ = &table;
+  s.element_ = true;
+  return s;
+}
+
 void TomlSection::fail(const toml::node& node, const std::string& message) const {
-  throw ConfigError(fmt::format("{}: [{}] {}", toml_where(source_, node.source()), name_, message));
+  throw ConfigError(fmt::format("{}: {} {}", toml_where(source_, node.source()), label_, message));
 }
 
 void TomlSection::fail_key(const std::string& key, const std::string& message) const {
   const toml::node* n = table_ ? table_->get(key) : nullptr;
   if (n) fail(*n, key + ": " + message);
-  throw ConfigError(fmt::format("{}: [{}] {}: {}", source_, name_, key, message));
+  // An element is its own table: without the key, its place is the table's.
+  if (element_ && table_->source().begin.line != 0) fail(*table_, key + ": " + message);
+  throw ConfigError(fmt::format("{}: {} {}: {}", source_, label_, key, message));
 }
 
 const toml::node* TomlSection::get(const std::string& key) {

@@ -119,7 +119,9 @@ TEST(ConfigKeys, PaperTomlShowsEveryKeyWithItsDefault) {
     std::set<std::string> listed;
     for (const ConfigKeyInfo& key : section.keys) listed.insert(key.name);
     // [plant] num and den are shown in a comment's prose ("custom: num = [...]").
-    if (std::string(section.name) == "plant") listed.erase("num"), listed.erase("den");
+    // [plant] entries too ("[[plant.entries]] {output, input, num, den}").
+    if (std::string(section.name) == "plant")
+      listed.erase("num"), listed.erase("den"), listed.erase("entries");
     // [noise] h_num and h_den likewise ("coloured: v = H eps with h_num / h_den").
     if (std::string(section.name) == "noise") listed.erase("h_num"), listed.erase("h_den");
     ASSERT_TRUE(shown.count(section.name)) << section.name;

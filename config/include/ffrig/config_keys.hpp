@@ -57,8 +57,15 @@ const std::vector<ConfigSectionInfo>& rig_config_sections();
 nlohmann::json rig_config_values(const RigConfig& config);
 
 /// The reference page (Markdown): per section a table of each key's type, default (the value
-/// of a file without the key), unit and meaning.
+/// of a file without the key), unit and meaning; then the multi-axis tables
+/// (mimo_config_reference).
 std::string rig_config_reference();
+
+/// The reference of a multi-axis stage's tables: [[axes]], [[feedforward]], [[plant.entries]].
+std::string mimo_config_reference();
+/// {"axes": [...], "feedforward": [...], "plant_entries": [...]}: the multi-axis tables' values
+/// in effect (each axis's defaults filled in), as rig_config_values adds them.
+nlohmann::json mimo_config_values(const MimoConfig& m);
 
 /// One row of a section's reference table.
 struct ConfigReferenceRow {

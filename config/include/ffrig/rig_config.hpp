@@ -4,11 +4,13 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "ffrig/basis.hpp"
 #include "ffrig/estimator.hpp"
+#include "ffrig/mimo_config.hpp"
 #include "ffrig/plant.hpp"
 #include "ffrig/reference.hpp"
 #include "ffrig/stop_rule.hpp"
@@ -42,6 +44,10 @@ struct RigConfig {
   EstimatorConfig estimator;
   UpdateLimits limits;
   StopRule stop;  ///< [tuning] stop, stop_level
+  /// A multi-axis stage ([[axes]], mimo_config.hpp); empty: the one-axis stage above. With it,
+  /// the one-axis members that the axes replace (basis, theta0, theta_init, the limits' bounds,
+  /// the plant) keep the paper's defaults and are not used.
+  std::optional<MimoConfig> mimo;
 };
 
 /// The paper's simulation setup: Ts = 0.5 ms, psi_a and psi_s, theta0 = [22, 3e-5],

@@ -35,6 +35,10 @@ class TomlSection {
  public:
   /// @throws ConfigError if `name` exists but is not a table.
   TomlSection(const toml::table& root, std::string name, std::string source);
+  /// One table of an array of tables ([[axes]]); `label` names it in errors ("[[axes]] 'x'").
+  static TomlSection element(const toml::table& table, std::string label, std::string source);
+  /// Names the table anew in later errors (once its name key is read).
+  void relabel(std::string label) { label_ = std::move(label); }
 
   [[noreturn]] void fail(const toml::node& node, const std::string& message) const;
   /// Fails at the key's node, or at the section if the key is absent.
@@ -75,9 +79,12 @@ class TomlSection {
   const std::string& source() const { return source_; }
 
  private:
+  TomlSection() = default;
   bool read_integer(const std::string& key, std::int64_t& out, std::int64_t min, std::int64_t max);
 
   std::string name_;
+  std::string label_;     // "[name]", or an element's label
+  bool element_ = false;  // a table of an array of tables
   std::string source_;
   const toml::table* table_ = nullptr;
   std::set<std::string> used_;
