@@ -16,6 +16,7 @@ add_library(ffrig_core
   src/iv_steps.cpp
   src/loop_analysis.cpp
   src/mimo_estimator.cpp
+  src/mimo_guard.cpp
   src/mimo_loop.cpp
   src/mimo_loop_inverse.cpp
   src/mimo_stage.cpp

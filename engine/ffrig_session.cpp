@@ -11,6 +11,7 @@
 #include "ffrig/errors.hpp"
 #include "ffrig/reference_evaluation.hpp"
 #include "ffrig/session.hpp"
+#include "mimo_transcript.hpp"
 
 namespace {
 
@@ -58,6 +59,10 @@ int run(int argc, char** argv) {
   app.add_flag("--evaluate-each-task", evaluate_each,
                "--evaluate-on after every task (with the theta for the next task), not only at "
                "the end");
+  std::string session_json;
+  app.add_option("--session-json", session_json,
+                 "a multi-axis config ([[axes]]): write the session's record (session.json's "
+                 "schema, with \"axes\") here");
   CLI11_PARSE(app, argc, argv);
   if (list_methods) {
     fmt::print("{}", ffrig::method_listing());
@@ -68,6 +73,19 @@ int run(int argc, char** argv) {
   if (!method.empty()) config.estimator.method = ffrig::parse_method(method);
   if (tasks > 0) config.tasks = tasks;
   if (seed_given) config.seed = seed;
+  // One axis of [[axes]] is the one-axis config it stands for (the same numbers, bit for bit);
+  // more run the multi-axis engine.
+  if (config.mimo && config.mimo->size() == 1) config = ffrig::single_axis_config(config);
+  if (config.mimo) {
+    if (!evaluate_on.empty() || !reference_csv.empty())
+      throw ffrig::ConfigError(
+          "--evaluate-on and --export-reference take a one-axis config, not [[axes]]");
+    return ffrig::run_mimo_transcript(config, config_path, session_json);
+  }
+  if (!session_json.empty())
+    throw ffrig::ConfigError(
+        "--session-json is for a multi-axis config ([[axes]]); a one-axis "
+        "rig session's session.json is ffrig-report's");
 
   ffrig::InProcessSession session(config);
   std::vector<std::unique_ptr<ffrig::ReferenceEvaluator>> evaluators;

@@ -25,6 +25,9 @@ std::optional<UpdateScheduler::Due> UpdateScheduler::task_finished(std::int64_t 
 
 namespace {
 const RigConfig& validated(const RigConfig& c) {
+  // A multi-axis stage runs in MimoSession (mimo_session.hpp); one axis of [[axes]] here as
+  // single_axis_config(c).
+  require_one_axis(c, "the one-axis engine (InProcessSession)");
   validate(c);
   return c;
 }

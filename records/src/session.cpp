@@ -177,6 +177,16 @@ json to_json(const SessionRecord& r) {
   if (r.theta_units) j["theta_units"] = *r.theta_units;
   if (r.feedback) j["feedback"] = *r.feedback;
   if (r.evaluations) j["evaluations"] = *r.evaluations;
+  if (r.axes) {
+    json axes = json::array();
+    for (const SessionAxis& a : *r.axes)
+      axes.push_back({{"name", a.name},
+                      {"theta_names", a.theta_names},
+                      {"final_theta", a.final_theta},
+                      {"rms_e", a.rms_e},
+                      {"lambda", a.lambda}});
+    j["axes"] = axes;
+  }
   return j;
 }
 
@@ -238,6 +248,19 @@ SessionRecord parse_session(const std::string& text, const std::string& where) {
   r.problems = field<std::vector<std::string>>(j, "problems", where);
   if (j.contains("feedback")) r.feedback = j["feedback"];
   if (j.contains("evaluations")) r.evaluations = j["evaluations"];
+  if (j.contains("axes")) {
+    const json& axes = j["axes"];
+    if (!axes.is_array()) throw RecordError(where + ": \"axes\" is no array");
+    r.axes.emplace();
+    for (std::size_t i = 0; i < axes.size(); ++i) {
+      const std::string at = fmt::format("{}: axes[{}]", where, i);
+      const json& a = axes[i];
+      if (!a.is_object()) throw RecordError(at + ": not an object");
+      r.axes->push_back(
+          {field<std::string>(a, "name", at), field<std::vector<std::string>>(a, "theta_names", at),
+           numbers(a, "final_theta", at), numbers(a, "rms_e", at), number(a, "lambda", at)});
+    }
+  }
   return r;
 }
 

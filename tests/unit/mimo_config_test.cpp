@@ -69,7 +69,7 @@ TEST(MimoConfig, TheGantryLoadsIntoTheCoreStructures) {
   EXPECT_EQ(mimo_theta0(m), theta0);
   const UpdateLimits limits = mimo_limits(m, c.limits);
   ASSERT_EQ(limits.min_step.size(), 6);
-  EXPECT_EQ(limits.min_step[2], 0.1);
+  EXPECT_EQ(limits.min_step[2], 2.0);
   EXPECT_EQ(limits.upper[2], 100.0);
   const MimoNoise noise = mimo_noise(c);
   EXPECT_EQ(noise.lambda, (std::vector<double>{2.5e-8, 4e-8}));

@@ -71,6 +71,16 @@ struct UpdateWarning {
   std::string method, warning;
 };
 
+/// One axis of a multi-axis session (issue 26): its entries' theta, its error per task, its
+/// noise level.
+struct SessionAxis {
+  std::string name;
+  std::vector<std::string> theta_names;  ///< the entries that feed its drive, by name
+  std::vector<double> final_theta;       ///< theirs, at the end
+  std::vector<double> rms_e;             ///< [m] rms(e) of every task, in order
+  double lambda = 0.0;                   ///< [m] the config's
+};
+
 struct SessionRecord {
   std::string outcome;  ///< one line: what happened
   bool tuned = false;
@@ -101,6 +111,8 @@ struct SessionRecord {
   std::optional<nlohmann::json> feedback;
   /// The launcher's rows of `rig demo --evaluate-on` (kept as they are).
   std::optional<nlohmann::json> evaluations;
+  /// A multi-axis session's axes (absent for one axis: the file is as before).
+  std::optional<std::vector<SessionAxis>> axes;
 };
 
 nlohmann::json to_json(const SessionRecord& record);
