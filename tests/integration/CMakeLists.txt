@@ -58,6 +58,8 @@ foreach(case loss10 kill_logger kill_controller)
   ffrig_integration_test(faults_${case} "integration;slow" 150 test_faults.py ${case})
 endforeach()
 ffrig_integration_test(tuner_confined_to_session "integration" 60 test_tuner_confined.py)
+# Issue 26: ffrig-session on the multi-axis configs (examples/gantry, tests/gantry).
+ffrig_integration_test(gantry_session "integration" 120 test_gantry_session.py)
 # Issue 32: repairs that outlast end_resend_after leave files the tuner takes; paths that are
 # not regular files are refused at once; the launcher without root offers the host bus.
 foreach(case servo_loss40 logger_stop logger_stop_lossy)
