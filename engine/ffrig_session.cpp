@@ -12,6 +12,7 @@
 #include "ffrig/reference_evaluation.hpp"
 #include "ffrig/session.hpp"
 #include "mimo_transcript.hpp"
+#include "stop_lines.hpp"
 
 namespace {
 
@@ -133,18 +134,8 @@ int run(int argc, char** argv) {
                  : t.theta_kept      ? "not applied: " + t.decision.reason
                                      : "rejected: " + t.decision.reason);
       for (const auto& w : u.warnings) fmt::print("          warning: {}\n", w);
-      if (t.wald)
-        fmt::print(
-            "          Wald test: T = {:.3g} (critical {:.3g} at level {:g}, p = {:.3g}): {}\n",
-            t.wald->statistic, t.wald->critical, config.stop.level, t.wald->p_value,
-            t.wald->significant ? "significant update" : "insignificant update");
-      if (t.converged)
-        fmt::print("          converged after task {} (stop = \"{}\")\n", t.task,
-                   ffrig::stop_policy_name(config.stop.policy));
-      if (t.session_ends) {
-        fmt::print("          the session ends (stop = \"end\")\n");
-        break;
-      }
+      ffrig::print_stop_lines(t.wald, t.converged, t.session_ends, t.task, config.stop);
+      if (t.session_ends) break;
     } else {
       fmt::print("          {}\n", t.decision.reason);
     }

@@ -10,6 +10,7 @@
 #include "ffrig/errors.hpp"
 #include "ffrig/mimo_guard.hpp"
 #include "ffrig/mimo_session.hpp"
+#include "stop_lines.hpp"
 
 namespace ffrig {
 namespace {
@@ -158,16 +159,8 @@ int run_mimo_transcript(const RigConfig& config, const std::string& config_path,
       ++record.updates_applied;
     else
       ++record.updates_refused;
-    if (t.wald)
-      fmt::print(
-          "          Wald test: T = {:.3g} (critical {:.3g} at level {:g}, p = {:.3g}): {}\n",
-          t.wald->statistic, t.wald->critical, config.stop.level, t.wald->p_value,
-          t.wald->significant ? "significant update" : "insignificant update");
-    if (t.converged)
-      fmt::print("          converged after task {} (stop = \"{}\")\n", t.task,
-                 stop_policy_name(config.stop.policy));
+    print_stop_lines(t.wald, t.converged, t.session_ends, t.task, config.stop);
     if (t.session_ends) {
-      fmt::print("          the session ends (stop = \"end\")\n");
       record.stop_reason = fmt::format("converged after task {} (stop = \"end\")", t.task);
       break;
     }

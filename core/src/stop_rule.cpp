@@ -81,4 +81,9 @@ StopVerdict apply_stop_rule(const StopRule& rule, const Eigen::VectorXd& delta,
   return v;
 }
 
+std::string theta_kept_reason(const StopRule& rule, std::int64_t converged_after) {
+  return fmt::format("converged after task {} (stop = \"{}\"): theta kept", converged_after,
+                     stop_policy_name(rule.policy));
+}
+
 }  // namespace ffrig

@@ -82,10 +82,7 @@ void MimoSession::apply_update(MimoTaskOutcome& out, MimoUpdate update) {
   out.session_ends = stop.converged && stop.end_session;
   if (stop.keep_theta) {
     out.theta_kept = true;
-    out.decisions.assign(
-        model_.axes(),
-        {false, fmt::format("converged after task {} (stop = \"{}\"): theta kept", converged_after_,
-                            stop_policy_name(config_.stop.policy))});
+    out.decisions.assign(model_.axes(), {false, theta_kept_reason(config_.stop, converged_after_)});
     return;
   }
   out.decisions = check_mimo_update(model_.cff, limits_, theta_, u.theta_next, names_, u.std);

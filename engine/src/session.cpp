@@ -77,8 +77,7 @@ void InProcessSession::apply_update(TaskOutcome& out, std::optional<Update> upda
     if (stop.keep_theta) {
       // keep / end: the insignificant update and every later one leave theta as it is.
       out.theta_kept = true;
-      out.decision = {false, fmt::format("converged after task {} (stop = \"{}\"): theta kept",
-                                         converged_after_, stop_policy_name(config_.stop.policy))};
+      out.decision = {false, theta_kept_reason(config_.stop, converged_after_)};
     } else {
       out.decision = check_update(config_.limits, theta_, out.update->theta_next,
                                   config_.basis.names(), out.update->std);

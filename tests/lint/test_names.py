@@ -54,6 +54,9 @@ ALLOWED = {
         "(tests/install/test_installed_tree.py, tests/python/test_installed_module.py)",
     "config/src/toml_origins.cpp":
         "toml_origins: tests/unit/config_file_test.cpp (each key's file and line)",
+    "config/src/mimo_config_file.cpp":
+        "the reader of [[axes]], [[feedforward]] and [[plant.entries]]: tests/unit/"
+        "mimo_config_test.cpp (the example files, every refusal at its line)",
     "config/src/toml_section.cpp":
         "the TOML reading and key checks: tests/unit/config_file_test.cpp, "
         "toml_depth_test.cpp, tests/rig_unit/key_lookup_test.cpp",

@@ -16,9 +16,18 @@ namespace {
 
 const std::string kGantry = std::string(FFRIG_SOURCE_DIR) + "/examples/gantry/gantry.toml";
 const std::string kGantry3 = std::string(FFRIG_SOURCE_DIR) + "/tests/gantry/gantry3.toml";
+const std::string kOneAxis = std::string(FFRIG_SOURCE_DIR) + "/tests/gantry/one_axis.toml";
 
 std::string error_of(const std::string& toml) {
   return test::error_message<ConfigError>([&] { parse_rig_config(toml, "test.toml"); });
+}
+
+// A [[feedforward]] entry of drive <- reference with `rest` (its functions, theta0, ...).
+std::string entry(const std::string& drive, const std::string& reference,
+                  const std::string& rest =
+                      "functions = [{ name = \"a\", difference = 2 }]\n"
+                      "theta0 = [1.0]\ntheta_init = [1.0]\n") {
+  return "\n[[feedforward]]\ndrive = \"" + drive + "\"\nreference = \"" + reference + "\"\n" + rest;
 }
 
 // Two axes x, y and the entries given (a valid file when `entries` are).
@@ -31,20 +40,14 @@ name = "y"
 )" + entries;
 }
 
-const std::string kDiagonal = R"(
-[[feedforward]]
-drive = "x"
-reference = "x"
-functions = [{ name = "a", difference = 2 }]
-theta0 = [22.0]
-theta_init = [16.0]
-[[feedforward]]
-drive = "y"
-reference = "y"
-functions = [{ name = "a", difference = 2 }]
-theta0 = [14.0]
-theta_init = [10.0]
-)";
+// The diagonal a[x,x] = 22 kg, a[y,y] = 14 kg.
+std::string diagonal_entry(const std::string& axis, double theta0, double theta_init) {
+  return entry(axis, axis,
+               "functions = [{ name = \"a\", difference = 2 }]\n" +
+                   ("theta0 = [" + std::to_string(theta0) + "]\n") +
+                   ("theta_init = [" + std::to_string(theta_init) + "]\n"));
+}
+const std::string kDiagonal = diagonal_entry("x", 22.0, 16.0) + diagonal_entry("y", 14.0, 10.0);
 
 TEST(MimoConfig, TheGantryLoadsIntoTheCoreStructures) {
   const RigConfig c = load_rig_config(kGantry);
@@ -121,20 +124,7 @@ TEST(MimoConfig, AFileWithoutAxesIsReadAsBefore) {
 
 TEST(MimoConfig, OneAxisIsTheOneAxisConfig) {
   // The paper's stage as one [[axes]] table and its entry.
-  const RigConfig one = parse_rig_config(R"(
-[[axes]]
-name = "x"
-[[feedforward]]
-drive = "x"
-reference = "x"
-functions = [{ name = "a", difference = 2 }, { name = "s", difference = 4 }]
-theta0 = [22.0, 3e-5]
-theta_init = [16.0, 1e-5]
-lower = [0.0, 0.0]
-upper = [1000.0, 1e-2]
-min_step = [1.0, 1e-6]
-)",
-                                         "one.toml");
+  const RigConfig one = load_rig_config(kOneAxis);
   const RigConfig siso = single_axis_config(one);
   const RigConfig paper = load_rig_config(default_config_path());
   EXPECT_FALSE(siso.mimo);
@@ -145,15 +135,12 @@ min_step = [1.0, 1e-6]
 }
 
 TEST(MimoConfig, ARationalEntryIsRefusedWithMoreThanOneAxis) {
-  const std::string e = error_of(two_axes(R"(
-[[feedforward]]
-drive = "x"
-reference = "x"
-functions = [{ name = "a", difference = 2 }]
+  const std::string e =
+      error_of(two_axes(entry("x", "x", R"(functions = [{ name = "a", difference = 2 }]
 denominator = [{ name = "d1", difference = 1 }]
 theta0 = [22.0, 0.0]
 theta_init = [16.0, 0.0]
-)"));
+)")));
   EXPECT_NE(e.find("test.toml:11:"), std::string::npos) << e;
   EXPECT_NE(e.find("[[feedforward]] x <- x denominator: a rational entry is not supported with "
                    "more than one axis"),
@@ -163,14 +150,7 @@ theta_init = [16.0, 0.0]
 
 TEST(MimoConfig, RefusalsNameTheTableAndKey) {
   // An unknown axis name: the stage is n x n over the axes.
-  std::string e = error_of(two_axes(R"(
-[[feedforward]]
-drive = "x"
-reference = "z"
-functions = [{ name = "a", difference = 2 }]
-theta0 = [1.0]
-theta_init = [1.0]
-)"));
+  std::string e = error_of(two_axes(entry("x", "z")));
   EXPECT_NE(e.find("test.toml:9:13: [[feedforward]] reference: unknown axis 'z' (the [[axes]]: x, "
                    "y); the stage is n x n"),
             std::string::npos)
@@ -189,40 +169,26 @@ theta_init = [1.0]
   e = error_of("[[axes]]\nname = \"x\"\nlamda = 1e-8\n");
   EXPECT_NE(e.find("test.toml:3:9: [[axes]] 'x' unknown key 'lamda'"), std::string::npos) << e;
   // Sizes of an entry's vectors.
-  e = error_of(two_axes(R"(
-[[feedforward]]
-drive = "x"
-reference = "x"
-functions = [{ name = "v", difference = 1 }, { name = "a", difference = 2 }]
+  e = error_of(two_axes(entry(
+      "x", "x", R"(functions = [{ name = "v", difference = 1 }, { name = "a", difference = 2 }]
 theta0 = [22.0]
 theta_init = [0.0, 16.0]
-)"));
+)")));
   EXPECT_NE(e.find("[[feedforward]] x <- x theta0: has 1 entries, the entry's functions 2"),
             std::string::npos)
       << e;
   // An entry given twice.
-  e = error_of(two_axes(kDiagonal + R"(
-[[feedforward]]
-drive = "y"
-reference = "y"
-functions = [{ name = "a", difference = 2 }]
-theta0 = [14.0]
-theta_init = [10.0]
-)"));
+  e = error_of(two_axes(kDiagonal + diagonal_entry("y", 14.0, 10.0)));
   EXPECT_NE(e.find("[[feedforward]] y <- y reference: the entry of drive 'y' from reference 'y' "
                    "is given twice"),
             std::string::npos)
       << e;
   // theta_init outside the entry's bounds.
-  e = error_of(two_axes(R"(
-[[feedforward]]
-drive = "x"
-reference = "x"
-functions = [{ name = "a", difference = 2 }]
+  e = error_of(two_axes(entry("x", "x", R"(functions = [{ name = "a", difference = 2 }]
 theta0 = [22.0]
 theta_init = [0.0]
 lower = [0.0]
-)"));
+)")));
   EXPECT_NE(e.find("[[feedforward]] x <- x theta_init: "), std::string::npos) << e;
   // The one-axis keys the axes replace.
   e = error_of(two_axes(kDiagonal, "[tuning]\ntheta_init = [1.0, 2.0]\n"));

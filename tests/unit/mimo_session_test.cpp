@@ -18,19 +18,7 @@ const std::string kGantry = std::string(FFRIG_SOURCE_DIR) + "/examples/gantry/ga
 const std::string kGantry3 = std::string(FFRIG_SOURCE_DIR) + "/tests/gantry/gantry3.toml";
 
 // The paper's stage as one [[axes]] table and its entry (config/paper.toml's values).
-const char* kPaperOneAxis = R"(
-[[axes]]
-name = "x"
-[[feedforward]]
-drive = "x"
-reference = "x"
-functions = [{ name = "a", difference = 2 }, { name = "s", difference = 4 }]
-theta0 = [22.0, 3e-5]
-theta_init = [16.0, 1e-5]
-lower = [0.0, 0.0]
-upper = [1000.0, 1e-2]
-min_step = [1.0, 1e-6]
-)";
+const std::string kOneAxis = std::string(FFRIG_SOURCE_DIR) + "/tests/gantry/one_axis.toml";
 
 bool same_bits(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return a.size() == b.size() &&
@@ -39,7 +27,7 @@ bool same_bits(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 
 TEST(MimoSession, OneAxisIsTheOneAxisEngineBitForBit) {
   for (const char* method : {"prop", "m1", "m2"}) {
-    RigConfig one = parse_rig_config(kPaperOneAxis, "one.toml");
+    RigConfig one = load_rig_config(kOneAxis);
     RigConfig paper = load_rig_config(default_config_path());
     one.estimator.method = paper.estimator.method = parse_method(method);
     MimoSession mimo(one);

@@ -64,6 +64,10 @@ Eigen::MatrixXd update_difference_covariance(const Eigen::MatrixXd& covariance,
 /// The rule on the update from `task` (delta, its covariance, the covariance of theta^j as in
 /// update_difference_covariance); `converged_after` (-1 until then) records the task of the
 /// first insignificant update.
+/// Why an update is not applied once tuning has converged (stop = "keep" / "end"):
+/// "converged after task j (stop = \"keep\"): theta kept".
+std::string theta_kept_reason(const StopRule& rule, std::int64_t converged_after);
+
 StopVerdict apply_stop_rule(const StopRule& rule, const Eigen::VectorXd& delta,
                             const Eigen::MatrixXd& covariance,
                             const Eigen::MatrixXd& theta_covariance, std::int64_t task,
