@@ -96,6 +96,30 @@ TEST(SessionRecord, WritesTheSchemasSpelling) {
   EXPECT_FALSE(j.contains("evaluations"));
 }
 
+TEST(SessionRecord, AMultiAxisSessionHasItsAxes) {
+  SessionRecord r = two_task_session();
+  EXPECT_FALSE(to_json(r).contains("axes"));  // one axis: the file as before
+  r.axes =
+      std::vector<SessionAxis>{{"x", {"a[x,x]", "a[x,y]"}, {22.0, 1.4}, {2e-4, 2.5e-8}, 2.5e-8},
+                               {"y", {"a[y,y]"}, {14.0}, {1e-4, 4e-8}, 4e-8}};
+  const std::string text = session_text(r);
+  const nlohmann::json j = nlohmann::json::parse(text);
+  EXPECT_EQ(j["axes"][1]["name"], "y");
+  EXPECT_EQ(j["axes"][0]["rms_e"][1], 2.5e-8);
+  const SessionRecord back = parse_session(text, "session.json");
+  ASSERT_TRUE(back.axes);
+  EXPECT_EQ(back.axes->at(0).theta_names.at(1), "a[x,y]");
+  EXPECT_EQ(session_text(back), text);
+  nlohmann::json bad = j;
+  bad["axes"][1].erase("lambda");
+  try {
+    parse_session(bad.dump(), "s/session.json");
+    ADD_FAILURE() << "accepted an axis without lambda";
+  } catch (const RecordError& e) {
+    EXPECT_NE(std::string(e.what()).find("s/session.json: axes[1]"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SessionRecord, AFileThatIsNotAReportIsNamed) {
   nlohmann::json j = to_json(two_task_session());
   j["tasks"][1].erase("theta_hex");
