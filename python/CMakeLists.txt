@@ -42,6 +42,7 @@ pybind11_add_module(ffrig_python MODULE
   src/estimator.cpp
   src/models.cpp
   src/session.cpp
+  src/mimo_session.cpp
   src/study.cpp
   src/sweep.cpp
   src/task_log.cpp

@@ -63,8 +63,7 @@ std::size_t axis_key(TomlSection& s, const std::string& key, const std::vector<A
                               name, fmt::join(names, ", ")));
 }
 
-AxisConfig read_axis(TomlSection& s, std::size_t index, const RigConfig& c,
-                     const std::vector<AxisConfig>& before) {
+AxisConfig read_axis(TomlSection& s, const RigConfig& c, const std::vector<AxisConfig>& before) {
   AxisConfig axis;
   if (!s.string("name", axis.name)) s.fail_key("name", "required (letters, digits, '_')");
   if (!valid_axis_name(axis.name))
@@ -73,7 +72,6 @@ AxisConfig read_axis(TomlSection& s, std::size_t index, const RigConfig& c,
   for (const AxisConfig& other : before)
     if (other.name == axis.name) s.fail_key("name", fmt::format("'{}' names two axes", axis.name));
   s.relabel(fmt::format("[[axes]] '{}'", axis.name));
-  (void)index;
   axis.feedback = c.feedback;
   s.transfer_function("feedback_num", "feedback_den", axis.feedback);
   if (!axis.feedback.strictly_proper())
@@ -260,7 +258,7 @@ void read_mimo_sections(const toml::table& root, const std::string& source, RigC
   for (std::size_t i = 0; i < axes->size(); ++i) {
     TomlSection s =
         TomlSection::element(*(*axes)[i].as_table(), fmt::format("[[axes]] #{}", i + 1), source);
-    m.axes.push_back(read_axis(s, i, c, m.axes));
+    m.axes.push_back(read_axis(s, c, m.axes));
   }
   if (!ff_node)
     throw ConfigError(

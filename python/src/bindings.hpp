@@ -16,6 +16,10 @@
 #include "ffrig/rig_config.hpp"
 #include "ffrig/task_data.hpp"
 
+namespace ffrig {
+class MimoSession;
+}  // namespace ffrig
+
 namespace ffrig::python {
 
 namespace py = pybind11;
@@ -74,6 +78,9 @@ void bind_models(py::module_& m);
 void bind_estimator(py::module_& m);
 void bind_task_log(py::module_& m);
 void bind_session(py::module_& m);
+void bind_mimo_session(py::module_& m);
+/// Session.run on a multi-axis config (mimo_session.cpp).
+py::dict run_mimo(MimoSession& s, std::int64_t tasks);
 void bind_study(py::module_& m);
 void bind_sweep(py::module_& m);
 

@@ -15,6 +15,7 @@ PYBIND11_MODULE(ffrig, m) {
   bind_models(m);
   bind_estimator(m);
   bind_task_log(m);
+  bind_mimo_session(m);
   bind_session(m);
   bind_study(m);
   bind_sweep(m);

@@ -2,13 +2,15 @@
 // ffrig-session runs): task after task the controller and plant objects run the loop, the
 // estimator computes theta^{j+1} and the update limits and stop rule decide. run() returns theta
 // per task and every task's servo error as arrays; the same numbers as ffrig-session for the
-// same config and seed.
+// same config and seed. A multi-axis config ([[axes]], two axes or more) runs MimoSession
+// (mimo_session.cpp); one axis of [[axes]] runs as the one-axis config it is.
 #include <pybind11/stl.h>
 
 #include <optional>
 
 #include "bindings.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/mimo_session.hpp"
 #include "ffrig/session.hpp"
 
 namespace ffrig::python {
@@ -16,7 +18,8 @@ namespace {
 
 struct Session {
   RigConfig rig;
-  std::unique_ptr<InProcessSession> engine;
+  std::unique_ptr<InProcessSession> engine;  // one axis
+  std::unique_ptr<MimoSession> mimo;         // else
 };
 
 py::object wald_dict(const std::optional<WaldTest>& w) {
@@ -78,18 +81,36 @@ void bind_session(py::module_& m) {
              if (!method.is_none())
                s.rig.estimator.method = parse_method(method.cast<std::string>());
              if (!seed.is_none()) s.rig.seed = seed.cast<std::uint64_t>();
-             s.engine = std::make_unique<InProcessSession>(s.rig, realization);
+             if (s.rig.mimo && s.rig.mimo->size() == 1) s.rig = single_axis_config(s.rig);
+             if (s.rig.mimo)
+               s.mimo = std::make_unique<MimoSession>(s.rig, realization);
+             else
+               s.engine = std::make_unique<InProcessSession>(s.rig, realization);
              return s;
            }),
            py::arg("config") = py::none(), py::kw_only(), py::arg("method") = py::none(),
            py::arg("seed") = py::none(), py::arg("realization") = 0,
            "config: a Config, dict, path or None (paper.toml); method and seed override the "
-           "config's, as ffrig-session --method and --seed do.")
+           "config's, as ffrig-session --method and --seed do. A multi-axis config ([[axes]]) "
+           "runs every axis at once: run_next_task gives a MimoTaskOutcome, run's arrays have "
+           "an axis dimension.")
       .def(
           "run_next_task",
-          [](Session& s) {
-            py::gil_scoped_release unlocked;
-            return s.engine->run_next_task();
+          [](Session& s) -> py::object {
+            if (s.mimo) {
+              MimoTaskOutcome t;
+              {
+                py::gil_scoped_release unlocked;
+                t = s.mimo->run_next_task();
+              }
+              return py::cast(std::move(t));
+            }
+            TaskOutcome t;
+            {
+              py::gil_scoped_release unlocked;
+              t = s.engine->run_next_task();
+            }
+            return py::cast(std::move(t));
           },
           "Runs the next task with the current theta, then the update if one is due.")
       .def(
@@ -98,6 +119,7 @@ void bind_session(py::module_& m) {
             const std::int64_t tasks =
                 tasks_arg.is_none() ? s.rig.tasks : tasks_arg.cast<std::int64_t>();
             if (tasks < 0) throw ConfigError("tasks must be >= 0");
+            if (s.mimo) return run_mimo(*s.mimo, tasks);
             const auto n_samples = static_cast<py::ssize_t>(s.rig.samples);
             // The servo error of each task is copied out of the session's reused buffer
             // straight into the result (one copy, unavoidable: the next task overwrites it).
@@ -145,17 +167,54 @@ void bind_session(py::module_& m) {
 the session) and returns a dict of arrays: task (n), theta (n x n_theta, the theta each
 task ran with), theta_after, rms_e, max_abs_e (n), e (n x N, every task's servo error),
 update_due, accepted (n, bool), final_theta, converged_after (-1: not converged) and
-outcomes (the TaskOutcome of every task).)")
+outcomes (the TaskOutcome of every task). A multi-axis config: rms_e and max_abs_e
+(n x axes), e (n x axes x N), accepted (n x axes, each axis's guard), and axes, theta_names,
+lambda (per axis) and theta0 besides.)")
       .def_property_readonly(
-          "theta", [](const Session& s) { return copy_array(s.engine->theta()); },
+          "theta",
+          [](const Session& s) { return copy_array(s.mimo ? s.mimo->theta() : s.engine->theta()); },
           "theta for the next task")
-      .def_property_readonly("next_task", [](const Session& s) { return s.engine->next_task(); })
-      .def_property_readonly("converged_after",
-                             [](const Session& s) { return s.engine->converged_after(); })
-      .def_property_readonly("finished", [](const Session& s) { return s.engine->finished(); })
       .def_property_readonly(
-          "last_task", [](const Session& s) { return s.engine->last_task(); },
-          "a copy of the data of the task run last (the session reuses its buffer)");
+          "next_task",
+          [](const Session& s) { return s.mimo ? s.mimo->next_task() : s.engine->next_task(); })
+      .def_property_readonly("converged_after",
+                             [](const Session& s) {
+                               return s.mimo ? s.mimo->converged_after()
+                                             : s.engine->converged_after();
+                             })
+      .def_property_readonly(
+          "finished",
+          [](const Session& s) { return s.mimo ? s.mimo->finished() : s.engine->finished(); })
+      .def_property_readonly(
+          "axes",
+          [](const Session& s) {
+            return s.mimo ? s.mimo->model().axis_names : std::vector<std::string>{};
+          },
+          "the axes' names of a multi-axis config ([] for one axis)")
+      .def_property_readonly(
+          "theta_names",
+          [](const Session& s) { return s.mimo ? s.mimo->names() : s.rig.basis.names(); },
+          "every parameter's name, in theta's order (\"a[x,y]\": function a of the entry that "
+          "feeds drive x from reference y)")
+      .def_property_readonly(
+          "last_task",
+          [](const Session& s) -> py::object {
+            if (!s.mimo) return py::cast(s.engine->last_task());
+            const MimoTaskData& d = s.mimo->last_task();
+            py::dict out;
+            out["task"] = d.task;
+            out["theta"] = copy_array(d.theta);
+            for (const auto& [key, signal] :
+                 {std::pair{"r", &d.r}, {"u", &d.u}, {"y", &d.y}, {"e", &d.e}}) {
+              py::list rows;
+              for (const std::vector<double>& x : *signal) rows.append(copy_array(x));
+              out[key] = rows;
+            }
+            return out;
+          },
+          "a copy of the data of the task run last (the session reuses its buffer); a "
+          "multi-axis config: a dict of task, theta and r, u, y, e (a list of arrays, one per "
+          "axis)");
 }
 
 }  // namespace ffrig::python
