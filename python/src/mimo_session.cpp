@@ -30,6 +30,13 @@ py::array_t<double> theta_rows(const std::vector<MimoTaskOutcome>& out,
   return a;
 }
 
+// One statistic of the task's error, per axis.
+py::array_t<double> axis_stat(const MimoTaskOutcome& t, double ErrorStats::*f) {
+  std::vector<double> v;
+  for (const ErrorStats& e : t.error) v.push_back(e.*f);
+  return copy_array(v);
+}
+
 }  // namespace
 
 py::dict run_mimo(MimoSession& s, std::int64_t tasks) {
@@ -94,20 +101,10 @@ void bind_mimo_session(py::module_& m) {
           "theta", [](const MimoTaskOutcome& t) { return copy_array(t.theta); },
           "the stacked theta the task ran with (Session.theta_names)")
       .def_property_readonly(
-          "rms_e",
-          [](const MimoTaskOutcome& t) {
-            std::vector<double> v;
-            for (const ErrorStats& e : t.error) v.push_back(e.rms);
-            return copy_array(v);
-          },
+          "rms_e", [](const MimoTaskOutcome& t) { return axis_stat(t, &ErrorStats::rms); },
           "[m] RMS of e over the task, per axis")
       .def_property_readonly(
-          "max_abs_e",
-          [](const MimoTaskOutcome& t) {
-            std::vector<double> v;
-            for (const ErrorStats& e : t.error) v.push_back(e.max_abs);
-            return copy_array(v);
-          },
+          "max_abs_e", [](const MimoTaskOutcome& t) { return axis_stat(t, &ErrorStats::max_abs); },
           "[m] largest |e|, per axis")
       .def_readonly("update_due", &MimoTaskOutcome::update_due)
       .def_property_readonly(
