@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/QR>
 #include <cmath>
 #include <utility>
 
@@ -48,6 +49,23 @@ std::vector<double> plus(const std::vector<double>& a, const std::vector<double>
 void residual_applied(const TransferFunction& h, const std::vector<double>& x,
                       std::vector<double>& out) {
   filter_signal_delta_into(h, x, out);
+}
+
+// The squares of r = e - phi delta less its least-squares part along phi's columns, times
+// N / (N - rank): the estimate of sum rho^2 free of the update's own error phi (dtheta - delta).
+// The columns are scaled to unit norm first (theta's entries span 1e-8 .. 1); a rank-deficient
+// phi (a polynomial start) is projected on the span its pivoted QR resolves.
+double squares_off_regressor(const Eigen::MatrixXd& phi, const Eigen::VectorXd& e,
+                             const Eigen::VectorXd& delta) {
+  const Eigen::VectorXd r = e - phi * delta;
+  Eigen::VectorXd scale = phi.colwise().norm().transpose();
+  for (Eigen::Index i = 0; i < scale.size(); ++i) scale[i] = scale[i] > 0.0 ? 1.0 / scale[i] : 0.0;
+  const Eigen::MatrixXd scaled = phi * scale.asDiagonal();
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(scaled);
+  const Eigen::VectorXd off = r - scaled * qr.solve(r);
+  const auto n = static_cast<double>(phi.rows());
+  const auto rank = static_cast<double>(qr.rank());
+  return rank < n ? off.squaredNorm() * n / (n - rank) : 0.0;
 }
 
 }  // namespace
@@ -164,6 +182,7 @@ RationalSolve rational_solve(const LoopModel& model, const EstimatorConfig& conf
   // Two steps of iterative refinement (iv_steps.hpp): noise-free, one update then recovers theta0
   // to the data's own accuracy instead of to cond(R_N) times the rounding of the sums.
   internal::refine_solution(out.solution, out.instrument, phi, e, 2);
+  out.noise_squares = squares_off_regressor(phi, e, out.solution.delta);
   out.residual_filter =
       rational_residual_filter(model, config, task.theta, task.theta + out.solution.delta);
   return out;
@@ -193,8 +212,9 @@ Update rational_update_from(const LoopModel& model, const EstimatorConfig& confi
     reversed_filtered.col(c) =
         Eigen::Map<const Eigen::VectorXd>(filtered[static_cast<std::size_t>(c) + 1].data(), n);
   double lambda2 = 0.0;
-  const double squares = s.residual_rms * s.residual_rms * static_cast<double>(n);
-  s.covariance = sandwich_covariance(s.gain, reversed_filtered, filtered[0], squares, &lambda2);
+  // lambda^2 from rho's estimate, not from the IV residual (RationalSolve::noise_squares).
+  s.covariance =
+      sandwich_covariance(s.gain, reversed_filtered, filtered[0], solve.noise_squares, &lambda2);
   Update u = std::move(solve.update);
   u.lambda_hat = std::sqrt(lambda2);
   analyse_rational_model_set(model, config, ffrig::instrument(config.method), task, s.delta,

@@ -26,7 +26,12 @@
 //   opt  psi_i S P r / A^j,  -phi_k S r / A^j  (the noise-free regressor; needs the true P)
 // Covariance: the sandwich of estimator.hpp with the residual filter
 // h = L (Nc A' + Dc B') / (Nc A^j + Dc B^j) at theta' = theta^{j+1} for theta0, or with white or
-// coloured v stated, h c = L H Dc B' / (Nc A^j + Dc B^j) (rho = -(B0 / A^j) g H eps).
+// coloured v stated, h c = L H Dc B' / (Nc A^j + Dc B^j) (rho = -(B0 / A^j) g H eps). Its
+// lambda^2 comes from the residual with its least-squares part along the regressor's columns
+// removed (noise_squares below), not from the IV residual itself: e - phi delta-hat =
+// rho + phi (dtheta - delta-hat) carries the update's own error, which for a weak instrument (m1
+// on a flexible stage: spread ~1000 times opt's) is larger than rho, and scaled each interval by
+// its own error (every one covered theta0).
 #pragma once
 
 #include <Eigen/Core>
@@ -63,6 +68,10 @@ struct RationalSolve {
   Eigen::MatrixXd instrument;        ///< z of the last solve, lags included (N x n_z)
   double change = 0.0;               ///< the bootstrap's last relative step (INFINITY without one)
   TransferFunction residual_filter;  ///< h (rational_residual_filter at theta^j + delta)
+  /// Sum of squares of rho's estimate for lambda^2: the residual e - phi delta projected off the
+  /// regressor's columns, scaled by N / (N - rank): (I - P_phi)(e - phi delta) = (I - P_phi) rho
+  /// whatever delta is (the relation is exact).
+  double noise_squares = 0.0;
 };
 /// @throws what estimate_update throws.
 RationalSolve rational_solve(const LoopModel& model, const EstimatorConfig& config,
