@@ -11,6 +11,7 @@
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
 #include "ffrig/rational_model_set.hpp"
+#include "ffrig/sandwich_sums.hpp"
 #include "iv_steps.hpp"
 
 namespace ffrig {
@@ -183,6 +184,7 @@ RationalSolve rational_solve(const LoopModel& model, const EstimatorConfig& conf
   // to the data's own accuracy instead of to cond(R_N) times the rounding of the sums.
   internal::refine_solution(out.solution, out.instrument, phi, e, 2);
   out.noise_squares = squares_off_regressor(phi, e, out.solution.delta);
+  out.regressor_gram = phi.transpose() * phi;
   out.residual_filter =
       rational_residual_filter(model, config, task.theta, task.theta + out.solution.delta);
   return out;
@@ -212,9 +214,18 @@ Update rational_update_from(const LoopModel& model, const EstimatorConfig& confi
     reversed_filtered.col(c) =
         Eigen::Map<const Eigen::VectorXd>(filtered[static_cast<std::size_t>(c) + 1].data(), n);
   double lambda2 = 0.0;
-  // lambda^2 from rho's estimate, not from the IV residual (RationalSolve::noise_squares).
-  s.covariance =
-      sandwich_covariance(s.gain, reversed_filtered, filtered[0], solve.noise_squares, &lambda2);
+  const Eigen::MatrixXd gram = reversed_filtered.transpose() * reversed_filtered;
+  const double energy = impulse_energy(filtered[0]);
+  // E |phi (delta - dtheta)|^2 / lambda^2 = tr(K gram K^T phi^T phi): the share of the update's
+  // own error in the IV residual. Above kOwnErrorShare of rho's energy, lambda^2 comes from the
+  // residual projected off phi's columns (RationalSolve::noise_squares); below it, from the IV
+  // residual as for the polynomial basis (its bits unchanged: opt, prop and m2 stay ~n / N).
+  constexpr double kOwnErrorShare = 0.1;
+  const double own = (s.gain * gram * s.gain.transpose() * solve.regressor_gram).trace();
+  const double squares = own > kOwnErrorShare * energy
+                             ? solve.noise_squares
+                             : s.residual_rms * s.residual_rms * static_cast<double>(n);
+  s.covariance = sandwich_from_sums(s.gain, gram, squares, energy, &lambda2);
   Update u = std::move(solve.update);
   u.lambda_hat = std::sqrt(lambda2);
   analyse_rational_model_set(model, config, ffrig::instrument(config.method), task, s.delta,

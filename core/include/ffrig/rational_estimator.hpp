@@ -27,11 +27,11 @@
 // Covariance: the sandwich of estimator.hpp with the residual filter
 // h = L (Nc A' + Dc B') / (Nc A^j + Dc B^j) at theta' = theta^{j+1} for theta0, or with white or
 // coloured v stated, h c = L H Dc B' / (Nc A^j + Dc B^j) (rho = -(B0 / A^j) g H eps). Its
-// lambda^2 comes from the residual with its least-squares part along the regressor's columns
-// removed (noise_squares below), not from the IV residual itself: e - phi delta-hat =
-// rho + phi (dtheta - delta-hat) carries the update's own error, which for a weak instrument (m1
-// on a flexible stage: spread ~1000 times opt's) is larger than rho, and scaled each interval by
-// its own error (every one covered theta0).
+// lambda^2 comes from the IV residual e - phi delta-hat = rho + phi (dtheta - delta-hat) unless the
+// update's own error is more than 10 % of it (its expectation tr(K gram K^T phi^T phi), a weak
+// instrument: m1 on examples/two_mass, whose spread is ~1000 times opt's, had 1.5-7 times rho's
+// energy, lambda_hat = 1.7 lambda and every interval covering theta0); then from the residual
+// projected off phi's columns (noise_squares below), which is rho less its part along phi.
 #pragma once
 
 #include <Eigen/Core>
@@ -72,6 +72,7 @@ struct RationalSolve {
   /// regressor's columns, scaled by N / (N - rank): (I - P_phi)(e - phi delta) = (I - P_phi) rho
   /// whatever delta is (the relation is exact).
   double noise_squares = 0.0;
+  Eigen::MatrixXd regressor_gram;  ///< phi^T phi (n x n), for the own-error share above
 };
 /// @throws what estimate_update throws.
 RationalSolve rational_solve(const LoopModel& model, const EstimatorConfig& config,
