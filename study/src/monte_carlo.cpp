@@ -95,7 +95,11 @@ class Worker {
     const std::vector<double>* unforced_of[InProcessSession::kMaxInterleaved];
     TaskOutcome outcomes[InProcessSession::kMaxInterleaved];
     for (int k = 1; k <= settings_.iterations; ++k) {
-      for (std::size_t s = 0; s < total; ++s) current_[s].failed = false;
+      for (std::size_t s = 0; s < total; ++s) {
+        current_[s].failed = false;
+        current_[s].refused_theta.resize(0);
+        current_[s].refused_std.resize(0);
+      }
       if (loop_) prepare_unforced(first, count, k);
       // Run the tasks this iteration stands for; an update is due after the last of them
       // (m2's pairs never straddle an iteration: both count modes align them).
@@ -136,6 +140,10 @@ class Worker {
           } else {
             row.failed = true;
             row.data_std = no_std;
+            if (t.update) {  // computed, then refused: the statistics count where it landed
+              row.refused_theta = t.update->theta_next;
+              row.refused_std = t.update->std;
+            }
           }
         }
       }

@@ -85,6 +85,39 @@ std::string m2_note(const StudySettings& s) {
                "at equal experimental cost)";
 }
 
+bool any_failures(const StudySummary& s) {
+  for (const MethodStats& ms : s.methods)
+    for (const IterationStats& it : ms.iterations)
+      if (it.failures > 0) return true;
+  return false;
+}
+
+// Written only where an update failed or was refused (a study without any keeps its bytes).
+std::string applied_note() {
+  return "mean, std, bias_z and coverage at an iteration run over the applied updates "
+         "(\"applied\" of the m): an update that failed, or that the guard or [limits] refused, "
+         "left theta at theta^j and is left out (\"failures\"; \"refused\" of them were computed, "
+         "their theta^{j+1} and std in refused.csv); theta.csv keeps every session's theta";
+}
+
+// The updates computed and refused (ThetaRow::refused_theta), the rows of theta.csv's shape.
+void write_refused_csv(const std::string& path, const std::vector<std::string>& names,
+                       const std::vector<ThetaRow>& rows) {
+  auto f = open_out(path);
+  f << "method,realization,iteration";
+  for (const auto& n : names) f << ",theta_" << n;
+  for (const auto& n : names) f << ",data_std_" << n;
+  f << '\n';
+  for (const ThetaRow& r : rows) {
+    if (r.refused_theta.size() == 0) continue;
+    f << method_name(r.method) << ',' << r.realization << ',' << r.iteration;
+    for (Eigen::Index i = 0; i < r.refused_theta.size(); ++i) f << ',' << num(r.refused_theta[i]);
+    for (Eigen::Index i = 0; i < r.refused_std.size(); ++i) f << ',' << num(r.refused_std[i]);
+    f << '\n';
+  }
+  close_out(f, path);
+}
+
 void write_theta_csv(const std::string& path, const std::vector<std::string>& names,
                      const std::vector<ThetaRow>& rows) {
   auto f = open_out(path);
@@ -172,6 +205,7 @@ Json summary_json(const StudyRecord& rec, const StudySummary& s) {
       "worst_case: realization with the largest max_i |theta_i - theta0_i| / |theta0_i| after "
       "the first update; e of the next task with theta_wc and with the mean theta, both with "
       "that realization's noise"};
+  if (any_failures(s)) j["notes"].push_back(applied_note());
   Json jm;
   for (const MethodStats& m : s.methods) {
     Json its = Json::array();
@@ -188,6 +222,10 @@ Json summary_json(const StudyRecord& rec, const StudySummary& s) {
       i["coverage"] = vec_json(it.coverage);
       i["data_std_mean"] = vec_json(it.data_std_mean);
       i["failures"] = it.failures;
+      if (it.failures > 0) {  // what mean, std, bias_z and coverage ran over (applied_note)
+        i["refused"] = it.refused;
+        i["applied"] = it.applied;
+      }
       its.push_back(i);
     }
     const StopStats& sp = m.stop;
@@ -277,6 +315,20 @@ std::string report_md(const StudyRecord& rec, const StudySummary& s) {
       "realizations, whose relative sampling error is 1/sqrt(2(m-1)) = {:.3f}. \"converged\" = "
       "mean of MC/theory over iterations with >= 2 updates.\n\n",
       rel_se);
+  if (any_failures(s)) {
+    o += "Some updates failed or were refused: " + applied_note() +
+         ". Per method, the updates "
+         "refused / failed without an estimate, summed over the iterations:";
+    for (const MethodStats& ms : s.methods) {
+      std::size_t refused = 0, failed = 0;
+      for (const auto& k : ms.iterations) {
+        refused += k.refused;
+        failed += k.failures - k.refused;
+      }
+      o += fmt::format(" {} {} / {};", method_name(ms.method), refused, failed);
+    }
+    o += "\n\n";
+  }
   for (const MethodStats& ms : s.methods)
     for (const auto& k : ms.iterations)
       if (!k.theory_note.empty())
@@ -393,6 +445,9 @@ void write_outputs(const std::string& dir, const StudyRecord& record, const RigC
   if (ec) throw Error("cannot create " + dir + ": " + ec.message());
   const std::string d = dir + "/";
   write_theta_csv(d + "theta.csv", rig.basis.names(), rows);
+  if (std::any_of(rows.begin(), rows.end(),
+                  [](const ThetaRow& r) { return r.refused_theta.size() > 0; }))
+    write_refused_csv(d + "refused.csv", rig.basis.names(), rows);
   {
     auto f = open_out(d + "summary.json");
     Json j = summary_json(record, summary);
@@ -456,6 +511,48 @@ std::vector<ThetaRow> read_theta_csv(const std::string& path,
   }
   return rows;
 }
+
+namespace {
+
+// Attaches refused.csv's estimates to the rows of theta.csv they belong to (merge_slices).
+void read_refused_csv(const std::string& path, const std::vector<std::string>& names,
+                      std::vector<ThetaRow>& rows) {
+  std::istringstream f(read_text(path));
+  const std::size_t n = names.size();
+  std::string line;
+  std::getline(f, line);
+  std::string expected = "method,realization,iteration";
+  for (const auto& nm : names) expected += ",theta_" + nm;
+  for (const auto& nm : names) expected += ",data_std_" + nm;
+  if (line != expected)
+    throw Error(fmt::format("{}:1: header '{}' is not the expected '{}'", path, line, expected));
+  for (long ln = 2; std::getline(f, line); ++ln) {
+    if (line.empty()) continue;
+    const auto c = split(line, ',');
+    if (c.size() != 3 + 2 * n)
+      throw Error(fmt::format("{}:{}: {} fields, expected {}", path, ln, c.size(), 3 + 2 * n));
+    try {
+      const Method method = parse_method(c[0]);
+      const std::uint64_t realization = std::stoull(c[1]);
+      const int iteration = std::stoi(c[2]);
+      auto row = std::find_if(rows.begin(), rows.end(), [&](const ThetaRow& r) {
+        return r.method == method && r.realization == realization && r.iteration == iteration;
+      });
+      if (row == rows.end() || !row->failed)
+        throw Error("no refused update of this method, realization and iteration in theta.csv");
+      row->refused_theta.resize(static_cast<Eigen::Index>(n));
+      row->refused_std.resize(static_cast<Eigen::Index>(n));
+      for (std::size_t i = 0; i < n; ++i) {
+        row->refused_theta[static_cast<Eigen::Index>(i)] = std::stod(c[3 + i]);
+        row->refused_std[static_cast<Eigen::Index>(i)] = std::stod(c[3 + n + i]);
+      }
+    } catch (const std::exception& e) {
+      throw Error(fmt::format("{}:{}: {}", path, ln, e.what()));
+    }
+  }
+}
+
+}  // namespace
 
 StudyRecord read_record(const std::string& dir) {
   const std::string path = dir + "/summary.json";
@@ -585,6 +682,8 @@ MergedStudy merge_slices(const std::vector<std::string>& dirs) {
   const RigConfig rig = rig_from_record(out.record);
   for (std::size_t i : order) {
     auto rows = read_theta_csv(dirs[i] + "/theta.csv", rig.basis.names());
+    const std::string refused = dirs[i] + "/refused.csv";
+    if (std::filesystem::exists(refused)) read_refused_csv(refused, rig.basis.names(), rows);
     for (auto& row : rows) out.rows.push_back(std::move(row));
   }
   sort_rows(out.rows, out.record.settings.methods);

@@ -50,36 +50,49 @@ ByIteration group(const StudySettings& s, Method method, const std::vector<Theta
 IterationStats iteration_stats(const std::vector<const ThetaRow*>& rows,
                                const Eigen::VectorXd& theta0) {
   IterationStats st;
-  const std::size_t m = rows.size();
   const Eigen::Index n = theta0.size();
   st.iteration = rows.front()->iteration;
   st.updates = rows.front()->updates;
   st.tasks = rows.front()->tasks;
-  st.realizations = m;
-  st.mean = Eigen::VectorXd::Zero(n);
-  for (const ThetaRow* r : rows) st.mean += r->theta;
-  st.mean /= static_cast<double>(m);
-  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
-  for (const ThetaRow* r : rows) ss += (r->theta - st.mean).cwiseAbs2();
-  st.std = m > 1 ? Eigen::VectorXd((ss / static_cast<double>(m - 1)).cwiseSqrt())
-                 : Eigen::VectorXd::Constant(n, kNaN);
+  st.realizations = rows.size();
+  // The applied updates (IterationStats::applied): a failed or refused one left θ at θ^j, a
+  // different population from the θ^{j+1} the statistics describe.
+  std::vector<std::pair<const Eigen::VectorXd*, const Eigen::VectorXd*>> est;
+  st.iterate_mean = Eigen::VectorXd::Zero(n);
+  for (const ThetaRow* r : rows) {
+    st.iterate_mean += r->theta;
+    st.failures += r->failed ? 1 : 0;
+    st.refused += r->refused_theta.size() == n ? 1 : 0;
+    if (!r->failed) est.emplace_back(&r->theta, &r->data_std);
+  }
+  st.iterate_mean /= static_cast<double>(rows.size());
+  const std::size_t m = est.size();
+  st.applied = m;
+  st.mean = Eigen::VectorXd::Constant(n, kNaN);
+  st.std = Eigen::VectorXd::Constant(n, kNaN);
   st.bias_z = Eigen::VectorXd::Constant(n, kNaN);
   st.coverage = Eigen::VectorXd::Constant(n, kNaN);
   st.data_std_mean = Eigen::VectorXd::Constant(n, kNaN);
-  for (const ThetaRow* r : rows) st.failures += r->failed ? 1 : 0;
+  if (m == 0) return st;
+  st.mean = Eigen::VectorXd::Zero(n);
+  for (const auto& e : est) st.mean += *e.first;
+  st.mean /= static_cast<double>(m);
+  Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+  for (const auto& e : est) ss += (*e.first - st.mean).cwiseAbs2();
+  if (m > 1) st.std = (ss / static_cast<double>(m - 1)).cwiseSqrt();
   if (st.updates == 0) return st;
   for (Eigen::Index i = 0; i < n; ++i) {
     if (st.std[i] > 0.0)
       st.bias_z[i] = (st.mean[i] - theta0[i]) / (st.std[i] / std::sqrt(double(m)));
     std::size_t with_ci = 0, covered = 0;
     double sum_std = 0.0;
-    for (const ThetaRow* r : rows) {
-      const double sd = r->data_std[i];
+    for (const auto& e : est) {
+      const double sd = (*e.second)[i];
       if (!std::isfinite(sd)) continue;
       ++with_ci;
       sum_std += sd;
       // The same interval the core reports: theta_next -+ 1.96 std.
-      const double lo = r->theta[i] - kZ95 * sd, hi = r->theta[i] + kZ95 * sd;
+      const double lo = (*e.first)[i] - kZ95 * sd, hi = (*e.first)[i] + kZ95 * sd;
       if (lo <= theta0[i] && theta0[i] <= hi) ++covered;
     }
     if (with_ci > 0) {
@@ -141,12 +154,12 @@ StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
     for (auto& it : ms.iterations) {
       if (it.updates == 0 || !instrument(method).has_theory()) continue;
       const IterationStats& before = *first_with_updates.at(it.updates - 1);
-      if (it.failures == it.realizations) {
+      if (it.applied == 0) {
         it.theory_note = "n/a: no realization applied this update (all failed or rejected)";
         continue;
       }
       TheoryPoint at;
-      at.theta_task = before.mean;
+      at.theta_task = before.iterate_mean;  // the theta the tasks ran with
       at.theta_instrument = it.mean;
       at.theta_limit = rig.plant_form == PlantForm::kExact ? rig.theta0 : it.mean;
       try {

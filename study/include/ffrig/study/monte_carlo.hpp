@@ -60,6 +60,10 @@ struct ThetaRow {
   /// the last update failed.
   Eigen::VectorXd data_std;
   bool failed = false;  ///< the update due at this iteration could not be computed or applied
+  /// The theta^{j+1} and std of the update due at this iteration when it was computed but not
+  /// applied (the guard or [limits] refused it; theta above stays theta^j); empty otherwise.
+  /// The study's statistics count it where it landed (refused.csv).
+  Eigen::VectorXd refused_theta, refused_std;
   /// The task after which the stop rule found this realization's tuning converged, once it has
   /// (-1 before; kept on every later row).
   std::int64_t converged_after = -1;

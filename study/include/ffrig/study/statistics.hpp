@@ -26,8 +26,14 @@ struct IterationStats {
   int updates = 0;
   std::int64_t tasks = 0;
   std::size_t realizations = 0;  ///< m
+  /// mean, std, bias_z and coverage run over the realizations whose update at this iteration
+  /// was applied (theta^{j+1} with its interval; a kept theta of the stop rule counts at
+  /// theta^j): an update that failed, or that the guard or [limits] refused, is left out (the
+  /// refused ones. estimates are in ThetaRow::refused_theta). applied counts them.
+  std::size_t applied = 0;
   Eigen::VectorXd mean;          ///< theta-bar
-  Eigen::VectorXd std;           ///< sample std over realizations (m - 1)
+  Eigen::VectorXd std;           ///< sample std over the applied updates (applied - 1)
+  Eigen::VectorXd iterate_mean;  ///< mean of theta as the sessions hold it (refused: theta^j)
   /// sqrt(diag(P_IV / N)) of Table I generalised (theory.hpp) at this iteration's mean iterate,
   /// the first update's coloured residual and the config's noise model included; absent for
   /// iteration 0, for `ls` and where theory_note says why.
@@ -37,7 +43,8 @@ struct IterationStats {
   Eigen::VectorXd bias_z;         ///< (mean - theta0) / (std / sqrt(m)); NaN at iteration 0
   Eigen::VectorXd coverage;       ///< fraction of data-based 95% intervals holding theta0
   Eigen::VectorXd data_std_mean;  ///< mean over realizations of the data-based std
-  std::size_t failures = 0;       ///< realizations whose update at this iteration failed
+  std::size_t failures = 0;  ///< realizations whose update at this iteration failed or was refused
+  std::size_t refused = 0;   ///< of those, computed and then refused
 };
 
 /// The stop rule over realizations: when each realization's tuning converged (the task of its
