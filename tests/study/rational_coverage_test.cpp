@@ -1,17 +1,18 @@
 // Issue 25's study check on examples/two_mass/stage.toml (its N = 6000, its theta_init, its
 // limits): at m = 1000 realizations the data-based 95 % interval of every updated parameter
 // covers theta0 at 0.95, and the Monte Carlo std matches the rational Table I, at every update,
-// for each method that applies:
+// for each method that applies, over the applied updates (the summary's own statistics,
+// IterationStats::applied):
 //   opt, prop: coverage and Table I;  m2: coverage (Table I is n/a for m2, rational_theory.hpp);
-//   ls: biased (as in the paper), not checked;  m1: its std on this stage is 500-1000 times
-//   opt's, 3-59 % of its updates are refused (unstable filters) and its intervals over-cover
-//   (1.000): see docs/rational.md, "The study on the example".
+//   m1: coverage (its std on this stage is 500-1000 times opt's and 3-28 % of its first 4
+//   updates are refused or fail: it is checked over the applied ones; its MC std is 0.81 of
+//   Table I at the first update, not within the sampling error: see docs/rational.md, "The study
+//   on the example");  ls: biased (as in the paper), not checked.
 // Cost: the study's simulated loop (a rational basis is not affine in theta). The whole study on
-// the example (5 methods, 10 updates, m = 1000) took 88 s of CPU (user) here; this test runs 16
-// of its 60 tasks a realization (m2's 8, prop's 4, opt's 4): 40 s user + 9 s system measured,
-// 5.6 min of wall time on this machine's 2 cores at load 20, about 25 s on 2 idle ones (label
-// slow, its own binary). 4 updates, not the study's default 10: the first two are from
-// theta_init, the next two from the converged loop, which the later updates repeat
+// the example (5 methods, 10 updates, m = 1000) took 88 s of CPU (user) here; this test runs 20
+// of its 60 tasks a realization (m2's 8, prop's, opt's and m1's 4): about 50 s user, some 30 s
+// on 2 idle cores (label slow, its own binary). 4 updates, not the study's default 10: the first
+// two are from theta_init, the next two from the converged loop, which the later updates repeat
 // (docs/rational.md shows all 10 of the full study).
 #include <gtest/gtest.h>
 
@@ -32,7 +33,7 @@ TEST(RationalStudyOnTheExample, CoverageAndTableIAtEveryUpdate) {
       load_rig_config(std::string(FFRIG_SOURCE_DIR) + "/examples/two_mass/stage.toml");
   ASSERT_TRUE(rig.basis.rational());
   StudySettings s;
-  s.methods = {Method::kMethod2, Method::kProposed, Method::kOptimal};
+  s.methods = {Method::kMethod2, Method::kProposed, Method::kOptimal, Method::kMethod1};
   s.realization_end = kRealizations;
   s.iterations = kUpdates;
   s.loop = LoopSource::kSimulated;
@@ -42,44 +43,38 @@ TEST(RationalStudyOnTheExample, CoverageAndTableIAtEveryUpdate) {
   const auto n = static_cast<Eigen::Index>(rig.basis.size());
   const std::vector<std::string> names = rig.basis.names();
   // Coverage: a realization's interval covers theta0 with p = 0.95, independently across
-  // realizations, so the count is binomial: sd of the fraction sqrt(p (1 - p) / m) = 0.0069 at
-  // m = 1000 (m: the realizations whose update was applied, >= 940 here). The issue's band
-  // [0.925, 0.975] is +-3.6 sd, a two-sided tail of 3.2e-4 per case; over the 3 x 5 x 4 = 60
-  // cases (Bonferroni) a correct covariance fails it with probability <= 0.02, and the band is
-  // checked as it stands, with the sd at the actual m beside it.
+  // realizations, so the count is binomial: sd of the fraction sqrt(p (1 - p) / m), 0.0069 at
+  // m = 1000 (m: the realizations whose update was applied, >= 940 here for m2, prop and opt)
+  // and 0.0081 at m1's smallest m, 720. The issue's band [0.925, 0.975] is then +-3.6 sd (a
+  // two-sided tail of 3.2e-4 per case) for the 3 x 5 x 4 = 60 cases of m2, prop and opt, and
+  // >= +-3.1 sd (2.1e-3 per case) for m1's 5 x 4 = 20: over all 80 (Bonferroni) a correct
+  // covariance fails it with probability <= 0.02 + 0.04. The band is checked as it stands, with
+  // the sd at the actual m beside it.
   // MC std / theory: (m - 1) s^2 / sigma^2 is chi^2(m - 1), so s / sigma has relative sd
-  // 1 / sqrt(2 (m - 1)) = 0.0224; z = 3.66 is Bonferroni's for the 2 x 5 x 4 = 40 cases at
-  // family-wise 0.01: |s / sigma - 1| <= 0.082. The std is over the realizations whose update was
-  // applied (a refused update leaves theta where it was, a different population; the study's
-  // own std includes them, which inflates prop's at the first updates).
+  // 1 / sqrt(2 (m - 1)) = 0.0224; z = 3.66 is Bonferroni's for the 2 x 5 x 4 = 40 cases (prop,
+  // opt) at family-wise 0.01: |s / sigma - 1| <= 0.082.
   for (const MethodStats& ms : summary.methods) {
     const char* method = method_name(ms.method);
+    const bool m1 = ms.method == Method::kMethod1;
     for (int k = 1; k <= kUpdates; ++k) {
-      std::vector<const ThetaRow*> applied;
+      std::size_t applied = 0;
       for (const ThetaRow& r : rows)
-        if (r.method == ms.method && r.iteration == k && !r.failed) applied.push_back(&r);
-      const double m = static_cast<double>(applied.size());
-      ASSERT_GE(m, 0.9 * kRealizations) << method << " update " << k << ": too many refused";
+        applied += r.method == ms.method && r.iteration == k && !r.failed;
       const IterationStats& it = ms.iterations[static_cast<std::size_t>(k)];
+      // The summary's statistics run over the applied updates, as its note says.
+      ASSERT_EQ(it.applied, applied) << method << " update " << k;
+      const double m = static_cast<double>(applied);
+      ASSERT_GE(m, (m1 ? 0.7 : 0.9) * kRealizations)
+          << method << " update " << k << ": too many refused";
       for (Eigen::Index i = 0; i < n; ++i) {
         const std::string what = std::string(method) + " theta_" + names[std::size_t(i)] +
                                  " update " + std::to_string(k);
-        int covered = 0;
-        double mean = 0.0;
-        for (const ThetaRow* r : applied) {
-          const double lo = r->theta[i] - kZ95 * r->data_std[i];
-          const double hi = r->theta[i] + kZ95 * r->data_std[i];
-          covered += lo <= rig.theta0[i] && rig.theta0[i] <= hi;
-          mean += r->theta[i] / m;
-        }
-        const double coverage = covered / m;
+        const double coverage = it.coverage[i];
         EXPECT_GE(coverage, 0.925) << what << " (binomial sd " << std::sqrt(0.95 * 0.05 / m) << ")";
         EXPECT_LE(coverage, 0.975) << what << " (binomial sd " << std::sqrt(0.95 * 0.05 / m) << ")";
-        if (!it.theory_std) continue;  // m2: Table I n/a
-        double ss = 0.0;
-        for (const ThetaRow* r : applied) ss += (r->theta[i] - mean) * (r->theta[i] - mean);
-        const double mc_std = std::sqrt(ss / (m - 1.0));
-        EXPECT_NEAR(mc_std / (*it.theory_std)[i], 1.0, 3.66 / std::sqrt(2.0 * (m - 1.0))) << what;
+        if (!it.theory_std || m1) continue;  // m2: Table I n/a; m1: not within (docs)
+        EXPECT_NEAR(it.std[i] / (*it.theory_std)[i], 1.0, 3.66 / std::sqrt(2.0 * (m - 1.0)))
+            << what;
       }
     }
   }
