@@ -470,19 +470,30 @@ void write_outputs(const std::string& dir, const StudyRecord& record, const RigC
   }
 }
 
-std::vector<ThetaRow> read_theta_csv(const std::string& path,
-                                     const std::vector<std::string>& names) {
+namespace {
+
+// The text of a CSV file past its header line, which must be `expected`.
+std::istringstream csv_body(const std::string& path, const std::string& expected) {
   std::istringstream f(read_text(path));
-  const std::size_t n = names.size();
   std::string line;
   std::getline(f, line);
+  if (line != expected)
+    throw Error(fmt::format("{}:1: header '{}' is not the expected '{}'", path, line, expected));
+  return f;
+}
+
+}  // namespace
+
+std::vector<ThetaRow> read_theta_csv(const std::string& path,
+                                     const std::vector<std::string>& names) {
+  const std::size_t n = names.size();
   std::string expected = "method,realization,iteration";
   for (const auto& nm : names) expected += ",theta_" + nm;
   expected += ",tasks,updates";
   for (const auto& nm : names) expected += ",data_std_" + nm;
   expected += ",failed,converged_after";
-  if (line != expected)
-    throw Error(fmt::format("{}:1: header '{}' is not the expected '{}'", path, line, expected));
+  std::istringstream f = csv_body(path, expected);
+  std::string line;
   std::vector<ThetaRow> rows;
   for (long ln = 2; std::getline(f, line); ++ln) {
     if (line.empty()) continue;
@@ -517,15 +528,12 @@ namespace {
 // Attaches refused.csv's estimates to the rows of theta.csv they belong to (merge_slices).
 void read_refused_csv(const std::string& path, const std::vector<std::string>& names,
                       std::vector<ThetaRow>& rows) {
-  std::istringstream f(read_text(path));
   const std::size_t n = names.size();
-  std::string line;
-  std::getline(f, line);
   std::string expected = "method,realization,iteration";
   for (const auto& nm : names) expected += ",theta_" + nm;
   for (const auto& nm : names) expected += ",data_std_" + nm;
-  if (line != expected)
-    throw Error(fmt::format("{}:1: header '{}' is not the expected '{}'", path, line, expected));
+  std::istringstream f = csv_body(path, expected);
+  std::string line;
   for (long ln = 2; std::getline(f, line); ++ln) {
     if (line.empty()) continue;
     const auto c = split(line, ',');
