@@ -26,7 +26,12 @@
 //   opt  psi_i S P r / A^j,  -phi_k S r / A^j  (the noise-free regressor; needs the true P)
 // Covariance: the sandwich of estimator.hpp with the residual filter
 // h = L (Nc A' + Dc B') / (Nc A^j + Dc B^j) at theta' = theta^{j+1} for theta0, or with white or
-// coloured v stated, h c = L H Dc B' / (Nc A^j + Dc B^j) (rho = -(B0 / A^j) g H eps).
+// coloured v stated, h c = L H Dc B' / (Nc A^j + Dc B^j) (rho = -(B0 / A^j) g H eps). Its
+// lambda^2 comes from the IV residual e - phi delta-hat = rho + phi (dtheta - delta-hat) unless the
+// update's own error is more than 10 % of it (its expectation tr(K gram K^T phi^T phi), a weak
+// instrument: m1 on examples/two_mass, whose spread is ~1000 times opt's, had 1.5-7 times rho's
+// energy, lambda_hat = 1.7 lambda and every interval covering theta0); then from the residual
+// projected off phi's columns (noise_squares below), which is rho less its part along phi.
 #pragma once
 
 #include <Eigen/Core>
@@ -63,6 +68,11 @@ struct RationalSolve {
   Eigen::MatrixXd instrument;        ///< z of the last solve, lags included (N x n_z)
   double change = 0.0;               ///< the bootstrap's last relative step (INFINITY without one)
   TransferFunction residual_filter;  ///< h (rational_residual_filter at theta^j + delta)
+  /// Sum of squares of rho's estimate for lambda^2: the residual e - phi delta projected off the
+  /// regressor's columns, scaled by N / (N - rank): (I - P_phi)(e - phi delta) = (I - P_phi) rho
+  /// whatever delta is (the relation is exact).
+  double noise_squares = 0.0;
+  Eigen::MatrixXd regressor_gram;  ///< phi^T phi (n x n), for the own-error share above
 };
 /// @throws what estimate_update throws.
 RationalSolve rational_solve(const LoopModel& model, const EstimatorConfig& config,
