@@ -15,9 +15,11 @@ add_library(ffrig_core
   src/instruments.cpp
   src/iv_steps.cpp
   src/loop_analysis.cpp
+  src/mimo_axis_controller.cpp
   src/mimo_estimator.cpp
   src/mimo_loop.cpp
   src/mimo_loop_inverse.cpp
+  src/mimo_plant.cpp
   src/mimo_stage.cpp
   src/model_set_analysis.cpp
   src/plant.cpp

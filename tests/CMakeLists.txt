@@ -9,6 +9,7 @@ list(FILTER FFRIG_UNIT_TESTS EXCLUDE REGEX "mimo_[a-z_]*test[.]cpp$")
 # mimo_loop_inverse_test.cpp tests a core-internal header (core/src).
 add_executable(ffrig_mimo_tests unit/mimo_stage_test.cpp unit/mimo_loop_test.cpp
                unit/mimo_loop_inverse_test.cpp unit/mimo_estimator_test.cpp
+               unit/mimo_pieces_test.cpp
                ${PROJECT_SOURCE_DIR}/controller/alloc_counter.cpp)
 target_include_directories(ffrig_mimo_tests PRIVATE ${PROJECT_SOURCE_DIR}/controller
                            ${PROJECT_SOURCE_DIR}/core/src)
