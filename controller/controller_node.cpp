@@ -31,21 +31,23 @@ TaskRecord task_record(const TaskResult& result) {
 
 ControllerNode::ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
                                const AuthSettings& auth)
-    : ControllerNode(config, std::make_unique<RigBus>(lcm, ""), nullptr, heartbeat, auth) {}
+    : ControllerNode(config, std::make_unique<RigBus>(lcm, ""), nullptr, heartbeat, auth, nullptr) {
+}
 
 ControllerNode::ControllerNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbeat,
-                               const AuthSettings& auth)
-    : ControllerNode(config, nullptr, &bus, heartbeat, auth) {}
+                               const AuthSettings& auth, const MimoAxisSetup* axis)
+    : ControllerNode(config, nullptr, &bus, heartbeat, auth, axis) {}
 
 ControllerNode::ControllerNode(const LoadedConfig& config, std::unique_ptr<RigBus> own_bus,
-                               RigBus* bus, Heartbeat& heartbeat, const AuthSettings& auth)
+                               RigBus* bus, Heartbeat& heartbeat, const AuthSettings& auth,
+                               const MimoAxisSetup* axis)
     : config_(config),
       own_bus_(std::move(own_bus)),
       bus_(bus ? *bus : *own_bus_),
       heartbeat_(heartbeat),
       signer_(auth),
       verifier_(auth, "ffrig-controller", &heartbeat, config.process.lcm.bounds),
-      ports_{config_, bus_, bus_.control(), heartbeat_, signer_, verifier_},
+      ports_{config_, bus_, bus_.control(), heartbeat_, signer_, verifier_, axis},
       scheduler_(config.rig.estimator.method),
       blocks_(bus_, auth),
       loop_(ports_, auth, blocks_, kept_),

@@ -44,8 +44,10 @@ class ControllerNode {
   ControllerNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
                  const AuthSettings& auth);
   /// The rig's way: u, y and the servo samples each on a port of their own (bus.hpp).
+  /// `axis`: a multi-axis rig's axis this controller runs (nullptr: a one-axis stage); it
+  /// must outlive the node.
   ControllerNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbeat,
-                 const AuthSettings& auth);
+                 const AuthSettings& auth, const MimoAxisSetup* axis = nullptr);
 
   /// Waits for the configured processes, runs the session, writes the summary.
   /// @return 0 after a full session, 3 if a process never showed up, 4 if the session stopped
@@ -54,7 +56,7 @@ class ControllerNode {
 
  private:
   ControllerNode(const LoadedConfig& config, std::unique_ptr<RigBus> own_bus, RigBus* bus,
-                 Heartbeat& heartbeat, const AuthSettings& auth);
+                 Heartbeat& heartbeat, const AuthSettings& auth, const MimoAxisSetup* axis);
 
   /// A summary of an unfinished session at [controller] summary: continue it (next task id,
   /// the theta after its last task). Returns the first task id to run.

@@ -8,6 +8,7 @@
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/mimo_axis.hpp"
 #include "ffrig/rig/settings.hpp"
 
 namespace ffrig::rig {
@@ -19,6 +20,9 @@ struct ControllerPorts {
   Heartbeat& heartbeat;
   Signer& signer;  // what the controller publishes on the control bus
   Verifier& verifier;
+  /// A multi-axis rig: the axis this controller runs (row `axis` of the loop); nullptr for a
+  /// one-axis stage (today's controller).
+  const MimoAxisSetup* axis = nullptr;
 };
 
 }  // namespace ffrig::rig

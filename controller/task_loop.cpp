@@ -8,6 +8,7 @@
 #include <ctime>
 
 #include "alloc_counter.hpp"
+#include "ffrig/errors.hpp"
 #include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/messages.hpp"
 #include "ffrig/rig/shutdown.hpp"
@@ -45,13 +46,24 @@ TaskLoop::TaskLoop(ControllerPorts ports, const AuthSettings& auth, ServoBlocks&
       u_signer_(auth),
       blocks_(blocks),
       kept_(kept),
-      reference_(reference_signal(ports.config.rig)),
+      // A multi-axis rig: the axis's reference from the stage's config (its one-axis view's
+      // [rig] reference is not where it lives).
+      reference_(ports.axis ? ports.axis->reference.at(ports.axis->axis)
+                            : reference_signal(ports.config.rig)),
       controller_(ports.config.rig.feedback, ports.config.rig.basis, reference_),
       Ts_ns_(seconds_ns(ports.config.rig.Ts)),
       latency_ns_(reference_.size()),
       sent_ns_(reference_.size(), 0),
       answered_(reference_.size(), 0) {
   kept_.samples.resize(reference_.size());
+  if (ports.axis) {
+    axis_.emplace(ports.axis->model, ports.axis->axis, ports.axis->reference);
+    if (!axis_->decentralised())
+      throw ConfigError(fmt::format(
+          "axis {}: Cfb has a coupling entry in its row; each axis's controller closes its own "
+          "loop in the rig (its u(k) cannot wait for another axis's e(k))",
+          ports.axis->name()));
+  }
 }
 
 void TaskLoop::on_output(const lcm_recv_buf_t* rb, const char* channel) noexcept {
@@ -110,7 +122,10 @@ TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
   const bool realtime = cs.clock == ClockMode::kRealtime;
   const auto n = static_cast<std::int64_t>(reference_.size());
 
-  controller_.begin_task(theta);
+  if (axis_)
+    axis_->begin_task(theta);
+  else
+    controller_.begin_task(theta);
   ffrig_lcm::task_start_t start =
       make_task_start(ports_.config.rig, clock_mode_name(cs.clock), task, theta, reference_);
   start.utime = utime_now();
@@ -161,7 +176,7 @@ TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
     kill_point_.at(task, k);
     k_ = k;
     got_y_ = false;
-    const double u = controller_.control();
+    const double u = axis_ ? axis_->control() : controller_.control();
     send_input(k, u, false);
     const std::int64_t sent_ns = monotonic_ns();
     sent_ns_[static_cast<std::size_t>(k)] = sent_ns;
@@ -195,8 +210,11 @@ TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
       ++overruns;
       behind_max_ns = std::max(behind_max_ns, behind);
     }
-    controller_.measure(y_);
-    const ServoSample& s = controller_.last();
+    if (axis_)
+      axis_->measure(y_);
+    else
+      controller_.measure(y_);
+    const ServoSample& s = axis_ ? axis_->last() : controller_.last();
     sum_e2 += s.e * s.e;
     servo_.utime = utime_now();
     servo_.task = task;

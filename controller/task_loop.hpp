@@ -14,10 +14,12 @@
 #include <Eigen/Dense>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "controller_ports.hpp"
 #include "ffrig/controller.hpp"
+#include "ffrig/mimo_axis_controller.hpp"
 #include "ffrig/rig/kill_point.hpp"
 #include "kept_task.hpp"
 #include "servo_blocks.hpp"
@@ -62,6 +64,9 @@ class TaskLoop {
   KeptTask& kept_;
   std::vector<double> reference_;
   FeedbackFeedforwardController controller_;
+  // A multi-axis rig: row `ports.axis->axis` of the loop runs instead of controller_ (the code
+  // MimoLoop runs in-process, so the rig's u is the engine's bit for bit).
+  std::optional<MimoAxisController> axis_;
   std::int64_t Ts_ns_;
 
   ffrig_lcm::plant_input_t input_{};

@@ -17,6 +17,7 @@
 
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
+#include "ffrig/errors.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
@@ -26,6 +27,7 @@
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
+#include "ffrig/rig/mimo_rig.hpp"
 #include "ffrig/rig/priority.hpp"
 #include "ffrig/rig/process_start.hpp"
 #include "ffrig/rig/realtime.hpp"
@@ -59,10 +61,31 @@ int run(int argc, char** argv) {
   std::string dir;
   add_process_options(app, options);
   app.add_option("--dir", dir, "session folder (default: [logger] dir)");
+  std::string axis;
+  app.add_option("--axis", axis,
+                 "a multi-axis config ([[axes]]): the axis this logger records, by name, from "
+                 "its bus into the subfolder of its name (docs/_incoming/mimorig.md)");
   CLI11_PARSE(app, argc, argv);
 
-  const LoadedConfig config = load_config(options.config_path, options.config_overrides);
-  const std::string bus = bus_url(config.process.lcm, options.url);
+  std::size_t axis_index = 0;
+  std::string axis_folder;
+  LoadedConfig config;
+  if (is_multi_axis_config(options.config_path, options.config_overrides)) {
+    const MimoRig rig = load_mimo_rig(options.config_path, options.config_overrides);
+    if (axis.empty())
+      throw ConfigError(fmt::format(
+          "{}: a {}-axis stage: --axis names the axis this logger records (one logger per axis)",
+          options.config_path, rig.size()));
+    axis_index = rig.axis_index(axis);
+    config = rig.axes[axis_index];
+    axis_folder = "/" + axis;
+  } else if (!axis.empty()) {
+    throw ConfigError(
+        fmt::format("--axis {}: {} has no [[axes]] (a one-axis stage)", axis, options.config_path));
+  } else {
+    config = load_config(options.config_path, options.config_overrides);
+  }
+  const std::string bus = axis_bus_url(bus_url(config.process.lcm, options.url), axis_index);
   // Realtime clock: SCHED_FIFO below the loop (README, "The realtime clock"). The servo samples
   // come on their own port (bus.hpp).
   ProcessBus process(
@@ -70,8 +93,8 @@ int run(int argc, char** argv) {
       {config.process.logger.nice, {config.process.logger.realtime_priority, false, -1}});
   RigBus& rig_bus = process.bus;
   Heartbeat& heartbeat = process.heartbeat;
-  LoggerNode node(config, expand_time(dir.empty() ? config.process.logger.dir : dir), rig_bus,
-                  heartbeat, process.auth);
+  LoggerNode node(config, expand_time(dir.empty() ? config.process.logger.dir : dir) + axis_folder,
+                  rig_bus, heartbeat, process.auth);
   heartbeat.set_state(state::kIdle);
   heartbeat.start();
   fmt::print("ffrig-logger: logging the rig's {} channels from {} into {}\n", kChannels.size(), bus,

@@ -14,10 +14,45 @@
 #include "ffrig/rig/settings.hpp"
 #include "ffrig/rig/shutdown.hpp"
 
+#include "mimo_plant_node.hpp"
 #include "plant_node.hpp"
+
+#include "ffrig/rig/mimo_rig.hpp"
 
 namespace ffrig::rig {
 namespace {
+
+// A multi-axis config: one coupled plant answering every axis on its axis's bus.
+int run_multi_axis(const ProcessOptions& options) {
+  const MimoRig rig = load_mimo_rig(options.config_path, options.config_overrides);
+  const auto& ps = rig.process.plant_sim;
+  const std::string base = bus_url(rig.process.lcm, options.url);
+  std::vector<std::unique_ptr<ProcessBus>> processes;
+  std::vector<PlantAxisBus> buses;
+  for (std::size_t a = 0; a < rig.size(); ++a) {
+    processes.push_back(std::make_unique<ProcessBus>(
+        rig.axes[a], axis_bus_url(base, a), options.auth, "plant",
+        ProcessPriority{0, {ps.realtime_priority, ps.lock_memory, ps.cpu}}));
+    buses.push_back({rig.name(a), &processes.back()->bus, &processes.back()->heartbeat});
+  }
+  MimoPlantNode node(MimoPlant(*rig.model.true_plant, rig.model.feedback, rig.noise, rig.seed),
+                     buses, static_cast<std::uint64_t>(ps.realization),
+                     static_cast<std::int64_t>(rig.samples), processes[0]->auth, rig.process.lcm);
+  for (auto& p : processes) {
+    p->heartbeat.set_state(state::kIdle);
+    p->heartbeat.start();
+  }
+  for (std::size_t a = 0; a < rig.size(); ++a)
+    fmt::print("ffrig-plant: axis {} of {}: noise lambda {} m, bus {}\n", rig.name(a), rig.size(),
+               rig.noise.lambda[a], processes[a]->url);
+  fmt::print("ffrig-plant: {}-axis coupled stage, seed {}, realization {}\n", rig.size(), rig.seed,
+             ps.realization);
+  std::fflush(stdout);
+  if (!node.serve_until_shutdown()) return 3;
+  for (auto& p : processes) p->heartbeat.set_state(state::kStopped);
+  fmt::print("ffrig-plant: shut down\n");
+  return 0;
+}
 
 int run(int argc, char** argv) {
   CLI::App app{
@@ -26,6 +61,8 @@ int run(int argc, char** argv) {
   ProcessOptions options;
   add_process_options(app, options);
   CLI11_PARSE(app, argc, argv);
+  if (is_multi_axis_config(options.config_path, options.config_overrides))
+    return run_multi_axis(options);
 
   const LoadedConfig config = load_config(options.config_path, options.config_overrides);
   const std::string bus = bus_url(config.process.lcm, options.url);

@@ -29,10 +29,44 @@
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/session.hpp"
 
+#include "mimo_tuner_node.hpp"
 #include "tuner_node.hpp"
+
+#include "ffrig/errors.hpp"
+#include "ffrig/rig/bus_url.hpp"
+#include "ffrig/rig/mimo_rig.hpp"
 
 namespace ffrig::rig {
 namespace {
+
+// --watch on a multi-axis config: every axis's task files, one update of every theta, each
+// axis's row back on its bus.
+int run_multi_axis(const ProcessOptions& options, const std::string& method,
+                   const std::string& dir) {
+  MimoRig rig = load_mimo_rig(options.config_path, options.config_overrides);
+  if (!method.empty()) rig.estimator.method = parse_method(method);
+  const auto& tc = rig.process.tuner;
+  const std::string base = bus_url(rig.process.lcm, options.url);
+  const std::string session = dir.empty() ? rig.process.logger.dir : dir;
+  std::vector<std::unique_ptr<ProcessBus>> processes;
+  std::vector<TunerAxisBus> buses;
+  for (std::size_t a = 0; a < rig.size(); ++a) {
+    processes.push_back(
+        std::make_unique<ProcessBus>(rig.axes[a], axis_bus_url(base, a), options.auth, "tuner",
+                                     ProcessPriority{tc.nice, {tc.realtime_priority, false, -1}}));
+    // Each axis's logger writes into the subfolder of its name (ffrig-logger --axis).
+    buses.push_back({&processes.back()->bus, &processes.back()->heartbeat, &rig.axes[a].rig,
+                     confinement_folder(session + "/" + rig.name(a))});
+  }
+  MimoTunerNode node(rig.axes[0], rig.model, rig.estimator, buses, processes[0]->auth);
+  for (auto& p : processes) {
+    p->heartbeat.set_state(state::kWatching);
+    p->heartbeat.start();
+  }
+  fmt::print(stderr, "ffrig-tuner: watching the task files of {} axes from {} on, method {}\n",
+             rig.size(), base, method_name(rig.estimator.method));
+  return node.run();
+}
 
 int run(int argc, char** argv) {
   CLI::App app{
@@ -63,6 +97,15 @@ int run(int argc, char** argv) {
     return 2;
   }
 
+  if (is_multi_axis_config(options.config_path, options.config_overrides)) {
+    if (!watch)
+      throw ConfigError(
+          fmt::format("{}: a multi-axis stage is tuned with --watch (the axes' task "
+                      "files of a task are one task); --log and --live take one "
+                      "axis",
+                      options.config_path));
+    return run_multi_axis(options, method, dir);
+  }
   LoadedConfig config = load_config(options.config_path, options.config_overrides);
   // --json-out: every update also as one JSON line in this file, for scripts (they read the
   // file, not this process's output).

@@ -36,10 +36,18 @@ long udpm_port(const std::string& url) {
   return port;
 }
 
-std::string channel_url(const std::string& url, const char* channel) {
-  const int offset = channel_port_offset(channel);
-  if (offset == 0 || url.rfind("udpm://", 0) != 0) return url;
-  // udpm://GROUP:PORT?OPTIONS (LCM's own defaults when GROUP or PORT is missing).
+namespace {
+
+constexpr int largest_port_offset() {
+  int m = 0;
+  for (const ChannelInfo& c : kChannels) m = c.port_offset > m ? c.port_offset : m;
+  return m;
+}
+static_assert(kAxisPortStride > largest_port_offset(), "an axis's ports overlap the next axis's");
+
+// udpm://GROUP:PORT?OPTIONS at `port + offset` (LCM's own defaults when GROUP or PORT is missing);
+// `what` names the reason in the error.
+std::string udpm_at_offset(const std::string& url, long offset, const std::string& what) {
   const std::size_t host = 7;
   const std::size_t options = url.find('?', host);
   const std::string address =
@@ -51,9 +59,23 @@ std::string channel_url(const std::string& url, const char* channel) {
                                                        : address;
   const long port = udpm_port(url);
   if (port + offset > 65535)
-    throw BusError(fmt::format("the LCM URL '{}': {} needs port {} + {}, above 65535", url, channel,
+    throw BusError(fmt::format("the LCM URL '{}': {} needs port {} + {}, above 65535", url, what,
                                port, offset));
   return fmt::format("udpm://{}:{}{}", group, port + offset, rest);
+}
+
+}  // namespace
+
+std::string channel_url(const std::string& url, const char* channel) {
+  const int offset = channel_port_offset(channel);
+  if (offset == 0 || url.rfind("udpm://", 0) != 0) return url;
+  return udpm_at_offset(url, offset, channel);
+}
+
+std::string axis_bus_url(const std::string& url, std::size_t axis) {
+  if (axis == 0 || url.rfind("udpm://", 0) != 0) return url;
+  return udpm_at_offset(url, static_cast<long>(axis) * kAxisPortStride,
+                        fmt::format("axis {}", axis));
 }
 
 }  // namespace ffrig::rig

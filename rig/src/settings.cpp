@@ -11,6 +11,7 @@
 #include "ffrig/config_file.hpp"
 #include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/mimo_config.hpp"
 #include "ffrig/rig/process_keys.hpp"
 #include "ffrig/toml_section.hpp"
 
@@ -75,6 +76,8 @@ LoadedConfig load_config(const std::string& path, const std::vector<std::string>
   c.path = path;
   const toml::table root = load_toml_with_overrides(path, overrides);
   c.rig = rig_config_from_toml(root, path);  // the core sections first, as ffrig-session reads them
+  // A one-axis [[axes]] file is the one-axis stage it describes (mimo_config.hpp): today's rig.
+  if (c.rig.mimo && c.rig.mimo->size() == 1) c.rig = single_axis_config(c.rig);
   c.process = from_table(root, path);
   // The rig's own messages must pass its own bounds.
   const MessageBounds& b = c.process.lcm.bounds;

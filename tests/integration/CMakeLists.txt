@@ -4,6 +4,8 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 add_executable(inprocess_thetas inprocess_thetas.cpp)
 target_link_libraries(inprocess_thetas PRIVATE ffrig_engine ffrig_config nlohmann_json::nlohmann_json ffrig_warnings)
+add_executable(mimo_inprocess_thetas mimo_inprocess_thetas.cpp)
+target_link_libraries(mimo_inprocess_thetas PRIVATE ffrig_engine ffrig_config nlohmann_json::nlohmann_json ffrig_warnings)
 add_executable(rig_probe rig_probe.cpp)
 target_link_libraries(rig_probe PRIVATE ffrig_rig ffrig_warnings)
 add_executable(rig_attacker rig_attacker.cpp)
@@ -14,7 +16,7 @@ add_executable(announce_task_file announce_task_file.cpp)
 target_link_libraries(announce_task_file PRIVATE ffrig_rig ffrig_warnings)
 target_include_directories(announce_task_file PRIVATE ${PROJECT_SOURCE_DIR}/tests/rig_unit)
 # Test tools stay out of build/bin/ (that holds the rig's programs).
-set_target_properties(inprocess_thetas rig_probe rig_attacker servo_late_count announce_task_file PROPERTIES
+set_target_properties(inprocess_thetas mimo_inprocess_thetas rig_probe rig_attacker servo_late_count announce_task_file PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 set(netns ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh)
@@ -37,6 +39,10 @@ foreach(method prop m1 m2)
   ffrig_integration_test(lockstep_equals_inprocess_${method} "integration;slow" 120
                          test_lockstep_equals_inprocess.py ${method})
 endforeach()
+ffrig_integration_test(mimo_lockstep_equals_inprocess "integration;slow" 300
+                       test_mimo_lockstep.py examples/gantry/gantry.toml 4)
+ffrig_integration_test(mimo3_lockstep_equals_inprocess "integration;slow" 300
+                       test_mimo_lockstep.py tests/gantry/gantry3.toml 3)
 ffrig_integration_test(rational_lockstep_equals_inprocess "integration;slow" 240
                        test_rational_lockstep.py)
 ffrig_integration_test(tuner_log_live_watch_agree "integration;slow" 120 test_tuner_sources.py)

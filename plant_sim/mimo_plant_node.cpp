@@ -1,0 +1,192 @@
+#include "mimo_plant_node.hpp"
+
+#include <fmt/format.h>
+#include <poll.h>
+#include <ffrig_lcm/plant_input_t.hpp>
+#include <ffrig_lcm/plant_output_t.hpp>
+
+#include <array>
+#include <cerrno>
+#include <ctime>
+#include <memory>
+
+#include "ffrig/errors.hpp"
+
+#include "ffrig/rig/clocks.hpp"
+#include "ffrig/rig/shutdown.hpp"
+
+namespace ffrig::rig {
+
+struct MimoPlantNode::Impl {
+  // One axis: its bus, what it received for the sample the plant stands at, what it was answered.
+  struct Axis {
+    Axis(const PlantAxisBus& b, const AuthSettings& auth, const LcmSettings& lcm)
+        : name(b.name),
+          bus(b.bus),
+          heartbeat(b.heartbeat),
+          in(&b.bus->of(channel::kPlantInput)),
+          out(&b.bus->sender(channel::kPlantOutput)),
+          signer(auth),
+          verifier(auth, "ffrig-plant", b.heartbeat, lcm.bounds) {}
+    std::string name;
+    RigBus* bus;
+    Heartbeat* heartbeat;
+    lcm::LCM* in;
+    lcm::LCM* out;
+    Signer signer;
+    Verifier verifier;
+    Impl* node = nullptr;
+    std::size_t index = 0;
+    bool has_u = false;        // u(next_k) of this axis is in
+    std::int64_t u_utime = 0;  // of that u
+    void on_input_thunk(const lcm::ReceiveBuffer* rb, const std::string&) noexcept {
+      try {
+        node->on_input(*this, rb);
+      } catch (const std::exception& e) {
+        heartbeat->count_decode_error();
+        fmt::print(stderr, "ffrig-plant: error handling {} of axis {}: {}\n", channel::kPlantInput,
+                   name, e.what());
+      }
+    }
+    ffrig_lcm::plant_input_t msg{};
+    ffrig_lcm::plant_output_t answer{};
+    std::array<std::uint8_t, 128 + kTrailerBytes> buffer{};
+  };
+
+  Impl(MimoPlant p, const std::vector<PlantAxisBus>& buses, std::uint64_t r, std::int64_t n,
+       const AuthSettings& auth, const LcmSettings& lcm)
+      : plant(std::move(p)), realization(r), samples(n) {
+    if (buses.size() != plant.axes())
+      throw ConfigError(
+          fmt::format("{} axis buses for a {}-axis plant", buses.size(), plant.axes()));
+    for (const PlantAxisBus& b : buses) {
+      axes.push_back(std::make_unique<Axis>(b, auth, lcm));
+      Axis& a = *axes.back();
+      a.node = this;
+      a.index = axes.size() - 1;
+      lcm::Subscription* s = a.in->subscribe(channel::kPlantInput, &Axis::on_input_thunk, &a);
+      s->setQueueCapacity(static_cast<int>(lcm.queue_capacity));
+      fds.push_back({a.in->getFileno(), POLLIN, 0});
+    }
+    u.assign(axes.size(), 0.0);
+    y.assign(axes.size(), 0.0);
+  }
+
+  void on_input(Axis& axis, const lcm::ReceiveBuffer* rb) {
+    axis.heartbeat->count_received();
+    const long size = axis.verifier.accept(rb, channel::kPlantInput);
+    if (size < 0) return;
+    ffrig_lcm::plant_input_t& m = axis.msg;
+    if (m.decode(rb->data, 0, static_cast<int>(size)) < 0) {
+      axis.heartbeat->count_decode_error();
+      if (axis.heartbeat->decode_errors() <= 10)
+        fmt::print(stderr, "ffrig-plant: a message on {} of axis {} does not decode\n",
+                   channel::kPlantInput, axis.name);
+      return;
+    }
+    if (m.task != task) {
+      if (m.k != 0) {
+        ignore(axis, "u(k) of task {} at k = {}: the task did not start at k = 0 here");
+        return;
+      }
+      begin_task(m.task);
+    }
+    if (m.k == next_k - 1 && next_k > 0 && !axis.has_u) {
+      // This axis did not get y(k): answer it again without stepping the plant.
+      answer(axis, m.utime, 1);
+      return;
+    }
+    if (m.k != next_k) {
+      ignore(axis, m.k < next_k ? "an old u of task {} at k = {}: the plant does not step back"
+                                : "u of task {} at k = {} ahead of the plant: not stepped over");
+      return;
+    }
+    // u(next_k) of this axis (a resend before the step only refreshes its utime).
+    u[axis.index] = m.u;
+    axis.u_utime = m.utime;
+    if (!axis.has_u) {
+      axis.has_u = true;
+      ++arrived;
+    }
+    if (arrived < axes.size()) return;
+    plant.step(u.data(), y.data());
+    ++next_k;
+    arrived = 0;
+    for (auto& a : axes) {
+      a->has_u = false;
+      answer(*a, a->u_utime, 0);
+      // The task's last sample answered: idle until the next task (a repeat is still answered).
+      if (next_k == samples) a->heartbeat->set_state(state::kIdle);
+    }
+  }
+
+  void begin_task(std::int64_t t) {
+    task = t;
+    next_k = 0;
+    arrived = 0;
+    for (auto& a : axes) {
+      a->has_u = false;
+      a->heartbeat->set_task(t);
+      a->heartbeat->set_state(state::kRunningTask);
+    }
+    plant.begin_task(static_cast<std::uint64_t>(t), realization);
+  }
+
+  void answer(Axis& axis, std::int64_t u_utime, std::int8_t repeated) {
+    ffrig_lcm::plant_output_t& o = axis.answer;
+    o.task = task;
+    o.k = next_k - 1;
+    o.y = y[axis.index];
+    o.u_utime = u_utime;
+    o.repeated = repeated;
+    o.utime = utime_now();
+    const int n = o.encode(axis.buffer.data(), 0, static_cast<int>(axis.buffer.size()));
+    if (n > 0)
+      axis.signer.publish_encoded(*axis.out, channel::kPlantOutput, axis.buffer.data(),
+                                  static_cast<std::size_t>(n), axis.buffer.size());
+  }
+
+  // `what` is a format string of (task, k); printed for the first 10 only (it allocates).
+  void ignore(const Axis& axis, const char* what) {
+    ++ignored;
+    if (ignored <= 10)
+      fmt::print(stderr,
+                 "ffrig-plant: axis {}: ignored {} (the plant stands at k = {} of task {}); {} "
+                 "so far\n",
+                 axis.name, fmt::format(fmt::runtime(what), axis.msg.task, axis.msg.k), next_k,
+                 task, ignored);
+  }
+
+  MimoPlant plant;
+  std::uint64_t realization;
+  std::int64_t samples;
+  std::vector<std::unique_ptr<Axis>> axes;
+  std::vector<pollfd> fds;  // every axis's u instance
+  std::vector<double> u, y;
+  std::int64_t task = -1, next_k = 0, ignored = 0;
+  std::size_t arrived = 0;  // axes whose u(next_k) is in
+};
+
+MimoPlantNode::MimoPlantNode(MimoPlant plant, std::vector<PlantAxisBus> axes,
+                             std::uint64_t realization, std::int64_t samples,
+                             const AuthSettings& auth, const LcmSettings& lcm)
+    : impl_(std::make_unique<Impl>(std::move(plant), axes, realization, samples, auth, lcm)) {}
+MimoPlantNode::~MimoPlantNode() = default;
+
+bool MimoPlantNode::serve_until_shutdown() {
+  std::vector<pollfd>& fds = impl_->fds;
+  while (!shutdown_requested()) {
+    timespec ts{0, 100'000'000};
+    const int rc = ppoll(fds.data(), fds.size(), &ts, nullptr);
+    if (rc < 0 && errno != EINTR) return false;
+    for (std::size_t a = 0; a < fds.size() && rc > 0; ++a)
+      if ((fds[a].revents & POLLIN) != 0 && impl_->axes[a]->in->handle() != 0) {
+        fmt::print(stderr, "ffrig-plant: LCM handle failed on axis {}'s bus\n",
+                   impl_->axes[a]->name);
+        return false;
+      }
+  }
+  return true;
+}
+
+}  // namespace ffrig::rig

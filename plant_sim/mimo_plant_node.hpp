@@ -1,0 +1,49 @@
+// ffrig-plant's node for a multi-axis stage (issue 26): one coupled MimoPlant (core, the physics
+// MimoLoop runs in-process) answering every axis's controller on that axis's bus
+// (axis_bus_url). The plant steps (task, k) once, when u(k) of every axis has come, and then
+// answers each axis with its y(k): the axes run in lockstep with each other whatever the clock.
+// Per axis as ffrig-plant does for one: a new task id restarts the plant from rest with the noise
+// streams of (seed, realization, task) (every axis must start it at k = 0); a repeat of u(k)
+// after the step is answered again without stepping (repeated = 1); an old u, one ahead of the
+// plant, or a task that did not start at k = 0 is counted and not answered. Each axis's bus has
+// its own verifier (authentication, bounds) and signer. Allocation-free per message.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ffrig/mimo_plant.hpp"
+#include "ffrig/rig/auth.hpp"
+#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/heartbeat.hpp"
+#include "ffrig/rig/settings.hpp"
+
+namespace ffrig::rig {
+
+/// One axis's end of the plant: its bus and heartbeat (owned by the program).
+struct PlantAxisBus {
+  std::string name;  ///< the axis's name (messages)
+  RigBus* bus;
+  Heartbeat* heartbeat;
+};
+
+class MimoPlantNode {
+ public:
+  /// Subscribes to FFRIG_PLANT_U on every axis's bus (its own port); y goes out on each axis's
+  /// FFRIG_PLANT_Y. `samples` is N of a task (after the last the plant is idle).
+  MimoPlantNode(MimoPlant plant, std::vector<PlantAxisBus> axes, std::uint64_t realization,
+                std::int64_t samples, const AuthSettings& auth, const LcmSettings& lcm);
+  ~MimoPlantNode();
+  MimoPlantNode(const MimoPlantNode&) = delete;
+  MimoPlantNode& operator=(const MimoPlantNode&) = delete;
+
+  /// Serves every axis's u until a shutdown signal; false if LCM failed.
+  bool serve_until_shutdown();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ffrig::rig

@@ -1,0 +1,133 @@
+#include "ffrig/rig/mimo_rig.hpp"
+
+#include <fmt/format.h>
+
+#include "ffrig/errors.hpp"
+#include "ffrig/mimo_config.hpp"
+
+namespace ffrig::rig {
+
+std::size_t MimoRig::axis_index(const std::string& axis) const {
+  std::string names;
+  for (std::size_t a = 0; a < model.axis_names.size(); ++a) {
+    if (model.axis_names[a] == axis) return a;
+    names += (a ? ", " : "") + model.axis_names[a];
+  }
+  throw ConfigError(fmt::format("{}: no axis named '{}' (the axes are {})", path, axis, names));
+}
+
+MimoAxisSetup MimoRig::axis_setup(std::size_t a) const {
+  MimoAxisSetup s;
+  s.model = model;
+  s.axis = a;
+  s.reference = reference;
+  return s;
+}
+
+// Axis a's one-axis view: what its controller checks and announces, what its task files hold.
+// Its row of Cff is one basis of the row's functions, each named as in theta's names
+// ("a[x,y]"), over theta_a (its entries' parameters in order).
+RigConfig axis_view(const RigConfig& base, const MimoRig& rig, std::size_t a) {
+  RigConfig c = base;
+  const std::vector<std::string> names = rig.model.cff.names(rig.model.axis_names);
+  std::vector<BasisFunction> row;
+  Eigen::VectorXd theta(0);
+  for (std::size_t e = 0; e < rig.model.cff.entries().size(); ++e) {
+    const CffEntry& entry = rig.model.cff.entries()[e];
+    if (entry.row != a) continue;
+    for (std::size_t i = 0; i < entry.basis.size(); ++i) {
+      BasisFunction f = entry.basis.functions()[i];
+      f.name = names[rig.model.cff.offset(e) + i];
+      row.push_back(std::move(f));
+      theta.conservativeResize(theta.size() + 1);
+      theta[theta.size() - 1] =
+          rig.theta_init[static_cast<Eigen::Index>(rig.model.cff.offset(e) + i)];
+    }
+  }
+  if (row.empty())
+    throw ConfigError(
+        fmt::format("{}: axis {} has no entry of Cff in its row (no feedforward to "
+                    "tune for its drive)",
+                    rig.path, rig.name(a)));
+  c.basis = Basis(std::move(row));
+  c.theta_init = theta;
+  c.theta0 = theta;  // only its size matters here: the plant process has the true stage
+  c.feedback = rig.model.feedback[a * rig.model.axes() + a];
+  c.noise.lambda = rig.noise.lambda.at(a);
+  c.samples = rig.samples;
+  c.tasks = rig.tasks;
+  c.seed = rig.seed;
+  c.estimator = rig.estimator;
+  return c;
+}
+
+namespace {
+
+// Row a's part of the stacked limits (the shared max_relative_step and interval_steps kept).
+UpdateLimits row_limits(const UpdateLimits& stacked, const std::vector<std::size_t>& rows) {
+  UpdateLimits l = stacked;
+  const auto pick = [&](const Eigen::VectorXd& v) {
+    if (v.size() == 0) return v;
+    Eigen::VectorXd out(static_cast<Eigen::Index>(rows.size()));
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      out[static_cast<Eigen::Index>(i)] = v[static_cast<Eigen::Index>(rows[i])];
+    return out;
+  };
+  l.lower = pick(stacked.lower);
+  l.upper = pick(stacked.upper);
+  l.min_step = pick(stacked.min_step);
+  if (!stacked.sign.empty()) {
+    l.sign.clear();
+    for (std::size_t i : rows) l.sign.push_back(stacked.sign.at(i));
+  }
+  return l;
+}
+
+}  // namespace
+
+std::vector<std::size_t> row_indices(const CffStructure& cff, std::size_t axis) {
+  std::vector<std::size_t> rows;
+  for (std::size_t e = 0; e < cff.entries().size(); ++e)
+    if (cff.entries()[e].row == axis)
+      for (std::size_t i = 0; i < cff.entries()[e].basis.size(); ++i)
+        rows.push_back(cff.offset(e) + i);
+  return rows;
+}
+
+bool is_multi_axis_config(const std::string& path, const std::vector<std::string>& overrides) {
+  const LoadedConfig c = load_config(path, overrides);
+  return c.rig.mimo && c.rig.mimo->size() > 1;
+}
+
+MimoRig load_mimo_rig(const std::string& path, const std::vector<std::string>& overrides) {
+  const LoadedConfig base = load_config(path, overrides);
+  if (!base.rig.mimo || base.rig.mimo->size() < 2)
+    throw ConfigError(
+        fmt::format("{}: not a multi-axis stage (it needs [[axes]] of 2 or more)", path));
+  const MimoConfig& m = *base.rig.mimo;
+  MimoRig rig;
+  rig.path = path;
+  rig.process = base.process;
+  rig.model = mimo_loop_model(m);
+  rig.noise = mimo_noise(base.rig);
+  rig.reference = mimo_reference_signals(base.rig);
+  rig.theta_init = mimo_theta_init(m);
+  rig.estimator = mimo_estimator_config(base.rig);
+  rig.seed = base.rig.seed;
+  rig.tasks = base.rig.tasks;
+  rig.samples = base.rig.samples;
+  const UpdateLimits limits = mimo_limits(m, base.rig.limits);
+  for (std::size_t a = 0; a < m.size(); ++a) {
+    LoadedConfig axis;
+    axis.path = path;
+    axis.process = base.process;
+    axis.rig = axis_view(base.rig, rig, a);
+    axis.rig.limits = row_limits(limits, row_indices(rig.model.cff, a));
+    axis.rig.reference = m.axes[a].reference;
+    axis.rig.mimo.reset();
+    rig.axes.push_back(std::move(axis));
+  }
+  return rig;
+}
+
+}  // namespace ffrig::rig
