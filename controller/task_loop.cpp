@@ -37,6 +37,18 @@ double percentile(const std::vector<std::int64_t>& sorted, double p) {
   return static_cast<double>(sorted[i]) / 1000.0;
 }
 
+// The monotonic time of the plant's step whose answer came at `received_ns` (monotonic) and
+// carries the plant's CLOCK_REALTIME stamp `utime` [us]: the same instant on every axis's host
+// (its clock synchronised), whatever the bus's delay to this one.
+std::int64_t agreed_t0(std::int64_t received_ns, std::int64_t utime) {
+  const std::int64_t now_mono = monotonic_ns();
+  const std::int64_t now_real_us = utime_now();
+  const std::int64_t t0 = now_mono - (now_real_us - utime) * 1000;
+  // A stamp from the future (clocks apart) or older than the answer's arrival by more than a
+  // second is not believed: the arrival stands in.
+  return t0 > received_ns || received_ns - t0 > kNsPerS ? received_ns : t0;
+}
+
 }  // namespace
 
 TaskLoop::TaskLoop(ControllerPorts ports, const AuthSettings& auth, ServoBlocks& blocks,
@@ -87,6 +99,7 @@ void TaskLoop::on_output(const lcm_recv_buf_t* rb, const char* channel) noexcept
     got_y_ = true;
     y_ = output_.y;
     y_ns_ = now;
+    y_utime_ = output_.utime;
   } else {
     ++stale_y_;
   }
@@ -159,7 +172,12 @@ TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
   latency_count_ = 0;
   std::fill(answered_.begin(), answered_.end(), 0);
   begin_counting_allocations();
-  const std::int64_t t0 = monotonic_ns() + (realtime ? 1'000'000 : 0);
+  std::int64_t t0 = monotonic_ns() + (realtime ? 1'000'000 : 0);
+  // A multi-axis rig: every axis's controller on one schedule, the plant's: u(0) goes out at
+  // once, and t0 is the moment the plant stepped k = 0 (y(0)'s utime, the same stamp on every
+  // axis's bus), on this host's monotonic clock (agreed_t0).
+  const bool plant_schedule = realtime && axis_;
+  if (plant_schedule) t0 = monotonic_ns();
   std::int64_t last_y_ns = t0;
   for (std::int64_t k = 0; k < n; ++k) {
     if (shutdown_requested()) {
@@ -172,7 +190,7 @@ TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
     // loop catches up by itself. In both clocks the loop then waits for y(k) itself, re-sending
     // u(k) while it is missing: the data of a sample never depend on when it arrived, and a
     // realtime session gives lockstep's theta sequence bit for bit. Lateness is only counted.
-    if (realtime) sleep_until(t0 + k * Ts_ns_);
+    if (realtime && !(plant_schedule && k == 0)) sleep_until(t0 + k * Ts_ns_);
     kill_point_.at(task, k);
     k_ = k;
     got_y_ = false;
@@ -203,6 +221,7 @@ TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
       break;
     }
     last_y_ns = y_ns_;
+    if (plant_schedule && k == 0) t0 = agreed_t0(y_ns_, y_utime_);
     // Late: y(k) came after the next tick was due. Counted and marked, never held.
     const std::int64_t behind = y_ns_ - (t0 + (k + 1) * Ts_ns_);
     const bool late = realtime && behind > 0;

@@ -78,6 +78,7 @@ class TaskLoop {
   bool got_y_ = false;
   double y_ = 0.0;
   std::int64_t y_ns_ = 0;
+  std::int64_t y_utime_ = 0;  // the plant's stamp of y(k) [us, CLOCK_REALTIME]
   std::int64_t stale_y_ = 0;
   std::vector<std::int64_t> latency_ns_;  // u->y of every answered sample, late ones too
   std::vector<std::int64_t> sent_ns_;     // when u(k) was sent, per k

@@ -112,6 +112,7 @@ struct MimoPlantNode::Impl {
     plant.step(u.data(), y.data());
     ++next_k;
     arrived = 0;
+    step_utime = utime_now();  // one stamp for every axis: the step's instant (agreed_t0)
     for (auto& a : axes) {
       a->has_u = false;
       answer(*a, a->u_utime, 0);
@@ -139,7 +140,7 @@ struct MimoPlantNode::Impl {
     o.y = y[axis.index];
     o.u_utime = u_utime;
     o.repeated = repeated;
-    o.utime = utime_now();
+    o.utime = step_utime;
     const int n = o.encode(axis.buffer.data(), 0, static_cast<int>(axis.buffer.size()));
     if (n > 0)
       axis.signer.publish_encoded(*axis.out, channel::kPlantOutput, axis.buffer.data(),
@@ -164,7 +165,8 @@ struct MimoPlantNode::Impl {
   std::vector<pollfd> fds;  // every axis's u instance
   std::vector<double> u, y;
   std::int64_t task = -1, next_k = 0, ignored = 0;
-  std::size_t arrived = 0;  // axes whose u(next_k) is in
+  std::int64_t step_utime = 0;  // [us] when the plant stepped the sample last answered
+  std::size_t arrived = 0;      // axes whose u(next_k) is in
 };
 
 MimoPlantNode::MimoPlantNode(MimoPlant plant, std::vector<PlantAxisBus> axes,

@@ -43,6 +43,8 @@ ffrig_integration_test(mimo_lockstep_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py examples/gantry/gantry.toml 4)
 ffrig_integration_test(mimo3_lockstep_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py tests/gantry/gantry3.toml 3)
+ffrig_integration_test(mimo_realtime_equals_inprocess "integration;slow" 300
+                       test_mimo_lockstep.py examples/gantry/gantry.toml 3 realtime)
 ffrig_integration_test(rational_lockstep_equals_inprocess "integration;slow" 240
                        test_rational_lockstep.py)
 ffrig_integration_test(tuner_log_live_watch_agree "integration;slow" 120 test_tuner_sources.py)

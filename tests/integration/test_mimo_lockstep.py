@@ -1,9 +1,10 @@
 """A multi-axis stage on the real rig (issue 26): one ffrig-plant for the coupled stage, a
 ffrig-controller and a ffrig-logger per axis (each on its axis's bus), one ffrig-tuner --watch;
-in lockstep its theta sequence (the axes' rows put back in the stacked order) equals the
+in lockstep (or with `realtime`, every controller on the plant's schedule) its theta sequence (the axes' rows put back in the stacked order) equals the
 in-process multi-axis loop's (mimo_inprocess_thetas) bit for bit, every update applied on every
-axis, every task file complete. Argument: the config (examples/gantry/gantry.toml or the
-three-axis tests/gantry/gantry3.toml) and the task count."""
+axis, every task file complete. Arguments: the config (examples/gantry/gantry.toml or the
+three-axis tests/gantry/gantry3.toml), the task count, and `realtime` for the realtime clock
+(lateness is counted per axis and only counted: the same bits)."""
 import json
 import os
 import re
@@ -13,6 +14,7 @@ import rig
 
 source = os.path.join(rig.SOURCE, sys.argv[1])
 tasks = int(sys.argv[2]) if len(sys.argv) > 2 else 4
+clock = sys.argv[3] if len(sys.argv) > 3 else "lockstep"
 work = rig.Workdir("mimo-lockstep")
 with open(source) as f:
     text = f.read()
@@ -32,6 +34,7 @@ session_id = "{rig.SESSION_ID}"
 
 [controller]
 theta_timeout = 30.0
+clock = "{clock}"
 
 [logger]
 dir = "{work.file('log')}"
@@ -100,4 +103,6 @@ for a in axes:
               len(index["tasks"]) == tasks, f"axis {a}: every task file complete")
     for t in summaries[a]["tasks"]:
         rig.check(t["loop_allocations"] == 0, f"axis {a} task {t['task']}: no heap call in the loop")
+    print(f"axis {a}: {clock}, late ticks per task {[t['overruns'] for t in summaries[a]['tasks']]}",
+          flush=True)
 print("PASS")
