@@ -37,17 +37,21 @@ class Bus:
             raise RigError(f"--netns {name!r}: use letters, digits, '-', '_' or '.' (at most 40)")
         self.name, self.hosts, self.host_bus = name, hosts, host_bus
         self.added_host_route = False
+        # --hosts on a multi-axis stage: a host of its own for each axis's controller
+        # ("controller-x", ...), set before create() (multi_axis.py).
+        self.extra_hosts = []
         ttl = 1 if hosts else 0
         self.url = f"udpm://{GROUP}?ttl={ttl}"
 
     def to_state(self):
         return {"name": self.name, "hosts": self.hosts, "host_bus": self.host_bus,
-                "added_host_route": self.added_host_route}
+                "added_host_route": self.added_host_route, "extra_hosts": self.extra_hosts}
 
     @staticmethod
     def from_state(s):
         b = Bus(s["name"], s["hosts"], s["host_bus"])
         b.added_host_route = s.get("added_host_route", False)
+        b.extra_hosts = s.get("extra_hosts", [])
         return b
 
     def has_host_route(self):
@@ -79,8 +83,12 @@ class Bus:
         if self.host_bus:
             return []
         if self.hosts:
-            return [f"{self.name}-{h}" for h in PROCESSES + ["lab", "net"]]
+            return [f"{self.name}-{h}" for h in self.host_names() + ["net"]]
         return [self.name]
+
+    def host_names(self):
+        """--hosts: every host on the bridge (the processes', the extra ones, the lab's)."""
+        return PROCESSES + self.extra_hosts + ["lab"]
 
     def prefix(self, process):
         """Command prefix that runs a program on `process`'s host (as the calling user)."""
@@ -120,8 +128,10 @@ class Bus:
             net = f"{self.name}-net"
             run(ip + ["-n", net, "link", "add", "br0", "type", "bridge", "mcast_snooping", "0"])
             run(ip + ["-n", net, "link", "set", "br0", "up"])
-            for i, h in enumerate(PROCESSES + ["lab"]):
-                ns, port = f"{self.name}-{h}", f"p-{h}"
+            for i, h in enumerate(self.host_names()):
+                # A link's name has at most 15 characters: the extra hosts' ports by number.
+                port = f"p-{h}" if h in PROCESSES + ["lab"] else f"p-x{i}"
+                ns = f"{self.name}-{h}"
                 run(ip + ["-n", net, "link", "add", port, "type", "veth", "peer", "name", "eth0",
                           "netns", ns])
                 run(ip + ["-n", net, "link", "set", port, "master", "br0", "up"])
@@ -170,5 +180,6 @@ class Bus:
         if self.host_bus:
             return "the host's network"
         if self.hosts:
-            return f"{len(PROCESSES)} hosts (namespaces {self.name}-*) on a bridge"
+            return (f"{len(PROCESSES) + len(self.extra_hosts)} hosts (namespaces {self.name}-*) "
+                    "on a bridge")
         return f"network namespace {self.name}"

@@ -17,7 +17,7 @@ from .processes import (ensure_built, first_dead, need_binaries, process_args, s
 from .outcome import say_feedback, say_warnings_and_failures, session_ok
 from .report import report_and_plot, say_report
 from .session import Session, command_line_overrides, settings
-from . import view
+from . import multi_axis, view
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
@@ -156,6 +156,9 @@ def cmd_demo(args):
     session = Session(args, method)  # sessions/<date>-<time>-<method>
     session.write_config(args, bus)
     s = session.settings
+    axes = multi_axis.axis_names(s)
+    if axes:  # a multi-axis stage: a controller and a logger per axis (multi_axis.py)
+        return multi_axis.demo(session, bus, axes)
     say(f"rig: {s['rig']['tasks']} tasks, method {s['tuning']['method']}, "
         f"{s['controller']['clock']}, on {bus.where()}; session {session.dir}")
     say_feedback(s)

@@ -1,7 +1,7 @@
 """A multi-axis stage on the real rig (issue 26): one ffrig-plant for the coupled stage, a
 ffrig-controller and a ffrig-logger per axis (each on its axis's bus), one ffrig-tuner --watch;
-in lockstep (or with `realtime`, every controller on the plant's schedule) its theta sequence (the axes' rows put back in the stacked order) equals the
-in-process multi-axis loop's (mimo_inprocess_thetas) bit for bit, every update applied on every
+in lockstep (or with `realtime`, every controller on the plant's schedule) its theta sequence
+(the axes' rows put back in the stacked order) equals the in-process multi-axis loop's (mimo_inprocess_thetas) bit for bit, every update applied on every
 axis, every task file complete. Arguments: the config (examples/gantry/gantry.toml or the
 three-axis tests/gantry/gantry3.toml), the task count, and `realtime` for the realtime clock
 (lateness is counted per axis and only counted: the same bits)."""
@@ -102,7 +102,8 @@ for a in axes:
     rig.check(all(t["complete"] and t["missing"] == 0 for t in index["tasks"]) and
               len(index["tasks"]) == tasks, f"axis {a}: every task file complete")
     for t in summaries[a]["tasks"]:
-        rig.check(t["loop_allocations"] == 0, f"axis {a} task {t['task']}: no heap call in the loop")
-    print(f"axis {a}: {clock}, late ticks per task {[t['overruns'] for t in summaries[a]['tasks']]}",
-          flush=True)
+        rig.check(t["loop_allocations"] == 0,
+                  f"axis {a} task {t['task']}: no heap call in the loop")
+    late = [t["overruns"] for t in summaries[a]["tasks"]]
+    print(f"axis {a}: {clock}, late ticks per task {late}", flush=True)
 print("PASS")
