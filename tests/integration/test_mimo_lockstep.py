@@ -1,8 +1,9 @@
 """A multi-axis stage on the real rig (issue 26): one ffrig-plant for the coupled stage, a
 ffrig-controller and a ffrig-logger per axis (each on its axis's bus), one ffrig-tuner --watch;
 in lockstep (or with `realtime`, every controller on the plant's schedule) its theta sequence
-(the axes' rows put back in the stacked order) equals the in-process multi-axis loop's (mimo_inprocess_thetas) bit for bit, every update applied on every
-axis, every task file complete. Arguments: the config (examples/gantry/gantry.toml or the
+(the axes' rows put back in the stacked order) equals the in-process multi-axis loop's
+(mimo_inprocess_thetas) bit for bit, every update applied on every axis, every task file
+complete. Arguments: the config (examples/gantry/gantry.toml or the
 three-axis tests/gantry/gantry3.toml), the task count, and `realtime` for the realtime clock
 (lateness is counted per axis and only counted: the same bits)."""
 import json
