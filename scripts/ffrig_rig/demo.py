@@ -12,8 +12,8 @@ from .errors import Interrupted, RigError, on_signal, say
 from .evaluate import (add_to_report, evaluation_args, evaluation_row, final_theta,
                        say_evaluation)
 from .processes import died as process_died
-from .processes import (ensure_built, first_dead, need_binaries, process_args, start, stop,
-                        wait_ready)
+from .processes import (ensure_built, first_dead, need_binaries, process_args, start,
+                        tear_down, wait_ready)
 from .outcome import say_feedback, say_warnings_and_failures, session_ok
 from .report import report_and_plot, say_report
 from .session import Session, command_line_overrides, settings
@@ -95,12 +95,7 @@ def run_processes(session, bus, processes, args=None):
         say(f"rig: {e}")
         code = 1
     finally:
-        for sig in SIGNALS:
-            signal.signal(sig, signal.SIG_IGN)
-        codes = stop(procs)
-        bus.destroy()
-        for sig in SIGNALS:
-            signal.signal(sig, signal.SIG_DFL)
+        codes = tear_down(procs, bus, SIGNALS)
     unclean = {p: c for p, c in codes.items()
                if p in layout.PROCESSES and p != died and c not in (0, None) and code == 0}
     if unclean:

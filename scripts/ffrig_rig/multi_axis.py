@@ -9,7 +9,7 @@ import signal
 import time
 
 from .errors import Interrupted, RigError, on_signal, say
-from .processes import died, first_dead, start, stop
+from .processes import died, first_dead, start, tear_down
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
@@ -103,12 +103,7 @@ def run_multi_axis(session, bus, axes, timeout=600):
         say(f"rig: {e}")
         code = 1
     finally:
-        for sig in SIGNALS:
-            signal.signal(sig, signal.SIG_IGN)
-        codes = stop(procs)
-        bus.destroy()
-        for sig in SIGNALS:
-            signal.signal(sig, signal.SIG_DFL)
+        codes = tear_down(procs, bus, SIGNALS)
     unclean = {p: c for p, c in codes.items() if c not in (0, None) and code == 0}
     if unclean:
         say(f"rig: processes that did not stop cleanly: {unclean}")

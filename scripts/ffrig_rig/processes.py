@@ -103,6 +103,18 @@ def stop(procs, timeout=5.0):
     return {name: p.returncode for name, p in procs.items()}
 
 
+def tear_down(procs, bus, signals):
+    """After a session: `signals` ignored while every process is stopped (stop()) and the bus's
+    namespaces removed, then back to their defaults; returns the exit codes."""
+    for sig in signals:
+        signal.signal(sig, signal.SIG_IGN)
+    codes = stop(procs)
+    bus.destroy()
+    for sig in signals:
+        signal.signal(sig, signal.SIG_DFL)
+    return codes
+
+
 def how_it_ended(returncode):
     if returncode < 0:
         return f"killed by {signal.Signals(-returncode).name}"
