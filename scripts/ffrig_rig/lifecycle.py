@@ -13,7 +13,7 @@ from .errors import RigError, say
 from .outcome import say_feedback
 from .processes import died, ensure_built, first_dead, need_binaries, process_args, start, stop
 from .session import Session
-from . import view
+from . import multi_axis, view
 
 
 def state_path(name):
@@ -42,15 +42,19 @@ def cmd_up(args):
     session.write_config(args, bus)
     say_feedback(session.settings)
     wanted = [p for p in layout.PROCESSES if p not in (args.without or [])]
+    axes = multi_axis.axis_names(session.settings)
     procs = {}
     try:
         bus.create()
+        if axes:  # a multi-axis stage: a logger and a controller per axis (multi_axis.py)
+            multi_axis.start_all(session, bus, axes, procs)
+            wanted = []
         for p in wanted:
             if p == "controller" and view.wanted(args):  # the page sees the session from task 0
                 view.start_view(args, bus, session, procs,
                                 host="lab" if bus.hosts else "controller")
             procs[p] = start(bus, session, p, process_args(session, p, args.tuner))
-        if view.wanted(args) and "view" not in procs:  # --without controller
+        if view.wanted(args) and "view" not in procs and not axes:  # --without controller
             view.start_view(args, bus, session, procs, host="lab" if bus.hosts else "controller")
         time.sleep(0.5)
         dead = first_dead(procs, [p for p in wanted if p != "controller"])
@@ -63,8 +67,9 @@ def cmd_up(args):
     os.makedirs(layout.STATE_DIR, exist_ok=True)
     with open(state_path(name), "w") as f:
         json.dump({"bus": bus.to_state(), "session": session.dir, "config": session.config,
-                   "url": bus.url, "pids": {p: q.pid for p, q in procs.items()}}, f, indent=1)
-    say(f"rig: up as {name!r} ({', '.join(wanted)}); session {session.dir}")
+                   "url": bus.url, "pids": {p: q.pid for p, q in procs.items()}, "axes": axes},
+                  f, indent=1)
+    say(f"rig: up as {name!r} ({', '.join(procs)}); session {session.dir}")
     say("rig: scripts/rig status | spy | replay LOG | down" +
         (f" (with --netns {name})" if name != "ffrig" else ""))
     return 0
@@ -161,6 +166,9 @@ def cmd_status(args):
         say(f"  ffrig-{p:<11} pid {pid:<8} {'alive' if alive(pid) else 'not running'}")
     for line in index_lines(state["session"]):
         say(f"  {line}")
+    for a in state.get("axes", []):  # a multi-axis rig: each axis's logger's own folder
+        for line in index_lines(os.path.join(state["session"], a)):
+            say(f"  axis {a}: {line}")
     cmd = bus.prefix("lab" if bus.hosts else "controller") + [
         layout.program("ffrig-status"), "--config", state["config"], "--wait", str(args.wait)]
     # A controller that ran its session and exited is finished, not missing: a normal state.
@@ -171,8 +179,24 @@ def cmd_status(args):
         cmd += ["--finished", f"controller={done}"]
     if args.json:
         cmd.append("--json")
+    if state.get("axes"):
+        return axes_status(state, cmd)
     p = subprocess.run(cmd, capture_output=True, text=True)
     sys.stdout.write(p.stdout)
     if p.returncode == 2:
         sys.stderr.write(p.stderr)
     return p.returncode
+
+
+def axes_status(state, cmd):
+    """A multi-axis rig: ffrig-status on each axis's bus, its lines headed by the axis."""
+    code = 0
+    for i, a in enumerate(state["axes"]):
+        p = subprocess.run(cmd + ["--lcm-url", multi_axis.axis_url(state["url"], i)],
+                           capture_output=True, text=True)
+        for line in p.stdout.splitlines():
+            say(f"axis {a}: {line}")
+        if p.returncode == 2:
+            sys.stderr.write(p.stderr)
+        code = max(code, p.returncode)
+    return code

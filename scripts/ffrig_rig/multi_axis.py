@@ -55,33 +55,50 @@ def controller_hosts(bus, axes):
     return hosts
 
 
+def start_all(session, bus, axes, procs):
+    """Into `procs`: the plant, the tuner and a logger per axis, then (once those stayed up) a
+    controller per axis, each axis's controller on its host (controller_hosts)."""
+    cfg = session.config
+    controller_host = controller_hosts(bus, axes)
+    procs["plant"] = start(bus, session, "plant", ["--config", cfg])
+    procs["tuner"] = start(bus, session, "tuner", ["--config", cfg, "--watch", "--json-out",
+                                                   session.file("tuner.jsonl")])
+    for a in axes:
+        procs[f"logger_{a}"] = start(bus, session, f"logger_{a}",
+                                     ["--config", cfg, "--axis", a, "--dir", session.dir],
+                                     tool="ffrig-logger", host="logger")
+    time.sleep(0.5)
+    dead = first_dead(procs, list(procs))
+    if dead:
+        raise died(session, dead, procs[dead], "failed at start")
+    for a in axes:
+        procs[f"controller_{a}"] = start(
+            bus, session, f"controller_{a}",
+            ["--config", cfg, "--axis", a, "--summary", session.file(f"controller_{a}.json")],
+            tool="ffrig-controller", host=controller_host[a])
+
+
+def axis_url(url, axis):
+    """Axis `axis`'s bus (axis_bus_url, rig/include/ffrig/rig/bus_url.hpp): the URL's group at
+    port + 4 axis."""
+    if axis == 0 or not url.startswith("udpm://"):
+        return url
+    address, _, options = url[len("udpm://"):].partition("?")
+    group, _, port = address.rpartition(":") if ":" in address else (address, "", "7667")
+    url_of_axis = f"udpm://{group or '239.255.76.67'}:{int(port) + 4 * axis}"
+    return url_of_axis + (f"?{options}" if options else "")
+
+
 def run_multi_axis(session, bus, axes, timeout=600):
     """Plant, tuner, a logger per axis, then a controller per axis, until every controller
     ends; everything stopped. Returns the exit code (0: every controller exited 0 and every
     process stopped cleanly)."""
     procs, code = {}, 1
-    cfg = session.config
-    controller_host = controller_hosts(bus, axes)
     for sig in SIGNALS:
         signal.signal(sig, on_signal)
     try:
         bus.create()
-        procs["plant"] = start(bus, session, "plant", ["--config", cfg])
-        procs["tuner"] = start(bus, session, "tuner", ["--config", cfg, "--watch", "--json-out",
-                                                       session.file("tuner.jsonl")])
-        for a in axes:
-            procs[f"logger_{a}"] = start(bus, session, f"logger_{a}",
-                                         ["--config", cfg, "--axis", a, "--dir", session.dir],
-                                         tool="ffrig-logger", host="logger")
-        time.sleep(0.5)
-        dead = first_dead(procs, list(procs))
-        if dead:
-            raise died(session, dead, procs[dead], "failed at start")
-        for a in axes:
-            procs[f"controller_{a}"] = start(
-                bus, session, f"controller_{a}",
-                ["--config", cfg, "--axis", a, "--summary", session.file(f"controller_{a}.json")],
-                tool="ffrig-controller", host=controller_host[a])
+        start_all(session, bus, axes, procs)
         controllers = [f"controller_{a}" for a in axes]
         deadline = time.monotonic() + timeout
         while any(procs[c].poll() is None for c in controllers):
