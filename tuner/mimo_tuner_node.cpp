@@ -212,11 +212,7 @@ struct MimoTunerNode::Impl {
   void refuse(std::int64_t task, const std::string& source, const std::string& reason) {
     fmt::print(stderr, "ffrig-tuner: refused: {}\n", reason);
     pending.erase(task);
-    ffrig_lcm::tuner_refusal_t r{};
-    r.utime = utime_now();
-    r.task = task;
-    r.source = source;
-    r.reason = reason;
+    const ffrig_lcm::tuner_refusal_t r = refusal_message(task, source, reason);
     for (auto& a : axes) {
       a->heartbeat->set_last_error(reason);
       a->signer.publish(a->bus->control(), channel::kTunerRefusal, r);

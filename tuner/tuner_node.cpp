@@ -400,11 +400,7 @@ class TunerNodeImpl {
   void refuse(std::int64_t task, const std::string& source, const std::string& reason) {
     fmt::print(stderr, "ffrig-tuner: refused: {}\n", reason);
     heartbeat_.set_last_error(reason);
-    ffrig_lcm::tuner_refusal_t r{};
-    r.utime = utime_now();
-    r.task = task;
-    r.source = source;
-    r.reason = reason;
+    const ffrig_lcm::tuner_refusal_t r = refusal_message(task, source, reason);
     signer_.publish(lcm_, channel::kTunerRefusal, r);
     refusals_[task] = r;
     ++outcomes_;

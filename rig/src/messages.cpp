@@ -1,4 +1,6 @@
 #include "ffrig/rig/messages.hpp"
+
+#include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/fnv1a.hpp"
 
 #include <fmt/format.h>
@@ -69,6 +71,16 @@ std::string basis_mismatch(const ffrig_lcm::task_start_t& start, const Basis& ba
                          basis[i].name, fmt::join(start.basis[i], ", "), fmt::join(c, ", "));
   }
   return "";
+}
+
+ffrig_lcm::tuner_refusal_t refusal_message(std::int64_t task, const std::string& source,
+                                           const std::string& reason) {
+  ffrig_lcm::tuner_refusal_t r{};
+  r.utime = utime_now();
+  r.task = task;
+  r.source = source;
+  r.reason = reason;
+  return r;
 }
 
 ffrig_lcm::theta_update_t to_message(const Update& u, const std::string& source) {

@@ -6,6 +6,7 @@
 #include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_start_t.hpp>
 #include <ffrig_lcm/theta_update_t.hpp>
+#include <ffrig_lcm/tuner_refusal_t.hpp>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -33,6 +34,9 @@ ffrig_lcm::task_start_t make_task_start(const RigConfig& config, const char* clo
 std::string basis_mismatch(const ffrig_lcm::task_start_t& start, const Basis& basis);
 
 ffrig_lcm::theta_update_t to_message(const Update& update, const std::string& source);
+/// FFRIG_TUNER_REFUSAL of `task` (stamped now): no theta comes for it, and why.
+ffrig_lcm::tuner_refusal_t refusal_message(std::int64_t task, const std::string& source,
+                                           const std::string& reason);
 
 /// The tuner's JSON of one update: task, method, theta_prev, theta_next, delta, std, ci95,
 /// cond, samples (and more diagnostics). Doubles print in their shortest exact form.
