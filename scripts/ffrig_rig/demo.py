@@ -12,12 +12,12 @@ from .errors import Interrupted, RigError, on_signal, say
 from .evaluate import (add_to_report, evaluation_args, evaluation_row, final_theta,
                        say_evaluation)
 from .processes import died as process_died
-from .processes import (ensure_built, first_dead, need_binaries, process_args, start, stop,
-                        wait_ready)
+from .processes import (ensure_built, first_dead, need_binaries, process_args, start,
+                        tear_down, wait_ready)
 from .outcome import say_feedback, say_warnings_and_failures, session_ok
 from .report import report_and_plot, say_report
 from .session import Session, command_line_overrides, settings
-from . import view
+from . import multi_axis, view
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
@@ -95,12 +95,7 @@ def run_processes(session, bus, processes, args=None):
         say(f"rig: {e}")
         code = 1
     finally:
-        for sig in SIGNALS:
-            signal.signal(sig, signal.SIG_IGN)
-        codes = stop(procs)
-        bus.destroy()
-        for sig in SIGNALS:
-            signal.signal(sig, signal.SIG_DFL)
+        codes = tear_down(procs, bus, SIGNALS)
     unclean = {p: c for p, c in codes.items()
                if p in layout.PROCESSES and p != died and c not in (0, None) and code == 0}
     if unclean:
@@ -156,6 +151,9 @@ def cmd_demo(args):
     session = Session(args, method)  # sessions/<date>-<time>-<method>
     session.write_config(args, bus)
     s = session.settings
+    axes = multi_axis.axis_names(s)
+    if axes:  # a multi-axis stage: a controller and a logger per axis (multi_axis.py)
+        return multi_axis.demo(session, bus, axes)
     say(f"rig: {s['rig']['tasks']} tasks, method {s['tuning']['method']}, "
         f"{s['controller']['clock']}, on {bus.where()}; session {session.dir}")
     say_feedback(s)
