@@ -29,6 +29,9 @@
 #include "ffrig/study/figure_data.hpp"
 #include "ffrig/study/figures.hpp"
 #include "ffrig/study/flexibility_outputs.hpp"
+#include "ffrig/study/mimo_figures.hpp"
+#include "ffrig/study/mimo_outputs.hpp"
+#include "ffrig/study/mimo_study_config.hpp"
 #include "ffrig/study/monte_carlo.hpp"
 #include "ffrig/study/outputs.hpp"
 #include "ffrig/toml_section.hpp"
@@ -245,6 +248,53 @@ int say_outcome(const StudySummary& summary, int exit_code) {
   return kExitUpdatesFailed;
 }
 
+// What the multi-axis study takes from the command line besides its settings.
+struct MimoOptions {
+  std::string out, timings_path;
+  bool no_plots = false;
+};
+
+// The study on a stage of several axes (mimo_study.hpp): its own files (mimo_outputs.hpp) and
+// Fig. 4-6 per parameter and axis; the same exit codes as the one-axis study.
+int run_multi_axis(const RigConfig& rig, const StudyRecord& record, const MimoOptions& o) {
+  const StudySettings& s = record.settings;
+  const MimoStudySetup setup = mimo_study_setup(rig);
+  std::vector<std::string> methods;
+  for (Method m : s.methods) methods.push_back(method_name(m));
+  fmt::print(
+      "ffrig-study: multi-axis stage, axes {}, theta [{}]; methods {}, realizations {}..{}, {} "
+      "iterations ({}s), N = {}, seed {}\n",
+      fmt::join(setup.model.axis_names, ", "), fmt::join(setup.names(), ", "),
+      fmt::join(methods, ","), s.realization_begin, s.realization_end - 1, s.iterations,
+      s.count_tasks ? "task" : "update", setup.samples(), setup.seed);
+  const auto t0 = Clock::now();
+  ProgressBar bar(isatty(STDERR_FILENO) != 0);
+  const std::vector<ThetaRow> rows =
+      run_mimo_study(setup, s, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
+  const auto t1 = Clock::now();
+  const MimoStudySummary summary = summarize_mimo(setup, s, rows);
+  write_mimo_outputs(o.out, record, setup, rows, summary);
+  const auto t2 = Clock::now();
+  std::vector<std::string> failed;
+  if (!o.no_plots) failed = draw_mimo_figures(o.out, setup, s, rows, summary);
+  for (const std::string& f : failed) fmt::print(stderr, "ffrig-study: plotting failed: {}\n", f);
+  const auto t3 = Clock::now();
+  fmt::print("{}", mimo_final_table(summary));
+  auto secs = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
+  fmt::print(
+      "outputs in {} (report.md{}); {:.2f} s Monte Carlo, {:.2f} s summary, {:.2f} s plots\n",
+      o.out, o.no_plots || !failed.empty() ? "" : ", fig4-6 PNG per parameter and axis",
+      secs(t1 - t0), secs(t2 - t1), secs(t3 - t2));
+  if (!o.timings_path.empty()) {
+    std::ofstream timings(o.timings_path);
+    timings << fmt::format(
+        "{{\"monte_carlo_s\": {:.6f}, \"summary_s\": {:.6f}, \"plots_s\": {:.6f}}}\n",
+        secs(t1 - t0), secs(t2 - t1), secs(t3 - t2));
+    if (!timings.flush()) throw ConfigError(o.timings_path + ": cannot write the timings");
+  }
+  return say_outcome(summary.summary, failed.empty() ? 0 : 3);
+}
+
 int run(int argc, char** argv) {
   CLI::App app{
       "The paper's simulation study (Boeren, Oomen, Steinbuch, ACC 2014, Sect. VI): Monte Carlo "
@@ -425,6 +475,14 @@ int run(int argc, char** argv) {
         throw ConfigError("--realizations-range must be A:B, got '" + range + "'");
       s.realization_begin = std::stoull(range.substr(0, colon));
       s.realization_end = std::stoull(range.substr(colon + 1));
+    }
+    // A stage of several axes: the multi-axis study (the one-axis path below is untouched).
+    if (is_multi_axis(rig)) {
+      if (!evaluate_on.empty())
+        throw ConfigError("--evaluate-on takes a one-axis config, not a multi-axis stage");
+      if (!no_plots && plots == "python")
+        fmt::print("ffrig-study: --plots python draws one axis: the figures are drawn here\n");
+      return run_multi_axis(rig, record, {out, timings_path, no_plots});
     }
     fmt::print(
         "ffrig-study: methods {}, realizations {}..{}, {} iterations ({}s), N = {}, "

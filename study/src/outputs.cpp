@@ -85,6 +85,8 @@ std::string m2_note(const StudySettings& s) {
                "at equal experimental cost)";
 }
 
+}  // namespace
+
 void write_theta_csv(const std::string& path, const std::vector<std::string>& names,
                      const std::vector<ThetaRow>& rows) {
   auto f = open_out(path);
@@ -102,6 +104,8 @@ void write_theta_csv(const std::string& path, const std::vector<std::string>& na
   }
   close_out(f, path);
 }
+
+namespace {
 
 // {method: {"realizations", "updates", "updates_with_warnings", "warnings": [{"kind",
 // "updates", "worst", ...}]}}: how many of the diagnosed updates raised each warning.

@@ -31,8 +31,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Rows of one method grouped by iteration, realizations in ascending order (rows are sorted).
-using ByIteration = std::vector<std::vector<const ThetaRow*>>;
+}  // namespace
 
 ByIteration group(const StudySettings& s, Method method, const std::vector<ThetaRow>& rows,
                   std::size_t realizations) {
@@ -89,6 +88,8 @@ IterationStats iteration_stats(const std::vector<const ThetaRow*>& rows,
   }
   return st;
 }
+
+namespace {
 
 // e(t) of one task of the closed loop with the core's objects.
 std::vector<double> task_error(const RigConfig& rig, const LoopModel& model,

@@ -44,3 +44,17 @@ target_link_libraries(ffrig_rational_study_tests PRIVATE ffrig_study GTest::gtes
 target_compile_definitions(ffrig_rational_study_tests PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(ffrig_rational_study_tests PROPERTIES LABELS slow TIMEOUT 1200
                      DISCOVERY_TIMEOUT 60)
+
+# Issue 26: the multi-axis study's engine and files on the H-drive of tests/unit/mimo_setup.hpp
+# (label study), and its coverage of every update at m = 1000 (label slow, its own binary).
+add_executable(ffrig_mimo_study_tests mimo_study_test.cpp)
+target_include_directories(ffrig_mimo_study_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit)
+target_link_libraries(ffrig_mimo_study_tests PRIVATE ffrig_study_io ffrig_study_figures
+                      nlohmann_json::nlohmann_json GTest::gtest_main ffrig_warnings)
+gtest_discover_tests(ffrig_mimo_study_tests PROPERTIES LABELS study DISCOVERY_TIMEOUT 60)
+add_executable(ffrig_mimo_study_mc_tests mimo_study_coverage_test.cpp)
+target_include_directories(ffrig_mimo_study_mc_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit)
+target_link_libraries(ffrig_mimo_study_mc_tests PRIVATE ffrig_study GTest::gtest_main
+                      ffrig_warnings)
+gtest_discover_tests(ffrig_mimo_study_mc_tests PROPERTIES LABELS slow TIMEOUT 900
+                     DISCOVERY_TIMEOUT 60)

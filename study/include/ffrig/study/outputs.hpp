@@ -37,6 +37,10 @@ void write_outputs(const std::string& dir, const StudyRecord& record, const RigC
 /// polynomial (magnitudes; cff_response.hpp). @throws Error if it cannot be written.
 void write_cff_response_csv(const std::string& dir, const CffResponse& response);
 
+/// Writes theta.csv: method,realization,iteration,theta_<name>...,tasks,updates,
+/// data_std_<name>...,failed,converged_after. @throws Error if it cannot be written.
+void write_theta_csv(const std::string& path, const std::vector<std::string>& names,
+                     const std::vector<ThetaRow>& rows);
 /// Reads theta.csv. @throws Error naming file and line on malformed input.
 std::vector<ThetaRow> read_theta_csv(const std::string& path,
                                      const std::vector<std::string>& names);

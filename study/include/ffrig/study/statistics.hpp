@@ -94,6 +94,16 @@ struct StudySummary {
 StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
                        const std::vector<ThetaRow>& rows);
 
+/// Rows of one method grouped by iteration, realizations in ascending order (rows sorted).
+using ByIteration = std::vector<std::vector<const ThetaRow*>>;
+/// @throws ConfigError if an iteration does not have `realizations` rows.
+ByIteration group(const StudySettings& s, Method method, const std::vector<ThetaRow>& rows,
+                  std::size_t realizations);
+/// Mean, std, bias and coverage of theta0 by the rows' 95 % intervals (theta -+ 1.96 data_std)
+/// over the rows of one iteration; theory_std is left empty.
+IterationStats iteration_stats(const std::vector<const ThetaRow*>& rows,
+                               const Eigen::VectorXd& theta0);
+
 /// Largest relative deviation max_i |theta_i - theta0_i| / |theta0_i|; where theta0_i = 0,
 /// |theta_i| / scale_at_zero_i (the Monte Carlo std; entries with a scale of 0 or NaN are left
 /// out).
