@@ -43,6 +43,7 @@ pybind11_add_module(ffrig_python MODULE
   src/models.cpp
   src/session.cpp
   src/study.cpp
+  src/mimo_study.cpp
   src/sweep.cpp
   src/task_log.cpp
 )

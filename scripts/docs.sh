@@ -9,7 +9,7 @@
 #                                    README (the transcript test compares DIR with docs/generated)
 # Jobs: channels schemas feedback keys demo own_stage refused config_errors study own_study
 #       flexibility two_mass; perf (= perf_study perf_rig perf_auth perf_view perf_sweep),
-#       rational_study and sweep only when named
+#       rational_study, mimo_study and sweep only when named
 # Needs a built tree (scripts/setup.sh). The rig's jobs run in network namespace $FFRIG_NETNS
 # (default ffrig). In the transcripts the scratch folder is written as /home/me and paths in the
 # checkout relative to it (sessions/...), as from a clone in your home.
@@ -168,6 +168,20 @@ job_rational_study() {
   echo "docs: wrote $OUT/rational_coverage.md"
   figure "$WORK/rational-study/cff_response.png" two_mass_cff_response.png
 }
+# docs/multi-axis.md: the study of examples/gantry/gantry.toml at m = 1000 (every instrument, the
+# coverage of every update of every entry; minutes: not a default job), timed, its coverage
+# table from report.md.
+job_mimo_study() {
+  { stamp; (cd "$WORK" && /usr/bin/time -f '# wall %e s, user %U s, system %S s' \
+    build/bin/ffrig-study --config examples/gantry/gantry.toml --realizations 1000 --tasks 3 \
+    --threads 2 --out mimo-study 2>&1 || true); after; } |
+    sed -e "s|$WORK|/home/me|g" -e "s|$ROOT/||g" >"$OUT/mimo_study.txt"
+  echo "docs: wrote $OUT/mimo_study.txt"
+  sed -n '/^## Coverage/,/^## Table I/{/^## Table I/d;p}' "$WORK/mimo-study/report.md" \
+    >"$OUT/mimo_coverage.md"
+  echo "docs: wrote $OUT/mimo_coverage.md"
+  figure "$WORK/mimo-study/fig4_theta.png" gantry_fig4_theta.png
+}
 # docs/sweep.md: a sweep of the noise level (4 cells x every instrument, m = 200, 2 local
 # workers; a minute or two: not a default job), its table condensed and its figure.
 job_sweep() {
@@ -219,7 +233,7 @@ job_perf() { job_perf_study; job_perf_rig; job_perf_auth; job_perf_view; job_per
 
 for j in "${jobs[@]}"; do
   if ! declare -F "job_$j" >/dev/null; then
-    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf perf_study perf_rig perf_auth perf_view perf_sweep rational_study sweep)" >&2
+    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf perf_study perf_rig perf_auth perf_view perf_sweep rational_study mimo_study sweep)" >&2
     exit 2
   fi
   "job_$j"

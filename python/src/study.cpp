@@ -7,9 +7,11 @@
 
 #include "bindings.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/study/mimo_study_config.hpp"
 #include "ffrig/study/monte_carlo.hpp"
 #include "ffrig/study/outputs.hpp"
 #include "ffrig/study/statistics.hpp"
+#include "study_results.hpp"
 
 namespace ffrig::python {
 namespace {
@@ -87,6 +89,55 @@ py::dict summary_dict(const StudySummary& s, const StudySettings& st) {
 
 }  // namespace
 
+py::dict study_rows_dict(const std::vector<ThetaRow>& rows, const StudySettings& s,
+                         const std::vector<std::string>& names_of_theta) {
+  // Every row at [method, realization - begin, iteration].
+  const auto n_m = static_cast<py::ssize_t>(s.methods.size());
+  const auto n_r = static_cast<py::ssize_t>(s.realization_end - s.realization_begin);
+  const auto n_i = static_cast<py::ssize_t>(s.iterations + 1);
+  const auto n_t = static_cast<py::ssize_t>(names_of_theta.size());
+  py::array_t<double> theta({n_m, n_r, n_i, n_t}), data_std({n_m, n_r, n_i, n_t});
+  py::array_t<std::int64_t> tasks({n_m, n_r, n_i}), converged({n_m, n_r, n_i});
+  py::array_t<std::int32_t> updates({n_m, n_r, n_i});
+  py::array_t<bool> failed({n_m, n_r, n_i});
+  std::fill_n(theta.mutable_data(), theta.size(), std::numeric_limits<double>::quiet_NaN());
+  std::fill_n(data_std.mutable_data(), data_std.size(), std::numeric_limits<double>::quiet_NaN());
+  auto th = theta.mutable_unchecked<4>();
+  auto sd = data_std.mutable_unchecked<4>();
+  auto ta = tasks.mutable_unchecked<3>();
+  auto up = updates.mutable_unchecked<3>();
+  auto fa = failed.mutable_unchecked<3>();
+  auto co = converged.mutable_unchecked<3>();
+  for (const ThetaRow& row : rows) {
+    py::ssize_t mi = 0;
+    while (mi < n_m && s.methods[static_cast<std::size_t>(mi)] != row.method) ++mi;
+    const auto ri = static_cast<py::ssize_t>(row.realization - s.realization_begin);
+    const auto ii = static_cast<py::ssize_t>(row.iteration);
+    if (mi == n_m || ri < 0 || ri >= n_r || ii < 0 || ii >= n_i)
+      throw Error("run_study: a row outside the study's methods, realizations or iterations");
+    for (py::ssize_t k = 0; k < n_t && k < row.theta.size(); ++k) th(mi, ri, ii, k) = row.theta[k];
+    for (py::ssize_t k = 0; k < n_t && k < row.data_std.size(); ++k)
+      sd(mi, ri, ii, k) = row.data_std[k];
+    ta(mi, ri, ii) = row.tasks;
+    up(mi, ri, ii) = row.updates;
+    fa(mi, ri, ii) = row.failed;
+    co(mi, ri, ii) = row.converged_after;
+  }
+  py::list names;
+  for (Method method : s.methods) names.append(method_name(method));
+  py::dict r;
+  r["methods"] = names;
+  r["names"] = names_of_theta;
+  r["realizations"] = py::make_tuple(s.realization_begin, s.realization_end);
+  r["theta"] = theta;
+  r["data_std"] = data_std;
+  r["tasks"] = tasks;
+  r["updates"] = updates;
+  r["failed"] = failed;
+  r["converged_after"] = converged;
+  return r;
+}
+
 void bind_study(py::module_& m) {
   const StudySettings defaults;
   m.def(
@@ -118,60 +169,17 @@ void bind_study(py::module_& m) {
         s.loop = loop == "simulated" ? LoopSource::kSimulated : LoopSource::kSuperposed;
         s.lockstep = lockstep;
 
+        const std::string dir = out.is_none() ? "" : py::str(out).cast<std::string>();
+        // A stage of several axes runs the multi-axis study (the one-axis path is untouched).
+        if (is_multi_axis(rig)) return mimo_study_dict(rig, record, dir);
         std::vector<ThetaRow> rows;
         StudySummary summary;
-        const std::string dir = out.is_none() ? "" : py::str(out).cast<std::string>();
         {
           py::gil_scoped_release unlocked;
           rows = run_study(rig, s);
           summary = dir.empty() ? summarize(rig, s, rows) : finish_study(dir, record, rows);
         }
-        // Every row at [method, realization - begin, iteration].
-        const auto n_m = static_cast<py::ssize_t>(s.methods.size());
-        const auto n_r = static_cast<py::ssize_t>(realizations);
-        const auto n_i = static_cast<py::ssize_t>(iterations + 1);
-        const auto n_t = static_cast<py::ssize_t>(rig.theta_init.size());
-        py::array_t<double> theta({n_m, n_r, n_i, n_t}), data_std({n_m, n_r, n_i, n_t});
-        py::array_t<std::int64_t> tasks({n_m, n_r, n_i}), converged({n_m, n_r, n_i});
-        py::array_t<std::int32_t> updates({n_m, n_r, n_i});
-        py::array_t<bool> failed({n_m, n_r, n_i});
-        std::fill_n(theta.mutable_data(), theta.size(), std::numeric_limits<double>::quiet_NaN());
-        std::fill_n(data_std.mutable_data(), data_std.size(),
-                    std::numeric_limits<double>::quiet_NaN());
-        auto th = theta.mutable_unchecked<4>();
-        auto sd = data_std.mutable_unchecked<4>();
-        auto ta = tasks.mutable_unchecked<3>();
-        auto up = updates.mutable_unchecked<3>();
-        auto fa = failed.mutable_unchecked<3>();
-        auto co = converged.mutable_unchecked<3>();
-        for (const ThetaRow& row : rows) {
-          py::ssize_t mi = 0;
-          while (mi < n_m && s.methods[static_cast<std::size_t>(mi)] != row.method) ++mi;
-          const auto ri = static_cast<py::ssize_t>(row.realization - realization_begin);
-          const auto ii = static_cast<py::ssize_t>(row.iteration);
-          if (mi == n_m || ri < 0 || ri >= n_r || ii < 0 || ii >= n_i)
-            throw Error("run_study: a row outside the study's methods, realizations or iterations");
-          for (py::ssize_t k = 0; k < n_t && k < row.theta.size(); ++k)
-            th(mi, ri, ii, k) = row.theta[k];
-          for (py::ssize_t k = 0; k < n_t && k < row.data_std.size(); ++k)
-            sd(mi, ri, ii, k) = row.data_std[k];
-          ta(mi, ri, ii) = row.tasks;
-          up(mi, ri, ii) = row.updates;
-          fa(mi, ri, ii) = row.failed;
-          co(mi, ri, ii) = row.converged_after;
-        }
-        py::list names;
-        for (Method method : s.methods) names.append(method_name(method));
-        py::dict r;
-        r["methods"] = names;
-        r["names"] = rig.basis.names();
-        r["realizations"] = py::make_tuple(s.realization_begin, s.realization_end);
-        r["theta"] = theta;
-        r["data_std"] = data_std;
-        r["tasks"] = tasks;
-        r["updates"] = updates;
-        r["failed"] = failed;
-        r["converged_after"] = converged;
+        py::dict r = study_rows_dict(rows, s, rig.basis.names());
         r["summary"] = summary_dict(summary, s);
         return r;
       },

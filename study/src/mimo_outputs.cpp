@@ -49,18 +49,42 @@ Range coverage_range(const IterationStats& it) {
   return r;
 }
 
+// One iteration of one method: its counts and, per parameter by name, its statistics.
+Json iteration_json(const IterationStats& it, const StudySummary& s) {
+  Json entries;
+  for (std::size_t p = 0; p < s.names.size(); ++p) {
+    const auto q = static_cast<Eigen::Index>(p);
+    Json e = {{"mean", number(it.mean[q])},
+              {"std", number(it.std[q])},
+              {"bias", number(it.updates > 0 ? it.mean[q] - s.theta0[q] : NAN)},
+              {"bias_z", number(it.bias_z[q])},
+              {"coverage", number(it.coverage[q])},
+              {"data_std_mean", number(it.data_std_mean[q])}};
+    if (it.theory_std)
+      e["theory_std"] = number((*it.theory_std)[q]);
+    else if (!it.theory_note.empty())
+      e["theory_std"] = it.theory_note;
+    entries[s.names[p]] = e;
+  }
+  return {{"iteration", it.iteration},
+          {"updates", it.updates},
+          {"tasks", it.tasks},
+          {"failures", it.failures},
+          {"entries", entries}};
+}
+
 Json summary_json(const StudyRecord& rec, const MimoStudySummary& ms) {
   const StudySummary& s = ms.summary;
   const StudySettings& st = rec.settings;
-  Json study;
-  Json methods = Json::array();
-  for (Method m : st.methods) methods.push_back(method_name(m));
-  study["methods"] = methods;
-  study["realizations"] = {{"begin", st.realization_begin},
-                           {"end", st.realization_end},
-                           {"count", st.realization_end - st.realization_begin}};
-  study["iterations"] = st.iterations;
-  study["iteration_unit"] = st.count_tasks ? "task" : "update";
+  std::vector<std::string> methods;
+  for (Method m : st.methods) methods.emplace_back(method_name(m));
+  Json study = {{"methods", methods},
+                {"realizations",
+                 {{"begin", st.realization_begin},
+                  {"end", st.realization_end},
+                  {"count", st.realization_end - st.realization_begin}}},
+                {"iterations", st.iterations},
+                {"iteration_unit", st.count_tasks ? "task" : "update"}};
   study["samples"] = rec.samples;
   study["seed"] = rec.seed;
   study["Ts"] = s.Ts;
@@ -90,32 +114,8 @@ Json summary_json(const StudyRecord& rec, const MimoStudySummary& ms) {
       "it does not apply"};
   Json jm;
   for (const MethodStats& m : s.methods) {
-    Json its = Json::array();
-    for (const IterationStats& it : m.iterations) {
-      Json i;
-      i["iteration"] = it.iteration;
-      i["updates"] = it.updates;
-      i["tasks"] = it.tasks;
-      i["failures"] = it.failures;
-      Json entries;
-      for (std::size_t p = 0; p < s.names.size(); ++p) {
-        const auto q = static_cast<Eigen::Index>(p);
-        Json e;
-        e["mean"] = number(it.mean[q]);
-        e["std"] = number(it.std[q]);
-        e["bias"] = number(it.updates > 0 ? it.mean[q] - s.theta0[q] : NAN);
-        e["bias_z"] = number(it.bias_z[q]);
-        e["coverage"] = number(it.coverage[q]);
-        e["data_std_mean"] = number(it.data_std_mean[q]);
-        if (it.theory_std)
-          e["theory_std"] = number((*it.theory_std)[q]);
-        else if (!it.theory_note.empty())
-          e["theory_std"] = it.theory_note;
-        entries[s.names[p]] = e;
-      }
-      i["entries"] = entries;
-      its.push_back(i);
-    }
+    std::vector<Json> its;
+    for (const IterationStats& it : m.iterations) its.push_back(iteration_json(it, s));
     jm[method_name(m.method)] = {{"tasks_per_update", m.tasks_per_update}, {"iterations", its}};
   }
   j["methods"] = jm;

@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <exception>
+#include <future>
 #include <limits>
-#include <mutex>
 #include <thread>
+#include <tuple>
 
 #include "ffrig/errors.hpp"
 #include "ffrig/instrument_table.hpp"
@@ -51,19 +51,6 @@ void validate(const MimoStudySetup& s) {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-void check(const StudySettings& s) {
-  if (s.methods.empty()) throw ConfigError("study: no methods");
-  for (std::size_t i = 0; i < s.methods.size(); ++i)
-    for (std::size_t j = 0; j < i; ++j)
-      if (s.methods[i] == s.methods[j])
-        throw ConfigError(std::string("study: method ") + method_name(s.methods[i]) +
-                          " given twice");
-  if (s.iterations < 1) throw ConfigError("study: iterations must be >= 1");
-  if (s.realization_end <= s.realization_begin)
-    throw ConfigError("study: the realization range is empty");
-  if (s.threads < 0) throw ConfigError("study: threads must be >= 0");
-}
 
 // One thread's loop and task buffers, reused over the realizations it runs.
 class MimoWorker {
@@ -147,37 +134,34 @@ std::string mimo_theory_unavailable(Method method) {
 
 std::vector<ThetaRow> run_mimo_study(const MimoStudySetup& setup, const StudySettings& settings,
                                      const ProgressFn& progress) {
-  check(settings);
+  check_settings(settings);
   validate(setup);
   const std::size_t total = settings.realization_end - settings.realization_begin;
-  unsigned threads = settings.threads > 0 ? static_cast<unsigned>(settings.threads)
-                                          : std::max(1u, std::thread::hardware_concurrency());
-  threads = static_cast<unsigned>(std::min<std::size_t>(threads, total));
-  // Each realization's rows go to its own slot: the result does not depend on which thread ran
-  // it or when.
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const auto threads = static_cast<unsigned>(
+      std::min<std::size_t>(settings.threads > 0 ? unsigned(settings.threads) : cores, total));
+  // Thread t runs realizations t, t + threads, ...; each realization's rows go to its own
+  // slot, so the result does not depend on the thread count. A failure stops the others and
+  // is rethrown by get().
   std::vector<std::vector<ThetaRow>> per_realization(total);
-  std::atomic<std::size_t> next{0}, done{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto work = [&]() {
-    try {
-      MimoWorker w(setup, settings);
-      for (std::size_t i; (i = next.fetch_add(1)) < total;) {
-        w.run(settings.realization_begin + i, per_realization[i]);
-        const std::size_t d = done.fetch_add(1) + 1;
-        if (progress) progress(d, total);
+  std::atomic<std::size_t> done{0};
+  std::atomic<bool> stop{false};
+  std::vector<std::future<void>> parts;
+  for (unsigned t = 0; t < threads; ++t)
+    parts.push_back(std::async(std::launch::async, [&, t] {
+      try {
+        MimoWorker w(setup, settings);
+        for (std::size_t i = t; i < total && !stop; i += threads) {
+          w.run(settings.realization_begin + i, per_realization[i]);
+          if (progress) progress(done.fetch_add(1) + 1, total);
+        }
+      } catch (...) {
+        stop = true;
+        throw;
       }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      next = total;  // stop the others
-    }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+    }));
+  for (auto& p : parts) p.wait();
+  for (auto& p : parts) p.get();
   std::vector<ThetaRow> rows;
   for (auto& r : per_realization)
     for (auto& row : r) rows.push_back(std::move(row));
@@ -216,18 +200,16 @@ MimoStudySummary summarize_mimo(const MimoStudySetup& setup, const StudySettings
   s.lambda = std::sqrt(sum / static_cast<double>(out.lambda.size()));
   s.reference = setup.reference[0];
   out.reference = setup.reference;
-  TheorySettings ts;
-  ts.prefilter = setup.estimator.prefilter;
-  ts.weighting = setup.estimator.weighting;
-  ts.instrument_lags = setup.estimator.instrument_lags;
-  ts.noise = setup.noise.model;
-  ts.h = setup.noise.h;
+  TheorySettings ts;  // the estimator's prefilter, weighting and lags; the noise model
+  const EstimatorConfig& est = setup.estimator;
+  std::tie(ts.prefilter, ts.weighting, ts.instrument_lags) =
+      std::tie(est.prefilter, est.weighting, est.instrument_lags);
+  std::tie(ts.noise, ts.h) = std::tie(setup.noise.model, setup.noise.h);
   const std::size_t m = settings.realization_end - settings.realization_begin;
   for (Method method : settings.methods) {
-    const ByIteration g = group(settings, method, rows, m);
     MethodStats ms;
-    ms.method = method;
-    ms.tasks_per_update = tasks_per_update(method);
+    ms.tasks_per_update = tasks_per_update(ms.method = method);
+    const ByIteration g = group(settings, method, rows, m);
     for (const auto& rs : g) ms.iterations.push_back(iteration_stats(rs, setup.theta0));
     // Table I's analogue at the mean iterates, as the one-axis study: the update behind
     // iteration k started from the mean theta where its task(s) began, its instrument at this
@@ -257,29 +239,26 @@ MimoStudySummary summarize_mimo(const MimoStudySetup& setup, const StudySettings
         it.theory_note = std::string("n/a: ") + e.what();
       }
     }
-    // Fig. 5-6 at the first update.
-    int k1 = -1;
-    for (const auto& it : ms.iterations)
-      if (it.updates == 1) {
-        k1 = it.iteration;
-        break;
-      }
-    if (k1 > 0) {
+    // Fig. 5-6 at the first update: the realization farthest from theta0 (the first of equals).
+    const auto first = std::find_if(ms.iterations.begin(), ms.iterations.end(),
+                                    [](const IterationStats& it) { return it.updates == 1; });
+    if (first != ms.iterations.end()) {
+      const IterationStats& at = *first;
+      const auto& rs = g[static_cast<std::size_t>(at.iteration)];
+      auto distance = [&](const ThetaRow* r) {
+        return relative_distance(r->theta, setup.theta0, at.std);
+      };
+      const ThetaRow* worst = *std::max_element(
+          rs.begin(), rs.end(),
+          [&](const ThetaRow* a, const ThetaRow* b) { return distance(a) < distance(b); });
       MimoWorstCase wc;
       WorstCase& c = wc.common;
       c.method = method;
-      c.iteration = k1;
-      const auto& rs = g[static_cast<std::size_t>(k1)];
-      for (const ThetaRow* r : rs) {
-        const double d = relative_distance(r->theta, setup.theta0,
-                                           ms.iterations[static_cast<std::size_t>(k1)].std);
-        if (d > c.distance || r == rs.front()) {
-          c.distance = d;
-          c.realization = r->realization;
-          c.theta_wc = r->theta;
-        }
-      }
-      c.theta_mean = ms.iterations[static_cast<std::size_t>(k1)].mean;
+      c.iteration = at.iteration;
+      c.distance = distance(worst);
+      c.realization = worst->realization;
+      c.theta_wc = worst->theta;
+      c.theta_mean = at.mean;
       c.task = tasks_per_update(method);  // the first task run with theta^1
       wc.e_wc = task_errors(setup, c.theta_wc, c.task, c.realization, true);
       wc.e_mean = task_errors(setup, c.theta_mean, c.task, c.realization, true);

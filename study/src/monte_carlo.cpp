@@ -24,8 +24,6 @@ std::int64_t tasks_at(const StudySettings& s, Method method, int iteration) {
                        : static_cast<std::int64_t>(iteration) * tasks_per_update(method);
 }
 
-namespace {
-
 void check_settings(const StudySettings& s) {
   if (s.methods.empty()) throw ConfigError("study: no methods");
   for (std::size_t i = 0; i < s.methods.size(); ++i)
@@ -39,6 +37,8 @@ void check_settings(const StudySettings& s) {
   if (s.threads < 0) throw ConfigError("study: threads must be >= 0");
   if (s.lockstep < 0) throw ConfigError("study: lockstep must be >= 0 (0: automatic)");
 }
+
+namespace {
 
 // Sessions for `lockstep` realizations of every method, reused over the realizations a worker
 // runs (restart() instead of new sessions: no re-validation and no re-allocation).

@@ -90,10 +90,14 @@ std::string m2_note(const StudySettings& s) {
 void write_theta_csv(const std::string& path, const std::vector<std::string>& names,
                      const std::vector<ThetaRow>& rows) {
   auto f = open_out(path);
+  // A multi-axis name has a comma (a[x,y]): that column's name is quoted (RFC 4180).
+  auto column = [](const std::string& n) {
+    return n.find(',') == std::string::npos ? n : '"' + n + '"';
+  };
   f << "method,realization,iteration";
-  for (const auto& n : names) f << ",theta_" << n;
+  for (const auto& n : names) f << ',' << column("theta_" + n);
   f << ",tasks,updates";
-  for (const auto& n : names) f << ",data_std_" << n;
+  for (const auto& n : names) f << ',' << column("data_std_" + n);
   f << ",failed,converged_after\n";
   for (const ThetaRow& r : rows) {
     f << method_name(r.method) << ',' << r.realization << ',' << r.iteration;

@@ -18,7 +18,7 @@
 #include <iostream>
 
 #include "ffrig/study/mimo_study.hpp"
-#include "mimo_setup.hpp"
+#include "mimo_study_setup.hpp"
 
 namespace ffrig::study {
 namespace {
@@ -27,15 +27,7 @@ constexpr int kRealizations = 1000;
 constexpr int kUpdates = 2;
 
 TEST(MimoStudyCoverage, EveryUpdateOfEveryEntryCoversAtMOf1000) {
-  const test::HDrive h = test::hdrive();
-  MimoStudySetup s;
-  s.model = h.model;
-  s.noise = h.noise;
-  s.reference = h.reference;
-  s.theta0 = h.theta0;
-  s.theta_init = h.theta_init;
-  s.Ts = h.Ts;
-  s.seed = h.seed;
+  const MimoStudySetup s = study_setup(test::hdrive());
   StudySettings st;
   // m2 spends two tasks per update and has no Table I; ls is biased (its intervals are not
   // meant to cover). The three instruments with a theory, at the cost the CI allows.

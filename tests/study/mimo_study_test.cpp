@@ -17,22 +17,10 @@
 #include "ffrig/study/mimo_figures.hpp"
 #include "ffrig/study/mimo_outputs.hpp"
 #include "ffrig/study/mimo_study.hpp"
-#include "mimo_setup.hpp"
+#include "mimo_study_setup.hpp"
 
 namespace ffrig::study {
 namespace {
-
-MimoStudySetup setup_of(const test::HDrive& h, std::size_t samples) {
-  MimoStudySetup s;
-  s.model = h.model;
-  s.noise = h.noise;
-  for (const auto& r : h.reference) s.reference.emplace_back(r.begin(), r.begin() + samples);
-  s.theta0 = h.theta0;
-  s.theta_init = h.theta_init;
-  s.Ts = h.Ts;
-  s.seed = h.seed;
-  return s;
-}
 
 StudySettings small(int realizations, int iterations) {
   StudySettings st;
@@ -66,7 +54,7 @@ bool same_rows(const std::vector<ThetaRow>& a, const std::vector<ThetaRow>& b) {
 }
 
 TEST(MimoStudy, RowsDoNotDependOnTheThreadCount) {
-  const MimoStudySetup s = setup_of(test::hdrive(), 1500);
+  const MimoStudySetup s = study_setup(test::hdrive(), 1500);
   StudySettings st = small(3, 2);
   st.threads = 1;
   const auto one = run_mimo_study(s, st);
@@ -86,7 +74,7 @@ TEST(MimoStudy, RowsDoNotDependOnTheThreadCount) {
 
 TEST(MimoStudy, EachRowIsTheUpdateOfThatRealizationsTasks) {
   const test::HDrive h = test::hdrive();
-  const MimoStudySetup s = setup_of(h, 1500);
+  const MimoStudySetup s = study_setup(h, 1500);
   StudySettings st = small(2, 2);
   st.methods = {Method::kMethod2, Method::kProposed};
   const auto rows = run_mimo_study(s, st);
@@ -111,7 +99,7 @@ TEST(MimoStudy, EachRowIsTheUpdateOfThatRealizationsTasks) {
 }
 
 TEST(MimoStudy, NoiseFreeStudyRecoversThetaZeroInOneUpdate) {
-  MimoStudySetup s = setup_of(test::hdrive(), 3000);
+  MimoStudySetup s = study_setup(test::hdrive(), 3000);
   s.noise.model = NoiseModel::kNone;
   StudySettings st = small(1, 1);
   for (const ThetaRow& r : run_mimo_study(s, st)) {
@@ -123,7 +111,7 @@ TEST(MimoStudy, NoiseFreeStudyRecoversThetaZeroInOneUpdate) {
 }
 
 TEST(MimoStudy, FilesNameEveryEntryAndSayWhereTableIDoesNotApply) {
-  const MimoStudySetup s = setup_of(test::hdrive(), 1500);
+  const MimoStudySetup s = study_setup(test::hdrive(), 1500);
   StudySettings st = small(4, 2);
   const auto rows = run_mimo_study(s, st);
   const MimoStudySummary summary = summarize_mimo(s, st, rows);
@@ -135,9 +123,10 @@ TEST(MimoStudy, FilesNameEveryEntryAndSayWhereTableIDoesNotApply) {
   write_mimo_outputs(dir, rec, s, rows, summary);
   const std::string csv = slurp(dir + "/theta.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "method,realization,iteration,theta_v[x,x],theta_a[x,x],theta_a[x,y],theta_a[y,x],"
-            "theta_v[y,y],theta_a[y,y],tasks,updates,data_std_v[x,x],data_std_a[x,x],data_std_a["
-            "x,y],data_std_a[y,x],data_std_v[y,y],data_std_a[y,y],failed,converged_after");
+            "method,realization,iteration,\"theta_v[x,x]\",\"theta_a[x,x]\",\"theta_a[x,y]\","
+            "\"theta_a[y,x]\",\"theta_v[y,y]\",\"theta_a[y,y]\",tasks,updates,\"data_std_v[x,x]\","
+            "\"data_std_a[x,x]\",\"data_std_a[x,y]\",\"data_std_a[y,x]\",\"data_std_v[y,y]\","
+            "\"data_std_a[y,y]\",failed,converged_after");
   const auto j = nlohmann::json::parse(slurp(dir + "/summary.json"));
   EXPECT_EQ(j["study"]["axes"], nlohmann::json({"x", "y"}));
   const auto& ls = j["methods"]["ls"]["iterations"][1]["entries"]["a[x,y]"];
@@ -166,10 +155,10 @@ TEST(MimoStudy, FilesNameEveryEntryAndSayWhereTableIDoesNotApply) {
 }
 
 TEST(MimoStudy, RefusesASetupThatDoesNotFit) {
-  MimoStudySetup s = setup_of(test::hdrive(), 500);
+  MimoStudySetup s = study_setup(test::hdrive(), 500);
   s.theta_init.resize(4);
   EXPECT_THROW(run_mimo_study(s, small(1, 1)), ConfigError);
-  s = setup_of(test::hdrive(), 500);
+  s = study_setup(test::hdrive(), 500);
   s.noise.lambda = {1e-8};
   EXPECT_THROW(run_mimo_study(s, small(1, 1)), ConfigError);
 }

@@ -65,6 +65,10 @@ struct ThetaRow {
   std::int64_t converged_after = -1;
 };
 
+/// @throws ConfigError for no method or one given twice, no iteration, an empty realization
+/// range, a negative thread or lockstep count.
+void check_settings(const StudySettings& s);
+
 /// Tasks a method runs and the update each iteration stands for.
 int updates_at(const StudySettings& s, Method method, int iteration);
 std::int64_t tasks_at(const StudySettings& s, Method method, int iteration);
