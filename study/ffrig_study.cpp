@@ -25,6 +25,7 @@
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
 #include "ffrig/loop_analysis.hpp"
+#include "ffrig/mimo_config.hpp"
 #include "ffrig/regular_file.hpp"
 #include "ffrig/study/figure_data.hpp"
 #include "ffrig/study/figures.hpp"
@@ -448,6 +449,8 @@ int run(int argc, char** argv) {
             ? read_file(config_path)
             : to_toml_text(load_toml_with_overrides(config_path, config_overrides));
     RigConfig rig = load_rig_config(config_path, config_overrides);
+    // A one-axis [[axes]] file runs the one-axis study as the config it stands for.
+    if (rig.mimo && rig.mimo->size() == 1) rig = single_axis_config(rig);
     if (samples > 0) rig.samples = samples;
     if (seed_given) rig.seed = seed;
     record.samples = rig.samples;

@@ -13,6 +13,7 @@
 #include "ffrig/error_stats_fast.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/lab/feedback_report.hpp"
+#include "ffrig/mimo_config.hpp"
 #include "ffrig/regular_file.hpp"
 #include "ffrig/session.hpp"
 
@@ -522,6 +523,8 @@ namespace ffrig::study {
 
 RigConfig rig_from_record(const StudyRecord& record) {
   RigConfig rig = parse_rig_config(record.config_text, "config.toml");
+  // A one-axis [[axes]] file is the one-axis config it stands for (mimo_config.hpp).
+  if (rig.mimo) rig = single_axis_config(rig);
   rig.samples = record.samples;
   rig.seed = record.seed;
   validate(rig);
