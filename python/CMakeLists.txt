@@ -44,6 +44,7 @@ pybind11_add_module(ffrig_python MODULE
   src/session.cpp
   src/mimo_session.cpp
   src/study.cpp
+  src/mimo_study.cpp
   src/sweep.cpp
   src/task_log.cpp
 )

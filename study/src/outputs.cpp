@@ -13,6 +13,7 @@
 #include "ffrig/error_stats_fast.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/lab/feedback_report.hpp"
+#include "ffrig/mimo_config.hpp"
 #include "ffrig/regular_file.hpp"
 #include "ffrig/session.hpp"
 
@@ -117,14 +118,19 @@ void write_refused_csv(const std::string& path, const std::vector<std::string>& 
   }
   close_out(f, path);
 }
+}  // namespace
 
 void write_theta_csv(const std::string& path, const std::vector<std::string>& names,
                      const std::vector<ThetaRow>& rows) {
   auto f = open_out(path);
+  // A multi-axis name has a comma (a[x,y]): that column's name is quoted (RFC 4180).
+  auto column = [](const std::string& n) {
+    return n.find(',') == std::string::npos ? n : '"' + n + '"';
+  };
   f << "method,realization,iteration";
-  for (const auto& n : names) f << ",theta_" << n;
+  for (const auto& n : names) f << ',' << column("theta_" + n);
   f << ",tasks,updates";
-  for (const auto& n : names) f << ",data_std_" << n;
+  for (const auto& n : names) f << ',' << column("data_std_" + n);
   f << ",failed,converged_after\n";
   for (const ThetaRow& r : rows) {
     f << method_name(r.method) << ',' << r.realization << ',' << r.iteration;
@@ -135,6 +141,8 @@ void write_theta_csv(const std::string& path, const std::vector<std::string>& na
   }
   close_out(f, path);
 }
+
+namespace {
 
 // {method: {"realizations", "updates", "updates_with_warnings", "warnings": [{"kind",
 // "updates", "worst", ...}]}}: how many of the diagnosed updates raised each warning.
@@ -619,6 +627,8 @@ namespace ffrig::study {
 
 RigConfig rig_from_record(const StudyRecord& record) {
   RigConfig rig = parse_rig_config(record.config_text, "config.toml");
+  // A one-axis [[axes]] file is the one-axis config it stands for (mimo_config.hpp).
+  if (rig.mimo) rig = single_axis_config(rig);
   rig.samples = record.samples;
   rig.seed = record.seed;
   validate(rig);
