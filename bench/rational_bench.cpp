@@ -31,7 +31,7 @@ struct Fixture {
   std::vector<UpdateRequest> requests;
   Fixture() {
     FeedbackFeedforwardController c(rig.feedback, rig.basis, reference_signal(rig));
-    PlantEmulator p(*model.true_plant, rig.noise, rig.feedback, rig.seed);
+    PlantEmulator p(*model.true_plant, rig.noise, rig.feedback, rig.seed, extended_plant(rig));
     first.resize(kLanes);
     second.resize(kLanes);
     for (int l = 0; l < kLanes; ++l) {

@@ -76,7 +76,8 @@ class Estimation {
     if (!model_.true_plant) return;
     try {
       FeedbackFeedforwardController c(config_.feedback, config_.basis, reference_signal(config_));
-      PlantEmulator p(*model_.true_plant, config_.noise, config_.feedback, config_.seed);
+      PlantEmulator p(*model_.true_plant, config_.noise, config_.feedback, config_.seed,
+                      extended_plant(config_));
       TaskData first, second;
       run_task(c, p, config_.theta0, 0, 0, first);
       const bool pair = tasks_per_update(config_.estimator.method) == 2;

@@ -36,6 +36,11 @@ TransferFunction true_plant(const RigConfig& config) {
   return exact_plant(config.basis, config.theta0);
 }
 
+std::optional<ExtendedPlant> extended_plant(const RigConfig& config) {
+  if (!config.basis.rational() || config.plant_form != PlantForm::kExact) return std::nullopt;
+  return exact_plant_extended(config.basis, config.theta0);
+}
+
 LoopModel loop_model(const RigConfig& config) {
   return LoopModel{config.feedback, config.basis, true_plant(config)};
 }

@@ -1,6 +1,7 @@
 #include "ffrig/controller.hpp"
 
 #include "ffrig/errors.hpp"
+#include "ffrig/plant.hpp"
 
 namespace ffrig {
 
@@ -11,6 +12,10 @@ FeedbackFeedforwardController::FeedbackFeedforwardController(const TransferFunct
       reference_(std::move(reference)),
       feedback_(feedback),
       feedforward_(basis.cff(Eigen::VectorXd::Zero(basis.size()))),
+      rational_feedforward_(basis.cff(Eigen::VectorXd::Zero(basis.size()))),
+      rational_differences_(TransferFunction(
+          Polynomial(std::vector<double>(basis.numerator_length(), 1.0)), Polynomial({1.0}))),
+      differences_(basis.numerator_length(), 0.0),
       cff_(basis.numerator_length(), 0.0),
       cff_den_(basis.denominator_length(), 0.0),
       theta_(Eigen::VectorXd::Zero(basis.size())) {
@@ -34,12 +39,24 @@ void FeedbackFeedforwardController::begin_task(const Eigen::VectorXd& theta) {
     if (!schur_cohn_stable(cff_den_.data(), cff_den_.size()))
       throw UnstableFilterError("A(theta) of Cff(theta) = B/A at the task's theta",
                                 basis_.cff(theta_).max_pole_magnitude());
-    feedforward_.set_coefficients(cff_, cff_den_);
+    // B = (1 - q^-1)^m B': B' in cff_, (1 - q^-1)^m in differences_ (both within their
+    // capacity: no allocation).
+    const int m = divide_out_differences(cff_);
+    differences_.assign(1, 1.0);
+    for (int i = 0; i < m; ++i) {
+      differences_.push_back(0.0);
+      for (std::size_t k = differences_.size() - 1; k > 0; --k)
+        differences_[k] -= differences_[k - 1];
+    }
+    rational_differences_.set_fir_numerator(differences_);
+    rational_feedforward_.set_coefficients(cff_, cff_den_);
   } else {
     basis_.feedforward_into(theta_, cff_);
     feedforward_.set_fir_numerator(cff_);
   }
   feedforward_.reset();
+  rational_feedforward_.reset();
+  rational_differences_.reset();
   feedback_.reset();
   k_ = 0;
   last_ = ServoSample{};
@@ -49,7 +66,10 @@ double FeedbackFeedforwardController::control() {
   const double r = task_done() ? reference_.back() : reference_[static_cast<std::size_t>(k_)];
   pending_.k = k_;
   pending_.r = r;
-  pending_.u_ff = feedforward_.step(r);
+  pending_.u_ff =
+      basis_.rational()
+          ? static_cast<double>(rational_feedforward_.step_real(rational_differences_.step_real(r)))
+          : feedforward_.step(r);
   pending_.u_fb = feedback_.peek();
   pending_.u = pending_.u_ff + pending_.u_fb;
   return pending_.u;

@@ -31,24 +31,64 @@ TransferFunction paper_feedback_controller() {
                           Polynomial({1.0, -2.736, 2.49, -0.7537}));
 }
 
-PlantRealization realize_with_integrators(const TransferFunction& plant) {
-  std::vector<double> a = plant.den().trimmed().coefficients();
+namespace {
+template <typename Real>
+int divided_out(std::vector<Real>& a) {
   int m = 0;
   for (;;) {
-    double sum = 0.0, scale = 0.0;
-    for (double v : a) {
+    Real sum = 0, scale = 0;
+    for (Real v : a) {
       sum += v;
       scale += std::abs(v);
     }
     if (a.size() < 2 || std::abs(sum) > 1e-12 * scale) break;
-    // Synthetic division by (1 - q^-1): q_i = a_0 + ... + a_i; the remainder A(1) ~ 0 is
-    // rounding and is dropped.
-    std::vector<double> q(a.size() - 1);
-    double acc = 0.0;
-    for (std::size_t i = 0; i + 1 < a.size(); ++i) q[i] = acc += a[i];
-    a = std::move(q);
+    // Synthetic division by (1 - q^-1): q_i = a_0 + ... + a_i (q_i overwrites a_i after reading
+    // it); the remainder A(1) ~ 0 is rounding and is dropped.
+    Real acc = 0;
+    for (std::size_t i = 0; i + 1 < a.size(); ++i) a[i] = acc += a[i];
+    a.pop_back();
     ++m;
   }
+  return m;
+}
+}  // namespace
+
+int divide_out_differences(std::vector<double>& a) { return divided_out(a); }
+int divide_out_differences(std::vector<long double>& a) { return divided_out(a); }
+
+ExtendedPlant exact_plant_extended(const Basis& basis, const Eigen::VectorXd& theta0) {
+  if (!basis.rational()) throw ConfigError("exact_plant_extended: the basis is not rational");
+  exact_plant(basis, theta0);  // its checks
+  ExtendedPlant p{std::vector<long double>(basis.denominator_length(), 0.0L),
+                  std::vector<long double>(basis.numerator_length(), 0.0L)};
+  p.num[0] = 1.0L;
+  const std::size_t nb = basis.numerator_size();
+  for (std::size_t i = 0; i < basis.size(); ++i) {
+    std::vector<long double>& sum = i < nb ? p.den : p.num;
+    const long double t = theta0[static_cast<Eigen::Index>(i)];
+    for (std::size_t k = 0; k < basis[i].psi.size(); ++k)
+      sum[k] += static_cast<long double>(basis[i].psi[k]) * t;
+  }
+  return p;
+}
+
+ExtendedRecursion::ExtendedRecursion(std::vector<long double> b, std::vector<long double> a) {
+  if (a.empty() || a[0] == 0.0L)
+    throw ConfigError("ExtendedRecursion: the denominator must start with a non-zero term");
+  const std::size_t n = std::max(a.size(), b.size());
+  b.resize(n, 0.0L);
+  a.resize(n, 0.0L);
+  const long double a0 = a[0];
+  for (long double& v : b) v /= a0;
+  for (long double& v : a) v /= a0;
+  b_ = std::move(b);
+  a_ = std::move(a);
+  state_.assign(n - 1, 0.0L);
+}
+
+PlantRealization realize_with_integrators(const TransferFunction& plant) {
+  std::vector<double> a = plant.den().trimmed().coefficients();
+  const int m = divide_out_differences(a);
   return {TransferFunction(plant.num(), Polynomial(a)), m};
 }
 
@@ -74,21 +114,37 @@ TransferFunction noise_path_for(const NoiseConfig& noise, const TransferFunction
 }  // namespace
 
 PlantEmulator::PlantEmulator(const TransferFunction& plant, const NoiseConfig& noise,
-                             const TransferFunction& feedback, std::uint64_t session_seed)
+                             const TransferFunction& feedback, std::uint64_t session_seed,
+                             const std::optional<ExtendedPlant>& extended)
     : plant_rest_(realize_with_integrators(plant).rest),
       integrators_(integrator_filter(realize_with_integrators(plant).integrators)),
+      extended_(extended.has_value()),
       noise_path_(noise_path_for(noise, feedback)),
       noise_model_(noise.model),
       lambda_(noise.lambda),
       session_seed_(session_seed) {
   if (!(noise.lambda >= 0.0) || !std::isfinite(noise.lambda))
     throw ConfigError("noise lambda must be a finite number >= 0");
+  if (extended_) {
+    // realize_with_integrators' split, on the long double coefficients.
+    std::vector<long double> den = extended->den;
+    const int m = divide_out_differences(den);
+    extended_rest_ = ExtendedRecursion(extended->num, den);
+    std::vector<long double> unit{1.0L};
+    for (int i = 0; i < m; ++i) {
+      unit.push_back(0.0L);
+      for (std::size_t k = unit.size() - 1; k > 0; --k) unit[k] -= unit[k - 1];
+    }
+    extended_integrators_ = ExtendedRecursion({1.0L}, unit);
+  }
   begin_task(0);
 }
 
 void PlantEmulator::begin_task(std::uint64_t task, std::uint64_t realization) {
   plant_rest_.reset();
   integrators_.reset();
+  extended_rest_.reset();
+  extended_integrators_.reset();
   noise_path_.reset();
   gauss_.reseed(stream_seed(session_seed_, realization, task));
   last_eps_ = 0.0;

@@ -36,7 +36,8 @@ InProcessSession::InProcessSession(const RigConfig& config, std::uint64_t realiz
       model_(loop_model(config_)),
       realization_(realization),
       controller_(config_.feedback, config_.basis, reference_signal(config_)),
-      plant_(*model_.true_plant, config_.noise, config_.feedback, config_.seed),
+      plant_(*model_.true_plant, config_.noise, config_.feedback, config_.seed,
+             extended_plant(config_)),
       scheduler_(config_.estimator.method),
       theta_(config_.theta_init),
       estimation_key_(estimation_key(model_, config_.estimator)) {}

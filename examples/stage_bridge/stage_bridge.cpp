@@ -48,7 +48,7 @@ class Stage {
  public:
   explicit Stage(const ffrig::rig::LoadedConfig& config)
       : emulator_(ffrig::true_plant(config.rig), config.rig.noise, config.rig.feedback,
-                  config.rig.seed),
+                  config.rig.seed, ffrig::extended_plant(config.rig)),
         realization_(static_cast<std::uint64_t>(config.process.plant_sim.realization)) {}
   void home(std::int64_t task) {
     emulator_.begin_task(static_cast<std::uint64_t>(task), realization_);

@@ -155,7 +155,7 @@ void bind_models(py::module_& m) {
       .def(py::init([](const py::object& config) {
              const ConfigPtr c = config_or_default(config);
              TransferFunction p = true_plant(c->rig);
-             PlantEmulator e(p, c->rig.noise, c->rig.feedback, c->rig.seed);
+             PlantEmulator e(p, c->rig.noise, c->rig.feedback, c->rig.seed, extended_plant(c->rig));
              return Plant{std::move(p), std::move(e)};
            }),
            py::arg("config") = py::none())

@@ -67,7 +67,7 @@ AlarmCalibration calibrate_alarms(const RigConfig& rig, std::size_t realizations
   if (realizations == 0) throw ConfigError("calibrate_alarms: no realizations");
   const LoopModel model = loop_model(rig);
   FeedbackFeedforwardController ctrl(rig.feedback, rig.basis, reference_signal(rig));
-  PlantEmulator plant(true_plant(rig), rig.noise, rig.feedback, rig.seed);
+  PlantEmulator plant(true_plant(rig), rig.noise, rig.feedback, rig.seed, extended_plant(rig));
   const double alpha = rig.estimator.diagnostics.level;
   const double stop_level = rig.stop.level;
   const std::vector<std::string> names = rig.basis.names();

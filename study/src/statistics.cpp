@@ -97,7 +97,7 @@ std::vector<double> task_error(const RigConfig& rig, const LoopModel& model,
   NoiseConfig nc = rig.noise;
   if (!noise) nc.model = NoiseModel::kNone;
   FeedbackFeedforwardController controller(rig.feedback, rig.basis, r);
-  PlantEmulator plant(*model.true_plant, nc, rig.feedback, rig.seed);
+  PlantEmulator plant(*model.true_plant, nc, rig.feedback, rig.seed, extended_plant(rig));
   TaskData data;
   run_task(controller, plant, theta, task, realization, data);
   return data.e;

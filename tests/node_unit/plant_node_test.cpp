@@ -45,7 +45,7 @@ class PlantOnMemq : public test::NodeOnMemq {
 TEST_F(PlantOnMemq, AnswersEachSampleOnceWithTheEmulatorsY) {
   PlantNode node(config_, lcm_, heartbeat_, auth_);
   PlantEmulator twin(true_plant(config_.rig), config_.rig.noise, config_.rig.feedback,
-                     config_.rig.seed);
+                     config_.rig.seed, extended_plant(config_.rig));
   twin.begin_task(3, 0);
   for (std::int64_t k = 0; k < 50; ++k) {
     const auto a = send(3, k, u_of(k));
@@ -69,7 +69,7 @@ TEST_F(PlantOnMemq, ARepeatIsAnsweredAgainWithoutAStep) {
   EXPECT_EQ(again[0].y, y1);
   // The plant stood still: u(2) gives the emulator's third y, not a fourth.
   PlantEmulator twin(true_plant(config_.rig), config_.rig.noise, config_.rig.feedback,
-                     config_.rig.seed);
+                     config_.rig.seed, extended_plant(config_.rig));
   twin.begin_task(0, 0);
   twin.respond(1.0);
   twin.respond(2.0);

@@ -50,7 +50,7 @@ TEST(RationalBasis, ControllerAppliesBOverAAsOneFilter) {
   const RigConfig c = test::two_mass_setup();
   validate(c);
   FeedbackFeedforwardController ctrl(c.feedback, c.basis, reference_signal(c));
-  PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed);
+  PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed, extended_plant(c));
   TaskData d;
   run_task(ctrl, plant, c.theta0, 0, 0, d);
   const auto u_ff = filter_signal(c.basis.cff(c.theta0), d.r);
@@ -92,7 +92,7 @@ TEST(RationalBasis, ControllerAllocatesNothingPerTaskOrSample) {
   // B/A's state is carried through the task in the filter built at construction.
   const RigConfig c = test::two_mass_setup();
   FeedbackFeedforwardController controller(c.feedback, c.basis, reference_signal(c));
-  PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed);
+  PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed, extended_plant(c));
   double sink = 0.0;
   rig::begin_counting_allocations();
   for (int task = 0; task < 2; ++task) {

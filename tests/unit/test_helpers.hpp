@@ -18,7 +18,7 @@ namespace ffrig::test {
 inline TaskData paper_task(const RigConfig& c, const Eigen::VectorXd& theta, std::int64_t task,
                            std::uint64_t realization) {
   FeedbackFeedforwardController ctrl(c.feedback, c.basis, reference_signal(c));
-  PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed);
+  PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed, extended_plant(c));
   TaskData d;
   run_task(ctrl, plant, theta, task, realization, d);
   return d;

@@ -51,6 +51,9 @@ RigConfig paper_setup();
 
 /// The true P the emulator runs for this config.
 TransferFunction true_plant(const RigConfig& config);
+/// The plant emulator's long double plant (plant.hpp) for a rational basis' exact plant; none
+/// otherwise (every polynomial result, and a custom plant, stays bit for bit).
+std::optional<ExtendedPlant> extended_plant(const RigConfig& config);
 /// Cfb, the basis and the true plant, for the estimators.
 LoopModel loop_model(const RigConfig& config);
 /// r(k), k = 0..N-1. @throws ConfigError if the setpoint does not fit in a task.

@@ -55,6 +55,15 @@ class FeedbackFeedforwardController {
   std::vector<double> reference_;
   Filter feedback_;
   Filter feedforward_;
+  // A rational Cff = B/A runs as (B' / A) (1 - q^-1)^m r in long double, B = (1 - q^-1)^m B'
+  // with the differences split out exactly as the plant emulator splits its integrators
+  // (divide_out_differences): B's double coefficients (~1e8 for a two-mass stage's snap) do not
+  // sum to exactly 0, and that B(1) ~ 1e-8 is a static gain that neither the stage nor the
+  // estimator's model has; with it, and B's cancellation in double, the noise-free e at theta0
+  // was ~1e-12 of the move. u_ff is rounded to double once. A polynomial Cff stays as it was.
+  ExtendedFilter rational_feedforward_;  // B' / A
+  ExtendedFilter rational_differences_;  // (1 - q^-1)^m, FIR
+  std::vector<double> differences_;      // its coefficients, sized once
   std::vector<double> cff_;      // scratch for the coefficients of Cff(theta) (B), sized once
   std::vector<double> cff_den_;  // A(theta) of a rational basis, sized once
   Eigen::VectorXd theta_;

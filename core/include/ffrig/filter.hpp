@@ -28,16 +28,18 @@ class BasicFilter {
   explicit BasicFilter(const TransferFunction& g);
 
   /// y(k) = G x(k); advances the state by one sample.
-  double step(double input) {
+  double step(double input) { return static_cast<double>(step_real(input)); }
+  /// step() with input and output in Real: a chain of extended filters (the rational plant's
+  /// rest and integrators) then rounds to double once, at its end.
+  Real step_real(Real x) {
     const std::size_t n = state_.size();
-    const Real x = input;
     const double* b = b_.data();
     const double* a = a_.data();
     Real* s = state_.data();
     const Real y = b[0] * x + (n ? s[0] : Real(0));
     for (std::size_t i = 0; i + 1 < n; ++i) s[i] = b[i + 1] * x - a[i + 1] * y + s[i + 1];
     if (n) s[n - 1] = b[n] * x - a[n] * y;
-    return static_cast<double>(y);
+    return y;
   }
   /// The part of the next output that does not depend on the next input. For a strictly proper
   /// filter this is the next output itself (used where y(k) is needed before x(k) is known).
