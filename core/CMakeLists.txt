@@ -23,6 +23,7 @@ add_library(ffrig_core
   src/plant.cpp
   src/polynomial.cpp
   src/rational_estimator.cpp
+  src/extended_delta.cpp
   src/rational_model_set.cpp
   src/rational_theory.cpp
   src/random.cpp

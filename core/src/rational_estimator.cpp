@@ -7,6 +7,7 @@
 #include <cmath>
 #include <utility>
 
+#include "extended_delta.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
 #include "ffrig/rational_model_set.hpp"
@@ -34,12 +35,6 @@ std::vector<double> cff_applied(const Basis& basis, const Eigen::VectorXd& theta
 std::vector<double> delta_filtered(const TransferFunction& g, const std::vector<double>& x) {
   std::vector<double> out;
   filter_signal_delta_into(g, x, out);
-  return out;
-}
-
-std::vector<double> plus(const std::vector<double>& a, const std::vector<double>& b) {
-  std::vector<double> out(a.size());
-  for (std::size_t k = 0; k < a.size(); ++k) out[k] = a[k] + b[k];
   return out;
 }
 
@@ -72,9 +67,45 @@ Eigen::MatrixXd rational_columns(const Basis& basis, const Eigen::VectorXd& thet
 }
 
 Eigen::MatrixXd rational_regressor(const LoopModel& model, const TaskData& task) {
-  const std::vector<double> gy = delta_filtered(inverse_loop_filter(model, task.theta), task.y);
-  return rational_columns(model.basis, task.theta, gy,
-                          plus(task.e, cff_applied(model.basis, task.theta, gy)));
+  using internal::DeltaPolynomial;
+  using internal::product;
+  inverse_loop_filter(model, task.theta);  // its checks: (Cfb + F^j)^-1 causal and stable
+  // Each column is one filter on the data, in long double from the basis functions on:
+  //   psi_i g y / A = psi_i Dc / (Nc A + Dc B) y,
+  //   phi_k w / A = phi_k e / A + phi_k Dc B / (A (Nc A + Dc B)) y.
+  // Formed as g y, then / A, then the FIR psi_i, each rounded to double, the columns carried
+  // ~eps / (omega Ts)^4 of rounding (6e-7 of the snap column of the two-mass stage), and with
+  // dtheta = theta0 - theta_init that alone kept one noise-free update 5e-8 from theta0. B is
+  // summed from the psi_i (not taken from its double coefficients, whose B(1) ~ 1e-8 is rounding).
+  const Basis& basis = model.basis;
+  const std::size_t nb = basis.numerator_size();
+  DeltaPolynomial b{{0.0L}, 0}, a = internal::delta_polynomial(Polynomial({1.0}));
+  std::vector<DeltaPolynomial> functions;
+  for (std::size_t i = 0; i < basis.size(); ++i) {
+    functions.push_back(internal::delta_polynomial(basis[i].psi));
+    DeltaPolynomial& total = i < nb ? b : a;
+    total = internal::sum(
+        total, internal::scaled(functions.back(), task.theta[static_cast<Eigen::Index>(i)]));
+  }
+  const DeltaPolynomial nc = internal::delta_polynomial(model.feedback.num());
+  const DeltaPolynomial dc = internal::delta_polynomial(model.feedback.den());
+  const DeltaPolynomial loop = internal::sum(product(nc, a), product(dc, b));
+  const DeltaPolynomial a_loop = product(a, loop), dc_b = product(dc, b);
+  const auto n = static_cast<Eigen::Index>(task.y.size());
+  Eigen::MatrixXd out(n, static_cast<Eigen::Index>(basis.size()));
+  std::vector<long double> col, part;
+  for (std::size_t i = 0; i < basis.size(); ++i) {
+    if (i < nb) {
+      internal::delta_filter_extended(product(functions[i], dc), loop, task.y, col);
+    } else {
+      internal::delta_filter_extended(functions[i], a, task.e, col);
+      internal::delta_filter_extended(product(functions[i], dc_b), a_loop, task.y, part);
+      for (std::size_t k = 0; k < col.size(); ++k) col[k] = -(col[k] + part[k]);
+    }
+    for (Eigen::Index k = 0; k < n; ++k)
+      out(k, static_cast<Eigen::Index>(i)) = static_cast<double>(col[static_cast<std::size_t>(k)]);
+  }
+  return out;
 }
 
 Eigen::MatrixXd rational_instrument(const LoopModel& model, Method method, const TaskData& task,

@@ -1,0 +1,88 @@
+#include "extended_delta.hpp"
+
+#include <algorithm>
+
+#include "ffrig/errors.hpp"
+
+namespace ffrig::internal {
+namespace {
+
+// p times q^k = (1 + delta)^k: the same p(q^-1) written at degree p.degree + k.
+DeltaPolynomial lifted(DeltaPolynomial p, int k) {
+  for (int i = 0; i < k; ++i) {
+    p.c.push_back(0.0L);
+    for (std::size_t j = p.c.size() - 1; j > 0; --j) p.c[j] += p.c[j - 1];
+  }
+  p.degree += k;
+  return p;
+}
+
+}  // namespace
+
+DeltaPolynomial delta_polynomial(const Polynomial& p) {
+  // c_j = sum_k p_k C(n - k, j), n = deg p.
+  const int n = std::max(0, static_cast<int>(p.size()) - 1);
+  DeltaPolynomial out{std::vector<long double>(static_cast<std::size_t>(n) + 1, 0.0L), n};
+  for (int k = 0; k <= n && k < static_cast<int>(p.size()); ++k) {
+    long double binom = 1;  // C(n - k, j)
+    const int m = n - k;
+    for (int j = 0; j <= m; ++j) {
+      out.c[static_cast<std::size_t>(j)] +=
+          static_cast<long double>(p[static_cast<std::size_t>(k)]) * binom;
+      binom = binom * (m - j) / (j + 1);
+    }
+  }
+  return out;
+}
+
+DeltaPolynomial scaled(DeltaPolynomial p, long double factor) {
+  for (long double& v : p.c) v *= factor;
+  return p;
+}
+
+DeltaPolynomial product(const DeltaPolynomial& a, const DeltaPolynomial& b) {
+  DeltaPolynomial out{std::vector<long double>(a.c.size() + b.c.size() - 1, 0.0L),
+                      a.degree + b.degree};
+  for (std::size_t i = 0; i < a.c.size(); ++i)
+    for (std::size_t j = 0; j < b.c.size(); ++j) out.c[i + j] += a.c[i] * b.c[j];
+  return out;
+}
+
+DeltaPolynomial sum(const DeltaPolynomial& a, const DeltaPolynomial& b) {
+  const int n = std::max(a.degree, b.degree);
+  DeltaPolynomial out = lifted(a, n - a.degree);
+  const DeltaPolynomial other = lifted(b, n - b.degree);
+  out.c.resize(std::max(out.c.size(), other.c.size()), 0.0L);
+  for (std::size_t j = 0; j < other.c.size(); ++j) out.c[j] += other.c[j];
+  return out;
+}
+
+void delta_filter_extended(const DeltaPolynomial& num, const DeltaPolynomial& den,
+                           const std::vector<double>& x, std::vector<long double>& out) {
+  const int n = std::max(num.degree, den.degree);
+  DeltaPolynomial b = lifted(num, n - num.degree), a = lifted(den, n - den.degree);
+  b.c.resize(static_cast<std::size_t>(n) + 1, 0.0L);
+  a.c.resize(static_cast<std::size_t>(n) + 1, 0.0L);
+  // The coefficient of delta^n is p(q^-1)'s q^0 term.
+  const long double lead = a.c[static_cast<std::size_t>(n)];
+  if (lead == 0.0L)
+    throw ConfigError("delta_filter_extended: the denominator must start with a non-zero term");
+  // Coefficient of delta^-j is c_{n-j}, normalised by the leading one (delta_coefficients).
+  std::vector<long double> bj(static_cast<std::size_t>(n) + 1), aj(bj.size());
+  for (int j = 0; j <= n; ++j) {
+    bj[static_cast<std::size_t>(j)] = b.c[static_cast<std::size_t>(n - j)] / lead;
+    aj[static_cast<std::size_t>(j)] = a.c[static_cast<std::size_t>(n - j)] / lead;
+  }
+  // Direct form II transposed with accumulators for delays (filter.cpp's delta kernel).
+  std::vector<long double> v(static_cast<std::size_t>(n) + 1, 0.0L);  // v[n] stays 0
+  out.resize(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const long double in = x[k];
+    const long double y = bj[0] * in + v[0];
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i)
+      v[i] += bj[i + 1] * in - aj[i + 1] * y + v[i + 1];
+    out[k] = y;
+  }
+}
+
+}  // namespace ffrig::internal

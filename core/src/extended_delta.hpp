@@ -1,0 +1,35 @@
+// Core-internal: polynomials in the delta operator (delta = q - 1) with long double
+// coefficients, and the delta-operator filter (filter.hpp's filter_signal_delta_into) with
+// coefficients, state and output in long double. The rational regressor (rational_estimator.cpp)
+// forms each column as one such filter on the measured data, so that nothing is rounded to double
+// between its factors. Products are taken in delta, not in q^-1: a factor (1 - q^-1)^n of a
+// difference basis function is delta^n q^-n exactly, and its zeros at z = 1 stay exact through
+// every product (in q^-1, one rounding of a product's coefficients turns them into a spurious
+// gain at z = 1 that the filter integrates).
+#pragma once
+
+#include <vector>
+
+#include "ffrig/polynomial.hpp"
+
+namespace ffrig::internal {
+
+/// q^degree p(q^-1) = sum_j c[j] delta^j.
+struct DeltaPolynomial {
+  std::vector<long double> c;
+  int degree = 0;  ///< in q^-1
+};
+
+/// p(q^-1) of its own degree, converted in long double.
+DeltaPolynomial delta_polynomial(const Polynomial& p);
+DeltaPolynomial scaled(DeltaPolynomial p, long double factor);
+DeltaPolynomial product(const DeltaPolynomial& a, const DeltaPolynomial& b);
+DeltaPolynomial sum(const DeltaPolynomial& a, const DeltaPolynomial& b);
+
+/// y = (num / den) x from rest, realised in the delta operator as filter_signal_delta_into does,
+/// every operation in long double; out is resized to x.size().
+/// @throws ConfigError if den's leading coefficient (of q^0) is 0.
+void delta_filter_extended(const DeltaPolynomial& num, const DeltaPolynomial& den,
+                           const std::vector<double>& x, std::vector<long double>& out);
+
+}  // namespace ffrig::internal
