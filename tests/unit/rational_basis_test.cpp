@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "alloc_counter.hpp"
 #include "ffrig/closed_loop.hpp"
@@ -47,15 +48,23 @@ TEST(RationalBasis, ADeltaPolynomialDenominatorIsExactlyInTheModelSet) {
 }
 
 TEST(RationalBasis, ControllerAppliesBOverAAsOneFilter) {
+  // u_ff is B/A on r from rest, run as (B'/A)(1 - q^-1)^2 r in long double (controller.hpp):
+  // against B/A in one long double filter, its difference is that filter's own rounding of B's
+  // cancelling coefficients (measured 8.6e-11 of max |u_ff|); u_fb is Cfb e.
   const RigConfig c = test::two_mass_setup();
   validate(c);
   FeedbackFeedforwardController ctrl(c.feedback, c.basis, reference_signal(c));
   PlantEmulator plant(true_plant(c), c.noise, c.feedback, c.seed, extended_plant(c));
   TaskData d;
   run_task(ctrl, plant, c.theta0, 0, 0, d);
-  const auto u_ff = filter_signal(c.basis.cff(c.theta0), d.r);
+  const auto u_ff = filter_signal_extended(c.basis.cff(c.theta0), d.r);
   const auto u_fb = filter_signal(c.feedback, d.e);
-  for (std::size_t k = 0; k < d.r.size(); ++k) ASSERT_EQ(d.u[k], u_ff[k] + u_fb[k]) << k;
+  double scale = 0.0, worst = 0.0;
+  for (double v : u_ff) scale = std::max(scale, std::abs(v));
+  for (std::size_t k = 0; k < d.r.size(); ++k)
+    worst = std::max(worst, std::abs(d.u[k] - (u_ff[k] + u_fb[k])));
+  std::printf("controller: max |u - (B/A r + Cfb e)| = %.2e of max |u_ff|\n", worst / scale);
+  EXPECT_LT(worst, 1e-9 * scale);
 }
 
 TEST(RationalBasis, ExactPlantIsTheInverseOfCffAtTheta0) {
