@@ -41,8 +41,12 @@ TEST(RationalEstimator, RelationIsExactAwayFromTheta0) {
   const RigConfig c = noise_free();
   const TaskData d = test::paper_task(c, c.theta_init, 0, 0);
   const Eigen::MatrixXd phi = rational_regressor(loop_model(c), d);
-  // The double loop's data carry ~1e-8 of rounding (rational_basis_test.cpp).
-  EXPECT_LT(column_error(phi * (c.theta0 - c.theta_init), as_vector(d.e)), 1e-8);
+  // What is left is the loop's long double rounding at this theta^j: 4.2e-11 of max |e| measured
+  // (2e-9 when the plant ran from double coefficients, the controller B/A and the regressor's
+  // filters in double).
+  const double residual = column_error(phi * (c.theta0 - c.theta_init), as_vector(d.e));
+  std::printf("relation's residual: %.2e of max |e|\n", residual);
+  EXPECT_LT(residual, 2e-10);
 }
 
 TEST(RationalEstimator, RegressorIsMinusTheDerivativeOfTheRationalErrorAtTheta0) {
@@ -110,33 +114,30 @@ void expect_recovery(const RigConfig& c, const TaskData& first, const TaskData& 
 }
 
 TEST(RationalEstimator, NoiseFreeEveryInstrumentRecoversTheta0) {
-  // On the rig's loop data (double, ~1e-9 of rounding in e: RelationIsExactAwayFromTheta0): one
-  // update from the rigid-body theta_init lands on theta0 within that rounding amplified by the
-  // conditioning of the weakly excited damping parameters (theta_j, theta_d1). Measured with the
-  // solve's iterative refinement (iv_steps.hpp): ls, m2, prop, opt 5.6e-8 (1.4e-7 before it),
-  // m1 2.3e-5 (largest relative error over the five parameters). The 1e-9 is not reached
-  // on these data: an update from theta0 itself moves 1.7e-8 (next test). The bound 1e-7 (m1
-  // 5e-5) fails without the refinement.
+  // On the rig's loop data: one update from the rigid-body theta_init lands on theta0 within the
+  // ~1e-14 m that the loop's long double arithmetic leaves in e at this theta^j, amplified by the
+  // conditioning of the weakly excited damping parameters (theta_j, theta_d1). Measured: ls, m2,
+  // prop, opt 4.3e-8, m1 2.1e-5 (largest relative error over the five parameters); the second
+  // update is within 1e-9 for every instrument, and on exact data the first one is
+  // (rational_exactness_test.cpp).
   const RigConfig c = noise_free();
   expect_recovery(c, test::paper_task(c, c.theta_init, 0, 0),
                   test::paper_task(c, c.theta_init, 1, 0), 1e-7);
 }
 
 TEST(RationalEstimator, AnUpdateFromTheta0MovesOnlyByTheLoopsRounding) {
-  // The cause of the 1e-7 above: at theta0 the rig loop's e is its double rounding alone (~7e-13
-  // of a 0.1 m move: B's coefficients ~1e8 cancel to u ~ 100 N, and the plant's resonance and
-  // integrators carry it on), and the damping parameters theta_j, theta_d1 are so weakly excited
-  // (rms(phi_j theta_j) ~ 3e-6 m against rms(phi_d2 theta_d2) ~ 2e-2 m, condition number 6e6)
-  // that one update from theta0 itself steps 1.7e-8 (ls, m2, prop, opt) and 7.5e-6 (m1) away on
-  // them. More tasks do not help: each task's rounding is new. The bounds asserted are that
-  // measured floor with a margin of 4.
+  // At theta0 the rig loop's e is its long double rounding alone (1.4e-17 m on a 0.1 m move; 7e-13
+  // when the plant ran from B's and A's double coefficients and the controller ran B/A in double),
+  // so one update from theta0 steps only 1.7e-13 (ls, m2, prop, opt) and 9.3e-13 (m1) although the
+  // damping parameters theta_j, theta_d1 are weakly excited (rms(phi_j theta_j) ~ 3e-6 m against
+  // rms(phi_d2 theta_d2) ~ 2e-2 m, condition number 6e6). The bounds: that floor with a margin.
   const RigConfig c = noise_free();
   const LoopModel model = loop_model(c);
   const TaskData first = test::paper_task(c, c.theta0, 0, 0);
   const TaskData second = test::paper_task(c, c.theta0, 1, 0);
   double e_max = 0.0;
   for (double v : first.e) e_max = std::max(e_max, std::abs(v));
-  EXPECT_LT(e_max, 1e-11 * 0.1) << "the loop's rounding at theta0";
+  EXPECT_LT(e_max, 1e-15 * 0.1) << "the loop's rounding at theta0";
   for (Method m : kPaperMethods) {
     EstimatorConfig est = c.estimator;
     est.method = m;
@@ -147,7 +148,7 @@ TEST(RationalEstimator, AnUpdateFromTheta0MovesOnlyByTheLoopsRounding) {
     std::printf("%s: largest relative step from theta0 %.2e\n", method_name(m), worst);
     for (Eigen::Index i = 0; i < c.theta0.size(); ++i)
       EXPECT_LT(std::abs(u.theta_next[i] - c.theta0[i]) / std::abs(c.theta0[i]),
-                m == Method::kMethod1 ? 3e-5 : 7e-8)
+                m == Method::kMethod1 ? 4e-12 : 1e-12)
           << method_name(m) << " theta_" << c.basis[static_cast<std::size_t>(i)].name;
   }
 }
