@@ -18,14 +18,9 @@
 namespace ffrig {
 namespace {
 
-const std::vector<Method> kPaperMethods = {Method::kLeastSquares, Method::kMethod1,
-                                           Method::kMethod2, Method::kProposed, Method::kOptimal};
+const std::vector<Method>& kPaperMethods = test::paper_methods();
 
-RigConfig noise_free() {
-  RigConfig c = test::two_mass_setup();
-  c.noise.model = NoiseModel::kNone;
-  return c;
-}
+RigConfig noise_free() { return test::two_mass_noise_free(); }
 
 // max_k |a_k - b_k| / max_k |b_k| of two columns.
 double column_error(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {

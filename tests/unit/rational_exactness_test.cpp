@@ -19,14 +19,9 @@ namespace {
 // GCC's binary128 (113-bit mantissa): the reference loop's rounding is ~1e-30 of its signals.
 __extension__ typedef __float128 Quad;
 
-const std::vector<Method> kPaperMethods = {Method::kLeastSquares, Method::kMethod1,
-                                           Method::kMethod2, Method::kProposed, Method::kOptimal};
+const std::vector<Method>& kPaperMethods = test::paper_methods();
 
-RigConfig noise_free() {
-  RigConfig c = test::two_mass_setup();
-  c.noise.model = NoiseModel::kNone;
-  return c;
-}
+RigConfig noise_free() { return test::two_mass_noise_free(); }
 
 using QuadPolynomial = std::vector<Quad>;
 

@@ -38,4 +38,19 @@ inline RigConfig two_mass_setup() {
   return c;
 }
 
+/// two_mass_setup() without noise: the exactness tests' loop.
+inline RigConfig two_mass_noise_free() {
+  RigConfig c = two_mass_setup();
+  c.noise.model = NoiseModel::kNone;
+  return c;
+}
+
+/// The paper's five instruments, in its order.
+inline const std::vector<Method>& paper_methods() {
+  static const std::vector<Method> methods = {Method::kLeastSquares, Method::kMethod1,
+                                              Method::kMethod2, Method::kProposed,
+                                              Method::kOptimal};
+  return methods;
+}
+
 }  // namespace ffrig::test
