@@ -37,7 +37,8 @@ nav:
       - Alarms and their calibration: alarms.md
       - Sweeps on Dask: sweep.md
       - Rational feedforward: rational.md
-      - Multi-axis stages (library): multi-axis.md
+      - Multi-axis stages: multi-axis.md
+      - "Multi-axis: the mathematics": multi-axis-math.md
   - The rig:
       - Processes and sessions: rig/index.md
       - Clocks: rig/clocks.md

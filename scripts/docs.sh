@@ -19,7 +19,7 @@ ROOT=$PWD
 OUT=docs/generated
 FIGURES=1
 DEFAULT_JOBS=(channels schemas feedback keys demo own_stage refused config_errors study own_study
-              flexibility two_mass)
+              flexibility two_mass gantry)
 usage() { sed -n '2,12s/^# \{0,1\}//p' "$0"; }
 jobs=()
 while [ $# -gt 0 ]; do
@@ -156,6 +156,18 @@ job_two_mass() {  # the two-mass walk-through: the polynomial basis measured, th
   capture two_mass_advice_aj.txt build/bin/ffrig-session --config examples/two_mass/issue25_stage.toml \
     --method prop --tasks 1 --set 'basis.functions=[{name="a", difference=2}, {name="j", difference=3}]' \
     --set 'plant.theta0=[22.0, 0.0]' --set 'tuning.theta_init=[20.0, 0.0]' --set 'limits.min_step=[1.0, 1e-4]'
+}
+# docs/multi-axis.md: the H-drive in-process (three tasks), the whole session's last lines with
+# and without the coupling entries, and on the rig.
+job_gantry() {
+  capture gantry_session.txt build/bin/ffrig-session --config examples/gantry/gantry.toml --tasks 3
+  capture gantry_coupled_end.txt sh -c \
+    'build/bin/ffrig-session --config examples/gantry/gantry.toml | tail -n 2'
+  capture gantry_uncoupled_end.txt sh -c \
+    'build/bin/ffrig-session --config examples/gantry/gantry.toml --set tuning.coupling=false | tail -n 2'
+  capture gantry_three_axes_end.txt sh -c \
+    "build/bin/ffrig-session --config $ROOT/tests/gantry/gantry3.toml | tail -n 2"
+  capture gantry_demo.txt demo --config examples/gantry/gantry.toml
 }
 # docs/rational.md: the rational basis's coverage and Table I on the example at m = 1000 (about
 # 8 minutes on two loaded cores: not a default job), and docs/two-mass.md's |Cff| figure.
