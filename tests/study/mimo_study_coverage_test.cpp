@@ -11,7 +11,7 @@
 // (Bonferroni: the coverages share realizations, which only makes it smaller), 0.010 for the 36
 // here. The test asserts that band, and computes that family-wise rate (at most 0.02), so that
 // the band is a sampling tolerance and not a tuned one. Label slow, its own binary; its cost is
-// in docs/_incoming/mimostudy.md.
+// in docs/multi-axis.md ("The coverage of the example at m = 1000").
 #include <gtest/gtest.h>
 
 #include <cmath>
