@@ -8,12 +8,12 @@ import time
 
 from . import layout
 from .bus import Bus
-from .errors import Interrupted, RigError, on_signal, say
+from .errors import RigError, on_signal, say
 from .evaluate import (add_to_report, evaluation_args, evaluation_row, final_theta,
                        say_evaluation)
 from .processes import died as process_died
-from .processes import (ensure_built, first_dead, need_binaries, process_args, start,
-                        tear_down, wait_ready)
+from .processes import (ensure_built, first_dead, need_binaries, process_args,
+                        run_then_tear_down, start, wait_ready)
 from .outcome import say_feedback, say_warnings_and_failures, session_ok
 from .report import report_and_plot, say_report
 from .session import Session, command_line_overrides, settings
@@ -39,10 +39,12 @@ def run_processes(session, bus, processes, args=None):
     `args` asks for it (--view), and the controller on the bus, relays the status lines until the
     controller ends, and stops everything, also on a signal or when a process dies. Returns the
     exit code: 0 if the controller exited 0 and every process stopped cleanly."""
-    procs, code, died = {}, 1, None
+    procs, died = {}, None
     for sig in SIGNALS:
         signal.signal(sig, on_signal)
-    try:
+
+    def session_body():
+        nonlocal died
         bus.create()
         for p in processes:
             procs[p] = start(bus, session, p, process_args(session, p))
@@ -88,14 +90,9 @@ def run_processes(session, bus, processes, args=None):
                 say(line)
         if code != 0:
             raise process_died(session, "controller", procs["controller"], "failed")
-    except Interrupted as e:
-        say(f"\nrig: {e}: stopping the rig")
-        code = 130
-    except RigError as e:
-        say(f"rig: {e}")
-        code = 1
-    finally:
-        codes = tear_down(procs, bus, SIGNALS)
+        return code
+
+    code, codes = run_then_tear_down(session_body, procs, bus, SIGNALS)
     unclean = {p: c for p, c in codes.items()
                if p in layout.PROCESSES and p != died and c not in (0, None) and code == 0}
     if unclean:

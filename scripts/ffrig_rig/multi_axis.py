@@ -8,8 +8,8 @@ import math
 import signal
 import time
 
-from .errors import Interrupted, RigError, on_signal, say
-from .processes import died, first_dead, start, tear_down
+from .errors import RigError, on_signal, say
+from .processes import died, first_dead, run_then_tear_down, start
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
@@ -93,10 +93,11 @@ def run_multi_axis(session, bus, axes, timeout=600):
     """Plant, tuner, a logger per axis, then a controller per axis, until every controller
     ends; everything stopped. Returns the exit code (0: every controller exited 0 and every
     process stopped cleanly)."""
-    procs, code = {}, 1
+    procs = {}
     for sig in SIGNALS:
         signal.signal(sig, on_signal)
-    try:
+
+    def session_body():
         bus.create()
         start_all(session, bus, axes, procs)
         controllers = [f"controller_{a}" for a in axes]
@@ -112,15 +113,9 @@ def run_multi_axis(session, bus, axes, timeout=600):
         failed = [c for c in controllers if procs[c].returncode != 0]
         if failed:
             raise died(session, failed[0], procs[failed[0]], "failed")
-        code = 0
-    except Interrupted as e:
-        say(f"\nrig: {e}: stopping the rig")
-        code = 130
-    except RigError as e:
-        say(f"rig: {e}")
-        code = 1
-    finally:
-        codes = tear_down(procs, bus, SIGNALS)
+        return 0
+
+    code, codes = run_then_tear_down(session_body, procs, bus, SIGNALS)
     unclean = {p: c for p, c in codes.items() if c not in (0, None) and code == 0}
     if unclean:
         say(f"rig: processes that did not stop cleanly: {unclean}")

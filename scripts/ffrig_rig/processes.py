@@ -7,7 +7,7 @@ import subprocess
 import time
 
 from . import layout
-from .errors import RigError
+from .errors import Interrupted, RigError, say
 
 
 def start(bus, session, process, args, tool=None, host=None, pipe=False):
@@ -113,6 +113,23 @@ def tear_down(procs, bus, signals):
     for sig in signals:
         signal.signal(sig, signal.SIG_DFL)
     return codes
+
+
+def run_then_tear_down(body, procs, bus, signals):
+    """body() (it starts `procs` and returns the session's exit code), then tear_down, always:
+    an interrupt is said and gives 130, a RigError is said and gives 1. Returns the exit code and
+    tear_down's codes."""
+    try:
+        code = body()
+    except Interrupted as e:
+        say(f"\nrig: {e}: stopping the rig")
+        code = 130
+    except RigError as e:
+        say(f"rig: {e}")
+        code = 1
+    finally:
+        codes = tear_down(procs, bus, signals)
+    return code, codes
 
 
 def how_it_ended(returncode):
