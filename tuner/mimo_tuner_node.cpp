@@ -14,6 +14,7 @@
 
 #include "ffrig/errors.hpp"
 #include "ffrig/mimo_estimator.hpp"
+#include "ffrig/mimo_guard.hpp"
 #include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/message_bounds.hpp"
 #include "ffrig/rig/messages.hpp"
@@ -24,14 +25,10 @@
 
 namespace ffrig::rig {
 
-Update row_update(const Update& stacked, const std::vector<std::size_t>& rows) {
+Update row_update(const Update& stacked, const std::vector<Eigen::Index>& rows) {
   Update u = stacked;
   const auto n = static_cast<Eigen::Index>(rows.size());
-  const auto pick = [&](const Eigen::VectorXd& v) {
-    Eigen::VectorXd out(n);
-    for (Eigen::Index i = 0; i < n; ++i) out[i] = v[static_cast<Eigen::Index>(rows[i])];
-    return out;
-  };
+  const auto pick = [&](const Eigen::VectorXd& v) { return select(v, rows); };
   u.theta_prev = pick(stacked.theta_prev);
   u.theta_next = pick(stacked.theta_next);
   u.delta = pick(stacked.delta);
@@ -41,8 +38,8 @@ Update row_update(const Update& stacked, const std::vector<std::size_t>& rows) {
   u.covariance.resize(n, n);
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = 0; j < n; ++j)
-      u.covariance(i, j) = stacked.covariance(static_cast<Eigen::Index>(rows[i]),
-                                              static_cast<Eigen::Index>(rows[j]));
+      u.covariance(i, j) =
+          stacked.covariance(rows[static_cast<std::size_t>(i)], rows[static_cast<std::size_t>(j)]);
   return u;
 }
 
@@ -62,7 +59,7 @@ struct MimoTunerNode::Impl {
     Signer signer;
     Verifier verifier;
     TaskFileReader reader;
-    std::vector<std::size_t> rows;  // its parameters in the stacked theta
+    std::vector<Eigen::Index> rows;  // its parameters in the stacked theta (axis_parameters)
     Impl* node = nullptr;
     std::size_t index = 0;
     std::map<std::int64_t, std::string> answered;  // task -> checksum of the file answered
@@ -96,7 +93,7 @@ struct MimoTunerNode::Impl {
       Axis& a = *axes.back();
       a.node = this;
       a.index = axes.size() - 1;
-      a.rows = row_indices(model.cff, a.index);
+      a.rows = axis_parameters(model.cff, a.index);
       lcm::Subscription* s =
           a.bus->control().subscribe(channel::kTaskFile, &Axis::on_task_file, &a);
       s->setQueueCapacity(1000);
@@ -169,8 +166,7 @@ struct MimoTunerNode::Impl {
         return;
       }
       for (std::size_t i = 0; i < axes[a]->rows.size(); ++i)
-        data.theta[static_cast<Eigen::Index>(axes[a]->rows[i])] =
-            t.theta[static_cast<Eigen::Index>(i)];
+        data.theta[axes[a]->rows[i]] = t.theta[static_cast<Eigen::Index>(i)];
       data.r.push_back(t.r);
       data.u.push_back(t.u);
       data.y.push_back(t.y);

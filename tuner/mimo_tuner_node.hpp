@@ -48,6 +48,6 @@ class MimoTunerNode {
 
 /// The update of row `axis` alone: theta, delta, std, intervals and the covariance block at
 /// `rows`; the rest (method, tasks, N, condition, warnings) as the stacked update's.
-Update row_update(const Update& stacked, const std::vector<std::size_t>& rows);
+Update row_update(const Update& stacked, const std::vector<Eigen::Index>& rows);
 
 }  // namespace ffrig::rig

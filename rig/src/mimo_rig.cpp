@@ -4,6 +4,7 @@
 
 #include "ffrig/errors.hpp"
 #include "ffrig/mimo_config.hpp"
+#include "ffrig/mimo_guard.hpp"
 
 namespace ffrig::rig {
 
@@ -61,39 +62,6 @@ RigConfig axis_view(const RigConfig& base, const MimoRig& rig, std::size_t a) {
   return c;
 }
 
-namespace {
-
-// Row a's part of the stacked limits (the shared max_relative_step and interval_steps kept).
-UpdateLimits row_limits(const UpdateLimits& stacked, const std::vector<std::size_t>& rows) {
-  UpdateLimits l = stacked;
-  const auto pick = [&](const Eigen::VectorXd& v) {
-    if (v.size() == 0) return v;
-    Eigen::VectorXd out(static_cast<Eigen::Index>(rows.size()));
-    for (std::size_t i = 0; i < rows.size(); ++i)
-      out[static_cast<Eigen::Index>(i)] = v[static_cast<Eigen::Index>(rows[i])];
-    return out;
-  };
-  l.lower = pick(stacked.lower);
-  l.upper = pick(stacked.upper);
-  l.min_step = pick(stacked.min_step);
-  if (!stacked.sign.empty()) {
-    l.sign.clear();
-    for (std::size_t i : rows) l.sign.push_back(stacked.sign.at(i));
-  }
-  return l;
-}
-
-}  // namespace
-
-std::vector<std::size_t> row_indices(const CffStructure& cff, std::size_t axis) {
-  std::vector<std::size_t> rows;
-  for (std::size_t e = 0; e < cff.entries().size(); ++e)
-    if (cff.entries()[e].row == axis)
-      for (std::size_t i = 0; i < cff.entries()[e].basis.size(); ++i)
-        rows.push_back(cff.offset(e) + i);
-  return rows;
-}
-
 bool is_multi_axis_config(const std::string& path, const std::vector<std::string>& overrides) {
   const LoadedConfig c = load_config(path, overrides);
   return c.rig.mimo && c.rig.mimo->size() > 1;
@@ -122,7 +90,8 @@ MimoRig load_mimo_rig(const std::string& path, const std::vector<std::string>& o
     axis.path = path;
     axis.process = base.process;
     axis.rig = axis_view(base.rig, rig, a);
-    axis.rig.limits = row_limits(limits, row_indices(rig.model.cff, a));
+    // The engine's guard on this axis's parameters (check_mimo_update decides on these limits).
+    axis.rig.limits = select_limits(limits, axis_parameters(rig.model.cff, a));
     axis.rig.reference = m.axes[a].reference;
     axis.rig.mimo.reset();
     rig.axes.push_back(std::move(axis));

@@ -4,8 +4,6 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 add_executable(inprocess_thetas inprocess_thetas.cpp)
 target_link_libraries(inprocess_thetas PRIVATE ffrig_engine ffrig_config nlohmann_json::nlohmann_json ffrig_warnings)
-add_executable(mimo_inprocess_thetas mimo_inprocess_thetas.cpp)
-target_link_libraries(mimo_inprocess_thetas PRIVATE ffrig_engine ffrig_config nlohmann_json::nlohmann_json ffrig_warnings)
 add_executable(rig_probe rig_probe.cpp)
 target_link_libraries(rig_probe PRIVATE ffrig_rig ffrig_warnings)
 add_executable(rig_attacker rig_attacker.cpp)
@@ -16,7 +14,7 @@ add_executable(announce_task_file announce_task_file.cpp)
 target_link_libraries(announce_task_file PRIVATE ffrig_rig ffrig_warnings)
 target_include_directories(announce_task_file PRIVATE ${PROJECT_SOURCE_DIR}/tests/rig_unit)
 # Test tools stay out of build/bin/ (that holds the rig's programs).
-set_target_properties(inprocess_thetas mimo_inprocess_thetas rig_probe rig_attacker servo_late_count announce_task_file PROPERTIES
+set_target_properties(inprocess_thetas rig_probe rig_attacker servo_late_count announce_task_file PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 set(netns ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh)

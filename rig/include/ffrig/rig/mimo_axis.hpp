@@ -20,8 +20,4 @@ struct MimoAxisSetup {
   const std::string& name() const { return model.axis_names.at(axis); }
 };
 
-/// The positions in the stacked theta of row `axis`'s parameters (its entries in their order):
-/// what axis `axis`'s controller runs with and its tuner sends it.
-std::vector<std::size_t> row_indices(const CffStructure& cff, std::size_t axis);
-
 }  // namespace ffrig::rig
