@@ -16,7 +16,7 @@ target_link_libraries(ffrig-status PRIVATE ffrig_status_node CLI11::CLI11 ffrig_
 # The session report as a library (the session log reader, the report from its messages), so
 # that tests build it from messages without a bus.
 add_library(ffrig_session_report src/session_log.cpp src/session_report.cpp
-                                 src/feedback_report.cpp)
+                                 src/feedback_report.cpp src/mimo_session_report.cpp)
 target_include_directories(ffrig_session_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ffrig_session_report PUBLIC ffrig_rig ffrig_records PRIVATE ffrig_warnings)
 add_executable(ffrig-report ffrig_report.cpp)

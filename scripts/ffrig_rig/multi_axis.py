@@ -2,7 +2,8 @@
 for the coupled stage, a ffrig-logger and a ffrig-controller per axis (--axis NAME, each on its
 axis's bus, its task files in the session's subfolder of its name), one ffrig-tuner --watch that
 tunes every axis's theta from the axes' task files of each task. Ends with a line per axis:
-its final theta, the last task's rms(e) and how far that is above its lambda."""
+its final theta, the last task's rms(e) and how far that is above its lambda; session.json (by
+ffrig-report) has the stacked session and "axes"."""
 import json
 import math
 import signal
@@ -10,6 +11,7 @@ import time
 
 from .errors import RigError, on_signal, say
 from .processes import died, first_dead, run_then_tear_down, start
+from .report import make_report
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
@@ -131,6 +133,13 @@ def demo(session, bus, axes):
         f"{s['tuning']['method']}, {s['controller']['clock']}, on {bus.where()}; session "
         f"{session.dir}")
     code = run_multi_axis(session, bus, axes)
+    # session.json: ffrig-report on the session folder, each axis's folder reported and the
+    # axes stacked, "axes" per axis (lab/include/ffrig/lab/mimo_session_report.hpp).
+    try:
+        say(f"rig: session.json: {make_report(session.dir)['outcome']}")
+    except (RigError, OSError, ValueError, KeyError) as e:
+        say(f"rig: no session report: {e}")
+        code = code or 1
     for a in axes:
         try:
             say(axis_line(s, a, summary_of(session, a)))

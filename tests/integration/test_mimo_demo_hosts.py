@@ -1,29 +1,30 @@
 """`scripts/rig demo` on the gantry (issue 26), on one host and with --hosts (each axis's
 controller in a network namespace of its own, NAME-controller-x and -y): both end with a line
-per axis, and both give the in-process multi-axis loop's theta sequence (mimo_inprocess_thetas)
-bit for bit; every namespace is removed afterwards."""
+per axis, and both give the theta sequence of the real `ffrig-session` on the same config (its
+--session-json) bit for bit, the example's own limits; session.json has "axes" (ffrig-report from
+each axis's folder) in the schema, their final theta ffrig-session's; every namespace is removed
+afterwards."""
 import json
 import os
 import re
 import subprocess
 import time
 
+import jsonschema
+
 import lab
+import mimo_session
 import rig
 
 tasks = 3
 work = rig.Workdir("mimo-demo")
 with open(os.path.join(rig.SOURCE, "examples", "gantry", "gantry.toml")) as f:
     text = f.read()
-# Step floors that let a parameter leave its theta_init of 0 on the first update.
-text = re.sub(r"^min_step\s*=\s*\[(.*?)\]",
-              lambda m: "min_step = [" + ", ".join(["1000.0"] * len(m.group(1).split(","))) + "]",
-              text, flags=re.M)
 text = re.sub(r"^tasks\s*=\s*\d+", f"tasks = {tasks}", text, flags=re.M)
 config = work.config(text, "gantry.toml")
-expected = rig.run([os.path.join(rig.TEST_BIN, "mimo_inprocess_thetas"), config], timeout=120)
-rig.check(expected.returncode == 0, f"in-process multi-axis loop ran ({expected.stderr.strip()})")
-expected = json.loads(expected.stdout)
+expected = mimo_session.session_record(work, config)
+with open(os.path.join(rig.SOURCE, "schemas", "session.schema.json")) as f:
+    schema = json.load(f)
 env = lab.env()
 finals = {}
 for mode in ["single", "hosts"]:
@@ -51,15 +52,35 @@ for mode in ["single", "hosts"]:
               f"{mode}: it ends with a line per axis")
     if mode == "hosts":
         rig.check(seen == {"x", "y"}, "each axis's controller ran alone in its own namespace")
+    # session.json (ffrig-report on the session folder): the schema, with "axes" filled from
+    # each axis's folder: the final theta of ffrig-session's axes, rms(e) of every task.
+    with open(os.path.join(session, "session.json")) as f:
+        report = json.load(f)
+    jsonschema.validate(report, schema)
+    rig.check(report["final_theta_hex"] == expected["final_theta_hex"],
+              f"{mode}: session.json's final theta == ffrig-session's")
+    for got, want in zip(report.get("axes", []), expected["axes"]):
+        rig.check(got["name"] == want["name"] and got["theta_names"] == want["theta_names"] and
+                  [x.hex() for x in got["final_theta"]] == [x.hex() for x in want["final_theta"]]
+                  and got["lambda"] == want["lambda"] and len(got["rms_e"]) == tasks,
+                  f"{mode}: session.json's axis {got['name']}: {got} (ffrig-session: {want})")
+        rig.check(all(abs(g - w) <= 1e-12 * w for g, w in zip(got["rms_e"], want["rms_e"])),
+                  f"{mode}: axis {got['name']}'s rms(e) per task {got['rms_e']} == "
+                  f"ffrig-session's {want['rms_e']}")
+    rig.check(len(report.get("axes", [])) == 2, f"{mode}: session.json has both axes")
     finals[mode] = {}
     for a in "xy":
         with open(os.path.join(session, f"controller_{a}.json")) as f:
-            finals[mode][a] = json.load(f)["final_theta_hex"].split()
+            finals[mode][a] = json.load(f)
     rig.check(not any(n.startswith(netns) for n in lab.namespaces()),
               f"{mode}: every namespace removed")
-# theta = [v[x,x], a[x,x], a[x,y], a[y,x], v[y,y], a[y,y]]: x's row is the first three.
-want = expected["final_theta_hex"].split()
-for mode in finals:
-    got = finals[mode]["x"] + finals[mode]["y"]
-    rig.check(got == want, f"{mode}: final theta {' '.join(got)} == in-process {' '.join(want)}")
+for mode, summaries in finals.items():
+    for j, e in enumerate(expected["tasks"]):
+        got = mimo_session.stack(expected, {a: s["tasks"][j]["theta_hex"].split()
+                                            for a, s in summaries.items()})
+        rig.check(got == e["theta_hex"], f"{mode}: task {j}'s theta {got} == ffrig-session's")
+    got = mimo_session.stack(expected,
+                             {a: s["final_theta_hex"].split() for a, s in summaries.items()})
+    want = expected["final_theta_hex"]
+    rig.check(got == want, f"{mode}: final theta {got} == ffrig-session's {want}")
 print("PASS")
