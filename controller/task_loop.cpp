@@ -160,6 +160,13 @@ TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
   std::int8_t status = Status::STATUS_COMPLETE;
   std::int64_t stopped_at = -1;
   const std::int64_t plant_timeout = seconds_ns(cs.plant_timeout);
+  // A multi-axis plant steps k = 0 only when every axis's u(0) is in, so an axis whose
+  // controller comes later (its process still starting, or its theta still on the way from the
+  // tuner) holds the others at k = 0. Given up after plant_timeout, the early axis would go on to
+  // the next task while the late one starts this one, and the plant, restarted by each, would
+  // never step again: k = 0 waits as long as a controller waits for its theta.
+  const std::int64_t first_sample_timeout =
+      axis_ ? plant_timeout + seconds_ns(cs.theta_timeout) : plant_timeout;
   const std::int64_t resend_after = seconds_ns(cs.resend_after);
 
   task_ = task;
@@ -201,7 +208,7 @@ TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
     ++sent;
     // A full block goes out while the plant works on u(k): the send is off the round trip.
     if (blocks_.full()) blocks_.send(task);
-    const std::int64_t silent_at = sent_ns + plant_timeout;
+    const std::int64_t silent_at = sent_ns + (k == 0 ? first_sample_timeout : plant_timeout);
     std::int64_t resend_at = sent_ns + resend_after;
     for (;;) {
       if (got_y_) break;
@@ -273,8 +280,10 @@ TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
   end.duration_s = static_cast<double>(t_end - t0) / 1e9;
   if (status == Status::STATUS_PLANT_SILENT)
     reason = fmt::format(
-        "stopped at sample {}: no y(k) from the plant on {} for {} s (is ffrig-plant running?)",
-        stopped_at, channel::kPlantOutput, cs.plant_timeout);
+        "stopped at sample {}: no y(k) from the plant on {} for {} s (is ffrig-plant running?{})",
+        stopped_at, channel::kPlantOutput,
+        axis_ && stopped_at == 0 ? cs.plant_timeout + cs.theta_timeout : cs.plant_timeout,
+        axis_ && stopped_at == 0 ? " Is every axis's ffrig-controller running?" : "");
   else if (status == Status::STATUS_SHUTDOWN)
     reason = fmt::format("stopped at sample {} by a shutdown signal", stopped_at);
   end.usable = reason.empty() ? 1 : 0;
