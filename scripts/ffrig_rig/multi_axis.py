@@ -2,14 +2,16 @@
 for the coupled stage, a ffrig-logger and a ffrig-controller per axis (--axis NAME, each on its
 axis's bus, its task files in the session's subfolder of its name), one ffrig-tuner --watch that
 tunes every axis's theta from the axes' task files of each task. Ends with a line per axis:
-its final theta, the last task's rms(e) and how far that is above its lambda."""
+its final theta, the last task's rms(e) and how far that is above its lambda; session.json (by
+ffrig-report) has the stacked session and "axes"."""
 import json
 import math
 import signal
 import time
 
-from .errors import Interrupted, RigError, on_signal, say
-from .processes import died, first_dead, start, tear_down
+from .errors import RigError, on_signal, say
+from .processes import died, first_dead, run_then_tear_down, start
+from .report import make_report
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
@@ -93,10 +95,11 @@ def run_multi_axis(session, bus, axes, timeout=600):
     """Plant, tuner, a logger per axis, then a controller per axis, until every controller
     ends; everything stopped. Returns the exit code (0: every controller exited 0 and every
     process stopped cleanly)."""
-    procs, code = {}, 1
+    procs = {}
     for sig in SIGNALS:
         signal.signal(sig, on_signal)
-    try:
+
+    def session_body():
         bus.create()
         start_all(session, bus, axes, procs)
         controllers = [f"controller_{a}" for a in axes]
@@ -112,15 +115,9 @@ def run_multi_axis(session, bus, axes, timeout=600):
         failed = [c for c in controllers if procs[c].returncode != 0]
         if failed:
             raise died(session, failed[0], procs[failed[0]], "failed")
-        code = 0
-    except Interrupted as e:
-        say(f"\nrig: {e}: stopping the rig")
-        code = 130
-    except RigError as e:
-        say(f"rig: {e}")
-        code = 1
-    finally:
-        codes = tear_down(procs, bus, SIGNALS)
+        return 0
+
+    code, codes = run_then_tear_down(session_body, procs, bus, SIGNALS)
     unclean = {p: c for p, c in codes.items() if c not in (0, None) and code == 0}
     if unclean:
         say(f"rig: processes that did not stop cleanly: {unclean}")
@@ -136,6 +133,13 @@ def demo(session, bus, axes):
         f"{s['tuning']['method']}, {s['controller']['clock']}, on {bus.where()}; session "
         f"{session.dir}")
     code = run_multi_axis(session, bus, axes)
+    # session.json: ffrig-report on the session folder, each axis's folder reported and the
+    # axes stacked, "axes" per axis (lab/include/ffrig/lab/mimo_session_report.hpp).
+    try:
+        say(f"rig: session.json: {make_report(session.dir)['outcome']}")
+    except (RigError, OSError, ValueError, KeyError) as e:
+        say(f"rig: no session report: {e}")
+        code = code or 1
     for a in axes:
         try:
             say(axis_line(s, a, summary_of(session, a)))
