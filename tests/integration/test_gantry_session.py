@@ -28,9 +28,10 @@ def session(*args):
 
 def last_ratios(stdout):
     """{axis: rms(e)/lambda} of the transcript's last line on them."""
-    line = [l for l in stdout.splitlines() if l.startswith("last task's rms(e): ")]
+    line = [ln for ln in stdout.splitlines() if ln.startswith("last task's rms(e): ")]
     rig.check(len(line) == 1, "the transcript ends with the last task's rms(e) per axis")
-    return {m[0]: float(m[1]) for m in re.findall(r"(\w+) [0-9.e+-]+ m = ([0-9.]+) lambda", line[0])}
+    ratio = r"(\w+) [0-9.e+-]+ m = ([0-9.]+) lambda"
+    return {m[0]: float(m[1]) for m in re.findall(ratio, line[0])}
 
 
 # The H-drive: converged on both axes, theta by name, a line per axis per task.

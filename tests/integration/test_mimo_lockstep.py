@@ -3,9 +3,10 @@ ffrig-controller and a ffrig-logger per axis (each on its axis's bus), one ffrig
 in lockstep (or with `realtime`, every controller on the plant's schedule) its theta sequence
 (the axes' rows put back in the stacked order) equals the real `ffrig-session` on the same
 config (its --session-json) bit for bit, each axis's guard applying what the engine's applies,
-every task file complete. The config's own limits, min_step floors included. Arguments: the config (examples/gantry/gantry.toml or the
-three-axis tests/gantry/gantry3.toml), the task count, and `realtime` for the realtime clock
-(lateness is counted per axis and only counted: the same bits)."""
+every task file complete. The config's own limits, min_step floors included. Arguments: the
+config (examples/gantry/gantry.toml or the three-axis tests/gantry/gantry3.toml), the task
+count, and `realtime` for the realtime clock (lateness is counted per axis and only counted:
+the same bits)."""
 import json
 import os
 import re
@@ -61,6 +62,7 @@ for a in axes:
         summaries[a] = json.load(f)
     rig.check(summaries[a]["complete"] and len(summaries[a]["tasks"]) == tasks,
               f"axis {a}: complete, {tasks} tasks")
+
 
 # Each axis's theta is its row of the stacked theta (its entries in the file's order).
 def stacked(key, j=None):

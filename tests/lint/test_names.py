@@ -17,6 +17,21 @@ TOP = os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else os.path.join(HERE, 
 # Source (path in the checkout) -> where its behaviour is tested instead, and why it has no test
 # of its own name.
 ALLOWED = {
+    # Issue 26's pieces, each tested through the test of the whole it belongs to.
+    "core/src/mimo_axis_controller.cpp":
+        "tests/unit/mimo_pieces_test.cpp (the axis controllers and the plant == MimoLoop)",
+    "core/src/mimo_plant.cpp":
+        "tests/unit/mimo_pieces_test.cpp (the axis controllers and the plant == MimoLoop)",
+    "core/src/extended_delta.cpp":
+        "tests/unit/rational_exactness_test.cpp (the regressor's columns against a quad loop)",
+    "lab/src/mimo_session_report.cpp":
+        "tests/integration/test_mimo_demo_hosts.py (session.json of a multi-axis demo, its schema)",
+    "rig/src/mimo_rig.cpp":
+        "tests/integration/test_mimo_lockstep.py and test_mimo_demo_hosts.py (the rig's bits)",
+    "study/src/mimo_figures.cpp": "tests/study/mimo_study_test.cpp (the figures name every entry)",
+    "study/src/mimo_outputs.cpp": "tests/study/mimo_study_test.cpp (the files name every entry)",
+    "study/src/mimo_study_config.cpp":
+        "tests/study/mimo_study_test.cpp (a mismatched setup refused)",
     # Issue 25's core: tested through the rational estimator and the session.
     "core/src/iv_steps.cpp":
         "the update header, bootstrap and IV gain both estimators share: tests/unit/"
