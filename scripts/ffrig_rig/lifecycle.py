@@ -13,7 +13,7 @@ from .errors import RigError, say
 from .outcome import say_feedback
 from .processes import died, ensure_built, first_dead, need_binaries, process_args, start, stop
 from .session import Session
-from . import multi_axis, view
+from . import mimo_status, multi_axis, view
 
 
 def state_path(name):
@@ -47,7 +47,10 @@ def cmd_up(args):
     try:
         bus.create()
         if axes:  # a multi-axis stage: a logger and a controller per axis (multi_axis.py)
-            multi_axis.start_all(session, bus, axes, procs)
+            if args.tuner != "watch":
+                raise RigError("a multi-axis rig's tuner watches the axes' task files: "
+                               "--tuner live takes one axis")
+            multi_axis.start_all(session, bus, axes, procs, args.without or [])
             wanted = []
         for p in wanted:
             if p == "controller" and view.wanted(args):  # the page sees the session from task 0
@@ -161,16 +164,15 @@ def cmd_status(args):
     name = "host" if args.host_bus else args.netns
     state = load_state(name)
     bus = Bus.from_state(state["bus"])
-    say(f"session {state['session']}")
-    for p, pid in state["pids"].items():
-        say(f"  ffrig-{p:<11} pid {pid:<8} {'alive' if alive(pid) else 'not running'}")
-    for line in index_lines(state["session"]):
-        say(f"  {line}")
-    for a in state.get("axes", []):  # a multi-axis rig: each axis's logger's own folder
-        for line in index_lines(os.path.join(state["session"], a)):
-            say(f"  axis {a}: {line}")
     cmd = bus.prefix("lab" if bus.hosts else "controller") + [
         layout.program("ffrig-status"), "--config", state["config"], "--wait", str(args.wait)]
+    if state.get("axes"):  # a multi-axis rig: a line per axis (mimo_status.py)
+        if not args.json:
+            process_lines(state)
+        return mimo_status.status(state, cmd, alive, args.json)
+    process_lines(state)
+    for line in index_lines(state["session"]):
+        say(f"  {line}")
     # A controller that ran its session and exited is finished, not missing: a normal state.
     pid = state["pids"].get("controller")
     done = finished_session(state["session"]) if pid is not None and not alive(pid) else None
@@ -179,8 +181,6 @@ def cmd_status(args):
         cmd += ["--finished", f"controller={done}"]
     if args.json:
         cmd.append("--json")
-    if state.get("axes"):
-        return axes_status(state, cmd)
     p = subprocess.run(cmd, capture_output=True, text=True)
     sys.stdout.write(p.stdout)
     if p.returncode == 2:
@@ -188,15 +188,7 @@ def cmd_status(args):
     return p.returncode
 
 
-def axes_status(state, cmd):
-    """A multi-axis rig: ffrig-status on each axis's bus, its lines headed by the axis."""
-    code = 0
-    for i, a in enumerate(state["axes"]):
-        p = subprocess.run(cmd + ["--lcm-url", multi_axis.axis_url(state["url"], i)],
-                           capture_output=True, text=True)
-        for line in p.stdout.splitlines():
-            say(f"axis {a}: {line}")
-        if p.returncode == 2:
-            sys.stderr.write(p.stderr)
-        code = max(code, p.returncode)
-    return code
+def process_lines(state):
+    say(f"session {state['session']}")
+    for p, pid in state["pids"].items():
+        say(f"  ffrig-{p:<11} pid {pid:<8} {'alive' if alive(pid) else 'not running'}")

@@ -11,7 +11,7 @@ import time
 
 from .errors import RigError, on_signal, say
 from .processes import died, first_dead, run_then_tear_down, start
-from .report import make_report
+from .report import report_and_plot
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
@@ -57,15 +57,19 @@ def controller_hosts(bus, axes):
     return hosts
 
 
-def start_all(session, bus, axes, procs):
+def start_all(session, bus, axes, procs, without=()):
     """Into `procs`: the plant, the tuner and a logger per axis, then (once those stayed up) a
-    controller per axis, each axis's controller on its host (controller_hosts)."""
+    controller per axis, each axis's controller on its host (controller_hosts); none of the
+    processes `without` names (`scripts/rig up --without controller --without plant`: a replay's
+    rig)."""
     cfg = session.config
     controller_host = controller_hosts(bus, axes)
-    procs["plant"] = start(bus, session, "plant", ["--config", cfg])
-    procs["tuner"] = start(bus, session, "tuner", ["--config", cfg, "--watch", "--json-out",
-                                                   session.file("tuner.jsonl")])
-    for a in axes:
+    if "plant" not in without:
+        procs["plant"] = start(bus, session, "plant", ["--config", cfg])
+    if "tuner" not in without:
+        procs["tuner"] = start(bus, session, "tuner", ["--config", cfg, "--watch", "--json-out",
+                                                       session.file("tuner.jsonl")])
+    for a in axes if "logger" not in without else []:
         procs[f"logger_{a}"] = start(bus, session, f"logger_{a}",
                                      ["--config", cfg, "--axis", a, "--dir", session.dir],
                                      tool="ffrig-logger", host="logger")
@@ -73,7 +77,7 @@ def start_all(session, bus, axes, procs):
     dead = first_dead(procs, list(procs))
     if dead:
         raise died(session, dead, procs[dead], "failed at start")
-    for a in axes:
+    for a in axes if "controller" not in without else []:
         procs[f"controller_{a}"] = start(
             bus, session, f"controller_{a}",
             ["--config", cfg, "--axis", a, "--summary", session.file(f"controller_{a}.json")],
@@ -136,7 +140,9 @@ def demo(session, bus, axes):
     # session.json: ffrig-report on the session folder, each axis's folder reported and the
     # axes stacked, "axes" per axis (lab/include/ffrig/lab/mimo_session_report.hpp).
     try:
-        say(f"rig: session.json: {make_report(session.dir)['outcome']}")
+        report, figures = report_and_plot(session.dir)
+        say(f"rig: session.json: {report['outcome']}")
+        say(f"rig: wrote {session.file('session.json')} and {figures}")
     except (RigError, OSError, ValueError, KeyError) as e:
         say(f"rig: no session report: {e}")
         code = code or 1

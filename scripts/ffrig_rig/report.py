@@ -5,7 +5,7 @@ import os
 import subprocess
 import sys
 
-from . import layout, loop_figure, records
+from . import layout, loop_figure, mimo_figures, records
 from .errors import RigError, say
 from .outcome import session_state
 
@@ -154,6 +154,8 @@ def report_and_plot(session_dir):
     """(session.json, the figures written or why none)."""
     report = make_report(session_dir)
     try:
+        if mimo_figures.is_multi_axis(report):  # a panel per axis and per entry of Cff
+            return report, ", ".join(mimo_figures.plot(session_dir, report))
         figures = plot(session_dir, report)
         figures += [f for f in [loop_figure.plot_loop(session_dir)] if f]  # loop.png
         return report, ", ".join(figures) or "no figures (no task data)"

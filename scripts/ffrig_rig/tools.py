@@ -8,7 +8,7 @@ import subprocess
 import sys
 import time
 
-from . import layout
+from . import layout, mimo_replay
 from .bus import Bus
 from .errors import RigError, say
 from .lifecycle import load_state
@@ -161,6 +161,10 @@ def cmd_replay(args):
     bus, state = joined_bus(args)
     host = "lab" if bus.hosts else "controller"
     channels = ".*" if args.all_channels else layout.task_channels()
+    axes = mimo_replay.session_axes(args.log)
+    mimo_replay.refuse_mismatch(args.log, axes, state)
+    if axes:  # a multi-axis session: each axis's files on its own bus, task by task
+        return mimo_replay.replay(args, bus, state, axes, host, channels)
     for f in task_files(args.log):
         played = f
         if state and not args.as_is:
