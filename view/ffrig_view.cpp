@@ -10,8 +10,10 @@
 
 #include <unistd.h>
 
+#include <cstddef>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ffrig/config_cli.hpp"
@@ -23,6 +25,7 @@
 #include "ffrig/rig/channels.hpp"
 #include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/guarded_main.hpp"
+#include "ffrig/rig/mimo_rig.hpp"
 #include "ffrig/rig/process_start.hpp"
 #include "ffrig/rig/ready_file.hpp"
 #include "ffrig/rig/shutdown.hpp"
@@ -58,6 +61,27 @@ void parse_listen(const std::string& listen, ServerOptions& o) {
 /// page should show at once.
 constexpr std::int64_t kRenderNs = 250'000'000, kUrgentNs = 50'000'000;
 
+/// The config this page shows and the index of its axis: a multi-axis config's axis `axis`
+/// (its one-axis view: its row of theta^0, its bus at port + 4 a, mimo_rig.hpp), else the
+/// one-axis config itself. @throws ConfigError for a multi-axis config without --axis (the
+/// axes named) and for --axis on a one-axis config.
+std::pair<rig::LoadedConfig, std::size_t> axis_view(const rig::ProcessOptions& options,
+                                                    const std::string& axis) {
+  if (rig::is_multi_axis_config(options.config_path, options.config_overrides)) {
+    rig::MimoRig stage = rig::load_mimo_rig(options.config_path, options.config_overrides);
+    if (axis.empty())
+      throw ConfigError(fmt::format(
+          "{}: a {}-axis stage: --axis names the axis this page shows (one ffrig-view per axis)",
+          options.config_path, stage.size()));
+    const std::size_t a = stage.axis_index(axis);
+    return {std::move(stage.axes[a]), a};
+  }
+  if (!axis.empty())
+    throw ConfigError(
+        fmt::format("--axis {}: {} has no [[axes]] (a one-axis stage)", axis, options.config_path));
+  return {rig::load_config(options.config_path, options.config_overrides), 0};
+}
+
 int run(int argc, char** argv) {
   CLI::App app{
       "ffrig-view: a live page of the rig (theta per task with its 95% interval, the servo error "
@@ -79,6 +103,10 @@ int run(int argc, char** argv) {
   app.add_option("--session", session_dir,
                  "serve this finished session from its folder (session.lcmlog, the last two task "
                  "files) instead of listening to the bus; with its rig.toml as --config");
+  std::string axis;
+  app.add_option("--axis", axis,
+                 "a multi-axis config ([[axes]]): the axis this page shows, by name: its bus "
+                 "(port + 4 a), its row of theta, its folder SESSION/NAME with --session");
   CLI11_PARSE(app, argc, argv);
 
   ServerOptions server_options;
@@ -86,10 +114,13 @@ int run(int argc, char** argv) {
   server_options.unix_path = unix_path;
   server_options.web_dir = web_dir.empty() ? data_dir() + "/view" : web_dir;
 
-  const rig::LoadedConfig config = rig::load_config(options.config_path, options.config_overrides);
+  const std::pair<rig::LoadedConfig, std::size_t> shown = axis_view(options, axis);
+  const rig::LoadedConfig& config = shown.first;
   // A finished session is read from its files: no bus (a memq:// instance to subscribe on).
   const std::string bus =
-      session_dir.empty() ? rig::bus_url(config.process.lcm, options.url) : "memq://";
+      session_dir.empty()
+          ? rig::axis_bus_url(rig::bus_url(config.process.lcm, options.url), shown.second)
+          : "memq://";
   rig::install_shutdown_handlers();
   auto lcm = rig::open_bus(bus);
   const rig::AuthSettings auth = rig::auth_settings(config.process.lcm, options.auth, config.path);

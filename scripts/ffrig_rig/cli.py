@@ -9,6 +9,7 @@
   scripts/rig tune      re-tune a logged task offline and print the update
   scripts/rig compare   every instrument on the same logged task, side by side
   scripts/rig view      serve a finished session's live page (ffrig-view) from its files
+  scripts/rig report    session.json and the figures of a session folder, again
 
 The bus: by default the processes run in a private network namespace (`--netns`, default
 "ffrig") with multicast routed to its loopback, so nothing on the host needs setting up and
@@ -29,6 +30,7 @@ from .demo import cmd_demo
 from .errors import Interrupted, RigError
 from .lifecycle import cmd_down, cmd_status, cmd_up
 from .offline import cmd_compare, cmd_tune
+from .report import cmd_report
 from .tools import cmd_replay, cmd_spy
 from . import view
 
@@ -183,6 +185,15 @@ def main(argv):
     p.add_argument("session_dir", metavar="SESSION_DIR", help="a session folder")
     view.add_options(p)
     p.set_defaults(func=view.cmd_view)
+
+    p = sub.add_parser("report", help="session.json and the figures of a session folder",
+                       description="ffrig-report on a session folder (session.json, servo.csv, "
+                       "loop.csv) and the figures the demo draws: theta.png, error.png, "
+                       "error_rms.png and loop.png; for a multi-axis session a panel per axis and "
+                       "per entry of Cff, and each axis's NAME/loop.png. Prints the outcome and "
+                       "the files written.")
+    p.add_argument("session_dir", metavar="SESSION_DIR", help="a session folder")
+    p.set_defaults(func=cmd_report)
 
     args = top.parse_args(argv)
     if getattr(args, "tasks", None) is not None and args.tasks < 1:

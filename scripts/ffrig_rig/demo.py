@@ -150,7 +150,7 @@ def cmd_demo(args):
     s = session.settings
     axes = multi_axis.axis_names(s)
     if axes:  # a multi-axis stage: a controller and a logger per axis (multi_axis.py)
-        return multi_axis.demo(session, bus, axes)
+        return multi_axis.demo(session, bus, axes, args)
     say(f"rig: {s['rig']['tasks']} tasks, method {s['tuning']['method']}, "
         f"{s['controller']['clock']}, on {bus.where()}; session {session.dir}")
     say_feedback(s)

@@ -50,7 +50,7 @@ def cmd_up(args):
             if args.tuner != "watch":
                 raise RigError("a multi-axis rig's tuner watches the axes' task files: "
                                "--tuner live takes one axis")
-            multi_axis.start_all(session, bus, axes, procs, args.without or [])
+            multi_axis.start_all(session, bus, axes, procs, args.without or [], args)
             wanted = []
         for p in wanted:
             if p == "controller" and view.wanted(args):  # the page sees the session from task 0

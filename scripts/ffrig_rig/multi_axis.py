@@ -12,6 +12,7 @@ import time
 from .errors import RigError, on_signal, say
 from .processes import died, first_dead, run_then_tear_down, start
 from .report import report_and_plot
+from . import view
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
@@ -57,11 +58,12 @@ def controller_hosts(bus, axes):
     return hosts
 
 
-def start_all(session, bus, axes, procs, without=()):
+def start_all(session, bus, axes, procs, without=(), args=None):
     """Into `procs`: the plant, the tuner and a logger per axis, then (once those stayed up) a
     controller per axis, each axis's controller on its host (controller_hosts); none of the
     processes `without` names (`scripts/rig up --without controller --without plant`: a replay's
-    rig)."""
+    rig); with `args` asking for --view, a page per axis before the controllers start (so that
+    it sees task 0)."""
     cfg = session.config
     controller_host = controller_hosts(bus, axes)
     if "plant" not in without:
@@ -77,6 +79,9 @@ def start_all(session, bus, axes, procs, without=()):
     dead = first_dead(procs, list(procs))
     if dead:
         raise died(session, dead, procs[dead], "failed at start")
+    if args is not None and view.wanted(args):
+        view.start_axis_views(args, bus, session, procs, axes,
+                              host="lab" if bus.hosts else "controller")
     for a in axes if "controller" not in without else []:
         procs[f"controller_{a}"] = start(
             bus, session, f"controller_{a}",
@@ -95,7 +100,7 @@ def axis_url(url, axis):
     return url_of_axis + (f"?{options}" if options else "")
 
 
-def run_multi_axis(session, bus, axes, timeout=600):
+def run_multi_axis(session, bus, axes, timeout=600, args=None):
     """Plant, tuner, a logger per axis, then a controller per axis, until every controller
     ends; everything stopped. Returns the exit code (0: every controller exited 0 and every
     process stopped cleanly)."""
@@ -105,7 +110,7 @@ def run_multi_axis(session, bus, axes, timeout=600):
 
     def session_body():
         bus.create()
-        start_all(session, bus, axes, procs)
+        start_all(session, bus, axes, procs, args=args)
         controllers = [f"controller_{a}" for a in axes]
         deadline = time.monotonic() + timeout
         while any(procs[c].poll() is None for c in controllers):
@@ -129,14 +134,14 @@ def run_multi_axis(session, bus, axes, timeout=600):
     return code
 
 
-def demo(session, bus, axes):
+def demo(session, bus, axes, args=None):
     """The multi-axis demo: the session, then a line per axis (the last line of all)."""
     s = session.settings
     controller_hosts(bus, axes)  # before bus.where() counts the hosts
     say(f"rig: {len(axes)} axes ({', '.join(axes)}), {s['rig']['tasks']} tasks, method "
         f"{s['tuning']['method']}, {s['controller']['clock']}, on {bus.where()}; session "
         f"{session.dir}")
-    code = run_multi_axis(session, bus, axes)
+    code = run_multi_axis(session, bus, axes, args=args)
     # session.json: ffrig-report on the session folder, each axis's folder reported and the
     # axes stacked, "axes" per axis (lab/include/ffrig/lab/mimo_session_report.hpp).
     try:

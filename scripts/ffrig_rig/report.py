@@ -175,3 +175,14 @@ def say_report(report, session_dir, figures, wall_s):
         f"[{', '.join(err)}]"
         f"{', theta0 inside the last 95% interval' if report['theta0_in_last_ci95'] else ''}")
     say(f"rig: wrote {os.path.join(session_dir, 'session.json')} and {figures}; {wall_s:.1f} s")
+
+
+def cmd_report(args):
+    """`scripts/rig report SESSION_DIR`: the report and the figures again; exit 0 if the
+    session tuned."""
+    if not os.path.isdir(args.session_dir):
+        raise RigError(f"{args.session_dir}: no such folder")
+    report, figures = report_and_plot(args.session_dir)
+    say(f"rig: {report['outcome']}")
+    say(f"rig: wrote {os.path.join(args.session_dir, 'session.json')} and {figures}")
+    return 0 if report.get("tuned") else 1
