@@ -139,6 +139,9 @@ def main(argv):
     p.add_argument("--channel", metavar="NAME",
                    help="spy on the port this channel travels on: FFRIG_PLANT_U, FFRIG_PLANT_Y "
                    "and FFRIG_SERVO_BLK each have their own ([lcm] url port + 1, 2, 3)")
+    p.add_argument("--axis", metavar="NAME",
+                   help="a multi-axis rig: spy on this axis's bus ([lcm] url port + 4 a, a the "
+                   "axis's place in [[axes]]); with --channel, that channel's port on it")
     p.set_defaults(func=cmd_spy)
 
     p = sub.add_parser("replay", help="play a logged task or session into the rig's bus",

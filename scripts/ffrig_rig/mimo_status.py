@@ -90,7 +90,7 @@ def axis_record(state, i, axis, heard):
     if heard.get("theta"):
         theta, source = heard["theta"], "in use"
     elif summary:
-        theta, source = summary["final_theta"], "final (controller summary)"
+        theta, source = summary["final_theta"], f"final, controller_{axis}.json"
     else:
         theta, source = None, None
     late = None
@@ -116,7 +116,7 @@ def axis_line(r):
         parts.append(f"late ticks {r['late']['late_ticks']} in task {r['late']['task']}")
     if r["theta"] is not None:
         named = ", ".join(f"{n} = {v:.9g}" for n, v in zip(r["theta_names"], r["theta"]))
-        parts.append(f"theta ({r['theta_from']}) {named}")
+        parts.append(f"theta ({r['theta_from']}): {named}")
     t = r["last_logged_task"]
     if t:
         usable = "usable" if t["usable"] else "unusable: " + t["reason"]

@@ -8,7 +8,7 @@ import subprocess
 import sys
 import time
 
-from . import layout, mimo_replay
+from . import layout, mimo_replay, multi_axis
 from .bus import Bus
 from .errors import RigError, say
 from .lifecycle import load_state
@@ -88,8 +88,20 @@ def channel_bus_url(url, channel):
     return f"udpm://{m.group(1)}:{int(m.group(2)) + offset}{m.group(3)}"
 
 
+def axis_bus(url, state, axis):
+    """A multi-axis rig's axis `axis`: its bus (the URL at port + 4 a); RigError naming the axes
+    there are (or that the rig has one)."""
+    axes = (state or {}).get("axes") or []
+    if axis not in axes:
+        raise RigError(f"--axis {axis}: " + (f"the rig's axes are {', '.join(axes)}" if axes
+                                             else "the rig that is up has one axis"))
+    return multi_axis.axis_url(url, axes.index(axis))
+
+
 def cmd_spy(args):
-    bus, _ = joined_bus(args)
+    bus, state = joined_bus(args)
+    if args.axis:  # a multi-axis rig: the axis's own bus (its channels, unchanged)
+        bus.url = axis_bus(bus.url, state, args.axis)
     if args.channel:  # a per-sample channel: its own port
         bus.url = channel_bus_url(bus.url, args.channel)
     host = "lab" if bus.hosts else "controller"
