@@ -6,6 +6,7 @@
 // at start (stdout) and written to --ready-file.
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
 #include <lcm/lcm-cpp.hpp>
 
 #include <unistd.h>
@@ -19,6 +20,8 @@
 #include "ffrig/config_cli.hpp"
 #include "ffrig/config_file.hpp"
 #include "ffrig/install_layout.hpp"
+#include "ffrig/mimo_config.hpp"
+#include "ffrig/mimo_guard.hpp"
 #include "ffrig/rig/auth_cli.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/bus_url.hpp"
@@ -61,25 +64,45 @@ void parse_listen(const std::string& listen, ServerOptions& o) {
 /// page should show at once.
 constexpr std::int64_t kRenderNs = 250'000'000, kUrgentNs = 50'000'000;
 
-/// The config this page shows and the index of its axis: a multi-axis config's axis `axis`
-/// (its one-axis view: its row of theta^0, its bus at port + 4 a, mimo_rig.hpp), else the
-/// one-axis config itself. @throws ConfigError for a multi-axis config without --axis (the
-/// axes named) and for --axis on a one-axis config.
-std::pair<rig::LoadedConfig, std::size_t> axis_view(const rig::ProcessOptions& options,
-                                                    const std::string& axis) {
+/// What one page shows: the config (a multi-axis config's axis: its one-axis view, mimo_rig.hpp),
+/// the index of its axis (its bus at port + 4 a) and theta0 of its parameters (empty for a
+/// custom plant: no theta0).
+struct PageConfig {
+  rig::LoadedConfig config;
+  std::size_t axis = 0;
+  std::vector<double> theta0;
+};
+
+/// The page of axis `axis` of a multi-axis config (its row of theta0 from the [[feedforward]]
+/// entries that feed its drive), else of the one-axis config itself. @throws ConfigError for a
+/// multi-axis config without --axis (the axes named) and for --axis on a one-axis config.
+PageConfig page_config(const rig::ProcessOptions& options, const std::string& axis) {
+  PageConfig page;
   if (rig::is_multi_axis_config(options.config_path, options.config_overrides)) {
     rig::MimoRig stage = rig::load_mimo_rig(options.config_path, options.config_overrides);
     if (axis.empty())
       throw ConfigError(fmt::format(
           "{}: a {}-axis stage: --axis names the axis this page shows (one ffrig-view per axis)",
           options.config_path, stage.size()));
-    const std::size_t a = stage.axis_index(axis);
-    return {std::move(stage.axes[a]), a};
+    page.axis = stage.axis_index(axis);
+    const rig::LoadedConfig whole = rig::load_config(options.config_path, options.config_overrides);
+    const MimoConfig& m = *whole.rig.mimo;
+    if (!m.custom_plant) {
+      const Eigen::VectorXd theta0 = mimo_theta0(m);
+      for (const Eigen::Index i : axis_parameters(stage.model.cff, page.axis))
+        page.theta0.push_back(theta0[i]);
+    }
+    page.config = std::move(stage.axes[page.axis]);
+    return page;
   }
   if (!axis.empty())
     throw ConfigError(
         fmt::format("--axis {}: {} has no [[axes]] (a one-axis stage)", axis, options.config_path));
-  return {rig::load_config(options.config_path, options.config_overrides), 0};
+  page.config = rig::load_config(options.config_path, options.config_overrides);
+  const RigConfig& c = page.config.rig;
+  if (c.plant_form != PlantForm::kCustom)  // a custom plant has no theta0
+    page.theta0.assign(c.theta0.data(), c.theta0.data() + c.theta0.size());
+  return page;
 }
 
 int run(int argc, char** argv) {
@@ -114,21 +137,18 @@ int run(int argc, char** argv) {
   server_options.unix_path = unix_path;
   server_options.web_dir = web_dir.empty() ? data_dir() + "/view" : web_dir;
 
-  const std::pair<rig::LoadedConfig, std::size_t> shown = axis_view(options, axis);
-  const rig::LoadedConfig& config = shown.first;
+  const PageConfig page = page_config(options, axis);
+  const rig::LoadedConfig& config = page.config;
   // A finished session is read from its files: no bus (a memq:// instance to subscribe on).
   const std::string bus =
       session_dir.empty()
-          ? rig::axis_bus_url(rig::bus_url(config.process.lcm, options.url), shown.second)
+          ? rig::axis_bus_url(rig::bus_url(config.process.lcm, options.url), page.axis)
           : "memq://";
   rig::install_shutdown_handlers();
   auto lcm = rig::open_bus(bus);
   const rig::AuthSettings auth = rig::auth_settings(config.process.lcm, options.auth, config.path);
   rig::RigBus rig_bus(*lcm, bus, config.process.lcm.bounds, "ffrig-view");
-  std::vector<double> theta0;
-  if (config.rig.plant_form != PlantForm::kCustom)  // a custom plant has no theta0
-    theta0.assign(config.rig.theta0.data(), config.rig.theta0.data() + config.rig.theta0.size());
-  ViewModel model(theta0, config.process.lcm.heartbeat_period);
+  ViewModel model(page.theta0, config.process.lcm.heartbeat_period);
   ViewListener listener(*lcm, &rig_bus.of(rig::channel::kServoBlock), model, auth,
                         config.process.lcm.bounds, config.process.lcm.queue_capacity);
 

@@ -102,6 +102,9 @@ ffrig_lab_test(rig_replay_live_equals_offline "integration;lab" 120 test_rig_rep
 ffrig_lab_test(rig_multihost_equals_single_host "integration;lab;slow" 240 test_rig_multihost.py)
 # Issue 26: the gantry through scripts/rig demo, on one host and each axis's controller on its own.
 ffrig_lab_test(mimo_demo_hosts_equal_single_host "integration;lab;slow" 300 test_mimo_demo_hosts.py)
+# ... and the one-axis rig's tools on it: status a line per axis, the figures a panel per axis and
+# per coupling entry, a view per axis, replay onto each axis's bus (the same theta, bit for bit).
+ffrig_lab_test(mimo_rig_status_report_view_replay "integration;lab;slow" 300 test_mimo_rig_tools.py)
 ffrig_lab_test(rig_spy_decodes_every_channel "integration;lab" 120 test_rig_spy.py)
 # The JVM's start-up starves the other rigs on 2 cores (their loggers then lose samples): alone.
 set_tests_properties(integration.rig_spy_decodes_every_channel PROPERTIES RUN_SERIAL TRUE)

@@ -68,6 +68,9 @@ for mode in ["single", "hosts"]:
                   f"{mode}: axis {got['name']}'s rms(e) per task {got['rms_e']} == "
                   f"ffrig-session's {want['rms_e']}")
     rig.check(len(report.get("axes", [])) == 2, f"{mode}: session.json has both axes")
+    figures = ["theta.png", "error.png", "error_rms.png", "x/loop.png", "y/loop.png"]
+    rig.check(all(lab.png_info(os.path.join(session, f))[0] > 300 for f in figures),
+              f"{mode}: the demo drew {', '.join(figures)}")
     finals[mode] = {}
     for a in "xy":
         with open(os.path.join(session, f"controller_{a}.json")) as f:
