@@ -23,14 +23,15 @@ def row_names(config, axis):
     return [p for d, _, params in entries_of(config) if d == axis for p in params]
 
 
-def controller_summary(session_dir, axis):
-    """controller_NAME.json if the axis's controller wrote it (it finished), else None."""
+def controller_summary(session_dir, axis, finished=True):
+    """controller_NAME.json as the axis's controller last wrote it (after each task), None if
+    there is none yet, or (`finished`) if it does not say the session is over."""
     try:
         summary = records.load(
             "controller", os.path.join(session_dir, f"controller_{axis}.json"))
     except (OSError, records.RecordError):
         return None
-    return summary if summary.get("finished") else None
+    return summary if summary.get("finished") or not finished else None
 
 
 def finished_words(summary):
@@ -83,14 +84,19 @@ def axis_record(state, i, axis, heard):
     its logger's last entry."""
     session = state["session"]
     heard = heard or {}
-    summary = controller_summary(session, axis)
+    summary = controller_summary(session, axis, finished=False)
+    done = summary if summary and summary.get("finished") else None
     names = row_names(state["config"], axis)
     procs = heard.get("processes", {})
     end = heard.get("last_task_end")
+    # θ of the row: as heard on the bus in the window, else as the controller's summary has it
+    # after its last task (final once it finished).
     if heard.get("theta"):
-        theta, source = heard["theta"], "in use"
-    elif summary:
-        theta, source = summary["final_theta"], f"final, controller_{axis}.json"
+        theta, source = heard["theta"], "in use, heard on the bus"
+    elif summary and summary.get("tasks"):
+        theta = summary.get("final_theta")
+        source = (f"{'final' if done else 'after task ' + str(summary['tasks'][-1]['task'])}, "
+                  f"controller_{axis}.json")
     else:
         theta, source = None, None
     late = None
@@ -103,7 +109,7 @@ def axis_record(state, i, axis, heard):
     return {"name": axis, "url": axis_url(state["url"], i), "theta_names": names,
             "theta": theta, "theta_from": source, "controller": procs.get("controller"),
             "logger": procs.get("logger"),
-            "controller_finished": finished_words(summary) if summary else None,
+            "controller_finished": finished_words(done) if done else None,
             "last_task_end": end, "late": late, "last_logged_task": last_logged(session, axis),
             "status": heard}
 
