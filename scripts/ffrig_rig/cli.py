@@ -119,7 +119,11 @@ def main(argv):
                        "messages per second, losses, decode errors), the channel rates, theta in "
                        "use, the last task end (overruns, resends) and decision. A controller "
                        "that ran its session to the end and exited shows as finished. Exit 1 "
-                       "when a process is silent that should not be.")
+                       "when a process is silent that should not be. A multi-axis rig: the "
+                       "plant and the tuner (heard on every axis's bus) and a line per axis "
+                       "(its bus, its controller's and logger's heartbeats, late ticks, theta "
+                       "of its row by name, its last logged task); --json one object with "
+                       "\"axes\".")
     bus_options(p)
     p.add_argument("--wait", type=float, default=1.6, help="[s] how long to listen")
     p.add_argument("--json", action="store_true", help="the bus part as JSON")
@@ -152,7 +156,9 @@ def main(argv):
                        "--without controller --without plant --tuner live` and replay a task "
                        "into the live tuner.")
     bus_options(p)
-    p.add_argument("log", help="task_NNNN.lcmlog, or a session folder (every task in order)")
+    p.add_argument("log", help="task_NNNN.lcmlog, or a session folder (every task in order; a "
+                   "multi-axis session folder: each axis's task files onto its own bus, the "
+                   "axes of a task together)")
     p.add_argument("--speed", type=float, default=1.0, help="playback speed multiplier")
     p.add_argument("--all-channels", action="store_true", help="play every logged channel")
     p.add_argument("--as-is", action="store_true",
@@ -184,7 +190,8 @@ def main(argv):
     p = sub.add_parser("view", help="serve a finished session's page (ffrig-view)",
                        description="ffrig-view on a session folder's files (session.lcmlog, the "
                        "task logs): the page `--view` showed live, with every task, on the "
-                       "host's 127.0.0.1:PORT; prints the URL with its token; Ctrl-C ends it.")
+                       "host's 127.0.0.1:PORT; prints the URL with its token; Ctrl-C ends it. A "
+                       "multi-axis session: a page per axis (PORT, PORT + 1, ...), a URL each.")
     p.add_argument("session_dir", metavar="SESSION_DIR", help="a session folder")
     view.add_options(p)
     p.set_defaults(func=view.cmd_view)

@@ -27,7 +27,7 @@ for name in programs:
               f"{name} --help prints its usage on stdout ({p.stdout[:200]!r})")
 
 # The launcher: its own --help names every command, and each command's --help works.
-commands = ["demo", "up", "down", "status", "spy", "replay", "tune", "compare", "view"]
+commands = ["demo", "up", "down", "status", "spy", "replay", "tune", "compare", "view", "report"]
 p = lab.run_rig(lab.env(), "--help")
 rig.check(p.returncode == 0 and p.stdout.startswith("usage: scripts/rig"),
           f"scripts/rig --help ({p.stderr.strip()})")
