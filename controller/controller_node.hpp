@@ -72,6 +72,8 @@ class ControllerNode {
   std::unique_ptr<RigBus> own_bus_;  // the one-instance constructor's
   RigBus& bus_;
   Heartbeat& heartbeat_;
+  // "ffrig-controller", or "ffrig-controller --axis NAME": what its refusals are headed by.
+  std::string label_;
   Signer signer_;      // what the controller publishes on the control bus
   Verifier verifier_;  // everything it receives
   ControllerPorts ports_;

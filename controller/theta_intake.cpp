@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "ffrig/feedforward_guard.hpp"
+#include "ffrig/mimo_guard.hpp"
 #include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/fnv1a.hpp"
 #include "ffrig/rig/messages.hpp"
@@ -20,7 +21,13 @@ ThetaIntake::ThetaIntake(ControllerPorts ports, MidTaskInbox& inbox, TaskRepair&
       repair_(repair),
       summary_(summary),
       theta_(ports.config.rig.theta_init),
-      names_(ports.config.rig.basis.names()) {}
+      names_(ports.config.rig.basis.names()),
+      rows_(ports.axis ? axis_parameters(ports.axis->model.cff, ports.axis->axis)
+                       : std::vector<Eigen::Index>()) {}
+
+Eigen::VectorXd ThetaIntake::own(const std::vector<double>& v) const {
+  return ports_.axis ? select(to_vector(v), rows_) : to_vector(v);
+}
 
 void ThetaIntake::refuse_mid_task_arrivals() {
   inbox_.decode_kept();
@@ -53,11 +60,17 @@ std::string ThetaIntake::wrong_update(const ffrig_lcm::theta_update_t& m,
   if (m.method != method_name(method))
     return fmt::format("it was computed with method '{}', the session tunes with '{}'", m.method,
                        method_name(method));
-  if (m.n_theta != theta_.size() || m.theta_prev.size() != static_cast<std::size_t>(theta_.size()))
-    return fmt::format("it has {} parameters, the basis {}", m.n_theta, theta_.size());
-  if (to_vector(m.theta_prev) != theta_)
+  // A multi-axis rig: the stacked update of every axis (the stop rule tests all of it, as the
+  // engine does); this axis's row of it is what the task ran with and what is applied.
+  const std::size_t n =
+      ports_.axis ? ports_.axis->model.cff.size() : static_cast<std::size_t>(theta_.size());
+  if (static_cast<std::size_t>(m.n_theta) != n || m.theta_prev.size() != n)
+    return ports_.axis
+               ? fmt::format("it has {} parameters, the stage's stacked theta {}", m.n_theta, n)
+               : fmt::format("it has {} parameters, the basis {}", m.n_theta, n);
+  if (own(m.theta_prev) != theta_)
     return fmt::format("its theta_prev {} is not the theta {} the task ran with",
-                       format_theta(to_vector(m.theta_prev)), format_theta(theta_));
+                       format_theta(own(m.theta_prev)), format_theta(theta_));
   return "";
 }
 
@@ -105,7 +118,7 @@ AfterTask ThetaIntake::await_update(const UpdateScheduler::Due& due, std::int64_
         continue;
       }
       // The stop rule (core/stop_rule.hpp), as the in-process session applies it.
-      Eigen::MatrixXd cov(theta_.size(), theta_.size());
+      Eigen::MatrixXd cov(m.n_theta, m.n_theta);
       for (Eigen::Index i = 0; i < cov.rows(); ++i)
         for (Eigen::Index j = 0; j < cov.cols(); ++j)
           cov(i, j) = m.covariance[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
@@ -119,17 +132,19 @@ AfterTask ThetaIntake::await_update(const UpdateScheduler::Due& due, std::int64_
             stop_policy_name(config.rig.stop.policy));
       if (stop.keep_theta) {
         // keep / end: the insignificant update and every later one leave theta as it is.
-        decide(m.task, for_task, false,
-               fmt::format("converged after task {} (stop = \"{}\"): theta kept", converged_after_,
-                           stop_policy_name(config.rig.stop.policy)));
+        decide(m.task, for_task, false, theta_kept_reason(config.rig.stop, converged_after_));
         inbox_.clear();
         return stop.end_session ? AfterTask::kConverged : AfterTask::kContinue;
       }
-      UpdateDecision verdict = check_update(config.rig.limits, theta_, to_vector(m.theta_next),
-                                            names_, to_vector(m.std));
+      const Eigen::VectorXd next = own(m.theta_next);
+      // The engine's guard: check_update, or on a multi-axis rig this axis's decision as
+      // check_mimo_update makes it (one wording of a refusal).
+      UpdateDecision verdict =
+          ports_.axis ? check_axis_update(ports_.axis->model.cff, ports_.axis->axis,
+                                          config.rig.limits, theta_, next, names_, own(m.std))
+                      : check_update(config.rig.limits, theta_, next, names_, own(m.std));
       // A rational Cff(theta) with an unstable A(theta) is never applied (feedforward_guard.hpp).
-      if (const std::string unstable =
-              unstable_feedforward(config.rig.basis, to_vector(m.theta_next));
+      if (const std::string unstable = unstable_feedforward(config.rig.basis, next);
           verdict.accepted && !unstable.empty())
         verdict = {false, unstable};
       if (!verdict.accepted) {
@@ -138,7 +153,7 @@ AfterTask ThetaIntake::await_update(const UpdateScheduler::Due& due, std::int64_
         continue;
       }
       last_theta_latency_us_ = (monotonic_ns() - last_sample_ns) / 1000;
-      theta_ = to_vector(m.theta_next);
+      theta_ = next;
       theta_covariance_ = cov;
       canonicalize_zeros(theta_);
       decide(m.task, for_task, true, "");

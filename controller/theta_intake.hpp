@@ -53,6 +53,8 @@ class ThetaIntake {
                            const UpdateScheduler::Due& due) const;
   /// True (after a note) for a theta of a task already decided: a repeated answer.
   bool repeated_theta(const ffrig_lcm::theta_update_t& m);
+  /// This controller's part of a message's vector: all of it, or on a multi-axis rig its row.
+  Eigen::VectorXd own(const std::vector<double>& v) const;
   void decide(std::int64_t from_task, std::int64_t for_task, bool accepted,
               const std::string& reason);
 
@@ -65,6 +67,8 @@ class ThetaIntake {
   // tests an update against its own covariance plus this (core/stop_rule.hpp).
   Eigen::MatrixXd theta_covariance_;
   std::vector<std::string> names_;
+  // A multi-axis rig: this axis's parameters in the stacked theta (axis_parameters); empty else.
+  std::vector<Eigen::Index> rows_;
   std::int64_t last_theta_latency_us_ = -1;
   std::int64_t converged_after_ = -1;
   std::set<std::pair<std::int64_t, std::uint64_t>> seen_thetas_;  // (task, FNV-1a) judged

@@ -58,12 +58,14 @@ struct ReportFiles {
 ReportFiles files_in(const fs::path& folder);
 
 // The report of one folder's session.lcmlog and task files, run with `config` (a multi-axis
-// session: an axis's one-axis view, `theta0` its row of the true parameters): session.json,
-// servo.csv and loop.csv written to `files`; the record returned.
+// session: an axis's one-axis view, `theta0` its row of the true parameters, `rows` where they
+// stand in the stacked theta): session.json, servo.csv and loop.csv written to `files`; the
+// record returned.
 records::SessionRecord report_folder(const fs::path& folder, const std::string& config_path,
                                      const rig::LoadedConfig& config, const Eigen::VectorXd& theta0,
                                      const rig::AuthOptions& auth_options,
-                                     const ReportFiles& files_out) {
+                                     const ReportFiles& files_out,
+                                     const std::vector<Eigen::Index>& rows = {}) {
   const rig::MessageBounds& bounds = config.process.lcm.bounds;
   const std::string log_path = (folder / "session.lcmlog").string();
   const rig::AuthSettings auth =
@@ -103,8 +105,8 @@ records::SessionRecord report_folder(const fs::path& folder, const std::string& 
     }
     files[id] = st;
   }
-  records::SessionRecord report =
-      session_record(log, files, {folder.string(), config_path, theta0, config.rig.basis.units()});
+  records::SessionRecord report = session_record(
+      log, files, {folder.string(), config_path, theta0, config.rig.basis.units(), rows});
   add_feedback_checks(report, config_feedback_checks(config.rig));
   write_atomically(files_out.loop, loop_csv(config.rig));
   write_atomically(files_out.csv, csv);
@@ -138,8 +140,8 @@ records::SessionRecord report_axes(const fs::path& folder, const std::string& co
                                     stage.name(a), sub.string()));
     const Eigen::VectorXd row =
         c.theta0.size() ? select(c.theta0, c.axis_parameters.back()) : Eigen::VectorXd();
-    axes.push_back(
-        report_folder(sub, config_path, stage.axes[a], row, auth_options, files_in(sub)));
+    axes.push_back(report_folder(sub, config_path, stage.axes[a], row, auth_options, files_in(sub),
+                                 c.axis_parameters.back()));
   }
   records::SessionRecord report = mimo_session_record(axes, c);
   write_atomically(out_path.empty() ? (folder / "session.json").string() : out_path,

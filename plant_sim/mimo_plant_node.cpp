@@ -89,6 +89,14 @@ struct MimoPlantNode::Impl {
         ignore(axis, "u(k) of task {} at k = {}: the task did not start at k = 0 here");
         return;
       }
+      // An older task's u(0) (a late resend, a duplicate, a replay by a genuine sender) must not
+      // restart the plant under the axes running the current task: they would never get their
+      // y(k) again. Once the current task has run to its end, an older id starts (a new session
+      // on a plant left running).
+      if (m.task < task && next_k < samples) {
+        ignore(axis, "u(0) of task {} (k = {}), older than the task the plant runs: not restarted");
+        return;
+      }
       begin_task(m.task);
     }
     if (m.k == next_k - 1 && next_k > 0 && !axis.has_u) {

@@ -3,7 +3,8 @@
 // (axis_bus_url). The plant steps (task, k) once, when u(k) of every axis has come, and then
 // answers each axis with its y(k): the axes run in lockstep with each other whatever the clock.
 // Per axis as ffrig-plant does for one: a new task id restarts the plant from rest with the noise
-// streams of (seed, realization, task) (every axis must start it at k = 0); a repeat of u(k)
+// streams of (seed, realization, task) (every axis must start it at k = 0; an older task's u(0)
+// restarts it only once the current task has run to its end); a repeat of u(k)
 // after the step is answered again without stepping (repeated = 1); an old u, one ahead of the
 // plant, or a task that did not start at k = 0 is counted and not answered. Each axis's bus has
 // its own verifier (authentication, bounds) and signer. Allocation-free per message.

@@ -29,6 +29,7 @@
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/session.hpp"
 
+#include "mimo_offline.hpp"
 #include "mimo_tuner_node.hpp"
 #include "tuner_node.hpp"
 
@@ -39,10 +40,10 @@
 namespace ffrig::rig {
 namespace {
 
-// --watch on a multi-axis config: every axis's task files, one update of every theta, each
-// axis's row back on its bus.
-int run_multi_axis(const ProcessOptions& options, const std::string& method,
-                   const std::string& dir) {
+// --watch (or --live) on a multi-axis config: every axis's task files (or servo samples), one
+// update of every theta, sent on every axis's bus.
+int run_multi_axis(const ProcessOptions& options, const std::string& method, const std::string& dir,
+                   bool live) {
   MimoRig rig = load_mimo_rig(options.config_path, options.config_overrides);
   if (!method.empty()) rig.estimator.method = parse_method(method);
   const auto& tc = rig.process.tuner;
@@ -58,13 +59,14 @@ int run_multi_axis(const ProcessOptions& options, const std::string& method,
     buses.push_back({&processes.back()->bus, &processes.back()->heartbeat, &rig.axes[a].rig,
                      confinement_folder(session + "/" + rig.name(a))});
   }
-  MimoTunerNode node(rig.axes[0], rig.model, rig.estimator, buses, processes[0]->auth);
+  MimoTunerNode node(rig.axes[0], rig.model, rig.estimator, buses, processes[0]->auth, live);
   for (auto& p : processes) {
-    p->heartbeat.set_state(state::kWatching);
+    p->heartbeat.set_state(live ? state::kListening : state::kWatching);
     p->heartbeat.start();
   }
-  fmt::print(stderr, "ffrig-tuner: watching the task files of {} axes from {} on, method {}\n",
-             rig.size(), base, method_name(rig.estimator.method));
+  fmt::print(stderr, "ffrig-tuner: {} of {} axes from {} on, method {}\n",
+             live ? "live on the servo samples" : "watching the task files", rig.size(), base,
+             method_name(rig.estimator.method));
   return node.run();
 }
 
@@ -80,7 +82,10 @@ int run(int argc, char** argv) {
   add_process_options(app, options);
   app.add_option("--method", method,
                  "instrument: " + method_names() + " (default: [tuning] method)");
-  app.add_option("--log", logs, "a logged task file; prints the update as JSON (m2: two files)");
+  app.add_option("--log", logs,
+                 "a logged task file; prints the update as JSON (m2: two files). A multi-axis "
+                 "config: any one axis's file SESSION/<axis>/task_NNNN.lcmlog of a task (every "
+                 "axis's file of it is read)");
   app.add_flag("--watch", watch,
                "estimate from each task file the logger announces; broadcast theta");
   app.add_flag("--live", live, "assemble tasks from the servo samples on the bus; broadcast theta");
@@ -97,16 +102,6 @@ int run(int argc, char** argv) {
     return 2;
   }
 
-  if (is_multi_axis_config(options.config_path, options.config_overrides)) {
-    if (!watch)
-      throw ConfigError(
-          fmt::format("{}: a multi-axis stage is tuned with --watch (the axes' task "
-                      "files of a task are one task); --log and --live take one "
-                      "axis",
-                      options.config_path));
-    return run_multi_axis(options, method, dir);
-  }
-  LoadedConfig config = load_config(options.config_path, options.config_overrides);
   // --json-out: every update also as one JSON line in this file, for scripts (they read the
   // file, not this process's output).
   std::ofstream json_out;
@@ -114,6 +109,15 @@ int run(int argc, char** argv) {
     json_out.open(json_out_path, std::ios::app);
     if (!json_out) throw IoError("--json-out " + json_out_path + ": cannot write there");
   }
+  if (is_multi_axis_config(options.config_path, options.config_overrides)) {
+    if (!logs.empty()) {
+      MimoRig rig = load_mimo_rig(options.config_path, options.config_overrides);
+      if (!method.empty()) rig.estimator.method = parse_method(method);
+      return mimo_offline(rig, logs, options.auth, json_out.is_open() ? &json_out : nullptr);
+    }
+    return run_multi_axis(options, method, dir, live);
+  }
+  LoadedConfig config = load_config(options.config_path, options.config_overrides);
   if (!method.empty()) config.rig.estimator.method = parse_method(method);
   const std::string bus = bus_url(config.process.lcm, options.url);
   if (!logs.empty()) {

@@ -22,26 +22,10 @@
 #include "ffrig/rig/shutdown.hpp"
 #include "ffrig/rig/task_file_reader.hpp"
 #include "ffrig/session.hpp"
+#include "live_tasks.hpp"
+#include "mimo_task.hpp"
 
 namespace ffrig::rig {
-
-Update row_update(const Update& stacked, const std::vector<Eigen::Index>& rows) {
-  Update u = stacked;
-  const auto n = static_cast<Eigen::Index>(rows.size());
-  const auto pick = [&](const Eigen::VectorXd& v) { return select(v, rows); };
-  u.theta_prev = pick(stacked.theta_prev);
-  u.theta_next = pick(stacked.theta_next);
-  u.delta = pick(stacked.delta);
-  u.std = pick(stacked.std);
-  u.ci95_low = pick(stacked.ci95_low);
-  u.ci95_high = pick(stacked.ci95_high);
-  u.covariance.resize(n, n);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = 0; j < n; ++j)
-      u.covariance(i, j) =
-          stacked.covariance(rows[static_cast<std::size_t>(i)], rows[static_cast<std::size_t>(j)]);
-  return u;
-}
 
 struct MimoTunerNode::Impl {
   // One axis: its bus, its reader, its logger's folder, and what it was answered per task.
@@ -49,22 +33,36 @@ struct MimoTunerNode::Impl {
     Axis(const TunerAxisBus& b, const AuthSettings& auth, const MessageBounds& bounds)
         : bus(b.bus),
           heartbeat(b.heartbeat),
+          rig(b.rig),
           folder(b.folder),
           signer(auth),
           verifier(auth, "ffrig-tuner", b.heartbeat, bounds),
           reader(*b.rig, bounds, &auth) {}
     RigBus* bus;
     Heartbeat* heartbeat;
+    const RigConfig* rig;
     std::string folder;
     Signer signer;
     Verifier verifier;
     TaskFileReader reader;
-    std::vector<Eigen::Index> rows;  // its parameters in the stacked theta (axis_parameters)
     Impl* node = nullptr;
     std::size_t index = 0;
     std::map<std::int64_t, std::string> answered;  // task -> checksum of the file answered
     std::map<std::int64_t, ffrig_lcm::theta_update_t> updates;
     std::map<std::int64_t, ffrig_lcm::tuner_refusal_t> refusals;
+    std::unique_ptr<LiveTasks> live;  // --live: its bus's tasks assembled from the samples
+
+    void on_live(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
+      try {
+        heartbeat->count_received();
+        const long size = verifier.accept(rb, channel);
+        if (size >= 0) live->on_message(channel, rb->data, static_cast<std::size_t>(size));
+      } catch (const std::exception& e) {
+        heartbeat->count_decode_error();
+        fmt::print(stderr, "ffrig-tuner: axis {}: corrupt message on {}: {}\n",
+                   node->axis_name(index), channel, e.what());
+      }
+    }
 
     void on_task_file(const lcm::ReceiveBuffer* rb, const std::string& channel) noexcept {
       try {
@@ -83,22 +81,60 @@ struct MimoTunerNode::Impl {
   };
 
   Impl(const LoadedConfig& c, MimoLoopModel m, EstimatorConfig e,
-       const std::vector<TunerAxisBus>& buses, const AuthSettings& auth)
+       const std::vector<TunerAxisBus>& buses, const AuthSettings& auth, bool live)
       : config(c), model(std::move(m)), estimator(std::move(e)), scheduler(estimator.method) {
     if (buses.size() != model.axes())
       throw ConfigError(
           fmt::format("{} axis buses for a {}-axis stage", buses.size(), model.axes()));
+    const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
     for (const TunerAxisBus& b : buses) {
       axes.push_back(std::make_unique<Axis>(b, auth, config.process.lcm.bounds));
       Axis& a = *axes.back();
       a.node = this;
       a.index = axes.size() - 1;
-      a.rows = axis_parameters(model.cff, a.index);
-      lcm::Subscription* s =
-          a.bus->control().subscribe(channel::kTaskFile, &Axis::on_task_file, &a);
-      s->setQueueCapacity(1000);
-      fds.push_back({a.bus->control().getFileno(), POLLIN, 0});
+      lcm::LCM& control = a.bus->control();
+      watch(control);
+      if (!live) {
+        control.subscribe(channel::kTaskFile, &Axis::on_task_file, &a)->setQueueCapacity(1000);
+        continue;
+      }
+      // As the one-axis --live: the task channels, the servo blocks from their own port and
+      // from the URL too (where lcm-logplayer replays a task file).
+      a.live = std::make_unique<LiveTasks>(*b.rig, config.process, *b.heartbeat,
+                                           "ffrig-tuner: axis " + axis_name(a.index) + ": live");
+      for (const char* ch :
+           {channel::kTaskStart, channel::kServo, channel::kServoBlock, channel::kTaskEnd})
+        control.subscribe(ch, &Axis::on_live, &a)->setQueueCapacity(capacity);
+      if (lcm::LCM& servo = a.bus->of(channel::kServoBlock); &servo != &control) {
+        servo.subscribe(channel::kServoBlock, &Axis::on_live, &a)->setQueueCapacity(capacity);
+        watch(servo);
+      }
     }
+  }
+
+  void watch(lcm::LCM& lcm) {
+    fds.push_back({lcm.getFileno(), POLLIN, 0});
+    instances.push_back(&lcm);
+  }
+
+  // --live: axis a's task is assembled (or given up): it joins the other axes' of its task.
+  void live_outcome(Axis& axis, LiveTasks::Outcome o) {
+    if (!o.data) {
+      if (o.unpaired) {
+        scheduler.reset();
+        first.reset();
+      }
+      refuse(o.task, "live", fmt::format("axis {}: {}", axis_name(axis.index), o.refusal));
+      return;
+    }
+    Pending& p = pending[o.task];
+    p.axes.resize(axes.size());
+    p.sources.resize(axes.size());
+    p.axes[axis.index] = std::move(*o.data);
+    p.sources[axis.index] = "live";
+    for (const auto& a : p.axes)
+      if (!a) return;  // another axis's task is still being assembled
+    estimate(o.task);
   }
 
   std::string axis_name(std::size_t a) const {
@@ -154,23 +190,14 @@ struct MimoTunerNode::Impl {
     Pending p = std::move(pending[task]);
     pending.erase(task);
     for (auto& h : axes) h->heartbeat->set_state(state::kEstimating);
+    std::vector<const TaskData*> of;
+    for (const auto& t : p.axes) of.push_back(&*t);
     MimoTaskData data;
-    data.task = task;
-    data.theta = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.cff.size()));
-    for (std::size_t a = 0; a < axes.size(); ++a) {
-      const TaskData& t = *p.axes[a];
-      if (static_cast<std::size_t>(t.theta.size()) != axes[a]->rows.size()) {
-        refuse(task, p.sources[a],
-               fmt::format("axis {}: task {} ran {} parameters, its row of Cff has {}",
-                           axis_name(a), task, t.theta.size(), axes[a]->rows.size()));
-        return;
-      }
-      for (std::size_t i = 0; i < axes[a]->rows.size(); ++i)
-        data.theta[axes[a]->rows[i]] = t.theta[static_cast<Eigen::Index>(i)];
-      data.r.push_back(t.r);
-      data.u.push_back(t.u);
-      data.y.push_back(t.y);
-      data.e.push_back(t.e);
+    try {
+      data = stack_axis_tasks(model, task, of, p.sources);
+    } catch (const Error& e) {
+      refuse(task, p.sources[0], e.what());
+      return;
     }
     try {
       const auto due = scheduler.task_finished(task, data.theta);
@@ -188,13 +215,15 @@ struct MimoTunerNode::Impl {
       refuse(task, p.sources[0],
              fmt::format("task {}: estimator: {}; no update computed", task, e.what()));
     }
-    for (auto& h : axes) h->heartbeat->set_state(state::kWatching);
+    for (auto& h : axes) h->heartbeat->set_state(h->live ? state::kListening : state::kWatching);
   }
 
   void publish(const Update& stacked, const std::vector<std::string>& sources) {
     const std::int64_t answered = stacked.second_task >= 0 ? stacked.second_task : stacked.task;
     for (std::size_t a = 0; a < axes.size(); ++a) {
-      ffrig_lcm::theta_update_t m = to_message(row_update(stacked, axes[a]->rows), sources[a]);
+      // The whole update on every axis's bus: each controller tests all of it against the stop
+      // rule, as ffrig-session does, and applies its row if its guard passes it.
+      ffrig_lcm::theta_update_t m = to_message(stacked, sources[a]);
       m.utime = utime_now();
       axes[a]->signer.publish(axes[a]->bus->control(), channel::kTheta, m);
       axes[a]->updates[answered] = m;
@@ -228,26 +257,32 @@ struct MimoTunerNode::Impl {
   EstimatorConfig estimator;
   UpdateScheduler scheduler;
   std::vector<std::unique_ptr<Axis>> axes;
-  std::vector<pollfd> fds;  // every axis's control bus
+  std::vector<pollfd> fds;           // every LCM instance the node reads
+  std::vector<lcm::LCM*> instances;  // fds[i]'s
   std::map<std::int64_t, Pending> pending;
   std::optional<MimoTaskData> first;  // m2: the first task of the pair
 };
 
 MimoTunerNode::MimoTunerNode(const LoadedConfig& config, MimoLoopModel model,
                              EstimatorConfig estimator, std::vector<TunerAxisBus> axes,
-                             const AuthSettings& auth)
-    : impl_(std::make_unique<Impl>(config, std::move(model), std::move(estimator), axes, auth)) {}
+                             const AuthSettings& auth, bool live)
+    : impl_(std::make_unique<Impl>(config, std::move(model), std::move(estimator), axes, auth,
+                                   live)) {}
 MimoTunerNode::~MimoTunerNode() = default;
 
 int MimoTunerNode::run() {
-  for (auto& a : impl_->axes) a->heartbeat->set_state(state::kWatching);
+  for (auto& a : impl_->axes)
+    a->heartbeat->set_state(a->live ? state::kListening : state::kWatching);
   std::vector<pollfd>& fds = impl_->fds;
   while (!shutdown_requested()) {
-    timespec ts{0, 100'000'000};
+    timespec ts{0, 50'000'000};
     const int rc = ppoll(fds.data(), fds.size(), &ts, nullptr);
     if (rc < 0 && errno != EINTR) return 3;
-    for (std::size_t a = 0; a < fds.size() && rc > 0; ++a)
-      if ((fds[a].revents & POLLIN) != 0 && impl_->axes[a]->bus->control().handle() != 0) return 3;
+    for (std::size_t i = 0; i < fds.size() && rc > 0; ++i)
+      if ((fds[i].revents & POLLIN) != 0 && impl_->instances[i]->handle() != 0) return 3;
+    for (auto& a : impl_->axes)
+      if (a->live)
+        while (auto o = a->live->next()) impl_->live_outcome(*a, std::move(*o));
   }
   return 0;
 }

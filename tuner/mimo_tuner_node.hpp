@@ -3,9 +3,13 @@
 // (axis_bus_url); once every axis's file of task j is in (read as the one-axis tuner reads one:
 // confined to that axis's folder, checksum and authentication checked, bounded), the tuner runs
 // estimate_mimo_update (core, the code ffrig-session runs) on the stacked data, pairing tasks
-// for m2 as the engine does, and sends each axis its row of theta^{j+1} (its entries' parameters,
-// their covariance block) on its bus. A task any axis cannot give is refused on every axis's bus,
-// naming the axis and the reason. A task file announced again gets its axis's answer again.
+// for m2 as the engine does, and sends the stacked update (theta^{j+1} of every entry, its whole
+// covariance) on every axis's bus: each axis's controller tests it against the stop rule as
+// ffrig-session does and applies its row (its entries' parameters) if its guard passes them. A task
+// any axis cannot give is refused on every axis's bus, naming the axis and the reason. A task file
+// announced again gets its axis's answer again.
+// --live: each axis's task is assembled from the servo samples on its bus instead (LiveTasks, as
+// the one-axis --live does), and once every axis's task j is in, the same update goes out.
 #pragma once
 
 #include <memory>
@@ -32,8 +36,10 @@ struct TunerAxisBus {
 
 class MimoTunerNode {
  public:
+  /// `live`: each axis's tasks assembled from the servo samples on its bus (live_tasks.hpp)
+  /// instead of read from its logger's task files.
   MimoTunerNode(const LoadedConfig& config, MimoLoopModel model, EstimatorConfig estimator,
-                std::vector<TunerAxisBus> axes, const AuthSettings& auth);
+                std::vector<TunerAxisBus> axes, const AuthSettings& auth, bool live = false);
   ~MimoTunerNode();
   MimoTunerNode(const MimoTunerNode&) = delete;
   MimoTunerNode& operator=(const MimoTunerNode&) = delete;
@@ -45,9 +51,5 @@ class MimoTunerNode {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-/// The update of row `axis` alone: theta, delta, std, intervals and the covariance block at
-/// `rows`; the rest (method, tasks, N, condition, warnings) as the stacked update's.
-Update row_update(const Update& stacked, const std::vector<Eigen::Index>& rows);
 
 }  // namespace ffrig::rig

@@ -35,6 +35,7 @@
 #include "ffrig/rig/task_file_reader.hpp"
 #include "ffrig/rig/task_log.hpp"
 #include "ffrig/session.hpp"
+#include "live_tasks.hpp"
 
 namespace ffrig::rig {
 namespace {
@@ -130,6 +131,8 @@ class TunerNodeImpl {
         folder_(std::move(folder)) {
     const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
     if (live) {
+      live_ =
+          std::make_unique<LiveTasks>(config.rig, config.process, heartbeat, "ffrig-tuner: live");
       lcm_.subscribe(channel::kTaskStart, &TunerNodeImpl::on_live, this)
           ->setQueueCapacity(capacity);
       // The servo blocks from their port, and from the URL too (lcm-logplayer replays a task
@@ -158,17 +161,8 @@ class TunerNodeImpl {
         files_.pop_front();
         from_file(a);
       }
-      if (live_ && live_->ended() && live_whole_or_given_up()) finish_live();
-      if (live_ && !live_->ended() &&
-          monotonic_ns() - live_last_ns_ >
-              static_cast<std::int64_t>(config_.process.tuner.live_idle_timeout * 1e9)) {
-        refuse(live_->task(), "live",
-               fmt::format("live: task {}: no message for {} s after {} of {} servo samples and no "
-                           "task end; no update computed",
-                           live_->task(), config_.process.tuner.live_idle_timeout,
-                           live_->samples_seen(), live_->expected_samples()));
-        live_.reset();
-      }
+      if (live_)
+        while (auto o = live_->next()) finish_live(std::move(*o));
       if (once_ && outcomes_ > 0) break;
     }
     // --once answers with its one outcome; a watching tuner told to stop stopped cleanly.
@@ -202,51 +196,7 @@ class TunerNodeImpl {
       heartbeat_.count_received();
       const long payload = verifier_.accept(rb, channel);
       if (payload < 0) return;
-      live_last_ns_ = monotonic_ns();
-      const auto size = static_cast<std::size_t>(payload);  // without the trailer
-      std::string why;
-      if (channel == channel::kServo || channel == channel::kServoBlock) {
-        const bool block = channel == channel::kServoBlock;
-        if (block ? !decode_bounded(block_, rb->data, size, bounds(), channel::kServoBlock, why)
-                  : !decode_bounded(servo_, rb->data, size, bounds(), channel::kServo, why))
-          return live_decode_error(why);
-        const std::int32_t n = block ? block_.n : 1;
-        for (std::int32_t i = 0; i < n; ++i) {
-          const ffrig_lcm::servo_sample_t& s = block ? block_.samples[i] : servo_;
-          if (live_)  // also after its end: a late sample, or the controller's repair
-            live_->sample(s);
-          else if (orphans_++ == 0)
-            fmt::print(stderr,
-                       "ffrig-tuner: live: servo samples of task {} without a task start; "
-                       "ignored until the next task start\n",
-                       s.task);
-        }
-      } else if (channel == channel::kTaskStart) {
-        ffrig_lcm::task_start_t m{};
-        if (!decode_bounded(m, rb->data, size, bounds(), channel::kTaskStart, why))
-          return live_decode_error(why);
-        if (live_ && !live_->ended()) {
-          refuse(
-              live_->task(), "live",
-              fmt::format("live: task {}: cut off by the start of task {} after {} of {} "
-                          "servo samples; no update computed",
-                          live_->task(), m.task, live_->samples_seen(), live_->expected_samples()));
-        }
-        if (live_ && live_->ended()) finish_live();
-        live_ = std::make_unique<TaskAssembler>("live");
-        live_->start(m);
-        orphans_ = 0;
-        heartbeat_.set_task(m.task);
-        heartbeat_.set_state(state::kAssembling);
-      } else if (channel == channel::kTaskEnd) {
-        ffrig_lcm::task_end_t m{};
-        if (!decode_bounded(m, rb->data, size, bounds(), channel::kTaskEnd, why))
-          return live_decode_error(why);
-        if (live_ && !live_->ended()) {
-          live_->end(m);
-          live_end_ns_ = monotonic_ns();
-        }
-      }
+      live_->on_message(channel, rb->data, static_cast<std::size_t>(payload));
     } catch (const std::exception& e) {
       heartbeat_.count_decode_error();
       fmt::print(stderr, "ffrig-tuner: corrupt message on {}: {}\n", channel, e.what());
@@ -292,12 +242,6 @@ class TunerNodeImpl {
 
  private:
   const MessageBounds& bounds() const { return config_.process.lcm.bounds; }
-
-  void live_decode_error(const std::string& what) {
-    heartbeat_.count_decode_error();
-    fmt::print(stderr, "ffrig-tuner: live: {}\n", what);
-    if (live_) live_->problem(what);
-  }
 
   /// A task file announced again (the controller asked again because no theta reached it):
   /// the answer given is sent again; the task is not estimated twice. True if it was known.
@@ -349,28 +293,22 @@ class TunerNodeImpl {
                                      task.task, a.task));
   }
 
-  /// A live task is estimated once its end has come and every sample is in, or once
-  /// [logger] repair_timeout has passed since its end. The servo samples travel on a port of
-  /// their own, so the last ones can be read after the task end; samples the network lost come
-  /// back as the controller's answers to the logger's repair requests within that time.
-  bool live_whole_or_given_up() const {
-    return live_->samples_seen() >= live_->expected_samples() ||
-           monotonic_ns() - live_end_ns_ >
-               static_cast<std::int64_t>(config_.process.logger.repair_timeout * 1e9);
-  }
-
-  void finish_live() {
+  /// A live task's outcome (live_tasks.hpp): its update, or its refusal.
+  void finish_live(LiveTasks::Outcome o) {
+    if (!o.data) {
+      if (o.unpaired) estimation_.reset();
+      refuse(o.task, "live", o.refusal);
+      return;
+    }
     try {
-      handle(live_->take(config_.rig), "live");
+      handle(*o.data, "live");
     } catch (const TaskRefused& e) {
       estimation_.reset();
       refuse(e.task(), "live", e.what());
     } catch (const Error& e) {
       estimation_.reset();
-      refuse(live_->task(), "live", e.what());
+      refuse(o.task, "live", e.what());
     }
-    live_.reset();
-    heartbeat_.set_state(state::kListening);
   }
 
   void handle(const TaskData& task, const std::string& source) {
@@ -425,12 +363,7 @@ class TunerNodeImpl {
   std::map<std::int64_t, std::pair<std::string, bool>> answered_;  // checksum
   std::map<std::int64_t, ffrig_lcm::theta_update_t> updates_;
   std::map<std::int64_t, ffrig_lcm::tuner_refusal_t> refusals_;
-  std::unique_ptr<TaskAssembler> live_;
-  std::int64_t live_last_ns_ = 0;
-  std::int64_t live_end_ns_ = 0;  // when the live task's end came
-  ffrig_lcm::servo_sample_t servo_{};
-  ffrig_lcm::servo_block_t block_{};
-  long orphans_ = 0;
+  std::unique_ptr<LiveTasks> live_;  // --live only
   int outcomes_ = 0;
   int last_exit_ = 0;
 

@@ -55,6 +55,16 @@ UpdateLimits select_limits(const UpdateLimits& limits, const std::vector<Eigen::
   return out;
 }
 
+UpdateDecision check_axis_update(const CffStructure& cff, std::size_t axis,
+                                 const UpdateLimits& row_limits, const Eigen::VectorXd& current,
+                                 const Eigen::VectorXd& proposed,
+                                 const std::vector<std::string>& row_names,
+                                 const Eigen::VectorXd& std) {
+  UpdateDecision d = check_update(row_limits, current, proposed, row_names, std);
+  d.reason = entry_key(std::move(d.reason), cff, axis_parameters(cff, axis));
+  return d;
+}
+
 std::vector<UpdateDecision> check_mimo_update(const CffStructure& cff, const UpdateLimits& limits,
                                               const Eigen::VectorXd& current,
                                               const Eigen::VectorXd& proposed,
@@ -69,10 +79,8 @@ std::vector<UpdateDecision> check_mimo_update(const CffStructure& cff, const Upd
     }
     std::vector<std::string> axis_names;
     for (Eigen::Index i : which) axis_names.push_back(names[static_cast<std::size_t>(i)]);
-    UpdateDecision d = check_update(select_limits(limits, which), select(current, which),
-                                    select(proposed, which), axis_names, select(std, which));
-    d.reason = entry_key(std::move(d.reason), cff, which);
-    out.push_back(std::move(d));
+    out.push_back(check_axis_update(cff, a, select_limits(limits, which), select(current, which),
+                                    select(proposed, which), axis_names, select(std, which)));
   }
   return out;
 }

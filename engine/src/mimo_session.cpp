@@ -5,6 +5,7 @@
 #include "ffrig/error_stats_fast.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/mimo_guard.hpp"
+#include "stop_verdict.hpp"
 
 namespace ffrig {
 namespace {
@@ -75,14 +76,9 @@ MimoTaskOutcome MimoSession::run_next_task() {
 void MimoSession::apply_update(MimoTaskOutcome& out, MimoUpdate update) {
   out.update = std::move(update);
   const Update& u = out.update->update;
-  const StopVerdict stop = apply_stop_rule(config_.stop, u.delta, u.covariance, theta_covariance_,
-                                           out.task, converged_after_);
-  out.wald = stop.wald;
-  out.converged = stop.converged;
-  out.session_ends = stop.converged && stop.end_session;
-  if (stop.keep_theta) {
-    out.theta_kept = true;
-    out.decisions.assign(model_.axes(), {false, theta_kept_reason(config_.stop, converged_after_)});
+  if (const auto kept = record_stop_verdict(config_.stop, u.delta, u.covariance, theta_covariance_,
+                                            converged_after_, out)) {
+    out.decisions.assign(model_.axes(), {false, *kept});
     return;
   }
   out.decisions = check_mimo_update(model_.cff, limits_, theta_, u.theta_next, names_, u.std);

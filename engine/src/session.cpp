@@ -8,6 +8,7 @@
 #include "ffrig/errors.hpp"
 #include "ffrig/feedforward_guard.hpp"
 #include "ffrig/interleaved_loop.hpp"
+#include "stop_verdict.hpp"
 
 namespace ffrig {
 
@@ -73,16 +74,11 @@ void InProcessSession::apply_update(TaskOutcome& out, std::optional<Update> upda
                                     const std::string& error) {
   if (update) {
     out.update = std::move(update);
-    const StopVerdict stop =
-        apply_stop_rule(config_.stop, out.update->delta, out.update->covariance, theta_covariance_,
-                        out.task, converged_after_);
-    out.wald = stop.wald;
-    out.converged = stop.converged;
-    out.session_ends = stop.converged && stop.end_session;
-    if (stop.keep_theta) {
+    if (const auto kept =
+            record_stop_verdict(config_.stop, out.update->delta, out.update->covariance,
+                                theta_covariance_, converged_after_, out)) {
       // keep / end: the insignificant update and every later one leave theta as it is.
-      out.theta_kept = true;
-      out.decision = {false, theta_kept_reason(config_.stop, converged_after_)};
+      out.decision = {false, *kept};
     } else {
       out.decision = check_update(config_.limits, theta_, out.update->theta_next,
                                   config_.basis.names(), out.update->std);

@@ -101,7 +101,8 @@ records::SessionRecord mimo_session_record(const std::vector<records::SessionRec
     r.complete = r.complete && x.complete;
     r.converged = r.converged && x.converged;
     r.theta0_in_last_ci95 = r.theta0_in_last_ci95 && x.theta0_in_last_ci95;
-    if (r.converged_after && x.converged_after)
+    // As ffrig-session's record: the task the stop rule said converged after, absent if not.
+    if (r.converged_after && x.converged_after && *x.converged_after >= 0)
       r.converged_after = std::max(*r.converged_after, *x.converged_after);
     else
       r.converged_after.reset();
@@ -117,6 +118,7 @@ records::SessionRecord mimo_session_record(const std::vector<records::SessionRec
       r.problems.push_back(fmt::format("axis {}: {}", name, p));
     finals.push_back(&x.final_theta);
   }
+  if (r.converged_after && *r.converged_after < 0) r.converged_after.reset();
   r.outcome = fmt::format("{} axes: {}", axes.size(), fmt::join(outcomes, "; "));
   r.final_theta = stack(finals, c);
   r.final_theta_hex = hex_doubles(r.final_theta);

@@ -9,17 +9,29 @@
 namespace ffrig::lab {
 namespace {
 
-records::SessionUpdate update_row(const ffrig_lcm::theta_update_t& u) {
+// `rows` empty: every parameter; else (a multi-axis session's axis, whose controller received the
+// stacked update) the axis's parameters in the stacked theta, where the update has them all.
+records::SessionUpdate update_row(const ffrig_lcm::theta_update_t& u,
+                                  const std::vector<Eigen::Index>& rows) {
+  const bool row = !rows.empty() && u.theta_next.size() > rows.size();
+  const auto pick = [&](const std::vector<double>& v) {
+    if (!row) return v;
+    std::vector<double> out;
+    for (Eigen::Index i : rows)
+      out.push_back(static_cast<std::size_t>(i) < v.size() ? v[static_cast<std::size_t>(i)] : NAN);
+    return out;
+  };
   records::SessionUpdate r;
   r.task = u.task;
   r.second_task = u.second_task;
   r.method = u.method;
-  r.theta_prev = u.theta_prev;
-  r.theta_next = u.theta_next;
-  r.delta = u.delta;
-  r.std = u.std;
-  for (std::size_t i = 0; i < u.ci95_low.size(); ++i)
-    r.ci95.push_back({u.ci95_low[i], u.ci95_high[i]});
+  r.theta_prev = pick(u.theta_prev);
+  r.theta_next = pick(u.theta_next);
+  r.delta = pick(u.delta);
+  r.std = pick(u.std);
+  const std::vector<double> low = pick(u.ci95_low), high = pick(u.ci95_high);
+  for (std::size_t i = 0; i < low.size() && i < high.size(); ++i)
+    r.ci95.push_back({low[i], high[i]});
   r.cond = u.condition_number;
   r.residual_rms = u.residual_rms;
   r.samples = u.samples;
@@ -165,7 +177,7 @@ records::SessionRecord session_record(const SessionMessages& log,
       theta_last = d->theta;
     }
     if (const auto u = log.updates.find(id); u != log.updates.end())
-      t.update = update_row(u->second);
+      t.update = update_row(u->second, context.rows);
     if (const auto r = log.refusals.find(id); r != log.refusals.end()) t.refusal = r->second.reason;
     tasks.push_back(std::move(t));
   }
@@ -199,7 +211,12 @@ records::SessionRecord session_record(const SessionMessages& log,
     for (std::size_t i = 0; i < final_theta.size(); ++i)
       relative_error.push_back(std::abs(final_theta[i] - theta0[static_cast<Eigen::Index>(i)]) /
                                std::abs(theta0[static_cast<Eigen::Index>(i)]));
-  const bool converged = inside && complete && applied > 0;
+  // A one-axis session: converged if theta0 is in the last update's 95 % interval. An axis of a
+  // multi-axis session: the stop rule's verdict, as ffrig-session's record says it (its
+  // controller tested the stacked update, every axis alike); theta0 of its row need not be where
+  // its entries converge (a stage tuned without its coupling entries converges elsewhere).
+  const bool converged = context.rows.empty() ? inside && complete && applied > 0
+                                              : ended && log.end->converged_after >= 0;
 
   std::string stop_reason;
   if (!ended)

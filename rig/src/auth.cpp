@@ -335,8 +335,13 @@ void Verifier::refuse(const char* channel, std::size_t size, AuthFailure why,
     said->unsaid = 0;
   }
   said->ns = now;
-  std::fprintf(stderr, "%s: refused a message of %zu bytes %s; dropped (%" PRId64 " refused in all",
-               process_, size, last_, refused_);
+  // The task the process is at (its heartbeat's): which task a forged message was aimed at.
+  const std::int64_t task = heartbeat_ ? heartbeat_->task() : -1;
+  char at[48] = "";
+  if (task >= 0) std::snprintf(at, sizeof at, " at task %" PRId64, task);
+  std::fprintf(stderr,
+               "%s: refused a message of %zu bytes %s%s; dropped (%" PRId64 " refused in all",
+               process_, size, last_, at, refused_);
   if (said->unsaid > 0)
     std::fprintf(stderr, "; %" PRId64 " more like it on %s not named: at most one line a second",
                  said->unsaid, channel);

@@ -90,6 +90,9 @@ def main(argv):
                    "theta frozen ([controller] frozen: not tuned on), each a session in a "
                    "subfolder evaluate-NAME; prints rms and max |e| and adds \"evaluations\" to "
                    "session.json (e.g. study/references/B_short_slow.toml)")
+    p.add_argument("--tuner", choices=["watch", "live"], default="watch",
+                   help="tuner source: task files from the logger (every axis's, on a "
+                   "multi-axis stage), or the servo samples on the bus (each axis's)")
     view.add_options(p)
     p.set_defaults(func=cmd_demo)
 

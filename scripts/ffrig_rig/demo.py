@@ -47,7 +47,8 @@ def run_processes(session, bus, processes, args=None):
         nonlocal died
         bus.create()
         for p in processes:
-            procs[p] = start(bus, session, p, process_args(session, p))
+            procs[p] = start(bus, session, p,
+                             process_args(session, p, getattr(args, "tuner", "watch")))
         ready = session.file("status.ready")
         procs["status"] = start(bus, session, "status",
                                 ["--config", session.config, "--follow", "--idle-timeout", "60",
@@ -150,7 +151,7 @@ def cmd_demo(args):
     s = session.settings
     axes = multi_axis.axis_names(s)
     if axes:  # a multi-axis stage: a controller and a logger per axis (multi_axis.py)
-        return multi_axis.demo(session, bus, axes)
+        return multi_axis.demo(session, bus, axes, args.tuner)
     say(f"rig: {s['rig']['tasks']} tasks, method {s['tuning']['method']}, "
         f"{s['controller']['clock']}, on {bus.where()}; session {session.dir}")
     say_feedback(s)

@@ -47,7 +47,7 @@ def cmd_up(args):
     try:
         bus.create()
         if axes:  # a multi-axis stage: a logger and a controller per axis (multi_axis.py)
-            multi_axis.start_all(session, bus, axes, procs)
+            multi_axis.start_all(session, bus, axes, procs, args.tuner)
             wanted = []
         for p in wanted:
             if p == "controller" and view.wanted(args):  # the page sees the session from task 0

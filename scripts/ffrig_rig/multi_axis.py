@@ -57,13 +57,14 @@ def controller_hosts(bus, axes):
     return hosts
 
 
-def start_all(session, bus, axes, procs):
-    """Into `procs`: the plant, the tuner and a logger per axis, then (once those stayed up) a
-    controller per axis, each axis's controller on its host (controller_hosts)."""
+def start_all(session, bus, axes, procs, tuner="watch"):
+    """Into `procs`: the plant, the tuner (`tuner`: --watch, the task files, or --live, each
+    axis's servo samples) and a logger per axis, then (once those stayed up) a controller per
+    axis, each axis's controller on its host (controller_hosts)."""
     cfg = session.config
     controller_host = controller_hosts(bus, axes)
     procs["plant"] = start(bus, session, "plant", ["--config", cfg])
-    procs["tuner"] = start(bus, session, "tuner", ["--config", cfg, "--watch", "--json-out",
+    procs["tuner"] = start(bus, session, "tuner", ["--config", cfg, "--" + tuner, "--json-out",
                                                    session.file("tuner.jsonl")])
     for a in axes:
         procs[f"logger_{a}"] = start(bus, session, f"logger_{a}",
@@ -91,7 +92,7 @@ def axis_url(url, axis):
     return url_of_axis + (f"?{options}" if options else "")
 
 
-def run_multi_axis(session, bus, axes, timeout=600):
+def run_multi_axis(session, bus, axes, timeout=600, tuner="watch"):
     """Plant, tuner, a logger per axis, then a controller per axis, until every controller
     ends; everything stopped. Returns the exit code (0: every controller exited 0 and every
     process stopped cleanly)."""
@@ -101,7 +102,7 @@ def run_multi_axis(session, bus, axes, timeout=600):
 
     def session_body():
         bus.create()
-        start_all(session, bus, axes, procs)
+        start_all(session, bus, axes, procs, tuner)
         controllers = [f"controller_{a}" for a in axes]
         deadline = time.monotonic() + timeout
         while any(procs[c].poll() is None for c in controllers):
@@ -125,14 +126,14 @@ def run_multi_axis(session, bus, axes, timeout=600):
     return code
 
 
-def demo(session, bus, axes):
+def demo(session, bus, axes, tuner="watch"):
     """The multi-axis demo: the session, then a line per axis (the last line of all)."""
     s = session.settings
     controller_hosts(bus, axes)  # before bus.where() counts the hosts
     say(f"rig: {len(axes)} axes ({', '.join(axes)}), {s['rig']['tasks']} tasks, method "
         f"{s['tuning']['method']}, {s['controller']['clock']}, on {bus.where()}; session "
         f"{session.dir}")
-    code = run_multi_axis(session, bus, axes)
+    code = run_multi_axis(session, bus, axes, tuner=tuner)
     # session.json: ffrig-report on the session folder, each axis's folder reported and the
     # axes stacked, "axes" per axis (lab/include/ffrig/lab/mimo_session_report.hpp).
     try:

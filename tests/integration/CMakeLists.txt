@@ -43,6 +43,14 @@ ffrig_integration_test(mimo3_lockstep_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py tests/gantry/gantry3.toml 3)
 ffrig_integration_test(mimo_realtime_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py examples/gantry/gantry.toml 3 realtime)
+# Faults and attacks on axis y's bus (lost servo blocks, an older task's u(0), forged thetas).
+ffrig_integration_test(mimo_faults_one_axis "integration;slow" 300 test_mimo_faults.py)
+# The coupling entries switched off: the rig's verdict (session.json too) is ffrig-session's.
+ffrig_integration_test(mimo_uncoupled_verdict_equals_inprocess "integration;slow" 300
+                       test_mimo_lockstep.py examples/gantry/gantry.toml 3 lockstep uncoupled)
+# ffrig-tuner --live: each axis's task from the servo samples on its bus, the same bits.
+ffrig_integration_test(mimo_tuner_live_equals_inprocess "integration;slow" 300
+                       test_mimo_lockstep.py examples/gantry/gantry.toml 3 lockstep live)
 ffrig_integration_test(rational_lockstep_equals_inprocess "integration;slow" 240
                        test_rational_lockstep.py)
 ffrig_integration_test(tuner_log_live_watch_agree "integration;slow" 120 test_tuner_sources.py)

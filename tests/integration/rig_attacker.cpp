@@ -6,7 +6,7 @@
 // An attack runs when the task end of TASK is seen (or, for attacks on the loop, while TASK
 // runs). It prints "sent ATTACK task TASK: what" for the test. Between two attacks at least
 // 1.2 s pass, so that each refusal gets its own (rate-limited) line. Exits when every step ran
-// (0) or after 120 s (1).
+// (0) or after 120 s (1). URL may be any axis's bus of a multi-axis rig (the URL at port + 4a).
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -266,12 +266,16 @@ struct Attacker {
   // `raced_y` runs in on_input: y(k) = y(k-1) + 1 um for the first 200 samples of its task,
   // sent the moment u(k) is seen (racing the plant), behind a genuine trailer of the plant.
   static constexpr const char* kRacedY = "raced_y";
+  // `old_task_u0` runs in on_output: when y(50) of its task (or a later one, >= 1) is seen, one
+  // u(0) of the task before, signed with the key and the session id given (what a genuine
+  // controller's late resend would be): the plant must not restart under the running task.
+  static constexpr const char* kOldTaskU0 = "old_task_u0";
+  static bool live(const std::string& attack) { return attack == kRacedY || attack == kOldTaskU0; }
 
   void run_due(long task_ended) {
     // `<=`: an attacker that lags the rig (it sleeps between attacks, the rig runs a task in
     // under half a second) still sends every attack, in order, as the task ends come in.
-    while (next < steps.size() && steps[next].first <= task_ended &&
-           steps[next].second != kRacedY) {
+    while (next < steps.size() && steps[next].first <= task_ended && !live(steps[next].second)) {
       const auto gap = std::chrono::milliseconds(1200) - (Clock::now() - last_attack);
       if (gap.count() > 0) std::this_thread::sleep_for(gap);
       const std::string what = attacks().at(steps[next].second)(*this);
@@ -330,6 +334,18 @@ struct Attacker {
     ffrig_lcm::plant_output_t m{};
     if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 || m.repeated == 2) return;
     last_y = std::move(b);
+    if (next < steps.size() && steps[next].second == kOldTaskU0 && other_session && start &&
+        m.task == start->task && m.task >= std::max<long>(1, steps[next].first) && m.k == 50) {
+      ffrig_lcm::plant_input_t u{};
+      u.task = m.task - 1;
+      u.k = 0;
+      u.u = 0.0;
+      other_session->publish(bus.of(ffrig::rig::channel::kPlantInput),
+                             ffrig::rig::channel::kPlantInput, u);
+      said(kOldTaskU0, static_cast<long>(m.task),
+           "u(0) of task " + std::to_string(m.task - 1) + " signed, after y(50)");
+      ++next;
+    }
   }
   void on_input(const lcm::ReceiveBuffer* rb, const std::string&) {
     if (next >= steps.size() || steps[next].second != kRacedY || !in_task || !start ||
@@ -381,7 +397,7 @@ int main(int argc, char** argv) {
     const auto colon = s.find(':');
     const std::string name = s.substr(colon + 1);
     if (colon == std::string::npos ||
-        (name != Attacker::kRacedY && Attacker::attacks().count(name) == 0)) {
+        (!Attacker::live(name) && Attacker::attacks().count(name) == 0)) {
       std::fprintf(stderr, "rig_attacker: unknown step %s\n", s.c_str());
       return 2;
     }

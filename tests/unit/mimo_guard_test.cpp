@@ -44,6 +44,17 @@ TEST(MimoGuard, ARefusedAxisKeepsItsThetaAndTheOtherMoves) {
   // The floor's key is the entry's own: y <- x's min_step[0], not [limits] min_step[0].
   EXPECT_NE(d[1].reason.find("raise min_step[0] of its [[feedforward]] entry"), std::string::npos)
       << d[1].reason;
+  // The rig's controller of axis y decides on its row alone (its one-axis view's limits): the
+  // same function, the same words.
+  const std::vector<Eigen::Index> y = axis_parameters(h.model.cff, 1);
+  std::vector<std::string> row_names;
+  for (Eigen::Index i : y) row_names.push_back(names[static_cast<std::size_t>(i)]);
+  const UpdateDecision row =
+      check_axis_update(h.model.cff, 1, select_limits(limits, y), select(h.theta_init, y),
+                        select(h.theta0, y), row_names);
+  EXPECT_FALSE(row.accepted);
+  EXPECT_EQ(row.reason, d[1].reason);
+  EXPECT_EQ(row.reason.find("[limits] min_step"), std::string::npos) << row.reason;
   Eigen::VectorXd current = h.theta_init;
   current[4] = -0.0;
   const Eigen::VectorXd next = apply_axis_decisions(h.model.cff, current, h.theta0, d);

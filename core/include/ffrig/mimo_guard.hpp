@@ -25,6 +25,16 @@ UpdateLimits select_limits(const UpdateLimits& limits, const std::vector<Eigen::
 /// v restricted to `which`.
 Eigen::VectorXd select(const Eigen::VectorXd& v, const std::vector<Eigen::Index>& which);
 
+/// Axis `axis`'s decision on its row alone (current, proposed, row_names, std: its parameters in
+/// axis_parameters' order; row_limits: select_limits of the stage's): check_update, a refused
+/// floor named by its [[feedforward]] entry's own key (min_step[i] of the entry, not of the row).
+/// The engine (check_mimo_update) and ffrig-controller --axis decide with it: one wording.
+UpdateDecision check_axis_update(const CffStructure& cff, std::size_t axis,
+                                 const UpdateLimits& row_limits, const Eigen::VectorXd& current,
+                                 const Eigen::VectorXd& proposed,
+                                 const std::vector<std::string>& row_names,
+                                 const Eigen::VectorXd& std = Eigen::VectorXd());
+
 /// One decision per axis: check_update on the parameters that feed its drive (an axis that no
 /// entry feeds: accepted, nothing to apply). `names`: every parameter's name
 /// (CffStructure::names), `std` the update's (or empty).

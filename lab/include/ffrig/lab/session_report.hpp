@@ -33,6 +33,10 @@ struct ReportContext {
   Eigen::VectorXd theta0;  ///< [plant] theta0: the simulated plant's true parameters
   /// theta's unit per basis function (Basis::units), for the figures
   std::vector<std::string> theta_units = {};
+  /// An axis of a multi-axis session: its parameters in the stacked theta. Its controller
+  /// received the stacked update (it reports its row of it), and "converged" is the stop rule's
+  /// verdict, as ffrig-session's record has it. Empty: a one-axis session.
+  std::vector<Eigen::Index> rows = {};
 };
 
 /// session.json's record (records/session.hpp; schemas/session.schema.json, docs: "The rig's

@@ -66,6 +66,7 @@ class Heartbeat {
   void set_state(const ProcessState& state) { state_.store(&state, std::memory_order_relaxed); }
   const ProcessState& state() const { return *state_.load(std::memory_order_relaxed); }
   void set_task(std::int64_t task) { task_.store(task, std::memory_order_relaxed); }
+  std::int64_t task() const { return task_.load(std::memory_order_relaxed); }
   void count_received(std::int64_t n = 1) { received_.fetch_add(n, std::memory_order_relaxed); }
   void count_decode_error() { decode_errors_.fetch_add(1, std::memory_order_relaxed); }
   void count_lost(std::int64_t n) { lost_.fetch_add(n, std::memory_order_relaxed); }

@@ -1,0 +1,89 @@
+"""Faults and attacks on one axis of a multi-axis rig (issue 26), all in one session of the
+H-drive (examples/gantry), each at a chosen point: on axis y's bus only,
+- every 16th servo block (by its count, nftables `numgen inc`) is dropped: y's logger repairs
+  the samples it missed from its controller (the repair protocol on y's bus);
+- when y(50) of task 1 is seen, a genuine-key u(0) of task 0 (a late resend's shape): the plant
+  must not restart under the running task; it names it and ignores it;
+- after task 0 a theta without a trailer, after task 1 one behind a trailer with a forged tag
+  (another key's) and a genuine theta replayed byte for byte: y's controller refuses each, naming the channel,
+  its axis and its task; x's controller sees none of it.
+The session still gives ffrig-session's theta sequence and verdict bit for bit."""
+import json
+import os
+
+import mimo_session
+import netfault
+import rig
+
+TASKS = 6
+work = rig.Workdir("mimo-faults")
+config, axes = mimo_session.stage_config(
+    work, "examples/gantry/gantry.toml", TASKS,
+    controller='no_theta = "repeat"\nresend_after = 0.003')
+rig.check(axes == ["x", "y"], f"the H-drive's axes {axes}")
+expected = mimo_session.session_record(work, config)
+
+# Axis y's servo-block port: its bus (the URL at port + 4) plus the channel's offset.
+r = rig.run([os.path.join(rig.BIN, "ffrig-status"), "--channels", "--json"])
+rig.check(r.returncode == 0, f"ffrig-status --channels --json ran ({r.stderr.strip()})")
+offset = {row["channel"]: row for row in json.loads(r.stdout)}["FFRIG_SERVO_BLK"]["port_offset"]
+y_url = mimo_session.axis_url(1)
+y_block_port = int(y_url.split(":")[2].split("?")[0]) + offset
+netfault.add_rule("ffmimo", ["ip", "daddr", "224.0.0.0/4", "udp", "dport", str(y_block_port),
+                             "numgen", "inc", "mod", "16", "0", "counter", "drop"])
+
+procs = mimo_session.start_stage(work, config, axes)
+# In order (the attacker runs one step after the other): the steps on a theta need a genuine
+# theta sniffed first (task 0's, in by the end of task 1).
+ATTACKS = [("0:forged_theta", "no authentication trailer"),
+           ("1:old_task_u0", None),
+           ("1:fake_trailer_theta", "the authentication tag does not match"),
+           ("1:replayed_theta", "replayed or reordered")]
+attacker = rig.Process(work, "rig_attacker", [
+    os.path.join(rig.TEST_BIN, "rig_attacker"), y_url, work.path, work.key(), rig.SESSION_ID,
+    "--"] + [a for a, _ in ATTACKS])
+attacker.wait_ready(work.file("attacker.ready"), 10)
+controllers = {a: mimo_session.start_controller(work, config, a) for a in axes}
+summaries = mimo_session.finish(work, procs, controllers, TASKS)
+rig.check(attacker.wait(30) == 0, f"the attacker ran every step ({attacker.out().strip()})")
+print(attacker.out(), flush=True)
+
+# ---- the lost servo blocks: repaired on y, nothing to repair on x
+dropped = netfault.matched_packets("ffmimo")
+rig.check(dropped > 0, f"servo blocks of axis y were dropped ({dropped})")
+repaired = {}
+for a in axes:
+    with open(os.path.join(work.file("log"), a, "index.json")) as f:
+        index = json.load(f)
+    rig.check(len(index["tasks"]) == TASKS and
+              all(t["complete"] and t["missing"] == 0 for t in index["tasks"]),
+              f"axis {a}: every task file complete")
+    repaired[a] = sum(t.get("repaired", 0) for t in index["tasks"])
+rig.check(repaired["y"] > 0 and repaired["x"] == 0,
+          f"axis y's logger repaired {repaired['y']} samples, axis x's {repaired['x']}")
+
+# ---- the older task's u(0): named by the plant, not restarted on
+plant_err = procs["plant"].err()
+rig.check("axis y: ignored u(0) of task 0 (k = 0), older than the task the plant runs: not "
+          "restarted" in plant_err, f"the plant named the older task's u(0): {plant_err[-600:]}")
+
+# ---- the forged thetas: refused by y's controller, each named with channel, axis and task
+y_err, x_err = controllers["y"].err(), controllers["x"].err()
+for step, reason in ATTACKS:
+    if reason is None:
+        continue
+    lines = [line for line in y_err.splitlines()
+             if line.startswith("ffrig-controller --axis y: refused a message")
+             and f"on FFRIG_THETA: {reason}" in line and " at task " in line]
+    rig.check(lines, f"{step}: y's controller named the refusal '{reason}' with its task")
+    print(lines[0], flush=True)
+rig.check("refused a message" not in x_err, "x's controller refused nothing: it saw no attack")
+
+mimo_session.check_thetas(expected, summaries)
+for a in axes:
+    rig.check(all(d["accepted"] for t in summaries[a]["tasks"] for d in t.get("decisions", [])),
+              f"axis {a}: no forged theta reached its guard")
+report = mimo_session.check_verdict(work, config, expected, summaries)
+print(f"mimo faults: {dropped} servo blocks of y dropped, {repaired['y']} samples repaired; "
+      f"session.json: {report['outcome']}", flush=True)
+print("PASS")

@@ -1,0 +1,111 @@
+#include "live_tasks.hpp"
+
+#include <fmt/format.h>
+#include <ffrig_lcm/task_end_t.hpp>
+#include <ffrig_lcm/task_start_t.hpp>
+
+#include "ffrig/errors.hpp"
+#include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/clocks.hpp"
+#include "ffrig/rig/message_bounds.hpp"
+
+namespace ffrig::rig {
+
+LiveTasks::LiveTasks(const RigConfig& rig, const ProcessSettings& process, Heartbeat& heartbeat,
+                     std::string label)
+    : rig_(rig), process_(process), heartbeat_(heartbeat), label_(std::move(label)) {}
+
+void LiveTasks::decode_error(const std::string& what) {
+  heartbeat_.count_decode_error();
+  fmt::print(stderr, "{}: {}\n", label_, what);
+  if (task_) task_->problem(what);
+}
+
+void LiveTasks::on_message(const std::string& channel, const void* data, std::size_t size) {
+  const MessageBounds& bounds = process_.lcm.bounds;
+  last_ns_ = monotonic_ns();
+  std::string why;
+  if (channel == channel::kServo || channel == channel::kServoBlock) {
+    const bool block = channel == channel::kServoBlock;
+    if (block ? !decode_bounded(block_, data, size, bounds, channel::kServoBlock, why)
+              : !decode_bounded(servo_, data, size, bounds, channel::kServo, why))
+      return decode_error(why);
+    const std::int32_t n = block ? block_.n : 1;
+    for (std::int32_t i = 0; i < n; ++i) {
+      const ffrig_lcm::servo_sample_t& s = block ? block_.samples[i] : servo_;
+      if (task_)  // also after its end: a late sample, or the controller's repair
+        task_->sample(s);
+      else if (orphans_++ == 0)
+        fmt::print(stderr,
+                   "{}: servo samples of task {} without a task start; ignored until the next "
+                   "task start\n",
+                   label_, s.task);
+    }
+  } else if (channel == channel::kTaskStart) {
+    ffrig_lcm::task_start_t m{};
+    if (!decode_bounded(m, data, size, bounds, channel::kTaskStart, why)) return decode_error(why);
+    if (task_ && !task_->ended())
+      outcomes_.push_back(
+          {task_->task(), std::nullopt,
+           fmt::format("live: task {}: cut off by the start of task {} after {} of {} servo "
+                       "samples; no update computed",
+                       task_->task(), m.task, task_->samples_seen(), task_->expected_samples()),
+           false});
+    if (task_ && task_->ended()) finish();
+    task_ = std::make_unique<TaskAssembler>("live");
+    task_->start(m);
+    orphans_ = 0;
+    heartbeat_.set_task(m.task);
+    heartbeat_.set_state(state::kAssembling);
+  } else if (channel == channel::kTaskEnd) {
+    ffrig_lcm::task_end_t m{};
+    if (!decode_bounded(m, data, size, bounds, channel::kTaskEnd, why)) return decode_error(why);
+    if (task_ && !task_->ended()) {
+      task_->end(m);
+      end_ns_ = monotonic_ns();
+    }
+  }
+}
+
+void LiveTasks::finish() {
+  Outcome o;
+  o.task = task_->task();
+  try {
+    o.data = task_->take(rig_);
+  } catch (const TaskRefused& e) {
+    o.task = e.task();
+    o.refusal = e.what();
+    o.unpaired = true;
+  } catch (const Error& e) {
+    o.refusal = e.what();
+    o.unpaired = true;
+  }
+  outcomes_.push_back(std::move(o));
+  task_.reset();
+  heartbeat_.set_state(state::kListening);
+}
+
+std::optional<LiveTasks::Outcome> LiveTasks::next() {
+  if (task_ && task_->ended() &&
+      (task_->samples_seen() >= task_->expected_samples() ||
+       monotonic_ns() - end_ns_ > static_cast<std::int64_t>(process_.logger.repair_timeout * 1e9)))
+    finish();
+  if (task_ && !task_->ended() &&
+      monotonic_ns() - last_ns_ >
+          static_cast<std::int64_t>(process_.tuner.live_idle_timeout * 1e9)) {
+    outcomes_.push_back(
+        {task_->task(), std::nullopt,
+         fmt::format("live: task {}: no message for {} s after {} of {} servo samples and no "
+                     "task end; no update computed",
+                     task_->task(), process_.tuner.live_idle_timeout, task_->samples_seen(),
+                     task_->expected_samples()),
+         false});
+    task_.reset();
+  }
+  if (outcomes_.empty()) return std::nullopt;
+  Outcome o = std::move(outcomes_.front());
+  outcomes_.pop_front();
+  return o;
+}
+
+}  // namespace ffrig::rig
