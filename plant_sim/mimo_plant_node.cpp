@@ -13,6 +13,7 @@
 #include "ffrig/errors.hpp"
 
 #include "ffrig/rig/clocks.hpp"
+#include "ffrig/rig/kill_point.hpp"
 #include "ffrig/rig/shutdown.hpp"
 
 namespace ffrig::rig {
@@ -117,6 +118,7 @@ struct MimoPlantNode::Impl {
       ++arrived;
     }
     if (arrived < axes.size()) return;
+    kill_point.at(task, next_k);  // test-only (kill_point.hpp): dies before stepping
     plant.step(u.data(), y.data());
     ++next_k;
     arrived = 0;
@@ -175,6 +177,7 @@ struct MimoPlantNode::Impl {
   std::int64_t task = -1, next_k = 0, ignored = 0;
   std::int64_t step_utime = 0;  // [us] when the plant stepped the sample last answered
   std::size_t arrived = 0;      // axes whose u(next_k) is in
+  KillPoint kill_point{"ffrig-plant"};
 };
 
 MimoPlantNode::MimoPlantNode(MimoPlant plant, std::vector<PlantAxisBus> axes,

@@ -45,6 +45,10 @@ ffrig_integration_test(mimo_realtime_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py examples/gantry/gantry.toml 3 realtime)
 # Faults and attacks on axis y's bus (lost servo blocks, an older task's u(0), forged thetas).
 ffrig_integration_test(mimo_faults_one_axis "integration;slow" 300 test_mimo_faults.py)
+# A controller of one axis, or the plant, killed mid-task and restarted: the stated outcome.
+foreach(case controller plant)
+  ffrig_integration_test(mimo_restart_${case} "integration;slow" 300 test_mimo_restart.py ${case})
+endforeach()
 # The coupling entries switched off: the rig's verdict (session.json too) is ffrig-session's.
 ffrig_integration_test(mimo_uncoupled_verdict_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py examples/gantry/gantry.toml 3 lockstep uncoupled)

@@ -1,12 +1,12 @@
 """Faults and attacks on one axis of a multi-axis rig (issue 26), all in one session of the
 H-drive (examples/gantry), each at a chosen point: on axis y's bus only,
-- every 16th servo block (by its count, nftables `numgen inc`) is dropped: y's logger repairs
-  the samples it missed from its controller (the repair protocol on y's bus);
+- every 16th servo block (by its count, nftables `numgen inc`) is dropped: y's logger
+  repairs the samples it missed from its controller (the repair protocol on y's bus);
 - when y(50) of task 1 is seen, a genuine-key u(0) of task 0 (a late resend's shape): the plant
   must not restart under the running task; it names it and ignores it;
 - after task 0 a theta without a trailer, after task 1 one behind a trailer with a forged tag
-  (another key's) and a genuine theta replayed byte for byte: y's controller refuses each, naming the channel,
-  its axis and its task; x's controller sees none of it.
+  (another key's) and a genuine theta replayed byte for byte: y's controller refuses each,
+  naming the channel, its axis and its task; x's controller sees none of it.
 The session still gives ffrig-session's theta sequence and verdict bit for bit."""
 import json
 import os
@@ -45,8 +45,9 @@ attacker = rig.Process(work, "rig_attacker", [
 attacker.wait_ready(work.file("attacker.ready"), 10)
 controllers = {a: mimo_session.start_controller(work, config, a) for a in axes}
 summaries = mimo_session.finish(work, procs, controllers, TASKS)
-rig.check(attacker.wait(30) == 0, f"the attacker ran every step ({attacker.out().strip()})")
+code = attacker.wait(30)
 print(attacker.out(), flush=True)
+rig.check(code == 0, "the attacker ran every step")
 
 # ---- the lost servo blocks: repaired on y, nothing to repair on x
 dropped = netfault.matched_packets("ffmimo")
