@@ -13,6 +13,7 @@
 #include "ffrig/errors.hpp"
 
 #include "ffrig/rig/clocks.hpp"
+#include "ffrig/rig/kill_point.hpp"
 #include "ffrig/rig/shutdown.hpp"
 
 namespace ffrig::rig {
@@ -89,6 +90,14 @@ struct MimoPlantNode::Impl {
         ignore(axis, "u(k) of task {} at k = {}: the task did not start at k = 0 here");
         return;
       }
+      // An older task's u(0) (a late resend, a duplicate, a replay by a genuine sender) must not
+      // restart the plant under the axes running the current task: they would never get their
+      // y(k) again. Once the current task has run to its end, an older id starts (a new session
+      // on a plant left running).
+      if (m.task < task && next_k < samples) {
+        ignore(axis, "u(0) of task {} (k = {}), older than the task the plant runs: not restarted");
+        return;
+      }
       begin_task(m.task);
     }
     if (m.k == next_k - 1 && next_k > 0 && !axis.has_u) {
@@ -109,6 +118,7 @@ struct MimoPlantNode::Impl {
       ++arrived;
     }
     if (arrived < axes.size()) return;
+    kill_point.at(task, next_k);  // test-only (kill_point.hpp): dies before stepping
     plant.step(u.data(), y.data());
     ++next_k;
     arrived = 0;
@@ -167,6 +177,7 @@ struct MimoPlantNode::Impl {
   std::int64_t task = -1, next_k = 0, ignored = 0;
   std::int64_t step_utime = 0;  // [us] when the plant stepped the sample last answered
   std::size_t arrived = 0;      // axes whose u(next_k) is in
+  KillPoint kill_point{"ffrig-plant"};
 };
 
 MimoPlantNode::MimoPlantNode(MimoPlant plant, std::vector<PlantAxisBus> axes,

@@ -47,9 +47,6 @@ def cmd_up(args):
     try:
         bus.create()
         if axes:  # a multi-axis stage: a logger and a controller per axis (multi_axis.py)
-            if args.tuner != "watch":
-                raise RigError("a multi-axis rig's tuner watches the axes' task files: "
-                               "--tuner live takes one axis")
             multi_axis.start_all(session, bus, axes, procs, args.without or [], args)
             wanted = []
         for p in wanted:

@@ -59,17 +59,18 @@ def controller_hosts(bus, axes):
 
 
 def start_all(session, bus, axes, procs, without=(), args=None):
-    """Into `procs`: the plant, the tuner and a logger per axis, then (once those stayed up) a
-    controller per axis, each axis's controller on its host (controller_hosts); none of the
-    processes `without` names (`scripts/rig up --without controller --without plant`: a replay's
-    rig); with `args` asking for --view, a page per axis before the controllers start (so that
-    it sees task 0)."""
+    """Into `procs`: the plant, the tuner (`args.tuner`: "watch", the task files, or "live", each
+    axis's servo samples) and a logger per axis, then (once those stayed up) a controller per
+    axis, each axis's controller on its host (controller_hosts); none of the processes `without`
+    names (`scripts/rig up --without controller --without plant`: a replay's rig); with `args`
+    asking for --view, a page per axis before the controllers start (so that it sees task 0)."""
     cfg = session.config
     controller_host = controller_hosts(bus, axes)
     if "plant" not in without:
         procs["plant"] = start(bus, session, "plant", ["--config", cfg])
     if "tuner" not in without:
-        procs["tuner"] = start(bus, session, "tuner", ["--config", cfg, "--watch", "--json-out",
+        tuner = getattr(args, "tuner", None) or "watch"
+        procs["tuner"] = start(bus, session, "tuner", ["--config", cfg, "--" + tuner, "--json-out",
                                                        session.file("tuner.jsonl")])
     for a in axes if "logger" not in without else []:
         procs[f"logger_{a}"] = start(bus, session, f"logger_{a}",
