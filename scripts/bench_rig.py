@@ -6,8 +6,10 @@ latency from a task's last sample to the new theta at the controller, taken apar
 (from the session log's receive times), with the peak memory of the logger and the tuner, at each
 N of --theta-n; per rate (2, 4, 8 kHz): bare LCM paced at the rate, both ends at the rig's
 SCHED_FIFO priority, against the full rig in the realtime clock at the same rate. Medians over the
-repeats, with ratios rig / bare, all from the same run.
-  bench_rig.py [REPEATS] [--theta-n 6000,60000,600000] [--no-realtime]"""
+repeats, with ratios rig / bare, all from the same run. Then the multi-axis part (bench_mimo.py):
+the 6-axis stage against the one-axis rig, interleaved in the same run.
+  bench_rig.py [REPEATS] [--theta-n 6000,60000,600000] [--no-realtime]
+               [--no-multi-axis | --multi-axis-only]"""
 import argparse
 import json
 import os
@@ -20,13 +22,18 @@ import tempfile
 import time
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
-BIN = os.path.join(ROOT, "build", "bin")
+BIN = os.environ.get("FFRIG_BIN", os.path.join(ROOT, "build", "bin"))  # as the tests
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from ffrig_rig import records  # noqa: E402  (the JSON files, checked against schemas/)
+import bench_mimo  # noqa: E402  (the multi-axis part)
 parser = argparse.ArgumentParser()
 parser.add_argument("repeats", nargs="?", type=int, default=3)
 parser.add_argument("--theta-n", default="6000", help="N (samples per task) of the latency runs")
 parser.add_argument("--no-realtime", action="store_true", help="lockstep and latency only")
+which = parser.add_mutually_exclusive_group()
+which.add_argument("--no-multi-axis", action="store_true", help="the one-axis rig only")
+which.add_argument("--multi-axis-only", action="store_true",
+                   help="the multi-axis part only (with the one-axis sessions it compares with)")
 args = parser.parse_args()
 repeats = args.repeats
 work = tempfile.mkdtemp(prefix="ffrig-bench-")
@@ -169,27 +176,6 @@ def tuned(s):
 print(f"repeats: {repeats} (medians over repeats); bare LCM and the rig's plant and controller "
       f"at SCHED_FIFO {PRIORITY}; realtime tasks of {TASK_S} s", flush=True)
 
-# Lockstep: throughput against the best back-to-back bare round trip, interleaved run by run.
-b2b = {(w, p): [] for w in ("block", "poll") for p in ("one", "own")}
-lock, theta_ms, steps = [], [], []
-for _ in range(repeats):
-    for wait, ports in b2b:
-        b2b[(wait, ports)].append(bare(6000, 0, False, wait, ports)["round_trips_per_s"])
-    s, _, lat, st, _ = session("lockstep", 2)
-    lock += [t["samples_closed"] / t["duration_s"] for t in s["tasks"]]
-    theta_ms += lat
-    steps += st
-best = max(b2b, key=lambda w: med(b2b[w]))
-bare_rate = med(b2b[best])
-for wait, ports in b2b:
-    r = med(b2b[(wait, ports)])
-    print(f"bare LCM round trip, back to back "
-          f"({wait:5s}, {ports} port{'s' if ports == 'own' else ''})"
-          f": {r:8.0f} round trips/s ({1e6 / r:.0f} us each)")
-print(f"rig lockstep (plant+logger+tuner)              : {med(lock):8.0f} samples/s "
-      f"= {med(lock) / bare_rate:.2f} x the best bare ({best[0]}, {best[1]} port"
-      f"{'s' if best[1] == 'own' else ''})", flush=True)
-
 
 def print_latency(n, theta_ms, steps, memory):
     cut = [med([x[i] for x in steps]) if steps else float("nan") for i in range(3)]
@@ -200,49 +186,80 @@ def print_latency(n, theta_ms, steps, memory):
           f"tuner {max(m['tuner'] for m in memory) / 1024:.0f} MiB", flush=True)
 
 
-print("\nlatency from a task's last sample to the new theta (lockstep, medians; steps from the "
-      "logger's receive times)")
-for n in [int(x) for x in args.theta_n.split(",")]:
-    if n == 6000:
-        _, _, _, _, mem = session("lockstep", 2)
-        print_latency(n, theta_ms, steps, [mem])
-        continue
-    lat, st, mem = [], [], []
-    # Large N: one session of one task (its update is awaited as any other's).
-    for _ in range(repeats if n <= 60000 else 1):
-        _, _, l, s_, m = session("lockstep", 2 if n <= 60000 else 1, samples=n)
-        lat += l
-        st += s_
-        mem.append(m)
-    print_latency(n, lat, st, mem)
-if args.no_realtime:
-    sys.exit(0)
+def one_axis():
+    """The one-axis rig against bare LCM: lockstep, latency, realtime per rate."""
+    # Lockstep: throughput against the best back-to-back bare round trip, interleaved run by run.
+    b2b = {(w, p): [] for w in ("block", "poll") for p in ("one", "own")}
+    lock, theta_ms, steps = [], [], []
+    for _ in range(repeats):
+        for wait, ports in b2b:
+            b2b[(wait, ports)].append(bare(6000, 0, False, wait, ports)["round_trips_per_s"])
+        s, _, lat, st, _ = session("lockstep", 2)
+        lock += [t["samples_closed"] / t["duration_s"] for t in s["tasks"]]
+        theta_ms += lat
+        steps += st
+    best = max(b2b, key=lambda w: med(b2b[w]))
+    bare_rate = med(b2b[best])
+    for wait, ports in b2b:
+        r = med(b2b[(wait, ports)])
+        print(f"bare LCM round trip, back to back "
+              f"({wait:5s}, {ports} port{'s' if ports == 'own' else ''})"
+              f": {r:8.0f} round trips/s ({1e6 / r:.0f} us each)")
+    print(f"rig lockstep (plant+logger+tuner)              : {med(lock):8.0f} samples/s "
+          f"= {med(lock) / bare_rate:.2f} x the best bare ({best[0]}, {best[1]} port"
+          f"{'s' if best[1] == 'own' else ''})", flush=True)
 
-# Realtime, per rate.
-print("\nrealtime     | late ticks [%]       | u->y p50 [us]  | u->y p99 [us]   | u->y p99.9 [us] "
-      "| logger lost | tuned")
-print("             | bare   rig    ratio  | bare rig       | bare rig  ratio | bare rig        |"
-      "             |")
-fastest = None
-for hz, Ts in RATES:
-    n = round(TASK_S / Ts)
-    period_us = round(Ts * 1e6)
-    b = [bare(n, period_us, True, "poll", "own") for _ in range(repeats)]
-    r = [session("realtime", 2, Ts) for _ in range(repeats)]
-    tasks = [t for s, *_ in r for t in s["tasks"]]
-    b_late = med([x["late"] / x["count"] for x in b])
-    r_late = med([t["overruns"] / t["samples_closed"] for t in tasks if t["samples_closed"]])
-    b99, r99 = med([x["p99_us"] for x in b]), med([t["latency_p99_us"] for t in tasks])
-    lost = sum(t["missing"] for _, index, *_ in r for t in index["tasks"])
-    ok = all(tuned(s) for s, *_ in r)
-    if ok and lost == 0:
-        fastest = hz
-    ratio = f"{r_late / b_late:5.2f}" if b_late > 0 else "  inf" if r_late > 0 else "  -  "
-    print(f"{hz / 1000:.0f} kHz {period_us:3d} us | {100 * b_late:5.2f} {100 * r_late:5.2f}  "
-          f"{ratio}  | {med([x['p50_us'] for x in b]):4.0f} "
-          f"{med([t['latency_p50_us'] for t in tasks]):4.0f}      | {b99:4.0f} {r99:4.0f}  "
-          f"{r99 / b99:4.2f}  | {med([x['p999_us'] for x in b]):4.0f} "
-          f"{med([t['latency_p999_us'] for t in tasks]):5.0f}      | {lost:11d} | "
-          f"{'yes' if ok else 'NO'} ({sum(tuned(s) for s, *_ in r)}/{len(r)})", flush=True)
-print(f"\nfastest rate at which every session tuned with no sample lost: "
-      f"{fastest / 1000:.0f} kHz" if fastest else "\nno rate tuned every session")
+    print("\nlatency from a task's last sample to the new theta (lockstep, medians; steps from the "
+          "logger's receive times)")
+    for n in [int(x) for x in args.theta_n.split(",")]:
+        if n == 6000:
+            _, _, _, _, mem = session("lockstep", 2)
+            print_latency(n, theta_ms, steps, [mem])
+            continue
+        lat, st, mem = [], [], []
+        # Large N: one session of one task (its update is awaited as any other's).
+        for _ in range(repeats if n <= 60000 else 1):
+            _, _, l, s_, m = session("lockstep", 2 if n <= 60000 else 1, samples=n)
+            lat += l
+            st += s_
+            mem.append(m)
+        print_latency(n, lat, st, mem)
+    if args.no_realtime:
+        return
+
+    # Realtime, per rate.
+    print("\nrealtime     | late ticks [%]       | u->y p50 [us]  | u->y p99 [us]   "
+          "| u->y p99.9 [us] | logger lost | tuned")
+    print("             | bare   rig    ratio  | bare rig       | bare rig  ratio "
+          "| bare rig        |             |")
+    fastest = None
+    for hz, Ts in RATES:
+        n = round(TASK_S / Ts)
+        period_us = round(Ts * 1e6)
+        b = [bare(n, period_us, True, "poll", "own") for _ in range(repeats)]
+        r = [session("realtime", 2, Ts) for _ in range(repeats)]
+        tasks = [t for s, *_ in r for t in s["tasks"]]
+        b_late = med([x["late"] / x["count"] for x in b])
+        r_late = med([t["overruns"] / t["samples_closed"] for t in tasks if t["samples_closed"]])
+        b99, r99 = med([x["p99_us"] for x in b]), med([t["latency_p99_us"] for t in tasks])
+        lost = sum(t["missing"] for _, index, *_ in r for t in index["tasks"])
+        ok = all(tuned(s) for s, *_ in r)
+        if ok and lost == 0:
+            fastest = hz
+        ratio = f"{r_late / b_late:5.2f}" if b_late > 0 else "  inf" if r_late > 0 else "  -  "
+        print(f"{hz / 1000:.0f} kHz {period_us:3d} us | {100 * b_late:5.2f} {100 * r_late:5.2f}  "
+              f"{ratio}  | {med([x['p50_us'] for x in b]):4.0f} "
+              f"{med([t['latency_p50_us'] for t in tasks]):4.0f}      | {b99:4.0f} {r99:4.0f}  "
+              f"{r99 / b99:4.2f}  | {med([x['p999_us'] for x in b]):4.0f} "
+              f"{med([t['latency_p999_us'] for t in tasks]):5.0f}      | {lost:11d} | "
+              f"{'yes' if ok else 'NO'} ({sum(tuned(s) for s, *_ in r)}/{len(r)})", flush=True)
+    print(f"\nfastest rate at which every session tuned with no sample lost: "
+          f"{fastest / 1000:.0f} kHz" if fastest else "\nno rate tuned every session")
+
+
+if not args.multi_axis_only:
+    one_axis()
+if not args.no_multi_axis:
+    bench_mimo.run(bench_mimo.Bench(exe=exe, fifo=fifo, key=KEY, work=work, repeats=repeats,
+                                    one_axis_session=session, tuned=tuned,
+                                    realtime=not args.no_realtime))

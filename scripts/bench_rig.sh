@@ -4,8 +4,13 @@
 # latency from a task's last sample to the new theta, its steps and the logger's and tuner's
 # peak memory, at each N of --theta-n; realtime at 2, 4 and 8 kHz against bare LCM paced at the
 # same rate with both ends at the rig's SCHED_FIFO priority (late ticks, u->y p50/p99/p99.9, the
-# logger's lost samples, whether every task tuned). A few minutes (more with large N).
+# logger's lost samples, whether every task tuned). Then the multi-axis part (issue 26's scale
+# figure, scripts/bench_mimo.py): the 6-axis stage tests/gantry/six_axis.toml, each of its sessions
+# interleaved with one of the one-axis rig: lockstep samples/s against six one-axis rigs one after
+# the other, late ticks per axis at 2 kHz against the one-axis rig's (criterion: at most 1.5 x).
+# A few minutes (more with large N).
 #   scripts/bench_rig.sh [REPEATS] [--theta-n 6000,60000,600000] [--no-realtime]
+#                        [--no-multi-axis | --multi-axis-only]
 #   (REPEATS default 3; medians are printed)
 set -euo pipefail
 cd "$(dirname "$0")/.."

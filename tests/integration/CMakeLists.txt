@@ -43,6 +43,9 @@ ffrig_integration_test(mimo3_lockstep_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py tests/gantry/gantry3.toml 3)
 ffrig_integration_test(mimo_realtime_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py examples/gantry/gantry.toml 3 realtime)
+# scripts/bench_rig.sh's 6-axis stage and session (scripts/bench_mimo.py) held to ffrig-session.
+ffrig_integration_test(mimo6_bench_lockstep_equals_inprocess "integration;slow" 300
+                       test_bench_mimo.py)
 ffrig_integration_test(rational_lockstep_equals_inprocess "integration;slow" 240
                        test_rational_lockstep.py)
 ffrig_integration_test(tuner_log_live_watch_agree "integration;slow" 120 test_tuner_sources.py)

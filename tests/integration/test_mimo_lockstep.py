@@ -56,40 +56,14 @@ for a, c in controllers.items():
     rig.check(code == 0, f"controller of axis {a} finished the session and exited 0")
 codes = rig.stop_all(procs)
 
-summaries = {}
+summaries, indexes = {}, {}
 for a in axes:
     with open(work.file(f"controller_{a}.json")) as f:
         summaries[a] = json.load(f)
-    rig.check(summaries[a]["complete"] and len(summaries[a]["tasks"]) == tasks,
-              f"axis {a}: complete, {tasks} tasks")
-
-
-# Each axis's theta is its row of the stacked theta (its entries in the file's order).
-def stacked(key, j=None):
-    return mimo_session.stack(expected, {
-        a: (summaries[a]["tasks"][j][key] if j is not None else summaries[a][key]).split()
-        for a in axes})
-
-
-for j, e in enumerate(expected["tasks"]):
-    rig.check(stacked("theta_hex", j) == e["theta_hex"],
-              f"task {j}: the axes' theta {stacked('theta_hex', j)} == ffrig-session's "
-              f"{e['theta_hex']}")
-rig.check(stacked("final_theta_hex") == expected["final_theta_hex"],
-          f"final theta == ffrig-session's {expected['final_theta_hex']}")
-updates = mimo_session.applied_per_axis(expected)
-for a in axes:
-    applied = sum(1 for t in summaries[a]["tasks"] for d in t.get("decisions", [])
-                  if d["accepted"])
-    rig.check(applied == updates[a] and applied >= 2,
-              f"axis {a}: {applied} updates applied, ffrig-session's guard {updates[a]}")
     with open(os.path.join(work.file("log"), a, "index.json")) as f:
-        index = json.load(f)
-    rig.check(all(t["complete"] and t["missing"] == 0 for t in index["tasks"]) and
-              len(index["tasks"]) == tasks, f"axis {a}: every task file complete")
-    for t in summaries[a]["tasks"]:
-        rig.check(t["loop_allocations"] == 0,
-                  f"axis {a} task {t['task']}: no heap call in the loop")
+        indexes[a] = json.load(f)
+mimo_session.check_rig_equals_session(expected, summaries, indexes, tasks)
+for a in axes:
     late = [t["overruns"] for t in summaries[a]["tasks"]]
     print(f"axis {a}: {clock}, late ticks per task {late}", flush=True)
 print("PASS")
