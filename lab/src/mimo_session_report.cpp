@@ -54,6 +54,10 @@ records::SessionTask stacked_task(const std::vector<const records::SessionTask*>
   double sum = 0.0;  // the task's rms(e) over every axis's samples, as ffrig-session's
   for (const records::SessionTask* a : of) sum += task_rms(*a) * task_rms(*a);
   t.end.error_rms = std::sqrt(sum / static_cast<double>(of.size()));
+  // Each axis's controller counts its own late ticks (axes[].overruns); the stage's task has
+  // every axis's, not axis 0's alone.
+  t.end.overruns = 0;
+  for (const records::SessionTask* a : of) t.end.overruns += a->end.overruns;
   t.log.reset();  // one file per axis: each axis's report names its own
   t.decisions.clear();
   for (const records::SessionTask* a : of)
@@ -142,7 +146,11 @@ records::SessionRecord mimo_session_record(const std::vector<records::SessionRec
     for (Eigen::Index i : c.axis_parameters[a])
       axis.theta_names.push_back(c.theta_names.at(static_cast<std::size_t>(i)));
     axis.final_theta = axes[a].final_theta;
-    for (const records::SessionTask& t : axes[a].tasks) axis.rms_e.push_back(task_rms(t));
+    axis.overruns.emplace();
+    for (const records::SessionTask& t : axes[a].tasks) {
+      axis.rms_e.push_back(task_rms(t));
+      axis.overruns->push_back(t.end.overruns);
+    }
     axis.lambda = c.lambda[a];
     r.axes->push_back(std::move(axis));
   }

@@ -179,12 +179,14 @@ json to_json(const SessionRecord& r) {
   if (r.evaluations) j["evaluations"] = *r.evaluations;
   if (r.axes) {
     json axes = json::array();
-    for (const SessionAxis& a : *r.axes)
+    for (const SessionAxis& a : *r.axes) {
       axes.push_back({{"name", a.name},
                       {"theta_names", a.theta_names},
                       {"final_theta", a.final_theta},
                       {"rms_e", a.rms_e},
                       {"lambda", a.lambda}});
+      if (a.overruns) axes.back()["overruns"] = *a.overruns;
+    }
     j["axes"] = axes;
   }
   return j;
@@ -256,9 +258,12 @@ SessionRecord parse_session(const std::string& text, const std::string& where) {
       const std::string at = fmt::format("{}: axes[{}]", where, i);
       const json& a = axes[i];
       if (!a.is_object()) throw RecordError(at + ": not an object");
-      r.axes->push_back(
-          {field<std::string>(a, "name", at), field<std::vector<std::string>>(a, "theta_names", at),
-           numbers(a, "final_theta", at), numbers(a, "rms_e", at), number(a, "lambda", at)});
+      r.axes->push_back({field<std::string>(a, "name", at),
+                         field<std::vector<std::string>>(a, "theta_names", at),
+                         numbers(a, "final_theta", at), numbers(a, "rms_e", at),
+                         number(a, "lambda", at), std::nullopt});
+      if (a.contains("overruns"))
+        r.axes->back().overruns = field<std::vector<std::int64_t>>(a, "overruns", at);
     }
   }
   return r;

@@ -99,13 +99,20 @@ TEST(SessionRecord, WritesTheSchemasSpelling) {
 TEST(SessionRecord, AMultiAxisSessionHasItsAxes) {
   SessionRecord r = two_task_session();
   EXPECT_FALSE(to_json(r).contains("axes"));  // one axis: the file as before
-  r.axes =
-      std::vector<SessionAxis>{{"x", {"a[x,x]", "a[x,y]"}, {22.0, 1.4}, {2e-4, 2.5e-8}, 2.5e-8},
-                               {"y", {"a[y,y]"}, {14.0}, {1e-4, 4e-8}, 4e-8}};
+  r.axes = std::vector<SessionAxis>{{"x",
+                                     {"a[x,x]", "a[x,y]"},
+                                     {22.0, 1.4},
+                                     {2e-4, 2.5e-8},
+                                     2.5e-8,
+                                     std::vector<std::int64_t>{3, 0}},
+                                    {"y", {"a[y,y]"}, {14.0}, {1e-4, 4e-8}, 4e-8, std::nullopt}};
   const std::string text = session_text(r);
   const nlohmann::json j = nlohmann::json::parse(text);
   EXPECT_EQ(j["axes"][1]["name"], "y");
   EXPECT_EQ(j["axes"][0]["rms_e"][1], 2.5e-8);
+  // A rig's late ticks per axis per task; ffrig-session's record has none.
+  EXPECT_EQ(j["axes"][0]["overruns"], nlohmann::json::array({3, 0}));
+  EXPECT_FALSE(j["axes"][1].contains("overruns"));
   const SessionRecord back = parse_session(text, "session.json");
   ASSERT_TRUE(back.axes);
   EXPECT_EQ(back.axes->at(0).theta_names.at(1), "a[x,y]");

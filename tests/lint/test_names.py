@@ -24,8 +24,6 @@ ALLOWED = {
         "tests/unit/mimo_pieces_test.cpp (the axis controllers and the plant == MimoLoop)",
     "core/src/extended_delta.cpp":
         "tests/unit/rational_exactness_test.cpp (the regressor's columns against a quad loop)",
-    "lab/src/mimo_session_report.cpp":
-        "tests/integration/test_mimo_demo_hosts.py (session.json of a multi-axis demo, its schema)",
     "rig/src/mimo_rig.cpp":
         "tests/integration/test_mimo_lockstep.py and test_mimo_demo_hosts.py (the rig's bits)",
     "study/src/mimo_figures.cpp": "tests/study/mimo_study_test.cpp (the figures name every entry)",

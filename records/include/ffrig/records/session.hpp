@@ -79,6 +79,9 @@ struct SessionAxis {
   std::vector<double> final_theta;       ///< theirs, at the end
   std::vector<double> rms_e;             ///< [m] rms(e) of every task, in order
   double lambda = 0.0;                   ///< [m] the config's
+  /// The rig's: its controller's late ticks in every task, in order (each axis counts its own;
+  /// absent from ffrig-session's record, which has no clock).
+  std::optional<std::vector<std::int64_t>> overruns;
 };
 
 struct SessionRecord {
