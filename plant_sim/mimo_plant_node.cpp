@@ -113,11 +113,16 @@ struct MimoPlantNode::Impl {
     ++next_k;
     arrived = 0;
     step_utime = utime_now();  // one stamp for every axis: the step's instant (agreed_t0)
-    for (auto& a : axes) {
-      a->has_u = false;
-      answer(*a, a->u_utime, 0);
+    // The answers go out one after the other (each signed and sent on its axis's bus): the axis
+    // answered first starts a round each sample, so that no axis always waits for the others'
+    // sends and the realtime clock's late ticks fall on the axes alike (docs/multi-axis.md).
+    const std::size_t first = static_cast<std::size_t>(next_k - 1) % axes.size();
+    for (std::size_t i = 0; i < axes.size(); ++i) {
+      Axis& a = *axes[(first + i) % axes.size()];
+      a.has_u = false;
+      answer(a, a.u_utime, 0);
       // The task's last sample answered: idle until the next task (a repeat is still answered).
-      if (next_k == samples) a->heartbeat->set_state(state::kIdle);
+      if (next_k == samples) a.heartbeat->set_state(state::kIdle);
     }
   }
 

@@ -56,9 +56,10 @@ def axis_names(text):
 runs = 0
 
 
-def mimo_session(bench, clock, tasks, samples):
-    """One session of the multi-axis rig on STAGE: its config file and {axis: (its controller's
-    summary, its logger's index)}."""
+def mimo_session(bench, clock, tasks, samples, extra="", controller=""):
+    """One session of the multi-axis rig on STAGE (`controller`: lines of its [controller] table,
+    `extra`: tables appended): its config file and {axis: (its controller's summary, its logger's
+    index)}."""
     global runs
     runs += 1
     tag = f"mimo-{clock}-{runs}"
@@ -77,9 +78,10 @@ session_id = "be4c000000000002"
 [controller]
 clock = "{clock}"
 theta_timeout = 20.0
+{controller}
 [logger]
 dir = "{log}"
-""")
+{extra}""")
     quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
     procs = [subprocess.Popen([bench.exe("ffrig-plant"), "--config", cfg],
                               stdout=subprocess.DEVNULL),
