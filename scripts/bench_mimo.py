@@ -130,7 +130,7 @@ def lockstep(bench, axes):
     print(f"  one-axis rig                  : {r1:8.0f} samples/s; six one-axis rigs one after "
           f"the other (the yardstick): {r1 / len(axes):6.0f} samples of all six axes/s = "
           f"{r1:6.0f} axis-samples/s")
-    print(f"  {len(axes)}-axis rig                  : {r6:8.0f} samples/s (of each axis) = "
+    print(f"  {len(axes)}-axis rig                    : {r6:8.0f} samples/s (of each axis) = "
           f"{len(axes) * r6:6.0f} axis-samples/s = {len(axes) * r6 / r1:.2f} x six one-axis "
           f"round trips", flush=True)
 
@@ -169,8 +169,8 @@ def realtime(bench, axes):
               f"= {shown} the one-axis rig's: {'met' if holds else 'NOT met'}; u->y p99 "
               f"{p99:4.0f} us; logger lost {lost}; tuned {ok}/{len(six)}")
     print(f"  criterion (late ticks per axis <= {CRITERION} x the one-axis rig's at "
-          f"{HZ // 1000} kHz): {'met' if met == len(axes) else 'NOT met'} on {met} of "
-          f"{len(axes)} axes", flush=True)
+          f"{HZ // 1000} kHz): {'met' if met == len(axes) else 'NOT met'} (held on {met} of "
+          f"{len(axes)} axes)", flush=True)
 
 
 def run(bench):
