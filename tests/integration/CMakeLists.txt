@@ -55,6 +55,9 @@ ffrig_integration_test(mimo_uncoupled_verdict_equals_inprocess "integration;slow
 # ffrig-tuner --live: each axis's task from the servo samples on its bus, the same bits.
 ffrig_integration_test(mimo_tuner_live_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py examples/gantry/gantry.toml 3 lockstep live)
+# scripts/bench_rig.sh's 6-axis stage and session (scripts/bench_mimo.py) held to ffrig-session.
+ffrig_integration_test(mimo6_bench_lockstep_equals_inprocess "integration;slow" 300
+                       test_bench_mimo.py)
 ffrig_integration_test(rational_lockstep_equals_inprocess "integration;slow" 240
                        test_rational_lockstep.py)
 ffrig_integration_test(tuner_log_live_watch_agree "integration;slow" 120 test_tuner_sources.py)

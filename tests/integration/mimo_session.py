@@ -153,3 +153,22 @@ def check_verdict(work, config, expected, summaries):
               f"{report.get('converged_after')}, ffrig-session's {expected['converged']} after "
               f"{want} ({report['outcome']})")
     return report
+
+
+def check_rig_equals_session(expected, summaries, indexes, tasks):
+    """The rig's session (each axis's controller summary and logger index, {axis: ...}) held to
+    ffrig-session's record `expected`: every axis complete, every task's theta and the final
+    theta (the axes' rows stacked) bit for bit, each axis's guard applying what the engine's
+    applies (at least 2 updates), every task file complete, no heap call in any loop."""
+    for a, s in summaries.items():
+        rig.check(s["complete"] and len(s["tasks"]) == tasks, f"axis {a}: complete, {tasks} tasks")
+    check_thetas(expected, summaries)
+    updates = applied_per_axis(expected)
+    for a, s in summaries.items():
+        rig.check(updates[a] >= 2, f"axis {a}: ffrig-session's guard applied {updates[a]} >= 2")
+        index = indexes[a]
+        rig.check(all(t["complete"] and t["missing"] == 0 for t in index["tasks"]) and
+                  len(index["tasks"]) == tasks, f"axis {a}: every task file complete")
+        for t in s["tasks"]:
+            rig.check(t["loop_allocations"] == 0,
+                      f"axis {a} task {t['task']}: no heap call in the loop")

@@ -32,17 +32,12 @@ rig.check(len(expected["tasks"]) == tasks, f"ffrig-session ran {tasks} tasks")
 procs = mimo_session.start_stage(work, config, axes, tuner)
 controllers = {a: mimo_session.start_controller(work, config, a) for a in axes}
 summaries = mimo_session.finish(work, procs, controllers, tasks)
-mimo_session.check_thetas(expected, summaries)
-updates = mimo_session.applied_per_axis(expected)
+indexes = {}
 for a in axes:
-    rig.check(updates[a] >= 2, f"axis {a}: ffrig-session's guard applied {updates[a]} >= 2")
     with open(os.path.join(work.file("log"), a, "index.json")) as f:
-        index = json.load(f)
-    rig.check(all(t["complete"] and t["missing"] == 0 for t in index["tasks"]) and
-              len(index["tasks"]) == tasks, f"axis {a}: every task file complete")
-    for t in summaries[a]["tasks"]:
-        rig.check(t["loop_allocations"] == 0,
-                  f"axis {a} task {t['task']}: no heap call in the loop")
+        indexes[a] = json.load(f)
+mimo_session.check_rig_equals_session(expected, summaries, indexes, tasks)
+for a in axes:
     late = [t["overruns"] for t in summaries[a]["tasks"]]
     print(f"axis {a}: {clock}, tuner --{tuner}, late ticks per task {late}", flush=True)
 # ffrig-tuner --log on the session's task files: any one axis's file names the task (the others
