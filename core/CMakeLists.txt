@@ -29,6 +29,7 @@ add_library(ffrig_core
   src/extended_delta.cpp
   src/rational_model_set.cpp
   src/rational_theory.cpp
+  src/second_task_noise.cpp
   src/random.cpp
   src/reference.cpp
   src/residual_diagnostics.cpp

@@ -7,33 +7,9 @@
 #include "ffrig/filter.hpp"
 #include "ffrig/rational_theory.hpp"
 #include "iv_steps.hpp"
+#include "second_task_noise.hpp"
 
 namespace ffrig {
-
-namespace {
-
-std::vector<double> reversed(const double* x, std::size_t n) {
-  std::vector<double> out(n);
-  for (std::size_t k = 0; k < n; ++k) out[k] = x[n - 1 - k];
-  return out;
-}
-
-// The noise part of y per unit eps: S H (1 for S H = 1).
-std::optional<TransferFunction> noise_filter(const LoopModel& model, const TheorySettings& s) {
-  switch (s.noise) {
-    case NoiseModel::kNone:
-      return std::nullopt;
-    case NoiseModel::kInverseSensitivity:
-      return TransferFunction();
-    case NoiseModel::kWhite:
-      return TransferFunction().feedback(model.true_plant->series(model.feedback));
-    case NoiseModel::kColoured:
-      return TransferFunction().feedback(model.true_plant->series(model.feedback)).series(s.h);
-  }
-  return TransferFunction();
-}
-
-}  // namespace
 
 std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopModel& model,
                                                      const std::vector<double>& r, double lambda,
@@ -55,7 +31,7 @@ std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopMo
       with_lags(ins.theory.z({model, r, phi_r, at.theta_task, at.theta_instrument}),
                 settings.instrument_lags);
   const auto nz = z.cols();
-  const std::optional<TransferFunction> sh = noise_filter(model, settings);
+  const std::optional<TransferFunction> sh = internal::output_noise_filter(model, settings);
   if (!sh) return Eigen::MatrixXd(Eigen::MatrixXd::Zero(nt, nt));
 
   // L phi_r and K = (R^T W R)^-1 R^T W with R = sum z^T L phi_r.
@@ -82,38 +58,18 @@ std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopMo
   // sum_s w w^T: h on every instrument column reversed in time.
   Eigen::MatrixXd hz(static_cast<Eigen::Index>(n), nz);
   for (Eigen::Index c = 0; c < nz; ++c)
-    hz.col(c) = Eigen::Map<const Eigen::VectorXd>(h_of(reversed(z.col(c).data(), n)).data(),
+    hz.col(c) = Eigen::Map<const Eigen::VectorXd>(h_of(internal::time_reversed(z.col(c).data(), n)).data(),
                                                   static_cast<Eigen::Index>(n));
   Eigen::MatrixXd S = lambda * lambda * hz.transpose() * hz;
 
   if (ins.theory.second_task_noise) {
-    // The second task's instrument noise z_n = k eps_2, k = Psi g_task S H (column i). With
-    // w_n = z_n through the adjoint of h: E sum_s w_n w_n^T ~ N lambda^2 sum_d q(d) q(d)^T,
-    // q(d) = sum_tau h(tau) k(tau + d): for d >= 0 k reversed through h; for d = -m < 0 h
-    // reversed through k.
-    std::vector<double> impulse(n, 0.0);
-    impulse[0] = 1.0;
-    const std::vector<double> h = h_of(impulse);
-    std::vector<double> sh_impulse;
-    filter_signal_delta_into(*sh, impulse, sh_impulse);
-    const Eigen::MatrixXd k = basis_filtered(model.basis, g_task, sh_impulse);  // n x nt
-    const std::vector<double> h_rev = reversed(h.data(), n);
-    std::vector<double> sh_h_rev;
-    filter_signal_delta_into(*sh, h_rev, sh_h_rev);
-    const Eigen::MatrixXd k_on_h_rev = basis_filtered(model.basis, g_task, sh_h_rev);
-    // Row n - 1 + d holds q(d), d = -(n - 1) .. n - 1.
-    Eigen::MatrixXd q(2 * static_cast<Eigen::Index>(n) - 1, nt);
-    for (Eigen::Index i = 0; i < nt; ++i) {
-      const std::vector<double> qi = h_of(reversed(k.col(i).data(), n));  // reversed q(d >= 0)
-      for (std::size_t d = 0; d < n; ++d)
-        q(static_cast<Eigen::Index>(n - 1 + d), i) = qi[n - 1 - d];
-      for (std::size_t m = 1; m < n; ++m)  // q(-m) = sum_s k(s) h(s + m)
-        q(static_cast<Eigen::Index>(n - 1 - m), i) =
-            k_on_h_rev(static_cast<Eigen::Index>(n - 1 - m), i);
-    }
-    // Lags of the instrument are delayed copies of its columns: q of lag l is q shifted by l.
-    Eigen::MatrixXd ql = Eigen::MatrixXd::Zero(q.rows() + settings.instrument_lags, nz);
-    for (int l = 0; l <= settings.instrument_lags; ++l) ql.block(l, l * nt, q.rows(), nt) = q;
+    // The second task's instrument noise z_n = k eps_2, k = Psi g_task S H (column i).
+    const Eigen::MatrixXd ql = internal::second_task_noise_lags(
+        n, settings.instrument_lags, h_of, [&](const std::vector<double>& x) {
+          std::vector<double> sh_x;
+          filter_signal_delta_into(*sh, x, sh_x);
+          return basis_filtered(model.basis, g_task, sh_x);
+        });
     S += N * lambda * lambda * lambda * lambda * ql.transpose() * ql;
   }
   return Eigen::MatrixXd(N * K * S * K.transpose());

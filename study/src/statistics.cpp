@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 
@@ -104,17 +105,80 @@ IterationStats iteration_stats(const std::vector<const ThetaRow*>& rows,
 
 namespace {
 
-// e(t) of one task of the closed loop with the core's objects.
-std::vector<double> task_error(const RigConfig& rig, const LoopModel& model,
-                               const std::vector<double>& r, const Eigen::VectorXd& theta,
-                               std::int64_t task, std::uint64_t realization, bool noise) {
+// One task of the closed loop with the core's objects (the rig's loop).
+TaskData loop_task(const RigConfig& rig, const LoopModel& model, const std::vector<double>& r,
+                   const Eigen::VectorXd& theta, std::int64_t task, std::uint64_t realization,
+                   bool noise) {
   NoiseConfig nc = rig.noise;
   if (!noise) nc.model = NoiseModel::kNone;
   FeedbackFeedforwardController controller(rig.feedback, rig.basis, r);
   PlantEmulator plant(*model.true_plant, nc, rig.feedback, rig.seed, extended_plant(rig));
   TaskData data;
   run_task(controller, plant, theta, task, realization, data);
-  return data.e;
+  return data;
+}
+
+// e(t) of one task of the closed loop.
+std::vector<double> task_error(const RigConfig& rig, const LoopModel& model,
+                               const std::vector<double>& r, const Eigen::VectorXd& theta,
+                               std::int64_t task, std::uint64_t realization, bool noise) {
+  return loop_task(rig, model, r, theta, task, realization, noise).e;
+}
+
+// Table I is one covariance at one theta^j; the realizations ran their update from their own
+// iterates, so their updates' spread is the mixture over them, sqrt(E sigma(theta^j)^2) (law of
+// total variance: each update's conditional mean is theta0, the relation being exact). Table I
+// at the mean iterate stands for that mixture where the two agree within the sampling error of
+// the MC std they are checked against (relative sd 1 / sqrt(2 (m - 1)), m the applied
+// updates); where they do not, the iterates are no population one Table I describes (m1 on
+// examples/two_mass after its first update: iterates spread ~1000 times opt's, the mixture's
+// excess kurtosis 60-180, so an MC std has no chi^2 sampling error either). E sigma^2 is
+// sampled at kSpreadSample applied realizations spread evenly over the run (their own theta^j
+// and, for prop, theta^{j+1}). "" where Table I applies (every realization from one theta^j,
+// as at the first update, or a mixture within the sampling error), else why not.
+constexpr std::size_t kSpreadSample = 20;
+std::string iterates_spread_note(
+    const std::vector<const ThetaRow*>& before, const std::vector<const ThetaRow*>& now,
+    std::size_t applied, const std::vector<std::string>& names, const Eigen::VectorXd& at_mean,
+    const std::function<Eigen::VectorXd(const Eigen::VectorXd&, const Eigen::VectorXd&)>& at) {
+  std::vector<std::size_t> picked;
+  for (std::size_t l = 0; l < now.size(); ++l)
+    if (!now[l]->failed) picked.push_back(l);
+  if (picked.size() < 2) return "";
+  const std::size_t count = std::min(kSpreadSample, picked.size());
+  bool one_iterate = true;
+  for (std::size_t s = 0; s < count; ++s)
+    one_iterate = one_iterate &&
+                  before[picked[s * picked.size() / count]]->theta == before[picked.front()]->theta;
+  if (one_iterate) return "";  // every realization from the same theta^j (the first update)
+  const Eigen::Index n = at_mean.size();
+  Eigen::VectorXd second = Eigen::VectorXd::Zero(n), fourth = Eigen::VectorXd::Zero(n);
+  for (std::size_t s = 0; s < count; ++s) {
+    const std::size_t l = picked[s * picked.size() / count];
+    const Eigen::VectorXd v = at(before[l]->theta, now[l]->theta).cwiseAbs2();
+    second += v / static_cast<double>(count);
+    fourth += v.cwiseAbs2() / static_cast<double>(count);
+  }
+  const double sampling = 1.0 / std::sqrt(2.0 * (static_cast<double>(applied) - 1.0));
+  double worst = 0.0;
+  Eigen::Index w = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double off = std::abs(std::sqrt(second[i]) / at_mean[i] - 1.0);
+    if (off > worst || !std::isfinite(off)) {
+      worst = off;
+      w = i;
+    }
+  }
+  if (worst <= sampling) return "";
+  // A Gaussian scale mixture's excess kurtosis, 3 E sigma^4 / (E sigma^2)^2 - 3.
+  const double kurtosis = 3.0 * fourth[w] / (second[w] * second[w]) - 3.0;
+  return fmt::format(
+      "the realizations ran this update from scattered iterates: over {} of them, Table I at "
+      "their own theta^j gives a std of theta_{} {:.3g} times that at the mean iterate (the "
+      "mixture's excess kurtosis {:.3g}), beyond the {:.3g} sampling error of an MC std from "
+      "m = {}: no one Table I describes their spread",
+      count, names[static_cast<std::size_t>(w)], std::sqrt(second[w]) / at_mean[w], kurtosis,
+      sampling, applied);
 }
 
 }  // namespace
@@ -159,19 +223,42 @@ StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
         it.theory_note = "n/a: no realization applied this update (all failed or rejected)";
         continue;
       }
-      TheoryPoint at;
-      at.theta_task = before.iterate_mean;  // the theta the tasks ran with
-      at.theta_instrument = it.mean;
-      at.theta_limit = rig.plant_form == PlantForm::kExact ? rig.theta0 : it.mean;
+      // A rational basis: phi_r from the loop's own noise-free task at theta^j (TheoryPoint::
+      // noise_free_task), the regressor code the estimator runs on the data.
+      const auto table_one = [&](const Eigen::VectorXd& theta_task,
+                                 const Eigen::VectorXd& theta_instrument) {
+        TheoryPoint at;
+        at.theta_task = theta_task;  // the theta the tasks ran with
+        at.theta_instrument = theta_instrument;
+        at.theta_limit = rig.plant_form == PlantForm::kExact ? rig.theta0 : it.mean;
+        TaskData loop;
+        if (rig.basis.rational()) {
+          loop = loop_task(rig, model, out.reference, theta_task, 0, 0, false);
+          at.noise_free_task = &loop;
+        }
+        return asymptotic_covariance(method, model, out.reference, rig.noise.lambda, at, ts);
+      };
       try {
-        const auto p =
-            asymptotic_covariance(method, model, out.reference, rig.noise.lambda, at, ts);
+        const auto p = table_one(before.iterate_mean, it.mean);
         if (p) it.theory_std = Eigen::VectorXd((p->diagonal() / N).cwiseSqrt());
         // A rational basis has no Table I for some rows (rational_theory.hpp): say why.
         else if (rig.basis.rational())
           it.theory_note = "n/a: " + rational_theory_unavailable(method);
+        if (it.theory_std && rig.basis.rational()) {
+          const std::string spread = iterates_spread_note(
+              g[static_cast<std::size_t>(before.iteration)],
+              g[static_cast<std::size_t>(it.iteration)], it.applied, out.names, *it.theory_std,
+              [&](const Eigen::VectorXd& task, const Eigen::VectorXd& inst) {
+                return Eigen::VectorXd((table_one(task, inst)->diagonal() / N).cwiseSqrt());
+              });
+          if (!spread.empty()) {
+            it.theory_std.reset();
+            it.theory_note = "n/a: " + spread;
+          }
+        }
       } catch (const Error& e) {
         // e.g. an unstable (Cfb + Cff)^-1 at a diverged mean: no theory for that iteration.
+        it.theory_std.reset();
         it.theory_note = std::string("n/a: ") + e.what();
       }
     }

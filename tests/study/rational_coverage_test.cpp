@@ -3,11 +3,12 @@
 // covers theta0 at 0.95, and the Monte Carlo std matches the rational Table I, at every update,
 // for each method that applies, over the applied updates (the summary's own statistics,
 // IterationStats::applied):
-//   opt, prop: coverage and Table I;  m2: coverage (Table I is n/a for m2, rational_theory.hpp);
-//   m1: coverage (its std on this stage is 500-1000 times opt's and 3-28 % of its first 4
-//   updates are refused or fail: it is checked over the applied ones; its MC std is 0.81 of
-//   Table I at the first update, not within the sampling error: see docs/rational.md, "The study
-//   on the example");  ls: biased (as in the paper), not checked.
+//   opt, prop, m2: coverage and Table I at every update (m2's with its second task's instrument
+//   noise, rational_theory.cpp);  m1: coverage at every update, Table I at its first (all
+//   realizations from theta_init; phi_r the loop's own noise-free regressor,
+//   TheoryPoint::noise_free_task) and n/a with its reason after it (the iterates are scattered
+//   ~1000 times opt's spread: iterates_spread_note in study/src/statistics.cpp);  ls: biased (as in
+//   the paper), not checked. Every update either has Table I or says why not.
 // Cost: the study's simulated loop (a rational basis is not affine in theta). The whole study on
 // the example (5 methods, 10 updates, m = 1000) took 88 s of CPU (user) here; this test runs 20
 // of its 60 tasks a realization (m2's 8, prop's, opt's and m1's 4): about 50 s user, some 30 s
@@ -17,6 +18,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "ffrig/config_file.hpp"
 #include "ffrig/study/monte_carlo.hpp"
@@ -27,6 +30,16 @@ namespace {
 
 constexpr int kRealizations = 1000;
 constexpr int kUpdates = 4;
+
+// z with P(|N(0, 1)| > z) = tail, by bisection on erfc.
+double two_sided_z(double tail) {
+  double lo = 0.0, hi = 40.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (std::erfc(mid / std::sqrt(2.0)) > tail ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
 
 TEST(RationalStudyOnTheExample, CoverageAndTableIAtEveryUpdate) {
   const RigConfig rig =
@@ -51,8 +64,16 @@ TEST(RationalStudyOnTheExample, CoverageAndTableIAtEveryUpdate) {
   // covariance fails it with probability <= 0.02 + 0.04. The band is checked as it stands, with
   // the sd at the actual m beside it.
   // MC std / theory: (m - 1) s^2 / sigma^2 is chi^2(m - 1), so s / sigma has relative sd
-  // 1 / sqrt(2 (m - 1)) = 0.0224; z = 3.66 is Bonferroni's for the 2 x 5 x 4 = 40 cases (prop,
-  // opt) at family-wise 0.01: |s / sigma - 1| <= 0.082.
+  // 1 / sqrt(2 (m - 1)) (0.0224 at m = 1000, m the applied updates of that case). The z below is
+  // Bonferroni's over every case that has a Table I (method x entry x update) at family-wise
+  // 0.01: a correct Table I fails the check with probability <= 0.01.
+  std::size_t with_theory = 0;
+  for (const MethodStats& ms : summary.methods)
+    for (int k = 1; k <= kUpdates; ++k)
+      if (ms.iterations[static_cast<std::size_t>(k)].theory_std) with_theory += std::size_t(n);
+  const double z = two_sided_z(0.01 / static_cast<double>(with_theory));
+  // m2, prop and opt at 4 updates and m1 at its first: 65 cases, z = 3.79.
+  EXPECT_GE(with_theory, 65u) << "Table I went missing";
   for (const MethodStats& ms : summary.methods) {
     const char* method = method_name(ms.method);
     const bool m1 = ms.method == Method::kMethod1;
@@ -66,19 +87,31 @@ TEST(RationalStudyOnTheExample, CoverageAndTableIAtEveryUpdate) {
       const double m = static_cast<double>(applied);
       ASSERT_GE(m, (m1 ? 0.7 : 0.9) * kRealizations)
           << method << " update " << k << ": too many refused";
+      // m1 has Table I at its first update only; m2, prop and opt at every one.
+      if (!m1 || k == 1) {
+        EXPECT_TRUE(it.theory_std.has_value())
+            << method << " update " << k << ": " << it.theory_note;
+      }
+      if (!it.theory_std) {
+        EXPECT_EQ(it.theory_note.rfind("n/a: ", 0), 0u)
+            << method << " update " << k << ": no Table I and no reason";
+      }
+      if (m1 && k > 1) {
+        EXPECT_NE(it.theory_note.find("scattered iterates"), std::string::npos) << it.theory_note;
+      }
       for (Eigen::Index i = 0; i < n; ++i) {
         const std::string what = std::string(method) + " theta_" + names[std::size_t(i)] +
                                  " update " + std::to_string(k);
         const double coverage = it.coverage[i];
         EXPECT_GE(coverage, 0.925) << what << " (binomial sd " << std::sqrt(0.95 * 0.05 / m) << ")";
         EXPECT_LE(coverage, 0.975) << what << " (binomial sd " << std::sqrt(0.95 * 0.05 / m) << ")";
-        if (!it.theory_std || m1) continue;  // m2: Table I n/a; m1: not within (docs)
-        EXPECT_NEAR(it.std[i] / (*it.theory_std)[i], 1.0, 3.66 / std::sqrt(2.0 * (m - 1.0)))
-            << what;
+        if (!it.theory_std) continue;  // m1 after its first update (above)
+        const double ratio = it.std[i] / (*it.theory_std)[i];
+        std::printf("%s: MC std / Table I %.4f (m = %.0f)\n", what.c_str(), ratio, m);
+        EXPECT_NEAR(ratio, 1.0, z / std::sqrt(2.0 * (m - 1.0))) << what;
       }
     }
   }
-  EXPECT_FALSE(summary.methods[0].iterations[1].theory_std.has_value()) << "m2 has no Table I";
 }
 
 }  // namespace

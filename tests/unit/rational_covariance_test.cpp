@@ -60,16 +60,18 @@ TEST(RationalCovarianceMonteCarlo, IntervalsCoverAtTheFirstAndTheConvergedUpdate
 
 TEST(RationalCovarianceMonteCarlo, TableIMatchesTheSpread) {
   // MC std against the rational Table I within z of a std's relative sampling error,
-  // 1/sqrt(2 (m - 1)); m2 and ls have no Table I entry, and say why.
+  // 1/sqrt(2 (m - 1)); ls has no Table I entry, and says why. m2's includes its second task's
+  // instrument noise (rational_theory.cpp).
   const int m = 200;
   const RigConfig c = test::two_mass_setup();
   const LoopModel model = loop_model(c);
-  const double tol = test::bonferroni_z(2 * 5) / std::sqrt(2.0 * (m - 1));
-  EXPECT_FALSE(rational_theory_unavailable(Method::kMethod2).empty());
+  const double tol = test::bonferroni_z(3 * 5) / std::sqrt(2.0 * (m - 1));
+  EXPECT_TRUE(rational_theory_unavailable(Method::kMethod2).empty());
+  EXPECT_FALSE(rational_theory_unavailable(Method::kLeastSquares).empty());
   EXPECT_FALSE(asymptotic_covariance(Method::kLeastSquares, model, reference_signal(c),
                                      c.noise.lambda, {c.theta0, c.theta0, c.theta0})
                    .has_value());
-  for (Method method : {Method::kMethod1, Method::kOptimal}) {
+  for (Method method : {Method::kMethod1, Method::kMethod2, Method::kOptimal}) {
     const Spread s = spread(c, method, c.theta0, m);
     const auto p = asymptotic_covariance(method, model, reference_signal(c), c.noise.lambda,
                                          {c.theta0, c.theta0, c.theta0});

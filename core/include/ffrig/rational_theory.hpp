@@ -5,6 +5,12 @@
 //   N lambda^2 K [sum_s w(s) w(s)^T] K^T,  K = R^-1,  R = sum z^T L phi_r.
 // At theta^j = theta0 with S H = 1 the residual is eps (white) and this is eq. (6),
 // lambda^2 R^-1 J R^-T. theory.hpp's asymptotic_covariance calls it for a rational basis.
+// phi_r is best the loop's own noise-free task through rational_regressor (TheoryPoint::
+// noise_free_task): analytically the same columns, but the loop runs P with its integrators
+// divided out exactly (realize_with_integrators), while S = 1 / (1 + P Cfb) formed from P's
+// double coefficients has its zeros at z = 1 off by the rounding (the example's den(1) =
+// -8.9e-16, not 0), so S r carries a part of r itself: 8.6e-6 (relative) in the denominator
+// columns of examples/two_mass, which m1's weak instrument turned into a std 24 % too large.
 #pragma once
 
 #include <optional>

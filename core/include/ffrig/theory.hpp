@@ -15,6 +15,7 @@
 
 #include "ffrig/estimator.hpp"
 #include "ffrig/plant.hpp"
+#include "ffrig/task_data.hpp"
 
 namespace ffrig {
 
@@ -27,6 +28,13 @@ struct TheoryPoint {
   /// theta^j + theta^Delta_*, where the update goes (theta0 for the exact plant); empty:
   /// theta_task, i.e. the converged loop of Table I with its white residual.
   Eigen::VectorXd theta_limit;
+  /// A rational basis: the loop's own noise-free task run at theta_task (its r, y and e as the
+  /// rig's loop computes them); phi_r is then that task's regressor (rational_regressor), the
+  /// code the estimator runs on the data. Without it phi_r is formed from the true plant's
+  /// S P r and S r, whose transfer-function products in double round S's zeros at z = 1: 8.6e-6
+  /// (relative) in the denominator columns of examples/two_mass, which the weak `m1` instrument
+  /// turns into a std 24 % too large. Unused for a polynomial basis.
+  const TaskData* noise_free_task = nullptr;
 };
 
 /// What besides the instrument sets the covariance: the estimator's prefilter, extended
