@@ -11,10 +11,11 @@
 //   the paper), not checked. Every update either has Table I or says why not.
 // Cost: the study's simulated loop (a rational basis is not affine in theta). The whole study on
 // the example (5 methods, 10 updates, m = 1000) took 88 s of CPU (user) here; this test runs 20
-// of its 60 tasks a realization (m2's 8, prop's, opt's and m1's 4): about 50 s user, some 30 s
-// on 2 idle cores (label slow, its own binary). 4 updates, not the study's default 10: the first
-// two are from theta_init, the next two from the converged loop, which the later updates repeat
-// (docs/rational.md shows all 10 of the full study).
+// of its 60 tasks a realization (m2's 8, prop's, opt's and m1's 4) and Table I at 20 iterates
+// per update and method: 88 s user measured, 710 s wall on the shared machine at load 16
+// (label slow, its own binary). 4 updates, not the study's default 10: the
+// first two are from theta_init, the next two from the converged loop, which the later updates
+// repeat (docs/rational.md shows all 10 of the full study).
 #include <gtest/gtest.h>
 
 #include <cmath>
