@@ -58,8 +58,8 @@ std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopMo
   // sum_s w w^T: h on every instrument column reversed in time.
   Eigen::MatrixXd hz(static_cast<Eigen::Index>(n), nz);
   for (Eigen::Index c = 0; c < nz; ++c)
-    hz.col(c) = Eigen::Map<const Eigen::VectorXd>(h_of(internal::time_reversed(z.col(c).data(), n)).data(),
-                                                  static_cast<Eigen::Index>(n));
+    hz.col(c) = Eigen::Map<const Eigen::VectorXd>(
+        h_of(internal::time_reversed(z.col(c).data(), n)).data(), static_cast<Eigen::Index>(n));
   Eigen::MatrixXd S = lambda * lambda * hz.transpose() * hz;
 
   if (ins.theory.second_task_noise) {
