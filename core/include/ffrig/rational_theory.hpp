@@ -5,6 +5,9 @@
 //   N lambda^2 K [sum_s w(s) w(s)^T] K^T,  K = R^-1,  R = sum z^T L phi_r.
 // At theta^j = theta0 with S H = 1 the residual is eps (white) and this is eq. (6),
 // lambda^2 R^-1 J R^-T. theory.hpp's asymptotic_covariance calls it for a rational basis.
+// m2's instrument is the second task's regressor phi_r + k eps_2 (k: rational_regressor on the
+// noise alone, y = S H eps_2, e = -y), and its covariance adds theory.cpp's second-task term with
+// that k (second_task_noise.hpp).
 // phi_r is best the loop's own noise-free task through rational_regressor (TheoryPoint::
 // noise_free_task): analytically the same columns, but the loop runs P with its integrators
 // divided out exactly (realize_with_integrators), while S = 1 / (1 + P Cfb) formed from P's
