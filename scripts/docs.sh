@@ -142,7 +142,10 @@ job_flexibility() {
 job_two_mass() {  # the two-mass walk-through: the polynomial basis measured, the advice it prints
   capture two_mass_polynomial.md examples/two_mass/measure.py --config examples/two_mass/stage.toml \
     --lambda 2e-8 --set 'basis.denominator=[]' --set 'plant.theta0=[5.0, 0.0, 0.0]' \
-    --set 'tuning.theta_init=[4.0, 0.0, 0.0]' --set 'limits.min_step=[0.5, 1e-4, 1e-5]'
+    --set 'tuning.theta_init=[4.0, 0.0, 0.0]' --set 'limits.min_step=[0.5, 1e-4, 1e-5]' \
+    --set 'plant.form="custom"' \
+    --set 'plant.num=[2.0229883137095024e-08, -3.8867972982164566e-08, 1.932470784273756e-08]' \
+    --set 'plant.den=[1.0, -3.8726565366379617, 5.6728990497273255, -3.7278284895407676, 0.927585976451403]'
   capture two_mass_rational.md examples/two_mass/measure.py --config examples/two_mass/stage.toml \
     --lambda 2e-8
   capture two_mass_rig_stage_polynomial.md examples/two_mass/measure.py --config \

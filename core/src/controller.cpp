@@ -1,7 +1,10 @@
 #include "ffrig/controller.hpp"
 
+#include <algorithm>
+
+#include "extended_delta.hpp"
+
 #include "ffrig/errors.hpp"
-#include "ffrig/plant.hpp"
 
 namespace ffrig {
 
@@ -12,10 +15,6 @@ FeedbackFeedforwardController::FeedbackFeedforwardController(const TransferFunct
       reference_(std::move(reference)),
       feedback_(feedback),
       feedforward_(basis.cff(Eigen::VectorXd::Zero(basis.size()))),
-      rational_feedforward_(basis.cff(Eigen::VectorXd::Zero(basis.size()))),
-      rational_differences_(TransferFunction(
-          Polynomial(std::vector<double>(basis.numerator_length(), 1.0)), Polynomial({1.0}))),
-      differences_(basis.numerator_length(), 0.0),
       cff_(basis.numerator_length(), 0.0),
       cff_den_(basis.denominator_length(), 0.0),
       theta_(Eigen::VectorXd::Zero(basis.size())) {
@@ -24,6 +23,19 @@ FeedbackFeedforwardController::FeedbackFeedforwardController(const TransferFunct
                       describe(feedback.num()) +
                       " must start with 0): u(k) is sent before y(k) is measured");
   if (reference_.empty()) throw ConfigError("the reference has no samples");
+  if (basis_.rational()) {
+    // Every function's delta coefficients at Cff's degree n, so that begin_task only sums.
+    const int n =
+        static_cast<int>(std::max(basis_.numerator_length(), basis_.denominator_length()) - 1);
+    for (const internal::DeltaPolynomial& f : internal::delta_functions(basis_))
+      delta_functions_.push_back(internal::lifted(f, n - f.degree).c);
+    for (auto& c : delta_functions_) c.resize(static_cast<std::size_t>(n) + 1, 0.0L);
+    delta_b_.assign(static_cast<std::size_t>(n) + 1, 0.0L);
+    delta_a_ = delta_b_;
+    normalised_b_ = delta_b_;
+    normalised_a_ = delta_b_;
+    rational_feedforward_ = DeltaRecursion(normalised_b_, normalised_a_);
+  }
 }
 
 void FeedbackFeedforwardController::begin_task(const Eigen::VectorXd& theta) {
@@ -39,24 +51,32 @@ void FeedbackFeedforwardController::begin_task(const Eigen::VectorXd& theta) {
     if (!schur_cohn_stable(cff_den_.data(), cff_den_.size()))
       throw UnstableFilterError("A(theta) of Cff(theta) = B/A at the task's theta",
                                 basis_.cff(theta_).max_pole_magnitude());
-    // B = (1 - q^-1)^m B': B' in cff_, (1 - q^-1)^m in differences_ (both within their
-    // capacity: no allocation).
-    const int m = divide_out_differences(cff_);
-    differences_.assign(1, 1.0);
-    for (int i = 0; i < m; ++i) {
-      differences_.push_back(0.0);
-      for (std::size_t k = differences_.size() - 1; k > 0; --k)
-        differences_[k] -= differences_[k - 1];
+    // B and A in delta (A's constant 1 lifted to degree n: (1 + delta)^n), then the
+    // coefficients of delta^-j over A's q^0 term (delta_recursion, extended_delta.hpp).
+    const std::size_t n = delta_b_.size() - 1, nb = basis_.numerator_size();
+    std::fill(delta_b_.begin(), delta_b_.end(), 0.0L);
+    long double binomial = 1.0L;  // C(n, j)
+    for (std::size_t j = 0; j <= n; ++j) {
+      delta_a_[j] = binomial;
+      binomial = binomial * static_cast<long double>(n - j) / static_cast<long double>(j + 1);
     }
-    rational_differences_.set_fir_numerator(differences_);
-    rational_feedforward_.set_coefficients(cff_, cff_den_);
+    for (std::size_t i = 0; i < delta_functions_.size(); ++i) {
+      std::vector<long double>& total = i < nb ? delta_b_ : delta_a_;
+      const long double t = theta_[static_cast<Eigen::Index>(i)];
+      for (std::size_t j = 0; j <= n; ++j) total[j] += delta_functions_[i][j] * t;
+    }
+    const long double lead = delta_a_[n];
+    for (std::size_t j = 0; j <= n; ++j) {
+      normalised_b_[j] = delta_b_[n - j] / lead;
+      normalised_a_[j] = delta_a_[n - j] / lead;
+    }
+    rational_feedforward_.set_coefficients(normalised_b_, normalised_a_);
   } else {
     basis_.feedforward_into(theta_, cff_);
     feedforward_.set_fir_numerator(cff_);
   }
   feedforward_.reset();
   rational_feedforward_.reset();
-  rational_differences_.reset();
   feedback_.reset();
   k_ = 0;
   last_ = ServoSample{};
@@ -67,9 +87,7 @@ double FeedbackFeedforwardController::control() {
   pending_.k = k_;
   pending_.r = r;
   pending_.u_ff =
-      basis_.rational()
-          ? static_cast<double>(rational_feedforward_.step_real(rational_differences_.step_real(r)))
-          : feedforward_.step(r);
+      basis_.rational() ? static_cast<double>(rational_feedforward_.step(r)) : feedforward_.step(r);
   pending_.u_fb = feedback_.peek();
   pending_.u = pending_.u_ff + pending_.u_fb;
   return pending_.u;

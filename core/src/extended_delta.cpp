@@ -1,13 +1,11 @@
 #include "extended_delta.hpp"
 
 #include <algorithm>
+#include <utility>
 
 #include "ffrig/errors.hpp"
 
 namespace ffrig::internal {
-namespace {
-
-// p times q^k = (1 + delta)^k: the same p(q^-1) written at degree p.degree + k.
 DeltaPolynomial lifted(DeltaPolynomial p, int k) {
   for (int i = 0; i < k; ++i) {
     p.c.push_back(0.0L);
@@ -16,8 +14,6 @@ DeltaPolynomial lifted(DeltaPolynomial p, int k) {
   p.degree += k;
   return p;
 }
-
-}  // namespace
 
 DeltaPolynomial delta_polynomial(const Polynomial& p) {
   // c_j = sum_k p_k C(n - k, j), n = deg p.
@@ -57,8 +53,24 @@ DeltaPolynomial sum(const DeltaPolynomial& a, const DeltaPolynomial& b) {
   return out;
 }
 
-void delta_filter_extended(const DeltaPolynomial& num, const DeltaPolynomial& den,
-                           const std::vector<double>& x, std::vector<long double>& out) {
+std::vector<DeltaPolynomial> delta_functions(const Basis& basis) {
+  std::vector<DeltaPolynomial> out;
+  for (std::size_t i = 0; i < basis.size(); ++i) out.push_back(delta_polynomial(basis[i].psi));
+  return out;
+}
+
+DeltaFraction delta_fraction(const Basis& basis, const std::vector<DeltaPolynomial>& functions,
+                             const Eigen::VectorXd& theta) {
+  const std::size_t nb = basis.numerator_size();
+  DeltaFraction out{{{0.0L}, 0}, delta_polynomial(Polynomial({1.0}))};
+  for (std::size_t i = 0; i < functions.size(); ++i) {
+    DeltaPolynomial& total = i < nb ? out.b : out.a;
+    total = sum(total, scaled(functions[i], theta[static_cast<Eigen::Index>(i)]));
+  }
+  return out;
+}
+
+DeltaRecursion delta_recursion(const DeltaPolynomial& num, const DeltaPolynomial& den) {
   const int n = std::max(num.degree, den.degree);
   DeltaPolynomial b = lifted(num, n - num.degree), a = lifted(den, n - den.degree);
   b.c.resize(static_cast<std::size_t>(n) + 1, 0.0L);
@@ -66,23 +78,21 @@ void delta_filter_extended(const DeltaPolynomial& num, const DeltaPolynomial& de
   // The coefficient of delta^n is p(q^-1)'s q^0 term.
   const long double lead = a.c[static_cast<std::size_t>(n)];
   if (lead == 0.0L)
-    throw ConfigError("delta_filter_extended: the denominator must start with a non-zero term");
+    throw ConfigError("delta_recursion: the denominator must start with a non-zero term");
   // Coefficient of delta^-j is c_{n-j}, normalised by the leading one (delta_coefficients).
   std::vector<long double> bj(static_cast<std::size_t>(n) + 1), aj(bj.size());
   for (int j = 0; j <= n; ++j) {
     bj[static_cast<std::size_t>(j)] = b.c[static_cast<std::size_t>(n - j)] / lead;
     aj[static_cast<std::size_t>(j)] = a.c[static_cast<std::size_t>(n - j)] / lead;
   }
-  // Direct form II transposed with accumulators for delays (filter.cpp's delta kernel).
-  std::vector<long double> v(static_cast<std::size_t>(n) + 1, 0.0L);  // v[n] stays 0
+  return DeltaRecursion(std::move(bj), std::move(aj));
+}
+
+void delta_filter_extended(const DeltaPolynomial& num, const DeltaPolynomial& den,
+                           const std::vector<double>& x, std::vector<long double>& out) {
+  DeltaRecursion filter = delta_recursion(num, den);
   out.resize(x.size());
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    const long double in = x[k];
-    const long double y = bj[0] * in + v[0];
-    for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i)
-      v[i] += bj[i + 1] * in - aj[i + 1] * y + v[i + 1];
-    out[k] = y;
-  }
+  for (std::size_t k = 0; k < x.size(); ++k) out[k] = filter.step(x[k]);
 }
 
 }  // namespace ffrig::internal

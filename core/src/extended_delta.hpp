@@ -8,8 +8,11 @@
 // gain at z = 1 that the filter integrates).
 #pragma once
 
+#include <Eigen/Core>
 #include <vector>
 
+#include "ffrig/basis.hpp"
+#include "ffrig/delta_recursion.hpp"
 #include "ffrig/polynomial.hpp"
 
 namespace ffrig::internal {
@@ -25,6 +28,22 @@ DeltaPolynomial delta_polynomial(const Polynomial& p);
 DeltaPolynomial scaled(DeltaPolynomial p, long double factor);
 DeltaPolynomial product(const DeltaPolynomial& a, const DeltaPolynomial& b);
 DeltaPolynomial sum(const DeltaPolynomial& a, const DeltaPolynomial& b);
+/// The same p(q^-1) written at degree p.degree + k (times q^k = (1 + delta)^k).
+DeltaPolynomial lifted(DeltaPolynomial p, int k);
+
+/// B(theta) = sum_i theta_b,i psi_i and A(theta) = 1 + sum_j theta_a,j phi_j of a rational basis,
+/// each function converted to delta and the sums taken in long double (`functions`: the
+/// delta_polynomial of every basis function, numerator first).
+struct DeltaFraction {
+  DeltaPolynomial b, a;
+};
+std::vector<DeltaPolynomial> delta_functions(const Basis& basis);
+DeltaFraction delta_fraction(const Basis& basis, const std::vector<DeltaPolynomial>& functions,
+                             const Eigen::VectorXd& theta);
+
+/// num / den realised in delta (both lifted to the larger degree, normalised by den's q^0 term).
+/// @throws ConfigError if den's leading coefficient (of q^0) is 0.
+DeltaRecursion delta_recursion(const DeltaPolynomial& num, const DeltaPolynomial& den);
 
 /// y = (num / den) x from rest, realised in the delta operator as filter_signal_delta_into does,
 /// every operation in long double; out is resized to x.size().

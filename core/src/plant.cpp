@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "extended_delta.hpp"
 #include "ffrig/errors.hpp"
 
 namespace ffrig {
@@ -59,31 +60,9 @@ int divide_out_differences(std::vector<long double>& a) { return divided_out(a);
 ExtendedPlant exact_plant_extended(const Basis& basis, const Eigen::VectorXd& theta0) {
   if (!basis.rational()) throw ConfigError("exact_plant_extended: the basis is not rational");
   exact_plant(basis, theta0);  // its checks
-  ExtendedPlant p{std::vector<long double>(basis.denominator_length(), 0.0L),
-                  std::vector<long double>(basis.numerator_length(), 0.0L)};
-  p.num[0] = 1.0L;
-  const std::size_t nb = basis.numerator_size();
-  for (std::size_t i = 0; i < basis.size(); ++i) {
-    std::vector<long double>& sum = i < nb ? p.den : p.num;
-    const long double t = theta0[static_cast<Eigen::Index>(i)];
-    for (std::size_t k = 0; k < basis[i].psi.size(); ++k)
-      sum[k] += static_cast<long double>(basis[i].psi[k]) * t;
-  }
-  return p;
-}
-
-ExtendedRecursion::ExtendedRecursion(std::vector<long double> b, std::vector<long double> a) {
-  if (a.empty() || a[0] == 0.0L)
-    throw ConfigError("ExtendedRecursion: the denominator must start with a non-zero term");
-  const std::size_t n = std::max(a.size(), b.size());
-  b.resize(n, 0.0L);
-  a.resize(n, 0.0L);
-  const long double a0 = a[0];
-  for (long double& v : b) v /= a0;
-  for (long double& v : a) v /= a0;
-  b_ = std::move(b);
-  a_ = std::move(a);
-  state_.assign(n - 1, 0.0L);
+  const internal::DeltaFraction f =
+      internal::delta_fraction(basis, internal::delta_functions(basis), theta0);
+  return ExtendedPlant{internal::delta_recursion(f.a, f.b)};
 }
 
 PlantRealization realize_with_integrators(const TransferFunction& plant) {
@@ -125,26 +104,14 @@ PlantEmulator::PlantEmulator(const TransferFunction& plant, const NoiseConfig& n
       session_seed_(session_seed) {
   if (!(noise.lambda >= 0.0) || !std::isfinite(noise.lambda))
     throw ConfigError("noise lambda must be a finite number >= 0");
-  if (extended_) {
-    // realize_with_integrators' split, on the long double coefficients.
-    std::vector<long double> den = extended->den;
-    const int m = divide_out_differences(den);
-    extended_rest_ = ExtendedRecursion(extended->num, den);
-    std::vector<long double> unit{1.0L};
-    for (int i = 0; i < m; ++i) {
-      unit.push_back(0.0L);
-      for (std::size_t k = unit.size() - 1; k > 0; --k) unit[k] -= unit[k - 1];
-    }
-    extended_integrators_ = ExtendedRecursion({1.0L}, unit);
-  }
+  if (extended_) extended_plant_ = extended->recursion;
   begin_task(0);
 }
 
 void PlantEmulator::begin_task(std::uint64_t task, std::uint64_t realization) {
   plant_rest_.reset();
   integrators_.reset();
-  extended_rest_.reset();
-  extended_integrators_.reset();
+  extended_plant_.reset();
   noise_path_.reset();
   gauss_.reseed(stream_seed(session_seed_, realization, task));
   last_eps_ = 0.0;

@@ -98,14 +98,9 @@ Eigen::MatrixXd rational_regressor(const LoopModel& model, const TaskData& task)
   // summed from the psi_i (not taken from its double coefficients, whose B(1) ~ 1e-8 is rounding).
   const Basis& basis = model.basis;
   const std::size_t nb = basis.numerator_size();
-  DeltaPolynomial b{{0.0L}, 0}, a = internal::delta_polynomial(Polynomial({1.0}));
-  std::vector<DeltaPolynomial> functions;
-  for (std::size_t i = 0; i < basis.size(); ++i) {
-    functions.push_back(internal::delta_polynomial(basis[i].psi));
-    DeltaPolynomial& total = i < nb ? b : a;
-    total = internal::sum(
-        total, internal::scaled(functions.back(), task.theta[static_cast<Eigen::Index>(i)]));
-  }
+  const std::vector<DeltaPolynomial> functions = internal::delta_functions(basis);
+  const internal::DeltaFraction fraction = internal::delta_fraction(basis, functions, task.theta);
+  const DeltaPolynomial &b = fraction.b, &a = fraction.a;
   const DeltaPolynomial nc = internal::delta_polynomial(model.feedback.num());
   const DeltaPolynomial dc = internal::delta_polynomial(model.feedback.den());
   const DeltaPolynomial loop = internal::sum(product(nc, a), product(dc, b));

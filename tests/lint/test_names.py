@@ -23,7 +23,8 @@ ALLOWED = {
     "core/src/mimo_plant.cpp":
         "tests/unit/mimo_pieces_test.cpp (the axis controllers and the plant == MimoLoop)",
     "core/src/extended_delta.cpp":
-        "tests/unit/rational_exactness_test.cpp (the regressor's columns against a quad loop)",
+        "tests/unit/rational_exactness_test.cpp (the regressor's columns, and the rig loop's "
+        "delta-operator plant and Cff, against a quad loop)",
     "lab/src/mimo_session_report.cpp":
         "tests/integration/test_mimo_demo_hosts.py (session.json of a multi-axis demo, its schema)",
     "rig/src/mimo_rig.cpp":

@@ -48,9 +48,9 @@ TEST(RationalBasis, ADeltaPolynomialDenominatorIsExactlyInTheModelSet) {
 }
 
 TEST(RationalBasis, ControllerAppliesBOverAAsOneFilter) {
-  // u_ff is B/A on r from rest, run as (B'/A)(1 - q^-1)^2 r in long double (controller.hpp):
-  // against B/A in one long double filter, its difference is that filter's own rounding of B's
-  // cancelling coefficients (measured 8.6e-11 of max |u_ff|); u_fb is Cfb e.
+  // u_ff is B/A on r from rest, run in delta in long double (controller.hpp): against B/A in one
+  // long double q^-1 filter, its difference is that filter's own rounding of B's cancelling
+  // coefficients (measured 2.1e-10 of max |u_ff|); u_fb is Cfb e.
   const RigConfig c = test::two_mass_setup();
   validate(c);
   FeedbackFeedforwardController ctrl(c.feedback, c.basis, reference_signal(c));

@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "ffrig/closed_loop.hpp"
+#include "ffrig/config_file.hpp"
 #include "ffrig/rational_estimator.hpp"
 #include "ffrig/rig_config.hpp"
 #include "test_helpers.hpp"
@@ -174,8 +176,8 @@ TEST(RationalExactness, OneUpdateOnExactDataRecoversTheta0) {
 
 TEST(RationalExactness, TheRigLoopIsExactAtTheta0) {
   // The rig's loop (controller and plant emulator, test::paper_task): at theta0 its e is what is
-  // left of its rounding. Measured 1.4e-17 m on the 0.1 m move (7e-13 before the rational
-  // controller split B's differences out and the plant ran from long double coefficients).
+  // left of its rounding. Measured 1.7e-18 m on the 0.1 m move (7e-13 before the rational
+  // controller and the plant ran from long double coefficients).
   const RigConfig c = noise_free();
   const TaskData d = test::paper_task(c, c.theta0, 0, 0);
   double e_max = 0.0;
@@ -184,29 +186,53 @@ TEST(RationalExactness, TheRigLoopIsExactAtTheta0) {
   EXPECT_LT(e_max, 1e-15);
 }
 
-TEST(RationalExactness, EveryInstrumentReachesTheta0OnTheRigLoop) {
-  // The tasks are the outer iteration theta^j -> theta0 (docs/rational.md): on the rig's own
-  // data, the first update from theta_init is within 4.3e-8 (m1 2.1e-5: the data carry ~1e-14 m
-  // that the loop's long double arithmetic leaves at this theta^j far from theta0, which the
-  // weakly excited damping parameters amplify), the second within 1e-9 for every instrument.
-  // Measured at the second update: ls, m2 1.8e-13, prop 2.1e-13, opt 1.4e-13, m1 5.5e-12.
+TEST(RationalExactness, TheRigLoopMatchesTheQuadLoopAtThetaInit) {
+  // At the rigid-body theta_init, far from theta0, the rig's loop against the quad loop. With
+  // the plant in q^-1 (B's differences divided out, their remainder B(1) of the double psi_i
+  // dropped: not the stage the basis defines) e was 3.5e-13 m off, and the first noise-free
+  // update 4.3e-8 from theta0 (m1 2.1e-5); with the plant and Cff = B/A in delta, summed as the
+  // estimator's model sums them (extended_delta.hpp), measured 3e-17 m.
   const RigConfig c = noise_free();
+  const TaskData rig = test::paper_task(c, c.theta_init, 0, 0);
+  const TaskData quad = quad_task(c, c.theta_init, 0);
+  double de = 0.0;
+  for (std::size_t k = 0; k < rig.e.size(); ++k) de = std::max(de, std::abs(rig.e[k] - quad.e[k]));
+  std::printf("rig loop against quad loop at theta_init: max |de| %.2e m\n", de);
+  EXPECT_LT(de, 1e-15);
+}
+
+// Noise-free updates of every instrument from theta_init on the rig's loop (test::paper_task:
+// the controller and plant emulator the rig and ffrig-session run), each within 1e-9 of theta0,
+// the first one included.
+void expect_exact_updates(const RigConfig& c, const char* stage) {
   const LoopModel model = loop_model(c);
   for (Method m : kPaperMethods) {
     EstimatorConfig est = c.estimator;
     est.method = m;
     Eigen::VectorXd theta = c.theta_init;
-    for (int update = 1; update <= 2; ++update) {
+    for (int update = 1; update <= 3; ++update) {
       const TaskData first = test::paper_task(c, theta, 2 * update, 0);
       const TaskData second = test::paper_task(c, theta, 2 * update + 1, 0);
       theta = estimate_update(model, est, first, &second).theta_next;
       const double error = largest_relative_error(theta, c.theta0);
-      std::printf("%s on the rig loop, update %d: largest relative error %.2e\n", method_name(m),
-                  update, error);
-      EXPECT_LT(error, update == 1 ? (m == Method::kMethod1 ? 5e-5 : 1e-7) : 1e-9)
-          << method_name(m) << ", update " << update;
+      std::printf("%s, %s, update %d: largest relative error %.2e\n", stage, method_name(m), update,
+                  error);
+      EXPECT_LT(error, 1e-9) << stage << ", " << method_name(m) << ", update " << update;
     }
   }
+}
+
+TEST(RationalExactness, EveryInstrumentReachesTheta0OnTheRigLoop) {
+  // Measured: update 1 ls, m2, prop, opt 3.4e-12 - 3.6e-12, m1 1.2e-11; updates 2 and 3 <= 2e-12.
+  expect_exact_updates(noise_free(), "issue 25 stage");
+}
+
+TEST(RationalExactness, EveryInstrumentReachesTheta0OnTheExampleStage) {
+  // examples/two_mass/stage.toml noise-free ([plant] form = "exact"). Measured: update 1 ls, m2,
+  // prop, opt 4.2e-12, m1 1.8e-10; updates 2 and 3 <= 8e-12.
+  const RigConfig c = load_rig_config(
+      std::string(FFRIG_SOURCE_DIR) + "/examples/two_mass/stage.toml", {"noise.lambda=0"});
+  expect_exact_updates(c, "examples/two_mass");
 }
 
 }  // namespace

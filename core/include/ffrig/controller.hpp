@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ffrig/basis.hpp"
+#include "ffrig/delta_recursion.hpp"
 #include "ffrig/filter.hpp"
 #include "ffrig/transfer_function.hpp"
 
@@ -55,15 +56,16 @@ class FeedbackFeedforwardController {
   std::vector<double> reference_;
   Filter feedback_;
   Filter feedforward_;
-  // A rational Cff = B/A runs as (B' / A) (1 - q^-1)^m r in long double, B = (1 - q^-1)^m B'
-  // with the differences split out exactly as the plant emulator splits its integrators
-  // (divide_out_differences): B's double coefficients (~1e8 for a two-mass stage's snap) do not
-  // sum to exactly 0, and that B(1) ~ 1e-8 is a static gain that neither the stage nor the
-  // estimator's model has; with it, and B's cancellation in double, the noise-free e at theta0
-  // was ~1e-12 of the move. u_ff is rounded to double once. A polynomial Cff stays as it was.
-  ExtendedFilter rational_feedforward_;  // B' / A
-  ExtendedFilter rational_differences_;  // (1 - q^-1)^m, FIR
-  std::vector<double> differences_;      // its coefficients, sized once
+  // A rational Cff = B/A runs in the delta operator in long double, B and A summed from the
+  // basis functions' delta coefficients as the estimator's model and the exact plant sum them
+  // (extended_delta.hpp): in q^-1, with B's differences divided out and their remainder B(1)
+  // dropped, the loop at a theta^j near theta0 ran a Cff the estimator does not model, which kept
+  // a noise-free update 3e-8 from theta0 once the plant ran in delta. u_ff is rounded to double
+  // once. A polynomial Cff stays as it was.
+  DeltaRecursion rational_feedforward_;
+  std::vector<std::vector<long double>> delta_functions_;  // psi_i in delta at degree n, once
+  std::vector<long double> delta_b_, delta_a_;             // B(theta), A(theta) in delta
+  std::vector<long double> normalised_b_, normalised_a_;   // of delta^-j, / A's q^0 term
   std::vector<double> cff_;      // scratch for the coefficients of Cff(theta) (B), sized once
   std::vector<double> cff_den_;  // A(theta) of a rational basis, sized once
   Eigen::VectorXd theta_;

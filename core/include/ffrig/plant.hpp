@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ffrig/basis.hpp"
+#include "ffrig/delta_recursion.hpp"
 #include "ffrig/filter.hpp"
 #include "ffrig/random.hpp"
 #include "ffrig/transfer_function.hpp"
@@ -55,46 +56,27 @@ PlantRealization realize_with_integrators(const TransferFunction& plant);
 int divide_out_differences(std::vector<double>& coefficients);
 int divide_out_differences(std::vector<long double>& coefficients);
 
-/// P = num / den in q^-1 with long double coefficients: a rational stage's exact plant
-/// A(theta0) / B(theta0) summed from the basis functions in long double. With B's and A's
-/// coefficients rounded to double, P is not exactly in the model set: its resonance and
-/// anti-resonance lie next to z = 1, where that rounding moves the stage by ~1e-13 relative,
-/// and the weakly excited damping parameters turn that into ~5e-8 of theta (docs/rational.md,
-/// "How exact").
+/// A rational stage's exact plant P = A(theta0) / B(theta0), with B and A summed from the basis
+/// functions in long double in the delta operator (the rational regressor's own sums,
+/// extended_delta.hpp) and realised there. In q^-1 (B's and A's coefficients summed in long double,
+/// B's differences divided out with their remainder dropped) it was not exactly the stage the
+/// basis defines: the remainder B(1) of the double psi_i is not 0, and the loop at a theta^j far
+/// from theta0 drifted 3.5e-13 m from a quadruple-precision loop, which kept the first
+/// noise-free update 4.3e-8 from theta0 (m1 2.1e-5); in delta it is 1e-17 m and 2e-12
+/// (docs/rational.md, "How exact").
 struct ExtendedPlant {
-  std::vector<long double> num, den;
+  DeltaRecursion recursion;
 };
 /// The exact plant of a rational basis in long double. @throws ConfigError as exact_plant.
 ExtendedPlant exact_plant_extended(const Basis& basis, const Eigen::VectorXd& theta0);
-
-/// y = (b / a) x from rest, direct form II transposed, coefficients and arithmetic in long
-/// double. Sized in the constructor: step() and reset() never allocate.
-class ExtendedRecursion {
- public:
-  ExtendedRecursion() = default;
-  /// @throws ConfigError if a is empty or a[0] == 0
-  ExtendedRecursion(std::vector<long double> b, std::vector<long double> a);
-  long double step(long double x) {
-    const std::size_t n = state_.size();
-    const long double y = b_[0] * x + (n ? state_[0] : 0.0L);
-    for (std::size_t i = 0; i + 1 < n; ++i)
-      state_[i] = b_[i + 1] * x - a_[i + 1] * y + state_[i + 1];
-    if (n) state_[n - 1] = b_[n] * x - a_[n] * y;
-    return y;
-  }
-  void reset() { std::fill(state_.begin(), state_.end(), 0.0L); }
-
- private:
-  std::vector<long double> b_{0.0L}, a_{1.0L}, state_;
-};
 
 class PlantEmulator {
  public:
   /// @param plant the true system P (causal)
   /// @param feedback Cfb, needed for the stable realisation of S H = 1
   /// @param session_seed with the realization and task id, fixes every noise sample
-  /// @param extended when given, P realised from it (rest and integrators in long double, y
-  ///        rounded once) instead of from `plant`'s double coefficients (extended_plant,
+  /// @param extended when given, P realised from it (in delta, long double, y rounded once) instead
+  /// of from `plant`'s double coefficients (extended_plant,
   ///        rig_config.hpp)
   /// @throws ConfigError / UnstableFilterError for a noise model that cannot be realised
   PlantEmulator(const TransferFunction& plant, const NoiseConfig& noise,
@@ -127,14 +109,13 @@ class PlantEmulator {
 
  private:
   double plant(double u) {
-    if (extended_) return static_cast<double>(extended_integrators_.step(extended_rest_.step(u)));
+    if (extended_) return static_cast<double>(extended_plant_.step(u));
     return integrators_.step(plant_rest_.step(u));
   }
 
   Filter plant_rest_;
   Filter integrators_;
-  ExtendedRecursion extended_rest_;  // P from an ExtendedPlant
-  ExtendedRecursion extended_integrators_;
+  DeltaRecursion extended_plant_;  // P from an ExtendedPlant
   bool extended_;
   Filter noise_path_;
   NoiseModel noise_model_;
