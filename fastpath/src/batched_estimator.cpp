@@ -28,21 +28,21 @@ namespace ffrig {
 namespace {
 
 // The sums over the samples run as 16 interleaved partial sums (sample k into partial k mod
-// 16), held in four 4-wide vectors: four independent add chains, the same lane-wise IEEE
-// arithmetic (no contraction, -ffp-contract=off) whether a vector is an AVX register or two
-// SSE2 ones, so the same bits on every CPU.
-typedef double V4 __attribute__((vector_size(32)));
+// 16), held in two 8-wide vectors: the same lane-wise IEEE arithmetic (no contraction,
+// -ffp-contract=off) whether a vector is an AVX-512 register or two AVX2 or four SSE2 ones, so
+// the same bits on every CPU.
+typedef double V8 __attribute__((vector_size(64)));
 constexpr std::size_t kPartials = 16;
 
-__attribute__((always_inline)) inline V4 load4(const double* p) {
-  V4 v;
+__attribute__((always_inline)) inline V8 load8(const double* p) {
+  V8 v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
 
-// The partial sums acc[0..3] plus the tail terms t[0..tail) (sample k of the tail into
+// The partial sums acc[0..1] plus the tail terms t[0..tail) (sample k of the tail into
 // partial k), added pairwise: (p0 + p8) ..., then halves again.
-__attribute__((always_inline)) inline double reduce(const V4* acc, const double* t,
+__attribute__((always_inline)) inline double reduce(const V8* acc, const double* t,
                                                     std::size_t tail) {
   double s[kPartials];
   std::memcpy(s, acc, sizeof s);
@@ -61,17 +61,15 @@ constexpr std::size_t kMaxPairs = 16;
 template <std::size_t P>
 __attribute__((always_inline)) inline void dots_of(const double* const* a, const double* const* b,
                                                    std::size_t n, double* out) {
-  V4 acc[P][4] = {};
+  V8 acc[P][2] = {};
   std::size_t k = 0;
   for (; k + kPartials <= n; k += kPartials)
 #pragma GCC unroll 16
     for (std::size_t p = 0; p < P; ++p) {
       const double* x = a[p] + k;
       const double* y = b[p] + k;
-      acc[p][0] += load4(x) * load4(y);
-      acc[p][1] += load4(x + 4) * load4(y + 4);
-      acc[p][2] += load4(x + 8) * load4(y + 8);
-      acc[p][3] += load4(x + 12) * load4(y + 12);
+      acc[p][0] += load8(x) * load8(y);
+      acc[p][1] += load8(x + 8) * load8(y + 8);
     }
   const std::size_t tail = n - k;
   for (std::size_t p = 0; p < P; ++p) {
@@ -110,23 +108,19 @@ void dots(const double* const* a, const double* const* b, std::size_t pairs, std
 FFRIG_TARGET_CLONES
 double residual_squares(const double* e, const double* const* phi, const double* d, int nt,
                         std::size_t n) {
-  V4 a0 = {}, a1 = {}, a2 = {}, a3 = {};
+  V8 a0 = {}, a1 = {};
   std::size_t k = 0;
   for (; k + kPartials <= n; k += kPartials) {
-    V4 r0 = load4(e + k), r1 = load4(e + k + 4), r2 = load4(e + k + 8), r3 = load4(e + k + 12);
+    V8 r0 = load8(e + k), r1 = load8(e + k + 8);
     for (int i = 0; i < nt; ++i) {
       const double* p = phi[i] + k;
-      r0 -= load4(p) * d[i];
-      r1 -= load4(p + 4) * d[i];
-      r2 -= load4(p + 8) * d[i];
-      r3 -= load4(p + 12) * d[i];
+      r0 -= load8(p) * d[i];
+      r1 -= load8(p + 8) * d[i];
     }
     a0 += r0 * r0;
     a1 += r1 * r1;
-    a2 += r2 * r2;
-    a3 += r3 * r3;
   }
-  const V4 acc[4] = {a0, a1, a2, a3};
+  const V8 acc[2] = {a0, a1};
   double t[kPartials];
   const std::size_t tail = n - k;
   for (std::size_t j = 0; j < tail; ++j) {
@@ -140,17 +134,30 @@ double residual_squares(const double* e, const double* const* phi, const double*
 // 0 if every v[k] is finite, else NaN: v * 0 is NaN exactly for NaN and +-Inf.
 FFRIG_TARGET_CLONES
 double finite_probe(const double* v, std::size_t n) {
-  V4 a0 = {}, a1 = {};
+  V8 a0 = {}, a1 = {};
   std::size_t k = 0;
-  for (; k + 8 <= n; k += 8) {
-    a0 += load4(v + k) * 0.0;
-    a1 += load4(v + k + 4) * 0.0;
+  for (; k + 16 <= n; k += 16) {
+    a0 += load8(v + k) * 0.0;
+    a1 += load8(v + k + 8) * 0.0;
   }
-  const V4 acc = a0 + a1;
+  const V8 acc = a0 + a1;
   double s = 0.0;
-  for (int i = 0; i < 4; ++i) s += acc[i];
+  for (int i = 0; i < 8; ++i) s += acc[i];
   for (; k < n; ++k) s += v[k] * 0.0;
   return s;
+}
+
+// out[k] = x[n - 1 - k], eight samples a vector (a copy: any width, the same bits).
+FFRIG_TARGET_CLONES
+void reversed_copy(const double* x, std::size_t n, double* out) {
+  typedef long long I8 __attribute__((vector_size(64)));
+  const I8 backwards = {7, 6, 5, 4, 3, 2, 1, 0};
+  std::size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    const V8 v = __builtin_shuffle(load8(x + n - 8 - k), backwards);
+    std::memcpy(out + k, &v, sizeof v);
+  }
+  for (; k < n; ++k) out[k] = x[n - 1 - k];
 }
 
 bool all_finite(const double* v, std::size_t n) { return finite_probe(v, n) == 0.0; }
@@ -406,8 +413,10 @@ struct Lane {
   std::vector<const std::vector<double>*> h_src;  // L x: h_in[c], or the shared unit impulse
   Eigen::MatrixXd psi_b, reversed_filtered, gram;
   std::vector<double> impulse;
-  NoiseColour colour;  // of the model set's output error (model_set_analysis.hpp)
-  KnownSums known;     // of phi's columns and e
+  int h_order = 0;               // of g_task's delta form, with its coefficients:
+  std::vector<double> h_b, h_a;  // the residual filter's passes without a stated colour
+  NoiseColour colour;            // of the model set's output error (model_set_analysis.hpp)
+  KnownSums known;               // of phi's columns and e
   IvSolution s;
   Update u;
   double change = INFINITY;
@@ -432,6 +441,52 @@ void guarded(Lane& lane, UpdateAttempt* out, F&& f) {
   } catch (...) {
     out[lane.index].error = std::current_exception();
     lane.live = false;
+  }
+}
+
+// Where h x of lane l's signal c lands: c = 0 the impulse response, c > 0 column c - 1 of the
+// reversed instrument.
+double* residual_of(Lane& l, std::size_t c) {
+  return c == 0 ? l.impulse.data()
+                : l.reversed_filtered.col(static_cast<Eigen::Index>(c - 1)).data();
+}
+
+// h x = L x + Psi delta (g L x) of every live lane's signals (h_src), as residual_filter_applied
+// computes it: the lanes of the same filter order and length side by side with their FIRs
+// (residual_filter_lanes), a filter without a delta kernel by core's passes.
+void residual_filters(const Basis& basis, std::vector<Lane>& lanes, std::size_t count,
+                      UpdateAttempt* out) {
+  thread_local std::vector<ResidualLane> jobs;
+  thread_local std::vector<char> done;
+  done.assign(count, 0);
+  for (std::size_t i = 0; i < count; ++i) {
+    Lane& l = lanes[i];
+    if (done[i] || !l.live) continue;
+    const std::size_t n = l.task->samples();
+    const int order = l.h_order;
+    if (order < 1 || order > max_delta_kernel_order()) {
+      guarded(l, out, [&] {
+        for (std::size_t c = 0; c < l.h_src.size(); ++c) {
+          filter_signal_delta_into(l.g_task, *l.h_src[c], l.h_out[c]);
+          basis_combination_fast_into(basis, l.h_out[c].data(), n, l.h_src[c]->data(),
+                                      l.s.delta.data(), residual_of(l, c));
+        }
+      });
+      done[i] = 1;
+      continue;
+    }
+    jobs.clear();
+    for (std::size_t j = i; j < count; ++j) {
+      Lane& o = lanes[j];
+      if (done[j] || !o.live || o.h_order != order || o.task->samples() != n) continue;
+      for (std::size_t c = 0; c < o.h_src.size(); ++c)
+        jobs.push_back({{o.h_b.data(), o.h_a.data(), o.h_src[c]->data(), nullptr},
+                        o.h_src[c]->data(),
+                        o.s.delta.data(),
+                        residual_of(o, c)});
+      done[j] = 1;
+    }
+    residual_filter_lanes(order, basis, n, jobs.data(), jobs.size());
   }
 }
 
@@ -663,7 +718,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
         std::vector<double>& v = l.h_in[c + 1];
         v.resize(n);
         const double* col = z.col(static_cast<Eigen::Index>(c)).data();
-        for (std::size_t k = 0; k < n; ++k) v[k] = col[n - 1 - k];
+        reversed_copy(col, n, v.data());
       }
       // L, and with white or coloured v stated H (the residual colour c = S H; estimator.hpp).
       for (const TransferFunction* filter : {&config.prefilter, &config.noise_filter}) {
@@ -674,10 +729,17 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
           for (double& x : v) x = f.step(x);
         }
       }
-      for (std::size_t c = 0; c <= nz; ++c) add_job(l.g_task, *l.h_src[c], l.h_out[c]);
+      if (coloured) {
+        for (std::size_t c = 0; c <= nz; ++c) add_job(l.g_task, *l.h_src[c], l.h_out[c]);
+      } else {  // h x in one pass with g's (residual_filters, below)
+        l.h_order = delta_coefficients(l.g_task, l.h_b, l.h_a);
+        l.reversed_filtered.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(nz));
+        l.impulse.resize(n);
+      }
     });
   }
   filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
+  if (!coloured) residual_filters(model.basis, lanes, count, out);
   for (std::size_t i = 0; i < count; ++i) {
     Lane& l = lanes[i];
     guarded(l, out, [&] {
@@ -686,18 +748,13 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       l.reversed_filtered.resize(static_cast<Eigen::Index>(n), nz);
       const Eigen::VectorXd theta_next = l.task->theta + l.s.delta;
       l.impulse.resize(n);
-      for (Eigen::Index c = 0; c <= nz; ++c) {
-        // h x = L x + Psi delta (g L x), as residual_filter_applied computes it; with the
-        // stated colour (h c) x = Psi theta_next (g H L x), as coloured_residual_filter_applied.
-        std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
-        const std::vector<double>& a = *l.h_src[static_cast<std::size_t>(c)];
-        double* dst = c == 0 ? l.impulse.data() : l.reversed_filtered.col(c - 1).data();
-        if (coloured) {
-          basis_applied_fast_into(model.basis, b.data(), n, l.psi_b);
-          Eigen::Map<Eigen::VectorXd>(dst, static_cast<Eigen::Index>(n)) = l.psi_b * theta_next;
-        } else {  // a + Psi(b) delta without the N-row Psi(b)
-          basis_combination_fast_into(model.basis, b.data(), n, a.data(), l.s.delta.data(), dst);
-        }
+      // With the stated colour (h c) x = Psi theta_next (g H L x), as
+      // coloured_residual_filter_applied (without it, residual_filters has formed h x).
+      for (Eigen::Index c = 0; coloured && c <= nz; ++c) {
+        const std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
+        double* dst = residual_of(l, static_cast<std::size_t>(c));
+        basis_applied_fast_into(model.basis, b.data(), n, l.psi_b);
+        Eigen::Map<Eigen::VectorXd>(dst, static_cast<Eigen::Index>(n)) = l.psi_b * theta_next;
       }
       // The residual tests and the noise colour, as the reference does (model_set_analysis.hpp).
       l.colour = analyse_model_set(model, config, ins, *l.task, l.s.delta, *l.z_used, l.u);

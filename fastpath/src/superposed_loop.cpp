@@ -21,14 +21,20 @@ std::atomic<std::uint64_t> next_loop_id{1};
 
 typedef double V4 __attribute__((vector_size(32)));
 typedef long long I4 __attribute__((vector_size(32)));
+typedef double V8 __attribute__((vector_size(64)));
+typedef long long I8 __attribute__((vector_size(64)));
 
-__attribute__((always_inline)) inline V4 load4(const double* p) {
-  V4 v;
+template <typename V>
+__attribute__((always_inline)) inline V load(const double* p) {
+  V v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
 
-__attribute__((always_inline)) inline void store4(double* p, V4 v) { std::memcpy(p, &v, sizeof v); }
+template <typename V>
+__attribute__((always_inline)) inline void store(double* p, V v) {
+  std::memcpy(p, &v, sizeof v);
+}
 
 // What one pass of fill_task adds up beside e and y.
 struct FillSums {
@@ -37,10 +43,38 @@ struct FillSums {
   double peak;     // max |e| (meaningful when finite)
 };
 
-// e(k) = e_unforced(k) - sum_i theta_i gain_i(k), y(k) = r(k) - e(k), four samples at a time,
-// with in the same pass x * 0 summed over e and y (0 exactly when every sample is finite: NaN
-// and +-Inf give NaN) and error_stats_fast's sum and maximum of e: its partial sum j holds the
-// samples k = j mod 4 and ends as (p0 + p2) + (p1 + p3), then the tail in order, as its two
+// e(k) = e_unforced(k) - sum_i theta_i gain_i(k), y(k) = r(k) - e(k) of the W samples at k
+// (W = 4 or 8, lane-wise the same operations), with x * 0 of e and y added to probe (0 exactly
+// when every sample is finite: NaN and +-Inf give NaN), |e| into peak (a maximum: any order)
+// and e^2 into error_stats_fast's four partial sums (partial j holds the samples k = j mod 4
+// in order: the first four, then the next four).
+template <typename V, typename I, std::size_t NB>
+__attribute__((always_inline)) inline void fill_step(const double* theta, std::size_t count,
+                                                     const double* g, const double* unforced,
+                                                     const double* r, double* e, double* y,
+                                                     std::size_t n, std::size_t k, V& probe,
+                                                     V4& squares, V& peak) {
+  constexpr std::size_t W = sizeof(V) / sizeof(double);
+  I magnitude;
+  for (std::size_t j = 0; j < W; ++j) magnitude[j] = 0x7fffffffffffffffLL;
+  V v = load<V>(unforced + k);
+  for (std::size_t i = 0; i < (NB > 0 ? NB : count); ++i) v -= theta[i] * load<V>(g + i * n + k);
+  const V out = load<V>(r + k) - v;
+  store(e + k, v);
+  store(y + k, out);
+  probe += v * 0.0 + out * 0.0;
+  const V sq = v * v;
+  for (std::size_t j = 0; j < W; j += 4) {
+    V4 part;
+    std::memcpy(&part, reinterpret_cast<const double*>(&sq) + j, sizeof part);
+    squares += part;
+  }
+  const V a = (V)((I)v & magnitude);
+  peak = a > peak ? a : peak;
+}
+
+// fill_step over all samples, eight at a time, then four, then the tail one by one; the four
+// partial sums end as (p0 + p2) + (p1 + p3), then the tail in order, as error_stats_fast's two
 // SSE2 accumulators do. NB: basis functions (0: nb of them).
 template <std::size_t NB>
 __attribute__((always_inline)) inline FillSums fill_pass(const double* theta, std::size_t nb,
@@ -48,23 +82,26 @@ __attribute__((always_inline)) inline FillSums fill_pass(const double* theta, st
                                                          const double* r, double* e, double* y,
                                                          std::size_t n) {
   const std::size_t count = NB > 0 ? NB : nb;
-  const I4 magnitude = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL,
-                        0x7fffffffffffffffLL};
-  V4 probe = {}, squares = {}, peak = {};
+  V8 probe = {}, peak = {};
+  V4 squares = {}, probe4 = {}, peak4 = {};
   std::size_t k = 0;
-  for (; k + 4 <= n; k += 4) {
-    V4 v = load4(unforced + k);
-    for (std::size_t i = 0; i < count; ++i) v -= theta[i] * load4(g + i * n + k);
-    const V4 out = load4(r + k) - v;
-    store4(e + k, v);
-    store4(y + k, out);
-    probe += v * 0.0 + out * 0.0;
-    squares += v * v;
-    const V4 a = (V4)((I4)v & magnitude);
-    peak = a > peak ? a : peak;
+  for (; k + 8 <= n; k += 8)
+    fill_step<V8, I8, NB>(theta, count, g, unforced, r, e, y, n, k, probe, squares, peak);
+  if (k + 4 <= n) {
+    fill_step<V4, I4, NB>(theta, count, g, unforced, r, e, y, n, k, probe4, squares, peak4);
+    k += 4;
   }
   double total = (squares[0] + squares[2]) + (squares[1] + squares[3]);
-  double top = std::max(std::max(peak[0], peak[1]), std::max(peak[2], peak[3]));
+  double top = 0.0;
+  bool finite = true;
+  for (std::size_t j = 0; j < 8; ++j) {
+    top = std::max(top, peak[j]);
+    finite = finite && probe[j] == 0.0;
+  }
+  for (std::size_t j = 0; j < 4; ++j) {
+    top = std::max(top, peak4[j]);
+    finite = finite && probe4[j] == 0.0;
+  }
   double tail_probe = 0.0;
   for (; k < n; ++k) {
     double v = unforced[k];
@@ -75,9 +112,7 @@ __attribute__((always_inline)) inline FillSums fill_pass(const double* theta, st
     total += v * v;
     top = std::max(top, std::abs(v));
   }
-  const bool finite =
-      tail_probe == 0.0 && probe[0] == 0.0 && probe[1] == 0.0 && probe[2] == 0.0 && probe[3] == 0.0;
-  return {finite, total, top};
+  return {finite && tail_probe == 0.0, total, top};
 }
 
 FFRIG_TARGET_CLONES
