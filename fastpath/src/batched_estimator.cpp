@@ -413,10 +413,8 @@ struct Lane {
   std::vector<const std::vector<double>*> h_src;  // L x: h_in[c], or the shared unit impulse
   Eigen::MatrixXd psi_b, reversed_filtered, gram;
   std::vector<double> impulse;
-  int h_order = 0;               // of g_task's delta form, with its coefficients:
-  std::vector<double> h_b, h_a;  // the residual filter's passes without a stated colour
-  NoiseColour colour;            // of the model set's output error (model_set_analysis.hpp)
-  KnownSums known;               // of phi's columns and e
+  NoiseColour colour;  // of the model set's output error (model_set_analysis.hpp)
+  KnownSums known;     // of phi's columns and e
   IvSolution s;
   Update u;
   double change = INFINITY;
@@ -441,52 +439,6 @@ void guarded(Lane& lane, UpdateAttempt* out, F&& f) {
   } catch (...) {
     out[lane.index].error = std::current_exception();
     lane.live = false;
-  }
-}
-
-// Where h x of lane l's signal c lands: c = 0 the impulse response, c > 0 column c - 1 of the
-// reversed instrument.
-double* residual_of(Lane& l, std::size_t c) {
-  return c == 0 ? l.impulse.data()
-                : l.reversed_filtered.col(static_cast<Eigen::Index>(c - 1)).data();
-}
-
-// h x = L x + Psi delta (g L x) of every live lane's signals (h_src), as residual_filter_applied
-// computes it: the lanes of the same filter order and length side by side with their FIRs
-// (residual_filter_lanes), a filter without a delta kernel by core's passes.
-void residual_filters(const Basis& basis, std::vector<Lane>& lanes, std::size_t count,
-                      UpdateAttempt* out) {
-  thread_local std::vector<ResidualLane> jobs;
-  thread_local std::vector<char> done;
-  done.assign(count, 0);
-  for (std::size_t i = 0; i < count; ++i) {
-    Lane& l = lanes[i];
-    if (done[i] || !l.live) continue;
-    const std::size_t n = l.task->samples();
-    const int order = l.h_order;
-    if (order < 1 || order > max_delta_kernel_order()) {
-      guarded(l, out, [&] {
-        for (std::size_t c = 0; c < l.h_src.size(); ++c) {
-          filter_signal_delta_into(l.g_task, *l.h_src[c], l.h_out[c]);
-          basis_combination_fast_into(basis, l.h_out[c].data(), n, l.h_src[c]->data(),
-                                      l.s.delta.data(), residual_of(l, c));
-        }
-      });
-      done[i] = 1;
-      continue;
-    }
-    jobs.clear();
-    for (std::size_t j = i; j < count; ++j) {
-      Lane& o = lanes[j];
-      if (done[j] || !o.live || o.h_order != order || o.task->samples() != n) continue;
-      for (std::size_t c = 0; c < o.h_src.size(); ++c)
-        jobs.push_back({{o.h_b.data(), o.h_a.data(), o.h_src[c]->data(), nullptr},
-                        o.h_src[c]->data(),
-                        o.s.delta.data(),
-                        residual_of(o, c)});
-      done[j] = 1;
-    }
-    residual_filter_lanes(order, basis, n, jobs.data(), jobs.size());
   }
 }
 
@@ -729,17 +681,10 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
           for (double& x : v) x = f.step(x);
         }
       }
-      if (coloured) {
-        for (std::size_t c = 0; c <= nz; ++c) add_job(l.g_task, *l.h_src[c], l.h_out[c]);
-      } else {  // h x in one pass with g's (residual_filters, below)
-        l.h_order = delta_coefficients(l.g_task, l.h_b, l.h_a);
-        l.reversed_filtered.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(nz));
-        l.impulse.resize(n);
-      }
+      for (std::size_t c = 0; c <= nz; ++c) add_job(l.g_task, *l.h_src[c], l.h_out[c]);
     });
   }
   filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
-  if (!coloured) residual_filters(model.basis, lanes, count, out);
   for (std::size_t i = 0; i < count; ++i) {
     Lane& l = lanes[i];
     guarded(l, out, [&] {
@@ -748,13 +693,18 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       l.reversed_filtered.resize(static_cast<Eigen::Index>(n), nz);
       const Eigen::VectorXd theta_next = l.task->theta + l.s.delta;
       l.impulse.resize(n);
-      // With the stated colour (h c) x = Psi theta_next (g H L x), as
-      // coloured_residual_filter_applied (without it, residual_filters has formed h x).
-      for (Eigen::Index c = 0; coloured && c <= nz; ++c) {
-        const std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
-        double* dst = residual_of(l, static_cast<std::size_t>(c));
-        basis_applied_fast_into(model.basis, b.data(), n, l.psi_b);
-        Eigen::Map<Eigen::VectorXd>(dst, static_cast<Eigen::Index>(n)) = l.psi_b * theta_next;
+      for (Eigen::Index c = 0; c <= nz; ++c) {
+        // h x = L x + Psi delta (g L x), as residual_filter_applied computes it; with the
+        // stated colour (h c) x = Psi theta_next (g H L x), as coloured_residual_filter_applied.
+        std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
+        const std::vector<double>& a = *l.h_src[static_cast<std::size_t>(c)];
+        double* dst = c == 0 ? l.impulse.data() : l.reversed_filtered.col(c - 1).data();
+        if (coloured) {
+          basis_applied_fast_into(model.basis, b.data(), n, l.psi_b);
+          Eigen::Map<Eigen::VectorXd>(dst, static_cast<Eigen::Index>(n)) = l.psi_b * theta_next;
+        } else {  // a + Psi(b) delta without the N-row Psi(b)
+          basis_combination_fast_into(model.basis, b.data(), n, a.data(), l.s.delta.data(), dst);
+        }
       }
       // The residual tests and the noise colour, as the reference does (model_set_analysis.hpp).
       l.colour = analyse_model_set(model, config, ins, *l.task, l.s.delta, *l.z_used, l.u);

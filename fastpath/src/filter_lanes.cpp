@@ -8,7 +8,6 @@
 #include <utility>
 
 #include "ffrig/errors.hpp"
-#include "ffrig/fir_kernel.hpp"
 #include "target_clones.hpp"
 
 namespace ffrig {
@@ -24,12 +23,10 @@ namespace {
 // from its own signal and scattered back in the loop (shuffles, off the floating-point ports):
 // no interleaved copies of the signals. The coefficients are interleaved (coefficient i of lane
 // j at i * W + j).
-// The filters' state (v[i] of lane j at state[i * W + j]) is read at the start and written
-// back at the end: a signal may be filtered in consecutive pieces, the same bits as in one.
 template <int N, int W1, int W2>
 __attribute__((always_inline)) inline void delta_lanes(const double* b, const double* a,
                                                        const double* const* x, double* const* y,
-                                                       std::size_t len, double* state) {
+                                                       std::size_t len) {
   constexpr int W = W1 + W2;
   typedef double V __attribute__((vector_size(8 * W1)));
   typedef double U __attribute__((vector_size(8 * (W2 > 0 ? W2 : 1))));
@@ -39,11 +36,11 @@ __attribute__((always_inline)) inline void delta_lanes(const double* b, const do
   for (int i = 0; i <= N; ++i) {
     std::memcpy(&bv[i], b + i * W, sizeof(V));
     std::memcpy(&av[i], a + i * W, sizeof(V));
-    std::memcpy(&v[i], state + i * W, sizeof(V));
+    v[i] = V{};
     if constexpr (W2 > 0) {
       std::memcpy(&bu[i], b + i * W + W1, sizeof(U));
       std::memcpy(&au[i], a + i * W + W1, sizeof(U));
-      std::memcpy(&u[i], state + i * W + W1, sizeof(U));
+      u[i] = U{};
     }
   }
   for (std::size_t k = 0; k < len; ++k) {
@@ -69,18 +66,15 @@ __attribute__((always_inline)) inline void delta_lanes(const double* b, const do
 #pragma GCC unroll 16
     for (int j = 0; j < W; ++j) y[j][k] = scattered[j];
   }
-#pragma GCC unroll 16
-  for (int i = 0; i <= N; ++i) {
-    std::memcpy(state + i * W, &v[i], sizeof(V));
-    if constexpr (W2 > 0) std::memcpy(state + i * W + W1, &u[i], sizeof(U));
-  }
 }
 
 template <int W1, int W2, int... Ns>
-__attribute__((always_inline)) inline void delta_lanes_of_order(
-    int order, const double* b, const double* a, const double* const* x, double* const* y,
-    std::size_t len, double* state, std::integer_sequence<int, Ns...>) {
-  ((order == Ns + 1 ? delta_lanes<Ns + 1, W1, W2>(b, a, x, y, len, state) : void()), ...);
+__attribute__((always_inline)) inline void delta_lanes_of_order(int order, const double* b,
+                                                                const double* a,
+                                                                const double* const* x,
+                                                                double* const* y, std::size_t len,
+                                                                std::integer_sequence<int, Ns...>) {
+  ((order == Ns + 1 ? delta_lanes<Ns + 1, W1, W2>(b, a, x, y, len) : void()), ...);
 }
 
 // One group of up to W1 + W2 lanes of the same order and length. Lanes past `count` filter
@@ -91,13 +85,12 @@ __attribute__((always_inline)) inline void delta_group(int order, std::size_t le
                                                        std::vector<double>& scratch) {
   constexpr int W = W1 + W2;
   const std::size_t nc = static_cast<std::size_t>(order + 1) * W;
-  scratch.resize(3 * nc + 2 * len);
+  scratch.resize(2 * nc + 2 * len);
   double* b = scratch.data();
   double* a = b + nc;
-  double* state = a + nc;  // from rest
-  double* zeros = state + nc;
+  double* zeros = a + nc;
   double* discard = zeros + len;
-  std::fill(state, zeros + len, 0.0);
+  std::fill(zeros, zeros + len, 0.0);
   const double* x[W];
   double* y[W];
   for (std::size_t j = 0; j < static_cast<std::size_t>(W); ++j) {
@@ -109,7 +102,7 @@ __attribute__((always_inline)) inline void delta_group(int order, std::size_t le
     x[j] = live ? lanes[j].x : zeros;
     y[j] = live ? lanes[j].y : discard;
   }
-  delta_lanes_of_order<W1, W2>(order, b, a, x, y, len, state,
+  delta_lanes_of_order<W1, W2>(order, b, a, x, y, len,
                                std::make_integer_sequence<int, kMaxDeltaKernelOrder>{});
 }
 
@@ -137,20 +130,6 @@ void delta_groups(int order, std::size_t len, const DeltaLane* lanes, std::size_
   }
 }
 
-// delta_lanes on one piece of W1 + W2 signals (12: 8 + 4, 8, or 4), the state carried in
-// `state`.
-FFRIG_TARGET_CLONES
-void delta_piece(int lanes, int order, const double* b, const double* a, const double* const* x,
-                 double* const* y, std::size_t len, double* state) {
-  constexpr auto orders = std::make_integer_sequence<int, kMaxDeltaKernelOrder>{};
-  if (lanes == 12)
-    delta_lanes_of_order<8, 4>(order, b, a, x, y, len, state, orders);
-  else if (lanes == 8)
-    delta_lanes_of_order<8, 0>(order, b, a, x, y, len, state, orders);
-  else
-    delta_lanes_of_order<4, 0>(order, b, a, x, y, len, state, orders);
-}
-
 // Whether the 8 + 4 lanes fit the registers (32 of AVX-512, the clone the loader picks on such
 // a CPU); only the speed depends on it.
 bool twelve_lanes() {
@@ -175,86 +154,6 @@ void delta_filter_lanes(int order, std::size_t len, const DeltaLane* lanes, std:
   }
   thread_local std::vector<double> scratch;  // no allocation once it has grown
   delta_groups(order, len, lanes, count, twelve_lanes(), scratch);
-}
-
-namespace {
-
-// Samples of a piece of residual_filter_lanes: 12 lanes of it and their FIR history stay in L1.
-constexpr std::size_t kPiece = 256;
-
-// One group of residual_filter_lanes: W = 12, 8 or 4 lanes, `count` of them live.
-void residual_group(int w, int order, const Basis& basis, std::size_t len,
-                    const ResidualLane* lanes, std::size_t count, std::vector<double>& scratch) {
-  const std::size_t width = static_cast<std::size_t>(w);
-  const std::size_t nc = static_cast<std::size_t>(order + 1) * width;
-  const std::size_t stride = kMaxPieceHistory + kPiece;  // a lane's history, then its piece
-  scratch.assign(3 * nc + kPiece + width * stride, 0.0);
-  double* b = scratch.data();
-  double* a = b + nc;
-  double* state = a + nc;  // from rest
-  const double* zeros = state + nc;
-  double* history = state + nc + kPiece;
-  const double* x[12];
-  double* y[12];
-  for (std::size_t j = 0; j < width; ++j) {
-    const bool live = j < count;
-    for (int i = 0; i <= order; ++i) {
-      b[static_cast<std::size_t>(i) * width + j] = live ? lanes[j].filter.b[i] : 0.0;
-      a[static_cast<std::size_t>(i) * width + j] = live ? lanes[j].filter.a[i] : 0.0;
-    }
-    y[j] = history + j * stride + kMaxPieceHistory;
-  }
-  for (std::size_t begin = 0; begin < len; begin += kPiece) {
-    const std::size_t n = std::min(kPiece, len - begin);
-    for (std::size_t j = 0; j < width; ++j) x[j] = j < count ? lanes[j].filter.x + begin : zeros;
-    delta_piece(w, order, b, a, x, y, n, state);
-    for (std::size_t j = 0; j < count; ++j) {
-      const ResidualLane& l = lanes[j];
-      basis_combination_piece(basis, y[j], begin, n, l.plus + begin, l.weights, l.out + begin);
-      // The last kMaxPieceHistory samples of history and piece: the next piece's history.
-      double* h = y[j] - kMaxPieceHistory;
-      std::memmove(h, h + n, kMaxPieceHistory * sizeof(double));
-    }
-  }
-}
-
-}  // namespace
-
-void residual_filter_lanes(int order, const Basis& basis, std::size_t len,
-                           const ResidualLane* lanes, std::size_t count) {
-  if (order < 1 || order > kMaxDeltaKernelOrder)
-    throw ConfigError("residual_filter_lanes: order " + std::to_string(order) + " is not in 1.." +
-                      std::to_string(kMaxDeltaKernelOrder));
-  thread_local std::vector<double> scratch;               // no allocation once it has grown
-  if (len <= 1 || !basis_combination_in_pieces(basis)) {  // each signal whole
-    scratch.resize(len * count);
-    thread_local std::vector<DeltaLane> whole;
-    whole.resize(count);
-    for (std::size_t j = 0; j < count; ++j) {
-      whole[j] = lanes[j].filter;
-      whole[j].y = scratch.data() + j * len;
-    }
-    delta_filter_lanes(order, len, whole.data(), count);
-    for (std::size_t j = 0; j < count; ++j)
-      basis_combination_fast_into(basis, whole[j].y, len, lanes[j].plus, lanes[j].weights,
-                                  lanes[j].out);
-    return;
-  }
-  // The groups of delta_groups.
-  const bool twelve = twelve_lanes();
-  while (count > 0) {
-    int w = 4;
-    std::size_t m = count;
-    if (twelve && count > 8 && count <= 12) {
-      w = 12;
-    } else if (count > 4) {
-      w = 8;
-      m = std::min<std::size_t>(count, 8);
-    }
-    residual_group(w, order, basis, len, lanes, m, scratch);
-    lanes += m;
-    count -= m;
-  }
 }
 
 void filter_signals_delta(const TransferFunction* const* g, const std::vector<double>* const* x,

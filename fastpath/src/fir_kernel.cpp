@@ -27,12 +27,11 @@ __attribute__((always_inline)) inline V8 load8(const double* p) {
 
 __attribute__((always_inline)) inline void store8(double* p, V8 v) { std::memcpy(p, &v, sizeof v); }
 
-// FIR f at output k in the scalar order (from 0.0, tap 0 up, taps with k - i >= 0 only); xs
-// points at sample k.
+// FIR f at output k in the scalar order (from 0.0, tap 0 up, taps with k - i >= 0 only).
 __attribute__((always_inline)) inline double fir_at(const double* c, std::size_t m,
                                                     const double* xs, std::size_t k) {
   double acc = 0.0;
-  for (std::size_t i = 0; i < m && i <= k; ++i) acc += c[i] * *(xs - i);
+  for (std::size_t i = 0; i < m && i <= k; ++i) acc += c[i] * xs[k - i];
   return acc;
 }
 
@@ -77,7 +76,7 @@ __attribute__((always_inline)) inline void apply_firs(const double* const* c, co
   for (std::size_t f = 0; f < count; ++f) taps = std::max(taps, m[f]);
   std::size_t k = 0;
   for (; k < head; ++k)
-    for (std::size_t f = 0; f < count; ++f) out[f][k] = fir_at(c[f], m[f], xs + k, k);
+    for (std::size_t f = 0; f < count; ++f) out[f][k] = fir_at(c[f], m[f], xs, k);
   V8 acc[NF > 0 ? NF : kMaxCombined][2];
   for (; k + kBlock <= n; k += kBlock) {
     firs_block<NF>(c, m, nf, taps, xs, k, acc);
@@ -87,7 +86,7 @@ __attribute__((always_inline)) inline void apply_firs(const double* const* c, co
     }
   }
   for (; k < n; ++k)
-    for (std::size_t f = 0; f < count; ++f) out[f][k] = fir_at(c[f], m[f], xs + k, k);
+    for (std::size_t f = 0; f < count; ++f) out[f][k] = fir_at(c[f], m[f], xs, k);
 }
 
 FFRIG_TARGET_CLONES
@@ -107,29 +106,26 @@ void apply_firs_raw(const double* const* c, const std::size_t* m, std::size_t nf
   }
 }
 
-// basis_combination_fast_into's kernel for nf FIRs c[f] of m[f] taps (nf <= kMaxCombined) on
-// outputs begin .. begin + n - 1: xs, a and out point at sample `begin` (xs also holds the
-// samples before it that the taps reach).
+// basis_combination_fast_into's kernel for nf FIRs c[f] of m[f] taps (nf <= kMaxCombined).
 template <std::size_t NF>
 __attribute__((always_inline)) inline void combine_firs(const double* const* c,
                                                         const std::size_t* m, std::size_t nf,
                                                         const double* w, const double* xs,
-                                                        std::size_t begin, std::size_t n,
-                                                        const double* a, double* out) {
+                                                        std::size_t n, const double* a,
+                                                        double* out) {
   const std::size_t count = NF > 0 ? NF : nf;
-  const std::size_t head = start_up(m, count, begin + n);
+  const std::size_t head = start_up(m, count, n);
   std::size_t taps = 0;
   for (std::size_t f = 0; f < count; ++f) taps = std::max(taps, m[f]);
   // One output: each FIR as apply_firs sums it, the products with w from 0.0 in basis order
   // (Eigen's gemv), then a[k] + that.
   const auto one = [&](std::size_t k) {
     double combined = 0.0;
-    for (std::size_t f = 0; f < count; ++f)
-      combined += fir_at(c[f], m[f], xs + k, begin + k) * w[f];
+    for (std::size_t f = 0; f < count; ++f) combined += fir_at(c[f], m[f], xs, k) * w[f];
     out[k] = a[k] + combined;
   };
   std::size_t k = 0;
-  for (; begin + k < head; ++k) one(k);
+  for (; k < head; ++k) one(k);
   V8 acc[NF > 0 ? NF : kMaxCombined][2];
   for (; k + kBlock <= n; k += kBlock) {
     firs_block<NF>(c, m, nf, taps, xs, k, acc);
@@ -146,19 +142,18 @@ __attribute__((always_inline)) inline void combine_firs(const double* const* c,
 
 FFRIG_TARGET_CLONES
 void combine_firs_raw(const double* const* c, const std::size_t* m, std::size_t nf, const double* w,
-                      const double* xs, std::size_t begin, std::size_t n, const double* a,
-                      double* out) {
+                      const double* xs, std::size_t n, const double* a, double* out) {
   switch (nf) {
     case 1:
-      return combine_firs<1>(c, m, nf, w, xs, begin, n, a, out);
+      return combine_firs<1>(c, m, nf, w, xs, n, a, out);
     case 2:
-      return combine_firs<2>(c, m, nf, w, xs, begin, n, a, out);
+      return combine_firs<2>(c, m, nf, w, xs, n, a, out);
     case 3:
-      return combine_firs<3>(c, m, nf, w, xs, begin, n, a, out);
+      return combine_firs<3>(c, m, nf, w, xs, n, a, out);
     case 4:
-      return combine_firs<4>(c, m, nf, w, xs, begin, n, a, out);
+      return combine_firs<4>(c, m, nf, w, xs, n, a, out);
     default:
-      return combine_firs<0>(c, m, nf, w, xs, begin, n, a, out);
+      return combine_firs<0>(c, m, nf, w, xs, n, a, out);
   }
 }
 
@@ -189,22 +184,7 @@ void basis_combination_fast_into(const Basis& basis, const double* x, std::size_
   const double* c[kMaxCombined];
   std::size_t m[kMaxCombined];
   taps_of(basis, c, m);
-  combine_firs_raw(c, m, nf, w, x, 0, n, a, out);
-}
-
-bool basis_combination_in_pieces(const Basis& basis) {
-  if (basis.size() > kMaxCombined) return false;
-  for (std::size_t f = 0; f < basis.size(); ++f)
-    if (basis[f].psi.size() > kMaxPieceHistory + 1) return false;
-  return true;
-}
-
-void basis_combination_piece(const Basis& basis, const double* x, std::size_t begin, std::size_t n,
-                             const double* a, const double* w, double* out) {
-  const double* c[kMaxCombined];
-  std::size_t m[kMaxCombined];
-  taps_of(basis, c, m);
-  combine_firs_raw(c, m, basis.size(), w, x, begin, n, a, out);
+  combine_firs_raw(c, m, nf, w, x, n, a, out);
 }
 
 void basis_applied_fast_into(const Basis& basis, const double* x, std::size_t n,

@@ -12,7 +12,6 @@
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
-#include "ffrig/fir_kernel.hpp"
 #include "test_helpers.hpp"
 
 namespace ffrig {
@@ -126,50 +125,6 @@ TEST(DeltaLanes, RejectsOrdersBeyondTheTable) {
   double c[2] = {1.0, 0.0};
   EXPECT_THROW(delta_filter(0, c, c, c, c, 1), ConfigError);
   EXPECT_THROW(delta_filter_lanes(max_delta_kernel_order() + 1, 1, nullptr, 0), ConfigError);
-}
-
-TEST(ResidualLanes, EveryLaneIsTheFilterThenTheCombinationBitForBit) {
-  // h x = plus + Psi (g x) w in pieces (residual_filter_lanes) against the whole g x and
-  // basis_combination_fast_into: the paper's basis and one of 64 taps (the most a piece's
-  // history holds), lengths around the pieces of 256 samples and shorter than the taps; 65
-  // taps take the whole-signal path.
-  const Basis paper({difference_basis("a", 2, 1e-3), difference_basis("s", 4, 1e-3)});
-  std::vector<BasisFunction> functions = paper.functions();
-  functions.push_back({"f64", Polynomial(test::noise(64, 64))});
-  const Basis wide(functions);
-  std::vector<BasisFunction> longer = paper.functions();
-  longer.push_back({"f65", Polynomial(test::noise(65, 65))});
-  const Basis too_long(longer);
-  for (const Basis* basis : {&paper, &wide, &too_long})
-    for (int order : {1, 7, max_delta_kernel_order()})
-      for (std::size_t len : {1u, 2u, 40u, 255u, 256u, 257u, 600u, 1003u})
-        for (std::size_t count : {1u, 3u, 4u, 8u, 12u, 13u}) {
-          std::vector<std::vector<double>> b(count), a(count), x(count), plus(count), w(count),
-              out(count);
-          std::vector<ResidualLane> lanes(count);
-          for (std::size_t j = 0; j < count; ++j) {
-            ASSERT_EQ(delta_coefficients(random_stable(order, 10 * order + j), b[j], a[j]), order);
-            x[j] = test::noise(len, 3 * j + len);
-            plus[j] = test::noise(len, 5 * j + len + 1);
-            w[j] = test::noise(basis->size(), j + 2);
-            out[j].assign(len, -1.0);
-            lanes[j] = {{b[j].data(), a[j].data(), x[j].data(), nullptr},
-                        plus[j].data(),
-                        w[j].data(),
-                        out[j].data()};
-          }
-          residual_filter_lanes(order, *basis, len, lanes.data(), count);
-          for (std::size_t j = 0; j < count; ++j) {
-            std::vector<double> y(len), alone(len);
-            delta_filter(order, b[j].data(), a[j].data(), x[j].data(), y.data(), len);
-            basis_combination_fast_into(*basis, y.data(), len, plus[j].data(), w[j].data(),
-                                        alone.data());
-            EXPECT_EQ(std::memcmp(alone.data(), out[j].data(), len * sizeof(double)), 0)
-                << basis->size() << " functions, order " << order << ", len " << len << ", lane "
-                << j << " of " << count;
-          }
-        }
-  EXPECT_THROW(residual_filter_lanes(0, paper, 10, nullptr, 0), ConfigError);
 }
 
 }  // namespace

@@ -6,7 +6,6 @@
 #include <cstddef>
 #include <vector>
 
-#include "ffrig/basis.hpp"
 #include "ffrig/filter.hpp"
 #include "ffrig/transfer_function.hpp"
 
@@ -24,22 +23,6 @@ struct DeltaLane {
 /// or SSE2, chosen at run time); lane i gives delta_filter's bits for lane i alone, whatever the
 /// other lanes and the CPU. @throws ConfigError unless 1 <= order <= max_delta_kernel_order().
 void delta_filter_lanes(int order, std::size_t len, const DeltaLane* lanes, std::size_t count);
-
-/// One signal of residual_filter_lanes: out = plus + Psi (g x) w, g given by its delta
-/// coefficients as in DeltaLane (filter.y is not used).
-struct ResidualLane {
-  DeltaLane filter;
-  const double* plus = nullptr;     // len samples
-  const double* weights = nullptr;  // one per basis function
-  double* out = nullptr;            // len samples
-};
-/// The covariance's residual filter h x = L x + Psi delta (g L x) on `count` signals of the same
-/// order and length: bit for bit delta_filter_lanes (y = g x) followed by
-/// basis_combination_fast_into(basis, y, len, plus, weights, out) for each, without the
-/// len-sample y: the lanes run in pieces of a few hundred samples that stay in the L1 cache.
-/// @throws ConfigError unless 1 <= order <= max_delta_kernel_order().
-void residual_filter_lanes(int order, const Basis& basis, std::size_t len,
-                           const ResidualLane* lanes, std::size_t count);
 
 /// filter_signal_delta_into for several independent signals at once: out[i] = g[i] x[i], each
 /// bit for bit what filter_signal_delta_into gives for it alone. Jobs of the same order and

@@ -22,15 +22,4 @@ void basis_applied_fast_into(const Basis& basis, const double* x, std::size_t n,
 void basis_combination_fast_into(const Basis& basis, const double* x, std::size_t n,
                                  const double* a, const double* w, double* out);
 
-/// The most samples before a piece that basis_combination_piece reads (taps - 1).
-constexpr std::size_t kMaxPieceHistory = 63;
-/// Whether basis_combination_piece takes this basis: at most 16 functions of at most
-/// kMaxPieceHistory + 1 taps.
-bool basis_combination_in_pieces(const Basis& basis);
-/// Outputs begin .. begin + n - 1 of basis_combination_fast_into on a signal of more than one
-/// sample, bit for bit: x, a and out point at sample `begin`, and x holds the min(begin, taps -
-/// 1) samples before it as well. Requires basis_combination_in_pieces(basis).
-void basis_combination_piece(const Basis& basis, const double* x, std::size_t begin, std::size_t n,
-                             const double* a, const double* w, double* out);
-
 }  // namespace ffrig
