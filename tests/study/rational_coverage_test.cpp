@@ -25,22 +25,13 @@
 #include "ffrig/config_file.hpp"
 #include "ffrig/study/monte_carlo.hpp"
 #include "ffrig/study/statistics.hpp"
+#include "normal_quantile.hpp"
 
 namespace ffrig::study {
 namespace {
 
 constexpr int kRealizations = 1000;
 constexpr int kUpdates = 4;
-
-// z with P(|N(0, 1)| > z) = tail, by bisection on erfc.
-double two_sided_z(double tail) {
-  double lo = 0.0, hi = 40.0;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (std::erfc(mid / std::sqrt(2.0)) > tail ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
 
 TEST(RationalStudyOnTheExample, CoverageAndTableIAtEveryUpdate) {
   const RigConfig rig =
@@ -72,7 +63,7 @@ TEST(RationalStudyOnTheExample, CoverageAndTableIAtEveryUpdate) {
   for (const MethodStats& ms : summary.methods)
     for (int k = 1; k <= kUpdates; ++k)
       if (ms.iterations[static_cast<std::size_t>(k)].theory_std) with_theory += std::size_t(n);
-  const double z = two_sided_z(0.01 / static_cast<double>(with_theory));
+  const double z = test::two_sided_z(0.01 / static_cast<double>(with_theory));
   // m2, prop and opt at 4 updates and m1 at its first: 65 cases, z = 3.79.
   EXPECT_GE(with_theory, 65u) << "Table I went missing";
   for (const MethodStats& ms : summary.methods) {

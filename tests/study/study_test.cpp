@@ -17,25 +17,17 @@
 #include "ffrig/study/monte_carlo.hpp"
 #include "ffrig/study/outputs.hpp"
 #include "ffrig/study/statistics.hpp"
+#include "normal_quantile.hpp"
 
 namespace ffrig::study {
 namespace {
 
 constexpr double kFamilyAlpha = 1e-3;
 
-// Upper alpha/2 quantile of N(0, 1) by bisection on erfc (two-sided alpha).
-double z_quantile(double alpha) {
-  double lo = 0.0, hi = 40.0;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (std::erfc(mid / std::sqrt(2.0)) > alpha ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-// The same for Student's t with nu degrees of freedom (Cornish-Fisher expansion; bias_z is a t
-// statistic because its std is estimated from the same m realizations).
+// The two-sided quantile of Student's t with nu degrees of freedom (Cornish-Fisher expansion;
+// bias_z is a t statistic because its std is estimated from the same m realizations).
 double t_quantile(double alpha, double nu) {
-  const double z = z_quantile(alpha);
+  const double z = test::two_sided_z(alpha);
   return z + (z * z * z + z) / (4 * nu) +
          (5 * std::pow(z, 5) + 16 * z * z * z + 3 * z) / (96 * nu * nu);
 }
@@ -89,7 +81,7 @@ TEST_F(ReducedStudy, Method1AndProposedAreUnbiased) {
 
 TEST_F(ReducedStudy, MonteCarloSpreadMatchesTableI) {
   const int checks = 3 * 2 * 3;
-  const double limit = z_quantile(kFamilyAlpha / checks) * rel_se_std;
+  const double limit = test::two_sided_z(kFamilyAlpha / checks) * rel_se_std;
   for (Method m : {Method::kMethod1, Method::kProposed, Method::kOptimal})
     for (const IterationStats* it : converged(m))
       for (Eigen::Index i : {kA, kS}) {
@@ -103,7 +95,7 @@ TEST_F(ReducedStudy, MonteCarloSpreadMatchesTableI) {
 // Ratios of two Monte Carlo stds: bounded as if independent (the methods share the noise, so
 // the true sampling error of the ratio is smaller; this bound is conservative).
 double ratio_limit(int checks) {
-  return z_quantile(kFamilyAlpha / checks) * std::sqrt(2.0) / std::sqrt(2.0 * (40 - 1));
+  return test::two_sided_z(kFamilyAlpha / checks) * std::sqrt(2.0) / std::sqrt(2.0 * (40 - 1));
 }
 
 TEST_F(ReducedStudy, ThetaASpreadIsComparableAndThetaSSpreadClearlySmallerForProposed) {
@@ -128,7 +120,7 @@ TEST_F(ReducedStudy, ProposedIsWithinSamplingErrorOfOptimal) {
   const auto prop = converged(Method::kProposed);
   const auto opt = converged(Method::kOptimal);
   const int checks = 2 * 2 * 3;
-  const double z = z_quantile(kFamilyAlpha / checks);
+  const double z = test::two_sided_z(kFamilyAlpha / checks);
   for (std::size_t k = 0; k < prop.size(); ++k)
     for (Eigen::Index i : {kA, kS}) {
       EXPECT_LT(std::abs(std::log(prop[k]->std[i] / opt[k]->std[i])), ratio_limit(checks));
@@ -141,7 +133,7 @@ TEST_F(ReducedStudy, ProposedIsWithinSamplingErrorOfOptimal) {
 TEST_F(ReducedStudy, DataBasedIntervalsCoverAtEveryUpdate) {
   const int checks = 3 * 2 * 3;
   const double limit =
-      z_quantile(kFamilyAlpha / checks) * std::sqrt(0.95 * 0.05 / static_cast<double>(kM));
+      test::two_sided_z(kFamilyAlpha / checks) * std::sqrt(0.95 * 0.05 / static_cast<double>(kM));
   for (Method m : {Method::kMethod1, Method::kProposed, Method::kOptimal})
     for (const IterationStats* it : converged(m))
       for (Eigen::Index i : {kA, kS})
