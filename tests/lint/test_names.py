@@ -22,6 +22,8 @@ ALLOWED = {
         "tests/unit/mimo_pieces_test.cpp (the axis controllers and the plant == MimoLoop)",
     "core/src/mimo_plant.cpp":
         "tests/unit/mimo_pieces_test.cpp (the axis controllers and the plant == MimoLoop)",
+    "core/src/second_task_noise.cpp":
+        "tests/unit/theory_test.cpp and rational_covariance_test.cpp (m2's Table I, both bases)",
     "core/src/extended_delta.cpp":
         "tests/unit/rational_exactness_test.cpp (the regressor's columns, and the rig loop's "
         "delta-operator plant and Cff, against a quad loop)",
