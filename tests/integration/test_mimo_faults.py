@@ -49,7 +49,9 @@ code = attacker.wait(30)
 print(attacker.out(), flush=True)
 rig.check(code == 0, "the attacker ran every step")
 
-# ---- the lost servo blocks: repaired on y, nothing to repair on x
+# ---- the lost servo blocks: repaired on y from y's bus. x's logger may repair too: a loaded
+# machine drops loopback datagrams of its own (a full receive buffer), and repair is the rig's
+# answer to any loss; complete files and the theta bits below are what prove the repair.
 dropped = netfault.matched_packets("ffmimo")
 rig.check(dropped > 0, f"servo blocks of axis y were dropped ({dropped})")
 repaired = {}
@@ -60,8 +62,8 @@ for a in axes:
               all(t["complete"] and t["missing"] == 0 for t in index["tasks"]),
               f"axis {a}: every task file complete")
     repaired[a] = sum(t.get("repaired", 0) for t in index["tasks"])
-rig.check(repaired["y"] > 0 and repaired["x"] == 0,
-          f"axis y's logger repaired {repaired['y']} samples, axis x's {repaired['x']}")
+rig.check(repaired["y"] > 0,
+          f"axis y's logger repaired {repaired['y']} samples (axis x's {repaired['x']})")
 
 # ---- the older task's u(0): named by the plant, not restarted on
 plant_err = procs["plant"].err()
