@@ -150,11 +150,17 @@ double finite_probe(const double* v, std::size_t n) {
 // out[k] = x[n - 1 - k], eight samples a vector (a copy: any width, the same bits).
 FFRIG_TARGET_CLONES
 void reversed_copy(const double* x, std::size_t n, double* out) {
-  typedef long long I8 __attribute__((vector_size(64)));
-  const I8 backwards = {7, 6, 5, 4, 3, 2, 1, 0};
   std::size_t k = 0;
   for (; k + 8 <= n; k += 8) {
-    const V8 v = __builtin_shuffle(load8(x + n - 8 - k), backwards);
+    const V8 w = load8(x + n - 8 - k);
+    // The lanes reversed: GCC's generic shuffle; clang (the sanitizer builds) spells it with the
+    // indices as arguments.
+#if defined(__clang__)
+    const V8 v = __builtin_shufflevector(w, w, 7, 6, 5, 4, 3, 2, 1, 0);
+#else
+    typedef long long I8 __attribute__((vector_size(64)));
+    const V8 v = __builtin_shuffle(w, I8{7, 6, 5, 4, 3, 2, 1, 0});
+#endif
     std::memcpy(out + k, &v, sizeof v);
   }
   for (; k < n; ++k) out[k] = x[n - 1 - k];
