@@ -114,6 +114,15 @@ def finish(work, procs, controllers, tasks, timeout=240):
     return summaries
 
 
+def axis_indexes(work, axes):
+    """{axis: its logger's index.json}: the session folder holds a folder per axis."""
+    indexes = {}
+    for a in axes:
+        with open(os.path.join(work.file("log"), a, "index.json")) as f:
+            indexes[a] = json.load(f)
+    return indexes
+
+
 def check_thetas(expected, summaries):
     """Every task's theta and the final theta of the axes (their rows stacked) == ffrig-session's,
     bit for bit, and each axis's guard applied what the engine's applied."""
@@ -157,11 +166,10 @@ def check_verdict(work, config, expected, summaries):
 
 def check_rig_equals_session(expected, summaries, indexes, tasks):
     """The rig's session (each axis's controller summary and logger index, {axis: ...}) held to
-    ffrig-session's record `expected`: every axis complete, every task's theta and the final
-    theta (the axes' rows stacked) bit for bit, each axis's guard applying what the engine's
-    applies (at least 2 updates), every task file complete, no heap call in any loop."""
-    for a, s in summaries.items():
-        rig.check(s["complete"] and len(s["tasks"]) == tasks, f"axis {a}: complete, {tasks} tasks")
+    ffrig-session's record `expected`: every task's theta and the final theta (the axes' rows
+    stacked) bit for bit, each axis's guard applying what the engine's applies (at least 2
+    updates), every task file complete, no heap call in any loop. `summaries` are finish()'s,
+    which has checked that every axis completed its tasks."""
     check_thetas(expected, summaries)
     updates = applied_per_axis(expected)
     for a, s in summaries.items():

@@ -55,9 +55,9 @@ rig.check(code == 0, "the attacker ran every step")
 dropped = netfault.matched_packets("ffmimo")
 rig.check(dropped > 0, f"servo blocks of axis y were dropped ({dropped})")
 repaired = {}
+indexes = mimo_session.axis_indexes(work, axes)
 for a in axes:
-    with open(os.path.join(work.file("log"), a, "index.json")) as f:
-        index = json.load(f)
+    index = indexes[a]
     rig.check(len(index["tasks"]) == TASKS and
               all(t["complete"] and t["missing"] == 0 for t in index["tasks"]),
               f"axis {a}: every task file complete")

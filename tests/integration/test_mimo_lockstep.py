@@ -11,7 +11,6 @@ tests/gantry/gantry3.toml), the task count, `lockstep` or `realtime` (lateness i
 axis and only counted: the same bits), then `uncoupled` for [tuning] coupling = false (the
 diagonal entries converge away from theta0: session.json's verdict is still the stop rule's)
 and/or `live` for ffrig-tuner --live (each axis's task assembled from its bus's servo samples)."""
-import json
 import os
 import sys
 
@@ -32,10 +31,7 @@ rig.check(len(expected["tasks"]) == tasks, f"ffrig-session ran {tasks} tasks")
 procs = mimo_session.start_stage(work, config, axes, tuner)
 controllers = {a: mimo_session.start_controller(work, config, a) for a in axes}
 summaries = mimo_session.finish(work, procs, controllers, tasks)
-indexes = {}
-for a in axes:
-    with open(os.path.join(work.file("log"), a, "index.json")) as f:
-        indexes[a] = json.load(f)
+indexes = mimo_session.axis_indexes(work, axes)
 mimo_session.check_rig_equals_session(expected, summaries, indexes, tasks)
 for a in axes:
     late = [t["overruns"] for t in summaries[a]["tasks"]]
