@@ -36,8 +36,8 @@ int run_multi_axis(const ProcessOptions& options) {
     buses.push_back({rig.name(a), &processes.back()->bus, &processes.back()->heartbeat});
   }
   MimoPlantNode node(MimoPlant(*rig.model.true_plant, rig.model.feedback, rig.noise, rig.seed),
-                     buses, static_cast<std::uint64_t>(ps.realization),
-                     static_cast<std::int64_t>(rig.samples), processes[0]->auth, rig.process.lcm);
+                     buses, ps, static_cast<std::int64_t>(rig.samples), processes[0]->auth,
+                     rig.process.lcm);
   for (auto& p : processes) {
     p->heartbeat.set_state(state::kIdle);
     p->heartbeat.start();

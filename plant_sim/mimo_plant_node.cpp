@@ -5,16 +5,19 @@
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <ctime>
 #include <memory>
+#include <thread>
 
 #include "ffrig/errors.hpp"
 
 #include "ffrig/rig/clocks.hpp"
 #include "ffrig/rig/kill_point.hpp"
 #include "ffrig/rig/shutdown.hpp"
+#include "plant_faults.hpp"
 
 namespace ffrig::rig {
 
@@ -38,6 +41,7 @@ struct MimoPlantNode::Impl {
     Verifier verifier;
     Impl* node = nullptr;
     std::size_t index = 0;
+    bool faulty = false;       // the fault points act on this axis ([plant_sim] fault_axes)
     bool has_u = false;        // u(next_k) of this axis is in
     std::int64_t u_utime = 0;  // of that u
     void on_input_thunk(const lcm::ReceiveBuffer* rb, const std::string&) noexcept {
@@ -54,17 +58,31 @@ struct MimoPlantNode::Impl {
     std::array<std::uint8_t, 128 + kTrailerBytes> buffer{};
   };
 
-  Impl(MimoPlant p, const std::vector<PlantAxisBus>& buses, std::uint64_t r, std::int64_t n,
-       const AuthSettings& auth, const LcmSettings& lcm)
-      : plant(std::move(p)), realization(r), samples(n) {
+  Impl(MimoPlant p, const std::vector<PlantAxisBus>& buses, const PlantSimSettings& ps,
+       std::int64_t n, const AuthSettings& auth, const LcmSettings& lcm)
+      : plant(std::move(p)),
+        realization(static_cast<std::uint64_t>(ps.realization)),
+        samples(n),
+        faults(ps) {
     if (buses.size() != plant.axes())
       throw ConfigError(
           fmt::format("{} axis buses for a {}-axis plant", buses.size(), plant.axes()));
+    for (const std::string& name : ps.fault_axes)
+      if (std::none_of(buses.begin(), buses.end(),
+                       [&](const PlantAxisBus& b) { return b.name == name; })) {
+        std::string names;
+        for (const PlantAxisBus& b : buses) names += (names.empty() ? "" : ", ") + b.name;
+        throw ConfigError(fmt::format(
+            "[plant_sim] fault_axes: \"{}\" is not an axis of this stage (its axes: {})", name,
+            names));
+      }
     for (const PlantAxisBus& b : buses) {
       axes.push_back(std::make_unique<Axis>(b, auth, lcm));
       Axis& a = *axes.back();
       a.node = this;
       a.index = axes.size() - 1;
+      a.faulty = ps.fault_axes.empty() || std::find(ps.fault_axes.begin(), ps.fault_axes.end(),
+                                                    b.name) != ps.fault_axes.end();
       lcm::Subscription* s = a.in->subscribe(channel::kPlantInput, &Axis::on_input_thunk, &a);
       s->setQueueCapacity(static_cast<int>(lcm.queue_capacity));
       fds.push_back({a.in->getFileno(), POLLIN, 0});
@@ -110,6 +128,11 @@ struct MimoPlantNode::Impl {
                                 : "u of task {} at k = {} ahead of the plant: not stepped over");
       return;
     }
+    // Fault injection: the first send of this axis's u(k) lost on the way.
+    if (axis.faulty && m.resend == 0 && !axis.has_u && faults.lose_u(task, next_k)) {
+      injected(axis, next_k, "lost its first u(k)", "lose_u_at");
+      return;
+    }
     // u(next_k) of this axis (a resend before the step only refreshes its utime).
     u[axis.index] = m.u;
     axis.u_utime = m.utime;
@@ -130,7 +153,15 @@ struct MimoPlantNode::Impl {
     for (std::size_t i = 0; i < axes.size(); ++i) {
       Axis& a = *axes[(first + i) % axes.size()];
       a.has_u = false;
-      answer(a, a.u_utime, 0);
+      // Fault injection: this axis's answer delayed (every answer after it too), or its y lost.
+      if (a.faulty && faults.stall(task, next_k - 1)) {
+        injected(a, next_k - 1, "delayed its answer to u(k)", "stall_at");
+        std::this_thread::sleep_for(faults.stall_time());
+      }
+      if (a.faulty && faults.lose_y(task, next_k - 1))
+        injected(a, next_k - 1, "lost its y(k)", "lose_y_at");
+      else
+        answer(a, a.u_utime, 0);
       // The task's last sample answered: idle until the next task (a repeat is still answered).
       if (next_k == samples) a.heartbeat->set_state(state::kIdle);
     }
@@ -162,6 +193,13 @@ struct MimoPlantNode::Impl {
                                   static_cast<std::size_t>(n), axis.buffer.size());
   }
 
+  // A fault injected for a test, named where it acted (test-only: the keys are empty in a lab).
+  void injected(const Axis& axis, std::int64_t k, const char* what, const char* key) {
+    fmt::print(stderr,
+               "ffrig-plant: axis {}: fault injected at task {}, k = {}: {} ([plant_sim] {})\n",
+               axis.name, task, k, what, key);
+  }
+
   // `what` is a format string of (task, k); printed for the first 10 only (it allocates).
   void ignore(const Axis& axis, const char* what) {
     ++ignored;
@@ -182,13 +220,14 @@ struct MimoPlantNode::Impl {
   std::int64_t task = -1, next_k = 0, ignored = 0;
   std::int64_t step_utime = 0;  // [us] when the plant stepped the sample last answered
   std::size_t arrived = 0;      // axes whose u(next_k) is in
+  PlantFaults faults;
   KillPoint kill_point{"ffrig-plant"};
 };
 
 MimoPlantNode::MimoPlantNode(MimoPlant plant, std::vector<PlantAxisBus> axes,
-                             std::uint64_t realization, std::int64_t samples,
+                             const PlantSimSettings& plant_sim, std::int64_t samples,
                              const AuthSettings& auth, const LcmSettings& lcm)
-    : impl_(std::make_unique<Impl>(std::move(plant), axes, realization, samples, auth, lcm)) {}
+    : impl_(std::make_unique<Impl>(std::move(plant), axes, plant_sim, samples, auth, lcm)) {}
 MimoPlantNode::~MimoPlantNode() = default;
 
 bool MimoPlantNode::serve_until_shutdown() {

@@ -8,6 +8,11 @@
 // after the step is answered again without stepping (repeated = 1); an old u, one ahead of the
 // plant, or a task that did not start at k = 0 is counted and not answered. Each axis's bus has
 // its own verifier (authentication, bounds) and signer. Allocation-free per message.
+// The fault points of the one-axis plant ([plant_sim] lose_u_at, stall_at, lose_y_at in the tasks
+// of fault_tasks, plant_faults.hpp) act per axis, on the axes of fault_axes (every axis if empty):
+// a first u(k) of such an axis lost, its first answer delayed (the plant's thread sleeps: every
+// axis answered after it waits too), its first y(k) lost; each injected fault is named on stderr
+// (axis, task, k) so that a test can check it happened where it was asked for.
 #pragma once
 
 #include <memory>
@@ -32,8 +37,10 @@ struct PlantAxisBus {
 class MimoPlantNode {
  public:
   /// Subscribes to FFRIG_PLANT_U on every axis's bus (its own port); y goes out on each axis's
-  /// FFRIG_PLANT_Y. `samples` is N of a task (after the last the plant is idle).
-  MimoPlantNode(MimoPlant plant, std::vector<PlantAxisBus> axes, std::uint64_t realization,
+  /// FFRIG_PLANT_Y. `samples` is N of a task (after the last the plant is idle); `plant_sim`
+  /// gives the noise realization and the fault points.
+  /// @throws ConfigError for a fault_axes entry that names no axis.
+  MimoPlantNode(MimoPlant plant, std::vector<PlantAxisBus> axes, const PlantSimSettings& plant_sim,
                 std::int64_t samples, const AuthSettings& auth, const LcmSettings& lcm);
   ~MimoPlantNode();
   MimoPlantNode(const MimoPlantNode&) = delete;

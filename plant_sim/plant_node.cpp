@@ -18,6 +18,7 @@
 #include <array>
 #include <thread>
 
+#include "ffrig/errors.hpp"
 #include "ffrig/plant.hpp"
 #include "ffrig/rig/auth.hpp"
 #include "ffrig/rig/bus.hpp"
@@ -26,6 +27,7 @@
 #include "ffrig/rig/kill_point.hpp"
 #include "ffrig/rig/realtime.hpp"
 #include "ffrig/rig/settings.hpp"
+#include "plant_faults.hpp"
 
 namespace ffrig::rig {
 namespace {
@@ -43,12 +45,11 @@ class PlantNodeImpl {
                extended_plant(config.rig)),
         realization_(static_cast<std::uint64_t>(config.process.plant_sim.realization)),
         samples_(static_cast<std::int64_t>(config.rig.samples)),
-        stall_at_(config.process.plant_sim.stall_at),
-        lose_u_at_(config.process.plant_sim.lose_u_at),
-        lose_y_at_(config.process.plant_sim.lose_y_at),
-        stall_(std::chrono::microseconds(
-            static_cast<std::int64_t>(config.process.plant_sim.stall_ms * 1000.0))) {
-    for (auto* v : {&stall_at_, &lose_u_at_, &lose_y_at_}) std::sort(v->begin(), v->end());
+        faults_(config.process.plant_sim) {
+    if (!config.process.plant_sim.fault_axes.empty())
+      throw ConfigError(config.path +
+                        ": [plant_sim] fault_axes names axes of a multi-axis stage; this stage "
+                        "has one axis (leave it out)");
     lcm::Subscription* s = in.subscribe(channel::kPlantInput, &PlantNodeImpl::on_input, this);
     s->setQueueCapacity(static_cast<int>(config.process.lcm.queue_capacity));
   }
@@ -97,18 +98,18 @@ class PlantNodeImpl {
                              : "u of task {} at k = {} ahead of the plant: not stepped over");
       return;
     } else {
-      // Fault injection ([plant_sim] lose_u_at, stall_at, lose_y_at): a first send of u(k)
-      // lost on the way, an answer delayed, a y(k) lost on the way.
-      if (in_.resend == 0 && listed(lose_u_at_, in_.k)) return;
+      // Fault injection ([plant_sim] lose_u_at, stall_at, lose_y_at in fault_tasks): a first
+      // send of u(k) lost on the way, an answer delayed, a y(k) lost on the way.
+      if (in_.resend == 0 && faults_.lose_u(in_.task, in_.k)) return;
       kill_point_.at(in_.task, in_.k);  // test-only (kill_point.hpp): dies before answering
-      if (listed(stall_at_, in_.k)) std::this_thread::sleep_for(stall_);
+      if (faults_.stall(in_.task, in_.k)) std::this_thread::sleep_for(faults_.stall_time());
       out_.y = plant_.respond(in_.u);
       out_.repeated = 0;
       next_k_ = in_.k + 1;
       // The task's last sample answered: idle until the next task (a finished session's plant
       // is not "running task", issue 29); a repeat of this u is still answered.
       if (next_k_ == samples_) heartbeat_.set_state(state::kIdle);
-      if (listed(lose_y_at_, in_.k)) return;
+      if (faults_.lose_y(in_.task, in_.k)) return;
     }
     out_.task = in_.task;
     out_.k = in_.k;
@@ -128,9 +129,6 @@ class PlantNodeImpl {
                  "ffrig-plant: ignored {} (the plant stands at k = {} of task {}); {} so far\n",
                  fmt::format(fmt::runtime(what), in_.task, in_.k), next_k_, task_, ignored_);
   }
-  static bool listed(const std::vector<std::int64_t>& sorted, std::int64_t k) {
-    return std::binary_search(sorted.begin(), sorted.end(), k);
-  }
 
   lcm::LCM& lcm_;  // y goes out here
   Heartbeat& heartbeat_;
@@ -145,8 +143,7 @@ class PlantNodeImpl {
   std::int64_t task_ = -1;
   std::int64_t next_k_ = 0;
   std::int64_t ignored_ = 0;
-  std::vector<std::int64_t> stall_at_, lose_u_at_, lose_y_at_;
-  std::chrono::microseconds stall_;
+  PlantFaults faults_;
   KillPoint kill_point_{"ffrig-plant"};
 };
 

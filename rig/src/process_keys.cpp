@@ -44,13 +44,15 @@ constexpr std::int64_t kMaxCount = std::int64_t{1} << 27;
    FFRIG_INTEGER(section, cpu, -1, 4095)}
 // clang-format on
 
-// [plant_sim]'s fault injection: sample indices k >= 0, the same k in every task.
-void read_sample_indices(TomlSection& plant, const char* key, std::vector<std::int64_t>& out) {
+// [plant_sim]'s fault injection: sample indices k >= 0 (the same k in every task of
+// fault_tasks), or task ids >= 0 (`what`).
+void read_sample_indices(TomlSection& plant, const char* key, std::vector<std::int64_t>& out,
+                         const char* what = "a sample index k") {
   std::vector<double> ks;
   if (!plant.numbers(key, ks)) return;
   for (double k : ks) {
     if (!(k >= 0 && k < 1e12 && k == std::floor(k)))
-      plant.fail(*plant.get(key), fmt::format("{}: {} is not a sample index k >= 0", key, k));
+      plant.fail(*plant.get(key), fmt::format("{}: {} is not {} >= 0", key, k, what));
     out.push_back(static_cast<std::int64_t>(k));
   }
 }
@@ -228,6 +230,19 @@ std::vector<ProcessSectionInfo> build_sections() {
             FFRIG_SAMPLES(lose_y_at)},
            {"stall_ms", "number", "ms", "the stall of stall_at",
             FFRIG_NUMBER(plant_sim, stall_ms, 0.0, 10000.0)},
+           {"fault_tasks", "array of integers", "",
+            "tests: the task ids stall_at, lose_u_at and lose_y_at act in (empty: every task)",
+            [](TomlSection& s, ProcessSettings& p) {
+              read_sample_indices(s, "fault_tasks", p.plant_sim.fault_tasks, "a task id");
+            },
+            [](const ProcessSettings& p) -> Json { return p.plant_sim.fault_tasks; }},
+           {"fault_axes", "array of strings", "",
+            "tests, a multi-axis stage: the axes whose u and y the fault points act on (empty: "
+            "every axis)",
+            [](TomlSection& s, ProcessSettings& p) {
+              s.strings("fault_axes", p.plant_sim.fault_axes);
+            },
+            [](const ProcessSettings& p) -> Json { return p.plant_sim.fault_axes; }},
        }},
   };
 }

@@ -45,6 +45,10 @@ ffrig_integration_test(mimo_realtime_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py examples/gantry/gantry.toml 3 realtime)
 # Faults and attacks on axis y's bus (lost servo blocks, an older task's u(0), forged thetas).
 ffrig_integration_test(mimo_faults_one_axis "integration;slow" 300 test_mimo_faults.py)
+foreach(clock lockstep realtime)
+  ffrig_integration_test(mimo_plant_faults_${clock} "integration;slow" 300
+                         test_mimo_plant_faults.py ${clock})
+endforeach()
 # A controller of one axis, or the plant, killed mid-task and restarted: the stated outcome.
 foreach(case controller plant)
   ffrig_integration_test(mimo_restart_${case} "integration;slow" 300 test_mimo_restart.py ${case})

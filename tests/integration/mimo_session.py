@@ -45,10 +45,11 @@ def stack(record, rows):
     return " ".join(rows[a][i] for a, i in stacked_order(record))
 
 
-def stage_config(work, source, tasks, clock="lockstep", tuning="", controller=""):
+def stage_config(work, source, tasks, clock="lockstep", tuning="", controller="", extra=""):
     """The multi-axis config at `source` (relative to the source tree) with `tasks` tasks, the
     test's key and session id, `clock`, the logger's folder work/log; `tuning` lines go into its
-    [tuning] table, `controller` lines into [controller]. Returns (config path, axis names)."""
+    [tuning] table, `controller` lines into [controller], `extra` (tables) at the end. Returns
+    (config path, axis names)."""
     with open(os.path.join(rig.SOURCE, source)) as f:
         text = f.read()
     axes = re.findall(r'^\[\[axes\]\]\s*\nname\s*=\s*"([A-Za-z0-9_]+)"', text, re.M)
@@ -69,7 +70,7 @@ clock = "{clock}"
 
 [logger]
 dir = "{work.file('log')}"
-""")
+{extra}""")
     return config, axes
 
 

@@ -41,6 +41,18 @@ TEST(ProcessKeys, TheReferenceHasARowPerKeyAndTheLoaderReadsThem) {
       "[controller]\nclock = \"realtime\"\n[plant_sim]\nlose_y_at = [7]\n", "t.toml");
   EXPECT_EQ(rig::process_values(p)["controller"]["clock"], "realtime");
   EXPECT_EQ(p.plant_sim.lose_y_at, (std::vector<std::int64_t>{7}));
+  const rig::ProcessSettings f = rig::parse_process_settings(
+      "[plant_sim]\nfault_tasks = [2, 0]\nfault_axes = [\"y\"]\n", "t.toml");
+  EXPECT_EQ(f.plant_sim.fault_tasks, (std::vector<std::int64_t>{2, 0}));
+  EXPECT_EQ(f.plant_sim.fault_axes, (std::vector<std::string>{"y"}));
+  try {
+    rig::parse_process_settings("[plant_sim]\nfault_tasks = [1.5]\n", "t.toml");
+    ADD_FAILURE() << "fault_tasks = [1.5]";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("fault_tasks: 1.5 is not a task id >= 0"),
+              std::string::npos)
+        << e.what();
+  }
   for (const char* bad : {"[controller]\nmax_overruns = 3\n", "[tuner]\nvrify_checksum = 1\n",
                           "[logger]\nrealtime_priority = 90\n"}) {
     try {

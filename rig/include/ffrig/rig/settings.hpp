@@ -103,6 +103,11 @@ struct PlantSimSettings {
   /// of u(k) is lost (lose_u_at: not stepped, not answered); the first y(k) is lost (lose_y_at).
   std::vector<std::int64_t> stall_at, lose_u_at, lose_y_at;
   double stall_ms = 0.0;  ///< [ms]
+  /// The task ids the fault points act in (empty: every task).
+  std::vector<std::int64_t> fault_tasks;
+  /// A multi-axis stage: the axes (by name) whose u and y the fault points act on (empty: every
+  /// axis); a one-axis plant refuses a non-empty list.
+  std::vector<std::string> fault_axes;
 };
 
 struct ProcessSettings {
