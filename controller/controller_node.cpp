@@ -63,8 +63,8 @@ ControllerNode::ControllerNode(const LoadedConfig& config, std::unique_ptr<RigBu
   summary_.frozen = config_.process.controller.frozen;
   lcm::LCM& control = bus_.control();
   const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
-  subscribe_c<TaskLoop, &TaskLoop::on_output>(bus_.of(channel::kPlantOutput), channel::kPlantOutput,
-                                              &loop_, capacity);
+  // y(k) read by the loop's thread from its socket (direct_channel.hpp: one wake-up a sample).
+  bus_.direct(channel::kPlantOutput).subscribe<TaskLoop, &TaskLoop::on_output>(&loop_, capacity);
   subscribe_c<PeerWatch, &PeerWatch::on_heartbeat>(
       control, std::string(channel::kHeartbeatPrefix) + ".*", &peers_, 1000);
   subscribe_c<MidTaskInbox, &MidTaskInbox::on_theta>(control, channel::kTheta, &inbox_, 1000);

@@ -112,7 +112,7 @@ void TaskLoop::warm_up() {
   output_.task = -1;
   output_.k = -1;
   const int warm = output_.encode(input_buffer_.data(), 0, static_cast<int>(input_buffer_.size()));
-  u_signer_.publish_encoded(ports_.bus.of(channel::kPlantOutput), channel::kPlantOutput,
+  u_signer_.publish_encoded(ports_.bus.sender(channel::kPlantOutput), channel::kPlantOutput,
                             input_buffer_.data(), static_cast<std::size_t>(warm),
                             input_buffer_.size());
   ports_.bus.warm_up(50'000'000);

@@ -28,14 +28,14 @@ struct MimoPlantNode::Impl {
         : name(b.name),
           bus(b.bus),
           heartbeat(b.heartbeat),
-          in(&b.bus->of(channel::kPlantInput)),
+          in(&b.bus->direct(channel::kPlantInput)),
           out(&b.bus->sender(channel::kPlantOutput)),
           signer(auth),
           verifier(auth, "ffrig-plant", b.heartbeat, lcm.bounds) {}
     std::string name;
     RigBus* bus;
     Heartbeat* heartbeat;
-    lcm::LCM* in;
+    DirectChannel* in;  // u(k), read by the serving thread from its socket (direct_channel.hpp)
     lcm::LCM* out;
     Signer signer;
     Verifier verifier;
@@ -44,7 +44,7 @@ struct MimoPlantNode::Impl {
     bool faulty = false;       // the fault points act on this axis ([plant_sim] fault_axes)
     bool has_u = false;        // u(next_k) of this axis is in
     std::int64_t u_utime = 0;  // of that u
-    void on_input_thunk(const lcm::ReceiveBuffer* rb, const std::string&) noexcept {
+    void on_input_thunk(const lcm_recv_buf_t* rb, const char*) noexcept {
       try {
         node->on_input(*this, rb);
       } catch (const std::exception& e) {
@@ -83,15 +83,14 @@ struct MimoPlantNode::Impl {
       a.index = axes.size() - 1;
       a.faulty = ps.fault_axes.empty() || std::find(ps.fault_axes.begin(), ps.fault_axes.end(),
                                                     b.name) != ps.fault_axes.end();
-      lcm::Subscription* s = a.in->subscribe(channel::kPlantInput, &Axis::on_input_thunk, &a);
-      s->setQueueCapacity(static_cast<int>(lcm.queue_capacity));
-      fds.push_back({a.in->getFileno(), POLLIN, 0});
+      a.in->subscribe<Axis, &Axis::on_input_thunk>(&a, static_cast<int>(lcm.queue_capacity));
+      fds.push_back({a.in->fd(), POLLIN, 0});
     }
     u.assign(axes.size(), 0.0);
     y.assign(axes.size(), 0.0);
   }
 
-  void on_input(Axis& axis, const lcm::ReceiveBuffer* rb) {
+  void on_input(Axis& axis, const lcm_recv_buf_t* rb) {
     axis.heartbeat->count_received();
     const long size = axis.verifier.accept(rb, channel::kPlantInput);
     if (size < 0) return;
@@ -237,7 +236,7 @@ bool MimoPlantNode::serve_until_shutdown() {
     const int rc = ppoll(fds.data(), fds.size(), &ts, nullptr);
     if (rc < 0 && errno != EINTR) return false;
     for (std::size_t a = 0; a < fds.size() && rc > 0; ++a)
-      if ((fds[a].revents & POLLIN) != 0 && impl_->axes[a]->in->handle() != 0) {
+      if ((fds[a].revents & POLLIN) != 0 && impl_->axes[a]->in->handle_ready() < 0) {
         fmt::print(stderr, "ffrig-plant: LCM handle failed on axis {}'s bus\n",
                    impl_->axes[a]->name);
         return false;

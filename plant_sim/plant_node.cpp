@@ -34,8 +34,8 @@ namespace {
 
 class PlantNodeImpl {
  public:
-  /// Receives u on `in`, publishes y on `out` (the same instance, or each on its port).
-  PlantNodeImpl(const LoadedConfig& config, lcm::LCM& in, lcm::LCM& out, Heartbeat& heartbeat,
+  /// Publishes y on `out`; u comes to on_input (subscribed by the constructors below).
+  PlantNodeImpl(const LoadedConfig& config, lcm::LCM& out, Heartbeat& heartbeat,
                 const AuthSettings& auth)
       : lcm_(out),
         heartbeat_(heartbeat),
@@ -50,12 +50,10 @@ class PlantNodeImpl {
       throw ConfigError(config.path +
                         ": [plant_sim] fault_axes names axes of a multi-axis stage; this stage "
                         "has one axis (leave it out)");
-    lcm::Subscription* s = in.subscribe(channel::kPlantInput, &PlantNodeImpl::on_input, this);
-    s->setQueueCapacity(static_cast<int>(config.process.lcm.queue_capacity));
   }
 
   // Allocation-free: decodes into a member, encodes into a member buffer. Nothing escapes.
-  void on_input(const lcm::ReceiveBuffer* rb, const std::string&) noexcept {
+  void on_input(const lcm_recv_buf_t* rb, const char*) noexcept {
     try {
       answer(rb);
     } catch (const std::exception& e) {
@@ -65,7 +63,7 @@ class PlantNodeImpl {
   }
 
  private:
-  void answer(const lcm::ReceiveBuffer* rb) {
+  void answer(const lcm_recv_buf_t* rb) {
     heartbeat_.count_received();
     const long size = verifier_.accept(rb, channel::kPlantInput);
     if (size < 0) return;
@@ -155,11 +153,18 @@ struct PlantNode::Impl : PlantNodeImpl {
 
 PlantNode::PlantNode(const LoadedConfig& config, lcm::LCM& lcm, Heartbeat& heartbeat,
                      const AuthSettings& auth)
-    : impl_(std::make_unique<Impl>(config, lcm, lcm, heartbeat, auth)) {}
+    : impl_(std::make_unique<Impl>(config, lcm, heartbeat, auth)) {
+  subscribe_c<PlantNodeImpl, &PlantNodeImpl::on_input>(
+      lcm, channel::kPlantInput, impl_.get(), static_cast<int>(config.process.lcm.queue_capacity));
+}
 PlantNode::PlantNode(const LoadedConfig& config, RigBus& bus, Heartbeat& heartbeat,
                      const AuthSettings& auth)
-    : impl_(std::make_unique<Impl>(config, bus.of(channel::kPlantInput),
-                                   bus.sender(channel::kPlantOutput), heartbeat, auth)) {}
+    : impl_(std::make_unique<Impl>(config, bus.sender(channel::kPlantOutput), heartbeat, auth)) {
+  // u(k) read by the serving thread from its socket (direct_channel.hpp: one wake-up a sample).
+  bus.direct(channel::kPlantInput)
+      .subscribe<PlantNodeImpl, &PlantNodeImpl::on_input>(
+          impl_.get(), static_cast<int>(config.process.lcm.queue_capacity));
+}
 PlantNode::~PlantNode() = default;
 
 }  // namespace ffrig::rig

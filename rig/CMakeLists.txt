@@ -6,6 +6,7 @@ add_library(ffrig_rig
   src/bound_filter.cpp
   src/bus.cpp
   src/bus_url.cpp
+  src/direct_channel.cpp
   src/mimo_rig.cpp
   src/clocks.cpp
   src/channel_bounds.cpp

@@ -12,9 +12,16 @@ shared machine.
   plants and six tuners contending for the machine's two cores, which no stage runs.
 - Realtime at 2 kHz: each axis's late ticks (its controller's count, `overruns` in its summary)
   as a fraction of its samples, against the one-axis rig's at 2 kHz; criterion: at most 1.5 x.
-Medians over the repeats (a session's late fraction is its tasks' late ticks over their samples).
+  The sessions alternate one, six, one, ..., six, one (after a warm-up pair not counted): each
+  6-axis session is paired with the mean of its two one-axis neighbours, which saw the same load;
+  the ratio per axis is the median of the pairs' ratios, with a 95 % bootstrap interval over the
+  pairs (its sampling error), the pairs' range and the pooled ratio (summed late fractions over
+  summed baselines, which one loaded pair can dominate).
+A session's late fraction is its tasks' late ticks over their samples.
 """
+import math
 import os
+import random
 import re
 import statistics
 import subprocess
@@ -42,6 +49,7 @@ class Bench:
     one_axis_session: Callable  # bench_rig.session(clock, tasks, Ts=..., samples=...)
     tuned: Callable  # bench_rig.tuned(summary)
     realtime: bool
+    lockstep: bool = True
 
 
 def stage_text():
@@ -135,42 +143,87 @@ def lockstep(bench, axes):
           f"round trips", flush=True)
 
 
+def paired_ratios(six, one):
+    """Session i of the 6-axis rig against the mean of the one-axis sessions on either side of it
+    (i and i + 1: the same load, before and after): [(six_i, base_i)] of late fractions."""
+    return [(x, (one[i] + one[i + 1]) / 2) for i, x in enumerate(six)]
+
+
+def pair_ratio(six, base):
+    """One pair's ratio; a pair with no late tick on either side says nothing (None)."""
+    if base > 0:
+        return six / base
+    return None if six == 0 else math.inf
+
+
+def median_ratio(pairs):
+    got = [r for r in (pair_ratio(x, b) for x, b in pairs) if r is not None]
+    return med(got) if got else math.nan
+
+
+def bootstrap_interval(pairs, level=0.95, resamples=4000, seed=26):
+    """A percentile bootstrap interval of median_ratio(pairs), resampling whole pairs (a pair
+    shares its load), with a fixed seed so that a run's report is reproducible from its numbers."""
+    rng = random.Random(seed)
+    got = sorted(median_ratio([pairs[rng.randrange(len(pairs))] for _ in pairs])
+                 for _ in range(resamples))
+    got = [g for g in got if not math.isnan(g)]
+    if not got:
+        return math.nan, math.nan
+    lo = got[int((1 - level) / 2 * len(got))]
+    hi = got[min(len(got) - 1, int((1 + level) / 2 * len(got)))]
+    return lo, hi
+
+
 def realtime(bench, axes):
-    one, six = [], []
+    """Sessions in the order one, six, one, six, ..., six, one after a warm-up pair that is not
+    counted (the first sessions of a run are the slowest: page cache, first mlockall): each
+    6-axis session paired with its two one-axis neighbours."""
     n = round(1.5 / TS)
+    bench.one_axis_session("realtime", 2, TS)  # warm-up, not counted
+    mimo_session(bench, "realtime", 2, n)
+    load_before = os.getloadavg()
+    one, six = [bench.one_axis_session("realtime", 2, TS)], []
     for _ in range(bench.repeats):
-        one.append(bench.one_axis_session("realtime", 2, TS))
         six.append(mimo_session(bench, "realtime", 2, n)[1])
-    base = med([late_fraction(s) for s, *_ in one])
-    base_count = med([late_count(s) for s, *_ in one])
-    print(f"realtime {HZ // 1000} kHz, 2 tasks of {n} samples a session, medians of "
-          f"{bench.repeats} sessions; late ticks: each controller's own count "
-          f"(`overruns`), criterion: each axis at most {CRITERION} x the one-axis rig's")
+        one.append(bench.one_axis_session("realtime", 2, TS))
+    load_after = os.getloadavg()
+    one_frac = [late_fraction(s) for s, *_ in one]
+    print(f"realtime {HZ // 1000} kHz, 2 tasks of {n} samples a session; {bench.repeats} 6-axis "
+          f"sessions, each between two one-axis sessions ({len(one)} in all; a warm-up pair "
+          f"before, not counted); load average {load_before[0]:.2f} before, {load_after[0]:.2f} "
+          f"after; late ticks: each controller's own count (`overruns`); criterion: each axis at "
+          f"most {CRITERION} x the one-axis rig's")
     ok_one = sum(bench.tuned(s) for s, *_ in one)
-    print(f"  one-axis rig : late ticks {100 * base:6.3f} % (median {base_count:.0f} a session); "
-          f"u->y p99 {med([t['latency_p99_us'] for s, *_ in one for t in s['tasks']]):4.0f} us; "
+    print(f"  one-axis rig : late ticks {100 * med(one_frac):6.3f} % median (sessions "
+          f"{', '.join(f'{100 * f:.2f}' for f in one_frac)} %); u->y p99 "
+          f"{med([t['latency_p99_us'] for s, *_ in one for t in s['tasks']]):4.0f} us; "
           f"tuned {ok_one}/{len(one)}")
-    met = 0
+    met = undecided = 0
+    worst = 0.0
     for a in axes:
-        frac = med([late_fraction(r[a][0]) for r in six])
-        count = med([late_count(r[a][0]) for r in six])
+        fracs = [late_fraction(r[a][0]) for r in six]
+        pairs = paired_ratios(fracs, one_frac)
+        ratio = median_ratio(pairs)
+        lo, hi = bootstrap_interval(pairs)
+        per_pair = [r for r in (pair_ratio(x, b) for x, b in pairs) if r is not None]
+        pooled = sum(x for x, _ in pairs) / max(1e-12, sum(b for _, b in pairs))
         lost = sum(t["missing"] for r in six for t in r[a][1]["tasks"])
         ok = sum(bench.tuned(r[a][0]) for r in six)
         p99 = med([t["latency_p99_us"] for r in six for t in r[a][0]["tasks"]])
-        if base > 0:
-            ratio = frac / base
-            holds = ratio <= CRITERION
-            shown = f"{ratio:5.2f} x"
-        else:
-            holds = frac == 0
-            shown = "    0 = 0" if holds else "  inf x"
+        holds = ratio <= CRITERION
         met += holds
-        print(f"  axis {a:4s}    : late ticks {100 * frac:6.3f} % (median {count:.0f} a session) "
-              f"= {shown} the one-axis rig's: {'met' if holds else 'NOT met'}; u->y p99 "
-              f"{p99:4.0f} us; logger lost {lost}; tuned {ok}/{len(six)}")
+        undecided += lo <= CRITERION < hi
+        worst = max(worst, ratio)
+        print(f"  axis {a:4s}    : late ticks {100 * med(fracs):6.3f} % median; paired ratio "
+              f"{ratio:5.2f} x median (95 % interval {lo:.2f}-{hi:.2f}; pairs "
+              f"{min(per_pair):.2f}-{max(per_pair):.2f}; pooled {pooled:.2f} x): "
+              f"{'met' if holds else 'NOT met'}; u->y p99 {p99:4.0f} us; logger lost {lost}; "
+              f"tuned {ok}/{len(six)}")
     print(f"  criterion (late ticks per axis <= {CRITERION} x the one-axis rig's at "
           f"{HZ // 1000} kHz): {'met' if met == len(axes) else 'NOT met'} (held on {met} of "
-          f"{len(axes)} axes)", flush=True)
+          f"{len(axes)} axes; worst axis {worst:.2f} x; the interval straddles {CRITERION} on "
+          f"{undecided} of {len(axes)})", flush=True)
 
 
 def run(bench):
@@ -178,6 +231,7 @@ def run(bench):
     print(f"\nmulti-axis: {STAGE}, {len(axes)} axes ({', '.join(axes)}): one plant, a controller "
           f"and a logger per axis, one tuner; each session interleaved with one of the one-axis "
           f"rig", flush=True)
-    lockstep(bench, axes)
+    if bench.lockstep:
+        lockstep(bench, axes)
     if bench.realtime:
         realtime(bench, axes)

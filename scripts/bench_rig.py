@@ -9,7 +9,7 @@ SCHED_FIFO priority, against the full rig in the realtime clock at the same rate
 repeats, with ratios rig / bare, all from the same run. Then the multi-axis part (bench_mimo.py):
 the 6-axis stage against the one-axis rig, interleaved in the same run.
   bench_rig.py [REPEATS] [--theta-n 6000,60000,600000] [--no-realtime]
-               [--no-multi-axis | --multi-axis-only]"""
+               [--no-multi-axis | --multi-axis-only] [--no-lockstep]"""
 import argparse
 import json
 import os
@@ -30,6 +30,8 @@ parser = argparse.ArgumentParser()
 parser.add_argument("repeats", nargs="?", type=int, default=3)
 parser.add_argument("--theta-n", default="6000", help="N (samples per task) of the latency runs")
 parser.add_argument("--no-realtime", action="store_true", help="lockstep and latency only")
+parser.add_argument("--no-lockstep", action="store_true",
+                    help="the multi-axis part: its realtime sessions only")
 which = parser.add_mutually_exclusive_group()
 which.add_argument("--no-multi-axis", action="store_true", help="the one-axis rig only")
 which.add_argument("--multi-axis-only", action="store_true",
@@ -262,4 +264,5 @@ if not args.multi_axis_only:
 if not args.no_multi_axis:
     bench_mimo.run(bench_mimo.Bench(exe=exe, fifo=fifo, key=KEY, work=work, repeats=repeats,
                                     one_axis_session=session, tuned=tuned,
-                                    realtime=not args.no_realtime))
+                                    realtime=not args.no_realtime,
+                                    lockstep=not args.no_lockstep))

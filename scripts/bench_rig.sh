@@ -10,7 +10,7 @@
 # the other, late ticks per axis at 2 kHz against the one-axis rig's (criterion: at most 1.5 x).
 # A few minutes (more with large N).
 #   scripts/bench_rig.sh [REPEATS] [--theta-n 6000,60000,600000] [--no-realtime]
-#                        [--no-multi-axis | --multi-axis-only]
+#                        [--no-multi-axis | --multi-axis-only] [--no-lockstep]
 #   (REPEATS default 3; medians are printed)
 set -euo pipefail
 cd "$(dirname "$0")/.."

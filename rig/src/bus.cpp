@@ -83,23 +83,48 @@ lcm::LCM& RigBus::of(const char* channel) {
   return *lcm;
 }
 
+DirectChannel& RigBus::direct(const char* channel) {
+  const std::string url = channel_url(url_, channel);
+  const auto offset = static_cast<std::size_t>(channel_port_offset(channel));
+  if (offset == 0 || offset >= kMaxInstances)
+    throw BusError(fmt::format("{}: not a per-sample channel of a port of its own", channel));
+  if (!direct_[offset]) {
+    std::size_t max_bytes = 0;
+    for (const ChannelBound& b : bounds_)
+      if (std::strcmp(b.channel, channel) == 0) max_bytes = b.max_bytes;
+    direct_[offset] = std::make_unique<DirectChannel>(
+        url, channel, static_cast<std::uint32_t>(max_bytes), control_, process_);
+    if (direct_[offset]->direct()) direct_received_[n_direct_++] = direct_[offset].get();
+  }
+  return *direct_[offset];
+}
+
 lcm::LCM& RigBus::sender(const char* channel) {
   lcm::LCM* lcm = own(channel);
   return lcm ? *lcm : control_;
 }
 
 int RigBus::handle_within(std::int64_t timeout_ns) {
-  if (n_received_ == 1) return rig::handle_within(control_, timeout_ns);
-  std::array<pollfd, kMaxInstances> pfd{};
+  if (n_received_ == 1 && n_direct_ == 0) return rig::handle_within(control_, timeout_ns);
+  std::array<pollfd, 2 * kMaxInstances> pfd{};
   for (std::size_t i = 0; i < n_received_; ++i) pfd[i] = {received_[i]->getFileno(), POLLIN, 0};
+  for (std::size_t i = 0; i < n_direct_; ++i)
+    pfd[n_received_ + i] = {direct_received_[i]->fd(), POLLIN, 0};
   if (timeout_ns < 0) timeout_ns = 0;
   timespec ts{static_cast<time_t>(timeout_ns / 1000000000),
               static_cast<long>(timeout_ns % 1000000000)};
-  const int rc = ppoll(pfd.data(), n_received_, &ts, nullptr);
+  const int rc = ppoll(pfd.data(), n_received_ + n_direct_, &ts, nullptr);
   if (rc < 0) return errno == EINTR ? 0 : -1;
-  // The per-sample instances first; the control bus only when none of them has a message: a
-  // task end is published after the task's last servo sample and is best handled after it.
+  // The per-sample channels first (read here or by their instances); the control bus only when
+  // none of them has a message: a task end is published after the task's last servo sample and
+  // is best handled after it.
   int handled = 0;
+  for (std::size_t i = 0; i < n_direct_ && rc > 0; ++i) {
+    if ((pfd[n_received_ + i].revents & POLLIN) == 0) continue;
+    const int got = direct_received_[i]->handle_ready();
+    if (got < 0) return -1;
+    handled += got;
+  }
   for (std::size_t i = 1; i < n_received_ && rc > 0; ++i) {
     if ((pfd[i].revents & POLLIN) == 0) continue;
     if (received_[i]->handle() != 0) return -1;

@@ -10,11 +10,14 @@ add_executable(rig_attacker rig_attacker.cpp)
 target_link_libraries(rig_attacker PRIVATE ffrig_rig ffrig_warnings)
 add_executable(servo_late_count servo_late_count.cpp)
 target_link_libraries(servo_late_count PRIVATE ffrig_lcmtypes ffrig_warnings)
+add_executable(direct_channel_probe direct_channel_probe.cpp)
+target_link_libraries(direct_channel_probe PRIVATE ffrig_rig ffrig_warnings)
 add_executable(announce_task_file announce_task_file.cpp)
 target_link_libraries(announce_task_file PRIVATE ffrig_rig ffrig_warnings)
 target_include_directories(announce_task_file PRIVATE ${PROJECT_SOURCE_DIR}/tests/rig_unit)
 # Test tools stay out of build/bin/ (that holds the rig's programs).
-set_target_properties(inprocess_thetas rig_probe rig_attacker servo_late_count announce_task_file PROPERTIES
+set_target_properties(inprocess_thetas rig_probe rig_attacker servo_late_count announce_task_file
+                      direct_channel_probe PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 set(netns ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh)
@@ -44,6 +47,7 @@ ffrig_integration_test(mimo3_lockstep_equals_inprocess "integration;slow" 300
 ffrig_integration_test(mimo_realtime_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py examples/gantry/gantry.toml 3 realtime)
 # Faults and attacks on axis y's bus (lost servo blocks, an older task's u(0), forged thetas).
+ffrig_integration_test(direct_channel "integration" 60 test_direct_channel.py)
 ffrig_integration_test(mimo_faults_one_axis "integration;slow" 300 test_mimo_faults.py)
 foreach(clock lockstep realtime)
   ffrig_integration_test(mimo_plant_faults_${clock} "integration;slow" 300

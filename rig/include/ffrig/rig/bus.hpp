@@ -13,6 +13,7 @@
 #include "ffrig/rig/bus_error.hpp"
 #include "ffrig/rig/channel_bounds.hpp"
 #include "ffrig/rig/channels.hpp"
+#include "ffrig/rig/direct_channel.hpp"
 #include "ffrig/rig/settings.hpp"
 
 namespace ffrig::rig {
@@ -48,6 +49,12 @@ class RigBus {
   /// The instance `channel` is received on, opened on first use (before the loop: opening
   /// allocates) and waited on by handle_within. @throws BusError if it cannot be opened.
   lcm::LCM& of(const char* channel);
+  /// `channel` (a per-sample one: u or y) received by the caller's thread straight from its
+  /// socket (direct_channel.hpp: no LCM receive thread), opened on first use and waited on by
+  /// handle_within; on other providers through the control bus. A process receives a channel
+  /// either here or through of(), never both (it would get each message twice).
+  /// @throws BusError if it cannot be opened.
+  DirectChannel& direct(const char* channel);
   /// The instance `channel` is published on, never waited on (no socket receives there unless
   /// of() asks for the same port). @throws BusError if it cannot be opened.
   lcm::LCM& sender(const char* channel);
@@ -80,6 +87,9 @@ class RigBus {
   std::array<std::unique_ptr<lcm::LCM>, kMaxInstances> own_;  // by port offset (0 unused)
   std::array<lcm::LCM*, kMaxInstances> received_{};           // distinct instances received on
   std::size_t n_received_ = 1;
+  std::array<std::unique_ptr<DirectChannel>, kMaxInstances> direct_;  // by port offset
+  std::array<DirectChannel*, kMaxInstances> direct_received_{};       // those with a socket
+  std::size_t n_direct_ = 0;
 };
 
 /// Subscribes owner->*Method to `channel` (a regex) through LCM's C API, with a queue of
