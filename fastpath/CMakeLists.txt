@@ -10,6 +10,7 @@ add_library(ffrig_fastpath
   src/fir_kernel.cpp
   src/interleaved_loop.cpp
   src/rational_batched.cpp
+  src/residual_lanes.cpp
   src/superposed_loop.cpp
 )
 ffrig_public_headers(ffrig_fastpath)

@@ -20,6 +20,7 @@
 #include "ffrig/fir_kernel.hpp"
 #include "ffrig/model_set_analysis.hpp"
 #include "ffrig/rational_batched.hpp"
+#include "ffrig/residual_lanes.hpp"
 #include "ffrig/sandwich_sums.hpp"
 #include "target_clones.hpp"
 
@@ -426,12 +427,14 @@ struct Lane {
   double change = INFINITY;
 };
 
-// The unit impulse of n samples (1, 0, 0, ...), one per length in `kept`.
-const std::vector<double>& unit_impulse(std::deque<std::vector<double>>& kept, std::size_t n) {
+// The unit impulse of n samples (1, 0, 0, ...), or reversed in time (..., 0, 0, 1), one per
+// length in `kept`.
+const std::vector<double>& unit_impulse(std::deque<std::vector<double>>& kept, std::size_t n,
+                                        bool reversed) {
   for (const std::vector<double>& v : kept)
     if (v.size() == n) return v;
   std::vector<double>& v = kept.emplace_back(n, 0.0);
-  if (n > 0) v[0] = 1.0;
+  if (n > 0) v[reversed ? n - 1 : 0] = 1.0;
   return v;
 }
 
@@ -646,31 +649,50 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
   // estimator.hpp): h's impulse response and h on every instrument column reversed in time.
   // L first (extended precision, as for phi), then every lane's g passes side by side.
   const bool coloured = sensitivity_coloured(config.noise_model);
+  const bool prefiltered_h =
+      !is_identity(config.prefilter) || (coloured && !is_identity(config.noise_filter));
+  // Without L and a stated colour, h x = x + Psi delta (g x) in one pass a signal, read
+  // backwards from z's columns (residual_lanes.hpp): no reversed copies, no N-sample g x.
+  const bool one_pass = !coloured && !prefiltered_h;
   // The unit impulses of the lengths met, kept from call to call (a deque: the jobs point into
-  // it); a few lengths at most, renewed when more turn up.
-  thread_local std::deque<std::vector<double>> impulses_of_length;
+  // it); a few lengths at most, renewed when more turn up. One pass reads its impulse reversed.
+  thread_local std::deque<std::vector<double>> impulses_of_length, reversed_impulses;
   if (impulses_of_length.size() > 8) impulses_of_length.clear();
+  if (reversed_impulses.size() > 8) reversed_impulses.clear();
   jg.clear();
   jx.clear();
   jout.clear();
+  thread_local std::vector<ResidualJob> residual_jobs;
+  residual_jobs.clear();
   for (std::size_t i = 0; i < count; ++i) {
     Lane& l = lanes[i];
     guarded(l, out, [&] {
       const Eigen::MatrixXd& z = *l.z_used;
       const std::size_t n = l.task->samples();
       const auto nz = static_cast<std::size_t>(z.cols());
+      if (one_pass) {
+        l.reversed_filtered.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(nz));
+        l.impulse.resize(n);
+        const double* delta = l.s.delta.data();
+        residual_jobs.push_back({&l.g_task, unit_impulse(reversed_impulses, n, true).data(), n,
+                                 delta, l.impulse.data()});
+        for (std::size_t c = 0; c < nz; ++c) {
+          const auto col = static_cast<Eigen::Index>(c);
+          residual_jobs.push_back(
+              {&l.g_task, z.col(col).data(), n, delta, l.reversed_filtered.col(col).data()});
+        }
+        return;
+      }
       l.h_in.resize(nz + 1);
       l.h_out.resize(nz + 1);
       l.h_src.resize(nz + 1);
       for (std::size_t c = 0; c <= nz; ++c) l.h_src[c] = &l.h_in[c];
-      const bool prefiltered_h =
-          !is_identity(config.prefilter) || (coloured && !is_identity(config.noise_filter));
       if (prefiltered_h) {  // L (and H) on the impulse of this lane
         l.h_in[0].assign(n, 0.0);
         l.h_in[0][0] = 1.0;
       } else {  // the impulse itself, one for every lane of this length
         l.h_in[0].clear();
-        l.h_src[0] = &unit_impulse(impulses_of_length, n);
+        l.h_src[0] = &unit_impulse(impulses_of_length, n, false);
       }
       for (std::size_t c = 0; c < nz; ++c) {
         std::vector<double>& v = l.h_in[c + 1];
@@ -690,26 +712,32 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       for (std::size_t c = 0; c <= nz; ++c) add_job(l.g_task, *l.h_src[c], l.h_out[c]);
     });
   }
-  filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
+  if (one_pass)
+    residual_filters_reversed(model.basis, residual_jobs.data(), residual_jobs.size());
+  else
+    filter_signals_delta(jg.data(), jx.data(), jout.data(), jg.size());
   for (std::size_t i = 0; i < count; ++i) {
     Lane& l = lanes[i];
     guarded(l, out, [&] {
       const std::size_t n = l.task->samples();
-      const auto nz = static_cast<Eigen::Index>(l.h_in.size() - 1);
-      l.reversed_filtered.resize(static_cast<Eigen::Index>(n), nz);
-      const Eigen::VectorXd theta_next = l.task->theta + l.s.delta;
-      l.impulse.resize(n);
-      for (Eigen::Index c = 0; c <= nz; ++c) {
-        // h x = L x + Psi delta (g L x), as residual_filter_applied computes it; with the
-        // stated colour (h c) x = Psi theta_next (g H L x), as coloured_residual_filter_applied.
-        std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
-        const std::vector<double>& a = *l.h_src[static_cast<std::size_t>(c)];
-        double* dst = c == 0 ? l.impulse.data() : l.reversed_filtered.col(c - 1).data();
-        if (coloured) {
-          basis_applied_fast_into(model.basis, b.data(), n, l.psi_b);
-          Eigen::Map<Eigen::VectorXd>(dst, static_cast<Eigen::Index>(n)) = l.psi_b * theta_next;
-        } else {  // a + Psi(b) delta without the N-row Psi(b)
-          basis_combination_fast_into(model.basis, b.data(), n, a.data(), l.s.delta.data(), dst);
+      const auto nz = static_cast<Eigen::Index>(l.z_used->cols());
+      if (!one_pass) {
+        l.reversed_filtered.resize(static_cast<Eigen::Index>(n), nz);
+        const Eigen::VectorXd theta_next = l.task->theta + l.s.delta;
+        l.impulse.resize(n);
+        for (Eigen::Index c = 0; c <= nz; ++c) {
+          // h x = L x + Psi delta (g L x), as residual_filter_applied computes it; with the
+          // stated colour (h c) x = Psi theta_next (g H L x), as
+          // coloured_residual_filter_applied.
+          std::vector<double>& b = l.h_out[static_cast<std::size_t>(c)];
+          const std::vector<double>& a = *l.h_src[static_cast<std::size_t>(c)];
+          double* dst = c == 0 ? l.impulse.data() : l.reversed_filtered.col(c - 1).data();
+          if (coloured) {
+            basis_applied_fast_into(model.basis, b.data(), n, l.psi_b);
+            Eigen::Map<Eigen::VectorXd>(dst, static_cast<Eigen::Index>(n)) = l.psi_b * theta_next;
+          } else {  // a + Psi(b) delta without the N-row Psi(b)
+            basis_combination_fast_into(model.basis, b.data(), n, a.data(), l.s.delta.data(), dst);
+          }
         }
       }
       // The residual tests and the noise colour, as the reference does (model_set_analysis.hpp).

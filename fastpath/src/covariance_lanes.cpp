@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "lane_padding.hpp"
 #include "target_clones.hpp"
 
 namespace ffrig {
@@ -91,13 +92,6 @@ void in_groups(std::size_t count, Length length, Run run) {
   }
 }
 
-// The idle lanes' signal: n zeros (no allocation once grown).
-const double* zeros(std::size_t n) {
-  thread_local std::vector<double> z;
-  if (z.size() < n) z.resize(n, 0.0);
-  return z.data();
-}
-
 }  // namespace
 
 void impulse_energies(const std::vector<double>* const* impulse, std::size_t count, double* out) {
@@ -109,7 +103,7 @@ void impulse_energies(const std::vector<double>* const* impulse, std::size_t cou
         const std::size_t n = impulse[index[0]]->size();
         const double* h[kLanes];
         for (std::size_t j = 0; j < kLanes; ++j)
-          h[j] = j < m ? impulse[index[j]]->data() : zeros(n);
+          h[j] = j < m ? impulse[index[j]]->data() : zero_signal(n);
         double e[kLanes];
         energy_lanes(h, n, e);
         for (std::size_t j = 0; j < m; ++j) out[index[j]] = e[j];
@@ -132,8 +126,8 @@ void gram_matrices(const Eigen::MatrixXd* const* r, std::size_t count,
     const double* c0[kLanes];
     const double* c1[kLanes];
     for (std::size_t j = 0; j < kLanes; ++j) {
-      c0[j] = j < m ? r[index[j]]->col(0).data() : zeros(n);
-      c1[j] = j < m ? r[index[j]]->col(1).data() : zeros(n);
+      c0[j] = j < m ? r[index[j]]->col(0).data() : zero_signal(n);
+      c1[j] = j < m ? r[index[j]]->col(1).data() : zero_signal(n);
     }
     double s00[kLanes], s01[kLanes], s11[kLanes];
     gram2_lanes(c0, c1, n, gemm_block_depth(n), s00, s01, s11);

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "ffrig/errors.hpp"
+#include "lane_padding.hpp"
 #include "target_clones.hpp"
 
 namespace ffrig {
@@ -85,20 +86,16 @@ __attribute__((always_inline)) inline void delta_group(int order, std::size_t le
                                                        std::vector<double>& scratch) {
   constexpr int W = W1 + W2;
   const std::size_t nc = static_cast<std::size_t>(order + 1) * W;
-  scratch.resize(2 * nc + 2 * len);
+  scratch.resize(2 * nc + len);
   double* b = scratch.data();
   double* a = b + nc;
-  double* zeros = a + nc;
-  double* discard = zeros + len;
-  std::fill(zeros, zeros + len, 0.0);
+  double* discard = a + nc;
+  const double* zeros = zero_signal(len);
+  interleave_filters(order, W, lanes, count, b, a);
   const double* x[W];
   double* y[W];
   for (std::size_t j = 0; j < static_cast<std::size_t>(W); ++j) {
     const bool live = j < count;
-    for (int i = 0; i <= order; ++i) {
-      b[i * W + j] = live ? lanes[j].b[i] : 0.0;
-      a[i * W + j] = live ? lanes[j].a[i] : 0.0;
-    }
     x[j] = live ? lanes[j].x : zeros;
     y[j] = live ? lanes[j].y : discard;
   }
@@ -130,18 +127,6 @@ void delta_groups(int order, std::size_t len, const DeltaLane* lanes, std::size_
   }
 }
 
-// Whether the 8 + 4 lanes fit the registers (32 of AVX-512, the clone the loader picks on such
-// a CPU); only the speed depends on it.
-bool twelve_lanes() {
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(FFRIG_NO_TARGET_CLONES)
-  static const bool avx512 = __builtin_cpu_supports("avx512f");
-  return avx512;
-#else
-  return false;
-#endif
-}
-
 }  // namespace
 
 void delta_filter_lanes(int order, std::size_t len, const DeltaLane* lanes, std::size_t count) {
@@ -153,7 +138,7 @@ void delta_filter_lanes(int order, std::size_t len, const DeltaLane* lanes, std:
     return;
   }
   thread_local std::vector<double> scratch;  // no allocation once it has grown
-  delta_groups(order, len, lanes, count, twelve_lanes(), scratch);
+  delta_groups(order, len, lanes, count, avx512_lanes(), scratch);
 }
 
 void filter_signals_delta(const TransferFunction* const* g, const std::vector<double>* const* x,

@@ -13,3 +13,17 @@
 #else
 #define FFRIG_TARGET_CLONES
 #endif
+
+namespace ffrig {
+// Whether 8 + 4 lanes of one loop fit the registers (the 32 of AVX-512, the clone the loader
+// picks on such a CPU); only the speed depends on it.
+inline bool avx512_lanes() {
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(FFRIG_NO_TARGET_CLONES)
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  return avx512;
+#else
+  return false;
+#endif
+}
+}  // namespace ffrig
