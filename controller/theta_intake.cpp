@@ -143,8 +143,10 @@ AfterTask ThetaIntake::await_update(const UpdateScheduler::Due& due, std::int64_
           ports_.axis ? check_axis_update(ports_.axis->model.cff, ports_.axis->axis,
                                           config.rig.limits, theta_, next, names_, own(m.std))
                       : check_update(config.rig.limits, theta_, next, names_, own(m.std));
-      // A rational Cff(theta) with an unstable A(theta) is never applied (feedforward_guard.hpp).
-      if (const std::string unstable = unstable_feedforward(config.rig.basis, next);
+      // A rational Cff(theta) with an unstable A(theta) or (Cfb + Cff(theta))^-1 is never applied
+      // (feedforward_guard.hpp).
+      if (const std::string unstable =
+              refused_feedforward(config.rig.basis, config.rig.feedback, next);
           verdict.accepted && !unstable.empty())
         verdict = {false, unstable};
       if (!verdict.accepted) {

@@ -2,7 +2,8 @@
 
 #include <fmt/format.h>
 
-#include "ffrig/transfer_function.hpp"
+#include "ffrig/errors.hpp"
+#include "ffrig/instruments.hpp"
 
 namespace ffrig {
 
@@ -17,6 +18,20 @@ std::string unstable_feedforward(const Basis& basis, const Eigen::VectorXd& thet
       "describe the stage's anti-resonance (a lightly damped one needs a task whose reference "
       "excites it), or lower [limits] max_relative_step so that a step cannot jump that far",
       pole);
+}
+
+std::string refused_feedforward(const Basis& basis, const TransferFunction& feedback,
+                                const Eigen::VectorXd& theta) {
+  if (std::string a = unstable_feedforward(basis, theta); !a.empty()) return a;
+  if (!basis.rational() || static_cast<std::size_t>(theta.size()) != basis.size()) return "";
+  try {
+    inverse_loop_filter(LoopModel{feedback, basis, std::nullopt}, theta);
+  } catch (const Error& e) {
+    // inverse_loop_filter's words (the pole, what the estimators cannot do there, what to do).
+    return fmt::format(
+        "theta is not applied: no update could be computed from a task run with it: {}", e.what());
+  }
+  return "";
 }
 
 }  // namespace ffrig

@@ -82,8 +82,10 @@ void InProcessSession::apply_update(TaskOutcome& out, std::optional<Update> upda
     } else {
       out.decision = check_update(config_.limits, theta_, out.update->theta_next,
                                   config_.basis.names(), out.update->std);
-      // A rational Cff(theta) with an unstable A(theta) is never applied (feedforward_guard.hpp).
-      if (const std::string unstable = unstable_feedforward(config_.basis, out.update->theta_next);
+      // A rational Cff(theta) with an unstable A(theta) or (Cfb + Cff(theta))^-1 is never applied
+      // (feedforward_guard.hpp).
+      if (const std::string unstable =
+              refused_feedforward(config_.basis, config_.feedback, out.update->theta_next);
           out.decision.accepted && !unstable.empty())
         out.decision = {false, unstable};
       if (out.decision.accepted) {
