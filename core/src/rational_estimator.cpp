@@ -64,6 +64,40 @@ double squares_off_regressor(const Eigen::MatrixXd& phi, const Eigen::VectorXd& 
   return rank < n ? off.squaredNorm() * n / (n - rank) : 0.0;
 }
 
+// Throws UnstableFilterError naming `what` if A(theta) has a root on or outside the unit circle.
+void require_stable_denominator(const Basis& basis, const Eigen::VectorXd& theta,
+                                const std::string& what) {
+  const Polynomial a = basis.denominator_polynomial(theta);
+  if (!schur_cohn_stable(a))
+    throw UnstableFilterError(what, TransferFunction(Polynomial({1.0}), a).max_pole_magnitude());
+}
+
+// prop's instrument at a bootstrap step theta_b = theta^j + delta. From m1's first solve (on a
+// two-mass stage its spread is ~1000 times opt's) theta_b can land where (Cfb + Cff(theta_b))^-1
+// or A(theta_b) is unstable, and no instrument can be formed there: 2-5 % of the example's
+// updates failed so. The step is then halved towards theta^j, whose loop filter the task's
+// regressor has already needed stable, until the instrument forms. The bootstrap's fixed point
+// does not depend on where it starts, and a step that forms is taken as it is (its bits
+// unchanged).
+Eigen::MatrixXd stable_bootstrap_instrument(const LoopModel& model, const TaskData& task,
+                                            const Eigen::MatrixXd& phi,
+                                            const Eigen::VectorXd& theta_b) {
+  constexpr int kMaxHalvings = 40;
+  const auto formed = [&](const Eigen::VectorXd& at) {
+    require_stable_denominator(model.basis, at, "A(theta_b) of the bootstrap's Cff = B/A");
+    return rational_instrument(model, Method::kProposed, task, nullptr, phi, at);
+  };
+  Eigen::VectorXd at = theta_b;
+  for (int halving = 0; halving < kMaxHalvings; ++halving) {
+    try {
+      return formed(at);
+    } catch (const UnstableFilterError&) {
+      at = task.theta + 0.5 * (at - task.theta);
+    }
+  }
+  return formed(theta_b);  // not even next to theta^j: the full step's own error names the filter
+}
+
 }  // namespace
 
 Eigen::MatrixXd rational_columns(const Basis& basis, const Eigen::VectorXd& theta_filter,
@@ -178,11 +212,8 @@ RationalSolve rational_solve(const LoopModel& model, const EstimatorConfig& conf
   require_excitation(model.basis.numerator_basis().names(),
                      column_rms(basis_applied(model.basis, task.r)), task.task);
   // Cff(theta^j) ran during the task: its A must have been stable for the data to mean anything.
-  if (!schur_cohn_stable(model.basis.denominator_polynomial(task.theta)))
-    throw UnstableFilterError(
-        fmt::format("A(theta) of task {}'s Cff = B/A", task.task),
-        TransferFunction(Polynomial({1.0}), model.basis.denominator_polynomial(task.theta))
-            .max_pole_magnitude());
+  require_stable_denominator(model.basis, task.theta,
+                             fmt::format("A(theta) of task {}'s Cff = B/A", task.task));
 
   const Eigen::MatrixXd phi = prefiltered(config.prefilter, rational_regressor(model, task));
   const Eigen::Map<const Eigen::VectorXd> e_m(task.e.data(),
@@ -200,8 +231,10 @@ RationalSolve rational_solve(const LoopModel& model, const EstimatorConfig& conf
   const auto instrument_at = [&](const Eigen::VectorXd& theta) {
     const Method m = first && instrument.bootstrapped ? Method::kMethod1 : config.method;
     first = false;
-    return with_lags(rational_instrument(model, m, task, second, phi, theta),
-                     config.instrument_lags);
+    if (m != Method::kProposed)
+      return with_lags(rational_instrument(model, m, task, second, phi, theta),
+                       config.instrument_lags);
+    return with_lags(stable_bootstrap_instrument(model, task, phi, theta), config.instrument_lags);
   };
   out.change = INFINITY;
   out.solution = internal::bootstrapped_solve(instrument_at, phi, e, config, instrument, names,

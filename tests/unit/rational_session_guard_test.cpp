@@ -1,0 +1,61 @@
+// The in-process session on the rational two-mass example (examples/two_mass/stage.toml): what
+// the guard and prop's bootstrap do where an estimate lands far from the stage's inverse.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "ffrig/config_file.hpp"
+#include "ffrig/feedforward_guard.hpp"
+#include "ffrig/session.hpp"
+
+namespace ffrig {
+namespace {
+
+RigConfig example(const std::vector<std::string>& overrides = {}) {
+  return load_rig_config(std::string(FFRIG_SOURCE_DIR) + "/examples/two_mass/stage.toml",
+                         overrides);
+}
+
+TEST(RationalSessionGuard, PropsBootstrapStepsBackFromAnUnstableLoopFilter) {
+  // Task 6 of seed 1: m1's first solve, where the bootstrap starts, lands at a theta_b whose
+  // (Cfb + Cff(theta_b))^-1 has a pole at |z| = 1.005 (theta_j, theta_d1 < 0); the update failed
+  // ("no update: filter (Cfb + Cff(theta))^-1 ... is unstable") before the step was halved back
+  // towards theta^j. Every one of the 8 updates is computed, and the last is near theta0.
+  const RigConfig c = example();
+  InProcessSession s(c);
+  TaskOutcome t;
+  for (int task = 0; task < 8; ++task) {
+    t = s.run_next_task();
+    EXPECT_TRUE(t.update.has_value()) << "task " << task << ": " << t.estimator_error;
+    EXPECT_TRUE(t.decision.accepted) << "task " << task << ": " << t.decision.reason;
+  }
+  ASSERT_TRUE(t.update);
+  for (Eigen::Index i = 0; i < c.theta0.size(); ++i)
+    EXPECT_LT(std::abs(t.theta_after[i] - c.theta0[i]), 4.0 * t.update->std[i]) << i;
+}
+
+TEST(RationalSessionGuard, AThetaWithAnUnstableLoopFilterIsNeverApplied) {
+  // m1 on the example, seed 14: its weak instrument's third update lands at theta_s < 0, where
+  // (Cfb + Cff(theta))^-1 has a pole at |z| = 4.18. Applied, it left the session there for good
+  // (tasks 3-5: "no update: filter (Cfb + Cff(theta))^-1 ... is unstable"). Refused, the session
+  // stays at theta^j and every task can be estimated from; the refusal names the pole.
+  const RigConfig c = example({"tuning.method=\"m1\"", "rig.seed=14"});
+  InProcessSession s(c);
+  int refused_loop = 0;
+  for (int task = 0; task < 6; ++task) {
+    const TaskOutcome t = s.run_next_task();
+    EXPECT_EQ(refused_feedforward(c.basis, c.feedback, t.theta_after), "") << "task " << task;
+    EXPECT_TRUE(t.update.has_value()) << "task " << task << ": " << t.estimator_error;
+    if (!t.decision.accepted &&
+        t.decision.reason.find("no update could be computed from a task run with it") !=
+            std::string::npos) {
+      ++refused_loop;
+      EXPECT_NE(t.decision.reason.find("largest pole magnitude"), std::string::npos);
+      EXPECT_EQ(t.theta_after, t.theta);
+    }
+  }
+  EXPECT_GE(refused_loop, 1);
+}
+
+}  // namespace
+}  // namespace ffrig
