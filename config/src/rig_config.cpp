@@ -6,6 +6,7 @@
 
 #include "ffrig/config_location.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/instruments.hpp"
 
 namespace ffrig {
 
@@ -84,7 +85,7 @@ void validate(const RigConfig& c) {
   if (const std::string t = outside_limits(c.limits, c.theta_init, c.basis.names()); !t.empty())
     blame({{"tuning", "theta_init"}, {"limits", ""}}, "[tuning] theta_init: " + t);
   // A rational Cff(theta_init) = B/A runs from the first sample: A must be stable.
-  if (c.basis.rational())
+  if (c.basis.rational()) {
     if (const TransferFunction a =
             TransferFunction(Polynomial({1.0}), c.basis.denominator_polynomial(c.theta_init));
         !a.is_stable())
@@ -93,6 +94,19 @@ void validate(const RigConfig& c) {
                         "{:.6f} (on or outside the unit circle): Cff would be unstable; choose "
                         "theta_init's denominator entries smaller (theta_a = 0 is always stable)",
                         a.max_pole_magnitude()));
+    // Every rational instrument filters the task's y by (Cfb + Cff(theta_init))^-1: unstable,
+    // no update could ever be computed, and the session would run its tasks for nothing.
+    if (c.feedback.strictly_proper()) {
+      try {
+        inverse_loop_filter(LoopModel{c.feedback, c.basis, std::nullopt}, c.theta_init);
+      } catch (const Error& e) {
+        blame({{"tuning", "theta_init"}, {"feedback", ""}},
+              fmt::format("[tuning] theta_init: no update could be computed from a task run with "
+                          "it: {}",
+                          e.what()));
+      }
+    }
+  }
   if (!c.feedback.strictly_proper())
     blame({{"feedback", "num"}, {"feedback", ""}},
           "[feedback] Cfb must be strictly proper (num[0] = 0)");

@@ -67,6 +67,8 @@ TEST(FeedforwardGuard, APolynomialBasisIsNeverRefusedForItsLoopFilter) {
   // Its results do not depend on the rational code: the same unstable filter runs as before.
   RigConfig c = paper_setup();
   const Eigen::Vector2d theta(22.0, -3e-3);
+  ASSERT_THROW(inverse_loop_filter(LoopModel{c.feedback, c.basis, std::nullopt}, theta),
+               UnstableFilterError);
   EXPECT_EQ(refused_feedforward(c.basis, c.feedback, theta), "");
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "ffrig/config_file.hpp"
+#include "ffrig/errors.hpp"
 #include "ffrig/feedforward_guard.hpp"
 #include "ffrig/session.hpp"
 
@@ -55,6 +56,24 @@ TEST(RationalSessionGuard, AThetaWithAnUnstableLoopFilterIsNeverApplied) {
     }
   }
   EXPECT_GE(refused_loop, 1);
+}
+
+TEST(RationalSessionGuard, ThetaInitWithAnUnstableLoopFilterIsAConfigError) {
+  // theta0 with its snap coefficient negated: A(theta_init) is theta0's, stable, but
+  // (Cfb + Cff(theta_init))^-1 is not, so not one update could be computed from the session's
+  // tasks (each said "no update: filter ... is unstable"). The config names the key and the pole.
+  const std::string init =
+      "tuning.theta_init=[0.16970389621504559, 1.3504606972289248e-05, -1.7911041284609238e-07, "
+      "2.7009213944578494e-06, 5.970347094869747e-08]";
+  try {
+    example({init});
+    ADD_FAILURE() << "theta_init was accepted";
+  } catch (const ConfigError& e) {
+    const std::string why = e.what();
+    EXPECT_NE(why.find("theta_init: no update could be computed"), std::string::npos) << why;
+    EXPECT_NE(why.find("largest pole magnitude"), std::string::npos) << why;
+  }
+  EXPECT_NO_THROW(example());  // the example's own data-sheet theta_init
 }
 
 }  // namespace
