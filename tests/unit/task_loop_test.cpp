@@ -33,7 +33,10 @@ struct LoopRig : test::PartRig {
 };
 
 TEST(TaskLoop, ATaskClosesEverySampleKeepsItAndSendsItInBlocks) {
-  LoopRig r(test::part_config());
+  // The stand-in answers every u(k) at once, so no re-send is due; the default resend_after
+  // (20 ms) is wall time, which a loaded machine can spend between a publish and its dispatch:
+  // a wait that long here would be the machine's, not the loop's.
+  LoopRig r(test::part_config("wait_for = []\nresend_after = 30\nplant_timeout = 60\n"));
   const Eigen::VectorXd theta = r.config.rig.theta_init;
   EXPECT_FALSE(r.loop.in_task());
   const TaskResult result = r.loop.run(3, theta, 1234);
