@@ -22,6 +22,8 @@ add_library(ffrig_core
   src/mimo_loop_inverse.cpp
   src/mimo_plant.cpp
   src/mimo_stage.cpp
+  src/mimo_exact_stage.cpp
+  src/mimo_rational_columns.cpp
   src/model_set_analysis.cpp
   src/plant.cpp
   src/polynomial.cpp

@@ -18,7 +18,7 @@ target_link_libraries(ffrig_mimo_tests PRIVATE ffrig_core ffrig_config GTest::gt
 gtest_discover_tests(ffrig_mimo_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 # The multi-axis config and the in-process engine on it (examples/gantry, tests/gantry).
 add_executable(ffrig_mimo_config_tests unit/mimo_config_test.cpp unit/mimo_session_test.cpp
-               unit/mimo_guard_test.cpp)
+               unit/mimo_guard_test.cpp unit/mimo_rational_test.cpp)
 target_compile_definitions(ffrig_mimo_config_tests PRIVATE FFRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(ffrig_mimo_config_tests PRIVATE ffrig_config ffrig_engine GTest::gtest_main
                       ffrig_warnings)

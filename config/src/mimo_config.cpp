@@ -123,6 +123,14 @@ std::vector<TransferFunction> mimo_true_plant(const MimoConfig& m) {
   return exact_stage(full, stacked(m, all, &FeedforwardConfig::theta0, 0.0));
 }
 
+std::vector<ExtendedPlant> mimo_extended_plant(const MimoConfig& m) {
+  if (m.custom_plant) return {};
+  const std::vector<std::size_t> all = all_entries(m);
+  const CffStructure full(m.size(), cff_entries(m, all));
+  if (!full.rational()) return {};
+  return exact_stage_extended(full, stacked(m, all, &FeedforwardConfig::theta0, 0.0));
+}
+
 MimoLoopModel mimo_loop_model(const MimoConfig& m) {
   MimoLoopModel model;
   std::vector<TransferFunction> feedback;

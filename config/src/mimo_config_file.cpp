@@ -134,14 +134,7 @@ FeedforwardConfig read_feedforward(TomlSection& s, const RigConfig& c, const Mim
   if (!fn) s.fail_key("functions", "required: the entry's basis functions, as [basis] functions");
   std::vector<BasisFunction> functions = read_basis_list(s, *fn, "functions", c.Ts);
   std::vector<BasisFunction> den;
-  if (const toml::node* d = s.get("denominator")) {
-    if (m.axes.size() > 1)
-      s.fail(*d,
-             "denominator: a rational entry is not supported with more than one axis (its 1/A "
-             "would have to be carried through every channel of the regressor); give this entry "
-             "functions only");
-    den = read_basis_list(s, *d, "denominator", c.Ts);
-  }
+  if (const toml::node* d = s.get("denominator")) den = read_basis_list(s, *d, "denominator", c.Ts);
   try {
     f.basis = Basis(std::move(functions), std::move(den));
   } catch (const ConfigError& e) {
@@ -408,7 +401,7 @@ std::string mimo_config_reference() {
         "(none)", "", "required: the entry's basis functions, as [basis] functions"},
        {"denominator", "array of tables {name, difference = n | coefficients = [...], unit}",
         "(none)", "",
-        "one axis only: a rational entry, as [basis] denominator (refused with more axes)"},
+        "a rational entry B/A, as [basis] denominator (theta of the entry = [theta_b; theta_a])"},
        {"theta0", "array of numbers", "(none)", "units of theta_i",
         "the true parameters (required with [plant] form = \"exact\": P = Cff(theta0)^-1 of every "
         "entry)"},

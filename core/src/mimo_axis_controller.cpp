@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/plant.hpp"
 
 namespace ffrig {
 
@@ -37,7 +38,15 @@ MimoAxisController::MimoAxisController(const MimoLoopModel& model, std::size_t a
     const CffEntry& entry = cff_.entries()[e];
     if (entry.row != axis) continue;
     const auto m = static_cast<Eigen::Index>(entry.basis.size());
-    feedforward_.push_back({entry.col, Filter(entry.basis.cff(Eigen::VectorXd::Zero(m)))});
+    const TransferFunction rest = entry.basis.cff(Eigen::VectorXd::Zero(m));
+    feedforward_.push_back({entry.col, Filter(rest)});
+    rational_.push_back({ExtendedFilter(rest),
+                         ExtendedFilter(TransferFunction(
+                             Polynomial(std::vector<double>(entry.basis.numerator_length(), 1.0)),
+                             Polynomial({1.0}))),
+                         std::vector<double>(entry.basis.numerator_length(), 0.0),
+                         std::vector<double>(entry.basis.denominator_length(), 0.0),
+                         std::vector<double>(entry.basis.numerator_length(), 0.0)});
     entries_.push_back({e, size_});
     size_ += entry.basis.size();
     longest = std::max(longest, entry.basis.max_length());
@@ -78,6 +87,10 @@ void MimoAxisController::begin_task(const Eigen::VectorXd& theta_a) {
     const Basis& basis = cff_.entries()[entries_[i].index].basis;
     entry_theta_[i] = theta_a.segment(static_cast<Eigen::Index>(entries_[i].offset_in_row),
                                       static_cast<Eigen::Index>(basis.size()));
+    if (basis.rational()) {
+      begin_rational(i, basis);
+      continue;
+    }
     basis.feedforward_into(entry_theta_[i], coefficients_);
     feedforward_[i].filter.set_fir_numerator(coefficients_);
     feedforward_[i].filter.reset();
@@ -86,12 +99,43 @@ void MimoAxisController::begin_task(const Eigen::VectorXd& theta_a) {
   k_ = 0;
 }
 
+void MimoAxisController::begin_rational(std::size_t i, const Basis& basis) {
+  // FeedbackFeedforwardController::begin_task's steps, on entry i's own filters.
+  RationalPath& p = rational_[i];
+  basis.rational_into(entry_theta_[i], p.b, p.a);
+  if (!schur_cohn_stable(p.a.data(), p.a.size())) {
+    const CffEntry& entry = cff_.entries()[entries_[i].index];
+    throw UnstableFilterError(
+        fmt::format("A(theta) of Cff entry ({}, {}) = B/A at the task's theta", entry.row,
+                    entry.col),
+        basis.cff(entry_theta_[i]).max_pole_magnitude());
+  }
+  const int m = divide_out_differences(p.b);
+  p.diff.assign(1, 1.0);
+  for (int d = 0; d < m; ++d) {
+    p.diff.push_back(0.0);
+    for (std::size_t k = p.diff.size() - 1; k > 0; --k) p.diff[k] -= p.diff[k - 1];
+  }
+  p.differences.set_fir_numerator(p.diff);
+  p.ratio.set_coefficients(p.b, p.a);
+  p.ratio.reset();
+  p.differences.reset();
+}
+
 double MimoAxisController::control() {
   const auto k = static_cast<std::size_t>(k_);
   // u(k) = Cff r(k) + Cfb e (Cfb strictly proper: its output does not need e(k)); the sums run
   // in the entries' order, as MimoLoop always did.
   double u_ff = 0.0, u_fb = 0.0;
-  for (Path& p : feedforward_) u_ff += p.filter.step(reference_[p.col][k]);
+  for (std::size_t i = 0; i < feedforward_.size(); ++i) {
+    Path& p = feedforward_[i];
+    if (cff_.entries()[entries_[i].index].basis.rational()) {
+      RationalPath& q = rational_[i];
+      u_ff += static_cast<double>(q.ratio.step_real(q.differences.step_real(reference_[p.col][k])));
+    } else {
+      u_ff += p.filter.step(reference_[p.col][k]);
+    }
+  }
   for (Path& p : feedback_) u_fb += p.filter.peek();
   pending_.k = k_;
   pending_.r = reference_[axis_][k];

@@ -12,6 +12,7 @@
 #include "ffrig/filter.hpp"
 #include "iv_steps.hpp"
 #include "mimo_loop_inverse.hpp"
+#include "mimo_rational_columns.hpp"
 
 namespace ffrig {
 namespace {
@@ -109,8 +110,16 @@ struct ResidualFilter {
   const TransferFunction& noise_filter;
   bool coloured;
   Eigen::VectorXd coef;  // theta^Delta, or theta^{j+1} with `coloured`
+  // Rational entries: theta^j and theta^{j+1} (mimo_rational_columns.hpp's h); else null.
+  const Eigen::VectorXd* rational_task = nullptr;
+  Eigen::VectorXd rational_next = Eigen::VectorXd();
 
   void adjoint(const Signals& x, Signals& out) const {
+    if (rational_task) {
+      internal::rational_residual_adjoint(model, gt, prefilter, noise_filter, coloured,
+                                          *rational_task, rational_next, x, out);
+      return;
+    }
     thread_local Eigen::MatrixXd psi;
     const std::size_t n = model.axes(), N = x[0].size();
     Signals a = x, v;
@@ -262,6 +271,180 @@ bool sensitivity_colour(NoiseModel model) {
   return model == NoiseModel::kWhite || model == NoiseModel::kColoured;
 }
 
+// The stacked relation with rational entries (mimo_rational_columns.hpp): the regressor's
+// inputs filtered by each entry's 1 / A^j, the instruments carried over as for one axis
+// (rational_estimator.hpp), two steps of refinement, and, where a rational entry shares its
+// row, the solve repeated with W at the estimate until it settles.
+MimoUpdate rational_stacked_update(const MimoLoopModel& model, const EstimatorConfig& config,
+                                   const MimoTaskData& task, const MimoTaskData* second) {
+  const Instrument& instrument = ffrig::instrument(config.method);
+  const Method method = config.method;
+  const std::size_t n = model.axes(), N = task.samples();
+  const std::vector<std::string> names = model.cff.names(model.axis_names);
+  // Cff^j ran during the task: each entry's A must have been stable for the data to mean
+  // anything.
+  for (std::size_t e = 0; e < model.cff.entries().size(); ++e) {
+    const CffEntry& entry = model.cff.entries()[e];
+    if (!entry.basis.rational()) continue;
+    const Polynomial a = entry.basis.denominator_polynomial(model.cff.entry_theta(task.theta, e));
+    if (!schur_cohn_stable(a))
+      throw UnstableFilterError(
+          fmt::format("task {}: A(theta) of Cff entry {} <- {}", task.task,
+                      model.axis_names.size() > entry.row ? model.axis_names[entry.row]
+                                                          : std::to_string(entry.row),
+                      model.axis_names.size() > entry.col ? model.axis_names[entry.col]
+                                                          : std::to_string(entry.col)),
+          TransferFunction(Polynomial({1.0}), a).max_pole_magnitude());
+  }
+  {
+    const Eigen::VectorXd rms = column_rms(internal::rational_stacked_columns(
+        model, nullptr, internal::reference_inputs(model, task.theta, task.r), N));
+    for (Eigen::Index i = 0; i < rms.size(); ++i)
+      if (!(rms[i] > 0.0))
+        throw IllConditionedError(
+            fmt::format("task {}: the reference does not excite basis function '{}'", task.task,
+                        names[static_cast<std::size_t>(i)]),
+            INFINITY);
+  }
+  const internal::LoopInverse g(model, task.theta);
+  Eigen::VectorXd e(static_cast<Eigen::Index>(n * N));
+  for (std::size_t c = 0; c < n; ++c) {
+    const Eigen::Map<const Eigen::VectorXd> e_c(task.e[c].data(), static_cast<Eigen::Index>(N));
+    e.segment(static_cast<Eigen::Index>(c * N), static_cast<Eigen::Index>(N)) =
+        prefiltered(config.prefilter, e_c);
+  }
+  const TaskData header = header_of(task);
+  const TaskData second_header = second ? header_of(*second) : TaskData{};
+  Signals y0;
+  if (method == Method::kOptimal) y0 = noise_free_output(model, task.r, task.theta);
+  Signals e0 = y0;
+  for (std::size_t c = 0; c < y0.size(); ++c)
+    for (std::size_t k = 0; k < N; ++k) e0[c][k] = task.r[c][k] - y0[c][k];
+
+  const bool iterate = internal::rational_shares_row(model.cff);
+  constexpr int kPasses = 30;
+  Eigen::VectorXd step = Eigen::VectorXd::Zero(task.theta.size());
+  Update u;
+  Eigen::MatrixXd phi, z;
+  IvSolution s;
+  double change = INFINITY;
+  for (int pass = 0;; ++pass) {
+    phi = prefiltered_channels(
+        config.prefilter,
+        internal::rational_stacked_columns(
+            model, &g, internal::measured_inputs(model, task.theta, task.y, task.e, step), N),
+        n, N);
+    u = internal::started_update(config, instrument, header, second ? &second_header : nullptr);
+    u.samples = static_cast<long>(N);
+    bool first = true;
+    const auto instrument_at = [&](const Eigen::VectorXd& theta) {
+      // A bootstrapped instrument starts from m1's, as for one axis (rational_estimator.cpp).
+      const Method m = first && instrument.bootstrapped ? Method::kMethod1 : method;
+      first = false;
+      Eigen::MatrixXd zz;
+      if (m == Method::kLeastSquares) {
+        zz = phi;
+      } else if (m == Method::kMethod1) {
+        zz = internal::rational_stacked_columns(
+            model, nullptr, internal::reference_inputs(model, task.theta, task.r), N);
+      } else if (m == Method::kMethod2) {
+        zz = internal::rational_stacked_columns(
+            model, &g, internal::measured_inputs(model, task.theta, second->y, second->e, step), N);
+      } else if (m == Method::kProposed) {
+        const internal::LoopInverse g_b(model, theta);
+        zz = internal::rational_stacked_columns(
+            model, &g, internal::predicted_inputs(model, task.theta, theta, g_b, task.r), N);
+      } else {
+        zz = internal::rational_stacked_columns(
+            model, &g, internal::measured_inputs(model, task.theta, y0, e0, step), N);
+      }
+      return lagged_channels(zz, config.instrument_lags, n, N);
+    };
+    change = INFINITY;
+    s = internal::bootstrapped_solve(instrument_at, phi, e, config, instrument, names, task.theta,
+                                     u, z, change);
+    internal::refine_solution(s, z, phi, e, 2);
+    if (!iterate) break;
+    const double moved = (s.delta - step).norm() / std::max(s.delta.norm(), 1e-300);
+    step = s.delta;
+    if (moved < 1e-13 || pass + 1 >= kPasses) break;
+  }
+
+  const Eigen::VectorXd rho = e - phi * s.delta;
+  Eigen::VectorXd squares(static_cast<Eigen::Index>(n));
+  MimoUpdate out;
+  for (std::size_t c = 0; c < n; ++c) {
+    squares[static_cast<Eigen::Index>(c)] =
+        rho.segment(static_cast<Eigen::Index>(c * N), static_cast<Eigen::Index>(N)).squaredNorm();
+    out.residual_rms.push_back(
+        std::sqrt(squares[static_cast<Eigen::Index>(c)] / static_cast<double>(N)));
+  }
+  const bool coloured = sensitivity_colour(config.noise_model);
+  const internal::LoopInverse gt(model, task.theta, true);
+  ResidualFilter h{model, gt, config.prefilter, config.noise_filter, coloured, s.delta};
+  h.rational_task = &task.theta;
+  h.rational_next = task.theta + s.delta;
+  bool clipped = false;
+  const Eigen::VectorXd lambda2 = noise_levels(h, squares, N, clipped);
+  s.covariance = sandwich(h, z, s.gain, N, lambda2);
+  if (clipped)
+    u.warnings.push_back(
+        "the noise level of an axis came out negative from the residuals and "
+        "was set to 0 (its share of the covariance is missing)");
+  for (Eigen::Index d = 0; d < lambda2.size(); ++d) out.lambda_hat.push_back(std::sqrt(lambda2[d]));
+  u.lambda_hat = std::sqrt(lambda2.mean());
+  finish_update(u, header, s, instrument, config, change);
+  out.update = std::move(u);
+  return out;
+}
+
+// Table I's analogue with rational entries: the noise-free regressor of the true stage (W exact
+// with the other entries of a row at theta_limit), the noise-free instrument and the rational
+// residual filter at theta_limit.
+Eigen::MatrixXd rational_asymptotic_covariance(Method method, const MimoLoopModel& model,
+                                               const Signals& r, const std::vector<double>& lambda,
+                                               const TheoryPoint& at,
+                                               const TheorySettings& settings, const Signals& y0,
+                                               const internal::LoopInverse& g,
+                                               const internal::LoopInverse& gt) {
+  const std::size_t n = model.axes(), N = r[0].size();
+  const Eigen::VectorXd& limit = at.theta_limit.size() ? at.theta_limit : at.theta_task;
+  const Eigen::VectorXd step = limit - at.theta_task;
+  Signals e0 = y0;
+  for (std::size_t c = 0; c < n; ++c)
+    for (std::size_t k = 0; k < N; ++k) e0[c][k] = r[c][k] - y0[c][k];
+  const internal::EntryInputs measured =
+      internal::measured_inputs(model, at.theta_task, y0, e0, step);
+  const Eigen::MatrixXd phi = prefiltered_channels(
+      settings.prefilter, internal::rational_stacked_columns(model, &g, measured, N), n, N);
+  Eigen::MatrixXd z;
+  if (method == Method::kMethod1) {
+    z = internal::rational_stacked_columns(model, nullptr,
+                                           internal::reference_inputs(model, at.theta_task, r), N);
+  } else if (method == Method::kProposed) {
+    const Eigen::VectorXd& theta_b =
+        at.theta_instrument.size() ? at.theta_instrument : at.theta_task;
+    const internal::LoopInverse g_b(model, theta_b);
+    z = internal::rational_stacked_columns(
+        model, &g, internal::predicted_inputs(model, at.theta_task, theta_b, g_b, r), N);
+  } else {
+    z = internal::rational_stacked_columns(model, &g, measured, N);
+  }
+  z = lagged_channels(z, settings.instrument_lags, n, N);
+  const Eigen::MatrixXd R = z.transpose() * phi;
+  Eigen::MatrixXd w = settings.weighting;
+  if (w.size() == 0) w = z.colwise().squaredNorm().cwiseInverse().asDiagonal();
+  const Eigen::MatrixXd gain = internal::iv_gain(R, w);
+  const bool coloured = sensitivity_colour(settings.noise);
+  ResidualFilter h{model, gt, settings.prefilter, settings.h, coloured, step};
+  h.rational_task = &at.theta_task;
+  h.rational_next = limit;
+  Eigen::VectorXd lambda2(static_cast<Eigen::Index>(n));
+  for (std::size_t d = 0; d < n; ++d) lambda2[static_cast<Eigen::Index>(d)] = lambda[d] * lambda[d];
+  if (settings.noise == NoiseModel::kNone) lambda2.setZero();
+  return sandwich(h, z, gain, N, lambda2);
+}
+
 }  // namespace
 
 LoopModel siso_loop_model(const MimoLoopModel& model) {
@@ -312,6 +495,7 @@ MimoUpdate estimate_mimo_update_stacked(const MimoLoopModel& model, const Estima
   if (config.instrument_lags < 0) throw ConfigError("instrument_lags must be >= 0");
   validate_task(model, task);
   validate_second(instrument, model, task, second);
+  if (model.cff.rational()) return rational_stacked_update(model, config, task, second);
   const std::size_t n = model.axes(), N = task.samples();
   const std::vector<std::string> names = model.cff.names(model.axis_names);
   // The reference must excite every function of every entry.
@@ -421,6 +605,8 @@ std::optional<Eigen::MatrixXd> mimo_asymptotic_covariance(Method method, const M
   const std::size_t N = r[0].size();
   const Signals y0 = noise_free_output(model, r, at.theta_task);
   const internal::LoopInverse g(model, at.theta_task), gt(model, at.theta_task, true);
+  if (model.cff.rational())
+    return rational_asymptotic_covariance(method, model, r, lambda, at, settings, y0, g, gt);
   const Eigen::MatrixXd phi =
       prefiltered_channels(settings.prefilter, stacked_columns(model, &g, y0), n, N);
   Eigen::MatrixXd z;

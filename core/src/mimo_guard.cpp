@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "ffrig/feedforward_guard.hpp"
+
 namespace ffrig {
 namespace {
 
@@ -72,6 +74,25 @@ std::vector<UpdateDecision> check_mimo_update(const CffStructure& cff, const Upd
     UpdateDecision d = check_update(select_limits(limits, which), select(current, which),
                                     select(proposed, which), axis_names, select(std, which));
     d.reason = entry_key(std::move(d.reason), cff, which);
+    // A rational entry of the row whose A(theta) has a root on or outside the unit circle is never
+    // applied (feedforward_guard.hpp), and with it the axis's update.
+    for (std::size_t e = 0; e < cff.entries().size() && d.accepted; ++e) {
+      const CffEntry& entry = cff.entries()[e];
+      if (entry.row != a || !entry.basis.rational()) continue;
+      const std::string unstable = unstable_feedforward(entry.basis, cff.entry_theta(proposed, e));
+      if (unstable.empty()) continue;
+      if (cff.axes() == 1) {
+        d = {false, unstable};
+        continue;
+      }
+      // names[...] is "<function>[<drive>,<reference>]" (CffStructure::names).
+      const std::string& first = names[cff.offset(e)];
+      const std::size_t at = first.find('['), comma = first.find(',', at);
+      const std::string entry_label = at == std::string::npos ? first : first.substr(at);
+      const std::string drive =
+          comma == std::string::npos ? std::to_string(a) : first.substr(at + 1, comma - at - 1);
+      d = {false, fmt::format("axis {}, Cff entry {}: {}", drive, entry_label, unstable)};
+    }
     out.push_back(std::move(d));
   }
   return out;

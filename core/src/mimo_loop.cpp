@@ -28,11 +28,11 @@ const MimoLoopModel& checked(const MimoLoopModel& model, const std::vector<Trans
 
 MimoLoop::MimoLoop(const std::vector<TransferFunction>& plant, const MimoLoopModel& model,
                    const MimoNoise& noise, std::vector<std::vector<double>> reference,
-                   std::uint64_t seed)
+                   std::uint64_t seed, const std::vector<ExtendedPlant>& extended)
     : n_(checked(model, plant, noise, reference).axes()),
       cff_(model.cff),
       reference_(std::move(reference)),
-      plant_(plant, model.feedback, noise, seed) {
+      plant_(plant, model.feedback, noise, seed, extended) {
   controllers_.reserve(n_);
   for (std::size_t a = 0; a < n_; ++a) {
     controllers_.emplace_back(model, a, reference_);

@@ -14,8 +14,27 @@ namespace ffrig::internal {
 LoopInverse::LoopInverse(const MimoLoopModel& model, const Eigen::VectorXd& theta, bool transposed)
     : n_(model.axes()) {
   const std::size_t n = n_;
-  const std::vector<Polynomial> f = model.cff.polynomials(theta);
   off_.assign(n * n, zero_transfer_function());
+  if (model.cff.rational()) {
+    build_rational(model, theta, transposed);
+  } else {
+    build_polynomial(model, theta, transposed);
+  }
+  Eigen::MatrixXd a0 =
+      Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b)
+      if (a != b)
+        a0(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) =
+            g_[a].num()[0] * off_[a * n + b].num()[0];
+  instantaneous_.compute(a0);
+  require_stable(model, theta);
+}
+
+void LoopInverse::build_polynomial(const MimoLoopModel& model, const Eigen::VectorXd& theta,
+                                   bool transposed) {
+  const std::size_t n = n_;
+  const std::vector<Polynomial> f = model.cff.polynomials(theta);
   for (std::size_t a = 0; a < n; ++a) {
     const TransferFunction& c = model.feedback[a * n + a];
     const Polynomial& fa = f[a * n + a];
@@ -34,15 +53,35 @@ LoopInverse::LoopInverse(const MimoLoopModel& model, const Eigen::VectorXd& thet
       diagonal_ = false;
     }
   }
-  Eigen::MatrixXd a0 =
-      Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-  for (std::size_t a = 0; a < n; ++a)
-    for (std::size_t b = 0; b < n; ++b)
-      if (a != b)
-        a0(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) =
-            g_[a].num()[0] * off_[a * n + b].num()[0];
-  instantaneous_.compute(a0);
-  require_stable(model, theta);
+}
+
+void LoopInverse::build_rational(const MimoLoopModel& model, const Eigen::VectorXd& theta,
+                                 bool transposed) {
+  // The same split with Cff_ab = B_ab / A_ab: 1 / M_aa = Dc A / (Nc A + Dc B), and
+  // M_ab = Cfb_ab + B / A = (Nc A + Dc B) / (Dc A) off the diagonal.
+  const std::size_t n = n_;
+  const std::vector<TransferFunction> f = model.cff.transfer_functions(theta);
+  for (std::size_t a = 0; a < n; ++a) {
+    const TransferFunction& c = model.feedback[a * n + a];
+    const TransferFunction& fa = f[a * n + a];
+    if (is_zero(fa))
+      g_.emplace_back(c.den(), c.num());
+    else
+      g_.emplace_back(c.den() * fa.den(), c.num() * fa.den() + c.den() * fa.num());
+    for (std::size_t b = 0; b < n; ++b) {
+      if (a == b) continue;
+      const TransferFunction& cab = model.feedback[a * n + b];
+      const TransferFunction& fab = f[a * n + b];
+      TransferFunction m = is_zero(cab) ? zero_transfer_function() : cab;
+      if (!is_zero(fab))
+        m = is_zero(cab) ? fab
+                         : TransferFunction(cab.num() * fab.den() + cab.den() * fab.num(),
+                                            cab.den() * fab.den());
+      if (is_zero(m)) continue;
+      off_[transposed ? b * n + a : a * n + b] = m;
+      diagonal_ = false;
+    }
+  }
 }
 
 void LoopInverse::require_stable(const MimoLoopModel& model, const Eigen::VectorXd& theta) const {
@@ -80,6 +119,8 @@ void LoopInverse::require_stable(const MimoLoopModel& model, const Eigen::Vector
     mimo_inverse_loop_filter(model, theta);
   } catch (const UnstableFilterError& e) {
     pole = e.max_pole_magnitude();
+  } catch (const ConfigError&) {
+    // A rational Cff has no polynomial det(Q) here: the message goes without its root.
   }
   throw UnstableFilterError(
       fmt::format("(Cfb + Cff(theta))^-1 of the multi-axis loop: det(I + K) winds {} times "

@@ -33,6 +33,8 @@ class LoopInverse {
 
  private:
   void require_stable(const MimoLoopModel& model, const Eigen::VectorXd& theta) const;
+  void build_polynomial(const MimoLoopModel& model, const Eigen::VectorXd& theta, bool transposed);
+  void build_rational(const MimoLoopModel& model, const Eigen::VectorXd& theta, bool transposed);
   std::size_t n_;
   std::vector<TransferFunction> g_;    // 1 / M_aa, the SISO form
   std::vector<TransferFunction> off_;  // M_ab for a != b (row-major; zero on the diagonal)

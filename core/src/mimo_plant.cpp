@@ -26,9 +26,29 @@ std::uint64_t axis_stream_seed(std::uint64_t seed, std::size_t axis, std::uint64
   return stream_seed(stream_seed(seed ^ kAxisStreamTag, axis, 0), realization, task);
 }
 
+// PlantEmulator's extended realisation: the integrators of den split out in long double.
+MimoPlant::PlantPath MimoPlant::extended_path(std::size_t a, std::size_t b,
+                                              const ExtendedPlant& p) {
+  std::vector<long double> den = p.den;
+  const int m = divide_out_differences(den);
+  std::vector<long double> unit{1.0L};
+  for (int i = 0; i < m; ++i) {
+    unit.push_back(0.0L);
+    for (std::size_t k = unit.size() - 1; k > 0; --k) unit[k] -= unit[k - 1];
+  }
+  MimoPlant::PlantPath path{a,
+                            b,
+                            Filter(TransferFunction()),
+                            Filter(TransferFunction()),
+                            true,
+                            ExtendedRecursion(p.num, den),
+                            ExtendedRecursion({1.0L}, unit)};
+  return path;
+}
+
 MimoPlant::MimoPlant(const std::vector<TransferFunction>& plant,
                      const std::vector<TransferFunction>& feedback, const MimoNoise& noise,
-                     std::uint64_t seed)
+                     std::uint64_t seed, const std::vector<ExtendedPlant>& extended)
     : n_(noise.lambda.size()), noise_model_(noise.model), lambda_(noise.lambda), seed_(seed) {
   const std::size_t n = n_;
   if (n == 0) throw ConfigError("a multi-axis stage needs a noise level per axis (none given)");
@@ -40,12 +60,18 @@ MimoPlant::MimoPlant(const std::vector<TransferFunction>& plant,
   for (std::size_t a = 0; a < n; ++a)
     if (!(lambda_[a] >= 0.0) || !std::isfinite(lambda_[a]))
       throw ConfigError(fmt::format("noise lambda of axis {} must be a finite number >= 0", a));
+  if (!extended.empty() && extended.size() != n * n)
+    throw ConfigError(fmt::format("a {}-axis stage needs {} entries of its extended P (it has {})",
+                                  n, n * n, extended.size()));
   if (noise.model == NoiseModel::kColoured && !noise.h.is_stable())
     throw UnstableFilterError("H (coloured noise model)", noise.h.max_pole_magnitude());
   for (std::size_t a = 0; a < n; ++a)
     for (std::size_t b = 0; b < n; ++b) {
       const TransferFunction& p = plant[a * n + b];
-      if (!is_zero(p)) {
+      if (!extended.empty()) {
+        if (!extended[a * n + b].num.empty())
+          plant_.push_back(extended_path(a, b, extended[a * n + b]));
+      } else if (!is_zero(p)) {
         const PlantRealization real = realize_with_integrators(p);
         plant_.push_back({a, b, Filter(real.rest), Filter(integrators_of(real.integrators))});
       }
@@ -65,6 +91,8 @@ void MimoPlant::begin_task(std::uint64_t task, std::uint64_t realization) {
   for (PlantPath& p : plant_) {
     p.rest.reset();
     p.integrators.reset();
+    p.extended_rest.reset();
+    p.extended_integrators.reset();
   }
   for (Filter& f : noise_colour_) f.reset();
   for (std::size_t a = 0; a < n_; ++a)
@@ -81,7 +109,11 @@ void MimoPlant::step(const double* u, double* y) {
   // v = (I + P Cfb) eps added to P u equals P (u + Cfb eps) + eps (PlantEmulator's form).
   for (Path& p : noise_feedback_) w_[p.row] += p.filter.step(eps_[p.col]);
   for (std::size_t a = 0; a < n; ++a) w_[a] = noise_feedback_.empty() ? u[a] : u[a] + w_[a];
-  for (PlantPath& p : plant_) y[p.row] += p.integrators.step(p.rest.step(w_[p.col]));
+  for (PlantPath& p : plant_)
+    y[p.row] +=
+        p.extended
+            ? static_cast<double>(p.extended_integrators.step(p.extended_rest.step(w_[p.col])))
+            : p.integrators.step(p.rest.step(w_[p.col]));
   for (std::size_t c = 0; c < n; ++c) {
     switch (noise_model_) {
       case NoiseModel::kNone:

@@ -140,10 +140,6 @@ CffStructure::CffStructure(std::size_t axes, std::vector<CffEntry> entries)
                                     c.row, c.col, axes, axes));
     if (c.basis.size() == 0)
       throw ConfigError(fmt::format("Cff entry ({}, {}) has no basis", c.row, c.col));
-    if (c.basis.rational())
-      throw ConfigError(
-          fmt::format("Cff entry ({}, {}): a rational entry is not supported in a multi-axis stage",
-                      c.row, c.col));
     for (std::size_t f = 0; f < e; ++f)
       if (entries_[f].row == c.row && entries_[f].col == c.col)
         throw ConfigError(fmt::format("Cff entry ({}, {}) is named twice", c.row, c.col));
@@ -181,6 +177,18 @@ std::vector<std::string> CffStructure::names(const std::vector<std::string>& axi
       out.push_back(
           fmt::format("{}[{},{}]", n, axis_name(axis_names, c.row), axis_name(axis_names, c.col)));
   return out;
+}
+
+bool CffStructure::rational() const {
+  return std::any_of(entries_.begin(), entries_.end(),
+                     [](const CffEntry& c) { return c.basis.rational(); });
+}
+
+std::vector<TransferFunction> CffStructure::transfer_functions(const Eigen::VectorXd& theta) const {
+  std::vector<TransferFunction> f(axes_ * axes_, zero_transfer_function());
+  for (std::size_t e = 0; e < entries_.size(); ++e)
+    f[entries_[e].row * axes_ + entries_[e].col] = entries_[e].basis.cff(entry_theta(theta, e));
+  return f;
 }
 
 bool CffStructure::diagonal() const {
@@ -260,6 +268,19 @@ std::vector<TransferFunction> mimo_inverse_loop_filter(const MimoLoopModel& mode
 
 std::vector<TransferFunction> exact_stage(const CffStructure& cff, const Eigen::VectorXd& theta0) {
   const std::size_t n = cff.axes();
+  if (cff.rational() && n == 1) return {exact_plant(cff.entries()[0].basis, theta0)};
+  if (cff.rational()) {
+    // F0 = D^-1 Q row by row (D_a the product of row a's denominators), so P = adj(Q) D / det(Q).
+    std::vector<TransferFunction> p(n * n, zero_transfer_function());
+    const std::vector<ExtendedPlant> x = exact_stage_extended(cff, theta0);
+    for (std::size_t i = 0; i < n * n; ++i) {
+      if (x[i].num.empty()) continue;
+      std::vector<double> num(x[i].num.begin(), x[i].num.end()),
+          den(x[i].den.begin(), x[i].den.end());
+      p[i] = TransferFunction(Polynomial(std::move(num)), Polynomial(std::move(den)));
+    }
+    return p;
+  }
   const std::vector<Polynomial> f = cff.polynomials(theta0);
   const Polynomial det = determinant(f, n);
   if (det.empty() || det[0] == 0.0)

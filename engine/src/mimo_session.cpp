@@ -44,7 +44,7 @@ MimoSession::MimoSession(const RigConfig& config, std::uint64_t realization)
       theta0_(mimo_theta0(*config_.mimo)),
       realization_(realization),
       loop_(*model_.true_plant, model_, mimo_noise(config_), mimo_reference_signals(config_),
-            config_.seed),
+            config_.seed, mimo_extended_plant(*config_.mimo)),
       scheduler_(config_.estimator.method),
       theta_(mimo_theta_init(*config_.mimo)) {}
 

@@ -134,16 +134,32 @@ TEST(MimoConfig, OneAxisIsTheOneAxisConfig) {
   EXPECT_THROW(single_axis_config(paper), ConfigError);
 }
 
-TEST(MimoConfig, ARationalEntryIsRefusedWithMoreThanOneAxis) {
+TEST(MimoConfig, TwoAxesTakeARationalEntry) {
+  // x <- x is B/A (theta = [theta_b; theta_a]), y's diagonal polynomial: the stage is
+  // Cff(theta0)^-1 with the rational entry, in long double for the plant.
+  const RigConfig c =
+      parse_rig_config(two_axes(entry("x", "x", R"(functions = [{ name = "a", difference = 2 }]
+denominator = [{ name = "d1", difference = 1 }]
+theta0 = [22.0, 1e-5]
+theta_init = [16.0, 0.0]
+)") + diagonal_entry("y", 14.0, 10.0)),
+                       "test.toml");
+  ASSERT_TRUE(c.mimo);
+  const CffStructure cff = mimo_cff(*c.mimo);
+  EXPECT_TRUE(cff.rational());
+  EXPECT_EQ(cff.names({"x", "y"}), (std::vector<std::string>{"a[x,x]", "d1[x,x]", "a[y,y]"}));
+  EXPECT_EQ(mimo_theta0(*c.mimo), (Eigen::VectorXd(3) << 22.0, 1e-5, 14.0).finished());
+  EXPECT_EQ(mimo_extended_plant(*c.mimo).size(), 4u);
+  EXPECT_EQ(mimo_true_plant(*c.mimo).size(), 4u);
+  // A denominator entry of the wrong size is named as for one axis.
   const std::string e =
       error_of(two_axes(entry("x", "x", R"(functions = [{ name = "a", difference = 2 }]
 denominator = [{ name = "d1", difference = 1 }]
-theta0 = [22.0, 0.0]
+theta0 = [22.0]
 theta_init = [16.0, 0.0]
 )")));
-  EXPECT_NE(e.find("test.toml:11:"), std::string::npos) << e;
-  EXPECT_NE(e.find("[[feedforward]] x <- x denominator: a rational entry is not supported with "
-                   "more than one axis"),
+  EXPECT_NE(e.find("[[feedforward]] x <- x theta0: has 1 entries, the entry's functions and "
+                   "denominator 2"),
             std::string::npos)
       << e;
 }

@@ -5,6 +5,7 @@
 #include "alloc_counter.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/mimo_loop.hpp"
+#include "mimo_rational_setup.hpp"
 #include "mimo_setup.hpp"
 #include "test_helpers.hpp"
 
@@ -63,6 +64,37 @@ TEST(MimoLoop, ATaskAllocatesNothingOnceSetUp) {
   rig::begin_counting_allocations();
   loop.run_task(h.theta0, 1, 0, d);
   EXPECT_EQ(rig::end_counting_allocations(), 0);
+}
+
+TEST(MimoLoop, RationalEntriesRunAsFiltersWithStateAndNoHeapCall) {
+  // Each rational entry B/A is a filter whose state runs through the task: at theta0 the
+  // feedforward alone puts y on r (the exact stage in long double), and a second task allocates
+  // nothing.
+  const test::RationalStage s = test::rational_stage();
+  MimoLoop loop(*s.model.true_plant, s.model, MimoNoise{NoiseModel::kNone, {0.0, 0.0}, {}},
+                s.reference, 1, s.extended);
+  MimoTaskData d;
+  loop.run_task(s.theta_init, 0, 0, d);
+  rig::begin_counting_allocations();
+  loop.run_task(s.theta0, 1, 0, d);
+  EXPECT_EQ(rig::end_counting_allocations(), 0);
+  for (std::size_t c = 0; c < 2; ++c) {
+    double e_max = 0.0, r_max = 0.0;
+    for (std::size_t k = 0; k < s.samples; ++k) {
+      e_max = std::max(e_max, std::abs(d.e[c][k]));
+      r_max = std::max(r_max, std::abs(d.r[c][k]));
+    }
+    EXPECT_LT(e_max, 1e-10 * r_max) << "axis " << c;
+  }
+  // An unstable A(theta) is never applied: the task refuses to start, naming the entry.
+  Eigen::VectorXd bad = s.theta0;
+  bad[4] = -bad[4];
+  try {
+    loop.run_task(bad, 2, 0, d);
+    ADD_FAILURE() << "an unstable A(theta) ran";
+  } catch (const UnstableFilterError& e) {
+    EXPECT_NE(std::string(e.what()).find("Cff entry (0, 0)"), std::string::npos) << e.what();
+  }
 }
 
 TEST(MimoLoop, RefusesMismatchedSizes) {

@@ -101,7 +101,16 @@ TEST(MimoStage, StructureOrdersThetaAndRefusesBadEntries) {
   EXPECT_THROW(CffStructure(2, {{0, 0, a}, {0, 0, a}}), ConfigError);
   EXPECT_THROW(CffStructure(2, {}), ConfigError);
   const Basis rational({difference_basis("a", 2, 5e-4)}, {denominator_difference("d", 1, 5e-4)});
-  EXPECT_THROW(CffStructure(2, {{0, 0, rational}}), ConfigError);
+  // A rational entry is taken: its theta is [theta_b; theta_a], its Cff B/A.
+  const CffStructure with_rational(2, {{0, 0, rational}, {1, 1, a}});
+  EXPECT_TRUE(with_rational.rational());
+  EXPECT_EQ(with_rational.size(), 3u);
+  EXPECT_EQ(with_rational.offset(1), 2u);
+  EXPECT_THROW(with_rational.polynomials(Eigen::Vector3d(1.0, 0.0, 1.0)), ConfigError);
+  const std::vector<TransferFunction> f =
+      with_rational.transfer_functions(Eigen::Vector3d(1.0, 1e-4, 2.0));
+  EXPECT_EQ(f[0].den(), rational.denominator_polynomial(Eigen::Vector2d(1.0, 1e-4)));
+  EXPECT_TRUE(is_zero(f[1]));
 }
 
 }  // namespace

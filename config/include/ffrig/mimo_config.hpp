@@ -71,7 +71,7 @@ struct MimoConfig {
   std::vector<std::size_t> tuned_entries() const;
 };
 
-/// The tuned Cff's structure. @throws ConfigError (a rational entry with more than one axis).
+/// The tuned Cff's structure (an entry may be rational).
 CffStructure mimo_cff(const MimoConfig& m);
 /// theta0 / theta_init of the tuned entries, stacked in CffStructure's order.
 Eigen::VectorXd mimo_theta0(const MimoConfig& m);
@@ -83,6 +83,9 @@ UpdateLimits mimo_limits(const MimoConfig& m, const UpdateLimits& shared);
 /// The true stage P, n x n row-major: [[plant.entries]] (absent entries 0) or, form = "exact",
 /// Cff(theta0)^-1 of every [[feedforward]] entry (the coupling ones too, whatever `coupling`).
 std::vector<TransferFunction> mimo_true_plant(const MimoConfig& m);
+/// The exact stage in long double (exact_stage_extended) for form = "exact" with a rational
+/// entry, for MimoPlant; else empty (P's double coefficients are the stage).
+std::vector<ExtendedPlant> mimo_extended_plant(const MimoConfig& m);
 /// Cfb (diagonal, each axis's own), the tuned Cff's structure, the true stage, the axes' names.
 MimoLoopModel mimo_loop_model(const MimoConfig& m);
 /// [noise] model and h with each axis's lambda.

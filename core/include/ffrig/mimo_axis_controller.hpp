@@ -35,7 +35,9 @@ class MimoAxisController {
   void row_theta_into(const Eigen::VectorXd& stacked, Eigen::VectorXd& row) const;
 
   /// Starts a task from rest with row `axis` of Cff(theta_a). Allocation-free.
-  /// @throws LengthMismatchError for a theta_a of the wrong size.
+  /// @throws LengthMismatchError for a theta_a of the wrong size; UnstableFilterError (naming
+  ///         the entry and its largest root) for a rational entry whose A(theta) has a root on
+  ///         or outside the unit circle: such a Cff is never applied.
   void begin_task(const Eigen::VectorXd& theta_a);
   /// u_a(k) for the current sample; call once per sample, then close() or measure().
   double control();
@@ -52,14 +54,23 @@ class MimoAxisController {
     std::size_t col;
     Filter filter;
   };
+  // A rational entry B/A of row `axis`, run as the one-axis controller runs it (controller.hpp):
+  // (B' / A) (1 - q^-1)^m r in long double, B = (1 - q^-1)^m B', rounded to double once.
+  struct RationalPath {
+    ExtendedFilter ratio, differences;
+    std::vector<double> b, a, diff;  // coefficients, sized once
+  };
   struct Entry {  // a Cff entry of row `axis`: its place in the stacked theta and in theta_a
     std::size_t index, offset_in_row;
   };
+
+  void begin_rational(std::size_t i, const Basis& basis);
 
   std::size_t axis_;
   CffStructure cff_;
   std::vector<std::vector<double>> reference_;
   std::vector<Path> feedback_, feedforward_;
+  std::vector<RationalPath> rational_;  // per entry of feedforward_ (unused for a polynomial one)
   std::vector<Entry> entries_;
   std::size_t size_ = 0;
   std::vector<Eigen::VectorXd> entry_theta_;  // one per entry of the row, sized once

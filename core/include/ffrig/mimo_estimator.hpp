@@ -49,9 +49,16 @@ struct MimoUpdate {
 };
 
 /// One update of every theta from one task of every axis (and a second for `m2`). One axis:
-/// the SISO estimator (estimate_update) on that axis, bit for bit. More axes: the stacked
-/// relation above, for a polynomial Cff, with the instruments ls, m1, m2, prop and opt; the
+/// the SISO estimator (estimate_update) on that axis, bit for bit (a rational entry included).
+/// More axes: the stacked relation above with the instruments ls, m1, m2, prop and opt; the
 /// model-set diagnostics and the residual's AR colour (noise_max_order) are SISO only.
+/// Rational entries Cff_ab = B/A (core/src/mimo_rational_columns.hpp): each entry's columns
+/// filtered by its 1 / A^j, the denominator's through W_ab = F0_ab y_b from the data, the
+/// instruments carried over as for one axis (m1: Psi r / A^j; prop: bootstrapped from m1's solve;
+/// opt: the noise-free task's y0 and e0), two steps of refinement, and where a rational entry
+/// shares its row, the solve repeated with W at the estimate (at most 30 times) until it
+/// settles. The residual filter is h = L G D (F' + Cfb), D = diag(A'/A^j summed over the row).
+/// A task whose A(theta^j) of some entry is unstable is refused (UnstableFilterError).
 /// @throws LengthMismatchError, NonFiniteDataError, UnstableFilterError, IllConditionedError,
 ///         ConfigError (an instrument not defined for several axes, `m2` without a second task,
 ///         `opt` without the true stage).

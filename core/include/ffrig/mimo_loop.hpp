@@ -23,10 +23,12 @@ class MimoLoop {
   /// @param plant P, n x n row-major (causal entries; zero entries cost nothing)
   /// @param model Cfb (strictly proper entries) and the structure of Cff
   /// @param reference r_a(k) of every axis, the same length
+  /// @param extended P in long double for MimoPlant (exact_stage_extended), or empty
   /// @throws ConfigError for mismatched sizes, a Cfb entry that is not strictly proper, a bad
   ///         lambda; UnstableFilterError for an unstable H.
   MimoLoop(const std::vector<TransferFunction>& plant, const MimoLoopModel& model,
-           const MimoNoise& noise, std::vector<std::vector<double>> reference, std::uint64_t seed);
+           const MimoNoise& noise, std::vector<std::vector<double>> reference, std::uint64_t seed,
+           const std::vector<ExtendedPlant>& extended = {});
 
   std::size_t axes() const { return n_; }
   std::size_t samples() const { return reference_[0].size(); }

@@ -10,6 +10,7 @@
 #include "ffrig/filter.hpp"
 #include "ffrig/mimo_loop_types.hpp"
 #include "ffrig/mimo_stage.hpp"
+#include "ffrig/plant.hpp"
 #include "ffrig/random.hpp"
 
 namespace ffrig {
@@ -20,9 +21,13 @@ class MimoPlant {
   /// @param feedback Cfb, n x n row-major (the noise model S H = I filters eps through it)
   /// @throws ConfigError for mismatched sizes or a bad lambda; UnstableFilterError for an
   ///         unstable H.
+  /// @param extended when given (n x n; an entry with an empty num is 0), P realised from it
+  ///        (rest and integrators in long double, each y_c rounded once per entry, as
+  ///        PlantEmulator's extended plant) instead of from `plant`'s double coefficients: the
+  ///        exact form of a Cff with rational entries (exact_stage_extended)
   MimoPlant(const std::vector<TransferFunction>& plant,
             const std::vector<TransferFunction>& feedback, const MimoNoise& noise,
-            std::uint64_t seed);
+            std::uint64_t seed, const std::vector<ExtendedPlant>& extended = {});
 
   std::size_t axes() const { return n_; }
   /// From rest, with axis c's noise stream axis_stream_seed(seed, c, realization, task).
@@ -38,7 +43,12 @@ class MimoPlant {
   struct PlantPath {
     std::size_t row, col;
     Filter rest, integrators;
+    bool extended = false;
+    ExtendedRecursion extended_rest = ExtendedRecursion(),
+                      extended_integrators = ExtendedRecursion();
   };
+
+  static PlantPath extended_path(std::size_t row, std::size_t col, const ExtendedPlant& p);
 
   std::size_t n_;
   std::vector<PlantPath> plant_;

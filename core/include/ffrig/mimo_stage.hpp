@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "ffrig/basis.hpp"
+#include "ffrig/plant.hpp"
 #include "ffrig/transfer_function.hpp"
 
 namespace ffrig {
@@ -33,9 +34,8 @@ struct CffEntry {
 class CffStructure {
  public:
   CffStructure() = default;
-  /// @throws ConfigError for no entry, an entry outside n x n, an entry named twice, or a
-  ///         rational basis (a rational MIMO entry is not supported: its 1/A would have to be
-  ///         carried through every channel of the regressor).
+  /// @throws ConfigError for no entry, an entry outside n x n, or an entry named twice. An
+  ///         entry may be rational (B/A, its theta = [theta_b; theta_a]).
   CffStructure(std::size_t axes, std::vector<CffEntry> entries);
   std::size_t axes() const { return axes_; }
   const std::vector<CffEntry>& entries() const { return entries_; }
@@ -48,7 +48,12 @@ class CffStructure {
   /// Entry e's parameters.
   Eigen::VectorXd entry_theta(const Eigen::VectorXd& theta, std::size_t e) const;
   /// Cff(theta) as n x n FIR polynomials (row-major; an absent entry is the empty polynomial).
+  /// @throws ConfigError if an entry is rational (use transfer_functions()).
   std::vector<Polynomial> polynomials(const Eigen::VectorXd& theta) const;
+  /// Cff(theta) as n x n transfer functions B/A (row-major; an absent entry is 0).
+  std::vector<TransferFunction> transfer_functions(const Eigen::VectorXd& theta) const;
+  /// True if some entry is rational.
+  bool rational() const;
   /// Every parameter's name, "<function>[<row>,<col>]" with the axes' names, in theta's order.
   std::vector<std::string> names(const std::vector<std::string>& axis_names = {}) const;
   /// True if every entry is on the diagonal.
@@ -95,7 +100,18 @@ std::vector<TransferFunction> mimo_inverse_loop_filter(const MimoLoopModel& mode
                                                        const Eigen::VectorXd& theta);
 
 /// The stage for which theta0 is exactly in the model set: P = Cff(theta0)^-1 =
-/// adj(F0) / det(F0). @throws ConfigError if det(F0) has a zero leading coefficient.
+/// adj(F0) / det(F0); with rational entries F0 = D^-1 Q (D_a the product of row a's A(theta0)),
+/// P = adj(Q) D / det(Q), from exact_stage_extended rounded to double.
+/// @throws ConfigError if det(F0) has a zero leading coefficient.
 std::vector<TransferFunction> exact_stage(const CffStructure& cff, const Eigen::VectorXd& theta0);
+
+/// The exact stage of a Cff with rational entries in long double (n x n row-major, an absent
+/// entry with an empty num): Q, D, adj(Q) and det(Q) multiplied from the basis functions in long
+/// double, and the factors (1 - q^-1) that adj(Q) D and det(Q) share divided out, so that the
+/// stage is in the model set to long double's rounding (a rational stage's resonance and
+/// anti-resonance lie next to z = 1, where double coefficients move it; plant.hpp). One axis:
+/// exact_plant_extended's A(theta0) / B(theta0). @throws ConfigError as exact_stage.
+std::vector<ExtendedPlant> exact_stage_extended(const CffStructure& cff,
+                                                const Eigen::VectorXd& theta0);
 
 }  // namespace ffrig

@@ -1,0 +1,58 @@
+// Core-internal: the signals of the multi-axis relation with rational entries Cff_ab = B/A
+// (mimo_estimator.hpp, "Rational entries"). Multiplying entry (a, b)'s part of
+// (F0 - F^j) y by A0 = A^j + Phi da and filtering by 1 / A^j, as the one-axis rational estimator
+// does (rational_estimator.hpp), gives
+//   x_ab = sum_i psi_i (y_b / A^j) db_i - sum_k phi_k (W_ab / A^j) da_k,   W_ab = F0_ab y_b,
+// and W_ab from the data: F^j_ab y_b + (M e)_a less the other entries of row a at the current
+// estimate, (M e)_a = ((Cfb + F^j) e)_a = X_a - (F0 v)_a. Channel c's columns are G_ca applied
+// to those inputs in slot a. Alone in its row, the entry's W needs no estimate and the relation
+// is exact and linear in theta^Delta; beside other entries it is exact at the estimate's fixed
+// point (the estimator iterates).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "ffrig/mimo_stage.hpp"
+#include "mimo_loop_inverse.hpp"
+
+namespace ffrig::internal {
+
+using Signals = std::vector<std::vector<double>>;
+
+/// Per entry of Cff: the signal its numerator columns filter and, for a rational entry, the one
+/// its denominator columns filter (empty for a polynomial entry).
+struct EntryInputs {
+  Signals num, den;
+};
+
+/// True if a rational entry shares its row of Cff with another entry (W needs the estimate).
+bool rational_shares_row(const CffStructure& cff);
+
+/// Columns (entry e, function i) in channel c: psi_i G_{c,row} num_e, -phi_k G_{c,row} den_e;
+/// g null: G = I (channel row only).
+Eigen::MatrixXd rational_stacked_columns(const MimoLoopModel& m, const LoopInverse* g,
+                                         const EntryInputs& in, std::size_t N);
+
+/// The regressor's inputs from a task's y and e at theta^j, W with the other entries of a row
+/// at theta^j + step: num_e = y_b / A^j, den_e = W_ab / A^j.
+EntryInputs measured_inputs(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
+                            const Signals& y, const Signals& e, const Eigen::VectorXd& step);
+/// m1's: r_b / A^j for both parts (the loop dropped).
+EntryInputs reference_inputs(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
+                             const Signals& r);
+/// prop's at theta_b: y^ = r - G_b (F_b - F^j) r, num_e = y^_b / A^j, den_e = F_b,ab y^_b / A^j.
+EntryInputs predicted_inputs(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
+                             const Eigen::VectorXd& theta_b, const LoopInverse& g_b,
+                             const Signals& r);
+
+/// out_d = sum_c h_cd x_c for h = L G D (F' + Cfb) (S H = I) or L H G D F' (`coloured`), with
+/// D = diag(1 + sum over row a's rational entries of (A' - A^j) / A^j), F' = Cff(theta_next):
+/// rho = -G D F0 v with F0 v = (F0 + Cfb) eps or F0 H eps. gt = (Cfb + Cff^j)^-T.
+void rational_residual_adjoint(const MimoLoopModel& m, const LoopInverse& gt,
+                               const TransferFunction& prefilter,
+                               const TransferFunction& noise_filter, bool coloured,
+                               const Eigen::VectorXd& theta_j, const Eigen::VectorXd& theta_next,
+                               const Signals& x, Signals& out);
+
+}  // namespace ffrig::internal
