@@ -35,9 +35,10 @@ int run_multi_axis(const ProcessOptions& options) {
         ProcessPriority{0, {ps.realtime_priority, ps.lock_memory, ps.cpu}}));
     buses.push_back({rig.name(a), &processes.back()->bus, &processes.back()->heartbeat});
   }
-  MimoPlantNode node(MimoPlant(*rig.model.true_plant, rig.model.feedback, rig.noise, rig.seed),
-                     buses, static_cast<std::uint64_t>(ps.realization),
-                     static_cast<std::int64_t>(rig.samples), processes[0]->auth, rig.process.lcm);
+  MimoPlantNode node(
+      MimoPlant(*rig.model.true_plant, rig.model.feedback, rig.noise, rig.seed, rig.extended_plant),
+      buses, static_cast<std::uint64_t>(ps.realization), static_cast<std::int64_t>(rig.samples),
+      processes[0]->auth, rig.process.lcm);
   for (auto& p : processes) {
     p->heartbeat.set_state(state::kIdle);
     p->heartbeat.start();

@@ -37,7 +37,7 @@ RigConfig axis_view(const RigConfig& base, const MimoRig& rig, std::size_t a) {
     const CffEntry& entry = rig.model.cff.entries()[e];
     if (entry.row != a) continue;
     for (std::size_t i = 0; i < entry.basis.size(); ++i) {
-      BasisFunction f = entry.basis.functions()[i];
+      BasisFunction f = entry.basis[i];  // a rational entry's denominator functions too
       f.name = names[rig.model.cff.offset(e) + i];
       row.push_back(std::move(f));
       theta.conservativeResize(theta.size() + 1);
@@ -77,6 +77,7 @@ MimoRig load_mimo_rig(const std::string& path, const std::vector<std::string>& o
   rig.path = path;
   rig.process = base.process;
   rig.model = mimo_loop_model(m);
+  rig.extended_plant = mimo_extended_plant(m);
   rig.noise = mimo_noise(base.rig);
   rig.reference = mimo_reference_signals(base.rig);
   rig.theta_init = mimo_theta_init(m);

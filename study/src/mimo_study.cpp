@@ -58,7 +58,8 @@ class MimoWorker {
   MimoWorker(const MimoStudySetup& setup, const StudySettings& settings)
       : setup_(setup),
         settings_(settings),
-        loop_(*setup.model.true_plant, setup.model, setup.noise, setup.reference, setup.seed) {}
+        loop_(*setup.model.true_plant, setup.model, setup.noise, setup.reference, setup.seed,
+              setup.extended_plant) {}
 
   // The rows of realization l, every method, in canonical order.
   void run(std::uint64_t l, std::vector<ThetaRow>& out) {
@@ -116,7 +117,7 @@ std::vector<std::vector<double>> task_errors(const MimoStudySetup& s, const Eige
                                              std::int64_t task, std::uint64_t l, bool noise) {
   MimoNoise nc = s.noise;
   if (!noise) nc.model = NoiseModel::kNone;
-  MimoLoop loop(*s.model.true_plant, s.model, nc, s.reference, s.seed);
+  MimoLoop loop(*s.model.true_plant, s.model, nc, s.reference, s.seed, s.extended_plant);
   MimoTaskData d;
   loop.run_task(theta, task, l, d);
   return d.e;

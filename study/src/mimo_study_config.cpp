@@ -12,6 +12,7 @@ MimoStudySetup mimo_study_setup(const RigConfig& rig) {
   const MimoConfig& m = *rig.mimo;
   MimoStudySetup s;
   s.model = mimo_loop_model(m);
+  s.extended_plant = mimo_extended_plant(m);
   s.noise = mimo_noise(rig);
   s.reference = mimo_reference_signals(rig);
   s.theta0 = mimo_theta0(m);

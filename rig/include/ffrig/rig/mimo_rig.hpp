@@ -24,6 +24,9 @@ struct MimoRig {
   std::string path;
   ProcessSettings process;
   MimoLoopModel model;  ///< with the true stage (model.true_plant)
+  /// The true stage in long double for a rational entry's exact form (mimo_extended_plant),
+  /// else empty: the plant process runs what the in-process engine runs.
+  std::vector<ExtendedPlant> extended_plant;
   MimoNoise noise;
   std::vector<std::vector<double>> reference;  ///< [axis][k]
   Eigen::VectorXd theta_init;                  ///< stacked (mimo_stage.hpp's order)

@@ -24,6 +24,8 @@ namespace ffrig::study {
 /// Everything a multi-axis study runs on (from a multi-axis config, or built in code).
 struct MimoStudySetup {
   MimoLoopModel model;  ///< Cfb, the structure of Cff, the true stage P (true_plant), axis names
+  /// P in long double for a rational entry's exact stage (mimo_extended_plant), else empty.
+  std::vector<ExtendedPlant> extended_plant;
   MimoNoise noise;
   std::vector<std::vector<double>> reference;  ///< r_a(k) of every axis, N samples each
   Eigen::VectorXd theta0;                      ///< the true theta (P = Cff(theta0)^-1)
