@@ -53,6 +53,16 @@ RigConfig axis_view(const RigConfig& base, const MimoRig& rig, std::size_t a) {
   c.basis = Basis(std::move(row));
   c.theta_init = theta;
   c.theta0 = theta;  // only its size matters here: the plant process has the true stage
+  // A rational entry's denominator functions stand in the view's basis as plain functions, so
+  // 1 / (Psi theta) is no stage at all: the view's checks of the loop (validate) take the true
+  // stage's own entry P_aa instead.
+  bool rational_row = false;
+  for (const CffEntry& entry : rig.model.cff.entries())
+    rational_row = rational_row || (entry.row == a && entry.basis.rational());
+  if (rational_row) {
+    c.plant_form = PlantForm::kCustom;
+    c.custom_plant = rig.model.true_plant->at(a * rig.model.axes() + a);
+  }
   c.feedback = rig.model.feedback[a * rig.model.axes() + a];
   c.noise.lambda = rig.noise.lambda.at(a);
   c.samples = rig.samples;

@@ -43,6 +43,9 @@ ffrig_integration_test(mimo3_lockstep_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py tests/gantry/gantry3.toml 3)
 ffrig_integration_test(mimo_realtime_equals_inprocess "integration;slow" 300
                        test_mimo_lockstep.py examples/gantry/gantry.toml 3 realtime)
+# A rational entry (x <- x B/A) beside polynomial and coupling entries.
+ffrig_integration_test(mimo_rational_lockstep_equals_inprocess "integration;slow" 300
+                       test_mimo_lockstep.py tests/gantry/two_mass_gantry.toml 3)
 ffrig_integration_test(rational_lockstep_equals_inprocess "integration;slow" 240
                        test_rational_lockstep.py)
 ffrig_integration_test(tuner_log_live_watch_agree "integration;slow" 120 test_tuner_sources.py)
