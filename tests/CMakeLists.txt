@@ -29,6 +29,12 @@ target_link_libraries(ffrig_mimo_mc_tests PRIVATE ffrig_core ffrig_config GTest:
                       ffrig_warnings)
 gtest_discover_tests(ffrig_mimo_mc_tests PROPERTIES LABELS slow TIMEOUT 1200
                      DISCOVERY_TIMEOUT 60)
+# A rational entry in a multi-axis stage: its coverage at a modest m (label slow).
+add_executable(ffrig_mimo_rational_mc_tests unit/mimo_rational_coverage_test.cpp)
+target_link_libraries(ffrig_mimo_rational_mc_tests PRIVATE ffrig_core ffrig_config
+                      GTest::gtest_main ffrig_warnings)
+gtest_discover_tests(ffrig_mimo_rational_mc_tests PROPERTIES LABELS slow TIMEOUT 1800
+                     DISCOVERY_TIMEOUT 60)
 add_executable(ffrig_rational_mc_tests unit/rational_covariance_test.cpp)
 target_link_libraries(ffrig_rational_mc_tests PRIVATE ffrig_core ffrig_config GTest::gtest_main
                       ffrig_warnings)

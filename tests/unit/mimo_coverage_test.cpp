@@ -11,36 +11,19 @@
 
 #include "ffrig/mimo_estimator.hpp"
 #include "mimo_setup.hpp"
+#include "mimo_spread.hpp"
 #include "test_helpers.hpp"
 
 namespace ffrig {
 namespace {
 
-struct Spread {
-  Eigen::VectorXd coverage, mc_std;
-};
+using test::Spread;
 
-Spread spread(const test::HDrive& h, Method method, const Eigen::VectorXd& theta, int m) {
-  EstimatorConfig est;
-  est.method = method;
-  const Eigen::Index n = theta.size();
-  Eigen::MatrixXd th(m, n), covered(m, n);
-  for (int l = 0; l < m; ++l) {
-    const auto realization = static_cast<std::uint64_t>(l);
-    const MimoTaskData tasks[] = {test::hdrive_task(h, theta, 0, realization),
-                                  test::hdrive_task(h, theta, 1, realization)};
-    const Update u = estimate_mimo_update(h.model, est, tasks[0], &tasks[1]).update;
-    th.row(l) = u.theta_next.transpose();
-    covered.row(l) =
-        ((u.ci95_low.array() <= h.theta0.array()) && (h.theta0.array() <= u.ci95_high.array()))
-            .cast<double>()
-            .transpose();
-  }
-  Spread s;
-  s.coverage = covered.colwise().mean().transpose();
-  const Eigen::RowVectorXd mean = th.colwise().mean();
-  s.mc_std = ((th.rowwise() - mean).colwise().squaredNorm() / (m - 1)).cwiseSqrt().transpose();
-  return s;
+Spread spread(const test::HDrive& s, Method method, const Eigen::VectorXd& theta, int m) {
+  return test::mimo_spread(s.model, s.theta0, method, theta, m,
+                           [&](const Eigen::VectorXd& t, std::int64_t task, std::uint64_t l) {
+                             return test::hdrive_task(s, t, task, l);
+                           });
 }
 
 constexpr int kRealizations = 200;
