@@ -20,6 +20,12 @@ ALLOWED = {
     # Issue 26's pieces, each tested through the test of the whole it belongs to.
     "core/src/mimo_axis_controller.cpp":
         "tests/unit/mimo_pieces_test.cpp (the axis controllers and the plant == MimoLoop)",
+    "core/src/mimo_exact_stage.cpp":
+        "tests/unit/mimo_rational_test.cpp (noise-free recovery of theta0 on the exact stage) and "
+        "mimo_loop_test.cpp (perfect feedforward at theta0)",
+    "core/src/mimo_rational_columns.cpp":
+        "tests/unit/mimo_rational_test.cpp and mimo_rational_coverage_test.cpp (the estimator "
+        "with rational entries)",
     "core/src/mimo_plant.cpp":
         "tests/unit/mimo_pieces_test.cpp (the axis controllers and the plant == MimoLoop)",
     "core/src/extended_delta.cpp":
