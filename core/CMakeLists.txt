@@ -5,6 +5,7 @@ add_library(ffrig_core
   src/basis_advice.cpp
   src/closed_loop.cpp
   src/controller.cpp
+  src/delta_feedforward.cpp
   src/error_stats.cpp
   src/errors.cpp
   src/instrument_table.cpp
@@ -22,6 +23,8 @@ add_library(ffrig_core
   src/mimo_loop_inverse.cpp
   src/mimo_plant.cpp
   src/mimo_stage.cpp
+  src/mimo_exact_stage.cpp
+  src/mimo_rational_columns.cpp
   src/model_set_analysis.cpp
   src/plant.cpp
   src/polynomial.cpp

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <cmath>
 #include <utility>
 
@@ -73,6 +74,16 @@ Eigen::MatrixXd iv_gain(const Eigen::MatrixXd& R, const Eigen::MatrixXd& weighti
       weighting.size() == 0 ? Eigen::MatrixXd(Eigen::MatrixXd::Identity(nz, nz)) : weighting;
   const Eigen::MatrixXd RtW = R.transpose() * W;
   return (RtW * R).ldlt().solve(RtW);
+}
+
+Eigen::VectorXd off_regressor(const Eigen::MatrixXd& phi, const Eigen::VectorXd& r,
+                              Eigen::Index& rank) {
+  Eigen::VectorXd scale = phi.colwise().norm().transpose();
+  for (Eigen::Index i = 0; i < scale.size(); ++i) scale[i] = scale[i] > 0.0 ? 1.0 / scale[i] : 0.0;
+  const Eigen::MatrixXd scaled = phi * scale.asDiagonal();
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(scaled);
+  rank = qr.rank();
+  return r - scaled * qr.solve(r);
 }
 
 }  // namespace ffrig::internal

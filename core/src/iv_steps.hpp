@@ -38,4 +38,12 @@ void refine_solution(IvSolution& s, const Eigen::MatrixXd& z, const Eigen::Matri
 /// K = (R^T W R)^-1 R^T W of Table I (R^-1 for n_z = n_theta; W empty = I).
 Eigen::MatrixXd iv_gain(const Eigen::MatrixXd& R, const Eigen::MatrixXd& weighting);
 
+/// r less its least-squares part along phi's columns, and the rank of phi: the residual free of
+/// an update's own error phi (dtheta - delta), whose squares times rows / (rows - rank) estimate
+/// sum rho^2 (a weak instrument's error does not enter lambda^). The columns are scaled to unit
+/// norm first (theta's entries span 1e-8 .. 1); a rank-deficient phi (a polynomial start) is
+/// projected on the span its pivoted QR resolves.
+Eigen::VectorXd off_regressor(const Eigen::MatrixXd& phi, const Eigen::VectorXd& r,
+                              Eigen::Index& rank);
+
 }  // namespace ffrig::internal

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "ffrig/feedforward_guard.hpp"
+
 namespace ffrig {
 namespace {
 
@@ -62,6 +64,31 @@ UpdateDecision check_axis_update(const CffStructure& cff, std::size_t axis,
                                  const Eigen::VectorXd& std) {
   UpdateDecision d = check_update(row_limits, current, proposed, row_names, std);
   d.reason = entry_key(std::move(d.reason), cff, axis_parameters(cff, axis));
+  // A rational entry of the row whose A(theta) has a root on or outside the unit circle is never
+  // applied (feedforward_guard.hpp), and with it the axis's update.
+  std::size_t in_row = 0;  // the entry's first parameter in the row's order (axis_parameters)
+  for (std::size_t e = 0; e < cff.entries().size(); ++e) {
+    const CffEntry& entry = cff.entries()[e];
+    if (entry.row != axis) continue;
+    const std::size_t at = in_row;
+    in_row += entry.basis.size();
+    if (!d.accepted || !entry.basis.rational()) continue;
+    const std::string unstable = unstable_feedforward(
+        entry.basis, proposed.segment(static_cast<Eigen::Index>(at),
+                                      static_cast<Eigen::Index>(entry.basis.size())));
+    if (unstable.empty()) continue;
+    if (cff.axes() == 1) {
+      d = {false, unstable};
+      continue;
+    }
+    // row_names[...] is "<function>[<drive>,<reference>]" (CffStructure::names).
+    const std::string& first = row_names.at(at);
+    const std::size_t open = first.find('['), comma = first.find(',', open);
+    const std::string entry_label = open == std::string::npos ? first : first.substr(open);
+    const std::string drive = comma == std::string::npos ? std::to_string(axis)
+                                                         : first.substr(open + 1, comma - open - 1);
+    d = {false, fmt::format("axis {}, Cff entry {}: {}", drive, entry_label, unstable)};
+  }
   return d;
 }
 

@@ -28,7 +28,7 @@ std::uint64_t axis_stream_seed(std::uint64_t seed, std::size_t axis, std::uint64
 
 MimoPlant::MimoPlant(const std::vector<TransferFunction>& plant,
                      const std::vector<TransferFunction>& feedback, const MimoNoise& noise,
-                     std::uint64_t seed)
+                     std::uint64_t seed, const ExtendedStage& extended)
     : n_(noise.lambda.size()), noise_model_(noise.model), lambda_(noise.lambda), seed_(seed) {
   const std::size_t n = n_;
   if (n == 0) throw ConfigError("a multi-axis stage needs a noise level per axis (none given)");
@@ -40,14 +40,22 @@ MimoPlant::MimoPlant(const std::vector<TransferFunction>& plant,
   for (std::size_t a = 0; a < n; ++a)
     if (!(lambda_[a] >= 0.0) || !std::isfinite(lambda_[a]))
       throw ConfigError(fmt::format("noise lambda of axis {} must be a finite number >= 0", a));
+  if (!extended.empty() && extended.size() != n * n)
+    throw ConfigError(fmt::format("a {}-axis stage needs {} entries of its extended P (it has {})",
+                                  n, n * n, extended.size()));
   if (noise.model == NoiseModel::kColoured && !noise.h.is_stable())
     throw UnstableFilterError("H (coloured noise model)", noise.h.max_pole_magnitude());
   for (std::size_t a = 0; a < n; ++a)
     for (std::size_t b = 0; b < n; ++b) {
       const TransferFunction& p = plant[a * n + b];
-      if (!is_zero(p)) {
+      if (!extended.empty()) {
+        if (extended[a * n + b])
+          plant_.push_back({a, b, Filter(TransferFunction()), Filter(TransferFunction()), true,
+                            extended[a * n + b]->recursion});
+      } else if (!is_zero(p)) {
         const PlantRealization real = realize_with_integrators(p);
-        plant_.push_back({a, b, Filter(real.rest), Filter(integrators_of(real.integrators))});
+        plant_.push_back({a, b, Filter(real.rest), Filter(integrators_of(real.integrators)), false,
+                          DeltaRecursion()});
       }
       const TransferFunction& c = feedback[a * n + b];
       if (!is_zero(c) && noise.model == NoiseModel::kInverseSensitivity)
@@ -65,6 +73,7 @@ void MimoPlant::begin_task(std::uint64_t task, std::uint64_t realization) {
   for (PlantPath& p : plant_) {
     p.rest.reset();
     p.integrators.reset();
+    p.extended_plant.reset();
   }
   for (Filter& f : noise_colour_) f.reset();
   for (std::size_t a = 0; a < n_; ++a)
@@ -81,7 +90,9 @@ void MimoPlant::step(const double* u, double* y) {
   // v = (I + P Cfb) eps added to P u equals P (u + Cfb eps) + eps (PlantEmulator's form).
   for (Path& p : noise_feedback_) w_[p.row] += p.filter.step(eps_[p.col]);
   for (std::size_t a = 0; a < n; ++a) w_[a] = noise_feedback_.empty() ? u[a] : u[a] + w_[a];
-  for (PlantPath& p : plant_) y[p.row] += p.integrators.step(p.rest.step(w_[p.col]));
+  for (PlantPath& p : plant_)
+    y[p.row] += p.extended ? static_cast<double>(p.extended_plant.step(w_[p.col]))
+                           : p.integrators.step(p.rest.step(w_[p.col]));
   for (std::size_t c = 0; c < n; ++c) {
     switch (noise_model_) {
       case NoiseModel::kNone:

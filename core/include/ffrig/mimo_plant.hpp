@@ -10,6 +10,7 @@
 #include "ffrig/filter.hpp"
 #include "ffrig/mimo_loop_types.hpp"
 #include "ffrig/mimo_stage.hpp"
+#include "ffrig/plant.hpp"
 #include "ffrig/random.hpp"
 
 namespace ffrig {
@@ -20,9 +21,13 @@ class MimoPlant {
   /// @param feedback Cfb, n x n row-major (the noise model S H = I filters eps through it)
   /// @throws ConfigError for mismatched sizes or a bad lambda; UnstableFilterError for an
   ///         unstable H.
+  /// @param extended when given (n x n; an absent entry is 0), P realised from it
+  ///        (in delta, long double, each entry's output rounded once, as
+  ///        PlantEmulator's extended plant) instead of from `plant`'s double coefficients: the
+  ///        exact form of a Cff with rational entries (exact_stage_extended)
   MimoPlant(const std::vector<TransferFunction>& plant,
             const std::vector<TransferFunction>& feedback, const MimoNoise& noise,
-            std::uint64_t seed);
+            std::uint64_t seed, const ExtendedStage& extended = {});
 
   std::size_t axes() const { return n_; }
   /// From rest, with axis c's noise stream axis_stream_seed(seed, c, realization, task).
@@ -38,6 +43,8 @@ class MimoPlant {
   struct PlantPath {
     std::size_t row, col;
     Filter rest, integrators;
+    bool extended = false;
+    DeltaRecursion extended_plant;  // P_row,col from an ExtendedPlant (in delta, long double)
   };
 
   std::size_t n_;
