@@ -48,7 +48,11 @@ TEST(MimoRationalCoverageMonteCarlo, IntervalsCoverFromADataSheetGuessAndFromThe
     for (Method method : methods) {
       const Spread sp = spread(s, method, theta, m);
       const char* from = theta == s.theta0 ? " from theta0" : " from the data sheet";
-      std::cout << method_name(method) << from << ": coverage " << sp.coverage.transpose() << "\n";
+      std::cout << method_name(method) << from << ": coverage " << sp.coverage.transpose()
+                << "\n  mean std / MC std " << sp.mean_std.cwiseQuotient(sp.mc_std).transpose()
+                << "\n  corr(|error|, std) " << sp.error_std_correlation.transpose()
+                << "\n  lambda^ / lambda " << sp.lambda_hat[0] / s.noise.lambda[0] << " "
+                << sp.lambda_hat[1] / s.noise.lambda[1] << "\n";
       for (Eigen::Index i = 0; i < theta.size(); ++i)
         EXPECT_NEAR(sp.coverage[i], 0.95, tol)
             << method_name(method) << " " << names[static_cast<std::size_t>(i)] << from;

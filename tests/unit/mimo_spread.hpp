@@ -11,6 +11,8 @@ namespace ffrig::test {
 
 struct Spread {
   Eigen::VectorXd coverage, mc_std;
+  Eigen::VectorXd mean_std;    ///< the updates' own std, averaged over the realizations
+  Eigen::VectorXd lambda_hat;  ///< each axis's lambda^, averaged
 };
 
 /// `task(theta, task id, realization)` runs one task of the stage.
@@ -20,12 +22,18 @@ Spread mimo_spread(const MimoLoopModel& model, const Eigen::VectorXd& theta0, Me
   EstimatorConfig est;
   est.method = method;
   const Eigen::Index n = theta.size();
-  Eigen::MatrixXd th(m, n), covered(m, n);
+  Eigen::MatrixXd th(m, n), covered(m, n), stds(m, n);
+  Eigen::VectorXd lambda_sum;
   for (int l = 0; l < m; ++l) {
     const auto realization = static_cast<std::uint64_t>(l);
     const MimoTaskData tasks[] = {task(theta, 0, realization), task(theta, 1, realization)};
-    const Update u = estimate_mimo_update(model, est, tasks[0], &tasks[1]).update;
+    const MimoUpdate mu = estimate_mimo_update(model, est, tasks[0], &tasks[1]);
+    const Update& u = mu.update;
     th.row(l) = u.theta_next.transpose();
+    stds.row(l) = u.std.transpose();
+    const Eigen::Map<const Eigen::VectorXd> lh(mu.lambda_hat.data(),
+                                               static_cast<Eigen::Index>(mu.lambda_hat.size()));
+    lambda_sum = l == 0 ? Eigen::VectorXd(lh) : Eigen::VectorXd(lambda_sum + lh);
     covered.row(l) =
         ((u.ci95_low.array() <= theta0.array()) && (theta0.array() <= u.ci95_high.array()))
             .cast<double>()
@@ -33,6 +41,14 @@ Spread mimo_spread(const MimoLoopModel& model, const Eigen::VectorXd& theta0, Me
   }
   Spread s;
   s.coverage = covered.colwise().mean().transpose();
+  s.mean_std = stds.colwise().mean().transpose();
+  s.lambda_hat = lambda_sum / m;
+  const Eigen::MatrixXd err = (th.rowwise() - theta0.transpose()).cwiseAbs();
+  const Eigen::MatrixXd de = err.rowwise() - err.colwise().mean();
+  const Eigen::MatrixXd ds = stds.rowwise() - stds.colwise().mean();
+  s.error_std_correlation = (de.cwiseProduct(ds).colwise().sum().array() /
+                             (de.colwise().norm().array() * ds.colwise().norm().array()))
+                                .transpose();
   const Eigen::RowVectorXd mean = th.colwise().mean();
   s.mc_std = ((th.rowwise() - mean).colwise().squaredNorm() / (m - 1)).cwiseSqrt().transpose();
   return s;
