@@ -11,8 +11,9 @@ namespace ffrig::test {
 
 struct Spread {
   Eigen::VectorXd coverage, mc_std;
-  Eigen::VectorXd mean_std;    ///< the updates' own std, averaged over the realizations
-  Eigen::VectorXd lambda_hat;  ///< each axis's lambda^, averaged
+  Eigen::VectorXd mean_std;               ///< the updates' own std, averaged over the realizations
+  Eigen::VectorXd lambda_hat;             ///< each axis's lambda^, averaged
+  Eigen::VectorXd error_std_correlation;  ///< of |theta^{j+1} - theta0| with the update's std
 };
 
 /// `task(theta, task id, realization)` runs one task of the stage.
