@@ -4,7 +4,6 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/QR>
 #include <cmath>
 #include <utility>
 
@@ -48,19 +47,14 @@ void residual_applied(const TransferFunction& h, const std::vector<double>& x,
 }
 
 // The squares of r = e - phi delta less its least-squares part along phi's columns, times
-// N / (N - rank): the estimate of sum rho^2 free of the update's own error phi (dtheta - delta).
-// The columns are scaled to unit norm first (theta's entries span 1e-8 .. 1); a rank-deficient
-// phi (a polynomial start) is projected on the span its pivoted QR resolves.
+// N / (N - rank): the estimate of sum rho^2 free of the update's own error phi (dtheta - delta)
+// (off_regressor).
 double squares_off_regressor(const Eigen::MatrixXd& phi, const Eigen::VectorXd& e,
                              const Eigen::VectorXd& delta) {
-  const Eigen::VectorXd r = e - phi * delta;
-  Eigen::VectorXd scale = phi.colwise().norm().transpose();
-  for (Eigen::Index i = 0; i < scale.size(); ++i) scale[i] = scale[i] > 0.0 ? 1.0 / scale[i] : 0.0;
-  const Eigen::MatrixXd scaled = phi * scale.asDiagonal();
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(scaled);
-  const Eigen::VectorXd off = r - scaled * qr.solve(r);
+  Eigen::Index rank_index = 0;
+  const Eigen::VectorXd off = internal::off_regressor(phi, e - phi * delta, rank_index);
   const auto n = static_cast<double>(phi.rows());
-  const auto rank = static_cast<double>(qr.rank());
+  const auto rank = static_cast<double>(rank_index);
   return rank < n ? off.squaredNorm() * n / (n - rank) : 0.0;
 }
 

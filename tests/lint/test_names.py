@@ -20,6 +20,15 @@ ALLOWED = {
     # Issue 26's pieces, each tested through the test of the whole it belongs to.
     "core/src/mimo_axis_controller.cpp":
         "tests/unit/mimo_pieces_test.cpp (the axis controllers and the plant == MimoLoop)",
+    "core/src/delta_feedforward.cpp":
+        "tests/unit/rational_exactness_test.cpp (the one-axis controller's delta-operator Cff "
+        "against a quad loop) and mimo_rational_test.cpp (a multi-axis axis's rational entry)",
+    "core/src/mimo_exact_stage.cpp":
+        "tests/unit/mimo_rational_test.cpp (noise-free recovery of theta0 on the exact stage) and "
+        "mimo_loop_test.cpp (perfect feedforward at theta0)",
+    "core/src/mimo_rational_columns.cpp":
+        "tests/unit/mimo_rational_test.cpp and mimo_rational_coverage_test.cpp (the estimator "
+        "with rational entries)",
     "core/src/mimo_plant.cpp":
         "tests/unit/mimo_pieces_test.cpp (the axis controllers and the plant == MimoLoop)",
     "core/src/second_task_noise.cpp":
