@@ -2,11 +2,14 @@
 // key (except for `other_session`, which stands for a genuine process of another session, e.g.
 // a rig left running from yesterday). It sniffs the bus and, at the moments its schedule names,
 // sends one attack each; every attack is one small function in kAttacks below.
-//   rig_attacker URL WORKDIR [KEY_FILE SESSION_ID] -- STEP...   STEP = TASK:ATTACK
+//   rig_attacker [--gap-ms=MS] URL WORKDIR [KEY_FILE SESSION_ID] -- STEP...   STEP = TASK:ATTACK
 // An attack runs when the task end of TASK is seen (or, for attacks on the loop, while TASK
 // runs). It prints "sent ATTACK task TASK: what" for the test. Between two attacks at least
-// 1.2 s pass, so that each refusal gets its own (rate-limited) line. Exits when every step ran
-// (0) or after 120 s (1). URL may be any axis's bus of a multi-axis rig (the URL at port + 4a).
+// MS pass (default 1200), so that refusals of the same kind get a line each (a process names
+// at most one refusal a second per channel and reason); a schedule whose refusals all differ
+// passes 0, so that its attacks land at the task ends it names, not a sleep later. Exits when every
+// step ran (0) or after 120 s (1). URL may be any axis's bus of a multi-axis rig (the URL at port +
+// 4a).
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -81,6 +84,7 @@ struct Attacker {
   std::vector<std::pair<long, std::string>> steps;
   std::size_t next = 0;
   Clock::time_point last_attack = Clock::now() - std::chrono::seconds(10);
+  Clock::duration gap = std::chrono::milliseconds(1200);
   long raced = 0;
 
   void send(const char* channel, const Bytes& b) {
@@ -276,8 +280,8 @@ struct Attacker {
     // `<=`: an attacker that lags the rig (it sleeps between attacks, the rig runs a task in
     // under half a second) still sends every attack, in order, as the task ends come in.
     while (next < steps.size() && steps[next].first <= task_ended && !live(steps[next].second)) {
-      const auto gap = std::chrono::milliseconds(1200) - (Clock::now() - last_attack);
-      if (gap.count() > 0) std::this_thread::sleep_for(gap);
+      const auto wait = gap - (Clock::now() - last_attack);
+      if (wait.count() > 0) std::this_thread::sleep_for(wait);
       const std::string what = attacks().at(steps[next].second)(*this);
       if (what.empty()) {
         said(steps[next].second, task_ended, "SKIPPED: nothing sniffed yet");
@@ -375,17 +379,25 @@ struct Attacker {
 }  // namespace
 
 int main(int argc, char** argv) {
+  long gap_ms = 1200;
+  if (argc > 1 && std::strncmp(argv[1], "--gap-ms=", 9) == 0) {
+    gap_ms = std::stol(argv[1] + 9);
+    --argc;
+    ++argv;
+  }
   int sep = 1;
   while (sep < argc && std::strcmp(argv[sep], "--") != 0) ++sep;
   if (sep < 3 || sep == argc) {
     std::fprintf(stderr,
-                 "usage: rig_attacker URL WORKDIR [KEY_FILE SESSION_ID] -- TASK:ATTACK...\n");
+                 "usage: rig_attacker [--gap-ms=MS] URL WORKDIR [KEY_FILE SESSION_ID] -- "
+                 "TASK:ATTACK...\n");
     return 2;
   }
   lcm::LCM lcm(argv[1]);
   if (!lcm.good()) return 3;
   ffrig::rig::RigBus bus(lcm, argv[1]);
   Attacker a(bus, argv[2]);
+  a.gap = std::chrono::milliseconds(gap_ms);
   if (sep == 5) {
     ffrig::rig::AuthSettings other;
     other.key = ffrig::rig::load_key_file(argv[3]);

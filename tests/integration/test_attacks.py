@@ -35,12 +35,14 @@ ATTACKS = [
     Attack(5, "replayed_task_file", {"tuner": (FILE, REPLAY)}),
     Attack(6, "other_session_theta", {"controller": (THETA, OTHER_SESSION)}),
 ]
-# The attacker waits 1.2 s between attacks (8 of them, 9.6 s) and a task of 12000 samples takes
-# 0.5-1 s (lockstep at 12,000-25,000 samples/s): 20 tasks, so that the lagging attacker's last
-# attack still hits a live controller.
-TASKS = 20
+# The attacker waits 1.2 s between attacks (8 of them, 9.6 s: two refusals of one kind, the
+# tampered and the fake-trailer theta, each need a line of their own) and a task of 12000 samples
+# takes 0.35-1 s (lockstep at 12,000-35,000 samples/s; 20 tasks took 11 s with u and y read off
+# LCM's receive thread): 30 tasks, so that the lagging attacker's last attack still hits a live
+# controller on a fast machine.
+TASKS = 30
 SAMPLES = 12000
-# Peak RSS of each process. A session of 20 x 12000 samples needs ~15-40 MB per process; the
+# Peak RSS of each process. A session of 30 x 12000 samples needs ~15-40 MB per process; the
 # issue's attacks took the controller to 790 MB and the logger to 652 MB.
 RSS_BOUND_MB = 150
 

@@ -39,9 +39,11 @@ ATTACKS = [("0:forged_theta", "no authentication trailer"),
            ("1:old_task_u0", None),
            ("1:fake_trailer_theta", "the authentication tag does not match"),
            ("1:replayed_theta", "replayed or reordered")]
+# Their refusals all differ (a line each at once), so the attacker sends each at the task end
+# its step names (--gap-ms=0): a gap of its own would let a fast rig end the session first.
 attacker = rig.Process(work, "rig_attacker", [
-    os.path.join(rig.TEST_BIN, "rig_attacker"), y_url, work.path, work.key(), rig.SESSION_ID,
-    "--"] + [a for a, _ in ATTACKS])
+    os.path.join(rig.TEST_BIN, "rig_attacker"), "--gap-ms=0", y_url, work.path, work.key(),
+    rig.SESSION_ID, "--"] + [a for a, _ in ATTACKS])
 attacker.wait_ready(work.file("attacker.ready"), 10)
 controllers = {a: mimo_session.start_controller(work, config, a) for a in axes}
 summaries = mimo_session.finish(work, procs, controllers, TASKS)
