@@ -12,6 +12,7 @@
 #include "ffrig/reference_evaluation.hpp"
 #include "ffrig/session.hpp"
 #include "mimo_transcript.hpp"
+#include "relative_error.hpp"
 #include "stop_lines.hpp"
 
 namespace {
@@ -140,9 +141,8 @@ int run(int argc, char** argv) {
       fmt::print("          {}\n", t.decision.reason);
     }
   }
-  const Eigen::VectorXd rel = (session.theta() - config.theta0).cwiseQuotient(config.theta0);
-  fmt::print("final theta = {}  relative error vs theta0 = {}\n", vec(session.theta()),
-             vec(rel, "{:.2e}"));
+  fmt::print("final theta = {}  relative error vs theta0 = [{}]\n", vec(session.theta()),
+             fmt::join(ffrig::relative_error_texts(session.theta(), config.theta0), ", "));
   evaluate(session.theta(), session.next_task(), "final theta on ");
   if (session.converged_after() >= 0)
     fmt::print("tuning converged after task {}\n", session.converged_after());

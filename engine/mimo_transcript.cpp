@@ -10,6 +10,7 @@
 #include "ffrig/errors.hpp"
 #include "ffrig/mimo_guard.hpp"
 #include "ffrig/mimo_session.hpp"
+#include "relative_error.hpp"
 #include "stop_lines.hpp"
 
 namespace ffrig {
@@ -168,8 +169,12 @@ int run_mimo_transcript(const RigConfig& config, const std::string& config_path,
   const Eigen::VectorXd& theta = session.theta();
   if (session.theta0().size()) {
     const Eigen::VectorXd rel = (theta - session.theta0()).cwiseQuotient(session.theta0());
-    fmt::print("final theta = {}\n  relative error vs theta0 = {}\n", named(theta, names),
-               named(rel, names, "{:.2e}"));
+    const std::vector<std::string> texts = relative_error_texts(theta, session.theta0());
+    std::vector<std::string> parts;
+    for (std::size_t i = 0; i < texts.size(); ++i)
+      parts.push_back(fmt::format("{} = {}", names[i], texts[i]));
+    fmt::print("final theta = {}\n  relative error vs theta0 = [{}]\n", named(theta, names),
+               fmt::join(parts, ", "));
     record.relative_error = std_vector(rel);
   } else {
     fmt::print("final theta = {}\n", named(theta, names));
