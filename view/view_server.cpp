@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "ffrig/errors.hpp"
+#include "ffrig/rig/shutdown.hpp"
 
 namespace ffrig::view {
 namespace {
@@ -175,7 +176,8 @@ void ViewServer::start() {
                                   options_.unix_path.empty()
                                       ? fmt::format("{}:{}", options_.host, options_.port)
                                       : options_.unix_path));
-  thread_ = std::thread([&s] { s.listen_after_bind(); });
+  // The server's worker threads are the listener's children and inherit its mask.
+  thread_ = rig::start_thread_without_shutdown_signals([&s] { s.listen_after_bind(); });
 }
 
 void ViewServer::stop() {

@@ -1,9 +1,10 @@
 #include "ffrig/rig/fnv1a_thread.hpp"
 #include "ffrig/rig/fnv1a.hpp"
+#include "ffrig/rig/shutdown.hpp"
 
 namespace ffrig::rig {
 
-Fnv1aThread::Fnv1aThread() : thread_([this] { run(); }) {}
+Fnv1aThread::Fnv1aThread() : thread_(start_thread_without_shutdown_signals([this] { run(); })) {}
 
 Fnv1aThread::~Fnv1aThread() {
   {

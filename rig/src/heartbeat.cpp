@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "ffrig/rig/bus.hpp"
+#include "ffrig/rig/shutdown.hpp"
 
 namespace ffrig::rig {
 
@@ -33,7 +34,7 @@ Heartbeat::~Heartbeat() {
 
 void Heartbeat::start() {
   publish();
-  thread_ = std::thread([this] { run(); });
+  thread_ = start_thread_without_shutdown_signals([this] { run(); });
 }
 
 void Heartbeat::beat_now() {
