@@ -2,14 +2,15 @@
 // key (except for `other_session`, which stands for a genuine process of another session, e.g.
 // a rig left running from yesterday). It sniffs the bus and, at the moments its schedule names,
 // sends one attack each; every attack is one small function in kAttacks below.
-//   rig_attacker [--gap-ms=MS] URL WORKDIR [KEY_FILE SESSION_ID] -- STEP...   STEP = TASK:ATTACK
+//   rig_attacker [--gap-ms=MS] URL WORKDIR [KEY_FILE SESSION_ID] -- STEP...
+//   STEP = TASK:ATTACK[=KIND]
 // An attack runs when the task end of TASK is seen (or, for attacks on the loop, while TASK
-// runs). It prints "sent ATTACK task TASK: what" for the test. Between two attacks at least
-// MS pass (default 1200), so that refusals of the same kind get a line each (a process names
-// at most one refusal a second per channel and reason); a schedule whose refusals all differ
-// passes 0, so that its attacks land at the task ends it names, not a sleep later. Exits when every
-// step ran (0) or after 120 s (1). URL may be any axis's bus of a multi-axis rig (the URL at port +
-// 4a).
+// runs). It prints "sent ATTACK task TASK: what" for the test. A process names at most one
+// refusal a second per channel and reason: steps the schedule gives the same KIND (the refusal
+// they provoke) are sent at least MS apart (default 1200), so that each gets a line of its own;
+// every other step is sent at the task end it names, not a sleep later (a gap between any two
+// attacks would let a fast rig end the session before the last one). Exits when every step ran
+// (0) or after 120 s (1). URL may be any axis's bus of a multi-axis rig (the URL at port + 4a).
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -82,9 +83,21 @@ struct Attacker {
 
   // The schedule.
   std::vector<std::pair<long, std::string>> steps;
+  std::vector<std::string> kinds;  // per step: the refusal it provokes, "" if none is given
   std::size_t next = 0;
-  Clock::time_point last_attack = Clock::now() - std::chrono::seconds(10);
+  std::map<std::string, Clock::time_point> last_of_kind;
   Clock::duration gap = std::chrono::milliseconds(1200);
+  // Waits until `gap` has passed since the last step of the next step's kind.
+  void wait_for_its_kind() {
+    const auto last = last_of_kind.find(kinds[next]);
+    if (kinds[next].empty() || last == last_of_kind.end()) return;
+    const auto wait = gap - (Clock::now() - last->second);
+    if (wait.count() > 0) std::this_thread::sleep_for(wait);
+  }
+  void step_done() {
+    if (!kinds[next].empty()) last_of_kind[kinds[next]] = Clock::now();
+    ++next;
+  }
   long raced = 0;
 
   void send(const char* channel, const Bytes& b) {
@@ -277,19 +290,18 @@ struct Attacker {
   static bool live(const std::string& attack) { return attack == kRacedY || attack == kOldTaskU0; }
 
   void run_due(long task_ended) {
-    // `<=`: an attacker that lags the rig (it sleeps between attacks, the rig runs a task in
-    // under half a second) still sends every attack, in order, as the task ends come in.
+    // `<=`: an attacker that lags the rig (it waits before a step of a kind just sent, the rig
+    // runs a task in under half a second) still sends every attack, in order, as the task ends
+    // come in.
     while (next < steps.size() && steps[next].first <= task_ended && !live(steps[next].second)) {
-      const auto wait = gap - (Clock::now() - last_attack);
-      if (wait.count() > 0) std::this_thread::sleep_for(wait);
+      wait_for_its_kind();
       const std::string what = attacks().at(steps[next].second)(*this);
       if (what.empty()) {
         said(steps[next].second, task_ended, "SKIPPED: nothing sniffed yet");
       } else {
         said(steps[next].second, task_ended, what);
       }
-      last_attack = Clock::now();
-      ++next;
+      step_done();
     }
   }
 
@@ -309,8 +321,7 @@ struct Attacker {
     if (next < steps.size() && steps[next].second == kRacedY && steps[next].first <= end.task &&
         raced > 0) {
       said(kRacedY, end.task, std::to_string(raced) + " forged y(k) raced the plant");
-      last_attack = Clock::now();
-      ++next;
+      step_done();
     }
     run_due(static_cast<long>(end.task));
   }
@@ -348,7 +359,7 @@ struct Attacker {
                              ffrig::rig::channel::kPlantInput, u);
       said(kOldTaskU0, static_cast<long>(m.task),
            "u(0) of task " + std::to_string(m.task - 1) + " signed, after y(50)");
-      ++next;
+      step_done();
     }
   }
   void on_input(const lcm::ReceiveBuffer* rb, const std::string&) {
@@ -390,7 +401,7 @@ int main(int argc, char** argv) {
   if (sep < 3 || sep == argc) {
     std::fprintf(stderr,
                  "usage: rig_attacker [--gap-ms=MS] URL WORKDIR [KEY_FILE SESSION_ID] -- "
-                 "TASK:ATTACK...\n");
+                 "TASK:ATTACK[=KIND]...\n");
     return 2;
   }
   lcm::LCM lcm(argv[1]);
@@ -405,15 +416,18 @@ int main(int argc, char** argv) {
     a.other_session.emplace(other);
   }
   for (int i = sep + 1; i < argc; ++i) {
-    const std::string s = argv[i];
+    const std::string step = argv[i];
+    const auto equals = step.find('=');
+    const std::string s = step.substr(0, equals);
     const auto colon = s.find(':');
     const std::string name = s.substr(colon + 1);
     if (colon == std::string::npos ||
         (!Attacker::live(name) && Attacker::attacks().count(name) == 0)) {
-      std::fprintf(stderr, "rig_attacker: unknown step %s\n", s.c_str());
+      std::fprintf(stderr, "rig_attacker: unknown step %s\n", step.c_str());
       return 2;
     }
     a.steps.emplace_back(std::stol(s.substr(0, colon)), name);
+    a.kinds.push_back(equals == std::string::npos ? "" : step.substr(equals + 1));
   }
   namespace ch = ffrig::rig::channel;
   lcm.subscribe(ch::kTaskStart, &Attacker::on_start, &a);

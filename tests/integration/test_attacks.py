@@ -35,12 +35,15 @@ ATTACKS = [
     Attack(5, "replayed_task_file", {"tuner": (FILE, REPLAY)}),
     Attack(6, "other_session_theta", {"controller": (THETA, OTHER_SESSION)}),
 ]
-# The attacker waits 1.2 s between attacks (8 of them, 9.6 s: two refusals of one kind, the
-# tampered and the fake-trailer theta, each need a line of their own) and a task of 12000 samples
-# takes 0.35-1 s (lockstep at 12,000-35,000 samples/s; 20 tasks took 11 s with u and y read off
-# LCM's receive thread): 30 tasks, so that the lagging attacker's last attack still hits a live
-# controller on a fast machine.
-TASKS = 30
+REFUSALS = [sorted(a.named.items()) for a in ATTACKS]
+KINDS = [REFUSALS.index(r) for r in REFUSALS]  # one number per refusal (process, channel, reason)
+# Two refusals of one kind (the tampered and the fake-trailer theta) each need a line of their
+# own, and a process names one refusal a second per channel and reason: each attack's kind is
+# the refusal it provokes, and the attacker sends two of one kind 1.2 s apart, every other one at
+# the task end it names. A task of 12000 samples takes 0.35-1 s (lockstep at 12,000-35,000
+# samples/s), so the last attack comes by task 6 plus at most 1.2 s: 20 tasks leave a live
+# controller for it on a fast machine.
+TASKS = 20
 SAMPLES = 12000
 # Peak RSS of each process. A session of 30 x 12000 samples needs ~15-40 MB per process; the
 # issue's attacks took the controller to 790 MB and the logger to 652 MB.
@@ -49,7 +52,8 @@ RSS_BOUND_MB = 150
 work = rig.Workdir("attacks")
 config = rig.rig_config(work, tasks=TASKS, samples=SAMPLES, controller="theta_timeout = 20.0")
 expected, procs, status, attacker, controller = rig.attacked_session(
-    work, config, [work.key(), "0ddba11000000000", "--"] + [f"{a.task}:{a.name}" for a in ATTACKS])
+    work, config, [work.key(), "0ddba11000000000", "--"] + [f"{a.task}:{a.name}={kind}"
+                                                          for a, kind in zip(ATTACKS, KINDS)])
 
 # Peak RSS per process, sampled while they run (the controller exits by itself at the end).
 peak_kb = collections.defaultdict(int)
@@ -77,7 +81,8 @@ sent = attacker.out()
 print(sent)
 rig.check("SKIPPED" not in sent, "the attacker had sniffed what every attack needs")
 for a in ATTACKS:
-    # At or after its task: the attacker lags the rig (it waits between attacks).
+    # At or after its task: the attacker lags the rig (it waits before a second attack of a
+    # kind).
     after = [int(t) for t in re.findall(rf"^sent {a.name} task (\d+):", sent, re.M)]
     rig.check(len(after) == 1 and after[0] >= a.task,
               f"attack {a.name} was sent once, after task {a.task} ({after})")
