@@ -85,6 +85,7 @@ records::SessionRecord mimo_session_record(const std::vector<records::SessionRec
       axes.size() != c.axis_parameters.size() || axes.size() != c.lambda.size())
     throw ConfigError(fmt::format("{} axis reports for {} axes", axes.size(), c.axis_names.size()));
   records::SessionRecord r = axes[0];
+  r.theta0_chi2.reset();
   r.session = c.session;
   r.config = c.config;
   r.theta_names = c.theta_names;
@@ -105,6 +106,8 @@ records::SessionRecord mimo_session_record(const std::vector<records::SessionRec
     r.complete = r.complete && x.complete;
     r.converged = r.converged && x.converged;
     r.theta0_in_last_ci95 = r.theta0_in_last_ci95 && x.theta0_in_last_ci95;
+    // Each axis's region is of its own row's parameters: their AND, and no one chi-squared.
+    r.theta0_in_last_region95 = r.theta0_in_last_region95 && x.theta0_in_last_region95;
     // As ffrig-session's record: the task the stop rule said converged after, absent if not.
     if (r.converged_after && x.converged_after && *x.converged_after >= 0)
       r.converged_after = std::max(*r.converged_after, *x.converged_after);

@@ -2,12 +2,46 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Cholesky>
+#include <boost/math/distributions/chi_squared.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
 
 namespace ffrig::lab {
 namespace {
+
+std::vector<std::vector<double>> pick_rows(const std::vector<std::vector<double>>& m,
+                                           const std::vector<Eigen::Index>& rows) {
+  std::vector<std::vector<double>> out;
+  for (Eigen::Index i : rows)
+    if (static_cast<std::size_t>(i) < m.size()) out.push_back(m[static_cast<std::size_t>(i)]);
+  return out;
+}
+
+// (theta0 - theta_next)' C^-1 (theta0 - theta_next) of an update whose covariance C is kept and
+// positive definite; none otherwise. Where C is right this is chi-squared with n_theta degrees
+// of freedom, so its 95 % quantile bounds a region that holds theta0 in 95 % of the sessions,
+// whatever the number of parameters. The intervals of n parameters all hold it in fewer (about
+// 85 % for the five correlated ones of a rational two-mass basis): a session that had tuned would
+// be called "not converged" one time in seven.
+std::optional<double> theta0_chi2(const records::SessionUpdate& u, const Eigen::VectorXd& theta0) {
+  const auto n = static_cast<std::size_t>(theta0.size());
+  if (n == 0 || u.theta_next.size() != n || u.covariance.size() != n) return std::nullopt;
+  Eigen::MatrixXd c(theta0.size(), theta0.size());
+  Eigen::VectorXd d(theta0.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (u.covariance[i].size() != n) return std::nullopt;
+    for (std::size_t k = 0; k < n; ++k)
+      c(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = u.covariance[i][k];
+    d[static_cast<Eigen::Index>(i)] = theta0[static_cast<Eigen::Index>(i)] - u.theta_next[i];
+  }
+  const Eigen::LLT<Eigen::MatrixXd> llt(c);
+  if (llt.info() != Eigen::Success || !d.allFinite()) return std::nullopt;
+  const double q = d.dot(llt.solve(d));
+  return std::isfinite(q) ? std::optional<double>(q) : std::nullopt;
+}
 
 // `rows` empty: every parameter; else (a multi-axis session's axis, whose controller received the
 // stacked update) the axis's parameters in the stacked theta, where the update has them all.
@@ -32,6 +66,8 @@ records::SessionUpdate update_row(const ffrig_lcm::theta_update_t& u,
   const std::vector<double> low = pick(u.ci95_low), high = pick(u.ci95_high);
   for (std::size_t i = 0; i < low.size() && i < high.size(); ++i)
     r.ci95.push_back({low[i], high[i]});
+  for (const std::vector<double>& line : row ? pick_rows(u.covariance, rows) : u.covariance)
+    r.covariance.push_back(row ? pick(line) : line);
   r.cond = u.condition_number;
   r.residual_rms = u.residual_rms;
   r.samples = u.samples;
@@ -206,16 +242,22 @@ records::SessionRecord session_record(const SessionMessages& log,
     const auto& ci = last->ci95[static_cast<std::size_t>(i)];
     inside = ci[0] <= theta0[i] && theta0[i] <= ci[1];
   }
+  const std::optional<double> chi2 = last ? theta0_chi2(*last, theta0) : std::nullopt;
+  // Without a covariance (a session.json written before it was kept) the intervals decide.
+  const bool inside_region =
+      chi2 ? *chi2 <= boost::math::quantile(
+                          boost::math::chi_squared(static_cast<double>(theta0.size())), 0.95)
+           : inside;
   std::vector<double> relative_error;
   if (final_theta.size() == static_cast<std::size_t>(theta0.size()))
     for (std::size_t i = 0; i < final_theta.size(); ++i)
       relative_error.push_back(std::abs(final_theta[i] - theta0[static_cast<Eigen::Index>(i)]) /
                                std::abs(theta0[static_cast<Eigen::Index>(i)]));
-  // A one-axis session: converged if theta0 is in the last update's 95 % interval. An axis of a
+  // A one-axis session: converged if theta0 is in the last update's joint 95 % region. An axis of a
   // multi-axis session: the stop rule's verdict, as ffrig-session's record says it (its
   // controller tested the stacked update, every axis alike); theta0 of its row need not be where
   // its entries converge (a stage tuned without its coupling entries converges elsewhere).
-  const bool converged = context.rows.empty() ? inside && complete && applied > 0
+  const bool converged = context.rows.empty() ? inside_region && complete && applied > 0
                                               : ended && log.end->converged_after >= 0;
 
   std::string stop_reason;
@@ -325,6 +367,8 @@ records::SessionRecord session_record(const SessionMessages& log,
   r.final_theta_hex = hex_doubles(final_theta);
   r.relative_error = std::move(relative_error);
   r.theta0_in_last_ci95 = inside;
+  r.theta0_chi2 = chi2;
+  r.theta0_in_last_region95 = inside_region;
   r.converged = converged;
   if (ended) r.converged_after = log.end->converged_after, r.tasks_planned = log.end->tasks_planned;
   r.tasks = std::move(tasks);

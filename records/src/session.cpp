@@ -24,6 +24,7 @@ json update_json(const SessionUpdate& u) {
           {"delta", u.delta},
           {"std", u.std},
           {"ci95", ci95},
+          {"covariance", u.covariance},
           {"cond", u.cond},
           {"residual_rms", u.residual_rms},
           {"samples", u.samples},
@@ -84,6 +85,8 @@ SessionUpdate update_of(const json& j, const std::string& where) {
   u.delta = numbers(j, "delta", where);
   u.std = numbers(j, "std", where);
   u.ci95 = field<std::vector<std::array<double, 2>>>(j, "ci95", where);
+  if (j.contains("covariance"))  // a session.json written before it was kept has none
+    u.covariance = field<std::vector<std::vector<double>>>(j, "covariance", where);
   u.cond = number(j, "cond", where);
   u.residual_rms = number(j, "residual_rms", where);
   u.samples = field<std::int64_t>(j, "samples", where);
@@ -169,6 +172,8 @@ json to_json(const SessionRecord& r) {
             {"final_theta_hex", r.final_theta_hex},
             {"relative_error", r.relative_error},
             {"theta0_in_last_ci95", r.theta0_in_last_ci95},
+            {"theta0_chi2", or_null(r.theta0_chi2)},
+            {"theta0_in_last_region95", r.theta0_in_last_region95},
             {"converged", r.converged},
             {"converged_after", or_null(r.converged_after)},
             {"tasks_planned", or_null(r.tasks_planned)},
@@ -239,6 +244,10 @@ SessionRecord parse_session(const std::string& text, const std::string& where) {
   r.final_theta_hex = field<std::string>(j, "final_theta_hex", where);
   r.relative_error = numbers(j, "relative_error", where);
   r.theta0_in_last_ci95 = field<bool>(j, "theta0_in_last_ci95", where);
+  // Both absent from a session.json written before the joint region was reported.
+  if (j.contains("theta0_chi2")) r.theta0_chi2 = nullable<double>(j, "theta0_chi2", where);
+  if (j.contains("theta0_in_last_region95"))
+    r.theta0_in_last_region95 = field<bool>(j, "theta0_in_last_region95", where);
   r.converged = field<bool>(j, "converged", where);
   r.converged_after = nullable<std::int64_t>(j, "converged_after", where);
   r.tasks_planned = nullable<std::int64_t>(j, "tasks_planned", where);

@@ -165,6 +165,26 @@ def report_and_plot(session_dir):
         return report, f"no figures: plotting failed ({type(e).__name__}: {e})"
 
 
+def theta0_words(report):
+    """Where theta0 lies against the last update: in every parameter's 95% interval (the words
+    of a session.json without a covariance), or else against the joint 95% region, which holds
+    theta0 in 95% of the sessions whatever the number of parameters (the intervals of five
+    correlated ones all hold it in about 85%)."""
+    chi2 = report.get("theta0_chi2")
+    if report["theta0_in_last_ci95"]:
+        return ", theta0 inside the last 95% interval"
+    if chi2 is None:
+        return ""
+    updates = [t["update"] for t in report["tasks"] if t.get("update")]
+    names = report.get("theta_names") or [str(i) for i in range(len(report["theta0"]))]
+    outside = [n for n, t0, (lo, hi) in zip(names, report["theta0"], updates[-1]["ci95"])
+               if not lo <= t0 <= hi] if updates else []
+    where = "inside" if report.get("theta0_in_last_region95") else "outside"
+    return (f", theta0 {where} the last update's joint 95% region (chi2 {chi2:.2f} over "
+            f"{len(report['theta0'])} parameters), outside the 95% interval of "
+            f"{', '.join(outside) or 'none'}")
+
+
 def say_report(report, session_dir, figures, wall_s):
     f = report["final_theta"] or []
     # Relative where theta0_i != 0; the absolute error (in theta_i's unit) where it is 0.
@@ -173,7 +193,7 @@ def say_report(report, session_dir, figures, wall_s):
     say(f"rig: session {session_state(report)}: final theta = "
         f"[{', '.join(f'{v:.9g}' for v in f)}], theta0 = {report['theta0']}, relative error "
         f"[{', '.join(err)}]"
-        f"{', theta0 inside the last 95% interval' if report['theta0_in_last_ci95'] else ''}")
+        f"{theta0_words(report)}")
     say(f"rig: wrote {os.path.join(session_dir, 'session.json')} and {figures}; {wall_s:.1f} s")
 
 

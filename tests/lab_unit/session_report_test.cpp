@@ -53,8 +53,8 @@ ffrig_lcm::theta_update_t update(std::int64_t task, std::vector<double> next, do
   m.method = "prop";
   m.n_theta = 2;
   m.theta_next = m.theta_prev = m.delta = next;  // every array of n_theta (LCM encodes them)
-  m.covariance = {{1.0, 0.0}, {0.0, 1.0}};
   m.std = {half / 1.96, half / 1.96};
+  m.covariance = {{m.std[0] * m.std[0], 0.0}, {0.0, m.std[1] * m.std[1]}};
   for (double v : next) m.ci95_low.push_back(v - half), m.ci95_high.push_back(v + half);
   m.condition_number = 12.5;
   m.bootstrap_steps = 2;
@@ -150,6 +150,62 @@ TEST(SessionReport, AnIntervalMissingTheta0IsNotConverged) {
   EXPECT_FALSE(r["converged"]);
   EXPECT_TRUE(r["tuned"]);  // it tuned, only not to theta0
   EXPECT_EQ(r["outcome"], "complete: 2 tasks, 2 updates applied, not converged");
+}
+
+// Two parameters, std 0.05 and 1e-7 (uncorrelated): theta0 = (22, 3e-5) 2.1 std off in the first
+// lies outside its 95 % interval (1.96 std) but inside the joint 95 % region (chi2 = 2.1^2 = 4.41
+// <= 5.99, the chi-squared quantile with 2 degrees of freedom): converged. At 2.5 std (6.25)
+// it is outside both. With a correlation of 0.9 between the two, 2.1 std off in both
+// (2 * 4.41 / 1.9 = 4.64) is inside; 2.1 std off in opposite directions (2 * 4.41 / 0.1 = 88)
+// is far outside, though each parameter alone is as far off as before.
+ffrig_lcm::theta_update_t update_at(std::vector<double> next, double std_a, double std_s,
+                                    double correlation) {
+  ffrig_lcm::theta_update_t m = update(1, next, 1.96 * std_a);
+  m.std = {std_a, std_s};
+  m.covariance = {{std_a * std_a, correlation * std_a * std_s},
+                  {correlation * std_a * std_s, std_s * std_s}};
+  m.ci95_low = {next[0] - 1.96 * std_a, next[1] - 1.96 * std_s};
+  m.ci95_high = {next[0] + 1.96 * std_a, next[1] + 1.96 * std_s};
+  return m;
+}
+
+TEST(SessionReport, ConvergedIsTheJointRegionNotEveryInterval) {
+  const double sa = 0.05, ss = 1e-7;
+  const auto report = [&](double off_a, double off_s, double correlation) {
+    SessionMessages s = tuned_session();
+    s.updates[1] = update_at({22.0 + off_a * sa, 3e-5 + off_s * ss}, sa, ss, correlation);
+    return build_session_report(s, {}, kContext);
+  };
+  const json outside_one = report(2.1, 0.0, 0.0);
+  EXPECT_FALSE(outside_one["theta0_in_last_ci95"]);
+  EXPECT_NEAR(outside_one["theta0_chi2"].get<double>(), 4.41, 1e-6);
+  EXPECT_TRUE(outside_one["theta0_in_last_region95"]);
+  EXPECT_TRUE(outside_one["converged"]);
+  EXPECT_EQ(outside_one["outcome"], "complete: 2 tasks, 2 updates applied, converged");
+
+  const json far = report(2.5, 0.0, 0.0);
+  EXPECT_NEAR(far["theta0_chi2"].get<double>(), 6.25, 1e-6);
+  EXPECT_FALSE(far["theta0_in_last_region95"]);
+  EXPECT_FALSE(far["converged"]);
+
+  const json along = report(2.1, 2.1, 0.9);
+  EXPECT_NEAR(along["theta0_chi2"].get<double>(), 2 * 4.41 / 1.9, 1e-6);
+  EXPECT_TRUE(along["converged"]);
+  const json across = report(2.1, -2.1, 0.9);
+  EXPECT_NEAR(across["theta0_chi2"].get<double>(), 2 * 4.41 / 0.1, 1e-4);
+  EXPECT_FALSE(across["converged"]);
+  // The update keeps its covariance, row by row.
+  EXPECT_EQ(across["tasks"][1]["update"]["covariance"][0][1], 0.9 * sa * ss);
+}
+
+TEST(SessionReport, WithoutACovarianceTheIntervalsDecide) {
+  SessionMessages s = tuned_session();
+  s.updates[1] = update_at({22.0 + 2.1 * 0.05, 3e-5}, 0.05, 1e-7, 0.0);
+  s.updates[1].covariance = {{1.0, 2.0}, {2.0, 1.0}};  // not positive definite: not a covariance
+  const json r = build_session_report(s, {}, kContext);
+  EXPECT_TRUE(r["theta0_chi2"].is_null());
+  EXPECT_FALSE(r["theta0_in_last_region95"]);
+  EXPECT_FALSE(r["converged"]);
 }
 
 // Issue 29: a theta the guard refused, then the no-theta policy when the wait ended: two

@@ -32,7 +32,9 @@ struct SessionUpdate {
   std::string method;
   std::vector<double> theta_prev, theta_next, delta, std;
   std::vector<std::array<double, 2>> ci95;  ///< [low, high] per parameter
-  double cond = 0.0;                        ///< the normal equations' condition number
+  /// cov(theta^Delta), a row per parameter; empty in a session.json written before it was kept
+  std::vector<std::vector<double>> covariance;
+  double cond = 0.0;  ///< the normal equations' condition number
   double residual_rms = 0.0;
   std::int64_t samples = 0;
   std::int64_t bootstrap_steps = 0;
@@ -105,7 +107,12 @@ struct SessionRecord {
   std::vector<double> final_theta;
   std::string final_theta_hex;
   std::vector<double> relative_error;  ///< NaN or infinite (theta0 = 0): written null
-  bool theta0_in_last_ci95 = false;
+  bool theta0_in_last_ci95 = false;    ///< theta0 in every parameter's 95 % interval
+  /// (theta0 - theta_next)' C^-1 (theta0 - theta_next) at the last update (C its covariance): a
+  /// chi-squared with n_theta degrees of freedom where the intervals are right; none without one
+  std::optional<double> theta0_chi2;
+  /// theta0_chi2 within the chi-squared 95 % quantile: theta0 in the update's joint 95 % region
+  bool theta0_in_last_region95 = false;
   bool converged = false;
   std::optional<std::int64_t> converged_after, tasks_planned;  ///< none: no session end
   std::vector<SessionTask> tasks;
