@@ -22,6 +22,11 @@ using Status = ffrig_lcm::task_end_t;  // its STATUS_* constants (lcmtypes/task_
 constexpr std::int64_t kNsPerS = 1000000000;
 
 void sleep_until(std::int64_t t_ns) {
+  // A tick already due (catching up after a late y) fires at once, without the kernel: a
+  // clock_nanosleep into the past arms an expired timer and mostly switches out until its
+  // interrupt wakes the thread again (measured: the 6-axis rig's ticks while catching up came
+  // 185 us apart with it, 135 us without; docs/performance.md).
+  if (monotonic_ns() >= t_ns) return;
   timespec ts{static_cast<time_t>(t_ns / kNsPerS), static_cast<long>(t_ns % kNsPerS)};
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
     if (shutdown_requested()) return;

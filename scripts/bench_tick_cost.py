@@ -6,7 +6,10 @@ processes at their configured priorities, as scripts/bench_rig.sh runs them; run
 namespace of its own:
   tests/integration/in_netns.sh /usr/bin/python3 scripts/bench_tick_cost.py one|six [BIN]
 (BIN: the programs' folder, default build/bin; another build's to compare). Prints a line per
-thread that costs anything, the totals and each axis's late ticks per task."""
+thread that costs anything, the totals and each axis's late ticks per task, and what a tick costs
+while the loop catches up after a stall (the median time between consecutive late ticks of a run
+of them, from the logged task files: build/tests/integration/servo_late_count): a run's length is
+about the stall over (Ts - that time), so this is the rig's own share of its late ticks."""
 import glob
 import json
 import os
@@ -108,10 +111,15 @@ def main():
             print(f"  {k[0]:14s} {k[2]:16s}: {d_cpu:6.1f} us CPU, {d_cs:5.2f} context switches "
                   "a tick")
     print(f"  all            : {cpu:6.0f} us CPU, {cs:5.1f} context switches a tick")
+    counter = os.path.join(ROOT, "build", "tests", "integration", "servo_late_count")
     for a in axes:
         with open(summary[a]) as f:
             late = [t["overruns"] for t in json.load(f)["tasks"]]
-        print(f"  late ticks per task{' of ' + a if a else ''}: {late}")
+        files = sorted(glob.glob(os.path.join(work, "log", a or "", "task_*.lcmlog")))
+        catch_up = [json.loads(subprocess.run([counter, p], capture_output=True, text=True,
+                                              check=True).stdout)["catch_up_us"] for p in files]
+        print(f"  late ticks per task{' of ' + a if a else ''}: {late}; catching up, a tick "
+              f"every {catch_up} us (per task; -1: no run of 3)")
 
 
 main()

@@ -91,11 +91,13 @@ int DirectChannel::fd() const { return direct() ? fd_ : fallback_.getFileno(); }
 
 int DirectChannel::handle_ready() {
   if (!direct()) return fallback_.handle() == 0 ? 1 : -1;
-  int handled = 0;
+  // One message per call: reading on to the empty socket would cost every sample a recv that
+  // fails with EAGAIN (the 6-axis plant 4-5 of them a tick). The socket stays readable while
+  // more are queued, so the caller's next poll returns at once for them.
   for (;;) {
     const ssize_t n = recv(fd_, buffer_.data(), buffer_.size(), MSG_DONTWAIT | MSG_TRUNC);
     if (n < 0) {
-      if (errno == EAGAIN || errno == EWOULDBLOCK) return handled;
+      if (errno == EAGAIN || errno == EWOULDBLOCK) return 0;
       if (errno == EINTR) continue;
       return -1;
     }
@@ -118,7 +120,7 @@ int DirectChannel::handle_ready() {
     lcm_recv_buf_t rb{buffer_.data() + offset, static_cast<std::uint32_t>(size - offset),
                       utime_now(), nullptr};
     if (handler_) handler_(&rb, channel_.c_str(), user_);
-    ++handled;
+    return 1;
   }
 }
 

@@ -1,14 +1,20 @@
 // Reads a logged task file and prints, as JSON, how many servo samples it holds, how many of
 // them are marked late (servo_sample_t.late) and which (their k, in log order), so that the
 // realtime tests can check what was logged against what the controller reported and against
-// the late samples they caused.
+// the late samples they caused. Also what a tick costs the loop while it catches up
+// (scripts/bench_tick_cost.py): "catch_up_us", the median time between two consecutive late
+// samples of a run of late ticks after its first two (those fire at once, one after the other's
+// y; the first carries the stall), from the samples' utime; -1 without such runs.
 //   servo_late_count TASK_FILE.lcmlog
 #include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <vector>
 
 int main(int argc, char** argv) {
@@ -23,10 +29,12 @@ int main(int argc, char** argv) {
   }
   long samples = 0, late = 0, bad = 0;
   std::vector<long long> late_k;
+  std::map<std::int64_t, std::int64_t> late_utime;  // k -> utime [us] of the late samples
   auto count = [&](const ffrig_lcm::servo_sample_t& s) {
     ++samples;
     if (s.late != 0) {
       ++late;
+      late_utime[s.k] = s.utime;
       late_k.push_back(static_cast<long long>(s.k));
     }
   };
@@ -49,8 +57,24 @@ int main(int argc, char** argv) {
       count(s);
     }
   }
-  std::printf("{\"servo_samples\": %ld, \"late\": %ld, \"undecodable\": %ld, \"late_k\": [",
-              samples, late, bad);
+  std::vector<std::int64_t> spacing;
+  long run = 0;  // late samples so far in the run that ends at the previous k
+  std::int64_t prev_k = -2, prev_utime = 0;
+  for (const auto& [k, utime] : late_utime) {
+    run = k == prev_k + 1 ? run + 1 : 1;
+    if (run >= 3) spacing.push_back(utime - prev_utime);
+    prev_k = k;
+    prev_utime = utime;
+  }
+  long long catch_up_us = -1;
+  if (!spacing.empty()) {
+    std::nth_element(spacing.begin(), spacing.begin() + spacing.size() / 2, spacing.end());
+    catch_up_us = static_cast<long long>(spacing[spacing.size() / 2]);
+  }
+  std::printf(
+      "{\"servo_samples\": %ld, \"late\": %ld, \"undecodable\": %ld, \"catch_up_us\": %lld, "
+      "\"late_k\": [",
+      samples, late, bad, catch_up_us);
   for (std::size_t i = 0; i < late_k.size(); ++i) std::printf(i ? ", %lld" : "%lld", late_k[i]);
   std::printf("]}\n");
   return 0;

@@ -49,8 +49,10 @@ class DirectChannel {
   bool direct() const { return fd_ >= 0; }
   /// The descriptor to wait on.
   int fd() const;
-  /// Dispatches every datagram ready now (direct) or one LCM message (fallback, after fd() was
-  /// readable). Returns how many, -1 if the socket or LCM failed. Allocates nothing.
+  /// Dispatches the next message of the channel (direct: datagrams that are none are read and
+  /// dropped on the way; 0 if the socket has none left) or one LCM message (fallback, after
+  /// fd() was readable). Returns how many (0 or 1), -1 if the socket or LCM failed. One a call:
+  /// the socket stays readable while more are queued. Allocates nothing.
   int handle_ready();
   /// Datagrams read that were not a whole message of this channel (another channel on the
   /// port, a fragment, cut short): dropped, as LCM drops what no one subscribes to.
