@@ -95,4 +95,15 @@ void delta_filter_extended(const DeltaPolynomial& num, const DeltaPolynomial& de
   for (std::size_t k = 0; k < x.size(); ++k) out[k] = filter.step(x[k]);
 }
 
+void delta_column_into(const std::vector<DeltaTerm>& terms, std::size_t n, double* out) {
+  std::vector<long double> total, part;
+  for (std::size_t t = 0; t < terms.size(); ++t) {
+    // The first term starts the sum (not 0 + it): a column of one term is that filter's bits.
+    delta_filter_extended(terms[t].num, terms[t].den, *terms[t].x, t == 0 ? total : part);
+    if (t > 0)
+      for (std::size_t k = 0; k < n; ++k) total[k] += part[k];
+  }
+  for (std::size_t k = 0; k < n; ++k) out[k] = total.empty() ? 0.0 : static_cast<double>(total[k]);
+}
+
 }  // namespace ffrig::internal

@@ -51,4 +51,16 @@ DeltaRecursion delta_recursion(const DeltaPolynomial& num, const DeltaPolynomial
 void delta_filter_extended(const DeltaPolynomial& num, const DeltaPolynomial& den,
                            const std::vector<double>& x, std::vector<long double>& out);
 
+/// One term of a regressor's column: (num / den) x, x a measured signal (not owned).
+struct DeltaTerm {
+  DeltaPolynomial num, den;
+  const std::vector<double>* x = nullptr;
+};
+
+/// out[k] = sum_t (num_t / den_t) x_t, each term from rest (delta_filter_extended), summed in
+/// long double in the terms' order and rounded to double once: the one-axis rational regressor's
+/// columns and the multi-axis one's (mimo_rational_columns.hpp) are each formed so. A column
+/// with no term is 0. `out` holds n samples; every x_t must have at least n.
+void delta_column_into(const std::vector<DeltaTerm>& terms, std::size_t n, double* out);
+
 }  // namespace ffrig::internal

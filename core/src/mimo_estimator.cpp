@@ -328,7 +328,7 @@ bool sensitivity_colour(NoiseModel model) {
 // The stacked relation with rational entries (mimo_rational_columns.hpp): the regressor's
 // inputs filtered by each entry's 1 / A^j, the instruments carried over as for one axis
 // (rational_estimator.hpp), two steps of refinement, and, where a rational entry shares its
-// row, Newton's iteration on the row's bilinear relation (newton_offset) until it settles.
+// row, Newton's iteration on the row's bilinear relation (newton_moved) until it settles.
 MimoUpdate rational_stacked_update(const MimoLoopModel& model, const EstimatorConfig& config,
                                    const MimoTaskData& task, const MimoTaskData* second) {
   const Instrument& instrument = ffrig::instrument(config.method);
@@ -372,19 +372,16 @@ MimoUpdate rational_stacked_update(const MimoLoopModel& model, const EstimatorCo
   Eigen::MatrixXd phi, z;
   IvSolution s;
   double change = INFINITY;
-  Eigen::VectorXd e_pass = e;  // e plus Newton's constant of the pass (newton_offset)
+  Eigen::VectorXd e_pass = e;  // e plus Newton's constant of the pass (newton_moved)
   for (int pass = 0;; ++pass) {
     if (iterate) {
-      const Signals offset = internal::newton_offset(model, task.theta, task.y, step);
-      Signals moved;
-      g.apply(offset, moved);
-      e_pass = e + stacked_prefiltered(config.prefilter, moved, n, N);
+      e_pass =
+          e + stacked_prefiltered(config.prefilter,
+                                  internal::newton_moved(model, task.theta, task.y, step), n, N);
     }
     phi = prefiltered_channels(
         config.prefilter,
-        internal::rational_stacked_columns(
-            model, &g, internal::measured_inputs(model, task.theta, task.y, task.e, step), N),
-        n, N);
+        internal::rational_regressor_columns(model, task.theta, task.y, task.e, step), n, N);
     u = internal::started_update(config, instrument, header, second ? &second_header : nullptr);
     u.samples = static_cast<long>(N);
     bool first = true;
@@ -399,15 +396,13 @@ MimoUpdate rational_stacked_update(const MimoLoopModel& model, const EstimatorCo
         zz = internal::rational_stacked_columns(
             model, nullptr, internal::reference_inputs(model, task.theta, task.r), N);
       } else if (m == Method::kMethod2) {
-        zz = internal::rational_stacked_columns(
-            model, &g, internal::measured_inputs(model, task.theta, second->y, second->e, step), N);
+        zz = internal::rational_regressor_columns(model, task.theta, second->y, second->e, step);
       } else if (m == Method::kProposed) {
         const internal::LoopInverse g_b(model, theta);
         zz = internal::rational_stacked_columns(
             model, &g, internal::predicted_inputs(model, task.theta, theta, g_b, task.r), N);
       } else {
-        zz = internal::rational_stacked_columns(
-            model, &g, internal::measured_inputs(model, task.theta, y0, e0, step), N);
+        zz = internal::rational_regressor_columns(model, task.theta, y0, e0, step);
       }
       return lagged_channels(zz, config.instrument_lags, n, N);
     };
@@ -466,10 +461,9 @@ Eigen::MatrixXd rational_asymptotic_covariance(Method method, const MimoLoopMode
   Signals e0 = y0;
   for (std::size_t c = 0; c < n; ++c)
     for (std::size_t k = 0; k < N; ++k) e0[c][k] = r[c][k] - y0[c][k];
-  const internal::EntryInputs measured =
-      internal::measured_inputs(model, at.theta_task, y0, e0, step);
-  const Eigen::MatrixXd phi = prefiltered_channels(
-      settings.prefilter, internal::rational_stacked_columns(model, &g, measured, N), n, N);
+  const Eigen::MatrixXd noise_free =
+      internal::rational_regressor_columns(model, at.theta_task, y0, e0, step);
+  const Eigen::MatrixXd phi = prefiltered_channels(settings.prefilter, noise_free, n, N);
   Eigen::MatrixXd z;
   if (method == Method::kMethod1) {
     z = internal::rational_stacked_columns(model, nullptr,
@@ -481,7 +475,7 @@ Eigen::MatrixXd rational_asymptotic_covariance(Method method, const MimoLoopMode
     z = internal::rational_stacked_columns(
         model, &g, internal::predicted_inputs(model, at.theta_task, theta_b, g_b, r), N);
   } else {
-    z = internal::rational_stacked_columns(model, &g, measured, N);
+    z = noise_free;
   }
   z = lagged_channels(z, settings.instrument_lags, n, N);
   const Eigen::MatrixXd R = z.transpose() * phi;

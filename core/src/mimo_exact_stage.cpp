@@ -5,6 +5,9 @@
 // z = 1) are exact zeros of the delta coefficients here, not coefficients cancelling to ~eps.
 #include "mimo_exact_stage.hpp"
 
+#include <string>
+#include <utility>
+
 #include "ffrig/errors.hpp"
 
 namespace ffrig::internal {
@@ -55,41 +58,26 @@ void divide_by_difference(DeltaPolynomial& p) {
 
 }  // namespace
 
-std::vector<std::optional<DeltaEntry>> exact_stage_delta(const CffStructure& cff,
-                                                         const Eigen::VectorXd& theta0) {
-  const std::size_t n = cff.axes();
-  std::vector<Entry> b(n * n), a(n * n), q(n * n);
+std::vector<std::optional<DeltaEntry>> delta_inverse(const std::vector<Entry>& num,
+                                                     const std::vector<Entry>& den, std::size_t n,
+                                                     const std::string& non_causal) {
+  std::vector<Entry> q(n * n);
   std::vector<DeltaPolynomial> d(n, one());
-  for (std::size_t e = 0; e < cff.entries().size(); ++e) {
-    const CffEntry& entry = cff.entries()[e];
-    const Eigen::VectorXd t = cff.entry_theta(theta0, e);
-    const std::size_t i = entry.row * n + entry.col;
-    if (entry.basis.rational()) {
-      const DeltaFraction f = delta_fraction(entry.basis, delta_functions(entry.basis), t);
-      b[i] = f.b;
-      a[i] = f.a;
-      d[entry.row] = product(d[entry.row], f.a);
-    } else {
-      DeltaPolynomial total{{0.0L}, 0};
-      const std::vector<DeltaPolynomial> functions = delta_functions(entry.basis);
-      for (std::size_t k = 0; k < functions.size(); ++k)
-        total = sum(total, scaled(functions[k], t[static_cast<Eigen::Index>(k)]));
-      b[i] = total;
-    }
-  }
+  for (std::size_t r = 0; r < n; ++r)
+    for (std::size_t c = 0; c < n; ++c)
+      if (num[r * n + c] && den[r * n + c]) d[r] = product(d[r], *den[r * n + c]);
   for (std::size_t r = 0; r < n; ++r)
     for (std::size_t c = 0; c < n; ++c) {
-      if (!b[r * n + c]) continue;
-      q[r * n + c] = b[r * n + c];
+      if (!num[r * n + c]) continue;
+      q[r * n + c] = num[r * n + c];
       for (std::size_t o = 0; o < n; ++o)
-        if (o != c && a[r * n + o]) q[r * n + c] = product(*q[r * n + c], *a[r * n + o]);
+        if (o != c && num[r * n + o] && den[r * n + o])
+          q[r * n + c] = product(*q[r * n + c], *den[r * n + o]);
     }
   const Entry det = minor(q, n, all_but(n, n), all_but(n, n));
   if (!det || det->c.size() <= static_cast<std::size_t>(det->degree) ||
       det->c[static_cast<std::size_t>(det->degree)] == 0.0L)
-    throw ConfigError(
-        "Cff(theta0) has a determinant with a zero leading coefficient: its inverse, the exact "
-        "stage, is not causal");
+    throw ConfigError(non_causal);
   std::vector<std::optional<DeltaEntry>> p(n * n);
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = 0; j < n; ++j) {
@@ -105,6 +93,32 @@ std::vector<std::optional<DeltaEntry>> exact_stage_delta(const CffStructure& cff
       p[i * n + j] = std::move(x);
     }
   return p;
+}
+
+std::vector<std::optional<DeltaEntry>> exact_stage_delta(const CffStructure& cff,
+                                                         const Eigen::VectorXd& theta0) {
+  const std::size_t n = cff.axes();
+  std::vector<Entry> b(n * n), a(n * n);
+  for (std::size_t e = 0; e < cff.entries().size(); ++e) {
+    const CffEntry& entry = cff.entries()[e];
+    const Eigen::VectorXd t = cff.entry_theta(theta0, e);
+    const std::size_t i = entry.row * n + entry.col;
+    const DeltaFraction f = entry_fraction(entry.basis, t);
+    b[i] = f.b;
+    if (entry.basis.rational()) a[i] = f.a;
+  }
+  return delta_inverse(b, a, n,
+                       "Cff(theta0) has a determinant with a zero leading coefficient: its "
+                       "inverse, the exact stage, is not causal");
+}
+
+DeltaFraction entry_fraction(const Basis& basis, const Eigen::VectorXd& theta) {
+  const std::vector<DeltaPolynomial> functions = delta_functions(basis);
+  if (basis.rational()) return delta_fraction(basis, functions, theta);
+  DeltaPolynomial b{{0.0L}, 0};
+  for (std::size_t k = 0; k < functions.size(); ++k)
+    b = sum(b, scaled(functions[k], theta[static_cast<Eigen::Index>(k)]));
+  return {std::move(b), one()};
 }
 
 std::vector<long double> q_coefficients(const DeltaPolynomial& p) {

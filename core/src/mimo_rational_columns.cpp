@@ -3,6 +3,10 @@
 #include "ffrig/estimator.hpp"
 #include "ffrig/filter.hpp"
 #include "ffrig/instruments.hpp"
+#include "mimo_exact_stage.hpp"
+
+#include <optional>
+#include <utility>
 
 namespace ffrig::internal {
 namespace {
@@ -58,7 +62,7 @@ std::vector<double> a_ratio(const CffStructure& cff, std::size_t e, const Eigen:
 }
 
 // Entry i's numerator input: y_b / A^j, or (A_b / A^j) y_b for a polynomial entry in a row
-// with one rational entry (newton_offset).
+// with one rational entry (newton_moved).
 std::vector<double> numerator_input(const CffStructure& cff, std::size_t i,
                                     const Eigen::VectorXd& theta_j, const Eigen::VectorXd& theta_b,
                                     const std::vector<double>& y) {
@@ -66,6 +70,80 @@ std::vector<double> numerator_input(const CffStructure& cff, std::size_t i,
   if (!cff.entries()[i].basis.rational() && scaled != static_cast<std::size_t>(-1))
     return a_ratio(cff, scaled, theta_b, theta_j, y);
   return over_a(cff, i, theta_j, y);
+}
+
+// The multi-axis loop at theta^j in delta and long double: every entry's B and A summed from the
+// basis functions' delta coefficients (entry_fraction, as the one-axis regressor, the controllers
+// and the exact stage sum them), Cfb's q^-1 coefficients converted as the one-axis regressor
+// converts them, M = Cfb + Cff^j entry by entry and G = M^-1 = adj(Q) D / det(Q)
+// (delta_inverse): each column is then one filter per measured signal, nothing rounded to double
+// between its factors (extended_delta.hpp).
+struct DeltaLoop {
+  std::size_t n = 0;
+  std::vector<DeltaFraction> f;                        // per entry, at theta^j (A = 1: polynomial)
+  std::vector<std::optional<DeltaPolynomial>> mn, md;  // M_ab = mn / md (md absent: 1)
+  std::vector<std::optional<DeltaEntry>> g;            // G_ab (absent: 0)
+};
+
+DeltaLoop delta_loop(const MimoLoopModel& m, const Eigen::VectorXd& theta_j) {
+  DeltaLoop out;
+  const std::size_t n = out.n = m.axes();
+  out.mn.resize(n * n);
+  out.md.resize(n * n);
+  for (std::size_t i = 0; i < n * n; ++i)
+    if (!is_zero(m.feedback[i])) {
+      out.mn[i] = delta_polynomial(m.feedback[i].num());
+      out.md[i] = delta_polynomial(m.feedback[i].den());
+    }
+  for (std::size_t e = 0; e < m.cff.entries().size(); ++e) {
+    const CffEntry& entry = m.cff.entries()[e];
+    out.f.push_back(entry_fraction(entry.basis, m.cff.entry_theta(theta_j, e)));
+    const DeltaFraction& f = out.f.back();
+    const std::size_t i = entry.row * n + entry.col;
+    const bool rational = entry.basis.rational();
+    if (out.mn[i]) {  // Cfb + B / A = (Nc A + Dc B) / (Dc A)
+      out.mn[i] = sum(rational ? product(*out.mn[i], f.a) : *out.mn[i], product(*out.md[i], f.b));
+      if (rational) out.md[i] = product(*out.md[i], f.a);
+    } else {
+      out.mn[i] = f.b;
+      if (rational) out.md[i] = f.a;
+    }
+  }
+  out.g = delta_inverse(out.mn, out.md, n,
+                        "Cfb + Cff(theta) has a determinant with a zero leading coefficient: its "
+                        "inverse, the loop's, is not causal");
+  return out;
+}
+
+// The numerator and denominator of (F(theta_j + step) - F^j) of entry e, from the step itself
+// (not a difference of rounded filters): Psi db for a polynomial entry, else
+// (B_b A^j - B^j A_b) / (A_b A^j).
+std::pair<DeltaPolynomial, std::optional<DeltaPolynomial>> entry_change(
+    const MimoLoopModel& m, const DeltaLoop& loop, std::size_t e, const Eigen::VectorXd& theta_j,
+    const Eigen::VectorXd& step) {
+  const Basis& basis = m.cff.entries()[e].basis;
+  if (!basis.rational()) return {entry_fraction(basis, m.cff.entry_theta(step, e)).b, {}};
+  const DeltaFraction fb = entry_fraction(basis, m.cff.entry_theta(theta_j + step, e));
+  const DeltaFraction& fj = loop.f[e];
+  return {sum(product(fb.b, fj.a), scaled(product(fj.b, fb.a), -1.0L)), product(fb.a, fj.a)};
+}
+
+// p times an optional factor (absent: 1).
+DeltaPolynomial times(const DeltaPolynomial& p, const std::optional<DeltaPolynomial>& f) {
+  return f ? product(p, *f) : p;
+}
+
+// A(theta_j + step) - A^j of rational entry e, from the step: sum_k dtheta_a,k phi_k.
+DeltaPolynomial denominator_change(const MimoLoopModel& m, std::size_t e,
+                                   const Eigen::VectorXd& step) {
+  const Basis& basis = m.cff.entries()[e].basis;
+  const std::size_t nb = basis.numerator_size();
+  const std::vector<DeltaPolynomial> functions = delta_functions(basis);
+  const Eigen::VectorXd d = m.cff.entry_theta(step, e);
+  DeltaPolynomial out{{0.0L}, 0};
+  for (std::size_t k = nb; k < functions.size(); ++k)
+    out = sum(out, scaled(functions[k], d[static_cast<Eigen::Index>(k)]));
+  return out;
 }
 
 }  // namespace
@@ -111,40 +189,6 @@ Eigen::MatrixXd rational_stacked_columns(const MimoLoopModel& m, const LoopInver
   return out;
 }
 
-EntryInputs measured_inputs(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
-                            const Signals& y, const Signals& e, const Eigen::VectorXd& step) {
-  const std::size_t n = m.axes(), entries = m.cff.entries().size();
-  const std::vector<TransferFunction> fj = m.cff.transfer_functions(theta_j);
-  const std::vector<TransferFunction> fb = m.cff.transfer_functions(theta_j + step);
-  // (M e)_a = sum_b Cfb_ab e_b + sum over row a's entries of F^j e.
-  Signals me(n);
-  for (std::size_t a = 0; a < n; ++a) {
-    me[a].assign(y[a].size(), 0.0);
-    for (std::size_t b = 0; b < n; ++b)
-      if (!is_zero(m.feedback[a * n + b])) add(me[a], through(m.feedback[a * n + b], e[b]));
-  }
-  for (const CffEntry& entry : m.cff.entries())
-    add(me[entry.row], through(fj[entry.row * n + entry.col], e[entry.col]));
-  EntryInputs in{Signals(entries), Signals(entries)};
-  const Eigen::VectorXd theta_b = theta_j + step;
-  for (std::size_t i = 0; i < entries; ++i) {
-    const CffEntry& entry = m.cff.entries()[i];
-    in.num[i] = numerator_input(m.cff, i, theta_j, theta_b, y[entry.col]);
-    if (!entry.basis.rational()) continue;
-    std::vector<double> w = through(fj[entry.row * n + entry.col], y[entry.col]);
-    add(w, me[entry.row]);
-    // W_ab = F0_ab y_b with the row's other entries at the estimate.
-    for (const CffEntry& other : m.cff.entries()) {
-      if (other.row != entry.row || other.col == entry.col) continue;
-      const std::size_t at = other.row * n + other.col;
-      add(w, through(fb[at], y[other.col]), -1.0);
-      add(w, through(fj[at], y[other.col]));
-    }
-    in.den[i] = over_a(m.cff, i, theta_j, w);
-  }
-  return in;
-}
-
 EntryInputs reference_inputs(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
                              const Signals& r) {
   const std::size_t entries = m.cff.entries().size();
@@ -181,27 +225,82 @@ EntryInputs predicted_inputs(const MimoLoopModel& m, const Eigen::VectorXd& thet
   return in;
 }
 
-Signals newton_offset(const MimoLoopModel& m, const Eigen::VectorXd& theta_j, const Signals& y,
-                      const Eigen::VectorXd& step) {
-  const std::size_t n = m.axes();
+Eigen::MatrixXd rational_regressor_columns(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
+                                           const Signals& y, const Signals& e,
+                                           const Eigen::VectorXd& step) {
+  const std::size_t n = m.axes(), N = y[0].size();
+  const DeltaLoop loop = delta_loop(m, theta_j);
   const Eigen::VectorXd theta_b = theta_j + step;
-  Signals out(n);
-  for (std::size_t a = 0; a < n; ++a) {
-    const std::size_t scaled = scaled_row_entry(m.cff, a);
-    if (scaled == static_cast<std::size_t>(-1)) continue;
-    // sum_o (F_b,ao - F^j_ao) y_o over the row's polynomial entries, times (A_b - A^j) / A^j.
-    std::vector<double> moved(y[a].size(), 0.0);
-    for (std::size_t e = 0; e < m.cff.entries().size(); ++e) {
-      const CffEntry& other = m.cff.entries()[e];
-      if (other.row != a || e == scaled) continue;
-      const Eigen::VectorXd d = m.cff.entry_theta(step, e);
-      add(moved,
-          through(TransferFunction(other.basis.feedforward(d), Polynomial({1.0})), y[other.col]));
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n * N),
+                                              static_cast<Eigen::Index>(m.cff.size()));
+  std::vector<DeltaTerm> terms;
+  for (std::size_t i = 0; i < m.cff.entries().size(); ++i) {
+    const CffEntry& entry = m.cff.entries()[i];
+    const std::size_t a = entry.row, nb = entry.basis.numerator_size();
+    const std::vector<DeltaPolynomial> functions = delta_functions(entry.basis);
+    const DeltaFraction& f = loop.f[i];
+    // The numerator's input y_b / A^j, or (A_s,b / A^j_s) y_b in a row scaled by its rational s.
+    const std::size_t s = scaled_row_entry(m.cff, a);
+    const bool scaled_row = !entry.basis.rational() && s != static_cast<std::size_t>(-1);
+    const DeltaPolynomial num_factor =
+        scaled_row ? entry_fraction(m.cff.entries()[s].basis, m.cff.entry_theta(theta_b, s)).a
+                   : DeltaPolynomial{{1.0L}, 0};
+    const DeltaPolynomial& num_den = scaled_row ? loop.f[s].a : f.a;
+    for (std::size_t c = 0; c < n; ++c) {
+      const std::optional<DeltaEntry>& g = loop.g[c * n + a];
+      if (!g) continue;  // G_ca = 0: the column is 0 in channel c
+      for (std::size_t k = 0; k < functions.size(); ++k) {
+        terms.clear();
+        if (k < nb) {
+          terms.push_back({product(product(functions[k], g->num), num_factor),
+                           product(g->den, num_den), &y[entry.col]});
+        } else {
+          // -phi_k G_ca W_ab / A^j, W_ab = F^j_ab y_b + (M e)_a - sum_o (F_b,ao - F^j_ao) y_o.
+          const DeltaPolynomial minus = product(scaled(functions[k], -1.0L), g->num);
+          const DeltaPolynomial den = product(g->den, f.a);
+          terms.push_back({product(minus, f.b), product(den, f.a), &y[entry.col]});
+          for (std::size_t d = 0; d < n; ++d)
+            if (loop.mn[a * n + d])
+              terms.push_back(
+                  {product(minus, *loop.mn[a * n + d]), times(den, loop.md[a * n + d]), &e[d]});
+          for (std::size_t o = 0; o < m.cff.entries().size(); ++o) {
+            const CffEntry& other = m.cff.entries()[o];
+            if (other.row != a || other.col == entry.col) continue;
+            const auto change = entry_change(m, loop, o, theta_j, step);
+            terms.push_back({product(scaled(minus, -1.0L), change.first), times(den, change.second),
+                             &y[other.col]});
+          }
+        }
+        delta_column_into(terms, N,
+                          out.col(static_cast<Eigen::Index>(m.cff.offset(i) + k)).data() + c * N);
+      }
     }
-    const Basis& basis = m.cff.entries()[scaled].basis;
-    const Polynomial aj = basis.denominator_polynomial(m.cff.entry_theta(theta_j, scaled));
-    const Polynomial ab = basis.denominator_polynomial(m.cff.entry_theta(theta_b, scaled));
-    out[a] = through(TransferFunction(ab - aj, aj), moved);
+  }
+  return out;
+}
+
+Signals newton_moved(const MimoLoopModel& m, const Eigen::VectorXd& theta_j, const Signals& y,
+                     const Eigen::VectorXd& step) {
+  const std::size_t n = m.axes(), N = y[0].size();
+  const DeltaLoop loop = delta_loop(m, theta_j);
+  Signals out(n, std::vector<double>(N, 0.0));
+  std::vector<DeltaTerm> terms;
+  std::vector<double> channel(N);
+  for (std::size_t c = 0; c < n; ++c) {
+    terms.clear();
+    for (std::size_t a = 0; a < n; ++a) {
+      const std::size_t s = scaled_row_entry(m.cff, a);
+      const std::optional<DeltaEntry>& g = loop.g[c * n + a];
+      if (s == static_cast<std::size_t>(-1) || !g) continue;
+      // G_ca (A_b - A^j) / A^j sum_o (F_b,ao - F^j_ao) y_o over the row's polynomial entries.
+      const DeltaPolynomial num = product(g->num, denominator_change(m, s, step));
+      const DeltaPolynomial den = product(g->den, loop.f[s].a);
+      for (std::size_t o = 0; o < m.cff.entries().size(); ++o)
+        if (m.cff.entries()[o].row == a && o != s)
+          terms.push_back({product(num, entry_change(m, loop, o, theta_j, step).first), den,
+                           &y[m.cff.entries()[o].col]});
+    }
+    if (!terms.empty()) delta_column_into(terms, N, out[c].data());
   }
   return out;
 }

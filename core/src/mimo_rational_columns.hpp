@@ -11,7 +11,7 @@
 //   (M e)_a = Psi db y_a / A^j - Phi da W'_a / A^j + sum_o (A0 / A^j) psi_o y_o dtheta_o,
 // W'_a = (M e)_a + F^j_ab y_a, bilinear in theta^Delta (da times dtheta_o): no single linear
 // solve from theta^j is exact. Linearised at the estimate (Newton) its da columns take W at the
-// estimate, the other entries' columns (A_b / A^j) psi_o y_o, and a constant (newton_offset);
+// estimate, the other entries' columns (A_b / A^j) psi_o y_o, and a constant (newton_moved);
 // the estimator iterates to the exact fixed point (quadratically: noise-free 1e-7 after one
 // task from a rigid-body start, where the fixed-point iteration on W alone stalled 0.13-1.8
 // off). With several rational entries in a row, W at the estimate is iterated (not Newton).
@@ -41,18 +41,27 @@ bool rational_shares_row(const CffStructure& cff);
 Eigen::MatrixXd rational_stacked_columns(const MimoLoopModel& m, const LoopInverse* g,
                                          const EntryInputs& in, std::size_t N);
 
-/// The regressor's inputs from a task's y and e at theta^j, W with the other entries of a row
-/// at theta^j + step: num_e = y_b / A^j, den_e = W_ab / A^j; in a row with one rational entry
-/// beside polynomial ones, the polynomial entries' num_o = (A_b / A^j) y_o (newton_offset).
-EntryInputs measured_inputs(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
-                            const Signals& y, const Signals& e, const Eigen::VectorXd& step);
-/// Newton's constant of a row that holds one rational entry beside polynomial ones, in slot a
-/// (empty where none): the relation multiplied by A0 / A^j of that entry is bilinear in
-/// theta^Delta, (A0 - A^j) / A^j (F0_ao - F^j_ao) y_o; linearised at the estimate `step` its
-/// columns are measured_inputs' (W at the estimate, the other entries' y_o scaled by A_b / A^j)
-/// and this, at the estimate, is added to (M e)_a.
-Signals newton_offset(const MimoLoopModel& m, const Eigen::VectorXd& theta_j, const Signals& y,
-                      const Eigen::VectorXd& step);
+/// The stacked regressor (before L) of a task's y and e at theta^j, W with the other entries of
+/// a row at theta^j + step: channel c's column of (entry e = (a, b), function i) is
+/// psi_i G_ca (y_b / A^j), or (A_s,b / A^j_s) psi_i G_ca y_b for a polynomial entry in a row
+/// with one rational entry s (Newton), and -phi_k G_ca W_ab / A^j. Formed as the one-axis
+/// rational regressor forms its own (rational_estimator.cpp): each column one delta-operator
+/// filter in long double per measured signal, G = (Cfb + Cff^j)^-1 as adj(Q) D / det(Q) in delta
+/// (delta_inverse, mimo_exact_stage.hpp), rounded to double once (delta_column_into). Through
+/// LoopInverse's double steps (y / A^j, then G sample by sample, then the FIR psi_i, whose snap
+/// amplifies a double signal's rounding by 1 / (omega Ts)^4) a noise-free first update stayed
+/// 8e-9 (1e-7 beside a coupling entry) from theta0.
+Eigen::MatrixXd rational_regressor_columns(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
+                                           const Signals& y, const Signals& e,
+                                           const Eigen::VectorXd& step);
+/// G times Newton's constant of each row that holds one rational entry s beside polynomial ones
+/// (the other rows' part is 0), formed as rational_regressor_columns forms a column: the
+/// relation multiplied by A0 / A^j of s is bilinear in theta^Delta, (A0 - A^j) / A^j
+/// (F0_ao - F^j_ao) y_o; linearised at the estimate `step` its columns are
+/// rational_regressor_columns' (W at the estimate, the other entries' y_o scaled by A_b / A^j)
+/// and G times this, at the estimate, is added to e.
+Signals newton_moved(const MimoLoopModel& m, const Eigen::VectorXd& theta_j, const Signals& y,
+                     const Eigen::VectorXd& step);
 /// m1's: r_b / A^j for both parts (the loop dropped).
 EntryInputs reference_inputs(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
                              const Signals& r);

@@ -133,19 +133,16 @@ Eigen::MatrixXd rational_regressor(const LoopModel& model, const TaskData& task)
   const DeltaPolynomial dc = internal::delta_polynomial(model.feedback.den());
   const DeltaPolynomial loop = internal::sum(product(nc, a), product(dc, b));
   const DeltaPolynomial a_loop = product(a, loop), dc_b = product(dc, b);
-  const auto n = static_cast<Eigen::Index>(task.y.size());
-  Eigen::MatrixXd out(n, static_cast<Eigen::Index>(basis.size()));
-  std::vector<long double> col, part;
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(task.y.size()),
+                      static_cast<Eigen::Index>(basis.size()));
   for (std::size_t i = 0; i < basis.size(); ++i) {
-    if (i < nb) {
-      internal::delta_filter_extended(product(functions[i], dc), loop, task.y, col);
-    } else {
-      internal::delta_filter_extended(functions[i], a, task.e, col);
-      internal::delta_filter_extended(product(functions[i], dc_b), a_loop, task.y, part);
-      for (std::size_t k = 0; k < col.size(); ++k) col[k] = -(col[k] + part[k]);
-    }
-    for (Eigen::Index k = 0; k < n; ++k)
-      out(k, static_cast<Eigen::Index>(i)) = static_cast<double>(col[static_cast<std::size_t>(k)]);
+    // -(x + y) is (-x) + (-y) exactly: the denominator's terms carry the sign.
+    const DeltaPolynomial minus = internal::scaled(functions[i], -1.0L);
+    const std::vector<internal::DeltaTerm> terms =
+        i < nb ? std::vector<internal::DeltaTerm>{{product(functions[i], dc), loop, &task.y}}
+               : std::vector<internal::DeltaTerm>{{minus, a, &task.e},
+                                                  {product(minus, dc_b), a_loop, &task.y}};
+    internal::delta_column_into(terms, task.y.size(), out.col(static_cast<Eigen::Index>(i)).data());
   }
   return out;
 }

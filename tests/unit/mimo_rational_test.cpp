@@ -69,14 +69,14 @@ TEST(MimoRational, NoiseFreeEveryInstrumentRecoversAnExactRationalTheta0) {
     const test::RationalStage s = test::rational_stage(coupling_x);
     for (Method m : {Method::kLeastSquares, Method::kMethod1, Method::kMethod2, Method::kProposed,
                      Method::kOptimal}) {
-      // From the rigid-body theta_init (A = 1) the first update is 8.3e-9 off alone in its row
-      // (m1 3.4e-7) and 1.0e-7 beside the coupling entry x <- y (m1 1.2e-5), where Newton's
-      // iteration solves the row's bilinear relation within the task (measured; the fixed-point
-      // iteration on W alone stalled 0.26-1.8 off). The first update's error is the regressor's
-      // rounding times the step theta0 - theta_init (its columns are filtered in double, in
-      // q^-1, as for polynomial entries); the second and third, from next to theta0, are 1e-11.
-      const double first_bound = coupling_x ? (m == Method::kMethod1 ? 3e-5 : 3e-7)
-                                            : (m == Method::kMethod1 ? 1e-6 : 2e-8);
+      // From the rigid-body theta_init (A = 1), measured: the first update 3.3e-12-1.4e-11 off
+      // (m1 2.8e-11 alone in its row, 1.3e-10 beside the coupling entry x <- y, where Newton's
+      // iteration solves the row's bilinear relation within the task), the one-axis estimator's
+      // accuracy: each column is one delta-operator filter in long double on the measured
+      // signals (mimo_rational_columns.hpp). Formed in double, in q^-1, step by step, it was
+      // 8.3e-9 (1.0e-7 beside x <- y; m1 3.4e-7 and 1.2e-5). m1's Psi r correlates weakest with
+      // the regressor and multiplies the data's own rounding by ~10.
+      const double first_bound = 1e-9;
       Eigen::VectorXd theta = s.theta_init;
       double error = 0.0;
       for (int update = 0; update < 3; ++update) {
@@ -90,7 +90,7 @@ TEST(MimoRational, NoiseFreeEveryInstrumentRecoversAnExactRationalTheta0) {
           EXPECT_LT(error, first_bound) << method_name(m) << " coupling_x " << coupling_x;
         }
       }
-      // Measured 1.0e-11-2.7e-11 after the third update, every instrument.
+      // Measured 6.9e-12-4.8e-11 after the third update, every instrument.
       EXPECT_LT(error, 1e-10) << method_name(m) << " coupling_x " << coupling_x;
     }
   }

@@ -58,7 +58,7 @@ struct MimoUpdate {
 /// opt: the noise-free task's y0 and e0), two steps of refinement, and where a rational entry
 /// shares its row with polynomial entries, Newton's iteration on the row's relation, which is
 /// bilinear in theta^Delta (A0's da times the other entries' steps), at most 30 passes until a
-/// pass moves no parameter by 1e-8 of itself (mimo_rational_columns.hpp, newton_offset); a row
+/// pass moves no parameter by 1e-8 of itself (mimo_rational_columns.hpp, newton_moved); a row
 /// with several rational entries repeats the solve with W at the estimate. The residual filter is h
 /// = L G D (F' + Cfb), D = diag(A'/A^j summed over the row). A task whose A(theta^j) of some entry
 /// is unstable is refused (UnstableFilterError).
