@@ -8,7 +8,10 @@
 // diagonal, each inverted as the SISO loop filter D_a / (N_a + D_a F_aa), and the off-diagonal
 // entries, and M w = x is solved sample by sample: w_a = g_a (x_a - sum_b M_ab w_b), the
 // instantaneous terms of g_a and M_ab solved together. A diagonal M is the SISO filters on
-// whole signals (filter_signal_delta_into, the SISO bits).
+// whole signals (filter_signal_delta_into, the SISO bits). In the delta operator and long
+// double, adj(Q) D / det(Q) is exact enough: the regressor of rational entries is formed so
+// (delta_inverse, mimo_rational_columns.hpp; noise-free 1e-11 from theta0), prop's instrument
+// and the covariance of rational entries still go through here.
 #pragma once
 
 #include <Eigen/Core>
