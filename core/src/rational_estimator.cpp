@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/SVD>
 #include <cmath>
 #include <utility>
 
@@ -92,6 +93,40 @@ Eigen::MatrixXd stable_bootstrap_instrument(const LoopModel& model, const TaskDa
   return formed(theta_b);  // not even next to theta^j: the full step's own error names the filter
 }
 
+// Psi r for both parts: the instrument m1 had before the current feedforward was kept
+// (loop_dropped_instrument), and prop's bootstrap start.
+Eigen::MatrixXd psi_r_instrument(const Basis& basis, const TaskData& task) {
+  return rational_columns(basis, task.theta, task.r, task.r);
+}
+
+// The smallest over the largest singular value of z with its columns scaled to unit norm: how
+// far the instrument's columns are from collinear, whatever their units.
+double column_scaled_rcond(Eigen::MatrixXd z) {
+  for (Eigen::Index c = 0; c < z.cols(); ++c) {
+    const double norm = z.col(c).norm();
+    if (norm > 0.0) z.col(c) /= norm;
+  }
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(z).singularValues();
+  return sv.size() == 0 || sv[0] <= 0.0 ? 0.0 : sv[sv.size() - 1] / sv[0];
+}
+
+// m1: the noise-free regressor S P [psi_i, -phi_k F0] r / A^j with the loop dropped (S P -> 1)
+// and the unknown F0 replaced by the task's own F^j = B^j / A^j, as the polynomial m1 drops S P
+// from Psi S P r: z = [psi_i r, -phi_k F^j r] / A^j. Its earlier form Psi r for both parts also
+// dropped F0 from the denominator columns only, which tilts them against the numerator ones by
+// the stage's inverse (a mass times s^2 over the reference's band): on examples/two_mass its
+// spread was 76-261 times opt's, the guard refused 48 % of its updates by the tenth, and its
+// intervals covered 0.67 counting those; with F^j, 1.2-2.2 times opt's and none refused
+// (docs/rational.md). At A^j = 1 F^j r is FIR in r, phi_k B^j r falls into the span of the psi_i r
+// (column-scaled condition 1.8e-11 at the rigid body, against 2e-3 at the example's theta_init),
+// and Psi r is taken instead: the better conditioned of the two.
+Eigen::MatrixXd loop_dropped_instrument(const Basis& basis, const TaskData& task) {
+  Eigen::MatrixXd psi_r = psi_r_instrument(basis, task);
+  Eigen::MatrixXd with_cff =
+      rational_columns(basis, task.theta, task.r, cff_applied(basis, task.theta, task.r));
+  return column_scaled_rcond(with_cff) >= column_scaled_rcond(psi_r) ? with_cff : psi_r;
+}
+
 }  // namespace
 
 Eigen::MatrixXd rational_columns(const Basis& basis, const Eigen::VectorXd& theta_filter,
@@ -156,9 +191,7 @@ Eigen::MatrixXd rational_instrument(const LoopModel& model, Method method, const
   const Basis& basis = model.basis;
   if (method == Method::kLeastSquares) return regressor;
   if (method == Method::kMethod2) return rational_regressor(model, *second);
-  // Psi r for both parts (the loop dropped: S P -> 1 and S -> 1). F^j r for x_a would be FIR
-  // in r like psi_i r, and at A^j = 1 its columns phi_k B^j r fall into the span of psi_i r.
-  if (method == Method::kMethod1) return rational_columns(basis, task.theta, task.r, task.r);
+  if (method == Method::kMethod1) return loop_dropped_instrument(basis, task);
   if (method == Method::kProposed) {
     const std::vector<double> gr =
         delta_filtered(inverse_loop_filter(model, theta_instrument), task.r);
@@ -217,16 +250,18 @@ RationalSolve rational_solve(const LoopModel& model, const EstimatorConfig& conf
   RationalSolve out;
   out.update = internal::started_update(config, instrument, task, second);
   // The instrument of the table's row (ls: the regressor L phi, as in the polynomial case). A
-  // bootstrapped one starts from m1's Psi r: at theta^j its own columns -phi_k F^j g r / A^j are
-  // the Gauss-Newton directions of Cff^j, which from a polynomial start (A^j = 1) fall into the
-  // span of the psi_i g r (phi_k B^j is a polynomial in the differences like the psi_i); the
-  // bootstrap then iterates to prop's own fixed point, which does not depend on the start.
+  // bootstrapped one starts from Psi r (m1's instrument at A^j = 1): at theta^j its own columns
+  // -phi_k F^j g r / A^j are the Gauss-Newton directions of Cff^j, which from a polynomial start
+  // (A^j = 1) fall into the span of the psi_i g r (phi_k B^j is a polynomial in the differences
+  // like the psi_i); the bootstrap then iterates to prop's own fixed point, which does not depend
+  // on the start.
   bool first = true;
   const auto instrument_at = [&](const Eigen::VectorXd& theta) {
-    const Method m = first && instrument.bootstrapped ? Method::kMethod1 : config.method;
+    const bool start = first && instrument.bootstrapped;
     first = false;
-    if (m != Method::kProposed)
-      return with_lags(rational_instrument(model, m, task, second, phi, theta),
+    if (start) return with_lags(psi_r_instrument(model.basis, task), config.instrument_lags);
+    if (config.method != Method::kProposed)
+      return with_lags(rational_instrument(model, config.method, task, second, phi, theta),
                        config.instrument_lags);
     return with_lags(stable_bootstrap_instrument(model, task, phi, theta), config.instrument_lags);
   };

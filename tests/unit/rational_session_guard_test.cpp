@@ -36,11 +36,14 @@ TEST(RationalSessionGuard, PropsBootstrapStepsBackFromAnUnstableLoopFilter) {
 }
 
 TEST(RationalSessionGuard, AThetaWithAnUnstableLoopFilterIsNeverApplied) {
-  // m1 on the example, seed 14: its weak instrument's third update lands at theta_s < 0, where
-  // (Cfb + Cff(theta))^-1 has a pole at |z| = 4.18. Applied, it left the session there for good
-  // (tasks 3-5: "no update: filter (Cfb + Cff(theta))^-1 ... is unstable"). Refused, the session
-  // stays at theta^j and every task can be estimated from; the refusal names the pole.
-  const RigConfig c = example({"tuning.method=\"m1\"", "rig.seed=14"});
+  // m1 on the example from the 5 kg rigid body (A = 1, where m1's instrument is Psi r for both
+  // parts), seed 1: its second update lands where (Cfb + Cff(theta))^-1 is unstable. Applied, such
+  // a theta left the session there for good ("no update: filter (Cfb + Cff(theta))^-1 ... is
+  // unstable"). Refused, the session stays at theta^j and every task can be estimated from; the
+  // refusal names the pole. (From the example's own theta_init m1 keeps F^j in its instrument and
+  // no update of seeds 1-40 lands there, measured.)
+  const RigConfig c = example(
+      {"tuning.method=\"m1\"", "rig.seed=1", "tuning.theta_init=[5.0, 0.0, 0.0, 0.0, 0.0]"});
   InProcessSession s(c);
   int refused_loop = 0;
   for (int task = 0; task < 6; ++task) {
