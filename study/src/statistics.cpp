@@ -131,7 +131,8 @@ std::vector<double> task_error(const RigConfig& rig, const LoopModel& model,
 // at the mean iterate stands for that mixture where the two agree within the sampling error of
 // the MC std they are checked against (relative sd 1 / sqrt(2 (m - 1)), m the applied
 // updates); where they do not, the iterates are no population one Table I describes (m1 on
-// examples/two_mass after its first update: iterates spread ~1000 times opt's, the mixture's
+// examples/two_mass with its earlier instrument, Psi r of both parts, after its first update:
+// iterates spread ~100 times opt's, the mixture's
 // excess kurtosis 60-180, so an MC std has no chi^2 sampling error either). E sigma^2 is
 // sampled at kSpreadSample applied realizations spread evenly over the run (their own theta^j
 // and, for prop, theta^{j+1}). "" where Table I applies (every realization from one theta^j,
