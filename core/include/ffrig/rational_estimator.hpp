@@ -18,20 +18,23 @@
 //
 // The instruments carried over (each is the regressor's columns with the noisy y, w replaced):
 //   ls   z = phi (biased under noise, as in the paper)
-//   m1   psi_i r / A^j,  -phi_k r / A^j  (Psi r of both parts: the loop dropped)
+//   m1   psi_i r / A^j,  -phi_k F^j r / A^j  (the loop dropped, F^j = B^j / A^j kept; Psi r of
+//        both parts where that is better conditioned, as at A^j = 1: rational_estimator.cpp)
 //   m2   the regressor of the second task run with the same theta
 //   prop psi_i g_b r / A^j,  -phi_k F_b g_b r / A^j,  g_b, F_b at theta_b = theta^j + delta,
-//        bootstrapped to its fixed point as in the polynomial case (Sect. V-B), from m1's
-//        solve: at theta_b = theta^j its columns are degenerate from a polynomial start
+//        bootstrapped to its fixed point as in the polynomial case (Sect. V-B), from the
+//        solve with Psi r of both parts: at theta_b = theta^j its columns are degenerate from a
+//        polynomial start
 //   opt  psi_i S P r / A^j,  -phi_k S r / A^j  (the noise-free regressor; needs the true P)
 // Covariance: the sandwich of estimator.hpp with the residual filter
 // h = L (Nc A' + Dc B') / (Nc A^j + Dc B^j) at theta' = theta^{j+1} for theta0, or with white or
 // coloured v stated, h c = L H Dc B' / (Nc A^j + Dc B^j) (rho = -(B0 / A^j) g H eps). Its
 // lambda^2 comes from the IV residual e - phi delta-hat = rho + phi (dtheta - delta-hat) unless the
 // update's own error is more than 10 % of it (its expectation tr(K gram K^T phi^T phi), a weak
-// instrument: m1 on examples/two_mass, whose spread is ~1000 times opt's, had 1.5-7 times rho's
-// energy, lambda_hat = 1.7 lambda and every interval covering theta0); then from the residual
-// projected off phi's columns (noise_squares below), which is rho less its part along phi.
+// instrument: m1 on examples/two_mass with Psi r of both parts, whose spread was ~100 times opt's,
+// had 1.5-7 times rho's energy, lambda_hat = 1.7 lambda and every interval covering theta0); then
+// from the residual projected off phi's columns (noise_squares below), which is rho less its part
+// along phi.
 #pragma once
 
 #include <Eigen/Core>

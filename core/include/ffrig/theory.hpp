@@ -32,8 +32,9 @@ struct TheoryPoint {
   /// rig's loop computes them); phi_r is then that task's regressor (rational_regressor), the
   /// code the estimator runs on the data. Without it phi_r is formed from the true plant's
   /// S P r and S r, whose transfer-function products in double round S's zeros at z = 1: 8.6e-6
-  /// (relative) in the denominator columns of examples/two_mass, which the weak `m1` instrument
-  /// turns into a std 24 % too large. Unused for a polynomial basis.
+  /// (relative) in the denominator columns of examples/two_mass, which `m1`'s earlier, weak
+  /// instrument (Psi r of both parts) turns into a std 24 % too large. Unused for a polynomial
+  /// basis.
   const TaskData* noise_free_task = nullptr;
 };
 
