@@ -39,9 +39,11 @@ std::vector<std::pair<std::string, EstimatorConfig>> settings(const RigConfig& c
 // The fast path (a batch of three lanes, and each request alone) against the reference on one
 // instrument of the table, with both settings. The summation order is the same in both
 // (interleaved_sum; the SIMD filters give the scalar kernels' bits lane by lane;
-// -ffp-contract=off), so the agreement is bit for bit: no tolerance.
-void expect_fast_path_equals_reference(Method method) {
-  const RigConfig c = paper_setup();  // noisy: the instruments differ
+// -ffp-contract=off), so the agreement is bit for bit: no tolerance. samples: N (0: the
+// paper's).
+void expect_fast_path_equals_reference(Method method, std::size_t samples = 0) {
+  RigConfig c = paper_setup();  // noisy: the instruments differ
+  if (samples > 0) c.samples = samples;
   const LoopModel model = loop_model(c);
   const Instrument& ins = instrument(method);
   const Eigen::VectorXd theta = c.theta_init;
@@ -77,6 +79,12 @@ void expect_fast_path_equals_reference(Method method) {
 TEST(FastPath, EqualsTheReferenceOnEveryInstrumentOfTheTable) {
   ASSERT_GE(instrument_table().size(), 5u);
   for (const Method method : all_methods()) expect_fast_path_equals_reference(method);
+}
+
+// N (2003, past the reference's 0.92 s) not a multiple of the sums' blocks of 16 samples nor of
+// their chunks of 256 (dots), nor of the SIMD lanes' 8: every kernel's tail.
+TEST(FastPath, EqualsTheReferenceWithTailsInEveryKernel) {
+  for (const Method method : all_methods()) expect_fast_path_equals_reference(method, 2003);
 }
 
 // A caller that has seen the data finite and shares one reference among the requests
