@@ -8,7 +8,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/SVD>
-#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <deque>
@@ -59,21 +58,13 @@ __attribute__((always_inline)) inline double reduce(const V8* acc, const double*
 // the other pairs. The columns of one solve (z, phi, e) are read once instead of once per
 // product. At most kMaxPairs pairs.
 constexpr std::size_t kMaxPairs = 16;
-// The samples go in chunks of kChunk: every group of pairs runs over one chunk before the next
-// chunk is read, so a column shared by several groups (z_i in z_i z_j, z_i phi_j and z_i e) is
-// loaded from L2 once and then from L1. A partial sum still takes its samples in order, chunk
-// after chunk, so the bits are those of one pass. 256 samples: 2 KiB a column, the 32 columns
-// of 16 pairs at most 64 KiB, the 5 of a solve 10 KiB.
-constexpr std::size_t kChunk = 256;
-// P pairs at a time over samples [k0, k1) (whole blocks of 16), unrolled so that the
-// accumulators can stay in registers while the chunk runs.
+// P pairs at a time, unrolled so that the accumulators can stay in registers.
 template <std::size_t P>
-__attribute__((always_inline)) inline void dots_chunk(const double* const* a,
-                                                      const double* const* b, std::size_t k0,
-                                                      std::size_t k1, V8 (*sums)[2]) {
-  V8 acc[P][2];
-  for (std::size_t p = 0; p < P; ++p) acc[p][0] = sums[p][0], acc[p][1] = sums[p][1];
-  for (std::size_t k = k0; k < k1; k += kPartials)
+__attribute__((always_inline)) inline void dots_of(const double* const* a, const double* const* b,
+                                                   std::size_t n, double* out) {
+  V8 acc[P][2] = {};
+  std::size_t k = 0;
+  for (; k + kPartials <= n; k += kPartials)
 #pragma GCC unroll 16
     for (std::size_t p = 0; p < P; ++p) {
       const double* x = a[p] + k;
@@ -81,40 +72,36 @@ __attribute__((always_inline)) inline void dots_chunk(const double* const* a,
       acc[p][0] += load8(x) * load8(y);
       acc[p][1] += load8(x + 8) * load8(y + 8);
     }
-  for (std::size_t p = 0; p < P; ++p) sums[p][0] = acc[p][0], sums[p][1] = acc[p][1];
+  const std::size_t tail = n - k;
+  for (std::size_t p = 0; p < P; ++p) {
+    double t[kPartials];
+    for (std::size_t j = 0; j < tail; ++j) t[j] = a[p][k + j] * b[p][k + j];
+    out[p] = reduce(acc[p], t, tail);
+  }
 }
 
 FFRIG_TARGET_CLONES
 void dots(const double* const* a, const double* const* b, std::size_t pairs, std::size_t n,
           double* out) {
-  V8 sums[kMaxPairs][2] = {};
-  const std::size_t whole = n - n % kPartials;  // the blocks of 16; the tail after them
-  for (std::size_t k0 = 0; k0 < whole; k0 += kChunk) {
-    const std::size_t k1 = std::min(whole, k0 + kChunk);
-    // Groups of up to four pairs: 16 accumulator vectors, what the registers hold.
-    for (std::size_t first = 0; first < pairs; first += 4) {
-      const double* const* ga = a + first;
-      const double* const* gb = b + first;
-      switch (std::min<std::size_t>(pairs - first, 4)) {
-        case 1:
-          dots_chunk<1>(ga, gb, k0, k1, sums + first);
-          break;
-        case 2:
-          dots_chunk<2>(ga, gb, k0, k1, sums + first);
-          break;
-        case 3:
-          dots_chunk<3>(ga, gb, k0, k1, sums + first);
-          break;
-        default:
-          dots_chunk<4>(ga, gb, k0, k1, sums + first);
-      }
+  // Groups of up to four pairs: 16 accumulator vectors, what the registers hold.
+  while (pairs > 0) {
+    switch (pairs) {
+      case 1:
+        dots_of<1>(a, b, n, out);
+        return;
+      case 2:
+        dots_of<2>(a, b, n, out);
+        return;
+      case 3:
+        dots_of<3>(a, b, n, out);
+        return;
+      default:
+        dots_of<4>(a, b, n, out);
+        a += 4;
+        b += 4;
+        out += 4;
+        pairs -= 4;
     }
-  }
-  const std::size_t tail = n - whole;
-  for (std::size_t p = 0; p < pairs; ++p) {
-    double t[kPartials];
-    for (std::size_t j = 0; j < tail; ++j) t[j] = a[p][whole + j] * b[p][whole + j];
-    out[p] = reduce(sums[p], t, tail);
   }
 }
 
