@@ -3,10 +3,20 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/QR>
+#include <Eigen/SVD>
 #include <cmath>
 #include <utility>
 
 namespace ffrig::internal {
+
+double column_scaled_rcond(Eigen::MatrixXd z) {
+  for (Eigen::Index c = 0; c < z.cols(); ++c) {
+    const double norm = z.col(c).norm();
+    if (norm > 0.0) z.col(c) /= norm;
+  }
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(z).singularValues();
+  return sv.size() == 0 || sv[0] <= 0.0 ? 0.0 : sv[sv.size() - 1] / sv[0];
+}
 
 Update started_update(const EstimatorConfig& config, const Instrument& instrument,
                       const TaskData& task, const TaskData* second) {

@@ -26,6 +26,11 @@ IvSolution bootstrapped_solve(
     const Instrument& instrument, const std::vector<std::string>& names,
     const Eigen::VectorXd& theta, Update& u, Eigen::MatrixXd& z, double& change);
 
+/// The smallest over the largest singular value of z with its columns scaled to unit norm: how
+/// far an instrument's columns are from collinear, whatever their units (m1's choice of form for
+/// a rational basis, one axis and several).
+double column_scaled_rcond(Eigen::MatrixXd z);
+
 /// Iterative refinement of a solve of (4), `steps` times: delta += K sum_t z^T(t) (e - phi
 /// delta)(t), then residual_rms for the refined delta. K is formed from sums over N samples in
 /// double, with a relative error ~sqrt(N) eps that cond(R_N) amplifies (~1e-7 of delta for the

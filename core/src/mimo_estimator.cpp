@@ -329,6 +329,21 @@ bool sensitivity_colour(NoiseModel model) {
 // inputs filtered by each entry's 1 / A^j, the instruments carried over as for one axis
 // (rational_estimator.hpp), two steps of refinement, and, where a rational entry shares its
 // row, Newton's iteration on the row's bilinear relation (newton_moved) until it settles.
+// m1's instrument for rational entries, as one axis's (loop_dropped_instrument,
+// rational_estimator.cpp): the loop dropped with the task's own F^j kept in the denominator
+// columns, or Psi r for both parts where that is the better conditioned (at A^j = 1, F^j r is FIR
+// in r and those columns fall into the numerator's span). Psi r alone left one axis's m1 76-261
+// times opt's spread on the two-mass example (docs/rational.md).
+Eigen::MatrixXd loop_dropped_columns(const MimoLoopModel& model, const Eigen::VectorXd& theta,
+                                     const Signals& r, std::size_t N) {
+  Eigen::MatrixXd psi_r = internal::rational_stacked_columns(
+      model, nullptr, internal::reference_inputs(model, theta, r), N);
+  Eigen::MatrixXd with_cff = internal::rational_stacked_columns(
+      model, nullptr, internal::loop_dropped_inputs(model, theta, r), N);
+  return internal::column_scaled_rcond(with_cff) >= internal::column_scaled_rcond(psi_r) ? with_cff
+                                                                                         : psi_r;
+}
+
 MimoUpdate rational_stacked_update(const MimoLoopModel& model, const EstimatorConfig& config,
                                    const MimoTaskData& task, const MimoTaskData* second) {
   const Instrument& instrument = ffrig::instrument(config.method);
@@ -392,7 +407,9 @@ MimoUpdate rational_stacked_update(const MimoLoopModel& model, const EstimatorCo
       Eigen::MatrixXd zz;
       if (m == Method::kLeastSquares) {
         zz = phi;
-      } else if (m == Method::kMethod1) {
+      } else if (m == Method::kMethod1 && method == Method::kMethod1) {
+        zz = loop_dropped_columns(model, task.theta, task.r, N);
+      } else if (m == Method::kMethod1) {  // prop's bootstrap start: Psi r, as for one axis
         zz = internal::rational_stacked_columns(
             model, nullptr, internal::reference_inputs(model, task.theta, task.r), N);
       } else if (m == Method::kMethod2) {
@@ -466,8 +483,7 @@ Eigen::MatrixXd rational_asymptotic_covariance(Method method, const MimoLoopMode
   const Eigen::MatrixXd phi = prefiltered_channels(settings.prefilter, noise_free, n, N);
   Eigen::MatrixXd z;
   if (method == Method::kMethod1) {
-    z = internal::rational_stacked_columns(model, nullptr,
-                                           internal::reference_inputs(model, at.theta_task, r), N);
+    z = loop_dropped_columns(model, at.theta_task, r, N);
   } else if (method == Method::kProposed) {
     const Eigen::VectorXd& theta_b =
         at.theta_instrument.size() ? at.theta_instrument : at.theta_task;

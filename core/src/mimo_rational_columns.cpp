@@ -200,6 +200,20 @@ EntryInputs reference_inputs(const MimoLoopModel& m, const Eigen::VectorXd& thet
   return in;
 }
 
+EntryInputs loop_dropped_inputs(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
+                                const Signals& r) {
+  const std::size_t n = m.axes(), entries = m.cff.entries().size();
+  const std::vector<TransferFunction> fj = m.cff.transfer_functions(theta_j);
+  EntryInputs in{Signals(entries), Signals(entries)};
+  for (std::size_t i = 0; i < entries; ++i) {
+    const CffEntry& entry = m.cff.entries()[i];
+    in.num[i] = over_a(m.cff, i, theta_j, r[entry.col]);
+    if (!entry.basis.rational()) continue;
+    in.den[i] = over_a(m.cff, i, theta_j, through(fj[entry.row * n + entry.col], r[entry.col]));
+  }
+  return in;
+}
+
 EntryInputs predicted_inputs(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
                              const Eigen::VectorXd& theta_b, const LoopInverse& g_b,
                              const Signals& r) {

@@ -62,9 +62,13 @@ Eigen::MatrixXd rational_regressor_columns(const MimoLoopModel& m, const Eigen::
 /// and G times this, at the estimate, is added to e.
 Signals newton_moved(const MimoLoopModel& m, const Eigen::VectorXd& theta_j, const Signals& y,
                      const Eigen::VectorXd& step);
-/// m1's: r_b / A^j for both parts (the loop dropped).
+/// Psi r for both parts: r_b / A^j (prop's bootstrap start; m1's at A^j = 1).
 EntryInputs reference_inputs(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
                              const Signals& r);
+/// m1's: the loop dropped, the task's own feedforward kept: num_e = r_b / A^j, den_e =
+/// F^j_ab r_b / A^j (as one axis's loop_dropped_instrument, rational_estimator.cpp).
+EntryInputs loop_dropped_inputs(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
+                                const Signals& r);
 /// prop's at theta_b: y^ = r - G_b (F_b - F^j) r, num_e = y^_b / A^j, den_e = F_b,ab y^_b / A^j.
 EntryInputs predicted_inputs(const MimoLoopModel& m, const Eigen::VectorXd& theta_j,
                              const Eigen::VectorXd& theta_b, const LoopInverse& g_b,

@@ -4,7 +4,6 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/SVD>
 #include <cmath>
 #include <utility>
 
@@ -99,17 +98,6 @@ Eigen::MatrixXd psi_r_instrument(const Basis& basis, const TaskData& task) {
   return rational_columns(basis, task.theta, task.r, task.r);
 }
 
-// The smallest over the largest singular value of z with its columns scaled to unit norm: how
-// far the instrument's columns are from collinear, whatever their units.
-double column_scaled_rcond(Eigen::MatrixXd z) {
-  for (Eigen::Index c = 0; c < z.cols(); ++c) {
-    const double norm = z.col(c).norm();
-    if (norm > 0.0) z.col(c) /= norm;
-  }
-  const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(z).singularValues();
-  return sv.size() == 0 || sv[0] <= 0.0 ? 0.0 : sv[sv.size() - 1] / sv[0];
-}
-
 // m1: the noise-free regressor S P [psi_i, -phi_k F0] r / A^j with the loop dropped (S P -> 1)
 // and the unknown F0 replaced by the task's own F^j = B^j / A^j, as the polynomial m1 drops S P
 // from Psi S P r: z = [psi_i r, -phi_k F^j r] / A^j. Its earlier form Psi r for both parts also
@@ -124,7 +112,8 @@ Eigen::MatrixXd loop_dropped_instrument(const Basis& basis, const TaskData& task
   Eigen::MatrixXd psi_r = psi_r_instrument(basis, task);
   Eigen::MatrixXd with_cff =
       rational_columns(basis, task.theta, task.r, cff_applied(basis, task.theta, task.r));
-  return column_scaled_rcond(with_cff) >= column_scaled_rcond(psi_r) ? with_cff : psi_r;
+  return internal::column_scaled_rcond(with_cff) >= internal::column_scaled_rcond(psi_r) ? with_cff
+                                                                                         : psi_r;
 }
 
 }  // namespace
