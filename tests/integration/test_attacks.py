@@ -51,9 +51,9 @@ RSS_BOUND_MB = 150
 
 work = rig.Workdir("attacks")
 config = rig.rig_config(work, tasks=TASKS, samples=SAMPLES, controller="theta_timeout = 20.0")
+STEPS = [f"{a.task}:{a.name}={kind}" for a, kind in zip(ATTACKS, KINDS)]
 expected, procs, status, attacker, controller = rig.attacked_session(
-    work, config, [work.key(), "0ddba11000000000", "--"] + [f"{a.task}:{a.name}={kind}"
-                                                          for a, kind in zip(ATTACKS, KINDS)])
+    work, config, [work.key(), "0ddba11000000000", "--"] + STEPS)
 
 # Peak RSS per process, sampled while they run (the controller exits by itself at the end).
 peak_kb = collections.defaultdict(int)

@@ -62,8 +62,6 @@ ALLOWED = {
     "rig/src/guarded_main.cpp":
         "tests/unit/errors_test.cpp, tests/integration/test_startup_errors.py",
     "rig/src/priority.cpp": "tests/integration/test_realtime.py (the realtime clock's priorities)",
-    "rig/src/shutdown.cpp":
-        "tests/integration/test_rig_stops_everything.py and every test's clean SIGTERM exit",
     "rig/src/theta_text.cpp":
         "the console's theta format: tests/node_unit/view_model_test.cpp and "
         "tests/lab_unit/status_listener tests (ffrig-status)",
