@@ -14,7 +14,11 @@ work = rig.Workdir("rig-spy")
 env = lab.env()
 env.pop("DISPLAY", None)
 session = work.file("session")
-p = lab.run_rig(env, "up", "--no-build", "--tasks", 120, "--netns", netns, "--session", session)
+# A session that outlasts every check below whatever the machine's speed (it ends at `rig down`):
+# 120 tasks of 6000 samples, which it had, were over in 30 s on a fast rig before the last check
+# looked at FFRIG_SERVO_BLK. Tasks of 2000 samples keep the folder small (0.4 MB a task).
+p = lab.run_rig(env, "up", "--no-build", "--tasks", 100000, "--set", "rig.samples=2000",
+                "--netns", netns, "--session", session)
 rig.check(p.returncode == 0, f"scripts/rig up ({p.stdout} {p.stderr})")
 # `up` prints the loop's feedback checks before it starts the processes, as `demo` does.
 rig.check("max|S|" in p.stdout and "phase margin" in p.stdout,
@@ -38,8 +42,8 @@ try:
     listed = {line.split()[0]: line.split()[1] for line in p.stdout.splitlines()
               if line.startswith("FFRIG_")}
     # A healthy session carries every channel but the fault-only ones (no refusal, no repair)
-    # and the session end, which comes once the 120 tasks are over (spy looks while they run:
-    # 12 s here, then 3 s for each per-sample channel on its own port).
+    # and the session end, which comes only at `rig down` (spy looks while the tasks run: 12 s
+    # here, then 3 s for each per-sample channel on its own port).
     fault_only = {"FFRIG_TUNER_REFUSAL", "FFRIG_REPAIR_REQUEST", "FFRIG_SESSION_END"}
     for channel, type_name in expected.items():
         if channel in own_port or (channel in fault_only and channel not in listed):
