@@ -18,6 +18,11 @@ double column_scaled_rcond(Eigen::MatrixXd z) {
   return sv.size() == 0 || sv[0] <= 0.0 ? 0.0 : sv[sv.size() - 1] / sv[0];
 }
 
+Eigen::MatrixXd better_conditioned(Eigen::MatrixXd preferred, Eigen::MatrixXd fallback) {
+  return column_scaled_rcond(preferred) >= column_scaled_rcond(fallback) ? std::move(preferred)
+                                                                         : std::move(fallback);
+}
+
 Update started_update(const EstimatorConfig& config, const Instrument& instrument,
                       const TaskData& task, const TaskData* second) {
   Update u;

@@ -30,6 +30,9 @@ IvSolution bootstrapped_solve(
 /// far an instrument's columns are from collinear, whatever their units (m1's choice of form for
 /// a rational basis, one axis and several).
 double column_scaled_rcond(Eigen::MatrixXd z);
+/// `preferred` unless `fallback` is the better conditioned by column_scaled_rcond (a tie keeps
+/// `preferred`).
+Eigen::MatrixXd better_conditioned(Eigen::MatrixXd preferred, Eigen::MatrixXd fallback);
 
 /// Iterative refinement of a solve of (4), `steps` times: delta += K sum_t z^T(t) (e - phi
 /// delta)(t), then residual_rms for the refined delta. K is formed from sums over N samples in

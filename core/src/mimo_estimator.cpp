@@ -7,6 +7,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <utility>
 
 #include "ffrig/errors.hpp"
 #include "ffrig/filter.hpp"
@@ -325,10 +326,6 @@ bool sensitivity_colour(NoiseModel model) {
   return model == NoiseModel::kWhite || model == NoiseModel::kColoured;
 }
 
-// The stacked relation with rational entries (mimo_rational_columns.hpp): the regressor's
-// inputs filtered by each entry's 1 / A^j, the instruments carried over as for one axis
-// (rational_estimator.hpp), two steps of refinement, and, where a rational entry shares its
-// row, Newton's iteration on the row's bilinear relation (newton_moved) until it settles.
 // m1's instrument for rational entries, as one axis's (loop_dropped_instrument,
 // rational_estimator.cpp): the loop dropped with the task's own F^j kept in the denominator
 // columns, or Psi r for both parts where that is the better conditioned (at A^j = 1, F^j r is FIR
@@ -340,10 +337,13 @@ Eigen::MatrixXd loop_dropped_columns(const MimoLoopModel& model, const Eigen::Ve
       model, nullptr, internal::reference_inputs(model, theta, r), N);
   Eigen::MatrixXd with_cff = internal::rational_stacked_columns(
       model, nullptr, internal::loop_dropped_inputs(model, theta, r), N);
-  return internal::column_scaled_rcond(with_cff) >= internal::column_scaled_rcond(psi_r) ? with_cff
-                                                                                         : psi_r;
+  return internal::better_conditioned(std::move(with_cff), std::move(psi_r));
 }
 
+// The stacked relation with rational entries (mimo_rational_columns.hpp): the regressor's
+// inputs filtered by each entry's 1 / A^j, the instruments carried over as for one axis
+// (rational_estimator.hpp), two steps of refinement, and, where a rational entry shares its
+// row, Newton's iteration on the row's bilinear relation (newton_moved) until it settles.
 MimoUpdate rational_stacked_update(const MimoLoopModel& model, const EstimatorConfig& config,
                                    const MimoTaskData& task, const MimoTaskData* second) {
   const Instrument& instrument = ffrig::instrument(config.method);
@@ -401,20 +401,20 @@ MimoUpdate rational_stacked_update(const MimoLoopModel& model, const EstimatorCo
     u.samples = static_cast<long>(N);
     bool first = true;
     const auto instrument_at = [&](const Eigen::VectorXd& theta) {
-      // A bootstrapped instrument starts from m1's, as for one axis (rational_estimator.cpp).
-      const Method m = first && instrument.bootstrapped ? Method::kMethod1 : method;
+      // A bootstrapped instrument starts from Psi r, as for one axis (rational_estimator.cpp).
+      const bool start = first && instrument.bootstrapped;
       first = false;
       Eigen::MatrixXd zz;
-      if (m == Method::kLeastSquares) {
-        zz = phi;
-      } else if (m == Method::kMethod1 && method == Method::kMethod1) {
-        zz = loop_dropped_columns(model, task.theta, task.r, N);
-      } else if (m == Method::kMethod1) {  // prop's bootstrap start: Psi r, as for one axis
+      if (start) {
         zz = internal::rational_stacked_columns(
             model, nullptr, internal::reference_inputs(model, task.theta, task.r), N);
-      } else if (m == Method::kMethod2) {
+      } else if (method == Method::kLeastSquares) {
+        zz = phi;
+      } else if (method == Method::kMethod1) {
+        zz = loop_dropped_columns(model, task.theta, task.r, N);
+      } else if (method == Method::kMethod2) {
         zz = internal::rational_regressor_columns(model, task.theta, second->y, second->e, step);
-      } else if (m == Method::kProposed) {
+      } else if (method == Method::kProposed) {
         const internal::LoopInverse g_b(model, theta);
         zz = internal::rational_stacked_columns(
             model, &g, internal::predicted_inputs(model, task.theta, theta, g_b, task.r), N);

@@ -112,8 +112,7 @@ Eigen::MatrixXd loop_dropped_instrument(const Basis& basis, const TaskData& task
   Eigen::MatrixXd psi_r = psi_r_instrument(basis, task);
   Eigen::MatrixXd with_cff =
       rational_columns(basis, task.theta, task.r, cff_applied(basis, task.theta, task.r));
-  return internal::column_scaled_rcond(with_cff) >= internal::column_scaled_rcond(psi_r) ? with_cff
-                                                                                         : psi_r;
+  return internal::better_conditioned(std::move(with_cff), std::move(psi_r));
 }
 
 }  // namespace
