@@ -132,6 +132,34 @@ TEST(Estimator, ProposedBootstrapReportsStepsAndItsCap) {
   EXPECT_NE(capped.warnings[0].find("did not settle"), std::string::npos);
 }
 
+TEST(Estimator, ProposedBootstrapAtItsRoundingFloorHasSettled) {
+  // A tolerance no step can meet (1e-300): the bootstrap runs to its cap, where its steps are
+  // down to its rounding floor (measured: 9.7e-12 relative), far below 1e-3 std. That is
+  // settled: no warning, and the iterate is the default tolerance's to within 1e-6 std.
+  RigConfig c = paper_setup();
+  const Update settled = update_from(c, Method::kProposed, c.theta_init);
+  c.estimator.bootstrap_tolerance = 1e-300;
+  const Update floor = update_from(c, Method::kProposed, c.theta_init);
+  EXPECT_EQ(floor.bootstrap_steps, c.estimator.bootstrap_max_steps);
+  EXPECT_TRUE(floor.bootstrap_converged);
+  EXPECT_TRUE(floor.warnings.empty()) << floor.warnings.front();
+  for (Eigen::Index i = 0; i < floor.theta_next.size(); ++i)
+    EXPECT_LE(std::abs(floor.theta_next[i] - settled.theta_next[i]), 1e-6 * settled.std[i]) << i;
+}
+
+TEST(Estimator, BootstrapStepInStdBoundsTheStep) {
+  // Hand-derived: entry 0 measured against |theta| (1 > 1e3 x 1e-4), entry 1 against 1e3 std.
+  const Eigen::Vector2d theta_next(1.0, 1e-9), std(1e-4, 1e-6);
+  EXPECT_DOUBLE_EQ(bootstrap_step_in_std(theta_next, std, 1e-8), 1e-8 * 1.0 / 1e-4);
+  EXPECT_DOUBLE_EQ(bootstrap_step_in_std(Eigen::Vector2d(1e-2, 1e-9), std, 1e-8), 1e-8 * 1e3);
+  EXPECT_EQ(bootstrap_step_in_std(theta_next, Eigen::Vector2d(1e-4, 0.0), 1e-8), INFINITY);
+  // And it bounds bootstrap_change's step: a step of exactly `change` x the scale.
+  const Eigen::Vector2d theta(0.9, 0.0), prev(0.1, 1e-9), delta(0.1 + 1e-9, 1e-9);
+  const double change = bootstrap_change(theta, prev, delta, std);
+  EXPECT_LE(std::abs(delta[0] - prev[0]) / std[0],
+            bootstrap_step_in_std(theta + delta, std, change) * (1 + 1e-12));
+}
+
 // --- statistics over realizations (fixed seeds, tolerances from the sampling error) ---
 
 struct Spread {

@@ -35,6 +35,28 @@ TEST(RationalSessionGuard, PropsBootstrapStepsBackFromAnUnstableLoopFilter) {
     EXPECT_LT(std::abs(t.theta_after[i] - c.theta0[i]), 4.0 * t.update->std[i]) << i;
 }
 
+TEST(RationalSessionGuard, PropsBootstrapAtItsRoundingFloorHasSettled) {
+  // Seeds 4, 5 and 9 of the example's demo: an update whose bootstrap ran its 30 steps, its last
+  // steps 1.6e-10 to 2e-9 (relative), above the tolerance of 1e-10: the rational bootstrap's
+  // rounding floor, about a millionth of the std. It warned "did not settle" (about 26 updates
+  // in 600, seeds 1-60, measured). Now settled (below 1e-3 std), without the warning; the
+  // iterate used is the same.
+  for (const char* seed : {"rig.seed=4", "rig.seed=5", "rig.seed=9"}) {
+    const RigConfig c = example({seed});
+    InProcessSession s(c);
+    int capped = 0;
+    for (int task = 0; task < 6; ++task) {
+      const TaskOutcome t = s.run_next_task();
+      ASSERT_TRUE(t.update.has_value()) << seed << " task " << task << ": " << t.estimator_error;
+      if (t.update->bootstrap_steps == c.estimator.bootstrap_max_steps) ++capped;
+      EXPECT_TRUE(t.update->bootstrap_converged) << seed << " task " << task;
+      for (const std::string& w : t.update->warnings)
+        EXPECT_EQ(w.find("did not settle"), std::string::npos) << seed << " task " << task << w;
+    }
+    EXPECT_GE(capped, 1) << seed << ": no update ran to the cap (the case is gone)";
+  }
+}
+
 TEST(RationalSessionGuard, AThetaWithAnUnstableLoopFilterIsNeverApplied) {
   // m1 on the example from the 5 kg rigid body (A = 1, where m1's instrument is Psi r for both
   // parts), seed 1: its second update lands where (Cfb + Cff(theta))^-1 is unstable. Applied, such

@@ -42,7 +42,8 @@ struct EstimatorConfig {
   /// `prop`: stop when no entry of theta^{j+1} moves by more than this in a step, relative to
   /// max(|theta_i|, 1e3 std_i) (bootstrap_change): a parameter whose value is 0 settles too.
   double bootstrap_tolerance = 1e-10;
-  int bootstrap_max_steps = 30;        ///< `prop`: cap on the bootstrap steps (a warning if hit)
+  /// `prop`: cap on the bootstrap steps (a warning if hit with a last step above 1e-3 std)
+  int bootstrap_max_steps = 30;
   double max_condition_number = 1e10;  ///< of the scaled R_N; above it the data are refused
   /// Largest AR order of the residual's noise colour in the covariance (robust_covariance.hpp);
   /// 0: the S H = 1 sandwich (the paper's noise model assumed).
@@ -75,6 +76,9 @@ struct Update {
   double lambda_hat = 0;        ///< [m] estimate of lambda_eps (residual_rms for h = 1)
   long samples = 0;             ///< N used
   int bootstrap_steps = 0;      ///< `prop`: solves of (4) until theta^Delta settled (else 1)
+  /// `prop`: the last step moved no theta_i by more than bootstrap_tolerance (bootstrap_change),
+  /// or, at the step cap, by no more than 1e-3 of its std (finish_update: it cannot matter).
+  /// false: a warning says by how much it did not.
   bool bootstrap_converged = true;
   int noise_order = 0;              ///< AR order of the noise colour in `covariance` (0: S H = 1)
   ModelSetDiagnostics diagnostics;  ///< the residual tests' numbers (residual_diagnostics.hpp)
@@ -133,6 +137,10 @@ void finish_update(Update& u, const TaskData& task, const IvSolution& s,
 /// parameter of the paper's setup) this is the relative rule.
 double bootstrap_change(const Eigen::VectorXd& theta, const Eigen::VectorXd& previous_delta,
                         const Eigen::VectorXd& delta, const Eigen::VectorXd& std);
+/// An upper bound, in standard deviations, of a bootstrap step whose bootstrap_change was
+/// `change` (theta_next = theta + delta, std its std); infinite where a std is 0 or not finite.
+double bootstrap_step_in_std(const Eigen::VectorXd& theta_next, const Eigen::VectorXd& std,
+                             double change);
 
 /// sum_k a[k] b[k] in that order: sample k into partial k mod 16, the partials added pairwise.
 double interleaved_sum(const double* a, const double* b, std::size_t n);
