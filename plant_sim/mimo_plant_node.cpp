@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <poll.h>
+#include <sched.h>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
 
@@ -20,6 +21,18 @@
 #include "plant_faults.hpp"
 
 namespace ffrig::rig {
+namespace {
+
+// How long the plant, at SCHED_FIFO, waits on its CPU for the axes' u(k) still missing once one
+// has come, before it sleeps in ppoll (gather_rest). The six controllers send u(k) one after the
+// other on two cores, about 20 us apart; a plant that sleeps between them is woken for the last
+// one from the other CPU, and on the 2-core guest that wake (an interprocessor interrupt, a
+// switch) took 25-37 us and a block/wake pair of its own per tick (perf sched timehist,
+// docs/performance.md). 100 us, a fifth of a tick at 2 kHz, bounds what a controller that does not
+// come (stalled, or stopped) costs the plant's CPU per sample.
+constexpr std::int64_t kGatherSpinNs = 100'000;
+
+}  // namespace
 
 struct MimoPlantNode::Impl {
   // One axis: its bus, what it received for the sample the plant stands at, what it was answered.
@@ -88,6 +101,34 @@ struct MimoPlantNode::Impl {
     }
     u.assign(axes.size(), 0.0);
     y.assign(axes.size(), 0.0);
+    spin_gather = sched_getscheduler(0) == SCHED_FIFO;
+  }
+
+  // Handles the axes' sockets that ppoll found readable (`rc` > 0 of them); false if one failed.
+  bool handle_polled(int rc) {
+    for (std::size_t a = 0; a < fds.size() && rc > 0; ++a)
+      if ((fds[a].revents & POLLIN) != 0 && axes[a]->in->handle_ready() < 0) {
+        fmt::print(stderr, "ffrig-plant: LCM handle failed on axis {}'s bus\n", axes[a]->name);
+        return false;
+      }
+    return true;
+  }
+
+  // At SCHED_FIFO: once some axes' u(next_k) are in, the rest are read as they come, the plant
+  // yielding its CPU between looks (sched_yield: a controller queued on this CPU at the same
+  // priority runs and sends its u) instead of sleeping in ppoll, for at most kGatherSpinNs.
+  // Which u's are handled, and in which order per axis, is as before: no datum changes.
+  bool gather_rest() {
+    if (!spin_gather || arrived == 0) return true;
+    const std::int64_t until = monotonic_ns() + kGatherSpinNs;
+    while (arrived != 0 && !shutdown_requested() && monotonic_ns() < until) {
+      sched_yield();
+      timespec zero{0, 0};
+      const int rc = ppoll(fds.data(), fds.size(), &zero, nullptr);
+      if (rc < 0 && errno != EINTR) return false;
+      if (rc > 0 && !handle_polled(rc)) return false;
+    }
+    return true;
   }
 
   void on_input(Axis& axis, const lcm_recv_buf_t* rb) {
@@ -219,6 +260,7 @@ struct MimoPlantNode::Impl {
   std::int64_t task = -1, next_k = 0, ignored = 0;
   std::int64_t step_utime = 0;  // [us] when the plant stepped the sample last answered
   std::size_t arrived = 0;      // axes whose u(next_k) is in
+  bool spin_gather = false;     // the process runs at SCHED_FIFO (gather_rest)
   PlantFaults faults;
   KillPoint kill_point{"ffrig-plant"};
 };
@@ -235,12 +277,8 @@ bool MimoPlantNode::serve_until_shutdown() {
     timespec ts{0, 100'000'000};
     const int rc = ppoll(fds.data(), fds.size(), &ts, nullptr);
     if (rc < 0 && errno != EINTR) return false;
-    for (std::size_t a = 0; a < fds.size() && rc > 0; ++a)
-      if ((fds[a].revents & POLLIN) != 0 && impl_->axes[a]->in->handle_ready() < 0) {
-        fmt::print(stderr, "ffrig-plant: LCM handle failed on axis {}'s bus\n",
-                   impl_->axes[a]->name);
-        return false;
-      }
+    if (rc > 0 && !impl_->handle_polled(rc)) return false;
+    if (!impl_->gather_rest()) return false;
   }
   return true;
 }
