@@ -10,8 +10,9 @@ shared machine.
   one-axis rig gives (the practice issue 26 replaces), the same work per axis-sample (a
   controller, a logger and a plant step each). Six one-axis rigs at once would measure six
   plants and six tuners contending for the machine's two cores, which no stage runs.
-- Realtime at 2 kHz: each axis's late ticks (its controller's count, `overruns` in its summary)
-  as a fraction of its samples, against the one-axis rig's at 2 kHz; criterion: at most 1.5 x.
+- Realtime at 2 kHz (2 tasks of REALTIME_TASK_S a session, both rigs): each axis's late ticks
+  (its controller's count, `overruns` in its summary) as a fraction of its samples, against the
+  one-axis rig's at 2 kHz; criterion: at most 1.5 x.
   The sessions alternate one, six, one, ..., six, one (after a warm-up pair not counted): each
   6-axis session is paired with the mean of its two one-axis neighbours, which saw the same load;
   the ratio per axis is the median of the pairs' ratios, with a 95 % bootstrap interval over the
@@ -36,6 +37,12 @@ STAGE = "tests/gantry/six_axis.toml"
 LOCKSTEP_N = 6000  # the one-axis lockstep sessions' N (bench_rig.py's session)
 HZ, TS = 2000, 5e-4
 CRITERION = 1.5  # late ticks per axis at most 1.5 x the one-axis rig's
+# Each realtime task of the comparison lasts this long on both rigs. The late ticks come in runs,
+# one a stall of the machine, a few stalls a second: tasks of 1.5 s saw about 8 runs a session on
+# the one-axis rig, whose spread (Poisson, about 35 %) made one pair's ratio swing from 0.4 to 2 on
+# a quiet machine (5-pair runs of one build: medians 0.43-1.95). Tasks of 6 s see four times as
+# many, halving a pair's spread.
+REALTIME_TASK_S = 6.0
 med = statistics.median
 
 
@@ -179,14 +186,14 @@ def realtime(bench, axes):
     """Sessions in the order one, six, one, six, ..., six, one after a warm-up pair that is not
     counted (the first sessions of a run are the slowest: page cache, first mlockall): each
     6-axis session paired with its two one-axis neighbours."""
-    n = round(1.5 / TS)
-    bench.one_axis_session("realtime", 2, TS)  # warm-up, not counted
+    n = round(REALTIME_TASK_S / TS)
+    bench.one_axis_session("realtime", 2, TS, samples=n)  # warm-up, not counted
     mimo_session(bench, "realtime", 2, n)
     load_before = os.getloadavg()
-    one, six = [bench.one_axis_session("realtime", 2, TS)], []
+    one, six = [bench.one_axis_session("realtime", 2, TS, samples=n)], []
     for _ in range(bench.repeats):
         six.append(mimo_session(bench, "realtime", 2, n)[1])
-        one.append(bench.one_axis_session("realtime", 2, TS))
+        one.append(bench.one_axis_session("realtime", 2, TS, samples=n))
     load_after = os.getloadavg()
     one_frac = [late_fraction(s) for s, *_ in one]
     print(f"realtime {HZ // 1000} kHz, 2 tasks of {n} samples a session; {bench.repeats} 6-axis "
