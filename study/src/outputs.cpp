@@ -1,5 +1,6 @@
 #include "ffrig/study/outputs.hpp"
 
+#include <fmt/compile.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -41,13 +42,59 @@ void close_out(std::ofstream& f, const std::string& path) {
   if (!f) throw Error("error writing " + path);
 }
 
+// A CSV file's text: each number formatted straight into a buffer (no std::string and no
+// stream formatting per number: ~10^5 numbers a study) and written in pieces of 64 KiB, so the
+// buffer stays the same few pages (a 2 MB text grown in memory paid for fresh pages). The bytes
+// are those of fmt::format("{}") and of the stream's integers, which are the same.
+class Text {
+ public:
+  explicit Text(const std::string& path) : path_(path), f_(open_out(path)) {
+    b_.reserve(kPiece + 4096);
+  }
+  fmt::memory_buffer& buffer() { return b_; }
+  // Ends a line, and writes the text so far once a piece is full.
+  void end_line() {
+    b_.push_back('\n');
+    if (b_.size() >= kPiece) write();
+  }
+  void close() {
+    write();
+    close_out(f_, path_);
+  }
+
+ private:
+  static constexpr std::size_t kPiece = 1 << 16;
+  void write() {
+    f_.write(b_.data(), static_cast<std::streamsize>(b_.size()));
+    b_.clear();
+  }
+  std::string path_;
+  std::ofstream f_;
+  fmt::memory_buffer b_;
+};
+
+// "{}" compiled (fmt/compile.h): the same formatter without parsing the format each time.
+template <typename T>
+void put(Text& t, const T& v) {
+  fmt::format_to(fmt::appender(t.buffer()), FMT_COMPILE("{}"), v);
+}
+void put(Text& t, char c) { t.buffer().push_back(c); }
+void put(Text& t, std::string_view s) { t.buffer().append(s); }
+void put(Text& t, const char* s) { put(t, std::string_view(s)); }
+void put(Text& t, const std::string& s) { put(t, std::string_view(s)); }
+
 std::string read_text(const std::string& path) {
   // regular_file.hpp: no FIFO, folder or device; a study's JSON of a few MB, bounded anyway.
   return read_regular_file(path, std::int64_t{1} << 30);
 }
 
-// Shortest round-trip form; NaN as "nan" (CSV) or null (JSON).
-std::string num(double v) { return std::isnan(v) ? "nan" : fmt::format("{}", v); }
+// Shortest round-trip form (fmt's "{}"); NaN as "nan" (CSV) or null (JSON).
+void put_num(Text& t, double v) {
+  if (std::isnan(v))
+    put(t, "nan");
+  else
+    put(t, v);
+}
 
 Json vec_json(const Eigen::VectorXd& v) {
   Json a = Json::array();
@@ -104,42 +151,67 @@ std::string applied_note() {
 // The updates computed and refused (ThetaRow::refused_theta), the rows of theta.csv's shape.
 void write_refused_csv(const std::string& path, const std::vector<std::string>& names,
                        const std::vector<ThetaRow>& rows) {
-  auto f = open_out(path);
-  f << "method,realization,iteration";
-  for (const auto& n : names) f << ",theta_" << n;
-  for (const auto& n : names) f << ",data_std_" << n;
-  f << '\n';
+  Text f(path);
+  put(f, "method,realization,iteration");
+  for (const auto& n : names) put(f, ",theta_" + n);
+  for (const auto& n : names) put(f, ",data_std_" + n);
+  f.end_line();
   for (const ThetaRow& r : rows) {
     if (r.refused_theta.size() == 0) continue;
-    f << method_name(r.method) << ',' << r.realization << ',' << r.iteration;
-    for (Eigen::Index i = 0; i < r.refused_theta.size(); ++i) f << ',' << num(r.refused_theta[i]);
-    for (Eigen::Index i = 0; i < r.refused_std.size(); ++i) f << ',' << num(r.refused_std[i]);
-    f << '\n';
+    put(f, method_name(r.method));
+    put(f, ',');
+    put(f, r.realization);
+    put(f, ',');
+    put(f, r.iteration);
+    for (Eigen::Index i = 0; i < r.refused_theta.size(); ++i) {
+      put(f, ',');
+      put_num(f, r.refused_theta[i]);
+    }
+    for (Eigen::Index i = 0; i < r.refused_std.size(); ++i) {
+      put(f, ',');
+      put_num(f, r.refused_std[i]);
+    }
+    f.end_line();
   }
-  close_out(f, path);
+  f.close();
 }
 }  // namespace
 
 void write_theta_csv(const std::string& path, const std::vector<std::string>& names,
                      const std::vector<ThetaRow>& rows) {
-  auto f = open_out(path);
+  Text f(path);
   // A multi-axis name has a comma (a[x,y]): that column's name is quoted (RFC 4180).
   auto column = [](const std::string& n) {
     return n.find(',') == std::string::npos ? n : '"' + n + '"';
   };
-  f << "method,realization,iteration";
-  for (const auto& n : names) f << ',' << column("theta_" + n);
-  f << ",tasks,updates";
-  for (const auto& n : names) f << ',' << column("data_std_" + n);
-  f << ",failed,converged_after\n";
+  put(f, "method,realization,iteration");
+  for (const auto& n : names) put(f, ',' + column("theta_" + n));
+  put(f, ",tasks,updates");
+  for (const auto& n : names) put(f, ',' + column("data_std_" + n));
+  put(f, ",failed,converged_after\n");
   for (const ThetaRow& r : rows) {
-    f << method_name(r.method) << ',' << r.realization << ',' << r.iteration;
-    for (Eigen::Index i = 0; i < r.theta.size(); ++i) f << ',' << num(r.theta[i]);
-    f << ',' << r.tasks << ',' << r.updates;
-    for (Eigen::Index i = 0; i < r.data_std.size(); ++i) f << ',' << num(r.data_std[i]);
-    f << ',' << (r.failed ? 1 : 0) << ',' << r.converged_after << '\n';
+    put(f, method_name(r.method));
+    put(f, ',');
+    put(f, r.realization);
+    put(f, ',');
+    put(f, r.iteration);
+    for (Eigen::Index i = 0; i < r.theta.size(); ++i) {
+      put(f, ',');
+      put_num(f, r.theta[i]);
+    }
+    put(f, ',');
+    put(f, r.tasks);
+    put(f, ',');
+    put(f, r.updates);
+    for (Eigen::Index i = 0; i < r.data_std.size(); ++i) {
+      put(f, ',');
+      put_num(f, r.data_std[i]);
+    }
+    put(f, r.failed ? ",1," : ",0,");
+    put(f, r.converged_after);
+    f.end_line();
   }
-  close_out(f, path);
+  f.close();
 }
 
 namespace {
@@ -272,28 +344,35 @@ Json summary_json(const StudyRecord& rec, const StudySummary& s) {
 }
 
 void write_worst_case_csv(const std::string& path, const StudySummary& s) {
-  auto f = open_out(path);
-  f << "t";
+  Text f(path);
+  put(f, 't');
   for (const WorstCase& w : s.worst_cases) {
-    const char* m = method_name(w.method);
-    f << ',' << m << "_wc," << m << "_mean," << m << "_wc_reference";
+    const std::string m = method_name(w.method);
+    put(f, ',' + m + "_wc," + m + "_mean," + m + "_wc_reference");
   }
-  f << '\n';
+  f.end_line();
   for (std::size_t k = 0; k < s.samples; ++k) {
-    f << num(static_cast<double>(k) * s.Ts);
+    put_num(f, static_cast<double>(k) * s.Ts);
     for (const WorstCase& w : s.worst_cases)
-      f << ',' << num(w.e_wc[k]) << ',' << num(w.e_mean[k]) << ',' << num(w.e_wc_reference[k]);
-    f << '\n';
+      for (double v : {w.e_wc[k], w.e_mean[k], w.e_wc_reference[k]}) {
+        put(f, ',');
+        put_num(f, v);
+      }
+    f.end_line();
   }
-  close_out(f, path);
+  f.close();
 }
 
 void write_reference_csv(const std::string& path, const StudySummary& s) {
-  auto f = open_out(path);
-  f << "t,r\n";
-  for (std::size_t k = 0; k < s.reference.size(); ++k)
-    f << num(static_cast<double>(k) * s.Ts) << ',' << num(s.reference[k]) << '\n';
-  close_out(f, path);
+  Text f(path);
+  put(f, "t,r\n");
+  for (std::size_t k = 0; k < s.reference.size(); ++k) {
+    put_num(f, static_cast<double>(k) * s.Ts);
+    put(f, ',');
+    put_num(f, s.reference[k]);
+    f.end_line();
+  }
+  f.close();
 }
 
 std::string g3(double v) { return std::isfinite(v) ? fmt::format("{:.3g}", v) : "-"; }

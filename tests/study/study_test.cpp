@@ -2,6 +2,7 @@
 // tolerances from the sampling error of m realizations (not tuned to pass): a relative
 // sampling error of a std of 1/sqrt(2(m-1)), of a mean std/sqrt(m), thresholds at a family-wise
 // false-alarm rate of 0.1% per group of checks (Bonferroni).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -203,6 +204,46 @@ void run_to(const std::string& dir, const StudySettings& s) {
   rec.samples = rig.samples;
   rec.seed = rig.seed;
   finish_study(dir, rec, run_study(rig, s));
+}
+
+// theta.csv's numbers are formatted straight into a buffer written in 64 KiB pieces: the text
+// is fmt::format("{}") of each number (shortest round trip; NaN as "nan"), across the fixed /
+// exponent boundaries, signed zeros and extremes, over enough rows to span several pieces.
+TEST(StudyFiles, ThetaCsvHasEachNumbersShortestForm) {
+  const std::vector<double> values = {
+      1e-5,     1e-4,    0.1,         100000.0, 1e16,
+      1e15,     -0.0,    0.0,         5e-324,   1.7976931348623157e308,
+      1.0 / 3,  -2.5e-8, 123456789.0, NAN,      INFINITY,
+      -INFINITY};
+  std::vector<ThetaRow> rows;
+  std::string expected =
+      "method,realization,iteration,theta_a,theta_s,tasks,updates,"
+      "data_std_a,data_std_s,failed,converged_after\n";
+  auto num = [](double v) { return std::isnan(v) ? std::string("nan") : fmt::format("{}", v); };
+  for (std::size_t i = 0; i < 5000; ++i) {
+    ThetaRow r;
+    r.method = i % 2 ? Method::kProposed : Method::kMethod1;
+    r.realization = i * 7919;
+    r.iteration = static_cast<int>(i % 11);
+    r.tasks = static_cast<std::int64_t>(i);
+    r.updates = static_cast<int>(i / 3);
+    r.failed = i % 5 == 0;
+    r.converged_after = i % 3 ? -1 : static_cast<std::int64_t>(i % 13);
+    r.theta = Eigen::Vector2d(values[i % values.size()], values[(i * 5 + 1) % values.size()] * i);
+    r.data_std = Eigen::Vector2d(values[(i + 3) % values.size()], 1.0 / (1.0 + i));
+    expected +=
+        fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", method_name(r.method), r.realization,
+                    r.iteration, num(r.theta[0]), num(r.theta[1]), r.tasks, r.updates,
+                    num(r.data_std[0]), num(r.data_std[1]), r.failed ? 1 : 0, r.converged_after);
+    rows.push_back(r);
+  }
+  const std::string dir = temp_dir("csv");
+  std::filesystem::create_directories(dir);
+  write_theta_csv(dir + "/theta.csv", {"a", "s"}, rows);
+  const std::string text = slurp(dir + "/theta.csv");
+  std::filesystem::remove_all(dir);
+  EXPECT_GT(text.size(), std::size_t{3} << 16);
+  EXPECT_EQ(text, expected);
 }
 
 TEST(StudySlices, TwoMergedSlicesEqualTheWholeRun) {
