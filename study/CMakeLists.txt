@@ -31,5 +31,6 @@ target_link_libraries(ffrig-alarm-calibration PRIVATE ffrig_study ffrig_config C
                       ffrig_warnings)
 
 add_executable(ffrig-study ffrig_study.cpp)
-target_link_libraries(ffrig-study PRIVATE ffrig_study_io ffrig_study_figures CLI11::CLI11
-                      ffrig_warnings)
+# ffrig_session_report: the feedback checks it prints are those finish_study writes (computed once).
+target_link_libraries(ffrig-study PRIVATE ffrig_study_io ffrig_study_figures ffrig_session_report
+                      CLI11::CLI11 ffrig_warnings)

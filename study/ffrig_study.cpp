@@ -24,6 +24,7 @@
 #include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
+#include "ffrig/lab/feedback_report.hpp"
 #include "ffrig/loop_analysis.hpp"
 #include "ffrig/mimo_config.hpp"
 #include "ffrig/regular_file.hpp"
@@ -493,7 +494,8 @@ int run(int argc, char** argv) {
         methods, s.realization_begin, s.realization_end - 1, s.iterations,
         s.count_tasks ? "task" : "update", rig.samples, rig.seed, config_path);
     // The loop every realization runs: its margins, and a warning past the usual limits.
-    for (const std::string& line : describe(feedback_checks(true_plant(rig), rig.feedback, rig.Ts)))
+    // (lab::config_feedback_checks keeps them for finish_study's summary: computed once.)
+    for (const std::string& line : describe(lab::config_feedback_checks(rig)))
       fmt::print("ffrig-study: {}\n", line);
     if (!no_plots && plots == "python") figures = std::make_unique<FigureProcess>(python, out);
     ProgressBar bar(isatty(STDERR_FILENO) != 0);
