@@ -25,7 +25,11 @@ std::optional<Eigen::MatrixXd> asymptotic_covariance(Method method, const LoopMo
   const auto nt = static_cast<Eigen::Index>(model.basis.size());
   const TransferFunction g_task = inverse_loop_filter(model, at.theta_task);
   // phi_r = Psi (Cfb + Cff^j)^-1 S P (Cfb + Cff^j) r = Psi S P r, whatever theta^j.
-  const Eigen::MatrixXd phi_r = basis_filtered(model.basis, process_sensitivity(model), r);
+  const bool given =
+      at.phi_r && at.phi_r->rows() == static_cast<Eigen::Index>(n) && at.phi_r->cols() == nt;
+  const Eigen::MatrixXd formed =
+      given ? Eigen::MatrixXd() : basis_filtered(model.basis, process_sensitivity(model), r);
+  const Eigen::MatrixXd& phi_r = given ? *at.phi_r : formed;
   // The instrument's noise-free limit, as its row of the table forms it.
   const Eigen::MatrixXd z =
       with_lags(ins.theory.z({model, r, phi_r, at.theta_task, at.theta_instrument}),

@@ -7,9 +7,11 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 
 #include "ffrig/closed_loop.hpp"
 #include "ffrig/errors.hpp"
+#include "ffrig/instruments.hpp"
 #include "ffrig/rational_theory.hpp"
 #include "ffrig/study/disagreement.hpp"
 #include "ffrig/theory.hpp"
@@ -215,6 +217,9 @@ StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
     ts.instrument_lags = rig.estimator.instrument_lags;
     ts.noise = rig.noise.model;
     ts.h = rig.noise.h;
+    // Psi S P r, the same at every iteration: formed once, at the first Table I (where an
+    // error of it is that iteration's note, as before).
+    std::optional<Eigen::MatrixXd> phi_r;
     std::map<int, const IterationStats*> first_with_updates;
     for (const auto& it : ms.iterations) first_with_updates.emplace(it.updates, &it);
     for (auto& it : ms.iterations) {
@@ -236,6 +241,10 @@ StudySummary summarize(const RigConfig& rig, const StudySettings& settings,
         if (rig.basis.rational()) {
           loop = loop_task(rig, model, out.reference, theta_task, 0, 0, false);
           at.noise_free_task = &loop;
+        } else {
+          if (!phi_r)
+            phi_r = basis_filtered(model.basis, process_sensitivity(model), out.reference);
+          at.phi_r = &*phi_r;
         }
         return asymptotic_covariance(method, model, out.reference, rig.noise.lambda, at, ts);
       };

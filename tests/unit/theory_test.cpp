@@ -4,8 +4,11 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstring>
 
 #include "ffrig/closed_loop.hpp"
+#include "ffrig/instrument_table.hpp"
+#include "ffrig/instruments.hpp"
 #include "ffrig/rig_config.hpp"
 
 namespace ffrig {
@@ -47,6 +50,31 @@ TEST(Theory, ProposedAtTheta0IsOptimal) {
   EXPECT_LT(((p_prop - p_opt).cwiseAbs().cwiseQuotient(p_opt.cwiseAbs())).maxCoeff(), 1e-6);
   // Away from theta0 the instrument is not optimal any more.
   EXPECT_GT(min_relative_eigenvalue(theory(Method::kProposed, c, c.theta_init), p_opt), -1e-9);
+}
+
+// A study forms Psi S P r once for all its Table I points (TheoryPoint::phi_r): the same
+// covariance bit for bit as each point forming it, for every method with a theory, at theta0
+// and away from it; a phi_r of another size is not used.
+TEST(Theory, GivenPhiRGivesTheSameBits) {
+  const RigConfig c = paper_setup();
+  const LoopModel model = loop_model(c);
+  const std::vector<double> r = reference_signal(c);
+  const Eigen::MatrixXd phi_r = basis_filtered(model.basis, process_sensitivity(model), r);
+  const Eigen::MatrixXd wrong = Eigen::MatrixXd::Zero(phi_r.rows() - 1, phi_r.cols());
+  for (Method m : {Method::kMethod1, Method::kMethod2, Method::kProposed, Method::kOptimal})
+    for (const Eigen::VectorXd& theta : {c.theta0, c.theta_init}) {
+      TheoryPoint at{theta, theta, c.theta0};
+      const Eigen::MatrixXd formed = *asymptotic_covariance(m, model, r, c.noise.lambda, at);
+      at.phi_r = &phi_r;
+      const Eigen::MatrixXd given = *asymptotic_covariance(m, model, r, c.noise.lambda, at);
+      at.phi_r = &wrong;
+      const Eigen::MatrixXd unused = *asymptotic_covariance(m, model, r, c.noise.lambda, at);
+      ASSERT_EQ(given.size(), formed.size()) << method_name(m);
+      EXPECT_EQ(std::memcmp(given.data(), formed.data(), sizeof(double) * formed.size()), 0)
+          << method_name(m);
+      EXPECT_EQ(std::memcmp(unused.data(), formed.data(), sizeof(double) * formed.size()), 0)
+          << method_name(m);
+    }
 }
 
 TEST(Theory, CovarianceScalesWithLambdaSquared) {

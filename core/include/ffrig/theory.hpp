@@ -36,6 +36,10 @@ struct TheoryPoint {
   /// instrument (Psi r of both parts) turns into a std 24 % too large. Unused for a polynomial
   /// basis.
   const TaskData* noise_free_task = nullptr;
+  /// A polynomial basis: phi_r = Psi S P r as basis_filtered(basis, process_sensitivity(model),
+  /// r) forms it, if the caller has it (the same for every theta: a study's Table I at every
+  /// iteration forms it once); null, or of another size: formed here.
+  const Eigen::MatrixXd* phi_r = nullptr;
 };
 
 /// What besides the instrument sets the covariance: the estimator's prefilter, extended
