@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -433,6 +434,7 @@ int run(int argc, char** argv) {
 
   StudyRecord record;
   std::vector<ThetaRow> rows;
+  std::future<std::vector<UpdateWarnings>> diagnosis;  // started beside the Monte Carlo
   const auto t0 = Clock::now();
   std::unique_ptr<FigureProcess> figures;
   if (merge->parsed()) {
@@ -499,10 +501,14 @@ int run(int argc, char** argv) {
       fmt::print("ffrig-study: {}\n", line);
     if (!no_plots && plots == "python") figures = std::make_unique<FigureProcess>(python, out);
     ProgressBar bar(isatty(STDERR_FILENO) != 0);
+    // The diagnosed realizations need no row: on a thread of their own from now on, beside the
+    // Monte Carlo, instead of after it (about 30 ms of CPU: the longest part of the summary).
+    diagnosis = start_diagnosis(record);
     rows = run_study(rig, s, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
   }
   const auto t1 = Clock::now();
-  const StudySummary summary = finish_study(out, record, rows);
+  const StudySummary summary =
+      finish_study(out, record, rows, diagnosis.valid() ? &diagnosis : nullptr);
   const auto t2 = Clock::now();
   bool plotted = true;
   if (figures) plotted = figures->draw();

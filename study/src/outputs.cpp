@@ -714,21 +714,32 @@ RigConfig rig_from_record(const StudyRecord& record) {
   return rig;
 }
 
+std::future<std::vector<UpdateWarnings>> start_diagnosis(const StudyRecord& record) {
+  return std::async(std::launch::async, [record] {
+    const StudySettings& st = record.settings;
+    const std::size_t diagnosed =
+        std::min<std::size_t>(static_cast<std::size_t>(std::max(st.diagnose, 0)),
+                              st.realization_end - st.realization_begin);
+    return diagnose_realizations(rig_from_record(record), st, st.realization_begin, diagnosed);
+  });
+}
+
 StudySummary finish_study(const std::string& dir, const StudyRecord& record,
-                          const std::vector<ThetaRow>& rows) {
+                          const std::vector<ThetaRow>& rows,
+                          std::future<std::vector<UpdateWarnings>>* diagnosis) {
   const RigConfig rig = rig_from_record(record);
   const StudySettings& st = record.settings;
-  const std::size_t diagnosed =
-      std::min<std::size_t>(static_cast<std::size_t>(std::max(st.diagnose, 0)),
-                            st.realization_end - st.realization_begin);
   // The diagnosed realizations (~5% of the default study's CPU) on a second thread beside the
-  // summary, which is single-threaded: on two cores they add little to the wall time.
-  auto log = std::async(std::launch::async, [&] {
-    return diagnose_realizations(rig, st, st.realization_begin, diagnosed);
-  });
+  // summary, which is single-threaded, if the caller has not started them already: on two
+  // cores they add little to the wall time.
+  std::future<std::vector<UpdateWarnings>> here;
+  if (!diagnosis) {
+    here = start_diagnosis(record);
+    diagnosis = &here;
+  }
   StudySummary summary = summarize(rig, st, rows);
   summary.feedback = lab::config_feedback_checks(rig);
-  summary.model_set = count_warnings(log.get(), st.methods);
+  summary.model_set = count_warnings(diagnosis->get(), st.methods);
   write_outputs(dir, record, rig, rows, summary);
   // A rational basis: |Cff| at theta0 and at each method's mean last iterate against |P^-1|,
   // with the best polynomial beside it (cff_response.png, by scripts/cff_plots.py).

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -141,6 +142,32 @@ TEST(StudyWarnings, SummaryJsonHasTheWarningsAndTheFeedbackChecks) {
   for (const char* k : {"max_complementary", "gain_margin", "phase_margin_deg"})
     EXPECT_TRUE(fb[k].is_number()) << k;
   EXPECT_TRUE(fb["warnings"].is_array());
+}
+
+// ffrig-study starts the diagnosed realizations beside its Monte Carlo (start_diagnosis) and
+// hands them to finish_study: every file is the one finish_study writes when it runs them
+// itself, byte for byte.
+TEST(StudyWarnings, DiagnosisStartedEarlyWritesTheSameFiles) {
+  const auto base =
+      std::filesystem::temp_directory_path() / ("ffrig_study_early_" + std::to_string(::getpid()));
+  const RigConfig rig = paper();
+  StudyRecord rec;
+  rec.settings = two_methods();
+  rec.config_text = slurp(default_config_path());
+  rec.samples = rig.samples;
+  rec.seed = rig.seed;
+  std::future<std::vector<UpdateWarnings>> early = start_diagnosis(rec);
+  const std::vector<ThetaRow> rows = run_study(rig, rec.settings);
+  finish_study((base / "early").string(), rec, rows, &early);
+  finish_study((base / "late").string(), rec, rows);
+  int files = 0;
+  for (const auto& f : std::filesystem::directory_iterator(base / "late")) {
+    const std::string name = f.path().filename().string();
+    EXPECT_EQ(slurp((base / "early" / name).string()), slurp(f.path().string())) << name;
+    ++files;
+  }
+  std::filesystem::remove_all(base);
+  EXPECT_GE(files, 5);
 }
 
 }  // namespace

@@ -8,11 +8,13 @@
 // Numbers are written in shortest round-trip form, so a merge reproduces a run exactly.
 #pragma once
 
+#include <future>
 #include <string>
 #include <vector>
 
 #include "ffrig/study/cff_response.hpp"
 #include "ffrig/study/statistics.hpp"
+#include "ffrig/study/update_warnings.hpp"
 
 namespace ffrig::study {
 
@@ -59,9 +61,17 @@ namespace ffrig::study {
 /// @throws ConfigError for an invalid config.
 RigConfig rig_from_record(const StudyRecord& record);
 
+/// The record's diagnosed realizations (StudySettings::diagnose, update_warnings.hpp) on a
+/// thread of their own. They need no row of the study: ffrig-study starts them beside its
+/// Monte Carlo and hands them to finish_study.
+std::future<std::vector<UpdateWarnings>> start_diagnosis(const StudyRecord& record);
+
 /// Summarizes rows and writes every output file but the figures; returns the summary.
+/// `diagnosis`: start_diagnosis(record) started earlier, or null to run it here (beside the
+/// summary).
 StudySummary finish_study(const std::string& dir, const StudyRecord& record,
-                          const std::vector<ThetaRow>& rows);
+                          const std::vector<ThetaRow>& rows,
+                          std::future<std::vector<UpdateWarnings>>* diagnosis = nullptr);
 
 /// Slices of one study (same config, seed, N, methods, iterations), read back and combined:
 /// the record of the union (which must be one contiguous range without overlap) and all rows
