@@ -531,10 +531,15 @@ void write_outputs(const std::string& dir, const StudyRecord& record, const RigC
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error("cannot create " + dir + ": " + ec.message());
   const std::string d = dir + "/";
-  write_theta_csv(d + "theta.csv", rig.basis.names(), rows);
-  if (std::any_of(rows.begin(), rows.end(),
-                  [](const ThetaRow& r) { return r.refused_theta.size() > 0; }))
-    write_refused_csv(d + "refused.csv", rig.basis.names(), rows);
+  // Most of the numbers are in theta.csv and worst_case.csv (a few ms of formatting each): the
+  // first on a second thread beside the others (files of their own, the same bytes).
+  auto theta_csv = std::async(std::launch::async, [&] {
+    write_theta_csv(d + "theta.csv", rig.basis.names(), rows);
+    if (std::any_of(rows.begin(), rows.end(),
+                    [](const ThetaRow& r) { return r.refused_theta.size() > 0; }))
+      write_refused_csv(d + "refused.csv", rig.basis.names(), rows);
+    write_reference_csv(d + "reference.csv", summary);
+  });
   {
     auto f = open_out(d + "summary.json");
     Json j = summary_json(record, summary);
@@ -543,7 +548,6 @@ void write_outputs(const std::string& dir, const StudyRecord& record, const RigC
     f << j.dump(2) << '\n';
     close_out(f, d + "summary.json");
   }
-  write_reference_csv(d + "reference.csv", summary);
   write_worst_case_csv(d + "worst_case.csv", summary);
   {
     auto f = open_out(d + "report.md");
@@ -555,6 +559,7 @@ void write_outputs(const std::string& dir, const StudyRecord& record, const RigC
     f << record.config_text;
     close_out(f, d + "config.toml");
   }
+  theta_csv.get();  // its error, if any
 }
 
 namespace {
