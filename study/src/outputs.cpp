@@ -95,6 +95,21 @@ void put_num(Text& t, double v) {
   else
     put(t, v);
 }
+// ",v_0,v_1,..." in put_num's form.
+void put_nums(Text& t, const Eigen::VectorXd& v) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    put(t, ',');
+    put_num(t, v[i]);
+  }
+}
+// A row's "method,realization,iteration".
+void put_row_key(Text& t, const ThetaRow& r) {
+  put(t, method_name(r.method));
+  put(t, ',');
+  put(t, r.realization);
+  put(t, ',');
+  put(t, r.iteration);
+}
 
 Json vec_json(const Eigen::VectorXd& v) {
   Json a = Json::array();
@@ -158,19 +173,9 @@ void write_refused_csv(const std::string& path, const std::vector<std::string>& 
   f.end_line();
   for (const ThetaRow& r : rows) {
     if (r.refused_theta.size() == 0) continue;
-    put(f, method_name(r.method));
-    put(f, ',');
-    put(f, r.realization);
-    put(f, ',');
-    put(f, r.iteration);
-    for (Eigen::Index i = 0; i < r.refused_theta.size(); ++i) {
-      put(f, ',');
-      put_num(f, r.refused_theta[i]);
-    }
-    for (Eigen::Index i = 0; i < r.refused_std.size(); ++i) {
-      put(f, ',');
-      put_num(f, r.refused_std[i]);
-    }
+    put_row_key(f, r);
+    put_nums(f, r.refused_theta);
+    put_nums(f, r.refused_std);
     f.end_line();
   }
   f.close();
@@ -190,23 +195,13 @@ void write_theta_csv(const std::string& path, const std::vector<std::string>& na
   for (const auto& n : names) put(f, ',' + column("data_std_" + n));
   put(f, ",failed,converged_after\n");
   for (const ThetaRow& r : rows) {
-    put(f, method_name(r.method));
-    put(f, ',');
-    put(f, r.realization);
-    put(f, ',');
-    put(f, r.iteration);
-    for (Eigen::Index i = 0; i < r.theta.size(); ++i) {
-      put(f, ',');
-      put_num(f, r.theta[i]);
-    }
+    put_row_key(f, r);
+    put_nums(f, r.theta);
     put(f, ',');
     put(f, r.tasks);
     put(f, ',');
     put(f, r.updates);
-    for (Eigen::Index i = 0; i < r.data_std.size(); ++i) {
-      put(f, ',');
-      put_num(f, r.data_std[i]);
-    }
+    put_nums(f, r.data_std);
     put(f, r.failed ? ",1," : ",0,");
     put(f, r.converged_after);
     f.end_line();

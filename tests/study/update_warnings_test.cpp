@@ -115,16 +115,23 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-TEST(StudyWarnings, SummaryJsonHasTheWarningsAndTheFeedbackChecks) {
-  const auto dir = (std::filesystem::temp_directory_path() /
-                    ("ffrig_study_warnings_" + std::to_string(::getpid())))
-                       .string();
+// The record of paper()'s study of two_methods().
+StudyRecord paper_record() {
   const RigConfig rig = paper();
   StudyRecord rec;
   rec.settings = two_methods();
   rec.config_text = slurp(default_config_path());
   rec.samples = rig.samples;
   rec.seed = rig.seed;
+  return rec;
+}
+
+TEST(StudyWarnings, SummaryJsonHasTheWarningsAndTheFeedbackChecks) {
+  const auto dir = (std::filesystem::temp_directory_path() /
+                    ("ffrig_study_warnings_" + std::to_string(::getpid())))
+                       .string();
+  const RigConfig rig = paper();
+  const StudyRecord rec = paper_record();
   finish_study(dir, rec, run_study(rig, rec.settings));
   const auto j = nlohmann::json::parse(slurp(dir + "/summary.json"));
   std::filesystem::remove_all(dir);
@@ -151,11 +158,7 @@ TEST(StudyWarnings, DiagnosisStartedEarlyWritesTheSameFiles) {
   const auto base =
       std::filesystem::temp_directory_path() / ("ffrig_study_early_" + std::to_string(::getpid()));
   const RigConfig rig = paper();
-  StudyRecord rec;
-  rec.settings = two_methods();
-  rec.config_text = slurp(default_config_path());
-  rec.samples = rig.samples;
-  rec.seed = rig.seed;
+  const StudyRecord rec = paper_record();
   std::future<std::vector<UpdateWarnings>> early = start_diagnosis(rec);
   const std::vector<ThetaRow> rows = run_study(rig, rec.settings);
   finish_study((base / "early").string(), rec, rows, &early);
