@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -24,6 +25,7 @@
 #include "ffrig/config_overrides.hpp"
 #include "ffrig/errors.hpp"
 #include "ffrig/install_layout.hpp"
+#include "ffrig/lab/feedback_report.hpp"
 #include "ffrig/loop_analysis.hpp"
 #include "ffrig/mimo_config.hpp"
 #include "ffrig/regular_file.hpp"
@@ -432,6 +434,7 @@ int run(int argc, char** argv) {
 
   StudyRecord record;
   std::vector<ThetaRow> rows;
+  std::future<std::vector<UpdateWarnings>> diagnosis;  // started beside the Monte Carlo
   const auto t0 = Clock::now();
   std::unique_ptr<FigureProcess> figures;
   if (merge->parsed()) {
@@ -493,14 +496,19 @@ int run(int argc, char** argv) {
         methods, s.realization_begin, s.realization_end - 1, s.iterations,
         s.count_tasks ? "task" : "update", rig.samples, rig.seed, config_path);
     // The loop every realization runs: its margins, and a warning past the usual limits.
-    for (const std::string& line : describe(feedback_checks(true_plant(rig), rig.feedback, rig.Ts)))
+    // (lab::config_feedback_checks keeps them for finish_study's summary: computed once.)
+    for (const std::string& line : describe(lab::config_feedback_checks(rig)))
       fmt::print("ffrig-study: {}\n", line);
     if (!no_plots && plots == "python") figures = std::make_unique<FigureProcess>(python, out);
     ProgressBar bar(isatty(STDERR_FILENO) != 0);
+    // The diagnosed realizations need no row: on a thread of their own from now on, beside the
+    // Monte Carlo, instead of after it (about 30 ms of CPU: the longest part of the summary).
+    diagnosis = start_diagnosis(record);
     rows = run_study(rig, s, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
   }
   const auto t1 = Clock::now();
-  const StudySummary summary = finish_study(out, record, rows);
+  const StudySummary summary =
+      finish_study(out, record, rows, diagnosis.valid() ? &diagnosis : nullptr);
   const auto t2 = Clock::now();
   bool plotted = true;
   if (figures) plotted = figures->draw();
