@@ -43,6 +43,12 @@ CRITERION = 1.5  # late ticks per axis at most 1.5 x the one-axis rig's
 # a quiet machine (5-pair runs of one build: medians 0.43-1.95). Tasks of 6 s see four times as
 # many, halving a pair's spread.
 REALTIME_TASK_S = 6.0
+# 6-axis realtime sessions a run: this many per repeat of bench_rig.sh (6 at its default of 3).
+# Each pair's ratio divides by a one-axis baseline of a few dozen late runs whose lengths vary
+# with the stalls: on a quiet machine, 3-5 pairs gave 95 % intervals as wide as 0.7-4.2, and the
+# median of a run moved from 0.6 to 2.3 between runs. Twice the pairs narrow the median's spread
+# by about 1.4 for 3 more minutes of bench.
+PAIRS_PER_REPEAT = 2
 med = statistics.median
 
 
@@ -191,12 +197,13 @@ def realtime(bench, axes):
     mimo_session(bench, "realtime", 2, n)
     load_before = os.getloadavg()
     one, six = [bench.one_axis_session("realtime", 2, TS, samples=n)], []
-    for _ in range(bench.repeats):
+    pairs = PAIRS_PER_REPEAT * bench.repeats
+    for _ in range(pairs):
         six.append(mimo_session(bench, "realtime", 2, n)[1])
         one.append(bench.one_axis_session("realtime", 2, TS, samples=n))
     load_after = os.getloadavg()
     one_frac = [late_fraction(s) for s, *_ in one]
-    print(f"realtime {HZ // 1000} kHz, 2 tasks of {n} samples a session; {bench.repeats} 6-axis "
+    print(f"realtime {HZ // 1000} kHz, 2 tasks of {n} samples a session; {pairs} 6-axis "
           f"sessions, each between two one-axis sessions ({len(one)} in all; a warm-up pair "
           f"before, not counted); load average {load_before[0]:.2f} before, {load_after[0]:.2f} "
           f"after; late ticks: each controller's own count (`overruns`); criterion: each axis at "

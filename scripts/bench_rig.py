@@ -176,7 +176,8 @@ def tuned(s):
 
 
 print(f"repeats: {repeats} (medians over repeats); bare LCM and the rig's plant and controller "
-      f"at SCHED_FIFO {PRIORITY}; realtime tasks of {TASK_S} s", flush=True)
+      f"at SCHED_FIFO {PRIORITY}; realtime tasks of {TASK_S} s (the multi-axis part: "
+      f"{bench_mimo.REALTIME_TASK_S:g} s on both rigs)", flush=True)
 
 
 def print_latency(n, theta_ms, steps, memory):

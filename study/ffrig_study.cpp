@@ -18,6 +18,7 @@
 #include <future>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include "ffrig/config_cli.hpp"
@@ -435,6 +436,7 @@ int run(int argc, char** argv) {
   StudyRecord record;
   std::vector<ThetaRow> rows;
   std::future<std::vector<UpdateWarnings>> diagnosis;  // started beside the Monte Carlo
+  std::optional<FeedbackChecks> feedback;  // shown before the Monte Carlo, kept for the summary
   const auto t0 = Clock::now();
   std::unique_ptr<FigureProcess> figures;
   if (merge->parsed()) {
@@ -495,9 +497,10 @@ int run(int argc, char** argv) {
         "seed {}, config {}\n",
         methods, s.realization_begin, s.realization_end - 1, s.iterations,
         s.count_tasks ? "task" : "update", rig.samples, rig.seed, config_path);
-    // The loop every realization runs: its margins, and a warning past the usual limits.
-    // (lab::config_feedback_checks keeps them for finish_study's summary: computed once.)
-    for (const std::string& line : describe(lab::config_feedback_checks(rig)))
+    // The loop every realization runs: its margins, and a warning past the usual limits
+    // (computed once: finish_study's summary takes them, about 5 ms of grid evaluations).
+    feedback = lab::config_feedback_checks(rig);
+    for (const std::string& line : describe(*feedback))
       fmt::print("ffrig-study: {}\n", line);
     if (!no_plots && plots == "python") figures = std::make_unique<FigureProcess>(python, out);
     ProgressBar bar(isatty(STDERR_FILENO) != 0);
@@ -508,7 +511,8 @@ int run(int argc, char** argv) {
   }
   const auto t1 = Clock::now();
   const StudySummary summary =
-      finish_study(out, record, rows, diagnosis.valid() ? &diagnosis : nullptr);
+      finish_study(out, record, rows, diagnosis.valid() ? &diagnosis : nullptr,
+                   feedback ? &*feedback : nullptr);
   const auto t2 = Clock::now();
   bool plotted = true;
   if (figures) plotted = figures->draw();

@@ -136,16 +136,26 @@ void require_excitation(const std::vector<std::string>& names, const Eigen::Vect
                                 INFINITY);
 }
 
+namespace {
+
+// The scale bootstrap_change measures entry i's step against, and bootstrap_step_in_std converts
+// back with: max(|value|, 1e3 std). 1e3 std: a step of tolerance x 1e3 std (1e-7 std at the
+// default) cannot matter, and the bootstrap's rounding floor (z through (Cfb + Cff(theta_b))^-1,
+// poles next to z = 1) lies near it; below |theta_i| for every parameter of the paper's setup
+// (std / |theta| < 1e-3). An unknown std (not finite) counts as 0.
+double bootstrap_scale(double value, double std) {
+  constexpr double kStdMultiple = 1e3;
+  const double sd = std::isfinite(std) ? kStdMultiple * std : 0.0;
+  return std::max({std::abs(value), sd, 1e-300});
+}
+
+}  // namespace
+
 double bootstrap_change(const Eigen::VectorXd& theta, const Eigen::VectorXd& previous_delta,
                         const Eigen::VectorXd& delta, const Eigen::VectorXd& std) {
   double change = 0.0;
   for (Eigen::Index i = 0; i < theta.size(); ++i) {
-    // 1e3 std: a step of tolerance x 1e3 std (1e-7 std at the default) cannot matter, and the
-    // bootstrap's rounding floor (z through (Cfb + Cff(theta_b))^-1, poles next to z = 1) lies
-    // near it; below |theta_i| for every parameter of the paper's setup (std / |theta| < 1e-3).
-    constexpr double kStdMultiple = 1e3;
-    const double sd = i < std.size() && std::isfinite(std[i]) ? kStdMultiple * std[i] : 0.0;
-    const double scale = std::max({std::abs(theta[i] + delta[i]), sd, 1e-300});
+    const double scale = bootstrap_scale(theta[i] + delta[i], i < std.size() ? std[i] : 0.0);
     change = std::max(change, std::abs(delta[i] - previous_delta[i]) / scale);
   }
   return change;
@@ -153,13 +163,13 @@ double bootstrap_change(const Eigen::VectorXd& theta, const Eigen::VectorXd& pre
 
 double bootstrap_step_in_std(const Eigen::VectorXd& theta_next, const Eigen::VectorXd& std,
                              double change) {
-  // bootstrap_change measures entry i against max(|theta_i + delta_i|, 1e3 std_i): a step of
-  // `change` is at most change x that scale, i.e. change x scale / std_i standard deviations.
+  // A step of `change` moved entry i by at most change x bootstrap_scale, i.e. change x scale /
+  // std_i standard deviations.
   double bound = 0.0;
   for (Eigen::Index i = 0; i < theta_next.size(); ++i) {
     const double sd = i < std.size() ? std[i] : 0.0;
     if (!(sd > 0.0) || !std::isfinite(sd)) return INFINITY;
-    bound = std::max(bound, change * std::max(std::abs(theta_next[i]), 1e3 * sd) / sd);
+    bound = std::max(bound, change * bootstrap_scale(theta_next[i], sd) / sd);
   }
   return bound;
 }

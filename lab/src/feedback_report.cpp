@@ -3,9 +3,6 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <cstring>
-#include <mutex>
-#include <optional>
 
 namespace ffrig::lab {
 namespace {
@@ -23,27 +20,7 @@ json crossovers(const std::vector<LoopCrossover>& v) {
 }  // namespace
 
 FeedbackChecks config_feedback_checks(const RigConfig& config) {
-  // ffrig-study shows the checks before its Monte Carlo and writes them after it: the last
-  // loop's checks are kept (about 5 ms of grid evaluations each time), keyed by every
-  // coefficient and Ts compared bit for bit, so another loop is never answered from it.
-  const TransferFunction plant = true_plant(config);
-  std::vector<double> key;
-  for (const Polynomial* p :
-       {&plant.num(), &plant.den(), &config.feedback.num(), &config.feedback.den()}) {
-    key.push_back(static_cast<double>(p->size()));
-    key.insert(key.end(), p->coefficients().begin(), p->coefficients().end());
-  }
-  key.push_back(config.Ts);
-  static std::mutex mutex;
-  static std::vector<double> last_key;
-  static std::optional<FeedbackChecks> last;
-  std::lock_guard<std::mutex> lock(mutex);
-  if (!last || last_key.size() != key.size() ||
-      std::memcmp(last_key.data(), key.data(), key.size() * sizeof(double)) != 0) {
-    last = feedback_checks(plant, config.feedback, config.Ts);
-    last_key = std::move(key);
-  }
-  return *last;
+  return feedback_checks(true_plant(config), config.feedback, config.Ts);
 }
 
 json feedback_checks_json(const FeedbackChecks& c) {

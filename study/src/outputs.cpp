@@ -726,7 +726,8 @@ std::future<std::vector<UpdateWarnings>> start_diagnosis(const StudyRecord& reco
 
 StudySummary finish_study(const std::string& dir, const StudyRecord& record,
                           const std::vector<ThetaRow>& rows,
-                          std::future<std::vector<UpdateWarnings>>* diagnosis) {
+                          std::future<std::vector<UpdateWarnings>>* diagnosis,
+                          const FeedbackChecks* feedback) {
   const RigConfig rig = rig_from_record(record);
   const StudySettings& st = record.settings;
   // The diagnosed realizations (~5% of the default study's CPU) on a second thread beside the
@@ -738,7 +739,7 @@ StudySummary finish_study(const std::string& dir, const StudyRecord& record,
     diagnosis = &here;
   }
   StudySummary summary = summarize(rig, st, rows);
-  summary.feedback = lab::config_feedback_checks(rig);
+  summary.feedback = feedback ? *feedback : lab::config_feedback_checks(rig);
   summary.model_set = count_warnings(diagnosis->get(), st.methods);
   write_outputs(dir, record, rig, rows, summary);
   // A rational basis: |Cff| at theta0 and at each method's mean last iterate against |P^-1|,

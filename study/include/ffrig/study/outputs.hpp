@@ -68,10 +68,12 @@ std::future<std::vector<UpdateWarnings>> start_diagnosis(const StudyRecord& reco
 
 /// Summarizes rows and writes every output file but the figures; returns the summary.
 /// `diagnosis`: start_diagnosis(record) started earlier, or null to run it here (beside the
-/// summary).
+/// summary). `feedback`: lab::config_feedback_checks of the record's config computed earlier,
+/// or null to compute them here.
 StudySummary finish_study(const std::string& dir, const StudyRecord& record,
                           const std::vector<ThetaRow>& rows,
-                          std::future<std::vector<UpdateWarnings>>* diagnosis = nullptr);
+                          std::future<std::vector<UpdateWarnings>>* diagnosis = nullptr,
+                          const FeedbackChecks* feedback = nullptr);
 
 /// Slices of one study (same config, seed, N, methods, iterations), read back and combined:
 /// the record of the union (which must be one contiguous range without overlap) and all rows
