@@ -500,8 +500,7 @@ int run(int argc, char** argv) {
     // The loop every realization runs: its margins, and a warning past the usual limits
     // (computed once: finish_study's summary takes them, about 5 ms of grid evaluations).
     feedback = lab::config_feedback_checks(rig);
-    for (const std::string& line : describe(*feedback))
-      fmt::print("ffrig-study: {}\n", line);
+    for (const std::string& line : describe(*feedback)) fmt::print("ffrig-study: {}\n", line);
     if (!no_plots && plots == "python") figures = std::make_unique<FigureProcess>(python, out);
     ProgressBar bar(isatty(STDERR_FILENO) != 0);
     // The diagnosed realizations need no row: on a thread of their own from now on, beside the
@@ -510,9 +509,8 @@ int run(int argc, char** argv) {
     rows = run_study(rig, s, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
   }
   const auto t1 = Clock::now();
-  const StudySummary summary =
-      finish_study(out, record, rows, diagnosis.valid() ? &diagnosis : nullptr,
-                   feedback ? &*feedback : nullptr);
+  const StudySummary summary = finish_study(
+      out, record, rows, diagnosis.valid() ? &diagnosis : nullptr, feedback ? &*feedback : nullptr);
   const auto t2 = Clock::now();
   bool plotted = true;
   if (figures) plotted = figures->draw();
