@@ -64,7 +64,12 @@ ControllerNode::ControllerNode(const LoadedConfig& config, std::unique_ptr<RigBu
   lcm::LCM& control = bus_.control();
   const int capacity = static_cast<int>(config.process.lcm.queue_capacity);
   // y(k) read by the loop's thread from its socket (direct_channel.hpp: one wake-up a sample).
-  bus_.direct(channel::kPlantOutput).subscribe<TaskLoop, &TaskLoop::on_output>(&loop_, capacity);
+  // A multi-axis rig: every axis's y(k) in one message of the plant's, on axis 0's bus.
+  if (axis)
+    bus_.direct(channel::kStageOutput, axis->stage_bus_url)
+        .subscribe<TaskLoop, &TaskLoop::on_stage_output>(&loop_, capacity);
+  else
+    bus_.direct(channel::kPlantOutput).subscribe<TaskLoop, &TaskLoop::on_output>(&loop_, capacity);
   subscribe_c<PeerWatch, &PeerWatch::on_heartbeat>(
       control, std::string(channel::kHeartbeatPrefix) + ".*", &peers_, 1000);
   subscribe_c<MidTaskInbox, &MidTaskInbox::on_theta>(control, channel::kTheta, &inbox_, 1000);

@@ -68,7 +68,9 @@ int run(int argc, char** argv) {
   if (!method.empty()) config.rig.estimator.method = parse_method(method);
   if (tasks > 0) config.rig.tasks = tasks;
   if (!summary.empty()) config.process.controller.summary = summary;
-  config.process.lcm.url = axis_bus_url(bus_url(config.process.lcm, options.url), axis_index);
+  const std::string base_url = bus_url(config.process.lcm, options.url);
+  config.process.lcm.url = axis_bus_url(base_url, axis_index);
+  if (setup) setup->stage_bus_url = base_url;  // axis 0's bus: FFRIG_STAGE_Y
   const auto& cs = config.process.controller;
   // u, y, servo samples on their ports (bus.hpp).
   ProcessBus process(config, config.process.lcm.url, options.auth, "controller",

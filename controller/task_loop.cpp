@@ -91,20 +91,49 @@ void TaskLoop::on_output(const lcm_recv_buf_t* rb, const char* channel) noexcept
     ports_.heartbeat.count_decode_error();
     return;
   }
+  take_answer(output_.task, output_.k, output_.y, output_.utime);
+}
+
+void TaskLoop::on_stage_output(const lcm_recv_buf_t* rb, const char* channel) noexcept {
+  ports_.heartbeat.count_received();
+  const long size = ports_.verifier.accept(rb, channel);
+  if (size < 0 || !axis_) return;
+  if (stage_.decode(rb->data, 0, static_cast<int>(size)) < 0) {
+    ports_.heartbeat.count_decode_error();
+    return;
+  }
+  const std::size_t a = ports_.axis->axis;
+  const std::size_t n_axes = ports_.axis->model.axis_names.size();
+  if (stage_.n_axes != static_cast<std::int8_t>(n_axes)) {
+    // Authentic, yet not this stage's: a plant of another config on the rig's key.
+    ports_.heartbeat.count_decode_error();
+    if (++stage_refused_ <= 10)
+      fmt::print(stderr,
+                 "ffrig-controller --axis {}: refused a message on {}: it answers {} axes, the "
+                 "stage has {}; dropped ({} so far)\n",
+                 ports_.axis->name(), channel, int{stage_.n_axes}, n_axes, stage_refused_);
+    return;
+  }
+  if (stage_.answered[a] == 0) return;  // another axis's repeat, or this axis's y(k) lost
+  take_answer(stage_.task, stage_.k, stage_.y[a], stage_.utime);
+}
+
+void TaskLoop::take_answer(std::int64_t task, std::int64_t k_answered, double y,
+                           std::int64_t utime) noexcept {
   const std::int64_t now = monotonic_ns();
-  const auto k = static_cast<std::size_t>(output_.k);
-  const bool ours = in_task_ && output_.task == task_ && output_.k >= 0 && output_.k <= k_;
+  const auto k = static_cast<std::size_t>(k_answered);
+  const bool ours = in_task_ && task == task_ && k_answered >= 0 && k_answered <= k_;
   if (ours && !answered_[k]) {
     // The first answer to u(k), in time or late: its latency counts in the percentiles, so that
     // they describe every answer and not only the punctual ones.
     answered_[k] = 1;
     latency_ns_[static_cast<std::size_t>(latency_count_++)] = now - sent_ns_[k];
   }
-  if (ours && !got_y_ && output_.k == k_) {
+  if (ours && !got_y_ && k_answered == k_) {
     got_y_ = true;
-    y_ = output_.y;
+    y_ = y;
     y_ns_ = now;
-    y_utime_ = output_.utime;
+    y_utime_ = utime;
   } else {
     ++stale_y_;
   }
@@ -116,10 +145,17 @@ void TaskLoop::warm_up() {
   ports_.bus.warm_up(0);
   output_.task = -1;
   output_.k = -1;
-  const int warm = output_.encode(input_buffer_.data(), 0, static_cast<int>(input_buffer_.size()));
-  u_signer_.publish_encoded(ports_.bus.sender(channel::kPlantOutput), channel::kPlantOutput,
-                            input_buffer_.data(), static_cast<std::size_t>(warm),
-                            input_buffer_.size());
+  // A multi-axis rig: a stage answer of no task that answers no axis (every controller that
+  // hears it drops it uncounted).
+  stage_.task = -1;
+  stage_.k = -1;
+  stage_.n_axes = axis_ ? static_cast<std::int8_t>(ports_.axis->model.axis_names.size()) : 0;
+  const char* y_channel = axis_ ? channel::kStageOutput : channel::kPlantOutput;
+  const int warm =
+      axis_ ? stage_.encode(input_buffer_.data(), 0, static_cast<int>(input_buffer_.size()))
+            : output_.encode(input_buffer_.data(), 0, static_cast<int>(input_buffer_.size()));
+  u_signer_.publish_encoded(ports_.bus.sender(y_channel), y_channel, input_buffer_.data(),
+                            static_cast<std::size_t>(warm), input_buffer_.size());
   ports_.bus.warm_up(50'000'000);
 }
 
@@ -286,7 +322,7 @@ TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
   if (status == Status::STATUS_PLANT_SILENT)
     reason = fmt::format(
         "stopped at sample {}: no y(k) from the plant on {} for {} s (is ffrig-plant running?{})",
-        stopped_at, channel::kPlantOutput,
+        stopped_at, axis_ ? channel::kStageOutput : channel::kPlantOutput,
         axis_ && stopped_at == 0 ? cs.plant_timeout + cs.theta_timeout : cs.plant_timeout,
         axis_ && stopped_at == 0 ? " Is every axis's ffrig-controller running?" : "");
   else if (status == Status::STATUS_SHUTDOWN)

@@ -9,6 +9,7 @@
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
+#include <ffrig_lcm/stage_output_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
 
 #include <Eigen/Dense>
@@ -41,6 +42,10 @@ class TaskLoop {
 
   /// LCM handler of FFRIG_PLANT_Y: never throws, never allocates.
   void on_output(const lcm_recv_buf_t* rb, const char* channel) noexcept;
+  /// LCM handler of FFRIG_STAGE_Y (a multi-axis rig): this axis's entry, if the message has one,
+  /// taken as on_output takes y(k); a message for another number of axes is refused and named.
+  /// Never throws, never allocates.
+  void on_stage_output(const lcm_recv_buf_t* rb, const char* channel) noexcept;
 
   /// Before the first task: LCM (GLib) allocates an instance's locks on its first publish and
   /// its first dispatch: here, not in the first task.
@@ -56,6 +61,8 @@ class TaskLoop {
 
  private:
   void send_input(std::int64_t k, double u, bool resend);
+  /// The answer to u(k) of (task, k): y(k) and the plant's stamp of its step.
+  void take_answer(std::int64_t task, std::int64_t k, double y, std::int64_t utime) noexcept;
 
   ControllerPorts ports_;
   lcm::LCM& u_bus_;  // FFRIG_PLANT_U goes out here
@@ -71,8 +78,10 @@ class TaskLoop {
 
   ffrig_lcm::plant_input_t input_{};
   ffrig_lcm::plant_output_t output_{};
+  ffrig_lcm::stage_output_t stage_{};
+  std::int64_t stage_refused_ = 0;  // FFRIG_STAGE_Y messages of another stage's shape
   ffrig_lcm::servo_sample_t servo_{};
-  std::array<std::uint8_t, 128 + kTrailerBytes> input_buffer_{};
+  std::array<std::uint8_t, 256 + kTrailerBytes> input_buffer_{};
   bool in_task_ = false;
   std::int64_t task_ = -1, k_ = 0;
   bool got_y_ = false;

@@ -4,6 +4,7 @@
 #include <ffrig_lcm/heartbeat_t.hpp>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/stage_output_t.hpp>
 #include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <ffrig_lcm/session_end_t.hpp>
@@ -41,6 +42,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try_decode<ffrig_lcm::heartbeat_t>(data, size);
   try_decode<ffrig_lcm::plant_input_t>(data, size);
   try_decode<ffrig_lcm::plant_output_t>(data, size);
+  try_decode<ffrig_lcm::stage_output_t>(data, size);
   try_decode<ffrig_lcm::servo_sample_t>(data, size);
   ffrig_lcm::servo_block_t block{};
   if (decode(block, data, size)) {

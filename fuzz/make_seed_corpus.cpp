@@ -7,6 +7,7 @@
 #include <ffrig_lcm/heartbeat_t.hpp>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/stage_output_t.hpp>
 #include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/session_end_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
@@ -109,6 +110,7 @@ int main(int argc, char** argv) {
   write_message(messages, "session_end", se);
   write_message(messages, "plant_input", ffrig_lcm::plant_input_t{});
   write_message(messages, "plant_output", ffrig_lcm::plant_output_t{});
+  write_message(messages, "stage_output", ffrig_lcm::stage_output_t{});
   std::cout << "make_seed_corpus: wrote " << root.string() << "\n";
   return 0;
 }

@@ -57,7 +57,9 @@ int run_multi_axis(const ProcessOptions& options) {
 int run(int argc, char** argv) {
   CLI::App app{
       "ffrig-plant: the emulated stage. Answers each u(k) on FFRIG_PLANT_U with y(k) on "
-      "FFRIG_PLANT_Y (true system and noise from the config; noise seeded per task)."};
+      "FFRIG_PLANT_Y (true system and noise from the config; noise seeded per task); a "
+      "multi-axis stage steps once every axis's u(k) is in and answers every axis in one "
+      "FFRIG_STAGE_Y on axis 0's bus."};
   ProcessOptions options;
   add_process_options(app, options);
   CLI11_PARSE(app, argc, argv);

@@ -4,7 +4,7 @@
 #include <poll.h>
 #include <sched.h>
 #include <ffrig_lcm/plant_input_t.hpp>
-#include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/stage_output_t.hpp>
 
 #include <algorithm>
 #include <array>
@@ -42,15 +42,11 @@ struct MimoPlantNode::Impl {
           bus(b.bus),
           heartbeat(b.heartbeat),
           in(&b.bus->direct(channel::kPlantInput)),
-          out(&b.bus->sender(channel::kPlantOutput)),
-          signer(auth),
           verifier(auth, "ffrig-plant", b.heartbeat, lcm.bounds) {}
     std::string name;
     RigBus* bus;
     Heartbeat* heartbeat;
     DirectChannel* in;  // u(k), read by the serving thread from its socket (direct_channel.hpp)
-    lcm::LCM* out;
-    Signer signer;
     Verifier verifier;
     Impl* node = nullptr;
     std::size_t index = 0;
@@ -67,8 +63,6 @@ struct MimoPlantNode::Impl {
       }
     }
     ffrig_lcm::plant_input_t msg{};
-    ffrig_lcm::plant_output_t answer{};
-    std::array<std::uint8_t, 128 + kTrailerBytes> buffer{};
   };
 
   Impl(MimoPlant p, const std::vector<PlantAxisBus>& buses, const PlantSimSettings& ps,
@@ -76,10 +70,18 @@ struct MimoPlantNode::Impl {
       : plant(std::move(p)),
         realization(static_cast<std::uint64_t>(ps.realization)),
         samples(n),
-        faults(ps) {
+        faults(ps),
+        stage_signer(auth) {
     if (buses.size() != plant.axes())
       throw ConfigError(
           fmt::format("{} axis buses for a {}-axis plant", buses.size(), plant.axes()));
+    if (buses.empty() || buses.size() > static_cast<std::size_t>(Stage::MAX_AXES))
+      throw ConfigError(fmt::format("a stage of {} axes: the rig's {} carries 1 to {}",
+                                    buses.size(), channel::kStageOutput, int{Stage::MAX_AXES}));
+    // Every axis's y(k) goes out in one message on axis 0's bus, read there by every axis's
+    // controller (channels.hpp): one signed send a step instead of one per axis.
+    stage_out = &buses.front().bus->sender(channel::kStageOutput);
+    stage.n_axes = static_cast<std::int8_t>(buses.size());
     for (const std::string& name : ps.fault_axes)
       if (std::none_of(buses.begin(), buses.end(),
                        [&](const PlantAxisBus& b) { return b.name == name; })) {
@@ -160,7 +162,7 @@ struct MimoPlantNode::Impl {
     }
     if (m.k == next_k - 1 && next_k > 0 && !axis.has_u) {
       // This axis did not get y(k): answer it again without stepping the plant.
-      answer(axis, m.utime, 1);
+      answer_again(axis, m.utime);
       return;
     }
     if (m.k != next_k) {
@@ -186,25 +188,29 @@ struct MimoPlantNode::Impl {
     ++next_k;
     arrived = 0;
     step_utime = utime_now();  // one stamp for every axis: the step's instant (agreed_t0)
-    // The answers go out one after the other (each signed and sent on its axis's bus): the axis
-    // answered first starts a round each sample, so that no axis always waits for the others'
-    // sends and the realtime clock's late ticks fall on the axes alike (docs/multi-axis.md).
-    const std::size_t first = static_cast<std::size_t>(next_k - 1) % axes.size();
-    for (std::size_t i = 0; i < axes.size(); ++i) {
-      Axis& a = *axes[(first + i) % axes.size()];
-      a.has_u = false;
-      // Fault injection: this axis's answer delayed (every answer after it too), or its y lost.
-      if (a.faulty && faults.stall(task, next_k - 1)) {
-        injected(a, next_k - 1, "delayed its answer to u(k)", "stall_at");
+    // One answer for every axis. The fault points act per axis as before: a stall delays the
+    // answer (of every axis), a lost y leaves that axis's entry out, so that its controller's
+    // repair runs and the others' do not.
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      Axis& ax = *axes[a];
+      ax.has_u = false;
+      stage.answered[a] = 0;
+      if (ax.faulty && faults.stall(task, next_k - 1)) {
+        injected(ax, next_k - 1, "delayed its answer to u(k)", "stall_at");
         std::this_thread::sleep_for(faults.stall_time());
       }
-      if (a.faulty && faults.lose_y(task, next_k - 1))
-        injected(a, next_k - 1, "lost its y(k)", "lose_y_at");
-      else
-        answer(a, a.u_utime, 0);
-      // The task's last sample answered: idle until the next task (a repeat is still answered).
-      if (next_k == samples) a.heartbeat->set_state(state::kIdle);
+      if (ax.faulty && faults.lose_y(task, next_k - 1)) {
+        injected(ax, next_k - 1, "lost its y(k)", "lose_y_at");
+        continue;
+      }
+      stage.answered[a] = 1;
+      stage.y[a] = y[a];
+      stage.u_utime[a] = ax.u_utime;
     }
+    send_stage(0);
+    // The task's last sample answered: idle until the next task (a repeat is still answered).
+    if (next_k == samples)
+      for (auto& a : axes) a->heartbeat->set_state(state::kIdle);
   }
 
   void begin_task(std::int64_t t) {
@@ -219,18 +225,29 @@ struct MimoPlantNode::Impl {
     plant.begin_task(static_cast<std::uint64_t>(t), realization);
   }
 
-  void answer(Axis& axis, std::int64_t u_utime, std::int8_t repeated) {
-    ffrig_lcm::plant_output_t& o = axis.answer;
-    o.task = task;
-    o.k = next_k - 1;
-    o.y = y[axis.index];
-    o.u_utime = u_utime;
-    o.repeated = repeated;
-    o.utime = step_utime;
-    const int n = o.encode(axis.buffer.data(), 0, static_cast<int>(axis.buffer.size()));
+  // y(k) of `axis` again (its u(k) came twice: its answer was lost), in a message with its entry
+  // only, so that no other axis takes a second answer.
+  void answer_again(const Axis& axis, std::int64_t u_utime) {
+    std::fill(std::begin(stage.answered), std::end(stage.answered), 0);
+    stage.answered[axis.index] = 1;
+    stage.y[axis.index] = y[axis.index];
+    stage.u_utime[axis.index] = u_utime;
+    send_stage(1);
+  }
+
+  // The stage's answer to (task, next_k - 1), if it answers some axis.
+  void send_stage(std::int8_t repeated) {
+    if (std::none_of(std::begin(stage.answered), std::end(stage.answered),
+                     [](std::int8_t a) { return a != 0; }))
+      return;
+    stage.task = task;
+    stage.k = next_k - 1;
+    stage.utime = step_utime;
+    stage.repeated = repeated;
+    const int n = stage.encode(buffer.data(), 0, static_cast<int>(buffer.size()));
     if (n > 0)
-      axis.signer.publish_encoded(*axis.out, channel::kPlantOutput, axis.buffer.data(),
-                                  static_cast<std::size_t>(n), axis.buffer.size());
+      stage_signer.publish_encoded(*stage_out, channel::kStageOutput, buffer.data(),
+                                   static_cast<std::size_t>(n), buffer.size());
   }
 
   // A fault injected for a test, named where it acted (test-only: the keys are empty in a lab).
@@ -263,6 +280,11 @@ struct MimoPlantNode::Impl {
   bool spin_gather = false;     // the process runs at SCHED_FIFO (gather_rest)
   PlantFaults faults;
   KillPoint kill_point{"ffrig-plant"};
+  using Stage = ffrig_lcm::stage_output_t;
+  lcm::LCM* stage_out = nullptr;  // FFRIG_STAGE_Y's port on axis 0's bus
+  Signer stage_signer;            // one sender for every axis's answers (the rig's one key)
+  Stage stage{};
+  std::array<std::uint8_t, 256 + kTrailerBytes> buffer{};
 };
 
 MimoPlantNode::MimoPlantNode(MimoPlant plant, std::vector<PlantAxisBus> axes,

@@ -99,6 +99,25 @@ DirectChannel& RigBus::direct(const char* channel) {
   return *direct_[offset];
 }
 
+DirectChannel& RigBus::direct(const char* channel, const std::string& bus_url) {
+  if (bus_url.empty() || bus_url == url_) return direct(channel);
+  if (elsewhere_) {
+    if (std::strcmp(elsewhere_->channel(), channel) == 0) return *elsewhere_;
+    throw BusError(fmt::format("{}: a second channel of another bus", channel));
+  }
+  const auto offset = static_cast<std::size_t>(channel_port_offset(channel));
+  if (offset == 0 || offset >= kMaxInstances)
+    throw BusError(fmt::format("{}: not a per-sample channel of a port of its own", channel));
+  std::size_t max_bytes = 0;
+  for (const ChannelBound& b : bounds_)
+    if (std::strcmp(b.channel, channel) == 0) max_bytes = b.max_bytes;
+  elsewhere_ = std::make_unique<DirectChannel>(channel_url(bus_url, channel), channel,
+                                               static_cast<std::uint32_t>(max_bytes), control_,
+                                               process_);
+  if (elsewhere_->direct()) direct_received_[n_direct_++] = elsewhere_.get();
+  return *elsewhere_;
+}
+
 lcm::LCM& RigBus::sender(const char* channel) {
   lcm::LCM* lcm = own(channel);
   return lcm ? *lcm : control_;
@@ -106,7 +125,7 @@ lcm::LCM& RigBus::sender(const char* channel) {
 
 int RigBus::handle_within(std::int64_t timeout_ns) {
   if (n_received_ == 1 && n_direct_ == 0) return rig::handle_within(control_, timeout_ns);
-  std::array<pollfd, 2 * kMaxInstances> pfd{};
+  std::array<pollfd, 2 * kMaxInstances + 1> pfd{};
   for (std::size_t i = 0; i < n_received_; ++i) pfd[i] = {received_[i]->getFileno(), POLLIN, 0};
   for (std::size_t i = 0; i < n_direct_; ++i)
     pfd[n_received_ + i] = {direct_received_[i]->fd(), POLLIN, 0};

@@ -6,6 +6,7 @@
 #include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <ffrig_lcm/session_end_t.hpp>
+#include <ffrig_lcm/stage_output_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <ffrig_lcm/task_start_t.hpp>
@@ -34,6 +35,7 @@ std::size_t type_max(const char* type, const MessageBounds& b) {
   if (is("servo_block_t")) return max_encoded_size<servo_block_t>(b);
   if (is("servo_sample_t")) return max_encoded_size<servo_sample_t>(b);
   if (is("session_end_t")) return max_encoded_size<session_end_t>(b);
+  if (is("stage_output_t")) return max_encoded_size<stage_output_t>(b);
   if (is("task_end_t")) return max_encoded_size<task_end_t>(b);
   if (is("task_file_t")) return max_encoded_size<task_file_t>(b);
   if (is("task_start_t")) return max_encoded_size<task_start_t>(b);

@@ -7,6 +7,7 @@
 #include <ffrig_lcm/heartbeat_t.hpp>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/stage_output_t.hpp>
 #include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <ffrig_lcm/session_end_t.hpp>
@@ -160,6 +161,9 @@ void fields(Walk& w, const MessageBounds&, const ffrig_lcm::plant_input_t*) {
 void fields(Walk& w, const MessageBounds&, const ffrig_lcm::plant_output_t*) {
   fixed_size<ffrig_lcm::plant_output_t>(w);
 }
+void fields(Walk& w, const MessageBounds&, const ffrig_lcm::stage_output_t*) {
+  fixed_size<ffrig_lcm::stage_output_t>(w);
+}
 void fields(Walk& w, const MessageBounds&, const ffrig_lcm::servo_sample_t*) {
   fixed_size<ffrig_lcm::servo_sample_t>(w);
 }
@@ -311,6 +315,7 @@ FFRIG_BOUNDED_MESSAGE(plant_output_t)
 FFRIG_BOUNDED_MESSAGE(servo_block_t)
 FFRIG_BOUNDED_MESSAGE(servo_sample_t)
 FFRIG_BOUNDED_MESSAGE(session_end_t)
+FFRIG_BOUNDED_MESSAGE(stage_output_t)
 FFRIG_BOUNDED_MESSAGE(task_end_t)
 FFRIG_BOUNDED_MESSAGE(task_file_t)
 FFRIG_BOUNDED_MESSAGE(task_start_t)

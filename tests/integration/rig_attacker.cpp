@@ -2,7 +2,7 @@
 // key (except for `other_session`, which stands for a genuine process of another session, e.g.
 // a rig left running from yesterday). It sniffs the bus and, at the moments its schedule names,
 // sends one attack each; every attack is one small function in kAttacks below.
-//   rig_attacker [--gap-ms=MS] URL WORKDIR [KEY_FILE SESSION_ID] -- STEP...
+//   rig_attacker [--gap-ms=MS] [--stage=URL0] URL WORKDIR [KEY_FILE SESSION_ID] -- STEP...
 //   STEP = TASK:ATTACK[=KIND]
 // An attack runs when the task end of TASK is seen (or, for attacks on the loop, while TASK
 // runs). It prints "sent ATTACK task TASK: what" for the test. A process names at most one
@@ -10,13 +10,16 @@
 // they provoke) are sent at least MS apart (default 1200), so that each gets a line of its own;
 // every other step is sent at the task end it names, not a sleep later (a gap between any two
 // attacks would let a fast rig end the session before the last one). Exits when every step ran
-// (0) or after 120 s (1). URL may be any axis's bus of a multi-axis rig (the URL at port + 4a).
+// (0) or after 120 s (1). URL may be any axis's bus of a multi-axis rig (the URL at port + 4a);
+// --stage names axis 0's bus there, where the plant's FFRIG_STAGE_Y (every axis's y) travels:
+// the attacker sniffs it (y(k) of a multi-axis rig) and sends its forgeries of it there.
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/stage_output_t.hpp>
 #include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <ffrig_lcm/task_start_t.hpp>
@@ -30,6 +33,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <random>
 #include <string>
@@ -70,6 +74,7 @@ struct Attacker {
   Attacker(ffrig::rig::RigBus& b, std::string dir)
       : bus(b), url(b.url()), workdir(std::move(dir)) {}
   ffrig::rig::RigBus& bus;  // each channel on its port, as the rig's processes (bus.hpp)
+  ffrig::rig::RigBus* stage_bus = nullptr;  // axis 0's bus of a multi-axis rig (--stage)
   std::string url;
   std::string workdir;
   std::optional<ffrig::rig::Signer> other_session;  // a genuine key, another session id
@@ -78,6 +83,7 @@ struct Attacker {
   // What was sniffed.
   std::optional<ffrig_lcm::task_start_t> start;  // of the running or last task
   Bytes last_theta, last_task_file, last_y;      // genuine bytes, trailer included
+  Bytes last_stage_y;                            // a genuine FFRIG_STAGE_Y, trailer included
   ffrig_lcm::task_end_t end{};
   bool in_task = false;
 
@@ -102,7 +108,10 @@ struct Attacker {
 
   void send(const char* channel, const Bytes& b) {
     mine.push_back(b);
-    bus.of(channel).publish(channel, b.data(), static_cast<unsigned>(b.size()));
+    ffrig::rig::RigBus& on =
+        stage_bus && std::strcmp(channel, ffrig::rig::channel::kStageOutput) == 0 ? *stage_bus
+                                                                                   : bus;
+    on.of(channel).publish(channel, b.data(), static_cast<unsigned>(b.size()));
   }
   std::vector<Bytes> mine;  // what this attacker sent: it comes back on the bus, not to be sniffed
   void said(const std::string& attack, long task, const std::string& what) {
@@ -283,11 +292,18 @@ struct Attacker {
   // `raced_y` runs in on_input: y(k) = y(k-1) + 1 um for the first 200 samples of its task,
   // sent the moment u(k) is seen (racing the plant), behind a genuine trailer of the plant.
   static constexpr const char* kRacedY = "raced_y";
+  // `raced_stage_y` (a multi-axis rig, --stage): the same on FFRIG_STAGE_Y, every axis's entry
+  // y(k - 1) + 1 um, behind a genuine trailer of the plant's stage answers, sent the moment u(k)
+  // of the attacker's axis is seen; the first 200 samples of its task.
+  static constexpr const char* kRacedStageY = "raced_stage_y";
   // `old_task_u0` runs in on_output: when y(50) of its task (or a later one, >= 1) is seen, one
   // u(0) of the task before, signed with the key and the session id given (what a genuine
   // controller's late resend would be): the plant must not restart under the running task.
   static constexpr const char* kOldTaskU0 = "old_task_u0";
-  static bool live(const std::string& attack) { return attack == kRacedY || attack == kOldTaskU0; }
+  static bool is_race(const std::string& attack) {
+    return attack == kRacedY || attack == kRacedStageY;
+  }
+  static bool live(const std::string& attack) { return is_race(attack) || attack == kOldTaskU0; }
 
   void run_due(long task_ended) {
     // `<=`: an attacker that lags the rig (it waits before a step of a kind just sent, the rig
@@ -318,9 +334,9 @@ struct Attacker {
     in_task = false;
     // The race is over with the first task at or after its step in which it forged a y(k) (a
     // lagging attacker may have seen no u(k) of its step's own task live).
-    if (next < steps.size() && steps[next].second == kRacedY && steps[next].first <= end.task &&
-        raced > 0) {
-      said(kRacedY, end.task, std::to_string(raced) + " forged y(k) raced the plant");
+    if (next < steps.size() && Attacker::is_race(steps[next].second) &&
+        steps[next].first <= end.task && raced > 0) {
+      said(steps[next].second, end.task, std::to_string(raced) + " forged y(k) raced the plant");
       step_done();
     }
     run_due(static_cast<long>(end.task));
@@ -349,27 +365,45 @@ struct Attacker {
     ffrig_lcm::plant_output_t m{};
     if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 || m.repeated == 2) return;
     last_y = std::move(b);
+    saw_y(m.task, m.k);
+  }
+  void on_stage_output(const lcm::ReceiveBuffer* rb, const std::string&) {
+    const auto* p = static_cast<const std::uint8_t*>(rb->data);
+    Bytes b(p, p + rb->data_size);
+    ffrig_lcm::stage_output_t m{};
+    if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 || m.repeated == 2) return;
+    last_stage_y = std::move(b);
+    saw_y(m.task, m.k);
+  }
+  // y(k) of (task, k) seen: the step old_task_u0 waits for y(50).
+  void saw_y(std::int64_t task, std::int64_t k) {
     if (next < steps.size() && steps[next].second == kOldTaskU0 && other_session && start &&
-        m.task == start->task && m.task >= std::max<long>(1, steps[next].first) && m.k == 50) {
+        task == start->task && task >= std::max<long>(1, steps[next].first) && k == 50) {
       ffrig_lcm::plant_input_t u{};
-      u.task = m.task - 1;
+      u.task = task - 1;
       u.k = 0;
       u.u = 0.0;
       other_session->publish(bus.of(ffrig::rig::channel::kPlantInput),
                              ffrig::rig::channel::kPlantInput, u);
-      said(kOldTaskU0, static_cast<long>(m.task),
-           "u(0) of task " + std::to_string(m.task - 1) + " signed, after y(50)");
+      said(kOldTaskU0, static_cast<long>(task),
+           "u(0) of task " + std::to_string(task - 1) + " signed, after y(50)");
       step_done();
     }
   }
   void on_input(const lcm::ReceiveBuffer* rb, const std::string&) {
-    if (next >= steps.size() || steps[next].second != kRacedY || !in_task || !start ||
-        start->task < steps[next].first || last_y.empty() || raced >= 200)
+    if (next >= steps.size() || !Attacker::is_race(steps[next].second) || !in_task || !start ||
+        start->task < steps[next].first || raced >= 200)
       return;
+    const bool stage = steps[next].second == kRacedStageY;
+    if ((stage ? last_stage_y : last_y).empty()) return;
     ffrig_lcm::plant_input_t u{};
     if (u.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0 || u.resend ||
         u.task != start->task)
       return;
+    if (stage) {
+      race_stage(u);
+      return;
+    }
     auto y = decode<ffrig_lcm::plant_output_t>(last_y);
     Bytes t = trailer_of(last_y);
     y.task = u.task;
@@ -385,22 +419,53 @@ struct Attacker {
     send(ffrig::rig::channel::kPlantOutput, b);
     ++raced;
   }
+  // A stage answer to u(k) of every axis, forged from the last genuine one.
+  void race_stage(const ffrig_lcm::plant_input_t& u) {
+    auto y = decode<ffrig_lcm::stage_output_t>(last_stage_y);
+    Bytes t = trailer_of(last_stage_y);
+    y.task = u.task;
+    y.k = u.k;
+    for (int a = 0; a < y.n_axes && a < ffrig_lcm::stage_output_t::MAX_AXES; ++a) {
+      y.answered[a] = 1;
+      y.y[a] += 1e-6;
+      y.u_utime[a] = u.utime;
+    }
+    y.repeated = 2;  // marks ours, so that the sniffer does not take it for the plant's
+    Bytes b = encode(y);
+    if (!t.empty()) {
+      t[31] = static_cast<std::uint8_t>(t[31] + 1);
+      b.insert(b.end(), t.begin(), t.end());
+    }
+    send(ffrig::rig::channel::kStageOutput, b);
+    ++raced;
+  }
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
   long gap_ms = 1200;
-  if (argc > 1 && std::strncmp(argv[1], "--gap-ms=", 9) == 0) {
-    gap_ms = std::stol(argv[1] + 9);
-    --argc;
-    ++argv;
+  std::string stage_url;
+  for (bool more = true; more && argc > 1;) {
+    more = false;
+    if (std::strncmp(argv[1], "--gap-ms=", 9) == 0) {
+      gap_ms = std::stol(argv[1] + 9);
+      more = true;
+    } else if (std::strncmp(argv[1], "--stage=", 8) == 0) {
+      stage_url = argv[1] + 8;
+      more = true;
+    }
+    if (more) {
+      --argc;
+      ++argv;
+    }
   }
   int sep = 1;
   while (sep < argc && std::strcmp(argv[sep], "--") != 0) ++sep;
   if (sep < 3 || sep == argc) {
     std::fprintf(stderr,
-                 "usage: rig_attacker [--gap-ms=MS] URL WORKDIR [KEY_FILE SESSION_ID] -- "
+                 "usage: rig_attacker [--gap-ms=MS] [--stage=URL0] URL WORKDIR [KEY_FILE "
+                 "SESSION_ID] -- "
                  "TASK:ATTACK[=KIND]...\n");
     return 2;
   }
@@ -440,12 +505,26 @@ int main(int argc, char** argv) {
   bus.of(ch::kPlantInput)
       .subscribe(ch::kPlantInput, &Attacker::on_input, &a)
       ->setQueueCapacity(100000);
+  std::unique_ptr<lcm::LCM> stage_lcm;
+  std::unique_ptr<ffrig::rig::RigBus> stage_bus;
+  if (!stage_url.empty()) {
+    stage_lcm = std::make_unique<lcm::LCM>(stage_url);
+    if (!stage_lcm->good()) return 3;
+    stage_bus = std::make_unique<ffrig::rig::RigBus>(*stage_lcm, stage_url);
+    a.stage_bus = stage_bus.get();
+    stage_bus->of(ch::kStageOutput)
+        .subscribe(ch::kStageOutput, &Attacker::on_stage_output, &a)
+        ->setQueueCapacity(100000);
+  }
   std::printf("attacker listening\n");
   std::fflush(stdout);
   // Ready: the test waits for this file, not for the line above.
   ffrig::rig::announce_ready(std::string(argv[2]) + "/attacker.ready", "rig_attacker", argv[1]);
   const auto t0 = Clock::now();
-  while (a.next < a.steps.size() && Clock::now() - t0 < std::chrono::seconds(120))
-    bus.handle_within(50'000'000);
+  // With a stage bus too, each is looked at in turn, a millisecond at most.
+  while (a.next < a.steps.size() && Clock::now() - t0 < std::chrono::seconds(120)) {
+    bus.handle_within(stage_bus ? 1'000'000 : 50'000'000);
+    if (stage_bus) stage_bus->handle_within(1'000'000);
+  }
   return a.next == a.steps.size() ? 0 : 1;
 }

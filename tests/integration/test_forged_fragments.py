@@ -20,8 +20,9 @@ TASKS = 6
 SAMPLES = 6000
 RSS_BOUND_MB = 64
 BASE_PORT = 7667
-# Channels per port (channels.hpp): port + 1 u, + 2 y, + 3 servo blocks, the rest on the URL's.
-PORT_CHANNELS = {BASE_PORT: 12, BASE_PORT + 1: 1, BASE_PORT + 2: 1, BASE_PORT + 3: 1}
+# Channels per port (channels.hpp): port + 1 u, + 2 y and the stage's y, + 3 servo blocks, the
+# rest on the URL's.
+PORT_CHANNELS = {BASE_PORT: 12, BASE_PORT + 1: 1, BASE_PORT + 2: 2, BASE_PORT + 3: 1}
 ROUNDS, FRAGMENTS = 2, 2  # the attack sends each forged message twice, two datagrams each
 
 work = rig.Workdir("forged-fragments")

@@ -6,7 +6,10 @@ H-drive (examples/gantry), each at a chosen point: on axis y's bus only,
   must not restart under the running task; it names it and ignores it;
 - after task 0 a theta without a trailer, after task 1 one behind a trailer with a forged tag
   (another key's) and a genuine theta replayed byte for byte: y's controller refuses each,
-  naming the channel, its axis and its task; x's controller sees none of it.
+  naming the channel, its axis and its task; x's controller sees none of it;
+- in task 2, forged answers of the plant on FFRIG_STAGE_Y (axis 0's bus, every axis's y(k) in
+  one message) racing it, behind a genuine trailer with a forged tag: every axis's controller
+  refuses them, naming the channel.
 The session still gives ffrig-session's theta sequence and verdict bit for bit."""
 import json
 import os
@@ -35,15 +38,19 @@ netfault.add_rule("ffmimo", ["ip", "daddr", "224.0.0.0/4", "udp", "dport", str(y
 procs = mimo_session.start_stage(work, config, axes)
 # In order (the attacker runs one step after the other): the steps on a theta need a genuine
 # theta sniffed first (task 0's, in by the end of task 1).
-ATTACKS = [("0:forged_theta", "no authentication trailer"),
-           ("1:old_task_u0", None),
-           ("1:fake_trailer_theta", "the authentication tag does not match"),
-           ("1:replayed_theta", "replayed or reordered")]
+# Each: the step, the channel and the refusal expected, and the axes whose controllers refuse it.
+ATTACKS = [("0:forged_theta", "FFRIG_THETA", "no authentication trailer", ["y"]),
+           ("1:old_task_u0", None, None, []),
+           ("1:fake_trailer_theta", "FFRIG_THETA", "the authentication tag does not match", ["y"]),
+           ("1:replayed_theta", "FFRIG_THETA", "replayed or reordered", ["y"]),
+           ("2:raced_stage_y", "FFRIG_STAGE_Y", "the authentication tag does not match",
+            ["x", "y"])]
 # Their refusals all differ (a line each at once), so the attacker sends each at the task end
 # its step names (--gap-ms=0): a gap of its own would let a fast rig end the session first.
 attacker = rig.Process(work, "rig_attacker", [
-    os.path.join(rig.TEST_BIN, "rig_attacker"), "--gap-ms=0", y_url, work.path, work.key(),
-    rig.SESSION_ID, "--"] + [a for a, _ in ATTACKS])
+    os.path.join(rig.TEST_BIN, "rig_attacker"), "--gap-ms=0",
+    "--stage=" + mimo_session.axis_url(0), y_url, work.path, work.key(),
+    rig.SESSION_ID, "--"] + [a[0] for a in ATTACKS])
 attacker.wait_ready(work.file("attacker.ready"), 10)
 controllers = {a: mimo_session.start_controller(work, config, a) for a in axes}
 summaries = mimo_session.finish(work, procs, controllers, TASKS)
@@ -72,17 +79,20 @@ plant_err = procs["plant"].err()
 rig.check("axis y: ignored u(0) of task 0 (k = 0), older than the task the plant runs: not "
           "restarted" in plant_err, f"the plant named the older task's u(0): {plant_err[-600:]}")
 
-# ---- the forged thetas: refused by y's controller, each named with channel, axis and task
-y_err, x_err = controllers["y"].err(), controllers["x"].err()
-for step, reason in ATTACKS:
-    if reason is None:
-        continue
-    lines = [line for line in y_err.splitlines()
-             if line.startswith("ffrig-controller --axis y: refused a message")
-             and f"on FFRIG_THETA: {reason}" in line and " at task " in line]
-    rig.check(lines, f"{step}: y's controller named the refusal '{reason}' with its task")
-    print(lines[0], flush=True)
-rig.check("refused a message" not in x_err, "x's controller refused nothing: it saw no attack")
+# ---- the forged thetas: refused by y's controller, each named with channel, axis and task;
+# the forged stage answers by every axis's controller
+errs = {a: controllers[a].err() for a in axes}
+for step, channel, reason, refusers in ATTACKS:
+    for a in refusers:
+        lines = [line for line in errs[a].splitlines()
+                 if line.startswith(f"ffrig-controller --axis {a}: refused a message")
+                 and f"on {channel}: {reason}" in line and " at task " in line]
+        rig.check(lines, f"{step}: {a}'s controller named the refusal '{reason}' on {channel} "
+                  "with its task")
+        print(lines[0], flush=True)
+rig.check(all("on FFRIG_STAGE_Y" in line for line in errs["x"].splitlines()
+              if "refused a message" in line),
+          "x's controller refused only the forged stage answers: it saw no other attack")
 
 mimo_session.check_thetas(expected, summaries)
 for a in axes:

@@ -30,8 +30,10 @@ expected = {row["channel"]: row["type"] for row in json.loads(table.stdout)}
 rig.check(len(expected) >= 14, f"the channel table lists the rig's channels ({len(expected)})")
 # The per-sample channels travel on ports of their own: spy sees each with --channel NAME.
 own_port = {row["channel"] for row in json.loads(table.stdout) if row["port_offset"] > 0}
-rig.check(own_port == {"FFRIG_PLANT_U", "FFRIG_PLANT_Y", "FFRIG_SERVO_BLK"},
+rig.check(own_port == {"FFRIG_PLANT_U", "FFRIG_PLANT_Y", "FFRIG_STAGE_Y", "FFRIG_SERVO_BLK"},
           f"u, y and the servo samples have ports of their own ({sorted(own_port)})")
+# A multi-axis plant's answers (FFRIG_STAGE_Y, on the y port): a one-axis rig never sends them.
+multi_axis_only = {"FFRIG_STAGE_Y"}
 try:
     picture = work.file("spy.png")
     # 12 s: a loaded machine's lcm-spy (Java) drops datagrams in per-sample bursts, and a task's
@@ -53,7 +55,7 @@ try:
     for channel in listed:
         rig.check(channel in expected and channel not in own_port,
                   f"{channel} is in the rig's channel table, on the control bus")
-    for channel in sorted(own_port):
+    for channel in sorted(own_port - multi_axis_only):
         p = lab.run_rig(env, "spy", "--netns", netns, "--check", 3, "--channel", channel)
         print(p.stdout + p.stderr)
         on_port = {line.split()[0]: line.split()[1] for line in p.stdout.splitlines()

@@ -20,7 +20,8 @@ TEST(ChannelTable, NamesAreUniqueAndTypesAreTheRigsOwn) {
     static const std::set<std::string> types{
         "plant_input_t", "plant_output_t",   "servo_block_t",    "task_start_t",
         "task_end_t",    "theta_update_t",   "theta_decision_t", "tuner_refusal_t",
-        "task_file_t",   "repair_request_t", "session_end_t",    "heartbeat_t"};
+        "task_file_t",   "repair_request_t", "session_end_t",    "heartbeat_t",
+        "stage_output_t"};
     EXPECT_TRUE(types.count(c.type)) << c.name << " " << c.type;
   }
   for (const char* p : {"plant", "controller", "logger", "tuner"})
@@ -35,7 +36,7 @@ TEST(ChannelTable, PerSampleChannelsFitTheSmallStringBuffer) {
       ++per_sample;
       EXPECT_LE(std::string(c.name).size(), 15u) << c.name;
     }
-  EXPECT_EQ(per_sample, 3);  // u, y, servo blocks
+  EXPECT_EQ(per_sample, 4);  // u, y, a multi-axis stage's y, servo blocks
   EXPECT_TRUE(per_sample_channel("FFRIG_SERVO_BLK"));
   EXPECT_FALSE(per_sample_channel("FFRIG_SERVO"));  // task files only: no channel of the bus
   EXPECT_FALSE(per_sample_channel("FFRIG_TASK_END"));

@@ -7,6 +7,7 @@
 #include <ffrig_lcm/heartbeat_t.hpp>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
+#include <ffrig_lcm/stage_output_t.hpp>
 #include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/servo_sample_t.hpp>
 #include <ffrig_lcm/session_end_t.hpp>
@@ -194,6 +195,7 @@ TEST(MessageBounds, EveryGenuineMessagePasses) {
   genuine_passes_prefixes_fail(r);
   genuine_passes_prefixes_fail(ffrig_lcm::plant_input_t{});
   genuine_passes_prefixes_fail(ffrig_lcm::plant_output_t{});
+  genuine_passes_prefixes_fail(ffrig_lcm::stage_output_t{});
   ffrig_lcm::servo_block_t block{};
   block.task = 2;
   for (std::size_t k = 0; k < 5; ++k) block.samples[block.n++] = t.servo[k];

@@ -55,6 +55,11 @@ class RigBus {
   /// either here or through of(), never both (it would get each message twice).
   /// @throws BusError if it cannot be opened.
   DirectChannel& direct(const char* channel);
+  /// The same for a channel of another bus of the rig: `channel` at its port offset from
+  /// `bus_url` (a multi-axis controller reads FFRIG_STAGE_Y on axis 0's bus), received and
+  /// waited on like this bus's own. One such channel; the same URL as this bus's: direct(channel).
+  /// @throws BusError if it cannot be opened, or a second one is asked for.
+  DirectChannel& direct(const char* channel, const std::string& bus_url);
   /// The instance `channel` is published on, never waited on (no socket receives there unless
   /// of() asks for the same port). @throws BusError if it cannot be opened.
   lcm::LCM& sender(const char* channel);
@@ -88,7 +93,8 @@ class RigBus {
   std::array<lcm::LCM*, kMaxInstances> received_{};           // distinct instances received on
   std::size_t n_received_ = 1;
   std::array<std::unique_ptr<DirectChannel>, kMaxInstances> direct_;  // by port offset
-  std::array<DirectChannel*, kMaxInstances> direct_received_{};       // those with a socket
+  std::unique_ptr<DirectChannel> elsewhere_;  // the one channel of another bus (direct(c, url))
+  std::array<DirectChannel*, kMaxInstances + 1> direct_received_{};  // those with a socket
   std::size_t n_direct_ = 0;
 };
 

@@ -18,6 +18,8 @@ namespace ffrig::rig {
 namespace channel {
 inline constexpr const char* kPlantInput = "FFRIG_PLANT_U";
 inline constexpr const char* kPlantOutput = "FFRIG_PLANT_Y";
+/// A multi-axis plant's y(k) of every axis in one message (stage_output_t), on axis 0's bus.
+inline constexpr const char* kStageOutput = "FFRIG_STAGE_Y";
 /// The servo samples in blocks (servo_block_t), the bus's way.
 inline constexpr const char* kServoBlock = "FFRIG_SERVO_BLK";
 /// One servo sample (servo_sample_t) an event: in task files ffrig-import and older controllers
@@ -63,13 +65,18 @@ struct ChannelInfo {
 };
 
 /// Every channel of the rig, in the order the README lists them.
-inline constexpr std::array<ChannelInfo, 15> kChannels{{
+inline constexpr std::array<ChannelInfo, 16> kChannels{{
     {channel::kPlantInput, "plant_input_t", "ffrig-controller", "ffrig-plant",
      ChannelRate::kPerSample, "1 per sample",
      "u(k) [N] with task id and sample index k; `resend` = 1 for a lockstep repeat", 1},
     {channel::kPlantOutput, "plant_output_t", "ffrig-plant", "ffrig-controller",
      ChannelRate::kPerSample, "1 per sample",
      "y(k) [m], the answer to u(k) (task, k, utime of the u answered)", 2},
+    {channel::kStageOutput, "stage_output_t", "ffrig-plant (multi-axis)",
+     "ffrig-controller --axis", ChannelRate::kPerSample, "1 per sample",
+     "a multi-axis stage's y(k) of every axis in one message, on axis 0's bus (task, k, the "
+     "step's utime, per axis y, the utime of the u answered and whether the entry is an answer)",
+     2},
     {channel::kServoBlock, "servo_block_t", "ffrig-controller",
      "ffrig-logger, ffrig-tuner --live, ffrig-status --follow", ChannelRate::kPerSample,
      "1 per 64 samples",

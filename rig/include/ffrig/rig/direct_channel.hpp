@@ -45,6 +45,7 @@ class DirectChannel {
   }
   void subscribe(Handler handler, void* user, int capacity);
 
+  const char* channel() const { return channel_.c_str(); }
   /// True: its own socket (udpm); false: LCM's instance (its fd is that instance's).
   bool direct() const { return fd_ >= 0; }
   /// The descriptor to wait on.

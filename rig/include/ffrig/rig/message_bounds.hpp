@@ -18,6 +18,7 @@ class plant_output_t;
 class servo_block_t;
 class servo_sample_t;
 class session_end_t;
+class stage_output_t;
 class task_end_t;
 class task_file_t;
 class task_start_t;

@@ -17,6 +17,9 @@ struct MimoAxisSetup {
   MimoLoopModel model;
   std::size_t axis = 0;
   std::vector<std::vector<double>> reference;  ///< r of every axis, [axis][k]
+  /// Axis 0's bus, where the plant's FFRIG_STAGE_Y (every axis's y(k)) travels; "": this
+  /// controller's own bus (one LCM instance for every axis, e.g. memq:// in the unit tests).
+  std::string stage_bus_url;
   const std::string& name() const { return model.axis_names.at(axis); }
 };
 
