@@ -1,4 +1,5 @@
-// TaskLoop of a multi-axis rig's controller (axis y of the H-drive, mimo_setup.hpp) on memq://
+// TaskLoop of a multi-axis rig's controller (axis y of the decoupled H-drive, mimo_setup.hpp: its
+// row has the paper's two functions, as the one-axis view's basis here) on memq://
 // with a stand-in plant answering on FFRIG_STAGE_Y, every axis's y(k) in one message: the loop
 // takes its own entry and no other; a message without an entry for it is not taken (the loop
 // sends u(k) again); an unsigned message, one larger than the channel's bound and one of another
@@ -21,11 +22,11 @@ using Stage = ffrig_lcm::stage_output_t;
 
 constexpr std::size_t kAxis = 1;       // y
 constexpr std::size_t kSamples = 200;  // of the H-drive's references
-// theta of axis y's row (a[y,x], v[y,y], a[y,y]): zero, the loop's data do not depend on it here
-const Eigen::VectorXd kRowTheta = Eigen::VectorXd::Zero(3);
+// theta of axis y's row (v[y,y], a[y,y]): zero, the loop's data do not depend on it here
+const Eigen::VectorXd kRowTheta = Eigen::VectorXd::Zero(2);
 
 MimoAxisSetup axis_y() {
-  ffrig::test::HDrive h = ffrig::test::hdrive();
+  ffrig::test::HDrive h = ffrig::test::hdrive(false);
   MimoAxisSetup s;
   s.model = h.model;
   s.axis = kAxis;
