@@ -7,9 +7,9 @@
 #include <ffrig_lcm/heartbeat_t.hpp>
 #include <ffrig_lcm/plant_input_t.hpp>
 #include <ffrig_lcm/plant_output_t.hpp>
-#include <ffrig_lcm/stage_output_t.hpp>
 #include <ffrig_lcm/servo_block_t.hpp>
 #include <ffrig_lcm/session_end_t.hpp>
+#include <ffrig_lcm/stage_output_t.hpp>
 #include <ffrig_lcm/task_file_t.hpp>
 #include <ffrig_lcm/theta_decision_t.hpp>
 #include <ffrig_lcm/tuner_refusal_t.hpp>

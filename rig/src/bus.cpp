@@ -111,9 +111,9 @@ DirectChannel& RigBus::direct(const char* channel, const std::string& bus_url) {
   std::size_t max_bytes = 0;
   for (const ChannelBound& b : bounds_)
     if (std::strcmp(b.channel, channel) == 0) max_bytes = b.max_bytes;
-  elsewhere_ = std::make_unique<DirectChannel>(channel_url(bus_url, channel), channel,
-                                               static_cast<std::uint32_t>(max_bytes), control_,
-                                               process_);
+  elsewhere_ =
+      std::make_unique<DirectChannel>(channel_url(bus_url, channel), channel,
+                                      static_cast<std::uint32_t>(max_bytes), control_, process_);
   if (elsewhere_->direct()) direct_received_[n_direct_++] = elsewhere_.get();
   return *elsewhere_;
 }

@@ -110,7 +110,7 @@ struct Attacker {
     mine.push_back(b);
     ffrig::rig::RigBus& on =
         stage_bus && std::strcmp(channel, ffrig::rig::channel::kStageOutput) == 0 ? *stage_bus
-                                                                                   : bus;
+                                                                                  : bus;
     on.of(channel).publish(channel, b.data(), static_cast<unsigned>(b.size()));
   }
   std::vector<Bytes> mine;  // what this attacker sent: it comes back on the bus, not to be sniffed
@@ -365,20 +365,21 @@ struct Attacker {
     ffrig_lcm::plant_output_t m{};
     if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 || m.repeated == 2) return;
     last_y = std::move(b);
-    saw_y(m.task, m.k);
+    saw_y(m.task, m.k, start && m.task == start->task);
   }
   void on_stage_output(const lcm::ReceiveBuffer* rb, const std::string&) {
     const auto* p = static_cast<const std::uint8_t*>(rb->data);
     Bytes b(p, p + rb->data_size);
     ffrig_lcm::stage_output_t m{};
     if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 || m.repeated == 2) return;
+    // Live by itself: the task starts come on the other bus, looked at in turn, maybe later.
     last_stage_y = std::move(b);
-    saw_y(m.task, m.k);
+    saw_y(m.task, m.k, true);
   }
-  // y(k) of (task, k) seen: the step old_task_u0 waits for y(50).
-  void saw_y(std::int64_t task, std::int64_t k) {
-    if (next < steps.size() && steps[next].second == kOldTaskU0 && other_session && start &&
-        task == start->task && task >= std::max<long>(1, steps[next].first) && k == 50) {
+  // y(k) of (task, k) seen (`live`: of the task running): the step old_task_u0 waits for y(50).
+  void saw_y(std::int64_t task, std::int64_t k, bool live) {
+    if (next < steps.size() && steps[next].second == kOldTaskU0 && other_session && live &&
+        task >= std::max<long>(1, steps[next].first) && k == 50) {
       ffrig_lcm::plant_input_t u{};
       u.task = task - 1;
       u.k = 0;

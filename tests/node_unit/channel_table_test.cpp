@@ -18,10 +18,9 @@ TEST(ChannelTable, NamesAreUniqueAndTypesAreTheRigsOwn) {
     EXPECT_EQ(std::string(c.name).rfind("FFRIG_", 0), 0u) << c.name;
     // Every type is a file of lcmtypes/ (the test knows the list independently).
     static const std::set<std::string> types{
-        "plant_input_t", "plant_output_t",   "servo_block_t",    "task_start_t",
-        "task_end_t",    "theta_update_t",   "theta_decision_t", "tuner_refusal_t",
-        "task_file_t",   "repair_request_t", "session_end_t",    "heartbeat_t",
-        "stage_output_t"};
+        "plant_input_t",  "plant_output_t",   "servo_block_t",   "task_start_t", "task_end_t",
+        "theta_update_t", "theta_decision_t", "tuner_refusal_t", "task_file_t",  "repair_request_t",
+        "session_end_t",  "heartbeat_t",      "stage_output_t"};
     EXPECT_TRUE(types.count(c.type)) << c.name << " " << c.type;
   }
   for (const char* p : {"plant", "controller", "logger", "tuner"})

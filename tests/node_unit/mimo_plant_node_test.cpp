@@ -24,7 +24,8 @@ using Stage = ffrig_lcm::stage_output_t;
 class MimoPlantOnMemq : public ::testing::Test {
  protected:
   MimoPlantOnMemq() {
-    controller_x_.on<Stage>(channel::kStageOutput, [this](const Stage& m) { answers_.push_back(m); });
+    controller_x_.on<Stage>(channel::kStageOutput,
+                            [this](const Stage& m) { answers_.push_back(m); });
     // Axis y's bus carries no answers: they all travel on axis 0's.
     controller_y_.on<Stage>(channel::kStageOutput,
                             [this](const Stage&) { ADD_FAILURE() << "an answer on y's bus"; });
@@ -34,8 +35,9 @@ class MimoPlantOnMemq : public ::testing::Test {
   }
   std::unique_ptr<MimoPlantNode> node(const PlantSimSettings& ps = {}) {
     return std::make_unique<MimoPlantNode>(
-        plant(), std::vector<PlantAxisBus>{{"x", &bus_x_, &heartbeat_x_}, {"y", &bus_y_, &heartbeat_y_}},
-        ps, 100, auth_, LcmSettings{});
+        plant(),
+        std::vector<PlantAxisBus>{{"x", &bus_x_, &heartbeat_x_}, {"y", &bus_y_, &heartbeat_y_}}, ps,
+        100, auth_, LcmSettings{});
   }
   static ffrig_lcm::plant_input_t input(std::int64_t k, double u, bool resend = false) {
     ffrig_lcm::plant_input_t m{};
@@ -65,8 +67,8 @@ class MimoPlantOnMemq : public ::testing::Test {
   AuthSettings auth_ = test::test_auth();
   lcm::LCM lcm_x_{"memq://"}, lcm_y_{"memq://"};
   RigBus bus_x_{lcm_x_, ""}, bus_y_{lcm_y_, ""};
-  Heartbeat heartbeat_x_{"memq://", "plant", 10.0, auth_}, heartbeat_y_{"memq://", "plant", 10.0,
-                                                                        auth_};
+  Heartbeat heartbeat_x_{"memq://", "plant", 10.0, auth_},
+      heartbeat_y_{"memq://", "plant", 10.0, auth_};
   test::StandIn controller_x_{lcm_x_, auth_, "controller x"};
   test::StandIn controller_y_{lcm_y_, auth_, "controller y"};
   std::vector<Stage> answers_;

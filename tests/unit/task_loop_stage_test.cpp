@@ -133,8 +133,7 @@ TEST(TaskLoopStage, ForgedOversizedAndForeignAnswersAreRefusedAndNamed) {
   EXPECT_EQ(r.verifier.refused(), 2);  // the unsigned and the oversized one
   EXPECT_EQ(r.heartbeat.decode_errors(), 3);
   EXPECT_NE(err.find("on FFRIG_STAGE_Y: no authentication trailer"), std::string::npos) << err;
-  EXPECT_NE(err.find("on FFRIG_STAGE_Y: larger than any message of the channel"),
-            std::string::npos)
+  EXPECT_NE(err.find("on FFRIG_STAGE_Y: larger than any message of the channel"), std::string::npos)
       << err;
   EXPECT_NE(err.find("refused a message on FFRIG_STAGE_Y: it answers 3 axes, the stage has 2"),
             std::string::npos)

@@ -72,8 +72,8 @@ inline constexpr std::array<ChannelInfo, 16> kChannels{{
     {channel::kPlantOutput, "plant_output_t", "ffrig-plant", "ffrig-controller",
      ChannelRate::kPerSample, "1 per sample",
      "y(k) [m], the answer to u(k) (task, k, utime of the u answered)", 2},
-    {channel::kStageOutput, "stage_output_t", "ffrig-plant (multi-axis)",
-     "ffrig-controller --axis", ChannelRate::kPerSample, "1 per sample",
+    {channel::kStageOutput, "stage_output_t", "ffrig-plant (multi-axis)", "ffrig-controller --axis",
+     ChannelRate::kPerSample, "1 per sample",
      "a multi-axis stage's y(k) of every axis in one message, on axis 0's bus (task, k, the "
      "step's utime, per axis y, the utime of the u answered and whether the entry is an answer)",
      2},
