@@ -110,8 +110,9 @@ void TaskLoop::on_stage_output(const lcm_recv_buf_t* rb, const char* channel) no
     if (++stage_refused_ <= 10)
       fmt::print(stderr,
                  "ffrig-controller --axis {}: refused a message on {}: it answers {} axes, the "
-                 "stage has {}; dropped ({} so far)\n",
-                 ports_.axis->name(), channel, int{stage_.n_axes}, n_axes, stage_refused_);
+                 "stage has {} (task {}, k = {}); dropped ({} so far)\n",
+                 ports_.axis->name(), channel, int{stage_.n_axes}, n_axes, stage_.task, stage_.k,
+                 stage_refused_);
     return;
   }
   if (stage_.answered[a] == 0) return;  // another axis's repeat, or this axis's y(k) lost

@@ -359,19 +359,24 @@ struct Attacker {
       return;
     last_task_file = std::move(b);
   }
-  void on_output(const lcm::ReceiveBuffer* rb, const std::string&) {
+  // The plant's answer in rb (its bytes into b, decoded into m), not one of ours (repeated = 2).
+  template <class Answer>
+  static bool genuine_answer(const lcm::ReceiveBuffer* rb, Bytes& b, Answer& m) {
     const auto* p = static_cast<const std::uint8_t*>(rb->data);
-    Bytes b(p, p + rb->data_size);
+    b.assign(p, p + rb->data_size);
+    return m.decode(b.data(), 0, static_cast<int>(b.size())) >= 0 && m.repeated != 2;
+  }
+  void on_output(const lcm::ReceiveBuffer* rb, const std::string&) {
+    Bytes b;
     ffrig_lcm::plant_output_t m{};
-    if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 || m.repeated == 2) return;
+    if (!genuine_answer(rb, b, m)) return;
     last_y = std::move(b);
     saw_y(m.task, m.k, start && m.task == start->task);
   }
   void on_stage_output(const lcm::ReceiveBuffer* rb, const std::string&) {
-    const auto* p = static_cast<const std::uint8_t*>(rb->data);
-    Bytes b(p, p + rb->data_size);
+    Bytes b;
     ffrig_lcm::stage_output_t m{};
-    if (m.decode(b.data(), 0, static_cast<int>(b.size())) < 0 || m.repeated == 2) return;
+    if (!genuine_answer(rb, b, m)) return;
     // Live by itself: the task starts come on the other bus, looked at in turn, maybe later.
     last_stage_y = std::move(b);
     saw_y(m.task, m.k, true);
@@ -412,13 +417,7 @@ struct Attacker {
     y.y += 1e-6;
     y.u_utime = u.utime;
     y.repeated = 2;  // marks ours, so that the sniffer does not take it for the plant's
-    Bytes b = encode(y);
-    if (!t.empty()) {
-      t[31] = static_cast<std::uint8_t>(t[31] + 1);
-      b.insert(b.end(), t.begin(), t.end());
-    }
-    send(ffrig::rig::channel::kPlantOutput, b);
-    ++raced;
+    send_forged(ffrig::rig::channel::kPlantOutput, encode(y), t);
   }
   // A stage answer to u(k) of every axis, forged from the last genuine one.
   void race_stage(const ffrig_lcm::plant_input_t& u) {
@@ -432,12 +431,16 @@ struct Attacker {
       y.u_utime[a] = u.utime;
     }
     y.repeated = 2;  // marks ours, so that the sniffer does not take it for the plant's
-    Bytes b = encode(y);
+    send_forged(ffrig::rig::channel::kStageOutput, encode(y), t);
+  }
+  // A forged answer goes out with the genuine one's trailer, byte 31 of it changed (a forger
+  // without the key cannot make a valid one); an unsigned rig's answer has none.
+  void send_forged(const char* channel, Bytes b, Bytes t) {
     if (!t.empty()) {
       t[31] = static_cast<std::uint8_t>(t[31] + 1);
       b.insert(b.end(), t.begin(), t.end());
     }
-    send(ffrig::rig::channel::kStageOutput, b);
+    send(channel, b);
     ++raced;
   }
 };

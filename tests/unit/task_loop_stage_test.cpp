@@ -135,7 +135,8 @@ TEST(TaskLoopStage, ForgedOversizedAndForeignAnswersAreRefusedAndNamed) {
   EXPECT_NE(err.find("on FFRIG_STAGE_Y: no authentication trailer"), std::string::npos) << err;
   EXPECT_NE(err.find("on FFRIG_STAGE_Y: larger than any message of the channel"), std::string::npos)
       << err;
-  EXPECT_NE(err.find("refused a message on FFRIG_STAGE_Y: it answers 3 axes, the stage has 2"),
+  EXPECT_NE(err.find("refused a message on FFRIG_STAGE_Y: it answers 3 axes, the stage has 2 "
+                     "(task 0, k = 10)"),
             std::string::npos)
       << err;
 }
