@@ -145,7 +145,9 @@ def main(argv):
     p.add_argument("--xvfb", action="store_true", help="use a private Xvfb even with $DISPLAY")
     p.add_argument("--channel", metavar="NAME",
                    help="spy on the port this channel travels on: FFRIG_PLANT_U, FFRIG_PLANT_Y "
-                   "and FFRIG_SERVO_BLK each have their own ([lcm] url port + 1, 2, 3)")
+                   "and FFRIG_SERVO_BLK each have their own ([lcm] url port + 1, 2, 3); a "
+                   "multi-axis plant's answers to every axis, FFRIG_STAGE_Y, are on axis 0's "
+                   "bus at port + 2")
     p.add_argument("--axis", metavar="NAME",
                    help="a multi-axis rig: spy on this axis's bus ([lcm] url port + 4 a, a the "
                    "axis's place in [[axes]]); with --channel, that channel's port on it")
