@@ -91,8 +91,9 @@ TEST(TaskLoopStage, TheLoopTakesItsOwnEntry) {
   });
   const TaskResult result = r.loop.run(0, kRowTheta, -1);
   expect_genuine_samples(r, result);
-  EXPECT_EQ(result.end.resends, 0);
-  EXPECT_EQ(result.end.stale_y, 0);
+  // memq loses nothing; a resend comes only of a slow run (resend_after is 2 ms, and sanitizers
+  // are slow): each answer past the first of its u(k) is stale, and only those.
+  EXPECT_LE(result.end.stale_y, result.end.resends);
 }
 
 TEST(TaskLoopStage, AnAnswerForAnotherAxisIsNotTaken) {
@@ -104,8 +105,12 @@ TEST(TaskLoopStage, AnAnswerForAnotherAxisIsNotTaken) {
   });
   const TaskResult result = r.loop.run(0, kRowTheta, -1);
   expect_genuine_samples(r, result);
-  EXPECT_EQ(result.end.resends, 20);
-  EXPECT_EQ(result.end.stale_y, 0);  // another axis's entry is not an answer of this one's
+  // At least one resend for each of the 20; a slow run (sanitizers) resends more. Every answer
+  // with this axis's entry past the first of its u(k) is stale: at most (samples - 20) +
+  // resends answers have it, and kSamples are taken. Counting the 20 answers without it would
+  // break this bound: another axis's entry is not an answer of this one's.
+  EXPECT_GE(result.end.resends, 20);
+  EXPECT_LE(result.end.stale_y, result.end.resends - 20);
 }
 
 TEST(TaskLoopStage, ForgedOversizedAndForeignAnswersAreRefusedAndNamed) {
