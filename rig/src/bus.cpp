@@ -83,17 +83,23 @@ lcm::LCM& RigBus::of(const char* channel) {
   return *lcm;
 }
 
-DirectChannel& RigBus::direct(const char* channel) {
-  const std::string url = channel_url(url_, channel);
+std::unique_ptr<DirectChannel> RigBus::open_direct(const char* channel,
+                                                   const std::string& bus_url) const {
   const auto offset = static_cast<std::size_t>(channel_port_offset(channel));
   if (offset == 0 || offset >= kMaxInstances)
     throw BusError(fmt::format("{}: not a per-sample channel of a port of its own", channel));
-  if (!direct_[offset]) {
-    std::size_t max_bytes = 0;
-    for (const ChannelBound& b : bounds_)
-      if (std::strcmp(b.channel, channel) == 0) max_bytes = b.max_bytes;
-    direct_[offset] = std::make_unique<DirectChannel>(
-        url, channel, static_cast<std::uint32_t>(max_bytes), control_, process_);
+  std::size_t max_bytes = 0;
+  for (const ChannelBound& b : bounds_)
+    if (std::strcmp(b.channel, channel) == 0) max_bytes = b.max_bytes;
+  return std::make_unique<DirectChannel>(channel_url(bus_url, channel), channel,
+                                         static_cast<std::uint32_t>(max_bytes), control_, process_);
+}
+
+DirectChannel& RigBus::direct(const char* channel) {
+  const auto offset = static_cast<std::size_t>(channel_port_offset(channel));
+  if (offset >= kMaxInstances || !direct_[offset]) {
+    std::unique_ptr<DirectChannel> opened = open_direct(channel, url_);
+    direct_[offset] = std::move(opened);
     if (direct_[offset]->direct()) direct_received_[n_direct_++] = direct_[offset].get();
   }
   return *direct_[offset];
@@ -105,15 +111,7 @@ DirectChannel& RigBus::direct(const char* channel, const std::string& bus_url) {
     if (std::strcmp(elsewhere_->channel(), channel) == 0) return *elsewhere_;
     throw BusError(fmt::format("{}: a second channel of another bus", channel));
   }
-  const auto offset = static_cast<std::size_t>(channel_port_offset(channel));
-  if (offset == 0 || offset >= kMaxInstances)
-    throw BusError(fmt::format("{}: not a per-sample channel of a port of its own", channel));
-  std::size_t max_bytes = 0;
-  for (const ChannelBound& b : bounds_)
-    if (std::strcmp(b.channel, channel) == 0) max_bytes = b.max_bytes;
-  elsewhere_ =
-      std::make_unique<DirectChannel>(channel_url(bus_url, channel), channel,
-                                      static_cast<std::uint32_t>(max_bytes), control_, process_);
+  elsewhere_ = open_direct(channel, bus_url);
   if (elsewhere_->direct()) direct_received_[n_direct_++] = elsewhere_.get();
   return *elsewhere_;
 }

@@ -81,6 +81,9 @@ class RigBus {
   static constexpr std::size_t kMaxInstances = 4;  // control + u, y, servo samples
   /// The instance of `channel`'s port, opened if needed; nullptr: the control bus.
   lcm::LCM* own(const char* channel);
+  /// `channel` (a per-sample one) straight from its socket at its port offset from `bus_url`,
+  /// bounded by this bus's bounds. @throws BusError for a channel without a port of its own.
+  std::unique_ptr<DirectChannel> open_direct(const char* channel, const std::string& bus_url) const;
   /// Attaches the bound filter to the receive socket of `lcm`, the instance of port offset
   /// `offset` (once; udpm only).
   void bound(lcm::LCM& lcm, int offset);
