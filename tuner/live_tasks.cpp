@@ -4,6 +4,8 @@
 #include <ffrig_lcm/task_end_t.hpp>
 #include <ffrig_lcm/task_start_t.hpp>
 
+#include <algorithm>
+
 #include "ffrig/errors.hpp"
 #include "ffrig/rig/bus.hpp"
 #include "ffrig/rig/clocks.hpp"
@@ -13,7 +15,15 @@ namespace ffrig::rig {
 
 LiveTasks::LiveTasks(const RigConfig& rig, const ProcessSettings& process, Heartbeat& heartbeat,
                      std::string label)
-    : rig_(rig), process_(process), heartbeat_(heartbeat), label_(std::move(label)) {}
+    : rig_(rig),
+      process_(process),
+      heartbeat_(heartbeat),
+      label_(std::move(label)),
+      // A task's first blocks wait at most for the round that takes its start: 16 blocks, as the
+      // logger keeps (logger_node.cpp kEarlyBlocks), bound what a tuner that joins mid-task holds.
+      held_max_(std::min<std::size_t>(rig_.samples, 16 * ffrig_lcm::servo_block_t::CAPACITY)) {
+  held_.reserve(held_max_);
+}
 
 void LiveTasks::decode_error(const std::string& what) {
   heartbeat_.count_decode_error();
@@ -33,13 +43,10 @@ void LiveTasks::on_message(const std::string& channel, const void* data, std::si
     const std::int32_t n = block ? block_.n : 1;
     for (std::int32_t i = 0; i < n; ++i) {
       const ffrig_lcm::servo_sample_t& s = block ? block_.samples[i] : servo_;
-      if (task_)  // also after its end: a late sample, or the controller's repair
+      if (task_ && s.task <= task_->task())  // also after its end: a late sample, or a repair
         task_->sample(s);
-      else if (orphans_++ == 0)
-        fmt::print(stderr,
-                   "{}: servo samples of task {} without a task start; ignored until the next "
-                   "task start\n",
-                   label_, s.task);
+      else
+        hold(s);
     }
   } else if (channel == channel::kTaskStart) {
     ffrig_lcm::task_start_t m{};
@@ -54,7 +61,7 @@ void LiveTasks::on_message(const std::string& channel, const void* data, std::si
     if (task_ && task_->ended()) finish();
     task_ = std::make_unique<TaskAssembler>("live");
     task_->start(m);
-    orphans_ = 0;
+    take_held();
     heartbeat_.set_task(m.task);
     heartbeat_.set_state(state::kAssembling);
   } else if (channel == channel::kTaskEnd) {
@@ -65,6 +72,38 @@ void LiveTasks::on_message(const std::string& channel, const void* data, std::si
       end_ns_ = monotonic_ns();
     }
   }
+}
+
+void LiveTasks::hold(const ffrig_lcm::servo_sample_t& s) {
+  if (held_.size() < held_max_) {
+    held_.push_back(s);
+    return;
+  }
+  if (overflow_++ == 0)
+    fmt::print(stderr,
+               "{}: more than {} servo samples before a task start (task {}, k = {}); the rest "
+               "dropped until the next task start\n",
+               label_, held_max_, s.task, s.k);
+}
+
+void LiveTasks::take_held() {
+  long others = 0;
+  std::int64_t other_task = -1;
+  for (const ffrig_lcm::servo_sample_t& s : held_) {
+    if (s.task == task_->task()) {
+      task_->sample(s);
+    } else {
+      ++others;
+      other_task = s.task;
+    }
+  }
+  if (others > 0)
+    fmt::print(stderr,
+               "{}: {} servo samples of task {} came without their task start (before task {}'s); "
+               "dropped\n",
+               label_, others, other_task, task_->task());
+  held_.clear();
+  overflow_ = 0;
 }
 
 void LiveTasks::finish() {

@@ -2,7 +2,10 @@
 // servo samples (single, and in blocks on their own port), the task end. A task is done once
 // its end has come and every sample is in, or once [logger] repair_timeout has passed since its
 // end (the samples the network lost come back as the controller's answers to the logger's
-// repairs within that time). A task cut off by the next task's start, or silent for [tuner]
+// repairs within that time). Samples of a later task than the one held are kept until its start
+// comes: the blocks travel on a port of their own, and a round of the bus (RigBus::handle_within)
+// takes the ready per-sample sockets before the control bus, so a task's first block can be read
+// before its start. A task cut off by the next task's start, or silent for [tuner]
 // live_idle_timeout before its end, is given up by name. The one-axis tuner assembles one bus;
 // a multi-axis tuner one per axis's bus (each axis's task j is part of task j of the session).
 #pragma once
@@ -16,6 +19,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ffrig/rig/heartbeat.hpp"
 #include "ffrig/rig/settings.hpp"
@@ -50,6 +54,10 @@ class LiveTasks {
  private:
   void decode_error(const std::string& what);
   void finish();
+  /// A sample of no task held yet, or of a later one: kept for its task start (bounded).
+  void hold(const ffrig_lcm::servo_sample_t& s);
+  /// Gives the new task the samples held for it and names the others, which no start claimed.
+  void take_held();
 
   const RigConfig& rig_;
   const ProcessSettings& process_;
@@ -60,7 +68,9 @@ class LiveTasks {
   std::int64_t end_ns_ = 0;  // when the task's end came
   ffrig_lcm::servo_sample_t servo_{};
   ffrig_lcm::servo_block_t block_{};
-  long orphans_ = 0;
+  std::size_t held_max_;                         // the bound (the constructor says why)
+  std::vector<ffrig_lcm::servo_sample_t> held_;  // reserved once
+  long overflow_ = 0;                            // samples beyond it, dropped
   std::deque<Outcome> outcomes_;
 };
 
