@@ -8,8 +8,8 @@
 #   scripts/docs.sh --out DIR ...    write the transcripts into DIR instead, and no figures, no
 #                                    README (the transcript test compares DIR with docs/generated)
 # Jobs: channels schemas feedback keys demo own_stage refused config_errors study own_study
-#       flexibility two_mass; perf (= perf_study perf_rig perf_auth perf_view perf_sweep),
-#       rational_study, mimo_study and sweep only when named
+#       flexibility two_mass gantry; perf (= perf_study perf_rig perf_auth perf_view
+#       perf_sweep), gantry_rig, rational_study, mimo_study and sweep only when named
 # Needs a built tree (scripts/setup.sh). The rig's jobs run in network namespace $FFRIG_NETNS
 # (default ffrig). In the transcripts the scratch folder is written as /home/me and paths in the
 # checkout relative to it (sessions/...), as from a clone in your home.
@@ -172,6 +172,40 @@ job_gantry() {
     "build/bin/ffrig-session --config $ROOT/tests/gantry/gantry3.toml | tail -n 2"
   capture gantry_demo.txt demo --config examples/gantry/gantry.toml
 }
+# docs/multi-axis.md: a rig up on the gantry (realtime, 16 tasks of 1.5 s) and what status (while
+# the session runs and after it), spy (axis y's bus; the stage answers on axis 0's), report and
+# replay (a one-axis log refused) print about it, then a demo with `--tuner live`. Not a default
+# job: about a minute, and a realtime session's counts (heartbeats, late ticks) vary from run to
+# run; the θ sequence does not (the realtime clock gives lockstep's bits).
+job_gantry_rig() {
+  key
+  local ns="$FFRIG_NETNS-gantry" s="$WORK/sessions/gantry-rig"
+  rig() { (cd "$WORK" && scripts/rig "$@"); }
+  rig down --netns "$ns" >/dev/null 2>&1 || true
+  rig up --no-build --netns "$ns" --config examples/gantry/gantry.toml --tasks 16 --realtime \
+    --session "$s" >/dev/null
+  # up to 2 minutes for each state the transcripts show; a rig that gets there later is broken
+  within() {  # description condition (a sh expression)
+    local end=$((SECONDS + 120))
+    until sh -c "$2"; do
+      [ $SECONDS -lt $end ] && sleep 0.2 && continue
+      echo "docs: the gantry rig never got to $1 ($s)" >&2
+      rig down --netns "$ns" >/dev/null 2>&1 || true
+      return 1
+    done
+  }
+  within "task 1" "[ -f '$s/x/task_0000.lcmlog' ] && [ -f '$s/y/task_0000.lcmlog' ]"
+  capture gantry_rig_status_running.txt sh -c "scripts/rig status --netns $ns | grep -E '^(plant|tuner|axis)[: ]'"
+  capture gantry_rig_spy.txt scripts/rig spy --netns "$ns" --axis y --check 8
+  capture gantry_rig_spy_stage.txt scripts/rig spy --netns "$ns" --axis x --channel FFRIG_STAGE_Y --check 2
+  within "the session's end" "grep -qs '\"finished\": true' '$s/controller_x.json' &&
+    grep -qs '\"finished\": true' '$s/controller_y.json'"
+  capture gantry_rig_status_after.txt sh -c "scripts/rig status --netns $ns | grep -E '^axis [a-z]+:'"
+  capture gantry_rig_replay_refused.txt scripts/rig replay --netns "$ns" "$s/x/task_0000.lcmlog"
+  rig down --netns "$ns" >/dev/null
+  capture gantry_rig_report.txt scripts/rig report "$s"
+  capture gantry_tuner_live.txt demo --config examples/gantry/gantry.toml --tuner live
+}
 # docs/rational.md: the rational basis's coverage and Table I on the example at m = 1000 (about
 # 8 minutes on two loaded cores: not a default job), and docs/two-mass.md's |Cff| figure.
 job_rational_study() {
@@ -248,7 +282,7 @@ job_perf() { job_perf_study; job_perf_rig; job_perf_auth; job_perf_view; job_per
 
 for j in "${jobs[@]}"; do
   if ! declare -F "job_$j" >/dev/null; then
-    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf perf_study perf_rig perf_auth perf_view perf_sweep rational_study mimo_study sweep)" >&2
+    echo "docs: no job '$j' (jobs: ${DEFAULT_JOBS[*]} perf perf_study perf_rig perf_auth perf_view perf_sweep gantry_rig rational_study mimo_study sweep)" >&2
     exit 2
   fi
   "job_$j"
