@@ -213,8 +213,14 @@ IvSolution solve_iv_from_sums(const IvSums& sums, std::size_t n, const Eigen::Ma
                               const std::function<double(const Eigen::VectorXd&)>& residual_sq) {
   const double N = static_cast<double>(n);
   const Eigen::Index nz = sums.zz.rows();
-  const Eigen::VectorXd s_phi = (sums.phiphi / N).cwiseSqrt();
-  const Eigen::VectorXd s_z = (sums.zz.diagonal() / N).cwiseSqrt();
+  // The small matrices and the SVD are this thread's scratch, assigned the same expressions:
+  // the same bits, and no allocation once they have the sizes (a Monte Carlo worker solves
+  // thousands of times with the same n_z and n_theta).
+  thread_local Eigen::VectorXd s_phi, s_z, iz, iphi, rn, delta_s;
+  thread_local Eigen::MatrixXd R, J, M;
+  thread_local Eigen::JacobiSVD<Eigen::MatrixXd> svd;
+  s_phi = (sums.phiphi / N).cwiseSqrt();
+  s_z = (sums.zz.diagonal() / N).cwiseSqrt();
   // Scale every column to unit RMS: theta_a ~ 22 and theta_s ~ 3e-5 give columns that differ
   // by ~12 orders of magnitude, and a zero column means a basis function is not excited.
   for (Eigen::Index i = 0; i < s_phi.size(); ++i)
@@ -227,18 +233,18 @@ IvSolution solve_iv_from_sums(const IvSums& sums, std::size_t n, const Eigen::Ma
       throw IllConditionedError(fmt::format("instrument column z_{} is {}", column_name(names, i),
                                             s_z[i] > 0.0 ? "not finite" : "identically zero"),
                                 INFINITY);
-  const Eigen::VectorXd iz = s_z.cwiseInverse(), iphi = s_phi.cwiseInverse();
-  const Eigen::MatrixXd R = iz.asDiagonal() * sums.zphi * iphi.asDiagonal() / N;
-  const Eigen::VectorXd rn = iz.asDiagonal() * sums.ze / N;
-  const Eigen::MatrixXd J = iz.asDiagonal() * sums.zz * iz.asDiagonal() / N;
+  iz = s_z.cwiseInverse();
+  iphi = s_phi.cwiseInverse();
+  R = iz.asDiagonal() * sums.zphi * iphi.asDiagonal() / N;
+  rn = iz.asDiagonal() * sums.ze / N;
+  J = iz.asDiagonal() * sums.zz * iz.asDiagonal() / N;
 
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R);
+  svd.compute(R);
   const auto& sv = svd.singularValues();
   const double cond = sv[sv.size() - 1] > 0.0 ? sv[0] / sv[sv.size() - 1] : INFINITY;
   if (!(cond <= max_condition_number)) throw IllConditionedError("solve of eq. (4)", cond);
 
   // M = (R^T W R)^-1 R^T W in scaled coordinates; W in scaled units is Dz W Dz.
-  Eigen::MatrixXd M;
   if (nz == s_phi.size()) {
     M = R.inverse();
   } else {
@@ -248,13 +254,12 @@ IvSolution solve_iv_from_sums(const IvSums& sums, std::size_t n, const Eigen::Ma
     const Eigen::MatrixXd RtW = R.transpose() * Ws;
     M = (RtW * R).ldlt().solve(RtW);
   }
-  const Eigen::VectorXd delta_s = M * rn;
-  const Eigen::VectorXd delta = delta_s.cwiseQuotient(s_phi);
-  const double lambda2 = residual_sq(delta) / N;
+  delta_s.noalias() = M * rn;
+  IvSolution out;
+  out.delta = delta_s.cwiseQuotient(s_phi);
+  const double lambda2 = residual_sq(out.delta) / N;
   const Eigen::MatrixXd cov_s = lambda2 * M * J * M.transpose() / N;
 
-  IvSolution out;
-  out.delta = delta;
   out.covariance = iphi.asDiagonal() * cov_s * iphi.asDiagonal();
   out.gain = iphi.asDiagonal() * M * iz.asDiagonal() / N;
   out.condition_number = cond;

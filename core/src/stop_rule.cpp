@@ -26,6 +26,13 @@ double critical_value(const boost::math::chi_squared& chi2, double level) {
   }
   return last;
 }
+void require_same_shape(const Eigen::MatrixXd& covariance,
+                        const Eigen::MatrixXd& theta_covariance) {
+  if (theta_covariance.rows() != covariance.rows() || theta_covariance.cols() != covariance.cols())
+    throw ConfigError(fmt::format("stop rule: the update's covariance is {}x{}, theta^j's {}x{}",
+                                  covariance.rows(), covariance.cols(), theta_covariance.rows(),
+                                  theta_covariance.cols()));
+}
 }  // namespace
 
 const char* stop_policy_name(StopPolicy p) { return name_in(kStopPolicyNames, p); }
@@ -45,23 +52,28 @@ WaldTest wald_test(const Eigen::VectorXd& delta, const Eigen::MatrixXd& covarian
   WaldTest t;
   t.critical = critical_value(chi2, level);
   // In units of the std: theta_a ~ 22 and theta_s ~ 3e-5 differ by 12 orders of magnitude.
-  const Eigen::VectorXd sd = covariance.diagonal().cwiseSqrt();
+  // The vectors, the matrix and the factorization are this thread's scratch, assigned the same
+  // expressions (the same bits): a study tests every update, with the same n each time.
+  thread_local Eigen::VectorXd sd, d, solved;
+  thread_local Eigen::MatrixXd c;
+  thread_local Eigen::LDLT<Eigen::MatrixXd> ldlt;
+  sd = covariance.diagonal().cwiseSqrt();
   if (!delta.allFinite() || !covariance.allFinite() || !(sd.minCoeff() > 0.0)) {
     t.statistic = INFINITY;
     t.p_value = 0.0;
     return t;
   }
-  const Eigen::VectorXd d = delta.cwiseQuotient(sd);
-  const Eigen::MatrixXd c =
-      sd.cwiseInverse().asDiagonal() * covariance * sd.cwiseInverse().asDiagonal();
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(c);
+  d = delta.cwiseQuotient(sd);
+  c = sd.cwiseInverse().asDiagonal() * covariance * sd.cwiseInverse().asDiagonal();
+  ldlt.compute(c);
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
       !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff())) {
     t.statistic = INFINITY;
     t.p_value = 0.0;
     return t;
   }
-  t.statistic = d.dot(ldlt.solve(d));
+  solved = ldlt.solve(d);
+  t.statistic = d.dot(solved);
   t.p_value = boost::math::cdf(boost::math::complement(chi2, t.statistic));
   t.significant = !(t.statistic <= t.critical);
   return t;
@@ -70,10 +82,7 @@ WaldTest wald_test(const Eigen::VectorXd& delta, const Eigen::MatrixXd& covarian
 Eigen::MatrixXd update_difference_covariance(const Eigen::MatrixXd& covariance,
                                              const Eigen::MatrixXd& theta_covariance) {
   if (theta_covariance.size() == 0) return covariance;
-  if (theta_covariance.rows() != covariance.rows() || theta_covariance.cols() != covariance.cols())
-    throw ConfigError(fmt::format("stop rule: the update's covariance is {}x{}, theta^j's {}x{}",
-                                  covariance.rows(), covariance.cols(), theta_covariance.rows(),
-                                  theta_covariance.cols()));
+  require_same_shape(covariance, theta_covariance);
   return covariance + theta_covariance;
 }
 
@@ -82,7 +91,15 @@ StopVerdict apply_stop_rule(const StopRule& rule, const Eigen::VectorXd& delta,
                             const Eigen::MatrixXd& theta_covariance, std::int64_t task,
                             std::int64_t& converged_after) {
   StopVerdict v;
-  v.wald = wald_test(delta, update_difference_covariance(covariance, theta_covariance), rule.level);
+  // covariance + theta_covariance into this thread's scratch (the same sum, no allocation).
+  thread_local Eigen::MatrixXd sum;
+  if (theta_covariance.size() == 0) {
+    v.wald = wald_test(delta, covariance, rule.level);
+  } else {
+    require_same_shape(covariance, theta_covariance);
+    sum = covariance + theta_covariance;
+    v.wald = wald_test(delta, sum, rule.level);
+  }
   if (converged_after < 0 && !v.wald.significant) {
     converged_after = task;
     v.converged = true;

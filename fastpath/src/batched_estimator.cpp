@@ -198,11 +198,19 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
   if (nz < nt) throw ConfigError(fmt::format("n_z = {} must be >= n_theta = {}", nz, nt));
   // The sums of eq. (4) straight from the columns (no scaled copies of the N-row matrices);
   // scaling to unit RMS is applied to the small matrices afterwards, which is the same thing.
-  Eigen::MatrixXd Jraw(nz, nz), Rraw(nz, nt);
-  Eigen::VectorXd rraw(nz);
+  // The sums go straight into the IvSums the solve reads (no copies), and the index vectors
+  // below are this thread's scratch: a solve allocates nothing for them once they have grown.
+  thread_local IvSums out;
+  out.zz.resize(nz, nz);
+  out.zphi.resize(nz, nt);
+  out.ze.resize(nz);
+  out.phiphi.resize(nt);
   // Every product of two columns, each taken once (z = phi for `ls`: a b and b a have the same
   // bits), all in one pass (dots); then the matrices are filled from them.
-  std::vector<std::pair<const double*, const double*>> pairs;
+  thread_local std::vector<std::pair<const double*, const double*>> pairs;
+  thread_local std::vector<std::size_t> j_slot, r_slot, e_slot, p_slot, todo;
+  thread_local std::vector<double> sums;
+  pairs.clear();
   auto slot = [&](const double* a, const double* b) {
     if (b < a) std::swap(a, b);
     for (std::size_t i = 0; i < pairs.size(); ++i)
@@ -210,9 +218,10 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
     pairs.emplace_back(a, b);
     return pairs.size() - 1;
   };
-  std::vector<std::size_t> j_slot(static_cast<std::size_t>(nz * nz)),
-      r_slot(static_cast<std::size_t>(nz * nt)), e_slot(static_cast<std::size_t>(nz)),
-      p_slot(static_cast<std::size_t>(nt));
+  j_slot.resize(static_cast<std::size_t>(nz * nz));
+  r_slot.resize(static_cast<std::size_t>(nz * nt));
+  e_slot.resize(static_cast<std::size_t>(nz));
+  p_slot.resize(static_cast<std::size_t>(nt));
   for (Eigen::Index i = 0; i < nz; ++i) {
     for (Eigen::Index j = 0; j <= i; ++j)
       j_slot[static_cast<std::size_t>(i * nz + j)] = slot(z[i], z[j]);
@@ -221,8 +230,8 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
     e_slot[static_cast<std::size_t>(i)] = slot(z[i], e);
   }
   for (Eigen::Index j = 0; j < nt; ++j) p_slot[static_cast<std::size_t>(j)] = slot(phi[j], phi[j]);
-  std::vector<double> sums(pairs.size());
-  std::vector<std::size_t> todo;  // the pairs no `known` holds
+  sums.resize(pairs.size());
+  todo.clear();  // the pairs no `known` holds
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     const double* found = nullptr;
     for (std::size_t q = 0; q < nknown && !found; ++q)
@@ -255,22 +264,25 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
   }
   for (Eigen::Index i = 0; i < nz; ++i) {
     for (Eigen::Index j = 0; j <= i; ++j)
-      Jraw(i, j) = Jraw(j, i) = sums[j_slot[static_cast<std::size_t>(i * nz + j)]];
+      out.zz(i, j) = out.zz(j, i) = sums[j_slot[static_cast<std::size_t>(i * nz + j)]];
     for (Eigen::Index j = 0; j < nt; ++j)
-      Rraw(i, j) = sums[r_slot[static_cast<std::size_t>(i * nt + j)]];
-    rraw[i] = sums[e_slot[static_cast<std::size_t>(i)]];
+      out.zphi(i, j) = sums[r_slot[static_cast<std::size_t>(i * nt + j)]];
+    out.ze[i] = sums[e_slot[static_cast<std::size_t>(i)]];
   }
-  IvSums out;
-  out.zz = std::move(Jraw);
-  out.zphi = std::move(Rraw);
-  out.ze = std::move(rraw);
-  out.phiphi.resize(nt);
   for (Eigen::Index j = 0; j < nt; ++j) out.phiphi[j] = sums[p_slot[static_cast<std::size_t>(j)]];
-  return solve_iv_from_sums(
-      out, n, weighting, max_condition_number, names, [&](const Eigen::VectorXd& delta) {
-        // e - phi delta, one pass, no N-row temporary.
-        return residual_squares(e, phi, delta.data(), static_cast<int>(nt), n);
-      });
+  // e - phi delta, one pass, no N-row temporary. One pointer captured: the std::function holds
+  // it in place, without allocating.
+  const struct {
+    const double* e;
+    const double* const* phi;
+    int nt;
+    std::size_t n;
+  } residual{e, phi, static_cast<int>(nt), n};
+  const auto* r = &residual;
+  return solve_iv_from_sums(out, n, weighting, max_condition_number, names,
+                            [r](const Eigen::VectorXd& delta) {
+                              return residual_squares(r->e, r->phi, delta.data(), r->nt, r->n);
+                            });
 }
 
 std::vector<const double*> columns(const Eigen::MatrixXd& m) {
