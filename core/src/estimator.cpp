@@ -16,6 +16,7 @@
 #include "ffrig/filter.hpp"
 #include "ffrig/model_set_analysis.hpp"
 #include "ffrig/rational_estimator.hpp"
+#include "ffrig/request_validation.hpp"
 #include "ffrig/sandwich_sums.hpp"
 #include "iv_steps.hpp"
 
@@ -107,6 +108,12 @@ Eigen::VectorXd column_rms(const Eigen::MatrixXd& m) {
 
 void validate_request(const Instrument& instrument, const TaskData* task, const TaskData* second,
                       std::size_t n_theta, bool (*all_finite)(const double*, std::size_t)) {
+  validate_request(instrument, task, second, n_theta, all_finite, ReferenceCheck::kCompare);
+}
+
+void validate_request(const Instrument& instrument, const TaskData* task, const TaskData* second,
+                      std::size_t n_theta, bool (*all_finite)(const double*, std::size_t),
+                      ReferenceCheck check) {
   if (!task) throw ConfigError("estimate_update: request without a task");
   validate_task(*task, n_theta, all_finite);
   if (instrument.tasks < 2) return;
@@ -121,7 +128,7 @@ void validate_request(const Instrument& instrument, const TaskData* task, const 
   if (second->theta != task->theta)
     throw ConfigError(fmt::format("{}: tasks {} and {} ran with different theta", instrument.name,
                                   task->task, second->task));
-  if (second->r != task->r)
+  if (check == ReferenceCheck::kCompare && second->r != task->r)
     throw ConfigError(fmt::format("{}: tasks {} and {} ran with different references",
                                   instrument.name, task->task, second->task));
 }

@@ -125,6 +125,8 @@ void InProcessSession::finish_tasks(InProcessSession* const* sessions, std::size
       const bool r_shared = shared_r && s.r_from_[s.last_] == shared_r_loop &&
                             (!two || s.r_from_[previous[i]] == shared_r_loop);
       requests[i].shared_r = r_shared ? shared_r : nullptr;
+      // The loop's reference never changes, and both buffers hold it (r_from_).
+      requests[i].shared_r_id = r_shared ? shared_r_loop : 0;
     }
   }
   // Sessions that estimate alike (the same method on the same model) go in one batch.

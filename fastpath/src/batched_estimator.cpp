@@ -20,6 +20,7 @@
 #include "ffrig/fir_kernel.hpp"
 #include "ffrig/model_set_analysis.hpp"
 #include "ffrig/rational_batched.hpp"
+#include "ffrig/request_validation.hpp"
 #include "ffrig/residual_lanes.hpp"
 #include "ffrig/sandwich_sums.hpp"
 #include "target_clones.hpp"
@@ -285,10 +286,10 @@ IvSolution solve_columns(const double* const* z, Eigen::Index nz, const double* 
                             });
 }
 
-std::vector<const double*> columns(const Eigen::MatrixXd& m) {
-  std::vector<const double*> c(static_cast<std::size_t>(m.cols()));
+// The columns of m as pointers, into c (which keeps its capacity).
+void columns_into(const Eigen::MatrixXd& m, std::vector<const double*>& c) {
+  c.resize(static_cast<std::size_t>(m.cols()));
   for (Eigen::Index i = 0; i < m.cols(); ++i) c[static_cast<std::size_t>(i)] = m.col(i).data();
-  return c;
 }
 
 }  // namespace
@@ -340,11 +341,17 @@ struct EstimatorCacheAccess {
     return a.size() == b.size() &&
            (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
   }
-  // Brings the cache up to date for the model and the references r[i] (nullptr: no lane);
-  // entry[i] is the index of lane i's entry. Entries no lane uses are dropped.
+  // Entry e holds the reference r (of UpdateRequest::shared_r_id id, 0: none): by the id when
+  // both have one (the loop's reference never changes), else sample by sample.
+  static bool holds(const Entry& e, const std::vector<double>& r, std::uint64_t id) {
+    if (id != 0 && e.r_id == id) return true;
+    return same(e.r, r);
+  }
+  // Brings the cache up to date for the model and the references r[i] (nullptr: no lane) of
+  // shared_r_id id[i]; entry[i] is the index of lane i's entry. Entries no lane uses are dropped.
   static void refresh(EstimatorCache& c, const LoopModel& model,
                       const std::vector<const std::vector<double>*>& r,
-                      std::vector<std::size_t>& entry) {
+                      const std::vector<std::uint64_t>& id, std::vector<std::size_t>& entry) {
     c.scratch_.clear();
     append_model_key(model, c.scratch_);
     if (!same(c.scratch_, c.key_)) {
@@ -359,9 +366,9 @@ struct EstimatorCacheAccess {
       for (std::size_t j = 0; j < i && !found; ++j)  // the same vector as an earlier lane
         if (r[j] == r[i]) entry[i] = entry[j], found = true;
       for (std::size_t j = 0; j < next.size() && !found; ++j)
-        if (same(next[j].r, *r[i])) entry[i] = j, found = true;
+        if (holds(next[j], *r[i], id[i])) entry[i] = j, found = true;
       for (auto it = c.entries_.begin(); it != c.entries_.end() && !found; ++it)
-        if (same(it->r, *r[i])) {
+        if (holds(*it, *r[i], id[i])) {
           entry[i] = next.size();
           next.push_back(std::move(*it));
           c.entries_.erase(it);
@@ -370,6 +377,7 @@ struct EstimatorCacheAccess {
       if (found) continue;
       Entry e;
       e.r = *r[i];
+      e.r_id = id[i];
       e.psi_r = basis_applied(model.basis, e.r);
       e.psi_r_rms = column_rms(e.psi_r);
       entry[i] = next.size();
@@ -491,19 +499,27 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
   }
 
   // Validation, one lane at a time.
-  std::vector<const std::vector<double>*> refs(count, nullptr);
+  // The per-call vectors below are this thread's (like `lanes`): cleared, not reallocated.
+  thread_local std::vector<const std::vector<double>*> refs;
+  thread_local std::vector<std::uint64_t> ref_ids;
+  refs.assign(count, nullptr);
+  ref_ids.assign(count, 0);
   for (std::size_t i = 0; i < count; ++i) {
     Lane& l = lanes[i];
     guarded(l, out, [&] {
-      validate_request(ins, l.task, l.second, nt, requests[i].finite ? seen_finite : all_finite);
+      // With the loop's reference in both tasks (shared_r_id) their r are known equal.
+      const bool same_r = requests[i].shared_r && requests[i].shared_r_id != 0;
+      validate_request(ins, l.task, l.second, nt, requests[i].finite ? seen_finite : all_finite,
+                       same_r ? ReferenceCheck::kKnownEqual : ReferenceCheck::kCompare);
       const TaskData& task = *l.task;
       refs[i] = requests[i].shared_r ? requests[i].shared_r : &task.r;
+      ref_ids[i] = same_r ? requests[i].shared_r_id : 0;
     });
   }
 
   // The reference must excite every basis function, whatever the instrument.
-  std::vector<std::size_t> entry;
-  EstimatorCacheAccess::refresh(cache, model, refs, entry);
+  thread_local std::vector<std::size_t> entry;
+  EstimatorCacheAccess::refresh(cache, model, refs, ref_ids, entry);
   for (std::size_t i = 0; i < count; ++i) {
     Lane& l = lanes[i];
     guarded(l, out, [&] {
@@ -516,9 +532,12 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
 
   // Every filter pass through g(theta^j) of every lane side by side: g y for phi, and g r for
   // `prop`'s first instrument or g y2 for `m2`'s.
-  std::vector<const TransferFunction*> jg;
-  std::vector<const std::vector<double>*> jx;
-  std::vector<std::vector<double>*> jout;
+  thread_local std::vector<const TransferFunction*> jg;
+  thread_local std::vector<const std::vector<double>*> jx;
+  thread_local std::vector<std::vector<double>*> jout;
+  jg.clear();
+  jx.clear();
+  jout.clear();
   auto add_job = [&](const TransferFunction& g, const std::vector<double>& x,
                      std::vector<double>& y) {
     jg.push_back(&g);
@@ -542,7 +561,9 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
   // entry_sums: the sums of z's columns kept in the cache entry z belongs to (or nullptr).
   auto solve = [&](Lane& l, const Eigen::MatrixXd& z, KnownSums* entry_sums = nullptr) {
     l.z_used = &z;
-    const auto zc = columns(z), pc = columns(l.phi);
+    thread_local std::vector<const double*> zc, pc;
+    columns_into(z, zc);
+    columns_into(l.phi, pc);
     if (entry_sums && entry_sums->stable != zc) {  // new, or its matrix has moved
       entry_sums->reset();
       entry_sums->stable = zc;
@@ -569,7 +590,7 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
       }
       // phi and e stay as they are through this lane's solves (the bootstrap's steps).
       l.known.reset();
-      l.known.stable = columns(l.phi);
+      columns_into(l.phi, l.known.stable);
       l.known.stable.push_back(l.e_data);
       Update& u = l.u;
       u = Update{};
@@ -615,14 +636,16 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
   // round filters r of the lanes still running side by side; a lane that settles (or errs)
   // drops out, so it stops after exactly the steps it takes alone.
   if (ins.bootstrapped) {
-    std::vector<Lane*> running;
+    thread_local std::vector<Lane*> running;
+    running.clear();
     for (std::size_t i = 0; i < count; ++i)
       if (lanes[i].live) running.push_back(&lanes[i]);
     while (!running.empty()) {
       jg.clear();
       jx.clear();
       jout.clear();
-      std::vector<Lane*> stepping;
+      thread_local std::vector<Lane*> stepping;
+      stepping.clear();
       for (Lane* l : running) {
         if (l->u.bootstrap_steps >= config.bootstrap_max_steps) continue;  // capped: done
         guarded(*l, out, [&] {
@@ -759,10 +782,14 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
     });
   }
   // sandwich_covariance's two long sums of every lane side by side (covariance_lanes.hpp).
-  std::vector<const std::vector<double>*> impulses;
-  std::vector<const Eigen::MatrixXd*> filtered;
-  std::vector<Eigen::MatrixXd*> grams;
-  std::vector<Lane*> summed;
+  thread_local std::vector<const std::vector<double>*> impulses;
+  thread_local std::vector<const Eigen::MatrixXd*> filtered;
+  thread_local std::vector<Eigen::MatrixXd*> grams;
+  thread_local std::vector<Lane*> summed;
+  impulses.clear();
+  filtered.clear();
+  grams.clear();
+  summed.clear();
   for (std::size_t i = 0; i < count; ++i) {
     Lane& l = lanes[i];
     if (!l.live) continue;
@@ -771,7 +798,8 @@ void estimate_updates(const LoopModel& model, const EstimatorConfig& config,
     grams.push_back(&l.gram);
     summed.push_back(&l);
   }
-  std::vector<double> energies(summed.size());
+  thread_local std::vector<double> energies;
+  energies.resize(summed.size());
   impulse_energies(impulses.data(), impulses.size(), energies.data());
   gram_matrices(filtered.data(), filtered.size(), grams.data());
   for (std::size_t j = 0; j < summed.size(); ++j) {

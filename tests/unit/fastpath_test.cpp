@@ -117,6 +117,67 @@ TEST(FastPath, SeenFiniteDataAndASharedReferenceGiveTheSameUpdates) {
   }
 }
 
+// A reference known by its loop's id (UpdateRequest::shared_r_id, the superposed loop's
+// sessions): the cache finds its entry by the id call after call, and the bits are the
+// reference estimator's, the same as a reference compared sample by sample.
+TEST(FastPath, AReferenceKnownByItsLoopIdGivesTheSameUpdatesCallAfterCall) {
+  const RigConfig c = paper_setup();
+  const LoopModel model = loop_model(c);
+  std::vector<TaskData> first, second;
+  for (std::uint64_t l = 0; l < 2; ++l) {
+    first.push_back(paper_task(c, c.theta_init, 0, l));
+    second.push_back(paper_task(c, c.theta_init, 1, l));
+  }
+  const std::vector<double> shared = first[0].r;
+  for (const Method method : all_methods()) {
+    EstimatorConfig est = c.estimator;
+    est.method = method;
+    const bool two = instrument(method).tasks == 2;
+    EstimatorCache cache;
+    // By the id twice (the second finds the entry the first made), then without it.
+    for (const std::uint64_t id : {7u, 7u, 0u}) {
+      std::vector<UpdateRequest> requests;
+      for (std::size_t l = 0; l < first.size(); ++l)
+        requests.push_back({&first[l], two ? &second[l] : nullptr, true, &shared, id});
+      std::vector<UpdateAttempt> lanes(requests.size());
+      estimate_updates(model, est, requests.data(), requests.size(), cache, lanes.data());
+      for (std::size_t l = 0; l < requests.size(); ++l) {
+        const std::string what = std::string(method_name(method)) + ", lane " + std::to_string(l) +
+                                 ", id " + std::to_string(id);
+        ASSERT_TRUE(lanes[l].update.has_value()) << what;
+        expect_same_update(*lanes[l].update,
+                           estimate_update(model, est, first[l], two ? &second[l] : nullptr), what);
+      }
+    }
+  }
+}
+
+// m2's two references are compared unless the caller vouches for them (shared_r_id): the id
+// really stands in for the comparison, and without it a different r is refused.
+TEST(FastPath, TheLoopIdStandsInForComparingM2sTwoReferences) {
+  const RigConfig c = paper_setup();
+  const LoopModel model = loop_model(c);
+  EstimatorConfig est = c.estimator;
+  est.method = Method::kMethod2;
+  const TaskData a = paper_task(c, c.theta_init, 0, 0);
+  TaskData b = paper_task(c, c.theta_init, 1, 0);
+  b.r[5] += 1e-9;  // a reference the id says is a's: the caller's promise, not checked
+  const std::vector<double> shared = a.r;
+  EstimatorCache cache;
+  UpdateAttempt vouched, compared;
+  const UpdateRequest with_id{&a, &b, true, &shared, 7};
+  estimate_updates(model, est, &with_id, 1, cache, &vouched);
+  EXPECT_TRUE(vouched.update.has_value());
+  const UpdateRequest without_id{&a, &b, true, &shared};
+  estimate_updates(model, est, &without_id, 1, cache, &compared);
+  ASSERT_TRUE(compared.error);
+  try {
+    std::rethrow_exception(compared.error);
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("different references"), std::string::npos) << e.what();
+  }
+}
+
 TEST(FastPath, RefusesWhatTheReferenceRefusesWithTheSameError) {
   const RigConfig c = paper_setup();
   const LoopModel model = loop_model(c);

@@ -7,6 +7,7 @@
 // the table.
 #pragma once
 
+#include <cstdint>
 #include <exception>
 #include <optional>
 #include <vector>
@@ -44,6 +45,7 @@ class EstimatorCache {
   friend struct EstimatorCacheAccess;
   struct Entry {
     std::vector<double> r;
+    std::uint64_t r_id = 0;  // UpdateRequest::shared_r_id of the reference r is (0: none)
     Eigen::MatrixXd psi_r;
     Eigen::VectorXd psi_r_rms;
     Eigen::MatrixXd optimal;             // Psi S P r, empty until `opt` asks for it
@@ -66,6 +68,11 @@ struct UpdateRequest {
   /// share (the superposed loop's reference): requests with the same one are matched to their
   /// cached instruments by the pointer, without comparing the samples. nullptr: task->r.
   const std::vector<double>* shared_r = nullptr;
+  /// Nonzero: shared_r is the reference of the SuperposedLoop with this id (SuperposedLoop::id(),
+  /// distinct for every loop of the process), whose values never change, and a second task's r
+  /// holds it too. The cache then finds its entry by the id from call to call, and the two tasks'
+  /// r are not compared: neither reads a sample.
+  std::uint64_t shared_r_id = 0;
 };
 /// The outcome of one request: exactly one of `update` and `error` is set; `error` holds the
 /// typed exception estimate_update would have thrown for that request alone.
