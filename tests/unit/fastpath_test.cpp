@@ -88,7 +88,9 @@ TEST(FastPath, EqualsTheReferenceWithTailsInEveryKernel) {
 }
 
 // A caller that has seen the data finite and shares one reference among the requests
-// (UpdateRequest::finite, ::shared_r; the superposed loop's sessions) gets the same bits.
+// (UpdateRequest::finite, ::shared_r; the superposed loop's sessions) gets the same bits, also
+// with the reference known by its loop's id (::shared_r_id): then the cache finds its entry by
+// the id call after call.
 TEST(FastPath, SeenFiniteDataAndASharedReferenceGiveTheSameUpdates) {
   const RigConfig c = paper_setup();
   const LoopModel model = loop_model(c);
@@ -102,40 +104,9 @@ TEST(FastPath, SeenFiniteDataAndASharedReferenceGiveTheSameUpdates) {
     EstimatorConfig est = c.estimator;
     est.method = method;
     const bool two = instrument(method).tasks == 2;
-    std::vector<UpdateRequest> requests;
-    for (std::size_t l = 0; l < first.size(); ++l)
-      requests.push_back({&first[l], two ? &second[l] : nullptr, true, &shared});
-    std::vector<UpdateAttempt> lanes(requests.size());
     EstimatorCache cache;
-    estimate_updates(model, est, requests.data(), requests.size(), cache, lanes.data());
-    for (std::size_t l = 0; l < requests.size(); ++l) {
-      const std::string what = std::string(method_name(method)) + ", lane " + std::to_string(l);
-      ASSERT_TRUE(lanes[l].update.has_value()) << what;
-      expect_same_update(*lanes[l].update,
-                         estimate_update(model, est, first[l], two ? &second[l] : nullptr), what);
-    }
-  }
-}
-
-// A reference known by its loop's id (UpdateRequest::shared_r_id, the superposed loop's
-// sessions): the cache finds its entry by the id call after call, and the bits are the
-// reference estimator's, the same as a reference compared sample by sample.
-TEST(FastPath, AReferenceKnownByItsLoopIdGivesTheSameUpdatesCallAfterCall) {
-  const RigConfig c = paper_setup();
-  const LoopModel model = loop_model(c);
-  std::vector<TaskData> first, second;
-  for (std::uint64_t l = 0; l < 2; ++l) {
-    first.push_back(paper_task(c, c.theta_init, 0, l));
-    second.push_back(paper_task(c, c.theta_init, 1, l));
-  }
-  const std::vector<double> shared = first[0].r;
-  for (const Method method : all_methods()) {
-    EstimatorConfig est = c.estimator;
-    est.method = method;
-    const bool two = instrument(method).tasks == 2;
-    EstimatorCache cache;
-    // By the id twice (the second finds the entry the first made), then without it.
-    for (const std::uint64_t id : {7u, 7u, 0u}) {
+    // Without an id, then by the id twice (the second call finds the entry the first made).
+    for (const std::uint64_t id : {0u, 7u, 7u}) {
       std::vector<UpdateRequest> requests;
       for (std::size_t l = 0; l < first.size(); ++l)
         requests.push_back({&first[l], two ? &second[l] : nullptr, true, &shared, id});
