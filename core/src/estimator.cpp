@@ -16,6 +16,7 @@
 #include "ffrig/filter.hpp"
 #include "ffrig/model_set_analysis.hpp"
 #include "ffrig/rational_estimator.hpp"
+#include "ffrig/request_validation.hpp"
 #include "ffrig/sandwich_sums.hpp"
 #include "iv_steps.hpp"
 
@@ -107,6 +108,12 @@ Eigen::VectorXd column_rms(const Eigen::MatrixXd& m) {
 
 void validate_request(const Instrument& instrument, const TaskData* task, const TaskData* second,
                       std::size_t n_theta, bool (*all_finite)(const double*, std::size_t)) {
+  validate_request(instrument, task, second, n_theta, all_finite, ReferenceCheck::kCompare);
+}
+
+void validate_request(const Instrument& instrument, const TaskData* task, const TaskData* second,
+                      std::size_t n_theta, bool (*all_finite)(const double*, std::size_t),
+                      ReferenceCheck check) {
   if (!task) throw ConfigError("estimate_update: request without a task");
   validate_task(*task, n_theta, all_finite);
   if (instrument.tasks < 2) return;
@@ -121,7 +128,7 @@ void validate_request(const Instrument& instrument, const TaskData* task, const 
   if (second->theta != task->theta)
     throw ConfigError(fmt::format("{}: tasks {} and {} ran with different theta", instrument.name,
                                   task->task, second->task));
-  if (second->r != task->r)
+  if (check == ReferenceCheck::kCompare && second->r != task->r)
     throw ConfigError(fmt::format("{}: tasks {} and {} ran with different references",
                                   instrument.name, task->task, second->task));
 }
@@ -213,8 +220,14 @@ IvSolution solve_iv_from_sums(const IvSums& sums, std::size_t n, const Eigen::Ma
                               const std::function<double(const Eigen::VectorXd&)>& residual_sq) {
   const double N = static_cast<double>(n);
   const Eigen::Index nz = sums.zz.rows();
-  const Eigen::VectorXd s_phi = (sums.phiphi / N).cwiseSqrt();
-  const Eigen::VectorXd s_z = (sums.zz.diagonal() / N).cwiseSqrt();
+  // The small matrices and the SVD are this thread's scratch, assigned the same expressions:
+  // the same bits, and no allocation once they have the sizes (a Monte Carlo worker solves
+  // thousands of times with the same n_z and n_theta).
+  thread_local Eigen::VectorXd s_phi, s_z, iz, iphi, rn, delta_s;
+  thread_local Eigen::MatrixXd R, J, M;
+  thread_local Eigen::JacobiSVD<Eigen::MatrixXd> svd;
+  s_phi = (sums.phiphi / N).cwiseSqrt();
+  s_z = (sums.zz.diagonal() / N).cwiseSqrt();
   // Scale every column to unit RMS: theta_a ~ 22 and theta_s ~ 3e-5 give columns that differ
   // by ~12 orders of magnitude, and a zero column means a basis function is not excited.
   for (Eigen::Index i = 0; i < s_phi.size(); ++i)
@@ -227,18 +240,18 @@ IvSolution solve_iv_from_sums(const IvSums& sums, std::size_t n, const Eigen::Ma
       throw IllConditionedError(fmt::format("instrument column z_{} is {}", column_name(names, i),
                                             s_z[i] > 0.0 ? "not finite" : "identically zero"),
                                 INFINITY);
-  const Eigen::VectorXd iz = s_z.cwiseInverse(), iphi = s_phi.cwiseInverse();
-  const Eigen::MatrixXd R = iz.asDiagonal() * sums.zphi * iphi.asDiagonal() / N;
-  const Eigen::VectorXd rn = iz.asDiagonal() * sums.ze / N;
-  const Eigen::MatrixXd J = iz.asDiagonal() * sums.zz * iz.asDiagonal() / N;
+  iz = s_z.cwiseInverse();
+  iphi = s_phi.cwiseInverse();
+  R = iz.asDiagonal() * sums.zphi * iphi.asDiagonal() / N;
+  rn = iz.asDiagonal() * sums.ze / N;
+  J = iz.asDiagonal() * sums.zz * iz.asDiagonal() / N;
 
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R);
+  svd.compute(R);
   const auto& sv = svd.singularValues();
   const double cond = sv[sv.size() - 1] > 0.0 ? sv[0] / sv[sv.size() - 1] : INFINITY;
   if (!(cond <= max_condition_number)) throw IllConditionedError("solve of eq. (4)", cond);
 
   // M = (R^T W R)^-1 R^T W in scaled coordinates; W in scaled units is Dz W Dz.
-  Eigen::MatrixXd M;
   if (nz == s_phi.size()) {
     M = R.inverse();
   } else {
@@ -248,13 +261,12 @@ IvSolution solve_iv_from_sums(const IvSums& sums, std::size_t n, const Eigen::Ma
     const Eigen::MatrixXd RtW = R.transpose() * Ws;
     M = (RtW * R).ldlt().solve(RtW);
   }
-  const Eigen::VectorXd delta_s = M * rn;
-  const Eigen::VectorXd delta = delta_s.cwiseQuotient(s_phi);
-  const double lambda2 = residual_sq(delta) / N;
+  delta_s.noalias() = M * rn;
+  IvSolution out;
+  out.delta = delta_s.cwiseQuotient(s_phi);
+  const double lambda2 = residual_sq(out.delta) / N;
   const Eigen::MatrixXd cov_s = lambda2 * M * J * M.transpose() / N;
 
-  IvSolution out;
-  out.delta = delta;
   out.covariance = iphi.asDiagonal() * cov_s * iphi.asDiagonal();
   out.gain = iphi.asDiagonal() * M * iz.asDiagonal() / N;
   out.condition_number = cond;
