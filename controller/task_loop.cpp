@@ -1,6 +1,7 @@
 #include "task_loop.hpp"
 
 #include <fmt/format.h>
+#include <sched.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -20,6 +21,15 @@ namespace {
 using Status = ffrig_lcm::task_end_t;  // its STATUS_* constants (lcmtypes/task_end_t.lcm)
 
 constexpr std::int64_t kNsPerS = 1000000000;
+// How long a multi-axis controller at SCHED_FIFO waits for y(k) on its CPU after sending u(k),
+// before it sleeps in ppoll (TaskLoop::spin_for_answers). Asleep, each of the six controllers
+// was woken by the plant's one answer; on the 2-core guest a wake-up, of an idle vCPU above
+// all, put tens of microseconds on every axis's round trip (u->y p50 106-127 us with the sleep,
+// 60-72 us on the CPU: docs/performance.md). Yielding between looks lets the plant and the
+// other controllers queued on this CPU at the same priority run. 200 us covers the 6-axis
+// round trip's p99 on that machine; it bounds what a plant that does not answer (a lost y, a
+// stall) costs this CPU per u sent.
+constexpr std::int64_t kAnswerSpinNs = 200'000;
 
 void sleep_until(std::int64_t t_ns) {
   // A tick already due (catching up after a late y) fires at once, without the kernel: a
@@ -69,6 +79,7 @@ TaskLoop::TaskLoop(ControllerPorts ports, const AuthSettings& auth, ServoBlocks&
                             : reference_signal(ports.config.rig)),
       controller_(ports.config.rig.feedback, ports.config.rig.basis, reference_),
       Ts_ns_(seconds_ns(ports.config.rig.Ts)),
+      answer_spin_ns_(ports.axis && sched_getscheduler(0) == SCHED_FIFO ? kAnswerSpinNs : 0),
       latency_ns_(reference_.size()),
       sent_ns_(reference_.size(), 0),
       answered_(reference_.size(), 0) {
@@ -226,6 +237,8 @@ TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
   // once, and t0 is the moment the plant stepped k = 0 (y(0)'s utime, the same stamp on every
   // axis's bus), on this host's monotonic clock (agreed_t0).
   const bool plant_schedule = realtime && axis_;
+  const std::int64_t spin_ns = plant_schedule ? answer_spin_ns_ : 0;
+  answers_spun_ = 0;
   if (plant_schedule) t0 = monotonic_ns();
   std::int64_t last_y_ns = t0;
   for (std::int64_t k = 0; k < n; ++k) {
@@ -262,6 +275,12 @@ TaskResult TaskLoop::run(std::int64_t task, const Eigen::VectorXd& theta,
         resend_at += resend_after;
       }
       if (shutdown_requested()) break;
+      if (now < sent_ns + spin_ns) {
+        sched_yield();
+        ports_.bus.handle_within(0);
+        if (got_y_) ++answers_spun_;
+        continue;
+      }
       ports_.bus.handle_within(std::min(silent_at, resend_at) - now);
     }
     if (!got_y_) {

@@ -59,6 +59,14 @@ class TaskLoop {
   std::int64_t task() const noexcept { return task_; }
   std::size_t samples() const noexcept { return reference_.size(); }
 
+  /// A multi-axis controller on the realtime clock waits for y(k) on its CPU for up to `ns`
+  /// after sending u(k) (yielding it between zero-timeout looks at its sockets) before it sleeps
+  /// in ppoll; 0: it sleeps at once. Set by the constructor: kAnswerSpinNs at SCHED_FIFO, else
+  /// 0 (tests set it to run the path without a realtime priority). The data do not depend on it.
+  void spin_for_answers(std::int64_t ns) noexcept { answer_spin_ns_ = ns; }
+  /// Answers of the last task taken while waiting on the CPU (spin_for_answers).
+  std::int64_t answers_while_spinning() const noexcept { return answers_spun_; }
+
  private:
   void send_input(std::int64_t k, double u, bool resend);
   /// The answer to u(k) of (task, k): y(k) and the plant's stamp of its step.
@@ -75,6 +83,8 @@ class TaskLoop {
   // MimoLoop runs in-process, so the rig's u is the engine's bit for bit).
   std::optional<MimoAxisController> axis_;
   std::int64_t Ts_ns_;
+  std::int64_t answer_spin_ns_ = 0;  // spin_for_answers
+  std::int64_t answers_spun_ = 0;
 
   ffrig_lcm::plant_input_t input_{};
   ffrig_lcm::plant_output_t output_{};

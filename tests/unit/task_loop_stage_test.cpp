@@ -4,7 +4,8 @@
 // takes its own entry and no other; a message without an entry for it is not taken (the loop
 // sends u(k) again); an unsigned message, one larger than the channel's bound and one of another
 // stage's number of axes are refused, counted and named, and the task's data are the genuine
-// answers'.
+// answers'. On the realtime clock the loop may wait for its answer on the CPU
+// (TaskLoop::spin_for_answers, what it does at SCHED_FIFO) with the same data and resends.
 #include <gtest/gtest.h>
 #include <ffrig_lcm/stage_output_t.hpp>
 
@@ -144,6 +145,34 @@ TEST(TaskLoopStage, ForgedOversizedAndForeignAnswersAreRefusedAndNamed) {
                      "(task 0, k = 10)"),
             std::string::npos)
       << err;
+}
+
+TEST(TaskLoopStage, WaitingOnTheCpuKeepsTheDataAndTheResends) {
+  // The realtime clock, the loop waiting for y(k) on its CPU (as at SCHED_FIFO; here for up to
+  // 1 s, so that a slow run, under sanitizers, takes every answer there too) and, to compare,
+  // asleep in ppoll. The first answers to u(k) of k = 30..39 are lost: u(k) is sent again after
+  // resend_after (2 ms) while the loop waits on its CPU.
+  const LoadedConfig c = test::part_config(
+      "wait_for = []\nresend_after = 0.002\nplant_timeout = 60\nclock = \"realtime\"\n", kSamples);
+  auto lossy = [](const auto& u, Stage& m, test::StandIn& plant) {
+    if (u.k >= 30 && u.k < 40 && u.resend == 0) return;
+    plant.publish(channel::kStageOutput, m);
+  };
+  StageRig asleep(c, lossy);
+  asleep.loop.spin_for_answers(0);
+  const TaskResult slept = asleep.loop.run(0, kRowTheta, -1);
+  StageRig spinning(c, lossy);
+  spinning.loop.spin_for_answers(1'000'000'000);
+  const TaskResult spun = spinning.loop.run(0, kRowTheta, -1);
+  expect_genuine_samples(asleep, slept);
+  expect_genuine_samples(spinning, spun);
+  EXPECT_EQ(asleep.loop.answers_while_spinning(), 0);
+  EXPECT_EQ(spinning.loop.answers_while_spinning(), static_cast<std::int64_t>(kSamples));
+  EXPECT_GE(spun.end.resends, 10);
+  for (std::size_t k = 0; k < kSamples; ++k) {
+    EXPECT_EQ(spinning.kept.samples[k].u, asleep.kept.samples[k].u) << k;
+    EXPECT_EQ(spinning.kept.samples[k].e, asleep.kept.samples[k].e) << k;
+  }
 }
 
 }  // namespace
