@@ -4,7 +4,8 @@
 # REPEAT runs, and ratios rather than absolute times):
 #   - the straightforward NumPy/SciPy version of the same Monte Carlo (bench/numpy_study.py, one
 #     core, no figures), the issue's yardstick, against the whole ffrig-study command WITH its
-#     figures (Fig. 4-6) and without;
+#     figures (Fig. 4-6) and without, and on one core without figures in turns with it (the
+#     median of the pairs' ratios);
 #   - ffrig-study --loop simulated (the controller and plant objects sample by sample).
 # Then the figures alone: ffrig-study's own (C++, PLplot; its "... s plots") and the reference
 # rendering scripts/study_plots.py on the study's folder (Python start included); how the study's
@@ -68,16 +69,26 @@ echo "  the reference rendering (study_plots.py on the same folder, Python start
 awk -v a="$t_all" -v o="$t_one" -v s="$t_sim" -v c="$cores" 'BEGIN {
   printf "  thread scaling %.2fx on %d cores; superposed vs simulated loop: %.1fx\n", o / a, c, s / a }'
 if [ "${NUMPY:-1}" != 0 ]; then
+  # The yardstick and ffrig-study on one core, run in turns: the machine's speed drifts over
+  # the minute the runs take (by a third on a shared 2-core guest), and a pair run back to back
+  # sees the same machine, so the 1-core ratio is the median of the pairs' ratios.
   np_runs=$(for _ in $(seq "$repeat"); do
     /usr/bin/python3 bench/numpy_study.py --json "$out/numpy_study.json" >/dev/null || exit 1
-    json_key "$out/numpy_study.json" seconds cpu_seconds
+    echo "$(json_key "$out/numpy_study.json" seconds cpu_seconds)" \
+      "$(seconds build/bin/ffrig-study --out "$out" --threads 1 --no-plots)"
   done)
   t_np=$(awk '{print $1}' <<<"$np_runs" | median)
   c_np=$(awk '{print $2}' <<<"$np_runs" | median)
+  t_one_paired=$(awk '{print $3}' <<<"$np_runs" | median)
+  r_pairs=$(awk '{printf "%.3f\n", $1 / $3}' <<<"$np_runs" | sort -g)
   echo "  NumPy/SciPy yardstick (bench/numpy_study.py, 1 core, Monte Carlo only): ${t_np} s (${c_np} s CPU)"
-  awk -v f="$t_fig" -v a="$t_all" -v o="$t_one" -v n="$t_np" -v c="$cores" 'BEGIN {
-    printf "  ffrig-study vs the yardstick: %.1fx with its figures (target >= 5), %.1fx without (%d cores), %.1fx (1 core, without)\n",
-      n / f, n / a, c, n / o }'
+  awk -v f="$t_fig" -v a="$t_all" -v n="$t_np" -v c="$cores" 'BEGIN {
+    printf "  ffrig-study vs the yardstick: %.1fx with its figures (target >= 5), %.1fx without (%d cores)\n",
+      n / f, n / a, c }'
+  awk -v r="$(median <<<"$r_pairs")" -v lo="$(head -n 1 <<<"$r_pairs")" \
+    -v hi="$(tail -n 1 <<<"$r_pairs")" -v o="$t_one_paired" -v n="$repeat" 'BEGIN {
+    printf "  on 1 core, without figures (%d runs of each in turns, ffrig-study %s s): %.1fx, the median of the pairs'"'"' ratios (%.1f-%.1fx; target >= 7)\n",
+      n, o, r, lo, hi }'
   awk -v f="$c_fig" -v n="$c_np" 'BEGIN {
     printf "  in CPU time: %.1fx with its figures (the yardstick on 1 core, ffrig-study on all)\n", n / f }'
 fi

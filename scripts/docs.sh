@@ -247,7 +247,7 @@ stamp() { echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores, load average
 after() { echo "# load average after: $(cut -d' ' -f1-3 /proc/loadavg)"; }
 job_perf_study() {
   mkdir -p "$OUT/perf"
-  { stamp; BUILD=0 scripts/bench_study.sh 2>&1; after; } >"$OUT/perf/bench_study.txt"
+  { stamp; BUILD=0 REPEAT=${REPEAT:-5} scripts/bench_study.sh 2>&1; after; } >"$OUT/perf/bench_study.txt"
   echo "docs: wrote $OUT/perf/bench_study.txt"
 }
 job_perf_rig() {
