@@ -13,6 +13,7 @@ H-drive (examples/gantry), each at a chosen point: on axis y's bus only,
 The session still gives ffrig-session's theta sequence and verdict bit for bit."""
 import json
 import os
+import re
 
 import mimo_session
 import netfault
@@ -74,10 +75,16 @@ for a in axes:
 rig.check(repaired["y"] > 0,
           f"axis y's logger repaired {repaired['y']} samples (axis x's {repaired['x']})")
 
-# ---- the older task's u(0): named by the plant, not restarted on
+# ---- the older task's u(0): named by the plant, not restarted on. The attacker sends it in the
+# first task >= 1 whose y(50) it sees (a loaded machine can make it lag the rig by a task or
+# two), and says which task's u(0) it sent.
 plant_err = procs["plant"].err()
-rig.check("axis y: ignored u(0) of task 0 (k = 0), older than the task the plant runs: not "
-          "restarted" in plant_err, f"the plant named the older task's u(0): {plant_err[-600:]}")
+sent_u0 = re.search(r"sent old_task_u0 task \d+: u\(0\) of task (\d+) signed", attacker.out())
+rig.check(sent_u0 is not None, "the attacker said which task's u(0) it sent")
+old_task = sent_u0.group(1) if sent_u0 else "?"
+rig.check(f"axis y: ignored u(0) of task {old_task} (k = 0), older than the task the plant "
+          "runs: not restarted" in plant_err,
+          f"the plant named the older task's u(0): {plant_err[-600:]}")
 
 # ---- the forged thetas: refused by y's controller, each named with channel, axis and task;
 # the forged stage answers by every axis's controller
